@@ -1,0 +1,290 @@
+"""The ``lightgap`` command: a thin layer over functions a notebook can call.
+
+Conventions every subcommand follows:
+exit code 0 on success, 1 on a failure (or a degraded ``doctor``), 2 on bad
+usage or input; an expected failure prints exactly one line
+``lightgap: error: ...`` on stderr, never a traceback (``--debug`` shows it).
+``--quiet`` prints only results, ``--verbose`` adds detail.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import textwrap
+
+EPILOG = textwrap.dedent("""\
+    examples:
+      lightgap doctor                              check the rendering backend
+      lightgap scenes                              list the teaching scenes
+      lightgap compare cornell-box                 local vs global, table + images in reports/cornell-box/
+      lightgap compare cornell-box --res 64 --spp 4 --ref-spp 64 --json
+      lightgap report                              the main comparison report (what `make report` runs)
+""")
+
+
+class UsageError(Exception):
+    """Bad command-line usage (exit code 2)."""
+
+
+class Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit 2, instead of argparse's usage dump
+        raise UsageError(f"{message} (see '{self.prog} --help')")
+
+
+class Console:
+    def __init__(self, quiet=False, verbose=False):
+        self.quiet, self.verbose = quiet, verbose
+
+    def info(self, message):
+        if not self.quiet:
+            print(message, file=sys.stderr)
+
+    def detail(self, message):
+        if self.verbose:
+            print(message, file=sys.stderr)
+
+
+def _common(parser):
+    parser.add_argument("-q", "--quiet", action="store_true", help="print only results")
+    parser.add_argument("-v", "--verbose", action="store_true", help="print more detail")
+    parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = Parser(prog="lightgap", description="How far local illumination is from global "
+                    "illumination, rendered with Mitsuba 3 and measured with image metrics.",
+                    epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    _common(parser)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
+
+    p = sub.add_parser("doctor", help="report the rendering backend and versions",
+                       description="Variant, libLLVM and its probe, versions, threads, cache. "
+                       "Exit 0 when the fast LLVM backend works, 1 when degraded to scalar_rgb.")
+    _common(p)
+    p.add_argument("--json", action="store_true", help="print JSON")
+
+    p = sub.add_parser("compare", help="render a scene locally and globally and measure the gap",
+                       formatter_class=argparse.RawDescriptionHelpFormatter,
+                       epilog="examples:\n  lightgap compare cornell-box\n"
+                              "  lightgap compare cornell-box --methods direct,depth:3 --res 64x48 --json\n")
+    _common(p)
+    _compare_arguments(p)
+
+    p = sub.add_parser("report", help="the main job: the Cornell box comparison into reports/",
+                       description="Runs `lightgap compare cornell-box` with report-quality settings.")
+    _common(p)
+    _compare_arguments(p, scene=False, res="128", spp=16, ref_spp=512)
+
+    p = sub.add_parser("scenes", help="list the scenes, or describe one",
+                       epilog="examples:\n  lightgap scenes\n  lightgap scenes cornell-box\n",
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    _common(p)
+    p.add_argument("name", nargs="?", help="scene to describe")
+    p.add_argument("--json", action="store_true", help="print JSON")
+
+    p = sub.add_parser("cache", help="show or clear the render cache")
+    _common(p)
+    p.add_argument("action", choices=["info", "clear"])
+    p.add_argument("--cache", metavar="DIR", help="cache folder (default: the user's cache)")
+    return parser
+
+
+def _compare_arguments(p, scene=True, res=None, spp=16, ref_spp=256):
+    if scene:
+        p.add_argument("scene", help="scene name (see `lightgap scenes`) or a Mitsuba XML file")
+    p.add_argument("--methods", default="direct",
+                   help="comma-separated methods to compare with the reference (default: direct)")
+    p.add_argument("--spp", default=str(spp), help=f"samples per pixel of the methods (default {spp})")
+    p.add_argument("--ref-spp", default=str(ref_spp),
+                   help=f"samples per pixel of the path-traced reference (default {ref_spp})")
+    p.add_argument("--seed", default="0", help="random seed (default 0)")
+    p.add_argument("--res", default=res, help="resolution N or WxH (default: the scene's)")
+    p.add_argument("--metrics", default=",".join(_default_metrics()),
+                   help="comma-separated metrics, or 'all'")
+    p.add_argument("--epsilon", type=float, default=0.01, help="ε of relMSE and MAPE (default 0.01)")
+    p.add_argument("--out", metavar="DIR", help="output folder (default: reports/SCENE)")
+    p.add_argument("--cache", metavar="DIR", help="render cache folder (default: the user's cache)")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="scene parameter, repeatable (e.g. --set wall_albedo=0.8)")
+    p.add_argument("--json", action="store_true", help="print the results as JSON")
+
+
+def _default_metrics():
+    return ("mse", "relmse", "psnr", "missing_energy")
+
+
+# -- commands ---------------------------------------------------------------------
+
+def cmd_doctor(args, console) -> int:
+    import local_shading
+    import drjit as dr
+    import mitsuba as mi
+    from importlib.metadata import version
+    from local_shading.backend import cache_dir
+
+    b = local_shading.BACKEND
+    info = {"variant": mi.variant(), "libllvm": b.libllvm_path, "llvm_version": b.llvm_version,
+            "probe": b.probe, "degraded": b.degraded, "threads": dr.thread_count(),
+            "cache": str(cache_dir())}
+    for dist in ("mitsuba", "drjit", "numpy", "OpenEXR", "flip-evaluator", "colour-science",
+                 "scikit-image"):
+        try:
+            info[dist] = version(dist)
+        except Exception:
+            info[dist] = "not installed"
+    if args.json:
+        print(json.dumps(info, indent=1))
+    elif not args.quiet:
+        width = max(map(len, info))
+        for key, value in info.items():
+            print(f"{key:<{width}}  {value}")
+    if b.degraded:
+        console.info("lightgap: doctor: running on the slow scalar backend"
+                     + (f" — {b.warning.split('; ', 1)[-1]}" if b.warning else ""))
+    return 1 if b.degraded else 0
+
+
+def _scene_params(items) -> dict:
+    params = {}
+    for item in items:
+        name, eq, value = item.partition("=")
+        if not eq or not name:
+            raise UsageError(f"--set expects NAME=VALUE, got '{item}'")
+        params[name.strip()] = value.strip()
+    return params
+
+
+def cmd_compare(args, console, scene=None) -> int:
+    from . import comparison
+    from .store import Store
+
+    scene = scene or args.scene
+    params = _scene_params(args.set)
+    if args.res is not None:
+        params["resolution"] = args.res
+    label = os.path.splitext(os.path.basename(scene))[0]
+    out = args.out or os.path.join("reports", label)
+    result = comparison.run(scene, methods=args.methods, spp=args.spp, ref_spp=args.ref_spp,
+                            seed=args.seed, metrics=args.metrics, epsilon=args.epsilon,
+                            store=Store(args.cache), out_dir=out, progress=console.info, **params)
+    if args.json:
+        print(json.dumps(_finite(result.as_dict()), indent=1))
+    else:
+        print(format_table(result))
+        console.info(f"wrote {len(result.files)} files to {out}/")
+    return 0
+
+
+def format_table(result) -> str:
+    """The comparison as an aligned text table, with relMSE's ε stated."""
+    from .metrics import METRICS
+    rows = result.rows
+    metric_names = [k for k in rows[0] if k in METRICS]
+    header = ["method", "side", "spp", "seconds"] + [
+        f"relmse(ε={result.epsilon:g})" if m == "relmse" else m for m in metric_names]
+    body = [[r["method"], r["side"], str(r["spp"]), f"{r['seconds']:.3f}"]
+            + [_number(r[m]) for m in metric_names] for r in rows]
+    widths = [max(len(h), *(len(b[i]) for b in body)) for i, h in enumerate(header)]
+    lines = [f"scene {result.scene.label}; reference: path, {result.reference.spp} spp"]
+    lines.append("  ".join(h.ljust(w) for h, w in zip(header, widths)))
+    lines += ["  ".join(c.ljust(w) for c, w in zip(b, widths)) for b in body]
+    return "\n".join(lines)
+
+
+def _number(value) -> str:
+    if isinstance(value, float):
+        if math.isinf(value):
+            return "inf"
+        return f"{value:.4g}"
+    return str(value)
+
+
+def _finite(obj):
+    """JSON-safe copy: ±inf and NaN become the strings "inf", "-inf", "nan"."""
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return str(obj)
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_finite(v) for v in obj]
+    return obj
+
+
+def cmd_report(args, console) -> int:
+    return cmd_compare(args, console, scene="cornell-box")
+
+
+def cmd_scenes(args, console) -> int:
+    import mitsuba_scenes
+    if args.name is None:
+        entries = [mitsuba_scenes.describe(n) for n in mitsuba_scenes.names()]
+        if args.json:
+            print(json.dumps(entries, indent=1))
+        else:
+            width = max(len(e["name"]) for e in entries)
+            for e in entries:
+                print(f"{e['name']:<{width}}  {e['title']}")
+        return 0
+    d = mitsuba_scenes.describe(args.name)
+    if args.json:
+        print(json.dumps(d, indent=1))
+        return 0
+    print(f"{d['name']}: {d['title']}\n")
+    print(textwrap.fill(d["look"], 88) + "\n")
+    print("concepts: " + ", ".join(d["concepts"]) + "\n\nparameters:")
+    for p in mitsuba_scenes.get(args.name).parameters:
+        print("  " + p.describe())
+    return 0
+
+
+def cmd_cache(args, console) -> int:
+    from .store import Store
+    store = Store(args.cache)
+    if args.action == "info":
+        info = store.info()
+        print(f"{info['root']}: {info['renders']} renders, {info['bytes'] / 1e6:.1f} MB")
+    else:
+        print(f"removed {store.clear()} renders from {store.root}")
+    return 0
+
+
+COMMANDS = {"doctor": cmd_doctor, "compare": cmd_compare, "report": cmd_report,
+            "scenes": cmd_scenes, "cache": cmd_cache}
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    debug = "--debug" in argv
+    try:
+        args = build_parser().parse_args(argv)
+        if args.command is None:
+            build_parser().print_help()
+            return 2
+        console = Console(args.quiet, args.verbose)
+        import warnings
+        warnings.showwarning = lambda message, *a, **k: console.info(f"lightgap: warning: {message}")
+        return COMMANDS[args.command](args, console)
+    except UsageError as exc:
+        print(f"lightgap: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("lightgap: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:
+        from local_shading.errors import InputError
+        if debug:
+            raise
+        if isinstance(exc, InputError):
+            print(f"lightgap: error: {exc}", file=sys.stderr)
+            return 2
+        print(f"lightgap: error: {type(exc).__name__}: {exc} (rerun with --debug for the traceback)",
+              file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

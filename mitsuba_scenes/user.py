@@ -1,0 +1,52 @@
+"""Users' own Mitsuba 3 scenes: loading XML files with clear errors.
+
+``load(path, **params)`` loads any Mitsuba 3 XML file; relative paths inside it
+(meshes, textures) resolve against the file's folder; ``params`` fill its
+``$name`` defaults. Mitsuba's errors come back as one :class:`InputError` line
+naming the file and, where Mitsuba says it, the line.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import mitsuba as mi
+
+from local_shading.errors import InputError
+
+
+def _one_line(path: Path, exc: BaseException) -> str:
+    text = " ".join(str(exc).split())
+    # Mitsuba: 'Error while loading "file" (near line 4, col 3): message' or a parser message
+    m = re.search(r"line (\d+)", text)
+    where = f"{path}:{m.group(1)}" if m else str(path)
+    message = re.sub(r"^.*?\): ", "", text)
+    message = re.sub(r"^\[[^\]]*\]\s*", "", message)
+    return f"{where}: {message[:300]}"
+
+
+def load(path, **params) -> "mi.Scene":
+    """Load the Mitsuba 3 XML scene at ``path`` with ``$param`` overrides; returns an ``mi.Scene``."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(f"{path}: no such scene file")
+    overrides = {k: (" ".join(map(str, v)) if isinstance(v, (list, tuple)) else str(v))
+                 for k, v in params.items()}
+    resolver = mi.Thread.thread().file_resolver()
+    folder = str(path.resolve().parent)
+    resolver.prepend(folder)
+    try:
+        return mi.load_file(str(path), **overrides)
+    except Exception as exc:
+        raise InputError(_one_line(path, exc)) from None
+    finally:
+        # leave the resolver as it was, so one user's folder does not leak into the next load
+        paths = [str(p) for p in resolver]
+        resolver.clear()
+        removed = False
+        for p in paths:
+            if p == folder and not removed:
+                removed = True
+                continue
+            resolver.append(p)
