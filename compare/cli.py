@@ -143,8 +143,7 @@ def cmd_doctor(args, console) -> int:
         for key, value in info.items():
             print(f"{key:<{width}}  {value}")
     if b.degraded:
-        console.info("lightgap: doctor: running on the slow scalar backend"
-                     + (f" — {b.warning.split('; ', 1)[-1]}" if b.warning else ""))
+        console.info("lightgap: doctor: degraded: running on the slow scalar backend")
     return 1 if b.degraded else 0
 
 

@@ -148,9 +148,17 @@ def ssim_map(reference, test) -> np.ndarray:
 
 
 def ssim(reference, test, mask=None) -> float:
-    """Mean SSIM of the sRGB-encoded images (1: identical; lower is worse)."""
+    """Mean SSIM of the sRGB-encoded images (1: identical; lower is worse).
+
+    Without a mask this is scikit-image's mean SSIM (which leaves out a border of
+    half a window); with one, the mean of :func:`ssim_map` over the mask."""
+    from skimage.metrics import structural_similarity
     r, t, mask = check_pair(reference, test, mask)
-    return _mean(ssim_map(r, t), mask)
+    if mask is not None:
+        return _mean(ssim_map(r, t), mask)
+    if min(r.shape[:2]) < 7:
+        raise InputError(f"SSIM needs images of at least 7x7 pixels, got {r.shape[1]}x{r.shape[0]}")
+    return float(structural_similarity(srgb(r), srgb(t), channel_axis=-1, data_range=1.0))
 
 
 @functools.lru_cache(maxsize=1)

@@ -216,6 +216,6 @@ def choose() -> Backend:
     why = "; ".join(tried) if tried else "none found"
     warning = (f"lightgap: warning: no working libLLVM >= {MIN_LLVM_MAJOR} (tried: {why}); "
                f"using the slow {FALLBACK_VARIANT} variant. Fix: {FIX_HINT}")
-    # Point drjit at no library at all, so nothing can load a bad one by accident.
-    os.environ["DRJIT_LIBLLVM_PATH"] = os.path.join(tempfile.gettempdir(), "lightgap-no-libLLVM.so")
+    # drjit may still load a bad libLLVM at import; that is harmless as long as
+    # no LLVM kernel is compiled, and scalar_rgb compiles none.
     return Backend(FALLBACK_VARIANT, None, None, why, warning)

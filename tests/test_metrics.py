@@ -1,0 +1,112 @@
+"""Each metric against hand-computed values and against the library it wraps."""
+
+import math
+
+import numpy as np
+import pytest
+
+from compare import metrics
+from local_shading.errors import InputError
+
+
+def const(value, h=16, w=16):
+    return np.full((h, w, 3), value, dtype=np.float32)
+
+
+def srgb_by_hand(x):
+    return 1.055 * x ** (1 / 2.4) - 0.055
+
+
+def test_radiance_metrics_by_hand():
+    r, t = const(0.5), const(0.6)
+    assert metrics.mse(r, t) == pytest.approx(0.01, rel=1e-5)
+    assert metrics.rmse(r, t) == pytest.approx(0.1, rel=1e-5)
+    assert metrics.mae(r, t) == pytest.approx(0.1, rel=1e-5)
+    assert metrics.relmse(r, t) == pytest.approx(0.01 / (0.25 + 0.01), rel=1e-5)
+    assert metrics.relmse(r, t, epsilon=0.25) == pytest.approx(0.01 / 0.5, rel=1e-5)
+    assert metrics.mape(r, t) == pytest.approx(0.1 / 0.51, rel=1e-5)
+    assert metrics.smape(r, t) == pytest.approx(0.2 / 1.1, rel=1e-5)
+    assert metrics.missing_energy(r, t) == pytest.approx(-0.2, rel=1e-5)
+    assert metrics.missing_energy(r, const(0.2)) == pytest.approx(0.6, rel=1e-5)
+
+
+def test_missing_energy_weighs_channels_by_luminance():
+    r = const(1.0)
+    t = r.copy()
+    t[:, :, 1] = 0                                   # no green: lose 71.52 % of the luminance
+    assert metrics.missing_energy(r, t) == pytest.approx(0.7152, rel=1e-6)
+
+
+def test_psnr_by_hand():
+    r, t = const(0.5), const(0.6)
+    err = (srgb_by_hand(0.6) - srgb_by_hand(0.5)) ** 2
+    assert metrics.psnr(r, t) == pytest.approx(10 * math.log10(1 / err), rel=1e-5)
+
+
+def test_mask_restricts_every_metric_to_the_region():
+    r, t = const(0.5), const(0.5)
+    t[:8] = 0.6
+    top = np.zeros((16, 16), bool)
+    top[:8] = True
+    assert metrics.mse(r, t, mask=top) == pytest.approx(0.01, rel=1e-5)
+    assert metrics.mse(r, t, mask=~top) == 0.0
+    assert metrics.mse(r, t) == pytest.approx(0.005, rel=1e-5)
+    assert metrics.missing_energy(r, t, mask=top) == pytest.approx(-0.2, rel=1e-5)
+
+
+def test_an_image_against_itself():
+    rng = np.random.default_rng(3)
+    img = rng.random((32, 32, 3)).astype(np.float32)
+    values = metrics.compute(img, img, "all")
+    for name in ("mse", "rmse", "mae", "relmse", "mape", "smape", "flip", "flip_ldr",
+                 "delta_e2000", "missing_energy"):
+        assert values[name] == pytest.approx(0.0, abs=1e-7), name
+    assert values["psnr"] == math.inf
+    assert values["ssim"] == pytest.approx(1.0, abs=1e-7)
+
+
+def test_ssim_and_flip_match_their_libraries():
+    import flip_evaluator
+    from skimage.metrics import structural_similarity
+    from compare.images import srgb
+    rng = np.random.default_rng(4)
+    r = rng.random((40, 48, 3)).astype(np.float32)
+    t = np.clip(r + rng.normal(0, 0.05, r.shape), 0, None).astype(np.float32)
+    expected_ssim = structural_similarity(srgb(r), srgb(t), channel_axis=-1, data_range=1.0)
+    assert metrics.ssim(r, t) == pytest.approx(expected_ssim, rel=1e-6)
+    _, expected_flip, _ = flip_evaluator.evaluate(r, t, "HDR")
+    assert metrics.flip(r, t) == pytest.approx(expected_flip, rel=1e-5)
+    _, expected_ldr, _ = flip_evaluator.evaluate(srgb(r), srgb(t), "LDR")
+    assert metrics.flip_ldr(r, t) == pytest.approx(expected_ldr, rel=1e-5)
+
+
+def test_delta_e2000_white_against_black_is_100():
+    # CIEDE2000 with only a lightness difference ΔL* = 100 around L̄ = 50: S_L = 1, ΔE00 = 100
+    assert metrics.delta_e2000(const(1.0), const(0.0)) == pytest.approx(100.0, abs=1e-3)
+
+
+def test_flip_survives_degenerate_references():
+    black = const(0.0)
+    with pytest.raises(InputError, match="black"):
+        metrics.flip(black, const(0.1))
+    mostly_black = const(0.0, 32, 32)
+    mostly_black[:4, :4] = 1.0                      # median luminance 0
+    value = metrics.flip(mostly_black, mostly_black * 0.5)
+    assert 0.0 < value < 1.0
+
+
+@pytest.mark.parametrize("make, message", [
+    (lambda: (const(0.5, 16, 16), const(0.5, 16, 8)), "sizes differ"),
+    (lambda: (const(0.5), np.where(np.arange(16 * 16 * 3).reshape(16, 16, 3) == 40, np.nan,
+                                   0.5).astype(np.float32)), "1 pixel.*NaN"),
+    (lambda: (const(-0.5), const(0.5)), "negative"),
+])
+def test_bad_pairs_are_refused(make, message):
+    r, t = make()
+    with pytest.raises(InputError, match=message):
+        metrics.compute(r, t, ["mse"])
+
+
+def test_unknown_metric_names_the_valid_ones():
+    with pytest.raises(InputError, match="unknown metric nope.*valid: mse"):
+        metrics.parse_names("mse,nope")
