@@ -103,7 +103,7 @@ class Phong(mi.BSDF):
         self.name = props.id() or "phong"
         self.m_diffuse = props.get_texture("diffuse_reflectance", 0.5)
         self.m_specular = props.get_texture("specular_reflectance", 0.2)
-        if props.has_property("ambient_reflectance"):
+        if "ambient_reflectance" in props:
             self.m_ambient = props.get_texture("ambient_reflectance", 0.5)
         else:
             self.m_ambient = None

@@ -29,7 +29,13 @@ COMMON = (
 )
 
 
+def ref(name: str) -> dict:
+    return {"type": "ref", "id": name}
+
+
 def _box(p, light: dict) -> dict:
+    """The box with ``light``; materials are named (white, red, green, box) so that
+    ``mi.traverse`` keys stay stable even when Mitsuba merges shapes that share one."""
     kind = p["material"]
     scale = p["wall_albedo"]
     white = [min(1.0, c * scale) for c in WHITE]
@@ -38,8 +44,8 @@ def _box(p, light: dict) -> dict:
     walls = {
         "white": material(kind, white), "red": material(kind, [min(1.0, c * scale) for c in RED]),
         "green": material(kind, [min(1.0, c * scale) for c in GREEN]),
+        "box": box_bsdf,
     }
-    ref = lambda name: {"type": "ref", "id": name}  # noqa: E731
     return {
         "type": "scene",
         **walls,
@@ -49,10 +55,10 @@ def _box(p, light: dict) -> dict:
         "back": rectangle(T().translate([0, 0, -1]), ref("white")),
         "red-wall": rectangle(T().translate([-1, 0, 0]).rotate([0, 1, 0], 90), ref("red")),
         "green-wall": rectangle(T().translate([1, 0, 0]).rotate([0, 1, 0], -90), ref("green")),
-        "large-box": {"type": "cube", "bsdf": box_bsdf,
+        "large-box": {"type": "cube", "bsdf": ref("box"),
                       "to_world": T().translate([-0.33, -0.4, -0.28]).rotate([0, 1, 0], 18.25)
                       .scale([0.3, 0.61, 0.3])},
-        "small-box": {"type": "cube", "bsdf": box_bsdf,
+        "small-box": {"type": "cube", "bsdf": ref("box"),
                       "to_world": T().translate([0.335, -0.7, 0.38]).rotate([0, 1, 0], -17)
                       .scale([0.3, 0.3, 0.3])},
         **light,

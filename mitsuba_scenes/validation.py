@@ -51,7 +51,7 @@ LIT_PLANE_PARAMETERS = (
     Parameter("height", 1.0, "height h of the light above the plane", low=0.01, high=100.0),
     Parameter("light_x", 0.3, "x of the light", low=-10.0, high=10.0),
     Parameter("light_y", -0.2, "y of the light", low=-10.0, high=10.0),
-    Parameter("extent", 1.0, "half size of the visible square of the plane", low=0.01, high=100.0),
+    Parameter("extent", 1.0, "half size of the visible square of the plane", low=1e-4, high=100.0),
 )
 
 
@@ -87,8 +87,8 @@ def pixel_positions(resolution, extent, subsamples: int = 1):
     offsets = (np.arange(subsamples) + 0.5) / subsamples
     u = (np.arange(width)[:, None] + offsets[None, :]).reshape(-1) / width      # 0..1, left to right
     v = (np.arange(height)[:, None] + offsets[None, :]).reshape(-1) / height    # 0..1, top to bottom
-    # Mitsuba's camera: image left is world +x when looking down -z with up = +y.
-    x = (1.0 - 2.0 * u) * extent * width / short
+    # Looking down -z with up = +y, image right is world +x and image top is world +y.
+    x = (2.0 * u - 1.0) * extent * width / short
     y = (1.0 - 2.0 * v) * extent * height / short
     xs = x.reshape(width, subsamples)
     ys = y.reshape(height, subsamples)
