@@ -8,8 +8,9 @@
 
 import local_shading  # noqa: F401  (backend and plugins before any scene is built)
 
-from . import cornell, validation  # noqa: F401  (register the scenes)
+from . import cornell, lighting, objects, transport, validation  # noqa: F401  (register the scenes)
 from .registry import SCENES, Parameter, build, get, parse_resolution, validate
+from .phongify import phongify
 from .user import load
 
 
@@ -30,4 +31,4 @@ def describe(name: str) -> dict:
     }
 
 
-__all__ = ["load", "names", "describe", "build", "validate", "get", "parse_resolution", "Parameter", "SCENES"]
+__all__ = ["load", "phongify", "names", "describe", "build", "validate", "get", "parse_resolution", "Parameter", "SCENES"]

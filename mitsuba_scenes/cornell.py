@@ -84,7 +84,7 @@ def cornell_box(**p):
        "The classic local-illumination look: hard shadows, a black ceiling, walls lit only "
        "where the light sees them. The path tracer fills the same box with bounced light.",
        ("point lights", "1/d² falloff", "hard shadows", "indirect light"),
-       COMMON + (Parameter("light_height", 0.9, "height of the point light", low=-0.95, high=0.99),
+       COMMON + (Parameter("light_height", 0.5, "height of the point light", low=-0.95, high=0.99),
                  Parameter("intensity", 1.0, "scale of the light's intensity (W/sr)", low=0.0,
                            high=1000.0)))
 def cornell_box_point(**p):

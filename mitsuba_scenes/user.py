@@ -26,17 +26,25 @@ def _one_line(path: Path, exc: BaseException) -> str:
     return f"{where}: {message[:300]}"
 
 
-def load(path, **params) -> "mi.Scene":
-    """Load the Mitsuba 3 XML scene at ``path`` with ``$param`` overrides; returns an ``mi.Scene``."""
+def load(path, phongify: bool = False, **params) -> "mi.Scene":
+    """Load the Mitsuba 3 XML scene at ``path`` with ``$param`` overrides; returns an ``mi.Scene``.
+
+    With ``phongify``, its materials are first replaced by the closest ``phong``
+    (:mod:`mitsuba_scenes.phongify`)."""
     path = Path(path)
     if not path.is_file():
         raise InputError(f"{path}: no such scene file")
+    if isinstance(phongify, str):
+        phongify = phongify.lower() in ("1", "true", "yes")
     overrides = {k: (" ".join(map(str, v)) if isinstance(v, (list, tuple)) else str(v))
                  for k, v in params.items()}
-    resolver = mi.Thread.thread().file_resolver()
+    resolver = mi.file_resolver()
     folder = str(path.resolve().parent)
     resolver.prepend(folder)
     try:
+        if phongify:
+            from .phongify import phongify_xml
+            return mi.load_string(phongify_xml(path).scene, **overrides)
         return mi.load_file(str(path), **overrides)
     except Exception as exc:
         raise InputError(_one_line(path, exc)) from None

@@ -1,0 +1,224 @@
+"""``phongify``: turn a user's materials into the closest ``phong``, so local and global share one.
+
+=================  =============================================================================
+Mitsuba BSDF       becomes
+=================  =============================================================================
+``diffuse``        phong, k_d = reflectance, k_s = 0
+``plastic``        phong, k_d = diffuse_reflectance · (1 − F0), k_s = F0 · specular_reflectance,
+                   n = 1000 (a smooth coat)
+``roughplastic``   as plastic, with n = 2/α² − 2 (the Phong exponent whose lobe matches a
+                   Beckmann lobe of roughness α: Walter et al., EGSR 2007, eq. 30)
+``roughconductor`` phong, k_d = 0, k_s = 0.9 · specular_reflectance (a generic metal), n from α
+``twosided``       its nested BSDF is converted, the wrapper kept
+``conductor``,     kept: perfectly specular, so Whitted ray tracing still sees them
+``dielectric``,
+``thindielectric``
+anything else      kept, and listed as having no phong equivalent
+=================  =============================================================================
+
+F0 = ((η_int − η_ext)/(η_int + η_ext))², the Fresnel reflectance at normal incidence; plastic's
+default η_int = 1.49 gives F0 ≈ 0.039.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+from local_shading.errors import InputError
+
+KEPT = ("conductor", "dielectric", "thindielectric")
+CONVERTED = ("diffuse", "plastic", "roughplastic", "roughconductor")
+SMOOTH_EXPONENT = 1000.0
+
+
+@dataclasses.dataclass
+class Phongified:
+    scene: object                   # the converted dict, or the converted XML text
+    converted: list                 # "where: from -> phong(...)"
+    kept: list                      # "where: type (why)"
+
+
+def exponent_from_alpha(alpha: float) -> float:
+    """Phong exponent n = 2/α² − 2 equivalent to Beckmann roughness α (≥ 1, capped at 10000)."""
+    if alpha <= 0:
+        return SMOOTH_EXPONENT
+    return float(min(10000.0, max(1.0, 2.0 / alpha ** 2 - 2.0)))
+
+
+def fresnel_f0(int_ior: float = 1.49, ext_ior: float = 1.000277) -> float:
+    return ((int_ior - ext_ior) / (int_ior + ext_ior)) ** 2
+
+
+def _number(value, default):
+    if value is None:
+        return default
+    if isinstance(value, dict) and value.get("type") in ("rgb", "spectrum"):
+        v = value.get("value", default)
+        return sum(v) / len(v) if isinstance(v, (list, tuple)) else float(v)
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        return default
+
+
+def _scaled(texture, factor):
+    """A reflectance scaled by ``factor``: numbers and rgb values are scaled, textures kept."""
+    if isinstance(texture, (int, float)):
+        return float(texture) * factor
+    if isinstance(texture, dict) and texture.get("type") == "rgb":
+        value = texture["value"]
+        value = [v * factor for v in value] if isinstance(value, (list, tuple)) else value * factor
+        return {"type": "rgb", "value": value}
+    return texture
+
+
+def _ior(value, default):
+    return value if isinstance(value, (int, float)) else default
+
+
+def convert_bsdf(bsdf: dict, where: str, converted: list, kept: list) -> dict:
+    """The phong equivalent of one BSDF dict (or the BSDF itself when it is kept)."""
+    kind = bsdf.get("type")
+    if kind == "twosided":
+        inner_key = next((k for k, v in bsdf.items() if isinstance(v, dict) and "type" in v), None)
+        if inner_key is None:
+            kept.append(f"{where}: twosided (no nested BSDF)")
+            return bsdf
+        return {**bsdf, inner_key: convert_bsdf(bsdf[inner_key], f"{where}/{inner_key}", converted, kept)}
+    if kind == "diffuse":
+        result = {"type": "phong", "diffuse_reflectance": bsdf.get("reflectance", 0.5),
+                  "specular_reflectance": 0.0}
+    elif kind in ("plastic", "roughplastic"):
+        f0 = fresnel_f0(_ior(bsdf.get("int_ior"), 1.49), _ior(bsdf.get("ext_ior"), 1.000277))
+        ks = min(1.0, f0 * _number(bsdf.get("specular_reflectance"), 1.0))
+        n = SMOOTH_EXPONENT if kind == "plastic" else exponent_from_alpha(_number(bsdf.get("alpha"), 0.1))
+        result = {"type": "phong", "diffuse_reflectance": _scaled(bsdf.get("diffuse_reflectance", 0.5), 1 - ks),
+                  "specular_reflectance": ks, "exponent": n}
+    elif kind == "roughconductor":
+        ks = min(1.0, 0.9 * _number(bsdf.get("specular_reflectance"), 1.0))
+        result = {"type": "phong", "diffuse_reflectance": 0.0, "specular_reflectance": ks,
+                  "exponent": exponent_from_alpha(_number(bsdf.get("alpha"), 0.1))}
+    elif kind in KEPT:
+        kept.append(f"{where}: {kind} (perfectly specular: Whitted ray tracing follows it)")
+        return bsdf
+    else:
+        kept.append(f"{where}: {kind} (no phong equivalent)")
+        return bsdf
+    if "id" in bsdf:
+        result["id"] = bsdf["id"]
+    converted.append(f"{where}: {kind} -> phong(k_s={_number(result['specular_reflectance'], 0):.3g}, "
+                     f"n={result.get('exponent', 30):g})")
+    return result
+
+
+BSDF_TYPES = CONVERTED + KEPT + ("twosided", "principled", "blendbsdf", "mask", "bumpmap", "normalmap",
+                                 "roughdielectric", "hair", "measured", "null", "pplastic")
+
+
+def _walk(node, where, converted, kept):
+    if isinstance(node, dict):
+        if node.get("type") in BSDF_TYPES:
+            return convert_bsdf(node, where, converted, kept)
+        return {k: _walk(v, f"{where}/{k}" if where else k, converted, kept) for k, v in node.items()}
+    return node
+
+
+def phongify_dict(scene: dict) -> Phongified:
+    converted, kept = [], []
+    return Phongified(_walk(copy.copy(scene), "", converted, kept), converted, kept)
+
+
+# -- XML files ------------------------------------------------------------------------------
+
+def _xml_value(element, name):
+    for child in element:
+        if child.get("name") == name:
+            if child.tag in ("float", "integer"):
+                return float(child.get("value"))
+            if child.tag in ("rgb", "spectrum"):
+                values = [float(v) for v in child.get("value").replace(",", " ").split()]
+                return sum(values) / len(values)
+            return child
+    return None
+
+
+def _convert_xml_bsdf(element, where, converted, kept):
+    kind = element.get("type")
+    if kind == "twosided":
+        for child in element:
+            if child.tag == "bsdf":
+                _convert_xml_bsdf(child, f"{where}/twosided", converted, kept)
+        return
+    if kind in KEPT:
+        kept.append(f"{where}: {kind} (perfectly specular: Whitted ray tracing follows it)")
+        return
+    if kind not in CONVERTED:
+        kept.append(f"{where}: {kind} (no phong equivalent)")
+        return
+    diffuse_name = {"diffuse": "reflectance"}.get(kind, "diffuse_reflectance")
+    diffuse = None
+    for child in element:
+        if child.get("name") == diffuse_name:
+            diffuse = child
+    if kind == "diffuse":
+        ks, n = 0.0, 30.0
+    elif kind == "roughconductor":
+        alpha = _xml_value(element, "alpha")
+        ks, n = 0.9, exponent_from_alpha(alpha if isinstance(alpha, float) else 0.1)
+        diffuse = None
+    else:
+        int_ior = _xml_value(element, "int_ior")
+        f0 = fresnel_f0(int_ior if isinstance(int_ior, float) else 1.49)
+        spec = _xml_value(element, "specular_reflectance")
+        ks = min(1.0, f0 * (spec if isinstance(spec, float) else 1.0))
+        alpha = _xml_value(element, "alpha")
+        n = SMOOTH_EXPONENT if kind == "plastic" else exponent_from_alpha(alpha if isinstance(alpha, float) else 0.1)
+    for child in list(element):
+        element.remove(child)
+    element.set("type", "phong")
+    if diffuse is not None:
+        diffuse.set("name", "diffuse_reflectance")
+        if diffuse.tag in ("rgb", "float") and ks > 0:
+            try:
+                values = [float(v) * (1 - ks) for v in diffuse.get("value").replace(",", " ").split()]
+                diffuse.set("value", ", ".join(f"{v:g}" for v in values))
+            except ValueError:
+                pass   # a $parameter: left as it is (phong's energy check still applies at load)
+        element.append(diffuse)
+    else:
+        ET.SubElement(element, "float", name="diffuse_reflectance", value="0" if kind == "roughconductor" else "0.5")
+    ET.SubElement(element, "float", name="specular_reflectance", value=f"{ks:g}")
+    ET.SubElement(element, "float", name="exponent", value=f"{n:g}")
+    converted.append(f"{where}: {kind} -> phong(k_s={ks:.3g}, n={n:g})")
+
+
+def phongify_xml(path) -> Phongified:
+    path = Path(path)
+    try:
+        tree = ET.parse(path)
+    except ET.ParseError as exc:
+        raise InputError(f"{path}: malformed XML ({exc})") from None
+    except OSError as exc:
+        raise InputError(f"{path}: {exc.strerror}") from None
+    converted, kept = [], []
+    nested = {child for parent in tree.getroot().iter("bsdf") for child in parent if child.tag == "bsdf"}
+    for element in tree.getroot().iter("bsdf"):
+        if element in nested or element.get("type") == "phong":
+            continue          # a twosided converts its own nested BSDF
+        label = element.get("id") or element.get("name") or element.get("type")
+        _convert_xml_bsdf(element, label, converted, kept)
+    return Phongified(ET.tostring(tree.getroot(), encoding="unicode"), converted, kept)
+
+
+def phongify(scene) -> Phongified:
+    """Replace each diffuse / plastic / roughplastic / roughconductor BSDF by the closest phong.
+
+    ``scene``: a Mitsuba scene dict, or the path of a Mitsuba 3 XML file.
+    Returns a :class:`Phongified`: the converted dict (or XML text) and the lists of
+    what was converted and what was kept."""
+    if isinstance(scene, dict):
+        return phongify_dict(scene)
+    return phongify_xml(scene)
