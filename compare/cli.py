@@ -22,6 +22,8 @@ EPILOG = textwrap.dedent("""\
       lightgap scenes                              list the teaching scenes
       lightgap compare cornell-box                 local vs global, table + images in reports/cornell-box/
       lightgap compare cornell-box --res 64 --spp 4 --ref-spp 64 --json
+      lightgap render cornell-box --method local:shading=flat -o flat.exr
+      lightgap diff reports/cornell-box/reference.exr flat.exr --map err.png
       lightgap report                              the main comparison report (what `make report` runs)
 """)
 
@@ -86,6 +88,32 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("name", nargs="?", help="scene to describe")
     p.add_argument("--json", action="store_true", help="print JSON")
 
+    p = sub.add_parser("render", help="render one scene with one method to an EXR (and PNG) file",
+                       formatter_class=argparse.RawDescriptionHelpFormatter,
+                       epilog="examples:\n  lightgap render cornell-box --method local:shading=flat -o flat.exr\n"
+                              "  lightgap render my_scene.xml --method path --spp 256 -o ref.exr\n")
+    _common(p)
+    p.add_argument("scene", help="scene name or Mitsuba XML file")
+    p.add_argument("--method", default="local", help="method (default: local)")
+    p.add_argument("--spp", default="16", help="samples per pixel (default 16)")
+    p.add_argument("--seed", default="0", help="random seed (default 0)")
+    p.add_argument("--res", help="resolution N or WxH (default: the scene's)")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", help="scene parameter, repeatable")
+    p.add_argument("--cache", metavar="DIR", help="render cache folder")
+    p.add_argument("-o", "--output", required=True, help="output .exr (a .png preview is written beside it)")
+
+    p = sub.add_parser("diff", help="compare two images you already have (EXR or PNG)",
+                       formatter_class=argparse.RawDescriptionHelpFormatter,
+                       epilog="examples:\n  lightgap diff reference.exr test.exr\n"
+                              "  lightgap diff ref.exr test.exr --metrics all --map err.png --json\n")
+    _common(p)
+    p.add_argument("reference")
+    p.add_argument("test")
+    p.add_argument("--metrics", default=",".join(_default_metrics()), help="comma-separated metrics, or 'all'")
+    p.add_argument("--epsilon", type=float, default=0.01, help="ε of relMSE and MAPE (default 0.01)")
+    p.add_argument("--map", metavar="PNG", help="write error maps; PNG names the signed map, the others go beside it")
+    p.add_argument("--json", action="store_true", help="print JSON")
+
     p = sub.add_parser("cache", help="show or clear the render cache")
     _common(p)
     p.add_argument("action", choices=["info", "clear"])
@@ -96,8 +124,10 @@ def build_parser() -> argparse.ArgumentParser:
 def _compare_arguments(p, scene=True, res=None, spp=16, ref_spp=256):
     if scene:
         p.add_argument("scene", help="scene name (see `lightgap scenes`) or a Mitsuba XML file")
-    p.add_argument("--methods", default="direct",
-                   help="comma-separated methods to compare with the reference (default: direct)")
+    p.add_argument("--methods", default="local,path",
+                   help="comma-separated methods to compare with the reference (default: local,path); "
+                        "local[:shading=flat|gouraud,ambient=X,shadows=false], whitted, direct, path, "
+                        "ptracer, depth:K")
     p.add_argument("--spp", default=str(spp), help=f"samples per pixel of the methods (default {spp})")
     p.add_argument("--ref-spp", default=str(ref_spp),
                    help=f"samples per pixel of the path-traced reference (default {ref_spp})")
@@ -114,7 +144,8 @@ def _compare_arguments(p, scene=True, res=None, spp=16, ref_spp=256):
 
 
 def _default_metrics():
-    return ("mse", "relmse", "psnr", "missing_energy")
+    from .metrics import DEFAULT_METRICS
+    return DEFAULT_METRICS
 
 
 # -- commands ---------------------------------------------------------------------
@@ -171,7 +202,7 @@ def cmd_compare(args, console, scene=None) -> int:
                             seed=args.seed, metrics=args.metrics, epsilon=args.epsilon,
                             store=Store(args.cache), out_dir=out, progress=console.info, **params)
     if args.json:
-        print(json.dumps(_finite(result.as_dict()), indent=1))
+        print(json.dumps(comparison.json_safe(result.as_dict()), indent=1))
     else:
         print(format_table(result))
         console.info(f"wrote {len(result.files)} files to {out}/")
@@ -188,9 +219,18 @@ def format_table(result) -> str:
     body = [[r["method"], r["side"], str(r["spp"]), f"{r['seconds']:.3f}"]
             + [_number(r[m]) for m in metric_names] for r in rows]
     widths = [max(len(h), *(len(b[i]) for b in body)) for i, h in enumerate(header)]
-    lines = [f"scene {result.scene.label}; reference: path, {result.reference.spp} spp"]
+    noise = result.reference_noise
+    lines = [f"scene {result.scene.label}; reference: path, {result.reference.spp} spp "
+             f"(its own noise: mse {noise['mse']:.3g}, relmse {noise['relmse']:.3g})"]
     lines.append("  ".join(h.ljust(w) for h, w in zip(header, widths)))
     lines += ["  ".join(c.ljust(w) for c, w in zip(b, widths)) for b in body]
+    for r in rows:
+        if r.get("within_reference_noise"):
+            lines.append(f"note: {r['method']} differs from the reference by less than the reference's own noise")
+    if result.ambient_fit:
+        fit = result.ambient_fit
+        rest = ", ".join(f"{m} {_number(fit[m])}" for m in metric_names if m in fit)
+        lines.append(f"best ambient for local: I_a = {fit['ambient']:.4g} (least squares); then {rest}")
     return "\n".join(lines)
 
 
@@ -200,17 +240,6 @@ def _number(value) -> str:
             return "inf"
         return f"{value:.4g}"
     return str(value)
-
-
-def _finite(obj):
-    """JSON-safe copy: ±inf and NaN become the strings "inf", "-inf", "nan"."""
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return str(obj)
-    if isinstance(obj, dict):
-        return {k: _finite(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_finite(v) for v in obj]
-    return obj
 
 
 def cmd_report(args, console) -> int:
@@ -251,8 +280,52 @@ def cmd_cache(args, console) -> int:
     return 0
 
 
+def cmd_render(args, console) -> int:
+    from pathlib import Path
+    from .comparison import check_output_dir
+    from .images import write_exr, write_png
+    from .store import Store
+    output = Path(args.output)
+    if output.suffix.lower() != ".exr":
+        raise UsageError(f"-o must name an .exr file, got '{output}'")
+    check_output_dir(output.parent if str(output.parent) else ".")
+    params = _scene_params(args.set)
+    if args.res is not None:
+        params["resolution"] = args.res
+    result = Store(args.cache).render(args.scene, args.method, args.spp, args.seed, **params)
+    write_exr(output, result.image)
+    write_png(output.with_suffix(".png"), result.image)
+    console.info(f"wrote {output} and {output.with_suffix('.png')} "
+                 f"({result.resolution[0]}x{result.resolution[1]}, {result.spp} spp, {result.seconds:.2f} s)")
+    return 0
+
+
+def cmd_diff(args, console) -> int:
+    from pathlib import Path
+    from . import maps, metrics
+    from .comparison import json_safe
+    from .images import read_image
+    reference, test = read_image(args.reference), read_image(args.test)
+    values = metrics.compute(reference, test, args.metrics, epsilon=args.epsilon)
+    if args.map:
+        target = Path(args.map)
+        written = maps.write_maps(target.parent, reference, test, target.stem, args.epsilon)
+        signed = target.parent / f"{target.stem}.signed.png"
+        if target.suffix.lower() == ".png" and signed != target:
+            os.replace(signed, target)
+        console.info(f"wrote {len(written)} map files beside {target}")
+    if args.json:
+        print(json.dumps(json_safe({"reference": args.reference, "test": args.test,
+                                    "relmse_epsilon": args.epsilon, **values}), indent=1))
+    else:
+        for name, value in values.items():
+            label = f"relmse(ε={args.epsilon:g})" if name == "relmse" else name
+            print(f"{label:<16} {_number(value)}")
+    return 0
+
+
 COMMANDS = {"doctor": cmd_doctor, "compare": cmd_compare, "report": cmd_report,
-            "scenes": cmd_scenes, "cache": cmd_cache}
+            "scenes": cmd_scenes, "render": cmd_render, "diff": cmd_diff, "cache": cmd_cache}
 
 
 def main(argv=None) -> int:

@@ -1,22 +1,31 @@
-"""One scene, several methods, one reference: renders, metric rows and files.
+"""One scene, several methods, one reference: renders, metric rows, maps and files.
 
-``run(scene, methods, ...)`` renders the reference (Mitsuba's ``path`` at
-``ref_spp``, through the store so it is rendered once and reused), renders each
-method, and computes the metrics of each against the reference. With
-``out_dir`` it writes ``reference.exr``/``.png``, one EXR and PNG per method and
-``metrics.json`` there.
+``run(scene, methods, ...)`` renders the reference — Mitsuba's ``path`` at ``ref_spp``,
+as the mean of two independent halves so that its own noise is known — through the
+store (rendered once, reused), renders each method, and computes every metric of each
+against the reference, with a ± (half the spread against the two halves) and a flag
+when the difference is within the reference's own noise. With ``out_dir`` it writes
+there: ``reference.exr/.png``, per method ``SLUG.exr/.png`` and error maps
+(``SLUG.signed/.abs/.rel/.flip.png`` + EXR), ``indirect.exr/.png`` (reference − the
+first local method: the light local illumination misses) and ``metrics.json``.
+When a ``local`` method is compared, the ambient radiance that best fakes the missing
+light is fitted (:func:`compare.analysis.fit_ambient`) and reported with the error left.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import os
 import tempfile
 from pathlib import Path
 
+import numpy as np
+
 from local_shading.errors import InputError
 
+from . import analysis, maps
 from . import metrics as metrics_mod
 from . import methods as methods_mod
 from .images import write_exr, write_png
@@ -32,16 +41,18 @@ class Comparison:
     scene: SceneSpec
     reference: Render
     renders: dict          # method label -> Render
-    rows: list             # one dict per method: method, side, spp, seconds, metrics...
+    rows: list             # one dict per method: method, side, spp, seconds, metrics, "±", ...
     epsilon: float
+    reference_noise: dict
+    ambient_fit: dict | None
     files: list
 
     def as_dict(self) -> dict:
-        return {"scene": self.scene.as_dict(), "reference": {
-                    "method": self.reference.provenance["method_label"], "spp": self.reference.spp,
-                    "seed": self.reference.seed, "seconds": self.reference.seconds},
-                "relmse_epsilon": self.epsilon, "rows": self.rows,
-                "provenance": self.reference.provenance}
+        return {"scene": self.scene.as_dict(),
+                "reference": {"method": REFERENCE_METHOD, "spp": self.reference.spp,
+                              "seconds": self.reference.seconds, "noise": self.reference_noise},
+                "relmse_epsilon": self.epsilon, "rows": self.rows, "ambient_fit": self.ambient_fit,
+                "provenance": self.reference.provenance, "files": [os.path.basename(f) for f in self.files]}
 
 
 def check_output_dir(out_dir) -> Path:
@@ -57,15 +68,27 @@ def check_output_dir(out_dir) -> Path:
     return out
 
 
-def run(scene, methods=("direct",), spp: int = 16, ref_spp: int = 256, seed: int = 0,
+def reference(store: Store, spec: SceneSpec, ref_spp: int, seed: int):
+    """The reference as the mean of two independent half-spp path renders: (Render, half_a, half_b)."""
+    half = max(1, ref_spp // 2)
+    a = store.render(spec, REFERENCE_METHOD, half, seed + REFERENCE_SEED_OFFSET)
+    b = store.render(spec, REFERENCE_METHOD, half, seed + 2 * REFERENCE_SEED_OFFSET)
+    image = ((a.image.astype(np.float64) + b.image) / 2.0).astype(np.float32)
+    provenance = {**a.provenance, "spp": 2 * half, "seeds": [a.seed, b.seed]}
+    return Render(image, {}, a.seconds + b.seconds, 2 * half, a.seed, provenance), a.image, b.image
+
+
+def run(scene, methods=("local", "path"), spp: int = 16, ref_spp: int = 256, seed: int = 0,
         resolution=None, metrics=metrics_mod.DEFAULT_METRICS, store: Store | None = None,
         out_dir=None, epsilon: float = metrics_mod.RELMSE_EPSILON, progress=None,
-        **scene_params) -> Comparison:
+        write_error_maps: bool = True, fit_ambient: bool = True, **scene_params) -> Comparison:
     """Compare ``methods`` against the path-traced reference on ``scene``; see the module doc."""
     if resolution is not None:
         scene_params["resolution"] = resolution
     spec = SceneSpec.of(scene, **scene_params)
     methods = methods_mod.parse_list(methods)
+    if not methods:
+        raise InputError("no method to compare")
     names = metrics_mod.parse_names(metrics)
     spp, ref_spp, seed = check_spp(spp), check_spp(ref_spp), check_seed(seed)
     if not epsilon > 0:
@@ -74,35 +97,70 @@ def run(scene, methods=("direct",), spp: int = 16, ref_spp: int = 256, seed: int
     store = store or Store()
     say = progress or (lambda message: None)
 
-    say(f"reference: {REFERENCE_METHOD} at {ref_spp} spp")
-    reference = store.render(spec, REFERENCE_METHOD, ref_spp, seed + REFERENCE_SEED_OFFSET)
+    say(f"reference: {REFERENCE_METHOD} at {ref_spp} spp (two halves)")
+    ref, half_a, half_b = reference(store, spec, ref_spp, seed)
+    noise = analysis.reference_noise(half_a, half_b)
     renders, rows = {}, []
     for method in methods:
         say(f"{method.label} at {spp} spp")
         result = store.render(spec, method, spp, seed)
         renders[method.label] = result
-        values = metrics_mod.compute(reference.image, result.image, names, epsilon=epsilon)
-        rows.append({"method": method.label, "side": method.side, "spp": result.spp,
-                     "seconds": result.seconds, **values})
+        values = metrics_mod.compute(ref.image, result.image, names, epsilon=epsilon)
+        row = {"method": method.label, "side": method.side, "spp": result.spp,
+               "seconds": result.seconds, **values,
+               "±": analysis.plus_minus(result.image, half_a, half_b, names, epsilon)}
+        if "mse" in values:
+            row["within_reference_noise"] = bool(values["mse"] <= 3.0 * noise["mse"])
+        rows.append(row)
+
+    local_methods = [m for m in methods if m.side == "local"]
+    ambient = None
+    if fit_ambient and any(m.name == "local" for m in methods):
+        say("ambient fit: local with the ambient AOV")
+        base = next(m for m in methods if m.name == "local")
+        options = {k: v for k, v in base.options if k != "ambient"}
+        aov_method = methods_mod.parse({"name": "local", **options, "aovs": "ambient"})
+        with_aov = store.render(spec, aov_method, spp, seed)
+        aov = np.stack([with_aov.aovs[f"ambient.{c}"] for c in "RGB"], axis=2)
+        fit = analysis.fit_ambient(ref.image, with_aov.image, aov)
+        ambient = {"method": aov_method.label, "ambient": fit["ambient"],
+                   **metrics_mod.compute(ref.image, fit["image"], names, epsilon=epsilon)}
+        renders["local+fitted ambient"] = Render(fit["image"], {}, with_aov.seconds, spp, seed,
+                                                 with_aov.provenance)
 
     files = []
     if out is not None:
-        files += [write_exr(out / "reference.exr", reference.image),
-                  write_png(out / "reference.png", reference.image)]
+        say(f"writing images and maps to {out}/")
+        files += [write_exr(out / "reference.exr", ref.image), write_png(out / "reference.png", ref.image)]
         for method in methods:
             image = renders[method.label].image
             files += [write_exr(out / f"{method.slug}.exr", image), write_png(out / f"{method.slug}.png", image)]
-    comparison = Comparison(spec, reference, renders, rows, epsilon, [str(f) for f in files])
+            if write_error_maps:
+                files += maps.write_maps(out, ref.image, image, method.slug, epsilon)
+        if local_methods:
+            files += maps.write_indirect(out, ref.image, renders[local_methods[0].label].image)
+        if ambient is not None:
+            files += [write_png(out / "local_fitted_ambient.png", renders["local+fitted ambient"].image)]
+    comparison = Comparison(spec, ref, renders, rows, epsilon, noise, ambient, [str(f) for f in files])
     if out is not None:
         path = out / "metrics.json"
-        tmp = path.with_name(".metrics.json.tmp")
-        tmp.write_text(json.dumps(comparison.as_dict(), indent=1, default=_json_default))
+        fd, tmp = tempfile.mkstemp(dir=out, prefix=".metrics.json.")
+        with os.fdopen(fd, "w") as f:
+            json.dump(json_safe(comparison.as_dict()), f, indent=1)
         os.replace(tmp, path)
         comparison.files.append(str(path))
     return comparison
 
 
-def _json_default(value):
-    if isinstance(value, float):
-        return str(value)
-    return str(value)
+def json_safe(obj):
+    """A JSON-safe copy: ±inf and NaN become the strings "inf", "-inf", "nan"; numpy scalars floats."""
+    if isinstance(obj, (float, np.floating)):
+        value = float(obj)
+        return value if math.isfinite(value) else str(value)
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, dict):
+        return {k: json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [json_safe(v) for v in obj]
+    return obj

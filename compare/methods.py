@@ -20,12 +20,13 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 
 from local_shading.errors import InputError
 
-# option name -> (integrator parameter, type); None for the integrator's own name
+# method name -> (integrator type, side, {option: type}, default options)
 _LOCAL_OPTIONS = {"shading": str, "shadows": bool, "ambient": float, "light_samples": int,
-                  "specular_depth": int, "hide_emitters": bool}
+                  "specular_depth": int, "hide_emitters": bool, "aovs": str}
 _SPECS = {
     "local": ("local", "local", _LOCAL_OPTIONS, {}),
     "whitted": ("local", "local", _LOCAL_OPTIONS, {"specular_depth": 8}),
@@ -48,12 +49,20 @@ def _convert(method: str, key: str, value, kind):
         if text not in ("true", "false", "1", "0", "yes", "no", "on", "off"):
             raise InputError(f"method '{method}': option '{key}' must be true or false, got '{value}'")
         return text in ("true", "1", "yes", "on")
+    if kind is int:
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            number = float("nan")
+        if not number == int(number) if math.isfinite(number) else True:
+            raise InputError(f"method '{method}': option '{key}' must be a whole number, got '{value}'")
+        return int(number)
     try:
         converted = kind(value)
     except (TypeError, ValueError):
         raise InputError(f"method '{method}': option '{key}' must be {kind.__name__}, got '{value}'") from None
-    if kind is int and str(value).strip() not in (str(converted), f"+{converted}") and not isinstance(value, int):
-        raise InputError(f"method '{method}': option '{key}' must be a whole number, got '{value}'")
+    if kind is float and not math.isfinite(converted):
+        raise InputError(f"method '{method}': option '{key}' must be finite, got '{value}'")
     return converted
 
 

@@ -1,0 +1,113 @@
+"""Beyond one number: the reference's own noise, the bounce ladder, the ambient fit, convergence.
+
+- :func:`reference_noise`: how noisy the path-traced reference itself is, from two
+  independent halves, so a difference below it is reported as such.
+- :func:`bounce_ladder`: path tracing with max_depth 2, 3, ... until a bounce adds
+  under 1 % of the light: how much each bounce contributes.
+- :func:`fit_ambient`: the single ambient radiance I_a that makes ``local`` closest
+  to the reference (least squares, closed form from the ambient AOV), and the error
+  that remains: what the lecture's ambient term can and cannot fake.
+- :func:`convergence`: error against spp and seconds, with the fitted log-log slope
+  (−0.5 for RMSE of an unbiased estimator with independent samples).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from local_shading.errors import InputError
+
+from . import metrics as metrics_mod
+from .methods import parse
+from .render import SceneSpec
+
+
+def reference_noise(half_a: np.ndarray, half_b: np.ndarray, names=("mse", "relmse")) -> dict:
+    """Expected error of the reference (the mean of two independent halves) against the truth.
+
+    For two independent renders with per-pixel variance σ² each, E[MSE(a, b)] = 2σ², and
+    their mean has variance σ²/2: so the reference's own MSE is MSE(a, b)/4 (likewise
+    relMSE, to first order). Returns {metric: value}."""
+    out = {}
+    for name in names:
+        out[name] = metrics_mod.METRICS[name].function(half_a, half_b) / 4.0
+    return out
+
+
+def plus_minus(test: np.ndarray, half_a: np.ndarray, half_b: np.ndarray, names, epsilon) -> dict:
+    """± of each metric: half the spread between its values against the two reference halves."""
+    out = {}
+    for name in names:
+        a = metrics_mod.compute(half_a, test, [name], epsilon=epsilon)[name]
+        b = metrics_mod.compute(half_b, test, [name], epsilon=epsilon)[name]
+        out[name] = abs(a - b) / 2.0 if math.isfinite(a) and math.isfinite(b) else float("nan")
+    return out
+
+
+def bounce_ladder(store, scene, spp: int = 64, seed: int = 0, max_depth: int = 12,
+                  threshold: float = 0.01) -> list[dict]:
+    """Energy after each bounce: rows {depth, energy, added} for depth:2, depth:3, ...
+
+    ``energy`` is the image's total luminance; ``added`` the fraction of the previous
+    total that this bounce adds. Stops once ``added`` < ``threshold`` (or at max_depth)."""
+    spec = SceneSpec.of(scene)
+    rows, previous = [], None
+    for depth in range(2, max_depth + 1):
+        image = store.render(spec, f"depth:{depth}", spp, seed).image
+        energy = float(metrics_mod.luminance(image).sum())
+        added = None if previous is None or previous == 0 else energy / previous - 1.0
+        rows.append({"depth": depth, "energy": energy, "added": added})
+        if added is not None and added < threshold:
+            break
+        previous = energy
+    return rows
+
+
+def fit_ambient(reference: np.ndarray, local_image: np.ndarray, ambient_aov: np.ndarray,
+                per_channel: bool = False) -> dict:
+    """Least-squares ambient: I_a = <A, R − L0> / <A, A>, clipped at 0.
+
+    ``reference`` R and ``local_image`` L0 (rendered with ambient 0) are HxWx3;
+    ``ambient_aov`` A is the local integrator's ``ambient`` AOV (k_a per pixel, HxWx3),
+    so that L0 + I_a A is the local image with ambient I_a. Returns
+    {"ambient": I_a (float, or 3 floats with per_channel), "image": L0 + I_a A}."""
+    r, l0, _ = metrics_mod.check_pair(reference, local_image)
+    a = np.asarray(ambient_aov, dtype=np.float64)
+    if a.shape != r.shape:
+        raise InputError(f"ambient AOV is {a.shape}, images are {r.shape}")
+    residual = r.astype(np.float64) - l0
+    axes = (0, 1) if per_channel else None
+    denominator = np.sum(a * a, axis=axes)
+    if np.any(denominator == 0):
+        raise InputError("the ambient AOV is black: no visible surface has an ambient reflectance")
+    ambient = np.maximum(np.sum(a * residual, axis=axes) / denominator, 0.0)
+    image = (l0 + ambient * a).astype(np.float32)
+    return {"ambient": ambient.tolist() if per_channel else float(ambient), "image": image}
+
+
+def convergence(store, scene, method, reference: np.ndarray, spps=(1, 2, 4, 8, 16, 32),
+                seeds=(0, 1, 2), metric: str = "rmse") -> dict:
+    """Error against spp and seconds, averaged over ``seeds``; the fitted log-log slope.
+
+    Returns {"method", "metric", "rows": [{spp, seconds, error}], "slope_spp", "slope_seconds"}."""
+    spec = SceneSpec.of(scene)
+    method = parse(method)
+    rows = []
+    for spp in spps:
+        errors, seconds = [], []
+        for seed in seeds:
+            result = store.render(spec, method, spp, seed)
+            errors.append(metrics_mod.METRICS[metric].function(reference, result.image))
+            seconds.append(result.seconds)
+        rows.append({"spp": spp, "seconds": float(np.median(seconds)), "error": float(np.mean(errors))})
+
+    def slope(x, y):
+        x, y = np.log(np.asarray(x, float)), np.log(np.asarray(y, float))
+        ok = np.isfinite(x) & np.isfinite(y)
+        return float(np.polyfit(x[ok], y[ok], 1)[0]) if ok.sum() >= 2 else float("nan")
+
+    return {"method": method.label, "metric": metric, "rows": rows,
+            "slope_spp": slope([r["spp"] for r in rows], [r["error"] for r in rows]),
+            "slope_seconds": slope([max(r["seconds"], 1e-9) for r in rows], [r["error"] for r in rows])}

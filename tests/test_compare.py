@@ -1,0 +1,257 @@
+"""The comparison engine: methods, the store, the analyses, maps and the CLI around them."""
+
+import json
+import math
+
+import drjit as dr
+import numpy as np
+import pytest
+
+from compare import analysis, comparison, maps, methods, metrics, render
+from compare.cli import main
+from compare.images import read_exr, write_exr
+from compare.store import Store, render_key
+from compare.render import SceneSpec
+from local_shading.errors import InputError
+from stats import pixel_ztest
+
+
+# -- methods ----------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("text, integrator", [
+    ("local", {"type": "local"}),
+    ("local:shading=gouraud,ambient=0.1", {"type": "local", "shading": "gouraud", "ambient": 0.1}),
+    ("whitted", {"type": "local", "specular_depth": 8}),
+    ("direct", {"type": "direct", "emitter_samples": 1, "bsdf_samples": 1}),
+    ("path", {"type": "path", "max_depth": -1}),
+    ("ptracer", {"type": "ptracer", "max_depth": -1}),
+    ("depth:3", {"type": "path", "max_depth": 3}),
+])
+def test_method_specs_map_to_integrators(text, integrator):
+    method = methods.parse(text)
+    assert method.integrator() == integrator
+    assert methods.parse(method.label) == method                  # the label round-trips
+    assert methods.parse(method.as_dict()) == method              # and so does the dict form
+
+
+def test_method_lists_and_sides():
+    parsed = methods.parse_list("local:shading=flat,shadows=false,path,depth:2")
+    assert [m.label for m in parsed] == ["local:shading=flat,shadows=false", "path", "depth:2"]
+    assert [m.side for m in parsed] == ["local", "global", "global"]
+
+
+@pytest.mark.parametrize("text, message", [
+    ("magic", "unknown method 'magic'"), ("local:colour=red", "unknown option colour"),
+    ("depth:0", "K must be >= 1"), ("depth", "needs a depth"), ("local:ambient=lots", "must be float"),
+    ("path:max_depth=2.5", "whole number"), ("local:shadows=maybe", "true or false"),
+])
+def test_bad_methods(text, message):
+    with pytest.raises(InputError, match=message):
+        methods.parse(text)
+
+
+# -- rendering and the store -------------------------------------------------------------------
+
+def test_render_is_deterministic_and_carries_provenance():
+    a = render("cornell-box", "path", spp=4, seed=5, resolution=24)
+    b = render("cornell-box", "path", spp=4, seed=5, resolution=24)
+    c = render("cornell-box", "path", spp=4, seed=6, resolution=24)
+    assert a.image.dtype == np.float32 and a.image.shape == (24, 24, 3) and a.image.flags["C_CONTIGUOUS"]
+    assert np.array_equal(a.image.view(np.uint32), b.image.view(np.uint32))
+    assert not np.array_equal(a.image, c.image)
+    p = a.provenance
+    assert p["scene"]["name"] == "cornell-box" and p["method"] == {"name": "path"}
+    assert p["spp"] == 4 and p["seed"] == 5 and p["variant"] == "llvm_ad_rgb"
+    assert p["libllvm"] and p["versions"]["mitsuba"] and a.seconds > 0
+
+
+def test_store_hits_render_nothing(tmp_path):
+    store = Store(tmp_path)
+    first = store.render("cornell-box", "local", spp=2, seed=1, resolution=16)
+    with dr.scoped_set_flag(dr.JitFlag.KernelHistory, True):
+        again = store.render("cornell-box", "local", spp=2, seed=1, resolution=16)
+        history = dr.kernel_history()
+    assert store.hits == 1 and store.misses == 1
+    assert not [k for k in history if k["type"] == dr.KernelType.JIT]
+    assert np.array_equal(first.image, again.image) and again.provenance == first.provenance
+
+
+def test_the_key_changes_with_everything_that_changes_pixels():
+    spec = SceneSpec.of("cornell-box", resolution=16)
+    base = render_key(spec, "path", 4, 0)
+    assert base == render_key(SceneSpec.of("cornell-box", resolution=16), "path", 4, 0)
+    others = {render_key(SceneSpec.of("cornell-box", resolution=17), "path", 4, 0),
+              render_key(SceneSpec.of("cornell-box", resolution=16, wall_albedo=0.9), "path", 4, 0),
+              render_key(spec, "depth:3", 4, 0), render_key(spec, "path", 5, 0), render_key(spec, "path", 4, 1)}
+    assert base not in others and len(others) == 5
+
+
+def test_store_never_reads_back_a_partial_entry(tmp_path, monkeypatch):
+    store = Store(tmp_path)
+    spec = SceneSpec.of("lit-plane", resolution=8)
+    key = render_key(spec, "local", 1, 0)
+    result = render(spec, "local", 1, 0)
+
+    import compare.store as store_mod
+    real_dump = store_mod.json.dump
+
+    def killed(*args, **kwargs):
+        raise KeyboardInterrupt("killed between the EXR and its sidecar")
+    monkeypatch.setattr(store_mod.json, "dump", killed)
+    with pytest.raises(KeyboardInterrupt):
+        store.put(key, result)
+    monkeypatch.setattr(store_mod.json, "dump", real_dump)
+    assert store.get(key) is None                  # the EXR alone is not trusted
+
+    store.put(key, result)
+    assert store.get(key) is not None
+    exr = next(tmp_path.rglob(f"{key}.exr"))
+    data = bytearray(exr.read_bytes())
+    data[-10] ^= 0xFF                               # a torn or corrupted image
+    exr.write_bytes(bytes(data))
+    assert store.get(key) is None
+
+
+def test_cache_command(tmp_path, capsys):
+    store = Store(tmp_path)
+    store.render("lit-plane", "local", spp=1, resolution=8)
+    assert main(["cache", "info", "--cache", str(tmp_path)]) == 0
+    assert "1 renders" in capsys.readouterr().out
+    assert main(["cache", "clear", "--cache", str(tmp_path)]) == 0
+    assert Store(tmp_path).info()["renders"] == 0
+
+
+# -- the analyses -----------------------------------------------------------------------------
+
+def test_missing_energy_of_one_bounce_on_the_furnace_is_rho_squared(store):
+    rho = 0.5
+    reference = render("furnace", "path", spp=256, albedo=rho).image
+    # local illumination on the furnace is exactly emission + one bounce: L_e (1 + ρ); GI: L_e/(1 − ρ)
+    local = render("furnace", "local", spp=4, albedo=rho).image
+    assert metrics.missing_energy(reference, local) == pytest.approx(rho ** 2, abs=3e-3)
+    depth2 = render("furnace", "depth:2", spp=64, albedo=rho).image
+    assert metrics.missing_energy(reference, depth2) == pytest.approx(rho ** 2, abs=5e-3)
+
+
+def test_bounce_ladder_adds_rho_to_the_k_each_bounce(store):
+    rho = 0.5
+    rows = analysis.bounce_ladder(store, SceneSpec.of("furnace", albedo=rho, resolution=16), spp=32)
+    # the k-th bounce adds ρ^(k−1) L_e: relative to the total so far, ρ^(k−1) (1−ρ)/(1−ρ^(k−1))
+    for row in rows[1:]:
+        k = row["depth"]
+        expected = rho ** (k - 1) * (1 - rho) / (1 - rho ** (k - 1))
+        assert row["added"] == pytest.approx(expected, abs=0.01)
+    assert rows[-1]["added"] < 0.01 and len(rows) < 11
+
+
+def test_ambient_fit_recovers_a_planted_ambient_exactly():
+    spec = SceneSpec.of("cornell-box-point", resolution=24)
+    planted = render(spec, "local:ambient=0.37", spp=4, seed=3).image
+    base = render(spec, "local:aovs=ambient", spp=4, seed=3)
+    aov = np.stack([base.aovs[f"ambient.{c}"] for c in "RGB"], axis=2)
+    fit = analysis.fit_ambient(planted, base.image, aov)
+    assert fit["ambient"] == pytest.approx(0.37, rel=1e-5)
+    assert np.allclose(fit["image"], planted, rtol=1e-5, atol=1e-6)
+
+
+def test_path_tracing_converges_as_one_over_root_spp(store):
+    spec = SceneSpec.of("cornell-box", resolution=24)
+    reference = comparison.reference(store, spec, 2048, 0)[0].image
+    result = analysis.convergence(store, spec, "path", reference, spps=(1, 2, 4, 8, 16, 32))
+    assert result["slope_spp"] == pytest.approx(-0.5, abs=0.1)
+    assert len(result["rows"]) == 6
+
+
+def test_reference_noise_estimate_matches_the_truth():
+    # two independent noisy halves of a known image: the estimate is the mean's true MSE
+    rng = np.random.default_rng(0)
+    truth = np.full((64, 64, 3), 0.5, np.float32)
+    a = (truth + rng.normal(0, 0.1, truth.shape)).astype(np.float32).clip(0)
+    b = (truth + rng.normal(0, 0.1, truth.shape)).astype(np.float32).clip(0)
+    estimate = analysis.reference_noise(a, b)["mse"]
+    actual = metrics.mse(truth, (a + b) / 2)
+    assert estimate == pytest.approx(actual, rel=0.05)
+
+
+# -- maps ----------------------------------------------------------------------------------------
+
+def test_maps_by_hand(tmp_path):
+    r = np.full((8, 8, 3), 0.5, np.float32)
+    t = r.copy()
+    t[:4] = 0.7
+    assert np.allclose(maps.signed_error(r, t)[:4], 0.2, atol=1e-6)
+    assert np.allclose(maps.signed_error(r, t)[4:], 0.0)
+    assert np.allclose(maps.relative_error(r, t)[:4], 0.2 / 0.51, rtol=1e-6)
+    g = np.full((8, 8, 3), 1.0, np.float32)
+    assert np.allclose(maps.indirect_light(g, r), 0.5)
+    assert np.all(maps.indirect_light(r, g) == 0)            # never negative
+    files = maps.write_maps(tmp_path, r, t, "x")
+    names = {f.name for f in files}
+    assert {"x.signed.png", "x.abs.png", "x.rel.png", "x.flip.png", "x.signed.exr"} <= names
+    assert np.allclose(read_exr(tmp_path / "x.signed.exr")[:4, :, 0], 0.2, atol=1e-6)
+
+
+# -- the comparison and the CLI -----------------------------------------------------------------
+
+def test_comparison_of_local_and_path_on_the_cornell_box(store, tmp_path):
+    result = comparison.run("cornell-box", ["local", "path"], spp=8, ref_spp=128, resolution=24,
+                            store=store, out_dir=tmp_path)
+    local, path = result.rows
+    # local misses the interreflections; path at low spp is only noisy, not darker
+    assert local["missing_energy"] > 0.15 and abs(path["missing_energy"]) < 0.05
+    assert local["mse"] > path["mse"] and not local["within_reference_noise"]
+    assert set(local["±"]) == set(metrics.DEFAULT_METRICS)
+    assert result.ambient_fit["ambient"] > 0 and result.ambient_fit["mse"] < local["mse"]
+    saved = json.loads((tmp_path / "metrics.json").read_text())
+    assert saved["relmse_epsilon"] == 0.01 and saved["rows"][0]["method"] == "local"
+    indirect = read_exr(tmp_path / "indirect.exr")
+    reference = read_exr(tmp_path / "reference.exr")
+    assert np.allclose(indirect, np.maximum(reference - read_exr(tmp_path / "local.exr"), 0))
+
+
+def test_local_equals_a_path_traced_ground_truth_where_only_direct_light_exists(store):
+    # the lit plane has no second bounce: local and path agree up to path's noise
+    images = {m: [render("lit-plane", m, spp=8, seed=s, resolution=16).image for s in range(6)]
+              for m in ("local", "path")}
+    fraction, _ = pixel_ztest(images["local"], images["path"])
+    assert fraction >= 0.995
+
+
+def test_render_and_diff_commands(tmp_path, capsys):
+    ref, test = tmp_path / "ref.exr", tmp_path / "test.exr"
+    assert main(["render", "cornell-box", "--method", "path", "--spp", "16", "--res", "24", "-o", str(ref)]) == 0
+    assert main(["render", "cornell-box", "--method", "local:shading=flat", "--res", "24", "-o", str(test)]) == 0
+    assert (tmp_path / "ref.png").is_file()
+    capsys.readouterr()
+    assert main(["diff", str(ref), str(test), "--json", "--metrics", "all", "--map", str(tmp_path / "err.png")]) == 0
+    values = json.loads(capsys.readouterr().out)
+    expected = metrics.compute(read_exr(ref), read_exr(test), "all")
+    for name, value in expected.items():
+        assert values[name] == pytest.approx(value, rel=1e-6), name
+    assert (tmp_path / "err.png").is_file() and (tmp_path / "err.flip.png").is_file()
+
+
+@pytest.mark.parametrize("make, message", [
+    (lambda d: (np.ones((8, 8, 3)), np.ones((8, 9, 3))), "image sizes differ"),
+    (lambda d: (np.ones((8, 8, 3)), np.where(np.arange(192).reshape(8, 8, 3) == 7, np.nan, 1.0)), "NaN"),
+])
+def test_diff_bad_inputs_are_one_line(tmp_path, capsys, make, message):
+    a, b = make(tmp_path)
+    write_exr(tmp_path / "a.exr", a)
+    np.save(tmp_path / "b.npy", b)
+    # write the bad image raw, bypassing our own checks, as another tool might have
+    import OpenEXR
+    OpenEXR.File({"compression": OpenEXR.ZIP_COMPRESSION}, {"RGB": np.ascontiguousarray(b, np.float32)}).write(
+        str(tmp_path / "b.exr"))
+    assert main(["diff", str(tmp_path / "a.exr"), str(tmp_path / "b.exr")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0]
+
+
+def test_diff_unknown_metric_and_corrupt_file(tmp_path, capsys):
+    write_exr(tmp_path / "a.exr", np.ones((8, 8, 3), np.float32))
+    (tmp_path / "bad.exr").write_bytes(b"\x76\x2f\x31\x01garbage")
+    assert main(["diff", str(tmp_path / "a.exr"), str(tmp_path / "a.exr"), "--metrics", "psnr,vibes"]) == 2
+    assert main(["diff", str(tmp_path / "a.exr"), str(tmp_path / "bad.exr")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and "unknown metric vibes" in err[0] and "not a readable OpenEXR" in err[1]
