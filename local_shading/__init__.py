@@ -22,6 +22,22 @@ import mitsuba as mi  # noqa: E402  (only after the backend is chosen)
 
 mi.set_variant(BACKEND.variant)
 
+
+class _StderrAppender(mi.Appender):
+    """Mitsuba's log to stderr, so that stdout carries only results (tables, JSON)."""
+
+    def append(self, level, text):
+        print(text, file=sys.stderr)
+
+    def log_progress(self, progress, name, formatted, eta, ptr=None):
+        pass
+
+
+_logger = mi.Thread.thread().logger()
+if _logger is not None:
+    _logger.clear_appenders()
+    _logger.add_appender(_StderrAppender())
+
 from .errors import InputError  # noqa: E402
 from . import plugins as _plugins  # noqa: E402
 

@@ -51,8 +51,10 @@ import drjit as dr
 import mitsuba as mi
 
 from . import shading
+from .shading import logical_not
 from .errors import InputError
 
+JIT = dr.is_jit_v(mi.Float)    # False in scalar variants, where objects are plain pointers
 AOV_CHANNELS = {"diffuse": 3, "specular": 3, "ambient": 3, "emission": 3, "normals": 3, "depth": 1}
 
 
@@ -125,6 +127,8 @@ class LocalIntegrator(mi.SamplingIntegrator):
 
         # Whitted recursion: follow mirrors and glass; every other surface is shaded locally.
         for _ in range(self.specular_depth):
+            if not JIT and not si.is_valid():
+                break
             bsdf = si.bsdf(ray)
             specular = active & si.is_valid() & mi.has_flag(bsdf.flags(), mi.BSDFFlags.Delta)
             emitted = throughput * self._emission(scene, si, first, specular)
@@ -134,12 +138,14 @@ class LocalIntegrator(mi.SamplingIntegrator):
             throughput[specular] = throughput * weight
             ray[specular] = si.spawn_ray(si.to_world(bs.wo))
             si[specular] = scene.ray_intersect(ray, specular)
-            first &= ~specular
+            first &= logical_not(specular)
 
         emitted = throughput * self._emission(scene, si, first, active)
         result += emitted
         emission_aov += emitted
         lit = active & si.is_valid()
+        if not JIT and not lit:            # scalar variants: nothing more to light on a miss
+            return result, primary_valid, self._empty_aovs(emission_aov)
         bsdf = si.bsdf(ray)
 
         diffuse, specular_light = mi.Spectrum(0.0), mi.Spectrum(0.0)
@@ -170,12 +176,25 @@ class LocalIntegrator(mi.SamplingIntegrator):
                 aovs += [value[0], value[1], value[2]]
         return result, primary_valid, aovs
 
+    def _empty_aovs(self, emission):
+        out = []
+        for name in self.aovs:
+            if name == "depth":
+                out.append(mi.Float(0.0))
+            else:
+                value = emission if name == "emission" else mi.Spectrum(0.0)
+                out += [value[0], value[1], value[2]]
+        return out
+
     # -- the pieces ------------------------------------------------------------------------
 
     def _emission(self, scene, si, first, active):
         """Radiance emitted towards the viewer by what the ray hit (or the environment)."""
-        visible = active & ~(first & self.hide_emitters)
-        return dr.select(visible, si.emitter(scene).eval(si, visible), 0.0)
+        visible = active & logical_not(first & self.hide_emitters)
+        emitter = si.emitter(scene)
+        if not JIT and emitter is None:      # scalar variants: a plain pointer, None for "no emitter"
+            return mi.Spectrum(0.0)
+        return dr.select(visible, emitter.eval(si, visible), 0.0)
 
     def _direct(self, scene, sampler, si, bsdf, ctx, active, want_split):
         """Σ over every light of f·cosθ·L·V at ``si``; with ``want_split`` also (diffuse, glossy)."""
@@ -189,7 +208,7 @@ class LocalIntegrator(mi.SamplingIntegrator):
                 ds, radiance = emitter.sample_direction(si, sample, active)
                 ok = active & (ds.pdf > 0) & dr.any(radiance != 0)
                 if self.shadows:
-                    ok &= ~scene.ray_test(si.spawn_ray_to(ds.p), ok)
+                    ok &= logical_not(scene.ray_test(si.spawn_ray_to(ds.p), ok))
                 wo = si.to_local(ds.d)
                 value = bsdf.eval(ctx, si, wo, ok)
                 total += dr.select(ok, value * radiance, 0.0) / count

@@ -33,6 +33,20 @@ import drjit as dr
 import mitsuba as mi
 
 SHADING_MODES = ("phong", "flat", "gouraud")
+JIT = dr.is_jit_v(mi.Float)    # False in scalar variants
+
+
+def logical_not(mask):
+    """Negation of a mask; ``~`` on a scalar variant's plain bool would be integer negation."""
+    return mask ^ True
+
+
+def _keep_unless(moved, si, is_mesh):
+    """``moved`` where ``is_mesh``, else ``si`` itself (lane by lane)."""
+    if not JIT:
+        return moved if is_mesh else si
+    moved[logical_not(is_mesh)] = si
+    return moved
 
 
 def _moved(si: mi.SurfaceInteraction3f, p, normal, eye, face_normal) -> mi.SurfaceInteraction3f:
@@ -48,7 +62,7 @@ def _moved(si: mi.SurfaceInteraction3f, p, normal, eye, face_normal) -> mi.Surfa
 def _triangle(si, active):
     """Vertex positions and normals of the hit triangle (world space) and the mesh mask."""
     is_mesh = active & si.shape.is_mesh()
-    mesh = mi.MeshPtr(si.shape)
+    mesh = mi.MeshPtr(si.shape) if JIT else si.shape
     face = mesh.face_indices(si.prim_index, is_mesh)
     points = [mesh.vertex_position(face[k], is_mesh) for k in range(3)]
     has_normals = is_mesh & mesh.has_vertex_normals()
@@ -81,8 +95,7 @@ def flat_points(si, ray, active):
     centroid = (points[0] + points[1] + points[2]) / 3.0
     face_normal = dr.normalize(dr.cross(points[1] - points[0], points[2] - points[0]))
     face_normal = _oriented(face_normal, si.n)
-    flat = _moved(si, centroid, face_normal, ray.o, si.n)
-    flat[~is_mesh] = si
+    flat = _keep_unless(_moved(si, centroid, face_normal, ray.o, si.n), si, is_mesh)
     return [(flat, mi.Float(1.0))]
 
 
@@ -91,8 +104,7 @@ def gouraud_points(si, ray, active):
     weights = barycentric(si.p, *points)
     out = []
     for k in range(3):
-        vertex = _moved(si, points[k], _oriented(normals[k], si.n), ray.o, si.n)
-        vertex[~is_mesh] = si
+        vertex = _keep_unless(_moved(si, points[k], _oriented(normals[k], si.n), ray.o, si.n), si, is_mesh)
         # a non-mesh lane keeps all its weight on its own hit point (phong)
         weight = dr.select(is_mesh, weights[k], 1.0 if k == 0 else 0.0)
         out.append((vertex, weight))

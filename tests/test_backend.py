@@ -104,5 +104,5 @@ def test_without_llvm_everything_still_works_on_scalar(run_cli, tmp_path):
     import json
     result = json.loads(out)
     assert result["provenance"]["variant"] == "scalar_rgb"
-    # a point-lit plane: direct and path agree up to noise, so little energy is missing
+    # a point-lit plane: local and path agree up to noise, so little energy is missing
     assert abs(result["rows"][0]["missing_energy"]) < 0.1

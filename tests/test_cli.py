@@ -26,16 +26,17 @@ def test_compare_writes_images_and_metrics_that_match_them(compared):
     proc, out = compared
     assert proc.returncode == 0, proc.stderr
     result = json.loads(proc.stdout)
-    for name in ("reference.exr", "reference.png", "direct.exr", "direct.png", "metrics.json"):
+    for name in ("reference.exr", "reference.png", "local.exr", "local.png", "path.exr", "indirect.png",
+                 "local.signed.png", "local.flip.png", "metrics.json"):
         assert (out / name).is_file(), name
-    ref, test = read_exr(out / "reference.exr"), read_exr(out / "direct.exr")
+    ref, test = read_exr(out / "reference.exr"), read_exr(out / "local.exr")
     assert ref.shape == test.shape == (32, 32, 3)
     row = result["rows"][0]
     # the table was computed from exactly the images written
     for name in ("mse", "relmse", "psnr", "missing_energy"):
         assert row[name] == pytest.approx(metrics.compute(ref, test, [name])[name], rel=1e-6)
     assert result["relmse_epsilon"] == 0.01
-    # direct lighting misses the Cornell box's interreflections: a sizeable, bounded share
+    # local (direct) lighting misses the Cornell box's interreflections: a sizeable, bounded share
     assert 0.15 < row["missing_energy"] < 0.6
     prov = result["provenance"]
     assert prov["variant"] == "llvm_ad_rgb" and prov["llvm_version"].split(".")[0] >= "16"
@@ -45,7 +46,7 @@ def test_compare_table_states_epsilon(tmp_path, capsys):
     code = main(["compare", "lit-plane", "--res", "16", "--spp", "2", "--ref-spp", "8",
                  "--out", str(tmp_path), "-q"])
     out = capsys.readouterr().out
-    assert code == 0 and "relmse(ε=0.01)" in out and "direct" in out
+    assert code == 0 and "relmse(ε=0.01)" in out and "local" in out
 
 
 @pytest.mark.parametrize("args, message", [
