@@ -9,6 +9,9 @@
   that remains: what the lecture's ambient term can and cannot fake.
 - :func:`convergence`: error against spp and seconds, with the fitted log-log slope
   (−0.5 for RMSE of an unbiased estimator with independent samples).
+- :func:`tradeoff`: the lecture's trade-off measured — the time ``local`` and ``path``
+  each need to reach a FLIP of 0.02 against their own converged image, and the gap
+  that remains between those two images: "local is N× faster and misses X % of the light".
 """
 
 from __future__ import annotations
@@ -111,3 +114,35 @@ def convergence(store, scene, method, reference: np.ndarray, spps=(1, 2, 4, 8, 1
     return {"method": method.label, "metric": metric, "rows": rows,
             "slope_spp": slope([r["spp"] for r in rows], [r["error"] for r in rows]),
             "slope_seconds": slope([max(r["seconds"], 1e-9) for r in rows], [r["error"] for r in rows])}
+
+
+def tradeoff(scene, resolution=64, target_flip: float = 0.02, max_spp: int = 2048,
+             methods=("local", "path"), seed: int = 0) -> dict:
+    """Time to converge per method, and the local-vs-global gap; see the module doc.
+
+    Each method's own converged image is rendered at ``max_spp``; spp doubles from 1
+    until FLIP(own, image) ≤ ``target_flip`` (timed warm: the second of two renders).
+    Returns {"scene", "local": {spp, seconds, flip, converged}, "path": {...},
+    "speedup" (path seconds / local seconds), "missing_energy", "flip_gap"}."""
+    from .render import render
+    spec = SceneSpec.of(scene, resolution=resolution)
+    out = {"scene": spec.label}
+    converged_images = {}
+    for name in methods:
+        own = render(spec, name, max_spp, seed + 7919).image
+        converged_images[name] = own
+        spp, row = 1, None
+        while spp <= max_spp // 2:
+            render(spec, name, spp, seed)                  # warm (compiles the first time)
+            result = render(spec, name, spp, seed)
+            value = metrics_mod.flip(own, result.image)
+            row = {"spp": spp, "seconds": result.seconds, "flip": value, "converged": value <= target_flip}
+            if row["converged"]:
+                break
+            spp *= 2
+        out[name] = row
+    local, global_ = methods
+    out["speedup"] = out[global_]["seconds"] / max(out[local]["seconds"], 1e-9)
+    out["missing_energy"] = metrics_mod.missing_energy(converged_images[global_], converged_images[local])
+    out["flip_gap"] = metrics_mod.flip(converged_images[global_], converged_images[local])
+    return out

@@ -33,7 +33,7 @@ class _StderrAppender(mi.Appender):
         pass
 
 
-_logger = mi.Thread.thread().logger()
+_logger = mi.logger()
 if _logger is not None:
     _logger.clear_appenders()
     _logger.add_appender(_StderrAppender())

@@ -121,7 +121,8 @@ class LocalIntegrator(mi.SamplingIntegrator):
         throughput = mi.Spectrum(1.0)
         result = mi.Spectrum(0.0)
         emission_aov = mi.Spectrum(0.0)
-        si = scene.ray_intersect(ray, active)
+        # coherent: camera rays travel together, which Embree traverses faster
+        si = scene.ray_intersect(ray, ray_flags=mi.RayFlags.All, coherent=True, active=active)
         primary_valid = si.is_valid()
         first = mi.Bool(True)
 
@@ -157,11 +158,12 @@ class LocalIntegrator(mi.SamplingIntegrator):
                 diffuse += throughput * weight * parts[0]
                 specular_light += throughput * weight * parts[1]
 
-        k_a = dr.select(bsdf.has_attribute("ambient_reflectance", lit),
-                        bsdf.eval_attribute_3("ambient_reflectance", si, lit),
-                        bsdf.eval_diffuse_reflectance(si, lit))
-        ambient_image = dr.select(lit, throughput * mi.Spectrum(k_a), 0.0)
-        if any(self.ambient):
+        ambient_image = mi.Spectrum(0.0)
+        if any(self.ambient) or "ambient" in self.aovs:   # two BSDF calls per sample: only when asked
+            k_a = dr.select(bsdf.has_attribute("ambient_reflectance", lit),
+                            bsdf.eval_attribute_3("ambient_reflectance", si, lit),
+                            bsdf.eval_diffuse_reflectance(si, lit))
+            ambient_image = dr.select(lit, throughput * mi.Spectrum(k_a), 0.0)
             result += ambient_image * mi.Spectrum(self.ambient)
 
         aovs = []
