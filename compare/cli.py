@@ -24,7 +24,7 @@ EPILOG = textwrap.dedent("""\
       lightgap compare cornell-box --res 64 --spp 4 --ref-spp 64 --json
       lightgap render cornell-box --method local:shading=flat -o flat.exr
       lightgap diff reports/cornell-box/reference.exr flat.exr --map err.png
-      lightgap report                              the main comparison report (what `make report` runs)
+      lightgap report                              the HTML report, reports/index.html (what `make report` runs)
 """)
 
 
@@ -76,10 +76,19 @@ def build_parser() -> argparse.ArgumentParser:
     _common(p)
     _compare_arguments(p)
 
-    p = sub.add_parser("report", help="the main job: the Cornell box comparison into reports/",
-                       description="Runs `lightgap compare cornell-box` with report-quality settings.")
+    p = sub.add_parser("report", help="the main job: an HTML report of local vs global on the teaching scenes",
+                       description="Renders the teaching scenes locally and globally and writes "
+                       "reports/index.html with images, error maps, metric tables and bounce ladders.",
+                       formatter_class=argparse.RawDescriptionHelpFormatter,
+                       epilog="examples:\n  lightgap report\n  lightgap report --scenes cornell-box,apple "
+                              "--res 64 --ref-spp 128 --out /tmp/r\n")
     _common(p)
-    _compare_arguments(p, scene=False, res="128", spp=16, ref_spp=512)
+    p.add_argument("--scenes", default=None, help="comma-separated scenes (default: six teaching scenes)")
+    p.add_argument("--res", default="128", help="resolution N or WxH (default 128)")
+    p.add_argument("--spp", default="16", help="samples per pixel of the local methods (default 16)")
+    p.add_argument("--ref-spp", default="512", help="samples per pixel of the reference (default 512)")
+    p.add_argument("--out", default="reports", help="output folder (default reports/)")
+    p.add_argument("--cache", metavar="DIR", help="render cache folder (default: the user's cache)")
 
     p = sub.add_parser("scenes", help="list the scenes, or describe one",
                        epilog="examples:\n  lightgap scenes\n  lightgap scenes cornell-box\n",
@@ -243,7 +252,14 @@ def _number(value) -> str:
 
 
 def cmd_report(args, console) -> int:
-    return cmd_compare(args, console, scene="cornell-box")
+    from . import report
+    from .render import check_spp
+    from .store import Store
+    scenes = [n.strip() for n in args.scenes.split(",") if n.strip()] if args.scenes else report.DEFAULT_SCENES
+    path = report.write(scenes, args.out, resolution=args.res, spp=check_spp(args.spp),
+                        ref_spp=check_spp(args.ref_spp), store=Store(args.cache), progress=console.info)
+    print(path)
+    return 0
 
 
 def cmd_scenes(args, console) -> int:

@@ -3,7 +3,8 @@
 ``run(scene, methods, ...)`` renders the reference — Mitsuba's ``path`` at ``ref_spp``,
 as the mean of two independent halves so that its own noise is known — through the
 store (rendered once, reused), renders each method, and computes every metric of each
-against the reference, with a ± (half the spread against the two halves) and a flag
+against the reference, with a ± (half the spread against the two halves; not for FLIP,
+whose cost it would triple) and a flag
 when the difference is within the reference's own noise. With ``out_dir`` it writes
 there: ``reference.exr/.png``, per method ``SLUG.exr/.png`` and error maps
 (``SLUG.signed/.abs/.rel/.flip.png`` + EXR), ``indirect.exr/.png`` (reference − the
@@ -34,6 +35,8 @@ from .store import Store
 
 REFERENCE_METHOD = "path"
 REFERENCE_SEED_OFFSET = 1_000_003   # the reference never shares random numbers with a test render
+# FLIP's ± would triple the cost of the most expensive metric; it is left out
+NO_PLUS_MINUS = ("flip", "flip_ldr")
 
 
 @dataclasses.dataclass
@@ -108,7 +111,8 @@ def run(scene, methods=("local", "path"), spp: int = 16, ref_spp: int = 256, see
         values = metrics_mod.compute(ref.image, result.image, names, epsilon=epsilon)
         row = {"method": method.label, "side": method.side, "spp": result.spp,
                "seconds": result.seconds, **values,
-               "±": analysis.plus_minus(result.image, half_a, half_b, names, epsilon)}
+               "±": analysis.plus_minus(result.image, half_a, half_b, [n for n in names if n not in NO_PLUS_MINUS],
+                                        epsilon)}
         if "mse" in values:
             row["within_reference_noise"] = bool(values["mse"] <= 3.0 * noise["mse"])
         rows.append(row)

@@ -175,8 +175,19 @@ class Phong(mi.BSDF):
         return kd, ks, p_specular
 
     def _enabled(self, ctx):
-        return (ctx.is_enabled(mi.BSDFFlags.DiffuseReflection, 0),
-                ctx.is_enabled(mi.BSDFFlags.GlossyReflection, 1))
+        """Which lobes take part: asked for by the context and not black (a zero k_s or k_d
+        drops its lobe from the kernel; a sweep that makes it non-zero recompiles once)."""
+        return (ctx.is_enabled(mi.BSDFFlags.DiffuseReflection, 0) and self.m_has_diffuse,
+                ctx.is_enabled(mi.BSDFFlags.GlossyReflection, 1) and self.m_has_specular)
+
+    def _specular_probability(self, ctx, si, active):
+        """(diffuse on, specular on, probability of sampling the specular lobe)."""
+        has_diffuse, has_specular = self._enabled(ctx)
+        if not has_specular:
+            return has_diffuse, False, 0.0
+        if not has_diffuse:
+            return False, True, 1.0
+        return True, True, self._weights(si, active)[2]
 
     def eval(self, ctx, si, wo, active=True):
         cos_i, cos_o = mi.Frame3f.cos_theta(si.wi), mi.Frame3f.cos_theta(wo)
@@ -197,13 +208,12 @@ class Phong(mi.BSDF):
     def pdf(self, ctx, si, wo, active=True):
         cos_i, cos_o = mi.Frame3f.cos_theta(si.wi), mi.Frame3f.cos_theta(wo)
         active = active & (cos_i > 0) & (cos_o > 0)
-        has_diffuse, has_specular = self._enabled(ctx)
-        _, _, p_specular = self._weights(si, active)
-        if not has_diffuse:
-            p_specular = mi.Float(1.0)
-        if not has_specular:
-            p_specular = mi.Float(0.0)
-        pdf = (1.0 - p_specular) * cos_o * dr.inv_pi + p_specular * self._lobe_pdf(si.wi, wo)
+        has_diffuse, has_specular, p_specular = self._specular_probability(ctx, si, active)
+        pdf = mi.Float(0.0)
+        if has_diffuse:
+            pdf += (1.0 - p_specular) * cos_o * dr.inv_pi
+        if has_specular:
+            pdf += p_specular * self._lobe_pdf(si.wi, wo)
         return dr.select(active, pdf, 0.0)
 
     def eval_pdf(self, ctx, si, wo, active=True):
@@ -212,13 +222,11 @@ class Phong(mi.BSDF):
     def sample(self, ctx, si, sample1, sample2, active=True):
         cos_i = mi.Frame3f.cos_theta(si.wi)
         active = active & (cos_i > 0)
-        has_diffuse, has_specular = self._enabled(ctx)
-        _, _, p_specular = self._weights(si, active)
-        if not has_diffuse:
-            p_specular = mi.Float(1.0)
-        if not has_specular:
-            p_specular = mi.Float(0.0)
-        choose_specular = sample1 < p_specular
+        has_diffuse, has_specular, p_specular = self._specular_probability(ctx, si, active)
+        if has_specular and has_diffuse:
+            choose_specular = sample1 < p_specular
+        else:
+            choose_specular = mi.Bool(has_specular)
 
         # diffuse: cosine-weighted hemisphere
         wo_diffuse = mi.warp.square_to_cosine_hemisphere(sample2)
@@ -236,7 +244,10 @@ class Phong(mi.BSDF):
             wo_specular = mi.reflect(si.wi, h)
 
         bs = dr.zeros(mi.BSDFSample3f)
-        bs.wo = dr.select(choose_specular, wo_specular, wo_diffuse)
+        if has_specular and has_diffuse:
+            bs.wo = dr.select(choose_specular, wo_specular, wo_diffuse)
+        else:
+            bs.wo = wo_specular if has_specular else wo_diffuse
         bs.eta = 1.0
         bs.sampled_component = dr.select(choose_specular, mi.UInt32(1), mi.UInt32(0))
         bs.sampled_type = dr.select(choose_specular, mi.UInt32(+mi.BSDFFlags.GlossyReflection),
@@ -283,6 +294,8 @@ class Phong(mi.BSDF):
         # so that changing n in a sweep never recompiles the kernel.
         n = float(dr.slice(self.m_exponent)) if dr.width(self.m_exponent) else 30.0
         self.m_blinn_c = mi.Float(blinn_normalization(n))
+        self.m_has_diffuse = _uniform_value(self.m_diffuse) > 0
+        self.m_has_specular = _uniform_value(self.m_specular) > 0
         dr.make_opaque(self.m_exponent, self.m_blinn_c)
 
     def to_string(self):
