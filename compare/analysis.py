@@ -90,18 +90,22 @@ def fit_ambient(reference: np.ndarray, local_image: np.ndarray, ambient_aov: np.
     return {"ambient": ambient.tolist() if per_channel else float(ambient), "image": image}
 
 
-def convergence(store, scene, method, reference: np.ndarray, spps=(1, 2, 4, 8, 16, 32),
+def convergence(scene, method, reference: np.ndarray, spps=(1, 2, 4, 8, 16, 32),
                 seeds=(0, 1, 2), metric: str = "rmse") -> dict:
     """Error against spp and seconds, averaged over ``seeds``; the fitted log-log slope.
 
+    Renders directly (not through the store), after one warm-up render, so that seconds
+    are kernel run times without JIT compilation.
     Returns {"method", "metric", "rows": [{spp, seconds, error}], "slope_spp", "slope_seconds"}."""
+    from .render import render
     spec = SceneSpec.of(scene)
     method = parse(method)
+    render(spec, method, 1, 2 ** 31)                 # warm-up: compiles the kernel
     rows = []
     for spp in spps:
         errors, seconds = [], []
         for seed in seeds:
-            result = store.render(spec, method, spp, seed)
+            result = render(spec, method, spp, seed)
             errors.append(metrics_mod.METRICS[metric].function(reference, result.image))
             seconds.append(result.seconds)
         rows.append({"spp": spp, "seconds": float(np.median(seconds)), "error": float(np.mean(errors))})

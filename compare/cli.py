@@ -123,6 +123,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--map", metavar="PNG", help="write error maps; PNG names the signed map, the others go beside it")
     p.add_argument("--json", action="store_true", help="print JSON")
 
+    p = sub.add_parser("converge", help="error against spp and seconds, with log-log slopes",
+                       formatter_class=argparse.RawDescriptionHelpFormatter,
+                       epilog="examples:\n  lightgap converge cornell-box\n"
+                              "  lightgap converge apple --methods path,local --spps 1,4,16,64 --out /tmp/c\n")
+    _common(p)
+    p.add_argument("scene", help="scene name or Mitsuba XML file")
+    p.add_argument("--methods", default="path,ptracer,local", help="methods (default: path,ptracer,local)")
+    p.add_argument("--spps", default="1,2,4,8,16,32", help="comma-separated spp values")
+    p.add_argument("--seeds", default="3", help="independent renders per point (default 3)")
+    p.add_argument("--ref-spp", default="1024", help="spp of the path-traced reference (default 1024)")
+    p.add_argument("--res", default="64", help="resolution N or WxH (default 64)")
+    p.add_argument("--metric", default="rmse", help="error metric (default rmse)")
+    p.add_argument("--out", metavar="DIR", help="output folder for convergence.png (default: reports/SCENE)")
+    p.add_argument("--cache", metavar="DIR", help="render cache folder")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", help="scene parameter, repeatable")
+    p.add_argument("--json", action="store_true", help="print JSON")
+
     p = sub.add_parser("cache", help="show or clear the render cache")
     _common(p)
     p.add_argument("action", choices=["info", "clear"])
@@ -340,7 +357,43 @@ def cmd_diff(args, console) -> int:
     return 0
 
 
-COMMANDS = {"doctor": cmd_doctor, "compare": cmd_compare, "report": cmd_report,
+def cmd_converge(args, console) -> int:
+    from . import analysis, comparison, metrics, report
+    from .methods import parse_list
+    from .render import SceneSpec, check_spp
+    from .store import Store
+    params = _scene_params(args.set)
+    params["resolution"] = args.res
+    spec = SceneSpec.of(args.scene, **params)
+    methods = parse_list(args.methods)
+    try:
+        spps = [check_spp(v.strip()) for v in args.spps.split(",") if v.strip()]
+        seeds = range(int(args.seeds))
+    except ValueError:
+        raise UsageError(f"--seeds must be a whole number, got '{args.seeds}'") from None
+    if len(spps) < 2 or len(seeds) < 1:
+        raise UsageError("--spps needs at least two values and --seeds at least 1")
+    metrics.parse_names([args.metric])
+    out = comparison.check_output_dir(args.out or os.path.join("reports", spec.label))
+    store = Store(args.cache)
+    console.info(f"reference: path at {args.ref_spp} spp")
+    reference = comparison.reference(store, spec, check_spp(args.ref_spp), 0)[0].image
+    results = []
+    for method in methods:
+        console.info(f"{method.label}: {len(spps)} spp values x {len(seeds)} seeds")
+        results.append(analysis.convergence(spec, method, reference, spps, seeds, args.metric))
+    figure = report.convergence_png(out / "convergence.png", results, f"{spec.label}: convergence")
+    if args.json:
+        print(json.dumps(comparison.json_safe(results), indent=1))
+    else:
+        for r in results:
+            print(f"{r['method']:<24} slope vs spp {r['slope_spp']:+.3f}   vs seconds {r['slope_seconds']:+.3f}   "
+                  f"{args.metric} at {spps[-1]} spp {r['rows'][-1]['error']:.4g}")
+        console.info(f"wrote {figure}")
+    return 0
+
+
+COMMANDS = {"converge": cmd_converge, "doctor": cmd_doctor, "compare": cmd_compare, "report": cmd_report,
             "scenes": cmd_scenes, "render": cmd_render, "diff": cmd_diff, "cache": cmd_cache}
 
 

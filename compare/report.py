@@ -49,6 +49,29 @@ def _ladder_png(path: Path, rows: list, title: str) -> Path:
     return _save_figure(fig, path)
 
 
+def convergence_png(path, results: list, title: str) -> Path:
+    """Log-log error against spp and against seconds, one line per method, fitted slopes in the legend."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from .maps import _save_figure
+    fig, axes = plt.subplots(1, 2, figsize=(8.5, 3.2))
+    for r in results:
+        spp = [row["spp"] for row in r["rows"]]
+        seconds = [max(row["seconds"], 1e-6) for row in r["rows"]]
+        error = [row["error"] for row in r["rows"]]
+        axes[0].loglog(spp, error, "o-", label=f"{r['method']} (slope {r['slope_spp']:.2f})")
+        axes[1].loglog(seconds, error, "o-", label=f"{r['method']} (slope {r['slope_seconds']:.2f})")
+    axes[0].set_xlabel("samples per pixel")
+    axes[1].set_xlabel("seconds")
+    for ax in axes:
+        ax.set_ylabel(results[0]["metric"].upper() + " against the reference")
+        ax.legend(fontsize=7)
+        ax.grid(True, which="both", alpha=0.3)
+    fig.suptitle(title, fontsize=10)
+    return _save_figure(fig, Path(path))
+
+
 def _format(value) -> str:
     if isinstance(value, float):
         if value != value:

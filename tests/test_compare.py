@@ -112,6 +112,15 @@ def test_store_never_reads_back_a_partial_entry(tmp_path, monkeypatch):
     assert store.get(key) is None
 
 
+def test_converge_command_writes_the_plot_and_slopes(tmp_path, capsys):
+    assert main(["converge", "cornell-box", "--methods", "path,local", "--res", "16", "--spps", "1,4,16",
+                 "--seeds", "2", "--ref-spp", "64", "--out", str(tmp_path), "--json"]) == 0
+    results = json.loads(capsys.readouterr().out)
+    assert [r["method"] for r in results] == ["path", "local"]
+    assert results[0]["slope_spp"] < -0.3                 # path's error keeps falling with spp
+    assert (tmp_path / "convergence.png").is_file()
+
+
 def test_cache_command(tmp_path, capsys):
     store = Store(tmp_path)
     store.render("lit-plane", "local", spp=1, resolution=8)
@@ -157,7 +166,7 @@ def test_ambient_fit_recovers_a_planted_ambient_exactly():
 def test_path_tracing_converges_as_one_over_root_spp(store):
     spec = SceneSpec.of("cornell-box", resolution=24)
     reference = comparison.reference(store, spec, 2048, 0)[0].image
-    result = analysis.convergence(store, spec, "path", reference, spps=(1, 2, 4, 8, 16, 32))
+    result = analysis.convergence(spec, "path", reference, spps=(1, 2, 4, 8, 16, 32))
     assert result["slope_spp"] == pytest.approx(-0.5, abs=0.1)
     assert len(result["rows"]) == 6
 

@@ -387,3 +387,20 @@ def test_cosine_spot_bad_parameters():
     with pytest.raises(Exception, match="cutoff_angle"):
         mi.load_dict({"type": "cosine_spot", "cutoff_angle": 0.0})
 
+
+
+@pytest.mark.parametrize("environment", ["constant", "envmap"])
+def test_a_convex_object_under_a_uniform_sky_reflects_its_albedo(environment):
+    # nothing occludes a convex object's view of the sky: L = ρ · L_sky, with no interreflection
+    sky = {"type": "constant", "radiance": {"type": "rgb", "value": [1.0] * 3}} if environment == "constant" \
+        else {"type": "envmap", "bitmap": mi.Bitmap(np.ones((16, 32, 3), dtype=np.float32))}
+    scene = {"type": "scene", "sky": sky,
+             "ball": {"type": "sphere", "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb", "value": [0.5] * 3}}},
+             "sensor": {"type": "orthographic", "to_world": T().look_at(origin=[0, 0, 5], target=[0, 0, 0], up=[0, 1, 0])
+                        .scale([0.5, 0.5, 1]),
+                        "film": {"type": "hdrfilm", "width": 8, "height": 8, "rfilter": {"type": "box"}},
+                        "sampler": {"type": "independent"}}}
+    images = np.asarray(renders(scene, {"type": "local", "light_samples": 4}, spp=32, seeds=range(4)))
+    values = images.reshape(-1)
+    stderr = values.std() / math.sqrt(values.size / 3)
+    assert abs(values.mean() - 0.5) < 4 * stderr + 1e-3, (values.mean(), stderr)
