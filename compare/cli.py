@@ -102,13 +102,10 @@ def build_parser() -> argparse.ArgumentParser:
                        epilog="examples:\n  lightgap render cornell-box --method local:shading=flat -o flat.exr\n"
                               "  lightgap render my_scene.xml --method path --spp 256 -o ref.exr\n")
     _common(p)
-    p.add_argument("scene", help="scene name or Mitsuba XML file")
+    _scene_arguments(p)
     p.add_argument("--method", default="local", help="method (default: local)")
     p.add_argument("--spp", default="16", help="samples per pixel (default 16)")
     p.add_argument("--seed", default="0", help="random seed (default 0)")
-    p.add_argument("--res", help="resolution N or WxH (default: the scene's)")
-    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", help="scene parameter, repeatable")
-    p.add_argument("--cache", metavar="DIR", help="render cache folder")
     p.add_argument("-o", "--output", required=True, help="output .exr (a .png preview is written beside it)")
 
     p = sub.add_parser("diff", help="compare two images you already have (EXR or PNG)",
@@ -128,16 +125,13 @@ def build_parser() -> argparse.ArgumentParser:
                        epilog="examples:\n  lightgap converge cornell-box\n"
                               "  lightgap converge apple --methods path,local --spps 1,4,16,64 --out /tmp/c\n")
     _common(p)
-    p.add_argument("scene", help="scene name or Mitsuba XML file")
+    _scene_arguments(p, res="64")
     p.add_argument("--methods", default="path,ptracer,local", help="methods (default: path,ptracer,local)")
     p.add_argument("--spps", default="1,2,4,8,16,32", help="comma-separated spp values")
     p.add_argument("--seeds", default="3", help="independent renders per point (default 3)")
     p.add_argument("--ref-spp", default="1024", help="spp of the path-traced reference (default 1024)")
-    p.add_argument("--res", default="64", help="resolution N or WxH (default 64)")
     p.add_argument("--metric", default="rmse", help="error metric (default rmse)")
     p.add_argument("--out", metavar="DIR", help="output folder for convergence.png (default: reports/SCENE)")
-    p.add_argument("--cache", metavar="DIR", help="render cache folder")
-    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", help="scene parameter, repeatable")
     p.add_argument("--json", action="store_true", help="print JSON")
 
     p = sub.add_parser("cache", help="show or clear the render cache")
@@ -147,9 +141,18 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _compare_arguments(p, scene=True, res=None, spp=16, ref_spp=256):
-    if scene:
-        p.add_argument("scene", help="scene name (see `lightgap scenes`) or a Mitsuba XML file")
+def _scene_arguments(p, res=None):
+    """The arguments every command that renders a scene shares."""
+    p.add_argument("scene", help="scene name (see `lightgap scenes`) or a Mitsuba XML file")
+    default = res or "the scene's own"
+    p.add_argument("--res", default=res, help=f"resolution N or WxH (default: {default})")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="scene parameter, repeatable (e.g. --set wall_albedo=0.8)")
+    p.add_argument("--cache", metavar="DIR", help="render cache folder (default: the user's cache)")
+
+
+def _compare_arguments(p, spp=16, ref_spp=256):
+    _scene_arguments(p)
     p.add_argument("--methods", default="local,path",
                    help="comma-separated methods to compare with the reference (default: local,path); "
                         "local[:shading=flat|gouraud,ambient=X,shadows=false], whitted, direct, path, "
@@ -158,14 +161,10 @@ def _compare_arguments(p, scene=True, res=None, spp=16, ref_spp=256):
     p.add_argument("--ref-spp", default=str(ref_spp),
                    help=f"samples per pixel of the path-traced reference (default {ref_spp})")
     p.add_argument("--seed", default="0", help="random seed (default 0)")
-    p.add_argument("--res", default=res, help="resolution N or WxH (default: the scene's)")
     p.add_argument("--metrics", default=",".join(_default_metrics()),
                    help="comma-separated metrics, or 'all'")
     p.add_argument("--epsilon", type=float, default=0.01, help="ε of relMSE and MAPE (default 0.01)")
     p.add_argument("--out", metavar="DIR", help="output folder (default: reports/SCENE)")
-    p.add_argument("--cache", metavar="DIR", help="render cache folder (default: the user's cache)")
-    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                   help="scene parameter, repeatable (e.g. --set wall_albedo=0.8)")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
 
 
