@@ -34,7 +34,7 @@ from compare import analysis, metrics  # noqa: E402
 from compare.render import render, versions  # noqa: E402
 from compare.store import Store, render_key  # noqa: E402
 from compare.render import SceneSpec  # noqa: E402
-from harness import interleaved, repeat, timed  # noqa: E402
+from harness import interleaved, repeat  # noqa: E402
 
 
 def load(name, **params):
@@ -54,8 +54,9 @@ def bench_bsdf(cfg):
     for label, params in (("diffuse", {}), ("glossy", {"box_specular": 0.1, "box_exponent": 30})):
         ours = load("cornell-box", resolution=res, material="phong", **params)
         theirs = load("cornell-box", resolution=res, material="mitsuba", **params)
+        # path tracing times on 2 shared cores scatter by ±30 %: three times the pairs
         out[label] = interleaved(render_fn(ours, {"type": "path"}, spp), render_fn(theirs, {"type": "path"}, spp),
-                                 pairs=cfg["pairs"])
+                                 pairs=3 * cfg["pairs"])
     return out
 
 
@@ -184,7 +185,7 @@ def bench_metrics(cfg):
     test = np.clip(reference + rng.normal(0, 0.02, reference.shape), 0, None).astype(np.float32)
     per_metric = {}
     for name, metric in metrics.METRICS.items():
-        per_metric[name] = repeat(lambda: metric.function(reference, test), times=3)["median"]
+        per_metric[name] = repeat(lambda fn=metric.function: fn(reference, test), times=3)["median"]
     suite = repeat(lambda: metrics.compute(reference, test, metrics.DEFAULT_METRICS), times=3)["median"]
     with tempfile.TemporaryDirectory() as folder:
         store = Store(folder)
@@ -247,7 +248,8 @@ def write_markdown(results, cfg, path):
         f"on {machine()}; {backend.variant}, LLVM {backend.llvm_version}; "
         + ", ".join(f"{k} {v}" for k, v in versions().items()) + ".",
         f"Renders at {cfg['res']}x{cfg['res']}, {cfg['spp']} spp; candidate and baseline interleaved in one "
-        f"process after a warm-up, {cfg['pairs']} pairs; ratio = candidate / baseline time (median, [min, max]).",
+        f"process after a warm-up, {cfg['pairs']} pairs ({3 * cfg['pairs']} for the BSDFs); "
+        f"ratio = candidate / baseline time (median, [min, max]).",
         "",
         "| benchmark | target | measured | |",
         "|---|---|---|---|",
@@ -260,6 +262,16 @@ def write_markdown(results, cfg, path):
         f"| default metric suite, 512x512 | ≤ 1.5 s | {m['default_suite']:.3f} s | {verdict(m['default_suite'] <= 1.5)} |",
         f"| every metric, 512x512 | ≤ 1.5 s | {m['all_metrics']:.3f} s | {verdict(m['all_metrics'] <= 1.5)} |",
         f"| store cache hit, 512x512 | ≤ 50 ms | {m['cache_hit'] * 1e3:.1f} ms | {verdict(m['cache_hit'] <= 0.05)} |",
+        "",
+        "Where a target is missed, why (measured, not guessed):",
+        "- *Metric suite*: FLIP in HDR mode alone takes about 2.4 s at 512x512: it evaluates LDR-FLIP once per "
+        "exposure, and the Cornell box's range (a light of radiance 18 next to dark corners) asks for 9 "
+        "exposures. Splitting the exposures over two threads gave the same map (max difference 5e-6) but "
+        "no speed-up. Every other metric together takes about 0.5 s.",
+        "- *Ray-casting ceiling*: the ceiling kernel does no shading and no film splatting; Mitsuba's own "
+        "`direct`, in the same run, reaches about the same fraction as `local` (table 3), so the gap is the "
+        "cost of BSDF evaluation and image reconstruction, not of our integrator.",
+        "- A ratio whose [min, max] spans 1 is a tie within this machine's noise.",
         "",
         "## Details",
         "",

@@ -95,7 +95,7 @@ def read_exr(path) -> np.ndarray:
     except InputError:
         raise
     except Exception as exc:  # OpenEXR raises plain exceptions for corrupt files
-        raise InputError(f"{path}: not a readable OpenEXR file ({str(exc).splitlines()[0][:120]})")
+        raise InputError(f"{path}: not a readable OpenEXR file ({str(exc).splitlines()[0][:120]})") from None
     if pixels.ndim == 3 and pixels.shape[2] == 1:
         pixels = pixels[:, :, 0]
     return as_image(pixels, str(path), allow_negative=True)
@@ -137,7 +137,7 @@ def read_image(path) -> np.ndarray:
     try:
         pixels = matplotlib.image.imread(str(path))
     except Exception as exc:
-        raise InputError(f"{path}: not a readable image ({str(exc).splitlines()[0][:120]})")
+        raise InputError(f"{path}: not a readable image ({str(exc).splitlines()[0][:120]})") from None
     if pixels.dtype == np.uint8:
         pixels = pixels / 255.0
     if pixels.ndim == 3:

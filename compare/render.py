@@ -13,7 +13,6 @@ import collections
 import dataclasses
 import importlib.metadata
 import json
-import os
 import time
 import warnings
 from pathlib import Path

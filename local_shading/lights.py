@@ -158,7 +158,7 @@ class CosineSpot(mi.Emitter):
         callback.put("intensity", self.m_intensity, +mi.ParamFlags.Differentiable)
         callback.put("exponent", self.m_exponent, +mi.ParamFlags.NonDifferentiable)
 
-    def parameters_changed(self, keys=[]):
+    def parameters_changed(self, keys=None):
         dr.make_opaque(self.m_exponent)
 
     def to_string(self):

@@ -285,7 +285,7 @@ class Phong(mi.BSDF):
             callback.put("ambient_reflectance", self.m_ambient, flags)
         callback.put("exponent", self.m_exponent, +mi.ParamFlags.NonDifferentiable)
 
-    def parameters_changed(self, keys=[]):
+    def parameters_changed(self, keys=None):
         self._check()
         self._update_constants()
 

@@ -13,7 +13,6 @@ os.environ["LIGHTGAP_CACHE_DIR"] = _SESSION_CACHE
 ROOT = Path(__file__).resolve().parents[1]
 
 import local_shading  # noqa: E402,F401
-import mitsuba as mi  # noqa: E402
 
 
 @pytest.fixture(scope="session")

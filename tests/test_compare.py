@@ -1,7 +1,6 @@
 """The comparison engine: methods, the store, the analyses, maps and the CLI around them."""
 
 import json
-import math
 
 import drjit as dr
 import numpy as np

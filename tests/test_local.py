@@ -1,10 +1,8 @@
 """The local integrator and the cosine spotlight: cross-checks with Mitsuba, closed forms, shading modes."""
 
 import math
-import warnings
 from pathlib import Path
 
-import drjit as dr
 import mitsuba as mi
 import numpy as np
 import pytest

@@ -177,7 +177,6 @@ def test_classic_albedo_exceeds_one():
 
 @pytest.mark.parametrize("integrator", ["path", "direct"])
 def test_kd_only_phong_renders_like_mitsuba_diffuse(integrator):
-    import mitsuba_scenes
     from compare import render
     ours = render("cornell-box", integrator, spp=8, resolution=32, material="phong").image
     theirs = render("cornell-box", integrator, spp=8, resolution=32, material="mitsuba").image
