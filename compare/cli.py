@@ -134,6 +134,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="DIR", help="output folder for convergence.png (default: reports/SCENE)")
     p.add_argument("--json", action="store_true", help="print JSON")
 
+    p = sub.add_parser("sweep", help="a grid of scene parameters, each point compared with the reference",
+                       formatter_class=argparse.RawDescriptionHelpFormatter,
+                       description="Runs a sweep file (JSON; see compare/sweep.py for the format).",
+                       epilog="examples:\n  lightgap sweep exponents.json --out table.csv\n"
+                              "  lightgap sweep exponents.json --executor process --workers 2\n"
+                              "  lightgap sweep exponents.json --executor dask --scheduler tcp://10.0.0.5:8786\n")
+    _common(p)
+    p.add_argument("file", help="sweep file (JSON)")
+    p.add_argument("--executor", default="inprocess", help="inprocess (default), process or dask")
+    p.add_argument("--workers", default="2", help="worker processes for process and dask (default 2)")
+    p.add_argument("--scheduler", help="address of a running Dask scheduler (default: a local cluster)")
+    p.add_argument("--out", help="write the table to this .csv or .json file")
+    p.add_argument("--json", action="store_true", help="print the rows as JSON")
+
     p = sub.add_parser("cache", help="show or clear the render cache")
     _common(p)
     p.add_argument("action", choices=["info", "clear"])
@@ -392,7 +406,33 @@ def cmd_converge(args, console) -> int:
     return 0
 
 
-COMMANDS = {"converge": cmd_converge, "doctor": cmd_doctor, "compare": cmd_compare, "report": cmd_report,
+def cmd_sweep(args, console) -> int:
+    from . import sweep
+    from .comparison import json_safe
+    plan = sweep.load(args.file)
+    if not str(args.workers).isdigit() or int(args.workers) < 1:
+        raise UsageError(f"--workers must be a positive whole number, got '{args.workers}'")
+    if args.out and not str(args.out).lower().endswith((".csv", ".json")):
+        raise UsageError(f"--out must name a .csv or .json file, got '{args.out}'")
+    sweep.check_keys(plan)
+    console.info(f"sweep: {len(plan.points())} grid points x {len(plan.methods)} methods on {args.executor}")
+    rows = sweep.run(plan, args.executor, int(args.workers), args.scheduler, progress=not args.quiet)
+    if args.out:
+        console.info(f"wrote {sweep.write_table(rows, args.out)}")
+    if args.json:
+        print(json.dumps(json_safe(rows), indent=1))
+    else:
+        columns = list(rows[0])
+        cells = [[_number(r[c]) if not isinstance(r[c], list) else ",".join(f"{x:g}" for x in r[c])
+                  for c in columns] for r in rows]
+        widths = [max(len(c), *(len(row[i]) for row in cells)) for i, c in enumerate(columns)]
+        print("  ".join(c.ljust(w) for c, w in zip(columns, widths)))
+        for row in cells:
+            print("  ".join(x.ljust(w) for x, w in zip(row, widths)))
+    return 0
+
+
+COMMANDS = {"converge": cmd_converge, "sweep": cmd_sweep, "doctor": cmd_doctor, "compare": cmd_compare, "report": cmd_report,
             "scenes": cmd_scenes, "render": cmd_render, "diff": cmd_diff, "cache": cmd_cache}
 
 

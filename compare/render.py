@@ -183,9 +183,13 @@ def render(scene, method="path", spp: int = 16, seed: int = 0, resolution=None, 
     if resolution is not None:
         scene_params["resolution"] = resolution
     spec = SceneSpec.of(scene, **scene_params)
+    return render_loaded(load_scene(spec), spec, method, spp, seed)
+
+
+def render_loaded(mi_scene, spec: SceneSpec, method, spp: int, seed: int) -> Render:
+    """Render an already loaded ``mi_scene`` (described by ``spec``), e.g. one a sweep changed in place."""
     method = methods_mod.parse(method)
     spp, seed = check_spp(spp), check_seed(seed)
-    mi_scene = load_scene(spec)
     integrator = _integrator(method)
     _warn_classic(mi_scene, method)
     start = time.perf_counter()
