@@ -96,3 +96,10 @@ def test_bad_sweep_files_are_one_line(tmp_path, capsys, content, message):
 def test_bad_executor():
     with pytest.raises(InputError, match="unknown executor 'gpu'"):
         sweep.run(sweep.parse(SPEC), "gpu")
+
+
+def test_the_shipped_example_is_a_valid_sweep():
+    from pathlib import Path
+    plan = sweep.load(Path(__file__).parents[1] / "examples" / "sweep-exponents.json")
+    assert len(plan.points()) == 9
+    sweep.check_keys(plan)
