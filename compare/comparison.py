@@ -103,12 +103,14 @@ def run(scene, methods=("local", "path"), spp: int = 16, ref_spp: int = 256, see
     say(f"reference: {REFERENCE_METHOD} at {ref_spp} spp (two halves)")
     ref, half_a, half_b = reference(store, spec, ref_spp, seed)
     noise = analysis.reference_noise(half_a, half_b)
-    renders, rows = {}, []
+    renders, rows, flip_maps = {}, [], {}
     for method in methods:
         say(f"{method.label} at {spp} spp")
         result = store.render(spec, method, spp, seed)
         renders[method.label] = result
-        values = metrics_mod.compute(ref.image, result.image, names, epsilon=epsilon)
+        drawn = {}
+        values = metrics_mod.compute(ref.image, result.image, names, epsilon=epsilon, flip_map_out=drawn)
+        flip_maps[method.label] = drawn.get("flip")
         row = {"method": method.label, "side": method.side, "spp": result.spp,
                "seconds": result.seconds, **values,
                "±": analysis.plus_minus(result.image, half_a, half_b, [n for n in names if n not in NO_PLUS_MINUS],
@@ -140,7 +142,7 @@ def run(scene, methods=("local", "path"), spp: int = 16, ref_spp: int = 256, see
             image = renders[method.label].image
             files += [write_exr(out / f"{method.slug}.exr", image), write_png(out / f"{method.slug}.png", image)]
             if write_error_maps:
-                files += maps.write_maps(out, ref.image, image, method.slug, epsilon)
+                files += maps.write_maps(out, ref.image, image, method.slug, epsilon, flip=flip_maps[method.label])
         if local_methods:
             files += maps.write_indirect(out, ref.image, renders[local_methods[0].label].image)
         if ambient is not None:

@@ -91,8 +91,11 @@ def signed_png(path, values: np.ndarray, title: str) -> Path:
     return map_png(path, values, title, "Y(test) − Y(reference)", "RdBu_r", -limit, limit)
 
 
-def write_maps(out_dir, reference, test, stem: str, epsilon: float = metrics_mod.RELMSE_EPSILON) -> list[Path]:
-    """Signed, absolute, relative and FLIP maps of one pair, each as EXR (values) and PNG (picture)."""
+def write_maps(out_dir, reference, test, stem: str, epsilon: float = metrics_mod.RELMSE_EPSILON,
+               flip=None) -> list[Path]:
+    """Signed, absolute, relative and FLIP maps of one pair, each as EXR (values) and PNG (picture).
+
+    ``flip``: the FLIP map if the caller already has it (FLIP is the costly one)."""
     out = Path(out_dir)
     files = []
     signed = signed_error(reference, test)
@@ -101,7 +104,7 @@ def write_maps(out_dir, reference, test, stem: str, epsilon: float = metrics_mod
     for name, values, label, cmap in (
             ("abs", absolute_error(reference, test), "|t − r| (radiance)", "viridis"),
             ("rel", relative_error(reference, test, epsilon), f"|t − r| / (r + {epsilon:g})", "viridis"),
-            ("flip", _safe_flip(reference, test), "FLIP error", "magma")):
+            ("flip", flip if flip is not None else _safe_flip(reference, test), "FLIP error", "magma")):
         if values is None:
             continue
         vmax = 1.0 if name == "flip" else float(np.percentile(values, 99.5)) or 1e-6

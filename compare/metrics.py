@@ -285,11 +285,19 @@ def parse_names(names) -> list[str]:
 
 
 def compute(reference, test, names=DEFAULT_METRICS, mask=None,
-            epsilon: float = RELMSE_EPSILON) -> dict[str, float]:
-    """Evaluate the named metrics on one pair; returns {name: value} in the order asked."""
+            epsilon: float = RELMSE_EPSILON, flip_map_out: dict | None = None) -> dict[str, float]:
+    """Evaluate the named metrics on one pair; returns {name: value} in the order asked.
+
+    With ``flip_map_out`` (a dict), the HDR FLIP map computed for ``flip`` is left in it
+    under "flip", for a caller that also draws it: FLIP is computed once, not twice."""
     reference, test, mask = check_pair(reference, test, mask)
     out = {}
     for name in parse_names(names):
+        if name == "flip" and flip_map_out is not None:
+            values = flip_map(reference, test, "HDR")
+            flip_map_out["flip"] = values
+            out[name] = _mean(values, mask)
+            continue
         options = {"epsilon": epsilon} if name in EPSILON_METRICS else {}
         out[name] = METRICS[name].function(reference, test, mask=mask, **options)
     return out

@@ -110,3 +110,13 @@ def test_bad_pairs_are_refused(make, message):
 def test_unknown_metric_names_the_valid_ones():
     with pytest.raises(InputError, match="unknown metric nope.*valid: mse"):
         metrics.parse_names("mse,nope")
+
+
+def test_compute_can_hand_back_the_flip_map_it_drew():
+    rng = np.random.default_rng(9)
+    r = rng.random((24, 24, 3)).astype(np.float32)
+    t = (r * 0.8).astype(np.float32)
+    drawn = {}
+    values = metrics.compute(r, t, ["mse", "flip"], flip_map_out=drawn)
+    assert values["flip"] == pytest.approx(metrics.flip(r, t), rel=1e-6)
+    assert np.array_equal(drawn["flip"], metrics.flip_map(r, t))
