@@ -30,7 +30,7 @@ from . import analysis, maps
 from . import metrics as metrics_mod
 from . import methods as methods_mod
 from .images import write_exr, write_png
-from .render import Render, SceneSpec, check_seed, check_spp
+from .render import Render, SceneSpec, check_film, check_seed, check_spp, load_scene
 from .store import Store
 
 REFERENCE_METHOD = "path"
@@ -100,6 +100,7 @@ def run(scene, methods=("local", "path"), spp: int = 16, ref_spp: int = 256, see
     store = store or Store()
     say = progress or (lambda message: None)
 
+    check_film(load_scene(spec), spec)      # a bad scene fails before any progress is printed
     say(f"reference: {REFERENCE_METHOD} at {ref_spp} spp (two halves)")
     ref, half_a, half_b = reference(store, spec, ref_spp, seed)
     noise = analysis.reference_noise(half_a, half_b)

@@ -139,6 +139,16 @@ def _first_line(exc: BaseException) -> str:
     return text[-1] if text else type(exc).__name__
 
 
+def check_film(mi_scene, spec: SceneSpec) -> tuple[int, int]:
+    """The scene's image size, refused when there is no camera or more than MAX_PIXELS pixels."""
+    if not mi_scene.sensors():
+        raise InputError(f"scene '{spec.label}' has no sensor (camera) to render from")
+    width, height = mi_scene.sensors()[0].film().crop_size()
+    if width * height > MAX_PIXELS:
+        raise InputError(f"scene '{spec.label}': {width}x{height} is more than {MAX_PIXELS} pixels")
+    return width, height
+
+
 def check_spp(spp) -> int:
     if isinstance(spp, bool) or not isinstance(spp, (int, np.integer)) and not str(spp).isdigit():
         raise InputError(f"spp must be a positive whole number, got {spp!r}")
@@ -190,6 +200,7 @@ def render_loaded(mi_scene, spec: SceneSpec, method, spp: int, seed: int) -> Ren
     """Render an already loaded ``mi_scene`` (described by ``spec``), e.g. one a sweep changed in place."""
     method = methods_mod.parse(method)
     spp, seed = check_spp(spp), check_seed(seed)
+    check_film(mi_scene, spec)
     integrator = _integrator(method)
     _warn_classic(mi_scene, method)
     start = time.perf_counter()

@@ -55,6 +55,7 @@ def test_compare_table_states_epsilon(tmp_path, capsys):
     (["compare", "lit-plane", "--ref-spp", "many"], "spp must"),
     (["compare", "lit-plane", "--res", "100000"], "outside 1..8192"),
     (["compare", "lit-plane", "--res", "0x5"], "outside 1..8192"),
+    (["compare", "lit-plane", "--res", "8000x8000"], "more than 16777216 pixels"),
     (["compare", "lit-plane", "--methods", "magic"], "unknown method 'magic'"),
     (["compare", "lit-plane", "--metrics", "mse,nope"], "unknown metric nope"),
     (["compare", "lit-plane", "--set", "albedo=2"], "outside its range"),
