@@ -291,6 +291,8 @@ def compute(reference, test, names=DEFAULT_METRICS, mask=None,
     With ``flip_map_out`` (a dict), the HDR FLIP map computed for ``flip`` is left in it
     under "flip", for a caller that also draws it: FLIP is computed once, not twice."""
     reference, test, mask = check_pair(reference, test, mask)
+    if not epsilon > 0:
+        raise InputError(f"epsilon of relMSE and MAPE must be positive, got {epsilon}")
     out = {}
     for name in parse_names(names):
         if name == "flip" and flip_map_out is not None:

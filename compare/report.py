@@ -24,9 +24,14 @@ from .metrics import DEFAULT_METRICS, METRICS
 from .store import Store
 
 DEFAULT_SCENES = ("cornell-box", "cornell-box-point", "apple", "indirect-room", "mirror-and-glass",
-                  "multiple-lights")
-# scenes whose mirrors and glass only recursive ray tracing can show
-WHITTED_SCENES = ("mirror-and-glass",)
+                  "shading-modes", "multiple-lights")
+# the local methods each scene is shown with (default: local alone)
+SCENE_METHODS = {
+    "mirror-and-glass": ("local", "whitted"),          # mirrors and glass need recursion
+    "shading-modes": ("local", "local:shading=gouraud", "local:shading=flat"),
+}
+CAPTIONS = {"local": "local illumination (ray casting)", "whitted": "recursive ray tracing (Whitted)",
+            "local:shading=gouraud": "local, Gouraud shading", "local:shading=flat": "local, flat shading"}
 
 
 def _ladder_png(path: Path, rows: list, title: str) -> Path:
@@ -84,7 +89,7 @@ def _format(value) -> str:
 
 def scene_section(name: str, out: Path, store: Store, resolution, spp: int, ref_spp: int,
                   ladder_spp: int, say) -> dict:
-    methods = ["local", "whitted"] if name in WHITTED_SCENES else ["local"]
+    methods = list(SCENE_METHODS.get(name, ("local",)))
     folder = out / name
     result = comparison.run(name, methods, spp=spp, ref_spp=ref_spp, resolution=resolution, store=store,
                             out_dir=folder, progress=lambda m: say(f"{name}: {m}"))
@@ -93,10 +98,9 @@ def scene_section(name: str, out: Path, store: Store, resolution, spp: int, ref_
     _ladder_png(folder / "bounces.png", ladder, f"{name}: light added by each bounce")
     d = mitsuba_scenes.describe(name)
     local = result.rows[0]
-    images = [("reference.png", "global illumination (path tracing)"),
-              ("local.png", "local illumination (ray casting)")]
-    if "whitted" in [r["method"] for r in result.rows]:
-        images.append(("whitted.png", "recursive ray tracing (Whitted)"))
+    from .methods import parse
+    images = [("reference.png", "global illumination (path tracing)")]
+    images += [(f"{parse(m).slug}.png", CAPTIONS.get(m, m)) for m in methods]
     images += [("indirect.png", "what local misses: global − local"),
                ("local.signed.png", "signed error of local (blue: too dark)")]
     if result.ambient_fit:

@@ -31,7 +31,7 @@ class Collector(HTMLParser):
 @pytest.fixture(scope="module")
 def written(tmp_path_factory, store):
     out = tmp_path_factory.mktemp("report")
-    path = report.write(["cornell-box", "mirror-and-glass"], out, resolution=24, spp=2, ref_spp=16,
+    path = report.write(["cornell-box", "mirror-and-glass", "shading-modes"], out, resolution=24, spp=2, ref_spp=16,
                         ladder_spp=4, store=store)
     return out, path
 
@@ -40,12 +40,13 @@ def test_report_shows_existing_pictures_for_every_scene(written):
     out, path = written
     page = Collector()
     page.feed(path.read_text())
-    assert page.sections == ["cornell-box", "mirror-and-glass"]
-    assert len(page.images) >= 2 * 6
+    assert page.sections == ["cornell-box", "mirror-and-glass", "shading-modes"]
+    assert len(page.images) >= 3 * 6
     for src in page.images:
         assert not src.startswith(("http:", "https:", "/")), src      # self-contained, relative
         assert (out / src).is_file(), src
     assert "mirror-and-glass/whitted.png" in page.images            # recursion shown where it matters
+    assert "shading-modes/local_shading_flat.png" in page.images     # and the shading modes
 
 
 def test_report_numbers_are_the_comparisons(written):
