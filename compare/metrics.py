@@ -30,6 +30,7 @@ from local_shading.errors import InputError
 from .images import as_image, srgb
 
 RELMSE_EPSILON = 0.01
+MAX_FLIP_EXPOSURES = 24
 REC709_LUMINANCE = np.array([0.2126, 0.7152, 0.0722], dtype=np.float64)
 
 
@@ -178,7 +179,10 @@ def flip_map(reference, test, mode: str = "HDR") -> np.ndarray:
 
     Guarded: FLIP's C++ side exits the interpreter on a bad mode or a degenerate
     reference, so those are checked here. A reference whose median luminance is 0
-    (mostly black) gets exposures from the median of its lit pixels instead.
+    (mostly black) gets exposures from the median of its lit pixels instead, and the
+    number of exposures is capped at 24 (FLIP runs one LDR-FLIP per exposure; an
+    image spanning 1e-30..1e30 would otherwise take hundreds). Other images get
+    exactly FLIP's own parameters.
     Reference: Andersson et al., "FLIP: A difference evaluator for alternating
     images", HPG 2020; "Visualizing errors in rendered high dynamic range images",
     Eurographics 2021."""
@@ -194,13 +198,18 @@ def flip_map(reference, test, mode: str = "HDR") -> np.ndarray:
         y_max = float(y.max())
         if y_max <= 0:
             raise InputError("FLIP (HDR): the reference is black; FLIP's exposure range is undefined")
+        median = float(np.median(y))
+        degenerate = median <= 1e-6 * y_max
+        if degenerate:
+            median = float(np.median(y[y > 1e-6 * y_max]))
+        k = _flip_exposure_constant()
+        start, stop = k - math.log2(y_max), k - math.log2(median)
+        exposures = max(2, math.ceil(stop - start))
         params = {}
-        if float(np.median(y)) <= 1e-6 * y_max:
-            k = _flip_exposure_constant()
-            start = k - math.log2(y_max)
-            stop = k - math.log2(float(np.median(y[y > 1e-6 * y_max])))
+        if degenerate or exposures > MAX_FLIP_EXPOSURES:
+            # FLIP's own choice would be undefined (median 0) or take minutes (one LDR-FLIP per exposure)
             params = {"startExposure": start, "stopExposure": max(stop, start),
-                      "numExposures": int(min(24, max(2, math.ceil(stop - start))))}
+                      "numExposures": int(min(MAX_FLIP_EXPOSURES, exposures))}
         flip, _, _ = flip_evaluator.evaluate(r, t, "HDR", applyMagma=False, parameters=params)
     flip = np.asarray(flip, dtype=np.float32)
     return flip[:, :, 0] if flip.ndim == 3 else flip

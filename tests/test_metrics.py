@@ -93,6 +93,9 @@ def test_flip_survives_degenerate_references():
     mostly_black[:4, :4] = 1.0                      # median luminance 0
     value = metrics.flip(mostly_black, mostly_black * 0.5)
     assert 0.0 < value < 1.0
+    huge_range = const(1e-30, 32, 32)
+    huge_range[0, 0] = 1e30                          # FLIP alone would ask for ~200 exposures
+    assert 0.0 <= metrics.flip(huge_range, huge_range * 0.5) <= 1.0
 
 
 @pytest.mark.parametrize("make, message", [
