@@ -55,6 +55,8 @@ from .shading import logical_not
 from .errors import InputError
 
 JIT = dr.is_jit_v(mi.Float)    # False in scalar variants, where objects are plain pointers
+# what local shading reads at a hit: position, normals, shading frame, uv (textures); no derivatives
+PRIMARY_FLAGS = mi.RayFlags.Minimal | mi.RayFlags.UV | mi.RayFlags.ShadingFrame
 AOV_CHANNELS = {"diffuse": 3, "specular": 3, "ambient": 3, "emission": 3, "normals": 3, "depth": 1}
 
 
@@ -122,7 +124,7 @@ class LocalIntegrator(mi.SamplingIntegrator):
         result = mi.Spectrum(0.0)
         emission_aov = mi.Spectrum(0.0)
         # coherent: camera rays travel together, which Embree traverses faster
-        si = scene.ray_intersect(ray, ray_flags=mi.RayFlags.All, coherent=True, active=active)
+        si = scene.ray_intersect(ray, ray_flags=PRIMARY_FLAGS, coherent=True, active=active)
         primary_valid = si.is_valid()
         first = mi.Bool(True)
 
