@@ -237,6 +237,13 @@ def cmd_compare(args, console, scene=None) -> int:
         params["resolution"] = args.res
     label = os.path.splitext(os.path.basename(scene))[0]
     out = args.out or os.path.join("reports", label)
+    if scene.endswith(".xml") and str(params.get("phongify", "")).lower() in ("1", "true", "yes"):
+        import mitsuba_scenes
+        converted = mitsuba_scenes.phongify(scene)
+        for line in converted.converted:
+            console.info(f"phongify: {line}")
+        for line in converted.kept:
+            console.info(f"phongify: kept {line}")
     result = comparison.run(scene, methods=args.methods, spp=args.spp, ref_spp=args.ref_spp,
                             seed=args.seed, metrics=args.metrics, epsilon=args.epsilon,
                             store=Store(args.cache), out_dir=out, progress=console.info, **params)

@@ -205,10 +205,10 @@ def phongify_xml(path) -> Phongified:
         raise InputError(f"{path}: {exc.strerror}") from None
     converted, kept = [], []
     nested = {child for parent in tree.getroot().iter("bsdf") for child in parent if child.tag == "bsdf"}
-    for element in tree.getroot().iter("bsdf"):
+    for index, element in enumerate(tree.getroot().iter("bsdf")):
         if element in nested or element.get("type") == "phong":
             continue          # a twosided converts its own nested BSDF
-        label = element.get("id") or element.get("name") or element.get("type")
+        label = element.get("id") or element.get("name") or f"bsdf #{index + 1}"
         _convert_xml_bsdf(element, label, converted, kept)
     return Phongified(ET.tostring(tree.getroot(), encoding="unicode"), converted, kept)
 
