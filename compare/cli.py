@@ -146,6 +146,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", default="2", help="worker processes for process and dask (default 2)")
     p.add_argument("--scheduler", help="address of a running Dask scheduler (default: a local cluster)")
     p.add_argument("--out", help="write the table to this .csv or .json file")
+    p.add_argument("--plot", metavar="PNG", help="plot each metric against the first grid parameter")
     p.add_argument("--json", action="store_true", help="print the rows as JSON")
 
     p = sub.add_parser("cache", help="show or clear the render cache")
@@ -421,11 +422,18 @@ def cmd_sweep(args, console) -> int:
         raise UsageError(f"--workers must be a positive whole number, got '{args.workers}'")
     if args.out and not str(args.out).lower().endswith((".csv", ".json")):
         raise UsageError(f"--out must name a .csv or .json file, got '{args.out}'")
+    if args.plot and not str(args.plot).lower().endswith(".png"):
+        raise UsageError(f"--plot must name a .png file, got '{args.plot}'")
     sweep.check_keys(plan)
     console.info(f"sweep: {len(plan.points())} grid points x {len(plan.methods)} methods on {args.executor}")
     rows = sweep.run(plan, args.executor, int(args.workers), args.scheduler, progress=not args.quiet)
     if args.out:
         console.info(f"wrote {sweep.write_table(rows, args.out)}")
+    if args.plot:
+        from . import report
+        figure = report.sweep_png(args.plot, rows, list(plan.grid), list(plan.metrics),
+                                  f"{plan.scene}: sweep against the path-traced reference")
+        console.info(f"wrote {figure}")
     if args.json:
         print(json.dumps(json_safe(rows), indent=1))
     else:

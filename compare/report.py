@@ -77,6 +77,39 @@ def convergence_png(path, results: list, title: str) -> Path:
     return _save_figure(fig, Path(path))
 
 
+def sweep_png(path, rows: list, grid_keys: list, metrics: list, title: str) -> Path:
+    """One panel per metric: the metric against the first grid parameter, a line per method and
+    per combination of the other parameters (an RGB value is shown by its mean)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from .maps import _save_figure
+
+    def scalar(v):
+        return sum(v) / len(v) if isinstance(v, list) else v
+
+    first, others = grid_keys[0], grid_keys[1:]
+    fig, axes = plt.subplots(1, len(metrics), figsize=(4.6 * len(metrics), 3.4), squeeze=False)
+    fig.subplots_adjust(wspace=0.4)
+    lines = {}
+    for r in rows:
+        label = r["method"] + "".join(f", {k}={r[k]}" for k in others)
+        lines.setdefault(label, []).append((scalar(r[first]), r))
+    for ax, metric in zip(axes[0], metrics):
+        for label, points in lines.items():
+            points.sort(key=lambda p: p[0])
+            ax.plot([p[0] for p in points], [p[1][metric] for p in points], "o-", label=label)
+        xs = [scalar(r[first]) for r in rows]
+        if min(xs) > 0 and max(xs) / min(xs) >= 100:
+            ax.set_xscale("log")
+        ax.set_xlabel(first)
+        ax.set_ylabel(metric)
+        ax.grid(True, alpha=0.3)
+    axes[0][0].legend(fontsize=6)
+    fig.suptitle(title, fontsize=10)
+    return _save_figure(fig, Path(path))
+
+
 def _format(value) -> str:
     if isinstance(value, float):
         if value != value:

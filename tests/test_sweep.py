@@ -66,7 +66,8 @@ def test_every_executor_gives_the_same_table(inprocess_rows, executor):
 def test_sweep_command_writes_the_table(tmp_path, capsys):
     path = tmp_path / "s.json"
     path.write_text(json.dumps({**SPEC, "grid": {"box.exponent": [10, 100]}}))
-    assert main(["sweep", str(path), "--out", str(tmp_path / "t.csv"), "-q"]) == 0
+    assert main(["sweep", str(path), "--out", str(tmp_path / "t.csv"), "--plot", str(tmp_path / "p.png"), "-q"]) == 0
+    assert (tmp_path / "p.png").stat().st_size > 1000
     out = capsys.readouterr().out
     assert "box.exponent" in out and "depth:3" in out
     lines = (tmp_path / "t.csv").read_text().strip().splitlines()
