@@ -1,4 +1,4 @@
-"""Statistical comparison of Monte Carlo images: per-pixel z-tests with a Šidák correction."""
+"""Statistical comparison of Monte Carlo images: per-pixel Welch t-tests with a Šidák correction."""
 
 import numpy as np
 from scipy import stats
@@ -11,19 +11,24 @@ def mean_and_stderr(images):
 
 
 def pixel_ztest(images_a, images_b, alpha=0.01, rel_floor=1e-5):
-    """Fraction of pixel channels where the two estimators agree.
+    """Fraction of pixel channels where the two estimators agree, and the largest critical value used.
 
-    Each set holds K independent renders (different seeds). A channel fails when
-    |mean_a − mean_b| exceeds z_crit · sqrt(se_a² + se_b²) (+ a relative floor for
-    channels that are deterministic in both). z_crit is the two-sided critical
-    value at the Šidák-corrected level 1 − (1 − alpha)^(1/N), N the number of
-    channels, so that under the null hypothesis *every* channel passes with
-    probability 1 − alpha."""
+    Each set holds K independent renders (different seeds); each channel's mean is
+    compared with Welch's t-test (the standard errors come from only K renders, so
+    the t distribution with Welch–Satterthwaite degrees of freedom, not the normal).
+    The per-channel level is Šidák-corrected, 1 − (1 − alpha)^(1/N) for N channels,
+    so that under the null hypothesis *every* channel passes with probability
+    1 − alpha. A relative floor covers channels that are deterministic in both."""
     mean_a, se_a = mean_and_stderr(images_a)
     mean_b, se_b = mean_and_stderr(images_b)
+    ka, kb = len(images_a), len(images_b)
     n = mean_a.size
     alpha_each = 1.0 - (1.0 - alpha) ** (1.0 / n)
-    z_crit = stats.norm.isf(alpha_each / 2.0)
-    bound = z_crit * np.sqrt(se_a ** 2 + se_b ** 2) + rel_floor * np.maximum(np.abs(mean_a), np.abs(mean_b)) + 1e-7
+    va, vb = se_a ** 2, se_b ** 2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dof = (va + vb) ** 2 / (va ** 2 / (ka - 1) + vb ** 2 / (kb - 1))
+    dof = np.where(np.isfinite(dof), dof, min(ka, kb) - 1)
+    t_crit = stats.t.isf(alpha_each / 2.0, dof)
+    bound = t_crit * np.sqrt(va + vb) + rel_floor * np.maximum(np.abs(mean_a), np.abs(mean_b)) + 1e-7
     passed = np.abs(mean_a - mean_b) <= bound
-    return passed.mean(), z_crit
+    return passed.mean(), float(t_crit.max())

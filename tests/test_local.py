@@ -13,7 +13,9 @@ from stats import pixel_ztest
 
 T = mi.ScalarTransform4f
 DATA = Path(mitsuba_scenes.__file__).parent / "data"
-ALPHA = 0.01          # family-wise false-alarm rate of each z-test, Šidák-corrected per channel
+ALPHA = 0.01          # family-wise false-alarm rate of each test, Šidák-corrected per channel
+# Power, measured: with these renders the ≥ 99.5 % criterion fails for local scaled by 1.02 on the
+# point-lit box (97.2 % pass) and by 1.05 on the area-lit one (95.0 %).
 SEEDS = range(8)
 
 
