@@ -264,10 +264,11 @@ def write_markdown(results, cfg, path):
         f"| store cache hit, 512x512 | ≤ 50 ms | {m['cache_hit'] * 1e3:.1f} ms | {verdict(m['cache_hit'] <= 0.05)} |",
         "",
         "Where a target is missed, why (measured, not guessed):",
-        "- *Metric suite*: FLIP in HDR mode alone takes about 2.4 s at 512x512: it evaluates LDR-FLIP once per "
-        "exposure, and the Cornell box's range (a light of radiance 18 next to dark corners) asks for 9 "
-        "exposures. Splitting the exposures over two threads gave the same map (max difference 5e-6) but "
-        "no speed-up. Every other metric together takes about 0.5 s.",
+        f"- *Metric suite*: FLIP in HDR mode alone took {m['per_metric']['flip']:.2f} s at 512x512 in this run: "
+        "it evaluates LDR-FLIP once per exposure, and the Cornell box's range (a light of radiance 18 next to "
+        "dark corners) asks for 9 exposures; flip-evaluator already runs on both cores (OpenMP). Splitting the "
+        "exposures over two threads gave the same map (max difference 5e-6) but no speed-up. The rest of the "
+        f"default suite took {m['default_suite'] - m['per_metric']['flip']:.2f} s.",
         "- *Ray-casting ceiling*: the ceiling kernel does no shading and no film splatting; Mitsuba's own "
         "`direct`, in the same run, reaches about the same fraction as `local` (table 3), so the gap is the "
         "cost of BSDF evaluation and image reconstruction, not of our integrator.",
