@@ -35,6 +35,7 @@ import math
 
 import drjit as dr
 import mitsuba as mi
+import numpy as np
 
 from .errors import InputError
 
@@ -54,8 +55,12 @@ class CosineSpot(mi.Emitter):
             up = mi.ScalarVector3f(0, 1, 0) if abs(dr.normalize(mi.ScalarVector3f(direction)).y) < 0.99 \
                 else mi.ScalarVector3f(1, 0, 0)
             to_world = mi.ScalarTransform4f().look_at(origin=position, target=target, up=up)
-        self.m_position = mi.Point3f(to_world @ mi.ScalarPoint3f(0, 0, 0))
-        self.m_axis = mi.Vector3f(dr.normalize(to_world @ mi.ScalarVector3f(0, 0, 1)))
+        # read the matrix, whatever its precision (Properties hold double transforms, and '@' of a
+        # double transform with a float vector treats the vector as a point)
+        m = np.array(to_world.matrix, dtype=np.float64)
+        axis = m[:3, 2] / np.linalg.norm(m[:3, 2])
+        self.m_position = mi.Point3f(*(float(c) for c in m[:3, 3]))
+        self.m_axis = mi.Vector3f(*(float(c) for c in axis))
         self.m_intensity = props.get_emissive_texture("intensity", 1.0)
         exponent = float(props.get("exponent", 10.0))
         cutoff = float(props.get("cutoff_angle", 90.0))

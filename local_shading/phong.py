@@ -73,6 +73,7 @@ import mitsuba as mi
 from .errors import InputError
 
 LOBES = ("phong", "blinn")
+JIT = dr.is_jit_v(mi.Float)
 
 
 def blinn_normalization(exponent: float) -> float:
@@ -93,8 +94,19 @@ def blinn_normalization(exponent: float) -> float:
 
 
 def _uniform_value(texture) -> float:
-    """Largest value of a texture over channels and texels (Mitsuba's ``Texture.max``)."""
-    return float(texture.max())
+    """Largest value of a texture over channels and texels (Mitsuba's ``Texture.max``).
+
+    Procedural textures (``checkerboard``, ...) have no ``max``; they are evaluated on a
+    128x128 grid of uv instead."""
+    try:
+        return float(texture.max())
+    except RuntimeError:
+        n = 128
+        si = dr.zeros(mi.SurfaceInteraction3f, n * n)
+        index = dr.arange(mi.UInt32, n * n)
+        si.uv = mi.Point2f((mi.Float(index % n) + 0.5) / n, (mi.Float(index // n) + 0.5) / n)
+        return float(dr.max(dr.max(texture.eval(si), axis=0), axis=None)[0] if JIT else
+                     max(texture.eval(si)))
 
 
 class Phong(mi.BSDF):

@@ -404,3 +404,13 @@ def test_a_convex_object_under_a_uniform_sky_reflects_its_albedo(environment):
     values = images.reshape(-1)
     stderr = values.std() / math.sqrt(values.size / 3)
     assert abs(values.mean() - 0.5) < 4 * stderr + 1e-3, (values.mean(), stderr)
+
+
+def test_cosine_spot_to_world_equals_position_and_direction():
+    position, target = [0.3, -0.2, 1.5], [0.5, 0.1, 0.0]
+    direction = [t - p for t, p in zip(target, position)]
+    by_vectors = {"type": "cosine_spot", "position": position, "direction": direction, "exponent": 4.0}
+    by_transform = {"type": "cosine_spot", "exponent": 4.0,
+                    "to_world": T().look_at(origin=position, target=target, up=[0, 1, 0])}
+    images = [local_image(plane_scene([light], offset=(0.4, 0.0))[0]) for light in (by_vectors, by_transform)]
+    assert np.allclose(images[0], images[1], rtol=1e-5) and images[0].min() > 0

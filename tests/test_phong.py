@@ -244,3 +244,21 @@ def test_bad_parameters_name_the_parameter_and_the_object(params, message):
 def test_classic_mode_accepts_the_lecture_values():
     bsdf = phong(diffuse_reflectance=0.9, specular_reflectance=0.8, normalized=False)
     assert "classic" in str(bsdf)
+
+
+def test_textures_work_and_their_maximum_is_energy_checked():
+    checker = {"type": "checkerboard", "color0": {"type": "rgb", "value": [0.2] * 3},
+               "color1": {"type": "rgb", "value": [0.8] * 3}}
+    mi.load_dict({"type": "phong", "diffuse_reflectance": checker, "specular_reflectance": 0.15})
+    with pytest.raises(Exception, match="not energy conserving"):
+        mi.load_dict({"type": "phong", "diffuse_reflectance": checker, "specular_reflectance": 0.3})
+    # a textured plane: local and Mitsuba's direct see the same texture (point light: no noise but jitter)
+    import mitsuba_scenes
+    scene = mitsuba_scenes.build("lit-plane", resolution=16)
+    scene["plane"]["bsdf"] = {"type": "phong", "diffuse_reflectance": checker, "specular_reflectance": 0.1,
+                              "exponent": 20.0}
+    loaded = mi.load_dict(scene)
+    images = [np.array(mi.render(loaded, integrator=mi.load_dict(i), spp=4, seed=1))
+              for i in ({"type": "local"}, {"type": "direct", "emitter_samples": 1, "bsdf_samples": 0})]
+    assert np.allclose(images[0], images[1], rtol=1e-5, atol=1e-7)
+    assert images[0].max() / max(images[0].min(), 1e-9) > 2        # the checker shows
