@@ -205,3 +205,18 @@ def test_no_shipped_mesh_is_over_1_mb():
     from pathlib import Path
     for path in (Path(mitsuba_scenes.__file__).parent / "data").iterdir():
         assert path.stat().st_size < 1_000_000, path
+
+
+def test_phongify_converts_inside_twosided_once(tmp_path):
+    converted = mitsuba_scenes.phongify({"type": "scene", "s": {"type": "sphere", "bsdf": {
+        "type": "twosided", "material": {"type": "diffuse", "reflectance": {"type": "rgb", "value": [0.3] * 3}}}}})
+    bsdf = converted.scene["s"]["bsdf"]
+    assert bsdf["type"] == "twosided" and bsdf["material"]["type"] == "phong"
+    assert len(converted.converted) == 1
+    xml = tmp_path / "two.xml"
+    xml.write_text('<scene version="3.0.0"><bsdf type="twosided" id="cloth"><bsdf type="roughplastic"/></bsdf>'
+                   '<bsdf type="twosided" id="metal"><bsdf type="conductor"/></bsdf></scene>')
+    result = mitsuba_scenes.phongify(xml)
+    assert len(result.converted) == 1 and "cloth/twosided: roughplastic -> phong" in result.converted[0]
+    assert result.kept == ["metal/twosided: conductor (perfectly specular: Whitted ray tracing follows it)"]
+    assert mi.load_string(result.scene) is not None
