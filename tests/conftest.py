@@ -1,6 +1,8 @@
 """Shared fixtures. Images are small (32-64 px) and spp low so the suite runs in minutes on 2 cores."""
 
+import atexit
 import os
+import shutil
 import sys
 import tempfile
 from pathlib import Path
@@ -10,6 +12,7 @@ import pytest
 # Before lightgap is imported: a private cache, so tests never read or fill the user's.
 _SESSION_CACHE = tempfile.mkdtemp(prefix="lightgap-test-cache-")
 os.environ["LIGHTGAP_CACHE_DIR"] = _SESSION_CACHE
+atexit.register(shutil.rmtree, _SESSION_CACHE, ignore_errors=True)
 ROOT = Path(__file__).resolve().parents[1]
 
 import local_shading  # noqa: E402,F401
