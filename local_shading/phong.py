@@ -93,20 +93,27 @@ def blinn_normalization(exponent: float) -> float:
     return 1.0 / integral
 
 
-def _uniform_value(texture) -> float:
+def _max_value(texture) -> float:
     """Largest value of a texture over channels and texels (Mitsuba's ``Texture.max``).
 
     Procedural textures (``checkerboard``, ...) have no ``max``; they are evaluated on a
-    128x128 grid of uv instead."""
+    grid of uv instead (128x128; 16x16 in scalar variants, one lookup at a time)."""
     try:
         return float(texture.max())
     except RuntimeError:
-        n = 128
-        si = dr.zeros(mi.SurfaceInteraction3f, n * n)
-        index = dr.arange(mi.UInt32, n * n)
-        si.uv = mi.Point2f((mi.Float(index % n) + 0.5) / n, (mi.Float(index // n) + 0.5) / n)
-        return float(dr.max(dr.max(texture.eval(si), axis=0), axis=None)[0] if JIT else
-                     max(texture.eval(si)))
+        pass
+    n = 128 if JIT else 16
+    if not JIT:
+        si = dr.zeros(mi.SurfaceInteraction3f)
+        values = []
+        for i in range(n * n):
+            si.uv = mi.Point2f((i % n + 0.5) / n, (i // n + 0.5) / n)
+            values.append(max(texture.eval(si)))
+        return float(max(values))
+    si = dr.zeros(mi.SurfaceInteraction3f, n * n)
+    index = dr.arange(mi.UInt32, n * n)
+    si.uv = mi.Point2f((mi.Float(index % n) + 0.5) / n, (mi.Float(index // n) + 0.5) / n)
+    return float(dr.max(dr.max(texture.eval(si), axis=0), axis=None)[0])
 
 
 class Phong(mi.BSDF):
@@ -139,7 +146,8 @@ class Phong(mi.BSDF):
         n = dr.slice(self.m_exponent) if dr.width(self.m_exponent) else float("nan")
         if not (float(n) > 0 and math.isfinite(float(n))):
             raise InputError(f"phong BSDF '{self.name}': exponent must be a positive number, got {n}")
-        kd, ks = _uniform_value(self.m_diffuse), _uniform_value(self.m_specular)
+        kd, ks = _max_value(self.m_diffuse), _max_value(self.m_specular)
+        self.m_has_diffuse, self.m_has_specular = kd > 0, ks > 0
         if not self.normalized:
             return
         for label, value in (("diffuse_reflectance", kd), ("specular_reflectance", ks)):
@@ -306,8 +314,6 @@ class Phong(mi.BSDF):
         # so that changing n in a sweep never recompiles the kernel.
         n = float(dr.slice(self.m_exponent)) if dr.width(self.m_exponent) else 30.0
         self.m_blinn_c = mi.Float(blinn_normalization(n))
-        self.m_has_diffuse = _uniform_value(self.m_diffuse) > 0
-        self.m_has_specular = _uniform_value(self.m_specular) > 0
         dr.make_opaque(self.m_exponent, self.m_blinn_c)
 
     def to_string(self):
