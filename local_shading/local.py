@@ -37,7 +37,8 @@ Plugin parameters
     Extra image channels: ``diffuse`` and ``specular`` (the direct light through
     the BSDF's diffuse and glossy components), ``ambient`` (k_a, the image for
     I_a = 1, so that a best ambient can be fitted), ``emission``, ``normals``
-    (world-space shading normal), ``depth`` (distance to the first hit).
+    (world-space shading normal where the ray is shaded), ``depth`` (the first hit's distance along
+    the camera ray, which starts at the near clip plane: as Mitsuba's ``aov`` integrator).
 
 Reference: T. Whitted, "An improved illumination model for shaded display",
 CACM 23(6), 1980; B. T. Phong, CACM 18(6), 1975.
@@ -126,6 +127,7 @@ class LocalIntegrator(mi.SamplingIntegrator):
         # coherent: camera rays travel together, which Embree traverses faster
         si = scene.ray_intersect(ray, ray_flags=PRIMARY_FLAGS, coherent=True, active=active)
         primary_valid = si.is_valid()
+        depth = dr.select(primary_valid, si.t, 0.0)
         first = mi.Bool(True)
 
         # Whitted recursion: follow mirrors and glass; every other surface is shaded locally.
@@ -148,7 +150,7 @@ class LocalIntegrator(mi.SamplingIntegrator):
         emission_aov += emitted
         lit = active & si.is_valid()
         if not JIT and not lit:            # scalar variants: nothing more to light on a miss
-            return result, primary_valid, self._empty_aovs(emission_aov)
+            return result, primary_valid, self._pack_aovs({"emission": emission_aov}, depth)
         bsdf = si.bsdf(ray)
 
         diffuse, specular_light = mi.Spectrum(0.0), mi.Spectrum(0.0)
@@ -168,25 +170,18 @@ class LocalIntegrator(mi.SamplingIntegrator):
             ambient_image = dr.select(lit, throughput * mi.Spectrum(k_a), 0.0)
             result += ambient_image * mi.Spectrum(self.ambient)
 
-        aovs = []
-        for name in self.aovs:
-            value = {"diffuse": diffuse, "specular": specular_light, "ambient": ambient_image,
-                     "emission": emission_aov,
-                     "normals": dr.select(lit, si.sh_frame.n, 0.0) if name == "normals" else None,
-                     "depth": None}[name]
-            if name == "depth":
-                aovs.append(dr.select(primary_valid, si.t, 0.0))
-            else:
-                aovs += [value[0], value[1], value[2]]
-        return result, primary_valid, aovs
+        channels = {"diffuse": diffuse, "specular": specular_light, "ambient": ambient_image,
+                    "emission": emission_aov, "normals": dr.select(lit, si.sh_frame.n, 0.0)}
+        return result, primary_valid, self._pack_aovs(channels, depth)
 
-    def _empty_aovs(self, emission):
+    def _pack_aovs(self, channels: dict, depth) -> list:
+        """The requested AOVs as the flat list of Floats Mitsuba expects (missing ones are 0)."""
         out = []
         for name in self.aovs:
             if name == "depth":
-                out.append(mi.Float(0.0))
+                out.append(mi.Float(depth))
             else:
-                value = emission if name == "emission" else mi.Spectrum(0.0)
+                value = channels.get(name, mi.Spectrum(0.0))
                 out += [value[0], value[1], value[2]]
         return out
 

@@ -414,3 +414,15 @@ def test_cosine_spot_to_world_equals_position_and_direction():
                     "to_world": T().look_at(origin=position, target=target, up=[0, 1, 0])}
     images = [local_image(plane_scene([light], offset=(0.4, 0.0))[0]) for light in (by_vectors, by_transform)]
     assert np.allclose(images[0], images[1], rtol=1e-5) and images[0].min() > 0
+
+
+def test_depth_aov_is_the_distance_to_the_first_hit():
+    # orthographic camera at z = 5 looking at the plane z = 0; camera rays start at the near clip
+    # plane (0.01), so, like Mitsuba's own depth AOV, every pixel reads 4.99
+    scene, _ = plane_scene([])
+    integrator = mi.load_dict({"type": "local", "aovs": "depth,normals"})
+    data = np.array(mi.render(mi.load_dict(scene), integrator=integrator, spp=1))
+    names = integrator.aov_names()
+    assert names == ["depth", "normals.R", "normals.G", "normals.B"]
+    assert np.allclose(data[:, :, 3], 4.99, rtol=1e-5)
+    assert np.allclose(data[:, :, 6], 1.0, rtol=1e-5)            # the plane's normal is +z
