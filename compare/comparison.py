@@ -100,7 +100,8 @@ def run(scene, methods=("local", "path"), spp: int = 16, ref_spp: int = 256, see
     store = store or Store()
     say = progress or (lambda message: None)
 
-    check_film(load_scene(spec), spec)      # a bad scene fails before any progress is printed
+    # a bad scene or sample count fails before any progress is printed
+    check_film(load_scene(spec), spec, max(spp, ref_spp // 2))
     say(f"reference: {REFERENCE_METHOD} at {ref_spp} spp (two halves)")
     ref, half_a, half_b = reference(store, spec, ref_spp, seed)
     noise = analysis.reference_noise(half_a, half_b)

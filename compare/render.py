@@ -29,6 +29,7 @@ from . import methods as methods_mod
 
 MAX_SPP = 1 << 20
 MAX_PIXELS = 4096 * 4096
+MAX_WAVEFRONT = 2 ** 32 - 1      # Mitsuba renders all samples of a call in one wavefront
 
 
 @dataclasses.dataclass(frozen=True)
@@ -139,13 +140,17 @@ def _first_line(exc: BaseException) -> str:
     return text[-1] if text else type(exc).__name__
 
 
-def check_film(mi_scene, spec: SceneSpec) -> tuple[int, int]:
-    """The scene's image size, refused when there is no camera or more than MAX_PIXELS pixels."""
+def check_film(mi_scene, spec: SceneSpec, spp: int = 1) -> tuple[int, int]:
+    """The scene's image size; refused without a camera, above MAX_PIXELS pixels, or when
+    pixels × spp exceeds the 2^32 samples Mitsuba renders in one wavefront."""
     if not mi_scene.sensors():
         raise InputError(f"scene '{spec.label}' has no sensor (camera) to render from")
     width, height = mi_scene.sensors()[0].film().crop_size()
     if width * height > MAX_PIXELS:
         raise InputError(f"scene '{spec.label}': {width}x{height} is more than {MAX_PIXELS} pixels")
+    if width * height * spp > MAX_WAVEFRONT:
+        raise InputError(f"{width}x{height} pixels at {spp} spp is {width * height * spp:.3g} samples in one "
+                         f"pass, more than Mitsuba's 2^32; lower spp or the resolution")
     return width, height
 
 
@@ -200,7 +205,7 @@ def render_loaded(mi_scene, spec: SceneSpec, method, spp: int, seed: int) -> Ren
     """Render an already loaded ``mi_scene`` (described by ``spec``), e.g. one a sweep changed in place."""
     method = methods_mod.parse(method)
     spp, seed = check_spp(spp), check_seed(seed)
-    check_film(mi_scene, spec)
+    check_film(mi_scene, spec, spp)
     integrator = _integrator(method)
     _warn_classic(mi_scene, method)
     start = time.perf_counter()

@@ -56,6 +56,7 @@ def test_compare_table_states_epsilon(tmp_path, capsys):
     (["compare", "lit-plane", "--res", "100000"], "outside 1..8192"),
     (["compare", "lit-plane", "--res", "0x5"], "outside 1..8192"),
     (["compare", "lit-plane", "--res", "8000x8000"], "more than 16777216 pixels"),
+    (["compare", "lit-plane", "--res", "4096", "--ref-spp", "1000000"], "more than Mitsuba's 2^32"),
     (["compare", "lit-plane", "--methods", "magic"], "unknown method 'magic'"),
     (["compare", "lit-plane", "--metrics", "mse,nope"], "unknown metric nope"),
     (["compare", "lit-plane", "--set", "albedo=2"], "outside its range"),
