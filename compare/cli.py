@@ -24,6 +24,8 @@ EPILOG = textwrap.dedent("""\
       lightgap compare cornell-box --res 64 --spp 4 --ref-spp 64 --json
       lightgap render cornell-box --method local:shading=flat -o flat.exr
       lightgap diff reports/cornell-box/reference.exr flat.exr --map err.png
+      lightgap converge cornell-box                error against spp and seconds for path, ptracer, local
+      lightgap sweep examples/sweep-exponents.json --plot sweep.png
       lightgap report                              the HTML report, reports/index.html (what `make report` runs)
 """)
 
@@ -457,8 +459,7 @@ def main(argv=None) -> int:
     try:
         args = build_parser().parse_args(argv)
         if args.command is None:
-            build_parser().print_help()
-            return 2
+            raise UsageError("no command given; one of " + ", ".join(COMMANDS) + " (see 'lightgap --help')")
         console = Console(args.quiet, args.verbose)
         import warnings
         warnings.showwarning = lambda message, *a, **k: console.info(f"lightgap: warning: {message}")

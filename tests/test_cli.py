@@ -63,6 +63,7 @@ def test_compare_table_states_epsilon(tmp_path, capsys):
     (["compare", "lit-plane", "--set", "colour=red"], "unknown parameter colour"),
     (["compare", "lit-plane", "--set", "oops"], "NAME=VALUE"),
     (["frobnicate"], "invalid choice"),
+    ([], "no command given"),
 ])
 def test_bad_input_is_one_line_and_exit_2(args, message, capsys):
     assert main(args) == 2
