@@ -124,8 +124,9 @@ def tradeoff(scene, resolution=64, target_flip: float = 0.02, max_spp: int = 204
              methods=("local", "path"), seed: int = 0) -> dict:
     """Time to converge per method, and the local-vs-global gap; see the module doc.
 
-    Each method's own converged image is rendered at ``max_spp``; spp doubles from 1
-    until FLIP(own, image) ≤ ``target_flip`` (timed warm: the second of two renders).
+    Each method's own converged image is rendered at ``max_spp`` first, which also compiles
+    its kernel (the kernel does not depend on spp), so the timings that follow are warm;
+    spp then doubles from 1 until FLIP(own, image) ≤ ``target_flip``.
     Returns {"scene", "local": {spp, seconds, flip, converged}, "path": {...},
     "speedup" (path seconds / local seconds), "missing_energy", "flip_gap"}."""
     from .render import render
@@ -137,7 +138,6 @@ def tradeoff(scene, resolution=64, target_flip: float = 0.02, max_spp: int = 204
         converged_images[name] = own
         spp, row = 1, None
         while spp <= max_spp // 2:
-            render(spec, name, spp, seed)                  # warm (compiles the first time)
             result = render(spec, name, spp, seed)
             value = metrics_mod.flip(own, result.image)
             row = {"spp": spp, "seconds": result.seconds, "flip": value, "converged": value <= target_flip}

@@ -65,68 +65,62 @@ def build_parser() -> argparse.ArgumentParser:
     _common(parser)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
 
-    p = sub.add_parser("doctor", help="report the rendering backend and versions",
-                       description="Variant, libLLVM and its probe, versions, threads, cache. "
-                       "Exit 0 when the fast LLVM backend works, 1 when degraded to scalar_rgb.")
-    _common(p)
+    p = _command(sub, "doctor", "report the rendering backend and versions", [],
+                 "Variant, libLLVM and its probe, versions, threads, cache. "
+                 "Exit 0 when the fast LLVM backend works, 1 when degraded to scalar_rgb.")
     p.add_argument("--json", action="store_true", help="print JSON")
 
-    p = sub.add_parser("compare", help="render a scene locally and globally and measure the gap",
-                       formatter_class=argparse.RawDescriptionHelpFormatter,
-                       epilog="examples:\n  lightgap compare cornell-box\n"
-                              "  lightgap compare cornell-box --methods direct,depth:3 --res 64x48 --json\n")
-    _common(p)
-    _compare_arguments(p)
+    p = _command(sub, "compare", "render a scene locally and globally and measure the gap",
+                 ["lightgap compare cornell-box",
+                  "lightgap compare cornell-box --methods direct,depth:3 --res 64x48 --json"])
+    _scene_arguments(p)
+    p.add_argument("--methods", default="local,path",
+                   help="comma-separated methods to compare with the reference (default: local,path); "
+                        "local[:shading=flat|gouraud,ambient=X,shadows=false], whitted, direct, path, "
+                        "ptracer, depth:K")
+    p.add_argument("--spp", default="16", help="samples per pixel of the methods (default 16)")
+    p.add_argument("--ref-spp", default="256", help="samples per pixel of the path-traced reference (default 256)")
+    p.add_argument("--seed", default="0", help="random seed (default 0)")
+    _metric_arguments(p)
+    p.add_argument("--out", metavar="DIR", help="output folder (default: reports/SCENE)")
+    p.add_argument("--json", action="store_true", help="print the results as JSON")
 
-    p = sub.add_parser("report", help="the main job: an HTML report of local vs global on the teaching scenes",
-                       description="Renders the teaching scenes locally and globally and writes "
-                       "reports/index.html with images, error maps, metric tables and bounce ladders.",
-                       formatter_class=argparse.RawDescriptionHelpFormatter,
-                       epilog="examples:\n  lightgap report\n  lightgap report --scenes cornell-box,apple "
-                              "--res 64 --ref-spp 128 --out /tmp/r\n")
-    _common(p)
-    p.add_argument("--scenes", default=None, help="comma-separated scenes (default: six teaching scenes)")
+    p = _command(sub, "report", "the main job: an HTML report of local vs global on the teaching scenes",
+                 ["lightgap report", "lightgap report --scenes cornell-box,apple --res 64 --ref-spp 128 --out /tmp/r"],
+                 "Renders the teaching scenes locally and globally and writes reports/index.html with "
+                 "images, error maps, metric tables and bounce ladders.")
+    p.add_argument("--scenes", default=None, help="comma-separated scenes (default: the report's teaching scenes)")
     p.add_argument("--res", default="128", help="resolution N or WxH (default 128)")
     p.add_argument("--spp", default="16", help="samples per pixel of the local methods (default 16)")
     p.add_argument("--ref-spp", default="512", help="samples per pixel of the reference (default 512)")
     p.add_argument("--out", default="reports", help="output folder (default reports/)")
-    p.add_argument("--cache", metavar="DIR", help="render cache folder (default: the user's cache)")
+    _cache_argument(p)
 
-    p = sub.add_parser("scenes", help="list the scenes, or describe one",
-                       epilog="examples:\n  lightgap scenes\n  lightgap scenes cornell-box\n",
-                       formatter_class=argparse.RawDescriptionHelpFormatter)
-    _common(p)
+    p = _command(sub, "scenes", "list the scenes, or describe one", ["lightgap scenes", "lightgap scenes cornell-box"])
     p.add_argument("name", nargs="?", help="scene to describe")
     p.add_argument("--json", action="store_true", help="print JSON")
 
-    p = sub.add_parser("render", help="render one scene with one method to an EXR (and PNG) file",
-                       formatter_class=argparse.RawDescriptionHelpFormatter,
-                       epilog="examples:\n  lightgap render cornell-box --method local:shading=flat -o flat.exr\n"
-                              "  lightgap render my_scene.xml --method path --spp 256 -o ref.exr\n")
-    _common(p)
+    p = _command(sub, "render", "render one scene with one method to an EXR (and PNG) file",
+                 ["lightgap render cornell-box --method local:shading=flat -o flat.exr",
+                  "lightgap render my_scene.xml --method path --spp 256 -o ref.exr"])
     _scene_arguments(p)
     p.add_argument("--method", default="local", help="method (default: local)")
     p.add_argument("--spp", default="16", help="samples per pixel (default 16)")
     p.add_argument("--seed", default="0", help="random seed (default 0)")
     p.add_argument("-o", "--output", required=True, help="output .exr (a .png preview is written beside it)")
 
-    p = sub.add_parser("diff", help="compare two images you already have (EXR or PNG)",
-                       formatter_class=argparse.RawDescriptionHelpFormatter,
-                       epilog="examples:\n  lightgap diff reference.exr test.exr\n"
-                              "  lightgap diff ref.exr test.exr --metrics all --map err.png --json\n")
-    _common(p)
+    p = _command(sub, "diff", "compare two images you already have (EXR or PNG)",
+                 ["lightgap diff reference.exr test.exr",
+                  "lightgap diff ref.exr test.exr --metrics all --map err.png --json"])
     p.add_argument("reference")
     p.add_argument("test")
-    p.add_argument("--metrics", default=",".join(_default_metrics()), help="comma-separated metrics, or 'all'")
-    p.add_argument("--epsilon", type=float, default=0.01, help="ε of relMSE and MAPE (default 0.01)")
+    _metric_arguments(p)
     p.add_argument("--map", metavar="PNG", help="write error maps; PNG names the signed map, the others go beside it")
     p.add_argument("--json", action="store_true", help="print JSON")
 
-    p = sub.add_parser("converge", help="error against spp and seconds, with log-log slopes",
-                       formatter_class=argparse.RawDescriptionHelpFormatter,
-                       epilog="examples:\n  lightgap converge cornell-box\n"
-                              "  lightgap converge apple --methods path,local --spps 1,4,16,64 --out /tmp/c\n")
-    _common(p)
+    p = _command(sub, "converge", "error against spp and seconds, with log-log slopes",
+                 ["lightgap converge cornell-box",
+                  "lightgap converge apple --methods path,local --spps 1,4,16,64 --out /tmp/c"])
     _scene_arguments(p, res="64")
     p.add_argument("--methods", default="path,ptracer,local", help="methods (default: path,ptracer,local)")
     p.add_argument("--spps", default="1,2,4,8,16,32", help="comma-separated spp values")
@@ -136,13 +130,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="DIR", help="output folder for convergence.png (default: reports/SCENE)")
     p.add_argument("--json", action="store_true", help="print JSON")
 
-    p = sub.add_parser("sweep", help="a grid of scene parameters, each point compared with the reference",
-                       formatter_class=argparse.RawDescriptionHelpFormatter,
-                       description="Runs a sweep file (JSON; see compare/sweep.py for the format).",
-                       epilog="examples:\n  lightgap sweep exponents.json --out table.csv\n"
-                              "  lightgap sweep exponents.json --executor process --workers 2\n"
-                              "  lightgap sweep exponents.json --executor dask --scheduler tcp://10.0.0.5:8786\n")
-    _common(p)
+    p = _command(sub, "sweep", "a grid of scene parameters, each point compared with the reference",
+                 ["lightgap sweep exponents.json --out table.csv",
+                  "lightgap sweep exponents.json --executor process --workers 2",
+                  "lightgap sweep exponents.json --executor dask --scheduler tcp://10.0.0.5:8786"],
+                 "Runs a sweep file (JSON; see compare/sweep.py for the format).")
     p.add_argument("file", help="sweep file (JSON)")
     p.add_argument("--executor", default="inprocess", help="inprocess (default), process or dask")
     p.add_argument("--workers", default="2", help="worker processes for process and dask (default 2)")
@@ -151,11 +143,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="PNG", help="plot each metric against the first grid parameter")
     p.add_argument("--json", action="store_true", help="print the rows as JSON")
 
-    p = sub.add_parser("cache", help="show or clear the render cache")
-    _common(p)
+    p = _command(sub, "cache", "show or clear the render cache", ["lightgap cache info", "lightgap cache clear"])
     p.add_argument("action", choices=["info", "clear"])
-    p.add_argument("--cache", metavar="DIR", help="cache folder (default: the user's cache)")
+    _cache_argument(p)
     return parser
+
+
+def _command(sub, name: str, summary: str, examples: list, description: str | None = None):
+    """A subcommand with the common options and an examples section in its --help."""
+    epilog = "examples:\n" + "".join(f"  {e}\n" for e in examples) if examples else None
+    p = sub.add_parser(name, help=summary, description=description or summary, epilog=epilog,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    _common(p)
+    return p
+
+
+def _cache_argument(p):
+    p.add_argument("--cache", metavar="DIR", help="render cache folder (default: the user's cache)")
 
 
 def _scene_arguments(p, res=None):
@@ -165,24 +169,12 @@ def _scene_arguments(p, res=None):
     p.add_argument("--res", default=res, help=f"resolution N or WxH (default: {default})")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                    help="scene parameter, repeatable (e.g. --set wall_albedo=0.8)")
-    p.add_argument("--cache", metavar="DIR", help="render cache folder (default: the user's cache)")
+    _cache_argument(p)
 
 
-def _compare_arguments(p, spp=16, ref_spp=256):
-    _scene_arguments(p)
-    p.add_argument("--methods", default="local,path",
-                   help="comma-separated methods to compare with the reference (default: local,path); "
-                        "local[:shading=flat|gouraud,ambient=X,shadows=false], whitted, direct, path, "
-                        "ptracer, depth:K")
-    p.add_argument("--spp", default=str(spp), help=f"samples per pixel of the methods (default {spp})")
-    p.add_argument("--ref-spp", default=str(ref_spp),
-                   help=f"samples per pixel of the path-traced reference (default {ref_spp})")
-    p.add_argument("--seed", default="0", help="random seed (default 0)")
-    p.add_argument("--metrics", default=",".join(_default_metrics()),
-                   help="comma-separated metrics, or 'all'")
+def _metric_arguments(p):
+    p.add_argument("--metrics", default=",".join(_default_metrics()), help="comma-separated metrics, or 'all'")
     p.add_argument("--epsilon", type=float, default=0.01, help="ε of relMSE and MAPE (default 0.01)")
-    p.add_argument("--out", metavar="DIR", help="output folder (default: reports/SCENE)")
-    p.add_argument("--json", action="store_true", help="print the results as JSON")
 
 
 def _default_metrics():
@@ -230,18 +222,19 @@ def _scene_params(items) -> dict:
     return params
 
 
-def cmd_compare(args, console, scene=None) -> int:
+def cmd_compare(args, console) -> int:
     from . import comparison
     from .store import Store
 
-    scene = scene or args.scene
+    scene = args.scene
     params = _scene_params(args.set)
     if args.res is not None:
         params["resolution"] = args.res
     label = os.path.splitext(os.path.basename(scene))[0]
     out = args.out or os.path.join("reports", label)
-    if scene.endswith(".xml") and str(params.get("phongify", "")).lower() in ("1", "true", "yes"):
-        import mitsuba_scenes
+    import mitsuba_scenes
+    from mitsuba_scenes.registry import parse_bool
+    if scene.endswith(".xml") and parse_bool(params.get("phongify", False), "--set phongify"):
         converted = mitsuba_scenes.phongify(scene)
         for line in converted.converted:
             console.info(f"phongify: {line}")

@@ -26,7 +26,7 @@ import numpy as np
 
 from local_shading.errors import InputError
 
-from . import analysis, maps
+from . import analysis, atomic, maps
 from . import metrics as metrics_mod
 from . import methods as methods_mod
 from .images import write_exr, write_png
@@ -152,10 +152,8 @@ def run(scene, methods=("local", "path"), spp: int = 16, ref_spp: int = 256, see
     comparison = Comparison(spec, ref, renders, rows, epsilon, noise, ambient, [str(f) for f in files])
     if out is not None:
         path = out / "metrics.json"
-        fd, tmp = tempfile.mkstemp(dir=out, prefix=".metrics.json.")
-        with os.fdopen(fd, "w") as f:
+        with atomic.open_text(path) as f:
             json.dump(json_safe(comparison.as_dict()), f, indent=1)
-        os.replace(tmp, path)
         comparison.files.append(str(path))
     return comparison
 

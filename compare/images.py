@@ -2,22 +2,19 @@
 
 Every image crossing a lightgap boundary is a float32, linear, HxWx3,
 C-contiguous numpy array (:func:`as_image` makes and checks one). Files are
-written atomically: to a temporary name in the same folder, then renamed, so a
-killed process never leaves a half-written file under the final name.
+written atomically (:mod:`compare.atomic`): a killed process never leaves a
+half-written file under the final name.
 """
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from local_shading.errors import InputError
 
-MAX_SIDE = 8192
-
+from . import atomic
 
 def as_image(array, name: str = "image", allow_negative: bool = False) -> np.ndarray:
     """Return ``array`` as a float32 HxWx3 C-contiguous linear image, or raise :class:`InputError`.
@@ -40,35 +37,14 @@ def as_image(array, name: str = "image", allow_negative: bool = False) -> np.nda
     return img
 
 
-def _atomic_target(path: Path):
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
-    os.close(fd)
-    return tmp
-
-
-def _commit(tmp: str, path: Path) -> None:
-    try:
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
-
-
 def write_exr(path, image, allow_negative: bool = False) -> Path:
     """Write a linear float32 RGB image as a ZIP-compressed (lossless) OpenEXR file, atomically."""
     import OpenEXR
     path = Path(path)
     img = as_image(image, str(path), allow_negative=allow_negative)
     header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
-    tmp = _atomic_target(path)
-    try:
-        with OpenEXR.File(header, {"RGB": img}) as f:
-            f.write(tmp)
-    except BaseException:
-        os.unlink(tmp)
-        raise
-    _commit(tmp, path)
+    with atomic.target(path) as tmp, OpenEXR.File(header, {"RGB": img}) as f:
+        f.write(tmp)
     return path
 
 
@@ -115,13 +91,8 @@ def write_png(path, image, exposure: float = 0.0, encoded: bool = False) -> Path
     import matplotlib.image
     path = Path(path)
     values = np.clip(np.asarray(image, dtype=np.float32), 0, 1) if encoded else srgb(image, exposure)
-    tmp = _atomic_target(path)
-    try:
+    with atomic.target(path) as tmp:
         matplotlib.image.imsave(tmp, (values * 255.0 + 0.5).astype(np.uint8), format="png")
-    except BaseException:
-        os.unlink(tmp)
-        raise
-    _commit(tmp, path)
     return path
 
 

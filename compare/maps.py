@@ -15,12 +15,11 @@ its units; :func:`write_maps` writes the whole set for one pair.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
+from . import atomic
 from . import metrics as metrics_mod
 from .images import as_image, write_exr
 
@@ -55,19 +54,14 @@ def indirect_light(global_image, direct_image) -> np.ndarray:
 
 
 def _save_figure(fig, path: Path) -> Path:
+    """Save a matplotlib figure as PNG, atomically, and release it."""
     import matplotlib.pyplot as plt
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".png")
-    os.close(fd)
     try:
-        fig.savefig(tmp, dpi=100, bbox_inches="tight")
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+        with atomic.target(path) as tmp:
+            fig.savefig(tmp, dpi=100, bbox_inches="tight", format="png")
     finally:
         plt.close(fig)
-    return path
+    return Path(path)
 
 
 def map_png(path, values: np.ndarray, title: str, label: str, cmap: str = "viridis",

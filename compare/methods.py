@@ -23,6 +23,7 @@ import json
 import math
 
 from local_shading.errors import InputError
+from mitsuba_scenes.registry import parse_bool
 
 # method name -> (integrator type, side, {option: type}, default options)
 _LOCAL_OPTIONS = {"shading": str, "shadows": bool, "ambient": float, "light_samples": int,
@@ -43,12 +44,7 @@ NAMES = tuple(_SPECS)
 
 def _convert(method: str, key: str, value, kind):
     if kind is bool:
-        if isinstance(value, bool):
-            return value
-        text = str(value).lower()
-        if text not in ("true", "false", "1", "0", "yes", "no", "on", "off"):
-            raise InputError(f"method '{method}': option '{key}' must be true or false, got '{value}'")
-        return text in ("true", "1", "yes", "on")
+        return parse_bool(value, f"method '{method}': option '{key}'")
     if kind is int:
         try:
             number = float(value)

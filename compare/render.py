@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import collections
 import dataclasses
+import functools
 import importlib.metadata
 import json
 import time
@@ -64,11 +65,6 @@ class SceneSpec:
     def key(self) -> str:
         return json.dumps(self.as_dict(), sort_keys=True)
 
-    @property
-    def resolution(self) -> tuple[int, int] | None:
-        res = dict(self.params).get("resolution")
-        return tuple(res) if res else None
-
     def scene_dict(self) -> dict:
         if self.xml:
             raise TypeError("an XML scene has no dict")
@@ -93,15 +89,20 @@ class Render:
         return self.image.shape[1], self.image.shape[0]
 
 
-def versions() -> dict:
-    """Versions of lightgap and the stack it renders with."""
+@functools.lru_cache(maxsize=1)
+def _versions() -> tuple:
     out = {"lightgap": local_shading.__version__}
     for dist in ("mitsuba", "drjit", "numpy"):
         try:
             out[dist] = importlib.metadata.version(dist)
         except importlib.metadata.PackageNotFoundError:
             out[dist] = "unknown"
-    return out
+    return tuple(out.items())
+
+
+def versions() -> dict:
+    """Versions of lightgap and the stack it renders with (read once per process)."""
+    return dict(_versions())
 
 
 def backend_provenance() -> dict:
@@ -179,12 +180,11 @@ _warned_classic: set = set()
 def _warn_classic(scene, method) -> None:
     """Warn once per scene when a global method renders the lecture's non-physical classic Phong."""
     from local_shading.phong import Phong
-    if method.side != "global":
+    if method.side != "global" or id(scene) in _warned_classic:
         return
     classic = [s.id() for s in scene.shapes() if isinstance(s.bsdf(), Phong) and not s.bsdf().normalized]
-    key = id(scene)
-    if classic and key not in _warned_classic:
-        _warned_classic.add(key)
+    if classic:
+        _warned_classic.add(id(scene))
         warnings.warn(f"{method.label} renders classic (not energy-conserving) Phong materials "
                       f"on {len(classic)} shape(s): its comparison with local shading is not "
                       f"physically fair", stacklevel=3)

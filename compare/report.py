@@ -11,15 +11,13 @@ from __future__ import annotations
 
 import datetime
 import html
-import os
-import tempfile
 from pathlib import Path
 
 import jinja2
 
 import mitsuba_scenes
 
-from . import analysis, comparison
+from . import analysis, atomic, comparison
 from .metrics import DEFAULT_METRICS, METRICS
 from .store import Store
 
@@ -175,8 +173,6 @@ def write(scenes=DEFAULT_SCENES, out_dir="reports", resolution=128, spp: int = 1
         date=datetime.datetime.now().strftime("%Y-%m-%d %H:%M"), versions=versions(),
         backend=f"{backend.variant}, LLVM {backend.llvm_version or '—'}", spp=spp)
     path = out / "index.html"
-    fd, tmp = tempfile.mkstemp(dir=out, prefix=".index.html.")
-    with os.fdopen(fd, "w", encoding="utf-8") as f:
+    with atomic.open_text(path) as f:
         f.write(page)
-    os.replace(tmp, path)
     return path

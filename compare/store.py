@@ -13,15 +13,14 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 import shutil
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from local_shading.backend import cache_dir
 
+from . import atomic
 from .images import read_exr, write_exr
 from .render import Render, SceneSpec, backend_provenance, render, versions
 from . import methods as methods_mod
@@ -77,10 +76,8 @@ class Store:
         meta = {"exr_sha256": hashlib.sha256(exr.read_bytes()).hexdigest(), "seconds": result.seconds,
                 "spp": result.spp, "seed": result.seed, "aovs": sorted(result.aovs),
                 "provenance": result.provenance}
-        fd, tmp = tempfile.mkstemp(dir=sidecar.parent, prefix=f".{sidecar.name}.")
-        with os.fdopen(fd, "w") as f:
+        with atomic.open_text(sidecar) as f:
             json.dump(meta, f, indent=1, sort_keys=True)
-        os.replace(tmp, sidecar)
 
     def render(self, scene, method="path", spp: int = 16, seed: int = 0, **scene_params) -> Render:
         """Like :func:`compare.render.render`, but returns a stored render when there is one."""

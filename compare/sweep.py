@@ -24,12 +24,11 @@ import dataclasses
 import io
 import itertools
 import json
-import os
-import tempfile
 from pathlib import Path
 
 from local_shading.errors import InputError
 
+from . import atomic
 from . import metrics as metrics_mod
 from . import methods as methods_mod
 from .render import SceneSpec, check_seed, check_spp
@@ -138,7 +137,6 @@ def run_points(sweep_dict: dict, indexed_points: list, progress=None) -> list[di
     Loads the scene once, then changes it in place for each task."""
     import local_shading  # noqa: F401  (backend and plugins, also in a fresh worker process)
     import mitsuba as mi
-    import numpy as np
     from .render import load_scene, render_loaded
     sweep = parse(sweep_dict)
     spec = SceneSpec.of(sweep.scene, **sweep.params)
@@ -157,7 +155,7 @@ def run_points(sweep_dict: dict, indexed_points: list, progress=None) -> list[di
                 values = metrics_mod.compute(reference, result.image, sweep.metrics)
                 rows.append({"task": index, **{k: point[k] for k in sweep.grid}, "method": label,
                              "spp": sweep.spp, "seconds": result.seconds,
-                             **{k: float(np.float64(v)) for k, v in values.items()}})
+                             **values})
             if progress:
                 progress(1)
     finally:
@@ -233,9 +231,6 @@ def write_table(rows: list[dict], path) -> Path:
     else:
         from .comparison import json_safe
         text = json.dumps(json_safe(rows), indent=1)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-    with os.fdopen(fd, "w") as f:
+    with atomic.open_text(path) as f:
         f.write(text)
-    os.replace(tmp, path)
     return path

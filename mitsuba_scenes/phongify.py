@@ -75,8 +75,33 @@ def _scaled(texture, factor):
     return texture
 
 
-def _ior(value, default):
-    return value if isinstance(value, (int, float)) else default
+def phong_rule(kind: str, get) -> tuple[float, float, float]:
+    """(scale of the diffuse reflectance, k_s, n) of the phong that replaces a BSDF of ``kind``.
+
+    ``get(name, default)`` reads one scalar parameter of the original BSDF (its mean over
+    channels), whether it came from a dict or from XML; this is the table in the module doc."""
+    if kind == "diffuse":
+        return 1.0, 0.0, 30.0
+    if kind in ("plastic", "roughplastic"):
+        ks = min(1.0, fresnel_f0(get("int_ior", 1.49), get("ext_ior", 1.000277)) * get("specular_reflectance", 1.0))
+        n = SMOOTH_EXPONENT if kind == "plastic" else exponent_from_alpha(get("alpha", 0.1))
+        return 1.0 - ks, ks, n
+    if kind == "roughconductor":
+        return 0.0, min(1.0, 0.9 * get("specular_reflectance", 1.0)), exponent_from_alpha(get("alpha", 0.1))
+    raise ValueError(kind)
+
+
+def _diffuse_name(kind: str) -> str:
+    return "reflectance" if kind == "diffuse" else "diffuse_reflectance"
+
+
+def _record(converted: list, where: str, kind: str, ks: float, n: float) -> None:
+    converted.append(f"{where}: {kind} -> phong(k_s={ks:.3g}, n={n:g})")
+
+
+def _kept(kept: list, where: str, kind: str) -> None:
+    why = "perfectly specular: Whitted ray tracing follows it" if kind in KEPT else "no phong equivalent"
+    kept.append(f"{where}: {kind} ({why})")
 
 
 def convert_bsdf(bsdf: dict, where: str, converted: list, kept: list) -> dict:
@@ -88,29 +113,15 @@ def convert_bsdf(bsdf: dict, where: str, converted: list, kept: list) -> dict:
             kept.append(f"{where}: twosided (no nested BSDF)")
             return bsdf
         return {**bsdf, inner_key: convert_bsdf(bsdf[inner_key], f"{where}/{inner_key}", converted, kept)}
-    if kind == "diffuse":
-        result = {"type": "phong", "diffuse_reflectance": bsdf.get("reflectance", 0.5),
-                  "specular_reflectance": 0.0}
-    elif kind in ("plastic", "roughplastic"):
-        f0 = fresnel_f0(_ior(bsdf.get("int_ior"), 1.49), _ior(bsdf.get("ext_ior"), 1.000277))
-        ks = min(1.0, f0 * _number(bsdf.get("specular_reflectance"), 1.0))
-        n = SMOOTH_EXPONENT if kind == "plastic" else exponent_from_alpha(_number(bsdf.get("alpha"), 0.1))
-        result = {"type": "phong", "diffuse_reflectance": _scaled(bsdf.get("diffuse_reflectance", 0.5), 1 - ks),
-                  "specular_reflectance": ks, "exponent": n}
-    elif kind == "roughconductor":
-        ks = min(1.0, 0.9 * _number(bsdf.get("specular_reflectance"), 1.0))
-        result = {"type": "phong", "diffuse_reflectance": 0.0, "specular_reflectance": ks,
-                  "exponent": exponent_from_alpha(_number(bsdf.get("alpha"), 0.1))}
-    elif kind in KEPT:
-        kept.append(f"{where}: {kind} (perfectly specular: Whitted ray tracing follows it)")
+    if kind not in CONVERTED:
+        _kept(kept, where, kind)
         return bsdf
-    else:
-        kept.append(f"{where}: {kind} (no phong equivalent)")
-        return bsdf
+    scale, ks, n = phong_rule(kind, lambda name, default: _number(bsdf.get(name), default))
+    diffuse = _scaled(bsdf.get(_diffuse_name(kind), 0.5), scale) if scale > 0 else 0.0
+    result = {"type": "phong", "diffuse_reflectance": diffuse, "specular_reflectance": ks, "exponent": n}
     if "id" in bsdf:
         result["id"] = bsdf["id"]
-    converted.append(f"{where}: {kind} -> phong(k_s={_number(result['specular_reflectance'], 0):.3g}, "
-                     f"n={result.get('exponent', 30):g})")
+    _record(converted, where, kind, ks, n)
     return result
 
 
@@ -152,47 +163,33 @@ def _convert_xml_bsdf(element, where, converted, kept):
             if child.tag == "bsdf":
                 _convert_xml_bsdf(child, f"{where}/twosided", converted, kept)
         return
-    if kind in KEPT:
-        kept.append(f"{where}: {kind} (perfectly specular: Whitted ray tracing follows it)")
-        return
     if kind not in CONVERTED:
-        kept.append(f"{where}: {kind} (no phong equivalent)")
+        _kept(kept, where, kind)
         return
-    diffuse_name = {"diffuse": "reflectance"}.get(kind, "diffuse_reflectance")
-    diffuse = None
-    for child in element:
-        if child.get("name") == diffuse_name:
-            diffuse = child
-    if kind == "diffuse":
-        ks, n = 0.0, 30.0
-    elif kind == "roughconductor":
-        alpha = _xml_value(element, "alpha")
-        ks, n = 0.9, exponent_from_alpha(alpha if isinstance(alpha, float) else 0.1)
-        diffuse = None
-    else:
-        int_ior = _xml_value(element, "int_ior")
-        f0 = fresnel_f0(int_ior if isinstance(int_ior, float) else 1.49)
-        spec = _xml_value(element, "specular_reflectance")
-        ks = min(1.0, f0 * (spec if isinstance(spec, float) else 1.0))
-        alpha = _xml_value(element, "alpha")
-        n = SMOOTH_EXPONENT if kind == "plastic" else exponent_from_alpha(alpha if isinstance(alpha, float) else 0.1)
+
+    def get(name, default):
+        value = _xml_value(element, name)
+        return value if isinstance(value, float) else default
+
+    scale, ks, n = phong_rule(kind, get)
+    diffuse = next((c for c in element if c.get("name") == _diffuse_name(kind)), None)
     for child in list(element):
         element.remove(child)
     element.set("type", "phong")
-    if diffuse is not None:
+    if diffuse is None or scale == 0:
+        ET.SubElement(element, "float", name="diffuse_reflectance", value=f"{0.5 * scale:g}")
+    else:
         diffuse.set("name", "diffuse_reflectance")
-        if diffuse.tag in ("rgb", "float") and ks > 0:
+        if diffuse.tag in ("rgb", "float") and scale != 1:
             try:
-                values = [float(v) * (1 - ks) for v in diffuse.get("value").replace(",", " ").split()]
+                values = [float(v) * scale for v in diffuse.get("value").replace(",", " ").split()]
                 diffuse.set("value", ", ".join(f"{v:g}" for v in values))
             except ValueError:
                 pass   # a $parameter: left as it is (phong's energy check still applies at load)
         element.append(diffuse)
-    else:
-        ET.SubElement(element, "float", name="diffuse_reflectance", value="0" if kind == "roughconductor" else "0.5")
     ET.SubElement(element, "float", name="specular_reflectance", value=f"{ks:g}")
     ET.SubElement(element, "float", name="exponent", value=f"{n:g}")
-    converted.append(f"{where}: {kind} -> phong(k_s={ks:.3g}, n={n:g})")
+    _record(converted, where, kind, ks, n)
 
 
 def phongify_xml(path) -> Phongified:

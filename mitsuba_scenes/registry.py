@@ -48,11 +48,7 @@ class Parameter:
                 raise InputError(f"{where} must be one of {', '.join(self.choices)}; got '{value}'")
             return value
         if self.kind == "bool":
-            if isinstance(value, str):
-                if value.lower() not in ("true", "false", "1", "0", "yes", "no"):
-                    raise InputError(f"{where} must be true or false; got '{value}'")
-                return value.lower() in ("true", "1", "yes")
-            return bool(value)
+            return parse_bool(value, where)
         if self.kind == "rgb":
             values = _floats(value, where)
             if len(values) == 1:
@@ -78,6 +74,19 @@ class Parameter:
             raise InputError(f"{where} = {v:g} is outside its range "
                              f"[{'-inf' if self.low is None else self.low}, "
                              f"{'inf' if self.high is None else self.high}]")
+
+
+TRUE, FALSE = ("true", "1", "yes", "on"), ("false", "0", "no", "off")
+
+
+def parse_bool(value, where: str) -> bool:
+    """A boolean from True/False or a word of the command line (true/false, 1/0, yes/no, on/off)."""
+    if isinstance(value, bool):
+        return value
+    text = str(value).strip().lower()
+    if text not in TRUE + FALSE:
+        raise InputError(f"{where} must be true or false, got '{value}'")
+    return text in TRUE
 
 
 def _floats(value, where) -> list[float]:

@@ -15,6 +15,8 @@ import mitsuba as mi
 
 from local_shading.errors import InputError
 
+from .registry import parse_bool
+
 
 def _one_line(path: Path, exc: BaseException) -> str:
     text = " ".join(str(exc).split())
@@ -34,8 +36,7 @@ def load(path, phongify: bool = False, **params) -> "mi.Scene":
     path = Path(path)
     if not path.is_file():
         raise InputError(f"{path}: no such scene file")
-    if isinstance(phongify, str):
-        phongify = phongify.lower() in ("1", "true", "yes")
+    phongify = parse_bool(phongify, f"{path}: phongify")
     overrides = {k: (" ".join(map(str, v)) if isinstance(v, (list, tuple)) else str(v))
                  for k, v in params.items()}
     resolver = mi.file_resolver()

@@ -131,7 +131,7 @@ def test_cache_command(tmp_path, capsys):
 
 # -- the analyses -----------------------------------------------------------------------------
 
-def test_missing_energy_of_one_bounce_on_the_furnace_is_rho_squared(store):
+def test_missing_energy_of_one_bounce_on_the_furnace_is_rho_squared():
     rho = 0.5
     reference = render("furnace", "path", spp=256, albedo=rho).image
     # local illumination on the furnace is exactly emission + one bounce: L_e (1 + ρ); GI: L_e/(1 − ρ)
@@ -217,7 +217,7 @@ def test_comparison_of_local_and_path_on_the_cornell_box(store, tmp_path):
     assert np.allclose(indirect, np.maximum(reference - read_exr(tmp_path / "local.exr"), 0))
 
 
-def test_local_equals_a_path_traced_ground_truth_where_only_direct_light_exists(store):
+def test_local_equals_a_path_traced_ground_truth_where_only_direct_light_exists():
     # the lit plane has no second bounce: local and path agree up to path's noise
     images = {m: [render("lit-plane", m, spp=8, seed=s, resolution=16).image for s in range(6)]
               for m in ("local", "path")}
@@ -246,7 +246,6 @@ def test_render_and_diff_commands(tmp_path, capsys):
 def test_diff_bad_inputs_are_one_line(tmp_path, capsys, make, message):
     a, b = make(tmp_path)
     write_exr(tmp_path / "a.exr", a)
-    np.save(tmp_path / "b.npy", b)
     # write the bad image raw, bypassing our own checks, as another tool might have
     import OpenEXR
     OpenEXR.File({"compression": OpenEXR.ZIP_COMPRESSION}, {"RGB": np.ascontiguousarray(b, np.float32)}).write(

@@ -6,7 +6,7 @@ import drjit as dr
 import numpy as np
 import pytest
 
-from compare import metrics, sweep
+from compare import sweep
 from compare.cli import main
 from compare.render import render
 from local_shading.errors import InputError
