@@ -238,8 +238,19 @@ def verdict(ok):
     return "met" if ok else "**missed**"
 
 
-def write_markdown(results, cfg, path):
+def topic_modules():
+    """The benchmark modules beside this file, ``bench_<topic>.py``, in name order.
+
+    Each defines ``run(cfg) -> dict`` and ``markdown(result, cfg) -> (target_rows, detail_lines)``:
+    its rows join the target table and its details get a section of their own.
+    """
+    import importlib
+    return [importlib.import_module(p.stem) for p in sorted(Path(__file__).parent.glob("bench_*.py"))]
+
+
+def write_markdown(results, cfg, path, topics=()):
     b, lo, c, sw, m, cli = (results[k] for k in ("bsdf", "local", "ceiling", "sweep", "metrics", "cli"))
+    extra = [module.markdown(results[module.__name__], cfg) for module in topics]
     backend = local_shading.BACKEND
     lines = [
         "# Benchmarks",
@@ -262,6 +273,7 @@ def write_markdown(results, cfg, path):
         f"| default metric suite, 512x512 | ≤ 1.5 s | {m['default_suite']:.3f} s | {verdict(m['default_suite'] <= 1.5)} |",
         f"| every metric, 512x512 | ≤ 1.5 s | {m['all_metrics']:.3f} s | {verdict(m['all_metrics'] <= 1.5)} |",
         f"| store cache hit, 512x512 | ≤ 50 ms | {m['cache_hit'] * 1e3:.1f} ms | {verdict(m['cache_hit'] <= 0.05)} |",
+        *[row for rows, _ in extra for row in rows],
         "",
         "Where a target is missed, why (measured, not guessed):",
         f"- *Metric suite*: FLIP in HDR mode alone took {m['per_metric']['flip']:.2f} s at 512x512 in this run: "
@@ -325,6 +337,8 @@ def write_markdown(results, cfg, path):
         r = cli[label]
         lines.append(f"- {label} cache: {r['wall_s']:.2f} s wall ({r['in_process_s']:.2f} s after start-up), "
                      f"peak RSS {r['peak_rss_mb']:.0f} MB, exit {r['exit']}")
+    for _, details in extra:
+        lines += ["", *details]
     path.write_text("\n".join(lines) + "\n")
 
 
@@ -349,7 +363,12 @@ def main():
         start = time.perf_counter()
         results[name] = fn(cfg)
         print(f"bench: {name} done in {time.perf_counter() - start:.1f} s", file=sys.stderr, flush=True)
-    write_markdown(results, cfg, Path(args.out))
+    topics = topic_modules()
+    for module in topics:
+        start = time.perf_counter()
+        results[module.__name__] = module.run(cfg)
+        print(f"bench: {module.__name__} done in {time.perf_counter() - start:.1f} s", file=sys.stderr, flush=True)
+    write_markdown(results, cfg, Path(args.out), topics)
     (ROOT / "bench" / "last-run.json").write_text(json.dumps(results, indent=1, default=str))
     print(f"bench: wrote {args.out}", file=sys.stderr)
 
