@@ -1,7 +1,20 @@
 """Statistical comparison of Monte Carlo images: per-pixel Welch t-tests with a Šidák correction."""
 
+from typing import NamedTuple
+
 import numpy as np
 from scipy import stats
+
+# A channel that is deterministic in both sets (zero variance) passes when the means agree to
+# this relative tolerance (float32 rounding of sums of a few samples) ...
+RELATIVE_FLOOR = 1e-5
+# ... or to this absolute one (channels that are black, or nearly, in both sets)
+ABSOLUTE_FLOOR = 1e-7
+
+
+class WelchResult(NamedTuple):
+    passed_fraction: float      # fraction of pixel channels whose means agree
+    max_critical_value: float   # the largest t critical value used (the smallest degrees of freedom)
 
 
 def mean_and_stderr(images):
@@ -10,7 +23,7 @@ def mean_and_stderr(images):
     return stack.mean(axis=0), stack.std(axis=0, ddof=1) / np.sqrt(len(stack))
 
 
-def pixel_ztest(images_a, images_b, alpha=0.01, rel_floor=1e-5):
+def pixel_welch_test(images_a, images_b, alpha=0.01, rel_floor=RELATIVE_FLOOR) -> WelchResult:
     """Fraction of pixel channels where the two estimators agree, and the largest critical value used.
 
     Each set holds K independent renders (different seeds); each channel's mean is
@@ -29,6 +42,7 @@ def pixel_ztest(images_a, images_b, alpha=0.01, rel_floor=1e-5):
         dof = (va + vb) ** 2 / (va ** 2 / (ka - 1) + vb ** 2 / (kb - 1))
     dof = np.where(np.isfinite(dof), dof, min(ka, kb) - 1)
     t_crit = stats.t.isf(alpha_each / 2.0, dof)
-    bound = t_crit * np.sqrt(va + vb) + rel_floor * np.maximum(np.abs(mean_a), np.abs(mean_b)) + 1e-7
+    bound = (t_crit * np.sqrt(va + vb) + rel_floor * np.maximum(np.abs(mean_a), np.abs(mean_b))
+             + ABSOLUTE_FLOOR)
     passed = np.abs(mean_a - mean_b) <= bound
-    return passed.mean(), float(t_crit.max())
+    return WelchResult(float(passed.mean()), float(t_crit.max()))

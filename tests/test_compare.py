@@ -12,7 +12,7 @@ from compare.images import read_exr, write_exr
 from compare.store import Store, render_key
 from compare.render import SceneSpec
 from local_shading.errors import InputError
-from stats import pixel_ztest
+from stats import pixel_welch_test
 
 
 # -- methods ----------------------------------------------------------------------------------
@@ -221,7 +221,7 @@ def test_local_equals_a_path_traced_ground_truth_where_only_direct_light_exists(
     # the lit plane has no second bounce: local and path agree up to path's noise
     images = {m: [render("lit-plane", m, spp=8, seed=s, resolution=16).image for s in range(6)]
               for m in ("local", "path")}
-    fraction, _ = pixel_ztest(images["local"], images["path"])
+    fraction, _ = pixel_welch_test(images["local"], images["path"])
     assert fraction >= 0.995
 
 

@@ -9,7 +9,7 @@ import pytest
 
 import mitsuba_scenes
 from mitsuba_scenes.validation import pixel_positions
-from stats import pixel_ztest
+from stats import pixel_welch_test
 
 T = mi.ScalarTransform4f
 DATA = Path(mitsuba_scenes.__file__).parent / "data"
@@ -53,7 +53,7 @@ def test_local_equals_mitsuba_direct_and_path_depth_2(name):
     direct = renders(scene, {"type": "direct", "emitter_samples": 1}, spp=64, seed_offset=1000)
     path2 = renders(scene, {"type": "path", "max_depth": 2}, spp=64, seed_offset=2000)
     for reference in (direct, path2):
-        fraction, _ = pixel_ztest(local, reference, alpha=ALPHA)
+        fraction, _ = pixel_welch_test(local, reference, alpha=ALPHA)
         assert fraction >= 0.995, (name, fraction)
     # and the comparison is not vacuous: the image is lit
     assert np.mean(local) > 0.02
@@ -63,7 +63,7 @@ def test_cosine_spot_works_in_the_light_tracer():
     scene = CROSS_CHECK_SCENES["cosine_spot, phong"]()
     path = renders(scene, {"type": "path", "max_depth": 3}, spp=64)
     ptracer = renders(scene, {"type": "ptracer", "max_depth": 3}, spp=64, seed_offset=500)
-    fraction, _ = pixel_ztest(ptracer, path, alpha=ALPHA)
+    fraction, _ = pixel_welch_test(ptracer, path, alpha=ALPHA)
     assert fraction >= 0.995, fraction
     assert np.mean(path) > 0.02
 
@@ -321,7 +321,7 @@ def test_whitted_mirror_shows_the_quads_local_shading():
     # Mitsuba's path with max_depth 3 follows camera → mirror → quad and lights the quad
     # directly, nothing more: the same estimate for this scene
     path = renders(scene, {"type": "path", "max_depth": 3}, spp=64, seed_offset=100)
-    fraction, _ = pixel_ztest(whitted, path, alpha=ALPHA)
+    fraction, _ = pixel_welch_test(whitted, path, alpha=ALPHA)
     assert fraction >= 0.995, fraction
     assert np.mean(whitted) > 0.01
     # ray casting alone: a mirror reflects no light of a point light, so it is black
