@@ -1,44 +1,20 @@
 r"""Integrator ``local``: ray casting with the lecture's lighting model.
 
-    I = L_e + k_a I_a + Σ_lights  f(wi, wo) cos θ_o · L_light · V
+    I = L_e + k_a I_a + Σ_lights  f(L, E) cos θ · L_light · V
 
 At the first surface a camera ray hits: its emission L_e (a light or emissive
 surface seen directly), the ambient term k_a I_a, and for **every** light in the
 scene its direct contribution through the surface's BSDF (for ``phong`` that is
 k_d max(L·N, 0) + k_s max(R·E, 0)^n with the lecture's normalization), times
-the visibility V of a shadow ray. Nothing else: light that reaches the surface
-after bouncing off another surface is left out. That is what "local" means.
+the visibility V of a shadow ray. The light's one radiance L_light stands for the
+lecture's I_d and I_s. Nothing else: light that reaches the surface after bouncing
+off another surface is left out. That is what "local" means.
 
-Plugin parameters
------------------
-``ambient`` (float or "r,g,b", default 0)
-    I_a, a uniform radiance that stands in for all indirect light. k_a is the
-    BSDF's ``ambient_reflectance`` when it has one (``phong``), else its diffuse
-    reflectance.
-``shadows`` (bool, default true)
-    Trace shadow rays. Without them every surface facing a light is lit, even
-    behind an occluder.
-``shading`` (``phong`` | ``flat`` | ``gouraud``, default ``phong``)
-    Where the lighting is evaluated on a triangle: see :mod:`local_shading.shading`.
-``light_samples`` (int ≥ 1, default 4)
-    Samples per area or environment light per camera sample (soft shadows).
-    Point, spot, ``cosine_spot`` and directional lights are delta lights: each is
-    evaluated exactly once per camera sample, so a point-lit image is noise-free
-    up to pixel filtering.
-``specular_depth`` (int ≥ 0, default 0)
-    0 is ray casting. Above 0, a ray that hits a perfectly specular surface
-    (mirror, glass: a delta BSDF) continues in the reflected or refracted direction
-    (Snell and Fresnel, sampled by Mitsuba's BSDF), up to that many times, and
-    is shaded locally where it lands: Whitted-style recursive ray tracing. With 0
-    a mirror is black: a delta BSDF reflects no light from a light of finite size.
-``hide_emitters`` (bool, default false)
-    Leave directly visible emitters out of the image.
-``aovs`` (comma-separated names, default none)
-    Extra image channels: ``diffuse`` and ``specular`` (the direct light through
-    the BSDF's diffuse and glossy components), ``ambient`` (k_a, the image for
-    I_a = 1, so that a best ambient can be fitted), ``emission``, ``normals``
-    (world-space shading normal where the ray is shaded), ``depth`` (the first hit's distance along
-    the camera ray, which starts at the near clip plane: as Mitsuba's ``aov`` integrator).
+With ``specular_depth`` > 0, a ray that hits a perfectly specular surface (mirror,
+glass: a delta BSDF) continues in the reflected or refracted direction (Snell and
+Fresnel, sampled by Mitsuba's BSDF) and is shaded locally where it lands:
+Whitted-style recursive ray tracing. With 0 a mirror is black: a delta BSDF
+reflects no light from a light of finite size.
 
 Reference: T. Whitted, "An improved illumination model for shaded display",
 CACM 23(6), 1980; B. T. Phong, CACM 18(6), 1975.
@@ -59,6 +35,10 @@ JIT = dr.is_jit_v(mi.Float)    # False in scalar variants, where objects are pla
 # what local shading reads at a hit: position, normals, shading frame, uv (textures); no derivatives
 PRIMARY_FLAGS = mi.RayFlags.Minimal | mi.RayFlags.UV | mi.RayFlags.ShadingFrame
 AOV_CHANNELS = {"diffuse": 3, "specular": 3, "ambient": 3, "emission": 3, "normals": 3, "depth": 1}
+# the AOVs that split the direct light by the BSDF's lobes, and the lobe each one keeps
+LOBE_AOVS = {"diffuse": mi.BSDFFlags.Diffuse, "specular": mi.BSDFFlags.Glossy}
+# a delta light is evaluated once, at this (unused) sample: it has one position or direction
+DELTA_LIGHT_SAMPLE = 0.5
 
 
 def _rgb_parameter(value, name, owner):
@@ -82,6 +62,46 @@ def _rgb_parameter(value, name, owner):
 
 
 class LocalIntegrator(mi.SamplingIntegrator):
+    r"""Ray casting with the lecture's local lighting model; Whitted recursion on request.
+
+    .. pluginparameters::
+
+     * - ambient
+       - |float| or |string|
+       - I_a, a uniform radiance that stands in for all indirect light: one number or
+         "r,g,b". k_a is the BSDF's ``ambient_reflectance`` when it has one (``phong``),
+         else its diffuse reflectance. (Default: 0)
+     * - shadows
+       - |bool|
+       - Trace shadow rays. Without them every surface facing a light is lit, even
+         behind an occluder. (Default: true)
+     * - shading
+       - |string|
+       - ``phong``, ``flat`` or ``gouraud``: where the lighting is evaluated on a
+         triangle (see :mod:`local_shading.shading`). (Default: ``phong``)
+     * - light_samples
+       - |int|
+       - Samples per area or environment light per camera sample (soft shadows), ≥ 1.
+         Point, spot, ``cosine_spot`` and directional lights are delta lights: each is
+         evaluated exactly once per camera sample, so a point-lit image is noise-free
+         up to pixel filtering. (Default: 4)
+     * - specular_depth
+       - |int|
+       - 0 is ray casting; above 0, rays continue through that many mirror or glass
+         (delta BSDF) hits before being shaded locally: Whitted. (Default: 0)
+     * - hide_emitters
+       - |bool|
+       - Leave directly visible emitters out of the image. (Default: false)
+     * - aovs
+       - |string|
+       - Extra image channels, comma-separated: ``diffuse`` and ``specular`` (the direct
+         light through the BSDF's diffuse and glossy components), ``ambient`` (k_a, the
+         image for I_a = 1, so that a best ambient can be fitted), ``emission``,
+         ``normals`` (world-space shading normal where the ray is shaded), ``depth`` (the
+         first hit's distance along the camera ray, which starts at the near clip plane:
+         as Mitsuba's ``aov`` integrator). (Default: none)
+    """
+
     def __init__(self, props: mi.Properties):
         mi.SamplingIntegrator.__init__(self, props)
         owner = "local integrator"
@@ -100,7 +120,7 @@ class LocalIntegrator(mi.SamplingIntegrator):
         ambient = props.get("ambient", 0.0)
         if not isinstance(ambient, (str, int, float)):
             ambient = list(ambient)
-        self.ambient = _rgb_parameter(ambient, "ambient", owner)
+        self.ambient = _rgb_parameter(ambient, "ambient", owner)      # I_a
         names = [a.strip() for a in str(props.get("aovs", "")).split(",") if a.strip()]
         unknown = [a for a in names if a not in AOV_CHANNELS]
         if unknown:
@@ -118,61 +138,109 @@ class LocalIntegrator(mi.SamplingIntegrator):
 
     def sample(self, scene, sampler, ray, medium=None, active=True):
         self._warn_non_meshes(scene)
-        ctx = mi.BSDFContext()
         ray = mi.Ray3f(ray)
         active = mi.Bool(active)
-        throughput = mi.Spectrum(1.0)
+        β = mi.Spectrum(1.0)                 # throughput of the mirrors and glass passed so far
         result = mi.Spectrum(0.0)
         emission_aov = mi.Spectrum(0.0)
         # coherent: camera rays travel together, which Embree traverses faster
         si = scene.ray_intersect(ray, ray_flags=PRIMARY_FLAGS, coherent=True, active=active)
-        primary_valid = si.is_valid()
-        depth = dr.select(primary_valid, si.t, 0.0)
-        first = mi.Bool(True)
+        hit_anything = si.is_valid()        # the camera ray hit a surface (Mitsuba's "valid")
+        depth = dr.select(hit_anything, si.t, 0.0)
+        camera_ray = mi.Bool(True)          # the ray is still the camera's (no mirror passed)
 
         # Whitted recursion: follow mirrors and glass; every other surface is shaded locally.
         for _ in range(self.specular_depth):
             if not JIT and not si.is_valid():
                 break
             bsdf = si.bsdf(ray)
-            specular = active & si.is_valid() & mi.has_flag(bsdf.flags(), mi.BSDFFlags.Delta)
-            emitted = throughput * self._emission(scene, si, first, specular)
+            on_delta = active & si.is_valid() & mi.has_flag(bsdf.flags(), mi.BSDFFlags.Delta)
+            emitted = β * self._emission(scene, si, camera_ray, on_delta)
             result += emitted
             emission_aov += emitted
-            bs, weight = bsdf.sample(ctx, si, sampler.next_1d(specular), sampler.next_2d(specular), specular)
-            throughput[specular] = throughput * weight
-            ray[specular] = si.spawn_ray(si.to_world(bs.wo))
-            si[specular] = scene.ray_intersect(ray, specular)
-            first &= logical_not(specular)
+            bs, weight = bsdf.sample(mi.BSDFContext(), si, sampler.next_1d(on_delta),
+                                     sampler.next_2d(on_delta), on_delta)
+            β[on_delta] = β * weight
+            ray[on_delta] = si.spawn_ray(si.to_world(bs.wo))
+            si[on_delta] = scene.ray_intersect(ray, on_delta)
+            camera_ray &= logical_not(on_delta)
 
-        emitted = throughput * self._emission(scene, si, first, active)
+        emitted = β * self._emission(scene, si, camera_ray, active)
         result += emitted
         emission_aov += emitted
-        lit = active & si.is_valid()
-        if not JIT and not lit:            # scalar variants: nothing more to light on a miss
-            return result, primary_valid, self._pack_aovs({"emission": emission_aov}, depth)
+        shaded = active & si.is_valid()     # a surface to light locally (not a miss)
+        if not JIT and not shaded:          # scalar variants: nothing more to light on a miss
+            return result, hit_anything, self._pack_aovs({"emission": emission_aov}, depth)
         bsdf = si.bsdf(ray)
 
-        diffuse, specular_light = mi.Spectrum(0.0), mi.Spectrum(0.0)
-        want_split = "diffuse" in self.aovs or "specular" in self.aovs
-        for point, weight in shading.POINTS[self.shading](si, ray, lit):
-            direct, parts = self._direct(scene, sampler, point, bsdf, ctx, lit, want_split)
-            result += throughput * weight * direct
-            if want_split:
-                diffuse += throughput * weight * parts[0]
-                specular_light += throughput * weight * parts[1]
+        # Σ_lights f cos θ L_light V, at each point the shading mode lights (one for phong shading)
+        contexts = [mi.BSDFContext()] + self._lobe_contexts()
+        sums = [result] + [mi.Spectrum(0.0) for _ in contexts[1:]]      # the image, then lobe AOVs
+        for point, weight in shading.POINTS[self.shading](si, ray, shaded):
+            for k, direct in enumerate(self._direct(scene, sampler, point, bsdf, contexts, shaded)):
+                sums[k] += β * weight * direct
+        result = sums[0]
+        channels = self._lobe_channels(sums[1:])
 
-        ambient_image = mi.Spectrum(0.0)
         if any(self.ambient) or "ambient" in self.aovs:   # two BSDF calls per sample: only when asked
-            k_a = dr.select(bsdf.has_attribute("ambient_reflectance", lit),
-                            bsdf.eval_attribute_3("ambient_reflectance", si, lit),
-                            bsdf.eval_diffuse_reflectance(si, lit))
-            ambient_image = dr.select(lit, throughput * mi.Spectrum(k_a), 0.0)
-            result += ambient_image * mi.Spectrum(self.ambient)
+            ambient_image = dr.select(shaded, β * self._k_a(bsdf, si, shaded), 0.0)   # k_a
+            result += ambient_image * mi.Spectrum(self.ambient)                      # k_a I_a
+            channels["ambient"] = ambient_image
 
-        channels = {"diffuse": diffuse, "specular": specular_light, "ambient": ambient_image,
-                    "emission": emission_aov, "normals": dr.select(lit, si.sh_frame.n, 0.0)}
-        return result, primary_valid, self._pack_aovs(channels, depth)
+        channels.update({"emission": emission_aov, "normals": dr.select(shaded, si.sh_frame.n, 0.0)})
+        return result, hit_anything, self._pack_aovs(channels, depth)
+
+    # -- the pieces ------------------------------------------------------------------------
+
+    def _emission(self, scene, si, camera_ray, active):
+        """Radiance emitted towards the viewer by what the ray hit (or the environment)."""
+        visible = active & logical_not(camera_ray & self.hide_emitters)
+        emitter = si.emitter(scene)
+        if not JIT and emitter is None:      # scalar variants: a plain pointer, None for "no emitter"
+            return mi.Spectrum(0.0)
+        return dr.select(visible, emitter.eval(si, visible), 0.0)
+
+    def _direct(self, scene, sampler, si, bsdf, contexts, active) -> list:
+        """Σ over every light of f·cos θ·L_light·V at ``si``, once per BSDF context in ``contexts``.
+
+        All contexts see the same light samples and shadow rays; the first is the whole BSDF."""
+        sums = [mi.Spectrum(0.0) for _ in contexts]
+        for emitter in scene.emitters():
+            delta = mi.has_flag(emitter.flags(), mi.EmitterFlags.Delta)
+            count = 1 if delta else self.light_samples
+            for _ in range(count):
+                sample = mi.Point2f(DELTA_LIGHT_SAMPLE) if delta else sampler.next_2d(active)
+                ds, radiance = emitter.sample_direction(si, sample, active)    # L_light (/ pdf)
+                # this light sample carries light to si and, with shadows, nothing blocks it (V = 1)
+                reaches = active & (ds.pdf > 0) & dr.any(radiance != 0)
+                if self.shadows:
+                    reaches &= logical_not(scene.ray_test(si.spawn_ray_to(ds.p), reaches))
+                L = si.to_local(ds.d)          # towards the light, in the shading frame
+                for k, ctx in enumerate(contexts):
+                    sums[k] += dr.select(reaches, bsdf.eval(ctx, si, L, reaches) * radiance, 0.0) / count
+        return sums
+
+    def _lobe_contexts(self) -> list:
+        """One BSDF context per requested lobe AOV (``diffuse``, ``specular``), in LOBE_AOVS order."""
+        out = []
+        for name, flag in LOBE_AOVS.items():
+            if name in self.aovs:
+                ctx = mi.BSDFContext()
+                ctx.type_mask = +flag
+                out.append(ctx)
+        return out
+
+    def _lobe_channels(self, sums: list) -> dict:
+        """The lobe AOVs by name, from the sums :meth:`_direct` made for :meth:`_lobe_contexts`."""
+        names = [name for name in LOBE_AOVS if name in self.aovs]
+        return dict(zip(names, sums))
+
+    @staticmethod
+    def _k_a(bsdf, si, active) -> mi.Spectrum:
+        """k_a: the BSDF's ambient reflectance if it has one (``phong``), else its diffuse one."""
+        return mi.Spectrum(dr.select(bsdf.has_attribute("ambient_reflectance", active),
+                                     bsdf.eval_attribute_3("ambient_reflectance", si, active),
+                                     bsdf.eval_diffuse_reflectance(si, active)))
 
     def _pack_aovs(self, channels: dict, depth) -> list:
         """The requested AOVs as the flat list of Floats Mitsuba expects (missing ones are 0)."""
@@ -184,39 +252,6 @@ class LocalIntegrator(mi.SamplingIntegrator):
                 value = channels.get(name, mi.Spectrum(0.0))
                 out += [value[0], value[1], value[2]]
         return out
-
-    # -- the pieces ------------------------------------------------------------------------
-
-    def _emission(self, scene, si, first, active):
-        """Radiance emitted towards the viewer by what the ray hit (or the environment)."""
-        visible = active & logical_not(first & self.hide_emitters)
-        emitter = si.emitter(scene)
-        if not JIT and emitter is None:      # scalar variants: a plain pointer, None for "no emitter"
-            return mi.Spectrum(0.0)
-        return dr.select(visible, emitter.eval(si, visible), 0.0)
-
-    def _direct(self, scene, sampler, si, bsdf, ctx, active, want_split):
-        """Σ over every light of f·cosθ·L·V at ``si``; with ``want_split`` also (diffuse, glossy)."""
-        total = mi.Spectrum(0.0)
-        parts = [mi.Spectrum(0.0), mi.Spectrum(0.0)]
-        for emitter in scene.emitters():
-            delta = mi.has_flag(emitter.flags(), mi.EmitterFlags.Delta)
-            count = 1 if delta else self.light_samples
-            for _ in range(count):
-                sample = mi.Point2f(0.5) if delta else sampler.next_2d(active)
-                ds, radiance = emitter.sample_direction(si, sample, active)
-                ok = active & (ds.pdf > 0) & dr.any(radiance != 0)
-                if self.shadows:
-                    ok &= logical_not(scene.ray_test(si.spawn_ray_to(ds.p), ok))
-                wo = si.to_local(ds.d)
-                value = bsdf.eval(ctx, si, wo, ok)
-                total += dr.select(ok, value * radiance, 0.0) / count
-                if want_split:
-                    for k, flag in enumerate((mi.BSDFFlags.Diffuse, mi.BSDFFlags.Glossy)):
-                        part_ctx = mi.BSDFContext()
-                        part_ctx.type_mask = +flag
-                        parts[k] += dr.select(ok, bsdf.eval(part_ctx, si, wo, ok) * radiance, 0.0) / count
-        return total, parts
 
     def _warn_non_meshes(self, scene):
         if self.shading == "phong" or id(scene) in self._warned:
