@@ -1,9 +1,14 @@
 """lightgap's comparison engine: where local illumination meets global illumination.
 
->>> from compare import render, comparison, metrics
->>> ref = render("cornell-box", "path", spp=256, resolution=64)
->>> test = render("cornell-box", "direct", spp=16, resolution=64)
->>> metrics.compute(ref.image, test.image)
+A path-traced reference and direct lighting alone, on a tiny Cornell box (a doctest: it
+runs with the test suite, so it is kept small; the README shows real sizes):
+
+>>> from compare import render, metrics
+>>> ref = render("cornell-box", "path", spp=16, resolution=16)
+>>> test = render("cornell-box", "direct", spp=4, resolution=16)
+>>> values = metrics.compute(ref.image, test.image, ["relmse", "missing_energy"])
+>>> 0 < values["missing_energy"] < 1        # direct light misses what bounces
+True
 """
 
 import local_shading  # noqa: F401  (backend first)

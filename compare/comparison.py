@@ -106,12 +106,13 @@ def run(scene, methods=("local", "path"), spp: int = 16, ref_spp: int = 256, see
     ref, half_a, half_b = reference(store, spec, ref_spp, seed)
     noise = analysis.reference_noise(half_a, half_b)
     renders, rows, flip_maps = {}, [], {}
+    exposures = metrics_mod.flip_exposures(ref.image)     # FLIP's, fixed for every test of this reference
     for method in methods:
         say(f"{method.label} at {spp} spp")
         result = store.render(spec, method, spp, seed)
         renders[method.label] = result
-        drawn = {}
-        values = metrics_mod.compute(ref.image, result.image, names, epsilon=epsilon, flip_map_out=drawn)
+        values, drawn = metrics_mod.compute(ref.image, result.image, names, epsilon=epsilon, exposures=exposures,
+                                            return_maps=True)
         flip_maps[method.label] = drawn.get("flip")
         row = {"method": method.label, "side": method.side, "spp": result.spp,
                "seconds": result.seconds, **values,

@@ -1,6 +1,7 @@
 """Each metric against hand-computed values and against the library it wraps."""
 
 import math
+import pickle
 
 import numpy as np
 import pytest
@@ -86,9 +87,6 @@ def test_delta_e2000_white_against_black_is_100():
 
 
 def test_flip_survives_degenerate_references():
-    black = const(0.0)
-    with pytest.raises(InputError, match="black"):
-        metrics.flip(black, const(0.1))
     mostly_black = const(0.0, 32, 32)
     mostly_black[:4, :4] = 1.0                      # median luminance 0
     value = metrics.flip(mostly_black, mostly_black * 0.5)
@@ -96,6 +94,34 @@ def test_flip_survives_degenerate_references():
     huge_range = const(1e-30, 32, 32)
     huge_range[0, 0] = 1e30                          # FLIP alone would ask for ~200 exposures
     assert 0.0 <= metrics.flip(huge_range, huge_range * 0.5) <= 1.0
+
+
+def test_a_black_reference_leaves_flip_and_missing_energy_undefined_and_the_rest_reported():
+    black = const(0.0)
+    values = metrics.compute(black, const(0.1), "all")
+    for name in ("flip", "missing_energy"):
+        assert isinstance(values[name], metrics.Undefined) and math.isnan(values[name]), name
+        assert "reference is black" in values[name].reason
+    assert values["mse"] == pytest.approx(0.01, rel=1e-5)
+    assert all(not math.isnan(v) for k, v in values.items() if k not in ("flip", "missing_energy"))
+    with pytest.raises(InputError, match="black"):
+        metrics.flip_map(black, const(0.1))          # no map exists to draw
+    assert pickle.loads(pickle.dumps(values["flip"])).reason == values["flip"].reason
+
+
+def test_flip_exposures_are_flips_own_choice_taken_from_the_reference_alone():
+    import flip_evaluator
+    rng = np.random.default_rng(5)
+    for h, w in ((17, 23), (32, 32), (40, 9)):       # odd and even pixel counts: FLIP's upper median
+        r = (rng.random((h, w, 3)) ** 3 * rng.uniform(0.5, 50)).astype(np.float32)
+        _, _, own = flip_evaluator.evaluate(r, r * 0.7, "HDR", applyMagma=False)
+        ours = metrics.flip_exposures(r)
+        assert ours.start == pytest.approx(own["startExposure"], abs=1e-5)
+        assert ours.stop == pytest.approx(own["stopExposure"], abs=1e-5)
+        assert ours.count == own["numExposures"]
+        # every test of one reference gets the same exposures; passing them changes nothing
+        for t in (r * 0.7, np.clip(r + rng.normal(0, 0.1, r.shape), 0, None).astype(np.float32)):
+            assert metrics.flip(r, t, exposures=ours) == metrics.flip(r, t)
 
 
 @pytest.mark.parametrize("make, message", [
@@ -119,7 +145,40 @@ def test_compute_can_hand_back_the_flip_map_it_drew():
     rng = np.random.default_rng(9)
     r = rng.random((24, 24, 3)).astype(np.float32)
     t = (r * 0.8).astype(np.float32)
-    drawn = {}
-    values = metrics.compute(r, t, ["mse", "flip"], flip_map_out=drawn)
+    values, maps = metrics.compute(r, t, ["mse", "flip"], return_maps=True)
     assert values["flip"] == pytest.approx(metrics.flip(r, t), rel=1e-6)
-    assert np.array_equal(drawn["flip"], metrics.flip_map(r, t))
+    assert np.array_equal(maps["flip"], metrics.flip_map(r, t))
+    value, drawn = metrics.flip(r, t, return_map=True)
+    assert value == values["flip"] and np.array_equal(drawn, maps["flip"])
+
+
+def test_options_reach_only_the_metrics_whose_signature_names_them():
+    r, t = const(0.5), const(0.6)
+    values = metrics.compute(r, t, ["mse", "relmse", "mape"], epsilon=0.25)
+    assert values["relmse"] == pytest.approx(0.01 / 0.5, rel=1e-5)
+    assert values["mape"] == pytest.approx(0.1 / 0.75, rel=1e-5)
+    assert values["mse"] == pytest.approx(0.01, rel=1e-5)
+    assert [m for m in metrics.METRICS.values() if "epsilon" in m.options()] == \
+        [metrics.METRICS["relmse"], metrics.METRICS["mape"]]
+    with pytest.raises(InputError, match="unknown metric option epsilom"):
+        metrics.compute(r, t, ["mse"], epsilom=0.1)
+    for bad in (0.0, -1.0, math.inf, math.nan, "x"):
+        with pytest.raises(InputError, match="epsilon"):
+            metrics.compute(r, t, ["relmse"], epsilon=bad)
+        with pytest.raises(InputError, match="epsilon"):
+            metrics.relmse(r, t, epsilon=bad)
+
+
+def test_every_metric_states_its_unit_once_in_its_docstring():
+    for metric in metrics.METRICS.values():
+        unit = metric.unit or "unitless"
+        assert unit in metric.function.__doc__.split("Returns")[1].split("References")[0], metric.name
+        assert "{unit}" not in metric.function.__doc__
+        for section in ("Parameters", "Returns", "References", "Examples"):
+            assert f"{section}\n    ---" in metric.function.__doc__, (metric.name, section)
+
+
+def test_empty_images_are_refused():
+    empty = np.zeros((0, 0, 3), dtype=np.float32)
+    with pytest.raises(InputError, match="empty"):
+        metrics.compute(empty, empty, ["mse"])
