@@ -20,10 +20,9 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
 
 from local_shading.errors import InputError
-from mitsuba_scenes.registry import parse_bool
+from local_shading.params import parse_bool, parse_number
 
 # method name -> (integrator type, side, {option: type}, default options)
 _LOCAL_OPTIONS = {"shading": str, "shadows": bool, "ambient": float, "light_samples": int,
@@ -43,23 +42,14 @@ NAMES = tuple(_SPECS)
 
 
 def _convert(method: str, key: str, value, kind):
+    where = f"method '{method}': option '{key}'"
     if kind is bool:
-        return parse_bool(value, f"method '{method}': option '{key}'")
+        return parse_bool(value, where)
     if kind is int:
-        try:
-            number = float(value)
-        except (TypeError, ValueError):
-            number = float("nan")
-        if not number == int(number) if math.isfinite(number) else True:
-            raise InputError(f"method '{method}': option '{key}' must be a whole number, got '{value}'")
-        return int(number)
-    try:
-        converted = kind(value)
-    except (TypeError, ValueError):
-        raise InputError(f"method '{method}': option '{key}' must be {kind.__name__}, got '{value}'") from None
-    if kind is float and not math.isfinite(converted):
-        raise InputError(f"method '{method}': option '{key}' must be finite, got '{value}'")
-    return converted
+        return parse_number(value, where, "int")
+    if kind is float:
+        return parse_number(value, where, "float")
+    return str(value)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -13,6 +13,7 @@ import dataclasses
 from typing import Any, Callable
 
 from local_shading.errors import InputError
+from local_shading.params import parse_bool, parse_number
 
 MAX_SIDE = 8192
 
@@ -49,24 +50,10 @@ class Parameter:
             return value
         if self.kind == "bool":
             return parse_bool(value, where)
-        if self.kind == "rgb":
-            values = _floats(value, where)
-            if len(values) == 1:
-                values = values * 3
-            if len(values) != 3:
-                raise InputError(f"{where} must be one value or three (r,g,b); got {value!r}")
-            for v in values:
-                self._check_range(where, v)
-            return values
-        number = _floats(value, where)
-        if len(number) != 1:
-            raise InputError(f"{where} must be a single number; got {value!r}")
-        number = number[0]
-        if self.kind == "int":
-            if number != int(number):
-                raise InputError(f"{where} must be a whole number; got {value!r}")
-            number = int(number)
-        self._check_range(where, number)
+        number = parse_number(value, where, self.kind)
+        values = number if self.kind == "rgb" else [number]
+        for v in values:
+            self._check_range(where, v)
         return number
 
     def _check_range(self, where, v):
@@ -74,33 +61,6 @@ class Parameter:
             raise InputError(f"{where} = {v:g} is outside its range "
                              f"[{'-inf' if self.low is None else self.low}, "
                              f"{'inf' if self.high is None else self.high}]")
-
-
-TRUE, FALSE = ("true", "1", "yes", "on"), ("false", "0", "no", "off")
-
-
-def parse_bool(value, where: str) -> bool:
-    """A boolean from True/False or a word of the command line (true/false, 1/0, yes/no, on/off)."""
-    if isinstance(value, bool):
-        return value
-    text = str(value).strip().lower()
-    if text not in TRUE + FALSE:
-        raise InputError(f"{where} must be true or false, got '{value}'")
-    return text in TRUE
-
-
-def _floats(value, where) -> list[float]:
-    if isinstance(value, str):
-        value = [v for v in value.replace(",", " ").split()]
-    if not isinstance(value, (list, tuple)):
-        value = [value]
-    try:
-        out = [float(v) for v in value]
-    except (TypeError, ValueError):
-        raise InputError(f"{where} must be numeric; got {value!r}") from None
-    if any(v != v or v in (float("inf"), float("-inf")) for v in out):
-        raise InputError(f"{where} must be finite; got {value!r}")
-    return out
 
 
 def parse_resolution(value, where: str = "resolution") -> tuple[int, int]:
@@ -115,7 +75,7 @@ def parse_resolution(value, where: str = "resolution") -> tuple[int, int]:
         sides = [int(p) for p in parts]
         if any(float(p) != s for p, s in zip(parts, sides)):
             raise ValueError
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise InputError(f"{where}: expected N or WxH, got {value!r}") from None
     if len(sides) == 1:
         sides = sides * 2

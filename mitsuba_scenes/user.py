@@ -14,8 +14,7 @@ from pathlib import Path
 import mitsuba as mi
 
 from local_shading.errors import InputError
-
-from .registry import parse_bool
+from local_shading.params import parse_bool
 
 
 def _one_line(path: Path, exc: BaseException) -> str:
