@@ -16,6 +16,9 @@ import os
 import sys
 import textwrap
 
+from . import plots
+from .util import check_output_dir, json_safe
+
 EPILOG = textwrap.dedent("""\
     examples:
       lightgap doctor                              check the rendering backend
@@ -244,7 +247,7 @@ def cmd_compare(args, console) -> int:
                             seed=args.seed, metrics=args.metrics, epsilon=args.epsilon,
                             store=Store(args.cache), out_dir=out, progress=console.info, **params)
     if args.json:
-        print(json.dumps(comparison.json_safe(result.as_dict()), indent=1))
+        print(json.dumps(json_safe(result.as_dict()), indent=1))
     else:
         print(format_table(result))
         console.info(f"wrote {len(result.files)} files to {out}/")
@@ -331,7 +334,6 @@ def cmd_cache(args, console) -> int:
 
 def cmd_render(args, console) -> int:
     from pathlib import Path
-    from .comparison import check_output_dir
     from .images import write_exr, write_png
     from .store import Store
     output = Path(args.output)
@@ -352,7 +354,6 @@ def cmd_render(args, console) -> int:
 def cmd_diff(args, console) -> int:
     from pathlib import Path
     from . import maps, metrics
-    from .comparison import json_safe
     from .images import read_image
     reference, test = read_image(args.reference), read_image(args.test)
     values = metrics.compute(reference, test, args.metrics, epsilon=args.epsilon)
@@ -390,7 +391,7 @@ def cmd_converge(args, console) -> int:
     if len(spps) < 2 or len(seeds) < 1:
         raise UsageError("--spps needs at least two values and --seeds at least 1")
     metrics.parse_names([args.metric])
-    out = comparison.check_output_dir(args.out or os.path.join("reports", spec.label))
+    out = check_output_dir(args.out or os.path.join("reports", spec.label))
     store = Store(args.cache)
     console.info(f"reference: path at {args.ref_spp} spp")
     reference = comparison.reference(store, spec, check_spp(args.ref_spp), 0)[0].image
@@ -398,9 +399,9 @@ def cmd_converge(args, console) -> int:
     for method in methods:
         console.info(f"{method.label}: {len(spps)} spp values x {len(seeds)} seeds")
         results.append(analysis.convergence(spec, method, reference, spps, seeds, args.metric))
-    figure = report.convergence_png(out / "convergence.png", results, f"{spec.label}: convergence")
+    figure = plots.convergence_png(out / "convergence.png", results, f"{spec.label}: convergence")
     if args.json:
-        print(json.dumps(comparison.json_safe(results), indent=1))
+        print(json.dumps(json_safe(results), indent=1))
     else:
         for r in results:
             print(f"{r['method']:<24} slope vs spp {r['slope_spp']:+.3f}   vs seconds {r['slope_seconds']:+.3f}   "
@@ -411,7 +412,6 @@ def cmd_converge(args, console) -> int:
 
 def cmd_sweep(args, console) -> int:
     from . import sweep
-    from .comparison import json_safe
     plan = sweep.load(args.file)
     if not str(args.workers).isdigit() or int(args.workers) < 1:
         raise UsageError(f"--workers must be a positive whole number, got '{args.workers}'")
@@ -425,8 +425,7 @@ def cmd_sweep(args, console) -> int:
     if args.out:
         console.info(f"wrote {sweep.write_table(rows, args.out)}")
     if args.plot:
-        from . import report
-        figure = report.sweep_png(args.plot, rows, list(plan.grid), list(plan.metrics),
+        figure = plots.sweep_png(args.plot, rows, list(plan.grid), list(plan.metrics),
                                   f"{plan.scene}: sweep against the path-traced reference")
         console.info(f"wrote {figure}")
     if args.json:

@@ -17,9 +17,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -32,6 +30,7 @@ from . import methods as methods_mod
 from .images import write_exr, write_png
 from .render import Render, SceneSpec, check_film, check_seed, check_spp, load_scene
 from .store import Store
+from .util import check_output_dir, json_safe
 
 REFERENCE_METHOD = "path"
 REFERENCE_SEED_OFFSET = 1_000_003   # the reference never shares random numbers with a test render
@@ -56,19 +55,6 @@ class Comparison:
                               "seconds": self.reference.seconds, "noise": self.reference_noise},
                 "relmse_epsilon": self.epsilon, "rows": self.rows, "ambient_fit": self.ambient_fit,
                 "provenance": self.reference.provenance, "files": [os.path.basename(f) for f in self.files]}
-
-
-def check_output_dir(out_dir) -> Path:
-    """Create ``out_dir`` if needed and prove it writable, before any render starts."""
-    out = Path(out_dir)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        fd, probe = tempfile.mkstemp(dir=out, prefix=".write-test.")
-        os.close(fd)
-        os.unlink(probe)
-    except OSError as exc:
-        raise InputError(f"cannot write to output folder {out}: {exc.strerror or exc}") from None
-    return out
 
 
 def reference(store: Store, spec: SceneSpec, ref_spp: int, seed: int):
@@ -156,17 +142,3 @@ def run(scene, methods=("local", "path"), spp: int = 16, ref_spp: int = 256, see
             json.dump(json_safe(comparison.as_dict()), f, indent=1)
         comparison.files.append(str(path))
     return comparison
-
-
-def json_safe(obj):
-    """A JSON-safe copy: ±inf and NaN become the strings "inf", "-inf", "nan"; numpy scalars floats."""
-    if isinstance(obj, (float, np.floating)):
-        value = float(obj)
-        return value if math.isfinite(value) else str(value)
-    if isinstance(obj, (np.integer,)):
-        return int(obj)
-    if isinstance(obj, dict):
-        return {k: json_safe(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [json_safe(v) for v in obj]
-    return obj

@@ -9,8 +9,8 @@
 - :func:`indirect_light`: global − direct, the light that local illumination misses,
   clipped at 0 (Monte Carlo noise can make single pixels negative).
 
-Each ``*_png`` writer renders the map with matplotlib and a colour bar labelled with
-its units; :func:`write_maps` writes the whole set for one pair.
+:func:`write_maps` writes the whole set for one pair, each map as EXR (values) and as
+a PNG drawn by :mod:`compare.plots` with a colour bar labelled with its units.
 """
 
 from __future__ import annotations
@@ -19,9 +19,11 @@ from pathlib import Path
 
 import numpy as np
 
-from . import atomic
+from local_shading.errors import InputError
+
 from . import metrics as metrics_mod
-from .images import as_image, write_exr
+from .images import as_image, write_exr, write_png
+from .plots import map_png, signed_png
 
 
 def signed_error(reference, test) -> np.ndarray:
@@ -53,38 +55,6 @@ def indirect_light(global_image, direct_image) -> np.ndarray:
     return np.ascontiguousarray(np.maximum(g - d, 0.0), dtype=np.float32)
 
 
-def _save_figure(fig, path: Path) -> Path:
-    """Save a matplotlib figure as PNG, atomically, and release it."""
-    import matplotlib.pyplot as plt
-    try:
-        with atomic.target(path) as tmp:
-            fig.savefig(tmp, dpi=100, bbox_inches="tight", format="png")
-    finally:
-        plt.close(fig)
-    return Path(path)
-
-
-def map_png(path, values: np.ndarray, title: str, label: str, cmap: str = "viridis",
-            vmin=None, vmax=None) -> Path:
-    """A false-colour PNG of an HxW map with a colour bar labelled ``label``."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    h, w = values.shape
-    fig, ax = plt.subplots(figsize=(max(3.0, 4.0 * w / max(h, w)) + 1.0, max(3.0, 4.0 * h / max(h, w))))
-    im = ax.imshow(values, cmap=cmap, vmin=vmin, vmax=vmax, interpolation="nearest")
-    ax.set_title(title, fontsize=10)
-    ax.axis("off")
-    fig.colorbar(im, ax=ax, fraction=0.046, pad=0.04).set_label(label)
-    return _save_figure(fig, Path(path))
-
-
-def signed_png(path, values: np.ndarray, title: str) -> Path:
-    """Signed map: blue = too dark, red = too bright, symmetric about 0."""
-    limit = float(np.percentile(np.abs(values), 98.0)) or 1e-6   # robust to a few emitter-edge pixels
-    return map_png(path, values, title, "Y(test) − Y(reference)", "RdBu_r", -limit, limit)
-
-
 def write_maps(out_dir, reference, test, stem: str, epsilon: float = metrics_mod.RELMSE_EPSILON,
                flip=None) -> list[Path]:
     """Signed, absolute, relative and FLIP maps of one pair, each as EXR (values) and PNG (picture).
@@ -108,7 +78,6 @@ def write_maps(out_dir, reference, test, stem: str, epsilon: float = metrics_mod
 
 
 def _safe_flip(reference, test):
-    from local_shading.errors import InputError
     try:
         return flip_map(reference, test)
     except InputError:
@@ -117,7 +86,6 @@ def _safe_flip(reference, test):
 
 def write_indirect(out_dir, global_image, direct_image, stem: str = "indirect") -> list[Path]:
     """The indirect-light image (global − direct) as EXR and as an sRGB PNG preview."""
-    from .images import write_png
     out = Path(out_dir)
     image = indirect_light(global_image, direct_image)
     return [write_exr(out / f"{stem}.exr", as_image(image)), write_png(out / f"{stem}.png", image)]

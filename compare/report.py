@@ -17,7 +17,8 @@ import jinja2
 
 import mitsuba_scenes
 
-from . import analysis, atomic, comparison
+from . import analysis, atomic, comparison, plots
+from .util import check_output_dir
 from .metrics import DEFAULT_METRICS, METRICS
 from .store import Store
 
@@ -30,82 +31,6 @@ SCENE_METHODS = {
 }
 CAPTIONS = {"local": "local illumination (ray casting)", "whitted": "recursive ray tracing (Whitted)",
             "local:shading=gouraud": "local, Gouraud shading", "local:shading=flat": "local, flat shading"}
-
-
-def _ladder_png(path: Path, rows: list, title: str) -> Path:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from .maps import _save_figure
-    depths = [r["depth"] for r in rows]
-    energies = [r["energy"] for r in rows]
-    total = energies[-1] or 1.0
-    fig, ax = plt.subplots(figsize=(4.2, 2.6))
-    previous = 0.0
-    for depth, energy in zip(depths, energies):
-        ax.bar(depth, (energy - previous) / total * 100, color="#3b6ea8" if depth == 2 else "#d08c2b")
-        previous = energy
-    ax.set_xlabel("path length (max_depth); 2 = direct light only")
-    ax.set_ylabel("% of the total light added")
-    ax.set_title(title, fontsize=9)
-    ax.set_xticks(depths)
-    return _save_figure(fig, path)
-
-
-def convergence_png(path, results: list, title: str) -> Path:
-    """Log-log error against spp and against seconds, one line per method, fitted slopes in the legend."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from .maps import _save_figure
-    fig, axes = plt.subplots(1, 2, figsize=(8.5, 3.2))
-    for r in results:
-        spp = [row["spp"] for row in r["rows"]]
-        seconds = [max(row["seconds"], 1e-6) for row in r["rows"]]
-        error = [row["error"] for row in r["rows"]]
-        axes[0].loglog(spp, error, "o-", label=f"{r['method']} (slope {r['slope_spp']:.2f})")
-        axes[1].loglog(seconds, error, "o-", label=f"{r['method']} (slope {r['slope_seconds']:.2f})")
-    axes[0].set_xlabel("samples per pixel")
-    axes[1].set_xlabel("seconds")
-    for ax in axes:
-        ax.set_ylabel(results[0]["metric"].upper() + " against the reference")
-        ax.legend(fontsize=7)
-        ax.grid(True, which="both", alpha=0.3)
-    fig.suptitle(title, fontsize=10)
-    return _save_figure(fig, Path(path))
-
-
-def sweep_png(path, rows: list, grid_keys: list, metrics: list, title: str) -> Path:
-    """One panel per metric: the metric against the first grid parameter, a line per method and
-    per combination of the other parameters (an RGB value is shown by its mean)."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from .maps import _save_figure
-
-    def scalar(v):
-        return sum(v) / len(v) if isinstance(v, list) else v
-
-    first, others = grid_keys[0], grid_keys[1:]
-    fig, axes = plt.subplots(1, len(metrics), figsize=(4.6 * len(metrics), 3.4), squeeze=False)
-    fig.subplots_adjust(wspace=0.4)
-    lines = {}
-    for r in rows:
-        label = r["method"] + "".join(f", {k}={r[k]}" for k in others)
-        lines.setdefault(label, []).append((scalar(r[first]), r))
-    for ax, metric in zip(axes[0], metrics):
-        for label, points in lines.items():
-            points.sort(key=lambda p: p[0])
-            ax.plot([p[0] for p in points], [p[1][metric] for p in points], "o-", label=label)
-        xs = [scalar(r[first]) for r in rows]
-        if min(xs) > 0 and max(xs) / min(xs) >= 100:
-            ax.set_xscale("log")
-        ax.set_xlabel(first)
-        ax.set_ylabel(metric)
-        ax.grid(True, alpha=0.3)
-    axes[0][0].legend(fontsize=6)
-    fig.suptitle(title, fontsize=10)
-    return _save_figure(fig, Path(path))
 
 
 def _format(value) -> str:
@@ -126,7 +51,7 @@ def scene_section(name: str, out: Path, store: Store, resolution, spp: int, ref_
                             out_dir=folder, progress=lambda m: say(f"{name}: {m}"))
     say(f"{name}: bounce ladder")
     ladder = analysis.bounce_ladder(store, result.scene, spp=ladder_spp, max_depth=8)
-    _ladder_png(folder / "bounces.png", ladder, f"{name}: light added by each bounce")
+    plots.ladder_png(folder / "bounces.png", ladder, f"{name}: light added by each bounce")
     d = mitsuba_scenes.describe(name)
     local = result.rows[0]
     from .methods import parse
@@ -160,7 +85,7 @@ def write(scenes=DEFAULT_SCENES, out_dir="reports", resolution=128, spp: int = 1
     import local_shading
     from .render import versions
     say = progress or (lambda message: None)
-    out = comparison.check_output_dir(out_dir)
+    out = check_output_dir(out_dir)
     store = store or Store()
     for name in scenes:
         mitsuba_scenes.get(name)          # fail on a bad name before rendering anything

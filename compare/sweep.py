@@ -32,6 +32,7 @@ from . import atomic
 from . import metrics as metrics_mod
 from . import methods as methods_mod
 from .render import SceneSpec, check_seed, check_spp
+from .util import json_safe
 
 EXECUTORS = ("inprocess", "process", "dask")
 FIELDS = ("scene", "params", "methods", "spp", "ref_spp", "seed", "metrics", "grid")
@@ -229,7 +230,6 @@ def write_table(rows: list[dict], path) -> Path:
             writer.writerow({k: json.dumps(v) if isinstance(v, list) else v for k, v in row.items()})
         text = buffer.getvalue()
     else:
-        from .comparison import json_safe
         text = json.dumps(json_safe(rows), indent=1)
     with atomic.open_text(path) as f:
         f.write(text)

@@ -1,0 +1,125 @@
+"""Every figure lightgap draws, with matplotlib's file-only backend: maps, ladders, curves.
+
+- :func:`map_png`, :func:`signed_png`: a false-colour HxW map with a labelled colour bar
+  (the error maps of :mod:`compare.maps`);
+- :func:`ladder_png`: the light each bounce adds, as bars (the report's bounce ladder);
+- :func:`convergence_png`: error against spp and seconds, log-log (``lightgap converge``);
+- :func:`sweep_png`: each metric against a swept parameter (``lightgap sweep --plot``).
+
+Each writes its PNG atomically (:mod:`compare.atomic`) and closes the figure.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")      # files only: no display is needed or opened
+
+import matplotlib.pyplot as plt  # noqa: E402  (after the backend is chosen)
+import numpy as np  # noqa: E402
+
+from . import atomic  # noqa: E402
+
+DPI = 100
+SIGNED_PERCENTILE = 98.0       # the signed map's colour range: robust to a few emitter-edge pixels
+DIRECT_COLOUR, INDIRECT_COLOUR = "#3b6ea8", "#d08c2b"
+
+
+def save_figure(fig, path) -> Path:
+    """Save a matplotlib figure as PNG, atomically, and release it."""
+    try:
+        with atomic.target(path) as tmp:
+            fig.savefig(tmp, dpi=DPI, bbox_inches="tight", format="png")
+    finally:
+        plt.close(fig)
+    return Path(path)
+
+
+def map_png(path, values: np.ndarray, title: str, label: str, cmap: str = "viridis",
+            vmin=None, vmax=None) -> Path:
+    """A false-colour PNG of an HxW map with a colour bar labelled ``label``."""
+    h, w = values.shape
+    longest = max(h, w)
+    fig, ax = plt.subplots(figsize=(max(3.0, 4.0 * w / longest) + 1.0, max(3.0, 4.0 * h / longest)))
+    im = ax.imshow(values, cmap=cmap, vmin=vmin, vmax=vmax, interpolation="nearest")
+    ax.set_title(title, fontsize=10)
+    ax.axis("off")
+    fig.colorbar(im, ax=ax, fraction=0.046, pad=0.04).set_label(label)
+    return save_figure(fig, path)
+
+
+def signed_png(path, values: np.ndarray, title: str) -> Path:
+    """Signed map: blue = too dark, red = too bright, symmetric about 0."""
+    limit = float(np.percentile(np.abs(values), SIGNED_PERCENTILE)) or 1e-6
+    return map_png(path, values, title, "Y(test) − Y(reference)", "RdBu_r", -limit, limit)
+
+
+def ladder_png(path, rows: list, title: str) -> Path:
+    """Bars of the share of the total light each path length adds (rows of
+    :func:`compare.analysis.bounce_ladder`); depth 2, direct light, in its own colour."""
+    depths = [r["depth"] for r in rows]
+    energies = [r["energy"] for r in rows]
+    total = energies[-1] or 1.0
+    fig, ax = plt.subplots(figsize=(4.2, 2.6))
+    previous = 0.0
+    for depth, energy in zip(depths, energies):
+        colour = DIRECT_COLOUR if depth == 2 else INDIRECT_COLOUR
+        ax.bar(depth, (energy - previous) / total * 100, color=colour)
+        previous = energy
+    ax.set_xlabel("path length (max_depth); 2 = direct light only")
+    ax.set_ylabel("% of the total light added")
+    ax.set_title(title, fontsize=9)
+    ax.set_xticks(depths)
+    return save_figure(fig, path)
+
+
+def convergence_png(path, results: list, title: str) -> Path:
+    """Log-log error against spp and against seconds, one line per method, fitted slopes in the legend."""
+    fig, axes = plt.subplots(1, 2, figsize=(8.5, 3.2))
+    for r in results:
+        spp = [row["spp"] for row in r["rows"]]
+        seconds = [max(row["seconds"], 1e-6) for row in r["rows"]]
+        error = [row["error"] for row in r["rows"]]
+        axes[0].loglog(spp, error, "o-", label=f"{r['method']} (slope {r['slope_spp']:.2f})")
+        axes[1].loglog(seconds, error, "o-", label=f"{r['method']} (slope {r['slope_seconds']:.2f})")
+    axes[0].set_xlabel("samples per pixel")
+    axes[1].set_xlabel("seconds")
+    for ax in axes:
+        ax.set_ylabel(results[0]["metric"].upper() + " against the reference")
+        ax.legend(fontsize=7)
+        ax.grid(True, which="both", alpha=0.3)
+    fig.suptitle(title, fontsize=10)
+    return save_figure(fig, path)
+
+
+def _scalar(value):
+    """An RGB value is plotted by its mean."""
+    return sum(value) / len(value) if isinstance(value, list) else value
+
+
+def sweep_png(path, rows: list, grid_keys: list, metrics: list, title: str) -> Path:
+    """One panel per metric: the metric against the first grid parameter, a line per method and
+    per combination of the other parameters (an RGB value is shown by its mean)."""
+    first, others = grid_keys[0], grid_keys[1:]
+    fig, axes = plt.subplots(1, len(metrics), figsize=(4.6 * len(metrics), 3.4), squeeze=False)
+    fig.subplots_adjust(wspace=0.4)
+    lines = {}
+    for r in rows:
+        label = r["method"] + "".join(f", {k}={r[k]}" for k in others)
+        lines.setdefault(label, []).append((_scalar(r[first]), r))
+    xs = [_scalar(r[first]) for r in rows]
+    log_x = min(xs) > 0 and max(xs) / min(xs) >= 100
+    for ax, metric in zip(axes[0], metrics):
+        for label, points in lines.items():
+            points.sort(key=lambda p: p[0])
+            ax.plot([p[0] for p in points], [p[1][metric] for p in points], "o-", label=label)
+        if log_x:
+            ax.set_xscale("log")
+        ax.set_xlabel(first)
+        ax.set_ylabel(metric)
+        ax.grid(True, alpha=0.3)
+    axes[0][0].legend(fontsize=6)
+    fig.suptitle(title, fontsize=10)
+    return save_figure(fig, path)
