@@ -14,42 +14,84 @@ depth:K   Mitsuba's ``path`` with ``max_depth`` K (the bounce ladder) global
 A method is written ``name`` or ``name:option=value,option=value`` on the
 command line (``local:shading=gouraud,ambient=0.1``) and as ``{"name": ...,
 **options}`` in Python. ``depth:K`` is short for ``depth:max_depth=K``.
+In a list of methods (``--methods``), a token that names a method starts a new
+method and every other token belongs to the method before it: an option
+(``local,local:shadows=false``) or one more name of a list option
+(``local:aovs=diffuse,specular,path``).
+
+Adding a method is one entry in :data:`SPECS`.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import json
+from typing import NamedTuple
 
 from local_shading.errors import InputError
 from local_shading.params import parse_bool, parse_number
 
-# method name -> (integrator type, side, {option: type}, default options)
-_LOCAL_OPTIONS = {"shading": str, "shadows": bool, "ambient": float, "light_samples": int,
-                  "specular_depth": int, "hide_emitters": bool, "aovs": str}
-_SPECS = {
-    "local": ("local", "local", _LOCAL_OPTIONS, {}),
-    "whitted": ("local", "local", _LOCAL_OPTIONS, {"specular_depth": 8}),
-    "direct": ("direct", "local", {"emitter_samples": int, "bsdf_samples": int, "hide_emitters": bool},
-               {"emitter_samples": 1, "bsdf_samples": 1}),
-    "path": ("path", "global", {"max_depth": int, "rr_depth": int, "hide_emitters": bool},
-             {"max_depth": -1}),
-    "ptracer": ("ptracer", "global", {"max_depth": int, "rr_depth": int, "hide_emitters": bool},
-                {"max_depth": -1}),
-    "depth": ("path", "global", {"max_depth": int, "rr_depth": int, "hide_emitters": bool}, {}),
+# The local integrator unrolls its light samples and specular bounces into the kernel:
+# beyond these it compiles for minutes without a visible gain
+MAX_LIGHT_SAMPLES = 256
+MAX_SPECULAR_DEPTH = 64
+
+
+class Option(NamedTuple):
+    """One option of a method: its kind and the range a value must lie in."""
+    kind: str                   # "bool", "int", "float", "str", or "names" (a comma-separated list)
+    low: float | None = None
+    high: float | None = None
+
+
+class Spec(NamedTuple):
+    """What a method name stands for."""
+    integrator: str             # Mitsuba integrator type
+    side: str                   # "local" or "global" illumination
+    options: dict               # option name -> Option
+    defaults: dict = {}         # options always passed to the integrator
+    argument: str | None = None  # the option "name:K" sets (depth:K -> max_depth)
+    sensors_unsupported: dict = {}  # sensor class -> why this method cannot render through it
+
+
+_LOCAL = {"shading": Option("str"), "shadows": Option("bool"), "ambient": Option("float", 0.0),
+          "light_samples": Option("int", 1, MAX_LIGHT_SAMPLES),
+          "specular_depth": Option("int", 0, MAX_SPECULAR_DEPTH),
+          "hide_emitters": Option("bool"), "aovs": Option("names")}
+_PATH = {"max_depth": Option("int", -1), "rr_depth": Option("int", 1), "hide_emitters": Option("bool")}
+_NO_LIGHT_TRACING = {"OrthographicCamera": "an orthographic camera receives light from one direction only, "
+                                           "which a path started at a light never hits (use path)"}
+
+SPECS: dict[str, Spec] = {
+    "local": Spec("local", "local", _LOCAL),
+    "whitted": Spec("local", "local", _LOCAL, {"specular_depth": 8}),
+    "direct": Spec("direct", "local", {"emitter_samples": Option("int", 0), "bsdf_samples": Option("int", 0),
+                                       "hide_emitters": Option("bool")},
+                   {"emitter_samples": 1, "bsdf_samples": 1}),
+    "path": Spec("path", "global", _PATH, {"max_depth": -1}),
+    "ptracer": Spec("ptracer", "global", _PATH, {"max_depth": -1}, sensors_unsupported=_NO_LIGHT_TRACING),
+    "depth": Spec("path", "global", _PATH, argument="max_depth"),
 }
-NAMES = tuple(_SPECS)
+NAMES = tuple(SPECS)
 
 
-def _convert(method: str, key: str, value, kind):
+def _convert(method: str, key: str, value, option: Option):
     where = f"method '{method}': option '{key}'"
-    if kind is bool:
+    if option.kind == "bool":
         return parse_bool(value, where)
-    if kind is int:
-        return parse_number(value, where, "int")
-    if kind is float:
-        return parse_number(value, where, "float")
-    return str(value)
+    if option.kind == "str":
+        return str(value)
+    if option.kind == "names":
+        names = value if isinstance(value, (list, tuple)) else str(value).split(",")
+        return ",".join(n.strip() for n in map(str, names) if n.strip())
+    number = parse_number(value, where, option.kind)
+    too_low = option.low is not None and number < option.low
+    too_high = option.high is not None and number > option.high
+    if too_low or too_high:
+        low = "-inf" if option.low is None else f"{option.low:g}"
+        high = "inf" if option.high is None else f"{option.high:g}"
+        raise InputError(f"{where} = {number} is outside its range [{low}, {high}]")
+    return number
 
 
 @dataclasses.dataclass(frozen=True)
@@ -60,28 +102,29 @@ class Method:
 
     @property
     def integrator_type(self) -> str:
-        return _SPECS[self.name][0]
+        return SPECS[self.name].integrator
 
     @property
     def side(self) -> str:
         """``local`` or ``global`` illumination."""
-        return _SPECS[self.name][1]
+        return SPECS[self.name].side
 
     def integrator(self) -> dict:
         """The Mitsuba integrator dict."""
-        return {"type": self.integrator_type, **_SPECS[self.name][3], **dict(self.options)}
+        return {"type": self.integrator_type, **SPECS[self.name].defaults, **dict(self.options)}
 
     @property
     def label(self) -> str:
         """Canonical text form, parseable by :func:`parse` (a file-name-safe variant: :attr:`slug`)."""
         opts = dict(self.options)
-        if self.name == "depth":
-            rest = {k: v for k, v in opts.items() if k != "max_depth"}
-            text = f"depth:{opts['max_depth']}"
-            return text + ("," + ",".join(f"{k}={_text(v)}" for k, v in rest.items()) if rest else "")
+        argument = SPECS[self.name].argument
+        head = self.name
+        if argument is not None:
+            head = f"{self.name}:{opts.pop(argument)}"
         if not opts:
-            return self.name
-        return self.name + ":" + ",".join(f"{k}={_text(v)}" for k, v in opts.items())
+            return head
+        separator = "," if argument is not None else ":"
+        return head + separator + ",".join(f"{k}={_text(v)}" for k, v in opts.items())
 
     @property
     def slug(self) -> str:
@@ -89,6 +132,13 @@ class Method:
 
     def as_dict(self) -> dict:
         return {"name": self.name, **dict(self.options)}
+
+    def check_sensor(self, sensor_class: str, scene_label: str) -> None:
+        """Refuse, before rendering, a camera this method cannot render through
+        (``sensor_class`` as Mitsuba names it: ``sensor.class_name()``)."""
+        why = SPECS[self.name].sensors_unsupported.get(sensor_class)
+        if why is not None:
+            raise InputError(f"{self.label} cannot render scene '{scene_label}': {why}")
 
     def key(self) -> str:
         return json.dumps(self.as_dict(), sort_keys=True)
@@ -98,56 +148,95 @@ def _text(value) -> str:
     return str(value).lower() if isinstance(value, bool) else str(value)
 
 
+def _split_options(name: str, text: str, rest: str) -> dict:
+    """{option: raw value} from the text after "name:"; a bare item continues a list option
+    (``aovs=diffuse,specular``) or, first, is the method's argument (``depth:3``)."""
+    spec = SPECS.get(name)
+    raw, last = {}, None
+    for i, item in enumerate(p.strip() for p in rest.split(",")):
+        if not item:
+            continue
+        key, eq, value = item.partition("=")
+        if eq:
+            last = key.strip()
+            raw[last] = value.strip()
+        elif i == 0 and spec is not None and spec.argument:
+            raw[spec.argument] = item
+        elif last is not None and spec is not None and spec.options.get(last, Option("")).kind == "names":
+            raw[last] += "," + item
+        else:
+            raise InputError(f"method '{text}': expected option=value, got '{item}'")
+    return raw
+
+
 def parse(spec) -> Method:
     """A :class:`Method` from ``"local:shading=flat"``, ``"depth:3"``, a dict or a Method."""
     if isinstance(spec, Method):
         return spec
     if isinstance(spec, dict):
-        spec = dict(spec)
-        name = spec.pop("name", None)
-        raw = spec
+        raw = dict(spec)
+        name = raw.pop("name", None)
     else:
         text = str(spec).strip()
         name, _, rest = text.partition(":")
-        raw = {}
-        for i, item in enumerate(p for p in rest.split(",") if p.strip()):
-            key, eq, value = item.partition("=")
-            if not eq:
-                if name == "depth" and i == 0:
-                    key, value = "max_depth", key
-                else:
-                    raise InputError(f"method '{text}': expected option=value, got '{item}'")
-            raw[key.strip()] = value.strip()
-    if name not in _SPECS:
-        raise InputError(f"unknown method '{name}' (valid: {', '.join(n if n != 'depth' else 'depth:K' for n in NAMES)})")
-    allowed = _SPECS[name][2]
+        raw = _split_options(name, text, rest)
+    if name not in SPECS:
+        valid = ", ".join(f"{n}:K" if SPECS[n].argument else n for n in NAMES)
+        raise InputError(f"unknown method '{name}' (valid: {valid})")
+    allowed = SPECS[name].options
     unknown = [k for k in raw if k not in allowed]
     if unknown:
-        raise InputError(f"method '{name}': unknown option {', '.join(unknown)} (valid: {', '.join(allowed)})")
+        raise InputError(f"method '{name}': unknown option {', '.join(map(str, unknown))} "
+                         f"(valid: {', '.join(allowed)})")
     options = {k: _convert(name, k, v, allowed[k]) for k, v in raw.items()}
     if name == "depth":
         if "max_depth" not in options:
             raise InputError("method 'depth' needs a depth: depth:K with K >= 1")
         if options["max_depth"] < 1:
             raise InputError(f"method 'depth:{options['max_depth']}': K must be >= 1")
-    for key in ("light_samples", "emitter_samples", "bsdf_samples"):
-        if key in options and options[key] < (1 if key == "light_samples" else 0):
-            raise InputError(f"method '{name}': {key} must be positive, got {options[key]}")
     return Method(name, tuple(sorted(options.items())))
 
 
+def _continues_a_list(current: str) -> bool:
+    """Whether the last option written in ``current`` ("local:aovs=diffuse") takes a list of names."""
+    name, _, rest = current.partition(":")
+    keys = [item.partition("=")[0].strip() for item in rest.split(",") if "=" in item]
+    if name not in SPECS or not keys:
+        return False
+    option = SPECS[name].options.get(keys[-1])
+    return option is not None and option.kind == "names"
+
+
+def _starts_method(token: str, current: str) -> bool:
+    """Whether a token of a method list starts a new method rather than continuing ``current``."""
+    if not current or ":" in token:
+        return True
+    if "=" in token:
+        return False                                # an option of the method before
+    if token in SPECS and not SPECS[token].argument:
+        return True
+    # a bare word that is no method by itself ("depth" needs :K): a name of a list option
+    # such as aovs=diffuse,depth, else a new method that parse() names as unknown
+    return not _continues_a_list(current)
+
+
 def parse_list(specs) -> list[Method]:
-    """Methods from a list or from one comma-separated string ("local,path,depth:3")."""
+    """Methods from a list or from one comma-separated string ("local,local:shadows=false,depth:3")."""
     if isinstance(specs, str):
         items, current = [], ""
-        for part in specs.split(","):
-            if "=" in part and current:   # an option of the method before
-                current += "," + part
-            else:
+        for token in (t.strip() for t in specs.split(",")):
+            if not token:
+                continue
+            if _starts_method(token, current):
                 if current:
                     items.append(current)
-                current = part
+                current = token
+            else:
+                current += ("," if ":" in current else ":") + token
         if current:
             items.append(current)
         specs = items
-    return [parse(s) for s in specs]
+    methods = [parse(s) for s in specs]
+    if not methods:
+        raise InputError("no method named (e.g. local,path)")
+    return methods
