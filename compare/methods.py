@@ -240,3 +240,25 @@ def parse_list(specs) -> list[Method]:
     if not methods:
         raise InputError("no method named (e.g. local,path)")
     return methods
+
+
+def check_scene(method: Method, mi_scene, scene_label: str) -> None:
+    """Refuse, before any render, what ``method`` cannot render of a loaded Mitsuba scene.
+
+    - a camera it cannot render through (ptracer and an orthographic camera);
+    - for a global method, the lecture's classic Phong (``normalized=false``): its albedo
+      is π k_d, above 1 for k_d > 1/π, so every bounce adds light and a path tracer diverges.
+
+    The check runs on every request, cached renders included, so the refusal never vanishes."""
+    sensors = mi_scene.sensors()
+    if sensors:
+        method.check_sensor(sensors[0].class_name(), scene_label)
+    if method.side != "global":
+        return
+    classic = [shape.id() for shape in mi_scene.shapes()
+               if getattr(shape.bsdf(), "normalized", True) is False]
+    if classic:
+        shown = ", ".join(classic[:3]) + (", ..." if len(classic) > 3 else "")
+        raise InputError(f"{method.label} cannot render scene '{scene_label}': classic Phong on {shown} "
+                         f"has albedo π·k_d (above 1 for k_d > 1/π), so a global method diverges; "
+                         f"use the normalized Phong (material=phong, the default) or a local method")

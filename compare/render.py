@@ -15,7 +15,6 @@ import functools
 import importlib.metadata
 import json
 import time
-import warnings
 from pathlib import Path
 
 import numpy as np
@@ -174,22 +173,6 @@ def check_seed(seed) -> int:
     return seed
 
 
-_warned_classic: set = set()
-
-
-def _warn_classic(scene, method) -> None:
-    """Warn once per scene when a global method renders the lecture's non-physical classic Phong."""
-    from local_shading.phong import Phong
-    if method.side != "global" or id(scene) in _warned_classic:
-        return
-    classic = [s.id() for s in scene.shapes() if isinstance(s.bsdf(), Phong) and not s.bsdf().normalized]
-    if classic:
-        _warned_classic.add(id(scene))
-        warnings.warn(f"{method.label} renders classic (not energy-conserving) Phong materials "
-                      f"on {len(classic)} shape(s): its comparison with local shading is not "
-                      f"physically fair", stacklevel=3)
-
-
 def render(scene, method="path", spp: int = 16, seed: int = 0, resolution=None, **scene_params) -> Render:
     """Render ``scene`` (a name, a :class:`SceneSpec` or an XML path) with ``method``.
 
@@ -207,7 +190,7 @@ def render_loaded(mi_scene, spec: SceneSpec, method, spp: int, seed: int) -> Ren
     spp, seed = check_spp(spp), check_seed(seed)
     check_film(mi_scene, spec, spp)
     integrator = _integrator(method)
-    _warn_classic(mi_scene, method)
+    methods_mod.check_scene(method, mi_scene, spec.label)
     start = time.perf_counter()
     try:
         raw = mi.render(mi_scene, integrator=integrator, spp=spp, seed=seed)

@@ -22,7 +22,7 @@ from local_shading.backend import cache_dir
 
 from . import atomic
 from .images import read_exr, write_exr
-from .render import Render, SceneSpec, backend_provenance, render, versions
+from .render import Render, SceneSpec, backend_provenance, load_scene, render, versions
 from . import methods as methods_mod
 
 
@@ -82,6 +82,7 @@ class Store:
     def render(self, scene, method="path", spp: int = 16, seed: int = 0, **scene_params) -> Render:
         """Like :func:`compare.render.render`, but returns a stored render when there is one."""
         spec = SceneSpec.of(scene, **scene_params)
+        methods_mod.check_scene(methods_mod.parse(method), load_scene(spec), spec.label)   # cached or not
         key = render_key(spec, method, spp, seed)
         cached = self.get(key)
         if cached is not None:

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from mitsuba.chi2 import BSDFAdapter, ChiSquareTest, SphericalDomain
 
+from local_shading.errors import InputError
 from local_shading.phong import blinn_normalization
 
 RNG = np.random.default_rng(7)
@@ -197,14 +198,13 @@ def test_plane_under_a_point_light_matches_the_closed_form(normalized, light):
     assert np.allclose(image, expected[:, :, None], rtol=1e-4)
 
 
-def test_classic_phong_under_a_global_method_warns_once():
+def test_classic_phong_under_a_global_method_is_refused(store):
     from compare import render
-    with pytest.warns(UserWarning, match="not energy-conserving"):
+    with pytest.raises(InputError, match="albedo π·k_d"):
         render("lit-plane", "path", spp=1, resolution=8, material="phong-classic", seed=11)
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        render("lit-plane", "path", spp=1, resolution=8, material="phong-classic", seed=12)
-        render("lit-plane", "direct", spp=1, resolution=8, material="phong-classic", seed=12)
+    with pytest.raises(InputError, match="normalized Phong"):          # a cached render neither
+        store.render("lit-plane", "depth:2", spp=1, resolution=8, material="phong-classic", seed=12)
+    render("lit-plane", "direct", spp=1, resolution=8, material="phong-classic", seed=12)
 
 
 def test_material_sweeps_never_recompile():
