@@ -10,17 +10,50 @@ Importing this package first picks the Mitsuba variant and a libLLVM that works
 so that ``mi.load_dict({"type": "phong"})`` and ``<bsdf type="phong">`` work.
 """
 
+import contextlib
+import os
 import sys
 
 from . import backend as _backend
+from .errors import InputError
 
-BACKEND = _backend.choose()
+
+def _one_line_at_exit(exc_type, exc, tb, _previous=sys.excepthook):
+    """An :class:`InputError` that escapes while lightgap is being imported (a bad
+    ``LIGHTGAP_VARIANT``, drjit imported first with a bad libLLVM) ends the program
+    like the CLI does: one line, exit code 2. This runs before the CLI's own handler
+    exists. Anything else goes to Python's usual handler."""
+    if not isinstance(exc, InputError):
+        return _previous(exc_type, exc, tb)
+    print(f"lightgap: error: {exc}", file=sys.stderr)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(2)
+
+
+def _refuse_at_import(message: str):
+    sys.excepthook = _one_line_at_exit
+    raise InputError(message)
+
+
+try:
+    BACKEND = _backend.choose()
+except InputError as _exc:
+    _refuse_at_import(str(_exc))
 if BACKEND.warning:
     print(BACKEND.warning, file=sys.stderr)
 
-import mitsuba as mi  # noqa: E402  (only after the backend is chosen)
+# On the fallback, drjit still tries the libLLVM it was pointed at and prints two lines
+# about it; the warning above already said so, once.
+_quiet = _backend.folded_stderr() if BACKEND.warning and "drjit" not in sys.modules else contextlib.nullcontext()
+with _quiet:
+    import mitsuba as mi  # noqa: E402  (only after the backend is chosen)
 
-mi.set_variant(BACKEND.variant)
+try:
+    mi.set_variant(BACKEND.variant)
+except (ImportError, AttributeError, ValueError):
+    _refuse_at_import(f"LIGHTGAP_VARIANT={BACKEND.variant!r} is not a Mitsuba variant on this machine; "
+                      f"one of {', '.join(mi.variants())}")
 
 
 class _StderrAppender(mi.Appender):
@@ -38,7 +71,6 @@ if _logger is not None:
     _logger.clear_appenders()
     _logger.add_appender(_StderrAppender())
 
-from .errors import InputError  # noqa: E402
 from . import plugins as _plugins  # noqa: E402
 
 _plugins.register_all()

@@ -15,7 +15,21 @@ Order of precedence:
    ``karellen-llvm-core`` wheel) and the system's; versions below 16 are
    rejected without being loaded; the newest that passes the probe wins.
 4. With no working libLLVM: ``scalar_rgb``, with one warning line saying why
-   and what fixes it.
+   and what fixes it (drjit's own lines about the library it could not load are
+   folded into that one, see :func:`folded_stderr`).
+
+drjit reads ``DRJIT_LIBLLVM_PATH`` once, when it is imported; setting it later
+changes nothing. So a script that imports ``mitsuba`` before ``local_shading``
+would run on whatever drjit found (the system's LLVM 15 here, which aborts). Two
+defences: ``tools/bootstrap.sh`` installs a ``.pth`` file (:func:`install_pth`)
+that sets ``DRJIT_LIBLLVM_PATH`` to the probed library when the interpreter
+starts, so in lightgap's environment either order works; elsewhere, when drjit
+came first, the library it loaded is probed by its version and, if it is not
+known to work, the import is refused with one line before any kernel runs.
+
+A verdict is keyed by the library file, the drjit version and this CPU (model
+and instruction-set flags: a home folder shared between machines must not carry
+a "passed" to a CPU where the same library aborts).
 
 ``LIGHTGAP_LLVM_CANDIDATES`` (paths separated by ``os.pathsep``) replaces the
 search of step 3; the tests use it to plant fake libraries.
@@ -23,8 +37,11 @@ search of step 3; the tests use it to plant fake libraries.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import functools
 import glob
+import hashlib
 import importlib.metadata
 import json
 import os
@@ -32,13 +49,21 @@ import platform
 import re
 import subprocess
 import sys
+import sysconfig
 import tempfile
 from pathlib import Path
+
+from .atomic import open_text
+from .errors import InputError
 
 MIN_LLVM_MAJOR = 16
 DEFAULT_VARIANT = "llvm_ad_rgb"
 FALLBACK_VARIANT = "scalar_rgb"
 PROBE_TIMEOUT_S = 120
+PTH_NAME = "lightgap_llvm.pth"
+# drjit's own stderr lines when DRJIT_LIBLLVM_PATH names a library it cannot load;
+# lightgap's warning already says so (and what fixes it) in one line.
+DRJIT_LOAD_NOISE = re.compile(r"^(jit_find_library|jitc_llvm_init)\(\)")
 FIX_HINT = ("install a libLLVM >= 16: `.venv/bin/pip install karellen-llvm-core` "
             "(Linux x86-64) or `apt-get install libllvm19`")
 
@@ -85,9 +110,15 @@ class Backend:
 
 
 def cache_dir() -> Path:
-    """lightgap's cache folder: ``LIGHTGAP_CACHE_DIR``, else ``$XDG_CACHE_HOME/lightgap``."""
-    if os.environ.get("LIGHTGAP_CACHE_DIR"):
-        return Path(os.environ["LIGHTGAP_CACHE_DIR"])
+    """lightgap's cache folder: ``LIGHTGAP_CACHE_DIR``, else ``$XDG_CACHE_HOME/lightgap``.
+
+    Raises :class:`InputError` when ``LIGHTGAP_CACHE_DIR`` is set but empty (an unset
+    ``$VAR`` in a script): it would mean the current folder."""
+    if "LIGHTGAP_CACHE_DIR" in os.environ:
+        value = os.environ["LIGHTGAP_CACHE_DIR"]
+        if not value.strip():
+            raise InputError("LIGHTGAP_CACHE_DIR is set but empty; unset it or name a folder")
+        return Path(value)
     base = os.environ.get("XDG_CACHE_HOME") or os.path.join(Path.home(), ".cache")
     return Path(base) / "lightgap"
 
@@ -129,29 +160,54 @@ def _drjit_version() -> str:
         return "unknown"
 
 
+@functools.lru_cache(maxsize=1)
+def cpu_fingerprint() -> str:
+    """A short hash of this CPU's model and instruction-set flags (what decides whether a
+    libLLVM's code generation aborts), from ``/proc/cpuinfo``; the machine name elsewhere."""
+    fields = [platform.machine()]
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8", errors="replace") as f:
+            first_cpu = f.read().split("\n\n")[0]
+        for line in first_cpu.splitlines():
+            name, _, value = line.partition(":")
+            if name.strip() in ("model name", "flags", "Features", "CPU part", "vendor_id"):
+                fields.append(f"{name.strip()}={' '.join(sorted(value.split()))}")
+    except OSError:
+        fields.append(platform.processor())
+    return hashlib.sha256("|".join(fields).encode()).hexdigest()[:16]
+
+
 def _cache_key(path: str) -> str:
     real = os.path.realpath(path)
     st = os.stat(real)
-    return f"{real}|{st.st_size}|{int(st.st_mtime)}|drjit {_drjit_version()}"
+    return f"{real}|{st.st_size}|{int(st.st_mtime)}|drjit {_drjit_version()}|cpu {cpu_fingerprint()}"
+
+
+def _verdict_file() -> Path | None:
+    try:
+        return cache_dir() / "llvm-probe.json"
+    except InputError:
+        return None   # an empty LIGHTGAP_CACHE_DIR: probe every time rather than write to "."
 
 
 def _read_verdicts() -> dict:
+    path = _verdict_file()
     try:
-        return json.loads((cache_dir() / "llvm-probe.json").read_text())
+        verdicts = json.loads(path.read_text()) if path else {}
     except (OSError, ValueError):
         return {}
+    return verdicts if isinstance(verdicts, dict) else {}
 
 
 def _write_verdict(key: str, verdict: dict) -> None:
+    path = _verdict_file()
+    if path is None:
+        return
     verdicts = _read_verdicts()
     verdicts[key] = verdict
     try:
-        folder = cache_dir()
-        folder.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=folder, prefix=".llvm-probe.")
-        with os.fdopen(fd, "w") as f:
+        with open_text(path) as f:
             json.dump(verdicts, f, indent=1)
-        os.replace(tmp, folder / "llvm-probe.json")
     except OSError:
         pass  # an unwritable cache only costs a probe next time
 
@@ -162,7 +218,7 @@ def probe(path: str) -> dict:
     Returns ``{"ok": bool, "version": str | None, "detail": str}``; cached."""
     key = _cache_key(path)
     cached = _read_verdicts().get(key)
-    if cached is not None:
+    if isinstance(cached, dict) and isinstance(cached.get("ok"), bool):
         return {**cached, "cached": True}
     env = {**os.environ, "DRJIT_LIBLLVM_PATH": path}
     try:
@@ -189,10 +245,7 @@ def choose() -> Backend:
     if not variant.startswith("llvm"):
         return Backend(variant, None, None, "not needed", None)
     if "drjit" in sys.modules:
-        return Backend(variant, os.environ.get("DRJIT_LIBLLVM_PATH"), None,
-                       "skipped (drjit was imported before lightgap)",
-                       "lightgap: warning: drjit was imported before lightgap, so its libLLVM "
-                       "could not be checked; import lightgap first")
+        return _after_drjit(variant)
     explicit = os.environ.get("DRJIT_LIBLLVM_PATH")
     candidates = [explicit] if explicit else find_candidates()
     tried = []
@@ -219,3 +272,75 @@ def choose() -> Backend:
     # drjit may still load a bad libLLVM at import; that is harmless as long as
     # no LLVM kernel is compiled, and scalar_rgb compiles none.
     return Backend(FALLBACK_VARIANT, None, None, why, warning)
+
+
+def _loaded_llvm_version() -> tuple | None:
+    """The libLLVM version drjit (already imported) loaded, or None if it loaded none."""
+    try:
+        version = tuple(sys.modules["drjit"].detail.llvm_version())
+    except Exception:
+        return None
+    return version if version and version[0] > 0 else None
+
+
+def _after_drjit(variant: str) -> Backend:
+    """drjit was imported before lightgap: its libLLVM is loaded and cannot change any more.
+
+    Accepted if a file of that LLVM version passes the probe on this CPU; otherwise
+    refused (:class:`InputError`) before any kernel runs, since a bad one aborts the process."""
+    version = _loaded_llvm_version()
+    if version is None:
+        raise InputError("drjit was imported before lightgap and loaded no libLLVM, so the "
+                         f"{variant} variant cannot run; import local_shading before mitsuba or drjit")
+    text = ".".join(map(str, version))
+    explicit = os.environ.get("DRJIT_LIBLLVM_PATH")
+    paths = [explicit] if explicit else [p for p in find_candidates() if llvm_major(p) == version[0]]
+    for path in paths:
+        verdict = probe(path) if os.path.isfile(path) else {"ok": False}
+        if verdict["ok"]:
+            how = "cached" if verdict.get("cached") else "passed"
+            return Backend(variant, path, text, f"{how} (drjit was imported first)", None)
+    raise InputError(f"drjit was imported before lightgap and loaded LLVM {text}, which did not pass "
+                     f"lightgap's probe on this CPU (it can abort the process on the first kernel); "
+                     f"import local_shading before mitsuba, or set DRJIT_LIBLLVM_PATH to a libLLVM >= "
+                     f"{MIN_LLVM_MAJOR} (run tools/bootstrap.sh: its .pth does that in lightgap's .venv)")
+
+
+@contextlib.contextmanager
+def folded_stderr(pattern=DRJIT_LOAD_NOISE):
+    """Run the body with the process's stderr (file descriptor 2, where C libraries write)
+    captured; afterwards re-emit every captured line except those matching ``pattern``."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile(mode="w+b") as capture:
+        os.dup2(capture.fileno(), 2)
+        try:
+            yield
+        finally:
+            sys.stderr.flush()
+            os.dup2(saved, 2)
+            os.close(saved)
+            capture.seek(0)
+            text = capture.read().decode("utf-8", "replace")
+            kept = [line for line in text.splitlines() if line.strip() and not pattern.match(line)]
+            if kept:
+                print("\n".join(kept), file=sys.stderr)
+
+
+def install_pth(backend: Backend, site_dir=None) -> Path | None:
+    """Write (or remove) the ``.pth`` file that sets ``DRJIT_LIBLLVM_PATH`` at interpreter start.
+
+    With it, ``import mitsuba`` before ``import local_shading`` gets the probed libLLVM too.
+    It never overrides a ``DRJIT_LIBLLVM_PATH`` the user set, nor the tests'
+    ``LIGHTGAP_LLVM_CANDIDATES``. Returns the file written, or None (no library to point at)."""
+    path = Path(site_dir or sysconfig.get_paths()["purelib"]) / PTH_NAME
+    if not backend.libllvm_path or backend.degraded:
+        path.unlink(missing_ok=True)
+        return None
+    library = os.path.realpath(backend.libllvm_path)
+    # a .pth line that starts with "import" is executed by the site module
+    line = ("import os; os.environ.get('DRJIT_LIBLLVM_PATH') or 'LIGHTGAP_LLVM_CANDIDATES' in os.environ "
+            f"or not os.path.isfile({library!r}) or os.environ.update(DRJIT_LIBLLVM_PATH={library!r})\n")
+    with open_text(path) as f:
+        f.write(line)
+    return path

@@ -43,5 +43,9 @@ if [[ $extras != *llvm* ]] && ! ls /usr/lib/*/libLLVM-1[6-9]*.so* /usr/lib/*/lib
     apt-get update -qq && apt-get install -y -qq libllvm19 || echo "bootstrap: libllvm19 unavailable; lightgap will use scalar_rgb"
   fi
 fi
+# drjit reads DRJIT_LIBLLVM_PATH only when it is imported: a .pth file sets it to the probed libLLVM at
+# interpreter start, so `import mitsuba` before `import local_shading` is safe in this environment too.
+rm -f .venv/lib/python*/site-packages/lightgap_llvm.pth
+.venv/bin/python -c "import local_shading as lg; from local_shading import backend; p = backend.install_pth(lg.BACKEND); print('bootstrap: wrote', p) if p else None"
 echo "bootstrap: checking the rendering backend"
 .venv/bin/lightgap doctor --quiet || echo "bootstrap: warning: lightgap runs on the slow scalar backend (see 'lightgap doctor')"
