@@ -30,6 +30,7 @@ import mitsuba as mi
 import numpy as np
 
 from .errors import InputError
+from .params import parse_number
 
 
 class CosineSpot(mi.Emitter):
@@ -68,10 +69,10 @@ class CosineSpot(mi.Emitter):
         self.position = mi.Point3f(*position)                          # where the light is
         self.axis = mi.Vector3f(*axis)                                 # unit axis of the beam
         self.intensity = props.get_emissive_texture("intensity", 1.0)  # I, W/sr on the axis
-        exponent = float(props.get("exponent", 10.0))
-        cutoff = float(props.get("cutoff_angle", 90.0))
-        if not 0 <= exponent < math.inf:
-            raise InputError(f"{name}: exponent must be >= 0 (a finite number), got {exponent:g}")
+        exponent = parse_number(props.get("exponent", 10.0), f"{name}: exponent")
+        cutoff = parse_number(props.get("cutoff_angle", 90.0), f"{name}: cutoff_angle")
+        if not exponent >= 0:
+            raise InputError(f"{name}: exponent must be >= 0, got {exponent:g}")
         if not 0 < cutoff <= 180:
             raise InputError(f"{name}: cutoff_angle must lie in (0, 180] degrees, got {cutoff:g}")
         self.e = mi.Float(exponent)                                    # falloff exponent

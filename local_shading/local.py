@@ -30,6 +30,7 @@ import mitsuba as mi
 from . import shading
 from .shading import logical_not
 from .errors import InputError
+from .params import parse_bool, parse_number
 
 JIT = dr.is_jit_v(mi.Float)    # False in scalar variants, where objects are plain pointers
 # what local shading reads at a hit: position, normals, shading frame, uv (textures); no derivatives
@@ -39,26 +40,6 @@ AOV_CHANNELS = {"diffuse": 3, "specular": 3, "ambient": 3, "emission": 3, "norma
 LOBE_AOVS = {"diffuse": mi.BSDFFlags.Diffuse, "specular": mi.BSDFFlags.Glossy}
 # a delta light is evaluated once, at this (unused) sample: it has one position or direction
 DELTA_LIGHT_SAMPLE = 0.5
-
-
-def _rgb_parameter(value, name, owner):
-    if isinstance(value, str):
-        parts = [p for p in value.replace(",", " ").split()]
-    elif isinstance(value, (int, float)):
-        parts = [value]
-    else:
-        parts = list(value)
-    try:
-        values = [float(p) for p in parts]
-    except ValueError:
-        raise InputError(f"{owner}: {name} must be a number or r,g,b; got {value!r}") from None
-    if len(values) == 1:
-        values *= 3
-    if len(values) != 3:
-        raise InputError(f"{owner}: {name} must be a number or r,g,b; got {value!r}")
-    if any(not v >= 0 for v in values):
-        raise InputError(f"{owner}: {name} must be >= 0; got {value!r}")
-    return values
 
 
 class LocalIntegrator(mi.SamplingIntegrator):
@@ -103,24 +84,31 @@ class LocalIntegrator(mi.SamplingIntegrator):
     """
 
     def __init__(self, props: mi.Properties):
-        mi.SamplingIntegrator.__init__(self, props)
         owner = "local integrator"
+        # Mitsuba's base class reads hide_emitters as a boolean and refuses a string ("false")
+        if "hide_emitters" in props and isinstance(props.get("hide_emitters"), str):
+            value = parse_bool(props.get("hide_emitters"), f"{owner}: hide_emitters")
+            del props["hide_emitters"]
+            props["hide_emitters"] = value
+        mi.SamplingIntegrator.__init__(self, props)
         self.shading = str(props.get("shading", "phong"))
         if self.shading not in shading.SHADING_MODES:
             raise InputError(f"{owner}: unknown shading '{self.shading}' "
                              f"(valid: {', '.join(shading.SHADING_MODES)})")
-        self.shadows = bool(props.get("shadows", True))
-        self.hide_emitters = bool(props.get("hide_emitters", False))
-        self.light_samples = int(props.get("light_samples", 4))
+        self.shadows = parse_bool(props.get("shadows", True), f"{owner}: shadows")
+        self.hide_emitters = parse_bool(props.get("hide_emitters", False), f"{owner}: hide_emitters")
+        self.light_samples = parse_number(props.get("light_samples", 4), f"{owner}: light_samples", "int")
         if self.light_samples < 1:
             raise InputError(f"{owner}: light_samples must be >= 1, got {self.light_samples}")
-        self.specular_depth = int(props.get("specular_depth", 0))
+        self.specular_depth = parse_number(props.get("specular_depth", 0), f"{owner}: specular_depth", "int")
         if self.specular_depth < 0:
             raise InputError(f"{owner}: specular_depth must be >= 0, got {self.specular_depth}")
         ambient = props.get("ambient", 0.0)
         if not isinstance(ambient, (str, int, float)):
-            ambient = list(ambient)
-        self.ambient = _rgb_parameter(ambient, "ambient", owner)      # I_a
+            ambient = list(ambient)                                   # an RGB colour object
+        self.ambient = parse_number(ambient, f"{owner}: ambient", "rgb")     # I_a
+        if any(not v >= 0 for v in self.ambient):
+            raise InputError(f"{owner}: ambient must be >= 0, got {ambient!r}")
         names = [a.strip() for a in str(props.get("aovs", "")).split(",") if a.strip()]
         unknown = [a for a in names if a not in AOV_CHANNELS]
         if unknown:

@@ -63,6 +63,7 @@ import drjit as dr
 import mitsuba as mi
 
 from .errors import InputError
+from .params import parse_bool, parse_number
 
 LOBES = ("phong", "blinn")
 JIT = dr.is_jit_v(mi.Float)
@@ -176,8 +177,9 @@ class Phong(mi.BSDF):
         if self.lobe not in LOBES:
             raise InputError(f"phong BSDF '{self.name}': unknown lobe '{self.lobe}' "
                              f"(valid: {', '.join(LOBES)})")
-        self.normalized = bool(props.get("normalized", True))
-        self.n = mi.Float(props.get("exponent", 30.0))                 # shininess exponent
+        self.normalized = parse_bool(props.get("normalized", True), f"phong BSDF '{self.name}': normalized")
+        # shininess exponent
+        self.n = mi.Float(parse_number(props.get("exponent", 30.0), f"phong BSDF '{self.name}': exponent"))
         self._check()
         self._update_constants()
 
@@ -204,7 +206,7 @@ class Phong(mi.BSDF):
         if k_d + k_s > 1.0 + ENERGY_TOLERANCE:
             raise InputError(f"phong BSDF '{self.name}': diffuse_reflectance + specular_reflectance "
                              f"= {k_d + k_s:g} > 1 is not energy conserving (lower one, or set "
-                             f"normalized=false for the lecture's classic formula)")
+                             f"normalized=false)")
 
     # -- the model ---------------------------------------------------------------
 

@@ -80,3 +80,59 @@ def test_cosine_spot_light_paths_carry_the_closed_form_power(exponent, cutoff, p
     e1 = exponent + 1
     expected_mean = (e1 / (e1 + 1)) * (1 - lowest ** (e1 + 1)) / (1 - lowest ** e1)
     assert abs(cos_phi.mean() - expected_mean) < 5 * cos_phi.std() / math.sqrt(n)
+
+
+# -- plugin errors in a user's XML, booleans as booleans (issue 10, item 10) ----------------------
+
+def load_xml(body: str):
+    return mi.load_string(f'<scene version="3.0.0">{body}</scene>')
+
+
+BAD_PLUGINS = {
+    "phong exponent 0": ('<shape type="sphere"><bsdf type="phong" id="floor"><float name="exponent" value="0"/>'
+                         '</bsdf></shape>', "phong BSDF 'floor': exponent must be a positive number, got 0"),
+    "phong exponent -1": ('<bsdf type="phong" id="floor"><float name="exponent" value="-1"/></bsdf>',
+                          "phong BSDF 'floor': exponent must be a positive number, got -1"),
+    "phong k_d + k_s > 1": ('<bsdf type="phong" id="floor"><rgb name="diffuse_reflectance" value="0.8"/>'
+                            '<float name="specular_reflectance" value="0.5"/></bsdf>',
+                            "phong BSDF 'floor': diffuse_reflectance + specular_reflectance = 1.3 > 1 is not "
+                            "energy conserving (lower one, or set normalized=false)"),
+    "phong unknown lobe": ('<bsdf type="phong" id="floor"><string name="lobe" value="cook-torrance"/></bsdf>',
+                           "phong BSDF 'floor': unknown lobe 'cook-torrance' (valid: phong, blinn)"),
+    "cosine_spot zero direction": ('<emitter type="cosine_spot" id="spot"><vector name="direction" value="0,0,0"/>'
+                                   '</emitter>',
+                                   "cosine_spot 'spot': direction must be a non-zero finite vector, got (0, 0, 0)"),
+    "phong normalized=maybe": ('<bsdf type="phong" id="floor"><string name="normalized" value="maybe"/></bsdf>',
+                               "phong BSDF 'floor': normalized must be true or false, got 'maybe'"),
+    "local shadows=perhaps": ('<integrator type="local"><string name="shadows" value="perhaps"/></integrator>',
+                              "local integrator: shadows must be true or false, got 'perhaps'"),
+}
+
+
+@pytest.mark.parametrize("case", BAD_PLUGINS)
+def test_a_bad_plugin_parameter_in_xml_gives_the_plugins_own_one_line_message(case):
+    """phong exponent ≤ 0, k_d+k_s > 1, unknown lobe, zero spot direction, a non-boolean in XML -> the plugin's own one-line message, recoverable with errors.plugin_error."""
+    from local_shading.errors import InputError, plugin_error
+    body, message = BAD_PLUGINS[case]
+    with pytest.raises(Exception) as info:
+        load_xml(body)
+    recovered = plugin_error(info.value)
+    assert isinstance(recovered, InputError)
+    assert str(recovered) == message
+    assert "\n" not in message and len(message) < 160
+
+
+def test_string_false_in_xml_is_read_as_false():
+    """<string name="normalized" value="false"/> and <string name="shadows" value="false"/> -> false (not bool("false"))."""
+    from local_shading.local import LocalIntegrator
+    # k_d + k_s = 1.7 is refused in normalized mode: loading it at all shows "false" was read as false
+    scene = load_xml('<shape type="sphere"><bsdf type="phong"><string name="normalized" value="false"/>'
+                     '<float name="diffuse_reflectance" value="0.9"/><float name="specular_reflectance" '
+                     'value="0.8"/></bsdf></shape>')
+    assert scene.shapes()[0].bsdf().normalized is False
+    integrator = mi.load_string('<integrator version="3.0.0" type="local"><string name="shadows" value="false"/>'
+                                '<string name="hide_emitters" value="off"/></integrator>')
+    assert isinstance(integrator, LocalIntegrator)
+    assert integrator.shadows is False and integrator.hide_emitters is False
+    assert load_xml('<bsdf type="phong" id="b"><string name="normalized" value="TRUE"/></bsdf>') is not None
+
