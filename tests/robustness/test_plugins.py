@@ -136,3 +136,27 @@ def test_string_false_in_xml_is_read_as_false():
     assert integrator.shadows is False and integrator.hide_emitters is False
     assert load_xml('<bsdf type="phong" id="b"><string name="normalized" value="TRUE"/></bsdf>') is not None
 
+
+# -- FLIP against a black reference (issue 10, item 15) ----------------------------------------
+
+def test_black_reference_leaves_flip_undefined_and_reports_every_other_metric():
+    """metrics.compute(black reference, test, "all") -> FLIP and missing energy undefined (NaN with the reason), every other metric a number."""
+    from compare import metrics
+    black = np.zeros((16, 16, 3), dtype=np.float32)
+    values = metrics.compute(black, np.full_like(black, 0.2), "all")
+    undefined = {name for name, value in values.items() if math.isnan(value)}
+    assert undefined == {"flip", "missing_energy"}
+    assert "the reference is black" in values["flip"].reason
+    assert set(values) == set(metrics.METRICS)
+
+
+def test_diff_against_a_black_reference_still_prints_every_metric(tmp_path, capsys):
+    """lightgap diff black.exr test.exr --metrics all -> exit 0, FLIP printed as nan, the others as numbers."""
+    from compare.cli import main
+    from compare.images import write_exr
+    black = np.zeros((16, 16, 3), dtype=np.float32)
+    write_exr(tmp_path / "black.exr", black)
+    write_exr(tmp_path / "test.exr", np.full_like(black, 0.2))
+    assert main(["diff", str(tmp_path / "black.exr"), str(tmp_path / "test.exr"), "--metrics", "all"]) == 0
+    lines = {line.split()[0]: line.split()[-1] for line in capsys.readouterr().out.splitlines() if line.strip()}
+    assert lines["flip"] == "nan" and float(lines["mse"]) == pytest.approx(0.04, rel=1e-5)
