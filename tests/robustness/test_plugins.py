@@ -160,3 +160,42 @@ def test_diff_against_a_black_reference_still_prints_every_metric(tmp_path, caps
     assert main(["diff", str(tmp_path / "black.exr"), str(tmp_path / "test.exr"), "--metrics", "all"]) == 0
     lines = {line.split()[0]: line.split()[-1] for line in capsys.readouterr().out.splitlines() if line.strip()}
     assert lines["flip"] == "nan" and float(lines["mse"]) == pytest.approx(0.04, rel=1e-5)
+
+
+# -- determinism (issue 10, item 17) -----------------------------------------------------------
+
+PTRACER_RELATIVE_BOUND = 1e-5     # README and DESIGN state this bound; measured ≤ 2.3e-6 at 256 spp
+
+
+def test_ptracer_repeats_within_the_rounding_of_its_film_sums():
+    """ptracer twice with one seed -> pixels differ only by float rounding of the film's sums (≤ 1e-5 relative)."""
+    from compare import render
+    a, b = (render("cornell-box", "ptracer", spp=16, seed=5, resolution=24).image for _ in range(2))
+    bound = PTRACER_RELATIVE_BOUND * np.maximum(np.abs(a), np.abs(b))
+    assert np.all(np.abs(a - b) <= bound)
+
+
+def test_ptracer_with_one_thread_repeats_bit_for_bit():
+    """ptracer with drjit on one thread, twice with one seed -> the same image bit for bit (the order of the film's adds is fixed)."""
+    import drjit as dr
+    from compare import render
+    threads = dr.thread_count()
+    dr.set_thread_count(1)
+    try:
+        a, b = (render("cornell-box", "ptracer", spp=8, seed=5, resolution=16).image for _ in range(2))
+    finally:
+        dr.set_thread_count(threads)
+    assert np.array_equal(a.view(np.uint32), b.view(np.uint32))
+
+
+def _other_methods():
+    from compare import methods
+    return [("depth:3" if name == "depth" else name) for name in methods.NAMES if name != "ptracer"]
+
+
+@pytest.mark.parametrize("method", _other_methods())
+def test_every_other_method_repeats_bit_for_bit(method):
+    """any method but ptracer, twice with one scene and seed -> the same image bit for bit."""
+    from compare import render
+    a, b = (render("cornell-box", method, spp=4, seed=5, resolution=16).image for _ in range(2))
+    assert np.array_equal(a.view(np.uint32), b.view(np.uint32))
