@@ -34,13 +34,13 @@ def pixel_welch_test(images_a, images_b, alpha=0.01, rel_floor=RELATIVE_FLOOR) -
     1 − alpha. A relative floor covers channels that are deterministic in both."""
     mean_a, se_a = mean_and_stderr(images_a)
     mean_b, se_b = mean_and_stderr(images_b)
-    ka, kb = len(images_a), len(images_b)
+    count_a, count_b = len(images_a), len(images_b)
     n = mean_a.size
     alpha_each = 1.0 - (1.0 - alpha) ** (1.0 / n)
     va, vb = se_a ** 2, se_b ** 2
     with np.errstate(divide="ignore", invalid="ignore"):
-        dof = (va + vb) ** 2 / (va ** 2 / (ka - 1) + vb ** 2 / (kb - 1))
-    dof = np.where(np.isfinite(dof), dof, min(ka, kb) - 1)
+        dof = (va + vb) ** 2 / (va ** 2 / (count_a - 1) + vb ** 2 / (count_b - 1))
+    dof = np.where(np.isfinite(dof), dof, min(count_a, count_b) - 1)
     t_crit = stats.t.isf(alpha_each / 2.0, dof)
     bound = (t_crit * np.sqrt(va + vb) + rel_floor * np.maximum(np.abs(mean_a), np.abs(mean_b))
              + ABSOLUTE_FLOOR)

@@ -36,8 +36,8 @@ def vec(a):
     return mi.Vector3f(*(mi.Float(np.ascontiguousarray(a[:, i])) for i in range(3)))
 
 
-def closed_form(wi, wo, kd, ks, n, lobe, normalized):
-    """f · cos θ_o of the docstring's formulas, in numpy."""
+def closed_form(wi, wo, k_d, k_s, n, lobe, normalized):
+    """f · cos θ of the docstring's formulas, in numpy."""
     cos_o = wo[:, 2]
     if lobe == "phong":
         reflected = wi * np.array([-1, -1, 1])
@@ -47,9 +47,9 @@ def closed_form(wi, wo, kd, ks, n, lobe, normalized):
         h /= np.linalg.norm(h, axis=1, keepdims=True)
         cos_a = np.maximum(h[:, 2], 0)
     if not normalized:
-        return kd * cos_o + ks * cos_a ** n
+        return k_d * cos_o + k_s * cos_a ** n
     c = (n + 2) / (2 * math.pi) if lobe == "phong" else blinn_normalization(n)
-    return (kd / math.pi + ks * c * cos_a ** n) * cos_o
+    return (k_d / math.pi + k_s * c * cos_a ** n) * cos_o
 
 
 # -- sampling matches pdf (chi²) ---------------------------------------------------------
@@ -61,10 +61,10 @@ MIXES = [(0.3, 0.6), (0.7, 0.2), (0.0, 1.0)]
 @pytest.mark.parametrize("exponent", [1, 10, 100, 1000])
 @pytest.mark.parametrize("theta", [0, 45, 85])
 def test_chi2_sampling_matches_pdf(lobe, exponent, theta):
-    kd, ks = MIXES[(exponent + theta) % 3]
+    k_d, k_s = MIXES[(exponent + theta) % 3]
     t = math.radians(theta)
-    sample, pdf = BSDFAdapter("phong", {"type": "phong", "diffuse_reflectance": kd,
-                                        "specular_reflectance": ks, "exponent": exponent, "lobe": lobe},
+    sample, pdf = BSDFAdapter("phong", {"type": "phong", "diffuse_reflectance": k_d,
+                                        "specular_reflectance": k_s, "exponent": exponent, "lobe": lobe},
                               wi=mi.Vector3f(math.sin(t), 0.0, math.cos(t)))
     # sharp lobes need fine bins and fine pdf quadrature, or the test measures its own error
     res = 401 if exponent >= 1000 else 201
@@ -78,8 +78,8 @@ def test_chi2_sampling_matches_pdf(lobe, exponent, theta):
 @pytest.mark.parametrize("lobe", ["phong", "blinn"])
 @pytest.mark.parametrize("normalized", [True, False])
 def test_eval_equals_the_closed_form(lobe, normalized):
-    kd, ks, n = (0.4, 0.5, 17.0) if normalized else (0.9, 0.8, 17.0)
-    bsdf = phong(diffuse_reflectance=kd, specular_reflectance=ks, exponent=n, lobe=lobe,
+    k_d, k_s, n = (0.4, 0.5, 17.0) if normalized else (0.9, 0.8, 17.0)
+    bsdf = phong(diffuse_reflectance=k_d, specular_reflectance=k_s, exponent=n, lobe=lobe,
                  normalized=normalized)
     wi, wo = directions(2000), directions(2000)
     # half of them near the mirror direction, where the lobe is large
@@ -87,7 +87,7 @@ def test_eval_equals_the_closed_form(lobe, normalized):
     wo[:1000, 2] = np.abs(wo[:1000, 2])
     wo /= np.linalg.norm(wo, axis=1, keepdims=True)
     value = np.array(bsdf.eval(mi.BSDFContext(), interaction(vec(wi), 2000), vec(wo)))[0]
-    expected = closed_form(wi, wo, kd, ks, n, lobe, normalized)
+    expected = closed_form(wi, wo, k_d, k_s, n, lobe, normalized)
     assert np.allclose(value, expected, rtol=1e-5, atol=1e-7)
 
 
@@ -134,7 +134,7 @@ def test_normalized_model_is_reciprocal(lobe):
 # -- white furnace ------------------------------------------------------------------------
 
 def albedo(bsdf, theta_deg, count=400_000, seed=0):
-    """Directional albedo ∫ f cos θ_o dω_o, estimated as the mean sample weight; and its std error."""
+    """Directional albedo ∫ f cos θ dω, estimated as the mean sample weight; and its std error."""
     rng = np.random.default_rng(seed)
     t = math.radians(theta_deg)
     si = interaction(mi.Vector3f(math.sin(t), 0.0, math.cos(t)), count)
@@ -148,14 +148,14 @@ def albedo(bsdf, theta_deg, count=400_000, seed=0):
 @pytest.mark.parametrize("lobe", ["phong", "blinn"])
 @pytest.mark.parametrize("exponent", [1, 10, 100, 1000])
 def test_normalized_albedo_never_exceeds_kd_plus_ks(lobe, exponent):
-    kd, ks = 0.2, 0.8
-    bsdf = phong(diffuse_reflectance=kd, specular_reflectance=ks, exponent=exponent, lobe=lobe)
+    k_d, k_s = 0.2, 0.8
+    bsdf = phong(diffuse_reflectance=k_d, specular_reflectance=k_s, exponent=exponent, lobe=lobe)
     values = {theta: albedo(bsdf, theta) for theta in (0, 20, 40, 60, 75, 89)}
     for theta, (a, err) in values.items():
-        assert a <= kd + ks + 4 * err + 1e-4, (theta, a)
+        assert a <= k_d + k_s + 4 * err + 1e-4, (theta, a)
     # at normal incidence both normalizations are exact: the albedo is k_d + k_s
     a0, err0 = values[0]
-    assert a0 == pytest.approx(kd + ks, abs=4 * err0 + 2e-3)
+    assert a0 == pytest.approx(k_d + k_s, abs=4 * err0 + 2e-3)
 
 
 def test_blinn_normalization_closed_form_against_quadrature():
