@@ -574,12 +574,23 @@ def _flip_map(reference, test, mode: str, exposures) -> np.ndarray | Undefined:
         exposures = flip_exposures(reference) if exposures is None else exposures
         if isinstance(exposures, Undefined):
             return exposures
-        start, stop, count = FlipExposures(*exposures)
-        params = {"startExposure": float(start), "stopExposure": float(max(stop, start)),
-                  "numExposures": int(count)}
+        start, stop, count = _checked_exposures(exposures)
+        params = {"startExposure": start, "stopExposure": stop, "numExposures": count}
         values, _, _ = flip_evaluator.evaluate(reference, test, "HDR", applyMagma=False, parameters=params)
     values = np.asarray(values, dtype=np.float32)
     return values[:, :, 0] if values.ndim == 3 else values
+
+
+def _checked_exposures(exposures) -> FlipExposures:
+    """``exposures`` as FLIP may take them: finite, start ≤ stop, 2 to 24 of them (else it may exit())."""
+    try:
+        start, stop, count = (float(v) for v in exposures)
+    except (TypeError, ValueError):
+        raise InputError(f"FLIP exposures must be (start, stop, count), got {exposures!r}") from None
+    if not (math.isfinite(start) and math.isfinite(stop) and count == int(count)
+            and 2 <= count <= MAX_FLIP_EXPOSURES):
+        raise InputError(f"FLIP exposures must be finite with 2 to {MAX_FLIP_EXPOSURES} of them, got {exposures!r}")
+    return FlipExposures(start, max(stop, start), int(count))
 
 
 def flip_map(reference, test, mode: str = "HDR", exposures: FlipExposures | None = None) -> np.ndarray:

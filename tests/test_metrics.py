@@ -122,6 +122,9 @@ def test_flip_exposures_are_flips_own_choice_taken_from_the_reference_alone():
         # every test of one reference gets the same exposures; passing them changes nothing
         for t in (r * 0.7, np.clip(r + rng.normal(0, 0.1, r.shape), 0, None).astype(np.float32)):
             assert metrics.flip(r, t, exposures=ours) == metrics.flip(r, t)
+    for bad in ((0.0, 1.0, 0), (0.0, 1.0, 1000), (math.nan, 1.0, 3), (1.0, 2.0)):
+        with pytest.raises(InputError, match="FLIP exposures"):
+            metrics.flip(r, r, exposures=bad)         # FLIP itself might exit() on these
 
 
 @pytest.mark.parametrize("make, message", [
