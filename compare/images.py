@@ -4,6 +4,11 @@ Every image crossing a lightgap boundary is a float32, linear, HxWx3,
 C-contiguous numpy array (:func:`as_image` makes and checks one). Files are
 written atomically (:mod:`compare.atomic`): a killed process never leaves a
 half-written file under the final name.
+
+A render is one multi-channel EXR (:func:`write_render_exr`): the image as R, G, B,
+each AOV channel under its own name (Mitsuba's ``diffuse.R``, ``depth``, ...), and
+numbers such as spp, seed and seconds as header attributes (like pbrt's image
+metadata), so one file is the whole render.
 """
 
 from __future__ import annotations
@@ -12,9 +17,15 @@ from pathlib import Path
 
 import numpy as np
 
+from local_shading.backend import folded_output
 from local_shading.errors import InputError
 
 from . import atomic
+
+IMAGE_CHANNELS = ("R", "G", "B")
+# header attributes OpenEXR writes itself; everything else in a header is ours
+_STANDARD_ATTRIBUTES = {"channels", "compression", "dataWindow", "displayWindow", "lineOrder",
+                        "pixelAspectRatio", "screenWindowCenter", "screenWindowWidth", "type"}
 
 def as_image(array, name: str = "image", allow_negative: bool = False) -> np.ndarray:
     """Return ``array`` as a float32 HxWx3 C-contiguous linear image, or raise :class:`InputError`.
@@ -27,6 +38,8 @@ def as_image(array, name: str = "image", allow_negative: bool = False) -> np.nda
         img = np.repeat(img[:, :, None], 3, axis=2)
     if img.ndim != 3 or img.shape[2] not in (3, 4):
         raise InputError(f"{name}: expected an HxWx3 RGB image, got shape {img.shape}")
+    if img.shape[0] == 0 or img.shape[1] == 0:
+        raise InputError(f"{name}: the image is empty ({img.shape[1]}x{img.shape[0]} pixels)")
     img = np.ascontiguousarray(img[:, :, :3], dtype=np.float32)
     bad = ~np.isfinite(img)
     if bad.any():
@@ -48,33 +61,72 @@ def write_exr(path, image, allow_negative: bool = False) -> Path:
     return path
 
 
-def read_exr(path) -> np.ndarray:
-    """Read an RGB (or single-channel) OpenEXR file as a float32 HxWx3 array, bit-exact."""
+def _open_exr(path: Path):
+    """``OpenEXR.File(path)`` with every channel read, or one :class:`InputError` line.
+
+    OpenEXR prints its own messages about a corrupt file on stdout/stderr before it
+    raises; those are dropped, the error line says it instead."""
     import OpenEXR
-    path = Path(path)
     if not path.is_file():
         raise InputError(f"{path}: no such file")
     try:
-        with OpenEXR.File(str(path)) as f:
-            channels = f.channels()
-            if "RGB" in channels:
-                pixels = channels["RGB"].pixels
-            elif "RGBA" in channels:
-                pixels = channels["RGBA"].pixels[:, :, :3]
-            elif all(c in channels for c in "RGB"):
-                pixels = np.stack([channels[c].pixels for c in "RGB"], axis=2)
-            elif "Y" in channels:
-                pixels = channels["Y"].pixels
-            else:
-                raise InputError(f"{path}: no RGB or Y channels (found {', '.join(channels)})")
-            pixels = np.array(pixels, dtype=np.float32)
-    except InputError:
-        raise
+        with folded_output(pattern=None, fds=(1, 2)):
+            f = OpenEXR.File(str(path), separate_channels=True)
+            header, channels = f.header(), {name: c.pixels for name, c in f.channels().items()}
     except Exception as exc:  # OpenEXR raises plain exceptions for corrupt files
-        raise InputError(f"{path}: not a readable OpenEXR file ({str(exc).splitlines()[0][:120]})") from None
-    if pixels.ndim == 3 and pixels.shape[2] == 1:
-        pixels = pixels[:, :, 0]
-    return as_image(pixels, str(path), allow_negative=True)
+        first = (str(exc).splitlines() or [type(exc).__name__])[0]
+        raise InputError(f"{path}: not a readable OpenEXR file ({first[:120]})") from None
+    return header, channels
+
+
+def read_exr(path) -> np.ndarray:
+    """Read an RGB (or single-channel) OpenEXR file as a float32 HxWx3 array, bit-exact."""
+    path = Path(path)
+    _, channels = _open_exr(path)
+    if all(c in channels for c in IMAGE_CHANNELS):
+        pixels = np.stack([channels[c] for c in IMAGE_CHANNELS], axis=2)
+    elif "Y" in channels:
+        pixels = channels["Y"]
+    else:
+        raise InputError(f"{path}: no RGB or Y channels (found {', '.join(channels)})")
+    return as_image(np.asarray(pixels, dtype=np.float32), str(path), allow_negative=True)
+
+
+def write_render_exr(path, image, aovs: dict, attributes: dict) -> Path:
+    """Write one render as one multi-channel EXR, atomically: ``image`` (HxWx3, >= 0) as R, G, B,
+    each of ``aovs`` (name -> HxW float32, any sign) as a channel of that name, and
+    ``attributes`` (str -> int, float or str) in the header."""
+    import OpenEXR
+    path = Path(path)
+    img = as_image(image, str(path))
+    channels = {c: np.ascontiguousarray(img[:, :, i]) for i, c in enumerate(IMAGE_CHANNELS)}
+    for name, values in aovs.items():
+        values = np.ascontiguousarray(values, dtype=np.float32)
+        if name in channels or name in ("A", "Y"):
+            raise InputError(f"{path}: AOV name '{name}' collides with an image channel")
+        if values.shape != img.shape[:2]:
+            raise InputError(f"{path}: AOV '{name}' is {values.shape}, the image {img.shape[:2]}")
+        channels[name] = values
+    clash = _STANDARD_ATTRIBUTES & set(attributes)
+    if clash:
+        raise InputError(f"{path}: header attribute(s) {', '.join(sorted(clash))} are OpenEXR's own")
+    header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage, **attributes}
+    with atomic.target(path) as tmp, OpenEXR.File(header, channels) as f:
+        f.write(tmp)
+    return path
+
+
+def read_render_exr(path) -> tuple[np.ndarray, dict, dict]:
+    """Read a file of :func:`write_render_exr`: ``(image, aovs, attributes)``, bit-exact."""
+    path = Path(path)
+    header, channels = _open_exr(path)
+    if not all(c in channels for c in IMAGE_CHANNELS):
+        raise InputError(f"{path}: no R, G, B channels (found {', '.join(channels)})")
+    image = np.stack([channels.pop(c) for c in IMAGE_CHANNELS], axis=2)
+    image = as_image(np.asarray(image, dtype=np.float32), str(path), allow_negative=True)
+    aovs = {name: np.ascontiguousarray(values, dtype=np.float32) for name, values in channels.items()}
+    attributes = {k: v for k, v in header.items() if k not in _STANDARD_ATTRIBUTES}
+    return image, aovs, attributes
 
 
 def srgb(image: np.ndarray, exposure: float = 0.0) -> np.ndarray:

@@ -16,7 +16,7 @@ Order of precedence:
    rejected without being loaded; the newest that passes the probe wins.
 4. With no working libLLVM: ``scalar_rgb``, with one warning line saying why
    and what fixes it (drjit's own lines about the library it could not load are
-   folded into that one, see :func:`folded_stderr`).
+   folded into that one, see :func:`folded_output`).
 
 drjit reads ``DRJIT_LIBLLVM_PATH`` once, when it is imported; setting it later
 changes nothing. So a script that imports ``mitsuba`` before ``local_shading``
@@ -43,6 +43,7 @@ import functools
 import glob
 import hashlib
 import importlib.metadata
+import io
 import json
 import os
 import platform
@@ -306,23 +307,44 @@ def _after_drjit(variant: str) -> Backend:
                      f"{MIN_LLVM_MAJOR} (run tools/bootstrap.sh: its .pth does that in lightgap's .venv)")
 
 
+def _flush_c_stdio() -> None:
+    try:
+        import ctypes
+        ctypes.CDLL(None).fflush(None)
+    except (OSError, AttributeError):
+        pass
+
+
 @contextlib.contextmanager
-def folded_stderr(pattern=DRJIT_LOAD_NOISE):
-    """Run the body with the process's stderr (file descriptor 2, where C libraries write)
-    captured; afterwards re-emit every captured line except those matching ``pattern``."""
+def folded_output(pattern=DRJIT_LOAD_NOISE, fds=(2,)):
+    """Run the body with the process's file descriptors ``fds`` (where C and C++ libraries
+    write: 2 is stderr, 1 stdout) and the matching Python streams (bindings may print
+    through them) captured; afterwards re-emit, on stderr, every captured line except
+    those matching ``pattern`` (a regex; None drops everything)."""
+    sys.stdout.flush()
     sys.stderr.flush()
-    saved = os.dup(2)
+    saved = [os.dup(fd) for fd in fds]
+    python_streams = io.StringIO()
+    redirects = contextlib.ExitStack()
+    if 1 in fds:
+        redirects.enter_context(contextlib.redirect_stdout(python_streams))
+    if 2 in fds:
+        redirects.enter_context(contextlib.redirect_stderr(python_streams))
     with tempfile.TemporaryFile(mode="w+b") as capture:
-        os.dup2(capture.fileno(), 2)
+        for fd in fds:
+            os.dup2(capture.fileno(), fd)
         try:
-            yield
+            with redirects:
+                yield
         finally:
-            sys.stderr.flush()
-            os.dup2(saved, 2)
-            os.close(saved)
+            _flush_c_stdio()     # C++ streams write through C's buffered stdout: empty it into the capture
+            for fd, copy in zip(fds, saved):
+                os.dup2(copy, fd)
+                os.close(copy)
             capture.seek(0)
-            text = capture.read().decode("utf-8", "replace")
-            kept = [line for line in text.splitlines() if line.strip() and not pattern.match(line)]
+            text = capture.read().decode("utf-8", "replace") + python_streams.getvalue()
+            kept = [line for line in text.splitlines()
+                    if line.strip() and pattern is not None and not pattern.match(line)]
             if kept:
                 print("\n".join(kept), file=sys.stderr)
 

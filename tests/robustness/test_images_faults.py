@@ -3,6 +3,7 @@
 import json
 import os
 import stat
+import warnings
 
 import numpy as np
 import pytest
@@ -46,3 +47,53 @@ def test_a_killed_text_write_leaves_no_temporary(tmp_path):
             f.write("{")
             raise KeyboardInterrupt
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("shape", [(0, 0, 3), (0, 5, 3), (5, 0, 3), (0, 0)])
+def test_zero_size_images_are_an_input_error(shape):
+    """a 0x0, 0xN or Nx0 image given to the Python API's metrics -> InputError 'empty', no NaN, no numpy warning or ValueError."""
+    from compare import metrics
+    from local_shading.errors import InputError
+    empty = np.zeros(shape, np.float32)
+    with pytest.raises(InputError, match="empty"):
+        images.as_image(empty)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")               # a "Mean of empty slice" would fail here
+        for name in ("mse", "rmse", "mape"):
+            with pytest.raises(InputError, match="empty"):
+                metrics.compute(empty, empty, [name])
+
+
+def test_zero_size_image_is_not_written(tmp_path):
+    """write_exr / write_png of a 0x0 image -> InputError and no file."""
+    from local_shading.errors import InputError
+    with pytest.raises(InputError, match="empty"):
+        images.write_exr(tmp_path / "e.exr", np.zeros((0, 0, 3), np.float32))
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("cut", [0.5, 0.9, 40])
+def test_truncated_exr_is_one_error_without_openexr_noise(tmp_path, capfd, cut):
+    """an EXR cut to half / 90 % / 40 bytes -> one InputError line; nothing from OpenEXR's C++ side on stdout or stderr."""
+    from local_shading.errors import InputError
+    path = tmp_path / "cut.exr"
+    images.write_exr(path, np.random.default_rng(0).random((64, 64, 3)).astype(np.float32))
+    data = path.read_bytes()
+    path.write_bytes(data[: int(len(data) * cut) if cut < 1 else cut])
+    capfd.readouterr()
+    with pytest.raises(InputError, match="not a readable OpenEXR file") as info:
+        images.read_exr(path)
+    assert "\n" not in str(info.value)
+    out, err = capfd.readouterr()
+    assert out == "" and err == ""
+
+
+def test_truncated_exr_in_diff_is_one_line(tmp_path, run_cli):
+    """`lightgap diff` with a truncated EXR -> exactly one 'lightgap: error' line on stderr, exit 2, empty stdout."""
+    good = images.write_exr(tmp_path / "good.exr", np.random.default_rng(1).random((32, 32, 3)).astype(np.float32))
+    bad = tmp_path / "bad.exr"
+    bad.write_bytes(good.read_bytes()[: good.stat().st_size // 2])
+    code, out, err = run_cli("diff", good, bad)
+    assert code == 2 and out == ""
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert len(lines) == 1 and lines[0].startswith("lightgap: error:") and "bad.exr" in lines[0]
