@@ -1,29 +1,56 @@
-"""A content-addressed cache of renders: OpenEXR images plus JSON sidecars.
+"""A content-addressed cache of renders: one multi-channel OpenEXR per render plus a JSON sidecar.
 
-The key is a SHA-256 of everything that changes the pixels: scene spec,
-method, spp, seed, variant and the versions of lightgap, Mitsuba and drjit.
-Each entry is ``<key>.exr`` (image and AOVs) and ``<key>.json`` (provenance,
-seconds, and the SHA-256 of the EXR's bytes). Both are written atomically
-(temporary file + rename), the sidecar last; a read trusts an entry only if the
-sidecar exists and the EXR's bytes match its hash — so a process killed mid-write
-never leaves anything a later run would read back.
+The key is a SHA-256 of everything that changes the pixels: scene spec, method,
+spp, seed, variant and the versions of lightgap, Mitsuba and drjit; for a user's
+XML, the contents of the XML and of every file it loads (meshes, textures,
+includes: :mod:`compare.scenefiles`). A scene whose files cannot all be
+identified is rendered but not cached.
+
+Layout under the root (nothing else in it is ever touched)::
+
+    .lightgap-cache        marker: this folder is a lightgap render cache
+    ab/<key>.exr           the render: R, G, B and every AOV as named channels;
+                           spp, seed, seconds and the provenance (JSON) in its header
+    ab/<key>.json          sidecar: format, size and SHA-256 of the EXR's bytes
+
+Both files are written atomically (temporary file + rename), the sidecar last; a
+read trusts an entry only if the sidecar is complete and the EXR's bytes match its
+size and hash, so a process killed mid-write never leaves anything a later run
+would read back. Anything else (a torn file, a sidecar that is ``{}``, a folder
+where a file should be) is a miss: the render is redone and the entry replaced.
+Temporary files of killed writers are swept once they are older than
+``TEMP_MAX_AGE_S``. :meth:`Store.clear` removes only files of this layout and
+refuses a folder without the marker.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
-import shutil
+import os
+import re
+import time
+import warnings
 from pathlib import Path
 
-import numpy as np
-
 from local_shading.backend import cache_dir
+from local_shading.errors import InputError
 
 from . import atomic
-from .images import read_exr, write_exr
-from .render import Render, SceneSpec, backend_provenance, render, versions
 from . import methods as methods_mod
+from . import scenefiles
+from .images import read_render_exr, write_render_exr
+from .render import Render, SceneSpec, backend_provenance, render, versions
+
+FORMAT = 2                      # layout version: 1 was one EXR per AOV, outside the hash
+MARKER = ".lightgap-cache"
+TEMP_MAX_AGE_S = 3600           # no writer takes an hour to write one EXR; older temporaries are orphans
+_KEY = r"[0-9a-f]{64}"
+_ENTRY = re.compile(rf"^(?P<key>{_KEY})\.(?:exr|json)$")
+_TEMP = re.compile(rf"^\.{_KEY}\.(?:exr|json)\..+$")   # compare.atomic's temporaries of entries
+_FORMAT_1_AOV = re.compile(rf"^{_KEY}\.[\w.]+\.exr$")      # format 1 kept each AOV in its own EXR
+_SHARD = re.compile(r"^[0-9a-f]{2}$")
+_SIDECAR_FIELDS = {"format": int, "exr_sha256": str, "exr_bytes": int, "aovs": list}
 
 
 def default_root() -> Path:
@@ -31,74 +58,196 @@ def default_root() -> Path:
 
 
 def render_key(spec: SceneSpec, method, spp: int, seed: int) -> str:
+    """The cache key of a render; raises :class:`compare.scenefiles.Unkeyable` for an XML
+    scene that references a file it cannot identify."""
     method = methods_mod.parse(method)
     material = {"scene": spec.as_dict(), "method": method.as_dict(), "spp": int(spp),
-                "seed": int(seed), **backend_provenance(), "versions": versions()}
-    if spec.xml:   # a user's file: its bytes change the pixels too
-        material["xml_sha256"] = hashlib.sha256(Path(spec.xml).read_bytes()).hexdigest()
+                "seed": int(seed), **backend_provenance(), "versions": versions(), "format": FORMAT}
+    if spec.xml:   # a user's file: its bytes and those of every file it loads change the pixels too
+        material["files_sha256"] = scenefiles.content_key(spec.xml, dict(spec.params))
     return hashlib.sha256(json.dumps(material, sort_keys=True).encode()).hexdigest()
+
+
+def _sidecar_ok(meta) -> bool:
+    return (isinstance(meta, dict) and meta.get("format") == FORMAT
+            and all(isinstance(meta.get(k), t) for k, t in _SIDECAR_FIELDS.items()))
 
 
 class Store:
     """Renders on disk under ``root`` (default: the user's cache folder)."""
 
     def __init__(self, root=None):
+        if root is not None and not str(root).strip():
+            raise InputError("the cache folder is an empty string (an unset variable?); name a folder")
         self.root = Path(root) if root is not None else default_root()
         self.hits = 0
         self.misses = 0
+        self._swept = False
 
     def _paths(self, key: str):
         folder = self.root / key[:2]
         return folder / f"{key}.exr", folder / f"{key}.json"
 
+    # -- reading -------------------------------------------------------------------------------
+
     def get(self, key: str) -> Render | None:
+        """The stored render of ``key``, or None if there is none or it is not intact."""
         exr, sidecar = self._paths(key)
         try:
-            meta = json.loads(sidecar.read_text())
+            meta = json.loads(sidecar.read_text(encoding="utf-8"))
             data = exr.read_bytes()
         except (OSError, ValueError):
             return None
-        if hashlib.sha256(data).hexdigest() != meta.get("exr_sha256"):
+        if not _sidecar_ok(meta) or len(data) != meta["exr_bytes"]:
             return None
-        image = read_exr(exr)
-        aovs = {}
-        for name in meta.get("aovs", []):
-            aov_path = exr.with_name(f"{key}.{name}.exr")
-            aovs[name] = read_exr(aov_path)[:, :, 0]
-        return Render(image, aovs, meta["seconds"], meta["spp"], meta["seed"], meta["provenance"])
+        if hashlib.sha256(data).hexdigest() != meta["exr_sha256"]:
+            return None
+        try:
+            image, aovs, attributes = read_render_exr(exr)
+            provenance = json.loads(attributes["lightgap_provenance"])
+            spp, seed, seconds = int(attributes["spp"]), int(attributes["seed"]), float(attributes["seconds"])
+        except (InputError, KeyError, ValueError, TypeError):
+            return None
+        if sorted(aovs) != sorted(meta["aovs"]):
+            return None
+        return Render(image, aovs, seconds, spp, seed, provenance)
+
+    # -- writing -------------------------------------------------------------------------------
+
+    def _mark(self) -> None:
+        """Create the root and its marker (once); an existing root keeps whatever else it holds."""
+        marker = self.root / MARKER
+        if not marker.is_file():
+            with atomic.open_text(marker) as f:
+                json.dump({"lightgap": "render cache", "format": FORMAT}, f)
+
+    @staticmethod
+    def _clear_way(path: Path) -> None:
+        """An empty folder where an entry's file belongs is removed; anything else is left alone."""
+        if path.is_dir() and not path.is_symlink():
+            try:
+                path.rmdir()
+            except OSError:
+                raise OSError(f"{path} is a folder that is not empty; lightgap leaves it alone") from None
 
     def put(self, key: str, result: Render) -> None:
+        """Store ``result`` under ``key``: EXR first, sidecar last, each atomically."""
+        self._mark()
+        self.sweep()
         exr, sidecar = self._paths(key)
-        for name, aov in result.aovs.items():
-            write_exr(exr.with_name(f"{key}.{name}.exr"), np.repeat(aov[:, :, None], 3, axis=2),
-                      allow_negative=True)
-        write_exr(exr, result.image)
-        meta = {"exr_sha256": hashlib.sha256(exr.read_bytes()).hexdigest(), "seconds": result.seconds,
-                "spp": result.spp, "seed": result.seed, "aovs": sorted(result.aovs),
-                "provenance": result.provenance}
+        for path in (exr, sidecar):
+            self._clear_way(path)
+        attributes = {"spp": int(result.spp),
+                      # OpenEXR header numbers are 32-bit: a seed up to 2^32-1 and exact seconds go as text
+                      "seed": str(int(result.seed)), "seconds": repr(float(result.seconds)),
+                      "lightgap_provenance": json.dumps(result.provenance, sort_keys=True)}
+        write_render_exr(exr, result.image, result.aovs, attributes)
+        data = exr.read_bytes()
+        meta = {"format": FORMAT, "exr_sha256": hashlib.sha256(data).hexdigest(), "exr_bytes": len(data),
+                "aovs": sorted(result.aovs)}
         with atomic.open_text(sidecar) as f:
             json.dump(meta, f, indent=1, sort_keys=True)
 
     def render(self, scene, method="path", spp: int = 16, seed: int = 0, **scene_params) -> Render:
         """Like :func:`compare.render.render`, but returns a stored render when there is one."""
         spec = SceneSpec.of(scene, **scene_params)
-        key = render_key(spec, method, spp, seed)
+        try:
+            key = render_key(spec, method, spp, seed)
+        except scenefiles.Unkeyable as exc:
+            warnings.warn(f"not cached: {exc}", stacklevel=2)
+            self.misses += 1
+            return render(spec, method, spp, seed)
         cached = self.get(key)
         if cached is not None:
             self.hits += 1
             return cached
         self.misses += 1
         result = render(spec, method, spp, seed)
-        self.put(key, result)
+        try:
+            self.put(key, result)
+        except (OSError, InputError) as exc:
+            warnings.warn(f"render not cached: {exc}", stacklevel=2)
         return result
 
+    # -- housekeeping --------------------------------------------------------------------------
+
+    def _layout_files(self):
+        """Files of this layout under the root: (path, is_temporary) pairs."""
+        if not self.root.is_dir():
+            return
+        for shard in self.root.iterdir():
+            if not (_SHARD.match(shard.name) and shard.is_dir() and not shard.is_symlink()):
+                continue
+            for path in shard.iterdir():
+                ours = _ENTRY.match(path.name) or _FORMAT_1_AOV.match(path.name)
+                if ours and path.name.startswith(shard.name) and path.is_file():
+                    yield path, False
+                elif _TEMP.match(path.name) and path.name[1:3] == shard.name and path.is_file():
+                    yield path, True
+
+    def sweep(self, max_age_s: float = TEMP_MAX_AGE_S) -> int:
+        """Remove temporary files of writers that were killed (older than ``max_age_s``); once
+        per store unless ``max_age_s`` is given. Returns how many were removed."""
+        if self._swept and max_age_s == TEMP_MAX_AGE_S:
+            return 0
+        self._swept = True
+        now, removed = time.time(), 0
+        for path, temporary in list(self._layout_files()):
+            try:
+                if temporary and now - path.stat().st_mtime > max_age_s:
+                    path.unlink()
+                    removed += 1
+            except OSError:
+                pass     # another process swept it first
+        return removed
+
+    def keys(self) -> list[str]:
+        """Keys of the intact-looking entries: a complete sidecar and an EXR of the size it states."""
+        keys = []
+        for path, temporary in self._layout_files():
+            if temporary or path.suffix != ".json":
+                continue
+            key = path.stem
+            try:
+                meta = json.loads(path.read_text(encoding="utf-8"))
+                ok = _sidecar_ok(meta) and self._paths(key)[0].stat().st_size == meta["exr_bytes"]
+            except (OSError, ValueError):
+                ok = False
+            if ok:
+                keys.append(key)
+        return sorted(keys)
+
     def info(self) -> dict:
-        files = list(self.root.rglob("*.json")) if self.root.exists() else []
-        size = sum(p.stat().st_size for p in self.root.rglob("*") if p.is_file()) if self.root.exists() else 0
-        return {"root": str(self.root), "renders": len(files), "bytes": size}
+        """Root, number of real entries, and bytes used by this layout's files."""
+        size = 0
+        for path, _ in self._layout_files():
+            try:
+                size += path.stat().st_size
+            except OSError:
+                pass
+        return {"root": str(self.root), "renders": len(self.keys()), "bytes": size,
+                "marked": (self.root / MARKER).is_file()}
 
     def clear(self) -> int:
-        count = self.info()["renders"]
-        if self.root.exists():
-            shutil.rmtree(self.root)
+        """Remove every file of this layout (entries and temporaries) and the shard folders left
+        empty; nothing else. Refuses a folder that is not a lightgap cache. Returns entries removed."""
+        if not self.root.exists():
+            return 0
+        if not self.root.is_dir():
+            raise InputError(f"{self.root} is not a folder, so not a lightgap cache; nothing removed")
+        if not (self.root / MARKER).is_file():
+            raise InputError(f"{self.root} is not a lightgap render cache (no {MARKER} marker); nothing removed")
+        count = len(self.keys())
+        shards = set()
+        for path, _ in list(self._layout_files()):
+            shards.add(path.parent)
+            try:
+                path.unlink()
+            except FileNotFoundError:
+                pass
+        for shard in shards:
+            try:
+                shard.rmdir()          # only when empty: a file of the user's inside stays, with its folder
+            except OSError:
+                pass
         return count
