@@ -1,7 +1,8 @@
 """Rendering one scene with one method: ``render(scene, method, spp, seed) -> Render``.
 
 The image is float32 HxWx3 linear RGB; AOVs (if the method writes any) come
-separately by name. ``seconds`` is wall time with the render forced to
+separately by channel name (Mitsuba's ``diffuse.R``, ``depth``, ...). A render with NaN
+or infinite pixels is refused, naming the scene parameter that is not a number. ``seconds`` is wall time with the render forced to
 completion (drjit runs kernels asynchronously). The provenance holds
 everything needed to redo the render: scene spec, method, spp, seed, variant,
 libLLVM and versions. The same inputs and seed give the same image, bit for bit.
@@ -9,7 +10,6 @@ libLLVM and versions. The same inputs and seed give the same image, bit for bit.
 
 from __future__ import annotations
 
-import collections
 import dataclasses
 import functools
 import importlib.metadata
@@ -27,10 +27,14 @@ import mitsuba as mi
 import mitsuba_scenes
 
 from . import methods as methods_mod
+from . import scenefiles
 
 MAX_SPP = 1 << 20
 MAX_PIXELS = 4096 * 4096
 MAX_WAVEFRONT = 2 ** 32 - 1      # Mitsuba renders all samples of a call in one wavefront
+MAX_SEED = 2 ** 32 - 1           # Mitsuba's samplers take a 32-bit unsigned seed
+LOADED_SCENES = 4                # scenes kept loaded; each holds its compiled kernels and geometry
+NAMED_CULPRITS = 5               # a NaN in a shared texture can touch many parameters; name the first few
 
 
 @dataclasses.dataclass(frozen=True)
@@ -64,6 +68,13 @@ class SceneSpec:
 
     def key(self) -> str:
         return json.dumps(self.as_dict(), sort_keys=True)
+
+    @classmethod
+    def from_key(cls, key: str) -> "SceneSpec":
+        """The spec whose :meth:`key` is ``key``."""
+        d = json.loads(key)
+        params = tuple(sorted(d["params"].items()))
+        return cls(xml=d["xml"], params=params) if "xml" in d else cls(name=d["name"], params=params)
 
     def scene_dict(self) -> dict:
         if self.xml:
@@ -110,35 +121,43 @@ def backend_provenance() -> dict:
     return {"variant": mi.variant(), "libllvm": b.libllvm_path, "llvm_version": b.llvm_version}
 
 
+def _content(spec: SceneSpec) -> str:
+    """What a loaded scene depends on beyond its spec: for a user's XML, the contents of
+    every file it loads (an edited mesh is a different scene); "" if they cannot be read."""
+    if not spec.xml:
+        return ""
+    try:
+        return scenefiles.content_key(spec.xml, dict(spec.params))
+    except scenefiles.Unkeyable:
+        return ""   # the loader reports what is missing
+
+
 # Loaded scenes are reused: mi.load_dict in a loop leaks (mitsuba3 issue 1890) and
-# reloading would recompile every kernel.
-_LOADED: "collections.OrderedDict[str, mi.Scene]" = collections.OrderedDict()
-_LOADED_MAX = 4
+# reloading would recompile every kernel. The cache is keyed by strings (the spec's JSON,
+# the variant, the files' content hash): a spec's parameters may hold lists, which do not hash.
+@functools.lru_cache(maxsize=LOADED_SCENES)
+def _load(spec_key: str, variant: str, content: str) -> "mi.Scene":
+    spec = SceneSpec.from_key(spec_key)
+    if spec.xml:
+        return mitsuba_scenes.load(spec.xml, **dict(spec.params))
+    try:
+        return mi.load_dict(spec.scene_dict())
+    except InputError:
+        raise
+    except Exception as exc:
+        raise InputError(f"scene '{spec.label}': {_reason(exc)}") from None
 
 
 def load_scene(spec: SceneSpec) -> "mi.Scene":
-    key = spec.key() + "|" + mi.variant()
-    if key in _LOADED:
-        _LOADED.move_to_end(key)
-        return _LOADED[key]
-    if spec.xml:
-        scene = mitsuba_scenes.load(spec.xml, **dict(spec.params))
-    else:
-        try:
-            scene = mi.load_dict(spec.scene_dict())
-        except InputError:
-            raise
-        except Exception as exc:
-            raise InputError(f"scene '{spec.label}': {_first_line(exc)}") from None
-    _LOADED[key] = scene
-    while len(_LOADED) > _LOADED_MAX:
-        _LOADED.popitem(last=False)
-    return scene
+    """The loaded Mitsuba scene of ``spec``, shared by every render of it in this process."""
+    return _load(spec.key(), mi.variant(), _content(spec))
 
 
-def _first_line(exc: BaseException) -> str:
-    text = str(exc).strip().splitlines()
-    return text[-1] if text else type(exc).__name__
+def _reason(exc: BaseException) -> str:
+    """The line of an exception's text that says why: the last one. Mitsuba wraps a plugin's
+    error in its own context lines and puts the plugin's message last."""
+    lines = [line for line in str(exc).strip().splitlines() if line.strip()]
+    return lines[-1].strip() if lines else type(exc).__name__
 
 
 def check_film(mi_scene, spec: SceneSpec, spp: int = 1) -> tuple[int, int]:
@@ -156,8 +175,12 @@ def check_film(mi_scene, spec: SceneSpec, spp: int = 1) -> tuple[int, int]:
 
 
 def check_spp(spp) -> int:
-    if isinstance(spp, bool) or not isinstance(spp, (int, np.integer)) and not str(spp).isdigit():
+    if isinstance(spp, bool):
         raise InputError(f"spp must be a positive whole number, got {spp!r}")
+    if not isinstance(spp, (int, np.integer)):
+        text = str(spp).strip()
+        if not (text.isascii() and text.isdigit()):    # isdigit alone accepts '²', which int() refuses
+            raise InputError(f"spp must be a positive whole number, got {spp!r}")
     spp = int(spp)
     if not 1 <= spp <= MAX_SPP:
         raise InputError(f"spp must lie in 1..{MAX_SPP}, got {spp}")
@@ -169,22 +192,27 @@ def check_seed(seed) -> int:
         seed = int(seed)
     except (TypeError, ValueError):
         raise InputError(f"seed must be a whole number, got {seed!r}") from None
-    if not 0 <= seed < 2 ** 32:
-        raise InputError(f"seed must lie in 0..2^32-1, got {seed}")
+    if not 0 <= seed <= MAX_SEED:
+        raise InputError(f"seed must lie in 0..{MAX_SEED}, got {seed}")
     return seed
 
 
 _warned_classic: set = set()
 
 
-def _warn_classic(scene, method) -> None:
-    """Warn once per scene when a global method renders the lecture's non-physical classic Phong."""
+def _warn_classic(scene, spec: SceneSpec, method) -> None:
+    """Warn once per scene spec when a global method renders the lecture's non-physical classic Phong.
+
+    Keyed by the spec and variant, not ``id(scene)``: ids are reused once a scene is collected."""
     from local_shading.phong import Phong
-    if method.side != "global" or id(scene) in _warned_classic:
+    if method.side != "global":
+        return
+    key = (spec.key(), mi.variant())
+    if key in _warned_classic:
         return
     classic = [s.id() for s in scene.shapes() if isinstance(s.bsdf(), Phong) and not s.bsdf().normalized]
     if classic:
-        _warned_classic.add(id(scene))
+        _warned_classic.add(key)
         warnings.warn(f"{method.label} renders classic (not energy-conserving) Phong materials "
                       f"on {len(classic)} shape(s): its comparison with local shading is not "
                       f"physically fair", stacklevel=3)
@@ -207,7 +235,7 @@ def render_loaded(mi_scene, spec: SceneSpec, method, spp: int, seed: int) -> Ren
     spp, seed = check_spp(spp), check_seed(seed)
     check_film(mi_scene, spec, spp)
     integrator = _integrator(method)
-    _warn_classic(mi_scene, method)
+    _warn_classic(mi_scene, spec, method)
     start = time.perf_counter()
     try:
         raw = mi.render(mi_scene, integrator=integrator, spp=spp, seed=seed)
@@ -215,17 +243,48 @@ def render_loaded(mi_scene, spec: SceneSpec, method, spp: int, seed: int) -> Ren
     except InputError:
         raise
     except RuntimeError as exc:
-        raise InputError(f"rendering '{spec.label}' with {method.label} failed: {_first_line(exc)}") from None
+        raise InputError(f"rendering '{spec.label}' with {method.label} failed: {_reason(exc)}") from None
     seconds = time.perf_counter() - start
+    _check_finite(data, mi_scene, spec, method)
     image = np.ascontiguousarray(data[:, :, :3])
     aovs = {}
-    names = list(integrator.aov_names()) if hasattr(integrator, "aov_names") else []
+    names = []
+    if hasattr(integrator, "aov_names"):
+        names = list(integrator.aov_names())
     for i, name in enumerate(names):
-        aovs[name] = np.ascontiguousarray(data[:, :, 3 + i])
+        aovs[name] = np.ascontiguousarray(data[:, :, 3 + i])     # channels 0-2 are the image
     return Render(image, aovs, seconds, spp, seed, {
         "scene": spec.as_dict(), "method": method.as_dict(), "method_label": method.label,
         "spp": spp, "seed": seed, **backend_provenance(), "versions": versions(),
     })
+
+
+def _non_finite_parameters(mi_scene) -> list[str]:
+    """Names of the scene's parameters (``mi.traverse``) holding a NaN or an infinity."""
+    names = []
+    params = mi.traverse(mi_scene)
+    for name in params.keys():
+        try:
+            values = np.asarray(params[name], dtype=np.float64)
+        except (TypeError, ValueError, RuntimeError):
+            continue     # meshes' index buffers, bitmaps' objects: not numbers to check
+        if values.size and not np.isfinite(values).all():
+            names.append(name)
+    return names
+
+
+def _check_finite(data: np.ndarray, mi_scene, spec: SceneSpec, method) -> None:
+    """Refuse a render with NaN or infinite pixels, naming the render and, when the scene holds
+    one, the parameter that is not a number (a NaN light intensity in a user's XML)."""
+    bad = ~np.isfinite(data[:, :, :3])
+    if not bad.any():
+        return
+    count = int(bad.any(axis=2).sum())
+    culprits = _non_finite_parameters(mi_scene)
+    why = "check the scene's numbers (intensities, radii, transforms)"
+    if culprits:
+        why = f"the scene's parameter(s) {', '.join(culprits[:NAMED_CULPRITS])} are NaN or infinite"
+    raise InputError(f"rendering '{spec.label}' with {method.label} gave {count} NaN or infinite pixel(s): {why}")
 
 
 _INTEGRATORS: dict = {}
@@ -239,5 +298,5 @@ def _integrator(method):
         except InputError:
             raise
         except Exception as exc:
-            raise InputError(f"method '{method.label}': {_first_line(exc)}") from None
+            raise InputError(f"method '{method.label}': {_reason(exc)}") from None
     return _INTEGRATORS[key]

@@ -1,0 +1,344 @@
+"""The render cache and the render call under bad input and faults: foreign folders, stale keys, torn entries."""
+
+import importlib
+import json
+import os
+import time
+import warnings
+
+import numpy as np
+import pytest
+
+from compare import scenefiles
+from compare.cli import main
+from compare.images import read_render_exr
+from compare.render import Render, SceneSpec, check_seed, check_spp, render
+from compare.store import MARKER, TEMP_MAX_AGE_S, Store, render_key
+from local_shading.errors import InputError
+
+render_mod = importlib.import_module("compare.render")    # the module; compare.render is also the function
+
+QUAD = "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nf 1 2 3\nf 1 3 4\n"
+SMALL_QUAD = "v -0.3 -0.3 0\nv 0.3 -0.3 0\nv 0.3 0.3 0\nv -0.3 0.3 0\nf 1 2 3\nf 1 3 4\n"
+XML = """<scene version="3.0.0">
+  <default name="power" value="10"/>
+  <sensor type="perspective">
+    <float name="fov" value="40"/>
+    <transform name="to_world"><lookat origin="0,0,4" target="0,0,0" up="0,1,0"/></transform>
+    <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film>
+  </sensor>
+  <shape type="obj"><string name="filename" value="{mesh}"/><bsdf type="diffuse"/></shape>
+  <emitter type="point" id="lamp"><point name="position" x="0" y="0" z="3"/><rgb name="intensity" value="$power"/></emitter>
+  {extra}
+</scene>
+"""
+
+
+@pytest.fixture(scope="module")
+def result():
+    """One small render with AOVs (3-channel diffuse + 1-channel depth), reused by the store tests."""
+    return render("lit-plane", "local:aovs=diffuse", 1, 0, resolution=8)
+
+
+@pytest.fixture
+def user_scene(tmp_path):
+    (tmp_path / "mesh.obj").write_text(QUAD)
+    xml = tmp_path / "scene.xml"
+    xml.write_text(XML.format(mesh="mesh.obj", extra=""))
+    return xml
+
+
+def entry_files(root):
+    return sorted(p.relative_to(root).as_posix() for p in root.rglob("*") if p.is_file() and p.name != MARKER)
+
+
+def cli(capsys, *args):
+    code = main([str(a) for a in args])
+    captured = capsys.readouterr()
+    return code, captured.out, [line for line in captured.err.splitlines() if line.strip()]
+
+
+# -- 1. cache clear never deletes what it does not own ------------------------------------------
+
+def test_clear_refuses_a_folder_that_is_not_a_cache(tmp_path, capsys):
+    """`cache clear --cache p` where p holds a user's thesis.tex and no marker -> one error line, exit 2, p untouched."""
+    folder = tmp_path / "p"
+    folder.mkdir()
+    (folder / "thesis.tex").write_text("x")
+    code, out, err = cli(capsys, "cache", "clear", "--cache", folder)
+    assert code == 2 and len(err) == 1 and "is not a lightgap render cache" in err[0]
+    assert (folder / "thesis.tex").read_text() == "x"
+
+
+@pytest.mark.parametrize("action", ["clear", "info"])
+def test_empty_cache_argument_is_refused(tmp_path, capsys, monkeypatch, action):
+    """`cache clear|info --cache ''` (an unset $VAR) -> one error line, exit 2, the current folder untouched."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "keep.txt").write_text("x")
+    code, out, err = cli(capsys, "cache", action, "--cache", "")
+    assert code == 2 and len(err) == 1 and "empty" in err[0]
+    assert (tmp_path / "keep.txt").is_file()
+
+
+def test_empty_cache_variable_is_refused_for_render(tmp_path, capsys, monkeypatch):
+    """LIGHTGAP_CACHE_DIR='' for `render` and `cache clear` -> one error line, exit 2, nothing rendered or removed."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "keep.txt").write_text("x")
+    monkeypatch.setenv("LIGHTGAP_CACHE_DIR", "")
+    code, _, err = cli(capsys, "render", "lit-plane", "--res", 8, "--spp", 1, "-o", tmp_path / "o.exr")
+    assert code == 2 and len(err) == 1 and "LIGHTGAP_CACHE_DIR is set but empty" in err[0]
+    code, _, err = cli(capsys, "cache", "clear")
+    assert code == 2 and len(err) == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.txt"]
+
+
+def test_clear_removes_only_the_stores_own_files(tmp_path, result):
+    """a marked cache that also holds a user's files (at its root and inside a shard) -> clear removes only entries."""
+    store = Store(tmp_path)
+    store.put("ab" + "0" * 62, result)
+    store.put("cd" + "1" * 62, result)
+    (tmp_path / "notes.txt").write_text("mine")
+    (tmp_path / "ab" / "photo.jpg").write_text("mine")
+    (tmp_path / "ab" / ("ab" + "2" * 62 + ".txt")).write_text("mine, despite the name")
+    assert store.clear() == 2
+    assert (tmp_path / "notes.txt").is_file() and (tmp_path / "ab" / "photo.jpg").is_file()
+    assert (tmp_path / "ab" / ("ab" + "2" * 62 + ".txt")).is_file()
+    assert not (tmp_path / "cd").exists()               # emptied shard folders go
+    assert (tmp_path / MARKER).is_file()                 # still a cache
+    assert Store(tmp_path).info()["renders"] == 0
+
+
+def test_clear_of_a_file_is_refused(tmp_path):
+    """`--cache` naming a regular file -> InputError, the file kept."""
+    path = tmp_path / "report.pdf"
+    path.write_text("x")
+    with pytest.raises(InputError, match="not a folder"):
+        Store(path).clear()
+    assert path.read_text() == "x"
+
+
+# -- 2. a user's XML is keyed by every file it loads ----------------------------------------------
+
+def test_editing_the_mesh_gives_a_new_render(user_scene, tmp_path):
+    """a user's XML whose OBJ mesh is edited after a cached render -> a new key and a new image, not the old one."""
+    store = Store(tmp_path / "cache")
+    before = store.render(user_scene, "path", spp=1)
+    (tmp_path / "mesh.obj").write_text(SMALL_QUAD)
+    after = store.render(user_scene, "path", spp=1)
+    assert store.misses == 2 and store.hits == 0
+    assert (after.image > 0).sum() < (before.image > 0).sum()    # the smaller quad covers fewer pixels
+    assert store.render(user_scene, "path", spp=1).provenance == after.provenance and store.hits == 1
+
+
+def test_editing_an_included_file_or_texture_changes_the_key(user_scene, tmp_path):
+    """an <include>d XML or a bitmap texture edited -> the render key changes; the XML's bytes alone did not."""
+    (tmp_path / "part.xml").write_text('<scene version="3.0.0"><bsdf type="diffuse" id="x"/></scene>')
+    (tmp_path / "tex.png").write_bytes(b"one")
+    user_scene.write_text(XML.format(mesh="mesh.obj", extra='<include filename="part.xml"/>'
+                                     '<texture type="bitmap" id="t"><string name="filename" value="tex.png"/></texture>'))
+    spec = SceneSpec.of(user_scene)
+    first = render_key(spec, "path", 1, 0)
+    (tmp_path / "part.xml").write_text('<scene version="3.0.0"><bsdf type="conductor" id="x"/></scene>')
+    second = render_key(spec, "path", 1, 0)
+    (tmp_path / "tex.png").write_bytes(b"two")
+    third = render_key(spec, "path", 1, 0)
+    assert len({first, second, third}) == 3
+    files = [p.name for _, p in scenefiles.scene_files(user_scene)]
+    assert files == ["scene.xml", "mesh.obj", "part.xml", "tex.png"]
+
+
+def test_a_mesh_named_by_a_parameter_is_keyed_by_that_file(tmp_path):
+    """filename="$mesh" with mesh=a.obj or b.obj -> each keyed by its own file's contents; no value -> Unkeyable."""
+    (tmp_path / "a.obj").write_text(QUAD)
+    (tmp_path / "b.obj").write_text(SMALL_QUAD)
+    xml = tmp_path / "s.xml"
+    xml.write_text(XML.format(mesh="$mesh", extra=""))
+    assert scenefiles.content_key(xml, {"mesh": "a.obj"}) != scenefiles.content_key(xml, {"mesh": "b.obj"})
+    with pytest.raises(scenefiles.Unkeyable, match=r"\$mesh"):
+        scenefiles.content_key(xml)
+
+
+def test_an_unresolvable_reference_is_rendered_but_not_cached(tmp_path, monkeypatch, result):
+    """a scene whose referenced file cannot be identified -> rendered, not cached, one 'not cached' warning."""
+    store = Store(tmp_path / "cache")
+
+    def unkeyable(*args, **kwargs):
+        raise scenefiles.Unkeyable("s.xml: references 'x.obj', which is not a file")
+    monkeypatch.setattr(scenefiles, "content_key", unkeyable)
+    monkeypatch.setattr("compare.store.render", lambda *a, **k: result)
+    xml = tmp_path / "s.xml"
+    xml.write_text("<scene/>")
+    with pytest.warns(UserWarning, match="not cached: s.xml: references 'x.obj'"):
+        assert store.render(xml, "path", spp=1) is result
+    assert not (tmp_path / "cache").exists()
+
+
+def test_the_loaded_scene_cache_sees_an_edited_mesh(user_scene, tmp_path):
+    """the same XML loaded twice in one process with its mesh edited in between -> two different scenes (lru_cache key has the content)."""
+    spec = SceneSpec.of(user_scene)
+    first = render_mod.load_scene(spec)
+    assert render_mod.load_scene(spec) is first
+    (tmp_path / "mesh.obj").write_text(SMALL_QUAD)
+    assert render_mod.load_scene(spec) is not first
+    assert render_mod._load.cache_info().maxsize == render_mod.LOADED_SCENES
+
+
+# -- 3. a bad entry is a miss, never an error ---------------------------------------------------
+
+@pytest.mark.parametrize("sidecar", ["{}", "[]", "null", '"x"', '{"format": 2}', "{", ""])
+def test_an_incomplete_sidecar_is_a_miss_and_is_replaced(tmp_path, result, sidecar):
+    """a sidecar that is {} / [] / null / a string / missing fields / torn / empty -> get() is a miss; put() replaces it."""
+    store = Store(tmp_path)
+    key = "ef" + "3" * 62
+    store.put(key, result)
+    exr, side = store._paths(key)
+    side.write_text(sidecar)
+    assert store.get(key) is None and store.info()["renders"] == 0
+    store.put(key, result)
+    assert np.array_equal(store.get(key).image, result.image)
+
+
+@pytest.mark.parametrize("damage", ["truncate", "delete", "flip-a-byte"])
+def test_a_damaged_exr_is_a_miss_and_the_render_is_redone(tmp_path, damage):
+    """the EXR truncated, deleted or with one byte changed (AOVs included: one file) -> a miss; render() redoes and replaces it."""
+    store = Store(tmp_path)
+    first = store.render("lit-plane", "local:aovs=diffuse", spp=1, resolution=8)
+    exr = next(tmp_path.rglob("*.exr"))
+    data = exr.read_bytes()
+    if damage == "truncate":
+        exr.write_bytes(data[: len(data) // 2])
+    elif damage == "delete":
+        exr.unlink()
+    else:
+        exr.write_bytes(data[:-20] + bytes([data[-20] ^ 0xFF]) + data[-19:])
+    again = store.render("lit-plane", "local:aovs=diffuse", spp=1, resolution=8)
+    assert store.misses == 2 and store.hits == 0
+    assert np.array_equal(again.image, first.image) and sorted(again.aovs) == sorted(first.aovs)
+    assert store.render("lit-plane", "local:aovs=diffuse", spp=1, resolution=8) is not None and store.hits == 1
+
+
+def test_an_empty_folder_where_an_entry_belongs_is_replaced(tmp_path, result):
+    """an empty folder named <key>.exr / <key>.json -> a miss, then put() replaces it with the entry."""
+    store = Store(tmp_path)
+    key = "aa" + "4" * 62
+    exr, side = store._paths(key)
+    exr.mkdir(parents=True)
+    side.mkdir()
+    assert store.get(key) is None
+    store.put(key, result)
+    assert exr.is_file() and side.is_file() and store.get(key) is not None
+
+
+def test_a_non_empty_folder_in_the_way_is_left_alone(tmp_path, monkeypatch, result):
+    """a non-empty folder where an entry belongs -> the render is still returned, one 'not cached' warning, the folder kept."""
+    store = Store(tmp_path)
+    monkeypatch.setattr("compare.store.render", lambda *a, **k: result)
+    spec = SceneSpec.of("lit-plane", resolution=8)
+    exr, _ = store._paths(render_key(spec, "local", 1, 0))
+    exr.mkdir(parents=True)
+    (exr / "keep.txt").write_text("x")
+    with pytest.warns(UserWarning, match="render not cached"):
+        assert store.render(spec, "local", spp=1) is result
+    assert (exr / "keep.txt").is_file()
+
+
+def test_info_counts_only_real_entries(tmp_path, result):
+    """junk .json files, a sidecar without EXR, leftover temporaries -> `cache info` counts only intact entries."""
+    store = Store(tmp_path)
+    store.put("ab" + "5" * 62, result)
+    (tmp_path / "junk.json").write_text("{}")
+    (tmp_path / "ab" / "notes.json").write_text("{}")
+    (tmp_path / "ab" / ("ab" + "6" * 62 + ".json")).write_text(
+        json.dumps({"format": 2, "exr_sha256": "0" * 64, "exr_bytes": 10, "aovs": []}))   # no EXR beside it
+    (tmp_path / "ab" / (".ab" + "7" * 62 + ".exr.x1y2z3.exr")).write_bytes(b"partial")
+    info = store.info()
+    assert info["renders"] == 1 and info["marked"]
+
+
+def test_killed_writers_temporaries_are_swept_once_old(tmp_path, result):
+    """temporaries of a killed writer: one older than TEMP_MAX_AGE_S is swept on the next put, a young one (a live writer) kept."""
+    store = Store(tmp_path)
+    store.put("ab" + "8" * 62, result)
+    old = tmp_path / "ab" / (".ab" + "9" * 62 + ".exr.old123.exr")
+    young = tmp_path / "ab" / (".ab" + "9" * 62 + ".json.new456.json")
+    old.write_bytes(b"partial")
+    young.write_bytes(b"partial")
+    stale = time.time() - TEMP_MAX_AGE_S - 60
+    os.utime(old, (stale, stale))
+    Store(tmp_path).put("ab" + "a" * 62, result)
+    assert not old.exists() and young.exists()
+
+
+# -- section 5: one multi-channel EXR per render ---------------------------------------------------
+
+def test_one_multichannel_exr_per_render_with_metadata(tmp_path, result):
+    """a render with AOVs -> exactly one EXR (R, G, B + AOV channels) and one sidecar; spp, seed, seconds in the EXR header."""
+    store = Store(tmp_path)
+    key = "bb" + "b" * 62
+    store.put(key, result)
+    assert entry_files(tmp_path) == [f"bb/{key}.exr", f"bb/{key}.json"]
+    image, aovs, attributes = read_render_exr(tmp_path / "bb" / f"{key}.exr")
+    assert np.array_equal(image.view(np.uint32), result.image.view(np.uint32))
+    assert sorted(aovs) == sorted(result.aovs) and {"diffuse.R", "diffuse.G", "diffuse.B"} <= set(aovs)
+    for name in aovs:
+        assert np.array_equal(aovs[name], result.aovs[name])
+    assert int(attributes["spp"]) == 1 and int(attributes["seed"]) == 0
+    assert float(attributes["seconds"]) == result.seconds
+    assert json.loads(attributes["lightgap_provenance"]) == result.provenance
+
+
+def test_the_largest_seed_survives_the_exr_header(tmp_path, result):
+    """seed 2^32-1 (beyond a 32-bit EXR int) and exact seconds -> read back unchanged from the store."""
+    store = Store(tmp_path)
+    big = Render(result.image, result.aovs, 0.1234567890123, result.spp, render_mod.MAX_SEED, result.provenance)
+    store.put("cc" + "c" * 62, big)
+    back = store.get("cc" + "c" * 62)
+    assert back.seed == render_mod.MAX_SEED and back.seconds == 0.1234567890123
+
+
+# -- item 13, section 5/6 of issue 11: the render call ---------------------------------------------
+
+def test_a_nan_light_intensity_names_the_parameter(user_scene, tmp_path):
+    """power=nan in a user's XML -> InputError naming the render and lamp.intensity, not an internal cache file."""
+    store = Store(tmp_path / "cache")
+    with pytest.raises(InputError) as info:
+        store.render(user_scene, "path", spp=1, power="nan")
+    message = str(info.value)
+    assert "rendering 'scene' with path" in message and "lamp.intensity" in message
+    assert "cache" not in message and ".exr" not in message
+    assert Store(tmp_path / "cache").info()["renders"] == 0
+
+
+def test_classic_phong_warning_is_once_per_scene_even_after_reloads():
+    """a global method on classic Phong, the scene reloaded (new object, maybe a reused id) -> warned once per spec, not per object."""
+    render_mod._warned_classic.clear()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        render("lit-plane", "path", 1, 0, resolution=8, material="phong-classic")
+        render_mod._load.cache_clear()
+        render("lit-plane", "path", 1, 0, resolution=8, material="phong-classic")
+        render("lit-plane", "path", 1, 0, resolution=9, material="phong-classic")
+    render_mod._warned_classic.clear()     # other tests expect their own first warning
+    classic = [w for w in caught if "classic" in str(w.message)]
+    assert len(classic) == 2          # resolution 8 once, resolution 9 once
+
+
+@pytest.mark.parametrize("spp", ["²", "1.5", "-1", True, "", "0"])
+def test_bad_spp_is_an_input_error(spp):
+    """spp '²' (isdigit accepts it, int() does not), '1.5', '-1', True, '' or 0 -> InputError, never ValueError from int()."""
+    with pytest.raises(InputError, match="spp must"):
+        check_spp(spp)
+
+
+@pytest.mark.parametrize("seed", [-1, render_mod.MAX_SEED + 1, "x"])
+def test_bad_seed_is_an_input_error(seed):
+    """seed -1, 2^32 or 'x' -> InputError naming the range 0..2^32-1."""
+    with pytest.raises(InputError, match="seed must"):
+        check_seed(seed)
+
+
+def test_reason_is_the_plugins_own_message():
+    """a Mitsuba error whose plugin message is its last line -> that line is what the error shows."""
+    exc = RuntimeError("[xml.cpp:123] Error while loading plugin 'phong':\n  Traceback ...\nexponent must be > 0, got -1")
+    assert render_mod._reason(exc) == "exponent must be > 0, got -1"
+    assert render_mod._reason(RuntimeError("")) == "RuntimeError"
