@@ -23,6 +23,8 @@ from local_shading.errors import InputError
 from . import atomic
 
 IMAGE_CHANNELS = ("R", "G", "B")
+PNG_LEVELS = 255              # 8-bit PNG: values 0..255
+QUOTED_CHARS = 120            # how much of a library's own error message one error line quotes
 # header attributes OpenEXR writes itself; everything else in a header is ours
 _STANDARD_ATTRIBUTES = {"channels", "compression", "dataWindow", "displayWindow", "lineOrder",
                         "pixelAspectRatio", "screenWindowCenter", "screenWindowWidth", "type"}
@@ -75,7 +77,7 @@ def _open_exr(path: Path):
             header, channels = f.header(), {name: c.pixels for name, c in f.channels().items()}
     except Exception as exc:  # OpenEXR raises plain exceptions for corrupt files
         first = (str(exc).splitlines() or [type(exc).__name__])[0]
-        raise InputError(f"{path}: not a readable OpenEXR file ({first[:120]})") from None
+        raise InputError(f"{path}: not a readable OpenEXR file ({first[:QUOTED_CHARS]})") from None
     return header, channels
 
 
@@ -144,7 +146,7 @@ def write_png(path, image, exposure: float = 0.0, encoded: bool = False) -> Path
     path = Path(path)
     values = np.clip(np.asarray(image, dtype=np.float32), 0, 1) if encoded else srgb(image, exposure)
     with atomic.target(path) as tmp:
-        matplotlib.image.imsave(tmp, (values * 255.0 + 0.5).astype(np.uint8), format="png")
+        matplotlib.image.imsave(tmp, (values * PNG_LEVELS + 0.5).astype(np.uint8), format="png")
     return path
 
 
@@ -160,9 +162,9 @@ def read_image(path) -> np.ndarray:
     try:
         pixels = matplotlib.image.imread(str(path))
     except Exception as exc:
-        raise InputError(f"{path}: not a readable image ({str(exc).splitlines()[0][:120]})") from None
+        raise InputError(f"{path}: not a readable image ({str(exc).splitlines()[0][:QUOTED_CHARS]})") from None
     if pixels.dtype == np.uint8:
-        pixels = pixels / 255.0
+        pixels = pixels / PNG_LEVELS
     if pixels.ndim == 3:
         pixels = pixels[:, :, :3]
     linear = colour.cctf_decoding(np.asarray(pixels, dtype=np.float64), function="sRGB")

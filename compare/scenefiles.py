@@ -25,6 +25,7 @@ from pathlib import Path
 
 _PARAM = re.compile(r"\$(\w+)")
 MAX_INCLUDE_DEPTH = 16       # deeper than any real scene; stops an include cycle
+READ_BLOCK = 1 << 20         # hash big meshes in 1 MiB blocks, not all in memory
 
 
 class Unkeyable(Exception):
@@ -34,7 +35,7 @@ class Unkeyable(Exception):
 def _sha256(path: Path) -> str:
     digest = hashlib.sha256()
     with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
+        for block in iter(lambda: f.read(READ_BLOCK), b""):
             digest.update(block)
     return digest.hexdigest()
 

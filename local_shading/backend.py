@@ -61,6 +61,7 @@ MIN_LLVM_MAJOR = 16
 DEFAULT_VARIANT = "llvm_ad_rgb"
 FALLBACK_VARIANT = "scalar_rgb"
 PROBE_TIMEOUT_S = 120
+QUOTED_CHARS = 160           # how much of a failed probe's last stderr line a warning quotes
 PTH_NAME = "lightgap_llvm.pth"
 # drjit's own stderr lines when DRJIT_LIBLLVM_PATH names a library it cannot load;
 # lightgap's warning already says so (and what fixes it) in one line.
@@ -231,7 +232,7 @@ def probe(path: str) -> dict:
         else:
             last = (out.stderr.strip().splitlines() or [f"exit code {out.returncode}"])[-1]
             verdict = {"ok": False, "version": None,
-                       "detail": f"probe failed (exit code {out.returncode}): {last[:160]}"}
+                       "detail": f"probe failed (exit code {out.returncode}): {last[:QUOTED_CHARS]}"}
     except subprocess.TimeoutExpired:
         verdict = {"ok": False, "version": None, "detail": f"probe timed out after {PROBE_TIMEOUT_S} s"}
     _write_verdict(key, verdict)
