@@ -52,10 +52,9 @@ import drjit as dr
 import mitsuba as mi
 
 from . import shading
-from .shading import logical_not
 from .errors import InputError
+from .variant import JIT, logical_not, no_emitter
 
-JIT = dr.is_jit_v(mi.Float)    # False in scalar variants, where objects are plain pointers
 # what local shading reads at a hit: position, normals, shading frame, uv (textures); no derivatives
 PRIMARY_FLAGS = mi.RayFlags.Minimal | mi.RayFlags.UV | mi.RayFlags.ShadingFrame
 AOV_CHANNELS = {"diffuse": 3, "specular": 3, "ambient": 3, "emission": 3, "normals": 3, "depth": 1}
@@ -191,7 +190,7 @@ class LocalIntegrator(mi.SamplingIntegrator):
         """Radiance emitted towards the viewer by what the ray hit (or the environment)."""
         visible = active & logical_not(first & self.hide_emitters)
         emitter = si.emitter(scene)
-        if not JIT and emitter is None:      # scalar variants: a plain pointer, None for "no emitter"
+        if no_emitter(emitter):
             return mi.Spectrum(0.0)
         return dr.select(visible, emitter.eval(si, visible), 0.0)
 

@@ -71,9 +71,9 @@ import drjit as dr
 import mitsuba as mi
 
 from .errors import InputError
+from .variant import JIT
 
 LOBES = ("phong", "blinn")
-JIT = dr.is_jit_v(mi.Float)
 
 
 def blinn_normalization(exponent: float) -> float:

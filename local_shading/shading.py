@@ -32,13 +32,9 @@ from __future__ import annotations
 import drjit as dr
 import mitsuba as mi
 
+from .variant import JIT, as_mesh, logical_not
+
 SHADING_MODES = ("phong", "flat", "gouraud")
-JIT = dr.is_jit_v(mi.Float)    # False in scalar variants
-
-
-def logical_not(mask):
-    """Negation of a mask; ``~`` on a scalar variant's plain bool would be integer negation."""
-    return mask ^ True
 
 
 def _keep_unless(moved, si, is_mesh):
@@ -62,7 +58,7 @@ def _moved(si: mi.SurfaceInteraction3f, p, normal, eye, face_normal) -> mi.Surfa
 def _triangle(si, active):
     """Vertex positions and normals of the hit triangle (world space) and the mesh mask."""
     is_mesh = active & si.shape.is_mesh()
-    mesh = mi.MeshPtr(si.shape) if JIT else si.shape
+    mesh = as_mesh(si.shape)
     face = mesh.face_indices(si.prim_index, is_mesh)
     points = [mesh.vertex_position(face[k], is_mesh) for k in range(3)]
     has_normals = is_mesh & mesh.has_vertex_normals()

@@ -106,3 +106,17 @@ def test_without_llvm_everything_still_works_on_scalar(run_cli, tmp_path):
     assert result["provenance"]["variant"] == "scalar_rgb"
     # a point-lit plane: local and path agree up to noise, so little energy is missing
     assert abs(result["rows"][0]["missing_energy"]) < 0.1
+
+
+def test_variant_module_answers_for_both_kinds_of_variant(tmp_path):
+    from local_shading import variant
+    assert variant.JIT and variant.logical_not(True) is False and not variant.no_emitter(None)
+    import subprocess
+    code = ("import local_shading, mitsuba as mi\nfrom local_shading import variant\n"
+            "assert mi.variant() == 'scalar_rgb' and not variant.JIT\n"
+            "assert variant.logical_not(True) is False and variant.logical_not(False) is True\n"
+            "assert variant.no_emitter(None)\n"
+            "s = mi.load_dict({'type': 'sphere'})\nassert variant.as_mesh(s) is s\nprint('ok')")
+    env = {**os.environ, "LIGHTGAP_VARIANT": "scalar_rgb"}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr
