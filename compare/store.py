@@ -20,7 +20,8 @@ would read back. Anything else (a torn file, a sidecar that is ``{}``, a folder
 where a file should be) is a miss: the render is redone and the entry replaced.
 Temporary files of killed writers are swept once they are older than
 ``TEMP_MAX_AGE_S``. :meth:`Store.clear` removes only files of this layout and
-refuses a folder without the marker.
+refuses a folder without the marker (except the default folder, which lightgap
+made before it wrote markers).
 """
 
 from __future__ import annotations
@@ -228,6 +229,13 @@ class Store:
         return {"root": str(self.root), "renders": len(self.keys()), "bytes": size,
                 "marked": (self.root / MARKER).is_file()}
 
+    def _is_default_root(self) -> bool:
+        """The user's own cache folder: lightgap made it, marker or not (format 1 wrote none)."""
+        try:
+            return self.root.resolve() == default_root().resolve()
+        except (OSError, InputError):
+            return False
+
     def clear(self) -> int:
         """Remove every file of this layout (entries and temporaries) and the shard folders left
         empty; nothing else. Refuses a folder that is not a lightgap cache. Returns entries removed."""
@@ -235,7 +243,7 @@ class Store:
             return 0
         if not self.root.is_dir():
             raise InputError(f"{self.root} is not a folder, so not a lightgap cache; nothing removed")
-        if not (self.root / MARKER).is_file():
+        if not (self.root / MARKER).is_file() and not self._is_default_root():
             raise InputError(f"{self.root} is not a lightgap render cache (no {MARKER} marker); nothing removed")
         count = len(self.keys())
         shards = set()

@@ -45,7 +45,7 @@ if BACKEND.warning:
 
 # On the fallback, drjit still tries the libLLVM it was pointed at and prints two lines
 # about it; the warning above already said so, once.
-_quiet = _backend.folded_stderr() if BACKEND.warning and "drjit" not in sys.modules else contextlib.nullcontext()
+_quiet = _backend.folded_output() if BACKEND.warning and "drjit" not in sys.modules else contextlib.nullcontext()
 with _quiet:
     import mitsuba as mi  # noqa: E402  (only after the backend is chosen)
 

@@ -108,6 +108,18 @@ def test_clear_removes_only_the_stores_own_files(tmp_path, result):
     assert Store(tmp_path).info()["renders"] == 0
 
 
+def test_clear_of_the_default_cache_from_before_markers(tmp_path, monkeypatch):
+    """the default cache folder written by format 1 (no marker, per-AOV EXRs) -> clear removes its entries, nothing else."""
+    monkeypatch.setenv("LIGHTGAP_CACHE_DIR", str(tmp_path))
+    shard = tmp_path / "renders" / "ab"
+    shard.mkdir(parents=True)
+    key = "ab" + "d" * 62
+    for name in (f"{key}.exr", f"{key}.json", f"{key}.diffuse.R.exr", "mine.txt"):
+        (shard / name).write_text("x")
+    assert Store().clear() == 0                         # format 1 entries are not intact entries of format 2
+    assert sorted(p.name for p in shard.iterdir()) == ["mine.txt"]
+
+
 def test_clear_of_a_file_is_refused(tmp_path):
     """`--cache` naming a regular file -> InputError, the file kept."""
     path = tmp_path / "report.pdf"
