@@ -64,9 +64,9 @@ import mitsuba as mi
 
 from .errors import InputError
 from .params import parse_bool, parse_number
+from .variant import JIT
 
 LOBES = ("phong", "blinn")
-JIT = dr.is_jit_v(mi.Float)
 # max(k_d) + max(k_s) may exceed 1 by this much (float rounding of "0.7 + 0.3") and still pass
 ENERGY_TOLERANCE = 1e-6
 # procedural textures have no max(): evaluated on a grid of this many uv per side
