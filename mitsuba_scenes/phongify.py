@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -34,7 +35,7 @@ CONVERTED = ("diffuse", "plastic", "roughplastic", "roughconductor")
 SMOOTH_EXPONENT = 1000.0
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class Phongified:
     scene: object                   # the converted dict, or the converted XML text
     converted: list                 # "where: from -> phong(...)"
@@ -193,7 +194,18 @@ def _convert_xml_bsdf(element, where, converted, kept):
 
 
 def phongify_xml(path) -> Phongified:
+    """The XML file's materials made phong; parsed once per file content (the loader and the
+    comparison's report of what was converted share one result)."""
     path = Path(path)
+    try:
+        stat = path.resolve().stat()
+    except OSError as exc:
+        raise InputError(f"{path}: {exc.strerror}") from None
+    return _phongify_xml(path.resolve(), stat.st_mtime_ns, stat.st_size)
+
+
+@functools.lru_cache(maxsize=16)
+def _phongify_xml(path: Path, mtime_ns: int, size: int) -> Phongified:
     try:
         tree = ET.parse(path)
     except ET.ParseError as exc:
@@ -207,7 +219,7 @@ def phongify_xml(path) -> Phongified:
             continue          # a twosided converts its own nested BSDF
         label = element.get("id") or element.get("name") or f"bsdf #{index + 1}"
         _convert_xml_bsdf(element, label, converted, kept)
-    return Phongified(ET.tostring(tree.getroot(), encoding="unicode"), converted, kept)
+    return Phongified(ET.tostring(tree.getroot(), encoding="unicode"), tuple(converted), tuple(kept))
 
 
 def phongify(scene) -> Phongified:
