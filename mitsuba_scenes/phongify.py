@@ -219,7 +219,7 @@ def _phongify_xml(path: Path, mtime_ns: int, size: int) -> Phongified:
             continue          # a twosided converts its own nested BSDF
         label = element.get("id") or element.get("name") or f"bsdf #{index + 1}"
         _convert_xml_bsdf(element, label, converted, kept)
-    return Phongified(ET.tostring(tree.getroot(), encoding="unicode"), tuple(converted), tuple(kept))
+    return Phongified(ET.tostring(tree.getroot(), encoding="unicode"), converted, kept)
 
 
 def phongify(scene) -> Phongified:
