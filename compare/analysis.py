@@ -8,7 +8,8 @@
   to the reference (least squares, closed form from the ambient AOV), and the error
   that remains: what the lecture's ambient term can and cannot fake.
 - :func:`convergence`: error against spp and seconds, with the fitted log-log slope
-  (−0.5 for RMSE of an unbiased estimator with independent samples).
+  (−0.5 for RMSE of an unbiased estimator with independent samples);
+  :func:`convergence_study` runs it for several methods against one reference.
 - :func:`tradeoff`: the lecture's trade-off measured — the time ``local`` and ``path``
   each need to reach a FLIP of 0.02 against their own converged image, and the gap
   that remains between those two images: "local is N× faster and misses X % of the light".
@@ -22,9 +23,20 @@ import numpy as np
 
 from local_shading.errors import InputError
 
+from local_shading.params import parse_number
+
 from . import metrics as metrics_mod
-from .methods import parse
-from .render import SceneSpec
+from . import plots
+from .methods import check_scene, parse, parse_list
+from .reference import REFERENCE_METHOD, check_ref_spp, reference
+from .render import SceneSpec, check_film, check_spp, load_scene, render
+from .store import Store
+from .util import check_output_file
+
+CONVERGENCE_METHODS = "path,ptracer,local"
+WARM_UP_SEED = 2 ** 31            # a seed no measured render uses: the warm-up only compiles
+CONVERGED_SEED_OFFSET = 7919      # a prime: the converged image shares no samples with the test renders
+MIN_SECONDS = 1e-9                # a floor for timings, so log and ratios stay finite
 
 
 def reference_noise(half_a: np.ndarray, half_b: np.ndarray, names=("mse", "relmse")) -> dict:
@@ -68,26 +80,33 @@ def bounce_ladder(store, scene, spp: int = 64, seed: int = 0, max_depth: int = 1
     return rows
 
 
-def fit_ambient(reference: np.ndarray, local_image: np.ndarray, ambient_aov: np.ndarray,
-                per_channel: bool = False) -> dict:
+def fit_ambient(reference: np.ndarray, local_image: np.ndarray, ambient_aov: np.ndarray) -> dict:
     """Least-squares ambient: I_a = <A, R − L0> / <A, A>, clipped at 0.
 
     ``reference`` R and ``local_image`` L0 (rendered with ambient 0) are HxWx3;
     ``ambient_aov`` A is the local integrator's ``ambient`` AOV (k_a per pixel, HxWx3),
     so that L0 + I_a A is the local image with ambient I_a. Returns
-    {"ambient": I_a (float, or 3 floats with per_channel), "image": L0 + I_a A}."""
+    {"ambient": I_a (float), "image": L0 + I_a A}."""
     r, l0, _ = metrics_mod.check_pair(reference, local_image)
     a = np.asarray(ambient_aov, dtype=np.float64)
     if a.shape != r.shape:
         raise InputError(f"ambient AOV is {a.shape}, images are {r.shape}")
     residual = r.astype(np.float64) - l0
-    axes = (0, 1) if per_channel else None
-    denominator = np.sum(a * a, axis=axes)
-    if np.any(denominator == 0):
+    denominator = np.sum(a * a)
+    if denominator == 0:
         raise InputError("the ambient AOV is black: no visible surface has an ambient reflectance")
-    ambient = np.maximum(np.sum(a * residual, axis=axes) / denominator, 0.0)
+    ambient = max(float(np.sum(a * residual) / denominator), 0.0)
     image = (l0 + ambient * a).astype(np.float32)
-    return {"ambient": ambient.tolist() if per_channel else float(ambient), "image": image}
+    return {"ambient": ambient, "image": image}
+
+
+def _slope(x, y) -> float:
+    """Least-squares slope of log y against log x over the finite points (NaN under two)."""
+    x, y = np.log(np.asarray(x, float)), np.log(np.asarray(y, float))
+    ok = np.isfinite(x) & np.isfinite(y)
+    if ok.sum() < 2:
+        return float("nan")
+    return float(np.polyfit(x[ok], y[ok], 1)[0])
 
 
 def convergence(scene, method, reference: np.ndarray, spps=(1, 2, 4, 8, 16, 32),
@@ -97,27 +116,93 @@ def convergence(scene, method, reference: np.ndarray, spps=(1, 2, 4, 8, 16, 32),
     Renders directly (not through the store), after one warm-up render, so that seconds
     are kernel run times without JIT compilation.
     Returns {"method", "metric", "rows": [{spp, seconds, error}], "slope_spp", "slope_seconds"}."""
-    from .render import render
     spec = SceneSpec.of(scene)
     method = parse(method)
-    render(spec, method, 1, 2 ** 31)                 # warm-up: compiles the kernel
+    metric_function = metrics_mod.METRICS[_one_metric(metric)].function
+    render(spec, method, 1, WARM_UP_SEED)             # compiles the kernel
     rows = []
     for spp in spps:
         errors, seconds = [], []
         for seed in seeds:
             result = render(spec, method, spp, seed)
-            errors.append(metrics_mod.METRICS[metric].function(reference, result.image))
+            errors.append(metric_function(reference, result.image))
             seconds.append(result.seconds)
         rows.append({"spp": spp, "seconds": float(np.median(seconds)), "error": float(np.mean(errors))})
-
-    def slope(x, y):
-        x, y = np.log(np.asarray(x, float)), np.log(np.asarray(y, float))
-        ok = np.isfinite(x) & np.isfinite(y)
-        return float(np.polyfit(x[ok], y[ok], 1)[0]) if ok.sum() >= 2 else float("nan")
-
+    spp_axis = [r["spp"] for r in rows]
+    seconds_axis = [max(r["seconds"], MIN_SECONDS) for r in rows]
+    errors = [r["error"] for r in rows]
     return {"method": method.label, "metric": metric, "rows": rows,
-            "slope_spp": slope([r["spp"] for r in rows], [r["error"] for r in rows]),
-            "slope_seconds": slope([max(r["seconds"], 1e-9) for r in rows], [r["error"] for r in rows])}
+            "slope_spp": _slope(spp_axis, errors), "slope_seconds": _slope(seconds_axis, errors)}
+
+
+def _one_metric(metric) -> str:
+    names = metrics_mod.parse_names(metric)
+    if len(names) != 1 or metric == "all":
+        raise InputError(f"convergence is measured with one metric, got '{metric}' "
+                         f"(e.g. rmse; valid: {', '.join(metrics_mod.METRICS)})")
+    return names[0]
+
+
+def convergence_study(scene, methods=None, spps=(1, 2, 4, 8, 16, 32), seeds: int = 3,
+                      ref_spp: int = 1024, metric: str = "rmse", store=None, plot=None,
+                      progress=None) -> list[dict]:
+    """:func:`convergence` of several methods against one reference, and their plot.
+
+    The reference is the comparisons' own (:func:`compare.reference.reference`, seed 0).
+    ``methods`` None means :data:`CONVERGENCE_METHODS` less those the scene cannot be
+    rendered with (ptracer through an orthographic camera), so the default never fails;
+    methods named explicitly are refused instead. With ``plot`` (a .png path, checked
+    before any render) the log-log curves are drawn there. Returns one :func:`convergence`
+    result per method."""
+    say = progress or (lambda message: None)
+    spec = SceneSpec.of(scene)
+    spps = [check_spp(v) for v in spps]
+    if len(spps) < 2:
+        raise InputError(f"convergence needs at least two spp values, got {len(spps)}")
+    seeds = check_count(seeds, "seeds")
+    metric = _one_metric(metric)
+    ref_spp = check_ref_spp(ref_spp)
+    if plot is not None:
+        plot = check_output_file(plot, "the convergence plot", (".png",))
+    mi_scene = load_scene(spec)
+    check_film(mi_scene, spec, max(max(spps), ref_spp // 2))
+    chosen = _renderable(methods, mi_scene, spec, say)
+    store = store or Store()
+    say(f"reference: {REFERENCE_METHOD} at {ref_spp} spp")
+    reference_image = reference(store, spec, ref_spp, 0).image
+    results = []
+    for method in chosen:
+        say(f"{method.label}: {len(spps)} spp values x {seeds} seeds")
+        results.append(convergence(spec, method, reference_image, spps, range(seeds), metric))
+    if plot is not None:
+        plots.convergence_png(plot, results, f"{spec.label}: convergence")
+    return results
+
+
+def _renderable(methods, mi_scene, spec, say) -> list:
+    """The methods to study: as named (each checked), or the default ones the scene allows."""
+    if methods is not None:
+        chosen = parse_list(methods)
+        for method in chosen:
+            check_scene(method, mi_scene, spec.label)
+        return chosen
+    chosen = []
+    for method in parse_list(CONVERGENCE_METHODS):
+        try:
+            check_scene(method, mi_scene, spec.label)
+        except InputError as exc:
+            say(f"skipped: {exc}")
+            continue
+        chosen.append(method)
+    return chosen
+
+
+def check_count(value, name: str) -> int:
+    """A whole number >= 1 (a count of seeds, workers...)."""
+    count = parse_number(value, name, "int")
+    if count < 1:
+        raise InputError(f"{name} must be at least 1, got {count}")
+    return count
 
 
 def tradeoff(scene, resolution=64, target_flip: float = 0.02, max_spp: int = 2048,
@@ -129,12 +214,11 @@ def tradeoff(scene, resolution=64, target_flip: float = 0.02, max_spp: int = 204
     spp then doubles from 1 until FLIP(own, image) ≤ ``target_flip``.
     Returns {"scene", "local": {spp, seconds, flip, converged}, "path": {...},
     "speedup" (path seconds / local seconds), "missing_energy", "flip_gap"}."""
-    from .render import render
     spec = SceneSpec.of(scene, resolution=resolution)
     out = {"scene": spec.label}
     converged_images = {}
     for name in methods:
-        own = render(spec, name, max_spp, seed + 7919).image
+        own = render(spec, name, max_spp, seed + CONVERGED_SEED_OFFSET).image
         converged_images[name] = own
         spp, row = 1, None
         while spp <= max_spp // 2:
@@ -146,7 +230,7 @@ def tradeoff(scene, resolution=64, target_flip: float = 0.02, max_spp: int = 204
             spp *= 2
         out[name] = row
     local, global_ = methods
-    out["speedup"] = out[global_]["seconds"] / max(out[local]["seconds"], 1e-9)
+    out["speedup"] = out[global_]["seconds"] / max(out[local]["seconds"], MIN_SECONDS)
     out["missing_energy"] = metrics_mod.missing_energy(converged_images[global_], converged_images[local])
     out["flip_gap"] = metrics_mod.flip(converged_images[global_], converged_images[local])
     return out

@@ -13,28 +13,57 @@ import argparse
 import json
 import math
 import os
+import signal
 import sys
 import textwrap
+import threading
+import warnings
+from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
 
-from . import plots
-from .util import check_output_dir, json_safe
+import local_shading
+from local_shading.backend import cache_dir
+from local_shading.errors import InputError
+from local_shading.params import parse_number
+
+import drjit as dr  # noqa: E402  (after local_shading chose the backend)
+import mitsuba as mi  # noqa: E402
+
+import mitsuba_scenes  # noqa: E402
+
+from . import analysis, comparison, maps, plots, report, sweep  # noqa: E402
+from . import metrics as metrics_mod  # noqa: E402
+from .images import read_image, write_exr, write_png  # noqa: E402
+from .reference import check_ref_spp  # noqa: E402
+from .render import SceneSpec, check_spp  # noqa: E402
+from .store import Store  # noqa: E402
+from .util import check_output_dir, check_output_file, json_safe  # noqa: E402
 
 EPILOG = textwrap.dedent("""\
     examples:
       lightgap doctor                              check the rendering backend
       lightgap scenes                              list the teaching scenes
-      lightgap compare cornell-box                 local vs global, table + images in reports/cornell-box/
+      lightgap compare cornell-box                 local vs global, table + images in reports/compare/cornell-box/
       lightgap compare cornell-box --res 64 --spp 4 --ref-spp 64 --json
       lightgap render cornell-box --method local:shading=flat -o flat.exr
-      lightgap diff reports/cornell-box/reference.exr flat.exr --map err.png
+      lightgap diff reports/compare/cornell-box/reference.exr flat.exr --map err.png
       lightgap converge cornell-box                error against spp and seconds for path, ptracer, local
       lightgap sweep examples/sweep-exponents.json --plot sweep.png
       lightgap report                              the HTML report, reports/index.html (what `make report` runs)
 """)
+# each command that writes files has its own folder: reports/SCENE/ belongs to `lightgap report`
+DEFAULT_OUT = {"compare": os.path.join("reports", "compare"), "converge": os.path.join("reports", "converge")}
+EXIT_USAGE, EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_TERMINATED = 2, 1, 130, 128 + signal.SIGTERM
+CONVERGE_RES = "64"
+DOCTOR_PACKAGES = ("mitsuba", "drjit", "numpy", "OpenEXR", "flip-evaluator", "colour-science", "scikit-image")
 
 
 class UsageError(Exception):
     """Bad command-line usage (exit code 2)."""
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM (kill, timeout, docker stop): unwinds like Ctrl-C, so temporary files are removed."""
 
 
 class Parser(argparse.ArgumentParser):
@@ -61,6 +90,17 @@ def _common(parser):
     parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
 
 
+def _epsilon(text) -> float:
+    """--epsilon: a positive finite number (argparse turns the error into one usage line)."""
+    try:
+        value = parse_number(text, "--epsilon")
+    except InputError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"--epsilon must be positive, got {text!r}")
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = Parser(prog="lightgap", description="How far local illumination is from global "
                     "illumination, rendered with Mitsuba 3 and measured with image metrics.",
@@ -85,7 +125,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--ref-spp", default="256", help="samples per pixel of the path-traced reference (default 256)")
     p.add_argument("--seed", default="0", help="random seed (default 0)")
     _metric_arguments(p)
-    p.add_argument("--out", metavar="DIR", help="output folder (default: reports/SCENE)")
+    p.add_argument("--out", metavar="DIR", help="output folder (default: reports/compare/SCENE)")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
 
     p = _command(sub, "report", "the main job: an HTML report of local vs global on the teaching scenes",
@@ -124,13 +164,14 @@ def build_parser() -> argparse.ArgumentParser:
     p = _command(sub, "converge", "error against spp and seconds, with log-log slopes",
                  ["lightgap converge cornell-box",
                   "lightgap converge apple --methods path,local --spps 1,4,16,64 --out /tmp/c"])
-    _scene_arguments(p, res="64")
-    p.add_argument("--methods", default="path,ptracer,local", help="methods (default: path,ptracer,local)")
+    _scene_arguments(p, res=CONVERGE_RES)
+    p.add_argument("--methods", default=None,
+                   help=f"methods (default: {analysis.CONVERGENCE_METHODS}, less those the scene cannot use)")
     p.add_argument("--spps", default="1,2,4,8,16,32", help="comma-separated spp values")
     p.add_argument("--seeds", default="3", help="independent renders per point (default 3)")
     p.add_argument("--ref-spp", default="1024", help="spp of the path-traced reference (default 1024)")
     p.add_argument("--metric", default="rmse", help="error metric (default rmse)")
-    p.add_argument("--out", metavar="DIR", help="output folder for convergence.png (default: reports/SCENE)")
+    p.add_argument("--out", metavar="DIR", help="output folder for convergence.png (default: reports/converge/SCENE)")
     p.add_argument("--json", action="store_true", help="print JSON")
 
     p = _command(sub, "sweep", "a grid of scene parameters, each point compared with the reference",
@@ -169,40 +210,29 @@ def _scene_arguments(p, res=None):
     """The arguments every command that renders a scene shares."""
     p.add_argument("scene", help="scene name (see `lightgap scenes`) or a Mitsuba XML file")
     default = res or "the scene's own"
-    p.add_argument("--res", default=res, help=f"resolution N or WxH (default: {default})")
+    p.add_argument("--res", default=None, help=f"resolution N or WxH (default: {default})")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                    help="scene parameter, repeatable (e.g. --set wall_albedo=0.8)")
     _cache_argument(p)
 
 
 def _metric_arguments(p):
-    p.add_argument("--metrics", default=",".join(_default_metrics()), help="comma-separated metrics, or 'all'")
-    p.add_argument("--epsilon", type=float, default=0.01, help="ε of relMSE and MAPE (default 0.01)")
-
-
-def _default_metrics():
-    from .metrics import DEFAULT_METRICS
-    return DEFAULT_METRICS
+    p.add_argument("--metrics", default=",".join(metrics_mod.DEFAULT_METRICS), help="comma-separated metrics, or 'all'")
+    p.add_argument("--epsilon", type=_epsilon, default=metrics_mod.RELMSE_EPSILON,
+                   help=f"ε of relMSE and MAPE (default {metrics_mod.RELMSE_EPSILON:g})")
 
 
 # -- commands ---------------------------------------------------------------------
 
 def cmd_doctor(args, console) -> int:
-    import local_shading
-    import drjit as dr
-    import mitsuba as mi
-    from importlib.metadata import version
-    from local_shading.backend import cache_dir
-
     b = local_shading.BACKEND
     info = {"variant": mi.variant(), "libllvm": b.libllvm_path, "llvm_version": b.llvm_version,
             "probe": b.probe, "degraded": b.degraded, "threads": dr.thread_count(),
             "cache": str(cache_dir())}
-    for dist in ("mitsuba", "drjit", "numpy", "OpenEXR", "flip-evaluator", "colour-science",
-                 "scikit-image"):
+    for dist in DOCTOR_PACKAGES:
         try:
             info[dist] = version(dist)
-        except Exception:
+        except PackageNotFoundError:
             info[dist] = "not installed"
     if args.json:
         print(json.dumps(info, indent=1))
@@ -212,94 +242,116 @@ def cmd_doctor(args, console) -> int:
             print(f"{key:<{width}}  {value}")
     if b.degraded:
         console.info("lightgap: doctor: degraded: running on the slow scalar backend")
-    return 1 if b.degraded else 0
+    return EXIT_FAILURE if b.degraded else 0
 
 
-def _scene_params(items) -> dict:
+def _scene_params(args, default_res=None) -> dict:
+    """--set NAME=VALUE items and --res as scene parameters; the resolution may be given once."""
     params = {}
-    for item in items:
+    for item in args.set:
         name, eq, value = item.partition("=")
-        if not eq or not name:
+        if not eq or not name.strip():
             raise UsageError(f"--set expects NAME=VALUE, got '{item}'")
         params[name.strip()] = value.strip()
+    if args.res is not None:
+        if "resolution" in params:
+            raise UsageError(f"the resolution is given twice (--res {args.res} and --set "
+                             f"resolution={params['resolution']}); give one")
+        params["resolution"] = args.res
+    elif default_res is not None:
+        params.setdefault("resolution", default_res)
     return params
 
 
-def cmd_compare(args, console) -> int:
-    from . import comparison
-    from .store import Store
-
-    scene = args.scene
-    params = _scene_params(args.set)
-    if args.res is not None:
-        params["resolution"] = args.res
-    label = os.path.splitext(os.path.basename(scene))[0]
-    out = args.out or os.path.join("reports", label)
-    import mitsuba_scenes
-    from mitsuba_scenes.registry import parse_bool
-    if scene.endswith(".xml") and parse_bool(params.get("phongify", False), "--set phongify"):
-        converted = mitsuba_scenes.phongify(scene)
-        for line in converted.converted:
-            console.info(f"phongify: {line}")
-        for line in converted.kept:
-            console.info(f"phongify: kept {line}")
-    result = comparison.run(scene, methods=args.methods, spp=args.spp, ref_spp=args.ref_spp,
-                            seed=args.seed, metrics=args.metrics, epsilon=args.epsilon,
-                            store=Store(args.cache), out_dir=out, progress=console.info, **params)
-    if args.json:
-        print(json.dumps(json_safe(result.as_dict()), indent=1))
-    else:
-        print(format_table(result))
-        console.info(f"wrote {len(result.files)} files to {out}/")
-    return 0
+def _label(scene: str) -> str:
+    """The folder name of a scene: its name, or an XML file's stem."""
+    return Path(scene).stem if scene.endswith(".xml") else scene
 
 
-def format_table(result) -> str:
-    """The comparison as an aligned text table, with relMSE's ε stated."""
-    from .metrics import METRICS
-    rows = result.rows
-    metric_names = [k for k in rows[0] if k in METRICS]
-    header = ["method", "side", "spp", "seconds"] + [
-        f"relmse(ε={result.epsilon:g})" if m == "relmse" else m for m in metric_names]
-    body = [[r["method"], r["side"], str(r["spp"]), f"{r['seconds']:.3f}"]
-            + [_number(r[m]) for m in metric_names] for r in rows]
-    widths = [max(len(h), *(len(b[i]) for b in body)) for i, h in enumerate(header)]
+def _positive_int(text, option: str) -> int:
+    try:
+        value = parse_number(text, option, "int")
+    except InputError:
+        value = 0
+    if value < 1:
+        raise UsageError(f"{option} must be a positive whole number, got '{text}'")
+    return value
+
+
+def _cell(value) -> str:
+    """A table cell: numbers to four significant digits, RGB triples as r,g,b."""
+    if isinstance(value, bool):
+        return str(value).lower()
+    if isinstance(value, float):
+        if math.isinf(value):
+            return "inf" if value > 0 else "-inf"
+        return f"{value:.4g}"
+    if isinstance(value, (list, tuple)):
+        return ",".join(f"{x:g}" for x in value)
+    return str(value)
+
+
+def format_table(columns: list, rows: list) -> str:
+    """An aligned text table: a header line and one line per row (each a list of cells)."""
+    cells = [[_cell(v) for v in row] for row in rows]
+    widths = [max(len(str(c)), *(len(row[i]) for row in cells)) for i, c in enumerate(columns)]
+    lines = ["  ".join(str(c).ljust(w) for c, w in zip(columns, widths))]
+    lines += ["  ".join(x.ljust(w) for x, w in zip(row, widths)) for row in cells]
+    return "\n".join(line.rstrip() for line in lines)
+
+
+def comparison_table(result) -> str:
+    """The comparison as an aligned text table, with relMSE's ε stated and notes below."""
+    names = list(result.rows[0].values)
+    columns = ["method", "side", "spp", "seconds"] + [
+        f"relmse(ε={result.epsilon:g})" if m == "relmse" else m for m in names]
+    body = [[r.method, r.side, r.spp, f"{r.seconds:.3f}"]
+            + ["undefined" if m in r.undefined else r.values[m] for m in names] for r in result.rows]
     noise = result.reference_noise
     lines = [f"scene {result.scene.label}; reference: path, {result.reference.spp} spp "
-             f"(its own noise: mse {noise['mse']:.3g}, relmse {noise['relmse']:.3g})"]
-    lines.append("  ".join(h.ljust(w) for h, w in zip(header, widths)))
-    lines += ["  ".join(c.ljust(w) for c, w in zip(b, widths)) for b in body]
-    for r in rows:
-        if r.get("within_reference_noise"):
-            lines.append(f"note: {r['method']} differs from the reference by less than the reference's own noise")
+             f"(its own noise: mse {noise['mse']:.3g}, relmse {noise['relmse']:.3g})",
+             format_table(columns, body)]
+    for r in result.rows:
+        if r.within_reference_noise:
+            lines.append(f"note: {r.method} differs from the reference by less than the reference's own noise")
+        for metric, why in r.undefined.items():
+            lines.append(f"note: {metric} is undefined for {r.method}: {why}")
     if result.ambient_fit:
         fit = result.ambient_fit
-        rest = ", ".join(f"{m} {_number(fit[m])}" for m in metric_names if m in fit)
+        rest = ", ".join(f"{m} {_cell(fit[m])}" for m in names if m in fit and m not in fit.get("undefined", {}))
         lines.append(f"best ambient for local: I_a = {fit['ambient']:.4g} (least squares); then {rest}")
     return "\n".join(lines)
 
 
-def _number(value) -> str:
-    if isinstance(value, float):
-        if math.isinf(value):
-            return "inf"
-        return f"{value:.4g}"
-    return str(value)
+def cmd_compare(args, console) -> int:
+    out = args.out or os.path.join(DEFAULT_OUT["compare"], _label(args.scene))
+    result = comparison.run(args.scene, methods=args.methods, spp=args.spp, ref_spp=args.ref_spp,
+                            seed=args.seed, metrics=args.metrics, epsilon=args.epsilon,
+                            store=Store(args.cache), out_dir=out, progress=console.info,
+                            **_scene_params(args))
+    for note in result.notes:
+        console.info(note)
+    if args.json:
+        print(json.dumps(json_safe(result.as_dict()), indent=1))
+    else:
+        print(comparison_table(result))
+        console.info(f"wrote {len(result.files)} files to {out}/")
+    return 0
 
 
 def cmd_report(args, console) -> int:
-    from . import report
-    from .render import check_spp
-    from .store import Store
-    scenes = [n.strip() for n in args.scenes.split(",") if n.strip()] if args.scenes else report.DEFAULT_SCENES
+    scenes = report.DEFAULT_SCENES
+    if args.scenes is not None:
+        scenes = [n.strip() for n in args.scenes.split(",") if n.strip()]
+        if not scenes:
+            raise UsageError(f"--scenes names no scene, got '{args.scenes}' (see 'lightgap scenes')")
     path = report.write(scenes, args.out, resolution=args.res, spp=check_spp(args.spp),
-                        ref_spp=check_spp(args.ref_spp), store=Store(args.cache), progress=console.info)
+                        ref_spp=check_ref_spp(args.ref_spp), store=Store(args.cache), progress=console.info)
     print(path)
     return 0
 
 
 def cmd_scenes(args, console) -> int:
-    import mitsuba_scenes
     if args.name is None:
         entries = [mitsuba_scenes.describe(n) for n in mitsuba_scenes.names()]
         if args.json:
@@ -322,7 +374,6 @@ def cmd_scenes(args, console) -> int:
 
 
 def cmd_cache(args, console) -> int:
-    from .store import Store
     store = Store(args.cache)
     if args.action == "info":
         info = store.info()
@@ -333,145 +384,126 @@ def cmd_cache(args, console) -> int:
 
 
 def cmd_render(args, console) -> int:
-    from pathlib import Path
-    from .images import write_exr, write_png
-    from .store import Store
-    output = Path(args.output)
-    if output.suffix.lower() != ".exr":
-        raise UsageError(f"-o must name an .exr file, got '{output}'")
-    check_output_dir(output.parent if str(output.parent) else ".")
-    params = _scene_params(args.set)
-    if args.res is not None:
-        params["resolution"] = args.res
-    result = Store(args.cache).render(args.scene, args.method, args.spp, args.seed, **params)
+    output = check_output_file(args.output, "-o", (".exr",))
+    preview = check_output_file(output.with_suffix(".png"), "the PNG preview")
+    result = Store(args.cache).render(args.scene, args.method, args.spp, args.seed, **_scene_params(args))
     write_exr(output, result.image)
-    write_png(output.with_suffix(".png"), result.image)
-    console.info(f"wrote {output} and {output.with_suffix('.png')} "
+    write_png(preview, result.image)
+    console.info(f"wrote {output} and {preview} "
                  f"({result.resolution[0]}x{result.resolution[1]}, {result.spp} spp, {result.seconds:.2f} s)")
     return 0
 
 
 def cmd_diff(args, console) -> int:
-    from pathlib import Path
-    from . import maps, metrics
-    from .images import read_image
-    reference, test = read_image(args.reference), read_image(args.test)
-    values = metrics.compute(reference, test, args.metrics, epsilon=args.epsilon)
     if args.map:
-        target = Path(args.map)
-        written = maps.write_maps(target.parent, reference, test, target.stem, args.epsilon)
-        signed = target.parent / f"{target.stem}.signed.png"
-        if target.suffix.lower() == ".png" and signed != target:
-            os.replace(signed, target)
-        console.info(f"wrote {len(written)} map files beside {target}")
+        maps.check_diff_maps(args.map)
+    reference, test = read_image(args.reference), read_image(args.test)
+    values, undefined, _ = comparison.measure_metrics(reference, test, args.metrics, args.epsilon)
+    if args.map:
+        written = maps.write_diff_maps(args.map, reference, test, args.epsilon)
+        console.info(f"wrote {len(written)} map files beside {args.map}")
     if args.json:
         print(json.dumps(json_safe({"reference": args.reference, "test": args.test,
-                                    "relmse_epsilon": args.epsilon, **values}), indent=1))
-    else:
-        for name, value in values.items():
-            label = f"relmse(ε={args.epsilon:g})" if name == "relmse" else name
-            print(f"{label:<16} {_number(value)}")
+                                    "relmse_epsilon": args.epsilon, **values,
+                                    **({"undefined": undefined} if undefined else {})}), indent=1))
+        return 0
+    for name, value in values.items():
+        label = f"relmse(ε={args.epsilon:g})" if name == "relmse" else name
+        shown = f"undefined: {undefined[name]}" if name in undefined else _cell(value)
+        print(f"{label:<16} {shown}")
     return 0
 
 
 def cmd_converge(args, console) -> int:
-    from . import analysis, comparison, metrics, report
-    from .methods import parse_list
-    from .render import SceneSpec, check_spp
-    from .store import Store
-    params = _scene_params(args.set)
-    params["resolution"] = args.res
-    spec = SceneSpec.of(args.scene, **params)
-    methods = parse_list(args.methods)
-    try:
-        spps = [check_spp(v.strip()) for v in args.spps.split(",") if v.strip()]
-        seeds = range(int(args.seeds))
-    except ValueError:
-        raise UsageError(f"--seeds must be a whole number, got '{args.seeds}'") from None
-    if len(spps) < 2 or len(seeds) < 1:
-        raise UsageError("--spps needs at least two values and --seeds at least 1")
-    metrics.parse_names([args.metric])
-    out = check_output_dir(args.out or os.path.join("reports", spec.label))
-    store = Store(args.cache)
-    console.info(f"reference: path at {args.ref_spp} spp")
-    reference = comparison.reference(store, spec, check_spp(args.ref_spp), 0)[0].image
-    results = []
-    for method in methods:
-        console.info(f"{method.label}: {len(spps)} spp values x {len(seeds)} seeds")
-        results.append(analysis.convergence(spec, method, reference, spps, seeds, args.metric))
-    figure = plots.convergence_png(out / "convergence.png", results, f"{spec.label}: convergence")
+    params = _scene_params(args, default_res=CONVERGE_RES)
+    out = check_output_dir(args.out or os.path.join(DEFAULT_OUT["converge"], _label(args.scene)))
+    spps = [v for v in args.spps.split(",") if v.strip()]
+    results = analysis.convergence_study(SceneSpec.of(args.scene, **params), args.methods, spps,
+                                         args.seeds, args.ref_spp, args.metric, Store(args.cache),
+                                         plot=out / "convergence.png", progress=console.info)
     if args.json:
         print(json.dumps(json_safe(results), indent=1))
-    else:
-        for r in results:
-            print(f"{r['method']:<24} slope vs spp {r['slope_spp']:+.3f}   vs seconds {r['slope_seconds']:+.3f}   "
-                  f"{args.metric} at {spps[-1]} spp {r['rows'][-1]['error']:.4g}")
-        console.info(f"wrote {figure}")
+        return 0
+    for r in results:
+        last = r["rows"][-1]
+        print(f"{r['method']:<24} slope vs spp {r['slope_spp']:+.3f}   vs seconds {r['slope_seconds']:+.3f}   "
+              f"{r['metric']} at {last['spp']} spp {last['error']:.4g}")
+    console.info(f"wrote {out / 'convergence.png'}")
     return 0
 
 
 def cmd_sweep(args, console) -> int:
-    from . import sweep
     plan = sweep.load(args.file)
-    if not str(args.workers).isdigit() or int(args.workers) < 1:
-        raise UsageError(f"--workers must be a positive whole number, got '{args.workers}'")
+    workers = _positive_int(args.workers, "--workers")
     if args.out and not str(args.out).lower().endswith((".csv", ".json")):
         raise UsageError(f"--out must name a .csv or .json file, got '{args.out}'")
-    if args.plot and not str(args.plot).lower().endswith(".png"):
-        raise UsageError(f"--plot must name a .png file, got '{args.plot}'")
+    if args.plot:
+        check_output_file(args.plot, "--plot", (".png",))
     sweep.check_keys(plan)
     console.info(f"sweep: {len(plan.points())} grid points x {len(plan.methods)} methods on {args.executor}")
-    rows = sweep.run(plan, args.executor, int(args.workers), args.scheduler, progress=not args.quiet)
+    rows = sweep.run(plan, args.executor, workers, args.scheduler, progress=not args.quiet)
     if args.out:
         console.info(f"wrote {sweep.write_table(rows, args.out)}")
     if args.plot:
         figure = plots.sweep_png(args.plot, rows, list(plan.grid), list(plan.metrics),
-                                  f"{plan.scene}: sweep against the path-traced reference")
+                                 f"{plan.scene}: sweep against the path-traced reference")
         console.info(f"wrote {figure}")
     if args.json:
         print(json.dumps(json_safe(rows), indent=1))
     else:
         columns = list(rows[0])
-        cells = [[_number(r[c]) if not isinstance(r[c], list) else ",".join(f"{x:g}" for x in r[c])
-                  for c in columns] for r in rows]
-        widths = [max(len(c), *(len(row[i]) for row in cells)) for i, c in enumerate(columns)]
-        print("  ".join(c.ljust(w) for c, w in zip(columns, widths)))
-        for row in cells:
-            print("  ".join(x.ljust(w) for x, w in zip(row, widths)))
+        print(format_table(columns, [[r[c] for c in columns] for r in rows]))
     return 0
 
 
-COMMANDS = {"converge": cmd_converge, "sweep": cmd_sweep, "doctor": cmd_doctor, "compare": cmd_compare, "report": cmd_report,
-            "scenes": cmd_scenes, "render": cmd_render, "diff": cmd_diff, "cache": cmd_cache}
+COMMANDS = {"converge": cmd_converge, "sweep": cmd_sweep, "doctor": cmd_doctor, "compare": cmd_compare,
+            "report": cmd_report, "scenes": cmd_scenes, "render": cmd_render, "diff": cmd_diff,
+            "cache": cmd_cache}
+
+
+def _terminate(signum, frame):
+    raise Terminated()
+
+
+def _run(argv, console_hook) -> int:
+    args = build_parser().parse_args(argv)
+    if args.command is None:
+        raise UsageError("no command given; one of " + ", ".join(COMMANDS) + " (see 'lightgap --help')")
+    console = Console(args.quiet, args.verbose)
+    console_hook(console)
+    return COMMANDS[args.command](args, console)
 
 
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     debug = "--debug" in argv
+    in_main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _terminate) if in_main_thread else None
     try:
-        args = build_parser().parse_args(argv)
-        if args.command is None:
-            raise UsageError("no command given; one of " + ", ".join(COMMANDS) + " (see 'lightgap --help')")
-        console = Console(args.quiet, args.verbose)
-        import warnings
-        warnings.showwarning = lambda message, *a, **k: console.info(f"lightgap: warning: {message}")
-        return COMMANDS[args.command](args, console)
-    except UsageError as exc:
+        with warnings.catch_warnings():
+            def show_warnings_on(console):
+                warnings.showwarning = lambda message, *a, **k: console.info(f"lightgap: warning: {message}")
+            return _run(argv, show_warnings_on)
+    except (UsageError, InputError) as exc:
+        if debug and isinstance(exc, InputError):
+            raise
         print(f"lightgap: error: {exc}", file=sys.stderr)
-        return 2
+        return EXIT_USAGE
+    except Terminated:
+        print("lightgap: terminated", file=sys.stderr)
+        return EXIT_TERMINATED
     except KeyboardInterrupt:
         print("lightgap: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
     except Exception as exc:
-        from local_shading.errors import InputError
         if debug:
             raise
-        if isinstance(exc, InputError):
-            print(f"lightgap: error: {exc}", file=sys.stderr)
-            return 2
         print(f"lightgap: error: {type(exc).__name__}: {exc} (rerun with --debug for the traceback)",
               file=sys.stderr)
-        return 1
+        return EXIT_FAILURE
+    finally:
+        if in_main_thread:
+            signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":

@@ -1,41 +1,75 @@
 """One scene, several methods, one reference: renders, metric rows, maps and files.
 
-``run(scene, methods, ...)`` renders the reference — Mitsuba's ``path`` at ``ref_spp``,
-as the mean of two independent halves so that its own noise is known — through the
-store (rendered once, reused), renders each method, and computes every metric of each
-against the reference, with a ± (half the spread against the two halves; not for FLIP,
-whose cost it would triple) and a flag
-when the difference is within the reference's own noise. With ``out_dir`` it writes
-there: ``reference.exr/.png``, per method ``SLUG.exr/.png`` and error maps
-(``SLUG.signed/.abs/.rel/.flip.png`` + EXR), ``indirect.exr/.png`` (reference − the
-first local method: the light local illumination misses) and ``metrics.json``.
-When a ``local`` method is compared, the ambient radiance that best fakes the missing
-light is fitted (:func:`compare.analysis.fit_ambient`) and reported with the error left.
+:func:`run` is four steps, each a function of its own:
+
+1. :func:`plan`: validate scene, methods, sample counts, metrics and ε, and refuse what
+   cannot be rendered (:func:`compare.methods.check_scene`), before any progress line;
+2. :func:`reference`: **the reference** — Mitsuba's ``path`` at ``ref_spp`` as the mean of
+   two independent halves, so that its own noise is known (sweeps use the same
+   definition, :func:`render_reference`);
+3. :func:`measure`: each method rendered and measured against it, one :class:`Row` per
+   method with each metric's ± (half the spread against the two halves; not for FLIP,
+   whose cost it would triple), a flag when the difference is within the reference's own
+   noise, and the metrics undefined for the pair with the reason (FLIP of a black
+   reference); when a ``local`` method is compared, :func:`fit_local_ambient` fits the
+   ambient radiance that best fakes the missing light (:func:`compare.analysis.fit_ambient`);
+4. :func:`write_files`: with ``out_dir``, ``reference.exr/.png``, per method
+   ``SLUG.exr/.png`` and error maps (``SLUG.signed/.abs/.rel/.flip.png`` + EXR),
+   ``indirect.exr/.png`` (reference − the first local method: the light local
+   illumination misses) and ``metrics.json``.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import os
-from pathlib import Path
 
 import numpy as np
 
+import mitsuba_scenes
 from local_shading.errors import InputError
+from local_shading.params import parse_bool, parse_number
 
 from . import analysis, atomic, maps
 from . import metrics as metrics_mod
 from . import methods as methods_mod
 from .images import write_exr, write_png
 from .render import Render, SceneSpec, check_film, check_seed, check_spp, load_scene
+from .reference import REFERENCE_METHOD, Reference, check_ref_spp, reference
 from .store import Store
 from .util import check_output_dir, json_safe
 
-REFERENCE_METHOD = "path"
-REFERENCE_SEED_OFFSET = 1_000_003   # the reference never shares random numbers with a test render
 # FLIP's ± would triple the cost of the most expensive metric; it is left out
 NO_PLUS_MINUS = ("flip", "flip_ldr")
+# a method's MSE within this many times the reference's own MSE is "within the reference's noise"
+NOISE_FACTOR = 3.0
+
+
+# -- rows ---------------------------------------------------------------------------------
+
+@dataclasses.dataclass
+class Row:
+    """One method measured against the reference."""
+    method: str                       # the method's label
+    side: str                         # "local" or "global"
+    spp: int
+    seconds: float
+    values: dict                      # metric -> value (NaN where undefined)
+    uncertainty: dict                 # metric -> ± (half the spread against the two halves)
+    undefined: dict                   # metric -> why it has no value for this pair
+    within_reference_noise: bool | None = None   # None without MSE among the metrics
+
+    def as_dict(self) -> dict:
+        """Flat and readable: the metrics beside method, side, spp and seconds."""
+        out = {"method": self.method, "side": self.side, "spp": self.spp, "seconds": self.seconds,
+               **self.values, "uncertainty": self.uncertainty}
+        if self.within_reference_noise is not None:
+            out["within_reference_noise"] = self.within_reference_noise
+        if self.undefined:
+            out["undefined"] = self.undefined
+        return out
 
 
 @dataclasses.dataclass
@@ -43,28 +77,136 @@ class Comparison:
     scene: SceneSpec
     reference: Render
     renders: dict          # method label -> Render
-    rows: list             # one dict per method: method, side, spp, seconds, metrics, "±", ...
+    rows: list             # one Row per method
     epsilon: float
     reference_noise: dict
     ambient_fit: dict | None
     files: list
+    notes: list = dataclasses.field(default_factory=list)   # what was done to the scene (phongify)
 
     def as_dict(self) -> dict:
         return {"scene": self.scene.as_dict(),
                 "reference": {"method": REFERENCE_METHOD, "spp": self.reference.spp,
                               "seconds": self.reference.seconds, "noise": self.reference_noise},
-                "relmse_epsilon": self.epsilon, "rows": self.rows, "ambient_fit": self.ambient_fit,
+                "relmse_epsilon": self.epsilon, "rows": [r.as_dict() for r in self.rows],
+                "ambient_fit": self.ambient_fit, "notes": self.notes,
                 "provenance": self.reference.provenance, "files": [os.path.basename(f) for f in self.files]}
 
 
-def reference(store: Store, spec: SceneSpec, ref_spp: int, seed: int):
-    """The reference as the mean of two independent half-spp path renders: (Render, half_a, half_b)."""
-    half = max(1, ref_spp // 2)
-    a = store.render(spec, REFERENCE_METHOD, half, seed + REFERENCE_SEED_OFFSET)
-    b = store.render(spec, REFERENCE_METHOD, half, seed + 2 * REFERENCE_SEED_OFFSET)
-    image = ((a.image.astype(np.float64) + b.image) / 2.0).astype(np.float32)
-    provenance = {**a.provenance, "spp": 2 * half, "seeds": [a.seed, b.seed]}
-    return Render(image, {}, a.seconds + b.seconds, 2 * half, a.seed, provenance), a.image, b.image
+# -- the steps ----------------------------------------------------------------------------
+
+@dataclasses.dataclass(frozen=True)
+class Plan:
+    """A validated comparison: what to render and measure."""
+    spec: SceneSpec
+    methods: tuple
+    metrics: tuple
+    spp: int
+    ref_spp: int
+    seed: int
+    epsilon: float
+
+
+def plan(scene, methods, spp, ref_spp, seed, metrics, epsilon, scene_params: dict) -> Plan:
+    """Validate everything and refuse what cannot be rendered, before any render starts."""
+    spec = SceneSpec.of(scene, **scene_params)
+    methods = tuple(methods_mod.parse_list(methods))
+    names = tuple(metrics_mod.parse_names(metrics))
+    spp, ref_spp, seed = check_spp(spp), check_ref_spp(ref_spp), check_seed(seed)
+    epsilon = parse_number(epsilon, "relMSE epsilon")
+    if epsilon <= 0:
+        raise InputError(f"relMSE epsilon must be positive, got {epsilon:g}")
+    mi_scene = load_scene(spec)
+    check_film(mi_scene, spec, max(spp, ref_spp // 2))
+    for method in (methods_mod.parse(REFERENCE_METHOD),) + methods:
+        methods_mod.check_scene(method, mi_scene, spec.label)
+    return Plan(spec, methods, names, spp, ref_spp, seed, epsilon)
+
+
+def scene_notes(spec: SceneSpec) -> list[str]:
+    """What lightgap changed in the scene before rendering it: a user's XML made phong."""
+    params = dict(spec.params)
+    if not spec.xml or not parse_bool(params.get("phongify", False), "phongify"):
+        return []
+    converted = mitsuba_scenes.phongify(spec.xml)
+    return [f"phongify: {line}" for line in converted.converted] + \
+           [f"phongify: kept {line}" for line in converted.kept]
+
+
+def measure_metrics(reference: np.ndarray, test: np.ndarray, names, epsilon: float):
+    """The named metrics of one image pair: (values, undefined, FLIP map or None).
+
+    A metric the pair has no value for (FLIP or missing energy of a black reference) is NaN
+    with the reason in ``undefined``; the other metrics are still reported. Bad images
+    (sizes that differ, NaN pixels) are refused as a whole, before any metric."""
+    reference, test, _ = metrics_mod.check_pair(reference, test)
+    values, undefined, drawn = {}, {}, {}
+    for name in metrics_mod.parse_names(names):
+        try:
+            values.update(metrics_mod.compute(reference, test, [name], epsilon=epsilon, flip_map_out=drawn))
+        except InputError as exc:
+            values[name], undefined[name] = math.nan, str(exc)
+    return values, undefined, drawn.get("flip")
+
+
+def measure_pair(reference: Reference, test: np.ndarray, names, epsilon: float):
+    """Every metric of ``test`` against the reference: (values, ±, undefined, FLIP map or None)."""
+    values, undefined, flip_map = measure_metrics(reference.image, test, names, epsilon)
+    with_spread = [n for n in names if n not in NO_PLUS_MINUS and n not in undefined]
+    spread = analysis.plus_minus(test, reference.half_a, reference.half_b, with_spread, epsilon)
+    return values, spread, undefined, flip_map
+
+
+def measure(p: Plan, store: Store, ref: Reference, noise: dict, say) -> tuple[dict, list, dict]:
+    """Render each method and measure it: ({label: Render}, [Row], {label: FLIP map or None})."""
+    renders, rows, flip_maps = {}, [], {}
+    for method in p.methods:
+        say(f"{method.label} at {p.spp} spp")
+        result = store.render(p.spec, method, p.spp, p.seed)
+        renders[method.label] = result
+        values, spread, undefined, flip_maps[method.label] = measure_pair(ref, result.image, p.metrics,
+                                                                          p.epsilon)
+        within = None
+        if "mse" in values and "mse" not in undefined:
+            within = bool(values["mse"] <= NOISE_FACTOR * noise["mse"])
+        rows.append(Row(method.label, method.side, result.spp, result.seconds, values, spread, undefined,
+                        within))
+    return renders, rows, flip_maps
+
+
+def fit_local_ambient(p: Plan, store: Store, ref: Reference) -> tuple[dict, Render] | None:
+    """The best ambient I_a for the first ``local`` method, from its ambient AOV:
+    ({"method", "ambient", metric: value...}, the local render with that ambient), or None."""
+    base = next((m for m in p.methods if m.name == "local"), None)
+    if base is None:
+        return None
+    options = {k: v for k, v in base.options if k not in ("ambient", "aovs")}
+    aov_method = methods_mod.parse({"name": "local", **options, "aovs": "ambient"})
+    with_aov = store.render(p.spec, aov_method, p.spp, p.seed)
+    aov = np.stack([with_aov.aovs[f"ambient.{c}"] for c in "RGB"], axis=2)
+    fit = analysis.fit_ambient(ref.image, with_aov.image, aov)
+    values, _, undefined, _ = measure_pair(ref, fit["image"], p.metrics, p.epsilon)
+    summary = {"method": aov_method.label, "ambient": fit["ambient"], **values}
+    if undefined:
+        summary["undefined"] = undefined
+    return summary, Render(fit["image"], {}, with_aov.seconds, p.spp, p.seed, with_aov.provenance)
+
+
+def write_files(out, p: Plan, ref: Reference, renders: dict, flip_maps: dict, fitted: Render | None,
+                write_error_maps: bool) -> list:
+    """Images, error maps and the indirect-light image of a comparison, written into ``out``."""
+    files = [write_exr(out / "reference.exr", ref.image), write_png(out / "reference.png", ref.image)]
+    for method in p.methods:
+        image = renders[method.label].image
+        files += [write_exr(out / f"{method.slug}.exr", image), write_png(out / f"{method.slug}.png", image)]
+        if write_error_maps:
+            files += maps.write_maps(out, ref.image, image, method.slug, p.epsilon, flip=flip_maps[method.label])
+    local_methods = [m for m in p.methods if m.side == "local"]
+    if local_methods:
+        files += maps.write_indirect(out, ref.image, renders[local_methods[0].label].image)
+    if fitted is not None:
+        files.append(write_png(out / "local_fitted_ambient.png", fitted.image))
+    return [str(f) for f in files]
 
 
 def run(scene, methods=("local", "path"), spp: int = 16, ref_spp: int = 256, seed: int = 0,
@@ -74,68 +216,27 @@ def run(scene, methods=("local", "path"), spp: int = 16, ref_spp: int = 256, see
     """Compare ``methods`` against the path-traced reference on ``scene``; see the module doc."""
     if resolution is not None:
         scene_params["resolution"] = resolution
-    spec = SceneSpec.of(scene, **scene_params)
-    methods = methods_mod.parse_list(methods)
-    if not methods:
-        raise InputError("no method to compare")
-    names = metrics_mod.parse_names(metrics)
-    spp, ref_spp, seed = check_spp(spp), check_spp(ref_spp), check_seed(seed)
-    if not epsilon > 0:
-        raise InputError(f"relMSE epsilon must be positive, got {epsilon}")
+    p = plan(scene, methods, spp, ref_spp, seed, metrics, epsilon, scene_params)
     out = check_output_dir(out_dir) if out_dir is not None else None
     store = store or Store()
     say = progress or (lambda message: None)
+    notes = scene_notes(p.spec)
 
-    # a bad scene or sample count fails before any progress is printed
-    check_film(load_scene(spec), spec, max(spp, ref_spp // 2))
-    say(f"reference: {REFERENCE_METHOD} at {ref_spp} spp (two halves)")
-    ref, half_a, half_b = reference(store, spec, ref_spp, seed)
-    noise = analysis.reference_noise(half_a, half_b)
-    renders, rows, flip_maps = {}, [], {}
-    for method in methods:
-        say(f"{method.label} at {spp} spp")
-        result = store.render(spec, method, spp, seed)
-        renders[method.label] = result
-        drawn = {}
-        values = metrics_mod.compute(ref.image, result.image, names, epsilon=epsilon, flip_map_out=drawn)
-        flip_maps[method.label] = drawn.get("flip")
-        row = {"method": method.label, "side": method.side, "spp": result.spp,
-               "seconds": result.seconds, **values,
-               "±": analysis.plus_minus(result.image, half_a, half_b, [n for n in names if n not in NO_PLUS_MINUS],
-                                        epsilon)}
-        if "mse" in values:
-            row["within_reference_noise"] = bool(values["mse"] <= 3.0 * noise["mse"])
-        rows.append(row)
-
-    local_methods = [m for m in methods if m.side == "local"]
-    ambient = None
-    if fit_ambient and any(m.name == "local" for m in methods):
+    say(f"reference: {REFERENCE_METHOD} at {p.ref_spp} spp (two halves)")
+    ref = reference(store, p.spec, p.ref_spp, p.seed)
+    noise = analysis.reference_noise(ref.half_a, ref.half_b)
+    renders, rows, flip_maps = measure(p, store, ref, noise, say)
+    ambient, fitted = None, None
+    if fit_ambient and any(m.name == "local" for m in p.methods):
         say("ambient fit: local with the ambient AOV")
-        base = next(m for m in methods if m.name == "local")
-        options = {k: v for k, v in base.options if k != "ambient"}
-        aov_method = methods_mod.parse({"name": "local", **options, "aovs": "ambient"})
-        with_aov = store.render(spec, aov_method, spp, seed)
-        aov = np.stack([with_aov.aovs[f"ambient.{c}"] for c in "RGB"], axis=2)
-        fit = analysis.fit_ambient(ref.image, with_aov.image, aov)
-        ambient = {"method": aov_method.label, "ambient": fit["ambient"],
-                   **metrics_mod.compute(ref.image, fit["image"], names, epsilon=epsilon)}
-        renders["local+fitted ambient"] = Render(fit["image"], {}, with_aov.seconds, spp, seed,
-                                                 with_aov.provenance)
+        ambient, fitted = fit_local_ambient(p, store, ref)
+        renders["local+fitted ambient"] = fitted
 
     files = []
     if out is not None:
         say(f"writing images and maps to {out}/")
-        files += [write_exr(out / "reference.exr", ref.image), write_png(out / "reference.png", ref.image)]
-        for method in methods:
-            image = renders[method.label].image
-            files += [write_exr(out / f"{method.slug}.exr", image), write_png(out / f"{method.slug}.png", image)]
-            if write_error_maps:
-                files += maps.write_maps(out, ref.image, image, method.slug, epsilon, flip=flip_maps[method.label])
-        if local_methods:
-            files += maps.write_indirect(out, ref.image, renders[local_methods[0].label].image)
-        if ambient is not None:
-            files += [write_png(out / "local_fitted_ambient.png", renders["local+fitted ambient"].image)]
-    comparison = Comparison(spec, ref, renders, rows, epsilon, noise, ambient, [str(f) for f in files])
+        files = write_files(out, p, ref, renders, flip_maps, fitted, write_error_maps)
+    comparison = Comparison(p.spec, ref.render, renders, rows, p.epsilon, noise, ambient, files, notes)
     if out is not None:
         path = out / "metrics.json"
         with atomic.open_text(path) as f:

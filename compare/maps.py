@@ -24,6 +24,7 @@ from local_shading.errors import InputError
 from . import metrics as metrics_mod
 from .images import as_image, write_exr, write_png
 from .plots import map_png, signed_png
+from .util import check_output_file
 
 
 def signed_error(reference, test) -> np.ndarray:
@@ -55,33 +56,74 @@ def indirect_light(global_image, direct_image) -> np.ndarray:
     return np.ascontiguousarray(np.maximum(g - d, 0.0), dtype=np.float32)
 
 
-def write_maps(out_dir, reference, test, stem: str, epsilon: float = metrics_mod.RELMSE_EPSILON,
-               flip=None) -> list[Path]:
-    """Signed, absolute, relative and FLIP maps of one pair, each as EXR (values) and PNG (picture).
-
-    ``flip``: the FLIP map if the caller already has it (FLIP is the costly one)."""
-    out = Path(out_dir)
-    files = []
-    signed = signed_error(reference, test)
-    files += [write_exr(out / f"{stem}.signed.exr", np.repeat(signed[:, :, None], 3, axis=2), allow_negative=True),
-              signed_png(out / f"{stem}.signed.png", signed, f"{stem}: signed error (blue: too dark)")]
-    for name, values, label, cmap in (
-            ("abs", absolute_error(reference, test), "|t − r| (radiance)", "viridis"),
-            ("rel", relative_error(reference, test, epsilon), f"|t − r| / (r + {epsilon:g})", "viridis"),
-            ("flip", flip if flip is not None else _safe_flip(reference, test), "FLIP error", "magma")):
-        if values is None:
-            continue
-        vmax = 1.0 if name == "flip" else float(np.percentile(values, 99.5)) or 1e-6
-        files += [write_exr(out / f"{stem}.{name}.exr", np.repeat(values[:, :, None], 3, axis=2)),
-                  map_png(out / f"{stem}.{name}.png", values, f"{stem}: {label}", label, cmap, 0.0, vmax)]
-    return files
-
-
 def _safe_flip(reference, test):
     try:
         return flip_map(reference, test)
     except InputError:
         return None        # a black reference has no FLIP map; the metric table says why
+
+
+MAP_KINDS = ("signed", "abs", "rel", "flip")
+LABELS = {"signed": "Y(test) − Y(reference)", "abs": "|t − r| (radiance)", "flip": "FLIP error"}
+COLOUR_MAPS = {"abs": "viridis", "rel": "viridis", "flip": "magma"}
+TOP_PERCENTILE = 99.5      # the colour range of abs and rel: robust to a few emitter-edge pixels
+
+
+def error_maps(reference, test, epsilon: float = metrics_mod.RELMSE_EPSILON, flip=None) -> dict:
+    """{kind: HxW map} of one pair for each of :data:`MAP_KINDS`; FLIP is left out when
+    the pair has none (a black reference). ``flip``: the FLIP map if the caller has it."""
+    if flip is None:
+        flip = _safe_flip(reference, test)
+    out = {"signed": signed_error(reference, test), "abs": absolute_error(reference, test),
+           "rel": relative_error(reference, test, epsilon), "flip": flip}
+    return {kind: values for kind, values in out.items() if values is not None}
+
+
+def map_paths(out_dir, stem: str, kinds=MAP_KINDS, signed_path=None) -> dict:
+    """{kind: (EXR path, PNG path)}: ``STEM.KIND.exr/.png`` in ``out_dir``; the signed PNG
+    at ``signed_path`` instead when given (``lightgap diff --map err.png``)."""
+    out = Path(out_dir)
+    paths = {kind: (out / f"{stem}.{kind}.exr", out / f"{stem}.{kind}.png") for kind in kinds}
+    if signed_path is not None and "signed" in paths:
+        paths["signed"] = (paths["signed"][0], Path(signed_path))
+    return paths
+
+
+def write_maps(out_dir, reference, test, stem: str, epsilon: float = metrics_mod.RELMSE_EPSILON,
+               flip=None, signed_path=None) -> list[Path]:
+    """Signed, absolute, relative and FLIP maps of one pair, each as EXR (values) and PNG (picture).
+
+    ``flip``: the FLIP map if the caller already has it (FLIP is the costly one);
+    ``signed_path``: where the signed PNG goes, if not beside the others."""
+    values = error_maps(reference, test, epsilon, flip)
+    files = []
+    for kind, (exr, png) in map_paths(out_dir, stem, list(values), signed_path).items():
+        channels = np.repeat(values[kind][:, :, None], 3, axis=2)
+        if kind == "signed":
+            files += [write_exr(exr, channels, allow_negative=True),
+                      signed_png(png, values[kind], f"{stem}: signed error (blue: too dark)")]
+            continue
+        label = LABELS.get(kind, f"|t − r| / (r + {epsilon:g})")
+        vmax = 1.0 if kind == "flip" else float(np.percentile(values[kind], TOP_PERCENTILE)) or 1e-6
+        files += [write_exr(exr, channels),
+                  map_png(png, values[kind], f"{stem}: {label}", label, COLOUR_MAPS[kind], 0.0, vmax)]
+    return files
+
+
+def check_diff_maps(target) -> Path:
+    """Prove every file of ``lightgap diff --map TARGET.png`` writable, before any is written."""
+    target = check_output_file(target, "--map", (".png",))
+    for exr, png in map_paths(target.parent, target.stem, signed_path=target).values():
+        check_output_file(exr, "an error map")
+        check_output_file(png, "an error map")
+    return target
+
+
+def write_diff_maps(target, reference, test, epsilon: float = metrics_mod.RELMSE_EPSILON) -> list[Path]:
+    """The maps of ``lightgap diff --map TARGET.png``: the signed map at ``target``, the others
+    beside it (``TARGET.abs.png``, ...). Every file name is checked before any is written."""
+    target = check_diff_maps(target)
+    return write_maps(target.parent, reference, test, target.stem, epsilon, signed_path=target)
 
 
 def write_indirect(out_dir, global_image, direct_image, stem: str = "indirect") -> list[Path]:

@@ -66,10 +66,11 @@ def scene_section(name: str, out: Path, store: Store, resolution, spp: int, ref_
         "name": name, "title": d["title"], "look": d["look"], "concepts": d["concepts"],
         "images": [(f"{name}/{f}", caption) for f, caption in images],
         "ladder": f"{name}/bounces.png",
-        "headline": f"local illumination misses {100 * local['missing_energy']:.0f} % of the light "
-                    f"(FLIP {local['flip']:.3f})" if "flip" in local else "",
-        "rows": [{"method": r["method"], "side": r["side"], "spp": r["spp"], "seconds": _format(r["seconds"]),
-                  "values": [(_format(r[m]), _format(r["±"][m]) if m in r["±"] else "") for m in DEFAULT_METRICS]}
+        "headline": f"local illumination misses {100 * local.values['missing_energy']:.0f} % of the light "
+                    f"(FLIP {local.values['flip']:.3f})" if "flip" in local.values else "",
+        "rows": [{"method": r.method, "side": r.side, "spp": r.spp, "seconds": _format(r.seconds),
+                  "values": [(_format(r.values[m]), _format(r.uncertainty[m]) if m in r.uncertainty else "")
+                             for m in DEFAULT_METRICS]}
                  for r in result.rows],
         "ambient": None if not result.ambient_fit else {
             "value": _format(result.ambient_fit["ambient"]),

@@ -32,6 +32,7 @@ from . import atomic
 from . import metrics as metrics_mod
 from . import methods as methods_mod
 from .render import SceneSpec, check_seed, check_spp
+from .reference import check_ref_spp, render_reference
 from .util import json_safe
 
 EXECUTORS = ("inprocess", "process", "dask")
@@ -91,7 +92,7 @@ def parse(spec: dict, where: str = "sweep") -> Sweep:
     if count > MAX_TASKS:
         raise InputError(f"{where}: {count} grid points is more than {MAX_TASKS}")
     return Sweep(spec["scene"], params, tuple(methods), check_spp(spec.get("spp", 16)),
-                 check_spp(spec.get("ref_spp", 256)), check_seed(spec.get("seed", 0)),
+                 check_ref_spp(spec.get("ref_spp", 256)), check_seed(spec.get("seed", 0)),
                  tuple(metrics_mod.parse_names(spec.get("metrics", list(metrics_mod.DEFAULT_METRICS)))),
                  {k: list(v) for k, v in grid.items()})
 
@@ -150,7 +151,8 @@ def run_points(sweep_dict: dict, indexed_points: list, progress=None) -> list[di
             for key, value in point.items():
                 _set(params, key, value)
             params.update()
-            reference = render_loaded(scene, spec, "path", sweep.ref_spp, sweep.seed + 1_000_003).image
+            reference = render_reference(lambda method, spp, seed: render_loaded(scene, spec, method, spp, seed),
+                                         sweep.ref_spp, sweep.seed).image
             for label in sweep.methods:
                 result = render_loaded(scene, spec, label, sweep.spp, sweep.seed)
                 values = metrics_mod.compute(reference, result.image, sweep.metrics)

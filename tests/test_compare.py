@@ -164,7 +164,7 @@ def test_ambient_fit_recovers_a_planted_ambient_exactly():
 
 def test_path_tracing_converges_as_one_over_root_spp(store):
     spec = SceneSpec.of("cornell-box", resolution=24)
-    reference = comparison.reference(store, spec, 2048, 0)[0].image
+    reference = comparison.reference(store, spec, 2048, 0).image
     result = analysis.convergence(spec, "path", reference, spps=(1, 2, 4, 8, 16, 32))
     assert result["slope_spp"] == pytest.approx(-0.5, abs=0.1)
     assert len(result["rows"]) == 6
@@ -206,12 +206,13 @@ def test_comparison_of_local_and_path_on_the_cornell_box(store, tmp_path):
                             store=store, out_dir=tmp_path)
     local, path = result.rows
     # local misses the interreflections; path at low spp is only noisy, not darker
-    assert local["missing_energy"] > 0.15 and abs(path["missing_energy"]) < 0.05
-    assert local["mse"] > path["mse"] and not local["within_reference_noise"]
-    assert set(local["±"]) == set(metrics.DEFAULT_METRICS) - {"flip"}
-    assert result.ambient_fit["ambient"] > 0 and result.ambient_fit["mse"] < local["mse"]
+    assert local.values["missing_energy"] > 0.15 and abs(path.values["missing_energy"]) < 0.05
+    assert local.values["mse"] > path.values["mse"] and not local.within_reference_noise
+    assert set(local.uncertainty) == set(metrics.DEFAULT_METRICS) - {"flip"}
+    assert result.ambient_fit["ambient"] > 0 and result.ambient_fit["mse"] < local.values["mse"]
     saved = json.loads((tmp_path / "metrics.json").read_text())
     assert saved["relmse_epsilon"] == 0.01 and saved["rows"][0]["method"] == "local"
+    assert saved["rows"][0]["mse"] == local.values["mse"] and "±" not in saved["rows"][0]
     indirect = read_exr(tmp_path / "indirect.exr")
     reference = read_exr(tmp_path / "reference.exr")
     assert np.allclose(indirect, np.maximum(reference - read_exr(tmp_path / "local.exr"), 0))

@@ -1,0 +1,70 @@
+"""The reference every comparison and sweep measures against: one definition.
+
+The reference is Mitsuba's ``path`` (unbounded, Russian roulette) at ``ref_spp`` samples,
+as the mean of two independent renders of ``ref_spp / 2`` samples each, with seeds no
+test render uses. The two halves give the reference's own noise
+(:func:`compare.analysis.reference_noise`) and each metric's ±. A comparison renders it
+through the store (:func:`reference`); a sweep, which changes one loaded scene in place,
+through its own render function (:func:`render_reference`) — the same images either way.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Callable
+
+import numpy as np
+
+from local_shading.errors import InputError
+
+from .render import Render, SceneSpec, check_seed, check_spp
+from .store import Store
+
+REFERENCE_METHOD = "path"
+REFERENCE_SEED_OFFSET = 1_000_003   # the reference never shares random numbers with a test render
+SEED_RANGE = 2 ** 32                # Mitsuba's seeds are 32-bit: the offsets wrap around
+
+
+@dataclasses.dataclass
+class Reference:
+    """The path-traced reference: ``render`` (the mean) and its two independent halves."""
+    render: Render
+    half_a: np.ndarray
+    half_b: np.ndarray
+
+    @property
+    def image(self) -> np.ndarray:
+        return self.render.image
+
+
+def check_ref_spp(ref_spp) -> int:
+    """The reference's sample count: even, since it is two halves of ``ref_spp / 2``."""
+    ref_spp = check_spp(ref_spp)
+    if ref_spp % 2:
+        raise InputError(f"the reference's spp must be even (two independent halves), got {ref_spp}; "
+                         f"use {max(2, ref_spp - 1)} or {ref_spp + 1}")
+    return ref_spp
+
+
+def reference_seeds(seed: int) -> tuple[int, int]:
+    """The seeds of the reference's two halves: never those of a test render with ``seed``."""
+    return (seed + REFERENCE_SEED_OFFSET) % SEED_RANGE, (seed + 2 * REFERENCE_SEED_OFFSET) % SEED_RANGE
+
+
+def render_reference(render_half: Callable[[str, int, int], Render], ref_spp: int, seed: int) -> Reference:
+    """The reference from ``render_half(method, spp, seed)``, however the caller renders
+    (through the store, or a scene a sweep changed in place)."""
+    ref_spp = check_ref_spp(ref_spp)
+    half = ref_spp // 2
+    seed_a, seed_b = reference_seeds(check_seed(seed))
+    a = render_half(REFERENCE_METHOD, half, seed_a)
+    b = render_half(REFERENCE_METHOD, half, seed_b)
+    image = ((a.image.astype(np.float64) + b.image) / 2.0).astype(np.float32)
+    provenance = {**a.provenance, "spp": ref_spp, "seeds": [a.seed, b.seed]}
+    mean = Render(image, {}, a.seconds + b.seconds, ref_spp, a.seed, provenance)
+    return Reference(mean, a.image, b.image)
+
+
+def reference(store: Store, spec: SceneSpec, ref_spp: int, seed: int) -> Reference:
+    """The reference of ``spec``, rendered through ``store`` (once, then reused)."""
+    return render_reference(lambda method, spp, s: store.render(spec, method, spp, s), ref_spp, seed)
