@@ -151,15 +151,17 @@ def test_black_reference_leaves_flip_undefined_and_reports_every_other_metric():
 
 
 def test_diff_against_a_black_reference_still_prints_every_metric(tmp_path, capsys):
-    """lightgap diff black.exr test.exr --metrics all -> exit 0, FLIP printed as nan, the others as numbers."""
+    """lightgap diff black.exr test.exr --metrics all -> exit 0, FLIP shown as undefined with the reason, the others as numbers."""
     from compare.cli import main
     from compare.images import write_exr
     black = np.zeros((16, 16, 3), dtype=np.float32)
     write_exr(tmp_path / "black.exr", black)
     write_exr(tmp_path / "test.exr", np.full_like(black, 0.2))
     assert main(["diff", str(tmp_path / "black.exr"), str(tmp_path / "test.exr"), "--metrics", "all"]) == 0
-    lines = {line.split()[0]: line.split()[-1] for line in capsys.readouterr().out.splitlines() if line.strip()}
-    assert lines["flip"] == "nan" and float(lines["mse"]) == pytest.approx(0.04, rel=1e-5)
+    lines = {line.split()[0]: line.split(None, 1)[1] for line in capsys.readouterr().out.splitlines() if line.strip()}
+    assert lines["flip"].startswith("undefined") and "the reference is black" in lines["flip"]
+    numbers = {name: float(text) for name, text in lines.items() if name not in ("flip", "missing_energy")}
+    assert numbers["mse"] == pytest.approx(0.04, rel=1e-5) and all(math.isfinite(v) for v in numbers.values())
 
 
 # -- determinism (issue 10, item 17) -----------------------------------------------------------
