@@ -159,4 +159,4 @@ def test_diff_against_a_black_reference_still_prints_every_metric(tmp_path, caps
     write_exr(tmp_path / "test.exr", np.full_like(black, 0.2))
     assert main(["diff", str(tmp_path / "black.exr"), str(tmp_path / "test.exr"), "--metrics", "all"]) == 0
     lines = {line.split()[0]: line.split()[-1] for line in capsys.readouterr().out.splitlines() if line.strip()}
-    assert lines["flip"] == "nan" and float(lines["mse"]) == pytest.approx(0.04, rel=1e-5)
+    assert lines["flip"] == "undefined" and float(lines["mse"]) == pytest.approx(0.04, rel=1e-5)

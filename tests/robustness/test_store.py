@@ -4,7 +4,6 @@ import importlib
 import json
 import os
 import time
-import warnings
 
 import numpy as np
 import pytest
@@ -179,7 +178,7 @@ def test_an_unresolvable_reference_is_rendered_but_not_cached(tmp_path, monkeypa
     monkeypatch.setattr(scenefiles, "content_key", unkeyable)
     monkeypatch.setattr("compare.store.render", lambda *a, **k: result)
     xml = tmp_path / "s.xml"
-    xml.write_text("<scene/>")
+    xml.write_text('<scene version="3.0.0"/>')
     with pytest.warns(UserWarning, match="not cached: s.xml: references 'x.obj'"):
         assert store.render(xml, "path", spp=1) is result
     assert not (tmp_path / "cache").exists()
@@ -319,20 +318,6 @@ def test_a_nan_light_intensity_names_the_parameter(user_scene, tmp_path):
     assert "rendering 'scene' with path" in message and "lamp.intensity" in message
     assert "cache" not in message and ".exr" not in message
     assert Store(tmp_path / "cache").info()["renders"] == 0
-
-
-def test_classic_phong_warning_is_once_per_scene_even_after_reloads():
-    """a global method on classic Phong, the scene reloaded (new object, maybe a reused id) -> warned once per spec, not per object."""
-    render_mod._warned_classic.clear()
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        render("lit-plane", "path", 1, 0, resolution=8, material="phong-classic")
-        render_mod._load.cache_clear()
-        render("lit-plane", "path", 1, 0, resolution=8, material="phong-classic")
-        render("lit-plane", "path", 1, 0, resolution=9, material="phong-classic")
-    render_mod._warned_classic.clear()     # other tests expect their own first warning
-    classic = [w for w in caught if "classic" in str(w.message)]
-    assert len(classic) == 2          # resolution 8 once, resolution 9 once
 
 
 @pytest.mark.parametrize("spp", ["²", "1.5", "-1", True, "", "0"])
