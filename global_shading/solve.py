@@ -1,0 +1,149 @@
+r"""Solvers of the radiosity system  B = S + ρ ⊙ (F B)  (per colour channel).
+
+``S = B_e + ρ ⊙ H_0``: the emitted radiosity plus what the first shot of the
+delta lights and the environment (irradiance H_0) leaves on each patch.
+
+- :func:`jacobi`: ``B_k = S + ρ F B_{k−1}`` from ``B_0 = B_e``. Iterate k holds
+  exactly the light paths of at most k diffuse bounces (the bounce ladder:
+  ``depth:k+1`` of the path tracer).
+- :func:`gauss_seidel`: the same sweep using each new value at once,
+  (I − L) B_new = S + U B_old with ρF = L + U (L lower triangle with the diagonal),
+  solved by sparse triangular substitution.
+- :func:`shooting`: progressive refinement (Southwell): the patches with the most
+  unshot power shoot it, by casting fresh rays (no stored F, memory O(N)); a batch
+  of the largest shooters per launch.
+
+Each returns a :class:`Result` with the iterations and the relative residual it
+stopped at: the area-weighted L1 size of the last update over that of B for
+Jacobi and Gauss-Seidel, the unshot over the total power for shooting.
+
+References
+----------
+M. F. Cohen, S. E. Chen, J. R. Wallace, D. P. Greenberg, "A progressive refinement
+approach to fast radiosity image generation", SIGGRAPH 1988.
+M. F. Cohen, J. R. Wallace, *Radiosity and Realistic Image Synthesis*, 1993, ch. 5.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+SOLVERS = ("jacobi", "gauss-seidel", "shooting")
+MAX_ITERATIONS = 10_000
+
+
+@dataclasses.dataclass
+class Result:
+    """A solution: radiosity B (N, 3) in W/m², the iterations run and the residual reached."""
+    radiosity: np.ndarray
+    solver: str
+    iterations: int
+    residual: float
+    residuals: list
+
+
+def _size(values, areas) -> float:
+    return float((np.abs(values) * areas[:, None]).sum())
+
+
+def jacobi(F, rho, source, emission, areas, tolerance=1e-4, iterations=None) -> Result:
+    """Jacobi iteration; ``iterations`` K caps it at K bounces (with ``tolerance`` 0: exactly K).
+
+    Parameters
+    ----------
+    F : (N, N) scipy.sparse matrix
+        Form factors (row i: where the light leaving i lands).
+    rho, source, emission : (N, 3) ndarray
+        ρ, S = B_e + ρ H_0 and B_e (the start, B_0).
+    areas : (N,) ndarray
+        Patch areas (the residual is area-weighted: a power).
+    tolerance : float
+        Stop when the last update is at most this fraction of B.
+    iterations : int, optional
+        At most this many iterations (default 10,000).
+
+    Returns
+    -------
+    Result
+    """
+    limit = MAX_ITERATIONS if iterations is None else iterations
+    B = emission.copy()
+    residuals, residual = [], float("inf")
+    k = 0
+    while k < limit:
+        new = source + rho * (F @ B)
+        k += 1
+        residual = _size(new - B, areas) / max(_size(new, areas), 1e-300)
+        residuals.append(residual)
+        B = new
+        if residual <= tolerance:
+            break
+    return Result(B, "jacobi", k, residual if k else 0.0, residuals)
+
+
+def gauss_seidel(F, rho, source, emission, areas, tolerance=1e-4, iterations=None) -> Result:
+    """Gauss-Seidel sweeps in patch order; one triangular solve per channel and sweep."""
+    limit = MAX_ITERATIONS if iterations is None else iterations
+    n = F.shape[0]
+    identity = sp.identity(n, format="csr")
+    parts = []
+    for c in range(3):
+        M = sp.diags(rho[:, c]) @ F
+        lower = (identity - sp.tril(M, k=0)).tocsc()
+        parts.append((spla.splu(lower, permc_spec="NATURAL", diag_pivot_thresh=0.0,
+                                options={"SymmetricMode": True}), sp.triu(M, k=1).tocsr()))
+    B = emission.copy()
+    residuals, residual = [], float("inf")
+    k = 0
+    while k < limit:
+        new = np.empty_like(B)
+        for c, (lu, upper) in enumerate(parts):
+            new[:, c] = lu.solve(source[:, c] + upper @ B[:, c])
+        k += 1
+        residual = _size(new - B, areas) / max(_size(new, areas), 1e-300)
+        residuals.append(residual)
+        B = new
+        if residual <= tolerance:
+            break
+    return Result(B, "gauss-seidel", k, residual if k else 0.0, residuals)
+
+
+def shooting(tracer, rho, source, areas, rays: int, seed: int = 0, tolerance=1e-4, iterations=None,
+             batch: int | None = None) -> Result:
+    """Progressive shooting (Southwell) with rays cast on the fly: no F is stored.
+
+    Each step the ``batch`` patches with the most unshot power A_i ΔB_i shoot it with
+    ``rays`` rays each; a ray landing on patch j adds ρ_j (A_i ΔB_i / rays) / A_j to
+    B_j and to its unshot ΔB_j. Stops when the unshot power is ``tolerance`` of the total.
+    """
+    n = len(areas)
+    limit = MAX_ITERATIONS if iterations is None else iterations
+    batch = max(1, n // 16) if batch is None else batch
+    B = source.copy()
+    unshot = source.copy()
+    residuals, residual = [], 0.0
+    k = 0
+    while k < limit:
+        power = unshot.sum(axis=1) * areas
+        residual = float(power.sum()) / max(_size(B, areas), 1e-300)
+        if residual <= tolerance or not power.any():
+            break
+        m = min(batch, int(np.count_nonzero(power)))
+        shooters = np.argpartition(-power, m - 1)[:m] if m < n else np.arange(n)
+        shooters = np.sort(shooters[power[shooters] > 0])
+        targets, _ = tracer.shoot(shooters, rays, seed * 1_000_003 + 7919 * (k + 1))
+        carried = np.repeat(unshot[shooters] * areas[shooters, None] / rays, rays, axis=0)
+        unshot[shooters] = 0.0
+        keep = targets >= 0
+        landed = np.stack([np.bincount(targets[keep], carried[keep, c], n) for c in range(3)], axis=1)
+        received = rho * landed / areas[:, None]
+        B += received
+        unshot += received
+        k += 1
+        residuals.append(residual)
+    residual = _size(unshot, areas) / max(_size(B, areas), 1e-300)
+    return Result(B, "shooting", k, residual, residuals)
