@@ -9,6 +9,7 @@ direct    Mitsuba's ``direct``: emitter + BSDF sampling, one bounce   local
 path      Mitsuba's ``path`` (unbounded, Russian roulette)            global
 ptracer   Mitsuba's ``ptracer``: light tracing from the emitters      global
 depth:K   Mitsuba's ``path`` with ``max_depth`` K (the bounce ladder) global
+radiosity patches, ray-cast form factors, a solver (ours)             global
 ========  ==========================================================  =======
 
 A method is written ``name`` or ``name:option=value,option=value`` on the
@@ -38,6 +39,9 @@ _SPECS = {
     "ptracer": ("ptracer", "global", {"max_depth": int, "rr_depth": int, "hide_emitters": bool},
                 {"max_depth": -1}),
     "depth": ("path", "global", {"max_depth": int, "rr_depth": int, "hide_emitters": bool}, {}),
+    "radiosity": ("radiosity", "global", {"patch_size": float, "patches": int, "rays": int, "solver": str,
+                                          "tolerance": float, "display": str, "specular": bool,
+                                          "iterations": int}, {}),
 }
 NAMES = tuple(_SPECS)
 
@@ -143,6 +147,9 @@ def parse(spec) -> Method:
     for key in ("light_samples", "emitter_samples", "bsdf_samples"):
         if key in options and options[key] < (1 if key == "light_samples" else 0):
             raise InputError(f"method '{name}': {key} must be positive, got {options[key]}")
+    if name == "radiosity":
+        from global_shading.radiosity import check_options
+        check_options(**{k: v for k, v in options.items() if k != "specular"})
     return Method(name, tuple(sorted(options.items())))
 
 
@@ -151,7 +158,7 @@ def parse_list(specs) -> list[Method]:
     if isinstance(specs, str):
         items, current = [], ""
         for part in specs.split(","):
-            if "=" in part and current:   # an option of the method before
+            if "=" in part and ":" not in part.split("=", 1)[0] and current:   # an option of the method before
                 current += "," + part
             else:
                 if current:
