@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 import local_shading
+import global_shading  # noqa: F401  (registers radiosity and the other global-side plugins)
 from local_shading.errors import InputError
 
 import mitsuba as mi
@@ -215,6 +216,8 @@ def render_loaded(mi_scene, spec: SceneSpec, method, spp: int, seed: int) -> Ren
     except InputError:
         raise
     except RuntimeError as exc:
+        if isinstance(exc.__cause__, InputError):     # raised inside a Python integrator's render
+            raise exc.__cause__ from None
         raise InputError(f"rendering '{spec.label}' with {method.label} failed: {_first_line(exc)}") from None
     seconds = time.perf_counter() - start
     image = np.ascontiguousarray(data[:, :, :3])
@@ -222,9 +225,11 @@ def render_loaded(mi_scene, spec: SceneSpec, method, spp: int, seed: int) -> Ren
     names = list(integrator.aov_names()) if hasattr(integrator, "aov_names") else []
     for i, name in enumerate(names):
         aovs[name] = np.ascontiguousarray(data[:, :, 3 + i])
+    extra = getattr(integrator, "last_info", None)    # e.g. radiosity: patches, iterations, residual
     return Render(image, aovs, seconds, spp, seed, {
         "scene": spec.as_dict(), "method": method.as_dict(), "method_label": method.label,
         "spp": spp, "seed": seed, **backend_provenance(), "versions": versions(),
+        **({"integrator": extra} if extra else {}),
     })
 
 
