@@ -11,7 +11,8 @@ directions and counting where they land estimates it without bias:
 §4.9; Sillion & Puech 1994, §3.4). All patches are traced at once, in one
 vectorised drjit launch per few million rays, against one Mitsuba mesh of all
 patch triangles (so a hit's ``prim_index`` is the triangle, its side the
-patch); the counts are summed by scipy.sparse. A ray that hits a one-sided
+patch); the counts are kept as one CSR entry per ray (scipy.sparse sums duplicates in every
+product, so no sort is needed). A ray that hits a one-sided
 patch from behind is absorbed; one that escapes the scene picks up the
 environment's radiance, if there is one.
 
@@ -37,7 +38,7 @@ from . import patches as patches_mod
 
 MAX_LANES = 1 << 22            # rays per drjit launch: bounds the memory of one launch
 ESCAPED, ABSORBED = -2, -1     # a ray's target when it leaves the scene, or hits a patch's dark back
-BYTES_PER_ENTRY = 12           # a stored F entry: float64 value + int32 column
+BYTES_PER_ENTRY = 12           # a stored F entry (one per ray): float64 value + int32 column
 
 
 def available_memory() -> int:
@@ -52,11 +53,11 @@ def available_memory() -> int:
 
 
 def memory_needed(patch_count: int, rays: int, stored: bool = True) -> int:
-    """Bytes a radiosity solve of ``patch_count`` patches needs (an upper bound: every ray its own entry)."""
+    """Bytes a radiosity solve of ``patch_count`` patches needs (F stores one entry per ray)."""
     lanes = min(patch_count * rays, MAX_LANES)
     total = patch_count * patches_mod.BYTES_PER_PATCH + lanes * 64
     if stored:
-        total += patch_count * min(patch_count, rays) * BYTES_PER_ENTRY + 8 * patch_count
+        total += patch_count * rays * BYTES_PER_ENTRY + 8 * patch_count
     return total
 
 
@@ -157,7 +158,7 @@ def estimate(tracer: Tracer, rays: int, seed: int = 0):
 
     Returns
     -------
-    F : scipy.sparse.csr_matrix, (N, N) float64
+    F : scipy.sparse.csr_matrix, (N, N) float64, one entry per ray (duplicates not summed)
     H_env : (N, 3) ndarray or None
 
     Examples
@@ -169,18 +170,19 @@ def estimate(tracer: Tracer, rays: int, seed: int = 0):
         raise InputError(f"radiosity: rays must be >= 1, got {rays}")
     n = tracer.patches.count
     per_launch = max(1, MAX_LANES // rays)
-    blocks, env = [], []
+    # one entry per ray, row i holding its rays in order: a CSR matrix without any sort.
+    # Duplicates sum in every product; a ray that lands nowhere is an explicit zero.
+    columns = np.empty(n * rays, dtype=np.int32)
+    env = []
     for start in range(0, n, per_launch):
         ids = np.arange(start, min(n, start + per_launch))
         # the seed of a launch depends only on its first patch, so F̂ does not depend on memory limits
         targets, h_env = tracer.shoot(ids, rays, seed * 1_000_003 + start)
-        rows = np.repeat(np.arange(len(ids)), rays)
-        keep = targets >= 0
-        block = sp.coo_matrix((np.full(int(keep.sum()), 1.0 / rays), (rows[keep], targets[keep])),
-                              shape=(len(ids), n)).tocsr()   # duplicates summed: the hit counts
-        blocks.append(block)
+        columns[start * rays:(start + len(ids)) * rays] = targets
         if h_env is not None:
             env.append(h_env)
-    F = sp.vstack(blocks, format="csr") if len(blocks) > 1 else blocks[0]
-    F.sum_duplicates()
+    values = (columns >= 0) * (1.0 / rays)
+    np.maximum(columns, 0, out=columns)
+    F = sp.csr_matrix((values, columns, np.arange(0, n * rays + 1, rays, dtype=np.int64 if n * rays >= 2**31
+                                                  else np.int32)), shape=(n, n), copy=False)
     return F, (np.concatenate(env) if env else None)

@@ -204,6 +204,8 @@ def _pieces(scene, h: float) -> list[_Piece]:
             f = np.array(shape.faces_buffer(), dtype=np.int64).reshape(-1, 3)
             uv = (np.array(shape.vertex_texcoords_buffer(), dtype=np.float64).reshape(-1, 2)
                   if shape.has_vertex_texcoords() else np.zeros((len(p), 2)))
+            if shape.has_flipped_normals():      # Mitsuba flips the normal, not the winding: we flip the winding
+                f = f[:, [0, 2, 1]]
             pieces.append(_Piece(index, name, shape, p, f, uv, 2 if _twosided(bsdf) else 1))
         elif kind in ANALYTIC:
             pieces.append(_analytic_piece(index, name, shape, kind, h))

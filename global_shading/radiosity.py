@@ -213,7 +213,7 @@ class RadiosityIntegrator(mi.SamplingIntegrator):
         self.specular = bool(props.get("specular", False))
         iterations = int(props.get("iterations", -1))
         self.iterations = None if iterations < 0 else iterations
-        if props.has_property("patch_size") and self.patch_size is None:
+        if "patch_size" in props and self.patch_size is None:
             raise InputError("radiosity: patch_size must be > 0, got 0")
         check_options(self.patch_size, self.patches, self.rays, self.solver, self.tolerance, self.display,
                       self.iterations)

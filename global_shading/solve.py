@@ -122,7 +122,7 @@ def shooting(tracer, rho, source, areas, rays: int, seed: int = 0, tolerance=1e-
     """
     n = len(areas)
     limit = MAX_ITERATIONS if iterations is None else iterations
-    batch = max(1, n // 16) if batch is None else batch
+    batch = max(min(n, 256), n // 8) if batch is None else batch
     B = source.copy()
     unshot = source.copy()
     residuals, residual = [], 0.0
