@@ -44,9 +44,10 @@ BYTES_PER_ENTRY = 12           # a stored F entry (one per ray): float64 value +
 def available_memory() -> int:
     """Bytes this process may plan to use: half of what the machine has available now."""
     try:
-        for line in open("/proc/meminfo"):
-            if line.startswith("MemAvailable:"):
-                return int(line.split()[1]) * 1024 // 2
+        with open("/proc/meminfo") as info:
+            for line in info:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024 // 2
     except OSError:
         pass
     return (os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")) // 2

@@ -121,6 +121,7 @@ class _Piece:
     faces: np.ndarray          # (F, 3)
     texcoords: np.ndarray      # (V, 2)
     sides: int                 # 1 or 2 (twosided)
+    tessellated: bool = False  # an analytic shape, already cut at the patch size
 
 
 def _shape_kind(shape) -> str:
@@ -188,7 +189,7 @@ def _analytic_piece(index, name, shape, kind, h) -> _Piece:
     geo = np.cross(p[faces[:, 1]] - p[faces[:, 0]], p[faces[:, 2]] - p[faces[:, 0]])
     flip = np.einsum("ij,ij->i", geo, n_w[faces].sum(axis=1)) < 0
     faces[flip] = faces[flip][:, [0, 2, 1]]
-    return _Piece(index, name, shape, p, faces.astype(np.int64), uv, 2 if _twosided(shape.bsdf()) else 1)
+    return _Piece(index, name, shape, p, faces.astype(np.int64), uv, 2 if _twosided(shape.bsdf()) else 1, True)
 
 
 def _pieces(scene, h: float) -> list[_Piece]:
@@ -216,7 +217,7 @@ def _pieces(scene, h: float) -> list[_Piece]:
 
 
 def _subdivisions(piece: _Piece, h: float) -> int:
-    if len(piece.faces) == 0:
+    if len(piece.faces) == 0 or piece.tessellated:
         return 1
     p, f = piece.positions, piece.faces
     longest = max(np.linalg.norm(p[f[:, i]] - p[f[:, (i + 1) % 3]], axis=1).max() for i in range(3))
