@@ -9,6 +9,7 @@ direct    Mitsuba's ``direct``: emitter + BSDF sampling, one bounce   local
 path      Mitsuba's ``path`` (unbounded, Russian roulette)            global
 ptracer   Mitsuba's ``ptracer``: light tracing from the emitters      global
 depth:K   Mitsuba's ``path`` with ``max_depth`` K (the bounce ladder) global
+bdpt      bidirectional path tracing with MIS (ours, max_depth 8)     global
 ========  ==========================================================  =======
 
 A method is written ``name`` or ``name:option=value,option=value`` on the
@@ -38,6 +39,7 @@ _SPECS = {
     "ptracer": ("ptracer", "global", {"max_depth": int, "rr_depth": int, "hide_emitters": bool},
                 {"max_depth": -1}),
     "depth": ("path", "global", {"max_depth": int, "rr_depth": int, "hide_emitters": bool}, {}),
+    "bdpt": ("bdpt", "global", {"max_depth": int, "rr_depth": int, "strategies": bool}, {}),
 }
 NAMES = tuple(_SPECS)
 

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 import local_shading
+import global_shading  # noqa: F401  (registers our global-side integrators: bdpt, ...)
 from local_shading.errors import InputError
 
 import mitsuba as mi
@@ -215,6 +216,8 @@ def render_loaded(mi_scene, spec: SceneSpec, method, spp: int, seed: int) -> Ren
     except InputError:
         raise
     except RuntimeError as exc:
+        if isinstance(exc.__cause__, InputError):     # raised inside a Python plugin's render
+            raise exc.__cause__ from None
         raise InputError(f"rendering '{spec.label}' with {method.label} failed: {_first_line(exc)}") from None
     seconds = time.perf_counter() - start
     image = np.ascontiguousarray(data[:, :, :3])

@@ -9,7 +9,7 @@ import importlib
 
 import mitsuba as mi
 
-MODULES: tuple[str, ...] = ()
+MODULES: tuple[str, ...] = ("bdpt",)
 _registered: set[str] = set()
 
 

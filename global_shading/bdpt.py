@@ -1,0 +1,229 @@
+r"""Integrator ``bdpt``: bidirectional path tracing with multiple importance sampling.
+
+Per sample, a camera subpath z₀ … z_t and a light subpath y₀ … y_s are traced
+(:mod:`.bdpt_vertex`) and joined by every strategy (s, t) of every path length
+(:mod:`.bdpt_connect`), weighted by the power heuristic over the strategies of that
+length (:mod:`.bdpt_mis`): the method of Veach's thesis, ch. 10, and pbrt's BDPT.
+The t = 1 strategies (light vertices joined to the pinhole) land anywhere on the
+film and are splatted there, each carrying 1 / (samples per pixel) — one light subpath
+is traced per camera sample, so W·H·spp light subpaths estimate the whole image.
+
+The render is a wavefront: all samples of a pass advance one depth per kernel, and
+the subpaths are kept as max_depth vertex arrays of the pass's size; passes are
+sized so that they stay within a memory budget.
+
+.. pluginparameters::
+
+ * - max_depth
+   - |int|
+   - Longest path, in segments, as in Mitsuba's ``path`` (1: emitters seen directly, 2: direct
+     light). Must be finite: every depth is stored. (Default: 8)
+ * - rr_depth
+   - |int|
+   - Depth from which Russian roulette may end a subpath, as in ``path``. (Default: 5)
+ * - strategies
+   - |bool|
+   - Also write the image of every strategy (s, t), MIS-weighted and unweighted, as AOVs
+     ``s{s}t{t}.weighted.R`` … ``s{s}t{t}.unweighted.B`` (Veach's pyramid). (Default: false)
+ * - pass_bytes
+   - |int|
+   - Memory budget of one pass's subpath storage, in bytes. (Default: 2^28)
+
+Supported: perspective cameras; ``area``, ``point``, ``spot`` and ``cosine_spot`` lights;
+``diffuse``, ``phong``, ``roughplastic``, ``plastic``, ``conductor``, ``roughconductor``,
+``dielectric``, ``roughdielectric`` and ``twosided``. Anything else (media, environment and
+directional lights, other cameras or BSDFs) raises :class:`InputError` naming it.
+
+Examples
+--------
+>>> import global_shading, mitsuba as mi
+>>> image = mi.render(scene, integrator=mi.load_dict({"type": "bdpt", "max_depth": 5}), spp=16)
+
+References
+----------
+E. Veach, *Robust Monte Carlo Methods for Light Transport Simulation*, PhD thesis, Stanford, 1997.
+E. Veach and L. Guibas, "Bidirectional estimators for light transport", EGWR 1994.
+E. Lafortune and Y. Willems, "Bi-directional path tracing", Compugraphics 1993.
+"""
+
+from __future__ import annotations
+
+import drjit as dr
+import mitsuba as mi
+import numpy as np
+
+from local_shading.errors import InputError
+
+from . import bdpt_connect as connect
+from .bdpt_emitters import EmitterTable
+from .bdpt_vertex import Vertex, camera_walk, light_walk
+
+SUPPORTED_BSDFS = {"SmoothDiffuse", "RoughPlastic", "SmoothPlastic", "SmoothConductor", "RoughConductor",
+                   "SmoothDielectric", "RoughDielectric", "TwoSidedBRDF", "TwoSided"}
+BYTES_PER_VERTEX = 4 * len(Vertex.DRJIT_STRUCT) * 3      # a generous bound (most fields are 3 floats)
+
+
+def strategies(max_depth: int) -> list[tuple[int, int]]:
+    """Every (s, t) with s + t − 1 ≤ max_depth segments, t ≥ 1, and s = 0 only with t ≥ 2."""
+    return [(s, k + 1 - s) for k in range(1, max_depth + 1) for s in range(0, k + 1)]
+
+
+class BDPT(mi.SamplingIntegrator):
+    def __init__(self, props: mi.Properties):
+        mi.SamplingIntegrator.__init__(self, props)
+        self.max_depth = int(props.get("max_depth", 8))
+        self.rr_depth = int(props.get("rr_depth", 5))
+        self.strategies = bool(props.get("strategies", False))
+        self.pass_bytes = int(props.get("pass_bytes", 1 << 28))
+        if self.max_depth < 1:
+            raise InputError(f"bdpt: max_depth must be a whole number >= 1 (it stores every depth), "
+                             f"got {self.max_depth}")
+        if self.rr_depth < 1:
+            raise InputError(f"bdpt: rr_depth must be >= 1, got {self.rr_depth}")
+        if self.pass_bytes < 1 << 16:
+            raise InputError(f"bdpt: pass_bytes must be >= 65536, got {self.pass_bytes}")
+        self._checked: dict = {}
+
+    def aov_names(self):
+        if not self.strategies:
+            return []
+        return [f"s{s}t{t}.{kind}.{c}" for s, t in strategies(self.max_depth)
+                for kind in ("weighted", "unweighted") for c in "RGB"]
+
+    def to_string(self):
+        return f"BDPT[max_depth={self.max_depth}, rr_depth={self.rr_depth}, strategies={self.strategies}]"
+
+    # -- what it renders ----------------------------------------------------------------
+
+    def check_scene(self, scene, sensor) -> EmitterTable:
+        """Refuse what bdpt does not handle (one line, naming it); returns the scene's emitter table."""
+        key = (id(scene), id(sensor))
+        if key in self._checked:
+            return self._checked[key]
+        from local_shading.phong import Phong
+        if sensor.class_name() != "PerspectiveCamera":
+            raise InputError(f"bdpt: sensor type {sensor.class_name()} is not supported (perspective cameras are)")
+        for shape in scene.shapes():
+            if shape.interior_medium() is not None or shape.exterior_medium() is not None:
+                raise InputError(f"bdpt: shape '{shape.id()}' bounds a participating medium; "
+                                 "bdpt renders surfaces only (use volpath)")
+            bsdf = shape.bsdf()
+            name = "phong" if isinstance(bsdf, Phong) else bsdf.class_name()
+            if name != "phong" and name not in SUPPORTED_BSDFS:
+                raise InputError(f"bdpt: BSDF {name} of shape '{shape.id()}' is not supported "
+                                 "(diffuse, phong, plastic, roughplastic, conductor, dielectric and "
+                                 "their rough and twosided forms are)")
+        table = EmitterTable(scene)
+        self._checked[key] = table
+        return table
+
+    # -- the render -------------------------------------------------------------------
+
+    def render(self, scene, sensor=0, seed=0, spp=0, develop=True, evaluate=True):
+        if isinstance(sensor, int):
+            sensor = scene.sensors()[sensor]
+        table = self.check_scene(scene, sensor)
+        film = sensor.film()
+        width, height = (int(v) for v in film.crop_size())
+        spp = int(spp) if spp else int(sensor.sampler().sample_count())
+        names = self.aov_names()
+        if not scene.emitters():
+            return mi.TensorXf(np.zeros((height, width, 3 + len(names)), dtype=np.float32))
+
+        per_sample = BYTES_PER_VERTEX * (2 * self.max_depth + 1)
+        spp_pass = max(1, min(spp, self.pass_bytes // max(1, per_sample * width * height)))
+        while spp % spp_pass:
+            spp_pass -= 1
+        n_cam = 4 + (2 * 3 * len(strategies(self.max_depth)) if self.strategies else 0)
+        n_light = 3 + (2 * 3 * self.max_depth if self.strategies else 0)
+        rfilter = film.rfilter()
+        offset = film.crop_offset()
+        cam_block = mi.ImageBlock(film.crop_size(), offset, n_cam, rfilter, border=False, normalize=True)
+        light_block = mi.ImageBlock(film.crop_size(), offset, n_light, rfilter, border=False, normalize=True)
+        light_block.set_coalesce(False)
+        for pass_index in range(spp // spp_pass):
+            self._render_pass(scene, sensor, table, cam_block, light_block, width, height, spp_pass, spp,
+                              seed, pass_index)
+            dr.eval(cam_block.tensor(), light_block.tensor())
+        return self._develop(cam_block, light_block, width, height)
+
+    def _render_pass(self, scene, sensor, table, cam_block, light_block, width, height, spp_pass, spp,
+                     seed, pass_index):
+        n = width * height * spp_pass
+        idx = dr.arange(mi.UInt32, n)
+        v0, v1 = mi.sample_tea_32(dr.opaque(mi.UInt32, seed),
+                                  idx + dr.opaque(mi.UInt32, (pass_index * n) & 0xFFFFFFFF))
+        rng = mi.PCG32(n, mi.UInt64(v0), mi.UInt64(v1))
+
+        pixel = idx // dr.opaque(mi.UInt32, spp_pass)
+        pos = mi.Vector2u(pixel % width, pixel // width)
+        pos_f = mi.Vector2f(pos) + mi.Vector2f(rng.next_float32(), rng.next_float32())
+        scale = dr.rcp(mi.ScalarVector2f(width, height))
+        ray, _ = sensor.sample_ray(0.0, rng.next_float32(), pos_f * scale, mi.Point2f(0.5))
+        splat_pos = (mi.Vector2f(pos) if film_is_box(sensor) else pos_f) + mi.Vector2f(cam_block.offset())
+        camera = camera_walk(scene, sensor, table, rng, ray, self.max_depth, self.rr_depth)
+        light = light_walk(scene, table, rng, n, self.max_depth, self.rr_depth)
+
+        L = mi.Spectrum(0.0)      # the camera-side estimate of this sample, Σ w C over t ≥ 2
+        aovs = []
+        t1_count = 0
+        for s, t in strategies(self.max_depth):
+            if t == 1:
+                c, w, uv, active = connect.to_camera(scene, sensor, camera, light, s, rng)
+                values = [w * c[i] / spp for i in range(3)]
+                if self.strategies:
+                    extra = [mi.Float(0.0)] * (2 * 3 * self.max_depth)
+                    for i in range(3):
+                        extra[6 * t1_count + i] = w * c[i] / spp
+                        extra[6 * t1_count + 3 + i] = c[i] / spp
+                    values += extra
+                light_block.put(uv + mi.Vector2f(light_block.offset()), values, active)
+                t1_count += 1
+                dr.eval(light_block.tensor(), rng)
+                if self.strategies:
+                    aovs += [None]    # filled from the light block
+                continue
+            if s == 0:
+                c, w = connect.emitter_hit(camera, light, t)
+            elif s == 1:
+                c, w = connect.next_event(scene, table, camera, light, t, rng)
+            else:
+                c, w = connect.join(scene, camera, light, s, t)
+            L = L + w * c
+            if self.strategies:
+                wc = w * c
+                dr.eval(wc, c)
+                aovs.append((wc, c))
+            dr.eval(L, rng)
+        values = [L[0], L[1], L[2], mi.Float(1.0)]
+        for entry in aovs:
+            if entry is None:
+                values += [mi.Float(0.0)] * 6
+            else:
+                values += [entry[0][0], entry[0][1], entry[0][2], entry[1][0], entry[1][1], entry[1][2]]
+        cam_block.put(splat_pos, values)
+
+    def _develop(self, cam_block, light_block, width, height):
+        cam = np.array(cam_block.tensor(), dtype=np.float64).reshape(height, width, -1)
+        light = np.array(light_block.tensor(), dtype=np.float64).reshape(height, width, -1)
+        weight = cam[..., 3:4]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            camera_side = np.where(weight > 0, cam / np.where(weight > 0, weight, 1.0), 0.0)
+        channels = [camera_side[..., :3] + light[..., :3]]
+        if self.strategies:
+            t1 = 0
+            for i, (s, t) in enumerate(strategies(self.max_depth)):
+                if t == 1:
+                    channels.append(light[..., 3 + 6 * t1: 9 + 6 * t1])
+                    t1 += 1
+                else:
+                    channels.append(camera_side[..., 4 + 6 * i: 10 + 6 * i])
+        return mi.TensorXf(np.ascontiguousarray(np.concatenate(channels, axis=-1), dtype=np.float32))
+
+
+def film_is_box(sensor) -> bool:
+    return sensor.film().rfilter().is_box_filter()
+
+
+def register() -> None:
+    mi.register_integrator("bdpt", lambda props: BDPT(props))
