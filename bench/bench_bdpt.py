@@ -24,7 +24,7 @@ import mitsuba as mi
 
 import mitsuba_scenes
 from compare import metrics
-from global_shading.bdpt import Vertex
+from global_shading.bdpt_vertex import Vertex
 from harness import interleaved
 
 METHODS = ("path", "ptracer", "bdpt")

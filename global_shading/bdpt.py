@@ -54,13 +54,11 @@ import numpy as np
 
 from local_shading.errors import InputError
 
-from . import bdpt_connect as connect
 from .bdpt_emitters import EmitterTable
-from .bdpt_vertex import Vertex, camera_walk, light_walk
 
 SUPPORTED_BSDFS = {"SmoothDiffuse", "RoughPlastic", "SmoothPlastic", "SmoothConductor", "RoughConductor",
                    "SmoothDielectric", "RoughDielectric", "TwoSidedBRDF", "TwoSided"}
-BYTES_PER_VERTEX = 4 * len(Vertex.DRJIT_STRUCT) * 3      # a generous bound (most fields are 3 floats)
+BYTES_PER_VERTEX = 4 * 16 * 3      # a generous bound: Vertex has 16 fields, most of them 3 floats
 
 
 def strategies(max_depth: int) -> list[tuple[int, int]]:
@@ -71,6 +69,9 @@ def strategies(max_depth: int) -> list[tuple[int, int]]:
 class BDPT(mi.SamplingIntegrator):
     def __init__(self, props: mi.Properties):
         mi.SamplingIntegrator.__init__(self, props)
+        if "scalar" in mi.variant():
+            raise InputError(f"bdpt: needs a vectorised (llvm) variant, not {mi.variant()} "
+                             "(see `lightgap doctor`)")
         self.max_depth = int(props.get("max_depth", 8))
         self.rr_depth = int(props.get("rr_depth", 5))
         self.strategies = bool(props.get("strategies", False))
@@ -149,6 +150,9 @@ class BDPT(mi.SamplingIntegrator):
 
     def _render_pass(self, scene, sensor, table, cam_block, light_block, width, height, spp_pass, spp,
                      seed, pass_index):
+        # imported here: their drjit structs and contexts exist in vectorised variants only
+        from . import bdpt_connect as connect
+        from .bdpt_vertex import camera_walk, light_walk
         n = width * height * spp_pass
         idx = dr.arange(mi.UInt32, n)
         v0, v1 = mi.sample_tea_32(dr.opaque(mi.UInt32, seed),

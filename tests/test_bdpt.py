@@ -15,7 +15,7 @@ from global_shading.bdpt import strategies
 from local_shading.errors import InputError
 import mitsuba_scenes
 
-from stats import pixel_ztest
+from stats import pixel_welch_test as pixel_ztest
 
 ALPHA = 0.01
 RES = 32
