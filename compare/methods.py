@@ -10,6 +10,7 @@ path      Mitsuba's ``path`` (unbounded, Russian roulette)            global
 ptracer   Mitsuba's ``ptracer``: light tracing from the emitters      global
 depth:K   Mitsuba's ``path`` with ``max_depth`` K (the bounce ladder) global
 radiosity patches, ray-cast form factors, a solver (ours)             global
+bdpt      bidirectional path tracing with MIS (ours, max_depth 8)     global
 ========  ==========================================================  =======
 
 A method is written ``name`` or ``name:option=value,option=value`` on the
@@ -76,6 +77,8 @@ SPECS: dict[str, Spec] = {
         "patch_size": Option("float"), "patches": Option("int"), "rays": Option("int"), "solver": Option("str"),
         "tolerance": Option("float"), "display": Option("str"), "specular": Option("bool"),
         "iterations": Option("int")}),   # ranges: global_shading.radiosity.check_options
+    "bdpt": Spec("bdpt", "global", {"max_depth": Option("int", 1), "rr_depth": Option("int", 1),
+                                    "strategies": Option("bool")}),
 }
 NAMES = tuple(SPECS)
 

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 import local_shading
-import global_shading  # noqa: F401  (registers radiosity and the other global-side plugins)
+import global_shading  # noqa: F401  (registers our global-side integrators: radiosity, bdpt)
 from local_shading.errors import InputError
 
 import mitsuba as mi

@@ -9,7 +9,7 @@ import importlib
 
 import mitsuba as mi
 
-MODULES: tuple[str, ...] = ("radiosity",)
+MODULES: tuple[str, ...] = ("radiosity", "bdpt")
 _registered: set[str] = set()
 
 
