@@ -5,19 +5,12 @@ function; Mitsuba keeps one plugin registry per variant, so a program that
 switches variant calls :func:`register_all` again.
 """
 
-import importlib
-
-import mitsuba as mi
+from local_shading.plugins import register_modules
 
 MODULES: tuple[str, ...] = ()
-_registered: set[str] = set()
 
 
 def register_all() -> None:
-    """Register every module of :data:`MODULES` for ``mi.variant()`` (idempotent)."""
-    variant = mi.variant()
-    if variant in _registered:
-        return
-    for name in MODULES:
-        importlib.import_module(f"{__package__}.{name}").register()
-    _registered.add(variant)
+    """Register every module of :data:`MODULES` for ``mi.variant()`` (idempotent; after a
+    variant switch the modules are re-imported under the new variant first)."""
+    register_modules(__package__, MODULES)

@@ -39,6 +39,13 @@ import numpy as np
 
 from .errors import InputError
 
+JIT = dr.is_jit_v(mi.Float)
+
+
+def _blank(kind):
+    """A zero-initialized record; scalar variants construct it directly (``dr.zeros`` refuses)."""
+    return dr.zeros(kind) if JIT else kind()
+
 
 class CosineSpot(mi.Emitter):
     def __init__(self, props: mi.Properties):
@@ -93,14 +100,14 @@ class CosineSpot(mi.Emitter):
         dist2 = dr.squared_norm(to_light)
         dist = dr.sqrt(dist2)
         d = to_light / dist
-        ds = dr.zeros(mi.DirectionSample3f)
+        ds = _blank(mi.DirectionSample3f)
         ds.p = self.m_position
         ds.n = mi.Vector3f(0)
         ds.uv = mi.Point2f(0)
         ds.time = it.time
         ds.pdf = 1.0
         ds.delta = True
-        ds.emitter = mi.EmitterPtr(self)
+        ds.emitter = mi.EmitterPtr(self) if JIT else self
         ds.d = d
         ds.dist = dist
         si = dr.zeros(mi.SurfaceInteraction3f)
@@ -120,7 +127,7 @@ class CosineSpot(mi.Emitter):
         return mi.Spectrum(0.0)
 
     def sample_position(self, time, sample, active=True):
-        ps = dr.zeros(mi.PositionSample3f)
+        ps = _blank(mi.PositionSample3f)
         ps.p = self.m_position
         ps.time = time
         ps.pdf = 1.0

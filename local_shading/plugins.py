@@ -1,21 +1,83 @@
 """Registration of lightgap's plugins with Mitsuba, for the active variant.
 
-Mitsuba keeps one plugin registry per variant, so a program that switches
-variant after importing lightgap calls :func:`register_all` again.
+Mitsuba keeps one plugin registry per variant, and a plugin module binds the
+variant's types (``mi.Float``, ``mi.Spectrum``, ...) when it is imported. So,
+like Mitsuba's own Python integrators (``mitsuba.ad.integrators``), registering
+for a new variant re-imports the plugin modules (``importlib.reload``) under it
+before registering their classes. This happens on every ``mi.set_variant``
+(a Mitsuba variant callback); :func:`use_variant` also validates the name and
+tells child processes (``LIGHTGAP_VARIANT``). The variants each lightgap process may use are every one Mitsuba
+was built with (``mi.variants()``): RGB (``llvm_ad_rgb``, ``scalar_rgb``) and
+spectral (``llvm_ad_spectral``, ``scalar_spectral``).
 """
+
+import importlib
+import os
 
 import mitsuba as mi
 
-_registered: set[str] = set()
+from .errors import InputError
+
+MODULES = ("phong", "lights", "local")     # each has a register() for the active variant
+_imported_for: dict[str, str] = {}          # module -> the variant it was last imported under
+_registered: set[tuple[str, str]] = set()   # (package, variant) pairs done
+
+
+def register_modules(package: str, names) -> None:
+    """Import ``package.name`` for each of ``names`` under ``mi.variant()`` and call its
+    ``register()``. A module last imported under another variant is re-imported first (its
+    classes derive from that variant's ``mi.BSDF``, ...; the registry's factories look the
+    class up in the module, so the old variant's entries are re-registered on the way back)."""
+    variant = mi.variant()
+    current = all(_imported_for.get(f"{package}.{n}") == variant for n in names)
+    if current and (package, variant) in _registered:
+        return
+    for name in names:
+        full = f"{package}.{name}"
+        module = importlib.import_module(full)
+        if _imported_for.get(full, variant) != variant:
+            module = importlib.reload(module)
+        _imported_for[full] = variant
+        module.register()
+    _registered.add((package, variant))
 
 
 def register_all() -> None:
     """Register ``phong``, ``cosine_spot`` and ``local`` for ``mi.variant()`` (idempotent)."""
-    variant = mi.variant()
-    if variant in _registered:
-        return
-    from . import lights, local, phong
-    phong.register()
-    lights.register()
-    local.register()
-    _registered.add(variant)
+    register_modules(__package__, MODULES)
+
+
+def use_variant(variant: str) -> str:
+    """Switch Mitsuba to ``variant`` and register lightgap's plugins there; returns the previous one.
+
+    Also sets ``LIGHTGAP_VARIANT``, so that worker processes (sweeps) start in the same variant."""
+    if variant not in mi.variants():
+        raise InputError(f"unknown Mitsuba variant '{variant}' (available: {', '.join(mi.variants())})")
+    previous = mi.variant()
+    mi.set_variant(variant)          # the variant callback registers the plugins
+    os.environ["LIGHTGAP_VARIANT"] = variant
+    return previous
+
+
+def spectral_variant() -> str:
+    """The spectral variant matching the backend: ``llvm_ad_spectral``, or ``scalar_spectral``
+    when lightgap runs on the scalar fallback."""
+    return "llvm_ad_spectral" if (mi.variant() or "").startswith("llvm") else "scalar_spectral"
+
+
+def _register_global() -> None:
+    """global_shading's plugins too, when that package is in use."""
+    import sys
+    module = sys.modules.get("global_shading.plugins")
+    if module is not None and hasattr(module, "register_all"):
+        module.register_all()
+
+
+def _on_variant_change(old, new) -> None:
+    """``mi.set_variant`` calls this after a switch: the plugins follow the variant."""
+    if new is not None:
+        register_all()
+        _register_global()
+
+
+mi.detail.add_variant_callback(_on_variant_change)
