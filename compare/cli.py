@@ -16,6 +16,8 @@ import os
 import sys
 import textwrap
 
+from . import display
+
 EPILOG = textwrap.dedent("""\
     examples:
       lightgap doctor                              check the rendering backend
@@ -84,6 +86,7 @@ def build_parser() -> argparse.ArgumentParser:
     _metric_arguments(p)
     p.add_argument("--out", metavar="DIR", help="output folder (default: reports/SCENE)")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
+    display.add_display_arguments(p)
 
     p = _command(sub, "report", "the main job: an HTML report of local vs global on the teaching scenes",
                  ["lightgap report", "lightgap report --scenes cornell-box,apple --res 64 --ref-spp 128 --out /tmp/r"],
@@ -95,6 +98,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--ref-spp", default="512", help="samples per pixel of the reference (default 512)")
     p.add_argument("--out", default="reports", help="output folder (default reports/)")
     _cache_argument(p)
+    display.add_display_arguments(p)
 
     p = _command(sub, "scenes", "list the scenes, or describe one", ["lightgap scenes", "lightgap scenes cornell-box"])
     p.add_argument("name", nargs="?", help="scene to describe")
@@ -108,6 +112,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--spp", default="16", help="samples per pixel (default 16)")
     p.add_argument("--seed", default="0", help="random seed (default 0)")
     p.add_argument("-o", "--output", required=True, help="output .exr (a .png preview is written beside it)")
+    display.add_display_arguments(p)
 
     p = _command(sub, "diff", "compare two images you already have (EXR or PNG)",
                  ["lightgap diff reference.exr test.exr",
@@ -454,6 +459,8 @@ def main(argv=None) -> int:
         if args.command is None:
             raise UsageError("no command given; one of " + ", ".join(COMMANDS) + " (see 'lightgap --help')")
         console = Console(args.quiet, args.verbose)
+        if hasattr(args, "tonemap"):
+            display.configure(args)
         import warnings
         warnings.showwarning = lambda message, *a, **k: console.info(f"lightgap: warning: {message}")
         return COMMANDS[args.command](args, console)

@@ -1,4 +1,4 @@
-"""Image files and display transforms: EXR (lossless float32), PNG previews, sRGB.
+"""Image files: EXR (lossless float32) and PNG previews (shown through :mod:`compare.display`).
 
 Every image crossing a lightgap boundary is a float32, linear, HxWx3,
 C-contiguous numpy array (:func:`as_image` makes and checks one). Files are
@@ -78,19 +78,27 @@ def read_exr(path) -> np.ndarray:
 
 
 def srgb(image: np.ndarray, exposure: float = 0.0) -> np.ndarray:
-    """Display transform: scale by 2^exposure, clip to [0, 1], sRGB OETF (IEC 61966-2-1).
+    """The fixed display of the metrics: scale by 2^exposure, clip to [0, 1], sRGB OETF
+    (IEC 61966-2-1). Input linear RGB, output non-linear sRGB in [0, 1], float32.
+    What PNGs show is :mod:`compare.display`'s (exposure and tone curve chosen by the user)."""
+    from . import display
+    return display.encode(image, display.Display(exposure, "clip"))
 
-    Input linear RGB, output non-linear sRGB in [0, 1], float32."""
-    import colour
-    linear = np.clip(np.asarray(image, dtype=np.float64) * (2.0 ** exposure), 0.0, 1.0)
-    return np.asarray(colour.cctf_encoding(linear, function="sRGB"), dtype=np.float32)
 
-
-def write_png(path, image, exposure: float = 0.0, encoded: bool = False) -> Path:
-    """Write an 8-bit PNG: an sRGB preview of a linear image, or ``encoded`` values in [0, 1] as they are."""
+def write_png(path, image, exposure: float | None = None, encoded: bool = False, shown=None) -> Path:
+    """Write an 8-bit PNG: ``image`` (linear) through the display (``shown``, else
+    :func:`compare.display.current`, with ``exposure`` stops added), or ``encoded`` values
+    in [0, 1] as they are."""
     import matplotlib.image
+    from . import display
     path = Path(path)
-    values = np.clip(np.asarray(image, dtype=np.float32), 0, 1) if encoded else srgb(image, exposure)
+    if encoded:
+        values = np.clip(np.asarray(image, dtype=np.float32), 0, 1)
+    else:
+        d = shown or display.current()
+        if exposure:
+            d = display.Display(d.exposure + exposure, d.tonemap)
+        values = display.encode(image, d)
     with atomic.target(path) as tmp:
         matplotlib.image.imsave(tmp, (values * 255.0 + 0.5).astype(np.uint8), format="png")
     return path
