@@ -218,13 +218,19 @@ def render_loaded(mi_scene, spec: SceneSpec, method, spp: int, seed: int) -> Ren
         raise InputError(f"rendering '{spec.label}' with {method.label} failed: {_first_line(exc)}") from None
     seconds = time.perf_counter() - start
     image = np.ascontiguousarray(data[:, :, :3])
+    out_of_gamut = {}
+    if "spectral" in mi.variant():
+        # spectra outside the sRGB gamut (a sodium line, a saturated red under A) come out of the
+        # film's XYZ -> linear sRGB with negative channels; images are radiance >= 0, so clip, and say so
+        out_of_gamut = {"out_of_gamut_pixels": int((image < 0).any(axis=2).sum())}
+        image = np.maximum(image, 0.0)
     aovs = {}
     names = list(integrator.aov_names()) if hasattr(integrator, "aov_names") else []
     for i, name in enumerate(names):
         aovs[name] = np.ascontiguousarray(data[:, :, 3 + i])
     return Render(image, aovs, seconds, spp, seed, {
         "scene": spec.as_dict(), "method": method.as_dict(), "method_label": method.label,
-        "spp": spp, "seed": seed, **backend_provenance(), "versions": versions(),
+        "spp": spp, "seed": seed, **backend_provenance(), "versions": versions(), **out_of_gamut,
     })
 
 

@@ -189,7 +189,10 @@ class Phong(mi.BSDF):
     def _weights(self, si, active):
         kd = self.m_diffuse.eval(si, active)
         ks = self.m_specular.eval(si, active)
-        lum_d, lum_s = mi.luminance(kd), mi.luminance(ks)
+        if mi.is_spectral:      # luminance of a spectrum needs its wavelengths
+            lum_d, lum_s = mi.luminance(kd, si.wavelengths, active), mi.luminance(ks, si.wavelengths, active)
+        else:
+            lum_d, lum_s = mi.luminance(kd), mi.luminance(ks)
         total = lum_d + lum_s
         p_specular = dr.select(total > 0, lum_s / dr.maximum(total, 1e-12), 0.0)
         return kd, ks, p_specular
