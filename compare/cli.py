@@ -16,7 +16,7 @@ import os
 import sys
 import textwrap
 
-from . import display
+from . import display, spectral
 
 EPILOG = textwrap.dedent("""\
     examples:
@@ -87,6 +87,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="DIR", help="output folder (default: reports/SCENE)")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     display.add_display_arguments(p)
+    spectral.add_spectral_argument(p)
 
     p = _command(sub, "report", "the main job: an HTML report of local vs global on the teaching scenes",
                  ["lightgap report", "lightgap report --scenes cornell-box,apple --res 64 --ref-spp 128 --out /tmp/r"],
@@ -99,6 +100,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="reports", help="output folder (default reports/)")
     _cache_argument(p)
     display.add_display_arguments(p)
+    spectral.add_spectral_argument(p)
 
     p = _command(sub, "scenes", "list the scenes, or describe one", ["lightgap scenes", "lightgap scenes cornell-box"])
     p.add_argument("name", nargs="?", help="scene to describe")
@@ -113,6 +115,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", default="0", help="random seed (default 0)")
     p.add_argument("-o", "--output", required=True, help="output .exr (a .png preview is written beside it)")
     display.add_display_arguments(p)
+    spectral.add_spectral_argument(p)
 
     p = _command(sub, "diff", "compare two images you already have (EXR or PNG)",
                  ["lightgap diff reference.exr test.exr",
@@ -147,6 +150,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", help="write the table to this .csv or .json file")
     p.add_argument("--plot", metavar="PNG", help="plot each metric against the first grid parameter")
     p.add_argument("--json", action="store_true", help="print the rows as JSON")
+    spectral.add_spectral_argument(p)
 
     p = _command(sub, "cache", "show or clear the render cache", ["lightgap cache info", "lightgap cache clear"])
     p.add_argument("action", choices=["info", "clear"])
@@ -194,12 +198,13 @@ def cmd_doctor(args, console) -> int:
     import drjit as dr
     import mitsuba as mi
     from importlib.metadata import version
+    from local_shading import plugins
     from local_shading.backend import cache_dir
 
     b = local_shading.BACKEND
     info = {"variant": mi.variant(), "libllvm": b.libllvm_path, "llvm_version": b.llvm_version,
             "probe": b.probe, "degraded": b.degraded, "threads": dr.thread_count(),
-            "cache": str(cache_dir())}
+            "cache": str(cache_dir()), "spectral": "on" if mi.is_spectral else f"off (--spectral or LIGHTGAP_VARIANT={plugins.spectral_variant()})"}
     for dist in ("mitsuba", "drjit", "numpy", "OpenEXR", "flip-evaluator", "colour-science",
                  "scikit-image"):
         try:
@@ -461,6 +466,7 @@ def main(argv=None) -> int:
         console = Console(args.quiet, args.verbose)
         if hasattr(args, "tonemap"):
             display.configure(args)
+        spectral.configure(args)
         import warnings
         warnings.showwarning = lambda message, *a, **k: console.info(f"lightgap: warning: {message}")
         return COMMANDS[args.command](args, console)
