@@ -207,7 +207,7 @@ def photographs_png(path, image, exposures=(-2.0, 0.0, 2.0), tonemaps=("clip", "
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from .maps import _save_figure
+    from .plots import save_figure as _save_figure
     shots = photographs(image, exposures, tonemaps)
     rows, cols = len(tonemaps), len(exposures)
     fig, axes = plt.subplots(rows, cols, figsize=(2.4 * cols, 2.5 * rows), squeeze=False)

@@ -201,7 +201,7 @@ def gap_png(path, result: dict):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from .display import encode
-    from .maps import _save_figure
+    from .plots import save_figure as _save_figure
     fig, axes = plt.subplots(1, 3, figsize=(10, 2.4))
     for ax, image, title in ((axes[0], result["rgb"], "RGB"), (axes[1], result["spectral"], "spectral")):
         ax.imshow(encode(image), interpolation="nearest")
