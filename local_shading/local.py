@@ -28,6 +28,7 @@ import drjit as dr
 import mitsuba as mi
 
 from . import shading
+from .spectrum import Light, to_rgb, unit_light
 from .shading import logical_not
 from .errors import InputError
 
@@ -121,6 +122,7 @@ class LocalIntegrator(mi.SamplingIntegrator):
         if not isinstance(ambient, (str, int, float)):
             ambient = list(ambient)
         self.ambient = _rgb_parameter(ambient, "ambient", owner)      # I_a
+        self.ambient_light = Light(self.ambient)                      # I_a as a Spectrum (spectral: × D65)
         names = [a.strip() for a in str(props.get("aovs", "")).split(",") if a.strip()]
         unknown = [a for a in names if a not in AOV_CHANNELS]
         if unknown:
@@ -170,7 +172,7 @@ class LocalIntegrator(mi.SamplingIntegrator):
         emission_aov += emitted
         shaded = active & si.is_valid()     # a surface to light locally (not a miss)
         if not JIT and not shaded:          # scalar variants: nothing more to light on a miss
-            return result, hit_anything, self._pack_aovs({"emission": emission_aov}, depth)
+            return result, hit_anything, self._pack_aovs({"emission": emission_aov}, depth, ray.wavelengths)
         bsdf = si.bsdf(ray)
 
         # Σ_lights f cos θ L_light V, at each point the shading mode lights (one for phong shading)
@@ -184,11 +186,11 @@ class LocalIntegrator(mi.SamplingIntegrator):
 
         if any(self.ambient) or "ambient" in self.aovs:   # two BSDF calls per sample: only when asked
             ambient_image = dr.select(shaded, β * self._k_a(bsdf, si, shaded), 0.0)   # k_a
-            result += ambient_image * mi.Spectrum(self.ambient)                      # k_a I_a
-            channels["ambient"] = ambient_image
+            result += ambient_image * self.ambient_light.eval(si, shaded)            # k_a I_a
+            channels["ambient"] = ambient_image * unit_light(si, shaded)             # the image for I_a = 1
 
         channels.update({"emission": emission_aov, "normals": dr.select(shaded, si.sh_frame.n, 0.0)})
-        return result, hit_anything, self._pack_aovs(channels, depth)
+        return result, hit_anything, self._pack_aovs(channels, depth, ray.wavelengths)
 
     # -- the pieces ------------------------------------------------------------------------
 
@@ -238,18 +240,23 @@ class LocalIntegrator(mi.SamplingIntegrator):
     @staticmethod
     def _k_a(bsdf, si, active) -> mi.Spectrum:
         """k_a: the BSDF's ambient reflectance if it has one (``phong``), else its diffuse one."""
+        # spectral variants: the attribute as a spectrum (eval_attribute_3 is an RGB triple there)
+        attribute = bsdf.eval_attribute if mi.is_spectral else bsdf.eval_attribute_3
         return mi.Spectrum(dr.select(bsdf.has_attribute("ambient_reflectance", active),
-                                     bsdf.eval_attribute_3("ambient_reflectance", si, active),
+                                     attribute("ambient_reflectance", si, active),
                                      bsdf.eval_diffuse_reflectance(si, active)))
 
-    def _pack_aovs(self, channels: dict, depth) -> list:
-        """The requested AOVs as the flat list of Floats Mitsuba expects (missing ones are 0)."""
+    def _pack_aovs(self, channels: dict, depth, wavelengths) -> list:
+        """The requested AOVs as the flat list of Floats Mitsuba expects (missing ones are 0);
+        colours as linear sRGB (spectral variants: converted at the ray's wavelengths)."""
         out = []
         for name in self.aovs:
             if name == "depth":
                 out.append(mi.Float(depth))
             else:
                 value = channels.get(name, mi.Spectrum(0.0))
+                if name != "normals":
+                    value = to_rgb(value, wavelengths)
                 out += [value[0], value[1], value[2]]
         return out
 

@@ -345,6 +345,12 @@ class Phong(mi.BSDF):
             return self.k_s.eval(si, active)
         return mi.Color3f(0.0)
 
+    def eval_attribute(self, name, si, active=True):
+        """The same attributes as a Spectrum (what spectral variants ask for)."""
+        if name in ("ambient_reflectance", "diffuse_reflectance", "specular_reflectance"):
+            return mi.UnpolarizedSpectrum(self.eval_attribute_3(name, si, active))
+        return mi.UnpolarizedSpectrum(0.0)
+
     def has_attribute(self, name, active=True):
         return name in ("ambient_reflectance", "diffuse_reflectance", "specular_reflectance")
 

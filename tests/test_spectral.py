@@ -85,7 +85,7 @@ def test_rgb_vs_spectral_gap_is_noise_under_d65_and_large_under_a_fluorescent_la
 PLUGIN_SUBSET = ("test_eval_equals_the_closed_form or test_back_facing_directions_are_black or "
                  "test_sample_weight_is_eval_over_pdf or test_normalized_model_is_reciprocal or "
                  "test_kd_only_phong_renders_like_mitsuba_diffuse or test_cosine_spot_cutoff or "
-                 "test_multiple_lights_sum_linearly or uniform_sky or test_depth_aov or "
+                 "test_multiple_lights_sum_linearly or uniform_sky or test_depth_aov or test_aovs_split or "
                  "equals_mitsuba_direct_and_path_depth_2 and (point or cosine_spot)")
 
 
