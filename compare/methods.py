@@ -9,6 +9,8 @@ direct    Mitsuba's ``direct``: emitter + BSDF sampling, one bounce   local
 path      Mitsuba's ``path`` (unbounded, Russian roulette)            global
 ptracer   Mitsuba's ``ptracer``: light tracing from the emitters      global
 depth:K   Mitsuba's ``path`` with ``max_depth`` K (the bounce ladder) global
+volpath   Mitsuba's ``volpath``: path tracing through media (fog);   global
+          ``voldepth:K`` is ``volpath`` with ``max_depth`` K
 ========  ==========================================================  =======
 
 A method is written ``name`` or ``name:option=value,option=value`` on the
@@ -57,7 +59,8 @@ class Spec(NamedTuple):
 _LOCAL = {"shading": Option("str"), "shadows": Option("bool"), "ambient": Option("float", 0.0),
           "light_samples": Option("int", 1, MAX_LIGHT_SAMPLES),
           "specular_depth": Option("int", 0, MAX_SPECULAR_DEPTH),
-          "hide_emitters": Option("bool"), "aovs": Option("names")}
+          "hide_emitters": Option("bool"), "aovs": Option("names"),
+          "fog": Option("str"), "fog_colour": Option("names"), "fog_end": Option("float", 0.0)}
 _PATH = {"max_depth": Option("int", -1), "rr_depth": Option("int", 1), "hide_emitters": Option("bool")}
 _NO_LIGHT_TRACING = {"OrthographicCamera": "an orthographic camera receives light from one direction only, "
                                            "which a path started at a light never hits (use path)"}
@@ -71,6 +74,8 @@ SPECS: dict[str, Spec] = {
     "path": Spec("path", "global", _PATH, {"max_depth": -1}),
     "ptracer": Spec("ptracer", "global", _PATH, {"max_depth": -1}, sensors_unsupported=_NO_LIGHT_TRACING),
     "depth": Spec("path", "global", _PATH, argument="max_depth"),
+    "volpath": Spec("volpath", "global", _PATH, {"max_depth": -1}),
+    "voldepth": Spec("volpath", "global", _PATH, argument="max_depth"),
 }
 NAMES = tuple(SPECS)
 
@@ -189,11 +194,11 @@ def parse(spec) -> Method:
         raise InputError(f"method '{name}': unknown option {', '.join(map(str, unknown))} "
                          f"(valid: {', '.join(allowed)})")
     options = {k: _convert(name, k, v, allowed[k]) for k, v in raw.items()}
-    if name == "depth":
+    if name in ("depth", "voldepth"):
         if "max_depth" not in options:
-            raise InputError("method 'depth' needs a depth: depth:K with K >= 1")
+            raise InputError(f"method '{name}' needs a depth: {name}:K with K >= 1")
         if options["max_depth"] < 1:
-            raise InputError(f"method 'depth:{options['max_depth']}': K must be >= 1")
+            raise InputError(f"method '{name}:{options['max_depth']}': K must be >= 1")
     return Method(name, tuple(sorted(options.items())))
 
 

@@ -27,7 +27,7 @@ import warnings
 import drjit as dr
 import mitsuba as mi
 
-from . import shading
+from . import media, shading
 from .spectrum import Light, to_rgb, unit_light
 from .shading import logical_not
 from .errors import InputError
@@ -101,6 +101,11 @@ class LocalIntegrator(mi.SamplingIntegrator):
          ``normals`` (world-space shading normal where the ray is shaded), ``depth`` (the
          first hit's distance along the camera ray, which starts at the near clip plane:
          as Mitsuba's ``aov`` integrator). (Default: none)
+     * - fog, fog_colour, fog_end
+       - |string|, |float| or |string|, |float|
+       - In a scene with media, camera and shadow rays are attenuated by Beer–Lambert; ``fog``
+         ``exp|exp2|linear`` adds OpenGL's (1 − f) C_fog with C_fog = ``fog_colour``
+         (see :mod:`local_shading.media`). (Default: none, 0, 2)
     """
 
     def __init__(self, props: mi.Properties):
@@ -123,12 +128,14 @@ class LocalIntegrator(mi.SamplingIntegrator):
             ambient = list(ambient)
         self.ambient = _rgb_parameter(ambient, "ambient", owner)      # I_a
         self.ambient_light = Light(self.ambient)                      # I_a as a Spectrum (spectral: × D65)
+        self.fog = media.Fog.from_props(props, owner)                 # fog, fog_colour, fog_end (media.py)
         names = [a.strip() for a in str(props.get("aovs", "")).split(",") if a.strip()]
         unknown = [a for a in names if a not in AOV_CHANNELS]
         if unknown:
             raise InputError(f"{owner}: unknown aov {', '.join(unknown)} (valid: {', '.join(AOV_CHANNELS)})")
         self.aovs = names
         self._warned: set = set()
+        self._media: dict = {}
 
     def aov_names(self):
         out = []
@@ -147,6 +154,9 @@ class LocalIntegrator(mi.SamplingIntegrator):
         emission_aov = mi.Spectrum(0.0)
         # coherent: camera rays travel together, which Embree traverses faster
         si = scene.ray_intersect(ray, ray_flags=PRIMARY_FLAGS, coherent=True, active=active)
+        if self._has_media(scene):        # Beer–Lambert to the first surface, and the fog term (media.py)
+            si, β, haze, medium = media.camera(scene, ray, si, medium, self.fog, PRIMARY_FLAGS, active)
+            result += haze
         hit_anything = si.is_valid()        # the camera ray hit a surface (Mitsuba's "valid")
         depth = dr.select(hit_anything, si.t, 0.0)
         camera_ray = mi.Bool(True)          # the ray is still the camera's (no mirror passed)
@@ -179,7 +189,8 @@ class LocalIntegrator(mi.SamplingIntegrator):
         contexts = [mi.BSDFContext()] + self._lobe_contexts()
         sums = [result] + [mi.Spectrum(0.0) for _ in contexts[1:]]      # the image, then lobe AOVs
         for point, weight in shading.POINTS[self.shading](si, ray, shaded):
-            for k, direct in enumerate(self._direct(scene, sampler, point, bsdf, contexts, shaded)):
+            for k, direct in enumerate(self._direct(scene, sampler, point, bsdf, contexts, shaded,
+                                                    medium if self._has_media(scene) else None)):
                 sums[k] += β * weight * direct
         result = sums[0]
         channels = self._lobe_channels(sums[1:])
@@ -202,7 +213,7 @@ class LocalIntegrator(mi.SamplingIntegrator):
             return mi.Spectrum(0.0)
         return dr.select(visible, emitter.eval(si, visible), 0.0)
 
-    def _direct(self, scene, sampler, si, bsdf, contexts, active) -> list:
+    def _direct(self, scene, sampler, si, bsdf, contexts, active, medium=None) -> list:
         """Σ over every light of f·cos θ·L_light·V at ``si``, once per BSDF context in ``contexts``.
 
         All contexts see the same light samples and shadow rays; the first is the whole BSDF."""
@@ -215,7 +226,9 @@ class LocalIntegrator(mi.SamplingIntegrator):
                 ds, radiance = emitter.sample_direction(si, sample, active)    # L_light (/ pdf)
                 # this light sample carries light to si and, with shadows, nothing blocks it (V = 1)
                 reaches = active & (ds.pdf > 0) & dr.any(radiance != 0)
-                if self.shadows:
+                if medium is not None:       # the scene has media: e^{−τ} to the light (media.py)
+                    radiance = radiance * media.shadow(scene, si, ds.p, medium, reaches, self.shadows)
+                elif self.shadows:
                     reaches &= logical_not(scene.ray_test(si.spawn_ray_to(ds.p), reaches))
                 L = si.to_local(ds.d)          # towards the light, in the shading frame
                 for k, ctx in enumerate(contexts):
@@ -259,6 +272,11 @@ class LocalIntegrator(mi.SamplingIntegrator):
                     value = to_rgb(value, wavelengths)
                 out += [value[0], value[1], value[2]]
         return out
+
+    def _has_media(self, scene) -> bool:
+        if id(scene) not in self._media:
+            self._media[id(scene)] = media.scene_has_media(scene)
+        return self._media[id(scene)]
 
     def _warn_non_meshes(self, scene):
         if self.shading == "phong" or id(scene) in self._warned:
