@@ -80,6 +80,20 @@ def scene_has_media(scene) -> bool:
     return bool(media)
 
 
+_CROSSINGS: dict = {}
+
+
+def crossings(scene) -> int:
+    """How many null-BSDF boundaries a ray may cross here: two per null shape (a slab, a sphere),
+    at most MAX_BOUNDARIES; 0 when there are none, so a medium that fills the scene costs one
+    ray per segment, as without it."""
+    if id(scene) not in _CROSSINGS:
+        nulls = sum(1 for shape in scene.shapes()
+                    if shape.bsdf() is not None and mi.has_flag(shape.bsdf().flags(), mi.BSDFFlags.Null))
+        _CROSSINGS[id(scene)] = min(2 * nulls, MAX_BOUNDARIES)
+    return _CROSSINGS[id(scene)]
+
+
 def _sigma_t(medium, si, active) -> mi.Spectrum:
     """σ_t of ``medium`` (a MediumPtr, None where there is none) at the wavelengths of ``si``."""
     if not JIT and medium is None:
@@ -111,7 +125,7 @@ def camera(scene, ray, si, medium, fog: Fog, flags, active):
     medium = mi.MediumPtr(medium) if JIT else medium
     tau = mi.Spectrum(0.0)
     start = mi.Point3f(ray.o)        # where the current segment starts (lengths from points: a
-    for _ in range(MAX_BOUNDARIES):  # spawned ray's offset origin would shorten each by ~1e-4)
+    for _ in range(crossings(scene)):  # spawned ray's offset origin would shorten each by ~1e-4)
         crossing = _crosses(si, active)
         if not JIT and not crossing:
             break
@@ -143,11 +157,16 @@ def shadow(scene, si, target, medium, active, opaque_blocks: bool = True):
     """Transmittance from ``si`` to the point ``target`` through null boundaries and media:
     e^{−τ}, and 0 where an opaque surface lies between (if ``opaque_blocks``)."""
     medium = mi.MediumPtr(medium) if JIT else medium
-    transmittance = mi.Spectrum(1.0)
     ray = si.spawn_ray_to(target)
+    if crossings(scene) == 0:        # one medium all the way: one occlusion ray and e^{−σ_t d}
+        transmittance = dr.exp(-_sigma_t(medium, si, active) * dr.norm(target - si.p))
+        if opaque_blocks:
+            transmittance = dr.select(scene.ray_test(ray, active), 0.0, transmittance)
+        return dr.select(active, transmittance, 0.0)
+    transmittance = mi.Spectrum(1.0)
     going = mi.Bool(active)
     start = mi.Point3f(si.p)
-    for _ in range(MAX_BOUNDARIES + 1):
+    for _ in range(crossings(scene) + 1):
         hit = scene.ray_intersect(ray, active=going)
         length = dr.norm(dr.select(hit.is_valid(), hit.p, target) - start)
         start[going & hit.is_valid()] = hit.p
