@@ -24,6 +24,7 @@ from pathlib import Path
 import local_shading
 from local_shading.backend import cache_dir
 from local_shading.errors import InputError
+from local_shading import plugins
 from local_shading.params import parse_number
 
 import drjit as dr  # noqa: E402  (after local_shading chose the backend)
@@ -31,7 +32,7 @@ import mitsuba as mi  # noqa: E402
 
 import mitsuba_scenes  # noqa: E402
 
-from . import analysis, comparison, maps, plots, report, sweep  # noqa: E402
+from . import analysis, comparison, display, maps, plots, report, spectral, sweep  # noqa: E402
 from . import metrics as metrics_mod  # noqa: E402
 from .images import read_image, write_exr, write_png  # noqa: E402
 from .reference import check_ref_spp  # noqa: E402
@@ -127,6 +128,8 @@ def build_parser() -> argparse.ArgumentParser:
     _metric_arguments(p)
     p.add_argument("--out", metavar="DIR", help="output folder (default: reports/compare/SCENE)")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
+    display.add_display_arguments(p)
+    spectral.add_spectral_argument(p)
 
     p = _command(sub, "report", "the main job: an HTML report of local vs global on the teaching scenes",
                  ["lightgap report", "lightgap report --scenes cornell-box,apple --res 64 --ref-spp 128 --out /tmp/r"],
@@ -138,6 +141,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--ref-spp", default="512", help="samples per pixel of the reference (default 512)")
     p.add_argument("--out", default="reports", help="output folder (default reports/)")
     _cache_argument(p)
+    display.add_display_arguments(p)
+    spectral.add_spectral_argument(p)
 
     p = _command(sub, "scenes", "list the scenes, or describe one", ["lightgap scenes", "lightgap scenes cornell-box"])
     p.add_argument("name", nargs="?", help="scene to describe")
@@ -151,6 +156,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--spp", default="16", help="samples per pixel (default 16)")
     p.add_argument("--seed", default="0", help="random seed (default 0)")
     p.add_argument("-o", "--output", required=True, help="output .exr (a .png preview is written beside it)")
+    display.add_display_arguments(p)
+    spectral.add_spectral_argument(p)
 
     p = _command(sub, "diff", "compare two images you already have (EXR or PNG)",
                  ["lightgap diff reference.exr test.exr",
@@ -186,6 +193,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", help="write the table to this .csv or .json file")
     p.add_argument("--plot", metavar="PNG", help="plot each metric against the first grid parameter")
     p.add_argument("--json", action="store_true", help="print the rows as JSON")
+    spectral.add_spectral_argument(p)
 
     p = _command(sub, "cache", "show or clear the render cache", ["lightgap cache info", "lightgap cache clear"])
     p.add_argument("action", choices=["info", "clear"])
@@ -228,7 +236,8 @@ def cmd_doctor(args, console) -> int:
     b = local_shading.BACKEND
     info = {"variant": mi.variant(), "libllvm": b.libllvm_path, "llvm_version": b.llvm_version,
             "probe": b.probe, "degraded": b.degraded, "threads": dr.thread_count(),
-            "cache": str(cache_dir())}
+            "cache": str(cache_dir()),
+            "spectral": "on" if mi.is_spectral else f"off (--spectral or LIGHTGAP_VARIANT={plugins.spectral_variant()})"}
     for dist in DOCTOR_PACKAGES:
         try:
             info[dist] = version(dist)
@@ -471,6 +480,9 @@ def _run(argv, console_hook) -> int:
         raise UsageError("no command given; one of " + ", ".join(COMMANDS) + " (see 'lightgap --help')")
     console = Console(args.quiet, args.verbose)
     console_hook(console)
+    if hasattr(args, "tonemap"):
+        display.configure(args)
+    spectral.configure(args)
     return COMMANDS[args.command](args, console)
 
 

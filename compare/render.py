@@ -228,6 +228,12 @@ def render_loaded(mi_scene, spec: SceneSpec, method, spp: int, seed: int) -> Ren
     seconds = time.perf_counter() - start
     _check_finite(data, mi_scene, spec, method)
     image = np.ascontiguousarray(data[:, :, :3])
+    out_of_gamut = {}
+    if "spectral" in mi.variant():
+        # spectra outside the sRGB gamut (a sodium line, a saturated red under A) come out of the
+        # film's XYZ -> linear sRGB with negative channels; images are radiance >= 0, so clip, and say so
+        out_of_gamut = {"out_of_gamut_pixels": int((image < 0).any(axis=2).sum())}
+        image = np.maximum(image, 0.0)
     aovs = {}
     names = []
     if hasattr(integrator, "aov_names"):
@@ -237,7 +243,7 @@ def render_loaded(mi_scene, spec: SceneSpec, method, spp: int, seed: int) -> Ren
     extra = getattr(integrator, "last_info", None)    # e.g. radiosity: patches, iterations, residual
     return Render(image, aovs, seconds, spp, seed, {
         "scene": spec.as_dict(), "method": method.as_dict(), "method_label": method.label,
-        "spp": spp, "seed": seed, **backend_provenance(), "versions": versions(),
+        "spp": spp, "seed": seed, **backend_provenance(), "versions": versions(), **out_of_gamut,
         **({"integrator": extra} if extra else {}),
     })
 

@@ -32,6 +32,13 @@ import numpy as np
 from .errors import InputError
 from .params import parse_number
 
+JIT = dr.is_jit_v(mi.Float)
+
+
+def _blank(kind):
+    """A zero-initialized record; scalar variants construct it directly (``dr.zeros`` refuses)."""
+    return dr.zeros(kind) if JIT else kind()
+
 
 class CosineSpot(mi.Emitter):
     r"""The lecture's spotlight: intensity I cos^e(φ) at angle φ from its axis, up to a cutoff.
@@ -103,14 +110,14 @@ class CosineSpot(mi.Emitter):
         dist2 = dr.squared_norm(to_light)
         dist = dr.sqrt(dist2)
         d = to_light / dist
-        ds = dr.zeros(mi.DirectionSample3f)
+        ds = _blank(mi.DirectionSample3f)
         ds.p = self.position
         ds.n = mi.Vector3f(0)
         ds.uv = mi.Point2f(0)
         ds.time = it.time
         ds.pdf = 1.0
         ds.delta = True
-        ds.emitter = mi.EmitterPtr(self)
+        ds.emitter = mi.EmitterPtr(self) if JIT else self
         ds.d = d
         ds.dist = dist
         si = dr.zeros(mi.SurfaceInteraction3f)
@@ -130,7 +137,7 @@ class CosineSpot(mi.Emitter):
         return mi.Spectrum(0.0)
 
     def sample_position(self, time, sample, active=True):
-        ps = dr.zeros(mi.PositionSample3f)
+        ps = _blank(mi.PositionSample3f)
         ps.p = self.position
         ps.time = time
         ps.pdf = 1.0

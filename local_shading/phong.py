@@ -248,8 +248,11 @@ class Phong(mi.BSDF):
             return mi.Float(0.0)
         if not lobes.diffuse:
             return mi.Float(1.0)
-        y_d = mi.luminance(self.k_d.eval(si, active))
-        y_s = mi.luminance(self.k_s.eval(si, active))
+        k_d, k_s = self.k_d.eval(si, active), self.k_s.eval(si, active)
+        if mi.is_spectral:      # the luminance of a spectrum needs its wavelengths
+            y_d, y_s = mi.luminance(k_d, si.wavelengths, active), mi.luminance(k_s, si.wavelengths, active)
+        else:
+            y_d, y_s = mi.luminance(k_d), mi.luminance(k_s)
         total = y_d + y_s
         return dr.select(total > 0, y_s / dr.maximum(total, TINY_LUMINANCE), 0.0)
 
@@ -343,6 +346,12 @@ class Phong(mi.BSDF):
         if name == "specular_reflectance":
             return self.k_s.eval(si, active)
         return mi.Color3f(0.0)
+
+    def eval_attribute(self, name, si, active=True):
+        """The same attributes as a Spectrum (what spectral variants ask for)."""
+        if name in ("ambient_reflectance", "diffuse_reflectance", "specular_reflectance"):
+            return mi.UnpolarizedSpectrum(self.eval_attribute_3(name, si, active))
+        return mi.UnpolarizedSpectrum(0.0)
 
     def has_attribute(self, name, active=True):
         return name in ("ambient_reflectance", "diffuse_reflectance", "specular_reflectance")
