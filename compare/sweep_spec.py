@@ -1,0 +1,419 @@
+"""What a sweep asks: scenes, swept parameters, methods, metrics, samples, repeats — parsed and validated.
+
+A sweep comes from the command line (``--param wall_albedo=0.1:0.9:9``) or from a file
+(TOML through the standard library's ``tomllib``, or JSON) with the same keys::
+
+    scenes  = ["cornell-box"]                 # or scene = "cornell-box"
+    methods = ["local", "local:ambient=0.05", "path"]
+    metrics = ["relmse", "flip", "missing_energy"]
+    spp = 16
+    ref_spp = 256
+    seed = 0
+    repeats = 3                               # seeds seed, seed+1, ...: error bars
+    [params]                                  # fixed scene parameters
+    resolution = 64
+    [grid]                                    # crossed: every combination
+    wall_albedo = "0.1:0.9:9"                 # a:b:n linear, a:b:n:log geometric
+    box_exponent = [10, 100, 1000]            # or a list
+    [[zip]]                                   # zipped: the i-th values go together
+    box_specular = [0.0, 0.1, 0.2]
+    local.ambient = [0.0, 0.05, 0.1]          # a method option: METHOD.OPTION
+
+A swept key is, in this order: a parameter of every scene (``mitsuba_scenes.describe``:
+typed and ranged), a method option ``METHOD.OPTION`` (applied to each listed method of that
+name), or a raw ``mi.traverse`` key (anything else with a dot, e.g. for a user's XML:
+``box.exponent``; checked against the loaded scene by :mod:`compare.sweep_plan`).
+
+:func:`validate` collects every error of a spec, each with its key, and raises them all in
+one :class:`InputError` — before anything renders.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import json
+import math
+import re
+from pathlib import Path
+
+from local_shading.errors import InputError
+
+from . import methods as methods_mod
+from . import metrics as metrics_mod
+
+MAX_TASKS = 10_000          # scenes × points × repeats; above it a sweep is refused with its size
+MAX_REPEATS = 1000
+FIELDS = ("scene", "scenes", "params", "grid", "zip", "methods", "metrics", "spp", "ref_spp", "seed",
+          "repeats", "epsilon")
+RANGE = re.compile(r"^\s*([^:]+):([^:]+):([^:]+?)(?::(lin|log))?\s*$")
+
+
+@dataclasses.dataclass(frozen=True)
+class Axis:
+    """Parameters that move together (one key: an ordinary crossed parameter; several: zipped)."""
+    keys: tuple
+    values: tuple          # one tuple of values per key, all of one length
+
+    def __len__(self):
+        return len(self.values[0])
+
+
+@dataclasses.dataclass(frozen=True)
+class Spec:
+    scenes: tuple
+    params: dict
+    axes: tuple
+    methods: tuple
+    metrics: tuple
+    spp: int = 16
+    ref_spp: int = 256
+    seed: int = 0
+    repeats: int = 1
+    epsilon: float = metrics_mod.RELMSE_EPSILON
+
+    @property
+    def keys(self) -> list:
+        return [k for axis in self.axes for k in axis.keys]
+
+    def points(self) -> list[dict]:
+        """Every point of the grid (crossed axes, zipped keys together), in a fixed order."""
+        per_axis = [[dict(zip(axis.keys, values)) for values in zip(*axis.values)] for axis in self.axes]
+        return [{k: v for part in combo for k, v in part.items()} for combo in itertools.product(*per_axis)]
+
+    def task_count(self) -> int:
+        return len(self.scenes) * math.prod(len(a) for a in self.axes) * self.repeats
+
+    def as_dict(self) -> dict:
+        """The spec as plain data (what ``sweep.json`` stores and what a resume is checked against)."""
+        return {"scenes": list(self.scenes), "params": self.params,
+                "axes": [{k: list(v) for k, v in zip(a.keys, a.values)} for a in self.axes],
+                "methods": list(self.methods), "metrics": list(self.metrics), "spp": self.spp,
+                "ref_spp": self.ref_spp, "seed": self.seed, "repeats": self.repeats, "epsilon": self.epsilon}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Spec":
+        axes = tuple(Axis(tuple(a), tuple(tuple(v) for v in a.values())) for a in d["axes"])
+        return cls(tuple(d["scenes"]), dict(d["params"]), axes, tuple(d["methods"]), tuple(d["metrics"]),
+                   d["spp"], d["ref_spp"], d["seed"], d["repeats"], d["epsilon"])
+
+
+class Errors:
+    """Collects errors, each prefixed with where it was found; raises them all at once."""
+
+    def __init__(self):
+        self.items: list[str] = []
+
+    def add(self, where: str, message: str) -> None:
+        self.items.append(f"{where}: {message}")
+
+    def guard(self, where: str, fn, *args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except InputError as exc:
+            self.add(where, str(exc))
+            return None
+
+    def raise_if_any(self, what: str = "sweep") -> None:
+        if self.items:
+            count = len(self.items)
+            raise InputError(f"{what}: {count} error{'s' if count > 1 else ''}: " + "; ".join(self.items))
+
+
+def _number(text: str):
+    text = text.strip()
+    try:
+        return int(text)
+    except ValueError:
+        pass
+    try:
+        value = float(text)
+    except ValueError:
+        return text
+    return value
+
+
+def _tidy(x: float) -> float:
+    """Round a generated value to 12 significant digits: 0.30000000000000004 -> 0.3."""
+    return float(f"{x:.12g}")
+
+
+def parse_values(raw, where: str = "values") -> list:
+    """The list of values ``raw`` denotes: ``a:b:n`` (n linear steps from a to b, both included),
+    ``a:b:n:log`` (geometric), a comma-separated list (``1,10,100``; ``;`` separates items
+    that contain commas, e.g. colours ``1,1,1;0.5,0.5,0.5``), a list, or one value.
+
+    >>> parse_values("0:1:3"), parse_values("1:100:3:log"), parse_values("phong,mitsuba")
+    ([0.0, 0.5, 1.0], [1.0, 10.0, 100.0], ['phong', 'mitsuba'])
+    """
+    if isinstance(raw, (list, tuple)):
+        values = list(raw)
+    elif isinstance(raw, bool) or isinstance(raw, (int, float)):
+        values = [raw]
+    elif isinstance(raw, str):
+        match = RANGE.match(raw)
+        if match:
+            return _range(match, raw, where)
+        separator = ";" if ";" in raw else ","
+        values = [_number(t) for t in raw.split(separator) if t.strip()]
+        if separator == ";":
+            values = [[_number(c) for c in v.split(",")] if isinstance(v, str) and "," in v else v for v in values]
+    else:
+        raise InputError(f"{where}: expected a list, a range a:b:n or values separated by commas, got {raw!r}")
+    if not values:
+        raise InputError(f"{where}: no values (an empty list sweeps nothing)")
+    for v in values:
+        if isinstance(v, float) and not math.isfinite(v):
+            raise InputError(f"{where}: {v} is not a finite number")
+    return values
+
+
+def _range(match, raw: str, where: str) -> list:
+    a, b, n, scale = match.group(1), match.group(2), match.group(3), match.group(4) or "lin"
+    try:
+        a, b = float(a), float(b)
+        count = float(n)
+    except ValueError:
+        raise InputError(f"{where}: bad range '{raw}': expected a:b:n or a:b:n:log with numbers a, b and a "
+                         f"count n") from None
+    if not (math.isfinite(a) and math.isfinite(b)):
+        raise InputError(f"{where}: bad range '{raw}': the ends must be finite")
+    if count != int(count) or count < 1:
+        raise InputError(f"{where}: bad range '{raw}': n must be a whole number >= 1, got {n}")
+    count = int(count)
+    if count > MAX_TASKS:
+        raise InputError(f"{where}: bad range '{raw}': {count} values is more than {MAX_TASKS}")
+    if count == 1:
+        return [_tidy(a)]
+    if scale == "log":
+        if a <= 0 or b <= 0:
+            raise InputError(f"{where}: bad range '{raw}': a log range needs a > 0 and b > 0")
+        la, lb = math.log(a), math.log(b)
+        return [_tidy(math.exp(la + (lb - la) * i / (count - 1))) for i in range(count)]
+    return [_tidy(a + (b - a) * i / (count - 1)) for i in range(count)]
+
+
+def split_assignment(item: str, flag: str = "--param") -> tuple[str, str]:
+    name, eq, value = str(item).partition("=")
+    if not eq or not name.strip():
+        raise InputError(f"{flag} expects NAME=VALUES, got '{item}'")
+    return name.strip(), value.strip()
+
+
+def read_file(path) -> dict:
+    """The content of a sweep file: TOML (``.toml``) or JSON (anything else)."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"{path}: {getattr(exc, 'strerror', None) or exc}") from None
+    if path.suffix.lower() == ".toml":
+        try:
+            import tomllib
+        except ImportError:                     # Python 3.10
+            import tomli as tomllib
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise InputError(f"{path}: malformed TOML: {str(exc).splitlines()[0]}") from None
+    else:
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise InputError(f"{path}: malformed JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}") from None
+    if not isinstance(data, dict):
+        raise InputError(f"{path}: expected a table (TOML) or an object (JSON) at the top")
+    return data
+
+
+def _flatten_table(table, prefix="") -> dict:
+    """TOML reads ``local.ambient = [...]`` as a nested table: back to dotted keys."""
+    out = {}
+    for key, value in table.items():
+        if isinstance(value, dict):
+            out.update(_flatten_table(value, f"{prefix}{key}."))
+        else:
+            out[f"{prefix}{key}"] = value
+    return out
+
+
+def key_kind(key: str) -> str:
+    """``scene`` (a scene parameter: no dot), ``method`` (METHOD.OPTION) or ``raw`` (an mi.traverse key)."""
+    if "." not in key:
+        return "scene"
+    return "method" if key.split(".")[0] in methods_mod.NAMES else "raw"
+
+
+def validate(data: dict, where: str = "sweep") -> Spec:
+    """A :class:`Spec` from a dict (a file's content merged with the command line); every error
+    found is listed in one :class:`InputError`."""
+    import mitsuba_scenes
+    from .render import check_seed, check_spp
+
+    errors = Errors()
+    unknown = [k for k in data if k not in FIELDS]
+    for k in unknown:
+        errors.add(k, f"unknown field (valid: {', '.join(FIELDS)})")
+
+    scenes = data.get("scenes", data.get("scene"))
+    if isinstance(scenes, str):
+        scenes = [s for s in scenes.split(",") if s.strip()]
+    if not scenes or not isinstance(scenes, list):
+        errors.add("scenes", "name at least one scene (scene = NAME or scenes = [NAMES])")
+        scenes = []
+    valid_scenes = []
+    for s in scenes:
+        s = str(s).strip()
+        if s.endswith(".xml"):
+            if not Path(s).is_file():
+                errors.add("scenes", f"no such file {s}")
+            else:
+                valid_scenes.append(str(Path(s).resolve()))
+        elif errors.guard("scenes", mitsuba_scenes.get, s) is not None:
+            valid_scenes.append(s)
+
+    params = data.get("params", {})
+    if not isinstance(params, dict):
+        errors.add("params", "must be a table of scene parameters")
+        params = {}
+    for s in valid_scenes:
+        if not s.endswith(".xml"):
+            errors.guard("params", mitsuba_scenes.validate, s, params)
+
+    raw_methods = data.get("methods", ["local"])
+    if isinstance(raw_methods, str):
+        parsed = errors.guard("methods", methods_mod.parse_list, raw_methods)
+        raw_methods = [m.label for m in parsed] if parsed is not None else None
+    methods = []
+    if raw_methods is None:
+        pass
+    elif not isinstance(raw_methods, list) or not raw_methods:
+        errors.add("methods", "name at least one method")
+    else:
+        for m in raw_methods:
+            parsed = errors.guard("methods", methods_mod.parse, m)
+            if parsed is not None:
+                methods.append(parsed)
+    if len({m.label for m in methods}) != len(methods):
+        errors.add("methods", "a method is listed twice")
+
+    metric_names = errors.guard("metrics", metrics_mod.parse_names,
+                                data.get("metrics", list(metrics_mod.DEFAULT_METRICS))) or []
+    spp = errors.guard("spp", check_spp, data.get("spp", 16))
+    ref_spp = errors.guard("ref_spp", check_spp, data.get("ref_spp", 256))
+    seed = errors.guard("seed", check_seed, data.get("seed", 0))
+    repeats = data.get("repeats", 1)
+    if isinstance(repeats, bool) or not isinstance(repeats, int) and not str(repeats).isdecimal() \
+            or not 1 <= int(repeats) <= MAX_REPEATS:
+        errors.add("repeats", f"must be a whole number in 1..{MAX_REPEATS}, got {repeats!r}")
+        repeats = 1
+    epsilon = data.get("epsilon", metrics_mod.RELMSE_EPSILON)
+    if isinstance(epsilon, bool) or not isinstance(epsilon, (int, float)) or not math.isfinite(epsilon) \
+            or epsilon <= 0:
+        errors.add("epsilon", f"relMSE's epsilon must be a positive finite number, got {epsilon!r}")
+        epsilon = metrics_mod.RELMSE_EPSILON
+
+    groups = []             # [(where, {key: raw values})], one per axis
+    grid = data.get("grid", {})
+    if not isinstance(grid, dict):
+        errors.add("grid", "must be a table of NAME = VALUES")
+        grid = {}
+    for key, raw in _flatten_table(grid).items():
+        groups.append((f"grid.{key}", {key: raw}))
+    zips = data.get("zip", [])
+    if isinstance(zips, dict):
+        zips = [zips]
+    if not isinstance(zips, list) or not all(isinstance(z, dict) for z in zips):
+        errors.add("zip", "must be a list of tables of NAME = VALUES (zipped together)")
+        zips = []
+    for i, z in enumerate(zips):
+        flat = _flatten_table(z)
+        if not flat:
+            errors.add(f"zip[{i}]", "is empty")
+        else:
+            groups.append((f"zip[{i}]", flat))
+    if not groups:
+        errors.add("grid", "no parameter to sweep (an empty grid); add --param NAME=VALUES or a [grid] table")
+
+    seen, axes = set(), []
+    for where_group, table in groups:
+        columns = []
+        for key, raw in table.items():
+            where_key = where_group if len(table) == 1 else f"{where_group}.{key}"
+            if key in seen:
+                errors.add(key, "is swept twice")
+                continue
+            seen.add(key)
+            try:
+                values = parse_values(raw, where_key)
+            except InputError as exc:
+                errors.items.append(str(exc))
+                continue
+            if key in params:
+                errors.add(key, "is both fixed (params) and swept")
+            columns.append((key, _check_key_values(errors, key, values, valid_scenes, methods)))
+        if columns:
+            lengths = {len(v) for _, v in columns}
+            if len(lengths) > 1:
+                errors.add(where_group, "zipped parameters need lists of one length, got "
+                           + ", ".join(f"{k}: {len(v)}" for k, v in columns))
+                continue
+            axes.append(Axis(tuple(k for k, _ in columns), tuple(tuple(v) for _, v in columns)))
+
+    spec = None
+    if not errors.items:
+        spec = Spec(tuple(valid_scenes), params, tuple(axes), tuple(m.label for m in methods),
+                    tuple(metric_names), spp, ref_spp, seed, int(repeats), float(epsilon))
+        if spec.task_count() > MAX_TASKS:
+            errors.add("grid", f"{len(spec.scenes)} scene(s) x "
+                       f"{' x '.join(str(len(a)) for a in spec.axes)} points x {spec.repeats} repeats = "
+                       f"{spec.task_count()} tasks, more than the cap of {MAX_TASKS}")
+    errors.raise_if_any(where)
+    return spec
+
+
+def _check_key_values(errors: Errors, key: str, values: list, scenes: list, methods: list) -> list:
+    """Each value of ``key`` checked against what the key is; returns the values as the sweep stores them."""
+    import mitsuba_scenes
+    kind = key_kind(key)
+    if kind == "method":
+        name, option = key.split(".", 1)
+        if not any(m.name == name for m in methods):
+            errors.add(key, f"sweeps an option of '{name}', which is not among the methods "
+                       f"({', '.join(m.label for m in methods) or 'none'})")
+            return values
+        for v in values:
+            if isinstance(v, (list, dict)):
+                errors.add(key, f"method option values are single values, got {v!r}")
+                continue
+            errors.guard(key, methods_mod.parse, {"name": name, option: v})
+        return values
+    if kind == "raw":
+        for v in values:
+            if isinstance(v, str) or isinstance(v, bool):
+                errors.add(key, f"raw mi.traverse values are numbers, [r, g, b] or 4x4 lists, got {v!r}")
+        return values          # checked against the loaded scene's own types by compare.sweep_plan
+    out = []
+    named = [s for s in scenes if not s.endswith(".xml")]
+    if not named:
+        errors.add(key, "is not a parameter: a user's XML scene is swept by raw mi.traverse keys "
+                   "(run `lightgap scenes` for named scenes' parameters)")
+        return values
+    for s in named:
+        known = {p.name: p for p in mitsuba_scenes.get(s).parameters}
+        if key not in known:
+            errors.add(key, f"scene '{s}' has no parameter '{key}' (its parameters: {', '.join(known)}; "
+                       "method options are METHOD.OPTION, raw mi.traverse keys contain a dot)")
+            return values
+    kinds = set()
+    for v in values:
+        checked = v
+        for s in named:
+            parameter = {p.name: p for p in mitsuba_scenes.get(s).parameters}[key]
+            kinds.add(parameter.kind)
+            result = errors.guard(key, parameter.validate, s, v)
+            checked = v if result is None else result
+        if "resolution" in kinds and isinstance(checked, tuple):
+            checked = f"{checked[0]}x{checked[1]}"
+        out.append(list(checked) if isinstance(checked, tuple) else checked)
+    return out
