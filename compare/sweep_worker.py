@@ -1,0 +1,169 @@
+"""One sweep worker: renders and measures tasks, keeping one loaded scene and changing it in place.
+
+A :class:`Worker` lives in whatever process runs tasks (the sweep's own for ``inprocess``, a
+pool process, a Dask worker). It holds the scene of the structure it met last; a task of the
+same structure only sets its values through ``mi.traverse`` (no recompilation), a task of
+another structure rebuilds (``mi.load_dict``). Every render goes through the render store,
+keyed by the task's full parameter set, so a render done once — by a sweep, by ``compare``,
+before a kill — is never done again; the scene is loaded only when some render is missing.
+
+The reference is the one :mod:`compare.comparison` defines (``path`` at ``ref_spp`` as the
+mean of two independent halves, seeds offset from the test's), so a sweep row equals the
+row of a single ``lightgap compare --seed SEED`` at that point.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+import time
+
+import numpy as np
+
+from . import metrics as metrics_mod
+from . import methods as methods_mod
+from .comparison import REFERENCE_METHOD, REFERENCE_SEED_OFFSET
+from .render import SceneSpec, backend_provenance, render_loaded, versions
+from .store import Store, render_key
+from .sweep_plan import Task
+
+
+def rss_bytes() -> int:
+    """This process's resident set size now (Linux /proc; 0 elsewhere)."""
+    try:
+        with open("/proc/self/statm") as f:
+            return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+    except (OSError, ValueError, IndexError):
+        return 0
+
+
+def key_spec(task: Task) -> SceneSpec:
+    """The scene of a task as the store keys it: its scene parameters and its raw traverse values."""
+    spec = SceneSpec.of(task.scene, **task.scene_params)
+    if task.raw:
+        import dataclasses
+        import json
+        raw = ("mi.traverse", json.dumps(sorted(task.raw.items())))
+        spec = dataclasses.replace(spec, params=tuple(sorted(spec.params + (raw,), key=lambda kv: kv[0])))
+    return spec
+
+
+class Worker:
+    """Runs tasks; ``rebuilds`` counts scene loads, ``kernels`` JIT kernels compiled."""
+
+    def __init__(self):
+        self.structure = None
+        self.scene = None
+        self.params = None
+        self.values = None
+        self.rebuilds = 0
+
+    def _scene(self, task: Task):
+        import mitsuba as mi
+        import mitsuba_scenes
+        if task.structure != self.structure:
+            self.scene = self.params = None
+            if task.scene.endswith(".xml"):
+                self.scene = mitsuba_scenes.load(task.scene, **task.scene_params)
+            else:
+                self.scene = mi.load_dict(mitsuba_scenes.build(task.scene, **task.scene_params))
+            self.params = mi.traverse(self.scene)
+            self.structure, self.values = task.structure, None
+            self.rebuilds += 1
+        values = {**task.in_place, **task.raw}
+        if values != self.values:
+            for key, value in values.items():
+                _set(self.params, key, value)
+            self.params.update()
+            self.values = values
+        return self.scene
+
+    def run(self, task: Task, common: dict) -> dict:
+        """Render and measure ``task``; returns its rows and what it cost."""
+        import drjit as dr
+        store = Store(common.get("store"))
+        spec, keyed = SceneSpec.of(task.scene, **task.scene_params), key_spec(task)
+        rebuilds_before, start = self.rebuilds, time.perf_counter()
+
+        def cached(method, spp, seed):
+            key = render_key(keyed, method, spp, seed)
+            result = store.get(key)
+            if result is None:
+                result = render_loaded(self._scene(task), spec, method, spp, seed)
+                store.put(key, result)
+            return result, key
+
+        with dr.scoped_set_flag(dr.JitFlag.KernelHistory, True):
+            dr.kernel_history()                                   # start from an empty history
+            half = max(1, common["ref_spp"] // 2)
+            a, _ = cached(REFERENCE_METHOD, half, task.seed + REFERENCE_SEED_OFFSET)
+            b, _ = cached(REFERENCE_METHOD, half, task.seed + 2 * REFERENCE_SEED_OFFSET)
+            reference = ((a.image.astype(np.float64) + b.image) / 2.0).astype(np.float32)
+            rows = []
+            for label in common["methods"]:
+                method = methods_mod.parse(label)
+                options = task.method_options.get(method.name)
+                if options:
+                    method = methods_mod.parse({**method.as_dict(), **options})
+                result, key = cached(method, common["spp"], task.seed)
+                values = metrics_mod.compute(reference, result.image, common["metrics"],
+                                             epsilon=common["epsilon"])
+                for metric in common["metrics"]:
+                    rows.append(row(task, label, metric, values[metric], result.seconds, key, common))
+            history = dr.kernel_history()
+        compiled = sum(1 for k in history if k["type"] == dr.KernelType.JIT and not k.get("cache_hit"))
+        return {"id": task.id, "rows": rows, "kernels": compiled, "rebuilds": self.rebuilds - rebuilds_before,
+                "seconds": time.perf_counter() - start, "rss": rss_bytes(), "pid": os.getpid()}
+
+
+def row(task: Task, method: str, metric: str, value: float, seconds: float, key: str, common: dict) -> dict:
+    """One row of the tidy table: the task, the swept values, the measurement, the provenance."""
+    v = versions()
+    return {"scene": common["scene_labels"][task.scene_index], "point": task.point, "repeat": task.repeat,
+            "seed": task.seed, **task.columns, "method": method, "metric": metric, "value": float(value),
+            "spp": common["spp"], "ref_spp": 2 * max(1, common["ref_spp"] // 2), "seconds": seconds,
+            "render_key": key, "variant": backend_provenance()["variant"], "lightgap": v["lightgap"],
+            "mitsuba": v["mitsuba"], "drjit": v["drjit"]}
+
+
+def _set(params, key: str, value) -> None:
+    import mitsuba as mi
+    kind = type(params[key])
+    if "Transform" in kind.__name__:
+        params[key] = kind(mi.ScalarMatrix4f(value))
+    elif kind.__name__ == "Float":
+        params[key] = mi.Float(value)
+    elif isinstance(value, (list, tuple)):
+        params[key] = kind(*value)
+    else:
+        params[key] = kind(value, value, value)
+
+
+# -- one worker per process ------------------------------------------------------------------
+
+_WORKER: Worker | None = None
+
+
+def run_job(job: list, common: dict) -> list[dict]:
+    """Run a list of tasks in this process's worker (pool and Dask processes call this)."""
+    import local_shading  # noqa: F401  (backend and plugins in a fresh process)
+    global _WORKER
+    if _WORKER is None:
+        _WORKER = Worker()
+    return [_WORKER.run(task, common) for task in job]
+
+
+def start_in_pool(parent: int) -> None:
+    """Initializer of a pool process: ignore Ctrl-C (the parent stops the pool) and exit as soon
+    as the parent is gone (killed, even by SIGKILL), instead of rendering or idling on."""
+    import signal
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+    def watch():
+        while True:
+            if os.getppid() != parent:
+                os._exit(3)
+            time.sleep(0.25)
+
+    threading.Thread(target=watch, name="parent-watchdog", daemon=True).start()
