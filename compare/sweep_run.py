@@ -1,0 +1,250 @@
+"""Running a sweep: its output folder, the executors, resume, and what it cost.
+
+``run(spec, out_dir)`` checks that every output can be written *before* any work, reads what
+an earlier run of the same sweep already finished (``results.csv``; a folder holding another
+sweep is refused), plans the missing tasks (:mod:`compare.sweep_plan`), runs them on one of
+three executors and appends each task's rows as it finishes (:mod:`compare.sweep_results`):
+
+- ``inprocess``: in this process, one :class:`~compare.sweep_worker.Worker`;
+- ``process``: a pool of ``workers`` fresh (spawned) processes; a process is replaced after
+  ``max_rebuilds`` jobs (each job is one structure, so at most that many scene rebuilds:
+  Mitsuba's scene loading grows a process), ignores Ctrl-C (the parent stops the pool) and
+  exits by itself within a fraction of a second when the parent dies, even by SIGKILL;
+- ``dask``: a ``distributed`` cluster (``scheduler`` address, or a ``LocalCluster`` of
+  ``workers`` processes); a job whose worker dies is run again elsewhere by the scheduler,
+  and rows are written only by this process, from finished jobs, so the table stays exact.
+
+Every executor renders each task with its own seeds, so the tables are identical. SIGTERM
+stops a sweep like Ctrl-C: finished rows stay, the pool is stopped, and re-running the same
+command resumes.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import datetime
+import json
+import os
+import re
+import signal
+import sys
+import threading
+import time
+from pathlib import Path
+
+from local_shading.errors import InputError
+
+from . import atomic
+from .render import backend_provenance, versions
+from .sweep_plan import classify, jobs, tasks
+from .sweep_results import Results, summarise, write_summary
+from .sweep_spec import Spec
+
+EXECUTORS = ("inprocess", "process", "dask")
+MAX_REBUILDS = 16
+OUTPUTS = ("results.csv", "summary.csv", "sweep.json")
+SCHEDULER = re.compile(r"^(tcp|tls|ws|wss|ucx)://[A-Za-z0-9_.\-\[\]:]+:\d{1,5}$")
+
+
+@dataclasses.dataclass
+class Outcome:
+    out: Path
+    rows: list            # the final table (dicts of strings)
+    summary: list
+    info: dict            # what sweep.json holds
+    files: list
+
+
+def check_outputs(out_dir, spec: Spec) -> Path:
+    """Create ``out_dir``, prove each output writable, and refuse a folder holding another sweep."""
+    from .comparison import check_output_dir
+    out = check_output_dir(out_dir)
+    for name in OUTPUTS:
+        if (out / name).is_dir():
+            raise InputError(f"cannot write {out / name}: it is a folder")
+        if (out / name).exists() and not os.access(out / name, os.W_OK):
+            raise InputError(f"cannot write {out / name}: permission denied")
+    check_output_dir(out / "plots")
+    meta, results = out / "sweep.json", out / "results.csv"
+    if meta.exists():
+        try:
+            previous = json.loads(meta.read_text(encoding="utf-8"))["spec"]
+        except (OSError, ValueError, KeyError, TypeError):
+            raise InputError(f"{meta} is not a sweep's record; give this sweep another --out") from None
+        if previous != json.loads(json.dumps(spec.as_dict())):
+            changed = sorted(k for k in spec.as_dict() if previous.get(k) != json.loads(json.dumps(spec.as_dict()[k])))
+            raise InputError(f"{out} holds another sweep (it differs in: {', '.join(changed) or 'layout'}); "
+                             "give this one another --out")
+    elif results.exists() and results.stat().st_size:
+        raise InputError(f"{results} exists but was not written by a sweep (no sweep.json beside it); "
+                         "give this sweep another --out")
+    return out
+
+
+def check_executor(executor: str, workers, scheduler: str | None) -> int:
+    if executor not in EXECUTORS:
+        raise InputError(f"unknown executor '{executor}' (valid: {', '.join(EXECUTORS)})")
+    if isinstance(workers, bool) or not str(workers).isdecimal() or int(workers) < 1:
+        raise InputError(f"--workers must be a positive whole number, got '{workers}'")
+    if scheduler is not None:
+        if executor != "dask":
+            raise InputError("--scheduler is for --executor dask")
+        if not SCHEDULER.match(str(scheduler)):
+            raise InputError(f"--scheduler must be an address like tcp://HOST:8786, got '{scheduler}'")
+    return int(workers)
+
+
+class _Terminate:
+    """SIGTERM raises KeyboardInterrupt while a sweep runs (in the main thread), so ``kill``,
+    ``timeout`` and ``docker stop`` stop it as cleanly as Ctrl-C."""
+
+    def __enter__(self):
+        self.previous = None
+        if threading.current_thread() is threading.main_thread():
+            self.previous = signal.signal(signal.SIGTERM, self._raise)
+        return self
+
+    @staticmethod
+    def _raise(signum, frame):
+        raise KeyboardInterrupt
+
+    def __exit__(self, *exc):
+        if self.previous is not None:
+            signal.signal(signal.SIGTERM, self.previous)
+        return False
+
+
+def run(spec: Spec, out_dir, executor: str = "inprocess", workers=2, scheduler: str | None = None,
+        store=None, progress=None, client=None, on_result=None, max_rebuilds: int = MAX_REBUILDS,
+        say=None) -> Outcome:
+    """Run (or resume) ``spec`` into ``out_dir``; see the module doc.
+
+    ``store`` is the render cache folder (None: each worker's user cache); ``progress(n)`` is
+    called as tasks finish, ``on_result(result)`` with each task's result (tests use it to
+    inject faults); ``client`` a Dask client to use instead of connecting."""
+    workers = check_executor(executor, workers, scheduler)
+    say = say or (lambda message: None)
+    out = check_outputs(out_dir, spec)
+    store = None if store is None else str(Path(store).resolve())
+    pairs = [(m, k) for m in spec.methods for k in spec.metrics]
+    results = Results(out / "results.csv", spec.keys, pairs)
+    done = results.open()
+    all_tasks = tasks(spec)
+    missing = [t for t in all_tasks if (spec.scenes[t.scene_index], t.point, t.repeat) not in done]
+    info = {"spec": spec.as_dict(), "status": "running", "executor": executor,
+            "workers": workers if executor != "inprocess" else 1, "tasks": len(all_tasks),
+            "done_before": len(all_tasks) - len(missing), "versions": versions(), "backend": backend_provenance(),
+            "started": datetime.datetime.now().isoformat(timespec="seconds"), "kinds": {}, "tasks_run": []}
+    if missing:
+        info["kinds"] = classify(missing)          # raw mi.traverse keys are checked here, before any render
+    _write_info(out, info)
+    start = time.perf_counter()
+    if missing:
+        for key, kind in info["kinds"].items():
+            say(f"sweep: {key}: {kind}")
+        say(f"sweep: {len(missing)} of {len(all_tasks)} tasks to run"
+            + (f" ({len(all_tasks) - len(missing)} already in {out / 'results.csv'})" if done else "")
+            + f", {len({t.structure for t in missing})} scene structure(s), on {executor}")
+        common = {"methods": list(spec.methods), "metrics": list(spec.metrics), "spp": spec.spp,
+                  "ref_spp": spec.ref_spp, "epsilon": spec.epsilon, "store": store,
+                  "scene_labels": list(spec.scenes)}
+
+        def finished(result):
+            results.append(result["rows"])
+            info["tasks_run"].append({k: v for k, v in result.items() if k != "rows"})
+            if progress:
+                progress(1)
+            if on_result:
+                on_result(result)
+
+        try:
+            with _Terminate():
+                if executor == "inprocess":
+                    from .sweep_worker import Worker
+                    worker = Worker()
+                    common_local = dict(common)
+                    for task in missing:
+                        finished(worker.run(task, common_local))
+                elif executor == "process":
+                    _run_pool(jobs(missing, workers), common, workers, max_rebuilds, finished)
+                else:
+                    _run_dask(jobs(missing, workers), common, workers, scheduler, client, finished)
+        except BaseException as exc:
+            info["status"] = "interrupted" if isinstance(exc, KeyboardInterrupt) else "failed"
+            info["wall_seconds"] = time.perf_counter() - start
+            _write_info(out, info)
+            raise
+    rows = results.finish(list(spec.scenes))
+    summary = summarise(rows, spec.keys)
+    files = [out / "results.csv", write_summary(out / "summary.csv", summary, spec.keys)]
+    info["status"] = "complete"
+    info["wall_seconds"] = time.perf_counter() - start
+    run_stats = info["tasks_run"]
+    info["kernels_compiled"] = sum(t["kernels"] for t in run_stats)
+    info["rebuilds"] = sum(t["rebuilds"] for t in run_stats)
+    files.append(_write_info(out, info))
+    return Outcome(out, rows, summary, info, files)
+
+
+def _write_info(out: Path, info: dict) -> Path:
+    from .comparison import json_safe
+    path = out / "sweep.json"
+    with atomic.open_text(path) as f:
+        json.dump(json_safe(info), f, indent=1)
+    return path
+
+
+def _run_pool(job_list, common, workers, max_rebuilds, finished) -> None:
+    import concurrent.futures
+    import multiprocessing
+    from .sweep_worker import run_job, start_in_pool
+    extra = {"max_tasks_per_child": max_rebuilds} if sys.version_info >= (3, 11) else {}
+    pool = concurrent.futures.ProcessPoolExecutor(
+        max_workers=min(workers, len(job_list)), mp_context=multiprocessing.get_context("spawn"),
+        initializer=start_in_pool, initargs=(os.getpid(),), **extra)    # spawn: drjit is not fork-safe
+    try:
+        futures = [pool.submit(run_job, job, common) for job in job_list]
+        for future in concurrent.futures.as_completed(futures):
+            for result in future.result():
+                finished(result)
+    except BaseException:
+        for process in list(getattr(pool, "_processes", {}).values()):   # stop renders now, not later
+            process.kill()
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown()
+
+
+def _run_dask(job_list, common, workers, scheduler, client, finished) -> None:
+    try:
+        from distributed import Client, LocalCluster, as_completed
+    except ImportError:
+        raise InputError("the dask executor needs dask and distributed: "
+                         "`.venv/bin/pip install 'lightgap[cluster]'`") from None
+    from .sweep_worker import run_job
+    cluster, own = None, client is None
+    if client is None:
+        if scheduler:
+            try:
+                client = Client(scheduler, timeout="10s")
+            except (OSError, TimeoutError) as exc:
+                raise InputError(f"cannot reach the Dask scheduler at {scheduler}: "
+                                 f"{str(exc).splitlines()[0] if str(exc) else type(exc).__name__}") from None
+        else:
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=None)
+            client = Client(cluster)
+    try:
+        futures = [client.submit(run_job, job, common, pure=False) for job in job_list]
+        for future in as_completed(futures):
+            for result in future.result():
+                finished(result)
+    except BaseException:
+        if own:
+            client.cancel(futures) if "futures" in locals() else None
+        raise
+    finally:
+        if own:
+            client.close()
+            if cluster is not None:
+                cluster.close()
