@@ -25,7 +25,7 @@ EPILOG = textwrap.dedent("""\
       lightgap render cornell-box --method local:shading=flat -o flat.exr
       lightgap diff reports/cornell-box/reference.exr flat.exr --map err.png
       lightgap converge cornell-box                error against spp and seconds for path, ptracer, local
-      lightgap sweep examples/sweep-exponents.json --plot sweep.png
+      lightgap sweep cornell-box --param wall_albedo=0.1:0.9:5 --methods local,path
       lightgap report                              the HTML report, reports/index.html (what `make report` runs)
 """)
 
@@ -130,18 +130,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="DIR", help="output folder for convergence.png (default: reports/SCENE)")
     p.add_argument("--json", action="store_true", help="print JSON")
 
-    p = _command(sub, "sweep", "a grid of scene parameters, each point compared with the reference",
-                 ["lightgap sweep exponents.json --out table.csv",
-                  "lightgap sweep exponents.json --executor process --workers 2",
-                  "lightgap sweep exponents.json --executor dask --scheduler tcp://10.0.0.5:8786"],
-                 "Runs a sweep file (JSON; see compare/sweep.py for the format).")
-    p.add_argument("file", help="sweep file (JSON)")
-    p.add_argument("--executor", default="inprocess", help="inprocess (default), process or dask")
-    p.add_argument("--workers", default="2", help="worker processes for process and dask (default 2)")
-    p.add_argument("--scheduler", help="address of a running Dask scheduler (default: a local cluster)")
-    p.add_argument("--out", help="write the table to this .csv or .json file")
-    p.add_argument("--plot", metavar="PNG", help="plot each metric against the first grid parameter")
-    p.add_argument("--json", action="store_true", help="print the rows as JSON")
+    from . import sweep
+    sweep.add_parser(sub, _command)         # the sweep subcommand lives in compare/sweep.py
 
     p = _command(sub, "cache", "show or clear the render cache", ["lightgap cache info", "lightgap cache clear"])
     p.add_argument("action", choices=["info", "clear"])
@@ -411,35 +401,7 @@ def cmd_converge(args, console) -> int:
 
 def cmd_sweep(args, console) -> int:
     from . import sweep
-    from .comparison import json_safe
-    plan = sweep.load(args.file)
-    if not str(args.workers).isdigit() or int(args.workers) < 1:
-        raise UsageError(f"--workers must be a positive whole number, got '{args.workers}'")
-    if args.out and not str(args.out).lower().endswith((".csv", ".json")):
-        raise UsageError(f"--out must name a .csv or .json file, got '{args.out}'")
-    if args.plot and not str(args.plot).lower().endswith(".png"):
-        raise UsageError(f"--plot must name a .png file, got '{args.plot}'")
-    sweep.check_keys(plan)
-    console.info(f"sweep: {len(plan.points())} grid points x {len(plan.methods)} methods on {args.executor}")
-    rows = sweep.run(plan, args.executor, int(args.workers), args.scheduler, progress=not args.quiet)
-    if args.out:
-        console.info(f"wrote {sweep.write_table(rows, args.out)}")
-    if args.plot:
-        from . import report
-        figure = report.sweep_png(args.plot, rows, list(plan.grid), list(plan.metrics),
-                                  f"{plan.scene}: sweep against the path-traced reference")
-        console.info(f"wrote {figure}")
-    if args.json:
-        print(json.dumps(json_safe(rows), indent=1))
-    else:
-        columns = list(rows[0])
-        cells = [[_number(r[c]) if not isinstance(r[c], list) else ",".join(f"{x:g}" for x in r[c])
-                  for c in columns] for r in rows]
-        widths = [max(len(c), *(len(row[i]) for row in cells)) for i, c in enumerate(columns)]
-        print("  ".join(c.ljust(w) for c, w in zip(columns, widths)))
-        for row in cells:
-            print("  ".join(x.ljust(w) for x, w in zip(row, widths)))
-    return 0
+    return sweep.main(args, console)
 
 
 COMMANDS = {"converge": cmd_converge, "sweep": cmd_sweep, "doctor": cmd_doctor, "compare": cmd_compare, "report": cmd_report,

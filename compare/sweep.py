@@ -1,236 +1,190 @@
-"""Parameter sweeps: a grid of scene parameters → tasks → an executor → one table.
+"""Parameter sweeps that answer a question in one command: ``lightgap sweep``.
 
-A sweep file (JSON) names a scene, the methods to compare with the path-traced
-reference, and a grid of *scene parameters* as ``mi.traverse`` keys::
+    lightgap sweep cornell-box --param wall_albedo=0.1:0.9:9 --param box_exponent=1,10,100,1000 \\
+        --methods local,local:ambient=0.05,path --metrics relmse,flip,missing_energy --repeats 4
 
-    {"scene": "cornell-box", "params": {"resolution": 64, "box_specular": 0.1},
-     "methods": ["local", "depth:3"], "spp": 16, "ref_spp": 256, "seed": 0,
-     "metrics": ["relmse", "flip", "missing_energy"],
-     "grid": {"box.exponent": [10, 100, 1000], "white.diffuse_reflectance.value": [0.5, 0.8]}}
+or ``lightgap sweep --spec sweep.toml`` (the same keys in a file; see :mod:`compare.sweep_spec`).
+Each scene × grid point × repeat is compared with the path-traced reference exactly as
+``lightgap compare --seed SEED`` would; the output folder holds ``results.csv`` (a tidy table),
+``summary.csv`` (mean and 95 % interval over the repeats), ``sweep.json`` (the spec, versions,
+timings, kernels compiled, rebuilds) and ``plots/``. Re-running the same command resumes.
 
-Every combination of grid values is one task. A worker loads the scene once and moves
-from task to task by changing the values in place through ``mi.traverse`` — parameters
-that lightgap's plugins keep opaque — so the render kernels are compiled once per
-worker, not once per task. Executors: ``inprocess``, ``process`` (a pool of fresh
-processes, which also side-steps Mitsuba's memory growth on repeated scene loads) and
-``dask`` (a ``distributed`` cluster: a scheduler address, or a local cluster).
-Every task renders with the same seed, so the table does not depend on the executor.
+The parts, one concept each: :mod:`compare.sweep_spec` (what is asked, validated),
+:mod:`compare.sweep_plan` (tasks grouped by scene structure; traversable vs structural),
+:mod:`compare.sweep_worker` (rendering through the store, in place),
+:mod:`compare.sweep_run` (executors, resume), :mod:`compare.sweep_results` (the tables),
+:mod:`compare.sweep_plots` and :mod:`compare.sweep_page` (the report page).
+
+>>> from compare import sweep
+>>> spec = sweep.spec_from({"scene": "cornell-box", "grid": {"wall_albedo": "0.2:0.8:4"}})
+>>> outcome = sweep.run(spec, "reports/sweep-albedo")          # doctest: +SKIP
 """
 
 from __future__ import annotations
 
-import csv
-import dataclasses
-import io
-import itertools
+import hashlib
 import json
+import os
 from pathlib import Path
 
 from local_shading.errors import InputError
 
-from . import atomic
-from . import metrics as metrics_mod
-from . import methods as methods_mod
-from .render import SceneSpec, check_seed, check_spp
+from . import sweep_plots
+from .sweep_run import EXECUTORS, Outcome, run as _run
+from .sweep_spec import Spec, parse_values, read_file, split_assignment, validate
 
-EXECUTORS = ("inprocess", "process", "dask")
-FIELDS = ("scene", "params", "methods", "spp", "ref_spp", "seed", "metrics", "grid")
-MAX_TASKS = 10_000
+__all__ = ["spec_from", "load", "run", "Spec", "Outcome", "parse_values", "EXECUTORS", "add_parser", "main"]
 
 
-@dataclasses.dataclass(frozen=True)
-class Sweep:
-    scene: str
-    params: dict
-    methods: tuple
-    spp: int
-    ref_spp: int
-    seed: int
-    metrics: tuple
-    grid: dict
-
-    def points(self) -> list[dict]:
-        """Every combination of grid values, in a fixed order."""
-        keys = list(self.grid)
-        return [dict(zip(keys, values)) for values in itertools.product(*(self.grid[k] for k in keys))]
-
-    def as_dict(self) -> dict:
-        return {"scene": self.scene, "params": self.params, "methods": list(self.methods), "spp": self.spp,
-                "ref_spp": self.ref_spp, "seed": self.seed, "metrics": list(self.metrics), "grid": self.grid}
+def spec_from(data: dict, where: str = "sweep") -> Spec:
+    """A validated :class:`Spec` from a dict with a spec file's keys."""
+    return validate(data, where)
 
 
-def parse(spec: dict, where: str = "sweep") -> Sweep:
-    """A validated :class:`Sweep` from a dict (the JSON file's content)."""
-    if not isinstance(spec, dict):
-        raise InputError(f"{where}: expected a JSON object")
-    unknown = [k for k in spec if k not in FIELDS]
-    if unknown:
-        raise InputError(f"{where}: unknown field {', '.join(unknown)} (valid: {', '.join(FIELDS)})")
-    if "scene" not in spec or "grid" not in spec:
-        raise InputError(f"{where}: needs at least 'scene' and 'grid'")
-    params = spec.get("params", {})
-    if not isinstance(params, dict):
-        raise InputError(f"{where}: 'params' must be an object of scene parameters")
-    SceneSpec.of(spec["scene"], **params)                     # validates scene and parameters
-    methods = [m.label for m in methods_mod.parse_list(spec.get("methods", ["local"]))]
-    grid = spec["grid"]
-    if not isinstance(grid, dict) or not grid:
-        raise InputError(f"{where}: 'grid' must be a non-empty object of parameter: [values]")
-    for key, values in grid.items():
-        if not isinstance(values, list) or not values:
-            raise InputError(f"{where}: grid '{key}' must be a non-empty list of values")
-        for v in values:
-            ok = isinstance(v, (int, float)) and not isinstance(v, bool) or (
-                isinstance(v, list) and len(v) == 3 and all(isinstance(c, (int, float)) for c in v))
-            if not ok:
-                raise InputError(f"{where}: grid '{key}' holds {v!r}; values are numbers or [r, g, b]")
-    count = 1
-    for values in grid.values():
-        count *= len(values)
-    if count > MAX_TASKS:
-        raise InputError(f"{where}: {count} grid points is more than {MAX_TASKS}")
-    return Sweep(spec["scene"], params, tuple(methods), check_spp(spec.get("spp", 16)),
-                 check_spp(spec.get("ref_spp", 256)), check_seed(spec.get("seed", 0)),
-                 tuple(metrics_mod.parse_names(spec.get("metrics", list(metrics_mod.DEFAULT_METRICS)))),
-                 {k: list(v) for k, v in grid.items()})
+def load(path) -> Spec:
+    """Read and validate a sweep file (TOML or JSON)."""
+    return validate(read_file(path), str(path))
 
 
-def load(path) -> Sweep:
-    """Read and validate a sweep file."""
-    path = Path(path)
-    try:
-        spec = json.loads(path.read_text())
-    except OSError as exc:
-        raise InputError(f"{path}: {exc.strerror}") from None
-    except json.JSONDecodeError as exc:
-        raise InputError(f"{path}: malformed JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}") from None
-    return parse(spec, str(path))
+def run(spec: Spec, out_dir, executor="inprocess", workers=2, scheduler=None, store=None, progress=None,
+        plots=True, **kwargs) -> Outcome:
+    """Run or resume ``spec`` into ``out_dir`` (see :func:`compare.sweep_run.run`), then plot it."""
+    outcome = _run(spec, out_dir, executor, workers, scheduler, store, progress, **kwargs)
+    if plots:
+        outcome.files += sweep_plots.write(outcome.out, outcome.summary, spec.keys, list(spec.methods),
+                                           list(spec.metrics), list(spec.axes))
+    return outcome
 
 
-def check_keys(sweep: Sweep) -> None:
-    """Fail before any work starts if a grid key is not a parameter of the loaded scene."""
-    import mitsuba as mi
-    from .render import load_scene
-    params = mi.traverse(load_scene(SceneSpec.of(sweep.scene, **sweep.params)))
-    for key in sweep.grid:
-        if key not in params:
-            close = [k for k in params.keys() if k.split(".")[0] == key.split(".")[0]][:6]
-            raise InputError(f"sweep: the scene has no parameter '{key}'"
-                             + (f" (similar: {', '.join(close)})" if close else ""))
+def default_out(spec: Spec) -> Path:
+    """``reports/sweep-SCENE-HASH``: the same command resumes into the same folder."""
+    digest = hashlib.sha256(json.dumps(spec.as_dict(), sort_keys=True).encode()).hexdigest()[:8]
+    scene = spec.scenes[0]
+    label = Path(scene).stem if scene.endswith(".xml") else scene
+    return Path("reports") / f"sweep-{label}-{digest}"
 
 
-def _set(params, key, value):
-    import mitsuba as mi
-    current = params[key]
-    kind = type(current)
-    if isinstance(value, list):
-        params[key] = kind(*value)
-    elif "Color" in kind.__name__ or "Vector" in kind.__name__ or "Point" in kind.__name__:
-        params[key] = kind(value, value, value)
-    else:
-        params[key] = kind(value) if kind is not mi.Float else mi.Float(value)
+# -- the command line ------------------------------------------------------------------------
+
+def add_parser(sub, command) -> None:
+    """The ``sweep`` subcommand's arguments (``command`` is cli's helper that adds the common ones)."""
+    p = command(sub, "sweep", "sweep scene and method parameters; each point compared with the reference",
+                ["lightgap sweep cornell-box --param wall_albedo=0.1:0.9:9 --param box_exponent=1,10,100,1000",
+                 "lightgap sweep cornell-box --param local.ambient=0:0.2:5 --methods local,path --repeats 3",
+                 "lightgap sweep --spec examples/sweep-albedo.toml --executor process --workers 2",
+                 "lightgap sweep --spec study.toml --executor dask --scheduler tcp://10.0.0.5:8786"],
+                "Values: a:b:n (linear), a:b:n:log, or a list 1,10,100. Keys: a scene's parameters "
+                "(`lightgap scenes NAME`), METHOD.OPTION (e.g. local.ambient), or raw mi.traverse keys. "
+                "Writes results.csv, summary.csv, sweep.json and plots/ into --out; re-running the same "
+                "command resumes what is missing.")
+    p.add_argument("target", nargs="?", help="scene name(s), comma-separated, or a sweep file (.toml/.json)")
+    p.add_argument("--spec", metavar="FILE", help="sweep file (TOML or JSON); the options below override it")
+    p.add_argument("--param", action="append", default=[], metavar="NAME=VALUES",
+                   help="a swept parameter, repeatable: a:b:n, a:b:n:log or v1,v2,...")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", help="a fixed scene parameter")
+    p.add_argument("--res", help="resolution N or WxH (a fixed scene parameter)")
+    p.add_argument("--methods", help="comma-separated methods (default: local)")
+    p.add_argument("--metrics", help="comma-separated metrics (default: the default suite)")
+    p.add_argument("--spp", help="samples per pixel of the methods (default 16)")
+    p.add_argument("--ref-spp", help="samples per pixel of the reference (default 256)")
+    p.add_argument("--seed", help="seed of the first repeat (default 0)")
+    p.add_argument("--repeats", help="independent repeats per point, seeds SEED, SEED+1, ... (default 1)")
+    p.add_argument("--epsilon", help="ε of relMSE (default 0.01)")
+    p.add_argument("--out", metavar="DIR", help="output folder (default: reports/sweep-SCENE-HASH)")
+    p.add_argument("--executor", default="inprocess", help="inprocess (default), process or dask")
+    p.add_argument("--workers", default="2", help="processes for process and dask (default 2)")
+    p.add_argument("--scheduler", help="a running Dask scheduler, tcp://HOST:PORT (default: a local cluster)")
+    p.add_argument("--cache", metavar="DIR", help="render cache folder (default: the user's cache)")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
 
 
-def run_points(sweep_dict: dict, indexed_points: list, progress=None) -> list[dict]:
-    """Render and measure the given (index, point) tasks in this process; returns their rows.
-
-    Loads the scene once, then changes it in place for each task."""
-    import local_shading  # noqa: F401  (backend and plugins, also in a fresh worker process)
-    import mitsuba as mi
-    from .render import load_scene, render_loaded
-    sweep = parse(sweep_dict)
-    spec = SceneSpec.of(sweep.scene, **sweep.params)
-    scene = load_scene(spec)
-    params = mi.traverse(scene)
-    original = {key: type(params[key])(params[key]) for key in sweep.grid if key in params}
-    rows = []
-    try:
-        for index, point in indexed_points:
-            for key, value in point.items():
-                _set(params, key, value)
-            params.update()
-            reference = render_loaded(scene, spec, "path", sweep.ref_spp, sweep.seed + 1_000_003).image
-            for label in sweep.methods:
-                result = render_loaded(scene, spec, label, sweep.spp, sweep.seed)
-                values = metrics_mod.compute(reference, result.image, sweep.metrics)
-                rows.append({"task": index, **{k: point[k] for k in sweep.grid}, "method": label,
-                             "spp": sweep.spp, "seconds": result.seconds,
-                             **values})
-            if progress:
-                progress(1)
-    finally:
-        for key, value in original.items():      # the cached scene goes back as it was
-            params[key] = value
-        params.update()
-    return rows
-
-
-def _chunks(items, count):
-    return [items[i::count] for i in range(count) if items[i::count]]
-
-
-def run(sweep: Sweep, executor: str = "inprocess", workers: int = 2, scheduler: str | None = None,
-        progress: bool = False) -> list[dict]:
-    """Run every task of ``sweep`` on ``executor``; rows sorted by task then method."""
-    if executor not in EXECUTORS:
-        raise InputError(f"unknown executor '{executor}' (valid: {', '.join(EXECUTORS)})")
-    if not isinstance(workers, int) or workers < 1:
-        raise InputError(f"workers must be a positive whole number, got {workers!r}")
-    check_keys(sweep)
-    tasks = list(enumerate(sweep.points()))
-    spec = sweep.as_dict()
-    if executor == "inprocess":
-        from tqdm import tqdm
-        with tqdm(total=len(tasks), disable=not progress, unit="task", desc="sweep") as bar:
-            rows = run_points(spec, tasks, bar.update)
-    elif executor == "process":
-        import concurrent.futures
-        import multiprocessing
-        context = multiprocessing.get_context("spawn")     # fresh interpreters: drjit is not fork-safe
-        with concurrent.futures.ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-            futures = [pool.submit(run_points, spec, chunk) for chunk in _chunks(tasks, workers)]
-            rows = [row for f in futures for row in f.result()]
-    else:
-        rows = _run_dask(spec, tasks, workers, scheduler)
-    order = {m: i for i, m in enumerate(sweep.methods)}
-    return sorted(rows, key=lambda r: (r["task"], order[r["method"]]))
+def _data_from_args(args) -> dict:
+    data = {}
+    spec_file = args.spec
+    target = args.target
+    if target and target.lower().endswith((".toml", ".json")):
+        if spec_file:
+            raise InputError("give a sweep file either as the argument or with --spec, not both")
+        spec_file, target = target, None
+    if spec_file:
+        data = read_file(spec_file)
+    if target:
+        data.pop("scene", None)
+        data["scenes"] = [s.strip() for s in target.split(",") if s.strip()]
+    params = dict(data.get("params", {}))
+    for item in args.set:
+        name, value = split_assignment(item, "--set")
+        params[name] = value
+    if args.res is not None:
+        params["resolution"] = args.res
+    if params:
+        data["params"] = params
+    if args.param:
+        grid = dict(data.get("grid", {}))
+        for item in args.param:
+            name, value = split_assignment(item)
+            grid[name] = value
+        data["grid"] = grid
+    for field, value in (("methods", args.methods), ("metrics", args.metrics)):
+        if value is not None:
+            data[field] = value if field == "methods" else [m for m in value.split(",") if m.strip()]
+    for field, value in (("spp", args.spp), ("ref_spp", args.ref_spp), ("seed", args.seed),
+                         ("repeats", args.repeats)):
+        if value is not None:
+            data[field] = value
+    if args.epsilon is not None:
+        try:
+            data["epsilon"] = float(args.epsilon)
+        except ValueError:
+            raise InputError(f"--epsilon must be a number, got '{args.epsilon}'") from None
+    if "scene" not in data and "scenes" not in data:
+        raise InputError("name a scene (lightgap sweep SCENE --param ...) or a file (--spec FILE)")
+    return data
 
 
-def _run_dask(spec, tasks, workers, scheduler):
-    try:
-        from distributed import Client, LocalCluster
-    except ImportError:
-        raise InputError("the dask executor needs dask and distributed: "
-                         "`.venv/bin/pip install 'lightgap[cluster]'`") from None
-    cluster = None
-    if scheduler:
-        client = Client(scheduler)
-    else:
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               dashboard_address=None)
-        client = Client(cluster)
-    try:
-        futures = client.map(run_points, [spec] * workers, _chunks(tasks, workers), pure=False)
-        return [row for part in client.gather(futures) for row in part]
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
-
-
-def write_table(rows: list[dict], path) -> Path:
-    """Write rows as CSV (``.csv``) or JSON (anything else), atomically."""
-    path = Path(path)
-    if path.suffix.lower() == ".csv":
-        buffer = io.StringIO()
-        writer = csv.DictWriter(buffer, fieldnames=list(rows[0]))
-        writer.writeheader()
-        for row in rows:
-            writer.writerow({k: json.dumps(v) if isinstance(v, list) else v for k, v in row.items()})
-        text = buffer.getvalue()
-    else:
+def main(args, console) -> int:
+    """The body of ``lightgap sweep``."""
+    from .sweep_run import check_executor, check_outputs
+    check_executor(args.executor, args.workers, args.scheduler)
+    spec = validate(_data_from_args(args), args.spec or args.target or "sweep")
+    out = Path(args.out) if args.out else default_out(spec)
+    check_outputs(out, spec)                      # an unwritable --out fails before any render
+    from tqdm import tqdm
+    total = spec.task_count()
+    console.info(f"sweep: {len(spec.scenes)} scene(s) x {total // spec.repeats // len(spec.scenes)} points x "
+                 f"{spec.repeats} repeat(s) = {total} tasks, {len(spec.methods)} method(s) each; output {out}/")
+    with tqdm(total=total, disable=console.quiet, unit="task", desc="sweep", leave=False) as bar:
+        outcome = run(spec, out, args.executor, args.workers, args.scheduler, store=args.cache,
+                      progress=bar.update, say=console.info)
+    info = outcome.info
+    console.info(f"sweep: {info['tasks'] - info['done_before']} task(s) run, {info['done_before']} resumed; "
+                 f"{info['kernels_compiled']} kernel(s) compiled, {info['rebuilds']} scene load(s); "
+                 f"wrote {len(outcome.files)} files to {out}/")
+    if args.json:
         from .comparison import json_safe
-        text = json.dumps(json_safe(rows), indent=1)
-    with atomic.open_text(path) as f:
-        f.write(text)
-    return path
+        print(json.dumps(json_safe(outcome.summary), indent=1))
+    else:
+        print(format_summary(outcome.summary, spec))
+    return 0
+
+
+def format_summary(summary: list[dict], spec: Spec) -> str:
+    """The summary as an aligned text table: one line per point and method, a column per metric."""
+    keys = spec.keys
+    lines = {}
+    for r in summary:
+        ident = (r["scene"], r["point"], r["method"])
+        line = lines.setdefault(ident, {"scene": r["scene"], **{k: r[k] for k in keys}, "method": r["method"]})
+        mean = r["mean"]
+        text = f"{mean:.4g}"
+        if r["n"] > 1:
+            text += f" ±{(r['ci95_high'] - r['ci95_low']) / 2:.2g}"
+        line[r["metric"]] = text
+    header = (["scene"] if len(spec.scenes) > 1 else []) + keys + ["method"] + list(spec.metrics)
+    body = [[str(line.get(h, "")) for h in header] for line in lines.values()]
+    widths = [max(len(h), *(len(b[i]) for b in body)) for i, h in enumerate(header)]
+    out = ["  ".join(h.ljust(w) for h, w in zip(header, widths))]
+    out += ["  ".join(c.ljust(w) for c, w in zip(b, widths)) for b in body]
+    if spec.repeats > 1:
+        out.append(f"(± = half the 95 % interval over {spec.repeats} repeats)")
+    return "\n".join(out)
