@@ -1,106 +1,234 @@
-"""Parameter sweeps: in place through mi.traverse, no recompilation, the same table on every executor."""
+"""Sweeps: rows equal single comparisons, in place without recompiling, the same table on every executor."""
 
 import json
 
-import drjit as dr
-import numpy as np
 import pytest
 
-from compare import sweep
+from compare import comparison, sweep
 from compare.cli import main
-from compare.render import render
-from local_shading.errors import InputError
+from compare.store import Store
+from compare.sweep_results import read_table
 
-SPEC = {"scene": "cornell-box", "params": {"resolution": 16, "box_specular": 0.1},
-        "methods": ["local", "depth:3"], "spp": 2, "ref_spp": 16, "metrics": ["relmse", "missing_energy"],
-        "grid": {"box.exponent": [10, 1000], "white.diffuse_reflectance.value": [0.5, [0.8, 0.7, 0.6]]}}
+SMALL = {"scene": "cornell-box", "params": {"resolution": 24, "box_specular": 0.1},
+         "methods": ["local", "depth:3"], "metrics": ["relmse", "missing_energy"], "spp": 2, "ref_spp": 8,
+         "grid": {"wall_albedo": [0.5, 0.8], "box_exponent": [10, 1000]}}
 
 
-def without_time(rows):
+def numbers(rows):
+    """The table without its timing column (the one thing that differs between runs)."""
     return [{k: v for k, v in r.items() if k != "seconds"} for r in rows]
 
 
 @pytest.fixture(scope="module")
-def inprocess_rows():
-    return sweep.run(sweep.parse(SPEC))
+def small(tmp_path_factory):
+    root = tmp_path_factory.mktemp("sweep")
+    return sweep.run(sweep.spec_from(SMALL), root / "out", store=root / "cache")
 
 
-def test_a_grid_point_equals_a_scene_built_with_that_value(inprocess_rows):
-    # the sweep changes box.exponent in place; building the scene with box_exponent=1000 must agree
-    row = next(r for r in inprocess_rows if r["box.exponent"] == 1000 and r["white.diffuse_reflectance.value"] == 0.5
-               and r["method"] == "local")
-    params = dict(resolution=16, box_specular=0.1, box_exponent=1000)
-    plan = sweep.parse({**SPEC, "grid": {"white.diffuse_reflectance.value": [0.5]}, "params": params})
-    expected = sweep.run(plan)[0]
-    assert expected["relmse"] == row["relmse"] and expected["missing_energy"] == row["missing_energy"]
-    # and the rows do respond to the grid
-    values = {(r["box.exponent"], str(r["white.diffuse_reflectance.value"])): r["missing_energy"]
-              for r in inprocess_rows if r["method"] == "local"}
-    assert len(set(values.values())) == 4
+def test_a_2x2_sweep_has_one_row_per_point_method_and_metric(small):
+    rows = small.rows
+    assert len(rows) == 4 * 2 * 2
+    assert list(rows[0])[:8] == ["scene", "point", "repeat", "seed", "wall_albedo", "box_exponent", "method",
+                                 "metric"]
+    assert {(r["wall_albedo"], r["box_exponent"]) for r in rows} == {("0.5", "10.0"), ("0.5", "1000.0"),
+                                                                     ("0.8", "10.0"), ("0.8", "1000.0")}
+    assert len({(r["point"], r["method"], r["metric"]) for r in rows}) == len(rows)
+    assert all(r["variant"] == "llvm_ad_rgb" and len(r["render_key"]) == 64 for r in rows)
+    # the numbers respond to both parameters
+    local = {(r["wall_albedo"], r["box_exponent"]): r["value"] for r in rows
+             if r["method"] == "local" and r["metric"] == "missing_energy"}
+    assert len(set(local.values())) == 4
+    assert read_table(small.out / "results.csv") == rows
 
 
-def test_the_cached_scene_is_left_as_it_was(inprocess_rows):
-    # after a sweep, an ordinary render of the same scene sees its own parameters again
-    a = render("cornell-box", "local", spp=2, resolution=16, box_specular=0.1).image
-    b = render("cornell-box", "local", spp=2, resolution=16, box_specular=0.1, box_exponent=30.0).image
-    assert np.array_equal(a, b)
+def test_sweep_rows_equal_single_compare_calls(small, tmp_path):
+    # a fresh store: compare builds each scene from scratch, the sweep changed one scene in place
+    store = Store(tmp_path / "fresh")
+    for albedo in (0.5, 0.8):
+        for exponent in (10, 1000):
+            result = comparison.run("cornell-box", methods=["local", "depth:3"], spp=2, ref_spp=8, seed=0,
+                                    metrics=["relmse", "missing_energy"], store=store, fit_ambient=False,
+                                    resolution=24, box_specular=0.1, wall_albedo=albedo, box_exponent=exponent)
+            for row in result.rows:
+                for metric in ("relmse", "missing_energy"):
+                    swept = next(r for r in small.rows if r["wall_albedo"] == repr(float(albedo))
+                                 and r["box_exponent"] == repr(float(exponent)) and r["method"] == row["method"]
+                                 and r["metric"] == metric)
+                    assert float(swept["value"]) == row[metric], (albedo, exponent, row["method"], metric)
 
 
-def test_grid_points_after_the_first_compile_nothing():
-    plan = sweep.parse({**SPEC, "grid": {"box.exponent": [5, 50, 500, 5000]}})
-    tasks = list(enumerate(plan.points()))
-    sweep.run_points(plan.as_dict(), tasks[:1])
-    with dr.scoped_set_flag(dr.JitFlag.KernelHistory, True):
-        rows = sweep.run_points(plan.as_dict(), tasks[1:])
-        history = dr.kernel_history()
-    assert len(rows) == 6
-    assert not [k for k in history if k["type"] == dr.KernelType.JIT and not k.get("cache_hit")]
+def test_a_material_sweep_loads_the_scene_once(small):
+    info = json.loads((small.out / "sweep.json").read_text())
+    assert info["kinds"] == {"wall_albedo": "traversable (in place)", "box_exponent": "traversable (in place)"}
+    assert info["rebuilds"] == 1 and info["status"] == "complete"
+    assert info["spec"]["axes"] == [{"wall_albedo": [0.5, 0.8]}, {"box_exponent": [10.0, 1000.0]}]
+
+
+def test_structural_parameters_rebuild_and_shared_materials_are_kept_apart():
+    from compare.sweep_plan import classify, tasks
+    # at wall_albedo = 1 the walls' material equals the boxes' and Mitsuba loads it once:
+    # moving in place from there would repaint the boxes too, so 1.0 is its own structure
+    spec = sweep.spec_from({**SMALL, "params": {"resolution": 24},
+                            "grid": {"wall_albedo": [0.5, 0.8, 1.0], "light_size": [1, 2]}})
+    planned = tasks(spec)
+    kinds = classify(planned)
+    assert kinds == {"wall_albedo": "structural (rebuilds the scene)", "light_size": "structural (rebuilds the scene)"}
+    structures = {(t.columns["wall_albedo"], t.columns["light_size"]): t.structure for t in planned}
+    assert structures[(0.5, 1.0)] == structures[(0.8, 1.0)] != structures[(1.0, 1.0)]
+    assert structures[(0.5, 1.0)] != structures[(0.5, 2.0)]
+
+
+def test_a_six_value_exponent_sweep_compiles_nothing_after_the_first(tmp_path, run_cli):
+    # a fresh process, so the first value really meets new kernels
+    code, _, err = run_cli("sweep", "cornell-box", "--set", "box_specular=0.3", "--param", "box_exponent=1:1000:6:log",
+                           "--methods", "local,path", "--metrics", "relmse", "--res", "24", "--spp", "2",
+                           "--ref-spp", "8", "--out", tmp_path / "out", "--cache", tmp_path / "cache", "-q")
+    assert code == 0, err
+    info = json.loads((tmp_path / "out" / "sweep.json").read_text())
+    kernels = [t["kernels"] for t in sorted(info["tasks_run"], key=lambda t: t["id"])]
+    assert len(kernels) == 6 and kernels[0] > 0 and kernels[1:] == [0] * 5, kernels
+    assert info["rebuilds"] == 1
+
+
+def test_repeats_use_distinct_seeds_and_give_a_summary(tmp_path):
+    spec = sweep.spec_from({**SMALL, "grid": {"box_exponent": [10]}, "methods": ["local"], "repeats": 3})
+    outcome = sweep.run(spec, tmp_path / "out", store=tmp_path / "cache", plots=False)
+    rows = [r for r in outcome.rows if r["metric"] == "relmse"]
+    assert [r["seed"] for r in rows] == ["0", "1", "2"] and len({r["value"] for r in rows}) == 3
+    assert len({r["render_key"] for r in rows}) == 3
+    summary = {r["metric"]: r for r in read_table(tmp_path / "out" / "summary.csv")}
+    values = [float(r["value"]) for r in rows]
+    mean = sum(values) / 3
+    s = (sum((v - mean) ** 2 for v in values) / 2) ** 0.5
+    assert summary["relmse"]["n"] == "3" and float(summary["relmse"]["mean"]) == pytest.approx(mean, rel=1e-12)
+    # t_{0.975, 2} = 4.303: the interval is mean ± 4.303 s / sqrt(3)
+    assert float(summary["relmse"]["ci95_high"]) - mean == pytest.approx(4.303 * s / 3 ** 0.5, rel=1e-9)
+
+
+def test_method_options_are_swept_and_unchanged_renders_come_from_the_store(tmp_path):
+    spec = sweep.spec_from({**SMALL, "grid": {"local.ambient": [0.0, 0.2]}, "methods": ["local", "path"],
+                            "metrics": ["missing_energy"]})
+    outcome = sweep.run(spec, tmp_path / "out", store=tmp_path / "cache", plots=False)
+    by = {(r["local.ambient"], r["method"]): r for r in outcome.rows}
+    assert by[("0.0", "local")]["value"] != by[("0.2", "local")]["value"]
+    # path does not read local's ambient: one render, the second point's a store hit
+    assert by[("0.0", "path")]["render_key"] == by[("0.2", "path")]["render_key"]
+    assert by[("0.0", "path")]["value"] == by[("0.2", "path")]["value"]
+
+
+def test_a_finished_sweep_rerun_renders_nothing_and_keeps_the_table(small):
+    before = (small.out / "results.csv").read_text()
+    again = sweep.run(sweep.spec_from(SMALL), small.out, store=small.out.parent / "cache", plots=False)
+    assert again.info["done_before"] == 4 and again.info["tasks_run"] == []
+    assert (small.out / "results.csv").read_text() == before
+
+
+def test_a_folder_of_another_sweep_is_refused(small):
+    from local_shading.errors import InputError
+    with pytest.raises(InputError, match="holds another sweep .*spp"):
+        sweep.run(sweep.spec_from({**SMALL, "spp": 4}), small.out)
+
+
+def test_a_torn_line_and_a_partial_task_are_dropped_on_resume(tmp_path):
+    from compare.sweep_results import Results
+    results = Results(tmp_path / "results.csv", ["x"], [("local", "mse"), ("local", "psnr")])
+    results.open()
+    row = {"scene": "s", "repeat": 0, "seed": 0, "x": 1.0, "method": "local", "value": 0.5, "spp": 1,
+           "ref_spp": 2, "seconds": 0.1, "render_key": "k", "variant": "v", "lightgap": "0", "mitsuba": "3",
+           "drjit": "1"}
+    results.append([{**row, "point": 0, "metric": "mse"}, {**row, "point": 0, "metric": "psnr"}])
+    results.append([{**row, "point": 1, "metric": "mse"}])                 # a task cut after one row
+    with open(tmp_path / "results.csv", "a") as f:
+        f.write("s,2,0,0,1.0,local,ps")                                   # a line cut by SIGKILL
+    assert results.open() == {("s", 0, 0)}
+    assert len(read_table(tmp_path / "results.csv")) == 2
 
 
 @pytest.mark.parametrize("executor", ["process", "dask"])
-def test_every_executor_gives_the_same_table(inprocess_rows, executor):
-    rows = sweep.run(sweep.parse(SPEC), executor, workers=2)
-    assert without_time(rows) == without_time(inprocess_rows)
+def test_every_executor_gives_the_same_table(small, tmp_path, executor):
+    outcome = sweep.run(sweep.spec_from(SMALL), tmp_path / "out", executor, workers=2,
+                        store=tmp_path / "cache", plots=False)
+    assert numbers(outcome.rows) == numbers(small.rows)
 
 
-def test_sweep_command_writes_the_table(tmp_path, capsys):
-    path = tmp_path / "s.json"
-    path.write_text(json.dumps({**SPEC, "grid": {"box.exponent": [10, 100]}}))
-    assert main(["sweep", str(path), "--out", str(tmp_path / "t.csv"), "--plot", str(tmp_path / "p.png"), "-q"]) == 0
-    assert (tmp_path / "p.png").stat().st_size > 1000
-    out = capsys.readouterr().out
-    assert "box.exponent" in out and "depth:3" in out
-    lines = (tmp_path / "t.csv").read_text().strip().splitlines()
-    assert lines[0].startswith("task,box.exponent,method") and len(lines) == 1 + 4
+def test_a_dask_worker_killed_mid_sweep_is_retried_and_the_table_is_exact(small, tmp_path):
+    import os
+    import signal
+    from distributed import Client, LocalCluster
+    spec = sweep.spec_from({**SMALL, "grid": {"wall_albedo": [0.5, 0.8], "box_exponent": [10, 1000],
+                                              "fov": [39.3, 30.0]}})
+    reference = sweep.run(spec, tmp_path / "inprocess", store=tmp_path / "cache-a", plots=False)
+    killed = []
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+            Client(cluster) as client:
+        pids = list(client.run(os.getpid).values())
+
+        def kill_one(result):
+            if not killed:
+                victim = result["pid"] if result["pid"] in pids else pids[0]
+                os.kill(victim, signal.SIGKILL)
+                killed.append(victim)
+
+        outcome = sweep.run(spec, tmp_path / "dask", "dask", store=tmp_path / "cache-b", client=client,
+                            on_result=kill_one, plots=False)
+    assert killed
+    assert numbers(outcome.rows) == numbers(reference.rows)
+    keys = [(r["point"], r["repeat"], r["method"], r["metric"]) for r in outcome.rows]
+    assert len(keys) == len(set(keys)) == 8 * 2 * 2
 
 
-@pytest.mark.parametrize("content, message", [
-    ("{not json", "malformed JSON at line 1"),
-    ('{"scene": "cornell-box"}', "needs at least 'scene' and 'grid'"),
-    ('{"scene": "nope", "grid": {"a": [1]}}', "unknown scene 'nope'"),
-    ('{"scene": "cornell-box", "grid": {}}', "non-empty object"),
-    ('{"scene": "cornell-box", "grid": {"box.exponent": "lots"}}', "non-empty list"),
-    ('{"scene": "cornell-box", "grid": {"box.exponent": [true]}}', "values are numbers"),
-    ('{"scene": "cornell-box", "grid": {"box.exponent": [1]}, "colour": 1}', "unknown field colour"),
-    ('{"scene": "cornell-box", "grid": {"box.exponent": [1]}, "spp": -4}', "spp must"),
-    ('{"scene": "cornell-box", "params": {"resolution": 8}, "grid": {"box.shininess": [1]}}',
-     "no parameter 'box.shininess'"),
-])
-def test_bad_sweep_files_are_one_line(tmp_path, capsys, content, message):
-    path = tmp_path / "bad.json"
-    path.write_text(content)
-    assert main(["sweep", str(path)]) == 2
+def test_a_malformed_spec_lists_every_error_and_renders_nothing(tmp_path, capsys):
+    path = tmp_path / "bad.toml"
+    path.write_text('scene = "cornell-box"\nmetrics = ["relmse", "sharpness"]\n'
+                    '[grid]\nshininess = [1, 2]\nwall_albedo = "0.1:0.9:zero"\nbox_exponent = [10, 1e9]\n')
+    assert main(["sweep", "--spec", str(path), "--out", str(tmp_path / "out"), "--cache", str(tmp_path / "c")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("lightgap: error:") and message in err[0], err
+    assert len(err) == 1 and err[0].startswith("lightgap: error:"), err
+    for part in ("4 errors", "metrics: unknown metric sharpness", "shininess: scene 'cornell-box' has no parameter",
+                 "grid.wall_albedo: bad range '0.1:0.9:zero'", "box_exponent: scene 'cornell-box': parameter "
+                 "'box_exponent' = 1e+09 is outside its range"):
+        assert part in err[0], part
+    assert not (tmp_path / "out").exists() and not (tmp_path / "c").exists()
+    path.write_text('scene = "cornell-box"\n[grid]\n')
+    assert main(["sweep", str(path)]) == 2
+    assert "empty grid" in capsys.readouterr().err
 
 
-def test_bad_executor():
-    with pytest.raises(InputError, match="unknown executor 'gpu'"):
-        sweep.run(sweep.parse(SPEC), "gpu")
+def test_a_grid_above_the_cap_is_refused_with_its_size():
+    from local_shading.errors import InputError
+    with pytest.raises(InputError, match=r"200 x 100 points x 1 repeats = 20000 tasks, more than the cap of 10000"):
+        sweep.spec_from({"scene": "cornell-box", "grid": {"wall_albedo": "0:1:200", "box_exponent": "1:10:100"}})
 
 
-def test_the_shipped_example_is_a_valid_sweep():
+def test_ranges_lists_and_zipped_parameters_from_a_toml_file(tmp_path):
+    path = tmp_path / "s.toml"
+    path.write_text('scenes = ["cornell-box", "cornell-box-point"]\nmethods = ["local", "path"]\nrepeats = 2\n'
+                    '[params]\nresolution = 16\n[grid]\nwall_albedo = "0.2:0.8:4"\n'
+                    '[[zip]]\nbox_specular = [0.0, 0.1, 0.2]\nbox_exponent = "10:1000:3:log"\n'
+                    'local.ambient = [0.0, 0.05, 0.1]\n')
+    spec = sweep.load(path)
+    assert spec.axes[0].values == ((0.2, 0.4, 0.6, 0.8),)
+    assert spec.axes[1].keys == ("box_specular", "box_exponent", "local.ambient")
+    assert spec.axes[1].values[1] == (10.0, 100.0, 1000.0)
+    assert len(spec.points()) == 12 and spec.task_count() == 2 * 12 * 2
+    assert spec.points()[4] == {"wall_albedo": 0.4, "box_specular": 0.1, "box_exponent": 100.0,
+                                "local.ambient": 0.05}
+
+
+def test_the_command_line_takes_the_question_and_raw_keys(tmp_path, capsys):
+    code = main(["sweep", "cornell-box", "--param", "white.diffuse_reflectance.value=0.3,0.6", "--set",
+                 "box_specular=0.1", "--res", "16", "--spp", "2", "--ref-spp", "4", "--methods", "local",
+                 "--metrics", "relmse", "--out", str(tmp_path / "out"), "--cache", str(tmp_path / "c"), "-q"])
+    assert code == 0
+    out = capsys.readouterr().out
+    assert "white.diffuse_reflectance.value" in out and "relmse" in out
+    assert sorted(p.name for p in (tmp_path / "out" / "plots").iterdir()) == [
+        "cornell-box-white.diffuse_reflectance.value.png"]
+
+
+def test_the_shipped_examples_are_valid_sweeps():
     from pathlib import Path
-    plan = sweep.load(Path(__file__).parents[1] / "examples" / "sweep-exponents.json")
-    assert len(plan.points()) == 9
-    sweep.check_keys(plan)
+    from compare.sweep_plan import classify, tasks
+    for path in sorted((Path(__file__).parents[1] / "examples").glob("sweep-*")):
+        spec = sweep.load(path)
+        classify(tasks(spec)[:1])
