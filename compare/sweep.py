@@ -144,21 +144,30 @@ def _data_from_args(args) -> dict:
 
 def main(args, console) -> int:
     """The body of ``lightgap sweep``."""
+    from .sweep_plan import check_raw_keys
     from .sweep_run import check_executor, check_outputs
     check_executor(args.executor, args.workers, args.scheduler)
     spec = validate(_data_from_args(args), args.spec or args.target or "sweep")
+    check_raw_keys(spec)
     out = Path(args.out) if args.out else default_out(spec)
     check_outputs(out, spec)                      # an unwritable --out fails before any render
     from tqdm import tqdm
     total = spec.task_count()
     console.info(f"sweep: {len(spec.scenes)} scene(s) x {total // spec.repeats // len(spec.scenes)} points x "
                  f"{spec.repeats} repeat(s) = {total} tasks, {len(spec.methods)} method(s) each; output {out}/")
-    with tqdm(total=total, disable=console.quiet, unit="task", desc="sweep", leave=False) as bar:
-        outcome = run(spec, out, args.executor, args.workers, args.scheduler, store=args.cache,
-                      progress=bar.update, say=console.info)
+    try:
+        with tqdm(total=total, disable=console.quiet, unit="task", desc="sweep", leave=False) as bar:
+            outcome = run(spec, out, args.executor, args.workers, args.scheduler, store=args.cache,
+                          progress=bar.update, say=console.info)
+    except KeyboardInterrupt:
+        import sys
+        print(f"lightgap: sweep stopped; the finished tasks are in {out / 'results.csv'}: "
+              "re-run the same command to resume", file=sys.stderr)      # even with --quiet
+        raise
     info = outcome.info
     console.info(f"sweep: {info['tasks'] - info['done_before']} task(s) run, {info['done_before']} resumed; "
-                 f"{info['kernels_compiled']} kernel(s) compiled, {info['rebuilds']} scene load(s); "
+                 f"{info['kernels_compiled']} new kernel(s) (compiled or from drjit's disk cache), "
+                 f"{info['rebuilds']} scene load(s); "
                  f"wrote {len(outcome.files)} files to {out}/")
     if args.json:
         from .comparison import json_safe

@@ -189,6 +189,34 @@ def _covered(path: str, owner: dict, types: dict) -> bool:
     return False
 
 
+def check_raw_keys(spec: Spec) -> None:
+    """Before anything else runs: each raw mi.traverse key exists in each scene (as loaded with the
+    first point's parameters) with a settable type, and each of its values fits that type."""
+    if not any(key_kind(k) == "raw" for k in spec.keys):
+        return
+    import mitsuba_scenes
+    errors = Errors()
+    first = {}
+    for task in tasks(spec):
+        if task.scene_index not in first:
+            first[task.scene_index] = task
+    for task in first.values():
+        if task.scene.endswith(".xml"):
+            types = _traverse_types(task, None, "xml|" + _canonical([task.scene, task.scene_params]))
+        else:
+            scene_dict = mitsuba_scenes.build(task.scene, **task.scene_params)
+            _, skeleton, shared = _layout(scene_dict)
+            types = _traverse_types(task, scene_dict, _canonical([task.scene, skeleton, shared]))
+        for axis in spec.axes:
+            for key, values in zip(axis.keys, axis.values):
+                if key_kind(key) == "raw":
+                    for value in values:
+                        message = _raw_error(key, value, types, task.scene)
+                        if message and f"{key}: {message}" not in errors.items:
+                            errors.add(key, message)
+    errors.raise_if_any()
+
+
 def _digest(obj) -> str:
     return hashlib.sha256(_canonical(obj).encode()).hexdigest()[:16]
 
@@ -202,21 +230,24 @@ def _check_raw(all_tasks: list[Task], layouts: dict) -> None:
             if (key, task.scene, _canonical(value)) in seen:
                 continue
             seen.add((key, task.scene, _canonical(value)))
-            kind = types.get(key)
-            if kind is None:
-                close = sorted(k for k in types if k.split(".")[0] == key.split(".")[0])[:6]
-                errors.add(key, f"the scene '{task.scene}' has no mi.traverse key '{key}'"
-                           + (f" (similar: {', '.join(close)})" if close else ""))
-            elif key.endswith("film.size") or key.endswith("film.crop_size"):
-                errors.add(key, "the film's size is not swept in place (it changes every buffer): "
-                           "sweep the scene parameter 'resolution' instead")
-            elif kind not in RAW_TYPES:
-                errors.add(key, f"is a {kind}; a sweep sets only {', '.join(RAW_TYPES)} values in place")
-            else:
-                message = _raw_value_error(kind, value)
-                if message:
-                    errors.add(key, message)
+            message = _raw_error(key, value, types, task.scene)
+            if message:
+                errors.add(key, message)
     errors.raise_if_any()
+
+
+def _raw_error(key: str, value, types: dict, scene: str) -> str | None:
+    kind = types.get(key)
+    if kind is None:
+        close = sorted(k for k in types if k.split(".")[0] == key.split(".")[0])[:6]
+        return f"the scene '{scene}' has no mi.traverse key '{key}'" + (
+            f" (similar: {', '.join(close)})" if close else "")
+    if key.endswith("film.size") or key.endswith("film.crop_size"):
+        return ("the film's size is not swept in place (it changes every buffer): "
+                "sweep the scene parameter 'resolution' instead")
+    if kind not in RAW_TYPES:
+        return f"is a {kind}; a sweep sets only {', '.join(RAW_TYPES)} values in place"
+    return _raw_value_error(kind, value)
 
 
 def _raw_value_error(kind: str, value) -> str | None:

@@ -36,7 +36,7 @@ from local_shading.errors import InputError
 
 from . import atomic
 from .render import backend_provenance, versions
-from .sweep_plan import classify, jobs, tasks
+from .sweep_plan import check_raw_keys, classify, jobs, tasks
 from .sweep_results import Results, summarise, write_summary
 from .sweep_spec import Spec
 
@@ -123,6 +123,7 @@ def run(spec: Spec, out_dir, executor: str = "inprocess", workers=2, scheduler: 
     called as tasks finish, ``on_result(result)`` with each task's result (tests use it to
     inject faults); ``client`` a Dask client to use instead of connecting."""
     workers = check_executor(executor, workers, scheduler)
+    check_raw_keys(spec)
     say = say or (lambda message: None)
     out = check_outputs(out_dir, spec)
     store = None if store is None else str(Path(store).resolve())
@@ -226,7 +227,7 @@ def _run_dask(job_list, common, workers, scheduler, client, finished) -> None:
     if client is None:
         if scheduler:
             try:
-                client = Client(scheduler, timeout="10s")
+                client = Client(scheduler, timeout="5s")
             except (OSError, TimeoutError) as exc:
                 raise InputError(f"cannot reach the Dask scheduler at {scheduler}: "
                                  f"{str(exc).splitlines()[0] if str(exc) else type(exc).__name__}") from None
