@@ -16,6 +16,9 @@ import os
 import sys
 import textwrap
 
+from . import plots
+from .util import check_output_dir, json_safe
+
 EPILOG = textwrap.dedent("""\
     examples:
       lightgap doctor                              check the rendering backend
@@ -234,7 +237,7 @@ def cmd_compare(args, console) -> int:
                             seed=args.seed, metrics=args.metrics, epsilon=args.epsilon,
                             store=Store(args.cache), out_dir=out, progress=console.info, **params)
     if args.json:
-        print(json.dumps(comparison.json_safe(result.as_dict()), indent=1))
+        print(json.dumps(json_safe(result.as_dict()), indent=1))
     else:
         print(format_table(result))
         console.info(f"wrote {len(result.files)} files to {out}/")
@@ -321,7 +324,6 @@ def cmd_cache(args, console) -> int:
 
 def cmd_render(args, console) -> int:
     from pathlib import Path
-    from .comparison import check_output_dir
     from .images import write_exr, write_png
     from .store import Store
     output = Path(args.output)
@@ -342,7 +344,6 @@ def cmd_render(args, console) -> int:
 def cmd_diff(args, console) -> int:
     from pathlib import Path
     from . import maps, metrics
-    from .comparison import json_safe
     from .images import read_image
     reference, test = read_image(args.reference), read_image(args.test)
     values = metrics.compute(reference, test, args.metrics, epsilon=args.epsilon)
@@ -380,7 +381,7 @@ def cmd_converge(args, console) -> int:
     if len(spps) < 2 or len(seeds) < 1:
         raise UsageError("--spps needs at least two values and --seeds at least 1")
     metrics.parse_names([args.metric])
-    out = comparison.check_output_dir(args.out or os.path.join("reports", spec.label))
+    out = check_output_dir(args.out or os.path.join("reports", spec.label))
     store = Store(args.cache)
     console.info(f"reference: path at {args.ref_spp} spp")
     reference = comparison.reference(store, spec, check_spp(args.ref_spp), 0)[0].image
@@ -388,9 +389,9 @@ def cmd_converge(args, console) -> int:
     for method in methods:
         console.info(f"{method.label}: {len(spps)} spp values x {len(seeds)} seeds")
         results.append(analysis.convergence(spec, method, reference, spps, seeds, args.metric))
-    figure = report.convergence_png(out / "convergence.png", results, f"{spec.label}: convergence")
+    figure = plots.convergence_png(out / "convergence.png", results, f"{spec.label}: convergence")
     if args.json:
-        print(json.dumps(comparison.json_safe(results), indent=1))
+        print(json.dumps(json_safe(results), indent=1))
     else:
         for r in results:
             print(f"{r['method']:<24} slope vs spp {r['slope_spp']:+.3f}   vs seconds {r['slope_seconds']:+.3f}   "

@@ -151,12 +151,9 @@ def main(args, console) -> int:
     check_raw_keys(spec)
     out = Path(args.out) if args.out else default_out(spec)
     check_outputs(out, spec)                      # an unwritable --out fails before any render
-    from tqdm import tqdm
-    total = spec.task_count()
-    console.info(f"sweep: {len(spec.scenes)} scene(s) x {total // spec.repeats // len(spec.scenes)} points x "
-                 f"{spec.repeats} repeat(s) = {total} tasks, {len(spec.methods)} method(s) each; output {out}/")
+    bar = _LazyBar(spec.task_count(), console.quiet)
     try:
-        with tqdm(total=total, disable=console.quiet, unit="task", desc="sweep", leave=False) as bar:
+        with bar:
             outcome = run(spec, out, args.executor, args.workers, args.scheduler, store=args.cache,
                           progress=bar.update, say=console.info)
     except KeyboardInterrupt:
@@ -170,11 +167,33 @@ def main(args, console) -> int:
                  f"{info['rebuilds']} scene load(s); "
                  f"wrote {len(outcome.files)} files to {out}/")
     if args.json:
-        from .comparison import json_safe
+        from .util import json_safe
         print(json.dumps(json_safe(outcome.summary), indent=1))
     else:
         print(format_summary(outcome.summary, spec))
     return 0
+
+
+class _LazyBar:
+    """A tqdm progress bar that appears with the first finished task (so a refusal before any
+    render stays one line)."""
+
+    def __init__(self, total: int, quiet: bool):
+        self.total, self.quiet, self.bar = total, quiet, None
+
+    def update(self, n: int = 1) -> None:
+        if self.bar is None:
+            from tqdm import tqdm
+            self.bar = tqdm(total=self.total, disable=self.quiet, unit="task", desc="sweep", leave=False)
+        self.bar.update(n)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        if self.bar is not None:
+            self.bar.close()
+        return False
 
 
 def format_summary(summary: list[dict], spec: Spec) -> str:

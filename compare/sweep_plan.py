@@ -31,7 +31,8 @@ from .sweep_spec import Errors, Spec, key_kind
 
 IN_PLACE_TYPES = ("Float", "Color3f", "Point3f", "Vector3f")
 RAW_TYPES = IN_PLACE_TYPES + ("AffineTransform4f", "Transform4f", "ProjectiveTransform4f")
-_TRAVERSE_CACHE: dict = {}
+_TRAVERSE_CACHE: dict = {}      # layout -> (traverse types, the loaded scene), the last few
+MAX_INSPECTED = 8
 
 
 @dataclasses.dataclass
@@ -125,8 +126,9 @@ def _layout(scene_dict: dict):
     return leaves, skeleton, shared
 
 
-def _traverse_types(task: Task, scene_dict: dict | None, key: str) -> dict:
-    """``{traverse key: type name}`` of the scene as Mitsuba loads it (one load per layout)."""
+def _traverse_types(task: Task, scene_dict: dict | None, key: str, methods=()) -> dict:
+    """``{traverse key: type name}`` of the scene as Mitsuba loads it (one load per layout); each of
+    ``methods`` that cannot render that scene (:func:`compare.methods.check_scene`) is refused here."""
     if key not in _TRAVERSE_CACHE:
         import mitsuba as mi
         import mitsuba_scenes
@@ -139,19 +141,26 @@ def _traverse_types(task: Task, scene_dict: dict | None, key: str) -> dict:
         except Exception as exc:
             raise InputError(f"scene '{task.scene}': {_first_line(exc)}") from None
         params = mi.traverse(scene)
-        _TRAVERSE_CACHE[key] = {k: type(params[k]).__name__ for k in params.keys()}
-        del scene, params
-    return _TRAVERSE_CACHE[key]
+        _TRAVERSE_CACHE[key] = ({k: type(params[k]).__name__ for k in params.keys()}, scene)
+        while len(_TRAVERSE_CACHE) > MAX_INSPECTED:
+            del _TRAVERSE_CACHE[next(iter(_TRAVERSE_CACHE))]
+    types, scene = _TRAVERSE_CACHE[key]
+    from . import methods as methods_mod
+    for label in methods:
+        methods_mod.check_scene(methods_mod.parse(label), scene, task.scene)
+    return types
 
 
-def classify(all_tasks: list[Task]) -> dict:
+def classify(all_tasks: list[Task], methods=()) -> dict:
     """Fill in each task's ``structure`` and ``in_place`` values; returns what each swept scene
-    parameter turned out to be (``traversable`` or ``structural``)."""
+    parameter turned out to be (``traversable`` or ``structural``). A method that cannot render
+    one of the structures (ptracer through an orthographic camera, a global method on classic
+    Phong) is refused here, before any render."""
     import mitsuba_scenes
     layouts = {}
     for task in all_tasks:
         if task.scene.endswith(".xml"):
-            types = _traverse_types(task, None, "xml|" + _canonical([task.scene, task.scene_params]))
+            types = _traverse_types(task, None, "xml|" + _canonical([task.scene, task.scene_params]), methods)
             task.structure = _digest([task.scene, task.scene_params])
             task.in_place = {}
             layouts.setdefault(task.structure, types)
@@ -159,7 +168,7 @@ def classify(all_tasks: list[Task]) -> dict:
         scene_dict = mitsuba_scenes.build(task.scene, **task.scene_params)
         leaves, skeleton, shared = _layout(scene_dict)
         shape = _canonical([task.scene, skeleton, shared])
-        types = _traverse_types(task, scene_dict, shape)
+        types = _traverse_types(task, scene_dict, shape, methods)
         owner = {}                       # node path -> the nodes it is identical to
         for group in shared:
             for path in group:

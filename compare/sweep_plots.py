@@ -51,9 +51,7 @@ def _float(text) -> float:
 
 def write(out_dir, summary: list[dict], keys: list, methods: list, metrics: list, axes: list) -> list[Path]:
     """Every plot of a sweep into ``out_dir/plots``; returns the files."""
-    import matplotlib
-    matplotlib.use("Agg")
-    from .maps import _save_figure
+    from .plots import save_figure     # matplotlib on its file-only backend
     plots = Path(out_dir) / "plots"
     files = []
     scenes = list(dict.fromkeys(r["scene"] for r in summary))
@@ -61,12 +59,12 @@ def write(out_dir, summary: list[dict], keys: list, methods: list, metrics: list
         rows = [r for r in summary if r["scene"] == scene]
         for key in keys:
             fig = _against(rows, key, keys, methods, metrics, _label(scene))
-            files.append(_save_figure(fig, plots / f"{_slug(_label(scene))}-{_slug(key)}.png"))
+            files.append(save_figure(fig, plots / f"{_slug(_label(scene))}-{_slug(key)}.png"))
         crossed = [a for a in axes if len(a.keys) == 1]
         if len(keys) == 2 and len(crossed) == 2:
             for metric in metrics:
                 fig = _heatmap(rows, keys, methods, metric, _label(scene))
-                files.append(_save_figure(fig, plots / f"{_slug(_label(scene))}-heatmap-{_slug(metric)}.png"))
+                files.append(save_figure(fig, plots / f"{_slug(_label(scene))}-heatmap-{_slug(metric)}.png"))
     return files
 
 

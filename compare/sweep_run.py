@@ -57,14 +57,15 @@ class Outcome:
 
 def check_outputs(out_dir, spec: Spec) -> Path:
     """Create ``out_dir``, prove each output writable, and refuse a folder holding another sweep."""
-    from .comparison import check_output_dir
+    from .util import check_output_dir
     out = check_output_dir(out_dir)
     for name in OUTPUTS:
         if (out / name).is_dir():
             raise InputError(f"cannot write {out / name}: it is a folder")
         if (out / name).exists() and not os.access(out / name, os.W_OK):
             raise InputError(f"cannot write {out / name}: permission denied")
-    check_output_dir(out / "plots")
+    if (out / "plots").exists() and not (out / "plots").is_dir():
+        raise InputError(f"cannot write plots into {out / 'plots'}: it is a file")
     meta, results = out / "sweep.json", out / "results.csv"
     if meta.exists():
         try:
@@ -129,17 +130,20 @@ def run(spec: Spec, out_dir, executor: str = "inprocess", workers=2, scheduler: 
     store = None if store is None else str(Path(store).resolve())
     pairs = [(m, k) for m in spec.methods for k in spec.metrics]
     results = Results(out / "results.csv", spec.keys, pairs)
-    done = results.open()
+    done = {results.task_of(r) for r in results.read()}
     all_tasks = tasks(spec)
     missing = [t for t in all_tasks if (spec.scenes[t.scene_index], t.point, t.repeat) not in done]
+    kinds = classify(missing, spec.methods) if missing else {}   # may refuse: before anything is written
     info = {"spec": spec.as_dict(), "status": "running", "executor": executor,
             "workers": workers if executor != "inprocess" else 1, "tasks": len(all_tasks),
             "done_before": len(all_tasks) - len(missing), "versions": versions(), "backend": backend_provenance(),
-            "started": datetime.datetime.now().isoformat(timespec="seconds"), "kinds": {}, "tasks_run": []}
-    if missing:
-        info["kinds"] = classify(missing)          # raw mi.traverse keys are checked here, before any render
+            "started": datetime.datetime.now().isoformat(timespec="seconds"), "kinds": kinds, "tasks_run": []}
     _write_info(out, info)
+    results.open()
     start = time.perf_counter()
+    points = len(all_tasks) // spec.repeats // len(spec.scenes)
+    say(f"sweep: {len(spec.scenes)} scene(s) x {points} points x {spec.repeats} repeat(s) = {len(all_tasks)} "
+        f"tasks of {len(spec.methods)} method(s); output {out}/")
     if missing:
         for key, kind in info["kinds"].items():
             say(f"sweep: {key}: {kind}")
@@ -188,7 +192,7 @@ def run(spec: Spec, out_dir, executor: str = "inprocess", workers=2, scheduler: 
 
 
 def _write_info(out: Path, info: dict) -> Path:
-    from .comparison import json_safe
+    from .util import json_safe
     path = out / "sweep.json"
     with atomic.open_text(path) as f:
         json.dump(json_safe(info), f, indent=1)

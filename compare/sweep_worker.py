@@ -49,7 +49,8 @@ def key_spec(task: Task) -> SceneSpec:
 
 
 class Worker:
-    """Runs tasks; ``rebuilds`` counts scene loads, ``kernels`` JIT kernels compiled."""
+    """Runs tasks; ``rebuilds`` counts scene loads. A task's ``kernels`` are the JIT kernels new to
+    the process (compiled, or read from drjit's disk cache): 0 when it only reused kernels."""
 
     def __init__(self):
         self.structure = None
@@ -111,7 +112,9 @@ class Worker:
                 for metric in common["metrics"]:
                     rows.append(row(task, label, metric, values[metric], result.seconds, key, common))
             history = dr.kernel_history()
-        compiled = sum(1 for k in history if k["type"] == dr.KernelType.JIT and not k.get("cache_hit"))
+        # new to this process: compiled now, or read from drjit's disk cache (not an in-memory hit)
+        compiled = sum(1 for k in history if k["type"] == dr.KernelType.JIT
+                       and (not k.get("cache_hit") or k.get("cache_disk")))
         return {"id": task.id, "rows": rows, "kernels": compiled, "rebuilds": self.rebuilds - rebuilds_before,
                 "seconds": time.perf_counter() - start, "rss": rss_bytes(), "pid": os.getpid()}
 
