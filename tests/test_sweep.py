@@ -232,3 +232,20 @@ def test_the_shipped_examples_are_valid_sweeps():
     for path in sorted((Path(__file__).parents[1] / "examples").glob("sweep-*")):
         spec = sweep.load(path)
         classify(tasks(spec)[:1])
+
+
+def test_report_sweep_writes_a_page_with_the_plots_and_the_summary(small, tmp_path, capsys):
+    assert main(["report", "--sweep", str(small.out), "--out", str(tmp_path / "report")]) == 0
+    page = tmp_path / "report" / "sweep-out.html"
+    assert capsys.readouterr().out.strip() == str(page)
+    text = page.read_text()
+    for png in ("cornell-box-wall_albedo.png", "cornell-box-box_exponent.png", "cornell-box-heatmap-relmse.png"):
+        assert f'src="sweep-out/{png}"' in text and (tmp_path / "report" / "sweep-out" / png).stat().st_size > 1000
+    # the table shows the summary's numbers
+    first = read_table(small.out / "summary.csv")[0]
+    assert f"{float(first['mean']):.4g}" in text and "traversable (in place)" in text
+
+
+def test_report_sweep_of_an_unfinished_folder_is_one_line(tmp_path, capsys):
+    assert main(["report", "--sweep", str(tmp_path), "--out", str(tmp_path / "r")]) == 2
+    assert "not a finished sweep" in capsys.readouterr().err
