@@ -97,6 +97,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--spp", default="16", help="samples per pixel of the local methods (default 16)")
     p.add_argument("--ref-spp", default="512", help="samples per pixel of the reference (default 512)")
     p.add_argument("--out", default="reports", help="output folder (default reports/)")
+    p.add_argument("--sweep", metavar="DIR", help="write the page of a finished sweep's folder instead")
     _cache_argument(p)
 
     p = _command(sub, "scenes", "list the scenes, or describe one", ["lightgap scenes", "lightgap scenes cornell-box"])
@@ -278,6 +279,10 @@ def _number(value) -> str:
 
 
 def cmd_report(args, console) -> int:
+    if args.sweep:
+        from . import sweep_page
+        print(sweep_page.write(args.sweep, args.out))
+        return 0
     from . import report
     from .render import check_spp
     from .store import Store
