@@ -32,7 +32,7 @@ import mitsuba as mi  # noqa: E402
 
 import mitsuba_scenes  # noqa: E402
 
-from . import analysis, comparison, display, maps, plots, report, spectral, sweep  # noqa: E402
+from . import analysis, comparison, display, maps, report, spectral, sweep, sweep_page  # noqa: E402
 from . import metrics as metrics_mod  # noqa: E402
 from .images import read_image, write_exr, write_png  # noqa: E402
 from .reference import check_ref_spp  # noqa: E402
@@ -49,7 +49,7 @@ EPILOG = textwrap.dedent("""\
       lightgap render cornell-box --method local:shading=flat -o flat.exr
       lightgap diff reports/compare/cornell-box/reference.exr flat.exr --map err.png
       lightgap converge cornell-box                error against spp and seconds for path, ptracer, local
-      lightgap sweep examples/sweep-exponents.json --plot sweep.png
+      lightgap sweep cornell-box --param wall_albedo=0.1:0.9:5 --methods local,path
       lightgap report                              the HTML report, reports/index.html (what `make report` runs)
 """)
 # each command that writes files has its own folder: reports/SCENE/ belongs to `lightgap report`
@@ -140,6 +140,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--spp", default="16", help="samples per pixel of the local methods (default 16)")
     p.add_argument("--ref-spp", default="512", help="samples per pixel of the reference (default 512)")
     p.add_argument("--out", default="reports", help="output folder (default reports/)")
+    p.add_argument("--sweep", metavar="DIR", help="write the page of a finished sweep's folder instead")
     _cache_argument(p)
     display.add_display_arguments(p)
     spectral.add_spectral_argument(p)
@@ -181,19 +182,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="DIR", help="output folder for convergence.png (default: reports/converge/SCENE)")
     p.add_argument("--json", action="store_true", help="print JSON")
 
-    p = _command(sub, "sweep", "a grid of scene parameters, each point compared with the reference",
-                 ["lightgap sweep exponents.json --out table.csv",
-                  "lightgap sweep exponents.json --executor process --workers 2",
-                  "lightgap sweep exponents.json --executor dask --scheduler tcp://10.0.0.5:8786"],
-                 "Runs a sweep file (JSON; see compare/sweep.py for the format).")
-    p.add_argument("file", help="sweep file (JSON)")
-    p.add_argument("--executor", default="inprocess", help="inprocess (default), process or dask")
-    p.add_argument("--workers", default="2", help="worker processes for process and dask (default 2)")
-    p.add_argument("--scheduler", help="address of a running Dask scheduler (default: a local cluster)")
-    p.add_argument("--out", help="write the table to this .csv or .json file")
-    p.add_argument("--plot", metavar="PNG", help="plot each metric against the first grid parameter")
-    p.add_argument("--json", action="store_true", help="print the rows as JSON")
-    spectral.add_spectral_argument(p)
+    sweep.add_parser(sub, _command)         # the sweep subcommand lives in compare/sweep.py
 
     p = _command(sub, "cache", "show or clear the render cache", ["lightgap cache info", "lightgap cache clear"])
     p.add_argument("action", choices=["info", "clear"])
@@ -349,6 +338,9 @@ def cmd_compare(args, console) -> int:
 
 
 def cmd_report(args, console) -> int:
+    if args.sweep:
+        print(sweep_page.write(args.sweep, args.out))
+        return 0
     scenes = report.DEFAULT_SCENES
     if args.scenes is not None:
         scenes = [n.strip() for n in args.scenes.split(",") if n.strip()]
@@ -442,27 +434,7 @@ def cmd_converge(args, console) -> int:
 
 
 def cmd_sweep(args, console) -> int:
-    plan = sweep.load(args.file)
-    workers = _positive_int(args.workers, "--workers")
-    if args.out and not str(args.out).lower().endswith((".csv", ".json")):
-        raise UsageError(f"--out must name a .csv or .json file, got '{args.out}'")
-    if args.plot:
-        check_output_file(args.plot, "--plot", (".png",))
-    sweep.check_keys(plan)
-    console.info(f"sweep: {len(plan.points())} grid points x {len(plan.methods)} methods on {args.executor}")
-    rows = sweep.run(plan, args.executor, workers, args.scheduler, progress=not args.quiet)
-    if args.out:
-        console.info(f"wrote {sweep.write_table(rows, args.out)}")
-    if args.plot:
-        figure = plots.sweep_png(args.plot, rows, list(plan.grid), list(plan.metrics),
-                                 f"{plan.scene}: sweep against the path-traced reference")
-        console.info(f"wrote {figure}")
-    if args.json:
-        print(json.dumps(json_safe(rows), indent=1))
-    else:
-        columns = list(rows[0])
-        print(format_table(columns, [[r[c] for c in columns] for r in rows]))
-    return 0
+    return sweep.main(args, console)
 
 
 COMMANDS = {"converge": cmd_converge, "sweep": cmd_sweep, "doctor": cmd_doctor, "compare": cmd_compare,
