@@ -7,7 +7,7 @@ another structure rebuilds (``mi.load_dict``). Every render goes through the ren
 keyed by the task's full parameter set, so a render done once — by a sweep, by ``compare``,
 before a kill — is never done again; the scene is loaded only when some render is missing.
 
-The reference is the one :mod:`compare.comparison` defines (``path`` at ``ref_spp`` as the
+The reference is the one :mod:`compare.reference` defines (``path`` at ``ref_spp`` as the
 mean of two independent halves, seeds offset from the test's), so a sweep row equals the
 row of a single ``lightgap compare --seed SEED`` at that point.
 """
@@ -22,7 +22,7 @@ import numpy as np
 
 from . import metrics as metrics_mod
 from . import methods as methods_mod
-from .comparison import REFERENCE_METHOD, REFERENCE_SEED_OFFSET
+from .reference import render_reference
 from .render import SceneSpec, backend_provenance, render_loaded, versions
 from .store import Store, render_key
 from .sweep_plan import Task
@@ -96,10 +96,8 @@ class Worker:
 
         with dr.scoped_set_flag(dr.JitFlag.KernelHistory, True):
             dr.kernel_history()                                   # start from an empty history
-            half = max(1, common["ref_spp"] // 2)
-            a, _ = cached(REFERENCE_METHOD, half, task.seed + REFERENCE_SEED_OFFSET)
-            b, _ = cached(REFERENCE_METHOD, half, task.seed + 2 * REFERENCE_SEED_OFFSET)
-            reference = ((a.image.astype(np.float64) + b.image) / 2.0).astype(np.float32)
+            reference = render_reference(lambda m, spp, seed: cached(m, spp, seed)[0], common["ref_spp"],
+                                         task.seed)
             rows = []
             for label in common["methods"]:
                 method = methods_mod.parse(label)
@@ -107,8 +105,8 @@ class Worker:
                 if options:
                     method = methods_mod.parse({**method.as_dict(), **options})
                 result, key = cached(method, common["spp"], task.seed)
-                values = metrics_mod.compute(reference, result.image, common["metrics"],
-                                             epsilon=common["epsilon"])
+                values = metrics_mod.compute(reference.image, result.image, common["metrics"],
+                                             epsilon=common["epsilon"], exposures=reference.exposures)
                 for metric in common["metrics"]:
                     rows.append(row(task, label, metric, values[metric], result.seconds, key, common))
             history = dr.kernel_history()
