@@ -24,6 +24,7 @@ from pathlib import Path
 import local_shading
 from local_shading.backend import cache_dir
 from local_shading.errors import InputError
+from local_shading import plugins
 from local_shading.params import parse_number
 
 import drjit as dr  # noqa: E402  (after local_shading chose the backend)
@@ -31,7 +32,7 @@ import mitsuba as mi  # noqa: E402
 
 import mitsuba_scenes  # noqa: E402
 
-from . import analysis, comparison, maps, plots, report, sweep  # noqa: E402
+from . import analysis, comparison, display, maps, report, spectral, sweep, sweep_page  # noqa: E402
 from . import metrics as metrics_mod  # noqa: E402
 from .images import read_image, write_exr, write_png  # noqa: E402
 from .reference import check_ref_spp  # noqa: E402
@@ -48,7 +49,7 @@ EPILOG = textwrap.dedent("""\
       lightgap render cornell-box --method local:shading=flat -o flat.exr
       lightgap diff reports/compare/cornell-box/reference.exr flat.exr --map err.png
       lightgap converge cornell-box                error against spp and seconds for path, ptracer, local
-      lightgap sweep examples/sweep-exponents.json --plot sweep.png
+      lightgap sweep cornell-box --param wall_albedo=0.1:0.9:5 --methods local,path
       lightgap report                              the HTML report, reports/index.html (what `make report` runs)
 """)
 # each command that writes files has its own folder: reports/SCENE/ belongs to `lightgap report`
@@ -127,6 +128,8 @@ def build_parser() -> argparse.ArgumentParser:
     _metric_arguments(p)
     p.add_argument("--out", metavar="DIR", help="output folder (default: reports/compare/SCENE)")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
+    display.add_display_arguments(p)
+    spectral.add_spectral_argument(p)
 
     p = _command(sub, "report", "the main job: an HTML report of local vs global on the teaching scenes",
                  ["lightgap report", "lightgap report --scenes cornell-box,apple --res 64 --ref-spp 128 --out /tmp/r"],
@@ -137,7 +140,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--spp", default="16", help="samples per pixel of the local methods (default 16)")
     p.add_argument("--ref-spp", default="512", help="samples per pixel of the reference (default 512)")
     p.add_argument("--out", default="reports", help="output folder (default reports/)")
+    p.add_argument("--sweep", metavar="DIR", help="write the page of a finished sweep's folder instead")
     _cache_argument(p)
+    display.add_display_arguments(p)
+    spectral.add_spectral_argument(p)
 
     p = _command(sub, "scenes", "list the scenes, or describe one", ["lightgap scenes", "lightgap scenes cornell-box"])
     p.add_argument("name", nargs="?", help="scene to describe")
@@ -151,6 +157,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--spp", default="16", help="samples per pixel (default 16)")
     p.add_argument("--seed", default="0", help="random seed (default 0)")
     p.add_argument("-o", "--output", required=True, help="output .exr (a .png preview is written beside it)")
+    display.add_display_arguments(p)
+    spectral.add_spectral_argument(p)
 
     p = _command(sub, "diff", "compare two images you already have (EXR or PNG)",
                  ["lightgap diff reference.exr test.exr",
@@ -174,18 +182,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="DIR", help="output folder for convergence.png (default: reports/converge/SCENE)")
     p.add_argument("--json", action="store_true", help="print JSON")
 
-    p = _command(sub, "sweep", "a grid of scene parameters, each point compared with the reference",
-                 ["lightgap sweep exponents.json --out table.csv",
-                  "lightgap sweep exponents.json --executor process --workers 2",
-                  "lightgap sweep exponents.json --executor dask --scheduler tcp://10.0.0.5:8786"],
-                 "Runs a sweep file (JSON; see compare/sweep.py for the format).")
-    p.add_argument("file", help="sweep file (JSON)")
-    p.add_argument("--executor", default="inprocess", help="inprocess (default), process or dask")
-    p.add_argument("--workers", default="2", help="worker processes for process and dask (default 2)")
-    p.add_argument("--scheduler", help="address of a running Dask scheduler (default: a local cluster)")
-    p.add_argument("--out", help="write the table to this .csv or .json file")
-    p.add_argument("--plot", metavar="PNG", help="plot each metric against the first grid parameter")
-    p.add_argument("--json", action="store_true", help="print the rows as JSON")
+    sweep.add_parser(sub, _command)         # the sweep subcommand lives in compare/sweep.py
 
     p = _command(sub, "cache", "show or clear the render cache", ["lightgap cache info", "lightgap cache clear"])
     p.add_argument("action", choices=["info", "clear"])
@@ -228,7 +225,8 @@ def cmd_doctor(args, console) -> int:
     b = local_shading.BACKEND
     info = {"variant": mi.variant(), "libllvm": b.libllvm_path, "llvm_version": b.llvm_version,
             "probe": b.probe, "degraded": b.degraded, "threads": dr.thread_count(),
-            "cache": str(cache_dir())}
+            "cache": str(cache_dir()),
+            "spectral": "on" if mi.is_spectral else f"off (--spectral or LIGHTGAP_VARIANT={plugins.spectral_variant()})"}
     for dist in DOCTOR_PACKAGES:
         try:
             info[dist] = version(dist)
@@ -340,6 +338,9 @@ def cmd_compare(args, console) -> int:
 
 
 def cmd_report(args, console) -> int:
+    if args.sweep:
+        print(sweep_page.write(args.sweep, args.out))
+        return 0
     scenes = report.DEFAULT_SCENES
     if args.scenes is not None:
         scenes = [n.strip() for n in args.scenes.split(",") if n.strip()]
@@ -433,27 +434,7 @@ def cmd_converge(args, console) -> int:
 
 
 def cmd_sweep(args, console) -> int:
-    plan = sweep.load(args.file)
-    workers = _positive_int(args.workers, "--workers")
-    if args.out and not str(args.out).lower().endswith((".csv", ".json")):
-        raise UsageError(f"--out must name a .csv or .json file, got '{args.out}'")
-    if args.plot:
-        check_output_file(args.plot, "--plot", (".png",))
-    sweep.check_keys(plan)
-    console.info(f"sweep: {len(plan.points())} grid points x {len(plan.methods)} methods on {args.executor}")
-    rows = sweep.run(plan, args.executor, workers, args.scheduler, progress=not args.quiet)
-    if args.out:
-        console.info(f"wrote {sweep.write_table(rows, args.out)}")
-    if args.plot:
-        figure = plots.sweep_png(args.plot, rows, list(plan.grid), list(plan.metrics),
-                                 f"{plan.scene}: sweep against the path-traced reference")
-        console.info(f"wrote {figure}")
-    if args.json:
-        print(json.dumps(json_safe(rows), indent=1))
-    else:
-        columns = list(rows[0])
-        print(format_table(columns, [[r[c] for c in columns] for r in rows]))
-    return 0
+    return sweep.main(args, console)
 
 
 COMMANDS = {"converge": cmd_converge, "sweep": cmd_sweep, "doctor": cmd_doctor, "compare": cmd_compare,
@@ -471,6 +452,9 @@ def _run(argv, console_hook) -> int:
         raise UsageError("no command given; one of " + ", ".join(COMMANDS) + " (see 'lightgap --help')")
     console = Console(args.quiet, args.verbose)
     console_hook(console)
+    if hasattr(args, "tonemap"):
+        display.configure(args)
+    spectral.configure(args)
     return COMMANDS[args.command](args, console)
 
 
