@@ -145,7 +145,7 @@ def _load(spec_key: str, variant: str, content: str) -> "mi.Scene":
     except InputError:
         raise
     except Exception as exc:
-        raise InputError(f"scene '{spec.label}': {_reason(exc)}") from None
+        raise InputError(f"scene '{spec.label}': {failure_reason(exc)}") from None
 
 
 def load_scene(spec: SceneSpec) -> "mi.Scene":
@@ -153,7 +153,7 @@ def load_scene(spec: SceneSpec) -> "mi.Scene":
     return _load(spec.key(), mi.variant(), _content(spec))
 
 
-def _reason(exc: BaseException) -> str:
+def failure_reason(exc: BaseException) -> str:
     """The line of an exception's text that says why: the last one. Mitsuba wraps a plugin's
     error in its own context lines and puts the plugin's message last."""
     lines = [line for line in str(exc).strip().splitlines() if line.strip()]
@@ -224,7 +224,7 @@ def render_loaded(mi_scene, spec: SceneSpec, method, spp: int, seed: int) -> Ren
     except RuntimeError as exc:
         if isinstance(exc.__cause__, InputError):     # raised inside a Python integrator's render
             raise exc.__cause__ from None
-        raise InputError(f"rendering '{spec.label}' with {method.label} failed: {_reason(exc)}") from None
+        raise InputError(f"rendering '{spec.label}' with {method.label} failed: {failure_reason(exc)}") from None
     seconds = time.perf_counter() - start
     _check_finite(data, mi_scene, spec, method)
     image = np.ascontiguousarray(data[:, :, :3])
@@ -287,5 +287,5 @@ def _integrator(method):
         except InputError:
             raise
         except Exception as exc:
-            raise InputError(f"method '{method.label}': {_reason(exc)}") from None
+            raise InputError(f"method '{method.label}': {failure_reason(exc)}") from None
     return _INTEGRATORS[key]

@@ -132,14 +132,14 @@ def _traverse_types(task: Task, scene_dict: dict | None, key: str, methods=()) -
     if key not in _TRAVERSE_CACHE:
         import mitsuba as mi
         import mitsuba_scenes
-        from .render import _first_line
+        from .render import failure_reason
         try:
             scene = mitsuba_scenes.load(task.scene, **task.scene_params) if scene_dict is None \
                 else mi.load_dict(scene_dict)
         except InputError:
             raise
         except Exception as exc:
-            raise InputError(f"scene '{task.scene}': {_first_line(exc)}") from None
+            raise InputError(f"scene '{task.scene}': {failure_reason(exc)}") from None
         params = mi.traverse(scene)
         _TRAVERSE_CACHE[key] = ({k: type(params[k]).__name__ for k in params.keys()}, scene)
         while len(_TRAVERSE_CACHE) > MAX_INSPECTED:

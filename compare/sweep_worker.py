@@ -18,7 +18,6 @@ import os
 import threading
 import time
 
-import numpy as np
 
 from . import metrics as metrics_mod
 from . import methods as methods_mod
