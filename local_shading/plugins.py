@@ -18,14 +18,16 @@ import mitsuba as mi
 
 from .errors import InputError
 
-MODULES = ("phong", "lights", "local")     # each has a register() for the active variant
+# in import order: the helpers that bind the variant's types (variant.JIT, ...) come first, so that
+# the plugins re-imported after them see the new variant's; each plugin module has a register()
+MODULES = ("variant", "spectrum", "shading", "media", "phong", "lights", "local")
 _imported_for: dict[str, str] = {}          # module -> the variant it was last imported under
 _registered: set[tuple[str, str]] = set()   # (package, variant) pairs done
 
 
 def register_modules(package: str, names) -> None:
     """Import ``package.name`` for each of ``names`` under ``mi.variant()`` and call its
-    ``register()``. A module last imported under another variant is re-imported first (its
+    ``register()`` where it has one. A module last imported under another variant is re-imported first (its
     classes derive from that variant's ``mi.BSDF``, ...; the registry's factories look the
     class up in the module, so the old variant's entries are re-registered on the way back)."""
     variant = mi.variant()
@@ -38,7 +40,8 @@ def register_modules(package: str, names) -> None:
         if _imported_for.get(full, variant) != variant:
             module = importlib.reload(module)
         _imported_for[full] = variant
-        module.register()
+        if hasattr(module, "register"):
+            module.register()
     _registered.add((package, variant))
 
 
