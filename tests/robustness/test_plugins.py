@@ -192,7 +192,8 @@ def test_ptracer_with_one_thread_repeats_bit_for_bit():
 
 def _other_methods():
     from compare import methods
-    return [("depth:3" if name == "depth" else name) for name in methods.NAMES if name != "ptracer"]
+    # a method that takes an argument (depth:K, voldepth:K) is tried with K = 3
+    return [f"{name}:3" if methods.SPECS[name].argument else name for name in methods.NAMES if name != "ptracer"]
 
 
 @pytest.mark.parametrize("method", _other_methods())
