@@ -175,7 +175,7 @@ class LocalIntegrator(mi.SamplingIntegrator):
         # Σ_lights f cos θ L_light V, at each point the shading mode lights (one for phong shading)
         contexts = [mi.BSDFContext()] + self._lobe_contexts()
         sums = [result] + [mi.Spectrum(0.0) for _ in contexts[1:]]      # the image, then lobe AOVs
-        for point, weight in shading.POINTS[self.shading](si, ray, shaded):
+        for point, weight in shading.POINTS[self.shading](scene, si, ray, shaded):
             for k, direct in enumerate(self._direct(scene, sampler, point, bsdf, contexts, shaded,
                                                     medium if self._has_media(scene) else None)):
                 sums[k] += β * weight * direct

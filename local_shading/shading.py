@@ -55,15 +55,36 @@ def _moved(si: mi.SurfaceInteraction3f, p, normal, eye, face_normal) -> mi.Surfa
     return moved
 
 
-def _triangle(si, active):
+def _triangle(scene, si, active):
     """Vertex positions and normals of the hit triangle (world space) and the mesh mask."""
     is_mesh = active & si.shape.is_mesh()
-    mesh = as_mesh(si.shape)
-    face = mesh.face_indices(si.prim_index, is_mesh)
-    points = [mesh.vertex_position(face[k], is_mesh) for k in range(3)]
-    has_normals = is_mesh & mesh.has_vertex_normals()
-    normals = [dr.select(has_normals, mesh.vertex_normal(face[k], has_normals), si.n) for k in range(3)]
+    if not JIT:                        # one sample: the shape itself
+        mesh = as_mesh(si.shape)
+        face = mesh.face_indices(si.prim_index, is_mesh)
+        points = [mesh.vertex_position(face[k], is_mesh) for k in range(3)]
+        has_normals = is_mesh & mesh.has_vertex_normals()
+        normals = [dr.select(has_normals, mesh.vertex_normal(face[k], has_normals), si.n) for k in range(3)]
+        return is_mesh, points, normals
+    # Gathered from each of the scene's meshes, lane by lane, not through a call on MeshPtr: such
+    # a call is traced for every mesh alive in the process, and one without normals (or faces)
+    # anywhere, even outside this scene, makes the trace gather from an empty array and fail.
+    points = [mi.Point3f(0.0) for _ in range(3)]
+    normals = [mi.Normal3f(si.n) for _ in range(3)]
+    for mesh in _meshes(scene):
+        on = is_mesh & (si.shape == mi.ShapePtr(mesh))
+        faces, positions = mesh.faces_buffer(), mesh.vertex_positions_buffer()
+        for k in range(3):
+            vertex = dr.gather(mi.UInt32, faces, si.prim_index * 3 + k, on)
+            points[k] = dr.select(on, dr.gather(mi.Point3f, positions, vertex, on), points[k])
+            if mesh.has_vertex_normals():
+                normal = dr.gather(mi.Normal3f, mesh.vertex_normals_buffer(), vertex, on)
+                normals[k] = dr.select(on, normal, normals[k])
     return is_mesh, points, normals
+
+
+def _meshes(scene) -> list:
+    """The scene's triangle meshes that have faces."""
+    return [shape for shape in scene.shapes() if shape.is_mesh() and shape.face_count() > 0]
 
 
 def _oriented(normal, face_normal):
@@ -82,12 +103,12 @@ def barycentric(p, a, b, c):
     return 1.0 - w_b - w_c, w_b, w_c
 
 
-def phong_points(si, ray, active):
+def phong_points(scene, si, ray, active):
     return [(si, mi.Float(1.0))]
 
 
-def flat_points(si, ray, active):
-    is_mesh, points, _ = _triangle(si, active)
+def flat_points(scene, si, ray, active):
+    is_mesh, points, _ = _triangle(scene, si, active)
     centroid = (points[0] + points[1] + points[2]) / 3.0
     face_normal = dr.normalize(dr.cross(points[1] - points[0], points[2] - points[0]))
     face_normal = _oriented(face_normal, si.n)
@@ -95,8 +116,8 @@ def flat_points(si, ray, active):
     return [(flat, mi.Float(1.0))]
 
 
-def gouraud_points(si, ray, active):
-    is_mesh, points, normals = _triangle(si, active)
+def gouraud_points(scene, si, ray, active):
+    is_mesh, points, normals = _triangle(scene, si, active)
     weights = barycentric(si.p, *points)
     out = []
     for k in range(3):

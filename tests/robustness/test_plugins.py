@@ -137,6 +137,34 @@ def test_string_false_in_xml_is_read_as_false():
     assert load_xml('<bsdf type="phong" id="b"><string name="normalized" value="TRUE"/></bsdf>') is not None
 
 
+
+def _triangle_without_normals(name: str):
+    props = mi.Properties()
+    props["bsdf"] = mi.load_dict({"type": "diffuse"})
+    mesh = mi.Mesh(name, 3, 1, props, has_vertex_normals=False)
+    params = mi.traverse(mesh)
+    params["vertex_positions"] = mi.Float([-0.5, -0.5, 1.0, 0.5, -0.5, 1.0, 0.0, 0.5, 1.0])
+    params["faces"] = mi.UInt32([0, 2, 1])          # facing the camera at the origin (it looks along +z)
+    params.update()
+    return mesh
+
+
+@pytest.mark.parametrize("shading", ["flat", "gouraud"])
+def test_flat_and_gouraud_shading_survive_meshes_without_normals(shading):
+    """flat/gouraud local with a mesh without vertex normals in the scene, or merely alive elsewhere -> renders (was: 'gather from an empty array')."""
+    import mitsuba_scenes
+    elsewhere = _triangle_without_normals("elsewhere")        # e.g. left over by another plugin  # noqa: F841
+    scene = mi.load_dict(mitsuba_scenes.build("shading-modes", resolution=12))
+    image = np.array(mi.render(scene, integrator=mi.load_dict({"type": "local", "shading": shading}), spp=1))
+    assert np.all(np.isfinite(image)) and image.mean() > 0
+    with_one = mi.load_dict({"type": "scene", "tri": _triangle_without_normals("tri"),
+                             "light": {"type": "point", "position": [0, 0, 0]},
+                             "sensor": {"type": "perspective", "fov": 60,
+                                        "film": {"type": "hdrfilm", "width": 8, "height": 8}}})
+    lit = np.array(mi.render(with_one, integrator=mi.load_dict({"type": "local", "shading": shading}), spp=1))
+    assert lit.max() > 0 and np.all(np.isfinite(lit))
+
+
 # -- FLIP against a black reference (issue 10, item 15) ----------------------------------------
 
 def test_black_reference_leaves_flip_undefined_and_reports_every_other_metric():
