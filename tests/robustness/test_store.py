@@ -337,5 +337,5 @@ def test_bad_seed_is_an_input_error(seed):
 def test_reason_is_the_plugins_own_message():
     """a Mitsuba error whose plugin message is its last line -> that line is what the error shows."""
     exc = RuntimeError("[xml.cpp:123] Error while loading plugin 'phong':\n  Traceback ...\nexponent must be > 0, got -1")
-    assert render_mod._reason(exc) == "exponent must be > 0, got -1"
-    assert render_mod._reason(RuntimeError("")) == "RuntimeError"
+    assert render_mod.failure_reason(exc) == "exponent must be > 0, got -1"
+    assert render_mod.failure_reason(RuntimeError("")) == "RuntimeError"
