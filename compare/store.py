@@ -41,7 +41,7 @@ from . import atomic
 from . import methods as methods_mod
 from . import scenefiles
 from .images import read_render_exr, write_render_exr
-from .render import Render, SceneSpec, backend_provenance, render, versions
+from .render import Render, SceneSpec, backend_provenance, load_scene, render, versions
 
 FORMAT = 2                      # layout version: 1 was one EXR per AOV, outside the hash
 MARKER = ".lightgap-cache"
@@ -152,6 +152,7 @@ class Store:
     def render(self, scene, method="path", spp: int = 16, seed: int = 0, **scene_params) -> Render:
         """Like :func:`compare.render.render`, but returns a stored render when there is one."""
         spec = SceneSpec.of(scene, **scene_params)
+        methods_mod.check_scene(methods_mod.parse(method), load_scene(spec), spec.label)   # cached or not
         try:
             key = render_key(spec, method, spp, seed)
         except scenefiles.Unkeyable as exc:

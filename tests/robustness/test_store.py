@@ -170,7 +170,7 @@ def test_a_mesh_named_by_a_parameter_is_keyed_by_that_file(tmp_path):
         scenefiles.content_key(xml)
 
 
-def test_an_unresolvable_reference_is_rendered_but_not_cached(tmp_path, monkeypatch, result):
+def test_an_unresolvable_reference_is_rendered_but_not_cached(tmp_path, monkeypatch, result, user_scene):
     """a scene whose referenced file cannot be identified -> rendered, not cached, one 'not cached' warning."""
     store = Store(tmp_path / "cache")
 
@@ -178,10 +178,8 @@ def test_an_unresolvable_reference_is_rendered_but_not_cached(tmp_path, monkeypa
         raise scenefiles.Unkeyable("s.xml: references 'x.obj', which is not a file")
     monkeypatch.setattr(scenefiles, "content_key", unkeyable)
     monkeypatch.setattr("compare.store.render", lambda *a, **k: result)
-    xml = tmp_path / "s.xml"
-    xml.write_text("<scene/>")
     with pytest.warns(UserWarning, match="not cached: s.xml: references 'x.obj'"):
-        assert store.render(xml, "path", spp=1) is result
+        assert store.render(user_scene, "path", spp=1) is result
     assert not (tmp_path / "cache").exists()
 
 
@@ -321,18 +319,14 @@ def test_a_nan_light_intensity_names_the_parameter(user_scene, tmp_path):
     assert Store(tmp_path / "cache").info()["renders"] == 0
 
 
-def test_classic_phong_warning_is_once_per_scene_even_after_reloads():
-    """a global method on classic Phong, the scene reloaded (new object, maybe a reused id) -> warned once per spec, not per object."""
-    render_mod._warned_classic.clear()
+def test_non_mesh_warning_is_once_even_after_the_scene_is_reloaded():
+    """flat shading of a scene with analytic shapes, reloaded (a new scene object, maybe a reused id) -> warned once, not per object."""
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        render("lit-plane", "path", 1, 0, resolution=8, material="phong-classic")
+        render("furnace", "local:shading=flat", 1, 3, resolution=8)
         render_mod._load.cache_clear()
-        render("lit-plane", "path", 1, 0, resolution=8, material="phong-classic")
-        render("lit-plane", "path", 1, 0, resolution=9, material="phong-classic")
-    render_mod._warned_classic.clear()     # other tests expect their own first warning
-    classic = [w for w in caught if "classic" in str(w.message)]
-    assert len(classic) == 2          # resolution 8 once, resolution 9 once
+        render("furnace", "local:shading=flat", 1, 3, resolution=8)
+    assert len([w for w in caught if "needs triangle meshes" in str(w.message)]) == 1
 
 
 @pytest.mark.parametrize("spp", ["²", "1.5", "-1", True, "", "0"])
