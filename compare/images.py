@@ -144,7 +144,10 @@ def write_png(path, image, exposure: float = 0.0, encoded: bool = False) -> Path
     """Write an 8-bit PNG: an sRGB preview of a linear image, or ``encoded`` values in [0, 1] as they are."""
     import matplotlib.image
     path = Path(path)
-    values = np.clip(np.asarray(image, dtype=np.float32), 0, 1) if encoded else srgb(image, exposure)
+    values = np.asarray(image, dtype=np.float32)
+    if values.ndim < 2 or values.shape[0] == 0 or values.shape[1] == 0:
+        raise InputError(f"{path}: the image is empty or not 2-D (shape {values.shape})")
+    values = np.clip(values, 0, 1) if encoded else srgb(values, exposure)
     with atomic.target(path) as tmp:
         matplotlib.image.imsave(tmp, (values * PNG_LEVELS + 0.5).astype(np.uint8), format="png")
     return path

@@ -59,16 +59,20 @@ def test_zero_size_images_are_an_input_error(shape):
         images.as_image(empty)
     with warnings.catch_warnings():
         warnings.simplefilter("error")               # a "Mean of empty slice" would fail here
-        for name in ("mse", "rmse", "mape"):
+        for name in metrics.METRICS:
             with pytest.raises(InputError, match="empty"):
                 metrics.compute(empty, empty, [name])
 
 
 def test_zero_size_image_is_not_written(tmp_path):
-    """write_exr / write_png of a 0x0 image -> InputError and no file."""
+    """write_exr / write_png / write_render_exr of a 0x0 image -> InputError (not matplotlib's ValueError) and no file."""
     from local_shading.errors import InputError
-    with pytest.raises(InputError, match="empty"):
-        images.write_exr(tmp_path / "e.exr", np.zeros((0, 0, 3), np.float32))
+    empty = np.zeros((0, 0, 3), np.float32)
+    for write in (lambda: images.write_exr(tmp_path / "e.exr", empty), lambda: images.write_png(tmp_path / "e.png", empty),
+                  lambda: images.write_png(tmp_path / "f.png", empty, encoded=True),
+                  lambda: images.write_render_exr(tmp_path / "r.exr", empty, {}, {})):
+        with pytest.raises(InputError, match="empty"):
+            write()
     assert list(tmp_path.iterdir()) == []
 
 
