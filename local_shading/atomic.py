@@ -15,11 +15,14 @@ It lives in ``local_shading`` because the backend writes its probe verdicts with
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
 import re
 import tempfile
 import threading
 from pathlib import Path
+
+from .errors import InputError
 
 TEMP_PREFIX = "."          # temporaries are hidden files: ``.<name>.<random><suffix>``
 _umask_lock = threading.Lock()
@@ -49,13 +52,25 @@ def temp_name(path) -> tuple[str, str]:
     return f"{TEMP_PREFIX}{path.name}.", path.suffix
 
 
+def _cannot_write(path: Path, exc: OSError) -> str:
+    if exc.errno == errno.ENAMETOOLONG:
+        return f"{path}: the file name is too long (with the temporary suffix of an atomic write)"
+    return f"cannot write {path}: {exc.strerror or exc}"
+
+
 @contextlib.contextmanager
 def target(path):
-    """Yield a temporary path beside ``path``; on success it replaces ``path``."""
+    """Yield a temporary path beside ``path``; on success it replaces ``path``.
+
+    A folder that cannot be made or written, or a name too long, is an :class:`InputError`
+    before anything is written."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     prefix, suffix = temp_name(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=prefix, suffix=suffix)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=prefix, suffix=suffix)
+    except OSError as exc:
+        raise InputError(_cannot_write(path, exc)) from None
     os.close(fd)
     try:
         yield tmp

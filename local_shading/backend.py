@@ -210,7 +210,7 @@ def _write_verdict(key: str, verdict: dict) -> None:
     try:
         with open_text(path) as f:
             json.dump(verdicts, f, indent=1)
-    except OSError:
+    except (OSError, InputError):
         pass  # an unwritable cache only costs a probe next time
 
 

@@ -166,3 +166,12 @@ def test_empty_cache_dir_variable_is_refused():
             backend.cache_dir()
     finally:
         os.environ["LIGHTGAP_CACHE_DIR"] = old
+
+
+def test_an_unwritable_verdict_cache_costs_only_a_probe(tmp_path, monkeypatch):
+    """LIGHTGAP_CACHE_DIR under a regular file (cannot be created) -> the probe verdict is not stored, no error."""
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    monkeypatch.setenv("LIGHTGAP_CACHE_DIR", str(blocker / "cache"))
+    backend._write_verdict("k", {"ok": True})
+    assert backend._read_verdicts() == {}

@@ -101,3 +101,16 @@ def test_truncated_exr_in_diff_is_one_line(tmp_path, run_cli):
     assert code == 2 and out == ""
     lines = [line for line in err.splitlines() if line.strip()]
     assert len(lines) == 1 and lines[0].startswith("lightgap: error:") and "bad.exr" in lines[0]
+
+
+def test_an_unwritable_or_too_long_target_is_one_input_error(tmp_path):
+    """writing under a regular file, or a name that is too long once the temporary suffix is added -> InputError, nothing written."""
+    from local_shading.errors import InputError
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    img = np.ones((2, 2, 3), np.float32)
+    with pytest.raises(InputError, match="cannot write"):
+        images.write_exr(blocker / "a.exr", img)
+    with pytest.raises(InputError, match="too long"):
+        images.write_exr(tmp_path / ("n" * 250 + ".exr"), img)     # 254 chars fit, the temporary's do not
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["file"]
