@@ -160,11 +160,13 @@ def _reason(exc: BaseException) -> str:
 
 
 def check_film(mi_scene, spec: SceneSpec, spp: int = 1) -> tuple[int, int]:
-    """The scene's image size; refused without a camera, above MAX_PIXELS pixels, or when
+    """The scene's image size; refused without a camera, with 0 pixels, above MAX_PIXELS pixels, or when
     pixels × spp exceeds the 2^32 samples Mitsuba renders in one wavefront."""
     if not mi_scene.sensors():
         raise InputError(f"scene '{spec.label}' has no sensor (camera) to render from")
     width, height = mi_scene.sensors()[0].film().crop_size()
+    if width == 0 or height == 0:
+        raise InputError(f"scene '{spec.label}': its film is {width}x{height} pixels; nothing to render")
     if width * height > MAX_PIXELS:
         raise InputError(f"scene '{spec.label}': {width}x{height} is more than {MAX_PIXELS} pixels")
     if width * height * spp > MAX_WAVEFRONT:

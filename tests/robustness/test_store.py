@@ -348,3 +348,31 @@ def test_reason_is_the_plugins_own_message():
     exc = RuntimeError("[xml.cpp:123] Error while loading plugin 'phong':\n  Traceback ...\nexponent must be > 0, got -1")
     assert render_mod._reason(exc) == "exponent must be > 0, got -1"
     assert render_mod._reason(RuntimeError("")) == "RuntimeError"
+
+
+def test_a_zero_pixel_film_in_a_users_xml_is_refused_before_rendering(user_scene, tmp_path):
+    """a user's XML with <integer name="width" value="0"/> -> InputError naming the film's size, not drjit's 'see above'."""
+    user_scene.write_text(XML.format(mesh="mesh.obj", extra="").replace('name="width" value="8"', 'name="width" value="0"'))
+    with pytest.raises(InputError, match=r"film is 0x8 pixels"):
+        Store(tmp_path / "cache").render(user_scene, "path", spp=1)
+
+
+def test_info_and_clear_of_a_missing_folder_create_nothing(tmp_path, capsys):
+    """`cache info` / `cache clear` on a folder that does not exist -> 0 renders, exit 0, no folder created."""
+    missing = tmp_path / "nope"
+    assert cli(capsys, "cache", "info", "--cache", missing)[0] == 0
+    code, out, _ = cli(capsys, "cache", "clear", "--cache", missing)
+    assert code == 0 and "removed 0" in out and not missing.exists()
+
+
+def test_clear_does_not_follow_a_symlinked_shard(tmp_path, result):
+    """a shard folder that is a symlink to a user's folder holding entry-like names -> clear leaves the user's folder alone."""
+    cache, elsewhere = tmp_path / "cache", tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    victim = elsewhere / ("ab" + "e" * 62 + ".exr")
+    victim.write_text("the user's")
+    store = Store(cache)
+    store.put("cd" + "f" * 62, result)
+    (cache / "ab").symlink_to(elsewhere, target_is_directory=True)
+    assert store.clear() == 1
+    assert victim.read_text() == "the user's" and (cache / "ab").is_symlink()
