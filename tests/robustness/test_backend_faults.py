@@ -175,3 +175,25 @@ def test_an_unwritable_verdict_cache_costs_only_a_probe(tmp_path, monkeypatch):
     monkeypatch.setenv("LIGHTGAP_CACHE_DIR", str(blocker / "cache"))
     backend._write_verdict("k", {"ok": True})
     assert backend._read_verdicts() == {}
+
+
+@pytest.mark.parametrize("env, expected", [
+    ({}, "LIB"),                                             # nothing set: the probed library
+    ({"DRJIT_LIBLLVM_PATH": "/mine.so"}, "/mine.so"),         # the user's choice wins
+    ({"LIGHTGAP_LLVM_CANDIDATES": "/x.so"}, "unset"),         # the tests' planted candidates win
+])
+def test_the_pth_line_sets_the_library_only_when_nobody_else_did(tmp_path, env, expected):
+    """the .pth written by install_pth, run at interpreter start with/without a user's DRJIT_LIBLLVM_PATH -> never overrides it."""
+    lib = tmp_path / "libLLVM.so.23.1"
+    lib.write_bytes(b"x")
+    chosen = backend.Backend("llvm_ad_rgb", str(lib), "23.1", "passed", None)
+    pth = backend.install_pth(chosen, site_dir=tmp_path)
+    line = pth.read_text().strip()
+    assert line.startswith("import ") and "\n" not in line          # what site.py executes
+    base = {k: v for k, v in os.environ.items() if k not in ("DRJIT_LIBLLVM_PATH", "LIGHTGAP_LLVM_CANDIDATES")}
+    out = subprocess.run([sys.executable, "-S", "-c", line + "\nprint(os.environ.get('DRJIT_LIBLLVM_PATH', 'unset'))"],
+                         env={**base, **env}, capture_output=True, text=True, timeout=60)
+    assert out.stdout.strip() == expected.replace("LIB", str(lib)), out.stderr
+    # a degraded backend removes the file instead of pointing at nothing
+    assert backend.install_pth(backend.Backend("scalar_rgb", None, None, "x", "w"), site_dir=tmp_path) is None
+    assert not pth.exists()
