@@ -138,7 +138,11 @@ def _content(spec: SceneSpec) -> str:
 def _load(spec_key: str, variant: str, content: str) -> "mi.Scene":
     spec = SceneSpec.from_key(spec_key)
     if spec.xml:
-        return mitsuba_scenes.load(spec.xml, **dict(spec.params))
+        scene = mitsuba_scenes.load(spec.xml, **dict(spec.params))
+        culprits = _non_finite_parameters(scene)     # a NaN radius renders black, not NaN: catch it here
+        if culprits:
+            raise InputError(f"{spec.xml}: parameter(s) {', '.join(culprits[:NAMED_CULPRITS])} are NaN or infinite")
+        return scene
     try:
         return mi.load_dict(spec.scene_dict())
     except InputError:
@@ -244,10 +248,12 @@ def _non_finite_parameters(mi_scene) -> list[str]:
     names = []
     params = mi.traverse(mi_scene)
     for name in params.keys():
+        value = params[name]
+        value = getattr(value, "matrix", value)      # a transform's numbers are its matrix
         try:
-            values = np.asarray(params[name], dtype=np.float64)
+            values = np.asarray(value, dtype=np.float64)
         except (TypeError, ValueError, RuntimeError):
-            continue     # meshes' index buffers, bitmaps' objects: not numbers to check
+            continue     # objects that are not numbers to check
         if values.size and not np.isfinite(values).all():
             names.append(name)
     return names
