@@ -324,7 +324,11 @@ def folded_output(pattern=DRJIT_LOAD_NOISE, fds=(2,)):
     those matching ``pattern`` (a regex; None drops everything)."""
     sys.stdout.flush()
     sys.stderr.flush()
-    saved = [os.dup(fd) for fd in fds]
+    try:
+        saved = [os.dup(fd) for fd in fds]
+    except OSError:          # a closed descriptor (a daemon): nothing to capture, nothing to show
+        yield
+        return
     python_streams = io.StringIO()
     redirects = contextlib.ExitStack()
     if 1 in fds:

@@ -114,3 +114,14 @@ def test_an_unwritable_or_too_long_target_is_one_input_error(tmp_path):
     with pytest.raises(InputError, match="too long"):
         images.write_exr(tmp_path / ("n" * 250 + ".exr"), img)     # 254 chars fit, the temporary's do not
     assert sorted(p.name for p in tmp_path.iterdir()) == ["file"]
+
+
+def test_reading_an_exr_with_stdout_closed_still_works(tmp_path):
+    """a process whose stdout descriptor is closed (a daemon) reads a good EXR -> the pixels, not a bogus 'not readable' error."""
+    import subprocess
+    import sys
+    good = images.write_exr(tmp_path / "g.exr", np.full((4, 4, 3), 0.25, np.float32))
+    code = ("import os, sys\nimport local_shading\nfrom compare import images\nos.close(1)\n"
+            f"img = images.read_exr({str(good)!r})\nsys.stderr.write(str(float(img.mean())))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert out.returncode in (0, 120) and out.stderr.strip().endswith("0.25"), out.stderr

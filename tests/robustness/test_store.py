@@ -266,7 +266,7 @@ def test_info_counts_only_real_entries(tmp_path, result):
 
 
 def test_killed_writers_temporaries_are_swept_once_old(tmp_path, result):
-    """temporaries of a killed writer: one older than TEMP_MAX_AGE_S is swept on the next put, a young one (a live writer) kept."""
+    """temporaries of killed writers, one older than TEMP_MAX_AGE_S and one young -> the old swept on the next put, the young (maybe a live writer) kept."""
     store = Store(tmp_path)
     store.put("ab" + "8" * 62, result)
     old = tmp_path / "ab" / (".ab" + "9" * 62 + ".exr.old123.exr")
