@@ -52,6 +52,7 @@ import subprocess
 import sys
 import sysconfig
 import tempfile
+import threading
 from pathlib import Path
 
 from .atomic import open_text
@@ -316,12 +317,20 @@ def _flush_c_stdio() -> None:
         pass
 
 
+_capture_lock = threading.RLock()    # descriptors are process-wide: one capture at a time
+
+
 @contextlib.contextmanager
 def folded_output(pattern=DRJIT_LOAD_NOISE, fds=(2,)):
     """Run the body with the process's file descriptors ``fds`` (where C and C++ libraries
     write: 2 is stderr, 1 stdout) and the matching Python streams (bindings may print
     through them) captured; afterwards re-emit, on stderr, every captured line except
     those matching ``pattern`` (a regex; None drops everything)."""
+    with _capture_lock:
+        yield from _folded_output(pattern, fds)
+
+
+def _folded_output(pattern, fds):
     sys.stdout.flush()
     sys.stderr.flush()
     try:
