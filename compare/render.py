@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 import local_shading
+import global_shading  # noqa: F401  (registers our global-side integrators: radiosity, bdpt)
 from local_shading.errors import InputError
 
 import mitsuba as mi
@@ -148,7 +149,7 @@ def _load(spec_key: str, variant: str, content: str) -> "mi.Scene":
     except InputError:
         raise
     except Exception as exc:
-        raise InputError(f"scene '{spec.label}': {_reason(exc)}") from None
+        raise InputError(f"scene '{spec.label}': {failure_reason(exc)}") from None
 
 
 def load_scene(spec: SceneSpec) -> "mi.Scene":
@@ -156,7 +157,7 @@ def load_scene(spec: SceneSpec) -> "mi.Scene":
     return _load(spec.key(), mi.variant(), _content(spec))
 
 
-def _reason(exc: BaseException) -> str:
+def failure_reason(exc: BaseException) -> str:
     """The line of an exception's text that says why: the last one. Mitsuba wraps a plugin's
     error in its own context lines and puts the plugin's message last."""
     lines = [line for line in str(exc).strip().splitlines() if line.strip()]
@@ -227,19 +228,29 @@ def render_loaded(mi_scene, spec: SceneSpec, method, spp: int, seed: int) -> Ren
     except InputError:
         raise
     except RuntimeError as exc:
-        raise InputError(f"rendering '{spec.label}' with {method.label} failed: {_reason(exc)}") from None
+        if isinstance(exc.__cause__, InputError):     # raised inside a Python integrator's render
+            raise exc.__cause__ from None
+        raise InputError(f"rendering '{spec.label}' with {method.label} failed: {failure_reason(exc)}") from None
     seconds = time.perf_counter() - start
     _check_finite(data, mi_scene, spec, method)
     image = np.ascontiguousarray(data[:, :, :3])
+    out_of_gamut = {}
+    if "spectral" in mi.variant():
+        # spectra outside the sRGB gamut (a sodium line, a saturated red under A) come out of the
+        # film's XYZ -> linear sRGB with negative channels; images are radiance >= 0, so clip, and say so
+        out_of_gamut = {"out_of_gamut_pixels": int((image < 0).any(axis=2).sum())}
+        image = np.maximum(image, 0.0)
     aovs = {}
     names = []
     if hasattr(integrator, "aov_names"):
         names = list(integrator.aov_names())
     for i, name in enumerate(names):
         aovs[name] = np.ascontiguousarray(data[:, :, 3 + i])     # channels 0-2 are the image
+    extra = getattr(integrator, "last_info", None)    # e.g. radiosity: patches, iterations, residual
     return Render(image, aovs, seconds, spp, seed, {
         "scene": spec.as_dict(), "method": method.as_dict(), "method_label": method.label,
-        "spp": spp, "seed": seed, **backend_provenance(), "versions": versions(),
+        "spp": spp, "seed": seed, **backend_provenance(), "versions": versions(), **out_of_gamut,
+        **({"integrator": extra} if extra else {}),
     })
 
 
@@ -284,5 +295,5 @@ def _integrator(method):
         except InputError:
             raise
         except Exception as exc:
-            raise InputError(f"method '{method.label}': {_reason(exc)}") from None
+            raise InputError(f"method '{method.label}': {failure_reason(exc)}") from None
     return _INTEGRATORS[key]

@@ -63,6 +63,7 @@ import drjit as dr
 import mitsuba as mi
 
 from .errors import InputError
+from .params import parse_bool, parse_number
 from .variant import JIT
 
 LOBES = ("phong", "blinn")
@@ -176,8 +177,9 @@ class Phong(mi.BSDF):
         if self.lobe not in LOBES:
             raise InputError(f"phong BSDF '{self.name}': unknown lobe '{self.lobe}' "
                              f"(valid: {', '.join(LOBES)})")
-        self.normalized = bool(props.get("normalized", True))
-        self.n = mi.Float(props.get("exponent", 30.0))                 # shininess exponent
+        self.normalized = parse_bool(props.get("normalized", True), f"phong BSDF '{self.name}': normalized")
+        # shininess exponent
+        self.n = mi.Float(parse_number(props.get("exponent", 30.0), f"phong BSDF '{self.name}': exponent"))
         self._check()
         self._update_constants()
 
@@ -204,7 +206,7 @@ class Phong(mi.BSDF):
         if k_d + k_s > 1.0 + ENERGY_TOLERANCE:
             raise InputError(f"phong BSDF '{self.name}': diffuse_reflectance + specular_reflectance "
                              f"= {k_d + k_s:g} > 1 is not energy conserving (lower one, or set "
-                             f"normalized=false for the lecture's classic formula)")
+                             f"normalized=false)")
 
     # -- the model ---------------------------------------------------------------
 
@@ -246,8 +248,11 @@ class Phong(mi.BSDF):
             return mi.Float(0.0)
         if not lobes.diffuse:
             return mi.Float(1.0)
-        y_d = mi.luminance(self.k_d.eval(si, active))
-        y_s = mi.luminance(self.k_s.eval(si, active))
+        k_d, k_s = self.k_d.eval(si, active), self.k_s.eval(si, active)
+        if mi.is_spectral:      # the luminance of a spectrum needs its wavelengths
+            y_d, y_s = mi.luminance(k_d, si.wavelengths, active), mi.luminance(k_s, si.wavelengths, active)
+        else:
+            y_d, y_s = mi.luminance(k_d), mi.luminance(k_s)
         total = y_d + y_s
         return dr.select(total > 0, y_s / dr.maximum(total, TINY_LUMINANCE), 0.0)
 
@@ -341,6 +346,12 @@ class Phong(mi.BSDF):
         if name == "specular_reflectance":
             return self.k_s.eval(si, active)
         return mi.Color3f(0.0)
+
+    def eval_attribute(self, name, si, active=True):
+        """The same attributes as a Spectrum (what spectral variants ask for)."""
+        if name in ("ambient_reflectance", "diffuse_reflectance", "specular_reflectance"):
+            return mi.UnpolarizedSpectrum(self.eval_attribute_3(name, si, active))
+        return mi.UnpolarizedSpectrum(0.0)
 
     def has_attribute(self, name, active=True):
         return name in ("ambient_reflectance", "diffuse_reflectance", "specular_reflectance")

@@ -8,7 +8,10 @@ missing emitter is ``None``, and an early ``return`` is the only way not to call
 through a missing object. Plugins ask this module instead of testing the variant
 themselves.
 
-Imported after ``mi.set_variant`` (``local_shading`` does that first).
+The variant can change inside one process (``mi.set_variant``; the plugin modules are
+then re-imported, :mod:`local_shading.plugins`). So nothing here is fixed at import:
+``from .variant import JIT`` reads the active variant each time a module imports it,
+and the helpers ask at each call.
 """
 
 from __future__ import annotations
@@ -16,7 +19,17 @@ from __future__ import annotations
 import drjit as dr
 import mitsuba as mi
 
-JIT = dr.is_jit_v(mi.Float)    # False in scalar variants, where objects are plain pointers
+
+def is_jit() -> bool:
+    """True if the active variant is a JIT one; False in scalar variants, where objects are plain pointers."""
+    return dr.is_jit_v(mi.Float)
+
+
+def __getattr__(name):
+    # ``JIT``: the active variant's answer, computed when a plugin module imports it
+    if name == "JIT":
+        return is_jit()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def logical_not(mask):
@@ -27,10 +40,10 @@ def logical_not(mask):
 def no_emitter(emitter) -> bool:
     """True when a scalar variant's hit has no emitter (``None``); never in JIT variants,
     where a null lane is simply masked off by ``emitter.eval``."""
-    return not JIT and emitter is None
+    return not is_jit() and emitter is None
 
 
 def as_mesh(shape):
     """``shape`` as a mesh, to reach its faces and vertices: a ``MeshPtr`` array in JIT
     variants, the shape object itself in scalar ones."""
-    return mi.MeshPtr(shape) if JIT else shape
+    return mi.MeshPtr(shape) if is_jit() else shape
