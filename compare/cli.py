@@ -58,8 +58,8 @@ CONVERGE_RES = "64"
 DOCTOR_PACKAGES = ("mitsuba", "drjit", "numpy", "OpenEXR", "flip-evaluator", "colour-science", "scikit-image")
 
 
-class UsageError(Exception):
-    """Bad command-line usage (exit code 2)."""
+class UsageError(InputError):
+    """Bad command-line usage (exit code 2): bad input, as the library's own errors."""
 
 
 class Terminated(KeyboardInterrupt):

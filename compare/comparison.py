@@ -45,6 +45,8 @@ from .util import check_output_dir, json_safe
 NO_PLUS_MINUS = ("flip", "flip_ldr")
 # a method's MSE within this many times the reference's own MSE is "within the reference's noise"
 NOISE_FACTOR = 3.0
+BLACK_REFERENCE = ("the reference is black (every pixel 0): nothing lit is in view; check the scene's "
+                   "lights, camera and sizes (a zero or NaN radius, intensity or scale)")
 
 
 # -- rows ---------------------------------------------------------------------------------
@@ -184,7 +186,7 @@ def fit_local_ambient(p: Plan, store: Store, ref: Reference) -> tuple[dict, Rend
     aov_method = methods_mod.parse({"name": "local", **options, "aovs": "ambient"})
     with_aov = store.render(p.spec, aov_method, p.spp, p.seed)
     aov = np.stack([with_aov.aovs[f"ambient.{c}"] for c in "RGB"], axis=2)
-    fit = analysis.fit_ambient(ref.image, with_aov.image, aov)
+    fit = analysis.fit_ambient(ref.image, with_aov.image, aov)      # InputError: nothing to fit
     values, _, undefined, _ = measure_pair(ref, fit["image"], p.metrics, p.epsilon)
     summary = {"method": aov_method.label, "ambient": fit["ambient"], **values}
     if undefined:
@@ -226,11 +228,16 @@ def run(scene, methods=("local", "path"), spp: int = 16, ref_spp: int = 256, see
     ref = reference(store, p.spec, p.ref_spp, p.seed)
     noise = analysis.reference_noise(ref.half_a, ref.half_b)
     renders, rows, flip_maps = measure(p, store, ref, noise, say)
+    if not ref.image.any():
+        notes.append(BLACK_REFERENCE)
     ambient, fitted = None, None
     if fit_ambient and any(m.name == "local" for m in p.methods):
         say("ambient fit: local with the ambient AOV")
-        ambient, fitted = fit_local_ambient(p, store, ref)
-        renders["local+fitted ambient"] = fitted
+        try:
+            ambient, fitted = fit_local_ambient(p, store, ref)
+            renders["local+fitted ambient"] = fitted
+        except InputError as exc:
+            notes.append(f"no ambient fit: {exc}")
 
     files = []
     if out is not None:

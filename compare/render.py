@@ -21,6 +21,7 @@ import numpy as np
 
 import local_shading
 from local_shading.errors import InputError
+from local_shading.params import parse_number
 
 import mitsuba as mi
 import mitsuba_scenes
@@ -155,9 +156,13 @@ def check_film(mi_scene, spec: SceneSpec, spp: int = 1) -> tuple[int, int]:
 
 
 def check_spp(spp) -> int:
-    if isinstance(spp, bool) or not isinstance(spp, (int, np.integer)) and not str(spp).isdigit():
+    try:
+        count = None if isinstance(spp, bool) else parse_number(spp, "spp", "int")
+    except InputError:
+        count = None            # '²' passes str.isdigit but not int(): the one message below
+    if count is None or count < 1:
         raise InputError(f"spp must be a positive whole number, got {spp!r}")
-    spp = int(spp)
+    spp = count
     if not 1 <= spp <= MAX_SPP:
         raise InputError(f"spp must lie in 1..{MAX_SPP}, got {spp}")
     return spp

@@ -22,7 +22,7 @@ from local_shading.backend import cache_dir
 
 from . import atomic
 from .images import read_exr, write_exr
-from .render import Render, SceneSpec, backend_provenance, load_scene, render, versions
+from .render import Render, SceneSpec, backend_provenance, check_seed, check_spp, load_scene, render, versions
 from . import methods as methods_mod
 
 
@@ -32,8 +32,8 @@ def default_root() -> Path:
 
 def render_key(spec: SceneSpec, method, spp: int, seed: int) -> str:
     method = methods_mod.parse(method)
-    material = {"scene": spec.as_dict(), "method": method.as_dict(), "spp": int(spp),
-                "seed": int(seed), **backend_provenance(), "versions": versions()}
+    material = {"scene": spec.as_dict(), "method": method.as_dict(), "spp": check_spp(spp),
+                "seed": check_seed(seed), **backend_provenance(), "versions": versions()}
     if spec.xml:   # a user's file: its bytes change the pixels too
         material["xml_sha256"] = hashlib.sha256(Path(spec.xml).read_bytes()).hexdigest()
     return hashlib.sha256(json.dumps(material, sort_keys=True).encode()).hexdigest()

@@ -17,13 +17,23 @@ from local_shading.errors import InputError
 from local_shading.params import parse_bool
 
 
+PYTHON_TRACEBACK = "Traceback (most recent call last):"
+NON_FINITE = ("nan", "inf", "infinity")
+
+
 def _one_line(path: Path, exc: BaseException) -> str:
-    text = " ".join(str(exc).split())
-    # Mitsuba: 'Error while loading "file" (near line 4, col 3): message' or a parser message
-    m = re.search(r"line (\d+)", text)
+    """Mitsuba's error as one line naming the file and line; for a Python plugin that refused
+    its parameters, the plugin's own message (the traceback's last line), not the traceback."""
+    head, _, traceback = str(exc).partition(PYTHON_TRACEBACK)
+    # Mitsuba: 'At "file" (line 4, col 3): message' or 'Error while loading ...): message'
+    m = re.search(r"line (\d+)", head)
     where = f"{path}:{m.group(1)}" if m else str(path)
-    message = re.sub(r"^.*?\): ", "", text)
-    message = re.sub(r"^\[[^\]]*\]\s*", "", message)
+    if traceback.strip():
+        last = [line.strip() for line in traceback.strip().splitlines() if line.strip()][-1]
+        message = re.sub(r"^[\w.]+(Error|Exception): ", "", last)
+    else:
+        message = re.sub(r"^.*?\): ", "", " ".join(head.split()))
+        message = re.sub(r"^\[[^\]]*\]\s*", "", message)
     return f"{where}: {message[:300]}"
 
 
@@ -38,6 +48,9 @@ def load(path, phongify: bool = False, **params) -> "mi.Scene":
     phongify = parse_bool(phongify, f"{path}: phongify")
     overrides = {k: (" ".join(map(str, v)) if isinstance(v, (list, tuple)) else str(v))
                  for k, v in params.items()}
+    for name, text in overrides.items():
+        if any(word.lower().lstrip("+-") in NON_FINITE for word in text.replace(",", " ").split()):
+            raise InputError(f"{path}: ${name}={text} is not a finite number")
     resolver = mi.file_resolver()
     folder = str(path.resolve().parent)
     resolver.prepend(folder)
