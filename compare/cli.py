@@ -461,8 +461,28 @@ COMMANDS = {"converge": cmd_converge, "sweep": cmd_sweep, "doctor": cmd_doctor, 
             "cache": cmd_cache}
 
 
-def _terminate(signum, frame):
-    raise Terminated()
+class _Signals:
+    """SIGINT and SIGTERM unwind the work as exceptions, so atomic writes remove their
+    temporary files; which signal arrived is remembered, because a render wraps whatever
+    is raised inside it in an error of its own."""
+
+    def __init__(self):
+        self.received = None
+        self._previous = {}
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            for signum in (signal.SIGINT, signal.SIGTERM):
+                self._previous[signum] = signal.signal(signum, self._handle)
+        return self
+
+    def __exit__(self, *exc_info):
+        for signum, handler in self._previous.items():
+            signal.signal(signum, handler)
+
+    def _handle(self, signum, frame):
+        self.received = signum
+        raise Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
 
 
 def _run(argv, console_hook) -> int:
@@ -474,36 +494,34 @@ def _run(argv, console_hook) -> int:
     return COMMANDS[args.command](args, console)
 
 
+def _exit_code(exc: BaseException, received, debug: bool) -> int:
+    """The one line and exit code for an exception that ended a command."""
+    if received is not None or isinstance(exc, KeyboardInterrupt):
+        if received == signal.SIGTERM or isinstance(exc, Terminated):
+            print("lightgap: terminated", file=sys.stderr)
+            return EXIT_TERMINATED
+        print("lightgap: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    if isinstance(exc, UsageError) or (isinstance(exc, InputError) and not debug):
+        print(f"lightgap: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    if debug or not isinstance(exc, Exception):      # --debug, or SystemExit from --help
+        raise exc
+    print(f"lightgap: error: {type(exc).__name__}: {exc} (rerun with --debug for the traceback)",
+          file=sys.stderr)
+    return EXIT_FAILURE
+
+
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     debug = "--debug" in argv
-    in_main_thread = threading.current_thread() is threading.main_thread()
-    previous = signal.signal(signal.SIGTERM, _terminate) if in_main_thread else None
-    try:
-        with warnings.catch_warnings():
-            def show_warnings_on(console):
-                warnings.showwarning = lambda message, *a, **k: console.info(f"lightgap: warning: {message}")
+    with _Signals() as signals, warnings.catch_warnings():
+        def show_warnings_on(console):
+            warnings.showwarning = lambda message, *a, **k: console.info(f"lightgap: warning: {message}")
+        try:
             return _run(argv, show_warnings_on)
-    except (UsageError, InputError) as exc:
-        if debug and isinstance(exc, InputError):
-            raise
-        print(f"lightgap: error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
-    except Terminated:
-        print("lightgap: terminated", file=sys.stderr)
-        return EXIT_TERMINATED
-    except KeyboardInterrupt:
-        print("lightgap: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
-    except Exception as exc:
-        if debug:
-            raise
-        print(f"lightgap: error: {type(exc).__name__}: {exc} (rerun with --debug for the traceback)",
-              file=sys.stderr)
-        return EXIT_FAILURE
-    finally:
-        if in_main_thread:
-            signal.signal(signal.SIGTERM, previous)
+        except BaseException as exc:
+            return _exit_code(exc, signals.received, debug)
 
 
 if __name__ == "__main__":

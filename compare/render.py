@@ -147,6 +147,8 @@ def check_film(mi_scene, spec: SceneSpec, spp: int = 1) -> tuple[int, int]:
     if not mi_scene.sensors():
         raise InputError(f"scene '{spec.label}' has no sensor (camera) to render from")
     width, height = mi_scene.sensors()[0].film().crop_size()
+    if width == 0 or height == 0:
+        raise InputError(f"scene '{spec.label}': its film is {width}x{height} pixels; nothing to render")
     if width * height > MAX_PIXELS:
         raise InputError(f"scene '{spec.label}': {width}x{height} is more than {MAX_PIXELS} pixels")
     if width * height * spp > MAX_WAVEFRONT:
