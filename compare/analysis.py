@@ -57,7 +57,9 @@ def plus_minus(test: np.ndarray, half_a: np.ndarray, half_b: np.ndarray, names, 
     for name in names:
         a = metrics_mod.compute(half_a, test, [name], epsilon=epsilon)[name]
         b = metrics_mod.compute(half_b, test, [name], epsilon=epsilon)[name]
-        out[name] = abs(a - b) / 2.0 if math.isfinite(a) and math.isfinite(b) else float("nan")
+        out[name] = float("nan")
+        if math.isfinite(a) and math.isfinite(b):
+            out[name] = abs(a - b) / 2.0
     return out
 
 
@@ -72,7 +74,9 @@ def bounce_ladder(store, scene, spp: int = 64, seed: int = 0, max_depth: int = 1
     for depth in range(2, max_depth + 1):
         image = store.render(spec, f"depth:{depth}", spp, seed).image
         energy = float(metrics_mod.luminance(image).sum())
-        added = None if previous is None or previous == 0 else energy / previous - 1.0
+        added = None                      # the first rung, or nothing to compare with
+        if previous:
+            added = energy / previous - 1.0
         rows.append({"depth": depth, "energy": energy, "added": added})
         if added is not None and added < threshold:
             break

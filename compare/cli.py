@@ -195,7 +195,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _command(sub, name: str, summary: str, examples: list, description: str | None = None):
     """A subcommand with the common options and an examples section in its --help."""
-    epilog = "examples:\n" + "".join(f"  {e}\n" for e in examples) if examples else None
+    epilog = None
+    if examples:
+        epilog = "examples:\n" + "".join(f"  {e}\n" for e in examples)
     p = sub.add_parser(name, help=summary, description=description or summary, epilog=epilog,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     _common(p)
@@ -403,9 +405,10 @@ def cmd_diff(args, console) -> int:
         written = maps.write_diff_maps(args.map, reference, test, args.epsilon)
         console.info(f"wrote {len(written)} map files beside {args.map}")
     if args.json:
-        print(json.dumps(json_safe({"reference": args.reference, "test": args.test,
-                                    "relmse_epsilon": args.epsilon, **values,
-                                    **({"undefined": undefined} if undefined else {})}), indent=1))
+        result = {"reference": args.reference, "test": args.test, "relmse_epsilon": args.epsilon, **values}
+        if undefined:
+            result["undefined"] = undefined
+        print(json.dumps(json_safe(result), indent=1))
         return 0
     for name, value in values.items():
         label = f"relmse(ε={args.epsilon:g})" if name == "relmse" else name

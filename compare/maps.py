@@ -104,7 +104,9 @@ def write_maps(out_dir, reference, test, stem: str, epsilon: float = metrics_mod
                       signed_png(png, values[kind], f"{stem}: signed error (blue: too dark)")]
             continue
         label = LABELS.get(kind, f"|t − r| / (r + {epsilon:g})")
-        vmax = 1.0 if kind == "flip" else float(np.percentile(values[kind], TOP_PERCENTILE)) or 1e-6
+        vmax = 1.0                        # FLIP's own range
+        if kind != "flip":
+            vmax = float(np.percentile(values[kind], TOP_PERCENTILE)) or 1e-6
         files += [write_exr(exr, channels),
                   map_png(png, values[kind], f"{stem}: {label}", label, COLOUR_MAPS[kind], 0.0, vmax)]
     return files

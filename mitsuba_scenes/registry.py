@@ -34,7 +34,7 @@ class Parameter:
         if self.choices:
             domain = " | ".join(map(str, self.choices))
         elif self.low is not None or self.high is not None:
-            domain = f"[{'' if self.low is None else self.low}, {'' if self.high is None else self.high}]"
+            domain = f"[{_bound(self.low, '')}, {_bound(self.high, '')}]"
         else:
             domain = self.kind
         return f"{self.name} = {self.default!r}  ({domain}) {self.help}"
@@ -59,8 +59,14 @@ class Parameter:
     def _check_range(self, where, v):
         if (self.low is not None and v < self.low) or (self.high is not None and v > self.high):
             raise InputError(f"{where} = {v:g} is outside its range "
-                             f"[{'-inf' if self.low is None else self.low}, "
-                             f"{'inf' if self.high is None else self.high}]")
+                             f"[{_bound(self.low, '-inf')}, {_bound(self.high, 'inf')}]")
+
+
+def _bound(value, missing: str) -> str:
+    """A range bound as text, ``missing`` when there is none."""
+    if value is None:
+        return missing
+    return str(value)
 
 
 def parse_resolution(value, where: str = "resolution") -> tuple[int, int]:
