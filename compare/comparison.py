@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
 import os
 
 import numpy as np
@@ -135,25 +134,25 @@ def scene_notes(spec: SceneSpec) -> list[str]:
            [f"phongify: kept {line}" for line in converted.kept]
 
 
-def measure_metrics(reference: np.ndarray, test: np.ndarray, names, epsilon: float):
+def measure_metrics(reference: np.ndarray, test: np.ndarray, names, epsilon: float, exposures=None):
     """The named metrics of one image pair: (values, undefined, FLIP map or None).
 
-    A metric the pair has no value for (FLIP or missing energy of a black reference) is NaN
-    with the reason in ``undefined``; the other metrics are still reported. Bad images
-    (sizes that differ, NaN pixels) are refused as a whole, before any metric."""
-    reference, test, _ = metrics_mod.check_pair(reference, test)
-    values, undefined, drawn = {}, {}, {}
-    for name in metrics_mod.parse_names(names):
-        try:
-            values.update(metrics_mod.compute(reference, test, [name], epsilon=epsilon, flip_map_out=drawn))
-        except InputError as exc:
-            values[name], undefined[name] = math.nan, str(exc)
-    return values, undefined, drawn.get("flip")
+    A metric the pair has no value for (FLIP or missing energy of a black reference) is
+    :class:`metrics.Undefined` (a NaN with its reason, also given in ``undefined``); the other
+    metrics are still reported. Bad images (sizes that differ, NaN pixels) are refused as a
+    whole, before any metric. ``exposures`` fixes FLIP's exposures (those of the reference)."""
+    options = {"epsilon": epsilon}
+    if exposures is not None:
+        options["exposures"] = exposures
+    values, drawn = metrics_mod.compute(reference, test, names, return_maps=True, **options)
+    undefined = {name: value.reason for name, value in values.items() if isinstance(value, metrics_mod.Undefined)}
+    flip_map = drawn.get("flip")
+    return values, undefined, None if isinstance(flip_map, metrics_mod.Undefined) else flip_map
 
 
 def measure_pair(reference: Reference, test: np.ndarray, names, epsilon: float):
     """Every metric of ``test`` against the reference: (values, ±, undefined, FLIP map or None)."""
-    values, undefined, flip_map = measure_metrics(reference.image, test, names, epsilon)
+    values, undefined, flip_map = measure_metrics(reference.image, test, names, epsilon, reference.exposures)
     with_spread = [n for n in names if n not in NO_PLUS_MINUS and n not in undefined]
     spread = analysis.plus_minus(test, reference.half_a, reference.half_b, with_spread, epsilon)
     return values, spread, undefined, flip_map

@@ -11,12 +11,14 @@ through its own render function (:func:`render_reference`) — the same images e
 from __future__ import annotations
 
 import dataclasses
+import functools
 from typing import Callable
 
 import numpy as np
 
 from local_shading.errors import InputError
 
+from . import metrics
 from .render import Render, SceneSpec, check_seed, check_spp
 from .store import Store
 
@@ -35,6 +37,11 @@ class Reference:
     @property
     def image(self) -> np.ndarray:
         return self.render.image
+
+    @functools.cached_property
+    def exposures(self):
+        """FLIP's exposures for this reference, fixed for every test image measured against it."""
+        return metrics.flip_exposures(self.image)
 
 
 def check_ref_spp(ref_spp) -> int:
