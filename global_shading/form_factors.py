@@ -99,7 +99,7 @@ class Tracer:
         self._back = mi.Int32(patches.side_patch[:, 1])
 
     def rays(self, ids, rays: int, seed: int, offset: int):
-        """The rays of one launch: ``rays`` per patch of ``ids`` (a mi.UInt32), and their patch."""
+        """The rays of one launch: ``rays`` per patch of ``ids`` (a mi.UInt32), and each ray's index in ``ids``."""
         lanes = len(ids) * rays
         lane = dr.arange(mi.UInt32, lanes)
         local = lane // dr.opaque(mi.UInt32, rays)
@@ -115,7 +115,29 @@ class Tracer:
         d = mi.Frame3f(n).to_world(mi.warp.square_to_cosine_hemisphere(mi.Point2f(u3, u4)))
         si = dr.zeros(mi.SurfaceInteraction3f, lanes)
         si.p, si.n = p, mi.Normal3f(n)
-        return si.spawn_ray(d), patch
+        return si.spawn_ray(d), local
+
+    def land(self, ray):
+        """Where each ray lands: the patch id (front or back side of the triangle hit), ESCAPED or
+        ABSORBED, and the hit mask."""
+        pi = self.scene.ray_intersect_preliminary(ray, coherent=False)
+        hit = pi.is_valid()
+        tri = dr.select(hit, pi.prim_index, 0)
+        facing = dr.dot(ray.d, dr.gather(mi.Vector3f, self._tri_n, tri, hit)) < 0
+        target = dr.select(facing, dr.gather(mi.Int32, self._front, tri, hit),
+                           dr.gather(mi.Int32, self._back, tri, hit))
+        return dr.select(hit, target, ESCAPED), hit
+
+    def deposit(self, ids: np.ndarray, power: np.ndarray, rays: int, seed: int) -> np.ndarray:
+        """Shoot ``power`` (len(ids), 3) from the patches ``ids`` with ``rays`` rays each; returns the
+        power (N, 3) that lands on each patch. Summed by a sparse product in a fixed order, so the same
+        seed gives the same sums (atomic float adds in drjit would not, and measured 2.4x slower here)."""
+        targets, _ = self.shoot(ids, rays, seed)
+        hit = targets >= 0
+        np.maximum(targets, 0, out=targets)
+        lands = sp.csr_matrix((hit.astype(np.float64), targets, np.arange(0, len(targets) + 1, rays)),
+                              shape=(len(ids), self.patches.count), copy=False)
+        return np.asarray(lands.T @ (np.asarray(power, dtype=np.float64) / rays))
 
     def shoot(self, ids: np.ndarray, rays: int, seed: int) -> tuple[np.ndarray, np.ndarray | None]:
         """Targets of ``rays`` rays from each patch of ``ids``: (len(ids)*rays,) int32 patch ids
@@ -126,13 +148,7 @@ class Tracer:
         for start in range(0, len(ids), per_launch):
             chunk = ids[start:start + per_launch]
             ray, _ = self.rays(mi.UInt32(chunk), rays, seed, int(start) * rays)
-            pi = self.scene.ray_intersect_preliminary(ray, coherent=False)
-            hit = pi.is_valid()
-            tri = dr.select(hit, pi.prim_index, 0)
-            facing = dr.dot(ray.d, dr.gather(mi.Vector3f, self._tri_n, tri, hit)) < 0
-            target = dr.select(facing, dr.gather(mi.Int32, self._front, tri, hit),
-                               dr.gather(mi.Int32, self._back, tri, hit))
-            target = dr.select(hit, target, ESCAPED)
+            target, hit = self.land(ray)
             if self.environment is not None:
                 miss = ~hit
                 si = dr.zeros(mi.SurfaceInteraction3f, len(chunk) * rays)

@@ -135,11 +135,9 @@ def shooting(tracer, rho, source, areas, rays: int, seed: int = 0, tolerance=1e-
         m = min(batch, int(np.count_nonzero(power)))
         shooters = np.argpartition(-power, m - 1)[:m] if m < n else np.arange(n)
         shooters = np.sort(shooters[power[shooters] > 0])
-        targets, _ = tracer.shoot(shooters, rays, seed * 1_000_003 + 7919 * (k + 1))
-        carried = np.repeat(unshot[shooters] * areas[shooters, None] / rays, rays, axis=0)
+        carried = unshot[shooters] * areas[shooters, None]
         unshot[shooters] = 0.0
-        keep = targets >= 0
-        landed = np.stack([np.bincount(targets[keep], carried[keep, c], n) for c in range(3)], axis=1)
+        landed = tracer.deposit(shooters, carried, rays, seed * 1_000_003 + 7919 * (k + 1))
         received = rho * landed / areas[:, None]
         B += received
         unshot += received
