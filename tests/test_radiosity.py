@@ -190,6 +190,36 @@ def test_sphere_enclosure_and_missing_energy():
     assert 1 - path_direct / path == pytest.approx(missing, abs=0.03)
 
 
+@pytest.mark.parametrize("solver", ["jacobi", "shooting"])
+def test_convex_object_under_uniform_environment(solver):
+    """A convex diffuse sphere under a constant environment of radiance 1: H = pi on every patch, L = rho
+    (no interreflection); the escaping form-factor rays carry the environment."""
+    scene = mi.load_dict({"type": "scene", "sky": {"type": "constant", "radiance": {"type": "rgb", "value": 1.0}},
+                          "ball": {"type": "sphere", "bsdf": {"type": "diffuse",
+                                                              "reflectance": {"type": "rgb", "value": 0.4}}}})
+    solution = radiosity.solve(scene, patch_size=0.3, rays=16, solver=solver)
+    assert np.allclose(solution.radiance, 0.4, rtol=1e-5)
+
+
+def test_twosided_surface_has_two_patches_per_triangle():
+    """A twosided plane lit from below: its back patches carry the light, its fronts stay dark."""
+    scene = mi.load_dict({"type": "scene",
+                          "plane": square(T().scale([1, 1, 1]), bsdf={"type": "twosided", "bsdf": {
+                              "type": "diffuse", "reflectance": {"type": "rgb", "value": 0.5}}}),
+                          "light": {"type": "point", "position": [0, 0, -1.0],
+                                    "intensity": {"type": "rgb", "value": 1.0}}})
+    solution = radiosity.solve(scene, patch_size=0.5, rays=16)
+    p = solution.patches
+    assert p.count == 2 * len(p.triangles) and np.all(p.side_patch[:, 1] >= 0)
+    back = p.sign < 0
+    assert solution.radiosity[~back].max() == 0.0
+    # at a back patch centre c: B = rho I cos / d^2 with the light 1 below the plane's centre
+    c = p.centroids[back]
+    d2 = (c ** 2).sum(axis=1) - c[:, 2] ** 2 + 1.0
+    expected = 0.5 * 1.0 / d2 * (1.0 / np.sqrt(d2))
+    assert np.allclose(solution.radiosity[back, 0], expected, rtol=1e-4)
+
+
 @pytest.fixture(scope="module")
 def cornell():
     return mi.load_dict(mitsuba_scenes.build("cornell-box", resolution=32, material="mitsuba"))

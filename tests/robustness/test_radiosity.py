@@ -1,0 +1,58 @@
+"""Robustness of the radiosity method: bad options and too-large solves, through the CLI in-process."""
+
+import pytest
+
+from compare.cli import main
+
+
+def run(capsys, *args):
+    code = main([str(a) for a in args])
+    err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    return code, err
+
+
+def render(capsys, tmp_path, method):
+    out = tmp_path / "x.exr"
+    code, err = run(capsys, "render", "cornell-box", "--method", method, "--res", "16", "--spp", "1", "-o", out)
+    assert not out.exists()
+    return code, err
+
+
+def test_patch_size_zero(capsys, tmp_path):
+    """radiosity:patch_size=0 -> one line 'patch_size must be > 0', exit 2, no file"""
+    assert render(capsys, tmp_path, "radiosity:patch_size=0") == (
+        2, ["lightgap: error: radiosity: patch_size must be > 0, got 0.0"])
+
+
+def test_rays_below_one(capsys, tmp_path):
+    """radiosity:rays=0 -> one line 'rays must lie in 1..', exit 2"""
+    code, err = render(capsys, tmp_path, "radiosity:rays=0")
+    assert code == 2 and len(err) == 1 and "rays must lie in 1.." in err[0]
+
+
+def test_unknown_solver(capsys, tmp_path):
+    """radiosity:solver=newton -> one line naming the valid solvers, exit 2"""
+    code, err = render(capsys, tmp_path, "radiosity:solver=newton")
+    assert code == 2 and err == ["lightgap: error: radiosity: unknown solver 'newton' "
+                                 "(valid: jacobi, gauss-seidel, shooting)"]
+
+
+def test_patch_count_too_large_for_memory(capsys, tmp_path):
+    """radiosity:patch_size=1e-4 (billions of patches) -> refused with the count and the GiB it needs,
+    before any allocation, exit 2"""
+    code, err = render(capsys, tmp_path, "radiosity:patch_size=0.0001")
+    assert code == 2 and len(err) == 1
+    assert "patches × 256 rays needs" in err[0] and "GiB" in err[0] and "more than the" in err[0]
+
+
+@pytest.mark.parametrize("value", ["nan", "inf", "abc"])
+def test_patch_size_not_a_number(capsys, tmp_path, value):
+    """radiosity:patch_size=nan|inf|abc -> one line, exit 2"""
+    code, err = render(capsys, tmp_path, f"radiosity:patch_size={value}")
+    assert code == 2 and len(err) == 1 and "patch_size" in err[0]
+
+
+def test_negative_iterations(capsys, tmp_path):
+    """radiosity:iterations=-3 -> one line 'iterations must be >= 0', exit 2"""
+    code, err = render(capsys, tmp_path, "radiosity:iterations=-3")
+    assert code == 2 and err == ["lightgap: error: radiosity: iterations must be >= 0, got -3"]
