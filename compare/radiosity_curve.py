@@ -8,7 +8,8 @@ so that a page can plot error against patch count and say where the remaining ga
 
 from __future__ import annotations
 
-from . import comparison, metrics
+from . import metrics
+from .reference import REFERENCE_METHOD, reference as path_reference
 from .render import SceneSpec
 from .store import Store
 
@@ -46,7 +47,7 @@ def patch_curve(scene="cornell-box", patches=(250, 500, 1000, 2000, 4000), displ
     """
     store = store if store is not None else Store()
     spec = SceneSpec.of(scene, **scene_params)
-    reference, _, _ = comparison.reference(store, spec, ref_spp, seed)
+    reference = path_reference(store, spec, ref_spp, seed)
     rows = []
     for count in patches:
         for display in displays:
@@ -56,6 +57,9 @@ def patch_curve(scene="cornell-box", patches=(250, 500, 1000, 2000, 4000), displ
             rows.append({"patches_asked": int(count), "patches": info.get("patches"), "display": display,
                          "seconds": result.seconds, "iterations": info.get("iterations"),
                          "residual": info.get("residual"),
-                         **metrics.compute(reference.image, result.image, list(metric_names))})
-    return {"scene": spec.label, "reference": {"method": comparison.REFERENCE_METHOD, "spp": reference.spp},
+                         # FLIP at the reference's exposures, as the comparison pages measure it
+                         **metrics.compute(reference.image, result.image, list(metric_names),
+                                           **({"exposures": reference.exposures} if "flip" in metric_names
+                                              else {}))})
+    return {"scene": spec.label, "reference": {"method": REFERENCE_METHOD, "spp": reference.render.spp},
             "rows": rows}
