@@ -42,8 +42,12 @@ def patch_curve(scene="cornell-box", patches=(250, 500, 1000, 2000, 4000), displ
 
     Examples
     --------
-    >>> curve = patch_curve("cornell-box", patches=(250, 1000, 4000), resolution=64)
-    >>> [(r["patches"], r["display"], r["relmse"]) for r in curve["rows"]]
+    >>> curve = patch_curve("cornell-box", patches=(100, 1000), displays=("gouraud",), rays=64, spp=1,
+    ...                     ref_spp=64, resolution=16)
+    >>> [r["patches"] for r in curve["rows"]]
+    [138, 858]
+    >>> curve["rows"][1]["relmse"] < curve["rows"][0]["relmse"]     # measured 0.15 and 0.22
+    True
     """
     store = store if store is not None else Store()
     spec = SceneSpec.of(scene, **scene_params)
