@@ -55,6 +55,7 @@ import numpy as np
 from local_shading.errors import InputError
 
 from .bdpt_emitters import EmitterTable
+from .bdpt_film import Film
 
 SUPPORTED_BSDFS = {"SmoothDiffuse", "RoughPlastic", "SmoothPlastic", "SmoothConductor", "RoughConductor",
                    "SmoothDielectric", "RoughDielectric", "TwoSidedBRDF", "TwoSided"}
@@ -137,19 +138,12 @@ class BDPT(mi.SamplingIntegrator):
             spp_pass -= 1
         n_cam = 4 + (2 * 3 * len(strategies(self.max_depth)) if self.strategies else 0)
         n_light = 3 + (2 * 3 * self.max_depth if self.strategies else 0)
-        rfilter = film.rfilter()
-        offset = film.crop_offset()
-        cam_block = mi.ImageBlock(film.crop_size(), offset, n_cam, rfilter, border=False, normalize=True)
-        light_block = mi.ImageBlock(film.crop_size(), offset, n_light, rfilter, border=False, normalize=True)
-        light_block.set_coalesce(False)
+        accumulator = Film(film, n_cam, n_light)
         for pass_index in range(spp // spp_pass):
-            self._render_pass(scene, sensor, table, cam_block, light_block, width, height, spp_pass, spp,
-                              seed, pass_index)
-            dr.eval(cam_block.tensor(), light_block.tensor())
-        return self._develop(cam_block, light_block, width, height)
+            self._render_pass(scene, sensor, table, accumulator, width, height, spp_pass, spp, seed, pass_index)
+        return self._develop(accumulator)
 
-    def _render_pass(self, scene, sensor, table, cam_block, light_block, width, height, spp_pass, spp,
-                     seed, pass_index):
+    def _render_pass(self, scene, sensor, table, film, width, height, spp_pass, spp, seed, pass_index):
         # imported here: their drjit structs and contexts exist in vectorised variants only
         from . import bdpt_connect as connect
         from .bdpt_vertex import camera_walk, light_walk
@@ -164,7 +158,6 @@ class BDPT(mi.SamplingIntegrator):
         pos_f = mi.Vector2f(pos) + mi.Vector2f(rng.next_float32(), rng.next_float32())
         scale = dr.rcp(mi.ScalarVector2f(width, height))
         ray, _ = sensor.sample_ray(0.0, rng.next_float32(), pos_f * scale, mi.Point2f(0.5))
-        splat_pos = (mi.Vector2f(pos) if film_is_box(sensor) else pos_f) + mi.Vector2f(cam_block.offset())
         camera = camera_walk(scene, sensor, table, rng, ray, self.max_depth, self.rr_depth)
         light = light_walk(scene, table, rng, n, self.max_depth, self.rr_depth)
 
@@ -181,11 +174,11 @@ class BDPT(mi.SamplingIntegrator):
                         extra[6 * t1_count + i] = w * c[i] / spp
                         extra[6 * t1_count + 3 + i] = c[i] / spp
                     values += extra
-                light_block.put(uv + mi.Vector2f(light_block.offset()), values, active)
+                film.put_splat(uv, values, active)
                 t1_count += 1
-                dr.eval(light_block.tensor(), rng)
+                dr.eval(rng)
                 if self.strategies:
-                    aovs += [None]    # filled from the light block
+                    aovs += [None]    # its images come from the splats
                 continue
             if s == 0:
                 c, w = connect.emitter_hit(camera, light, t)
@@ -205,14 +198,10 @@ class BDPT(mi.SamplingIntegrator):
                 values += [mi.Float(0.0)] * 6
             else:
                 values += [entry[0][0], entry[0][1], entry[0][2], entry[1][0], entry[1][1], entry[1][2]]
-        cam_block.put(splat_pos, values)
+        film.put_camera(pixel, pos_f, values)
 
-    def _develop(self, cam_block, light_block, width, height):
-        cam = np.array(cam_block.tensor(), dtype=np.float64).reshape(height, width, -1)
-        light = np.array(light_block.tensor(), dtype=np.float64).reshape(height, width, -1)
-        weight = cam[..., 3:4]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            camera_side = np.where(weight > 0, cam / np.where(weight > 0, weight, 1.0), 0.0)
+    def _develop(self, film):
+        camera_side, light = film.develop()
         channels = [camera_side[..., :3] + light[..., :3]]
         if self.strategies:
             t1 = 0
@@ -223,10 +212,6 @@ class BDPT(mi.SamplingIntegrator):
                 else:
                     channels.append(camera_side[..., 4 + 6 * i: 10 + 6 * i])
         return mi.TensorXf(np.ascontiguousarray(np.concatenate(channels, axis=-1), dtype=np.float32))
-
-
-def film_is_box(sensor) -> bool:
-    return sensor.film().rfilter().is_box_filter()
 
 
 def register() -> None:
