@@ -1,4 +1,4 @@
-"""bdpt: unbiased against Mitsuba's path and ptracer, per strategy, in closed form, and its refusals.
+"""bdpt: unbiased against Mitsuba's path and ptracer, per strategy, and in closed form (refusals: robustness/).
 
 Statistics: 8 independent renders a side (different seeds), per-pixel Welch t-tests
 (tests/stats.py) at family-wise α = 0.01 (Šidák over all channels), ≥ 99.5 % of channels
@@ -12,7 +12,6 @@ import numpy as np
 import pytest
 
 from global_shading.bdpt import strategies
-from local_shading.errors import InputError
 import mitsuba_scenes
 
 from stats import pixel_welch_test as pixel_ztest
@@ -53,8 +52,8 @@ def load(name, **params):
 @pytest.mark.parametrize("name, params, depth, spp, power", [
     ("cornell-box", {}, 4, 16, 1.03),
     ("cornell-box-point", {}, 4, 16, 1.03),
-    ("cornell-box", {"box_specular": 0.4, "box_exponent": 40.0}, 3, 16, 1.03),      # glossy phong boxes
-    ("mirror-and-glass", {"light": "area"}, 5, 32, 1.05),     # caustics: noisier, 5 % power
+    ("cornell-box", {"box_specular": 0.4, "box_exponent": 40.0}, 3, 32, 1.03),      # glossy phong boxes
+    ("mirror-and-glass", {"light": "area"}, 5, 64, 1.05),     # caustics: noisier, 5 % power
 ])
 def test_bdpt_agrees_with_path(name, params, depth, spp, power):
     scene = load(name, **params)
@@ -117,37 +116,3 @@ def test_bdpt_is_deterministic():
     a = np.array(mi.render(scene, integrator=integ, spp=4, seed=3))
     b = np.array(mi.render(scene, integrator=integ, spp=4, seed=3))
     assert np.array_equal(a, b)
-
-
-def _refused(scene_dict, integrator=None):
-    from compare.render import SceneSpec, render_loaded
-    scene = mi.load_dict(scene_dict)
-    with pytest.raises(InputError) as info:
-        render_loaded(scene, SceneSpec(name="test"), integrator or "bdpt:max_depth=3", 1, 0)
-    message = str(info.value)
-    assert "\n" not in message
-    return message
-
-
-def test_refuses_what_it_does_not_render():
-    base = mitsuba_scenes.build("cornell-box-point", resolution=8)
-    ortho = dict(base, sensor={**base["sensor"], "type": "orthographic"})
-    ortho["sensor"].pop("fov"), ortho["sensor"].pop("fov_axis")
-    assert "OrthographicCamera" in _refused(ortho)
-    assert "not supported" in _refused(dict(base, env={"type": "constant"}))
-    assert "DirectionalEmitter" in _refused(dict(base, sun={"type": "directional", "direction": [0, -1, 0]}))
-    fog = dict(base, fog={"type": "homogeneous", "sigma_t": 1.0, "albedo": 0.5})
-    fog["ball"] = {"type": "sphere", "radius": 0.2, "interior": {"type": "ref", "id": "fog"},
-                   "bsdf": {"type": "null"}}
-    assert "medium" in _refused(fog)
-    assert "thindielectric" in _refused(dict(base, ball={"type": "sphere", "radius": 0.2,
-                                                          "bsdf": {"type": "thindielectric"}})).lower()
-    assert "max_depth" in _refused(base, "bdpt:max_depth=-1")
-
-
-def test_cli_refusal_is_one_line(run_cli, tmp_path):
-    code, _, err = run_cli("render", "cornell-box", "--method", "bdpt:max_depth=0", "-o", tmp_path / "x.exr")
-    assert code == 2
-    lines = [line for line in err.splitlines() if line.strip()]
-    assert len(lines) == 1 and lines[0].startswith("lightgap: error:") and "max_depth" in lines[0]
-    assert not (tmp_path / "x.exr").exists()
