@@ -116,3 +116,49 @@ def test_bdpt_is_deterministic():
     a = np.array(mi.render(scene, integrator=integ, spp=4, seed=3))
     b = np.array(mi.render(scene, integrator=integ, spp=4, seed=3))
     assert np.array_equal(a, b)
+
+
+def _pixels_not_seeing(scene, shape_index, sub=4):
+    """Mask of pixels none of whose sub × sub sample rays hits ``scene.shapes()[shape_index]`` directly."""
+    import drjit as dr
+    sensor = scene.sensors()[0]
+    width, height = (int(v) for v in sensor.film().crop_size())
+    idx = dr.arange(mi.UInt32, width * height * sub * sub)
+    pixel, offset = idx // (sub * sub), idx % (sub * sub)
+    pos = mi.Vector2f(mi.Float(pixel % width) + (mi.Float(offset % sub) + 0.5) / sub,
+                      mi.Float(pixel // width) + (mi.Float(offset // sub) + 0.5) / sub)
+    ray, _ = sensor.sample_ray(0.0, 0.5, pos / mi.Vector2f(width, height), mi.Point2f(0.5))
+    si = scene.ray_intersect(ray)
+    target = dr.reinterpret_array(mi.UInt32, mi.ShapePtr(scene.shapes()[shape_index]))
+    hits = np.array(dr.reinterpret_array(mi.UInt32, si.shape) == target).reshape(height, width, sub * sub)
+    return ~hits.any(axis=-1)
+
+
+def test_caustic_bdpt_agrees_with_ptracer_and_path_misses_it():
+    """glass-caustic: where the camera sees no glass, bdpt = ptracer; path lacks the caustic's light."""
+    scene = load("glass-caustic", resolution=24)
+    ball = [i for i, s in enumerate(scene.shapes()) if s.class_name() == "Sphere"][0]
+    mask = _pixels_not_seeing(scene, ball)
+    bdpt = renders(scene, {"type": "bdpt", "max_depth": 5}, 32)
+    ptracer = renders(scene, {"type": "ptracer", "max_depth": 5}, 64, seed_offset=400)
+    path = renders(scene, {"type": "path", "max_depth": 5}, 64, seed_offset=500)
+    pixels, _ = pixel_ztest(bdpt[:, mask], ptracer[:, mask], alpha=ALPHA)
+    assert pixels >= 0.995, f"bdpt vs ptracer off the ball: only {pixels:.2%} agree"
+    # the caustic (light through the ball onto the floor, which path never samples), found in renders
+    # independent of the ones tested
+    found_by = renders(scene, {"type": "ptracer", "max_depth": 5}, 64, seed_offset=800, runs=2).mean(axis=0)
+    path_apart = renders(scene, {"type": "path", "max_depth": 5}, 64, seed_offset=900, runs=2).mean(axis=0)
+    caustic = (found_by.sum(-1) > 2.0 * path_apart.sum(-1) + 0.3) & mask
+    assert caustic.sum() >= 2, "no caustic found in ptracer's image"
+    missing, _ = pixel_ztest(path[:, caustic], bdpt[:, caustic], alpha=ALPHA)
+    assert missing < 0.5, f"path agrees with bdpt on {missing:.0%} of the caustic's pixels"
+
+
+def test_light_gap_bdpt_has_the_lowest_error_at_equal_spp():
+    """light-gap: at equal spp bdpt's relMSE is below path's and ptracer's (the scene built for it)."""
+    from compare import metrics
+    scene = load("light-gap", resolution=24)
+    reference = renders(scene, {"type": "path", "max_depth": 6}, 4096, seed_offset=600, runs=1)[0]
+    errors = {m: metrics.relmse(reference, renders(scene, {"type": m, "max_depth": 6}, 16, seed_offset=700,
+                                                   runs=1)[0]) for m in ("path", "ptracer", "bdpt")}
+    assert errors["bdpt"] < min(errors["path"], errors["ptracer"]), errors
