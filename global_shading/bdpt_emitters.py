@@ -90,8 +90,13 @@ class EmitterTable:
         pos = dr.select(kind == AREA, self._gather(self.inv_area, emitter, active), 1.0)
         return dr.select(active, self._gather(self.selection, emitter, active) * pos, 0.0)
 
-    def pdf_direction(self, emitter, p, n, d, wavelengths, active=True) -> mi.Float:
-        """p(y₀ → d), solid angle, for light leaving ``p`` (normal ``n``, unused for delta lights) along unit ``d``."""
+    def pdf_direction(self, emitter, p, n, d, wavelengths, active=True, area_only=False) -> mi.Float:
+        """p(y₀ → d), solid angle, for light leaving ``p`` (normal ``n``, unused for delta lights) along unit ``d``.
+
+        ``area_only``: the emitter is known to be an area light (a surface a ray hit), which skips
+        the intensity lookup of delta lights."""
+        if area_only:
+            return dr.select(active, dr.maximum(dr.dot(n, d), 0.0) * dr.inv_pi, 0.0)
         kind = self._gather(self.kind, emitter, active)
         const = self._gather(self.const, emitter, active)
         cosine = dr.maximum(dr.dot(n, d), 0.0) * dr.inv_pi

@@ -143,8 +143,9 @@ def camera_walk(scene, sensor, table, rng, ray, max_depth: int, rr_depth: int) -
         v.emitter = emitter
         v.Le = dr.select(on_light, emitter.eval(si, on_light), 0.0)
         v.pdf_light = table.pdf_position(emitter, on_light)
-        v.pdf_light_dir = table.pdf_direction(emitter, si.p, si.n, -ray.d, si.wavelengths, on_light) \
-            * cos_at(prev, ray.d) / d2
+        # a surface a ray hits can only be an area light
+        v.pdf_light_dir = table.pdf_direction(emitter, si.p, si.n, -ray.d, si.wavelengths, on_light,
+                                              area_only=True) * cos_at(prev, ray.d) / d2
         path.append(v)
         if depth == max_depth:
             dr.eval(path[-1], path[-2])
