@@ -54,6 +54,7 @@ def load(name, **params):
     ("cornell-box-point", {}, 4, 16, 1.03),
     ("cornell-box", {"box_specular": 0.4, "box_exponent": 40.0}, 3, 32, 1.03),      # glossy phong boxes
     ("mirror-and-glass", {"light": "area"}, 5, 64, 1.05),     # caustics: noisier, 5 % power
+    ("cornell-box", {"material": "mitsuba", "box_specular": 0.3}, 3, 32, 1.03),    # diffuse + roughplastic
     ("light-types", {"light": "spot"}, 3, 16, 1.03),          # Mitsuba's spot: uniform-cone emission pdf
     ("indirect-room", {}, 3, 128, 1.05),   # cosine_spot (emission pdf ∝ cos^e); spiky: 128 spp, 5 % power
     ("multiple-lights", {}, 3, 64, 1.03),                     # three point lights: light selection
