@@ -103,3 +103,20 @@ def test_cli_exposure_changes_the_png_not_the_exr(run_cli, tmp_path):
     assert not np.array_equal(outs["plain"][1], outs["shown"][1])
     code, _, err = run_cli("render", "furnace", "--tonemap", "gamma", "-o", tmp_path / "x.exr")
     assert code == 2 and "lightgap: error:" in err
+
+
+def test_furnace_photographs_and_the_perceived_gap(tmp_path, store):
+    """The furnace: clipped at 0 EV local and global are both white (FLIP-LDR 0) though the global
+    image holds 4/3 of the light (local: L_e + ρ L_e, path: L_e / (1 − ρ), ρ = 0.5); HDR-FLIP sees it."""
+    from compare import parameter_figures
+    out = parameter_figures.camera_response(tmp_path, store=store, resolution=16, spp=4, ref_spp=64)
+    rows = {r["display"]: r for r in out["rows"]}
+    assert rows["clip, +0 EV"]["flip_ldr"] == 0.0
+    assert rows["HDR-FLIP"]["flip_hdr"] > 0.05
+    assert out["auto_exposure"] < -0.9                      # path's radiance 2 placed below 1
+    assert all(r["flip_ldr"] > 0.05 for r in out["rows"][:-1] if r["exposure"] == out["auto_exposure"])
+    import re
+    assert "FLIP-LDR 0.000" in out["sentence"]
+    ratio = float(re.search(r"holds ([0-9.]+)× the light", out["sentence"]).group(1))
+    assert abs(ratio - 4.0 / 3.0) < 0.03
+    assert (tmp_path / "furnace_photographs.png").is_file()
