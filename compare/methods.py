@@ -9,6 +9,8 @@ direct    Mitsuba's ``direct``: emitter + BSDF sampling, one bounce   local
 path      Mitsuba's ``path`` (unbounded, Russian roulette)            global
 ptracer   Mitsuba's ``ptracer``: light tracing from the emitters      global
 depth:K   Mitsuba's ``path`` with ``max_depth`` K (the bounce ladder) global
+radiosity patches, ray-cast form factors, a solver (ours)             global
+bdpt      bidirectional path tracing with MIS (ours, max_depth 8)     global
 volpath   Mitsuba's ``volpath``: path tracing through media (fog);   global
           ``voldepth:K`` is ``volpath`` with ``max_depth`` K
 ========  ==========================================================  =======
@@ -74,6 +76,12 @@ SPECS: dict[str, Spec] = {
     "path": Spec("path", "global", _PATH, {"max_depth": -1}),
     "ptracer": Spec("ptracer", "global", _PATH, {"max_depth": -1}, sensors_unsupported=_NO_LIGHT_TRACING),
     "depth": Spec("path", "global", _PATH, argument="max_depth"),
+    "radiosity": Spec("radiosity", "global", {
+        "patch_size": Option("float"), "patches": Option("int"), "rays": Option("int"), "solver": Option("str"),
+        "tolerance": Option("float"), "display": Option("str"), "specular": Option("bool"),
+        "iterations": Option("int")}),   # ranges: global_shading.radiosity.check_options
+    "bdpt": Spec("bdpt", "global", {"max_depth": Option("int", 1), "rr_depth": Option("int", 1),
+                                    "strategies": Option("bool")}),
     "volpath": Spec("volpath", "global", _PATH, {"max_depth": -1}),
     "voldepth": Spec("volpath", "global", _PATH, argument="max_depth"),
 }
@@ -199,6 +207,9 @@ def parse(spec) -> Method:
             raise InputError(f"method '{name}' needs a depth: {name}:K with K >= 1")
         if options["max_depth"] < 1:
             raise InputError(f"method '{name}:{options['max_depth']}': K must be >= 1")
+    if name == "radiosity":
+        from global_shading.radiosity import check_options
+        check_options(**{k: v for k, v in options.items() if k != "specular"})
     return Method(name, tuple(sorted(options.items())))
 
 

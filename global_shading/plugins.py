@@ -7,7 +7,7 @@ switches variant calls :func:`register_all` again.
 
 from local_shading.plugins import register_modules
 
-MODULES: tuple[str, ...] = ()
+MODULES: tuple[str, ...] = ("radiosity", "bdpt")
 
 
 def register_all() -> None:

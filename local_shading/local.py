@@ -29,10 +29,10 @@ import mitsuba as mi
 
 from . import media, shading
 from .spectrum import Light, to_rgb, unit_light
-from .shading import logical_not
 from .errors import InputError
+from .params import parse_bool, parse_number
+from .variant import JIT, logical_not, no_emitter
 
-JIT = dr.is_jit_v(mi.Float)    # False in scalar variants, where objects are plain pointers
 # what local shading reads at a hit: position, normals, shading frame, uv (textures); no derivatives
 PRIMARY_FLAGS = mi.RayFlags.Minimal | mi.RayFlags.UV | mi.RayFlags.ShadingFrame
 AOV_CHANNELS = {"diffuse": 3, "specular": 3, "ambient": 3, "emission": 3, "normals": 3, "depth": 1}
@@ -40,26 +40,6 @@ AOV_CHANNELS = {"diffuse": 3, "specular": 3, "ambient": 3, "emission": 3, "norma
 LOBE_AOVS = {"diffuse": mi.BSDFFlags.Diffuse, "specular": mi.BSDFFlags.Glossy}
 # a delta light is evaluated once, at this (unused) sample: it has one position or direction
 DELTA_LIGHT_SAMPLE = 0.5
-
-
-def _rgb_parameter(value, name, owner):
-    if isinstance(value, str):
-        parts = [p for p in value.replace(",", " ").split()]
-    elif isinstance(value, (int, float)):
-        parts = [value]
-    else:
-        parts = list(value)
-    try:
-        values = [float(p) for p in parts]
-    except ValueError:
-        raise InputError(f"{owner}: {name} must be a number or r,g,b; got {value!r}") from None
-    if len(values) == 1:
-        values *= 3
-    if len(values) != 3:
-        raise InputError(f"{owner}: {name} must be a number or r,g,b; got {value!r}")
-    if any(not v >= 0 for v in values):
-        raise InputError(f"{owner}: {name} must be >= 0; got {value!r}")
-    return values
 
 
 class LocalIntegrator(mi.SamplingIntegrator):
@@ -109,24 +89,31 @@ class LocalIntegrator(mi.SamplingIntegrator):
     """
 
     def __init__(self, props: mi.Properties):
-        mi.SamplingIntegrator.__init__(self, props)
         owner = "local integrator"
+        # Mitsuba's base class reads hide_emitters as a boolean and refuses a string ("false")
+        if "hide_emitters" in props and isinstance(props.get("hide_emitters"), str):
+            value = parse_bool(props.get("hide_emitters"), f"{owner}: hide_emitters")
+            del props["hide_emitters"]
+            props["hide_emitters"] = value
+        mi.SamplingIntegrator.__init__(self, props)
         self.shading = str(props.get("shading", "phong"))
         if self.shading not in shading.SHADING_MODES:
             raise InputError(f"{owner}: unknown shading '{self.shading}' "
                              f"(valid: {', '.join(shading.SHADING_MODES)})")
-        self.shadows = bool(props.get("shadows", True))
-        self.hide_emitters = bool(props.get("hide_emitters", False))
-        self.light_samples = int(props.get("light_samples", 4))
+        self.shadows = parse_bool(props.get("shadows", True), f"{owner}: shadows")
+        self.hide_emitters = parse_bool(props.get("hide_emitters", False), f"{owner}: hide_emitters")
+        self.light_samples = parse_number(props.get("light_samples", 4), f"{owner}: light_samples", "int")
         if self.light_samples < 1:
             raise InputError(f"{owner}: light_samples must be >= 1, got {self.light_samples}")
-        self.specular_depth = int(props.get("specular_depth", 0))
+        self.specular_depth = parse_number(props.get("specular_depth", 0), f"{owner}: specular_depth", "int")
         if self.specular_depth < 0:
             raise InputError(f"{owner}: specular_depth must be >= 0, got {self.specular_depth}")
         ambient = props.get("ambient", 0.0)
         if not isinstance(ambient, (str, int, float)):
-            ambient = list(ambient)
-        self.ambient = _rgb_parameter(ambient, "ambient", owner)      # I_a
+            ambient = list(ambient)                                   # an RGB colour object
+        self.ambient = parse_number(ambient, f"{owner}: ambient", "rgb")     # I_a
+        if any(not v >= 0 for v in self.ambient):
+            raise InputError(f"{owner}: ambient must be >= 0, got {ambient!r}")
         self.ambient_light = Light(self.ambient)                      # I_a as a Spectrum (spectral: × D65)
         self.fog = media.Fog.from_props(props, owner)                 # fog, fog_colour, fog_end (media.py)
         names = [a.strip() for a in str(props.get("aovs", "")).split(",") if a.strip()]
@@ -209,7 +196,7 @@ class LocalIntegrator(mi.SamplingIntegrator):
         """Radiance emitted towards the viewer by what the ray hit (or the environment)."""
         visible = active & logical_not(camera_ray & self.hide_emitters)
         emitter = si.emitter(scene)
-        if not JIT and emitter is None:      # scalar variants: a plain pointer, None for "no emitter"
+        if no_emitter(emitter):
             return mi.Spectrum(0.0)
         return dr.select(visible, emitter.eval(si, visible), 0.0)
 

@@ -37,6 +37,7 @@ import drjit as dr
 import mitsuba as mi
 
 from .errors import InputError
+from .params import parse_number
 from .spectrum import Light
 
 FOG_MODES = ("none", "exp", "exp2", "linear")
@@ -54,7 +55,6 @@ class Fog:
 
     @classmethod
     def from_props(cls, props, owner: str) -> "Fog":
-        from .local import _rgb_parameter as parse_rgb    # the same rule as the ambient's
         mode = str(props.get("fog", "none"))
         if mode not in FOG_MODES:
             raise InputError(f"{owner}: unknown fog '{mode}' (valid: {', '.join(FOG_MODES)})")
@@ -64,7 +64,7 @@ class Fog:
         end = float(props.get("fog_end", 2.0))
         if not (end > 0 and math.isfinite(end)):
             raise InputError(f"{owner}: fog_end must be a positive optical depth, got {end:g}")
-        return cls(mode, Light(parse_rgb(colour, "fog_colour", owner)), end)
+        return cls(mode, Light(parse_number(colour, f"{owner}: fog_colour", "rgb")), end)
 
 
 def scene_has_media(scene) -> bool:
