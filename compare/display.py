@@ -32,9 +32,13 @@ J. Hable, "Filmic tonemapping operators", GDC 2010.
 
 Examples
 --------
+>>> import numpy as np
 >>> from compare import display
->>> png_values = display.encode(image, display.Display(exposure=-1.0, tonemap="aces"))
->>> ev = display.auto_exposure(image)
+>>> bright = np.full((2, 2, 3), 4.0, dtype=np.float32)       # radiance 4: white when clipped
+>>> display.auto_exposure(bright)                            # log2(0.9 / 4) = -2.15, down to 1/3 stop
+-2.333...
+>>> float(display.encode(bright, display.Display(-2.0, "reinhard"))[0, 0, 0])   # 1 -> 1/2 -> sRGB
+0.735...
 """
 
 from __future__ import annotations

@@ -15,9 +15,14 @@ the glow around a lamp — light that depends on where the light is, not only on
 
 Examples
 --------
+>>> import numpy as np
 >>> from compare import fog_fit
->>> result = fog_fit.run("fog", resolution=48, spp=4, ref_spp=256)
->>> result["fog_colour"], result["missing_energy"], result["missing_energy_after_fit"]
+>>> clear = np.full((4, 4, 3), 0.2, dtype=np.float32)           # local, fog colour 0
+>>> haze = np.full((4, 4, 3), 0.5, dtype=np.float32)            # 1 - f: half the light is haze
+>>> fog_fit.fit_fog_colour(clear + 0.5 * 0.1, clear, clear + haze)["fog_colour"]
+[0.1..., 0.1..., 0.1...]
+
+``fog_fit.run("fog", resolution=48, spp=4, ref_spp=256)`` renders local twice and volpath.
 """
 
 from __future__ import annotations

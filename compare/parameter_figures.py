@@ -13,9 +13,8 @@ the numbers returned next to it, so a caption never says more than was measured.
 
 Examples
 --------
->>> from compare import parameter_figures
->>> out = parameter_figures.camera_response("reports/camera", resolution=32)
->>> out["sentence"], out["rows"]
+``parameter_figures.camera_response("reports/camera", resolution=32)`` renders the furnace with
+``local`` and ``path`` and returns ``{"files", "sentence", "auto_exposure", "rows"}``.
 """
 
 from __future__ import annotations

@@ -17,9 +17,10 @@ r"""Wavelength: RGB against spectral rendering, measured ("why does red look red
 Examples
 --------
 >>> from compare import spectral
->>> spectral.surface_under("apple", ["D65", "A", "LPS"])
->>> gap = spectral.rgb_vs_spectral("A", resolution=(48, 24), spp=64)
->>> gap["mean_delta_e"], gap["map"].shape
+>>> [row["chroma"] > 2 for row in spectral.surface_under("apple", ["D65", "LPS"])]   # red, then grey
+[True, False]
+
+``rgb_vs_spectral("A", resolution=(48, 24), spp=64)`` renders in both variants (a few seconds).
 """
 
 from __future__ import annotations

@@ -36,7 +36,8 @@ rendering using tristimulus colours", EGSR 2015.
 Examples
 --------
 >>> from mitsuba_scenes import spectra
->>> spectra.chromaticity(spectra.reflectance("apple"), spectra.illuminant("A"))
+>>> spectra.chromaticity(spectra.reflectance("apple"), spectra.illuminant("A")).round(3)
+array([ 0.651,  0.323])
 """
 
 from __future__ import annotations
@@ -124,7 +125,8 @@ def reflectance(name: str):
 def xyz(reflectance_sd, illuminant_sd) -> np.ndarray:
     """CIE XYZ (Y of a perfect white = 1) of a reflectance lit by an illuminant, by colour-science."""
     colour = _colour()
-    return colour.sd_to_XYZ(reflectance_sd, cmfs(), illuminant_sd) / 100.0
+    # "Integration" over the whole 360-830 nm, as Mitsuba integrates (ASTM E308 would stop at 780)
+    return colour.sd_to_XYZ(reflectance_sd, cmfs(), illuminant_sd, method="Integration") / 100.0
 
 
 def chromaticity(reflectance_sd, illuminant_sd) -> np.ndarray:
