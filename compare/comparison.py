@@ -36,7 +36,7 @@ from . import metrics as metrics_mod
 from . import methods as methods_mod
 from .images import write_exr, write_png
 from .render import Render, SceneSpec, check_film, check_seed, check_spp, load_scene
-from .reference import REFERENCE_METHOD, Reference, check_ref_spp, reference
+from .reference import REFERENCE_METHOD, Reference, check_ref_spp, reference, reference_method
 from .store import Store
 from .util import check_output_dir, json_safe
 
@@ -85,7 +85,8 @@ class Comparison:
 
     def as_dict(self) -> dict:
         return {"scene": self.scene.as_dict(),
-                "reference": {"method": REFERENCE_METHOD, "spp": self.reference.spp,
+                "reference": {"method": self.reference.provenance.get("method_label", REFERENCE_METHOD),
+                              "spp": self.reference.spp,
                               "seconds": self.reference.seconds, "noise": self.reference_noise},
                 "relmse_epsilon": self.epsilon, "rows": [r.as_dict() for r in self.rows],
                 "ambient_fit": self.ambient_fit, "notes": self.notes,
@@ -221,7 +222,7 @@ def run(scene, methods=("local", "path"), spp: int = 16, ref_spp: int = 256, see
     say = progress or (lambda message: None)
     notes = scene_notes(p.spec)
 
-    say(f"reference: {REFERENCE_METHOD} at {p.ref_spp} spp (two halves)")
+    say(f"reference: {reference_method(p.spec)} at {p.ref_spp} spp (two halves)")
     ref = reference(store, p.spec, p.ref_spp, p.seed)
     noise = analysis.reference_noise(ref.half_a, ref.half_b)
     renders, rows, flip_maps = measure(p, store, ref, noise, say)

@@ -1,6 +1,7 @@
 """The reference every comparison and sweep measures against: one definition.
 
-The reference is Mitsuba's ``path`` (unbounded, Russian roulette) at ``ref_spp`` samples,
+The reference is Mitsuba's ``path`` (unbounded, Russian roulette; ``volpath`` in a scene with a
+participating medium, which ``path`` ignores: :func:`reference_method`) at ``ref_spp`` samples,
 as the mean of two independent renders of ``ref_spp / 2`` samples each, with seeds no
 test render uses. The two halves give the reference's own noise
 (:func:`compare.analysis.reference_noise`) and each metric's ±. A comparison renders it
@@ -58,14 +59,22 @@ def reference_seeds(seed: int) -> tuple[int, int]:
     return (seed + REFERENCE_SEED_OFFSET) % SEED_RANGE, (seed + 2 * REFERENCE_SEED_OFFSET) % SEED_RANGE
 
 
-def render_reference(render_half: Callable[[str, int, int], Render], ref_spp: int, seed: int) -> Reference:
+def reference_method(spec: SceneSpec) -> str:
+    """``path``, or ``volpath`` when the scene has a participating medium (path ignores media)."""
+    from local_shading.media import scene_has_media
+    from .render import load_scene
+    return "volpath" if scene_has_media(load_scene(spec)) else REFERENCE_METHOD
+
+
+def render_reference(render_half: Callable[[str, int, int], Render], ref_spp: int, seed: int,
+                     method: str = REFERENCE_METHOD) -> Reference:
     """The reference from ``render_half(method, spp, seed)``, however the caller renders
     (through the store, or a scene a sweep changed in place)."""
     ref_spp = check_ref_spp(ref_spp)
     half = ref_spp // 2
     seed_a, seed_b = reference_seeds(check_seed(seed))
-    a = render_half(REFERENCE_METHOD, half, seed_a)
-    b = render_half(REFERENCE_METHOD, half, seed_b)
+    a = render_half(method, half, seed_a)
+    b = render_half(method, half, seed_b)
     image = ((a.image.astype(np.float64) + b.image) / 2.0).astype(np.float32)
     provenance = {**a.provenance, "spp": ref_spp, "seeds": [a.seed, b.seed]}
     mean = Render(image, {}, a.seconds + b.seconds, ref_spp, a.seed, provenance)
@@ -74,4 +83,5 @@ def render_reference(render_half: Callable[[str, int, int], Render], ref_spp: in
 
 def reference(store: Store, spec: SceneSpec, ref_spp: int, seed: int) -> Reference:
     """The reference of ``spec``, rendered through ``store`` (once, then reused)."""
-    return render_reference(lambda method, spp, s: store.render(spec, method, spp, s), ref_spp, seed)
+    return render_reference(lambda method, spp, s: store.render(spec, method, spp, s), ref_spp, seed,
+                            reference_method(spec))
