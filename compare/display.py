@@ -116,8 +116,9 @@ CURVES = {"clip": _clip, "reinhard": _reinhard, "aces": _aces, "filmic": _filmic
 
 def tone(image, display: Display | None = None) -> np.ndarray:
     """Exposure and tone curve, before encoding: linear display values in [0, 1] (float64)."""
+    from .images import as_image          # HxWx3, finite (NaN and Inf refused in one line)
     d = display or current()
-    linear = np.maximum(np.asarray(image, dtype=np.float64), 0.0) * (2.0 ** d.exposure)
+    linear = np.maximum(as_image(image, allow_negative=True).astype(np.float64), 0.0) * (2.0 ** d.exposure)
     return CURVES[d.tonemap](linear)
 
 
