@@ -18,33 +18,37 @@ import mitsuba as mi
 
 from .errors import InputError
 
+# modules that bind a variant's types or constants (JIT, ...) at import, re-imported first, in this order
+SUPPORT = ("variant", "shading", "spectrum", "media")
 MODULES = ("phong", "lights", "local")     # each has a register() for the active variant
 _imported_for: dict[str, str] = {}          # module -> the variant it was last imported under
 _registered: set[tuple[str, str]] = set()   # (package, variant) pairs done
 
 
-def register_modules(package: str, names) -> None:
+def register_modules(package: str, names, support=()) -> None:
     """Import ``package.name`` for each of ``names`` under ``mi.variant()`` and call its
-    ``register()``. A module last imported under another variant is re-imported first (its
-    classes derive from that variant's ``mi.BSDF``, ...; the registry's factories look the
-    class up in the module, so the old variant's entries are re-registered on the way back)."""
+    ``register()``; ``support`` modules (no ``register``) are re-imported before them. A module
+    last imported under another variant is re-imported first (its classes derive from that
+    variant's ``mi.BSDF``, ...; the registry's factories look the class up in the module, so
+    the old variant's entries are re-registered on the way back)."""
     variant = mi.variant()
-    current = all(_imported_for.get(f"{package}.{n}") == variant for n in names)
+    current = all(_imported_for.get(f"{package}.{n}") == variant for n in (*support, *names))
     if current and (package, variant) in _registered:
         return
-    for name in names:
+    for name in (*support, *names):
         full = f"{package}.{name}"
         module = importlib.import_module(full)
         if _imported_for.get(full, variant) != variant:
             module = importlib.reload(module)
         _imported_for[full] = variant
-        module.register()
+        if name in names:
+            module.register()
     _registered.add((package, variant))
 
 
 def register_all() -> None:
     """Register ``phong``, ``cosine_spot`` and ``local`` for ``mi.variant()`` (idempotent)."""
-    register_modules(__package__, MODULES)
+    register_modules(__package__, MODULES, SUPPORT)
 
 
 def use_variant(variant: str) -> str:
