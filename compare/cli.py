@@ -306,7 +306,7 @@ def comparison_table(result) -> str:
     body = [[r.method, r.side, r.spp, f"{r.seconds:.3f}"]
             + ["undefined" if m in r.undefined else r.values[m] for m in names] for r in result.rows]
     noise = result.reference_noise
-    lines = [f"scene {result.scene.label}; reference: path, {result.reference.spp} spp "
+    lines = [f"scene {result.scene.label}; reference: {result.reference.provenance.get('method_label', 'path')}, {result.reference.spp} spp "
              f"(its own noise: mse {noise['mse']:.3g}, relmse {noise['relmse']:.3g})",
              format_table(columns, body)]
     for r in result.rows:
