@@ -59,11 +59,13 @@ def reference_seeds(seed: int) -> tuple[int, int]:
     return (seed + REFERENCE_SEED_OFFSET) % SEED_RANGE, (seed + 2 * REFERENCE_SEED_OFFSET) % SEED_RANGE
 
 
-def reference_method(spec: SceneSpec) -> str:
-    """``path``, or ``volpath`` when the scene has a participating medium (path ignores media)."""
+def reference_method(scene) -> str:
+    """``path``, or ``volpath`` when the scene (a :class:`SceneSpec` or a loaded scene) has a
+    participating medium (path ignores media)."""
     from local_shading.media import scene_has_media
     from .render import load_scene
-    return "volpath" if scene_has_media(load_scene(spec)) else REFERENCE_METHOD
+    loaded = load_scene(scene) if isinstance(scene, SceneSpec) else scene
+    return "volpath" if scene_has_media(loaded) else REFERENCE_METHOD
 
 
 def render_reference(render_half: Callable[[str, int, int], Render], ref_spp: int, seed: int,

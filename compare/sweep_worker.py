@@ -21,7 +21,7 @@ import time
 
 from . import metrics as metrics_mod
 from . import methods as methods_mod
-from .reference import render_reference
+from .reference import reference_method, render_reference
 from .render import SceneSpec, backend_provenance, render_loaded, versions
 from .store import Store, render_key
 from .sweep_plan import Task
@@ -96,7 +96,7 @@ class Worker:
         with dr.scoped_set_flag(dr.JitFlag.KernelHistory, True):
             dr.kernel_history()                                   # start from an empty history
             reference = render_reference(lambda m, spp, seed: cached(m, spp, seed)[0], common["ref_spp"],
-                                         task.seed)
+                                         task.seed, reference_method(self._scene(task)))   # volpath in a medium
             rows = []
             for label in common["methods"]:
                 method = methods_mod.parse(label)
