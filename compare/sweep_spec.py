@@ -276,9 +276,17 @@ def validate(data: dict, where: str = "sweep") -> Spec:
     if not isinstance(params, dict):
         errors.add("params", "must be a table of scene parameters")
         params = {}
+    normal = dict(params)
     for s in valid_scenes:
         if not s.endswith(".xml"):
-            errors.guard("params", mitsuba_scenes.validate, s, params)
+            values = errors.guard("params", mitsuba_scenes.validate, s, params)
+            for k in params if values else ():
+                # one spelling per value ("48", 48 -> "48x48"; "0.1" -> 0.1): the same sweep from the
+                # command line and from a file is the same sweep (and resumes into the same folder)
+                v = values[k]
+                normal[k] = f"{v[0]}x{v[1]}" if k == "resolution" and isinstance(v, tuple) else \
+                    list(v) if isinstance(v, tuple) else v
+    params = normal
 
     raw_methods = data.get("methods", ["local"])
     if isinstance(raw_methods, str):
