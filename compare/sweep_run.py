@@ -6,10 +6,10 @@ sweep is refused), plans the missing tasks (:mod:`compare.sweep_plan`), runs the
 three executors and appends each task's rows as it finishes (:mod:`compare.sweep_results`):
 
 - ``inprocess``: in this process, one :class:`~compare.sweep_worker.Worker`;
-- ``process``: a pool of ``workers`` fresh (spawned) processes; a process is replaced after
-  ``max_rebuilds`` jobs (each job is one structure, so at most that many scene rebuilds:
-  Mitsuba's scene loading grows a process), ignores Ctrl-C (the parent stops the pool) and
-  exits by itself within a fraction of a second when the parent dies, even by SIGKILL;
+- ``process``: a pool of ``workers`` fresh (spawned) processes, replaced by a fresh pool after
+  every ``workers x max_rebuilds`` jobs (each job is one structure, so at most one rebuild:
+  Mitsuba's scene loading grows a process); a worker ignores Ctrl-C (the parent stops the
+  pool) and exits by itself within a fraction of a second when the parent dies, even by SIGKILL;
 - ``dask``: a ``distributed`` cluster (``scheduler`` address, or a ``LocalCluster`` of
   ``workers`` processes); a job whose worker dies is run again elsewhere by the scheduler,
   and rows are written only by this process, from finished jobs, so the table stays exact.
@@ -200,24 +200,30 @@ def _write_info(out: Path, info: dict) -> Path:
 
 
 def _run_pool(job_list, common, workers, max_rebuilds, finished) -> None:
+    """Jobs on spawned processes (drjit is not fork-safe), a fresh pool for every ``workers x
+    max_rebuilds`` jobs: each job rebuilds at most once, so memory grown by scene loading is given
+    back every so often. (Not ``max_tasks_per_child``: with it Python 3.11's pool can hang when a
+    worker retires.)"""
     import concurrent.futures
     import multiprocessing
     from .sweep_worker import run_job, start_in_pool
-    extra = {"max_tasks_per_child": max_rebuilds} if sys.version_info >= (3, 11) else {}
-    pool = concurrent.futures.ProcessPoolExecutor(
-        max_workers=min(workers, len(job_list)), mp_context=multiprocessing.get_context("spawn"),
-        initializer=start_in_pool, initargs=(os.getpid(),), **extra)    # spawn: drjit is not fork-safe
-    try:
-        futures = [pool.submit(run_job, job, common) for job in job_list]
-        for future in concurrent.futures.as_completed(futures):
-            for result in future.result():
-                finished(result)
-    except BaseException:
-        for process in list(getattr(pool, "_processes", {}).values()):   # stop renders now, not later
-            process.kill()
-        pool.shutdown(wait=False, cancel_futures=True)
-        raise
-    pool.shutdown()
+    per_pool = workers * max_rebuilds
+    for first in range(0, len(job_list), per_pool):
+        batch = job_list[first:first + per_pool]
+        pool = concurrent.futures.ProcessPoolExecutor(
+            max_workers=min(workers, len(batch)), mp_context=multiprocessing.get_context("spawn"),
+            initializer=start_in_pool, initargs=(os.getpid(),))
+        try:
+            futures = [pool.submit(run_job, job, common) for job in batch]
+            for future in concurrent.futures.as_completed(futures):
+                for result in future.result():
+                    finished(result)
+        except BaseException:
+            for process in list((getattr(pool, "_processes", None) or {}).values()):   # stop renders now
+                process.kill()
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+        pool.shutdown()
 
 
 def _run_dask(job_list, common, workers, scheduler, client, finished) -> None:
