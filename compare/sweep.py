@@ -29,7 +29,7 @@ from pathlib import Path
 
 from local_shading.errors import InputError
 
-from . import sweep_plots
+from . import spectral, sweep_plots
 from .sweep_run import EXECUTORS, Outcome, run as _run
 from .sweep_spec import Spec, parse_values, read_file, split_assignment, validate
 
@@ -96,6 +96,7 @@ def add_parser(sub, command) -> None:
     p.add_argument("--scheduler", help="a running Dask scheduler, tcp://HOST:PORT (default: a local cluster)")
     p.add_argument("--cache", metavar="DIR", help="render cache folder (default: the user's cache)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    spectral.add_spectral_argument(p)
 
 
 def _data_from_args(args) -> dict:

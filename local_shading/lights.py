@@ -30,6 +30,14 @@ import mitsuba as mi
 import numpy as np
 
 from .errors import InputError
+from .params import parse_number
+
+JIT = dr.is_jit_v(mi.Float)
+
+
+def _blank(kind):
+    """A zero-initialized record; scalar variants construct it directly (``dr.zeros`` refuses)."""
+    return dr.zeros(kind) if JIT else kind()
 
 
 class CosineSpot(mi.Emitter):
@@ -68,10 +76,10 @@ class CosineSpot(mi.Emitter):
         self.position = mi.Point3f(*position)                          # where the light is
         self.axis = mi.Vector3f(*axis)                                 # unit axis of the beam
         self.intensity = props.get_emissive_texture("intensity", 1.0)  # I, W/sr on the axis
-        exponent = float(props.get("exponent", 10.0))
-        cutoff = float(props.get("cutoff_angle", 90.0))
-        if not 0 <= exponent < math.inf:
-            raise InputError(f"{name}: exponent must be >= 0 (a finite number), got {exponent:g}")
+        exponent = parse_number(props.get("exponent", 10.0), f"{name}: exponent")
+        cutoff = parse_number(props.get("cutoff_angle", 90.0), f"{name}: cutoff_angle")
+        if not exponent >= 0:
+            raise InputError(f"{name}: exponent must be >= 0, got {exponent:g}")
         if not 0 < cutoff <= 180:
             raise InputError(f"{name}: cutoff_angle must lie in (0, 180] degrees, got {cutoff:g}")
         self.e = mi.Float(exponent)                                    # falloff exponent
@@ -102,14 +110,14 @@ class CosineSpot(mi.Emitter):
         dist2 = dr.squared_norm(to_light)
         dist = dr.sqrt(dist2)
         d = to_light / dist
-        ds = dr.zeros(mi.DirectionSample3f)
+        ds = _blank(mi.DirectionSample3f)
         ds.p = self.position
         ds.n = mi.Vector3f(0)
         ds.uv = mi.Point2f(0)
         ds.time = it.time
         ds.pdf = 1.0
         ds.delta = True
-        ds.emitter = mi.EmitterPtr(self)
+        ds.emitter = mi.EmitterPtr(self) if JIT else self
         ds.d = d
         ds.dist = dist
         si = dr.zeros(mi.SurfaceInteraction3f)
@@ -129,7 +137,7 @@ class CosineSpot(mi.Emitter):
         return mi.Spectrum(0.0)
 
     def sample_position(self, time, sample, active=True):
-        ps = dr.zeros(mi.PositionSample3f)
+        ps = _blank(mi.PositionSample3f)
         ps.p = self.position
         ps.time = time
         ps.pdf = 1.0

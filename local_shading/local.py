@@ -27,11 +27,12 @@ import warnings
 import drjit as dr
 import mitsuba as mi
 
-from . import shading
-from .shading import logical_not
+from . import media, shading
+from .spectrum import Light, to_rgb, unit_light
 from .errors import InputError
+from .params import parse_bool, parse_number
+from .variant import JIT, logical_not, no_emitter
 
-JIT = dr.is_jit_v(mi.Float)    # False in scalar variants, where objects are plain pointers
 # what local shading reads at a hit: position, normals, shading frame, uv (textures); no derivatives
 PRIMARY_FLAGS = mi.RayFlags.Minimal | mi.RayFlags.UV | mi.RayFlags.ShadingFrame
 AOV_CHANNELS = {"diffuse": 3, "specular": 3, "ambient": 3, "emission": 3, "normals": 3, "depth": 1}
@@ -39,26 +40,6 @@ AOV_CHANNELS = {"diffuse": 3, "specular": 3, "ambient": 3, "emission": 3, "norma
 LOBE_AOVS = {"diffuse": mi.BSDFFlags.Diffuse, "specular": mi.BSDFFlags.Glossy}
 # a delta light is evaluated once, at this (unused) sample: it has one position or direction
 DELTA_LIGHT_SAMPLE = 0.5
-
-
-def _rgb_parameter(value, name, owner):
-    if isinstance(value, str):
-        parts = [p for p in value.replace(",", " ").split()]
-    elif isinstance(value, (int, float)):
-        parts = [value]
-    else:
-        parts = list(value)
-    try:
-        values = [float(p) for p in parts]
-    except ValueError:
-        raise InputError(f"{owner}: {name} must be a number or r,g,b; got {value!r}") from None
-    if len(values) == 1:
-        values *= 3
-    if len(values) != 3:
-        raise InputError(f"{owner}: {name} must be a number or r,g,b; got {value!r}")
-    if any(not v >= 0 for v in values):
-        raise InputError(f"{owner}: {name} must be >= 0; got {value!r}")
-    return values
 
 
 class LocalIntegrator(mi.SamplingIntegrator):
@@ -100,33 +81,48 @@ class LocalIntegrator(mi.SamplingIntegrator):
          ``normals`` (world-space shading normal where the ray is shaded), ``depth`` (the
          first hit's distance along the camera ray, which starts at the near clip plane:
          as Mitsuba's ``aov`` integrator). (Default: none)
+     * - fog, fog_colour, fog_end
+       - |string|, |float| or |string|, |float|
+       - In a scene with media, camera and shadow rays are attenuated by Beer–Lambert; ``fog``
+         ``exp|exp2|linear`` adds OpenGL's (1 − f) C_fog with C_fog = ``fog_colour``
+         (see :mod:`local_shading.media`). (Default: none, 0, 2)
     """
 
     def __init__(self, props: mi.Properties):
-        mi.SamplingIntegrator.__init__(self, props)
         owner = "local integrator"
+        # Mitsuba's base class reads hide_emitters as a boolean and refuses a string ("false")
+        if "hide_emitters" in props and isinstance(props.get("hide_emitters"), str):
+            value = parse_bool(props.get("hide_emitters"), f"{owner}: hide_emitters")
+            del props["hide_emitters"]
+            props["hide_emitters"] = value
+        mi.SamplingIntegrator.__init__(self, props)
         self.shading = str(props.get("shading", "phong"))
         if self.shading not in shading.SHADING_MODES:
             raise InputError(f"{owner}: unknown shading '{self.shading}' "
                              f"(valid: {', '.join(shading.SHADING_MODES)})")
-        self.shadows = bool(props.get("shadows", True))
-        self.hide_emitters = bool(props.get("hide_emitters", False))
-        self.light_samples = int(props.get("light_samples", 4))
+        self.shadows = parse_bool(props.get("shadows", True), f"{owner}: shadows")
+        self.hide_emitters = parse_bool(props.get("hide_emitters", False), f"{owner}: hide_emitters")
+        self.light_samples = parse_number(props.get("light_samples", 4), f"{owner}: light_samples", "int")
         if self.light_samples < 1:
             raise InputError(f"{owner}: light_samples must be >= 1, got {self.light_samples}")
-        self.specular_depth = int(props.get("specular_depth", 0))
+        self.specular_depth = parse_number(props.get("specular_depth", 0), f"{owner}: specular_depth", "int")
         if self.specular_depth < 0:
             raise InputError(f"{owner}: specular_depth must be >= 0, got {self.specular_depth}")
         ambient = props.get("ambient", 0.0)
         if not isinstance(ambient, (str, int, float)):
-            ambient = list(ambient)
-        self.ambient = _rgb_parameter(ambient, "ambient", owner)      # I_a
+            ambient = list(ambient)                                   # an RGB colour object
+        self.ambient = parse_number(ambient, f"{owner}: ambient", "rgb")     # I_a
+        if any(not v >= 0 for v in self.ambient):
+            raise InputError(f"{owner}: ambient must be >= 0, got {ambient!r}")
+        self.ambient_light = Light(self.ambient)                      # I_a as a Spectrum (spectral: × D65)
+        self.fog = media.Fog.from_props(props, owner)                 # fog, fog_colour, fog_end (media.py)
         names = [a.strip() for a in str(props.get("aovs", "")).split(",") if a.strip()]
         unknown = [a for a in names if a not in AOV_CHANNELS]
         if unknown:
             raise InputError(f"{owner}: unknown aov {', '.join(unknown)} (valid: {', '.join(AOV_CHANNELS)})")
         self.aovs = names
         self._warned: set = set()
+        self._media: dict = {}
 
     def aov_names(self):
         out = []
@@ -145,6 +141,9 @@ class LocalIntegrator(mi.SamplingIntegrator):
         emission_aov = mi.Spectrum(0.0)
         # coherent: camera rays travel together, which Embree traverses faster
         si = scene.ray_intersect(ray, ray_flags=PRIMARY_FLAGS, coherent=True, active=active)
+        if self._has_media(scene):        # Beer–Lambert to the first surface, and the fog term (media.py)
+            si, β, haze, medium = media.camera(scene, ray, si, medium, self.fog, PRIMARY_FLAGS, active)
+            result += haze
         hit_anything = si.is_valid()        # the camera ray hit a surface (Mitsuba's "valid")
         depth = dr.select(hit_anything, si.t, 0.0)
         camera_ray = mi.Bool(True)          # the ray is still the camera's (no mirror passed)
@@ -170,25 +169,26 @@ class LocalIntegrator(mi.SamplingIntegrator):
         emission_aov += emitted
         shaded = active & si.is_valid()     # a surface to light locally (not a miss)
         if not JIT and not shaded:          # scalar variants: nothing more to light on a miss
-            return result, hit_anything, self._pack_aovs({"emission": emission_aov}, depth)
+            return result, hit_anything, self._pack_aovs({"emission": emission_aov}, depth, ray.wavelengths)
         bsdf = si.bsdf(ray)
 
         # Σ_lights f cos θ L_light V, at each point the shading mode lights (one for phong shading)
         contexts = [mi.BSDFContext()] + self._lobe_contexts()
         sums = [result] + [mi.Spectrum(0.0) for _ in contexts[1:]]      # the image, then lobe AOVs
         for point, weight in shading.POINTS[self.shading](si, ray, shaded):
-            for k, direct in enumerate(self._direct(scene, sampler, point, bsdf, contexts, shaded)):
+            for k, direct in enumerate(self._direct(scene, sampler, point, bsdf, contexts, shaded,
+                                                    medium if self._has_media(scene) else None)):
                 sums[k] += β * weight * direct
         result = sums[0]
         channels = self._lobe_channels(sums[1:])
 
         if any(self.ambient) or "ambient" in self.aovs:   # two BSDF calls per sample: only when asked
             ambient_image = dr.select(shaded, β * self._k_a(bsdf, si, shaded), 0.0)   # k_a
-            result += ambient_image * mi.Spectrum(self.ambient)                      # k_a I_a
-            channels["ambient"] = ambient_image
+            result += ambient_image * self.ambient_light.eval(si, shaded)            # k_a I_a
+            channels["ambient"] = ambient_image * unit_light(si, shaded)             # the image for I_a = 1
 
         channels.update({"emission": emission_aov, "normals": dr.select(shaded, si.sh_frame.n, 0.0)})
-        return result, hit_anything, self._pack_aovs(channels, depth)
+        return result, hit_anything, self._pack_aovs(channels, depth, ray.wavelengths)
 
     # -- the pieces ------------------------------------------------------------------------
 
@@ -196,11 +196,11 @@ class LocalIntegrator(mi.SamplingIntegrator):
         """Radiance emitted towards the viewer by what the ray hit (or the environment)."""
         visible = active & logical_not(camera_ray & self.hide_emitters)
         emitter = si.emitter(scene)
-        if not JIT and emitter is None:      # scalar variants: a plain pointer, None for "no emitter"
+        if no_emitter(emitter):
             return mi.Spectrum(0.0)
         return dr.select(visible, emitter.eval(si, visible), 0.0)
 
-    def _direct(self, scene, sampler, si, bsdf, contexts, active) -> list:
+    def _direct(self, scene, sampler, si, bsdf, contexts, active, medium=None) -> list:
         """Σ over every light of f·cos θ·L_light·V at ``si``, once per BSDF context in ``contexts``.
 
         All contexts see the same light samples and shadow rays; the first is the whole BSDF."""
@@ -213,7 +213,9 @@ class LocalIntegrator(mi.SamplingIntegrator):
                 ds, radiance = emitter.sample_direction(si, sample, active)    # L_light (/ pdf)
                 # this light sample carries light to si and, with shadows, nothing blocks it (V = 1)
                 reaches = active & (ds.pdf > 0) & dr.any(radiance != 0)
-                if self.shadows:
+                if medium is not None:       # the scene has media: e^{−τ} to the light (media.py)
+                    radiance = radiance * media.shadow(scene, si, ds.p, medium, reaches, self.shadows)
+                elif self.shadows:
                     reaches &= logical_not(scene.ray_test(si.spawn_ray_to(ds.p), reaches))
                 L = si.to_local(ds.d)          # towards the light, in the shading frame
                 for k, ctx in enumerate(contexts):
@@ -238,20 +240,30 @@ class LocalIntegrator(mi.SamplingIntegrator):
     @staticmethod
     def _k_a(bsdf, si, active) -> mi.Spectrum:
         """k_a: the BSDF's ambient reflectance if it has one (``phong``), else its diffuse one."""
+        # spectral variants: the attribute as a spectrum (eval_attribute_3 is an RGB triple there)
+        attribute = bsdf.eval_attribute if mi.is_spectral else bsdf.eval_attribute_3
         return mi.Spectrum(dr.select(bsdf.has_attribute("ambient_reflectance", active),
-                                     bsdf.eval_attribute_3("ambient_reflectance", si, active),
+                                     attribute("ambient_reflectance", si, active),
                                      bsdf.eval_diffuse_reflectance(si, active)))
 
-    def _pack_aovs(self, channels: dict, depth) -> list:
-        """The requested AOVs as the flat list of Floats Mitsuba expects (missing ones are 0)."""
+    def _pack_aovs(self, channels: dict, depth, wavelengths) -> list:
+        """The requested AOVs as the flat list of Floats Mitsuba expects (missing ones are 0);
+        colours as linear sRGB (spectral variants: converted at the ray's wavelengths)."""
         out = []
         for name in self.aovs:
             if name == "depth":
                 out.append(mi.Float(depth))
             else:
                 value = channels.get(name, mi.Spectrum(0.0))
+                if name != "normals":
+                    value = to_rgb(value, wavelengths)
                 out += [value[0], value[1], value[2]]
         return out
+
+    def _has_media(self, scene) -> bool:
+        if id(scene) not in self._media:
+            self._media[id(scene)] = media.scene_has_media(scene)
+        return self._media[id(scene)]
 
     def _warn_non_meshes(self, scene):
         if self.shading == "phong" or id(scene) in self._warned:
