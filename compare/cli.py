@@ -34,7 +34,7 @@ import mitsuba_scenes  # noqa: E402
 
 from . import analysis, comparison, display, maps, report, spectral, sweep, sweep_page  # noqa: E402
 from . import metrics as metrics_mod  # noqa: E402
-from .images import read_image, write_exr, write_png  # noqa: E402
+from .images import read_image, write_png, write_render_exr  # noqa: E402
 from .reference import check_ref_spp  # noqa: E402
 from .render import SceneSpec, check_spp  # noqa: E402
 from .store import Store  # noqa: E402
@@ -390,7 +390,8 @@ def cmd_render(args, console) -> int:
     output = check_output_file(args.output, "-o", (".exr",))
     preview = check_output_file(output.with_suffix(".png"), "the PNG preview")
     result = Store(args.cache).render(args.scene, args.method, args.spp, args.seed, **_scene_params(args))
-    write_exr(output, result.image)
+    # one EXR: the image as R, G, B and the method's AOVs (local:aovs=...) as named channels
+    write_render_exr(output, result.image, result.aovs, {"spp": int(result.spp), "seed": str(result.seed)})
     write_png(preview, result.image)
     console.info(f"wrote {output} and {preview} "
                  f"({result.resolution[0]}x{result.resolution[1]}, {result.spp} spp, {result.seconds:.2f} s)")

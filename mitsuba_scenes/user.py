@@ -18,7 +18,6 @@ from local_shading.params import parse_bool
 
 
 PYTHON_TRACEBACK = "Traceback (most recent call last):"
-NON_FINITE = ("nan", "inf", "infinity")
 
 
 def _one_line(path: Path, exc: BaseException) -> str:
@@ -48,9 +47,6 @@ def load(path, phongify: bool = False, **params) -> "mi.Scene":
     phongify = parse_bool(phongify, f"{path}: phongify")
     overrides = {k: (" ".join(map(str, v)) if isinstance(v, (list, tuple)) else str(v))
                  for k, v in params.items()}
-    for name, text in overrides.items():
-        if any(word.lower().lstrip("+-") in NON_FINITE for word in text.replace(",", " ").split()):
-            raise InputError(f"{path}: ${name}={text} is not a finite number")
     resolver = mi.file_resolver()
     folder = str(path.resolve().parent)
     resolver.prepend(folder)

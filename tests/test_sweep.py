@@ -52,9 +52,9 @@ def test_sweep_rows_equal_single_compare_calls(small, tmp_path):
             for row in result.rows:
                 for metric in ("relmse", "missing_energy"):
                     swept = next(r for r in small.rows if r["wall_albedo"] == repr(float(albedo))
-                                 and r["box_exponent"] == repr(float(exponent)) and r["method"] == row["method"]
+                                 and r["box_exponent"] == repr(float(exponent)) and r["method"] == row.method
                                  and r["metric"] == metric)
-                    assert float(swept["value"]) == row[metric], (albedo, exponent, row["method"], metric)
+                    assert float(swept["value"]) == row.values[metric], (albedo, exponent, row.method, metric)
 
 
 def test_a_material_sweep_loads_the_scene_once(small):

@@ -93,6 +93,18 @@ def test_local_aovs_render(tmp_path, capsys):
     assert [r["method"] for r in rows] == ["local:aovs=diffuse,specular", "path"]
 
 
+def test_render_writes_the_aovs_into_the_exr(tmp_path, capsys):
+    """`render --method local:aovs=diffuse,specular -o x.exr` -> one EXR with R, G, B and the diffuse.* and specular.* channels."""
+    output = tmp_path / "x.exr"
+    assert main(["render", "cornell-box-point", "--method", "local:aovs=diffuse,specular", *TINY, "-o",
+                 str(output)]) == 0
+    image, aovs, _ = images.read_render_exr(output)
+    assert set(aovs) == {f"{name}.{c}" for name in ("diffuse", "specular") for c in "RGB"}
+    # the light splits into its diffuse and specular parts, and nothing else (the scene has no emitter in view)
+    total = sum(np.stack([aovs[f"{n}.{c}"] for c in "RGB"], axis=2) for n in ("diffuse", "specular"))
+    assert np.allclose(total, image, rtol=1e-4, atol=1e-6)
+
+
 # -- output paths, checked before any work ---------------------------------------------------------
 
 def test_compare_has_its_own_default_folder(tmp_path, monkeypatch, capsys):
@@ -175,7 +187,7 @@ def test_diff_map_names_each_file(tmp_path, capsys):
     (["converge", "lit-plane", "--metric", "mse,flip"], ["one metric"]),
     (["converge", "lit-plane", "--methods", ""], ["no method named"]),
     (["converge", "lit-plane", "--methods", ",,"], ["no method named"]),
-    (["converge", "lit-plane", "--spps", "0,1"], ["spp must be a positive whole number, got '0'"]),
+    (["converge", "lit-plane", "--spps", "0,1"], ["spp must lie in 1..", "got 0"]),
     (["converge", "lit-plane", "--spps", "4"], ["at least two spp values"]),
     (["converge", "lit-plane", "--seeds", "0"], ["seeds must be at least 1"]),
     (["converge", "lit-plane", "--seeds", "x"], ["seeds must be a whole number"]),
@@ -235,12 +247,13 @@ def test_a_plugin_error_in_a_users_xml_shows_the_plugins_message(user_xml, tmp_p
     assert "Traceback" not in line and "File " not in line
 
 
-@pytest.mark.parametrize("value", ["nan", "inf", "-inf"])
-def test_a_non_finite_parameter_of_a_users_xml(user_xml, tmp_path, capsys, value):
-    """`--set radius=nan` on a user's XML -> one line naming $radius, not 'FLIP: the reference is black'."""
-    assert main(["compare", str(user_xml), "--set", f"radius={value}", *TINY[2:], "--ref-spp", "2",
-                 "--out", str(tmp_path / "out")]) == 2
-    one_error(capsys, f"$radius={value} is not a finite number")
+def test_a_nan_radius_in_a_users_xml_is_named_not_a_flip_failure(user_xml, tmp_path, capsys):
+    """`--set radius=nan` on a user's XML (a black image) -> exit 0, a note that the reference is black naming NaN sizes; FLIP undefined, not the error."""
+    assert main(["compare", str(user_xml), "--set", "radius=nan", "--spp", "1", "--ref-spp", "2",
+                 "--metrics", "mse,flip", "--out", str(tmp_path / "out"), "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert any("reference is black" in note and "NaN" in note for note in result["notes"])
+    assert all("flip" in row["undefined"] for row in result["rows"])
 
 
 def test_a_zero_size_film_is_refused_before_rendering(tmp_path, capsys):
