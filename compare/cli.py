@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import signal
 import sys
@@ -38,7 +37,7 @@ from .images import read_image, write_png, write_render_exr  # noqa: E402
 from .reference import check_ref_spp  # noqa: E402
 from .render import SceneSpec, check_spp  # noqa: E402
 from .store import Store  # noqa: E402
-from .util import check_output_dir, check_output_file, json_safe  # noqa: E402
+from .util import cell, check_output_dir, check_output_file, format_table, json_safe  # noqa: E402
 
 EPILOG = textwrap.dedent("""\
     examples:
@@ -278,28 +277,6 @@ def _positive_int(text, option: str) -> int:
     return value
 
 
-def _cell(value) -> str:
-    """A table cell: numbers to four significant digits, RGB triples as r,g,b."""
-    if isinstance(value, bool):
-        return str(value).lower()
-    if isinstance(value, float):
-        if math.isinf(value):
-            return "inf" if value > 0 else "-inf"
-        return f"{value:.4g}"
-    if isinstance(value, (list, tuple)):
-        return ",".join(f"{x:g}" for x in value)
-    return str(value)
-
-
-def format_table(columns: list, rows: list) -> str:
-    """An aligned text table: a header line and one line per row (each a list of cells)."""
-    cells = [[_cell(v) for v in row] for row in rows]
-    widths = [max(len(str(c)), *(len(row[i]) for row in cells)) for i, c in enumerate(columns)]
-    lines = ["  ".join(str(c).ljust(w) for c, w in zip(columns, widths))]
-    lines += ["  ".join(x.ljust(w) for x, w in zip(row, widths)) for row in cells]
-    return "\n".join(line.rstrip() for line in lines)
-
-
 def comparison_table(result) -> str:
     """The comparison as an aligned text table, with relMSE's ε stated and notes below."""
     names = list(result.rows[0].values)
@@ -318,7 +295,7 @@ def comparison_table(result) -> str:
             lines.append(f"note: {metric} is undefined for {r.method}: {why}")
     if result.ambient_fit:
         fit = result.ambient_fit
-        rest = ", ".join(f"{m} {_cell(fit[m])}" for m in names if m in fit and m not in fit.get("undefined", {}))
+        rest = ", ".join(f"{m} {cell(fit[m])}" for m in names if m in fit and m not in fit.get("undefined", {}))
         lines.append(f"best ambient for local: I_a = {fit['ambient']:.4g} (least squares); then {rest}")
     return "\n".join(lines)
 
@@ -414,7 +391,7 @@ def cmd_diff(args, console) -> int:
         return 0
     for name, value in values.items():
         label = f"relmse(ε={args.epsilon:g})" if name == "relmse" else name
-        shown = f"undefined: {undefined[name]}" if name in undefined else _cell(value)
+        shown = f"undefined: {undefined[name]}" if name in undefined else cell(value)
         print(f"{label:<16} {shown}")
     return 0
 

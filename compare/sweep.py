@@ -32,6 +32,7 @@ from local_shading.errors import InputError
 from . import spectral, sweep_plots
 from .sweep_run import EXECUTORS, Outcome, run as _run
 from .sweep_spec import Spec, parse_values, read_file, split_assignment, validate
+from .util import format_table
 
 __all__ = ["spec_from", "load", "run", "Spec", "Outcome", "parse_values", "EXECUTORS", "add_parser", "main"]
 
@@ -211,9 +212,7 @@ def format_summary(summary: list[dict], spec: Spec) -> str:
         line[r["metric"]] = text
     header = (["scene"] if len(spec.scenes) > 1 else []) + keys + ["method"] + list(spec.metrics)
     body = [[str(line.get(h, "")) for h in header] for line in lines.values()]
-    widths = [max(len(h), *(len(b[i]) for b in body)) for i, h in enumerate(header)]
-    out = ["  ".join(h.ljust(w) for h, w in zip(header, widths))]
-    out += ["  ".join(c.ljust(w) for c, w in zip(b, widths)) for b in body]
+    out = [format_table(header, body)]
     if spec.repeats > 1:
         out.append(f"(± = half the 95 % interval over {spec.repeats} repeats)")
     return "\n".join(out)
