@@ -116,9 +116,11 @@ CURVES = {"clip": _clip, "reinhard": _reinhard, "aces": _aces, "filmic": _filmic
 
 def tone(image, display: Display | None = None) -> np.ndarray:
     """Exposure and tone curve, before encoding: linear display values in [0, 1] (float64)."""
-    from .images import as_image          # HxWx3, finite (NaN and Inf refused in one line)
     d = display or current()
-    linear = np.maximum(as_image(image, allow_negative=True).astype(np.float64), 0.0) * (2.0 ** d.exposure)
+    values = np.asarray(image, dtype=np.float64)
+    if not np.all(np.isfinite(values)):       # as at every image boundary: never a silent NaN pixel
+        raise InputError(f"display: {int(np.sum(~np.isfinite(values)))} value(s) are NaN or infinite")
+    linear = np.maximum(values, 0.0) * (2.0 ** d.exposure)
     return CURVES[d.tonemap](linear)
 
 

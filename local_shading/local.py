@@ -122,7 +122,6 @@ class LocalIntegrator(mi.SamplingIntegrator):
             raise InputError(f"{owner}: unknown aov {', '.join(unknown)} (valid: {', '.join(AOV_CHANNELS)})")
         self.aovs = names
         self._warned: set = set()
-        self._media: dict = {}
 
     def aov_names(self):
         out = []
@@ -261,9 +260,7 @@ class LocalIntegrator(mi.SamplingIntegrator):
         return out
 
     def _has_media(self, scene) -> bool:
-        if id(scene) not in self._media:
-            self._media[id(scene)] = media.scene_has_media(scene)
-        return self._media[id(scene)]
+        return media.in_scene(scene)
 
     def _warn_non_meshes(self, scene):
         if self.shading == "phong" or id(scene) in self._warned:

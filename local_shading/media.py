@@ -80,18 +80,34 @@ def scene_has_media(scene) -> bool:
     return bool(media)
 
 
-_CROSSINGS: dict = {}
+_SEEN: list = []          # (scene, has media, crossings) of the last scenes asked about
+_SEEN_MAX = 8
+
+
+def _facts(scene) -> tuple[bool, int]:
+    """(has media, crossings) of ``scene``, remembered by identity: the entry holds the scene, so
+    its id cannot be reused by another scene while remembered (ids of freed objects are)."""
+    for seen, present, count in _SEEN:
+        if seen is scene:
+            return present, count
+    nulls = sum(1 for shape in scene.shapes()
+                if shape.bsdf() is not None and mi.has_flag(shape.bsdf().flags(), mi.BSDFFlags.Null))
+    entry = (scene, scene_has_media(scene), min(2 * nulls, MAX_BOUNDARIES))
+    _SEEN.insert(0, entry)
+    del _SEEN[_SEEN_MAX:]
+    return entry[1], entry[2]
+
+
+def in_scene(scene) -> bool:
+    """Whether ``scene`` has a medium (remembered; see :func:`scene_has_media`)."""
+    return _facts(scene)[0]
 
 
 def crossings(scene) -> int:
     """How many null-BSDF boundaries a ray may cross here: two per null shape (a slab, a sphere),
     at most MAX_BOUNDARIES; 0 when there are none, so a medium that fills the scene costs one
     ray per segment, as without it."""
-    if id(scene) not in _CROSSINGS:
-        nulls = sum(1 for shape in scene.shapes()
-                    if shape.bsdf() is not None and mi.has_flag(shape.bsdf().flags(), mi.BSDFFlags.Null))
-        _CROSSINGS[id(scene)] = min(2 * nulls, MAX_BOUNDARIES)
-    return _CROSSINGS[id(scene)]
+    return _facts(scene)[1]
 
 
 def _sigma_t(medium, si, active) -> mi.Spectrum:
