@@ -146,6 +146,9 @@ def write_png(path, image, exposure: float | None = None, encoded: bool = False,
     import matplotlib.image
     from . import display
     path = Path(path)
+    values = np.asarray(image, dtype=np.float32)
+    if values.ndim < 2 or values.shape[0] == 0 or values.shape[1] == 0:
+        raise InputError(f"{path}: the image is empty or not 2-D (shape {values.shape})")
     if encoded:
         values = np.clip(np.asarray(image, dtype=np.float32), 0, 1)
     else:

@@ -40,7 +40,7 @@ from . import atomic
 from . import methods as methods_mod
 from . import scenefiles
 from .images import read_render_exr, write_render_exr
-from .render import Render, SceneSpec, backend_provenance, load_scene, render, versions
+from .render import Render, SceneSpec, backend_provenance, check_seed, check_spp, load_scene, render, versions
 
 FORMAT = 2                      # layout version: 1 was one EXR per AOV, outside the hash
 MARKER = ".lightgap-cache"
@@ -61,8 +61,8 @@ def render_key(spec: SceneSpec, method, spp: int, seed: int) -> str:
     """The cache key of a render; raises :class:`compare.scenefiles.Unkeyable` for an XML
     scene that references a file it cannot identify."""
     method = methods_mod.parse(method)
-    material = {"scene": spec.as_dict(), "method": method.as_dict(), "spp": int(spp),
-                "seed": int(seed), **backend_provenance(), "versions": versions(), "format": FORMAT}
+    material = {"scene": spec.as_dict(), "method": method.as_dict(), "spp": check_spp(spp),
+                "seed": check_seed(seed), **backend_provenance(), "versions": versions(), "format": FORMAT}
     if spec.xml:   # a user's file: its bytes and those of every file it loads change the pixels too
         material["files_sha256"] = scenefiles.content_key(spec.xml, dict(spec.params))
     return hashlib.sha256(json.dumps(material, sort_keys=True).encode()).hexdigest()
