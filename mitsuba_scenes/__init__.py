@@ -8,7 +8,7 @@
 
 import local_shading  # noqa: F401  (backend and plugins before any scene is built)
 
-from . import cornell, lighting, objects, transport, validation  # noqa: F401  (register the scenes)
+from . import cornell, lecture, lighting, objects, transport, validation  # noqa: F401  (register the scenes)
 from .registry import SCENES, Parameter, build, get, parse_resolution, validate
 from .phongify import phongify
 from .user import load

@@ -81,8 +81,9 @@ def cornell_box(**p):
 
 
 @scene("cornell-box-point", "The Cornell box under one point light",
-       "The classic local-illumination look: hard shadows, a black ceiling, walls lit only "
-       "where the light sees them. The path tracer fills the same box with bounced light.",
+       "The classic local-illumination look: hard shadows and walls lit only where the light sees them "
+       "(the light hangs below the ceiling, so the ceiling is lit directly too). The path tracer fills "
+       "the same box with bounced light: shadows are no longer black.",
        ("point lights", "1/d² falloff", "hard shadows", "indirect light"),
        COMMON + (Parameter("light_height", 0.5, "height of the point light", low=-0.95, high=0.99),
                  Parameter("intensity", 1.0, "scale of the light's intensity (W/sr)", low=0.0,

@@ -23,8 +23,9 @@ def _still_life(kind) -> dict:
 
 
 @scene("light-types", "One still life under each kind of light",
-       "Pick the light: ambient light has no direction and no shadows in the lecture's model (here a "
-       "uniform sky, which the path tracer shadows); directional light falls off nowhere; a point "
+       "Pick the light: the lecture's ambient term has no direction and no shadows; here ambient is a "
+       "uniform sky, which both local (through its shadow rays) and the path tracer shadow; directional "
+       "light falls off nowhere; a point "
        "light falls off as 1/d²; a spotlight adds a cone (spot: Mitsuba's linear edge, cosine_spot: "
        "the lecture's cos^e); an area light casts soft shadows.",
        ("ambient light", "directional light", "point light", "spotlight", "area light"),
@@ -46,7 +47,8 @@ def sensor_for(p):
 
 
 @scene("multiple-lights", "Three coloured point lights",
-       "A red, a green and a blue light: where all three reach, the floor is white; each object casts "
+       "A red, a green and a blue light: where all three reach, the floor is lit by their sum (tinted by "
+       "how far each light is); each object casts "
        "three shadows, each the colour of the two lights that still reach it (cyan, magenta, yellow). "
        "The local model sums the lights one by one.",
        ("multiple lights", "additive colour", "shadows", "point lights"),

@@ -13,8 +13,9 @@ T = mi.ScalarTransform4f
 
 @scene("mirror-and-glass", "A mirror ball and a glass ball",
        "Ray casting shows both balls black: a perfect mirror or glass reflects no light from a light "
-       "of finite size. Recursive (Whitted) ray tracing shows the floor reflected and refracted. Only "
-       "the path tracer finds the caustic: light focused by the glass ball onto the floor.",
+       "of finite size. Recursive (Whitted) ray tracing shows the floor reflected and refracted; the "
+       "path tracer adds the light bounced between them. From the point light no method that starts "
+       "at the eye finds a caustic (see the scene caustic).",
        ("recursive ray tracing", "reflection", "refraction", "caustics"),
        (RESOLUTION, FOV, MATERIAL,
         Parameter("ior", 1.5, "index of refraction of the glass", low=1.0, high=3.0),

@@ -25,8 +25,8 @@ T = mi.ScalarTransform4f
 
 
 @scene("furnace", "The furnace: a closed glowing diffuse sphere",
-       "Every direction sees the same glowing wall. Local illumination shows only L_e; "
-       "each bounce adds ρ times the previous one, up to L_e/(1−ρ).",
+       "Every direction sees the same glowing wall. Local illumination shows L_e plus one bounce of "
+       "direct light, L_e(1+ρ); each further bounce adds ρ times the previous one, up to L_e/(1−ρ).",
        ("energy conservation", "interreflection", "validation"),
        (Parameter("resolution", 32, "image size, N or WxH", kind="resolution"),
         Parameter("material", "phong", "material flavour", kind="str", choices=MATERIALS),
