@@ -85,16 +85,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="DIR", help="output folder (default: reports/SCENE)")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
 
-    p = _command(sub, "report", "the main job: an HTML report of local vs global on the teaching scenes",
-                 ["lightgap report", "lightgap report --scenes cornell-box,apple --res 64 --ref-spp 128 --out /tmp/r"],
-                 "Renders the teaching scenes locally and globally and writes reports/index.html with "
-                 "images, error maps, metric tables and bounce ladders.")
-    p.add_argument("--scenes", default=None, help="comma-separated scenes (default: the report's teaching scenes)")
-    p.add_argument("--res", default="128", help="resolution N or WxH (default 128)")
-    p.add_argument("--spp", default="16", help="samples per pixel of the local methods (default 16)")
-    p.add_argument("--ref-spp", default="512", help="samples per pixel of the reference (default 512)")
-    p.add_argument("--out", default="reports", help="output folder (default reports/)")
-    _cache_argument(p)
+    from .lecture import commands as lecture_commands   # report and figure live with the lecture
+    lecture_commands.add_parsers(sub, _command)
 
     p = _command(sub, "scenes", "list the scenes, or describe one", ["lightgap scenes", "lightgap scenes cornell-box"])
     p.add_argument("name", nargs="?", help="scene to describe")
@@ -284,17 +276,6 @@ def _number(value) -> str:
     return str(value)
 
 
-def cmd_report(args, console) -> int:
-    from . import report
-    from .render import check_spp
-    from .store import Store
-    scenes = [n.strip() for n in args.scenes.split(",") if n.strip()] if args.scenes else report.DEFAULT_SCENES
-    path = report.write(scenes, args.out, resolution=args.res, spp=check_spp(args.spp),
-                        ref_spp=check_spp(args.ref_spp), store=Store(args.cache), progress=console.info)
-    print(path)
-    return 0
-
-
 def cmd_scenes(args, console) -> int:
     import mitsuba_scenes
     if args.name is None:
@@ -442,7 +423,14 @@ def cmd_sweep(args, console) -> int:
     return 0
 
 
-COMMANDS = {"converge": cmd_converge, "sweep": cmd_sweep, "doctor": cmd_doctor, "compare": cmd_compare, "report": cmd_report,
+def _lecture(name):
+    def run(args, console):
+        from .lecture import commands
+        return getattr(commands, name)(args, console)
+    return run
+
+
+COMMANDS = {"report": _lecture("run_report"), "figure": _lecture("run_figure"), "converge": cmd_converge, "sweep": cmd_sweep, "doctor": cmd_doctor, "compare": cmd_compare,
             "scenes": cmd_scenes, "render": cmd_render, "diff": cmd_diff, "cache": cmd_cache}
 
 

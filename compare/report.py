@@ -1,16 +1,20 @@
-"""HTML reports: for each teaching scene, local next to global, what local misses, and the numbers.
+"""The HTML report: the lighting lecture section by section, then every teaching scene measured.
 
-``write(scenes, out_dir)`` runs :func:`compare.comparison.run` per scene (local methods
-against the path-traced reference), adds the bounce ladder (how much each bounce of light
-adds) as a bar chart, and writes ``index.html`` from ``templates/report.html`` with every
-image beside it. Everything is relative to ``out_dir``, so the folder can be copied or
-served as it is; nothing is fetched from the network.
+``write(out_dir, quality=...)`` builds the lecture's sections (:mod:`compare.lecture`:
+concept, formula, figures, numbers, checked captions, commands), then runs
+:func:`compare.comparison.run` per teaching scene (local methods against the path-traced
+reference, with the bounce ladder), and writes ``index.html`` from
+``templates/lecture.html`` with its script and style in ``assets/``. Everything is
+relative to ``out_dir``, so the folder can be copied or opened from ``file://`` as it is;
+nothing is fetched from the network. ``sections.json`` keeps every claim with the values
+it was checked on.
 """
 
 from __future__ import annotations
 
 import datetime
-import html
+import json
+import time
 from pathlib import Path
 
 import jinja2
@@ -109,13 +113,22 @@ def sweep_png(path, rows: list, grid_keys: list, metrics: list, title: str) -> P
 
 
 def _format(value) -> str:
+    """A number as the page prints it (jinja escapes text; nothing is escaped twice)."""
     if isinstance(value, float):
         if value != value:
             return "nan"
         if value in (float("inf"), float("-inf")):
             return "∞" if value > 0 else "−∞"
         return f"{value:.4g}"
-    return html.escape(str(value))
+    return str(value)
+
+
+def headline(local_row: dict, reference) -> str:
+    """'local is N× faster and misses X % of the light', with both times."""
+    speed = reference.seconds / max(local_row["seconds"], 1e-9)
+    return (f"local is {speed:.0f}× faster ({local_row['seconds']:.2f} s at {local_row['spp']} spp against "
+            f"{reference.seconds:.2f} s for the path-traced reference at {reference.spp} spp) and misses "
+            f"{100 * local_row['missing_energy']:.0f} % of the light")
 
 
 def scene_section(name: str, out: Path, store: Store, resolution, spp: int, ref_spp: int,
@@ -136,13 +149,13 @@ def scene_section(name: str, out: Path, store: Store, resolution, spp: int, ref_
                ("local.signed.png", "signed error of local (blue: too dark)")]
     if result.ambient_fit:
         images.append(("local_fitted_ambient.png",
-                       f"local + the best ambient term (I_a = {result.ambient_fit['ambient']:.3g})"))
+                       f"local + the ambient term fitted to this path-traced reference "
+                       f"(I_a = {result.ambient_fit['ambient']:.3g})"))
     return {
         "name": name, "title": d["title"], "look": d["look"], "concepts": d["concepts"],
         "images": [(f"{name}/{f}", caption) for f, caption in images],
         "ladder": f"{name}/bounces.png",
-        "headline": f"local illumination misses {100 * local['missing_energy']:.0f} % of the light "
-                    f"(FLIP {local['flip']:.3f})" if "flip" in local else "",
+        "headline": headline(local, result.reference) if "missing_energy" in local else "",
         "rows": [{"method": r["method"], "side": r["side"], "spp": r["spp"], "seconds": _format(r["seconds"]),
                   "values": [(_format(r[m]), _format(r["±"][m]) if m in r["±"] else "") for m in DEFAULT_METRICS]}
                  for r in result.rows],
@@ -154,24 +167,54 @@ def scene_section(name: str, out: Path, store: Store, resolution, spp: int, ref_
     }
 
 
-def write(scenes=DEFAULT_SCENES, out_dir="reports", resolution=128, spp: int = 16, ref_spp: int = 512,
-          ladder_spp: int = 32, store: Store | None = None, progress=None) -> Path:
-    """Render and write the report; returns the path of ``index.html``."""
+def _assets(out: Path) -> None:
+    from importlib import resources
+    for name in ("lecture.js", "lecture.css"):
+        text = resources.files("compare").joinpath("templates", name).read_text(encoding="utf-8")
+        with atomic.open_text(out / "assets" / name) as f:
+            f.write(text)
+
+
+def write(scenes=DEFAULT_SCENES, out_dir="reports", resolution=None, spp: int | None = None,
+          ref_spp: int | None = None, ladder_spp: int | None = None, store: Store | None = None, progress=None,
+          quality="standard", sections=None, progress_bar: bool = False) -> Path:
+    """Render and write the report; returns the path of ``index.html``.
+
+    ``quality`` (draft | standard | final) sets the image size and sample counts; ``resolution``,
+    ``spp``, ``ref_spp`` and ``ladder_spp`` override it for the scene pages. ``sections``: the
+    lecture's section ids (default all; ``[]`` for none); ``scenes``: the teaching scenes measured
+    after them (``[]`` for none)."""
     import local_shading
+    from . import lecture
+    from .lecture import glossary, quality as quality_mod
     from .render import versions
+    started = time.perf_counter()
     say = progress or (lambda message: None)
+    q = quality_mod.get(quality)
     out = comparison.check_output_dir(out_dir)
     store = store or Store()
     for name in scenes:
         mitsuba_scenes.get(name)          # fail on a bad name before rendering anything
-    sections = [scene_section(n, out, store, resolution, spp, ref_spp, ladder_spp, say) for n in scenes]
+    section_ids = lecture.parse_sections(sections) if sections != [] else []
+    built = lecture.build(out, q, section_ids, store, progress=progress_bar, say=say) if section_ids else []
+    spp, ref_spp, ladder_spp = spp or q.spp, ref_spp or q.ref_spp, ladder_spp or q.ladder_spp
+    scene_pages = []
+    for n in scenes:
+        res = resolution or "x".join(map(str, q.resolution(n)))
+        scene_pages.append(scene_section(n, out, store, res, spp, ref_spp, ladder_spp, say))
+    _assets(out)
     env = jinja2.Environment(loader=jinja2.PackageLoader("compare", "templates"),
                              autoescape=jinja2.select_autoescape(["html"]))
     backend = local_shading.BACKEND
-    page = env.get_template("report.html").render(
-        sections=sections, metrics=[(m, METRICS[m].summary, METRICS[m].better) for m in DEFAULT_METRICS],
+    headlines = [s.values["headline"] for s in built if "headline" in s.values]
+    page = env.get_template("lecture.html").render(
+        sections=built, scenes=scene_pages, headlines=headlines, glossary=glossary.ENTRIES, quality=q,
+        metrics=[(m, METRICS[m].summary, METRICS[m].better) for m in DEFAULT_METRICS],
         date=datetime.datetime.now().strftime("%Y-%m-%d %H:%M"), versions=versions(),
-        backend=f"{backend.variant}, LLVM {backend.llvm_version or '—'}", spp=spp)
+        backend=f"{backend.variant}, LLVM {backend.llvm_version or '—'}",
+        build_seconds=f"{time.perf_counter() - started:.0f}")
+    with atomic.open_text(out / "sections.json") as f:
+        json.dump(comparison.json_safe({"quality": q.name, "sections": [s.as_dict() for s in built]}), f, indent=1)
     path = out / "index.html"
     with atomic.open_text(path) as f:
         f.write(page)

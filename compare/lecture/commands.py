@@ -1,0 +1,78 @@
+"""The ``report`` and ``figure`` subcommands (arguments and bodies; ``compare.cli`` only registers them)."""
+
+from __future__ import annotations
+
+
+def add_parsers(sub, command) -> None:
+    """Add ``report`` and ``figure`` to the subparsers ``sub``; ``command`` is the CLI's subcommand helper."""
+    from . import SECTIONS
+    p = command(sub, "report", "the main job: an HTML report of the lecture, local vs global, on the teaching scenes",
+                ["lightgap report", "lightgap report --quality final --out slides/",
+                 "lightgap report --quality draft --sections phong,light-sources --scenes cornell-box --out /tmp/r"],
+                "Renders every topic of the lighting lecture (formula, figures, checked captions, commands) and the "
+                "teaching scenes locally and globally, and writes reports/index.html (open it from the file system).")
+    p.add_argument("--quality", default="standard", help="draft (tests), standard (default) or final (slides, 512 px)")
+    p.add_argument("--sections", default=None, help=f"comma-separated lecture sections (default all: {', '.join(SECTIONS)}; 'none')")
+    p.add_argument("--scenes", default=None, help="comma-separated scenes measured after the lecture (default: the "
+                                                  "report's teaching scenes; 'none')")
+    p.add_argument("--res", default=None, help="resolution N or WxH of the scene pages (default: from --quality)")
+    p.add_argument("--spp", default=None, help="samples per pixel of the local methods (default: from --quality)")
+    p.add_argument("--ref-spp", default=None, help="samples per pixel of the reference (default: from --quality)")
+    p.add_argument("--out", default="reports", help="output folder (default reports/)")
+    p.add_argument("--cache", metavar="DIR", help="render cache folder (default: the user's cache)")
+
+    p = command(sub, "figure", "export a lecture section's or a scene's figures for slides (PNG, PDF, SVG + caption)",
+                ["lightgap figure phong --out slides/", "lightgap figure cornell-box --out slides/ --quality final"])
+    p.add_argument("name", help=f"a section ({', '.join(SECTIONS)}) or a scene (see `lightgap scenes`)")
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    p.add_argument("--quality", default="standard", help="draft, standard (default) or final")
+    p.add_argument("--cache", metavar="DIR", help="render cache folder (default: the user's cache)")
+
+
+def _names(text, default):
+    if text is None:
+        return default
+    if text.strip() == "none":
+        return []
+    return [n.strip() for n in text.split(",") if n.strip()]
+
+
+def run_report(args, console) -> int:
+    from .. import report
+    from ..render import check_spp
+    from ..store import Store
+    from . import quality
+    quality.get(args.quality)
+    path = report.write(_names(args.scenes, report.DEFAULT_SCENES), args.out, resolution=args.res,
+                        spp=check_spp(args.spp) if args.spp else None,
+                        ref_spp=check_spp(args.ref_spp) if args.ref_spp else None, store=Store(args.cache),
+                        progress=console.info, quality=args.quality, sections=_names(args.sections, None),
+                        progress_bar=not args.quiet)
+    print(path)
+    return 0
+
+
+def run_figure(args, console) -> int:
+    from pathlib import Path
+
+    import mitsuba_scenes
+    from local_shading.errors import InputError
+
+    from ..comparison import check_output_dir
+    from ..store import Store
+    from . import SECTIONS, build, export, quality
+    q = quality.get(args.quality)
+    out = check_output_dir(args.out)
+    store = Store(args.cache)
+    if args.name in SECTIONS:
+        data = out / "report-data"
+        section = build(data, q, [args.name], store, progress=not args.quiet, say=console.info)[0]
+        files = export.section_figures(section, data, out)
+    elif args.name in mitsuba_scenes.names():
+        files = export.scene_figure(args.name, out, q, store)
+    else:
+        raise InputError(f"'{args.name}' is neither a section ({', '.join(SECTIONS)}) nor a scene "
+                         f"(see 'lightgap scenes')")
+    for f in files:
+        print(Path(f))
+    return 0

@@ -1,0 +1,145 @@
+"""What every section builds with: renders through the store, images on disk, a progress bar.
+
+A :class:`Context` is run twice over the sections. First ``dry``: ``render`` only records
+what would be rendered (and whether the store already has it) and returns black images,
+so the progress bar knows all the work ahead, weighted by samples, before anything runs.
+Then for real: each render goes through :class:`compare.store.Store` (a second build reads
+every image back in seconds) and advances the bar by its weight.
+"""
+
+from __future__ import annotations
+
+import collections
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .. import comparison, metrics
+from ..images import write_exr, write_png
+from ..methods import parse
+from ..render import Render, SceneSpec
+from ..store import Store, render_key
+from .quality import Quality
+
+# cost of a sample relative to one of ray casting: global methods follow several bounces
+_COST = {"local": 1.0, "global": 4.0}
+_CACHED_WEIGHT = 0.02
+
+
+class Context:
+    def __init__(self, out: Path, quality: Quality, store: Store, dry: bool = False, bar=None):
+        self.out, self.quality, self.store, self.dry, self.bar = Path(out), quality, store, dry, bar
+        self.planned = []            # (label, weight) of every render, in the dry pass
+        self.section = None          # id of the section being built (images go in its folder)
+
+    # -- scenes and renders -------------------------------------------------------
+    def spec(self, scene: str, long_side: int | None = None, **params) -> SceneSpec:
+        params.setdefault("resolution", "x".join(map(str, self.quality.resolution(scene, long_side))))
+        return SceneSpec.of(scene, **params)
+
+    def render(self, scene, method="local", spp: int | None = None, seed: int = 0, **params) -> Render:
+        """``method`` on ``scene`` (a name with ``params`` or a SceneSpec), through the store."""
+        spec = scene if isinstance(scene, SceneSpec) else self.spec(scene, **params)
+        method = parse(method)
+        spp = spp or (self.quality.spp if method.side == "local" else self.quality.ref_spp)
+        width, height = _resolution(spec)
+        weight = width * height * spp * _COST[method.side] / 1e6
+        if self.dry:
+            cached = self._cached(spec, method, spp, seed)
+            self.planned.append((f"{spec.label} {method.label}", _CACHED_WEIGHT if cached else weight))
+            return _black(width, height, method, spp, seed)
+        misses = self.store.misses
+        result = self.store.render(spec, method, spp, seed)
+        if self.bar is not None:
+            step = weight if self.store.misses > misses else _CACHED_WEIGHT
+            if self.bar.n + step > self.bar.total:      # more work than planned: never show a bar past 100 %
+                self.bar.total = self.bar.n + step
+            self.bar.set_postfix_str(f"{spec.label} {method.label} {spp} spp", refresh=False)
+            self.bar.update(step)
+        return result
+
+    def reference(self, scene, **params):
+        """The path-traced reference at the preset's ref_spp as two independent halves:
+        (Render, noise {mse, relmse})."""
+        spec = scene if isinstance(scene, SceneSpec) else self.spec(scene, **params)
+        half = max(1, self.quality.ref_spp // 2)
+        seeds = (comparison.REFERENCE_SEED_OFFSET, 2 * comparison.REFERENCE_SEED_OFFSET)
+        a, b = (self.render(spec, "path", half, seed) for seed in seeds)
+        image = ((a.image.astype(np.float64) + b.image) / 2.0).astype(np.float32)
+        noise = {"mse": 0.0, "relmse": 0.0} if self.dry else {
+            name: float(metrics.METRICS[name].function(a.image, b.image) / 4.0) for name in ("mse", "relmse")}
+        return Render(image, {}, a.seconds + b.seconds, 2 * half, a.seed, a.provenance), noise
+
+    def positions(self, scene, **params):
+        """First-hit world position and geometric normal per pixel (HxWx3 each), for region masks.
+
+        One sample per pixel at its centre-jittered position; pixels that see nothing are NaN."""
+        spec = scene if isinstance(scene, SceneSpec) else self.spec(scene, **params)
+        width, height = _resolution(spec)
+        if self.dry:
+            zeros = np.zeros((height, width, 3), np.float32)
+            return zeros, zeros
+        import mitsuba as mi
+        from ..render import load_scene
+        integrator = mi.load_dict({"type": "aov", "aovs": "p:position,n:geo_normal"})
+        data = np.array(mi.render(load_scene(spec), integrator=integrator, spp=1, seed=0), dtype=np.float32)
+        p, n = data[:, :, 0:3], data[:, :, 3:6]
+        miss = np.all(n == 0, axis=2)
+        p[miss], n[miss] = np.nan, np.nan
+        return p, n
+
+    # -- files --------------------------------------------------------------------
+    def folder(self) -> Path:
+        folder = self.out / (self.section or "misc")
+        if not self.dry:
+            folder.mkdir(parents=True, exist_ok=True)
+        return folder
+
+    def image(self, stem: str, image: np.ndarray, exposure: float = 0.0, exr: bool = True) -> str:
+        """Write ``stem``.png (sRGB at ``exposure`` EV) and ``stem``.exr; the PNG's path relative to out."""
+        folder = self.folder()
+        path = folder / f"{stem}.png"
+        if not self.dry:
+            write_png(path, image, exposure=exposure)
+            if exr:
+                write_exr(folder / f"{stem}.exr", np.ascontiguousarray(image, dtype=np.float32), allow_negative=True)
+        return path.relative_to(self.out).as_posix()
+
+    def path(self, name: str) -> Path:
+        """A file in the section's folder (for figures drawn by matplotlib)."""
+        return self.folder() / name
+
+    def rel(self, path: Path) -> str:
+        return Path(path).relative_to(self.out).as_posix()
+
+    # -- numbers ------------------------------------------------------------------
+    def metric(self, name: str, reference, test, **kwargs) -> float:
+        if self.dry:
+            return 0.0
+        return float(metrics.METRICS[name].function(reference, test, **kwargs))
+
+    def _cached(self, spec, method, spp, seed) -> bool:
+        key = render_key(spec, method, spp, seed)
+        return (self.store.root / key[:2] / f"{key}.json").is_file()
+
+
+def exposure_for(image: np.ndarray, percentile: float = 99.0) -> float:
+    """The EV (in half stops, ≤ 0) that brings the image's bright end to display white: 0 unless
+    the ``percentile`` of its luminance exceeds 1, i.e. unless it would clip."""
+    y = metrics.luminance(np.nan_to_num(np.asarray(image, np.float64)))
+    top = float(np.percentile(y, percentile)) if y.size else 0.0
+    if not top > 1.0:
+        return 0.0
+    return -math.ceil(2.0 * math.log2(top)) / 2.0
+
+
+def _resolution(spec: SceneSpec) -> tuple[int, int]:
+    import mitsuba_scenes
+    return mitsuba_scenes.parse_resolution(dict(spec.params).get("resolution", 64))
+
+
+def _black(width, height, method, spp, seed) -> Render:
+    image = np.zeros((height, width, 3), np.float32)
+    aovs = collections.defaultdict(lambda: np.zeros((height, width), np.float32))
+    return Render(image, aovs, 0.0, spp, seed, {})

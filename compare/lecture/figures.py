@@ -1,0 +1,148 @@
+"""Matplotlib figures for the page and for slides: labelled image strips and measured plots.
+
+Every writer saves a PNG (the page shows it) and an SVG (vector, for slides) atomically
+and returns both paths. Image panels are drawn with nearest-neighbour sampling, so the
+pixels stay the renderer's.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .. import atomic
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def save(fig, png: Path, formats=("svg",)) -> list[Path]:
+    """``fig`` as ``png`` and beside it in each of ``formats``; the figure is closed."""
+    plt = _plt()
+    png = Path(png)
+    out = []
+    try:
+        for suffix in ("png", *formats):
+            path = png.with_suffix("." + suffix)
+            with atomic.target(path) as tmp:
+                fig.savefig(tmp, dpi=150 if suffix == "png" else None, bbox_inches="tight", format=suffix)
+            out.append(path)
+    finally:
+        plt.close(fig)
+    return out
+
+
+def strip(png: Path, images: list, labels: list, details: list | None = None, title: str = "",
+          caption: str = "", columns: int | None = None, formats=("svg",)) -> list[Path]:
+    """Images (PNG paths or sRGB arrays) in a row or grid, each with its label burned in above and
+    its details (spp, seconds, parameters) below; the caption under the whole figure."""
+    import matplotlib.image
+    plt = _plt()
+    pictures = [matplotlib.image.imread(str(i)) if isinstance(i, (str, Path)) else i for i in images]
+    count = len(pictures)
+    columns = columns or count
+    rows = -(-count // columns)
+    h, w = pictures[0].shape[:2]
+    panel_w = 3.2
+    fig, axes = plt.subplots(rows, columns, figsize=(panel_w * columns, panel_w * h / w * rows + 0.9 * rows),
+                             squeeze=False)
+    for ax in axes.flat:
+        ax.axis("off")
+    for i, picture in enumerate(pictures):
+        ax = axes.flat[i]
+        ax.imshow(picture, interpolation="nearest")
+        ax.set_title(labels[i], fontsize=11, fontweight="bold")
+        if details and details[i]:
+            ax.text(0.5, -0.03, details[i], transform=ax.transAxes, ha="center", va="top", fontsize=9)
+    if title:
+        fig.suptitle(title, fontsize=13)
+    if caption:
+        fig.text(0.5, -0.02, caption, ha="center", va="top", fontsize=9, wrap=True)
+    fig.tight_layout()
+    return save(fig, png, formats)
+
+
+def loglog(png: Path, series: list, xlabel: str, ylabel: str, title: str = "", references=(),
+           formats=("svg",)) -> list[Path]:
+    """Log-log lines: ``series`` = [(label, xs, ys)], ``references`` = [(label, xs, ys)] dashed."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    for label, xs, ys in series:
+        ax.loglog(xs, ys, "o-", label=label)
+    for label, xs, ys in references:
+        ax.loglog(xs, ys, "--", color="0.4", label=label)
+    ax.set_xlabel(xlabel, fontsize=11)
+    ax.set_ylabel(ylabel, fontsize=11)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=9)
+    if title:
+        ax.set_title(title, fontsize=11)
+    return save(fig, png, formats)
+
+
+def irradiance(png: Path, distance: tuple, angle: tuple, formats=("svg",)) -> list[Path]:
+    """Two panels: measured E·(normalisation) against d with 1/d², and against θ with cos θ.
+
+    ``distance`` = (d, E/E(d0)), ``angle`` = (θ in degrees, E d² / I)."""
+    plt = _plt()
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8))
+    d, e = distance
+    dd = np.linspace(min(d), max(d), 100)
+    a.loglog(d, e, "o", ms=7, label="measured (local, lit-plane)")
+    a.loglog(dd, (d[0] / dd) ** 2, "-", color="0.3", label="1/d²")
+    a.set_xlabel("distance d of the light (height above the plane)", fontsize=10)
+    a.set_ylabel("irradiance E, relative to E(d₀)", fontsize=10)
+    a.legend(fontsize=9)
+    a.grid(True, which="both", alpha=0.3)
+    theta, ratio = angle
+    tt = np.linspace(0, max(theta), 100)
+    b.plot(theta, ratio, "o", ms=4, label="measured E·d²/I")
+    b.plot(tt, np.cos(np.radians(tt)), "-", color="0.3", label="cos θ")
+    b.set_xlabel("angle θ between the normal and the light (degrees)", fontsize=10)
+    b.set_ylabel("E · d² / I", fontsize=10)
+    b.legend(fontsize=9)
+    b.grid(True, alpha=0.3)
+    return save(fig, png, formats)
+
+
+def bars(png: Path, labels: list, values: list, ylabel: str, title: str = "", formats=("svg",)) -> list[Path]:
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6.0, 3.4))
+    ax.bar(range(len(values)), values, color="#3b6ea8")
+    ax.set_xticks(range(len(values)), labels, fontsize=9)
+    for i, v in enumerate(values):
+        ax.text(i, v, f"{v:.1f}", ha="center", va="bottom", fontsize=9)
+    ax.set_ylabel(ylabel, fontsize=10)
+    if title:
+        ax.set_title(title, fontsize=11)
+    return save(fig, png, formats)
+
+
+def colourbar_map(png: Path, values: np.ndarray, label: str, cmap: str, vmin: float, vmax: float,
+                  title: str = "", formats=("svg",)) -> list[Path]:
+    """A false-colour map with a legible, labelled colour bar."""
+    plt = _plt()
+    h, w = values.shape[:2]
+    fig, ax = plt.subplots(figsize=(5.5, 5.0 * h / w + 0.6))
+    im = ax.imshow(values, cmap=cmap, vmin=vmin, vmax=vmax, interpolation="nearest")
+    ax.axis("off")
+    bar = fig.colorbar(im, ax=ax, fraction=0.046, pad=0.03)
+    bar.set_label(label, fontsize=11)
+    bar.ax.tick_params(labelsize=10)
+    if title:
+        ax.set_title(title, fontsize=11)
+    return save(fig, png, formats)
+
+
+def signed_colour(reference: np.ndarray, test: np.ndarray, exposure: float = 0.0) -> tuple:
+    """Signed error that keeps colour: (test − reference) per channel, shown as 0.5 + diff/(2 limit)
+    in each channel, so a missing red bounce shows cyan-ish (red too low) and a grey miss stays grey.
+    Returns (sRGB-like display array in [0, 1], limit)."""
+    diff = np.nan_to_num(np.asarray(test, np.float64) - reference) * 2.0 ** exposure
+    limit = float(np.percentile(np.abs(diff), 99.0)) or 1e-6
+    return np.clip(0.5 + diff / (2.0 * limit), 0.0, 1.0), limit

@@ -1,0 +1,142 @@
+"""Section 9. Global illumination phenomena: colour bleeding, indirect light, caustics, energy conservation."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import methods as methods_mod
+from . import figures
+from .claims import claim, fmt
+from .common import command, erode, label, lum, panel, plane, rgb, shadow_mask
+from .context import exposure_for
+from .formulas import svg
+from .model import Figure, Panel, Section
+
+ALBEDOS = (0.3, 0.5, 0.75, 0.9)
+
+
+def build(ctx) -> Section:
+    s = Section("global-illumination", 9, "Global illumination: colour bleeding, indirect light, caustics, energy", [
+        "Light that leaves one surface lights the others: a red wall tints the white floor beside it (colour "
+        "bleeding), a lit ceiling lights a whole room (indirect light), glass focuses light into a bright spot "
+        "(a caustic). Local illumination shows none of these.",
+        "Energy is conserved: in a closed glowing box of albedo ρ each bounce adds ρ times the previous one, "
+        "and the total converges to L_e/(1−ρ)."])
+    s.formulas = [("bounce series", svg(r"L = L_e\,(1 + \rho + \rho^2 + \dots) = \frac{L_e}{1-\rho}")),
+                  ("what local misses", svg(r"L_{\mathrm{indirect}} = L_{\mathrm{global}} - L_{\mathrm{local}}"))]
+
+    # colour bleeding on the Cornell box
+    scene = "cornell-box"
+    reference, _ = ctx.reference(scene)
+    local = ctx.render(scene, "local")
+    p, n = ctx.positions(scene)
+    floor = plane(p, n, 1, -1.0, 1.0)
+    with np.errstate(invalid="ignore"):
+        near_red = floor & (p[:, :, 0] < -0.6)
+    signed, limit = figures.signed_colour(local.image, reference.image)
+    ev = exposure_for(reference.image, 95.0)
+    panels = [panel(ctx, "cb-local", local, label("local"), ev), panel(ctx, "cb-path", reference, label("path"), ev),
+              Panel(_encoded(ctx, "cb-missing", signed),
+                    "path − local in colour (grey = 0)", f"±{limit:.3g} per channel at full scale")]
+    if "radiosity" in methods_mod.NAMES:
+        panels.insert(2, panel(ctx, "cb-radiosity", ctx.render(scene, "radiosity"), "radiosity", ev))
+    s.figures.append(Figure("bleeding", f"Colour bleeding on {scene}", panels, exposure=ev))
+    lr, pr = rgb(local.image, near_red), rgb(reference.image, near_red)
+    s.claims.append(claim(
+        "The floor next to the red wall turns red under the path tracer: its red-to-green ratio rises above local's.",
+        "R/G on the floor near the red wall: path > 1.15 × local",
+        {"local R/G": lr[0] / lr[1], "path R/G": pr[0] / pr[1]}, lambda v: v["path R/G"] > 1.15 * v["local R/G"]))
+
+    # indirect light: the room lit by its ceiling, and a slider over the wall albedo
+    room = "indirect-room"
+    rl = ctx.render(room, "local")
+    rp, _ = ctx.reference(room)
+    p, n = ctx.positions(room)
+    room_floor = plane(p, n, 1, 0.0, 1.0)
+    s.claims.append(claim(
+        "Under local illumination the floor of the room lit by its ceiling is almost black; the path tracer lights it.",
+        "floor luminance under local < 5 % of path's", {"local": lum(rl.image, room_floor), "path": lum(rp.image, room_floor)},
+        lambda v: v["local"] < 0.05 * v["path"]))
+    local_srcs, path_srcs = [], []
+    for a in ALBEDOS:
+        local_srcs.append(ctx.image(f"room-local-{a}", ctx.render(room, "local", wall_albedo=a).image))
+        path_srcs.append(ctx.image(f"room-path-{a}", ctx.render(room, "path", ctx.quality.ref_spp // 4, wall_albedo=a).image))
+    s.figures.append(Figure("albedo", f"{room}: drag the wall albedo", compare=False, slider={
+        "name": "wall albedo", "values": [str(a) for a in ALBEDOS],
+        "rows": [{"label": "local", "srcs": local_srcs},
+                 {"label": f"path, {ctx.quality.ref_spp // 4} spp", "srcs": path_srcs}]}))
+
+    # caustic: a small light behind a glass ball focuses a spot into the ball's shadow
+    cs = "caustic"
+    spot = ctx.positions(cs)
+    p, n = spot
+    cl, cfree = ctx.render(cs, "local"), ctx.render(cs, "local:shadows=false")
+    cpath = ctx.render(cs, "path", ctx.quality.ref_spp)
+    clight = ctx.render(cs, "ptracer", ctx.quality.ref_spp)
+    cpoint = ctx.render(cs, "path", ctx.quality.ref_spp, light="point")
+    cpoint_light = ctx.render(cs, "ptracer", ctx.quality.ref_spp, light="point")
+    with np.errstate(invalid="ignore"):
+        cfloor = erode(plane(p, n, 1, 0.0, 1.0), 1)
+        # rays through the ball's centre pass straight: the spot is centred where the light-centre line meets the floor
+        focus = cfloor & (np.hypot(p[:, :, 0], p[:, :, 2] - 1.0) < 0.15)
+        ring = cfloor & shadow_mask(cl.image, cfree.image, 0.9) & ~(np.hypot(p[:, :, 0], p[:, :, 2] - 1.0) < 0.35)
+    ev = exposure_for(clight.image, 99.0)
+    s.figures.append(Figure("caustic", f"{cs}: local | path | light tracing (area light), path and light tracing (point light)", [
+        panel(ctx, "caustic-local", cl, label("local"), ev), panel(ctx, "caustic-path", cpath, label("path"), ev),
+        panel(ctx, "caustic-ptracer", clight, label("ptracer"), ev),
+        panel(ctx, "caustic-path-point", cpoint, "path, point light", ev),
+        panel(ctx, "caustic-ptracer-point", cpoint_light, "ptracer, point light", ev)], exposure=ev,
+        caption="From a point light the path tracer can never find the caustic: a path from the eye that reaches the "
+                "floor must pass the glass and then hit the light's single point, which has probability zero. "
+                "From a small area light it finds it by chance (the bright speckles: noise that needs many samples). "
+                "Light tracing starts at the light and finds it either way."))
+    s.claims.append(claim(
+        "Ray casting shows only the ball's shadow where the caustic is.",
+        "local in the spot < 5 % of light tracing's", {"local": lum(cl.image, focus), "ptracer": lum(clight.image, focus)},
+        lambda v: v["local"] < 0.05 * v["ptracer"]))
+    s.claims.append(claim(
+        "Light tracing shows the caustic: a spot in the shadow brighter than the shadow around it.",
+        "ptracer: spot > 2 × the rest of the shadow", {"spot": lum(clight.image, focus), "shadow": lum(clight.image, ring)},
+        lambda v: v["spot"] > 2 * v["shadow"]))
+    s.claims.append(claim(
+        "With a point light the path tracer finds no caustic at all, while light tracing does.",
+        "spot, point light: path < 10 % of ptracer",
+        {"path": lum(cpoint.image, focus), "ptracer": lum(cpoint_light.image, focus)},
+        lambda v: v["path"] < 0.1 * v["ptracer"]))
+
+    # energy conservation: the furnace
+    furnace = "furnace"
+    rho, le = 0.5, 1.0
+    fl = ctx.render(furnace, "local")
+    depth = [ctx.render(furnace, f"depth:{k}", ctx.quality.ladder_spp) for k in (1, 2, 3, 4)]
+    fp = ctx.render(furnace, "path", ctx.quality.ref_spp // 2)
+    ev = exposure_for(fp.image, 99.5)
+    s.figures.append(Figure("furnace", f"The furnace (ρ = {rho}, L_e = {le}) at {ev:+.1f} EV", [
+        panel(ctx, "furnace-local", fl, label("local"), ev)]
+        + [panel(ctx, f"furnace-depth{k}", r, f"max_depth {k}", ev) for k, r in zip((1, 2, 3, 4), depth)]
+        + [panel(ctx, "furnace-path", fp, label("path"), ev)], exposure=ev))
+    mean = lambda r: float(r.image.mean())
+    s.claims.append(claim(
+        f"Local illumination shows L_e plus one bounce of direct light, L_e(1+ρ) = {le * (1 + rho):g}, not L_e alone.",
+        "local mean = L_e(1+ρ) within 2 %", {"local": mean(fl), "L_e(1+ρ)": le * (1 + rho)},
+        lambda v: abs(v["local"] - v["L_e(1+ρ)"]) < 0.02 * v["L_e(1+ρ)"]))
+    s.claims.append(claim(
+        f"The path tracer converges to L_e/(1−ρ) = {le / (1 - rho):g}: energy is conserved.",
+        "path mean = L_e/(1−ρ) within 2 %", {"path": mean(fp), "L_e/(1−ρ)": le / (1 - rho)},
+        lambda v: abs(v["path"] - v["L_e/(1−ρ)"]) < 0.02 * v["L_e/(1−ρ)"]))
+    s.numbers = [(f"furnace, max_depth {k}", fmt(mean(r), 4), f"L_e(1−ρ^{k})/(1−ρ) = {le * (1 - rho ** k) / (1 - rho):.4g}")
+                 for k, r in zip((1, 2, 3, 4), depth)] + [("furnace, local", fmt(mean(fl), 4), ""),
+                                                            ("furnace, path", fmt(mean(fp), 4), "")]
+    s.commands = [command("compare cornell-box"), command("compare indirect-room --set wall_albedo=0.9"),
+                  command("compare caustic --methods local,ptracer"),
+                  command("compare furnace --methods local,depth:2,depth:3,path")]
+    return s
+
+
+def _encoded(ctx, stem, display):
+    """Write an already display-encoded array (values in [0, 1]) as PNG."""
+    from ..images import write_png
+    path = ctx.folder() / f"{stem}.png"
+    if not ctx.dry:
+        write_png(path, display, encoded=True)
+    return path.relative_to(ctx.out).as_posix()

@@ -1,0 +1,100 @@
+"""Section 2. Global vs local illumination: accurate and slow against approximate and fast, measured.
+
+The trade-off figure: each method's error against a converged path-traced reference as a
+function of its render time, log-log. Local illumination's curve flattens at its bias (the
+light it never computes); the path tracer's falls as 1/√t. Where they cross is the time
+after which the path tracer is the better picture.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .. import methods as methods_mod
+from . import figures
+from .claims import claim, fmt
+from .common import command, label
+from .formulas import svg
+from .model import Figure, Section
+
+SCENE = "cornell-box"
+METHODS = ("local", "whitted", "depth:3", "path", "ptracer")
+OPTIONAL = ("radiosity", "bdpt")        # other global methods, shown once they are in compare.methods
+WARMUP_SEED = 7_777
+
+
+def crossing(local_rows, path_rows):
+    """First time at which path's error (interpolated in log-log) drops below local's lowest error."""
+    floor = min(r[1] for r in local_rows)
+    for (t0, e0), (t1, e1) in zip(path_rows, path_rows[1:]):
+        if e0 >= floor > e1:
+            f = (math.log(floor) - math.log(e0)) / (math.log(e1) - math.log(e0))
+            return math.exp(math.log(t0) + f * (math.log(t1) - math.log(t0)))
+    return path_rows[0][0] if path_rows and path_rows[0][1] < floor else float("nan")
+
+
+def build(ctx) -> Section:
+    s = Section("global-vs-local", 2, "Global vs local illumination: accurate and slow, approximate and fast", [
+        "Local illumination lights each point only from the light sources; global illumination also from every "
+        "other surface. Local is fast and wrong by a fixed amount (its bias); a path tracer is right on "
+        "average and noisy, and its noise falls as one over the square root of the time spent.",
+        "The figure measures that trade-off on the Cornell box: error against a converged reference, against seconds."])
+    s.formulas = [("the rendering equation (global)", svg(r"L_o = L_e + \int_\Omega f_r\,L_i\,\cos\theta\,d\omega")),
+                  ("Monte Carlo error", svg(r"\mathrm{RMSE} \propto 1/\sqrt{N} \propto t^{-1/2}"))]
+    q = ctx.quality
+    reference, noise = ctx.reference(SCENE)
+    methods = list(METHODS) + [m for m in OPTIONAL if m in methods_mod.NAMES]
+    series, rows = [], {}
+    for method in methods:
+        ctx.render(SCENE, method, 1, WARMUP_SEED)          # compiles the kernel: the timings below are warm
+        points = []
+        for spp in q.tradeoff_spps:
+            r = ctx.render(SCENE, method, spp)
+            points.append((max(r.seconds, 1e-4), max(ctx.metric("relmse", reference.image, r.image), 1e-12)))
+        rows[method] = points
+        series.append((label(method), [p[0] for p in points], [p[1] for p in points]))
+    png = ctx.path("tradeoff.png")
+    if not ctx.dry:
+        t = np.array([p[0] for p in rows["path"]])
+        anchor = rows["path"][0]
+        figures.loglog(png, series, "render time (seconds)", "relMSE against the converged reference",
+                       f"{SCENE}: error against time", references=[("∝ t^-1/2", t, anchor[1] * (t / anchor[0]) ** -0.5)])
+    cross = crossing(rows["local"], rows["path"]) if not ctx.dry else float("nan")
+    local_floor = min(e for _, e in rows["local"])
+    path_last = rows["path"][-1]
+    spps = np.log(np.array(q.tradeoff_spps, float))
+    slope = float(np.polyfit(spps, np.log([e for _, e in rows["path"]]), 1)[0]) if not ctx.dry else -0.5
+    s.figures.append(Figure("tradeoff", "Error against time, log-log", plot=ctx.rel(png),
+                            plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False,
+                            caption=f"Reference: path tracing at {reference.spp} spp (its own relMSE {fmt(noise['relmse'])}). "
+                                    f"Path tracing passes local's best error after {fmt(cross)} s."))
+    s.claims.append(claim(
+        "Local illumination's error stays put as it gets more time: its error is bias, not noise.",
+        "local's relMSE at the most spp > 50 % of its value at 1 spp",
+        {"relMSE at 1 spp": rows["local"][0][1], "at most spp": rows["local"][-1][1]},
+        lambda v: v["at most spp"] > 0.5 * v["relMSE at 1 spp"]))
+    s.claims.append(claim(
+        "The path tracer's error falls with the samples it takes, close to the Monte Carlo rate: relMSE ∝ 1/spp "
+        "(RMSE ∝ 1/√spp).",
+        "fitted log-log slope of path's relMSE against spp between −1.3 and −0.6", {"slope": slope},
+        lambda v: -1.3 < v["slope"] < -0.6,
+        otherwise="At this quality the path tracer's error curve is flattened by the reference's own noise."))
+    local = ctx.render(SCENE, "local")
+    missing = ctx.metric("missing_energy", reference.image, local.image)
+    speed = reference.seconds / max(local.seconds, 1e-9)
+    s.values.update({"tradeoff": {m: [list(p) for p in pts] for m, pts in rows.items()}, "crossing_seconds": cross,
+                     "speedup": speed, "missing_energy": missing,
+                     "headline": f"{SCENE}: local is {speed:.0f}× faster ({local.seconds:.2f} s against "
+                                 f"{reference.seconds:.2f} s for the {reference.spp}-spp reference) and misses "
+                                 f"{100 * missing:.0f} % of the light"})
+    s.numbers = [("local render time", f"{local.seconds:.3f} s", f"{local.spp} spp"),
+                 ("path reference time", f"{reference.seconds:.3f} s", f"{reference.spp} spp"),
+                 ("local misses", f"{100 * missing:.1f} %", "of the reference's light"),
+                 ("path passes local after", f"{fmt(cross)} s", "crossing of the two curves"),
+                 ("local's lowest relMSE", fmt(local_floor), "its bias"),
+                 ("path's relMSE at the most time", fmt(path_last[1]), f"{fmt(path_last[0])} s")]
+    s.commands = [command(f"converge {SCENE} --methods local,path,ptracer --spps 1,4,16,64"),
+                  command(f"compare {SCENE}")]
+    return s

@@ -1,0 +1,18 @@
+"""One line per number on the page, in plain words first."""
+
+ENTRIES = (
+    ("missing energy", "the share of the reference's light that the method leaves out: 1 − its total "
+                       "luminance / the reference's. 40 % means local shows 60 % of the light."),
+    ("MSE", "mean squared difference of the linear pixel values: 0 is identical, grows with bright errors."),
+    ("relMSE", "MSE of each pixel divided by its squared brightness (+ ε = 0.01): dark and bright regions "
+               "count alike."),
+    ("PSNR", "peak signal-to-noise ratio of the displayed (sRGB) images in dB: higher is closer; "
+             "30 dB and up look alike to most viewers."),
+    ("SSIM", "structural similarity of the displayed images, 0…1: 1 means the same local structure "
+             "(edges, contrast)."),
+    ("FLIP", "NVIDIA's perceptual difference, 0…1, as a viewer flipping between the two images would "
+             "notice it (HDR-FLIP on the linear images)."),
+    ("ΔE2000", "CIE colour difference per pixel, averaged: about 1 is just noticeable, above 5 clearly different."),
+    ("spp", "samples (rays from the eye) per pixel: Monte Carlo noise falls as 1/√spp."),
+    ("EV", "exposure value: +1 EV doubles the displayed brightness, −1 halves it."),
+)

@@ -1,0 +1,124 @@
+"""Section 7. Light sources: ambient, directional, point (1/d²), spot (cos^e), area; several at once."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+import mitsuba_scenes
+
+from .. import metrics
+from . import figures
+from .claims import claim, fmt
+from .common import command, erode, label, lum, panel, plane, rgb, shadow_mask
+from .formulas import svg
+from .model import Figure, Panel, Section
+
+TYPES = ("ambient", "directional", "point", "spot", "cosine_spot", "area")
+HEIGHTS = (0.5, 1.0, 2.0, 4.0)
+BALL = ((-0.7, 0.6, 0.0), 0.6)
+
+
+def build(ctx) -> Section:
+    s = Section("light-sources", 7, "Light sources", [
+        "Ambient light comes equally from everywhere; a directional light (w = 0) from one direction with no "
+        "falloff; a point light (w = 1) from one point, falling off as 1/d²; a spotlight adds a cone, cos^e φ "
+        "around its axis; an area light is a glowing surface and casts soft shadows.",
+        "On a plane the light arriving per unit area also falls with the angle of incidence: cos θ (Lambert). "
+        "The plots measure both on a rendered plane."])
+    s.formulas = [("point light", svg(r"E = \frac{I\,\cos\theta}{d^2}")),
+                  ("spotlight", svg(r"I(\varphi) = I_0 \cos^e\varphi")),
+                  ("homogeneous position", svg(r"(x, y, z, w):\; w=0 \;\mathrm{direction},\; w=1 \;\mathrm{point}"))]
+    local_panels, path_panels = [], []
+    renders = {}
+    for t in TYPES:
+        lo = ctx.render("light-types", "local", light=t)
+        gl = ctx.render("light-types", "path", ctx.quality.ref_spp // 2, light=t)
+        renders[t] = (lo, gl)
+        local_panels.append(panel(ctx, f"local-{t}", lo, f"{t}: local"))
+        path_panels.append(panel(ctx, f"path-{t}", gl, f"{t}: path"))
+    s.figures.append(Figure("types", "One still life under each kind of light: local (top) and path (bottom)",
+                            local_panels + path_panels))
+
+    # the ambient light: the lecture's term is flat; a sky seen through shadow rays is not
+    p, n = ctx.positions("light-types", light="ambient")
+    floor = plane(p, n, 1, 0.0, 1.0)
+    with np.errstate(invalid="ignore"):
+        d = np.hypot(p[:, :, 0] - BALL[0][0], p[:, :, 2] - BALL[0][2])
+    floor = erode(floor, 2)
+    lo_sky, gl_sky = renders["ambient"]
+    far = floor & (d > 1.6)
+    open_floor = lum(lo_sky.image, far)
+    near = floor & (metrics.luminance(lo_sky.image) < 0.5 * open_floor)     # where the sky is shadowed
+    aov = ctx.render("light-types", "local:ambient=0.3,aovs=ambient", light="point")
+    k_a = metrics.luminance(np.stack([aov.aovs[f"ambient.{c}"] for c in "RGB"], axis=2))
+    s.claims.append(claim(
+        "The lecture's ambient term has no shadows: k_a I_a is the same under the ball as in the open.",
+        "ambient AOV where the sky is shadowed / on the open floor = 1 within 0.1 %",
+        {"under the ball": float(k_a[near].mean()) if near.any() else 0.0,
+         "in the open": float(k_a[far].mean()) if far.any() else 0.0},
+        lambda v: v["in the open"] > 0 and abs(v["under the ball"] / v["in the open"] - 1) < 1e-3))
+    sky = {"local under": lum(lo_sky.image, near), "local open": lum(lo_sky.image, far),
+           "path under": lum(gl_sky.image, near), "path open": lum(gl_sky.image, far)}
+    share = {k: 100 * sky[f"{k} under"] / sky[f"{k} open"] if sky[f"{k} open"] else float("nan") for k in ("local", "path")}
+    s.claims.append(claim(
+        f"Light from a uniform sky does cast shadows: next to the ball local (through its shadow rays) darkens the "
+        f"floor to {share['local']:.0f} % of the open floor, the path tracer to {share['path']:.0f} % (bounced light "
+        f"fills part of the shadow).",
+        "floor next to the ball: local < 70 %, path < 95 % of the open floor", sky,
+        lambda v: v["local under"] < 0.7 * v["local open"] and v["path under"] < 0.95 * v["path open"]))
+
+    # measured irradiance against 1/d² (light height) and cos θ (across the plane)
+    albedo, intensity = 0.5, 10.0
+    centre = []
+    for h in HEIGHTS:
+        r = ctx.render("lit-plane", "local", 4, long_side=33, height=h, light_x=0.0, light_y=0.0)
+        y = r.image[:, :, 1]
+        centre.append(float(y[y.shape[0] // 2, y.shape[1] // 2]) * math.pi / albedo)   # E = π L / ρ
+    r = ctx.render("lit-plane", "local", 4, long_side=65, height=1.0, light_x=0.0, light_y=0.0, extent=2.0)
+    xy = mitsuba_scenes.validation.pixel_positions(r.resolution, 2.0)[:, :, 0, :]
+    d2 = xy[..., 0] ** 2 + xy[..., 1] ** 2 + 1.0
+    theta = np.degrees(np.arccos(1.0 / np.sqrt(d2)))
+    ratio = r.image[:, :, 1] * math.pi / albedo * d2 / intensity          # E d² / I = cos θ
+    order = np.argsort(theta.ravel())
+    e_rel = [c / centre[0] if centre[0] else 0.0 for c in centre]
+    png = ctx.path("irradiance.png")
+    if not ctx.dry:
+        figures.irradiance(png, (np.array(HEIGHTS), np.array(e_rel)),
+                           (theta.ravel()[order][::7], ratio.ravel()[order][::7]))
+    slope = float(np.polyfit(np.log(HEIGHTS), np.log(np.maximum(centre, 1e-30)), 1)[0]) if not ctx.dry else -2.0
+    cos_error = float(np.max(np.abs(ratio - np.cos(np.radians(theta))))) if not ctx.dry else 0.0
+    s.figures.append(Figure("irradiance", "Irradiance measured on lit-plane (local) against 1/d² and cos θ",
+                            plot=ctx.rel(png), plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False,
+                            caption=f"Left: E right under the light at heights {', '.join(map(str, HEIGHTS))}; fitted "
+                                    f"log-log slope {slope:.3f} (1/d² is −2). Right: E d²/I across the plane against "
+                                    f"cos θ; largest deviation {cos_error:.2g} (pixel-area averaging)."))
+    s.claims.append(claim("Irradiance right under a point light falls as 1/d².", "fitted slope = −2 within 1 %",
+                          {"slope": slope}, lambda v: abs(v["slope"] + 2) < 0.02))
+    s.claims.append(claim("Across the plane E d²/I follows cos θ.", "max |E d²/I − cos θ| < 0.03",
+                          {"max deviation": cos_error}, lambda v: v["max deviation"] < 0.03))
+
+    # several coloured lights at once
+    lo = ctx.render("multiple-lights", "local")
+    free = ctx.render("multiple-lights", "local:shadows=false")
+    p, n = ctx.positions("multiple-lights")
+    floor = erode(plane(p, n, 1, 0.0, 1.0), 1)
+    lit_all = floor & ~shadow_mask(lo.image, free.image, 0.05)
+    colour = rgb(lo.image, lit_all)
+    spread = float(colour.max() / max(colour.min(), 1e-9)) if np.all(np.isfinite(colour)) else float("nan")
+    s.figures.append(Figure("multiple", "Three coloured point lights, summed by the local model", [
+        panel(ctx, "multi-local", lo, label("local")),
+        panel(ctx, "multi-noshadow", free, "local, no shadow rays")]))
+    s.claims.append(claim(
+        "Where all three lights reach, the floor is not white: its colour depends on how far each light is.",
+        "on the floor lit by all three, max/min channel > 1.2 or luminance < 0.8",
+        {"R": colour[0], "G": colour[1], "B": colour[2], "max/min": spread},
+        lambda v: v["max/min"] > 1.2 or metrics.luminance(np.array([[[v["R"], v["G"], v["B"]]]]))[0, 0] < 0.8,
+        otherwise="Where all three lights reach, the floor is close to white."))
+    s.values.update({"slope": slope, "cos_error": cos_error, "floor_rgb": colour.tolist()})
+    s.numbers = [("1/d² slope", fmt(slope, 4), "expected −2"), ("cos θ deviation", fmt(cos_error), ""),
+                 ("floor lit by all three (RGB)", ", ".join(fmt(c) for c in colour), "local")]
+    s.commands = [command("compare light-types --set light=spot"), command("compare light-types --set light=ambient"),
+                  command("compare lit-plane --set height=2"), command("compare multiple-lights")]
+    return s

@@ -1,0 +1,48 @@
+"""Build presets: ``draft`` for tests, ``standard`` for ``make report``, ``final`` for slides.
+
+A preset sets the long side of every image (the scene's own aspect ratio is kept, never
+forced square), the samples per pixel of the local methods and of the path-traced
+reference, and the Monte Carlo budgets of the figures that sweep spp.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import mitsuba_scenes
+
+from local_shading.errors import InputError
+
+
+@dataclasses.dataclass(frozen=True)
+class Quality:
+    name: str
+    long_side: int        # pixels on the image's long side
+    spp: int              # samples per pixel of the local methods
+    ref_spp: int          # samples per pixel of the path-traced reference (two halves)
+    ladder_spp: int       # samples per pixel of each rung of the bounce ladder
+    tradeoff_spps: tuple  # spp values of the error-vs-time figure
+
+    def resolution(self, scene: str, long_side: int | None = None) -> tuple[int, int]:
+        """The scene's default resolution scaled so that its long side is ``long_side``."""
+        default = next(p["default"] for p in mitsuba_scenes.describe(scene)["parameters"]
+                       if p["name"] == "resolution")
+        width, height = mitsuba_scenes.parse_resolution(default)
+        target = long_side or self.long_side
+        scale = target / max(width, height)
+        return max(1, round(width * scale)), max(1, round(height * scale))
+
+
+PRESETS = {
+    "draft": Quality("draft", 40, 4, 32, 8, (1, 4, 16)),
+    "standard": Quality("standard", 192, 16, 256, 32, (1, 4, 16, 64)),
+    "final": Quality("final", 512, 32, 1024, 64, (1, 4, 16, 64, 256)),
+}
+
+
+def get(name) -> Quality:
+    if isinstance(name, Quality):
+        return name
+    if name not in PRESETS:
+        raise InputError(f"unknown quality '{name}' (valid: {', '.join(PRESETS)})")
+    return PRESETS[name]

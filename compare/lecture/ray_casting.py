@@ -1,0 +1,78 @@
+"""Section 3. Ray casting, recursive ray tracing, the bounce ladder, rasterization."""
+
+from __future__ import annotations
+
+from .. import methods as methods_mod
+from .. import metrics
+from .claims import claim, fmt
+from .common import ball, command, label, lum, panel
+from .formulas import svg
+from .light_matter import GLASS, MIRROR
+from .model import Figure, Section
+
+LOOP = """for each pixel:                                  # local_shading/local.py, LocalIntegrator.sample
+    ray = camera.sample_ray(pixel)               # 1. construct the ray through the pixel
+    si  = scene.ray_intersect(ray)               # 2. first hit: the visible surface
+    L   = emitted(si)                            #    (an emitter seen directly)
+    for each light i:                            # 3. colour: the lecture's lighting model
+        if not occluded(si.p, light_i):          #    shadow ray
+            L += I_d k_d max(L_i·N, 0) + I_s k_s max(R_i·E, 0)^n
+    L += k_a I_a                                 #    ambient term
+    pixel = L                                    # (whitted: also recurse along mirror / glass rays)"""
+
+LADDER_SCENE = "cornell-box"
+
+
+def build(ctx) -> Section:
+    s = Section("ray-casting", 3, "Ray casting, recursive ray tracing, and the first path", [
+        "Ray casting sends one ray per pixel, finds the first surface it hits and colours it with the lighting "
+        "model, with one shadow ray per light. Recursive (Whitted) ray tracing also follows the mirror and "
+        "glass directions; path tracing follows every bounce at random.",
+        "A path of length 2 (eye → surface → light) is exactly ray casting: the bounce ladder adds one bounce "
+        "at a time until the image stops changing."])
+    s.formulas = [("one bounce = ray casting", svg(r"L = L_e + \sum_i f_r\,L_i\,\max(N\cdot L_i,0)\;\; (\mathrm{max\_depth}=2)"))]
+    s.code = LOOP
+    scene = "mirror-and-glass"
+    reference, _ = ctx.reference(scene)
+    local, whitted = ctx.render(scene, "local"), ctx.render(scene, "whitted")
+    s.figures.append(Figure("casting-vs-tracing", "Ray casting | recursive ray tracing | path tracing",
+                            [panel(ctx, "mg-local", local, label("local")),
+                             panel(ctx, "mg-whitted", whitted, label("whitted")),
+                             panel(ctx, "mg-path", reference, label("path"))]))
+    p, _ = ctx.positions(scene)
+    glass = ball(p, *GLASS)
+    s.claims.append(claim(
+        "Through the glass ball, ray casting shows black and Whitted ray tracing shows the refracted floor.",
+        "glass-ball luminance under local < 10 % of Whitted's",
+        {"local": lum(local.image, glass), "whitted": lum(whitted.image, glass)},
+        lambda v: v["local"] < 0.10 * v["whitted"]))
+
+    # the bounce ladder as pictures
+    q = ctx.quality
+    depths = (2, 3, 4, 5)
+    rungs = [ctx.render(LADDER_SCENE, f"depth:{d}", q.ladder_spp) for d in depths]
+    full, _ = ctx.reference(LADDER_SCENE)
+    total = float(metrics.luminance(full.image).sum()) or 1.0
+    shares = [float(metrics.luminance(r.image).sum()) / total for r in rungs]
+    s.figures.append(Figure("ladder", f"The bounce ladder on {LADDER_SCENE}: path tracing cut after K segments",
+                            [panel(ctx, f"ladder-{d}", r, f"max_depth {d}" + (" = ray casting" if d == 2 else ""),
+                                   extra=f"{100 * sh:.0f} % of the light") for d, r, sh in zip(depths, rungs, shares)]
+                            + [panel(ctx, "ladder-full", full, "unbounded (path)", extra="100 %")]))
+    s.values["ladder_shares"] = dict(zip(map(str, depths), shares))
+    s.claims.append(claim(
+        "Each bounce adds less light than the one before, and a few bounces get close to the full image.",
+        "light added by bounce 3→4 < added by 2→3, and max_depth 5 > 85 % of the total",
+        {"2→3": shares[1] - shares[0], "3→4": shares[2] - shares[1], "max_depth 5": shares[3]},
+        lambda v: v["3→4"] < v["2→3"] and v["max_depth 5"] > 0.85))
+    s.numbers = [(f"max_depth {d}", f"{100 * sh:.1f} %", "of the unbounded path tracer's light")
+                 for d, sh in zip(depths, shares)]
+
+    if "raster" in methods_mod.NAMES:
+        from . import raster_section
+        raster_section.add(ctx, s)
+    else:
+        s.notes.append("Rasterized vs ray traced: the OpenGL `raster` method is not part of this build, "
+                       "so this comparison is not shown.")
+    s.commands = [command(f"compare {scene} --methods local,whitted"),
+                  command(f"compare {LADDER_SCENE} --methods depth:2,depth:3,depth:4,depth:5")]
+    return s
