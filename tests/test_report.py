@@ -1,29 +1,42 @@
-"""The HTML report: every picture it shows exists, the numbers are the comparison's own."""
+"""The HTML report: every section of the lecture in order, every file it references exists, the numbers
+are the comparison's own, and every caption claim is the one its numbers support."""
 
 import json
+import math
 from html.parser import HTMLParser
 
+import numpy as np
 import pytest
 
-from compare import report
+from compare import lecture, report
 from compare.cli import main
+from compare.images import read_exr
+from compare.lecture import quality
+
+SCENES = ["cornell-box"]
 
 
 class Collector(HTMLParser):
     def __init__(self):
         super().__init__()
-        self.images, self.sections, self.cells = [], [], []
+        self.images, self.links, self.sections, self.cells, self.text = [], [], [], [], []
         self._in_td = False
 
     def handle_starttag(self, tag, attrs):
         attrs = dict(attrs)
-        if tag == "img":
+        if tag == "img" and "src" in attrs:
             self.images.append(attrs["src"])
+            self.images += json.loads(attrs.get("data-srcs", "[]"))
+        if tag in ("a", "link") and "href" in attrs:
+            self.links.append(attrs["href"])
+        if tag == "script" and "src" in attrs:
+            self.links.append(attrs["src"])
         if tag == "section":
             self.sections.append(attrs.get("id"))
         self._in_td = tag == "td"
 
     def handle_data(self, data):
+        self.text.append(data)
         if self._in_td and data.strip():
             self.cells.append(data.strip())
 
@@ -31,34 +44,149 @@ class Collector(HTMLParser):
 @pytest.fixture(scope="module")
 def written(tmp_path_factory, store):
     out = tmp_path_factory.mktemp("report")
-    path = report.write(["cornell-box", "mirror-and-glass", "shading-modes"], out, resolution=24, spp=2, ref_spp=16,
-                        ladder_spp=4, store=store)
-    return out, path
-
-
-def test_report_shows_existing_pictures_for_every_scene(written):
-    out, path = written
+    path = report.write(SCENES, out, quality="draft", store=store)
     page = Collector()
     page.feed(path.read_text())
-    assert page.sections == ["cornell-box", "mirror-and-glass", "shading-modes"]
-    assert len(page.images) >= 3 * 6
-    for src in page.images:
-        assert not src.startswith(("http:", "https:", "/")), src      # self-contained, relative
-        assert (out / src).is_file(), src
-    assert "mirror-and-glass/whitted.png" in page.images            # recursion shown where it matters
-    assert "shading-modes/local_shading_flat.png" in page.images     # and the shading modes
+    return out, path, page, json.loads((out / "sections.json").read_text())
 
 
-def test_report_numbers_are_the_comparisons(written):
-    out, path = written
+def test_every_lecture_section_in_the_lectures_order(written):
+    _, _, page, _ = written
+    assert page.sections == list(lecture.SECTIONS) + ["scenes"]
+
+
+def test_every_referenced_file_exists_and_nothing_comes_from_the_network(written):
+    out, _, page, _ = written
+    assert len(page.images) > 60
+    for ref in page.images + page.links:
+        if ref.startswith("#"):
+            continue
+        assert not ref.startswith(("http:", "https:", "//", "/")), ref
+        assert (out / ref).is_file(), ref
+    text = (out / "index.html").read_text()
+    assert "cdn" not in text.lower() and "mathjax" not in text.lower()
+
+
+def test_formulas_are_inline_svg(written):
+    _, path, _, _ = written
+    text = path.read_text()
+    assert text.count("<svg") >= 20          # one per formula (and the exposure filter)
+    assert "&lt;svg" not in text              # not escaped into text
+
+
+def test_nothing_is_escaped_twice(written):
+    _, path, _, _ = written
+    text = path.read_text()
+    assert "&amp;amp;" not in text and "&amp;lt;" not in text and "&amp;#" not in text
+    assert "−" in text                        # a unicode minus from a caption, as itself
+
+
+def test_scene_numbers_are_the_comparisons(written, store):
+    out, path, page, _ = written
     saved = json.loads((out / "cornell-box" / "metrics.json").read_text())
     local = saved["rows"][0]
+    assert f"{local['mse']:.4g}" in page.cells
+    assert f"misses {100 * local['missing_energy']:.0f} % of the light" in path.read_text()
+    # and compare run again in Python gives the same values (from the same store)
+    from compare import comparison
+    q = quality.get("draft")
+    again = comparison.run("cornell-box", ["local"], spp=q.spp, ref_spp=q.ref_spp,
+                           resolution="x".join(map(str, q.resolution("cornell-box"))), store=store)
+    assert again.rows[0]["mse"] == pytest.approx(local["mse"], rel=1e-12)
+
+
+def test_each_claim_shows_the_sentence_its_numbers_support(written):
+    _, path, _, data = written
     text = path.read_text()
-    assert f"{local['mse']:.4g}" in text
-    assert f"misses {100 * local['missing_energy']:.0f} %" in text
+    import html
+    claims = [c for s in data["sections"] for c in s["claims"]]
+    assert len(claims) >= 25
+    for c in claims:
+        expected = c["text"] if c["holds"] else (c["otherwise"] or "Not seen at this quality")
+        assert c["sentence"].startswith(expected[:40])
+        assert c["sentence"] in html.unescape(text), c["sentence"]
 
 
-def test_report_refuses_an_unknown_scene_before_rendering(tmp_path, capsys):
+def claim(data, section, start):
+    s = next(s for s in data["sections"] if s["id"] == section)
+    return next(c for c in s["claims"] if c["text"].startswith(start))
+
+
+def test_known_wrong_captions_now_follow_the_pictures(written):
+    """The captions the issue found wrong, checked against the renders (draft size)."""
+    out, _, _, data = written
+    # the furnace: local shows L_e (1 + ρ), not L_e alone — recomputed from the written image
+    local = read_exr(out / "global-illumination" / "furnace-local.exr")
+    assert local.mean() == pytest.approx(1.5, rel=0.02)
+    assert claim(data, "global-illumination", "Local illumination shows L_e plus")["holds"]
+    # the caustic is found by light tracing, never by path tracing from a point light
+    assert claim(data, "global-illumination", "With a point light the path tracer")["holds"]
+    assert claim(data, "global-illumination", "Light tracing shows the caustic")["holds"]
+    # multiple lights: the floor lit by all three is not white
+    rgb = next(s for s in data["sections"] if s["id"] == "light-sources")["values"]["floor_rgb"]
+    assert max(rgb) < 0.8 or max(rgb) / min(rgb) > 1.2
+    # the lecture's ambient term has no shadows, but the sky does, under local too
+    assert claim(data, "light-sources", "The lecture's ambient term has no shadows")["holds"]
+    assert claim(data, "light-sources", "Light from a uniform sky does cast shadows")["holds"]
+
+
+def test_cornell_box_point_ceiling_is_lit_directly(store):
+    """The point light hangs below the ceiling: local lights the ceiling (no 'black ceiling')."""
+    import mitsuba_scenes
+    assert "black ceiling" not in mitsuba_scenes.describe("cornell-box-point")["look"]
+    image = store.render("cornell-box-point", "local", 4, 0, resolution=24).image
+    top_rows = image[:2, 6:18].mean()
+    assert top_rows > 0.05 * image.mean()
+
+
+def test_final_quality_keeps_the_scenes_aspect_and_is_large():
+    q = quality.get("final")
+    for scene in ("cornell-box", "phong-spheres", "phong-grid", "caustic"):
+        import mitsuba_scenes
+        default = next(p["default"] for p in mitsuba_scenes.describe(scene)["parameters"] if p["name"] == "resolution")
+        w0, h0 = mitsuba_scenes.parse_resolution(default)
+        w, h = q.resolution(scene)
+        assert max(w, h) >= 512
+        assert w / h == pytest.approx(w0 / h0, rel=0.02)
+
+
+def test_report_refuses_an_unknown_scene_or_section_before_rendering(tmp_path, capsys):
     assert main(["report", "--scenes", "cornell-box,nope", "--out", str(tmp_path)]) == 2
     assert "unknown scene 'nope'" in capsys.readouterr().err
-    assert not (tmp_path / "cornell-box").exists()
+    assert main(["report", "--sections", "phong,nope", "--out", str(tmp_path)]) == 2
+    assert "unknown section 'nope'" in capsys.readouterr().err
+    assert main(["report", "--quality", "superb", "--out", str(tmp_path)]) == 2
+    assert "unknown quality 'superb'" in capsys.readouterr().err
+    assert not (tmp_path / "cornell-box").exists() and not (tmp_path / "phong").exists()
+
+
+def test_figure_exports_png_pdf_svg_with_caption(tmp_path, store, capsys):
+    assert main(["figure", "phong", "--quality", "draft", "--out", str(tmp_path / "s"),
+                 "--cache", str(store.root)]) == 0
+    files = {p.name for p in (tmp_path / "s").iterdir()}
+    for stem in ("phong-terms", "phong-grid", "phong-ambient"):
+        assert {f"{stem}.png", f"{stem}.pdf", f"{stem}.svg", f"{stem}.txt"} <= files, stem
+    assert "The three terms add up" in (tmp_path / "s" / "phong-terms.txt").read_text()
+    assert main(["figure", "cornell-box", "--quality", "draft", "--out", str(tmp_path / "c"),
+                 "--cache", str(store.root)]) == 0
+    assert "faster" in (tmp_path / "c" / "cornell-box.txt").read_text()
+    assert (tmp_path / "c" / "cornell-box.pdf").stat().st_size > 1000
+    assert main(["figure", "nothing", "--out", str(tmp_path / "n")]) == 2
+    assert "neither a section" in capsys.readouterr().err
+
+
+def test_signed_colour_error_keeps_colour():
+    from compare.lecture.figures import signed_colour
+    reference = np.full((4, 4, 3), 0.5, np.float32)
+    test = reference.copy()
+    test[..., 0] -= 0.2                     # the test misses red light
+    shown, limit = signed_colour(test, reference)
+    assert limit == pytest.approx(0.2)
+    assert shown[0, 0, 0] == pytest.approx(1.0) and shown[0, 0, 1] == pytest.approx(0.5)
+
+
+def test_diffraction_minimum_is_lambda_over_a():
+    from compare.lecture.light_matter import diffraction
+    _, _, first, expected = diffraction(width_um=40.0, wavelength_nm=500.0)
+    assert first == pytest.approx(expected, rel=0.02)
+    assert math.isclose(expected, 500e-9 / 40e-6)
