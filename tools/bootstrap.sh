@@ -32,8 +32,8 @@ if [[ ! -x .venv/bin/python ]]; then
 fi
 
 .venv/bin/python -m pip install -q --upgrade pip >/dev/null 2>&1 || true
-extras="test"
-if [[ $(uname -s) == Linux && $(uname -m) == x86_64 ]]; then extras="test,llvm"; fi
+extras="test,raster"
+if [[ $(uname -s) == Linux && $(uname -m) == x86_64 ]]; then extras="$extras,llvm"; fi
 echo "bootstrap: installing lightgap[$extras] into .venv"
 .venv/bin/python -m pip install -q -e ".[$extras]"
 
@@ -41,6 +41,19 @@ echo "bootstrap: installing lightgap[$extras] into .venv"
 if [[ $extras != *llvm* ]] && ! ls /usr/lib/*/libLLVM-1[6-9]*.so* /usr/lib/*/libLLVM*.so.2* >/dev/null 2>&1; then
   if [[ $(id -u) == 0 ]] && command -v apt-get >/dev/null; then
     apt-get update -qq && apt-get install -y -qq libllvm19 || echo "bootstrap: libllvm19 unavailable; lightgap will use scalar_rgb"
+  fi
+fi
+# The report's browser test (headless Chromium) and the raster method's headless OpenGL (Mesa's EGL).
+if [[ $(id -u) == 0 ]] && command -v apt-get >/dev/null; then
+  missing=()
+  [[ -x /usr/bin/chromium ]] || missing+=(chromium)
+  [[ -x /usr/bin/chromedriver ]] || missing+=(chromium-driver)
+  ls /usr/lib/*/libEGL_mesa.so.0 >/dev/null 2>&1 || missing+=(libegl-mesa0 libegl1)
+  ls /usr/lib/*/dri/swrast_dri.so >/dev/null 2>&1 || missing+=(libgl1-mesa-dri)
+  if (( ${#missing[@]} )); then
+    echo "bootstrap: apt-get install ${missing[*]} (browser test, headless OpenGL)"
+    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}") ||
+      echo "bootstrap: warning: could not install ${missing[*]}; the browser test and the raster method will say so and skip"
   fi
 fi
 echo "bootstrap: checking the rendering backend"
