@@ -64,8 +64,8 @@ def build(out, quality="standard", sections=None, store: Store | None = None, pr
         except Exception as exc:   # planning is best effort: the real pass below reports real errors
             if say:
                 say(f"{sid}: could not plan its renders ({type(exc).__name__}: {exc})")
-    total = sum(w for _, w in dry.planned)
-    fresh = sum(1 for _, w in dry.planned if w > 0.02)
+    total = sum(w for _, w, _ in dry.planned)
+    fresh = sum(1 for _, _, cached in dry.planned if not cached)
     if say:
         say(f"{len(dry.planned)} renders planned ({fresh} not in the cache), quality {q.name}")
     with tqdm(total=max(round(total, 3), 0.001), unit="Msample", disable=not progress, dynamic_ncols=True,

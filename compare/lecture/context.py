@@ -24,7 +24,7 @@ from .quality import Quality
 
 # cost of a sample relative to one of ray casting: global methods follow several bounces
 _COST = {"local": 1.0, "global": 4.0}
-_CACHED_WEIGHT = 0.02
+_CACHED_WEIGHT = 0.02     # a render read back from the store, relative to rendering it
 
 
 class Context:
@@ -47,12 +47,12 @@ class Context:
         weight = width * height * spp * _COST[method.side] / 1e6
         if self.dry:
             cached = self._cached(spec, method, spp, seed)
-            self.planned.append((f"{spec.label} {method.label}", _CACHED_WEIGHT if cached else weight))
+            self.planned.append((f"{spec.label} {method.label}", _CACHED_WEIGHT * weight if cached else weight, cached))
             return _black(width, height, method, spp, seed)
         misses = self.store.misses
         result = self.store.render(spec, method, spp, seed)
         if self.bar is not None:
-            step = weight if self.store.misses > misses else _CACHED_WEIGHT
+            step = weight if self.store.misses > misses else _CACHED_WEIGHT * weight
             if self.bar.n + step > self.bar.total:      # more work than planned: never show a bar past 100 %
                 self.bar.total = self.bar.n + step
             self.bar.set_postfix_str(f"{spec.label} {method.label} {spp} spp", refresh=False)
