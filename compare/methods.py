@@ -9,6 +9,7 @@ direct    Mitsuba's ``direct``: emitter + BSDF sampling, one bounce   local
 path      Mitsuba's ``path`` (unbounded, Russian roulette)            global
 ptracer   Mitsuba's ``ptracer``: light tracing from the emitters      global
 depth:K   Mitsuba's ``path`` with ``max_depth`` K (the bounce ladder) global
+raster    OpenGL rasterization, Phong or Gouraud, no shadows (ours)   local
 ========  ==========================================================  =======
 
 A method is written ``name`` or ``name:option=value,option=value`` on the
@@ -38,6 +39,7 @@ _SPECS = {
     "ptracer": ("ptracer", "global", {"max_depth": int, "rr_depth": int, "hide_emitters": bool},
                 {"max_depth": -1}),
     "depth": ("path", "global", {"max_depth": int, "rr_depth": int, "hide_emitters": bool}, {}),
+    "raster": ("raster", "local", {"shading": str}, {}),
 }
 NAMES = tuple(_SPECS)
 
@@ -79,6 +81,9 @@ class Method:
 
     def integrator(self) -> dict:
         """The Mitsuba integrator dict."""
+        if self.name == "raster":           # our OpenGL integrator registers itself on first use
+            from .raster import register
+            register()
         return {"type": self.integrator_type, **_SPECS[self.name][3], **dict(self.options)}
 
     @property

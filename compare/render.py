@@ -215,6 +215,8 @@ def render_loaded(mi_scene, spec: SceneSpec, method, spp: int, seed: int) -> Ren
     except InputError:
         raise
     except RuntimeError as exc:
+        if isinstance(exc.__cause__, InputError):    # a Python integrator's own error, wrapped by mi.render
+            raise exc.__cause__ from None
         raise InputError(f"rendering '{spec.label}' with {method.label} failed: {_first_line(exc)}") from None
     seconds = time.perf_counter() - start
     image = np.ascontiguousarray(data[:, :, :3])
