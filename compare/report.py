@@ -134,7 +134,7 @@ def headline(local_row: dict, reference) -> str:
 def scene_section(name: str, out: Path, store: Store, resolution, spp: int, ref_spp: int,
                   ladder_spp: int, say) -> dict:
     methods = list(SCENE_METHODS.get(name, ("local",)))
-    folder = out / name
+    folder = out / "scenes" / name      # not reports/NAME: that is where `lightgap compare` writes
     result = comparison.run(name, methods, spp=spp, ref_spp=ref_spp, resolution=resolution, store=store,
                             out_dir=folder, progress=lambda m: say(f"{name}: {m}"))
     say(f"{name}: bounce ladder")
@@ -153,8 +153,8 @@ def scene_section(name: str, out: Path, store: Store, resolution, spp: int, ref_
                        f"(I_a = {result.ambient_fit['ambient']:.3g})"))
     return {
         "name": name, "title": d["title"], "look": d["look"], "concepts": d["concepts"],
-        "images": [(f"{name}/{f}", caption) for f, caption in images],
-        "ladder": f"{name}/bounces.png",
+        "images": [(f"scenes/{name}/{f}", caption) for f, caption in images],
+        "ladder": f"scenes/{name}/bounces.png",
         "headline": headline(local, result.reference) if "missing_energy" in local else "",
         "rows": [{"method": r["method"], "side": r["side"], "spp": r["spp"], "seconds": _format(r["seconds"]),
                   "values": [(_format(r[m]), _format(r["±"][m]) if m in r["±"] else "") for m in DEFAULT_METRICS]}

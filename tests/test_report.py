@@ -83,7 +83,7 @@ def test_nothing_is_escaped_twice(written):
 
 def test_scene_numbers_are_the_comparisons(written, store):
     out, path, page, _ = written
-    saved = json.loads((out / "cornell-box" / "metrics.json").read_text())
+    saved = json.loads((out / "scenes" / "cornell-box" / "metrics.json").read_text())
     local = saved["rows"][0]
     assert f"{local['mse']:.4g}" in page.cells
     assert f"misses {100 * local['missing_energy']:.0f} % of the light" in path.read_text()
