@@ -31,13 +31,14 @@ def _still_life(kind) -> dict:
        ("ambient light", "directional light", "point light", "spotlight", "area light"),
        (RESOLUTION, FOV, MATERIAL,
         Parameter("light", "point", "kind of light", kind="str", choices=LIGHT_TYPES),
-        Parameter("strength", 1.0, "scale of the light's power", low=0.0, high=1000.0)))
+        Parameter("strength", 1.0, "scale of the light's power", low=0.0, high=1000.0),
+        Parameter("spot_exponent", 20.0, "exponent e of cosine_spot's cos^e falloff", low=0.0, high=10000.0)))
 def light_types(**p):
     return {
         "type": "scene",
         "sensor": sensor_for(p),
         **_still_life(p["material"]),
-        **light_by_type(p["light"], (1.0, 1.0, 1.0), p["strength"]),
+        **light_by_type(p["light"], (1.0, 1.0, 1.0), p["strength"], exponent=p["spot_exponent"]),
     }
 
 

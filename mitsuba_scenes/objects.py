@@ -21,7 +21,7 @@ def floor(kind, albedo=0.8, size=10.0) -> dict:
     return rectangle(T().rotate([1, 0, 0], -90).scale([size, size, 1]), material(kind, albedo))
 
 
-def light_by_type(light: str, colour, strength: float, position=(2.0, 4.0, 3.0)) -> dict:
+def light_by_type(light: str, colour, strength: float, position=(2.0, 4.0, 3.0), exponent: float = 20.0) -> dict:
     """One light of the lecture's kinds, aimed at the origin, of comparable brightness."""
     colour = [c * strength for c in colour]
     if light == "point":
@@ -39,7 +39,7 @@ def light_by_type(light: str, colour, strength: float, position=(2.0, 4.0, 3.0))
                           "intensity": rgb([c * 30 for c in colour])}}
     if light == "cosine_spot":
         return {"light": {"type": "cosine_spot", "position": list(position),
-                          "direction": [-p for p in position], "exponent": 20.0,
+                          "direction": [-p for p in position], "exponent": float(exponent),
                           "intensity": rgb([c * 30 for c in colour])}}
     if light == "ambient":
         # the global counterpart of the lecture's ambient term: uniform radiance from every direction

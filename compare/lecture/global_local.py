@@ -20,6 +20,7 @@ from .formulas import svg
 from .model import Figure, Section
 
 SCENE = "cornell-box"
+SECOND = "indirect-room"      # where local's bias is largest: the crossing comes early
 METHODS = ("local", "whitted", "depth:3", "path", "ptracer")
 OPTIONAL = ("radiosity", "bdpt")        # other global methods, shown once they are in compare.methods
 WARMUP_SEED = 7_777
@@ -44,32 +45,41 @@ def build(ctx) -> Section:
     s.formulas = [("the rendering equation (global)", svg(r"L_o = L_e + \int_\Omega f_r\,L_i\,\cos\theta\,d\omega")),
                   ("Monte Carlo error", svg(r"\mathrm{RMSE} \propto 1/\sqrt{N} \propto t^{-1/2}"))]
     q = ctx.quality
-    reference, noise = ctx.reference(SCENE)
     methods = list(METHODS) + [m for m in OPTIONAL if m in methods_mod.NAMES]
-    series, rows = [], {}
-    for method in methods:
-        ctx.render(SCENE, method, 1, WARMUP_SEED)          # compiles the kernel: the timings below are warm
-        points = []
-        for spp in q.tradeoff_spps:
-            r = ctx.render(SCENE, method, spp)
-            points.append((max(r.seconds, 1e-4), max(ctx.metric("relmse", reference.image, r.image), 1e-12)))
-        rows[method] = points
-        series.append((label(method), [p[0] for p in points], [p[1] for p in points]))
-    png = ctx.path("tradeoff.png")
-    if not ctx.dry:
-        t = np.array([p[0] for p in rows["path"]])
-        anchor = rows["path"][0]
-        figures.loglog(png, series, "render time (seconds)", "relMSE against the converged reference",
-                       f"{SCENE}: error against time", references=[("∝ t^-1/2", t, anchor[1] * (t / anchor[0]) ** -0.5)])
-    cross = crossing(rows["local"], rows["path"]) if not ctx.dry else float("nan")
+    crossings = {}
+    for scene in (SCENE, SECOND):
+        reference, noise = ctx.reference(scene)
+        series, rows = [], {}
+        for method in methods:
+            ctx.render(scene, method, 1, WARMUP_SEED)        # compiles the kernel: the timings below are warm
+            points = []
+            for spp in q.tradeoff_spps:
+                r = ctx.render(scene, method, spp)
+                points.append((max(r.seconds, 1e-4), max(ctx.metric("relmse", reference.image, r.image), 1e-12)))
+            rows[method] = points
+            series.append((label(method), [p[0] for p in points], [p[1] for p in points]))
+        png = ctx.path(f"tradeoff-{scene}.png")
+        if not ctx.dry:
+            t = np.array([p[0] for p in rows["path"]])
+            anchor = rows["path"][0]
+            figures.loglog(png, series, "render time (seconds)", "relMSE against the converged reference",
+                           f"{scene}: error against time",
+                           references=[("∝ t^-1/2", t, anchor[1] * (t / anchor[0]) ** -0.5)])
+        crossings[scene] = crossing(rows["local"], rows["path"]) if not ctx.dry else float("nan")
+        s.figures.append(Figure(f"tradeoff-{scene}", f"{scene}: error against time, log-log", plot=ctx.rel(png),
+                                plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False,
+                                caption=f"Reference: path tracing at {reference.spp} spp (its own relMSE "
+                                        f"{fmt(noise['relmse'])}). Path tracing passes local's best error after "
+                                        f"{fmt(crossings[scene])} s."))
+        s.values.setdefault("tradeoff", {})[scene] = {m: [list(p) for p in pts] for m, pts in rows.items()}
+        if scene == SCENE:
+            box_rows, box_reference, box_noise = rows, reference, noise
+    rows, reference, noise = box_rows, box_reference, box_noise
+    cross = crossings[SCENE]
     local_floor = min(e for _, e in rows["local"])
     path_last = rows["path"][-1]
     spps = np.log(np.array(q.tradeoff_spps, float))
     slope = float(np.polyfit(spps, np.log([e for _, e in rows["path"]]), 1)[0]) if not ctx.dry else -0.5
-    s.figures.append(Figure("tradeoff", "Error against time, log-log", plot=ctx.rel(png),
-                            plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False,
-                            caption=f"Reference: path tracing at {reference.spp} spp (its own relMSE {fmt(noise['relmse'])}). "
-                                    f"Path tracing passes local's best error after {fmt(cross)} s."))
     s.claims.append(claim(
         "Local illumination's error stays put as it gets more time: its error is bias, not noise.",
         "local's relMSE at the most spp > 50 % of its value at 1 spp",
@@ -84,7 +94,7 @@ def build(ctx) -> Section:
     local = ctx.render(SCENE, "local")
     missing = ctx.metric("missing_energy", reference.image, local.image)
     speed = reference.seconds / max(local.seconds, 1e-9)
-    s.values.update({"tradeoff": {m: [list(p) for p in pts] for m, pts in rows.items()}, "crossing_seconds": cross,
+    s.values.update({"crossing_seconds": crossings,
                      "speedup": speed, "missing_energy": missing,
                      "headline": f"{SCENE}: local is {speed:.0f}× faster ({local.seconds:.2f} s against "
                                  f"{reference.seconds:.2f} s for the {reference.spp}-spp reference) and misses "
@@ -92,7 +102,8 @@ def build(ctx) -> Section:
     s.numbers = [("local render time", f"{local.seconds:.3f} s", f"{local.spp} spp"),
                  ("path reference time", f"{reference.seconds:.3f} s", f"{reference.spp} spp"),
                  ("local misses", f"{100 * missing:.1f} %", "of the reference's light"),
-                 ("path passes local after", f"{fmt(cross)} s", "crossing of the two curves"),
+                 *[(f"{sc}: path passes local after", f"{fmt(t)} s", "crossing of the two curves")
+                   for sc, t in crossings.items()],
                  ("local's lowest relMSE", fmt(local_floor), "its bias"),
                  ("path's relMSE at the most time", fmt(path_last[1]), f"{fmt(path_last[0])} s")]
     s.commands = [command(f"converge {SCENE} --methods local,path,ptracer --spps 1,4,16,64"),

@@ -69,6 +69,38 @@ def build(ctx) -> Section:
         "floor next to the ball: local < 70 %, path < 95 % of the open floor", sky,
         lambda v: v["local under"] < 0.7 * v["local open"] and v["path under"] < 0.95 * v["path open"]))
 
+    # soft shadows: the area light's penumbra against the point light's hard edge
+    p, n = ctx.positions("light-types")
+    floor_all = erode(plane(p, n, 1, 0.0, 1.0), 1)
+    penumbra = {}
+    for t in ("point", "area"):
+        free = ctx.render("light-types", "local:shadows=false", light=t)
+        y, y_free = metrics.luminance(renders[t][0].image), metrics.luminance(free.image)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            visible = np.where(y_free > 0, y / y_free, 1.0)
+        penumbra[t] = float((floor_all & (visible > 0.1) & (visible < 0.9)).sum())
+    s.claims.append(claim(
+        "An area light casts soft shadows: more floor pixels are partly shadowed (a penumbra) than under the "
+        "point light, whose only partial pixels are those its hard edge cuts.",
+        "floor pixels with 10–90 % of the light blocked: area > 1.3 × point", penumbra,
+        lambda v: v["area"] > 1.3 * v["point"]))
+
+    # the spotlight's cos^e falloff: a slider over e
+    exponents = (2.0, 8.0, 32.0, 128.0)
+    spot_srcs, lit_share = [], []
+    for e in exponents:
+        r = ctx.render("light-types", "local", light="cosine_spot", spot_exponent=e)
+        spot_srcs.append(ctx.image(f"spot-e{int(e)}", r.image))
+        y = metrics.luminance(r.image)[floor_all] if floor_all.any() else np.zeros(1)
+        lit_share.append(float((y > 0.5 * y.max()).mean()) if y.max() > 0 else 0.0)
+    s.figures.append(Figure("spot", "The lecture's spotlight I₀ cos^e φ: drag the exponent e", compare=False,
+                            slider={"name": "e", "values": [f"e = {int(e)}" for e in exponents],
+                                    "rows": [{"label": "local, cosine_spot", "srcs": spot_srcs}]}))
+    s.claims.append(claim(
+        "The larger the exponent e, the narrower the spotlight's pool of light on the floor.",
+        "share of the floor above half its brightest value: e = 128 < e = 2",
+        {"e=2": lit_share[0], "e=128": lit_share[-1]}, lambda v: v["e=128"] < v["e=2"]))
+
     # measured irradiance against 1/d² (light height) and cos θ (across the plane)
     albedo, intensity = 0.5, 10.0
     centre = []
@@ -119,6 +151,7 @@ def build(ctx) -> Section:
     s.values.update({"slope": slope, "cos_error": cos_error, "floor_rgb": colour.tolist()})
     s.numbers = [("1/d² slope", fmt(slope, 4), "expected −2"), ("cos θ deviation", fmt(cos_error), ""),
                  ("floor lit by all three (RGB)", ", ".join(fmt(c) for c in colour), "local")]
-    s.commands = [command("compare light-types --set light=spot"), command("compare light-types --set light=ambient"),
+    s.commands = [command("compare light-types --set light=spot"),
+                  command("render light-types --method local --set light=cosine_spot --set spot_exponent=128 -o spot.exr"), command("compare light-types --set light=ambient"),
                   command("compare lit-plane --set height=2"), command("compare multiple-lights")]
     return s
