@@ -1,4 +1,4 @@
-# make report  — bootstrap .venv (first time), then write the main comparison report
+# make report  — bootstrap .venv (first time), then write the report (QUALITY=draft|standard|final, default standard)
 # make test    — bootstrap .venv (first time), then run the whole test suite
 # make bench   — benchmarks (ratios against Mitsuba's built-ins), rewrites BENCHMARKS.md
 # make clean   — remove the venv, caches and generated reports
@@ -16,8 +16,10 @@ $(STAMP): pyproject.toml tools/bootstrap.sh
 	bash tools/bootstrap.sh
 	touch $(STAMP)
 
+QUALITY ?= standard
+
 report: $(STAMP)
-	$(VENV)/bin/lightgap report
+	$(VENV)/bin/lightgap report --quality $(QUALITY)
 
 test: $(STAMP)
 	$(PY) -m pytest $(PYTEST_ARGS)

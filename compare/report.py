@@ -196,7 +196,7 @@ def write(scenes=DEFAULT_SCENES, out_dir="reports", resolution=None, spp: int | 
     for name in scenes:
         mitsuba_scenes.get(name)          # fail on a bad name before rendering anything
     section_ids = lecture.parse_sections(sections) if sections != [] else []
-    built = lecture.build(out, q, section_ids, store, progress=progress_bar, say=say) if section_ids else []
+    built, references = lecture.build(out, q, section_ids, store, progress=progress_bar, say=say) if section_ids else ([], {})
     spp, ref_spp, ladder_spp = spp or q.spp, ref_spp or q.ref_spp, ladder_spp or q.ladder_spp
     scene_pages = []
     for n in scenes:
@@ -207,8 +207,9 @@ def write(scenes=DEFAULT_SCENES, out_dir="reports", resolution=None, spp: int | 
                              autoescape=jinja2.select_autoescape(["html"]))
     backend = local_shading.BACKEND
     headlines = [s.values["headline"] for s in built if "headline" in s.values]
+    references = sorted(references.items())
     page = env.get_template("lecture.html").render(
-        sections=built, scenes=scene_pages, headlines=headlines, glossary=glossary.ENTRIES, quality=q,
+        sections=built, scenes=scene_pages, headlines=headlines, references=references, glossary=glossary.ENTRIES, quality=q,
         metrics=[(m, METRICS[m].summary, METRICS[m].better) for m in DEFAULT_METRICS],
         date=datetime.datetime.now().strftime("%Y-%m-%d %H:%M"), versions=versions(),
         backend=f"{backend.variant}, LLVM {backend.llvm_version or '—'}",

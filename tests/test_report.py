@@ -51,8 +51,11 @@ def written(tmp_path_factory, store):
 
 
 def test_every_lecture_section_in_the_lectures_order(written):
-    _, _, page, _ = written
+    _, path, page, _ = written
     assert page.sections == list(lecture.SECTIONS) + ["scenes"]
+    text = path.read_text()
+    assert "The path-traced references of the sections and their own noise" in text
+    assert "local is" in text and "faster" in text and "misses" in text       # the headline
 
 
 def test_every_referenced_file_exists_and_nothing_comes_from_the_network(written):

@@ -48,8 +48,10 @@ def parse_sections(sections) -> list[str]:
 
 
 def build(out, quality="standard", sections=None, store: Store | None = None, progress: bool = True,
-          say=None) -> list:
-    """Render and assemble the ``sections`` (ids; default all) into ``out``; returns Section objects."""
+          say=None) -> tuple[list, dict]:
+    """Render and assemble the ``sections`` (ids; default all) into ``out``.
+
+    Returns (Section objects, {scene: (spp, seconds, noise)} of every path-traced reference used)."""
     from tqdm import tqdm
     q = quality_mod.get(quality)
     ids = parse_sections(sections)
@@ -76,4 +78,4 @@ def build(out, quality="standard", sections=None, store: Store | None = None, pr
             ctx.section = sid
             built.append(module(sid).build(ctx))
         bar.update(max(0.0, bar.total - bar.n))
-    return built
+    return built, ctx.references

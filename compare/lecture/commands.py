@@ -66,7 +66,7 @@ def run_figure(args, console) -> int:
     store = Store(args.cache)
     if args.name in SECTIONS:
         data = out / "report-data"
-        section = build(data, q, [args.name], store, progress=not args.quiet, say=console.info)[0]
+        section = build(data, q, [args.name], store, progress=not args.quiet, say=console.info)[0][0]
         files = export.section_figures(section, data, out)
     elif args.name in mitsuba_scenes.names():
         files = export.scene_figure(args.name, out, q, store)

@@ -32,6 +32,7 @@ class Context:
         self.out, self.quality, self.store, self.dry, self.bar = Path(out), quality, store, dry, bar
         self.planned = []            # (label, weight) of every render, in the dry pass
         self.section = None          # id of the section being built (images go in its folder)
+        self.references = {}         # scene label -> (spp, seconds, noise): every reference the page uses
 
     # -- scenes and renders -------------------------------------------------------
     def spec(self, scene: str, long_side: int | None = None, **params) -> SceneSpec:
@@ -69,6 +70,8 @@ class Context:
         image = ((a.image.astype(np.float64) + b.image) / 2.0).astype(np.float32)
         noise = {"mse": 0.0, "relmse": 0.0} if self.dry else {
             name: float(metrics.METRICS[name].function(a.image, b.image) / 4.0) for name in ("mse", "relmse")}
+        self.references[spec.label + ("" if len(spec.params) <= 1 else " " + _params_text(spec))] = (
+            2 * half, a.seconds + b.seconds, noise)
         return Render(image, {}, a.seconds + b.seconds, 2 * half, a.seed, a.provenance), noise
 
     def positions(self, scene, **params):
@@ -132,6 +135,10 @@ def exposure_for(image: np.ndarray, percentile: float = 99.0) -> float:
     if not top > 1.0:
         return 0.0
     return -math.ceil(2.0 * math.log2(top)) / 2.0
+
+
+def _params_text(spec: SceneSpec) -> str:
+    return ", ".join(f"{k}={v}" for k, v in spec.params if k != "resolution")
 
 
 def _resolution(spec: SceneSpec) -> tuple[int, int]:
