@@ -9,8 +9,8 @@
 - :func:`indirect_light`: global − direct, the light that local illumination misses,
   clipped at 0 (Monte Carlo noise can make single pixels negative).
 
-Each ``*_png`` writer renders the map with matplotlib and a colour bar labelled with
-its units; :func:`write_maps` writes the whole set for one pair.
+:func:`write_maps` writes the whole set for one pair, each map as EXR (values) and as
+a PNG drawn by :mod:`compare.plots` with a colour bar labelled with its units.
 """
 
 from __future__ import annotations
@@ -19,9 +19,12 @@ from pathlib import Path
 
 import numpy as np
 
-from . import atomic
+from local_shading.errors import InputError
+
 from . import metrics as metrics_mod
-from .images import as_image, write_exr
+from .images import as_image, write_exr, write_png
+from .plots import map_png, signed_png
+from .util import check_output_file
 
 
 def signed_error(reference, test) -> np.ndarray:
@@ -53,71 +56,78 @@ def indirect_light(global_image, direct_image) -> np.ndarray:
     return np.ascontiguousarray(np.maximum(g - d, 0.0), dtype=np.float32)
 
 
-def _save_figure(fig, path: Path) -> Path:
-    """Save a matplotlib figure as PNG, atomically, and release it."""
-    import matplotlib.pyplot as plt
-    try:
-        with atomic.target(path) as tmp:
-            fig.savefig(tmp, dpi=100, bbox_inches="tight", format="png")
-    finally:
-        plt.close(fig)
-    return Path(path)
-
-
-def map_png(path, values: np.ndarray, title: str, label: str, cmap: str = "viridis",
-            vmin=None, vmax=None) -> Path:
-    """A false-colour PNG of an HxW map with a colour bar labelled ``label``."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    h, w = values.shape
-    fig, ax = plt.subplots(figsize=(max(3.0, 4.0 * w / max(h, w)) + 1.0, max(3.0, 4.0 * h / max(h, w))))
-    im = ax.imshow(values, cmap=cmap, vmin=vmin, vmax=vmax, interpolation="nearest")
-    ax.set_title(title, fontsize=10)
-    ax.axis("off")
-    fig.colorbar(im, ax=ax, fraction=0.046, pad=0.04).set_label(label)
-    return _save_figure(fig, Path(path))
-
-
-def signed_png(path, values: np.ndarray, title: str) -> Path:
-    """Signed map: blue = too dark, red = too bright, symmetric about 0."""
-    limit = float(np.percentile(np.abs(values), 98.0)) or 1e-6   # robust to a few emitter-edge pixels
-    return map_png(path, values, title, "Y(test) − Y(reference)", "RdBu_r", -limit, limit)
-
-
-def write_maps(out_dir, reference, test, stem: str, epsilon: float = metrics_mod.RELMSE_EPSILON,
-               flip=None) -> list[Path]:
-    """Signed, absolute, relative and FLIP maps of one pair, each as EXR (values) and PNG (picture).
-
-    ``flip``: the FLIP map if the caller already has it (FLIP is the costly one)."""
-    out = Path(out_dir)
-    files = []
-    signed = signed_error(reference, test)
-    files += [write_exr(out / f"{stem}.signed.exr", np.repeat(signed[:, :, None], 3, axis=2), allow_negative=True),
-              signed_png(out / f"{stem}.signed.png", signed, f"{stem}: signed error (blue: too dark)")]
-    for name, values, label, cmap in (
-            ("abs", absolute_error(reference, test), "|t − r| (radiance)", "viridis"),
-            ("rel", relative_error(reference, test, epsilon), f"|t − r| / (r + {epsilon:g})", "viridis"),
-            ("flip", flip if flip is not None else _safe_flip(reference, test), "FLIP error", "magma")):
-        if values is None:
-            continue
-        vmax = 1.0 if name == "flip" else float(np.percentile(values, 99.5)) or 1e-6
-        files += [write_exr(out / f"{stem}.{name}.exr", np.repeat(values[:, :, None], 3, axis=2)),
-                  map_png(out / f"{stem}.{name}.png", values, f"{stem}: {label}", label, cmap, 0.0, vmax)]
-    return files
-
-
 def _safe_flip(reference, test):
-    from local_shading.errors import InputError
     try:
         return flip_map(reference, test)
     except InputError:
         return None        # a black reference has no FLIP map; the metric table says why
 
 
+MAP_KINDS = ("signed", "abs", "rel", "flip")
+LABELS = {"signed": "Y(test) − Y(reference)", "abs": "|t − r| (radiance)", "flip": "FLIP error"}
+COLOUR_MAPS = {"abs": "viridis", "rel": "viridis", "flip": "magma"}
+TOP_PERCENTILE = 99.5      # the colour range of abs and rel: robust to a few emitter-edge pixels
+
+
+def error_maps(reference, test, epsilon: float = metrics_mod.RELMSE_EPSILON, flip=None) -> dict:
+    """{kind: HxW map} of one pair for each of :data:`MAP_KINDS`; FLIP is left out when
+    the pair has none (a black reference). ``flip``: the FLIP map if the caller has it."""
+    if flip is None:
+        flip = _safe_flip(reference, test)
+    out = {"signed": signed_error(reference, test), "abs": absolute_error(reference, test),
+           "rel": relative_error(reference, test, epsilon), "flip": flip}
+    return {kind: values for kind, values in out.items() if values is not None}
+
+
+def map_paths(out_dir, stem: str, kinds=MAP_KINDS, signed_path=None) -> dict:
+    """{kind: (EXR path, PNG path)}: ``STEM.KIND.exr/.png`` in ``out_dir``; the signed PNG
+    at ``signed_path`` instead when given (``lightgap diff --map err.png``)."""
+    out = Path(out_dir)
+    paths = {kind: (out / f"{stem}.{kind}.exr", out / f"{stem}.{kind}.png") for kind in kinds}
+    if signed_path is not None and "signed" in paths:
+        paths["signed"] = (paths["signed"][0], Path(signed_path))
+    return paths
+
+
+def write_maps(out_dir, reference, test, stem: str, epsilon: float = metrics_mod.RELMSE_EPSILON,
+               flip=None, signed_path=None) -> list[Path]:
+    """Signed, absolute, relative and FLIP maps of one pair, each as EXR (values) and PNG (picture).
+
+    ``flip``: the FLIP map if the caller already has it (FLIP is the costly one);
+    ``signed_path``: where the signed PNG goes, if not beside the others."""
+    values = error_maps(reference, test, epsilon, flip)
+    files = []
+    for kind, (exr, png) in map_paths(out_dir, stem, list(values), signed_path).items():
+        channels = np.repeat(values[kind][:, :, None], 3, axis=2)
+        if kind == "signed":
+            files += [write_exr(exr, channels, allow_negative=True),
+                      signed_png(png, values[kind], f"{stem}: signed error (blue: too dark)")]
+            continue
+        label = LABELS.get(kind, f"|t − r| / (r + {epsilon:g})")
+        vmax = 1.0 if kind == "flip" else float(np.percentile(values[kind], TOP_PERCENTILE)) or 1e-6
+        files += [write_exr(exr, channels),
+                  map_png(png, values[kind], f"{stem}: {label}", label, COLOUR_MAPS[kind], 0.0, vmax)]
+    return files
+
+
+def check_diff_maps(target) -> Path:
+    """Prove every file of ``lightgap diff --map TARGET.png`` writable, before any is written."""
+    target = check_output_file(target, "--map", (".png",))
+    for exr, png in map_paths(target.parent, target.stem, signed_path=target).values():
+        check_output_file(exr, "an error map")
+        check_output_file(png, "an error map")
+    return target
+
+
+def write_diff_maps(target, reference, test, epsilon: float = metrics_mod.RELMSE_EPSILON) -> list[Path]:
+    """The maps of ``lightgap diff --map TARGET.png``: the signed map at ``target``, the others
+    beside it (``TARGET.abs.png``, ...). Every file name is checked before any is written."""
+    target = check_diff_maps(target)
+    return write_maps(target.parent, reference, test, target.stem, epsilon, signed_path=target)
+
+
 def write_indirect(out_dir, global_image, direct_image, stem: str = "indirect") -> list[Path]:
     """The indirect-light image (global − direct) as EXR and as an sRGB PNG preview."""
-    from .images import write_png
     out = Path(out_dir)
     image = indirect_light(global_image, direct_image)
     return [write_exr(out / f"{stem}.exr", as_image(image)), write_png(out / f"{stem}.png", image)]

@@ -95,7 +95,7 @@ def test_scene_numbers_are_the_comparisons(written, store):
     q = quality.get("draft")
     again = comparison.run("cornell-box", ["local"], spp=q.spp, ref_spp=q.ref_spp,
                            resolution="x".join(map(str, q.resolution("cornell-box"))), store=store)
-    assert again.rows[0]["mse"] == pytest.approx(local["mse"], rel=1e-12)
+    assert again.rows[0].values["mse"] == pytest.approx(local["mse"], rel=1e-12)
 
 
 def test_each_claim_shows_the_sentence_its_numbers_support(written):

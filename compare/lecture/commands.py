@@ -19,7 +19,9 @@ def add_parsers(sub, command) -> None:
     p.add_argument("--spp", default=None, help="samples per pixel of the local methods (default: from --quality)")
     p.add_argument("--ref-spp", default=None, help="samples per pixel of the reference (default: from --quality)")
     p.add_argument("--out", default="reports", help="output folder (default reports/)")
+    p.add_argument("--sweep", metavar="DIR", help="write the page of a finished sweep's folder instead")
     p.add_argument("--cache", metavar="DIR", help="render cache folder (default: the user's cache)")
+    _display_and_spectral(p)
 
     p = command(sub, "figure", "export a lecture section's or a scene's figures for slides (PNG, PDF, SVG + caption)",
                 ["lightgap figure phong --out slides/", "lightgap figure cornell-box --out slides/ --quality final"])
@@ -27,6 +29,13 @@ def add_parsers(sub, command) -> None:
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.add_argument("--quality", default="standard", help="draft, standard (default) or final")
     p.add_argument("--cache", metavar="DIR", help="render cache folder (default: the user's cache)")
+    _display_and_spectral(p)
+
+
+def _display_and_spectral(p) -> None:
+    from .. import display, spectral
+    display.add_display_arguments(p)
+    spectral.add_spectral_argument(p)
 
 
 def _names(text, default):
@@ -39,13 +48,18 @@ def _names(text, default):
 
 def run_report(args, console) -> int:
     from .. import report
+    from ..reference import check_ref_spp
     from ..render import check_spp
     from ..store import Store
     from . import quality
+    if args.sweep:
+        from .. import sweep_page
+        print(sweep_page.write(args.sweep, args.out))
+        return 0
     quality.get(args.quality)
     path = report.write(_names(args.scenes, report.DEFAULT_SCENES), args.out, resolution=args.res,
                         spp=check_spp(args.spp) if args.spp else None,
-                        ref_spp=check_spp(args.ref_spp) if args.ref_spp else None, store=Store(args.cache),
+                        ref_spp=check_ref_spp(args.ref_spp) if args.ref_spp else None, store=Store(args.cache),
                         progress=console.info, quality=args.quality, sections=_names(args.sections, None),
                         progress_bar=not args.quiet)
     print(path)
@@ -58,8 +72,8 @@ def run_figure(args, console) -> int:
     import mitsuba_scenes
     from local_shading.errors import InputError
 
-    from ..comparison import check_output_dir
     from ..store import Store
+    from ..util import check_output_dir
     from . import SECTIONS, build, export, quality
     q = quality.get(args.quality)
     out = check_output_dir(args.out)

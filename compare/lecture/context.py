@@ -15,9 +15,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import comparison, metrics
+from .. import metrics
 from ..images import write_exr, write_png
 from ..methods import parse
+from ..reference import render_reference
 from ..render import Render, SceneSpec
 from ..store import Store, render_key
 from .quality import Quality
@@ -33,6 +34,7 @@ class Context:
         self.planned = []            # (label, weight) of every render, in the dry pass
         self.section = None          # id of the section being built (images go in its folder)
         self.references = {}         # scene label -> (spp, seconds, noise): every reference the page uses
+        self._stored = set(store.keys()) if dry else set()    # what the store holds, read once
 
     # -- scenes and renders -------------------------------------------------------
     def spec(self, scene: str, long_side: int | None = None, **params) -> SceneSpec:
@@ -64,15 +66,14 @@ class Context:
         """The path-traced reference at the preset's ref_spp as two independent halves:
         (Render, noise {mse, relmse})."""
         spec = scene if isinstance(scene, SceneSpec) else self.spec(scene, **params)
-        half = max(1, self.quality.ref_spp // 2)
-        seeds = (comparison.REFERENCE_SEED_OFFSET, 2 * comparison.REFERENCE_SEED_OFFSET)
-        a, b = (self.render(spec, "path", half, seed) for seed in seeds)
-        image = ((a.image.astype(np.float64) + b.image) / 2.0).astype(np.float32)
+        # compare.reference's definition (seeds, halves), rendered through this context so the dry pass counts it
+        ref = render_reference(lambda method, spp, seed: self.render(spec, method, spp, seed),
+                               self.quality.ref_spp, 0)
         noise = {"mse": 0.0, "relmse": 0.0} if self.dry else {
-            name: float(metrics.METRICS[name].function(a.image, b.image) / 4.0) for name in ("mse", "relmse")}
+            name: float(metrics.METRICS[name].function(ref.half_a, ref.half_b) / 4.0) for name in ("mse", "relmse")}
         self.references[spec.label + ("" if len(spec.params) <= 1 else " " + _params_text(spec))] = (
-            2 * half, a.seconds + b.seconds, noise)
-        return Render(image, {}, a.seconds + b.seconds, 2 * half, a.seed, a.provenance), noise
+            ref.render.spp, ref.render.seconds, noise)
+        return ref.render, noise
 
     def positions(self, scene, **params):
         """First-hit world position and geometric normal per pixel (HxWx3 each), for region masks.
@@ -123,8 +124,10 @@ class Context:
         return float(metrics.METRICS[name].function(reference, test, **kwargs))
 
     def _cached(self, spec, method, spp, seed) -> bool:
-        key = render_key(spec, method, spp, seed)
-        return (self.store.root / key[:2] / f"{key}.json").is_file()
+        try:
+            return render_key(spec, method, spp, seed) in self._stored
+        except Exception:       # a scene the store cannot key is rendered every time
+            return False
 
 
 def exposure_for(image: np.ndarray, percentile: float = 99.0) -> float:

@@ -62,7 +62,7 @@ def scene_figure(scene: str, out: Path, quality, store) -> list[Path]:
     from .context import exposure_for
     ev = exposure_for(reference.image, 99.0)
     signed, limit = figures.signed_colour(local.image, reference.image, ev)
-    row = result.rows[0]
+    row = result.rows[0].values
     speed = reference.seconds / max(local.seconds, 1e-9)
     caption = (f"{scene}: local is {speed:.0f}× faster ({local.seconds:.2f} s, {local.spp} spp, against "
                f"{reference.seconds:.2f} s, {reference.spp} spp) and misses {100 * row['missing_energy']:.0f} % of "

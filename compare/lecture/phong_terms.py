@@ -110,6 +110,6 @@ def build(ctx) -> Section:
                  ("fitted I_a", fmt(fitted["ambient"]), f"against path at {reference.spp} spp")]
     s.commands = [command(f"render {TERMS_SCENE} --method local:ambient={AMBIENT},aovs=specular -o terms.exr"),
                   command("render phong-grid --method local --set lobe=blinn -o blinn.exr"),
-                  command("compare lit-plane --set material=phong-classic"),
+                  command("render lit-plane --method local --set material=phong-classic -o classic.exr"),
                   command(f"compare {scene}")]
     return s

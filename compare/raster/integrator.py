@@ -51,6 +51,7 @@ class RasterIntegrator(mi.SamplingIntegrator):
         data, notes = scene_data.extract(scene, self.shading, k)
         image, seconds = run_worker(data)
         LAST.update(seconds=seconds, notes=notes)
+        self.last_info = {"gl_seconds": seconds, "left_out": notes}   # into the render's provenance
         return mi.TensorXf(np.ascontiguousarray(image, dtype=np.float32))
 
     def sample(self, scene, sampler, ray, medium=None, active=True):
