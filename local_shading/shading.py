@@ -62,7 +62,10 @@ def _triangle(si, active):
     face = mesh.face_indices(si.prim_index, is_mesh)
     points = [mesh.vertex_position(face[k], is_mesh) for k in range(3)]
     has_normals = is_mesh & mesh.has_vertex_normals()
-    normals = [dr.select(has_normals, mesh.vertex_normal(face[k], has_normals), si.n) for k in range(3)]
+    # Evaluated, not symbolic: a symbolic call traces every live Mesh, and one without vertex normals
+    # (a radiosity patch mesh of another scene) fails its gather even where masked off
+    with dr.scoped_set_flag(dr.JitFlag.SymbolicCalls, False):
+        normals = [dr.select(has_normals, mesh.vertex_normal(face[k], has_normals), si.n) for k in range(3)]
     return is_mesh, points, normals
 
 

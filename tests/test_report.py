@@ -193,3 +193,14 @@ def test_diffraction_minimum_is_lambda_over_a():
     _, _, first, expected = diffraction(width_um=40.0, wavelength_nm=500.0)
     assert first == pytest.approx(expected, rel=0.02)
     assert math.isclose(expected, 500e-9 / 40e-6)
+
+
+def test_flat_and_gouraud_render_after_a_radiosity_render(store):
+    """a radiosity patch mesh (no vertex normals) alive in the process -> flat/Gouraud local still renders"""
+    from compare import methods
+    if "radiosity" not in methods.NAMES:
+        pytest.skip("no radiosity method in this build")
+    store.render("cornell-box", "radiosity", 1, 0, resolution=12)
+    for shading in ("flat", "gouraud"):
+        image = store.render("shading-modes", f"local:shading={shading}", 1, 0, resolution=12).image
+        assert image.mean() > 0
