@@ -127,6 +127,7 @@ def build(ctx) -> Section:
     s.numbers = [(f"furnace, max_depth {k}", fmt(mean(r), 4), f"L_e(1−ρ^{k})/(1−ρ) = {le * (1 - rho ** k) / (1 - rho):.4g}")
                  for k, r in zip((1, 2, 3, 4), depth)] + [("furnace, local", fmt(mean(fl), 4), ""),
                                                             ("furnace, path", fmt(mean(fp), 4), "")]
+    _photographs(ctx, s, fp, fl)
     s.commands = [command("compare cornell-box"), command("compare indirect-room --set wall_albedo=0.9"),
                   command("compare caustic --methods local,ptracer"),
                   command("compare furnace --methods local,depth:2,depth:3,path")]
@@ -140,3 +141,23 @@ def _encoded(ctx, stem, display):
     if not ctx.dry:
         write_png(path, display, encoded=True)
     return path.relative_to(ctx.out).as_posix()
+
+
+def _photographs(ctx, s, path_render, local_render) -> None:
+    """Camera response (issue 15): the furnace's one HDR image under three exposures and two tone curves,
+    and how the display changes the perceived gap (FLIP-LDR after each curve against HDR-FLIP)."""
+    from .. import display
+    if not hasattr(display, "photographs"):
+        return
+    shots = display.photographs(path_render.image, exposures=(-2.0, -1.0, 0.0), tonemaps=("clip", "aces"))
+    s.figures.append(Figure("photographs", "The same radiance, three photographs (the furnace's path-traced image)",
+                            [Panel(_encoded(ctx, f"photo-{i}", shot["image"]), shot["label"]) for i, shot in
+                             enumerate(shots)], compare=True,
+                            caption="The radiance (EXR) never changes; exposure and the tone curve only change "
+                                    "what is shown. At 0 EV with a plain clip, the whole furnace is white."))
+    if ctx.dry:
+        return
+    rows = display.flip_after_display(path_render.image, local_render.image)
+    s.numbers += [(f"FLIP local vs path after {r['display']}",
+                   fmt(r.get("flip_ldr", r.get("flip_hdr", float("nan")))), "the display changes the perceived gap")
+                  for r in rows]

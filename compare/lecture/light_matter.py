@@ -115,6 +115,36 @@ def build(ctx) -> Section:
                   command("compare mirror-and-glass --methods local,whitted")]
     import mitsuba_scenes
     if "why-red" in mitsuba_scenes.names():
-        s.notes.append("The spectral scene why-red (the apple under real lamp spectra) is in this build: "
-                       "`" + command("compare why-red --spectral") + "`.")
+        _why_red(ctx, s)
     return s
+
+
+def _why_red(ctx, s) -> None:
+    """Absorption with real spectra (issue 15): the apple's colour under each lamp, from colour-science's
+    spectra, and the why-red scene rendered wavelength by wavelength under daylight and sodium light."""
+    from local_shading.errors import InputError
+    from .. import spectral
+    rows = spectral.surface_under("apple", ("D65", "A", "FL2", "HP1", "LPS"))
+    chroma = {r["illuminant"]: r["chroma"] for r in rows}
+    s.numbers += [(f"apple under {r['illuminant']}", f"C* {r['chroma']:.1f}, h {r['hue']:.0f}°",
+                   "CIELAB chroma and hue, white ball under the same lamp as white") for r in rows]
+    s.claims.append(claim(
+        "Under a low-pressure sodium lamp (one line at 589 nm) the apple is no longer red: there is no red light "
+        "to reflect, and its chroma falls to a fraction of its value in daylight.",
+        "chroma C* under LPS < 40 % of under D65 (from the spectra)", {"LPS": chroma["LPS"], "D65": chroma["D65"]},
+        lambda v: v["LPS"] < 0.4 * v["D65"]))
+    if ctx.dry:
+        return
+    panels = []
+    try:
+        for lamp in ("D65", "A", "LPS"):
+            with spectral.in_variant(spectral.plugins.spectral_variant()):
+                r = ctx.store.render(ctx.spec("why-red", illuminant=lamp), "local", ctx.quality.spp * 4, 0)
+            panels.append(panel(ctx, f"why-red-{lamp}", r, f"spectral, {lamp}"))
+    except InputError as exc:
+        s.notes.append(f"The spectral renders of why-red are not shown: {exc}")
+        return
+    s.figures.append(Figure("why-red", "why-red rendered wavelength by wavelength (local, spectral variant)", panels,
+                            caption="The red ball (left) next to a white and a grey one, under daylight, incandescent "
+                                    "light and low-pressure sodium light."))
+    s.commands.append(command("render why-red --spectral --set illuminant=LPS -o sodium.exr"))
