@@ -60,8 +60,8 @@ CONVERGE_RES = "64"
 DOCTOR_PACKAGES = ("mitsuba", "drjit", "numpy", "OpenEXR", "flip-evaluator", "colour-science", "scikit-image")
 
 
-class UsageError(Exception):
-    """Bad command-line usage (exit code 2)."""
+class UsageError(InputError):
+    """Bad command-line usage (exit code 2): bad input, as the library's own errors."""
 
 
 class Terminated(KeyboardInterrupt):
@@ -181,7 +181,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _command(sub, name: str, summary: str, examples: list, description: str | None = None):
     """A subcommand with the common options and an examples section in its --help."""
-    epilog = "examples:\n" + "".join(f"  {e}\n" for e in examples) if examples else None
+    epilog = None
+    if examples:
+        epilog = "examples:\n" + "".join(f"  {e}\n" for e in examples)
     p = sub.add_parser(name, help=summary, description=description or summary, epilog=epilog,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     _common(p)
@@ -295,7 +297,7 @@ def comparison_table(result) -> str:
     body = [[r.method, r.side, r.spp, f"{r.seconds:.3f}"]
             + ["undefined" if m in r.undefined else r.values[m] for m in names] for r in result.rows]
     noise = result.reference_noise
-    lines = [f"scene {result.scene.label}; reference: path, {result.reference.spp} spp "
+    lines = [f"scene {result.scene.label}; reference: {result.reference.provenance.get('method_label', 'path')}, {result.reference.spp} spp "
              f"(its own noise: mse {noise['mse']:.3g}, relmse {noise['relmse']:.3g})",
              format_table(columns, body)]
     for r in result.rows:
@@ -378,9 +380,10 @@ def cmd_diff(args, console) -> int:
         written = maps.write_diff_maps(args.map, reference, test, args.epsilon)
         console.info(f"wrote {len(written)} map files beside {args.map}")
     if args.json:
-        print(json.dumps(json_safe({"reference": args.reference, "test": args.test,
-                                    "relmse_epsilon": args.epsilon, **values,
-                                    **({"undefined": undefined} if undefined else {})}), indent=1))
+        result = {"reference": args.reference, "test": args.test, "relmse_epsilon": args.epsilon, **values}
+        if undefined:
+            result["undefined"] = undefined
+        print(json.dumps(json_safe(result), indent=1))
         return 0
     for name, value in values.items():
         label = f"relmse(ε={args.epsilon:g})" if name == "relmse" else name
@@ -416,8 +419,28 @@ COMMANDS = {"converge": cmd_converge, "sweep": cmd_sweep, "doctor": cmd_doctor, 
             "cache": cmd_cache}
 
 
-def _terminate(signum, frame):
-    raise Terminated()
+class _Signals:
+    """SIGINT and SIGTERM unwind the work as exceptions, so atomic writes remove their
+    temporary files; which signal arrived is remembered, because a render wraps whatever
+    is raised inside it in an error of its own."""
+
+    def __init__(self):
+        self.received = None
+        self._previous = {}
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            for signum in (signal.SIGINT, signal.SIGTERM):
+                self._previous[signum] = signal.signal(signum, self._handle)
+        return self
+
+    def __exit__(self, *exc_info):
+        for signum, handler in self._previous.items():
+            signal.signal(signum, handler)
+
+    def _handle(self, signum, frame):
+        self.received = signum
+        raise Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
 
 
 def _run(argv, console_hook) -> int:
@@ -432,36 +455,34 @@ def _run(argv, console_hook) -> int:
     return COMMANDS[args.command](args, console)
 
 
+def _exit_code(exc: BaseException, received, debug: bool) -> int:
+    """The one line and exit code for an exception that ended a command."""
+    if received is not None or isinstance(exc, KeyboardInterrupt):
+        if received == signal.SIGTERM or isinstance(exc, Terminated):
+            print("lightgap: terminated", file=sys.stderr)
+            return EXIT_TERMINATED
+        print("lightgap: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    if isinstance(exc, UsageError) or (isinstance(exc, InputError) and not debug):
+        print(f"lightgap: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    if debug or not isinstance(exc, Exception):      # --debug, or SystemExit from --help
+        raise exc
+    print(f"lightgap: error: {type(exc).__name__}: {exc} (rerun with --debug for the traceback)",
+          file=sys.stderr)
+    return EXIT_FAILURE
+
+
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     debug = "--debug" in argv
-    in_main_thread = threading.current_thread() is threading.main_thread()
-    previous = signal.signal(signal.SIGTERM, _terminate) if in_main_thread else None
-    try:
-        with warnings.catch_warnings():
-            def show_warnings_on(console):
-                warnings.showwarning = lambda message, *a, **k: console.info(f"lightgap: warning: {message}")
+    with _Signals() as signals, warnings.catch_warnings():
+        def show_warnings_on(console):
+            warnings.showwarning = lambda message, *a, **k: console.info(f"lightgap: warning: {message}")
+        try:
             return _run(argv, show_warnings_on)
-    except (UsageError, InputError) as exc:
-        if debug and isinstance(exc, InputError):
-            raise
-        print(f"lightgap: error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
-    except Terminated:
-        print("lightgap: terminated", file=sys.stderr)
-        return EXIT_TERMINATED
-    except KeyboardInterrupt:
-        print("lightgap: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
-    except Exception as exc:
-        if debug:
-            raise
-        print(f"lightgap: error: {type(exc).__name__}: {exc} (rerun with --debug for the traceback)",
-              file=sys.stderr)
-        return EXIT_FAILURE
-    finally:
-        if in_main_thread:
-            signal.signal(signal.SIGTERM, previous)
+        except BaseException as exc:
+            return _exit_code(exc, signals.received, debug)
 
 
 if __name__ == "__main__":

@@ -52,6 +52,7 @@ import subprocess
 import sys
 import sysconfig
 import tempfile
+import threading
 from pathlib import Path
 
 from .atomic import open_text
@@ -210,7 +211,7 @@ def _write_verdict(key: str, verdict: dict) -> None:
     try:
         with open_text(path) as f:
             json.dump(verdicts, f, indent=1)
-    except OSError:
+    except (OSError, InputError):
         pass  # an unwritable cache only costs a probe next time
 
 
@@ -316,15 +317,27 @@ def _flush_c_stdio() -> None:
         pass
 
 
+_capture_lock = threading.RLock()    # descriptors are process-wide: one capture at a time
+
+
 @contextlib.contextmanager
 def folded_output(pattern=DRJIT_LOAD_NOISE, fds=(2,)):
     """Run the body with the process's file descriptors ``fds`` (where C and C++ libraries
     write: 2 is stderr, 1 stdout) and the matching Python streams (bindings may print
     through them) captured; afterwards re-emit, on stderr, every captured line except
     those matching ``pattern`` (a regex; None drops everything)."""
+    with _capture_lock:
+        yield from _folded_output(pattern, fds)
+
+
+def _folded_output(pattern, fds):
     sys.stdout.flush()
     sys.stderr.flush()
-    saved = [os.dup(fd) for fd in fds]
+    try:
+        saved = [os.dup(fd) for fd in fds]
+    except OSError:          # a closed descriptor (a daemon): nothing to capture, nothing to show
+        yield
+        return
     python_streams = io.StringIO()
     redirects = contextlib.ExitStack()
     if 1 in fds:

@@ -1,4 +1,4 @@
-"""bdpt: unbiased against Mitsuba's path and ptracer, per strategy, in closed form, and its refusals.
+"""bdpt: unbiased against Mitsuba's path and ptracer, per strategy, and in closed form (refusals: robustness/).
 
 Statistics: 8 independent renders a side (different seeds), per-pixel Welch t-tests
 (tests/stats.py) at family-wise α = 0.01 (Šidák over all channels), ≥ 99.5 % of channels
@@ -12,7 +12,6 @@ import numpy as np
 import pytest
 
 from global_shading.bdpt import strategies
-from local_shading.errors import InputError
 import mitsuba_scenes
 
 from stats import pixel_welch_test as pixel_ztest
@@ -53,8 +52,12 @@ def load(name, **params):
 @pytest.mark.parametrize("name, params, depth, spp, power", [
     ("cornell-box", {}, 4, 16, 1.03),
     ("cornell-box-point", {}, 4, 16, 1.03),
-    ("cornell-box", {"box_specular": 0.4, "box_exponent": 40.0}, 3, 16, 1.03),      # glossy phong boxes
-    ("mirror-and-glass", {"light": "area"}, 5, 32, 1.05),     # caustics: noisier, 5 % power
+    ("cornell-box", {"box_specular": 0.4, "box_exponent": 40.0}, 3, 32, 1.03),      # glossy phong boxes
+    ("mirror-and-glass", {"light": "area"}, 5, 64, 1.05),     # caustics: noisier, 5 % power
+    ("cornell-box", {"material": "mitsuba", "box_specular": 0.3}, 3, 32, 1.03),    # diffuse + roughplastic
+    ("light-types", {"light": "spot"}, 3, 16, 1.03),          # Mitsuba's spot: uniform-cone emission pdf
+    ("indirect-room", {}, 3, 128, 1.05),   # cosine_spot (emission pdf ∝ cos^e); spiky: 128 spp, 5 % power
+    ("multiple-lights", {}, 3, 64, 1.03),                     # three point lights: light selection
 ])
 def test_bdpt_agrees_with_path(name, params, depth, spp, power):
     scene = load(name, **params)
@@ -119,35 +122,47 @@ def test_bdpt_is_deterministic():
     assert np.array_equal(a, b)
 
 
-def _refused(scene_dict, integrator=None):
-    from compare.render import SceneSpec, render_loaded
-    scene = mi.load_dict(scene_dict)
-    with pytest.raises(InputError) as info:
-        render_loaded(scene, SceneSpec(name="test"), integrator or "bdpt:max_depth=3", 1, 0)
-    message = str(info.value)
-    assert "\n" not in message
-    return message
+def _pixels_not_seeing(scene, shape_index, sub=4):
+    """Mask of pixels none of whose sub × sub sample rays hits ``scene.shapes()[shape_index]`` directly."""
+    import drjit as dr
+    sensor = scene.sensors()[0]
+    width, height = (int(v) for v in sensor.film().crop_size())
+    idx = dr.arange(mi.UInt32, width * height * sub * sub)
+    pixel, offset = idx // (sub * sub), idx % (sub * sub)
+    pos = mi.Vector2f(mi.Float(pixel % width) + (mi.Float(offset % sub) + 0.5) / sub,
+                      mi.Float(pixel // width) + (mi.Float(offset // sub) + 0.5) / sub)
+    ray, _ = sensor.sample_ray(0.0, 0.5, pos / mi.Vector2f(width, height), mi.Point2f(0.5))
+    si = scene.ray_intersect(ray)
+    target = dr.reinterpret_array(mi.UInt32, mi.ShapePtr(scene.shapes()[shape_index]))
+    hits = np.array(dr.reinterpret_array(mi.UInt32, si.shape) == target).reshape(height, width, sub * sub)
+    return ~hits.any(axis=-1)
 
 
-def test_refuses_what_it_does_not_render():
-    base = mitsuba_scenes.build("cornell-box-point", resolution=8)
-    ortho = dict(base, sensor={**base["sensor"], "type": "orthographic"})
-    ortho["sensor"].pop("fov"), ortho["sensor"].pop("fov_axis")
-    assert "OrthographicCamera" in _refused(ortho)
-    assert "not supported" in _refused(dict(base, env={"type": "constant"}))
-    assert "DirectionalEmitter" in _refused(dict(base, sun={"type": "directional", "direction": [0, -1, 0]}))
-    fog = dict(base, fog={"type": "homogeneous", "sigma_t": 1.0, "albedo": 0.5})
-    fog["ball"] = {"type": "sphere", "radius": 0.2, "interior": {"type": "ref", "id": "fog"},
-                   "bsdf": {"type": "null"}}
-    assert "medium" in _refused(fog)
-    assert "thindielectric" in _refused(dict(base, ball={"type": "sphere", "radius": 0.2,
-                                                          "bsdf": {"type": "thindielectric"}})).lower()
-    assert "max_depth" in _refused(base, "bdpt:max_depth=-1")
+def test_caustic_bdpt_agrees_with_ptracer_and_path_misses_it():
+    """glass-caustic: where the camera sees no glass, bdpt = ptracer; path lacks the caustic's light."""
+    scene = load("glass-caustic", resolution=24)
+    ball = [i for i, s in enumerate(scene.shapes()) if s.class_name() == "Sphere"][0]
+    mask = _pixels_not_seeing(scene, ball)
+    bdpt = renders(scene, {"type": "bdpt", "max_depth": 5}, 32)
+    ptracer = renders(scene, {"type": "ptracer", "max_depth": 5}, 64, seed_offset=400)
+    path = renders(scene, {"type": "path", "max_depth": 5}, 64, seed_offset=500)
+    pixels, _ = pixel_ztest(bdpt[:, mask], ptracer[:, mask], alpha=ALPHA)
+    assert pixels >= 0.995, f"bdpt vs ptracer off the ball: only {pixels:.2%} agree"
+    # the caustic (light through the ball onto the floor, which path never samples), found in renders
+    # independent of the ones tested
+    found_by = renders(scene, {"type": "ptracer", "max_depth": 5}, 64, seed_offset=800, runs=2).mean(axis=0)
+    path_apart = renders(scene, {"type": "path", "max_depth": 5}, 64, seed_offset=900, runs=2).mean(axis=0)
+    caustic = (found_by.sum(-1) > 2.0 * path_apart.sum(-1) + 0.3) & mask
+    assert caustic.sum() >= 2, "no caustic found in ptracer's image"
+    missing, _ = pixel_ztest(path[:, caustic], bdpt[:, caustic], alpha=ALPHA)
+    assert missing < 0.5, f"path agrees with bdpt on {missing:.0%} of the caustic's pixels"
 
 
-def test_cli_refusal_is_one_line(run_cli, tmp_path):
-    code, _, err = run_cli("render", "cornell-box", "--method", "bdpt:max_depth=0", "-o", tmp_path / "x.exr")
-    assert code == 2
-    lines = [line for line in err.splitlines() if line.strip()]
-    assert len(lines) == 1 and lines[0].startswith("lightgap: error:") and "max_depth" in lines[0]
-    assert not (tmp_path / "x.exr").exists()
+def test_light_gap_bdpt_has_the_lowest_error_at_equal_spp():
+    """light-gap: at equal spp bdpt's relMSE is below path's and ptracer's (the scene built for it)."""
+    from compare import metrics
+    scene = load("light-gap", resolution=24)
+    reference = renders(scene, {"type": "path", "max_depth": 6}, 4096, seed_offset=600, runs=1)[0]
+    errors = {m: metrics.relmse(reference, renders(scene, {"type": m, "max_depth": 6}, 16, seed_offset=700,
+                                                   runs=1)[0]) for m in ("path", "ptracer", "bdpt")}
+    assert errors["bdpt"] < min(errors["path"], errors["ptracer"]), errors
