@@ -148,6 +148,7 @@ def build(ctx) -> Section:
         {"R": colour[0], "G": colour[1], "B": colour[2], "max/min": spread},
         lambda v: v["max/min"] > 1.2 or metrics.luminance(np.array([[[v["R"], v["G"], v["B"]]]]))[0, 0] < 0.8,
         otherwise="Where all three lights reach, the floor is close to white."))
+    _attenuation(ctx, s)
     s.values.update({"slope": slope, "cos_error": cos_error, "floor_rgb": colour.tolist()})
     s.numbers = [("1/d² slope", fmt(slope, 4), "expected −2"), ("cos θ deviation", fmt(cos_error), ""),
                  ("floor lit by all three (RGB)", ", ".join(fmt(c) for c in colour), "local")]
@@ -155,3 +156,26 @@ def build(ctx) -> Section:
                   command("render light-types --method local --set light=cosine_spot --set spot_exponent=128 -o spot.exr"), command("compare light-types --set light=ambient"),
                   command("compare lit-plane --set height=2"), command("compare multiple-lights")]
     return s
+
+
+def _attenuation(ctx, s) -> None:
+    """Atmospheric attenuation (issue 15), when it is in this build: spectral's figure of the fog scene —
+    local with Beer–Lambert only, local + the fitted fog colour, volpath — with the sentence formatted
+    from its own numbers (compare.parameter_figures). Its renders are not in the progress bar's plan."""
+    try:
+        from .. import parameter_figures
+    except ImportError:
+        return
+    if ctx.dry:
+        return
+    from local_shading.errors import InputError
+    try:
+        result = parameter_figures.attenuation(ctx.folder() / "fog", store=ctx.store, resolution=48,
+                                               spp=ctx.quality.spp, ref_spp=ctx.quality.ref_spp)
+    except InputError as exc:
+        s.notes.append(f"Atmospheric attenuation is not shown: {exc}")
+        return
+    png = next(p for p in map(str, result["files"]) if p.endswith("fog.png"))
+    s.figures.append(Figure("fog", "Atmospheric attenuation: local with Beer–Lambert, + a fitted fog colour, volpath",
+                            plot=ctx.rel(png), compare=False, caption=result["sentence"]))
+    s.commands.append(command("compare fog --methods local,volpath"))
