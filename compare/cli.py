@@ -32,6 +32,7 @@ import mitsuba as mi  # noqa: E402
 import mitsuba_scenes  # noqa: E402
 
 from . import analysis, comparison, display, maps, report, spectral, sweep, sweep_page  # noqa: E402
+from .lecture import commands as lecture_commands  # noqa: E402
 from . import metrics as metrics_mod  # noqa: E402
 from .images import read_image, write_png, write_render_exr  # noqa: E402
 from .reference import check_ref_spp  # noqa: E402
@@ -130,19 +131,7 @@ def build_parser() -> argparse.ArgumentParser:
     display.add_display_arguments(p)
     spectral.add_spectral_argument(p)
 
-    p = _command(sub, "report", "the main job: an HTML report of local vs global on the teaching scenes",
-                 ["lightgap report", "lightgap report --scenes cornell-box,apple --res 64 --ref-spp 128 --out /tmp/r"],
-                 "Renders the teaching scenes locally and globally and writes reports/index.html with "
-                 "images, error maps, metric tables and bounce ladders.")
-    p.add_argument("--scenes", default=None, help="comma-separated scenes (default: the report's teaching scenes)")
-    p.add_argument("--res", default="128", help="resolution N or WxH (default 128)")
-    p.add_argument("--spp", default="16", help="samples per pixel of the local methods (default 16)")
-    p.add_argument("--ref-spp", default="512", help="samples per pixel of the reference (default 512)")
-    p.add_argument("--out", default="reports", help="output folder (default reports/)")
-    p.add_argument("--sweep", metavar="DIR", help="write the page of a finished sweep's folder instead")
-    _cache_argument(p)
-    display.add_display_arguments(p)
-    spectral.add_spectral_argument(p)
+    lecture_commands.add_parsers(sub, _command)   # report and figure: compare/lecture/commands.py
 
     p = _command(sub, "scenes", "list the scenes, or describe one", ["lightgap scenes", "lightgap scenes cornell-box"])
     p.add_argument("name", nargs="?", help="scene to describe")
@@ -316,21 +305,6 @@ def cmd_compare(args, console) -> int:
     return 0
 
 
-def cmd_report(args, console) -> int:
-    if args.sweep:
-        print(sweep_page.write(args.sweep, args.out))
-        return 0
-    scenes = report.DEFAULT_SCENES
-    if args.scenes is not None:
-        scenes = [n.strip() for n in args.scenes.split(",") if n.strip()]
-        if not scenes:
-            raise UsageError(f"--scenes names no scene, got '{args.scenes}' (see 'lightgap scenes')")
-    path = report.write(scenes, args.out, resolution=args.res, spp=check_spp(args.spp),
-                        ref_spp=check_ref_spp(args.ref_spp), store=Store(args.cache), progress=console.info)
-    print(path)
-    return 0
-
-
 def cmd_scenes(args, console) -> int:
     if args.name is None:
         entries = [mitsuba_scenes.describe(n) for n in mitsuba_scenes.names()]
@@ -419,7 +393,7 @@ def cmd_sweep(args, console) -> int:
 
 
 COMMANDS = {"converge": cmd_converge, "sweep": cmd_sweep, "doctor": cmd_doctor, "compare": cmd_compare,
-            "report": cmd_report, "scenes": cmd_scenes, "render": cmd_render, "diff": cmd_diff,
+            "report": lecture_commands.run_report, "figure": lecture_commands.run_figure, "scenes": cmd_scenes, "render": cmd_render, "diff": cmd_diff,
             "cache": cmd_cache}
 
 
