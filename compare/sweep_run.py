@@ -133,7 +133,9 @@ def run(spec: Spec, out_dir, executor: str = "inprocess", workers=2, scheduler: 
     done = {results.task_of(r) for r in results.read()}
     all_tasks = tasks(spec)
     missing = [t for t in all_tasks if (spec.scenes[t.scene_index], t.point, t.repeat) not in done]
-    kinds = classify(missing, spec.methods) if missing else {}   # may refuse: before anything is written
+    kinds = _previous(out).get("kinds", {})                       # a resume keeps what was learnt
+    if missing:
+        kinds = {**kinds, **classify(missing, spec.methods)}     # may refuse: before anything is written
     info = {"spec": spec.as_dict(), "status": "running", "executor": executor,
             "workers": workers if executor != "inprocess" else 1, "tasks": len(all_tasks),
             "done_before": len(all_tasks) - len(missing), "versions": versions(), "backend": backend_provenance(),
@@ -189,6 +191,13 @@ def run(spec: Spec, out_dir, executor: str = "inprocess", workers=2, scheduler: 
     info["rebuilds"] = sum(t["rebuilds"] for t in run_stats)
     files.append(_write_info(out, info))
     return Outcome(out, rows, summary, info, files)
+
+
+def _previous(out: Path) -> dict:
+    try:
+        return json.loads((out / "sweep.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
 
 
 def _write_info(out: Path, info: dict) -> Path:
