@@ -25,18 +25,16 @@ from . import atomic
 
 TAIL = ("method", "metric", "value", "spp", "ref_spp", "seconds", "render_key", "variant", "lightgap",
         "mitsuba", "drjit")
-# Student's t, two-sided 95 %: t_{0.975, df} for df = 1..30; beyond, Cornish-Fisher from the normal
-T975 = (12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160, 2.145,
-        2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048,
-        2.045, 2.042)
 
 
 def t975(df: int) -> float:
-    """The 97.5 % quantile of Student's t with ``df`` degrees of freedom."""
-    if df <= len(T975):
-        return T975[df - 1]
-    z = 1.959964
-    return z + (z ** 3 + z) / (4 * df) + (5 * z ** 5 + 16 * z ** 3 + 3 * z) / (96 * df ** 2)
+    """The 97.5 % quantile of Student's t with ``df`` degrees of freedom (a two-sided 95 % interval).
+
+    >>> round(t975(2), 6)
+    4.302653
+    """
+    from scipy.stats import t
+    return float(t.ppf(0.975, df))
 
 
 def columns(keys) -> list[str]:
