@@ -52,9 +52,9 @@ def test_sweep_rows_equal_single_compare_calls(small, tmp_path):
             for row in result.rows:
                 for metric in ("relmse", "missing_energy"):
                     swept = next(r for r in small.rows if r["wall_albedo"] == repr(float(albedo))
-                                 and r["box_exponent"] == repr(float(exponent)) and r["method"] == row["method"]
+                                 and r["box_exponent"] == repr(float(exponent)) and r["method"] == row.method
                                  and r["metric"] == metric)
-                    assert float(swept["value"]) == row[metric], (albedo, exponent, row["method"], metric)
+                    assert float(swept["value"]) == row.values[metric], (albedo, exponent, row.method, metric)
 
 
 def test_a_material_sweep_loads_the_scene_once(small):
@@ -101,8 +101,8 @@ def test_repeats_use_distinct_seeds_and_give_a_summary(tmp_path):
     mean = sum(values) / 3
     s = (sum((v - mean) ** 2 for v in values) / 2) ** 0.5
     assert summary["relmse"]["n"] == "3" and float(summary["relmse"]["mean"]) == pytest.approx(mean, rel=1e-12)
-    # t_{0.975, 2} = 4.303: the interval is mean ± 4.303 s / sqrt(3)
-    assert float(summary["relmse"]["ci95_high"]) - mean == pytest.approx(4.303 * s / 3 ** 0.5, rel=1e-9)
+    # t_{0.975, 2} = 4.302653 (tables): the interval is mean ± 4.302653 s / sqrt(3)
+    assert float(summary["relmse"]["ci95_high"]) - mean == pytest.approx(4.302653 * s / 3 ** 0.5, rel=1e-6)
 
 
 def test_method_options_are_swept_and_unchanged_renders_come_from_the_store(tmp_path):
@@ -249,3 +249,37 @@ def test_report_sweep_writes_a_page_with_the_plots_and_the_summary(small, tmp_pa
 def test_report_sweep_of_an_unfinished_folder_is_one_line(tmp_path, capsys):
     assert main(["report", "--sweep", str(tmp_path), "--out", str(tmp_path / "r")]) == 2
     assert "not a finished sweep" in capsys.readouterr().err
+
+
+XML = """<scene version="3.0.0">
+    <default name="albedo" value="0.6"/>
+    <sensor type="perspective">
+        <float name="fov" value="40"/>
+        <transform name="to_world"><lookat origin="0, 1, 3" target="0, 0, 0" up="0, 1, 0"/></transform>
+        <film type="hdrfilm"><integer name="width" value="16"/><integer name="height" value="16"/></film>
+    </sensor>
+    <bsdf type="diffuse" id="ball"><rgb name="reflectance" value="$albedo, 0.3, 0.2"/></bsdf>
+    <shape type="sphere"><float name="radius" value="0.5"/><ref id="ball"/></shape>
+    <shape type="rectangle">
+        <transform name="to_world"><rotate x="1" angle="-90"/><translate y="-0.5"/><scale value="3"/></transform>
+        <bsdf type="diffuse"/>
+    </shape>
+    <emitter type="point"><point name="position" x="1" y="2" z="1"/><rgb name="intensity" value="5"/></emitter>
+</scene>
+"""
+
+
+def test_a_users_xml_is_swept_by_raw_traverse_keys_and_equals_compare(tmp_path):
+    scene = tmp_path / "ball.xml"
+    scene.write_text(XML)
+    spec = sweep.spec_from({"scene": str(scene), "methods": ["direct"], "metrics": ["relmse", "missing_energy"],
+                            "spp": 2, "ref_spp": 8, "grid": {"ball.reflectance.value": [[0.2, 0.3, 0.2],
+                                                                                        [0.9, 0.3, 0.2]]}})
+    outcome = sweep.run(spec, tmp_path / "out", store=tmp_path / "cache", plots=False)
+    assert outcome.info["rebuilds"] == 1 and len(outcome.rows) == 4
+    # the in-place value equals the file's own $albedo parameter set to it
+    result = comparison.run(str(scene), methods=["direct"], spp=2, ref_spp=8, metrics=["relmse", "missing_energy"],
+                            store=Store(tmp_path / "fresh"), fit_ambient=False, albedo=0.9)
+    swept = {r["metric"]: float(r["value"]) for r in outcome.rows if r["point"] == "1"}
+    assert swept == {"relmse": result.rows[0].values["relmse"],
+                     "missing_energy": result.rows[0].values["missing_energy"]}
