@@ -248,6 +248,7 @@ def validate(data: dict, where: str = "sweep") -> Spec:
     """A :class:`Spec` from a dict (a file's content merged with the command line); every error
     found is listed in one :class:`InputError`."""
     import mitsuba_scenes
+    from .reference import check_ref_spp
     from .render import check_seed, check_spp
 
     errors = Errors()
@@ -308,7 +309,7 @@ def validate(data: dict, where: str = "sweep") -> Spec:
     metric_names = errors.guard("metrics", metrics_mod.parse_names,
                                 data.get("metrics", list(metrics_mod.DEFAULT_METRICS))) or []
     spp = errors.guard("spp", check_spp, data.get("spp", 16))
-    ref_spp = errors.guard("ref_spp", check_spp, data.get("ref_spp", 256))
+    ref_spp = errors.guard("ref_spp", check_ref_spp, data.get("ref_spp", 256))
     seed = errors.guard("seed", check_seed, data.get("seed", 0))
     repeats = data.get("repeats", 1)
     if isinstance(repeats, bool) or not isinstance(repeats, int) and not str(repeats).isdecimal() \

@@ -121,7 +121,7 @@ def row(task: Task, method: str, metric: str, value: float, seconds: float, key:
     v = versions()
     return {"scene": common["scene_labels"][task.scene_index], "point": task.point, "repeat": task.repeat,
             "seed": task.seed, **task.columns, "method": method, "metric": metric, "value": float(value),
-            "spp": common["spp"], "ref_spp": 2 * max(1, common["ref_spp"] // 2), "seconds": seconds,
+            "spp": common["spp"], "ref_spp": common["ref_spp"], "seconds": seconds,
             "render_key": key, "variant": backend_provenance()["variant"], "lightgap": v["lightgap"],
             "mitsuba": v["mitsuba"], "drjit": v["drjit"]}
 

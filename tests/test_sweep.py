@@ -179,12 +179,12 @@ def test_a_dask_worker_killed_mid_sweep_is_retried_and_the_table_is_exact(small,
 
 def test_a_malformed_spec_lists_every_error_and_renders_nothing(tmp_path, capsys):
     path = tmp_path / "bad.toml"
-    path.write_text('scene = "cornell-box"\nmetrics = ["relmse", "sharpness"]\n'
+    path.write_text('scene = "cornell-box"\nmetrics = ["relmse", "sharpness"]\nref_spp = 5\n'
                     '[grid]\nshininess = [1, 2]\nwall_albedo = "0.1:0.9:zero"\nbox_exponent = [10, 1e9]\n')
     assert main(["sweep", "--spec", str(path), "--out", str(tmp_path / "out"), "--cache", str(tmp_path / "c")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("lightgap: error:"), err
-    for part in ("4 errors", "metrics: unknown metric sharpness", "shininess: scene 'cornell-box' has no parameter",
+    for part in ("5 errors", "metrics: unknown metric sharpness", "ref_spp: the reference's spp must be even", "shininess: scene 'cornell-box' has no parameter",
                  "grid.wall_albedo: bad range '0.1:0.9:zero'", "box_exponent: scene 'cornell-box': parameter "
                  "'box_exponent' = 1e+09 is outside its range"):
         assert part in err[0], part
