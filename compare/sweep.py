@@ -96,6 +96,8 @@ def add_parser(sub, command) -> None:
     p.add_argument("--scheduler", help="a running Dask scheduler, tcp://HOST:PORT (default: a local cluster)")
     p.add_argument("--cache", metavar="DIR", help="render cache folder (default: the user's cache)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.add_argument("--describe", action="store_true",
+                   help="list the scene's parameters: traversable (in place) or structural (rebuild)")
     spectral.add_spectral_argument(p)
 
 
@@ -148,6 +150,8 @@ def main(args, console) -> int:
     from .sweep_plan import check_raw_keys
     from .sweep_run import check_executor, check_outputs
     check_executor(args.executor, args.workers, args.scheduler)
+    if args.describe:
+        return describe(args)
     spec = validate(_data_from_args(args), args.spec or args.target or "sweep")
     check_raw_keys(spec)
     out = Path(args.out) if args.out else default_out(spec)
@@ -172,6 +176,25 @@ def main(args, console) -> int:
         print(json.dumps(json_safe(outcome.summary), indent=1))
     else:
         print(format_summary(outcome.summary, spec))
+    return 0
+
+
+def describe(args) -> int:
+    """``lightgap sweep SCENE --describe``: each parameter, its domain and how a sweep changes it."""
+    import mitsuba_scenes
+    from .sweep_plan import parameter_kinds
+    if not args.target or args.target.lower().endswith((".toml", ".json", ".xml")):
+        raise InputError("--describe needs a named scene (lightgap sweep cornell-box --describe)")
+    fixed = {}
+    for item in args.set:
+        name, value = split_assignment(item, "--set")
+        fixed[name] = value
+    mitsuba_scenes.validate(args.target, fixed)
+    kinds = parameter_kinds(args.target, fixed)
+    for p in mitsuba_scenes.get(args.target).parameters:
+        print(f"  {kinds[p.name]:<11}  {p.describe()}")
+    print("traversable: swept in place through mi.traverse (no rebuild, no new kernel); structural: the "
+          "scene is rebuilt per value. Method options sweep as METHOD.OPTION (e.g. local.ambient).")
     return 0
 
 

@@ -291,6 +291,34 @@ def _kinds(all_tasks: list[Task]) -> dict:
     return out
 
 
+def parameter_kinds(scene: str, params: dict | None = None) -> dict:
+    """Each parameter of a named scene: ``traversable`` (a sweep changes it in place) or
+    ``structural`` (a sweep rebuilds the scene for each value), probed with two values inside its
+    range (with ``params`` fixed); strings, booleans and the resolution are structural. A
+    traversable parameter still rebuilds at a value that makes two materials identical (Mitsuba
+    loads those once), e.g. the Cornell box's walls and boxes at wall_albedo = 1, box_specular = 0."""
+    import mitsuba_scenes
+    from .sweep_spec import Axis
+    out = {}
+    base = dict(params or {})
+    for p in mitsuba_scenes.get(scene).parameters:
+        if p.kind not in ("float", "int", "rgb") or p.name in base:
+            out[p.name] = "structural" if p.name not in base else "fixed"
+            continue
+        default = p.default if p.kind != "rgb" else sum(p.default) / 3
+        if p.low is not None and p.high is not None:      # inside the range, away from the default,
+            a, b = p.low + (p.high - p.low) / 3, p.low + 2 * (p.high - p.low) / 3   # where materials coincide
+        else:
+            a, b = default, default + max(1.0, abs(default)) / 2
+        if p.kind == "int":
+            a, b = round(a), round(a) + 1
+        spec = Spec((scene,), base, (Axis((p.name,), ((a, b),)),), ("local",), ("mse",))
+        probe = tasks(spec)
+        classify(probe)
+        out[p.name] = "traversable" if probe[0].structure == probe[1].structure else "structural"
+    return out
+
+
 def jobs(all_tasks: list[Task], workers: int, max_size: int = 8) -> list[list[Task]]:
     """Tasks cut into jobs: one structure per job, a structure spread over at most ``workers``
     jobs (each worker loads it once), no job above ``max_size`` tasks (what a kill can lose)."""

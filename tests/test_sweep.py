@@ -283,3 +283,23 @@ def test_a_users_xml_is_swept_by_raw_traverse_keys_and_equals_compare(tmp_path):
     swept = {r["metric"]: float(r["value"]) for r in outcome.rows if r["point"] == "1"}
     assert swept == {"relmse": result.rows[0].values["relmse"],
                      "missing_energy": result.rows[0].values["missing_energy"]}
+
+
+def test_a_point_light_moved_in_place_equals_a_scene_built_there(tmp_path):
+    spec = sweep.spec_from({"scene": "cornell-box-point", "params": {"resolution": 16}, "methods": ["local"],
+                            "metrics": ["relmse", "missing_energy"], "spp": 2, "ref_spp": 8,
+                            "grid": {"light_height": [0.2, 0.7]}})
+    outcome = sweep.run(spec, tmp_path / "out", store=tmp_path / "cache", plots=False)
+    assert outcome.info["kinds"] == {"light_height": "traversable (in place)"} and outcome.info["rebuilds"] == 1
+    result = comparison.run("cornell-box-point", methods=["local"], spp=2, ref_spp=8, store=Store(tmp_path / "f"),
+                            metrics=["relmse", "missing_energy"], fit_ambient=False, resolution=16, light_height=0.7)
+    swept = {r["metric"]: float(r["value"]) for r in outcome.rows if r["light_height"] == "0.7"}
+    assert swept == {m: result.rows[0].values[m] for m in ("relmse", "missing_energy")}
+
+
+def test_describe_says_which_parameters_sweep_in_place(capsys):
+    assert main(["sweep", "cornell-box", "--describe"]) == 0
+    lines = {line.split()[1]: line.split()[0] for line in capsys.readouterr().out.splitlines()[:-1]}
+    assert lines == {"resolution": "structural", "fov": "structural", "material": "structural",
+                     "wall_albedo": "traversable", "box_specular": "traversable", "box_exponent": "traversable",
+                     "light_size": "structural"}
