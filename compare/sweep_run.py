@@ -101,7 +101,9 @@ class _Terminate:
 
     def __enter__(self):
         self.previous = None
-        if threading.current_thread() is threading.main_thread():
+        # only where nobody handles SIGTERM yet (the lightgap command has its own handler)
+        if threading.current_thread() is threading.main_thread() \
+                and signal.getsignal(signal.SIGTERM) in (signal.SIG_DFL, None):
             self.previous = signal.signal(signal.SIGTERM, self._raise)
         return self
 

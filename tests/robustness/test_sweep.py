@@ -164,12 +164,12 @@ def test_killing_the_parent_of_a_process_sweep_ends_its_workers(tmp_path):
 
 
 def test_sigterm_stops_a_process_sweep_like_ctrl_c(tmp_path):
-    """SIGTERM to a --executor process sweep -> exit 130, workers stopped, whole tasks kept, resumable"""
+    """SIGTERM to a --executor process sweep -> cleaned up like Ctrl-C (exit 143), workers stopped, whole tasks kept"""
     proc, workers = start_process_sweep(tmp_path)
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 130, err
-    assert "re-run the same command to resume" in err and "lightgap: interrupted" in err
+    assert proc.returncode == 128 + signal.SIGTERM, err
+    assert "re-run the same command to resume" in err
     assert "Traceback" not in err
     assert not wait_gone(workers)
     info = json.loads((tmp_path / "out" / "sweep.json").read_text())
