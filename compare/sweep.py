@@ -50,7 +50,10 @@ def run(spec: Spec, out_dir, executor="inprocess", workers=2, scheduler=None, st
         plots=True, **kwargs) -> Outcome:
     """Run or resume ``spec`` into ``out_dir`` (see :func:`compare.sweep_run.run`), then plot it."""
     outcome = _run(spec, out_dir, executor, workers, scheduler, store, progress, **kwargs)
-    if plots:
+    drawn = sorted((outcome.out / "plots").glob("*.png")) if (outcome.out / "plots").is_dir() else []
+    if plots and drawn and not outcome.info["tasks_run"]:
+        outcome.files += drawn                    # nothing new: the plots drawn last time still hold
+    elif plots:
         outcome.files += sweep_plots.write(outcome.out, outcome.summary, spec.keys, list(spec.methods),
                                            list(spec.metrics), list(spec.axes))
     return outcome
