@@ -60,7 +60,7 @@ def test_newest_working_candidate_wins(clean_env, tmp_path):
 
     def fake_probe(path):
         probed.append(os.path.basename(path))
-        return {"ok": "21" not in path, "version": "19.1.0", "detail": "x"}
+        return {"ok": "21" not in os.path.basename(path), "version": "19.1.0", "detail": "x"}
     clean_env.setattr(backend, "probe", fake_probe)
     chosen = backend.choose()
     assert probed == ["libLLVM-21.so", "libLLVM-19.so"]      # newest first; 21 fails its probe

@@ -59,16 +59,20 @@ def test_zero_size_images_are_an_input_error(shape):
         images.as_image(empty)
     with warnings.catch_warnings():
         warnings.simplefilter("error")               # a "Mean of empty slice" would fail here
-        for name in ("mse", "rmse", "mape"):
+        for name in metrics.METRICS:
             with pytest.raises(InputError, match="empty"):
                 metrics.compute(empty, empty, [name])
 
 
 def test_zero_size_image_is_not_written(tmp_path):
-    """write_exr / write_png of a 0x0 image -> InputError and no file."""
+    """write_exr / write_png / write_render_exr of a 0x0 image -> InputError (not matplotlib's ValueError) and no file."""
     from local_shading.errors import InputError
-    with pytest.raises(InputError, match="empty"):
-        images.write_exr(tmp_path / "e.exr", np.zeros((0, 0, 3), np.float32))
+    empty = np.zeros((0, 0, 3), np.float32)
+    for write in (lambda: images.write_exr(tmp_path / "e.exr", empty), lambda: images.write_png(tmp_path / "e.png", empty),
+                  lambda: images.write_png(tmp_path / "f.png", empty, encoded=True),
+                  lambda: images.write_render_exr(tmp_path / "r.exr", empty, {}, {})):
+        with pytest.raises(InputError, match="empty"):
+            write()
     assert list(tmp_path.iterdir()) == []
 
 
@@ -97,3 +101,27 @@ def test_truncated_exr_in_diff_is_one_line(tmp_path, run_cli):
     assert code == 2 and out == ""
     lines = [line for line in err.splitlines() if line.strip()]
     assert len(lines) == 1 and lines[0].startswith("lightgap: error:") and "bad.exr" in lines[0]
+
+
+def test_an_unwritable_or_too_long_target_is_one_input_error(tmp_path):
+    """writing under a regular file, or a name that is too long once the temporary suffix is added -> InputError, nothing written."""
+    from local_shading.errors import InputError
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    img = np.ones((2, 2, 3), np.float32)
+    with pytest.raises(InputError, match="cannot write"):
+        images.write_exr(blocker / "a.exr", img)
+    with pytest.raises(InputError, match="too long"):
+        images.write_exr(tmp_path / ("n" * 250 + ".exr"), img)     # 254 chars fit, the temporary's do not
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["file"]
+
+
+def test_reading_an_exr_with_stdout_closed_still_works(tmp_path):
+    """a process whose stdout descriptor is closed (a daemon) reads a good EXR -> the pixels, not a bogus 'not readable' error."""
+    import subprocess
+    import sys
+    good = images.write_exr(tmp_path / "g.exr", np.full((4, 4, 3), 0.25, np.float32))
+    code = ("import os, sys\nimport local_shading\nfrom compare import images\nos.close(1)\n"
+            f"img = images.read_exr({str(good)!r})\nsys.stderr.write(str(float(img.mean())))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert out.returncode in (0, 120) and out.stderr.strip().endswith("0.25"), out.stderr

@@ -4,6 +4,7 @@ import importlib
 import json
 import os
 import time
+import warnings
 
 import numpy as np
 import pytest
@@ -169,7 +170,7 @@ def test_a_mesh_named_by_a_parameter_is_keyed_by_that_file(tmp_path):
         scenefiles.content_key(xml)
 
 
-def test_an_unresolvable_reference_is_rendered_but_not_cached(tmp_path, monkeypatch, result):
+def test_an_unresolvable_reference_is_rendered_but_not_cached(tmp_path, monkeypatch, result, user_scene):
     """a scene whose referenced file cannot be identified -> rendered, not cached, one 'not cached' warning."""
     store = Store(tmp_path / "cache")
 
@@ -177,10 +178,8 @@ def test_an_unresolvable_reference_is_rendered_but_not_cached(tmp_path, monkeypa
         raise scenefiles.Unkeyable("s.xml: references 'x.obj', which is not a file")
     monkeypatch.setattr(scenefiles, "content_key", unkeyable)
     monkeypatch.setattr("compare.store.render", lambda *a, **k: result)
-    xml = tmp_path / "s.xml"
-    xml.write_text('<scene version="3.0.0"/>')
     with pytest.warns(UserWarning, match="not cached: s.xml: references 'x.obj'"):
-        assert store.render(xml, "path", spp=1) is result
+        assert store.render(user_scene, "path", spp=1) is result
     assert not (tmp_path / "cache").exists()
 
 
@@ -267,7 +266,7 @@ def test_info_counts_only_real_entries(tmp_path, result):
 
 
 def test_killed_writers_temporaries_are_swept_once_old(tmp_path, result):
-    """temporaries of a killed writer: one older than TEMP_MAX_AGE_S is swept on the next put, a young one (a live writer) kept."""
+    """temporaries of a killed writer -> one older than TEMP_MAX_AGE_S is swept on the next put, a young one (a live writer) kept."""
     store = Store(tmp_path)
     store.put("ab" + "8" * 62, result)
     old = tmp_path / "ab" / (".ab" + "9" * 62 + ".exr.old123.exr")
@@ -310,14 +309,44 @@ def test_the_largest_seed_survives_the_exr_header(tmp_path, result):
 # -- item 13, section 5/6 of issue 11: the render call ---------------------------------------------
 
 def test_a_nan_light_intensity_names_the_parameter(user_scene, tmp_path):
-    """power=nan in a user's XML -> InputError naming the render and lamp.intensity, not an internal cache file."""
+    """power=nan in a user's XML -> InputError naming the file and lamp.intensity before rendering, not an internal cache file."""
     store = Store(tmp_path / "cache")
     with pytest.raises(InputError) as info:
         store.render(user_scene, "path", spp=1, power="nan")
     message = str(info.value)
-    assert "rendering 'scene' with path" in message and "lamp.intensity" in message
-    assert "cache" not in message and ".exr" not in message
+    assert str(user_scene) in message and "lamp.intensity" in message and "NaN or infinite" in message
+    assert "renders" not in message and ".exr" not in message
     assert Store(tmp_path / "cache").info()["renders"] == 0
+
+
+def test_a_nan_sphere_radius_is_named_not_a_black_reference(tmp_path):
+    """radius=nan on a user's sphere (renders black, not NaN) -> InputError naming ball.to_world, before any metric sees a black image."""
+    xml = tmp_path / "s.xml"
+    xml.write_text(XML.replace('<shape type="obj"><string name="filename" value="{mesh}"/>',
+                               '<shape type="sphere" id="ball"><float name="radius" value="$r"/>').format(extra=""))
+    with pytest.raises(InputError, match=r"ball\.to_world are NaN or infinite"):
+        render(xml, "path", 1, 0, r="nan")
+    assert render(xml, "path", 1, 0, r="0.5").image.max() > 0
+
+
+def test_nan_pixels_name_the_render():
+    """a render whose pixels come out NaN although no parameter is (a plugin's arithmetic) -> InputError naming scene and method."""
+    spec = SceneSpec.of("lit-plane", resolution=8)
+    scene = render_mod.load_scene(spec)
+    method = importlib.import_module("compare.methods").parse("local")
+    data = np.full((8, 8, 3), np.nan, np.float32)
+    with pytest.raises(InputError, match=r"rendering 'lit-plane' with local gave 64 NaN or infinite pixel\(s\)"):
+        render_mod._check_finite(data, scene, spec, method)
+
+
+def test_non_mesh_warning_is_once_even_after_the_scene_is_reloaded():
+    """flat shading of a scene with analytic shapes, reloaded (a new scene object, maybe a reused id) -> warned once, not per object."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        render("furnace", "local:shading=flat", 1, 3, resolution=8)
+        render_mod._load.cache_clear()
+        render("furnace", "local:shading=flat", 1, 3, resolution=8)
+    assert len([w for w in caught if "needs triangle meshes" in str(w.message)]) == 1
 
 
 @pytest.mark.parametrize("spp", ["²", "1.5", "-1", True, "", "0"])
@@ -339,3 +368,31 @@ def test_reason_is_the_plugins_own_message():
     exc = RuntimeError("[xml.cpp:123] Error while loading plugin 'phong':\n  Traceback ...\nexponent must be > 0, got -1")
     assert render_mod.failure_reason(exc) == "exponent must be > 0, got -1"
     assert render_mod.failure_reason(RuntimeError("")) == "RuntimeError"
+
+
+def test_a_zero_pixel_film_in_a_users_xml_is_refused_before_rendering(user_scene, tmp_path):
+    """a user's XML with <integer name="width" value="0"/> -> InputError naming the film's size, not drjit's 'see above'."""
+    user_scene.write_text(XML.format(mesh="mesh.obj", extra="").replace('name="width" value="8"', 'name="width" value="0"'))
+    with pytest.raises(InputError, match=r"film is 0x8 pixels"):
+        Store(tmp_path / "cache").render(user_scene, "path", spp=1)
+
+
+def test_info_and_clear_of_a_missing_folder_create_nothing(tmp_path, capsys):
+    """`cache info` / `cache clear` on a folder that does not exist -> 0 renders, exit 0, no folder created."""
+    missing = tmp_path / "nope"
+    assert cli(capsys, "cache", "info", "--cache", missing)[0] == 0
+    code, out, _ = cli(capsys, "cache", "clear", "--cache", missing)
+    assert code == 0 and "removed 0" in out and not missing.exists()
+
+
+def test_clear_does_not_follow_a_symlinked_shard(tmp_path, result):
+    """a shard folder that is a symlink to a user's folder holding entry-like names -> clear leaves the user's folder alone."""
+    cache, elsewhere = tmp_path / "cache", tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    victim = elsewhere / ("ab" + "e" * 62 + ".exr")
+    victim.write_text("the user's")
+    store = Store(cache)
+    store.put("cd" + "f" * 62, result)
+    (cache / "ab").symlink_to(elsewhere, target_is_directory=True)
+    assert store.clear() == 1
+    assert victim.read_text() == "the user's" and (cache / "ab").is_symlink()
