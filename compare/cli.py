@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import signal
 import sys
@@ -33,12 +32,13 @@ import mitsuba as mi  # noqa: E402
 import mitsuba_scenes  # noqa: E402
 
 from . import analysis, comparison, display, maps, report, spectral, sweep, sweep_page  # noqa: E402
+from .lecture import commands as lecture_commands  # noqa: E402
 from . import metrics as metrics_mod  # noqa: E402
-from .images import read_image, write_exr, write_png  # noqa: E402
+from .images import read_image, write_png, write_render_exr  # noqa: E402
 from .reference import check_ref_spp  # noqa: E402
 from .render import SceneSpec, check_spp  # noqa: E402
 from .store import Store  # noqa: E402
-from .util import check_output_dir, check_output_file, json_safe  # noqa: E402
+from .util import cell, check_output_dir, check_output_file, format_table, json_safe  # noqa: E402
 
 EPILOG = textwrap.dedent("""\
     examples:
@@ -59,8 +59,8 @@ CONVERGE_RES = "64"
 DOCTOR_PACKAGES = ("mitsuba", "drjit", "numpy", "OpenEXR", "flip-evaluator", "colour-science", "scikit-image")
 
 
-class UsageError(Exception):
-    """Bad command-line usage (exit code 2)."""
+class UsageError(InputError):
+    """Bad command-line usage (exit code 2): bad input, as the library's own errors."""
 
 
 class Terminated(KeyboardInterrupt):
@@ -131,19 +131,7 @@ def build_parser() -> argparse.ArgumentParser:
     display.add_display_arguments(p)
     spectral.add_spectral_argument(p)
 
-    p = _command(sub, "report", "the main job: an HTML report of local vs global on the teaching scenes",
-                 ["lightgap report", "lightgap report --scenes cornell-box,apple --res 64 --ref-spp 128 --out /tmp/r"],
-                 "Renders the teaching scenes locally and globally and writes reports/index.html with "
-                 "images, error maps, metric tables and bounce ladders.")
-    p.add_argument("--scenes", default=None, help="comma-separated scenes (default: the report's teaching scenes)")
-    p.add_argument("--res", default="128", help="resolution N or WxH (default 128)")
-    p.add_argument("--spp", default="16", help="samples per pixel of the local methods (default 16)")
-    p.add_argument("--ref-spp", default="512", help="samples per pixel of the reference (default 512)")
-    p.add_argument("--out", default="reports", help="output folder (default reports/)")
-    p.add_argument("--sweep", metavar="DIR", help="write the page of a finished sweep's folder instead")
-    _cache_argument(p)
-    display.add_display_arguments(p)
-    spectral.add_spectral_argument(p)
+    lecture_commands.add_parsers(sub, _command)   # report and figure: compare/lecture/commands.py
 
     p = _command(sub, "scenes", "list the scenes, or describe one", ["lightgap scenes", "lightgap scenes cornell-box"])
     p.add_argument("name", nargs="?", help="scene to describe")
@@ -192,7 +180,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _command(sub, name: str, summary: str, examples: list, description: str | None = None):
     """A subcommand with the common options and an examples section in its --help."""
-    epilog = "examples:\n" + "".join(f"  {e}\n" for e in examples) if examples else None
+    epilog = None
+    if examples:
+        epilog = "examples:\n" + "".join(f"  {e}\n" for e in examples)
     p = sub.add_parser(name, help=summary, description=description or summary, epilog=epilog,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     _common(p)
@@ -276,28 +266,6 @@ def _positive_int(text, option: str) -> int:
     return value
 
 
-def _cell(value) -> str:
-    """A table cell: numbers to four significant digits, RGB triples as r,g,b."""
-    if isinstance(value, bool):
-        return str(value).lower()
-    if isinstance(value, float):
-        if math.isinf(value):
-            return "inf" if value > 0 else "-inf"
-        return f"{value:.4g}"
-    if isinstance(value, (list, tuple)):
-        return ",".join(f"{x:g}" for x in value)
-    return str(value)
-
-
-def format_table(columns: list, rows: list) -> str:
-    """An aligned text table: a header line and one line per row (each a list of cells)."""
-    cells = [[_cell(v) for v in row] for row in rows]
-    widths = [max(len(str(c)), *(len(row[i]) for row in cells)) for i, c in enumerate(columns)]
-    lines = ["  ".join(str(c).ljust(w) for c, w in zip(columns, widths))]
-    lines += ["  ".join(x.ljust(w) for x, w in zip(row, widths)) for row in cells]
-    return "\n".join(line.rstrip() for line in lines)
-
-
 def comparison_table(result) -> str:
     """The comparison as an aligned text table, with relMSE's ε stated and notes below."""
     names = list(result.rows[0].values)
@@ -306,7 +274,7 @@ def comparison_table(result) -> str:
     body = [[r.method, r.side, r.spp, f"{r.seconds:.3f}"]
             + ["undefined" if m in r.undefined else r.values[m] for m in names] for r in result.rows]
     noise = result.reference_noise
-    lines = [f"scene {result.scene.label}; reference: path, {result.reference.spp} spp "
+    lines = [f"scene {result.scene.label}; reference: {result.reference.provenance.get('method_label', 'path')}, {result.reference.spp} spp "
              f"(its own noise: mse {noise['mse']:.3g}, relmse {noise['relmse']:.3g})",
              format_table(columns, body)]
     for r in result.rows:
@@ -316,7 +284,7 @@ def comparison_table(result) -> str:
             lines.append(f"note: {metric} is undefined for {r.method}: {why}")
     if result.ambient_fit:
         fit = result.ambient_fit
-        rest = ", ".join(f"{m} {_cell(fit[m])}" for m in names if m in fit and m not in fit.get("undefined", {}))
+        rest = ", ".join(f"{m} {cell(fit[m])}" for m in names if m in fit and m not in fit.get("undefined", {}))
         lines.append(f"best ambient for local: I_a = {fit['ambient']:.4g} (least squares); then {rest}")
     return "\n".join(lines)
 
@@ -334,21 +302,6 @@ def cmd_compare(args, console) -> int:
     else:
         print(comparison_table(result))
         console.info(f"wrote {len(result.files)} files to {out}/")
-    return 0
-
-
-def cmd_report(args, console) -> int:
-    if args.sweep:
-        print(sweep_page.write(args.sweep, args.out))
-        return 0
-    scenes = report.DEFAULT_SCENES
-    if args.scenes is not None:
-        scenes = [n.strip() for n in args.scenes.split(",") if n.strip()]
-        if not scenes:
-            raise UsageError(f"--scenes names no scene, got '{args.scenes}' (see 'lightgap scenes')")
-    path = report.write(scenes, args.out, resolution=args.res, spp=check_spp(args.spp),
-                        ref_spp=check_ref_spp(args.ref_spp), store=Store(args.cache), progress=console.info)
-    print(path)
     return 0
 
 
@@ -388,7 +341,8 @@ def cmd_render(args, console) -> int:
     output = check_output_file(args.output, "-o", (".exr",))
     preview = check_output_file(output.with_suffix(".png"), "the PNG preview")
     result = Store(args.cache).render(args.scene, args.method, args.spp, args.seed, **_scene_params(args))
-    write_exr(output, result.image)
+    # one EXR: the image as R, G, B and the method's AOVs (local:aovs=...) as named channels
+    write_render_exr(output, result.image, result.aovs, {"spp": int(result.spp), "seed": str(result.seed)})
     write_png(preview, result.image)
     console.info(f"wrote {output} and {preview} "
                  f"({result.resolution[0]}x{result.resolution[1]}, {result.spp} spp, {result.seconds:.2f} s)")
@@ -404,13 +358,14 @@ def cmd_diff(args, console) -> int:
         written = maps.write_diff_maps(args.map, reference, test, args.epsilon)
         console.info(f"wrote {len(written)} map files beside {args.map}")
     if args.json:
-        print(json.dumps(json_safe({"reference": args.reference, "test": args.test,
-                                    "relmse_epsilon": args.epsilon, **values,
-                                    **({"undefined": undefined} if undefined else {})}), indent=1))
+        result = {"reference": args.reference, "test": args.test, "relmse_epsilon": args.epsilon, **values}
+        if undefined:
+            result["undefined"] = undefined
+        print(json.dumps(json_safe(result), indent=1))
         return 0
     for name, value in values.items():
         label = f"relmse(ε={args.epsilon:g})" if name == "relmse" else name
-        shown = f"undefined: {undefined[name]}" if name in undefined else _cell(value)
+        shown = f"undefined: {undefined[name]}" if name in undefined else cell(value)
         print(f"{label:<16} {shown}")
     return 0
 
@@ -438,12 +393,32 @@ def cmd_sweep(args, console) -> int:
 
 
 COMMANDS = {"converge": cmd_converge, "sweep": cmd_sweep, "doctor": cmd_doctor, "compare": cmd_compare,
-            "report": cmd_report, "scenes": cmd_scenes, "render": cmd_render, "diff": cmd_diff,
+            "report": lecture_commands.run_report, "figure": lecture_commands.run_figure, "scenes": cmd_scenes, "render": cmd_render, "diff": cmd_diff,
             "cache": cmd_cache}
 
 
-def _terminate(signum, frame):
-    raise Terminated()
+class _Signals:
+    """SIGINT and SIGTERM unwind the work as exceptions, so atomic writes remove their
+    temporary files; which signal arrived is remembered, because a render wraps whatever
+    is raised inside it in an error of its own."""
+
+    def __init__(self):
+        self.received = None
+        self._previous = {}
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            for signum in (signal.SIGINT, signal.SIGTERM):
+                self._previous[signum] = signal.signal(signum, self._handle)
+        return self
+
+    def __exit__(self, *exc_info):
+        for signum, handler in self._previous.items():
+            signal.signal(signum, handler)
+
+    def _handle(self, signum, frame):
+        self.received = signum
+        raise Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
 
 
 def _run(argv, console_hook) -> int:
@@ -458,36 +433,34 @@ def _run(argv, console_hook) -> int:
     return COMMANDS[args.command](args, console)
 
 
+def _exit_code(exc: BaseException, received, debug: bool) -> int:
+    """The one line and exit code for an exception that ended a command."""
+    if received is not None or isinstance(exc, KeyboardInterrupt):
+        if received == signal.SIGTERM or isinstance(exc, Terminated):
+            print("lightgap: terminated", file=sys.stderr)
+            return EXIT_TERMINATED
+        print("lightgap: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    if isinstance(exc, UsageError) or (isinstance(exc, InputError) and not debug):
+        print(f"lightgap: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    if debug or not isinstance(exc, Exception):      # --debug, or SystemExit from --help
+        raise exc
+    print(f"lightgap: error: {type(exc).__name__}: {exc} (rerun with --debug for the traceback)",
+          file=sys.stderr)
+    return EXIT_FAILURE
+
+
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     debug = "--debug" in argv
-    in_main_thread = threading.current_thread() is threading.main_thread()
-    previous = signal.signal(signal.SIGTERM, _terminate) if in_main_thread else None
-    try:
-        with warnings.catch_warnings():
-            def show_warnings_on(console):
-                warnings.showwarning = lambda message, *a, **k: console.info(f"lightgap: warning: {message}")
+    with _Signals() as signals, warnings.catch_warnings():
+        def show_warnings_on(console):
+            warnings.showwarning = lambda message, *a, **k: console.info(f"lightgap: warning: {message}")
+        try:
             return _run(argv, show_warnings_on)
-    except (UsageError, InputError) as exc:
-        if debug and isinstance(exc, InputError):
-            raise
-        print(f"lightgap: error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
-    except Terminated:
-        print("lightgap: terminated", file=sys.stderr)
-        return EXIT_TERMINATED
-    except KeyboardInterrupt:
-        print("lightgap: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
-    except Exception as exc:
-        if debug:
-            raise
-        print(f"lightgap: error: {type(exc).__name__}: {exc} (rerun with --debug for the traceback)",
-              file=sys.stderr)
-        return EXIT_FAILURE
-    finally:
-        if in_main_thread:
-            signal.signal(signal.SIGTERM, previous)
+        except BaseException as exc:
+            return _exit_code(exc, signals.received, debug)
 
 
 if __name__ == "__main__":

@@ -36,7 +36,7 @@ from . import metrics as metrics_mod
 from . import methods as methods_mod
 from .images import write_exr, write_png
 from .render import Render, SceneSpec, check_film, check_seed, check_spp, load_scene
-from .reference import REFERENCE_METHOD, Reference, check_ref_spp, reference
+from .reference import REFERENCE_METHOD, Reference, check_ref_spp, reference, reference_method
 from .store import Store
 from .util import check_output_dir, json_safe
 
@@ -44,6 +44,8 @@ from .util import check_output_dir, json_safe
 NO_PLUS_MINUS = ("flip", "flip_ldr")
 # a method's MSE within this many times the reference's own MSE is "within the reference's noise"
 NOISE_FACTOR = 3.0
+BLACK_REFERENCE = ("the reference is black (every pixel 0): nothing lit is in view; check the scene's "
+                   "lights, camera and sizes (a zero or NaN radius, intensity or scale)")
 
 
 # -- rows ---------------------------------------------------------------------------------
@@ -85,7 +87,8 @@ class Comparison:
 
     def as_dict(self) -> dict:
         return {"scene": self.scene.as_dict(),
-                "reference": {"method": REFERENCE_METHOD, "spp": self.reference.spp,
+                "reference": {"method": self.reference.provenance.get("method_label", REFERENCE_METHOD),
+                              "spp": self.reference.spp,
                               "seconds": self.reference.seconds, "noise": self.reference_noise},
                 "relmse_epsilon": self.epsilon, "rows": [r.as_dict() for r in self.rows],
                 "ambient_fit": self.ambient_fit, "notes": self.notes,
@@ -183,7 +186,7 @@ def fit_local_ambient(p: Plan, store: Store, ref: Reference) -> tuple[dict, Rend
     aov_method = methods_mod.parse({"name": "local", **options, "aovs": "ambient"})
     with_aov = store.render(p.spec, aov_method, p.spp, p.seed)
     aov = np.stack([with_aov.aovs[f"ambient.{c}"] for c in "RGB"], axis=2)
-    fit = analysis.fit_ambient(ref.image, with_aov.image, aov)
+    fit = analysis.fit_ambient(ref.image, with_aov.image, aov)      # InputError: nothing to fit
     values, _, undefined, _ = measure_pair(ref, fit["image"], p.metrics, p.epsilon)
     summary = {"method": aov_method.label, "ambient": fit["ambient"], **values}
     if undefined:
@@ -221,15 +224,20 @@ def run(scene, methods=("local", "path"), spp: int = 16, ref_spp: int = 256, see
     say = progress or (lambda message: None)
     notes = scene_notes(p.spec)
 
-    say(f"reference: {REFERENCE_METHOD} at {p.ref_spp} spp (two halves)")
+    say(f"reference: {reference_method(p.spec)} at {p.ref_spp} spp (two halves)")
     ref = reference(store, p.spec, p.ref_spp, p.seed)
     noise = analysis.reference_noise(ref.half_a, ref.half_b)
     renders, rows, flip_maps = measure(p, store, ref, noise, say)
+    if not ref.image.any():
+        notes.append(BLACK_REFERENCE)
     ambient, fitted = None, None
     if fit_ambient and any(m.name == "local" for m in p.methods):
         say("ambient fit: local with the ambient AOV")
-        ambient, fitted = fit_local_ambient(p, store, ref)
-        renders["local+fitted ambient"] = fitted
+        try:
+            ambient, fitted = fit_local_ambient(p, store, ref)
+            renders["local+fitted ambient"] = fitted
+        except InputError as exc:
+            notes.append(f"no ambient fit: {exc}")
 
     files = []
     if out is not None:

@@ -13,6 +13,7 @@ radiosity patches, ray-cast form factors, a solver (ours)             global
 bdpt      bidirectional path tracing with MIS (ours, max_depth 8)     global
 volpath   Mitsuba's ``volpath``: path tracing through media (fog);   global
           ``voldepth:K`` is ``volpath`` with ``max_depth`` K
+raster    OpenGL rasterization, Phong or Gouraud, no shadows (ours)   local
 ========  ==========================================================  =======
 
 A method is written ``name`` or ``name:option=value,option=value`` on the
@@ -84,6 +85,8 @@ SPECS: dict[str, Spec] = {
                                     "strategies": Option("bool")}),
     "volpath": Spec("volpath", "global", _PATH, {"max_depth": -1}),
     "voldepth": Spec("volpath", "global", _PATH, argument="max_depth"),
+    "raster": Spec("raster", "local", {"shading": Option("str")},
+                   sensors_unsupported={"OrthographicCamera": "the rasterizer draws perspective cameras only"}),
 }
 NAMES = tuple(SPECS)
 
@@ -124,6 +127,9 @@ class Method:
 
     def integrator(self) -> dict:
         """The Mitsuba integrator dict."""
+        if self.name == "raster":           # our OpenGL integrator registers itself on first use
+            from .raster import register
+            register()
         return {"type": self.integrator_type, **SPECS[self.name].defaults, **dict(self.options)}
 
     @property

@@ -139,7 +139,11 @@ def _content(spec: SceneSpec) -> str:
 def _load(spec_key: str, variant: str, content: str) -> "mi.Scene":
     spec = SceneSpec.from_key(spec_key)
     if spec.xml:
-        return mitsuba_scenes.load(spec.xml, **dict(spec.params))
+        scene = mitsuba_scenes.load(spec.xml, **dict(spec.params))
+        culprits = _non_finite_parameters(scene)     # a NaN radius renders black, not NaN: catch it here
+        if culprits:
+            raise InputError(f"{spec.xml}: parameter(s) {', '.join(culprits[:NAMED_CULPRITS])} are NaN or infinite")
+        return scene
     try:
         return mi.load_dict(spec.scene_dict())
     except InputError:
@@ -161,11 +165,13 @@ def failure_reason(exc: BaseException) -> str:
 
 
 def check_film(mi_scene, spec: SceneSpec, spp: int = 1) -> tuple[int, int]:
-    """The scene's image size; refused without a camera, above MAX_PIXELS pixels, or when
+    """The scene's image size; refused without a camera, with 0 pixels, above MAX_PIXELS pixels, or when
     pixels × spp exceeds the 2^32 samples Mitsuba renders in one wavefront."""
     if not mi_scene.sensors():
         raise InputError(f"scene '{spec.label}' has no sensor (camera) to render from")
     width, height = mi_scene.sensors()[0].film().crop_size()
+    if width == 0 or height == 0:
+        raise InputError(f"scene '{spec.label}': its film is {width}x{height} pixels; nothing to render")
     if width * height > MAX_PIXELS:
         raise InputError(f"scene '{spec.label}': {width}x{height} is more than {MAX_PIXELS} pixels")
     if width * height * spp > MAX_WAVEFRONT:
@@ -253,10 +259,12 @@ def _non_finite_parameters(mi_scene) -> list[str]:
     names = []
     params = mi.traverse(mi_scene)
     for name in params.keys():
+        value = params[name]
+        value = getattr(value, "matrix", value)      # a transform's numbers are its matrix
         try:
-            values = np.asarray(params[name], dtype=np.float64)
+            values = np.asarray(value, dtype=np.float64)
         except (TypeError, ValueError, RuntimeError):
-            continue     # meshes' index buffers, bitmaps' objects: not numbers to check
+            continue     # objects that are not numbers to check
         if values.size and not np.isfinite(values).all():
             names.append(name)
     return names

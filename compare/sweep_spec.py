@@ -248,6 +248,7 @@ def validate(data: dict, where: str = "sweep") -> Spec:
     """A :class:`Spec` from a dict (a file's content merged with the command line); every error
     found is listed in one :class:`InputError`."""
     import mitsuba_scenes
+    from .reference import check_ref_spp
     from .render import check_seed, check_spp
 
     errors = Errors()
@@ -276,9 +277,17 @@ def validate(data: dict, where: str = "sweep") -> Spec:
     if not isinstance(params, dict):
         errors.add("params", "must be a table of scene parameters")
         params = {}
+    normal = dict(params)
     for s in valid_scenes:
         if not s.endswith(".xml"):
-            errors.guard("params", mitsuba_scenes.validate, s, params)
+            values = errors.guard("params", mitsuba_scenes.validate, s, params)
+            for k in params if values else ():
+                # one spelling per value ("48", 48 -> "48x48"; "0.1" -> 0.1): the same sweep from the
+                # command line and from a file is the same sweep (and resumes into the same folder)
+                v = values[k]
+                normal[k] = f"{v[0]}x{v[1]}" if k == "resolution" and isinstance(v, tuple) else \
+                    list(v) if isinstance(v, tuple) else v
+    params = normal
 
     raw_methods = data.get("methods", ["local"])
     if isinstance(raw_methods, str):
@@ -300,7 +309,7 @@ def validate(data: dict, where: str = "sweep") -> Spec:
     metric_names = errors.guard("metrics", metrics_mod.parse_names,
                                 data.get("metrics", list(metrics_mod.DEFAULT_METRICS))) or []
     spp = errors.guard("spp", check_spp, data.get("spp", 16))
-    ref_spp = errors.guard("ref_spp", check_spp, data.get("ref_spp", 256))
+    ref_spp = errors.guard("ref_spp", check_ref_spp, data.get("ref_spp", 256))
     seed = errors.guard("seed", check_seed, data.get("seed", 0))
     repeats = data.get("repeats", 1)
     if isinstance(repeats, bool) or not isinstance(repeats, int) and not str(repeats).isdecimal() \

@@ -21,7 +21,7 @@ import time
 
 from . import metrics as metrics_mod
 from . import methods as methods_mod
-from .reference import render_reference
+from .reference import reference_method, render_reference
 from .render import SceneSpec, backend_provenance, render_loaded, versions
 from .store import Store, render_key
 from .sweep_plan import Task
@@ -96,7 +96,7 @@ class Worker:
         with dr.scoped_set_flag(dr.JitFlag.KernelHistory, True):
             dr.kernel_history()                                   # start from an empty history
             reference = render_reference(lambda m, spp, seed: cached(m, spp, seed)[0], common["ref_spp"],
-                                         task.seed)
+                                         task.seed, reference_method(self._scene(task)))   # volpath in a medium
             rows = []
             for label in common["methods"]:
                 method = methods_mod.parse(label)
@@ -121,7 +121,7 @@ def row(task: Task, method: str, metric: str, value: float, seconds: float, key:
     v = versions()
     return {"scene": common["scene_labels"][task.scene_index], "point": task.point, "repeat": task.repeat,
             "seed": task.seed, **task.columns, "method": method, "metric": metric, "value": float(value),
-            "spp": common["spp"], "ref_spp": 2 * max(1, common["ref_spp"] // 2), "seconds": seconds,
+            "spp": common["spp"], "ref_spp": common["ref_spp"], "seconds": seconds,
             "render_key": key, "variant": backend_provenance()["variant"], "lightgap": v["lightgap"],
             "mitsuba": v["mitsuba"], "drjit": v["drjit"]}
 

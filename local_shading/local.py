@@ -121,8 +121,8 @@ class LocalIntegrator(mi.SamplingIntegrator):
         if unknown:
             raise InputError(f"{owner}: unknown aov {', '.join(unknown)} (valid: {', '.join(AOV_CHANNELS)})")
         self.aovs = names
-        self._warned: set = set()
-        self._media: dict = {}
+        self._warned: set = set()       # the shape-name lists already warned about
+        self._checked_scene = None       # held, so its id cannot be reused by another scene
 
     def aov_names(self):
         out = []
@@ -261,16 +261,15 @@ class LocalIntegrator(mi.SamplingIntegrator):
         return out
 
     def _has_media(self, scene) -> bool:
-        if id(scene) not in self._media:
-            self._media[id(scene)] = media.scene_has_media(scene)
-        return self._media[id(scene)]
+        return media.in_scene(scene)
 
     def _warn_non_meshes(self, scene):
-        if self.shading == "phong" or id(scene) in self._warned:
+        if self.shading == "phong" or scene is self._checked_scene:
             return
-        self._warned.add(id(scene))
-        names = shading.non_mesh_shapes(scene)
-        if names:
+        self._checked_scene = scene
+        names = tuple(shading.non_mesh_shapes(scene))
+        if names and names not in self._warned:   # once per set of shapes, not per id(scene)
+            self._warned.add(names)
             warnings.warn(f"{self.shading} shading needs triangle meshes; these shapes use phong "
                           f"shading instead: {', '.join(names)}", stacklevel=2)
 

@@ -23,20 +23,22 @@ def _still_life(kind) -> dict:
 
 
 @scene("light-types", "One still life under each kind of light",
-       "Pick the light: ambient light has no direction and no shadows in the lecture's model (here a "
-       "uniform sky, which the path tracer shadows); directional light falls off nowhere; a point "
+       "Pick the light: the lecture's ambient term has no direction and no shadows; here ambient is a "
+       "uniform sky, which both local (through its shadow rays) and the path tracer shadow; directional "
+       "light falls off nowhere; a point "
        "light falls off as 1/d²; a spotlight adds a cone (spot: Mitsuba's linear edge, cosine_spot: "
        "the lecture's cos^e); an area light casts soft shadows.",
        ("ambient light", "directional light", "point light", "spotlight", "area light"),
        (RESOLUTION, FOV, MATERIAL,
         Parameter("light", "point", "kind of light", kind="str", choices=LIGHT_TYPES),
-        Parameter("strength", 1.0, "scale of the light's power", low=0.0, high=1000.0)))
+        Parameter("strength", 1.0, "scale of the light's power", low=0.0, high=1000.0),
+        Parameter("spot_exponent", 20.0, "exponent e of cosine_spot's cos^e falloff", low=0.0, high=10000.0)))
 def light_types(**p):
     return {
         "type": "scene",
         "sensor": sensor_for(p),
         **_still_life(p["material"]),
-        **light_by_type(p["light"], (1.0, 1.0, 1.0), p["strength"]),
+        **light_by_type(p["light"], (1.0, 1.0, 1.0), p["strength"], exponent=p["spot_exponent"]),
     }
 
 
@@ -46,7 +48,8 @@ def sensor_for(p):
 
 
 @scene("multiple-lights", "Three coloured point lights",
-       "A red, a green and a blue light: where all three reach, the floor is white; each object casts "
+       "A red, a green and a blue light: where all three reach, the floor is lit by their sum (tinted by "
+       "how far each light is); each object casts "
        "three shadows, each the colour of the two lights that still reach it (cyan, magenta, yellow). "
        "The local model sums the lights one by one.",
        ("multiple lights", "additive colour", "shadows", "point lights"),
