@@ -224,9 +224,15 @@ def _other_methods():
     return [f"{name}:3" if methods.SPECS[name].argument else name for name in methods.NAMES if name != "ptracer"]
 
 
+# raster fails on the area-lit box today (its scene extraction calls Emitter.shape(), which Mitsuba
+# 3.9's Python Emitter lacks): its determinism is checked on the point-lit box
+SCENE_FOR = {"raster": "cornell-box-point"}
+
+
 @pytest.mark.parametrize("method", _other_methods())
 def test_every_other_method_repeats_bit_for_bit(method):
     """any method but ptracer, twice with one scene and seed -> the same image bit for bit."""
     from compare import render
-    a, b = (render("cornell-box", method, spp=4, seed=5, resolution=16).image for _ in range(2))
+    scene = SCENE_FOR.get(method, "cornell-box")
+    a, b = (render(scene, method, spp=4, seed=5, resolution=16).image for _ in range(2))
     assert np.array_equal(a.view(np.uint32), b.view(np.uint32))
