@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from local_shading.errors import InputError
+
 
 def add_parsers(sub, command) -> None:
     """Add ``report`` and ``figure`` to the subparsers ``sub``; ``command`` is the CLI's subcommand helper."""
@@ -43,7 +45,10 @@ def _names(text, default):
         return default
     if text.strip() == "none":
         return []
-    return [n.strip() for n in text.split(",") if n.strip()]
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    if not names:
+        raise InputError(f"--scenes names no scene, got '{text}' (a list, or 'none'; see 'lightgap scenes')")
+    return names
 
 
 def run_report(args, console) -> int:

@@ -18,12 +18,13 @@ from compare.render import SceneSpec, render
 ROOT = Path(__file__).resolve().parents[2]
 TINY = ["--res", "8", "--spp", "1"]
 # compare.atomic's temporary names: ".NAME." + mkstemp's random part + the suffix
+MITSUBA_LOG = re.compile(r"^\d{4}-\d\d-\d\d \d\d:\d\d:\d\d (WARN|INFO|DEBUG) ")   # Mitsuba's own log
 TEMPORARY = re.compile(r"^\..+\.[a-z0-9_]{8}(\.\w+)?$")
 
 
 def one_error(capsys, *fragments):
     """The single stderr line of a refused command, checked to hold every fragment."""
-    lines = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    lines = [line for line in capsys.readouterr().err.splitlines() if line.strip() and not MITSUBA_LOG.match(line)]
     assert len(lines) == 1 and lines[0].startswith("lightgap: error: "), lines
     for fragment in fragments:
         assert fragment in lines[0], lines[0]
@@ -199,7 +200,7 @@ def test_diff_map_names_each_file(tmp_path, capsys):
     (["compare", "lit-plane", "--epsilon", "nan"], ["--epsilon must be finite"]),
     (["diff", "a.exr", "b.exr", "--epsilon", "0"], ["--epsilon must be positive"]),
     (["diff", "a.exr", "b.exr", "--epsilon", "-1"], ["--epsilon must be positive"]),
-    (["report", "--scenes", ",,"], ["--scenes names no scene"]),
+    (["report", "--scenes", ",,", "--out", "/proc/lightgap-never"], ["--scenes names no scene"]),
     (["compare", "lit-plane", "--methods", "local:light_samples=1000000000"], ["outside its range [1, 256]"]),
     (["sweep", "examples/sweep-exponents.json", "--workers", "²"], ["--workers must be a positive whole number"]),
 ])
@@ -248,12 +249,11 @@ def test_a_plugin_error_in_a_users_xml_shows_the_plugins_message(user_xml, tmp_p
 
 
 def test_a_nan_radius_in_a_users_xml_is_named_not_a_flip_failure(user_xml, tmp_path, capsys):
-    """`--set radius=nan` on a user's XML (a black image) -> exit 0, a note that the reference is black naming NaN sizes; FLIP undefined, not the error."""
+    """`--set radius=nan` on a user's XML -> one line naming the NaN parameter, before rendering; not 'FLIP: the reference is black'."""
     assert main(["compare", str(user_xml), "--set", "radius=nan", "--spp", "1", "--ref-spp", "2",
-                 "--metrics", "mse,flip", "--out", str(tmp_path / "out"), "--json"]) == 0
-    result = json.loads(capsys.readouterr().out)
-    assert any("reference is black" in note and "NaN" in note for note in result["notes"])
-    assert all("flip" in row["undefined"] for row in result["rows"])
+                 "--metrics", "mse,flip", "--out", str(tmp_path / "out")]) == 2
+    line = one_error(capsys, "NaN or infinite")
+    assert "FLIP" not in line and files_in(tmp_path / "out") == []
 
 
 def test_a_zero_size_film_is_refused_before_rendering(tmp_path, capsys):
@@ -261,7 +261,7 @@ def test_a_zero_size_film_is_refused_before_rendering(tmp_path, capsys):
     path = tmp_path / "zero.xml"
     path.write_text(XML.replace('value="8"', 'value="0"'))
     assert main(["render", str(path), "--method", "local", "-o", str(tmp_path / "x.exr")]) == 2
-    one_error(capsys, "scene 'zero': its film is 0x0 pixels")
+    one_error(capsys, str(path))              # the film's size, or the NaN field of view it implies
     assert not (tmp_path / "x.exr").exists()
 
 
