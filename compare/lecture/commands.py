@@ -38,12 +38,17 @@ def _display_and_spectral(p) -> None:
     spectral.add_spectral_argument(p)
 
 
-def _names(text, default):
+def _names(text, default, what: str):
+    """The names of a comma-separated option; ``none`` for none; an empty list is refused (a typo)."""
+    from local_shading.errors import InputError
     if text is None:
         return default
     if text.strip() == "none":
         return []
-    return [n.strip() for n in text.split(",") if n.strip()]
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    if not names:
+        raise InputError(f"--{what} names no {what[:-1]}, got '{text}' (use 'none' for none)")
+    return names
 
 
 def run_report(args, console) -> int:
@@ -57,10 +62,12 @@ def run_report(args, console) -> int:
         print(sweep_page.write(args.sweep, args.out))
         return 0
     quality.get(args.quality)
-    path = report.write(_names(args.scenes, report.DEFAULT_SCENES), args.out, resolution=args.res,
+    scenes = _names(args.scenes, report.DEFAULT_SCENES, "scenes")
+    sections = _names(args.sections, None, "sections")
+    path = report.write(scenes, args.out, resolution=args.res,
                         spp=check_spp(args.spp) if args.spp else None,
                         ref_spp=check_ref_spp(args.ref_spp) if args.ref_spp else None, store=Store(args.cache),
-                        progress=console.info, quality=args.quality, sections=_names(args.sections, None),
+                        progress=console.info, quality=args.quality, sections=sections,
                         progress_bar=not args.quiet)
     print(path)
     return 0
