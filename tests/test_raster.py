@@ -82,3 +82,9 @@ def test_bad_shading_option_is_refused():
     from compare.render import render
     with pytest.raises(InputError, match="unknown shading 'flat'"):
         render("phong-grid", "raster:shading=flat", 1, 0, resolution="16x12")
+
+
+def test_raster_draws_a_scene_with_an_area_light(gl):
+    """cornell-box (an area light: drawn with its radiance, lighting nothing) -> an image, the lamp at L_e"""
+    image = gl.render("cornell-box", "raster", 1, 0, resolution=32).image
+    assert image.max() == pytest.approx(18.387, rel=1e-3)      # the lamp seen directly

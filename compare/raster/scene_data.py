@@ -145,7 +145,7 @@ def extract(scene, shading: str, supersample: int) -> tuple[dict, list]:
             direction = _matrix(ep["to_world"])[:3, 2] if "to_world" in ep.keys() else np.array([0, 0, 1.0])
             light_pos.append([*direction, 0.0])
             light_value.append(_rgb(ep, "irradiance.value"))
-        elif emitter.shape() is None:
+        elif not mi.has_flag(emitter.flags(), mi.EmitterFlags.Surface):   # area lights: drawn, noted above
             notes.add(f"light {emitter.id() or name} is not a point or directional light: left out")
     if len(light_pos) > 16:
         raise InputError(f"raster: {len(light_pos)} lights; the rasterizer draws at most 16")
