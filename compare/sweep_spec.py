@@ -264,7 +264,10 @@ def validate(data: dict, where: str = "sweep") -> Spec:
         scenes = []
     valid_scenes = []
     for s in scenes:
-        s = str(s).strip()
+        if not isinstance(s, str):
+            errors.add("scenes", f"a scene is a name or an XML path, got {s!r}")
+            continue
+        s = s.strip()
         if s.endswith(".xml"):
             if not Path(s).is_file():
                 errors.add("scenes", f"no such file {s}")
@@ -300,14 +303,22 @@ def validate(data: dict, where: str = "sweep") -> Spec:
         errors.add("methods", "name at least one method")
     else:
         for m in raw_methods:
+            if not isinstance(m, (str, dict)):
+                errors.add("methods", f"a method is a name like local:ambient=0.1 or a table, got {m!r}")
+                continue
             parsed = errors.guard("methods", methods_mod.parse, m)
             if parsed is not None:
                 methods.append(parsed)
     if len({m.label for m in methods}) != len(methods):
         errors.add("methods", "a method is listed twice")
 
-    metric_names = errors.guard("metrics", metrics_mod.parse_names,
-                                data.get("metrics", list(metrics_mod.DEFAULT_METRICS))) or []
+    raw_metrics = data.get("metrics", list(metrics_mod.DEFAULT_METRICS))
+    metric_names = []
+    if not (isinstance(raw_metrics, str) or isinstance(raw_metrics, list)
+            and all(isinstance(m, str) for m in raw_metrics)):
+        errors.add("metrics", f"a list of metric names or one comma-separated text, got {raw_metrics!r}")
+    else:
+        metric_names = errors.guard("metrics", metrics_mod.parse_names, raw_metrics) or []
     spp = errors.guard("spp", check_spp, data.get("spp", 16))
     ref_spp = errors.guard("ref_spp", check_ref_spp, data.get("ref_spp", 256))
     seed = errors.guard("seed", check_seed, data.get("seed", 0))

@@ -177,3 +177,55 @@ def test_sigterm_stops_a_process_sweep_like_ctrl_c(tmp_path):
     from compare.sweep_results import read_table
     rows = read_table(tmp_path / "out" / "results.csv")
     assert rows and len(rows) % 2 == 0 and len(rows) < 12 * 2      # whole tasks of two methods
+
+
+# -- fuzzing the sweep's parsers ---------------------------------------------------------------
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from local_shading.errors import InputError  # noqa: E402
+
+RANGE_TEXT = st.from_regex(r"[-+0-9.eEinfa:,;log ]{0,24}", fullmatch=True)
+LEAF = st.one_of(st.none(), st.booleans(), st.integers(), st.floats(), RANGE_TEXT,
+                 st.text(max_size=12))
+VALUE = st.recursive(LEAF, lambda inner: st.lists(inner, max_size=4) | st.dictionaries(
+    st.sampled_from(["wall_albedo", "box_exponent", "local.ambient", "box.exponent", "x"]), inner, max_size=3),
+    max_leaves=12)
+KEYS = st.sampled_from(["scene", "scenes", "params", "grid", "zip", "methods", "metrics", "spp", "ref_spp",
+                        "seed", "repeats", "epsilon", "colour"])
+SPEC = st.fixed_dictionaries({"scene": st.sampled_from(["cornell-box", "apple", "nope", ""])}) | st.just({})
+
+
+def only_input_errors(function, *args):
+    try:
+        return function(*args)
+    except InputError:
+        return None
+
+
+@settings(max_examples=80, deadline=None)
+@given(SPEC, st.dictionaries(KEYS, VALUE, max_size=6))
+def test_arbitrary_sweep_specs_are_input_errors(base, fields):
+    """fuzzed sweep specs (any field, any nesting of lists, tables, numbers, text) -> a Spec or InputError, nothing else"""
+    from compare.sweep_spec import validate
+    only_input_errors(validate, {**base, **fields})
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.one_of(RANGE_TEXT, st.text(max_size=30)))
+def test_arbitrary_value_text_is_a_list_or_an_input_error(text):
+    """fuzzed --param values (ranges a:b:n[:log], lists, any text) -> a list of values or InputError"""
+    from compare.sweep_spec import parse_values
+    values = only_input_errors(parse_values, text)
+    assert values is None or isinstance(values, list) and values
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.text(max_size=200), st.sampled_from([".toml", ".json"]))
+def test_arbitrary_sweep_files_are_input_errors(tmp_path_factory, text, suffix):
+    """fuzzed sweep files (any text as TOML or JSON) -> a spec or InputError, nothing else"""
+    from compare import sweep
+    path = tmp_path_factory.mktemp("fuzz") / f"s{suffix}"
+    path.write_text(text)
+    only_input_errors(sweep.load, path)
