@@ -123,7 +123,6 @@ class LocalIntegrator(mi.SamplingIntegrator):
         self.aovs = names
         self._warned: set = set()       # the shape-name lists already warned about
         self._checked_scene = None       # held, so its id cannot be reused by another scene
-        self._media: dict = {}
 
     def aov_names(self):
         out = []
@@ -262,9 +261,7 @@ class LocalIntegrator(mi.SamplingIntegrator):
         return out
 
     def _has_media(self, scene) -> bool:
-        if id(scene) not in self._media:
-            self._media[id(scene)] = media.scene_has_media(scene)
-        return self._media[id(scene)]
+        return media.in_scene(scene)
 
     def _warn_non_meshes(self, scene):
         if self.shading == "phong" or scene is self._checked_scene:
