@@ -49,7 +49,7 @@ def _names(text, default, what: str):
         return []
     names = [n.strip() for n in text.split(",") if n.strip()]
     if not names:
-        raise InputError(f"--{what} names no {what[:-1]}, got '{text}' (a list, or 'none'; see 'lightgap {what}')")
+        raise InputError(f"--{what} names no {what[:-1]}, got '{text}' (a comma-separated list, or 'none')")
     return names
 
 
