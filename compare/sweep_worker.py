@@ -78,6 +78,10 @@ class Worker:
             self.values = values
         return self.scene
 
+    def scene_for(self, task: Task):
+        """The loaded scene set to ``task``'s values: rebuilt on a structural change, else in place."""
+        return self._scene(task)
+
     def run(self, task: Task, common: dict) -> dict:
         """Render and measure ``task``; returns its rows and what it cost."""
         import drjit as dr
