@@ -1,0 +1,182 @@
+"""The explorer's web app (Starlette): the page, its static files, a JSON API and one WebSocket.
+
+Routes
+------
+``GET /``              the page (``static/index.html``)
+``GET /static/...``    its script and style sheet (Starlette's StaticFiles: nothing outside ``static/``)
+``GET /api/scenes``    every scene's description (typed parameters) and every method's options
+``POST /api/render``   a view (JSON) plus ``pane`` (a|b), ``seed`` → one frame; 4xx ``{"error"}`` on bad input
+``WS /ws``             the client sends views; the server streams frames of the latest one
+
+On the WebSocket a new view cancels the previous view's job (an asyncio task): a render already
+running in its thread finishes, but its frame is never sent; ``{"type": "save"}`` writes the current
+view into the save folder. A bad message gets ``{"type": "error", "message": ...}`` and the
+connection stays open.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+from pathlib import Path
+
+from local_shading.errors import InputError
+
+from . import session
+
+STATIC = Path(__file__).resolve().parent / "static"
+SAVE_ROOT = Path("reports") / "explore"
+
+
+def _starlette():
+    try:
+        import starlette  # noqa: F401
+    except ImportError:
+        raise InputError("the explorer needs starlette and uvicorn: pip install 'lightgap[explore]'") from None
+
+
+def scenes_payload() -> dict:
+    """What the page builds its controls from: scene descriptions and method options."""
+    import mitsuba_scenes
+    from .. import methods as methods_mod
+    from ..display import TONEMAPS
+    methods = {}
+    for name, spec in methods_mod.SPECS.items():
+        methods[name] = {"side": spec.side, "options": {k: {"kind": o.kind, "low": o.low, "high": o.high}
+                                                        for k, o in spec.options.items()}}
+    return {"scenes": [mitsuba_scenes.describe(n) for n in mitsuba_scenes.names()], "methods": methods,
+            "tonemaps": list(TONEMAPS), "defaults": {"methods": list(session.DEFAULT_METHODS)},
+            "frame_spp": session.FRAME_SPP, "max_spp": session.MAX_GLOBAL_SPP}
+
+
+def _one_line(exc: BaseException) -> str:
+    return str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+
+
+def _parse_json(text) -> dict:
+    if isinstance(text, (bytes, bytearray)):
+        text = text.decode("utf-8", errors="replace")
+    if len(text) > session.MAX_MESSAGE:
+        raise InputError(f"message too long ({len(text)} bytes; at most {session.MAX_MESSAGE})")
+    try:
+        data = json.loads(text)
+    except ValueError as exc:
+        raise InputError(f"malformed JSON: {exc}") from None
+    if not isinstance(data, dict):
+        raise InputError(f"a message must be a JSON object, got {type(data).__name__}")
+    return data
+
+
+def create_app(save_root=None, default_scene: str | None = None):
+    """The Starlette application; ``save_root`` is where "save this view" writes (default reports/explore)."""
+    _starlette()
+    from starlette.applications import Starlette
+    from starlette.responses import FileResponse, JSONResponse
+    from starlette.routing import Mount, Route, WebSocketRoute
+    from starlette.staticfiles import StaticFiles
+    from starlette.websockets import WebSocketDisconnect
+
+    slots = session.Slots()
+    running: set = set()                    # the views whose frames are being streamed now
+    root = Path(save_root) if save_root is not None else SAVE_ROOT
+
+    async def index(request):
+        return FileResponse(STATIC / "index.html", media_type="text/html")
+
+    async def scenes(request):
+        payload = await asyncio.to_thread(scenes_payload)
+        payload["defaults"]["scene"] = default_scene or "cornell-box"
+        return JSONResponse(payload)
+
+    async def render(request):
+        try:
+            data = _parse_json(await request.body())
+            pane = data.pop("pane", "a")
+            seed = data.pop("seed", 0)
+            if pane not in ("a", "b"):
+                raise InputError(f"pane must be 'a' or 'b', got {pane!r}")
+            view = session.parse_view(data)
+            from ..render import check_seed
+            seed = check_seed(seed)
+            method = view.methods["ab".index(pane)]
+            frame = await asyncio.to_thread(slots[view.scene].render, view, method, view.spp, seed)
+        except InputError as exc:
+            return JSONResponse({"error": _one_line(exc)}, status_code=400)
+        import base64
+        png = base64.b64encode(session.encode_png(frame.image, view.display)).decode()
+        return JSONResponse({"type": "frame", "pane": pane, "png": png, "method": frame.method, "spp": frame.spp,
+                             "seed": seed, "seconds": frame.seconds, "rebuilt": frame.rebuilt,
+                             "kernels": frame.kernels})
+
+    async def stream(websocket, run: session.ViewRun):
+        """Send the frames of ``run`` until it is done; cancelled when the next view arrives."""
+        running.add(run)
+        try:
+            while True:
+                messages = await asyncio.to_thread(run.step)
+                if messages is None:
+                    return
+                for message in messages:
+                    await websocket.send_json(message)
+        except asyncio.CancelledError:
+            run.cancelled.set()
+            raise
+        except InputError as exc:
+            await _send(websocket, {"type": "error", "message": _one_line(exc)})
+        except Exception as exc:            # a closed socket, a failed render: this job ends, the app serves on
+            run.cancelled.set()
+            await _send(websocket, {"type": "error", "message": f"render failed: {_one_line(exc)}"})
+        finally:
+            running.discard(run)
+
+    async def _send(websocket, message):
+        try:
+            await websocket.send_json(message)
+        except Exception:
+            pass                            # the client has gone
+
+    async def ws(websocket):
+        await websocket.accept()
+        job: asyncio.Task | None = None
+        run: session.ViewRun | None = None
+        views = 0                           # this connection's view number: frames carry it
+        try:
+            while True:
+                message = await websocket.receive()
+                if message["type"] == "websocket.disconnect":
+                    break
+                try:
+                    data = _parse_json(message.get("text") if message.get("text") is not None
+                                       else message.get("bytes") or b"")
+                    if data.get("type") == "save":
+                        if run is None:
+                            raise InputError("nothing to save yet: send a view first")
+                        folder = await asyncio.to_thread(run.save, root)
+                        await websocket.send_json({"type": "saved", "folder": str(folder)})
+                        continue
+                    if data.get("type", "view") != "view":
+                        raise InputError(f"unknown message type {data.get('type')!r} (valid: view, save)")
+                    view = session.parse_view(data)
+                except InputError as exc:
+                    await websocket.send_json({"type": "error", "message": _one_line(exc)})
+                    continue
+                if job is not None:
+                    job.cancel()
+                    run.cancelled.set()
+                views += 1
+                run = session.ViewRun(view, slots, views)
+                await websocket.send_json({"type": "view", "view": views, "scene": view.scene,
+                                           "params": view.params, "methods": [m.label for m in view.methods]})
+                job = asyncio.create_task(stream(websocket, run))
+        except WebSocketDisconnect:
+            pass
+        finally:
+            if job is not None:
+                job.cancel()
+                run.cancelled.set()
+
+    routes = [Route("/", index), Route("/api/scenes", scenes), Route("/api/render", render, methods=["POST"]),
+              WebSocketRoute("/ws", ws), Mount("/static", app=StaticFiles(directory=STATIC), name="static")]
+    app = Starlette(routes=routes)
+    app.state.slots, app.state.running = slots, running
+    return app
