@@ -34,6 +34,7 @@ import mitsuba_scenes  # noqa: E402
 
 from . import analysis, comparison, display, maps, report, spectral, sweep, sweep_page  # noqa: E402
 from . import metrics as metrics_mod  # noqa: E402
+from .explore import cli as explore_cli  # noqa: E402
 from .images import read_image, write_exr, write_png  # noqa: E402
 from .reference import check_ref_spp  # noqa: E402
 from .render import SceneSpec, check_spp  # noqa: E402
@@ -183,6 +184,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print JSON")
 
     sweep.add_parser(sub, _command)         # the sweep subcommand lives in compare/sweep.py
+    explore_cli.add_parser(sub, _command)   # the explore subcommand lives in compare/explore/cli.py
 
     p = _command(sub, "cache", "show or clear the render cache", ["lightgap cache info", "lightgap cache clear"])
     p.add_argument("action", choices=["info", "clear"])
@@ -442,7 +444,7 @@ def cmd_sweep(args, console) -> int:
 
 COMMANDS = {"converge": cmd_converge, "sweep": cmd_sweep, "doctor": cmd_doctor, "compare": cmd_compare,
             "report": cmd_report, "scenes": cmd_scenes, "render": cmd_render, "diff": cmd_diff,
-            "cache": cmd_cache}
+            "cache": cmd_cache, "explore": explore_cli.run}
 
 
 class _Signals:
