@@ -141,7 +141,10 @@ def test_a_view_streams_a_local_frame_then_path_frames_that_accumulate(client):
     assert [m["spp"] for m in path] == [4, 8, 12] and all(m["method"] == "path" for m in path)
     for m in path:
         assert set(m["metrics"]) == {"missing_energy", "relmse", "flip"} and m["metrics_spp"] == m["spp"]
-    assert path[0]["plus_minus"] == {} and set(path[1]["plus_minus"]) == {"missing_energy", "relmse", "flip"}
+    assert path[0]["plus_minus"] == {} and set(path[1]["plus_minus"]) == {"missing_energy", "relmse"}
+    # FLIP (a second per measure at 256²) is measured when the accumulation stops, with its ±
+    assert path[0]["metrics"]["flip"] is None and path[-1]["flip_spp"] == 12 and path[-1]["metrics"]["flip"] > 0
+    assert set(path[-1]["plus_minus"]) == {"missing_energy", "relmse", "flip"}
     assert path[-1]["metrics"]["missing_energy"] > 0           # local misses the indirect light
     diff = [m for m in frames if m["pane"] == "diff"]
     assert diff and diff[-1]["method"] == "what local misses" and diff[-1]["spp"] == 12
@@ -198,13 +201,16 @@ def test_save_writes_the_images_the_numbers_and_a_command(client, app, tmp_path)
     folder = Path(reply["folder"])
     record = json.loads((folder / "view.json").read_text())
     assert record["params"]["wall_albedo"] == 0.8 and record["spp"] == {"a": 4, "b": 8}
-    assert set(record["metrics"]) == {"missing_energy", "relmse", "flip"}
+    assert set(record["metrics"]) == set(record["plus_minus"]) == {"missing_energy", "relmse", "flip"}
     assert record["command"] == ("lightgap compare cornell-box --res 32 --set wall_albedo=0.8 --methods local,path "
                                  "--spp 4 --ref-spp 8 --exposure 0 --tonemap clip")
     for name in ("a", "b", "diff"):
         assert (folder / f"{name}.png").stat().st_size > 0
     a, b, diff = (read_exr(folder / f"{n}.exr") for n in ("a", "b", "diff"))
     assert np.array_equal(diff, np.abs(b - a))
+    from compare import metrics
+    again = metrics.compute(b, a, ["missing_energy", "relmse", "flip"], epsilon=0.01)
+    assert record["metrics"] == pytest.approx(again, rel=1e-6)
 
 
 def test_a_client_that_leaves_mid_stream_leaves_the_app_serving(client, app):

@@ -28,6 +28,10 @@ FRAME_SPP = 4                 # samples per progressive frame
 MAX_GLOBAL_SPP = 1024         # a global pane stops accumulating here
 LOCAL_SPP = 16                # a local-side pane renders once, at this many samples (antialiasing)
 METRICS = ("missing_energy", "relmse", "flip")
+LIVE_METRICS = ("missing_energy", "relmse")   # after every measured frame: milliseconds
+# HDR-FLIP costs about a second at 256² (per exposure of the reference's range, three times for its ±):
+# measured only at these path spp and when the accumulation stops, so the path keeps sharpening
+FLIP_AT_SPP = (64, 256)
 EPSILON = 0.01                # relMSE's ε, as compare's default
 DEFAULT_METHODS = ("local", "path")
 MAX_MESSAGE = 64 * 1024       # bytes of one JSON view; a view is a few hundred
@@ -176,13 +180,13 @@ class Progressive:
         return (self.even / self.n_even).astype(np.float32), (self.odd / self.n_odd).astype(np.float32)
 
 
-def numbers(test: np.ndarray, reference: np.ndarray, halves=None) -> tuple[dict, dict]:
+def numbers(test: np.ndarray, reference: np.ndarray, halves=None, names=METRICS) -> tuple[dict, dict]:
     """({metric: value}, {metric: ±}) of ``test`` against ``reference``; ± needs the reference's
     two halves (else empty). Undefined values (an all-black reference) become None."""
     from .. import metrics as metrics_mod
     from ..analysis import plus_minus
-    values = metrics_mod.compute(reference, test, list(METRICS), epsilon=EPSILON)
-    spread = plus_minus(test, *halves, list(METRICS), EPSILON) if halves else {}
+    values = metrics_mod.compute(reference, test, list(names), epsilon=EPSILON)
+    spread = plus_minus(test, *halves, list(names), EPSILON) if halves else {}
     return {k: _finite(v) for k, v in values.items()}, {k: _finite(v) for k, v in spread.items()}
 
 
@@ -245,12 +249,14 @@ class ViewRun:
     def __init__(self, view: View, slots: Slots, number: int = 0):
         self.view, self.slot, self.number = view, slots[view.scene], number
         self.cancelled = threading.Event()
+        self.state = threading.Lock()     # guards images / spp / progress between step and save
         self.images: dict = {}            # pane -> its current image (linear)
         self.spp = {"a": 0, "b": 0}
         self.progress = {p: Progressive() for p, m in zip("ab", view.methods) if m.side == "global"}
         self.metrics: dict = {}
         self.plus_minus: dict = {}
-        self.metrics_spp = 0
+        self.metrics_spp = 0              # B's spp when the live numbers were measured
+        self.flip_spp = 0                 # B's spp when FLIP was measured (0: not yet)
 
     def _next(self):
         """(pane, method) to render next, or None: local panes first, then the global pane with fewer samples."""
@@ -275,29 +281,35 @@ class ViewRun:
             frame = self.slot.render(self.view, method, FRAME_SPP, acc.frames, self.cancelled)
             if frame is None:
                 return None
-            acc.add(frame.image)
-            self.images[pane], self.spp[pane] = acc.mean, acc.frames * FRAME_SPP
+            with self.state:
+                acc.add(frame.image)
+                self.images[pane], self.spp[pane] = acc.mean, acc.frames * FRAME_SPP
         else:
             frame = self.slot.render(self.view, method, self.view.spp, 0, self.cancelled)
             if frame is None:
                 return None
-            self.images[pane], self.spp[pane] = frame.image, frame.spp
+            with self.state:
+                self.images[pane], self.spp[pane] = frame.image, frame.spp
         both = "a" in self.images and "b" in self.images
-        if both and self._measure_now(pane):
-            halves = self.progress["b"].halves() if "b" in self.progress else None
-            self.metrics, self.plus_minus = numbers(self.images["a"], self.images["b"], halves)
-            self.metrics_spp = self.spp["b"]
+        if both and not self.cancelled.is_set():
+            self._measure()
         out = [self._message(pane, frame)]
         if both:
             out.append(self._message("diff", frame))
         return out
 
-    def _measure_now(self, pane: str) -> bool:
-        """Numbers after every frame at first, then every 4th frame of a global pane (FLIP costs a frame)."""
-        if pane not in self.progress:
-            return True
-        n = self.progress[pane].frames
-        return n <= 4 or n % 4 == 0 or self.spp[pane] >= self.view.max_spp
+    def _measure(self) -> None:
+        halves = self.progress["b"].halves() if "b" in self.progress else None
+        with_flip = "b" not in self.progress or self.spp["b"] in FLIP_AT_SPP or self._next() is None
+        names = METRICS if with_flip else LIVE_METRICS
+        values, spread = numbers(self.images["a"], self.images["b"], halves, names)
+        if not with_flip:                 # keep the last FLIP, with the spp it was measured at
+            values["flip"] = self.metrics.get("flip")
+            if "flip" in self.plus_minus:
+                spread["flip"] = self.plus_minus["flip"]
+        self.metrics, self.plus_minus, self.metrics_spp = values, spread, self.spp["b"]
+        if with_flip:
+            self.flip_spp = self.spp["b"]
 
     def diff(self) -> np.ndarray:
         """|B − A|: what the local (A) side misses of the global (B) one."""
@@ -308,6 +320,7 @@ class ViewRun:
         image = self.diff() if pane == "diff" else self.images[pane]
         message = {"type": "frame", "view": self.number, "pane": pane, "png": base64.b64encode(encode_png(image, self.view.display)).decode(),
                    "metrics": self.metrics, "plus_minus": self.plus_minus, "metrics_spp": self.metrics_spp,
+                   "flip_spp": self.flip_spp,
                    "done": self._next() is None}
         if pane == "diff":
             message.update(method="what local misses", spp=self.spp["b"])
@@ -328,18 +341,22 @@ class ViewRun:
             raise InputError("nothing to save yet: no frame has been rendered for this view")
         stamp = time.strftime("%Y%m%d-%H%M%S") + f"-{int(time.time() * 1000) % 1000:03d}"
         out = check_output_dir(Path(root) / stamp)
-        images = dict(self.images)
+        with self.state:                                # one consistent snapshot, while frames go on
+            images, spp = dict(self.images), dict(self.spp)
+            halves = self.progress["b"].halves() if "b" in self.progress else None
         if "a" in images and "b" in images:
-            images["diff"] = self.diff()
+            images["diff"] = np.abs(images["b"] - images["a"]).astype(np.float32)
+        measured, spread = ({}, {})
+        if "diff" in images:                            # every number, of exactly the saved images
+            measured, spread = numbers(images["a"], images["b"], halves)
         for name, image in images.items():
             write_exr(out / f"{name}.exr", image)
             write_png(out / f"{name}.png", image, shown=self.view.display)
         record = {"scene": self.view.scene, "params": self.view.params,
                   "methods": [m.label for m in self.view.methods],
                   "exposure": self.view.display.exposure, "tonemap": self.view.display.tonemap,
-                  "spp": dict(self.spp), "metrics": self.metrics, "plus_minus": self.plus_minus,
-                  "metrics_spp": self.metrics_spp, "epsilon": EPSILON,
-                  "command": command_line(self.view, self.spp["b"] if "b" in self.progress else None)}
+                  "spp": spp, "metrics": measured, "plus_minus": spread, "epsilon": EPSILON,
+                  "command": command_line(self.view, spp["b"] if "b" in self.progress else None)}
         with atomic.open_text(out / "view.json") as f:
             json.dump(json_safe(record), f, indent=2)
         return out
