@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import signal
 import sys
@@ -33,13 +32,14 @@ import mitsuba as mi  # noqa: E402
 import mitsuba_scenes  # noqa: E402
 
 from . import analysis, comparison, display, maps, report, spectral, sweep, sweep_page  # noqa: E402
+from .lecture import commands as lecture_commands  # noqa: E402
 from . import metrics as metrics_mod  # noqa: E402
 from .explore import cli as explore_cli  # noqa: E402
-from .images import read_image, write_exr, write_png  # noqa: E402
+from .images import read_image, write_png, write_render_exr  # noqa: E402
 from .reference import check_ref_spp  # noqa: E402
 from .render import SceneSpec, check_spp  # noqa: E402
 from .store import Store  # noqa: E402
-from .util import check_output_dir, check_output_file, json_safe  # noqa: E402
+from .util import cell, check_output_dir, check_output_file, format_table, json_safe  # noqa: E402
 
 EPILOG = textwrap.dedent("""\
     examples:
@@ -132,19 +132,7 @@ def build_parser() -> argparse.ArgumentParser:
     display.add_display_arguments(p)
     spectral.add_spectral_argument(p)
 
-    p = _command(sub, "report", "the main job: an HTML report of local vs global on the teaching scenes",
-                 ["lightgap report", "lightgap report --scenes cornell-box,apple --res 64 --ref-spp 128 --out /tmp/r"],
-                 "Renders the teaching scenes locally and globally and writes reports/index.html with "
-                 "images, error maps, metric tables and bounce ladders.")
-    p.add_argument("--scenes", default=None, help="comma-separated scenes (default: the report's teaching scenes)")
-    p.add_argument("--res", default="128", help="resolution N or WxH (default 128)")
-    p.add_argument("--spp", default="16", help="samples per pixel of the local methods (default 16)")
-    p.add_argument("--ref-spp", default="512", help="samples per pixel of the reference (default 512)")
-    p.add_argument("--out", default="reports", help="output folder (default reports/)")
-    p.add_argument("--sweep", metavar="DIR", help="write the page of a finished sweep's folder instead")
-    _cache_argument(p)
-    display.add_display_arguments(p)
-    spectral.add_spectral_argument(p)
+    lecture_commands.add_parsers(sub, _command)   # report and figure: compare/lecture/commands.py
 
     p = _command(sub, "scenes", "list the scenes, or describe one", ["lightgap scenes", "lightgap scenes cornell-box"])
     p.add_argument("name", nargs="?", help="scene to describe")
@@ -280,28 +268,6 @@ def _positive_int(text, option: str) -> int:
     return value
 
 
-def _cell(value) -> str:
-    """A table cell: numbers to four significant digits, RGB triples as r,g,b."""
-    if isinstance(value, bool):
-        return str(value).lower()
-    if isinstance(value, float):
-        if math.isinf(value):
-            return "inf" if value > 0 else "-inf"
-        return f"{value:.4g}"
-    if isinstance(value, (list, tuple)):
-        return ",".join(f"{x:g}" for x in value)
-    return str(value)
-
-
-def format_table(columns: list, rows: list) -> str:
-    """An aligned text table: a header line and one line per row (each a list of cells)."""
-    cells = [[_cell(v) for v in row] for row in rows]
-    widths = [max(len(str(c)), *(len(row[i]) for row in cells)) for i, c in enumerate(columns)]
-    lines = ["  ".join(str(c).ljust(w) for c, w in zip(columns, widths))]
-    lines += ["  ".join(x.ljust(w) for x, w in zip(row, widths)) for row in cells]
-    return "\n".join(line.rstrip() for line in lines)
-
-
 def comparison_table(result) -> str:
     """The comparison as an aligned text table, with relMSE's ε stated and notes below."""
     names = list(result.rows[0].values)
@@ -320,7 +286,7 @@ def comparison_table(result) -> str:
             lines.append(f"note: {metric} is undefined for {r.method}: {why}")
     if result.ambient_fit:
         fit = result.ambient_fit
-        rest = ", ".join(f"{m} {_cell(fit[m])}" for m in names if m in fit and m not in fit.get("undefined", {}))
+        rest = ", ".join(f"{m} {cell(fit[m])}" for m in names if m in fit and m not in fit.get("undefined", {}))
         lines.append(f"best ambient for local: I_a = {fit['ambient']:.4g} (least squares); then {rest}")
     return "\n".join(lines)
 
@@ -338,21 +304,6 @@ def cmd_compare(args, console) -> int:
     else:
         print(comparison_table(result))
         console.info(f"wrote {len(result.files)} files to {out}/")
-    return 0
-
-
-def cmd_report(args, console) -> int:
-    if args.sweep:
-        print(sweep_page.write(args.sweep, args.out))
-        return 0
-    scenes = report.DEFAULT_SCENES
-    if args.scenes is not None:
-        scenes = [n.strip() for n in args.scenes.split(",") if n.strip()]
-        if not scenes:
-            raise UsageError(f"--scenes names no scene, got '{args.scenes}' (see 'lightgap scenes')")
-    path = report.write(scenes, args.out, resolution=args.res, spp=check_spp(args.spp),
-                        ref_spp=check_ref_spp(args.ref_spp), store=Store(args.cache), progress=console.info)
-    print(path)
     return 0
 
 
@@ -392,7 +343,8 @@ def cmd_render(args, console) -> int:
     output = check_output_file(args.output, "-o", (".exr",))
     preview = check_output_file(output.with_suffix(".png"), "the PNG preview")
     result = Store(args.cache).render(args.scene, args.method, args.spp, args.seed, **_scene_params(args))
-    write_exr(output, result.image)
+    # one EXR: the image as R, G, B and the method's AOVs (local:aovs=...) as named channels
+    write_render_exr(output, result.image, result.aovs, {"spp": int(result.spp), "seed": str(result.seed)})
     write_png(preview, result.image)
     console.info(f"wrote {output} and {preview} "
                  f"({result.resolution[0]}x{result.resolution[1]}, {result.spp} spp, {result.seconds:.2f} s)")
@@ -415,7 +367,7 @@ def cmd_diff(args, console) -> int:
         return 0
     for name, value in values.items():
         label = f"relmse(ε={args.epsilon:g})" if name == "relmse" else name
-        shown = f"undefined: {undefined[name]}" if name in undefined else _cell(value)
+        shown = f"undefined: {undefined[name]}" if name in undefined else cell(value)
         print(f"{label:<16} {shown}")
     return 0
 
@@ -443,7 +395,7 @@ def cmd_sweep(args, console) -> int:
 
 
 COMMANDS = {"converge": cmd_converge, "sweep": cmd_sweep, "doctor": cmd_doctor, "compare": cmd_compare,
-            "report": cmd_report, "scenes": cmd_scenes, "render": cmd_render, "diff": cmd_diff,
+            "report": lecture_commands.run_report, "figure": lecture_commands.run_figure, "scenes": cmd_scenes, "render": cmd_render, "diff": cmd_diff,
             "cache": cmd_cache, "explore": explore_cli.run}
 
 
