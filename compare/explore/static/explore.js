@@ -2,7 +2,7 @@
 "use strict";
 
 const $ = (id) => document.getElementById(id);
-const state = { info: null, ws: null, params: {}, lastSent: 0, timer: null, pending: false };
+const state = { info: null, ws: null, params: {}, lastSent: 0, timer: null, error: false };
 const THROTTLE_MS = 100;      // at most one view per 100 ms while a slider moves (the server drops stale work)
 const METRIC_LABELS = { missing_energy: "missing energy", relmse: "relMSE", flip: "FLIP" };
 
@@ -130,6 +130,7 @@ function schedule() {
 function send() {
   if (!state.ws || state.ws.readyState !== WebSocket.OPEN) return;
   state.lastSent = Date.now();
+  state.error = false;
   state.ws.send(JSON.stringify(view()));
 }
 
@@ -156,7 +157,7 @@ function showNumbers(msg) {
 function onMessage(event) {
   let msg;
   try { msg = JSON.parse(event.data); } catch (e) { return status("bad message from the server", true); }
-  if (msg.type === "error") return status("error: " + msg.message, true);
+  if (msg.type === "error") { state.error = true; return status("error: " + msg.message, true); }
   if (msg.type === "saved") return status("saved to " + msg.folder);
   if (msg.type === "view") return status("rendering " + msg.scene + "…");
   if (msg.type !== "frame") return;
@@ -167,6 +168,7 @@ function onMessage(event) {
     label.dataset.spp = msg.spp;
   }
   showNumbers(msg);
+  if (state.error) return;     // an error stays in the status line until the next view is sent
   status((msg.done ? "done" : "accumulating") + ": path " + ($("label-b").dataset.spp || 0) + " spp" +
          (msg.kernels !== undefined ? ", kernels compiled " + msg.kernels : ""));
 }
