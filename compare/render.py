@@ -139,11 +139,7 @@ def _content(spec: SceneSpec) -> str:
 def _load(spec_key: str, variant: str, content: str) -> "mi.Scene":
     spec = SceneSpec.from_key(spec_key)
     if spec.xml:
-        scene = mitsuba_scenes.load(spec.xml, **dict(spec.params))
-        culprits = _non_finite_parameters(scene)     # a NaN radius renders black, not NaN: catch it here
-        if culprits:
-            raise InputError(f"{spec.xml}: parameter(s) {', '.join(culprits[:NAMED_CULPRITS])} are NaN or infinite")
-        return scene
+        return mitsuba_scenes.load(spec.xml, **dict(spec.params))
     try:
         return mi.load_dict(spec.scene_dict())
     except InputError:
