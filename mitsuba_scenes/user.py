@@ -8,6 +8,7 @@ naming the file and, where Mitsuba says it, the line.
 
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
 
@@ -36,6 +37,18 @@ def _one_line(path: Path, exc: BaseException) -> str:
     return f"{where}: {message[:300]}"
 
 
+def _check_finite(path: Path, key: str, text: str) -> None:
+    """Refuse a ``$param`` override that is a NaN or infinite number: Mitsuba would load it and
+    render something (a sphere of radius NaN simply vanishes) instead of saying what is wrong."""
+    for word in text.split():
+        try:
+            number = float(word)
+        except ValueError:
+            continue                      # a string parameter (a file name, a plugin type): not a number
+        if not math.isfinite(number):
+            raise InputError(f"{path}: parameter '{key}' = {text} is NaN or infinite; give a finite number")
+
+
 def load(path, phongify: bool = False, **params) -> "mi.Scene":
     """Load the Mitsuba 3 XML scene at ``path`` with ``$param`` overrides; returns an ``mi.Scene``.
 
@@ -47,6 +60,8 @@ def load(path, phongify: bool = False, **params) -> "mi.Scene":
     phongify = parse_bool(phongify, f"{path}: phongify")
     overrides = {k: (" ".join(map(str, v)) if isinstance(v, (list, tuple)) else str(v))
                  for k, v in params.items()}
+    for key, text in overrides.items():
+        _check_finite(path, key, text)
     resolver = mi.file_resolver()
     folder = str(path.resolve().parent)
     resolver.prepend(folder)

@@ -261,7 +261,7 @@ def test_a_zero_size_film_is_refused_before_rendering(tmp_path, capsys):
     path = tmp_path / "zero.xml"
     path.write_text(XML.replace('value="8"', 'value="0"'))
     assert main(["render", str(path), "--method", "local", "-o", str(tmp_path / "x.exr")]) == 2
-    one_error(capsys, str(path))              # the film's size, or the NaN field of view it implies
+    one_error(capsys, "zero", "0x0")          # the scene and the film's size
     assert not (tmp_path / "x.exr").exists()
 
 

@@ -309,13 +309,22 @@ def test_the_largest_seed_survives_the_exr_header(tmp_path, result):
 # -- item 13, section 5/6 of issue 11: the render call ---------------------------------------------
 
 def test_a_nan_light_intensity_names_the_parameter(user_scene, tmp_path):
-    """power=nan in a user's XML -> InputError naming the render and lamp.intensity, not an internal cache file."""
+    """a NaN light intensity written in a user's XML -> InputError naming the render and lamp.intensity, not an internal cache file."""
+    user_scene.write_text(user_scene.read_text().replace('<default name="power" value="10"/>',
+                                                         '<default name="power" value="nan"/>'))
     store = Store(tmp_path / "cache")
     with pytest.raises(InputError) as info:
-        store.render(user_scene, "path", spp=1, power="nan")
+        store.render(user_scene, "path", spp=1)
     message = str(info.value)
     assert "rendering 'scene' with path" in message and "lamp.intensity" in message
     assert "renders" not in message and ".exr" not in message
+    assert Store(tmp_path / "cache").info()["renders"] == 0
+
+
+def test_a_nan_parameter_override_is_refused_by_name(user_scene, tmp_path):
+    """power=nan given as a parameter of a user's XML -> InputError naming 'power', before loading or rendering."""
+    with pytest.raises(InputError, match=r"parameter 'power' = nan is NaN or infinite"):
+        Store(tmp_path / "cache").render(user_scene, "path", spp=1, power="nan")
     assert Store(tmp_path / "cache").info()["renders"] == 0
 
 
