@@ -71,18 +71,22 @@ def jacobi(F, rho, source, emission, areas, tolerance=1e-4, iterations=None) -> 
     Result
     """
     limit = MAX_ITERATIONS if iterations is None else iterations
-    B = emission.copy()
+    return _iterate(lambda B: source + rho * (F @ B), emission.copy(), areas, tolerance, limit, "jacobi")
+
+
+def _iterate(step, B, areas, tolerance, limit, name) -> Result:
+    """B ← step(B) until the area-weighted update is at most ``tolerance`` of B, or ``limit`` times."""
     residuals, residual = [], float("inf")
     k = 0
     while k < limit:
-        new = source + rho * (F @ B)
+        new = step(B)
         k += 1
         residual = _size(new - B, areas) / max(_size(new, areas), 1e-300)
         residuals.append(residual)
         B = new
         if residual <= tolerance:
             break
-    return Result(B, "jacobi", k, residual if k else 0.0, residuals)
+    return Result(B, name, k, residual if k else 0.0, residuals)
 
 
 def gauss_seidel(F, rho, source, emission, areas, tolerance=1e-4, iterations=None) -> Result:
@@ -96,20 +100,14 @@ def gauss_seidel(F, rho, source, emission, areas, tolerance=1e-4, iterations=Non
         lower = (identity - sp.tril(M, k=0)).tocsc()
         parts.append((spla.splu(lower, permc_spec="NATURAL", diag_pivot_thresh=0.0,
                                 options={"SymmetricMode": True}), sp.triu(M, k=1).tocsr()))
-    B = emission.copy()
-    residuals, residual = [], float("inf")
-    k = 0
-    while k < limit:
+
+    def sweep(B):
         new = np.empty_like(B)
         for c, (lu, upper) in enumerate(parts):
             new[:, c] = lu.solve(source[:, c] + upper @ B[:, c])
-        k += 1
-        residual = _size(new - B, areas) / max(_size(new, areas), 1e-300)
-        residuals.append(residual)
-        B = new
-        if residual <= tolerance:
-            break
-    return Result(B, "gauss-seidel", k, residual if k else 0.0, residuals)
+        return new
+
+    return _iterate(sweep, emission.copy(), areas, tolerance, limit, "gauss-seidel")
 
 
 def shooting(tracer, rho, source, areas, rays: int, seed: int = 0, tolerance=1e-4, iterations=None,
