@@ -149,10 +149,11 @@ def _one_metric(metric) -> str:
 
 def convergence_study(scene, methods=None, spps=(1, 2, 4, 8, 16, 32), seeds: int = 3,
                       ref_spp: int = 1024, metric: str = "rmse", store=None, plot=None,
-                      progress=None) -> list[dict]:
+                      progress=None, ref_method=None) -> list[dict]:
     """:func:`convergence` of several methods against one reference, and their plot.
 
-    The reference is the comparisons' own (:func:`compare.reference.reference`, seed 0).
+    The reference is the comparisons' own (:func:`compare.reference.reference`, seed 0), by
+    ``ref_method`` when given (a method text: bdpt or ptracer where path misses a caustic).
     ``methods`` None means :data:`CONVERGENCE_METHODS` less those the scene cannot be
     rendered with (ptracer through an orthographic camera), so the default never fails;
     methods named explicitly are refused instead. With ``plot`` (a .png path, checked
@@ -172,8 +173,11 @@ def convergence_study(scene, methods=None, spps=(1, 2, 4, 8, 16, 32), seeds: int
     check_film(mi_scene, spec, max(max(spps), ref_spp // 2))
     chosen = _renderable(methods, mi_scene, spec, say)
     store = store or Store()
-    say(f"reference: {REFERENCE_METHOD} at {ref_spp} spp")
-    reference_image = reference(store, spec, ref_spp, 0).image
+    if ref_method is not None:
+        ref_method = parse(ref_method)
+        check_scene(ref_method, mi_scene, spec.label)
+    say(f"reference: {REFERENCE_METHOD if ref_method is None else ref_method.label} at {ref_spp} spp")
+    reference_image = reference(store, spec, ref_spp, 0, ref_method).image
     results = []
     for method in chosen:
         say(f"{method.label}: {len(spps)} spp values x {seeds} seeds")

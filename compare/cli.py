@@ -31,13 +31,12 @@ import mitsuba as mi  # noqa: E402
 
 import mitsuba_scenes  # noqa: E402
 
-from . import analysis, comparison, display, maps, report, spectral, sweep, sweep_page  # noqa: E402
+from . import analysis, comparison, display, maps, spectral, sweep  # noqa: E402
 from .lecture import commands as lecture_commands  # noqa: E402
 from . import metrics as metrics_mod  # noqa: E402
 from .explore import cli as explore_cli  # noqa: E402
 from .images import read_image, write_png, write_render_exr  # noqa: E402
-from .reference import check_ref_spp  # noqa: E402
-from .render import SceneSpec, check_spp  # noqa: E402
+from .render import SceneSpec  # noqa: E402
 from .store import Store  # noqa: E402
 from .util import cell, check_output_dir, check_output_file, format_table, json_safe  # noqa: E402
 
@@ -168,6 +167,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seeds", default="3", help="independent renders per point (default 3)")
     p.add_argument("--ref-spp", default="1024", help="spp of the path-traced reference (default 1024)")
     p.add_argument("--metric", default="rmse", help="error metric (default rmse)")
+    p.add_argument("--reference", metavar="METHOD", help="method of the reference (default: path, volpath in a "
+                   "medium); e.g. bdpt where path misses a caustic")
     p.add_argument("--out", metavar="DIR", help="output folder for convergence.png (default: reports/converge/SCENE)")
     p.add_argument("--json", action="store_true", help="print JSON")
 
@@ -378,7 +379,8 @@ def cmd_converge(args, console) -> int:
     spps = [v for v in args.spps.split(",") if v.strip()]
     results = analysis.convergence_study(SceneSpec.of(args.scene, **params), args.methods, spps,
                                          args.seeds, args.ref_spp, args.metric, Store(args.cache),
-                                         plot=out / "convergence.png", progress=console.info)
+                                         plot=out / "convergence.png", progress=console.info,
+                                         ref_method=args.reference)
     if args.json:
         print(json.dumps(json_safe(results), indent=1))
         return 0

@@ -83,7 +83,9 @@ def render_reference(render_half: Callable[[str, int, int], Render], ref_spp: in
     return Reference(mean, a.image, b.image)
 
 
-def reference(store: Store, spec: SceneSpec, ref_spp: int, seed: int) -> Reference:
-    """The reference of ``spec``, rendered through ``store`` (once, then reused)."""
-    return render_reference(lambda method, spp, s: store.render(spec, method, spp, s), ref_spp, seed,
-                            reference_method(spec))
+def reference(store: Store, spec: SceneSpec, ref_spp: int, seed: int, method=None) -> Reference:
+    """The reference of ``spec``, rendered through ``store`` (once, then reused), by ``method``
+    (default :func:`reference_method`: path, or volpath in a medium). Another method is for
+    scenes path cannot converge on, e.g. bdpt or ptracer on a caustic."""
+    method = reference_method(spec) if method is None else method
+    return render_reference(lambda m, spp, s: store.render(spec, m, spp, s), ref_spp, seed, method)

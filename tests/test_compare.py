@@ -263,3 +263,13 @@ def test_diff_unknown_metric_and_corrupt_file(tmp_path, capsys):
     assert main(["diff", str(tmp_path / "a.exr"), str(tmp_path / "bad.exr")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 2 and "unknown metric vibes" in err[0] and "not a readable OpenEXR" in err[1]
+
+
+def test_convergence_against_another_reference_method(store):
+    """The furnace: local computes exactly what path with max_depth 2 computes (L_e(1+ρ)), so against a
+    depth:2 reference its error is only that reference's noise, far below its error against path."""
+    common = dict(methods="local", spps=(1, 2), seeds=1, ref_spp=64, metric="rmse", store=store)
+    spec = SceneSpec.of("furnace", resolution=16)
+    against_path = analysis.convergence_study(spec, **common)[0]["rows"][-1]["error"]
+    against_depth2 = analysis.convergence_study(spec, ref_method="depth:2", **common)[0]["rows"][-1]["error"]
+    assert against_depth2 < 0.1 * against_path
