@@ -26,7 +26,7 @@ def describe(name: str) -> dict:
         "name": entry.name, "title": entry.title, "look": entry.look,
         "concepts": list(entry.concepts),
         "parameters": [{"name": p.name, "default": p.default, "kind": p.kind, "low": p.low,
-                        "high": p.high, "choices": list(p.choices), "help": p.help}
+                        "high": p.high, "choices": list(p.allowed()), "help": p.help}
                        for p in entry.parameters],
     }
 

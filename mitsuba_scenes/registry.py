@@ -28,11 +28,16 @@ class Parameter:
     kind: str = "float"
     low: float | None = None
     high: float | None = None
-    choices: tuple = ()
+    choices: tuple = ()         # or a function returning them, called on first use
+
+    def allowed(self) -> tuple:
+        """The values a ``str`` parameter may take. ``choices`` may be a function, so that a list that
+        needs a library (colour-science's patch names: a second to import) is made only when asked."""
+        return tuple(self.choices()) if callable(self.choices) else self.choices
 
     def describe(self) -> str:
-        if self.choices:
-            domain = " | ".join(map(str, self.choices))
+        if self.allowed():
+            domain = " | ".join(map(str, self.allowed()))
         elif self.low is not None or self.high is not None:
             domain = f"[{_bound(self.low, '')}, {_bound(self.high, '')}]"
         else:
@@ -45,8 +50,8 @@ class Parameter:
             return parse_resolution(value, where)
         if self.kind == "str":
             value = str(value)
-            if self.choices and value not in self.choices:
-                raise InputError(f"{where} must be one of {', '.join(self.choices)}; got '{value}'")
+            if self.allowed() and value not in self.allowed():
+                raise InputError(f"{where} must be one of {', '.join(self.allowed())}; got '{value}'")
             return value
         if self.kind == "bool":
             return parse_bool(value, where)
