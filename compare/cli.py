@@ -259,16 +259,6 @@ def _label(scene: str) -> str:
     return Path(scene).stem if scene.endswith(".xml") else scene
 
 
-def _positive_int(text, option: str) -> int:
-    try:
-        value = parse_number(text, option, "int")
-    except InputError:
-        value = 0
-    if value < 1:
-        raise UsageError(f"{option} must be a positive whole number, got '{text}'")
-    return value
-
-
 def comparison_table(result) -> str:
     """The comparison as an aligned text table, with relMSE's ε stated and notes below."""
     names = list(result.rows[0].values)

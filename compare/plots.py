@@ -3,8 +3,9 @@
 - :func:`map_png`, :func:`signed_png`: a false-colour HxW map with a labelled colour bar
   (the error maps of :mod:`compare.maps`);
 - :func:`ladder_png`: the light each bounce adds, as bars (the report's bounce ladder);
-- :func:`convergence_png`: error against spp and seconds, log-log (``lightgap converge``);
-- :func:`sweep_png`: each metric against a swept parameter (``lightgap sweep --plot``).
+- :func:`convergence_png`: error against spp and seconds, log-log (``lightgap converge``).
+
+A sweep's plots are :mod:`compare.sweep_plots`'.
 
 Each writes its PNG atomically (:mod:`compare.atomic`) and closes the figure.
 """
@@ -90,36 +91,5 @@ def convergence_png(path, results: list, title: str) -> Path:
         ax.set_ylabel(results[0]["metric"].upper() + " against the reference")
         ax.legend(fontsize=7)
         ax.grid(True, which="both", alpha=0.3)
-    fig.suptitle(title, fontsize=10)
-    return save_figure(fig, path)
-
-
-def _scalar(value):
-    """An RGB value is plotted by its mean."""
-    return sum(value) / len(value) if isinstance(value, list) else value
-
-
-def sweep_png(path, rows: list, grid_keys: list, metrics: list, title: str) -> Path:
-    """One panel per metric: the metric against the first grid parameter, a line per method and
-    per combination of the other parameters (an RGB value is shown by its mean)."""
-    first, others = grid_keys[0], grid_keys[1:]
-    fig, axes = plt.subplots(1, len(metrics), figsize=(4.6 * len(metrics), 3.4), squeeze=False)
-    fig.subplots_adjust(wspace=0.4)
-    lines = {}
-    for r in rows:
-        label = r["method"] + "".join(f", {k}={r[k]}" for k in others)
-        lines.setdefault(label, []).append((_scalar(r[first]), r))
-    xs = [_scalar(r[first]) for r in rows]
-    log_x = min(xs) > 0 and max(xs) / min(xs) >= 100
-    for ax, metric in zip(axes[0], metrics):
-        for label, points in lines.items():
-            points.sort(key=lambda p: p[0])
-            ax.plot([p[0] for p in points], [p[1][metric] for p in points], "o-", label=label)
-        if log_x:
-            ax.set_xscale("log")
-        ax.set_xlabel(first)
-        ax.set_ylabel(metric)
-        ax.grid(True, alpha=0.3)
-    axes[0][0].legend(fontsize=6)
     fig.suptitle(title, fontsize=10)
     return save_figure(fig, path)

@@ -125,7 +125,7 @@ class Results:
         finally:
             os.close(fd)
 
-    def finish(self, scene_order: list, key_order=None) -> list[dict]:
+    def finish(self, scene_order: list) -> list[dict]:
         """Rewrite the table in canonical order (scene, point, repeat, method, metric); returns its rows."""
         rows = self.read()
         pair_index = {p: i for i, p in enumerate(self.pairs)}

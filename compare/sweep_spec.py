@@ -91,12 +91,6 @@ class Spec:
                 "methods": list(self.methods), "metrics": list(self.metrics), "spp": self.spp,
                 "ref_spp": self.ref_spp, "seed": self.seed, "repeats": self.repeats, "epsilon": self.epsilon}
 
-    @classmethod
-    def from_dict(cls, d: dict) -> "Spec":
-        axes = tuple(Axis(tuple(a), tuple(tuple(v) for v in a.values())) for a in d["axes"])
-        return cls(tuple(d["scenes"]), dict(d["params"]), axes, tuple(d["methods"]), tuple(d["metrics"]),
-                   d["spp"], d["ref_spp"], d["seed"], d["repeats"], d["epsilon"])
-
 
 class Errors:
     """Collects errors, each prefixed with where it was found; raises them all at once."""
