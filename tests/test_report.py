@@ -197,9 +197,6 @@ def test_diffraction_minimum_is_lambda_over_a():
 
 def test_flat_and_gouraud_render_after_a_radiosity_render(store):
     """a radiosity patch mesh (no vertex normals) alive in the process -> flat/Gouraud local still renders"""
-    from compare import methods
-    if "radiosity" not in methods.NAMES:
-        pytest.skip("no radiosity method in this build")
     store.render("cornell-box", "radiosity", 1, 0, resolution=12)
     for shading in ("flat", "gouraud"):
         image = store.render("shading-modes", f"local:shading={shading}", 1, 0, resolution=12).image

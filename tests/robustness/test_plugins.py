@@ -134,7 +134,8 @@ def test_string_false_in_xml_is_read_as_false():
                                 '<string name="hide_emitters" value="off"/></integrator>')
     assert isinstance(integrator, LocalIntegrator)
     assert integrator.shadows is False and integrator.hide_emitters is False
-    assert load_xml('<bsdf type="phong" id="b"><string name="normalized" value="TRUE"/></bsdf>') is not None
+    upper = load_xml('<shape type="sphere"><bsdf type="phong"><string name="normalized" value="TRUE"/></bsdf></shape>')
+    assert upper.shapes()[0].bsdf().normalized is True
 
 
 
