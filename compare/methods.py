@@ -30,6 +30,7 @@ Adding a method is one entry in :data:`SPECS`.
 from __future__ import annotations
 
 import dataclasses
+import importlib
 import json
 from typing import NamedTuple
 
@@ -57,6 +58,7 @@ class Spec(NamedTuple):
     defaults: dict = {}         # options always passed to the integrator
     argument: str | None = None  # the option "name:K" sets (depth:K -> max_depth)
     sensors_unsupported: dict = {}  # sensor class -> why this method cannot render through it
+    plugin: str | None = None   # a module whose register() adds the integrator (those not registered on import)
 
 
 _LOCAL = {"shading": Option("str"), "shadows": Option("bool"), "ambient": Option("float", 0.0),
@@ -86,7 +88,8 @@ SPECS: dict[str, Spec] = {
     "volpath": Spec("volpath", "global", _PATH, {"max_depth": -1}),
     "voldepth": Spec("volpath", "global", _PATH, argument="max_depth"),
     "raster": Spec("raster", "local", {"shading": Option("str")},
-                   sensors_unsupported={"OrthographicCamera": "the rasterizer draws perspective cameras only"}),
+                   sensors_unsupported={"OrthographicCamera": "the rasterizer draws perspective cameras only"},
+                   plugin="compare.raster"),   # registered on first use: it drives OpenGL in a child process
 }
 NAMES = tuple(SPECS)
 
@@ -127,9 +130,9 @@ class Method:
 
     def integrator(self) -> dict:
         """The Mitsuba integrator dict."""
-        if self.name == "raster":           # our OpenGL integrator registers itself on first use
-            from .raster import register
-            register()
+        plugin = SPECS[self.name].plugin
+        if plugin is not None:
+            importlib.import_module(plugin).register()
         return {"type": self.integrator_type, **SPECS[self.name].defaults, **dict(self.options)}
 
     @property
