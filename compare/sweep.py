@@ -172,7 +172,8 @@ def main(args, console) -> int:
         raise
     info = outcome.info
     console.info(f"sweep: {info['tasks'] - info['done_before']} task(s) run, {info['done_before']} resumed; "
-                 f"{info['kernels_compiled']} new kernel(s) (compiled or from drjit's disk cache), "
+                 f"{info['kernels_compiled']} new kernel(s) ({info['kernels_llvm_compiled']} compiled, the rest "
+                 "from drjit's disk cache), "
                  f"{info['rebuilds']} scene load(s); "
                  f"wrote {len(outcome.files)} files to {out}/")
     if args.json:

@@ -5,7 +5,8 @@ an earlier run of the same sweep already finished (``results.csv``; a folder hol
 sweep is refused), plans the missing tasks (:mod:`compare.sweep_plan`), runs them on one of
 three executors and appends each task's rows as it finishes (:mod:`compare.sweep_results`):
 
-- ``inprocess``: in this process, one :class:`~compare.sweep_worker.Worker`;
+- ``inprocess``: in this process, on its :class:`~compare.sweep_worker.Worker` (kept between
+  sweeps: a second sweep of the same scene structure loads nothing and compiles nothing);
 - ``process``: a pool of ``workers`` fresh (spawned) processes, replaced by a fresh pool after
   every ``workers x max_rebuilds`` jobs (each job is one structure, so at most one rebuild:
   Mitsuba's scene loading grows a process); a worker ignores Ctrl-C (the parent stops the
@@ -169,11 +170,9 @@ def run(spec: Spec, out_dir, executor: str = "inprocess", workers=2, scheduler: 
         try:
             with _Terminate():
                 if executor == "inprocess":
-                    from .sweep_worker import Worker
-                    worker = Worker()
-                    common_local = dict(common)
+                    from .sweep_worker import run_task
                     for task in missing:
-                        finished(worker.run(task, common_local))
+                        finished(run_task(task, common))
                 elif executor == "process":
                     _run_pool(jobs(missing, workers), common, workers, max_rebuilds, finished)
                 else:
@@ -189,7 +188,8 @@ def run(spec: Spec, out_dir, executor: str = "inprocess", workers=2, scheduler: 
     info["status"] = "complete"
     info["wall_seconds"] = time.perf_counter() - start
     run_stats = info["tasks_run"]
-    info["kernels_compiled"] = sum(t["kernels"] for t in run_stats)
+    info["kernels_compiled"] = sum(t["kernels"] for t in run_stats)      # new to the process
+    info["kernels_llvm_compiled"] = sum(t.get("compiled", 0) for t in run_stats)  # of those, not on disk
     info["rebuilds"] = sum(t["rebuilds"] for t in run_stats)
     files.append(_write_info(out, info))
     return Outcome(out, rows, summary, info, files)

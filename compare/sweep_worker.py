@@ -1,9 +1,14 @@
 """One sweep worker: renders and measures tasks, keeping one loaded scene and changing it in place.
 
 A :class:`Worker` lives in whatever process runs tasks (the sweep's own for ``inprocess``, a
-pool process, a Dask worker). It holds the scene of the structure it met last; a task of the
-same structure only sets its values through ``mi.traverse`` (no recompilation), a task of
-another structure rebuilds (``mi.load_dict``). Every render goes through the render store,
+pool process, a Dask worker): one per process (:func:`process_worker`), so a second sweep in
+the same process (a notebook, the benchmarks) finds its scene already loaded. It holds the
+scene of the structure it met last; a task of the same structure only sets its values through
+``mi.traverse`` (no recompilation), a task of another structure rebuilds (``mi.load_dict``).
+Loading a second copy of a scene while the first is alive would also cost new kernels: drjit
+numbers every plugin instance, and the kernels' dispatch to BSDFs, emitters and shapes is laid
+out by those numbers, so the copy's kernels differ (by offsets only) and are compiled again or
+read from drjit's disk cache. Every render goes through the render store,
 keyed by the task's full parameter set, so a render done once — by a sweep, by ``compare``,
 before a kill — is never done again; the scene is loaded only when some render is missing.
 
@@ -18,13 +23,14 @@ import os
 import threading
 import time
 
-
 from . import metrics as metrics_mod
 from . import methods as methods_mod
 from .reference import reference_method, render_reference
 from .render import SceneSpec, backend_provenance, render_loaded, versions
 from .store import Store, render_key
 from .sweep_plan import Task
+
+MAX_STORES = 8                      # store roots a worker keeps open
 
 
 def rss_bytes() -> int:
@@ -34,6 +40,16 @@ def rss_bytes() -> int:
             return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
     except (OSError, ValueError, IndexError):
         return 0
+
+
+def kernels_so_far() -> tuple[int, int]:
+    """``(new, compiled)``: the JIT kernels this process has met that were not in drjit's in-memory
+    cache (compiled, or read from its disk cache), and those of them it compiled. drjit counts
+    these at every launch, so reading them costs nothing (``JitFlag.KernelHistory`` would record
+    every launch, IR included, and slow short renders by several per cent)."""
+    import drjit as dr
+    _, soft, hard = dr.detail.launch_stats()
+    return soft + hard, hard
 
 
 def key_spec(task: Task) -> SceneSpec:
@@ -49,7 +65,8 @@ def key_spec(task: Task) -> SceneSpec:
 
 class Worker:
     """Runs tasks; ``rebuilds`` counts scene loads. A task's ``kernels`` are the JIT kernels new to
-    the process (compiled, or read from drjit's disk cache): 0 when it only reused kernels."""
+    the process (compiled, or read from drjit's disk cache; ``compiled`` those compiled): 0 when it
+    only reused kernels."""
 
     def __init__(self):
         self.structure = None
@@ -57,12 +74,28 @@ class Worker:
         self.params = None
         self.values = None
         self.rebuilds = 0
+        self.raw_set = set()      # raw keys set since the load that a task's in-place values do not reset
+        self.stores = {}          # store root -> Store (one per root: its housekeeping runs once)
+
+    def forget(self) -> None:
+        """Drop the loaded scene (its memory; the next task loads again)."""
+        self.structure = self.scene = self.params = self.values = None
+        self.raw_set = set()
+
+    def store(self, root) -> Store:
+        if root not in self.stores:
+            if len(self.stores) >= MAX_STORES:
+                self.stores.clear()
+            self.stores[root] = Store(root)
+        return self.stores[root]
 
     def _scene(self, task: Task):
         import mitsuba as mi
         import mitsuba_scenes
-        if task.structure != self.structure:
-            self.scene = self.params = None
+        # a raw key another sweep set, that this task does not set, would leak into it: reload
+        stale = self.raw_set - set(task.in_place) - set(task.raw)
+        if task.structure != self.structure or stale:
+            self.forget()
             if task.scene.endswith(".xml"):
                 self.scene = mitsuba_scenes.load(task.scene, **task.scene_params)
             else:
@@ -76,6 +109,7 @@ class Worker:
                 _set(self.params, key, value)
             self.params.update()
             self.values = values
+            self.raw_set |= set(task.raw) - set(task.in_place)
         return self.scene
 
     def scene_for(self, task: Task):
@@ -84,10 +118,10 @@ class Worker:
 
     def run(self, task: Task, common: dict) -> dict:
         """Render and measure ``task``; returns its rows and what it cost."""
-        import drjit as dr
-        store = Store(common.get("store"))
+        store = self.store(common.get("store"))
         spec, keyed = SceneSpec.of(task.scene, **task.scene_params), key_spec(task)
         rebuilds_before, start = self.rebuilds, time.perf_counter()
+        new_before, compiled_before = kernels_so_far()
 
         def cached(method, spp, seed):
             key = render_key(keyed, method, spp, seed)
@@ -97,27 +131,23 @@ class Worker:
                 store.put(key, result)
             return result, key
 
-        with dr.scoped_set_flag(dr.JitFlag.KernelHistory, True):
-            dr.kernel_history()                                   # start from an empty history
-            reference = render_reference(lambda m, spp, seed: cached(m, spp, seed)[0], common["ref_spp"],
-                                         task.seed, reference_method(self._scene(task)))   # volpath in a medium
-            rows = []
-            for label in common["methods"]:
-                method = methods_mod.parse(label)
-                options = task.method_options.get(method.name)
-                if options:
-                    method = methods_mod.parse({**method.as_dict(), **options})
-                result, key = cached(method, common["spp"], task.seed)
-                values = metrics_mod.compute(reference.image, result.image, common["metrics"],
-                                             epsilon=common["epsilon"], exposures=reference.exposures)
-                for metric in common["metrics"]:
-                    rows.append(row(task, label, metric, values[metric], result.seconds, key, common))
-            history = dr.kernel_history()
-        # new to this process: compiled now, or read from drjit's disk cache (not an in-memory hit)
-        compiled = sum(1 for k in history if k["type"] == dr.KernelType.JIT
-                       and (not k.get("cache_hit") or k.get("cache_disk")))
-        return {"id": task.id, "rows": rows, "kernels": compiled, "rebuilds": self.rebuilds - rebuilds_before,
-                "seconds": time.perf_counter() - start, "rss": rss_bytes(), "pid": os.getpid()}
+        reference = render_reference(lambda m, spp, seed: cached(m, spp, seed)[0], common["ref_spp"],
+                                     task.seed, reference_method(self._scene(task)))   # volpath in a medium
+        rows = []
+        for label in common["methods"]:
+            method = methods_mod.parse(label)
+            options = task.method_options.get(method.name)
+            if options:
+                method = methods_mod.parse({**method.as_dict(), **options})
+            result, key = cached(method, common["spp"], task.seed)
+            values = metrics_mod.compute(reference.image, result.image, common["metrics"],
+                                         epsilon=common["epsilon"], exposures=reference.exposures)
+            for metric in common["metrics"]:
+                rows.append(row(task, label, metric, values[metric], result.seconds, key, common))
+        new, compiled = kernels_so_far()
+        return {"id": task.id, "rows": rows, "kernels": new - new_before, "compiled": compiled - compiled_before,
+                "rebuilds": self.rebuilds - rebuilds_before, "seconds": time.perf_counter() - start,
+                "rss": rss_bytes(), "pid": os.getpid()}
 
 
 def row(task: Task, method: str, metric: str, value: float, seconds: float, key: str, common: dict) -> dict:
@@ -146,15 +176,36 @@ def _set(params, key: str, value) -> None:
 # -- one worker per process ------------------------------------------------------------------
 
 _WORKER: Worker | None = None
+_WORKER_LOCK = threading.Lock()     # one task at a time on the process's scene (threads of a Dask worker)
+
+
+def process_worker() -> Worker:
+    """This process's worker, made on first use."""
+    global _WORKER
+    with _WORKER_LOCK:
+        if _WORKER is None:
+            _WORKER = Worker()
+        return _WORKER
+
+
+def run_task(task: Task, common: dict) -> dict:
+    """Run one task on this process's worker."""
+    worker = process_worker()
+    with _WORKER_LOCK:
+        return worker.run(task, common)
+
+
+def release() -> None:
+    """Drop the scene this process's worker holds (the next sweep loads it again)."""
+    with _WORKER_LOCK:
+        if _WORKER is not None:
+            _WORKER.forget()
 
 
 def run_job(job: list, common: dict) -> list[dict]:
     """Run a list of tasks in this process's worker (pool and Dask processes call this)."""
     import local_shading  # noqa: F401  (backend and plugins in a fresh process)
-    global _WORKER
-    if _WORKER is None:
-        _WORKER = Worker()
-    return [_WORKER.run(task, common) for task in job]
+    return [run_task(task, common) for task in job]
 
 
 def start_in_pool(parent: int) -> None:

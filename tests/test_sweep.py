@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from compare import comparison, sweep
+from compare import comparison, sweep, sweep_worker
 from compare.cli import main
 from compare.store import Store
 from compare.sweep_results import read_table
@@ -22,7 +22,14 @@ def numbers(rows):
 @pytest.fixture(scope="module")
 def small(tmp_path_factory):
     root = tmp_path_factory.mktemp("sweep")
+    sweep_worker.release()            # this process's worker may hold a scene of an earlier test
     return sweep.run(sweep.spec_from(SMALL), root / "out", store=root / "cache")
+
+
+@pytest.fixture
+def cold_worker():
+    """The in-process worker without a loaded scene, for tests that count scene loads."""
+    sweep_worker.release()
 
 
 def test_a_2x2_sweep_has_one_row_per_point_method_and_metric(small):
@@ -269,7 +276,7 @@ XML = """<scene version="3.0.0">
 """
 
 
-def test_a_users_xml_is_swept_by_raw_traverse_keys_and_equals_compare(tmp_path):
+def test_a_users_xml_is_swept_by_raw_traverse_keys_and_equals_compare(tmp_path, cold_worker):
     scene = tmp_path / "ball.xml"
     scene.write_text(XML)
     spec = sweep.spec_from({"scene": str(scene), "methods": ["direct"], "metrics": ["relmse", "missing_energy"],
@@ -285,7 +292,7 @@ def test_a_users_xml_is_swept_by_raw_traverse_keys_and_equals_compare(tmp_path):
                      "missing_energy": result.rows[0].values["missing_energy"]}
 
 
-def test_a_point_light_moved_in_place_equals_a_scene_built_there(tmp_path):
+def test_a_point_light_moved_in_place_equals_a_scene_built_there(tmp_path, cold_worker):
     spec = sweep.spec_from({"scene": "cornell-box-point", "params": {"resolution": 16}, "methods": ["local"],
                             "metrics": ["relmse", "missing_energy"], "spp": 2, "ref_spp": 8,
                             "grid": {"light_height": [0.2, 0.7]}})
@@ -295,6 +302,34 @@ def test_a_point_light_moved_in_place_equals_a_scene_built_there(tmp_path):
                             metrics=["relmse", "missing_energy"], fit_ambient=False, resolution=16, light_height=0.7)
     swept = {r["metric"]: float(r["value"]) for r in outcome.rows if r["light_height"] == "0.7"}
     assert swept == {m: result.rows[0].values[m] for m in ("relmse", "missing_energy")}
+
+
+def test_a_second_sweep_of_one_scene_in_a_process_loads_nothing_and_meets_no_new_kernel(tmp_path, cold_worker):
+    def spec(exponents):
+        return sweep.spec_from({**SMALL, "grid": {"box_exponent": exponents}, "methods": ["local"]})
+    first = sweep.run(spec([10, 20]), tmp_path / "a", store=tmp_path / "ca", plots=False)
+    second = sweep.run(spec([30, 40, 50]), tmp_path / "b", store=tmp_path / "cb", plots=False)
+    assert first.info["rebuilds"] == 1 and second.info["rebuilds"] == 0
+    assert [t["kernels"] for t in second.info["tasks_run"]] == [0, 0, 0]
+    # the scene the first sweep left behind gives the numbers a freshly loaded one gives
+    sweep_worker.release()
+    fresh = sweep.run(spec([30, 40, 50]), tmp_path / "c", store=tmp_path / "cc", plots=False)
+    assert fresh.info["rebuilds"] == 1 and numbers(fresh.rows) == numbers(second.rows)
+
+
+def test_a_raw_key_one_sweep_set_never_leaks_into_the_next(tmp_path, cold_worker):
+    scene = tmp_path / "ball.xml"
+    scene.write_text(XML.replace('<emitter type="point">', '<emitter type="point" id="lamp">'))
+    base = {"scene": str(scene), "methods": ["direct"], "metrics": ["relmse", "missing_energy"], "spp": 2,
+            "ref_spp": 8}
+    lamp = sweep.spec_from({**base, "grid": {"lamp.intensity.value": [[5, 5, 5], [8, 8, 8]]}})
+    sweep.run(sweep.spec_from({**base, "grid": {"ball.reflectance.value": [[0.9, 0.3, 0.2]]}}), tmp_path / "a",
+              store=tmp_path / "cache", plots=False)
+    after = sweep.run(lamp, tmp_path / "b", store=tmp_path / "cache", plots=False)
+    assert after.info["rebuilds"] == 1           # the ball's reflectance was left at 0.9: reloaded
+    sweep_worker.release()
+    fresh = sweep.run(lamp, tmp_path / "c", store=tmp_path / "fresh", plots=False)
+    assert numbers(after.rows) == numbers(fresh.rows)
 
 
 def test_describe_says_which_parameters_sweep_in_place(capsys):
