@@ -94,10 +94,11 @@ def read_exr(path) -> np.ndarray:
     return as_image(np.asarray(pixels, dtype=np.float32), str(path), allow_negative=True)
 
 
-def write_render_exr(path, image, aovs: dict, attributes: dict) -> Path:
+def write_render_exr(path, image, aovs: dict, attributes: dict, compression: str = "zip") -> Path:
     """Write one render as one multi-channel EXR, atomically: ``image`` (HxWx3, >= 0) as R, G, B,
     each of ``aovs`` (name -> HxW float32, any sign) as a channel of that name, and
-    ``attributes`` (str -> int, float or str) in the header."""
+    ``attributes`` (str -> int, float or str) in the header. ``compression``: ``zip`` or ``rle``
+    (both lossless; on a noisy render RLE's file is ~3 % larger and written ~4x faster)."""
     import OpenEXR
     path = Path(path)
     img = as_image(image, str(path))
@@ -112,7 +113,8 @@ def write_render_exr(path, image, aovs: dict, attributes: dict) -> Path:
     clash = _STANDARD_ATTRIBUTES & set(attributes)
     if clash:
         raise InputError(f"{path}: header attribute(s) {', '.join(sorted(clash))} are OpenEXR's own")
-    header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage, **attributes}
+    codec = {"zip": OpenEXR.ZIP_COMPRESSION, "rle": OpenEXR.RLE_COMPRESSION}[compression]
+    header = {"compression": codec, "type": OpenEXR.scanlineimage, **attributes}
     with atomic.target(path) as tmp, OpenEXR.File(header, channels) as f:
         f.write(tmp)
     return path

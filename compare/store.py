@@ -141,7 +141,9 @@ class Store:
                       # OpenEXR header numbers are 32-bit: a seed up to 2^32-1 and exact seconds go as text
                       "seed": str(int(result.seed)), "seconds": repr(float(result.seconds)),
                       "lightgap_provenance": json.dumps(result.provenance, sort_keys=True)}
-        write_render_exr(exr, result.image, result.aovs, attributes)
+        # RLE, not ZIP: lossless either way, and on noisy renders ZIP saved ~3 % of the bytes for
+        # ~4x the time of the write (a sweep writes every render; at 96x96 that was its largest overhead)
+        write_render_exr(exr, result.image, result.aovs, attributes, compression="rle")
         data = exr.read_bytes()
         meta = {"format": FORMAT, "exr_sha256": hashlib.sha256(data).hexdigest(), "exr_bytes": len(data),
                 "aovs": sorted(result.aovs)}
