@@ -2,6 +2,12 @@
 
     .venv/bin/python bench/run.py            # the full set, about 5-10 minutes on 2 cores
     .venv/bin/python bench/run.py --quick    # a smoke run, under 2 minutes
+    .venv/bin/python bench/run.py --resume   # after a kill: only the sections not yet measured
+    .venv/bin/python bench/run.py --only bench_sweep_research   # one section again, the rest kept
+
+Each finished section is saved at once, atomically, to bench/last-run.json, so a long run
+that is killed keeps what it measured; a section that fails is recorded as failed and the
+others still run.
 
 Rewrites BENCHMARKS.md (machine, date, versions, a table of targets met or missed,
 then each benchmark's min/median/max). Never part of `make test`.
@@ -250,7 +256,10 @@ def topic_modules():
 
 def write_markdown(results, cfg, path, topics=()):
     b, lo, c, sw, m, cli = (results[k] for k in ("bsdf", "local", "ceiling", "sweep", "metrics", "cli"))
-    extra = [module.markdown(results[module.__name__], cfg) for module in topics]
+    extra = [module.markdown(results[module.__name__], cfg) if _measured(results.get(module.__name__)) else
+             ([f"| {module.__name__} | — | not measured: "
+               f"{(results.get(module.__name__) or {}).get('error', 'not run')[:120]} | **missed** |"], [])
+             for module in topics]
     backend = local_shading.BACKEND
     lines = [
         "# Benchmarks",
@@ -346,32 +355,89 @@ def fmt(s):
     return f"{s['median']:.3f} s [{s['min']:.3f}, {s['max']:.3f}]"
 
 
-def main():
+def _plain(value):
+    """JSON for numpy scalars and anything else a benchmark returns."""
+    return value.item() if hasattr(value, "item") else str(value)
+
+
+def save(results: dict, cfg: dict, path: Path) -> None:
+    """Everything measured so far, atomically: a bench killed later keeps it (``--resume`` reads it)."""
+    from compare import atomic
+    with atomic.open_text(path) as f:
+        json.dump({"cfg": cfg, "results": results}, f, indent=1, default=_plain)
+
+
+def previous(path: Path, cfg: dict) -> dict:
+    """The sections of an earlier run with the same settings (``--resume``), else nothing."""
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+    if not isinstance(data, dict) or data.get("cfg") != json.loads(json.dumps(cfg, default=_plain)):
+        print(f"bench: {path} was measured with other settings; starting afresh", file=sys.stderr)
+        return {}
+    return {k: v for k, v in data.get("results", {}).items() if not (isinstance(v, dict) and "error" in v)}
+
+
+def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="a smoke run: small images, few pairs")
     parser.add_argument("--out", default=str(ROOT / "BENCHMARKS.md"))
-    args = parser.parse_args()
+    parser.add_argument("--resume", action="store_true",
+                        help="keep the sections bench/last-run.json already holds (same settings); run the rest")
+    parser.add_argument("--only", metavar="NAMES",
+                        help="run only these sections (comma-separated: bsdf, ..., cli, bench_sweep_research, ...), "
+                             "keeping the others from bench/last-run.json")
+    parser.add_argument("--record", default=str(ROOT / "bench" / "last-run.json"),
+                        help="where each finished section is saved (default bench/last-run.json)")
+    args = parser.parse_args(argv)
     cfg = {"quick": args.quick, "res": 96 if args.quick else 256, "spp": 4 if args.quick else 16,
            "pairs": 3 if args.quick else 5, "sweep_count": 20,
            "tradeoff_scenes": ["cornell-box", "apple"] if args.quick else
            ["cornell-box", "cornell-box-point", "apple", "light-types", "multiple-lights", "indirect-room"],
            "tradeoff_res": 32 if args.quick else 64, "tradeoff_max_spp": 256 if args.quick else 2048}
-    results = {}
-    for name, fn in (("bsdf", bench_bsdf), ("local", bench_local), ("ceiling", bench_ceiling),
-                     ("tradeoff", bench_tradeoff), ("sweep", bench_sweep), ("metrics", bench_metrics),
-                     ("cli", bench_cli)):
-        start = time.perf_counter()
-        results[name] = fn(cfg)
-        print(f"bench: {name} done in {time.perf_counter() - start:.1f} s", file=sys.stderr, flush=True)
+    record = Path(args.record)
     topics = topic_modules()
-    for module in topics:
+    sections = [("bsdf", bench_bsdf), ("local", bench_local), ("ceiling", bench_ceiling),
+                ("tradeoff", bench_tradeoff), ("sweep", bench_sweep), ("metrics", bench_metrics),
+                ("cli", bench_cli)] + [(module.__name__, module.run) for module in topics]
+    only = None
+    if args.only:
+        only = {n.strip() for n in args.only.split(",") if n.strip()}
+        unknown = only - {name for name, _ in sections}
+        if unknown:
+            parser.error(f"unknown section(s) {', '.join(sorted(unknown))} "
+                         f"(valid: {', '.join(name for name, _ in sections)})")
+    results = previous(record, cfg) if (args.resume or only) else {}
+    for name, fn in sections:
+        if (only is not None and name not in only) or (only is None and name in results):
+            continue
         start = time.perf_counter()
-        results[module.__name__] = module.run(cfg)
-        print(f"bench: {module.__name__} done in {time.perf_counter() - start:.1f} s", file=sys.stderr, flush=True)
+        try:
+            results[name] = fn(cfg)
+            print(f"bench: {name} done in {time.perf_counter() - start:.1f} s", file=sys.stderr, flush=True)
+        except Exception as exc:          # one broken section must not cost the others their numbers
+            results[name] = {"error": f"{type(exc).__name__}: {exc}"}
+            print(f"bench: {name} FAILED after {time.perf_counter() - start:.1f} s: {exc}", file=sys.stderr,
+                  flush=True)
+        save(results, cfg, record)
+    missing = [name for name, _ in sections if not _measured(results.get(name))]
+    if any(name in BUILT_IN for name in missing):
+        print(f"bench: not written to {args.out}: no numbers for {', '.join(missing)} "
+              f"(what was measured is in {record}; re-run with --resume)", file=sys.stderr)
+        return 1
     write_markdown(results, cfg, Path(args.out), topics)
-    (ROOT / "bench" / "last-run.json").write_text(json.dumps(results, indent=1, default=str))
-    print(f"bench: wrote {args.out}", file=sys.stderr)
+    print(f"bench: wrote {args.out}" + (f" (not measured: {', '.join(missing)})" if missing else ""),
+          file=sys.stderr)
+    return 1 if missing else 0
+
+
+BUILT_IN = ("bsdf", "local", "ceiling", "tradeoff", "sweep", "metrics", "cli")
+
+
+def _measured(result) -> bool:
+    return result is not None and not (isinstance(result, dict) and "error" in result)
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
