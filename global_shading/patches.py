@@ -23,6 +23,7 @@ Academic Press, 1993, ch. 8 (meshing).
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import math
 import warnings
 
@@ -192,9 +193,24 @@ def _analytic_piece(index, name, shape, kind, h) -> _Piece:
     return _Piece(index, name, shape, p, faces.astype(np.int64), uv, 2 if _twosided(shape.bsdf()) else 1, True)
 
 
+def _in_canonical_order(shapes) -> list:
+    """``shapes`` sorted by name and content: Mitsuba's loader returns a scene's shapes in an order that
+    changes from process to process (it merges meshes of one material in a hash map), and the patch
+    ids — hence the seeds of the form-factor rays — follow the order, so the same scene must always
+    give the same order."""
+    def key(shape):
+        if shape.is_mesh():
+            content = hashlib.sha1(np.array(shape.vertex_positions_buffer()).tobytes()
+                                   + np.array(shape.faces_buffer()).tobytes()).hexdigest()
+        else:
+            content = str(shape)     # the analytic shapes print their placement
+        return shape.id(), _shape_kind(shape), content
+    return sorted(shapes, key=key)
+
+
 def _pieces(scene, h: float) -> list[_Piece]:
     pieces = []
-    for index, shape in enumerate(scene.shapes()):
+    for index, shape in enumerate(_in_canonical_order(scene.shapes())):
         name = shape.id() or f"shape {index}"
         bsdf = shape.bsdf()
         if bsdf is not None and "Null" in str(bsdf).split("[", 1)[0]:

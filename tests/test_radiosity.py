@@ -381,6 +381,21 @@ def test_same_seed_same_image():
     assert np.array_equal(a, b) and not np.array_equal(a, c)
 
 
+def test_same_scene_in_another_shape_order_same_image():
+    """Mitsuba's loader orders a scene's shapes differently from process to process (it merges the
+    meshes of one material in a hash map): the same scene with its shapes listed in reverse must give
+    the same patches and the same image, bit for bit."""
+    scene_dict = mitsuba_scenes.build("cornell-box", resolution=16)
+    shapes = [k for k, v in scene_dict.items() if isinstance(v, dict) and v.get("type") in ("rectangle", "cube")]
+    others = {k: v for k, v in scene_dict.items() if k not in shapes}
+    forward = mi.load_dict({**others, **{k: scene_dict[k] for k in shapes}}, optimize=False)
+    backward = mi.load_dict({**others, **{k: scene_dict[k] for k in reversed(shapes)}}, optimize=False)
+    assert [s.id() for s in forward.shapes()] != [s.id() for s in backward.shapes()]
+    a, b = (np.array(mi.render(scene, integrator=mi.load_dict({"type": "radiosity", "patches": 300, "rays": 32}),
+                               spp=2, seed=5)) for scene in (forward, backward))
+    assert np.array_equal(a, b)
+
+
 @pytest.mark.parametrize("options, message", [
     ({"patch_size": 0.0}, "patch_size must be > 0"),
     ({"patch_size": -1.0}, "patch_size must be > 0"),
