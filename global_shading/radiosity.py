@@ -64,6 +64,7 @@ import mitsuba as mi
 import numpy as np
 
 from local_shading.errors import InputError
+from local_shading.local import direct_light
 
 from . import form_factors, patches as patches_mod, radiosity_lights, solve as solve_mod
 
@@ -286,16 +287,9 @@ class RadiosityIntegrator(mi.SamplingIntegrator):
         """The glossy part of the BSDF under each delta light at the visible point (shadowed)."""
         si = scene.ray_intersect(ray, active)
         lit = active & si.is_valid()
-        bsdf = si.bsdf(ray)
-        ctx = mi.BSDFContext()
-        ctx.type_mask = +mi.BSDFFlags.Glossy
-        out = mi.Spectrum(0.0)
-        for emitter in radiosity_lights.delta_emitters(scene):
-            ds, radiance = emitter.sample_direction(si, mi.Point2f(0.5), lit)
-            ok = lit & (ds.pdf > 0)
-            ok &= ~scene.ray_test(si.spawn_ray_to(ds.p), ok)
-            out += dr.select(ok, bsdf.eval(ctx, si, si.to_local(ds.d), ok) * radiance, 0.0)
-        return out
+        glossy = mi.BSDFContext()
+        glossy.type_mask = +mi.BSDFFlags.Glossy
+        return direct_light(scene, si, si.bsdf(ray), [glossy], lit, radiosity_lights.delta_emitters(scene))[0]
 
     def to_string(self):
         return (f"RadiosityIntegrator[patch_size={self.patch_size}, patches={self.patches}, rays={self.rays}, "

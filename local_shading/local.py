@@ -42,6 +42,33 @@ LOBE_AOVS = {"diffuse": mi.BSDFFlags.Diffuse, "specular": mi.BSDFFlags.Glossy}
 DELTA_LIGHT_SAMPLE = 0.5
 
 
+def direct_light(scene, si, bsdf, contexts, active, emitters, sampler=None, light_samples=1, shadows=True,
+                 medium=None) -> list:
+    """Σ over ``emitters`` of f·cos θ·L_light·V at ``si``, once per BSDF context in ``contexts``.
+
+    All contexts see the same light samples and shadow rays. A delta light is evaluated once; a
+    light with an area takes ``light_samples`` samples from ``sampler``. ``medium``: the scene has
+    media, and the shadow ray carries e^{−τ} (:mod:`local_shading.media`). Used by ``local`` and by
+    radiosity's specular pass (``global_shading.radiosity``)."""
+    sums = [mi.Spectrum(0.0) for _ in contexts]
+    for emitter in emitters:
+        delta = mi.has_flag(emitter.flags(), mi.EmitterFlags.Delta)
+        count = 1 if delta else light_samples
+        for _ in range(count):
+            sample = mi.Point2f(DELTA_LIGHT_SAMPLE) if delta else sampler.next_2d(active)
+            ds, radiance = emitter.sample_direction(si, sample, active)    # L_light (/ pdf)
+            # this light sample carries light to si and, with shadows, nothing blocks it (V = 1)
+            reaches = active & (ds.pdf > 0) & dr.any(radiance != 0)
+            if medium is not None:
+                radiance = radiance * media.shadow(scene, si, ds.p, medium, reaches, shadows)
+            elif shadows:
+                reaches &= logical_not(scene.ray_test(si.spawn_ray_to(ds.p), reaches))
+            L = si.to_local(ds.d)          # towards the light, in the shading frame
+            for k, ctx in enumerate(contexts):
+                sums[k] += dr.select(reaches, bsdf.eval(ctx, si, L, reaches) * radiance, 0.0) / count
+    return sums
+
+
 class LocalIntegrator(mi.SamplingIntegrator):
     r"""Ray casting with the lecture's local lighting model; Whitted recursion on request.
 
@@ -201,26 +228,10 @@ class LocalIntegrator(mi.SamplingIntegrator):
         return dr.select(visible, emitter.eval(si, visible), 0.0)
 
     def _direct(self, scene, sampler, si, bsdf, contexts, active, medium=None) -> list:
-        """Σ over every light of f·cos θ·L_light·V at ``si``, once per BSDF context in ``contexts``.
-
-        All contexts see the same light samples and shadow rays; the first is the whole BSDF."""
-        sums = [mi.Spectrum(0.0) for _ in contexts]
-        for emitter in scene.emitters():
-            delta = mi.has_flag(emitter.flags(), mi.EmitterFlags.Delta)
-            count = 1 if delta else self.light_samples
-            for _ in range(count):
-                sample = mi.Point2f(DELTA_LIGHT_SAMPLE) if delta else sampler.next_2d(active)
-                ds, radiance = emitter.sample_direction(si, sample, active)    # L_light (/ pdf)
-                # this light sample carries light to si and, with shadows, nothing blocks it (V = 1)
-                reaches = active & (ds.pdf > 0) & dr.any(radiance != 0)
-                if medium is not None:       # the scene has media: e^{−τ} to the light (media.py)
-                    radiance = radiance * media.shadow(scene, si, ds.p, medium, reaches, self.shadows)
-                elif self.shadows:
-                    reaches &= logical_not(scene.ray_test(si.spawn_ray_to(ds.p), reaches))
-                L = si.to_local(ds.d)          # towards the light, in the shading frame
-                for k, ctx in enumerate(contexts):
-                    sums[k] += dr.select(reaches, bsdf.eval(ctx, si, L, reaches) * radiance, 0.0) / count
-        return sums
+        """Σ over every light of the scene at ``si`` (:func:`direct_light`), with this integrator's
+        light samples, shadows and medium."""
+        return direct_light(scene, si, bsdf, contexts, active, scene.emitters(), sampler=sampler,
+                            light_samples=self.light_samples, shadows=self.shadows, medium=medium)
 
     def _lobe_contexts(self) -> list:
         """One BSDF context per requested lobe AOV (``diffuse``, ``specular``), in LOBE_AOVS order."""
