@@ -59,6 +59,7 @@ class Spec(NamedTuple):
     argument: str | None = None  # the option "name:K" sets (depth:K -> max_depth)
     sensors_unsupported: dict = {}  # sensor class -> why this method cannot render through it
     plugin: str | None = None   # a module whose register() adds the integrator (those not registered on import)
+    check: str | None = None    # "module:function" that refuses option values out of range (InputError)
 
 
 _LOCAL = {"shading": Option("str"), "shadows": Option("bool"), "ambient": Option("float", 0.0),
@@ -82,7 +83,7 @@ SPECS: dict[str, Spec] = {
     "radiosity": Spec("radiosity", "global", {
         "patch_size": Option("float"), "patches": Option("int"), "rays": Option("int"), "solver": Option("str"),
         "tolerance": Option("float"), "display": Option("str"), "specular": Option("bool"),
-        "iterations": Option("int")}),   # ranges: global_shading.radiosity.check_options
+        "iterations": Option("int")}, check="global_shading.radiosity:check_options"),
     "bdpt": Spec("bdpt", "global", {"max_depth": Option("int", 1), "rr_depth": Option("int", 1),
                                     "strategies": Option("bool")}),
     "volpath": Spec("volpath", "global", _PATH, {"max_depth": -1}),
@@ -211,14 +212,15 @@ def parse(spec) -> Method:
         raise InputError(f"method '{name}': unknown option {', '.join(map(str, unknown))} "
                          f"(valid: {', '.join(allowed)})")
     options = {k: _convert(name, k, v, allowed[k]) for k, v in raw.items()}
-    if name in ("depth", "voldepth"):
-        if "max_depth" not in options:
+    spec = SPECS[name]
+    if spec.argument:
+        if spec.argument not in options:
             raise InputError(f"method '{name}' needs a depth: {name}:K with K >= 1")
-        if options["max_depth"] < 1:
-            raise InputError(f"method '{name}:{options['max_depth']}': K must be >= 1")
-    if name == "radiosity":
-        from global_shading.radiosity import check_options
-        check_options(**{k: v for k, v in options.items() if k != "specular"})
+        if options[spec.argument] < 1:
+            raise InputError(f"method '{name}:{options[spec.argument]}': K must be >= 1")
+    if spec.check:
+        module, _, function = spec.check.partition(":")
+        getattr(importlib.import_module(module), function)(**options)
     return Method(name, tuple(sorted(options.items())))
 
 

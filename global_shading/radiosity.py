@@ -74,7 +74,7 @@ MAX_PATCHES = 1 << 26            # beyond this even the patch arrays alone are g
 
 
 def check_options(patch_size=None, patches=None, rays=256, solver="jacobi", tolerance=1e-4,
-                  display="flat", iterations=None) -> None:
+                  display="flat", iterations=None, specular=False) -> None:
     """Raise InputError (one line) for option values a solve cannot use."""
     if patch_size is not None and not (math.isfinite(patch_size) and patch_size > 0):
         raise InputError(f"radiosity: patch_size must be > 0, got {patch_size}")
