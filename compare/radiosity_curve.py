@@ -45,7 +45,7 @@ def patch_curve(scene="cornell-box", patches=(250, 500, 1000, 2000, 4000), displ
     >>> curve = patch_curve("cornell-box", patches=(100, 1000), displays=("gouraud",), rays=64, spp=1,
     ...                     ref_spp=64, resolution=16)
     >>> [r["patches"] for r in curve["rows"]]
-    [138, 858]
+    [116, 948]
     >>> curve["rows"][1]["relmse"] < curve["rows"][0]["relmse"]     # measured 0.15 and 0.22
     True
     """

@@ -141,7 +141,7 @@ def _load(spec_key: str, variant: str, content: str) -> "mi.Scene":
     if spec.xml:
         return mitsuba_scenes.load(spec.xml, **dict(spec.params))
     try:
-        return mi.load_dict(spec.scene_dict())
+        return mitsuba_scenes.load_dict(spec.scene_dict())
     except InputError:
         raise
     except Exception as exc:

@@ -141,7 +141,7 @@ def ball_masks(**params) -> dict:
     import mitsuba as mi
     import mitsuba_scenes
     scene_dict = mitsuba_scenes.build("why-red", **params)
-    scene = mi.load_dict(scene_dict)
+    scene = mitsuba_scenes.load_dict(scene_dict)
     width, height = scene.sensors()[0].film().crop_size()
     index = dr.arange(mi.UInt32, width * height)
     uv = mi.Point2f((mi.Float(index % width) + 0.5) / width, (mi.Float(index // width) + 0.5) / height)

@@ -135,7 +135,7 @@ def _traverse_types(task: Task, scene_dict: dict | None, key: str, methods=()) -
         from .render import failure_reason
         try:
             scene = mitsuba_scenes.load(task.scene, **task.scene_params) if scene_dict is None \
-                else mi.load_dict(scene_dict)
+                else mitsuba_scenes.load_dict(scene_dict)
         except InputError:
             raise
         except Exception as exc:

@@ -66,7 +66,7 @@ class Worker:
             if task.scene.endswith(".xml"):
                 self.scene = mitsuba_scenes.load(task.scene, **task.scene_params)
             else:
-                self.scene = mi.load_dict(mitsuba_scenes.build(task.scene, **task.scene_params))
+                self.scene = mitsuba_scenes.load_dict(mitsuba_scenes.build(task.scene, **task.scene_params))
             self.params = mi.traverse(self.scene)
             self.structure, self.values = task.structure, None
             self.rebuilds += 1

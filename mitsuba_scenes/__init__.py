@@ -11,6 +11,7 @@ import local_shading  # noqa: F401  (backend and plugins before any scene is bui
 from . import bidirectional, cornell, fog, lecture, lighting, objects, spectral, transport, validation  # noqa: F401  (register the scenes)
 from .registry import SCENES, Parameter, build, get, parse_resolution, validate
 from .phongify import phongify
+from .loading import load_dict
 from .user import load
 
 
@@ -31,4 +32,4 @@ def describe(name: str) -> dict:
     }
 
 
-__all__ = ["load", "phongify", "names", "describe", "build", "validate", "get", "parse_resolution", "Parameter", "SCENES"]
+__all__ = ["load", "load_dict", "phongify", "names", "describe", "build", "validate", "get", "parse_resolution", "Parameter", "SCENES"]

@@ -17,6 +17,8 @@ import mitsuba as mi
 from local_shading.errors import InputError
 from local_shading.params import parse_bool
 
+from .loading import LOADER_OPTIONS
+
 
 PYTHON_TRACEBACK = "Traceback (most recent call last):"
 
@@ -68,8 +70,8 @@ def load(path, phongify: bool = False, **params) -> "mi.Scene":
     try:
         if phongify:
             from .phongify import phongify_xml
-            return mi.load_string(phongify_xml(path).scene, **overrides)
-        return mi.load_file(str(path), **overrides)
+            return mi.load_string(phongify_xml(path).scene, **LOADER_OPTIONS, **overrides)
+        return mi.load_file(str(path), **LOADER_OPTIONS, **overrides)
     except Exception as exc:
         raise InputError(_one_line(path, exc)) from None
     finally:

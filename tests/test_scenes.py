@@ -220,3 +220,18 @@ def test_phongify_converts_inside_twosided_once(tmp_path):
     assert len(result.converted) == 1 and "cloth/twosided: roughplastic -> phong" in result.converted[0]
     assert result.kept == ["metal/twosided: conductor (perfectly specular: Whitted ray tracing follows it)"]
     assert mi.load_string(result.scene) is not None
+
+
+def test_shapes_and_lights_load_in_the_order_they_are_written():
+    """Mitsuba's default loader orders merged shapes and area lights by address (it changed from
+    process to process: 2 images of one seed); mitsuba_scenes.load_dict keeps the written order, on
+    which a path tracer's choice of light and radiosity's patch ids depend."""
+    scene_dict = mitsuba_scenes.build("cornell-box", resolution=16)
+    for k, colour in (("light2", [1, 0, 0]), ("light3", [0, 1, 0])):
+        emitter = {"type": "area", "radiance": {"type": "rgb", "value": colour}}
+        scene_dict[k] = {**scene_dict["light"], "emitter": emitter}
+    written = [k for k, v in scene_dict.items() if isinstance(v, dict) and v.get("type") in ("rectangle", "cube")]
+    scenes = [mitsuba_scenes.load_dict(scene_dict) for _ in range(3)]
+    for scene in scenes:
+        assert [shape.id() for shape in scene.shapes()] == written
+        assert [emitter.get_shape().id() for emitter in scene.emitters()] == ["light", "light2", "light3"]
