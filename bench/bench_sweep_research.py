@@ -1,15 +1,21 @@
 """Sweeps as a researcher runs them (issue 16): in place, cached, flat in memory, on a Dask cluster.
 
 1. *Material sweep*: ``lightgap sweep``'s machinery (plan, in-place traverse updates, store
-   writes, metrics, CSV rows) over 20 values of the boxes' exponent, against the same renders
-   done bare on one warm scene (2 reference halves + the method per value, no parameter
-   change). Target ≤ 1.1, and 0 kernels new to the process after the warm-up.
+   lookups and writes, metrics, CSV rows) over 20 values of the boxes' exponent (local against
+   the path-traced reference), against the *baseline*: the same renders — per value the two
+   reference halves (``path`` at ref_spp / 2 = spp, the sweep's seeds) and ``local`` at spp —
+   done bare with ``mi.render`` on one warm scene, no parameter change, nothing stored.
+   Target ≤ 1.1, and 0 kernels new to the process after the warm-up (the sweeps reuse the
+   process's loaded scene: :func:`compare.sweep_worker.process_worker`). A third arm, the same
+   renders through ``render_loaded`` + ``Store.put``, splits the overhead per task into the
+   store writes (the sweep must cache every render) and the rest. Measured at the bench's size
+   and, in quick mode, also at 128x128, 16 spp, where a render is no longer a few milliseconds.
 2. *Re-run of a finished sweep*: the same command again, wall time of the whole ``lightgap``
    process (start-up and imports included) and of :func:`compare.sweep.run` alone. Target ≤ 2 s.
 3. *Memory over rebuilds*: a structural sweep (the light's size: every task rebuilds the scene)
-   on ``--executor process`` (workers recycled after ``MAX_REBUILDS`` rebuild jobs): the largest
-   worker RSS over tasks 1-20 against tasks 181-200. Target within 10 %. The same sweep in one
-   process without recycling is measured beside it, to show what recycling saves.
+   of 200 tasks at 16x16, 1 spp on ``--executor process`` (workers recycled after
+   ``MAX_REBUILDS`` rebuild jobs): the largest worker RSS over tasks 181-200 against tasks 1-20.
+   Target within 10 %. Beside it, the first 60 of those values in one process without recycling.
 4. *Dask*: ``LocalCluster(2)`` against ``inprocess`` on the material sweep (cluster started and
    warmed outside the clock), and the time per task when every render is a store hit — the
    executor's own overhead per task.
@@ -31,9 +37,11 @@ sys.path.insert(0, str(ROOT))
 
 import local_shading  # noqa: E402,F401  (backend first)
 
-from harness import interleaved, summary  # noqa: E402
+from harness import summary, timed  # noqa: E402
 
 COUNT = 20
+RSS_TASKS = (20, 200)           # RSS after this many rebuild tasks, and after this many
+RESEARCH_SIZE = (128, 16)       # quick mode's second material-sweep size: resolution, spp
 
 
 def _spec(cfg, grid, methods=("local",), res=None, spp=None, ref_spp=None):
@@ -49,36 +57,69 @@ def _exponents(offset=0.0):
     return [round(10.0 + 7.0 * i + offset, 6) for i in range(COUNT)]
 
 
-def bench_material(cfg, folder: Path) -> dict:
+def _ratios(a, b):
+    r = [x / y for x, y in zip(a, b)]
+    return {"ratio": statistics.median(r), "ratio_min": min(r), "ratio_max": max(r)}
+
+
+def bench_material(cfg, folder: Path, res: int, spp: int) -> dict:
     import drjit as dr
     import mitsuba as mi
     import mitsuba_scenes
-    from compare import sweep
+    from compare import methods, sweep
     from compare.reference import reference_seeds
-    spp = cfg["spp"]
-    half = spp                                    # ref_spp = 2 spp: two halves of spp each
+    from compare.render import SceneSpec, render_loaded
+    from compare.store import Store, render_key
+    sized = {**cfg, "res": res, "spp": spp}
+    renders = [("path", spp, seed) for seed in reference_seeds(0)] + [("local", spp, 0)]   # the sweep's, per value
     runs = []
 
-    def candidate():
+    def candidate(count=COUNT):
         index = len(runs)
-        out = sweep.run(_spec(cfg, {"box_exponent": _exponents(0.001 * index)}), folder / f"m{index}",
-                        store=folder / f"m{index}-cache", plots=False)
+        out = sweep.run(_spec(sized, {"box_exponent": _exponents(0.001 * index)[:count]}),
+                        folder / f"m{res}-{index}", store=folder / f"m{res}-{index}-cache", plots=False)
         runs.append(out.info)
 
-    scene = mi.load_dict(mitsuba_scenes.build("cornell-box", resolution=cfg["res"], box_specular=0.1))
-    path, local = mi.load_dict({"type": "path", "max_depth": -1}), mi.load_dict({"type": "local"})
+    params = {"resolution": res, "box_specular": 0.1}
+    scene = mitsuba_scenes.load_dict(mitsuba_scenes.build("cornell-box", **params))   # as the sweep loads it
+    integrators = {m: mi.load_dict(methods.parse(m).integrator()) for m in ("path", "local")}
 
-    def baseline():
-        for i in range(COUNT):
-            for seed in reference_seeds(0):
-                np.array(mi.render(scene, integrator=path, spp=half, seed=seed))
-            np.array(mi.render(scene, integrator=local, spp=spp, seed=0))
+    def bare(count=COUNT):
+        for _ in range(count):
+            for method, n, seed in renders:
+                np.array(mi.render(scene, integrator=integrators[method], spp=n, seed=seed))
         dr.sync_thread()
 
-    timing = interleaved(candidate, baseline, pairs=cfg["pairs_sweep"], warmup=1)
-    timed = runs[1:]                              # the first was the warm-up
-    new_kernels = [t["kernels"] for info in timed for t in info["tasks_run"]]
-    return {**timing, "new_kernels_after_warmup": sum(new_kernels), "rebuilds": [i["rebuilds"] for i in timed]}
+    stores = []
+
+    def stored(count=COUNT):                      # what the sweep must do per value: render and cache
+        store = Store(folder / f"b{res}-{len(stores)}")
+        stores.append(store)
+        for i in range(count):
+            spec = SceneSpec.of("cornell-box", **params, box_exponent=10.0 + i)    # a key per value
+            for method, n, seed in renders:
+                store.put(render_key(spec, method, n, seed), render_loaded(scene, spec, method, n, seed))
+
+    for fn in (candidate, bare, stored):          # warm-up (kernels, loaded scenes, imports): two values each
+        fn(2)
+    times = {"sweep": [], "bare": [], "stored": []}
+    for _ in range(cfg["pairs_sweep"]):
+        for name, fn in (("sweep", candidate), ("bare", bare), ("stored", stored)):
+            times[name].append(timed(fn))
+    timed_runs = runs[1:]
+    per_task = {name: [t / COUNT for t in values] for name, values in times.items()}
+    overhead = [s - b for s, b in zip(per_task["sweep"], per_task["bare"])]
+    store_part = [s - b for s, b in zip(per_task["stored"], per_task["bare"])]
+    return {"res": res, "spp": spp, "candidate": summary(times["sweep"]), "baseline": summary(times["bare"]),
+            "stored": summary(times["stored"]), **_ratios(times["sweep"], times["bare"]),
+            "vs_stored": _ratios(times["sweep"], times["stored"]),
+            "render_s_per_task": statistics.median(per_task["bare"]),
+            "overhead_s_per_task": statistics.median(overhead),
+            "store_s_per_task": statistics.median(store_part),
+            "new_kernels_after_warmup": sum(t["kernels"] for info in timed_runs for t in info["tasks_run"]),
+            "compiled_after_warmup": sum(t.get("compiled", 0) for info in timed_runs for t in info["tasks_run"]),
+            "first_sweep_kernels": sum(t["kernels"] for t in runs[0]["tasks_run"]),
+            "rebuilds": [i["rebuilds"] for i in timed_runs], "pairs": cfg["pairs_sweep"]}
 
 
 def bench_rerun(cfg, folder: Path) -> dict:
@@ -108,25 +149,30 @@ def bench_rerun(cfg, folder: Path) -> dict:
             "tasks_run": len(outcome.info["tasks_run"])}
 
 
-def _rss_windows(info, first: int, last: int) -> dict:
+def _rss_windows(info, first: int) -> dict:
+    """Largest RSS over the first ``first`` finished tasks and over the last ``first``."""
     order = info["tasks_run"]                    # in completion order
-    early = [t["rss"] for t in order[:first]]
-    late = [t["rss"] for t in order[-(last - first if last > first else first):]]
+    early, late = [t["rss"] for t in order[:first]], [t["rss"] for t in order[-first:]]
     return {"rss_first_mb": max(early) / 2 ** 20, "rss_last_mb": max(late) / 2 ** 20,
             "ratio": max(late) / max(early), "rebuilds": info["rebuilds"], "tasks": len(order),
             "workers_seen": len({t["pid"] for t in order}), "wall_s": info["wall_seconds"]}
 
 
 def bench_rss(cfg, folder: Path) -> dict:
-    from compare import sweep
+    from compare import sweep, sweep_worker
     from compare.sweep_run import MAX_REBUILDS
-    first, total = (5, 40) if cfg["quick"] else (20, 200)
-    grid = {"light_size": f"0.05:3.5:{total}"}
-    spec = _spec(cfg, grid, res=16, spp=1, ref_spp=2)
+    first, total = cfg.get("rss_tasks", RSS_TASKS)
+    spec = _spec(cfg, {"light_size": f"0.05:3.5:{total}"}, res=16, spp=1, ref_spp=2)
     pool = sweep.run(spec, folder / "rss-process", "process", workers=2, store=folder / "rss-cache-p", plots=False)
-    single = sweep.run(spec, folder / "rss-inprocess", store=folder / "rss-cache-i", plots=False)
-    return {"first": first, "total": total, "max_rebuilds": MAX_REBUILDS,
-            "process": _rss_windows(pool.info, first, total), "inprocess": _rss_windows(single.info, first, total)}
+    # beside it, one process without recycling over the first 3 x 20 of those values (every rebuild there
+    # compiles new kernels, ~1-2 s a task on 2 shared cores: 200 would double the module's time)
+    sweep_worker.release()                        # the in-process run starts from no loaded scene
+    values = [float(v) for v in np.linspace(0.05, 3.5, total)[:3 * first]]
+    single = sweep.run(_spec(cfg, {"light_size": values}, res=16, spp=1, ref_spp=2), folder / "rss-inprocess",
+                       store=folder / "rss-cache-i", plots=False)
+    sweep_worker.release()
+    return {"first": first, "total": total, "inprocess_total": len(values), "max_rebuilds": MAX_REBUILDS,
+            "process": _rss_windows(pool.info, first), "inprocess": _rss_windows(single.info, first)}
 
 
 def bench_dask(cfg, folder: Path) -> dict:
@@ -156,7 +202,7 @@ def bench_dask(cfg, folder: Path) -> dict:
                       store=folder / f"{name}0-cache", client=client if name == "dask" else None, plots=False)
             cached[name] = (time.perf_counter() - start) / COUNT
     ratios = [d / i for d, i in zip(walls["dask"], walls["inprocess"])]
-    out.update({"dask": summary(walls["dask"]), "inprocess": summary(walls["inprocess"]),
+    out.update({"res": cfg["res"], "spp": cfg["spp"], "dask": summary(walls["dask"]), "inprocess": summary(walls["inprocess"]),
                 "ratio": statistics.median(ratios), "tasks": COUNT,
                 "per_task_dask_s": statistics.median(walls["dask"]) / COUNT,
                 "per_task_inprocess_s": statistics.median(walls["inprocess"]) / COUNT,
@@ -166,11 +212,28 @@ def bench_dask(cfg, folder: Path) -> dict:
 
 
 def run(cfg) -> dict:
-    cfg = {**cfg, "pairs_sweep": 2 if cfg.get("quick") else 3}
+    cfg = {**cfg, "pairs_sweep": 3 if cfg.get("quick") else 2}
+    sizes = [(cfg["res"], cfg["spp"])] + ([RESEARCH_SIZE] if cfg.get("quick") else [])
+    out, took = {}, {}
     with tempfile.TemporaryDirectory(prefix="lightgap-bench-sweep-") as folder:
         folder = Path(folder)
-        return {"material": bench_material(cfg, folder), "rerun": bench_rerun(cfg, folder),
-                "rss": bench_rss(cfg, folder), "dask": bench_dask(cfg, folder)}
+        for name, fn in (("material", lambda: [bench_material(cfg, folder, r, n) for r, n in sizes]),
+                         ("rerun", lambda: bench_rerun(cfg, folder)), ("rss", lambda: bench_rss(cfg, folder)),
+                         ("dask", lambda: bench_dask(cfg, folder))):
+            start = time.perf_counter()
+            out[name] = fn()
+            took[name] = time.perf_counter() - start
+            print(f"bench_sweep_research: {name} {took[name]:.1f} s", file=sys.stderr, flush=True)
+    out["seconds"] = took
+    out["load_average"] = _load()
+    return out
+
+
+def _load() -> str:
+    try:
+        return " ".join(Path("/proc/loadavg").read_text().split()[:3])
+    except OSError:
+        return "unknown"
 
 
 def _verdict(ok: bool) -> str:
@@ -178,35 +241,57 @@ def _verdict(ok: bool) -> str:
 
 
 def markdown(result, cfg):
-    m, r, rss, d = result["material"], result["rerun"], result["rss"], result["dask"]
-    p = rss["process"]
-    rows = [
-        f"| sweep of {COUNT} exponents vs {COUNT} warm renders (local + reference halves) | ≤ 1.1 | "
-        f"{m['ratio']:.3f} | {_verdict(m['ratio'] <= 1.1)} |",
-        f"| kernels new to the process during those sweeps (after the warm-up) | 0 | {m['new_kernels_after_warmup']} | "
-        f"{_verdict(m['new_kernels_after_warmup'] == 0)} |",
+    materials, r, rss, d = result["material"], result["rerun"], result["rss"], result["dask"]
+    p, i = rss["process"], rss["inprocess"]
+    rows = []
+    for m in materials:
+        rows.append(f"| sweep of {COUNT} exponents vs {COUNT} warm bare renders of the same images "
+                    f"({m['res']}², {m['spp']} spp; local + 2 reference halves) | ≤ 1.1 | {m['ratio']:.3f} | "
+                    f"{_verdict(m['ratio'] <= 1.1)} |")
+    new = sum(m["new_kernels_after_warmup"] for m in materials)
+    rows += [
+        f"| kernels new to the process during those sweeps (after the warm-up) | 0 | {new} | {_verdict(new == 0)} |",
         f"| re-run of a finished {COUNT}-task sweep, `lightgap sweep` wall | ≤ 2 s | {r['cli_wall']['median']:.2f} s | "
         f"{_verdict(r['cli_wall']['median'] <= 2.0)} |",
         f"| worker RSS after {rss['total']} rebuild tasks / after {rss['first']} (process, recycled) | ≤ 1.10 | "
         f"{p['ratio']:.3f} | {_verdict(p['ratio'] <= 1.10)} |",
         f"| Dask LocalCluster(2) / inprocess, {COUNT}-task material sweep | (measured) | {d['ratio']:.2f} | — |",
     ]
-    i = rss["inprocess"]
-    details = [
-        "### Sweeps as a researcher runs them (bench_sweep_research)", "",
-        f"- material sweep ({cfg['res']}x{cfg['res']}, local at {cfg['spp']} spp, reference 2 x {cfg['spp']} spp, "
-        f"metrics relmse + missing_energy): sweep {m['candidate']['median']:.3f} s [{m['candidate']['min']:.3f}, "
-        f"{m['candidate']['max']:.3f}] vs bare renders {m['baseline']['median']:.3f} s; ratio {m['ratio']:.3f} "
-        f"[{m['ratio_min']:.3f}, {m['ratio_max']:.3f}]; scene loads per sweep {m['rebuilds']}",
+    details = ["### Sweeps as a researcher runs them (bench_sweep_research)", "",
+               f"Load average at the end of this module: {result.get('load_average', '?')}; module time "
+               + ", ".join(f"{k} {v:.0f} s" for k, v in result.get("seconds", {}).items()) + ".", ""]
+    for m in materials:
+        details.append(
+            f"- material sweep {m['res']}x{m['res']}, local at {m['spp']} spp, reference 2 x {m['spp']} spp, "
+            f"metrics relmse + missing_energy, {m['pairs']} rounds after a warm-up: sweep "
+            f"{m['candidate']['median']:.3f} s [{m['candidate']['min']:.3f}, {m['candidate']['max']:.3f}]; "
+            f"baseline (the same {3 * COUNT} renders bare on one warm scene, same seeds, no parameter change, "
+            f"nothing stored) {m['baseline']['median']:.3f} s; ratio {m['ratio']:.3f} [{m['ratio_min']:.3f}, "
+            f"{m['ratio_max']:.3f}]. Per task: renders {m['render_s_per_task'] * 1e3:.1f} ms, sweep overhead "
+            f"{m['overhead_s_per_task'] * 1e3:.1f} ms, of which {m['store_s_per_task'] * 1e3:.1f} ms is "
+            f"rendering through `render_loaded` (its checks) and writing the 3 renders to the store (that arm "
+            f"timed alone: the sweep / it = {m['vs_stored']['ratio']:.3f}). Kernels new to the process: "
+            f"{m['first_sweep_kernels']} in the "
+            f"warm-up sweep, {m['new_kernels_after_warmup']} after ({m['compiled_after_warmup']} compiled); "
+            f"scene loads per timed sweep {m['rebuilds']}")
+    details += [
+        "- why 0 new kernels needs the process's worker: the first sweep in a process meets its kernels once "
+        "(path's and local's, from drjit's disk cache or compiled); a *second copy* of the scene loaded while "
+        "the first is alive gets other plugin instance numbers, and drjit lays out the kernels' dispatch to "
+        "BSDFs, emitters and shapes by those numbers, so its kernels differ (in call-data offsets only) and "
+        "are new again. Each sweep's fresh worker did that (the earlier 4 new kernels: 2 per timed sweep); "
+        "the in-process executor now keeps one worker per process, whose loaded scene the next sweep reuses.",
         f"- re-run of the finished sweep: `lightgap sweep` {r['cli_wall']['median']:.2f} s wall "
         f"[{r['cli_wall']['min']:.2f}, {r['cli_wall']['max']:.2f}], of which Python start-up and `import compare` "
         f"{r['python_and_imports_s']:.2f} s; `sweep.run` alone {r['in_process_s']:.3f} s; tasks rendered {r['tasks_run']}",
-        f"- memory over {rss['total']} rebuild tasks (light_size, 16x16): process executor, workers recycled after "
-        f"{rss['max_rebuilds']} rebuild jobs ({p['workers_seen']} worker processes used): largest worker RSS "
+        f"- memory over {rss['total']} rebuild tasks (light_size, 16x16, 1 spp): process executor, workers recycled "
+        f"after {rss['max_rebuilds']} rebuild jobs ({p['workers_seen']} worker processes used): largest worker RSS "
         f"{p['rss_first_mb']:.0f} MB over the first {rss['first']} tasks, {p['rss_last_mb']:.0f} MB over the last "
-        f"({p['ratio']:.3f}x), {p['wall_s']:.1f} s; one process without recycling: {i['rss_first_mb']:.0f} MB -> "
-        f"{i['rss_last_mb']:.0f} MB ({i['ratio']:.3f}x), {i['wall_s']:.1f} s",
-        f"- Dask LocalCluster(2 workers, 1 thread each) vs inprocess (drjit's own threads) on the material sweep: "
+        f"{rss['first']} ({p['ratio']:.3f}x), {p['wall_s']:.1f} s; one process without recycling, over the "
+        f"first {rss.get('inprocess_total', rss['total'])} values: "
+        f"{i['rss_first_mb']:.0f} MB -> {i['rss_last_mb']:.0f} MB ({i['ratio']:.3f}x), {i['wall_s']:.1f} s",
+        f"- Dask LocalCluster(2 workers, 1 thread each) vs inprocess (drjit's own threads) on the material sweep "
+        f"({d.get('res', cfg['res'])}², {d.get('spp', cfg['spp'])} spp): "
         f"{d['dask']['median']:.2f} s vs {d['inprocess']['median']:.2f} s (ratio {d['ratio']:.2f}); "
         f"{d['throughput_per_worker']:.2f} tasks/s per worker; per task {d['per_task_dask_s'] * 1e3:.0f} ms vs "
         f"{d['per_task_inprocess_s'] * 1e3:.0f} ms; with every render a store hit (the executor's own cost) "
@@ -216,9 +301,9 @@ def markdown(result, cfg):
     return rows, details
 
 
-if __name__ == "__main__":          # a small run of this module alone
+if __name__ == "__main__":          # a small smoke run of this module alone (the bench's sizes: bench/run.py)
     import json
-    quick = {"quick": True, "res": 48, "spp": 4, "pairs": 2}
+    quick = {"quick": True, "res": 48, "spp": 4, "pairs": 2, "rss_tasks": (5, 20)}
     result = run(quick)
     print(json.dumps(result, indent=1, default=str))
     print("\n".join(markdown(result, quick)[0] + [""] + markdown(result, quick)[1]))
