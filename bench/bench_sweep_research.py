@@ -12,7 +12,7 @@
    and, in quick mode, also at 128x128, 16 spp, where a render is no longer a few milliseconds.
 2. *Re-run of a finished sweep*: the same command again, wall time of the whole ``lightgap``
    process (start-up and imports included) and of :func:`compare.sweep.run` alone. Target ≤ 2 s.
-3. *Memory over rebuilds*: a structural sweep (the light's size: every task rebuilds the scene)
+3. *Memory over rebuilds*: a structural sweep (the camera's fov: every task rebuilds the scene)
    of 200 tasks at 16x16, 1 spp on ``--executor process`` (workers recycled after
    ``MAX_REBUILDS`` rebuild jobs): the largest worker RSS over tasks 181-200 against tasks 1-20.
    Target within 10 %. Beside it, the first 60 of those values in one process without recycling.
@@ -162,13 +162,15 @@ def bench_rss(cfg, folder: Path) -> dict:
     from compare import sweep, sweep_worker
     from compare.sweep_run import MAX_REBUILDS
     first, total = cfg.get("rss_tasks", RSS_TASKS)
-    spec = _spec(cfg, {"light_size": f"0.05:3.5:{total}"}, res=16, spp=1, ref_spp=2)
+    # fov: every value rebuilds the scene (structural), and the kernels repeat after a few loads, so this
+    # measures scene loading; light_size also rebuilds, but bakes the light's size into its kernels:
+    # 2 compiled per value, ~1 s each on 2 shared cores (the full-size module did not finish in 1000 s)
+    spec = _spec(cfg, {"fov": f"20:80:{total}"}, res=16, spp=1, ref_spp=2)
     pool = sweep.run(spec, folder / "rss-process", "process", workers=2, store=folder / "rss-cache-p", plots=False)
-    # beside it, one process without recycling over the first 3 x 20 of those values (every rebuild there
-    # compiles new kernels, ~1-2 s a task on 2 shared cores: 200 would double the module's time)
+    # beside it, one process without recycling over the first 3 x 20 of those values
     sweep_worker.release()                        # the in-process run starts from no loaded scene
-    values = [float(v) for v in np.linspace(0.05, 3.5, total)[:3 * first]]
-    single = sweep.run(_spec(cfg, {"light_size": values}, res=16, spp=1, ref_spp=2), folder / "rss-inprocess",
+    values = [float(v) for v in np.linspace(20.0, 80.0, total)[:3 * first]]
+    single = sweep.run(_spec(cfg, {"fov": values}, res=16, spp=1, ref_spp=2), folder / "rss-inprocess",
                        store=folder / "rss-cache-i", plots=False)
     sweep_worker.release()
     return {"first": first, "total": total, "inprocess_total": len(values), "max_rebuilds": MAX_REBUILDS,
@@ -284,7 +286,7 @@ def markdown(result, cfg):
         f"- re-run of the finished sweep: `lightgap sweep` {r['cli_wall']['median']:.2f} s wall "
         f"[{r['cli_wall']['min']:.2f}, {r['cli_wall']['max']:.2f}], of which Python start-up and `import compare` "
         f"{r['python_and_imports_s']:.2f} s; `sweep.run` alone {r['in_process_s']:.3f} s; tasks rendered {r['tasks_run']}",
-        f"- memory over {rss['total']} rebuild tasks (light_size, 16x16, 1 spp): process executor, workers recycled "
+        f"- memory over {rss['total']} rebuild tasks (fov: a scene load per task; 16x16, 1 spp): process executor, workers recycled "
         f"after {rss['max_rebuilds']} rebuild jobs ({p['workers_seen']} worker processes used): largest worker RSS "
         f"{p['rss_first_mb']:.0f} MB over the first {rss['first']} tasks, {p['rss_last_mb']:.0f} MB over the last "
         f"{rss['first']} ({p['ratio']:.3f}x), {p['wall_s']:.1f} s; one process without recycling, over the "
