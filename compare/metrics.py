@@ -16,10 +16,14 @@ Every metric has the signature ``metric(reference, test, mask=None, **options)``
   energy against a black reference) returns :class:`Undefined`, a NaN that says why,
   so that every other metric of the pair is still reported.
 
-Metrics on *display* values (PSNR, SSIM, FLIP-LDR, ΔE2000) first apply
-:func:`compare.images.srgb` (clip to [0, 1], sRGB OETF), as a viewer would.
+Metrics on *display* values (PSNR, SSIM, FLIP-LDR, ΔE2000) first clip to [0, 1] and
+(all but ΔE2000) apply the sRGB OETF, as a viewer would: :func:`compare.images.srgb`,
+computed here in float32 (:func:`display_srgb`, equal to it to 3e-7).
 Metrics on *radiance* (MSE, RMSE, MAE, relMSE, MAPE, SMAPE, FLIP-HDR, missing
 energy) use the linear values; "radiance" is the unit of the images' pixel values.
+
+:func:`compute` derives what several metrics need (the sRGB encoding of each image,
+its CIE L*a*b*) once per pair and shares it; a metric called alone derives its own.
 
 :data:`METRICS` is the registry; :func:`compute` evaluates several at once.
 
@@ -37,6 +41,8 @@ Examples
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import dataclasses
 import functools
 import inspect
@@ -47,7 +53,8 @@ import numpy as np
 
 from local_shading.errors import InputError
 
-from .images import as_image, srgb
+from . import ciede2000
+from .images import as_image
 
 RELMSE_EPSILON = 0.01
 # FLIP runs one LDR-FLIP per exposure; an image spanning 1e-30..1e30 would ask for hundreds
@@ -58,6 +65,8 @@ FLIP_DARK_MEDIAN = 1e-6
 # SSIM's window (scikit-image's default, 7x7): smaller images have no SSIM
 SSIM_WINDOW = 7
 REC709_LUMINANCE = np.array([0.2126, 0.7152, 0.0722], dtype=np.float64)
+# the sRGB OETF (IEC 61966-2-1) as colour-science writes it: 12.92 x up to this, then 1.055 x^(1/2.4) − 0.055
+SRGB_LINEAR_LIMIT = 0.0031308
 
 
 class Undefined(float):
@@ -148,6 +157,60 @@ def _mean(per_pixel: np.ndarray, mask) -> float:
     """Mean of an HxW or HxWxC map over all pixels (and channels), or over ``mask``."""
     values = per_pixel if mask is None else per_pixel[mask]
     return float(np.mean(values, dtype=np.float64))
+
+
+# -- images derived from a pair, shared by the metrics of one compute() ---------------
+
+def display_srgb(image: np.ndarray) -> np.ndarray:
+    """What the display-referred metrics see: ``image`` clipped to [0, 1], sRGB-encoded, float32.
+
+    :func:`compare.images.srgb` at 0 EV (colour-science's ``cctf_encoding``, in float64)
+    to 3e-7, in float32 throughout: a fifth of its time on a 512x512 image.
+
+    Examples
+    --------
+    >>> display_srgb(np.array([[[0.0, 0.002, 1.0]]], dtype=np.float32)).round(5).tolist()
+    [[[0.0, 0.02584, 1.0]]]
+    """
+    linear = np.clip(np.asarray(image, dtype=np.float32), 0, 1)
+    encoded = np.power(linear, np.float32(1 / 2.4))
+    encoded *= np.float32(1.055)
+    encoded -= np.float32(0.055)
+    np.multiply(linear, np.float32(12.92), out=encoded, where=linear <= SRGB_LINEAR_LIMIT)
+    return encoded
+
+
+_SHARED: contextvars.ContextVar[dict | None] = contextvars.ContextVar("lightgap_metrics_shared", default=None)
+
+
+@contextlib.contextmanager
+def _sharing():
+    """While open, :func:`_derived` computes each derived image of an input once."""
+    token = _SHARED.set({})
+    try:
+        yield
+    finally:
+        _SHARED.reset(token)
+
+
+def _derived(kind: str, image: np.ndarray, make: Callable[[np.ndarray], np.ndarray]) -> np.ndarray:
+    """``make(image)``, computed once per image inside :func:`_sharing` (keyed by identity:
+    the entry holds the image, so its id cannot be reused while the entry exists)."""
+    shared = _SHARED.get()
+    if shared is None:
+        return make(image)
+    key = (kind, id(image))
+    if key not in shared:
+        shared[key] = (image, make(image))
+    return shared[key][1]
+
+
+def _srgb(image):
+    return _derived("srgb", image, display_srgb)
+
+
+def _lab(image):
+    return _derived("lab", image, ciede2000.lab_planes)
 
 
 # -- the registry ---------------------------------------------------------------------
@@ -388,7 +451,7 @@ def psnr(reference, test, mask=None) -> float:
     Parameters
     ----------
     reference, test : array_like
-        HxWx3 linear RGB images; each is encoded with :func:`compare.images.srgb`.
+        HxWx3 linear RGB images; each is encoded as :func:`compare.images.srgb` does.
     mask : array_like of bool, optional
         HxW: the pixels to average over.
 
@@ -409,7 +472,7 @@ def psnr(reference, test, mask=None) -> float:
     >>> round(psnr(np.zeros((2, 2, 3)), np.ones((2, 2, 3))), 6)
     0.0
     """
-    err = _mean((srgb(test).astype(np.float64) - srgb(reference)) ** 2, mask)
+    err = _mean((_srgb(test).astype(np.float64) - _srgb(reference)) ** 2, mask)
     return math.inf if err == 0 else 10.0 * math.log10(1.0 / err)
 
 
@@ -444,7 +507,7 @@ def ssim_map(reference, test) -> np.ndarray:
 def _ssim_map(reference, test) -> np.ndarray:
     from skimage.metrics import structural_similarity
     _check_ssim_size(reference)
-    _, full = structural_similarity(srgb(reference), srgb(test), channel_axis=-1, data_range=1.0, full=True)
+    _, full = structural_similarity(_srgb(reference), _srgb(test), channel_axis=-1, data_range=1.0, full=True)
     return full.mean(axis=2)
 
 
@@ -486,7 +549,7 @@ def ssim(reference, test, mask=None) -> float:
     if mask is not None:
         return _mean(_ssim_map(reference, test), mask)
     _check_ssim_size(reference)
-    return float(structural_similarity(srgb(reference), srgb(test), channel_axis=-1, data_range=1.0))
+    return float(structural_similarity(_srgb(reference), _srgb(test), channel_axis=-1, data_range=1.0))
 
 
 class FlipExposures(NamedTuple):
@@ -569,7 +632,7 @@ def _flip_map(reference, test, mode: str, exposures) -> np.ndarray | Undefined:
     if mode not in ("HDR", "LDR"):
         raise InputError(f"FLIP mode must be HDR or LDR, got {mode!r}")
     if mode == "LDR":
-        values, _, _ = flip_evaluator.evaluate(srgb(reference), srgb(test), "LDR", applyMagma=False)
+        values, _, _ = flip_evaluator.evaluate(_srgb(reference), _srgb(test), "LDR", applyMagma=False)
     else:
         exposures = flip_exposures(reference) if exposures is None else exposures
         if isinstance(exposures, Undefined):
@@ -692,7 +755,7 @@ def flip_ldr(reference, test, mask=None) -> float:
     Parameters
     ----------
     reference, test : array_like
-        HxWx3 linear RGB images; each is encoded with :func:`compare.images.srgb`.
+        HxWx3 linear RGB images; each is encoded as :func:`compare.images.srgb` does.
     mask : array_like of bool, optional
         HxW: the pixels to average over.
 
@@ -716,8 +779,9 @@ def flip_ldr(reference, test, mask=None) -> float:
 def delta_e2000_map(reference, test) -> np.ndarray:
     """Per-pixel CIEDE2000 colour difference of the display-clipped images (HxW).
 
-    Linear sRGB clipped to [0, 1] → CIE XYZ (D65) → CIE L*a*b* → ΔE00, computed by
-    colour-science.
+    Linear sRGB clipped to [0, 1] → CIE XYZ (D65) → CIE L*a*b* → ΔE00, by
+    :mod:`compare.ciede2000`: colour-science's ``delta_E(method="CIE 2000")`` of its
+    ``XYZ_to_Lab(RGB_to_XYZ(...))`` to 1e-9 ΔE, five times faster.
 
     Parameters
     ----------
@@ -745,13 +809,7 @@ def delta_e2000_map(reference, test) -> np.ndarray:
 
 
 def _delta_e2000_map(reference, test) -> np.ndarray:
-    import colour
-
-    def lab(img):
-        xyz = colour.RGB_to_XYZ(np.clip(img.astype(np.float64), 0, 1), "sRGB")
-        return colour.XYZ_to_Lab(xyz)
-
-    return np.asarray(colour.delta_E(lab(reference), lab(test), method="CIE 2000"), dtype=np.float64)
+    return ciede2000.delta_e2000(_lab(reference), _lab(test))
 
 
 @_metric("lower", "ΔE", "mean CIEDE2000")
@@ -907,10 +965,12 @@ def compute(reference, test, names=DEFAULT_METRICS, mask=None, return_maps: bool
     if "epsilon" in options:
         options["epsilon"] = _check_epsilon(options["epsilon"])
     values, maps = {}, {}
-    for metric in chosen:
-        own = filter_options(metric, options)
-        if return_maps and "return_map" in metric.options():
-            values[metric.name], maps[metric.name] = metric.unchecked(reference, test, mask, return_map=True, **own)
-        else:
-            values[metric.name] = metric.unchecked(reference, test, mask, **own)
+    with _sharing():
+        for metric in chosen:
+            own = filter_options(metric, options)
+            if return_maps and "return_map" in metric.options():
+                values[metric.name], maps[metric.name] = metric.unchecked(reference, test, mask, return_map=True,
+                                                                          **own)
+            else:
+                values[metric.name] = metric.unchecked(reference, test, mask, **own)
     return (values, maps) if return_maps else values

@@ -185,3 +185,84 @@ def test_empty_images_are_refused():
     empty = np.zeros((0, 0, 3), dtype=np.float32)
     with pytest.raises(InputError, match="empty"):
         metrics.compute(empty, empty, ["mse"])
+
+
+# -- the fast paths against the libraries they stand in for ------------------------------
+
+def _noisy_pair(seed, h=48, w=40):
+    """A reference with black, saturated, over-bright (> 1, clipped for display) and grey
+    pixels, and a noisy test of it: every branch of the sRGB and CIEDE2000 formulas."""
+    rng = np.random.default_rng(seed)
+    r = (rng.random((h, w, 3)) ** 3 * 1.5).astype(np.float32)
+    r[:4] = 0.0                                       # black: L* = 0, C' = 0
+    r[4:8] = rng.random((4, w, 1)).astype(np.float32)  # grey: a* = b* = 0
+    r[8:10, :, 1:] = 0.0                              # saturated reds
+    r[10:12] = 1e-4                                   # the linear segment of sRGB and of L*
+    t = np.clip(r + rng.normal(0, 0.05, r.shape), 0, None).astype(np.float32)
+    t[:2] = 0.0                                       # black against black
+    return r, t
+
+
+def test_display_srgb_is_the_viewers_srgb_to_float32_noise():
+    from compare.images import srgb
+    for seed in (1, 2):
+        r, _ = _noisy_pair(seed)
+        ramp = np.linspace(0, 1.2, 3 * 1000, dtype=np.float32).reshape(1, 1000, 3)
+        for image in (r, ramp):
+            np.testing.assert_allclose(metrics.display_srgb(image), srgb(image), rtol=0, atol=3e-7)
+
+
+def test_delta_e2000_is_colour_sciences_cie2000():
+    import colour
+    for seed in (11, 12):
+        r, t = _noisy_pair(seed)
+
+        def lab(img):
+            return colour.XYZ_to_Lab(colour.RGB_to_XYZ(np.clip(img.astype(np.float64), 0, 1), "sRGB"))
+
+        expected = colour.delta_E(lab(r), lab(t), method="CIE 2000")
+        np.testing.assert_allclose(metrics.delta_e2000_map(r, t), expected, rtol=0, atol=1e-9)
+        assert metrics.delta_e2000(r, t) == pytest.approx(float(np.mean(expected)), rel=1e-12)
+
+
+def test_ciede2000_on_sharmas_test_pairs_and_random_lab():
+    """Sharma, Wu and Dalal's (2005) published ΔE00 of pairs chosen to exercise every
+    branch (hue wrap-around, achromatic pairs), and 200 000 random L*a*b* pairs against
+    colour-science."""
+    import colour
+    from compare import ciede2000
+    # (L1, a1, b1, L2, a2, b2, ΔE00): pairs 1, 7, 8, 13, 17, 18, 20, 25, 31, 34 of their table 1
+    sharma = np.array([
+        (50.0000, 2.6772, -79.7751, 50.0000, 0.0000, -82.7485, 2.0425),
+        (50.0000, 0.0000, 0.0000, 50.0000, -1.0000, 2.0000, 2.3669),
+        (50.0000, -1.0000, 2.0000, 50.0000, 0.0000, 0.0000, 2.3669),
+        (50.0000, 2.4900, -0.0010, 50.0000, -2.4900, 0.0011, 7.2195),
+        (50.0000, 2.5000, 0.0000, 73.0000, 25.0000, -18.0000, 27.1492),
+        (50.0000, 2.5000, 0.0000, 50.0000, 3.1736, 0.5854, 1.0000),
+        (50.0000, 2.5000, 0.0000, 50.0000, 3.2972, 0.0000, 1.0000),
+        (60.2574, -34.0099, 36.2677, 60.4626, -34.1751, 39.4387, 1.2644),
+        (22.7233, 20.0904, -46.6940, 23.0331, 14.9730, -42.5619, 2.0373),
+        (2.0776, 0.0795, -1.1350, 0.9033, -0.0636, -0.5514, 0.9082),
+    ])
+    ours = ciede2000.delta_e2000(sharma[:, :3].T, sharma[:, 3:6].T)
+    np.testing.assert_allclose(ours, sharma[:, 6], rtol=0, atol=5e-5)  # the table's 4 decimals
+    rng = np.random.default_rng(13)
+    n = 200_000
+    lab_1 = np.stack([rng.uniform(0, 100, n), rng.uniform(-128, 128, n), rng.uniform(-128, 128, n)])
+    lab_2 = np.stack([rng.uniform(0, 100, n), rng.uniform(-128, 128, n), rng.uniform(-128, 128, n)])
+    lab_2[:, : n // 4] = lab_1[:, : n // 4] + rng.normal(0, 1, (3, n // 4))   # near pairs too
+    expected = colour.delta_E(lab_1.T, lab_2.T, method="CIE 2000")
+    np.testing.assert_allclose(ciede2000.delta_e2000(lab_1, lab_2), expected, rtol=0, atol=1e-9)
+
+
+def test_compute_shares_derived_images_and_gives_each_metrics_own_value():
+    r, t = _noisy_pair(21)
+    names = ["psnr", "ssim", "flip_ldr", "delta_e2000", "mse"]
+    together = metrics.compute(r, t, names)
+    for name in names:
+        assert together[name] == metrics.METRICS[name].function(r, t), name
+    mask = np.zeros(r.shape[:2], bool)
+    mask[10:30] = True
+    for name, value in metrics.compute(r, t, names, mask=mask).items():
+        assert value == metrics.METRICS[name].function(r, t, mask=mask), name
+    assert metrics._SHARED.get() is None                     # nothing kept after compute()
