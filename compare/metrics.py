@@ -605,14 +605,19 @@ def flip_exposures(reference) -> FlipExposures | Undefined:
     >>> flip_exposures(np.zeros((4, 4, 3), dtype=np.float32))
     Undefined('FLIP (HDR): the reference is black; its exposure range is undefined')
     """
-    r = as_image(reference, "reference")
+    return _flip_exposures(as_image(reference, "reference"))
+
+
+def _flip_exposures(r: np.ndarray) -> FlipExposures | Undefined:
+    """:func:`flip_exposures` of a checked float32 reference."""
     y = (r[..., 0] * np.float32(REC709_LUMINANCE[0]) + r[..., 1] * np.float32(REC709_LUMINANCE[1])
          + r[..., 2] * np.float32(REC709_LUMINANCE[2])).ravel()
     y_max = float(y.max()) if y.size else 0.0
     if not y_max > 0:
         return Undefined("FLIP (HDR): the reference is black; its exposure range is undefined")
-    lit = y if float(_upper_median(y)) > FLIP_DARK_MEDIAN * y_max else y[y > FLIP_DARK_MEDIAN * y_max]
-    median = float(_upper_median(lit))
+    median = float(_upper_median(y))
+    if not median > FLIP_DARK_MEDIAN * y_max:           # mostly black: the median of the lit pixels
+        median = float(_upper_median(y[y > FLIP_DARK_MEDIAN * y_max]))
     k = _flip_exposure_constant()
     start, stop = k - math.log2(y_max), k - math.log2(median)
     return FlipExposures(start, stop, int(min(MAX_FLIP_EXPOSURES, max(2, math.ceil(stop - start)))))
@@ -632,14 +637,17 @@ def _flip_map(reference, test, mode: str, exposures) -> np.ndarray | Undefined:
     if mode not in ("HDR", "LDR"):
         raise InputError(f"FLIP mode must be HDR or LDR, got {mode!r}")
     if mode == "LDR":
-        values, _, _ = flip_evaluator.evaluate(_srgb(reference), _srgb(test), "LDR", applyMagma=False)
+        values, _, _ = flip_evaluator.evaluate(_srgb(reference), _srgb(test), "LDR", applyMagma=False,
+                                               computeMeanError=False)
     else:
-        exposures = flip_exposures(reference) if exposures is None else exposures
+        exposures = _flip_exposures(reference) if exposures is None else exposures
         if isinstance(exposures, Undefined):
             return exposures
         start, stop, count = _checked_exposures(exposures)
         params = {"startExposure": start, "stopExposure": stop, "numExposures": count}
-        values, _, _ = flip_evaluator.evaluate(reference, test, "HDR", applyMagma=False, parameters=params)
+        # the mean is ours (it may be over a mask): FLIP need not compute its own
+        values, _, _ = flip_evaluator.evaluate(reference, test, "HDR", applyMagma=False, computeMeanError=False,
+                                               parameters=params)
     values = np.asarray(values, dtype=np.float32)
     return values[:, :, 0] if values.ndim == 3 else values
 
