@@ -2,13 +2,15 @@ r"""CIEDE2000 colour difference of display-clipped linear sRGB images, in planar
 
 colour-science's ``RGB_to_XYZ → XYZ_to_Lab → delta_E(method="CIE 2000")`` computes the
 same numbers (tests/test_metrics.py checks them to 1e-9 ΔE per pixel) but, written for any
-array shape, it spends most of its time on ``np.select``, ``%`` and six cosines of large
-angles per pixel: ~0.2 s for a 512x512 pair, the largest share of the default metric
-suite. This module follows colour's own sequence of operations on contiguous L*, a*, b*
-planes, with three changes that only move the last bits: branches by in-place masked
-adds instead of ``np.select`` and ``%``, ``np.cbrt`` for ``x ** (1/3)``, and the four
-cosines of the weighting function T from one cosine and one sine of h̄' (angle-addition
-formulas). Every constant of the colour spaces comes from colour-science.
+array shape, it spends most of its time on ``np.select``, ``%``, ``np.hypot`` and six
+sines and cosines per pixel: about 0.2 s of CPU for a 512x512 pair, half of the default
+metric suite without FLIP. This module follows colour's own sequence of operations on
+contiguous L*, a*, b* planes, with changes that only move the last bits: branches by
+in-place masked adds instead of ``np.select`` and ``%``; ``np.cbrt`` for ``x ** (1/3)``;
+√(a² + b²) for ``np.hypot``; the four cosines of the weighting function T from one
+cosine and one sine of h̄' (angle-addition formulas); the 3x3 colour matrix by
+``np.einsum``, never BLAS (see :func:`lab_planes`). Every constant of the colour spaces
+comes from colour-science. About four times faster than colour-science here.
 
 References
 ----------
