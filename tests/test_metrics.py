@@ -266,3 +266,17 @@ def test_compute_shares_derived_images_and_gives_each_metrics_own_value():
     for name, value in metrics.compute(r, t, names, mask=mask).items():
         assert value == metrics.METRICS[name].function(r, t, mask=mask), name
     assert metrics._SHARED.get() is None                     # nothing kept after compute()
+
+
+def test_psnr_and_ssim_on_float32_srgb_equal_the_float64_encodings_to_a_millionth():
+    """The display metrics now encode in float32 (display_srgb); on colour-science's float64
+    encoding (compare.images.srgb, what they used before) they give the same values."""
+    from skimage.metrics import structural_similarity
+    from compare.images import srgb
+    r, t = _noisy_pair(31, 64, 64)
+    mse_display = float(np.mean((srgb(t).astype(np.float64) - srgb(r)) ** 2))
+    assert metrics.psnr(r, t) == pytest.approx(10 * math.log10(1 / mse_display), rel=1e-6)
+    expected = structural_similarity(srgb(r), srgb(t), channel_axis=-1, data_range=1.0)
+    assert metrics.ssim(r, t) == pytest.approx(expected, abs=1e-6)
+    _, full = structural_similarity(srgb(r), srgb(t), channel_axis=-1, data_range=1.0, full=True)
+    np.testing.assert_allclose(metrics.ssim_map(r, t), full.mean(axis=2), rtol=0, atol=1e-5)
