@@ -165,7 +165,7 @@ def display_srgb(image: np.ndarray) -> np.ndarray:
     """What the display-referred metrics see: ``image`` clipped to [0, 1], sRGB-encoded, float32.
 
     :func:`compare.images.srgb` at 0 EV (colour-science's ``cctf_encoding``, in float64)
-    to 3e-7, in float32 throughout: a fifth of its time on a 512x512 image.
+    to 3e-7, in float32 throughout: about a third of its time on a 512x512 image.
 
     Examples
     --------
