@@ -102,10 +102,10 @@ def test_a_traversable_change_gives_a_new_frame_and_compiles_no_kernel(client, a
     first = post(0.9)            # a new structure (24 px): loaded, compiled
     assert first["rebuilt"] and first["kernels"] > 0
     post(0.6)                    # the first in-place change may compile the parameter update once
-    loads = app.state.slots["cornell-box"].worker.rebuilds
+    loads = app.state.slots["cornell-box"].rebuilds
     frames = [post(a) for a in (0.3, 0.45, 0.2)]
     assert [f["kernels"] for f in frames] == [0, 0, 0] and not any(f["rebuilt"] for f in frames)
-    assert app.state.slots["cornell-box"].worker.rebuilds == loads
+    assert app.state.slots["cornell-box"].rebuilds == loads
     images = [pixels(f["png"]) for f in frames]
     assert not np.array_equal(images[0], images[1]) and not np.array_equal(images[1], images[2])
     assert images[2].mean() < images[0].mean() < images[1].mean()     # darker walls, darker picture
@@ -129,7 +129,22 @@ def test_malformed_json_is_a_400_with_one_line(client):
     assert r.status_code == 400 and r.json()["error"].startswith("malformed JSON") and "\n" not in r.json()["error"]
 
 
-def test_a_view_streams_a_local_frame_then_path_frames_that_accumulate(client):
+def accumulated(params: dict, frames: int) -> np.ndarray:
+    """The oracle of a path pane: float32 sums of the even and the odd frames (4 spp, seeds 0, 1, …)
+    of a scene loaded afresh, their sum divided by the number of frames."""
+    spec = SceneSpec.of("cornell-box", **params)
+    scene = mi.load_dict(mitsuba_scenes.build("cornell-box", **dict(spec.params)))
+    even = odd = np.zeros((RES, RES, 3), np.float32)
+    for seed in range(frames):
+        image = render_loaded(scene, spec, "path", 4, seed).image
+        if seed % 2 == 0:
+            even = even + image
+        else:
+            odd = odd + image
+    return (even + odd) / np.float32(frames)
+
+
+def test_a_view_streams_a_local_preview_then_path_frames_that_accumulate(client):
     with client.websocket_connect("/ws") as ws:
         ws.send_json({"type": "view", **VIEW})
         assert ws.receive_json()["type"] == "view"
@@ -137,23 +152,26 @@ def test_a_view_streams_a_local_frame_then_path_frames_that_accumulate(client):
     frames = [m for m in messages if m["type"] == "frame"]
     local = [m for m in frames if m["pane"] == "a"]
     path = [m for m in frames if m["pane"] == "b"]
-    assert len(local) == 1 and local[0]["method"] == "local" and local[0]["spp"] == 4
+    # the local pane: a 1-spp preview at once, its 4-spp frame after the path pane's first frame
+    assert [(m["spp"], m["preview"]) for m in local] == [(1, True), (4, False)]
+    assert [m["pane"] for m in frames[:3]] == ["a", "b", "diff"] and frames.index(local[1]) > frames.index(path[0])
+    assert np.array_equal(pixels(local[0]["png"]), expected_pixels({"resolution": RES}, "local", 1, 0))
+    assert np.array_equal(pixels(local[1]["png"]), expected_pixels({"resolution": RES}, "local", 4, 0))
     assert [m["spp"] for m in path] == [4, 8, 12] and all(m["method"] == "path" for m in path)
-    for m in path:
-        assert set(m["metrics"]) == {"missing_energy", "relmse", "flip"} and m["metrics_spp"] == m["spp"]
-    assert path[0]["plus_minus"] == {} and set(path[1]["plus_minus"]) == {"missing_energy", "relmse"}
-    # FLIP (a second per measure at 256²) is measured when the accumulation stops, with its ±
-    assert path[0]["metrics"]["flip"] is None and path[-1]["flip_spp"] == 12 and path[-1]["metrics"]["flip"] > 0
-    assert set(path[-1]["plus_minus"]) == {"missing_energy", "relmse", "flip"}
-    assert path[-1]["metrics"]["missing_energy"] > 0           # local misses the indirect light
+    # numbers come with the difference pane, after the frame they measure, never before a picture
     diff = [m for m in frames if m["pane"] == "diff"]
-    assert diff and diff[-1]["method"] == "what local misses" and diff[-1]["spp"] == 12
+    assert diff[0]["metrics_spp"] == 4 and diff[0]["plus_minus"] == {} and diff[0]["metrics"]["flip"] is None
+    for m in diff:
+        assert set(m["metrics"]) == {"missing_energy", "relmse", "flip"} and m["metrics_spp"] == m["spp"]
+    # FLIP (a second per measure at 256²) is measured when the accumulation stops, with its ±
+    last = diff[-1]
+    assert last["done"] and last["spp"] == 12 and last["flip_spp"] == 12 and last["metrics"]["flip"] > 0
+    assert set(last["plus_minus"]) == {"missing_energy", "relmse", "flip"}
+    assert last["metrics"]["missing_energy"] > 0           # local misses the indirect light
+    assert last["method"] == "what local misses"
+    assert not any(m["done"] for m in frames[:-1])
     # the last path frame is the mean of frames of 4 spp with seeds 0, 1, 2
-    params = {"resolution": RES}
-    spec = SceneSpec.of("cornell-box", **params)
-    scene = mi.load_dict(mitsuba_scenes.build("cornell-box", **dict(spec.params)))
-    mean = sum(render_loaded(scene, spec, "path", 4, s).image.astype(np.float64) for s in range(3)) / 3
-    shown = (display.encode(mean.astype(np.float32)) * PNG_LEVELS + 0.5).astype(np.uint8)
+    shown = (display.encode(accumulated({"resolution": RES}, 3)) * PNG_LEVELS + 0.5).astype(np.uint8)
     assert np.array_equal(pixels(path[-1]["png"]), shown)
 
 
@@ -241,8 +259,9 @@ def test_lightgap_explore_serves_on_a_free_port_over_real_http_and_websocket(tmp
     import urllib.request
     from conftest import ROOT
     from websockets.sync.client import connect
+    from compare.store import Store
     server = subprocess.Popen([sys.executable, "-m", "compare", "explore", "--no-browser", "--port", "0",
-                               "--out", str(tmp_path)], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               "--out", str(tmp_path), "--cache", str(tmp_path / "cache")], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                               text=True, env={**os.environ})
     try:
         line = server.stdout.readline()
@@ -251,9 +270,16 @@ def test_lightgap_explore_serves_on_a_free_port_over_real_http_and_websocket(tmp
         assert "lightgap explore" in urllib.request.urlopen(url, timeout=30).read().decode()
         with connect(url.replace("http://", "ws://") + "ws", open_timeout=30) as ws:
             ws.send(json.dumps({**VIEW, "max_spp": 8}))
-            messages = [json.loads(ws.recv(timeout=120)) for _ in range(1 + 5)]   # view, a, b, diff, b, diff
-        assert [m.get("pane") for m in messages] == [None, "a", "b", "diff", "b", "diff"]
-        assert messages[-1]["done"] and messages[-2]["spp"] == 8
+            messages = [json.loads(ws.recv(timeout=120))]
+            while not (messages[-1].get("done") and messages[-1].get("pane") == "diff"):
+                messages.append(json.loads(ws.recv(timeout=120)))
+        assert messages[0]["type"] == "view" and [m.get("pane") for m in messages[1:3]] == ["a", "b"]
+        assert [m["spp"] for m in messages if m.get("pane") == "b"] == [4, 8]
+        assert [m["spp"] for m in messages if m.get("pane") == "a"] == [1, 4]
+        deadline = time.monotonic() + 60         # --cache: the final local frame and the accumulation are kept
+        while len(Store(tmp_path / "cache").keys()) < 2 and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert len(Store(tmp_path / "cache").keys()) == 2
     finally:
         server.send_signal(signal.SIGINT)
         try:

@@ -6,12 +6,17 @@ Routes
 ``GET /static/...``    its script and style sheet (Starlette's StaticFiles: nothing outside ``static/``)
 ``GET /api/scenes``    every scene's description (typed parameters) and every method's options
 ``POST /api/render``   a view (JSON) plus ``pane`` (a|b), ``seed`` → one frame; 4xx ``{"error"}`` on bad input
+``POST /api/ladder``   a view plus optional ``max_depth``, ``ladder_spp`` → the bounce ladder's rows
 ``WS /ws``             the client sends views; the server streams frames of the latest one
 
-On the WebSocket a new view cancels the previous view's job (an asyncio task): a render already
+On the WebSocket a new view cancels the previous view's jobs (asyncio tasks): a render already
 running in its thread finishes, but its frame is never sent; ``{"type": "save"}`` writes the current
-view into the save folder. A bad message gets ``{"type": "error", "message": ...}`` and the
-connection stays open.
+view into the save folder; ``{"type": "ladder"}`` streams the current view's bounce ladder, one
+``{"type": "rung"}`` per rung, then ``{"type": "ladder", "rows": [...]}``. A bad message gets
+``{"type": "error", "message": ...}`` and the connection stays open.
+
+With a render store (``lightgap explore --cache DIR``, default the user's cache) single renders,
+ladder rungs, final local frames and path accumulations are read from it and written to it.
 """
 
 from __future__ import annotations
@@ -67,8 +72,28 @@ def _parse_json(text) -> dict:
     return data
 
 
-def create_app(save_root=None, default_scene: str | None = None):
-    """The Starlette application; ``save_root`` is where "save this view" writes (default reports/explore)."""
+def ladder_row(row: dict, shown) -> dict:
+    """One rung as JSON: its numbers and its pictures (PNG, base64) under the view's display."""
+    import base64
+    out = {k: v for k, v in row.items() if k not in ("image", "added_image")}
+    out["png"] = base64.b64encode(session.encode_png(row["image"], shown)).decode()
+    if row["added_image"] is not None:   # the light of this bounce alone (noise can dip below 0: shown as 0)
+        out["added_png"] = base64.b64encode(session.encode_png(row["added_image"], shown)).decode()
+    return out
+
+
+def _ladder_options(data: dict) -> tuple[int, int]:
+    from ..render import check_spp
+    max_depth = data.pop("max_depth", session.LADDER_MAX_DEPTH)
+    spp = check_spp(data.pop("ladder_spp", session.LADDER_SPP))
+    if spp > session.MAX_GLOBAL_SPP:
+        raise InputError(f"ladder_spp must be at most {session.MAX_GLOBAL_SPP} in the explorer")
+    return max_depth, spp
+
+
+def create_app(save_root=None, default_scene: str | None = None, store=None):
+    """The Starlette application; ``save_root`` is where "save this view" writes (default
+    reports/explore); ``store`` a :class:`compare.store.Store` live renders go through (None: none)."""
     _starlette()
     from starlette.applications import Starlette
     from starlette.responses import FileResponse, JSONResponse
@@ -99,14 +124,56 @@ def create_app(save_root=None, default_scene: str | None = None):
             from ..render import check_seed
             seed = check_seed(seed)
             method = view.methods["ab".index(pane)]
-            frame = await asyncio.to_thread(slots[view.scene].render, view, method, view.spp, seed)
+            frame = await asyncio.to_thread(one_frame, view, method, seed)
         except InputError as exc:
             return JSONResponse({"error": _one_line(exc)}, status_code=400)
         import base64
         png = base64.b64encode(session.encode_png(frame.image, view.display)).decode()
         return JSONResponse({"type": "frame", "pane": pane, "png": png, "method": frame.method, "spp": frame.spp,
                              "seed": seed, "seconds": frame.seconds, "rebuilt": frame.rebuilt,
-                             "kernels": frame.kernels})
+                             "kernels": frame.kernels, "cached": frame.cached})
+
+    def one_frame(view, method, seed):
+        key = session.plain_key(view.spec, method, view.spp, seed) if store is not None else None
+        found = store.get(key) if key else None
+        if found is not None:
+            return session.Frame(found.image, method.label, found.spp, 0.0, False, 0, cached=True)
+        frame = slots[view.scene].render(view, method, view.spp, seed)
+        if key:
+            session.store_put(store, key, frame.result)
+        return frame
+
+    async def ladder(request):
+        try:
+            data = _parse_json(await request.body())
+            max_depth, spp = _ladder_options(data)
+            view = session.parse_view(data)
+            rows = await asyncio.to_thread(lambda: [ladder_row(r, view.display) for r in
+                                                    session.ladder(view, slots, store, max_depth, spp)])
+        except InputError as exc:
+            return JSONResponse({"error": _one_line(exc)}, status_code=400)
+        return JSONResponse({"type": "ladder", "scene": view.scene, "params": view.params, "rows": rows})
+
+    async def stream_ladder(websocket, run: session.ViewRun):
+        """Send the bounce ladder of ``run``'s view, rung by rung; cancelled with the view."""
+        rows = []
+        rungs = session.ladder(run.view, slots, store, cancelled=run.cancelled)
+        try:
+            while True:
+                row = await asyncio.to_thread(next, rungs, None)
+                if row is None or run.cancelled.is_set():
+                    break
+                row = ladder_row(row, run.view.display)
+                rows.append({k: v for k, v in row.items() if not k.endswith("png")})
+                await websocket.send_json({"type": "rung", "view": run.number, **row})
+            if not run.cancelled.is_set():
+                await websocket.send_json({"type": "ladder", "view": run.number, "rows": rows})
+        except asyncio.CancelledError:
+            raise
+        except InputError as exc:
+            await _send(websocket, {"type": "error", "message": _one_line(exc)})
+        except Exception as exc:
+            await _send(websocket, {"type": "error", "message": f"ladder failed: {_one_line(exc)}"})
 
     async def stream(websocket, run: session.ViewRun):
         """Send the frames of ``run`` until it is done; cancelled when the next view arrives."""
@@ -138,6 +205,7 @@ def create_app(save_root=None, default_scene: str | None = None):
     async def ws(websocket):
         await websocket.accept()
         job: asyncio.Task | None = None
+        ladder_job: asyncio.Task | None = None
         run: session.ViewRun | None = None
         views = 0                           # this connection's view number: frames carry it
         try:
@@ -154,8 +222,15 @@ def create_app(save_root=None, default_scene: str | None = None):
                         folder = await asyncio.to_thread(run.save, root)
                         await websocket.send_json({"type": "saved", "folder": str(folder)})
                         continue
+                    if data.get("type") == "ladder":
+                        if run is None:
+                            raise InputError("no view yet: send a view before asking for its bounce ladder")
+                        if ladder_job is not None:
+                            ladder_job.cancel()
+                        ladder_job = asyncio.create_task(stream_ladder(websocket, run))
+                        continue
                     if data.get("type", "view") != "view":
-                        raise InputError(f"unknown message type {data.get('type')!r} (valid: view, save)")
+                        raise InputError(f"unknown message type {data.get('type')!r} (valid: view, save, ladder)")
                     view = session.parse_view(data)
                 except InputError as exc:
                     await websocket.send_json({"type": "error", "message": _one_line(exc)})
@@ -163,8 +238,10 @@ def create_app(save_root=None, default_scene: str | None = None):
                 if job is not None:
                     job.cancel()
                     run.cancelled.set()
+                if ladder_job is not None:
+                    ladder_job.cancel()
                 views += 1
-                run = session.ViewRun(view, slots, views)
+                run = session.ViewRun(view, slots, views, store)
                 await websocket.send_json({"type": "view", "view": views, "scene": view.scene,
                                            "params": view.params, "methods": [m.label for m in view.methods]})
                 job = asyncio.create_task(stream(websocket, run))
@@ -174,9 +251,12 @@ def create_app(save_root=None, default_scene: str | None = None):
             if job is not None:
                 job.cancel()
                 run.cancelled.set()
+            if ladder_job is not None:
+                ladder_job.cancel()
 
     routes = [Route("/", index), Route("/api/scenes", scenes), Route("/api/render", render, methods=["POST"]),
+              Route("/api/ladder", ladder, methods=["POST"]),
               WebSocketRoute("/ws", ws), Mount("/static", app=StaticFiles(directory=STATIC), name="static")]
     app = Starlette(routes=routes)
-    app.state.slots, app.state.running = slots, running
+    app.state.slots, app.state.running, app.state.store = slots, running, store
     return app

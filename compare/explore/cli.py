@@ -20,6 +20,8 @@ def add_parser(sub, command) -> None:
     p.add_argument("--port", default="0", help="port (default 0: a free one; the URL is printed)")
     p.add_argument("--no-browser", action="store_true", help="do not open a browser")
     p.add_argument("--out", metavar="DIR", help="where 'save this view' writes (default reports/explore)")
+    p.add_argument("--cache", metavar="DIR", help="render cache folder (default: the user's cache); a view "
+                   "seen before is shown from it, and finished renders are kept there")
 
 
 def run(args, console) -> int:
@@ -34,7 +36,8 @@ def run(args, console) -> int:
         raise InputError(f"--port must be a whole number, got {args.port!r}") from None
     if not 0 <= port <= MAX_PORT:
         raise InputError(f"--port must lie in 0..{MAX_PORT}, got {port}")
-    app = create_app(args.out or SAVE_ROOT, default_scene=args.scene)
+    from ..store import Store
+    app = create_app(args.out or SAVE_ROOT, default_scene=args.scene, store=Store(args.cache))
     try:
         import uvicorn
     except ImportError:

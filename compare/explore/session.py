@@ -4,19 +4,30 @@ A *view* is what the page shows: a scene with its parameters, two methods (pane 
 and a display (exposure, tone curve). :func:`parse_view` checks one, as it arrives from a
 browser, and refuses a bad one with one line (:class:`~local_shading.errors.InputError`).
 
-Every scene name has one :class:`SceneSlot`: a sweep :class:`~compare.sweep_worker.Worker`
-that keeps the scene loaded and changes it in place through ``mi.traverse`` when only
-traversable values moved (no kernel is compiled again), and a lock, so that renders of one
-scene are serialised and two browser tabs never set each other's values mid-render.
+Every scene name has one :class:`SceneSlot`: sweep workers (:class:`~compare.sweep_worker.Worker`),
+one per scene structure met lately (two tabs at two resolutions each keep theirs loaded), that
+change the scene in place through ``mi.traverse`` when only traversable values moved (no kernel
+is compiled again), and a lock, so that renders of one scene are serialised and two browser tabs
+never set each other's values mid-render.
 
 :class:`Progressive` is the accumulating side of a pane: frames of :data:`FRAME_SPP` samples
-with seeds 0, 1, 2, …, their running mean, and the means of the even and the odd frames —
+with seeds 0, 1, 2, …, their running mean, and the sums of the even and the odd frames —
 two independent halves, from which each metric gets its ± (:func:`compare.analysis.plus_minus`).
+
+With a render store (:class:`compare.store.Store`), a local pane's final frame is the store's
+render of (scene, method, spp, seed 0) — the one ``lightgap render``/``compare`` keys alike —
+and an accumulation is stored at :data:`CHECKPOINT_SPP` and when it stops (its even/odd sums,
+float32, exact), so a revisited view is shown from disk and resumes bit for bit where it was.
+
+Latency: a local pane first shows a :data:`PREVIEW_SPP` frame, then its ``view.spp`` one after
+the global pane's first frame; numbers and the difference pane follow each frame as their own
+message, so they never delay a picture.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 import threading
 import time
 
@@ -25,6 +36,9 @@ import numpy as np
 from local_shading.errors import InputError
 
 FRAME_SPP = 4                 # samples per progressive frame
+PREVIEW_SPP = 1               # a local pane's first frame after a change (~10 ms at 256²), then LOCAL_SPP
+CHECKPOINT_SPP = (256, 1024)  # an accumulation is stored at these spp (and when it stops)
+MEASURE_EVERY_S = 0.25        # live numbers at most this often while a pane accumulates (and at its end)
 MAX_GLOBAL_SPP = 1024         # a global pane stops accumulating here
 LOCAL_SPP = 16                # a local-side pane renders once, at this many samples (antialiasing)
 METRICS = ("missing_energy", "relmse", "flip")
@@ -90,23 +104,37 @@ def parse_view(data) -> View:
 
 @dataclasses.dataclass
 class Frame:
-    """One rendered image of a pane, with what it cost."""
+    """One rendered image of a pane, with what it cost (``cached``: read from the store, not rendered)."""
     image: np.ndarray
     method: str
     spp: int
     seconds: float
     rebuilt: bool
     kernels: int
+    cached: bool = False
+    result: "object" = None   # the compare.render.Render (with its AOVs and provenance), when rendered
+
+
+MAX_STRUCTURES = 3            # loaded scenes kept per scene name (one per structure: resolution, material…)
 
 
 class SceneSlot:
-    """One scene name's loaded scene (a sweep Worker) and the lock that serialises its renders."""
+    """One scene name's loaded scenes (a sweep Worker per structure, the last few used) and the
+    lock that serialises their renders."""
 
     def __init__(self, name: str):
-        from ..sweep_worker import Worker
         self.name = name
-        self.worker = Worker()
+        self.workers: dict = {}           # structure -> Worker, least recently used first
         self.lock = threading.Lock()
+        self.rebuilds = 0                 # scene loads, over every structure
+
+    def _worker(self, structure: str):
+        from ..sweep_worker import Worker
+        worker = self.workers.pop(structure, None) or Worker()
+        self.workers[structure] = worker
+        while len(self.workers) > MAX_STRUCTURES:
+            del self.workers[next(iter(self.workers))]
+        return worker
 
     def render(self, view: View, method, spp: int, seed: int, cancelled: threading.Event | None = None):
         """Render ``method`` on the view's scene (set in place when only traversable values changed).
@@ -114,7 +142,7 @@ class SceneSlot:
         Returns a :class:`Frame`, or None when ``cancelled`` was set before the render could start
         (a newer view replaced this one while it waited for the lock)."""
         import drjit as dr
-        from ..render import render_loaded
+        from ..render import render_loaded     # looked up at each call (tests count the calls)
         from ..sweep_plan import Task, classify
         task = Task(0, 0, 0, view.scene, view.params, {}, {}, {}, seed)
         with self.lock:
@@ -122,16 +150,19 @@ class SceneSlot:
                 return None
             start = time.perf_counter()
             classify([task], methods=[method.label])          # structure / in-place values; checks the method
-            before = self.worker.rebuilds
+            worker = self._worker(task.structure)
+            before = worker.rebuilds
             with dr.scoped_set_flag(dr.JitFlag.KernelHistory, True):
                 dr.kernel_history()                             # start from an empty history
-                scene = self.worker.scene_for(task)
+                scene = worker.scene_for(task)
                 result = render_loaded(scene, view.spec, method, spp, seed)
                 history = dr.kernel_history()
             kernels = sum(1 for k in history if k["type"] == dr.KernelType.JIT
                           and (not k.get("cache_hit") or k.get("cache_disk")))
-            return Frame(result.image, method.label, spp, time.perf_counter() - start,
-                         self.worker.rebuilds > before, kernels)
+            rebuilt = worker.rebuilds > before
+            self.rebuilds += worker.rebuilds - before
+            return Frame(result.image, method.label, spp, time.perf_counter() - start, rebuilt, kernels,
+                         result=result)
 
 
 class Slots:
@@ -149,36 +180,91 @@ class Slots:
 
 
 class Progressive:
-    """The running mean of a global pane's frames and its even / odd halves."""
+    """The running mean of a global pane's frames, from the float32 sums of its even and odd frames.
+
+    Float32 sums are what the store keeps (EXR channels, bit-exact), so an accumulation read back
+    and continued gives the very pixels of one that never stopped."""
 
     def __init__(self):
-        self.total = self.even = self.odd = None
+        self.even = self.odd = None       # sums of the frames 0, 2, 4, … and 1, 3, 5, …
         self.frames = 0
-        self.n_even = self.n_odd = 0
+
+    @property
+    def n_even(self) -> int:
+        return (self.frames + 1) // 2
+
+    @property
+    def n_odd(self) -> int:
+        return self.frames // 2
 
     def add(self, image: np.ndarray) -> None:
-        x = image.astype(np.float64)
-        if self.total is None:
-            self.total, self.even, self.odd = np.zeros_like(x), np.zeros_like(x), np.zeros_like(x)
-        self.total += x
+        x = np.asarray(image, dtype=np.float32)
+        if self.even is None:
+            self.even, self.odd = np.zeros_like(x), np.zeros_like(x)
         if self.frames % 2 == 0:
             self.even += x
-            self.n_even += 1
         else:
             self.odd += x
-            self.n_odd += 1
         self.frames += 1
 
     @property
     def mean(self) -> np.ndarray:
-        return (self.total / self.frames).astype(np.float32)
+        return ((self.even + self.odd) / np.float32(self.frames)).astype(np.float32)
 
     def halves(self):
         """(mean of even frames, mean of odd frames), or None before there are two frames."""
         if self.n_odd == 0:
             return None
-        return (self.even / self.n_even).astype(np.float32), (self.odd / self.n_odd).astype(np.float32)
+        return self.even / np.float32(self.n_even), self.odd / np.float32(self.n_odd)
 
+    # -- the store's form: the mean as the image, the two sums as channels ----------------------
+
+    def as_render(self, spec, method, seconds: float):
+        """This accumulation as a :class:`compare.render.Render` (image: the mean; AOVs: the sums)."""
+        from ..render import Render, backend_provenance, versions
+        aovs = {f"{half}.{c}": np.ascontiguousarray(total[:, :, i])
+                for half, total in (("even", self.even), ("odd", self.odd)) for i, c in enumerate("RGB")}
+        return Render(self.mean, aovs, seconds, self.frames * FRAME_SPP, 0, {
+            "scene": spec.as_dict(), "method": method.as_dict(), "method_label": method.label,
+            "explore_progressive": {"frame_spp": FRAME_SPP, "frames": self.frames, "seeds": f"0..{self.frames - 1}"},
+            **backend_provenance(), "versions": versions()})
+
+    @classmethod
+    def from_render(cls, result) -> "Progressive":
+        acc = cls()
+        acc.even = np.stack([result.aovs[f"even.{c}"] for c in "RGB"], axis=2).astype(np.float32)
+        acc.odd = np.stack([result.aovs[f"odd.{c}"] for c in "RGB"], axis=2).astype(np.float32)
+        acc.frames = result.spp // FRAME_SPP
+        return acc
+
+
+def plain_key(spec, method, spp: int, seed: int = 0):
+    """The store key of one render (as ``lightgap render`` keys it), or None for a scene whose files
+    cannot all be identified."""
+    from .. import scenefiles
+    from ..store import render_key
+    try:
+        return render_key(spec, method, spp, seed)
+    except scenefiles.Unkeyable:
+        return None
+
+
+def store_put(store, key: str, result) -> None:
+    """Write to the store; a failure costs only the caching, with a warning."""
+    import warnings
+    try:
+        store.put(key, result)
+    except (OSError, InputError) as exc:
+        warnings.warn(f"render not cached: {exc}", stacklevel=2)
+
+
+def progressive_key(spec, method, frames: int) -> str:
+    """The store key of an accumulation of ``frames`` frames: a key no plain render can have (the
+    spec carries what the frames are), so it never stands for ``method`` at that spp."""
+    from ..store import render_key
+    marker = ("explore.progressive", f"mean of {frames} frames of {FRAME_SPP} spp, seeds 0..{frames - 1}")
+    keyed = dataclasses.replace(spec, params=tuple(sorted(spec.params + (marker,), key=lambda kv: kv[0])))
+    return render_key(keyed, method, frames * FRAME_SPP, 0)
 
 def numbers(test: np.ndarray, reference: np.ndarray, halves=None, names=METRICS) -> tuple[dict, dict]:
     """({metric: value}, {metric: ±}) of ``test`` against ``reference``; ± needs the reference's
@@ -200,7 +286,8 @@ def encode_png(image: np.ndarray, shown) -> bytes:
     import io
     from PIL import Image
     out = io.BytesIO()
-    Image.fromarray(to_uint8(image, shown), "RGB").save(out, format="PNG")
+    # zlib level 1: a third of the default's time at 256², a few % larger
+    Image.fromarray(to_uint8(image, shown), "RGB").save(out, format="PNG", compress_level=1)
     return out.getvalue()
 
 
@@ -239,43 +326,120 @@ def _defaults(scene: str) -> dict:
 
 
 class ViewRun:
-    """The work of one view, one render at a time: :meth:`step` renders the next frame and returns
-    the messages the page gets for it (``None`` once every pane is done).
+    """The work of one view, one piece at a time: :meth:`step` renders the next frame (or measures,
+    or stores) and returns the messages the page gets for it (``None`` once all is done).
 
-    Local-side panes render once at ``view.spp``; global-side panes accumulate frames of
-    :data:`FRAME_SPP` (seeds 0, 1, 2, …) up to ``view.max_spp``. The numbers compare pane A
-    (the test) with pane B (the reference, accumulating): their ± comes from B's two halves."""
+    Local-side panes show a :data:`PREVIEW_SPP` frame at once, then their ``view.spp`` frame (seed 0)
+    after the global panes' first frames; global-side panes accumulate frames of :data:`FRAME_SPP`
+    (seeds 0, 1, 2, …) up to ``view.max_spp``. The numbers compare pane A (the test) with pane B (the
+    reference, accumulating): their ± comes from B's two halves. They are measured after a frame, as
+    their own step, at most every :data:`MEASURE_EVERY_S` (and at the end), and sent with the
+    difference pane. With a ``store``, final local frames and accumulations come from it and go to it."""
 
-    def __init__(self, view: View, slots: Slots, number: int = 0):
-        self.view, self.slot, self.number = view, slots[view.scene], number
+    def __init__(self, view: View, slots: Slots, number: int = 0, store=None):
+        self.view, self.slot, self.number, self.store = view, slots[view.scene], number, store
         self.cancelled = threading.Event()
         self.state = threading.Lock()     # guards images / spp / progress between step and save
         self.images: dict = {}            # pane -> its current image (linear)
         self.spp = {"a": 0, "b": 0}
+        self.final: set = set()           # local panes showing their view.spp frame
         self.progress = {p: Progressive() for p, m in zip("ab", view.methods) if m.side == "global"}
+        self.seconds = {p: 0.0 for p in self.progress}
         self.metrics: dict = {}
         self.plus_minus: dict = {}
         self.metrics_spp = 0              # B's spp when the live numbers were measured
         self.flip_spp = 0                 # B's spp when FLIP was measured (0: not yet)
+        self.measured_at = -math.inf      # perf_counter of the last measure
+        self.measure_due = False          # a frame came since the last measure
+        self.to_store: list = []          # (key, Render) waiting to be written
+        self.restored = False             # the store was looked up (once, at the first step)
+        self.final_spp = -(-view.max_spp // FRAME_SPP) * FRAME_SPP   # an accumulation stops here
+
+    # -- what comes next -----------------------------------------------------------------------
 
     def _next(self):
-        """(pane, method) to render next, or None: local panes first, then the global pane with fewer samples."""
-        for pane, method in zip("ab", self.view.methods):
+        """(pane, method, final) to render next, or None: local previews, the global panes' first
+        frames, local finals, then the global pane with fewer samples."""
+        panes = list(zip("ab", self.view.methods))
+        for pane, method in panes:
             if method.side != "global" and pane not in self.images:
-                return pane, method
-        waiting = [(self.spp[p], p, m) for p, m in zip("ab", self.view.methods)
-                   if p in self.progress and self.spp[p] < self.view.max_spp]
+                return pane, method, self.view.spp <= PREVIEW_SPP
+        for pane, method in panes:
+            if pane in self.progress and self.progress[pane].frames == 0:
+                return pane, method, False
+        for pane, method in panes:
+            if method.side != "global" and pane not in self.final:
+                return pane, method, True
+        waiting = [(self.spp[p], p, m) for p, m in panes if p in self.progress and self.spp[p] < self.view.max_spp]
         if not waiting:
             return None
         _, pane, method = min(waiting)
-        return pane, method
+        return pane, method, False
+
+    def _both(self) -> bool:
+        return "a" in self.images and "b" in self.images
 
     def step(self):
-        """Render one frame; its messages (pane frame, then diff), or None when done or cancelled."""
-        nxt = self._next()
-        if nxt is None or self.cancelled.is_set():
+        """One piece of work; its messages (possibly none), or None when all is done or cancelled."""
+        if self.cancelled.is_set():
             return None
-        pane, method = nxt
+        if not self.restored:
+            self.restored = True
+            restored = self._restore()
+            if restored:
+                return restored
+        nxt = self._next()
+        if self.measure_due and self._both() and (nxt is None or self._flip_due()
+                                                  or time.perf_counter() - self.measured_at >= MEASURE_EVERY_S):
+            self._measure(nxt is None)
+            return [self._message("diff", None)]
+        if self.to_store:                 # after the frame it belongs to was sent, before the next render
+            store_put(self.store, *self.to_store.pop(0))
+            return []
+        if nxt is None:
+            return None
+        message = self._render(*nxt)
+        return None if message is None else [message]
+
+    def _flip_due(self) -> bool:
+        return self.spp["b"] in FLIP_AT_SPP and self.flip_spp != self.spp["b"] and "b" in self.progress
+
+    # -- the store -----------------------------------------------------------------------------
+
+    def _restore(self) -> list:
+        """Frames from the store: each local pane's final frame, each global pane's longest stored
+        accumulation (at most ``max_spp``). Returns their messages."""
+        if self.store is None:
+            return []
+        out = []
+        self.measure_due = True           # so that no restored frame says "done" before its numbers
+        for pane, method in zip("ab", self.view.methods):
+            if pane in self.progress:
+                for spp in sorted({s for s in CHECKPOINT_SPP if s < self.final_spp} | {self.final_spp}, reverse=True):
+                    found = self.store.get(progressive_key(self.view.spec, method, spp // FRAME_SPP))
+                    if found is not None:
+                        self.progress[pane] = acc = Progressive.from_render(found)
+                        self.seconds[pane] = found.seconds
+                        with self.state:
+                            self.images[pane], self.spp[pane] = acc.mean, acc.frames * FRAME_SPP
+                        out.append(self._message(pane, Frame(acc.mean, method.label, self.spp[pane], 0.0,
+                                                             False, 0, cached=True)))
+                        break
+            else:
+                key = plain_key(self.view.spec, method, self.view.spp)
+                found = self.store.get(key) if key else None
+                if found is not None:
+                    with self.state:
+                        self.images[pane], self.spp[pane] = found.image, found.spp
+                    self.final.add(pane)
+                    out.append(self._message(pane, Frame(found.image, method.label, found.spp, 0.0,
+                                                         False, 0, cached=True)))
+        self.measure_due = bool(out)
+        return out
+
+    # -- rendering and measuring ---------------------------------------------------------------
+
+    def _render(self, pane, method, final) -> dict | None:
         if pane in self.progress:
             acc = self.progress[pane]
             frame = self.slot.render(self.view, method, FRAME_SPP, acc.frames, self.cancelled)
@@ -284,23 +448,31 @@ class ViewRun:
             with self.state:
                 acc.add(frame.image)
                 self.images[pane], self.spp[pane] = acc.mean, acc.frames * FRAME_SPP
+            self.seconds[pane] += frame.seconds
+            spp = self.spp[pane]
+            if self.store is not None and (spp in CHECKPOINT_SPP or spp >= self.view.max_spp):
+                self.to_store.append((progressive_key(self.view.spec, method, acc.frames),
+                                      acc.as_render(self.view.spec, method, self.seconds[pane])))
         else:
-            frame = self.slot.render(self.view, method, self.view.spp, 0, self.cancelled)
+            spp = self.view.spp if final else PREVIEW_SPP
+            frame = self.slot.render(self.view, method, spp, 0, self.cancelled)
             if frame is None:
                 return None
             with self.state:
                 self.images[pane], self.spp[pane] = frame.image, frame.spp
-        both = "a" in self.images and "b" in self.images
-        if both and not self.cancelled.is_set():
-            self._measure()
-        out = [self._message(pane, frame)]
-        if both:
-            out.append(self._message("diff", frame))
-        return out
+            if final:
+                self.final.add(pane)
+                key = plain_key(self.view.spec, method, spp) if self.store is not None else None
+                if key:
+                    self.to_store.append((key, frame.result))
+        self.measure_due = True
+        return self._message(pane, frame)
 
-    def _measure(self) -> None:
+    def _measure(self, last: bool) -> None:
         halves = self.progress["b"].halves() if "b" in self.progress else None
-        with_flip = "b" not in self.progress or self.spp["b"] in FLIP_AT_SPP or self._next() is None
+        with_flip = True                  # B local: every measure; B accumulating: at FLIP_AT_SPP and the end
+        if "b" in self.progress:
+            with_flip = (last or self.spp["b"] in FLIP_AT_SPP) and self.flip_spp != self.spp["b"]
         names = METRICS if with_flip else LIVE_METRICS
         values, spread = numbers(self.images["a"], self.images["b"], halves, names)
         if not with_flip:                 # keep the last FLIP, with the spp it was measured at
@@ -310,23 +482,29 @@ class ViewRun:
         self.metrics, self.plus_minus, self.metrics_spp = values, spread, self.spp["b"]
         if with_flip:
             self.flip_spp = self.spp["b"]
+        self.measured_at, self.measure_due = time.perf_counter(), False
 
     def diff(self) -> np.ndarray:
         """|B − A|: what the local (A) side misses of the global (B) one."""
         return np.abs(self.images["b"] - self.images["a"]).astype(np.float32)
 
-    def _message(self, pane: str, frame: Frame) -> dict:
+    def done(self) -> bool:
+        """No frame and no number is still to come (only, perhaps, a write to the store)."""
+        return self._next() is None and not (self.measure_due and self._both())
+
+    def _message(self, pane: str, frame: Frame | None) -> dict:
         import base64
         image = self.diff() if pane == "diff" else self.images[pane]
-        message = {"type": "frame", "view": self.number, "pane": pane, "png": base64.b64encode(encode_png(image, self.view.display)).decode(),
+        message = {"type": "frame", "view": self.number, "pane": pane,
+                   "png": base64.b64encode(encode_png(image, self.view.display)).decode(),
                    "metrics": self.metrics, "plus_minus": self.plus_minus, "metrics_spp": self.metrics_spp,
-                   "flip_spp": self.flip_spp,
-                   "done": self._next() is None}
+                   "flip_spp": self.flip_spp, "done": self.done()}
         if pane == "diff":
             message.update(method="what local misses", spp=self.spp["b"])
         else:
             message.update(method=frame.method, spp=self.spp[pane], seconds=frame.seconds,
-                           rebuilt=frame.rebuilt, kernels=frame.kernels)
+                           rebuilt=frame.rebuilt, kernels=frame.kernels, cached=frame.cached,
+                           preview=pane not in self.progress and pane not in self.final)
         return message
 
     def save(self, root) -> "object":
@@ -360,3 +538,67 @@ class ViewRun:
         with atomic.open_text(out / "view.json") as f:
             json.dump(json_safe(record), f, indent=2)
         return out
+
+
+# -- the bounce ladder, on request ---------------------------------------------------------------
+
+LADDER_SPP = 16               # samples per pixel of each rung
+LADDER_MAX_DEPTH = 8          # depth:1 … depth:K, at most this K
+LADDER_STOP_SHARE = 0.99      # …or until a rung holds this share of the unbounded path's light
+
+
+def ladder(view: View, slots: Slots, store=None, max_depth: int = LADDER_MAX_DEPTH, spp: int = LADDER_SPP,
+           cancelled: threading.Event | None = None):
+    """The bounce ladder of the view's scene: yields one row per rung, the unbounded ``path`` first
+    (the 100 %), then ``depth:1``, ``depth:2``, … (Mitsuba's path tracer cut after K segments), each
+    at ``spp`` with seed 0 — one seed for all, so that rung K and rung K−1 share their first K−1
+    segments and their difference is the light of bounce K alone, without the two rungs' noise.
+
+    A row: ``{"method", "depth" (None for path), "spp", "energy" (the image's summed luminance),
+    "share" (energy / path's), "added" (share − the previous rung's: what this bounce adds),
+    "image", "added_image" (rung − previous rung), "seconds", "cached"}``. Renders go through the
+    ``store`` when one is given (the keys of ``lightgap render``). Stops after ``max_depth`` rungs,
+    once a rung holds :data:`LADDER_STOP_SHARE` of the light (from depth 2 on), or when cancelled."""
+    from .. import methods as methods_mod
+    from .. import metrics as metrics_mod
+    from ..render import check_spp
+    from ..sweep_plan import Task, classify
+    spp = check_spp(spp)
+    if not isinstance(max_depth, int) or isinstance(max_depth, bool) or not 1 <= max_depth <= 32:
+        raise InputError(f"the ladder's max_depth must be a whole number in 1..32, got {max_depth!r}")
+    slot = slots[view.scene]
+    classify([Task(0, 0, 0, view.scene, view.params, {}, {}, {}, 0)], methods=["path"])  # path can render it
+
+    def rung(label):
+        method = methods_mod.parse(label)
+        key = plain_key(view.spec, method, spp) if store is not None else None
+        found = store.get(key) if key else None
+        if found is not None:
+            return found.image, 0.0, True
+        frame = slot.render(view, method, spp, 0, cancelled)
+        if frame is None:
+            return None
+        if key:
+            store_put(store, key, frame.result)
+        return frame.image, frame.seconds, False
+
+    full = rung("path")
+    if full is None:
+        return
+    energy_full = float(metrics_mod.luminance(full[0]).sum())
+    yield {"method": "path", "depth": None, "spp": spp, "energy": energy_full, "share": 1.0 if energy_full else None,
+           "added": None, "image": full[0], "added_image": None, "seconds": full[1], "cached": full[2]}
+    previous, previous_share = np.zeros_like(full[0]), 0.0
+    for depth in range(1, max_depth + 1):
+        got = rung(f"depth:{depth}")
+        if got is None:
+            return
+        image, seconds, cached = got
+        energy = float(metrics_mod.luminance(image).sum())
+        share = energy / energy_full if energy_full else None
+        yield {"method": f"depth:{depth}", "depth": depth, "spp": spp, "energy": energy, "share": share,
+               "added": None if share is None else share - previous_share, "image": image,
+               "added_image": (image - previous).astype(np.float32), "seconds": seconds, "cached": cached}
+        if share is None or (depth >= 2 and share >= LADDER_STOP_SHARE):
+            return
+        previous, previous_share = image, share

@@ -2,7 +2,11 @@
 "use strict";
 
 const $ = (id) => document.getElementById(id);
-const state = { info: null, ws: null, params: {}, lastSent: 0, timer: null, error: false };
+const state = { info: null, ws: null, params: {}, lastSent: 0, timer: null, error: false,
+                input: null, pending: [], views: {}, view: 0 };
+// latency, from the page's own clock: for each view, when the control moved (input), when the view
+// was sent, and when each pane's first frame arrived and was decoded for the next paint
+window.lightgapTimings = [];
 const THROTTLE_MS = 100;      // at most one view per 100 ms while a slider moves (the server drops stale work)
 const METRIC_LABELS = { missing_energy: "missing energy", relmse: "relMSE", flip: "FLIP" };
 
@@ -122,6 +126,7 @@ function view() {
 
 // throttle: the first change goes at once, later ones at most every THROTTLE_MS, the last always
 function schedule() {
+  if (state.input === null) state.input = performance.now();   // the first change this view answers
   const wait = state.lastSent + THROTTLE_MS - Date.now();
   if (wait <= 0) return send();
   if (!state.timer) state.timer = setTimeout(() => { state.timer = null; send(); }, wait);
@@ -131,6 +136,10 @@ function send() {
   if (!state.ws || state.ws.readyState !== WebSocket.OPEN) return;
   state.lastSent = Date.now();
   state.error = false;
+  const now = performance.now();
+  state.pending.push({ input: state.input === null ? now : state.input, sent: now });
+  state.input = null;
+  state.lastKind = "view";
   state.ws.send(JSON.stringify(view()));
 }
 
@@ -157,20 +166,87 @@ function showNumbers(msg) {
 function onMessage(event) {
   let msg;
   try { msg = JSON.parse(event.data); } catch (e) { return status("bad message from the server", true); }
-  if (msg.type === "error") { state.error = true; return status("error: " + msg.message, true); }
+  if (msg.type === "error") {
+    if (state.lastKind === "view") state.pending.shift();     // that view was refused: no ack will come
+    state.error = true;
+    return status("error: " + msg.message, true);
+  }
   if (msg.type === "saved") return status("saved to " + msg.folder);
-  if (msg.type === "view") return status("rendering " + msg.scene + "…");
+  if (msg.type === "view") {
+    state.view = msg.view;
+    state.views[msg.view] = state.pending.shift() || null;
+    clearLadder("ask again for this view");
+    return status("rendering " + msg.scene + "…");
+  }
+  if (msg.type === "rung") return showRung(msg);
+  if (msg.type === "ladder") return status("bounce ladder: " + msg.rows.length + " rungs at " +
+                                           (msg.rows[0] ? msg.rows[0].spp : 0) + " spp");
   if (msg.type !== "frame") return;
-  $("pane-" + msg.pane).src = "data:image/png;base64," + msg.png;
+  const received = performance.now();
+  const img = $("pane-" + msg.pane);
+  img.src = "data:image/png;base64," + msg.png;
+  const timing = state.views[msg.view];
+  if (timing && (msg.pane === "a" || msg.pane === "b") && !timing[msg.pane]) {
+    timing[msg.pane] = true;
+    img.decode().then(() => requestAnimationFrame(() => {
+      window.lightgapTimings.push({ view: msg.view, pane: msg.pane, spp: msg.spp, preview: !!msg.preview,
+        cached: !!msg.cached, input: timing.input, sent: timing.sent, received: received,
+        painted: performance.now() });
+    }), () => {});
+  }
   if (msg.pane === "a" || msg.pane === "b") {
     const label = $("label-" + msg.pane);
-    label.textContent = msg.method + " (" + msg.spp + " spp" + (msg.rebuilt ? ", scene rebuilt" : "") + ")";
+    label.textContent = msg.method + " (" + msg.spp + " spp" + (msg.preview ? " preview" : "") +
+      (msg.cached ? ", from the cache" : "") + (msg.rebuilt ? ", scene rebuilt" : "") + ")";
     label.dataset.spp = msg.spp;
   }
   showNumbers(msg);
   if (state.error) return;     // an error stays in the status line until the next view is sent
   status((msg.done ? "done" : "accumulating") + ": path " + ($("label-b").dataset.spp || 0) + " spp" +
          (msg.kernels !== undefined ? ", kernels compiled " + msg.kernels : ""));
+}
+
+// the bounce ladder: one row per rung (path = 100 %, then depth:1, depth:2, …), with its picture
+function clearLadder(note) {
+  const body = $("ladder").querySelector("tbody");
+  if (body.children.length) body.textContent = "";
+  $("ladder-note").textContent = note || "";
+}
+
+function percent(v) {
+  return v === null || v === undefined ? "—" : (100 * v).toFixed(1) + " %";
+}
+
+function showRung(msg) {
+  if (msg.view !== state.view) return;
+  const tr = document.createElement("tr");
+  tr.dataset.depth = msg.depth === null ? "path" : String(msg.depth);
+  const cells = [msg.depth === null ? "path (unbounded)" : "max_depth " + msg.depth,
+                 percent(msg.share), msg.depth === null ? "" : percent(msg.added)];
+  for (const text of cells) {
+    const td = document.createElement("td");
+    td.textContent = text;
+    tr.append(td);
+  }
+  for (const png of [msg.png, msg.added_png]) {
+    const td = document.createElement("td");
+    if (png) {
+      const img = document.createElement("img");
+      img.className = "rung";
+      img.src = "data:image/png;base64," + png;
+      td.append(img);
+    }
+    tr.append(td);
+  }
+  $("ladder").querySelector("tbody").append(tr);
+  $("ladder-note").textContent = msg.spp + " spp per rung, seed 0" + (msg.cached ? " (from the cache)" : "");
+}
+
+function askLadder() {
+  if (!state.ws || state.ws.readyState !== WebSocket.OPEN) return;
+  clearLadder("rendering the bounce ladder…");
+  state.lastKind = "ladder";
+  state.ws.send(JSON.stringify({ type: "ladder" }));
 }
 
 function connect() {
@@ -208,7 +284,12 @@ async function main() {
   $("flicker").onpointerdown = hold(true);
   $("flicker").onpointerup = hold(false);
   $("flicker").onpointerleave = hold(false);
-  $("save").onclick = () => state.ws && state.ws.send(JSON.stringify({ type: "save" }));
+  $("save").onclick = () => {
+    if (!state.ws) return;
+    state.lastKind = "save";
+    state.ws.send(JSON.stringify({ type: "save" }));
+  };
+  $("ask-ladder").onclick = askLadder;
   buildSceneControls();
   buildMethodOptions();
   setWipe();
