@@ -123,3 +123,28 @@ def test_cli_bad_port_and_scene_are_one_line(run_cli):
         code, _, err = run_cli("explore", "--no-browser", *args, timeout=120)
         lines = error_lines(err)
         assert code == 2 and len(lines) == 1 and lines[0].startswith("lightgap: error:") and part in lines[0], err
+
+
+def test_cli_empty_cache_folder_is_one_line(run_cli):
+    """lightgap explore --cache '' (an unset variable) -> exit 2, one 'lightgap: error:' line naming the cache, no server"""
+    code, out, err = run_cli("explore", "--no-browser", "--cache", "", timeout=120)
+    lines = error_lines(err)
+    assert code == 2 and len(lines) == 1 and lines[0].startswith("lightgap: error:") and "cache" in lines[0], err
+    assert "serving" not in out
+
+
+def test_websocket_ladder_before_a_view_is_an_error(client):
+    """WebSocket {"type": "ladder"} before any view -> {"type": "error"} naming the missing view; the socket stays usable"""
+    with client.websocket_connect("/ws") as ws:
+        ws.send_text(json.dumps({"type": "ladder"}))
+        reply = ws.receive_json()
+        assert reply["type"] == "error" and "view" in reply["message"]
+        ws.send_text(json.dumps(VIEW))
+        assert ws.receive_json()["type"] == "view"
+
+
+def test_bad_ladder_depth_is_a_400(client):
+    """POST /api/ladder with max_depth 0 or 100 -> 400, one line naming max_depth and 1..32"""
+    for depth in (0, 100):
+        r = client.post("/api/ladder", json={**VIEW, "max_depth": depth})
+        assert r.status_code == 400 and "max_depth" in r.json()["error"] and "1..32" in r.json()["error"], r.text
