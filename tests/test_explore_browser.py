@@ -74,6 +74,20 @@ def test_sliders_panes_wipe_and_errors_in_a_real_browser(served):
     assert np.abs(picture(pane_a) - before).max() > 0.05
     first = wait_for(spp, what="a path frame")
     wait_for(lambda: spp() > first, what="the path pane's spp to grow")
+    # the page's own latency marks: input, sent, received, decoded for the next paint, in that order
+    timings = driver.execute_script("return window.lightgapTimings")
+    local = [t for t in timings if t["pane"] == "a"]
+    assert local and all(t["input"] <= t["sent"] <= t["received"] <= t["painted"] for t in timings), timings
+    assert local[-1]["preview"] and local[-1]["spp"] == 1
+    # the bounce ladder on request: a row per rung, shares that grow, each with its picture
+    driver.find_element(By.ID, "ask-ladder").click()
+    rows = lambda: driver.find_elements(By.CSS_SELECTOR, "#ladder tbody tr")             # noqa: E731
+    wait_for(lambda: len(rows()) >= 4, what="four rungs of the bounce ladder")
+    cells = [[td.text for td in tr.find_elements(By.TAG_NAME, "td")] for tr in rows()]
+    assert cells[0][0].startswith("path") and cells[0][1] == "100.0 %" and cells[1][0] == "max_depth 1"
+    shares = [float(c[1].rstrip(" %")) for c in cells[1:]]
+    assert shares == sorted(shares) and 0 < shares[0] < 100
+    assert all(tr.find_element(By.TAG_NAME, "img").get_attribute("naturalWidth") == str(RES) for tr in rows())
     # the wipe moves the split between A and B
     wipe = driver.find_element(By.ID, "wipe")
     driver.execute_script("arguments[0].value = 10; arguments[0].dispatchEvent(new Event('input'))", wipe)
