@@ -292,10 +292,10 @@ def encode_png(image: np.ndarray, shown) -> bytes:
 
 
 def to_uint8(image: np.ndarray, shown) -> np.ndarray:
-    """The uint8 pixels :func:`encode_png` writes (the tests' oracle uses this conversion)."""
-    from ..images import PNG_LEVELS
-    from .. import display
-    return (display.encode(image, shown) * PNG_LEVELS + 0.5).astype(np.uint8)
+    """The uint8 pixels :func:`encode_png` writes: those of :func:`compare.display.encode`, by table
+    look-up (:mod:`compare.explore.encode`: exact, ~1 ms instead of ~15 at 256²)."""
+    from .encode import to_uint8 as fast
+    return fast(image, shown)
 
 
 def command_line(view: View, ref_spp: int | None = None) -> str:
