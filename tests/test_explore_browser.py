@@ -78,7 +78,8 @@ def test_sliders_panes_wipe_and_errors_in_a_real_browser(served):
     timings = driver.execute_script("return window.lightgapTimings")
     local = [t for t in timings if t["pane"] == "a"]
     assert local and all(t["input"] <= t["sent"] <= t["received"] <= t["painted"] for t in timings), timings
-    assert local[-1]["preview"] and local[-1]["spp"] == 1
+    assert [t["spp"] for t in local if t["preview"]] and all(t["spp"] == 1 for t in local if t["preview"])
+    assert all(t["spp"] == 16 for t in local if not t["preview"])        # the view's spp, after its preview
     # the bounce ladder on request: a row per rung, shares that grow, each with its picture
     driver.find_element(By.ID, "ask-ladder").click()
     rows = lambda: driver.find_elements(By.CSS_SELECTOR, "#ladder tbody tr")             # noqa: E731

@@ -186,8 +186,9 @@ function onMessage(event) {
   const img = $("pane-" + msg.pane);
   img.src = "data:image/png;base64," + msg.png;
   const timing = state.views[msg.view];
-  if (timing && (msg.pane === "a" || msg.pane === "b") && !timing[msg.pane]) {
-    timing[msg.pane] = true;
+  const mark = msg.pane + (msg.preview || msg.pane !== "a" ? "" : "-final");   // a, a-final (after a preview), b
+  if (timing && (msg.pane === "a" || msg.pane === "b") && !timing[mark]) {
+    timing[mark] = true;
     img.decode().then(() => requestAnimationFrame(() => {
       window.lightgapTimings.push({ view: msg.view, pane: msg.pane, spp: msg.spp, preview: !!msg.preview,
         cached: !!msg.cached, input: timing.input, sent: timing.sent, received: received,
