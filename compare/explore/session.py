@@ -562,12 +562,10 @@ def ladder(view: View, slots: Slots, store=None, max_depth: int = LADDER_MAX_DEP
     from .. import methods as methods_mod
     from .. import metrics as metrics_mod
     from ..render import check_spp
-    from ..sweep_plan import Task, classify
     spp = check_spp(spp)
     if not isinstance(max_depth, int) or isinstance(max_depth, bool) or not 1 <= max_depth <= 32:
         raise InputError(f"the ladder's max_depth must be a whole number in 1..32, got {max_depth!r}")
-    slot = slots[view.scene]
-    classify([Task(0, 0, 0, view.scene, view.params, {}, {}, {}, 0)], methods=["path"])  # path can render it
+    slot = slots[view.scene]           # each render checks, under the slot's lock, that its method fits the scene
 
     def rung(label):
         method = methods_mod.parse(label)
