@@ -5,8 +5,9 @@
   event), and the page's own ``performance.now()`` marks give the time from that input to pane A's
   first new frame decoded and handed to the next paint (``window.lightgapTimings``); median over the
   moves, target ≤ 150 ms. The first local frame is the 1-spp preview; its 16-spp frame follows the
-  path pane's first frame (also reported).
-- first path frame, the same way (target ≤ 300 ms).
+  path pane's first accumulated frame (reported too).
+- first path frame, the same way (target ≤ 300 ms): the path pane's 1-spp preview (its own seed, not
+  accumulated); the first accumulated 4-spp frame is reported beside it.
 - the same two in process (Starlette's test client: no HTTP, no browser decode or paint), beside.
 - path to relMSE ≤ 0.05 against its own long render (``path`` at ``LONG_SPP``, other seeds): the
   explorer's own loop (:class:`compare.explore.session.ViewRun`, frames of 4 spp, with the live
@@ -45,36 +46,34 @@ CHROMIUM, DRIVER = "/usr/bin/chromium", "/usr/bin/chromedriver"
 
 
 def _latencies(res: int) -> dict:
-    """In process: send a view over the app's WebSocket (test client), time pane A's first frame (the
-    preview), its final frame, and pane B's first frame."""
+    """In process: send a view over the app's WebSocket (test client), time each pane's first frame
+    (the 1-spp previews) and its first full one (local at 16 spp, path's first 4-spp frame)."""
     from starlette.testclient import TestClient
     from compare.explore.app import create_app
-    local, final, first_path, kernels = [], [], [], []
+    marks, kernels = [], []
     with TestClient(create_app(tempfile.mkdtemp(prefix="bench-explore-"))) as client, \
             client.websocket_connect("/ws") as ws:
         for albedo in ALBEDOS:
             start = time.perf_counter()
             ws.send_json({"scene": "cornell-box", "params": {"resolution": res, "wall_albedo": albedo},
                           "methods": ["local", "path"], "max_spp": 1024})
-            seen_b = False
-            while True:
+            seen, count = {}, 0
+            while len(seen) < 4:
                 m = ws.receive_json()
                 if m.get("type") == "error":
                     raise RuntimeError(m["message"])
-                if m.get("pane") == "a" and m["preview"]:
-                    local.append(time.perf_counter() - start)
-                    kernels.append(m["kernels"])
-                elif m.get("pane") == "b" and not seen_b:
-                    first_path.append(time.perf_counter() - start)
-                    kernels[-1] += m["kernels"]
-                    seen_b = True
-                elif m.get("pane") == "a":
-                    final.append(time.perf_counter() - start)
-                    kernels[-1] += m["kernels"]
-                    break
+                if m.get("pane") in ("a", "b"):
+                    count += m["kernels"]
+                    for kind in ("first", "full"):
+                        if (m["pane"], kind) not in seen and (kind == "first" or not m["preview"]):
+                            seen[m["pane"], kind] = time.perf_counter() - start
+            marks.append(seen)
+            kernels.append(count)
     w = WARM_MOVES
-    return {"local": local[w:], "local_final": final[w:], "first_path": first_path[w:],
-            "kernels_moving": sum(kernels[w:]), "first_view_local": local[0], "first_view_path": first_path[0]}
+    pick = lambda pane, kind: [m[pane, kind] for m in marks[w:]]                          # noqa: E731
+    return {"local": pick("a", "first"), "local_final": pick("a", "full"), "first_path": pick("b", "first"),
+            "path_full": pick("b", "full"), "kernels_moving": sum(kernels[w:]),
+            "first_view_local": marks[0]["a", "first"], "first_view_path": marks[0]["b", "first"]}
 
 
 def _driver():
@@ -130,20 +129,20 @@ def _browser_latencies(res: int) -> dict:
             driver.execute_script("arguments[0].value = arguments[1]; arguments[0].dispatchEvent(new Event('input'))",
                                   slider, position)
             mine = lambda: [t for t in timings() if t["view"] > before]                  # noqa: E731
-            _wait(lambda: {t["pane"] + ("" if t["preview"] or t["pane"] == "b" else "-final") for t in mine()}
-                  >= {"a", "a-final", "b"})
+            _wait(lambda: {(t["pane"], t["kind"]) for t in mine()} >= {("a", "first"), ("a", "full"),
+                                                                        ("b", "first"), ("b", "full")})
             got = mine()
             width = driver.execute_script("return document.getElementById('pane-a').naturalWidth")
             if width != res:
                 raise RuntimeError(f"the page shows {width} px frames, not {res}")
-            pick = lambda pane, preview: next(t for t in got if t["pane"] == pane and (pane == "b" or t["preview"] == preview))  # noqa: E731
-            views.append({"local": pick("a", True), "final": pick("a", False), "path": pick("b", None)})
+            views.append({(t["pane"], t["kind"]): t for t in got})
             time.sleep(0.2)
         views = views[WARM_MOVES:]
         ms = lambda t: (t["painted"] - t["input"]) / 1e3                                # noqa: E731
-        return {"local": [ms(v["local"]) for v in views], "local_final": [ms(v["final"]) for v in views],
-                "first_path": [ms(v["path"]) for v in views],
-                "transfer": [(v["local"]["painted"] - v["local"]["received"]) / 1e3 for v in views],
+        pick = lambda pane, kind: [ms(v[pane, kind]) for v in views]                    # noqa: E731
+        return {"local": pick("a", "first"), "local_final": pick("a", "full"), "first_path": pick("b", "first"),
+                "path_full": pick("b", "full"),
+                "transfer": [(v["a", "first"]["painted"] - v["a", "first"]["received"]) / 1e3 for v in views],
                 "browser": driver.capabilities.get("browserVersion", "?")}
     finally:
         driver.quit()
@@ -195,7 +194,7 @@ def markdown(result, cfg):
         b_local, b_first = statistics.median(browser["local"]), statistics.median(browser["first_path"])
         rows += [f"| explore: slider to local frame painted (cornell-box {res}², through Chromium) | ≤ 150 ms | "
                  f"{b_local * 1e3:.0f} ms | {verdict(b_local <= LOCAL_TARGET)} |",
-                 f"| explore: slider to first path frame painted (through Chromium) | ≤ 300 ms | {b_first * 1e3:.0f} ms | "
+                 f"| explore: slider to first path frame painted (1-spp preview, through Chromium) | ≤ 300 ms | {b_first * 1e3:.0f} ms | "
                  f"{verdict(b_first <= FIRST_PATH_TARGET)} |"]
     rows += [
         f"| explore: slider to local frame (cornell-box {res}², in process) | ≤ 150 ms | {local * 1e3:.0f} ms | "
@@ -214,11 +213,13 @@ def markdown(result, cfg):
         details += [f"- {len(browser['local'])} wall_albedo slider moves in headless Chromium {browser['browser']} "
                     f"(page marks: input event → frame decoded for the next paint), min/median/max ms: "
                     f"local preview (1 spp) {_mmm(browser['local'])}; local at 16 spp {_mmm(browser['local_final'])}; "
-                    f"first path frame (4 spp) {_mmm(browser['first_path'])}; of which received → painted "
-                    f"(PNG decode) {_mmm(browser['transfer'])}"]
+                    f"path preview (1 spp) {_mmm(browser['first_path'])}; first accumulated path frame (4 spp) "
+                    f"{_mmm(browser['path_full'])}; local preview received → painted (PNG decode) "
+                    f"{_mmm(browser['transfer'])}"]
     details += [f"- in process ({len(result['local'])} moves over the WebSocket, Starlette test client, no paint), "
                 f"min/median/max ms: local preview {_mmm(result['local'])}; local at 16 spp "
-                f"{_mmm(result['local_final'])}; first path frame {_mmm(result['first_path'])}",
+                f"{_mmm(result['local_final'])}; path preview {_mmm(result['first_path'])}; first accumulated "
+                f"path frame {_mmm(result['path_full'])}",
                 f"- the first view (scene load + JIT): local {result['first_view_local']:.2f} s, "
                 f"path {result['first_view_path']:.2f} s",
                 f"- relMSE {r['relmse']:.4f} reached at {r['spp']} spp (frames of 4 spp, live numbers and PNGs included)"]

@@ -14,6 +14,7 @@ from starlette.testclient import TestClient  # noqa: E402
 import mitsuba as mi  # noqa: E402
 import mitsuba_scenes  # noqa: E402
 from compare import display  # noqa: E402
+from compare.explore import session  # noqa: E402
 from compare.explore.app import create_app  # noqa: E402
 from compare.images import PNG_LEVELS  # noqa: E402
 from compare.render import SceneSpec, render_loaded  # noqa: E402
@@ -152,12 +153,15 @@ def test_a_view_streams_a_local_preview_then_path_frames_that_accumulate(client)
     frames = [m for m in messages if m["type"] == "frame"]
     local = [m for m in frames if m["pane"] == "a"]
     path = [m for m in frames if m["pane"] == "b"]
-    # the local pane: a 1-spp preview at once, its 4-spp frame after the path pane's first frame
+    # each pane a 1-spp preview at once (the path's of its own seed, never accumulated); the local
+    # pane's 4-spp frame after the path pane's first accumulated frame and its numbers
     assert [(m["spp"], m["preview"]) for m in local] == [(1, True), (4, False)]
-    assert [m["pane"] for m in frames[:3]] == ["a", "b", "diff"] and frames.index(local[1]) > frames.index(path[0])
+    assert [(m["spp"], m["preview"]) for m in path] == [(1, True), (4, False), (8, False), (12, False)]
+    assert [m["pane"] for m in frames[:4]] == ["a", "b", "b", "diff"] and frames.index(local[1]) > frames.index(path[1])
     assert np.array_equal(pixels(local[0]["png"]), expected_pixels({"resolution": RES}, "local", 1, 0))
     assert np.array_equal(pixels(local[1]["png"]), expected_pixels({"resolution": RES}, "local", 4, 0))
-    assert [m["spp"] for m in path] == [4, 8, 12] and all(m["method"] == "path" for m in path)
+    assert np.array_equal(pixels(path[0]["png"]), expected_pixels({"resolution": RES}, "path", 1, session.PREVIEW_SEED))
+    assert all(m["method"] == "path" for m in path)
     # numbers come with the difference pane, after the frame they measure, never before a picture
     diff = [m for m in frames if m["pane"] == "diff"]
     assert diff[0]["metrics_spp"] == 4 and diff[0]["plus_minus"] == {} and diff[0]["metrics"]["flip"] is None
@@ -274,7 +278,7 @@ def test_lightgap_explore_serves_on_a_free_port_over_real_http_and_websocket(tmp
             while not (messages[-1].get("done") and messages[-1].get("pane") == "diff"):
                 messages.append(json.loads(ws.recv(timeout=120)))
         assert messages[0]["type"] == "view" and [m.get("pane") for m in messages[1:3]] == ["a", "b"]
-        assert [m["spp"] for m in messages if m.get("pane") == "b"] == [4, 8]
+        assert [m["spp"] for m in messages if m.get("pane") == "b"] == [1, 4, 8]
         assert [m["spp"] for m in messages if m.get("pane") == "a"] == [1, 4]
         deadline = time.monotonic() + 60         # --cache: the final local frame and the accumulation are kept
         while len(Store(tmp_path / "cache").keys()) < 2 and time.monotonic() < deadline:

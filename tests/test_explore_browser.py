@@ -75,11 +75,14 @@ def test_sliders_panes_wipe_and_errors_in_a_real_browser(served):
     first = wait_for(spp, what="a path frame")
     wait_for(lambda: spp() > first, what="the path pane's spp to grow")
     # the page's own latency marks: input, sent, received, decoded for the next paint, in that order
-    timings = driver.execute_script("return window.lightgapTimings")
-    local = [t for t in timings if t["pane"] == "a"]
-    assert local and all(t["input"] <= t["sent"] <= t["received"] <= t["painted"] for t in timings), timings
-    assert [t["spp"] for t in local if t["preview"]] and all(t["spp"] == 1 for t in local if t["preview"])
-    assert all(t["spp"] == 16 for t in local if not t["preview"])        # the view's spp, after its preview
+    marks = lambda: driver.execute_script("return window.lightgapTimings")               # noqa: E731
+    wait_for(lambda: {t["pane"] for t in marks() if t["kind"] == "full"} == {"a", "b"}, what="both panes' full frames")
+    timings = marks()
+    assert timings and all(t["input"] <= t["sent"] <= t["received"] <= t["painted"] for t in timings), timings
+    firsts = [t for t in timings if t["kind"] == "first"]
+    full = [t for t in timings if t["kind"] == "full"]
+    assert firsts and all(t["preview"] and t["spp"] == 1 for t in firsts)    # each pane's 1-spp preview
+    assert all(t["spp"] == (16 if t["pane"] == "a" else 4) and not t["preview"] for t in full)
     # the bounce ladder on request: a row per rung, shares that grow, each with its picture
     driver.find_element(By.ID, "ask-ladder").click()
     rows = lambda: driver.find_elements(By.CSS_SELECTOR, "#ladder tbody tr")             # noqa: E731

@@ -20,7 +20,8 @@ and an accumulation is stored at :data:`CHECKPOINT_SPP` and when it stops (its e
 float32, exact), so a revisited view is shown from disk and resumes bit for bit where it was.
 
 Latency: a local pane first shows a :data:`PREVIEW_SPP` frame, then its ``view.spp`` one after
-the global pane's first frame; numbers and the difference pane follow each frame as their own
+the global pane's first frame; a global pane first shows a :data:`PREVIEW_SPP` frame of its own
+seed (:data:`PREVIEW_SEED`, never accumulated: the accumulation stays frames 0, 1, 2, …); numbers and the difference pane follow each frame as their own
 message, so they never delay a picture.
 """
 
@@ -36,7 +37,8 @@ import numpy as np
 from local_shading.errors import InputError
 
 FRAME_SPP = 4                 # samples per progressive frame
-PREVIEW_SPP = 1               # a local pane's first frame after a change (~10 ms at 256²), then LOCAL_SPP
+PREVIEW_SPP = 1               # a pane's first frame after a change (~10 ms local, ~30 ms path at 256²)
+PREVIEW_SEED = 2 ** 31 - 1    # a global pane's preview: a seed no accumulated frame uses
 CHECKPOINT_SPP = (256, 1024)  # an accumulation is stored at these spp (and when it stops)
 MEASURE_EVERY_S = 0.25        # live numbers at most this often while a pane accumulates (and at its end)
 MAX_GLOBAL_SPP = 1024         # a global pane stops accumulating here
@@ -358,26 +360,33 @@ class ViewRun:
     # -- what comes next -----------------------------------------------------------------------
 
     def _next(self):
-        """(pane, method, final) to render next, or None: local previews, the global panes' first
-        frames, local finals, then the global pane with fewer samples."""
+        """(pane, method, kind) to render next, or None; kind: "preview" (local and global panes,
+        first), "first" (a global pane's first accumulated frame), "final" (a local pane's
+        ``view.spp`` frame), then "frame" for the global pane with fewer samples."""
         panes = list(zip("ab", self.view.methods))
         for pane, method in panes:
             if method.side != "global" and pane not in self.images:
-                return pane, method, self.view.spp <= PREVIEW_SPP
+                return pane, method, "final" if self.view.spp <= PREVIEW_SPP else "preview"
+        for pane, method in panes:
+            if pane in self.progress and pane not in self.images:
+                return pane, method, "preview"
         for pane, method in panes:
             if pane in self.progress and self.progress[pane].frames == 0:
-                return pane, method, False
+                return pane, method, "first"
         for pane, method in panes:
             if method.side != "global" and pane not in self.final:
-                return pane, method, True
+                return pane, method, "final"
         waiting = [(self.spp[p], p, m) for p, m in panes if p in self.progress and self.spp[p] < self.view.max_spp]
         if not waiting:
             return None
         _, pane, method = min(waiting)
-        return pane, method, False
+        return pane, method, "frame"
 
     def _both(self) -> bool:
-        return "a" in self.images and "b" in self.images
+        """Both panes have an image to measure: previews of a global pane do not count (1 spp of
+        path tracing is noise, not a reference)."""
+        return ("a" in self.images and "b" in self.images
+                and all(acc.frames > 0 for acc in self.progress.values()))
 
     def step(self):
         """One piece of work; its messages (possibly none), or None when all is done or cancelled."""
@@ -439,7 +448,15 @@ class ViewRun:
 
     # -- rendering and measuring ---------------------------------------------------------------
 
-    def _render(self, pane, method, final) -> dict | None:
+    def _render(self, pane, method, kind) -> dict | None:
+        if kind == "preview" and pane in self.progress:
+            frame = self.slot.render(self.view, method, PREVIEW_SPP, PREVIEW_SEED, self.cancelled)
+            if frame is None:
+                return None
+            with self.state:
+                self.images[pane], self.spp[pane] = frame.image, PREVIEW_SPP
+            return self._message(pane, frame)
+        final = kind == "final"
         if pane in self.progress:
             acc = self.progress[pane]
             frame = self.slot.render(self.view, method, FRAME_SPP, acc.frames, self.cancelled)
@@ -504,7 +521,8 @@ class ViewRun:
         else:
             message.update(method=frame.method, spp=self.spp[pane], seconds=frame.seconds,
                            rebuilt=frame.rebuilt, kernels=frame.kernels, cached=frame.cached,
-                           preview=pane not in self.progress and pane not in self.final)
+                           preview=(pane not in self.final) if pane not in self.progress
+                           else self.progress[pane].frames == 0)
         return message
 
     def save(self, root) -> "object":

@@ -186,13 +186,18 @@ function onMessage(event) {
   const img = $("pane-" + msg.pane);
   img.src = "data:image/png;base64," + msg.png;
   const timing = state.views[msg.view];
-  const mark = msg.pane + (msg.preview || msg.pane !== "a" ? "" : "-final");   // a, a-final (after a preview), b
-  if (timing && (msg.pane === "a" || msg.pane === "b") && !timing[mark]) {
-    timing[mark] = true;
-    img.decode().then(() => requestAnimationFrame(() => {
-      window.lightgapTimings.push({ view: msg.view, pane: msg.pane, spp: msg.spp, preview: !!msg.preview,
-        cached: !!msg.cached, input: timing.input, sent: timing.sent, received: received,
-        painted: performance.now() });
+  if (timing && (msg.pane === "a" || msg.pane === "b")) {
+    // per pane: its first frame of this view ("first", a preview unless it came from the cache) and
+    // its first full one ("full": the local pane's view spp, the path pane's first accumulated frame)
+    const kinds = ["first", "full"].filter((k) => !timing[msg.pane + k] && (k === "first" || !msg.preview));
+    for (const k of kinds) timing[msg.pane + k] = true;
+    if (kinds.length) img.decode().then(() => requestAnimationFrame(() => {
+      const painted = performance.now();
+      for (const kind of kinds) {
+        window.lightgapTimings.push({ view: msg.view, pane: msg.pane, kind: kind, spp: msg.spp,
+          preview: !!msg.preview, cached: !!msg.cached, input: timing.input, sent: timing.sent,
+          received: received, painted: painted });
+      }
     }), () => {});
   }
   if (msg.pane === "a" || msg.pane === "b") {
