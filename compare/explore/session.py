@@ -28,6 +28,7 @@ message, so they never delay a picture.
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 import threading
 import time
@@ -118,6 +119,7 @@ class Frame:
 
 
 MAX_STRUCTURES = 3            # loaded scenes kept per scene name (one per structure: resolution, material…)
+MAX_CLASSIFIED = 64           # views whose structure a slot remembers
 
 
 class SceneSlot:
@@ -129,6 +131,7 @@ class SceneSlot:
         self.workers: dict = {}           # structure -> Worker, least recently used first
         self.lock = threading.Lock()
         self.rebuilds = 0                 # scene loads, over every structure
+        self.classified: dict = {}        # (scene params, method) -> (structure, in-place values)
 
     def _worker(self, structure: str):
         from ..sweep_worker import Worker
@@ -151,7 +154,14 @@ class SceneSlot:
             if cancelled is not None and cancelled.is_set():
                 return None
             start = time.perf_counter()
-            classify([task], methods=[method.label])          # structure / in-place values; checks the method
+            known = (json.dumps(view.spec.params, default=str), method.label)   # a view renders many frames: classify once
+            if known in self.classified:
+                task.structure, task.in_place = self.classified[known]
+            else:
+                classify([task], methods=[method.label])      # structure / in-place values; checks the method
+                self.classified[known] = (task.structure, task.in_place)
+                while len(self.classified) > MAX_CLASSIFIED:
+                    del self.classified[next(iter(self.classified))]
             worker = self._worker(task.structure)
             before = worker.rebuilds
             with dr.scoped_set_flag(dr.JitFlag.KernelHistory, True):
@@ -528,7 +538,6 @@ class ViewRun:
     def save(self, root) -> "object":
         """Write the current images (EXR + PNG), the view, its numbers and a reproducing command
         into ``root/<timestamp>/``; returns that folder. The folder is proved writable first."""
-        import json
         from pathlib import Path
         from .. import atomic
         from ..images import write_exr, write_png
