@@ -215,8 +215,9 @@ function onMessage(event) {
 // the bounce ladder: one row per rung (path = 100 %, then depth:1, depth:2, …), with its picture
 function clearLadder(note) {
   const body = $("ladder").querySelector("tbody");
-  if (body.children.length) body.textContent = "";
-  $("ladder-note").textContent = note || "";
+  const shown = body.children.length > 0 || $("ladder-note").textContent !== "";
+  body.textContent = "";
+  $("ladder-note").textContent = shown ? note || "" : "";      // "ask again" only where a ladder was shown
 }
 
 function percent(v) {
@@ -250,7 +251,8 @@ function showRung(msg) {
 
 function askLadder() {
   if (!state.ws || state.ws.readyState !== WebSocket.OPEN) return;
-  clearLadder("rendering the bounce ladder…");
+  clearLadder();
+  $("ladder-note").textContent = "rendering the bounce ladder…";
   state.lastKind = "ladder";
   state.ws.send(JSON.stringify({ type: "ladder" }));
 }
