@@ -32,7 +32,6 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import local_shading  # noqa: E402,F401  (backend first)
-import mitsuba as mi  # noqa: E402
 import numpy as np  # noqa: E402,F401
 
 import mitsuba_scenes  # noqa: E402
@@ -155,7 +154,7 @@ def _time_to_relmse(res: int, long_spp: int) -> dict:
     from compare.explore import session
     from compare.render import SceneSpec, render_loaded
     spec = SceneSpec.of("cornell-box", resolution=res)
-    scene = mi.load_dict(mitsuba_scenes.build("cornell-box", resolution=res))
+    scene = mitsuba_scenes.load_dict(mitsuba_scenes.build("cornell-box", resolution=res))
     long = render_loaded(scene, spec, "path", long_spp, LONG_SEED).image
     view = session.parse_view({"scene": "cornell-box", "params": {"resolution": res}, "methods": ["local", "path"]})
     slots = session.Slots()

@@ -11,7 +11,6 @@ import pytest
 pytest.importorskip("starlette", reason="the explore extra (starlette) is not installed")
 from starlette.testclient import TestClient  # noqa: E402
 
-import mitsuba as mi  # noqa: E402
 import mitsuba_scenes  # noqa: E402
 from compare import display  # noqa: E402
 from compare.explore import session  # noqa: E402
@@ -43,7 +42,7 @@ def pixels(png_b64: str) -> np.ndarray:
 def expected_pixels(params: dict, method: str, spp: int, seed: int, shown=display.Display()) -> np.ndarray:
     """The oracle: a scene loaded afresh (not the app's, changed in place), rendered, encoded as PNGs are."""
     spec = SceneSpec.of("cornell-box", **params)
-    scene = mi.load_dict(mitsuba_scenes.build("cornell-box", **dict(spec.params)))
+    scene = mitsuba_scenes.load_dict(mitsuba_scenes.build("cornell-box", **dict(spec.params)))
     image = render_loaded(scene, spec, method, spp, seed).image
     return (display.encode(image, shown) * PNG_LEVELS + 0.5).astype(np.uint8)
 
@@ -134,7 +133,7 @@ def accumulated(params: dict, frames: int) -> np.ndarray:
     """The oracle of a path pane: float32 sums of the even and the odd frames (4 spp, seeds 0, 1, …)
     of a scene loaded afresh, their sum divided by the number of frames."""
     spec = SceneSpec.of("cornell-box", **params)
-    scene = mi.load_dict(mitsuba_scenes.build("cornell-box", **dict(spec.params)))
+    scene = mitsuba_scenes.load_dict(mitsuba_scenes.build("cornell-box", **dict(spec.params)))
     even = odd = np.zeros((RES, RES, 3), np.float32)
     for seed in range(frames):
         image = render_loaded(scene, spec, "path", 4, seed).image

@@ -63,12 +63,11 @@ def test_a_revisited_view_comes_from_the_store_bit_identical_without_a_render(tm
     assert local is not None and np.array_equal(pixels(last(again, "a")["png"]), session.to_uint8(local.image, Display()))
     # …and it holds what a render of a freshly loaded scene gives (the app's was changed in place), AOVs too
     import sys
-    import mitsuba as mi
     import mitsuba_scenes
     monkeypatch.undo()
     spec = SceneSpec.of("cornell-box", **VIEW["params"])
     fresh = sys.modules["compare.render"].render_loaded(
-        mi.load_dict(mitsuba_scenes.build("cornell-box", **dict(spec.params))), spec, "local", 4, 0)
+        mitsuba_scenes.load_dict(mitsuba_scenes.build("cornell-box", **dict(spec.params))), spec, "local", 4, 0)
     assert np.array_equal(local.image, fresh.image) and sorted(local.aovs) == sorted(fresh.aovs)
     assert all(np.array_equal(local.aovs[k], fresh.aovs[k]) for k in fresh.aovs)
 
