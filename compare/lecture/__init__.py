@@ -28,6 +28,7 @@ SECTIONS = {
     "light-sources": "light_sources",
     "shading": "shading_modes",
     "global-illumination": "gi_phenomena",
+    "transport": "transport",
 }
 
 

@@ -62,16 +62,18 @@ class Context:
             self.bar.update(step)
         return result
 
-    def reference(self, scene, **params):
-        """The path-traced reference at the preset's ref_spp as two independent halves:
-        (Render, noise {mse, relmse})."""
+    def reference(self, scene, method: str = "path", ref_spp: int | None = None, **params):
+        """The reference at ``ref_spp`` (default: the preset's) as two independent halves:
+        (Render, noise {mse, relmse}). ``method`` is path unless path cannot converge on the scene
+        (bdpt or ptracer for a caustic from a point light)."""
         spec = scene if isinstance(scene, SceneSpec) else self.spec(scene, **params)
         # compare.reference's definition (seeds, halves), rendered through this context so the dry pass counts it
-        ref = render_reference(lambda method, spp, seed: self.render(spec, method, spp, seed),
-                               self.quality.ref_spp, 0)
+        ref = render_reference(lambda m, spp, seed: self.render(spec, m, spp, seed),
+                               ref_spp or self.quality.ref_spp, 0, method)
         noise = {"mse": 0.0, "relmse": 0.0} if self.dry else {
             name: float(metrics.METRICS[name].function(ref.half_a, ref.half_b) / 4.0) for name in ("mse", "relmse")}
-        self.references[spec.label + ("" if len(spec.params) <= 1 else " " + _params_text(spec))] = (
+        name = spec.label + ("" if len(spec.params) <= 1 else " " + _params_text(spec))
+        self.references[name + ("" if method == "path" else f" ({method})")] = (
             ref.render.spp, ref.render.seconds, noise)
         return ref.render, noise
 

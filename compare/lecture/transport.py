@@ -1,0 +1,325 @@
+"""Section 10. Forward, backward, bidirectional: the three directions of ray tracing, at equal time.
+
+The lecture's trio on three scenes built so that each direction wins once: an open room
+(backward tracing, ``path``), a caustic from a point light through glass (forward tracing,
+``ptracer``, or both), light through a gap from a lamp next door (bidirectional, ``bdpt``).
+Every method renders each scene in the same time: its samples per pixel are calibrated from
+its own measured seconds per sample (:func:`calibrate`), so the images are compared at the
+cost a user pays. The sentences are computed from the relMSE of those very images against a
+reference by a method that converges on the scene (``bdpt`` for the caustic, which ``path``
+cannot render from a point light and ``ptracer`` cannot see through the ball): when the
+scene's expected winner loses, the page says so with the numbers.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from . import figures
+from .claims import claim, fmt
+from .common import command, erode, lum, plane
+from .context import exposure_for
+from .formulas import svg
+from .model import Figure, Panel, Section
+
+MAX_DEPTH = 5              # one path length for all three and their references (bdpt's cost grows as depth²)
+METHODS = {"ptracer": "forward: light tracing (ptracer)", "path": "backward: path tracing (path)",
+           "bdpt": "bidirectional: bdpt"}
+SHORT = {"ptracer": "forward (ptracer)", "path": "backward (path)", "bdpt": "bidirectional (bdpt)"}
+WARMUP_SEED = 7_777        # a render at the same spp before each timed one: the timed one runs a compiled kernel
+MAX_EQUAL_SPP = 1 << 14
+LADDER_STEP = 4
+RECALIBRATE = 1.25         # an equal-time render off the budget by more than this is redone once, refitted
+EQUAL_TIME_FACTOR = 1.5    # the equal-time claim: the three images' measured times within this factor
+CAUSTIC_CENTRE = (0.36, 0.0, 0.0)     # glass-caustic: the spot's centre on the floor (measured on bdpt's image)
+CAUSTIC_RADIUS = 0.12
+
+
+@dataclasses.dataclass(frozen=True)
+class Case:
+    scene: str
+    what: str              # the kind of light transport, for the sentences
+    reference: str         # a method that converges on the scene
+    winner: tuple          # the methods expected to win at equal time (any of them)
+
+
+CASES = (Case("cornell-box", "an open room lit by a ceiling lamp", "path", ("path",)),
+         Case("glass-caustic", "a caustic: a point light focused by a glass ball", "bdpt", ("ptracer", "bdpt")),
+         Case("light-gap", "light through a gap from a lamp next door", "path", ("bdpt",)))
+
+
+@dataclasses.dataclass(frozen=True)
+class Budget:
+    long_side: int         # pixels on the long side of every image of the section
+    seconds: float         # render time of each equal-time image
+    ladder: tuple          # spp of the convergence curve the dry pass plans (the real one adapts to the budget)
+    ref_spp: dict          # reference method -> spp (fixed, not timed: the store finds it again)
+
+
+BUDGETS = {"draft": Budget(20, 0.2, (1, 4), {"path": 256, "bdpt": 64}),
+           "standard": Budget(64, 0.4, (1, 4, 16), {"path": 1024, "bdpt": 256}),
+           "final": Budget(192, 4.0, (1, 4, 16, 64), {"path": 16384, "bdpt": 4096})}
+
+
+def method_text(method: str) -> str:
+    """``method`` at the section's path length (what is rendered and cached)."""
+    return f"{method}:max_depth={MAX_DEPTH}"
+
+
+def time_model(points) -> tuple[float, float]:
+    """Seconds = a + b · spp fitted (least squares) to measured (spp, seconds) points: (a, b).
+
+    A render has a fixed cost (tracing set-up, for bdpt the kernels of every depth) and a cost per
+    sample. When the fit is not usable (noise gives b ≤ 0, or a < 0) the fixed cost is dropped:
+    b = seconds / spp of the largest render."""
+    spp = np.array([p[0] for p in points], float)
+    seconds = np.array([p[1] for p in points], float)
+    if len(points) >= 2 and np.ptp(spp) > 0:
+        b, a = np.polyfit(spp, seconds, 1)
+        if b > 0 and a >= 0:
+            return float(a), float(b)
+    i = int(np.argmax(spp))
+    return 0.0, float(max(seconds[i], 1e-9) / spp[i])
+
+
+def calibrate(points, budget: float, max_spp: int = MAX_EQUAL_SPP) -> int:
+    """The spp whose predicted time (:func:`time_model` of ``points``) is ``budget`` seconds, at least 1.
+
+    Examples
+    --------
+    >>> calibrate([(1, 0.11), (4, 0.14), (16, 0.26)], 1.1)
+    100
+    """
+    a, b = time_model(points)
+    return int(min(max_spp, max(1, round((budget - a) / b))))
+
+
+def build(ctx) -> Section:
+    budget = BUDGETS[ctx.quality.name] if ctx.quality.name in BUDGETS else BUDGETS["standard"]
+    s = Section("transport", 10, "Forward, backward, bidirectional: the three directions of ray tracing", [
+        "Light can be traced forward, from the lights (light tracing), backward, from the eye (path tracing), or "
+        "from both ends, joined in the middle (bidirectional path tracing). Each finds some light easily and some "
+        "light hardly at all: backward tracing cannot end a path on a point light seen through glass, forward "
+        "tracing wastes most of its paths in an open room, and joining both ends finds light that squeezes "
+        "through a gap.",
+        f"Each method renders each scene in the same time ({budget.seconds:g} s per image at this quality): its "
+        "samples per pixel are calibrated from its own measured seconds per sample. The error is the relMSE "
+        f"(ε = 0.01) against a long reference by a method that converges on the scene; all paths have at most "
+        f"{MAX_DEPTH - 1} bounces (max_depth {MAX_DEPTH}), references included.",
+        "Why forward tracing is fast here, though slow in the lecture: the lecture's light tracer waits for a ray "
+        "from the light to hit the eye, and through a pinhole camera no ray ever does (the eye is a point: "
+        "probability zero). Mitsuba's ptracer instead joins every vertex of a light path to the camera with a "
+        "shadow ray and splats it onto the pixel it lands on: next event estimation toward the eye, the "
+        "camera's counterpart of a path tracer's light sample (the t = 1 strategy of bidirectional path tracing)."])
+    s.formulas = [("equal time: samples from the measured cost", svg(
+        r"t(N) = a + b\,N \quad\Rightarrow\quad N_{\mathrm{equal}} = (T - a)/b")),
+        ("relMSE", svg(r"\mathrm{relMSE} = \mathrm{mean}\,\frac{(I - R)^2}{R^2 + 0.01}"))]
+    s.values = {"budget_seconds": budget.seconds, "max_depth": MAX_DEPTH, "scenes": {}}
+    for case in CASES:
+        _scene(ctx, s, case, budget)
+    _summary(s)
+    s.commands = [command(f"converge {c.scene} --methods ptracer,path,bdpt --reference {method_text(c.reference)} "
+                          f"--spps 1,4,16,64") for c in CASES] + [command("figure transport --out slides/")]
+    return s
+
+
+def _scene(ctx, s, case: Case, budget: Budget) -> None:
+    spec = ctx.spec(case.scene, long_side=budget.long_side)
+    stem = case.scene
+    # the convergence ladder, which is also each method's time model: spp ×4 until a render takes a third of
+    # the budget; each timed render runs after a warm-up at its spp (ptracer compiles a kernel per spp)
+    ladder = {method: _ladder(ctx, spec, method, budget) for method in METHODS}
+    models = {m: time_model(_fit_points(rows)) for m, rows in ladder.items()}
+    reference, noise = ctx.reference(spec, method_text(case.reference), budget.ref_spp[case.reference])
+    equal = {method: _equal_time(ctx, spec, method, ladder[method], budget) for method in METHODS}
+    error = lambda image: max(ctx.metric("relmse", reference.image, image), 1e-12)
+    for rows in ladder.values():
+        for row in rows:
+            row["relmse"] = error(row.pop("render").image)
+    equal_error = {m: error(r.image) for m, r in equal.items()}
+    top = min(len(rows) for rows in ladder.values())     # the ladders share their first rungs: equal spp there
+    equal_spp_error = {m: ladder[m][top - 1]["relmse"] for m in METHODS}
+    top = ladder["path"][top - 1]["spp"]
+
+    # the images at equal time, and the reference
+    ev = exposure_for(reference.image, 99.0)
+    panels = [Panel(ctx.image(f"{stem}-reference", reference.image, ev),
+                    f"reference: {case.reference}", f"{reference.spp} spp · {reference.seconds:.2f} s")]
+    for method, r in equal.items():
+        panels.append(Panel(ctx.image(f"{stem}-{method}", r.image, ev), METHODS[method],
+                            f"{r.spp} spp · {r.seconds:.2f} s · relMSE {fmt(equal_error[method])}"))
+    s.figures.append(Figure(f"{stem}-equal-time", f"{case.scene}, {case.what}: the three at equal time "
+                            f"({budget.seconds:g} s each)", panels, exposure=ev,
+                            caption=f"Reference: {case.reference} at {reference.spp} spp, its own relMSE "
+                                    f"{fmt(noise['relmse'])} (from its two halves; differences below it are not "
+                                    f"differences). Each method's spp is calibrated from its measured time per sample."))
+    png = ctx.path(f"{stem}-converge.png")
+    if not ctx.dry:
+        _converge_plot(png, case.scene, ladder, equal, equal_error, noise["relmse"])
+    s.figures.append(Figure(f"{stem}-converge", f"{case.scene}: error against spp and against seconds",
+                            plot=ctx.rel(png), plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False,
+                            caption="relMSE against the reference, log-log; the ringed points are the equal-time "
+                                    "images above; the dotted line is the reference's own noise."))
+    s.values["scenes"][case.scene] = {
+        "reference": {"method": case.reference, "spp": reference.spp, "seconds": reference.seconds,
+                      "relmse_noise": noise["relmse"]},
+        "time_model": {m: {"fixed_s": a, "per_spp_s": b} for m, (a, b) in models.items()},
+        "ladder": {m: [{k: row[k] for k in ("spp", "seconds", "relmse")} for row in rows] for m, rows in ladder.items()},
+        "equal_time": {m: {"spp": r.spp, "seconds": r.seconds, "relmse": equal_error[m],
+                           "image": panels[1 + i].src} for i, (m, r) in enumerate(equal.items())},
+        "equal_spp": {"spp": top, "relmse": equal_spp_error}}
+    s.claims.append(_winner_claim(case, equal_error, equal_spp_error, top, {m: r.spp for m, r in equal.items()}))
+    seconds = [r.seconds for r in equal.values()]
+    s.claims.append(claim(
+        f"On {case.scene} the three images took the same time, within {EQUAL_TIME_FACTOR:g}×: equal time is measured, "
+        "not assumed.",
+        f"longest / shortest measured time of the three ≤ {EQUAL_TIME_FACTOR:g}",
+        {**{f"{m} s": r.seconds for m, r in equal.items()}, "ratio": max(seconds) / max(min(seconds), 1e-9)},
+        lambda v: v["ratio"] <= EQUAL_TIME_FACTOR,
+        otherwise=f"On {case.scene} the calibration missed equal time: the slowest of the three took "
+                  f"{max(seconds) / max(min(seconds), 1e-9):.1f}× the fastest (the time per sample measured on the "
+                  "ladder did not hold for the final render)."))
+    if case.scene == "glass-caustic":
+        _caustic_claim(ctx, s, spec, reference, equal)
+    s.numbers += [(f"{case.scene}: {m}, equal time", f"relMSE {fmt(equal_error[m])}",
+                   f"{equal[m].spp} spp in {equal[m].seconds:.2f} s (model {fmt(models[m][0])} s + "
+                   f"{fmt(1e3 * models[m][1])} ms/spp)") for m in METHODS]
+
+
+def _winner_claim(case: Case, equal_error: dict, equal_spp_error: dict, top: int, spps: dict):
+    """The scene's sentence: who wins at equal time, from the numbers; honest when the expected winner loses."""
+    best = min(equal_error, key=equal_error.get)
+    ranked = ", ".join(f"{m} {fmt(equal_error[m])}" for m in sorted(equal_error, key=equal_error.get))
+    values = {f"{m} relMSE": e for m, e in equal_error.items()}
+    expected = " or ".join(SHORT[m] for m in case.winner)
+    text = (f"On {case.scene} ({case.what}) {SHORT[best]} wins at equal time: relMSE {ranked}.")
+    if best in case.winner:
+        return claim(text, f"lowest relMSE at equal time is {' or '.join(case.winner)}", values,
+                     lambda v, w=case.winner: min(v, key=v.get).split()[0] in w)
+    runner = min((m for m in case.winner), key=equal_error.get)
+    spp_best = min(equal_spp_error, key=equal_spp_error.get)
+    at_spp = (f"at equal spp ({top}) {SHORT[spp_best]} is lowest" +
+              (f", so {SHORT[runner]} loses on its cost per sample" if spp_best == runner else ""))
+    otherwise = (f"On {case.scene} ({case.what}) the expected winner, {expected}, does not win at equal time: "
+                 f"{SHORT[best]} does, relMSE {ranked} ({SHORT[runner]} {equal_error[runner] / equal_error[best]:.1f}× "
+                 f"worse, at {spps[runner]} spp against {spps[best]}); {at_spp}.")
+    return claim(f"On {case.scene} ({case.what}) {expected} wins at equal time.",
+                 f"lowest relMSE at equal time is {' or '.join(case.winner)}", values,
+                 lambda v, w=case.winner: min(v, key=v.get).split()[0] in w, otherwise=otherwise)
+
+
+def _caustic_claim(ctx, s, spec, reference, equal) -> None:
+    """glass-caustic: the spot the ball focuses onto the floor, in each method's equal-time image: its light
+    (who finds the caustic) and its relMSE (who wins where the caustic is)."""
+    p, n = ctx.positions(spec)
+    with np.errstate(invalid="ignore"):
+        floor = plane(p, n, 1, 0.0, 1.0)
+        spot = floor & (np.hypot(p[:, :, 0] - CAUSTIC_CENTRE[0], p[:, :, 2] - CAUSTIC_CENTRE[2]) < CAUSTIC_RADIUS)
+    pixels = int(np.count_nonzero(spot))
+    light = {"reference": lum(reference.image, spot), **{m: lum(r.image, spot) for m, r in equal.items()}}
+    error = {m: ctx.metric("relmse", reference.image, r.image, mask=spot) if pixels else float("nan")
+             for m, r in equal.items()}
+    share = pixels / spot.size
+    s.values["scenes"]["glass-caustic"]["caustic_spot"] = {"pixels": pixels, "share": share, "luminance": light,
+                                                           "relmse": error}
+    values = {**light, "spot pixels": pixels}
+    s.claims.append(claim(
+        "Forward tracing reaches the caustic; backward tracing never finds it: in the spot the ball focuses onto "
+        "the floor, ptracer is within 25 % of the reference and path has less than 10 % of its light.",
+        "caustic spot luminance: |ptracer − reference| < 25 % and path < 10 % of the reference", values,
+        lambda v: v["spot pixels"] > 0 and abs(v["ptracer"] - v["reference"]) < 0.25 * v["reference"]
+        and v["path"] < 0.1 * v["reference"],
+        otherwise=(f"The caustic spot does not separate the methods at this quality (spot luminance: reference "
+                   f"{fmt(light['reference'])}, ptracer {fmt(light['ptracer'])}, path {fmt(light['path'])}, "
+                   f"{pixels} pixels).")))
+    if not pixels:
+        return
+    ranked = ", ".join(f"{m} {fmt(error[m])}" for m in sorted(error, key=error.get))
+    best = min(error, key=error.get)
+    s.claims.append(claim(
+        f"In the caustic spot ({pixels} pixels, {100 * share:.1f} % of the image) {SHORT[best]} wins at equal time: "
+        f"relMSE there {ranked}. A whole-image mean weighs the spot by its {100 * share:.1f} %: path's missing "
+        f"caustic adds only about {fmt(error['path'] * share)} to its whole-image relMSE.",
+        "lowest relMSE over the caustic spot at equal time is ptracer or bdpt",
+        {f"{m} relMSE": e for m, e in error.items()}, lambda v: min(v, key=v.get).split()[0] in ("ptracer", "bdpt"),
+        otherwise=f"In the caustic spot {SHORT[best]} has the lowest relMSE at equal time ({ranked}), though it "
+                  f"{'misses the caustic' if best == 'path' else 'is noisy there'}."))
+
+
+def _summary(s) -> None:
+    """Where each direction won, in one line per method (the table of the whole section)."""
+    wins = {m: [] for m in METHODS}
+    for scene, entry in s.values["scenes"].items():
+        errors = {m: v["relmse"] for m, v in entry["equal_time"].items()}
+        wins[min(errors, key=errors.get)].append(scene)
+    s.values["wins"] = wins
+    s.notes.append("Won at equal time: " + "; ".join(f"{SHORT[m]}: {', '.join(w) if w else 'none'}"
+                                                      for m, w in wins.items()) + ".")
+
+
+def _converge_plot(png, scene, ladder, equal, equal_error, noise) -> None:
+    plt = figures._plt()
+    fig, axes = plt.subplots(1, 2, figsize=(9.0, 3.4))
+    for i, (method, rows) in enumerate(ladder.items()):
+        colour = f"C{i}"
+        spp = [r["spp"] for r in rows] + [equal[method].spp]
+        seconds = [max(r["seconds"], 1e-4) for r in rows] + [max(equal[method].seconds, 1e-4)]
+        errors = [r["relmse"] for r in rows] + [equal_error[method]]
+        order = np.argsort(spp, kind="stable")
+        for ax, xs in ((axes[0], spp), (axes[1], seconds)):
+            ax.loglog(np.array(xs)[order], np.array(errors)[order], "o-", color=colour, label=SHORT[method])
+            ax.loglog([xs[-1]], [errors[-1]], "o", ms=11, mfc="none", color=colour)
+    for ax in axes:
+        if noise > 0:
+            ax.axhline(noise, ls=":", color="0.4", label="reference noise")
+        ax.set_ylabel("relMSE against the reference")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+    axes[0].set_xlabel("samples per pixel")
+    axes[1].set_xlabel("seconds")
+    fig.suptitle(f"{scene}: forward, backward, bidirectional", fontsize=10)
+    figures.save(fig, png)
+
+
+def _ladder(ctx, spec, method: str, budget: Budget) -> list:
+    """Renders at spp 1, 4, 16, ... until one takes a third of ``budget.seconds`` (the dry pass plans
+    ``budget.ladder``): [{spp, seconds, render}]."""
+    rows, spp = [], 1
+    while True:
+        r = _timed(ctx, spec, method, spp)
+        rows.append({"spp": spp, "seconds": r.seconds, "render": r})
+        done = spp >= budget.ladder[-1] if ctx.dry else len(rows) >= 2 and r.seconds >= budget.seconds / 3
+        if done or spp * LADDER_STEP > MAX_EQUAL_SPP:
+            return rows
+        spp *= LADDER_STEP
+
+
+def _timed(ctx, spec, method: str, spp: int):
+    """The render of ``method`` at ``spp`` (seed 0), after a warm-up at the same spp: its seconds are a
+    compiled kernel's run time."""
+    ctx.render(spec, method_text(method), spp, WARMUP_SEED)
+    return ctx.render(spec, method_text(method), spp)
+
+
+def _equal_time(ctx, spec, method: str, rows: list, budget: Budget):
+    """The render of ``method`` in ``budget.seconds``: spp from the ladder's time model, then, if the
+    measured time is off by more than :data:`RECALIBRATE`, once more from a model refitted on it."""
+    if ctx.dry:
+        return _timed(ctx, spec, method, budget.ladder[-1])
+    spp = calibrate(_fit_points(rows), budget.seconds)
+    r = _timed(ctx, spec, method, spp)
+    if abs(math.log(max(r.seconds, 1e-9) / budget.seconds)) > math.log(RECALIBRATE):
+        points = {row["spp"]: row["seconds"] for row in rows} | {spp: r.seconds}
+        again = calibrate(sorted(points.items())[-2:], budget.seconds)
+        if again != spp:
+            r = _timed(ctx, spec, method, again)
+    return r
+
+
+def _fit_points(rows) -> list:
+    """The (spp, seconds) the time model is fitted to: the ladder's last two rungs, the longest renders
+    (the shortest are all fixed cost and timer noise)."""
+    return [(r["spp"], r["seconds"]) for r in rows[-2:]]
