@@ -59,7 +59,7 @@ class Budget:
     ref_spp: dict          # reference method -> spp (fixed, not timed: the store finds it again)
 
 
-BUDGETS = {"draft": Budget(20, 0.2, (1, 4), {"path": 256, "bdpt": 64}),
+BUDGETS = {"draft": Budget(32, 0.2, (1, 4), {"path": 256, "bdpt": 64}),
            "standard": Budget(64, 0.4, (1, 4, 16), {"path": 1024, "bdpt": 256}),
            "final": Budget(192, 4.0, (1, 4, 16, 64), {"path": 16384, "bdpt": 4096})}
 
@@ -121,8 +121,9 @@ def build(ctx) -> Section:
     for case in CASES:
         _scene(ctx, s, case, budget)
     _summary(s)
-    s.commands = [command(f"converge {c.scene} --methods ptracer,path,bdpt --reference {method_text(c.reference)} "
-                          f"--spps 1,4,16,64") for c in CASES] + [command("figure transport --out slides/")]
+    methods = ",".join(method_text(m) for m in METHODS)
+    s.commands = [command(f"converge {c.scene} --methods {methods} --reference {method_text(c.reference)} "
+                          f"--metric relmse --spps 1,4,16,64") for c in CASES] + [command("figure transport --out slides/")]
     return s
 
 
@@ -134,7 +135,8 @@ def _scene(ctx, s, case: Case, budget: Budget) -> None:
     ladder = {method: _ladder(ctx, spec, method, budget) for method in METHODS}
     models = {m: time_model(_fit_points(rows)) for m, rows in ladder.items()}
     reference, noise = ctx.reference(spec, method_text(case.reference), budget.ref_spp[case.reference])
-    equal = {method: _equal_time(ctx, spec, method, ladder[method], budget) for method in METHODS}
+    timed = {method: _equal_time(ctx, spec, method, ladder[method], budget) for method in METHODS}
+    equal = {method: r for method, (r, _) in timed.items()}
     error = lambda image: max(ctx.metric("relmse", reference.image, image), 1e-12)
     for rows in ladder.values():
         for row in rows:
@@ -165,10 +167,10 @@ def _scene(ctx, s, case: Case, budget: Budget) -> None:
                                     "images above; the dotted line is the reference's own noise."))
     s.values["scenes"][case.scene] = {
         "reference": {"method": case.reference, "spp": reference.spp, "seconds": reference.seconds,
-                      "relmse_noise": noise["relmse"]},
+                      "relmse_noise": noise["relmse"], "image": panels[0].src},
         "time_model": {m: {"fixed_s": a, "per_spp_s": b} for m, (a, b) in models.items()},
         "ladder": {m: [{k: row[k] for k in ("spp", "seconds", "relmse")} for row in rows] for m, rows in ladder.items()},
-        "equal_time": {m: {"spp": r.spp, "seconds": r.seconds, "relmse": equal_error[m],
+        "equal_time": {m: {"spp": r.spp, "seconds": r.seconds, "relmse": equal_error[m], "attempts": timed[m][1],
                            "image": panels[1 + i].src} for i, (m, r) in enumerate(equal.items())},
         "equal_spp": {"spp": top, "relmse": equal_spp_error}}
     s.claims.append(_winner_claim(case, equal_error, equal_spp_error, top, {m: r.spp for m, r in equal.items()}))
@@ -306,17 +308,26 @@ def _timed(ctx, spec, method: str, spp: int):
 
 def _equal_time(ctx, spec, method: str, rows: list, budget: Budget):
     """The render of ``method`` in ``budget.seconds``: spp from the ladder's time model, then, if the
-    measured time is off by more than :data:`RECALIBRATE`, once more from a model refitted on it."""
+    measured time is off by more than :data:`RECALIBRATE`, once more from a model refitted on it.
+    Returns (render, [(spp, seconds) of each attempt])."""
     if ctx.dry:
-        return _timed(ctx, spec, method, budget.ladder[-1])
+        r = _timed(ctx, spec, method, budget.ladder[-1])
+        return r, [(r.spp, r.seconds)]
     spp = calibrate(_fit_points(rows), budget.seconds)
     r = _timed(ctx, spec, method, spp)
-    if abs(math.log(max(r.seconds, 1e-9) / budget.seconds)) > math.log(RECALIBRATE):
+    attempts = [(spp, r.seconds)]
+    if off_budget(r.seconds, budget.seconds):
         points = {row["spp"]: row["seconds"] for row in rows} | {spp: r.seconds}
         again = calibrate(sorted(points.items())[-2:], budget.seconds)
         if again != spp:
             r = _timed(ctx, spec, method, again)
-    return r
+            attempts.append((again, r.seconds))
+    return r, attempts
+
+
+def off_budget(seconds: float, budget: float) -> bool:
+    """Whether a render's measured ``seconds`` miss ``budget`` by more than :data:`RECALIBRATE` either way."""
+    return abs(math.log(max(seconds, 1e-9) / budget)) > math.log(RECALIBRATE)
 
 
 def _fit_points(rows) -> list:

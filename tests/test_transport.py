@@ -1,0 +1,266 @@
+"""The lecture's forward / backward / bidirectional page (compare/lecture/transport.py).
+
+Each sentence is recomputed here from the images the page shows (their EXRs) and checked against
+what the page says; the equal-time calibration is checked on a synthetic cost model (no timing
+assertion on this machine's clock: measured times only decide which sentence is shown, and that is
+checked); the section builds inside the report and through ``lightgap figure``."""
+
+import html
+import json
+import math
+from html.parser import HTMLParser
+
+import numpy as np
+import pytest
+
+from compare import lecture, metrics, report
+from compare.cli import main
+from compare.images import read_exr
+from compare.lecture import transport
+from compare.lecture.claims import fmt
+from compare.render import Render, SceneSpec
+
+
+# -- the calibration, on a cost model we know ---------------------------------------------------------
+
+def test_time_model_recovers_a_line_and_calibrate_inverts_it():
+    a, b = 0.12, 0.004
+    points = [(spp, a + b * spp) for spp in (4, 16)]
+    fitted = transport.time_model(points)
+    assert fitted == pytest.approx((a, b), rel=1e-9)
+    assert transport.calibrate(points, 1.0) == round((1.0 - a) / b)      # 220
+    assert transport.calibrate(points, 0.05) == 1                         # below the fixed cost: one sample
+    assert transport.calibrate(points, 1e9) == transport.MAX_EQUAL_SPP
+
+
+def test_time_model_without_a_usable_slope_drops_the_fixed_cost():
+    # noise made the larger render faster: b <= 0 -> seconds per spp of the largest render
+    assert transport.time_model([(1, 0.3), (4, 0.2)]) == pytest.approx((0.0, 0.05))
+    # a negative intercept is not a cost either
+    assert transport.time_model([(4, 0.1), (16, 0.5)]) == pytest.approx((0.0, 0.5 / 16))
+    assert transport.time_model([(8, 0.4)]) == pytest.approx((0.0, 0.05))
+
+
+class CostModel:
+    """A stand-in for the lecture Context: seconds = fixed + per_spp · spp (× a deterministic jitter), plus
+    a compile cost the first time a method renders at an spp (what ptracer does), for the warm-up to absorb."""
+
+    def __init__(self, costs, compile_s=0.5, jitter=0.0):
+        self.costs, self.compile_s, self.jitter = costs, compile_s, jitter
+        self.dry, self.compiled, self.calls = False, set(), 0
+
+    def render(self, spec, method, spp, seed=0):
+        self.calls += 1
+        name = method.split(":")[0]
+        fixed, per_spp = self.costs[name]
+        seconds = fixed + per_spp * spp
+        seconds *= 1.0 + self.jitter * math.sin(7.0 * self.calls)      # deterministic +-jitter
+        if (name, spp) not in self.compiled:
+            self.compiled.add((name, spp))
+            seconds += self.compile_s
+        return Render(np.zeros((1, 1, 3), np.float32), {}, seconds, spp, seed, {})
+
+
+COSTS = {"path": (0.01, 0.003), "ptracer": (0.02, 0.004), "bdpt": (0.15, 0.03)}
+
+
+@pytest.mark.parametrize("jitter, factor", [(0.0, transport.RECALIBRATE), (0.15, transport.EQUAL_TIME_FACTOR)])
+def test_equal_time_spp_makes_the_times_equal_within_the_stated_factor(jitter, factor):
+    budget = transport.BUDGETS["standard"]
+    ctx = CostModel(COSTS, jitter=jitter)
+    seconds = {}
+    for method in transport.METHODS:
+        rows = transport._ladder(ctx, None, method, budget)
+        assert [r["spp"] for r in rows][:2] == [1, 4] and rows[-1]["seconds"] >= budget.seconds / 3
+        render, attempts = transport._equal_time(ctx, None, method, rows, budget)
+        assert render.spp == attempts[-1][0] and render.seconds == attempts[-1][1]
+        seconds[method] = render.seconds
+    for method, s in seconds.items():
+        assert budget.seconds / factor <= s <= budget.seconds * factor, (method, s)
+    assert max(seconds.values()) / min(seconds.values()) <= factor ** 2
+    # the warm-ups took every compile: a timed render never carried one
+    assert all(abs(s - budget.seconds) < 0.5 for s in seconds.values())
+
+
+def test_a_missed_budget_is_recalibrated_once_from_the_measured_time():
+    budget = transport.BUDGETS["standard"]
+
+    class Slower(CostModel):      # the per-sample cost doubles beyond 64 spp (e.g. a second pass of bdpt)
+        def render(self, spec, method, spp, seed=0):
+            r = super().render(spec, method, spp, seed)
+            extra = max(0, spp - 64) * self.costs[method.split(":")[0]][1]
+            return Render(r.image, {}, r.seconds + extra, spp, seed, {})
+
+    ctx = Slower(COSTS, compile_s=0.0)
+    rows = transport._ladder(ctx, None, "path", budget)
+    render, attempts = transport._equal_time(ctx, None, "path", rows, budget)
+    assert len(attempts) == 2 and transport.off_budget(attempts[0][1], budget.seconds)
+    assert abs(render.seconds - budget.seconds) < abs(attempts[0][1] - budget.seconds)
+
+
+# -- the section at draft quality ---------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory, store):
+    out = tmp_path_factory.mktemp("transport")
+    sections, _ = lecture.build(out, "draft", ["transport"], store, progress=False)
+    return out, sections[0]
+
+
+def _claim(section, start):
+    found = [c for c in section.claims if c.text.startswith(start) or (c.otherwise or "").startswith(start)]
+    assert len(found) == 1, (start, [c.text for c in section.claims])
+    return found[0]
+
+
+def _images(out, entry):
+    reference = read_exr((out / entry["reference"]["image"]).with_suffix(".exr"))
+    tests = {m: read_exr((out / v["image"]).with_suffix(".exr")) for m, v in entry["equal_time"].items()}
+    return reference, tests
+
+
+def test_images_on_the_page_are_the_ones_measured(built, store):
+    out, s = built
+    budget = transport.BUDGETS["draft"]
+    for case in transport.CASES:
+        entry = s.values["scenes"][case.scene]
+        reference, tests = _images(out, entry)
+        spec = SceneSpec.of(case.scene, resolution="x".join(
+            map(str, lecture.quality.get("draft").resolution(case.scene, budget.long_side))))
+        for method, image in tests.items():
+            v = entry["equal_time"][method]
+            assert metrics.relmse(reference, image) == pytest.approx(v["relmse"], rel=1e-5)
+            again = store.render(spec, transport.method_text(method), v["spp"], 0)   # the store's copy
+            assert np.array_equal(again.image, image)
+            assert again.seconds == v["seconds"]
+            panel = next(p for f in s.figures for p in f.panels if p.src == v["image"])
+            assert f"{v['spp']} spp" in panel.detail and f"relMSE {fmt(v['relmse'])}" in panel.detail
+            assert (out / v["image"]).is_file()
+        assert entry["reference"]["method"] == case.reference
+        assert entry["reference"]["spp"] == budget.ref_spp[case.reference]
+    # path cannot converge on the caustic from a point light: glass-caustic's reference is bdpt
+    assert s.values["scenes"]["glass-caustic"]["reference"]["method"] == "bdpt"
+
+
+def test_each_scenes_sentence_is_the_one_its_numbers_support(built):
+    out, s = built
+    for case in transport.CASES:
+        entry = s.values["scenes"][case.scene]
+        reference, tests = _images(out, entry)
+        errors = {m: metrics.relmse(reference, image) for m, image in tests.items()}      # recomputed
+        best = min(errors, key=errors.get)
+        c = _claim(s, f"On {case.scene} (")
+        assert c.holds == (best in case.winner)
+        sentence = c.sentence
+        if best in case.winner:
+            assert f"{transport.SHORT[best]} wins at equal time" in sentence
+        else:
+            assert "does not win at equal time" in sentence and f"{transport.SHORT[best]} does" in sentence
+            runner = min(case.winner, key=errors.get)
+            assert f"{errors[runner] / errors[best]:.1f}× worse" in sentence
+        for m, e in errors.items():
+            assert f"{m} {fmt(e)}" in sentence
+        # the equal-time sentence follows the measured seconds
+        seconds = [v["seconds"] for v in entry["equal_time"].values()]
+        ratio = max(seconds) / min(seconds)
+        t = _claim(s, f"On {case.scene} the three images took")
+        assert t.holds == (ratio <= transport.EQUAL_TIME_FACTOR)
+        assert ("within" in t.sentence) == t.holds
+        if not t.holds:
+            assert f"{ratio:.1f}×" in t.sentence
+
+
+def _spot(out, s):
+    """The caustic spot, recomputed: floor pixels near the caustic's centre (first-hit positions)."""
+    from compare.lecture.context import Context
+    from compare.lecture.quality import get
+    from compare.store import Store
+    ctx = Context(out, get("draft"), Store(out / "unused-store"))
+    p, n = ctx.positions(ctx.spec("glass-caustic", long_side=transport.BUDGETS["draft"].long_side))
+    with np.errstate(invalid="ignore"):
+        floor = (np.abs(p[:, :, 1]) < 0.01) & (n[:, :, 1] > 0.9)
+        cx, _, cz = transport.CAUSTIC_CENTRE
+        return floor & (np.hypot(p[:, :, 0] - cx, p[:, :, 2] - cz) < transport.CAUSTIC_RADIUS)
+
+
+def test_the_caustic_sentences_follow_the_spots_numbers(built):
+    out, s = built
+    entry = s.values["scenes"]["glass-caustic"]
+    spot = _spot(out, s)
+    assert spot.sum() == entry["caustic_spot"]["pixels"] > 0
+    reference, tests = _images(out, entry)
+    y = lambda image: float(metrics.luminance(image)[spot].mean())
+    ref, forward, backward = y(reference), y(tests["ptracer"]), y(tests["path"])
+    c = _claim(s, "Forward tracing reaches the caustic")
+    assert c.values["reference"] == pytest.approx(ref, rel=1e-5)
+    assert c.holds == (abs(forward - ref) < 0.25 * ref and backward < 0.1 * ref)
+    assert c.sentence.startswith("Forward tracing reaches the caustic" if c.holds else "The caustic spot does not")
+    # the physics, independently of the sentence: backward tracing from a pinhole never ends on a point light
+    # through glass, so path's spot has no caustic (far below the bdpt reference), at any spp
+    assert backward < 0.1 * ref
+    errors = {m: metrics.relmse(reference, image, mask=spot) for m, image in tests.items()}
+    best = min(errors, key=errors.get)
+    r = _claim(s, "In the caustic spot")
+    assert r.holds == (best in ("ptracer", "bdpt"))
+    assert f"{transport.SHORT[best]} wins" in r.sentence or f"{transport.SHORT[best]} has the lowest" in r.sentence
+
+
+def test_the_page_says_why_forward_tracing_is_fast_here(built):
+    _, s = built
+    text = " ".join(s.concept)
+    assert "next event estimation toward the eye" in text and "pinhole" in text
+    wins = s.values["wins"]
+    assert sorted(scene for w in wins.values() for scene in w) == sorted(c.scene for c in transport.CASES)
+    for case in transport.CASES:
+        errors = {m: v["relmse"] for m, v in s.values["scenes"][case.scene]["equal_time"].items()}
+        assert case.scene in wins[min(errors, key=errors.get)]
+
+
+def test_a_converge_plot_per_scene(built):
+    out, s = built
+    plots = [f for f in s.figures if f.plot]
+    assert [f.id for f in plots] == [f"{c.scene}-converge" for c in transport.CASES]
+    for f in plots:
+        assert (out / f.plot).stat().st_size > 5000 and (out / f.plot_svg).is_file()
+    for case in transport.CASES:
+        ladder = s.values["scenes"][case.scene]["ladder"]
+        for rows in ladder.values():
+            assert [r["spp"] for r in rows][:2] == [1, 4]
+            assert all(r["relmse"] > 0 for r in rows)
+
+
+class _Page(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.images, self.sections = [], []
+
+    def handle_starttag(self, tag, attrs):
+        attrs = dict(attrs)
+        if tag == "img" and "src" in attrs:
+            self.images.append(attrs["src"])
+        if tag == "section":
+            self.sections.append(attrs.get("id"))
+
+
+def test_the_section_builds_within_the_report_and_as_slides(built, store, tmp_path):
+    _, s = built
+    path = report.write([], tmp_path / "r", quality="draft", sections=["transport"], store=store)
+    page = _Page()
+    text = path.read_text()
+    page.feed(text)
+    assert page.sections == ["transport"]
+    assert len(page.images) >= 15
+    for src in page.images:
+        assert (tmp_path / "r" / src).is_file(), src
+    data = json.loads((tmp_path / "r" / "sections.json").read_text())["sections"][0]
+    assert data["id"] == "transport"
+    # the same store, the same measured seconds: the same renders and sentences
+    assert [c["sentence"] for c in data["claims"]] == [c.sentence for c in s.claims]
+    for c in data["claims"]:
+        assert c["sentence"] in html.unescape(text)
+    assert main(["figure", "transport", "--quality", "draft", "--out", str(tmp_path / "slides"),
+                 "--cache", str(store.root), "-q"]) == 0
+    names = {p.name for p in (tmp_path / "slides").iterdir()}
+    for case in transport.CASES:
+        assert {f"transport-{case.scene}-equal-time.{x}" for x in ("png", "pdf", "svg", "txt")} <= names
+        assert f"transport-{case.scene}-converge.png" in names
