@@ -274,11 +274,16 @@ def _converge_plot(png, scene, ladder, equal, equal_error, noise) -> None:
         for ax, xs in ((axes[0], spp), (axes[1], seconds)):
             ax.loglog(np.array(xs)[order], np.array(errors)[order], "o-", color=colour, label=SHORT[method])
             ax.loglog([xs[-1]], [errors[-1]], "o", ms=11, mfc="none", color=colour)
+    from matplotlib.ticker import LogLocator, NullFormatter, NullLocator
     for ax in axes:
         if noise > 0:
             ax.axhline(noise, ls=":", color="0.4", label="reference noise")
+        for axis in (ax.xaxis, ax.yaxis):        # decades only: log axes' minor labels cost seconds to lay out
+            axis.set_major_locator(LogLocator(base=10.0, numticks=8))
+            axis.set_minor_locator(NullLocator())
+            axis.set_minor_formatter(NullFormatter())
         ax.set_ylabel("relMSE against the reference")
-        ax.grid(True, which="both", alpha=0.3)
+        ax.grid(True, which="major", alpha=0.3)
         ax.legend(fontsize=8)
     axes[0].set_xlabel("samples per pixel")
     axes[1].set_xlabel("seconds")
