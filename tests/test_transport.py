@@ -264,3 +264,27 @@ def test_the_section_builds_within_the_report_and_as_slides(built, store, tmp_pa
     for case in transport.CASES:
         assert {f"transport-{case.scene}-equal-time.{x}" for x in ("png", "pdf", "svg", "txt")} <= names
         assert f"transport-{case.scene}-converge.png" in names
+
+
+# -- the naive light tracer ----------------------------------------------------------------------------
+
+def test_naive_light_paths_reach_a_pinhole_never_and_a_lens_rarely():
+    from compare.lecture.naive_tracer import lens_hits
+    from compare.render import load_scene
+    scene = load_scene(SceneSpec.of("cornell-box", resolution=16))
+    pinhole, small, large = (lens_hits(scene, r, 1 << 15) for r in (0.0, 0.05, 0.2))
+    everything = lens_hits(scene, 10.0, 1 << 15)          # a "lens" holding the whole room: every path
+    assert pinhole.hits == 0
+    assert 0 < small.hits <= large.hits < everything.hits == everything.paths == 1 << 15
+    # the same paths whatever the radius (a path stops at its hit: fewer vertices only after a hit)
+    assert pinhole.vertices >= small.vertices >= large.vertices
+    assert lens_hits(scene, 0.05, 1 << 15) == small                                   # deterministic
+
+
+def test_the_naive_sentence_follows_its_counts(built):
+    _, s = built
+    n = s.values["naive"]
+    c = _claim(s, "The lecture's naive light tracer is blind here")
+    assert c.holds == (n["pinhole_hits"] == 0 and n["lens_hits"] < 1e-3 * n["paths"])
+    if c.holds:
+        assert f"{n['lens_hits']} through a lens" in c.sentence and f"all {n['vertices']} vertices" in c.sentence

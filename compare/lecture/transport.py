@@ -57,11 +57,13 @@ class Budget:
     seconds: float         # render time of each equal-time image
     ladder: tuple          # spp of the convergence curve the dry pass plans (the real one adapts to the budget)
     ref_spp: dict          # reference method -> spp (fixed, not timed: the store finds it again)
+    naive_paths: int       # light paths of the naive light tracer's count
 
 
-BUDGETS = {"draft": Budget(32, 0.2, (1, 4), {"path": 256, "bdpt": 64}),
-           "standard": Budget(64, 0.4, (1, 4, 16), {"path": 1024, "bdpt": 256}),
-           "final": Budget(192, 4.0, (1, 4, 16, 64), {"path": 16384, "bdpt": 4096})}
+BUDGETS = {"draft": Budget(32, 0.2, (1, 4), {"path": 256, "bdpt": 64}, 1 << 16),
+           "standard": Budget(64, 0.6, (1, 4, 16), {"path": 1024, "bdpt": 256}, 1 << 18),
+           "final": Budget(192, 4.0, (1, 4, 16, 64), {"path": 16384, "bdpt": 4096}, 1 << 20)}
+NAIVE_SCENE, NAIVE_LENS = "cornell-box", 0.01     # a lens of radius 0.01 in a room 2 wide: 1 cm in 2 m
 
 
 def method_text(method: str) -> str:
@@ -121,6 +123,7 @@ def build(ctx) -> Section:
     for case in CASES:
         _scene(ctx, s, case, budget)
     _summary(s)
+    _naive(ctx, s, budget)
     methods = ",".join(method_text(m) for m in METHODS)
     s.commands = [command(f"converge {c.scene} --methods {methods} --reference {method_text(c.reference)} "
                           f"--metric relmse --spps 1,4,16,64") for c in CASES] + [command("figure transport --out slides/")]
@@ -251,6 +254,34 @@ def _caustic_claim(ctx, s, spec, reference, equal) -> None:
                   f"{'misses the caustic' if best == 'path' else 'is noisy there'}."))
 
 
+def _naive(ctx, s, budget: Budget) -> None:
+    """The lecture's naive light tracer, counted on the open room: light paths that pass through the lens."""
+    if ctx.dry:
+        return
+    from ..render import load_scene
+    from .naive_tracer import lens_hits
+    scene = load_scene(ctx.spec(NAIVE_SCENE, long_side=budget.long_side))
+    pinhole = lens_hits(scene, 0.0, budget.naive_paths, MAX_DEPTH)
+    lens = lens_hits(scene, NAIVE_LENS, budget.naive_paths, MAX_DEPTH)
+    values = {"light paths": lens.paths, "through the pinhole": pinhole.hits,
+              f"through a lens of radius {NAIVE_LENS:g}": lens.hits, "vertices ptracer joins to the eye": lens.vertices}
+    s.values["naive"] = {"scene": NAIVE_SCENE, "paths": lens.paths, "pinhole_hits": pinhole.hits,
+                         "lens_radius": NAIVE_LENS, "lens_hits": lens.hits, "vertices": lens.vertices}
+    key = f"through a lens of radius {NAIVE_LENS:g}"
+    s.claims.append(claim(
+        f"The lecture's naive light tracer is blind here: of {lens.paths} light paths from the lamp of {NAIVE_SCENE}, "
+        f"none passed through the pinhole and {lens.hits} through a lens of radius {NAIVE_LENS:g} (the room is 2 "
+        f"wide), so its image would be black; ptracer joined all {lens.vertices} vertices of the same paths to "
+        "the eye.",
+        "pinhole hits = 0 and lens hits < 0.1 % of the paths", values,
+        lambda v: v["through the pinhole"] == 0 and v[key] < 1e-3 * v["light paths"],
+        otherwise=f"Light paths reached the eye by themselves more often than expected: {pinhole.hits} through the "
+                  f"pinhole and {lens.hits} of {lens.paths} through a lens of radius {NAIVE_LENS:g}."))
+    s.numbers.append((f"naive light tracer, {NAIVE_SCENE}", f"{pinhole.hits} / {lens.hits} of {lens.paths}",
+                      f"light paths through the pinhole / a lens of radius {NAIVE_LENS:g}; ptracer joins "
+                      f"{lens.vertices} vertices to the eye"))
+
+
 def _summary(s) -> None:
     """Where each direction won, in one line per method (the table of the whole section)."""
     wins = {m: [] for m in METHODS}
@@ -274,20 +305,22 @@ def _converge_plot(png, scene, ladder, equal, equal_error, noise) -> None:
         for ax, xs in ((axes[0], spp), (axes[1], seconds)):
             ax.loglog(np.array(xs)[order], np.array(errors)[order], "o-", color=colour, label=SHORT[method])
             ax.loglog([xs[-1]], [errors[-1]], "o", ms=11, mfc="none", color=colour)
-    from matplotlib.ticker import LogLocator, NullFormatter, NullLocator
+    from matplotlib.ticker import FormatStrFormatter, LogLocator, NullLocator
     for ax in axes:
         if noise > 0:
             ax.axhline(noise, ls=":", color="0.4", label="reference noise")
-        for axis in (ax.xaxis, ax.yaxis):        # decades only: log axes' minor labels cost seconds to lay out
-            axis.set_major_locator(LogLocator(base=10.0, numticks=8))
+        # 1-2-5 ticks as plain numbers, no minor labels: log axes' mathtext labels cost seconds to lay out
+        for axis in (ax.xaxis, ax.yaxis):
+            axis.set_major_locator(LogLocator(base=10.0, subs=(1.0, 2.0, 5.0), numticks=12))
+            axis.set_major_formatter(FormatStrFormatter("%g"))
             axis.set_minor_locator(NullLocator())
-            axis.set_minor_formatter(NullFormatter())
         ax.set_ylabel("relMSE against the reference")
         ax.grid(True, which="major", alpha=0.3)
         ax.legend(fontsize=8)
     axes[0].set_xlabel("samples per pixel")
     axes[1].set_xlabel("seconds")
     fig.suptitle(f"{scene}: forward, backward, bidirectional", fontsize=10)
+    fig.subplots_adjust(wspace=0.35)
     figures.save(fig, png)
 
 
