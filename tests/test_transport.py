@@ -288,3 +288,23 @@ def test_the_naive_sentence_follows_its_counts(built):
     assert c.holds == (n["pinhole_hits"] == 0 and n["lens_hits"] < 1e-3 * n["paths"])
     if c.holds:
         assert f"{n['lens_hits']} through a lens" in c.sentence and f"all {n['vertices']} vertices" in c.sentence
+
+
+def test_forward_tracing_sees_no_glass(built):
+    """ptracer's ball in glass-caustic, recomputed from the page's EXR: black where the reference shows glass."""
+    from compare.lecture.common import ball, erode
+    from compare.lecture.context import Context
+    from compare.lecture.quality import get
+    from compare.store import Store
+    out, s = built
+    entry = s.values["scenes"]["glass-caustic"]
+    ctx = Context(out, get("draft"), Store(out / "unused-store"))
+    p, _ = ctx.positions(ctx.spec("glass-caustic", long_side=transport.BUDGETS["draft"].long_side))
+    glass = erode(ball(p, *transport.BALL), 1)
+    reference, tests = _images(out, entry)
+    y = lambda image: float(metrics.luminance(image)[glass].mean())
+    assert glass.sum() == entry["ball"]["ball pixels"] > 0
+    assert y(tests["ptracer"]) == pytest.approx(entry["ball"]["ptracer"], rel=1e-5, abs=1e-9)
+    c = _claim(s, "Forward tracing cannot see the glass ball")
+    assert c.holds == (y(tests["ptracer"]) < 0.02 * y(reference))
+    assert y(tests["ptracer"]) < 0.02 * y(reference)          # the physics: no specular vertex joins the eye

@@ -20,7 +20,7 @@ import numpy as np
 
 from . import figures
 from .claims import claim, fmt
-from .common import command, erode, lum, plane
+from .common import ball, command, erode, lum, plane
 from .context import exposure_for
 from .formulas import svg
 from .model import Figure, Panel, Section
@@ -36,6 +36,7 @@ RECALIBRATE = 1.25         # an equal-time render off the budget by more than th
 EQUAL_TIME_FACTOR = 1.5    # the equal-time claim: the three images' measured times within this factor
 CAUSTIC_CENTRE = (0.36, 0.0, 0.0)     # glass-caustic: the spot's centre on the floor (measured on bdpt's image)
 CAUSTIC_RADIUS = 0.12
+BALL = ((0.0, 0.5, 0.0), 0.5)          # glass-caustic's ball: centre, radius
 
 
 @dataclasses.dataclass(frozen=True)
@@ -105,8 +106,8 @@ def build(ctx) -> Section:
         "Light can be traced forward, from the lights (light tracing), backward, from the eye (path tracing), or "
         "from both ends, joined in the middle (bidirectional path tracing). Each finds some light easily and some "
         "light hardly at all: backward tracing cannot end a path on a point light seen through glass, forward "
-        "tracing wastes most of its paths in an open room, and joining both ends finds light that squeezes "
-        "through a gap.",
+        "tracing cannot join a light path to the eye through glass or a mirror (the camera sees a black ball), "
+        "and joining both ends should find light that squeezes through a gap.",
         f"Each method renders each scene in the same time ({budget.seconds:g} s per image at this quality): its "
         "samples per pixel are calibrated from its own measured seconds per sample. The error is the relMSE "
         f"(ε = 0.01) against a long reference by a method that converges on the scene; all paths have at most "
@@ -240,6 +241,17 @@ def _caustic_claim(ctx, s, spec, reference, equal) -> None:
         otherwise=(f"The caustic spot does not separate the methods at this quality (spot luminance: reference "
                    f"{fmt(light['reference'])}, ptracer {fmt(light['ptracer'])}, path {fmt(light['path'])}, "
                    f"{pixels} pixels).")))
+    glass = erode(ball(p, BALL[0], BALL[1]), 1)      # off its silhouette, where pixels also see the floor
+    seen = {"reference": lum(reference.image, glass), "ptracer": lum(equal["ptracer"].image, glass),
+            "ball pixels": int(np.count_nonzero(glass))}
+    s.values["scenes"]["glass-caustic"]["ball"] = seen
+    s.claims.append(claim(
+        "Forward tracing cannot see the glass ball: a light path cannot be joined to the eye through a "
+        "specular bounce, so ptracer's ball is black, a bias no number of samples removes.",
+        "ball pixels: ptracer < 2 % of the reference", seen,
+        lambda v: v["ball pixels"] > 0 and v["ptracer"] < 0.02 * v["reference"],
+        otherwise=f"ptracer's glass ball is not black at this quality (ball luminance {fmt(seen['ptracer'])} against "
+                  f"the reference's {fmt(seen['reference'])}, {seen['ball pixels']} pixels)."))
     if not pixels:
         return
     ranked = ", ".join(f"{m} {fmt(error[m])}" for m in sorted(error, key=error.get))
