@@ -124,6 +124,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "ptracer, depth:K")
     p.add_argument("--spp", default="16", help="samples per pixel of the methods (default 16)")
     p.add_argument("--ref-spp", default="256", help="samples per pixel of the path-traced reference (default 256)")
+    p.add_argument("--reference", metavar="METHOD", help="method of the reference (default: path, volpath in a "
+                   "medium); e.g. bdpt where path misses a caustic")
     p.add_argument("--seed", default="0", help="random seed (default 0)")
     _metric_arguments(p)
     p.add_argument("--out", metavar="DIR", help="output folder (default: reports/compare/SCENE)")
@@ -287,7 +289,7 @@ def cmd_compare(args, console) -> int:
     result = comparison.run(args.scene, methods=args.methods, spp=args.spp, ref_spp=args.ref_spp,
                             seed=args.seed, metrics=args.metrics, epsilon=args.epsilon,
                             store=Store(args.cache), out_dir=out, progress=console.info,
-                            **_scene_params(args))
+                            ref_method=args.reference, **_scene_params(args))
     for note in result.notes:
         console.info(note)
     if args.json:

@@ -107,9 +107,10 @@ class Plan:
     ref_spp: int
     seed: int
     epsilon: float
+    ref_method: object = None          # the reference's method (None: path, volpath in a medium)
 
 
-def plan(scene, methods, spp, ref_spp, seed, metrics, epsilon, scene_params: dict) -> Plan:
+def plan(scene, methods, spp, ref_spp, seed, metrics, epsilon, scene_params: dict, ref_method=None) -> Plan:
     """Validate everything and refuse what cannot be rendered, before any render starts."""
     spec = SceneSpec.of(scene, **scene_params)
     methods = tuple(methods_mod.parse_list(methods))
@@ -120,9 +121,10 @@ def plan(scene, methods, spp, ref_spp, seed, metrics, epsilon, scene_params: dic
         raise InputError(f"relMSE epsilon must be positive, got {epsilon:g}")
     mi_scene = load_scene(spec)
     check_film(mi_scene, spec, max(spp, ref_spp // 2))
-    for method in (methods_mod.parse(REFERENCE_METHOD),) + methods:
+    ref_method = None if ref_method is None else methods_mod.parse(ref_method)
+    for method in (ref_method or methods_mod.parse(REFERENCE_METHOD),) + methods:
         methods_mod.check_scene(method, mi_scene, spec.label)
-    return Plan(spec, methods, names, spp, ref_spp, seed, epsilon)
+    return Plan(spec, methods, names, spp, ref_spp, seed, epsilon, ref_method)
 
 
 def scene_notes(spec: SceneSpec) -> list[str]:
@@ -214,18 +216,21 @@ def write_files(out, p: Plan, ref: Reference, renders: dict, flip_maps: dict, fi
 def run(scene, methods=("local", "path"), spp: int = 16, ref_spp: int = 256, seed: int = 0,
         resolution=None, metrics=metrics_mod.DEFAULT_METRICS, store: Store | None = None,
         out_dir=None, epsilon: float = metrics_mod.RELMSE_EPSILON, progress=None,
-        write_error_maps: bool = True, fit_ambient: bool = True, **scene_params) -> Comparison:
-    """Compare ``methods`` against the path-traced reference on ``scene``; see the module doc."""
+        write_error_maps: bool = True, fit_ambient: bool = True, ref_method=None,
+        **scene_params) -> Comparison:
+    """Compare ``methods`` against the reference on ``scene``; see the module doc. ``ref_method``
+    renders the reference with another method (e.g. bdpt where path misses a caustic)."""
     if resolution is not None:
         scene_params["resolution"] = resolution
-    p = plan(scene, methods, spp, ref_spp, seed, metrics, epsilon, scene_params)
+    p = plan(scene, methods, spp, ref_spp, seed, metrics, epsilon, scene_params, ref_method)
     out = check_output_dir(out_dir) if out_dir is not None else None
     store = store or Store()
     say = progress or (lambda message: None)
     notes = scene_notes(p.spec)
 
-    say(f"reference: {reference_method(p.spec)} at {p.ref_spp} spp (two halves)")
-    ref = reference(store, p.spec, p.ref_spp, p.seed)
+    ref_label = p.ref_method.label if p.ref_method else reference_method(p.spec)
+    say(f"reference: {ref_label} at {p.ref_spp} spp (two halves)")
+    ref = reference(store, p.spec, p.ref_spp, p.seed, p.ref_method)
     noise = analysis.reference_noise(ref.half_a, ref.half_b)
     renders, rows, flip_maps = measure(p, store, ref, noise, say)
     if not ref.image.any():

@@ -28,14 +28,17 @@ SIGNED_PERCENTILE = 98.0       # the signed map's colour range: robust to a few 
 DIRECT_COLOUR, INDIRECT_COLOUR = "#3b6ea8", "#d08c2b"
 
 
-def save_figure(fig, path) -> Path:
-    """Save a matplotlib figure as PNG, atomically, and release it."""
+def save_figure(fig, path, formats=("png",)) -> Path:
+    """Save a matplotlib figure as PNG at ``path`` (and, with ``formats``, e.g. a PDF beside it:
+    the same name with the other formats' suffixes), atomically, and release it."""
+    path = Path(path)
     try:
-        with atomic.target(path) as tmp:
-            fig.savefig(tmp, dpi=DPI, bbox_inches="tight", format="png")
+        for fmt in formats:
+            with atomic.target(path if fmt == formats[0] else path.with_suffix(f".{fmt}")) as tmp:
+                fig.savefig(tmp, dpi=DPI, bbox_inches="tight", format=fmt)
     finally:
         plt.close(fig)
-    return Path(path)
+    return path
 
 
 def map_png(path, values: np.ndarray, title: str, label: str, cmap: str = "viridis",

@@ -93,7 +93,8 @@ def scene_section(name: str, out: Path, store: Store, resolution, spp: int, ref_
     }
 
 
-def _assets(out: Path) -> None:
+def write_assets(out: Path) -> None:
+    """The lecture's script and style into ``out/assets/`` (the research page uses them too)."""
     from importlib import resources
     for name in ("lecture.js", "lecture.css"):
         text = resources.files("compare").joinpath("templates", name).read_text(encoding="utf-8")
@@ -128,7 +129,7 @@ def write(scenes=DEFAULT_SCENES, out_dir="reports", resolution=None, spp: int | 
     for n in scenes:
         res = resolution or "x".join(map(str, q.resolution(n)))
         scene_pages.append(scene_section(n, out, store, res, spp, ref_spp, ladder_spp, say))
-    _assets(out)
+    write_assets(out)
     env = jinja2.Environment(loader=jinja2.PackageLoader("compare", "templates"),
                              autoescape=jinja2.select_autoescape(["html"]))
     backend = local_shading.BACKEND

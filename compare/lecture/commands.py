@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from local_shading.errors import InputError
 
+from ..research import commands as research_commands
+
 
 def add_parsers(sub, command) -> None:
     """Add ``report`` and ``figure`` to the subparsers ``sub``; ``command`` is the CLI's subcommand helper."""
@@ -13,17 +15,18 @@ def add_parsers(sub, command) -> None:
                  "lightgap report --quality draft --sections phong,light-sources --scenes cornell-box --out /tmp/r"],
                 "Renders every topic of the lighting lecture (formula, figures, checked captions, commands) and the "
                 "teaching scenes locally and globally, and writes reports/index.html (open it from the file system).")
-    p.add_argument("--quality", default="standard", help="draft (tests), standard (default) or final (slides, 512 px)")
+    p.add_argument("--quality", default=None, help="draft (tests), standard (default) or final (slides, 512 px)")
     p.add_argument("--sections", default=None, help=f"comma-separated lecture sections (default all: {', '.join(SECTIONS)}; 'none')")
     p.add_argument("--scenes", default=None, help="comma-separated scenes measured after the lecture (default: the "
                                                   "report's teaching scenes; 'none')")
     p.add_argument("--res", default=None, help="resolution N or WxH of the scene pages (default: from --quality)")
     p.add_argument("--spp", default=None, help="samples per pixel of the local methods (default: from --quality)")
     p.add_argument("--ref-spp", default=None, help="samples per pixel of the reference (default: from --quality)")
-    p.add_argument("--out", default="reports", help="output folder (default reports/)")
+    p.add_argument("--out", default=None, help="output folder (default reports/; reports/research/ for a research report)")
     p.add_argument("--sweep", metavar="DIR", help="write the page of a finished sweep's folder instead")
     p.add_argument("--cache", metavar="DIR", help="render cache folder (default: the user's cache)")
     _display_and_spectral(p)
+    research_commands.add_arguments(p)     # your scenes x any methods: compare/research/commands.py
 
     p = command(sub, "figure", "export a lecture section's or a scene's figures for slides (PNG, PDF, SVG + caption)",
                 ["lightgap figure phong --out slides/", "lightgap figure cornell-box --out slides/ --quality final"])
@@ -59,10 +62,16 @@ def run_report(args, console) -> int:
     from ..render import check_spp
     from ..store import Store
     from . import quality
+    research = research_commands.wanted(args)
+    research_commands.refuse_mixed(args, research)
+    if research:
+        return research_commands.run(args, console)
+    args.out = args.out or "reports"
     if args.sweep:
         from .. import sweep_page
         print(sweep_page.write(args.sweep, args.out))
         return 0
+    args.quality = args.quality or "standard"
     quality.get(args.quality)
     scenes = _names(args.scenes, report.DEFAULT_SCENES, "scenes")
     sections = _names(args.sections, None, "sections")

@@ -1,0 +1,133 @@
+"""A research report, end to end: plan -> per scene (reference, methods, files) -> tables -> page.
+
+:func:`write` never loses a report to one scene: a scene that fails to load or render is
+recorded (:class:`Report` ``failures``) and shown on the page, and every other scene is
+built. Files, under ``out``::
+
+    index.html                 the page (templates/research.html, assets/ shared with the lecture)
+    tables.csv, tables.json    tidy: scene, method, metric, value, plus_minus, spp, seconds
+    table.tex                  booktabs: the mean over scenes per method; table-SCENE.tex per scene
+    provenance.json            scene hashes, methods, spp, seeds, machine, versions, the command
+    scenes/SCENE/              reference and METHOD .exr/.png, .inset.png, .error.png/.exr,
+                               grid.pdf and grid.png (the figure for a paper)
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import time
+from pathlib import Path
+
+from local_shading.errors import InputError
+
+from .. import atomic
+from ..store import Store
+from ..util import check_output_dir, json_safe
+from . import figures, insets, measure, page, provenance, tables
+from . import plan as plan_mod
+
+
+@dataclasses.dataclass
+class Report:
+    path: Path                   # index.html
+    results: list                # measure.SceneResult per scene that was built
+    failures: list               # (scene label, method label or None, why)
+    rows: list                   # the tidy rows
+    seconds: dict                # {"renders": s, "total": s}
+
+    def summary_line(self) -> str:
+        built = len(self.results)
+        lines = [f"{label}{f' ({method})' if method else ''}: {why}" for label, method, why in self.failures]
+        return f"built {built} scene(s); {len(self.failures)} failure(s): " + "; ".join(lines)
+
+
+def _scene_files(out: Path, p, result, say) -> dict:
+    """The scene's images, insets, error maps and grid; returns what the page shows of them."""
+    scene = result.scene
+    folder = out / "scenes" / scene.label
+    folder.mkdir(parents=True, exist_ok=True)
+    ref = result.reference.image
+    images = [m.renders[0].image for m in result.measured]
+    vmax = figures.error_scale(ref, images)
+    if p.inset is not None:
+        inset, chosen = p.inset, "given (--inset)"
+    else:
+        errors = sum(figures.maps.absolute_error(ref, image) for image in images) if images else ref.mean(axis=2)
+        inset = insets.worst_window(errors, insets.auto_size(*scene.size))
+        chosen = "automatic: the window where the methods' summed |error| is largest"
+    times = insets.factor(inset)
+    say(f"{scene.label}: writing images, insets ({inset[2]}x{inset[3]} at {inset[0]},{inset[1]}, x{times}) and the grid")
+    panels = [{"label": f"reference: {scene.reference.label}, {p.ref_spp} spp",
+               **figures.write_images(folder, "reference", ref, inset, times)}]
+    for m, image in zip(result.measured, images):
+        panels.append({"label": f"{m.method.label}, {m.spp} spp",
+                       **figures.write_images(folder, m.method.slug, image, inset, times, ref, vmax)})
+    grid_panels = [(panels[0]["label"], ref, None)] + [
+        (pan["label"], image, figures.maps.absolute_error(ref, image)) for pan, image in zip(panels[1:], images)]
+    figures.grid(folder / "grid.png", scene.label, grid_panels, inset, vmax)
+    prefix = f"scenes/{scene.label}/"
+    for pan in panels:
+        for key in ("image", "inset", "exr", "error"):
+            if key in pan:
+                pan[key] = prefix + pan[key]
+    return {"panels": panels, "inset": inset, "inset_how": chosen, "magnification": times, "vmax": vmax,
+            "grid": prefix + "grid.png", "grid_pdf": prefix + "grid.pdf"}
+
+
+def write(scenes, out_dir, methods=plan_mod.DEFAULT_METHODS, reference=None, spp=16, ref_spp=256, seed=0,
+          repeats=1, equal_time=None, inset=None, metrics=None, epsilon=None, params=None,
+          store: Store | None = None, progress=None, command_extra=None) -> Report:
+    """Build the research report (see the module doc); bad input raises before any render."""
+    from ..metrics import DEFAULT_METRICS, RELMSE_EPSILON
+    started = time.perf_counter()
+    say = progress or (lambda message: None)
+    p = plan_mod.make(scenes, methods, reference, metrics or DEFAULT_METRICS, spp, ref_spp, seed, repeats,
+                      equal_time, inset, RELMSE_EPSILON if epsilon is None else epsilon, params)
+    out = check_output_dir(out_dir)
+    store = store or Store()
+    failures = [(s.label, None, s.error) for s in p.scenes if s.error]
+    results, shown, render_s = [], {}, 0.0
+    for scene in p.scenes:
+        if scene.error:
+            say(f"{scene.label}: not built: {scene.error}")
+            continue
+        try:
+            result = measure.measure_scene(p, scene, store, say)
+        except InputError as exc:      # the reference could not be rendered
+            scene.error = str(exc)
+            failures.append((scene.label, None, scene.error))
+            continue
+        failures += [(scene.label, label, why) for label, why in result.failed.items()]
+        render_s += result.reference.render.seconds + sum(sum(r.seconds for r in m.renders) for m in result.measured)
+        results.append(result)
+        shown[scene.label] = _scene_files(out, p, result, say)
+    rows = tables.tidy(results)
+    summary_rows = tables.summary(rows)
+    prov = provenance.collect(p, results, str(out_dir), command_extra)
+    files = [tables.write_csv(out / "tables.csv", rows),
+             tables.write_json(out / "tables.json", rows, results, summary_rows,
+                               {"equal_time": {r.scene.label: {m.method.label: m.calibration.as_dict()
+                                                               for m in r.measured if m.calibration}
+                                               for r in results} if p.equal_time else None,
+                                "failures": [{"scene": s, "method": m, "why": w} for s, m, w in failures]})]
+    if rows:
+        files.append(tables.write_latex(out / "table.tex", _caption(p, len(results)),
+                                        *tables.summary_latex(summary_rows)))
+        if len(results) > 1:
+            for r in results:
+                files.append(tables.write_latex(out / f"table-{r.scene.label}.tex",
+                                                f"{r.scene.label}: each method against the reference",
+                                                *tables.scene_latex(rows, r.scene.label)))
+    with atomic.open_text(out / "provenance.json") as f:
+        json.dump(json_safe(prov), f, indent=1)
+    seconds = {"renders": render_s, "total": time.perf_counter() - started}
+    path = page.write(out, p, results, shown, rows, summary_rows, failures, prov, seconds)
+    return Report(path, results, failures, rows, seconds)
+
+
+def _caption(p, built: int) -> str:
+    ref = p.reference or "path"
+    spp = "equal time" if p.equal_time else f"{p.spp} spp"
+    return (f"Each method against a {ref} reference at {p.ref_spp} spp ({spp}); mean over {built} scene(s). "
+            f"Best value per column in bold.")

@@ -1,0 +1,73 @@
+"""Equal time: the spp that fills S seconds with one method on this machine, measured.
+
+A method's time is modelled as ``t(n) = a + b·n`` for ``n`` spp: ``a`` the fixed cost of a
+render (the kernel's launch, a radiosity solve), ``b`` the seconds per sample per pixel.
+:func:`calibrate` renders a warm-up (it compiles the kernels, so compile time is not
+counted), then the method at 1, 4, 16, ... spp until a render takes ``CALIBRATION_S`` (or
+the equal time's tenth, if shorter), and fits the line through the last two points. The
+equal-time spp is ``(S − a) / b``, at least 1 and at most ``MAX_SAMPLES`` samples in one
+render (Mitsuba renders all samples of a call in one wavefront, in memory). Calibration
+renders are not cached: they measure the machine now, so a re-run calibrates again.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+from ..render import MAX_SPP, SceneSpec, load_scene, render_loaded
+
+CALIBRATION_S = 0.25           # a calibration render long enough for the clock, short beside S
+MAX_SAMPLES = 1 << 23          # pixels × spp of one render: ~8 M lanes, a few GB at most
+GROWTH = 4
+CALIBRATION_SEED = 2_000_003   # never a test render's or the reference's seed
+
+
+@dataclasses.dataclass(frozen=True)
+class Calibration:
+    """What the calibration measured for one method on one scene, and the spp it chose."""
+    method: str
+    spp: int                    # the equal-time spp
+    seconds_per_spp: float      # b
+    overhead_s: float           # a
+    points: tuple               # ((spp, seconds), ...) of the calibration renders
+    capped: bool                # spp was limited by MAX_SAMPLES (or MAX_SPP), not by the time
+
+    def as_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+def fit(points) -> tuple[float, float]:
+    """(a, b) of ``t = a + b·n`` through the last two (n, t) points; b falls back to t/n (a = 0)
+    when the two times do not grow (timer noise on a busy machine).
+
+    >>> fit([(1, 0.2), (4, 0.5)])
+    (0.1, 0.1)
+    """
+    (n1, t1), (n2, t2) = points[-2], points[-1]
+    b = (t2 - t1) / (n2 - n1)
+    if b <= 0:
+        return 0.0, t2 / n2
+    return max(0.0, t1 - b * n1), b
+
+
+def calibrate(spec: SceneSpec, method, seconds: float, size: tuple) -> Calibration:
+    """The spp of ``method`` on ``spec`` (``size``: (width, height)) that fills ``seconds``."""
+    mi_scene = load_scene(spec)
+    pixels = size[0] * size[1]
+    most = max(1, min(MAX_SPP, MAX_SAMPLES // pixels))
+    render_loaded(mi_scene, spec, method, 1, CALIBRATION_SEED)       # warm-up: compiles the kernels
+    target = min(CALIBRATION_S, seconds / 10.0)
+    points, n = [], 1
+    while True:
+        r = render_loaded(mi_scene, spec, method, n, CALIBRATION_SEED)
+        points.append((n, r.seconds))
+        if (r.seconds >= target and len(points) >= 2) or n >= most:
+            break
+        n = min(most, n * GROWTH)
+    if len(points) < 2:
+        points.insert(0, (0, 0.0))
+    a, b = fit(points)
+    wanted = (seconds - a) / b if b > 0 else most
+    spp = int(max(1, min(most, wanted)))
+    label = getattr(method, "label", str(method))
+    return Calibration(label, spp, b, a, tuple(points), wanted > most)

@@ -1,0 +1,117 @@
+"""One scene of a research report measured: the reference, then each method, repeated.
+
+Every number comes from :func:`compare.comparison.measure` — the function ``lightgap
+compare`` measures with — on a :class:`compare.comparison.Plan` of one method: so a table
+cell at ``--repeats 1`` is exactly what ``lightgap compare SCENE --methods M --spp N
+--reference R`` prints. Repeat ``r`` renders with seed ``seed + r`` against the one
+reference (seed ``seed``).
+
+Two ± per metric, kept apart (:class:`Cell`):
+
+- ``plus_minus_reference``: half the spread of the metric against the reference's two
+  independent halves (compare's ±), averaged over the repeats;
+- ``plus_minus_repeats``: the standard error of the mean over the repeats, s/√N (0 with
+  one repeat).
+
+The table's single ``plus_minus`` is both added in quadrature; the value is the mean over
+the repeats.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from .. import analysis, comparison
+from ..reference import reference as render_reference
+from . import calibrate as calibrate_mod
+
+
+@dataclasses.dataclass
+class Cell:
+    """One metric of one method on one scene."""
+    value: float
+    plus_minus_reference: float
+    plus_minus_repeats: float
+    undefined: str | None = None
+
+    @property
+    def plus_minus(self) -> float:
+        return math.hypot(self.plus_minus_reference, self.plus_minus_repeats)
+
+
+@dataclasses.dataclass
+class Measured:
+    """One method on one scene: its renders (one per repeat), its rows, its cells."""
+    method: object                   # compare.methods.Method
+    spp: int
+    seconds: float                   # mean render time over the repeats
+    renders: list
+    rows: list                       # comparison.Row per repeat
+    cells: dict                      # metric -> Cell
+    flip_map: np.ndarray | None
+    calibration: calibrate_mod.Calibration | None = None
+
+
+@dataclasses.dataclass
+class SceneResult:
+    scene: object                    # plan.Scene
+    reference: object                # compare.reference.Reference
+    noise: dict
+    measured: list                   # Measured, in the plan's method order
+    failed: dict = dataclasses.field(default_factory=dict)   # method label -> why it failed
+
+
+def combine(rows, metrics) -> dict:
+    """The cells of one method from its rows over the repeats (see the module doc)."""
+    cells = {}
+    for name in metrics:
+        why = next((r.undefined[name] for r in rows if name in r.undefined), None)
+        values = np.array([r.values[name] for r in rows], dtype=np.float64)
+        spread = [r.uncertainty.get(name, math.nan) for r in rows]
+        ref_pm = float(np.mean(spread)) if all(math.isfinite(s) for s in spread) else math.nan
+        n = len(rows)
+        rep_pm = float(np.std(values, ddof=1) / math.sqrt(n)) if n > 1 and np.all(np.isfinite(values)) else 0.0
+        cells[name] = Cell(float(np.mean(values)), ref_pm, rep_pm, why)
+    return cells
+
+
+def measure_method(p, scene, method, store, ref, noise, say) -> Measured:
+    """``method`` on ``scene`` at the plan's spp, or the equal-time spp when ``p.equal_time``."""
+    calibration = None
+    spp = p.spp
+    if p.equal_time:
+        say(f"{scene.label}: {method.label}: calibrating for {p.equal_time:g} s")
+        calibration = calibrate_mod.calibrate(scene.spec, method, p.equal_time, scene.size)
+        spp = calibration.spp
+    renders, rows, flip_map = [], [], None
+    for r in range(p.repeats):
+        one = comparison.Plan(scene.spec, (method,), p.metrics, spp, p.ref_spp, (p.seed + r) % 2 ** 32,
+                              p.epsilon, scene.reference)
+        done, (row,), flips = comparison.measure(one, store, ref, noise, lambda m: say(f"{scene.label}: {m}"))
+        renders.append(done[method.label])
+        rows.append(row)
+        if r == 0:
+            flip_map = flips[method.label]
+    seconds = float(np.mean([row.seconds for row in rows]))
+    return Measured(method, spp, seconds, renders, rows, combine(rows, p.metrics), flip_map, calibration)
+
+
+def measure_scene(p, scene, store, say) -> SceneResult:
+    """The reference and every method the scene can be rendered with; a method whose render
+    fails is recorded in ``failed`` (the others are still measured)."""
+    from local_shading.errors import InputError
+    say(f"{scene.label}: reference {scene.reference.label} at {p.ref_spp} spp (two halves)")
+    ref = render_reference(store, scene.spec, p.ref_spp, p.seed, scene.reference)
+    noise = analysis.reference_noise(ref.half_a, ref.half_b)
+    result = SceneResult(scene, ref, noise, [], dict(scene.refused))
+    for method in p.methods:
+        if method.label in scene.refused:
+            continue
+        try:
+            result.measured.append(measure_method(p, scene, method, store, ref, noise, say))
+        except InputError as exc:
+            result.failed[method.label] = str(exc)
+    return result

@@ -1,0 +1,79 @@
+"""The research page: ``index.html`` from ``templates/research.html``.
+
+It uses the lecture's script and style (``assets/lecture.js``: wipe and flicker between any
+two images of a scene, click to enlarge without resampling, the exposure slider) — the same
+files, written by :func:`compare.report.write_assets`. Every number on it is a tidy row's.
+"""
+
+from __future__ import annotations
+
+import datetime
+import math
+
+import jinja2
+
+from .. import atomic
+from ..metrics import METRICS
+from . import tables
+
+
+def fmt(value) -> str:
+    """A number as the page prints it."""
+    if isinstance(value, float):
+        if math.isnan(value):
+            return "—"
+        if math.isinf(value):
+            return "∞" if value > 0 else "−∞"
+        return f"{value:.4g}"
+    return str(value)
+
+
+def _scene_table(result, metrics) -> list[dict]:
+    rows = []
+    values = {(m.method.label, name): c.value for m in result.measured for name, c in m.cells.items()}
+    bold = {name: tables.best({m.method.label: values[(m.method.label, name)] for m in result.measured}, name)
+            for name in metrics}
+    for m in result.measured:
+        cells = []
+        for name in metrics:
+            c = m.cells[name]
+            pm = "" if not math.isfinite(c.plus_minus) else f"±{fmt(c.plus_minus)}"
+            detail = (f"reference ±{fmt(c.plus_minus_reference)}, repeats ±{fmt(c.plus_minus_repeats)}"
+                      if math.isfinite(c.plus_minus_reference) else "")
+            cells.append({"value": "undefined" if c.undefined else fmt(c.value), "pm": pm, "detail": detail,
+                          "why": c.undefined or "", "best": bold[name] == m.method.label})
+        cal = m.calibration
+        rows.append({"method": m.method.label, "side": m.method.side, "spp": m.spp, "seconds": fmt(m.seconds),
+                     "cells": cells,
+                     "calibration": None if cal is None else
+                     f"{fmt(cal.seconds_per_spp * 1e3)} ms/spp + {fmt(cal.overhead_s)} s"
+                     + (" (capped: memory)" if cal.capped else "")})
+    return rows
+
+
+def write(out, p, results, shown, rows, summary_rows, failures, prov, seconds):
+    from ..report import write_assets
+    write_assets(out)
+    env = jinja2.Environment(loader=jinja2.PackageLoader("compare", "templates"),
+                             autoescape=jinja2.select_autoescape(["html"]))
+    env.filters["fmt"] = fmt
+    scenes = []
+    for r in results:
+        s = shown[r.scene.label]
+        scenes.append({"label": r.scene.label, "entry": r.scene.entry, "size": r.scene.size,
+                       "reference": r.scene.reference.label, "noise": {k: fmt(v) for k, v in r.noise.items()},
+                       "ignored": r.scene.ignored, "failed": r.failed, **s,
+                       "rows": _scene_table(r, p.metrics)})
+    summary = {}
+    for row in summary_rows:
+        summary.setdefault(row["method"], {})[row["metric"]] = row
+    columns = list(p.metrics) + ["seconds"]
+    html = env.get_template("research.html").render(
+        p=p, scenes=scenes, failures=failures, summary=summary, columns=columns, prov=prov,
+        metrics=[(m, METRICS[m].summary, METRICS[m].better) for m in p.metrics],
+        date=datetime.datetime.now().strftime("%Y-%m-%d %H:%M"), seconds=seconds,
+        built=len(results), n_rows=len(rows))
+    path = out / "index.html"
+    with atomic.open_text(path) as f:
+        f.write(html)
+    return path
