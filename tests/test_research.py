@@ -1,0 +1,182 @@
+"""The research report (issue 18): two users' XML scenes, one named scene and one that fails to
+load, three methods, at 24x24 — built once for the module, then checked number by number
+against `compare`, the LaTeX table against the CSV, the insets against the full images."""
+
+import contextlib
+import csv
+import io
+import json
+import math
+import re
+import shlex
+
+import matplotlib.image
+import numpy as np
+import pytest
+
+from compare import comparison, metrics
+from compare.cli import main
+from compare.research import insets
+from compare.store import Store
+
+SCENE_XML = """<scene version="3.0.0">
+  <default name="albedo" value="0.6"/>
+  <sensor type="perspective">
+    <float name="fov" value="45"/>
+    <transform name="to_world"><lookat origin="0,0,4" target="0,0,0" up="0,1,0"/></transform>
+    <film type="hdrfilm"><integer name="width" value="24"/><integer name="height" value="24"/></film>
+  </sensor>
+  <shape type="{shape}">{size}<bsdf type="diffuse"><rgb name="reflectance" value="$albedo"/></bsdf></shape>
+  <shape type="rectangle"><transform name="to_world"><scale value="5"/><translate z="-1.5"/></transform>
+    <bsdf type="diffuse"><rgb name="reflectance" value="0.5"/></bsdf></shape>
+  <emitter type="point"><point name="position" x="2" y="2" z="3"/><rgb name="intensity" value="20"/></emitter>
+</scene>
+"""
+METHODS = "local,whitted,path"
+INSET = (3, 5, 8, 6)
+SPP, REF_SPP = 4, 16
+
+
+def run_main(argv):
+    """``lightgap ARGV`` in this process: (exit code, stdout, stderr)."""
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(argv)
+    return code, out.getvalue(), err.getvalue()
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("research")
+    sphere, cube = folder / "sphere.xml", folder / "cube.xml"
+    sphere.write_text(SCENE_XML.format(shape="sphere", size='<float name="radius" value="1"/>'))
+    cube.write_text(SCENE_XML.format(shape="cube", size='<transform name="to_world"><rotate y="1" angle="30"/>'
+                                                        '<scale value="0.8"/></transform>'))
+    broken = folder / "broken.xml"
+    broken.write_text("<scene version='3.0.0'><shape type='sphere'>")     # malformed: never closed
+    scenes = f"{sphere},{cube},cornell-box,{broken}"
+    out, cache = folder / "out", folder / "cache"
+    code, stdout, stderr = run_main(["report", "--scenes", scenes, "--methods", METHODS, "--res", "24",
+                                     "--spp", str(SPP), "--ref-spp", str(REF_SPP), "--set", "albedo=0.7",
+                                     "--inset", ",".join(map(str, INSET)), "--out", str(out),
+                                     "--cache", str(cache)])
+    return {"code": code, "stdout": stdout, "stderr": stderr, "out": out, "cache": cache,
+            "entries": {"sphere": str(sphere), "cube": str(cube), "cornell-box": "cornell-box"},
+            "rows": read_csv(out / "tables.csv")}
+
+
+def test_a_scene_that_fails_to_load_is_reported_and_the_others_are_built(built):
+    assert built["code"] == 1
+    summary = [line for line in built["stderr"].splitlines() if line.startswith("lightgap: report:")]
+    assert len(summary) == 1 and "built 3 scene(s); 1 failure(s): broken:" in summary[0]
+    page = (built["out"] / "index.html").read_text()
+    assert "Not built" in page and "broken" in page and "broken.xml" in page
+    assert {r["scene"] for r in built["rows"]} == {"sphere", "cube", "cornell-box"}
+    assert built["stdout"].strip().endswith("index.html")
+
+
+def test_every_number_of_the_table_is_compares(built):
+    """Each csv row equals what comparison.run (lightgap compare's engine) gives for that scene and method."""
+    rows = {(r["scene"], r["method"], r["metric"]): r for r in built["rows"]}
+    assert len(rows) == 3 * 3 * len(metrics.DEFAULT_METRICS)
+    store = Store(built["cache"])
+    for scene, entry in built["entries"].items():
+        params = {"resolution": "24"} if scene == "cornell-box" else {"albedo": "0.7"}
+        result = comparison.run(entry, methods=METHODS, spp=SPP, ref_spp=REF_SPP, seed=0, store=store,
+                                fit_ambient=False, **params)
+        for row in result.rows:
+            for metric, value in row.values.items():
+                mine = rows[(scene, row.method, metric)]
+                assert float(mine["value"]) == pytest.approx(value, rel=0, abs=0, nan_ok=True), (scene, row.method, metric)
+                assert float(mine["plus_minus"]) == pytest.approx(row.uncertainty.get(metric, math.nan), rel=0,
+                                                                  abs=0, nan_ok=True)
+                assert int(mine["spp"]) == row.spp == SPP and float(mine["seconds"]) == row.seconds
+
+
+def _latex_rows(tex):
+    body = tex.split("\\midrule")[1].split("\\bottomrule")[0]
+    return [[c.strip() for c in line.rstrip("\\ ").split(" & ")] for line in body.strip().splitlines()]
+
+
+def test_table_tex_is_balanced_one_row_per_method_and_bolds_the_best_mean(built):
+    tex = (built["out"] / "table.tex").read_text()
+    for env in ("table", "tabular"):
+        assert tex.count(f"\\begin{{{env}}}") == tex.count(f"\\end{{{env}}}") == 1
+    assert tex.count("{") == tex.count("}")
+    assert tex.index("\\toprule") < tex.index("\\midrule") < tex.index("\\bottomrule")
+    lines = _latex_rows(tex)
+    assert [line[0] for line in lines] == METHODS.split(",")
+    header = tex.split("\\toprule")[1].split("\\midrule")[0]
+    columns = [c.split(" $")[0].replace("\\_", "_").strip() for c in header.strip().rstrip("\\ ").split(" & ")][1:]
+    assert columns == list(metrics.DEFAULT_METRICS) + ["seconds"]
+    for j, column in enumerate(columns, start=1):
+        means = {}
+        for method in METHODS.split(","):
+            if column == "seconds":
+                values = {r["scene"]: float(r["seconds"]) for r in built["rows"] if r["method"] == method}
+            else:
+                values = {r["scene"]: float(r["value"]) for r in built["rows"]
+                          if r["method"] == method and r["metric"] == column}
+            means[method] = sum(values.values()) / len(values)
+        if column == "missing_energy":
+            best = min(means, key=lambda m: abs(means[m]))
+        elif column != "seconds" and metrics.METRICS[column].better == "higher":
+            best = max(means, key=means.get)
+        else:
+            best = min(means, key=means.get)
+        bolded = [line[0] for line in lines if line[j].startswith("\\textbf{")]
+        assert best in bolded, (column, means, bolded)
+        assert float(re.sub(r"\\textbf\{(.*)\}", r"\1", lines[METHODS.split(",").index(best)][j])) == \
+            pytest.approx(means[best], rel=1e-3)
+
+
+def test_insets_are_the_requested_pixels_magnified(built):
+    x, y, w, h = INSET
+    folder = built["out"] / "scenes" / "sphere"
+    for stem in ("reference", "local", "path"):
+        full = matplotlib.image.imread(folder / f"{stem}.png")
+        inset = matplotlib.image.imread(folder / f"{stem}.inset.png")
+        k = inset.shape[0] // h
+        assert k == insets.factor(INSET) > 1 and inset.shape[:2] == (h * k, w * k)
+        assert np.array_equal(inset[::k, ::k], full[y:y + h, x:x + w])
+        assert np.array_equal(inset, insets.magnify(full[y:y + h, x:x + w], k))     # every pixel a k x k block
+    page = (built["out"] / "index.html").read_text()
+    assert f"{w}×{h} pixels at ({x}, {y}), given (--inset)" in page
+
+
+def test_figures_tables_and_provenance_are_written(built):
+    out = built["out"]
+    for scene in ("sphere", "cube", "cornell-box"):
+        grid = out / "scenes" / scene / "grid.pdf"
+        assert grid.read_bytes().startswith(b"%PDF") and (out / "scenes" / scene / "grid.png").stat().st_size > 0
+    data = json.loads((out / "tables.json").read_text())
+    assert data["columns"] == ["scene", "method", "metric", "value", "plus_minus", "spp", "seconds"]
+    assert len(data["rows"]) == len(built["rows"]) and data["failures"][0]["scene"] == "broken"
+    prov = json.loads((out / "provenance.json").read_text())
+    sphere = next(s for s in prov["scenes"] if s["scene"] == "sphere")
+    import hashlib
+    assert sphere["files"][0]["sha256"] == hashlib.sha256(open(built["entries"]["sphere"], "rb").read()).hexdigest()
+    assert sphere["params"] == {"albedo": "0.7"}
+    assert "albedo" not in next(s for s in prov["scenes"] if s["scene"] == "cornell-box")["params"]
+    assert prov["command"] in (out / "index.html").read_text().replace("&#39;", "'").replace("&amp;", "&")
+
+
+def test_the_printed_command_makes_the_same_table(built):
+    """The provenance's one command, re-run (cache warm), writes the same tables.csv."""
+    command = json.loads((built["out"] / "provenance.json").read_text())["command"]
+    before = (built["out"] / "tables.csv").read_text()
+    code, _, _ = run_main(shlex.split(command)[1:] + ["--cache", str(built["cache"]), "-q"])
+    assert code == 1 and (built["out"] / "tables.csv").read_text() == before
+
+
+def test_the_automatic_inset_is_where_the_error_is_largest():
+    error = np.zeros((20, 30))
+    error[12:16, 3:7] = 1.0
+    error[0, 0] = 3.0
+    assert insets.worst_window(error, 4) == (3, 12, 4, 4)
+    assert insets.worst_window(error, 1) == (0, 0, 1, 1)

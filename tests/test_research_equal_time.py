@@ -1,0 +1,49 @@
+"""`report --equal-time S`: each method's spp comes from a calibration, and its render takes about S.
+
+Render times on two shared cores scatter (other jobs, the timer, a kernel launch): a method's
+measured time must lie within a factor FACTOR of S, both ways. The calibration's line fit is
+checked exactly on made-up points."""
+
+import csv
+
+import pytest
+
+from compare.research import calibrate
+from test_research import SCENE_XML, run_main
+
+EQUAL_TIME_S = 0.6
+FACTOR = 3.0
+
+
+@pytest.fixture(scope="module")
+def equal_time(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("equal-time")
+    scene = folder / "sphere.xml"
+    scene.write_text(SCENE_XML.format(shape="sphere", size='<float name="radius" value="1"/>'))
+    out = folder / "out"
+    code, _, stderr = run_main(["report", "--scenes", str(scene), "--methods", "local,path", "--ref-spp", "16",
+                                "--metrics", "mse,missing_energy", "--equal-time", str(EQUAL_TIME_S),
+                                "--out", str(out), "--cache", str(folder / "cache")])
+    assert code == 0, stderr
+    with open(out / "tables.csv", newline="") as f:
+        return {"rows": list(csv.DictReader(f)), "out": out}
+
+
+def test_each_method_renders_for_about_the_equal_time(equal_time):
+    by_method = {r["method"]: r for r in equal_time["rows"] if r["metric"] == "mse"}
+    assert set(by_method) == {"local", "path"}
+    for method, row in by_method.items():
+        seconds = float(row["seconds"])
+        assert EQUAL_TIME_S / FACTOR <= seconds <= EQUAL_TIME_S * FACTOR, (method, seconds, row["spp"])
+    # local is the cheaper method per sample: at equal time it gets more samples
+    assert int(by_method["local"]["spp"]) > int(by_method["path"]["spp"]) > 1
+
+
+def test_the_page_states_the_equal_time_and_the_calibration(equal_time):
+    page = (equal_time["out"] / "index.html").read_text()
+    assert "equal time" in page and f"fills {EQUAL_TIME_S:g} s" in page and "ms/spp" in page
+
+
+def test_the_calibration_line_goes_through_the_last_two_points():
+    assert calibrate.fit([(1, 1.0), (4, 0.3), (16, 0.9)]) == pytest.approx((0.1, 0.05))
+    assert calibrate.fit([(4, 0.5), (16, 0.4)]) == pytest.approx((0.0, 0.4 / 16))   # times did not grow
