@@ -1,0 +1,102 @@
+"""Bad input and faults of `lightgap report` in research mode (issue 18): one line, exit 2, nothing
+written; a scene that cannot load is a failure of that scene only (exit 1, the page still written)."""
+
+import argparse
+
+import pytest
+
+from compare.cli import main
+from compare.research import commands
+from tests.robustness.test_cli import files_in, one_error
+
+TINY = ["--res", "8", "--spp", "1", "--ref-spp", "2", "--metrics", "mse", "-q"]
+
+
+@pytest.fixture(scope="module")
+def scene_xml(tmp_path_factory):
+    from tests.test_research import SCENE_XML
+    path = tmp_path_factory.mktemp("xml") / "sphere.xml"
+    path.write_text(SCENE_XML.format(shape="sphere", size='<float name="radius" value="1"/>').replace(
+        'value="24"', 'value="8"'))
+    return path
+
+
+@pytest.mark.parametrize("option, value, fragment", [
+    ("--inset", "1,2,3", "--inset expects x,y,w,h"),
+    ("--inset", "1,2,0,4", "at least 1 pixel"),
+    ("--inset", "-1,2,3,4", "--inset expects x,y,w,h"),
+    ("--equal-time", "-1", "--equal-time must be"),
+    ("--equal-time", "nan", "--equal-time"),
+    ("--repeats", "0", "--repeats must be"),
+    ("--methods", "local,nosuch", "nosuch"),
+    ("--reference", "nosuch", "nosuch"),
+    ("--seed", "-3", "seed must"),
+])
+def test_bad_values(tmp_path, capsys, option, value, fragment):
+    """--inset 1,2,3 / 1,2,0,4 / -1,2,3,4, --equal-time -1 / nan, --repeats 0, an unknown method or reference, --seed -3 -> one line naming it, exit 2, no output folder."""
+    argv = ["report", "--scenes", "cornell-box", "--methods", "local", *TINY, f"{option}={value}",
+            "--out", str(tmp_path / "out")]
+    assert main(argv) == 2
+    one_error(capsys, fragment)
+    assert not (tmp_path / "out").exists()
+
+
+def test_an_inset_outside_a_scene(tmp_path, capsys, scene_xml):
+    """--inset 4,4,8,8 on an 8x8 scene -> one line: does not fit scene 'sphere' (8x8), exit 2, nothing written."""
+    assert main(["report", "--scenes", str(scene_xml), *TINY, "--inset", "4,4,8,8", "--out", str(tmp_path / "o")]) == 2
+    one_error(capsys, "does not fit scene 'sphere'", "8x8")
+    assert not (tmp_path / "o").exists()
+
+
+def test_an_unknown_named_scene(tmp_path, capsys, scene_xml):
+    """--scenes my.xml,cornel-box (a typo) -> one line: unknown scene 'cornel-box', exit 2."""
+    assert main(["report", "--scenes", f"{scene_xml},cornel-box", *TINY, "--out", str(tmp_path / "o")]) == 2
+    one_error(capsys, "unknown scene 'cornel-box'")
+
+
+def test_a_parameter_no_scene_has(tmp_path, capsys, scene_xml):
+    """--set nosuch=1 on an XML scene and cornell-box -> one line: no scene of the report has such a parameter."""
+    assert main(["report", "--scenes", f"{scene_xml},cornell-box", *TINY, "--set", "nosuch=1",
+                 "--out", str(tmp_path / "o")]) == 2
+    one_error(capsys, "--set nosuch", "no scene of the report")
+
+
+def test_lecture_options_in_research_mode(tmp_path, capsys, scene_xml):
+    """report --scenes my.xml --sections phong -> one line: --sections is for the lecture report, exit 2."""
+    assert main(["report", "--scenes", str(scene_xml), "--sections", "phong", "--out", str(tmp_path / "o")]) == 2
+    one_error(capsys, "--sections is for the lecture report")
+
+
+def test_research_options_in_lecture_mode(tmp_path, capsys):
+    """report --scenes cornell-box --seed 3 (no research option) -> one line: --seed is for research reports, exit 2."""
+    assert main(["report", "--scenes", "cornell-box", "--seed", "3", "--out", str(tmp_path / "o")]) == 2
+    one_error(capsys, "--seed is for research reports")
+
+
+def test_routing():
+    """--methods / --reference / --equal-time / --inset / --repeats or an .xml scene -> research; names only -> the lecture."""
+    def args(**given):
+        base = {name: None for name in commands.TRIGGERS}
+        return argparse.Namespace(**{**base, "scenes": "cornell-box,apple", **given})
+    assert not commands.wanted(args()) and not commands.wanted(args(scenes=None))
+    assert commands.wanted(args(scenes="cornell-box, my.xml"))
+    for name in commands.TRIGGERS:
+        assert commands.wanted(args(**{name: "1"}))
+
+
+def test_every_scene_fails_to_load(tmp_path, capsys):
+    """--scenes missing.xml,broken.xml -> exit 1, one summary line naming both, the page and an empty table still written."""
+    broken = tmp_path / "broken.xml"
+    broken.write_text("<scene version='3.0.0'><shape type='nosuchshape'/></scene>")
+    out = tmp_path / "out"
+    code = main(["report", "--scenes", f"{tmp_path / 'missing.xml'},{broken}", *TINY, "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 1
+    lines = [line for line in err.splitlines() if line.startswith("lightgap:")]
+    assert len(lines) == 1 and "built 0 scene(s); 2 failure(s)" in lines[0]
+    assert "missing" in lines[0] and "no such scene file" in lines[0] and "broken" in lines[0]
+    page = (out / "index.html").read_text()
+    assert "No scene was built" in page and "no such scene file" in page
+    assert (out / "tables.csv").read_text().strip() == "scene,method,metric,value,plus_minus,spp,seconds"
+    assert not (out / "table.tex").exists()
+    assert not [f for f in files_in(out) if f.name.startswith(".")]     # no temporaries left
