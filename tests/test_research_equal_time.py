@@ -11,7 +11,7 @@ import pytest
 from compare.research import calibrate
 from test_research import SCENE_XML, run_main
 
-EQUAL_TIME_S = 0.6
+EQUAL_TIME_S = 1.0
 FACTOR = 3.0
 
 

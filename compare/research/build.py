@@ -6,6 +6,7 @@ built. Files, under ``out``::
 
     index.html                 the page (templates/research.html, assets/ shared with the lecture)
     tables.csv, tables.json    tidy: scene, method, metric, value, plus_minus, spp, seconds
+    memo.json                  what a re-run into this folder reuses (compare/research/memo.py)
     table.tex                  booktabs: the mean over scenes per method; table-SCENE.tex per scene
     provenance.json            scene hashes, methods, spp, seeds, machine, versions, the command
     scenes/SCENE/              reference and METHOD .exr/.png, .inset.png, .error.png/.exr,
@@ -21,10 +22,11 @@ from pathlib import Path
 
 from local_shading.errors import InputError
 
-from .. import atomic
+from .. import atomic, display, maps
 from ..store import Store
 from ..util import check_output_dir, json_safe
 from . import figures, insets, measure, page, provenance, tables
+from . import memo as memo_mod
 from . import plan as plan_mod
 
 
@@ -49,22 +51,22 @@ def _scene_files(out: Path, p, result, say) -> dict:
     folder.mkdir(parents=True, exist_ok=True)
     ref = result.reference.image
     images = [m.renders[0].image for m in result.measured]
-    vmax = figures.error_scale(ref, images)
+    errors = [maps.absolute_error(ref, image) for image in images]
+    vmax = figures.error_scale(errors)
     if p.inset is not None:
         inset, chosen = p.inset, "given (--inset)"
     else:
-        errors = sum(figures.maps.absolute_error(ref, image) for image in images) if images else ref.mean(axis=2)
-        inset = insets.worst_window(errors, insets.auto_size(*scene.size))
+        inset = insets.worst_window(sum(errors) if errors else ref.mean(axis=2), insets.auto_size(*scene.size))
         chosen = "automatic: the window where the methods' summed |error| is largest"
     times = insets.factor(inset)
     say(f"{scene.label}: writing images, insets ({inset[2]}x{inset[3]} at {inset[0]},{inset[1]}, x{times}) and the grid")
     panels = [{"label": f"reference: {scene.reference.label}, {p.ref_spp} spp",
                **figures.write_images(folder, "reference", ref, inset, times)}]
-    for m, image in zip(result.measured, images):
+    for m, image, error in zip(result.measured, images, errors):
         panels.append({"label": f"{m.method.label}, {m.spp} spp",
-                       **figures.write_images(folder, m.method.slug, image, inset, times, ref, vmax)})
+                       **figures.write_images(folder, m.method.slug, image, inset, times, error, vmax)})
     grid_panels = [(panels[0]["label"], ref, None)] + [
-        (pan["label"], image, figures.maps.absolute_error(ref, image)) for pan, image in zip(panels[1:], images)]
+        (pan["label"], image, error) for pan, image, error in zip(panels[1:], images, errors)]
     figures.grid(folder / "grid.png", scene.label, grid_panels, inset, vmax)
     prefix = f"scenes/{scene.label}/"
     for pan in panels:
@@ -73,6 +75,26 @@ def _scene_files(out: Path, p, result, say) -> dict:
                 pan[key] = prefix + pan[key]
     return {"panels": panels, "inset": inset, "inset_how": chosen, "magnification": times, "vmax": vmax,
             "grid": prefix + "grid.png", "grid_pdf": prefix + "grid.pdf"}
+
+
+def _memoised_scene_files(out: Path, p, result, memo, say) -> dict:
+    """:func:`_scene_files`, or what the memo holds for the same renders, inset and display (when
+    every file it names is still there)."""
+    keys = [m.memo_keys[0] for m in result.measured]
+    k = None if None in keys else memo_mod.key("scene-files", result.scene.label, keys, p.inset, p.ref_spp,
+                                                dataclasses.asdict(display.current()))
+    cached = memo.get(k)
+    if cached is not None and all((out / f).is_file() for f in _files(cached)):
+        say(f"{result.scene.label}: images, insets and the grid unchanged")
+        return cached
+    shown = _scene_files(out, p, result, say)
+    memo.put(k, shown)
+    return shown
+
+
+def _files(shown: dict) -> list[str]:
+    return [shown["grid"], shown["grid_pdf"]] + [pan[key] for pan in shown["panels"]
+                                                 for key in ("image", "inset", "exr", "error") if key in pan]
 
 
 def write(scenes, out_dir, methods=plan_mod.DEFAULT_METHODS, reference=None, spp=16, ref_spp=256, seed=0,
@@ -88,20 +110,22 @@ def write(scenes, out_dir, methods=plan_mod.DEFAULT_METHODS, reference=None, spp
     store = store or Store()
     failures = [(s.label, None, s.error) for s in p.scenes if s.error]
     results, shown, render_s = [], {}, 0.0
+    memo = memo_mod.Memo(out)
     for scene in p.scenes:
         if scene.error:
             say(f"{scene.label}: not built: {scene.error}")
             continue
         try:
-            result = measure.measure_scene(p, scene, store, say)
+            result = measure.measure_scene(p, scene, store, say, memo)
         except InputError as exc:      # the reference could not be rendered
             scene.error = str(exc)
             failures.append((scene.label, None, scene.error))
             continue
         failures += [(scene.label, label, why) for label, why in result.failed.items()]
-        render_s += result.reference.render.seconds + sum(sum(r.seconds for r in m.renders) for m in result.measured)
+        render_s += result.reference.render.seconds + sum(sum(r.seconds for r in m.rows) for m in result.measured)
         results.append(result)
-        shown[scene.label] = _scene_files(out, p, result, say)
+        shown[scene.label] = _memoised_scene_files(out, p, result, memo, say)
+    memo.save()
     rows = tables.tidy(results)
     summary_rows = tables.summary(rows)
     prov = provenance.collect(p, results, str(out_dir), command_extra)

@@ -4,7 +4,7 @@ A method's time is modelled as ``t(n) = a + b·n`` for ``n`` spp: ``a`` the fixe
 render (the kernel's launch, a radiosity solve), ``b`` the seconds per sample per pixel.
 :func:`calibrate` renders a warm-up (it compiles the kernels, so compile time is not
 counted), then the method at 1, 4, 16, ... spp until a render takes ``CALIBRATION_S`` (or
-the equal time's tenth, if shorter), and fits the line through the last two points. The
+a quarter of the equal time, if shorter), and fits the line through the last two points. The
 equal-time spp is ``(S − a) / b``, at least 1 and at most ``MAX_SAMPLES`` samples in one
 render (Mitsuba renders all samples of a call in one wavefront, in memory). Calibration
 renders are not cached: they measure the machine now, so a re-run calibrates again.
@@ -56,7 +56,7 @@ def calibrate(spec: SceneSpec, method, seconds: float, size: tuple) -> Calibrati
     pixels = size[0] * size[1]
     most = max(1, min(MAX_SPP, MAX_SAMPLES // pixels))
     render_loaded(mi_scene, spec, method, 1, CALIBRATION_SEED)       # warm-up: compiles the kernels
-    target = min(CALIBRATION_S, seconds / 10.0)
+    target = min(CALIBRATION_S, seconds / 4.0)
     points, n = [], 1
     while True:
         r = render_loaded(mi_scene, spec, method, n, CALIBRATION_SEED)

@@ -16,7 +16,7 @@ from pathlib import Path
 import matplotlib
 import numpy as np
 
-from .. import display, maps
+from .. import display
 from ..images import write_exr, write_png
 from ..plots import plt, save_figure
 from . import insets as insets_mod
@@ -27,12 +27,11 @@ INSET_COLOUR = "#ff3b30"
 PANEL_IN = 2.2               # inches per panel of the grid
 
 
-def error_scale(reference: np.ndarray, images: list) -> float:
+def error_scale(errors: list) -> float:
     """The scene's error-map scale: the 99th percentile of |t − r| over all its methods' pixels."""
-    if not images:
+    if not errors:
         return 1.0
-    values = np.concatenate([maps.absolute_error(reference, image).ravel() for image in images])
-    return float(np.percentile(values, ERROR_PERCENTILE)) or 1e-6
+    return float(np.percentile(np.concatenate([e.ravel() for e in errors]), ERROR_PERCENTILE)) or 1e-6
 
 
 def false_colour(values: np.ndarray, vmax: float) -> np.ndarray:
@@ -41,51 +40,70 @@ def false_colour(values: np.ndarray, vmax: float) -> np.ndarray:
 
 
 def write_images(folder: Path, slug: str, image: np.ndarray, inset, magnification: int,
-                 reference: np.ndarray | None = None, vmax: float = 1.0) -> dict:
-    """``slug``.exr/.png, ``slug``.inset.png and (against ``reference``) ``slug``.error.png + .exr:
-    {"image", "inset", "error"} file names relative to ``folder``."""
+                 error: np.ndarray | None = None, vmax: float = 1.0) -> dict:
+    """``slug``.exr/.png, ``slug``.inset.png and, with its ``error`` map, ``slug``.error.png + .exr:
+    {"image", "inset", "exr", "error"} file names relative to ``folder``."""
     shown = display.encode(image)
     write_exr(folder / f"{slug}.exr", image)
     write_png(folder / f"{slug}.png", shown, encoded=True)
     write_png(folder / f"{slug}.inset.png", insets_mod.magnify(insets_mod.crop(shown, inset), magnification),
               encoded=True)
     files = {"image": f"{slug}.png", "inset": f"{slug}.inset.png", "exr": f"{slug}.exr"}
-    if reference is not None:
-        error = maps.absolute_error(reference, image)
+    if error is not None:
         write_exr(folder / f"{slug}.error.exr", np.repeat(error[:, :, None], 3, axis=2))
         write_png(folder / f"{slug}.error.png", false_colour(error, vmax), encoded=True)
         files["error"] = f"{slug}.error.png"
     return files
 
 
-def _rectangle(ax, inset, colour=INSET_COLOUR):
-    x, y, w, h = inset
+def _rectangle(ax, x, y, w, h, colour=INSET_COLOUR):
     # pixel centres are at integers in imshow: a pixel's box runs from i - 0.5 to i + 0.5
-    ax.add_patch(matplotlib.patches.Rectangle((x - 0.5, y - 0.5), w, h, fill=False, edgecolor=colour, linewidth=1.2))
+    ax.add_patch(matplotlib.patches.Rectangle((x - 0.5, y - 0.5), w, h, fill=False, edgecolor=colour, linewidth=1.0))
+
+
+def mosaic(panels: list, inset, vmax: float) -> tuple[np.ndarray, list]:
+    """The grid as one picture (so that it draws as one image, not 3 × N axes): full images in
+    the top row, insets magnified below (nearest neighbour), error maps at the bottom (white
+    under the reference). Returns (HxWx3 in [0, 1], [(label, x of the column)])."""
+    h, w = panels[0][1].shape[:2]
+    gap = max(2, w // 32)
+    times = max(1, min(w // inset[2], h // inset[3]))
+    cells_h = [h, inset[3] * times, h]
+    height = sum(cells_h) + 2 * gap
+    width = len(panels) * w + (len(panels) - 1) * gap
+    out = np.ones((height, width, 3), dtype=np.float32)
+    columns = []
+    for i, (label, image, error) in enumerate(panels):
+        x0 = i * (w + gap)
+        shown = display.encode(image)
+        out[:h, x0:x0 + w] = shown
+        zoom = insets_mod.magnify(insets_mod.crop(shown, inset), times)
+        y1, dx = h + gap, (w - zoom.shape[1]) // 2
+        out[y1:y1 + zoom.shape[0], x0 + dx:x0 + dx + zoom.shape[1]] = zoom
+        if error is not None:
+            y2 = h + gap + cells_h[1] + gap
+            out[y2:y2 + h, x0:x0 + w] = false_colour(error, vmax)
+        columns.append((label, x0))
+    return out, columns
 
 
 def grid(path_png: Path, title: str, panels: list, inset, vmax: float) -> list[Path]:
-    """The scene's figure: ``panels`` = [(label, linear image, error map or None)], reference first."""
-    columns = len(panels)
-    fig, axes = plt.subplots(3, columns, figsize=(PANEL_IN * columns, PANEL_IN * 3 + 0.4), squeeze=False)
-    error_image = None
-    for i, (label, image, error) in enumerate(panels):
-        shown = display.encode(image)
-        top, middle, bottom = axes[0][i], axes[1][i], axes[2][i]
-        top.imshow(shown, interpolation="nearest")
-        _rectangle(top, inset)
-        top.set_title(label, fontsize=8)
-        middle.imshow(insets_mod.crop(shown, inset), interpolation="nearest")
-        if error is not None:
-            error_image = bottom.imshow(error, cmap=ERROR_CMAP, vmin=0.0, vmax=vmax, interpolation="nearest")
-        for ax in (top, middle, bottom):
-            ax.set_xticks([])
-            ax.set_yticks([])
-        if error is None:
-            bottom.axis("off")
-    axes[1][0].set_ylabel(f"inset {inset[2]}×{inset[3]} at ({inset[0]}, {inset[1]})", fontsize=7)
-    if error_image is not None:
-        fig.colorbar(error_image, ax=list(axes[2]), fraction=0.02, pad=0.01).set_label("|t − r|", fontsize=7)
-    fig.suptitle(title, fontsize=10)
+    """The scene's figure: ``panels`` = [(label, linear image, error map or None)], reference
+    first, as PNG and PDF, with the inset's rectangle on every full image."""
+    picture, columns = mosaic(panels, inset, vmax)
+    height, width = picture.shape[:2]
+    scale = max(1.0, 800.0 / width)          # small renders: bigger pixels, still one pixel per block
+    fig = plt.figure(figsize=(width * scale / 100.0 + 1.0, height * scale / 100.0 + 0.6))
+    ax = fig.add_axes((0.02, 0.02, 0.86, 0.9))
+    ax.imshow(picture, interpolation="nearest")
+    ax.set_axis_off()
+    x, y, w, h = inset
+    for label, x0 in columns:
+        _rectangle(ax, x0 + x, y, w, h)
+        ax.text(x0, -2, label, fontsize=7, va="bottom")
+    bar = fig.add_axes((0.9, 0.04, 0.015, 0.25))
+    fig.colorbar(matplotlib.cm.ScalarMappable(matplotlib.colors.Normalize(0.0, vmax), ERROR_CMAP),
+                 cax=bar).set_label("|t − r|", fontsize=7)
+    fig.suptitle(f"{title}: inset {w}×{h} at ({x}, {y})", fontsize=9)
     save_figure(fig, path_png, formats=("png", "pdf"))
     return [Path(path_png), Path(path_png).with_suffix(".pdf")]

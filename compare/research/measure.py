@@ -14,7 +14,8 @@ Two ± per metric, kept apart (:class:`Cell`):
   one repeat).
 
 The table's single ``plus_minus`` is both added in quadrature; the value is the mean over
-the repeats.
+the repeats. A row already measured from the same renders is read from the report's memo
+(:mod:`compare.research.memo`) instead of measured again: the same numbers, without the cost.
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ import numpy as np
 from .. import analysis, comparison
 from ..reference import reference as render_reference
 from . import calibrate as calibrate_mod
+from . import memo as memo_mod
 
 
 @dataclasses.dataclass
@@ -51,8 +53,8 @@ class Measured:
     renders: list
     rows: list                       # comparison.Row per repeat
     cells: dict                      # metric -> Cell
-    flip_map: np.ndarray | None
     calibration: calibrate_mod.Calibration | None = None
+    memo_keys: list = dataclasses.field(default_factory=list)   # per repeat, None where not memoised
 
 
 @dataclasses.dataclass
@@ -78,28 +80,47 @@ def combine(rows, metrics) -> dict:
     return cells
 
 
-def measure_method(p, scene, method, store, ref, noise, say) -> Measured:
-    """``method`` on ``scene`` at the plan's spp, or the equal-time spp when ``p.equal_time``."""
+def measure_method(p, scene, method, store, ref, noise, say, memo=None) -> Measured:
+    """``method`` on ``scene`` at the plan's spp, or the equal-time spp when ``p.equal_time``;
+    rows ``memo`` holds are read, not measured (:mod:`compare.research.memo`)."""
     calibration = None
     spp = p.spp
     if p.equal_time:
         say(f"{scene.label}: {method.label}: calibrating for {p.equal_time:g} s")
         calibration = calibrate_mod.calibrate(scene.spec, method, p.equal_time, scene.size)
         spp = calibration.spp
-    renders, rows, flip_map = [], [], None
+    renders, rows, keys = [], [], []
     for r in range(p.repeats):
-        one = comparison.Plan(scene.spec, (method,), p.metrics, spp, p.ref_spp, (p.seed + r) % 2 ** 32,
-                              p.epsilon, scene.reference)
-        done, (row,), flips = comparison.measure(one, store, ref, noise, lambda m: say(f"{scene.label}: {m}"))
+        seed = (p.seed + r) % 2 ** 32
+        k = None if memo is None else memo_mod.key(
+            "row", memo_mod.render_keys(scene.spec, scene.reference, p.ref_spp, p.seed, method, spp, seed),
+            p.metrics, p.epsilon)
+        keys.append(k)
+        cached = None if memo is None else memo.get(k)
+        if cached is not None:
+            rows.append(_row(cached))
+            if r == 0:      # the figures show the first repeat: its image, from the store
+                renders.append(store.render(scene.spec, method, spp, seed))
+            continue
+        one = comparison.Plan(scene.spec, (method,), p.metrics, spp, p.ref_spp, seed, p.epsilon, scene.reference)
+        done, (row,), _ = comparison.measure(one, store, ref, noise, lambda m: say(f"{scene.label}: {m}"))
         renders.append(done[method.label])
         rows.append(row)
-        if r == 0:
-            flip_map = flips[method.label]
+        if memo is not None:
+            memo.put(k, dataclasses.asdict(row))
     seconds = float(np.mean([row.seconds for row in rows]))
-    return Measured(method, spp, seconds, renders, rows, combine(rows, p.metrics), flip_map, calibration)
+    return Measured(method, spp, seconds, renders, rows, combine(rows, p.metrics), calibration, keys)
 
 
-def measure_scene(p, scene, store, say) -> SceneResult:
+def _row(d: dict) -> comparison.Row:
+    """A Row back from the memo (JSON wrote NaN and ±inf as strings; float() reads them back)."""
+    return comparison.Row(d["method"], d["side"], d["spp"], d["seconds"],
+                          {k: float(v) for k, v in d["values"].items()},
+                          {k: float(v) for k, v in d["uncertainty"].items()}, d["undefined"],
+                          d["within_reference_noise"])
+
+
+def measure_scene(p, scene, store, say, memo=None) -> SceneResult:
     """The reference and every method the scene can be rendered with; a method whose render
     fails is recorded in ``failed`` (the others are still measured)."""
     from local_shading.errors import InputError
@@ -111,7 +132,7 @@ def measure_scene(p, scene, store, say) -> SceneResult:
         if method.label in scene.refused:
             continue
         try:
-            result.measured.append(measure_method(p, scene, method, store, ref, noise, say))
+            result.measured.append(measure_method(p, scene, method, store, ref, noise, say, memo))
         except InputError as exc:
             result.failed[method.label] = str(exc)
     return result

@@ -1,0 +1,69 @@
+"""``DIR/memo.json``: what a report computed, keyed by exactly what it was computed from.
+
+Re-running a report into the same folder with the renders in the cache should cost seconds, not
+the metrics (FLIP alone is most of them) and figures again. Each entry's key is a SHA-256 of its
+inputs: for a measured method, the store's keys of the reference's two halves and of the test
+render (:func:`compare.store.render_key`: scene and file contents, method, spp, seed, versions)
+with the metric names and ε; for a figure, the same render keys, the inset and the display. A
+changed scene file, method, version or option is a different key, so a stale entry is never
+read; an entry whose file is missing (a figure deleted by hand) is recomputed. A scene whose
+files cannot be identified (:class:`compare.scenefiles.Unkeyable`) is never memoised. A memo
+that cannot be read is ignored (and rewritten).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+from .. import atomic, scenefiles
+from ..reference import reference_seeds
+from ..render import versions
+from ..store import render_key
+from ..util import json_safe
+
+NAME = "memo.json"
+FORMAT = 1
+
+
+def key(*parts) -> str:
+    return hashlib.sha256(json.dumps(json_safe(list(parts)), sort_keys=True).encode()).hexdigest()
+
+
+def render_keys(spec, reference_method, ref_spp: int, seed: int, method, spp: int, test_seed: int):
+    """(reference half A, half B, test) store keys, or None for a scene that cannot be keyed."""
+    try:
+        a, b = reference_seeds(seed)
+        return (render_key(spec, reference_method, ref_spp // 2, a), render_key(spec, reference_method, ref_spp // 2, b),
+                render_key(spec, method, spp, test_seed))
+    except scenefiles.Unkeyable:
+        return None
+
+
+class Memo:
+    def __init__(self, out: Path):
+        self.path = Path(out) / NAME
+        self.entries = {}
+        try:
+            data = json.loads(self.path.read_text(encoding="utf-8"))
+            if isinstance(data, dict) and data.get("format") == FORMAT and isinstance(data.get("entries"), dict):
+                self.entries = data["entries"]
+        except (OSError, ValueError):
+            pass
+        self.hits = 0
+
+    def get(self, k):
+        if k is None or k not in self.entries:
+            return None
+        self.hits += 1
+        return self.entries[k]
+
+    def put(self, k, value) -> None:
+        if k is not None:
+            self.entries[k] = json_safe(value)
+
+    def save(self) -> Path:
+        with atomic.open_text(self.path) as f:
+            json.dump({"format": FORMAT, "versions": versions(), "entries": self.entries}, f)
+        return self.path
