@@ -166,6 +166,18 @@ def test_figures_tables_and_provenance_are_written(built):
     assert prov["command"] in (out / "index.html").read_text().replace("&#39;", "'").replace("&amp;", "&")
 
 
+def test_the_summary_is_the_mean_and_worst_over_scenes(built):
+    summary = {(r["method"], r["metric"]): r for r in json.loads((built["out"] / "tables.json").read_text())["summary"]}
+    for method in METHODS.split(","):
+        mse = {r["scene"]: float(r["value"]) for r in built["rows"] if r["method"] == method and r["metric"] == "mse"}
+        ssim = {r["scene"]: float(r["value"]) for r in built["rows"] if r["method"] == method and r["metric"] == "ssim"}
+        assert summary[(method, "mse")]["mean"] == pytest.approx(sum(mse.values()) / 3, rel=1e-12)
+        assert summary[(method, "mse")]["worst_scene"] == max(mse, key=mse.get)        # lower is better
+        assert summary[(method, "ssim")]["worst"] == min(ssim.values())                  # higher is better
+    page = (built["out"] / "index.html").read_text()
+    assert "Summary across 3 scene(s): mean and worst" in page
+
+
 def test_the_printed_command_makes_the_same_table(built):
     """The provenance's one command, re-run (cache warm), writes the same tables.csv."""
     command = json.loads((built["out"] / "provenance.json").read_text())["command"]

@@ -100,3 +100,20 @@ def test_every_scene_fails_to_load(tmp_path, capsys):
     assert (out / "tables.csv").read_text().strip() == "scene,method,metric,value,plus_minus,spp,seconds"
     assert not (out / "table.tex").exists()
     assert not [f for f in files_in(out) if f.name.startswith(".")]     # no temporaries left
+
+
+def test_a_method_a_scene_cannot_render(tmp_path, capsys):
+    """--scenes lit-plane --methods local,ptracer (orthographic camera) -> exit 1, local built, ptracer named on the page and in the summary."""
+    out = tmp_path / "out"
+    code = main(["report", "--scenes", "lit-plane", "--methods", "local,ptracer", *TINY, "--out", str(out)])
+    lines = [line for line in capsys.readouterr().err.splitlines() if line.startswith("lightgap:")]
+    assert code == 1 and len(lines) == 1 and "lit-plane (ptracer): ptracer cannot render" in lines[0]
+    assert {line.split(",")[1] for line in (out / "tables.csv").read_text().splitlines()[1:]} == {"local"}
+    assert "orthographic camera" in (out / "index.html").read_text()
+
+
+def test_compare_with_an_unknown_reference(tmp_path, capsys):
+    """compare cornell-box --reference nosuch -> one line naming nosuch, exit 2, nothing written."""
+    assert main(["compare", "cornell-box", *TINY, "--reference", "nosuch", "--out", str(tmp_path / "o")]) == 2
+    one_error(capsys, "nosuch")
+    assert files_in(tmp_path / "o") == []
