@@ -192,3 +192,22 @@ def test_the_automatic_inset_is_where_the_error_is_largest():
     error[0, 0] = 3.0
     assert insets.worst_window(error, 4) == (3, 12, 4, 4)
     assert insets.worst_window(error, 1) == (0, 0, 1, 1)
+
+
+def test_the_page_in_a_browser_loads_every_image_and_wipes(built):
+    """Headless Chromium (skipped without it, see test_report_browser): no console error, no broken
+    image, and choosing another B image in a scene's wipe shows it."""
+    from test_report_browser import _browser, severe
+    from selenium.webdriver.common.by import By
+    from selenium.webdriver.support.ui import Select
+    driver = _browser()
+    try:
+        driver.get((built["out"] / "index.html").as_uri())
+        broken = driver.execute_script("return [...document.images].filter(i => i.id !== 'zoom-img' && (!i.complete || i.naturalWidth === 0))"
+                                       ".map(i => i.getAttribute('src'))")
+        assert broken == [] and severe(driver) == []
+        cmp = driver.find_elements(By.CSS_SELECTOR, ".cmp")[0]
+        Select(cmp.find_element(By.CSS_SELECTOR, ".sel-b")).select_by_index(2)
+        assert cmp.find_element(By.CSS_SELECTOR, ".cmp-b").get_attribute("src").endswith("scenes/sphere/whitted.png")
+    finally:
+        driver.quit()
