@@ -156,6 +156,10 @@ def make(scenes, methods=DEFAULT_METHODS, reference=None, metrics=metrics_mod.DE
     method_list = tuple(methods_mod.parse_list(methods))
     if not method_list:
         raise InputError(f"--methods names no method, got '{methods}'")
+    labels = [m.label for m in method_list]
+    twice = sorted({label for label in labels if labels.count(label) > 1})
+    if twice:
+        raise InputError(f"--methods names {', '.join(twice)} twice; each method is one row of the table")
     if reference is not None:
         methods_mod.parse(reference)
     names = tuple(metrics_mod.parse_names(metrics))
