@@ -1,7 +1,8 @@
 """What a research report was made from, and the one command that makes it again.
 
 Scene files by SHA-256 (a user's XML and every file it loads, :mod:`compare.scenefiles`;
-a named scene by its parameters and lightgap's version), each method with every option,
+a named scene by its parameters and lightgap's version), each method with every option (the
+Mitsuba integrator it stands for, defaults included),
 spp per method and scene (the equal-time ones are measured, so the command repeats the
 calibration rather than the spp), seeds, machine and versions.
 """
@@ -64,11 +65,12 @@ def collect(p, results, out: str, extra: list | None = None) -> dict:
     for s in p.scenes:
         entry = {"scene": s.label, "entry": s.entry, "params": dict(s.spec.params) if s.spec else {},
                  "files": scene_files(s), "size": s.size, "error": s.error,
-                 "reference": s.reference.as_dict() if s.reference else None}
+                 "reference": {"label": s.reference.label, "integrator": s.reference.integrator()}
+                 if s.reference else None}
         scenes.append(entry)
     spp = {r.scene.label: {m.method.label: m.spp for m in r.measured} for r in results}
     return {"command": command(p, out, extra), "scenes": scenes,
-            "methods": [{"label": m.label, **m.as_dict()} for m in p.methods],
+            "methods": [{"label": m.label, **m.as_dict(), "integrator": m.integrator()} for m in p.methods],
             "reference": {"method": p.reference or "path (volpath in a medium)", "spp": p.ref_spp},
             "spp": spp, "seeds": {"test": [(p.seed + r) % 2 ** 32 for r in range(p.repeats)],
                                   "reference": list(reference_seeds(p.seed))},
