@@ -211,3 +211,15 @@ def test_the_page_in_a_browser_loads_every_image_and_wipes(built):
         assert cmp.find_element(By.CSS_SELECTOR, ".cmp-b").get_attribute("src").endswith("scenes/sphere/whitted.png")
     finally:
         driver.quit()
+
+
+def test_the_memo_keeps_only_what_a_run_used_and_ignores_a_torn_file(tmp_path):
+    from compare.research import memo
+    (tmp_path / memo.NAME).write_text('{"format": 1, "entries": {"old": 1, "kept": 2}}')
+    m = memo.Memo(tmp_path)
+    assert m.get("kept") == 2 and m.get(None) is None and m.get("missing") is None
+    m.put("new", {"x": float("nan")})
+    m.save()
+    assert memo.Memo(tmp_path).entries == {"kept": 2, "new": {"x": "nan"}}
+    (tmp_path / memo.NAME).write_text('{"format": 1, "entr')
+    assert memo.Memo(tmp_path).entries == {}

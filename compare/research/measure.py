@@ -92,9 +92,9 @@ def measure_method(p, scene, method, store, ref, noise, say, memo=None) -> Measu
     renders, rows, keys = [], [], []
     for r in range(p.repeats):
         seed = (p.seed + r) % 2 ** 32
-        k = None if memo is None else memo_mod.key(
-            "row", memo_mod.render_keys(scene.spec, scene.reference, p.ref_spp, p.seed, method, spp, seed),
-            p.metrics, p.epsilon)
+        inputs = None if memo is None else \
+            memo_mod.render_keys(scene.spec, scene.reference, p.ref_spp, p.seed, method, spp, seed)
+        k = None if inputs is None else memo_mod.key("row", inputs, p.metrics, p.epsilon)
         keys.append(k)
         cached = None if memo is None else memo.get(k)
         if cached is not None:

@@ -51,19 +51,22 @@ class Memo:
                 self.entries = data["entries"]
         except (OSError, ValueError):
             pass
+        self.used = {}              # what this run read or computed: all that save() keeps
         self.hits = 0
 
     def get(self, k):
         if k is None or k not in self.entries:
             return None
         self.hits += 1
+        self.used[k] = self.entries[k]
         return self.entries[k]
 
     def put(self, k, value) -> None:
         if k is not None:
-            self.entries[k] = json_safe(value)
+            self.used[k] = self.entries[k] = json_safe(value)
 
     def save(self) -> Path:
+        """Write this run's entries (those of earlier runs this one did not need are dropped)."""
         with atomic.open_text(self.path) as f:
-            json.dump({"format": FORMAT, "versions": versions(), "entries": self.entries}, f)
+            json.dump({"format": FORMAT, "versions": versions(), "entries": self.used}, f)
         return self.path
