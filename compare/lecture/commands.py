@@ -12,9 +12,11 @@ def add_parsers(sub, command) -> None:
     from . import SECTIONS
     p = command(sub, "report", "the main job: an HTML report of the lecture, local vs global, on the teaching scenes",
                 ["lightgap report", "lightgap report --quality final --out slides/",
-                 "lightgap report --quality draft --sections phong,light-sources --scenes cornell-box --out /tmp/r"],
+                 "lightgap report --quality draft --sections phong,light-sources --scenes cornell-box --out /tmp/r",
+                 "lightgap report --scenes my.xml,cornell-box --methods local,whitted,bdpt --ref-spp 4096 --out paper/"],
                 "Renders every topic of the lighting lecture (formula, figures, checked captions, commands) and the "
-                "teaching scenes locally and globally, and writes reports/index.html (open it from the file system).")
+                "teaching scenes locally and globally, and writes reports/index.html (open it from the file system). "
+                "With a research option (below) or an .xml scene: a research report of your scenes instead.")
     p.add_argument("--quality", default=None, help="draft (tests), standard (default) or final (slides, 512 px)")
     p.add_argument("--sections", default=None, help=f"comma-separated lecture sections (default all: {', '.join(SECTIONS)}; 'none')")
     p.add_argument("--scenes", default=None, help="comma-separated scenes measured after the lecture (default: the "
