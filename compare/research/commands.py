@@ -70,8 +70,8 @@ def _params(args) -> dict:
 
 
 def _display_options(args) -> list[str]:
-    """--exposure/--tonemap as given, for the reproducing command."""
-    extra = []
+    """--exposure/--tonemap/--spectral as given, for the reproducing command."""
+    extra = ["--spectral"] if getattr(args, "spectral", False) else []
     if str(args.exposure) not in ("0", "0.0"):
         extra += ["--exposure", str(args.exposure)]
     if args.tonemap != "clip":
