@@ -5,6 +5,7 @@ measured time must lie within a factor FACTOR of S, both ways. The calibration's
 checked exactly on made-up points."""
 
 import csv
+import json
 
 import pytest
 
@@ -26,7 +27,8 @@ def equal_time(tmp_path_factory):
                                 "--out", str(out), "--cache", str(folder / "cache")])
     assert code == 0, stderr
     with open(out / "tables.csv", newline="") as f:
-        return {"rows": list(csv.DictReader(f)), "out": out}
+        return {"rows": list(csv.DictReader(f)), "out": out,
+                "calibration": json.loads((out / "tables.json").read_text())["equal_time"]["sphere"]}
 
 
 def test_each_method_renders_for_about_the_equal_time(equal_time):
@@ -34,7 +36,8 @@ def test_each_method_renders_for_about_the_equal_time(equal_time):
     assert set(by_method) == {"local", "path"}
     for method, row in by_method.items():
         seconds = float(row["seconds"])
-        assert EQUAL_TIME_S / FACTOR <= seconds <= EQUAL_TIME_S * FACTOR, (method, seconds, row["spp"])
+        assert EQUAL_TIME_S / FACTOR <= seconds <= EQUAL_TIME_S * FACTOR, (method, seconds, row["spp"],
+                                                                           equal_time["calibration"][method])
     # local is the cheaper method per sample: at equal time it gets more samples
     assert int(by_method["local"]["spp"]) > int(by_method["path"]["spp"]) > 1
 

@@ -3,7 +3,8 @@
 A method's time is modelled as ``t(n) = a + b·n`` for ``n`` spp: ``a`` the fixed cost of a
 render (the kernel's launch, a radiosity solve), ``b`` the seconds per sample per pixel.
 :func:`calibrate` renders a warm-up (it compiles the kernels, so compile time is not
-counted), then the method at 1, 4, 16, ... spp until a render takes ``CALIBRATION_S`` (or
+counted), then the method at 1, 4, 16, ... spp (each timed twice, the shorter kept: a busy
+machine stalls single renders) until a render takes ``CALIBRATION_S`` (or
 a quarter of the equal time, if shorter), and fits the line through the last two points. The
 equal-time spp is ``(S − a) / b``, at least 1 and at most ``MAX_SAMPLES`` samples in one
 render (Mitsuba renders all samples of a call in one wavefront, in memory). Calibration
@@ -19,6 +20,7 @@ from ..render import MAX_SPP, SceneSpec, load_scene, render_loaded
 CALIBRATION_S = 0.25           # a calibration render long enough for the clock, short beside S
 MAX_SAMPLES = 1 << 23          # pixels × spp of one render: ~8 M lanes, a few GB at most
 GROWTH = 4
+TIMINGS = 2                    # renders per calibration point; the shortest counts
 CALIBRATION_SEED = 2_000_003   # never a test render's or the reference's seed
 
 
@@ -59,9 +61,10 @@ def calibrate(spec: SceneSpec, method, seconds: float, size: tuple) -> Calibrati
     target = min(CALIBRATION_S, seconds / 4.0)
     points, n = [], 1
     while True:
-        r = render_loaded(mi_scene, spec, method, n, CALIBRATION_SEED)
-        points.append((n, r.seconds))
-        if (r.seconds >= target and len(points) >= 2) or n >= most:
+        # the shorter of two: a render the machine's other work stalled says nothing of the method
+        took = min(render_loaded(mi_scene, spec, method, n, CALIBRATION_SEED).seconds for _ in range(TIMINGS))
+        points.append((n, took))
+        if (took >= target and len(points) >= 2) or n >= most:
             break
         n = min(most, n * GROWTH)
     if len(points) < 2:
