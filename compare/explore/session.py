@@ -408,6 +408,9 @@ class ViewRun:
             if restored:
                 return restored
         nxt = self._next()
+        if nxt is None:                   # the last frame is in: store it before "done" lets a client leave
+            while self.to_store:
+                store_put(self.store, *self.to_store.pop(0))
         if self.measure_due and self._both() and (nxt is None or self._flip_due()
                                                   or time.perf_counter() - self.measured_at >= MEASURE_EVERY_S):
             self._measure(nxt is None)
@@ -516,7 +519,7 @@ class ViewRun:
         return np.abs(self.images["b"] - self.images["a"]).astype(np.float32)
 
     def done(self) -> bool:
-        """No frame and no number is still to come (only, perhaps, a write to the store)."""
+        """No frame and no number is still to come, and the finished frames are in the store."""
         return self._next() is None and not (self.measure_due and self._both())
 
     def _message(self, pane: str, frame: Frame | None) -> dict:
