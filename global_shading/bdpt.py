@@ -8,9 +8,13 @@ The t = 1 strategies (light vertices joined to the pinhole) land anywhere on the
 film and are splatted there, each carrying 1 / (samples per pixel) — one light subpath
 is traced per camera sample, so W·H·spp light subpaths estimate the whole image.
 
-The render is a wavefront: all samples of a pass advance one depth per kernel, and
-the subpaths are kept as max_depth vertex arrays of the pass's size; passes are
-sized so that they stay within a memory budget.
+A pass is one kernel: both walks, every strategy and every MIS weight of its samples are
+traced unrolled (max_depth is a Python int) and evaluated once, so the subpath vertices stay
+in registers and only each sample's outputs (its camera-side estimate and its max_depth
+splats) reach memory; passes are sized so that those outputs stay within a memory budget.
+One kernel instead of one per depth and per strategy (37 at max_depth 5) renders the same
+image bit for bit and saves their per-kernel costs: the Python tracing of every pass and the
+re-reading of the stored vertices by every strategy (commit message: the measured times).
 
 .. pluginparameters::
 
@@ -27,7 +31,7 @@ sized so that they stay within a memory budget.
      ``s{s}t{t}.weighted.R`` … ``s{s}t{t}.unweighted.B`` (Veach's pyramid). (Default: false)
  * - pass_bytes
    - |int|
-   - Memory budget of one pass's subpath storage, in bytes. (Default: 2^28)
+   - Memory budget of one pass's per-sample outputs, in bytes. (Default: 2^28)
 
 Supported: perspective cameras; ``area``, ``point``, ``spot`` and ``cosine_spot`` lights;
 ``diffuse``, ``phong``, ``roughplastic``, ``plastic``, ``conductor``, ``roughconductor``,
@@ -59,7 +63,6 @@ from .bdpt_film import Film
 
 SUPPORTED_BSDFS = {"SmoothDiffuse", "RoughPlastic", "SmoothPlastic", "SmoothConductor", "RoughConductor",
                    "SmoothDielectric", "RoughDielectric", "TwoSidedBRDF", "TwoSided"}
-BYTES_PER_VERTEX = 4 * 16 * 3      # a generous bound: Vertex has 16 fields, most of them 3 floats
 
 
 def strategies(max_depth: int) -> list[tuple[int, int]]:
@@ -85,6 +88,19 @@ class BDPT(mi.SamplingIntegrator):
         if self.pass_bytes < 1 << 16:
             raise InputError(f"bdpt: pass_bytes must be >= 65536, got {self.pass_bytes}")
         self._checked: dict = {}
+
+    def channels(self) -> tuple[int, int]:
+        """(camera-side channels per sample: RGB, weight, strategy AOVs; channels per splat)."""
+        n_cam = 4 + (2 * 3 * len(strategies(self.max_depth)) if self.strategies else 0)
+        n_light = 3 + (2 * 3 * self.max_depth if self.strategies else 0)
+        return n_cam, n_light
+
+    def bytes_per_sample(self) -> int:
+        """Memory one sample's outputs take in a pass: its camera channels, and for each of its
+        max_depth splats the film position, the mask and the splat channels (4 bytes each), and
+        the sampler state."""
+        n_cam, n_light = self.channels()
+        return 4 * (n_cam + self.max_depth * (3 + n_light)) + 16
 
     def aov_names(self):
         if not self.strategies:
@@ -132,12 +148,10 @@ class BDPT(mi.SamplingIntegrator):
         if not scene.emitters():
             return mi.TensorXf(np.zeros((height, width, 3 + len(names)), dtype=np.float32))
 
-        per_sample = BYTES_PER_VERTEX * (2 * self.max_depth + 1)
-        spp_pass = max(1, min(spp, self.pass_bytes // max(1, per_sample * width * height)))
+        n_cam, n_light = self.channels()
+        spp_pass = max(1, min(spp, self.pass_bytes // max(1, self.bytes_per_sample() * width * height)))
         while spp % spp_pass:
             spp_pass -= 1
-        n_cam = 4 + (2 * 3 * len(strategies(self.max_depth)) if self.strategies else 0)
-        n_light = 3 + (2 * 3 * self.max_depth if self.strategies else 0)
         accumulator = Film(film, n_cam, n_light)
         for pass_index in range(spp // spp_pass):
             self._render_pass(scene, sensor, table, accumulator, width, height, spp_pass, spp, seed, pass_index)
@@ -149,11 +163,16 @@ class BDPT(mi.SamplingIntegrator):
         from .bdpt_vertex import camera_walk, light_walk
         n = width * height * spp_pass
         idx = dr.arange(mi.UInt32, n)
-        v0, v1 = mi.sample_tea_32(dr.opaque(mi.UInt32, seed),
-                                  idx + dr.opaque(mi.UInt32, (pass_index * n) & 0xFFFFFFFF))
-        rng = mi.PCG32(n, mi.UInt64(v0), mi.UInt64(v1))
-
         pixel = idx // dr.opaque(mi.UInt32, spp_pass)
+        # the sample's number in the whole image, pixel · spp + its number in the pixel: its random
+        # stream does not depend on how the samples are split into passes
+        sample = pixel * dr.opaque(mi.UInt32, spp) + idx % dr.opaque(mi.UInt32, spp_pass) \
+            + dr.opaque(mi.UInt32, pass_index * spp_pass)
+        v0, v1 = mi.sample_tea_32(dr.opaque(mi.UInt32, seed), sample)
+        rng = mi.PCG32()
+        # what PCG32(n, v0, v1) does with the lane number (adds it to both), done with the sample's
+        rng.seed(mi.UInt64(v0) + mi.UInt64(sample), mi.UInt64(v1) + mi.UInt64(sample))
+
         pos = mi.Vector2u(pixel % width, pixel // width)
         pos_f = mi.Vector2f(pos) + mi.Vector2f(rng.next_float32(), rng.next_float32())
         scale = dr.rcp(mi.ScalarVector2f(width, height))
@@ -163,6 +182,7 @@ class BDPT(mi.SamplingIntegrator):
 
         L = mi.Spectrum(0.0)      # the camera-side estimate of this sample, Σ w C over t ≥ 2
         aovs = []
+        splats = []               # (film position, values, mask) of each t = 1 strategy
         t1_count = 0
         for s, t in strategies(self.max_depth):
             if t == 1:
@@ -174,9 +194,8 @@ class BDPT(mi.SamplingIntegrator):
                         extra[6 * t1_count + i] = w * c[i] / spp
                         extra[6 * t1_count + 3 + i] = c[i] / spp
                     values += extra
-                film.put_splat(uv, values, active)
+                splats.append((uv, values, active))
                 t1_count += 1
-                dr.eval(rng)
                 if self.strategies:
                     aovs += [None]    # its images come from the splats
                 continue
@@ -188,16 +207,16 @@ class BDPT(mi.SamplingIntegrator):
                 c, w = connect.join(scene, camera, light, s, t)
             L = L + w * c
             if self.strategies:
-                wc = w * c
-                dr.eval(wc, c)
-                aovs.append((wc, c))
-            dr.eval(L, rng)
+                aovs.append((w * c, c))
         values = [L[0], L[1], L[2], mi.Float(1.0)]
         for entry in aovs:
             if entry is None:
                 values += [mi.Float(0.0)] * 6
             else:
                 values += [entry[0][0], entry[0][1], entry[0][2], entry[1][0], entry[1][1], entry[1][2]]
+        dr.eval(values, splats)   # the pass's one kernel
+        for uv, splat, active in splats:
+            film.put_splat(uv, splat, active)
         film.put_camera(pixel, pos_f, values)
 
     def _develop(self, film):

@@ -1,9 +1,9 @@
 r"""Subpath vertices of bidirectional path tracing and the two random walks that make them.
 
 A subpath is a Python list of :class:`Vertex` (one entry per depth), each a drjit
-struct of arrays holding that vertex for every sample of the wavefront: the
-wavefront stores max_depth × samples vertices, evaluated one depth at a time
-(``dr.eval`` after every step, so each step is one kernel).
+struct of arrays holding that vertex for every sample of the pass. Nothing is
+evaluated here: the walks, the connections and the MIS weights of a pass are traced
+into one kernel (see :mod:`.bdpt`), so the vertices live in registers, never in memory.
 
 Symbols (Veach 1997, ch. 10; pbrt-v3 §16.3): the camera subpath z₀ … z_{t−1}
 (z₀ on the camera), the light subpath y₀ … y_{s−1} (y₀ on an emitter).
@@ -148,7 +148,6 @@ def camera_walk(scene, sensor, table, rng, ray, max_depth: int, rr_depth: int) -
                                               area_only=True) * cos_at(prev, ray.d) / d2
         path.append(v)
         if depth == max_depth:
-            dr.eval(path[-1], path[-2])
             break
         bs, weight, pdf_fwd, pdf_rev, delta = _scatter(rng, v.bsdf, ctx, si, valid)
         v.delta = valid & delta
@@ -159,7 +158,6 @@ def camera_walk(scene, sensor, table, rng, ray, max_depth: int, rr_depth: int) -
         active = valid & dr.any(beta != 0)
         beta, active = _russian_roulette(rng, beta, eta, depth, rr_depth, active)
         ray = si.spawn_ray(si.to_world(bs.wo))
-        dr.eval(path[-1], path[-2], beta, eta, active, pdf_sa, ray, rng)
     return path
 
 
@@ -189,7 +187,6 @@ def light_walk(scene, table, rng, n: int, max_depth: int, rr_depth: int) -> list
     active = mi.Bool(y0.valid)
     pdf_sa = table.pdf_direction(emitter, y0.p, y0.n, ray.d, ray.wavelengths, active)
     ctx = mi.BSDFContext(mi.TransportMode.Importance)
-    dr.eval(y0, beta, active, pdf_sa, ray, rng)
     for depth in range(1, max_depth):
         si = scene.ray_intersect(ray, active)
         valid = active & si.is_valid()
@@ -199,7 +196,6 @@ def light_walk(scene, table, rng, n: int, max_depth: int, rr_depth: int) -> list
         v.pdf_fwd = dr.select(valid, pdf_sa * dr.abs(dr.dot(si.n, ray.d)) / d2, 0.0)
         path.append(v)
         if depth == max_depth - 1:
-            dr.eval(path[-1], path[-2])
             break
         bs, weight, pdf_fwd, pdf_rev, delta = _scatter(rng, v.bsdf, ctx, si, valid)
         wo = si.to_world(bs.wo)
@@ -212,5 +208,4 @@ def light_walk(scene, table, rng, n: int, max_depth: int, rr_depth: int) -> list
         active = valid & dr.any(beta != 0)
         beta, active = _russian_roulette(rng, beta, eta, depth, rr_depth, active)
         ray = si.spawn_ray(wo)
-        dr.eval(path[-1], path[-2], beta, eta, active, pdf_sa, ray, rng)
     return path

@@ -122,6 +122,18 @@ def test_bdpt_is_deterministic():
     assert np.array_equal(a, b)
 
 
+def test_bdpt_image_does_not_depend_on_the_pass_split():
+    """A sample's random stream is keyed by its number in the image, not its lane in a pass: a render
+    split into one pass per sample (a tiny pass_bytes) is the one-pass render bit for bit."""
+    scene = load("cornell-box", resolution=24)
+    one = mi.load_dict({"type": "bdpt", "max_depth": 3})
+    split = mi.load_dict({"type": "bdpt", "max_depth": 3, "pass_bytes": 1 << 16})
+    assert split.bytes_per_sample() * 24 * 24 * 2 > 1 << 16 >= split.bytes_per_sample() * 24 * 24   # 1 spp a pass
+    a = np.array(mi.render(scene, integrator=one, spp=4, seed=3))
+    b = np.array(mi.render(scene, integrator=split, spp=4, seed=3))
+    assert np.array_equal(a, b)
+
+
 def _pixels_not_seeing(scene, shape_index, sub=4):
     """Mask of pixels none of whose sub × sub sample rays hits ``scene.shapes()[shape_index]`` directly."""
     import drjit as dr
