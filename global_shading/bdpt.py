@@ -36,7 +36,7 @@ re-reading of the stored vertices by every strategy (commit message: the measure
 Supported: perspective cameras; ``area``, ``point``, ``spot`` and ``cosine_spot`` lights;
 ``diffuse``, ``phong``, ``roughplastic``, ``plastic``, ``conductor``, ``roughconductor``,
 ``dielectric``, ``roughdielectric`` and ``twosided``. Anything else (media, environment and
-directional lights, other cameras or BSDFs) raises :class:`InputError` naming it.
+directional lights, other cameras or BSDFs, anisotropic BSDFs) raises :class:`InputError` naming it.
 
 Examples
 --------
@@ -131,6 +131,10 @@ class BDPT(mi.SamplingIntegrator):
                 raise InputError(f"bdpt: BSDF {name} of shape '{shape.id()}' is not supported "
                                  "(diffuse, phong, plastic, roughplastic, conductor, dielectric and "
                                  "their rough and twosided forms are)")
+            if mi.has_flag(bsdf.flags(), mi.BSDFFlags.Anisotropic):
+                # stored vertices rebuild their shading frame from the normal alone (see bdpt_vertex.surface)
+                raise InputError(f"bdpt: BSDF {name} of shape '{shape.id()}' is anisotropic (alpha_u and alpha_v); "
+                                 "bdpt renders isotropic BSDFs only (give one alpha)")
         table = EmitterTable(scene)
         self._checked[key] = table
         return table

@@ -59,6 +59,16 @@ def test_unsupported_bsdf(base):
     assert "thindielectric" in refusal(base).lower()
 
 
+@pytest.mark.parametrize("bsdf", [{"type": "roughconductor", "alpha_u": 0.05, "alpha_v": 0.3},
+                                  {"type": "roughdielectric", "alpha_u": 0.1, "alpha_v": 0.2},
+                                  {"type": "twosided", "bsdf": {"type": "roughconductor", "alpha_u": 0.1, "alpha_v": 0.2}}])
+def test_anisotropic_bsdf(base, bsdf):
+    """bdpt with an anisotropic roughconductor (roughdielectric, twosided roughconductor) -> InputError saying anisotropic"""
+    base["ball"] = {"type": "sphere", "radius": 0.2, "bsdf": bsdf}
+    message = refusal(base)
+    assert "anisotropic" in message and "'ball'" in message
+
+
 @pytest.mark.parametrize("depth", [-1, 0])
 def test_unbounded_or_zero_depth(base, depth):
     """bdpt:max_depth=-1 or 0 (it stores every depth) -> InputError naming max_depth"""
