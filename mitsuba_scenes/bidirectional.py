@@ -21,14 +21,19 @@ T = mi.ScalarTransform4f
        "The lamp is in the room behind the wall; its light enters only through the slit. The path "
        "tracer (backward, from the eye) must find the slit by chance and stays noisy; light tracing "
        "(forward) gets light through it easily but is noisy on the glossy floor; bidirectional path "
-       "tracing joins both and wins.",
+       "tracing joins both and has the lowest error per sample. With lamp_facing=wall the lamp lights only "
+       "the wall behind it (Veach's door ajar): the room gets only light that bounced next door, which "
+       "the path tracer finds as rare fireflies.",
        ("bidirectional path tracing", "light tracing", "indirect light", "variance"),
        (Parameter("resolution", 64, "image size, N or WxH", kind="resolution"),
         Parameter("fov", 70.0, "camera field of view in degrees", low=5.0, high=120.0),
         MATERIAL,
         Parameter("gap", 0.06, "half width of the slit in the wall (the wall is 2 wide)", low=0.005, high=0.9),
         Parameter("floor_specular", 0.3, "k_s of the glossy floor (k_d = 0.7 - k_s)", low=0.0, high=0.7),
-        Parameter("radiance", 300.0, "radiance of the lamp", low=0.0, high=1e6)))
+        Parameter("radiance", 300.0, "radiance of the lamp", low=0.0, high=1e6),
+        Parameter("lamp_facing", "slit", "where the lamp shines: at the slit, or at the wall behind it (a wall "
+                  "washer: the room then gets only light that bounced in the next room)", kind="str",
+                  choices=("slit", "wall"))))
 def light_gap(**p):
     kind, g = p["material"], p["gap"]
     wall = material(kind, 0.7)
@@ -52,7 +57,8 @@ def light_gap(**p):
                          "to_world": T().translate([-(g + half_part), 1, -1]).scale([half_part, 1, 0.02])},
         "divider-right": {"type": "cube", "bsdf": {"type": "ref", "id": "wall"},
                           "to_world": T().translate([g + half_part, 1, -1]).scale([half_part, 1, 0.02])},
-        "lamp": rectangle(T().translate([0.55, 0.9, -1.9]).scale(0.12), material(kind, 0.0),
+        "lamp": rectangle(T().translate([0.55, 0.9, -1.9]).rotate([0, 1, 0], 180 if p["lamp_facing"] == "wall" else 0)
+                          .scale(0.12), material(kind, 0.0),
                           {"type": "area", "radiance": rgb(p["radiance"])}),
     }
 
