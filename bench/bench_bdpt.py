@@ -46,7 +46,7 @@ SCENES = (("cornell-box", "cornell-box", {}, "path"),
 
 def _settings(cfg):
     quick = cfg.get("quick", False)
-    return {"res": 64 if quick else 128, "spp": 32 if quick else 64, "ref_spp": 1024 if quick else 4096,
+    return {"res": 64 if quick else 128, "spp": 32 if quick else 64, "ref_spp": 1024 if quick else 2048,
             "seeds": 3, "speed_res": 256, "speed_spp": 4 if quick else 16,
             "pairs": 3 if quick else cfg.get("pairs", 5), "depth": 8, "clock": cfg.get("clock", "wall")}
 

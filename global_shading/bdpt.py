@@ -13,8 +13,11 @@ traced unrolled (max_depth is a Python int) and evaluated once, so the subpath v
 in registers and only each sample's outputs (its camera-side estimate and its max_depth
 splats) reach memory; passes are sized so that those outputs stay within a memory budget.
 One kernel instead of one per depth and per strategy (37 at max_depth 5) renders the same
-image bit for bit and saves their per-kernel costs: the Python tracing of every pass and the
-re-reading of the stored vertices by every strategy (commit message: the measured times).
+image bit for bit and saves the stored vertices re-read by every strategy; with ~0.2 KiB of
+outputs per sample instead of ~2 KiB of vertices, a render needs fewer passes, each traced in
+Python once (one at 256², 16 spp, where it took 16). On the
+Cornell box at 256², 16 spp, bdpt's CPU time per sample went from 7.9x path's to 3.6x at
+max_depth 5 and from 12.3x to 4.9x at max_depth 8 (bench/bench_bdpt.py measures it).
 
 .. pluginparameters::
 
