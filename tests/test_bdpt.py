@@ -170,11 +170,22 @@ def test_caustic_bdpt_agrees_with_ptracer_and_path_misses_it():
     assert missing < 0.5, f"path agrees with bdpt on {missing:.0%} of the caustic's pixels"
 
 
-def test_light_gap_bdpt_has_the_lowest_error_at_equal_spp():
-    """light-gap: at equal spp bdpt's relMSE is below path's and ptracer's (the scene built for it)."""
+@pytest.mark.parametrize("lamp_facing, reference_method", [("slit", "path"), ("wall", "ptracer")])
+def test_light_gap_bdpt_has_the_lowest_error_at_equal_spp(lamp_facing, reference_method):
+    """light-gap: at equal spp bdpt's relMSE is below path's and ptracer's (the scene built for it). With the
+    lamp facing the wall the reference is ptracer's (path's fireflies there need far more samples)."""
     from compare import metrics
-    scene = load("light-gap", resolution=24)
-    reference = renders(scene, {"type": "path", "max_depth": 6}, 4096, seed_offset=600, runs=1)[0]
+    scene = load("light-gap", resolution=24, lamp_facing=lamp_facing)
+    reference = renders(scene, {"type": reference_method, "max_depth": 6}, 4096, seed_offset=600, runs=1)[0]
     errors = {m: metrics.relmse(reference, renders(scene, {"type": m, "max_depth": 6}, 16, seed_offset=700,
                                                    runs=1)[0]) for m in ("path", "ptracer", "bdpt")}
     assert errors["bdpt"] < min(errors["path"], errors["ptracer"]), errors
+
+
+def test_light_gap_lamp_facing_the_wall_bdpt_agrees_with_ptracer():
+    """light-gap, lamp_facing=wall (all light bounced next door): bdpt = ptracer per pixel and in block means;
+    a noisy scene (light through the slit only), so the stated power is 10 %."""
+    scene = load("light-gap", resolution=24, lamp_facing="wall")
+    bdpt = renders(scene, {"type": "bdpt", "max_depth": 4}, 32)
+    ptracer = renders(scene, {"type": "ptracer", "max_depth": 4}, 128, seed_offset=1000)
+    assert_agree(bdpt, ptracer, "bdpt vs ptracer on light-gap lamp_facing=wall", power=1.10)
