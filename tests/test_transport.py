@@ -126,7 +126,7 @@ def test_images_on_the_page_are_the_ones_measured(built, store):
         entry = s.values["scenes"][case.scene]
         reference, tests = _images(out, entry)
         spec = SceneSpec.of(case.scene, resolution="x".join(
-            map(str, lecture.quality.get("draft").resolution(case.scene, budget.long_side))))
+            map(str, lecture.quality.get("draft").resolution(case.scene, budget.long_side))), **dict(case.params))
         for method, image in tests.items():
             v = entry["equal_time"][method]
             assert metrics.relmse(reference, image) == pytest.approx(v["relmse"], rel=1e-5)

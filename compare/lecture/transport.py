@@ -45,11 +45,15 @@ class Case:
     what: str              # the kind of light transport, for the sentences
     reference: str         # a method that converges on the scene
     winner: tuple          # the methods expected to win at equal time (any of them)
+    params: tuple = ()     # (name, value) scene parameters
 
 
 CASES = (Case("cornell-box", "an open room lit by a ceiling lamp", "path", ("path",)),
          Case("glass-caustic", "a caustic: a point light focused by a glass ball", "bdpt", ("ptracer", "bdpt")),
-         Case("light-gap", "light through a gap from a lamp next door", "path", ("bdpt",)))
+         # the lamp faces the wall next door: only light that bounced there comes through the slit (Veach's
+         # door ajar), which a path tracer's light samples from the room never reach
+         Case("light-gap", "light through a gap from a lamp facing a wall next door", "bdpt", ("bdpt",),
+              (("lamp_facing", "wall"),)))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -127,12 +131,13 @@ def build(ctx) -> Section:
     _naive(ctx, s, budget)
     methods = ",".join(method_text(m) for m in METHODS)
     s.commands = [command(f"converge {c.scene} --methods {methods} --reference {method_text(c.reference)} "
-                          f"--metric relmse --spps 1,4,16,64") for c in CASES] + [command("figure transport --out slides/")]
+                          + "".join(f"--set {k}={v} " for k, v in c.params) + "--metric relmse --spps 1,4,16,64")
+                  for c in CASES] + [command("figure transport --out slides/")]
     return s
 
 
 def _scene(ctx, s, case: Case, budget: Budget) -> None:
-    spec = ctx.spec(case.scene, long_side=budget.long_side)
+    spec = ctx.spec(case.scene, long_side=budget.long_side, **dict(case.params))
     stem = case.scene
     # the convergence ladder, which is also each method's time model: spp ×4 until a render takes a third of
     # the budget; each timed render runs after a warm-up at its spp (ptracer compiles a kernel per spp)
