@@ -76,4 +76,4 @@ from . import plugins as _plugins  # noqa: E402
 _plugins.register_all()
 
 __all__ = ["BACKEND", "InputError", "mi"]
-__version__ = "0.1.0"
+__version__ = "0.2.0"
