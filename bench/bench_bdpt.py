@@ -136,6 +136,8 @@ def _winner(rows, key):
 
 def markdown(result, cfg):
     s = result["settings"]
+    # a result read back from bench/last-run.json (--resume) has the depths as JSON's string keys
+    result = {**result, "speed": {int(depth): r for depth, r in result["speed"].items()}}
     clock = "CPU time of the process" if s["clock"] == "cpu" else "wall-clock time"
     rows = []
     for depth, target in ((5, 4.0), (8, 4.0)):
