@@ -10,7 +10,9 @@ numbers every plugin instance, and the kernels' dispatch to BSDFs, emitters and 
 out by those numbers, so the copy's kernels differ (by offsets only) and are compiled again or
 read from drjit's disk cache. Every render goes through the render store,
 keyed by the task's full parameter set, so a render done once — by a sweep, by ``compare``,
-before a kill — is never done again; the scene is loaded only when some render is missing.
+before a kill — is never done again. The scene is still loaded once per structure: which method
+is the reference (``path``, or ``volpath`` in a medium) is read from the loaded scene, and the
+reference's store keys depend on it.
 
 The reference is the one :mod:`compare.reference` defines (``path`` at ``ref_spp`` as the
 mean of two independent halves, seeds offset from the test's), so a sweep row equals the
