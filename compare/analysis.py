@@ -52,11 +52,17 @@ def reference_noise(half_a: np.ndarray, half_b: np.ndarray, names=("mse", "relms
 
 
 def plus_minus(test: np.ndarray, half_a: np.ndarray, half_b: np.ndarray, names, epsilon) -> dict:
-    """± of each metric: half the spread between its values against the two reference halves."""
+    """± of each metric: half the spread between its values against the two reference halves.
+    One :func:`compare.metrics.compute` per half, so the metrics share each image's sRGB and
+    L*a*b* (and, inside :func:`compare.metrics.sharing`, the halves' across tests)."""
+    names = list(names)
+    if not names:
+        return {}
+    against_a = metrics_mod.compute(half_a, test, names, epsilon=epsilon)
+    against_b = metrics_mod.compute(half_b, test, names, epsilon=epsilon)
     out = {}
     for name in names:
-        a = metrics_mod.compute(half_a, test, [name], epsilon=epsilon)[name]
-        b = metrics_mod.compute(half_b, test, [name], epsilon=epsilon)[name]
+        a, b = against_a[name], against_b[name]
         out[name] = float("nan")
         if math.isfinite(a) and math.isfinite(b):
             out[name] = abs(a - b) / 2.0

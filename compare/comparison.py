@@ -164,17 +164,18 @@ def measure_pair(reference: Reference, test: np.ndarray, names, epsilon: float):
 def measure(p: Plan, store: Store, ref: Reference, noise: dict, say) -> tuple[dict, list, dict]:
     """Render each method and measure it: ({label: Render}, [Row], {label: FLIP map or None})."""
     renders, rows, flip_maps = {}, [], {}
-    for method in p.methods:
-        say(f"{method.label} at {p.spp} spp")
-        result = store.render(p.spec, method, p.spp, p.seed)
-        renders[method.label] = result
-        values, spread, undefined, flip_maps[method.label] = measure_pair(ref, result.image, p.metrics,
-                                                                          p.epsilon)
-        within = None
-        if "mse" in values and "mse" not in undefined:
-            within = bool(values["mse"] <= NOISE_FACTOR * noise["mse"])
-        rows.append(Row(method.label, method.side, result.spp, result.seconds, values, spread, undefined,
-                        within))
+    with metrics_mod.sharing():      # the reference's and its halves' sRGB and L*a*b*: once for all methods
+        for method in p.methods:
+            say(f"{method.label} at {p.spp} spp")
+            result = store.render(p.spec, method, p.spp, p.seed)
+            renders[method.label] = result
+            values, spread, undefined, flip_maps[method.label] = measure_pair(ref, result.image, p.metrics,
+                                                                              p.epsilon)
+            within = None
+            if "mse" in values and "mse" not in undefined:
+                within = bool(values["mse"] <= NOISE_FACTOR * noise["mse"])
+            rows.append(Row(method.label, method.side, result.spp, result.seconds, values, spread, undefined,
+                            within))
     return renders, rows, flip_maps
 
 

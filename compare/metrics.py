@@ -23,7 +23,8 @@ Metrics on *radiance* (MSE, RMSE, MAE, relMSE, MAPE, SMAPE, FLIP-HDR, missing
 energy) use the linear values; "radiance" is the unit of the images' pixel values.
 
 :func:`compute` derives what several metrics need (the sRGB encoding of each image,
-its CIE L*a*b*) once per pair and shares it; a metric called alone derives its own.
+its CIE L*a*b*) once per pair and shares it; a metric called alone derives its own; inside
+:func:`sharing` every compute() shares them (a reference measured against many tests).
 
 :data:`METRICS` is the registry; :func:`compute` evaluates several at once.
 
@@ -184,8 +185,15 @@ _SHARED: contextvars.ContextVar[dict | None] = contextvars.ContextVar("lightgap_
 
 
 @contextlib.contextmanager
-def _sharing():
-    """While open, :func:`_derived` computes each derived image of an input once."""
+def sharing():
+    """While open, :func:`_derived` computes each derived image of an input once: within one
+    :func:`compute` (which opens its own) and, when a caller opens it around several, across
+    them, e.g. a reference and its two halves measured against every method of a scene. A
+    scope opened inside another is the outer one. Hold no image you change in place while open.
+    """
+    if _SHARED.get() is not None:
+        yield
+        return
     token = _SHARED.set({})
     try:
         yield
@@ -194,12 +202,14 @@ def _sharing():
 
 
 def _derived(kind: str, image: np.ndarray, make: Callable[[np.ndarray], np.ndarray]) -> np.ndarray:
-    """``make(image)``, computed once per image inside :func:`_sharing` (keyed by identity:
-    the entry holds the image, so its id cannot be reused while the entry exists)."""
+    """``make(image)``, computed once per image inside :func:`sharing`. Keyed by the pixels'
+    memory (address, shape, strides, type), not the array object: :func:`check_pair` hands
+    each call a new view of the same pixels. The entry holds the image, so that memory cannot
+    be freed and reused for another image while the entry exists."""
     shared = _SHARED.get()
     if shared is None:
         return make(image)
-    key = (kind, id(image))
+    key = (kind, image.__array_interface__["data"][0], image.shape, image.strides, image.dtype.str)
     if key not in shared:
         shared[key] = (image, make(image))
     return shared[key][1]
@@ -973,7 +983,7 @@ def compute(reference, test, names=DEFAULT_METRICS, mask=None, return_maps: bool
     if "epsilon" in options:
         options["epsilon"] = _check_epsilon(options["epsilon"])
     values, maps = {}, {}
-    with _sharing():
+    with sharing():
         for metric in chosen:
             own = filter_options(metric, options)
             if return_maps and "return_map" in metric.options():

@@ -268,6 +268,39 @@ def test_compute_shares_derived_images_and_gives_each_metrics_own_value():
     assert metrics._SHARED.get() is None                     # nothing kept after compute()
 
 
+def test_a_sharing_scope_derives_each_images_srgb_and_lab_once_across_computes(monkeypatch):
+    """A reference, its two halves and two tests, measured as a comparison does (each test against
+    the reference and both halves): inside metrics.sharing() each of the five images is encoded
+    and converted to L*a*b* once, and every value is the metric's own, computed alone."""
+    from compare import analysis, ciede2000
+    r, t1 = _noisy_pair(31)
+    _, t2 = _noisy_pair(32)
+    half_a, half_b = np.clip(r * 0.9, 0, None), np.clip(r * 1.1, 0, None)
+    calls = {"srgb": 0, "lab": 0}
+    srgb, lab = metrics.display_srgb, ciede2000.lab_planes
+
+    def counted(kind, function):
+        def wrapper(image):
+            calls[kind] += 1
+            return function(image)
+        return wrapper
+    monkeypatch.setattr(metrics, "display_srgb", counted("srgb", srgb))
+    monkeypatch.setattr(ciede2000, "lab_planes", counted("lab", lab))
+    names = ["psnr", "ssim", "delta_e2000", "mse"]
+    with metrics.sharing():
+        together = {id(t): (metrics.compute(r, t, names), analysis.plus_minus(t, half_a, half_b, names, 0.01))
+                    for t in (t1, t2)}
+    assert calls == {"srgb": 5, "lab": 5} and metrics._SHARED.get() is None
+    monkeypatch.setattr(metrics, "display_srgb", srgb)
+    monkeypatch.setattr(ciede2000, "lab_planes", lab)
+    for t in (t1, t2):
+        values, spread = together[id(t)]
+        for name in names:
+            f = metrics.METRICS[name].function
+            assert values[name] == f(r, t), name
+            assert spread[name] == abs(f(half_a, t) - f(half_b, t)) / 2.0, name
+
+
 def test_psnr_and_ssim_on_float32_srgb_equal_the_float64_encodings_to_a_millionth():
     """The display metrics now encode in float32 (display_srgb); on colour-science's float64
     encoding (compare.images.srgb, what they used before) they give the same values."""

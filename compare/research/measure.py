@@ -26,6 +26,7 @@ import math
 import numpy as np
 
 from .. import analysis, comparison
+from .. import metrics as metrics_mod
 from ..reference import reference as render_reference
 from . import calibrate as calibrate_mod
 from . import memo as memo_mod
@@ -128,11 +129,12 @@ def measure_scene(p, scene, store, say, memo=None) -> SceneResult:
     ref = render_reference(store, scene.spec, p.ref_spp, p.seed, scene.reference)
     noise = analysis.reference_noise(ref.half_a, ref.half_b)
     result = SceneResult(scene, ref, noise, [], dict(scene.refused))
-    for method in p.methods:
-        if method.label in scene.refused:
-            continue
-        try:
-            result.measured.append(measure_method(p, scene, method, store, ref, noise, say, memo))
-        except InputError as exc:
-            result.failed[method.label] = str(exc)
+    with metrics_mod.sharing():      # the reference's and its halves' sRGB and L*a*b*: once for the scene
+        for method in p.methods:
+            if method.label in scene.refused:
+                continue
+            try:
+                result.measured.append(measure_method(p, scene, method, store, ref, noise, say, memo))
+            except InputError as exc:
+                result.failed[method.label] = str(exc)
     return result
