@@ -24,6 +24,7 @@ from . import atomic
 
 IMAGE_CHANNELS = ("R", "G", "B")
 PNG_LEVELS = 255              # 8-bit PNG: values 0..255
+PNG_COMPRESS_LEVEL = 6        # zlib's level for PNGs (Pillow's default)
 QUOTED_CHARS = 120            # how much of a library's own error message one error line quotes
 # header attributes OpenEXR writes itself; everything else in a header is ours
 _STANDARD_ATTRIBUTES = {"channels", "compression", "dataWindow", "displayWindow", "lineOrder",
@@ -141,10 +142,13 @@ def srgb(image: np.ndarray, exposure: float = 0.0) -> np.ndarray:
     return display.encode(image, display.Display(exposure, "clip"))
 
 
-def write_png(path, image, exposure: float | None = None, encoded: bool = False, shown=None) -> Path:
+def write_png(path, image, exposure: float | None = None, encoded: bool = False, shown=None,
+              compress_level: int = PNG_COMPRESS_LEVEL) -> Path:
     """Write an 8-bit PNG: ``image`` (linear) through the display (``shown``, else
     :func:`compare.display.current`, with ``exposure`` stops added), or ``encoded`` values
-    in [0, 1] as they are."""
+    in [0, 1] as they are. An RGB image is written as RGB by Pillow (matplotlib's imsave
+    adds an alpha channel: 2.5x the time for a larger file); ``compress_level`` 0-9 is
+    zlib's (lossless at every level; 1 writes ~2x faster than 6 for a few % more bytes)."""
     import matplotlib.image
     from . import display
     path = Path(path)
@@ -158,8 +162,13 @@ def write_png(path, image, exposure: float | None = None, encoded: bool = False,
         if exposure:
             d = display.Display(d.exposure + exposure, d.tonemap)
         values = display.encode(image, d)
+    levels = (values * PNG_LEVELS + 0.5).astype(np.uint8)
     with atomic.target(path) as tmp:
-        matplotlib.image.imsave(tmp, (values * PNG_LEVELS + 0.5).astype(np.uint8), format="png")
+        if levels.ndim == 3 and levels.shape[2] == 3:
+            from PIL import Image
+            Image.fromarray(levels).save(tmp, format="png", compress_level=compress_level)
+        else:
+            matplotlib.image.imsave(tmp, levels, format="png")
     return path
 
 
