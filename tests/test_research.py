@@ -149,6 +149,34 @@ def test_insets_are_the_requested_pixels_magnified(built):
     assert f"{w}×{h} pixels at ({x}, {y}), given (--inset)" in page
 
 
+def test_the_grid_is_the_scenes_own_pngs_never_resampled(built):
+    """grid.png holds the mosaic of the scene's PNGs (full images, insets, |error| maps) with every
+    pixel a k x k block of the same 8-bit level, equal everywhere but under the inset rectangles."""
+    from compare.research import figures
+    folder = built["out"] / "scenes" / "sphere"
+
+    def read(stem):
+        return matplotlib.image.imread(folder / f"{stem}.png")[..., :3]
+    stems = ["reference"] + METHODS.split(",")
+    panels = [(stem, read(stem), None if stem == "reference" else read(f"{stem}.error")) for stem in stems]
+    picture, columns = figures.mosaic(panels, INSET)
+    k = math.ceil(figures.MIN_GRID_PX / picture.shape[1])
+    assert k > 1                                     # 24 px renders: magnified, so blocks are checked
+    expected = np.round(insets.magnify(picture, k) * 255)
+    top, left = figures.MARGIN_PX["top"], figures.MARGIN_PX["left"]
+    grid = matplotlib.image.imread(folder / "grid.png")[..., :3]
+    shown = np.round(grid[top:top + expected.shape[0], left:left + expected.shape[1]] * 255)
+    away = np.ones(expected.shape[:2], dtype=bool)   # 2 px off every rectangle's edge
+    x, y, w, h = INSET
+    for _, x0 in columns:
+        x1, y1, x2, y2 = (x0 + x) * k, y * k, (x0 + x + w) * k, (y + h) * k
+        for edge in ((slice(y1 - 3, y1 + 3), slice(x1 - 3, x2 + 3)), (slice(y2 - 3, y2 + 3), slice(x1 - 3, x2 + 3)),
+                     (slice(y1 - 3, y2 + 3), slice(x1 - 3, x1 + 3)), (slice(y1 - 3, y2 + 3), slice(x2 - 3, x2 + 3))):
+            away[edge] = False
+    assert away.mean() > 0.9 and np.array_equal(shown[away], expected[away])
+    assert not np.array_equal(shown[~away], expected[~away])     # the rectangles are drawn
+
+
 def test_figures_tables_and_provenance_are_written(built):
     out = built["out"]
     for scene in ("sphere", "cube", "cornell-box"):

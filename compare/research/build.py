@@ -60,14 +60,15 @@ def _scene_files(out: Path, p, result, say) -> dict:
         chosen = "automatic: the window where the methods' summed |error| is largest"
     times = insets.factor(inset)
     say(f"{scene.label}: writing images, insets ({inset[2]}x{inset[3]} at {inset[0]},{inset[1]}, x{times}) and the grid")
-    panels = [{"label": f"reference: {scene.reference.label}, {p.ref_spp} spp",
-               **figures.write_images(folder, "reference", ref, inset, times)}]
-    for m, image, error in zip(result.measured, images, errors):
-        panels.append({"label": f"{m.method.label}, {m.spp} spp",
-                       **figures.write_images(folder, m.method.slug, image, inset, times, error, vmax)})
-    grid_panels = [(panels[0]["label"], ref, None)] + [
-        (pan["label"], image, error) for pan, image, error in zip(panels[1:], images, errors)]
-    figures.grid(folder / "grid.png", scene.label, grid_panels, inset, vmax)
+    shown = [display.encode(image) for image in [ref] + images]       # every picture of it: one display
+    coloured = [None] + [figures.false_colour(error, vmax) for error in errors]
+    labels = [f"reference: {scene.reference.label}, {p.ref_spp} spp"] + [f"{m.method.label}, {m.spp} spp"
+                                                                         for m in result.measured]
+    slugs = ["reference"] + [m.method.slug for m in result.measured]
+    panels = [{"label": label, **figures.write_images(folder, slug, image, pixels, inset, times, error, colours)}
+              for label, slug, image, pixels, error, colours
+              in zip(labels, slugs, [ref] + images, shown, [None] + errors, coloured)]
+    figures.grid(folder / "grid.png", scene.label, list(zip(labels, shown, coloured)), inset, vmax)
     prefix = f"scenes/{scene.label}/"
     for pan in panels:
         for key in ("image", "inset", "exr", "error"):

@@ -6,25 +6,31 @@ Every picture of a scene goes through one display (:func:`compare.display.encode
 |t − r| (mean over channels) in viridis on one scale per scene (the 99th percentile over
 all its methods, stated on the page), so that maps of one scene compare by colour.
 The grid (:func:`grid`) is reference and methods in a row with the inset drawn as a
-rectangle, their insets below, their error maps below that: PDF and PNG (matplotlib).
+rectangle, their insets below, their error maps below that: PDF and PNG (matplotlib), the
+mosaic placed pixel for pixel (never resampled) in a layout fixed in pixels, one draw per
+format. The caller encodes each image once (``shown``) for its PNGs and the grid.
 """
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import matplotlib
 import numpy as np
 
-from .. import display
-from ..images import write_exr, write_png
-from ..plots import plt, save_figure
+from .. import atomic
+from ..images import PNG_LEVELS, write_exr, write_png
+from ..plots import plt
 from . import insets as insets_mod
 
 ERROR_PERCENTILE = 99.0
 ERROR_CMAP = "viridis"
 INSET_COLOUR = "#ff3b30"
-PANEL_IN = 2.2               # inches per panel of the grid
+DPI = 100                    # the grid's pixels per inch: the PDF's page size for the PNG's pixels
+MIN_GRID_PX = 800            # a mosaic narrower than this is magnified by a whole factor
+PNG_LEVEL = 1                # zlib level of every PNG here: lossless, ~2x faster than 6 for ~7 % more bytes
+MARGIN_PX = {"left": 8, "right": 96, "top": 40, "bottom": 8}   # title and labels above, colour bar right
 
 
 def error_scale(errors: list) -> float:
@@ -39,32 +45,33 @@ def false_colour(values: np.ndarray, vmax: float) -> np.ndarray:
     return matplotlib.colormaps[ERROR_CMAP](np.clip(values / vmax, 0.0, 1.0))[:, :, :3].astype(np.float32)
 
 
-def write_images(folder: Path, slug: str, image: np.ndarray, inset, magnification: int,
-                 error: np.ndarray | None = None, vmax: float = 1.0) -> dict:
-    """``slug``.exr/.png, ``slug``.inset.png and, with its ``error`` map, ``slug``.error.png + .exr:
-    {"image", "inset", "exr", "error"} file names relative to ``folder``."""
-    shown = display.encode(image)
+def write_images(folder: Path, slug: str, image: np.ndarray, shown: np.ndarray, inset, magnification: int,
+                 error: np.ndarray | None = None, coloured: np.ndarray | None = None) -> dict:
+    """``slug``.exr/.png, ``slug``.inset.png and, with its ``error`` map (``coloured``: its
+    :func:`false_colour`), ``slug``.error.png + .exr: {"image", "inset", "exr", "error"} file
+    names relative to ``folder``. ``shown`` is ``image`` through the display (display.encode)."""
     write_exr(folder / f"{slug}.exr", image)
-    write_png(folder / f"{slug}.png", shown, encoded=True)
+    write_png(folder / f"{slug}.png", shown, encoded=True, compress_level=PNG_LEVEL)
     write_png(folder / f"{slug}.inset.png", insets_mod.magnify(insets_mod.crop(shown, inset), magnification),
-              encoded=True)
+              encoded=True, compress_level=PNG_LEVEL)
     files = {"image": f"{slug}.png", "inset": f"{slug}.inset.png", "exr": f"{slug}.exr"}
     if error is not None:
         write_exr(folder / f"{slug}.error.exr", np.repeat(error[:, :, None], 3, axis=2))
-        write_png(folder / f"{slug}.error.png", false_colour(error, vmax), encoded=True)
+        write_png(folder / f"{slug}.error.png", coloured, encoded=True, compress_level=PNG_LEVEL)
         files["error"] = f"{slug}.error.png"
     return files
 
 
 def _rectangle(ax, x, y, w, h, colour=INSET_COLOUR):
-    # pixel centres are at integers in imshow: a pixel's box runs from i - 0.5 to i + 0.5
+    # pixel centres are at integers in the overlay: a pixel's box runs from i - 0.5 to i + 0.5
     ax.add_patch(matplotlib.patches.Rectangle((x - 0.5, y - 0.5), w, h, fill=False, edgecolor=colour, linewidth=1.0))
 
 
-def mosaic(panels: list, inset, vmax: float) -> tuple[np.ndarray, list]:
+def mosaic(panels: list, inset) -> tuple[np.ndarray, list]:
     """The grid as one picture (so that it draws as one image, not 3 × N axes): full images in
     the top row, insets magnified below (nearest neighbour), error maps at the bottom (white
-    under the reference). Returns (HxWx3 in [0, 1], [(label, x of the column)])."""
+    under the reference). ``panels`` = [(label, displayed image, coloured error map or None)].
+    Returns (HxWx3 in [0, 1], [(label, x of the column)])."""
     h, w = panels[0][1].shape[:2]
     gap = max(2, w // 32)
     times = max(1, min(w // inset[2], h // inset[3]))
@@ -73,37 +80,63 @@ def mosaic(panels: list, inset, vmax: float) -> tuple[np.ndarray, list]:
     width = len(panels) * w + (len(panels) - 1) * gap
     out = np.ones((height, width, 3), dtype=np.float32)
     columns = []
-    for i, (label, image, error) in enumerate(panels):
+    for i, (label, shown, coloured) in enumerate(panels):
         x0 = i * (w + gap)
-        shown = display.encode(image)
         out[:h, x0:x0 + w] = shown
         zoom = insets_mod.magnify(insets_mod.crop(shown, inset), times)
         y1, dx = h + gap, (w - zoom.shape[1]) // 2
         out[y1:y1 + zoom.shape[0], x0 + dx:x0 + dx + zoom.shape[1]] = zoom
-        if error is not None:
+        if coloured is not None:
             y2 = h + gap + cells_h[1] + gap
-            out[y2:y2 + h, x0:x0 + w] = false_colour(error, vmax)
+            out[y2:y2 + h, x0:x0 + w] = coloured
         columns.append((label, x0))
     return out, columns
 
 
 def grid(path_png: Path, title: str, panels: list, inset, vmax: float) -> list[Path]:
-    """The scene's figure: ``panels`` = [(label, linear image, error map or None)], reference
-    first, as PNG and PDF, with the inset's rectangle on every full image."""
-    picture, columns = mosaic(panels, inset, vmax)
+    """The scene's figure: ``panels`` = [(label, displayed image, coloured error map or None)],
+    reference first, as PNG and PDF, with the inset's rectangle on every full image.
+
+    The mosaic is placed pixel for pixel (``figimage``: never resampled; a small one is first
+    magnified by a whole factor, each pixel a block) in a figure laid out in pixels around it,
+    so nothing is measured for a tight bounding box: each format is one draw."""
+    picture, columns = mosaic(panels, inset)
+    k = max(1, math.ceil(MIN_GRID_PX / picture.shape[1]))     # small renders: bigger pixels
+    picture = insets_mod.magnify(picture, k)
     height, width = picture.shape[:2]
-    scale = max(1.0, 800.0 / width)          # small renders: bigger pixels, still one pixel per block
-    fig = plt.figure(figsize=(width * scale / 100.0 + 1.0, height * scale / 100.0 + 0.6))
-    ax = fig.add_axes((0.02, 0.02, 0.86, 0.9))
-    ax.imshow(picture, interpolation="nearest")
-    ax.set_axis_off()
-    x, y, w, h = inset
-    for label, x0 in columns:
-        _rectangle(ax, x0 + x, y, w, h)
-        ax.text(x0, -2, label, fontsize=7, va="bottom")
-    bar = fig.add_axes((0.9, 0.04, 0.015, 0.25))
-    fig.colorbar(matplotlib.cm.ScalarMappable(matplotlib.colors.Normalize(0.0, vmax), ERROR_CMAP),
-                 cax=bar).set_label("|t − r|", fontsize=7)
-    fig.suptitle(f"{title}: inset {w}×{h} at ({x}, {y})", fontsize=9)
-    save_figure(fig, path_png, formats=("png", "pdf"))
-    return [Path(path_png), Path(path_png).with_suffix(".pdf")]
+    fig_w, fig_h = width + MARGIN_PX["left"] + MARGIN_PX["right"], height + MARGIN_PX["top"] + MARGIN_PX["bottom"]
+    fig = plt.figure(figsize=(fig_w / DPI, fig_h / DPI), dpi=DPI)
+    try:
+        # 8-bit RGBA: the PNG's own levels, and Agg composites it 3x faster than floats
+        levels = np.empty((height, width, 4), dtype=np.uint8)
+        levels[:, :, :3] = picture * PNG_LEVELS + 0.5
+        levels[:, :, 3] = PNG_LEVELS
+        fig.figimage(levels, MARGIN_PX["left"], MARGIN_PX["bottom"], origin="upper")
+        # an empty axes over the mosaic, in its pixel coordinates: rectangles and labels only
+        ax = fig.add_axes((MARGIN_PX["left"] / fig_w, MARGIN_PX["bottom"] / fig_h, width / fig_w, height / fig_h))
+        ax.set_xlim(-0.5, width / k - 0.5)
+        ax.set_ylim(height / k - 0.5, -0.5)
+        ax.set_axis_off()
+        ax.set_zorder(1)                      # above the figure's image
+        x, y, w, h = inset
+        for label, x0 in columns:
+            _rectangle(ax, x0 + x, y, w, h)
+            ax.text(x0 - 0.5, -0.5, label, fontsize=7, va="bottom", clip_on=False)
+        bar_h = min(0.25 * fig_h, height)
+        bar = fig.add_axes(((fig_w - MARGIN_PX["right"] + 12) / fig_w, MARGIN_PX["bottom"] / fig_h,
+                            12 / fig_w, bar_h / fig_h))
+        fig.colorbar(matplotlib.cm.ScalarMappable(matplotlib.colors.Normalize(0.0, vmax), ERROR_CMAP),
+                     cax=bar).set_label("|t − r|", fontsize=7)
+        bar.tick_params(labelsize=6)
+        fig.text(MARGIN_PX["left"] / fig_w, 1 - 8 / fig_h, f"{title}: inset {w}×{h} at ({x}, {y})", fontsize=9,
+                 va="top")
+        path_png = Path(path_png)
+        pdf = path_png.with_suffix(".pdf")
+        fig.canvas.draw()                     # Agg: the PNG's pixels, written as they are
+        write_png(path_png, np.asarray(fig.canvas.buffer_rgba())[:, :, :3] / np.float32(255), encoded=True,
+                  compress_level=PNG_LEVEL)
+        with atomic.target(pdf) as tmp:
+            fig.savefig(tmp, format="pdf", dpi=DPI)
+    finally:
+        plt.close(fig)
+    return [path_png, pdf]
