@@ -177,6 +177,25 @@ def test_the_grid_is_the_scenes_own_pngs_never_resampled(built):
     assert not np.array_equal(shown[~away], expected[~away])     # the rectangles are drawn
 
 
+def test_the_flip_maps_on_the_page_are_the_maps_the_table_averages(built):
+    """Each method's FLIP map (.flip.exr, shown as .flip.png) is FLIP of the page's own EXRs, its
+    mean is the table's flip and its PNG is that map in magma on [0, 1]; the reference has none."""
+    from compare.images import read_exr
+    page = (built["out"] / "index.html").read_text()
+    values = {(r["scene"], r["method"], r["metric"]): float(r["value"]) for r in built["rows"]}
+    for scene in ("sphere", "cube", "cornell-box"):
+        folder = built["out"] / "scenes" / scene
+        reference = read_exr(folder / "reference.exr")
+        assert not (folder / "reference.flip.png").exists()
+        for method in METHODS.split(","):
+            shown = read_exr(folder / f"{method}.flip.exr")[:, :, 0]
+            assert np.array_equal(shown, metrics.flip_map(reference, read_exr(folder / f"{method}.exr")))
+            assert float(np.mean(shown, dtype=np.float64)) == pytest.approx(values[(scene, method, "flip")], rel=1e-9)
+            png = np.round(matplotlib.image.imread(folder / f"{method}.flip.png")[..., :3] * 255)
+            assert np.array_equal(png, np.round(matplotlib.colormaps["magma"](np.clip(shown, 0, 1))[..., :3] * 255))
+            assert f'src="scenes/{scene}/{method}.flip.png"' in page
+
+
 def test_figures_tables_and_provenance_are_written(built):
     out = built["out"]
     for scene in ("sphere", "cube", "cornell-box"):

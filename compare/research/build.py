@@ -10,7 +10,7 @@ built. Files, under ``out``::
     table.tex                  booktabs: the mean over scenes per method; table-SCENE.tex per scene
     provenance.json            scene hashes, methods, spp, seeds, machine, versions, the command
     scenes/SCENE/              reference and METHOD .exr/.png, .inset.png, .error.png/.exr,
-                               grid.pdf and grid.png (the figure for a paper)
+                               .flip.png/.exr (FLIP's map), grid.pdf and grid.png (the figure for a paper)
 """
 
 from __future__ import annotations
@@ -23,11 +23,16 @@ from pathlib import Path
 from local_shading.errors import InputError
 
 from .. import atomic, display, maps
+from ..metrics import flip_map
 from ..store import Store
 from ..util import check_output_dir, json_safe
 from . import figures, insets, measure, page, provenance, tables
 from . import memo as memo_mod
 from . import plan as plan_mod
+
+
+PANEL_FILES = ("image", "inset", "exr", "error", "flip", "flip_exr")   # a panel's files, relative to the out dir
+SCENE_FILES_LAYOUT = 2         # the files a scene's memo entry names (2: with the FLIP maps)
 
 
 @dataclasses.dataclass
@@ -65,25 +70,37 @@ def _scene_files(out: Path, p, result, say) -> dict:
     labels = [f"reference: {scene.reference.label}, {p.ref_spp} spp"] + [f"{m.method.label}, {m.spp} spp"
                                                                          for m in result.measured]
     slugs = ["reference"] + [m.method.slug for m in result.measured]
-    panels = [{"label": label, **figures.write_images(folder, slug, image, pixels, inset, times, error, colours)}
-              for label, slug, image, pixels, error, colours
-              in zip(labels, slugs, [ref] + images, shown, [None] + errors, coloured)]
+    flips = [None] + [_flip_map(p, result.reference, m, image) for m, image in zip(result.measured, images)]
+    panels = [{"label": label, **figures.write_images(folder, slug, image, pixels, inset, times, error, colours,
+                                                      flip)}
+              for label, slug, image, pixels, error, colours, flip
+              in zip(labels, slugs, [ref] + images, shown, [None] + errors, coloured, flips)]
     figures.grid(folder / "grid.png", scene.label, list(zip(labels, shown, coloured)), inset, vmax)
     prefix = f"scenes/{scene.label}/"
     for pan in panels:
-        for key in ("image", "inset", "exr", "error"):
+        for key in PANEL_FILES:
             if key in pan:
                 pan[key] = prefix + pan[key]
     return {"panels": panels, "inset": inset, "inset_how": chosen, "magnification": times, "vmax": vmax,
             "grid": prefix + "grid.png", "grid_pdf": prefix + "grid.pdf"}
 
 
+def _flip_map(p, reference, measured, image):
+    """The FLIP map whose mean is ``measured``'s flip (its first repeat): as measured, or again
+    when the row came from the memo; None without flip among the metrics or where it is undefined."""
+    if "flip" not in p.metrics or measured.cells["flip"].undefined:
+        return None
+    if measured.flip_map is not None:
+        return measured.flip_map
+    return flip_map(reference.image, image, exposures=reference.exposures)
+
+
 def _memoised_scene_files(out: Path, p, result, memo, say) -> dict:
     """:func:`_scene_files`, or what the memo holds for the same renders, inset and display (when
     every file it names is still there)."""
     keys = [m.memo_keys[0] for m in result.measured]
-    k = None if None in keys else memo_mod.key("scene-files", result.scene.label, keys, p.inset, p.ref_spp,
-                                                dataclasses.asdict(display.current()))
+    k = None if None in keys else memo_mod.key("scene-files", SCENE_FILES_LAYOUT, result.scene.label, keys, p.inset,
+                                                p.ref_spp, "flip" in p.metrics, dataclasses.asdict(display.current()))
     cached = memo.get(k)
     if cached is not None and all((out / f).is_file() for f in _files(cached)):
         say(f"{result.scene.label}: images, insets and the grid unchanged")
@@ -94,8 +111,8 @@ def _memoised_scene_files(out: Path, p, result, memo, say) -> dict:
 
 
 def _files(shown: dict) -> list[str]:
-    return [shown["grid"], shown["grid_pdf"]] + [pan[key] for pan in shown["panels"]
-                                                 for key in ("image", "inset", "exr", "error") if key in pan]
+    return [shown["grid"], shown["grid_pdf"]] + [pan[key] for pan in shown["panels"] for key in PANEL_FILES
+                                                 if key in pan]
 
 
 def write(scenes, out_dir, methods=plan_mod.DEFAULT_METHODS, reference=None, spp=16, ref_spp=256, seed=0,

@@ -4,7 +4,8 @@ Every picture of a scene goes through one display (:func:`compare.display.encode
 ``--exposure``/``--tonemap`` of the run), so an inset PNG is a crop of the full PNG's
 8-bit pixels, magnified (:func:`compare.research.insets.magnify`). Error maps are
 |t − r| (mean over channels) in viridis on one scale per scene (the 99th percentile over
-all its methods, stated on the page), so that maps of one scene compare by colour.
+all its methods, stated on the page), so that maps of one scene compare by colour; FLIP
+maps (the per-pixel error whose mean is the table's ``flip``) in magma on FLIP's [0, 1].
 The grid (:func:`grid`) is reference and methods in a row with the inset drawn as a
 rectangle, their insets below, their error maps below that: PDF and PNG (matplotlib), the
 mosaic placed pixel for pixel (never resampled) in a layout fixed in pixels, one draw per
@@ -19,13 +20,14 @@ from pathlib import Path
 import matplotlib
 import numpy as np
 
-from .. import atomic
+from .. import atomic, maps
 from ..images import PNG_LEVELS, write_exr, write_png
 from ..plots import plt
 from . import insets as insets_mod
 
 ERROR_PERCENTILE = 99.0
 ERROR_CMAP = "viridis"
+FLIP_CMAP = maps.COLOUR_MAPS["flip"]     # magma, as FLIP's own tool and lightgap compare draw it
 INSET_COLOUR = "#ff3b30"
 DPI = 100                    # the grid's pixels per inch: the PDF's page size for the PNG's pixels
 MIN_GRID_PX = 800            # a mosaic narrower than this is magnified by a whole factor
@@ -40,16 +42,18 @@ def error_scale(errors: list) -> float:
     return float(np.percentile(np.concatenate([e.ravel() for e in errors]), ERROR_PERCENTILE)) or 1e-6
 
 
-def false_colour(values: np.ndarray, vmax: float) -> np.ndarray:
-    """HxW values in [0, vmax] as HxWx3 colours in [0, 1] (viridis); above vmax: the top colour."""
-    return matplotlib.colormaps[ERROR_CMAP](np.clip(values / vmax, 0.0, 1.0))[:, :, :3].astype(np.float32)
+def false_colour(values: np.ndarray, vmax: float, cmap: str = ERROR_CMAP) -> np.ndarray:
+    """HxW values in [0, vmax] as HxWx3 colours in [0, 1] (viridis, or ``cmap``); above vmax: the top colour."""
+    return matplotlib.colormaps[cmap](np.clip(values / vmax, 0.0, 1.0))[:, :, :3].astype(np.float32)
 
 
 def write_images(folder: Path, slug: str, image: np.ndarray, shown: np.ndarray, inset, magnification: int,
-                 error: np.ndarray | None = None, coloured: np.ndarray | None = None) -> dict:
-    """``slug``.exr/.png, ``slug``.inset.png and, with its ``error`` map (``coloured``: its
-    :func:`false_colour`), ``slug``.error.png + .exr: {"image", "inset", "exr", "error"} file
-    names relative to ``folder``. ``shown`` is ``image`` through the display (display.encode)."""
+                 error: np.ndarray | None = None, coloured: np.ndarray | None = None,
+                 flip: np.ndarray | None = None) -> dict:
+    """``slug``.exr/.png, ``slug``.inset.png; with its ``error`` map (``coloured``: its
+    :func:`false_colour`), ``slug``.error.png + .exr; with its ``flip`` map, ``slug``.flip.png
+    (magma on [0, 1], FLIP's own) + .exr: {"image", "inset", "exr", "error", "flip", "flip_exr"}
+    file names relative to ``folder``. ``shown`` is ``image`` through the display (display.encode)."""
     write_exr(folder / f"{slug}.exr", image)
     write_png(folder / f"{slug}.png", shown, encoded=True, compress_level=PNG_LEVEL)
     write_png(folder / f"{slug}.inset.png", insets_mod.magnify(insets_mod.crop(shown, inset), magnification),
@@ -59,6 +63,11 @@ def write_images(folder: Path, slug: str, image: np.ndarray, shown: np.ndarray, 
         write_exr(folder / f"{slug}.error.exr", np.repeat(error[:, :, None], 3, axis=2))
         write_png(folder / f"{slug}.error.png", coloured, encoded=True, compress_level=PNG_LEVEL)
         files["error"] = f"{slug}.error.png"
+    if flip is not None:
+        write_exr(folder / f"{slug}.flip.exr", np.repeat(flip[:, :, None], 3, axis=2))
+        write_png(folder / f"{slug}.flip.png", false_colour(flip, 1.0, FLIP_CMAP), encoded=True,
+                  compress_level=PNG_LEVEL)
+        files.update(flip=f"{slug}.flip.png", flip_exr=f"{slug}.flip.exr")
     return files
 
 

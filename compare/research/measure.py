@@ -56,6 +56,7 @@ class Measured:
     cells: dict                      # metric -> Cell
     calibration: calibrate_mod.Calibration | None = None
     memo_keys: list = dataclasses.field(default_factory=list)   # per repeat, None where not memoised
+    flip_map: np.ndarray | None = None    # the first repeat's FLIP map as measured (None: read from the memo)
 
 
 @dataclasses.dataclass
@@ -90,7 +91,7 @@ def measure_method(p, scene, method, store, ref, noise, say, memo=None) -> Measu
         say(f"{scene.label}: {method.label}: calibrating for {p.equal_time:g} s")
         calibration = calibrate_mod.calibrate(scene.spec, method, p.equal_time, scene.size)
         spp = calibration.spp
-    renders, rows, keys = [], [], []
+    renders, rows, keys, flip_map = [], [], [], None
     for r in range(p.repeats):
         seed = (p.seed + r) % 2 ** 32
         inputs = None if memo is None else \
@@ -104,13 +105,15 @@ def measure_method(p, scene, method, store, ref, noise, say, memo=None) -> Measu
                 renders.append(store.render(scene.spec, method, spp, seed))
             continue
         one = comparison.Plan(scene.spec, (method,), p.metrics, spp, p.ref_spp, seed, p.epsilon, scene.reference)
-        done, (row,), _ = comparison.measure(one, store, ref, noise, lambda m: say(f"{scene.label}: {m}"))
+        done, (row,), flips = comparison.measure(one, store, ref, noise, lambda m: say(f"{scene.label}: {m}"))
         renders.append(done[method.label])
+        if r == 0:
+            flip_map = flips.get(method.label)
         rows.append(row)
         if memo is not None:
             memo.put(k, dataclasses.asdict(row))
     seconds = float(np.mean([row.seconds for row in rows]))
-    return Measured(method, spp, seconds, renders, rows, combine(rows, p.metrics), calibration, keys)
+    return Measured(method, spp, seconds, renders, rows, combine(rows, p.metrics), calibration, keys, flip_map)
 
 
 def _row(d: dict) -> comparison.Row:
