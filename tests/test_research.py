@@ -225,6 +225,64 @@ def test_the_summary_is_the_mean_and_worst_over_scenes(built):
     assert "Summary across 3 scene(s): mean and worst" in page
 
 
+def _summary_cells(page):
+    """The page's summary table: [(method, [(text, bold?) per cell])], from its HTML."""
+    from html.parser import HTMLParser
+
+    class Cells(HTMLParser):
+        def __init__(self):
+            super().__init__()
+            self.rows, self.inside, self.cell = [], False, None
+
+        def handle_starttag(self, tag, attrs):
+            attrs = dict(attrs)
+            if tag == "section":
+                self.inside = attrs.get("id") == "summary"
+            elif self.inside and tag == "tr":
+                self.rows.append([])
+            elif self.inside and tag == "td":
+                self.cell = ["", "best" in (attrs.get("class") or "").split()]
+
+        def handle_data(self, data):
+            if self.cell is not None:
+                self.cell[0] += data
+
+        def handle_endtag(self, tag):
+            if tag == "td" and self.cell is not None:
+                self.rows[-1].append((self.cell[0].split()[0] if self.cell[0].split() else "", self.cell[1]))
+                self.cell = None
+            elif tag == "section":
+                self.inside = False
+    parser = Cells()
+    parser.feed(page)
+    return [(row[0][0], row[1:]) for row in parser.rows if row]
+
+
+def test_the_summary_on_the_page_bolds_the_csvs_best_mean_per_column(built):
+    """In the page's summary, each column's one bold mean is the method whose mean over the csv's
+    scenes is best (lowest; highest for a higher-is-better metric; missing energy: closest to 0)."""
+    rows = _summary_cells((built["out"] / "index.html").read_text())
+    assert [method for method, _ in rows] == METHODS.split(",")
+    for j, column in enumerate(list(metrics.DEFAULT_METRICS) + ["seconds"]):
+        means = {}
+        for method in METHODS.split(","):
+            key = "seconds" if column == "seconds" else "value"
+            own = {r["scene"]: float(r[key]) for r in built["rows"]
+                   if r["method"] == method and (column == "seconds" or r["metric"] == column)}
+            means[method] = sum(own.values()) / len(own)
+        if column == "missing_energy":
+            best = min(means, key=lambda m: abs(means[m]))
+        elif column != "seconds" and metrics.METRICS[column].better == "higher":
+            best = max(means, key=means.get)
+        else:
+            best = min(means, key=means.get)
+        bold = [method for method, cells in rows if cells[2 * j][1]]
+        assert bold == [best], (column, means, bold)
+        assert not any(cells[2 * j + 1][1] for _, cells in rows)            # "worst" cells are never bold
+        shown = float(dict(rows)[best][2 * j][0])
+        assert shown == pytest.approx(means[best], rel=1e-3)
+
+
 def test_the_printed_command_makes_the_same_table(built):
     """The provenance's one command, re-run (cache warm), writes the same tables.csv."""
     command = json.loads((built["out"] / "provenance.json").read_text())["command"]
