@@ -8,7 +8,10 @@ machine stalls single renders) until a render takes ``CALIBRATION_S`` (or
 a quarter of the equal time, if shorter), and fits the line through the last two points. The
 equal-time spp is ``(S − a) / b``, at least 1 and at most ``MAX_SAMPLES`` samples in one
 render (Mitsuba renders all samples of a call in one wavefront, in memory). Calibration
-renders are not cached: they measure the machine now, so a re-run calibrates again.
+renders are not cached: they measure the machine now. The result is kept in the report's
+memo (:func:`compare.research.memo.calibration_key`: scene, method, S, film size and this
+machine), so a re-run into the same folder on the same machine reuses it (``reused``) and
+renders nothing to calibrate; another folder, machine or S calibrates again.
 """
 
 from __future__ import annotations
@@ -33,9 +36,16 @@ class Calibration:
     overhead_s: float           # a
     points: tuple               # ((spp, seconds), ...) of the calibration renders
     capped: bool                # spp was limited by MAX_SAMPLES (or MAX_SPP), not by the time
+    reused: bool = False        # read from the report's memo (measured by an earlier run), not measured now
 
     def as_dict(self) -> dict:
         return dataclasses.asdict(self)
+
+    @classmethod
+    def from_memo(cls, d: dict) -> "Calibration":
+        """A calibration an earlier run stored (:meth:`as_dict`), marked ``reused``."""
+        return cls(str(d["method"]), int(d["spp"]), float(d["seconds_per_spp"]), float(d["overhead_s"]),
+                   tuple((int(n), float(t)) for n, t in d["points"]), bool(d["capped"]), True)
 
 
 def fit(points) -> tuple[float, float]:

@@ -84,12 +84,20 @@ def combine(rows, metrics) -> dict:
 
 def measure_method(p, scene, method, store, ref, noise, say, memo=None) -> Measured:
     """``method`` on ``scene`` at the plan's spp, or the equal-time spp when ``p.equal_time``;
-    rows ``memo`` holds are read, not measured (:mod:`compare.research.memo`)."""
+    rows and calibrations ``memo`` holds are read, not measured (:mod:`compare.research.memo`)."""
     calibration = None
     spp = p.spp
     if p.equal_time:
-        say(f"{scene.label}: {method.label}: calibrating for {p.equal_time:g} s")
-        calibration = calibrate_mod.calibrate(scene.spec, method, p.equal_time, scene.size)
+        k = None if memo is None else memo_mod.calibration_key(scene.spec, method, p.equal_time, scene.size)
+        cached = None if memo is None else memo.get(k)
+        if cached is not None:
+            calibration = calibrate_mod.Calibration.from_memo(cached)
+            say(f"{scene.label}: {method.label}: the calibration for {p.equal_time:g} s from memo.json")
+        else:
+            say(f"{scene.label}: {method.label}: calibrating for {p.equal_time:g} s")
+            calibration = calibrate_mod.calibrate(scene.spec, method, p.equal_time, scene.size)
+            if memo is not None:
+                memo.put(k, calibration.as_dict())
         spp = calibration.spp
     renders, rows, keys, flip_map = [], [], [], None
     for r in range(p.repeats):

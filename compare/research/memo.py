@@ -4,7 +4,8 @@ Re-running a report into the same folder with the renders in the cache should co
 the metrics (FLIP alone is most of them) and figures again. Each entry's key is a SHA-256 of its
 inputs: for a measured method, the store's keys of the reference's two halves and of the test
 render (:func:`compare.store.render_key`: scene and file contents, method, spp, seed, versions)
-with the metric names and ε; for a figure, the same render keys, the inset and the display. A
+with the metric names and ε; for a figure, the same render keys, the inset and the display; for an
+``--equal-time`` calibration, the scene, method, S, size and machine (:func:`calibration_key`). A
 changed scene file, method, version or option is a different key, so a stale entry is never
 read; an entry whose file is missing (a figure deleted by hand) is recomputed. A scene whose
 files cannot be identified (:class:`compare.scenefiles.Unkeyable`) is never memoised. A memo
@@ -39,6 +40,19 @@ def render_keys(spec, reference_method, ref_spp: int, seed: int, method, spp: in
                 render_key(spec, method, spp, test_seed))
     except scenefiles.Unkeyable:
         return None
+
+
+def calibration_key(spec, method, seconds: float, size) -> str | None:
+    """The key of an ``--equal-time`` calibration: the scene and method as the store keys their
+    renders (file contents, options, versions, variant), S, the film size and this machine (host,
+    CPUs, render threads, system); None for a scene that cannot be keyed."""
+    from .calibrate import CALIBRATION_SEED
+    from .provenance import machine
+    try:
+        scene = render_key(spec, method, 1, CALIBRATION_SEED)
+    except scenefiles.Unkeyable:
+        return None
+    return key("calibration", scene, float(seconds), list(size), machine())
 
 
 class Memo:

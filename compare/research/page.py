@@ -47,7 +47,8 @@ def _scene_table(result, metrics) -> list[dict]:
                      "cells": cells,
                      "calibration": None if cal is None else
                      f"{fmt(cal.seconds_per_spp * 1e3)} ms/spp + {fmt(cal.overhead_s)} s"
-                     + (" (capped: memory)" if cal.capped else "")})
+                     + (" (capped: memory)" if cal.capped else "")
+                     + (" (from memo.json: an earlier run's)" if cal.reused else "")})
     return rows
 
 

@@ -3,8 +3,9 @@
 Scene files by SHA-256 (a user's XML and every file it loads, :mod:`compare.scenefiles`;
 a named scene by its parameters and lightgap's version), each method with every option (the
 Mitsuba integrator it stands for, defaults included),
-spp per method and scene (the equal-time ones are measured, so the command repeats the
-calibration rather than the spp), seeds, machine and versions.
+spp per method and scene (the equal-time ones are measured, so the command gives
+``--equal-time`` rather than the spp: into the same folder on this machine it reuses the
+calibration from memo.json, elsewhere it calibrates again), seeds, machine and versions.
 """
 
 from __future__ import annotations
