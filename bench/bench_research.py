@@ -6,10 +6,16 @@ methods (local, whitted, depth:3, path) at 256² (64² with --quick), 16 spp, th
 
 - overhead: the report's wall time (in process) minus the seconds of its renders (reference
   halves and methods as :func:`compare.render.render_loaded` times them, kernel compiles
-  included); what is left is scene loading, metrics with their ±, error maps, insets, the
-  PDF/PNG grids, tables and the page. Target ≤ 20 % of the render seconds.
+  included); what is left is scene loading, metrics with their ±, error and FLIP maps, insets,
+  the PDF/PNG grids, tables and the page. Target ≤ 20 % of the render seconds. Split into
+  measuring (metrics, store, loads: the build's "measuring" minus the renders; FLIP's own calls
+  timed apart), the scene's files and the rest (tables, provenance, page).
+- the same at the issue's example ``--ref-spp 4096`` (full run only; its own fresh cache): the
+  same overhead over ~8x the reference's render time.
 - warm: the same ``lightgap report`` command again as a new process with the cache warm (every
   render read back): its whole wall time, interpreter start included. Target ≤ 10 s.
+
+Load average before and after each arm is recorded: two shared cores make every number noisy.
 """
 
 from __future__ import annotations
@@ -23,6 +29,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 OVERHEAD_TARGET, WARM_TARGET = 0.20, 10.0
+EXAMPLE_REF_SPP = 4096         # the issue's example command's reference
 METHODS = "local,whitted,depth:3,path"
 XML = """<scene version="3.0.0">
   <sensor type="perspective"><float name="fov" value="45"/>
@@ -40,39 +47,89 @@ def _settings(cfg) -> dict:
     return {"res": 64, "spp": 16, "ref_spp": 64} if cfg["quick"] else {"res": 256, "spp": 16, "ref_spp": 512}
 
 
-def run(cfg) -> dict:
+def _timed_flip():
+    """Wrap FLIP's evaluate to sum its seconds: (list holding the sum, undo)."""
+    import flip_evaluator
+    original, spent = flip_evaluator.evaluate, [0.0]
+
+    def evaluate(*args, **kwargs):
+        start = time.perf_counter()
+        try:
+            return original(*args, **kwargs)
+        finally:
+            spent[0] += time.perf_counter() - start
+    flip_evaluator.evaluate = evaluate
+    return spent, lambda: setattr(flip_evaluator, "evaluate", original)
+
+
+def _cold(folder: str, s: dict) -> dict:
+    """One cold build (fresh cache) in process: its seconds, split, and the load around it."""
     from compare.research import build
     from compare.store import Store
-    s = _settings(cfg)
-    with tempfile.TemporaryDirectory(prefix="lightgap-bench-research-") as folder:
-        xml = Path(folder) / "sphere.xml"
-        xml.write_text(XML.format(res=s["res"]))
-        scenes = f"cornell-box,indirect-room,{xml}"
-        out, cache = os.path.join(folder, "out"), os.path.join(folder, "cache")
+    xml = Path(folder) / "sphere.xml"
+    xml.write_text(XML.format(res=s["res"]))
+    scenes = f"cornell-box,indirect-room,{xml}"
+    out, cache = os.path.join(folder, "out"), os.path.join(folder, "cache")
+    load_before = os.getloadavg()
+    flip, undo = _timed_flip()
+    try:
         report = build.write(scenes, out, methods=METHODS, spp=s["spp"], ref_spp=s["ref_spp"],
                              params={"resolution": str(s["res"])}, store=Store(cache))
-        assert not report.failures, report.failures
-        argv = [sys.executable, "-m", "compare", "report", "--scenes", scenes, "--methods", METHODS,
+    finally:
+        undo()
+    assert not report.failures, report.failures
+    sec = report.seconds
+    overhead = sec["total"] - sec["renders"]
+    return {"scenes": scenes, "out": out, "cache": cache, "renders_s": sec["renders"], "total_s": sec["total"],
+            "overhead_s": overhead, "overhead_ratio": overhead / sec["renders"],
+            "measuring_s": sec["measuring"] - sec["renders"], "flip_s": flip[0], "files_s": sec["scene_files"],
+            "rest_s": sec["total"] - sec["measuring"] - sec["scene_files"],
+            "load": [round(x, 2) for x in load_before + os.getloadavg()]}
+
+
+def run(cfg) -> dict:
+    s = _settings(cfg)
+    with tempfile.TemporaryDirectory(prefix="lightgap-bench-research-") as folder:
+        cold = _cold(folder, s)
+        argv = [sys.executable, "-m", "compare", "report", "--scenes", cold["scenes"], "--methods", METHODS,
                 "--res", str(s["res"]), "--spp", str(s["spp"]), "--ref-spp", str(s["ref_spp"]),
-                "--out", out, "--cache", cache, "-q"]
+                "--out", cold["out"], "--cache", cold["cache"], "-q"]
         start = time.perf_counter()
         subprocess.run(argv, cwd=ROOT, check=True, capture_output=True, timeout=1800)
         warm = time.perf_counter() - start
-    renders, total = report.seconds["renders"], report.seconds["total"]
-    return {**s, "renders_s": renders, "total_s": total, "overhead_s": total - renders,
-            "overhead_ratio": (total - renders) / renders, "warm_s": warm}
+    result = {**s, **{k: v for k, v in cold.items() if k not in ("scenes", "out", "cache")}, "warm_s": warm}
+    if not cfg["quick"]:
+        with tempfile.TemporaryDirectory(prefix="lightgap-bench-research-4096-") as folder:
+            big = _cold(folder, {**s, "ref_spp": EXAMPLE_REF_SPP})
+        result["example"] = {"ref_spp": EXAMPLE_REF_SPP,
+                             **{k: v for k, v in big.items() if k not in ("scenes", "out", "cache")}}
+    return result
+
+
+def _split(r) -> str:
+    return (f"overhead {r['overhead_s']:.1f} s = measuring {r['measuring_s']:.1f} s (metrics and their ±, scene loads, "
+            f"store; of it FLIP {r['flip_s']:.1f} s) + scene files {r['files_s']:.1f} s (images, |error| and FLIP "
+            f"maps, insets, PDF/PNG grids) + tables and page {r['rest_s']:.1f} s; load average before "
+            f"{'/'.join(map(str, r['load'][:3]))}, after {'/'.join(map(str, r['load'][3:]))}")
 
 
 def markdown(result, cfg):
     r = result
     size = f"3 scenes × 4 methods at {r['res']}², {r['spp']} spp, reference {r['ref_spp']} spp"
     rows = [f"| research report overhead beyond renders ({size}) | ≤ {100 * OVERHEAD_TARGET:.0f} % | "
-            f"{100 * r['overhead_ratio']:.1f} % | {'met' if r['overhead_ratio'] <= OVERHEAD_TARGET else '**missed**'} |",
-            f"| research report re-run, cache warm (whole process) | ≤ {WARM_TARGET:.0f} s | {r['warm_s']:.1f} s | "
-            f"{'met' if r['warm_s'] <= WARM_TARGET else '**missed**'} |"]
+            f"{100 * r['overhead_ratio']:.1f} % | {'met' if r['overhead_ratio'] <= OVERHEAD_TARGET else '**missed**'} |"]
+    if "example" in r:
+        e = r["example"]
+        rows.append(f"| the same at the issue's example reference ({e['ref_spp']} spp) | ≤ {100 * OVERHEAD_TARGET:.0f} % | "
+                    f"{100 * e['overhead_ratio']:.1f} % | {'met' if e['overhead_ratio'] <= OVERHEAD_TARGET else '**missed**'} |")
+    rows.append(f"| research report re-run, cache warm (whole process) | ≤ {WARM_TARGET:.0f} s | {r['warm_s']:.1f} s | "
+                f"{'met' if r['warm_s'] <= WARM_TARGET else '**missed**'} |")
     details = ["### The research report (issue 18)", "",
                f"- {size}: cold build {r['total_s']:.1f} s in process, of which renders {r['renders_s']:.1f} s "
-               f"(reference halves + methods, compiles included); overhead {r['overhead_s']:.1f} s "
-               f"(scene loads, metrics and their ±, maps, insets, PDF/PNG grids, tables, page)",
-               f"- the same command again with the cache warm: {r['warm_s']:.1f} s (a new process)"]
+               f"(reference halves + methods, compiles included); {_split(r)}"]
+    if "example" in r:
+        e = r["example"]
+        details.append(f"- reference {e['ref_spp']} spp (the issue's example), its own cold cache: cold build "
+                       f"{e['total_s']:.1f} s, renders {e['renders_s']:.1f} s; {_split(e)}")
+    details.append(f"- the same command again with the cache warm: {r['warm_s']:.1f} s (a new process)")
     return rows, details

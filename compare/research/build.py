@@ -41,7 +41,7 @@ class Report:
     results: list                # measure.SceneResult per scene that was built
     failures: list               # (scene label, method label or None, why)
     rows: list                   # the tidy rows
-    seconds: dict                # {"renders": s, "total": s}
+    seconds: dict                # {"renders", "measuring", "scene_files", "total"}: seconds
 
     def summary_line(self) -> str:
         built = len(self.results)
@@ -127,22 +127,27 @@ def write(scenes, out_dir, methods=plan_mod.DEFAULT_METHODS, reference=None, spp
     out = check_output_dir(out_dir)
     store = store or Store()
     failures = [(s.label, None, s.error) for s in p.scenes if s.error]
-    results, shown, render_s = [], {}, 0.0
+    results, shown, render_s, measure_s, files_s = [], {}, 0.0, 0.0, 0.0
     memo = memo_mod.Memo(out)
     for scene in p.scenes:
         if scene.error:
             say(f"{scene.label}: not built: {scene.error}")
             continue
+        began = time.perf_counter()
         try:
             result = measure.measure_scene(p, scene, store, say, memo)
         except InputError as exc:      # the reference could not be rendered
             scene.error = str(exc)
             failures.append((scene.label, None, scene.error))
             continue
+        finally:
+            measure_s += time.perf_counter() - began
         failures += [(scene.label, label, why) for label, why in result.failed.items()]
         render_s += result.reference.render.seconds + sum(sum(r.seconds for r in m.rows) for m in result.measured)
         results.append(result)
+        began = time.perf_counter()
         shown[scene.label] = _memoised_scene_files(out, p, result, memo, say)
+        files_s += time.perf_counter() - began
     memo.save()
     rows = tables.tidy(results)
     summary_rows = tables.summary(rows)
@@ -163,7 +168,10 @@ def write(scenes, out_dir, methods=plan_mod.DEFAULT_METHODS, reference=None, spp
                                                 *tables.scene_latex(rows, r.scene.label)))
     with atomic.open_text(out / "provenance.json") as f:
         json.dump(json_safe(prov), f, indent=1)
-    seconds = {"renders": render_s, "total": time.perf_counter() - started}
+    # renders: their own seconds (stored ones included); measuring: reference, renders, store and metrics;
+    # scene_files: images, maps, insets, grids; total: the whole build (tables, provenance and page too)
+    seconds = {"renders": render_s, "measuring": measure_s, "scene_files": files_s,
+               "total": time.perf_counter() - started}
     path = page.write(out, p, results, shown, rows, summary_rows, failures, prov, seconds)
     return Report(path, results, failures, rows, seconds)
 
