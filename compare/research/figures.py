@@ -106,9 +106,10 @@ def grid(path_png: Path, title: str, panels: list, inset, vmax: float) -> list[P
     """The scene's figure: ``panels`` = [(label, displayed image, coloured error map or None)],
     reference first, as PNG and PDF, with the inset's rectangle on every full image.
 
-    The mosaic is placed pixel for pixel (``figimage``: never resampled; a small one is first
-    magnified by a whole factor, each pixel a block) in a figure laid out in pixels around it,
-    so nothing is measured for a tight bounding box: each format is one draw."""
+    The mosaic is placed pixel for pixel (never resampled; a small one is first magnified by a
+    whole factor, each pixel a block) in a figure laid out in pixels around it, so nothing is
+    measured for a tight bounding box: each format is one draw. In the PDF it is a ``figimage``;
+    in the PNG its 8-bit levels are copied into Agg's buffer and the rectangles drawn over them."""
     picture, columns = mosaic(panels, inset)
     k = max(1, math.ceil(MIN_GRID_PX / picture.shape[1]))     # small renders: bigger pixels
     picture = insets_mod.magnify(picture, k)
@@ -120,7 +121,7 @@ def grid(path_png: Path, title: str, panels: list, inset, vmax: float) -> list[P
         levels = np.empty((height, width, 4), dtype=np.uint8)
         levels[:, :, :3] = picture * PNG_LEVELS + 0.5
         levels[:, :, 3] = PNG_LEVELS
-        fig.figimage(levels, MARGIN_PX["left"], MARGIN_PX["bottom"], origin="upper")
+        picture_artist = fig.figimage(levels, MARGIN_PX["left"], MARGIN_PX["bottom"], origin="upper")
         # an empty axes over the mosaic, in its pixel coordinates: rectangles and labels only
         ax = fig.add_axes((MARGIN_PX["left"] / fig_w, MARGIN_PX["bottom"] / fig_h, width / fig_w, height / fig_h))
         ax.set_xlim(-0.5, width / k - 0.5)
@@ -141,9 +142,17 @@ def grid(path_png: Path, title: str, panels: list, inset, vmax: float) -> list[P
                  va="top")
         path_png = Path(path_png)
         pdf = path_png.with_suffix(".pdf")
-        fig.canvas.draw()                     # Agg: the PNG's pixels, written as they are
-        write_png(path_png, np.asarray(fig.canvas.buffer_rgba())[:, :, :3] / np.float32(255), encoded=True,
-                  compress_level=PNG_LEVEL)
+        # Agg: everything but the mosaic, then its levels copied in and the rectangles drawn over
+        # them (what drawing the image would give, without Agg compositing a megapixel)
+        picture_artist.set_visible(False)
+        fig.canvas.draw()
+        pixels = np.asarray(fig.canvas.buffer_rgba())
+        pixels[MARGIN_PX["top"]:MARGIN_PX["top"] + height, MARGIN_PX["left"]:MARGIN_PX["left"] + width] = levels
+        renderer = fig.canvas.get_renderer()
+        for rectangle in ax.patches:
+            rectangle.draw(renderer)
+        picture_artist.set_visible(True)
+        write_png(path_png, pixels[:, :, :3] / np.float32(PNG_LEVELS), encoded=True, compress_level=PNG_LEVEL)
         with atomic.target(pdf) as tmp:
             fig.savefig(tmp, format="pdf", dpi=DPI)
     finally:
