@@ -7,25 +7,35 @@
 
 A sweep's plots are :mod:`compare.sweep_plots`'.
 
-Each writes its PNG atomically (:mod:`compare.atomic`) and closes the figure.
+Each writes its PNG atomically (:mod:`compare.atomic`) and closes the figure. Every module that
+draws takes matplotlib from :func:`pyplot`.
 """
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")      # files only: no display is needed or opened
-
-import matplotlib.pyplot as plt  # noqa: E402  (after the backend is chosen)
-import numpy as np  # noqa: E402
-
-from . import atomic  # noqa: E402
+from . import atomic
 
 DPI = 100
 SIGNED_PERCENTILE = 98.0       # the signed map's colour range: robust to a few emitter-edge pixels
 DIRECT_COLOUR, INDIRECT_COLOUR = "#3b6ea8", "#d08c2b"
+
+
+@functools.cache
+def pyplot():
+    """matplotlib's ``pyplot`` on its file-only backend (``Agg``: no display is needed or opened).
+
+    Imported on first use, not with :mod:`compare`: pyplot is half a second of every ``lightgap``
+    command's start-up, and most commands draw nothing.
+    """
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
 
 
 def save_figure(fig, path, formats=("png",)) -> Path:
@@ -37,7 +47,7 @@ def save_figure(fig, path, formats=("png",)) -> Path:
             with atomic.target(path if fmt == formats[0] else path.with_suffix(f".{fmt}")) as tmp:
                 fig.savefig(tmp, dpi=DPI, bbox_inches="tight", format=fmt)
     finally:
-        plt.close(fig)
+        pyplot().close(fig)
     return path
 
 
@@ -46,7 +56,7 @@ def map_png(path, values: np.ndarray, title: str, label: str, cmap: str = "virid
     """A false-colour PNG of an HxW map with a colour bar labelled ``label``."""
     h, w = values.shape
     longest = max(h, w)
-    fig, ax = plt.subplots(figsize=(max(3.0, 4.0 * w / longest) + 1.0, max(3.0, 4.0 * h / longest)))
+    fig, ax = pyplot().subplots(figsize=(max(3.0, 4.0 * w / longest) + 1.0, max(3.0, 4.0 * h / longest)))
     im = ax.imshow(values, cmap=cmap, vmin=vmin, vmax=vmax, interpolation="nearest")
     ax.set_title(title, fontsize=10)
     ax.axis("off")
@@ -66,7 +76,7 @@ def ladder_png(path, rows: list, title: str) -> Path:
     depths = [r["depth"] for r in rows]
     energies = [r["energy"] for r in rows]
     total = energies[-1] or 1.0
-    fig, ax = plt.subplots(figsize=(4.2, 2.6))
+    fig, ax = pyplot().subplots(figsize=(4.2, 2.6))
     previous = 0.0
     for depth, energy in zip(depths, energies):
         colour = DIRECT_COLOUR if depth == 2 else INDIRECT_COLOUR
@@ -81,7 +91,7 @@ def ladder_png(path, rows: list, title: str) -> Path:
 
 def convergence_png(path, results: list, title: str) -> Path:
     """Log-log error against spp and against seconds, one line per method, fitted slopes in the legend."""
-    fig, axes = plt.subplots(1, 2, figsize=(8.5, 3.2))
+    fig, axes = pyplot().subplots(1, 2, figsize=(8.5, 3.2))
     for r in results:
         spp = [row["spp"] for row in r["rows"]]
         seconds = [max(row["seconds"], 1e-6) for row in r["rows"]]

@@ -18,6 +18,8 @@ import json
 import math
 from pathlib import Path
 
+from .plots import pyplot, save_figure
+
 
 def _x(value: str):
     """A plotted position for a table cell: a number, the mean of [r, g, b], or the text itself."""
@@ -51,7 +53,6 @@ def _float(text) -> float:
 
 def write(out_dir, summary: list[dict], keys: list, methods: list, metrics: list, axes: list) -> list[Path]:
     """Every plot of a sweep into ``out_dir/plots``; returns the files."""
-    from .plots import save_figure     # matplotlib on its file-only backend
     plots = Path(out_dir) / "plots"
     files = []
     scenes = list(dict.fromkeys(r["scene"] for r in summary))
@@ -69,7 +70,7 @@ def write(out_dir, summary: list[dict], keys: list, methods: list, metrics: list
 
 
 def _against(rows, key, keys, methods, metrics, title):
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     others = [k for k in keys if k != key]
     fig, axes = plt.subplots(1, len(metrics), figsize=(4.4 * len(metrics), 3.3), squeeze=False)
     fig.subplots_adjust(wspace=0.42, bottom=0.2, top=0.82)
@@ -104,7 +105,7 @@ def _against(rows, key, keys, methods, metrics, title):
 
 
 def _heatmap(rows, keys, methods, metric, title):
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     import numpy as np
     kx, ky = keys
     vx = list(dict.fromkeys(r[kx] for r in rows))

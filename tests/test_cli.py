@@ -97,3 +97,14 @@ def test_help_has_examples(capsys):
         main(["--help"])
     assert exit_info.value.code == 0
     assert "examples:" in capsys.readouterr().out
+
+
+def test_the_command_starts_without_pyplot():
+    """pyplot is half a second of start-up; only commands that draw import it (compare.plots.pyplot)."""
+    import subprocess
+    import sys
+    from conftest import ROOT
+    probe = "import sys, compare.cli; print('matplotlib.pyplot' in sys.modules)"
+    proc = subprocess.run([sys.executable, "-c", probe], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "False"

@@ -12,18 +12,12 @@ from pathlib import Path
 import numpy as np
 
 from .. import atomic
-
-
-def _plt():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
+from ..plots import pyplot
 
 
 def save(fig, png: Path, formats=("svg",)) -> list[Path]:
     """``fig`` as ``png`` and beside it in each of ``formats``; the figure is closed."""
-    plt = _plt()
+    plt = pyplot()
     png = Path(png)
     out = []
     try:
@@ -42,7 +36,7 @@ def strip(png: Path, images: list, labels: list, details: list | None = None, ti
     """Images (PNG paths or sRGB arrays) in a row or grid, each with its label burned in above and
     its details (spp, seconds, parameters) below; the caption under the whole figure."""
     import matplotlib.image
-    plt = _plt()
+    plt = pyplot()
     pictures = [matplotlib.image.imread(str(i)) if isinstance(i, (str, Path)) else i for i in images]
     count = len(pictures)
     columns = columns or count
@@ -70,7 +64,7 @@ def strip(png: Path, images: list, labels: list, details: list | None = None, ti
 def loglog(png: Path, series: list, xlabel: str, ylabel: str, title: str = "", references=(),
            formats=("svg",)) -> list[Path]:
     """Log-log lines: ``series`` = [(label, xs, ys)], ``references`` = [(label, xs, ys)] dashed."""
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     for label, xs, ys in series:
         ax.loglog(xs, ys, "o-", label=label)
@@ -89,7 +83,7 @@ def irradiance(png: Path, distance: tuple, angle: tuple, formats=("svg",)) -> li
     """Two panels: measured E·(normalisation) against d with 1/d², and against θ with cos θ.
 
     ``distance`` = (d, E/E(d0)), ``angle`` = (θ in degrees, E d² / I)."""
-    plt = _plt()
+    plt = pyplot()
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8))
     d, e = distance
     dd = np.linspace(min(d), max(d), 100)
@@ -111,7 +105,7 @@ def irradiance(png: Path, distance: tuple, angle: tuple, formats=("svg",)) -> li
 
 
 def bars(png: Path, labels: list, values: list, ylabel: str, title: str = "", formats=("svg",)) -> list[Path]:
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.0, 3.4))
     ax.bar(range(len(values)), values, color="#3b6ea8")
     ax.set_xticks(range(len(values)), labels, fontsize=9)
@@ -126,7 +120,7 @@ def bars(png: Path, labels: list, values: list, ylabel: str, title: str = "", fo
 def colourbar_map(png: Path, values: np.ndarray, label: str, cmap: str, vmin: float, vmax: float,
                   title: str = "", formats=("svg",)) -> list[Path]:
     """A false-colour map with a legible, labelled colour bar."""
-    plt = _plt()
+    plt = pyplot()
     h, w = values.shape[:2]
     fig, ax = plt.subplots(figsize=(5.5, 5.0 * h / w + 0.6))
     im = ax.imshow(values, cmap=cmap, vmin=vmin, vmax=vmax, interpolation="nearest")

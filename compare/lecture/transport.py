@@ -24,6 +24,7 @@ from .common import ball, command, erode, lum, plane
 from .context import exposure_for
 from .formulas import svg
 from .model import Figure, Panel, Section
+from ..plots import pyplot
 
 MAX_DEPTH = 5              # one path length for all three and their references (bdpt's cost grows as depth²)
 METHODS = {"ptracer": "forward: light tracing (ptracer)", "path": "backward: path tracing (path)",
@@ -311,7 +312,7 @@ def _summary(s) -> None:
 
 
 def _converge_plot(png, scene, ladder, equal, equal_error, noise) -> None:
-    plt = figures._plt()
+    plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(9.0, 3.4))
     for i, (method, rows) in enumerate(ladder.items()):
         colour = f"C{i}"

@@ -18,7 +18,7 @@ import numpy as np
 
 from .. import display
 from ..images import write_exr, write_png
-from ..plots import plt, save_figure
+from ..plots import pyplot, save_figure
 from . import insets as insets_mod
 
 ERROR_PERCENTILE = 99.0
@@ -93,7 +93,7 @@ def grid(path_png: Path, title: str, panels: list, inset, vmax: float) -> list[P
     picture, columns = mosaic(panels, inset, vmax)
     height, width = picture.shape[:2]
     scale = max(1.0, 800.0 / width)          # small renders: bigger pixels, still one pixel per block
-    fig = plt.figure(figsize=(width * scale / 100.0 + 1.0, height * scale / 100.0 + 0.6))
+    fig = pyplot().figure(figsize=(width * scale / 100.0 + 1.0, height * scale / 100.0 + 0.6))
     ax = fig.add_axes((0.02, 0.02, 0.86, 0.9))
     ax.imshow(picture, interpolation="nearest")
     ax.set_axis_off()
