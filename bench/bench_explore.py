@@ -29,11 +29,14 @@ import threading
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(1, str(ROOT / "tests"))       # tests/chromium.py: the tests' headless Chromium
 
 import local_shading  # noqa: E402,F401  (backend first)
 import numpy as np  # noqa: E402,F401
 
+import chromium  # noqa: E402
 import mitsuba_scenes  # noqa: E402
 
 LOCAL_TARGET, FIRST_PATH_TARGET, RELMSE_TARGET, SECONDS_TARGET = 0.150, 0.300, 0.05, 5.0
@@ -41,7 +44,6 @@ LONG_SPP, LONG_SEED = 1024, 1_000_003
 ALBEDOS = (0.9, 0.7, 0.5, 0.8, 0.6, 0.4, 0.85, 0.65, 0.45, 0.75)
 SLIDER = (800, 620, 450, 710, 540, 360, 760, 580, 400, 670, 490, 300)   # wall_albedo slider positions (0..1000)
 WARM_MOVES = 2                 # the first view loads and compiles, the second is the first in-place change
-CHROMIUM, DRIVER = "/usr/bin/chromium", "/usr/bin/chromedriver"
 
 
 def _latencies(res: int) -> dict:
@@ -75,16 +77,6 @@ def _latencies(res: int) -> dict:
             "first_view_local": marks[0]["a", "first"], "first_view_path": marks[0]["b", "first"]}
 
 
-def _driver():
-    from selenium import webdriver
-    from selenium.webdriver.chrome.service import Service
-    options = webdriver.ChromeOptions()
-    options.binary_location = CHROMIUM
-    for flag in ("--headless=new", "--no-sandbox", "--disable-gpu", "--window-size=1400,1000"):
-        options.add_argument(flag)
-    return webdriver.Chrome(service=Service(DRIVER), options=options)
-
-
 def _wait(predicate, seconds=120.0):
     deadline = time.monotonic() + seconds
     while time.monotonic() < deadline:
@@ -97,11 +89,10 @@ def _wait(predicate, seconds=120.0):
 
 def _browser_latencies(res: int) -> dict:
     """Through uvicorn and headless Chromium: slider input → frame painted, from the page's own marks."""
-    for path in (CHROMIUM, DRIVER):
-        if not Path(path).exists():
-            return {"skipped": f"{path} is missing (apt-get install chromium chromium-driver)"}
+    reason = chromium.missing()
+    if reason:
+        return {"skipped": reason}
     try:
-        import selenium  # noqa: F401
         import uvicorn
     except ImportError as exc:
         return {"skipped": f"{exc.name} is not installed"}
@@ -115,7 +106,7 @@ def _browser_latencies(res: int) -> dict:
                                            log_level="warning"))
     thread = threading.Thread(target=server.run, kwargs={"sockets": [sock]}, daemon=True)
     thread.start()
-    driver = _driver()
+    driver = chromium.start()
     try:
         driver.get(f"http://127.0.0.1:{sock.getsockname()[1]}/")
         timings = lambda: driver.execute_script("return window.lightgapTimings || []")   # noqa: E731

@@ -1,6 +1,6 @@
 """The explorer in a real browser: headless Chromium opens the page served by uvicorn and its controls work.
 
-Uses the report's browser (tests/test_report_browser.py: Debian chromium + chromium-driver, PyPI
+Uses headless Chromium (tests/chromium.py: Debian chromium + chromium-driver, PyPI
 selenium); without them the test is skipped and says why."""
 
 import io
@@ -14,7 +14,7 @@ import pytest
 pytest.importorskip("starlette", reason="the explore extra (starlette) is not installed")
 pytest.importorskip("uvicorn", reason="the explore extra (uvicorn) is not installed")
 
-from test_report_browser import _browser, severe  # noqa: E402  (the report's headless Chromium)
+from chromium import severe, started_or_skip  # noqa: E402
 
 RES = 64
 
@@ -29,7 +29,7 @@ def served(tmp_path_factory):
     server = uvicorn.Server(uvicorn.Config(create_app(tmp_path_factory.mktemp("saves")), log_level="warning"))
     thread = threading.Thread(target=server.run, kwargs={"sockets": [sock]}, daemon=True)
     thread.start()
-    driver = _browser()
+    driver = started_or_skip()
     yield driver, f"http://127.0.0.1:{sock.getsockname()[1]}/"
     driver.quit()
     server.should_exit = True

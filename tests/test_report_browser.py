@@ -4,41 +4,20 @@ Needs Debian's chromium + chromium-driver and PyPI selenium (tools/bootstrap.sh 
 it runs as root); without them the test is skipped and says why."""
 
 import io
-import shutil
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from chromium import severe, started_or_skip
 from compare import report
-
-CHROMIUM, DRIVER = "/usr/bin/chromium", "/usr/bin/chromedriver"
-
-
-def _browser():
-    try:
-        from selenium import webdriver
-        from selenium.webdriver.chrome.service import Service
-    except ImportError:
-        pytest.skip("selenium is not installed (pip install 'lightgap[test]')")
-    for path in (CHROMIUM, DRIVER):
-        if not Path(path).exists():
-            pytest.skip(f"{path} is missing (apt-get install chromium chromium-driver; tools/bootstrap.sh does it as root)")
-    options = webdriver.ChromeOptions()
-    options.binary_location = CHROMIUM
-    for flag in ("--headless=new", "--no-sandbox", "--disable-gpu", "--window-size=1400,1000",
-                 "--allow-file-access-from-files"):
-        options.add_argument(flag)
-    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
-    return webdriver.Chrome(service=Service(DRIVER), options=options)
 
 
 @pytest.fixture(scope="module")
 def page(tmp_path_factory, store):
     out = tmp_path_factory.mktemp("browser")
     path = report.write([], out, quality="draft", sections=["phong", "reflectance"], store=store)
-    driver = _browser()
+    driver = started_or_skip()
     yield driver, path
     driver.quit()
 
@@ -46,10 +25,6 @@ def page(tmp_path_factory, store):
 def shot(driver) -> np.ndarray:
     import matplotlib.image
     return matplotlib.image.imread(io.BytesIO(driver.get_screenshot_as_png()), format="png")[..., :3]
-
-
-def severe(driver) -> list:
-    return [e for e in driver.get_log("browser") if e["level"] == "SEVERE"]
 
 
 def changed(before, after) -> float:

@@ -195,12 +195,12 @@ def test_the_automatic_inset_is_where_the_error_is_largest():
 
 
 def test_the_page_in_a_browser_loads_every_image_and_wipes(built):
-    """Headless Chromium (skipped without it, see test_report_browser): no console error, no broken
+    """Headless Chromium (skipped without it, see tests/chromium.py): no console error, no broken
     image, and choosing another B image in a scene's wipe shows it."""
-    from test_report_browser import _browser, severe
+    from chromium import severe, started_or_skip
     from selenium.webdriver.common.by import By
     from selenium.webdriver.support.ui import Select
-    driver = _browser()
+    driver = started_or_skip()
     try:
         driver.get((built["out"] / "index.html").as_uri())
         broken = driver.execute_script("return [...document.images].filter(i => i.id !== 'zoom-img' && (!i.complete || i.naturalWidth === 0))"
