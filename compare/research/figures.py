@@ -22,7 +22,7 @@ import numpy as np
 
 from .. import atomic, maps
 from ..images import PNG_LEVELS, write_exr, write_png
-from ..plots import plt
+from ..plots import pyplot
 from . import insets as insets_mod
 
 ERROR_PERCENTILE = 99.0
@@ -115,9 +115,9 @@ def grid(path_png: Path, title: str, panels: list, inset, vmax: float) -> list[P
     picture = insets_mod.magnify(picture, k)
     height, width = picture.shape[:2]
     fig_w, fig_h = width + MARGIN_PX["left"] + MARGIN_PX["right"], height + MARGIN_PX["top"] + MARGIN_PX["bottom"]
-    fig = plt.figure(figsize=(fig_w / DPI, fig_h / DPI), dpi=DPI)
+    fig = pyplot().figure(figsize=(fig_w / DPI, fig_h / DPI), dpi=DPI)
     try:
-        # 8-bit RGBA: the PNG's own levels, and Agg composites it 3x faster than floats
+        # 8-bit RGBA: the PNG's own levels, which the PDF embeds as they are
         levels = np.empty((height, width, 4), dtype=np.uint8)
         levels[:, :, :3] = picture * PNG_LEVELS + 0.5
         levels[:, :, 3] = PNG_LEVELS
@@ -156,5 +156,5 @@ def grid(path_png: Path, title: str, panels: list, inset, vmax: float) -> list[P
         with atomic.target(pdf) as tmp:
             fig.savefig(tmp, format="pdf", dpi=DPI)
     finally:
-        plt.close(fig)
+        pyplot().close(fig)
     return [path_png, pdf]
