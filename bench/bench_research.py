@@ -15,7 +15,10 @@ methods (local, whitted, depth:3, path) at 256² (64² with --quick), 16 spp, th
 - warm: the same ``lightgap report`` command again as a new process with the cache warm (every
   render read back): its whole wall time, interpreter start included. Target ≤ 10 s.
 
-Load average before and after each arm is recorded: two shared cores make every number noisy.
+Load average before and after each arm is recorded: two shared cores make every number noisy,
+FLIP's most: flip_evaluator's OpenMP threads spin at each barrier for a partner thread the
+scheduler gave to another process. So the bench also times the build's 12 FLIP pairs alone in
+new processes under libgomp's default wait and three that give the core up sooner.
 """
 
 from __future__ import annotations
@@ -87,17 +90,57 @@ def _cold(folder: str, s: dict) -> dict:
             "load": [round(x, 2) for x in load_before + os.getloadavg()]}
 
 
+# FLIP's 12 pairs of the cold build, alone in a new process: the seconds of all of them, as lightgap calls them
+FLIP_ALONE = """
+import glob, json, os, sys, time
+from compare import metrics
+from compare.images import read_exr
+spent = 0.0
+for folder in sorted(glob.glob(os.path.join(sys.argv[1], "scenes", "*"))):
+    reference = read_exr(os.path.join(folder, "reference.exr"))
+    exposures = metrics.flip_exposures(reference)
+    for test in sorted(glob.glob(os.path.join(folder, "*.exr"))):
+        if os.path.basename(test).count(".") == 1 and not test.endswith("reference.exr"):
+            image = read_exr(test)
+            start = time.perf_counter()
+            metrics.flip(reference, image, exposures=exposures)
+            spent += time.perf_counter() - start
+print(json.dumps(spent))
+"""
+# how libgomp waits at FLIP's barriers: its default (spin ~300k times, then sleep) and two that yield sooner
+FLIP_WAITS = {"default": {}, "GOMP_SPINCOUNT=1000": {"GOMP_SPINCOUNT": "1000"},
+              "OMP_WAIT_POLICY=passive": {"OMP_WAIT_POLICY": "passive"}, "OMP_NUM_THREADS=1": {"OMP_NUM_THREADS": "1"}}
+
+
+def _flip_waits(out: str) -> dict:
+    """FLIP's seconds for the report's pairs under each of :data:`FLIP_WAITS`, each in a new
+    process, in turn twice (the shorter kept): on shared cores OpenMP's spinning threads wait for
+    a partner the scheduler took away, which is the noise in the report's FLIP seconds."""
+    seconds = {}
+    for _ in range(2):
+        for name, extra in FLIP_WAITS.items():
+            env = {k: v for k, v in os.environ.items() if k not in ("GOMP_SPINCOUNT", "OMP_WAIT_POLICY",
+                                                                    "OMP_NUM_THREADS")}
+            done = subprocess.run([sys.executable, "-c", FLIP_ALONE, out], cwd=ROOT, env={**env, **extra}, check=True,
+                                  capture_output=True, text=True, timeout=600)
+            took = float(done.stdout.strip().splitlines()[-1])
+            seconds[name] = min(seconds.get(name, took), took)
+    return {"seconds": seconds, "load": [round(x, 2) for x in os.getloadavg()]}
+
+
 def run(cfg) -> dict:
     s = _settings(cfg)
     with tempfile.TemporaryDirectory(prefix="lightgap-bench-research-") as folder:
         cold = _cold(folder, s)
+        flip_waits = _flip_waits(cold["out"])
         argv = [sys.executable, "-m", "compare", "report", "--scenes", cold["scenes"], "--methods", METHODS,
                 "--res", str(s["res"]), "--spp", str(s["spp"]), "--ref-spp", str(s["ref_spp"]),
                 "--out", cold["out"], "--cache", cold["cache"], "-q"]
         start = time.perf_counter()
         subprocess.run(argv, cwd=ROOT, check=True, capture_output=True, timeout=1800)
         warm = time.perf_counter() - start
-    result = {**s, **{k: v for k, v in cold.items() if k not in ("scenes", "out", "cache")}, "warm_s": warm}
+    result = {**s, **{k: v for k, v in cold.items() if k not in ("scenes", "out", "cache")}, "warm_s": warm,
+              "flip_waits": flip_waits}
     if not cfg["quick"]:
         with tempfile.TemporaryDirectory(prefix="lightgap-bench-research-4096-") as folder:
             big = _cold(folder, {**s, "ref_spp": EXAMPLE_REF_SPP})
@@ -132,4 +175,9 @@ def markdown(result, cfg):
         details.append(f"- reference {e['ref_spp']} spp (the issue's example), its own cold cache: cold build "
                        f"{e['total_s']:.1f} s, renders {e['renders_s']:.1f} s; {_split(e)}")
     details.append(f"- the same command again with the cache warm: {r['warm_s']:.1f} s (a new process)")
+    if "flip_waits" in r:
+        w = r["flip_waits"]
+        details.append("- FLIP's 12 pairs alone in a new process, by how OpenMP waits (shorter of two): "
+                       + ", ".join(f"{name} {sec:.2f} s" for name, sec in w["seconds"].items())
+                       + f" (load average {'/'.join(map(str, w['load']))})")
     return rows, details
