@@ -10,10 +10,14 @@ is decided from the scene's own description, not from a hand-kept list:
    ``mi.traverse`` names the value) and everything else (plugin types, strings, transforms);
 2. one scene per distinct layout is loaded to learn which leaves ``mi.traverse`` exposes as
    ``Float``, ``Color3f``, ``Point3f`` or ``Vector3f`` — those are traversable; any other leaf
-   that changes makes a new structure;
-3. Mitsuba loads identical plugin dicts once (two boxes whose material equals the walls' share
-   one BSDF): which nodes of the dict are identical is part of the structure, so an in-place
-   change can never leak into an object it shares memory with.
+   that changes makes a new structure.
+
+Scenes are loaded without Mitsuba's optimizing merge (:func:`mitsuba_scenes.load_dict`), so two
+plugin dicts that happen to be identical (the boxes' material equal to the walls' at
+``wall_albedo=1, box_specular=0``) are still two objects, each with its own ``mi.traverse`` keys:
+an in-place change of one never reaches the other, and which nodes are identical is not part of
+the structure. Only an explicit ``{"type": "ref"}`` shares an object, and its traverse key is the
+one node it names.
 
 Tasks are ordered by structure, so a worker meets each structure once. Raw ``mi.traverse``
 keys (a user's XML) are always in place, checked here against the loaded scene's types.
@@ -95,15 +99,13 @@ def _plain(v):
     return repr(v)
 
 
-def _walk(node: dict, prefix: str, leaves: dict, skeleton: dict, nodes: dict) -> None:
+def _walk(node: dict, prefix: str, leaves: dict, skeleton: dict) -> None:
     for key, value in node.items():
         path = f"{prefix}{key}"
         if isinstance(value, dict):
             sub: dict = {}
             skeleton[key] = sub
-            if "type" in value:
-                nodes[path] = value
-            _walk(value, path + ".", leaves, sub, nodes)
+            _walk(value, path + ".", leaves, sub)
         elif _is_numeric_leaf(value) and key != "type":
             leaves[path] = _plain(value)
             skeleton[key] = "#"
@@ -116,14 +118,10 @@ def _canonical(obj) -> str:
 
 
 def _layout(scene_dict: dict):
-    """(numeric leaves, skeleton without them, groups of identical plugin nodes)."""
-    leaves, skeleton, nodes = {}, {}, {}
-    _walk(scene_dict, "", leaves, skeleton, nodes)
-    by_content: dict = {}
-    for path, node in nodes.items():
-        by_content.setdefault(_canonical(node), []).append(path)
-    shared = sorted(sorted(paths) for paths in by_content.values() if len(paths) > 1)
-    return leaves, skeleton, shared
+    """(numeric leaves, the dict's skeleton without them)."""
+    leaves, skeleton = {}, {}
+    _walk(scene_dict, "", leaves, skeleton)
+    return leaves, skeleton
 
 
 def _traverse_types(task: Task, scene_dict: dict | None, key: str, methods=()) -> dict:
@@ -166,18 +164,14 @@ def classify(all_tasks: list[Task], methods=()) -> dict:
             layouts.setdefault(task.structure, types)
             continue
         scene_dict = mitsuba_scenes.build(task.scene, **task.scene_params)
-        leaves, skeleton, shared = _layout(scene_dict)
-        shape = _canonical([task.scene, skeleton, shared])
+        leaves, skeleton = _layout(scene_dict)
+        shape = _canonical([task.scene, skeleton])
         types = _traverse_types(task, scene_dict, shape, methods)
-        owner = {}                       # node path -> the nodes it is identical to
-        for group in shared:
-            for path in group:
-                owner[path] = group
         in_place, fixed = {}, {}
         for path, value in leaves.items():
             if types.get(path) in IN_PLACE_TYPES:
                 in_place[path] = value
-            elif not _covered(path, owner, types):
+            else:
                 fixed[path] = value
         task.structure = _digest([shape, fixed])
         task.in_place = in_place
@@ -185,17 +179,6 @@ def classify(all_tasks: list[Task], methods=()) -> dict:
     _check_raw(all_tasks, layouts)
     all_tasks.sort(key=lambda t: (t.structure, t.id))
     return _kinds(all_tasks)
-
-
-def _covered(path: str, owner: dict, types: dict) -> bool:
-    """Whether a leaf Mitsuba does not expose belongs to a node loaded as one object with an
-    identical node whose copy of the leaf is set in place."""
-    parts = path.split(".")
-    for i in range(len(parts) - 1, 0, -1):
-        node, suffix = ".".join(parts[:i]), ".".join(parts[i:])
-        if node in owner and any(types.get(f"{m}.{suffix}") in IN_PLACE_TYPES for m in owner[node]):
-            return True
-    return False
 
 
 def check_raw_keys(spec: Spec) -> None:
@@ -214,8 +197,8 @@ def check_raw_keys(spec: Spec) -> None:
             types = _traverse_types(task, None, "xml|" + _canonical([task.scene, task.scene_params]))
         else:
             scene_dict = mitsuba_scenes.build(task.scene, **task.scene_params)
-            _, skeleton, shared = _layout(scene_dict)
-            types = _traverse_types(task, scene_dict, _canonical([task.scene, skeleton, shared]))
+            _, skeleton = _layout(scene_dict)
+            types = _traverse_types(task, scene_dict, _canonical([task.scene, skeleton]))
         for axis in spec.axes:
             for key, values in zip(axis.keys, axis.values):
                 if key_kind(key) == "raw":
@@ -294,9 +277,7 @@ def _kinds(all_tasks: list[Task]) -> dict:
 def parameter_kinds(scene: str, params: dict | None = None) -> dict:
     """Each parameter of a named scene: ``traversable`` (a sweep changes it in place) or
     ``structural`` (a sweep rebuilds the scene for each value), probed with two values inside its
-    range (with ``params`` fixed); strings, booleans and the resolution are structural. A
-    traversable parameter still rebuilds at a value that makes two materials identical (Mitsuba
-    loads those once), e.g. the Cornell box's walls and boxes at wall_albedo = 1, box_specular = 0."""
+    range (with ``params`` fixed); strings, booleans and the resolution are structural."""
     import mitsuba_scenes
     from .sweep_spec import Axis
     out = {}
@@ -306,8 +287,8 @@ def parameter_kinds(scene: str, params: dict | None = None) -> dict:
             out[p.name] = "structural" if p.name not in base else "fixed"
             continue
         default = p.default if p.kind != "rgb" else sum(p.default) / 3
-        if p.low is not None and p.high is not None:      # inside the range, away from the default,
-            a, b = p.low + (p.high - p.low) / 3, p.low + 2 * (p.high - p.low) / 3   # where materials coincide
+        if p.low is not None and p.high is not None:      # inside the range, where the scene is typical
+            a, b = p.low + (p.high - p.low) / 3, p.low + 2 * (p.high - p.low) / 3
         else:
             a, b = default, default + max(1.0, abs(default)) / 2
         if p.kind == "int":

@@ -71,18 +71,41 @@ def test_a_material_sweep_loads_the_scene_once(small):
     assert info["spec"]["axes"] == [{"wall_albedo": [0.5, 0.8]}, {"box_exponent": [10.0, 1000.0]}]
 
 
-def test_structural_parameters_rebuild_and_shared_materials_are_kept_apart():
+def test_structural_parameters_rebuild_and_identical_materials_do_not():
     from compare.sweep_plan import classify, tasks
-    # at wall_albedo = 1 the walls' material equals the boxes' and Mitsuba loads it once:
-    # moving in place from there would repaint the boxes too, so 1.0 is its own structure
+    # at wall_albedo = 1 the walls' material dict equals the boxes'; loaded without Mitsuba's merge they
+    # are still two objects, so 1.0 moves in place like any other value (the next test checks the pixels)
     spec = sweep.spec_from({**SMALL, "params": {"resolution": 24},
                             "grid": {"wall_albedo": [0.5, 0.8, 1.0], "light_size": [1, 2]}})
     planned = tasks(spec)
     kinds = classify(planned)
-    assert kinds == {"wall_albedo": "structural (rebuilds the scene)", "light_size": "structural (rebuilds the scene)"}
+    assert kinds == {"wall_albedo": "traversable (in place)", "light_size": "structural (rebuilds the scene)"}
     structures = {(t.columns["wall_albedo"], t.columns["light_size"]): t.structure for t in planned}
-    assert structures[(0.5, 1.0)] == structures[(0.8, 1.0)] != structures[(1.0, 1.0)]
+    assert structures[(0.5, 1.0)] == structures[(0.8, 1.0)] == structures[(1.0, 1.0)]
     assert structures[(0.5, 1.0)] != structures[(0.5, 2.0)]
+
+
+def test_moving_in_place_from_identical_materials_repaints_only_the_walls(tmp_path, cold_worker):
+    import mitsuba_scenes
+    import numpy as np
+    from compare.render import render
+    # first the point where the walls' and the boxes' dicts are equal, then in place to darker walls: had
+    # Mitsuba loaded the two as one BSDF, the boxes would darken with the walls, unlike a fresh load's
+    equal = mitsuba_scenes.build("cornell-box", resolution=16, wall_albedo=1.0)
+    assert equal["white"] == equal["box"]
+    bsdfs = {shape.id(): shape.bsdf().id() for shape in mitsuba_scenes.load_dict(equal).shapes()}
+    assert bsdfs["floor"] == "white" and bsdfs["large-box"] == "box"        # two objects, not one merged
+    spec = sweep.spec_from({"scene": "cornell-box", "params": {"resolution": 16}, "grid": {"wall_albedo": [1.0, 0.5]},
+                            "methods": ["local"], "metrics": ["mse"], "spp": 1, "ref_spp": 2})
+    outcome = sweep.run(spec, tmp_path / "out", store=tmp_path / "cache", plots=False)
+    assert outcome.info["rebuilds"] == 1 and outcome.info["kinds"] == {"wall_albedo": "traversable (in place)"}
+    store = Store(tmp_path / "cache")
+    for r in outcome.rows:
+        swept = store.get(r["render_key"])
+        fresh = render("cornell-box", "local", spp=1, seed=0, resolution=16, wall_albedo=float(r["wall_albedo"]))
+        assert np.array_equal(swept.image, fresh.image), r["wall_albedo"]
+    dark = store.get(outcome.rows[1]["render_key"]).image
+    assert not np.array_equal(store.get(outcome.rows[0]["render_key"]).image, dark)
 
 
 def test_a_six_value_exponent_sweep_compiles_nothing_after_the_first(tmp_path, run_cli):
