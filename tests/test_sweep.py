@@ -120,6 +120,26 @@ def test_a_six_value_exponent_sweep_compiles_nothing_after_the_first(tmp_path, r
     assert info["rebuilds"] == 1
 
 
+def test_a_tasks_renders_are_in_the_store_when_its_rows_are_written(tmp_path, monkeypatch):
+    # renders are written on the store's thread while the next one renders; a task returns after its writes,
+    # however slow they are (here 0.1 s each, far longer than a 24x24 task's renders)
+    import time
+    put = Store.put
+    monkeypatch.setattr(Store, "put", lambda self, key, result: time.sleep(0.1) or put(self, key, result))
+    spec = sweep.spec_from({**SMALL, "grid": {"box_exponent": [10, 20, 30]}, "methods": ["local"]})
+    cache, seen = tmp_path / "cache", []
+
+    def check(result):
+        store = Store(cache)
+        for r in result["rows"]:
+            assert store.get(r["render_key"]) is not None, (result["id"], r["method"])
+        seen.append(result["id"])
+
+    sweep.run(spec, tmp_path / "out", store=cache, plots=False, on_result=check)
+    assert len(seen) == 3
+    assert len(Store(cache).keys()) == 3 * 3          # per task both reference halves and local
+
+
 def test_repeats_use_distinct_seeds_and_give_a_summary(tmp_path):
     spec = sweep.spec_from({**SMALL, "grid": {"box_exponent": [10]}, "methods": ["local"], "repeats": 3})
     outcome = sweep.run(spec, tmp_path / "out", store=tmp_path / "cache", plots=False)

@@ -8,6 +8,7 @@ import time
 
 from conftest import ROOT
 
+from compare.store import Store
 from compare.sweep_results import read_table
 
 ARGS = ["sweep", "cornell-box", "--param", "wall_albedo=0.3:0.9:4", "--param", "box_exponent=10,100",
@@ -41,6 +42,8 @@ def test_sigkill_midway_then_rerun_equals_an_uninterrupted_run(tmp_path):
     assert victim.returncode == -signal.SIGKILL, "the sweep finished before it could be killed"
     done = {(r["point"], r["repeat"]) for r in read_table(results)}
     assert 1 <= len(done) < 8, done
+    stored = Store(cache)                                   # a row in the table has its render in the store
+    assert all(stored.get(r["render_key"]) for r in read_table(results) if len(r["render_key"] or "") == 64)
     info = json.loads((out / "sweep.json").read_text())
     assert info["status"] == "running"                      # what a SIGKILL leaves behind
 
