@@ -138,6 +138,9 @@ class Worker:
         try:
             reference = render_reference(lambda m, spp, seed: cached(m, spp, seed)[0], common["ref_spp"],
                                          task.seed, reference_method(self._scene(task)))   # volpath in a medium
+            measure = {"epsilon": common["epsilon"]}
+            if any("exposures" in metrics_mod.METRICS[name].options() for name in common["metrics"]):
+                measure["exposures"] = reference.exposures    # FLIP's, fixed by the reference (1+ ms at 256²)
             rows = []
             for label in common["methods"]:
                 method = methods_mod.parse(label)
@@ -145,8 +148,7 @@ class Worker:
                 if options:
                     method = methods_mod.parse({**method.as_dict(), **options})
                 result, key = cached(method, common["spp"], task.seed)
-                values = metrics_mod.compute(reference.image, result.image, common["metrics"],
-                                             epsilon=common["epsilon"], exposures=reference.exposures)
+                values = metrics_mod.compute(reference.image, result.image, common["metrics"], **measure)
                 for metric in common["metrics"]:
                     rows.append(row(task, label, metric, values[metric], result.seconds, key, common))
         except BaseException:

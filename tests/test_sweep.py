@@ -64,6 +64,17 @@ def test_sweep_rows_equal_single_compare_calls(small, tmp_path):
                     assert float(swept["value"]) == row.values[metric], (albedo, exponent, row.method, metric)
 
 
+def test_a_flip_row_equals_compares_with_the_references_exposures(tmp_path):
+    # the worker hands FLIP the reference's exposures only when a metric takes them: the values stay compare's
+    spec = sweep.spec_from({**SMALL, "grid": {"box_exponent": [10]}, "methods": ["local"], "metrics": ["flip", "mse"]})
+    outcome = sweep.run(spec, tmp_path / "out", store=tmp_path / "cache", plots=False)
+    result = comparison.run("cornell-box", methods=["local"], spp=2, ref_spp=8, seed=0, metrics=["flip", "mse"],
+                            store=Store(tmp_path / "cache"), fit_ambient=False, resolution=24, box_specular=0.1,
+                            wall_albedo=1.0, box_exponent=10)
+    swept = {r["metric"]: float(r["value"]) for r in outcome.rows}
+    assert swept == {m: result.rows[0].values[m] for m in ("flip", "mse")}
+
+
 def test_a_material_sweep_loads_the_scene_once(small):
     info = json.loads((small.out / "sweep.json").read_text())
     assert info["kinds"] == {"wall_albedo": "traversable (in place)", "box_exponent": "traversable (in place)"}
