@@ -276,7 +276,8 @@ def check_scene(method: Method, mi_scene, scene_label: str) -> None:
     - for a global method, the lecture's classic Phong (``normalized=false``): its albedo
       is π k_d, above 1 for k_d > 1/π, so every bounce adds light and a path tracer diverges.
 
-    The check runs on every request, cached renders included, so the refusal never vanishes."""
+    The check runs before every render, and on any cached render not rendered for the very request
+    (:meth:`compare.store.Store.render`), so the refusal never vanishes behind the cache."""
     sensors = mi_scene.sensors()
     if sensors:
         method.check_sensor(sensors[0].class_name(), scene_label)

@@ -81,6 +81,21 @@ def _sidecar_ok(meta) -> bool:
             and all(isinstance(meta.get(k), t) for k, t in _SIDECAR_FIELDS.items()))
 
 
+def _plain_json(value):
+    return json.loads(json.dumps(value, sort_keys=True))
+
+
+def _rendered_for(result: Render, spec: SceneSpec, method, spp: int, seed: int) -> bool:
+    """Whether a stored render's provenance is that of rendering ``spec`` with ``method`` at
+    ``spp`` and ``seed`` (what :func:`compare.render.render_loaded` writes into it)."""
+    p = result.provenance
+    try:
+        return (p["scene"] == _plain_json(spec.as_dict()) and p["method"] == _plain_json(method.as_dict())
+                and p["spp"] == check_spp(spp) and p["seed"] == check_seed(seed))
+    except (KeyError, TypeError):
+        return False
+
+
 class Store:
     """Renders on disk under ``root`` (default: the user's cache folder)."""
 
@@ -182,9 +197,16 @@ class Store:
             raise first
 
     def render(self, scene, method="path", spp: int = 16, seed: int = 0, **scene_params) -> Render:
-        """Like :func:`compare.render.render`, but returns a stored render when there is one."""
+        """Like :func:`compare.render.render`, but returns a stored render when there is one.
+
+        A hit loads no scene: an entry whose provenance names this very request (scene, method,
+        spp, seed) was rendered for it by :func:`compare.render.render_loaded`, which refuses what
+        the method cannot render (:func:`compare.methods.check_scene`, a function of the scene
+        and the method; lightgap's version is in the key). Any other entry under the key — one
+        planted, or written by hand — is served only after that check on the loaded scene, so a
+        refusal never vanishes behind the cache. A miss renders through ``render``, which checks."""
         spec = SceneSpec.of(scene, **scene_params)
-        methods_mod.check_scene(methods_mod.parse(method), load_scene(spec), spec.label)   # cached or not
+        method = methods_mod.parse(method)
         try:
             key = render_key(spec, method, spp, seed)
         except scenefiles.Unkeyable as exc:
@@ -193,6 +215,8 @@ class Store:
             return render(spec, method, spp, seed)
         cached = self.get(key)
         if cached is not None:
+            if not _rendered_for(cached, spec, method, spp, seed):
+                methods_mod.check_scene(method, load_scene(spec), spec.label)
             self.hits += 1
             return cached
         self.misses += 1

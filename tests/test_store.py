@@ -18,6 +18,34 @@ def result():
     return render("cornell-box", "local", 1, 3, resolution=16)
 
 
+def test_a_store_hit_loads_no_scene_and_launches_no_kernel(tmp_path, monkeypatch):
+    params = {"resolution": 16, "wall_albedo": 0.7}
+    first = Store(tmp_path).render("cornell-box", "local", 2, 1, **params)
+
+    def no_scene(spec):
+        raise AssertionError(f"a store hit asked for the loaded scene of {spec.label}")
+
+    monkeypatch.setattr(store_mod, "load_scene", no_scene)
+    store = Store(tmp_path)                          # a new store on the same folder: nothing in memory
+    with dr.scoped_set_flag(dr.JitFlag.KernelHistory, True):
+        again = store.render("cornell-box", "local", 2, 1, **params)
+        history = dr.kernel_history()
+    assert store.hits == 1 and store.misses == 0
+    assert not [k for k in history if k["type"] == dr.KernelType.JIT]
+    assert np.array_equal(first.image, again.image) and again.provenance == first.provenance
+
+
+def test_an_entry_rendered_for_another_request_is_checked_on_the_loaded_scene(tmp_path, monkeypatch, result):
+    # the robustness case plants a render of another scene; here the scene is the same but the seed differs
+    spec = SceneSpec.of("cornell-box", resolution=16)
+    Store(tmp_path).put(render_key(spec, "local", 1, 4), result)       # result is seed 3's
+    asked = []
+    real = store_mod.load_scene
+    monkeypatch.setattr(store_mod, "load_scene", lambda s: asked.append(s) or real(s))
+    served = Store(tmp_path).render(spec, "local", 1, 4)
+    assert asked == [spec] and served.seed == 3                        # checked, then served as stored
+
+
 def test_put_later_writes_the_bytes_put_writes(tmp_path, result):
     now, later = Store(tmp_path / "now"), Store(tmp_path / "later")
     key = "ab" + "0" * 62
