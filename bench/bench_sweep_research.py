@@ -7,9 +7,13 @@
    done bare with ``mi.render`` on one warm scene, no parameter change, nothing stored.
    Target ≤ 1.1, and 0 kernels new to the process after the warm-up (the sweeps reuse the
    process's loaded scene: :func:`compare.sweep_worker.process_worker`). A third arm, the same
-   renders through ``render_loaded`` + ``Store.put``, splits the overhead per task into the
-   store writes (the sweep must cache every render) and the rest. Measured at the bench's size
-   and, in quick mode, also at 128x128, 16 spp, where a render is no longer a few milliseconds.
+   renders through ``render_loaded`` + ``Store.put_later`` (written as the sweep writes them,
+   while the next render runs), splits the overhead per task into the store writes (the sweep
+   must cache every render) and the rest. The arms run in turn, every other round in reverse
+   order; the ratio is the median over rounds of sweep / baseline, and the fastest sweep over
+   the fastest baseline is stated beside it (a shared machine only ever adds time). Measured at
+   the bench's size and, in quick mode, also at 128x128, 16 spp, where a render is no longer a
+   few milliseconds.
 2. *Re-run of a finished sweep*: the same command again, wall time of the whole ``lightgap``
    process (start-up and imports included) and of :func:`compare.sweep.run` alone. Target ≤ 2 s.
 3. *Memory over rebuilds*: a structural sweep (the camera's fov: every task rebuilds the scene)
@@ -90,21 +94,26 @@ def bench_material(cfg, folder: Path, res: int, spp: int) -> dict:
                 np.array(mi.render(scene, integrator=integrators[method], spp=n, seed=seed))
         dr.sync_thread()
 
-    stores = []
+    stores, inside = [], []                       # inside: per stored round, the renders' own seconds
 
     def stored(count=COUNT):                      # what the sweep must do per value: render and cache
         store = Store(folder / f"b{res}-{len(stores)}")
         stores.append(store)
+        inside.append(0.0)
         for i in range(count):
             spec = SceneSpec.of("cornell-box", **params, box_exponent=10.0 + i)    # a key per value
-            for method, n, seed in renders:
-                store.put(render_key(spec, method, n, seed), render_loaded(scene, spec, method, n, seed))
+            for method, n, seed in renders:       # written as the sweep writes: while the next one renders
+                result = render_loaded(scene, spec, method, n, seed)
+                inside[-1] += result.seconds      # mi.render to the pixels in numpy, as bare times it
+                store.put_later(render_key(spec, method, n, seed), result)
+            store.flush()
 
-    for fn in (candidate, bare, stored):          # warm-up (kernels, loaded scenes, imports): two values each
+    arms = (("sweep", candidate), ("bare", bare), ("stored", stored))
+    for _, fn in arms:                            # warm-up (kernels, loaded scenes, imports): two values each
         fn(2)
     times = {"sweep": [], "bare": [], "stored": []}
-    for _ in range(cfg["pairs_sweep"]):
-        for name, fn in (("sweep", candidate), ("bare", bare), ("stored", stored)):
+    for i in range(cfg["pairs_sweep"]):           # every other round in reverse: a drifting load hits all arms
+        for name, fn in (arms if i % 2 == 0 else arms[::-1]):
             times[name].append(timed(fn))
     timed_runs = runs[1:]
     per_task = {name: [t / COUNT for t in values] for name, values in times.items()}
@@ -112,10 +121,12 @@ def bench_material(cfg, folder: Path, res: int, spp: int) -> dict:
     store_part = [s - b for s, b in zip(per_task["stored"], per_task["bare"])]
     return {"res": res, "spp": spp, "candidate": summary(times["sweep"]), "baseline": summary(times["bare"]),
             "stored": summary(times["stored"]), **_ratios(times["sweep"], times["bare"]),
+            "ratio_of_minima": min(times["sweep"]) / min(times["bare"]),
             "vs_stored": _ratios(times["sweep"], times["stored"]),
             "render_s_per_task": statistics.median(per_task["bare"]),
             "overhead_s_per_task": statistics.median(overhead),
             "store_s_per_task": statistics.median(store_part),
+            "stored_render_s_per_task": statistics.median(inside[-cfg["pairs_sweep"]:]) / COUNT,
             "new_kernels_after_warmup": sum(t["kernels"] for info in timed_runs for t in info["tasks_run"]),
             "compiled_after_warmup": sum(t.get("compiled", 0) for info in timed_runs for t in info["tasks_run"]),
             "first_sweep_kernels": sum(t["kernels"] for t in runs[0]["tasks_run"]),
@@ -214,7 +225,7 @@ def bench_dask(cfg, folder: Path) -> dict:
 
 
 def run(cfg) -> dict:
-    cfg = {**cfg, "pairs_sweep": 3 if cfg.get("quick") else 2}
+    cfg = {**cfg, "pairs_sweep": 3 if cfg.get("quick") else 4}
     sizes = [(cfg["res"], cfg["spp"])] + ([RESEARCH_SIZE] if cfg.get("quick") else [])
     out, took = {}, {}
     with tempfile.TemporaryDirectory(prefix="lightgap-bench-sweep-") as folder:
@@ -269,9 +280,13 @@ def markdown(result, cfg):
             f"{m['candidate']['median']:.3f} s [{m['candidate']['min']:.3f}, {m['candidate']['max']:.3f}]; "
             f"baseline (the same {3 * COUNT} renders bare on one warm scene, same seeds, no parameter change, "
             f"nothing stored) {m['baseline']['median']:.3f} s; ratio {m['ratio']:.3f} [{m['ratio_min']:.3f}, "
-            f"{m['ratio_max']:.3f}]. Per task: renders {m['render_s_per_task'] * 1e3:.1f} ms, sweep overhead "
+            f"{m['ratio_max']:.3f}]" + (f", fastest sweep / fastest baseline {m['ratio_of_minima']:.3f}" if "ratio_of_minima" in m else "")
+            + f". Per task: renders {m['render_s_per_task'] * 1e3:.1f} ms, sweep overhead "
             f"{m['overhead_s_per_task'] * 1e3:.1f} ms, of which {m['store_s_per_task'] * 1e3:.1f} ms is "
-            f"rendering through `render_loaded` (its checks) and writing the 3 renders to the store (that arm "
+            f"rendering through `render_loaded` (its checks) and writing the 3 renders to the store as the sweep "
+            f"does, each while the next one renders"
+            + (f"; that arm's renders alone, `mi.render` to numpy, {m['stored_render_s_per_task'] * 1e3:.1f} ms"
+               if "stored_render_s_per_task" in m else "") + " (that arm "
             f"timed alone: the sweep / it = {m['vs_stored']['ratio']:.3f}). Kernels new to the process: "
             f"{m['first_sweep_kernels']} in the "
             f"warm-up sweep, {m['new_kernels_after_warmup']} after ({m['compiled_after_warmup']} compiled); "
