@@ -7,9 +7,8 @@
    done bare with ``mi.render`` on one warm scene, no parameter change, nothing stored.
    Target ≤ 1.1, and 0 kernels new to the process after the warm-up (the sweeps reuse the
    process's loaded scene: :func:`compare.sweep_worker.process_worker`). A third arm, the same
-   renders through ``render_loaded`` + ``Store.put_later`` (written as the sweep writes them,
-   while the next render runs), splits the overhead per task into the store writes (the sweep
-   must cache every render) and the rest. The arms run in turn, every other round in reverse
+   renders through ``render_loaded`` + ``Store.put``, splits the overhead per task into the
+   store writes (the sweep must cache every render) and the rest. The arms run in turn, every other round in reverse
    order; the ratio is the median over rounds of sweep / baseline, and the fastest sweep over
    the fastest baseline is stated beside it (a shared machine only ever adds time). Measured at
    the bench's size and, in quick mode, also at 128x128, 16 spp, where a render is no longer a
@@ -102,11 +101,10 @@ def bench_material(cfg, folder: Path, res: int, spp: int) -> dict:
         inside.append(0.0)
         for i in range(count):
             spec = SceneSpec.of("cornell-box", **params, box_exponent=10.0 + i)    # a key per value
-            for method, n, seed in renders:       # written as the sweep writes: while the next one renders
+            for method, n, seed in renders:
                 result = render_loaded(scene, spec, method, n, seed)
                 inside[-1] += result.seconds      # mi.render to the pixels in numpy, as bare times it
-                store.put_later(render_key(spec, method, n, seed), result)
-            store.flush()
+                store.put(render_key(spec, method, n, seed), result)
 
     arms = (("sweep", candidate), ("bare", bare), ("stored", stored))
     for _, fn in arms:                            # warm-up (kernels, loaded scenes, imports): two values each
@@ -283,8 +281,7 @@ def markdown(result, cfg):
             f"{m['ratio_max']:.3f}]" + (f", fastest sweep / fastest baseline {m['ratio_of_minima']:.3f}" if "ratio_of_minima" in m else "")
             + f". Per task: renders {m['render_s_per_task'] * 1e3:.1f} ms, sweep overhead "
             f"{m['overhead_s_per_task'] * 1e3:.1f} ms, of which {m['store_s_per_task'] * 1e3:.1f} ms is "
-            f"rendering through `render_loaded` (its checks) and writing the 3 renders to the store as the sweep "
-            f"does, each while the next one renders"
+            f"rendering through `render_loaded` (its checks) and writing the 3 renders to the store"
             + (f"; that arm's renders alone, `mi.render` to numpy, {m['stored_render_s_per_task'] * 1e3:.1f} ms"
                if "stored_render_s_per_task" in m else "") + " (that arm "
             f"timed alone: the sweep / it = {m['vs_stored']['ratio']:.3f}). Kernels new to the process: "

@@ -26,14 +26,11 @@ made before it wrote markers).
 Nothing is fsync'ed: what a process wrote and renamed survives its being killed,
 SIGKILL included (the data is the kernel's by then); after a power loss an entry
 may be lost or torn, and a torn one fails its size and hash check: a miss. That
-is a cache's need. :meth:`Store.put_later` writes on the store's own thread, so
-that the encode and the hash overlap the caller's next render; :meth:`Store.flush`
-waits for those writes.
+is a cache's need.
 """
 
 from __future__ import annotations
 
-import concurrent.futures
 import hashlib
 import json
 import re
@@ -106,8 +103,6 @@ class Store:
         self.hits = 0
         self.misses = 0
         self._swept = False
-        self._writer = None        # put_later's thread, made on first use
-        self._pending = []         # put_later's writes not yet flushed (futures)
 
     def _paths(self, key: str):
         folder = self.root / key[:2]
@@ -174,27 +169,6 @@ class Store:
                 "aovs": sorted(result.aovs)}
         with atomic.open_text(sidecar) as f:
             json.dump(meta, f, indent=1, sort_keys=True)
-
-    def put_later(self, key: str, result: Render) -> None:
-        """Like :meth:`put`, but on the store's writer thread: returns at once, and the encode, the
-        hash and the two renames overlap what the caller does next. A sweep calls it after each
-        render, so the write runs while the next render's kernel does (drjit waits for its kernels,
-        and OpenEXR encodes, without holding the GIL). ``result`` must not be changed until
-        :meth:`flush`. Writes go in call order; one writer thread, so two of them never race."""
-        if self._writer is None:
-            self._writer = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="lightgap-store")
-        self._pending.append(self._writer.submit(self.put, key, result))
-
-    def flush(self, raise_errors: bool = True) -> None:
-        """Wait for every :meth:`put_later` write; then raise the first one's error, if any (an
-        unwritable cache fails where :meth:`put` would have, only later). ``raise_errors=False``
-        only waits: for a caller already unwinding from another error (Ctrl-C), whose temporaries
-        must be gone before it exits."""
-        pending, self._pending = self._pending, []
-        errors = [f.exception() for f in pending]          # each waits for its write
-        first = next((e for e in errors if e is not None), None)
-        if first is not None and raise_errors:
-            raise first
 
     def render(self, scene, method="path", spp: int = 16, seed: int = 0, **scene_params) -> Render:
         """Like :func:`compare.render.render`, but returns a stored render when there is one.

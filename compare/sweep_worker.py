@@ -10,11 +10,10 @@ numbers every plugin instance, and the kernels' dispatch to BSDFs, emitters and 
 out by those numbers, so the copy's kernels differ (by offsets only) and are compiled again or
 read from drjit's disk cache. Every render goes through the render store,
 keyed by the task's full parameter set, so a render done once — by a sweep, by ``compare``,
-before a kill — is never done again. A render is written on the store's thread while the
-next one renders (:meth:`compare.store.Store.put_later`), and a task returns only when its
-renders are written, so a row in the table always has its renders in the store. The scene
-is still loaded once per structure: which method is the reference (``path``, or ``volpath``
-in a medium) is read from the loaded scene, and the reference's store keys depend on it.
+before a kill — is never done again; a render is stored before the next one starts, so a
+row in the table always has its renders in the store. The scene is still loaded once per
+structure: which method is the reference (``path``, or ``volpath`` in a medium) is read from
+the loaded scene, and the reference's store keys depend on it.
 
 The reference is the one :mod:`compare.reference` defines (``path`` at ``ref_spp`` as the
 mean of two independent halves, seeds offset from the test's), so a sweep row equals the
@@ -132,29 +131,24 @@ class Worker:
             result = store.get(key)
             if result is None:
                 result = render_loaded(self._scene(task), spec, method, spp, seed)
-                store.put_later(key, result)          # written while the next render runs
+                store.put(key, result)
             return result, key
 
-        try:
-            reference = render_reference(lambda m, spp, seed: cached(m, spp, seed)[0], common["ref_spp"],
-                                         task.seed, reference_method(self._scene(task)))   # volpath in a medium
-            measure = {"epsilon": common["epsilon"]}
-            if any("exposures" in metrics_mod.METRICS[name].options() for name in common["metrics"]):
-                measure["exposures"] = reference.exposures    # FLIP's, fixed by the reference (1+ ms at 256²)
-            rows = []
-            for label in common["methods"]:
-                method = methods_mod.parse(label)
-                options = task.method_options.get(method.name)
-                if options:
-                    method = methods_mod.parse({**method.as_dict(), **options})
-                result, key = cached(method, common["spp"], task.seed)
-                values = metrics_mod.compute(reference.image, result.image, common["metrics"], **measure)
-                for metric in common["metrics"]:
-                    rows.append(row(task, label, metric, values[metric], result.seconds, key, common))
-        except BaseException:
-            store.flush(raise_errors=False)           # Ctrl-C or a failure: no write left running
-            raise
-        store.flush()           # a task's renders are in the store before its rows reach the table
+        reference = render_reference(lambda m, spp, seed: cached(m, spp, seed)[0], common["ref_spp"],
+                                     task.seed, reference_method(self._scene(task)))   # volpath in a medium
+        measure = {"epsilon": common["epsilon"]}
+        if any("exposures" in metrics_mod.METRICS[name].options() for name in common["metrics"]):
+            measure["exposures"] = reference.exposures    # FLIP's, fixed by the reference (1+ ms at 256²)
+        rows = []
+        for label in common["methods"]:
+            method = methods_mod.parse(label)
+            options = task.method_options.get(method.name)
+            if options:
+                method = methods_mod.parse({**method.as_dict(), **options})
+            result, key = cached(method, common["spp"], task.seed)
+            values = metrics_mod.compute(reference.image, result.image, common["metrics"], **measure)
+            for metric in common["metrics"]:
+                rows.append(row(task, label, metric, values[metric], result.seconds, key, common))
         new, compiled = kernels_so_far()
         return {"id": task.id, "rows": rows, "kernels": new - new_before, "compiled": compiled - compiled_before,
                 "rebuilds": self.rebuilds - rebuilds_before, "seconds": time.perf_counter() - start,

@@ -132,8 +132,7 @@ def test_a_six_value_exponent_sweep_compiles_nothing_after_the_first(tmp_path, r
 
 
 def test_a_tasks_renders_are_in_the_store_when_its_rows_are_written(tmp_path, monkeypatch):
-    # renders are written on the store's thread while the next one renders; a task returns after its writes,
-    # however slow they are (here 0.1 s each, far longer than a 24x24 task's renders)
+    # a task's rows are handed over only once its renders are stored, however slow the writes (0.1 s here)
     import time
     put = Store.put
     monkeypatch.setattr(Store, "put", lambda self, key, result: time.sleep(0.1) or put(self, key, result))
