@@ -64,6 +64,17 @@ def test_sweep_rows_equal_single_compare_calls(small, tmp_path):
                     assert float(swept["value"]) == row.values[metric], (albedo, exponent, row.method, metric)
 
 
+def test_a_flip_row_equals_compares_with_the_references_exposures(tmp_path):
+    # the worker hands FLIP the reference's exposures only when a metric takes them: the values stay compare's
+    spec = sweep.spec_from({**SMALL, "grid": {"box_exponent": [10]}, "methods": ["local"], "metrics": ["flip", "mse"]})
+    outcome = sweep.run(spec, tmp_path / "out", store=tmp_path / "cache", plots=False)
+    result = comparison.run("cornell-box", methods=["local"], spp=2, ref_spp=8, seed=0, metrics=["flip", "mse"],
+                            store=Store(tmp_path / "cache"), fit_ambient=False, resolution=24, box_specular=0.1,
+                            wall_albedo=1.0, box_exponent=10)
+    swept = {r["metric"]: float(r["value"]) for r in outcome.rows}
+    assert swept == {m: result.rows[0].values[m] for m in ("flip", "mse")}
+
+
 def test_a_material_sweep_loads_the_scene_once(small):
     info = json.loads((small.out / "sweep.json").read_text())
     assert info["kinds"] == {"wall_albedo": "traversable (in place)", "box_exponent": "traversable (in place)"}
@@ -71,18 +82,41 @@ def test_a_material_sweep_loads_the_scene_once(small):
     assert info["spec"]["axes"] == [{"wall_albedo": [0.5, 0.8]}, {"box_exponent": [10.0, 1000.0]}]
 
 
-def test_structural_parameters_rebuild_and_shared_materials_are_kept_apart():
+def test_structural_parameters_rebuild_and_identical_materials_do_not():
     from compare.sweep_plan import classify, tasks
-    # at wall_albedo = 1 the walls' material equals the boxes' and Mitsuba loads it once:
-    # moving in place from there would repaint the boxes too, so 1.0 is its own structure
+    # at wall_albedo = 1 the walls' material dict equals the boxes'; loaded without Mitsuba's merge they
+    # are still two objects, so 1.0 moves in place like any other value (the next test checks the pixels)
     spec = sweep.spec_from({**SMALL, "params": {"resolution": 24},
                             "grid": {"wall_albedo": [0.5, 0.8, 1.0], "light_size": [1, 2]}})
     planned = tasks(spec)
     kinds = classify(planned)
-    assert kinds == {"wall_albedo": "structural (rebuilds the scene)", "light_size": "structural (rebuilds the scene)"}
+    assert kinds == {"wall_albedo": "traversable (in place)", "light_size": "structural (rebuilds the scene)"}
     structures = {(t.columns["wall_albedo"], t.columns["light_size"]): t.structure for t in planned}
-    assert structures[(0.5, 1.0)] == structures[(0.8, 1.0)] != structures[(1.0, 1.0)]
+    assert structures[(0.5, 1.0)] == structures[(0.8, 1.0)] == structures[(1.0, 1.0)]
     assert structures[(0.5, 1.0)] != structures[(0.5, 2.0)]
+
+
+def test_moving_in_place_from_identical_materials_repaints_only_the_walls(tmp_path, cold_worker):
+    import mitsuba_scenes
+    import numpy as np
+    from compare.render import render
+    # first the point where the walls' and the boxes' dicts are equal, then in place to darker walls: had
+    # Mitsuba loaded the two as one BSDF, the boxes would darken with the walls, unlike a fresh load's
+    equal = mitsuba_scenes.build("cornell-box", resolution=16, wall_albedo=1.0)
+    assert equal["white"] == equal["box"]
+    bsdfs = {shape.id(): shape.bsdf().id() for shape in mitsuba_scenes.load_dict(equal).shapes()}
+    assert bsdfs["floor"] == "white" and bsdfs["large-box"] == "box"        # two objects, not one merged
+    spec = sweep.spec_from({"scene": "cornell-box", "params": {"resolution": 16}, "grid": {"wall_albedo": [1.0, 0.5]},
+                            "methods": ["local"], "metrics": ["mse"], "spp": 1, "ref_spp": 2})
+    outcome = sweep.run(spec, tmp_path / "out", store=tmp_path / "cache", plots=False)
+    assert outcome.info["rebuilds"] == 1 and outcome.info["kinds"] == {"wall_albedo": "traversable (in place)"}
+    store = Store(tmp_path / "cache")
+    for r in outcome.rows:
+        swept = store.get(r["render_key"])
+        fresh = render("cornell-box", "local", spp=1, seed=0, resolution=16, wall_albedo=float(r["wall_albedo"]))
+        assert np.array_equal(swept.image, fresh.image), r["wall_albedo"]
+    dark = store.get(outcome.rows[1]["render_key"]).image
+    assert not np.array_equal(store.get(outcome.rows[0]["render_key"]).image, dark)
 
 
 def test_a_six_value_exponent_sweep_compiles_nothing_after_the_first(tmp_path, run_cli):
@@ -95,6 +129,25 @@ def test_a_six_value_exponent_sweep_compiles_nothing_after_the_first(tmp_path, r
     kernels = [t["kernels"] for t in sorted(info["tasks_run"], key=lambda t: t["id"])]
     assert len(kernels) == 6 and kernels[0] > 0 and kernels[1:] == [0] * 5, kernels
     assert info["rebuilds"] == 1
+
+
+def test_a_tasks_renders_are_in_the_store_when_its_rows_are_written(tmp_path, monkeypatch):
+    # a task's rows are handed over only once its renders are stored, however slow the writes (0.1 s here)
+    import time
+    put = Store.put
+    monkeypatch.setattr(Store, "put", lambda self, key, result: time.sleep(0.1) or put(self, key, result))
+    spec = sweep.spec_from({**SMALL, "grid": {"box_exponent": [10, 20, 30]}, "methods": ["local"]})
+    cache, seen = tmp_path / "cache", []
+
+    def check(result):
+        store = Store(cache)
+        for r in result["rows"]:
+            assert store.get(r["render_key"]) is not None, (result["id"], r["method"])
+        seen.append(result["id"])
+
+    sweep.run(spec, tmp_path / "out", store=cache, plots=False, on_result=check)
+    assert len(seen) == 3
+    assert len(Store(cache).keys()) == 3 * 3          # per task both reference halves and local
 
 
 def test_repeats_use_distinct_seeds_and_give_a_summary(tmp_path):
