@@ -103,6 +103,22 @@ def _latex_rows(tex):
     return [[c.strip() for c in line.rstrip("\\ ").split(" & ")] for line in body.strip().splitlines()]
 
 
+def _csv_best(built, column):
+    """The method whose mean over the csv's scenes is best in ``column`` (lowest; highest for a
+    higher-is-better metric; missing energy: closest to 0), and every method's mean."""
+    means = {}
+    for method in METHODS.split(","):
+        key = "seconds" if column == "seconds" else "value"
+        own = {r["scene"]: float(r[key]) for r in built["rows"]
+               if r["method"] == method and (column == "seconds" or r["metric"] == column)}
+        means[method] = sum(own.values()) / len(own)
+    if column == "missing_energy":
+        return min(means, key=lambda m: abs(means[m])), means
+    if column != "seconds" and metrics.METRICS[column].better == "higher":
+        return max(means, key=means.get), means
+    return min(means, key=means.get), means
+
+
 def test_table_tex_is_balanced_one_row_per_method_and_bolds_the_best_mean(built):
     tex = (built["out"] / "table.tex").read_text()
     for env in ("table", "tabular"):
@@ -115,20 +131,7 @@ def test_table_tex_is_balanced_one_row_per_method_and_bolds_the_best_mean(built)
     columns = [c.split(" $")[0].replace("\\_", "_").strip() for c in header.strip().rstrip("\\ ").split(" & ")][1:]
     assert columns == list(metrics.DEFAULT_METRICS) + ["seconds"]
     for j, column in enumerate(columns, start=1):
-        means = {}
-        for method in METHODS.split(","):
-            if column == "seconds":
-                values = {r["scene"]: float(r["seconds"]) for r in built["rows"] if r["method"] == method}
-            else:
-                values = {r["scene"]: float(r["value"]) for r in built["rows"]
-                          if r["method"] == method and r["metric"] == column}
-            means[method] = sum(values.values()) / len(values)
-        if column == "missing_energy":
-            best = min(means, key=lambda m: abs(means[m]))
-        elif column != "seconds" and metrics.METRICS[column].better == "higher":
-            best = max(means, key=means.get)
-        else:
-            best = min(means, key=means.get)
+        best, means = _csv_best(built, column)
         bolded = [line[0] for line in lines if line[j].startswith("\\textbf{")]
         assert best in bolded, (column, means, bolded)
         assert float(re.sub(r"\\textbf\{(.*)\}", r"\1", lines[METHODS.split(",").index(best)][j])) == \
@@ -264,18 +267,7 @@ def test_the_summary_on_the_page_bolds_the_csvs_best_mean_per_column(built):
     rows = _summary_cells((built["out"] / "index.html").read_text())
     assert [method for method, _ in rows] == METHODS.split(",")
     for j, column in enumerate(list(metrics.DEFAULT_METRICS) + ["seconds"]):
-        means = {}
-        for method in METHODS.split(","):
-            key = "seconds" if column == "seconds" else "value"
-            own = {r["scene"]: float(r[key]) for r in built["rows"]
-                   if r["method"] == method and (column == "seconds" or r["metric"] == column)}
-            means[method] = sum(own.values()) / len(own)
-        if column == "missing_energy":
-            best = min(means, key=lambda m: abs(means[m]))
-        elif column != "seconds" and metrics.METRICS[column].better == "higher":
-            best = max(means, key=means.get)
-        else:
-            best = min(means, key=means.get)
+        best, means = _csv_best(built, column)
         bold = [method for method, cells in rows if cells[2 * j][1]]
         assert bold == [best], (column, means, bold)
         assert not any(cells[2 * j + 1][1] for _, cells in rows)            # "worst" cells are never bold
