@@ -341,9 +341,9 @@ def test_a_users_xml_is_swept_by_raw_traverse_keys_and_equals_compare(tmp_path, 
     result = comparison.run(str(scene), methods=["direct"], spp=2, ref_spp=8, metrics=["relmse", "missing_energy"],
                             store=Store(tmp_path / "fresh"), fit_ambient=False, albedo=0.9)
     swept = {r["metric"]: float(r["value"]) for r in outcome.rows if r["point"] == "1"}
-    # to 1e-6, not bit for bit: Mitsuba's film adds a pixel's samples with atomics in the threads' order, so
-    # on a busy machine one render of one seed differs from another by ~1 ulp in a few pixels (measured with
-    # two busy loops beside it: path at 16², 4 spp gave 3 images in 30 renders, 23-46 pixels, <= 1e-7 relative)
+    # to 1e-6, not bit for bit: this XML names no rfilter, so Mitsuba's gaussian spreads each sample over
+    # neighbouring pixels, added with atomics in the threads' order; on a busy machine one render of one seed
+    # differs from another by ~1 ulp in a few pixels (beside two busy loops: 2-3 images in 30; box filter: 1)
     assert swept == pytest.approx({"relmse": result.rows[0].values["relmse"],
                                    "missing_energy": result.rows[0].values["missing_energy"]}, rel=1e-6)
 
