@@ -121,6 +121,17 @@ def backend_provenance() -> dict:
     return {"variant": mi.variant(), "libllvm": b.libllvm_path, "llvm_version": b.llvm_version}
 
 
+def film_filter(mi_scene) -> dict:
+    """The film's reconstruction filter, as Mitsuba names its class, and its radius in pixels.
+
+    Only a filter of radius 0.5 (``box``: each sample in one pixel) repeats a seed bit for bit on
+    a busy machine: a wider one (Mitsuba's default ``gaussian``, radius 2) adds neighbouring
+    samples into a pixel with atomics from several threads, in the threads' order (~1 ulp).
+    """
+    rfilter = mi_scene.sensors()[0].film().rfilter()
+    return {"film_filter": rfilter.class_name(), "film_filter_radius": float(rfilter.radius())}
+
+
 def _content(spec: SceneSpec) -> str:
     """What a loaded scene depends on beyond its spec: for a user's XML, the contents of
     every file it loads (an edited mesh is a different scene); "" if they cannot be read."""
@@ -246,6 +257,7 @@ def render_loaded(mi_scene, spec: SceneSpec, method, spp: int, seed: int) -> Ren
     return Render(image, aovs, seconds, spp, seed, {
         "scene": spec.as_dict(), "method": method.as_dict(), "method_label": method.label,
         "spp": spp, "seed": seed, **backend_provenance(), "versions": versions(), **out_of_gamut,
+        **film_filter(mi_scene),
         **({"integrator": extra} if extra else {}),
     })
 

@@ -62,6 +62,22 @@ def test_render_is_deterministic_and_carries_provenance():
     assert p["scene"]["name"] == "cornell-box" and p["method"] == {"name": "path"}
     assert p["spp"] == 4 and p["seed"] == 5 and p["variant"] == "llvm_ad_rgb"
     assert p["libllvm"] and p["versions"]["mitsuba"] and a.seconds > 0
+    # lightgap's scenes put each sample in one pixel: the filter the bit-for-bit repeat above needs
+    assert (p["film_filter"], p["film_filter_radius"]) == ("BoxFilter", 0.5)
+
+
+def test_provenance_names_a_users_film_filter(tmp_path):
+    """An XML that names no rfilter gets Mitsuba's gaussian (radius 2 px): the provenance says so,
+    because such renders repeat a seed to ~1 ulp, not bit for bit (docs/DESIGN.md, determinism)."""
+    scene = tmp_path / "plain.xml"
+    scene.write_text("""<scene version="3.0.0">
+        <sensor type="perspective"><film type="hdrfilm"><integer name="width" value="8"/>
+            <integer name="height" value="8"/></film></sensor>
+        <shape type="sphere"><transform name="to_world"><translate z="4"/></transform></shape>
+        <emitter type="constant"/>
+    </scene>""")
+    p = render(str(scene), "path", spp=1, seed=0).provenance
+    assert (p["film_filter"], p["film_filter_radius"]) == ("GaussianFilter", 2.0)
 
 
 def test_store_hits_render_nothing(tmp_path):
