@@ -17,11 +17,9 @@ import json
 import time
 from pathlib import Path
 
-import jinja2
-
 import mitsuba_scenes
 
-from . import analysis, atomic, comparison, plots
+from . import analysis, atomic, comparison, pages, plots
 from .util import check_output_dir, json_safe
 from .metrics import DEFAULT_METRICS, METRICS
 from .store import Store
@@ -93,15 +91,6 @@ def scene_section(name: str, out: Path, store: Store, resolution, spp: int, ref_
     }
 
 
-def write_assets(out: Path) -> None:
-    """The lecture's script and style into ``out/assets/`` (the research page uses them too)."""
-    from importlib import resources
-    for name in ("lecture.js", "lecture.css"):
-        text = resources.files("compare").joinpath("templates", name).read_text(encoding="utf-8")
-        with atomic.open_text(out / "assets" / name) as f:
-            f.write(text)
-
-
 def write(scenes=DEFAULT_SCENES, out_dir="reports", resolution=None, spp: int | None = None,
           ref_spp: int | None = None, ladder_spp: int | None = None, store: Store | None = None, progress=None,
           quality="standard", sections=None, progress_bar: bool = False) -> Path:
@@ -129,9 +118,8 @@ def write(scenes=DEFAULT_SCENES, out_dir="reports", resolution=None, spp: int | 
     for n in scenes:
         res = resolution or "x".join(map(str, q.resolution(n)))
         scene_pages.append(scene_section(n, out, store, res, spp, ref_spp, ladder_spp, say))
-    write_assets(out)
-    env = jinja2.Environment(loader=jinja2.PackageLoader("compare", "templates"),
-                             autoescape=jinja2.select_autoescape(["html"]))
+    pages.write_assets(out)
+    env = pages.templates()
     backend = local_shading.BACKEND
     headlines = [s.values["headline"] for s in built if "headline" in s.values]
     references = sorted(references.items())

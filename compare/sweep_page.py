@@ -16,11 +16,9 @@ import json
 import shutil
 from pathlib import Path
 
-import jinja2
-
 from local_shading.errors import InputError
 
-from . import atomic
+from . import atomic, pages
 from .sweep_results import read_table
 from .util import check_output_dir
 
@@ -82,8 +80,7 @@ def write(sweep_dir, out_dir="reports") -> Path:
             pass
         cells["values"][r["metric"]] = (_number(r["mean"]), half)
     rows = list(by_point.values())
-    env = jinja2.Environment(loader=jinja2.PackageLoader("compare", "templates"),
-                             autoescape=jinja2.select_autoescape(["html"]))
+    env = pages.templates()
     page = env.get_template("sweep.html").render(
         name=name, spec=spec, keys=keys, kinds=info.get("kinds", {}), plots=plots, rows=rows,
         metrics=spec["metrics"], info=info, has_index=(out / "index.html").exists(),

@@ -2,7 +2,7 @@
 
 It uses the lecture's script and style (``assets/lecture.js``: wipe and flicker between any
 two images of a scene, click to enlarge without resampling, the exposure slider) — the same
-files, written by :func:`compare.report.write_assets`. Every number on it is a tidy row's.
+files, written by :func:`compare.pages.write_assets`. Every number on it is a tidy row's.
 """
 
 from __future__ import annotations
@@ -10,9 +10,7 @@ from __future__ import annotations
 import datetime
 import math
 
-import jinja2
-
-from .. import atomic
+from .. import atomic, pages
 from ..metrics import METRICS
 from . import tables
 
@@ -53,10 +51,8 @@ def _scene_table(result, metrics) -> list[dict]:
 
 
 def write(out, p, results, shown, rows, summary_rows, failures, prov, seconds):
-    from ..report import write_assets
-    write_assets(out)
-    env = jinja2.Environment(loader=jinja2.PackageLoader("compare", "templates"),
-                             autoescape=jinja2.select_autoescape(["html"]))
+    pages.write_assets(out)
+    env = pages.templates()
     env.filters["fmt"] = fmt
     scenes = []
     for r in results:
