@@ -148,7 +148,7 @@ def markdown(result, cfg):
     wins = [label for label, m in equal_time.items() if m == "bdpt"]
     rows.append(f"| bdpt has the lowest relMSE at equal time on some scene | yes | "
                 f"{', '.join(wins) if wins else 'none'} | {'met' if wins else '**missed**'} |")
-    lines = ["### bdpt: bidirectional path tracing (global_shading/bdpt.py)", "",
+    lines = ["### bdpt: bidirectional path tracing (global_shading/bdpt/)", "",
              f"Speed on the Cornell box at {s['speed_res']}x{s['speed_res']}, {s['speed_spp']} spp, {clock} "
              f"(bdpt / path, median [min, max] of {s['pairs']} interleaved pairs):", ""]
     for depth, r in result["speed"].items():

@@ -19,7 +19,7 @@ import numpy as np
 
 import global_shading  # noqa: F401
 import mitsuba_scenes
-from global_shading import form_factors, patches as patches_mod, radiosity
+from global_shading.radiosity import form_factors, integrator as radiosity, patches as patches_mod
 from harness import interleaved, repeat
 
 RAYS = 256

@@ -49,7 +49,7 @@ def direct_light(scene, si, bsdf, contexts, active, emitters, sampler=None, ligh
     All contexts see the same light samples and shadow rays. A delta light is evaluated once; a
     light with an area takes ``light_samples`` samples from ``sampler``. ``medium``: the scene has
     media, and the shadow ray carries e^{−τ} (:mod:`local_shading.media`). Used by ``local`` and by
-    radiosity's specular pass (``global_shading.radiosity``)."""
+    radiosity's specular pass (``global_shading.radiosity.integrator``)."""
     sums = [mi.Spectrum(0.0) for _ in contexts]
     for emitter in emitters:
         delta = mi.has_flag(emitter.flags(), mi.EmitterFlags.Delta)

@@ -11,7 +11,7 @@ import mitsuba as mi
 import numpy as np
 import pytest
 
-from global_shading.bdpt import strategies
+from global_shading.bdpt.integrator import strategies
 import mitsuba_scenes
 
 from stats import pixel_welch_test as pixel_ztest

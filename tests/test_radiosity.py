@@ -15,7 +15,7 @@ import pytest
 import global_shading  # noqa: F401
 import mitsuba_scenes
 from compare import metrics
-from global_shading import form_factors, patches as patches_mod, radiosity, solve
+from global_shading.radiosity import form_factors, integrator as radiosity, patches as patches_mod, solve
 from local_shading.errors import InputError
 
 T = mi.ScalarTransform4f

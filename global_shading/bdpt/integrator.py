@@ -1,9 +1,9 @@
 r"""Integrator ``bdpt``: bidirectional path tracing with multiple importance sampling.
 
 Per sample, a camera subpath z₀ … z_t and a light subpath y₀ … y_s are traced
-(:mod:`.bdpt_vertex`) and joined by every strategy (s, t) of every path length
-(:mod:`.bdpt_connect`), weighted by the power heuristic over the strategies of that
-length (:mod:`.bdpt_mis`): the method of Veach's thesis, ch. 10, and pbrt's BDPT.
+(:mod:`.vertex`) and joined by every strategy (s, t) of every path length
+(:mod:`.connect`), weighted by the power heuristic over the strategies of that
+length (:mod:`.mis`): the method of Veach's thesis, ch. 10, and pbrt's BDPT.
 The t = 1 strategies (light vertices joined to the pinhole) land anywhere on the
 film and are splatted there, each carrying 1 / (samples per pixel) — one light subpath
 is traced per camera sample, so W·H·spp light subpaths estimate the whole image.
@@ -61,8 +61,8 @@ import numpy as np
 
 from local_shading.errors import InputError
 
-from .bdpt_emitters import EmitterTable
-from .bdpt_film import Film
+from .emitters import EmitterTable
+from .film import Film
 
 SUPPORTED_BSDFS = {"SmoothDiffuse", "RoughPlastic", "SmoothPlastic", "SmoothConductor", "RoughConductor",
                    "SmoothDielectric", "RoughDielectric", "TwoSidedBRDF", "TwoSided"}
@@ -135,7 +135,7 @@ class BDPT(mi.SamplingIntegrator):
                                  "(diffuse, phong, plastic, roughplastic, conductor, dielectric and "
                                  "their rough and twosided forms are)")
             if mi.has_flag(bsdf.flags(), mi.BSDFFlags.Anisotropic):
-                # stored vertices rebuild their shading frame from the normal alone (see bdpt_vertex.surface)
+                # stored vertices rebuild their shading frame from the normal alone (see vertex.surface)
                 raise InputError(f"bdpt: BSDF {name} of shape '{shape.id()}' is anisotropic (alpha_u and alpha_v); "
                                  "bdpt renders isotropic BSDFs only (give one alpha)")
         table = EmitterTable(scene)
@@ -166,8 +166,8 @@ class BDPT(mi.SamplingIntegrator):
 
     def _render_pass(self, scene, sensor, table, film, width, height, spp_pass, spp, seed, pass_index):
         # imported here: their drjit structs and contexts exist in vectorised variants only
-        from . import bdpt_connect as connect
-        from .bdpt_vertex import camera_walk, light_walk
+        from . import connect
+        from .vertex import camera_walk, light_walk
         n = width * height * spp_pass
         idx = dr.arange(mi.UInt32, n)
         pixel = idx // dr.opaque(mi.UInt32, spp_pass)

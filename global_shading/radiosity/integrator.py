@@ -5,7 +5,7 @@ r"""Integrator ``radiosity``: the classic finite-element global illumination of 
 Every diffuse surface is cut into patches (:mod:`~global_shading.patches`), the
 form factors F_ij are estimated by casting rays through Mitsuba
 (:mod:`~global_shading.form_factors`), delta lights shoot their light onto the
-patches first (:mod:`~global_shading.radiosity_lights`), the system is solved
+patches first (:mod:`~global_shading.radiosity.lights`), the system is solved
 (:mod:`~global_shading.solve`), and the solution is displayed by casting the
 camera's rays into the patches: one value per patch (``flat``) or values at the
 vertices interpolated across each triangle (``gouraud``), optionally with the
@@ -66,7 +66,7 @@ import numpy as np
 from local_shading.errors import InputError
 from local_shading.local import direct_light
 
-from . import form_factors, patches as patches_mod, radiosity_lights, solve as solve_mod
+from . import form_factors, patches as patches_mod, lights, solve as solve_mod
 
 DISPLAYS = ("flat", "gouraud")
 DEFAULT_PATCHES = 2000
@@ -164,7 +164,7 @@ def solve(scene, patch_size=None, patches=None, rays=256, solver="jacobi", toler
     tracer = form_factors.Tracer(mesh, scene.environment())
     seconds = {"patches": time.perf_counter() - start}
     start = time.perf_counter()
-    H0 = radiosity_lights.first_shot(scene, mesh, tracer.scene)
+    H0 = lights.first_shot(scene, mesh, tracer.scene)
     rho, emission, areas = mesh.reflectance, mesh.emission, mesh.patch_areas
     entries = 0
     if solver == "shooting":
@@ -289,7 +289,7 @@ class RadiosityIntegrator(mi.SamplingIntegrator):
         lit = active & si.is_valid()
         glossy = mi.BSDFContext()
         glossy.type_mask = +mi.BSDFFlags.Glossy
-        return direct_light(scene, si, si.bsdf(ray), [glossy], lit, radiosity_lights.delta_emitters(scene))[0]
+        return direct_light(scene, si, si.bsdf(ray), [glossy], lit, lights.delta_emitters(scene))[0]
 
     def to_string(self):
         return (f"RadiosityIntegrator[patch_size={self.patch_size}, patches={self.patches}, rays={self.rays}, "

@@ -26,8 +26,8 @@ from __future__ import annotations
 import drjit as dr
 import mitsuba as mi
 
-from .bdpt_mis import power_weight
-from .bdpt_vertex import adjoint_correction, cos_at, surface
+from .mis import power_weight
+from .vertex import adjoint_correction, cos_at, surface
 
 RADIANCE = mi.BSDFContext(mi.TransportMode.Radiance)
 IMPORTANCE = mi.BSDFContext(mi.TransportMode.Importance)
