@@ -47,6 +47,8 @@ from . import scenefiles
 from .images import read_render_exr, write_render_exr
 from .render import Render, SceneSpec, backend_provenance, check_seed, check_spp, load_scene, render, versions
 
+_UNKEYABLE_WARNED: set[str] = set()   # the reasons already warned about in this process
+
 FORMAT = 2                      # layout version: 1 was one EXR per AOV, outside the hash
 MARKER = ".lightgap-cache"
 TEMP_MAX_AGE_S = 3600           # no writer takes an hour to write one EXR; older temporaries are orphans
@@ -184,7 +186,9 @@ class Store:
         try:
             key = render_key(spec, method, spp, seed)
         except scenefiles.Unkeyable as exc:
-            warnings.warn(f"not cached: {exc}", stacklevel=2)
+            if str(exc) not in _UNKEYABLE_WARNED:     # once per scene and reason in a command
+                _UNKEYABLE_WARNED.add(str(exc))
+                warnings.warn(f"not cached: {exc}", stacklevel=2)
             self.misses += 1
             return render(spec, method, spp, seed)
         cached = self.get(key)
