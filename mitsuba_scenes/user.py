@@ -17,6 +17,7 @@ import mitsuba as mi
 from local_shading.errors import InputError
 from local_shading.params import parse_bool
 
+from . import xmlfiles
 from .loading import LOADER_OPTIONS
 
 
@@ -51,6 +52,44 @@ def _check_finite(path: Path, key: str, text: str) -> None:
             raise InputError(f"{path}: parameter '{key}' = {text} is NaN or infinite; give a finite number")
 
 
+# the tags whose attributes hold numbers (a <string> may spell "nan" and mean it)
+NUMERIC_TAGS = ("float", "integer", "rgb", "spectrum", "point", "vector", "matrix", "translate",
+                "scale", "rotate", "lookat", "default")
+NOT_NUMBERS = ("name", "id", "type", "filename", "version")
+
+
+def _is_finite_text(text: str) -> bool:
+    """False when a word of ``text`` is a NaN or infinite number (``1e999`` included)."""
+    for word in re.split(r"[\s,:]+", text):
+        try:
+            number = float(word)
+        except ValueError:
+            continue                      # a $name, a named IOR, empty: not a number here
+        if not math.isfinite(number):
+            return False
+    return True
+
+
+def check_numbers(path, params: dict | None = None) -> None:
+    """Refuse a NaN or infinite number written in the scene at ``path`` or a file it includes.
+
+    Mitsuba loads ``<float name="radius" value="nan"/>`` and renders the sphere as nothing;
+    a user should hear what is wrong instead (the same rule as for ``$param`` overrides)."""
+    try:
+        files = xmlfiles.read_scene(path, params)
+    except xmlfiles.Unresolved:
+        return                            # a missing include: Mitsuba's loader names it
+    for file in files:
+        for element in file.root.iter():
+            if element.tag not in NUMERIC_TAGS:
+                continue
+            for attribute, text in element.attrib.items():
+                if attribute not in NOT_NUMBERS and not _is_finite_text(text):
+                    label = element.get("name") or element.tag
+                    raise InputError(f"{file.path}: <{element.tag}> '{label}' {attribute}=\"{text}\" "
+                                     "is NaN or infinite; give a finite number")
+
+
 def load(path, phongify: bool = False, **params) -> "mi.Scene":
     """Load the Mitsuba 3 XML scene at ``path`` with ``$param`` overrides; returns an ``mi.Scene``.
 
@@ -64,6 +103,7 @@ def load(path, phongify: bool = False, **params) -> "mi.Scene":
                  for k, v in params.items()}
     for key, text in overrides.items():
         _check_finite(path, key, text)
+    check_numbers(path, overrides)
     resolver = mi.file_resolver()
     folder = str(path.resolve().parent)
     resolver.prepend(folder)

@@ -256,6 +256,21 @@ def test_a_nan_radius_in_a_users_xml_is_named_not_a_flip_failure(user_xml, tmp_p
     assert "FLIP" not in line and files_in(tmp_path / "out") == []
 
 
+@pytest.mark.parametrize("written", ['<float name="radius" value="nan"/>', '<float name="radius" value="1e999"/>',
+                                     'INCLUDED'])
+def test_a_nan_written_in_a_users_xml_is_refused_before_rendering(user_xml, tmp_path, capsys, written):
+    """a NaN or infinite number written in a user's XML (or in a file it includes) -> one line naming it, exit 2, nothing written."""
+    text = XML.replace('<float name="radius" value="$radius"/>', written)
+    if written == "INCLUDED":
+        (tmp_path / "light.xml").write_text('<scene version="3.0.0"><emitter type="point">'
+                                            '<point name="position" x="nan" y="2" z="3"/></emitter></scene>')
+        text = text.replace("</scene>", '<include filename="light.xml"/></scene>')
+    user_xml.write_text(text)
+    assert main(["render", str(user_xml), "--method", "local", "-o", str(tmp_path / "x.exr")]) == 2
+    line = one_error(capsys, "NaN or infinite")
+    assert ("light.xml" in line) == (written == "INCLUDED") and not (tmp_path / "x.exr").exists()
+
+
 def test_a_zero_size_film_is_refused_before_rendering(tmp_path, capsys):
     """a user's XML with a 0x0 film -> exit 2 in one line, before any render."""
     path = tmp_path / "zero.xml"

@@ -159,6 +159,38 @@ def test_editing_an_included_file_or_texture_changes_the_key(user_scene, tmp_pat
     assert files == ["scene.xml", "mesh.obj", "part.xml", "tex.png"]
 
 
+def test_a_search_path_tag_resolves_meshes_as_mitsuba_does(tmp_path):
+    """<path value="../common"/> (Mitsuba's data scenes) and an include that names meshes/q.obj -> keyed by that mesh, not 'not a file'."""
+    (tmp_path / "common" / "meshes").mkdir(parents=True)
+    (tmp_path / "scenes" / "include").mkdir(parents=True)
+    mesh = tmp_path / "common" / "meshes" / "q.obj"
+    mesh.write_text(QUAD)
+    (tmp_path / "scenes" / "include" / "part.xml").write_text(
+        '<scene version="3.0.0"><shape type="obj"><string name="filename" value="meshes/q.obj"/></shape></scene>')
+    xml = tmp_path / "scenes" / "s.xml"
+    xml.write_text('<scene version="3.0.0"><path value="../common"/><include filename="include/part.xml"/></scene>')
+    found = [(written, path) for written, path in scenefiles.scene_files(xml)]
+    assert found[-1] == ("meshes/q.obj", mesh.resolve()) and len(found) == 3
+    before = scenefiles.content_key(xml)
+    mesh.write_text(SMALL_QUAD)
+    assert scenefiles.content_key(xml) != before
+
+
+def test_an_unkeyable_scene_is_warned_about_once_per_command(tmp_path, monkeypatch, result, user_scene):
+    """four renders of one scene that cannot be keyed (a compare: reference halves, method, ambient fit) -> one 'not cached' warning."""
+    store = Store(tmp_path / "cache")
+    monkeypatch.setattr("compare.store._UNKEYABLE_WARNED", set())
+
+    def unkeyable(*args, **kwargs):
+        raise scenefiles.Unkeyable("once.xml: references 'y.obj', which is not a file")
+    monkeypatch.setattr(scenefiles, "content_key", unkeyable)
+    monkeypatch.setattr("compare.store.render", lambda *a, **k: result)
+    with pytest.warns(UserWarning) as caught:
+        for seed in range(4):
+            store.render(user_scene, "path", spp=1, seed=seed)
+    assert [str(w.message) for w in caught] == ["not cached: once.xml: references 'y.obj', which is not a file"]
+
+
 def test_a_mesh_named_by_a_parameter_is_keyed_by_that_file(tmp_path):
     """filename="$mesh" with mesh=a.obj or b.obj -> each keyed by its own file's contents; no value -> Unkeyable."""
     (tmp_path / "a.obj").write_text(QUAD)
@@ -309,14 +341,14 @@ def test_the_largest_seed_survives_the_exr_header(tmp_path, result):
 # -- item 13, section 5/6 of issue 11: the render call ---------------------------------------------
 
 def test_a_nan_light_intensity_names_the_parameter(user_scene, tmp_path):
-    """a NaN light intensity written in a user's XML -> InputError naming the render and lamp.intensity, not an internal cache file."""
+    """a NaN light intensity written in a user's XML -> InputError naming the file and the NaN's parameter, not an internal cache file."""
     user_scene.write_text(user_scene.read_text().replace('<default name="power" value="10"/>',
                                                          '<default name="power" value="nan"/>'))
     store = Store(tmp_path / "cache")
     with pytest.raises(InputError) as info:
         store.render(user_scene, "path", spp=1)
     message = str(info.value)
-    assert "rendering 'scene' with path" in message and "lamp.intensity" in message
+    assert str(user_scene) in message and "'power'" in message and "NaN or infinite" in message
     assert "renders" not in message and ".exr" not in message
     assert Store(tmp_path / "cache").info()["renders"] == 0
 
