@@ -110,7 +110,7 @@ def load(path, phongify: bool = False, **params) -> "mi.Scene":
     try:
         if phongify:
             from .phongify import phongify_xml
-            return mi.load_string(phongify_xml(path).scene, **LOADER_OPTIONS, **overrides)
+            return mi.load_string(phongify_xml(path, overrides).scene, **LOADER_OPTIONS, **overrides)
         return mi.load_file(str(path), **LOADER_OPTIONS, **overrides)
     except Exception as exc:
         raise InputError(_one_line(path, exc)) from None

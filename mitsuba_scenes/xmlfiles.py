@@ -17,6 +17,7 @@ and the caller's parameters (the caller's win).
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import os
 import re
@@ -25,7 +26,7 @@ from pathlib import Path
 
 from local_shading.errors import InputError
 
-__all__ = ["MAX_INCLUDE_DEPTH", "Unresolved", "XmlFile", "parse", "read_scene", "scene_files"]
+__all__ = ["MAX_INCLUDE_DEPTH", "Unresolved", "XmlFile", "inlined", "parse", "read_scene", "scene_files"]
 
 MAX_INCLUDE_DEPTH = 16       # deeper than any real scene; stops an include cycle
 _PARAM = re.compile(r"\$(\w+)")
@@ -148,3 +149,50 @@ def scene_files(xml, params: dict | None = None) -> list[tuple[str, Path]]:
             written = written_name(element)
             found.append((written, resolve(substitute(written, file.values, file.path), file.folders, file.path)))
     return found
+
+
+def _make_absolute(root, file: XmlFile) -> None:
+    """Each ``<path>`` and each file reference of ``root`` as an absolute path, where it resolves,
+    so that the text loads from any folder (``mi.load_string`` has no file to be relative to)."""
+    for element in root.iter("path"):
+        if element.get("value"):
+            element.set("value", str((file.path.parent / substitute(element.get("value"), file.values,
+                                                                     file.path)).resolve()))
+    for element in references(root):
+        try:
+            path = resolve(substitute(written_name(element), file.values, file.path), file.folders, file.path)
+        except Unresolved:
+            continue                 # left as written: Mitsuba's loader names what is missing
+        element.set("value" if element.get("name") == "filename" else "filename", str(path))
+
+
+def _inlined(file: XmlFile, files: dict, depth: int) -> ElementTree.Element:
+    if depth > MAX_INCLUDE_DEPTH:
+        raise InputError(f"{file.path}: includes nest deeper than {MAX_INCLUDE_DEPTH}")
+    root = copy.deepcopy(file.root)
+    includes = [(parent, child) for parent in root.iter() for child in parent if child.tag == "include"]
+    _make_absolute(root, file)
+    for parent, include in includes:
+        nested = _inlined(files[Path(include.get("filename"))], files, depth + 1)
+        at = list(parent).index(include)
+        parent.remove(include)
+        for offset, child in enumerate(nested):
+            parent.insert(at + offset, child)
+    return root
+
+
+def inlined(xml, params: dict | None = None) -> ElementTree.Element:
+    """The scene at ``xml`` as one tree: every ``<include>`` replaced by the included file's
+    elements, every file reference and ``<path>`` absolute (see :func:`read_scene` for the errors).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> folder = Path(tempfile.mkdtemp())
+    >>> _ = (folder / "part.xml").write_text('<scene version="3.0.0"><bsdf type="diffuse" id="b"/></scene>')
+    >>> _ = (folder / "s.xml").write_text('<scene version="3.0.0"><include filename="part.xml"/></scene>')
+    >>> [(e.tag, e.get("id")) for e in inlined(folder / "s.xml")]
+    [('bsdf', 'b')]
+    """
+    files = {file.path: file for file in read_scene(xml, params)}
+    return _inlined(files[Path(xml).resolve()], files, 0)

@@ -235,3 +235,74 @@ def test_shapes_and_lights_load_in_the_order_they_are_written():
     for scene in scenes:
         assert [shape.id() for shape in scene.shapes()] == written
         assert [emitter.get_shape().id() for emitter in scene.emitters()] == ["light", "light2", "light3"]
+
+
+# -- phongify on the scenes users bring (issue 30, item 3) ------------------------------------------
+
+def _scene_with_included_materials(tmp_path):
+    """scenes/s.xml with <path value="../common"/> and an included file holding its materials
+    (as Mitsuba's cbox-rgb.xml and docs scenes are written)."""
+    (tmp_path / "common" / "meshes").mkdir(parents=True)
+    (tmp_path / "scenes" / "fragments").mkdir(parents=True)
+    (tmp_path / "common" / "meshes" / "quad.obj").write_text(
+        "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nf 1 2 3\nf 1 3 4\n")
+    (tmp_path / "scenes" / "fragments" / "materials.xml").write_text(textwrap.dedent("""\
+        <scene version="3.0.0">
+          <bsdf type="diffuse" id="wall"><rgb name="reflectance" value="0.5, 0.4, 0.3"/></bsdf>
+          <bsdf type="roughconductor" id="carbon"><string name="material" value="a-C"/>
+            <float name="alpha" value="0.2"/></bsdf>
+        </scene>"""))
+    xml = tmp_path / "scenes" / "s.xml"
+    xml.write_text(textwrap.dedent("""\
+        <scene version="3.0.0">
+          <path value="../common"/>
+          <include filename="fragments/materials.xml"/>
+          <sensor type="perspective">
+            <transform name="to_world"><lookat origin="0,0,4" target="0,0,0" up="0,1,0"/></transform>
+            <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film>
+          </sensor>
+          <shape type="obj"><string name="filename" value="meshes/quad.obj"/><ref id="wall"/></shape>
+          <shape type="sphere"><float name="radius" value="0.3"/><ref id="carbon"/></shape>
+          <emitter type="point"><point name="position" x="0" y="0" z="3"/><rgb name="intensity" value="5"/></emitter>
+        </scene>"""))
+    return xml
+
+
+def test_phongify_converts_the_materials_of_included_files(tmp_path, monkeypatch):
+    """materials in an <include>d file -> converted and listed (they were silently kept); the scene
+    loads phongified from another folder, its <path> and mesh found."""
+    xml = _scene_with_included_materials(tmp_path)
+    result = mitsuba_scenes.phongify(xml)
+    assert [line.split(" -> ")[0] for line in result.converted] == ["wall: diffuse", "carbon: roughconductor"]
+    monkeypatch.chdir("/")
+    scene = mitsuba_scenes.load(xml, phongify=True)
+    assert sorted(type(s.bsdf()).__name__ for s in scene.shapes()) == ["Phong", "Phong"]
+
+
+def test_phongify_takes_a_rough_conductors_k_s_from_its_own_fresnel_reflectance(tmp_path):
+    """a-C (amorphous carbon) reflects about 0.28/0.19/0.17 at normal incidence (issue 30), not a
+    generic 0.9; a conductor of η = 0.2, k = 3 reflects ((η−1)² + k²)/((η+1)² + k²) = 0.92337."""
+    result = mitsuba_scenes.phongify(_scene_with_included_materials(tmp_path))
+    carbon = next(line for line in result.converted if line.startswith("carbon"))
+    r, g, b = (float(v) for v in carbon.split("k_s=(")[1].split(")")[0].split(","))
+    assert (round(r, 2), round(g, 2), round(b, 2)) == (0.28, 0.19, 0.17)
+    metal = mitsuba_scenes.phongify({"type": "scene", "s": {"type": "sphere", "bsdf": {
+        "type": "roughconductor", "eta": 0.2, "k": 3.0, "alpha": 0.1}}})
+    ks = metal.scene["s"]["bsdf"]["specular_reflectance"]["value"]
+    assert ks == pytest.approx([9.64 / 10.44] * 3, abs=1e-4)
+
+
+def test_phongify_looks_named_indices_of_refraction_up_in_mitsubas_table(tmp_path):
+    """roughplastic with int_ior="bk7" (Mitsuba's table: 1.5046) -> k_s = F0(1.5046, 1.000277), not plastic's 1.49 default."""
+    from mitsuba_scenes.phongify import fresnel_f0
+    xml = tmp_path / "p.xml"
+    xml.write_text('<scene version="3.0.0"><bsdf type="roughplastic" id="p"><string name="int_ior" value="bk7"/>'
+                   '</bsdf></scene>')
+    expected = fresnel_f0(1.5046, 1.000277)
+    assert f"k_s={expected:.3g}" in mitsuba_scenes.phongify(xml).converted[0]
+    as_dict = mitsuba_scenes.phongify({"type": "scene", "s": {"type": "sphere", "bsdf": {
+        "type": "plastic", "int_ior": "bk7"}}})
+    assert as_dict.scene["s"]["bsdf"]["specular_reflectance"] == pytest.approx(expected, rel=1e-4)
+    xml.write_text(xml.read_text().replace("bk7", "banana"))
+    with pytest.raises(InputError, match="'banana' is not an index of refraction"):
+        mitsuba_scenes.phongify(xml)
