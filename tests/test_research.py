@@ -320,3 +320,22 @@ def test_the_memo_keeps_only_what_a_run_used_and_ignores_a_torn_file(tmp_path):
     assert memo.Memo(tmp_path).entries == {"kept": 2, "new": {"x": "nan"}}
     (tmp_path / memo.NAME).write_text('{"format": 1, "entr')
     assert memo.Memo(tmp_path).entries == {}
+
+
+def test_a_method_that_rendered_fewer_scenes_is_not_bolded_against_means_over_all():
+    """bdpt refused on 2 of 3 scenes with the lowest mse on the one it rendered -> its mean is over
+    that 1 scene, said so ("1 of 3 scenes"), and the bold best is path's, the best over all 3."""
+    from compare.research import tables
+    mse = {("path", "a"): 0.02, ("path", "b"): 0.04, ("path", "c"): 0.06,
+           ("local", "a"): 0.3, ("local", "b"): 0.5, ("local", "c"): 0.4, ("bdpt", "a"): 0.001}
+    rows = [{"scene": s, "method": m, "metric": "mse", "value": v, "plus_minus": 0.0, "spp": 4, "seconds": 1.0}
+            for (m, s), v in mse.items()]
+    summary = tables.summary(rows)
+    by = {(r["method"], r["metric"]): r for r in summary}
+    assert by[("bdpt", "mse")]["mean"] == 0.001 and by[("bdpt", "mse")]["rendered"] == 1
+    assert by[("path", "mse")]["mean"] == pytest.approx(0.04) and by[("path", "mse")]["complete"]
+    assert tables.best_complete(summary, "mse") == "path"
+    assert tables.partial_methods(summary) == {"bdpt": (1, 3)}
+    tex = tables.latex("c", *tables.summary_latex(summary))
+    line = {row.split(" & ")[0]: row for row in tex.splitlines() if " & " in row}
+    assert r"\textbf{0.04}" in line["path"] and r"\textbf" not in line["bdpt (1 of 3 scenes)"]

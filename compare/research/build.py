@@ -159,7 +159,7 @@ def write(scenes, out_dir, methods=plan_mod.DEFAULT_METHODS, reference=None, spp
                                                for r in results} if p.equal_time else None,
                                 "failures": [{"scene": s, "method": m, "why": w} for s, m, w in failures]})]
     if rows:
-        files.append(tables.write_latex(out / "table.tex", _caption(p, len(results)),
+        files.append(tables.write_latex(out / "table.tex", _caption(p, len(results), summary_rows),
                                         *tables.summary_latex(summary_rows)))
         if len(results) > 1:
             for r in results:
@@ -176,8 +176,10 @@ def write(scenes, out_dir, methods=plan_mod.DEFAULT_METHODS, reference=None, spp
     return Report(path, results, failures, rows, seconds)
 
 
-def _caption(p, built: int) -> str:
+def _caption(p, built: int, summary_rows: list) -> str:
     ref = p.reference or "path"
     spp = "equal time" if p.equal_time else f"{p.spp} spp"
-    return (f"Each method against a {ref} reference at {p.ref_spp} spp ({spp}); mean over {built} scene(s). "
-            f"Best value per column in bold.")
+    partial = tables.partial_methods(summary_rows)
+    fewer = "".join(f" {m} rendered {n} of them; its mean is over those and not compared." for m, (n, _) in partial.items())
+    return (f"Each method against a {ref} reference at {p.ref_spp} spp ({spp}); mean over {built} scene(s).{fewer} "
+            f"Best value per column in bold{' among the methods that rendered every scene' if partial else ''}.")

@@ -65,14 +65,13 @@ def write(out, p, results, shown, rows, summary_rows, failures, prov, seconds):
     for row in summary_rows:
         summary.setdefault(row["method"], {})[row["metric"]] = row
     columns = list(p.metrics) + ["seconds"]
-    # the best mean per column in bold, as table.tex (tables.latex) bolds it
-    best = {c: tables.best({method: cells[c]["mean"] for method, cells in summary.items() if c in cells}, c)
-            for c in columns}
+    # the best mean per column in bold among the methods that rendered every scene, as table.tex bolds it
+    best = {c: tables.best_complete(summary_rows, c) for c in columns}
     html = env.get_template("research.html").render(
         p=p, scenes=scenes, failures=failures, summary=summary, columns=columns, best=best, prov=prov,
         metrics=[(m, METRICS[m].summary, METRICS[m].better) for m in p.metrics],
         date=datetime.datetime.now().strftime("%Y-%m-%d %H:%M"), seconds=seconds,
-        built=len(results), n_rows=len(rows))
+        built=len(results), n_rows=len(rows), partial=tables.partial_methods(summary_rows))
     path = out / "index.html"
     with atomic.open_text(path) as f:
         f.write(html)

@@ -6,7 +6,9 @@
   rows; the JSON adds the two ± apart, the summary and the reference's noise.
 - :func:`summary`: per method and metric over the scenes, the mean and the worst value (the
   largest of a lower-is-better metric, the smallest of a higher-is-better one, the farthest
-  from 0 of missing energy) and its scene.
+  from 0 of missing energy) and its scene. A method that rendered fewer scenes than the others
+  (one refused or failed) is ``complete: False``: its mean is over its own scenes, stated with its
+  n, and it is never bolded against means over another set of scenes (:func:`best_complete`).
 - :func:`latex`: a booktabs table, one row per method, one column per metric (and seconds),
   the best value of each column in bold (missing energy: the one closest to 0). ``table.tex`` is the summary's means; with more than
   one scene, ``table-SCENE.tex`` has each scene's values with their ±.
@@ -68,8 +70,10 @@ def _badness(value: float, metric: str) -> float:
 
 
 def summary(rows: list[dict]) -> list[dict]:
-    """Per method and metric (``seconds`` included) over scenes: mean, worst, worst's scene, scenes."""
+    """Per method and metric (``seconds`` included) over scenes: mean, worst, worst's scene, scenes
+    (with a finite value), rendered (the method's scenes), of (every scene of the report), complete."""
     out = []
+    every_scene = set(r["scene"] for r in rows)
     methods = list(dict.fromkeys(r["method"] for r in rows))
     metrics = list(dict.fromkeys(r["metric"] for r in rows)) + ["seconds"]
     for method in methods:
@@ -83,11 +87,24 @@ def summary(rows: list[dict]) -> list[dict]:
             if not per_scene:
                 continue
             worst = max(finite, key=lambda k: _badness(finite[k], metric)) if finite else None
+            rendered = {r["scene"] for r in own}
             out.append({"method": method, "metric": metric,
                         "mean": sum(finite.values()) / len(finite) if finite else math.nan,
                         "worst": finite[worst] if worst else math.nan, "worst_scene": worst,
-                        "scenes": len(finite)})
+                        "scenes": len(finite), "rendered": len(rendered), "of": len(every_scene),
+                        "complete": rendered == every_scene})
     return out
+
+
+def best_complete(summary_rows: list[dict], metric: str):
+    """The method with the best mean of ``metric`` among those that rendered every scene (None if none):
+    a mean over fewer scenes is not compared with means over all of them."""
+    return best({r["method"]: r["mean"] for r in summary_rows if r["metric"] == metric and r["complete"]}, metric)
+
+
+def partial_methods(summary_rows: list[dict]) -> dict:
+    """{method: (scenes it rendered, scenes of the report)} for the methods that rendered fewer."""
+    return {r["method"]: (r["rendered"], r["of"]) for r in summary_rows if not r["complete"]}
 
 
 def write_csv(path, rows: list[dict]):
@@ -120,15 +137,19 @@ def number(value) -> str:
     return f"{value:.4g}"
 
 
-def latex(caption: str, methods: list, columns: list, values: dict, plus_minus: dict | None = None) -> str:
-    """A booktabs table: ``values[(method, column)]`` (and ``plus_minus``), best per column bold."""
-    bold = {col: best({m: values.get((m, col), math.nan) for m in methods}, col) for col in columns}
+def latex(caption: str, methods: list, columns: list, values: dict, plus_minus: dict | None = None,
+          partial: dict | None = None) -> str:
+    """A booktabs table: ``values[(method, column)]`` (and ``plus_minus``), best per column bold
+    among the methods not in ``partial`` ({method: (n, of)}: means over fewer scenes, labelled so)."""
+    partial = partial or {}
+    bold = {col: best({m: values.get((m, col), math.nan) for m in methods if m not in partial}, col)
+            for col in columns}
     header = " & ".join(["method"] + [escape(c) + (r" $\downarrow$" if better(c) == "lower" else r" $\uparrow$")
                                       for c in columns])
     lines = [r"\begin{table}[t]", r"\centering", r"\begin{tabular}{l" + "r" * len(columns) + "}",
              r"\toprule", header + r" \\", r"\midrule"]
     for m in methods:
-        cells = [escape(m)]
+        cells = [escape(m) + (f" ({partial[m][0]} of {partial[m][1]} scenes)" if m in partial else "")]
         for col in columns:
             v = values.get((m, col), math.nan)
             text = number(v)
@@ -141,17 +162,18 @@ def latex(caption: str, methods: list, columns: list, values: dict, plus_minus: 
     return "\n".join(lines)
 
 
-def write_latex(path, caption, methods, columns, values, plus_minus=None):
+def write_latex(path, caption, methods, columns, values, plus_minus=None, partial=None):
     with atomic.open_text(path) as f:
-        f.write(latex(caption, methods, columns, values, plus_minus))
+        f.write(latex(caption, methods, columns, values, plus_minus, partial))
     return path
 
 
-def summary_latex(summary_rows: list[dict]) -> tuple[list, list, dict]:
-    """(methods, columns, {(method, column): mean}) of the summary, for :func:`latex`."""
+def summary_latex(summary_rows: list[dict]) -> tuple[list, list, dict, None, dict]:
+    """(methods, columns, {(method, column): mean}, no ±, partial methods) of the summary, for :func:`latex`."""
     methods = list(dict.fromkeys(r["method"] for r in summary_rows))
     columns = list(dict.fromkeys(r["metric"] for r in summary_rows))
-    return methods, columns, {(r["method"], r["metric"]): r["mean"] for r in summary_rows}
+    return (methods, columns, {(r["method"], r["metric"]): r["mean"] for r in summary_rows}, None,
+            partial_methods(summary_rows))
 
 
 def scene_latex(rows: list[dict], scene: str) -> tuple[list, list, dict, dict]:
