@@ -274,7 +274,8 @@ def comparison_table(result) -> str:
              format_table(columns, body)]
     for r in result.rows:
         if r.within_reference_noise:
-            lines.append(f"note: {r.method} differs from the reference by less than the reference's own noise")
+            lines.append(f"note: {r.method}'s MSE is within {comparison.NOISE_FACTOR:g}x the reference's own MSE "
+                         "(its two halves against each other): a difference this small is not measurable here")
         for metric, why in r.undefined.items():
             lines.append(f"note: {metric} is undefined for {r.method}: {why}")
     if result.ambient_fit:

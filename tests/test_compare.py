@@ -289,3 +289,10 @@ def test_convergence_against_another_reference_method(store):
     against_path = analysis.convergence_study(spec, **common)[0]["rows"][-1]["error"]
     against_depth2 = analysis.convergence_study(spec, ref_method="depth:2", **common)[0]["rows"][-1]["error"]
     assert against_depth2 < 0.1 * against_path
+
+
+def test_the_glossarys_reference_noise_states_the_factor_the_comparison_uses():
+    """"within the reference's noise" means MSE ≤ NOISE_FACTOR × the reference's own MSE: the page says that number."""
+    from compare.lecture.glossary import ENTRIES
+    entry = dict(ENTRIES)["reference's own noise"]
+    assert f"within {comparison.NOISE_FACTOR:g}× that" in entry

@@ -276,10 +276,11 @@ def test_the_summary_on_the_page_bolds_the_csvs_best_mean_per_column(built):
 
 
 def test_the_printed_command_makes_the_same_table(built):
-    """The provenance's one command, re-run (cache warm), writes the same tables.csv."""
+    """The provenance's one command, re-run as printed (its --cache included: the same renders), writes the same tables.csv."""
     command = json.loads((built["out"] / "provenance.json").read_text())["command"]
+    assert f"--cache {built['cache']}" in command
     before = (built["out"] / "tables.csv").read_text()
-    code, _, _ = run_main(shlex.split(command)[1:] + ["--cache", str(built["cache"]), "-q"])
+    code, _, _ = run_main(shlex.split(command)[1:] + ["-q"])
     assert code == 1 and (built["out"] / "tables.csv").read_text() == before
 
 

@@ -70,12 +70,14 @@ def _params(args) -> dict:
 
 
 def _display_options(args) -> list[str]:
-    """--exposure/--tonemap/--spectral as given, for the reproducing command."""
+    """--exposure/--tonemap/--spectral/--cache as given, for the reproducing command."""
     extra = ["--spectral"] if getattr(args, "spectral", False) else []
     if str(args.exposure) not in ("0", "0.0"):
         extra += ["--exposure", str(args.exposure)]
     if args.tonemap != "clip":
         extra += ["--tonemap", args.tonemap]
+    if getattr(args, "cache", None):
+        extra += ["--cache", str(args.cache)]      # the same renders: the page rebuilds from them
     return extra
 
 
