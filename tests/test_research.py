@@ -205,7 +205,7 @@ def test_figures_tables_and_provenance_are_written(built):
         grid = out / "scenes" / scene / "grid.pdf"
         assert grid.read_bytes().startswith(b"%PDF") and (out / "scenes" / scene / "grid.png").stat().st_size > 0
     data = json.loads((out / "tables.json").read_text())
-    assert data["columns"] == ["scene", "method", "metric", "value", "plus_minus", "spp", "seconds"]
+    assert data["columns"] == ["scene", "method", "metric", "value", "plus_minus", "spp", "seconds", "note"]
     assert len(data["rows"]) == len(built["rows"]) and data["failures"][0]["scene"] == "broken"
     prov = json.loads((out / "provenance.json").read_text())
     sphere = next(s for s in prov["scenes"] if s["scene"] == "sphere")

@@ -5,7 +5,7 @@ recorded (:class:`Report` ``failures``) and shown on the page, and every other s
 built. Files, under ``out``::
 
     index.html                 the page (templates/research.html, assets/ shared with the lecture)
-    tables.csv, tables.json    tidy: scene, method, metric, value, plus_minus, spp, seconds
+    tables.csv, tables.json    tidy: scene, method, metric, value, plus_minus, spp, seconds, note
     memo.json                  what a re-run into this folder reuses (compare/research/memo.py)
     table.tex                  booktabs: the mean over scenes per method; table-SCENE.tex per scene
     provenance.json            scene hashes, methods, spp, seeds, machine, versions, the command
@@ -149,7 +149,7 @@ def write(scenes, out_dir, methods=plan_mod.DEFAULT_METHODS, reference=None, spp
         shown[scene.label] = _memoised_scene_files(out, p, result, memo, say)
         files_s += time.perf_counter() - began
     memo.save()
-    rows = tables.tidy(results)
+    rows = tables.tidy(results, p.equal_time)
     summary_rows = tables.summary(rows)
     prov = provenance.collect(p, results, str(out_dir), command_extra)
     files = [tables.write_csv(out / "tables.csv", rows),

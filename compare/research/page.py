@@ -26,7 +26,7 @@ def fmt(value) -> str:
     return str(value)
 
 
-def _scene_table(result, metrics) -> list[dict]:
+def _scene_table(result, metrics, p) -> list[dict]:
     rows = []
     values = {(m.method.label, name): c.value for m in result.measured for name, c in m.cells.items()}
     bold = {name: tables.best({m.method.label: values[(m.method.label, name)] for m in result.measured}, name)
@@ -45,8 +45,8 @@ def _scene_table(result, metrics) -> list[dict]:
                      "cells": cells,
                      "calibration": None if cal is None else
                      f"{fmt(cal.seconds_per_spp * 1e3)} ms/spp + {fmt(cal.overhead_s)} s"
-                     + (" (capped: memory)" if cal.capped else "")
-                     + (" (from memo.json: an earlier run's)" if cal.reused else "")})
+                     + (" (from memo.json: an earlier run's)" if cal.reused else ""),
+                     "note": tables.equal_time_note(m, p.equal_time)})
     return rows
 
 
@@ -60,7 +60,7 @@ def write(out, p, results, shown, rows, summary_rows, failures, prov, seconds):
         scenes.append({"label": r.scene.label, "entry": r.scene.entry, "size": r.scene.size,
                        "reference": r.scene.reference.label, "noise": {k: fmt(v) for k, v in r.noise.items()},
                        "ignored": r.scene.ignored, "failed": r.failed, **s,
-                       "rows": _scene_table(r, p.metrics)})
+                       "rows": _scene_table(r, p.metrics, p)})
     summary = {}
     for row in summary_rows:
         summary.setdefault(row["method"], {})[row["metric"]] = row

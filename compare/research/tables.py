@@ -1,8 +1,9 @@
 """The report's numbers as tables: tidy rows, the summary across scenes, CSV, JSON and LaTeX.
 
-- :func:`tidy`: one row per number, ``scene, method, metric, value, plus_minus, spp, seconds``
+- :func:`tidy`: one row per number, ``scene, method, metric, value, plus_minus, spp, seconds, note``
   (``value`` the mean over repeats, ``plus_minus`` both ± of :mod:`compare.research.measure`
-  in quadrature; NaN where undefined). ``tables.csv`` and ``tables.json`` hold exactly these
+  in quadrature; NaN where undefined; ``note`` empty, or why an ``--equal-time`` budget was not
+  met: :func:`equal_time_note`). ``tables.csv`` and ``tables.json`` hold exactly these
   rows; the JSON adds the two ± apart, the summary and the reference's noise.
 - :func:`summary`: per method and metric over the scenes, the mean and the worst value (the
   largest of a lower-is-better metric, the smallest of a higher-is-better one, the farthest
@@ -24,20 +25,47 @@ from ..metrics import METRICS
 from ..sweep_results import _csv_text
 from ..util import json_safe
 
-COLUMNS = ("scene", "method", "metric", "value", "plus_minus", "spp", "seconds")
+COLUMNS = ("scene", "method", "metric", "value", "plus_minus", "spp", "seconds", "note")
+EQUAL_TIME_TOLERANCE = 0.10    # a render within 10 % of the equal time filled its budget
 SIGNED = ("missing_energy",)   # 0 is best: missing light and added light are both errors
 LATEX_SPECIAL = {"\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "$": r"\$", "#": r"\#", "_": r"\_",
                  "{": r"\{", "}": r"\}", "~": r"\textasciitilde{}", "^": r"\textasciicircum{}"}
 
 
-def tidy(results) -> list[dict]:
+def equal_time_note(measured, equal_time: float | None) -> str:
+    """Why ``measured`` (a :class:`measure.Measured`) did not get the equal time, or "" if it did.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace as S
+    >>> equal_time_note(S(calibration=S(capped=True), spp=2048, seconds=7.0), 10)
+    'equal time not met: capped by memory at 2048 spp (7 s of 10 s)'
+    >>> equal_time_note(S(calibration=S(capped=False), spp=64, seconds=11.4), 10)
+    'equal time not met: 11.4 s of 10 s'
+    >>> equal_time_note(S(calibration=S(capped=False), spp=64, seconds=10.5), 10)
+    ''
+    """
+    cal = getattr(measured, "calibration", None)
+    if not equal_time or cal is None:
+        return ""
+    took = f"{measured.seconds:.3g} s of {equal_time:g} s"
+    if cal.capped:
+        return f"equal time not met: capped by memory at {measured.spp} spp ({took})"
+    if abs(measured.seconds - equal_time) > EQUAL_TIME_TOLERANCE * equal_time:
+        return f"equal time not met: {took}"
+    return ""
+
+
+def tidy(results, equal_time: float | None = None) -> list[dict]:
     """The tidy rows of every measured method of every scene (:class:`measure.SceneResult`\\ s)."""
     rows = []
     for result in results:
         for m in result.measured:
+            note = equal_time_note(m, equal_time)
             for metric, c in m.cells.items():
                 rows.append({"scene": result.scene.label, "method": m.method.label, "metric": metric,
-                             "value": c.value, "plus_minus": c.plus_minus, "spp": m.spp, "seconds": m.seconds})
+                             "value": c.value, "plus_minus": c.plus_minus, "spp": m.spp, "seconds": m.seconds,
+                             "note": note})
     return rows
 
 

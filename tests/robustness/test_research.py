@@ -98,7 +98,7 @@ def test_every_scene_fails_to_load(tmp_path, capsys):
     assert "missing" in lines[0] and "no such scene file" in lines[0] and "broken" in lines[0]
     page = (out / "index.html").read_text()
     assert "No scene was built" in page and "no such scene file" in page
-    assert (out / "tables.csv").read_text().strip() == "scene,method,metric,value,plus_minus,spp,seconds"
+    assert (out / "tables.csv").read_text().strip() == "scene,method,metric,value,plus_minus,spp,seconds,note"
     assert not (out / "table.tex").exists()
     assert not [f for f in files_in(out) if f.name.startswith(".")]     # no temporaries left
 
