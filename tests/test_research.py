@@ -340,3 +340,19 @@ def test_a_method_that_rendered_fewer_scenes_is_not_bolded_against_means_over_al
     tex = tables.latex("c", *tables.summary_latex(summary))
     line = {row.split(" & ")[0]: row for row in tex.splitlines() if " & " in row}
     assert r"\textbf{0.04}" in line["path"] and r"\textbf" not in line["bdpt (1 of 3 scenes)"]
+
+
+def test_the_page_lists_what_phongify_converted_with_its_numbers(tmp_path):
+    """--set phongify=true on a user's XML -> the scene's section lists each material converted
+    (roughplastic -> phong with its k_s and n) and each kept, as compare prints them."""
+    scene = tmp_path / "p.xml"
+    scene.write_text(SCENE_XML.format(shape="sphere", size='<float name="radius" value="1"/>').replace(
+        '<bsdf type="diffuse"><rgb name="reflectance" value="$albedo"/></bsdf>',
+        '<bsdf type="roughplastic"><float name="alpha" value="0.2"/></bsdf>'))
+    code, _, stderr = run_main(["report", "--scenes", str(scene), "--methods", "local", "--res", "16", "--spp", "1",
+                                "--ref-spp", "2", "--set", "phongify=true", "--out", str(tmp_path / "out"),
+                                "--cache", str(tmp_path / "cache"), "-q"])
+    assert code == 0, stderr
+    page = (tmp_path / "out" / "index.html").read_text()
+    assert "phongify: bsdf #1: roughplastic -&gt; phong(k_s=0.0387, n=48)" in page
+    assert "phongify: bsdf #2: diffuse -&gt; phong(k_s=0, n=30)" in page

@@ -10,7 +10,7 @@ from __future__ import annotations
 import datetime
 import math
 
-from .. import atomic, pages
+from .. import atomic, comparison, pages
 from ..metrics import METRICS
 from . import tables
 
@@ -60,6 +60,7 @@ def write(out, p, results, shown, rows, summary_rows, failures, prov, seconds):
         scenes.append({"label": r.scene.label, "entry": r.scene.entry, "size": r.scene.size,
                        "reference": r.scene.reference.label, "noise": {k: fmt(v) for k, v in r.noise.items()},
                        "ignored": r.scene.ignored, "failed": r.failed, **s,
+                       "notes": comparison.scene_notes(r.scene.spec) if r.scene.spec else [],
                        "rows": _scene_table(r, p.metrics, p)})
     summary = {}
     for row in summary_rows:
