@@ -101,8 +101,8 @@ def _memoised_scene_files(out: Path, p, result, memo, say) -> dict:
     keys = [m.memo_keys[0] for m in result.measured]
     k = None if None in keys else memo_mod.key("scene-files", SCENE_FILES_LAYOUT, result.scene.label, keys, p.inset,
                                                 p.ref_spp, "flip" in p.metrics, dataclasses.asdict(display.current()))
-    cached = memo.get(k)
-    if cached is not None and all((out / f).is_file() for f in _files(cached)):
+    cached = memo.get(k, lambda shown: shown if all((out / f).is_file() for f in _files(shown)) else None)
+    if cached is not None:
         say(f"{result.scene.label}: images, insets and the grid unchanged")
         return cached
     shown = _scene_files(out, p, result, say)
@@ -172,7 +172,9 @@ def write(scenes, out_dir, methods=plan_mod.DEFAULT_METHODS, reference=None, spp
     # scene_files: images, maps, insets, grids; total: the whole build (tables, provenance and page too)
     seconds = {"renders": render_s, "measuring": measure_s, "scene_files": files_s,
                "total": time.perf_counter() - started}
-    path = page.write(out, p, results, shown, rows, summary_rows, failures, prov, seconds)
+    for line in memo.ignored:
+        say(line)
+    path = page.write(out, p, results, shown, rows, summary_rows, failures, prov, seconds, memo.ignored)
     return Report(path, results, failures, rows, seconds)
 
 

@@ -17,6 +17,7 @@ renders nothing to calibrate; another folder, machine or S calibrates again.
 from __future__ import annotations
 
 import dataclasses
+import math
 
 from ..render import MAX_SPP, SceneSpec, load_scene, render_loaded
 
@@ -43,9 +44,18 @@ class Calibration:
 
     @classmethod
     def from_memo(cls, d: dict) -> "Calibration":
-        """A calibration an earlier run stored (:meth:`as_dict`), marked ``reused``."""
-        return cls(str(d["method"]), int(d["spp"]), float(d["seconds_per_spp"]), float(d["overhead_s"]),
-                   tuple((int(n), float(t)) for n, t in d["points"]), bool(d["capped"]), True)
+        """A calibration an earlier run stored (:meth:`as_dict`), marked ``reused``; ValueError (or
+        KeyError, TypeError) when ``d`` is not one: spp outside 1..MAX_SPP, a time not finite or negative."""
+        spp = d["spp"]
+        if isinstance(spp, bool) or not isinstance(spp, int) or not 1 <= spp <= MAX_SPP:
+            raise ValueError(f"spp {spp!r} is not a whole number in 1..{MAX_SPP}")
+        times = [float(d["seconds_per_spp"]), float(d["overhead_s"])]
+        points = tuple((int(n), float(t)) for n, t in d["points"])
+        if not all(math.isfinite(t) and t >= 0 for t in times + [t for _, t in points]):
+            raise ValueError("a calibration time is not a finite, non-negative number of seconds")
+        if not isinstance(d["capped"], bool):
+            raise ValueError(f"capped {d['capped']!r} is not true or false")
+        return cls(str(d["method"]), spp, times[0], times[1], points, d["capped"], True)
 
 
 def fit(points) -> tuple[float, float]:

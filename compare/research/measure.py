@@ -89,9 +89,9 @@ def measure_method(p, scene, method, store, ref, noise, say, memo=None) -> Measu
     spp = p.spp
     if p.equal_time:
         k = None if memo is None else memo_mod.calibration_key(scene.spec, method, p.equal_time, scene.size)
-        cached = None if memo is None else memo.get(k)
+        cached = None if memo is None else memo.get(k, calibrate_mod.Calibration.from_memo)
         if cached is not None:
-            calibration = calibrate_mod.Calibration.from_memo(cached)
+            calibration = cached
             say(f"{scene.label}: {method.label}: the calibration for {p.equal_time:g} s from memo.json")
         else:
             say(f"{scene.label}: {method.label}: calibrating for {p.equal_time:g} s")
@@ -106,9 +106,9 @@ def measure_method(p, scene, method, store, ref, noise, say, memo=None) -> Measu
             memo_mod.render_keys(scene.spec, scene.reference, p.ref_spp, p.seed, method, spp, seed)
         k = None if inputs is None else memo_mod.key("row", inputs, p.metrics, p.epsilon)
         keys.append(k)
-        cached = None if memo is None else memo.get(k)
+        cached = None if memo is None else memo.get(k, lambda d: _row(d, method.label))
         if cached is not None:
-            rows.append(_row(cached))
+            rows.append(cached)
             if r == 0:      # the figures show the first repeat: its image, from the store
                 renders.append(store.render(scene.spec, method, spp, seed))
             continue
@@ -124,11 +124,19 @@ def measure_method(p, scene, method, store, ref, noise, say, memo=None) -> Measu
     return Measured(method, spp, seconds, renders, rows, combine(rows, p.metrics), calibration, keys, flip_map)
 
 
-def _row(d: dict) -> comparison.Row:
-    """A Row back from the memo (JSON wrote NaN and ±inf as strings; float() reads them back)."""
-    return comparison.Row(d["method"], d["side"], d["spp"], d["seconds"],
-                          {k: float(v) for k, v in d["values"].items()},
-                          {k: float(v) for k, v in d["uncertainty"].items()}, d["undefined"],
+def _row(d: dict, label: str) -> comparison.Row:
+    """A Row of method ``label`` back from the memo (JSON wrote NaN and ±inf as strings; float()
+    reads them back); ValueError (or KeyError, TypeError) for an entry that is not such a row."""
+    if d["method"] != label or isinstance(d["spp"], bool) or not isinstance(d["spp"], int) or d["spp"] < 1:
+        raise ValueError(f"not a row of {label} at a whole number of spp")
+    seconds = float(d["seconds"])
+    if not (math.isfinite(seconds) and seconds >= 0):
+        raise ValueError(f"seconds {d['seconds']!r}")
+    if not isinstance(d["undefined"], dict) or d["within_reference_noise"] not in (True, False, None):
+        raise ValueError("undefined / within_reference_noise")
+    return comparison.Row(label, str(d["side"]), d["spp"], seconds,
+                          {str(k): float(v) for k, v in d["values"].items()},
+                          {str(k): float(v) for k, v in d["uncertainty"].items()}, d["undefined"],
                           d["within_reference_noise"])
 
 

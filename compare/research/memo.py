@@ -9,7 +9,9 @@ with the metric names and ε; for a figure, the same render keys, the inset and 
 changed scene file, method, version or option is a different key, so a stale entry is never
 read; an entry whose file is missing (a figure deleted by hand) is recomputed. A scene whose
 files cannot be identified (:class:`compare.scenefiles.Unkeyable`) is never memoised. A memo
-that cannot be read is ignored (and rewritten).
+that cannot be read is ignored (and rewritten); an entry that does not decode into what it stands
+for (a row, a calibration, a scene's files: each reader passes its decoder to :meth:`Memo.get`)
+is a miss, recomputed; :attr:`Memo.ignored` says what was ignored, and the page says it.
 """
 
 from __future__ import annotations
@@ -55,25 +57,43 @@ def calibration_key(spec, method, seconds: float, size) -> str | None:
     return key("calibration", scene, float(seconds), list(size), machine())
 
 
+# what a decoder raises on an entry that is not what it should be (a string, a missing field, 'many' spp)
+INVALID = (KeyError, TypeError, ValueError, AttributeError, IndexError, OverflowError)
+
+
 class Memo:
     def __init__(self, out: Path):
         self.path = Path(out) / NAME
         self.entries = {}
+        self.ignored: list[str] = []    # what was read and not used: the file, or entries that did not decode
         try:
             data = json.loads(self.path.read_text(encoding="utf-8"))
             if isinstance(data, dict) and data.get("format") == FORMAT and isinstance(data.get("entries"), dict):
                 self.entries = data["entries"]
-        except (OSError, ValueError):
+            else:
+                self.ignored.append(f"{NAME} is not a format-{FORMAT} memo: ignored")
+        except FileNotFoundError:
             pass
+        except (OSError, ValueError, RecursionError) as exc:
+            self.ignored.append(f"{NAME} could not be read ({type(exc).__name__}): ignored")
         self.used = {}              # what this run read or computed: all that save() keeps
         self.hits = 0
 
-    def get(self, k):
+    def get(self, k, decode=None):
+        """The entry ``k`` as ``decode`` reads it (as stored without one); None for a miss or an entry
+        that does not decode (it is recomputed, and counted in :attr:`ignored`)."""
         if k is None or k not in self.entries:
+            return None
+        try:
+            value = self.entries[k] if decode is None else decode(self.entries[k])
+        except INVALID as exc:
+            self.ignored.append(f"an entry of {NAME} was invalid ({type(exc).__name__}: {str(exc)[:80]}): recomputed")
+            return None
+        if value is None:           # the decoder's miss: what the entry names is gone (a figure deleted)
             return None
         self.hits += 1
         self.used[k] = self.entries[k]
-        return self.entries[k]
+        return value
 
     def put(self, k, value) -> None:
         if k is not None:

@@ -50,7 +50,7 @@ def _scene_table(result, metrics, p) -> list[dict]:
     return rows
 
 
-def write(out, p, results, shown, rows, summary_rows, failures, prov, seconds):
+def write(out, p, results, shown, rows, summary_rows, failures, prov, seconds, memo_ignored=()):
     pages.write_assets(out)
     env = pages.templates()
     env.filters["fmt"] = fmt
@@ -72,7 +72,8 @@ def write(out, p, results, shown, rows, summary_rows, failures, prov, seconds):
         p=p, scenes=scenes, failures=failures, summary=summary, columns=columns, best=best, prov=prov,
         metrics=[(m, METRICS[m].summary, METRICS[m].better) for m in p.metrics],
         date=datetime.datetime.now().strftime("%Y-%m-%d %H:%M"), seconds=seconds,
-        built=len(results), n_rows=len(rows), partial=tables.partial_methods(summary_rows))
+        built=len(results), n_rows=len(rows), partial=tables.partial_methods(summary_rows),
+        memo_ignored=list(memo_ignored))
     path = out / "index.html"
     with atomic.open_text(path) as f:
         f.write(html)

@@ -88,13 +88,32 @@ def check_repeats(text) -> int:
     return int(text)
 
 
+def _safe_label(stem: str) -> str:
+    """``stem`` as one safe path component: letters, digits, ``-``, ``_`` and inner dots; never
+    ``.``, ``..`` or empty (``--scenes dots/...xml`` must not write into the report's root)."""
+    safe = re.sub(r"[^A-Za-z0-9_.-]+", "-", stem).strip(".-") or "scene"
+    return safe
+
+
 def _labels(entries) -> list[str]:
-    """Folder names: a scene's name or an XML file's stem, made unique (a/s.xml, b/s.xml -> s, s-2)."""
-    out, seen = [], {}
-    for entry in entries:
-        stem = Path(entry).stem if entry.endswith(".xml") else entry
-        seen[stem] = seen.get(stem, 0) + 1
-        out.append(stem if seen[stem] == 1 else f"{stem}-{seen[stem]}")
+    """Folder names: a scene's name or an XML file's stem, safe as one path component and unique
+    (a/s.xml, b/s.xml, s-2.xml -> s, s-3, s-2: a suffix never takes a label another entry has).
+
+    Examples
+    --------
+    >>> _labels(["d1/a.xml", "d2/a.xml", "a-2.xml", "dots/...xml", "cornell-box"])
+    ['a', 'a-3', 'a-2', 'scene', 'cornell-box']
+    """
+    stems = [_safe_label(Path(entry).stem if entry.endswith(".xml") else entry) for entry in entries]
+    out, taken = [], set()
+    for i, stem in enumerate(stems):
+        label, n = stem, 1
+        # a later entry's own stem is reserved: the suffix must not take it
+        while label in taken or (label != stem and label in stems[i + 1:]):
+            n += 1
+            label = f"{stem}-{n}"
+        taken.add(label)
+        out.append(label)
     return out
 
 

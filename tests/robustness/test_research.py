@@ -118,3 +118,63 @@ def test_compare_with_an_unknown_reference(tmp_path, capsys):
     assert main(["compare", "cornell-box", *TINY, "--reference", "nosuch", "--out", str(tmp_path / "o")]) == 2
     one_error(capsys, "nosuch")
     assert files_in(tmp_path / "o") == []
+
+
+# -- issue 24, item 13: a tampered memo.json ----------------------------------------------------------
+
+def _calibration_costs(mi_scene, spec, method, spp, seed):
+    """Made-up calibration timings (0.01 s + 1 ms per spp): the equal-time spp is the same in every run."""
+    import types
+    return types.SimpleNamespace(seconds=0.01 + 0.001 * spp)
+
+
+def _tamper(entries: dict, how: str) -> dict:
+    out = {}
+    for k, v in entries.items():
+        if how == "strings":
+            out[k] = "not an entry"
+        elif how == "missing field":
+            out[k] = {f: x for f, x in v.items() if f not in ("spp", "seconds")} if isinstance(v, dict) else v
+        elif isinstance(v, dict) and "seconds_per_spp" in v:
+            out[k] = {**v, "spp": {"many": "many", "huge": 2 ** 40, "negative": -7}[how]}
+        else:
+            out[k] = v
+    return out
+
+
+@pytest.mark.parametrize("how", ["strings", "many", "huge", "negative", "missing field"])
+def test_a_tampered_memo_is_ignored_and_recomputed(scene_xml, tmp_path, monkeypatch, how):
+    """memo.json with entries as strings, calibration spp 'many' / 2^40 / -7, or a missing field -> exit 0, the same tables.csv as the first run, and the page says the memo was ignored."""
+    import json
+    from compare.research import calibrate, memo
+    monkeypatch.setattr(calibrate, "render_loaded", _calibration_costs)
+    argv = ["report", "--scenes", str(scene_xml), "--methods", "local", "--res", "8", "--ref-spp", "2",
+            "--metrics", "mse", "--equal-time", "0.05", "-q", "--out", str(tmp_path / "out"),
+            "--cache", str(tmp_path / "cache")]
+    assert main(argv) == 0
+    before = (tmp_path / "out" / "tables.csv").read_text()
+    path = tmp_path / "out" / memo.NAME
+    data = json.loads(path.read_text())
+    path.write_text(json.dumps({**data, "entries": _tamper(data["entries"], how)}))
+    assert main(argv) == 0
+    assert (tmp_path / "out" / "tables.csv").read_text() == before
+    page = (tmp_path / "out" / "index.html").read_text()
+    assert "memo.json, what a re-run into this folder reuses, was not all usable" in page
+
+
+def test_scene_labels_are_unique_and_one_safe_path_component(scene_xml, tmp_path):
+    """--scenes d1/a.xml,d2/a.xml,a-2.xml,dots/...xml -> four distinct labels (a, a-3, a-2, scene), four scene folders inside the report, a mean over four scenes."""
+    import csv
+    entries = []
+    for name in ("d1/a.xml", "d2/a.xml", "a-2.xml", "dots/...xml"):
+        path = tmp_path / "in" / name
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(scene_xml.read_text())
+        entries.append(str(path))
+    out = tmp_path / "out"
+    assert main(["report", "--scenes", ",".join(entries), "--methods", "local", *TINY, "--out", str(out)]) == 0
+    with open(out / "tables.csv", newline="") as f:
+        labels = list(dict.fromkeys(r["scene"] for r in csv.DictReader(f)))
+    assert labels == ["a", "a-3", "a-2", "scene"]
+    assert sorted(p.name for p in (out / "scenes").iterdir()) == sorted(labels)
+    assert not (out / "reference.png").exists() and not (tmp_path / "reference.png").exists()
