@@ -16,7 +16,7 @@ from pathlib import Path
 
 import mitsuba_scenes
 from local_shading.errors import InputError
-from local_shading.params import parse_number
+from local_shading.params import parse_bool, parse_number
 
 from .. import metrics as metrics_mod
 from .. import methods as methods_mod
@@ -187,6 +187,8 @@ def make(scenes, methods=DEFAULT_METHODS, reference=None, metrics=metrics_mod.DE
     epsilon = parse_number(epsilon, "relMSE epsilon")
     if not epsilon > 0:
         raise InputError(f"relMSE epsilon must be positive, got {epsilon:g}")
+    if "phongify" in params:        # a bad value is bad input for every scene alike, not one scene's failure
+        params["phongify"] = parse_bool(params["phongify"], "--set phongify")
     out, taken = [], set()
     for entry, label in zip(entries, _labels(entries)):
         if not entry.endswith(".xml") and entry not in mitsuba_scenes.names():

@@ -32,9 +32,10 @@ def scene_xml(tmp_path_factory):
     ("--reference", "nosuch", "nosuch"),
     ("--seed", "-3", "seed must"),
     ("--methods", "local,path,local", "names local twice"),
+    ("--set", "phongify=maybe", "phongify must be true or false"),
 ])
 def test_bad_values(tmp_path, capsys, option, value, fragment):
-    """--inset 1,2,3 / 1,2,0,4 / -1,2,3,4, --equal-time -1 / nan, --repeats 0, an unknown method or reference, --seed -3, a method twice -> one line naming it, exit 2, no output folder."""
+    """--inset 1,2,3 / 1,2,0,4 / -1,2,3,4, --equal-time -1 / nan, --repeats 0, an unknown method or reference, --seed -3, a method twice, --set phongify=maybe -> one line naming it, exit 2, no output folder."""
     argv = ["report", "--scenes", "cornell-box", "--methods", "local", *TINY, f"{option}={value}",
             "--out", str(tmp_path / "out")]
     assert main(argv) == 2
