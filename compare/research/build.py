@@ -22,7 +22,7 @@ from pathlib import Path
 
 from local_shading.errors import InputError
 
-from .. import atomic, display, maps
+from .. import atomic, display, folder_lock, maps
 from ..metrics import flip_map
 from ..store import Store
 from ..util import check_output_dir, json_safe
@@ -125,7 +125,11 @@ def write(scenes, out_dir, methods=plan_mod.DEFAULT_METHODS, reference=None, spp
     p = plan_mod.make(scenes, methods, reference, metrics or DEFAULT_METRICS, spp, ref_spp, seed, repeats,
                       equal_time, inset, RELMSE_EPSILON if epsilon is None else epsilon, params)
     out = check_output_dir(out_dir)
-    store = store or Store()
+    with folder_lock.hold(out, "research report"):      # a second report into this folder is refused
+        return _build(p, out, str(out_dir), store or Store(), say, started, command_extra)
+
+
+def _build(p, out: Path, out_dir: str, store, say, started: float, command_extra) -> Report:
     failures = [(s.label, None, s.error) for s in p.scenes if s.error]
     results, shown, render_s, measure_s, files_s = [], {}, 0.0, 0.0, 0.0
     memo = memo_mod.Memo(out)

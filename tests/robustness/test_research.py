@@ -179,3 +179,22 @@ def test_scene_labels_are_unique_and_one_safe_path_component(scene_xml, tmp_path
     assert labels == ["a", "a-3", "a-2", "scene"]
     assert sorted(p.name for p in (out / "scenes").iterdir()) == sorted(labels)
     assert not (out / "reference.png").exists() and not (tmp_path / "reference.png").exists()
+
+
+def test_a_second_report_into_a_folder_being_written_is_refused(scene_xml, tmp_path, capsys):
+    """a research report into an --out another lightgap process is writing (a child holding its lock) -> one line naming that process, exit 2, the folder untouched."""
+    import subprocess
+    import sys
+    out = tmp_path / "out"
+    holder = subprocess.Popen([sys.executable, "-c", "import sys, time\nfrom compare import folder_lock\n"
+                               f"with folder_lock.hold({str(out)!r}, 'test'):\n    print('held', flush=True)\n"
+                               "    time.sleep(60)"], stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        assert main(["report", "--scenes", str(scene_xml), "--methods", "local", *TINY, "--out", str(out)]) == 2
+        one_error(capsys, f"{out} is being written by pid {holder.pid}")
+        assert [p.name for p in out.iterdir()] == [".lightgap.lock"]       # the holder's, nothing of ours
+    finally:
+        holder.kill()
+        holder.wait()
+    assert main(["report", "--scenes", str(scene_xml), "--methods", "local", *TINY, "--out", str(out)]) == 0
