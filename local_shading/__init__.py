@@ -52,8 +52,10 @@ with _quiet:
 try:
     mi.set_variant(BACKEND.variant)
 except (ImportError, AttributeError, ValueError):
+    import drjit as _dr       # loaded by mitsuba: which of Mitsuba's variants can run here
+    _usable = [v for v in mi.variants() if _dr.has_backend(_dr.JitBackend.CUDA) or not v.startswith("cuda")]
     _refuse_at_import(f"LIGHTGAP_VARIANT={BACKEND.variant!r} is not a Mitsuba variant on this machine; "
-                      f"one of {', '.join(mi.variants())}")
+                      f"one of {', '.join(_usable)}")
 
 
 class _StderrAppender(mi.Appender):

@@ -50,12 +50,19 @@ def register_all() -> None:
     register_modules(__package__, MODULES)
 
 
+def usable_variants() -> list[str]:
+    """The variants Mitsuba was built with that this machine can run: ``cuda_*`` only with a CUDA device."""
+    import drjit as dr          # imported by mitsuba already; here for the backend query only
+    cuda = bool(dr.has_backend(dr.JitBackend.CUDA))
+    return [v for v in mi.variants() if cuda or not v.startswith("cuda")]
+
+
 def use_variant(variant: str) -> str:
     """Switch Mitsuba to ``variant`` and register lightgap's plugins there; returns the previous one.
 
     Also sets ``LIGHTGAP_VARIANT``, so that worker processes (sweeps) start in the same variant."""
-    if variant not in mi.variants():
-        raise InputError(f"unknown Mitsuba variant '{variant}' (available: {', '.join(mi.variants())})")
+    if variant not in usable_variants():
+        raise InputError(f"unknown Mitsuba variant '{variant}' (available here: {', '.join(usable_variants())})")
     previous = mi.variant()
     mi.set_variant(variant)          # the variant callback registers the plugins
     os.environ["LIGHTGAP_VARIANT"] = variant

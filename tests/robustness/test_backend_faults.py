@@ -197,3 +197,15 @@ def test_the_pth_line_sets_the_library_only_when_nobody_else_did(tmp_path, env, 
     # a degraded backend removes the file instead of pointing at nothing
     assert backend.install_pth(backend.Backend("scalar_rgb", None, None, "x", "w"), site_dir=tmp_path) is None
     assert not pth.exists()
+
+
+def test_a_cuda_variant_without_a_gpu_lists_only_the_variants_that_run_here():
+    """LIGHTGAP_VARIANT=cuda_ad_rgb on a machine without CUDA -> one 'lightgap: error' line, exit 2, whose list of variants holds none of the cuda_* it refuses."""
+    import drjit as dr
+    code, out, err = run_cli("scenes", env={"LIGHTGAP_VARIANT": "cuda_ad_rgb"})
+    if dr.has_backend(dr.JitBackend.CUDA):
+        assert code == 0
+        return
+    assert code == 2 and lines(err) == [lines(err)[0]]
+    listed = lines(err)[0].split("one of ")[1]
+    assert "llvm_ad_rgb" in listed and "cuda" not in listed
