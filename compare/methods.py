@@ -1,20 +1,24 @@
 """Named rendering methods, each a Mitsuba integrator configuration.
 
-========  ==========================================================  =======
-name      what it computes                                            side
-========  ==========================================================  =======
-local     ray casting with the lecture's lighting model (ours)        local
-whitted   ``local`` plus recursion through mirrors and glass (ours)   local
-direct    Mitsuba's ``direct``: emitter + BSDF sampling, one bounce   local
-path      Mitsuba's ``path`` (unbounded, Russian roulette)            global
-ptracer   Mitsuba's ``ptracer``: light tracing from the emitters      global
-depth:K   Mitsuba's ``path`` with ``max_depth`` K (the bounce ladder) global
-radiosity patches, ray-cast form factors, a solver (ours)             global
-bdpt      bidirectional path tracing with MIS (ours, max_depth 8)     global
-volpath   Mitsuba's ``volpath``: path tracing through media (fog);   global
-          ``voldepth:K`` is ``volpath`` with ``max_depth`` K
-raster    OpenGL rasterization, Phong or Gouraud, no shadows (ours)   local
-========  ==========================================================  =======
+==========  ==========================================================  =======
+name        what it computes                                            side
+==========  ==========================================================  =======
+local       ray casting with the lecture's lighting model (ours)        local
+whitted     ``local`` plus recursion through mirrors and glass (ours)   local
+direct      Mitsuba's ``direct``: emitter + BSDF sampling, one bounce   local
+path        Mitsuba's ``path`` (unbounded, Russian roulette)            global
+ptracer     Mitsuba's ``ptracer``: light tracing from the emitters      global
+depth:K     Mitsuba's ``path`` with ``max_depth`` K (the bounce ladder) global
+radiosity   patches, ray-cast form factors, a solver (ours)             global
+bdpt        bidirectional path tracing with MIS (ours, max_depth 8)     global
+volpath     Mitsuba's ``volpath``: path tracing through media (fog);   global
+            ``voldepth:K`` is ``volpath`` with ``max_depth`` K
+raster      OpenGL rasterization, Phong or Gouraud, no shadows (ours)   local
+lightpaths  path tracing (NEE + MIS, as ``path``), one AOV per light    global
+            path expression (ours); ``classes=`` ``;``-separated
+            ``name=expression`` (default: the six classes of
+            ``global_shading.lightpaths.classes``)
+==========  ==========================================================  =======
 
 A method is written ``name`` or ``name:option=value,option=value`` on the
 command line (``local:shading=gouraud,ambient=0.1``) and as ``{"name": ...,
@@ -67,7 +71,8 @@ _LOCAL = {"shading": Option("str"), "shadows": Option("bool"), "ambient": Option
           "specular_depth": Option("int", 0, MAX_SPECULAR_DEPTH),
           "hide_emitters": Option("bool"), "aovs": Option("names"),
           "fog": Option("str"), "fog_colour": Option("names"), "fog_end": Option("float", 0.0)}
-_PATH = {"max_depth": Option("int", -1), "rr_depth": Option("int", 1), "hide_emitters": Option("bool")}
+_PATH_DEPTHS = {"max_depth": Option("int", -1), "rr_depth": Option("int", 1)}
+_PATH = {**_PATH_DEPTHS, "hide_emitters": Option("bool")}
 _NO_LIGHT_TRACING = {"OrthographicCamera": "an orthographic camera receives light from one direction only, "
                                            "which a path started at a light never hits (use path)"}
 
@@ -91,6 +96,9 @@ SPECS: dict[str, Spec] = {
     "raster": Spec("raster", "local", {"shading": Option("str")},
                    sensors_unsupported={"OrthographicCamera": "the rasterizer draws perspective cameras only"},
                    plugin="compare.raster"),   # registered on first use: it drives OpenGL in a child process
+    # classes: ";" separates expressions (they hold "|"; the language has no ",")
+    "lightpaths": Spec("lightpaths", "global", {**_PATH_DEPTHS, "classes": Option("str")}, {"max_depth": -1},
+                       check="global_shading.lightpaths.integrator:check_options"),
 }
 NAMES = tuple(SPECS)
 

@@ -7,7 +7,7 @@ switches variant calls :func:`register_all` again.
 
 from local_shading.plugins import register_modules
 
-MODULES: tuple[str, ...] = ("radiosity.integrator", "bdpt.integrator")
+MODULES: tuple[str, ...] = ("radiosity.integrator", "bdpt.integrator", "lightpaths.integrator")
 
 
 def register_all() -> None:
