@@ -89,10 +89,10 @@ class _Parser:
         self.chars = [(i, c) for i, c in enumerate(text) if not c.isspace()]
         self.at = 0
 
-    def error(self, message: str, index: int | None = None):
+    def error(self, message: str, index: int | None = None, hint: str = ""):
         k = self.at if index is None else index
         position = self.chars[k][0] + 1 if k < len(self.chars) else len(self.text) + 1
-        raise InputError(f"light path expression '{self.text}': {message} at position {position}")
+        raise InputError(f"light path expression '{self.text}': {message} at position {position}{hint}")
 
     def peek(self) -> str | None:
         return self.chars[self.at][1] if self.at < len(self.chars) else None
@@ -151,7 +151,7 @@ class _Parser:
             return self.bracket("<", ">")
         if c in ("*", "+", "?"):
             self.error(f"'{c}' repeats nothing")
-        self.error(f"unknown event '{c}' (events: E L D G S R T, and . [ ] < > ( ) | * + ?)")
+        self.error(f"unknown event '{c}'", hint=" (events: E L D G S R T; . [ ] [^ ] < > ( ) | * + ?)")
 
     def bracket(self, opening: str, closing: str) -> Atom:
         """``[..]`` (the union of its letters, ``[^..]`` the scattering events outside it) or

@@ -1,0 +1,313 @@
+"""lightpaths: expressions compiled right, classes partition the light, the image is path's, the classes
+are the light they name (against local, depth:2, diffuse-only scenes, a caustic).
+
+Statistics as tests/test_bdpt.py: ``RUNS`` independent renders a side, per-pixel Welch t-tests
+(tests/stats.py) at family-wise α = 0.01 (Šidák), ≥ 99.5 % of channels passing, and 4×4 block means
+(all passing) whose power is stated: the same test with one side scaled by ``POWER`` must fail.
+"""
+
+import itertools
+import re
+
+import drjit as dr
+import mitsuba as mi
+import numpy as np
+import pytest
+from scipy.ndimage import binary_erosion
+
+import global_shading  # noqa: F401  (registers lightpaths)
+import mitsuba_scenes
+from compare import methods
+from global_shading.lightpaths import classes as lc
+from global_shading.lightpaths.expressions import SCATTERING, SYMBOLS, compile_expression, events
+from global_shading.lightpaths.tables import pack
+from local_shading.errors import InputError
+
+from stats import pixel_welch_test
+
+ALPHA = 0.01
+RES = 32
+RUNS = 8
+POWER = 1.03
+NAMES = lc.names()
+
+
+# -- the language -------------------------------------------------------------------
+
+@pytest.mark.parametrize("expression, matching, other", [
+    ("LE", ["LE"], ["LDE", "E", "L", "LSE"]),
+    ("L[DG]E", ["LDE", "LGE", "LDTE", "LGTE"], ["LE", "LSE", "LDDE", "LDGE"]),
+    ("LD+E", ["LDE", "LDDDE", "LDTDE"], ["LE", "LGE", "LDGDE", "LDSE"]),
+    ("L.*S.*[DG]E", ["LSDE", "LDSGE", "LSTSTDE", "LSDDE"], ["LDE", "LSE", "LDSE", "LDDE"]),
+    ("L(D|G)+DE", ["LDDE", "LGDE", "LGGDE"], ["LDE", "LGGE", "LSDE", "LDGE"]),
+    ("L D ? E", ["LE", "LDE"], ["LDDE", "LGE"]),                 # spaces are ignored
+    ("L<DT>E", ["LDTE"], ["LDE", "LDRE", "LGTE"]),
+    ("LT+E", ["LDTE", "LSTE", "LSTGTE"], ["LSE", "LDTDE"]),
+    ("L[^S]*E", ["LE", "LDGE", "LDTGE"], ["LSE", "LDSDE"]),
+    ("L.*SE", ["LSE", "LDSE", "LSTSE"], ["LSDE", "LE"]),
+    ("L(S|DG)*E", ["LE", "LSDGE", "LDGDGE"], ["LDE", "LGDE"]),
+])
+def test_dfa_matches_exactly_its_paths(expression, matching, other):
+    dfa = compile_expression(expression)
+    assert all(dfa.matches(p) for p in matching), [p for p in matching if not dfa.matches(p)]
+    assert not any(dfa.matches(p) for p in other), [p for p in other if dfa.matches(p)]
+
+
+def test_dfa_is_minimal_and_reads_eye_first():
+    # L[DG]E reversed reads E, then one of D/G, then L: start, after E, after E[DG], accepting, dead
+    dfa = compile_expression("L[DG]E")
+    assert dfa.states == 5
+    assert dfa.run(reversed(events("LDE"))) in dfa.accepting
+    assert dfa.run(events("LDE")) not in dfa.accepting      # "EDL" read light first is no path
+
+
+@pytest.mark.parametrize("text, message", [
+    ("L(DE", "'(' is never closed at position 2"),
+    ("LD)E", "')' without '(' at position 3"),
+    ("L [D G E", "'[' is never closed at position 3"),
+    ("LXE", "unknown event 'X' at position 2"),
+    ("L*+?|E", "matches no light path"),
+    ("*LE", "'*' repeats nothing at position 1"),
+    ("L||E", "an empty alternative at position 3"),
+    ("L[]E", "an empty [] at position 2"),
+    ("L<DS>E", "<> matches no event at position 2"),
+    ("", "the expression is empty"),
+    ("D+", "matches no light path"),
+])
+def test_malformed_expressions_name_the_position(text, message):
+    with pytest.raises(InputError, match=re.escape(message)):
+        compile_expression(text)
+
+
+def test_default_classes_partition_every_path():
+    """Every L w E with |w| <= 5 (7 events) over the six scattering events, by brute force, and the product
+    automaton for every length."""
+    dfas = [compile_expression(e) for e in lc.expressions()]
+    scattering = [SYMBOLS[k] for k in sorted(SCATTERING)]
+    for length in range(6):
+        for w in itertools.product(scattering, repeat=length):
+            path = "L" + "".join(w) + "E"
+            accepted = [c.name for c, d in zip(lc.DEFAULT, dfas) if d.matches(path)]
+            assert len(accepted) == 1, (path, accepted)
+    assert lc.partition_failures(dfas) == []
+
+
+def test_partition_check_finds_the_gaps_and_overlaps():
+    gaps = lc.partition_failures([compile_expression(e) for e in ("LE", "L[DG]E")])
+    assert gaps and gaps[0] == ("LSRE", 0)                   # the shortest path no class has
+    overlap = lc.partition_failures([compile_expression(e) for e in ("L.*E", "LD+E")])
+    assert ("LDRE", 2) in overlap
+
+
+def test_classes_option_text():
+    assert lc.parse_classes("default") == lc.DEFAULT
+    parsed = lc.parse_classes("seen=LE; L(D|G)+E")
+    assert lc.names(parsed) == ["seen", "lpe2"] and lc.expressions(parsed) == ["LE", "L(D|G)+E"]
+    assert lc.parse_classes(lc.format_classes(parsed)) == parsed
+    with pytest.raises(InputError, match="given twice"):
+        lc.parse_classes("a=LE; a=LDE")
+    with pytest.raises(InputError, match="class name '2x'"):
+        lc.parse_classes("2x=LE")
+
+
+def test_tables_split_only_what_an_expression_tells_apart():
+    split = lambda *e: pack([compile_expression(x) for x in e])[2:]       # noqa: E731
+    assert split(*lc.expressions()) == (False, False)       # the default classes: [DG] and S only
+    assert split("LD+E") == (True, False)
+    assert split("L<DT>E") == (True, True)
+    assert split("LT*E") == (False, True)
+
+
+def test_method_option_carries_expressions():
+    method = methods.parse("lightpaths:classes=seen=LE;bleeding=L(D|G)(D|G)+E,max_depth=5")
+    assert method.integrator() == {"type": "lightpaths", "max_depth": 5,
+                                   "classes": "seen=LE;bleeding=L(D|G)(D|G)+E"}
+    assert [m.name for m in methods.parse_list("path,lightpaths:classes=LE;LD+E,depth:2")] == \
+        ["path", "lightpaths", "depth"]
+    with pytest.raises(InputError, match="at position 3"):
+        methods.parse("lightpaths:classes=LD(E")
+    assert methods.parse("lightpaths").integrator() == {"type": "lightpaths", "max_depth": -1}
+
+
+# -- renders ------------------------------------------------------------------------
+
+def renders(scene, integrator, spp, seed=0, runs=RUNS):
+    integ = mi.load_dict(integrator)
+    return np.stack([np.array(mi.render(scene, integrator=integ, spp=spp, seed=seed + i)) for i in range(runs)])
+
+
+def split(images, names=NAMES):
+    """(beauty K×H×W×3, {class: K×H×W×3}) of lightpaths renders."""
+    return images[..., :3], {n: images[..., 3 + 3 * i:6 + 3 * i] for i, n in enumerate(names)}
+
+
+def blocks(images, n=4):
+    k, h, w, c = images.shape
+    return images[:, :h - h % n, :w - w % n].reshape(k, n, h // n, n, w // n, c).mean(axis=(2, 4))
+
+
+def assert_agree(a, b, what, power=POWER):
+    pixels, _ = pixel_welch_test(a, b, alpha=ALPHA)
+    block, _ = pixel_welch_test(blocks(a), blocks(b), alpha=ALPHA)
+    scaled, _ = pixel_welch_test(blocks(a) * power, blocks(b), alpha=ALPHA)
+    assert pixels >= 0.995, f"{what}: only {pixels:.2%} of pixel channels agree"
+    assert block == 1.0, f"{what}: only {block:.2%} of block means agree"
+    assert scaled < 1.0, f"{what}: no power: a {power - 1:.0%} scale still passes"
+
+
+def load(name, **params):
+    return mi.load_dict(mitsuba_scenes.build(name, **{"resolution": RES, **params}))
+
+
+# key: (scene, parameters, max_depth, spp, power of the path test)
+SCENES = {
+    "cornell": ("cornell-box", {}, -1, 16, POWER),
+    "glossy": ("phong-grid", {}, 5, 16, 1.05),      # phong highlights under a point light: spiky pixels, 5 %
+    "mirrors": ("mirror-and-glass", {"light": "area"}, 6, 64, 1.10),     # caustics: noisier, 10 % power
+}
+
+
+@pytest.fixture(scope="module")
+def rendered():
+    """{key: (scene, lightpaths renders, path renders at twice the spp)} for SCENES, rendered once."""
+    out = {}
+    for key, (name, params, depth, spp, _) in SCENES.items():
+        scene = load(name, **params)
+        out[key] = (scene, renders(scene, {"type": "lightpaths", "max_depth": depth}, spp),
+                    renders(scene, {"type": "path", "max_depth": depth}, 2 * spp, seed=100))
+    return out
+
+
+@pytest.mark.parametrize("key", list(SCENES))
+def test_classes_sum_to_the_image(rendered, key):
+    beauty, classes = split(rendered[key][1])
+    total = sum(classes.values())
+    np.testing.assert_allclose(total, beauty, rtol=1e-6, atol=1e-7)
+    assert beauty.max() > 0
+
+
+@pytest.mark.parametrize("key", list(SCENES))
+def test_image_agrees_with_path(rendered, key):
+    _, lightpaths, path = rendered[key]
+    assert_agree(split(lightpaths)[0], path[..., :3], f"lightpaths vs path on {key}", SCENES[key][4])
+
+
+def test_same_samples_as_path():
+    """The estimator is path's, draw for draw: the same seed gives the same mean to float rounding."""
+    scene = load("cornell-box", resolution=16)
+    ours = renders(scene, {"type": "lightpaths", "max_depth": 5}, 16, runs=1)[0, ..., :3]
+    theirs = renders(scene, {"type": "path", "max_depth": 5}, 16, runs=1)[0]
+    assert abs(ours.mean() / theirs.mean() - 1) < 1e-5
+
+
+@pytest.mark.parametrize("key", ["cornell", "glossy"])
+def test_direct_class_is_the_local_model(rendered, key):
+    """L[DG]E is what ray casting with the lecture's model computes (shadows on, no ambient);
+    LE + L[DG]E is path at max_depth 2."""
+    scene, lightpaths, _ = rendered[key]
+    _, classes = split(lightpaths)
+    local = renders(scene, {"type": "local", "shadows": True, "ambient": 0.0, "hide_emitters": True}, 16, seed=200)
+    power = SCENES[key][4]
+    assert_agree(classes["direct"], local, f"L[DG]E vs local on {key}", power)
+    depth2 = renders(scene, {"type": "path", "max_depth": 2}, 16, seed=300)
+    assert_agree(classes["emitters"] + classes["direct"], depth2, f"LE + L[DG]E vs depth:2 on {key}", power)
+
+
+def test_diffuse_and_glossy_lobes_split_by_value():
+    """With classes that tell D from G on phong spheres (k_d and k_s), LDE and LGE are local's diffuse
+    and specular AOVs (the direct light through each lobe), and the image is still path's (the sampled
+    lobe is drawn by the lobes' values and weighted: another estimator)."""
+    scene = load("phong-grid")
+    names = ["e", "d", "g", "other"]
+    integ = {"type": "lightpaths", "max_depth": 4, "classes": "e=LE; d=LDE; g=LGE; other=L..+E|LSE"}
+    beauty, classes = split(renders(scene, integ, 32), names)
+    np.testing.assert_allclose(sum(classes.values()), beauty, rtol=1e-6, atol=1e-7)
+    local = renders(scene, {"type": "local", "hide_emitters": True, "aovs": "diffuse,specular"}, 32, seed=400)
+    assert_agree(classes["d"], local[..., 3:6], "LDE vs local's diffuse AOV", 1.05)
+    assert_agree(classes["g"], local[..., 6:9], "LGE vs local's specular AOV", 1.10)   # highlights: spiky
+    path = renders(scene, {"type": "path", "max_depth": 4}, 32, seed=500)
+    assert_agree(beauty, path, "lightpaths with a D/G split vs path", 1.05)
+
+
+@pytest.mark.parametrize("material", ["mitsuba", "phong"])
+def test_all_diffuse_scene_is_all_LDE(material):
+    """Diffuse walls only (Mitsuba's diffuse, or phong with k_s = 0): LD*E is the whole image."""
+    scene = load("cornell-box", material=material, resolution=16)
+    beauty, classes = split(renders(scene, {"type": "lightpaths", "max_depth": 6, "classes": "LD*E"}, 8, runs=2),
+                            ["lpe1"])
+    np.testing.assert_allclose(classes["lpe1"], beauty, rtol=1e-6, atol=1e-7)
+    assert beauty.mean() > 0.05
+
+
+def test_no_specular_surfaces_no_caustics(rendered):
+    _, classes = split(rendered["cornell"][1])
+    for name in ("caustics", "mirrors", "rest"):
+        assert not classes[name].any(), name
+    assert classes["indirect"].mean() > 0.1 * classes["direct"].mean()        # colour bleeding is there
+
+
+def _in_ball_shadow(scene, width, height, light, centre, radius):
+    """Pixels whose first hit (at the pixel centre) is on the floor (y = 0) and hidden from the point
+    ``light`` by the sphere (centre, radius), where a glass ball can focus a caustic, and at least 3 pixels
+    away from any pixel that sees something else (the film's filter spreads a pixel's samples)."""
+    sensor = scene.sensors()[0]
+    idx = dr.arange(mi.UInt32, width * height)
+    uv = mi.Point2f((mi.Float(idx % width) + 0.5) / width, (mi.Float(idx // width) + 0.5) / height)
+    ray, _ = sensor.sample_ray(0.0, 0.5, uv, mi.Point2f(0.5))
+    si = scene.ray_intersect(ray)
+    p = np.array(si.p).reshape(3, -1).T.reshape(height, width, 3)
+    floor = np.array(si.is_valid()).reshape(height, width) & (np.abs(p[..., 1]) < 1e-3)
+    d = np.asarray(light) - p
+    d /= np.linalg.norm(d, axis=-1, keepdims=True)
+    to_centre = np.asarray(centre) - p
+    along = np.sum(to_centre * d, axis=-1)
+    miss = np.sum(to_centre ** 2, axis=-1) - along ** 2
+    return binary_erosion(floor, iterations=3, border_value=1) & (along > 0) & (miss < radius ** 2)
+
+
+def test_caustic_class_carries_the_caustic():
+    """The `caustic` scene (a small sphere light behind a glass ball): in the ball's shadow on the floor,
+    most light is the caustic class (measured: 98 %; the rest is the light's penumbra), and the image
+    there is ptracer's (region means, Welch). (In ``glass-caustic`` the point light's own caustic is
+    out of a path tracer's reach; its caustic class holds only the back wall's light focused by the ball.)"""
+    width, height = 48, 36
+    scene = mi.load_dict(mitsuba_scenes.build("caustic", resolution=f"{width}x{height}"))
+    region = _in_ball_shadow(scene, width, height, (0.0, 2.0, -3.0), (0.0, 0.5, 0.0), 0.5)
+    assert region.sum() >= 20
+    beauty, classes = split(renders(scene, {"type": "lightpaths"}, 128, runs=4))
+    share = classes["caustics"][:, region].sum() / beauty[:, region].sum()
+    assert share > 0.9, share
+    ptracer = renders(scene, {"type": "ptracer"}, 32, seed=600, runs=4)      # it renders caustics well
+    ours, theirs = beauty[:, region].mean(axis=(1, 2)), ptracer[:, region].mean(axis=(1, 2))
+    result, _ = pixel_welch_test(ours[:, None, None, None], theirs[:, None, None, None], alpha=ALPHA)
+    assert result == 1.0, (ours, theirs)
+
+
+def test_scene_parameter_change_compiles_no_kernel():
+    scene = load("cornell-box", resolution=16, box_specular=0.1)
+    params = mi.traverse(scene)
+    integrator = mi.load_dict({"type": "lightpaths", "max_depth": 5})
+    np.array(mi.render(scene, integrator=integrator, spp=2))        # compiles once
+    images = []
+    with dr.scoped_set_flag(dr.JitFlag.KernelHistory, True):
+        for i in range(3):
+            params["white.diffuse_reflectance.value"] = mi.Color3f(0.41 + 0.07 * i, 0.5, 0.5)
+            params.update()
+            images.append(np.array(mi.render(scene, integrator=integrator, spp=2)))
+        history = dr.kernel_history()
+    compiled = [k for k in history if k["type"] == dr.KernelType.JIT and not k.get("cache_hit")]
+    assert [k for k in history if k["type"] == dr.KernelType.JIT] and not compiled
+    assert not np.array_equal(images[0], images[-1])
+
+
+def test_deterministic():
+    scene = load("cornell-box", resolution=16)
+    a, b = (renders(scene, {"type": "lightpaths", "max_depth": 4}, 4, seed=3, runs=1) for _ in range(2))
+    assert np.array_equal(a, b)
+
+
+def test_bad_options_are_one_line():
+    with pytest.raises(Exception, match="rr_depth must be >= 1"):
+        mi.load_dict({"type": "lightpaths", "rr_depth": 0})
+    with pytest.raises(Exception, match="at position 2"):
+        mi.load_dict({"type": "lightpaths", "classes": "a=L[DE"})
