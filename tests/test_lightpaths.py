@@ -246,17 +246,47 @@ def test_no_specular_surfaces_no_caustics(rendered):
     assert classes["indirect"].mean() > 0.1 * classes["direct"].mean()        # colour bleeding is there
 
 
-def _in_ball_shadow(scene, width, height, light, centre, radius):
-    """Pixels whose first hit (at the pixel centre) is on the floor (y = 0) and hidden from the point
-    ``light`` by the sphere (centre, radius), where a glass ball can focus a caustic, and at least 3 pixels
-    away from any pixel that sees something else (the film's filter spreads a pixel's samples)."""
+def _first_hits(scene, width, height):
+    """First-hit positions (H×W×3) and hit mask at the pixel centres."""
     sensor = scene.sensors()[0]
     idx = dr.arange(mi.UInt32, width * height)
     uv = mi.Point2f((mi.Float(idx % width) + 0.5) / width, (mi.Float(idx // width) + 0.5) / height)
     ray, _ = sensor.sample_ray(0.0, 0.5, uv, mi.Point2f(0.5))
     si = scene.ray_intersect(ray)
-    p = np.array(si.p).reshape(3, -1).T.reshape(height, width, 3)
-    floor = np.array(si.is_valid()).reshape(height, width) & (np.abs(p[..., 1]) < 1e-3)
+    return np.array(si.p).reshape(3, -1).T.reshape(height, width, 3), np.array(si.is_valid()).reshape(height, width)
+
+
+def _on_sphere(p, valid, centre, radius):
+    """Pixels that see the sphere, 2 pixels in from its outline (the film's filter spreads samples)."""
+    return binary_erosion(valid & (np.abs(np.linalg.norm(p - np.asarray(centre), axis=-1) - radius) < 1e-3),
+                          iterations=2)
+
+
+def test_reflection_and_transmission_events():
+    """Classes that tell R from T on mirror-and-glass: what the eye sees last through a specular
+    transmission (L.*<ST>E) or reflection (L.*<SR>E). Pixels of the silver ball see only reflection
+    (a conductor has no T lobe): exactly zero through-light; pixels of the glass ball see mostly
+    refracted light (Fresnel at n = 1.5 reflects ~4-10 %, more at grazing angles) and some reflected."""
+    scene = load("mirror-and-glass", light="area")
+    names = ["through", "reflected", "other"]
+    integ = {"type": "lightpaths", "max_depth": 6, "classes": "through=L.*<ST>E; reflected=L.*<SR>E; other=L(.*[DG])?E"}
+    beauty, classes = split(renders(scene, integ, 32, runs=2), names)
+    np.testing.assert_allclose(sum(classes.values()), beauty, rtol=1e-6, atol=1e-7)
+    p, valid = _first_hits(scene, RES, RES)
+    mirror, glass = _on_sphere(p, valid, (-1.0, 0.8, 0.0), 0.8), _on_sphere(p, valid, (1.0, 0.8, 0.4), 0.8)
+    assert mirror.sum() >= 10 and glass.sum() >= 10
+    assert not classes["through"][:, mirror].any() and classes["reflected"][:, mirror].mean() > 0
+    through = classes["through"][:, glass].sum() / beauty[:, glass].sum()
+    reflected = classes["reflected"][:, glass].sum() / beauty[:, glass].sum()
+    assert through > 0.7 and 0 < reflected < 0.3, (through, reflected)
+
+
+def _in_ball_shadow(scene, width, height, light, centre, radius):
+    """Pixels whose first hit (at the pixel centre) is on the floor (y = 0) and hidden from the point
+    ``light`` by the sphere (centre, radius), where a glass ball can focus a caustic, and at least 3 pixels
+    away from any pixel that sees something else (the film's filter spreads a pixel's samples)."""
+    p, valid = _first_hits(scene, width, height)
+    floor = valid & (np.abs(p[..., 1]) < 1e-3)
     d = np.asarray(light) - p
     d /= np.linalg.norm(d, axis=-1, keepdims=True)
     to_centre = np.asarray(centre) - p

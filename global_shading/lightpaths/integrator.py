@@ -94,6 +94,9 @@ def check_options(max_depth=-1, rr_depth=5, classes="default", **_) -> None:
 class LightPaths(mi.SamplingIntegrator):
     def __init__(self, props: mi.Properties):
         mi.SamplingIntegrator.__init__(self, props)
+        if "scalar" in mi.variant():
+            raise InputError(f"lightpaths: needs a vectorised (llvm) variant, not {mi.variant()} "
+                             "(see `lightgap doctor`)")
         self.max_depth = parse_number(props.get("max_depth", -1), "lightpaths: max_depth", "int")
         self.rr_depth = parse_number(props.get("rr_depth", 5), "lightpaths: rr_depth", "int")
         self.classes = parse_classes(str(props.get("classes", "default")))
@@ -264,7 +267,7 @@ class LightPaths(mi.SamplingIntegrator):
         ratio = dr.select(choose_d, f_d, f_g) / dr.select(f != 0, f, 1.0)
         weight = ratio / dr.select(choose_d, q, 1.0 - q)
         glossy = dr.select(smooth, ~choose_d, mi.has_flag(bs.sampled_type, mi.BSDFFlags.Glossy))
-        return glossy, dr.select(smooth & (y_d + y_g > 0), weight, 1.0)
+        return glossy, mi.Spectrum(dr.select(smooth & (y_d + y_g > 0), weight, 1.0))
 
 
 def _luminance(value):
