@@ -104,6 +104,7 @@ def test_classes_option_text():
     parsed = lc.parse_classes("seen=LE; L(D|G)+E")
     assert lc.names(parsed) == ["seen", "lpe2"] and lc.expressions(parsed) == ["LE", "L(D|G)+E"]
     assert lc.parse_classes(lc.format_classes(parsed)) == parsed
+    assert lc.names(lc.parse_classes("default; whitted=L[DG]S*E")) == NAMES + ["whitted"]
     with pytest.raises(InputError, match="given twice"):
         lc.parse_classes("a=LE; a=LDE")
     with pytest.raises(InputError, match="class name '2x'"):

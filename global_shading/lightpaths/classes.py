@@ -72,16 +72,18 @@ def _valid_name(name: str) -> bool:
 def parse_classes(text) -> tuple[LightClass, ...]:
     """Classes from ``"LE; L[DG]E"`` or ``"seen=LE; phong=L[DG]E"`` (``;`` separates them, since
     expressions hold ``|``; an unnamed expression is named ``lpe1``, ``lpe2``, … by its place), or
-    from a sequence of such items; ``"default"`` (or empty) is :data:`DEFAULT`. Each expression is
-    compiled here, so a malformed one is refused before any render."""
+    from a sequence of such items; the item ``default`` stands for the six of :data:`DEFAULT` (so
+    ``"default; whitted=L[DG]S*E"`` adds one), and no item at all is :data:`DEFAULT`. Each expression
+    is compiled here, so a malformed one is refused before any render."""
     items = [t.strip() for t in text.split(";")] if isinstance(text, str) else [str(t).strip() for t in text]
     items = [t for t in items if t]
     if not items or items == ["default"]:
         return DEFAULT
-    if len(items) > MAX_CLASSES:
-        raise InputError(f"lightpaths: {len(items)} classes; at most {MAX_CLASSES}")
     out = []
     for i, item in enumerate(items, start=1):
+        if item == "default":
+            out.extend(DEFAULT)
+            continue
         name, eq, expression = item.partition("=")
         if not eq:
             name, expression = f"lpe{i}", item
@@ -91,6 +93,8 @@ def parse_classes(text) -> tuple[LightClass, ...]:
                              f"letters, digits, '_' and '-'")
         compile_expression(expression)
         out.append(LightClass(name, expression.strip(), expression.strip()))
+    if len(out) > MAX_CLASSES:
+        raise InputError(f"lightpaths: {len(out)} classes; at most {MAX_CLASSES}")
     repeated = sorted({n for n in names(out) if names(out).count(n) > 1})
     if repeated:
         raise InputError(f"lightpaths: class name {', '.join(repeated)} given twice")
