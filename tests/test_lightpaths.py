@@ -73,6 +73,7 @@ def test_dfa_is_minimal_and_reads_eye_first():
     ("L<DS>E", "<> matches no event at position 2"),
     ("", "the expression is empty"),
     ("D+", "matches no light path"),
+    ("L" + "." * 14 + "D.*E", "more than 4096 states"),      # the 15th event before L is D: 2^15 eye first
 ])
 def test_malformed_expressions_name_the_position(text, message):
     with pytest.raises(InputError, match=re.escape(message)):

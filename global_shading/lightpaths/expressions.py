@@ -53,8 +53,10 @@ LETTERS = {
     "R": frozenset({2, 4, 6}), "T": frozenset({3, 5, 7}),
     ".": SCATTERING,
 }
-# the expression's size is bounded: a DFA may have up to 2^(NFA states) states
+# the expression's size is bounded, and so is its DFA's: the subset construction may need up to
+# 2^(NFA states) states ("the 20th event before L is D" needs 2^20 reading eye first)
 MAX_LENGTH = 200
+MAX_STATES = 4096
 
 
 # -- the syntax tree -----------------------------------------------------------------
@@ -298,11 +300,14 @@ def events(path: str) -> list[int]:
     return out
 
 
-def _subsets(nfa: _NFA, start: int, final: int) -> tuple[list, set]:
+def _subsets(nfa: _NFA, start: int, final: int, text: str) -> tuple[list, set]:
     """The subset construction: rows of target indices per symbol, and the accepting indices."""
     first = nfa.closure([start])
     index, order, rows = {first: 0}, [first], []
     while len(rows) < len(order):
+        if len(order) > MAX_STATES:
+            raise InputError(f"light path expression '{text[:60]}': its automaton needs more than {MAX_STATES} "
+                             f"states (read from the eye, it remembers too many events); simplify it")
         current = order[len(rows)]
         row = []
         for k in range(len(SYMBOLS)):
@@ -341,7 +346,7 @@ def compile_expression(text: str) -> DFA:
     or if it matches no light path (a string ``L`` … ``E``)."""
     nfa = _NFA()
     start, final = nfa.build(reverse(parse(text)))
-    rows, accepting = _subsets(nfa, start, final)
+    rows, accepting = _subsets(nfa, start, final, text)
     table, accepting = _minimise(rows, accepting)
     dfa = DFA(text, table, accepting)
     if not matches_some_path(dfa):
