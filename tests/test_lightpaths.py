@@ -332,6 +332,18 @@ def test_scene_parameter_change_compiles_no_kernel():
     assert not np.array_equal(images[0], images[-1])
 
 
+def test_method_render_carries_the_classes_as_aovs():
+    """compare.render with the method: one RGB AOV per class (name.R, name.G, name.B), and the shares
+    of a partition sum to 1."""
+    from compare.render import render
+    result = render("cornell-box", "lightpaths:max_depth=4", spp=4, seed=1, resolution=16)
+    assert sorted(result.aovs) == sorted(f"{n}.{c}" for n in NAMES for c in "RGB")
+    shares = lc.shares(result.aovs, image=result.image)
+    assert abs(sum(shares.values()) - 1) < 1e-5 and shares["caustics"] == 0 and shares["indirect"] > 0
+    images = lc.class_images(result.aovs)
+    np.testing.assert_allclose(sum(images.values()), result.image, rtol=1e-6, atol=1e-7)
+
+
 def test_deterministic():
     scene = load("cornell-box", resolution=16)
     a, b = (renders(scene, {"type": "lightpaths", "max_depth": 4}, 4, seed=3, runs=1) for _ in range(2))
