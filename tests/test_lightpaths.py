@@ -241,6 +241,27 @@ def test_all_diffuse_scene_is_all_LDE(material):
     assert beauty.mean() > 0.05
 
 
+def test_sphere_under_the_sky_closed_form():
+    """A convex diffuse sphere (ρ = 0.5) under a uniform environment of radiance 1: the sky seen is LE = 1,
+    the sphere is L = ρ, all of it direct (L[DG]E: a convex object never lights itself)."""
+    rho = 0.5
+    scene = mi.load_dict({
+        "type": "scene", "env": {"type": "constant", "radiance": 1.0},
+        "sensor": {"type": "perspective", "fov": 40, "film": {"type": "hdrfilm", "width": 16, "height": 16,
+                                                             "rfilter": {"type": "box"}},
+                   "to_world": mi.ScalarTransform4f().look_at(origin=[0, 0, 4], target=[0, 0, 0], up=[0, 1, 0])},
+        "ball": {"type": "sphere", "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb", "value": rho}}}})
+    beauty, classes = split(renders(scene, {"type": "lightpaths", "max_depth": 5}, 256, runs=1))
+    sky, ball = classes["emitters"][0], classes["direct"][0]
+    assert sky.max() <= 1 + 1e-6
+    outside = (sky > 1 - 1e-6).all(axis=-1)              # all samples saw the sky: nothing of the ball
+    assert outside.sum() > 50 and not ball[outside].any()
+    inside = (sky == 0).all(axis=-1)
+    assert inside.sum() > 50
+    assert abs(ball[inside].mean() / rho - 1) < 0.01, ball[inside].mean()
+    assert not (classes["indirect"].any() or classes["mirrors"].any() or classes["caustics"].any())
+
+
 def test_no_specular_surfaces_no_caustics(rendered):
     _, classes = split(rendered["cornell"][1])
     for name in ("caustics", "mirrors", "rest"):

@@ -159,8 +159,9 @@ class LightPaths(mi.SamplingIntegrator):
         def body(sampler, ray, beta, result, eta, valid, depth, prev, prev_pdf, prev_delta, active,
                  words, accumulated):
             si = scene.ray_intersect(ray, ray_flags=mi.RayFlags.All, coherent=depth == 0)
-            emitted = self._emitted(scene, si, prev, prev_pdf, prev_delta, beta)
+            emitted, reached = self._emitted(scene, si, prev, prev_pdf, prev_delta, beta)
             result += emitted
+            valid |= reached
             accumulated = self._credit(accumulated, words, emitted, mi.Bool(True))
 
             active_next = (depth + 1 < max_depth) & si.is_valid()
@@ -202,13 +203,13 @@ class LightPaths(mi.SamplingIntegrator):
 
     def _emitted(self, scene, si, prev, prev_pdf, prev_delta, beta):
         """β · L_e at a surface (or the environment) the ray reached, MIS-weighted against NEE
-        from the previous vertex (weight 1 after a delta lobe or the camera)."""
+        from the previous vertex (weight 1 after a delta lobe or the camera), and whether it is an emitter."""
         emitter = si.emitter(scene)
         hit = emitter != None  # noqa: E711  (a drjit pointer array's comparison)
         ds = mi.DirectionSample3f(scene, si=si, ref=prev)
         em_pdf = scene.pdf_emitter_direction(prev, ds, hit & ~prev_delta)
         weight = dr.select(prev_delta, 1.0, mis_weight(prev_pdf, em_pdf))
-        return dr.select(hit, beta * weight * emitter.eval(si, hit), 0.0)
+        return dr.select(hit, beta * weight * emitter.eval(si, hit), 0.0), hit
 
     def _scatter(self, scene, sampler, si, bsdf, beta, words, accumulated, active):
         """At vertex ``si``: light sampled from an emitter (NEE, MIS-weighted) credited to the classes,
