@@ -231,6 +231,30 @@ def test_diffuse_and_glossy_lobes_split_by_value():
     assert_agree(beauty, path, "lightpaths with a D/G split vs path", 1.05)
 
 
+def test_sampled_lobe_split_by_value():
+    """A phong plane (k_d 0.3, k_s 0.6, n 8) under a large area light, seen near the mirror angle: much
+    of the direct light comes by BSDF sampling (MIS), where the lobe is drawn by value and weighted.
+    LDE and LGE are local's diffuse and specular AOVs. (Labelled by Mitsuba's sampled lobe instead, the
+    lobe chosen by k_s : k_d, LDE came out 4.6 % low and failed the block test: measured.)"""
+    T = mi.ScalarTransform4f
+    phong = {"type": "phong", "diffuse_reflectance": {"type": "rgb", "value": 0.3},
+             "specular_reflectance": {"type": "rgb", "value": 0.6}, "exponent": 8.0}
+    scene = mi.load_dict({
+        "type": "scene",
+        "sensor": {"type": "perspective", "fov": 50,
+                   "to_world": T().look_at(origin=[0, 0.8, 2.5], target=[0, 0, 0], up=[0, 1, 0]),
+                   "film": {"type": "hdrfilm", "width": RES, "height": RES, "rfilter": {"type": "box"}}},
+        "floor": {"type": "rectangle", "to_world": T().rotate([1, 0, 0], -90).scale(3), "bsdf": phong},
+        "light": {"type": "rectangle", "to_world": T().translate([0, 1.5, -2]).rotate([1, 0, 0], 90).scale(3),
+                  "emitter": {"type": "area", "radiance": {"type": "rgb", "value": 1.0}}}})
+    names = ["e", "d", "g", "other"]
+    integ = {"type": "lightpaths", "max_depth": 3, "classes": "e=LE; d=LDE; g=LGE; other=L..+E|LSE"}
+    _, classes = split(renders(scene, integ, 32), names)
+    local = renders(scene, {"type": "local", "hide_emitters": True, "aovs": "diffuse,specular"}, 32, seed=400)
+    assert_agree(classes["d"], local[..., 3:6], "LDE vs local's diffuse AOV", 1.05)
+    assert_agree(classes["g"], local[..., 6:9], "LGE vs local's specular AOV", 1.05)
+
+
 @pytest.mark.parametrize("material", ["mitsuba", "phong"])
 def test_all_diffuse_scene_is_all_LDE(material):
     """Diffuse walls only (Mitsuba's diffuse, or phong with k_s = 0): LD*E is the whole image."""
