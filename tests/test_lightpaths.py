@@ -265,6 +265,20 @@ def test_all_diffuse_scene_is_all_LDE(material):
     assert beauty.mean() > 0.05
 
 
+def test_furnace_bounce_by_bounce():
+    """Inside a closed sphere of albedo ρ glowing L_e = 1 every path is L D^n E and carries ρ^n: the classes
+    LE, LDE, LDDE and LDDD+E (max_depth 6: n <= 5) are 1, ρ, ρ², ρ³ (1 − ρ³)/(1 − ρ), every pixel's mean."""
+    rho = 0.5
+    scene = load("furnace", albedo=rho, resolution=16)
+    names = ["zero", "one", "two", "more"]
+    integ = {"type": "lightpaths", "max_depth": 6, "classes": "zero=LE; one=LDE; two=LDDE; more=LDDD+E"}
+    beauty, classes = split(renders(scene, integ, 16, runs=1), names)
+    expected = {"zero": 1.0, "one": rho, "two": rho ** 2, "more": rho ** 3 * (1 - rho ** 3) / (1 - rho)}
+    for name, value in expected.items():
+        assert abs(classes[name].mean() / value - 1) < 0.01, (name, classes[name].mean(), value)
+    assert abs(beauty.mean() / ((1 - rho ** 6) / (1 - rho)) - 1) < 0.01
+
+
 def test_sphere_under_the_sky_closed_form():
     """A convex diffuse sphere (ρ = 0.5) under a uniform environment of radiance 1: the sky seen is LE = 1,
     the sphere is L = ρ, all of it direct (L[DG]E: a convex object never lights itself)."""
