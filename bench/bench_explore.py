@@ -143,7 +143,7 @@ def _browser_latencies(res: int) -> dict:
 def _time_to_relmse(res: int, long_spp: int) -> dict:
     from compare import metrics
     from compare.explore import session
-    from compare.render import SceneSpec, render_loaded
+    from compare.engine.render import SceneSpec, render_loaded
     spec = SceneSpec.of("cornell-box", resolution=res)
     scene = mitsuba_scenes.load_dict(mitsuba_scenes.build("cornell-box", resolution=res))
     long = render_loaded(scene, spec, "path", long_spp, LONG_SEED).image

@@ -21,7 +21,7 @@ import statistics
 import numpy as np
 
 from compare import metrics
-from compare.render import render
+from compare.engine.render import render
 from harness import repeat, summary, timed
 
 FLIP_TARGET = 1.05

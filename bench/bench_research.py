@@ -5,7 +5,7 @@ methods (local, whitted, depth:3, path) at 256² (64² with --quick), 16 spp, th
 512 spp (64), all four of them cold in a fresh cache:
 
 - overhead: the report's wall time (in process) minus the seconds of its renders (reference
-  halves and methods as :func:`compare.render.render_loaded` times them, kernel compiles
+  halves and methods as :func:`compare.engine.render.render_loaded` times them, kernel compiles
   included); what is left is scene loading, metrics with their ±, error and FLIP maps, insets,
   the PDF/PNG grids, tables and the page. Target ≤ 20 % of the render seconds. Split into
   measuring (metrics, store, loads: the build's "measuring" minus the renders; FLIP's own calls
@@ -68,7 +68,7 @@ def _timed_flip():
 def _cold(folder: str, s: dict) -> dict:
     """One cold build (fresh cache) in process: its seconds, split, and the load around it."""
     from compare.research import build
-    from compare.store import Store
+    from compare.engine.store import Store
     xml = Path(folder) / "sphere.xml"
     xml.write_text(XML.format(res=s["res"]))
     scenes = f"cornell-box,indirect-room,{xml}"
@@ -94,7 +94,7 @@ def _cold(folder: str, s: dict) -> dict:
 FLIP_ALONE = """
 import glob, json, os, sys, time
 from compare import metrics
-from compare.images import read_exr
+from compare.image.io import read_exr
 spent = 0.0
 for folder in sorted(glob.glob(os.path.join(sys.argv[1], "scenes", "*"))):
     reference = read_exr(os.path.join(folder, "reference.exr"))

@@ -6,7 +6,7 @@
    reference halves (``path`` at ref_spp / 2 = spp, the sweep's seeds) and ``local`` at spp —
    done bare with ``mi.render`` on one warm scene, no parameter change, nothing stored.
    Target ≤ 1.1, and 0 kernels new to the process after the warm-up (the sweeps reuse the
-   process's loaded scene: :func:`compare.sweep_worker.process_worker`). A third arm, the same
+   process's loaded scene: :func:`compare.engine.live_scene.process_worker`). A third arm, the same
    renders through ``render_loaded`` + ``Store.put``, splits the overhead per task into the
    store writes (the sweep must cache every render) and the rest. The arms run in turn, every other round in reverse
    order; the ratio is the median over rounds of sweep / baseline, and the fastest sweep over
@@ -69,10 +69,11 @@ def bench_material(cfg, folder: Path, res: int, spp: int) -> dict:
     import drjit as dr
     import mitsuba as mi
     import mitsuba_scenes
-    from compare import methods, sweep
-    from compare.reference import reference_seeds
-    from compare.render import SceneSpec, render_loaded
-    from compare.store import Store, render_key
+    from compare.engine import methods
+    from compare import sweep
+    from compare.engine.reference import reference_seeds
+    from compare.engine.render import SceneSpec, render_loaded
+    from compare.engine.store import Store, render_key
     sized = {**cfg, "res": res, "spp": spp}
     renders = [("path", spp, seed) for seed in reference_seeds(0)] + [("local", spp, 0)]   # the sweep's, per value
     runs = []
@@ -168,8 +169,9 @@ def _rss_windows(info, first: int) -> dict:
 
 
 def bench_rss(cfg, folder: Path) -> dict:
-    from compare import sweep, sweep_worker
-    from compare.sweep_run import MAX_REBUILDS
+    from compare import sweep
+    from compare.engine import live_scene as sweep_worker
+    from compare.sweep.runner import MAX_REBUILDS
     first, total = cfg.get("rss_tasks", RSS_TASKS)
     # fov: every value rebuilds the scene (structural), and the kernels repeat after a few loads, so this
     # measures scene loading; light_size also rebuilds, but bakes the light's size into its kernels:

@@ -23,7 +23,7 @@ TARGET_S = 40.0
 
 def _build(quality: str, folder: Path):
     from compare.lecture import build
-    from compare.store import Store
+    from compare.engine.store import Store
     start = time.perf_counter()
     sections, _ = build(folder / "out", quality, ["transport"], Store(folder / "cache"), progress=False)
     return time.perf_counter() - start, sections[0]

@@ -36,10 +36,11 @@ import mitsuba as mi  # noqa: E402
 import numpy as np  # noqa: E402
 
 import mitsuba_scenes  # noqa: E402
-from compare import analysis, metrics  # noqa: E402
-from compare.render import render, versions  # noqa: E402
-from compare.store import Store, render_key  # noqa: E402
-from compare.render import SceneSpec  # noqa: E402
+from compare.studies import analysis  # noqa: E402
+from compare import metrics  # noqa: E402
+from compare.engine.render import render, versions  # noqa: E402
+from compare.engine.store import Store, render_key  # noqa: E402
+from compare.engine.render import SceneSpec  # noqa: E402
 from harness import interleaved, repeat  # noqa: E402
 
 
@@ -205,7 +206,7 @@ def bench_metrics(cfg):
 
 # -- 7. the CLI end to end ----------------------------------------------------------------------
 
-RSS_WRAPPER = ("import resource, sys, time; t = time.perf_counter(); from compare.cli import main; "
+RSS_WRAPPER = ("import resource, sys, time; t = time.perf_counter(); from compare.cli.lightgap import main; "
                "code = main(sys.argv[1:]); print('BENCH', time.perf_counter() - t, "
                "resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, code, file=sys.stderr)")
 
@@ -362,7 +363,7 @@ def _plain(value):
 
 def save(results: dict, cfg: dict, path: Path) -> None:
     """Everything measured so far, atomically: a bench killed later keeps it (``--resume`` reads it)."""
-    from compare import atomic
+    from local_shading import atomic
     with atomic.open_text(path) as f:
         json.dump({"cfg": cfg, "results": results}, f, indent=1, default=_plain)
 

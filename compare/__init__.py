@@ -14,6 +14,7 @@ True
 import local_shading  # noqa: F401  (backend first)
 
 from . import metrics  # noqa: E402
-from .render import Render, SceneSpec, render  # noqa: E402
+from .engine.render import Render, SceneSpec, render  # noqa: E402
+from .studies import comparison  # noqa: E402
 
-__all__ = ["Render", "SceneSpec", "metrics", "render"]
+__all__ = ["Render", "SceneSpec", "comparison", "metrics", "render"]

@@ -9,7 +9,7 @@ ordinary ``open()`` would give it (0o666 less the umask), not ``mkstemp``'s priv
 - :func:`open_text`: a text file object, for ``json.dump`` and ``write``.
 
 It lives in ``local_shading`` because the backend writes its probe verdicts with it;
-``compare.atomic`` is the same module for the comparison engine.
+``local_shading.atomic`` is the same module for the comparison engine.
 """
 
 from __future__ import annotations

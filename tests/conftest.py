@@ -25,7 +25,7 @@ def cache_dir():
 
 @pytest.fixture(scope="session")
 def store(cache_dir):
-    from compare.store import Store
+    from compare.engine.store import Store
     return Store(cache_dir / "renders")
 
 

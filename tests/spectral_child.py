@@ -84,7 +84,7 @@ def main():
         out["agreement"][f"{surface}/{illuminant}"]["spectral"] = stats(render(patch_scene(surface, illuminant), spp))
     out["planes"] = plane_closed_forms(spp)
     plugins.use_variant(rgb_variant)
-    from compare import spectral
+    from compare.studies import spectral
     out["gap"] = {name: {k: v for k, v in spectral.rgb_vs_spectral(name, spp=64).items() if k in ("balls", "noise", "mean_delta_e")}
                   for name in ("D65", "FL2")}
     out["variant_after_gap"] = mi.variant()

@@ -5,8 +5,8 @@ import json
 import pytest
 
 from compare import metrics
-from compare.cli import main
-from compare.images import read_exr
+from compare.cli.lightgap import main
+from compare.image.io import read_exr
 
 
 @pytest.fixture(scope="module")
@@ -100,11 +100,11 @@ def test_help_has_examples(capsys):
 
 
 def test_the_command_starts_without_pyplot():
-    """pyplot is half a second of start-up; only commands that draw import it (compare.plots.pyplot)."""
+    """pyplot is half a second of start-up; only commands that draw import it (compare.image.plots.pyplot)."""
     import subprocess
     import sys
     from conftest import ROOT
-    probe = "import sys, compare.cli; print('matplotlib.pyplot' in sys.modules)"
+    probe = "import sys, compare.cli.lightgap; print('matplotlib.pyplot' in sys.modules)"
     proc = subprocess.run([sys.executable, "-c", probe], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == "False"

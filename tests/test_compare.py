@@ -6,11 +6,14 @@ import drjit as dr
 import numpy as np
 import pytest
 
-from compare import analysis, comparison, maps, methods, metrics, render
-from compare.cli import main
-from compare.images import read_exr, write_exr
-from compare.store import Store, render_key
-from compare.render import SceneSpec
+from compare.studies import analysis
+from compare import comparison, metrics, render
+from compare.metrics import maps
+from compare.engine import methods
+from compare.cli.lightgap import main
+from compare.image.io import read_exr, write_exr
+from compare.engine.store import Store, render_key
+from compare.engine.render import SceneSpec
 from local_shading.errors import InputError
 from stats import pixel_welch_test
 
@@ -107,7 +110,7 @@ def test_store_never_reads_back_a_partial_entry(tmp_path, monkeypatch):
     key = render_key(spec, "local", 1, 0)
     result = render(spec, "local", 1, 0)
 
-    import compare.store as store_mod
+    import compare.engine.store as store_mod
     real_dump = store_mod.json.dump
 
     def killed(*args, **kwargs):

@@ -1,4 +1,4 @@
-"""The camera response (compare.display): tone curves in closed form, exposure, the sRGB
+"""The camera response (compare.image.display): tone curves in closed form, exposure, the sRGB
 encoding, and that only what is shown changes (the EXR data never does)."""
 
 import math
@@ -6,8 +6,9 @@ import math
 import numpy as np
 import pytest
 
-from compare import display
-from compare.images import read_exr, read_image, srgb, write_png
+from compare.image import display
+from compare.image.io import read_exr, read_image, srgb, write_png
+from compare.metrics import flip_after_display
 from local_shading.errors import InputError
 
 
@@ -84,12 +85,12 @@ def test_photographs_and_flip_after_display():
     assert means[0] < means[1] < means[2]
     # both images above 1 everywhere: clipping shows them identical, a tone curve does not
     bright = hdr + 2.0
-    rows = display.flip_after_display(bright, bright * 0.8)
+    rows = flip_after_display(bright, bright * 0.8)
     assert [r["tonemap"] for r in rows[:-1]] == list(display.TONEMAPS)
     assert rows[-1]["display"] == "HDR-FLIP" and rows[-1]["flip_hdr"] > 0
     by_curve = {r["tonemap"]: r["flip_ldr"] for r in rows[:-1]}
     assert by_curve["clip"] == 0.0 and by_curve["reinhard"] > 0.01
-    assert display.flip_after_display(hdr, hdr)[0]["flip_ldr"] == 0.0
+    assert flip_after_display(hdr, hdr)[0]["flip_ldr"] == 0.0
 
 
 def test_cli_exposure_changes_the_png_not_the_exr(run_cli, tmp_path):
@@ -108,7 +109,7 @@ def test_cli_exposure_changes_the_png_not_the_exr(run_cli, tmp_path):
 def test_furnace_photographs_and_the_perceived_gap(tmp_path, store):
     """The furnace: clipped at 0 EV local and global are both white (FLIP-LDR 0) though the global
     image holds 4/3 of the light (local: L_e + ρ L_e, path: L_e / (1 − ρ), ρ = 0.5); HDR-FLIP sees it."""
-    from compare import parameter_figures
+    from compare.studies import parameter_figures
     out = parameter_figures.camera_response(tmp_path, store=store, resolution=16, spp=4, ref_spp=64)
     rows = {r["display"]: r for r in out["rows"]}
     assert rows["clip, +0 EV"]["flip_ldr"] == 0.0

@@ -12,11 +12,11 @@ pytest.importorskip("starlette", reason="the explore extra (starlette) is not in
 from starlette.testclient import TestClient  # noqa: E402
 
 import mitsuba_scenes  # noqa: E402
-from compare import display  # noqa: E402
+from compare.image import display  # noqa: E402
 from compare.explore import session  # noqa: E402
 from compare.explore.app import create_app  # noqa: E402
-from compare.images import PNG_LEVELS  # noqa: E402
-from compare.render import SceneSpec, render_loaded  # noqa: E402
+from compare.image.io import PNG_LEVELS  # noqa: E402
+from compare.engine.render import SceneSpec, render_loaded  # noqa: E402
 
 RES = 32
 VIEW = {"scene": "cornell-box", "params": {"resolution": RES}, "methods": ["local", "path"], "spp": 4,
@@ -218,7 +218,7 @@ def test_save_writes_the_images_the_numbers_and_a_command(client, app, tmp_path)
         reply = ws.receive_json()
     assert reply["type"] == "saved", reply
     from pathlib import Path
-    from compare.images import read_exr
+    from compare.image.io import read_exr
     folder = Path(reply["folder"])
     record = json.loads((folder / "view.json").read_text())
     assert record["params"]["wall_albedo"] == 0.8 and record["spp"] == {"a": 4, "b": 8}
@@ -262,7 +262,7 @@ def test_lightgap_explore_serves_on_a_free_port_over_real_http_and_websocket(tmp
     import urllib.request
     from conftest import ROOT
     from websockets.sync.client import connect
-    from compare.store import Store
+    from compare.engine.store import Store
     server = subprocess.Popen([sys.executable, "-m", "compare", "explore", "--no-browser", "--port", "0",
                                "--out", str(tmp_path), "--cache", str(tmp_path / "cache")], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                               text=True, env={**os.environ})

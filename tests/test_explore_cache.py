@@ -8,11 +8,11 @@ import pytest
 pytest.importorskip("starlette", reason="the explore extra (starlette) is not installed")
 from starlette.testclient import TestClient  # noqa: E402
 
-from compare.display import Display  # noqa: E402
+from compare.image.display import Display  # noqa: E402
 from compare.explore import session  # noqa: E402
 from compare.explore.app import create_app  # noqa: E402
-from compare.render import SceneSpec  # noqa: E402
-from compare.store import Store  # noqa: E402
+from compare.engine.render import SceneSpec  # noqa: E402
+from compare.engine.store import Store  # noqa: E402
 from test_explore import expected_pixels, frames_until_done, pixels  # noqa: E402
 
 RES = 24
@@ -43,7 +43,7 @@ def no_render(monkeypatch):
 
     def refuse(*args, **kwargs):
         raise AssertionError("rendered although the store holds this view")
-    monkeypatch.setattr(sys.modules["compare.render"], "render_loaded", refuse)   # compare.render is also a function
+    monkeypatch.setattr(sys.modules["compare.engine.render"], "render_loaded", refuse)   # compare.engine.render is also a function
 
 
 def test_a_revisited_view_comes_from_the_store_bit_identical_without_a_render(tmp_path, monkeypatch):
@@ -58,7 +58,7 @@ def test_a_revisited_view_comes_from_the_store_bit_identical_without_a_render(tm
         assert last(again, pane)["png"] == last(first, pane)["png"]
     assert last(again, "diff")["metrics"] == pytest.approx(last(first, "diff")["metrics"], rel=1e-9)
     # the local frame is the store's entry of (scene, local, 4 spp, seed 0): what `lightgap render` keys
-    from compare.store import render_key
+    from compare.engine.store import render_key
     local = store.get(render_key(SceneSpec.of("cornell-box", **VIEW["params"]), "local", 4, 0))
     assert local is not None and np.array_equal(pixels(last(again, "a")["png"]), session.to_uint8(local.image, Display()))
     # …and it holds what a render of a freshly loaded scene gives (the app's was changed in place), AOVs too
@@ -66,7 +66,7 @@ def test_a_revisited_view_comes_from_the_store_bit_identical_without_a_render(tm
     import mitsuba_scenes
     monkeypatch.undo()
     spec = SceneSpec.of("cornell-box", **VIEW["params"])
-    fresh = sys.modules["compare.render"].render_loaded(
+    fresh = sys.modules["compare.engine.render"].render_loaded(
         mitsuba_scenes.load_dict(mitsuba_scenes.build("cornell-box", **dict(spec.params))), spec, "local", 4, 0)
     assert np.array_equal(local.image, fresh.image) and sorted(local.aovs) == sorted(fresh.aovs)
     assert all(np.array_equal(local.aovs[k], fresh.aovs[k]) for k in fresh.aovs)

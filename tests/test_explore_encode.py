@@ -1,9 +1,9 @@
-"""The explorer's table look-up gives exactly the pixels of compare.display.encode (issue 17's latency)."""
+"""The explorer's table look-up gives exactly the pixels of compare.image.display.encode (issue 17's latency)."""
 
 import numpy as np
 import pytest
 
-from compare import display
+from compare.image import display
 from compare.explore import encode
 
 DISPLAYS = [display.Display(), display.Display(1.3, "aces"), display.Display(-2.0, "reinhard"),
@@ -24,7 +24,7 @@ def test_levels_equal_the_per_pixel_pipeline_everywhere_it_matters(shown):
 
 def test_an_image_encodes_as_compare_display_does_and_nan_is_refused():
     from local_shading.errors import InputError
-    from compare.images import PNG_LEVELS
+    from compare.image.io import PNG_LEVELS
     image = (np.random.default_rng(3).random((40, 30, 3)) ** 3 * 2).astype(np.float32)
     for shown in DISPLAYS:
         assert np.array_equal(encode.to_uint8(image, shown),

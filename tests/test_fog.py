@@ -1,5 +1,5 @@
 """Atmospheric attenuation: local's Beer–Lambert against closed forms and Mitsuba's volpath, the fog
-term and its fit (local_shading/media.py, compare/fog_fit.py)."""
+term and its fit (local_shading/media.py, compare/studies/fog_fit.py)."""
 
 import math
 
@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 import mitsuba_scenes
-from compare import fog_fit, methods
+from compare.studies import fog_fit
+from compare.engine import methods
 from local_shading import media
 from local_shading.errors import InputError
 from stats import pixel_welch_test

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from compare import images
+from compare.image import io as images
 from local_shading.errors import InputError
 
 

@@ -69,7 +69,7 @@ def test_an_image_against_itself():
 def test_ssim_and_flip_match_their_libraries():
     import flip_evaluator
     from skimage.metrics import structural_similarity
-    from compare.images import srgb
+    from compare.image.io import srgb
     rng = np.random.default_rng(4)
     r = rng.random((40, 48, 3)).astype(np.float32)
     t = np.clip(r + rng.normal(0, 0.05, r.shape), 0, None).astype(np.float32)
@@ -204,7 +204,7 @@ def _noisy_pair(seed, h=48, w=40):
 
 
 def test_display_srgb_is_the_viewers_srgb_to_float32_noise():
-    from compare.images import srgb
+    from compare.image.io import srgb
     for seed in (1, 2):
         r, _ = _noisy_pair(seed)
         ramp = np.linspace(0, 1.2, 3 * 1000, dtype=np.float32).reshape(1, 1000, 3)
@@ -230,7 +230,7 @@ def test_ciede2000_on_sharmas_test_pairs_and_random_lab():
     branch (hue wrap-around, achromatic pairs), and 200 000 random L*a*b* pairs against
     colour-science."""
     import colour
-    from compare import ciede2000
+    from compare.metrics import ciede2000
     # (L1, a1, b1, L2, a2, b2, ΔE00): pairs 1, 7, 8, 13, 17, 18, 20, 25, 31, 34 of their table 1
     sharma = np.array([
         (50.0000, 2.6772, -79.7751, 50.0000, 0.0000, -82.7485, 2.0425),
@@ -272,7 +272,8 @@ def test_a_sharing_scope_derives_each_images_srgb_and_lab_once_across_computes(m
     """A reference, its two halves and two tests, measured as a comparison does (each test against
     the reference and both halves): inside metrics.sharing() each of the five images is encoded
     and converted to L*a*b* once, and every value is the metric's own, computed alone."""
-    from compare import analysis, ciede2000
+    from compare.studies import analysis
+    from compare.metrics import ciede2000
     r, t1 = _noisy_pair(31)
     _, t2 = _noisy_pair(32)
     half_a, half_b = np.clip(r * 0.9, 0, None), np.clip(r * 1.1, 0, None)
@@ -303,9 +304,9 @@ def test_a_sharing_scope_derives_each_images_srgb_and_lab_once_across_computes(m
 
 def test_psnr_and_ssim_on_float32_srgb_equal_the_float64_encodings_to_a_millionth():
     """The display metrics now encode in float32 (display_srgb); on colour-science's float64
-    encoding (compare.images.srgb, what they used before) they give the same values."""
+    encoding (compare.image.io.srgb, what they used before) they give the same values."""
     from skimage.metrics import structural_similarity
-    from compare.images import srgb
+    from compare.image.io import srgb
     r, t = _noisy_pair(31, 64, 64)
     mse_display = float(np.mean((srgb(t).astype(np.float64) - srgb(r)) ** 2))
     assert metrics.psnr(r, t) == pytest.approx(10 * math.log10(1 / mse_display), rel=1e-6)

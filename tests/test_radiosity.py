@@ -405,7 +405,7 @@ def test_same_scene_in_another_shape_order_same_image():
     ({"tolerance": 2.0}, "tolerance must lie in"),
 ])
 def test_bad_options(options, message):
-    from compare import methods
+    from compare.engine import methods
     with pytest.raises(InputError, match=message):
         methods.parse({"name": "radiosity", **options})
 
@@ -430,9 +430,9 @@ def test_cli_bad_option_is_one_line(run_cli, tmp_path):
 def test_patch_curve_for_the_report(store):
     """The report's curve: one row per patch count and display, errors against compare's own reference,
     falling as patches shrink (Gouraud, 150 -> 2400 patches)."""
-    from compare.radiosity_curve import patch_curve
-    from compare.reference import reference as path_reference
-    from compare.render import SceneSpec
+    from compare.studies.radiosity_curve import patch_curve
+    from compare.engine.reference import reference as path_reference
+    from compare.engine.render import SceneSpec
     curve = patch_curve("cornell-box", patches=(150, 2400), displays=("gouraud", "flat"), rays=128, spp=4,
                         ref_spp=256, store=store, resolution=24, material="mitsuba")
     rows = curve["rows"]

@@ -51,7 +51,7 @@ def test_raster_gouraud_matches_local_gouraud_on_meshes(gl):
 
 
 def test_raster_has_no_shadows_and_is_deterministic(gl):
-    from compare.render import render
+    from compare.engine.render import render
     a = render("cornell-box-point", "raster", 4, 0, resolution=32).image
     b = render("cornell-box-point", "raster", 4, 5, resolution=32).image
     assert np.array_equal(a, b)
@@ -61,7 +61,7 @@ def test_raster_has_no_shadows_and_is_deterministic(gl):
 
 def test_without_opengl_one_clear_error(monkeypatch, gl):
     """no EGL vendor -> InputError naming OpenGL, no traceback"""
-    from compare.render import render
+    from compare.engine.render import render
     for key, value in NO_EGL.items():
         monkeypatch.setenv(key, value)
     with pytest.raises(InputError, match="raster: no OpenGL context"):
@@ -69,8 +69,8 @@ def test_without_opengl_one_clear_error(monkeypatch, gl):
 
 
 def test_report_says_so_without_opengl(monkeypatch, tmp_path, gl):
-    from compare import report
-    from compare.store import Store
+    from compare.lecture import report
+    from compare.engine.store import Store
     for key, value in NO_EGL.items():
         monkeypatch.setenv(key, value)
     path = report.write([], tmp_path / "r", quality="draft", sections=["ray-casting"], store=Store(tmp_path / "cache"))
@@ -79,7 +79,7 @@ def test_report_says_so_without_opengl(monkeypatch, tmp_path, gl):
 
 
 def test_bad_shading_option_is_refused():
-    from compare.render import render
+    from compare.engine.render import render
     with pytest.raises(InputError, match="unknown shading 'flat'"):
         render("phong-grid", "raster:shading=flat", 1, 0, resolution="16x12")
 

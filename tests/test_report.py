@@ -8,9 +8,10 @@ from html.parser import HTMLParser
 import numpy as np
 import pytest
 
-from compare import lecture, report
-from compare.cli import main
-from compare.images import read_exr
+from compare import lecture
+from compare.lecture import report
+from compare.cli.lightgap import main
+from compare.image.io import read_exr
 from compare.lecture import quality
 
 SCENES = ["cornell-box"]

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from chromium import severe, started_or_skip
-from compare import report
+from compare.lecture import report
 
 
 @pytest.fixture(scope="module")

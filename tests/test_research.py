@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 
 from compare import comparison, metrics
-from compare.cli import main
+from compare.cli.lightgap import main
 from compare.research import insets
-from compare.store import Store
+from compare.engine.store import Store
 
 SCENE_XML = """<scene version="3.0.0">
   <default name="albedo" value="0.6"/>
@@ -183,7 +183,7 @@ def test_the_grid_is_the_scenes_own_pngs_never_resampled(built):
 def test_the_flip_maps_on_the_page_are_the_maps_the_table_averages(built):
     """Each method's FLIP map (.flip.exr, shown as .flip.png) is FLIP of the page's own EXRs, its
     mean is the table's flip and its PNG is that map in magma on [0, 1]; the reference has none."""
-    from compare.images import read_exr
+    from compare.image.io import read_exr
     page = (built["out"] / "index.html").read_text()
     values = {(r["scene"], r["method"], r["metric"]): float(r["value"]) for r in built["rows"]}
     for scene in ("sphere", "cube", "cornell-box"):

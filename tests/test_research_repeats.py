@@ -7,9 +7,9 @@ import math
 import pytest
 
 from compare import comparison
-from compare.reference import reference
-from compare.render import SceneSpec
-from compare.store import Store
+from compare.engine.reference import reference
+from compare.engine.render import SceneSpec
+from compare.engine.store import Store
 from test_research import SCENE_XML, run_main
 
 METRICS = ("mse", "missing_energy")

@@ -14,7 +14,7 @@ import pytest
 
 import mitsuba_scenes
 from mitsuba_scenes import spectra
-from compare import spectral
+from compare.studies import spectral
 from local_shading.errors import InputError
 
 HERE = Path(__file__).resolve().parent

@@ -6,10 +6,10 @@ import drjit as dr
 import numpy as np
 import pytest
 
-from compare.render import SceneSpec, render
-from compare.store import Store, render_key
+from compare.engine.render import SceneSpec, render
+from compare.engine.store import Store, render_key
 
-store_mod = importlib.import_module("compare.store")
+store_mod = importlib.import_module("compare.engine.store")
 
 
 @pytest.fixture(scope="module")

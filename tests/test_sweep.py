@@ -4,10 +4,11 @@ import json
 
 import pytest
 
-from compare import comparison, sweep, sweep_worker
-from compare.cli import main
-from compare.store import Store
-from compare.sweep_results import read_table
+from compare import comparison, sweep
+from compare.engine import live_scene as sweep_worker
+from compare.cli.lightgap import main
+from compare.engine.store import Store
+from compare.sweep.results import read_table
 
 SMALL = {"scene": "cornell-box", "params": {"resolution": 24, "box_specular": 0.1},
          "methods": ["local", "depth:3"], "metrics": ["relmse", "missing_energy"], "spp": 2, "ref_spp": 8,
@@ -83,7 +84,7 @@ def test_a_material_sweep_loads_the_scene_once(small):
 
 
 def test_structural_parameters_rebuild_and_identical_materials_do_not():
-    from compare.sweep_plan import classify, tasks
+    from compare.sweep.plan import classify, tasks
     # at wall_albedo = 1 the walls' material dict equals the boxes'; loaded without Mitsuba's merge they
     # are still two objects, so 1.0 moves in place like any other value (the next test checks the pixels)
     spec = sweep.spec_from({**SMALL, "params": {"resolution": 24},
@@ -99,7 +100,7 @@ def test_structural_parameters_rebuild_and_identical_materials_do_not():
 def test_moving_in_place_from_identical_materials_repaints_only_the_walls(tmp_path, cold_worker):
     import mitsuba_scenes
     import numpy as np
-    from compare.render import render
+    from compare.engine.render import render
     # first the point where the walls' and the boxes' dicts are equal, then in place to darker walls: had
     # Mitsuba loaded the two as one BSDF, the boxes would darken with the walls, unlike a fresh load's
     equal = mitsuba_scenes.build("cornell-box", resolution=16, wall_albedo=1.0)
@@ -190,7 +191,7 @@ def test_a_folder_of_another_sweep_is_refused(small):
 
 
 def test_a_torn_line_and_a_partial_task_are_dropped_on_resume(tmp_path):
-    from compare.sweep_results import Results
+    from compare.sweep.results import Results
     results = Results(tmp_path / "results.csv", ["x"], [("local", "mse"), ("local", "psnr")])
     results.open()
     row = {"scene": "s", "repeat": 0, "seed": 0, "x": 1.0, "method": "local", "value": 0.5, "spp": 1,
@@ -288,7 +289,7 @@ def test_the_command_line_takes_the_question_and_raw_keys(tmp_path, capsys):
 
 def test_the_shipped_examples_are_valid_sweeps():
     from pathlib import Path
-    from compare.sweep_plan import classify, tasks
+    from compare.sweep.plan import classify, tasks
     for path in sorted((Path(__file__).parents[1] / "examples").glob("sweep-*")):
         spec = sweep.load(path)
         classify(tasks(spec)[:1])

@@ -8,8 +8,8 @@ import time
 
 from conftest import ROOT
 
-from compare.store import Store
-from compare.sweep_results import read_table
+from compare.engine.store import Store
+from compare.sweep.results import read_table
 
 ARGS = ["sweep", "cornell-box", "--param", "wall_albedo=0.3:0.9:4", "--param", "box_exponent=10,100",
         "--set", "box_specular=0.2", "--methods", "local,depth:3", "--metrics", "relmse,missing_energy",

@@ -13,12 +13,13 @@ from html.parser import HTMLParser
 import numpy as np
 import pytest
 
-from compare import lecture, metrics, report
-from compare.cli import main
-from compare.images import read_exr
+from compare import lecture, metrics
+from compare.lecture import report
+from compare.cli.lightgap import main
+from compare.image.io import read_exr
 from compare.lecture import transport
 from compare.lecture.claims import fmt
-from compare.render import Render, SceneSpec
+from compare.engine.render import Render, SceneSpec
 
 
 # -- the calibration, on a cost model we know ---------------------------------------------------------
@@ -174,7 +175,7 @@ def _spot(out, s):
     """The caustic spot, recomputed: floor pixels near the caustic's centre (first-hit positions)."""
     from compare.lecture.context import Context
     from compare.lecture.quality import get
-    from compare.store import Store
+    from compare.engine.store import Store
     ctx = Context(out, get("draft"), Store(out / "unused-store"))
     p, n = ctx.positions(ctx.spec("glass-caustic", long_side=transport.BUDGETS["draft"].long_side))
     with np.errstate(invalid="ignore"):
@@ -270,7 +271,7 @@ def test_the_section_builds_within_the_report_and_as_slides(built, store, tmp_pa
 
 def test_naive_light_paths_reach_a_pinhole_never_and_a_lens_rarely():
     from compare.lecture.naive_tracer import lens_hits
-    from compare.render import load_scene
+    from compare.engine.render import load_scene
     scene = load_scene(SceneSpec.of("cornell-box", resolution=16))
     pinhole, small, large = (lens_hits(scene, r, 1 << 15) for r in (0.0, 0.05, 0.2))
     everything = lens_hits(scene, 10.0, 1 << 15)          # a "lens" holding the whole room: every path
@@ -295,7 +296,7 @@ def test_forward_tracing_sees_no_glass(built):
     from compare.lecture.common import ball, erode
     from compare.lecture.context import Context
     from compare.lecture.quality import get
-    from compare.store import Store
+    from compare.engine.store import Store
     out, s = built
     entry = s.values["scenes"]["glass-caustic"]
     ctx = Context(out, get("draft"), Store(out / "unused-store"))

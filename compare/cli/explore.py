@@ -27,7 +27,7 @@ def add_parser(sub, command) -> None:
 def run(args, console) -> int:
     import socket
     import mitsuba_scenes
-    from .app import SAVE_ROOT, create_app
+    from ..explore.app import SAVE_ROOT, create_app
     if args.scene not in mitsuba_scenes.names():
         raise InputError(f"unknown scene '{args.scene}' (valid: {', '.join(mitsuba_scenes.names())})")
     try:
@@ -36,7 +36,7 @@ def run(args, console) -> int:
         raise InputError(f"--port must be a whole number, got {args.port!r}") from None
     if not 0 <= port <= MAX_PORT:
         raise InputError(f"--port must lie in 0..{MAX_PORT}, got {port}")
-    from ..store import Store
+    from ..engine.store import Store
     app = create_app(args.out or SAVE_ROOT, default_scene=args.scene, store=Store(args.cache))
     try:
         import uvicorn

@@ -31,14 +31,17 @@ import mitsuba as mi  # noqa: E402
 
 import mitsuba_scenes  # noqa: E402
 
-from . import analysis, comparison, display, maps, spectral, sweep  # noqa: E402
-from .lecture import commands as lecture_commands  # noqa: E402
-from . import metrics as metrics_mod  # noqa: E402
-from .explore import cli as explore_cli  # noqa: E402
-from .images import read_image, write_png, write_render_exr  # noqa: E402
-from .render import SceneSpec  # noqa: E402
-from .store import Store  # noqa: E402
-from .util import cell, check_output_dir, check_output_file, format_table, json_safe  # noqa: E402
+from ..studies import analysis, comparison, spectral  # noqa: E402
+from ..image import display  # noqa: E402
+from ..metrics import maps  # noqa: E402
+from .. import sweep  # noqa: E402
+from . import report as lecture_commands  # noqa: E402
+from .. import metrics as metrics_mod  # noqa: E402
+from . import explore as explore_cli  # noqa: E402
+from ..image.io import read_image, write_png, write_render_exr  # noqa: E402
+from ..engine.render import SceneSpec  # noqa: E402
+from ..engine.store import Store  # noqa: E402
+from ..engine.util import cell, check_output_dir, check_output_file, format_table, json_safe  # noqa: E402
 
 EPILOG = textwrap.dedent("""\
     examples:
@@ -133,7 +136,7 @@ def build_parser() -> argparse.ArgumentParser:
     display.add_display_arguments(p)
     spectral.add_spectral_argument(p)
 
-    lecture_commands.add_parsers(sub, _command)   # report and figure: compare/lecture/commands.py
+    lecture_commands.add_parsers(sub, _command)   # report and figure: compare/cli/report.py
 
     p = _command(sub, "scenes", "list the scenes, or describe one", ["lightgap scenes", "lightgap scenes cornell-box"])
     p.add_argument("name", nargs="?", help="scene to describe")
@@ -175,7 +178,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print JSON")
 
     sweep.add_parser(sub, _command)         # the sweep subcommand lives in compare/sweep.py
-    explore_cli.add_parser(sub, _command)   # the explore subcommand lives in compare/explore/cli.py
+    explore_cli.add_parser(sub, _command)   # the explore subcommand lives in compare/cli/explore.py
 
     p = _command(sub, "cache", "show or clear the render cache", ["lightgap cache info", "lightgap cache clear"])
     p.add_argument("action", choices=["info", "clear"])

@@ -1,15 +1,15 @@
-"""The ``report`` and ``figure`` subcommands (arguments and bodies; ``compare.cli`` only registers them)."""
+"""The ``report`` and ``figure`` subcommands (arguments and bodies; ``compare.cli.lightgap`` only registers them)."""
 
 from __future__ import annotations
 
 from local_shading.errors import InputError
 
-from ..research import commands as research_commands
+from . import research as research_commands
 
 
 def add_parsers(sub, command) -> None:
     """Add ``report`` and ``figure`` to the subparsers ``sub``; ``command`` is the CLI's subcommand helper."""
-    from . import SECTIONS
+    from ..lecture import SECTIONS
     p = command(sub, "report", "the main job: an HTML report of the lecture, local vs global, on the teaching scenes",
                 ["lightgap report", "lightgap report --quality final --out slides/",
                  "lightgap report --quality draft --sections phong,light-sources --scenes cornell-box --out /tmp/r",
@@ -28,7 +28,7 @@ def add_parsers(sub, command) -> None:
     p.add_argument("--sweep", metavar="DIR", help="write the page of a finished sweep's folder instead")
     p.add_argument("--cache", metavar="DIR", help="render cache folder (default: the user's cache)")
     _display_and_spectral(p)
-    research_commands.add_arguments(p)     # your scenes x any methods: compare/research/commands.py
+    research_commands.add_arguments(p)     # your scenes x any methods: compare/cli/research.py
 
     p = command(sub, "figure", "export a lecture section's or a scene's figures for slides (PNG, PDF, SVG + caption)",
                 ["lightgap figure phong --out slides/", "lightgap figure cornell-box --out slides/ --quality final"])
@@ -40,7 +40,8 @@ def add_parsers(sub, command) -> None:
 
 
 def _display_and_spectral(p) -> None:
-    from .. import display, spectral
+    from ..image import display
+    from ..studies import spectral
     display.add_display_arguments(p)
     spectral.add_spectral_argument(p)
 
@@ -59,18 +60,18 @@ def _names(text, default, what: str):
 
 
 def run_report(args, console) -> int:
-    from .. import report
-    from ..reference import check_ref_spp
-    from ..render import check_spp
-    from ..store import Store
-    from . import quality
+    from ..lecture import report
+    from ..engine.reference import check_ref_spp
+    from ..engine.render import check_spp
+    from ..engine.store import Store
+    from ..lecture import quality
     research = research_commands.wanted(args)
     research_commands.refuse_mixed(args, research)
     if research:
         return research_commands.run(args, console)
     args.out = args.out or "reports"
     if args.sweep:
-        from .. import sweep_page
+        from ..sweep import page as sweep_page
         print(sweep_page.write(args.sweep, args.out))
         return 0
     args.quality = args.quality or "standard"
@@ -92,9 +93,9 @@ def run_figure(args, console) -> int:
     import mitsuba_scenes
     from local_shading.errors import InputError
 
-    from ..store import Store
-    from ..util import check_output_dir
-    from . import SECTIONS, build, export, quality
+    from ..engine.store import Store
+    from ..engine.util import check_output_dir
+    from ..lecture import SECTIONS, build, export, quality
     q = quality.get(args.quality)
     out = check_output_dir(args.out)
     store = Store(args.cache)

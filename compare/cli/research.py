@@ -2,7 +2,7 @@
 
 Research mode is chosen when ``--methods``, ``--reference``, ``--equal-time``, ``--inset`` or
 ``--repeats`` is given, or a ``--scenes`` entry is an XML file; otherwise ``report`` builds the
-lecture (:mod:`compare.lecture.commands`). Exit 0 when every scene and method was built, 1
+lecture (:mod:`compare.cli.report`). Exit 0 when every scene and method was built, 1
 with a one-line summary when some failed (the page is written all the same), 2 on bad input.
 """
 
@@ -83,8 +83,8 @@ def run(args, console) -> int:
     import sys
 
     from ..metrics import DEFAULT_METRICS
-    from ..store import Store
-    from . import build, plan
+    from ..engine.store import Store
+    from ..research import build, plan
     if args.scenes is None:
         raise InputError("a research report needs --scenes (your .xml files and/or scene names)")
     report = build.write(args.scenes, args.out or DEFAULT_OUT, methods=args.methods or plan.DEFAULT_METHODS,

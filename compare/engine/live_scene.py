@@ -15,7 +15,7 @@ row in the table always has its renders in the store. The scene is still loaded 
 structure: which method is the reference (``path``, or ``volpath`` in a medium) is read from
 the loaded scene, and the reference's store keys depend on it.
 
-The reference is the one :mod:`compare.reference` defines (``path`` at ``ref_spp`` as the
+The reference is the one :mod:`compare.engine.reference` defines (``path`` at ``ref_spp`` as the
 mean of two independent halves, seeds offset from the test's), so a sweep row equals the
 row of a single ``lightgap compare --seed SEED`` at that point.
 """
@@ -26,12 +26,12 @@ import os
 import threading
 import time
 
-from . import metrics as metrics_mod
+from .. import metrics as metrics_mod
 from . import methods as methods_mod
 from .reference import reference_method, render_reference
 from .render import SceneSpec, backend_provenance, render_loaded, versions
 from .store import Store, render_key
-from .sweep_plan import Task
+from .scene_structure import Task
 
 MAX_STORES = 8                      # store roots a worker keeps open
 

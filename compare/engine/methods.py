@@ -90,7 +90,7 @@ SPECS: dict[str, Spec] = {
     "voldepth": Spec("volpath", "global", _PATH, argument="max_depth"),
     "raster": Spec("raster", "local", {"shading": Option("str")},
                    sensors_unsupported={"OrthographicCamera": "the rasterizer draws perspective cameras only"},
-                   plugin="compare.raster"),   # registered on first use: it drives OpenGL in a child process
+                   plugin="local_shading.raster"),   # registered on first use: it drives OpenGL in a child process
 }
 NAMES = tuple(SPECS)
 
@@ -277,7 +277,7 @@ def check_scene(method: Method, mi_scene, scene_label: str) -> None:
       is π k_d, above 1 for k_d > 1/π, so every bounce adds light and a path tracer diverges.
 
     The check runs before every render, and on any cached render not rendered for the very request
-    (:meth:`compare.store.Store.render`), so the refusal never vanishes behind the cache."""
+    (:meth:`compare.engine.store.Store.render`), so the refusal never vanishes behind the cache."""
     sensors = mi_scene.sensors()
     if sensors:
         method.check_sensor(sensors[0].class_name(), scene_label)

@@ -4,7 +4,7 @@ The reference is Mitsuba's ``path`` (unbounded, Russian roulette; ``volpath`` in
 participating medium, which ``path`` ignores: :func:`reference_method`) at ``ref_spp`` samples,
 as the mean of two independent renders of ``ref_spp / 2`` samples each, with seeds no
 test render uses. The two halves give the reference's own noise
-(:func:`compare.analysis.reference_noise`) and each metric's ±. A comparison renders it
+(:func:`compare.studies.analysis.reference_noise`) and each metric's ±. A comparison renders it
 through the store (:func:`reference`); a sweep, which changes one loaded scene in place,
 through its own render function (:func:`render_reference`) — the same images either way.
 """
@@ -19,7 +19,7 @@ import numpy as np
 
 from local_shading.errors import InputError
 
-from . import metrics
+from .. import metrics
 from .render import Render, SceneSpec, check_seed, check_spp
 from .store import Store
 

@@ -3,7 +3,7 @@
 The key is a SHA-256 of everything that changes the pixels: scene spec, method,
 spp, seed, variant and the versions of lightgap, Mitsuba and drjit; for a user's
 XML, the contents of the XML and of every file it loads (meshes, textures,
-includes: :mod:`compare.scenefiles`). A scene whose files cannot all be
+includes: :mod:`compare.engine.scenefiles`). A scene whose files cannot all be
 identified is rendered but not cached.
 
 Layout under the root (nothing else in it is ever touched)::
@@ -41,10 +41,10 @@ from pathlib import Path
 from local_shading.backend import cache_dir
 from local_shading.errors import InputError
 
-from . import atomic
+from local_shading import atomic
 from . import methods as methods_mod
 from . import scenefiles
-from .images import read_render_exr, write_render_exr
+from ..image.io import read_render_exr, write_render_exr
 from .render import Render, SceneSpec, backend_provenance, check_seed, check_spp, load_scene, render, versions
 
 FORMAT = 2                      # layout version: 1 was one EXR per AOV, outside the hash
@@ -52,7 +52,7 @@ MARKER = ".lightgap-cache"
 TEMP_MAX_AGE_S = 3600           # no writer takes an hour to write one EXR; older temporaries are orphans
 _KEY = r"[0-9a-f]{64}"
 _ENTRY = re.compile(rf"^(?P<key>{_KEY})\.(?:exr|json)$")
-_TEMP = re.compile(rf"^\.{_KEY}\.(?:exr|json)\..+$")   # compare.atomic's temporaries of entries
+_TEMP = re.compile(rf"^\.{_KEY}\.(?:exr|json)\..+$")   # local_shading.atomic's temporaries of entries
 _FORMAT_1_AOV = re.compile(rf"^{_KEY}\.[\w.]+\.exr$")      # format 1 kept each AOV in its own EXR
 _SHARD = re.compile(r"^[0-9a-f]{2}$")
 _SIDECAR_FIELDS = {"format": int, "exr_sha256": str, "exr_bytes": int, "aovs": list}
@@ -63,7 +63,7 @@ def default_root() -> Path:
 
 
 def render_key(spec: SceneSpec, method, spp: int, seed: int) -> str:
-    """The cache key of a render; raises :class:`compare.scenefiles.Unkeyable` for an XML
+    """The cache key of a render; raises :class:`compare.engine.scenefiles.Unkeyable` for an XML
     scene that references a file it cannot identify."""
     method = methods_mod.parse(method)
     material = {"scene": spec.as_dict(), "method": method.as_dict(), "spp": check_spp(spp),
@@ -84,7 +84,7 @@ def _plain_json(value):
 
 def _rendered_for(result: Render, spec: SceneSpec, method, spp: int, seed: int) -> bool:
     """Whether a stored render's provenance is that of rendering ``spec`` with ``method`` at
-    ``spp`` and ``seed`` (what :func:`compare.render.render_loaded` writes into it)."""
+    ``spp`` and ``seed`` (what :func:`compare.engine.render.render_loaded` writes into it)."""
     p = result.provenance
     try:
         return (p["scene"] == _plain_json(spec.as_dict()) and p["method"] == _plain_json(method.as_dict())
@@ -171,11 +171,11 @@ class Store:
             json.dump(meta, f, indent=1, sort_keys=True)
 
     def render(self, scene, method="path", spp: int = 16, seed: int = 0, **scene_params) -> Render:
-        """Like :func:`compare.render.render`, but returns a stored render when there is one.
+        """Like :func:`compare.engine.render.render`, but returns a stored render when there is one.
 
         A hit loads no scene: an entry whose provenance names this very request (scene, method,
-        spp, seed) was rendered for it by :func:`compare.render.render_loaded`, which refuses what
-        the method cannot render (:func:`compare.methods.check_scene`, a function of the scene
+        spp, seed) was rendered for it by :func:`compare.engine.render.render_loaded`, which refuses what
+        the method cannot render (:func:`compare.engine.methods.check_scene`, a function of the scene
         and the method; lightgap's version is in the key). Any other entry under the key — one
         planted, or written by hand — is served only after that check on the loaded scene, so a
         refusal never vanishes behind the cache. A miss renders through ``render``, which checks."""

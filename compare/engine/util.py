@@ -3,7 +3,7 @@
 - :func:`json_safe`: a copy of results that :func:`json.dumps` writes as strict JSON.
 - :func:`format_table`: the aligned text table of ``lightgap compare`` and ``lightgap sweep``.
 - :func:`check_output_dir`, :func:`check_output_file`: prove that a folder or a file can
-  be written — with the same temporary name :mod:`compare.atomic` will use — before any
+  be written — with the same temporary name :mod:`local_shading.atomic` will use — before any
   render starts, so that a bad ``--out`` costs a second, not a run.
 """
 
@@ -95,7 +95,7 @@ def check_output_file(path, what: str = "output", suffixes: tuple = ()) -> Path:
 
     Refused with one line: a name without one of ``suffixes`` (when given), a path that
     is a folder, a folder that cannot be created or written, and a name too long once
-    :mod:`compare.atomic`'s temporary prefix and suffix are added. Nothing is left behind
+    :mod:`local_shading.atomic`'s temporary prefix and suffix are added. Nothing is left behind
     except the folders that had to be created for it."""
     if str(path).strip() == "":
         raise InputError(f"{what}: an empty file name (an unset variable?)")
@@ -107,7 +107,7 @@ def check_output_file(path, what: str = "output", suffixes: tuple = ()) -> Path:
     folder = path.parent if str(path.parent) else Path(".")
     check_output_dir(folder)
     try:
-        # the temporary name compare.atomic.target writes first, with the same length
+        # the temporary name local_shading.atomic.target writes first, with the same length
         fd, probe = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=path.suffix)
         os.close(fd)
         os.unlink(probe)

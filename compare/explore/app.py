@@ -43,8 +43,8 @@ def _starlette():
 def scenes_payload() -> dict:
     """What the page builds its controls from: scene descriptions and method options."""
     import mitsuba_scenes
-    from .. import methods as methods_mod
-    from ..display import TONEMAPS
+    from ..engine import methods as methods_mod
+    from ..image.display import TONEMAPS
     methods = {}
     for name, spec in methods_mod.SPECS.items():
         methods[name] = {"side": spec.side, "options": {k: {"kind": o.kind, "low": o.low, "high": o.high}
@@ -83,7 +83,7 @@ def ladder_row(row: dict, shown) -> dict:
 
 
 def _ladder_options(data: dict) -> tuple[int, int]:
-    from ..render import check_spp
+    from ..engine.render import check_spp
     max_depth = data.pop("max_depth", session.LADDER_MAX_DEPTH)
     spp = check_spp(data.pop("ladder_spp", session.LADDER_SPP))
     if spp > session.MAX_GLOBAL_SPP:
@@ -93,7 +93,7 @@ def _ladder_options(data: dict) -> tuple[int, int]:
 
 def create_app(save_root=None, default_scene: str | None = None, store=None):
     """The Starlette application; ``save_root`` is where "save this view" writes (default
-    reports/explore); ``store`` a :class:`compare.store.Store` live renders go through (None: none)."""
+    reports/explore); ``store`` a :class:`compare.engine.store.Store` live renders go through (None: none)."""
     _starlette()
     from starlette.applications import Starlette
     from starlette.responses import FileResponse, JSONResponse
@@ -121,7 +121,7 @@ def create_app(save_root=None, default_scene: str | None = None, store=None):
             if pane not in ("a", "b"):
                 raise InputError(f"pane must be 'a' or 'b', got {pane!r}")
             view = session.parse_view(data)
-            from ..render import check_seed
+            from ..engine.render import check_seed
             seed = check_seed(seed)
             method = view.methods["ab".index(pane)]
             frame = await asyncio.to_thread(one_frame, view, method, seed)

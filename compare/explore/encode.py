@@ -1,4 +1,4 @@
-"""The explorer's pictures, fast and exact: radiance → the very uint8 pixels :func:`compare.display.encode`
+"""The explorer's pictures, fast and exact: radiance → the very uint8 pixels :func:`compare.image.display.encode`
 gives, without evaluating the tone curve and the sRGB encoding per pixel.
 
 Under one display (exposure, tone curve) a channel's 8-bit level is a non-decreasing step function
@@ -8,7 +8,7 @@ float32 bit patterns (which order non-negative floats as their values), and the 
 pixel is then a table look-up on the top 16 bits of x (the sign, exponent and 7 mantissa bits:
 65 536 buckets, the level at each bucket's smallest value) plus one comparison per threshold that
 falls strictly inside the bucket (at most a few). About a fifth of the per-pixel pipeline's time
-at 256²; the tests check equality with :func:`compare.display.encode` pixel for pixel.
+at 256²; the tests check equality with :func:`compare.image.display.encode` pixel for pixel.
 """
 
 from __future__ import annotations
@@ -23,9 +23,9 @@ BUCKET_SHIFT = 16                 # float32 bits >> 16: sign, exponent, 7 mantis
 
 
 def reference_levels(values: np.ndarray, shown) -> np.ndarray:
-    """The exact levels of float32 ``values`` (any shape): the per-pixel pipeline of compare.display."""
-    from .. import display
-    from ..images import PNG_LEVELS
+    """The exact levels of float32 ``values`` (any shape): the per-pixel pipeline of compare.image.display."""
+    from ..image import display
+    from ..image.io import PNG_LEVELS
     flat = np.asarray(values, dtype=np.float32).reshape(-1, 1, 1).repeat(3, axis=2)
     return (display.encode(flat, shown) * PNG_LEVELS + 0.5).astype(np.uint8)[:, 0, 0].reshape(np.shape(values))
 
@@ -33,8 +33,8 @@ def reference_levels(values: np.ndarray, shown) -> np.ndarray:
 @functools.lru_cache(maxsize=16)
 def _tables(exposure: float, tonemap: str):
     """(level at each bucket's start, thresholds inside each bucket: rows of +inf-padded float32)."""
-    from .. import display
-    from ..images import PNG_LEVELS
+    from ..image import display
+    from ..image.io import PNG_LEVELS
     shown = display.Display(exposure, tonemap)
     largest = np.float32(np.finfo(np.float32).max).view(np.int32)
     k = np.arange(1, PNG_LEVELS + 1)
@@ -65,9 +65,9 @@ def _tables(exposure: float, tonemap: str):
 
 def to_uint8(image: np.ndarray, shown) -> np.ndarray:
     """uint8 pixels of ``image`` (linear radiance, float32) under ``shown``: equal to
-    ``(compare.display.encode(image, shown) * 255 + 0.5).astype(uint8)``."""
+    ``(compare.image.display.encode(image, shown) * 255 + 0.5).astype(uint8)``."""
     x = np.ascontiguousarray(image, dtype=np.float32)
-    if not np.isfinite(x).all():                       # as compare.display: never a silent NaN pixel
+    if not np.isfinite(x).all():                       # as compare.image.display: never a silent NaN pixel
         raise InputError(f"display: {int(np.sum(~np.isfinite(x)))} value(s) are NaN or infinite")
     base, extra = _tables(float(shown.exposure), shown.tonemap)
     bucket = x.view(np.uint32) >> BUCKET_SHIFT

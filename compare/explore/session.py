@@ -4,7 +4,7 @@ A *view* is what the page shows: a scene with its parameters, two methods (pane 
 and a display (exposure, tone curve). :func:`parse_view` checks one, as it arrives from a
 browser, and refuses a bad one with one line (:class:`~local_shading.errors.InputError`).
 
-Every scene name has one :class:`SceneSlot`: sweep workers (:class:`~compare.sweep_worker.Worker`),
+Every scene name has one :class:`SceneSlot`: sweep workers (:class:`~compare.engine.live_scene.Worker`),
 one per scene structure met lately (two tabs at two resolutions each keep theirs loaded), that
 change the scene in place through ``mi.traverse`` when only traversable values moved (no kernel
 is compiled again), and a lock, so that renders of one scene are serialised and two browser tabs
@@ -12,9 +12,9 @@ never set each other's values mid-render.
 
 :class:`Progressive` is the accumulating side of a pane: frames of :data:`FRAME_SPP` samples
 with seeds 0, 1, 2, …, their running mean, and the sums of the even and the odd frames —
-two independent halves, from which each metric gets its ± (:func:`compare.analysis.plus_minus`).
+two independent halves, from which each metric gets its ± (:func:`compare.studies.analysis.plus_minus`).
 
-With a render store (:class:`compare.store.Store`), a local pane's final frame is the store's
+With a render store (:class:`compare.engine.store.Store`), a local pane's final frame is the store's
 render of (scene, method, spp, seed 0) — the one ``lightgap render``/``compare`` keys alike —
 and an accumulation is stored at :data:`CHECKPOINT_SPP` and when it stops (its even/odd sums,
 float32, exact), so a revisited view is shown from disk and resumes bit for bit where it was.
@@ -57,9 +57,9 @@ MAX_MESSAGE = 64 * 1024       # bytes of one JSON view; a view is a few hundred
 @dataclasses.dataclass(frozen=True)
 class View:
     """One checked view: scene spec, the two panes' methods, the display, and the raw JSON params."""
-    spec: "object"            # compare.render.SceneSpec
+    spec: "object"            # compare.engine.render.SceneSpec
     methods: tuple            # (Method, Method)
-    display: "object"         # compare.display.Display
+    display: "object"         # compare.image.display.Display
     spp: int = LOCAL_SPP
     max_spp: int = MAX_GLOBAL_SPP
 
@@ -78,8 +78,9 @@ def parse_view(data) -> View:
     Unknown scenes and parameters, out-of-range values and methods that cannot render the scene
     are refused with one line; missing fields take their defaults."""
     import mitsuba_scenes
-    from .. import display, methods as methods_mod
-    from ..render import SceneSpec, check_spp
+    from ..image import display
+    from ..engine import methods as methods_mod
+    from ..engine.render import SceneSpec, check_spp
     if not isinstance(data, dict):
         raise InputError(f"a view must be a JSON object, got {type(data).__name__}")
     known = {"type", "scene", "params", "methods", "exposure", "tonemap", "spp", "max_spp"}
@@ -115,7 +116,7 @@ class Frame:
     rebuilt: bool
     kernels: int
     cached: bool = False
-    result: "object" = None   # the compare.render.Render (with its AOVs and provenance), when rendered
+    result: "object" = None   # the compare.engine.render.Render (with its AOVs and provenance), when rendered
 
 
 MAX_STRUCTURES = 3            # loaded scenes kept per scene name (one per structure: resolution, material…)
@@ -134,7 +135,7 @@ class SceneSlot:
         self.classified: dict = {}        # (scene params, method) -> (structure, in-place values)
 
     def _worker(self, structure: str):
-        from ..sweep_worker import Worker
+        from ..engine.live_scene import Worker
         worker = self.workers.pop(structure, None) or Worker()
         self.workers[structure] = worker
         while len(self.workers) > MAX_STRUCTURES:
@@ -147,8 +148,8 @@ class SceneSlot:
         Returns a :class:`Frame`, or None when ``cancelled`` was set before the render could start
         (a newer view replaced this one while it waited for the lock)."""
         import drjit as dr
-        from ..render import render_loaded     # looked up at each call (tests count the calls)
-        from ..sweep_plan import Task, classify
+        from ..engine.render import render_loaded  # looked up at each call (tests count the calls)
+        from ..engine.scene_structure import Task, classify
         task = Task(0, 0, 0, view.scene, view.params, {}, {}, {}, seed)
         with self.lock:
             if cancelled is not None and cancelled.is_set():
@@ -232,8 +233,8 @@ class Progressive:
     # -- the store's form: the mean as the image, the two sums as channels ----------------------
 
     def as_render(self, spec, method, seconds: float):
-        """This accumulation as a :class:`compare.render.Render` (image: the mean; AOVs: the sums)."""
-        from ..render import Render, backend_provenance, versions
+        """This accumulation as a :class:`compare.engine.render.Render` (image: the mean; AOVs: the sums)."""
+        from ..engine.render import Render, backend_provenance, versions
         aovs = {f"{half}.{c}": np.ascontiguousarray(total[:, :, i])
                 for half, total in (("even", self.even), ("odd", self.odd)) for i, c in enumerate("RGB")}
         return Render(self.mean, aovs, seconds, self.frames * FRAME_SPP, 0, {
@@ -253,8 +254,8 @@ class Progressive:
 def plain_key(spec, method, spp: int, seed: int = 0):
     """The store key of one render (as ``lightgap render`` keys it), or None for a scene whose files
     cannot all be identified."""
-    from .. import scenefiles
-    from ..store import render_key
+    from ..engine import scenefiles
+    from ..engine.store import render_key
     try:
         return render_key(spec, method, spp, seed)
     except scenefiles.Unkeyable:
@@ -273,7 +274,7 @@ def store_put(store, key: str, result) -> None:
 def progressive_key(spec, method, frames: int) -> str:
     """The store key of an accumulation of ``frames`` frames: a key no plain render can have (the
     spec carries what the frames are), so it never stands for ``method`` at that spp."""
-    from ..store import render_key
+    from ..engine.store import render_key
     marker = ("explore.progressive", f"mean of {frames} frames of {FRAME_SPP} spp, seeds 0..{frames - 1}")
     keyed = dataclasses.replace(spec, params=tuple(sorted(spec.params + (marker,), key=lambda kv: kv[0])))
     return render_key(keyed, method, frames * FRAME_SPP, 0)
@@ -282,7 +283,7 @@ def numbers(test: np.ndarray, reference: np.ndarray, halves=None, names=METRICS)
     """({metric: value}, {metric: ±}) of ``test`` against ``reference``; ± needs the reference's
     two halves (else empty). Undefined values (an all-black reference) become None."""
     from .. import metrics as metrics_mod
-    from ..analysis import plus_minus
+    from ..studies.analysis import plus_minus
     values = metrics_mod.compute(reference, test, list(names), epsilon=EPSILON)
     spread = plus_minus(test, *halves, list(names), EPSILON) if halves else {}
     return {k: _finite(v) for k, v in values.items()}, {k: _finite(v) for k, v in spread.items()}
@@ -294,7 +295,7 @@ def _finite(v):
 
 
 def encode_png(image: np.ndarray, shown) -> bytes:
-    """The picture the page shows: :func:`compare.display.encode` → uint8 → PNG bytes (Pillow)."""
+    """The picture the page shows: :func:`compare.image.display.encode` → uint8 → PNG bytes (Pillow)."""
     import io
     from PIL import Image
     out = io.BytesIO()
@@ -304,7 +305,7 @@ def encode_png(image: np.ndarray, shown) -> bytes:
 
 
 def to_uint8(image: np.ndarray, shown) -> np.ndarray:
-    """The uint8 pixels :func:`encode_png` writes: those of :func:`compare.display.encode`, by table
+    """The uint8 pixels :func:`encode_png` writes: those of :func:`compare.image.display.encode`, by table
     look-up (:mod:`compare.explore.encode`: exact, ~1 ms instead of ~15 at 256²)."""
     from .encode import to_uint8 as fast
     return fast(image, shown)
@@ -333,7 +334,7 @@ def command_line(view: View, ref_spp: int | None = None) -> str:
 
 def _defaults(scene: str) -> dict:
     """The scene's parameters at their defaults, as a SceneSpec stores them."""
-    from ..render import SceneSpec
+    from ..engine.render import SceneSpec
     return dict(SceneSpec.of(scene).params)
 
 
@@ -542,9 +543,9 @@ class ViewRun:
         """Write the current images (EXR + PNG), the view, its numbers and a reproducing command
         into ``root/<timestamp>/``; returns that folder. The folder is proved writable first."""
         from pathlib import Path
-        from .. import atomic
-        from ..images import write_exr, write_png
-        from ..util import check_output_dir, json_safe
+        from local_shading import atomic
+        from ..image.io import write_exr, write_png
+        from ..engine.util import check_output_dir, json_safe
         if "a" not in self.images and "b" not in self.images:
             raise InputError("nothing to save yet: no frame has been rendered for this view")
         stamp = time.strftime("%Y%m%d-%H%M%S") + f"-{int(time.time() * 1000) % 1000:03d}"
@@ -589,9 +590,9 @@ def ladder(view: View, slots: Slots, store=None, max_depth: int = LADDER_MAX_DEP
     "image", "added_image" (rung − previous rung), "seconds", "cached"}``. Renders go through the
     ``store`` when one is given (the keys of ``lightgap render``). Stops after ``max_depth`` rungs,
     once a rung holds :data:`LADDER_STOP_SHARE` of the light (from depth 2 on), or when cancelled."""
-    from .. import methods as methods_mod
+    from ..engine import methods as methods_mod
     from .. import metrics as metrics_mod
-    from ..render import check_spp
+    from ..engine.render import check_spp
     spp = check_spp(spp)
     if not isinstance(max_depth, int) or isinstance(max_depth, bool) or not 1 <= max_depth <= 32:
         raise InputError(f"the ladder's max_depth must be a whole number in 1..32, got {max_depth!r}")

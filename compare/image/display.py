@@ -21,7 +21,7 @@ the metrics that need display values (SSIM, FLIP-LDR, ΔE2000) keep the fixed
 ``clip`` at 0 EV so that numbers do not depend on how a user chose to look.
 
 For the report: :func:`photographs` (the same radiance, three photographs),
-:func:`flip_after_display` (the perceived gap after each tone curve vs HDR-FLIP) and
+:func:`compare.metrics.flip_after_display` (the perceived gap after each tone curve vs HDR-FLIP) and
 :func:`auto_exposure` (an exposure that shows a bright scene instead of clipping it).
 
 References
@@ -33,7 +33,7 @@ J. Hable, "Filmic tonemapping operators", GDC 2010.
 Examples
 --------
 >>> import numpy as np
->>> from compare import display
+>>> from compare.image import display
 >>> bright = np.full((2, 2, 3), 4.0, dtype=np.float32)       # radiance 4: white when clipped
 >>> display.auto_exposure(bright)                            # log2(0.9 / 4) = -2.15, down to 1/3 stop
 -2.333...
@@ -49,6 +49,8 @@ import math
 import numpy as np
 
 from local_shading.errors import InputError
+
+from .pixels import luminance, srgb_encode
 
 TONEMAPS = ("clip", "reinhard", "aces", "filmic")
 MAX_EXPOSURE = 64.0     # stops; beyond this float32 radiance over- or underflows anyway
@@ -127,8 +129,7 @@ def tone(image, display: Display | None = None) -> np.ndarray:
 def encode(image, display: Display | None = None) -> np.ndarray:
     """Radiance (HxWx3 linear) → the sRGB-encoded picture in [0, 1] (float32) under ``display``
     (default: :func:`current`)."""
-    import colour
-    return np.asarray(colour.cctf_encoding(tone(image, display), function="sRGB"), dtype=np.float32)
+    return srgb_encode(tone(image, display))
 
 
 # -- the process's display (what --exposure/--tonemap chose) ---------------------------
@@ -181,7 +182,6 @@ def auto_exposure(image, percentile: float = 99.0, target: float = 0.9) -> float
     -------
     float, EV.
     """
-    from .metrics import luminance
     y = luminance(np.asarray(image, dtype=np.float32))
     level = float(np.percentile(y, percentile)) if y.size else 0.0
     if not level > 0 or not math.isfinite(level):
@@ -196,7 +196,7 @@ def photographs(image, exposures=(-2.0, 0.0, 2.0), tonemaps=("clip", "aces")) ->
     Returns
     -------
     list of dict ``{"exposure", "tonemap", "label", "image"}`` (``image`` sRGB-encoded
-    float32 HxWx3 in [0, 1], ready for :func:`compare.images.write_png` with
+    float32 HxWx3 in [0, 1], ready for :func:`compare.image.io.write_png` with
     ``encoded=True``), tone curves outer, exposures inner.
     """
     out = []
@@ -224,30 +224,3 @@ def photographs_png(path, image, exposures=(-2.0, 0.0, 2.0), tonemaps=("clip", "
         ax.axis("off")
     fig.suptitle(title, fontsize=10)
     return _save_figure(fig, path)
-
-
-def flip_after_display(reference, test, displays=None) -> list[dict]:
-    """The perceived gap after each display: FLIP-LDR of the two *displayed* pictures,
-    next to HDR-FLIP of the radiance (which tries every exposure itself).
-
-    Parameters
-    ----------
-    reference, test : HxWx3 linear radiance.
-    displays : iterable of :class:`Display` (default: 0 EV under each tone curve).
-
-    Returns
-    -------
-    list of dict ``{"display", "exposure", "tonemap", "flip_ldr"}`` and a last row
-    ``{"display": "HDR-FLIP", "flip_hdr": ...}``.
-    """
-    import flip_evaluator
-    from . import metrics
-    r, t, _ = metrics.check_pair(reference, test)
-    displays = list(displays) if displays is not None else [Display(0.0, c) for c in TONEMAPS]
-    rows = []
-    for d in displays:
-        value = flip_evaluator.evaluate(encode(r, d), encode(t, d), "LDR", applyMagma=False)[1]
-        rows.append({"display": d.label, "exposure": d.exposure, "tonemap": d.tonemap,
-                     "flip_ldr": float(value)})
-    rows.append({"display": "HDR-FLIP", "flip_hdr": metrics.flip(r, t)})
-    return rows

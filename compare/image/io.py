@@ -1,8 +1,8 @@
-"""Image files: EXR (lossless float32) and PNG previews (shown through :mod:`compare.display`).
+"""Image files: EXR (lossless float32) and PNG previews (shown through :mod:`compare.image.display`).
 
 Every image crossing a lightgap boundary is a float32, linear, HxWx3,
 C-contiguous numpy array (:func:`as_image` makes and checks one). Files are
-written atomically (:mod:`compare.atomic`): a killed process never leaves a
+written atomically (:mod:`local_shading.atomic`): a killed process never leaves a
 half-written file under the final name.
 
 A render is one multi-channel EXR (:func:`write_render_exr`): the image as R, G, B,
@@ -17,10 +17,11 @@ from pathlib import Path
 
 import numpy as np
 
+from local_shading import atomic
 from local_shading.backend import folded_output
 from local_shading.errors import InputError
 
-from . import atomic
+from .pixels import as_image
 
 IMAGE_CHANNELS = ("R", "G", "B")
 PNG_LEVELS = 255              # 8-bit PNG: values 0..255
@@ -29,29 +30,6 @@ QUOTED_CHARS = 120            # how much of a library's own error message one er
 # header attributes OpenEXR writes itself; everything else in a header is ours
 _STANDARD_ATTRIBUTES = {"channels", "compression", "dataWindow", "displayWindow", "lineOrder",
                         "pixelAspectRatio", "screenWindowCenter", "screenWindowWidth", "type"}
-
-def as_image(array, name: str = "image", allow_negative: bool = False) -> np.ndarray:
-    """Return ``array`` as a float32 HxWx3 C-contiguous linear image, or raise :class:`InputError`.
-
-    Rejects other shapes, NaN and ±Inf (which would average silently into any
-    metric) and, unless ``allow_negative``, negative values (signed maps are the
-    only images that may hold them)."""
-    img = np.asarray(array)
-    if img.ndim == 2:
-        img = np.repeat(img[:, :, None], 3, axis=2)
-    if img.ndim != 3 or img.shape[2] not in (3, 4):
-        raise InputError(f"{name}: expected an HxWx3 RGB image, got shape {img.shape}")
-    if img.shape[0] == 0 or img.shape[1] == 0:
-        raise InputError(f"{name}: the image is empty ({img.shape[1]}x{img.shape[0]} pixels)")
-    img = np.ascontiguousarray(img[:, :, :3], dtype=np.float32)
-    bad = ~np.isfinite(img)
-    if bad.any():
-        raise InputError(f"{name}: {int(bad.any(axis=2).sum())} pixel(s) are NaN or infinite")
-    if not allow_negative and (img < 0).any():
-        raise InputError(f"{name}: {int((img < 0).any(axis=2).sum())} pixel(s) are negative "
-                         f"(minimum {img.min():g}); radiance images must be >= 0")
-    return img
-
 
 def write_exr(path, image, allow_negative: bool = False) -> Path:
     """Write a linear float32 RGB image as a ZIP-compressed (lossless) OpenEXR file, atomically."""
@@ -137,7 +115,7 @@ def read_render_exr(path) -> tuple[np.ndarray, dict, dict]:
 def srgb(image: np.ndarray, exposure: float = 0.0) -> np.ndarray:
     """The fixed display of the metrics: scale by 2^exposure, clip to [0, 1], sRGB OETF
     (IEC 61966-2-1). Input linear RGB, output non-linear sRGB in [0, 1], float32.
-    What PNGs show is :mod:`compare.display`'s (exposure and tone curve chosen by the user)."""
+    What PNGs show is :mod:`compare.image.display`'s (exposure and tone curve chosen by the user)."""
     from . import display
     return display.encode(image, display.Display(exposure, "clip"))
 
@@ -145,7 +123,7 @@ def srgb(image: np.ndarray, exposure: float = 0.0) -> np.ndarray:
 def write_png(path, image, exposure: float | None = None, encoded: bool = False, shown=None,
               compress_level: int = PNG_COMPRESS_LEVEL) -> Path:
     """Write an 8-bit PNG: ``image`` (linear) through the display (``shown``, else
-    :func:`compare.display.current`, with ``exposure`` stops added), or ``encoded`` values
+    :func:`compare.image.display.current`, with ``exposure`` stops added), or ``encoded`` values
     in [0, 1] as they are. An RGB image is written as RGB by Pillow (matplotlib's imsave
     adds an alpha channel: 2.5x the time for a larger file); ``compress_level`` 0-9 is
     zlib's (lossless at every level; 1 writes ~2x faster than 6 for a few % more bytes)."""

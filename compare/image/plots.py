@@ -1,13 +1,13 @@
 """Every figure lightgap draws, with matplotlib's file-only backend: maps, ladders, curves.
 
 - :func:`map_png`, :func:`signed_png`: a false-colour HxW map with a labelled colour bar
-  (the error maps of :mod:`compare.maps`);
+  (the error maps of :mod:`compare.metrics.maps`);
 - :func:`ladder_png`: the light each bounce adds, as bars (the report's bounce ladder);
 - :func:`convergence_png`: error against spp and seconds, log-log (``lightgap converge``).
 
-A sweep's plots are :mod:`compare.sweep_plots`'.
+A sweep's plots are :mod:`compare.sweep.plots`'.
 
-Each writes its PNG atomically (:mod:`compare.atomic`) and closes the figure. Every module that
+Each writes its PNG atomically (:mod:`local_shading.atomic`) and closes the figure. Every module that
 draws takes matplotlib from :func:`pyplot`.
 """
 
@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import atomic
+from local_shading import atomic
 
 DPI = 100
 SIGNED_PERCENTILE = 98.0       # the signed map's colour range: robust to a few emitter-edge pixels
@@ -72,7 +72,7 @@ def signed_png(path, values: np.ndarray, title: str) -> Path:
 
 def ladder_png(path, rows: list, title: str) -> Path:
     """Bars of the share of the total light each path length adds (rows of
-    :func:`compare.analysis.bounce_ladder`); depth 2, direct light, in its own colour."""
+    :func:`compare.studies.analysis.bounce_ladder`); depth 2, direct light, in its own colour."""
     depths = [r["depth"] for r in rows]
     energies = [r["energy"] for r in rows]
     total = energies[-1] or 1.0

@@ -13,7 +13,7 @@ import importlib
 
 from local_shading.errors import InputError
 
-from ..store import Store
+from ..engine.store import Store
 from . import quality as quality_mod
 from .context import Context
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import metrics
-from ..methods import parse
+from ..engine.methods import parse
 from .model import Panel
 
 LIGHTGAP = ".venv/bin/lightgap"

@@ -3,7 +3,7 @@
 A :class:`Context` is run twice over the sections. First ``dry``: ``render`` only records
 what would be rendered (and whether the store already has it) and returns black images,
 so the progress bar knows all the work ahead, weighted by samples, before anything runs.
-Then for real: each render goes through :class:`compare.store.Store` (a second build reads
+Then for real: each render goes through :class:`compare.engine.store.Store` (a second build reads
 every image back in seconds) and advances the bar by its weight.
 """
 
@@ -16,11 +16,11 @@ from pathlib import Path
 import numpy as np
 
 from .. import metrics
-from ..images import write_exr, write_png
-from ..methods import parse
-from ..reference import render_reference
-from ..render import Render, SceneSpec
-from ..store import Store, render_key
+from ..image.io import write_exr, write_png
+from ..engine.methods import parse
+from ..engine.reference import render_reference
+from ..engine.render import Render, SceneSpec
+from ..engine.store import Store, render_key
 from .quality import Quality
 
 # cost of a sample relative to one of ray casting: global methods follow several bounces
@@ -67,7 +67,7 @@ class Context:
         (Render, noise {mse, relmse}). ``method`` is path unless path cannot converge on the scene
         (bdpt or ptracer for a caustic from a point light)."""
         spec = scene if isinstance(scene, SceneSpec) else self.spec(scene, **params)
-        # compare.reference's definition (seeds, halves), rendered through this context so the dry pass counts it
+        # compare.engine.reference's definition (seeds, halves), rendered through this context so the dry pass counts it
         ref = render_reference(lambda m, spp, seed: self.render(spec, m, spp, seed),
                                ref_spp or self.quality.ref_spp, 0, method)
         noise = {"mse": 0.0, "relmse": 0.0} if self.dry else {
@@ -87,7 +87,7 @@ class Context:
             zeros = np.zeros((height, width, 3), np.float32)
             return zeros, zeros
         import mitsuba as mi
-        from ..render import load_scene
+        from ..engine.render import load_scene
         integrator = mi.load_dict({"type": "aov", "aovs": "p:position,n:geo_normal"})
         data = np.array(mi.render(load_scene(spec), integrator=integrator, spp=1, seed=0), dtype=np.float32)
         p, n = data[:, :, 0:3], data[:, :, 3:6]

@@ -10,7 +10,7 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
-from .. import atomic
+from local_shading import atomic
 from . import figures
 
 FORMATS = ("svg", "pdf")
@@ -53,8 +53,9 @@ def scene_figure(scene: str, out: Path, quality, store) -> list[Path]:
     """A scene as local | path | signed colour error (with its colour bar), labelled, with a caption."""
     import numpy as np
 
-    from .. import comparison, metrics
-    from ..images import srgb
+    from ..studies import comparison
+    from .. import metrics
+    from ..image.io import srgb
     resolution = "x".join(map(str, quality.resolution(scene)))
     result = comparison.run(scene, ["local"], spp=quality.spp, ref_spp=quality.ref_spp, resolution=resolution,
                             store=store, out_dir=out / f"{scene}-data", write_error_maps=False, fit_ambient=False)

@@ -11,8 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import atomic
-from ..plots import pyplot
+from local_shading import atomic
+from ..image.plots import pyplot
 
 
 def save(fig, png: Path, formats=("svg",)) -> list[Path]:

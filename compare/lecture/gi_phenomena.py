@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import methods as methods_mod
+from .. import metrics
+from ..engine import methods as methods_mod
 from . import figures
 from .claims import claim, fmt
 from .common import command, erode, label, lum, panel, plane, rgb, shadow_mask
@@ -136,7 +137,7 @@ def build(ctx) -> Section:
 
 def _encoded(ctx, stem, display):
     """Write an already display-encoded array (values in [0, 1]) as PNG."""
-    from ..images import write_png
+    from ..image.io import write_png
     path = ctx.folder() / f"{stem}.png"
     if not ctx.dry:
         write_png(path, display, encoded=True)
@@ -146,7 +147,7 @@ def _encoded(ctx, stem, display):
 def _photographs(ctx, s, path_render, local_render) -> None:
     """Camera response (issue 15): the furnace's one HDR image under three exposures and two tone curves,
     and how the display changes the perceived gap (FLIP-LDR after each curve against HDR-FLIP)."""
-    from .. import display
+    from ..image import display
     if not hasattr(display, "photographs"):
         return
     shots = display.photographs(path_render.image, exposures=(-2.0, -1.0, 0.0), tonemaps=("clip", "aces"))
@@ -157,7 +158,7 @@ def _photographs(ctx, s, path_render, local_render) -> None:
                                     "what is shown. At 0 EV with a plain clip, the whole furnace is white."))
     if ctx.dry:
         return
-    rows = display.flip_after_display(path_render.image, local_render.image)
+    rows = metrics.flip_after_display(path_render.image, local_render.image)
     s.numbers += [(f"FLIP local vs path after {r['display']}",
                    fmt(r.get("flip_ldr", r.get("flip_hdr", float("nan")))), "the display changes the perceived gap")
                   for r in rows]

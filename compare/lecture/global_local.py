@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from .. import methods as methods_mod
+from ..engine import methods as methods_mod
 from . import figures
 from .claims import claim, fmt
 from .common import command, label
@@ -22,7 +22,7 @@ from .model import Figure, Section
 SCENE = "cornell-box"
 SECOND = "indirect-room"      # where local's bias is largest: the crossing comes early
 METHODS = ("local", "whitted", "depth:3", "path", "ptracer")
-OPTIONAL = ("radiosity", "bdpt")        # other global methods, shown once they are in compare.methods
+OPTIONAL = ("radiosity", "bdpt")        # other global methods, shown once they are in compare.engine.methods
 WARMUP_SEED = 7_777
 
 

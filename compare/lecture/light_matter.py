@@ -123,7 +123,7 @@ def _why_red(ctx, s) -> None:
     """Absorption with real spectra (issue 15): the apple's colour under each lamp, from colour-science's
     spectra, and the why-red scene rendered wavelength by wavelength under daylight and sodium light."""
     from local_shading.errors import InputError
-    from .. import spectral
+    from ..studies import spectral
     rows = spectral.surface_under("apple", ("D65", "A", "FL2", "HP1", "LPS"))
     chroma = {r["illuminant"]: r["chroma"] for r in rows}
     s.numbers += [(f"apple under {r['illuminant']}", f"C* {r['chroma']:.1f}, h {r['hue']:.0f}°",

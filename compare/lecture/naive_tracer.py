@@ -33,7 +33,7 @@ def lens_hits(mi_scene, radius: float, paths: int = 1 << 18, max_depth: int = 5,
 
     Examples
     --------
-    >>> from compare.render import load_scene, SceneSpec
+    >>> from compare.engine.render import load_scene, SceneSpec
     >>> box = load_scene(SceneSpec.of("cornell-box", resolution=8))
     >>> lens_hits(box, 0.0, 4096).hits, lens_hits(box, 100.0, 4096).hits     # a pinhole; a lens holding the room
     (0, 4096)

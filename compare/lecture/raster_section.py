@@ -55,7 +55,7 @@ def add(ctx, s) -> None:
         "The rasterizer's mirror ball is black, as ray casting's: only recursion (Whitted) shows a reflection.",
         "mirror ball: raster < 5 % of Whitted", {"raster": lum(mirror_raster.image, mirror), "whitted": lum(whitted.image, mirror)},
         lambda v: v["raster"] < 0.05 * v["whitted"]))
-    from ..raster import LAST
+    from local_shading.raster import LAST
     if LAST["notes"]:
         s.notes.append("What the rasterizer leaves out here: " + "; ".join(LAST["notes"]) + ".")
     s.commands.append(command(f"compare {SCENE} --methods raster,local"))

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .. import methods as methods_mod
+from ..engine import methods as methods_mod
 from .. import metrics
 from .claims import claim, fmt
 from .common import ball, command, label, lum, panel

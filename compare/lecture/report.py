@@ -2,7 +2,7 @@
 
 ``write(out_dir, quality=...)`` builds the lecture's sections (:mod:`compare.lecture`:
 concept, formula, figures, numbers, checked captions, commands), then runs
-:func:`compare.comparison.run` per teaching scene (local methods against the path-traced
+:func:`compare.studies.comparison.run` per teaching scene (local methods against the path-traced
 reference, with the bounce ladder), and writes ``index.html`` from
 ``templates/lecture.html`` with its script and style in ``assets/``. Everything is
 relative to ``out_dir``, so the folder can be copied or opened from ``file://`` as it is;
@@ -19,10 +19,13 @@ from pathlib import Path
 
 import mitsuba_scenes
 
-from . import analysis, atomic, comparison, pages, plots
-from .util import check_output_dir, json_safe
-from .metrics import DEFAULT_METRICS, METRICS
-from .store import Store
+from ..studies import analysis, comparison
+from local_shading import atomic
+from .. import pages
+from ..image import plots
+from ..engine.util import check_output_dir, json_safe
+from ..metrics import DEFAULT_METRICS, METRICS
+from ..engine.store import Store
 
 DEFAULT_SCENES = ("cornell-box", "cornell-box-point", "apple", "indirect-room", "mirror-and-glass",
                   "shading-modes", "multiple-lights")
@@ -65,7 +68,7 @@ def scene_section(name: str, out: Path, store: Store, resolution, spp: int, ref_
     plots.ladder_png(folder / "bounces.png", ladder, f"{name}: light added by each bounce")
     d = mitsuba_scenes.describe(name)
     local = result.rows[0]
-    from .methods import parse
+    from ..engine.methods import parse
     images = [("reference.png", "global illumination (path tracing)")]
     images += [(f"{parse(m).slug}.png", CAPTIONS.get(m, m)) for m in methods]
     images += [("indirect.png", "what local misses: global − local"),
@@ -101,9 +104,9 @@ def write(scenes=DEFAULT_SCENES, out_dir="reports", resolution=None, spp: int | 
     lecture's section ids (default all; ``[]`` for none); ``scenes``: the teaching scenes measured
     after them (``[]`` for none)."""
     import local_shading
-    from . import lecture
-    from .lecture import glossary, quality as quality_mod
-    from .render import versions
+    from .. import lecture
+    from . import glossary, quality as quality_mod
+    from ..engine.render import versions
     started = time.perf_counter()
     say = progress or (lambda message: None)
     q = quality_mod.get(quality)

@@ -24,7 +24,7 @@ from .common import ball, command, erode, lum, plane
 from .context import exposure_for
 from .formulas import svg
 from .model import Figure, Panel, Section
-from ..plots import pyplot
+from ..image.plots import pyplot
 
 MAX_DEPTH = 5              # one path length for all three and their references (bdpt's cost grows as depth²)
 METHODS = {"ptracer": "forward: light tracing (ptracer)", "path": "backward: path tracing (path)",
@@ -276,7 +276,7 @@ def _naive(ctx, s, budget: Budget) -> None:
     """The lecture's naive light tracer, counted on the open room: light paths that pass through the lens."""
     if ctx.dry:
         return
-    from ..render import load_scene
+    from ..engine.render import load_scene
     from .naive_tracer import lens_hits
     scene = load_scene(ctx.spec(NAIVE_SCENE, long_side=budget.long_side))
     pinhole = lens_hits(scene, 0.0, budget.naive_paths, MAX_DEPTH)

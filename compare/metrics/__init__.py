@@ -17,7 +17,7 @@ Every metric has the signature ``metric(reference, test, mask=None, **options)``
   so that every other metric of the pair is still reported.
 
 Metrics on *display* values (PSNR, SSIM, FLIP-LDR, ΔE2000) first clip to [0, 1] and
-(all but ΔE2000) apply the sRGB OETF, as a viewer would: :func:`compare.images.srgb`,
+(all but ΔE2000) apply the sRGB OETF, as a viewer would: :func:`compare.image.io.srgb`,
 computed here in float32 (:func:`display_srgb`, equal to it to 3e-7).
 Metrics on *radiance* (MSE, RMSE, MAE, relMSE, MAPE, SMAPE, FLIP-HDR, missing
 energy) use the linear values; "radiance" is the unit of the images' pixel values.
@@ -55,7 +55,8 @@ import numpy as np
 from local_shading.errors import InputError
 
 from . import ciede2000
-from .images import as_image
+from ..image import display
+from ..image.pixels import REC709_LUMINANCE, as_image, luminance
 
 RELMSE_EPSILON = 0.01
 # FLIP runs one LDR-FLIP per exposure; an image spanning 1e-30..1e30 would ask for hundreds
@@ -65,7 +66,6 @@ MAX_FLIP_EXPOSURES = 24
 FLIP_DARK_MEDIAN = 1e-6
 # SSIM's window (scikit-image's default, 7x7): smaller images have no SSIM
 SSIM_WINDOW = 7
-REC709_LUMINANCE = np.array([0.2126, 0.7152, 0.0722], dtype=np.float64)
 # the sRGB OETF (IEC 61966-2-1) as colour-science writes it: 12.92 x up to this, then 1.055 x^(1/2.4) − 0.055
 SRGB_LINEAR_LIMIT = 0.0031308
 
@@ -97,32 +97,6 @@ class Undefined(float):
         return f"Undefined({self.reason!r})"
 
     __str__ = float.__repr__
-
-
-def luminance(image: np.ndarray) -> np.ndarray:
-    """Relative luminance Y of linear Rec. 709 / sRGB primaries, HxW float64.
-
-    Parameters
-    ----------
-    image : array_like
-        HxWx3 linear RGB.
-
-    Returns
-    -------
-    numpy.ndarray
-        Y = 0.2126 R + 0.7152 G + 0.0722 B, in the unit of ``image``.
-
-    References
-    ----------
-    ITU-R BT.709-6, "Parameter values for the HDTV standards for production and
-    international programme exchange", 2015.
-
-    Examples
-    --------
-    >>> luminance(np.ones((1, 2, 3))).tolist()
-    [[1.0, 1.0]]
-    """
-    return np.asarray(image, dtype=np.float64) @ REC709_LUMINANCE
 
 
 def check_pair(reference, test, mask=None):
@@ -165,7 +139,7 @@ def _mean(per_pixel: np.ndarray, mask) -> float:
 def display_srgb(image: np.ndarray) -> np.ndarray:
     """What the display-referred metrics see: ``image`` clipped to [0, 1], sRGB-encoded, float32.
 
-    :func:`compare.images.srgb` at 0 EV (colour-science's ``cctf_encoding``, in float64)
+    :func:`compare.image.io.srgb` at 0 EV (colour-science's ``cctf_encoding``, in float64)
     to 3e-7, in float32 throughout: about a third of its time on a 512x512 image.
 
     Examples
@@ -461,7 +435,7 @@ def psnr(reference, test, mask=None) -> float:
     Parameters
     ----------
     reference, test : array_like
-        HxWx3 linear RGB images; each is encoded as :func:`compare.images.srgb` does.
+        HxWx3 linear RGB images; each is encoded as :func:`compare.image.io.srgb` does.
     mask : array_like of bool, optional
         HxW: the pixels to average over.
 
@@ -766,6 +740,32 @@ def flip(reference, test, mask=None, mode: str = "HDR", exposures: FlipExposures
     return (value, values) if return_map else value
 
 
+def flip_after_display(reference, test, displays=None) -> list[dict]:
+    """The perceived gap after each display: FLIP-LDR of the two *displayed* pictures,
+    next to HDR-FLIP of the radiance (which tries every exposure itself).
+
+    Parameters
+    ----------
+    reference, test : HxWx3 linear radiance.
+    displays : iterable of :class:`compare.image.display.Display` (default: 0 EV under each tone curve).
+
+    Returns
+    -------
+    list of dict ``{"display", "exposure", "tonemap", "flip_ldr"}`` and a last row
+    ``{"display": "HDR-FLIP", "flip_hdr": ...}``.
+    """
+    import flip_evaluator     # heavy (a compiled extension): loaded by the metric that needs it
+    r, t, _ = check_pair(reference, test)
+    displays = list(displays) if displays is not None else [display.Display(0.0, c) for c in display.TONEMAPS]
+    rows = []
+    for d in displays:
+        value = flip_evaluator.evaluate(display.encode(r, d), display.encode(t, d), "LDR", applyMagma=False)[1]
+        rows.append({"display": d.label, "exposure": d.exposure, "tonemap": d.tonemap,
+                     "flip_ldr": float(value)})
+    rows.append({"display": "HDR-FLIP", "flip_hdr": flip(r, t)})
+    return rows
+
+
 @_metric("lower", "", "FLIP, LDR on sRGB images")
 def flip_ldr(reference, test, mask=None) -> float:
     """Mean FLIP error of the sRGB-encoded images (FLIP's LDR mode).
@@ -773,7 +773,7 @@ def flip_ldr(reference, test, mask=None) -> float:
     Parameters
     ----------
     reference, test : array_like
-        HxWx3 linear RGB images; each is encoded as :func:`compare.images.srgb` does.
+        HxWx3 linear RGB images; each is encoded as :func:`compare.image.io.srgb` does.
     mask : array_like of bool, optional
         HxW: the pixels to average over.
 
@@ -798,7 +798,7 @@ def delta_e2000_map(reference, test) -> np.ndarray:
     """Per-pixel CIEDE2000 colour difference of the display-clipped images (HxW).
 
     Linear sRGB clipped to [0, 1] → CIE XYZ (D65) → CIE L*a*b* → ΔE00, by
-    :mod:`compare.ciede2000`: colour-science's ``delta_E(method="CIE 2000")`` of its
+    :mod:`compare.metrics.ciede2000`: colour-science's ``delta_E(method="CIE 2000")`` of its
     ``XYZ_to_Lab(RGB_to_XYZ(...))`` to 1e-9 ΔE, five times faster.
 
     Parameters

@@ -10,7 +10,7 @@
   clipped at 0 (Monte Carlo noise can make single pixels negative).
 
 :func:`write_maps` writes the whole set for one pair, each map as EXR (values) and as
-a PNG drawn by :mod:`compare.plots` with a colour bar labelled with its units.
+a PNG drawn by :mod:`compare.image.plots` with a colour bar labelled with its units.
 """
 
 from __future__ import annotations
@@ -21,10 +21,10 @@ import numpy as np
 
 from local_shading.errors import InputError
 
-from . import metrics as metrics_mod
-from .images import as_image, write_exr, write_png
-from .plots import map_png, signed_png
-from .util import check_output_file
+from .. import metrics as metrics_mod
+from ..image.io import as_image, write_exr, write_png
+from ..image.plots import map_png, signed_png
+from ..engine.util import check_output_file
 
 
 def signed_error(reference, test) -> np.ndarray:

@@ -1,11 +1,11 @@
 """Comparison reports on a researcher's own scenes: any scenes × any methods against one reference.
 
 ``lightgap report --scenes my.xml,cornell-box --methods local,whitted,bdpt --reference path`` (the
-research page; the lecture's page is :mod:`compare.report`). One concept per module:
+research page; the lecture's page is :mod:`compare.lecture.report`). One concept per module:
 
 - :mod:`.plan`: every input checked, every scene loaded or its failure recorded;
 - :mod:`.calibrate`: ``--equal-time S``: the spp that fills S seconds, measured;
-- :mod:`.measure`: reference, each method, repeats — through :func:`compare.comparison.measure`;
+- :mod:`.measure`: reference, each method, repeats — through :func:`compare.studies.comparison.measure`;
 - :mod:`.insets`: the zoom crop (given or where the error is largest), nearest-neighbour magnified;
 - :mod:`.figures`: images, insets, error maps, the PDF + PNG grid;
 - :mod:`.tables`: tidy rows, summary across scenes, tables.csv / tables.json / table.tex;

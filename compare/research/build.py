@@ -22,10 +22,12 @@ from pathlib import Path
 
 from local_shading.errors import InputError
 
-from .. import atomic, display, maps
+from local_shading import atomic
+from ..image import display
+from ..metrics import maps
 from ..metrics import flip_map
-from ..store import Store
-from ..util import check_output_dir, json_safe
+from ..engine.store import Store
+from ..engine.util import check_output_dir, json_safe
 from . import figures, insets, measure, page, provenance, tables
 from . import memo as memo_mod
 from . import plan as plan_mod

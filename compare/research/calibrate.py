@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 
-from ..render import MAX_SPP, SceneSpec, load_scene, render_loaded
+from ..engine.render import MAX_SPP, SceneSpec, load_scene, render_loaded
 
 CALIBRATION_S = 0.25           # a calibration render long enough for the clock, short beside S
 MAX_SAMPLES = 1 << 23          # pixels × spp of one render: ~8 M lanes, a few GB at most

@@ -1,6 +1,6 @@
 """A scene's images on disk: full renders, insets, error maps, and the figure grid for papers.
 
-Every picture of a scene goes through one display (:func:`compare.display.encode`, the
+Every picture of a scene goes through one display (:func:`compare.image.display.encode`, the
 ``--exposure``/``--tonemap`` of the run), so an inset PNG is a crop of the full PNG's
 8-bit pixels, magnified (:func:`compare.research.insets.magnify`). Error maps are
 |t − r| (mean over channels) in viridis on one scale per scene (the 99th percentile over
@@ -20,9 +20,10 @@ from pathlib import Path
 import matplotlib
 import numpy as np
 
-from .. import atomic, maps
-from ..images import PNG_LEVELS, write_exr, write_png
-from ..plots import pyplot
+from local_shading import atomic
+from ..metrics import maps
+from ..image.io import PNG_LEVELS, write_exr, write_png
+from ..image.plots import pyplot
 from . import insets as insets_mod
 
 ERROR_PERCENTILE = 99.0

@@ -1,7 +1,7 @@
 """One scene of a research report measured: the reference, then each method, repeated.
 
-Every number comes from :func:`compare.comparison.measure` — the function ``lightgap
-compare`` measures with — on a :class:`compare.comparison.Plan` of one method: so a table
+Every number comes from :func:`compare.studies.comparison.measure` — the function ``lightgap
+compare`` measures with — on a :class:`compare.studies.comparison.Plan` of one method: so a table
 cell at ``--repeats 1`` is exactly what ``lightgap compare SCENE --methods M --spp N
 --reference R`` prints. Repeat ``r`` renders with seed ``seed + r`` against the one
 reference (seed ``seed``).
@@ -25,9 +25,9 @@ import math
 
 import numpy as np
 
-from .. import analysis, comparison
+from ..studies import analysis, comparison
 from .. import metrics as metrics_mod
-from ..reference import reference as render_reference
+from ..engine.reference import reference as render_reference
 from . import calibrate as calibrate_mod
 from . import memo as memo_mod
 
@@ -48,7 +48,7 @@ class Cell:
 @dataclasses.dataclass
 class Measured:
     """One method on one scene: its renders (one per repeat), its rows, its cells."""
-    method: object                   # compare.methods.Method
+    method: object                   # compare.engine.methods.Method
     spp: int
     seconds: float                   # mean render time over the repeats
     renders: list
@@ -62,7 +62,7 @@ class Measured:
 @dataclasses.dataclass
 class SceneResult:
     scene: object                    # plan.Scene
-    reference: object                # compare.reference.Reference
+    reference: object                # compare.engine.reference.Reference
     noise: dict
     measured: list                   # Measured, in the plan's method order
     failed: dict = dataclasses.field(default_factory=dict)   # method label -> why it failed

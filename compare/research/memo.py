@@ -3,12 +3,12 @@
 Re-running a report into the same folder with the renders in the cache should cost seconds, not
 the metrics (FLIP alone is most of them) and figures again. Each entry's key is a SHA-256 of its
 inputs: for a measured method, the store's keys of the reference's two halves and of the test
-render (:func:`compare.store.render_key`: scene and file contents, method, spp, seed, versions)
+render (:func:`compare.engine.store.render_key`: scene and file contents, method, spp, seed, versions)
 with the metric names and ε; for a figure, the same render keys, the inset and the display; for an
 ``--equal-time`` calibration, the scene, method, S, size and machine (:func:`calibration_key`). A
 changed scene file, method, version or option is a different key, so a stale entry is never
 read; an entry whose file is missing (a figure deleted by hand) is recomputed. A scene whose
-files cannot be identified (:class:`compare.scenefiles.Unkeyable`) is never memoised. A memo
+files cannot be identified (:class:`compare.engine.scenefiles.Unkeyable`) is never memoised. A memo
 that cannot be read is ignored (and rewritten).
 """
 
@@ -18,11 +18,12 @@ import hashlib
 import json
 from pathlib import Path
 
-from .. import atomic, scenefiles
-from ..reference import reference_seeds
-from ..render import versions
-from ..store import render_key
-from ..util import json_safe
+from local_shading import atomic
+from ..engine import scenefiles
+from ..engine.reference import reference_seeds
+from ..engine.render import versions
+from ..engine.store import render_key
+from ..engine.util import json_safe
 
 NAME = "memo.json"
 FORMAT = 1

@@ -10,7 +10,8 @@ from __future__ import annotations
 import datetime
 import math
 
-from .. import atomic, pages
+from local_shading import atomic
+from .. import pages
 from ..metrics import METRICS
 from . import tables
 

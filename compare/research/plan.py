@@ -19,9 +19,9 @@ from local_shading.errors import InputError
 from local_shading.params import parse_number
 
 from .. import metrics as metrics_mod
-from .. import methods as methods_mod
-from ..reference import check_ref_spp, reference_method
-from ..render import SceneSpec, check_film, check_seed, check_spp, load_scene
+from ..engine import methods as methods_mod
+from ..engine.reference import check_ref_spp, reference_method
+from ..engine.render import SceneSpec, check_film, check_seed, check_spp, load_scene
 
 DEFAULT_METHODS = "local,path"
 MAX_EQUAL_TIME_S = 3600.0     # an hour per method and scene: beyond it, a typo (ms for s?)

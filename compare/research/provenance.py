@@ -1,6 +1,6 @@
 """What a research report was made from, and the one command that makes it again.
 
-Scene files by SHA-256 (a user's XML and every file it loads, :mod:`compare.scenefiles`;
+Scene files by SHA-256 (a user's XML and every file it loads, :mod:`compare.engine.scenefiles`;
 a named scene by its parameters and lightgap's version), each method with every option (the
 Mitsuba integrator it stands for, defaults included),
 spp per method and scene (the equal-time ones are measured, so the command gives
@@ -14,9 +14,9 @@ import os
 import platform
 import shlex
 
-from .. import scenefiles
-from ..reference import reference_seeds
-from ..render import backend_provenance, versions
+from ..engine import scenefiles
+from ..engine.reference import reference_seeds
+from ..engine.render import backend_provenance, versions
 
 
 def scene_files(scene) -> list[dict]:

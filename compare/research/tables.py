@@ -17,10 +17,10 @@ from __future__ import annotations
 import json
 import math
 
-from .. import atomic
+from local_shading import atomic
 from ..metrics import METRICS
-from ..sweep_results import _csv_text
-from ..util import json_safe
+from ..sweep.results import _csv_text
+from ..engine.util import json_safe
 
 COLUMNS = ("scene", "method", "metric", "value", "plus_minus", "spp", "seconds")
 SIGNED = ("missing_energy",)   # 0 is best: missing light and added light are both errors

@@ -25,13 +25,13 @@ from local_shading.errors import InputError
 
 from local_shading.params import parse_number
 
-from . import metrics as metrics_mod
-from . import plots
-from .methods import check_scene, parse, parse_list
-from .reference import REFERENCE_METHOD, check_ref_spp, reference
-from .render import SceneSpec, check_film, check_spp, load_scene, render
-from .store import Store
-from .util import check_output_file
+from .. import metrics as metrics_mod
+from ..image import plots
+from ..engine.methods import check_scene, parse, parse_list
+from ..engine.reference import REFERENCE_METHOD, check_ref_spp, reference
+from ..engine.render import SceneSpec, check_film, check_spp, load_scene, render
+from ..engine.store import Store
+from ..engine.util import check_output_file
 
 CONVERGENCE_METHODS = "path,ptracer,local"
 WARM_UP_SEED = 2 ** 31            # a seed no measured render uses: the warm-up only compiles
@@ -158,7 +158,7 @@ def convergence_study(scene, methods=None, spps=(1, 2, 4, 8, 16, 32), seeds: int
                       progress=None, ref_method=None) -> list[dict]:
     """:func:`convergence` of several methods against one reference, and their plot.
 
-    The reference is the comparisons' own (:func:`compare.reference.reference`, seed 0), by
+    The reference is the comparisons' own (:func:`compare.engine.reference.reference`, seed 0), by
     ``ref_method`` when given (a method text: bdpt or ptracer where path misses a caustic).
     ``methods`` None means :data:`CONVERGENCE_METHODS` less those the scene cannot be
     rendered with (ptracer through an orthographic camera), so the default never fails;

@@ -3,7 +3,7 @@
 :func:`run` is four steps, each a function of its own:
 
 1. :func:`plan`: validate scene, methods, sample counts, metrics and ε, and refuse what
-   cannot be rendered (:func:`compare.methods.check_scene`), before any progress line;
+   cannot be rendered (:func:`compare.engine.methods.check_scene`), before any progress line;
 2. :func:`reference`: **the reference** — Mitsuba's ``path`` at ``ref_spp`` as the mean of
    two independent halves, so that its own noise is known (sweeps use the same
    definition, :func:`render_reference`);
@@ -12,7 +12,7 @@
    whose cost it would triple), a flag when the difference is within the reference's own
    noise, and the metrics undefined for the pair with the reason (FLIP of a black
    reference); when a ``local`` method is compared, :func:`fit_local_ambient` fits the
-   ambient radiance that best fakes the missing light (:func:`compare.analysis.fit_ambient`);
+   ambient radiance that best fakes the missing light (:func:`compare.studies.analysis.fit_ambient`);
 4. :func:`write_files`: with ``out_dir``, ``reference.exr/.png``, per method
    ``SLUG.exr/.png`` and error maps (``SLUG.signed/.abs/.rel/.flip.png`` + EXR),
    ``indirect.exr/.png`` (reference − the first local method: the light local
@@ -31,14 +31,16 @@ import mitsuba_scenes
 from local_shading.errors import InputError
 from local_shading.params import parse_bool, parse_number
 
-from . import analysis, atomic, maps
-from . import metrics as metrics_mod
-from . import methods as methods_mod
-from .images import write_exr, write_png
-from .render import Render, SceneSpec, check_film, check_seed, check_spp, load_scene
-from .reference import REFERENCE_METHOD, Reference, check_ref_spp, reference, reference_method
-from .store import Store
-from .util import check_output_dir, json_safe
+from . import analysis
+from local_shading import atomic
+from ..metrics import maps
+from .. import metrics as metrics_mod
+from ..engine import methods as methods_mod
+from ..image.io import write_exr, write_png
+from ..engine.render import Render, SceneSpec, check_film, check_seed, check_spp, load_scene
+from ..engine.reference import REFERENCE_METHOD, Reference, check_ref_spp, reference, reference_method
+from ..engine.store import Store
+from ..engine.util import check_output_dir, json_safe
 
 # FLIP's ± would triple the cost of the most expensive metric; it is left out
 NO_PLUS_MINUS = ("flip", "flip_ldr")

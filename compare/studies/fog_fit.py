@@ -4,7 +4,7 @@ r"""The fog colour that best fakes a participating medium, and what it cannot fa
 (1 − f) C_fog with f = e^{−τ} the camera ray's transmittance: one constant colour for all the
 light the medium scatters towards the camera. :func:`fit_fog_colour` finds the C_fog that makes
 ``local`` closest to ``volpath`` (least squares, closed form, per channel, like
-:func:`compare.analysis.fit_ambient` for I_a):
+:func:`compare.studies.analysis.fit_ambient` for I_a):
 
     A = L(C_fog = 1) − L(C_fog = 0) = 1 − f      (two local renders, the same seed)
     C_fog = ⟨A, R − L_0⟩ / ⟨A, A⟩,  clipped at 0
@@ -16,7 +16,7 @@ the glow around a lamp — light that depends on where the light is, not only on
 Examples
 --------
 >>> import numpy as np
->>> from compare import fog_fit
+>>> from compare.studies import fog_fit
 >>> clear = np.full((4, 4, 3), 0.2, dtype=np.float32)           # local, fog colour 0
 >>> haze = np.full((4, 4, 3), 0.5, dtype=np.float32)            # 1 - f: half the light is haze
 >>> fog_fit.fit_fog_colour(clear + 0.5 * 0.1, clear, clear + haze)["fog_colour"]
@@ -31,8 +31,8 @@ import numpy as np
 
 from local_shading.errors import InputError
 
-from . import metrics as metrics_mod
-from .render import SceneSpec
+from .. import metrics as metrics_mod
+from ..engine.render import SceneSpec
 
 REFERENCE = "volpath"
 
@@ -77,7 +77,7 @@ def run(scene="fog", resolution=48, spp: int = 4, ref_spp: int = 256, seed: int 
     ``missing_energy``/``missing_energy_after_fit`` (fraction of the reference's luminance) and
     ``relmse``/``relmse_after_fit``.
     """
-    from .render import render
+    from ..engine.render import render
     spec = SceneSpec.of(scene, resolution=resolution, **scene_params)
     draw = store.render if store is not None else render
     reference = draw(spec, REFERENCE, ref_spp, seed + 1).image

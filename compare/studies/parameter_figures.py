@@ -23,9 +23,11 @@ from pathlib import Path
 
 import numpy as np
 
-from . import display, fog_fit, spectral
-from .images import write_png
-from .plots import save_figure
+from ..image import display
+from .. import metrics
+from . import fog_fit, spectral
+from ..image.io import write_png
+from ..image.plots import save_figure
 
 SENTENCE_CAMERA = ("The same radiance, {count} photographs: the furnace's path-traced image under {evs} EV "
                    "and the {curves} curves. Clipped at 0 EV local and global are both white (FLIP-LDR "
@@ -41,10 +43,10 @@ def camera_response(out_dir, store=None, resolution=32, spp: int = 16, ref_spp: 
     Returns
     -------
     dict ``{"files", "sentence", "auto_exposure", "rows"}``; ``rows`` as
-    :func:`compare.display.flip_after_display` (local against path, each tone curve at 0 EV and
+    :func:`compare.metrics.flip_after_display` (local against path, each tone curve at 0 EV and
     at the auto exposure, then HDR-FLIP).
     """
-    from .render import render
+    from ..engine.render import render
     out = Path(out_dir)
     draw = store.render if store is not None else render
     reference = draw("furnace", "path", ref_spp, 1, resolution=resolution).image
@@ -53,7 +55,7 @@ def camera_response(out_dir, store=None, resolution=32, spp: int = 16, ref_spp: 
     figure = display.photographs_png(out / "furnace_photographs.png", reference, exposures, tonemaps)
     shown = [display.Display(0.0, c) for c in display.TONEMAPS] + \
         [display.Display(auto, c) for c in display.TONEMAPS]
-    rows = display.flip_after_display(reference, local, shown)
+    rows = metrics.flip_after_display(reference, local, shown)
     at_auto = [r for r in rows[:-1] if r["exposure"] == auto]
     best = max(at_auto, key=lambda r: r["flip_ldr"])
     sentence = SENTENCE_CAMERA.format(

@@ -8,10 +8,10 @@ so that a page can plot error against patch count and say where the remaining ga
 
 from __future__ import annotations
 
-from . import metrics
-from .reference import REFERENCE_METHOD, reference as path_reference
-from .render import SceneSpec
-from .store import Store
+from .. import metrics
+from ..engine.reference import REFERENCE_METHOD, reference as path_reference
+from ..engine.render import SceneSpec
+from ..engine.store import Store
 
 
 def patch_curve(scene="cornell-box", patches=(250, 500, 1000, 2000, 4000), displays=("flat", "gouraud"),

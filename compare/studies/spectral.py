@@ -16,7 +16,7 @@ r"""Wavelength: RGB against spectral rendering, measured ("why does red look red
 
 Examples
 --------
->>> from compare import spectral
+>>> from compare.studies import spectral
 >>> [row["chroma"] > 2 for row in spectral.surface_under("apple", ["D65", "LPS"])]   # red, then grey
 [True, False]
 
@@ -31,7 +31,7 @@ import numpy as np
 
 from local_shading import plugins
 
-from . import metrics
+from .. import metrics
 
 
 def add_spectral_argument(parser) -> None:
@@ -124,7 +124,7 @@ def render_both(scene: str = "why-red", method: str = "local", spp: int = 64, se
                 store=None, **params) -> dict:
     """``scene`` rendered in the RGB and in the spectral variant (same seed), through ``store``
     if given; the process's variant is restored. Returns {"rgb": Render, "spectral": Render}."""
-    from .render import render
+    from ..engine.render import render
 
     def one(variant):
         with in_variant(variant):
@@ -183,7 +183,7 @@ def rgb_vs_spectral(illuminant: str, surface: str = "apple", resolution=(48, 24)
     both = render_both("why-red", method, spp, seed, store=store, **params)
     rgb, spec = both["rgb"].image, both["spectral"].image
     with in_variant(plugins.spectral_variant()):
-        from .render import render
+        from ..engine.render import render
         again = (store.render if store is not None else render)("why-red", method, spp, seed + 1, **params).image
     masks = ball_masks(**params)
     balls, noise = {}, {}
@@ -201,8 +201,8 @@ def gap_png(path, result: dict):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from .display import encode
-    from .plots import save_figure as _save_figure
+    from ..image.display import encode
+    from ..image.plots import save_figure as _save_figure
     fig, axes = plt.subplots(1, 3, figsize=(10, 2.4))
     for ax, image, title in ((axes[0], result["rgb"], "RGB"), (axes[1], result["spectral"], "spectral")):
         ax.imshow(encode(image), interpolation="nearest")

@@ -3,17 +3,17 @@
     lightgap sweep cornell-box --param wall_albedo=0.1:0.9:9 --param box_exponent=1,10,100,1000 \\
         --methods local,local:ambient=0.05,path --metrics relmse,flip,missing_energy --repeats 4
 
-or ``lightgap sweep --spec sweep.toml`` (the same keys in a file; see :mod:`compare.sweep_spec`).
+or ``lightgap sweep --spec sweep.toml`` (the same keys in a file; see :mod:`compare.sweep.spec`).
 Each scene × grid point × repeat is compared with the path-traced reference exactly as
 ``lightgap compare --seed SEED`` would; the output folder holds ``results.csv`` (a tidy table),
 ``summary.csv`` (mean and 95 % interval over the repeats), ``sweep.json`` (the spec, versions,
 timings, kernels compiled, rebuilds) and ``plots/``. Re-running the same command resumes.
 
-The parts, one concept each: :mod:`compare.sweep_spec` (what is asked, validated),
-:mod:`compare.sweep_plan` (tasks grouped by scene structure; traversable vs structural),
-:mod:`compare.sweep_worker` (rendering through the store, in place),
-:mod:`compare.sweep_run` (executors, resume), :mod:`compare.sweep_results` (the tables),
-:mod:`compare.sweep_plots` and :mod:`compare.sweep_page` (the report page).
+The parts, one concept each: :mod:`compare.sweep.spec` (what is asked, validated),
+:mod:`compare.sweep.plan` (tasks grouped by scene structure; traversable vs structural),
+:mod:`compare.engine.live_scene` (rendering through the store, in place),
+:mod:`compare.sweep.runner` (executors, resume), :mod:`compare.sweep.results` (the tables),
+:mod:`compare.sweep.plots` and :mod:`compare.sweep.page` (the report page).
 
 >>> from compare import sweep
 >>> spec = sweep.spec_from({"scene": "cornell-box", "grid": {"wall_albedo": "0.2:0.8:4"}})
@@ -29,10 +29,11 @@ from pathlib import Path
 
 from local_shading.errors import InputError
 
-from . import spectral, sweep_plots
-from .sweep_run import EXECUTORS, Outcome, run as _run
-from .sweep_spec import Spec, parse_values, read_file, split_assignment, validate
-from .util import format_table
+from ..studies import spectral
+from . import plots as sweep_plots
+from .runner import EXECUTORS, Outcome, run as _run
+from .spec import Spec, parse_values, read_file, split_assignment, validate
+from ..engine.util import format_table
 
 __all__ = ["spec_from", "load", "run", "Spec", "Outcome", "parse_values", "EXECUTORS", "add_parser", "main"]
 
@@ -49,7 +50,7 @@ def load(path) -> Spec:
 
 def run(spec: Spec, out_dir, executor="inprocess", workers=2, scheduler=None, store=None, progress=None,
         plots=True, **kwargs) -> Outcome:
-    """Run or resume ``spec`` into ``out_dir`` (see :func:`compare.sweep_run.run`), then plot it."""
+    """Run or resume ``spec`` into ``out_dir`` (see :func:`compare.sweep.runner.run`), then plot it."""
     outcome = _run(spec, out_dir, executor, workers, scheduler, store, progress, **kwargs)
     drawn = sorted((outcome.out / "plots").glob("*.png")) if (outcome.out / "plots").is_dir() else []
     if plots and drawn and not outcome.info["tasks_run"]:
@@ -151,8 +152,8 @@ def _data_from_args(args) -> dict:
 
 def main(args, console) -> int:
     """The body of ``lightgap sweep``."""
-    from .sweep_plan import check_raw_keys
-    from .sweep_run import check_executor, check_outputs
+    from .plan import check_raw_keys
+    from .runner import check_executor, check_outputs
     check_executor(args.executor, args.workers, args.scheduler)
     if args.describe:
         return describe(args)
@@ -177,7 +178,7 @@ def main(args, console) -> int:
                  f"{info['rebuilds']} scene load(s); "
                  f"wrote {len(outcome.files)} files to {out}/")
     if args.json:
-        from .util import json_safe
+        from ..engine.util import json_safe
         print(json.dumps(json_safe(outcome.summary), indent=1))
     else:
         print(format_summary(outcome.summary, spec))
@@ -187,7 +188,7 @@ def main(args, console) -> int:
 def describe(args) -> int:
     """``lightgap sweep SCENE --describe``: each parameter, its domain and how a sweep changes it."""
     import mitsuba_scenes
-    from .sweep_plan import parameter_kinds
+    from .plan import parameter_kinds
     if not args.target or args.target.lower().endswith((".toml", ".json", ".xml")):
         raise InputError("--describe needs a named scene (lightgap sweep cornell-box --describe)")
     fixed = {}

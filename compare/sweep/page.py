@@ -18,9 +18,10 @@ from pathlib import Path
 
 from local_shading.errors import InputError
 
-from . import atomic, pages
-from .sweep_results import read_table
-from .util import check_output_dir
+from local_shading import atomic
+from .. import pages
+from .results import read_table
+from ..engine.util import check_output_dir
 
 
 def _number(text) -> str:

@@ -1,6 +1,6 @@
 """A sweep's plots: each metric against each swept parameter, and a heat map for a two-parameter grid.
 
-Both read ``summary.csv``'s rows (:func:`compare.sweep_results.summarise`): per point, method
+Both read ``summary.csv``'s rows (:func:`compare.sweep.results.summarise`): per point, method
 and metric the mean over the repeats and its 95 % interval.
 
 - ``plots/SCENE-KEY.png``: one panel per metric, the metric against KEY, a line per method;
@@ -18,7 +18,7 @@ import json
 import math
 from pathlib import Path
 
-from .plots import pyplot, save_figure
+from ..image.plots import pyplot, save_figure
 
 
 def _x(value: str):

@@ -21,7 +21,7 @@ from pathlib import Path
 
 from local_shading.errors import InputError
 
-from . import atomic
+from local_shading import atomic
 
 TAIL = ("method", "metric", "value", "spp", "ref_spp", "seconds", "render_key", "variant", "lightgap",
         "mitsuba", "drjit")

@@ -2,10 +2,10 @@
 
 ``run(spec, out_dir)`` checks that every output can be written *before* any work, reads what
 an earlier run of the same sweep already finished (``results.csv``; a folder holding another
-sweep is refused), plans the missing tasks (:mod:`compare.sweep_plan`), runs them on one of
-three executors and appends each task's rows as it finishes (:mod:`compare.sweep_results`):
+sweep is refused), plans the missing tasks (:mod:`compare.sweep.plan`), runs them on one of
+three executors and appends each task's rows as it finishes (:mod:`compare.sweep.results`):
 
-- ``inprocess``: in this process, on its :class:`~compare.sweep_worker.Worker` (kept between
+- ``inprocess``: in this process, on its :class:`~compare.engine.live_scene.Worker` (kept between
   sweeps: a second sweep of the same scene structure loads nothing and compiles nothing);
 - ``process``: a pool of ``workers`` fresh (spawned) processes, replaced by a fresh pool after
   every ``workers x max_rebuilds`` jobs (each job is one structure, so at most one rebuild:
@@ -35,11 +35,11 @@ from pathlib import Path
 
 from local_shading.errors import InputError
 
-from . import atomic
-from .render import backend_provenance, versions
-from .sweep_plan import check_raw_keys, classify, jobs, tasks
-from .sweep_results import Results, summarise, write_summary
-from .sweep_spec import Spec
+from local_shading import atomic
+from ..engine.render import backend_provenance, versions
+from .plan import check_raw_keys, classify, jobs, tasks
+from .results import Results, summarise, write_summary
+from .spec import Spec
 
 EXECUTORS = ("inprocess", "process", "dask")
 MAX_REBUILDS = 16
@@ -58,7 +58,7 @@ class Outcome:
 
 def check_outputs(out_dir, spec: Spec) -> Path:
     """Create ``out_dir``, prove each output writable, and refuse a folder holding another sweep."""
-    from .util import check_output_dir
+    from ..engine.util import check_output_dir
     out = check_output_dir(out_dir)
     for name in OUTPUTS:
         if (out / name).is_dir():
@@ -170,7 +170,7 @@ def run(spec: Spec, out_dir, executor: str = "inprocess", workers=2, scheduler: 
         try:
             with _Terminate():
                 if executor == "inprocess":
-                    from .sweep_worker import run_task
+                    from ..engine.live_scene import run_task
                     for task in missing:
                         finished(run_task(task, common))
                 elif executor == "process":
@@ -203,7 +203,7 @@ def _previous(out: Path) -> dict:
 
 
 def _write_info(out: Path, info: dict) -> Path:
-    from .util import json_safe
+    from ..engine.util import json_safe
     path = out / "sweep.json"
     with atomic.open_text(path) as f:
         json.dump(json_safe(info), f, indent=1)
@@ -217,7 +217,7 @@ def _run_pool(job_list, common, workers, max_rebuilds, finished) -> None:
     worker retires.)"""
     import concurrent.futures
     import multiprocessing
-    from .sweep_worker import run_job, start_in_pool
+    from ..engine.live_scene import run_job, start_in_pool
     per_pool = workers * max_rebuilds
     for first in range(0, len(job_list), per_pool):
         batch = job_list[first:first + per_pool]
@@ -243,7 +243,7 @@ def _run_dask(job_list, common, workers, scheduler, client, finished) -> None:
     except ImportError:
         raise InputError("the dask executor needs dask and distributed: "
                          "`.venv/bin/pip install 'lightgap[cluster]'`") from None
-    from .sweep_worker import run_job
+    from ..engine.live_scene import run_job
     cluster, own = None, client is None
     if client is None:
         if scheduler:

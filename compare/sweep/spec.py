@@ -22,7 +22,7 @@ A sweep comes from the command line (``--param wall_albedo=0.1:0.9:9``) or from 
 A swept key is, in this order: a parameter of every scene (``mitsuba_scenes.describe``:
 typed and ranged), a method option ``METHOD.OPTION`` (applied to each listed method of that
 name), or a raw ``mi.traverse`` key (anything else with a dot, e.g. for a user's XML:
-``box.exponent``; checked against the loaded scene by :mod:`compare.sweep_plan`).
+``box.exponent``; checked against the loaded scene by :mod:`compare.sweep.plan`).
 
 :func:`validate` collects every error of a spec, each with its key, and raises them all in
 one :class:`InputError` — before anything renders.
@@ -39,8 +39,9 @@ from pathlib import Path
 
 from local_shading.errors import InputError
 
-from . import methods as methods_mod
-from . import metrics as metrics_mod
+from ..engine import methods as methods_mod
+from .. import metrics as metrics_mod
+from ..engine.scene_structure import Errors, key_kind
 
 MAX_TASKS = 10_000          # scenes × points × repeats; above it a sweep is refused with its size
 MAX_REPEATS = 1000
@@ -90,28 +91,6 @@ class Spec:
                 "axes": [{k: list(v) for k, v in zip(a.keys, a.values)} for a in self.axes],
                 "methods": list(self.methods), "metrics": list(self.metrics), "spp": self.spp,
                 "ref_spp": self.ref_spp, "seed": self.seed, "repeats": self.repeats, "epsilon": self.epsilon}
-
-
-class Errors:
-    """Collects errors, each prefixed with where it was found; raises them all at once."""
-
-    def __init__(self):
-        self.items: list[str] = []
-
-    def add(self, where: str, message: str) -> None:
-        self.items.append(f"{where}: {message}")
-
-    def guard(self, where: str, fn, *args, **kwargs):
-        try:
-            return fn(*args, **kwargs)
-        except InputError as exc:
-            self.add(where, str(exc))
-            return None
-
-    def raise_if_any(self, what: str = "sweep") -> None:
-        if self.items:
-            count = len(self.items)
-            raise InputError(f"{what}: {count} error{'s' if count > 1 else ''}: " + "; ".join(self.items))
 
 
 def _number(text: str):
@@ -231,19 +210,12 @@ def _flatten_table(table, prefix="") -> dict:
     return out
 
 
-def key_kind(key: str) -> str:
-    """``scene`` (a scene parameter: no dot), ``method`` (METHOD.OPTION) or ``raw`` (an mi.traverse key)."""
-    if "." not in key:
-        return "scene"
-    return "method" if key.split(".")[0] in methods_mod.NAMES else "raw"
-
-
 def validate(data: dict, where: str = "sweep") -> Spec:
     """A :class:`Spec` from a dict (a file's content merged with the command line); every error
     found is listed in one :class:`InputError`."""
     import mitsuba_scenes
-    from .reference import check_ref_spp
-    from .render import check_seed, check_spp
+    from ..engine.reference import check_ref_spp
+    from ..engine.render import check_seed, check_spp
 
     errors = Errors()
     unknown = [k for k in data if k not in FIELDS]
@@ -406,7 +378,7 @@ def _check_key_values(errors: Errors, key: str, values: list, scenes: list, meth
         for v in values:
             if isinstance(v, str) or isinstance(v, bool):
                 errors.add(key, f"raw mi.traverse values are numbers, [r, g, b] or 4x4 lists, got {v!r}")
-        return values          # checked against the loaded scene's own types by compare.sweep_plan
+        return values          # checked against the loaded scene's own types by compare.sweep.plan
     out = []
     named = [s for s in scenes if not s.endswith(".xml")]
     if not named:

@@ -1,7 +1,7 @@
 """Method ``raster``: the lecture's rasterizer — the same scene drawn by OpenGL (Mesa llvmpipe, headless EGL).
 
-``compare.methods`` registers the integrator (:mod:`compare.raster.integrator`) on first use; the
-OpenGL work runs in :mod:`compare.raster.worker`, a separate process.
+``compare.engine.methods`` registers the integrator (:mod:`local_shading.raster.integrator`) on first use; the
+OpenGL work runs in :mod:`local_shading.raster.worker`, a separate process.
 """
 
 from .integrator import LAST, RasterIntegrator, register, run_worker  # noqa: F401

@@ -8,8 +8,8 @@
      vertex shader, colours interpolated). Default: ``phong``.
 
 Mitsuba calls :meth:`RasterIntegrator.render` like any integrator's; it hands the scene's
-triangles, materials, lights and camera (:mod:`compare.raster.scene_data`) to
-:mod:`compare.raster.worker`, which runs in a separate Python process (Mesa's llvmpipe links
+triangles, materials, lights and camera (:mod:`local_shading.raster.scene_data`) to
+:mod:`local_shading.raster.worker`, which runs in a separate Python process (Mesa's llvmpipe links
 its own libLLVM, which must not meet drjit's), and returns the worker's image as the film's
 tensor. spp sets supersampling: k × k samples per pixel on a regular grid, k = round(√spp)
 clamped to 1..4, box-filtered. The image is deterministic (no random numbers). Rendering time

@@ -114,7 +114,7 @@ def _material(shape, notes: set):
 
 
 def extract(scene, shading: str, supersample: int) -> tuple[dict, list]:
-    """The arrays :mod:`compare.raster.worker` reads, and the notes on what the rasterizer leaves out."""
+    """The arrays :mod:`local_shading.raster.worker` reads, and the notes on what the rasterizer leaves out."""
     notes: set = {"no shadows (a rasterizer has no shadow rays)"}
     columns = {k: [] for k in ("p", "n", "kd", "ks", "m", "em")}
     for shape in scene.shapes():

@@ -4,7 +4,7 @@ Mesa's llvmpipe links its own libLLVM-15 and drjit loads another libLLVM; one pr
 is asking for trouble (see MITSUBA-NOTES), so this file imports only numpy and moderngl.
 
 ``python worker.py IN.npz OUT.npz`` reads the triangles (world positions, normals and per-vertex
-material), the camera and the lights that :mod:`compare.raster.scene_data` wrote, draws them with
+material), the camera and the lights that :mod:`local_shading.raster.scene_data` wrote, draws them with
 a headless EGL context, and writes the linear float32 image and the GPU-side seconds. Exit code 3
 with one line on stderr when no OpenGL context can be created.
 """

@@ -12,7 +12,7 @@ from local_shading.errors import InputError
 
 
 def refusal(scene_dict, method="bdpt:max_depth=3") -> str:
-    from compare.render import SceneSpec, render_loaded
+    from compare.engine.render import SceneSpec, render_loaded
     scene = mi.load_dict(scene_dict)
     with pytest.raises(InputError) as info:
         render_loaded(scene, SceneSpec(name="test"), method, 1, 0)

@@ -11,13 +11,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from compare import images, store as store_mod
-from compare.cli import main
-from compare.render import SceneSpec, render
+from compare.image import io as images
+from compare.engine import store as store_mod
+from compare.cli.lightgap import main
+from compare.engine.render import SceneSpec, render
 
 ROOT = Path(__file__).resolve().parents[2]
 TINY = ["--res", "8", "--spp", "1"]
-# compare.atomic's temporary names: ".NAME." + mkstemp's random part + the suffix
+# local_shading.atomic's temporary names: ".NAME." + mkstemp's random part + the suffix
 MITSUBA_LOG = re.compile(r"^\d{4}-\d\d-\d\d \d\d:\d\d:\d\d (WARN|INFO|DEBUG) ")   # Mitsuba's own log
 TEMPORARY = re.compile(r"^\..+\.[a-z0-9_]{8}(\.\w+)?$")
 

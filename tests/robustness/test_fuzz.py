@@ -10,7 +10,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import mitsuba_scenes
-from compare import cli, methods
+from compare.cli.lightgap import lightgap as cli
+from compare.engine import methods
 from local_shading.errors import InputError
 from local_shading.params import NUMBER_KINDS, parse_bool, parse_number
 from mitsuba_scenes.registry import parse_resolution

@@ -8,7 +8,8 @@ import warnings
 import numpy as np
 import pytest
 
-from compare import atomic, images
+from local_shading import atomic
+from compare.image import io as images
 
 
 @pytest.fixture

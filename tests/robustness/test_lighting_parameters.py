@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 import mitsuba_scenes
-from compare import display, fog_fit
+from compare.image import display
+from compare.studies import fog_fit
 from local_shading.errors import InputError
 
 
@@ -37,7 +38,7 @@ def test_bad_display_options(run_cli, tmp_path, args):
 
 def test_display_of_nan_radiance_is_refused(tmp_path):
     """a PNG of an image holding NaN -> InputError (as every image boundary), no file written"""
-    from compare.images import write_png
+    from compare.image.io import write_png
     image = np.zeros((4, 4, 3), np.float32)
     image[1, 1, 0] = np.nan
     with pytest.raises(InputError):

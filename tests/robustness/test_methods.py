@@ -2,7 +2,7 @@
 
 import pytest
 
-from compare import methods
+from compare.engine import methods
 from local_shading.errors import InputError
 from local_shading.params import parse_bool, parse_number
 from mitsuba_scenes.registry import parse_resolution

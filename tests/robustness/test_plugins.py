@@ -181,8 +181,8 @@ def test_black_reference_leaves_flip_undefined_and_reports_every_other_metric():
 
 def test_diff_against_a_black_reference_still_prints_every_metric(tmp_path, capsys):
     """lightgap diff black.exr test.exr --metrics all -> exit 0, FLIP shown as undefined with the reason, the others as numbers."""
-    from compare.cli import main
-    from compare.images import write_exr
+    from compare.cli.lightgap import main
+    from compare.image.io import write_exr
     black = np.zeros((16, 16, 3), dtype=np.float32)
     write_exr(tmp_path / "black.exr", black)
     write_exr(tmp_path / "test.exr", np.full_like(black, 0.2))
@@ -220,7 +220,7 @@ def test_ptracer_with_one_thread_repeats_bit_for_bit():
 
 
 def _other_methods():
-    from compare import methods
+    from compare.engine import methods
     # a method that takes an argument (depth:K, voldepth:K) is tried with K = 3
     return [f"{name}:3" if methods.SPECS[name].argument else name for name in methods.NAMES if name != "ptracer"]
 

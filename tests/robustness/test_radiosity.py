@@ -2,7 +2,7 @@
 
 import pytest
 
-from compare.cli import main
+from compare.cli.lightgap import main
 
 
 def run(capsys, *args):

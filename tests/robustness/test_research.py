@@ -5,8 +5,8 @@ import argparse
 
 import pytest
 
-from compare.cli import main
-from compare.research import commands
+from compare.cli.lightgap import main
+from compare.cli.lightgap import research as commands
 from tests.robustness.test_cli import files_in, one_error
 
 TINY = ["--res", "8", "--spp", "1", "--ref-spp", "2", "--metrics", "mse", "-q"]

@@ -9,14 +9,14 @@ import warnings
 import numpy as np
 import pytest
 
-from compare import scenefiles
-from compare.cli import main
-from compare.images import read_render_exr
-from compare.render import Render, SceneSpec, check_seed, check_spp, render
-from compare.store import MARKER, TEMP_MAX_AGE_S, Store, render_key
+from compare.engine import scenefiles
+from compare.cli.lightgap import main
+from compare.image.io import read_render_exr
+from compare.engine.render import Render, SceneSpec, check_seed, check_spp, render
+from compare.engine.store import MARKER, TEMP_MAX_AGE_S, Store, render_key
 from local_shading.errors import InputError
 
-render_mod = importlib.import_module("compare.render")    # the module; compare.render is also the function
+render_mod = importlib.import_module("compare.engine.render")    # the module; compare.engine.render is also the function
 
 QUAD = "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nf 1 2 3\nf 1 3 4\n"
 SMALL_QUAD = "v -0.3 -0.3 0\nv 0.3 -0.3 0\nv 0.3 0.3 0\nv -0.3 0.3 0\nf 1 2 3\nf 1 3 4\n"
@@ -177,7 +177,7 @@ def test_an_unresolvable_reference_is_rendered_but_not_cached(tmp_path, monkeypa
     def unkeyable(*args, **kwargs):
         raise scenefiles.Unkeyable("s.xml: references 'x.obj', which is not a file")
     monkeypatch.setattr(scenefiles, "content_key", unkeyable)
-    monkeypatch.setattr("compare.store.render", lambda *a, **k: result)
+    monkeypatch.setattr("compare.engine.store.render", lambda *a, **k: result)
     with pytest.warns(UserWarning, match="not cached: s.xml: references 'x.obj'"):
         assert store.render(user_scene, "path", spp=1) is result
     assert not (tmp_path / "cache").exists()
@@ -242,7 +242,7 @@ def test_an_empty_folder_where_an_entry_belongs_is_replaced(tmp_path, result):
 def test_a_non_empty_folder_in_the_way_is_left_alone(tmp_path, monkeypatch, result):
     """a non-empty folder where an entry belongs -> the render is still returned, one 'not cached' warning, the folder kept."""
     store = Store(tmp_path)
-    monkeypatch.setattr("compare.store.render", lambda *a, **k: result)
+    monkeypatch.setattr("compare.engine.store.render", lambda *a, **k: result)
     spec = SceneSpec.of("lit-plane", resolution=8)
     exr, _ = store._paths(render_key(spec, "local", 1, 0))
     exr.mkdir(parents=True)
@@ -332,7 +332,7 @@ def test_nan_pixels_name_the_render():
     """a render whose pixels come out NaN although no parameter is (a plugin's arithmetic) -> InputError naming scene and method."""
     spec = SceneSpec.of("lit-plane", resolution=8)
     scene = render_mod.load_scene(spec)
-    method = importlib.import_module("compare.methods").parse("local")
+    method = importlib.import_module("compare.engine.methods").parse("local")
     data = np.full((8, 8, 3), np.nan, np.float32)
     with pytest.raises(InputError, match=r"rendering 'lit-plane' with local gave 64 NaN or infinite pixel\(s\)"):
         render_mod._check_finite(data, scene, spec, method)

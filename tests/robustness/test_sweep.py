@@ -95,7 +95,7 @@ def test_an_unreachable_scheduler_is_one_line(run_cli, tmp_path):
 ])
 def test_values_of_the_wrong_shape_are_one_line(tmp_path, capsys, grid, message):
     """sweep grid: a list for a scalar key, a number for a 4x4 transform key -> exit 2, one line"""
-    from compare.cli import main
+    from compare.cli.lightgap import main
     path = tmp_path / "s.json"
     path.write_text(json.dumps({"scene": "cornell-box", "params": {"resolution": 8, "box_specular": 0.1},
                                 "grid": grid}))
@@ -174,7 +174,7 @@ def test_sigterm_stops_a_process_sweep_like_ctrl_c(tmp_path):
     assert not wait_gone(workers)
     info = json.loads((tmp_path / "out" / "sweep.json").read_text())
     assert info["status"] == "interrupted"
-    from compare.sweep_results import read_table
+    from compare.sweep.results import read_table
     rows = read_table(tmp_path / "out" / "results.csv")
     assert rows and len(rows) % 2 == 0 and len(rows) < 12 * 2      # whole tasks of two methods
 
@@ -208,7 +208,7 @@ def only_input_errors(function, *args):
 @given(SPEC, st.dictionaries(KEYS, VALUE, max_size=6))
 def test_arbitrary_sweep_specs_are_input_errors(base, fields):
     """fuzzed sweep specs (any field, any nesting of lists, tables, numbers, text) -> a Spec or InputError, nothing else"""
-    from compare.sweep_spec import validate
+    from compare.sweep.spec import validate
     only_input_errors(validate, {**base, **fields})
 
 
@@ -216,7 +216,7 @@ def test_arbitrary_sweep_specs_are_input_errors(base, fields):
 @given(st.one_of(RANGE_TEXT, st.text(max_size=30)))
 def test_arbitrary_value_text_is_a_list_or_an_input_error(text):
     """fuzzed --param values (ranges a:b:n[:log], lists, any text) -> a list of values or InputError"""
-    from compare.sweep_spec import parse_values
+    from compare.sweep.spec import parse_values
     values = only_input_errors(parse_values, text)
     assert values is None or isinstance(values, list) and values
 
