@@ -431,7 +431,7 @@ def test_patch_curve_for_the_report(store):
     """The report's curve: one row per patch count and display, errors against compare's own reference,
     falling as patches shrink (Gouraud, 150 -> 2400 patches)."""
     from compare.studies.radiosity_curve import patch_curve
-    from compare.engine.reference import reference as path_reference
+    from compare.engine.reference import reference
     from compare.engine.render import SceneSpec
     curve = patch_curve("cornell-box", patches=(150, 2400), displays=("gouraud", "flat"), rays=128, spp=4,
                         ref_spp=256, store=store, resolution=24, material="mitsuba")
@@ -440,7 +440,7 @@ def test_patch_curve_for_the_report(store):
                                                                    (2400, "gouraud"), (2400, "flat")]
     assert rows[0]["patches"] < rows[2]["patches"] and rows[2]["residual"] <= 1e-4
     spec = SceneSpec.of("cornell-box", resolution=24, material="mitsuba")
-    reference = path_reference(store, spec, 256, 0)
+    ref = reference(store, spec, 256, 0)
     again = store.render(spec, "radiosity:patches=150,rays=128,display=gouraud", 4, 0)
-    assert rows[0]["relmse"] == pytest.approx(metrics.relmse(reference.image, again.image), rel=1e-9)
+    assert rows[0]["relmse"] == pytest.approx(metrics.relmse(ref.image, again.image), rel=1e-9)
     assert rows[2]["relmse"] < rows[0]["relmse"] and rows[3]["relmse"] < rows[1]["relmse"]

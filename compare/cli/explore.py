@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from local_shading.errors import InputError
 
+from .arguments import add_cache_argument
+
 MAX_PORT = 65535
 
 
@@ -20,8 +22,7 @@ def add_parser(sub, command) -> None:
     p.add_argument("--port", default="0", help="port (default 0: a free one; the URL is printed)")
     p.add_argument("--no-browser", action="store_true", help="do not open a browser")
     p.add_argument("--out", metavar="DIR", help="where 'save this view' writes (default reports/explore)")
-    p.add_argument("--cache", metavar="DIR", help="render cache folder (default: the user's cache); a view "
-                   "seen before is shown from it, and finished renders are kept there")
+    add_cache_argument(p, "; a view seen before is shown from it, and finished renders are kept there")
 
 
 def run(args, console) -> int:

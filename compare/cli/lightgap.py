@@ -24,7 +24,6 @@ import local_shading
 from local_shading.backend import cache_dir
 from local_shading.errors import InputError
 from local_shading import plugins
-from local_shading.params import parse_number
 
 import drjit as dr  # noqa: E402  (after local_shading chose the backend)
 import mitsuba as mi  # noqa: E402
@@ -34,10 +33,11 @@ import mitsuba_scenes  # noqa: E402
 from ..studies import analysis, comparison, spectral  # noqa: E402
 from ..image import display  # noqa: E402
 from ..metrics import maps  # noqa: E402
-from .. import sweep  # noqa: E402
+from . import sweep as sweep_cli  # noqa: E402
 from . import report as lecture_commands  # noqa: E402
 from .. import metrics as metrics_mod  # noqa: E402
 from . import explore as explore_cli  # noqa: E402
+from .arguments import add_cache_argument  # noqa: E402
 from ..image.io import read_image, write_png, write_render_exr  # noqa: E402
 from ..engine.render import SceneSpec  # noqa: E402
 from ..engine.store import Store  # noqa: E402
@@ -97,12 +97,9 @@ def _common(parser):
 def _epsilon(text) -> float:
     """--epsilon: a positive finite number (argparse turns the error into one usage line)."""
     try:
-        value = parse_number(text, "--epsilon")
+        return metrics_mod.check_epsilon(text, "--epsilon")
     except InputError as exc:
         raise argparse.ArgumentTypeError(str(exc)) from None
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f"--epsilon must be positive, got {text!r}")
-    return value
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -177,12 +174,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="DIR", help="output folder for convergence.png (default: reports/converge/SCENE)")
     p.add_argument("--json", action="store_true", help="print JSON")
 
-    sweep.add_parser(sub, _command)         # the sweep subcommand lives in compare/sweep.py
+    sweep_cli.add_parser(sub, _command)     # the sweep subcommand lives in compare/cli/sweep.py
     explore_cli.add_parser(sub, _command)   # the explore subcommand lives in compare/cli/explore.py
 
     p = _command(sub, "cache", "show or clear the render cache", ["lightgap cache info", "lightgap cache clear"])
     p.add_argument("action", choices=["info", "clear"])
-    _cache_argument(p)
+    add_cache_argument(p)
     return parser
 
 
@@ -197,10 +194,6 @@ def _command(sub, name: str, summary: str, examples: list, description: str | No
     return p
 
 
-def _cache_argument(p):
-    p.add_argument("--cache", metavar="DIR", help="render cache folder (default: the user's cache)")
-
-
 def _scene_arguments(p, res=None):
     """The arguments every command that renders a scene shares."""
     p.add_argument("scene", help="scene name (see `lightgap scenes`) or a Mitsuba XML file")
@@ -208,7 +201,7 @@ def _scene_arguments(p, res=None):
     p.add_argument("--res", default=None, help=f"resolution N or WxH (default: {default})")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                    help="scene parameter, repeatable (e.g. --set wall_albedo=0.8)")
-    _cache_argument(p)
+    add_cache_argument(p)
 
 
 def _metric_arguments(p):
@@ -388,7 +381,7 @@ def cmd_converge(args, console) -> int:
 
 
 def cmd_sweep(args, console) -> int:
-    return sweep.main(args, console)
+    return sweep_cli.main(args, console)
 
 
 COMMANDS = {"converge": cmd_converge, "sweep": cmd_sweep, "doctor": cmd_doctor, "compare": cmd_compare,

@@ -5,6 +5,7 @@ from __future__ import annotations
 from local_shading.errors import InputError
 
 from . import research as research_commands
+from .arguments import add_cache_argument
 
 
 def add_parsers(sub, command) -> None:
@@ -26,7 +27,7 @@ def add_parsers(sub, command) -> None:
     p.add_argument("--ref-spp", default=None, help="samples per pixel of the reference (default: from --quality)")
     p.add_argument("--out", default=None, help="output folder (default reports/; reports/research/ for a research report)")
     p.add_argument("--sweep", metavar="DIR", help="write the page of a finished sweep's folder instead")
-    p.add_argument("--cache", metavar="DIR", help="render cache folder (default: the user's cache)")
+    add_cache_argument(p)
     _display_and_spectral(p)
     research_commands.add_arguments(p)     # your scenes x any methods: compare/cli/research.py
 
@@ -35,7 +36,7 @@ def add_parsers(sub, command) -> None:
     p.add_argument("name", help=f"a section ({', '.join(SECTIONS)}) or a scene (see `lightgap scenes`)")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.add_argument("--quality", default="standard", help="draft, standard (default) or final")
-    p.add_argument("--cache", metavar="DIR", help="render cache folder (default: the user's cache)")
+    add_cache_argument(p)
     _display_and_spectral(p)
 
 

@@ -53,6 +53,7 @@ from typing import Callable, NamedTuple
 import numpy as np
 
 from local_shading.errors import InputError
+from local_shading.params import parse_number
 
 from . import ciede2000
 from ..image import display
@@ -122,10 +123,26 @@ def check_pair(reference, test, mask=None):
     return ref, tst, mask
 
 
-def _check_epsilon(epsilon) -> float:
-    if not (isinstance(epsilon, (int, float, np.floating)) and 0 < epsilon < math.inf):
-        raise InputError(f"epsilon of relMSE and MAPE must be a positive number, got {epsilon!r}")
-    return float(epsilon)
+def check_epsilon(value, what: str = "epsilon of relMSE and MAPE") -> float:
+    """ε of relMSE and MAPE (the guard of their denominators): a positive finite number, given as a
+    number or as text (a command line's); anything else is one :class:`InputError` naming ``what``.
+    The one check of ε: the command line, ``lightgap compare``, research reports and sweeps use it.
+
+    Examples
+    --------
+    >>> check_epsilon("0.1", "--epsilon")
+    0.1
+    >>> check_epsilon(0, "--epsilon")
+    Traceback (most recent call last):
+    ...
+    local_shading.errors.InputError: --epsilon must be positive, got 0
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, str)):
+        raise InputError(f"{what} must be a positive number, got {value!r}")
+    number = parse_number(value, what)
+    if not number > 0:
+        raise InputError(f"{what} must be positive, got {value!r}")
+    return float(number)
 
 
 def _mean(per_pixel: np.ndarray, mask) -> float:
@@ -226,7 +243,7 @@ def _metric(better: str, unit: str, summary: str):
         def metric(reference, test, mask=None, **options):
             reference, test, mask = check_pair(reference, test, mask)
             if "epsilon" in options:
-                options["epsilon"] = _check_epsilon(options["epsilon"])
+                options["epsilon"] = check_epsilon(options["epsilon"])
             return unchecked(reference, test, mask, **options)
         metric.__doc__ = unchecked.__doc__.replace("{unit}", unit or "unitless")
         METRICS[unchecked.__name__] = Metric(unchecked.__name__, metric, better, unit, summary, unchecked)
@@ -981,7 +998,7 @@ def compute(reference, test, names=DEFAULT_METRICS, mask=None, return_maps: bool
     if unknown:
         raise InputError(f"unknown metric option {', '.join(unknown)} (valid: {', '.join(sorted(known))})")
     if "epsilon" in options:
-        options["epsilon"] = _check_epsilon(options["epsilon"])
+        options["epsilon"] = check_epsilon(options["epsilon"])
     values, maps = {}, {}
     with sharing():
         for metric in chosen:

@@ -27,7 +27,7 @@ import numpy as np
 
 from ..studies import analysis, comparison
 from .. import metrics as metrics_mod
-from ..engine.reference import reference as render_reference
+from ..engine.reference import reference
 from . import calibrate as calibrate_mod
 from . import memo as memo_mod
 
@@ -137,7 +137,7 @@ def measure_scene(p, scene, store, say, memo=None) -> SceneResult:
     fails is recorded in ``failed`` (the others are still measured)."""
     from local_shading.errors import InputError
     say(f"{scene.label}: reference {scene.reference.label} at {p.ref_spp} spp (two halves)")
-    ref = render_reference(store, scene.spec, p.ref_spp, p.seed, scene.reference)
+    ref = reference(store, scene.spec, p.ref_spp, p.seed, scene.reference)
     noise = analysis.reference_noise(ref.half_a, ref.half_b)
     result = SceneResult(scene, ref, noise, [], dict(scene.refused))
     with metrics_mod.sharing():      # the reference's and its halves' sRGB and L*a*b*: once for the scene

@@ -165,9 +165,7 @@ def make(scenes, methods=DEFAULT_METHODS, reference=None, metrics=metrics_mod.DE
     names = tuple(metrics_mod.parse_names(metrics))
     spp, ref_spp, seed = check_spp(spp), check_ref_spp(ref_spp), check_seed(seed)
     repeats, equal_time, inset = check_repeats(repeats), check_equal_time(equal_time), parse_inset(inset)
-    epsilon = parse_number(epsilon, "relMSE epsilon")
-    if not epsilon > 0:
-        raise InputError(f"relMSE epsilon must be positive, got {epsilon:g}")
+    epsilon = metrics_mod.check_epsilon(epsilon, "relMSE epsilon")
     out, taken = [], set()
     for entry, label in zip(entries, _labels(entries)):
         if not entry.endswith(".xml") and entry not in mitsuba_scenes.names():

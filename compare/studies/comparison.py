@@ -29,7 +29,7 @@ import numpy as np
 
 import mitsuba_scenes
 from local_shading.errors import InputError
-from local_shading.params import parse_bool, parse_number
+from local_shading.params import parse_bool
 
 from . import analysis
 from local_shading import atomic
@@ -118,9 +118,7 @@ def plan(scene, methods, spp, ref_spp, seed, metrics, epsilon, scene_params: dic
     methods = tuple(methods_mod.parse_list(methods))
     names = tuple(metrics_mod.parse_names(metrics))
     spp, ref_spp, seed = check_spp(spp), check_ref_spp(ref_spp), check_seed(seed)
-    epsilon = parse_number(epsilon, "relMSE epsilon")
-    if epsilon <= 0:
-        raise InputError(f"relMSE epsilon must be positive, got {epsilon:g}")
+    epsilon = metrics_mod.check_epsilon(epsilon, "relMSE epsilon")
     mi_scene = load_scene(spec)
     check_film(mi_scene, spec, max(spp, ref_spp // 2))
     ref_method = None if ref_method is None else methods_mod.parse(ref_method)

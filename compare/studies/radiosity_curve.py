@@ -9,7 +9,7 @@ so that a page can plot error against patch count and say where the remaining ga
 from __future__ import annotations
 
 from .. import metrics
-from ..engine.reference import REFERENCE_METHOD, reference as path_reference
+from ..engine.reference import REFERENCE_METHOD, reference
 from ..engine.render import SceneSpec
 from ..engine.store import Store
 
@@ -51,7 +51,7 @@ def patch_curve(scene="cornell-box", patches=(250, 500, 1000, 2000, 4000), displ
     """
     store = store if store is not None else Store()
     spec = SceneSpec.of(scene, **scene_params)
-    reference = path_reference(store, spec, ref_spp, seed)
+    ref = reference(store, spec, ref_spp, seed)
     rows = []
     for count in patches:
         for display in displays:
@@ -62,8 +62,8 @@ def patch_curve(scene="cornell-box", patches=(250, 500, 1000, 2000, 4000), displ
                          "seconds": result.seconds, "iterations": info.get("iterations"),
                          "residual": info.get("residual"),
                          # FLIP at the reference's exposures, as the comparison pages measure it
-                         **metrics.compute(reference.image, result.image, list(metric_names),
-                                           **({"exposures": reference.exposures} if "flip" in metric_names
+                         **metrics.compute(ref.image, result.image, list(metric_names),
+                                           **({"exposures": ref.exposures} if "flip" in metric_names
                                               else {}))})
-    return {"scene": spec.label, "reference": {"method": REFERENCE_METHOD, "spp": reference.render.spp},
+    return {"scene": spec.label, "reference": {"method": REFERENCE_METHOD, "spp": ref.render.spp},
             "rows": rows}

@@ -13,7 +13,8 @@ The parts, one concept each: :mod:`compare.sweep.spec` (what is asked, validated
 :mod:`compare.sweep.plan` (tasks grouped by scene structure; traversable vs structural),
 :mod:`compare.engine.live_scene` (rendering through the store, in place),
 :mod:`compare.sweep.runner` (executors, resume), :mod:`compare.sweep.results` (the tables),
-:mod:`compare.sweep.plots` and :mod:`compare.sweep.page` (the report page).
+:mod:`compare.sweep.plots` and :mod:`compare.sweep.page` (the report page); the
+``lightgap sweep`` command line is :mod:`compare.cli.sweep`.
 
 >>> from compare import sweep
 >>> spec = sweep.spec_from({"scene": "cornell-box", "grid": {"wall_albedo": "0.2:0.8:4"}})
@@ -24,18 +25,13 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 from pathlib import Path
 
-from local_shading.errors import InputError
-
-from ..studies import spectral
 from . import plots as sweep_plots
 from .runner import EXECUTORS, Outcome, run as _run
-from .spec import Spec, parse_values, read_file, split_assignment, validate
-from ..engine.util import format_table
+from .spec import Spec, parse_values, read_file, validate
 
-__all__ = ["spec_from", "load", "run", "Spec", "Outcome", "parse_values", "EXECUTORS", "add_parser", "main"]
+__all__ = ["EXECUTORS", "Outcome", "Spec", "default_out", "load", "parse_values", "run", "spec_from"]
 
 
 def spec_from(data: dict, where: str = "sweep") -> Spec:
@@ -67,180 +63,3 @@ def default_out(spec: Spec) -> Path:
     scene = spec.scenes[0]
     label = Path(scene).stem if scene.endswith(".xml") else scene
     return Path("reports") / f"sweep-{label}-{digest}"
-
-
-# -- the command line ------------------------------------------------------------------------
-
-def add_parser(sub, command) -> None:
-    """The ``sweep`` subcommand's arguments (``command`` is cli's helper that adds the common ones)."""
-    p = command(sub, "sweep", "sweep scene and method parameters; each point compared with the reference",
-                ["lightgap sweep cornell-box --param wall_albedo=0.1:0.9:9 --param box_exponent=1,10,100,1000",
-                 "lightgap sweep cornell-box --param local.ambient=0:0.2:5 --methods local,path --repeats 3",
-                 "lightgap sweep --spec examples/sweep-albedo.toml --executor process --workers 2",
-                 "lightgap sweep --spec study.toml --executor dask --scheduler tcp://10.0.0.5:8786"],
-                "Values: a:b:n (linear), a:b:n:log, or a list 1,10,100. Keys: a scene's parameters "
-                "(`lightgap scenes NAME`), METHOD.OPTION (e.g. local.ambient), or raw mi.traverse keys. "
-                "Writes results.csv, summary.csv, sweep.json and plots/ into --out; re-running the same "
-                "command resumes what is missing.")
-    p.add_argument("target", nargs="?", help="scene name(s), comma-separated, or a sweep file (.toml/.json)")
-    p.add_argument("--spec", metavar="FILE", help="sweep file (TOML or JSON); the options below override it")
-    p.add_argument("--param", action="append", default=[], metavar="NAME=VALUES",
-                   help="a swept parameter, repeatable: a:b:n, a:b:n:log or v1,v2,...")
-    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", help="a fixed scene parameter")
-    p.add_argument("--res", help="resolution N or WxH (a fixed scene parameter)")
-    p.add_argument("--methods", help="comma-separated methods (default: local)")
-    p.add_argument("--metrics", help="comma-separated metrics (default: the default suite)")
-    p.add_argument("--spp", help="samples per pixel of the methods (default 16)")
-    p.add_argument("--ref-spp", help="samples per pixel of the reference (default 256)")
-    p.add_argument("--seed", help="seed of the first repeat (default 0)")
-    p.add_argument("--repeats", help="independent repeats per point, seeds SEED, SEED+1, ... (default 1)")
-    p.add_argument("--epsilon", help="ε of relMSE (default 0.01)")
-    p.add_argument("--out", metavar="DIR", help="output folder (default: reports/sweep-SCENE-HASH)")
-    p.add_argument("--executor", default="inprocess", help="inprocess (default), process or dask")
-    p.add_argument("--workers", default="2", help="processes for process and dask (default 2)")
-    p.add_argument("--scheduler", help="a running Dask scheduler, tcp://HOST:PORT (default: a local cluster)")
-    p.add_argument("--cache", metavar="DIR", help="render cache folder (default: the user's cache)")
-    p.add_argument("--json", action="store_true", help="print the summary as JSON")
-    p.add_argument("--describe", action="store_true",
-                   help="list the scene's parameters: traversable (in place) or structural (rebuild)")
-    spectral.add_spectral_argument(p)
-
-
-def _data_from_args(args) -> dict:
-    data = {}
-    spec_file = args.spec
-    target = args.target
-    if target and target.lower().endswith((".toml", ".json")):
-        if spec_file:
-            raise InputError("give a sweep file either as the argument or with --spec, not both")
-        spec_file, target = target, None
-    if spec_file:
-        data = read_file(spec_file)
-    if target:
-        data.pop("scene", None)
-        data["scenes"] = [s.strip() for s in target.split(",") if s.strip()]
-    params = dict(data.get("params", {}))
-    for item in args.set:
-        name, value = split_assignment(item, "--set")
-        params[name] = value
-    if args.res is not None:
-        params["resolution"] = args.res
-    if params:
-        data["params"] = params
-    if args.param:
-        grid = dict(data.get("grid", {}))
-        for item in args.param:
-            name, value = split_assignment(item)
-            grid[name] = value
-        data["grid"] = grid
-    for field, value in (("methods", args.methods), ("metrics", args.metrics)):
-        if value is not None:
-            data[field] = value if field == "methods" else [m for m in value.split(",") if m.strip()]
-    for field, value in (("spp", args.spp), ("ref_spp", args.ref_spp), ("seed", args.seed),
-                         ("repeats", args.repeats)):
-        if value is not None:
-            data[field] = value
-    if args.epsilon is not None:
-        try:
-            data["epsilon"] = float(args.epsilon)
-        except ValueError:
-            raise InputError(f"--epsilon must be a number, got '{args.epsilon}'") from None
-    if "scene" not in data and "scenes" not in data:
-        raise InputError("name a scene (lightgap sweep SCENE --param ...) or a file (--spec FILE)")
-    return data
-
-
-def main(args, console) -> int:
-    """The body of ``lightgap sweep``."""
-    from .plan import check_raw_keys
-    from .runner import check_executor, check_outputs
-    check_executor(args.executor, args.workers, args.scheduler)
-    if args.describe:
-        return describe(args)
-    spec = validate(_data_from_args(args), args.spec or args.target or "sweep")
-    check_raw_keys(spec)
-    out = Path(args.out) if args.out else default_out(spec)
-    check_outputs(out, spec)                      # an unwritable --out fails before any render
-    bar = _LazyBar(spec.task_count(), console.quiet)
-    try:
-        with bar:
-            outcome = run(spec, out, args.executor, args.workers, args.scheduler, store=args.cache,
-                          progress=bar.update, say=console.info)
-    except KeyboardInterrupt:
-        import sys
-        print(f"lightgap: sweep stopped; the finished tasks are in {out / 'results.csv'}: "
-              "re-run the same command to resume", file=sys.stderr)      # even with --quiet
-        raise
-    info = outcome.info
-    console.info(f"sweep: {info['tasks'] - info['done_before']} task(s) run, {info['done_before']} resumed; "
-                 f"{info['kernels_compiled']} new kernel(s) ({info['kernels_llvm_compiled']} compiled, the rest "
-                 "from drjit's disk cache), "
-                 f"{info['rebuilds']} scene load(s); "
-                 f"wrote {len(outcome.files)} files to {out}/")
-    if args.json:
-        from ..engine.util import json_safe
-        print(json.dumps(json_safe(outcome.summary), indent=1))
-    else:
-        print(format_summary(outcome.summary, spec))
-    return 0
-
-
-def describe(args) -> int:
-    """``lightgap sweep SCENE --describe``: each parameter, its domain and how a sweep changes it."""
-    import mitsuba_scenes
-    from .plan import parameter_kinds
-    if not args.target or args.target.lower().endswith((".toml", ".json", ".xml")):
-        raise InputError("--describe needs a named scene (lightgap sweep cornell-box --describe)")
-    fixed = {}
-    for item in args.set:
-        name, value = split_assignment(item, "--set")
-        fixed[name] = value
-    mitsuba_scenes.validate(args.target, fixed)
-    kinds = parameter_kinds(args.target, fixed)
-    for p in mitsuba_scenes.get(args.target).parameters:
-        print(f"  {kinds[p.name]:<11}  {p.describe()}")
-    print("traversable: swept in place through mi.traverse (no rebuild, no new kernel); structural: the "
-          "scene is rebuilt per value. Method options sweep as METHOD.OPTION (e.g. local.ambient).")
-    return 0
-
-
-class _LazyBar:
-    """A tqdm progress bar that appears with the first finished task (so a refusal before any
-    render stays one line)."""
-
-    def __init__(self, total: int, quiet: bool):
-        self.total, self.quiet, self.bar = total, quiet, None
-
-    def update(self, n: int = 1) -> None:
-        if self.bar is None:
-            from tqdm import tqdm
-            self.bar = tqdm(total=self.total, disable=self.quiet, unit="task", desc="sweep", leave=False)
-        self.bar.update(n)
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        if self.bar is not None:
-            self.bar.close()
-        return False
-
-
-def format_summary(summary: list[dict], spec: Spec) -> str:
-    """The summary as an aligned text table: one line per point and method, a column per metric."""
-    keys = spec.keys
-    lines = {}
-    for r in summary:
-        ident = (r["scene"], r["point"], r["method"])
-        line = lines.setdefault(ident, {"scene": r["scene"], **{k: r[k] for k in keys}, "method": r["method"]})
-        mean = r["mean"]
-        text = f"{mean:.4g}"
-        if r["n"] > 1:
-            text += f" ±{(r['ci95_high'] - r['ci95_low']) / 2:.2g}"
-        line[r["metric"]] = text
-    header = (["scene"] if len(spec.scenes) > 1 else []) + keys + ["method"] + list(spec.metrics)
-    body = [[str(line.get(h, "")) for h in header] for line in lines.values()]
-    out = [format_table(header, body)]
-    if spec.repeats > 1:
-        out.append(f"(± = half the 95 % interval over {spec.repeats} repeats)")
-    return "\n".join(out)

@@ -293,10 +293,9 @@ def validate(data: dict, where: str = "sweep") -> Spec:
             or not 1 <= int(repeats) <= MAX_REPEATS:
         errors.add("repeats", f"must be a whole number in 1..{MAX_REPEATS}, got {repeats!r}")
         repeats = 1
-    epsilon = data.get("epsilon", metrics_mod.RELMSE_EPSILON)
-    if isinstance(epsilon, bool) or not isinstance(epsilon, (int, float)) or not math.isfinite(epsilon) \
-            or epsilon <= 0:
-        errors.add("epsilon", f"relMSE's epsilon must be a positive finite number, got {epsilon!r}")
+    epsilon = errors.guard("epsilon", metrics_mod.check_epsilon, data.get("epsilon", metrics_mod.RELMSE_EPSILON),
+                           "relMSE's epsilon")
+    if epsilon is None:
         epsilon = metrics_mod.RELMSE_EPSILON
 
     groups = []             # [(where, {key: raw values})], one per axis
