@@ -19,10 +19,10 @@ import os
 import statistics
 
 import numpy as np
+from harness import repeat, summary, timed
 
 from compare import metrics
 from compare.engine.render import render
-from harness import repeat, summary, timed
 
 FLIP_TARGET = 1.05
 REST_TARGET_SECONDS = 0.5

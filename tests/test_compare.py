@@ -5,17 +5,17 @@ import json
 import drjit as dr
 import numpy as np
 import pytest
-
-from compare.studies import analysis
-from compare import comparison, metrics, render
-from compare.metrics import maps
-from compare.engine import methods
-from compare.cli.lightgap import main
-from compare.image.io import read_exr, write_exr
-from compare.engine.store import Store, render_key
-from compare.engine.render import SceneSpec
-from local_shading.errors import InputError
 from stats import pixel_welch_test
+
+from compare import comparison, metrics, render
+from compare.cli.lightgap import main
+from compare.engine import methods
+from compare.engine.render import SceneSpec
+from compare.engine.store import Store, render_key
+from compare.image.io import read_exr, write_exr
+from compare.metrics import maps
+from compare.studies import analysis
+from local_shading.errors import InputError
 
 
 # -- methods ----------------------------------------------------------------------------------

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from compare.image import display
 from compare.explore import encode
+from compare.image import display
 
 DISPLAYS = [display.Display(), display.Display(1.3, "aces"), display.Display(-2.0, "reinhard"),
             display.Display(0.5, "filmic"), display.Display(8.0, "clip"), display.Display(-8.0, "filmic")]

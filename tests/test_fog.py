@@ -6,13 +6,13 @@ import math
 import mitsuba as mi
 import numpy as np
 import pytest
+from stats import pixel_welch_test
 
 import mitsuba_scenes
-from compare.studies import fog_fit
 from compare.engine import methods
+from compare.studies import fog_fit
 from local_shading import media
 from local_shading.errors import InputError
-from stats import pixel_welch_test
 
 T = mi.ScalarTransform4f
 ALPHA = 0.01

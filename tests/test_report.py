@@ -9,10 +9,9 @@ import numpy as np
 import pytest
 
 from compare import lecture
-from compare.lecture import report
 from compare.cli.lightgap import main
 from compare.image.io import read_exr
-from compare.lecture import quality
+from compare.lecture import quality, report
 
 SCENES = ["cornell-box"]
 

@@ -8,8 +8,8 @@ import time
 
 import numpy as np
 import pytest
-
 from chromium import severe, started_or_skip
+
 from compare.lecture import report
 
 

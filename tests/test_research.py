@@ -16,8 +16,8 @@ import pytest
 
 from compare import comparison, metrics
 from compare.cli.lightgap import main
-from compare.research import insets
 from compare.engine.store import Store
+from compare.research import insets
 
 SCENE_XML = """<scene version="3.0.0">
   <default name="albedo" value="0.6"/>

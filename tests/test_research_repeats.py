@@ -5,12 +5,12 @@ import csv
 import math
 
 import pytest
+from test_research import SCENE_XML, run_main
 
 from compare import comparison
 from compare.engine.reference import reference
 from compare.engine.render import SceneSpec
 from compare.engine.store import Store
-from test_research import SCENE_XML, run_main
 
 METRICS = ("mse", "missing_energy")
 

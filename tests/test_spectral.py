@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 import mitsuba_scenes
-from mitsuba_scenes import spectra
 from compare.studies import spectral
 from local_shading.errors import InputError
+from mitsuba_scenes import spectra
 
 HERE = Path(__file__).resolve().parent
 XY_TOLERANCE = 2e-3

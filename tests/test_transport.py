@@ -14,12 +14,11 @@ import numpy as np
 import pytest
 
 from compare import lecture, metrics
-from compare.lecture import report
 from compare.cli.lightgap import main
-from compare.image.io import read_exr
-from compare.lecture import transport
-from compare.lecture.claims import fmt
 from compare.engine.render import Render, SceneSpec
+from compare.image.io import read_exr
+from compare.lecture import report, transport
+from compare.lecture.claims import fmt
 
 
 # -- the calibration, on a cost model we know ---------------------------------------------------------

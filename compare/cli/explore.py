@@ -2,8 +2,14 @@
 
 from __future__ import annotations
 
+import socket
+import webbrowser
+
+import mitsuba_scenes
 from local_shading.errors import InputError
 
+from ..engine.store import Store
+from ..explore.app import SAVE_ROOT, create_app
 from .arguments import add_cache_argument
 
 MAX_PORT = 65535
@@ -26,9 +32,6 @@ def add_parser(sub, command) -> None:
 
 
 def run(args, console) -> int:
-    import socket
-    import mitsuba_scenes
-    from ..explore.app import SAVE_ROOT, create_app
     if args.scene not in mitsuba_scenes.names():
         raise InputError(f"unknown scene '{args.scene}' (valid: {', '.join(mitsuba_scenes.names())})")
     try:
@@ -37,10 +40,9 @@ def run(args, console) -> int:
         raise InputError(f"--port must be a whole number, got {args.port!r}") from None
     if not 0 <= port <= MAX_PORT:
         raise InputError(f"--port must lie in 0..{MAX_PORT}, got {port}")
-    from ..engine.store import Store
     app = create_app(args.out or SAVE_ROOT, default_scene=args.scene, store=Store(args.cache))
     try:
-        import uvicorn
+        import uvicorn     # optional (the 'explore' extra): only when the explorer is served
     except ImportError:
         raise InputError("the explorer needs uvicorn: pip install 'lightgap[explore]'") from None
     sock = socket.socket(socket.AF_INET6 if ":" in args.host else socket.AF_INET, socket.SOCK_STREAM)
@@ -54,9 +56,8 @@ def run(args, console) -> int:
     url = f"http://{f'[{host}]' if ':' in host else host}:{port}/"
     print(f"lightgap explore: serving {url}  (Ctrl-C stops)", flush=True)
     if not args.no_browser:
-        import webbrowser
         webbrowser.open(url)
-    from uvicorn.config import WS_PROTOCOLS
+    from uvicorn.config import WS_PROTOCOLS     # optional (the 'explore' extra): only when the explorer is served
     ws = "websockets-sansio" if "websockets-sansio" in WS_PROTOCOLS else "websockets"   # uvicorn >= 0.35
     server = uvicorn.Server(uvicorn.Config(app, log_level="warning", ws=ws))
     server.run(sockets=[sock])

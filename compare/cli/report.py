@@ -2,15 +2,25 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
+import mitsuba_scenes
 from local_shading.errors import InputError
 
+from ..engine.reference import check_ref_spp
+from ..engine.render import check_spp
+from ..engine.store import Store
+from ..engine.util import check_output_dir
+from ..image import display
+from ..lecture import SECTIONS, build, export, quality, report
+from ..studies import spectral
+from ..sweep import page as sweep_page
 from . import research as research_commands
 from .arguments import add_cache_argument
 
 
 def add_parsers(sub, command) -> None:
     """Add ``report`` and ``figure`` to the subparsers ``sub``; ``command`` is the CLI's subcommand helper."""
-    from ..lecture import SECTIONS
     p = command(sub, "report", "the main job: an HTML report of the lecture, local vs global, on the teaching scenes",
                 ["lightgap report", "lightgap report --quality final --out slides/",
                  "lightgap report --quality draft --sections phong,light-sources --scenes cornell-box --out /tmp/r",
@@ -41,15 +51,12 @@ def add_parsers(sub, command) -> None:
 
 
 def _display_and_spectral(p) -> None:
-    from ..image import display
-    from ..studies import spectral
     display.add_display_arguments(p)
     spectral.add_spectral_argument(p)
 
 
 def _names(text, default, what: str):
     """The names of a comma-separated option; ``none`` for none; an empty list is refused (a typo)."""
-    from local_shading.errors import InputError
     if text is None:
         return default
     if text.strip() == "none":
@@ -61,18 +68,12 @@ def _names(text, default, what: str):
 
 
 def run_report(args, console) -> int:
-    from ..lecture import report
-    from ..engine.reference import check_ref_spp
-    from ..engine.render import check_spp
-    from ..engine.store import Store
-    from ..lecture import quality
     research = research_commands.wanted(args)
     research_commands.refuse_mixed(args, research)
     if research:
         return research_commands.run(args, console)
     args.out = args.out or "reports"
     if args.sweep:
-        from ..sweep import page as sweep_page
         print(sweep_page.write(args.sweep, args.out))
         return 0
     args.quality = args.quality or "standard"
@@ -89,14 +90,8 @@ def run_report(args, console) -> int:
 
 
 def run_figure(args, console) -> int:
-    from pathlib import Path
 
-    import mitsuba_scenes
-    from local_shading.errors import InputError
 
-    from ..engine.store import Store
-    from ..engine.util import check_output_dir
-    from ..lecture import SECTIONS, build, export, quality
     q = quality.get(args.quality)
     out = check_output_dir(args.out)
     store = Store(args.cache)

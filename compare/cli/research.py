@@ -8,7 +8,13 @@ with a one-line summary when some failed (the page is written all the same), 2 o
 
 from __future__ import annotations
 
+import sys
+
 from local_shading.errors import InputError
+
+from ..engine.store import Store
+from ..metrics import DEFAULT_METRICS
+from ..research import build, plan
 
 TRIGGERS = ("methods", "reference", "equal_time", "inset", "repeats")
 RESEARCH_ONLY = ("set", "seed", "metrics", "epsilon")
@@ -80,11 +86,7 @@ def _display_options(args) -> list[str]:
 
 
 def run(args, console) -> int:
-    import sys
 
-    from ..metrics import DEFAULT_METRICS
-    from ..engine.store import Store
-    from ..research import build, plan
     if args.scenes is None:
         raise InputError("a research report needs --scenes (your .xml files and/or scene names)")
     report = build.write(args.scenes, args.out or DEFAULT_OUT, methods=args.methods or plan.DEFAULT_METHODS,

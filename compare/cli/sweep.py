@@ -7,6 +7,8 @@ import json
 import sys
 from pathlib import Path
 
+from tqdm import tqdm
+
 import mitsuba_scenes
 from local_shading.errors import InputError
 
@@ -155,7 +157,6 @@ class _LazyBar:
 
     def update(self, n: int = 1) -> None:
         if self.bar is None:
-            from tqdm import tqdm     # ~0.1 s, only once a task has finished
             self.bar = tqdm(total=self.total, disable=self.quiet, unit="task", desc="sweep", leave=False)
         self.bar.update(n)
 

@@ -22,16 +22,24 @@ row of a single ``lightgap compare --seed SEED`` at that point.
 
 from __future__ import annotations
 
+import dataclasses
+import json
 import os
+import signal
 import threading
 import time
+
+import drjit as dr
+import mitsuba as mi
+
+import mitsuba_scenes
 
 from .. import metrics as metrics_mod
 from . import methods as methods_mod
 from .reference import reference_method, render_reference
 from .render import SceneSpec, backend_provenance, render_loaded, versions
-from .store import Store, render_key
 from .scene_structure import Task
+from .store import Store, render_key
 
 MAX_STORES = 8                      # store roots a worker keeps open
 
@@ -50,7 +58,6 @@ def kernels_so_far() -> tuple[int, int]:
     cache (compiled, or read from its disk cache), and those of them it compiled. drjit counts
     these at every launch, so reading them costs nothing (``JitFlag.KernelHistory`` would record
     every launch, IR included, and slow short renders by several per cent)."""
-    import drjit as dr
     _, soft, hard = dr.detail.launch_stats()
     return soft + hard, hard
 
@@ -59,8 +66,6 @@ def key_spec(task: Task) -> SceneSpec:
     """The scene of a task as the store keys it: its scene parameters and its raw traverse values."""
     spec = SceneSpec.of(task.scene, **task.scene_params)
     if task.raw:
-        import dataclasses
-        import json
         raw = ("mi.traverse", json.dumps(sorted(task.raw.items())))
         spec = dataclasses.replace(spec, params=tuple(sorted(spec.params + (raw,), key=lambda kv: kv[0])))
     return spec
@@ -93,8 +98,6 @@ class Worker:
         return self.stores[root]
 
     def _scene(self, task: Task):
-        import mitsuba as mi
-        import mitsuba_scenes
         # a raw key another sweep set, that this task does not set, would leak into it: reload
         stale = self.raw_set - set(task.in_place) - set(task.raw)
         if task.structure != self.structure or stale:
@@ -166,7 +169,6 @@ def row(task: Task, method: str, metric: str, value: float, seconds: float, key:
 
 
 def _set(params, key: str, value) -> None:
-    import mitsuba as mi
     kind = type(params[key])
     if "Transform" in kind.__name__:
         params[key] = kind(mi.ScalarMatrix4f(value))
@@ -216,7 +218,6 @@ def run_job(job: list, common: dict) -> list[dict]:
 def start_in_pool(parent: int) -> None:
     """Initializer of a pool process: ignore Ctrl-C (the parent stops the pool) and exit as soon
     as the parent is gone (killed, even by SIGKILL), instead of rendering or idling on."""
-    import signal
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
 

@@ -18,9 +18,10 @@ from typing import Callable
 import numpy as np
 
 from local_shading.errors import InputError
+from local_shading.media import scene_has_media
 
 from .. import metrics
-from .render import Render, SceneSpec, check_seed, check_spp
+from .render import Render, SceneSpec, check_seed, check_spp, load_scene
 from .store import Store
 
 REFERENCE_METHOD = "path"
@@ -62,8 +63,6 @@ def reference_seeds(seed: int) -> tuple[int, int]:
 def reference_method(scene) -> str:
     """``path``, or ``volpath`` when the scene (a :class:`SceneSpec` or a loaded scene) has a
     participating medium (path ignores media)."""
-    from local_shading.media import scene_has_media
-    from .render import load_scene
     loaded = load_scene(scene) if isinstance(scene, SceneSpec) else scene
     return "volpath" if scene_has_media(loaded) else REFERENCE_METHOD
 

@@ -17,17 +17,15 @@ import json
 import time
 from pathlib import Path
 
+import mitsuba as mi
 import numpy as np
 
-import local_shading
 import global_shading  # noqa: F401  (registers our global-side integrators: radiosity, bdpt)
+import local_shading
+import mitsuba_scenes
 from local_shading.errors import InputError
 
-import mitsuba as mi
-import mitsuba_scenes
-
-from . import methods as methods_mod
-from . import scenefiles
+from . import methods as methods_mod, scenefiles
 
 MAX_SPP = 1 << 20
 MAX_PIXELS = 4096 * 4096

@@ -139,9 +139,6 @@ def traverse_types(task: Task, scene_dict: dict | None, key: str, methods=()) ->
     """``{traverse key: type name}`` of the scene as Mitsuba loads it (one load per layout); each of
     ``methods`` that cannot render that scene (:func:`compare.engine.methods.check_scene`) is refused here."""
     if key not in _TRAVERSE_CACHE:
-        import mitsuba as mi
-        import mitsuba_scenes
-        from ..engine.render import failure_reason
         try:
             scene = mitsuba_scenes.load(task.scene, **task.scene_params) if scene_dict is None \
                 else mitsuba_scenes.load_dict(scene_dict)

@@ -38,13 +38,12 @@ import time
 import warnings
 from pathlib import Path
 
+from local_shading import atomic
 from local_shading.backend import cache_dir
 from local_shading.errors import InputError
 
-from local_shading import atomic
-from . import methods as methods_mod
-from . import scenefiles
 from ..image.io import read_render_exr, write_render_exr
+from . import methods as methods_mod, scenefiles
 from .render import Render, SceneSpec, backend_provenance, check_seed, check_spp, load_scene, render, versions
 
 FORMAT = 2                      # layout version: 1 was one EXR per AOV, outside the hash

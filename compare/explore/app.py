@@ -22,11 +22,16 @@ ladder rungs, final local frames and path accumulations are read from it and wri
 from __future__ import annotations
 
 import asyncio
+import base64
 import json
 from pathlib import Path
 
+import mitsuba_scenes
 from local_shading.errors import InputError
 
+from ..engine import methods as methods_mod
+from ..engine.render import check_spp
+from ..image.display import TONEMAPS
 from . import session
 
 STATIC = Path(__file__).resolve().parent / "static"
@@ -42,9 +47,6 @@ def _starlette():
 
 def scenes_payload() -> dict:
     """What the page builds its controls from: scene descriptions and method options."""
-    import mitsuba_scenes
-    from ..engine import methods as methods_mod
-    from ..image.display import TONEMAPS
     methods = {}
     for name, spec in methods_mod.SPECS.items():
         methods[name] = {"side": spec.side, "options": {k: {"kind": o.kind, "low": o.low, "high": o.high}
@@ -74,7 +76,6 @@ def _parse_json(text) -> dict:
 
 def ladder_row(row: dict, shown) -> dict:
     """One rung as JSON: its numbers and its pictures (PNG, base64) under the view's display."""
-    import base64
     out = {k: v for k, v in row.items() if k not in ("image", "added_image")}
     out["png"] = base64.b64encode(session.encode_png(row["image"], shown)).decode()
     if row["added_image"] is not None:   # the light of this bounce alone (noise can dip below 0: shown as 0)
@@ -83,7 +84,6 @@ def ladder_row(row: dict, shown) -> dict:
 
 
 def _ladder_options(data: dict) -> tuple[int, int]:
-    from ..engine.render import check_spp
     max_depth = data.pop("max_depth", session.LADDER_MAX_DEPTH)
     spp = check_spp(data.pop("ladder_spp", session.LADDER_SPP))
     if spp > session.MAX_GLOBAL_SPP:
@@ -95,7 +95,7 @@ def create_app(save_root=None, default_scene: str | None = None, store=None):
     """The Starlette application; ``save_root`` is where "save this view" writes (default
     reports/explore); ``store`` a :class:`compare.engine.store.Store` live renders go through (None: none)."""
     _starlette()
-    from starlette.applications import Starlette
+    from starlette.applications import Starlette     # optional (the 'explore' extra): only when the explorer is served
     from starlette.responses import FileResponse, JSONResponse
     from starlette.routing import Mount, Route, WebSocketRoute
     from starlette.staticfiles import StaticFiles
@@ -121,13 +121,11 @@ def create_app(save_root=None, default_scene: str | None = None, store=None):
             if pane not in ("a", "b"):
                 raise InputError(f"pane must be 'a' or 'b', got {pane!r}")
             view = session.parse_view(data)
-            from ..engine.render import check_seed
             seed = check_seed(seed)
             method = view.methods["ab".index(pane)]
             frame = await asyncio.to_thread(one_frame, view, method, seed)
         except InputError as exc:
             return JSONResponse({"error": _one_line(exc)}, status_code=400)
-        import base64
         png = base64.b64encode(session.encode_png(frame.image, view.display)).decode()
         return JSONResponse({"type": "frame", "pane": pane, "png": png, "method": frame.method, "spp": frame.spp,
                              "seed": seed, "seconds": frame.seconds, "rebuilt": frame.rebuilt,

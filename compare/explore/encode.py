@@ -19,13 +19,14 @@ import numpy as np
 
 from local_shading.errors import InputError
 
+from ..image import display
+from ..image.io import PNG_LEVELS
+
 BUCKET_SHIFT = 16                 # float32 bits >> 16: sign, exponent, 7 mantissa bits
 
 
 def reference_levels(values: np.ndarray, shown) -> np.ndarray:
     """The exact levels of float32 ``values`` (any shape): the per-pixel pipeline of compare.image.display."""
-    from ..image import display
-    from ..image.io import PNG_LEVELS
     flat = np.asarray(values, dtype=np.float32).reshape(-1, 1, 1).repeat(3, axis=2)
     return (display.encode(flat, shown) * PNG_LEVELS + 0.5).astype(np.uint8)[:, 0, 0].reshape(np.shape(values))
 
@@ -33,8 +34,6 @@ def reference_levels(values: np.ndarray, shown) -> np.ndarray:
 @functools.lru_cache(maxsize=16)
 def _tables(exposure: float, tonemap: str):
     """(level at each bucket's start, thresholds inside each bucket: rows of +inf-padded float32)."""
-    from ..image import display
-    from ..image.io import PNG_LEVELS
     shown = display.Display(exposure, tonemap)
     largest = np.float32(np.finfo(np.float32).max).view(np.int32)
     k = np.arange(1, PNG_LEVELS + 1)

@@ -27,15 +27,36 @@ message, so they never delay a picture.
 
 from __future__ import annotations
 
+import base64
 import dataclasses
+import io
 import json
 import math
+import shlex
 import threading
 import time
+import warnings
+from pathlib import Path
 
+import drjit as dr
 import numpy as np
+from PIL import Image
 
+import mitsuba_scenes
+from local_shading import atomic
 from local_shading.errors import InputError
+
+from .. import metrics as metrics_mod
+from ..engine import methods as methods_mod, scenefiles
+from ..engine.live_scene import Worker
+from ..engine.render import Render, SceneSpec, backend_provenance, check_spp, versions
+from ..engine.scene_structure import Task, classify
+from ..engine.store import render_key
+from ..engine.util import check_output_dir, json_safe
+from ..image import display
+from ..image.io import write_exr, write_png
+from ..studies.analysis import plus_minus
+from .encode import to_uint8 as fast
 
 FRAME_SPP = 4                 # samples per progressive frame
 PREVIEW_SPP = 1               # a pane's first frame after a change (~10 ms local, ~30 ms path at 256²)
@@ -77,10 +98,6 @@ def parse_view(data) -> View:
 
     Unknown scenes and parameters, out-of-range values and methods that cannot render the scene
     are refused with one line; missing fields take their defaults."""
-    import mitsuba_scenes
-    from ..image import display
-    from ..engine import methods as methods_mod
-    from ..engine.render import SceneSpec, check_spp
     if not isinstance(data, dict):
         raise InputError(f"a view must be a JSON object, got {type(data).__name__}")
     known = {"type", "scene", "params", "methods", "exposure", "tonemap", "spp", "max_spp"}
@@ -135,7 +152,6 @@ class SceneSlot:
         self.classified: dict = {}        # (scene params, method) -> (structure, in-place values)
 
     def _worker(self, structure: str):
-        from ..engine.live_scene import Worker
         worker = self.workers.pop(structure, None) or Worker()
         self.workers[structure] = worker
         while len(self.workers) > MAX_STRUCTURES:
@@ -147,9 +163,7 @@ class SceneSlot:
 
         Returns a :class:`Frame`, or None when ``cancelled`` was set before the render could start
         (a newer view replaced this one while it waited for the lock)."""
-        import drjit as dr
         from ..engine.render import render_loaded  # looked up at each call (tests count the calls)
-        from ..engine.scene_structure import Task, classify
         task = Task(0, 0, 0, view.scene, view.params, {}, {}, {}, seed)
         with self.lock:
             if cancelled is not None and cancelled.is_set():
@@ -234,7 +248,6 @@ class Progressive:
 
     def as_render(self, spec, method, seconds: float):
         """This accumulation as a :class:`compare.engine.render.Render` (image: the mean; AOVs: the sums)."""
-        from ..engine.render import Render, backend_provenance, versions
         aovs = {f"{half}.{c}": np.ascontiguousarray(total[:, :, i])
                 for half, total in (("even", self.even), ("odd", self.odd)) for i, c in enumerate("RGB")}
         return Render(self.mean, aovs, seconds, self.frames * FRAME_SPP, 0, {
@@ -254,8 +267,6 @@ class Progressive:
 def plain_key(spec, method, spp: int, seed: int = 0):
     """The store key of one render (as ``lightgap render`` keys it), or None for a scene whose files
     cannot all be identified."""
-    from ..engine import scenefiles
-    from ..engine.store import render_key
     try:
         return render_key(spec, method, spp, seed)
     except scenefiles.Unkeyable:
@@ -264,7 +275,6 @@ def plain_key(spec, method, spp: int, seed: int = 0):
 
 def store_put(store, key: str, result) -> None:
     """Write to the store; a failure costs only the caching, with a warning."""
-    import warnings
     try:
         store.put(key, result)
     except (OSError, InputError) as exc:
@@ -274,7 +284,6 @@ def store_put(store, key: str, result) -> None:
 def progressive_key(spec, method, frames: int) -> str:
     """The store key of an accumulation of ``frames`` frames: a key no plain render can have (the
     spec carries what the frames are), so it never stands for ``method`` at that spp."""
-    from ..engine.store import render_key
     marker = ("explore.progressive", f"mean of {frames} frames of {FRAME_SPP} spp, seeds 0..{frames - 1}")
     keyed = dataclasses.replace(spec, params=tuple(sorted(spec.params + (marker,), key=lambda kv: kv[0])))
     return render_key(keyed, method, frames * FRAME_SPP, 0)
@@ -282,8 +291,6 @@ def progressive_key(spec, method, frames: int) -> str:
 def numbers(test: np.ndarray, reference: np.ndarray, halves=None, names=METRICS) -> tuple[dict, dict]:
     """({metric: value}, {metric: ±}) of ``test`` against ``reference``; ± needs the reference's
     two halves (else empty). Undefined values (an all-black reference) become None."""
-    from .. import metrics as metrics_mod
-    from ..studies.analysis import plus_minus
     values = metrics_mod.compute(reference, test, list(names), epsilon=EPSILON)
     spread = plus_minus(test, *halves, list(names), EPSILON) if halves else {}
     return {k: _finite(v) for k, v in values.items()}, {k: _finite(v) for k, v in spread.items()}
@@ -296,8 +303,6 @@ def _finite(v):
 
 def encode_png(image: np.ndarray, shown) -> bytes:
     """The picture the page shows: :func:`compare.image.display.encode` → uint8 → PNG bytes (Pillow)."""
-    import io
-    from PIL import Image
     out = io.BytesIO()
     # zlib level 1: a third of the default's time at 256², a few % larger
     Image.fromarray(to_uint8(image, shown), "RGB").save(out, format="PNG", compress_level=1)
@@ -307,14 +312,12 @@ def encode_png(image: np.ndarray, shown) -> bytes:
 def to_uint8(image: np.ndarray, shown) -> np.ndarray:
     """The uint8 pixels :func:`encode_png` writes: those of :func:`compare.image.display.encode`, by table
     look-up (:mod:`compare.explore.encode`: exact, ~1 ms instead of ~15 at 256²)."""
-    from .encode import to_uint8 as fast
     return fast(image, shown)
 
 
 def command_line(view: View, ref_spp: int | None = None) -> str:
     """A ``lightgap compare`` command that renders this view's scene and methods again: the scene
     parameters that differ from their defaults, both methods, and (``ref_spp``) the reference's spp."""
-    import shlex
     defaults = _defaults(view.scene)
     parts = ["lightgap", "compare", view.scene]
     for key, value in sorted(view.params.items()):
@@ -334,7 +337,6 @@ def command_line(view: View, ref_spp: int | None = None) -> str:
 
 def _defaults(scene: str) -> dict:
     """The scene's parameters at their defaults, as a SceneSpec stores them."""
-    from ..engine.render import SceneSpec
     return dict(SceneSpec.of(scene).params)
 
 
@@ -524,7 +526,6 @@ class ViewRun:
         return self._next() is None and not (self.measure_due and self._both())
 
     def _message(self, pane: str, frame: Frame | None) -> dict:
-        import base64
         image = self.diff() if pane == "diff" else self.images[pane]
         message = {"type": "frame", "view": self.number, "pane": pane,
                    "png": base64.b64encode(encode_png(image, self.view.display)).decode(),
@@ -542,10 +543,6 @@ class ViewRun:
     def save(self, root) -> "object":
         """Write the current images (EXR + PNG), the view, its numbers and a reproducing command
         into ``root/<timestamp>/``; returns that folder. The folder is proved writable first."""
-        from pathlib import Path
-        from local_shading import atomic
-        from ..image.io import write_exr, write_png
-        from ..engine.util import check_output_dir, json_safe
         if "a" not in self.images and "b" not in self.images:
             raise InputError("nothing to save yet: no frame has been rendered for this view")
         stamp = time.strftime("%Y%m%d-%H%M%S") + f"-{int(time.time() * 1000) % 1000:03d}"
@@ -590,9 +587,6 @@ def ladder(view: View, slots: Slots, store=None, max_depth: int = LADDER_MAX_DEP
     "image", "added_image" (rung − previous rung), "seconds", "cached"}``. Renders go through the
     ``store`` when one is given (the keys of ``lightgap render``). Stops after ``max_depth`` rungs,
     once a rung holds :data:`LADDER_STOP_SHARE` of the light (from depth 2 on), or when cancelled."""
-    from ..engine import methods as methods_mod
-    from .. import metrics as metrics_mod
-    from ..engine.render import check_spp
     spp = check_spp(spp)
     if not isinstance(max_depth, int) or isinstance(max_depth, bool) or not 1 <= max_depth <= 32:
         raise InputError(f"the ladder's max_depth must be a whole number in 1..32, got {max_depth!r}")

@@ -51,6 +51,7 @@ import numpy as np
 from local_shading.errors import InputError
 
 from .pixels import luminance, srgb_encode
+from .plots import save_figure as _save_figure
 
 TONEMAPS = ("clip", "reinhard", "aces", "filmic")
 MAX_EXPOSURE = 64.0     # stops; beyond this float32 radiance over- or underflows anyway
@@ -211,10 +212,9 @@ def photographs(image, exposures=(-2.0, 0.0, 2.0), tonemaps=("clip", "aces")) ->
 def photographs_png(path, image, exposures=(-2.0, 0.0, 2.0), tonemaps=("clip", "aces"),
                     title: str = "the same radiance, three photographs"):
     """One figure: rows are tone curves, columns exposures; returns the PNG's path."""
-    import matplotlib
+    import matplotlib     # heavy (~0.4 s to import): only when a figure is drawn
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from .plots import save_figure as _save_figure
+    import matplotlib.pyplot as plt     # heavy (~0.4 s to import): only when a figure is drawn
     shots = photographs(image, exposures, tonemaps)
     rows, cols = len(tonemaps), len(exposures)
     fig, axes = plt.subplots(rows, cols, figsize=(2.4 * cols, 2.5 * rows), squeeze=False)

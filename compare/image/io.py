@@ -16,11 +16,14 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import OpenEXR
+from PIL import Image
 
 from local_shading import atomic
 from local_shading.backend import folded_output
 from local_shading.errors import InputError
 
+from . import display
 from .pixels import as_image
 
 IMAGE_CHANNELS = ("R", "G", "B")
@@ -33,7 +36,6 @@ _STANDARD_ATTRIBUTES = {"channels", "compression", "dataWindow", "displayWindow"
 
 def write_exr(path, image, allow_negative: bool = False) -> Path:
     """Write a linear float32 RGB image as a ZIP-compressed (lossless) OpenEXR file, atomically."""
-    import OpenEXR
     path = Path(path)
     img = as_image(image, str(path), allow_negative=allow_negative)
     header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
@@ -47,7 +49,6 @@ def _open_exr(path: Path):
 
     OpenEXR prints its own messages about a corrupt file on stdout/stderr before it
     raises; those are dropped, the error line says it instead."""
-    import OpenEXR
     if not path.is_file():
         raise InputError(f"{path}: no such file")
     try:
@@ -78,7 +79,6 @@ def write_render_exr(path, image, aovs: dict, attributes: dict, compression: str
     each of ``aovs`` (name -> HxW float32, any sign) as a channel of that name, and
     ``attributes`` (str -> int, float or str) in the header. ``compression``: ``zip`` or ``rle``
     (both lossless; on a noisy render RLE's file is ~3 % larger and written ~4x faster)."""
-    import OpenEXR
     path = Path(path)
     img = as_image(image, str(path))
     channels = {c: np.ascontiguousarray(img[:, :, i]) for i, c in enumerate(IMAGE_CHANNELS)}
@@ -116,7 +116,6 @@ def srgb(image: np.ndarray, exposure: float = 0.0) -> np.ndarray:
     """The fixed display of the metrics: scale by 2^exposure, clip to [0, 1], sRGB OETF
     (IEC 61966-2-1). Input linear RGB, output non-linear sRGB in [0, 1], float32.
     What PNGs show is :mod:`compare.image.display`'s (exposure and tone curve chosen by the user)."""
-    from . import display
     return display.encode(image, display.Display(exposure, "clip"))
 
 
@@ -127,8 +126,7 @@ def write_png(path, image, exposure: float | None = None, encoded: bool = False,
     in [0, 1] as they are. An RGB image is written as RGB by Pillow (matplotlib's imsave
     adds an alpha channel: 2.5x the time for a larger file); ``compress_level`` 0-9 is
     zlib's (lossless at every level; 1 writes ~2x faster than 6 for a few % more bytes)."""
-    import matplotlib.image
-    from . import display
+    import matplotlib.image     # heavy (~0.4 s to import): only when a figure is drawn
     path = Path(path)
     values = np.asarray(image, dtype=np.float32)
     if values.ndim < 2 or values.shape[0] == 0 or values.shape[1] == 0:
@@ -143,7 +141,6 @@ def write_png(path, image, exposure: float | None = None, encoded: bool = False,
     levels = (values * PNG_LEVELS + 0.5).astype(np.uint8)
     with atomic.target(path) as tmp:
         if levels.ndim == 3 and levels.shape[2] == 3:
-            from PIL import Image
             Image.fromarray(levels).save(tmp, format="png", compress_level=compress_level)
         else:
             matplotlib.image.imsave(tmp, levels, format="png")
@@ -157,8 +154,8 @@ def read_image(path) -> np.ndarray:
         return read_exr(path)
     if not path.is_file():
         raise InputError(f"{path}: no such file")
-    import colour
-    import matplotlib.image
+    import colour     # heavy (colour-science, ~1 s to import): only when it is needed
+    import matplotlib.image     # heavy (~0.4 s to import): only when a figure is drawn
     try:
         pixels = matplotlib.image.imread(str(path))
     except Exception as exc:

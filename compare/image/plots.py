@@ -32,9 +32,9 @@ def pyplot():
     Imported on first use, not with :mod:`compare`: pyplot is half a second of every ``lightgap``
     command's start-up, and most commands draw nothing.
     """
-    import matplotlib
+    import matplotlib     # heavy (~0.4 s to import): only when a figure is drawn
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt     # heavy (~0.4 s to import): only when a figure is drawn
     return plt
 
 

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import importlib
 
+from tqdm import tqdm
+
 from local_shading.errors import InputError
 
 from ..engine.store import Store
@@ -53,7 +55,6 @@ def build(out, quality="standard", sections=None, store: Store | None = None, pr
     """Render and assemble the ``sections`` (ids; default all) into ``out``.
 
     Returns (Section objects, {scene: (spp, seconds, noise)} of every path-traced reference used)."""
-    from tqdm import tqdm
     q = quality_mod.get(quality)
     ids = parse_sections(sections)
     store = store or Store()

@@ -13,14 +13,17 @@ import collections
 import math
 from pathlib import Path
 
+import mitsuba as mi
 import numpy as np
 
+import mitsuba_scenes
+
 from .. import metrics
-from ..image.io import write_exr, write_png
 from ..engine.methods import parse
 from ..engine.reference import render_reference
-from ..engine.render import Render, SceneSpec
+from ..engine.render import Render, SceneSpec, load_scene
 from ..engine.store import Store, render_key
+from ..image.io import write_exr, write_png
 from .quality import Quality
 
 # cost of a sample relative to one of ray casting: global methods follow several bounces
@@ -86,8 +89,6 @@ class Context:
         if self.dry:
             zeros = np.zeros((height, width, 3), np.float32)
             return zeros, zeros
-        import mitsuba as mi
-        from ..engine.render import load_scene
         integrator = mi.load_dict({"type": "aov", "aovs": "p:position,n:geo_normal"})
         data = np.array(mi.render(load_scene(spec), integrator=integrator, spp=1, seed=0), dtype=np.float32)
         p, n = data[:, :, 0:3], data[:, :, 3:6]
@@ -147,7 +148,6 @@ def _params_text(spec: SceneSpec) -> str:
 
 
 def _resolution(spec: SceneSpec) -> tuple[int, int]:
-    import mitsuba_scenes
     return mitsuba_scenes.parse_resolution(dict(spec.params).get("resolution", 64))
 
 

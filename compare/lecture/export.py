@@ -10,8 +10,15 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
+import numpy as np
+
 from local_shading import atomic
+
+from .. import metrics
+from ..image.io import srgb
+from ..studies import comparison
 from . import figures
+from .context import exposure_for
 
 FORMATS = ("svg", "pdf")
 
@@ -51,16 +58,11 @@ def section_figures(section, report_dir: Path, out: Path) -> list[Path]:
 
 def scene_figure(scene: str, out: Path, quality, store) -> list[Path]:
     """A scene as local | path | signed colour error (with its colour bar), labelled, with a caption."""
-    import numpy as np
 
-    from ..studies import comparison
-    from .. import metrics
-    from ..image.io import srgb
     resolution = "x".join(map(str, quality.resolution(scene)))
     result = comparison.run(scene, ["local"], spp=quality.spp, ref_spp=quality.ref_spp, resolution=resolution,
                             store=store, out_dir=out / f"{scene}-data", write_error_maps=False, fit_ambient=False)
     local, reference = result.renders["local"], result.reference
-    from .context import exposure_for
     ev = exposure_for(reference.image, 99.0)
     signed, limit = figures.signed_colour(local.image, reference.image, ev)
     row = result.rows[0].values

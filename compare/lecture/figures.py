@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from local_shading import atomic
+
 from ..image.plots import pyplot
 
 
@@ -35,7 +36,7 @@ def strip(png: Path, images: list, labels: list, details: list | None = None, ti
           caption: str = "", columns: int | None = None, formats=("svg",)) -> list[Path]:
     """Images (PNG paths or sRGB arrays) in a row or grid, each with its label burned in above and
     its details (spp, seconds, parameters) below; the caption under the whole figure."""
-    import matplotlib.image
+    import matplotlib.image     # heavy (~0.4 s to import): only when a figure is drawn
     plt = pyplot()
     pictures = [matplotlib.image.imread(str(i)) if isinstance(i, (str, Path)) else i for i in images]
     count = len(pictures)

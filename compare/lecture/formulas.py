@@ -13,9 +13,9 @@ import io
 @functools.lru_cache(maxsize=None)
 def svg(tex: str, size: float = 15.0) -> str:
     """SVG of ``tex`` (mathtext syntax, one line, without the surrounding $)."""
-    import matplotlib
+    import matplotlib     # heavy (~0.4 s to import): only when a figure is drawn
     matplotlib.use("Agg")
-    from matplotlib.figure import Figure
+    from matplotlib.figure import Figure     # heavy (~0.4 s to import): only when a figure is drawn
     fig = Figure(figsize=(0.01, 0.01))
     fig.text(0, 0, f"${tex}$", fontsize=size)
     buffer = io.StringIO()

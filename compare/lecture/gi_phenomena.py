@@ -6,6 +6,8 @@ import numpy as np
 
 from .. import metrics
 from ..engine import methods as methods_mod
+from ..image import display
+from ..image.io import write_png
 from . import figures
 from .claims import claim, fmt
 from .common import command, erode, label, lum, panel, plane, rgb, shadow_mask
@@ -137,7 +139,6 @@ def build(ctx) -> Section:
 
 def _encoded(ctx, stem, display):
     """Write an already display-encoded array (values in [0, 1]) as PNG."""
-    from ..image.io import write_png
     path = ctx.folder() / f"{stem}.png"
     if not ctx.dry:
         write_png(path, display, encoded=True)
@@ -147,7 +148,6 @@ def _encoded(ctx, stem, display):
 def _photographs(ctx, s, path_render, local_render) -> None:
     """Camera response (issue 15): the furnace's one HDR image under three exposures and two tone curves,
     and how the display changes the perceived gap (FLIP-LDR after each curve against HDR-FLIP)."""
-    from ..image import display
     if not hasattr(display, "photographs"):
         return
     shots = display.photographs(path_render.image, exposures=(-2.0, -1.0, 0.0), tonemaps=("clip", "aces"))

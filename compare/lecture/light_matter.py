@@ -4,6 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
+import mitsuba_scenes
+from local_shading.errors import InputError
+
+from ..studies import spectral
 from . import figures
 from .claims import claim, fmt
 from .common import ball, command, label, lum, panel, rgb
@@ -81,9 +85,9 @@ def build(ctx) -> Section:
     # diffraction: the FFT of a 20 µm slit at 550 nm
     sin_theta, intensity, first, expected = diffraction()
     keep = np.abs(sin_theta) < 4 * expected
-    import matplotlib
+    import matplotlib     # heavy (~0.4 s to import): only when a figure is drawn
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt     # heavy (~0.4 s to import): only when a figure is drawn
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.6))
     a.plot(sin_theta[keep], intensity[keep], label="|FFT(slit)|²")
     a.plot(sin_theta[keep], np.sinc(sin_theta[keep] / expected) ** 2, "--", color="0.3", label="sinc²(a sin θ/λ)")
@@ -113,7 +117,6 @@ def build(ctx) -> Section:
     s.numbers = [("first minimum (FFT)", fmt(first, 4), "sin θ"), ("λ/a", fmt(expected, 4), "sin θ")]
     s.commands = [command("render apple --method local --set light_colour=0,1,1 -o apple-red-free.exr"),
                   command("compare mirror-and-glass --methods local,whitted")]
-    import mitsuba_scenes
     if "why-red" in mitsuba_scenes.names():
         _why_red(ctx, s)
     return s
@@ -122,8 +125,6 @@ def build(ctx) -> Section:
 def _why_red(ctx, s) -> None:
     """Absorption with real spectra (issue 15): the apple's colour under each lamp, from colour-science's
     spectra, and the why-red scene rendered wavelength by wavelength under daylight and sodium light."""
-    from local_shading.errors import InputError
-    from ..studies import spectral
     rows = spectral.surface_under("apple", ("D65", "A", "FL2", "HP1", "LPS"))
     chroma = {r["illuminant"]: r["chroma"] for r in rows}
     s.numbers += [(f"apple under {r['illuminant']}", f"C* {r['chroma']:.1f}, h {r['hue']:.0f}°",

@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 import mitsuba_scenes
+from local_shading.errors import InputError
 
 from .. import metrics
 from . import figures
@@ -162,13 +163,8 @@ def _attenuation(ctx, s) -> None:
     """Atmospheric attenuation (issue 15), when it is in this build: spectral's figure of the fog scene —
     local with Beer–Lambert only, local + the fitted fog colour, volpath — with the sentence formatted
     from its own numbers (compare.studies.parameter_figures). Its renders are not in the progress bar's plan."""
-    try:
-        from ..studies import parameter_figures
-    except ImportError:
-        return
     if ctx.dry:
         return
-    from local_shading.errors import InputError
     try:
         result = parameter_figures.attenuation(ctx.folder() / "fog", store=ctx.store, resolution=48,
                                                spp=ctx.quality.spp, ref_spp=ctx.quality.ref_spp)

@@ -18,6 +18,9 @@ from __future__ import annotations
 
 import dataclasses
 
+import drjit as dr
+import mitsuba as mi
+
 
 @dataclasses.dataclass(frozen=True)
 class LensHits:
@@ -38,8 +41,6 @@ def lens_hits(mi_scene, radius: float, paths: int = 1 << 18, max_depth: int = 5,
     >>> lens_hits(box, 0.0, 4096).hits, lens_hits(box, 100.0, 4096).hits     # a pinhole; a lens holding the room
     (0, 4096)
     """
-    import drjit as dr
-    import mitsuba as mi
     eye = mi_scene.sensors()[0].world_transform() @ mi.Point3f(0.0)
     sampler = mi.load_dict({"type": "independent"})
     sampler.seed(seed, paths)

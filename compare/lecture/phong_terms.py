@@ -6,9 +6,9 @@ import math
 
 import numpy as np
 
-from ..studies import analysis
 from .. import metrics
 from ..engine.render import Render
+from ..studies import analysis
 from .claims import claim, fmt
 from .common import command, label, panel, shadow_mask
 from .formulas import svg

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from local_shading.errors import InputError
+from local_shading.raster import LAST
 
 from .. import metrics
 from .claims import claim, fmt
@@ -55,7 +56,6 @@ def add(ctx, s) -> None:
         "The rasterizer's mirror ball is black, as ray casting's: only recursion (Whitted) shows a reflection.",
         "mirror ball: raster < 5 % of Whitted", {"raster": lum(mirror_raster.image, mirror), "whitted": lum(whitted.image, mirror)},
         lambda v: v["raster"] < 0.05 * v["whitted"]))
-    from local_shading.raster import LAST
     if LAST["notes"]:
         s.notes.append("What the rasterizer leaves out here: " + "; ".join(LAST["notes"]) + ".")
     s.commands.append(command(f"compare {SCENE} --methods raster,local"))

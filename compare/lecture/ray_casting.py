@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-from ..engine import methods as methods_mod
 from .. import metrics
+from ..engine import methods as methods_mod
+from . import raster_section
 from .claims import claim, fmt
 from .common import ball, command, label, lum, panel
 from .formulas import svg
@@ -68,7 +69,6 @@ def build(ctx) -> Section:
                  for d, sh in zip(depths, shares)]
 
     if "raster" in methods_mod.NAMES:
-        from . import raster_section
         raster_section.add(ctx, s)
     else:
         s.notes.append("Rasterized vs ray traced: the OpenGL `raster` method is not part of this build, "

@@ -17,15 +17,19 @@ import json
 import time
 from pathlib import Path
 
+import local_shading
 import mitsuba_scenes
-
-from ..studies import analysis, comparison
 from local_shading import atomic
-from .. import pages
-from ..image import plots
-from ..engine.util import check_output_dir, json_safe
-from ..metrics import DEFAULT_METRICS, METRICS
+
+from .. import lecture, pages
+from ..engine.methods import parse
+from ..engine.render import versions
 from ..engine.store import Store
+from ..engine.util import check_output_dir, json_safe
+from ..image import plots
+from ..metrics import DEFAULT_METRICS, METRICS
+from ..studies import analysis, comparison
+from . import glossary, quality as quality_mod
 
 DEFAULT_SCENES = ("cornell-box", "cornell-box-point", "apple", "indirect-room", "mirror-and-glass",
                   "shading-modes", "multiple-lights")
@@ -68,7 +72,6 @@ def scene_section(name: str, out: Path, store: Store, resolution, spp: int, ref_
     plots.ladder_png(folder / "bounces.png", ladder, f"{name}: light added by each bounce")
     d = mitsuba_scenes.describe(name)
     local = result.rows[0]
-    from ..engine.methods import parse
     images = [("reference.png", "global illumination (path tracing)")]
     images += [(f"{parse(m).slug}.png", CAPTIONS.get(m, m)) for m in methods]
     images += [("indirect.png", "what local misses: global − local"),
@@ -103,10 +106,6 @@ def write(scenes=DEFAULT_SCENES, out_dir="reports", resolution=None, spp: int | 
     ``spp``, ``ref_spp`` and ``ladder_spp`` override it for the scene pages. ``sections``: the
     lecture's section ids (default all; ``[]`` for none); ``scenes``: the teaching scenes measured
     after them (``[]`` for none)."""
-    import local_shading
-    from .. import lecture
-    from . import glossary, quality as quality_mod
-    from ..engine.render import versions
     started = time.perf_counter()
     say = progress or (lambda message: None)
     q = quality_mod.get(quality)

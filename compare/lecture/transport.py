@@ -18,13 +18,15 @@ import math
 
 import numpy as np
 
+from ..engine.render import load_scene
+from ..image.plots import pyplot
 from . import figures
 from .claims import claim, fmt
 from .common import ball, command, erode, lum, plane
 from .context import exposure_for
 from .formulas import svg
 from .model import Figure, Panel, Section
-from ..image.plots import pyplot
+from .naive_tracer import lens_hits
 
 MAX_DEPTH = 5              # one path length for all three and their references (bdpt's cost grows as depth²)
 METHODS = {"ptracer": "forward: light tracing (ptracer)", "path": "backward: path tracing (path)",
@@ -276,8 +278,6 @@ def _naive(ctx, s, budget: Budget) -> None:
     """The lecture's naive light tracer, counted on the open room: light paths that pass through the lens."""
     if ctx.dry:
         return
-    from ..engine.render import load_scene
-    from .naive_tracer import lens_hits
     scene = load_scene(ctx.spec(NAIVE_SCENE, long_side=budget.long_side))
     pinhole = lens_hits(scene, 0.0, budget.naive_paths, MAX_DEPTH)
     lens = lens_hits(scene, NAIVE_LENS, budget.naive_paths, MAX_DEPTH)
@@ -323,7 +323,7 @@ def _converge_plot(png, scene, ladder, equal, equal_error, noise) -> None:
         for ax, xs in ((axes[0], spp), (axes[1], seconds)):
             ax.loglog(np.array(xs)[order], np.array(errors)[order], "o-", color=colour, label=SHORT[method])
             ax.loglog([xs[-1]], [errors[-1]], "o", ms=11, mfc="none", color=colour)
-    from matplotlib.ticker import FormatStrFormatter, LogLocator, NullLocator
+    from matplotlib.ticker import FormatStrFormatter, LogLocator, NullLocator     # heavy (~0.4 s to import): only when a figure is drawn
     for ax in axes:
         if noise > 0:
             ax.axhline(noise, ls=":", color="0.4", label="reference noise")

@@ -55,9 +55,9 @@ import numpy as np
 from local_shading.errors import InputError
 from local_shading.params import parse_number
 
-from . import ciede2000
 from ..image import display
 from ..image.pixels import REC709_LUMINANCE, as_image, luminance
+from . import ciede2000
 
 RELMSE_EPSILON = 0.01
 # FLIP runs one LDR-FLIP per exposure; an image spanning 1e-30..1e30 would ask for hundreds
@@ -506,7 +506,7 @@ def ssim_map(reference, test) -> np.ndarray:
 
 
 def _ssim_map(reference, test) -> np.ndarray:
-    from skimage.metrics import structural_similarity
+    from skimage.metrics import structural_similarity     # heavy (scikit-image, ~0.5 s): only when SSIM is measured
     _check_ssim_size(reference)
     _, full = structural_similarity(_srgb(reference), _srgb(test), channel_axis=-1, data_range=1.0, full=True)
     return full.mean(axis=2)
@@ -546,7 +546,7 @@ def ssim(reference, test, mask=None) -> float:
     >>> ssim(np.full((8, 8, 3), 0.5), np.full((8, 8, 3), 0.5))
     1.0
     """
-    from skimage.metrics import structural_similarity
+    from skimage.metrics import structural_similarity     # heavy (scikit-image, ~0.5 s): only when SSIM is measured
     if mask is not None:
         return _mean(_ssim_map(reference, test), mask)
     _check_ssim_size(reference)
@@ -566,7 +566,7 @@ def _flip_exposure_constant() -> float:
 
     Read off FLIP itself on a grey image, so that :func:`flip_exposures` matches what
     FLIP computes on a healthy image."""
-    import flip_evaluator
+    import flip_evaluator     # heavy (a compiled extension): only when FLIP is measured
     grey = np.full((8, 8, 3), 0.5, dtype=np.float32)
     _, _, params = flip_evaluator.evaluate(grey, grey, "HDR", applyMagma=False)
     return params["startExposure"] + math.log2(0.5)
@@ -633,7 +633,7 @@ def _flip_map(reference, test, mode: str, exposures) -> np.ndarray | Undefined:
 
     Every case where FLIP's C++ side would exit the interpreter (a bad mode, a black or
     degenerate reference) is decided here, before it is called."""
-    import flip_evaluator
+    import flip_evaluator     # heavy (a compiled extension): only when FLIP is measured
     mode = str(mode).upper()
     if mode not in ("HDR", "LDR"):
         raise InputError(f"FLIP mode must be HDR or LDR, got {mode!r}")

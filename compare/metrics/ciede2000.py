@@ -47,7 +47,7 @@ _T_TERMS = ((1, -0.17, -30.0), (2, 0.24, 0.0), (3, 0.32, 6.0), (4, -0.20, -63.0)
 def _srgb_to_lab_constants() -> tuple[np.ndarray, np.ndarray]:
     """colour-science's linear sRGB → XYZ matrix (with its chromatic adaptation from
     sRGB's white to D65, the identity up to rounding) and D65's XYZ, the white of L*a*b*."""
-    import colour
+    import colour     # heavy (colour-science, ~1 s to import): only when it is needed
     illuminant = colour.CCS_ILLUMINANTS["CIE 1931 2 Degree Standard Observer"]["D65"]
     # RGB_to_XYZ is linear: its matrix is its image of the unit vectors
     matrix = np.asarray(colour.RGB_to_XYZ(np.eye(3), "sRGB"), dtype=np.float64).T

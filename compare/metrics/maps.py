@@ -22,9 +22,9 @@ import numpy as np
 from local_shading.errors import InputError
 
 from .. import metrics as metrics_mod
+from ..engine.util import check_output_file
 from ..image.io import as_image, write_exr, write_png
 from ..image.plots import map_png, signed_png
-from ..engine.util import check_output_file
 
 
 def signed_error(reference, test) -> np.ndarray:

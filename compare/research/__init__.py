@@ -10,15 +10,11 @@ research page; the lecture's page is :mod:`compare.lecture.report`). One concept
 - :mod:`.figures`: images, insets, error maps, the PDF + PNG grid;
 - :mod:`.tables`: tidy rows, summary across scenes, tables.csv / tables.json / table.tex;
 - :mod:`.provenance`: scene hashes, methods, spp, seeds, machine, versions, the command;
-- :mod:`.page`: ``index.html``; :mod:`.build`: all of it in order (:func:`write`);
-- :mod:`.commands`: the ``report`` subcommand's research mode (:func:`wanted`, :func:`run`).
+- :mod:`.page`: ``index.html``; :mod:`.build`: all of it in order (:func:`write`).
+
+The ``report`` subcommand's research mode is :mod:`compare.cli.research`.
 """
 
+from .build import Report, write
 
-
-def __getattr__(name):
-    # lazily: `lightgap --help` imports the report's arguments (.commands), not matplotlib and the engine
-    if name in ("write", "Report"):
-        from . import build
-        return getattr(build, name)
-    raise AttributeError(name)
+__all__ = ["Report", "write"]

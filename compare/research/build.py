@@ -20,17 +20,14 @@ import json
 import time
 from pathlib import Path
 
+from local_shading import atomic
 from local_shading.errors import InputError
 
-from local_shading import atomic
-from ..image import display
-from ..metrics import maps
-from ..metrics import flip_map
 from ..engine.store import Store
 from ..engine.util import check_output_dir, json_safe
-from . import figures, insets, measure, page, provenance, tables
-from . import memo as memo_mod
-from . import plan as plan_mod
+from ..image import display
+from ..metrics import DEFAULT_METRICS, RELMSE_EPSILON, flip_map, maps
+from . import figures, insets, measure, memo as memo_mod, page, plan as plan_mod, provenance, tables
 
 
 PANEL_FILES = ("image", "inset", "exr", "error", "flip", "flip_exr")   # a panel's files, relative to the out dir
@@ -121,7 +118,6 @@ def write(scenes, out_dir, methods=plan_mod.DEFAULT_METHODS, reference=None, spp
           repeats=1, equal_time=None, inset=None, metrics=None, epsilon=None, params=None,
           store: Store | None = None, progress=None, command_extra=None) -> Report:
     """Build the research report (see the module doc); bad input raises before any render."""
-    from ..metrics import DEFAULT_METRICS, RELMSE_EPSILON
     started = time.perf_counter()
     say = progress or (lambda message: None)
     p = plan_mod.make(scenes, methods, reference, metrics or DEFAULT_METRICS, spp, ref_spp, seed, repeats,

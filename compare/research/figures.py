@@ -17,13 +17,13 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import matplotlib
 import numpy as np
 
 from local_shading import atomic
-from ..metrics import maps
+
 from ..image.io import PNG_LEVELS, write_exr, write_png
 from ..image.plots import pyplot
+from ..metrics import maps
 from . import insets as insets_mod
 
 ERROR_PERCENTILE = 99.0
@@ -45,6 +45,7 @@ def error_scale(errors: list) -> float:
 
 def false_colour(values: np.ndarray, vmax: float, cmap: str = ERROR_CMAP) -> np.ndarray:
     """HxW values in [0, vmax] as HxWx3 colours in [0, 1] (viridis, or ``cmap``); above vmax: the top colour."""
+    import matplotlib     # heavy (~0.4 s to import): only when a figure is drawn
     return matplotlib.colormaps[cmap](np.clip(values / vmax, 0.0, 1.0))[:, :, :3].astype(np.float32)
 
 
@@ -74,6 +75,7 @@ def write_images(folder: Path, slug: str, image: np.ndarray, shown: np.ndarray, 
 
 def _rectangle(ax, x, y, w, h, colour=INSET_COLOUR):
     # pixel centres are at integers in the overlay: a pixel's box runs from i - 0.5 to i + 0.5
+    import matplotlib     # heavy (~0.4 s to import): only when a figure is drawn
     ax.add_patch(matplotlib.patches.Rectangle((x - 0.5, y - 0.5), w, h, fill=False, edgecolor=colour, linewidth=1.0))
 
 
@@ -111,6 +113,7 @@ def grid(path_png: Path, title: str, panels: list, inset, vmax: float) -> list[P
     whole factor, each pixel a block) in a figure laid out in pixels around it, so nothing is
     measured for a tight bounding box: each format is one draw. In the PDF it is a ``figimage``;
     in the PNG its 8-bit levels are copied into Agg's buffer and the rectangles drawn over them."""
+    import matplotlib     # heavy (~0.4 s to import): only when a figure is drawn
     picture, columns = mosaic(panels, inset)
     k = max(1, math.ceil(MIN_GRID_PX / picture.shape[1]))     # small renders: bigger pixels
     picture = insets_mod.magnify(picture, k)

@@ -25,11 +25,12 @@ import math
 
 import numpy as np
 
-from ..studies import analysis, comparison
+from local_shading.errors import InputError
+
 from .. import metrics as metrics_mod
 from ..engine.reference import reference
-from . import calibrate as calibrate_mod
-from . import memo as memo_mod
+from ..studies import analysis, comparison
+from . import calibrate as calibrate_mod, memo as memo_mod
 
 
 @dataclasses.dataclass
@@ -135,7 +136,6 @@ def _row(d: dict) -> comparison.Row:
 def measure_scene(p, scene, store, say, memo=None) -> SceneResult:
     """The reference and every method the scene can be rendered with; a method whose render
     fails is recorded in ``failed`` (the others are still measured)."""
-    from local_shading.errors import InputError
     say(f"{scene.label}: reference {scene.reference.label} at {p.ref_spp} spp (two halves)")
     ref = reference(store, scene.spec, p.ref_spp, p.seed, scene.reference)
     noise = analysis.reference_noise(ref.half_a, ref.half_b)

@@ -19,11 +19,14 @@ import json
 from pathlib import Path
 
 from local_shading import atomic
+
 from ..engine import scenefiles
 from ..engine.reference import reference_seeds
 from ..engine.render import versions
 from ..engine.store import render_key
 from ..engine.util import json_safe
+from .calibrate import CALIBRATION_SEED
+from .provenance import machine
 
 NAME = "memo.json"
 FORMAT = 1
@@ -47,8 +50,6 @@ def calibration_key(spec, method, seconds: float, size) -> str | None:
     """The key of an ``--equal-time`` calibration: the scene and method as the store keys their
     renders (file contents, options, versions, variant), S, the film size and this machine (host,
     CPUs, render threads, system); None for a scene that cannot be keyed."""
-    from .calibrate import CALIBRATION_SEED
-    from .provenance import machine
     try:
         scene = render_key(spec, method, 1, CALIBRATION_SEED)
     except scenefiles.Unkeyable:

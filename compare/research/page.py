@@ -11,6 +11,7 @@ import datetime
 import math
 
 from local_shading import atomic
+
 from .. import pages
 from ..metrics import METRICS
 from . import tables

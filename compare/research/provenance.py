@@ -14,6 +14,8 @@ import os
 import platform
 import shlex
 
+import drjit as dr
+
 from ..engine import scenefiles
 from ..engine.reference import reference_seeds
 from ..engine.render import backend_provenance, versions
@@ -31,7 +33,6 @@ def scene_files(scene) -> list[dict]:
 
 
 def machine() -> dict:
-    import drjit as dr
     return {"host": platform.node(), "machine": platform.machine(), "processor": platform.processor(),
             "cpus": os.cpu_count(), "threads": dr.thread_count(), "system": platform.platform(),
             "python": platform.python_version()}

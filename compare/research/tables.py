@@ -18,9 +18,10 @@ import json
 import math
 
 from local_shading import atomic
+
+from ..engine.util import json_safe
 from ..metrics import METRICS
 from ..sweep.results import _csv_text
-from ..engine.util import json_safe
 
 COLUMNS = ("scene", "method", "metric", "value", "plus_minus", "spp", "seconds")
 SIGNED = ("missing_energy",)   # 0 is best: missing light and added light are both errors

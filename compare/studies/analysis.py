@@ -22,16 +22,15 @@ import math
 import numpy as np
 
 from local_shading.errors import InputError
-
 from local_shading.params import parse_number
 
 from .. import metrics as metrics_mod
-from ..image import plots
 from ..engine.methods import check_scene, parse, parse_list
 from ..engine.reference import REFERENCE_METHOD, check_ref_spp, reference
 from ..engine.render import SceneSpec, check_film, check_spp, load_scene, render
 from ..engine.store import Store
 from ..engine.util import check_output_file
+from ..image import plots
 
 CONVERGENCE_METHODS = "path,ptracer,local"
 WARM_UP_SEED = 2 ** 31            # a seed no measured render uses: the warm-up only compiles

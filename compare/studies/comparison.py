@@ -28,19 +28,19 @@ import os
 import numpy as np
 
 import mitsuba_scenes
+from local_shading import atomic
 from local_shading.errors import InputError
 from local_shading.params import parse_bool
 
-from . import analysis
-from local_shading import atomic
-from ..metrics import maps
 from .. import metrics as metrics_mod
 from ..engine import methods as methods_mod
-from ..image.io import write_exr, write_png
-from ..engine.render import Render, SceneSpec, check_film, check_seed, check_spp, load_scene
 from ..engine.reference import REFERENCE_METHOD, Reference, check_ref_spp, reference, reference_method
+from ..engine.render import Render, SceneSpec, check_film, check_seed, check_spp, load_scene
 from ..engine.store import Store
 from ..engine.util import check_output_dir, json_safe
+from ..image.io import write_exr, write_png
+from ..metrics import maps
+from . import analysis
 
 # FLIP's ± would triple the cost of the most expensive metric; it is left out
 NO_PLUS_MINUS = ("flip", "flip_ldr")

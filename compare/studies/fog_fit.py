@@ -32,7 +32,7 @@ import numpy as np
 from local_shading.errors import InputError
 
 from .. import metrics as metrics_mod
-from ..engine.render import SceneSpec
+from ..engine.render import SceneSpec, render
 
 REFERENCE = "volpath"
 
@@ -77,7 +77,6 @@ def run(scene="fog", resolution=48, spp: int = 4, ref_spp: int = 256, seed: int 
     ``missing_energy``/``missing_energy_after_fit`` (fraction of the reference's luminance) and
     ``relmse``/``relmse_after_fit``.
     """
-    from ..engine.render import render
     spec = SceneSpec.of(scene, resolution=resolution, **scene_params)
     draw = store.render if store is not None else render
     reference = draw(spec, REFERENCE, ref_spp, seed + 1).image

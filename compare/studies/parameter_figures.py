@@ -23,11 +23,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ..image import display
 from .. import metrics
-from . import fog_fit, spectral
+from ..engine.render import render
+from ..image import display
 from ..image.io import write_png
 from ..image.plots import save_figure
+from . import fog_fit, spectral
 
 SENTENCE_CAMERA = ("The same radiance, {count} photographs: the furnace's path-traced image under {evs} EV "
                    "and the {curves} curves. Clipped at 0 EV local and global are both white (FLIP-LDR "
@@ -46,7 +47,6 @@ def camera_response(out_dir, store=None, resolution=32, spp: int = 16, ref_spp: 
     :func:`compare.metrics.flip_after_display` (local against path, each tone curve at 0 EV and
     at the auto exposure, then HDR-FLIP).
     """
-    from ..engine.render import render
     out = Path(out_dir)
     draw = store.render if store is not None else render
     reference = draw("furnace", "path", ref_spp, 1, resolution=resolution).image
@@ -87,7 +87,7 @@ def wavelength(out_dir, store=None, resolution=(48, 24), spp: int = 64, illumina
 
 def attenuation(out_dir, store=None, resolution=48, spp: int = 4, ref_spp: int = 256, **scene_params) -> dict:
     """Local with attenuation, local + fitted fog, volpath, and the missing in-scattered light."""
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt     # heavy (~0.4 s to import): only when a figure is drawn
     out = Path(out_dir)
     result = fog_fit.run("fog", resolution=resolution, spp=spp, ref_spp=ref_spp, store=store, **scene_params)
     fig, axes = plt.subplots(1, 4, figsize=(11, 2.9))

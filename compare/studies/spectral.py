@@ -27,11 +27,18 @@ from __future__ import annotations
 
 import contextlib
 
+import drjit as dr
+import mitsuba as mi
 import numpy as np
 
+import mitsuba_scenes
 from local_shading import plugins
+from mitsuba_scenes import spectra
 
 from .. import metrics
+from ..engine.render import render
+from ..image.display import encode
+from ..image.plots import save_figure as _save_figure
 
 
 def add_spectral_argument(parser) -> None:
@@ -52,7 +59,6 @@ def configure(args) -> str | None:
 @contextlib.contextmanager
 def in_variant(variant: str):
     """Run the body in Mitsuba variant ``variant`` (plugins re-registered), then switch back."""
-    import mitsuba as mi
     previous = mi.variant()
     plugins.use_variant(variant)
     try:
@@ -62,12 +68,11 @@ def in_variant(variant: str):
 
 
 def rgb_variant() -> str:
-    import mitsuba as mi
     return "llvm_ad_rgb" if mi.variant().startswith("llvm") else "scalar_rgb"
 
 
 def _lab(xyz, white_xyz):
-    import colour
+    import colour     # heavy (colour-science, ~1 s to import): only when it is needed
     return colour.XYZ_to_Lab(xyz, colour.XYZ_to_xy(white_xyz))
 
 
@@ -83,8 +88,7 @@ def surface_under(surface: str = "apple", illuminants=("D65", "A", "FL2", "FL11"
     list of dict ``{"illuminant", "xy", "white_xy", "L", "a", "b", "chroma", "hue"}``; chroma
     C*ab = √(a*² + b*²) is how coloured it looks (0: grey), hue h_ab in degrees (red ≈ 0–40).
     """
-    from mitsuba_scenes import spectra
-    import colour
+    import colour     # heavy (colour-science, ~1 s to import): only when it is needed
     rows = []
     for name in illuminants:
         lamp = spectra.illuminant(name)
@@ -107,8 +111,7 @@ def metamerism(surface: str = "apple", illuminants=("D65", "A", "FL2", "FL11")) 
     list of dict ``{"illuminant", "delta_e"}`` (CIEDE2000, white point: a perfect white under
     the same lamp).
     """
-    from mitsuba_scenes import spectra
-    import colour
+    import colour     # heavy (colour-science, ~1 s to import): only when it is needed
     original, twin = spectra.reflectance(surface), spectra.metamer(surface, "D65")
     rows = []
     for name in illuminants:
@@ -124,7 +127,6 @@ def render_both(scene: str = "why-red", method: str = "local", spp: int = 64, se
                 store=None, **params) -> dict:
     """``scene`` rendered in the RGB and in the spectral variant (same seed), through ``store``
     if given; the process's variant is restored. Returns {"rgb": Render, "spectral": Render}."""
-    from ..engine.render import render
 
     def one(variant):
         with in_variant(variant):
@@ -137,9 +139,6 @@ def render_both(scene: str = "why-red", method: str = "local", spp: int = 64, se
 
 def ball_masks(**params) -> dict:
     """{ball name: HxW bool} of the ``why-red`` scene: pixels whose centre sees that ball."""
-    import drjit as dr
-    import mitsuba as mi
-    import mitsuba_scenes
     scene_dict = mitsuba_scenes.build("why-red", **params)
     scene = mitsuba_scenes.load_dict(scene_dict)
     width, height = scene.sensors()[0].film().crop_size()
@@ -158,7 +157,7 @@ def ball_masks(**params) -> dict:
 
 
 def _mean_lab(image, mask):
-    import colour
+    import colour     # heavy (colour-science, ~1 s to import): only when it is needed
     rgb = np.clip(image[mask].mean(axis=0).astype(np.float64), 0, 1)
     return colour.XYZ_to_Lab(colour.RGB_to_XYZ(rgb, "sRGB"))
 
@@ -178,12 +177,11 @@ def rgb_vs_spectral(illuminant: str, surface: str = "apple", resolution=(48, 24)
     dict ``{"illuminant", "mean_delta_e", "balls": {name: ΔE2000}, "noise": {name: ΔE2000},
     "map" (HxW ΔE2000), "rgb", "spectral"}`` (images HxWx3).
     """
-    import colour
+    import colour     # heavy (colour-science, ~1 s to import): only when it is needed
     params = dict(illuminant=illuminant, surface=surface, resolution=resolution, strength=strength)
     both = render_both("why-red", method, spp, seed, store=store, **params)
     rgb, spec = both["rgb"].image, both["spectral"].image
     with in_variant(plugins.spectral_variant()):
-        from ..engine.render import render
         again = (store.render if store is not None else render)("why-red", method, spp, seed + 1, **params).image
     masks = ball_masks(**params)
     balls, noise = {}, {}
@@ -198,11 +196,9 @@ def rgb_vs_spectral(illuminant: str, surface: str = "apple", resolution=(48, 24)
 
 def gap_png(path, result: dict):
     """Figure of :func:`rgb_vs_spectral`: RGB render, spectral render, ΔE2000 map."""
-    import matplotlib
+    import matplotlib     # heavy (~0.4 s to import): only when a figure is drawn
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from ..image.display import encode
-    from ..image.plots import save_figure as _save_figure
+    import matplotlib.pyplot as plt     # heavy (~0.4 s to import): only when a figure is drawn
     fig, axes = plt.subplots(1, 3, figsize=(10, 2.4))
     for ax, image, title in ((axes[0], result["rgb"], "RGB"), (axes[1], result["spectral"], "spectral")):
         ax.imshow(encode(image), interpolation="nearest")

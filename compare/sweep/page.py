@@ -16,12 +16,12 @@ import json
 import shutil
 from pathlib import Path
 
+from local_shading import atomic
 from local_shading.errors import InputError
 
-from local_shading import atomic
 from .. import pages
-from .results import read_table
 from ..engine.util import check_output_dir
+from .results import read_table
 
 
 def _number(text) -> str:

@@ -13,8 +13,10 @@ loaded scene's types before anything renders (:func:`check_raw_keys`).
 
 from __future__ import annotations
 
+import mitsuba_scenes
+
 from ..engine.scene_structure import Errors, Task, canonical, classify, layout, raw_error, traverse_types
-from .spec import Spec, key_kind
+from .spec import Axis, Spec, key_kind
 
 __all__ = ["Task", "check_raw_keys", "classify", "jobs", "parameter_kinds", "tasks"]
 
@@ -44,7 +46,6 @@ def check_raw_keys(spec: Spec) -> None:
     first point's parameters) with a settable type, and each of its values fits that type."""
     if not any(key_kind(k) == "raw" for k in spec.keys):
         return
-    import mitsuba_scenes
     errors = Errors()
     first = {}
     for task in tasks(spec):
@@ -71,8 +72,6 @@ def parameter_kinds(scene: str, params: dict | None = None) -> dict:
     """Each parameter of a named scene: ``traversable`` (a sweep changes it in place) or
     ``structural`` (a sweep rebuilds the scene for each value), probed with two values inside its
     range (with ``params`` fixed); strings, booleans and the resolution are structural."""
-    import mitsuba_scenes
-    from .spec import Axis
     out = {}
     base = dict(params or {})
     for p in mitsuba_scenes.get(scene).parameters:

@@ -18,6 +18,8 @@ import json
 import math
 from pathlib import Path
 
+import numpy as np
+
 from ..image.plots import pyplot, save_figure
 
 
@@ -106,7 +108,6 @@ def _against(rows, key, keys, methods, metrics, title):
 
 def _heatmap(rows, keys, methods, metric, title):
     plt = pyplot()
-    import numpy as np
     kx, ky = keys
     vx = list(dict.fromkeys(r[kx] for r in rows))
     vy = list(dict.fromkeys(r[ky] for r in rows))

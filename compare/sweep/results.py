@@ -19,9 +19,8 @@ import math
 import os
 from pathlib import Path
 
-from local_shading.errors import InputError
-
 from local_shading import atomic
+from local_shading.errors import InputError
 
 TAIL = ("method", "metric", "value", "spp", "ref_spp", "seconds", "render_key", "variant", "lightgap",
         "mitsuba", "drjit")
@@ -33,7 +32,7 @@ def t975(df: int) -> float:
     >>> round(t975(2), 6)
     4.302653
     """
-    from scipy.stats import t
+    from scipy.stats import t     # heavy (~0.3 s): only when a summary is computed
     return float(t.ppf(0.975, df))
 
 

@@ -25,6 +25,7 @@ from __future__ import annotations
 import dataclasses
 import datetime
 import json
+import multiprocessing
 import os
 import re
 import signal
@@ -33,10 +34,12 @@ import threading
 import time
 from pathlib import Path
 
+from local_shading import atomic
 from local_shading.errors import InputError
 
-from local_shading import atomic
+from ..engine.live_scene import run_job, run_task, start_in_pool
 from ..engine.render import backend_provenance, versions
+from ..engine.util import check_output_dir, json_safe
 from .plan import check_raw_keys, classify, jobs, tasks
 from .results import Results, summarise, write_summary
 from .spec import Spec
@@ -58,7 +61,6 @@ class Outcome:
 
 def check_outputs(out_dir, spec: Spec) -> Path:
     """Create ``out_dir``, prove each output writable, and refuse a folder holding another sweep."""
-    from ..engine.util import check_output_dir
     out = check_output_dir(out_dir)
     for name in OUTPUTS:
         if (out / name).is_dir():
@@ -170,7 +172,6 @@ def run(spec: Spec, out_dir, executor: str = "inprocess", workers=2, scheduler: 
         try:
             with _Terminate():
                 if executor == "inprocess":
-                    from ..engine.live_scene import run_task
                     for task in missing:
                         finished(run_task(task, common))
                 elif executor == "process":
@@ -203,7 +204,6 @@ def _previous(out: Path) -> dict:
 
 
 def _write_info(out: Path, info: dict) -> Path:
-    from ..engine.util import json_safe
     path = out / "sweep.json"
     with atomic.open_text(path) as f:
         json.dump(json_safe(info), f, indent=1)
@@ -215,9 +215,6 @@ def _run_pool(job_list, common, workers, max_rebuilds, finished) -> None:
     max_rebuilds`` jobs: each job rebuilds at most once, so memory grown by scene loading is given
     back every so often. (Not ``max_tasks_per_child``: with it Python 3.11's pool can hang when a
     worker retires.)"""
-    import concurrent.futures
-    import multiprocessing
-    from ..engine.live_scene import run_job, start_in_pool
     per_pool = workers * max_rebuilds
     for first in range(0, len(job_list), per_pool):
         batch = job_list[first:first + per_pool]
@@ -239,11 +236,10 @@ def _run_pool(job_list, common, workers, max_rebuilds, finished) -> None:
 
 def _run_dask(job_list, common, workers, scheduler, client, finished) -> None:
     try:
-        from distributed import Client, LocalCluster, as_completed
+        from distributed import Client, LocalCluster, as_completed     # optional (the 'cluster' extra)
     except ImportError:
         raise InputError("the dask executor needs dask and distributed: "
                          "`.venv/bin/pip install 'lightgap[cluster]'`") from None
-    from ..engine.live_scene import run_job
     cluster, own = None, client is None
     if client is None:
         if scheduler:

@@ -37,10 +37,13 @@ import math
 import re
 from pathlib import Path
 
+import mitsuba_scenes
 from local_shading.errors import InputError
 
-from ..engine import methods as methods_mod
 from .. import metrics as metrics_mod
+from ..engine import methods as methods_mod
+from ..engine.reference import check_ref_spp
+from ..engine.render import check_seed, check_spp
 from ..engine.scene_structure import Errors, key_kind
 
 MAX_TASKS = 10_000          # scenes × points × repeats; above it a sweep is refused with its size
@@ -213,9 +216,6 @@ def _flatten_table(table, prefix="") -> dict:
 def validate(data: dict, where: str = "sweep") -> Spec:
     """A :class:`Spec` from a dict (a file's content merged with the command line); every error
     found is listed in one :class:`InputError`."""
-    import mitsuba_scenes
-    from ..engine.reference import check_ref_spp
-    from ..engine.render import check_seed, check_spp
 
     errors = Errors()
     unknown = [k for k in data if k not in FIELDS]
@@ -359,7 +359,6 @@ def validate(data: dict, where: str = "sweep") -> Spec:
 
 def _check_key_values(errors: Errors, key: str, values: list, scenes: list, methods: list) -> list:
     """Each value of ``key`` checked against what the key is; returns the values as the sweep stores them."""
-    import mitsuba_scenes
     kind = key_kind(key)
     if kind == "method":
         name, option = key.split(".", 1)

@@ -83,7 +83,7 @@ void main() {
 
 
 def render(data: dict) -> tuple[np.ndarray, float]:
-    import moderngl
+    import moderngl     # optional (the 'raster' extra): only in the rasterizer's own process
     try:
         ctx = moderngl.create_standalone_context(backend="egl")
     except Exception as exc:        # no EGL, no Mesa: the caller says so and the report goes on

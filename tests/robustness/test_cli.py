@@ -11,10 +11,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from compare.image import io as images
-from compare.engine import store as store_mod
 from compare.cli.lightgap import main
+from compare.engine import store as store_mod
 from compare.engine.render import SceneSpec, render
+from compare.image import io as images
 
 ROOT = Path(__file__).resolve().parents[2]
 TINY = ["--res", "8", "--spp", "1"]

@@ -6,8 +6,7 @@ TypeError escaping would be a traceback for the user."""
 
 import argparse
 
-from hypothesis import given, settings
-from hypothesis import strategies as st
+from hypothesis import given, settings, strategies as st
 
 import mitsuba_scenes
 from compare.cli.lightgap import lightgap as cli

@@ -8,8 +8,8 @@ import warnings
 import numpy as np
 import pytest
 
-from local_shading import atomic
 from compare.image import io as images
+from local_shading import atomic
 
 
 @pytest.fixture

@@ -4,10 +4,9 @@ written; a scene that cannot load is a failure of that scene only (exit 1, the p
 import argparse
 
 import pytest
-
-from compare.cli.lightgap import main
-from compare.cli.lightgap import research as commands
 from tests.robustness.test_cli import files_in, one_error
+
+from compare.cli.lightgap import main, research as commands
 
 TINY = ["--res", "8", "--spp", "1", "--ref-spp", "2", "--metrics", "mse", "-q"]
 

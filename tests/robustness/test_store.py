@@ -9,11 +9,11 @@ import warnings
 import numpy as np
 import pytest
 
-from compare.engine import scenefiles
 from compare.cli.lightgap import main
-from compare.image.io import read_render_exr
+from compare.engine import scenefiles
 from compare.engine.render import Render, SceneSpec, check_seed, check_spp, render
 from compare.engine.store import MARKER, TEMP_MAX_AGE_S, Store, render_key
+from compare.image.io import read_render_exr
 from local_shading.errors import InputError
 
 render_mod = importlib.import_module("compare.engine.render")    # the module; compare.engine.render is also the function

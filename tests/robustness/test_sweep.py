@@ -9,7 +9,6 @@ import time
 from pathlib import Path
 
 import pytest
-
 from conftest import ROOT, error_lines
 
 QUICK = ["--methods", "local", "--metrics", "relmse", "--res", "16", "--spp", "1", "--ref-spp", "2", "-q"]
