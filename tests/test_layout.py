@@ -174,3 +174,19 @@ def test_the_command_line_loads_no_heavy_dependency(module):
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert out.stdout.split() == [], f"`import {module}` loads {out.stdout.strip()}"
+
+
+def test_every_public_module_of_compare_states_its_names():
+    import importlib
+    missing, unknown = [], []
+    for module in sorted(MODULES):
+        if not _within(module, ("compare", "local_shading.raster")) or module.endswith("__main__"):
+            continue
+        loaded = importlib.import_module(module)
+        names = getattr(loaded, "__all__", None)
+        if names is None:
+            missing.append(_file(module))
+            continue
+        unknown += [f"{_file(module)}: {name}" for name in names if not hasattr(loaded, name)]
+    assert not missing, "no __all__: " + ", ".join(missing)
+    assert not unknown, "__all__ names what the module does not define: " + "; ".join(unknown)

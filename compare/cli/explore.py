@@ -12,6 +12,8 @@ from ..engine.store import Store
 from ..explore.app import SAVE_ROOT, create_app
 from .arguments import add_cache_argument
 
+__all__ = ["add_parser", "MAX_PORT", "run"]
+
 MAX_PORT = 65535
 
 

@@ -43,6 +43,11 @@ from ..engine.render import SceneSpec  # noqa: E402
 from ..engine.store import Store  # noqa: E402
 from ..engine.util import cell, check_output_dir, check_output_file, format_table, json_safe  # noqa: E402
 
+__all__ = ["build_parser", "cmd_cache", "cmd_compare", "cmd_converge", "cmd_diff", "cmd_doctor",
+           "cmd_render", "cmd_scenes", "cmd_sweep", "COMMANDS", "comparison_table", "Console",
+           "CONVERGE_RES", "DEFAULT_OUT", "DOCTOR_PACKAGES", "EPILOG", "EXIT_FAILURE", "EXIT_INTERRUPTED",
+           "EXIT_TERMINATED", "EXIT_USAGE", "main", "Parser", "Terminated", "UsageError"]
+
 EPILOG = textwrap.dedent("""\
     examples:
       lightgap doctor                              check the rendering backend

@@ -18,6 +18,8 @@ from ..sweep import page as sweep_page
 from . import research as research_commands
 from .arguments import add_cache_argument
 
+__all__ = ["add_parsers", "run_figure", "run_report"]
+
 
 def add_parsers(sub, command) -> None:
     """Add ``report`` and ``figure`` to the subparsers ``sub``; ``command`` is the CLI's subcommand helper."""

@@ -16,6 +16,9 @@ from ..engine.store import Store
 from ..metrics import DEFAULT_METRICS
 from ..research import build, plan
 
+__all__ = ["add_arguments", "DEFAULT_OUT", "LECTURE_ONLY", "refuse_mixed", "RESEARCH_ONLY", "run",
+           "TRIGGERS", "wanted"]
+
 TRIGGERS = ("methods", "reference", "equal_time", "inset", "repeats")
 RESEARCH_ONLY = ("set", "seed", "metrics", "epsilon")
 LECTURE_ONLY = ("quality", "sections", "sweep")

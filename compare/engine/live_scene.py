@@ -41,6 +41,9 @@ from .render import SceneSpec, backend_provenance, render_loaded, versions
 from .scene_structure import Task
 from .store import Store, render_key
 
+__all__ = ["kernels_so_far", "key_spec", "MAX_STORES", "process_worker", "release", "row", "rss_bytes",
+           "run_job", "run_task", "start_in_pool", "Worker"]
+
 MAX_STORES = 8                      # store roots a worker keeps open
 
 

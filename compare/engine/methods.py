@@ -37,6 +37,9 @@ from typing import NamedTuple
 from local_shading.errors import InputError
 from local_shading.params import parse_bool, parse_number
 
+__all__ = ["check_scene", "MAX_LIGHT_SAMPLES", "MAX_SPECULAR_DEPTH", "Method", "NAMES", "Option", "parse",
+           "parse_list", "Spec", "SPECS"]
+
 # The local integrator unrolls its light samples and specular bounces into the kernel:
 # beyond these it compiles for minutes without a visible gain
 MAX_LIGHT_SAMPLES = 256

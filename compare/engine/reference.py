@@ -24,6 +24,9 @@ from .. import metrics
 from .render import Render, SceneSpec, check_seed, check_spp, load_scene
 from .store import Store
 
+__all__ = ["check_ref_spp", "Reference", "reference", "REFERENCE_METHOD", "reference_method",
+           "REFERENCE_SEED_OFFSET", "reference_seeds", "render_reference", "SEED_RANGE"]
+
 REFERENCE_METHOD = "path"
 REFERENCE_SEED_OFFSET = 1_000_003   # the reference never shares random numbers with a test render
 SEED_RANGE = 2 ** 32                # Mitsuba's seeds are 32-bit: the offsets wrap around

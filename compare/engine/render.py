@@ -27,6 +27,10 @@ from local_shading.errors import InputError
 
 from . import methods as methods_mod, scenefiles
 
+__all__ = ["backend_provenance", "check_film", "check_seed", "check_spp", "failure_reason", "film_filter",
+           "load_scene", "LOADED_SCENES", "MAX_PIXELS", "MAX_SEED", "MAX_SPP", "MAX_WAVEFRONT",
+           "NAMED_CULPRITS", "Render", "render", "render_loaded", "SceneSpec", "versions"]
+
 MAX_SPP = 1 << 20
 MAX_PIXELS = 4096 * 4096
 MAX_WAVEFRONT = 2 ** 32 - 1      # Mitsuba renders all samples of a call in one wavefront

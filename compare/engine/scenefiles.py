@@ -23,6 +23,8 @@ import re
 import xml.etree.ElementTree as ElementTree
 from pathlib import Path
 
+__all__ = ["content_key", "MAX_INCLUDE_DEPTH", "READ_BLOCK", "scene_files", "Unkeyable"]
+
 _PARAM = re.compile(r"\$(\w+)")
 MAX_INCLUDE_DEPTH = 16       # deeper than any real scene; stops an include cycle
 READ_BLOCK = 1 << 20         # hash big meshes in 1 MiB blocks, not all in memory

@@ -46,6 +46,8 @@ from ..image.io import read_render_exr, write_render_exr
 from . import methods as methods_mod, scenefiles
 from .render import Render, SceneSpec, backend_provenance, check_seed, check_spp, load_scene, render, versions
 
+__all__ = ["default_root", "FORMAT", "MARKER", "render_key", "Store", "TEMP_MAX_AGE_S"]
+
 FORMAT = 2                      # layout version: 1 was one EXR per AOV, outside the hash
 MARKER = ".lightgap-cache"
 TEMP_MAX_AGE_S = 3600           # no writer takes an hour to write one EXR; older temporaries are orphans

@@ -19,6 +19,8 @@ import numpy as np
 
 from local_shading.errors import InputError
 
+__all__ = ["cell", "check_output_dir", "check_output_file", "format_table", "json_safe", "PROBE_PREFIX"]
+
 PROBE_PREFIX = ".write-test."
 
 

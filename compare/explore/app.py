@@ -34,6 +34,8 @@ from ..engine.render import check_spp
 from ..image.display import TONEMAPS
 from . import session
 
+__all__ = ["create_app", "ladder_row", "SAVE_ROOT", "scenes_payload", "STATIC"]
+
 STATIC = Path(__file__).resolve().parent / "static"
 SAVE_ROOT = Path("reports") / "explore"
 

@@ -22,6 +22,8 @@ from local_shading.errors import InputError
 from ..image import display
 from ..image.io import PNG_LEVELS
 
+__all__ = ["BUCKET_SHIFT", "reference_levels", "to_uint8"]
+
 BUCKET_SHIFT = 16                 # float32 bits >> 16: sign, exponent, 7 mantissa bits
 
 

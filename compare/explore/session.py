@@ -58,6 +58,12 @@ from ..image.io import write_exr, write_png
 from ..studies.analysis import plus_minus
 from .encode import to_uint8 as fast
 
+__all__ = ["CHECKPOINT_SPP", "command_line", "DEFAULT_METHODS", "encode_png", "EPSILON", "FLIP_AT_SPP",
+           "Frame", "FRAME_SPP", "ladder", "LADDER_MAX_DEPTH", "LADDER_SPP", "LADDER_STOP_SHARE",
+           "LIVE_METRICS", "LOCAL_SPP", "MAX_CLASSIFIED", "MAX_GLOBAL_SPP", "MAX_MESSAGE", "MAX_STRUCTURES",
+           "MEASURE_EVERY_S", "METRICS", "numbers", "parse_view", "plain_key", "PREVIEW_SEED", "PREVIEW_SPP",
+           "Progressive", "progressive_key", "SceneSlot", "Slots", "store_put", "to_uint8", "View", "ViewRun"]
+
 FRAME_SPP = 4                 # samples per progressive frame
 PREVIEW_SPP = 1               # a pane's first frame after a change (~10 ms local, ~30 ms path at 256²)
 PREVIEW_SEED = 2 ** 31 - 1    # a global pane's preview: a seed no accumulated frame uses

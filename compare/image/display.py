@@ -53,6 +53,9 @@ from local_shading.errors import InputError
 from .pixels import luminance, srgb_encode
 from .plots import save_figure as _save_figure
 
+__all__ = ["add_display_arguments", "auto_exposure", "check", "configure", "current", "CURVES", "Display",
+           "encode", "MAX_EXPOSURE", "photographs", "photographs_png", "set_current", "tone", "TONEMAPS"]
+
 TONEMAPS = ("clip", "reinhard", "aces", "filmic")
 MAX_EXPOSURE = 64.0     # stops; beyond this float32 radiance over- or underflows anyway
 

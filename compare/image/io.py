@@ -26,6 +26,9 @@ from local_shading.errors import InputError
 from . import display
 from .pixels import as_image
 
+__all__ = ["IMAGE_CHANNELS", "PNG_COMPRESS_LEVEL", "PNG_LEVELS", "QUOTED_CHARS", "read_exr", "read_image",
+           "read_render_exr", "srgb", "write_exr", "write_png", "write_render_exr"]
+
 IMAGE_CHANNELS = ("R", "G", "B")
 PNG_LEVELS = 255              # 8-bit PNG: values 0..255
 PNG_COMPRESS_LEVEL = 6        # zlib's level for PNGs (Pillow's default)

@@ -20,6 +20,9 @@ import numpy as np
 
 from local_shading import atomic
 
+__all__ = ["convergence_png", "DIRECT_COLOUR", "DPI", "INDIRECT_COLOUR", "ladder_png", "map_png", "pyplot",
+           "save_figure", "SIGNED_PERCENTILE", "signed_png"]
+
 DPI = 100
 SIGNED_PERCENTILE = 98.0       # the signed map's colour range: robust to a few emitter-edge pixels
 DIRECT_COLOUR, INDIRECT_COLOUR = "#3b6ea8", "#d08c2b"

@@ -19,6 +19,8 @@ from ..engine.store import Store
 from . import quality as quality_mod
 from .context import Context
 
+__all__ = ["build", "module", "parse_sections", "SECTIONS"]
+
 # id -> module, in the lecture's order
 SECTIONS = {
     "light-meets-matter": "light_matter",

@@ -19,6 +19,8 @@ from __future__ import annotations
 import dataclasses
 from typing import Callable
 
+__all__ = ["Claim", "claim", "fmt"]
+
 
 @dataclasses.dataclass
 class Claim:

@@ -8,6 +8,9 @@ from .. import metrics
 from ..engine.methods import parse
 from .model import Panel
 
+__all__ = ["ball", "command", "detail", "erode", "label", "LIGHTGAP", "lum", "NAMES", "panel", "plane",
+           "rgb", "shadow_mask"]
+
 LIGHTGAP = ".venv/bin/lightgap"
 NAMES = {"local": "local (ray casting)", "whitted": "Whitted ray tracing", "path": "path tracing",
          "ptracer": "light tracing (ptracer)", "direct": "Mitsuba direct"}

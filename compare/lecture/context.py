@@ -26,6 +26,8 @@ from ..engine.store import Store, render_key
 from ..image.io import write_exr, write_png
 from .quality import Quality
 
+__all__ = ["Context", "exposure_for"]
+
 # cost of a sample relative to one of ray casting: global methods follow several bounces
 _COST = {"local": 1.0, "global": 4.0}
 _CACHED_WEIGHT = 0.02     # a render read back from the store, relative to rendering it

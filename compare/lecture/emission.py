@@ -10,6 +10,8 @@ from .context import exposure_for
 from .formulas import svg
 from .model import Figure, Section
 
+__all__ = ["build", "LIGHT_HALF", "LIGHT_RADIANCE", "SCENE"]
+
 SCENE = "cornell-box"
 LIGHT_RADIANCE = (18.387, 13.9873, 6.75357)     # mitsuba_scenes.cornell.LIGHT_RADIANCE
 LIGHT_HALF = (0.23, 0.19)

@@ -20,6 +20,8 @@ from ..studies import comparison
 from . import figures
 from .context import exposure_for
 
+__all__ = ["FORMATS", "scene_figure", "section_figures"]
+
 FORMATS = ("svg", "pdf")
 
 

@@ -15,6 +15,8 @@ from local_shading import atomic
 
 from ..image.plots import pyplot
 
+__all__ = ["bars", "colourbar_map", "irradiance", "loglog", "save", "signed_colour", "strip"]
+
 
 def save(fig, png: Path, formats=("svg",)) -> list[Path]:
     """``fig`` as ``png`` and beside it in each of ``formats``; the figure is closed."""

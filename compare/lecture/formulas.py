@@ -9,6 +9,8 @@ from __future__ import annotations
 import functools
 import io
 
+__all__ = ["svg"]
+
 
 @functools.lru_cache(maxsize=None)
 def svg(tex: str, size: float = 15.0) -> str:

@@ -15,6 +15,8 @@ from .context import exposure_for
 from .formulas import svg
 from .model import Figure, Panel, Section
 
+__all__ = ["ALBEDOS", "build"]
+
 ALBEDOS = (0.3, 0.5, 0.75, 0.9)
 
 

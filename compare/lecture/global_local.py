@@ -19,6 +19,8 @@ from .common import command, label
 from .formulas import svg
 from .model import Figure, Section
 
+__all__ = ["build", "crossing", "METHODS", "OPTIONAL", "SCENE", "SECOND", "WARMUP_SEED"]
+
 SCENE = "cornell-box"
 SECOND = "indirect-room"      # where local's bias is largest: the crossing comes early
 METHODS = ("local", "whitted", "depth:3", "path", "ptracer")

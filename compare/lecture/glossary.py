@@ -1,5 +1,7 @@
 """One line per number on the page, in plain words first."""
 
+__all__ = ["ENTRIES"]
+
 ENTRIES = (
     ("missing energy", "the share of the reference's light that the method leaves out: 1 − its total "
                        "luminance / the reference's. 40 % means local shows 60 % of the light."),

@@ -14,6 +14,8 @@ from .common import ball, command, label, lum, panel, rgb
 from .formulas import svg
 from .model import Figure, Section
 
+__all__ = ["APPLE", "build", "diffraction", "GLASS", "LIGHTS", "MIRROR"]
+
 APPLE = ((0.0, 0.6, 0.0), 0.6)
 MIRROR = ((-1.0, 0.8, 0.0), 0.8)
 GLASS = ((1.0, 0.8, 0.4), 0.8)

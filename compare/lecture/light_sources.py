@@ -16,6 +16,8 @@ from .common import command, erode, label, lum, panel, plane, rgb, shadow_mask
 from .formulas import svg
 from .model import Figure, Panel, Section
 
+__all__ = ["BALL", "build", "HEIGHTS", "TYPES"]
+
 TYPES = ("ambient", "directional", "point", "spot", "cosine_spot", "area")
 HEIGHTS = (0.5, 1.0, 2.0, 4.0)
 BALL = ((-0.7, 0.6, 0.0), 0.6)

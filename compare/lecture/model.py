@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import dataclasses
 
+__all__ = ["Figure", "Panel", "Section"]
+
 
 @dataclasses.dataclass
 class Panel:

@@ -21,6 +21,8 @@ import dataclasses
 import drjit as dr
 import mitsuba as mi
 
+__all__ = ["lens_hits", "LensHits"]
+
 
 @dataclasses.dataclass(frozen=True)
 class LensHits:

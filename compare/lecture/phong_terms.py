@@ -14,6 +14,8 @@ from .common import command, label, panel, shadow_mask
 from .formulas import svg
 from .model import Figure, Panel, Section
 
+__all__ = ["AMBIENT", "build", "TERMS_SCENE"]
+
 TERMS_SCENE = "phong-spheres"
 AMBIENT = 0.15
 

@@ -13,6 +13,8 @@ import mitsuba_scenes
 
 from local_shading.errors import InputError
 
+__all__ = ["get", "PRESETS", "Quality"]
+
 
 @dataclasses.dataclass(frozen=True)
 class Quality:

@@ -13,6 +13,8 @@ from .common import ball, command, label, lum, panel, shadow_mask
 from .light_matter import MIRROR
 from .model import Figure
 
+__all__ = ["add", "SCENE"]
+
 SCENE = "cornell-box-point"
 
 

@@ -11,6 +11,8 @@ from .formulas import svg
 from .light_matter import GLASS, MIRROR
 from .model import Figure, Section
 
+__all__ = ["build", "LADDER_SCENE", "LOOP"]
+
 LOOP = """for each pixel:                                  # local_shading/local.py, LocalIntegrator.sample
     ray = camera.sample_ray(pixel)               # 1. construct the ray through the pixel
     si  = scene.ray_intersect(ray)               # 2. first hit: the visible surface

@@ -12,6 +12,8 @@ from .common import ball, command, label, panel
 from .formulas import svg
 from .model import Figure, Section
 
+__all__ = ["build", "EXPONENTS", "SCENE", "SMOOTH"]
+
 SCENE = "shading-modes"
 SMOOTH = ((1.2, 0.9, 0.0), 0.9)
 EXPONENTS = (4.0, 16.0, 64.0, 256.0, 1024.0)

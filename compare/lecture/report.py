@@ -31,6 +31,8 @@ from ..metrics import DEFAULT_METRICS, METRICS
 from ..studies import analysis, comparison
 from . import glossary, quality as quality_mod
 
+__all__ = ["CAPTIONS", "DEFAULT_SCENES", "headline", "SCENE_METHODS", "scene_section", "write"]
+
 DEFAULT_SCENES = ("cornell-box", "cornell-box-point", "apple", "indirect-room", "mirror-and-glass",
                   "shading-modes", "multiple-lights")
 # the local methods each scene is shown with (default: local alone)

@@ -10,6 +10,8 @@ from .common import ball, command, erode, lum, panel, plane, shadow_mask
 from .formulas import svg
 from .model import Figure, Section
 
+__all__ = ["build", "COARSE", "SCENE"]
+
 SCENE = "shading-modes"
 COARSE = ((-1.2, 0.9, 0.0), 0.9)
 

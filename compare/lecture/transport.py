@@ -28,6 +28,11 @@ from .formulas import svg
 from .model import Figure, Panel, Section
 from .naive_tracer import lens_hits
 
+__all__ = ["BALL", "Budget", "BUDGETS", "build", "calibrate", "Case", "CASES", "CAUSTIC_CENTRE",
+           "CAUSTIC_RADIUS", "EQUAL_TIME_FACTOR", "LADDER_STEP", "MAX_DEPTH", "MAX_EQUAL_SPP", "method_text",
+           "METHODS", "NAIVE_LENS", "NAIVE_SCENE", "off_budget", "RECALIBRATE", "SHORT", "time_model",
+           "WARMUP_SEED"]
+
 MAX_DEPTH = 5              # one path length for all three and their references (bdpt's cost grows as depth²)
 METHODS = {"ptracer": "forward: light tracing (ptracer)", "path": "backward: path tracing (path)",
            "bdpt": "bidirectional: bdpt"}

@@ -59,6 +59,12 @@ from ..image import display
 from ..image.pixels import REC709_LUMINANCE, as_image, luminance
 from . import ciede2000
 
+__all__ = ["check_epsilon", "check_pair", "luminance", "compute", "DEFAULT_METRICS", "delta_e2000", "delta_e2000_map",
+           "display_srgb", "filter_options", "flip", "flip_after_display", "FLIP_DARK_MEDIAN",
+           "flip_exposures", "flip_ldr", "flip_map", "FlipExposures", "mae", "mape", "MAX_FLIP_EXPOSURES",
+           "Metric", "METRICS", "missing_energy", "mse", "parse_names", "psnr", "relmse", "RELMSE_EPSILON",
+           "rmse", "sharing", "smape", "SRGB_LINEAR_LIMIT", "ssim", "ssim_map", "SSIM_WINDOW", "Undefined"]
+
 RELMSE_EPSILON = 0.01
 # FLIP runs one LDR-FLIP per exposure; an image spanning 1e-30..1e30 would ask for hundreds
 MAX_FLIP_EXPOSURES = 24

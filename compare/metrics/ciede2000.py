@@ -33,6 +33,8 @@ import math
 
 import numpy as np
 
+__all__ = ["delta_e2000", "lab_planes"]
+
 # CIE 1976: the cube root holds above (6/29)^3, a line below (as colour writes them)
 _LAB_EPSILON = (24 / 116) ** 3
 _LAB_SLOPE = 841 / 108

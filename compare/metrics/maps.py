@@ -26,6 +26,10 @@ from ..engine.util import check_output_file
 from ..image.io import as_image, write_exr, write_png
 from ..image.plots import map_png, signed_png
 
+__all__ = ["absolute_error", "check_diff_maps", "COLOUR_MAPS", "error_maps", "flip_map", "indirect_light",
+           "LABELS", "MAP_KINDS", "map_paths", "relative_error", "signed_error", "TOP_PERCENTILE",
+           "write_diff_maps", "write_indirect", "write_maps"]
+
 
 def signed_error(reference, test) -> np.ndarray:
     """Y(test) − Y(reference), HxW; positive where the test is brighter."""

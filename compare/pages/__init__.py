@@ -15,6 +15,8 @@ import jinja2
 
 from local_shading import atomic
 
+__all__ = ["ASSETS", "templates", "write_assets"]
+
 ASSETS = ("lecture.js", "lecture.css")
 
 

@@ -29,6 +29,8 @@ from ..image import display
 from ..metrics import DEFAULT_METRICS, RELMSE_EPSILON, flip_map, maps
 from . import figures, insets, measure, memo as memo_mod, page, plan as plan_mod, provenance, tables
 
+__all__ = ["PANEL_FILES", "Report", "SCENE_FILES_LAYOUT", "write"]
+
 
 PANEL_FILES = ("image", "inset", "exr", "error", "flip", "flip_exr")   # a panel's files, relative to the out dir
 SCENE_FILES_LAYOUT = 2         # the files a scene's memo entry names (2: with the FLIP maps)

@@ -20,6 +20,9 @@ import dataclasses
 
 from ..engine.render import MAX_SPP, SceneSpec, load_scene, render_loaded
 
+__all__ = ["calibrate", "Calibration", "CALIBRATION_S", "CALIBRATION_SEED", "fit", "GROWTH", "MAX_SAMPLES",
+           "TIMINGS"]
+
 CALIBRATION_S = 0.25           # a calibration render long enough for the clock, short beside S
 MAX_SAMPLES = 1 << 23          # pixels × spp of one render: ~8 M lanes, a few GB at most
 GROWTH = 4

@@ -26,6 +26,9 @@ from ..image.plots import pyplot
 from ..metrics import maps
 from . import insets as insets_mod
 
+__all__ = ["DPI", "ERROR_CMAP", "ERROR_PERCENTILE", "error_scale", "false_colour", "FLIP_CMAP", "grid",
+           "INSET_COLOUR", "MARGIN_PX", "MIN_GRID_PX", "mosaic", "PNG_LEVEL", "write_images"]
+
 ERROR_PERCENTILE = 99.0
 ERROR_CMAP = "viridis"
 FLIP_CMAP = maps.COLOUR_MAPS["flip"]     # magma, as FLIP's own tool and lightgap compare draw it

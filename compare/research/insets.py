@@ -13,6 +13,9 @@ from __future__ import annotations
 
 import numpy as np
 
+__all__ = ["AUTO_FRACTION", "auto_size", "crop", "factor", "INSET_TARGET_PX", "magnify", "MIN_AUTO",
+           "worst_window"]
+
 AUTO_FRACTION = 4            # an automatic inset is a quarter of the image's short side
 MIN_AUTO = 4                 # ... but at least 4 pixels
 INSET_TARGET_PX = 192        # a magnified inset is about this wide on the page

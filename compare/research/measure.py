@@ -32,6 +32,8 @@ from ..engine.reference import reference
 from ..studies import analysis, comparison
 from . import calibrate as calibrate_mod, memo as memo_mod
 
+__all__ = ["Cell", "combine", "measure_method", "measure_scene", "Measured", "SceneResult"]
+
 
 @dataclasses.dataclass
 class Cell:

@@ -28,6 +28,8 @@ from ..engine.util import json_safe
 from .calibrate import CALIBRATION_SEED
 from .provenance import machine
 
+__all__ = ["calibration_key", "FORMAT", "key", "Memo", "NAME", "render_keys"]
+
 NAME = "memo.json"
 FORMAT = 1
 

@@ -16,6 +16,8 @@ from .. import pages
 from ..metrics import METRICS
 from . import tables
 
+__all__ = ["fmt", "write"]
+
 
 def fmt(value) -> str:
     """A number as the page prints it."""

@@ -23,6 +23,9 @@ from ..engine import methods as methods_mod
 from ..engine.reference import check_ref_spp, reference_method
 from ..engine.render import SceneSpec, check_film, check_seed, check_spp, load_scene
 
+__all__ = ["check_equal_time", "check_repeats", "DEFAULT_METHODS", "load", "make", "MAX_EQUAL_TIME_S",
+           "MAX_REPEATS", "parse_inset", "Plan", "Scene"]
+
 DEFAULT_METHODS = "local,path"
 MAX_EQUAL_TIME_S = 3600.0     # an hour per method and scene: beyond it, a typo (ms for s?)
 MAX_REPEATS = 64

@@ -20,6 +20,8 @@ from ..engine import scenefiles
 from ..engine.reference import reference_seeds
 from ..engine.render import backend_provenance, versions
 
+__all__ = ["collect", "command", "machine", "scene_files"]
+
 
 def scene_files(scene) -> list[dict]:
     """[{file, sha256}] of a user's XML and what it loads; [] for a named scene."""

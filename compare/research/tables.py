@@ -23,6 +23,10 @@ from ..engine.util import json_safe
 from ..metrics import METRICS
 from ..sweep.results import _csv_text
 
+__all__ = ["best", "better", "COLUMNS", "escape", "latex", "LATEX_SPECIAL", "number", "scene_latex",
+           "SIGNED", "summary", "summary_latex", "tidy", "uncertainty", "write_csv", "write_json",
+           "write_latex"]
+
 COLUMNS = ("scene", "method", "metric", "value", "plus_minus", "spp", "seconds")
 SIGNED = ("missing_energy",)   # 0 is best: missing light and added light are both errors
 LATEX_SPECIAL = {"\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "$": r"\$", "#": r"\#", "_": r"\_",

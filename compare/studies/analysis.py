@@ -32,6 +32,10 @@ from ..engine.store import Store
 from ..engine.util import check_output_file
 from ..image import plots
 
+__all__ = ["bounce_ladder", "check_count", "CONVERGED_SEED_OFFSET", "convergence", "CONVERGENCE_METHODS",
+           "convergence_study", "fit_ambient", "MIN_SECONDS", "plus_minus", "reference_noise", "tradeoff",
+           "WARM_UP_SEED"]
+
 CONVERGENCE_METHODS = "path,ptracer,local"
 WARM_UP_SEED = 2 ** 31            # a seed no measured render uses: the warm-up only compiles
 CONVERGED_SEED_OFFSET = 7919      # a prime: the converged image shares no samples with the test renders

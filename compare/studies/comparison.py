@@ -42,6 +42,10 @@ from ..image.io import write_exr, write_png
 from ..metrics import maps
 from . import analysis
 
+__all__ = ["BLACK_REFERENCE", "Comparison", "fit_local_ambient", "measure", "measure_metrics",
+           "measure_pair", "NO_PLUS_MINUS", "NOISE_FACTOR", "Plan", "plan", "Row", "run", "scene_notes",
+           "write_files"]
+
 # FLIP's ± would triple the cost of the most expensive metric; it is left out
 NO_PLUS_MINUS = ("flip", "flip_ldr")
 # a method's MSE within this many times the reference's own MSE is "within the reference's noise"

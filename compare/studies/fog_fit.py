@@ -34,6 +34,8 @@ from local_shading.errors import InputError
 from .. import metrics as metrics_mod
 from ..engine.render import SceneSpec, render
 
+__all__ = ["fit_fog_colour", "in_scattered", "REFERENCE", "run"]
+
 REFERENCE = "volpath"
 
 

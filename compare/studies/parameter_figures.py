@@ -30,6 +30,8 @@ from ..image.io import write_png
 from ..image.plots import save_figure
 from . import fog_fit, spectral
 
+__all__ = ["attenuation", "camera_response", "SENTENCE_CAMERA", "wavelength"]
+
 SENTENCE_CAMERA = ("The same radiance, {count} photographs: the furnace's path-traced image under {evs} EV "
                    "and the {curves} curves. Clipped at 0 EV local and global are both white (FLIP-LDR "
                    "{clip_flip:.3f}), although the global image holds {ratio:.2f}× the light (HDR-FLIP "

@@ -13,6 +13,8 @@ from ..engine.reference import REFERENCE_METHOD, reference
 from ..engine.render import SceneSpec
 from ..engine.store import Store
 
+__all__ = ["patch_curve"]
+
 
 def patch_curve(scene="cornell-box", patches=(250, 500, 1000, 2000, 4000), displays=("flat", "gouraud"),
                 rays: int = 256, spp: int = 16, ref_spp: int = 256, seed: int = 0,

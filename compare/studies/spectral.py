@@ -40,6 +40,9 @@ from ..engine.render import render
 from ..image.display import encode
 from ..image.plots import save_figure as _save_figure
 
+__all__ = ["add_spectral_argument", "ball_masks", "configure", "gap_png", "in_variant", "metamerism",
+           "render_both", "rgb_variant", "rgb_vs_spectral", "surface_under"]
+
 
 def add_spectral_argument(parser) -> None:
     """``--spectral``: render in Mitsuba's spectral variant instead of RGB."""

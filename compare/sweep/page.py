@@ -23,6 +23,8 @@ from .. import pages
 from ..engine.util import check_output_dir
 from .results import read_table
 
+__all__ = ["write"]
+
 
 def _number(text) -> str:
     try:

@@ -22,6 +22,8 @@ import numpy as np
 
 from ..image.plots import pyplot, save_figure
 
+__all__ = ["write"]
+
 
 def _x(value: str):
     """A plotted position for a table cell: a number, the mean of [r, g, b], or the text itself."""

@@ -22,6 +22,8 @@ from pathlib import Path
 from local_shading import atomic
 from local_shading.errors import InputError
 
+__all__ = ["cell", "columns", "read_table", "Results", "summarise", "t975", "TAIL", "write_summary"]
+
 TAIL = ("method", "metric", "value", "spp", "ref_spp", "seconds", "render_key", "variant", "lightgap",
         "mitsuba", "drjit")
 

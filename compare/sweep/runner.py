@@ -44,6 +44,9 @@ from .plan import check_raw_keys, classify, jobs, tasks
 from .results import Results, summarise, write_summary
 from .spec import Spec
 
+__all__ = ["check_executor", "check_outputs", "EXECUTORS", "MAX_REBUILDS", "Outcome", "OUTPUTS", "run",
+           "SCHEDULER"]
+
 EXECUTORS = ("inprocess", "process", "dask")
 MAX_REBUILDS = 16
 OUTPUTS = ("results.csv", "summary.csv", "sweep.json")

@@ -46,6 +46,9 @@ from ..engine.reference import check_ref_spp
 from ..engine.render import check_seed, check_spp
 from ..engine.scene_structure import Errors, key_kind
 
+__all__ = ["Axis", "FIELDS", "MAX_REPEATS", "MAX_TASKS", "parse_values", "RANGE", "read_file", "Spec",
+           "split_assignment", "validate"]
+
 MAX_TASKS = 10_000          # scenes × points × repeats; above it a sweep is refused with its size
 MAX_REPEATS = 1000
 FIELDS = ("scene", "scenes", "params", "grid", "zip", "methods", "metrics", "spp", "ref_spp", "seed",

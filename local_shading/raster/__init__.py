@@ -5,3 +5,5 @@ OpenGL work runs in :mod:`local_shading.raster.worker`, a separate process.
 """
 
 from .integrator import LAST, RasterIntegrator, register, run_worker  # noqa: F401
+
+__all__: list = []

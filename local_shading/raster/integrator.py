@@ -34,6 +34,8 @@ from local_shading.errors import InputError
 
 from . import scene_data
 
+__all__ = ["LAST", "RasterIntegrator", "register", "run_worker", "WORKER"]
+
 WORKER = Path(__file__).with_name("worker.py")
 LAST = {"seconds": 0.0, "notes": []}
 

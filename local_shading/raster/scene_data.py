@@ -20,6 +20,8 @@ import mitsuba as mi
 
 from local_shading.errors import InputError
 
+__all__ = ["extract", "SPHERE_SEGMENTS"]
+
 SPHERE_SEGMENTS = (96, 48)
 
 

@@ -14,6 +14,8 @@ import time
 
 import numpy as np
 
+__all__ = ["COMMON", "FRAGMENT", "main", "MAX_LIGHTS", "render", "VERTEX"]
+
 MAX_LIGHTS = 16
 
 COMMON = """
