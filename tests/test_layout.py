@@ -159,13 +159,14 @@ def test_the_plugins_import_neither_compare_nor_the_scenes():
 
 
 def test_the_rules_see_the_imports_they_check():
-    # the walk itself: a function-level import is an edge, and `from pkg import module` names the module
+    # the walk itself: `from pkg import module` names the module, and an import inside a function body
+    # is an edge (engine/live_scene.py imports local_shading only in the function a fresh process runs)
     assert "compare.engine.render" in EDGES["compare"]
     assert "compare.cli.lightgap" in EDGES["compare.cli"]
-    assert "local_shading.raster.worker" in EDGES["local_shading.raster.integrator"] or \
-        "local_shading.raster.scene_data" in EDGES["local_shading.raster.integrator"]
-    lazy = [b for b in EDGES["compare.studies.spectral"] if b == "compare.engine.render"]
-    assert lazy, "the late `from ..engine.render import render` of studies/spectral.py is an edge"
+    assert "local_shading.raster.scene_data" in EDGES["local_shading.raster.integrator"]
+    source = MODULES["compare.engine.live_scene"][0].read_text(encoding="utf-8")
+    assert "\nimport local_shading" not in source and "    import local_shading" in source
+    assert "local_shading" in EDGES["compare.engine.live_scene"]
 
 
 @pytest.mark.parametrize("module", ["compare.cli"])
