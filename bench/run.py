@@ -206,7 +206,7 @@ def bench_metrics(cfg):
 
 # -- 7. the CLI end to end ----------------------------------------------------------------------
 
-RSS_WRAPPER = ("import resource, sys, time; t = time.perf_counter(); from compare.cli.lightgap import main; "
+RSS_WRAPPER = ("import resource, sys, time; t = time.perf_counter(); from compare.cli import main; "
                "code = main(sys.argv[1:]); print('BENCH', time.perf_counter() - t, "
                "resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, code, file=sys.stderr)")
 

@@ -5,7 +5,7 @@ import json
 import pytest
 
 from compare import metrics
-from compare.cli.lightgap import main
+from compare.cli import main
 from compare.image.io import read_exr
 
 
@@ -104,7 +104,7 @@ def test_the_command_starts_without_pyplot():
     import subprocess
     import sys
     from conftest import ROOT
-    probe = "import sys, compare.cli.lightgap; print('matplotlib.pyplot' in sys.modules)"
+    probe = "import sys, compare.cli; print('matplotlib.pyplot' in sys.modules)"
     proc = subprocess.run([sys.executable, "-c", probe], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == "False"

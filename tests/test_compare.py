@@ -8,7 +8,7 @@ import pytest
 from stats import pixel_welch_test
 
 from compare import comparison, metrics, render
-from compare.cli.lightgap import main
+from compare.cli import main
 from compare.engine import methods
 from compare.engine.render import SceneSpec
 from compare.engine.store import Store, render_key

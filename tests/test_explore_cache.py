@@ -43,7 +43,7 @@ def no_render(monkeypatch):
 
     def refuse(*args, **kwargs):
         raise AssertionError("rendered although the store holds this view")
-    monkeypatch.setattr(sys.modules["compare.engine.render"], "render_loaded", refuse)   # compare.engine.render is also a function
+    monkeypatch.setattr(sys.modules["compare.engine.render"], "render_loaded", refuse)   # compare.render is also a function (the facade)
 
 
 def test_a_revisited_view_comes_from_the_store_bit_identical_without_a_render(tmp_path, monkeypatch):

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from compare import lecture
-from compare.cli.lightgap import main
+from compare.cli import main
 from compare.image.io import read_exr
 from compare.lecture import quality, report
 

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from compare import comparison, metrics
-from compare.cli.lightgap import main
+from compare.cli import main
 from compare.engine.store import Store
 from compare.research import insets
 

@@ -191,7 +191,7 @@ def test_bad_user_scenes_are_one_clear_line(tmp_path, user_scene):
 
 
 def test_scenes_command_lists_and_describes(capsys):
-    from compare.cli.lightgap import main
+    from compare.cli import main
     assert main(["scenes"]) == 0
     listing = capsys.readouterr().out
     assert all(name in listing for name in ALL)

@@ -5,7 +5,7 @@ import json
 import pytest
 
 from compare import comparison, sweep
-from compare.cli.lightgap import main
+from compare.cli import main
 from compare.engine import live_scene as sweep_worker
 from compare.engine.store import Store
 from compare.sweep.results import read_table

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from compare.cli.lightgap import main
+from compare.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
 PREFIX = ".venv/bin/lightgap"

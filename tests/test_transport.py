@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from compare import lecture, metrics
-from compare.cli.lightgap import main
+from compare.cli import main
 from compare.engine.render import Render, SceneSpec
 from compare.image.io import read_exr
 from compare.lecture import report, transport

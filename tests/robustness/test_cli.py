@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from compare.cli.lightgap import main
+from compare.cli import main
 from compare.engine import store as store_mod
 from compare.engine.render import SceneSpec, render
 from compare.image import io as images

@@ -9,7 +9,7 @@ import argparse
 from hypothesis import given, settings, strategies as st
 
 import mitsuba_scenes
-from compare.cli.lightgap import lightgap as cli
+from compare.cli import lightgap as cli
 from compare.engine import methods
 from local_shading.errors import InputError
 from local_shading.params import NUMBER_KINDS, parse_bool, parse_number

@@ -122,7 +122,7 @@ def test_reading_an_exr_with_stdout_closed_still_works(tmp_path):
     import subprocess
     import sys
     good = images.write_exr(tmp_path / "g.exr", np.full((4, 4, 3), 0.25, np.float32))
-    code = ("import os, sys\nimport local_shading\nfrom compare import images\nos.close(1)\n"
+    code = ("import os, sys\nimport local_shading\nfrom compare.image import io as images\nos.close(1)\n"
             f"img = images.read_exr({str(good)!r})\nsys.stderr.write(str(float(img.mean())))\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert out.returncode in (0, 120) and out.stderr.strip().endswith("0.25"), out.stderr

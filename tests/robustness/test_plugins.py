@@ -181,7 +181,7 @@ def test_black_reference_leaves_flip_undefined_and_reports_every_other_metric():
 
 def test_diff_against_a_black_reference_still_prints_every_metric(tmp_path, capsys):
     """lightgap diff black.exr test.exr --metrics all -> exit 0, FLIP shown as undefined with the reason, the others as numbers."""
-    from compare.cli.lightgap import main
+    from compare.cli import main
     from compare.image.io import write_exr
     black = np.zeros((16, 16, 3), dtype=np.float32)
     write_exr(tmp_path / "black.exr", black)

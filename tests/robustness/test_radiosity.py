@@ -2,7 +2,7 @@
 
 import pytest
 
-from compare.cli.lightgap import main
+from compare.cli import main
 
 
 def run(capsys, *args):

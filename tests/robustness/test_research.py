@@ -6,7 +6,7 @@ import argparse
 import pytest
 from tests.robustness.test_cli import files_in, one_error
 
-from compare.cli.lightgap import main, research as commands
+from compare.cli import main, research as commands
 
 TINY = ["--res", "8", "--spp", "1", "--ref-spp", "2", "--metrics", "mse", "-q"]
 

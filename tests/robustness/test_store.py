@@ -9,7 +9,7 @@ import warnings
 import numpy as np
 import pytest
 
-from compare.cli.lightgap import main
+from compare.cli import main
 from compare.engine import scenefiles
 from compare.engine.render import Render, SceneSpec, check_seed, check_spp, render
 from compare.engine.store import MARKER, TEMP_MAX_AGE_S, Store, render_key

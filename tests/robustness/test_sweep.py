@@ -94,7 +94,7 @@ def test_an_unreachable_scheduler_is_one_line(run_cli, tmp_path):
 ])
 def test_values_of_the_wrong_shape_are_one_line(tmp_path, capsys, grid, message):
     """sweep grid: a list for a scalar key, a number for a 4x4 transform key -> exit 2, one line"""
-    from compare.cli.lightgap import main
+    from compare.cli import main
     path = tmp_path / "s.json"
     path.write_text(json.dumps({"scene": "cornell-box", "params": {"resolution": 8, "box_specular": 0.1},
                                 "grid": grid}))
