@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from compare import metrics
+from compare.metrics import shared
 from local_shading.errors import InputError
 
 
@@ -265,7 +266,7 @@ def test_compute_shares_derived_images_and_gives_each_metrics_own_value():
     mask[10:30] = True
     for name, value in metrics.compute(r, t, names, mask=mask).items():
         assert value == metrics.METRICS[name].function(r, t, mask=mask), name
-    assert metrics._SHARED.get() is None                     # nothing kept after compute()
+    assert shared._SHARED.get() is None                     # nothing kept after compute()
 
 
 def test_a_sharing_scope_derives_each_images_srgb_and_lab_once_across_computes(monkeypatch):
@@ -278,21 +279,21 @@ def test_a_sharing_scope_derives_each_images_srgb_and_lab_once_across_computes(m
     _, t2 = _noisy_pair(32)
     half_a, half_b = np.clip(r * 0.9, 0, None), np.clip(r * 1.1, 0, None)
     calls = {"srgb": 0, "lab": 0}
-    srgb, lab = metrics.display_srgb, ciede2000.lab_planes
+    srgb, lab = shared.display_srgb, ciede2000.lab_planes
 
     def counted(kind, function):
         def wrapper(image):
             calls[kind] += 1
             return function(image)
         return wrapper
-    monkeypatch.setattr(metrics, "display_srgb", counted("srgb", srgb))
+    monkeypatch.setattr(shared, "display_srgb", counted("srgb", srgb))
     monkeypatch.setattr(ciede2000, "lab_planes", counted("lab", lab))
     names = ["psnr", "ssim", "delta_e2000", "mse"]
     with metrics.sharing():
         together = {id(t): (metrics.compute(r, t, names), analysis.plus_minus(t, half_a, half_b, names, 0.01))
                     for t in (t1, t2)}
-    assert calls == {"srgb": 5, "lab": 5} and metrics._SHARED.get() is None
-    monkeypatch.setattr(metrics, "display_srgb", srgb)
+    assert calls == {"srgb": 5, "lab": 5} and shared._SHARED.get() is None
+    monkeypatch.setattr(shared, "display_srgb", srgb)
     monkeypatch.setattr(ciede2000, "lab_planes", lab)
     for t in (t1, t2):
         values, spread = together[id(t)]

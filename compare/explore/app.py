@@ -30,7 +30,7 @@ import mitsuba_scenes
 from local_shading.errors import InputError
 
 from ..engine import methods as methods_mod
-from ..engine.render import check_spp
+from ..engine.render import check_seed, check_spp
 from ..image.display import TONEMAPS
 from . import session
 

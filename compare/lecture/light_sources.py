@@ -10,6 +10,7 @@ import mitsuba_scenes
 from local_shading.errors import InputError
 
 from .. import metrics
+from ..studies import parameter_figures
 from . import figures
 from .claims import claim, fmt
 from .common import command, erode, label, lum, panel, plane, rgb, shadow_mask

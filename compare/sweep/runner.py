@@ -22,6 +22,7 @@ command resumes.
 
 from __future__ import annotations
 
+import concurrent.futures
 import dataclasses
 import datetime
 import json
