@@ -8,8 +8,8 @@ ordinary ``open()`` would give it (0o666 less the umask), not ``mkstemp``'s priv
 - :func:`target`: a temporary path, for libraries that write by path (OpenEXR, matplotlib);
 - :func:`open_text`: a text file object, for ``json.dump`` and ``write``.
 
-It lives in ``local_shading`` because the backend writes its probe verdicts with it;
-``local_shading.atomic`` is the same module for the comparison engine.
+It lives in ``local_shading`` because the backend writes its probe verdicts with it; the comparison
+engine imports it from here too (its one home).
 """
 
 from __future__ import annotations

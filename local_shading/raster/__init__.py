@@ -4,6 +4,6 @@
 OpenGL work runs in :mod:`local_shading.raster.worker`, a separate process.
 """
 
-from .integrator import LAST, RasterIntegrator, register, run_worker  # noqa: F401
+from .integrator import LAST, RasterIntegrator, register, run_worker
 
-__all__: list = []
+__all__ = ["LAST", "RasterIntegrator", "register", "run_worker"]
