@@ -6,7 +6,7 @@ import pytest
 
 from compare import metrics
 from compare.cli import main
-from compare.images import read_exr
+from compare.image.io import read_exr
 
 
 @pytest.fixture(scope="module")
@@ -100,7 +100,7 @@ def test_help_has_examples(capsys):
 
 
 def test_the_command_starts_without_pyplot():
-    """pyplot is half a second of start-up; only commands that draw import it (compare.plots.pyplot)."""
+    """pyplot is half a second of start-up; only commands that draw import it (compare.image.plots.pyplot)."""
     import subprocess
     import sys
     from conftest import ROOT

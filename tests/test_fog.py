@@ -1,17 +1,18 @@
 """Atmospheric attenuation: local's Beer–Lambert against closed forms and Mitsuba's volpath, the fog
-term and its fit (local_shading/media.py, compare/fog_fit.py)."""
+term and its fit (local_shading/media.py, compare/studies/fog_fit.py)."""
 
 import math
 
 import mitsuba as mi
 import numpy as np
 import pytest
+from stats import pixel_welch_test
 
 import mitsuba_scenes
-from compare import fog_fit, methods
+from compare.engine import methods
+from compare.studies import fog_fit
 from local_shading import media
 from local_shading.errors import InputError
-from stats import pixel_welch_test
 
 T = mi.ScalarTransform4f
 ALPHA = 0.01

@@ -17,7 +17,7 @@ from scipy.ndimage import binary_erosion
 
 import global_shading  # noqa: F401  (registers lightpaths)
 import mitsuba_scenes
-from compare import methods
+from compare.engine import methods
 from global_shading.lightpaths import classes as lc
 from global_shading.lightpaths.expressions import SCATTERING, SYMBOLS, compile_expression, events
 from global_shading.lightpaths.tables import pack
@@ -394,7 +394,7 @@ def test_scene_parameter_change_compiles_no_kernel():
 def test_method_render_carries_the_classes_as_aovs():
     """compare.render with the method: one RGB AOV per class (name.R, name.G, name.B), and the shares
     of a partition sum to 1."""
-    from compare.render import render
+    from compare.engine.render import render
     result = render("cornell-box", "lightpaths:max_depth=4", spp=4, seed=1, resolution=16)
     assert sorted(result.aovs) == sorted(f"{n}.{c}" for n in NAMES for c in "RGB")
     shares = lc.shares(result.aovs, image=result.image)

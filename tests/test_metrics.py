@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from compare import metrics
+from compare.metrics import shared
 from local_shading.errors import InputError
 
 
@@ -69,7 +70,7 @@ def test_an_image_against_itself():
 def test_ssim_and_flip_match_their_libraries():
     import flip_evaluator
     from skimage.metrics import structural_similarity
-    from compare.images import srgb
+    from compare.image.io import srgb
     rng = np.random.default_rng(4)
     r = rng.random((40, 48, 3)).astype(np.float32)
     t = np.clip(r + rng.normal(0, 0.05, r.shape), 0, None).astype(np.float32)
@@ -204,7 +205,7 @@ def _noisy_pair(seed, h=48, w=40):
 
 
 def test_display_srgb_is_the_viewers_srgb_to_float32_noise():
-    from compare.images import srgb
+    from compare.image.io import srgb
     for seed in (1, 2):
         r, _ = _noisy_pair(seed)
         ramp = np.linspace(0, 1.2, 3 * 1000, dtype=np.float32).reshape(1, 1000, 3)
@@ -230,7 +231,7 @@ def test_ciede2000_on_sharmas_test_pairs_and_random_lab():
     branch (hue wrap-around, achromatic pairs), and 200 000 random L*a*b* pairs against
     colour-science."""
     import colour
-    from compare import ciede2000
+    from compare.metrics import ciede2000
     # (L1, a1, b1, L2, a2, b2, ΔE00): pairs 1, 7, 8, 13, 17, 18, 20, 25, 31, 34 of their table 1
     sharma = np.array([
         (50.0000, 2.6772, -79.7751, 50.0000, 0.0000, -82.7485, 2.0425),
@@ -265,33 +266,34 @@ def test_compute_shares_derived_images_and_gives_each_metrics_own_value():
     mask[10:30] = True
     for name, value in metrics.compute(r, t, names, mask=mask).items():
         assert value == metrics.METRICS[name].function(r, t, mask=mask), name
-    assert metrics._SHARED.get() is None                     # nothing kept after compute()
+    assert shared._SHARED.get() is None                     # nothing kept after compute()
 
 
 def test_a_sharing_scope_derives_each_images_srgb_and_lab_once_across_computes(monkeypatch):
     """A reference, its two halves and two tests, measured as a comparison does (each test against
     the reference and both halves): inside metrics.sharing() each of the five images is encoded
     and converted to L*a*b* once, and every value is the metric's own, computed alone."""
-    from compare import analysis, ciede2000
+    from compare.studies import analysis
+    from compare.metrics import ciede2000
     r, t1 = _noisy_pair(31)
     _, t2 = _noisy_pair(32)
     half_a, half_b = np.clip(r * 0.9, 0, None), np.clip(r * 1.1, 0, None)
     calls = {"srgb": 0, "lab": 0}
-    srgb, lab = metrics.display_srgb, ciede2000.lab_planes
+    srgb, lab = shared.display_srgb, ciede2000.lab_planes
 
     def counted(kind, function):
         def wrapper(image):
             calls[kind] += 1
             return function(image)
         return wrapper
-    monkeypatch.setattr(metrics, "display_srgb", counted("srgb", srgb))
+    monkeypatch.setattr(shared, "display_srgb", counted("srgb", srgb))
     monkeypatch.setattr(ciede2000, "lab_planes", counted("lab", lab))
     names = ["psnr", "ssim", "delta_e2000", "mse"]
     with metrics.sharing():
         together = {id(t): (metrics.compute(r, t, names), analysis.plus_minus(t, half_a, half_b, names, 0.01))
                     for t in (t1, t2)}
-    assert calls == {"srgb": 5, "lab": 5} and metrics._SHARED.get() is None
-    monkeypatch.setattr(metrics, "display_srgb", srgb)
+    assert calls == {"srgb": 5, "lab": 5} and shared._SHARED.get() is None
+    monkeypatch.setattr(shared, "display_srgb", srgb)
     monkeypatch.setattr(ciede2000, "lab_planes", lab)
     for t in (t1, t2):
         values, spread = together[id(t)]
@@ -303,9 +305,9 @@ def test_a_sharing_scope_derives_each_images_srgb_and_lab_once_across_computes(m
 
 def test_psnr_and_ssim_on_float32_srgb_equal_the_float64_encodings_to_a_millionth():
     """The display metrics now encode in float32 (display_srgb); on colour-science's float64
-    encoding (compare.images.srgb, what they used before) they give the same values."""
+    encoding (compare.image.io.srgb, what they used before) they give the same values."""
     from skimage.metrics import structural_similarity
-    from compare.images import srgb
+    from compare.image.io import srgb
     r, t = _noisy_pair(31, 64, 64)
     mse_display = float(np.mean((srgb(t).astype(np.float64) - srgb(r)) ** 2))
     assert metrics.psnr(r, t) == pytest.approx(10 * math.log10(1 / mse_display), rel=1e-6)

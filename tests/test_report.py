@@ -8,10 +8,10 @@ from html.parser import HTMLParser
 import numpy as np
 import pytest
 
-from compare import lecture, report
+from compare import lecture
 from compare.cli import main
-from compare.images import read_exr
-from compare.lecture import quality
+from compare.image.io import read_exr
+from compare.lecture import quality, report
 
 SCENES = ["cornell-box"]
 

@@ -8,9 +8,9 @@ import time
 
 import numpy as np
 import pytest
-
 from chromium import severe, started_or_skip
-from compare import report
+
+from compare.lecture import report
 
 
 @pytest.fixture(scope="module")

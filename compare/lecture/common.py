@@ -5,8 +5,11 @@ from __future__ import annotations
 import numpy as np
 
 from .. import metrics
-from ..methods import parse
+from ..engine.methods import parse
 from .model import Panel
+
+__all__ = ["ball", "command", "detail", "erode", "label", "LIGHTGAP", "lum", "NAMES", "panel", "plane",
+           "rgb", "shadow_mask"]
 
 LIGHTGAP = ".venv/bin/lightgap"
 NAMES = {"local": "local (ray casting)", "whitted": "Whitted ray tracing", "path": "path tracing",

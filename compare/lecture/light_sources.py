@@ -7,13 +7,17 @@ import math
 import numpy as np
 
 import mitsuba_scenes
+from local_shading.errors import InputError
 
 from .. import metrics
+from ..studies import parameter_figures
 from . import figures
 from .claims import claim, fmt
 from .common import command, erode, label, lum, panel, plane, rgb, shadow_mask
 from .formulas import svg
 from .model import Figure, Panel, Section
+
+__all__ = ["BALL", "build", "HEIGHTS", "TYPES"]
 
 TYPES = ("ambient", "directional", "point", "spot", "cosine_spot", "area")
 HEIGHTS = (0.5, 1.0, 2.0, 4.0)
@@ -161,14 +165,9 @@ def build(ctx) -> Section:
 def _attenuation(ctx, s) -> None:
     """Atmospheric attenuation (issue 15), when it is in this build: spectral's figure of the fog scene —
     local with Beer–Lambert only, local + the fitted fog colour, volpath — with the sentence formatted
-    from its own numbers (compare.parameter_figures). Its renders are not in the progress bar's plan."""
-    try:
-        from .. import parameter_figures
-    except ImportError:
-        return
+    from its own numbers (compare.studies.parameter_figures). Its renders are not in the progress bar's plan."""
     if ctx.dry:
         return
-    from local_shading.errors import InputError
     try:
         result = parameter_figures.attenuation(ctx.folder() / "fog", store=ctx.store, resolution=48,
                                                spp=ctx.quality.spp, ref_spp=ctx.quality.ref_spp)

@@ -6,12 +6,15 @@ import math
 
 import numpy as np
 
-from .. import analysis, metrics
-from ..render import Render
+from .. import metrics
+from ..engine.render import Render
+from ..studies import analysis
 from .claims import claim, fmt
 from .common import command, label, panel, shadow_mask
 from .formulas import svg
 from .model import Figure, Panel, Section
+
+__all__ = ["AMBIENT", "build", "TERMS_SCENE"]
 
 TERMS_SCENE = "phong-spheres"
 AMBIENT = 0.15

@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
-from .. import methods as methods_mod
 from .. import metrics
+from ..engine import methods as methods_mod
+from . import raster_section
 from .claims import claim, fmt
 from .common import ball, command, label, lum, panel
 from .formulas import svg
 from .light_matter import GLASS, MIRROR
 from .model import Figure, Section
+
+__all__ = ["build", "LADDER_SCENE", "LOOP"]
 
 LOOP = """for each pixel:                                  # local_shading/local.py, LocalIntegrator.sample
     ray = camera.sample_ray(pixel)               # 1. construct the ray through the pixel
@@ -68,7 +71,6 @@ def build(ctx) -> Section:
                  for d, sh in zip(depths, shares)]
 
     if "raster" in methods_mod.NAMES:
-        from . import raster_section
         raster_section.add(ctx, s)
     else:
         s.notes.append("Rasterized vs ray traced: the OpenGL `raster` method is not part of this build, "

@@ -1,7 +1,7 @@
 """One scene of a research report measured: the reference, then each method, repeated.
 
-Every number comes from :func:`compare.comparison.measure` — the function ``lightgap
-compare`` measures with — on a :class:`compare.comparison.Plan` of one method: so a table
+Every number comes from :func:`compare.studies.comparison.measure` — the function ``lightgap
+compare`` measures with — on a :class:`compare.studies.comparison.Plan` of one method: so a table
 cell at ``--repeats 1`` is exactly what ``lightgap compare SCENE --methods M --spp N
 --reference R`` prints. Repeat ``r`` renders with seed ``seed + r`` against the one
 reference (seed ``seed``).
@@ -25,11 +25,14 @@ import math
 
 import numpy as np
 
-from .. import analysis, comparison
+from local_shading.errors import InputError
+
 from .. import metrics as metrics_mod
-from ..reference import reference as render_reference
-from . import calibrate as calibrate_mod
-from . import memo as memo_mod
+from ..engine.reference import reference
+from ..studies import analysis, comparison
+from . import calibrate as calibrate_mod, memo as memo_mod
+
+__all__ = ["Cell", "combine", "measure_method", "measure_scene", "Measured", "SceneResult"]
 
 
 @dataclasses.dataclass
@@ -48,7 +51,7 @@ class Cell:
 @dataclasses.dataclass
 class Measured:
     """One method on one scene: its renders (one per repeat), its rows, its cells."""
-    method: object                   # compare.methods.Method
+    method: object                   # compare.engine.methods.Method
     spp: int
     seconds: float                   # mean render time over the repeats
     renders: list
@@ -62,7 +65,7 @@ class Measured:
 @dataclasses.dataclass
 class SceneResult:
     scene: object                    # plan.Scene
-    reference: object                # compare.reference.Reference
+    reference: object                # compare.engine.reference.Reference
     noise: dict
     measured: list                   # Measured, in the plan's method order
     failed: dict = dataclasses.field(default_factory=dict)   # method label -> why it failed
@@ -143,9 +146,8 @@ def _row(d: dict, label: str) -> comparison.Row:
 def measure_scene(p, scene, store, say, memo=None) -> SceneResult:
     """The reference and every method the scene can be rendered with; a method whose render
     fails is recorded in ``failed`` (the others are still measured)."""
-    from local_shading.errors import InputError
     say(f"{scene.label}: reference {scene.reference.label} at {p.ref_spp} spp (two halves)")
-    ref = render_reference(store, scene.spec, p.ref_spp, p.seed, scene.reference)
+    ref = reference(store, scene.spec, p.ref_spp, p.seed, scene.reference)
     noise = analysis.reference_noise(ref.half_a, ref.half_b)
     result = SceneResult(scene, ref, noise, [], dict(scene.refused))
     with metrics_mod.sharing():      # the reference's and its halves' sRGB and L*a*b*: once for the scene

@@ -10,9 +10,14 @@ from __future__ import annotations
 import datetime
 import math
 
-from .. import atomic, comparison, pages
+from local_shading import atomic
+
+from .. import pages
 from ..metrics import METRICS
+from ..studies import comparison
 from . import tables
+
+__all__ = ["fmt", "write"]
 
 
 def fmt(value) -> str:

@@ -19,9 +19,12 @@ from local_shading.errors import InputError
 from local_shading.params import parse_bool, parse_number
 
 from .. import metrics as metrics_mod
-from .. import methods as methods_mod
-from ..reference import check_ref_spp, reference_method
-from ..render import SceneSpec, check_film, check_seed, check_spp, load_scene
+from ..engine import methods as methods_mod
+from ..engine.reference import check_ref_spp, reference_method
+from ..engine.render import SceneSpec, check_film, check_seed, check_spp, load_scene
+
+__all__ = ["check_equal_time", "check_repeats", "DEFAULT_METHODS", "load", "make", "MAX_EQUAL_TIME_S",
+           "MAX_REPEATS", "parse_inset", "Plan", "Scene"]
 
 DEFAULT_METHODS = "local,path"
 MAX_EQUAL_TIME_S = 3600.0     # an hour per method and scene: beyond it, a typo (ms for s?)
@@ -184,9 +187,7 @@ def make(scenes, methods=DEFAULT_METHODS, reference=None, metrics=metrics_mod.DE
     names = tuple(metrics_mod.parse_names(metrics))
     spp, ref_spp, seed = check_spp(spp), check_ref_spp(ref_spp), check_seed(seed)
     repeats, equal_time, inset = check_repeats(repeats), check_equal_time(equal_time), parse_inset(inset)
-    epsilon = parse_number(epsilon, "relMSE epsilon")
-    if not epsilon > 0:
-        raise InputError(f"relMSE epsilon must be positive, got {epsilon:g}")
+    epsilon = metrics_mod.check_epsilon(epsilon, "relMSE epsilon")
     if "phongify" in params:        # a bad value is bad input for every scene alike, not one scene's failure
         params["phongify"] = parse_bool(params["phongify"], "--set phongify")
     out, taken = [], set()

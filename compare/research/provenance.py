@@ -1,6 +1,6 @@
 """What a research report was made from, and the one command that makes it again.
 
-Scene files by SHA-256 (a user's XML and every file it loads, :mod:`compare.scenefiles`;
+Scene files by SHA-256 (a user's XML and every file it loads, :mod:`compare.engine.scenefiles`;
 a named scene by its parameters and lightgap's version), each method with every option (the
 Mitsuba integrator it stands for, defaults included),
 spp per method and scene (the equal-time ones are measured, so the command gives
@@ -14,9 +14,13 @@ import os
 import platform
 import shlex
 
-from .. import scenefiles
-from ..reference import reference_seeds
-from ..render import backend_provenance, versions
+import drjit as dr
+
+from ..engine import scenefiles
+from ..engine.reference import reference_seeds
+from ..engine.render import backend_provenance, versions
+
+__all__ = ["collect", "command", "machine", "scene_files"]
 
 
 def scene_files(scene) -> list[dict]:
@@ -31,7 +35,6 @@ def scene_files(scene) -> list[dict]:
 
 
 def machine() -> dict:
-    import drjit as dr
     return {"host": platform.node(), "machine": platform.machine(), "processor": platform.processor(),
             "cpus": os.cpu_count(), "threads": dr.thread_count(), "system": platform.platform(),
             "python": platform.python_version()}

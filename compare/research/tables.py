@@ -20,10 +20,15 @@ from __future__ import annotations
 import json
 import math
 
-from .. import atomic
+from local_shading import atomic
+
+from ..engine.util import json_safe
 from ..metrics import METRICS
-from ..sweep_results import _csv_text
-from ..util import json_safe
+from ..sweep.results import _csv_text
+
+__all__ = ["best", "better", "COLUMNS", "escape", "latex", "LATEX_SPECIAL", "number", "scene_latex",
+           "SIGNED", "summary", "summary_latex", "tidy", "uncertainty", "write_csv", "write_json",
+           "write_latex"]
 
 COLUMNS = ("scene", "method", "metric", "value", "plus_minus", "spp", "seconds", "note")
 EQUAL_TIME_TOLERANCE = 0.10    # a render within 10 % of the equal time filled its budget

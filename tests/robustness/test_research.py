@@ -4,10 +4,9 @@ written; a scene that cannot load is a failure of that scene only (exit 1, the p
 import argparse
 
 import pytest
-
-from compare.cli import main
-from compare.research import commands
 from tests.robustness.test_cli import files_in, one_error
+
+from compare.cli import main, research as commands
 
 TINY = ["--res", "8", "--spp", "1", "--ref-spp", "2", "--metrics", "mse", "-q"]
 
@@ -186,7 +185,7 @@ def test_a_second_report_into_a_folder_being_written_is_refused(scene_xml, tmp_p
     import subprocess
     import sys
     out = tmp_path / "out"
-    holder = subprocess.Popen([sys.executable, "-c", "import sys, time\nfrom compare import folder_lock\n"
+    holder = subprocess.Popen([sys.executable, "-c", "import sys, time\nfrom compare.engine import folder_lock\n"
                                f"with folder_lock.hold({str(out)!r}, 'test'):\n    print('held', flush=True)\n"
                                "    time.sleep(60)"], stdout=subprocess.PIPE, text=True)
     try:

@@ -9,7 +9,6 @@ import time
 from pathlib import Path
 
 import pytest
-
 from conftest import ROOT, error_lines
 
 QUICK = ["--methods", "local", "--metrics", "relmse", "--res", "16", "--spp", "1", "--ref-spp", "2", "-q"]
@@ -174,7 +173,7 @@ def test_sigterm_stops_a_process_sweep_like_ctrl_c(tmp_path):
     assert not wait_gone(workers)
     info = json.loads((tmp_path / "out" / "sweep.json").read_text())
     assert info["status"] == "interrupted"
-    from compare.sweep_results import read_table
+    from compare.sweep.results import read_table
     rows = read_table(tmp_path / "out" / "results.csv")
     assert rows and len(rows) % 2 == 0 and len(rows) < 12 * 2      # whole tasks of two methods
 
@@ -208,7 +207,7 @@ def only_input_errors(function, *args):
 @given(SPEC, st.dictionaries(KEYS, VALUE, max_size=6))
 def test_arbitrary_sweep_specs_are_input_errors(base, fields):
     """fuzzed sweep specs (any field, any nesting of lists, tables, numbers, text) -> a Spec or InputError, nothing else"""
-    from compare.sweep_spec import validate
+    from compare.sweep.spec import validate
     only_input_errors(validate, {**base, **fields})
 
 
@@ -216,7 +215,7 @@ def test_arbitrary_sweep_specs_are_input_errors(base, fields):
 @given(st.one_of(RANGE_TEXT, st.text(max_size=30)))
 def test_arbitrary_value_text_is_a_list_or_an_input_error(text):
     """fuzzed --param values (ranges a:b:n[:log], lists, any text) -> a list of values or InputError"""
-    from compare.sweep_spec import parse_values
+    from compare.sweep.spec import parse_values
     values = only_input_errors(parse_values, text)
     assert values is None or isinstance(values, list) and values
 

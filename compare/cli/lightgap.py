@@ -1,0 +1,465 @@
+"""The ``lightgap`` command: a thin layer over functions a notebook can call.
+
+Conventions every subcommand follows:
+exit code 0 on success, 1 on a failure (or a degraded ``doctor``), 2 on bad
+usage or input; an expected failure prints exactly one line
+``lightgap: error: ...`` on stderr, never a traceback (``--debug`` shows it).
+``--quiet`` prints only results, ``--verbose`` adds detail.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import signal
+import sys
+import textwrap
+import threading
+import warnings
+from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
+
+import local_shading
+from local_shading.backend import cache_dir
+from local_shading.errors import InputError
+from local_shading import plugins
+
+import drjit as dr  # noqa: E402  (after local_shading chose the backend)
+import mitsuba as mi  # noqa: E402
+
+import mitsuba_scenes  # noqa: E402
+
+from ..studies import analysis, comparison, spectral  # noqa: E402
+from ..image import display  # noqa: E402
+from ..metrics import maps  # noqa: E402
+from . import sweep as sweep_cli  # noqa: E402
+from . import report as lecture_commands  # noqa: E402
+from .. import metrics as metrics_mod  # noqa: E402
+from . import explore as explore_cli  # noqa: E402
+from .arguments import add_cache_argument  # noqa: E402
+from ..image.io import read_image, write_png, write_render_exr  # noqa: E402
+from ..engine.render import SceneSpec  # noqa: E402
+from ..engine.store import Store  # noqa: E402
+from ..engine.util import cell, check_output_dir, check_output_file, format_table, json_safe  # noqa: E402
+
+__all__ = ["build_parser", "cmd_cache", "cmd_compare", "cmd_converge", "cmd_diff", "cmd_doctor",
+           "cmd_render", "cmd_scenes", "cmd_sweep", "COMMANDS", "comparison_table", "Console",
+           "CONVERGE_RES", "DEFAULT_OUT", "DOCTOR_PACKAGES", "EPILOG", "EXIT_FAILURE", "EXIT_INTERRUPTED",
+           "EXIT_TERMINATED", "EXIT_USAGE", "main", "Parser", "Terminated", "UsageError"]
+
+EPILOG = textwrap.dedent("""\
+    examples:
+      lightgap doctor                              check the rendering backend
+      lightgap scenes                              list the teaching scenes
+      lightgap compare cornell-box                 local vs global, table + images in reports/compare/cornell-box/
+      lightgap compare cornell-box --res 64 --spp 4 --ref-spp 64 --json
+      lightgap render cornell-box --method local:shading=flat -o flat.exr
+      lightgap diff reports/compare/cornell-box/reference.exr flat.exr --map err.png
+      lightgap converge cornell-box                error against spp and seconds for path, ptracer, local
+      lightgap sweep cornell-box --param wall_albedo=0.1:0.9:5 --methods local,path
+      lightgap report                              the HTML report, reports/index.html (what `make report` runs)
+""")
+# each command that writes files has its own folder: reports/SCENE/ belongs to `lightgap report`
+DEFAULT_OUT = {"compare": os.path.join("reports", "compare"), "converge": os.path.join("reports", "converge")}
+EXIT_USAGE, EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_TERMINATED = 2, 1, 130, 128 + signal.SIGTERM
+CONVERGE_RES = "64"
+DOCTOR_PACKAGES = ("mitsuba", "drjit", "numpy", "OpenEXR", "flip-evaluator", "colour-science", "scikit-image")
+
+
+class UsageError(InputError):
+    """Bad command-line usage (exit code 2): bad input, as the library's own errors."""
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM (kill, timeout, docker stop): unwinds like Ctrl-C, so temporary files are removed."""
+
+
+class Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit 2, instead of argparse's usage dump
+        raise UsageError(f"{message} (see '{self.prog} --help')")
+
+
+class Console:
+    def __init__(self, quiet=False, verbose=False):
+        self.quiet, self.verbose = quiet, verbose
+
+    def info(self, message):
+        if not self.quiet:
+            print(message, file=sys.stderr)
+
+    def detail(self, message):
+        if self.verbose:
+            print(message, file=sys.stderr)
+
+
+def _common(parser):
+    parser.add_argument("-q", "--quiet", action="store_true", help="print only results")
+    parser.add_argument("-v", "--verbose", action="store_true", help="print more detail")
+    parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
+
+
+def _epsilon(text) -> float:
+    """--epsilon: a positive finite number (argparse turns the error into one usage line)."""
+    try:
+        return metrics_mod.check_epsilon(text, "--epsilon")
+    except InputError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = Parser(prog="lightgap", description="How far local illumination is from global "
+                    "illumination, rendered with Mitsuba 3 and measured with image metrics.",
+                    epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    _common(parser)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
+
+    p = _command(sub, "doctor", "report the rendering backend and versions", [],
+                 "Variant, libLLVM and its probe, versions, threads, cache. "
+                 "Exit 0 when the fast LLVM backend works, 1 when degraded to scalar_rgb.")
+    p.add_argument("--json", action="store_true", help="print JSON")
+
+    p = _command(sub, "compare", "render a scene locally and globally and measure the gap",
+                 ["lightgap compare cornell-box",
+                  "lightgap compare cornell-box --methods direct,depth:3 --res 64x48 --json"])
+    _scene_arguments(p)
+    p.add_argument("--methods", default="local,path",
+                   help="comma-separated methods to compare with the reference (default: local,path); "
+                        "local[:shading=flat|gouraud,ambient=X,shadows=false], whitted, direct, path, "
+                        "ptracer, depth:K")
+    p.add_argument("--spp", default="16", help="samples per pixel of the methods (default 16)")
+    p.add_argument("--ref-spp", default="256", help="samples per pixel of the path-traced reference (default 256)")
+    p.add_argument("--reference", metavar="METHOD", help="method of the reference (default: path, volpath in a "
+                   "medium); e.g. bdpt where path misses a caustic")
+    p.add_argument("--seed", default="0", help="random seed (default 0)")
+    _metric_arguments(p)
+    p.add_argument("--out", metavar="DIR", help="output folder (default: reports/compare/SCENE)")
+    p.add_argument("--json", action="store_true", help="print the results as JSON")
+    display.add_display_arguments(p)
+    spectral.add_spectral_argument(p)
+
+    lecture_commands.add_parsers(sub, _command)   # report and figure: compare/cli/report.py
+
+    p = _command(sub, "scenes", "list the scenes, or describe one", ["lightgap scenes", "lightgap scenes cornell-box"])
+    p.add_argument("name", nargs="?", help="scene to describe")
+    p.add_argument("--json", action="store_true", help="print JSON")
+
+    p = _command(sub, "render", "render one scene with one method to an EXR (and PNG) file",
+                 ["lightgap render cornell-box --method local:shading=flat -o flat.exr",
+                  "lightgap render my_scene.xml --method path --spp 256 -o ref.exr"])
+    _scene_arguments(p)
+    p.add_argument("--method", default="local", help="method (default: local)")
+    p.add_argument("--spp", default="16", help="samples per pixel (default 16)")
+    p.add_argument("--seed", default="0", help="random seed (default 0)")
+    p.add_argument("-o", "--output", required=True, help="output .exr (a .png preview is written beside it)")
+    display.add_display_arguments(p)
+    spectral.add_spectral_argument(p)
+
+    p = _command(sub, "diff", "compare two images you already have (EXR or PNG)",
+                 ["lightgap diff reference.exr test.exr",
+                  "lightgap diff ref.exr test.exr --metrics all --map err.png --json"])
+    p.add_argument("reference")
+    p.add_argument("test")
+    _metric_arguments(p)
+    p.add_argument("--map", metavar="PNG", help="write error maps; PNG names the signed map, the others go beside it")
+    p.add_argument("--json", action="store_true", help="print JSON")
+
+    p = _command(sub, "converge", "error against spp and seconds, with log-log slopes",
+                 ["lightgap converge cornell-box",
+                  "lightgap converge apple --methods path,local --spps 1,4,16,64 --out /tmp/c"])
+    _scene_arguments(p, res=CONVERGE_RES)
+    p.add_argument("--methods", default=None,
+                   help=f"methods (default: {analysis.CONVERGENCE_METHODS}, less those the scene cannot use)")
+    p.add_argument("--spps", default="1,2,4,8,16,32", help="comma-separated spp values")
+    p.add_argument("--seeds", default="3", help="independent renders per point (default 3)")
+    p.add_argument("--ref-spp", default="1024", help="spp of the path-traced reference (default 1024)")
+    p.add_argument("--metric", default="rmse", help="error metric (default rmse)")
+    p.add_argument("--reference", metavar="METHOD", help="method of the reference (default: path, volpath in a "
+                   "medium); e.g. bdpt where path misses a caustic")
+    p.add_argument("--out", metavar="DIR", help="output folder for convergence.png (default: reports/converge/SCENE)")
+    p.add_argument("--json", action="store_true", help="print JSON")
+
+    sweep_cli.add_parser(sub, _command)     # the sweep subcommand lives in compare/cli/sweep.py
+    explore_cli.add_parser(sub, _command)   # the explore subcommand lives in compare/cli/explore.py
+
+    p = _command(sub, "cache", "show or clear the render cache", ["lightgap cache info", "lightgap cache clear"])
+    p.add_argument("action", choices=["info", "clear"])
+    add_cache_argument(p)
+    return parser
+
+
+def _command(sub, name: str, summary: str, examples: list, description: str | None = None):
+    """A subcommand with the common options and an examples section in its --help."""
+    epilog = None
+    if examples:
+        epilog = "examples:\n" + "".join(f"  {e}\n" for e in examples)
+    p = sub.add_parser(name, help=summary, description=description or summary, epilog=epilog,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    _common(p)
+    return p
+
+
+def _scene_arguments(p, res=None):
+    """The arguments every command that renders a scene shares."""
+    p.add_argument("scene", help="scene name (see `lightgap scenes`) or a Mitsuba XML file")
+    default = res or "the scene's own"
+    p.add_argument("--res", default=None, help=f"resolution N or WxH (default: {default})")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="scene parameter, repeatable (e.g. --set wall_albedo=0.8)")
+    add_cache_argument(p)
+
+
+def _metric_arguments(p):
+    p.add_argument("--metrics", default=",".join(metrics_mod.DEFAULT_METRICS), help="comma-separated metrics, or 'all'")
+    p.add_argument("--epsilon", type=_epsilon, default=metrics_mod.RELMSE_EPSILON,
+                   help=f"ε of relMSE and MAPE (default {metrics_mod.RELMSE_EPSILON:g})")
+
+
+# -- commands ---------------------------------------------------------------------
+
+def cmd_doctor(args, console) -> int:
+    b = local_shading.BACKEND
+    info = {"variant": mi.variant(), "libllvm": b.libllvm_path, "llvm_version": b.llvm_version,
+            "probe": b.probe, "degraded": b.degraded, "threads": dr.thread_count(),
+            "cache": str(cache_dir()),
+            "spectral": "on" if mi.is_spectral else f"off (--spectral or LIGHTGAP_VARIANT={plugins.spectral_variant()})"}
+    for dist in DOCTOR_PACKAGES:
+        try:
+            info[dist] = version(dist)
+        except PackageNotFoundError:
+            info[dist] = "not installed"
+    if args.json:
+        print(json.dumps(info, indent=1))
+    elif not args.quiet:
+        width = max(map(len, info))
+        for key, value in info.items():
+            print(f"{key:<{width}}  {value}")
+    if b.degraded:
+        console.info("lightgap: doctor: degraded: running on the slow scalar backend")
+    return EXIT_FAILURE if b.degraded else 0
+
+
+def _scene_params(args, default_res=None) -> dict:
+    """--set NAME=VALUE items and --res as scene parameters; the resolution may be given once."""
+    params = {}
+    for item in args.set:
+        name, eq, value = item.partition("=")
+        if not eq or not name.strip():
+            raise UsageError(f"--set expects NAME=VALUE, got '{item}'")
+        params[name.strip()] = value.strip()
+    if args.res is not None:
+        if "resolution" in params:
+            raise UsageError(f"the resolution is given twice (--res {args.res} and --set "
+                             f"resolution={params['resolution']}); give one")
+        params["resolution"] = args.res
+    elif default_res is not None:
+        params.setdefault("resolution", default_res)
+    return params
+
+
+def _label(scene: str) -> str:
+    """The folder name of a scene: its name, or an XML file's stem."""
+    return Path(scene).stem if scene.endswith(".xml") else scene
+
+
+def comparison_table(result) -> str:
+    """The comparison as an aligned text table, with relMSE's ε stated and notes below."""
+    names = list(result.rows[0].values)
+    columns = ["method", "side", "spp", "seconds"] + [
+        f"relmse(ε={result.epsilon:g})" if m == "relmse" else m for m in names]
+    body = [[r.method, r.side, r.spp, f"{r.seconds:.3f}"]
+            + ["undefined" if m in r.undefined else r.values[m] for m in names] for r in result.rows]
+    noise = result.reference_noise
+    lines = [f"scene {result.scene.label}; reference: {result.reference.provenance.get('method_label', 'path')}, {result.reference.spp} spp "
+             f"(its own noise: mse {noise['mse']:.3g}, relmse {noise['relmse']:.3g})",
+             format_table(columns, body)]
+    for r in result.rows:
+        if r.within_reference_noise:
+            lines.append(f"note: {r.method}'s MSE is within {comparison.NOISE_FACTOR:g}x the reference's own MSE "
+                         "(its two halves against each other): a difference this small is not measurable here")
+        for metric, why in r.undefined.items():
+            lines.append(f"note: {metric} is undefined for {r.method}: {why}")
+    if result.ambient_fit:
+        fit = result.ambient_fit
+        rest = ", ".join(f"{m} {cell(fit[m])}" for m in names if m in fit and m not in fit.get("undefined", {}))
+        lines.append(f"best ambient for local: I_a = {fit['ambient']:.4g} (least squares); then {rest}")
+    return "\n".join(lines)
+
+
+def cmd_compare(args, console) -> int:
+    out = args.out or os.path.join(DEFAULT_OUT["compare"], _label(args.scene))
+    result = comparison.run(args.scene, methods=args.methods, spp=args.spp, ref_spp=args.ref_spp,
+                            seed=args.seed, metrics=args.metrics, epsilon=args.epsilon,
+                            store=Store(args.cache), out_dir=out, progress=console.info,
+                            ref_method=args.reference, **_scene_params(args))
+    for note in result.notes:
+        console.info(note)
+    if args.json:
+        print(json.dumps(json_safe(result.as_dict()), indent=1))
+    else:
+        print(comparison_table(result))
+        console.info(f"wrote {len(result.files)} files to {out}/")
+    return 0
+
+
+def cmd_scenes(args, console) -> int:
+    if args.name is None:
+        entries = [mitsuba_scenes.describe(n) for n in mitsuba_scenes.names()]
+        if args.json:
+            print(json.dumps(entries, indent=1))
+        else:
+            width = max(len(e["name"]) for e in entries)
+            for e in entries:
+                print(f"{e['name']:<{width}}  {e['title']}")
+        return 0
+    d = mitsuba_scenes.describe(args.name)
+    if args.json:
+        print(json.dumps(d, indent=1))
+        return 0
+    print(f"{d['name']}: {d['title']}\n")
+    print(textwrap.fill(d["look"], 88) + "\n")
+    print("concepts: " + ", ".join(d["concepts"]) + "\n\nparameters:")
+    for p in mitsuba_scenes.get(args.name).parameters:
+        print("  " + p.describe())
+    return 0
+
+
+def cmd_cache(args, console) -> int:
+    store = Store(args.cache)
+    if args.action == "info":
+        info = store.info()
+        print(f"{info['root']}: {info['renders']} renders, {info['bytes'] / 1e6:.1f} MB")
+    else:
+        print(f"removed {store.clear()} renders from {store.root}")
+    return 0
+
+
+def cmd_render(args, console) -> int:
+    output = check_output_file(args.output, "-o", (".exr",))
+    preview = check_output_file(output.with_suffix(".png"), "the PNG preview")
+    result = Store(args.cache).render(args.scene, args.method, args.spp, args.seed, **_scene_params(args))
+    # one EXR: the image as R, G, B and the method's AOVs (local:aovs=...) as named channels
+    write_render_exr(output, result.image, result.aovs, {"spp": int(result.spp), "seed": str(result.seed)})
+    write_png(preview, result.image)
+    console.info(f"wrote {output} and {preview} "
+                 f"({result.resolution[0]}x{result.resolution[1]}, {result.spp} spp, {result.seconds:.2f} s)")
+    return 0
+
+
+def cmd_diff(args, console) -> int:
+    if args.map:
+        maps.check_diff_maps(args.map)
+    reference, test = read_image(args.reference), read_image(args.test)
+    values, undefined, _ = comparison.measure_metrics(reference, test, args.metrics, args.epsilon)
+    if args.map:
+        written = maps.write_diff_maps(args.map, reference, test, args.epsilon)
+        console.info(f"wrote {len(written)} map files beside {args.map}")
+    if args.json:
+        result = {"reference": args.reference, "test": args.test, "relmse_epsilon": args.epsilon, **values}
+        if undefined:
+            result["undefined"] = undefined
+        print(json.dumps(json_safe(result), indent=1))
+        return 0
+    for name, value in values.items():
+        label = f"relmse(ε={args.epsilon:g})" if name == "relmse" else name
+        shown = f"undefined: {undefined[name]}" if name in undefined else cell(value)
+        print(f"{label:<16} {shown}")
+    return 0
+
+
+def cmd_converge(args, console) -> int:
+    params = _scene_params(args, default_res=CONVERGE_RES)
+    out = check_output_dir(args.out or os.path.join(DEFAULT_OUT["converge"], _label(args.scene)))
+    spps = [v for v in args.spps.split(",") if v.strip()]
+    results = analysis.convergence_study(SceneSpec.of(args.scene, **params), args.methods, spps,
+                                         args.seeds, args.ref_spp, args.metric, Store(args.cache),
+                                         plot=out / "convergence.png", progress=console.info,
+                                         ref_method=args.reference)
+    if args.json:
+        print(json.dumps(json_safe(results), indent=1))
+        return 0
+    for r in results:
+        last = r["rows"][-1]
+        print(f"{r['method']:<24} slope vs spp {r['slope_spp']:+.3f}   vs seconds {r['slope_seconds']:+.3f}   "
+              f"{r['metric']} at {last['spp']} spp {last['error']:.4g}")
+    console.info(f"wrote {out / 'convergence.png'}")
+    return 0
+
+
+def cmd_sweep(args, console) -> int:
+    return sweep_cli.main(args, console)
+
+
+COMMANDS = {"converge": cmd_converge, "sweep": cmd_sweep, "doctor": cmd_doctor, "compare": cmd_compare,
+            "report": lecture_commands.run_report, "figure": lecture_commands.run_figure, "scenes": cmd_scenes, "render": cmd_render, "diff": cmd_diff,
+            "cache": cmd_cache, "explore": explore_cli.run}
+
+
+class _Signals:
+    """SIGINT and SIGTERM unwind the work as exceptions, so atomic writes remove their
+    temporary files; which signal arrived is remembered, because a render wraps whatever
+    is raised inside it in an error of its own."""
+
+    def __init__(self):
+        self.received = None
+        self._previous = {}
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            for signum in (signal.SIGINT, signal.SIGTERM):
+                self._previous[signum] = signal.signal(signum, self._handle)
+        return self
+
+    def __exit__(self, *exc_info):
+        for signum, handler in self._previous.items():
+            signal.signal(signum, handler)
+
+    def _handle(self, signum, frame):
+        self.received = signum
+        raise Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
+
+
+def _run(argv, console_hook) -> int:
+    args = build_parser().parse_args(argv)
+    if args.command is None:
+        raise UsageError("no command given; one of " + ", ".join(COMMANDS) + " (see 'lightgap --help')")
+    console = Console(args.quiet, args.verbose)
+    console_hook(console)
+    if hasattr(args, "tonemap"):
+        display.configure(args)
+    spectral.configure(args)
+    return COMMANDS[args.command](args, console)
+
+
+def _exit_code(exc: BaseException, received, debug: bool) -> int:
+    """The one line and exit code for an exception that ended a command."""
+    if received is not None or isinstance(exc, KeyboardInterrupt):
+        if received == signal.SIGTERM or isinstance(exc, Terminated):
+            print("lightgap: terminated", file=sys.stderr)
+            return EXIT_TERMINATED
+        print("lightgap: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    if isinstance(exc, UsageError) or (isinstance(exc, InputError) and not debug):
+        print(f"lightgap: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    if debug or not isinstance(exc, Exception):      # --debug, or SystemExit from --help
+        raise exc
+    print(f"lightgap: error: {type(exc).__name__}: {exc} (rerun with --debug for the traceback)",
+          file=sys.stderr)
+    return EXIT_FAILURE
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    debug = "--debug" in argv
+    with _Signals() as signals, warnings.catch_warnings():
+        def show_warnings_on(console):
+            warnings.showwarning = lambda message, *a, **k: console.info(f"lightgap: warning: {message}")
+        try:
+            return _run(argv, show_warnings_on)
+        except BaseException as exc:
+            return _exit_code(exc, signals.received, debug)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

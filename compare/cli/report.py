@@ -1,0 +1,111 @@
+"""The ``report`` and ``figure`` subcommands (arguments and bodies; ``compare.cli.lightgap`` only registers them)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import mitsuba_scenes
+from local_shading.errors import InputError
+
+from ..engine.reference import check_ref_spp
+from ..engine.render import check_spp
+from ..engine.store import Store
+from ..engine.util import check_output_dir
+from ..image import display
+from ..lecture import SECTIONS, build, export, quality, report
+from ..studies import spectral
+from ..sweep import page as sweep_page
+from . import research as research_commands
+from .arguments import add_cache_argument
+
+__all__ = ["add_parsers", "run_figure", "run_report"]
+
+
+def add_parsers(sub, command) -> None:
+    """Add ``report`` and ``figure`` to the subparsers ``sub``; ``command`` is the CLI's subcommand helper."""
+    p = command(sub, "report", "the main job: an HTML report of the lecture, local vs global, on the teaching scenes",
+                ["lightgap report", "lightgap report --quality final --out slides/",
+                 "lightgap report --quality draft --sections phong,light-sources --scenes cornell-box --out /tmp/r",
+                 "lightgap report --scenes my.xml,cornell-box --methods local,whitted,bdpt --ref-spp 4096 --out paper/"],
+                "Renders every topic of the lighting lecture (formula, figures, checked captions, commands) and the "
+                "teaching scenes locally and globally, and writes reports/index.html (open it from the file system). "
+                "With a research option (below) or an .xml scene: a research report of your scenes instead.")
+    p.add_argument("--quality", default=None, help="draft (tests), standard (default) or final (slides, 512 px)")
+    p.add_argument("--sections", default=None, help=f"comma-separated lecture sections (default all: {', '.join(SECTIONS)}; 'none')")
+    p.add_argument("--scenes", default=None, help="comma-separated scenes measured after the lecture (default: the "
+                                                  "report's teaching scenes; 'none')")
+    p.add_argument("--res", default=None, help="resolution N or WxH of the scene pages (default: from --quality)")
+    p.add_argument("--spp", default=None, help="samples per pixel of the local methods (default: from --quality)")
+    p.add_argument("--ref-spp", default=None, help="samples per pixel of the reference (default: from --quality)")
+    p.add_argument("--out", default=None, help="output folder (default reports/; reports/research/ for a research report)")
+    p.add_argument("--sweep", metavar="DIR", help="write the page of a finished sweep's folder instead")
+    add_cache_argument(p)
+    _display_and_spectral(p)
+    research_commands.add_arguments(p)     # your scenes x any methods: compare/cli/research.py
+
+    p = command(sub, "figure", "export a lecture section's or a scene's figures for slides (PNG, PDF, SVG + caption)",
+                ["lightgap figure phong --out slides/", "lightgap figure cornell-box --out slides/ --quality final"])
+    p.add_argument("name", help=f"a section ({', '.join(SECTIONS)}) or a scene (see `lightgap scenes`)")
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    p.add_argument("--quality", default="standard", help="draft, standard (default) or final")
+    add_cache_argument(p)
+    _display_and_spectral(p)
+
+
+def _display_and_spectral(p) -> None:
+    display.add_display_arguments(p)
+    spectral.add_spectral_argument(p)
+
+
+def _names(text, default, what: str):
+    """The names of a comma-separated option; ``none`` for none; an empty list is refused (a typo)."""
+    if text is None:
+        return default
+    if text.strip() == "none":
+        return []
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    if not names:
+        raise InputError(f"--{what} names no {what[:-1]}, got '{text}' (a comma-separated list, or 'none')")
+    return names
+
+
+def run_report(args, console) -> int:
+    research = research_commands.wanted(args)
+    research_commands.refuse_mixed(args, research)
+    if research:
+        return research_commands.run(args, console)
+    args.out = args.out or "reports"
+    if args.sweep:
+        print(sweep_page.write(args.sweep, args.out))
+        return 0
+    args.quality = args.quality or "standard"
+    quality.get(args.quality)
+    scenes = _names(args.scenes, report.DEFAULT_SCENES, "scenes")
+    sections = _names(args.sections, None, "sections")
+    path = report.write(scenes, args.out, resolution=args.res,
+                        spp=check_spp(args.spp) if args.spp else None,
+                        ref_spp=check_ref_spp(args.ref_spp) if args.ref_spp else None, store=Store(args.cache),
+                        progress=console.info, quality=args.quality, sections=sections,
+                        progress_bar=not args.quiet)
+    print(path)
+    return 0
+
+
+def run_figure(args, console) -> int:
+
+
+    q = quality.get(args.quality)
+    out = check_output_dir(args.out)
+    store = Store(args.cache)
+    if args.name in SECTIONS:
+        data = out / "report-data"
+        section = build(data, q, [args.name], store, progress=not args.quiet, say=console.info)[0][0]
+        files = export.section_figures(section, data, out)
+    elif args.name in mitsuba_scenes.names():
+        files = export.scene_figure(args.name, out, q, store)
+    else:
+        raise InputError(f"'{args.name}' is neither a section ({', '.join(SECTIONS)}) nor a scene "
+                         f"(see 'lightgap scenes')")
+    for f in files:
+        print(Path(f))
+    return 0
