@@ -28,6 +28,7 @@ import drjit as dr
 import mitsuba as mi
 
 from . import media, shading
+from .direct import direct_light
 from .spectrum import Light, to_rgb, unit_light
 from .errors import InputError
 from .params import parse_bool, parse_number
@@ -38,35 +39,6 @@ PRIMARY_FLAGS = mi.RayFlags.Minimal | mi.RayFlags.UV | mi.RayFlags.ShadingFrame
 AOV_CHANNELS = {"diffuse": 3, "specular": 3, "ambient": 3, "emission": 3, "normals": 3, "depth": 1}
 # the AOVs that split the direct light by the BSDF's lobes, and the lobe each one keeps
 LOBE_AOVS = {"diffuse": mi.BSDFFlags.Diffuse, "specular": mi.BSDFFlags.Glossy}
-# a delta light is evaluated once, at this (unused) sample: it has one position or direction
-DELTA_LIGHT_SAMPLE = 0.5
-
-
-def direct_light(scene, si, bsdf, contexts, active, emitters, sampler=None, light_samples=1, shadows=True,
-                 medium=None) -> list:
-    """Σ over ``emitters`` of f·cos θ·L_light·V at ``si``, once per BSDF context in ``contexts``.
-
-    All contexts see the same light samples and shadow rays. A delta light is evaluated once; a
-    light with an area takes ``light_samples`` samples from ``sampler``. ``medium``: the scene has
-    media, and the shadow ray carries e^{−τ} (:mod:`local_shading.media`). Used by ``local`` and by
-    radiosity's specular pass (``global_shading.radiosity.integrator``)."""
-    sums = [mi.Spectrum(0.0) for _ in contexts]
-    for emitter in emitters:
-        delta = mi.has_flag(emitter.flags(), mi.EmitterFlags.Delta)
-        count = 1 if delta else light_samples
-        for _ in range(count):
-            sample = mi.Point2f(DELTA_LIGHT_SAMPLE) if delta else sampler.next_2d(active)
-            ds, radiance = emitter.sample_direction(si, sample, active)    # L_light (/ pdf)
-            # this light sample carries light to si and, with shadows, nothing blocks it (V = 1)
-            reaches = active & (ds.pdf > 0) & dr.any(radiance != 0)
-            if medium is not None:
-                radiance = radiance * media.shadow(scene, si, ds.p, medium, reaches, shadows)
-            elif shadows:
-                reaches &= logical_not(scene.ray_test(si.spawn_ray_to(ds.p), reaches))
-            L = si.to_local(ds.d)          # towards the light, in the shading frame
-            for k, ctx in enumerate(contexts):
-                sums[k] += dr.select(reaches, bsdf.eval(ctx, si, L, reaches) * radiance, 0.0) / count
-    return sums
 
 
 class LocalIntegrator(mi.SamplingIntegrator):
@@ -150,6 +122,9 @@ class LocalIntegrator(mi.SamplingIntegrator):
         self.aovs = names
         self._warned: set = set()       # the shape-name lists already warned about
         self._checked_scene = None       # held, so its id cannot be reused by another scene
+        # True traces the loop over the lights unrolled (one copy per light: the kernel grows with
+        # them); the same image bit for bit. Not a plugin property: for tests and benchmarks only.
+        self._unrolled_lights = False
 
     def aov_names(self):
         out = []
@@ -231,7 +206,8 @@ class LocalIntegrator(mi.SamplingIntegrator):
         """Σ over every light of the scene at ``si`` (:func:`direct_light`), with this integrator's
         light samples, shadows and medium."""
         return direct_light(scene, si, bsdf, contexts, active, scene.emitters(), sampler=sampler,
-                            light_samples=self.light_samples, shadows=self.shadows, medium=medium)
+                            light_samples=self.light_samples, shadows=self.shadows, medium=medium,
+                            symbolic=not self._unrolled_lights)
 
     def _lobe_contexts(self) -> list:
         """One BSDF context per requested lobe AOV (``diffuse``, ``specular``), in LOBE_AOVS order."""

@@ -1,0 +1,143 @@
+r"""Σ over the lights of f·cos θ·L_light·V at a surface point: the direct light of ``local``.
+
+The lights are a *table* (:class:`LightTable`): one row per light sample, in the scene's order of
+emitters, a delta light (point, spot, ``cosine_spot``, directional) once, a light with an area (or
+the environment) ``light_samples`` times. Each row holds the emitter's pointer, whether it is a
+delta light and 1/its number of rows' weight (its sample count).
+
+In JIT variants the sum is one symbolic loop (``dr.while_loop``) over the rows: each iteration
+gathers its row, samples the light through the pointer (a virtual call: each emitter's own
+``sample_direction``), traces the shadow ray and adds the term. The kernel holds the loop's body
+once, so its size, and its trace and compile time, do not grow with the number of lights; its run
+time does, linearly. The rows are visited in the order the sum is written, so the image is the one
+an unrolled Python loop gives, bit for bit (:func:`direct_light` with ``symbolic=False``, the only
+way in scalar variants, where an emitter is a plain object and a loop is a Python loop).
+
+A light with an area draws its 2-D sample from the sampler inside a symbolic ``if`` (only for
+such rows), so every sampler's state (the independent sampler's random stream, the stratified
+ones' dimension index) advances exactly as in the unrolled loop: a delta light draws nothing.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import drjit as dr
+import mitsuba as mi
+
+from . import media
+from .variant import JIT, logical_not
+
+# a delta light is evaluated once, at this (unused) sample: it has one position or direction
+DELTA_LIGHT_SAMPLE = 0.5
+
+
+def _is_delta(emitter) -> bool:
+    return mi.has_flag(emitter.flags(), mi.EmitterFlags.Delta)
+
+
+@dataclasses.dataclass
+class LightTable:
+    """One row per light sample: the emitter, whether it is a delta light, its sample count.
+
+    ``rows`` are Python tuples (emitter, delta, count); in JIT variants also as arrays for the
+    symbolic loop: ``pointers`` (EmitterPtr), ``delta`` (Bool), ``count`` (Float), ``size`` (UInt32,
+    opaque, so that one kernel serves every number of lights)."""
+    rows: list
+    pointers: object = None
+    delta: object = None
+    count: object = None
+    size: object = None
+
+    @classmethod
+    def of(cls, emitters, light_samples: int) -> "LightTable":
+        rows = []
+        for emitter in emitters:
+            delta = _is_delta(emitter)
+            count = 1 if delta else light_samples
+            rows += [(emitter, delta, count)] * count
+        table = cls(rows)
+        if JIT and rows:
+            table.pointers = mi.EmitterPtr([e for e, _, _ in rows])
+            table.delta = mi.Bool([d for _, d, _ in rows])
+            table.count = mi.Float([c for _, _, c in rows])
+            table.size = dr.opaque(mi.UInt32, len(rows))
+        return table
+
+
+def direct_light(scene, si, bsdf, contexts, active, emitters, sampler=None, light_samples=1, shadows=True,
+                 medium=None, symbolic=True) -> list:
+    """Σ over ``emitters`` of f·cos θ·L_light·V at ``si``, once per BSDF context in ``contexts``.
+
+    All contexts see the same light samples and shadow rays. A delta light is evaluated once; a
+    light with an area takes ``light_samples`` samples from ``sampler``. ``medium``: the scene has
+    media, and the shadow ray carries e^{−τ} (:mod:`local_shading.media`). ``symbolic``: one
+    symbolic loop over the lights (JIT variants); False unrolls them into the kernel, the same sum
+    (scalar variants always). Used by ``local`` and by radiosity's specular pass
+    (``global_shading.radiosity.integrator``)."""
+    table = LightTable.of(emitters, light_samples)
+    term = _Term(scene, si, bsdf, contexts, active, sampler, shadows, medium)
+    sums = [mi.Spectrum(0.0) for _ in contexts]
+    if not (JIT and symbolic and table.rows):
+        for emitter, delta, count in table.rows:
+            sample = mi.Point2f(DELTA_LIGHT_SAMPLE) if delta else sampler.next_2d(active)
+            sums = term.add(sums, emitter, sample, count)
+        return sums
+    return _loop(table, term, sums)
+
+
+def _loop(table: LightTable, term: "_Term", sums: list) -> list:
+    """The sum as one ``dr.while_loop`` over the table's rows."""
+    def cond(row, sums, sampler):
+        return row < table.size
+
+    def body(row, sums, sampler):
+        emitter = dr.gather(mi.EmitterPtr, table.pointers, row)
+        delta = dr.gather(mi.Bool, table.delta, row)
+        count = dr.gather(mi.Float, table.count, row)
+        sample = term.light_sample(delta)
+        return row + 1, term.add(list(sums), emitter, sample, count), sampler
+
+    row = mi.UInt32(0)
+    _, sums, _ = dr.while_loop(state=(row, sums, term.sampler), cond=cond, body=body,
+                               labels=("row", "sums", "sampler"), label="local: Σ lights")
+    return list(sums)
+
+
+class _Term:
+    """One light sample's term f·cos θ·L_light·V at ``si``, for each BSDF context."""
+
+    def __init__(self, scene, si, bsdf, contexts, active, sampler, shadows, medium):
+        self.scene, self.si, self.bsdf, self.contexts = scene, si, bsdf, contexts
+        self.active, self.sampler, self.shadows, self.medium = active, sampler, shadows, medium
+
+    def light_sample(self, delta) -> mi.Point2f:
+        """The delta sample where ``delta``; else the sampler's next 2-D sample (drawn only there)."""
+        if self.sampler is None:               # every light is a delta light (radiosity's pass)
+            return mi.Point2f(DELTA_LIGHT_SAMPLE)
+        active = self.active
+
+        def draw(sampler, delta):
+            return sampler, sampler.next_2d(active)
+
+        def fixed(sampler, delta):
+            return sampler, mi.Point2f(DELTA_LIGHT_SAMPLE)
+
+        # the sampler is returned by both branches: that is what makes its new state the if's output
+        _, sample = dr.if_stmt(args=(self.sampler, delta), cond=logical_not(delta), true_fn=draw,
+                               false_fn=fixed, label="local: light sample")
+        return sample
+
+    def add(self, sums: list, emitter, sample, count) -> list:
+        """``sums`` plus this light sample's term / ``count`` (one per context)."""
+        scene, si, active = self.scene, self.si, self.active
+        ds, radiance = emitter.sample_direction(si, sample, active)    # L_light (/ pdf)
+        # this light sample carries light to si and, with shadows, nothing blocks it (V = 1)
+        reaches = active & (ds.pdf > 0) & dr.any(radiance != 0)
+        if self.medium is not None:
+            radiance = radiance * media.shadow(scene, si, ds.p, self.medium, reaches, self.shadows)
+        elif self.shadows:
+            reaches &= logical_not(scene.ray_test(si.spawn_ray_to(ds.p), reaches))
+        L = si.to_local(ds.d)          # towards the light, in the shading frame
+        return [total + dr.select(reaches, self.bsdf.eval(ctx, si, L, reaches) * radiance, 0.0) / count
+                for total, ctx in zip(sums, self.contexts)]
