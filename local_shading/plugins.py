@@ -20,7 +20,7 @@ from .errors import InputError
 
 # in import order: the helpers that bind the variant's types (variant.JIT, ...) come first, so that
 # the plugins re-imported after them see the new variant's; each plugin module has a register()
-MODULES = ("variant", "spectrum", "shading", "media", "phong", "lights", "local")
+MODULES = ("variant", "spectrum", "shading", "media", "direct", "phong", "lights", "local")
 _imported_for: dict[str, str] = {}          # module -> the variant it was last imported under
 _registered: set[tuple[str, str]] = set()   # (package, variant) pairs done
 
