@@ -32,7 +32,7 @@ class Parameter:
 
     def allowed(self) -> tuple:
         """The values a ``str`` parameter may take. ``choices`` may be a function, so that a list that
-        needs a library (colour-science's patch names: a second to import) is made only when asked."""
+        is costly to make (one that needs a heavy library) is made only when asked."""
         return tuple(self.choices()) if callable(self.choices) else self.choices
 
     def describe(self) -> str:

@@ -10,7 +10,8 @@ Nothing here is typed in by hand: every spectrum comes from colour-science's dat
   nearly straight there) and keeps Mitsuba's wavelength sampling, which does not look at the
   lamp's spectrum, from missing the line in almost every sample.
 - Reflectances: the 24 patches of ``colour.SDS_COLOURCHECKERS["ColorChecker N Ohta"]``
-  (names with spaces become hyphens: ``dark-skin``, ``neutral-5``), and ``apple``: the CIE
+  (names with spaces become hyphens: ``dark-skin``, ``neutral-5``; the names are a table in
+  :mod:`.colorchecker`, so listing them imports nothing), and ``apple``: the CIE
   test colour sample TCS09 ("strong red", Munsell 5 R 4/14) of ``colour.quality``, the CRI's
   saturated red, standing in for a red apple's skin.
 - Metamers: :func:`metamer` builds, with colour's spectral upsampling (``XYZ_to_sd``,
@@ -48,13 +49,16 @@ import numpy as np
 
 from local_shading.errors import InputError
 
+from .colorchecker import CHECKER, PATCHES
+
 START, END, STEP = 360.0, 830.0, 1.0        # Mitsuba's visible range (MI_CIE_MIN, MI_CIE_MAX)
 SODIUM_D_NM, SODIUM_FWHM_NM = 589.3, 5.0
-CHECKER = "ColorChecker N Ohta"
 CMFS = "CIE 1931 2 Degree Standard Observer"
 
 
 def _colour():
+    # imported here, on the first spectrum built: it takes about 1.5 s, and listing or validating
+    # the scenes' names (the illuminants above, the patches in .colorchecker) must not pay it
     import colour
     return colour
 
@@ -69,22 +73,13 @@ def _aligned(sd):
     return sd
 
 
-def _slug(name: str) -> str:
-    return name.split(" (")[0].replace(" ", "-").replace(".", "")
-
-
-@functools.lru_cache(maxsize=1)
-def _checker() -> dict:
-    return {_slug(k): v for k, v in _colour().SDS_COLOURCHECKERS[CHECKER].items()}
-
-
 ILLUMINANTS = ("D65", "D50", "A", "E", *(f"FL{i}" for i in range(1, 13)), *(f"HP{i}" for i in range(1, 6)),
                "LED-B1", "LED-B3", "LED-RGB1", "LPS")
 
 
 def surfaces() -> tuple[str, ...]:
     """Reflectance names: ``apple`` and the ColorChecker patches (``red``, ``neutral-5``, ...)."""
-    return ("apple", *_checker())
+    return ("apple", *PATCHES)
 
 
 def cmfs():
@@ -116,10 +111,9 @@ def reflectance(name: str):
     if name == "apple":
         from colour.quality.datasets import SDS_TCS
         return _aligned(SDS_TCS["CIE 1995"]["TCS09"])
-    checker = _checker()
-    if name not in checker:
+    if name not in PATCHES:
         raise InputError(f"unknown surface '{name}' (valid: {', '.join(surfaces())})")
-    return _aligned(checker[name])
+    return _aligned(_colour().SDS_COLOURCHECKERS[CHECKER][PATCHES[name]])
 
 
 def xyz(reflectance_sd, illuminant_sd) -> np.ndarray:

@@ -44,7 +44,7 @@ def sun(illuminant: str, strength: float, direction=LIGHT_DIRECTION) -> dict:
         Parameter("illuminant", "D65", "the lamp (colour-science's names; LPS: low-pressure sodium)",
                   kind="str", choices=spectra.ILLUMINANTS),
         Parameter("surface", "apple", "reflectance of the red ball (apple, or a ColorChecker patch)",
-                  kind="str", choices=spectra.surfaces),
+                  kind="str", choices=spectra.surfaces()),
         Parameter("metamer", False, "add a ball metameric to the red one under D65", kind="bool"),
         Parameter("strength", 2.0, "luminance of the lamp's irradiance", low=0.0, high=1e4)))
 def why_red(**p):
