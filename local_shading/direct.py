@@ -11,7 +11,13 @@ gathers its row, samples the light through the pointer (a virtual call: each emi
 once, so its size, and its trace and compile time, do not grow with the number of lights; its run
 time does, linearly. The rows are visited in the order the sum is written, so the image is the one
 an unrolled Python loop gives, bit for bit (:func:`direct_light` with ``symbolic=False``, the only
-way in scalar variants, where an emitter is a plain object and a loop is a Python loop).
+way in scalar variants, where an emitter is a plain object and a loop is a Python loop). A table of
+one row (a scene of one delta light) is traced inline, without the loop and the virtual call, as
+Mitsuba's scene calls its only emitter directly.
+
+A virtual call traces every emitter alive in the process (Dr.Jit's registry of instances, this
+scene's and any other's), and Dr.Jit merges the identical code of emitters of one type
+(``JitFlag.MergeFunctions``): the trace grows a little with the lights, the compiled kernel not.
 
 A light with an area draws its 2-D sample from the sampler inside a symbolic ``if`` (only for
 such rows), so every sampler's state (the independent sampler's random stream, the stratified
@@ -78,7 +84,8 @@ def direct_light(scene, si, bsdf, contexts, active, emitters, sampler=None, ligh
     table = LightTable.of(emitters, light_samples)
     term = _Term(scene, si, bsdf, contexts, active, sampler, shadows, medium)
     sums = [mi.Spectrum(0.0) for _ in contexts]
-    if not (JIT and symbolic and table.rows):
+    # one row (one delta light) needs no loop: its term is traced inline, a direct call on the emitter
+    if not (JIT and symbolic and len(table.rows) > 1):
         for emitter, delta, count in table.rows:
             sample = mi.Point2f(DELTA_LIGHT_SAMPLE) if delta else sampler.next_2d(active)
             sums = term.add(sums, emitter, sample, count)

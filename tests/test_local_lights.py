@@ -1,0 +1,119 @@
+"""``local`` under many lights: one symbolic loop over the lights (local_shading/direct.py).
+
+The loop gives the image the unrolled Python loop gives, bit for bit (the unrolled loop is what
+scalar variants run and what ``local`` traced before); the kernel's size does not grow with the
+number of lights; and 128 lights still sum as the closed form says."""
+
+import math
+
+import drjit as dr
+import mitsuba as mi
+import numpy as np
+import pytest
+
+import mitsuba_scenes
+from mitsuba_scenes import parts
+from test_local import lambert, plane_scene, point_irradiance
+
+RES, SPP, SEED = 16, 2, 5
+
+
+def _lights(count, mixed=False) -> dict:
+    """The point-lit Cornell box with ``count`` lights at seeded places: point lights, or with
+    ``mixed`` every fourth a point, a cosine_spot, a Mitsuba spot and a directional light."""
+    scene = mitsuba_scenes.build("cornell-box-point", resolution=RES, box_specular=0.3)
+    del scene["light"]
+    rng = np.random.default_rng(count)
+    for i in range(count):
+        p = [float(rng.uniform(-0.8, 0.8)), float(rng.uniform(0.0, 0.9)), float(rng.uniform(-0.8, 0.8))]
+        kind = i % 4 if mixed else 0
+        if kind == 0:
+            scene[f"l{i}"] = parts.point_light(p, float(rng.uniform(0.1, 1.0)))
+        elif kind == 1:
+            scene[f"l{i}"] = {"type": "cosine_spot", "position": p, "direction": [0.1, -1, 0.05],
+                              "exponent": 4.0, "cutoff_angle": 70.0, "intensity": parts.rgb([1, 0.5, 0.3])}
+        elif kind == 2:
+            scene[f"l{i}"] = {"type": "spot", "cutoff_angle": 40.0, "intensity": parts.rgb([2, 2, 1]),
+                              "to_world": mi.ScalarTransform4f().look_at(origin=p, target=[0, -1, 0], up=[0, 0, 1])}
+        else:
+            scene[f"l{i}"] = {"type": "directional", "direction": [0.2, -1, 0.3], "irradiance": parts.rgb([0.1, 0.2, 0.1])}
+    return scene
+
+
+def _area_point_and_sky() -> dict:
+    """Delta lights between lights with an area: the area light, a point light, an environment."""
+    scene = mitsuba_scenes.build("cornell-box", resolution=RES)
+    scene["point"] = parts.point_light([0.3, 0.5, 0.2], 0.5)
+    scene["sky"] = {"type": "constant", "radiance": parts.rgb([0.05, 0.05, 0.1])}
+    return scene
+
+
+AOVS = "diffuse,specular,ambient,emission,normals,depth"
+CASES = {
+    "multiple-lights, gouraud, ambient, aovs": (lambda: mitsuba_scenes.build("multiple-lights", resolution=RES),
+                                                {"shading": "gouraud", "ambient": 0.1, "aovs": AOVS}),
+    "16 lights of four kinds, whitted": (lambda: _lights(16, mixed=True), {"specular_depth": 2, "ambient": 0.05}),
+    "area + point + sky, 3 light samples, flat": (_area_point_and_sky, {"light_samples": 3, "shading": "flat",
+                                                                       "aovs": "diffuse,specular"}),
+    "area + point + sky, stratified sampler": (_area_point_and_sky, {"light_samples": 2}),
+    "fog, exp2": (lambda: mitsuba_scenes.build("fog", resolution=RES), {"fog": "exp2", "fog_colour": 0.2}),
+    "mirror-and-glass, whitted": (lambda: mitsuba_scenes.build("mirror-and-glass", resolution=RES),
+                                  {"specular_depth": 4}),
+}
+
+
+def _render(scene_dict, options, unrolled=False, spp=SPP):
+    integrator = mi.load_dict({"type": "local", **options})
+    integrator._unrolled_lights = unrolled
+    return np.array(mi.render(mi.load_dict(scene_dict), integrator=integrator, spp=spp, seed=SEED))
+
+
+@pytest.mark.filterwarnings("ignore:gouraud shading needs triangle meshes")
+@pytest.mark.parametrize("case", CASES)
+def test_the_symbolic_loop_gives_the_unrolled_loops_image_bit_for_bit(case):
+    build, options = CASES[case]
+    scene = build()
+    if "stratified" in case:          # a sampler whose dimension index moves on every draw
+        scene["sensor"]["sampler"] = {"type": "stratified", "sample_count": 4}
+    symbolic, unrolled = _render(scene, options), _render(scene, options, unrolled=True)
+    assert symbolic.shape == unrolled.shape
+    assert np.array_equal(symbolic.view(np.uint32), unrolled.view(np.uint32)), \
+        f"{np.sum(symbolic != unrolled)} values differ, at most by {np.nanmax(np.abs(symbolic - unrolled)):.3g}"
+    assert np.mean(symbolic[..., :3]) > 1e-3          # lit: the comparison is not of two black images
+
+
+def _operations(scene_dict, unrolled) -> int:
+    """The operation count of the largest kernel a first render traces."""
+    with dr.scoped_set_flag(dr.JitFlag.KernelHistory, True):
+        _render(scene_dict, {}, unrolled=unrolled, spp=1)
+        history = dr.kernel_history()
+    return max(k["operation_count"] for k in history if k["type"] == dr.KernelType.JIT)
+
+
+def test_the_kernel_does_not_grow_with_the_number_of_lights():
+    symbolic = [_operations(_lights(n), unrolled=False) for n in (2, 16)]
+    unrolled = [_operations(_lights(n), unrolled=True) for n in (2, 16)]
+    assert symbolic[1] == symbolic[0], symbolic
+    # the count does see lights where the loop is unrolled: tens of operations per light
+    assert unrolled[1] - unrolled[0] > 14 * 20, unrolled
+
+
+def test_128_lights_on_a_plane_sum_as_the_closed_form():
+    rng = np.random.default_rng(7)
+    lights = [((float(rng.uniform(-2, 2)), float(rng.uniform(-2, 2)), float(rng.uniform(0.3, 2.0))),
+               float(rng.uniform(0.05, 0.5))) for _ in range(128)]
+    scene, points = plane_scene([{"type": "point", "position": list(p), "intensity": parts.rgb(i)}
+                                 for p, i in lights])
+    image = _render(scene, {}, spp=4)[:, :, 0]
+    expected = lambert(points, 0.6, sum(point_irradiance(points, p, i) for p, i in lights))
+    assert np.allclose(image, expected, rtol=1e-4)
+
+
+def test_n_identical_point_lights_are_n_times_one():
+    light = {"type": "point", "position": [0.2, -0.3, 1.1], "intensity": parts.rgb(0.7)}
+    one, points = plane_scene([light])
+    many, _ = plane_scene([light] * 32)
+    single, summed = _render(one, {})[:, :, 0], _render(many, {})[:, :, 0]
+    assert np.allclose(single, lambert(points, 0.6, point_irradiance(points, (0.2, -0.3, 1.1), 0.7)), rtol=1e-4)
+    assert np.allclose(summed, 32 * single, rtol=1e-5)
+    assert single.min() > 0 and math.isfinite(float(summed.max()))
