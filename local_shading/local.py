@@ -156,14 +156,20 @@ class LocalIntegrator(mi.SamplingIntegrator):
                 break
             bsdf = si.bsdf(ray)
             on_delta = active & si.is_valid() & mi.has_flag(bsdf.flags(), mi.BSDFFlags.Delta)
+            if not JIT and not on_delta:    # scalar variants: the sample is shaded where it is
+                break
             emitted = β * self._emission(scene, si, camera_ray, on_delta)
             result += emitted
             emission_aov += emitted
             bs, weight = bsdf.sample(mi.BSDFContext(), si, sampler.next_1d(on_delta),
                                      sampler.next_2d(on_delta), on_delta)
-            β[on_delta] = β * weight
-            ray[on_delta] = si.spawn_ray(si.to_world(bs.wo))
-            si[on_delta] = scene.ray_intersect(ray, on_delta)
+            if JIT:
+                β[on_delta] = β * weight
+                ray[on_delta] = si.spawn_ray(si.to_world(bs.wo))
+                si[on_delta] = scene.ray_intersect(ray, on_delta)
+            else:                           # one sample, on a mirror or glass: a plain assignment
+                β, ray = β * weight, si.spawn_ray(si.to_world(bs.wo))
+                si = scene.ray_intersect(ray, True)
             camera_ray &= logical_not(on_delta)
 
         emitted = β * self._emission(scene, si, camera_ray, active)

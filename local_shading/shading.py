@@ -59,6 +59,8 @@ def _triangle(scene, si, active):
     """Vertex positions and normals of the hit triangle (world space) and the mesh mask."""
     is_mesh = active & si.shape.is_mesh()
     if not JIT:                        # one sample: the shape itself
+        if not is_mesh:                # an analytic shape (or a miss): no triangle; its sample keeps si
+            return is_mesh, [si.p] * 3, [si.n] * 3
         mesh = as_mesh(si.shape)
         face = mesh.face_indices(si.prim_index, is_mesh)
         points = [mesh.vertex_position(face[k], is_mesh) for k in range(3)]

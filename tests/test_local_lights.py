@@ -117,3 +117,42 @@ def test_n_identical_point_lights_are_n_times_one():
     assert np.allclose(single, lambert(points, 0.6, point_irradiance(points, (0.2, -0.3, 1.1), 0.7)), rtol=1e-4)
     assert np.allclose(summed, 32 * single, rtol=1e-5)
     assert single.min() > 0 and math.isfinite(float(summed.max()))
+
+
+_SCALAR_CHILD = r"""
+import json, sys
+import local_shading, mitsuba as mi, numpy as np, mitsuba_scenes
+out = []
+for name, options in json.loads(sys.argv[1]):
+    scene = mi.load_dict(mitsuba_scenes.build(name, resolution=8))
+    image = mi.render(scene, integrator=mi.load_dict({"type": "local", **options}), spp=16, seed=1)
+    out.append(float(np.mean(np.array(image))))
+print(json.dumps([mi.variant(), out]))
+"""
+SCALAR_CASES = [("multiple-lights", {}), ("mirror-and-glass", {"specular_depth": 4}), ("mirror-and-glass", {}),
+                ("shading-modes", {"shading": "gouraud"}), ("shading-modes", {"shading": "flat"})]
+
+
+def _means_in(variant):
+    import json
+    import os
+    import subprocess
+    import sys
+    out = subprocess.run([sys.executable, "-c", _SCALAR_CHILD, json.dumps(SCALAR_CASES)], capture_output=True,
+                         text=True, timeout=600, env={**os.environ, "LIGHTGAP_VARIANT": variant,
+                                                      "PYTHONPATH": os.pathsep.join(sys.path)})
+    assert out.returncode == 0, out.stderr[-2000:]
+    chosen, means = json.loads(out.stdout.strip().splitlines()[-1])
+    assert chosen == variant
+    return means
+
+
+def test_scalar_variant_sums_lights_follows_mirrors_and_shades_gouraud_and_flat_as_llvm():
+    """scalar_rgb runs the Python loop over the lights, Whitted's plain assignments and Gouraud's
+    fallback for analytic shapes; its images have the llvm variant's mean within the pixel-sampling
+    noise of 8x8 pixels at 16 spp (the two variants draw different samples: ≤ 3 % seen, 8 % allowed)."""
+    scalar, llvm = _means_in("scalar_rgb"), _means_in("llvm_ad_rgb")
+    for case, s, j in zip(SCALAR_CASES, scalar, llvm):
+        assert abs(s - j) <= 0.08 * j, (case, s, j)
+    whitted, plain = scalar[1], scalar[2]
+    assert whitted > plain + 0.03          # the mirror ball shows the room instead of black
