@@ -5,10 +5,11 @@
    kernel is traced and compiled: the first render's wall time minus its kernels' run time (Dr.Jit's
    kernel history), the median of ``repeats`` children. The same for the unrolled loop over the
    lights (the integrator's ``_unrolled_lights``, what ``local`` did before), for comparison.
-2. The warm render time at 1, 8 and 128 lights (median of repeats after the first render), and the
-   cost of one more light per sample: render time stays linear in the lights.
+2. The warm render time at 1, 8 and 128 lights (median of 5 after the first render, at 4x the run's
+   spp; wall time and its kernels' run time), and the cost of one more light per sample: render time
+   stays linear in the lights.
 
-``quick`` measures 3 children per light count (1 for the unrolled loop) and smaller warm renders.
+``quick`` measures 3 children per light count (1 for the unrolled loop), the full run 5 (3).
 
     .venv/bin/python -c "import sys; sys.path[:0] = ['bench', '.']; import bench_local_lights as b; \\
         r = b.run({'quick': True, 'res': 96, 'spp': 4}); print(*b.markdown(r, {'quick': True, 'res': 96, 'spp': 4})[1], sep='\\n')"
@@ -27,6 +28,7 @@ from pathlib import Path
 TARGET_RATIO = 1.5
 LIGHT_COUNTS = (1, 8, 128)
 FIRST_RES, FIRST_SPP = 32, 1          # the first render: small, its kernels' run time is a few ms
+WARM_SPP_FACTOR = 4                   # warm renders at 4x the run's spp: the kernel, not the trace, dominates
 ROOT = Path(__file__).resolve().parents[1]
 
 _CHILD = r"""
@@ -44,18 +46,21 @@ with dr.scoped_set_flag(dr.JitFlag.KernelHistory, True):
     history = [k for k in dr.kernel_history() if k["type"] == dr.KernelType.JIT]
 run = sum(k["execution_time"] for k in history) / 1e3
 compile_ = sum(k["codegen_time"] + k["backend_time"] for k in history) / 1e3
-warm = []
+warm, kernels = [], []
 if %(warm)r:
     scene = mi.load_dict(lights_scene(%(lights)d, %(res)d))
     np.array(mi.render(scene, integrator=integrator, spp=%(spp)d))
     for seed in range(%(warm_repeats)d):
-        start = time.perf_counter()
-        np.array(mi.render(scene, integrator=integrator, spp=%(spp)d, seed=seed + 1))
-        warm.append(time.perf_counter() - start)
+        with dr.scoped_set_flag(dr.JitFlag.KernelHistory, True):
+            start = time.perf_counter()
+            np.array(mi.render(scene, integrator=integrator, spp=%(spp)d, seed=seed + 1))
+            warm.append(time.perf_counter() - start)
+            kernels.append(sum(k["execution_time"] for k in dr.kernel_history()) / 1e3)
 print(json.dumps({"first_s": wall, "trace_compile_s": wall - run, "compile_s": compile_,
                   "operations": max(k["operation_count"] for k in history),
                   "cache_hits": sum(1 for k in history if k["cache_hit"] or k["cache_disk"]),
-                  "warm_s": sorted(warm)[len(warm) // 2] if warm else None}))
+                  "warm_s": sorted(warm)[len(warm) // 2] if warm else None,
+                  "warm_kernels_s": sorted(kernels)[len(kernels) // 2] if kernels else None}))
 """
 
 
@@ -77,7 +82,7 @@ def _child(lights: int, unrolled: bool, cfg, warm: bool) -> dict:
     with tempfile.TemporaryDirectory(prefix="lightgap-bench-kernels-") as kernels:
         code = _CHILD % {"root": str(ROOT), "bench": str(Path(__file__).parent), "lights": lights,
                          "unrolled": unrolled, "first_res": FIRST_RES, "first_spp": FIRST_SPP, "warm": warm,
-                         "res": cfg["res"], "spp": cfg["spp"], "warm_repeats": 3 if cfg.get("quick") else 5}
+                         "res": cfg["res"], "spp": WARM_SPP_FACTOR * cfg["spp"], "warm_repeats": 5}
         env = {**os.environ, "DRJIT_CACHE_DIR": kernels, "PYTHONPATH": str(ROOT)}
         out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=1800)
     if out.returncode != 0:
@@ -100,17 +105,18 @@ def run(cfg) -> dict:
             "trace_compile_s": {"min": min(times), "median": statistics.median(times), "max": max(times)},
             "compile_s": statistics.median(c["compile_s"] for c in children),
             "operations": children[0]["operations"], "cache_hits": sum(c["cache_hits"] for c in children),
-            "warm_s": children[0]["warm_s"],
+            "warm_s": children[0]["warm_s"], "warm_kernels_s": children[0]["warm_kernels_s"],
             "unrolled_trace_compile_s": statistics.median(c["trace_compile_s"] for c in unrolled),
             "unrolled_operations": unrolled[0]["operations"]}
     counts = out["counts"]
     out["ratio"] = counts[128]["trace_compile_s"]["median"] / counts[1]["trace_compile_s"]["median"]
     out["unrolled_ratio"] = counts[128]["unrolled_trace_compile_s"] / counts[1]["unrolled_trace_compile_s"]
-    samples = cfg["res"] * cfg["res"] * cfg["spp"]
-    out["per_light_ns"] = (counts[128]["warm_s"] - counts[1]["warm_s"]) / 127 / samples * 1e9
-    # linear in the lights: the 8-light time predicted from the 1- and 128-light times, over the measured
-    predicted = counts[1]["warm_s"] + 7 * (counts[128]["warm_s"] - counts[1]["warm_s"]) / 127
-    out["linearity_8"] = predicted / counts[8]["warm_s"]
+    samples = cfg["res"] * cfg["res"] * WARM_SPP_FACTOR * cfg["spp"]
+    for key in ("warm_s", "warm_kernels_s"):
+        t1, t8, t128 = (counts[n][key] for n in LIGHT_COUNTS)
+        out[f"per_light_ns_{key}"] = (t128 - t1) / 127 / samples * 1e9
+        # linear in the lights: the 8-light time predicted from the 1- and 128-light times, over the measured
+        out[f"linearity_8_{key}"] = (t1 + 7 * (t128 - t1) / 127) / t8
     out["load_after"] = _load()
     return out
 
@@ -122,17 +128,19 @@ def markdown(result, cfg):
     lines = ["### local under many lights (local_shading/direct.py: one symbolic loop over the lights)", "",
              f"First render {FIRST_RES}x{FIRST_RES}, {FIRST_SPP} spp, each in a fresh process with an empty kernel "
              f"cache; trace + compile = its wall time minus its kernels' run time. Warm renders "
-             f"{cfg['res']}x{cfg['res']}, {cfg['spp']} spp. Load average before {result['load_before']}, "
+             f"{cfg['res']}x{cfg['res']}, {WARM_SPP_FACTOR * cfg['spp']} spp. Load average before {result['load_before']}, "
              f"after {result['load_after']}.", "",
              "| lights | trace + compile, s (median [min, max]) | of it compile | kernel operations | "
-             "warm render, s | unrolled: trace + compile, s | unrolled: operations |",
-             "|---|---|---|---|---|---|---|"]
+             "warm render, s | of it kernels, s | unrolled: trace + compile, s | unrolled: operations |",
+             "|---|---|---|---|---|---|---|---|"]
     for lights, c in result["counts"].items():
         t = c["trace_compile_s"]
         lines.append(f"| {lights} | {t['median']:.3f} [{t['min']:.3f}, {t['max']:.3f}] | {c['compile_s']:.3f} | "
-                     f"{c['operations']} | {c['warm_s']:.4f} | {c['unrolled_trace_compile_s']:.3f} | "
-                     f"{c['unrolled_operations']} |")
+                     f"{c['operations']} | {c['warm_s']:.4f} | {c['warm_kernels_s']:.4f} | "
+                     f"{c['unrolled_trace_compile_s']:.3f} | {c['unrolled_operations']} |")
     lines += ["", f"- 128 / 1 lights: symbolic {result['ratio']:.2f}, unrolled {result['unrolled_ratio']:.1f}",
-              f"- one more light costs {result['per_light_ns']:.1f} ns per sample (warm); the 8-light time predicted "
-              f"from the 1- and 128-light times / measured = {result['linearity_8']:.2f} (1 = linear)"]
+              f"- one more light costs {result['per_light_ns_warm_kernels_s']:.1f} ns per sample in the kernels "
+              f"({result['per_light_ns_warm_s']:.1f} ns of wall time); the 8-light time predicted from the 1- and "
+              f"128-light times / measured = {result['linearity_8_warm_kernels_s']:.2f} for the kernels, "
+              f"{result['linearity_8_warm_s']:.2f} for the wall time (1 = linear)"]
     return rows, lines

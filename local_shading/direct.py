@@ -47,8 +47,9 @@ class LightTable:
     """One row per light sample: the emitter, whether it is a delta light, its sample count.
 
     ``rows`` are Python tuples (emitter, delta, count); in JIT variants also as arrays for the
-    symbolic loop: ``pointers`` (EmitterPtr), ``delta`` (Bool), ``count`` (Float), ``size`` (UInt32,
-    opaque, so that one kernel serves every number of lights)."""
+    symbolic loop: ``pointers`` (EmitterPtr) and ``size`` (UInt32, opaque, so that one kernel serves
+    every number of lights); ``delta`` and ``count`` are one Python value when every row has the same
+    (point lights only: no branch and no division in the loop), else a Bool and a Float array."""
     rows: list
     pointers: object = None
     delta: object = None
@@ -65,10 +66,24 @@ class LightTable:
         table = cls(rows)
         if JIT and rows:
             table.pointers = mi.EmitterPtr([e for e, _, _ in rows])
-            table.delta = mi.Bool([d for _, d, _ in rows])
-            table.count = mi.Float([c for _, _, c in rows])
+            table.delta = _uniform_or(mi.Bool, [d for _, d, _ in rows])
+            table.count = _uniform_or(mi.Float, [c for _, _, c in rows])
             table.size = dr.opaque(mi.UInt32, len(rows))
         return table
+
+    def at(self, row):
+        """(emitter, delta, count) of ``row`` in the symbolic loop."""
+        return (dr.gather(mi.EmitterPtr, self.pointers, row), _gathered(mi.Bool, self.delta, row),
+                _gathered(mi.Float, self.count, row))
+
+
+def _uniform_or(kind, values):
+    """The one value all ``values`` share, else them as an array of ``kind``."""
+    return values[0] if len(set(values)) == 1 else kind(values)
+
+
+def _gathered(kind, column, row):
+    return column if isinstance(column, (bool, int)) else dr.gather(kind, column, row)
 
 
 def direct_light(scene, si, bsdf, contexts, active, emitters, sampler=None, light_samples=1, shadows=True,
@@ -99,9 +114,7 @@ def _loop(table: LightTable, term: "_Term", sums: list) -> list:
         return row < table.size
 
     def body(row, sums, sampler):
-        emitter = dr.gather(mi.EmitterPtr, table.pointers, row)
-        delta = dr.gather(mi.Bool, table.delta, row)
-        count = dr.gather(mi.Float, table.count, row)
+        emitter, delta, count = table.at(row)
         sample = term.light_sample(delta)
         return row + 1, term.add(list(sums), emitter, sample, count), sampler
 
@@ -120,9 +133,11 @@ class _Term:
 
     def light_sample(self, delta) -> mi.Point2f:
         """The delta sample where ``delta``; else the sampler's next 2-D sample (drawn only there)."""
-        if self.sampler is None:               # every light is a delta light (radiosity's pass)
+        if self.sampler is None or delta is True:     # every light is a delta light
             return mi.Point2f(DELTA_LIGHT_SAMPLE)
         active = self.active
+        if delta is False:                            # none is
+            return self.sampler.next_2d(active)
 
         def draw(sampler, delta):
             return sampler, sampler.next_2d(active)

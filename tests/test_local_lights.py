@@ -56,6 +56,8 @@ CASES = {
     "area + point + sky, 3 light samples, flat": (_area_point_and_sky, {"light_samples": 3, "shading": "flat",
                                                                        "aovs": "diffuse,specular"}),
     "area + point + sky, stratified sampler": (_area_point_and_sky, {"light_samples": 2}),
+    "cornell-box: one area light, 3 light samples": (lambda: mitsuba_scenes.build("cornell-box", resolution=RES),
+                                                     {"light_samples": 3, "ambient": 0.02}),
     "fog, exp2": (lambda: mitsuba_scenes.build("fog", resolution=RES), {"fog": "exp2", "fog_colour": 0.2}),
     "mirror-and-glass, whitted": (lambda: mitsuba_scenes.build("mirror-and-glass", resolution=RES),
                                   {"specular_depth": 4}),
@@ -82,20 +84,37 @@ def test_the_symbolic_loop_gives_the_unrolled_loops_image_bit_for_bit(case):
     assert np.mean(symbolic[..., :3]) > 1e-3          # lit: the comparison is not of two black images
 
 
-def _operations(scene_dict, unrolled) -> int:
-    """The operation count of the largest kernel a first render traces."""
-    with dr.scoped_set_flag(dr.JitFlag.KernelHistory, True):
-        _render(scene_dict, {}, unrolled=unrolled, spp=1)
-        history = dr.kernel_history()
-    return max(k["operation_count"] for k in history if k["type"] == dr.KernelType.JIT)
+_OPERATIONS_CHILD = r"""
+import json, sys
+import drjit as dr, mitsuba as mi, numpy as np
+import test_local_lights as t
+out = []
+for unrolled in (False, True):
+    for n in (2, 16):
+        with dr.scoped_set_flag(dr.JitFlag.KernelHistory, True):
+            t._render(t._lights(n), {}, unrolled=unrolled, spp=1)
+            history = dr.kernel_history()
+        out.append(max(k["operation_count"] for k in history if k["type"] == dr.KernelType.JIT))
+print(json.dumps(out))
+"""
 
 
 def test_the_kernel_does_not_grow_with_the_number_of_lights():
-    symbolic = [_operations(_lights(n), unrolled=False) for n in (2, 16)]
-    unrolled = [_operations(_lights(n), unrolled=True) for n in (2, 16)]
-    assert symbolic[1] == symbolic[0], symbolic
+    """The operation count of the largest kernel of a first render, at 2 and 16 point lights. In a
+    child process: a virtual call traces every emitter alive, so the emitters of other tests' scenes
+    (area lights, skies) would add their code, and the garbage collector would change it between
+    the two renders."""
+    import json
+    import os
+    import subprocess
+    import sys
+    out = subprocess.run([sys.executable, "-c", _OPERATIONS_CHILD], capture_output=True, text=True, timeout=600,
+                         env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)})
+    assert out.returncode == 0, out.stderr[-2000:]
+    symbolic_2, symbolic_16, unrolled_2, unrolled_16 = json.loads(out.stdout.strip().splitlines()[-1])
+    assert symbolic_16 == symbolic_2, (symbolic_2, symbolic_16)
     # the count does see lights where the loop is unrolled: tens of operations per light
-    assert unrolled[1] - unrolled[0] > 14 * 20, unrolled
+    assert unrolled_16 - unrolled_2 > 14 * 20, (unrolled_2, unrolled_16)
 
 
 def test_128_lights_on_a_plane_sum_as_the_closed_form():
