@@ -7,7 +7,7 @@
    lights (the integrator's ``_unrolled_lights``, what ``local`` did before), for comparison.
 2. The warm render time at 1, 8 and 128 lights (median of 5 after the first render, at 4x the run's
    spp; wall time and its kernels' run time), and the cost of one more light per sample: render time
-   stays linear in the lights.
+   stays linear in the lights. The same for the unrolled loop (its kernels' run time).
 
 ``quick`` measures 3 children per light count (1 for the unrolled loop), the full run 5 (3).
 
@@ -99,7 +99,7 @@ def run(cfg) -> dict:
     out = {"load_before": _load(), "counts": {}}
     for lights in LIGHT_COUNTS:
         children = [_child(lights, False, cfg, warm=(k == 0)) for k in range(repeats)]
-        unrolled = [_child(lights, True, cfg, warm=False) for _ in range(1 if cfg.get("quick") else 3)]
+        unrolled = [_child(lights, True, cfg, warm=(k == 0)) for k in range(1 if cfg.get("quick") else 3)]
         times = [c["trace_compile_s"] for c in children]
         out["counts"][lights] = {
             "trace_compile_s": {"min": min(times), "median": statistics.median(times), "max": max(times)},
@@ -107,12 +107,12 @@ def run(cfg) -> dict:
             "operations": children[0]["operations"], "cache_hits": sum(c["cache_hits"] for c in children),
             "warm_s": children[0]["warm_s"], "warm_kernels_s": children[0]["warm_kernels_s"],
             "unrolled_trace_compile_s": statistics.median(c["trace_compile_s"] for c in unrolled),
-            "unrolled_operations": unrolled[0]["operations"]}
+            "unrolled_operations": unrolled[0]["operations"], "unrolled_warm_kernels_s": unrolled[0]["warm_kernels_s"]}
     counts = out["counts"]
     out["ratio"] = counts[128]["trace_compile_s"]["median"] / counts[1]["trace_compile_s"]["median"]
     out["unrolled_ratio"] = counts[128]["unrolled_trace_compile_s"] / counts[1]["unrolled_trace_compile_s"]
     samples = cfg["res"] * cfg["res"] * WARM_SPP_FACTOR * cfg["spp"]
-    for key in ("warm_s", "warm_kernels_s"):
+    for key in ("warm_s", "warm_kernels_s", "unrolled_warm_kernels_s"):
         t1, t8, t128 = (counts[n][key] for n in LIGHT_COUNTS)
         out[f"per_light_ns_{key}"] = (t128 - t1) / 127 / samples * 1e9
         # linear in the lights: the 8-light time predicted from the 1- and 128-light times, over the measured
@@ -131,16 +131,21 @@ def markdown(result, cfg):
              f"{cfg['res']}x{cfg['res']}, {WARM_SPP_FACTOR * cfg['spp']} spp. Load average before {result['load_before']}, "
              f"after {result['load_after']}.", "",
              "| lights | trace + compile, s (median [min, max]) | of it compile | kernel operations | "
-             "warm render, s | of it kernels, s | unrolled: trace + compile, s | unrolled: operations |",
-             "|---|---|---|---|---|---|---|---|"]
+             "warm render, s | of it kernels, s | unrolled: trace + compile, s | unrolled: operations | "
+             "unrolled: kernels, s |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for lights, c in result["counts"].items():
         t = c["trace_compile_s"]
         lines.append(f"| {lights} | {t['median']:.3f} [{t['min']:.3f}, {t['max']:.3f}] | {c['compile_s']:.3f} | "
                      f"{c['operations']} | {c['warm_s']:.4f} | {c['warm_kernels_s']:.4f} | "
-                     f"{c['unrolled_trace_compile_s']:.3f} | {c['unrolled_operations']} |")
+                     f"{c['unrolled_trace_compile_s']:.3f} | {c['unrolled_operations']} | "
+                     f"{c['unrolled_warm_kernels_s']:.4f} |")
     lines += ["", f"- 128 / 1 lights: symbolic {result['ratio']:.2f}, unrolled {result['unrolled_ratio']:.1f}",
               f"- one more light costs {result['per_light_ns_warm_kernels_s']:.1f} ns per sample in the kernels "
               f"({result['per_light_ns_warm_s']:.1f} ns of wall time); the 8-light time predicted from the 1- and "
               f"128-light times / measured = {result['linearity_8_warm_kernels_s']:.2f} for the kernels, "
-              f"{result['linearity_8_warm_s']:.2f} for the wall time (1 = linear)"]
+              f"{result['linearity_8_warm_s']:.2f} for the wall time (1 = linear)",
+              f"- unrolled, one more light costs {result['per_light_ns_unrolled_warm_kernels_s']:.1f} ns per sample "
+              f"in the kernels: symbolic / unrolled = "
+              f"{result['per_light_ns_warm_kernels_s'] / result['per_light_ns_unrolled_warm_kernels_s']:.2f}"]
     return rows, lines
