@@ -5,8 +5,8 @@
    kernel is traced and compiled: the first render's wall time minus its kernels' run time (Dr.Jit's
    kernel history), the median of ``repeats`` children. The same for the unrolled loop over the
    lights (the integrator's ``_unrolled_lights``, what ``local`` did before), for comparison.
-2. The warm render time at 1, 8 and 128 lights (median of 5 after the first render, at 4x the run's
-   spp; wall time and its kernels' run time), and the cost of one more light per sample: render time
+2. The warm render time at 1, 8 and 128 lights (median of 5 after the first render, 16 spp at the
+   run's resolution, at most 128x128; wall time and its kernels' run time), and the cost of one more light per sample: render time
    stays linear in the lights. The same for the unrolled loop (its kernels' run time).
 
 ``quick`` measures 3 children per light count (1 for the unrolled loop), the full run 5 (3).
@@ -28,7 +28,8 @@ from pathlib import Path
 TARGET_RATIO = 1.5
 LIGHT_COUNTS = (1, 8, 128)
 FIRST_RES, FIRST_SPP = 32, 1          # the first render: small, its kernels' run time is a few ms
-WARM_SPP_FACTOR = 4                   # warm renders at 4x the run's spp: the kernel, not the trace, dominates
+# warm renders: 16 spp, so that the kernel, not the trace, dominates; at most 128x128 (128 lights x 5 repeats)
+WARM_SPP, WARM_MAX_RES = 16, 128
 ROOT = Path(__file__).resolve().parents[1]
 
 _CHILD = r"""
@@ -82,12 +83,16 @@ def _child(lights: int, unrolled: bool, cfg, warm: bool) -> dict:
     with tempfile.TemporaryDirectory(prefix="lightgap-bench-kernels-") as kernels:
         code = _CHILD % {"root": str(ROOT), "bench": str(Path(__file__).parent), "lights": lights,
                          "unrolled": unrolled, "first_res": FIRST_RES, "first_spp": FIRST_SPP, "warm": warm,
-                         "res": cfg["res"], "spp": WARM_SPP_FACTOR * cfg["spp"], "warm_repeats": 5}
+                         "res": _warm_res(cfg), "spp": WARM_SPP, "warm_repeats": 5}
         env = {**os.environ, "DRJIT_CACHE_DIR": kernels, "PYTHONPATH": str(ROOT)}
         out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=1800)
     if out.returncode != 0:
         raise RuntimeError(f"{lights} lights: {out.stderr.strip().splitlines()[-1:]}")
     return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def _warm_res(cfg) -> int:
+    return min(cfg["res"], WARM_MAX_RES)
 
 
 def _load() -> str:
@@ -111,7 +116,7 @@ def run(cfg) -> dict:
     counts = out["counts"]
     out["ratio"] = counts[128]["trace_compile_s"]["median"] / counts[1]["trace_compile_s"]["median"]
     out["unrolled_ratio"] = counts[128]["unrolled_trace_compile_s"] / counts[1]["unrolled_trace_compile_s"]
-    samples = cfg["res"] * cfg["res"] * WARM_SPP_FACTOR * cfg["spp"]
+    samples = _warm_res(cfg) ** 2 * WARM_SPP
     for key in ("warm_s", "warm_kernels_s", "unrolled_warm_kernels_s"):
         t1, t8, t128 = (counts[n][key] for n in LIGHT_COUNTS)
         out[f"per_light_ns_{key}"] = (t128 - t1) / 127 / samples * 1e9
@@ -128,7 +133,7 @@ def markdown(result, cfg):
     lines = ["### local under many lights (local_shading/direct.py: one symbolic loop over the lights)", "",
              f"First render {FIRST_RES}x{FIRST_RES}, {FIRST_SPP} spp, each in a fresh process with an empty kernel "
              f"cache; trace + compile = its wall time minus its kernels' run time. Warm renders "
-             f"{cfg['res']}x{cfg['res']}, {WARM_SPP_FACTOR * cfg['spp']} spp. Load average before {result['load_before']}, "
+             f"{_warm_res(cfg)}x{_warm_res(cfg)}, {WARM_SPP} spp. Load average before {result['load_before']}, "
              f"after {result['load_after']}.", "",
              "| lights | trace + compile, s (median [min, max]) | of it compile | kernel operations | "
              "warm render, s | of it kernels, s | unrolled: trace + compile, s | unrolled: operations | "
