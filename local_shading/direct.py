@@ -47,8 +47,8 @@ class LightTable:
     """One row per light sample: the emitter, whether it is a delta light, its sample count.
 
     ``rows`` are Python tuples (emitter, delta, count); in JIT variants also as arrays for the
-    symbolic loop: ``pointers`` (EmitterPtr) and ``size`` (UInt32, opaque, so that one kernel serves
-    every number of lights); ``delta`` and ``count`` are one Python value when every row has the same
+    symbolic loop: ``pointers`` (EmitterPtr; the emitter itself when it is the same in every row)
+    and ``size`` (UInt32, opaque, so that one kernel serves every number of lights); ``delta`` and ``count`` are one Python value when every row has the same
     (point lights only: no branch and no division in the loop), else a Bool and a Float array."""
     rows: list
     pointers: object = None
@@ -65,7 +65,10 @@ class LightTable:
             rows += [(emitter, delta, count)] * count
         table = cls(rows)
         if JIT and rows:
-            table.pointers = mi.EmitterPtr([e for e, _, _ in rows])
+            emitters = [e for e, _, _ in rows]
+            # one emitter in every row (an area light's samples): called directly, no virtual call
+            single = all(e is emitters[0] for e in emitters)
+            table.pointers = emitters[0] if single else mi.EmitterPtr(emitters)
             table.delta = _uniform_or(mi.Bool, [d for _, d, _ in rows])
             table.count = _uniform_or(mi.Float, [c for _, _, c in rows])
             table.size = dr.opaque(mi.UInt32, len(rows))
@@ -73,8 +76,9 @@ class LightTable:
 
     def at(self, row):
         """(emitter, delta, count) of ``row`` in the symbolic loop."""
-        return (dr.gather(mi.EmitterPtr, self.pointers, row), _gathered(mi.Bool, self.delta, row),
-                _gathered(mi.Float, self.count, row))
+        emitter = dr.gather(mi.EmitterPtr, self.pointers, row) if isinstance(self.pointers, mi.EmitterPtr) \
+            else self.pointers
+        return emitter, _gathered(mi.Bool, self.delta, row), _gathered(mi.Float, self.count, row)
 
 
 def _uniform_or(kind, values):
