@@ -100,11 +100,18 @@ def _load() -> str:
 
 
 def run(cfg) -> dict:
-    repeats = 3 if cfg.get("quick") else 5
+    repeats, unrolled_repeats = (3, 1) if cfg.get("quick") else (5, 3)
     out = {"load_before": _load(), "counts": {}}
+    # round robin over the light counts, so that a burst of load on a shared machine hits them alike
+    symbolic_runs = {n: [] for n in LIGHT_COUNTS}
+    unrolled_runs = {n: [] for n in LIGHT_COUNTS}
+    for k in range(repeats):
+        for lights in LIGHT_COUNTS:
+            symbolic_runs[lights].append(_child(lights, False, cfg, warm=(k == 0)))
+            if k < unrolled_repeats:
+                unrolled_runs[lights].append(_child(lights, True, cfg, warm=(k == 0)))
     for lights in LIGHT_COUNTS:
-        children = [_child(lights, False, cfg, warm=(k == 0)) for k in range(repeats)]
-        unrolled = [_child(lights, True, cfg, warm=(k == 0)) for k in range(1 if cfg.get("quick") else 3)]
+        children, unrolled = symbolic_runs[lights], unrolled_runs[lights]
         times = [c["trace_compile_s"] for c in children]
         out["counts"][lights] = {
             "trace_compile_s": {"min": min(times), "median": statistics.median(times), "max": max(times)},
