@@ -7,7 +7,8 @@
    lights (the integrator's ``_unrolled_lights``, what ``local`` did before), for comparison.
 2. The warm render time at 1, 8 and 128 lights (median of 5 after the first render, 16 spp at the
    run's resolution, at most 128x128; wall time and its kernels' run time), and the cost of one more light per sample: render time
-   stays linear in the lights. The same for the unrolled loop (its kernels' run time).
+   stays linear in the lights. The unrolled loop's kernels in the same process, interleaved with
+   the symbolic loop's (symbolic / unrolled per pair, median).
 
 ``quick`` measures 3 children per light count (1 for the unrolled loop), the full run 5 (3).
 
@@ -47,21 +48,29 @@ with dr.scoped_set_flag(dr.JitFlag.KernelHistory, True):
     history = [k for k in dr.kernel_history() if k["type"] == dr.KernelType.JIT]
 run = sum(k["execution_time"] for k in history) / 1e3
 compile_ = sum(k["codegen_time"] + k["backend_time"] for k in history) / 1e3
-warm, kernels = [], []
+warm = {False: [], True: []}         # unrolled? -> [(wall s, kernels s)], the two interleaved
 if %(warm)r:
     scene = mi.load_dict(lights_scene(%(lights)d, %(res)d))
-    np.array(mi.render(scene, integrator=integrator, spp=%(spp)d))
+    both = {}
+    for unrolled in (False, True):
+        both[unrolled] = mi.load_dict({"type": "local"})
+        both[unrolled]._unrolled_lights = unrolled
+        np.array(mi.render(scene, integrator=both[unrolled], spp=%(spp)d))      # warm-up: compiles
     for seed in range(%(warm_repeats)d):
-        with dr.scoped_set_flag(dr.JitFlag.KernelHistory, True):
-            start = time.perf_counter()
-            np.array(mi.render(scene, integrator=integrator, spp=%(spp)d, seed=seed + 1))
-            warm.append(time.perf_counter() - start)
-            kernels.append(sum(k["execution_time"] for k in dr.kernel_history()) / 1e3)
+        for unrolled in (False, True):
+            with dr.scoped_set_flag(dr.JitFlag.KernelHistory, True):
+                start = time.perf_counter()
+                np.array(mi.render(scene, integrator=both[unrolled], spp=%(spp)d, seed=seed + 1))
+                wall_s = time.perf_counter() - start
+                warm[unrolled].append((wall_s, sum(k["execution_time"] for k in dr.kernel_history()) / 1e3))
+median = lambda values: sorted(values)[len(values) // 2] if values else None
 print(json.dumps({"first_s": wall, "trace_compile_s": wall - run, "compile_s": compile_,
                   "operations": max(k["operation_count"] for k in history),
                   "cache_hits": sum(1 for k in history if k["cache_hit"] or k["cache_disk"]),
-                  "warm_s": sorted(warm)[len(warm) // 2] if warm else None,
-                  "warm_kernels_s": sorted(kernels)[len(kernels) // 2] if kernels else None}))
+                  "warm_s": median([w for w, _ in warm[False]]),
+                  "warm_kernels_s": median([k for _, k in warm[False]]),
+                  "unrolled_warm_kernels_s": median([k for _, k in warm[True]]),
+                  "warm_kernel_ratio": median([a[1] / b[1] for a, b in zip(warm[False], warm[True])])}))
 """
 
 
@@ -109,7 +118,7 @@ def run(cfg) -> dict:
         for lights in LIGHT_COUNTS:
             symbolic_runs[lights].append(_child(lights, False, cfg, warm=(k == 0)))
             if k < unrolled_repeats:
-                unrolled_runs[lights].append(_child(lights, True, cfg, warm=(k == 0)))
+                unrolled_runs[lights].append(_child(lights, True, cfg, warm=False))
     for lights in LIGHT_COUNTS:
         children, unrolled = symbolic_runs[lights], unrolled_runs[lights]
         times = [c["trace_compile_s"] for c in children]
@@ -119,7 +128,9 @@ def run(cfg) -> dict:
             "operations": children[0]["operations"], "cache_hits": sum(c["cache_hits"] for c in children),
             "warm_s": children[0]["warm_s"], "warm_kernels_s": children[0]["warm_kernels_s"],
             "unrolled_trace_compile_s": statistics.median(c["trace_compile_s"] for c in unrolled),
-            "unrolled_operations": unrolled[0]["operations"], "unrolled_warm_kernels_s": unrolled[0]["warm_kernels_s"]}
+            "unrolled_operations": unrolled[0]["operations"],
+            "unrolled_warm_kernels_s": children[0]["unrolled_warm_kernels_s"],
+            "warm_kernel_ratio": children[0]["warm_kernel_ratio"]}
     counts = out["counts"]
     out["ratio"] = counts[128]["trace_compile_s"]["median"] / counts[1]["trace_compile_s"]["median"]
     out["unrolled_ratio"] = counts[128]["unrolled_trace_compile_s"] / counts[1]["unrolled_trace_compile_s"]
@@ -144,14 +155,14 @@ def markdown(result, cfg):
              f"after {result['load_after']}.", "",
              "| lights | trace + compile, s (median [min, max]) | of it compile | kernel operations | "
              "warm render, s | of it kernels, s | unrolled: trace + compile, s | unrolled: operations | "
-             "unrolled: kernels, s |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "unrolled: kernels, s | kernels symbolic / unrolled |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for lights, c in result["counts"].items():
         t = c["trace_compile_s"]
         lines.append(f"| {lights} | {t['median']:.3f} [{t['min']:.3f}, {t['max']:.3f}] | {c['compile_s']:.3f} | "
                      f"{c['operations']} | {c['warm_s']:.4f} | {c['warm_kernels_s']:.4f} | "
                      f"{c['unrolled_trace_compile_s']:.3f} | {c['unrolled_operations']} | "
-                     f"{c['unrolled_warm_kernels_s']:.4f} |")
+                     f"{c['unrolled_warm_kernels_s']:.4f} | {c['warm_kernel_ratio']:.2f} |")
     lines += ["", f"- 128 / 1 lights: symbolic {result['ratio']:.2f}, unrolled {result['unrolled_ratio']:.1f}",
               f"- one more light costs {result['per_light_ns_warm_kernels_s']:.1f} ns per sample in the kernels "
               f"({result['per_light_ns_warm_s']:.1f} ns of wall time); the 8-light time predicted from the 1- and "
