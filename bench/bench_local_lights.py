@@ -10,7 +10,7 @@
    stays linear in the lights. The unrolled loop's kernels in the same process, interleaved with
    the symbolic loop's (symbolic / unrolled per pair, median).
 
-``quick`` measures 3 children per light count (1 for the unrolled loop), the full run 5 (3).
+``quick`` measures 5 children per light count (1 for the unrolled loop), the full run 7 (3).
 
     .venv/bin/python -c "import sys; sys.path[:0] = ['bench', '.']; import bench_local_lights as b; \\
         r = b.run({'quick': True, 'res': 96, 'spp': 4}); print(*b.markdown(r, {'quick': True, 'res': 96, 'spp': 4})[1], sep='\\n')"
@@ -109,7 +109,7 @@ def _load() -> str:
 
 
 def run(cfg) -> dict:
-    repeats, unrolled_repeats = (3, 1) if cfg.get("quick") else (5, 3)
+    repeats, unrolled_repeats = (5, 1) if cfg.get("quick") else (7, 3)
     out = {"load_before": _load(), "counts": {}}
     # round robin over the light counts, so that a burst of load on a shared machine hits them alike
     symbolic_runs = {n: [] for n in LIGHT_COUNTS}
@@ -133,6 +133,8 @@ def run(cfg) -> dict:
             "warm_kernel_ratio": children[0]["warm_kernel_ratio"]}
     counts = out["counts"]
     out["ratio"] = counts[128]["trace_compile_s"]["median"] / counts[1]["trace_compile_s"]["median"]
+    # the least of the runs: load on a shared machine only ever adds time
+    out["ratio_of_minima"] = counts[128]["trace_compile_s"]["min"] / counts[1]["trace_compile_s"]["min"]
     out["unrolled_ratio"] = counts[128]["unrolled_trace_compile_s"] / counts[1]["unrolled_trace_compile_s"]
     samples = _warm_res(cfg) ** 2 * WARM_SPP
     for key in ("warm_s", "warm_kernels_s", "unrolled_warm_kernels_s"):
@@ -163,7 +165,8 @@ def markdown(result, cfg):
                      f"{c['operations']} | {c['warm_s']:.4f} | {c['warm_kernels_s']:.4f} | "
                      f"{c['unrolled_trace_compile_s']:.3f} | {c['unrolled_operations']} | "
                      f"{c['unrolled_warm_kernels_s']:.4f} | {c['warm_kernel_ratio']:.2f} |")
-    lines += ["", f"- 128 / 1 lights: symbolic {result['ratio']:.2f}, unrolled {result['unrolled_ratio']:.1f}",
+    lines += ["", f"- 128 / 1 lights: symbolic {result['ratio']:.2f} (of the medians; of the minima "
+              f"{result['ratio_of_minima']:.2f}), unrolled {result['unrolled_ratio']:.1f}",
               f"- one more light costs {result['per_light_ns_warm_kernels_s']:.1f} ns per sample in the kernels "
               f"({result['per_light_ns_warm_s']:.1f} ns of wall time); the 8-light time predicted from the 1- and "
               f"128-light times / measured = {result['linearity_8_warm_kernels_s']:.2f} for the kernels, "
