@@ -44,9 +44,10 @@ from local_shading.params import parse_bool, parse_number
 __all__ = ["check_scene", "MAX_LIGHT_SAMPLES", "MAX_SPECULAR_DEPTH", "Method", "NAMES", "Option", "parse",
            "parse_list", "Spec", "SPECS"]
 
-# The local integrator unrolls its light samples and specular bounces into the kernel:
-# beyond these it compiles for minutes without a visible gain
+# light samples per area light: a symbolic loop, but each is a shadow ray per pixel sample (time grows with it)
 MAX_LIGHT_SAMPLES = 256
+# The local integrator unrolls its specular bounces into the kernel: beyond this it compiles for
+# minutes without a visible gain
 MAX_SPECULAR_DEPTH = 64
 
 
