@@ -14,7 +14,7 @@ import pytest
 from global_shading.bdpt.integrator import strategies
 import mitsuba_scenes
 
-from stats import pixel_welch_test as pixel_ztest
+from stats import mean_and_stderr, pixel_welch_test as pixel_ztest
 
 ALPHA = 0.01
 RES = 32
@@ -189,3 +189,125 @@ def test_light_gap_lamp_facing_the_wall_bdpt_agrees_with_ptracer():
     bdpt = renders(scene, {"type": "bdpt", "max_depth": 4}, 32)
     ptracer = renders(scene, {"type": "ptracer", "max_depth": 4}, 128, seed_offset=1000)
     assert_agree(bdpt, ptracer, "bdpt vs ptracer on light-gap lamp_facing=wall", power=1.10)
+
+
+# -- delta vertices: a narrow spot whose whole cone falls on a glass, mirror or rough-glass ball (issue 25 §1) --
+
+DELTA_BALLS = {"glass": {"type": "dielectric", "int_ior": 1.5},
+               "mirror": {"type": "conductor"},
+               "rough-glass": {"type": "roughdielectric", "alpha": 0.1, "int_ior": 1.5}}
+DELTA_DEPTH = 8     # the shortest path bdpt renders in the ball's pixels (a caustic seen through the ball) has 7
+DELTA_RUNS = 8
+
+
+def ball_in_a_box(ball_bsdf, light="spot", res=32):
+    """A 2-unit box of diffuse walls with a ball on the floor, lit by a narrow Mitsuba ``spot`` whose whole cone
+    (12°) falls on the ball, or (``light="area"``) by a small disk light under the ceiling instead, which
+    ``path`` can find through the ball."""
+    T = mi.ScalarTransform4f
+
+    def wall(to_world, colour):
+        return {"type": "rectangle", "to_world": to_world,
+                "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb", "value": colour}}}
+    if light == "spot":
+        lamp = {"type": "spot", "cutoff_angle": 12.0, "beam_width": 8.0, "intensity": {"type": "rgb", "value": 30.0},
+                "to_world": T().look_at(origin=[0, 0.95, 0], target=[0, -0.5, 0], up=[0, 0, 1])}
+    else:
+        lamp = {"type": "disk", "to_world": T().translate([0, 0.99, 0]).rotate([1, 0, 0], 90).scale(0.25),
+                "emitter": {"type": "area", "radiance": {"type": "rgb", "value": 48.0}},
+                "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb", "value": 0.0}}}
+    grey = (0.7, 0.7, 0.7)
+    return mi.load_dict({
+        "type": "scene",
+        "sensor": {"type": "perspective", "fov": 40.0,
+                   "to_world": T().look_at(origin=[0, 0, 3.8], target=[0, 0, 0], up=[0, 1, 0]),
+                   "film": {"type": "hdrfilm", "width": res, "height": res, "rfilter": {"type": "box"}},
+                   "sampler": {"type": "independent"}},
+        "floor": wall(T().translate([0, -1, 0]).rotate([1, 0, 0], -90), grey),
+        "ceiling": wall(T().translate([0, 1, 0]).rotate([1, 0, 0], 90), grey),
+        "back": wall(T().translate([0, 0, -1]), grey),
+        "left": wall(T().translate([-1, 0, 0]).rotate([0, 1, 0], 90), (0.6, 0.1, 0.1)),
+        "right": wall(T().translate([1, 0, 0]).rotate([0, 1, 0], -90), (0.1, 0.5, 0.1)),
+        "ball": {"type": "sphere", "center": [0, -0.5, 0], "radius": 0.4, "bsdf": ball_bsdf},
+        "light": lamp,
+    })
+
+
+def region_means(images, mask):
+    """Each render's mean over the pixels of ``mask`` (all channels): (K,)."""
+    return images[:, mask].mean(axis=(1, 2))
+
+
+def assert_means_agree(a, b, what, detect=0.01, sigmas=3.0):
+    """The means of the per-render values ``a`` and ``b`` agree within ``sigmas`` standard errors of their
+    difference (α ≈ 0.01 two-sided for 8 + 8 renders, Welch's t with ~14 degrees of freedom), and the test
+    has the stated power: that standard error is below ``detect`` / (sigmas + 1.3) of the mean, so a relative
+    bias of ``detect`` lies outside the band with probability ≥ 0.9."""
+    (mean_a, se_a), (mean_b, se_b) = mean_and_stderr(a), mean_and_stderr(b)
+    se = float(np.hypot(se_a, se_b))
+    assert se <= detect / (sigmas + 1.3) * mean_b, \
+        f"{what}: too few samples to see a {detect:.0%} bias (SE {se / mean_b:.2%} of the mean)"
+    assert abs(mean_a - mean_b) <= sigmas * se, \
+        f"{what}: {mean_a:.5f} ± {se_a:.5f} against {mean_b:.5f} ± {se_b:.5f} ({(mean_a - mean_b) / se:+.1f} SE)"
+
+
+@pytest.fixture(scope="module")
+def spot_on_ball():
+    """For each ball: (bdpt renders, ptracer renders, mask of pixels that see no ball), 8 + 8 renders of
+    32² at max_depth 8 (bdpt 32 spp, ptracer 64 spp)."""
+    out = {}
+    for name, bsdf in DELTA_BALLS.items():
+        scene = ball_in_a_box(bsdf)
+        ball = [i for i, s in enumerate(scene.shapes()) if s.class_name() == "Sphere"][0]
+        bdpt = renders(scene, {"type": "bdpt", "max_depth": DELTA_DEPTH}, 32, seed_offset=1100, runs=DELTA_RUNS)
+        ptracer = renders(scene, {"type": "ptracer", "max_depth": DELTA_DEPTH}, 64, seed_offset=1200,
+                          runs=DELTA_RUNS)
+        out[name] = bdpt, ptracer, _pixels_not_seeing(scene, ball)
+    return out
+
+
+@pytest.mark.parametrize("name", list(DELTA_BALLS))
+def test_spot_through_a_delta_ball_bdpt_mean_equals_ptracer_where_ptracer_sees(spot_on_ball, name):
+    """Nearly all light crosses a delta vertex (glass, mirror) or a sharp glossy one (rough glass, α = 0.1)
+    first. Where the camera does not look at the ball, bdpt's image mean equals ptracer's within 3 SE, a
+    1 % bias detected (the SE of the difference, ~0.2 % of the mean here, is asserted ≤ 0.23 %). On the
+    ball's own pixels ptracer cannot answer for a delta ball (next test): the mean over the whole image
+    is compared for rough glass only, at a stated 5 % (the caustic seen through it is noisy)."""
+    bdpt, ptracer, off_ball = spot_on_ball[name]
+    assert_means_agree(region_means(bdpt, off_ball), region_means(ptracer, off_ball), f"{name}, off the ball")
+    if name == "rough-glass":
+        whole = np.ones_like(off_ball)
+        assert_means_agree(region_means(bdpt, whole), region_means(ptracer, whole), f"{name}, whole image",
+                           detect=0.05)
+
+
+AREA_DEPTH = 5      # camera -> ball -> ball -> wall -> lamp and one bounce more: delta vertices on the camera side
+
+
+@pytest.fixture(scope="module")
+def area_on_ball():
+    """For the glass and mirror balls lit by the disk light: (bdpt, path, ptracer renders, mask of pixels
+    that see the ball), 32² at max_depth 5; bdpt 64 spp, path 256, ptracer 32 (8, 8 and 4 renders)."""
+    out = {}
+    for name in ("glass", "mirror"):
+        scene = ball_in_a_box(DELTA_BALLS[name], light="area")
+        ball = [i for i, s in enumerate(scene.shapes()) if s.class_name() == "Sphere"][0]
+        bdpt = renders(scene, {"type": "bdpt", "max_depth": AREA_DEPTH}, 64, seed_offset=1300)
+        path = renders(scene, {"type": "path", "max_depth": AREA_DEPTH}, 256, seed_offset=1400)
+        ptracer = renders(scene, {"type": "ptracer", "max_depth": AREA_DEPTH}, 32, seed_offset=1500, runs=4)
+        out[name] = bdpt, path, ptracer, ~_pixels_not_seeing(scene, ball)
+    return out
+
+
+@pytest.mark.parametrize("name, detect", [("glass", 0.10), ("mirror", 0.20)])
+def test_in_a_delta_ball_bdpt_equals_path_and_ptracer_misses_the_light(area_on_ball, name, detect):
+    """The third estimator for the ball's own pixels: with a disk light that ``path`` finds through the ball,
+    bdpt's mean over those pixels equals path's within 3 SE (stated power: a 10 % bias on glass, 20 % on the mirror, whose image
+    of the lamp both find only by hitting it; SE asserted), and
+    ptracer's is less than half of it — a light tracer joins light vertices to the pinhole, which a delta
+    surface seen by the camera never lets through. So bdpt's excess over ptracer on a delta ball (+4.3 %
+    over the whole image for glass, +1.6 % for the mirror, with the spot) is light ptracer misses."""
+    bdpt, path, ptracer, on_ball = area_on_ball[name]
+    assert_means_agree(region_means(bdpt, on_ball), region_means(path, on_ball), f"{name}, on the ball",
+                       detect=detect)
+    assert region_means(ptracer, on_ball).mean() < 0.5 * region_means(path, on_ball).mean()
