@@ -311,3 +311,20 @@ def test_in_a_delta_ball_bdpt_equals_path_and_ptracer_misses_the_light(area_on_b
     assert_means_agree(region_means(bdpt, on_ball), region_means(path, on_ball), f"{name}, on the ball",
                        detect=detect)
     assert region_means(ptracer, on_ball).mean() < 0.5 * region_means(path, on_ball).mean()
+
+
+def test_a_new_spp_or_seed_compiles_no_new_kernel():
+    """spp, pass counts and seeds are opaque values: after a render at 16 spp, renders at 17 and 23 spp
+    (another seed, and a two-pass split) need no kernel new to the process — drjit's launch statistics
+    count every kernel compiled or read from its disk cache — and their images do differ."""
+    import drjit as dr
+    scene = load("cornell-box", resolution=16)
+    integ = mi.load_dict({"type": "bdpt", "max_depth": 3})
+    first = np.array(mi.render(scene, integrator=integ, spp=16, seed=0))
+    _, soft, hard = dr.detail.launch_stats()
+    later = [np.array(mi.render(scene, integrator=integ, spp=spp, seed=seed)) for spp, seed in ((17, 0), (23, 5))]
+    split = mi.load_dict({"type": "bdpt", "max_depth": 3, "pass_bytes": 1 << 16})   # 1 spp a pass
+    later.append(np.array(mi.render(scene, integrator=split, spp=2, seed=1)))
+    _, soft_after, hard_after = dr.detail.launch_stats()
+    assert (soft_after - soft, hard_after - hard) == (0, 0)
+    assert not np.array_equal(first, later[0]) and not np.array_equal(later[0], later[1])

@@ -187,6 +187,8 @@ class BDPT(mi.SamplingIntegrator):
         camera = camera_walk(scene, sensor, table, rng, ray, self.max_depth, self.rr_depth)
         light = light_walk(scene, table, rng, n, self.max_depth, self.rr_depth)
 
+        # 1 / spp as an opaque value: a literal would be baked into the kernel, compiled anew for every spp
+        inv_spp = dr.opaque(mi.Float, 1.0 / spp)
         L = mi.Spectrum(0.0)      # the camera-side estimate of this sample, Σ w C over t ≥ 2
         aovs = []
         splats = []               # (film position, values, mask) of each t = 1 strategy
@@ -194,12 +196,12 @@ class BDPT(mi.SamplingIntegrator):
         for s, t in strategies(self.max_depth):
             if t == 1:
                 c, w, uv, active = connect.to_camera(scene, sensor, camera, light, s, rng)
-                values = [w * c[i] / spp for i in range(3)]
+                values = [w * c[i] * inv_spp for i in range(3)]
                 if self.strategies:
                     extra = [mi.Float(0.0)] * (2 * 3 * self.max_depth)
                     for i in range(3):
-                        extra[6 * t1_count + i] = w * c[i] / spp
-                        extra[6 * t1_count + 3 + i] = c[i] / spp
+                        extra[6 * t1_count + i] = w * c[i] * inv_spp
+                        extra[6 * t1_count + 3 + i] = c[i] * inv_spp
                     values += extra
                 splats.append((uv, values, active))
                 t1_count += 1
