@@ -68,7 +68,8 @@ class EmitterTable:
             elif name in _KIND:
                 k = _KIND[name]
             else:
-                raise InputError(f"bdpt: emitter '{emitter.id() or name}' of type {name} is not supported "
+                label = f"'{emitter.id()}'" if emitter.id() else f"{index}"
+                raise InputError(f"bdpt: emitter {label} of type {name} is not supported "
                                  "(area, point, spot and cosine_spot lights are)")
             kind[rid] = k
             sel[rid] = _scalar(scene.pdf_emitter(index))

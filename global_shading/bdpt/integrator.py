@@ -60,12 +60,19 @@ import mitsuba as mi
 import numpy as np
 
 from local_shading.errors import InputError
+from local_shading.params import parse_bool, parse_number
 
+from . import budget
 from .emitters import EmitterTable
 from .film import Film
 
 SUPPORTED_BSDFS = {"SmoothDiffuse", "RoughPlastic", "SmoothPlastic", "SmoothConductor", "RoughConductor",
                    "SmoothDielectric", "RoughDielectric", "TwoSidedBRDF", "TwoSided"}
+
+
+def shape_label(shape, index: int) -> str:
+    """How messages name a shape: ``shape 'ball'``, or by type and index (``shape 3, a Rectangle``) without an id."""
+    return f"shape '{shape.id()}'" if shape.id() else f"shape {index}, a {shape.class_name()}"
 
 
 def strategies(max_depth: int) -> list[tuple[int, int]]:
@@ -79,15 +86,11 @@ class BDPT(mi.SamplingIntegrator):
         if "scalar" in mi.variant():
             raise InputError(f"bdpt: needs a vectorised (llvm) variant, not {mi.variant()} "
                              "(see `lightgap doctor`)")
-        self.max_depth = int(props.get("max_depth", 8))
-        self.rr_depth = int(props.get("rr_depth", 5))
-        self.strategies = bool(props.get("strategies", False))
-        self.pass_bytes = int(props.get("pass_bytes", 1 << 28))
-        if self.max_depth < 1:
-            raise InputError(f"bdpt: max_depth must be a whole number >= 1 (it stores every depth), "
-                             f"got {self.max_depth}")
-        if self.rr_depth < 1:
-            raise InputError(f"bdpt: rr_depth must be >= 1, got {self.rr_depth}")
+        self.max_depth = parse_number(props.get("max_depth", 8), "bdpt: max_depth", "int")
+        self.rr_depth = parse_number(props.get("rr_depth", 5), "bdpt: rr_depth", "int")
+        self.strategies = parse_bool(props.get("strategies", False), "bdpt: strategies")
+        self.pass_bytes = parse_number(props.get("pass_bytes", 1 << 28), "bdpt: pass_bytes", "int")
+        budget.check_depth(self.max_depth, self.rr_depth)
         if self.pass_bytes < 1 << 16:
             raise InputError(f"bdpt: pass_bytes must be >= 65536, got {self.pass_bytes}")
         self._checked: dict = {}
@@ -104,6 +107,18 @@ class BDPT(mi.SamplingIntegrator):
         the sampler state."""
         n_cam, n_light = self.channels()
         return 4 * (n_cam + self.max_depth * (3 + n_light)) + 16
+
+    def estimate(self, pixels: int, spp: int) -> budget.Estimate:
+        """The kernel size, compile time and memory of a render of ``pixels`` pixels at ``spp``
+        (:func:`.budget.estimate`), known before anything is allocated."""
+        n_cam, n_light = self.channels()
+        return budget.estimate(self.max_depth, self.bytes_per_sample(), n_cam + n_light, pixels, spp,
+                               self.pass_bytes)
+
+    @staticmethod
+    def _memory_limit() -> int:
+        from global_shading.radiosity.form_factors import available_memory
+        return available_memory()
 
     def aov_names(self):
         if not self.strategies:
@@ -124,19 +139,23 @@ class BDPT(mi.SamplingIntegrator):
         from local_shading.phong import Phong
         if sensor.class_name() != "PerspectiveCamera":
             raise InputError(f"bdpt: sensor type {sensor.class_name()} is not supported (perspective cameras are)")
-        for shape in scene.shapes():
+        if sensor.get_medium() is not None:
+            raise InputError("bdpt: the camera sits in a participating medium; bdpt renders surfaces only "
+                             "(use volpath)")
+        for index, shape in enumerate(scene.shapes()):
+            label = shape_label(shape, index)
             if shape.interior_medium() is not None or shape.exterior_medium() is not None:
-                raise InputError(f"bdpt: shape '{shape.id()}' bounds a participating medium; "
+                raise InputError(f"bdpt: {label} bounds a participating medium; "
                                  "bdpt renders surfaces only (use volpath)")
             bsdf = shape.bsdf()
             name = "phong" if isinstance(bsdf, Phong) else bsdf.class_name()
             if name != "phong" and name not in SUPPORTED_BSDFS:
-                raise InputError(f"bdpt: BSDF {name} of shape '{shape.id()}' is not supported "
+                raise InputError(f"bdpt: BSDF {name} of {label} is not supported "
                                  "(diffuse, phong, plastic, roughplastic, conductor, dielectric and "
                                  "their rough and twosided forms are)")
             if mi.has_flag(bsdf.flags(), mi.BSDFFlags.Anisotropic):
                 # stored vertices rebuild their shading frame from the normal alone (see vertex.surface)
-                raise InputError(f"bdpt: BSDF {name} of shape '{shape.id()}' is anisotropic (alpha_u and alpha_v); "
+                raise InputError(f"bdpt: BSDF {name} of {label} is anisotropic (alpha_u and alpha_v); "
                                  "bdpt renders isotropic BSDFs only (give one alpha)")
         table = EmitterTable(scene)
         self._checked[key] = table
@@ -147,10 +166,11 @@ class BDPT(mi.SamplingIntegrator):
     def render(self, scene, sensor=0, seed=0, spp=0, develop=True, evaluate=True):
         if isinstance(sensor, int):
             sensor = scene.sensors()[sensor]
-        table = self.check_scene(scene, sensor)
         film = sensor.film()
         width, height = (int(v) for v in film.crop_size())
         spp = int(spp) if spp else int(sensor.sampler().sample_count())
+        budget.check_memory(self.estimate(width * height, spp), self._memory_limit())
+        table = self.check_scene(scene, sensor)
         names = self.aov_names()
         if not scene.emitters():
             return mi.TensorXf(np.zeros((height, width, 3 + len(names)), dtype=np.float32))
