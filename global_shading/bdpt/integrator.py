@@ -19,26 +19,11 @@ Python once (one at 256², 16 spp, where it took 16). On the
 Cornell box at 256², 16 spp, bdpt's CPU time per sample went from 7.9x path's to 3.6x at
 max_depth 5 and from 12.3x to 4.9x at max_depth 8 (bench/bench_bdpt.py measures it).
 
-.. pluginparameters::
-
- * - max_depth
-   - |int|
-   - Longest path, in segments, as in Mitsuba's ``path`` (1: emitters seen directly, 2: direct
-     light). Must be finite: every depth is stored. (Default: 8)
- * - rr_depth
-   - |int|
-   - Depth from which Russian roulette may end a subpath, as in ``path``. (Default: 5)
- * - strategies
-   - |bool|
-   - Also write the image of every strategy (s, t), MIS-weighted and unweighted, as AOVs
-     ``s{s}t{t}.weighted.R`` … ``s{s}t{t}.unweighted.B`` (Veach's pyramid). (Default: false)
- * - pass_bytes
-   - |int|
-   - Memory budget of one pass's per-sample outputs, in bytes. (Default: 2^28)
+The integrator's parameters are listed on :class:`BDPT`.
 
 Supported: perspective cameras; ``area``, ``point``, ``spot`` and ``cosine_spot`` lights;
 ``diffuse``, ``phong``, ``roughplastic``, ``plastic``, ``conductor``, ``roughconductor``,
-``dielectric``, ``roughdielectric`` and ``twosided``. Anything else (media, environment and
+``dielectric``, ``roughdielectric`` and ``twosided``. Anything else (media, on a shape or around the camera; environment and
 directional lights, other cameras or BSDFs, anisotropic BSDFs) raises :class:`InputError` naming it.
 
 Examples
@@ -81,6 +66,33 @@ def strategies(max_depth: int) -> list[tuple[int, int]]:
 
 
 class BDPT(mi.SamplingIntegrator):
+    r"""Bidirectional path tracing with the power heuristic (see the module).
+
+    .. pluginparameters::
+
+     * - max_depth
+       - |int|
+       - Longest path, in segments, as in Mitsuba's ``path`` (1: emitters seen directly, 2: direct
+         light); 1..32: every depth is traced into the kernel, whose size grows as max_depth²
+         (:mod:`.budget`). (Default: 8)
+     * - rr_depth
+       - |int|
+       - Depth from which Russian roulette may end a subpath, as in ``path``; >= 1. (Default: 5)
+     * - strategies
+       - |bool|
+       - Also write the image of every strategy (s, t), MIS-weighted and unweighted, as AOVs
+         ``s{s}t{t}.weighted.R`` … ``s{s}t{t}.unweighted.B`` (Veach's pyramid). (Default: false)
+     * - pass_bytes
+       - |int|
+       - Memory budget of one pass's per-sample outputs, in bytes; >= 65536 (a pass holds at least one
+         sample of every pixel). A render whose estimated memory (kernel, pass, film) exceeds half the
+         memory available is refused before anything is allocated. (Default: 2^28)
+
+    .. code-block:: python
+
+        {"type": "bdpt", "max_depth": 5, "strategies": True}
+    """
+
     def __init__(self, props: mi.Properties):
         mi.SamplingIntegrator.__init__(self, props)
         if "scalar" in mi.variant():

@@ -3,7 +3,7 @@ r"""The multiple importance weight of one BDPT strategy (s, t): the power heuris
 A path x̄ of k = s + t − 1 segments can be built by the k + 1 strategies
 (s', t') with s' + t' = s + t, t' ≥ 1. Its weight under (s, t) is
 
-    w_{s,t}(x̄) = p_s² / Σ_{s'} p_{s'}²  =  1 / (1 + Σ_{s' ≠ s} (p_{s'} / p_s)²),
+    w_{s,t}(x̄) = p_s^β / Σ_{s'} p_{s'}^β  =  1 / (1 + Σ_{s' ≠ s} (p_{s'} / p_s)^β),   β = ``BETA`` = 2,
 
 and each ratio p_{s'}/p_s is a product of ratios p_rev / p_fwd of single vertices,
 walked from the connection outwards along each subpath (Veach 1997, eq. 10.9;
@@ -20,6 +20,8 @@ from __future__ import annotations
 
 import drjit as dr
 import mitsuba as mi
+
+BETA = 2    # β, the power heuristic's exponent (Veach 1997, §9.2.4: 2 is his recommended choice)
 
 
 def remap0(pdf):
@@ -67,16 +69,16 @@ def power_weight(camera, light, s: int, t: int, pt_rev, ptm_rev, qs_rev, qsm_rev
     if s >= 2:
         rev_y[s - 2] = qsm_rev
 
-    total = mi.Float(0.0)       # Σ_{s' ≠ s} (p_{s'} / p_s)²
+    total = mi.Float(0.0)       # Σ_{s' ≠ s} (p_{s'} / p_s)^β
     ratio = mi.Float(1.0)
     for i in range(t - 1, 0, -1):         # moving z_i to the light subpath: strategy (s + t − i, i)
         r = remap0(rev_z[i]) / remap0(fwd_z[i])
-        ratio = ratio * r * r
+        ratio = ratio * r ** BETA
         total += dr.select(~delta_z[i] & ~delta_z[i - 1], ratio, 0.0)
     ratio = mi.Float(1.0)
     for i in range(s - 1, -1, -1):        # moving y_i to the camera subpath: strategy (i, s + t − i)
         r = remap0(rev_y[i]) / remap0(fwd_y[i])
-        ratio = ratio * r * r
+        ratio = ratio * r ** BETA
         before = delta_y[i - 1] if i > 0 else delta_light
         total += dr.select(~delta_y[i] & ~before, ratio, 0.0)
     weight = dr.rcp(1.0 + total)
