@@ -84,7 +84,7 @@ SPECS: dict[str, Spec] = {
         "patch_size": Option("float"), "patches": Option("int"), "rays": Option("int"), "solver": Option("str"),
         "tolerance": Option("float"), "display": Option("str"), "specular": Option("bool"),
         "iterations": Option("int")}, check="global_shading.radiosity.integrator:check_options"),
-    "bdpt": Spec("bdpt", "global", {"max_depth": Option("int", 1, 32), "rr_depth": Option("int", 1),
+    "bdpt": Spec("bdpt", "global", {"max_depth": Option("int", -1, 32), "rr_depth": Option("int", 1),
                                     "strategies": Option("bool")}),
     "volpath": Spec("volpath", "global", _PATH, {"max_depth": -1}),
     "voldepth": Spec("volpath", "global", _PATH, argument="max_depth"),

@@ -328,3 +328,69 @@ def test_a_new_spp_or_seed_compiles_no_new_kernel():
     _, soft_after, hard_after = dr.detail.launch_stats()
     assert (soft_after - soft, hard_after - hard) == (0, 0)
     assert not np.array_equal(first, later[0]) and not np.array_equal(later[0], later[1])
+
+
+# -- unbounded depth: max_depth = -1, Russian roulette, symbolic loops (issue 25 §2) --
+
+def test_unbounded_closed_furnace():
+    """A closed sphere of albedo ρ = 0.8 glowing L_e = 1: unbounded, L = L_e / (1 − ρ) = 5 (a bounded depth k
+    misses ρ^k: 17 % at 8). 8 renders × 32 spp of 16²: the mean is within 0.3 % and its SE, asserted below
+    0.1 %, puts 0.3 % at ≥ 3 SE."""
+    rho = 0.8
+    scene = load("furnace", albedo=rho, resolution=16)
+    means = renders(scene, {"type": "bdpt", "max_depth": -1}, 32, seed_offset=1600).mean(axis=(1, 2, 3))
+    mean, se = mean_and_stderr(means)
+    expected = 1.0 / (1.0 - rho)
+    assert se < 0.001 * expected, f"SE {se / expected:.3%} too large to test 0.3 %"
+    assert abs(mean / expected - 1) < 0.003, (mean, se, expected)
+
+
+@pytest.mark.parametrize("name, params, detect", [
+    ("cornell-box", {}, 0.02),              # area light: s = 0 and (1, 1) weighted against the rest
+    ("cornell-box-point", {}, 0.02),        # a delta light
+    ("light-gap", {"resolution": 24}, 0.05),   # the scene built for bdpt; path is noisy there
+])
+def test_unbounded_bdpt_agrees_with_unbounded_path(name, params, detect):
+    """bdpt and path both at max_depth −1: per-pixel Welch tests (≥ 99.5 % of channels) and the image means
+    within 3 SE, with the power stated per scene (the bias ``detect`` is found, SE asserted)."""
+    scene = load(name, **params)
+    bdpt = renders(scene, {"type": "bdpt", "max_depth": -1}, 32, seed_offset=1700)
+    path = renders(scene, {"type": "path", "max_depth": -1}, 256, seed_offset=1800)
+    pixels, _ = pixel_ztest(bdpt, path, alpha=ALPHA)
+    assert pixels >= 0.995, f"{name}: only {pixels:.2%} of pixel channels agree"
+    assert_means_agree(bdpt.mean(axis=(1, 2, 3)), path.mean(axis=(1, 2, 3)), f"{name} unbounded", detect=detect)
+
+
+def test_loop_kernel_at_a_finite_depth_agrees_with_path():
+    """loop=true at max_depth 4 (the symbolic loops cut at a depth) = path at max_depth 4: Welch tests per pixel
+    and in 4 × 4 blocks, 3 % power, as the unrolled kernel's tests."""
+    scene = load("cornell-box-point")
+    bdpt = renders(scene, {"type": "bdpt", "max_depth": 4, "loop": True}, 16)
+    path = renders(scene, {"type": "path", "max_depth": 4}, 32, seed_offset=1900)
+    assert_agree(bdpt, path, "bdpt loop=true vs path at max_depth 4")
+
+
+def test_the_loop_kernel_does_not_grow_with_depth():
+    """After an unbounded render, renders at max_depth 3 and 12 with loop=true (and another spp and seed) meet
+    no kernel new to the process: the depth is an opaque value of one fixed pair of kernels."""
+    import drjit as dr
+    scene = load("cornell-box", resolution=16)
+    np.array(mi.render(scene, integrator=mi.load_dict({"type": "bdpt", "max_depth": -1}), spp=4, seed=0))
+    _, soft, hard = dr.detail.launch_stats()
+    images = [np.array(mi.render(scene, integrator=mi.load_dict({"type": "bdpt", "max_depth": depth, "loop": True}),
+                                 spp=spp, seed=seed)) for depth, spp, seed in ((3, 5, 1), (12, 4, 2))]
+    _, soft_after, hard_after = dr.detail.launch_stats()
+    assert (soft_after - soft, hard_after - hard) == (0, 0)
+    assert images[0].mean() < images[1].mean()      # the depth did reach the kernel: more bounces, more light
+
+
+def test_unbounded_is_deterministic_and_does_not_depend_on_the_pass_split():
+    """max_depth −1: the same seed gives the same image bit for bit, in one pass or in passes of 9 samples
+    (pass_bytes = 65536), since each sample's random stream is keyed by its number in the image."""
+    from global_shading.bdpt.loop import BYTES_PER_SAMPLE
+    scene = load("cornell-box", resolution=16)
+    one = mi.load_dict({"type": "bdpt", "max_depth": -1})
+    split = mi.load_dict({"type": "bdpt", "max_depth": -1, "pass_bytes": 1 << 16})
+    assert (1 << 16) // BYTES_PER_SAMPLE < 16 * 16 * 4
+    a, b, c = (np.array(mi.render(scene, integrator=i, spp=4, seed=3)) for i in (one, one, split))
+    assert np.array_equal(a, b) and np.array_equal(a, c)

@@ -6,7 +6,9 @@ point light), the kernel holds 5,936, 18,171, 38,433 and 68,023 operations at ma
 and 16, fitted within 6 % by ``OPS_PER_DEPTH2`` · k² + ``OPS_PER_DEPTH`` · k; LLVM compiled it in
 3.8, 11, 21 and 56 s on this 2-core machine under load (about ``SECONDS_PER_OP`` each) and the
 process grew by 34, 76, 137 and 207 MiB (about ``BYTES_PER_OP`` each). At ``MAX_DEPTH`` = 32 that
-is ~0.25 M operations, ~3 minutes and ~0.8 GiB: the stated range stops there.
+is ~0.25 M operations, ~3 minutes and ~0.8 GiB: the stated range stops there. max_depth = −1
+(unbounded, and ``loop=true`` at any depth) uses the symbolic loops of :mod:`.loop` instead: two kernels
+of ``LOOP_KERNEL_OPS`` operations together, compiled in ~1.2 s here, whatever the depth.
 
 Besides the kernel, a render holds one pass's per-sample outputs (at least one sample of every
 pixel, otherwise ``pass_bytes``) and its film: float64 sums of every channel per pixel, which with
@@ -24,6 +26,7 @@ OPS_PER_DEPTH2 = 231       # kernel operations per max_depth², fitted (see the 
 OPS_PER_DEPTH = 562
 SECONDS_PER_OP = 8e-4      # LLVM compile time per kernel operation, measured here under load
 BYTES_PER_OP = 3 << 10     # process growth per kernel operation while compiling
+LOOP_KERNEL_OPS = 3545     # the two kernels of :mod:`.loop` (light walk 1,811, camera walk 1,734), any depth
 
 
 class Estimate(NamedTuple):
@@ -39,23 +42,26 @@ def kernel_ops(max_depth: int) -> int:
 
 
 def estimate(max_depth: int, bytes_per_sample: int, channels: int, pixels: int, spp: int,
-             pass_bytes: int) -> Estimate:
+             pass_bytes: int, loop: bool = False) -> Estimate:
     """The cost of a render of ``pixels`` pixels at ``spp``: see :class:`Estimate`.
 
-    ``bytes_per_sample``: one sample's outputs in a pass; ``channels``: the film's channels per pixel."""
-    ops = kernel_ops(max_depth)
-    one_pass = max(bytes_per_sample * pixels, min(pass_bytes, bytes_per_sample * pixels * spp))
+    ``bytes_per_sample``: one sample's memory in a pass; ``channels``: the film's channels per pixel;
+    ``loop``: the symbolic-loop kernels of :mod:`.loop`, whose size does not depend on max_depth."""
+    ops = LOOP_KERNEL_OPS if loop else kernel_ops(max_depth)
+    smallest = bytes_per_sample if loop else bytes_per_sample * pixels   # a pass: some samples, or every pixel's
+    one_pass = max(smallest, min(pass_bytes, bytes_per_sample * pixels * spp))
     film = 8 * channels * pixels
     return Estimate(ops, ops * SECONDS_PER_OP, ops * BYTES_PER_OP + one_pass + film)
 
 
 def check_depth(max_depth: int, rr_depth: int) -> None:
     """Refuse (InputError, one line) a max_depth or rr_depth outside its stated range."""
-    if not 1 <= max_depth <= MAX_DEPTH:
+    if max_depth != -1 and not 1 <= max_depth <= MAX_DEPTH:
         ops = kernel_ops(max(max_depth, 1))
-        why = (f"its kernel would hold ~{ops:,} operations and compile for ~{ops * SECONDS_PER_OP:.0f} s"
-               if max_depth > MAX_DEPTH else "every depth is stored, so it must be finite")
-        raise InputError(f"bdpt: max_depth must lie in 1..{MAX_DEPTH}, got {max_depth} ({why})")
+        why = (f"an unrolled kernel of ~{ops:,} operations, ~{ops * SECONDS_PER_OP:.0f} s to compile; -1 has no bound "
+               "and a kernel of fixed size" if max_depth > MAX_DEPTH else "a path has at least one segment")
+        raise InputError(f"bdpt: max_depth must be -1 (unbounded, Russian roulette) or lie in 1..{MAX_DEPTH}, "
+                         f"got {max_depth} ({why})")
     if rr_depth < 1:
         raise InputError(f"bdpt: rr_depth must be >= 1, got {rr_depth}")
 

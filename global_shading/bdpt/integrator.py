@@ -19,7 +19,9 @@ Python once (one at 256², 16 spp, where it took 16). On the
 Cornell box at 256², 16 spp, bdpt's CPU time per sample went from 7.9x path's to 3.6x at
 max_depth 5 and from 12.3x to 4.9x at max_depth 8 (bench/bench_bdpt.py measures it).
 
-The integrator's parameters are listed on :class:`BDPT`.
+max_depth = −1 (unbounded, Russian roulette ends the walks, as Mitsuba's ``path``) and ``loop=true``
+use :mod:`.loop` instead: symbolic loops whose two kernels have a fixed size for any depth, with
+O(1) MIS weights carried along the subpaths. The integrator's parameters are listed on :class:`BDPT`.
 
 Supported: perspective cameras; ``area``, ``point``, ``spot`` and ``cosine_spot`` lights;
 ``diffuse``, ``phong``, ``roughplastic``, ``plastic``, ``conductor``, ``roughconductor``,
@@ -73,8 +75,8 @@ class BDPT(mi.SamplingIntegrator):
      * - max_depth
        - |int|
        - Longest path, in segments, as in Mitsuba's ``path`` (1: emitters seen directly, 2: direct
-         light); 1..32: every depth is traced into the kernel, whose size grows as max_depth²
-         (:mod:`.budget`). (Default: 8)
+         light): −1, unbounded (Russian roulette ends the walks, :mod:`.loop`), or 1..32, where every
+         depth is traced into one kernel whose size grows as max_depth² (:mod:`.budget`). (Default: 8)
      * - rr_depth
        - |int|
        - Depth from which Russian roulette may end a subpath, as in ``path``; >= 1. (Default: 5)
@@ -82,10 +84,14 @@ class BDPT(mi.SamplingIntegrator):
        - |bool|
        - Also write the image of every strategy (s, t), MIS-weighted and unweighted, as AOVs
          ``s{s}t{t}.weighted.R`` … ``s{s}t{t}.unweighted.B`` (Veach's pyramid). (Default: false)
+     * - loop
+       - |bool|
+       - Trace the walks in symbolic loops, light vertices in arrays (:mod:`.loop`): two kernels of a
+         fixed size for any max_depth, always so for max_depth = −1; no ``strategies`` AOVs. (Default: false)
      * - pass_bytes
        - |int|
-       - Memory budget of one pass's per-sample outputs, in bytes; >= 65536 (a pass holds at least one
-         sample of every pixel). A render whose estimated memory (kernel, pass, film) exceeds half the
+       - Memory budget of one pass's per-sample outputs, in bytes; >= 65536 (a pass of the unrolled
+         kernel holds at least one sample of every pixel; one of ``loop`` whole samples, ~7 KiB each). A render whose estimated memory (kernel, pass, film) exceeds half the
          memory available is refused before anything is allocated. (Default: 2^28)
 
     .. code-block:: python
@@ -103,12 +109,18 @@ class BDPT(mi.SamplingIntegrator):
         self.strategies = parse_bool(props.get("strategies", False), "bdpt: strategies")
         self.pass_bytes = parse_number(props.get("pass_bytes", 1 << 28), "bdpt: pass_bytes", "int")
         budget.check_depth(self.max_depth, self.rr_depth)
+        self.loop = parse_bool(props.get("loop", False), "bdpt: loop") or self.max_depth == -1
+        if self.loop and self.strategies:
+            raise InputError("bdpt: strategies=true needs the unrolled kernel: a max_depth in "
+                             f"1..{budget.MAX_DEPTH} and loop=false")
         if self.pass_bytes < 1 << 16:
             raise InputError(f"bdpt: pass_bytes must be >= 65536, got {self.pass_bytes}")
         self._checked: dict = {}
 
     def channels(self) -> tuple[int, int]:
         """(camera-side channels per sample: RGB, weight, strategy AOVs; channels per splat)."""
+        if self.loop:
+            return 4, 3
         n_cam = 4 + (2 * 3 * len(strategies(self.max_depth)) if self.strategies else 0)
         n_light = 3 + (2 * 3 * self.max_depth if self.strategies else 0)
         return n_cam, n_light
@@ -117,6 +129,9 @@ class BDPT(mi.SamplingIntegrator):
         """Memory one sample's outputs take in a pass: its camera channels, and for each of its
         max_depth splats the film position, the mask and the splat channels (4 bytes each), and
         the sampler state."""
+        if self.loop:
+            from .loop import BYTES_PER_SAMPLE
+            return BYTES_PER_SAMPLE
         n_cam, n_light = self.channels()
         return 4 * (n_cam + self.max_depth * (3 + n_light)) + 16
 
@@ -125,7 +140,7 @@ class BDPT(mi.SamplingIntegrator):
         (:func:`.budget.estimate`), known before anything is allocated."""
         n_cam, n_light = self.channels()
         return budget.estimate(self.max_depth, self.bytes_per_sample(), n_cam + n_light, pixels, spp,
-                               self.pass_bytes)
+                               self.pass_bytes, self.loop)
 
     @staticmethod
     def _memory_limit() -> int:
@@ -139,7 +154,8 @@ class BDPT(mi.SamplingIntegrator):
                 for kind in ("weighted", "unweighted") for c in "RGB"]
 
     def to_string(self):
-        return f"BDPT[max_depth={self.max_depth}, rr_depth={self.rr_depth}, strategies={self.strategies}]"
+        return (f"BDPT[max_depth={self.max_depth}, rr_depth={self.rr_depth}, strategies={self.strategies}, "
+                f"loop={self.loop}]")
 
     # -- what it renders ----------------------------------------------------------------
 
@@ -188,6 +204,11 @@ class BDPT(mi.SamplingIntegrator):
             return mi.TensorXf(np.zeros((height, width, 3 + len(names)), dtype=np.float32))
 
         n_cam, n_light = self.channels()
+        if self.loop:
+            from . import loop
+            accumulator = Film(film, n_cam, n_light)
+            loop.render(scene, sensor, table, accumulator, spp, seed, self.max_depth, self.rr_depth, self.pass_bytes)
+            return self._develop(accumulator)
         spp_pass = max(1, min(spp, self.pass_bytes // max(1, self.bytes_per_sample() * width * height)))
         while spp % spp_pass:
             spp_pass -= 1

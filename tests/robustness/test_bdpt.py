@@ -82,10 +82,16 @@ def test_anisotropic_bsdf(base, bsdf):
     assert "anisotropic" in message and "'ball'" in message
 
 
-@pytest.mark.parametrize("depth", [-1, 0])
-def test_unbounded_or_zero_depth(base, depth):
-    """bdpt:max_depth=-1 or 0 (it stores every depth) -> InputError naming max_depth"""
+@pytest.mark.parametrize("depth", [-2, 0])
+def test_zero_or_negative_depth(base, depth):
+    """bdpt:max_depth=0 or -2 (-1 is unbounded) -> InputError naming max_depth"""
     assert "max_depth" in refusal(base, f"bdpt:max_depth={depth}")
+
+
+def test_unbounded_strategies_refused():
+    """bdpt max_depth=-1 with strategies=true (a symbolic loop has no per-strategy images) -> InputError"""
+    message = loading_refusal({"type": "bdpt", "max_depth": -1, "strategies": True})
+    assert "strategies=true needs the unrolled kernel" in message
 
 
 def test_cli_refusal_is_one_line(run_cli, tmp_path):
@@ -124,9 +130,10 @@ def test_depth_beyond_the_stated_range(base, depth):
 
 
 def test_depth_beyond_the_range_through_the_python_api():
-    """mi.load_dict({"type": "bdpt", "max_depth": 1000}) -> InputError stating the range and the kernel's size"""
+    """mi.load_dict({"type": "bdpt", "max_depth": 1000}) -> InputError stating -1 or 1..32 and the kernel's size"""
     message = loading_refusal({"type": "bdpt", "max_depth": 1000})
-    assert message.startswith("bdpt: max_depth must lie in 1..32, got 1000 (its kernel would hold")
+    assert message.startswith("bdpt: max_depth must be -1 (unbounded, Russian roulette) or lie in 1..32, "
+                              "got 1000 (an unrolled kernel of")
 
 
 def test_the_cli_range_is_the_integrators():
@@ -134,7 +141,7 @@ def test_the_cli_range_is_the_integrators():
     from compare.methods import SPECS
     from global_shading.bdpt import budget
     option = SPECS["bdpt"].options["max_depth"]
-    assert (option.low, option.high) == (1, budget.MAX_DEPTH)
+    assert (option.low, option.high) == (-1, budget.MAX_DEPTH)
 
 
 def test_memory_estimate_refuses_before_allocating():
@@ -145,6 +152,16 @@ def test_memory_estimate_refuses_before_allocating():
     assert cost.bytes > 64 * 2**30 and cost.kernel_ops == budget.kernel_ops(32)
     message = refusal(mitsuba_scenes.build("cornell-box-point", resolution=2048), "bdpt:max_depth=32,strategies=true")
     assert re.search(r"needs ~\d+ GiB .* more than the", message), message
+
+
+def test_unbounded_memory_estimate_is_the_loops():
+    """bdpt:max_depth=-1's estimate -> the loop kernels' fixed size, passes of whole samples within pass_bytes"""
+    from global_shading.bdpt import budget, loop
+    integ = mi.load_dict({"type": "bdpt", "max_depth": -1})
+    cost = integ.estimate(256 * 256, 64)
+    assert cost.kernel_ops == budget.LOOP_KERNEL_OPS
+    assert cost.bytes <= budget.LOOP_KERNEL_OPS * budget.BYTES_PER_OP + (1 << 28) + 8 * 7 * 256 * 256
+    assert integ.bytes_per_sample() == loop.BYTES_PER_SAMPLE
 
 
 def test_memory_estimate_grows_with_depth_spp_and_size():
