@@ -1,7 +1,7 @@
 """Benchmark: bdpt against Mitsuba's path and ptracer — speed per sample, memory, error at equal spp and time.
 
-1. Time per sample of ``bdpt`` as a ratio of ``path``'s at the same max_depth (5 and 8) on the
-   Cornell box (target: within 4x at max_depth 5), interleaved pairs in one process, at a size
+1. Time per sample of ``bdpt`` as a ratio of ``path``'s at the same max_depth (5, 8, and −1: both
+   unbounded) on the Cornell box (targets ``SPEED_TARGETS``), interleaved pairs in one process, at a size
    where the per-sample cost dominates; the fixed cost of one render (tracing the pass's kernel
    in Python and generating its code: ~depth² strategies) is measured apart, at 1 spp.
 2. Memory per sample: the outputs a pass stores (the subpath vertices stay in registers).
@@ -37,6 +37,9 @@ import mitsuba_scenes
 from compare import metrics
 
 METHODS = ("path", "ptracer", "bdpt")
+# issue 25's targets for bdpt's CPU time per sample over path's; -1: both unbounded (bdpt's symbolic loops)
+SPEED_TARGETS = {5: 2.0, 8: 3.0, -1: 3.0}
+SPEED_DEPTHS = tuple(SPEED_TARGETS)
 # (label, scene, parameters, reference method)
 SCENES = (("cornell-box", "cornell-box", {}, "path"),
           ("light-gap", "light-gap", {}, "bdpt"),
@@ -123,7 +126,7 @@ def run(cfg) -> dict:
     clock = _clock(s["clock"])
     out = {"settings": s, "speed": {}, "scenes": {}}
     box = mitsuba_scenes.load_dict(mitsuba_scenes.build("cornell-box", resolution=s["speed_res"]))
-    for depth in (5, 8):
+    for depth in SPEED_DEPTHS:
         out["speed"][depth] = _speed(box, depth, s, clock)
     for label, name, params, reference_method in SCENES:
         out["scenes"][label] = _scene_rows(label, name, params, reference_method, s, clock)
@@ -140,8 +143,10 @@ def markdown(result, cfg):
     result = {**result, "speed": {int(depth): r for depth, r in result["speed"].items()}}
     clock = "CPU time of the process" if s["clock"] == "cpu" else "wall-clock time"
     rows = []
-    for depth, target in ((5, 4.0), (8, 4.0)):
+    for depth, target in SPEED_TARGETS.items():
         r = result["speed"][depth]
+        if depth not in result["speed"]:
+            continue
         rows.append(f"| bdpt time per sample / path's, Cornell box {s['speed_res']}², max_depth {depth} | ≤ {target:g} | "
                     f"{r['ratio']:.2f} | {'met' if r['ratio'] <= target else '**missed**'} |")
     equal_time = {label: _winner(entry["rows"], "equal_time") for label, entry in result["scenes"].items()}

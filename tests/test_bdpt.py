@@ -334,11 +334,11 @@ def test_a_new_spp_or_seed_compiles_no_new_kernel():
 
 def test_unbounded_closed_furnace():
     """A closed sphere of albedo ρ = 0.8 glowing L_e = 1: unbounded, L = L_e / (1 − ρ) = 5 (a bounded depth k
-    misses ρ^k: 17 % at 8). 8 renders × 32 spp of 16²: the mean is within 0.3 % and its SE, asserted below
-    0.1 %, puts 0.3 % at ≥ 3 SE."""
+    misses ρ^k: 17 % at 8). 16 renders × 128 spp of 16²: the mean is within 0.3 % and its SE (~0.06 %),
+    asserted below 0.1 %, puts 0.3 % at ≥ 3 SE."""
     rho = 0.8
     scene = load("furnace", albedo=rho, resolution=16)
-    means = renders(scene, {"type": "bdpt", "max_depth": -1}, 32, seed_offset=1600).mean(axis=(1, 2, 3))
+    means = renders(scene, {"type": "bdpt", "max_depth": -1}, 128, seed_offset=1600, runs=16).mean(axis=(1, 2, 3))
     mean, se = mean_and_stderr(means)
     expected = 1.0 / (1.0 - rho)
     assert se < 0.001 * expected, f"SE {se / expected:.3%} too large to test 0.3 %"

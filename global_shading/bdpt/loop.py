@@ -91,9 +91,10 @@ def _bounce(rng, bsdf, ctx, si, dvcm, dvc, active):
     return bs, weight, wo, dvcm, dvc
 
 
-def _roulette(rng, beta, eta, depth, rr_depth, active):
-    """Mitsuba path's rule: from depth rr_depth on, continue with q = min(max β · η², 0.95)."""
-    q = dr.minimum(dr.max(beta) * dr.square(eta), 0.95)
+def _roulette(rng, beta, eta, depth, rr_depth, active, scale=1.0):
+    """Mitsuba path's rule: from depth rr_depth on, continue with q = min(max β · η² · scale, 0.95);
+    ``scale`` = 1 / max β₀ on the light side, whose β starts at L_e / p, not 1."""
+    q = dr.minimum(dr.max(beta) * dr.square(eta) * scale, 0.95)
     roulette = active & (depth >= rr_depth)
     survive = ~roulette | (rng.next_float32() < q)
     return dr.select(roulette, beta * dr.rcp(q), beta), active & survive
@@ -117,6 +118,7 @@ def light_walk(scene, sensor, table, rng, n, max_depth, rr_depth, inv_spp):
     dvcm = mis(dr.rcp(pdf_dir))                                # p_direct(y₀) / p_emission
     dvc = dr.select(delta_light, 0.0, mis(cos_light / emission))
     beta = weight * selection_weight
+    scale = dr.select(dr.max(beta) > 0, dr.rcp(dr.max(beta)), 0.0)   # Russian roulette on β / max β₀
     seen = _emitter_to_camera(scene, sensor, table, emitter, ps, selection_weight, delta_light, rng, inv_spp)
     # not zeroed: every walk writes its slots 0 … light_count − 1, and nothing reads the others
     vertices = dr.empty(LightVertex, n * LIGHT_VERTICES)
@@ -144,7 +146,7 @@ def light_walk(scene, sensor, table, rng, n, max_depth, rr_depth, inv_spp):
         beta = beta * weight * adjoint_correction(si, bs.wo, wo)
         eta = eta * bs.eta
         depth = depth + 1
-        beta, active = _roulette(rng, beta, eta, depth, rr_depth, valid & dr.any(beta != 0))
+        beta, active = _roulette(rng, beta, eta, depth, rr_depth, valid & dr.any(beta != 0), scale)
         # the next vertex y_{depth+1} and the camera make depth + 2 segments
         return rng, si.spawn_ray(wo), si.p, beta, eta, dvcm, dvc, depth, active & (depth < LIGHT_VERTICES) \
             & (depth + 2 <= max_depth)
