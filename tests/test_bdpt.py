@@ -394,3 +394,16 @@ def test_unbounded_is_deterministic_and_does_not_depend_on_the_pass_split():
     assert (1 << 16) // BYTES_PER_SAMPLE < 16 * 16 * 4
     a, b, c = (np.array(mi.render(scene, integrator=i, spp=4, seed=3)) for i in (one, one, split))
     assert np.array_equal(a, b) and np.array_equal(a, c)
+
+
+@pytest.mark.parametrize("name", ["glass", "mirror"])
+def test_unbounded_spot_through_a_delta_ball_equals_ptracer_where_ptracer_sees(name):
+    """The symbolic-loop kernel through delta vertices (d_VCM = 0, d_VC carried on): with max_depth −1 on
+    both sides, bdpt's mean off the ball equals ptracer's within 3 SE, a 1 % bias detected (SE asserted
+    ≤ 0.23 %), as the unrolled kernel's test above; 16 renders a side (8 left the SEs themselves too uncertain)."""
+    scene = ball_in_a_box(DELTA_BALLS[name])
+    ball = [i for i, s in enumerate(scene.shapes()) if s.class_name() == "Sphere"][0]
+    off_ball = _pixels_not_seeing(scene, ball)
+    bdpt = renders(scene, {"type": "bdpt", "max_depth": -1}, 32, seed_offset=2000, runs=16)
+    ptracer = renders(scene, {"type": "ptracer", "max_depth": -1}, 64, seed_offset=2100, runs=16)
+    assert_means_agree(region_means(bdpt, off_ball), region_means(ptracer, off_ball), f"{name} unbounded, off the ball")
