@@ -19,26 +19,13 @@ Python once (one at 256², 16 spp, where it took 16). On the
 Cornell box at 256², 16 spp, bdpt's CPU time per sample went from 7.9x path's to 3.6x at
 max_depth 5 and from 12.3x to 4.9x at max_depth 8 (bench/bench_bdpt.py measures it).
 
-.. pluginparameters::
-
- * - max_depth
-   - |int|
-   - Longest path, in segments, as in Mitsuba's ``path`` (1: emitters seen directly, 2: direct
-     light). Must be finite: every depth is stored. (Default: 8)
- * - rr_depth
-   - |int|
-   - Depth from which Russian roulette may end a subpath, as in ``path``. (Default: 5)
- * - strategies
-   - |bool|
-   - Also write the image of every strategy (s, t), MIS-weighted and unweighted, as AOVs
-     ``s{s}t{t}.weighted.R`` … ``s{s}t{t}.unweighted.B`` (Veach's pyramid). (Default: false)
- * - pass_bytes
-   - |int|
-   - Memory budget of one pass's per-sample outputs, in bytes. (Default: 2^28)
+max_depth = −1 (unbounded, Russian roulette ends the walks, as Mitsuba's ``path``) and ``loop=true``
+use :mod:`.loop` instead: symbolic loops whose two kernels have a fixed size for any depth, with
+O(1) MIS weights carried along the subpaths. The integrator's parameters are listed on :class:`BDPT`.
 
 Supported: perspective cameras; ``area``, ``point``, ``spot`` and ``cosine_spot`` lights;
 ``diffuse``, ``phong``, ``roughplastic``, ``plastic``, ``conductor``, ``roughconductor``,
-``dielectric``, ``roughdielectric`` and ``twosided``. Anything else (media, environment and
+``dielectric``, ``roughdielectric`` and ``twosided``. Anything else (media, on a shape or around the camera; environment and
 directional lights, other cameras or BSDFs, anisotropic BSDFs) raises :class:`InputError` naming it.
 
 Examples
@@ -60,12 +47,19 @@ import mitsuba as mi
 import numpy as np
 
 from local_shading.errors import InputError
+from local_shading.params import parse_bool, parse_number
 
+from . import budget
 from .emitters import EmitterTable
 from .film import Film
 
 SUPPORTED_BSDFS = {"SmoothDiffuse", "RoughPlastic", "SmoothPlastic", "SmoothConductor", "RoughConductor",
                    "SmoothDielectric", "RoughDielectric", "TwoSidedBRDF", "TwoSided"}
+
+
+def shape_label(shape, index: int) -> str:
+    """How messages name a shape: ``shape 'ball'``, or by type and index (``shape 3, a Rectangle``) without an id."""
+    return f"shape '{shape.id()}'" if shape.id() else f"shape {index}, a {shape.class_name()}"
 
 
 def strategies(max_depth: int) -> list[tuple[int, int]]:
@@ -74,26 +68,59 @@ def strategies(max_depth: int) -> list[tuple[int, int]]:
 
 
 class BDPT(mi.SamplingIntegrator):
+    r"""Bidirectional path tracing with the power heuristic (see the module).
+
+    .. pluginparameters::
+
+     * - max_depth
+       - |int|
+       - Longest path, in segments, as in Mitsuba's ``path`` (1: emitters seen directly, 2: direct
+         light): −1, unbounded (Russian roulette ends the walks, :mod:`.loop`), or 1..32, where every
+         depth is traced into one kernel whose size grows as max_depth² (:mod:`.budget`). (Default: 8)
+     * - rr_depth
+       - |int|
+       - Depth from which Russian roulette may end a subpath, as in ``path``; >= 1. (Default: 5)
+     * - strategies
+       - |bool|
+       - Also write the image of every strategy (s, t), MIS-weighted and unweighted, as AOVs
+         ``s{s}t{t}.weighted.R`` … ``s{s}t{t}.unweighted.B`` (Veach's pyramid). (Default: false)
+     * - loop
+       - |bool|
+       - Trace the walks in symbolic loops, light vertices in arrays (:mod:`.loop`): two kernels of a
+         fixed size for any max_depth, always so for max_depth = −1; no ``strategies`` AOVs. (Default: false)
+     * - pass_bytes
+       - |int|
+       - Memory budget of one pass's per-sample outputs, in bytes; >= 65536 (a pass of the unrolled
+         kernel holds at least one sample of every pixel; one of ``loop`` whole samples, ~7 KiB each). A render whose estimated memory (kernel, pass, film) exceeds half the
+         memory available is refused before anything is allocated. (Default: 2^28)
+
+    .. code-block:: python
+
+        {"type": "bdpt", "max_depth": 5, "strategies": True}
+    """
+
     def __init__(self, props: mi.Properties):
         mi.SamplingIntegrator.__init__(self, props)
         if "scalar" in mi.variant():
             raise InputError(f"bdpt: needs a vectorised (llvm) variant, not {mi.variant()} "
                              "(see `lightgap doctor`)")
-        self.max_depth = int(props.get("max_depth", 8))
-        self.rr_depth = int(props.get("rr_depth", 5))
-        self.strategies = bool(props.get("strategies", False))
-        self.pass_bytes = int(props.get("pass_bytes", 1 << 28))
-        if self.max_depth < 1:
-            raise InputError(f"bdpt: max_depth must be a whole number >= 1 (it stores every depth), "
-                             f"got {self.max_depth}")
-        if self.rr_depth < 1:
-            raise InputError(f"bdpt: rr_depth must be >= 1, got {self.rr_depth}")
+        self.max_depth = parse_number(props.get("max_depth", 8), "bdpt: max_depth", "int")
+        self.rr_depth = parse_number(props.get("rr_depth", 5), "bdpt: rr_depth", "int")
+        self.strategies = parse_bool(props.get("strategies", False), "bdpt: strategies")
+        self.pass_bytes = parse_number(props.get("pass_bytes", 1 << 28), "bdpt: pass_bytes", "int")
+        budget.check_depth(self.max_depth, self.rr_depth)
+        self.loop = parse_bool(props.get("loop", False), "bdpt: loop") or self.max_depth == -1
+        if self.loop and self.strategies:
+            raise InputError("bdpt: strategies=true needs the unrolled kernel: a max_depth in "
+                             f"1..{budget.MAX_DEPTH} and loop=false")
         if self.pass_bytes < 1 << 16:
             raise InputError(f"bdpt: pass_bytes must be >= 65536, got {self.pass_bytes}")
         self._checked: dict = {}
 
     def channels(self) -> tuple[int, int]:
         """(camera-side channels per sample: RGB, weight, strategy AOVs; channels per splat)."""
+        if self.loop:
+            return 4, 3
         n_cam = 4 + (2 * 3 * len(strategies(self.max_depth)) if self.strategies else 0)
         n_light = 3 + (2 * 3 * self.max_depth if self.strategies else 0)
         return n_cam, n_light
@@ -102,8 +129,23 @@ class BDPT(mi.SamplingIntegrator):
         """Memory one sample's outputs take in a pass: its camera channels, and for each of its
         max_depth splats the film position, the mask and the splat channels (4 bytes each), and
         the sampler state."""
+        if self.loop:
+            from .loop import BYTES_PER_SAMPLE
+            return BYTES_PER_SAMPLE
         n_cam, n_light = self.channels()
         return 4 * (n_cam + self.max_depth * (3 + n_light)) + 16
+
+    def estimate(self, pixels: int, spp: int) -> budget.Estimate:
+        """The kernel size, compile time and memory of a render of ``pixels`` pixels at ``spp``
+        (:func:`.budget.estimate`), known before anything is allocated."""
+        n_cam, n_light = self.channels()
+        return budget.estimate(self.max_depth, self.bytes_per_sample(), n_cam + n_light, pixels, spp,
+                               self.pass_bytes, self.loop)
+
+    @staticmethod
+    def _memory_limit() -> int:
+        from global_shading.radiosity.form_factors import available_memory
+        return available_memory()
 
     def aov_names(self):
         if not self.strategies:
@@ -112,7 +154,8 @@ class BDPT(mi.SamplingIntegrator):
                 for kind in ("weighted", "unweighted") for c in "RGB"]
 
     def to_string(self):
-        return f"BDPT[max_depth={self.max_depth}, rr_depth={self.rr_depth}, strategies={self.strategies}]"
+        return (f"BDPT[max_depth={self.max_depth}, rr_depth={self.rr_depth}, strategies={self.strategies}, "
+                f"loop={self.loop}]")
 
     # -- what it renders ----------------------------------------------------------------
 
@@ -124,19 +167,23 @@ class BDPT(mi.SamplingIntegrator):
         from local_shading.phong import Phong
         if sensor.class_name() != "PerspectiveCamera":
             raise InputError(f"bdpt: sensor type {sensor.class_name()} is not supported (perspective cameras are)")
-        for shape in scene.shapes():
+        if sensor.get_medium() is not None:
+            raise InputError("bdpt: the camera sits in a participating medium; bdpt renders surfaces only "
+                             "(use volpath)")
+        for index, shape in enumerate(scene.shapes()):
+            label = shape_label(shape, index)
             if shape.interior_medium() is not None or shape.exterior_medium() is not None:
-                raise InputError(f"bdpt: shape '{shape.id()}' bounds a participating medium; "
+                raise InputError(f"bdpt: {label} bounds a participating medium; "
                                  "bdpt renders surfaces only (use volpath)")
             bsdf = shape.bsdf()
             name = "phong" if isinstance(bsdf, Phong) else bsdf.class_name()
             if name != "phong" and name not in SUPPORTED_BSDFS:
-                raise InputError(f"bdpt: BSDF {name} of shape '{shape.id()}' is not supported "
+                raise InputError(f"bdpt: BSDF {name} of {label} is not supported "
                                  "(diffuse, phong, plastic, roughplastic, conductor, dielectric and "
                                  "their rough and twosided forms are)")
             if mi.has_flag(bsdf.flags(), mi.BSDFFlags.Anisotropic):
                 # stored vertices rebuild their shading frame from the normal alone (see vertex.surface)
-                raise InputError(f"bdpt: BSDF {name} of shape '{shape.id()}' is anisotropic (alpha_u and alpha_v); "
+                raise InputError(f"bdpt: BSDF {name} of {label} is anisotropic (alpha_u and alpha_v); "
                                  "bdpt renders isotropic BSDFs only (give one alpha)")
         table = EmitterTable(scene)
         self._checked[key] = table
@@ -147,15 +194,21 @@ class BDPT(mi.SamplingIntegrator):
     def render(self, scene, sensor=0, seed=0, spp=0, develop=True, evaluate=True):
         if isinstance(sensor, int):
             sensor = scene.sensors()[sensor]
-        table = self.check_scene(scene, sensor)
         film = sensor.film()
         width, height = (int(v) for v in film.crop_size())
         spp = int(spp) if spp else int(sensor.sampler().sample_count())
+        budget.check_memory(self.estimate(width * height, spp), self._memory_limit())
+        table = self.check_scene(scene, sensor)
         names = self.aov_names()
         if not scene.emitters():
             return mi.TensorXf(np.zeros((height, width, 3 + len(names)), dtype=np.float32))
 
         n_cam, n_light = self.channels()
+        if self.loop:
+            from . import loop
+            accumulator = Film(film, n_cam, n_light)
+            loop.render(scene, sensor, table, accumulator, spp, seed, self.max_depth, self.rr_depth, self.pass_bytes)
+            return self._develop(accumulator)
         spp_pass = max(1, min(spp, self.pass_bytes // max(1, self.bytes_per_sample() * width * height)))
         while spp % spp_pass:
             spp_pass -= 1
@@ -187,6 +240,8 @@ class BDPT(mi.SamplingIntegrator):
         camera = camera_walk(scene, sensor, table, rng, ray, self.max_depth, self.rr_depth)
         light = light_walk(scene, table, rng, n, self.max_depth, self.rr_depth)
 
+        # 1 / spp as an opaque value: a literal would be baked into the kernel, compiled anew for every spp
+        inv_spp = dr.opaque(mi.Float, 1.0 / spp)
         L = mi.Spectrum(0.0)      # the camera-side estimate of this sample, Σ w C over t ≥ 2
         aovs = []
         splats = []               # (film position, values, mask) of each t = 1 strategy
@@ -194,12 +249,12 @@ class BDPT(mi.SamplingIntegrator):
         for s, t in strategies(self.max_depth):
             if t == 1:
                 c, w, uv, active = connect.to_camera(scene, sensor, camera, light, s, rng)
-                values = [w * c[i] / spp for i in range(3)]
+                values = [w * c[i] * inv_spp for i in range(3)]
                 if self.strategies:
                     extra = [mi.Float(0.0)] * (2 * 3 * self.max_depth)
                     for i in range(3):
-                        extra[6 * t1_count + i] = w * c[i] / spp
-                        extra[6 * t1_count + 3 + i] = c[i] / spp
+                        extra[6 * t1_count + i] = w * c[i] * inv_spp
+                        extra[6 * t1_count + 3 + i] = c[i] * inv_spp
                     values += extra
                 splats.append((uv, values, active))
                 t1_count += 1
