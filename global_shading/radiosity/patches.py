@@ -438,7 +438,21 @@ def build(scene, patch_size: float | None = None, patches: int | None = None, ma
         names.append(piece.name)
     if not vertices:
         raise InputError("radiosity: the scene has no surfaces to cut into patches")
-    sides = np.concatenate(sides)
+    if converted:
+        warnings.warn(f"radiosity treats non-diffuse materials as diffuse with their diffuse albedo: "
+                      f"{', '.join(converted)}", stacklevel=2)
+    return assemble(np.concatenate(vertices), np.concatenate(triangles), np.concatenate(normals),
+                    np.concatenate(shape_of), np.concatenate(sides), np.concatenate(rho_f), np.concatenate(rho_b),
+                    np.concatenate(em_f), np.concatenate(em_b), names, converted, h)
+
+
+def assemble(vertices, triangles, normals, shape, sides, rho_front, rho_back, em_front, em_back, names,
+             converted, patch_size) -> Patches:
+    """Patches from per-triangle arrays: a front patch per triangle, then a back patch per two-sided one."""
+    vertices = np.asarray(vertices, dtype=np.float32)
+    triangles = np.asarray(triangles, dtype=np.int32)
+    corners = vertices[triangles].astype(np.float64)
+    areas = np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), axis=1) / 2
     T = len(sides)
     side_patch = np.full((T, 2), -1, np.int32)
     side_patch[:, 0] = np.arange(T)
@@ -446,17 +460,23 @@ def build(scene, patch_size: float | None = None, patches: int | None = None, ma
     side_patch[two, 1] = T + np.arange(len(two))
     triangle = np.concatenate([np.arange(T), two]).astype(np.int32)
     sign = np.concatenate([np.ones(T), -np.ones(len(two))])
-    rho_f, rho_b = np.concatenate(rho_f), np.concatenate(rho_b)
-    em_f, em_b = np.concatenate(em_f), np.concatenate(em_b)
-    if converted:
-        warnings.warn(f"radiosity treats non-diffuse materials as diffuse with their diffuse albedo: "
-                      f"{', '.join(converted)}", stacklevel=2)
     return Patches(
-        vertices=np.concatenate(vertices).astype(np.float32), triangles=np.concatenate(triangles).astype(np.int32),
-        normals=np.concatenate(normals), areas=np.concatenate(areas), side_patch=side_patch,
-        triangle=triangle, sign=sign,
-        reflectance=np.concatenate([rho_f, rho_b[two]]), emission=np.concatenate([em_f, em_b[two]]),
-        shape=np.concatenate(shape_of), shape_names=names, converted=converted, patch_size=h)
+        vertices=vertices, triangles=triangles, normals=np.asarray(normals, dtype=np.float64), areas=areas,
+        side_patch=side_patch, triangle=triangle, sign=sign,
+        reflectance=np.concatenate([rho_front, rho_back[two]]), emission=np.concatenate([em_front, em_back[two]]),
+        shape=np.asarray(shape, dtype=np.int32), shape_names=list(names), converted=list(converted),
+        patch_size=patch_size)
+
+
+def per_triangle(p: Patches) -> tuple:
+    """(sides, ρ front, ρ back, B_e front, B_e back) per triangle: what :func:`assemble` takes back."""
+    sides = np.where(p.side_patch[:, 1] >= 0, 2, 1).astype(np.int8)
+    out = []
+    for values in (p.reflectance, p.emission):
+        front = values[p.side_patch[:, 0]]
+        back = np.where((sides == 2)[:, None], values[np.maximum(p.side_patch[:, 1], 0)], 0.0)
+        out += [front, back]
+    return (sides, *out)
 
 
 def mesh(patches: Patches, name: str = "patches") -> "mi.Mesh":

@@ -46,6 +46,13 @@ class Result:
     residuals: list
 
 
+def product(F, B: np.ndarray) -> np.ndarray:
+    """F B in float64; a dense float32 F is multiplied in float32 (no float64 copy of F per iteration)."""
+    if isinstance(F, np.ndarray) and F.dtype == np.float32:
+        return (F @ B.astype(np.float32)).astype(np.float64)
+    return F @ B
+
+
 def _size(values, areas) -> float:
     return float((np.abs(values) * areas[:, None]).sum())
 
@@ -55,7 +62,7 @@ def jacobi(F, rho, source, emission, areas, tolerance=1e-4, iterations=None) -> 
 
     Parameters
     ----------
-    F : (N, N) scipy.sparse matrix
+    F : (N, N) scipy.sparse matrix or dense float32 ndarray
         Form factors (row i: where the light leaving i lands).
     rho, source, emission : (N, 3) ndarray
         ρ, S = B_e + ρ H_0 and B_e (the start, B_0).
@@ -71,7 +78,7 @@ def jacobi(F, rho, source, emission, areas, tolerance=1e-4, iterations=None) -> 
     Result
     """
     limit = MAX_ITERATIONS if iterations is None else iterations
-    return _iterate(lambda B: source + rho * (F @ B), emission.copy(), areas, tolerance, limit, "jacobi")
+    return _iterate(lambda B: source + rho * product(F, B), emission.copy(), areas, tolerance, limit, "jacobi")
 
 
 def _iterate(step, B, areas, tolerance, limit, name) -> Result:
@@ -93,6 +100,7 @@ def gauss_seidel(F, rho, source, emission, areas, tolerance=1e-4, iterations=Non
     """Gauss-Seidel sweeps in patch order; one triangular solve per channel and sweep."""
     limit = MAX_ITERATIONS if iterations is None else iterations
     n = F.shape[0]
+    F = sp.csr_matrix(F, dtype=np.float64) if isinstance(F, np.ndarray) else F
     identity = sp.identity(n, format="csr")
     parts = []
     for c in range(3):
