@@ -111,7 +111,8 @@ def refine(p, radiosity: np.ndarray, threshold: float, budget: int):
     sides, rho_f, rho_b, em_f, em_b = patches_mod.per_triangle(p)
     return patches_mod.assemble(
         np.concatenate([verts, midpoints]), children, p.normals[parent], p.shape[parent], sides[parent],
-        rho_f[parent], rho_b[parent], em_f[parent], em_b[parent], p.shape_names, p.converted, p.patch_size)
+        rho_f[parent], rho_b[parent], em_f[parent], em_b[parent], p.shape_names, p.converted, p.patch_size,
+        p.materials)
 
 
 def _split(tri, tri_edges, mid_id, is_red, split):

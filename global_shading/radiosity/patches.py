@@ -33,6 +33,8 @@ import numpy as np
 
 from local_shading.errors import InputError
 
+from . import albedo
+
 ANALYTIC = ("Sphere", "Disk", "Cylinder")
 # bytes each patch costs besides its form-factor row: geometry, ρ, E, B, solver vectors
 BYTES_PER_PATCH = 400
@@ -75,6 +77,7 @@ class Patches:
     shape_names: list
     converted: list
     patch_size: float
+    materials: list = dataclasses.field(default_factory=list)   # per shape and side: how ρ was found
 
     @property
     def count(self) -> int:
@@ -364,8 +367,9 @@ def _surface_interaction(points, normals, uvs, back: bool):
     return si
 
 
-def _materials(piece, pos, uv, faces, normals, back: bool):
-    """(ρ, B_e, non-diffuse?) averaged over TEXTURE_POINTS of each triangle, for one side."""
+def _materials(piece, pos, uv, faces, normals, back: bool, stand_ins: dict):
+    """(ρ, B_e, stand-in) averaged over TEXTURE_POINTS of each triangle, for one side; ``stand_ins``
+    caches each BSDF's :class:`~.albedo.StandIn` (measured once per material and side)."""
     m = len(TEXTURE_POINTS)
     corners = pos[faces]                                  # (T, 3, 3)
     points = np.einsum("pk,tkc->tpc", TEXTURE_POINTS, corners).reshape(-1, 3)
@@ -373,17 +377,19 @@ def _materials(piece, pos, uv, faces, normals, back: bool):
     nrm = np.repeat(normals, m, axis=0)
     si = _surface_interaction(points, nrm, uvs, back)
     bsdf = piece.shape.bsdf()
-    rho = _rows(bsdf.eval_diffuse_reflectance(si, True), len(points)).reshape(-1, m, 3).mean(1)
-    ctx = mi.BSDFContext()
-    ctx.type_mask = +mi.BSDFFlags.Glossy
-    glossy = np.array(bsdf.eval(ctx, si, si.wi, True)).max() > 0
-    non_diffuse = bool(glossy or mi.has_flag(bsdf.flags(), mi.BSDFFlags.Delta))
+    stand_in = stand_ins.get((id(bsdf), back))
+    if stand_in is None:
+        stand_in = stand_ins[id(bsdf), back] = albedo.stand_in(bsdf, back)
+    if stand_in.kind == "diffuse":
+        rho = _rows(bsdf.eval_diffuse_reflectance(si, True), len(points)).reshape(-1, m, 3).mean(1)
+    else:
+        rho = np.tile(np.array(stand_in.albedo), (len(faces), 1))
     emission = np.zeros_like(rho)
     emitter = piece.shape.emitter()
     if emitter is not None and not back:
         radiance = _rows(emitter.eval(si, True), len(points)).reshape(-1, m, 3).mean(1)
         emission = math.pi * radiance                     # B_e = π L_e for a Lambertian emitter
-    return np.clip(np.nan_to_num(rho), 0.0, 1.0), np.nan_to_num(emission), non_diffuse
+    return np.clip(np.nan_to_num(rho), 0.0, 1.0), np.nan_to_num(emission), stand_in
 
 
 def build(scene, patch_size: float | None = None, patches: int | None = None, max_patches: int | None = None
@@ -409,7 +415,7 @@ def build(scene, patch_size: float | None = None, patches: int | None = None, ma
         raise InputError(f"radiosity: {n_patches} patches is more than the {max_patches} allowed")
     vertices, triangles, normals, areas, shape_of, sides = [], [], [], [], [], []
     rho_f, rho_b, em_f, em_b = [], [], [], []
-    names, converted = [], []
+    names, converted, materials, stand_ins = [], [], [], {}
     offset = 0
     for piece in _pieces(scene, h):
         n = _subdivisions(piece, h)
@@ -419,13 +425,17 @@ def build(scene, patch_size: float | None = None, patches: int | None = None, ma
         keep = length > 1e-14
         faces, geo, length = faces[keep], geo[keep], length[keep]
         nrm = geo / length[:, None]
-        r, e, non_diffuse = _materials(piece, pos, uv, faces, nrm, back=False)
+        r, e, front = _materials(piece, pos, uv, faces, nrm, False, stand_ins)
+        used = [("front", front)]
         if piece.sides == 2:
-            rb, eb, nd_b = _materials(piece, pos, uv, faces, nrm, back=True)
-            non_diffuse |= nd_b
+            rb, eb, back = _materials(piece, pos, uv, faces, nrm, True, stand_ins)
+            used.append(("back", back))
         else:
             rb, eb = np.zeros_like(r), np.zeros_like(e)
-        if non_diffuse:
+        for side, stand_in in used:
+            materials.append({"shape": piece.name, "side": side, "bsdf": _bsdf_name(piece.shape.bsdf()),
+                              "kind": stand_in.kind, "albedo": stand_in.albedo})
+        if any(stand_in.kind != "diffuse" for _, stand_in in used):
             converted.append(piece.name)
         vertices.append(pos)
         triangles.append(faces + offset)
@@ -439,15 +449,25 @@ def build(scene, patch_size: float | None = None, patches: int | None = None, ma
     if not vertices:
         raise InputError("radiosity: the scene has no surfaces to cut into patches")
     if converted:
-        warnings.warn(f"radiosity treats non-diffuse materials as diffuse with their diffuse albedo: "
-                      f"{', '.join(converted)}", stacklevel=2)
+        warnings.warn("radiosity stands in a diffuse material for each non-diffuse one: "
+                      + "; ".join(_described(m) for m in materials if m["kind"] != "diffuse"), stacklevel=2)
     return assemble(np.concatenate(vertices), np.concatenate(triangles), np.concatenate(normals),
                     np.concatenate(shape_of), np.concatenate(sides), np.concatenate(rho_f), np.concatenate(rho_b),
-                    np.concatenate(em_f), np.concatenate(em_b), names, converted, h)
+                    np.concatenate(em_f), np.concatenate(em_b), names, converted, h, materials)
+
+
+def _bsdf_name(bsdf) -> str:
+    return str(bsdf).split("[", 1)[0]
+
+
+def _described(material: dict) -> str:
+    what = ("black (delta lobes only)" if material["kind"] == "delta" else
+            "sampled albedo " + ", ".join(f"{x:.3g}" for x in material["albedo"]))
+    return f"{material['shape']} ({material['bsdf']}, {material['side']}): {what}"
 
 
 def assemble(vertices, triangles, normals, shape, sides, rho_front, rho_back, em_front, em_back, names,
-             converted, patch_size) -> Patches:
+             converted, patch_size, materials=()) -> Patches:
     """Patches from per-triangle arrays: a front patch per triangle, then a back patch per two-sided one."""
     vertices = np.asarray(vertices, dtype=np.float32)
     triangles = np.asarray(triangles, dtype=np.int32)
@@ -465,7 +485,7 @@ def assemble(vertices, triangles, normals, shape, sides, rho_front, rho_back, em
         side_patch=side_patch, triangle=triangle, sign=sign,
         reflectance=np.concatenate([rho_front, rho_back[two]]), emission=np.concatenate([em_front, em_back[two]]),
         shape=np.asarray(shape, dtype=np.int32), shape_names=list(names), converted=list(converted),
-        patch_size=patch_size)
+        patch_size=patch_size, materials=list(materials))
 
 
 def per_triangle(p: Patches) -> tuple:

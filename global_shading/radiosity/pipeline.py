@@ -50,7 +50,7 @@ class Solution:
                 "form_factors": self.form_factors, "solver": self.result.solver,
                 "iterations": self.result.iterations, "residual": self.result.residual,
                 "form_factor_entries": self.stored_entries, "passes": self.passes,
-                "non_diffuse_as_diffuse": list(self.patches.converted),
+                "non_diffuse_as_diffuse": list(self.patches.converted), "materials": self.patches.materials,
                 "seconds": {k: round(v, 4) for k, v in self.seconds.items()}}
 
 
