@@ -9,7 +9,7 @@ direct    Mitsuba's ``direct``: emitter + BSDF sampling, one bounce   local
 path      Mitsuba's ``path`` (unbounded, Russian roulette)            global
 ptracer   Mitsuba's ``ptracer``: light tracing from the emitters      global
 depth:K   Mitsuba's ``path`` with ``max_depth`` K (the bounce ladder) global
-radiosity patches, ray-cast form factors, a solver (ours)             global
+radiosity patches, analytic form factors, adaptive mesh (ours)       global
 bdpt      bidirectional path tracing with MIS (ours, max_depth 8)     global
 volpath   Mitsuba's ``volpath``: path tracing through media (fog);   global
           ``voldepth:K`` is ``volpath`` with ``max_depth`` K
@@ -80,10 +80,13 @@ SPECS: dict[str, Spec] = {
     "path": Spec("path", "global", _PATH, {"max_depth": -1}),
     "ptracer": Spec("ptracer", "global", _PATH, {"max_depth": -1}, sensors_unsupported=_NO_LIGHT_TRACING),
     "depth": Spec("path", "global", _PATH, argument="max_depth"),
+    # ranges and their one-line refusals live in the check (global_shading.radiosity.options.RANGES)
     "radiosity": Spec("radiosity", "global", {
-        "patch_size": Option("float"), "patches": Option("int"), "rays": Option("int"), "solver": Option("str"),
-        "tolerance": Option("float"), "display": Option("str"), "specular": Option("bool"),
-        "iterations": Option("int")}, check="global_shading.radiosity.integrator:check_options"),
+        "patch_size": Option("float"), "patches": Option("int"), "rays": Option("int"),
+        "form_factors": Option("str"), "solver": Option("str"), "tolerance": Option("float"),
+        "display": Option("str"), "specular": Option("bool"), "iterations": Option("int"),
+        "adaptive": Option("int"), "threshold": Option("float"), "max_patches": Option("int")},
+        check="global_shading.radiosity.options:check_options"),
     "bdpt": Spec("bdpt", "global", {"max_depth": Option("int", 1), "rr_depth": Option("int", 1),
                                     "strategies": Option("bool")}),
     "volpath": Spec("volpath", "global", _PATH, {"max_depth": -1}),
