@@ -15,8 +15,9 @@ import pytest
 import global_shading  # noqa: F401
 import mitsuba_scenes
 from compare import metrics
-from global_shading.radiosity import form_factors, integrator as radiosity, patches as patches_mod, solve
-from local_shading.errors import InputError
+from global_shading.radiosity import adaptive, albedo, analytic, form_factors, integrator as radiosity
+from global_shading.radiosity import patches as patches_mod, study
+from local_shading.errors import InputError, plugin_error
 
 T = mi.ScalarTransform4f
 
@@ -35,29 +36,115 @@ def group_factor(p, F, a, b):
 
 
 def estimate(scene_dict, rays, patch_size=10.0, seed=1):
+    """Random-ray F (form_factors="rays")."""
     scene = mi.load_dict({"type": "scene", **scene_dict})
     p = patches_mod.build(scene, patch_size=patch_size)
     F, _ = form_factors.estimate(form_factors.Tracer(p), rays, seed)
     return p, F
 
 
+def analytic_factors(scene_dict, patch_size=0.1, rays=16, seed=1):
+    """Analytic F (the default): point-to-triangle contour integrals × shadow rays."""
+    scene = mi.load_dict({"type": "scene", **scene_dict})
+    p = patches_mod.build(scene, patch_size=patch_size)
+    return p, analytic.matrix(p, form_factors.Tracer(p).scene, rays=rays, seed=seed)
+
+
+def group_factor_dense(p, F, a, b):
+    shape = p.shape[p.triangle]
+    a, b = p.shape_names.index(a), p.shape_names.index(b)
+    A = p.patch_areas
+    rows = F[shape == a][:, shape == b].astype(np.float64).sum(axis=1)
+    return float((A[shape == a] * rows).sum() / A[shape == a].sum())
+
+
+PARALLEL = [(1.0, 0.199825), (0.5, 0.415253), (2.0, 0.068590)]
+
+
+def parallel_squares(distance):
+    return {"a": square(T().scale([0.5, 0.5, 1])),
+            "b": square(T().translate([0, 0, distance]).rotate([1, 0, 0], 180).scale([0.5, 0.5, 1]))}
+
+
+def perpendicular_squares():
+    # a in z = 0 (normal +z), b in x = 0 (normal +x), sharing the edge x = z = 0
+    return {"a": square(T().translate([0.5, 0.5, 0]).scale([0.5, 0.5, 1])),
+            "b": square(T().translate([0, 0.5, 0.5]).rotate([0, 1, 0], 90).scale([0.5, 0.5, 1]))}
+
+
+@pytest.mark.parametrize("distance, exact", PARALLEL)
+def test_analytic_parallel_unit_squares(distance, exact):
+    """The contour integral is exact per point; 16 midpoint-quadrature points on each of ~900 patches
+    leave 2e-5 (measured: +5e-6, +2e-5, +3e-7): both directions within 1e-4, reciprocity included."""
+    p, F = analytic_factors(parallel_squares(distance))
+    assert group_factor_dense(p, F, "a", "b") == pytest.approx(exact, abs=1e-4)
+    assert group_factor_dense(p, F, "b", "a") == pytest.approx(exact, abs=1e-4)
+
+
+def test_analytic_perpendicular_unit_squares_sharing_an_edge():
+    """Measured -1.6e-6 at patch_size 0.1, 16 points: to 1e-4 in both directions."""
+    p, F = analytic_factors(perpendicular_squares())
+    assert group_factor_dense(p, F, "a", "b") == pytest.approx(0.200044, abs=1e-4)
+    assert group_factor_dense(p, F, "b", "a") == pytest.approx(0.200044, abs=1e-4)
+
+
+def test_analytic_coaxial_disks():
+    """Exact for the tessellated disks (polygons); a 56-gon's missing area costs ~3e-4 of F at patch
+    size 0.15, so 1e-4 holds only at a fine tessellation (patch size 0.05: -1.6e-5 measured); 5e-4 here."""
+    p, F = analytic_factors({"a": {"type": "disk"},
+                             "b": {"type": "disk", "to_world": T().translate([0, 0, 1]).rotate([1, 0, 0], 180)}},
+                            patch_size=0.15, rays=4)
+    assert group_factor_dense(p, F, "a", "b") == pytest.approx(0.381966, abs=5e-4)
+
+
+def _point_factor(x, n, triangle):
+    x, n = mi.Point3f(*map(float, x)), mi.Vector3f(*map(float, n))
+    corners = [mi.Point3f(*map(float, c)) for c in triangle]
+    return float(analytic.point_to_triangle(x, n, *corners)[0])
+
+
+def test_point_to_triangle_clipped_at_the_horizon():
+    """A triangle that dips below the point's tangent plane: its factor equals the sum over the pieces
+    of it above the plane (cut by hand here into triangles wholly above, where no clipping happens),
+    to float32 precision; and a point below a unit square's corner matches the closed form."""
+    A, B, C = np.array([0.3, -0.2, 0.5]), np.array([-0.4, 0.1, -0.3]), np.array([0.2, 0.6, 0.2])
+    # the plane z = 0 cuts edges AB and BC; above it: the quad A, P_ab, P_bc, C
+    cut = lambda p, q: p + (q - p) * p[2] / (p[2] - q[2])       # noqa: E731
+    P, Q = cut(A, B), cut(C, B)
+    up = (0, 0, 1)
+    pieces = _point_factor((0, 0, 0), up, (A, P, Q)) + _point_factor((0, 0, 0), up, (A, Q, C))
+    assert _point_factor((0, 0, 0), up, (A, B, C)) == pytest.approx(pieces, rel=2e-6)
+    # point under the corner of an a x b rectangle at height c: the textbook closed form
+    a, b, c = 0.8, 0.4, 0.5
+    X, Y = a / c, b / c
+    exact = (X / math.hypot(1, X) * math.atan(Y / math.hypot(1, X))
+             + Y / math.hypot(1, Y) * math.atan(X / math.hypot(1, Y))) / (2 * math.pi)
+    quad = [np.array(v) for v in ((0, 0, c), (a, 0, c), (a, b, c), (0, b, c))]
+    both = _point_factor((0, 0, 0), up, quad[:3]) + _point_factor((0, 0, 0), up, (quad[0], quad[2], quad[3]))
+    assert both == pytest.approx(exact, rel=1e-6)
+
+
+def test_analytic_rows_sum_to_one_in_a_closed_box():
+    """Without occluders the quadrature points of a patch see the box's walls tile their hemisphere:
+    every row sums to 1 (float32 sums: 1e-5), whatever the seed."""
+    p = patches_mod.build(closed_box(), patch_size=0.5)
+    F = analytic.matrix(p, form_factors.Tracer(p).scene, rays=4, seed=3)
+    assert np.allclose(F.astype(np.float64).sum(axis=1), 1.0, atol=1e-5)
+    assert np.all(F.diagonal() == 0.0)
+
+
 RAYS = 400_000       # per patch: 4 sigma of F = 0.0686 is 0.27 %, below the 1 % asked
 
 
-@pytest.mark.parametrize("distance, exact", [(1.0, 0.199825), (0.5, 0.415253), (2.0, 0.068590)])
-def test_parallel_unit_squares(distance, exact):
-    p, F = estimate({"a": square(T().scale([0.5, 0.5, 1])),
-                     "b": square(T().translate([0, 0, distance]).rotate([1, 0, 0], 180).scale([0.5, 0.5, 1]))},
-                    RAYS)
+@pytest.mark.parametrize("distance, exact", PARALLEL)
+def test_random_rays_parallel_unit_squares(distance, exact):
+    p, F = estimate(parallel_squares(distance), RAYS)
     assert group_factor(p, F, "a", "b") == pytest.approx(exact, rel=0.01)
     assert group_factor(p, F, "b", "a") == pytest.approx(exact, rel=0.01)
 
 
-def test_perpendicular_unit_squares_sharing_an_edge():
-    # a in z = 0 (normal +z), b in x = 0 (normal +x), sharing the edge x = z = 0
-    p, F = estimate({"a": square(T().translate([0.5, 0.5, 0]).scale([0.5, 0.5, 1])),
-                     "b": square(T().translate([0, 0.5, 0.5]).rotate([0, 1, 0], 90).scale([0.5, 0.5, 1]))},
-                    RAYS)
+def test_random_rays_perpendicular_unit_squares_sharing_an_edge():
+    p, F = estimate(perpendicular_squares(), RAYS)
     assert group_factor(p, F, "a", "b") == pytest.approx(0.200044, rel=0.01)
 
 
@@ -237,19 +324,17 @@ def test_jacobi_iterate_k_is_path_depth_k_plus_1(cornell):
     path = [np.array(mi.render(cornell, integrator=mi.load_dict({"type": "path", "max_depth": k + 1}),
                                spp=256, seed=3))[:, :, :3].mean() for k in range(4)]
     ours = [np.array(mi.render(cornell, integrator=mi.load_dict(
-        {"type": "radiosity", "patches": 2000, "iterations": k, "tolerance": 0.0, "display": "gouraud"}),
+        {"type": "radiosity", "patches": 2000, "iterations": k, "tolerance": 0.0, "adaptive": 0}),
         spp=16))[:, :, :3].mean() for k in range(4)]
     assert np.allclose(np.diff(ours), np.diff(path), rtol=0.08), (np.diff(ours), np.diff(path))
 
 
 def test_convergence_with_patch_size(cornell, cornell_reference):
-    """relMSE(radiosity, path) falls over three refinements; measured (32 px, 1024-spp reference):
-    flat 0.034, 0.019, 0.012 and Gouraud 0.015, 0.009, 0.0065 at patch_size 0.5, 0.25, 0.125;
-    the image mean stays ~1.5 % low at the finest (reported in BENCHMARKS/DESIGN, not hidden)."""
+    """relMSE(radiosity, path) falls over three uniform refinements, flat and Gouraud."""
     for display in ("flat", "gouraud"):
         errors = []
         for size in (0.5, 0.25, 0.125):
-            integrator = mi.load_dict({"type": "radiosity", "patch_size": size, "display": display})
+            integrator = mi.load_dict({"type": "radiosity", "patch_size": size, "display": display, "adaptive": 0})
             image = np.array(mi.render(cornell, integrator=integrator, spp=16))[:, :, :3]
             errors.append(metrics.relmse(cornell_reference, image))
         assert errors[0] > errors[1] > errors[2], (display, errors)
@@ -259,7 +344,7 @@ def test_solvers_agree(cornell):
     """Gauss-Seidel reaches Jacobi's solution of the same F in fewer sweeps; shooting (its own rays) agrees
     on the power in the box within Monte Carlo error: Welch t over 4 seeds each, |t| < 4."""
     from scipy import stats
-    kwargs = dict(patches=500, rays=128, tolerance=1e-6)
+    kwargs = dict(patches=500, rays=128, tolerance=1e-6, form_factors="rays", adaptive=0)
     jacobi = radiosity.solve(cornell, solver="jacobi", **kwargs)
     seidel = radiosity.solve(cornell, solver="gauss-seidel", **kwargs)
     assert np.allclose(seidel.radiosity, jacobi.radiosity, rtol=1e-4, atol=1e-6)
@@ -274,7 +359,7 @@ def test_solvers_agree(cornell):
 
 def test_flat_display_is_constant_per_patch(cornell):
     """With one sample per pixel every pixel is exactly one patch's L = B / pi (or black)."""
-    integrator = mi.load_dict({"type": "radiosity", "patches": 300, "rays": 64})
+    integrator = mi.load_dict({"type": "radiosity", "patches": 300, "display": "flat", "adaptive": 0})
     image = np.array(mi.render(cornell, integrator=integrator, spp=1))[:, :, :3].reshape(-1, 3)
     values = integrator.solution(cornell).radiance.astype(np.float32)
     known = {tuple(v) for v in values} | {(0.0, 0.0, 0.0)}
@@ -307,8 +392,8 @@ def test_gouraud_never_mixes_surfaces(cornell):
     mean /= np.bincount(idx, minlength=len(p.vertices))[:, None]
     assert np.linalg.norm(normals - mean[idx], axis=1).max() < 1e-6
 
-    integrator = mi.load_dict({"type": "radiosity", "patch_size": 0.25, "display": "gouraud"})
-    flat = mi.load_dict({"type": "radiosity", "patch_size": 0.25, "display": "flat"})
+    integrator = mi.load_dict({"type": "radiosity", "patch_size": 0.25, "display": "gouraud", "adaptive": 0})
+    flat = mi.load_dict({"type": "radiosity", "patch_size": 0.25, "display": "flat", "adaptive": 0})
     z = np.linspace(-0.9, 0.6, 40) + 0.00123     # off the patch edges: an edge-on ray may slip between two
     corner = np.stack([np.full_like(z, -0.999), np.full_like(z, -0.99517), z], 1)    # red wall, by the floor
     middle = np.stack([np.full_like(z, -0.999), np.full_like(z, 0.0123), z], 1)
@@ -334,7 +419,7 @@ def test_gouraud_never_mixes_surfaces(cornell):
 def test_point_light_first_shot_is_locals_direct_light():
     """At patch centres the camera sees, B_0/pi = rho H_0 / pi equals what `local` computes there (1e-3)."""
     scene = mi.load_dict(mitsuba_scenes.build("cornell-box-point", resolution=16))
-    solution = radiosity.solve(scene, patches=400, rays=16, iterations=0, tolerance=0.0)
+    solution = radiosity.solve(scene, patches=400, rays=1, iterations=0, tolerance=0.0, adaptive=0)
     p = solution.patches
     front = p.sign > 0
     centres = p.centroids[front].astype(np.float64)
@@ -362,9 +447,10 @@ def test_specular_pass_adds_locals_glossy_term():
     """specular=true adds exactly `local`'s specular AOV (the Phong lobe under the delta lights)."""
     scene = mi.load_dict(mitsuba_scenes.build("cornell-box-point", resolution=24, box_specular=0.5,
                                               box_exponent=3, light_height=-0.1))
-    with pytest.warns(UserWarning, match="non-diffuse materials as diffuse"):
-        base = np.array(mi.render(scene, integrator=mi.load_dict({"type": "radiosity", "patches": 300}), spp=4))
-    spec = np.array(mi.render(scene, integrator=mi.load_dict({"type": "radiosity", "patches": 300,
+    with pytest.warns(UserWarning, match="stands in a diffuse material"):
+        base = np.array(mi.render(scene, integrator=mi.load_dict({"type": "radiosity", "patches": 300,
+                                                                  "adaptive": 0}), spp=4))
+    spec = np.array(mi.render(scene, integrator=mi.load_dict({"type": "radiosity", "patches": 300, "adaptive": 0,
                                                               "specular": True}), spp=4))
     local = np.array(mi.render(scene, integrator=mi.load_dict({"type": "local", "aovs": "specular"}), spp=4))
     added = spec[:, :, :3] - base[:, :, :3]
@@ -374,7 +460,7 @@ def test_specular_pass_adds_locals_glossy_term():
 
 def test_same_seed_same_image():
     scene = mi.load_dict(mitsuba_scenes.build("cornell-box", resolution=16))
-    make = lambda: mi.load_dict({"type": "radiosity", "patches": 300, "rays": 32})   # noqa: E731
+    make = lambda: mi.load_dict({"type": "radiosity", "patches": 300, "adaptive": 1})   # noqa: E731
     a = np.array(mi.render(scene, integrator=make(), spp=2, seed=5))
     b = np.array(mi.render(scene, integrator=make(), spp=2, seed=5))
     c = np.array(mi.render(scene, integrator=make(), spp=2, seed=6))
@@ -391,7 +477,7 @@ def test_same_scene_in_another_shape_order_same_image():
     forward = mi.load_dict({**others, **{k: scene_dict[k] for k in shapes}}, optimize=False)
     backward = mi.load_dict({**others, **{k: scene_dict[k] for k in reversed(shapes)}}, optimize=False)
     assert [s.id() for s in forward.shapes()] != [s.id() for s in backward.shapes()]
-    a, b = (np.array(mi.render(scene, integrator=mi.load_dict({"type": "radiosity", "patches": 300, "rays": 32}),
+    a, b = (np.array(mi.render(scene, integrator=mi.load_dict({"type": "radiosity", "patches": 300, "adaptive": 1}),
                                spp=2, seed=5)) for scene in (forward, backward))
     assert np.array_equal(a, b)
 
@@ -403,6 +489,12 @@ def test_same_scene_in_another_shape_order_same_image():
     ({"solver": "newton"}, "unknown solver 'newton'"),
     ({"display": "phong"}, "unknown display"),
     ({"tolerance": 2.0}, "tolerance must lie in"),
+    ({"patches": 0}, "patches must be >= 1"),
+    ({"rays": 8}, "must be one of 1, 4, 16, 64"),
+    ({"display": "banana"}, r"unknown display 'banana' \(valid: gouraud, flat\)"),
+    ({"adaptive": 9}, "adaptive .* must lie in 0..6"),
+    ({"threshold": 0.0}, "threshold must be > 0"),
+    ({"form_factors": "hemicube"}, "unknown form_factors 'hemicube'"),
 ])
 def test_bad_options(options, message):
     from compare import methods
@@ -413,10 +505,15 @@ def test_bad_options(options, message):
 def test_memory_refused_before_allocation():
     """A patch count whose F would not fit: the count and the memory it needs, before any allocation."""
     scene = mi.load_dict(mitsuba_scenes.build("cornell-box", resolution=16))
-    with pytest.raises(InputError, match=r"radiosity: [\d,]+ patches × 256 rays needs [\d.e+]+ GiB"):
+    with pytest.raises(InputError, match=r"radiosity: [\d,]+ patches × 4 rays per pair needs [\d.e+]+ GiB"):
         radiosity.solve(scene, patch_size=1e-4)
+    with pytest.raises(InputError, match=r"radiosity: [\d,]+ patches × 256 rays per patch needs"):
+        radiosity.solve(scene, patch_size=1e-4, solver="shooting")
     with pytest.raises(InputError, match="more than the"):
         radiosity.solve(scene, patches=20000, memory_limit=1 << 20)
+    # the adaptive passes' ceiling (max_patches) is what is checked, before the first mesh is built
+    with pytest.raises(InputError, match=r"radiosity: 1,000,000 patches × 4 rays per pair needs 3.7"):
+        radiosity.solve(scene, patches=200, max_patches=1_000_000, memory_limit=1 << 30)
 
 
 def test_cli_bad_option_is_one_line(run_cli, tmp_path):
@@ -433,7 +530,7 @@ def test_patch_curve_for_the_report(store):
     from compare.radiosity_curve import patch_curve
     from compare.reference import reference as path_reference
     from compare.render import SceneSpec
-    curve = patch_curve("cornell-box", patches=(150, 2400), displays=("gouraud", "flat"), rays=128, spp=4,
+    curve = patch_curve("cornell-box", patches=(150, 2400), displays=("gouraud", "flat"), rays=4, spp=4,
                         ref_spp=256, store=store, resolution=24, material="mitsuba")
     rows = curve["rows"]
     assert [(r["patches_asked"], r["display"]) for r in rows] == [(150, "gouraud"), (150, "flat"),
@@ -441,6 +538,200 @@ def test_patch_curve_for_the_report(store):
     assert rows[0]["patches"] < rows[2]["patches"] and rows[2]["residual"] <= 1e-4
     spec = SceneSpec.of("cornell-box", resolution=24, material="mitsuba")
     reference = path_reference(store, spec, 256, 0)
-    again = store.render(spec, "radiosity:patches=150,rays=128,display=gouraud", 4, 0)
+    again = store.render(spec, "radiosity:patches=150,rays=4,display=gouraud", 4, 0)
     assert rows[0]["relmse"] == pytest.approx(metrics.relmse(reference.image, again.image), rel=1e-9)
     assert rows[2]["relmse"] < rows[0]["relmse"] and rows[3]["relmse"] < rows[1]["relmse"]
+
+
+# -- noise of the form factors against the discretisation ------------------------------------------
+
+@pytest.fixture(scope="module")
+def cornell_defaults(cornell, cornell_reference):
+    """The default method on the box, two seeds of the form factors under one camera (seed 0)."""
+    return study.noise_and_discretisation(cornell, cornell_reference, {}, seeds=(0, 1), spp=16)
+
+
+def test_noise_below_discretisation_at_the_defaults(cornell_defaults):
+    """Two solves with two seeds differ (relMSE / 2: the form factors' noise) by less than a tenth of
+    what either differs from path (measured at 64 px: noise 1e-5, error 0.004; random rays at 256 per
+    patch: noise 0.008, error 0.013 — the noise dominated, issue 26)."""
+    r = cornell_defaults
+    assert r["noise"] < 0.1 * min(r["relmse"]), r
+    assert r["noise"] < 1e-3
+
+
+# -- adaptive subdivision ----------------------------------------------------------------------------
+
+def _t_vertices(p) -> int:
+    """Vertices lying inside an edge of a triangle of the same surface that does not use them."""
+    v = p.vertices.astype(np.float64)
+    edges_, tri_edges = adaptive.edges(p)
+    a, b = v[edges_[:, 0]], v[edges_[:, 1]]
+    count = 0
+    for k in range(len(v)):
+        d = b - a
+        t = np.einsum("ij,ij->i", v[k] - a, d) / np.einsum("ij,ij->i", d, d)
+        inside = (t > 1e-6) & (t < 1 - 1e-6)
+        off = np.linalg.norm(a + t[:, None] * d - v[k], axis=1)
+        count += int((inside & (off < 1e-6) & (edges_[:, 0] != k) & (edges_[:, 1] != k)).sum())
+    return count
+
+
+def _lit_plane():
+    """A plane lit by a low point light: a sharp peak under the light, dark far away."""
+    return mi.load_dict({"type": "scene",
+                         "plane": square(T().scale([1, 1, 1]), bsdf={"type": "diffuse"}),
+                         "light": {"type": "point", "position": [0.3, 0.2, 0.25],
+                                   "intensity": {"type": "rgb", "value": 1.0}},
+                         "sensor": mitsuba_scenes.parts.sensor((64, 64), origin=(0, 0, 3), target=(0, 0, 0),
+                                                              fov=45)})
+
+
+def test_adaptive_mesh_is_conforming():
+    """Refinement splits where the light's peak is, red and green: no vertex lies inside another
+    triangle's edge (a T-vertex), every edge has at most two triangles, and the area is kept."""
+    scene = _lit_plane()
+    solution = radiosity.solve(scene, patch_size=0.5, adaptive=2, threshold=0.1)
+    p = solution.patches
+    assert solution.passes[-1]["patches"] > 2 * solution.passes[0]["patches"]
+    assert p.areas.sum() == pytest.approx(4.0, rel=1e-6)
+    edges_, tri_edges = adaptive.edges(p)
+    assert np.bincount(tri_edges.reshape(-1)).max() <= 2
+    assert _t_vertices(p) == 0
+
+
+def test_no_crack_along_a_pixel_row_across_split_edges():
+    """Gouraud radiance along a row of 2001 camera rays crossing the refined region (red and green
+    triangles, split edges): every step between neighbouring samples is at most 3x the steepest step of
+    the row smoothed over 21 samples. Linear interpolation is continuous on a conforming mesh, so steps
+    are ~1e-3 of L; a T-vertex would jump at one sample by the difference between its value and the
+    unsplit neighbour's edge interpolation (~10 % of L here), far above the bound."""
+    scene = _lit_plane()
+    integrator = mi.load_dict({"type": "radiosity", "patch_size": 0.5, "adaptive": 2, "threshold": 0.1})
+    mi.render(scene, integrator=integrator, spp=1)
+    x = np.linspace(-0.9, 0.9, 2001)
+    points = np.stack([x, np.full_like(x, 0.2013), np.zeros_like(x)], 1)
+    ray, _, _ = camera_rays(points, origin=(0.0, 0.0, 3.0))
+    sampler = mi.load_dict({"type": "independent"})
+    sampler.seed(0, len(x))
+    L = np.array(integrator.sample(scene, sampler, ray)[0], dtype=np.float64).reshape(3, -1)[0]
+    steps = np.abs(np.diff(L))
+    smooth = np.abs(np.diff(np.convolve(L, np.ones(21) / 21, mode="same")))[20:-20]
+    assert L.max() > 1.5 * L.min() and steps.max() <= 3 * smooth.max() + 1e-6, (steps.max(), smooth.max())
+
+
+@pytest.fixture(scope="module")
+def adaptive_passes(cornell, cornell_reference):
+    """relMSE after each of three meshes of one adaptive solve (0, 1, 2 refinements) and of uniform
+    meshes, on the 32 px box."""
+    rows = []
+    for passes in (0, 1, 2):
+        image, info, _ = study.render(cornell, {"patches": 300, "adaptive": passes, "threshold": 0.2,
+                                                "max_patches": 2400}, 0, 0, 16)
+        rows.append({"mesh": "adaptive" if passes else "uniform", "patches": info["patches"],
+                     "relmse": study.relmse(cornell_reference, image)})
+    for count in (1200, 2400):
+        image, info, _ = study.render(cornell, {"patches": count, "adaptive": 0}, 0, 0, 16)
+        rows.append({"mesh": "uniform", "patches": info["patches"], "relmse": study.relmse(cornell_reference, image)})
+    return rows
+
+
+def test_adaptive_error_falls_over_three_meshes(adaptive_passes):
+    errors = [r["relmse"] for r in adaptive_passes[:3]]
+    patches = [r["patches"] for r in adaptive_passes[:3]]
+    assert patches[0] < patches[1] < patches[2]
+    assert errors[0] > errors[1] > errors[2], adaptive_passes
+
+
+def test_adaptive_reaches_the_uniform_error_with_fewer_patches(adaptive_passes):
+    """The two-pass adaptive mesh is at least as close to path as a uniform mesh with more patches."""
+    best = adaptive_passes[2]
+    uniform = [r for r in adaptive_passes[3:] if r["relmse"] >= best["relmse"]]
+    assert uniform and min(r["patches"] for r in uniform) > best["patches"], adaptive_passes
+    match = study.patches_to_match(adaptive_passes[:1] + adaptive_passes[2:])
+    assert match["ratio"] > 1.0, match
+
+
+# -- the diffuse stand-in of non-diffuse materials -------------------------------------------------------
+
+def _eval_albedo(bsdf, ni=16, no=256):
+    """(1/π) ∫∫ f cos θ_i cos θ_o dω_o dω_i by a midpoint rule over (μ_i) and (μ_o, φ_o) with bsdf.eval
+    (isotropic: φ_i = 0): an oracle that does not sample the BSDF."""
+    mu_i = (np.arange(ni) + 0.5) / ni
+    mu_o, phi = (np.arange(no) + 0.5) / no, (np.arange(2 * no) + 0.5) / (2 * no) * 2 * np.pi
+    M, P = np.meshgrid(mu_o, phi, indexing="ij")
+    s = np.sqrt(1 - M ** 2)
+    wo = np.stack([s * np.cos(P), s * np.sin(P), M], -1).reshape(-1, 3)
+    wi = np.repeat(np.stack([np.sqrt(1 - mu_i ** 2), 0 * mu_i, mu_i], 1), len(wo), 0)
+    si = dr.zeros(mi.SurfaceInteraction3f, len(wi))
+    si.n, si.sh_frame = mi.Normal3f(0, 0, 1), mi.Frame3f(mi.Vector3f(0, 0, 1))
+    si.wi = mi.Vector3f(*wi.T.astype(np.float32))
+    f = np.array(bsdf.eval(mi.BSDFContext(), si, mi.Vector3f(*np.tile(wo, (ni, 1)).T.astype(np.float32))),
+                 dtype=np.float64).reshape(3, ni, -1)
+    directional = f.sum(axis=2) / no * (np.pi / no)
+    return (directional * 2 * mu_i / ni).sum(axis=1)
+
+
+@pytest.mark.parametrize("bsdf", [{"type": "roughconductor", "material": "Au", "alpha": 0.3},
+                                  {"type": "roughdielectric", "alpha": 0.2},
+                                  {"type": "roughplastic"}])
+def test_sampled_albedo_matches_a_quadrature_of_eval(bsdf):
+    """Measured: Au 0.924/0.772/0.338 sampled vs 0.925/0.772/0.338 by quadrature; 0.005 allowed."""
+    material = mi.load_dict(bsdf)
+    stand_in = albedo.stand_in(material)
+    assert stand_in.kind == "sampled"
+    assert np.allclose(stand_in.albedo, _eval_albedo(material), atol=5e-3)
+
+
+def test_delta_materials_are_black_and_diffuse_keep_their_albedo():
+    assert albedo.stand_in(mi.load_dict({"type": "conductor"})) == albedo.StandIn("delta", (0.0, 0.0, 0.0))
+    assert albedo.stand_in(mi.load_dict({"type": "dielectric"})).kind == "delta"
+    assert albedo.stand_in(mi.load_dict({"type": "diffuse"})).kind == "diffuse"
+    # Mitsuba's own "diffuse reflectance" of a rough conductor is no albedo at all (issue 30)
+    si = dr.zeros(mi.SurfaceInteraction3f)
+    si.n, si.sh_frame, si.wi = mi.Normal3f(0, 0, 1), mi.Frame3f(mi.Vector3f(0, 0, 1)), mi.Vector3f(0, 0, 1)
+    assert np.array(mi.load_dict({"type": "roughconductor"}).eval_diffuse_reflectance(si)).max() > 1
+
+
+def test_furnace_with_a_rough_conductor_floor():
+    """A roughconductor floor in a closed box of black walls that emit L_e: the floor's radiosity is
+    exactly ρ π L_e with ρ the floor's measured albedo (the rows of F sum to 1), and the solve's info
+    says which material was measured and which kept its own albedo."""
+    floor_bsdf = {"type": "roughconductor", "material": "Au", "alpha": 0.3}
+    scene = mi.load_dict({"type": "scene",
+                          "walls": {"type": "cube", "flip_normals": True, "bsdf": {"type": "diffuse", "reflectance": {
+                              "type": "rgb", "value": 0.0}}, "emitter": {"type": "area", "radiance": {
+                                  "type": "rgb", "value": 2.0}}},
+                          "floor": square(T().translate([0, 0, -0.999]).scale([0.99, 0.99, 1]), bsdf=floor_bsdf)})
+    with pytest.warns(UserWarning, match=r"floor \(RoughConductor, front\): sampled albedo 0.924"):
+        solution = radiosity.solve(scene, patch_size=0.5, adaptive=0)
+    p = solution.patches
+    floor = p.shape[p.triangle] == p.shape_names.index("floor")
+    rho = np.array(albedo.stand_in(mi.load_dict(floor_bsdf)).albedo)
+    assert np.allclose(solution.radiosity[floor], rho * math.pi * 2.0, rtol=1e-5)
+    kinds = {(m["shape"], m["kind"]) for m in solution.info()["materials"]}
+    assert kinds == {("floor", "sampled"), ("walls", "diffuse")}
+
+
+# -- plugin properties, variants -------------------------------------------------------------------------
+
+def _from_xml(properties: str):
+    return mi.load_string(f'<integrator version="3.0.0" type="radiosity">{properties}</integrator>')
+
+
+def test_xml_strings_are_parsed_by_name():
+    integrator = _from_xml('<string name="specular" value="false"/><string name="display" value="flat"/>'
+                           '<string name="patches" value="300"/><integer name="adaptive" value="0"/>')
+    assert integrator.specular is False and integrator.display == "flat"
+    assert integrator.options["patches"] == 300 and integrator.options["adaptive"] == 0
+    with pytest.raises(RuntimeError) as error:
+        _from_xml('<string name="specular" value="banana"/>')
+    assert str(plugin_error(error.value)) == "radiosity: specular must be true or false, got 'banana'"
+
+
+def test_spectral_variant_is_refused_before_rendering(run_cli, tmp_path):
+    code, out, err = run_cli("render", "cornell-box", "--method", "radiosity", "--res", "16", "--spectral",
+                             "-o", tmp_path / "x.exr")
+    lines = [x for x in err.splitlines() if x.strip()]
+    assert code == 2 and len(lines) == 1 and "radiosity renders RGB variants only" in lines[0], err
+    assert not (tmp_path / "x.exr").exists()

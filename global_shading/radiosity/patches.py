@@ -30,6 +30,8 @@ import warnings
 import drjit as dr
 import mitsuba as mi
 import numpy as np
+import scipy.sparse as sp
+from scipy.sparse import csgraph
 
 from local_shading.errors import InputError
 
@@ -211,6 +213,31 @@ def _in_canonical_order(shapes) -> list:
     return sorted(shapes, key=key)
 
 
+def _components(faces: np.ndarray, vertex_count: int) -> list[np.ndarray]:
+    """The faces of each connected piece of a mesh (through shared vertex ids), in order of first face.
+    Mitsuba merges the meshes of one material into one shape; cutting each piece at its own n keeps a
+    box's small faces from being cut as often as the floor's large ones."""
+    if len(faces) == 0:
+        return [faces]
+    rows = np.repeat(np.arange(len(faces)), 3)
+    graph = sp.csr_matrix((np.ones(len(rows)), (rows, faces.reshape(-1))), shape=(len(faces), vertex_count))
+    _, label = csgraph.connected_components(graph @ graph.T, directed=False)
+    _, first = np.unique(label, return_index=True)
+    return [faces[label == label[f]] for f in np.sort(first)]
+
+
+def _mesh_pieces(index, name, shape, sides) -> list[_Piece]:
+    p = np.array(shape.vertex_positions_buffer(), dtype=np.float64).reshape(-1, 3)
+    f = np.array(shape.faces_buffer(), dtype=np.int64).reshape(-1, 3)
+    uv = (np.array(shape.vertex_texcoords_buffer(), dtype=np.float64).reshape(-1, 2)
+          if shape.has_vertex_texcoords() else np.zeros((len(p), 2)))
+    if shape.has_flipped_normals():      # Mitsuba flips the normal, not the winding: we flip the winding
+        f = f[:, [0, 2, 1]]
+    parts = _components(f, len(p))
+    return [_Piece(index, name if len(parts) == 1 else f"{name}[{k}]", shape, p, part, uv, sides)
+            for k, part in enumerate(parts)]
+
+
 def _pieces(scene, h: float) -> list[_Piece]:
     pieces = []
     for index, shape in enumerate(_in_canonical_order(scene.shapes())):
@@ -220,13 +247,7 @@ def _pieces(scene, h: float) -> list[_Piece]:
             continue                  # a medium's boundary: no surface for light to land on
         kind = _shape_kind(shape)
         if kind == "Mesh":
-            p = np.array(shape.vertex_positions_buffer(), dtype=np.float64).reshape(-1, 3)
-            f = np.array(shape.faces_buffer(), dtype=np.int64).reshape(-1, 3)
-            uv = (np.array(shape.vertex_texcoords_buffer(), dtype=np.float64).reshape(-1, 2)
-                  if shape.has_vertex_texcoords() else np.zeros((len(p), 2)))
-            if shape.has_flipped_normals():      # Mitsuba flips the normal, not the winding: we flip the winding
-                f = f[:, [0, 2, 1]]
-            pieces.append(_Piece(index, name, shape, p, f, uv, 2 if _twosided(bsdf) else 1))
+            pieces += _mesh_pieces(index, name, shape, 2 if _twosided(bsdf) else 1)
         elif kind in ANALYTIC:
             pieces.append(_analytic_piece(index, name, shape, kind, h))
         else:
@@ -255,25 +276,26 @@ def plan(scene, patch_size: float | None = None, patches: int | None = None) -> 
     """The edge length h and the number of patches the scene would be cut into, without building them.
 
     With ``patches`` (a target count), h is found by bisection so that the count is about that."""
+    cache: dict = {}
     if patch_size is not None:
-        return patch_size, count(scene, patch_size)
+        return patch_size, count(scene, patch_size, cache)
     target = int(patches)
     area = _total_area(scene)
     guess = math.sqrt(4.0 * area / (math.sqrt(3.0) * max(target, 1)))
     lo, hi = guess / 8, guess * 8
     for _ in range(30):             # the count falls as h grows: bisect in log h
         mid = math.sqrt(lo * hi)
-        if count(scene, mid) > target:
+        if count(scene, mid, cache) > target:
             lo = mid
         else:
             hi = mid
         if hi / lo < 1.001:
             break
-    h = min((lo, hi), key=lambda x: abs(count(scene, x) - target))
-    return h, count(scene, h)
+    h = min((lo, hi), key=lambda x: abs(count(scene, x, cache) - target))
+    return h, count(scene, h, cache)
 
 
-def count(scene, h: float) -> int:
+def count(scene, h: float, _cache: dict | None = None) -> int:
     """Patches the scene has at edge length ``h`` (cheap: analytic shapes are tessellated coarsely to count)."""
     total = 0
     for index, shape in enumerate(scene.shapes()):
@@ -283,10 +305,14 @@ def count(scene, h: float) -> int:
             continue
         sides = 2 if _twosided(bsdf) else 1
         if kind == "Mesh":
-            p = np.array(shape.vertex_positions_buffer(), dtype=np.float64).reshape(-1, 3)
-            f = np.array(shape.faces_buffer(), dtype=np.int64).reshape(-1, 3)
-            n = _subdivisions(_Piece(index, "", shape, p, f, None, sides), h)
-            total += len(f) * n * n * sides
+            key = id(shape)
+            if _cache is None or key not in _cache:
+                pieces = _mesh_pieces(index, "", shape, sides)
+                if _cache is not None:
+                    _cache[key] = pieces
+            else:
+                pieces = _cache[key]
+            total += sum(len(piece.faces) * _subdivisions(piece, h) ** 2 * sides for piece in pieces)
         elif kind in ANALYTIC:
             nu, nv = _analytic_grid(kind, shape, h)
             total += 2 * nu * nv * sides
@@ -432,11 +458,14 @@ def build(scene, patch_size: float | None = None, patches: int | None = None, ma
             used.append(("back", back))
         else:
             rb, eb = np.zeros_like(r), np.zeros_like(e)
+        shape_name = piece.shape.id() or f"shape {piece.index}"     # a shape's pieces share its material
         for side, stand_in in used:
-            materials.append({"shape": piece.name, "side": side, "bsdf": _bsdf_name(piece.shape.bsdf()),
-                              "kind": stand_in.kind, "albedo": stand_in.albedo})
-        if any(stand_in.kind != "diffuse" for _, stand_in in used):
-            converted.append(piece.name)
+            record = {"shape": shape_name, "side": side, "bsdf": _bsdf_name(piece.shape.bsdf()),
+                      "kind": stand_in.kind, "albedo": stand_in.albedo}
+            if record not in materials:
+                materials.append(record)
+        if any(stand_in.kind != "diffuse" for _, stand_in in used) and shape_name not in converted:
+            converted.append(shape_name)
         vertices.append(pos)
         triangles.append(faces + offset)
         offset += len(pos)
