@@ -66,9 +66,28 @@ def differences(p, radiosity: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return a, b, d
 
 
-def marked(p, radiosity, threshold: float, budget: int) -> np.ndarray:
+def vertex_spread(p, radiosity, vertex_values) -> np.ndarray:
+    """Per triangle: the spread of its three vertex values over their mean (plus DARK_SHARE of the
+    scene's mean), the largest over sides and channels — where Gouraud interpolation is least sure."""
+    areas = p.patch_areas
+    mean = (radiosity * areas[:, None]).sum(0) / areas.sum() / np.pi
+    d = np.zeros(len(p.triangles))
+    for side, values in enumerate(vertex_values):
+        corners = values[p.triangles]                       # (T, 3, C)
+        spread = corners.max(axis=1) - corners.min(axis=1)
+        rel = spread / (corners.mean(axis=1) + DARK_SHARE * mean + 1e-30)
+        d = np.maximum(d, np.where(p.side_patch[:, side] >= 0, rel.max(axis=1), 0.0))
+    return d
+
+
+def marked(p, radiosity, threshold: float, budget: int, vertex_values=None) -> np.ndarray:
     """Triangles to split red: both sides of every edge whose difference exceeds ``threshold``,
-    the largest first, at most ``budget`` // 3 of them (a red split adds three triangles)."""
+    the largest first, at most ``budget`` // 3 of them (a red split adds three triangles). With
+    ``vertex_values`` (front, back per vertex), a triangle is marked by its :func:`vertex_spread`."""
+    if vertex_values is not None:
+        score = vertex_spread(p, radiosity, vertex_values)
+        over = np.flatnonzero(score > threshold)
+        return np.sort(over[np.argsort(-score[over], kind="stable")][:max(budget // 3, 0)])
     a, b, d = differences(p, radiosity)
     over = np.flatnonzero(d > threshold)
     over = over[np.argsort(-d[over], kind="stable")]
@@ -96,9 +115,9 @@ def close(tri_edges: np.ndarray, edge_count: int, red: np.ndarray) -> tuple[np.n
         is_red |= promote
 
 
-def refine(p, radiosity: np.ndarray, threshold: float, budget: int):
+def refine(p, radiosity: np.ndarray, threshold: float, budget: int, vertex_values=None):
     """The refined, conforming Patches (or ``p`` itself when no edge exceeds ``threshold``)."""
-    red = marked(p, radiosity, threshold, budget)
+    red = marked(p, radiosity, threshold, budget, vertex_values)
     if len(red) == 0:
         return p
     unique, tri_edges = edges(p)

@@ -96,14 +96,24 @@ def point_to_triangle(x, n, a, b, c):
 
 
 class Geometry:
-    """The patches' corners and normals as drjit arrays, gathered per lane by patch id."""
+    """Triangles' corners and normals as drjit arrays, gathered per lane by id."""
 
-    def __init__(self, patches):
-        corners = patches.vertices[patches.triangles[patches.triangle]].astype(np.float64)
-        self.count = patches.count
+    def __init__(self, corners: np.ndarray, normals: np.ndarray, size: float):
+        self.count = len(corners)
         self.p0, self.p1, self.p2 = (mi.Point3f(*corners[:, k].T.astype(np.float32)) for k in range(3))
-        self.n = mi.Vector3f(*patches.patch_normals.T.astype(np.float32))
-        self.size = float(np.sqrt(patches.patch_areas.max()))
+        self.n = mi.Vector3f(*np.asarray(normals).T.astype(np.float32))
+        self.size = float(size)
+
+    @classmethod
+    def of_patches(cls, patches) -> "Geometry":
+        corners = patches.vertices[patches.triangles[patches.triangle]].astype(np.float64)
+        return cls(corners, patches.patch_normals, np.sqrt(patches.patch_areas.max()))
+
+    @classmethod
+    def of_points(cls, points: np.ndarray, normals: np.ndarray, size: float) -> "Geometry":
+        """Points as degenerate triangles: every quadrature point is the point itself, so its
+        ``rays`` shadow rays go to ``rays`` strata of each patch (a point-to-patch factor)."""
+        return cls(np.repeat(np.asarray(points, dtype=np.float64)[:, None], 3, axis=1), normals, size)
 
     def gather(self, ids, active=True):
         g = lambda array, kind: dr.gather(kind, array, ids, active)   # noqa: E731
@@ -119,23 +129,37 @@ def _shadow_free(occluders, x, n, y, active):
     return ~occluders.ray_test(ray, active)
 
 
-def _facing(geometry, i, j):
-    """Pairs that can exchange light: i ≠ j, some corner of j above i's plane and some corner of i
-    in front of j's plane (the others are skipped before the costly kernel)."""
-    a_i, b_i, c_i, n_i = geometry.gather(i)
-    a_j, b_j, c_j, n_j = geometry.gather(j)
-    eps = COPLANAR * geometry.size
+def _facing(receivers, sources, i, j, same):
+    """Pairs that can exchange light: i ≠ j (when ``same``), some corner of j above i's plane and some
+    corner of i in front of j's plane (the others are skipped before the costly kernel)."""
+    a_i, b_i, c_i, n_i = receivers.gather(i)
+    a_j, b_j, c_j, n_j = sources.gather(j)
+    eps = COPLANAR * sources.size
     above = (dr.dot(n_i, a_j - a_i) > eps) | (dr.dot(n_i, b_j - a_i) > eps) | (dr.dot(n_i, c_j - a_i) > eps)
     front = (dr.dot(n_j, a_i - a_j) > eps) | (dr.dot(n_j, b_i - a_j) > eps) | (dr.dot(n_j, c_i - a_j) > eps)
-    return above & front & (i != j)
+    return above & front & ((i != j) if same else True)
 
 
-def _pair_kernel(geometry, occluders, i, j, rays, seed, pair_index):
+def _above_horizon(x, n, y, corners):
+    """y, or, where y lies below x's horizon (outside the clipped part of j that F counts), the point
+    halfway from where the segment y → j's highest corner crosses the horizon to that corner (inside
+    j, which is convex, and above the horizon: a shadow ray aimed below it would pass through the
+    surface x lies on, or under a box standing on it)."""
+    heights = [dr.dot(n, c - x) for c in corners]
+    top, top_height = corners[0], heights[0]
+    for c, h in zip(corners[1:], heights[1:]):
+        higher = h > top_height
+        top, top_height = dr.select(higher, c, top), dr.select(higher, h, top_height)
+    height = dr.dot(n, y - x)
+    crossing = dr.clip(-height / dr.maximum(top_height - height, 1e-30), 0.0, 1.0)
+    return dr.select(height > 0, y, dr.lerp(y, top, 0.5 * (1.0 + crossing)))
+
+
+def _pair_kernel(receivers, sources, occluders, i, j, rays, seed, pair_index):
     """F̂_ij for the lanes' pairs (mi.UInt32 i, j): the quadrature of point-to-triangle factors at
     the fixed points of i, each times one shadow ray to a stratified point of j."""
-    a_i, b_i, c_i, n_i = geometry.gather(i)
-    a_j, b_j, c_j, n_j = geometry.gather(j)
-    centre_j = (a_j + b_j + c_j) / 3.0
+    a_i, b_i, c_i, n_i = receivers.gather(i)
+    a_j, b_j, c_j, n_j = sources.gather(j)
     rng = mi.PCG32(dr.width(i), dr.opaque(mi.UInt64, (seed * 0x9E3779B97F4A7C15 + 0x2545F491) % 2**64),
                    pair_index)
     total = mi.Float(0.0)
@@ -143,22 +167,21 @@ def _pair_kernel(geometry, occluders, i, j, rays, seed, pair_index):
         bx = (w0 + w1 + w2) / 3.0
         x = a_i * float(bx[0]) + b_i * float(bx[1]) + c_i * float(bx[2])
         unoccluded = point_to_triangle(x, n_i, a_j, b_j, c_j)
-        live = (dr.dot(n_j, x - a_j) > COPLANAR * geometry.size) & (unoccluded > 0)
+        live = (dr.dot(n_j, x - a_j) > COPLANAR * sources.size) & (unoccluded > 0)
         # y: uniform in the sub-triangle s of j (stratified: one shadow ray per stratum)
         u, v = rng.next_float32(), rng.next_float32()
         fold = u + v > 1.0
         u, v = dr.select(fold, 1.0 - u, u), dr.select(fold, 1.0 - v, v)
         by = [float(w0[k]) + u * float(w1[k] - w0[k]) + v * float(w2[k] - w0[k]) for k in range(3)]
         y = a_j * by[0] + b_j * by[1] + c_j * by[2]
-        # a y below x's horizon lies outside the clipped part that F counts: aim at j's centre instead
-        y = dr.select(dr.dot(n_i, y - x) > 0, y, centre_j)
+        y = _above_horizon(x, n_i, y, (a_j, b_j, c_j))
         seen = _shadow_free(occluders, x, n_i, y, live)
         total += dr.select(live & seen, unoccluded, 0.0)
     return total / float(rays)
 
 
-def matrix(patches, occluders, rays: int = 4, seed: int = 0, rows: np.ndarray | None = None) -> np.ndarray:
-    """Dense F̂ (len(rows), N) float32: row i holds F̂_ij for every patch j.
+def matrix(patches, occluders, rays: int = 4, seed: int = 0) -> np.ndarray:
+    """Dense F̂ (N, N) float32: row i holds F̂_ij for every patch j.
 
     Parameters
     ----------
@@ -168,32 +191,44 @@ def matrix(patches, occluders, rays: int = 4, seed: int = 0, rows: np.ndarray | 
     rays : int
         Quadrature points on i = shadow rays per pair, one of :data:`RAYS`.
     seed : int
-        Seeds the rotations of the points on j: same seed, same F̂, bit for bit.
-    rows : ndarray, optional
-        Patch ids of the rows wanted (default: all).
+        Seeds the points on j: same seed, same F̂, bit for bit.
 
     Returns
     -------
-    (len(rows), N) float32 ndarray
+    (N, N) float32 ndarray
     """
-    geometry = Geometry(patches)
-    n = geometry.count
-    rows = np.arange(n) if rows is None else np.asarray(rows, dtype=np.int64)
-    out = np.empty((len(rows), n), dtype=np.float32)
+    geometry = Geometry.of_patches(patches)
+    out = np.empty((geometry.count, geometry.count), dtype=np.float32)
+    for start, block in _blocks(geometry, geometry, occluders, rays, seed, same=True):
+        out[start:start + len(block)] = block
+    return out
+
+
+def gather(receivers: Geometry, sources: Geometry, occluders, values: np.ndarray, rays: int = 4,
+           seed: int = 0) -> np.ndarray:
+    """Σ_j F̂_ij values_j (R, C) for every receiver i, without storing F̂ (one block of rows at a time)."""
+    out = np.empty((receivers.count, values.shape[1]))
+    for start, block in _blocks(receivers, sources, occluders, rays, seed, same=False):
+        out[start:start + len(block)] = block.astype(np.float64) @ values
+    return out
+
+
+def _blocks(receivers, sources, occluders, rays, seed, same):
+    """(first row, F̂ rows (rows, N) float32) in blocks of about :data:`MAX_LANES` pairs."""
+    n = sources.count
     per_launch = max(1, MAX_LANES // max(n, 1))
-    for start in range(0, len(rows), per_launch):
-        chunk = rows[start:start + per_launch]
-        lane = dr.arange(mi.UInt32, len(chunk) * n)
-        local = lane // dr.opaque(mi.UInt32, n)
-        i = dr.gather(mi.UInt32, mi.UInt32(chunk.astype(np.uint32)), local)
-        j = lane - local * dr.opaque(mi.UInt32, n)
-        live = dr.compress(_facing(geometry, i, j))
-        block = np.zeros(len(chunk) * n, dtype=np.float32)
+    for start in range(0, receivers.count, per_launch):
+        count = min(per_launch, receivers.count - start)
+        lane = dr.arange(mi.UInt32, count * n)
+        i = lane // dr.opaque(mi.UInt32, n)
+        j = lane - i * dr.opaque(mi.UInt32, n)
+        i += dr.opaque(mi.UInt32, start)
+        live = dr.compress(_facing(receivers, sources, i, j, same))
+        block = np.zeros(count * n, dtype=np.float32)
         if dr.width(live):
             i, j = dr.gather(mi.UInt32, i, live), dr.gather(mi.UInt32, j, live)
             # a pair's random stream depends on (i, j) alone, not on how the rows were chunked
             pair = mi.UInt64(i) * dr.opaque(mi.UInt64, n) + mi.UInt64(j)
-            values = _pair_kernel(geometry, occluders, i, j, rays, seed, pair)
+            values = _pair_kernel(receivers, sources, occluders, i, j, rays, seed, pair)
             block[np.array(live, dtype=np.int64)] = np.array(values, dtype=np.float32)
-        out[start:start + len(chunk)] = block.reshape(len(chunk), n)
-    return out
+        yield start, block.reshape(count, n)

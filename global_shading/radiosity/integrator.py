@@ -2,48 +2,70 @@ r"""Integrator ``radiosity``: the classic finite-element global illumination of 
 
     B_i = B_e,i + ρ_i Σ_j F_ij B_j ,        L = B / π
 
-Every diffuse surface is cut into patches (:mod:`~global_shading.patches`), the
-form factors F_ij are estimated by casting rays through Mitsuba
-(:mod:`~global_shading.form_factors`), delta lights shoot their light onto the
-patches first (:mod:`~global_shading.radiosity.lights`), the system is solved
-(:mod:`~global_shading.solve`), and the solution is displayed by casting the
-camera's rays into the patches: one value per patch (``flat``) or values at the
-vertices interpolated across each triangle (``gouraud``), optionally with the
-local Phong specular term of the delta lights added (``specular``). Every
-material is treated as diffuse with its diffuse albedo: glossy highlights and
-mirror or glass transport are what radiosity cannot show.
+B_i is the radiosity of patch i (W/m², what leaves it), B_e,i what it emits, ρ_i its diffuse
+albedo and F_ij the form factor: the share of the light leaving i that arrives at j. Every
+surface is cut into patches (:mod:`.patches`); F is the analytic unoccluded point-to-triangle
+factor times a ray-cast visibility (:mod:`.analytic`; or random rays, :mod:`.form_factors`);
+delta lights shoot first (:mod:`.lights`); the system is solved (:mod:`.solve`); the patches
+where neighbouring values differ are split and the scene solved again (:mod:`.adaptive`); and the
+solution is displayed by casting the camera's rays into the patches: Gouraud interpolation of
+vertex radiosities (gathered at each vertex, :mod:`.vertex_gather`, or averaged over the patches
+around it), never across a crease between two surfaces, or one value per patch (``flat``).
+Non-diffuse materials get a diffuse stand-in (:mod:`.albedo`): glossy highlights and mirror or
+glass transport are what radiosity cannot show.
 
 .. pluginparameters::
 
  * - patch_size
    - |float|
-   - Longest patch edge in scene units (default: unset, ``patches`` decides).
+   - Longest patch edge of the first mesh, in scene units, > 0 (default: unset, ``patches`` decides).
  * - patches
    - |int|
-   - About this many patches in all, when ``patch_size`` is unset (default: 2000).
+   - About this many patches in the first mesh, 1 … 2^26 (default: 600).
  * - rays
    - |int|
-   - Form-factor rays per patch (default: 256).
+   - Shadow rays per pair of patches (analytic: 1, 4, 16 or 64; default 4), or rays per patch
+     (``form_factors=rays`` and ``solver=shooting``: 1 … 2^24; default 256).
+ * - form_factors
+   - |string|
+   - ``analytic`` (default: contour integral × visibility, dense F, N² × 4 bytes) or ``rays``
+     (random cosine rays, F̂_ij = n_ij / n).
  * - solver
    - |string|
-   - ``jacobi`` (default), ``gauss-seidel`` or ``shooting`` (progressive, no stored F).
+   - ``jacobi`` (default), ``gauss-seidel`` or ``shooting`` (progressive, random rays, no stored F).
  * - tolerance
    - |float|
-   - Stop at this relative residual (default: 1e-4; 0 runs to ``iterations``).
+   - Stop at this relative residual, in [0, 1) (default: 1e-4; 0 runs to ``iterations``).
  * - iterations
    - |int|
-   - At most this many iterations; for Jacobi, K iterations = light of at most K bounces
-     (default: -1, until ``tolerance``).
+   - At most this many iterations, 0 … 10,000; for Jacobi, K iterations = light of at most K
+     bounces (default: -1, until ``tolerance``).
+ * - adaptive
+   - |int|
+   - Refinement passes after the first solve, 0 … 6 (default: 2; 0 for ``solver=shooting``).
+ * - threshold
+   - |float|
+   - Split a triangle whose vertex radiosities (or, averaged, its neighbours') differ by more than
+     this share of their mean, > 0 (default: 0.2).
+ * - max_patches
+   - |int|
+   - The adaptive passes stop before the mesh exceeds this many patches, 1 … 2^26 (default: 3000);
+     its memory is checked before the first mesh is built.
  * - display
    - |string|
-   - ``flat`` (default) or ``gouraud``.
+   - ``gouraud`` (default) or ``flat``.
+ * - vertices
+   - |string|
+   - Gouraud's vertex radiosities: ``gather`` (default: each vertex gathers the solved patches
+     through point-to-patch factors) or ``average`` (area-weighted mean of the patches around it).
  * - specular
    - |bool|
    - Add the Phong specular term of the delta lights at the visible point (default: false).
 
-The render's seed seeds the form factors: same seed, same image, bit for bit.
-After a render, :attr:`RadiosityIntegrator.last_info` holds the solve's patches,
-iterations, residual and timings.
+RGB variants only: under a spectral variant the plugin refuses to load (one line, InputError).
+The render's seed seeds the shadow rays: same seed, same image, bit for bit. After a render,
+:attr:`RadiosityIntegrator.last_info` holds the solve's patches per pass, iterations, residual,
+timings and, per material, how its diffuse albedo was found (``materials``).
 
 References
 ----------
@@ -85,6 +107,7 @@ class RadiosityIntegrator(mi.SamplingIntegrator):
         options = options_mod.from_properties(props)
         self.display = options.pop("display")
         self.specular = options.pop("specular")
+        self.vertices = options.pop("vertices")
         self.options = options
         self._solutions: dict = {}
         self._current = None
@@ -102,14 +125,17 @@ class RadiosityIntegrator(mi.SamplingIntegrator):
         seed = int(seed[0]) if dr.is_array_v(seed) else int(seed)
         key = (_fingerprint(scene), seed)
         if key not in self._solutions:
-            solution = solve(scene, seed, **self.options)
+            solution = solve(scene, seed, display=self.display, vertices=self.vertices, **self.options)
             self._solutions = {key: (solution, self._display(solution))}   # keep one: they are large
         return self._solutions[key]
 
     def _display(self, solution: Solution):
         """The display scene: the patch mesh with L at its vertices (front, back) and per patch."""
         mesh = patches_mod.mesh(solution.patches, "display")
-        front, back = solution.patches.vertex_values(solution.radiance)
+        if solution.vertex_radiance is not None:
+            front, back = solution.vertex_radiance
+        else:
+            front, back = solution.patches.vertex_values(solution.radiance)
         mesh.add_attribute("vertex_front", 3, mi.Float(front.astype(np.float32).reshape(-1)))
         mesh.add_attribute("vertex_back", 3, mi.Float(back.astype(np.float32).reshape(-1)))
         scene = mi.load_dict({"type": "scene", "display": mesh})
@@ -162,7 +188,8 @@ class RadiosityIntegrator(mi.SamplingIntegrator):
 
     def to_string(self):
         options = ", ".join(f"{k}={v}" for k, v in self.options.items())
-        return f"RadiosityIntegrator[{options}, display={self.display}, specular={self.specular}]"
+        return (f"RadiosityIntegrator[{options}, display={self.display}, vertices={self.vertices}, "
+                f"specular={self.specular}]")
 
 
 def register() -> None:

@@ -40,21 +40,25 @@ def first_shot(scene, patches, occluders) -> np.ndarray:
     -------
     (N, 3) ndarray, W/m².
     """
-    n = patches.count
-    H = np.zeros((n, 3))
     others = [e for e in scene.emitters() if not mi.has_flag(e.flags(), mi.EmitterFlags.Delta)
               and not mi.has_flag(e.flags(), mi.EmitterFlags.Surface)
               and not mi.has_flag(e.flags(), mi.EmitterFlags.Infinite)]
     if others:
         warnings.warn(f"radiosity ignores {len(others)} emitter(s) that are neither delta, area nor "
                       f"environment lights", stacklevel=3)
+    return first_shot_at(scene, patches.centroids, patches.patch_normals, occluders)
+
+
+def first_shot_at(scene, points: np.ndarray, normals: np.ndarray, occluders) -> np.ndarray:
+    """H_0 (len(points), 3) at any ``points`` with unit ``normals`` (patch centres, or vertices)."""
+    n = len(points)
+    H = np.zeros((n, 3))
     lights = delta_emitters(scene)
     if not lights:
         return H
-    normal = patches.patch_normals
     si = dr.zeros(mi.SurfaceInteraction3f, n)
-    si.p = mi.Point3f(*patches.centroids.T.astype(np.float32))
-    si.n = mi.Normal3f(*normal.T.astype(np.float32))
+    si.p = mi.Point3f(*np.asarray(points).T.astype(np.float32))
+    si.n = mi.Normal3f(*np.asarray(normals).T.astype(np.float32))
     si.sh_frame = mi.Frame3f(si.n)
     for emitter in lights:
         ds, radiance = emitter.sample_direction(si, mi.Point2f(0.5), True)

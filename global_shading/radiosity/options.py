@@ -17,14 +17,16 @@ from local_shading.params import parse_bool, parse_number
 from . import analytic, solve as solve_mod
 
 DISPLAYS = ("gouraud", "flat")
+VERTICES = ("gather", "average")
 FORM_FACTORS = ("analytic", "rays")
 MAX_PATCHES = 1 << 26            # beyond this even the patch arrays alone are gigabytes
 MAX_RANDOM_RAYS = 1 << 24
 MAX_ADAPTIVE = 6
 
-DEFAULTS = {"patch_size": None, "patches": 1200, "rays": 4, "form_factors": "analytic", "solver": "jacobi",
-            "tolerance": 1e-4, "iterations": None, "display": "gouraud", "specular": False, "adaptive": 2,
-            "threshold": 0.03, "max_patches": 5000}
+DEFAULTS = {"patch_size": None, "patches": 600, "rays": 4, "form_factors": "analytic", "solver": "jacobi",
+            "tolerance": 1e-4, "iterations": None, "display": "gouraud", "vertices": "gather", "specular": False,
+            "adaptive": 2,
+            "threshold": 0.2, "max_patches": 3000}
 # (kind, low, high) of each numeric option; None: unbounded on that side
 RANGES = {"patch_size": ("float", 0.0, None), "patches": ("int", 1, MAX_PATCHES),
           "rays": ("int", 1, MAX_RANDOM_RAYS), "tolerance": ("float", 0.0, 1.0),
@@ -41,7 +43,7 @@ def _check_spectral() -> None:
 
 def check_options(patch_size=None, patches=None, rays=None, form_factors="analytic", solver="jacobi",
                   tolerance=1e-4, display="gouraud", iterations=None, specular=False, adaptive=0,
-                  threshold=0.03, max_patches=None) -> None:
+                  threshold=0.2, max_patches=None, vertices="gather") -> None:
     """Raise InputError (one line) for option values a solve cannot use, or a variant it cannot render."""
     _check_spectral()
     if patch_size is not None and not (math.isfinite(patch_size) and patch_size > 0):
@@ -63,6 +65,8 @@ def check_options(patch_size=None, patches=None, rays=None, form_factors="analyt
         raise InputError(f"radiosity: tolerance must lie in [0, 1), got {tolerance}")
     if display not in DISPLAYS:
         raise InputError(f"radiosity: unknown display '{display}' (valid: {', '.join(DISPLAYS)})")
+    if vertices not in VERTICES:
+        raise InputError(f"radiosity: unknown vertices '{vertices}' (valid: {', '.join(VERTICES)})")
     if iterations is not None and not 0 <= iterations <= solve_mod.MAX_ITERATIONS:
         raise InputError(f"radiosity: iterations must be >= 0, got {iterations}" if iterations < 0 else
                          f"radiosity: iterations must be <= {solve_mod.MAX_ITERATIONS}, got {iterations}")

@@ -17,7 +17,7 @@ import numpy as np
 from local_shading.errors import InputError
 
 from . import adaptive as adaptive_mod, analytic, form_factors, lights, options as options_mod
-from . import patches as patches_mod, solve as solve_mod
+from . import patches as patches_mod, solve as solve_mod, vertex_gather
 
 ENVIRONMENT_RAYS = 256          # rays per patch that gather an environment emitter (analytic F has no sky)
 GREEN_ROOM = 0.8                # share of the patch budget a pass marks red (the closure adds the rest)
@@ -29,12 +29,14 @@ class Solution:
     patches: patches_mod.Patches
     result: solve_mod.Result
     tracer: form_factors.Tracer
-    direct: np.ndarray            # H_0, the first shot's irradiance
+    direct: np.ndarray            # H_0, the first shot's irradiance (delta lights and environment)
+    environment: np.ndarray | None  # the environment's share of H_0 (None without an environment)
     rays: int
     form_factors: str
     stored_entries: int           # entries of F (0 for shooting)
     seconds: dict
     passes: list                  # one dict per mesh solved: patches, iterations, seconds
+    vertex_radiance: tuple | None = None   # (front, back) L at the vertices, gathered (vertices=gather)
 
     @property
     def radiosity(self) -> np.ndarray:
@@ -74,7 +76,7 @@ def check_memory(patch_count, rays, method, solver, limit=None) -> None:
 
 
 def _one_pass(scene, mesh, o, seed, seconds):
-    """F, H_0 and the solve on one mesh: (tracer, H_0, result, entries)."""
+    """F, H_0 and the solve on one mesh: (tracer, H_0, H_env, result, entries)."""
     start = time.perf_counter()
     tracer = form_factors.Tracer(mesh, scene.environment())
     H0 = lights.first_shot(scene, mesh, tracer.scene)
@@ -82,12 +84,13 @@ def _one_pass(scene, mesh, o, seed, seconds):
     seconds["first_shot"] = seconds.get("first_shot", 0.0) + time.perf_counter() - start
     start = time.perf_counter()
     if o["solver"] == "shooting":
-        if tracer.environment is not None:
-            H0 = H0 + tracer.shoot(np.arange(mesh.count), o["rays"], seed * 1_000_003 + 1)[1]
+        h_env = None if tracer.environment is None else \
+            tracer.shoot(np.arange(mesh.count), o["rays"], seed * 1_000_003 + 1)[1]
+        H0 = H0 if h_env is None else H0 + h_env
         result = solve_mod.shooting(tracer, rho, emission + rho * H0, areas, o["rays"], seed, o["tolerance"],
                                     o["iterations"])
         seconds["solve"] = seconds.get("solve", 0.0) + time.perf_counter() - start
-        return tracer, H0, result, 0
+        return tracer, H0, h_env, result, 0
     if o["form_factors"] == "analytic":
         F = analytic.matrix(mesh, tracer.scene, o["rays"], seed)
         h_env = None if tracer.environment is None else \
@@ -102,7 +105,7 @@ def _one_pass(scene, mesh, o, seed, seconds):
     method = solve_mod.jacobi if o["solver"] == "jacobi" else solve_mod.gauss_seidel
     result = method(F, rho, emission + rho * H0, emission, areas, o["tolerance"], o["iterations"])
     seconds["solve"] = seconds.get("solve", 0.0) + time.perf_counter() - start
-    return tracer, H0, result, entries
+    return tracer, H0, h_env, result, entries
 
 
 def solve(scene, seed=0, memory_limit=None, **options):
@@ -135,7 +138,8 @@ def solve(scene, seed=0, memory_limit=None, **options):
     o["rays"] = o["rays"] or options_mod.default_rays(o["form_factors"], o["solver"])
     if o["solver"] == "shooting" and "adaptive" not in options:
         o["adaptive"] = 0                       # shooting stores no F: one pass unless asked
-    o.pop("display", None), o.pop("specular", None)
+    vertices = o.pop("vertices", "gather") if o.pop("display", "gouraud") == "gouraud" else "average"
+    o.pop("specular", None)
     options_mod.check_options(**o)
     start = time.perf_counter()
     h, count = patches_mod.plan(scene, o["patch_size"], o["patches"])
@@ -143,17 +147,27 @@ def solve(scene, seed=0, memory_limit=None, **options):
     check_memory(ceiling, o["rays"], o["form_factors"], o["solver"], memory_limit)
     mesh = patches_mod.build(scene, patch_size=h)
     seconds = {"patches": time.perf_counter() - start}
-    passes = []
+    passes, gathered = [], None
     for k in range(o["adaptive"] + 1):
         if k:
             start = time.perf_counter()
             per_triangle = len(mesh.triangles) / mesh.count
             room = int(GREEN_ROOM * (o["max_patches"] - mesh.count) * per_triangle)
-            finer = adaptive_mod.refine(mesh, result.radiosity, o["threshold"], room)
+            criterion = gathered if gathered is not None else mesh.vertex_values(result.radiosity / math.pi)
+            finer = adaptive_mod.refine(mesh, result.radiosity, o["threshold"], room, criterion)
             seconds["refine"] = seconds.get("refine", 0.0) + time.perf_counter() - start
             if finer is mesh or finer.count > ceiling:
                 break
             mesh = finer
-        tracer, H0, result, entries = _one_pass(scene, mesh, o, seed, seconds)
+        tracer, H0, h_env, result, entries = _one_pass(scene, mesh, o, seed, seconds)
         passes.append({"patches": mesh.count, "iterations": result.iterations})
-    return Solution(mesh, result, tracer, H0, o["rays"], o["form_factors"], entries, seconds, passes)
+        solution = Solution(mesh, result, tracer, H0, h_env, o["rays"], o["form_factors"], entries, seconds,
+                            passes)
+        if vertices == "gather":
+            # the display's vertex values, and the next pass's criterion: where they differ across a
+            # triangle (a shadow's edge, a box's foot), interpolation is least sure
+            start = time.perf_counter()
+            rays = o["rays"] if o["rays"] in analytic.RAYS else analytic.RAYS[1]
+            gathered = solution.vertex_radiance = vertex_gather.vertex_radiance(solution, scene, rays, seed)
+            seconds["vertex_gather"] = seconds.get("vertex_gather", 0.0) + time.perf_counter() - start
+    return solution
