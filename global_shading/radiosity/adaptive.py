@@ -1,15 +1,15 @@
-r"""Adaptive subdivision: split the elements where neighbouring radiosities differ, keeping the mesh conforming.
+r"""Adaptive subdivision: split the elements where the radiosity varies most, keeping the mesh conforming.
 
-After a solve, two triangles of one surface that share an edge and whose radiosities differ by
-more than ``threshold``,
+After a solve, a triangle is marked where Gouraud interpolation across it is least sure: the spread
+of its three vertex radiosities (gathered at the vertices, :mod:`.vertex_gather`, or averaged)
 
-.. math:: \frac{|B_a − B_b|}{\tfrac12 (B_a + B_b) + 0.1 \bar B} > τ
+.. math:: \frac{\max_v L_v − \min_v L_v}{\tfrac13 \sum_v L_v + 0.1 \bar L} > τ
 
-(per channel, the largest; :math:`\bar B` the area-weighted mean radiosity of the scene, so
-that dark regions are not refined for differences nobody sees), are both marked (Cohen,
-Greenberg, Immel & Brock 1986 call the finer triangles *elements*; shadow boundaries, corners
-and the floor under the boxes are where they appear). At most ``budget`` new triangles are
-made: the largest differences first.
+(per channel, the largest; :math:`\bar L` the area-weighted mean of the scene, so that dark regions
+are not refined for differences nobody sees). Without vertex values, both triangles of an edge whose
+two patch radiosities differ by that much are marked instead. (Cohen, Greenberg, Immel & Brock 1986
+call the finer triangles *elements*; shadow boundaries, corners and a box's foot are where they
+appear.) At most ``budget`` new triangles are made: the largest differences first.
 
 The mesh stays *conforming* (red–green refinement, Bank, Sherman & Weiser 1983): a marked
 triangle is split into four at its edge midpoints (red); a triangle with two or three split

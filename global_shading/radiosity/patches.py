@@ -458,14 +458,7 @@ def build(scene, patch_size: float | None = None, patches: int | None = None, ma
             used.append(("back", back))
         else:
             rb, eb = np.zeros_like(r), np.zeros_like(e)
-        shape_name = piece.shape.id() or f"shape {piece.index}"     # a shape's pieces share its material
-        for side, stand_in in used:
-            record = {"shape": shape_name, "side": side, "bsdf": _bsdf_name(piece.shape.bsdf()),
-                      "kind": stand_in.kind, "albedo": stand_in.albedo}
-            if record not in materials:
-                materials.append(record)
-        if any(stand_in.kind != "diffuse" for _, stand_in in used) and shape_name not in converted:
-            converted.append(shape_name)
+        _record(piece, used, materials, converted)
         vertices.append(pos)
         triangles.append(faces + offset)
         offset += len(pos)
@@ -483,6 +476,18 @@ def build(scene, patch_size: float | None = None, patches: int | None = None, ma
     return assemble(np.concatenate(vertices), np.concatenate(triangles), np.concatenate(normals),
                     np.concatenate(shape_of), np.concatenate(sides), np.concatenate(rho_f), np.concatenate(rho_b),
                     np.concatenate(em_f), np.concatenate(em_b), names, converted, h, materials)
+
+
+def _record(piece, used, materials: list, converted: list) -> None:
+    """Add how each side of ``piece`` got its ρ to ``materials`` (once per shape: its pieces share it)."""
+    shape_name = piece.shape.id() or f"shape {piece.index}"
+    for side, stand_in in used:
+        record = {"shape": shape_name, "side": side, "bsdf": _bsdf_name(piece.shape.bsdf()),
+                  "kind": stand_in.kind, "albedo": stand_in.albedo}
+        if record not in materials:
+            materials.append(record)
+    if any(stand_in.kind != "diffuse" for _, stand_in in used) and shape_name not in converted:
+        converted.append(shape_name)
 
 
 def _bsdf_name(bsdf) -> str:

@@ -108,6 +108,17 @@ def _one_pass(scene, mesh, o, seed, seconds):
     return tracer, H0, h_env, result, entries
 
 
+def _gather(solution, scene, rays, seed):
+    """The vertex radiosities (front, back) of ``solution``: the display's values, and the next pass's
+    criterion (where they differ across a triangle — a shadow's edge, a box's foot — interpolation is
+    least sure)."""
+    start = time.perf_counter()
+    rays = rays if rays in analytic.RAYS else analytic.RAYS[1]
+    solution.vertex_radiance = vertex_gather.vertex_radiance(solution, scene, rays, seed)
+    solution.seconds["vertex_gather"] = solution.seconds.get("vertex_gather", 0.0) + time.perf_counter() - start
+    return solution.vertex_radiance
+
+
 def solve(scene, seed=0, memory_limit=None, **options):
     """Cut ``scene`` into patches, estimate F, shoot the delta lights, solve; refine and solve again.
 
@@ -164,10 +175,5 @@ def solve(scene, seed=0, memory_limit=None, **options):
         solution = Solution(mesh, result, tracer, H0, h_env, o["rays"], o["form_factors"], entries, seconds,
                             passes)
         if vertices == "gather":
-            # the display's vertex values, and the next pass's criterion: where they differ across a
-            # triangle (a shadow's edge, a box's foot), interpolation is least sure
-            start = time.perf_counter()
-            rays = o["rays"] if o["rays"] in analytic.RAYS else analytic.RAYS[1]
-            gathered = solution.vertex_radiance = vertex_gather.vertex_radiance(solution, scene, rays, seed)
-            seconds["vertex_gather"] = seconds.get("vertex_gather", 0.0) + time.perf_counter() - start
+            gathered = _gather(solution, scene, o["rays"], seed)
     return solution

@@ -55,3 +55,36 @@ def test_negative_iterations(capsys, tmp_path):
     """radiosity:iterations=-3 -> one line 'iterations must be >= 0', exit 2"""
     code, err = render(capsys, tmp_path, "radiosity:iterations=-3")
     assert code == 2 and err == ["lightgap: error: radiosity: iterations must be >= 0, got -3"]
+
+
+def test_patches_zero(capsys, tmp_path):
+    """radiosity:patches=0 -> one line 'patches must be >= 1', exit 2"""
+    assert render(capsys, tmp_path, "radiosity:patches=0") == (
+        2, ["lightgap: error: radiosity: patches must be >= 1, got 0"])
+
+
+def test_unknown_display(capsys, tmp_path):
+    """radiosity:display=banana -> one line naming the valid displays, exit 2"""
+    assert render(capsys, tmp_path, "radiosity:display=banana") == (
+        2, ["lightgap: error: radiosity: unknown display 'banana' (valid: gouraud, flat)"])
+
+
+def test_analytic_rays_not_a_power_of_four(capsys, tmp_path):
+    """radiosity:rays=8 -> one line: analytic form factors take 1, 4, 16 or 64 shadow rays per pair"""
+    code, err = render(capsys, tmp_path, "radiosity:rays=8")
+    assert code == 2 and len(err) == 1 and "must be one of 1, 4, 16, 64" in err[0]
+
+
+def test_adaptive_ceiling_too_large_for_memory(capsys, tmp_path):
+    """radiosity:max_patches=60000000 (a dense F of 1.3e16 bytes) -> refused with the GiB it needs, before the
+    first mesh is built"""
+    code, err = render(capsys, tmp_path, "radiosity:max_patches=60000000")
+    assert code == 2 and len(err) == 1
+    assert "60,000,000 patches × 4 rays per pair needs" in err[0] and "more than the" in err[0]
+
+
+@pytest.mark.parametrize("value", ["banana", "2"])
+def test_specular_not_a_boolean(capsys, tmp_path, value):
+    """radiosity:specular=banana|2 -> one line 'must be true or false', exit 2"""
+    code, err = render(capsys, tmp_path, f"radiosity:specular={value}")
+    assert code == 2 and len(err) == 1 and "must be true or false" in err[0]
