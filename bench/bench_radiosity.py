@@ -1,129 +1,121 @@
-"""Radiosity: form-factor throughput against a bare ray-casting ceiling, the whole Cornell-box solve,
-and how form-factor time, solve time and memory grow with the patch count.
+"""Radiosity on the diffuse Cornell box (``material=mitsuba``): accuracy against path, the form factors'
+noise against the discretisation, the whole solve's time, and error vs patches for uniform vs adaptive meshes.
 
-The ceiling is measured in the same run on the same rays: the form-factor rays of the same patches,
-generated once and kept, each traced by ``ray_intersect_preliminary`` and its distance read back — one
-ray cast per ray and nothing else. The form-factor pass does that plus sampling the rays, finding the
-patch each lands on and building the sparse F; the ratio is ceiling time / form-factor time (rays per
-second as a fraction of the ceiling's).
+The reference is ``path`` at ``REF_SPP`` (two seeds: half their relMSE is the reference's own noise),
+cached as .npy under ``$LIGHTGAP_BENCH_CACHE`` (default ``~/.cache/lightgap/bench``) because it takes
+minutes. Radiosity is displayed at ``DISPLAY_SPP`` (the display only casts camera rays: cheap).
 """
 
 from __future__ import annotations
 
-import math
+import os
 import time
+from pathlib import Path
 
-import drjit as dr
 import mitsuba as mi
 import numpy as np
 
 import global_shading  # noqa: F401
 import mitsuba_scenes
-from global_shading.radiosity import form_factors, integrator as radiosity, patches as patches_mod
-from harness import interleaved, repeat
+from global_shading.radiosity import pipeline, study
 
-RAYS = 256
-
-
-def _scene():
-    return mi.load_dict(mitsuba_scenes.build("cornell-box", resolution=32))
+DISPLAY_SPP = 64
 
 
-def _tracer(scene, count):
-    h, _ = patches_mod.plan(scene, patches=count)
-    return form_factors.Tracer(patches_mod.build(scene, patch_size=h))
+def _settings(cfg):
+    quick = cfg["quick"]
+    return {"res": 64 if quick else 256, "ref_spp": 16384 if quick else 4096,
+            "uniform": (600, 1200, 2400) if quick else (600, 1200, 2400, 3600), "adaptive": (600,)}
 
 
-def throughput(scene, count, pairs):
-    tracer = _tracer(scene, count)
-    n = tracer.patches.count
-    ray, _ = tracer.rays(mi.UInt32(np.arange(n)), RAYS, 0, 0)
-    dr.eval(ray)
-    dr.sync_thread()
-
-    def ceiling():
-        np.array(tracer.scene.ray_intersect_preliminary(ray, coherent=False).t)
-
-    def estimate():
-        form_factors.estimate(tracer, RAYS, seed=0)
-
-    timing = interleaved(estimate, ceiling, pairs=pairs)
-    rays = n * RAYS
-    return {"patches": n, "rays": rays, **timing, "fraction": 1.0 / timing["ratio"],
-            "rays_per_s": rays / timing["candidate"]["median"],
-            "ceiling_rays_per_s": rays / timing["baseline"]["median"]}
+def _scene(res):
+    return mi.load_dict(mitsuba_scenes.build("cornell-box", resolution=res, material="mitsuba"))
 
 
-def whole_solve(scene, count, times):
+def reference(res, spp, seed):
+    cache = Path(os.environ.get("LIGHTGAP_BENCH_CACHE", Path.home() / ".cache" / "lightgap" / "bench"))
+    path = cache / f"cornell-mitsuba-path-{res}-{spp}-{seed}.npy"
+    if not path.exists():
+        cache.mkdir(parents=True, exist_ok=True)
+        image = mi.render(_scene(res), integrator=mi.load_dict({"type": "path"}), spp=spp, seed=seed)
+        np.save(path, np.array(image, dtype=np.float64)[:, :, :3])
+    return np.load(path)
+
+
+def accuracy(scene, ref, ref_other):
+    """The default method: relMSE against path, its noise (two seeds), the reference's noise, times."""
+    result = study.noise_and_discretisation(scene, ref, {}, seeds=(0, 1), spp=DISPLAY_SPP)
     start = time.perf_counter()
-    first = radiosity.solve(scene, patches=count, rays=RAYS)
-    cold = time.perf_counter() - start
-    warm = repeat(lambda: radiosity.solve(scene, patches=count, rays=RAYS), times=times, warmup=0)
-    return {"patches": first.patches.count, "cold_s": cold, "warm": warm, "iterations": first.result.iterations,
-            "residual": first.result.residual, "parts": first.seconds}
+    solution = pipeline.solve(scene, 2)         # a third seed: the whole solve, timed alone
+    result["solve_s"] = time.perf_counter() - start
+    result["parts"] = solution.seconds
+    result["passes"] = [p["patches"] for p in solution.passes]
+    result["reference_noise"] = study.relmse(ref, ref_other) / 2
+    return result
 
 
-def scaling(scene, counts, shooting_counts):
-    rows = []
-    for count, solver in [(c, "jacobi") for c in counts] + [(c, "shooting") for c in shooting_counts]:
-        radiosity.solve(scene, patches=min(count, 500), rays=RAYS, solver=solver)     # kernels compiled
-        start = time.perf_counter()
-        solution = radiosity.solve(scene, patches=count, rays=RAYS, solver=solver)
-        total = time.perf_counter() - start
-        n = solution.patches.count
-        f_bytes = solution.stored_entries * form_factors.BYTES_PER_ENTRY + 8 * n
-        rows.append({"nominal": count, "patches": n, "solver": solver,
-                     "form_factor_s": solution.seconds.get("form_factors", 0.0),
-                     "solve_s": solution.seconds["solve"], "total_s": total,
-                     "iterations": solution.result.iterations, "residual": solution.result.residual,
-                     "f_mib": f_bytes / 2**20,
-                     "memory_mib": (f_bytes + n * patches_mod.BYTES_PER_PATCH) / 2**20,
-                     "planned_mib": form_factors.memory_needed(n, RAYS, solver != "shooting") / 2**20})
-    jacobi = [r for r in rows if r["solver"] == "jacobi"]
-    slope = (math.log(jacobi[-1]["form_factor_s"] / jacobi[0]["form_factor_s"])
-             / math.log(jacobi[-1]["patches"] / jacobi[0]["patches"])) if len(jacobi) > 1 else float("nan")
-    return {"rows": rows, "form_factor_exponent": slope}
+def patch_curve(scene, ref, settings):
+    rows = study.patch_study(scene, ref, counts=settings["uniform"], adaptive_counts=settings["adaptive"],
+                             spp=DISPLAY_SPP)
+    rows += study.patch_study(scene, ref, counts=(), adaptive_counts=settings["adaptive"],
+                              options={"display": "flat"}, spp=DISPLAY_SPP)
+    rows[-1]["mesh"] = "adaptive, flat"
+    match = study.patches_to_match([r for r in rows if r["mesh"] in ("uniform", "adaptive")])
+    return {"rows": rows, "match": match}
 
 
 def run(cfg):
-    quick = cfg["quick"]
-    scene = _scene()
-    radiosity.solve(scene, patches=200, rays=RAYS)             # compile the kernels once
-    return {
-        "throughput": throughput(scene, 500 if quick else 2000, 3 if quick else cfg["pairs"]),
-        "solve": whole_solve(scene, 500 if quick else 2000, 2 if quick else 3),
-        "scaling": scaling(scene, (250, 500, 1000) if quick else (500, 2000, 8000),
-                           (2000,) if quick else (2000, 32000)),
-    }
+    settings = _settings(cfg)
+    scene = _scene(settings["res"])
+    ref = reference(settings["res"], settings["ref_spp"], 1)
+    ref_other = reference(settings["res"], settings["ref_spp"], 2)
+    pipeline.solve(scene, patches=200, adaptive=0)     # kernels compiled once
+    return {"settings": settings, "uptime": _load(), "accuracy": accuracy(scene, ref, ref_other),
+            "curve": patch_curve(scene, ref, settings)}
+
+
+def _load() -> str:
+    try:
+        return " ".join(Path("/proc/loadavg").read_text().split()[:3])
+    except OSError:
+        return "unknown"
 
 
 def markdown(result, cfg):
-    t, s, sc = result["throughput"], result["solve"], result["scaling"]
+    s, a, c = result["settings"], result["accuracy"], result["curve"]
     ok = lambda flag: "met" if flag else "**missed**"   # noqa: E731
+    error = float(np.mean(a["relmse"]))
     rows = [
-        f"| radiosity form-factor rays/s / ray-casting ceiling ({t['patches']} patches × {RAYS}) | ≥ 0.5 | "
-        f"{t['fraction']:.3f} | {ok(t['fraction'] >= 0.5)} |",
-        f"| radiosity: whole cornell-box solve, {s['patches']} patches × {RAYS} rays (first call) | ≤ 10 s | "
-        f"{s['cold_s']:.2f} s | {ok(s['cold_s'] <= 10)} |",
+        f"| radiosity default, diffuse cornell-box {s['res']}²: relMSE vs path {s['ref_spp']} spp | ≤ 0.005 | "
+        f"{error:.4f} | {ok(error <= 0.005)} |",
+        f"| radiosity: whole default solve ({a['patches']} patches after {len(a['passes']) - 1} adaptive passes) "
+        f"| ≤ 10 s | {a['solve_s']:.2f} s | {ok(a['solve_s'] <= 10)} |",
+        f"| radiosity: uniform patches for the adaptive mesh's error / adaptive patches | > 1 | "
+        f"{c['match']['ratio']:.2f} | {ok(c['match']['ratio'] > 1)} |",
     ]
     lines = [
-        "### Radiosity (cornell-box)", "",
-        f"- form factors: {t['rays'] / 1e6:.2f} M rays in {t['candidate']['median']:.3f} s "
-        f"[{t['candidate']['min']:.3f}, {t['candidate']['max']:.3f}] = {t['rays_per_s'] / 1e6:.2f} M rays/s; "
-        f"the bare ceiling on the same rays {t['baseline']['median']:.3f} s = {t['ceiling_rays_per_s'] / 1e6:.2f} "
-        f"M rays/s; fraction {t['fraction']:.3f} (1 / the median over {t['pairs']} interleaved pairs of form-factor time / ceiling time)",
-        f"- whole solve: first call {s['cold_s']:.2f} s, then {s['warm']['median']:.2f} s "
-        f"[{s['warm']['min']:.2f}, {s['warm']['max']:.2f}]; Jacobi {s['iterations']} iterations to residual "
-        f"{s['residual']:.1e}; parts of the first: "
-        + ", ".join(f"{k} {v:.3f} s" for k, v in s["parts"].items()),
-        "",
-        "| patches (asked) | patches | solver | form factors s | solve s | iterations | F MiB | memory MiB |",
-        "|---|---|---|---|---|---|---|---|",
+        "### Radiosity (diffuse cornell-box, material=mitsuba)", "",
+        f"- load average while measured: {result['uptime']} (2 cores)",
+        f"- default solve: relMSE vs path {a['relmse'][0]:.4f} / {a['relmse'][1]:.4f} (form-factor seeds 0 / 1; "
+        f"ε = {study.EPSILON}); form factors' noise (relMSE between the two / 2) {a['noise']:.1e}; "
+        f"reference's own noise (two path seeds, relMSE / 2) {a['reference_noise']:.1e}; "
+        f"patches per pass {a['passes']}; solve {a['solve_s']:.2f} s: "
+        + ", ".join(f"{k} {v:.2f} s" for k, v in a["parts"].items()),
+        "", "| mesh | patches asked | patches (per pass) | solve s | relMSE |", "|---|---|---|---|---|",
     ]
-    for r in sc["rows"]:
-        lines.append(f"| {r['nominal']} | {r['patches']} | {r['solver']} | {r['form_factor_s']:.3f} | "
-                     f"{r['solve_s']:.3f} | {r['iterations']} | {r['f_mib']:.1f} | {r['memory_mib']:.1f} |")
-    lines += ["", f"Form-factor time grows as N^{sc['form_factor_exponent']:.2f} over the Jacobi rows (O(N·rays) "
-              "is N^1; O(N²) would be N^2). F holds one entry per ray (12 bytes), so its memory is N·rays·12 B; "
-              "shooting stores no F and casts its rays batch by batch (its solve time includes them)."]
+    for r in c["rows"]:
+        lines.append(f"| {r['mesh']} | {r['patches_asked']} | {r['passes']} | {r['seconds']:.2f} | "
+                     f"{r['relmse']:.4f} |")
+    m = c["match"]
+    lines += ["", f"Adaptive mesh: {m['adaptive_patches']} patches reach relMSE {m['adaptive_relmse']:.4f}; a "
+              f"uniform mesh needs about {m['uniform_patches_for_that_error']:.0f} for that (log-log "
+              f"interpolation over the uniform rows): ratio {m['ratio']:.2f}."]
     return rows, lines
+
+
+if __name__ == "__main__":
+    import sys
+    config = {"quick": "--full" not in sys.argv}
+    out = run(config)
+    print("\n".join(markdown(out, config)[0] + [""] + markdown(out, config)[1]))
+    print(f"(settings {out['settings']})")

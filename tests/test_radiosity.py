@@ -264,8 +264,8 @@ def test_sphere_enclosure_and_missing_energy():
     direct-only (iterations=1) rho H_0, so local's missing energy there is exactly rho — as path says."""
     rho = 0.5
     scene = sphere_enclosure(rho)
-    full = radiosity.solve(scene, patch_size=0.15, rays=64, tolerance=1e-6)
-    direct = radiosity.solve(scene, patch_size=0.15, rays=64, tolerance=0.0, iterations=1)
+    full = radiosity.solve(scene, patch_size=0.15, rays=4, tolerance=1e-6, adaptive=0)
+    direct = radiosity.solve(scene, patch_size=0.15, rays=4, tolerance=0.0, iterations=1, adaptive=0)
     # centroids of a tessellated sphere lie inside it: H_0 exceeds I/R^2 by < 1 % at this patch size
     assert np.allclose(full.radiosity, rho / (1 - rho), rtol=0.01)
     assert np.allclose(direct.radiosity, rho, rtol=0.01)
@@ -333,7 +333,7 @@ def test_convergence_with_patch_size(cornell, cornell_reference):
     """relMSE(radiosity, path) falls over three uniform refinements, flat and Gouraud."""
     for display in ("flat", "gouraud"):
         errors = []
-        for size in (0.5, 0.25, 0.125):
+        for size in (0.5, 0.3, 0.2):
             integrator = mi.load_dict({"type": "radiosity", "patch_size": size, "display": display, "adaptive": 0})
             image = np.array(mi.render(cornell, integrator=integrator, spp=16))[:, :, :3]
             errors.append(metrics.relmse(cornell_reference, image))
@@ -626,8 +626,7 @@ def adaptive_passes(cornell, cornell_reference):
     meshes, on the 32 px box."""
     rows = []
     for passes in (0, 1, 2):
-        image, info, _ = study.render(cornell, {"patches": 300, "adaptive": passes, "threshold": 0.2,
-                                                "max_patches": 2400}, 0, 0, 16)
+        image, info, _ = study.render(cornell, {"patches": 300, "adaptive": passes}, 0, 0, 16)
         rows.append({"mesh": "adaptive" if passes else "uniform", "patches": info["patches"],
                      "relmse": study.relmse(cornell_reference, image)})
     for count in (1200, 2400):

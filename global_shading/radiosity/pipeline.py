@@ -163,7 +163,8 @@ def solve(scene, seed=0, memory_limit=None, **options):
         if k:
             start = time.perf_counter()
             per_triangle = len(mesh.triangles) / mesh.count
-            room = int(GREEN_ROOM * (o["max_patches"] - mesh.count) * per_triangle)
+            # at most doubling per pass, so that each pass marks from a solution of the mesh before it
+            room = int(GREEN_ROOM * min(o["max_patches"] - mesh.count, mesh.count) * per_triangle)
             criterion = gathered if gathered is not None else mesh.vertex_values(result.radiosity / math.pi)
             finer = adaptive_mod.refine(mesh, result.radiosity, o["threshold"], room, criterion)
             seconds["refine"] = seconds.get("refine", 0.0) + time.perf_counter() - start

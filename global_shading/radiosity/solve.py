@@ -44,6 +44,9 @@ class Result:
     iterations: int
     residual: float
     residuals: list
+    # the iterate before the last (Jacobi: light of one bounce fewer), None after no iteration; a gather
+    # from it (:mod:`.vertex_gather`) adds that bounce back, so a vertex holds what the patches hold
+    previous: np.ndarray | None = None
 
 
 def product(F, B: np.ndarray) -> np.ndarray:
@@ -83,17 +86,17 @@ def jacobi(F, rho, source, emission, areas, tolerance=1e-4, iterations=None) -> 
 
 def _iterate(step, B, areas, tolerance, limit, name) -> Result:
     """B ← step(B) until the area-weighted update is at most ``tolerance`` of B, or ``limit`` times."""
-    residuals, residual = [], float("inf")
+    residuals, residual, previous = [], float("inf"), None
     k = 0
     while k < limit:
         new = step(B)
         k += 1
         residual = _size(new - B, areas) / max(_size(new, areas), 1e-300)
         residuals.append(residual)
-        B = new
+        previous, B = B, new
         if residual <= tolerance:
             break
-    return Result(B, name, k, residual if k else 0.0, residuals)
+    return Result(B, name, k, residual if k else 0.0, residuals, previous)
 
 
 def gauss_seidel(F, rho, source, emission, areas, tolerance=1e-4, iterations=None) -> Result:
@@ -150,4 +153,4 @@ def shooting(tracer, rho, source, areas, rays: int, seed: int = 0, tolerance=1e-
         k += 1
         residuals.append(residual)
     residual = _size(unshot, areas) / max(_size(B, areas), 1e-300)
-    return Result(B, "shooting", k, residual, residuals)
+    return Result(B, "shooting", k, residual, residuals, B)

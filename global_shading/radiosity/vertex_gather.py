@@ -8,6 +8,10 @@ radiosity at the vertices of the receiving mesh the same way):
 
 .. math:: B_v = E_v + ρ_v \Big( H_{0,v} + \sum_j F_{v→j} V_{vj} \, B_j \Big) ,
 
+B_j the solver's iterate before its last (Jacobi: one bounce fewer than the patches hold, so the gather
+gives the vertex exactly the patches' bounces: the ladder ``iterations=K`` is kept; E_v alone after
+no iteration),
+
 F_{v→j} the analytic point-to-triangle factor (:mod:`.analytic`), V_vj the visibility of ``rays``
 shadow rays to strata of j, H_{0,v} the delta lights' first shot at v, ρ_v and E_v the
 area-weighted means over the patches around v on that surface (the environment's irradiance too).
@@ -59,10 +63,13 @@ def vertex_radiance(solution, scene, rays: int = 4, seed: int = 0) -> tuple[np.n
             x = p.vertices[used].astype(np.float64)
             x = x + INSET * (centre[used] - x)
             receivers = analytic.Geometry.of_points(x, normal[used], sources.size)
-            H = analytic.gather(receivers, sources, occluders, solution.radiosity, rays, seed + 7 * (side + 1))
-            H += lights.first_shot_at(scene, x, normal[used], occluders)
-            env = environment_v[side]
-            H += env[used] if isinstance(env, np.ndarray) else 0.0
+            previous = solution.result.previous
+            H = np.zeros((len(used), 3))
+            if previous is not None:
+                H = analytic.gather(receivers, sources, occluders, previous, rays, seed + 7 * (side + 1))
+                H += lights.first_shot_at(scene, x, normal[used], occluders)
+                env = environment_v[side]
+                H += env[used] if isinstance(env, np.ndarray) else 0.0
             radiance[used] = (emission_v[side][used] + rho_v[side][used] * H) / np.pi
         out.append(radiance)
     return out[0], out[1]

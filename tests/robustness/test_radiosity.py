@@ -38,10 +38,11 @@ def test_unknown_solver(capsys, tmp_path):
 
 
 def test_patch_count_too_large_for_memory(capsys, tmp_path):
-    """radiosity:patch_size=1e-4 (billions of patches) -> refused with the count and the GiB it needs, before any allocation."""
+    """radiosity:patch_size=1e-4 (billions of patches) -> refused with the count and the GiB it needs, before any
+    allocation."""
     code, err = render(capsys, tmp_path, "radiosity:patch_size=0.0001")
     assert code == 2 and len(err) == 1
-    assert "patches × 256 rays needs" in err[0] and "GiB" in err[0] and "more than the" in err[0]
+    assert "patches × 4 rays per pair needs" in err[0] and "GiB" in err[0] and "more than the" in err[0]
 
 
 @pytest.mark.parametrize("value", ["nan", "inf", "abc"])
