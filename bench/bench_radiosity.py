@@ -25,7 +25,7 @@ DISPLAY_SPP = 64
 def _settings(cfg):
     quick = cfg["quick"]
     return {"res": 64 if quick else 256, "ref_spp": 16384 if quick else 4096,
-            "uniform": (600, 1200, 2400) if quick else (600, 1200, 2400, 3600), "adaptive": (600,)}
+            "uniform": (600, 1200, 2400, 3600), "adaptive": (600,)}
 
 
 def _scene(res):

@@ -38,8 +38,7 @@ def test_unknown_solver(capsys, tmp_path):
 
 
 def test_patch_count_too_large_for_memory(capsys, tmp_path):
-    """radiosity:patch_size=1e-4 (billions of patches) -> refused with the count and the GiB it needs, before any
-    allocation."""
+    """radiosity:patch_size=1e-4 (billions of patches) -> refused with the count and the GiB it needs, before any allocation."""
     code, err = render(capsys, tmp_path, "radiosity:patch_size=0.0001")
     assert code == 2 and len(err) == 1
     assert "patches × 4 rays per pair needs" in err[0] and "GiB" in err[0] and "more than the" in err[0]
@@ -77,8 +76,7 @@ def test_analytic_rays_not_a_power_of_four(capsys, tmp_path):
 
 
 def test_adaptive_ceiling_too_large_for_memory(capsys, tmp_path):
-    """radiosity:max_patches=60000000 (a dense F of 1.3e16 bytes) -> refused with the GiB it needs, before the
-    first mesh is built"""
+    """radiosity:max_patches=60000000 (a dense F of 1.4e16 bytes) -> refused with the GiB it needs, before any mesh is built"""
     code, err = render(capsys, tmp_path, "radiosity:max_patches=60000000")
     assert code == 2 and len(err) == 1
     assert "60,000,000 patches × 4 rays per pair needs" in err[0] and "more than the" in err[0]
