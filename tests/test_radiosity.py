@@ -530,15 +530,16 @@ def test_patch_curve_for_the_report(store):
     from compare.radiosity_curve import patch_curve
     from compare.reference import reference as path_reference
     from compare.render import SceneSpec
-    curve = patch_curve("cornell-box", patches=(150, 2400), displays=("gouraud", "flat"), rays=4, spp=4,
-                        ref_spp=256, store=store, resolution=24, material="mitsuba")
+    # the reference's own noise must stay below the gap between the two meshes (at 256 spp it is ~0.01)
+    curve = patch_curve("cornell-box", patches=(150, 2400), displays=("gouraud", "flat"), rays=4, spp=16,
+                        ref_spp=2048, store=store, resolution=24, material="mitsuba")
     rows = curve["rows"]
     assert [(r["patches_asked"], r["display"]) for r in rows] == [(150, "gouraud"), (150, "flat"),
                                                                    (2400, "gouraud"), (2400, "flat")]
     assert rows[0]["patches"] < rows[2]["patches"] and rows[2]["residual"] <= 1e-4
     spec = SceneSpec.of("cornell-box", resolution=24, material="mitsuba")
-    reference = path_reference(store, spec, 256, 0)
-    again = store.render(spec, "radiosity:patches=150,rays=4,display=gouraud", 4, 0)
+    reference = path_reference(store, spec, 2048, 0)
+    again = store.render(spec, "radiosity:patches=150,rays=4,display=gouraud", 16, 0)
     assert rows[0]["relmse"] == pytest.approx(metrics.relmse(reference.image, again.image), rel=1e-9)
     assert rows[2]["relmse"] < rows[0]["relmse"] and rows[3]["relmse"] < rows[1]["relmse"]
 
