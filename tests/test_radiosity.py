@@ -735,3 +735,23 @@ def test_spectral_variant_is_refused_before_rendering(run_cli, tmp_path):
     lines = [x for x in err.splitlines() if x.strip()]
     assert code == 2 and len(lines) == 1 and "radiosity renders RGB variants only" in lines[0], err
     assert not (tmp_path / "x.exr").exists()
+
+
+def test_textured_phong_keeps_its_texture_and_adds_its_glossy_albedo():
+    """phong's eval_diffuse_reflectance is its k_d (it agrees with its sampled diffuse lobe): the patches
+    follow a checkerboard k_d (two values, 0.4 and 0.8 where a patch lies in one square) plus the sampled
+    albedo of the Phong lobe (k_s = 0.1, n = 20: 0.067 measured, below k_s: the lobe is clipped by the
+    horizon and weighted by cos); phong with k_s = 0 is plain diffuse."""
+    checker = {"type": "checkerboard", "color0": {"type": "rgb", "value": 0.4},
+               "color1": {"type": "rgb", "value": 0.8}, "to_uv": mi.ScalarTransform4f().scale([4, 4, 1])}
+    bsdf = {"type": "phong", "diffuse_reflectance": checker, "specular_reflectance": 0.1, "exponent": 20}
+    stand_in = albedo.stand_in(mi.load_dict(bsdf))
+    assert stand_in.kind == "sampled" and stand_in.textured and 0.03 < stand_in.albedo[0] < 0.1
+    scene = mi.load_dict({"type": "scene", "plane": square(T().scale([1, 1, 1]), bsdf=bsdf)})
+    with pytest.warns(UserWarning, match="its diffuse reflectance \\+ sampled albedo"):
+        p = patches_mod.build(scene, patch_size=0.05)
+    rho = p.reflectance[:, 0] - stand_in.albedo[0]
+    assert np.isclose(rho, 0.4, atol=1e-6).sum() > 100 and np.isclose(rho, 0.8, atol=1e-6).sum() > 100
+    plain = albedo.stand_in(mi.load_dict({"type": "phong", "diffuse_reflectance": 0.6,
+                                          "specular_reflectance": 0.0}))
+    assert plain == albedo.StandIn("diffuse")

@@ -16,8 +16,10 @@ a diffuse environment gives). It is estimated once per material and side: μ = �
 all draws, a draw that leaves through the surface (transmission) counting 0. A material with only
 delta lobes (``conductor``, ``dielectric``) is black: a mirror reflects nothing diffusely.
 
-Each material's class is recorded (:class:`Stand_in`): ``diffuse`` (its own albedo), ``sampled``
-(the estimate above) or ``delta`` (black).
+Where the BSDF's own ``eval_diffuse_reflectance`` agrees with its sampled diffuse lobes (to
+:data:`AGREEMENT`: our ``phong``'s k_d), that reflectance is kept, textures included, and only the
+non-diffuse lobes' albedo is added from sampling. Each material's class is recorded
+(:class:`StandIn`): ``diffuse`` (its own albedo), ``sampled`` (the estimate above) or ``delta`` (black).
 """
 
 from __future__ import annotations
@@ -34,11 +36,19 @@ SAMPLES = 1024           # BSDF samples per incidence
 KINDS = ("diffuse", "sampled", "delta")
 
 
+# eval_diffuse_reflectance is trusted (and its texture followed) where it agrees with the sampled
+# diffuse lobes to this much: true for phong's k_d, false for a rough conductor's ~25
+AGREEMENT = 0.01
+
+
 @dataclasses.dataclass
 class StandIn:
-    """How a material became diffuse: ``kind`` (one of :data:`KINDS`) and, unless diffuse, its ρ."""
+    """How a material became diffuse: ``kind`` (one of :data:`KINDS`) and, unless diffuse, its ρ.
+    ``textured``: ρ = the BSDF's own (textured) diffuse reflectance + ``albedo``, the sampled
+    albedo of its non-diffuse lobes (a phong with k_s > 0); else ρ = ``albedo`` everywhere."""
     kind: str
     albedo: tuple | None = None
+    textured: bool = False
 
 
 def classify(bsdf) -> str:
@@ -52,8 +62,9 @@ def classify(bsdf) -> str:
     return "sampled" if glossy or delta else "diffuse"
 
 
-def hemispherical_reflectance(bsdf, back: bool = False, uv=(0.5, 0.5)) -> np.ndarray:
-    """ρ (3,) of ``bsdf`` at the texture point ``uv``, seen from its front (or, with ``back``, its back)."""
+def hemispherical_reflectance(bsdf, back: bool = False, uv=(0.5, 0.5), lobes=None) -> np.ndarray:
+    """ρ (3,) of ``bsdf`` at the texture point ``uv``, seen from its front (or, with ``back``, its back);
+    ``lobes`` (mi.BSDFFlags) restricts the sampling to those lobes."""
     lanes = INCIDENCES * SAMPLES
     lane = dr.arange(mi.UInt32, lanes)
     incidence = lane // SAMPLES
@@ -69,8 +80,10 @@ def hemispherical_reflectance(bsdf, back: bool = False, uv=(0.5, 0.5)) -> np.nda
     si.sh_frame = mi.Frame3f(mi.Vector3f(0, 0, 1))
     si.wi = mi.Vector3f(wi.x, wi.y, -wi.z if back else wi.z)
     si.uv = mi.Point2f(*uv)
-    bs, weight = bsdf.sample(mi.BSDFContext(), si, rng.next_float32(), mi.Point2f(rng.next_float32(),
-                                                                                   rng.next_float32()))
+    ctx = mi.BSDFContext()
+    if lobes is not None:
+        ctx.type_mask = +lobes
+    bs, weight = bsdf.sample(ctx, si, rng.next_float32(), mi.Point2f(rng.next_float32(), rng.next_float32()))
     reflected = (bs.pdf > 0) & (bs.wo.z * si.wi.z > 0)
     weight = dr.select(reflected & dr.all(dr.isfinite(weight)), weight, 0.0)
     values = np.array(weight, dtype=np.float64).reshape(3, -1).T
@@ -84,4 +97,20 @@ def stand_in(bsdf, back: bool = False) -> StandIn:
         return StandIn(kind)
     if kind == "delta":
         return StandIn(kind, (0.0, 0.0, 0.0))
-    return StandIn(kind, tuple(float(x) for x in hemispherical_reflectance(bsdf, back)))
+    total = hemispherical_reflectance(bsdf, back)
+    if mi.has_flag(bsdf.flags(), mi.BSDFFlags.Diffuse):
+        diffuse = hemispherical_reflectance(bsdf, back, lobes=mi.BSDFFlags.Diffuse)
+        if np.allclose(_own_diffuse(bsdf, back), diffuse, atol=AGREEMENT):
+            rest = hemispherical_reflectance(bsdf, back, lobes=mi.BSDFFlags.Glossy | mi.BSDFFlags.Delta)
+            if not rest.any():
+                return StandIn("diffuse")          # glossy lobes that reflect nothing (phong with k_s = 0)
+            return StandIn(kind, tuple(float(x) for x in rest), textured=True)
+    return StandIn(kind, tuple(float(x) for x in total))
+
+
+def _own_diffuse(bsdf, back: bool) -> np.ndarray:
+    """``eval_diffuse_reflectance`` (3,) at the texture point where :func:`hemispherical_reflectance` samples."""
+    si = dr.zeros(mi.SurfaceInteraction3f)
+    si.n, si.sh_frame = mi.Normal3f(0, 0, 1), mi.Frame3f(mi.Vector3f(0, 0, 1))
+    si.wi, si.uv = mi.Vector3f(0, 0, -1 if back else 1), mi.Point2f(0.5, 0.5)
+    return np.array(bsdf.eval_diffuse_reflectance(si), dtype=np.float64).reshape(-1)[:3] * np.ones(3)

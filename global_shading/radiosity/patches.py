@@ -406,8 +406,9 @@ def _materials(piece, pos, uv, faces, normals, back: bool, stand_ins: dict):
     stand_in = stand_ins.get((id(bsdf), back))
     if stand_in is None:
         stand_in = stand_ins[id(bsdf), back] = albedo.stand_in(bsdf, back)
-    if stand_in.kind == "diffuse":
+    if stand_in.kind == "diffuse" or stand_in.textured:
         rho = _rows(bsdf.eval_diffuse_reflectance(si, True), len(points)).reshape(-1, m, 3).mean(1)
+        rho = rho + (np.array(stand_in.albedo) if stand_in.textured else 0.0)
     else:
         rho = np.tile(np.array(stand_in.albedo), (len(faces), 1))
     emission = np.zeros_like(rho)
@@ -483,7 +484,7 @@ def _record(piece, used, materials: list, converted: list) -> None:
     shape_name = piece.shape.id() or f"shape {piece.index}"
     for side, stand_in in used:
         record = {"shape": shape_name, "side": side, "bsdf": _bsdf_name(piece.shape.bsdf()),
-                  "kind": stand_in.kind, "albedo": stand_in.albedo}
+                  "kind": stand_in.kind, "albedo": stand_in.albedo, "textured": stand_in.textured}
         if record not in materials:
             materials.append(record)
     if any(stand_in.kind != "diffuse" for _, stand_in in used) and shape_name not in converted:
@@ -496,7 +497,8 @@ def _bsdf_name(bsdf) -> str:
 
 def _described(material: dict) -> str:
     what = ("black (delta lobes only)" if material["kind"] == "delta" else
-            "sampled albedo " + ", ".join(f"{x:.3g}" for x in material["albedo"]))
+            ("its diffuse reflectance + sampled albedo " if material["textured"] else "sampled albedo ")
+            + ", ".join(f"{x:.3g}" for x in material["albedo"]))
     return f"{material['shape']} ({material['bsdf']}, {material['side']}): {what}"
 
 
