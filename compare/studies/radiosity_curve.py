@@ -17,7 +17,7 @@ __all__ = ["patch_curve"]
 
 
 def patch_curve(scene="cornell-box", patches=(250, 500, 1000, 2000, 4000), displays=("flat", "gouraud"),
-                rays: int = 256, spp: int = 16, ref_spp: int = 256, seed: int = 0,
+                rays: int = 4, spp: int = 16, ref_spp: int = 256, seed: int = 0,
                 metric_names=("relmse", "flip", "missing_energy"), store: Store | None = None,
                 **scene_params) -> dict:
     """Error of radiosity against path for each patch count and display.

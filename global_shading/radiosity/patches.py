@@ -30,8 +30,12 @@ import warnings
 import drjit as dr
 import mitsuba as mi
 import numpy as np
+import scipy.sparse as sp
+from scipy.sparse import csgraph
 
 from local_shading.errors import InputError
+
+from . import albedo
 
 ANALYTIC = ("Sphere", "Disk", "Cylinder")
 # bytes each patch costs besides its form-factor row: geometry, ρ, E, B, solver vectors
@@ -75,6 +79,7 @@ class Patches:
     shape_names: list
     converted: list
     patch_size: float
+    materials: list = dataclasses.field(default_factory=list)   # per shape and side: how ρ was found
 
     @property
     def count(self) -> int:
@@ -208,6 +213,31 @@ def _in_canonical_order(shapes) -> list:
     return sorted(shapes, key=key)
 
 
+def _components(faces: np.ndarray, vertex_count: int) -> list[np.ndarray]:
+    """The faces of each connected piece of a mesh (through shared vertex ids), in order of first face.
+    Mitsuba merges the meshes of one material into one shape; cutting each piece at its own n keeps a
+    box's small faces from being cut as often as the floor's large ones."""
+    if len(faces) == 0:
+        return [faces]
+    rows = np.repeat(np.arange(len(faces)), 3)
+    graph = sp.csr_matrix((np.ones(len(rows)), (rows, faces.reshape(-1))), shape=(len(faces), vertex_count))
+    _, label = csgraph.connected_components(graph @ graph.T, directed=False)
+    _, first = np.unique(label, return_index=True)
+    return [faces[label == label[f]] for f in np.sort(first)]
+
+
+def _mesh_pieces(index, name, shape, sides) -> list[_Piece]:
+    p = np.array(shape.vertex_positions_buffer(), dtype=np.float64).reshape(-1, 3)
+    f = np.array(shape.faces_buffer(), dtype=np.int64).reshape(-1, 3)
+    uv = (np.array(shape.vertex_texcoords_buffer(), dtype=np.float64).reshape(-1, 2)
+          if shape.has_vertex_texcoords() else np.zeros((len(p), 2)))
+    if shape.has_flipped_normals():      # Mitsuba flips the normal, not the winding: we flip the winding
+        f = f[:, [0, 2, 1]]
+    parts = _components(f, len(p))
+    return [_Piece(index, name if len(parts) == 1 else f"{name}[{k}]", shape, p, part, uv, sides)
+            for k, part in enumerate(parts)]
+
+
 def _pieces(scene, h: float) -> list[_Piece]:
     pieces = []
     for index, shape in enumerate(_in_canonical_order(scene.shapes())):
@@ -217,13 +247,7 @@ def _pieces(scene, h: float) -> list[_Piece]:
             continue                  # a medium's boundary: no surface for light to land on
         kind = _shape_kind(shape)
         if kind == "Mesh":
-            p = np.array(shape.vertex_positions_buffer(), dtype=np.float64).reshape(-1, 3)
-            f = np.array(shape.faces_buffer(), dtype=np.int64).reshape(-1, 3)
-            uv = (np.array(shape.vertex_texcoords_buffer(), dtype=np.float64).reshape(-1, 2)
-                  if shape.has_vertex_texcoords() else np.zeros((len(p), 2)))
-            if shape.has_flipped_normals():      # Mitsuba flips the normal, not the winding: we flip the winding
-                f = f[:, [0, 2, 1]]
-            pieces.append(_Piece(index, name, shape, p, f, uv, 2 if _twosided(bsdf) else 1))
+            pieces += _mesh_pieces(index, name, shape, 2 if _twosided(bsdf) else 1)
         elif kind in ANALYTIC:
             pieces.append(_analytic_piece(index, name, shape, kind, h))
         else:
@@ -252,25 +276,26 @@ def plan(scene, patch_size: float | None = None, patches: int | None = None) -> 
     """The edge length h and the number of patches the scene would be cut into, without building them.
 
     With ``patches`` (a target count), h is found by bisection so that the count is about that."""
+    cache: dict = {}
     if patch_size is not None:
-        return patch_size, count(scene, patch_size)
+        return patch_size, count(scene, patch_size, cache)
     target = int(patches)
     area = _total_area(scene)
     guess = math.sqrt(4.0 * area / (math.sqrt(3.0) * max(target, 1)))
     lo, hi = guess / 8, guess * 8
     for _ in range(30):             # the count falls as h grows: bisect in log h
         mid = math.sqrt(lo * hi)
-        if count(scene, mid) > target:
+        if count(scene, mid, cache) > target:
             lo = mid
         else:
             hi = mid
         if hi / lo < 1.001:
             break
-    h = min((lo, hi), key=lambda x: abs(count(scene, x) - target))
-    return h, count(scene, h)
+    h = min((lo, hi), key=lambda x: abs(count(scene, x, cache) - target))
+    return h, count(scene, h, cache)
 
 
-def count(scene, h: float) -> int:
+def count(scene, h: float, _cache: dict | None = None) -> int:
     """Patches the scene has at edge length ``h`` (cheap: analytic shapes are tessellated coarsely to count)."""
     total = 0
     for index, shape in enumerate(scene.shapes()):
@@ -280,10 +305,14 @@ def count(scene, h: float) -> int:
             continue
         sides = 2 if _twosided(bsdf) else 1
         if kind == "Mesh":
-            p = np.array(shape.vertex_positions_buffer(), dtype=np.float64).reshape(-1, 3)
-            f = np.array(shape.faces_buffer(), dtype=np.int64).reshape(-1, 3)
-            n = _subdivisions(_Piece(index, "", shape, p, f, None, sides), h)
-            total += len(f) * n * n * sides
+            key = id(shape)
+            if _cache is None or key not in _cache:
+                pieces = _mesh_pieces(index, "", shape, sides)
+                if _cache is not None:
+                    _cache[key] = pieces
+            else:
+                pieces = _cache[key]
+            total += sum(len(piece.faces) * _subdivisions(piece, h) ** 2 * sides for piece in pieces)
         elif kind in ANALYTIC:
             nu, nv = _analytic_grid(kind, shape, h)
             total += 2 * nu * nv * sides
@@ -364,8 +393,9 @@ def _surface_interaction(points, normals, uvs, back: bool):
     return si
 
 
-def _materials(piece, pos, uv, faces, normals, back: bool):
-    """(ρ, B_e, non-diffuse?) averaged over TEXTURE_POINTS of each triangle, for one side."""
+def _materials(piece, pos, uv, faces, normals, back: bool, stand_ins: dict):
+    """(ρ, B_e, stand-in) averaged over TEXTURE_POINTS of each triangle, for one side; ``stand_ins``
+    caches each BSDF's :class:`~.albedo.StandIn` (measured once per material and side)."""
     m = len(TEXTURE_POINTS)
     corners = pos[faces]                                  # (T, 3, 3)
     points = np.einsum("pk,tkc->tpc", TEXTURE_POINTS, corners).reshape(-1, 3)
@@ -373,17 +403,20 @@ def _materials(piece, pos, uv, faces, normals, back: bool):
     nrm = np.repeat(normals, m, axis=0)
     si = _surface_interaction(points, nrm, uvs, back)
     bsdf = piece.shape.bsdf()
-    rho = _rows(bsdf.eval_diffuse_reflectance(si, True), len(points)).reshape(-1, m, 3).mean(1)
-    ctx = mi.BSDFContext()
-    ctx.type_mask = +mi.BSDFFlags.Glossy
-    glossy = np.array(bsdf.eval(ctx, si, si.wi, True)).max() > 0
-    non_diffuse = bool(glossy or mi.has_flag(bsdf.flags(), mi.BSDFFlags.Delta))
+    stand_in = stand_ins.get((id(bsdf), back))
+    if stand_in is None:
+        stand_in = stand_ins[id(bsdf), back] = albedo.stand_in(bsdf, back)
+    if stand_in.kind == "diffuse" or stand_in.textured:
+        rho = _rows(bsdf.eval_diffuse_reflectance(si, True), len(points)).reshape(-1, m, 3).mean(1)
+        rho = rho + (np.array(stand_in.albedo) if stand_in.textured else 0.0)
+    else:
+        rho = np.tile(np.array(stand_in.albedo), (len(faces), 1))
     emission = np.zeros_like(rho)
     emitter = piece.shape.emitter()
     if emitter is not None and not back:
         radiance = _rows(emitter.eval(si, True), len(points)).reshape(-1, m, 3).mean(1)
         emission = math.pi * radiance                     # B_e = π L_e for a Lambertian emitter
-    return np.clip(np.nan_to_num(rho), 0.0, 1.0), np.nan_to_num(emission), non_diffuse
+    return np.clip(np.nan_to_num(rho), 0.0, 1.0), np.nan_to_num(emission), stand_in
 
 
 def build(scene, patch_size: float | None = None, patches: int | None = None, max_patches: int | None = None
@@ -409,7 +442,7 @@ def build(scene, patch_size: float | None = None, patches: int | None = None, ma
         raise InputError(f"radiosity: {n_patches} patches is more than the {max_patches} allowed")
     vertices, triangles, normals, areas, shape_of, sides = [], [], [], [], [], []
     rho_f, rho_b, em_f, em_b = [], [], [], []
-    names, converted = [], []
+    names, converted, materials, stand_ins = [], [], [], {}
     offset = 0
     for piece in _pieces(scene, h):
         n = _subdivisions(piece, h)
@@ -419,14 +452,14 @@ def build(scene, patch_size: float | None = None, patches: int | None = None, ma
         keep = length > 1e-14
         faces, geo, length = faces[keep], geo[keep], length[keep]
         nrm = geo / length[:, None]
-        r, e, non_diffuse = _materials(piece, pos, uv, faces, nrm, back=False)
+        r, e, front = _materials(piece, pos, uv, faces, nrm, False, stand_ins)
+        used = [("front", front)]
         if piece.sides == 2:
-            rb, eb, nd_b = _materials(piece, pos, uv, faces, nrm, back=True)
-            non_diffuse |= nd_b
+            rb, eb, back = _materials(piece, pos, uv, faces, nrm, True, stand_ins)
+            used.append(("back", back))
         else:
             rb, eb = np.zeros_like(r), np.zeros_like(e)
-        if non_diffuse:
-            converted.append(piece.name)
+        _record(piece, used, materials, converted)
         vertices.append(pos)
         triangles.append(faces + offset)
         offset += len(pos)
@@ -438,7 +471,44 @@ def build(scene, patch_size: float | None = None, patches: int | None = None, ma
         names.append(piece.name)
     if not vertices:
         raise InputError("radiosity: the scene has no surfaces to cut into patches")
-    sides = np.concatenate(sides)
+    if converted:
+        warnings.warn("radiosity stands in a diffuse material for each non-diffuse one: "
+                      + "; ".join(_described(m) for m in materials if m["kind"] != "diffuse"), stacklevel=2)
+    return assemble(np.concatenate(vertices), np.concatenate(triangles), np.concatenate(normals),
+                    np.concatenate(shape_of), np.concatenate(sides), np.concatenate(rho_f), np.concatenate(rho_b),
+                    np.concatenate(em_f), np.concatenate(em_b), names, converted, h, materials)
+
+
+def _record(piece, used, materials: list, converted: list) -> None:
+    """Add how each side of ``piece`` got its ρ to ``materials`` (once per shape: its pieces share it)."""
+    shape_name = piece.shape.id() or f"shape {piece.index}"
+    for side, stand_in in used:
+        record = {"shape": shape_name, "side": side, "bsdf": _bsdf_name(piece.shape.bsdf()),
+                  "kind": stand_in.kind, "albedo": stand_in.albedo, "textured": stand_in.textured}
+        if record not in materials:
+            materials.append(record)
+    if any(stand_in.kind != "diffuse" for _, stand_in in used) and shape_name not in converted:
+        converted.append(shape_name)
+
+
+def _bsdf_name(bsdf) -> str:
+    return str(bsdf).split("[", 1)[0]
+
+
+def _described(material: dict) -> str:
+    what = ("black (delta lobes only)" if material["kind"] == "delta" else
+            ("its diffuse reflectance + sampled albedo " if material["textured"] else "sampled albedo ")
+            + ", ".join(f"{x:.3g}" for x in material["albedo"]))
+    return f"{material['shape']} ({material['bsdf']}, {material['side']}): {what}"
+
+
+def assemble(vertices, triangles, normals, shape, sides, rho_front, rho_back, em_front, em_back, names,
+             converted, patch_size, materials=()) -> Patches:
+    """Patches from per-triangle arrays: a front patch per triangle, then a back patch per two-sided one."""
+    vertices = np.asarray(vertices, dtype=np.float32)
+    triangles = np.asarray(triangles, dtype=np.int32)
+    corners = vertices[triangles].astype(np.float64)
+    areas = np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), axis=1) / 2
     T = len(sides)
     side_patch = np.full((T, 2), -1, np.int32)
     side_patch[:, 0] = np.arange(T)
@@ -446,17 +516,23 @@ def build(scene, patch_size: float | None = None, patches: int | None = None, ma
     side_patch[two, 1] = T + np.arange(len(two))
     triangle = np.concatenate([np.arange(T), two]).astype(np.int32)
     sign = np.concatenate([np.ones(T), -np.ones(len(two))])
-    rho_f, rho_b = np.concatenate(rho_f), np.concatenate(rho_b)
-    em_f, em_b = np.concatenate(em_f), np.concatenate(em_b)
-    if converted:
-        warnings.warn(f"radiosity treats non-diffuse materials as diffuse with their diffuse albedo: "
-                      f"{', '.join(converted)}", stacklevel=2)
     return Patches(
-        vertices=np.concatenate(vertices).astype(np.float32), triangles=np.concatenate(triangles).astype(np.int32),
-        normals=np.concatenate(normals), areas=np.concatenate(areas), side_patch=side_patch,
-        triangle=triangle, sign=sign,
-        reflectance=np.concatenate([rho_f, rho_b[two]]), emission=np.concatenate([em_f, em_b[two]]),
-        shape=np.concatenate(shape_of), shape_names=names, converted=converted, patch_size=h)
+        vertices=vertices, triangles=triangles, normals=np.asarray(normals, dtype=np.float64), areas=areas,
+        side_patch=side_patch, triangle=triangle, sign=sign,
+        reflectance=np.concatenate([rho_front, rho_back[two]]), emission=np.concatenate([em_front, em_back[two]]),
+        shape=np.asarray(shape, dtype=np.int32), shape_names=list(names), converted=list(converted),
+        patch_size=patch_size, materials=list(materials))
+
+
+def per_triangle(p: Patches) -> tuple:
+    """(sides, ρ front, ρ back, B_e front, B_e back) per triangle: what :func:`assemble` takes back."""
+    sides = np.where(p.side_patch[:, 1] >= 0, 2, 1).astype(np.int8)
+    out = []
+    for values in (p.reflectance, p.emission):
+        front = values[p.side_patch[:, 0]]
+        back = np.where((sides == 2)[:, None], values[np.maximum(p.side_patch[:, 1], 0)], 0.0)
+        out += [front, back]
+    return (sides, *out)
 
 
 def mesh(patches: Patches, name: str = "patches") -> "mi.Mesh":

@@ -44,6 +44,16 @@ class Result:
     iterations: int
     residual: float
     residuals: list
+    # the iterate before the last (Jacobi: light of one bounce fewer), None after no iteration; a gather
+    # from it (:mod:`.vertex_gather`) adds that bounce back, so a vertex holds what the patches hold
+    previous: np.ndarray | None = None
+
+
+def product(F, B: np.ndarray) -> np.ndarray:
+    """F B in float64; a dense float32 F is multiplied in float32 (no float64 copy of F per iteration)."""
+    if isinstance(F, np.ndarray) and F.dtype == np.float32:
+        return (F @ B.astype(np.float32)).astype(np.float64)
+    return F @ B
 
 
 def _size(values, areas) -> float:
@@ -55,7 +65,7 @@ def jacobi(F, rho, source, emission, areas, tolerance=1e-4, iterations=None) -> 
 
     Parameters
     ----------
-    F : (N, N) scipy.sparse matrix
+    F : (N, N) scipy.sparse matrix or dense float32 ndarray
         Form factors (row i: where the light leaving i lands).
     rho, source, emission : (N, 3) ndarray
         ρ, S = B_e + ρ H_0 and B_e (the start, B_0).
@@ -71,28 +81,29 @@ def jacobi(F, rho, source, emission, areas, tolerance=1e-4, iterations=None) -> 
     Result
     """
     limit = MAX_ITERATIONS if iterations is None else iterations
-    return _iterate(lambda B: source + rho * (F @ B), emission.copy(), areas, tolerance, limit, "jacobi")
+    return _iterate(lambda B: source + rho * product(F, B), emission.copy(), areas, tolerance, limit, "jacobi")
 
 
 def _iterate(step, B, areas, tolerance, limit, name) -> Result:
     """B ← step(B) until the area-weighted update is at most ``tolerance`` of B, or ``limit`` times."""
-    residuals, residual = [], float("inf")
+    residuals, residual, previous = [], float("inf"), None
     k = 0
     while k < limit:
         new = step(B)
         k += 1
         residual = _size(new - B, areas) / max(_size(new, areas), 1e-300)
         residuals.append(residual)
-        B = new
+        previous, B = B, new
         if residual <= tolerance:
             break
-    return Result(B, name, k, residual if k else 0.0, residuals)
+    return Result(B, name, k, residual if k else 0.0, residuals, previous)
 
 
 def gauss_seidel(F, rho, source, emission, areas, tolerance=1e-4, iterations=None) -> Result:
     """Gauss-Seidel sweeps in patch order; one triangular solve per channel and sweep."""
     limit = MAX_ITERATIONS if iterations is None else iterations
     n = F.shape[0]
+    F = sp.csr_matrix(F, dtype=np.float64) if isinstance(F, np.ndarray) else F
     identity = sp.identity(n, format="csr")
     parts = []
     for c in range(3):
@@ -142,4 +153,4 @@ def shooting(tracer, rho, source, areas, rays: int, seed: int = 0, tolerance=1e-
         k += 1
         residuals.append(residual)
     residual = _size(unshot, areas) / max(_size(B, areas), 1e-300)
-    return Result(B, "shooting", k, residual, residuals)
+    return Result(B, "shooting", k, residual, residuals, B)
