@@ -10,7 +10,7 @@ path        Mitsuba's ``path`` (unbounded, Russian roulette)            global
 ptracer     Mitsuba's ``ptracer``: light tracing from the emitters      global
 depth:K     Mitsuba's ``path`` with ``max_depth`` K (the bounce ladder) global
 radiosity   patches, analytic form factors, adaptive mesh (ours)        global
-bdpt        bidirectional path tracing with MIS (ours, max_depth 8)     global
+bdpt        bidirectional path tracing with MIS (ours, unbounded)       global
 volpath     Mitsuba's ``volpath``: path tracing through media (fog);   global
             ``voldepth:K`` is ``volpath`` with ``max_depth`` K
 raster      OpenGL rasterization, Phong or Gouraud, no shadows (ours)   local

@@ -76,7 +76,7 @@ class BDPT(mi.SamplingIntegrator):
        - |int|
        - Longest path, in segments, as in Mitsuba's ``path`` (1: emitters seen directly, 2: direct
          light): −1, unbounded (Russian roulette ends the walks, :mod:`.loop`), or 1..32, where every
-         depth is traced into one kernel whose size grows as max_depth² (:mod:`.budget`). (Default: 8)
+         depth is traced into one kernel whose size grows as max_depth² (:mod:`.budget`). (Default: −1, as ``path``)
      * - rr_depth
        - |int|
        - Depth from which Russian roulette may end a subpath, as in ``path``; >= 1. (Default: 5)
@@ -104,7 +104,7 @@ class BDPT(mi.SamplingIntegrator):
         if "scalar" in mi.variant():
             raise InputError(f"bdpt: needs a vectorised (llvm) variant, not {mi.variant()} "
                              "(see `lightgap doctor`)")
-        self.max_depth = parse_number(props.get("max_depth", 8), "bdpt: max_depth", "int")
+        self.max_depth = parse_number(props.get("max_depth", -1), "bdpt: max_depth", "int")
         self.rr_depth = parse_number(props.get("rr_depth", 5), "bdpt: rr_depth", "int")
         self.strategies = parse_bool(props.get("strategies", False), "bdpt: strategies")
         self.pass_bytes = parse_number(props.get("pass_bytes", 1 << 28), "bdpt: pass_bytes", "int")

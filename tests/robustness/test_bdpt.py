@@ -137,8 +137,8 @@ def test_depth_beyond_the_range_through_the_python_api():
 
 
 def test_the_cli_range_is_the_integrators():
-    """compare.methods' max_depth range for bdpt -> the integrator's own (budget.MAX_DEPTH)"""
-    from compare.methods import SPECS
+    """compare.engine.methods' max_depth range for bdpt -> the integrator's own (budget.MAX_DEPTH)"""
+    from compare.engine.methods import SPECS
     from global_shading.bdpt import budget
     option = SPECS["bdpt"].options["max_depth"]
     assert (option.low, option.high) == (-1, budget.MAX_DEPTH)
