@@ -150,27 +150,8 @@ class LocalIntegrator(mi.SamplingIntegrator):
         depth = dr.select(hit_anything, si.t, 0.0)
         camera_ray = mi.Bool(True)          # the ray is still the camera's (no mirror passed)
 
-        # Whitted recursion: follow mirrors and glass; every other surface is shaded locally.
-        for _ in range(self.specular_depth):
-            if not JIT and not si.is_valid():
-                break
-            bsdf = si.bsdf(ray)
-            on_delta = active & si.is_valid() & mi.has_flag(bsdf.flags(), mi.BSDFFlags.Delta)
-            if not JIT and not on_delta:    # scalar variants: the sample is shaded where it is
-                break
-            emitted = β * self._emission(scene, si, camera_ray, on_delta)
-            result += emitted
-            emission_aov += emitted
-            bs, weight = bsdf.sample(mi.BSDFContext(), si, sampler.next_1d(on_delta),
-                                     sampler.next_2d(on_delta), on_delta)
-            if JIT:
-                β[on_delta] = β * weight
-                ray[on_delta] = si.spawn_ray(si.to_world(bs.wo))
-                si[on_delta] = scene.ray_intersect(ray, on_delta)
-            else:                           # one sample, on a mirror or glass: a plain assignment
-                β, ray = β * weight, si.spawn_ray(si.to_world(bs.wo))
-                si = scene.ray_intersect(ray, True)
-            camera_ray &= logical_not(on_delta)
+        ray, si, β, camera_ray, result, emission_aov = self._follow_specular(
+            scene, sampler, ray, si, β, camera_ray, result, emission_aov, active)
 
         emitted = β * self._emission(scene, si, camera_ray, active)
         result += emitted
@@ -199,6 +180,31 @@ class LocalIntegrator(mi.SamplingIntegrator):
         return result, hit_anything, self._pack_aovs(channels, depth, ray.wavelengths)
 
     # -- the pieces ------------------------------------------------------------------------
+
+    def _follow_specular(self, scene, sampler, ray, si, β, camera_ray, result, emission_aov, active):
+        """Whitted recursion: follow mirrors and glass (delta BSDFs) up to ``specular_depth``
+        bounces, adding what each one sees emitted; every other surface is shaded locally."""
+        for _ in range(self.specular_depth):
+            if not JIT and not si.is_valid():
+                break
+            bsdf = si.bsdf(ray)
+            on_delta = active & si.is_valid() & mi.has_flag(bsdf.flags(), mi.BSDFFlags.Delta)
+            if not JIT and not on_delta:    # scalar variants: the sample is shaded where it is
+                break
+            emitted = β * self._emission(scene, si, camera_ray, on_delta)
+            result += emitted
+            emission_aov += emitted
+            bs, weight = bsdf.sample(mi.BSDFContext(), si, sampler.next_1d(on_delta),
+                                     sampler.next_2d(on_delta), on_delta)
+            if JIT:
+                β[on_delta] = β * weight
+                ray[on_delta] = si.spawn_ray(si.to_world(bs.wo))
+                si[on_delta] = scene.ray_intersect(ray, on_delta)
+            else:                           # one sample, on a mirror or glass: a plain assignment
+                β, ray = β * weight, si.spawn_ray(si.to_world(bs.wo))
+                si = scene.ray_intersect(ray, True)
+            camera_ray &= logical_not(on_delta)
+        return ray, si, β, camera_ray, result, emission_aov
 
     def _emission(self, scene, si, camera_ray, active):
         """Radiance emitted towards the viewer by what the ray hit (or the environment)."""
