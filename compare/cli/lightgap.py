@@ -282,7 +282,7 @@ def comparison_table(result) -> str:
     if result.ambient_fit:
         fit = result.ambient_fit
         rest = ", ".join(f"{m} {cell(fit[m])}" for m in names if m in fit and m not in fit.get("undefined", {}))
-        lines.append(f"best ambient for local: I_a = {fit['ambient']:.4g} (least squares); then {rest}")
+        lines.append(f"best ambient for local: I_a = {cell(fit['ambient'])} (least squares); then {rest}")
     return "\n".join(lines)
 
 
@@ -381,7 +381,7 @@ def cmd_converge(args, console) -> int:
     for r in results:
         last = r["rows"][-1]
         print(f"{r['method']:<24} slope vs spp {r['slope_spp']:+.3f}   vs seconds {r['slope_seconds']:+.3f}   "
-              f"{r['metric']} at {last['spp']} spp {last['error']:.4g}")
+              f"{r['metric']} at {last['spp']} spp {cell(last['error'])}")
     console.info(f"wrote {out / 'convergence.png'}")
     return 0
 

@@ -13,7 +13,8 @@ import mitsuba_scenes
 from local_shading.errors import InputError
 
 from .. import metrics as metrics_mod
-from ..engine.util import format_table, json_safe
+from ..engine.util import json_safe
+from ..pages.numbers import cell, format_table
 from ..studies import spectral
 from ..sweep import default_out, run
 from ..sweep.plan import check_raw_keys, parameter_kinds
@@ -177,7 +178,7 @@ def format_summary(summary: list[dict], spec: Spec) -> str:
         ident = (r["scene"], r["point"], r["method"])
         line = lines.setdefault(ident, {"scene": r["scene"], **{k: r[k] for k in keys}, "method": r["method"]})
         mean = r["mean"]
-        text = f"{mean:.4g}"
+        text = cell(mean)
         if r["n"] > 1:
             text += f" ±{(r['ci95_high'] - r['ci95_low']) / 2:.2g}"
         line[r["metric"]] = text

@@ -1,7 +1,6 @@
 """Small helpers every part of ``compare`` shares: JSON output and output paths checked up front.
 
 - :func:`json_safe`: a copy of results that :func:`json.dumps` writes as strict JSON.
-- :func:`format_table`: the aligned text table of ``lightgap compare`` and ``lightgap sweep``.
 - :func:`check_output_dir`, :func:`check_output_file`: prove that a folder or a file can
   be written — with the same temporary name :mod:`local_shading.atomic` will use — before any
   render starts, so that a bad ``--out`` costs a second, not a run.
@@ -19,7 +18,7 @@ import numpy as np
 
 from local_shading.errors import InputError
 
-__all__ = ["cell", "check_output_dir", "check_output_file", "format_table", "json_safe", "PROBE_PREFIX"]
+__all__ = ["check_output_dir", "check_output_file", "json_safe", "PROBE_PREFIX"]
 
 PROBE_PREFIX = ".write-test."
 
@@ -46,28 +45,6 @@ def json_safe(obj):
     if isinstance(obj, (list, tuple)):
         return [json_safe(v) for v in obj]
     return obj
-
-
-def cell(value) -> str:
-    """A table cell: numbers to four significant digits, RGB triples as r,g,b."""
-    if isinstance(value, bool):
-        return str(value).lower()
-    if isinstance(value, float):
-        if math.isinf(value):
-            return "inf" if value > 0 else "-inf"
-        return f"{value:.4g}"
-    if isinstance(value, (list, tuple)):
-        return ",".join(f"{x:g}" for x in value)
-    return str(value)
-
-
-def format_table(columns: list, rows: list) -> str:
-    """An aligned text table: a header line and one line per row (each a list of cells)."""
-    cells = [[cell(v) for v in row] for row in rows]
-    widths = [max(len(str(c)), *(len(row[i]) for row in cells)) for i, c in enumerate(columns)]
-    lines = ["  ".join(str(c).ljust(w) for c, w in zip(columns, widths))]
-    lines += ["  ".join(x.ljust(w) for x, w in zip(row, widths)) for row in cells]
-    return "\n".join(line.rstrip() for line in lines)
 
 
 def _failure(exc: OSError) -> str:

@@ -19,6 +19,8 @@ from __future__ import annotations
 import dataclasses
 from typing import Callable
 
+from ..pages import numbers
+
 __all__ = ["Claim", "claim", "fmt"]
 
 
@@ -51,6 +53,4 @@ def claim(text: str, rule: str, values: dict, predicate: Callable, otherwise: st
     return Claim(text, rule, {k: float(v) for k, v in values.items()}, predicate, otherwise)
 
 
-def fmt(value: float, digits: int = 3) -> str:
-    """A number as the page prints it."""
-    return f"{value:.{digits}g}"
+fmt = numbers.text       # a number in a claim's sentence: the page-text rule of compare.pages.numbers

@@ -26,6 +26,7 @@ from ..engine.methods import parse
 from ..engine.render import versions
 from ..engine.store import Store
 from ..engine.util import check_output_dir, json_safe
+from ..pages import numbers
 from ..image import plots
 from ..metrics import DEFAULT_METRICS, METRICS
 from ..studies import analysis, comparison
@@ -42,17 +43,6 @@ SCENE_METHODS = {
 }
 CAPTIONS = {"local": "local illumination (ray casting)", "whitted": "recursive ray tracing (Whitted)",
             "local:shading=gouraud": "local, Gouraud shading", "local:shading=flat": "local, flat shading"}
-
-
-def _format(value) -> str:
-    """A number as the page prints it (jinja escapes text; nothing is escaped twice)."""
-    if isinstance(value, float):
-        if value != value:
-            return "nan"
-        if value in (float("inf"), float("-inf")):
-            return "∞" if value > 0 else "−∞"
-        return f"{value:.4g}"
-    return str(value)
 
 
 def headline(local_row, reference) -> str:
@@ -87,14 +77,14 @@ def scene_section(name: str, out: Path, store: Store, resolution, spp: int, ref_
         "images": [(f"scenes/{name}/{f}", caption) for f, caption in images],
         "ladder": f"scenes/{name}/bounces.png",
         "headline": headline(local, result.reference) if "missing_energy" in local.values else "",
-        "rows": [{"method": r.method, "side": r.side, "spp": r.spp, "seconds": _format(r.seconds),
-                  "values": [(_format(r.values[m]), _format(r.uncertainty[m]) if m in r.uncertainty else "")
+        "rows": [{"method": r.method, "side": r.side, "spp": r.spp, "seconds": numbers.cell(r.seconds),
+                  "values": [(numbers.cell(r.values[m]), numbers.cell(r.uncertainty[m]) if m in r.uncertainty else "")
                              for m in DEFAULT_METRICS]}
                  for r in result.rows],
         "ambient": None if not result.ambient_fit else {
-            "value": _format(result.ambient_fit["ambient"]),
-            "values": [_format(result.ambient_fit[m]) for m in DEFAULT_METRICS]},
-        "noise": {k: _format(v) for k, v in result.reference_noise.items()},
+            "value": numbers.cell(result.ambient_fit["ambient"]),
+            "values": [numbers.cell(result.ambient_fit[m]) for m in DEFAULT_METRICS]},
+        "noise": {k: numbers.cell(v) for k, v in result.reference_noise.items()},
         "ref_spp": result.reference.spp,
     }
 

@@ -13,22 +13,14 @@ import math
 from local_shading import atomic
 
 from .. import pages
+from ..pages import numbers
 from ..metrics import METRICS
 from ..studies import comparison
 from . import tables
 
-__all__ = ["fmt", "write"]
+__all__ = ["write"]
 
-
-def fmt(value) -> str:
-    """A number as the page prints it."""
-    if isinstance(value, float):
-        if math.isnan(value):
-            return "—"
-        if math.isinf(value):
-            return "∞" if value > 0 else "−∞"
-        return f"{value:.4g}"
-    return str(value)
+fmt = numbers.cell      # a number on the page: the table-cell rule of compare.pages.numbers
 
 
 def _scene_table(result, metrics, p) -> list[dict]:

@@ -23,10 +23,11 @@ import math
 from local_shading import atomic
 
 from ..engine.util import json_safe
+from ..pages import numbers
 from ..metrics import METRICS
 from ..sweep.results import _csv_text
 
-__all__ = ["best", "better", "COLUMNS", "escape", "latex", "LATEX_SPECIAL", "number", "scene_latex",
+__all__ = ["best", "better", "COLUMNS", "escape", "latex", "LATEX_SPECIAL", "scene_latex",
            "SIGNED", "summary", "summary_latex", "tidy", "uncertainty", "write_csv", "write_json",
            "write_latex"]
 
@@ -164,12 +165,6 @@ def escape(text: str) -> str:
     return "".join(LATEX_SPECIAL.get(c, c) for c in str(text))
 
 
-def number(value) -> str:
-    if not math.isfinite(value):
-        return "--" if math.isnan(value) else (r"$\infty$" if value > 0 else r"$-\infty$")
-    return f"{value:.4g}"
-
-
 def latex(caption: str, methods: list, columns: list, values: dict, plus_minus: dict | None = None,
           partial: dict | None = None) -> str:
     """A booktabs table: ``values[(method, column)]`` (and ``plus_minus``), best per column bold
@@ -185,10 +180,10 @@ def latex(caption: str, methods: list, columns: list, values: dict, plus_minus: 
         cells = [escape(m) + (f" ({partial[m][0]} of {partial[m][1]} scenes)" if m in partial else "")]
         for col in columns:
             v = values.get((m, col), math.nan)
-            text = number(v)
+            text = numbers.latex(v)
             pm = (plus_minus or {}).get((m, col), math.nan)
             if math.isfinite(pm) and math.isfinite(v):
-                text += rf" $\pm$ {number(pm)}"
+                text += rf" $\pm$ {numbers.latex(pm)}"
             cells.append(rf"\textbf{{{text}}}" if bold[col] == m else text)
         lines.append(" & ".join(cells) + r" \\")
     lines += [r"\bottomrule", r"\end{tabular}", rf"\caption{{{escape(caption)}}}", r"\end{table}", ""]

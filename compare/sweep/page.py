@@ -20,6 +20,7 @@ from local_shading import atomic
 from local_shading.errors import InputError
 
 from .. import pages
+from ..pages import numbers
 from ..engine.util import check_output_dir
 from .results import read_table
 
@@ -31,7 +32,7 @@ def _number(text) -> str:
         value = float(text)
     except (TypeError, ValueError):
         return str(text)
-    return f"{value:.4g}"
+    return numbers.cell(value)
 
 
 def _load(sweep_dir: Path) -> tuple[dict, list]:

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 import math
 import os
 from pathlib import Path
@@ -22,7 +21,9 @@ from pathlib import Path
 from local_shading import atomic
 from local_shading.errors import InputError
 
-__all__ = ["cell", "columns", "read_table", "Results", "summarise", "t975", "TAIL", "write_summary"]
+from ..pages import numbers
+
+__all__ = ["columns", "read_table", "Results", "summarise", "t975", "TAIL", "write_summary"]
 
 TAIL = ("method", "metric", "value", "spp", "ref_spp", "seconds", "render_key", "variant", "lightgap",
         "mitsuba", "drjit")
@@ -42,23 +43,13 @@ def columns(keys) -> list[str]:
     return ["scene", "point", "repeat", "seed", *keys, *TAIL]
 
 
-def cell(value) -> str:
-    if isinstance(value, bool):
-        return str(value).lower()
-    if isinstance(value, float):
-        return repr(value) if math.isfinite(value) else str(value)
-    if isinstance(value, (list, tuple)):
-        return json.dumps(list(value))
-    return str(value)
-
-
 def _csv_text(header: list, rows: list[dict], with_header: bool) -> str:
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
     if with_header:
         writer.writerow(header)
     for r in rows:
-        writer.writerow([r[c] if isinstance(r[c], str) else cell(r[c]) for c in header])
+        writer.writerow([r[c] if isinstance(r[c], str) else numbers.csv(r[c]) for c in header])
     return buffer.getvalue()
 
 
