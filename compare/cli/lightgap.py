@@ -37,11 +37,13 @@ from . import sweep as sweep_cli  # noqa: E402
 from . import report as lecture_commands  # noqa: E402
 from .. import metrics as metrics_mod  # noqa: E402
 from . import explore as explore_cli  # noqa: E402
+from . import methods as methods_cli  # noqa: E402
 from .arguments import add_cache_argument  # noqa: E402
 from ..image.io import read_image, write_png, write_render_exr  # noqa: E402
 from ..engine.render import SceneSpec  # noqa: E402
 from ..engine.store import Store  # noqa: E402
-from ..engine.util import cell, check_output_dir, check_output_file, format_table, json_safe  # noqa: E402
+from ..engine.util import check_output_dir, check_output_file, json_safe  # noqa: E402
+from ..pages.numbers import cell, format_table  # noqa: E402
 
 __all__ = ["build_parser", "cmd_cache", "cmd_compare", "cmd_converge", "cmd_diff", "cmd_doctor",
            "cmd_render", "cmd_scenes", "cmd_sweep", "COMMANDS", "comparison_table", "Console",
@@ -181,6 +183,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     sweep_cli.add_parser(sub, _command)     # the sweep subcommand lives in compare/cli/sweep.py
     explore_cli.add_parser(sub, _command)   # the explore subcommand lives in compare/cli/explore.py
+    methods_cli.add_parser(sub, _command)   # the methods subcommand lives in compare/cli/methods.py
 
     p = _command(sub, "cache", "show or clear the render cache", ["lightgap cache info", "lightgap cache clear"])
     p.add_argument("action", choices=["info", "clear"])
@@ -392,7 +395,7 @@ def cmd_sweep(args, console) -> int:
 
 COMMANDS = {"converge": cmd_converge, "sweep": cmd_sweep, "doctor": cmd_doctor, "compare": cmd_compare,
             "report": lecture_commands.run_report, "figure": lecture_commands.run_figure, "scenes": cmd_scenes, "render": cmd_render, "diff": cmd_diff,
-            "cache": cmd_cache, "explore": explore_cli.run}
+            "cache": cmd_cache, "explore": explore_cli.run, "methods": methods_cli.run}
 
 
 class _Signals:

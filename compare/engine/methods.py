@@ -42,7 +42,7 @@ from local_shading.errors import InputError
 from local_shading.params import parse_bool, parse_number
 
 __all__ = ["check_scene", "MAX_LIGHT_SAMPLES", "MAX_SPECULAR_DEPTH", "Method", "NAMES", "Option", "parse",
-           "parse_list", "Spec", "SPECS"]
+           "markdown", "option_range", "parse_list", "Spec", "SPECS"]
 
 # light samples per area light: a symbolic loop, but each is a shadow ray per pixel sample (time grows with it)
 MAX_LIGHT_SAMPLES = 256
@@ -52,10 +52,17 @@ MAX_SPECULAR_DEPTH = 64
 
 
 class Option(NamedTuple):
-    """One option of a method: its kind and the range a value must lie in."""
+    """One option of a method: its kind, the range a value must lie in, and what it does.
+
+    ``low``/``high`` are checked here; ``values`` states the range of an option that the
+    integrator (or the method's ``check``) checks instead: the choices of a text option, or a bound.
+    """
     kind: str                   # "bool", "int", "float", "str", or "names" (a comma-separated list)
     low: float | None = None
     high: float | None = None
+    doc: str = ""               # one line: what the option does
+    default: str = ""           # the value the integrator uses when the option is not given
+    values: str = ""            # the range where low/high do not state it
 
 
 class Spec(NamedTuple):
@@ -68,43 +75,140 @@ class Spec(NamedTuple):
     sensors_unsupported: dict = {}  # sensor class -> why this method cannot render through it
     plugin: str | None = None   # a module whose register() adds the integrator (those not registered on import)
     check: str | None = None    # "module:function" that refuses option values out of range (InputError)
+    doc: str = ""               # one line: what the method computes
 
 
-_LOCAL = {"shading": Option("str"), "shadows": Option("bool"), "ambient": Option("float", 0.0),
-          "light_samples": Option("int", 1, MAX_LIGHT_SAMPLES),
-          "specular_depth": Option("int", 0, MAX_SPECULAR_DEPTH),
-          "hide_emitters": Option("bool"), "aovs": Option("names"),
-          "fog": Option("str"), "fog_colour": Option("names"), "fog_end": Option("float", 0.0)}
-_PATH_DEPTHS = {"max_depth": Option("int", -1), "rr_depth": Option("int", 1)}
-_PATH = {**_PATH_DEPTHS, "hide_emitters": Option("bool")}
+_LOCAL = {
+    "shading": Option("str", doc="where the lighting is evaluated on a triangle", default="phong",
+                      values="phong, flat, gouraud"),
+    "shadows": Option("bool", doc="trace shadow rays (false: every surface facing a light is lit)",
+                      default="true"),
+    "ambient": Option("float", 0.0, doc="I_a, a uniform radiance standing in for all indirect light "
+                      "(one number or r,g,b)", default="0"),
+    "light_samples": Option("int", 1, MAX_LIGHT_SAMPLES, doc="shadow rays per area or environment light "
+                            "per camera sample (soft shadows)", default="4"),
+    "specular_depth": Option("int", 0, MAX_SPECULAR_DEPTH, doc="mirror or glass hits followed before "
+                             "shading locally (0: ray casting)", default="0"),
+    "hide_emitters": Option("bool", doc="leave directly visible emitters out of the image", default="false"),
+    "aovs": Option("names", doc="extra image channels", default="none",
+                   values="diffuse, specular, ambient, emission, normals, depth"),
+    "fog": Option("str", doc="OpenGL's fog term in a scene with a medium", default="none",
+                  values="none, exp, exp2, linear"),
+    "fog_colour": Option("names", doc="C_fog, the fog's colour (one number or r,g,b)", default="0",
+                         values="≥ 0"),
+    "fog_end": Option("float", 0.0, doc="τ_end, the optical depth where linear fog is complete", default="2",
+                      values="> 0"),
+}
+_PATH_DEPTHS = {
+    "max_depth": Option("int", -1, doc="longest path in segments (-1: unbounded)", default="-1"),
+    "rr_depth": Option("int", 1, doc="the depth from which Russian roulette may end a path", default="5"),
+}
+_PATH = {**_PATH_DEPTHS, "hide_emitters": Option("bool", doc="leave directly visible emitters out of the image",
+                                                 default="false")}
 _NO_LIGHT_TRACING = {"OrthographicCamera": "an orthographic camera receives light from one direction only, "
                                            "which a path started at a light never hits (use path)"}
+_RADIOSITY = {
+    "patch_size": Option("float", doc="longest patch edge in scene units", default="unset: patches decides",
+                         values="> 0"),
+    "patches": Option("int", doc="about this many patches in all, when patch_size is unset", default="2000",
+                      values="1 .. 2^26"),
+    "rays": Option("int", doc="form-factor rays per patch", default="256", values="1 .. 2^24"),
+    "solver": Option("str", doc="how B = E + ρ F B is solved (shooting: progressive, no stored F)",
+                     default="jacobi", values="jacobi, gauss-seidel, shooting"),
+    "tolerance": Option("float", doc="stop at this relative residual (0 runs to iterations)", default="1e-4",
+                        values="[0, 1)"),
+    "iterations": Option("int", doc="at most this many iterations (Jacobi: K iterations = at most K bounces)",
+                         default="unset: until tolerance", values="≥ 0"),
+    "display": Option("str", doc="one value per patch, or values at the vertices interpolated",
+                      default="flat", values="flat, gouraud"),
+    "specular": Option("bool", doc="add the Phong specular term of the delta lights at the visible point",
+                       default="false"),
+}
+_BDPT = {
+    "max_depth": Option("int", 1, doc="longest path in segments", default="8"),
+    "rr_depth": Option("int", 1, doc="the depth from which Russian roulette may end a subpath", default="5"),
+    "strategies": Option("bool", doc="every (s, t) strategy's image as AOVs", default="false"),
+}
 
 SPECS: dict[str, Spec] = {
-    "local": Spec("local", "local", _LOCAL),
-    "whitted": Spec("local", "local", _LOCAL, {"specular_depth": 8}),
-    "direct": Spec("direct", "local", {"emitter_samples": Option("int", 0), "bsdf_samples": Option("int", 0),
-                                       "hide_emitters": Option("bool")},
-                   {"emitter_samples": 1, "bsdf_samples": 1}),
-    "path": Spec("path", "global", _PATH, {"max_depth": -1}),
-    "ptracer": Spec("ptracer", "global", _PATH, {"max_depth": -1}, sensors_unsupported=_NO_LIGHT_TRACING),
-    "depth": Spec("path", "global", _PATH, argument="max_depth"),
-    "radiosity": Spec("radiosity", "global", {
-        "patch_size": Option("float"), "patches": Option("int"), "rays": Option("int"), "solver": Option("str"),
-        "tolerance": Option("float"), "display": Option("str"), "specular": Option("bool"),
-        "iterations": Option("int")}, check="global_shading.radiosity.integrator:check_options"),
-    "bdpt": Spec("bdpt", "global", {"max_depth": Option("int", 1), "rr_depth": Option("int", 1),
-                                    "strategies": Option("bool")}),
-    "volpath": Spec("volpath", "global", _PATH, {"max_depth": -1}),
-    "voldepth": Spec("volpath", "global", _PATH, argument="max_depth"),
-    "raster": Spec("raster", "local", {"shading": Option("str")},
+    "local": Spec("local", "local", _LOCAL, doc="ray casting with the lecture's lighting model (ours)"),
+    "whitted": Spec("local", "local", _LOCAL, {"specular_depth": 8},
+                    doc="``local`` plus recursion through mirrors and glass (ours; specular_depth 8)"),
+    "direct": Spec("direct", "local", {
+        "emitter_samples": Option("int", 0, doc="emitter samples per camera sample", default="1"),
+        "bsdf_samples": Option("int", 0, doc="BSDF samples per camera sample", default="1"),
+        "hide_emitters": Option("bool", doc="leave directly visible emitters out of the image", default="false")},
+        {"emitter_samples": 1, "bsdf_samples": 1}, doc="Mitsuba's ``direct``: emitter + BSDF sampling, one bounce"),
+    "path": Spec("path", "global", _PATH, {"max_depth": -1}, doc="Mitsuba's ``path`` (unbounded, Russian roulette)"),
+    "ptracer": Spec("ptracer", "global", _PATH, {"max_depth": -1}, sensors_unsupported=_NO_LIGHT_TRACING,
+                    doc="Mitsuba's ``ptracer``: light tracing from the emitters"),
+    "depth": Spec("path", "global", _PATH, argument="max_depth",
+                  doc="Mitsuba's ``path`` with ``max_depth`` K (``depth:K``, the bounce ladder)"),
+    "radiosity": Spec("radiosity", "global", _RADIOSITY, check="global_shading.radiosity.integrator:check_options",
+                      doc="patches, ray-cast form factors, a solver (ours)"),
+    "bdpt": Spec("bdpt", "global", _BDPT, doc="bidirectional path tracing with MIS (ours)"),
+    "volpath": Spec("volpath", "global", _PATH, {"max_depth": -1},
+                    doc="Mitsuba's ``volpath``: path tracing through media (fog)"),
+    "voldepth": Spec("volpath", "global", _PATH, argument="max_depth",
+                     doc="Mitsuba's ``volpath`` with ``max_depth`` K (``voldepth:K``)"),
+    "raster": Spec("raster", "local", {"shading": Option("str", doc="per-pixel or per-vertex lighting",
+                                                         default="phong", values="phong, gouraud")},
                    sensors_unsupported={"OrthographicCamera": "the rasterizer draws perspective cameras only"},
-                   plugin="local_shading.raster"),   # registered on first use: it drives OpenGL in a child process
+                   plugin="local_shading.raster",   # registered on first use: it drives OpenGL in a child process
+                   doc="OpenGL rasterization, Phong or Gouraud, no shadows (ours; the ``raster`` extra)"),
     # classes: ";" separates expressions (they hold "|"; the language has no ",")
-    "lightpaths": Spec("lightpaths", "global", {**_PATH_DEPTHS, "classes": Option("str")}, {"max_depth": -1},
-                       check="global_shading.lightpaths.integrator:check_options"),
+    "lightpaths": Spec("lightpaths", "global", {
+        **_PATH_DEPTHS, "classes": Option("str", doc="``;``-separated ``name=expression`` light-path classes, "
+                                          "one AOV each", default="the six classes of "
+                                          "global_shading.lightpaths.classes", values="path expressions")},
+        {"max_depth": -1}, check="global_shading.lightpaths.integrator:check_options",
+        doc="path tracing (NEE + MIS, as ``path``), one AOV per light path expression (ours)"),
 }
 NAMES = tuple(SPECS)
+
+
+def option_range(option: Option) -> str:
+    """The range of ``option`` as the options table writes it.
+
+    >>> option_range(Option("int", 1, 256)), option_range(Option("float", 0.0)), option_range(Option("bool"))
+    ('1 .. 256', '≥ 0', 'true, false')
+    """
+    if option.values:
+        return option.values
+    if option.kind == "bool":
+        return "true, false"
+    if option.low is not None and option.high is not None:
+        return f"{option.low:g} .. {option.high:g}"
+    if option.low is not None:
+        return f"≥ {option.low:g}"
+    return "" if option.high is None else f"≤ {option.high:g}"
+
+
+def _md(text: str) -> str:
+    return text.replace("``", "`")
+
+
+def markdown() -> str:
+    """Every method and each of its options as Markdown tables, from :data:`SPECS` (``lightgap methods``;
+    docs/METHODS.md is this text)."""
+    out = ["# Methods and their options", "",
+           "Generated from the method registry (`compare/engine/methods.py`, `SPECS`) by `lightgap methods`;",
+           "`tests/test_docs.py` checks that this file equals its output. A method is written `name` or",
+           "`name:option=value,option=value` (`local:shading=gouraud,ambient=0.1`); `depth:K` is short for",
+           "`depth:max_depth=K`.", "",
+           "| method | side | Mitsuba integrator | what it computes |", "|---|---|---|---|"]
+    out += [f"| `{name}` | {spec.side} | `{spec.integrator}` | {_md(spec.doc)} |" for name, spec in SPECS.items()]
+    for name, spec in SPECS.items():
+        out += ["", f"## `{name}`", "", _md(spec.doc) + "."]
+        if spec.argument:
+            out += ["", f"`{name}:K` sets `{spec.argument}` = K."]
+        out += [""] * bool(spec.sensors_unsupported)
+        out += [f"Refuses a `{sensor}` sensor: {why}." for sensor, why in spec.sensors_unsupported.items()]
+        out += ["", "| option | kind | range | default | what it does |", "|---|---|---|---|---|"]
+        for key, option in spec.options.items():
+            default = spec.defaults.get(key, option.default)
+            out.append(f"| `{key}` | {option.kind} | {option_range(option)} | {default} | {_md(option.doc)} |")
+    return "\n".join(out) + "\n"
 
 
 def _convert(method: str, key: str, value, option: Option):
