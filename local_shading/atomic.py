@@ -24,6 +24,8 @@ from pathlib import Path
 
 from .errors import InputError
 
+__all__ = ["current_umask", "open_text", "target", "temp_name", "TEMP_PREFIX"]
+
 TEMP_PREFIX = "."          # temporaries are hidden files: ``.<name>.<random><suffix>``
 _umask_lock = threading.Lock()
 

@@ -58,6 +58,10 @@ from pathlib import Path
 from .atomic import open_text
 from .errors import InputError
 
+__all__ = ["Backend", "cache_dir", "choose", "cpu_fingerprint", "DEFAULT_VARIANT", "DRJIT_LOAD_NOISE",
+           "FALLBACK_VARIANT", "find_candidates", "FIX_HINT", "folded_output", "install_pth", "llvm_major",
+           "MIN_LLVM_MAJOR", "probe", "PROBE_TIMEOUT_S", "PTH_NAME", "QUOTED_CHARS"]
+
 MIN_LLVM_MAJOR = 16
 DEFAULT_VARIANT = "llvm_ad_rgb"
 FALLBACK_VARIANT = "scalar_rgb"

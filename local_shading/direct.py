@@ -34,6 +34,8 @@ import mitsuba as mi
 from . import media
 from .variant import JIT, logical_not
 
+__all__ = ["DELTA_LIGHT_SAMPLE", "direct_light", "LightTable"]
+
 # a delta light is evaluated once, at this (unused) sample: it has one position or direction
 DELTA_LIGHT_SAMPLE = 0.5
 

@@ -6,6 +6,8 @@ sizes). The CLI prints it as one line and exits with code 2; a notebook sees an
 ordinary ``ValueError``.
 """
 
+__all__ = ["InputError", "plugin_error"]
+
 
 class InputError(ValueError):
     """Bad input from the user: printed as one line, exit code 2."""

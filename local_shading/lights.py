@@ -32,6 +32,8 @@ import numpy as np
 from .errors import InputError
 from .params import parse_number
 
+__all__ = ["CosineSpot", "register"]
+
 JIT = dr.is_jit_v(mi.Float)
 
 
@@ -106,6 +108,8 @@ class CosineSpot(mi.Emitter):
     # -- Mitsuba's emitter interface -----------------------------------------------------
 
     def sample_direction(self, it, sample, active=True):
+        """A direction to the light from ``it``: the delta position, weight I cos^e φ / d². See
+        :meth:`mitsuba.Emitter.sample_direction`."""
         to_light = self.position - it.p
         dist2 = dr.squared_norm(to_light)
         dist = dr.sqrt(dist2)
@@ -127,16 +131,22 @@ class CosineSpot(mi.Emitter):
         return ds, mi.Spectrum(weight)
 
     def pdf_direction(self, it, ds, active=True):
+        """0: a point light is a delta in position, never hit by chance. See
+        :meth:`mitsuba.Emitter.pdf_direction`."""
         return mi.Float(0.0)
 
     def eval_direction(self, it, ds, active=True):
+        """I cos^e φ / d² towards ``it`` along ``ds``. See :meth:`mitsuba.Emitter.eval_direction`."""
         si = dr.zeros(mi.SurfaceInteraction3f)
         return mi.Spectrum(self._intensity(si, -ds.d, active) / dr.squared_norm(ds.p - it.p))
 
     def eval(self, si, active=True):
+        """0: a ray never hits a point light. See :meth:`mitsuba.Emitter.eval`."""
         return mi.Spectrum(0.0)
 
     def sample_position(self, time, sample, active=True):
+        """The light's one position, a delta (pdf 1, weight 1). See
+        :meth:`mitsuba.Endpoint.sample_position`."""
         ps = _blank(mi.PositionSample3f)
         ps.p = self.position
         ps.time = time
@@ -145,9 +155,12 @@ class CosineSpot(mi.Emitter):
         return ps, mi.Float(1.0)
 
     def pdf_position(self, ps, active=True):
+        """0: a delta position. See :meth:`mitsuba.Endpoint.pdf_position`."""
         return mi.Float(0.0)
 
     def sample_ray(self, time, wavelength_sample, sample2, sample3, active=True):
+        """A ray leaving the light, cos φ drawn ∝ cos^e φ inside the cutoff (light tracing). See
+        :meth:`mitsuba.Endpoint.sample_ray`."""
         # cos φ from the inverse CDF of the density ∝ cos^e φ on [c, 1], c = the lowest lit cos φ:
         #   cos φ = (c^(e+1) + u (1 − c^(e+1)))^(1/(e+1)),  pdf = (e+1) cos^e φ / (2π (1 − c^(e+1)))
         # (for e = 0, c may be negative and the power of a negative base is NaN: the linear form)
@@ -176,17 +189,22 @@ class CosineSpot(mi.Emitter):
         return self.intensity.sample_spectrum(si, shifted, active)
 
     def bbox(self):
+        """The degenerate box at the light's position. See :meth:`mitsuba.Emitter.bbox`."""
         p = mi.ScalarPoint3f(dr.slice(self.position)) if dr.width(self.position) else mi.ScalarPoint3f(0)
         return mi.ScalarBoundingBox3f(p, p)
 
     def traverse(self, callback):
+        """Exposes ``intensity`` (differentiable) and ``exponent``. See :meth:`mitsuba.Object.traverse`."""
         callback.put("intensity", self.intensity, +mi.ParamFlags.Differentiable)
         callback.put("exponent", self.e, +mi.ParamFlags.NonDifferentiable)
 
     def parameters_changed(self, keys=None):
+        """Keeps the exponent opaque, so a new value changes no kernel. See
+        :meth:`mitsuba.Object.parameters_changed`."""
         dr.make_opaque(self.e)
 
     def to_string(self):
+        """A one-line description. See :meth:`mitsuba.Object.to_string`."""
         return (f"CosineSpot[position={self.position}, axis={self.axis}, "
                 f"exponent={self.e}, cos_cutoff={self.cos_cutoff}]")
 

@@ -34,6 +34,8 @@ from .errors import InputError
 from .params import parse_bool, parse_number
 from .variant import JIT, logical_not, no_emitter
 
+__all__ = ["AOV_CHANNELS", "LOBE_AOVS", "LocalIntegrator", "PRIMARY_FLAGS", "register"]
+
 # what local shading reads at a hit: position, normals, shading frame, uv (textures); no derivatives
 PRIMARY_FLAGS = mi.RayFlags.Minimal | mi.RayFlags.UV | mi.RayFlags.ShadingFrame
 AOV_CHANNELS = {"diffuse": 3, "specular": 3, "ambient": 3, "emission": 3, "normals": 3, "depth": 1}
@@ -127,6 +129,8 @@ class LocalIntegrator(mi.SamplingIntegrator):
         self._unrolled_lights = False
 
     def aov_names(self):
+        """The AOV channels this integrator writes, three per RGB AOV. See
+        :meth:`mitsuba.SamplingIntegrator.aov_names`."""
         out = []
         for name in self.aovs:
             out += [name] if AOV_CHANNELS[name] == 1 else [f"{name}.{c}" for c in "RGB"]
@@ -135,6 +139,8 @@ class LocalIntegrator(mi.SamplingIntegrator):
     # -- one camera sample ------------------------------------------------------------
 
     def sample(self, scene, sampler, ray, medium=None, active=True):
+        """One camera sample: Whitted recursion through delta BSDFs, then the local model's light. See
+        :meth:`mitsuba.SamplingIntegrator.sample`."""
         self._warn_non_meshes(scene)
         ray = mi.Ray3f(ray)
         active = mi.Bool(active)
@@ -273,6 +279,7 @@ class LocalIntegrator(mi.SamplingIntegrator):
                           f"shading instead: {', '.join(names)}", stacklevel=2)
 
     def to_string(self):
+        """A one-line description. See :meth:`mitsuba.Object.to_string`."""
         return (f"LocalIntegrator[shading={self.shading}, shadows={self.shadows}, "
                 f"ambient={self.ambient}, light_samples={self.light_samples}, "
                 f"specular_depth={self.specular_depth}]")

@@ -40,6 +40,9 @@ from .errors import InputError
 from .params import parse_number
 from .spectrum import Light
 
+__all__ = ["camera", "crossings", "FAR", "Fog", "fog_factor", "FOG_MODES", "in_scene", "MAX_BOUNDARIES",
+           "scene_has_media", "shadow"]
+
 FOG_MODES = ("none", "exp", "exp2", "linear")
 MAX_BOUNDARIES = 4           # null-BSDF crossings followed per ray (a slab or a sphere needs 2)
 FAR = 1e30                   # the length of a ray that leaves the scene (τ = σ_t · FAR ≈ ∞)

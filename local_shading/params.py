@@ -26,6 +26,8 @@ import math
 
 from .errors import InputError
 
+__all__ = ["FALSE_WORDS", "NUMBER_KINDS", "parse_bool", "parse_number", "TRUE_WORDS"]
+
 TRUE_WORDS = ("true", "1", "yes", "on")
 FALSE_WORDS = ("false", "0", "no", "off")
 NUMBER_KINDS = ("float", "int", "rgb")

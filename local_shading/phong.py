@@ -66,6 +66,8 @@ from .errors import InputError
 from .params import parse_bool, parse_number
 from .variant import JIT
 
+__all__ = ["blinn_normalization", "ENERGY_TOLERANCE", "LOBES", "Lobes", "Phong", "register"]
+
 LOBES = ("phong", "blinn")
 # max(k_d) + max(k_s) may exceed 1 by this much (float rounding of "0.7 + 0.3") and still pass
 ENERGY_TOLERANCE = 1e-6
@@ -257,6 +259,7 @@ class Phong(mi.BSDF):
         return dr.select(total > 0, y_s / dr.maximum(total, TINY_LUMINANCE), 0.0)
 
     def eval(self, ctx, si, wo, active=True):
+        """f_r cos θ_o of the Phong (or Blinn) lobes and the diffuse term. See :meth:`mitsuba.BSDF.eval`."""
         E = si.wi                                    # towards the eye (local frame)
         L = wo                                       # towards the light
         cos_θ = mi.Frame3f.cos_theta(L)              # L·N
@@ -277,6 +280,7 @@ class Phong(mi.BSDF):
         return dr.select(active, mi.Spectrum(value), 0.0)
 
     def pdf(self, ctx, si, wo, active=True):
+        """The density of :meth:`sample`'s directions. See :meth:`mitsuba.BSDF.pdf`."""
         E, L = si.wi, wo
         cos_θ = mi.Frame3f.cos_theta(L)
         active = active & (mi.Frame3f.cos_theta(E) > 0) & (cos_θ > 0)
@@ -290,9 +294,12 @@ class Phong(mi.BSDF):
         return dr.select(active, pdf, 0.0)
 
     def eval_pdf(self, ctx, si, wo, active=True):
+        """``eval`` and ``pdf`` in one call. See :meth:`mitsuba.BSDF.eval_pdf`."""
         return self.eval(ctx, si, wo, active), self.pdf(ctx, si, wo, active)
 
     def sample(self, ctx, si, sample1, sample2, active=True):
+        """A direction from the diffuse or the specular lobe, chosen ∝ the luminance of k_d and k_s. See
+        :meth:`mitsuba.BSDF.sample`."""
         E = si.wi
         active = active & (mi.Frame3f.cos_theta(E) > 0)
         lobes = self._lobes(ctx)
@@ -336,9 +343,12 @@ class Phong(mi.BSDF):
     # -- what the local integrator asks ------------------------------------------
 
     def eval_diffuse_reflectance(self, si, active=True):
+        """k_d at ``si``. See :meth:`mitsuba.BSDF.eval_diffuse_reflectance`."""
         return self.k_d.eval(si, active)
 
     def eval_attribute_3(self, name, si, active=True):
+        """An RGB attribute (``ambient_reflectance``, ``diffuse_reflectance``, ``specular_reflectance``) at
+        ``si``. See :meth:`mitsuba.BSDF.eval_attribute_3`."""
         if name == "ambient_reflectance":
             return (self.k_a or self.k_d).eval(si, active)
         if name == "diffuse_reflectance":
@@ -354,11 +364,13 @@ class Phong(mi.BSDF):
         return mi.UnpolarizedSpectrum(0.0)
 
     def has_attribute(self, name, active=True):
+        """Whether :meth:`eval_attribute_3` knows ``name``. See :meth:`mitsuba.BSDF.has_attribute`."""
         return name in ("ambient_reflectance", "diffuse_reflectance", "specular_reflectance")
 
     # -- scene parameters ----------------------------------------------------------
 
     def traverse(self, callback):
+        """Exposes the reflectances and the exponent. See :meth:`mitsuba.Object.traverse`."""
         flags = +mi.ParamFlags.Differentiable
         callback.put("diffuse_reflectance", self.k_d, flags)
         callback.put("specular_reflectance", self.k_s, flags)
@@ -367,6 +379,8 @@ class Phong(mi.BSDF):
         callback.put("exponent", self.n, +mi.ParamFlags.NonDifferentiable)
 
     def parameters_changed(self, keys=None):
+        """Recomputes the constants derived from the parameters. See
+        :meth:`mitsuba.Object.parameters_changed`."""
         self._check()
         self._update_constants()
 
@@ -378,6 +392,7 @@ class Phong(mi.BSDF):
         dr.make_opaque(self.n, self.blinn_c)
 
     def to_string(self):
+        """A one-line description. See :meth:`mitsuba.Object.to_string`."""
         mode = "normalized" if self.normalized else "classic"
         return (f"Phong[lobe={self.lobe}, {mode}, exponent={self.n}, "
                 f"diffuse_reflectance={self.k_d}, specular_reflectance={self.k_s}]")

@@ -18,6 +18,9 @@ import mitsuba as mi
 
 from .errors import InputError
 
+__all__ = ["MODULES", "register_all", "register_modules", "spectral_variant", "usable_variants",
+           "use_variant"]
+
 # in import order: the helpers that bind the variant's types (variant.JIT, ...) come first, so that
 # the plugins re-imported after them see the new variant's; each plugin module has a register()
 MODULES = ("variant", "spectrum", "shading", "media", "direct", "phong", "lights", "local")

@@ -34,6 +34,9 @@ import mitsuba as mi
 
 from .variant import JIT, as_mesh, logical_not
 
+__all__ = ["barycentric", "flat_points", "gouraud_points", "non_mesh_shapes", "phong_points", "POINTS",
+           "SHADING_MODES"]
+
 SHADING_MODES = ("phong", "flat", "gouraud")
 
 

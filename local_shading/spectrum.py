@@ -16,6 +16,8 @@ from __future__ import annotations
 import drjit as dr
 import mitsuba as mi
 
+__all__ = ["Light", "to_rgb", "unit_light"]
+
 
 class Light:
     """An RGB radiance (three floats) usable as a ``Spectrum`` at a surface interaction."""
@@ -30,6 +32,7 @@ class Light:
         return any(self.rgb)
 
     def eval(self, si, active=True) -> mi.Spectrum:
+        """The light's radiance as a Spectrum at ``si`` (its RGB, or D65-weighted in spectral variants)."""
         if self.texture is None:
             return mi.Spectrum(0.0) if mi.is_spectral else mi.Spectrum(self.rgb)
         return self.texture.eval(si, active)

@@ -19,6 +19,8 @@ from __future__ import annotations
 import drjit as dr
 import mitsuba as mi
 
+__all__ = ["as_mesh", "is_jit", "logical_not", "no_emitter"]
+
 
 def is_jit() -> bool:
     """True if the active variant is a JIT one; False in scalar variants, where objects are plain pointers."""

@@ -32,4 +32,5 @@ def describe(name: str) -> dict:
     }
 
 
-__all__ = ["load", "load_dict", "phongify", "names", "describe", "build", "validate", "get", "parse_resolution", "Parameter", "SCENES"]
+__all__ = ["load", "load_dict", "phongify", "names", "describe", "build", "validate", "get",
+           "parse_resolution", "Parameter", "SCENES"]

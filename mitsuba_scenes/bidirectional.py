@@ -14,6 +14,8 @@ from .objects import FOV, MATERIAL, RESOLUTION, floor
 from .parts import material, point_light, rectangle, rgb, sensor
 from .registry import Parameter, scene
 
+__all__ = ["glass_caustic", "light_gap"]
+
 T = mi.ScalarTransform4f
 
 

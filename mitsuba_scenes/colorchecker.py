@@ -8,6 +8,8 @@ hyphens and dots removed (``"neutral 6.5 (.44 D)"`` is ``neutral-65``); a test c
 against colour-science, key for key and in its order (the chart's, row by row).
 """
 
+__all__ = ["CHECKER", "PATCHES"]
+
 CHECKER = "ColorChecker N Ohta"
 
 # lightgap's name -> colour-science's key, in the chart's order

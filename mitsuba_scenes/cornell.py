@@ -11,6 +11,9 @@ import mitsuba as mi
 from .parts import MATERIALS, material, point_light, rectangle, sensor
 from .registry import Parameter, scene
 
+__all__ = ["COMMON", "cornell_box", "cornell_box_point", "GREEN", "LIGHT_HALF_SIZE", "LIGHT_RADIANCE", "RED",
+           "ref", "WHITE"]
+
 T = mi.ScalarTransform4f
 WHITE = (0.885809, 0.698859, 0.666422)
 RED = (0.570068, 0.0430135, 0.0443706)

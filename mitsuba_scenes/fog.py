@@ -8,6 +8,8 @@ from .objects import FOV
 from .parts import material, rectangle, rgb, sensor
 from .registry import Parameter, scene
 
+__all__ = ["fog", "homogeneous", "ROOM"]
+
 T = mi.ScalarTransform4f
 ROOM = 2.0          # half the room's width and depth; it is 2.5 high
 

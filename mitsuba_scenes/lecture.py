@@ -6,6 +6,8 @@ from .objects import MATERIAL
 from .parts import material, point_light, sensor
 from .registry import Parameter, scene
 
+__all__ = ["caustic", "grid_centre", "GRID_EXPONENTS", "GRID_SPECULAR", "phong_grid", "SPACING"]
+
 GRID_EXPONENTS = (4.0, 16.0, 64.0, 256.0)      # columns, left to right
 GRID_SPECULAR = (0.6, 0.3, 0.1)                # rows, top to bottom
 SPACING = 1.1

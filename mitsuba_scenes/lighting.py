@@ -8,6 +8,8 @@ from .objects import FOV, LIGHT_TYPES, MATERIAL, RESOLUTION, floor, light_by_typ
 from .parts import material, point_light
 from .registry import Parameter, scene
 
+__all__ = ["light_types", "multiple_lights", "sensor_for"]
+
 T = mi.ScalarTransform4f
 
 

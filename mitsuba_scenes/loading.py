@@ -14,6 +14,8 @@ meshes of one material; the images of a scene are the same either way (checked f
 
 import mitsuba as mi
 
+__all__ = ["load_dict", "LOADER_OPTIONS"]
+
 # keyword arguments of every mi.load_dict / load_file / load_string that loads a whole scene
 LOADER_OPTIONS = {"optimize": False}
 

@@ -9,6 +9,9 @@ import mitsuba as mi
 from .parts import MATERIALS, material, point_light, rectangle, rgb, sensor
 from .registry import Parameter, scene
 
+__all__ = ["apple", "DATA", "floor", "FOV", "light_by_type", "LIGHT_TYPES", "MATERIAL", "phong_spheres",
+           "RESOLUTION", "shading_modes"]
+
 T = mi.ScalarTransform4f
 DATA = Path(__file__).parent / "data"
 

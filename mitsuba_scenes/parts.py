@@ -12,6 +12,8 @@ import math
 
 import mitsuba as mi
 
+__all__ = ["material", "MATERIALS", "point_light", "rectangle", "rgb", "sensor"]
+
 MATERIALS = ("phong", "phong-classic", "mitsuba")
 
 

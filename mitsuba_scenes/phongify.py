@@ -40,6 +40,10 @@ from local_shading.errors import InputError
 
 from . import xmlfiles
 
+__all__ = ["BSDF_TYPES", "convert_bsdf", "CONVERTED", "exponent_from_alpha", "fresnel_f0", "ior", "KEPT",
+           "normal_reflectance", "phong_rule", "Phongified", "phongify", "phongify_dict", "phongify_xml",
+           "RGB_WAVELENGTHS", "ROUGH_ONLY", "SMOOTH_EXPONENT"]
+
 KEPT = ("conductor", "dielectric", "thindielectric")
 CONVERTED = ("diffuse", "plastic", "roughplastic", "roughconductor")
 SMOOTH_EXPONENT = 1000.0

@@ -15,6 +15,9 @@ from typing import Any, Callable
 from local_shading.errors import InputError
 from local_shading.params import parse_bool, parse_number
 
+__all__ = ["build", "get", "MAX_SIDE", "Parameter", "parse_resolution", "Scene", "scene", "SCENES",
+           "validate"]
+
 MAX_SIDE = 8192
 
 

@@ -51,6 +51,9 @@ from local_shading.errors import InputError
 
 from .colorchecker import CHECKER, PATCHES
 
+__all__ = ["chromaticity", "CMFS", "cmfs", "illuminant", "ILLUMINANTS", "metamer", "reflectance", "shape",
+           "surfaces", "to_mitsuba", "xyz"]
+
 START, END, STEP = 360.0, 830.0, 1.0        # Mitsuba's visible range (MI_CIE_MIN, MI_CIE_MAX)
 SODIUM_D_NM, SODIUM_FWHM_NM = 589.3, 5.0
 CMFS = "CIE 1931 2 Degree Standard Observer"

@@ -8,6 +8,8 @@ from . import spectra
 from .objects import FOV
 from .registry import Parameter, scene
 
+__all__ = ["BALLS", "LIGHT_DIRECTION", "RADIUS", "REFLECTANCES", "spectral_material", "sun", "why_red"]
+
 T = mi.ScalarTransform4f
 LIGHT_DIRECTION = (-0.4, -1.0, -0.7)     # where the light travels to: from above, front left
 BALLS = ("white", "red", "grey")                  # left to right; the metamer goes right of red

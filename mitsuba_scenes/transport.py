@@ -8,6 +8,8 @@ from .objects import FOV, MATERIAL, RESOLUTION, floor
 from .parts import material, point_light, rectangle, rgb, sensor
 from .registry import Parameter, scene
 
+__all__ = ["indirect_room", "mirror_and_glass"]
+
 T = mi.ScalarTransform4f
 
 

@@ -20,6 +20,8 @@ from local_shading.params import parse_bool
 from . import xmlfiles
 from .loading import LOADER_OPTIONS
 
+__all__ = ["check_numbers", "load", "NOT_NUMBERS", "NUMERIC_TAGS", "PYTHON_TRACEBACK"]
+
 
 PYTHON_TRACEBACK = "Traceback (most recent call last):"
 

@@ -21,6 +21,8 @@ import numpy as np
 from .parts import MATERIALS, material, rgb
 from .registry import Parameter, scene
 
+__all__ = ["furnace", "lit_plane", "LIT_PLANE_PARAMETERS", "lit_plane_radiance", "pixel_positions"]
+
 T = mi.ScalarTransform4f
 
 

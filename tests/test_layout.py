@@ -21,6 +21,8 @@ CORE = ("compare.engine", "compare.image", "compare.metrics")
 ABOVE_CORE = ("compare.sweep", "compare.lecture", "compare.research", "compare.explore", "compare.pages",
               "compare.cli")
 CLI_MAY_BE_IMPORTED_BY = ("compare.__main__",)
+# the packages whose every module states its public names in __all__ (radiosity and bdpt: being rewritten)
+PUBLIC = ("compare", "local_shading", "mitsuba_scenes", "global_shading.lightpaths")
 # what `import compare.cli` (and so `lightgap --help`) must not load (issue 29); scipy.sparse is not in
 # the list yet: global_shading.radiosity imports it at module level, which issue 29 handles
 HEAVY = ("matplotlib", "colour", "starlette", "dask", "moderngl", "flip_evaluator", "skimage")
@@ -177,11 +179,11 @@ def test_the_command_line_loads_no_heavy_dependency(module):
     assert out.stdout.split() == [], f"`import {module}` loads {out.stdout.strip()}"
 
 
-def test_every_public_module_of_compare_states_its_names():
+def test_every_public_module_states_its_names():
     import importlib
     missing, unknown = [], []
     for module in sorted(MODULES):
-        if not _within(module, ("compare", "local_shading.raster")) or module.endswith("__main__"):
+        if not _within(module, PUBLIC) or module.endswith("__main__"):
             continue
         loaded = importlib.import_module(module)
         names = getattr(loaded, "__all__", None)

@@ -6,3 +6,5 @@ default partition into six classes, and a render's shares), :mod:`.tables` (the 
 UInt32 table for look-ups in a kernel) and :mod:`.integrator` (the Mitsuba integrator
 ``lightpaths``).
 """
+
+__all__ = []          # the API is in the submodules named above

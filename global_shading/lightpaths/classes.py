@@ -37,6 +37,9 @@ from local_shading.errors import InputError
 
 from .expressions import DFA, SCATTERING, SYMBOL, SYMBOLS, compile_expression
 
+__all__ = ["class_images", "DEFAULT", "expressions", "format_classes", "LightClass", "MAX_CLASSES", "names",
+           "parse_classes", "partition_failures", "shares"]
+
 
 class LightClass(NamedTuple):
     """A named expression; ``name`` names its AOV (``name.R``, ``name.G``, ``name.B``)."""

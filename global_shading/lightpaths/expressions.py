@@ -43,6 +43,10 @@ import re
 
 from local_shading.errors import InputError
 
+__all__ = ["Alternation", "Atom", "compile_expression", "Concat", "DFA", "events", "LETTERS",
+           "matches_some_path", "MAX_LENGTH", "MAX_STATES", "parse", "Repeat", "reverse", "SCATTERING",
+           "SYMBOL", "SYMBOLS"]
+
 SYMBOLS = ("E", "L", "DR", "DT", "GR", "GT", "SR", "ST")
 SYMBOL = {name: i for i, name in enumerate(SYMBOLS)}
 SCATTERING = frozenset(range(2, 8))

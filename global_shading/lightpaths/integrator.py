@@ -72,6 +72,8 @@ from .classes import format_classes, parse_classes
 from .expressions import SYMBOL, compile_expression
 from .tables import ACCEPT_BIT, ROW_MASK, pack
 
+__all__ = ["check_options", "LightPaths", "mis_weight", "register", "UNBOUNDED"]
+
 UNBOUNDED = 0xFFFFFFFF      # max_depth -1 as an unsigned depth: never reached
 
 
@@ -105,9 +107,12 @@ class LightPaths(mi.SamplingIntegrator):
         self.words = mi.UInt32(self.tables.words)       # the look-up table, data in every kernel
 
     def aov_names(self):
+        """Three channels per light-path class, in the classes' order. See
+        :meth:`mitsuba.SamplingIntegrator.aov_names`."""
         return [f"{c.name}.{ch}" for c in self.classes for ch in "RGB"]
 
     def to_string(self):
+        """A one-line description. See :meth:`mitsuba.Object.to_string`."""
         return (f"LightPaths[max_depth={self.max_depth}, rr_depth={self.rr_depth}, "
                 f"classes={format_classes(self.classes)}]")
 
@@ -148,6 +153,8 @@ class LightPaths(mi.SamplingIntegrator):
     # -- the path --------------------------------------------------------------------
 
     def sample(self, scene, sampler, ray, medium=None, active=True):
+        """One camera path (as ``path``), its light added to the class its events match. See
+        :meth:`mitsuba.SamplingIntegrator.sample`."""
         n = len(self.classes)
         if self.max_depth == 0:
             return mi.Spectrum(0.0), mi.Bool(False), [mi.Float(0.0)] * (3 * n)

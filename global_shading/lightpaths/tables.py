@@ -17,6 +17,8 @@ import numpy as np
 
 from .expressions import DFA, SYMBOL, SYMBOLS
 
+__all__ = ["ACCEPT_BIT", "pack", "ROW_MASK", "Tables", "tells_apart"]
+
 ACCEPT_BIT = 1 << 31
 ROW_MASK = ACCEPT_BIT - 1
 

@@ -48,6 +48,7 @@ class RasterIntegrator(mi.SamplingIntegrator):
             raise InputError(f"raster: unknown shading '{self.shading}' (valid: phong, gouraud)")
 
     def render(self, scene, sensor=0, seed=0, spp=0, develop=True, evaluate=True):
+        """The whole image, drawn by OpenGL in a child process. See :meth:`mitsuba.Integrator.render`."""
         spp = int(spp) or 1
         k = max(1, min(4, round(math.sqrt(spp))))
         data, notes = scene_data.extract(scene, self.shading, k)
@@ -57,9 +58,11 @@ class RasterIntegrator(mi.SamplingIntegrator):
         return mi.TensorXf(np.ascontiguousarray(image, dtype=np.float32))
 
     def sample(self, scene, sampler, ray, medium=None, active=True):
+        """Refused: a rasterizer has no per-ray sample. See :meth:`mitsuba.SamplingIntegrator.sample`."""
         raise InputError("raster draws whole images; it has no per-ray sample()")
 
     def to_string(self):
+        """A one-line description. See :meth:`mitsuba.Object.to_string`."""
         return f"RasterIntegrator[shading={self.shading}]"
 
 
