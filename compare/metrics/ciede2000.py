@@ -10,7 +10,13 @@ in-place masked adds instead of ``np.select`` and ``%``; ``np.cbrt`` for ``x ** 
 √(a² + b²) for ``np.hypot``; the four cosines of the weighting function T from one
 cosine and one sine of h̄' (angle-addition formulas); the 3x3 colour matrix by
 ``np.einsum``, never BLAS (see :func:`lab_planes`). Every constant of the colour spaces
-comes from colour-science. About four times faster than colour-science here.
+comes from colour-science.
+
+It exists for speed, and is kept while ``bench/bench_ciede2000.py`` shows it is worth its lines
+(target ≥ 1.9x). Measured (``make bench QUICK=1``, 2 cores at load 8-12): linear sRGB → ΔE00 map
+2.7x faster than colour-science's ``delta_E_CIE2000(XYZ_to_Lab(RGB_to_XYZ(...)))`` at 256x256 and
+3.4x at 512x512 (medians of 7 interleaved pairs; [0.9, 3.1] and [2.4, 3.8] over the pairs); the ΔE00
+step alone from L*a*b*, 2.2x and 1.7x. The two maps agree to 2e-13 ΔE.
 
 References
 ----------

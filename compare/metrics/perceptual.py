@@ -131,7 +131,8 @@ def delta_e2000_map(reference, test) -> np.ndarray:
 
     Linear sRGB clipped to [0, 1] → CIE XYZ (D65) → CIE L*a*b* → ΔE00, by
     :mod:`compare.metrics.ciede2000`: colour-science's ``delta_E(method="CIE 2000")`` of its
-    ``XYZ_to_Lab(RGB_to_XYZ(...))`` to 1e-9 ΔE, five times faster.
+    ``XYZ_to_Lab(RGB_to_XYZ(...))`` to 1e-9 ΔE, 2.7x (256²) to 3.4x (512²) faster
+    (``bench/bench_ciede2000.py``).
 
     Parameters
     ----------
