@@ -50,7 +50,7 @@ __all__ = ["default_root", "FORMAT", "MARKER", "render_key", "Store", "TEMP_MAX_
 
 _UNKEYABLE_WARNED: set[str] = set()   # the reasons already warned about in this process
 
-FORMAT = 2                      # layout version: 1 was one EXR per AOV, outside the hash
+FORMAT = 2                      # layout version of the entries (docs/CHANGELOG.md: what each version changed)
 MARKER = ".lightgap-cache"
 TEMP_MAX_AGE_S = 3600           # no writer takes an hour to write one EXR; older temporaries are orphans
 _KEY = r"[0-9a-f]{64}"
@@ -165,7 +165,7 @@ class Store:
                       "seed": str(int(result.seed)), "seconds": repr(float(result.seconds)),
                       "lightgap_provenance": json.dumps(result.provenance, sort_keys=True)}
         # RLE, not ZIP: lossless either way, and on noisy renders ZIP saved ~3 % of the bytes for
-        # ~4x the time of the write (a sweep writes every render; at 96x96 that was its largest overhead)
+        # ~4x the time of the write (a sweep writes every render, and at 96x96 the write is its largest overhead)
         write_render_exr(exr, result.image, result.aovs, attributes, compression="rle")
         data = exr.read_bytes()
         meta = {"format": FORMAT, "exr_sha256": hashlib.sha256(data).hexdigest(), "exr_bytes": len(data),

@@ -6,7 +6,7 @@ A picture of it needs a camera response, three steps applied in this order:
 1. **exposure** in stops (EV): :math:`x = 2^{EV} L`;
 2. a **tone curve** :math:`T` mapping [0, ∞) into [0, 1], per channel:
 
-   ``clip``      :math:`T(x) = \min(x, 1)`: everything above 1 is white (the old default);
+   ``clip``      :math:`T(x) = \min(x, 1)`: everything above 1 is white (the default);
    ``reinhard``  :math:`T(x) = x / (1 + x)` (Reinhard et al. 2002, the simple global operator);
    ``aces``      Narkowicz's fit of the ACES reference rendering transform,
                  :math:`T(x) = x (2.51 x + 0.03) / (x (2.43 x + 0.59) + 0.14)`, clipped;

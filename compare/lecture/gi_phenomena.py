@@ -148,7 +148,7 @@ def _encoded(ctx, stem, display):
 
 
 def _photographs(ctx, s, path_render, local_render) -> None:
-    """Camera response (issue 15): the furnace's one HDR image under three exposures and two tone curves,
+    """Camera response: the furnace's one HDR image under three exposures and two tone curves,
     and how the display changes the perceived gap (FLIP-LDR after each curve against HDR-FLIP)."""
     if not hasattr(display, "photographs"):
         return

@@ -125,7 +125,7 @@ def build(ctx) -> Section:
 
 
 def _why_red(ctx, s) -> None:
-    """Absorption with real spectra (issue 15): the apple's colour under each lamp, from colour-science's
+    """Absorption with real spectra: the apple's colour under each lamp, from colour-science's
     spectra, and the why-red scene rendered wavelength by wavelength under daylight and sodium light."""
     rows = spectral.surface_under("apple", ("D65", "A", "FL2", "HP1", "LPS"))
     chroma = {r["illuminant"]: r["chroma"] for r in rows}

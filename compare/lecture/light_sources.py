@@ -163,7 +163,7 @@ def build(ctx) -> Section:
 
 
 def _attenuation(ctx, s) -> None:
-    """Atmospheric attenuation (issue 15), when it is in this build: spectral's figure of the fog scene —
+    """Atmospheric attenuation, when it is in this build: spectral's figure of the fog scene —
     local with Beer–Lambert only, local + the fitted fog colour, volpath — with the sentence formatted
     from its own numbers (compare.studies.parameter_figures). Its renders are not in the progress bar's plan."""
     if ctx.dry:

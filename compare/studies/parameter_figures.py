@@ -1,7 +1,7 @@
 r"""Figures for the lecture's three lighting parameters, each with the sentence its numbers support.
 
 - :func:`camera_response`: "the same radiance, three photographs" — the furnace (every image white
-  under the old display) under three exposures × two tone curves, and the perceived gap between
+  under ``clip`` at 0 EV) under three exposures × two tone curves, and the perceived gap between
   local and global after each tone curve (FLIP-LDR) next to HDR-FLIP.
 - :func:`wavelength`: the RGB-vs-spectral gap on ``why-red`` under D65, A and FL2, the apple's
   colour under each lamp and the metameric pair.
