@@ -55,3 +55,31 @@ def test_lightgap_methods_prints_the_table():
     assert done.returncode == 0, done.stderr
     assert done.stdout == methods.markdown()
     assert "| `light_samples` | int | 1 .. 256 | 4 |" in done.stdout
+
+
+def _doc_commands() -> list:
+    """Every ``lightgap ...`` line of a shell block in README.md and docs/*.md (continuations joined)."""
+    found = []
+    for page in [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]:
+        text = re.sub(r"\\\n\s*", " ", page.read_text(encoding="utf-8"))
+        for block in re.findall(r"```sh\n(.*?)```", text, re.S):
+            for line in block.splitlines():
+                match = re.search(r"(?:^|\s)(?:\.venv/bin/)?lightgap (.*)$", line)
+                if match:
+                    found.append((page.name, match.group(1)))
+    return found
+
+
+def test_every_documented_command_parses():
+    import shlex
+    from compare.cli.lightgap import build_parser
+    parser = build_parser()
+    commands = _doc_commands()
+    assert len(commands) >= 30
+    bad = []
+    for page, line in commands:
+        try:
+            parser.parse_args(shlex.split(line, comments=True))
+        except SystemExit:
+            bad.append(f"{page}: lightgap {line}")
+    assert not bad, "documented commands the parser refuses: " + "; ".join(bad)
