@@ -72,7 +72,7 @@ def _doc_commands() -> list:
 
 def test_every_documented_command_parses():
     import shlex
-    from compare.cli.lightgap import build_parser
+    from compare.cli.lightgap import UsageError, build_parser
     parser = build_parser()
     commands = _doc_commands()
     assert len(commands) >= 30
@@ -80,6 +80,6 @@ def test_every_documented_command_parses():
     for page, line in commands:
         try:
             parser.parse_args(shlex.split(line, comments=True))
-        except SystemExit:
+        except (SystemExit, UsageError):      # argparse's exit, or the CLI's one-line usage error
             bad.append(f"{page}: lightgap {line}")
     assert not bad, "documented commands the parser refuses: " + "; ".join(bad)
