@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from ..engine import methods
 
-__all__ = ["add_parser", "run"]
+__all__ = ["add_parser", "PARSERS", "run", "RUN"]
 
 
 def add_parser(sub, command) -> None:
@@ -16,3 +16,8 @@ def add_parser(sub, command) -> None:
 def run(args, console) -> int:
     print(methods.markdown(), end="")
     return 0
+
+
+# the tables a subcommand module of compare.cli offers its dispatcher: name -> declare, name -> run
+PARSERS = {"methods": add_parser}
+RUN = {"methods": run}
