@@ -73,7 +73,7 @@ class Spec(NamedTuple):
     defaults: dict = {}         # options always passed to the integrator
     argument: str | None = None  # the option "name:K" sets (depth:K -> max_depth)
     sensors_unsupported: dict = {}  # sensor class -> why this method cannot render through it
-    plugin: str | None = None   # a module whose register() adds the integrator (those not registered on import)
+    plugin: str | None = None   # "module[:function]" whose register() (or function) adds the integrator on first use
     check: str | None = None    # "module:function" that refuses option values out of range (InputError)
     doc: str = ""               # one line: what the method computes
 
@@ -105,6 +105,9 @@ _PATH_DEPTHS = {
 }
 _PATH = {**_PATH_DEPTHS, "hide_emitters": Option("bool", doc="leave directly visible emitters out of the image",
                                                  default="false")}
+# global_shading registers radiosity, bdpt and lightpaths when first imported; it imports scipy.sparse,
+# so it is imported when one of them is first asked for, not when compare starts
+_GLOBAL_PLUGINS = "global_shading.plugins:register_all"
 _NO_LIGHT_TRACING = {"OrthographicCamera": "an orthographic camera receives light from one direction only, "
                                            "which a path started at a light never hits (use path)"}
 _RADIOSITY = {
@@ -144,9 +147,10 @@ SPECS: dict[str, Spec] = {
                     doc="Mitsuba's ``ptracer``: light tracing from the emitters"),
     "depth": Spec("path", "global", _PATH, argument="max_depth",
                   doc="Mitsuba's ``path`` with ``max_depth`` K (``depth:K``, the bounce ladder)"),
-    "radiosity": Spec("radiosity", "global", _RADIOSITY, check="global_shading.radiosity.integrator:check_options",
+    "radiosity": Spec("radiosity", "global", _RADIOSITY, plugin=_GLOBAL_PLUGINS,
+                      check="global_shading.radiosity.integrator:check_options",
                       doc="patches, ray-cast form factors, a solver (ours)"),
-    "bdpt": Spec("bdpt", "global", _BDPT, doc="bidirectional path tracing with MIS (ours)"),
+    "bdpt": Spec("bdpt", "global", _BDPT, plugin=_GLOBAL_PLUGINS, doc="bidirectional path tracing with MIS (ours)"),
     "volpath": Spec("volpath", "global", _PATH, {"max_depth": -1},
                     doc="Mitsuba's ``volpath``: path tracing through media (fog)"),
     "voldepth": Spec("volpath", "global", _PATH, argument="max_depth",
@@ -161,7 +165,7 @@ SPECS: dict[str, Spec] = {
         **_PATH_DEPTHS, "classes": Option("str", doc="``;``-separated ``name=expression`` light-path classes, "
                                           "one AOV each", default="the six classes of "
                                           "global_shading.lightpaths.classes", values="path expressions")},
-        {"max_depth": -1}, check="global_shading.lightpaths.integrator:check_options",
+        {"max_depth": -1}, plugin=_GLOBAL_PLUGINS, check="global_shading.lightpaths.integrator:check_options",
         doc="path tracing (NEE + MIS, as ``path``), one AOV per light path expression (ours)"),
 }
 NAMES = tuple(SPECS)
@@ -249,7 +253,8 @@ class Method:
         """The Mitsuba integrator dict."""
         plugin = SPECS[self.name].plugin
         if plugin is not None:
-            importlib.import_module(plugin).register()
+            module, _, function = plugin.partition(":")
+            getattr(importlib.import_module(module), function or "register")()
         return {"type": self.integrator_type, **SPECS[self.name].defaults, **dict(self.options)}
 
     @property
