@@ -152,8 +152,15 @@ def run(spec: Spec, out_dir, executor: str = "inprocess", workers=2, scheduler: 
     _write_info(out, info)
     results.open()
     start = time.perf_counter()
-    _announce(say, spec, out, all_tasks, missing, bool(done), info["kinds"], executor)
+    points = len(all_tasks) // spec.repeats // len(spec.scenes)
+    say(f"sweep: {len(spec.scenes)} scene(s) x {points} points x {spec.repeats} repeat(s) = {len(all_tasks)} "
+        f"tasks of {len(spec.methods)} method(s); output {out}/")
     if missing:
+        for key, kind in info["kinds"].items():
+            say(f"sweep: {key}: {kind}")
+        say(f"sweep: {len(missing)} of {len(all_tasks)} tasks to run"
+            + (f" ({len(all_tasks) - len(missing)} already in {out / 'results.csv'})" if done else "")
+            + f", {len({t.structure for t in missing})} scene structure(s), on {executor}")
         common = {"methods": list(spec.methods), "metrics": list(spec.metrics), "spp": spec.spp,
                   "ref_spp": spec.ref_spp, "epsilon": spec.epsilon, "store": store,
                   "scene_labels": list(spec.scenes)}
@@ -168,41 +175,18 @@ def run(spec: Spec, out_dir, executor: str = "inprocess", workers=2, scheduler: 
 
         try:
             with _Terminate():
-                _execute(executor, missing, common, workers, max_rebuilds, scheduler, client, finished)
+                if executor == "inprocess":
+                    for task in missing:
+                        finished(run_task(task, common))
+                elif executor == "process":
+                    _run_pool(jobs(missing, workers), common, workers, max_rebuilds, finished)
+                else:
+                    _run_dask(jobs(missing, workers), common, workers, scheduler, client, finished)
         except BaseException as exc:
             info["status"] = "interrupted" if isinstance(exc, KeyboardInterrupt) else "failed"
             info["wall_seconds"] = time.perf_counter() - start
             _write_info(out, info)
             raise
-    return _finish(out, spec, results, info, start)
-
-
-def _announce(say, spec: Spec, out: Path, all_tasks, missing, resumed: bool, kinds: dict, executor: str) -> None:
-    """The log's first lines: the grid's size, each parameter's kind, what is left to run and where."""
-    points = len(all_tasks) // spec.repeats // len(spec.scenes)
-    say(f"sweep: {len(spec.scenes)} scene(s) x {points} points x {spec.repeats} repeat(s) = {len(all_tasks)} "
-        f"tasks of {len(spec.methods)} method(s); output {out}/")
-    if missing:
-        for key, kind in kinds.items():
-            say(f"sweep: {key}: {kind}")
-        say(f"sweep: {len(missing)} of {len(all_tasks)} tasks to run"
-            + (f" ({len(all_tasks) - len(missing)} already in {out / 'results.csv'})" if resumed else "")
-            + f", {len({t.structure for t in missing})} scene structure(s), on {executor}")
-
-
-def _execute(executor: str, missing, common: dict, workers, max_rebuilds: int, scheduler, client, finished) -> None:
-    """Run the ``missing`` tasks on ``executor``, calling ``finished(result)`` as each one ends."""
-    if executor == "inprocess":
-        for task in missing:
-            finished(run_task(task, common))
-    elif executor == "process":
-        _run_pool(jobs(missing, workers), common, workers, max_rebuilds, finished)
-    else:
-        _run_dask(jobs(missing, workers), common, workers, scheduler, client, finished)
-
-
-def _finish(out: Path, spec: Spec, results: Results, info: dict, start: float) -> Outcome:
-    """The final table in canonical order, its summary, and sweep.json marked complete."""
     rows = results.finish(list(spec.scenes))
     summary = summarise(rows, spec.keys)
     files = [out / "results.csv", write_summary(out / "summary.csv", summary, spec.keys)]
