@@ -23,7 +23,7 @@ from local_shading.errors import InputError
 
 from ..pages import numbers
 
-__all__ = ["columns", "read_table", "Results", "summarise", "t975", "TAIL", "write_summary"]
+__all__ = ["cell", "columns", "read_table", "Results", "summarise", "t975", "TAIL", "write_summary"]
 
 TAIL = ("method", "metric", "value", "spp", "ref_spp", "seconds", "render_key", "variant", "lightgap",
         "mitsuba", "drjit")
@@ -43,13 +43,16 @@ def columns(keys) -> list[str]:
     return ["scene", "point", "repeat", "seed", *keys, *TAIL]
 
 
+cell = numbers.csv      # a CSV cell at full precision: the CSV rule of compare.pages.numbers
+
+
 def _csv_text(header: list, rows: list[dict], with_header: bool) -> str:
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
     if with_header:
         writer.writerow(header)
     for r in rows:
-        writer.writerow([r[c] if isinstance(r[c], str) else numbers.csv(r[c]) for c in header])
+        writer.writerow([r[c] if isinstance(r[c], str) else cell(r[c]) for c in header])
     return buffer.getvalue()
 
 
