@@ -20,7 +20,6 @@ from pathlib import Path
 
 from local_shading import atomic
 from local_shading.errors import InputError
-
 from ..pages import numbers
 
 __all__ = ["cell", "columns", "read_table", "Results", "summarise", "t975", "TAIL", "write_summary"]
