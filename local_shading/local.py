@@ -34,6 +34,8 @@ from .errors import InputError
 from .params import parse_bool, parse_number
 from .variant import JIT, logical_not, no_emitter
 
+__all__ = ["AOV_CHANNELS", "LOBE_AOVS", "LocalIntegrator", "PRIMARY_FLAGS", "register"]
+
 # what local shading reads at a hit: position, normals, shading frame, uv (textures); no derivatives
 PRIMARY_FLAGS = mi.RayFlags.Minimal | mi.RayFlags.UV | mi.RayFlags.ShadingFrame
 AOV_CHANNELS = {"diffuse": 3, "specular": 3, "ambient": 3, "emission": 3, "normals": 3, "depth": 1}
@@ -127,6 +129,8 @@ class LocalIntegrator(mi.SamplingIntegrator):
         self._unrolled_lights = False
 
     def aov_names(self):
+        """The AOV channels this integrator writes, three per RGB AOV. See
+        :meth:`mitsuba.SamplingIntegrator.aov_names`."""
         out = []
         for name in self.aovs:
             out += [name] if AOV_CHANNELS[name] == 1 else [f"{name}.{c}" for c in "RGB"]
@@ -135,6 +139,8 @@ class LocalIntegrator(mi.SamplingIntegrator):
     # -- one camera sample ------------------------------------------------------------
 
     def sample(self, scene, sampler, ray, medium=None, active=True):
+        """One camera sample: Whitted recursion through delta BSDFs, then the local model's light. See
+        :meth:`mitsuba.SamplingIntegrator.sample`."""
         self._warn_non_meshes(scene)
         ray = mi.Ray3f(ray)
         active = mi.Bool(active)
@@ -150,27 +156,8 @@ class LocalIntegrator(mi.SamplingIntegrator):
         depth = dr.select(hit_anything, si.t, 0.0)
         camera_ray = mi.Bool(True)          # the ray is still the camera's (no mirror passed)
 
-        # Whitted recursion: follow mirrors and glass; every other surface is shaded locally.
-        for _ in range(self.specular_depth):
-            if not JIT and not si.is_valid():
-                break
-            bsdf = si.bsdf(ray)
-            on_delta = active & si.is_valid() & mi.has_flag(bsdf.flags(), mi.BSDFFlags.Delta)
-            if not JIT and not on_delta:    # scalar variants: the sample is shaded where it is
-                break
-            emitted = β * self._emission(scene, si, camera_ray, on_delta)
-            result += emitted
-            emission_aov += emitted
-            bs, weight = bsdf.sample(mi.BSDFContext(), si, sampler.next_1d(on_delta),
-                                     sampler.next_2d(on_delta), on_delta)
-            if JIT:
-                β[on_delta] = β * weight
-                ray[on_delta] = si.spawn_ray(si.to_world(bs.wo))
-                si[on_delta] = scene.ray_intersect(ray, on_delta)
-            else:                           # one sample, on a mirror or glass: a plain assignment
-                β, ray = β * weight, si.spawn_ray(si.to_world(bs.wo))
-                si = scene.ray_intersect(ray, True)
-            camera_ray &= logical_not(on_delta)
+        ray, si, β, camera_ray, result, emission_aov = self._follow_specular(
+            scene, sampler, ray, si, β, camera_ray, result, emission_aov, active)
 
         emitted = β * self._emission(scene, si, camera_ray, active)
         result += emitted
@@ -199,6 +186,31 @@ class LocalIntegrator(mi.SamplingIntegrator):
         return result, hit_anything, self._pack_aovs(channels, depth, ray.wavelengths)
 
     # -- the pieces ------------------------------------------------------------------------
+
+    def _follow_specular(self, scene, sampler, ray, si, β, camera_ray, result, emission_aov, active):
+        """Whitted recursion: follow mirrors and glass (delta BSDFs) up to ``specular_depth``
+        bounces, adding what each one sees emitted; every other surface is shaded locally."""
+        for _ in range(self.specular_depth):
+            if not JIT and not si.is_valid():
+                break
+            bsdf = si.bsdf(ray)
+            on_delta = active & si.is_valid() & mi.has_flag(bsdf.flags(), mi.BSDFFlags.Delta)
+            if not JIT and not on_delta:    # scalar variants: the sample is shaded where it is
+                break
+            emitted = β * self._emission(scene, si, camera_ray, on_delta)
+            result += emitted
+            emission_aov += emitted
+            bs, weight = bsdf.sample(mi.BSDFContext(), si, sampler.next_1d(on_delta),
+                                     sampler.next_2d(on_delta), on_delta)
+            if JIT:
+                β[on_delta] = β * weight
+                ray[on_delta] = si.spawn_ray(si.to_world(bs.wo))
+                si[on_delta] = scene.ray_intersect(ray, on_delta)
+            else:                           # one sample, on a mirror or glass: a plain assignment
+                β, ray = β * weight, si.spawn_ray(si.to_world(bs.wo))
+                si = scene.ray_intersect(ray, True)
+            camera_ray &= logical_not(on_delta)
+        return ray, si, β, camera_ray, result, emission_aov
 
     def _emission(self, scene, si, camera_ray, active):
         """Radiance emitted towards the viewer by what the ray hit (or the environment)."""
@@ -267,6 +279,7 @@ class LocalIntegrator(mi.SamplingIntegrator):
                           f"shading instead: {', '.join(names)}", stacklevel=2)
 
     def to_string(self):
+        """A one-line description. See :meth:`mitsuba.Object.to_string`."""
         return (f"LocalIntegrator[shading={self.shading}, shadows={self.shadows}, "
                 f"ambient={self.ambient}, light_samples={self.light_samples}, "
                 f"specular_depth={self.specular_depth}]")

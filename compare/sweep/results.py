@@ -14,13 +14,13 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 import math
 import os
 from pathlib import Path
 
 from local_shading import atomic
 from local_shading.errors import InputError
+from ..pages import numbers
 
 __all__ = ["cell", "columns", "read_table", "Results", "summarise", "t975", "TAIL", "write_summary"]
 
@@ -42,14 +42,7 @@ def columns(keys) -> list[str]:
     return ["scene", "point", "repeat", "seed", *keys, *TAIL]
 
 
-def cell(value) -> str:
-    if isinstance(value, bool):
-        return str(value).lower()
-    if isinstance(value, float):
-        return repr(value) if math.isfinite(value) else str(value)
-    if isinstance(value, (list, tuple)):
-        return json.dumps(list(value))
-    return str(value)
+cell = numbers.csv      # a CSV cell at full precision: the CSV rule of compare.pages.numbers
 
 
 def _csv_text(header: list, rows: list[dict], with_header: bool) -> str:
