@@ -27,8 +27,6 @@ ALLOWED = {
     "compare/cli/lightgap.py:build_parser": "the CLI's three-command split (another engineer) redraws the parser",
     "compare/sweep/spec.py:validate": "the sweep-robustness engineer is adding checks to it (issue 24); split after",
     "compare/sweep/runner.py:run": "split on the sweep-robustness branch (run, _run_held, _complete): remove on merge",
-    "global_shading/radiosity/patches.py:build": _REWRITE,
-    "global_shading/radiosity/integrator.py:solve": _REWRITE,
     "global_shading/bdpt/integrator.py:_render_pass": _REWRITE,
 }
 
