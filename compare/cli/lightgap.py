@@ -30,7 +30,7 @@ import mitsuba as mi  # noqa: E402
 
 import mitsuba_scenes  # noqa: E402
 
-from ..studies import analysis, comparison, spectral  # noqa: E402
+from ..studies import analysis, comparison, light_paths, spectral  # noqa: E402
 from ..image import display  # noqa: E402
 from ..metrics import maps  # noqa: E402
 from . import sweep as sweep_cli  # noqa: E402
@@ -132,6 +132,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--reference", metavar="METHOD", help="method of the reference (default: path, volpath in a "
                    "medium); e.g. bdpt where path misses a caustic")
     p.add_argument("--seed", default="0", help="random seed (default 0)")
+    p.add_argument("--classes", nargs="?", const="default", metavar="EXPRESSIONS",
+                   help="split each method's missing light by light path class (default: the six classes of "
+                        "lightpaths; or 'name=L[DG]E; ...', a partition of all light)")
     _metric_arguments(p)
     p.add_argument("--out", metavar="DIR", help="output folder (default: reports/compare/SCENE)")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
@@ -283,6 +286,8 @@ def comparison_table(result) -> str:
         fit = result.ambient_fit
         rest = ", ".join(f"{m} {cell(fit[m])}" for m in names if m in fit and m not in fit.get("undefined", {}))
         lines.append(f"best ambient for local: I_a = {fit['ambient']:.4g} (least squares); then {rest}")
+    if result.light_paths:
+        lines += light_paths.text_lines(result.light_paths)
     return "\n".join(lines)
 
 
@@ -291,7 +296,7 @@ def cmd_compare(args, console) -> int:
     result = comparison.run(args.scene, methods=args.methods, spp=args.spp, ref_spp=args.ref_spp,
                             seed=args.seed, metrics=args.metrics, epsilon=args.epsilon,
                             store=Store(args.cache), out_dir=out, progress=console.info,
-                            ref_method=args.reference, **_scene_params(args))
+                            ref_method=args.reference, classes=args.classes, **_scene_params(args))
     for note in result.notes:
         console.info(note)
     if args.json:

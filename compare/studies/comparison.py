@@ -40,7 +40,7 @@ from ..engine.store import Store
 from ..engine.util import check_output_dir, json_safe
 from ..image.io import write_exr, write_png
 from ..metrics import maps
-from . import analysis
+from . import analysis, light_paths
 
 __all__ = ["BLACK_REFERENCE", "Comparison", "fit_local_ambient", "measure", "measure_metrics",
            "measure_pair", "NO_PLUS_MINUS", "NOISE_FACTOR", "Plan", "plan", "Row", "run", "scene_notes",
@@ -90,6 +90,7 @@ class Comparison:
     ambient_fit: dict | None
     files: list
     notes: list = dataclasses.field(default_factory=list)   # what was done to the scene (phongify)
+    light_paths: dict | None = None    # with classes: the reference's class shares, each method's split
 
     def as_dict(self) -> dict:
         return {"scene": self.scene.as_dict(),
@@ -98,6 +99,7 @@ class Comparison:
                               "seconds": self.reference.seconds, "noise": self.reference_noise},
                 "relmse_epsilon": self.epsilon, "rows": [r.as_dict() for r in self.rows],
                 "ambient_fit": self.ambient_fit, "notes": self.notes,
+                **({"light_paths": self.light_paths} if self.light_paths is not None else {}),
                 "provenance": self.reference.provenance, "files": [os.path.basename(f) for f in self.files]}
 
 
@@ -114,9 +116,11 @@ class Plan:
     seed: int
     epsilon: float
     ref_method: object = None          # the reference's method (None: path, volpath in a medium)
+    classes: tuple | None = None       # light path classes to split the missing light by (None: no split)
 
 
-def plan(scene, methods, spp, ref_spp, seed, metrics, epsilon, scene_params: dict, ref_method=None) -> Plan:
+def plan(scene, methods, spp, ref_spp, seed, metrics, epsilon, scene_params: dict, ref_method=None,
+         classes=None) -> Plan:
     """Validate everything and refuse what cannot be rendered, before any render starts."""
     spec = SceneSpec.of(scene, **scene_params)
     methods = tuple(methods_mod.parse_list(methods))
@@ -126,9 +130,11 @@ def plan(scene, methods, spp, ref_spp, seed, metrics, epsilon, scene_params: dic
     mi_scene = load_scene(spec)
     check_film(mi_scene, spec, max(spp, ref_spp // 2))
     ref_method = None if ref_method is None else methods_mod.parse(ref_method)
-    for method in (ref_method or methods_mod.parse(REFERENCE_METHOD),) + methods:
+    classes = None if classes is None or classes is False else light_paths.parse(classes)
+    checked = (ref_method or methods_mod.parse(REFERENCE_METHOD),) + methods
+    for method in checked + ((light_paths.class_method(classes),) if classes else ()):
         methods_mod.check_scene(method, mi_scene, spec.label)
-    return Plan(spec, methods, names, spp, ref_spp, seed, epsilon, ref_method)
+    return Plan(spec, methods, names, spp, ref_spp, seed, epsilon, ref_method, classes)
 
 
 def scene_notes(spec: SceneSpec) -> list[str]:
@@ -221,13 +227,16 @@ def write_files(out, p: Plan, ref: Reference, renders: dict, flip_maps: dict, fi
 def run(scene, methods=("local", "path"), spp: int = 16, ref_spp: int = 256, seed: int = 0,
         resolution=None, metrics=metrics_mod.DEFAULT_METRICS, store: Store | None = None,
         out_dir=None, epsilon: float = metrics_mod.RELMSE_EPSILON, progress=None,
-        write_error_maps: bool = True, fit_ambient: bool = True, ref_method=None,
+        write_error_maps: bool = True, fit_ambient: bool = True, ref_method=None, classes=None,
         **scene_params) -> Comparison:
     """Compare ``methods`` against the reference on ``scene``; see the module doc. ``ref_method``
-    renders the reference with another method (e.g. bdpt where path misses a caustic)."""
+    renders the reference with another method (e.g. bdpt where path misses a caustic); ``classes``
+    (True or ``"default"`` for the six default classes, or expressions as ``lightpaths:classes=``
+    takes them) splits each method's missing light by light path class
+    (:mod:`compare.studies.light_paths`)."""
     if resolution is not None:
         scene_params["resolution"] = resolution
-    p = plan(scene, methods, spp, ref_spp, seed, metrics, epsilon, scene_params, ref_method)
+    p = plan(scene, methods, spp, ref_spp, seed, metrics, epsilon, scene_params, ref_method, classes)
     out = check_output_dir(out_dir) if out_dir is not None else None
     store = store or Store()
     say = progress or (lambda message: None)
@@ -253,7 +262,11 @@ def run(scene, methods=("local", "path"), spp: int = 16, ref_spp: int = 256, see
     if out is not None:
         say(f"writing images and maps to {out}/")
         files = write_files(out, p, ref, renders, flip_maps, fitted, write_error_maps)
-    comparison = Comparison(p.spec, ref.render, renders, rows, p.epsilon, noise, ambient, files, notes)
+    split = None
+    if p.classes:
+        say(f"light path classes: lightpaths at {p.ref_spp} spp (two halves)")
+        split = light_paths.study(store, p, ref, renders)
+    comparison = Comparison(p.spec, ref.render, renders, rows, p.epsilon, noise, ambient, files, notes, split)
     if out is not None:
         path = out / "metrics.json"
         with atomic.open_text(path) as f:
