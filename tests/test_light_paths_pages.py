@@ -1,0 +1,107 @@
+"""The gap, path by path (compare/studies/light_paths.py): which classes each method renders, measured,
+and the missing light split by class, the parts adding up to the whole within the stated noise."""
+
+import json
+
+import numpy as np
+import pytest
+
+from compare.cli import main
+from compare.engine.reference import reference
+from compare.engine.render import SceneSpec
+from compare.studies import comparison, light_paths as lp
+from global_shading.lightpaths import classes as lc
+
+RES, SPP, REF_SPP = "32", 16, 64
+
+
+@pytest.fixture(scope="module")
+def cornell(store):
+    spec = SceneSpec.of("cornell-box", resolution=RES)
+    return spec, reference(store, spec, REF_SPP, 0), lp.class_reference(store, spec, REF_SPP, 0)
+
+
+@pytest.fixture(scope="module")
+def mirrors(store):
+    spec = SceneSpec.of("mirror-and-glass", resolution=RES)
+    return spec, reference(store, spec, REF_SPP, 0), lp.class_reference(store, spec, REF_SPP, 0)
+
+
+def _verdicts(store, scene, method, spp=SPP):
+    spec, _, cref = scene
+    return lp.explained(cref, store.render(spec, method, spp, 0).image).verdict
+
+
+def test_fit_recovers_known_fractions_of_synthetic_classes():
+    """An image made of 1 × A + 0 × B + 0.5 × C (plus noise): e = 1, 0, 0.5 within 3 standard errors,
+    and the verdicts renders / misses / partly."""
+    rng = np.random.default_rng(1)
+    truth = {n: rng.uniform(0.0, 1.0, (24, 24, 3)).astype(np.float32) for n in ("a", "b", "c")}
+    noisy = lambda: {n: (v * rng.uniform(0.5, 1.5, v.shape)).astype(np.float32) for n, v in truth.items()}
+    half_a, half_b = noisy(), noisy()
+    mean = {n: (half_a[n] + half_b[n]) / 2 for n in truth}
+    chosen = tuple(lc.LightClass(n, n, "LE") for n in truth)
+    ref = lp.ClassReference(chosen, sum(mean.values()), mean, half_a, half_b, 2, 0.0)
+    image = truth["a"] + 0.5 * truth["c"] + rng.normal(0.0, 0.05, truth["a"].shape)
+    fit = lp.explained(ref, image)
+    for name, e in (("a", 1.0), ("b", 0.0), ("c", 0.5)):
+        assert abs(fit.fraction[name] - e) < 3 * fit.error[name], (name, fit.fraction[name], fit.error[name])
+    assert fit.verdict == {"a": "renders", "b": "misses", "c": "partly"}
+
+
+def test_cornell_box_local_renders_emitters_and_direct_only_path_all(store, cornell):
+    local = _verdicts(store, cornell, "local")
+    assert local == {"emitters": "renders", "direct": "renders", "indirect": "misses",
+                     "caustics": "not in the scene", "mirrors": "not in the scene", "rest": "not in the scene"}
+    path = _verdicts(store, cornell, "path")
+    assert [path[n] for n in ("emitters", "direct", "indirect")] == ["renders"] * 3
+    radiosity = _verdicts(store, cornell, "radiosity")     # radiosity is L D* E
+    assert radiosity["direct"] == radiosity["indirect"] == "renders"
+
+
+def test_mirror_and_glass_local_misses_mirrors_and_caustics_whitted_sees_mirrors_path_all(store, mirrors):
+    local = _verdicts(store, mirrors, "local")
+    assert local["direct"] == "renders"
+    assert local["mirrors"] == local["caustics"] == local["indirect"] == "misses"
+    whitted = _verdicts(store, mirrors, "whitted")       # L[DG]S*E: some of L.*SE, no caustics
+    assert whitted["direct"] == "renders" and whitted["caustics"] == "misses"
+    assert whitted["mirrors"] in ("partly", "renders")
+    path = _verdicts(store, mirrors, "path")
+    assert path["direct"] == path["mirrors"] == path["caustics"] == "renders"
+    assert not {"misses", "partly"} & set(path.values()), path
+
+
+@pytest.mark.parametrize("scene", ["cornell", "mirrors"])
+def test_local_missing_light_is_the_classes_it_misses_within_the_stated_noise(store, scene, request):
+    spec, ref, cref = request.getfixturevalue(scene)
+    split = lp.split_missing("local", cref, ref, store.render(spec, "local", SPP, 0).image)
+    missed = [n for n, v in split.explained.verdict.items() if v == "misses"]
+    assert missed and sum(split.parts[n] for n in missed) == pytest.approx(sum(split.shares[n] for n in missed))
+    assert split.adds_up, (split.missing, split.parts, split.other, split.sigma)
+    assert split.sigma < 0.05
+    # light the classes cannot hold (a third more direct light than there is) shows up as "other"
+    bright = lp.split_missing("bright", cref, ref, 1.3 * store.render(spec, "local", SPP, 0).image)
+    assert bright.explained.verdict["direct"] == "partly" and bright.other < 0 and not bright.adds_up
+
+
+def test_compare_classes_json_and_table(tmp_path, capsys, cache_dir):
+    code = main(["compare", "cornell-box", "--res", RES, "--spp", str(SPP), "--ref-spp", str(REF_SPP),
+                 "--classes", "--json", "--out", str(tmp_path), "-q", "--cache", str(cache_dir)])
+    data = json.loads(capsys.readouterr().out)
+    assert code == 0
+    split = data["light_paths"]
+    assert [c["name"] for c in split["classes"]] == lc.names()
+    assert sum(c["share"] for c in split["classes"]) == pytest.approx(1.0, abs=0.02)
+    local = next(m for m in split["methods"] if m["method"] == "local")
+    row = next(r for r in data["rows"] if r["method"] == "local")
+    assert local["missing"] == pytest.approx(row["missing_energy"], rel=1e-9)
+    assert sum(local["parts"].values()) + local["other"] == pytest.approx(local["missing"], abs=1e-12)
+    assert local["sentence"].startswith(f"local misses {100 * local['missing']:.1f} % = ")
+    code = main(["compare", "cornell-box", "--res", RES, "--spp", str(SPP), "--ref-spp", str(REF_SPP),
+                 "--classes", "--out", str(tmp_path), "-q", "--cache", str(cache_dir)])
+    assert code == 0 and "indirect" in capsys.readouterr().out
+
+
+def test_classes_that_do_not_partition_are_refused_before_rendering():
+    with pytest.raises(lp.InputError, match="partition all light"):
+        comparison.plan("lit-plane", ["local"], 1, 2, 0, ["mse"], 0.01, {"resolution": "8"}, classes="LE; L.*E")
