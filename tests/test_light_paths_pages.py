@@ -105,3 +105,46 @@ def test_compare_classes_json_and_table(tmp_path, capsys, cache_dir):
 def test_classes_that_do_not_partition_are_refused_before_rendering():
     with pytest.raises(lp.InputError, match="partition all light"):
         comparison.plan("lit-plane", ["local"], 1, 2, 0, ["mse"], 0.01, {"resolution": "8"}, classes="LE; L.*E")
+
+
+@pytest.fixture(scope="module")
+def section(store, tmp_path_factory):
+    from compare import lecture
+    from compare.lecture import path_by_path
+    out = tmp_path_factory.mktemp("report")
+    patch = pytest.MonkeyPatch()
+    patch.setattr(path_by_path, "SCENES", ("cornell-box",))
+    patch.setattr(path_by_path, "METHODS", ("local", "path"))
+    try:
+        built, _ = lecture.build(out, "draft", ["path-by-path"], store, progress=False)
+    finally:
+        patch.undo()
+    return out, built[0]
+
+
+def test_path_by_path_section_comes_after_global_vs_local():
+    from compare import lecture
+    ids = list(lecture.SECTIONS)
+    assert ids.index("path-by-path") == ids.index("global-vs-local") + 1
+
+
+def test_path_by_path_section_measures_and_its_captions_hold(section, store):
+    from compare.image.io import read_exr
+    from compare.lecture import quality
+    out, s = section
+    scene = s.values["scenes"]["cornell-box"]
+    assert scene["rendered"]["local"]["verdict"]["indirect"] == "misses"
+    assert scene["rendered"]["path"]["verdict"]["indirect"] == "renders"
+    assert all(c.holds for c in s.claims), [(c.text, c.values) for c in s.claims]
+    decomposed = next(c for c in s.claims if c.text.startswith("local misses"))
+    v = decomposed.values
+    assert v["sum of the parts"] + v["other"] == pytest.approx(v["missing"], abs=1e-12)
+    assert v["sum of the parts"] == pytest.approx(scene["shares"]["indirect"])      # local misses the indirect class
+    # the class images on the page add up to the path-traced reference (path's draws, sorted by class)
+    q = quality.get("draft")
+    res = "x".join(map(str, q.resolution("cornell-box")))
+    ref = reference(store, SceneSpec.of("cornell-box", resolution=res), q.ref_spp, 0)
+    total = sum(read_exr(out / "path-by-path" / f"cornell-box-{n}.exr").astype(np.float64) for n in lc.names())
+    assert np.allclose(total, ref.image, rtol=1e-4, atol=1e-5)
+    assert (out / "path-by-path" / "class-shares.png").is_file()
+    assert ("cornell-box: local (ray casting) renders", "emitters ✓  direct ✓  indirect ✗") == s.numbers[0][:2]

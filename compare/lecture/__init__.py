@@ -25,6 +25,7 @@ __all__ = ["build", "module", "parse_sections", "SECTIONS"]
 SECTIONS = {
     "light-meets-matter": "light_matter",
     "global-vs-local": "global_local",
+    "path-by-path": "path_by_path",
     "ray-casting": "ray_casting",
     "reflectance": "reflectance",
     "phong": "phong_terms",

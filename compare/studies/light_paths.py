@@ -98,12 +98,14 @@ def class_method(classes=classes_mod.DEFAULT, reference_method=None):
     return methods_mod.parse({"name": "lightpaths", **options})
 
 
-def class_reference(store: Store, spec: SceneSpec, ref_spp: int, seed: int, classes=classes_mod.DEFAULT,
-                    reference_method=None) -> ClassReference:
-    """``lightpaths`` with the reference's policy: two halves of ``ref_spp/2`` at the reference's seeds."""
+def class_reference(store: Store | None, spec: SceneSpec, ref_spp: int, seed: int, classes=classes_mod.DEFAULT,
+                    reference_method=None, render=None) -> ClassReference:
+    """``lightpaths`` with the reference's policy: two halves of ``ref_spp/2`` at the reference's seeds,
+    rendered through ``store`` or by ``render(spec, method, spp, seed)`` (the lecture's context)."""
     half = check_ref_spp(ref_spp) // 2
     method = class_method(classes, reference_method)
-    renders = [store.render(spec, method, half, s) for s in reference_seeds(seed)]
+    render = render or store.render
+    renders = [render(spec, method, half, s) for s in reference_seeds(seed)]
     halves = [classes_mod.class_images(r.aovs, classes) for r in renders]
     mean = {n: ((halves[0][n].astype(np.float64) + halves[1][n]) / 2).astype(np.float32) for n in halves[0]}
     image = ((renders[0].image.astype(np.float64) + renders[1].image) / 2).astype(np.float32)

@@ -1,0 +1,130 @@
+"""Section 2b. The gap, path by path: the light local illumination misses, split into the kinds of light it is.
+
+Heckbert's notation writes a light path from the light to the eye as L, one event per scattering
+vertex (D diffuse, G glossy, S specular), E. The integrator ``lightpaths`` sorts the reference's light
+into six classes that partition it (:mod:`global_shading.lightpaths.classes`); for each teaching
+scene the section shows their shares as a stacked bar, their images side by side, which classes each
+method renders — measured, not typed (:func:`compare.studies.light_paths.explained`) — and local's
+missing light as the sum of the classes it misses, each caption a claim checked on those numbers.
+"""
+
+from __future__ import annotations
+
+from global_shading.lightpaths import classes as classes_mod
+
+from ..engine import methods as methods_mod
+from ..engine.reference import render_reference
+from ..image.plots import pyplot
+from ..studies import light_paths as lp
+from . import figures
+from .claims import claim
+from .common import command, label
+from .context import exposure_for
+from .formulas import svg
+from .model import Figure, Panel, Section
+
+__all__ = ["build", "COLOURS", "METHODS", "SCENES", "stacked_bar"]
+
+SCENES = ("cornell-box", "mirror-and-glass", "indirect-room")
+# the methods whose classes are measured (those this build has), in the lecture's order
+METHODS = ("local", "whitted", "raster", "radiosity", "path", "bdpt")
+COLOURS = {"emitters": "#f2c14e", "direct": "#3b6ea8", "indirect": "#c0504d", "caustics": "#9bbb59",
+           "mirrors": "#8064a2", "rest": "#7f7f7f"}
+MARK = {"renders": "✓", "misses": "✗", "partly": "partly", "too little to tell": "?", "not in the scene": "–"}
+
+
+def stacked_bar(png, rows: list, names: list, title: str):
+    """One horizontal bar per scene, cut into the classes' shares (%); ``rows``: (scene, {name: share})."""
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(7.0, 0.7 + 0.55 * len(rows)))
+    for i, (scene, shares) in enumerate(rows):
+        left = 0.0
+        for name in names:
+            width = 100.0 * max(shares[name], 0.0)
+            ax.barh(i, width, left=left, color=COLOURS.get(name, "#bbbbbb"), label=name if i == 0 else None)
+            if width > 4:
+                ax.text(left + width / 2, i, f"{width:.0f}", ha="center", va="center", fontsize=8, color="white")
+            left += width
+    ax.set_yticks(range(len(rows)), [r[0] for r in rows], fontsize=9)
+    ax.set_xlim(0, 100)
+    ax.set_xlabel("share of the reference's light (%, luminance)", fontsize=9)
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=8, ncol=len(names), loc="upper center", bbox_to_anchor=(0.5, -0.35), frameon=False)
+    return figures.save(fig, png)
+
+
+def _methods() -> list:
+    return [m for m in METHODS if m in methods_mod.NAMES]
+
+
+def _scene(ctx, s: Section, scene: str) -> tuple:
+    """One scene's class images, rendered-by row and decomposed sentence; returns (scene, shares)."""
+    spec = ctx.spec(scene)
+    q = ctx.quality
+    ctx.reference(spec)                      # listed among the page's references
+    ref = render_reference(lambda m, spp, seed: ctx.render(spec, m, spp, seed), q.ref_spp, 0, "path")
+    cref = lp.class_reference(None, spec, q.ref_spp, 0, render=ctx.render)
+    renders = {m: ctx.render(spec, m, q.spp) for m in _methods()}     # all at the local's spp: e_c's SE says how noisy
+    ev = exposure_for(ref.image, 95.0)
+    panels = [Panel(ctx.image(f"{scene}-{c.name}", cref.mean[c.name], ev), c.name, c.expression)
+              for c in classes_mod.DEFAULT]
+    s.figures.append(Figure(f"classes-{scene}", f"{scene}: the reference's light, class by class", panels,
+                            exposure=ev, caption="Each image holds one class of light paths; the six add up to "
+                                                 "the path-traced image."))
+    if ctx.dry:
+        return scene, {c.name: 0.0 for c in classes_mod.DEFAULT}
+    fits = {m: lp.explained(cref, r.image) for m, r in renders.items()}
+    for m, fit in fits.items():
+        s.numbers.append((f"{scene}: {label(m)} renders",
+                          "  ".join(f"{n} {MARK[v]}" for n, v in fit.verdict.items() if v != "not in the scene"),
+                          "e = " + ", ".join(f"{fit.fraction[n]:.2f}" for n, v in fit.verdict.items()
+                                             if v != "not in the scene")))
+    local = fits["local"]
+    s.claims.append(claim(
+        f"On {scene}, local illumination renders the direct light (L[DG]E) and the emitters seen, and no other "
+        f"class of light.",
+        f"local: e_direct consistent with 1 (±{lp.TOLERANCE:g}), and no class but LE and L[DG]E consistent with 1 "
+        f"and inconsistent with 0 or 'partly' (z-tests, α = {lp.ALPHA:g})",
+        {f"e_{n}": local.fraction[n] for n, v in local.verdict.items() if v != "not in the scene"},
+        lambda v, verdict=local.verdict: verdict["direct"] == "renders" and all(
+            x in ("misses", "not in the scene", "too little to tell")
+            for n, x in verdict.items() if n not in ("emitters", "direct"))))
+    split = lp.split_missing("local", cref, ref, renders["local"].image)
+    s.claims.append(claim(
+        lp.sentence(split) + ".",
+        f"the parts add up to the missing light within ± z σ (z = {lp.Z:.3g})",
+        {"missing": split.missing, "sum of the parts": sum(split.parts.values()), "other": split.other,
+         "z sigma": lp.Z * split.sigma},
+        lambda v: abs(v["other"]) <= v["z sigma"],
+        otherwise=f"On {scene} the classes do not account for all that local misses: "
+                  f"{100 * split.other:.1f} % is left over (± {100 * lp.Z * split.sigma:.1f} %)."))
+    s.values.setdefault("scenes", {})[scene] = {
+        "shares": split.shares, "split": split.as_dict(), "sentence": lp.sentence(split),
+        "rendered": {m: f.as_dict() for m, f in fits.items()}}
+    return scene, split.shares
+
+
+def build(ctx) -> Section:
+    s = Section("path-by-path", "2b", "The gap, path by path: which light local illumination misses", [
+        "A light path is written from the light to the eye: L, then one letter per bounce — D diffuse, G glossy, "
+        "S specular (a mirror or glass) — then E. The Phong model computes L[DG]E: light that met one surface. "
+        "Everything else is what local illumination misses, and it comes in kinds a student can name.",
+        "A path tracer that sorts its light by these expressions splits the reference into six classes that add up "
+        "to it; each method's image is then measured against them, so 'local misses X %' becomes a sum of named "
+        "parts."])
+    s.formulas = [("Heckbert's notation", svg(r"L\,(D|G|S)^{*}\,E")),
+                  ("the missing light, by class", svg(r"1 - \frac{\sum Y_{\mathrm{method}}}{\sum Y_{\mathrm{ref}}}"
+                                                     r" = \sum_c s_c\,(1 - e_c) + \epsilon"))]
+    rows = [_scene(ctx, s, scene) for scene in SCENES]
+    png = ctx.path("class-shares.png")
+    if not ctx.dry:
+        stacked_bar(png, rows, classes_mod.names(), "the reference's light, by light path class")
+    s.figures.insert(0, Figure("class-shares", "Each scene's light by class", plot=ctx.rel(png),
+                               plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False,
+                               caption="Shares of the path-traced reference's luminance, by light path class."))
+    s.notes.append(f"Definition: {lp.DEFINITION}. A class counts as rendered when |e_c − 1| ≤ {lp.TOLERANCE:g} is "
+                   f"not rejected and |e_c| ≤ {lp.TOLERANCE:g} is (✓), missed for the reverse (✗); 'partly' when "
+                   f"both are rejected, '?' when neither is.")
+    s.commands = [command("compare cornell-box --classes"), command("compare mirror-and-glass --methods "
+                                                                    "local,whitted,path --classes")]
+    return s
