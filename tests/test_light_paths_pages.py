@@ -148,3 +148,22 @@ def test_path_by_path_section_measures_and_its_captions_hold(section, store):
     assert np.allclose(total, ref.image, rtol=1e-4, atol=1e-5)
     assert (out / "path-by-path" / "class-shares.png").is_file()
     assert ("cornell-box: local (ray casting) renders", "emitters ✓  direct ✓  indirect ✗") == s.numbers[0][:2]
+
+
+def test_research_report_has_a_column_per_class_as_tidy_metric_rows(tmp_path, cache_dir, capsys):
+    import csv
+    out = tmp_path / "research"
+    code = main(["report", "--scenes", "cornell-box", "--methods", "local,path", "--res", RES, "--spp", str(SPP),
+                 "--ref-spp", str(REF_SPP), "--classes", "--out", str(out), "--cache", str(cache_dir), "-q"])
+    capsys.readouterr()
+    assert code == 0
+    with open(out / "tables.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    value = {(r["method"], r["metric"]): float(r["value"]) for r in rows}
+    for method in ("local", "path"):
+        shares = [value[(method, f"share_{n}")] for n in lc.names()]
+        assert sum(shares) == pytest.approx(1.0, abs=0.02)
+    # the same numbers as compare --classes: local misses exactly the indirect class
+    assert value[("local", "missing_indirect")] == pytest.approx(value[("local", "share_indirect")])
+    assert value[("local", "missing_direct")] == 0.0
+    assert set(rows[0]) == {"scene", "method", "metric", "value", "plus_minus", "spp", "seconds", "note"}

@@ -20,7 +20,7 @@ __all__ = ["add_arguments", "DEFAULT_OUT", "LECTURE_ONLY", "refuse_mixed", "RESE
            "TRIGGERS", "wanted"]
 
 TRIGGERS = ("methods", "reference", "equal_time", "inset", "repeats")
-RESEARCH_ONLY = ("set", "seed", "metrics", "epsilon")
+RESEARCH_ONLY = ("set", "seed", "metrics", "epsilon", "classes")
 LECTURE_ONLY = ("quality", "sections", "sweep")
 DEFAULT_OUT = "reports/research"
 
@@ -40,6 +40,9 @@ def add_arguments(p) -> None:
                    help="scene parameter, repeatable; applied to the scenes that have it (e.g. phongify=true)")
     g.add_argument("--metrics", default=None, help="comma-separated metrics, or 'all' (default: compare's)")
     g.add_argument("--epsilon", default=None, help="ε of relMSE and MAPE (default 0.01)")
+    g.add_argument("--classes", nargs="?", const="default", default=None, metavar="EXPRESSIONS",
+                   help="a column per light path class: the reference's shares (share_CLASS) and each method's "
+                        "missing light by class (missing_CLASS); default the six classes of lightpaths")
 
 
 def _entries(text) -> list[str]:
@@ -99,7 +102,7 @@ def run(args, console) -> int:
                          seed=args.seed or 0, repeats=args.repeats or 1, equal_time=args.equal_time,
                          inset=args.inset, metrics=args.metrics or DEFAULT_METRICS, epsilon=args.epsilon,
                          params=_params(args), store=Store(args.cache), progress=console.info,
-                         command_extra=_display_options(args))
+                         command_extra=_display_options(args), classes=args.classes)
     print(report.path)
     if report.failures:
         print(f"lightgap: report: {report.summary_line()}", file=sys.stderr)

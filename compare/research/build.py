@@ -26,6 +26,7 @@ from local_shading.errors import InputError
 from ..engine import folder_lock
 from ..engine.store import Store
 from ..engine.util import check_output_dir, json_safe
+from ..studies import light_paths
 from ..image import display
 from ..metrics import DEFAULT_METRICS, RELMSE_EPSILON, flip_map, maps
 from . import figures, insets, measure, memo as memo_mod, page, plan as plan_mod, provenance, tables
@@ -119,12 +120,14 @@ def _files(shown: dict) -> list[str]:
 
 def write(scenes, out_dir, methods=plan_mod.DEFAULT_METHODS, reference=None, spp=16, ref_spp=256, seed=0,
           repeats=1, equal_time=None, inset=None, metrics=None, epsilon=None, params=None,
-          store: Store | None = None, progress=None, command_extra=None) -> Report:
+          store: Store | None = None, progress=None, command_extra=None, classes=None) -> Report:
     """Build the research report (see the module doc); bad input raises before any render."""
     started = time.perf_counter()
     say = progress or (lambda message: None)
     p = plan_mod.make(scenes, methods, reference, metrics or DEFAULT_METRICS, spp, ref_spp, seed, repeats,
                       equal_time, inset, RELMSE_EPSILON if epsilon is None else epsilon, params)
+    if classes is not None:     # a column per class: the reference's shares, each method's missing light by class
+        p = dataclasses.replace(p, classes=light_paths.parse(classes))
     out = check_output_dir(out_dir)
     with folder_lock.hold(out, "research report"):      # a second report into this folder is refused
         return _build(p, out, str(out_dir), store or Store(), say, started, command_extra)

@@ -29,7 +29,7 @@ from local_shading.errors import InputError
 
 from .. import metrics as metrics_mod
 from ..engine.reference import reference
-from ..studies import analysis, comparison
+from ..studies import analysis, comparison, light_paths
 from . import calibrate as calibrate_mod, memo as memo_mod
 
 __all__ = ["Cell", "combine", "measure_method", "measure_scene", "Measured", "SceneResult"]
@@ -69,6 +69,7 @@ class SceneResult:
     noise: dict
     measured: list                   # Measured, in the plan's method order
     failed: dict = dataclasses.field(default_factory=dict)   # method label -> why it failed
+    light_paths: dict = dataclasses.field(default_factory=dict)   # with --classes: label -> light_paths.Split
 
 
 def combine(rows, metrics) -> dict:
@@ -158,4 +159,9 @@ def measure_scene(p, scene, store, say, memo=None) -> SceneResult:
                 result.measured.append(measure_method(p, scene, method, store, ref, noise, say, memo))
             except InputError as exc:
                 result.failed[method.label] = str(exc)
+    if getattr(p, "classes", None):
+        say(f"{scene.label}: light path classes (lightpaths at {p.ref_spp} spp, two halves)")
+        cref = light_paths.class_reference(store, scene.spec, p.ref_spp, p.seed, p.classes)
+        result.light_paths = {m.method.label: light_paths.split_missing(m.method.label, cref, ref, m.renders[0].image)
+                              for m in result.measured}
     return result

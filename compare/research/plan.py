@@ -59,6 +59,7 @@ class Plan:
     inset: tuple | None             # (x, y, w, h) in pixels, or None: automatic
     epsilon: float
     params: dict                    # --set and --res, as given
+    classes: tuple | None = None    # --classes: light path classes (studies.light_paths), None: no split
 
 
 def parse_inset(text) -> tuple[int, int, int, int] | None:

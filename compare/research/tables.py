@@ -3,7 +3,10 @@
 - :func:`tidy`: one row per number, ``scene, method, metric, value, plus_minus, spp, seconds, note``
   (``value`` the mean over repeats, ``plus_minus`` both ± of :mod:`compare.research.measure`
   in quadrature; NaN where undefined; ``note`` empty, or why an ``--equal-time`` budget was not
-  met: :func:`equal_time_note`). ``tables.csv`` and ``tables.json`` hold exactly these
+  met: :func:`equal_time_note`); with ``--classes`` each method also has the rows ``share_CLASS``
+  (the reference's share of that light path class) and ``missing_CLASS`` (the part of its missing
+  light in that class, :func:`compare.studies.light_paths.split_missing` on its first repeat; ± NaN).
+  ``tables.csv`` and ``tables.json`` hold exactly these
   rows; the JSON adds the two ± apart, the summary and the reference's noise.
 - :func:`summary`: per method and metric over the scenes, the mean and the worst value (the
   largest of a lower-is-better metric, the smallest of a higher-is-better one, the farthest
@@ -71,6 +74,12 @@ def tidy(results, equal_time: float | None = None) -> list[dict]:
                 rows.append({"scene": result.scene.label, "method": m.method.label, "metric": metric,
                              "value": c.value, "plus_minus": c.plus_minus, "spp": m.spp, "seconds": m.seconds,
                              "note": note})
+            split = getattr(result, "light_paths", {}).get(m.method.label)
+            for name in (split.shares if split else ()):
+                for metric, value in ((f"share_{name}", split.shares[name]), (f"missing_{name}", split.parts[name])):
+                    rows.append({"scene": result.scene.label, "method": m.method.label, "metric": metric,
+                                 "value": value, "plus_minus": float("nan"), "spp": m.spp, "seconds": m.seconds,
+                                 "note": ""})
     return rows
 
 
