@@ -35,8 +35,9 @@ the path-traced one, as the missing-energy metric sums it)::
 
 where ê_c is 1 for a class the method renders, 0 for one it misses, else e_c clipped to [0, 1].
 ``other`` is what the classes do not account for; when the model holds it is noise, and its
-standard error σ (the pixels' half differences of both references, the residuals
-r = M − Σ ê_c C_c, and s_c × the standard error of each ê_c that was fitted) is stated beside it:
+standard error σ (the pixels' half differences of the two references' difference — zero when
+the class reference is path's very draws —, the residuals r = M − Σ ê_c C_c summed in
+quadrature, and s_c × the standard error of each ê_c that was fitted) is stated beside it:
 the parts add up to the missing light within ± z σ (z for α = :data:`ALPHA`).
 """
 
@@ -214,9 +215,11 @@ def split_missing(label: str, ref: ClassReference, reference: Reference, image: 
     parts = {n: shares[n] * (1.0 - used[n]) for n in shares}
     missing = 1.0 - float(luminance(image).sum()) / total
     residual = np.asarray(image, np.float64) - sum(used[n] * ref.mean[n].astype(np.float64) for n in shares)
-    variance = (_total_variance(sum(ref.half_a.values()), sum(ref.half_b.values()))
-                + _total_variance(reference.half_a, reference.half_b)
-                + float((luminance(residual) ** 2).sum())) / total ** 2
+    # other = (ΣY(ref) − ΣY(Σ C_c) − ΣY(r)) / ΣY(ref): the two references' difference (0 when they are
+    # path's very draws) and the residual's sum (pixels independent: Σ Y(r)², an upper bound)
+    difference_a = np.asarray(reference.half_a, np.float64) - sum(ref.half_a.values())
+    difference_b = np.asarray(reference.half_b, np.float64) - sum(ref.half_b.values())
+    variance = (_total_variance(difference_a, difference_b) + float((luminance(residual) ** 2).sum())) / total ** 2
     variance += sum((shares[n] * min(fit.error[n], 1.0)) ** 2 for n in fitted)
     return Split(label, missing, shares, parts, missing - sum(parts.values()), math.sqrt(variance), fit)
 
