@@ -10,6 +10,8 @@ missing light as the sum of the classes it misses, each caption a claim checked 
 
 from __future__ import annotations
 
+import numpy as np
+
 from global_shading.lightpaths import classes as classes_mod
 
 from ..engine import methods as methods_mod
@@ -46,6 +48,7 @@ def stacked_bar(png, rows: list, names: list, title: str):
                 ax.text(left + width / 2, i, f"{width:.0f}", ha="center", va="center", fontsize=8, color="white")
             left += width
     ax.set_yticks(range(len(rows)), [r[0] for r in rows], fontsize=9)
+    ax.invert_yaxis()        # the first scene on top
     ax.set_xlim(0, 100)
     ax.set_xlabel("share of the reference's light (%, luminance)", fontsize=9)
     ax.set_title(title, fontsize=10)
@@ -68,11 +71,19 @@ def _scene(ctx, s: Section, scene: str) -> tuple:
     ev = exposure_for(ref.image, 95.0)
     panels = [Panel(ctx.image(f"{scene}-{c.name}", cref.mean[c.name], ev), c.name, c.expression)
               for c in classes_mod.DEFAULT]
-    s.figures.append(Figure(f"classes-{scene}", f"{scene}: the reference's light, class by class", panels,
-                            exposure=ev, caption="Each image holds one class of light paths; the six add up to "
-                                                 "the path-traced image."))
+    figure = Figure(f"classes-{scene}", f"{scene}: the reference's light, class by class", panels, exposure=ev,
+                    caption="Each image holds one class of light paths.")
+    s.figures.append(figure)
     if ctx.dry:
         return scene, {c.name: 0.0 for c in classes_mod.DEFAULT}
+    total = sum(cref.mean[c.name].astype(np.float64) for c in classes_mod.DEFAULT)
+    s.claims.append(claim(
+        f"On {scene} the six class images add up to the path-traced image: they are its light, sorted.",
+        "Σ over pixels of |Σ classes − reference| < 0.1 % of Σ reference (each half is path's own draws)",
+        {"|Σ classes − reference|": float(np.abs(total - ref.image).sum()),
+         "Σ reference": float(np.abs(ref.image).sum())},
+        lambda v: v["|Σ classes − reference|"] < 1e-3 * v["Σ reference"]))
+    figure.caption = f"Each image holds one class of light paths. {s.claims[-1].sentence}"
     fits = {m: lp.explained(cref, r.image) for m, r in renders.items()}
     for m, fit in fits.items():
         s.numbers.append((f"{scene}: {label(m)} renders",
