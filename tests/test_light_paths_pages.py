@@ -167,3 +167,28 @@ def test_research_report_has_a_column_per_class_as_tidy_metric_rows(tmp_path, ca
     assert value[("local", "missing_indirect")] == pytest.approx(value[("local", "share_indirect")])
     assert value[("local", "missing_direct")] == 0.0
     assert set(rows[0]) == {"scene", "method", "metric", "value", "plus_minus", "spp", "seconds", "note"}
+
+
+def test_lightpaths_show_one_class_or_all_but_one(store):
+    """The explorer's class picker: show=NAME is that class's AOV, show=-NAME the image minus it."""
+    from compare.engine.methods import parse
+    spec = SceneSpec.of("cornell-box", resolution="16")
+    full = store.render(spec, "lightpaths", 4, 3)
+    one = store.render(spec, parse({"name": "lightpaths", "show": "indirect"}), 4, 3)
+    others = store.render(spec, parse({"name": "lightpaths", "show": "-indirect"}), 4, 3)
+    indirect = lc.class_images(full.aovs)["indirect"]
+    assert indirect.sum() > 0.1 * full.image.sum()
+    assert np.allclose(one.image, indirect, rtol=1e-5, atol=1e-6)
+    assert np.allclose(others.image, full.image - indirect, rtol=1e-4, atol=1e-5)
+    assert np.array_equal(one.aovs["indirect.R"], full.aovs["indirect.R"])       # the AOVs hold every class
+    with pytest.raises(lp.InputError, match="no class 'bleeding'"):
+        parse({"name": "lightpaths", "show": "bleeding"})
+
+
+def test_explorer_offers_a_class_picker_whose_every_choice_is_a_valid_method():
+    from compare.engine.methods import parse
+    from compare.explore.app import scenes_payload
+    choices = scenes_payload()["methods"]["lightpaths"]["options"]["show"]["choices"]
+    assert choices[0] == "all" and set(lc.names()) < set(choices) and "-indirect" in choices
+    for choice in choices:
+        parse({"name": "lightpaths", "show": choice})

@@ -17,7 +17,8 @@ raster      OpenGL rasterization, Phong or Gouraud, no shadows (ours)   local
 lightpaths  path tracing (NEE + MIS, as ``path``), one AOV per light    global
             path expression (ours); ``classes=`` ``;``-separated
             ``name=expression`` (default: the six classes of
-            ``global_shading.lightpaths.classes``)
+            ``global_shading.lightpaths.classes``); ``show=NAME`` the
+            image of one class, ``show=-NAME`` all but that one
 ==========  ==========================================================  =======
 
 A method is written ``name`` or ``name:option=value,option=value`` on the
@@ -101,7 +102,8 @@ SPECS: dict[str, Spec] = {
                    sensors_unsupported={"OrthographicCamera": "the rasterizer draws perspective cameras only"},
                    plugin="local_shading.raster"),   # registered on first use: it drives OpenGL in a child process
     # classes: ";" separates expressions (they hold "|"; the language has no ",")
-    "lightpaths": Spec("lightpaths", "global", {**_PATH_DEPTHS, "classes": Option("str")}, {"max_depth": -1},
+    "lightpaths": Spec("lightpaths", "global", {**_PATH_DEPTHS, "classes": Option("str"), "show": Option("str")},
+                       {"max_depth": -1},
                        check="global_shading.lightpaths.integrator:check_options"),
 }
 NAMES = tuple(SPECS)

@@ -27,6 +27,7 @@ import json
 from pathlib import Path
 
 import mitsuba_scenes
+from global_shading.lightpaths import classes as light_classes
 from local_shading.errors import InputError
 
 from ..engine import methods as methods_mod
@@ -53,6 +54,9 @@ def scenes_payload() -> dict:
     for name, spec in methods_mod.SPECS.items():
         methods[name] = {"side": spec.side, "options": {k: {"kind": o.kind, "low": o.low, "high": o.high}
                                                         for k, o in spec.options.items()}}
+    # the class picker of a lightpaths pane: one class, or all classes but one
+    methods["lightpaths"]["options"]["show"]["choices"] = ["all"] + light_classes.names() + \
+        [f"-{n}" for n in light_classes.names()]
     return {"scenes": [mitsuba_scenes.describe(n) for n in mitsuba_scenes.names()], "methods": methods,
             "tonemaps": list(TONEMAPS), "defaults": {"methods": list(session.DEFAULT_METHODS)},
             "frame_spp": session.FRAME_SPP, "max_spp": session.MAX_GLOBAL_SPP}

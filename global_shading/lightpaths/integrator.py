@@ -45,6 +45,11 @@ The classes need not partition the light; when they do (the default ones, or any
      (named ``lpe1``, ``lpe2``, … by its place); ``default`` is the six classes of
      :data:`.classes.DEFAULT`. One RGB AOV per class: ``name.R``, ``name.G``, ``name.B``.
      (Default: default)
+ * - show
+   - |string|
+   - What the image holds: ``all`` (every path, as ``path``), a class's name (that class alone) or
+     ``-name`` (every class but that one: the image without it); the AOVs hold every class
+     either way. (Default: all)
 
 Examples
 --------
@@ -82,13 +87,26 @@ def mis_weight(pdf_a, pdf_b):
     return dr.select(dr.isfinite(w), w, 0.0)
 
 
-def check_options(max_depth=-1, rr_depth=5, classes="default", **_) -> None:
+def check_options(max_depth=-1, rr_depth=5, classes="default", show="all", **_) -> None:
     """Refuse out-of-range options before a render (the method option check)."""
     if max_depth < -1:
         raise InputError(f"lightpaths: max_depth must be -1 (unbounded) or >= 0, got {max_depth}")
     if rr_depth < 1:
         raise InputError(f"lightpaths: rr_depth must be >= 1, got {rr_depth}")
-    parse_classes(classes)
+    shown(parse_classes(classes), show)
+
+
+def shown(classes, show="all"):
+    """The indices of the classes the image holds for ``show`` (see the parameter table), None for all."""
+    show = str(show).strip()
+    if show == "all":
+        return None
+    names = [c.name for c in classes]
+    name = show[1:] if show.startswith("-") else show
+    if name not in names:
+        raise InputError(f"lightpaths: show = '{show}': no class '{name}' (classes: {', '.join(names)}; "
+                         f"'all', a class's name, or '-name' for all but that class)")
+    return [i for i, n in enumerate(names) if (n != name) == show.startswith("-")]
 
 
 class LightPaths(mi.SamplingIntegrator):
@@ -100,7 +118,9 @@ class LightPaths(mi.SamplingIntegrator):
         self.max_depth = parse_number(props.get("max_depth", -1), "lightpaths: max_depth", "int")
         self.rr_depth = parse_number(props.get("rr_depth", 5), "lightpaths: rr_depth", "int")
         self.classes = parse_classes(str(props.get("classes", "default")))
-        check_options(self.max_depth, self.rr_depth, format_classes(self.classes))
+        self.show = str(props.get("show", "all"))
+        check_options(self.max_depth, self.rr_depth, format_classes(self.classes), self.show)
+        self.shown = shown(self.classes, self.show)
         self.tables = pack([compile_expression(c.expression) for c in self.classes])
         self.words = mi.UInt32(self.tables.words)       # the look-up table, data in every kernel
 
@@ -109,7 +129,7 @@ class LightPaths(mi.SamplingIntegrator):
 
     def to_string(self):
         return (f"LightPaths[max_depth={self.max_depth}, rr_depth={self.rr_depth}, "
-                f"classes={format_classes(self.classes)}]")
+                f"classes={format_classes(self.classes)}, show={self.show}]")
 
     # -- the classes' states -----------------------------------------------------------
 
@@ -199,6 +219,8 @@ class LightPaths(mi.SamplingIntegrator):
         for value in accumulated:
             rgb = to_rgb(dr.select(valid, value, 0.0), ray.wavelengths)
             aovs.extend([rgb[0], rgb[1], rgb[2]])
+        if self.shown is not None:      # show=: the image holds the chosen classes' light only
+            result = sum((accumulated[i] for i in self.shown), mi.Spectrum(0.0))
         return dr.select(valid, result, 0.0), valid, aovs
 
     def _emitted(self, scene, si, prev, prev_pdf, prev_delta, beta):

@@ -94,6 +94,10 @@ function buildMethodOptions() {
     if (o.kind === "bool") {
       input = document.createElement("select");
       for (const v of ["", "true", "false"]) input.append(new Option(v || "(default)", v));
+    } else if (o.choices) {     // e.g. lightpaths' show: one class, or "-name" for all classes but one
+      input = document.createElement("select");
+      input.append(new Option("(default)", ""));
+      for (const v of o.choices) input.append(new Option(v.startsWith("-") ? "all but " + v.slice(1) : v, v));
     } else {
       input = document.createElement("input");
       input.type = o.kind === "str" ? "text" : "number";
