@@ -231,8 +231,8 @@ def sentence(split: Split, classes=classes_mod.DEFAULT, floor: float = 0.0005) -
     terms.append((split.other, "not explained by the classes"))
     text = f"{split.method} misses {100 * split.missing:.1f} % ="
     for i, (value, name) in enumerate(terms):
-        sign = ("−" if value < 0 else "") if i == 0 else (" −" if value < 0 else " +")
-        text += f"{sign} {100 * abs(value):.1f} % {name}"
+        sign = (" −" if value < 0 else " ") if i == 0 else (" − " if value < 0 else " + ")
+        text += f"{sign}{100 * abs(value):.1f} % {name}"
     return text + f" (± {100 * Z * split.sigma:.1f} % noise)"
 
 
