@@ -100,6 +100,14 @@ def _scene(ctx, s: Section, scene: str) -> tuple:
         lambda v, verdict=local.verdict: verdict["direct"] == "renders" and all(
             x in ("misses", "not in the scene", "too little to tell")
             for n, x in verdict.items() if n not in ("emitters", "direct"))))
+    if "path" in fits:
+        path = fits["path"]
+        s.claims.append(claim(
+            f"On {scene} the path tracer misses no class of light the scene has.",
+            "path: no class present is missed or 'partly' rendered (z-tests as above)",
+            {f"e_{n}": path.fraction[n] for n, v in path.verdict.items() if v != "not in the scene"},
+            lambda v, verdict=path.verdict: not {"misses", "partly"} & set(verdict.values()),
+            otherwise=f"On {scene} at this quality the path tracer's image does not yet show every class."))
     split = lp.split_missing("local", cref, ref, renders["local"].image)
     s.claims.append(claim(
         lp.sentence(split) + ".",

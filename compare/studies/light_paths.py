@@ -233,7 +233,8 @@ def sentence(split: Split, classes=classes_mod.DEFAULT, floor: float = 0.0005) -
     for i, (value, name) in enumerate(terms):
         sign = (" −" if value < 0 else " ") if i == 0 else (" − " if value < 0 else " + ")
         text += f"{sign}{100 * abs(value):.1f} % {name}"
-    return text + f" (± {100 * Z * split.sigma:.1f} % noise)"
+    noise = 100 * Z * split.sigma
+    return text + f" (± {noise:.1f} % noise)" if noise >= 0.1 else text + f" (± {noise:.2g} % noise)"
 
 
 def rendered_table(store: Store, spec: SceneSpec, methods, spp: int, ref_spp: int, seed: int = 0,
