@@ -147,6 +147,7 @@ def test_path_by_path_section_measures_and_its_captions_hold(section, store):
     total = sum(read_exr(out / "path-by-path" / f"cornell-box-{n}.exr").astype(np.float64) for n in lc.names())
     assert np.allclose(total, ref.image, rtol=1e-4, atol=1e-5)
     assert (out / "path-by-path" / "class-shares.png").is_file()
+    assert s.values["headline"] == f"cornell-box: {decomposed.text[:-1]}"
     assert ("cornell-box: local (ray casting) renders", "emitters ✓  direct ✓  indirect ✗") == s.numbers[0][:2]
 
 

@@ -135,6 +135,8 @@ def build(ctx) -> Section:
                   ("the missing light, by class", svg(r"1 - \frac{\sum Y_{\mathrm{method}}}{\sum Y_{\mathrm{ref}}}"
                                                      r" = \sum_c s_c\,(1 - e_c) + \epsilon"))]
     rows = [_scene(ctx, s, scene) for scene in SCENES]
+    if not ctx.dry:      # the page's headline: the first scene's missing light, by class
+        s.values["headline"] = f"{SCENES[0]}: {s.values['scenes'][SCENES[0]]['sentence']}"
     png = ctx.path("class-shares.png")
     if not ctx.dry:
         stacked_bar(png, rows, classes_mod.names(), "the reference's light, by light path class")
