@@ -90,6 +90,17 @@ def _scene(ctx, s: Section, scene: str) -> tuple:
                           "  ".join(f"{n} {MARK[v]}" for n, v in fit.verdict.items() if v != "not in the scene"),
                           "e = " + ", ".join(f"{fit.fraction[n]:.2f}" for n, v in fit.verdict.items()
                                              if v != "not in the scene")))
+    _rendered_claims(s, scene, fits)
+    split = lp.split_missing("local", cref, ref, renders["local"].image)
+    _split_claim(s, scene, split)
+    s.values.setdefault("scenes", {})[scene] = {
+        "shares": split.shares, "split": split.as_dict(), "sentence": lp.sentence(split),
+        "rendered": {m: f.as_dict() for m, f in fits.items()}}
+    return scene, split.shares
+
+
+def _rendered_claims(s: Section, scene: str, fits: dict) -> None:
+    """The rendered-by table's claims: local renders L[DG]E (and LE) only; path misses no class."""
     local = fits["local"]
     s.claims.append(claim(
         f"On {scene}, local illumination renders the direct light (L[DG]E) and the emitters seen, and no other "
@@ -108,7 +119,10 @@ def _scene(ctx, s: Section, scene: str) -> tuple:
             {f"e_{n}": path.fraction[n] for n, v in path.verdict.items() if v != "not in the scene"},
             lambda v, verdict=path.verdict: not {"misses", "partly"} & set(verdict.values()),
             otherwise=f"On {scene} at this quality the path tracer's image does not yet show every class."))
-    split = lp.split_missing("local", cref, ref, renders["local"].image)
+
+
+def _split_claim(s: Section, scene: str, split) -> None:
+    """The decomposed sentence, true when the parts add up to the missing light within the noise."""
     s.claims.append(claim(
         lp.sentence(split) + ".",
         f"the parts add up to the missing light within ± z σ (z = {lp.Z:.3g})",
@@ -117,10 +131,6 @@ def _scene(ctx, s: Section, scene: str) -> tuple:
         lambda v: abs(v["other"]) <= v["z sigma"],
         otherwise=f"On {scene} the classes do not account for all that local misses: "
                   f"{100 * split.other:.1f} % is left over (± {100 * lp.Z * split.sigma:.1f} %)."))
-    s.values.setdefault("scenes", {})[scene] = {
-        "shares": split.shares, "split": split.as_dict(), "sentence": lp.sentence(split),
-        "rendered": {m: f.as_dict() for m, f in fits.items()}}
-    return scene, split.shares
 
 
 def build(ctx) -> Section:
