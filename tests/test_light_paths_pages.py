@@ -193,3 +193,30 @@ def test_explorer_offers_a_class_picker_whose_every_choice_is_a_valid_method():
     assert choices[0] == "all" and set(lc.names()) < set(choices) and "-indirect" in choices
     for choice in choices:
         parse({"name": "lightpaths", "show": choice})
+
+
+def test_explorer_pane_shows_all_light_but_one_class(tmp_path):
+    """A pane with `lightpaths:show=-indirect` shows the image without the indirect class: its pixels are
+    those of an independent render (the explorer changes only what it is given)."""
+    import base64
+    import io
+    from PIL import Image
+    from starlette.testclient import TestClient
+    import mitsuba_scenes
+    from compare.engine.render import render_loaded
+    from compare.explore.app import create_app
+    from compare.image.io import PNG_LEVELS
+    from compare.image import display
+    view = {"scene": "cornell-box", "params": {"resolution": 16}, "methods": ["lightpaths:show=-indirect", "path"],
+            "spp": 4, "max_spp": 8}
+    with TestClient(create_app(tmp_path)) as client:
+        r = client.post("/api/render", json={**view, "pane": "a", "seed": 0})
+    assert r.status_code == 200, r.text
+    shown = np.array(Image.open(io.BytesIO(base64.b64decode(r.json()["png"]))).convert("RGB"))
+    spec = SceneSpec.of("cornell-box", resolution=16)
+    scene = mitsuba_scenes.load_dict(mitsuba_scenes.build("cornell-box", **dict(spec.params)))
+    full = render_loaded(scene, spec, "lightpaths", 4, 0)
+    without = full.image - lc.class_images(full.aovs)["indirect"]
+    expected = (display.encode(without, display.Display()) * PNG_LEVELS + 0.5).astype(np.uint8)
+    assert np.abs(shown.astype(int) - expected).max() <= 1
+    assert not np.array_equal(shown, (display.encode(full.image, display.Display()) * PNG_LEVELS + 0.5).astype(np.uint8))
