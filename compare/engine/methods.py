@@ -17,7 +17,8 @@ raster      OpenGL rasterization, Phong or Gouraud, no shadows (ours)   local
 lightpaths  path tracing (NEE + MIS, as ``path``), one AOV per light    global
             path expression (ours); ``classes=`` ``;``-separated
             ``name=expression`` (default: the six classes of
-            ``global_shading.lightpaths.classes``)
+            ``global_shading.lightpaths.classes``); ``show=NAME`` the
+            image of one class, ``show=-NAME`` all but that one
 ==========  ==========================================================  =======
 
 A method is written ``name`` or ``name:option=value,option=value`` on the
@@ -177,7 +178,9 @@ SPECS: dict[str, Spec] = {
     "lightpaths": Spec("lightpaths", "global", {
         **_PATH_DEPTHS, "classes": Option("str", doc="``;``-separated ``name=expression`` light-path classes, "
                                           "one AOV each", default="the six classes of "
-                                          "global_shading.lightpaths.classes", values="path expressions")},
+                                          "global_shading.lightpaths.classes", values="path expressions"),
+        "show": Option("str", doc="the image of one class (NAME) or of all classes but one (-NAME)",
+                       default="all classes", values="a class name, or -name")},
         {"max_depth": -1}, plugin=_GLOBAL_PLUGINS, check="global_shading.lightpaths.integrator:check_options",
         doc="path tracing (NEE + MIS, as ``path``), one AOV per light path expression (ours)"),
 }
