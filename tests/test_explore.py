@@ -11,6 +11,8 @@ import pytest
 pytest.importorskip("starlette", reason="the explore extra (starlette) is not installed")
 from starlette.testclient import TestClient  # noqa: E402
 
+from compare.engine.methods import MAX_RADIANCE  # noqa: E402
+
 import mitsuba_scenes  # noqa: E402
 from compare.image import display  # noqa: E402
 from compare.explore import session  # noqa: E402
@@ -75,7 +77,7 @@ def test_scenes_lists_the_cornell_box_with_its_typed_parameters_and_the_method_o
     assert params["wall_albedo"]["kind"] == "float" and params["wall_albedo"]["high"] == 1.12
     assert params["material"]["choices"] and params["resolution"]["kind"] == "resolution"
     assert data["methods"]["local"]["side"] == "local" and data["methods"]["path"]["side"] == "global"
-    assert data["methods"]["local"]["options"]["ambient"] == {"kind": "float", "low": 0.0, "high": None}
+    assert data["methods"]["local"]["options"]["ambient"] == {"kind": "float", "low": 0.0, "high": MAX_RADIANCE}
 
 
 @pytest.mark.parametrize("pane,method,seed", [("a", "local", 0), ("b", "path", 3)])

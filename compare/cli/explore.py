@@ -36,6 +36,9 @@ def add_parser(sub, command) -> None:
 def run(args, console) -> int:
     if args.scene not in mitsuba_scenes.names():
         raise InputError(f"unknown scene '{args.scene}' (valid: {', '.join(mitsuba_scenes.names())})")
+    if not args.host.strip():              # '' binds every interface: an unset variable must not share the page
+        raise InputError("--host: an empty address (an unset variable?) would serve on every interface; "
+                         "give 127.0.0.1, or 0.0.0.0 to share on purpose")
     try:
         port = int(args.port)
     except ValueError:

@@ -41,7 +41,8 @@ from typing import NamedTuple
 from local_shading.errors import InputError
 from local_shading.params import parse_bool, parse_number
 
-__all__ = ["check_scene", "MAX_LIGHT_SAMPLES", "MAX_SPECULAR_DEPTH", "Method", "NAMES", "Option", "parse",
+__all__ = ["BDPT_DEFAULT_DEPTH", "check_scene", "MAX_BDPT_DEPTH", "MAX_LIGHT_SAMPLES", "MAX_PATH_DEPTH",
+           "MAX_RADIANCE", "MAX_SAMPLES", "MAX_SPECULAR_DEPTH", "UNBOUNDED_DEPTH", "Method", "NAMES", "Option", "parse",
            "parse_list", "Spec", "SPECS"]
 
 # light samples per area light: a symbolic loop, but each is a shadow ray per pixel sample (time grows with it)
@@ -49,11 +50,22 @@ MAX_LIGHT_SAMPLES = 256
 # The local integrator unrolls its specular bounces into the kernel: beyond this it compiles for
 # minutes without a visible gain
 MAX_SPECULAR_DEPTH = 64
+# Mitsuba's path tracers loop symbolically (memory does not grow with depth, time does): far past
+# any visible bounce; -1 is unbounded (Russian roulette ends the paths)
+MAX_PATH_DEPTH = 1024
+# bdpt unrolls every (s, t) strategy into one kernel, (K+1)(K+2)/2 of them: memory and compile
+# time grow with K² (max_depth 200 took 3.1 GB and no frame in 26 s; 8, its default, compiles in seconds)
+MAX_BDPT_DEPTH = 16
+BDPT_DEFAULT_DEPTH = 8
+UNBOUNDED_DEPTH = 16          # an unbounded path's depth in a cost estimate (Russian roulette from rr_depth 5)
+MAX_SAMPLES = 256             # direct's emitter and BSDF samples per pixel sample
+MAX_RADIANCE = 1e4            # an ambient or fog colour, in the scene's radiance units
 
 
 class Option(NamedTuple):
-    """One option of a method: its kind and the range a value must lie in."""
-    kind: str                   # "bool", "int", "float", "str", or "names" (a comma-separated list)
+    """One option of a method: its kind and the closed range [low, high] a value (each component
+    of an ``rgb``) must lie in; every numeric option states both bounds."""
+    kind: str                   # "bool", "int", "float", "rgb" (r,g,b or one number), "str", or "names" (a list)
     low: float | None = None
     high: float | None = None
 
@@ -70,12 +82,13 @@ class Spec(NamedTuple):
     check: str | None = None    # "module:function" that refuses option values out of range (InputError)
 
 
-_LOCAL = {"shading": Option("str"), "shadows": Option("bool"), "ambient": Option("float", 0.0),
+_LOCAL = {"shading": Option("str"), "shadows": Option("bool"), "ambient": Option("float", 0.0, MAX_RADIANCE),
           "light_samples": Option("int", 1, MAX_LIGHT_SAMPLES),
           "specular_depth": Option("int", 0, MAX_SPECULAR_DEPTH),
           "hide_emitters": Option("bool"), "aovs": Option("names"),
-          "fog": Option("str"), "fog_colour": Option("names"), "fog_end": Option("float", 0.0)}
-_PATH_DEPTHS = {"max_depth": Option("int", -1), "rr_depth": Option("int", 1)}
+          # fog_end: an optical depth, > 0 (the plugin refuses 0)
+          "fog": Option("str"), "fog_colour": Option("rgb", 0.0, MAX_RADIANCE), "fog_end": Option("float", 1e-6, 1e6)}
+_PATH_DEPTHS = {"max_depth": Option("int", -1, MAX_PATH_DEPTH), "rr_depth": Option("int", 1, MAX_PATH_DEPTH)}
 _PATH = {**_PATH_DEPTHS, "hide_emitters": Option("bool")}
 _NO_LIGHT_TRACING = {"OrthographicCamera": "an orthographic camera receives light from one direction only, "
                                            "which a path started at a light never hits (use path)"}
@@ -83,18 +96,22 @@ _NO_LIGHT_TRACING = {"OrthographicCamera": "an orthographic camera receives ligh
 SPECS: dict[str, Spec] = {
     "local": Spec("local", "local", _LOCAL),
     "whitted": Spec("local", "local", _LOCAL, {"specular_depth": 8}),
-    "direct": Spec("direct", "local", {"emitter_samples": Option("int", 0), "bsdf_samples": Option("int", 0),
+    "direct": Spec("direct", "local", {"emitter_samples": Option("int", 0, MAX_SAMPLES),
+                                       "bsdf_samples": Option("int", 0, MAX_SAMPLES),
                                        "hide_emitters": Option("bool")},
                    {"emitter_samples": 1, "bsdf_samples": 1}),
     "path": Spec("path", "global", _PATH, {"max_depth": -1}),
     "ptracer": Spec("ptracer", "global", _PATH, {"max_depth": -1}, sensors_unsupported=_NO_LIGHT_TRACING),
     "depth": Spec("path", "global", _PATH, argument="max_depth"),
+    # radiosity's ranges are those of its check_options (MAX_PATCHES = 2^26, rays <= 2^24,
+    # MAX_ITERATIONS = 10000; tolerance < 1), which also estimates the memory of a solve
     "radiosity": Spec("radiosity", "global", {
-        "patch_size": Option("float"), "patches": Option("int"), "rays": Option("int"), "solver": Option("str"),
-        "tolerance": Option("float"), "display": Option("str"), "specular": Option("bool"),
-        "iterations": Option("int")}, check="global_shading.radiosity.integrator:check_options"),
-    "bdpt": Spec("bdpt", "global", {"max_depth": Option("int", 1), "rr_depth": Option("int", 1),
-                                    "strategies": Option("bool")}),
+        "patch_size": Option("float", 1e-6, 1e6), "patches": Option("int", 1, 1 << 26),
+        "rays": Option("int", 1, 1 << 24), "solver": Option("str"), "tolerance": Option("float", 0.0, 0.999),
+        "display": Option("str"), "specular": Option("bool"), "iterations": Option("int", 0, 10_000)},
+        check="global_shading.radiosity.integrator:check_options"),
+    "bdpt": Spec("bdpt", "global", {"max_depth": Option("int", 1, MAX_BDPT_DEPTH),
+                                    "rr_depth": Option("int", 1, MAX_PATH_DEPTH), "strategies": Option("bool")}),
     "volpath": Spec("volpath", "global", _PATH, {"max_depth": -1}),
     "voldepth": Spec("volpath", "global", _PATH, argument="max_depth"),
     "raster": Spec("raster", "local", {"shading": Option("str")},
@@ -105,6 +122,7 @@ SPECS: dict[str, Spec] = {
                        check="global_shading.lightpaths.integrator:check_options"),
 }
 NAMES = tuple(SPECS)
+_LISTS = ("names", "rgb")     # kinds whose value may hold commas (aovs=diffuse,specular; fog_colour=1,0,0)
 
 
 def _convert(method: str, key: str, value, option: Option):
@@ -117,13 +135,15 @@ def _convert(method: str, key: str, value, option: Option):
         names = value if isinstance(value, (list, tuple)) else str(value).split(",")
         return ",".join(n.strip() for n in map(str, names) if n.strip())
     number = parse_number(value, where, option.kind)
-    too_low = option.low is not None and number < option.low
-    too_high = option.high is not None and number > option.high
-    if too_low or too_high:
-        low = "-inf" if option.low is None else f"{option.low:g}"
-        high = "inf" if option.high is None else f"{option.high:g}"
-        raise InputError(f"{where} = {number} is outside its range [{low}, {high}]")
-    return number
+    for component in (number if option.kind == "rgb" else [number]):
+        too_low = option.low is not None and component < option.low
+        too_high = option.high is not None and component > option.high
+        if too_low or too_high:
+            low = "-inf" if option.low is None else f"{option.low:g}"
+            high = "inf" if option.high is None else f"{option.high:g}"
+            shown = ",".join(f"{c:g}" for c in number) if option.kind == "rgb" else number
+            raise InputError(f"{where} = {shown} is outside its range [{low}, {high}]")
+    return ",".join(f"{c!r}" for c in number) if option.kind == "rgb" else number
 
 
 @dataclasses.dataclass(frozen=True)
@@ -178,6 +198,23 @@ class Method:
     def key(self) -> str:
         return json.dumps(self.as_dict(), sort_keys=True)
 
+    @property
+    def depth_estimate(self) -> int:
+        """Rays per pixel sample, roughly: what a frame's cost grows with beside spp and pixels
+        (the explorer's work limit). ``max_depth`` where it bounds a path (unbounded: Russian
+        roulette, counted as :data:`UNBOUNDED_DEPTH`), its square for bdpt (every light vertex is
+        connected to every camera vertex), shadow rays × bounces for local, the samples for direct."""
+        opts = {**SPECS[self.name].defaults, **dict(self.options)}
+        if self.integrator_type == "local":
+            return (1 + int(opts.get("specular_depth", 0))) * (1 + int(opts.get("light_samples", 4)))
+        if self.name == "direct":
+            return 1 + int(opts["emitter_samples"]) + int(opts["bsdf_samples"])
+        if "max_depth" not in SPECS[self.name].options:
+            return 1                            # radiosity (its own estimates), raster
+        depth = int(opts.get("max_depth", BDPT_DEFAULT_DEPTH if self.name == "bdpt" else -1))
+        depth = UNBOUNDED_DEPTH if depth < 0 else depth
+        return depth * depth if self.name == "bdpt" else depth
+
 
 def _text(value) -> str:
     return str(value).lower() if isinstance(value, bool) else str(value)
@@ -197,7 +234,7 @@ def _split_options(name: str, text: str, rest: str) -> dict:
             raw[last] = value.strip()
         elif i == 0 and spec is not None and spec.argument:
             raw[spec.argument] = item
-        elif last is not None and spec is not None and spec.options.get(last, Option("")).kind == "names":
+        elif last is not None and spec is not None and spec.options.get(last, Option("")).kind in _LISTS:
             raw[last] += "," + item
         else:
             raise InputError(f"method '{text}': expected option=value, got '{item}'")
@@ -243,7 +280,7 @@ def _continues_a_list(current: str) -> bool:
     if name not in SPECS or not keys:
         return False
     option = SPECS[name].options.get(keys[-1])
-    return option is not None and option.kind == "names"
+    return option is not None and option.kind in _LISTS
 
 
 def _starts_method(token: str, current: str) -> bool:

@@ -34,7 +34,7 @@ from ..engine.render import check_seed, check_spp
 from ..image.display import TONEMAPS
 from . import session
 
-__all__ = ["create_app", "ladder_row", "SAVE_ROOT", "scenes_payload", "STATIC"]
+__all__ = ["create_app", "ladder_row", "SAVE_ROOT", "scenes_payload", "STATIC", "TooLarge"]
 
 STATIC = Path(__file__).resolve().parent / "static"
 SAVE_ROOT = Path("reports") / "explore"
@@ -62,18 +62,65 @@ def _one_line(exc: BaseException) -> str:
     return str(exc).splitlines()[0] if str(exc) else type(exc).__name__
 
 
+class TooLarge(InputError):
+    """A request body over :data:`compare.explore.session.MAX_MESSAGE` (HTTP 413)."""
+
+
+def _too_long(size, exact: bool = True) -> TooLarge:
+    return TooLarge(f"message too long ({size}{'' if exact else '+'} bytes; at most {session.MAX_MESSAGE})")
+
+
+def _nesting(data) -> int:
+    """How deep arrays and objects nest in parsed JSON (iteratively: no recursion to overflow)."""
+    deepest, todo = 0, [(data, 1)]
+    while todo:
+        item, depth = todo.pop()
+        if isinstance(item, (dict, list)):
+            deepest = max(deepest, depth)
+            if depth <= session.MAX_NESTING:
+                todo.extend((v, depth + 1) for v in (item.values() if isinstance(item, dict) else item))
+    return deepest
+
+
 def _parse_json(text) -> dict:
     if isinstance(text, (bytes, bytearray)):
         text = text.decode("utf-8", errors="replace")
     if len(text) > session.MAX_MESSAGE:
-        raise InputError(f"message too long ({len(text)} bytes; at most {session.MAX_MESSAGE})")
+        raise _too_long(len(text))
     try:
         data = json.loads(text)
+    except RecursionError:                  # '[' * 50000: the parser's own stack, before any value
+        raise InputError(f"malformed JSON: nested more than {session.MAX_NESTING} levels deep") from None
     except ValueError as exc:
         raise InputError(f"malformed JSON: {exc}") from None
+    if _nesting(data) > session.MAX_NESTING:
+        raise InputError(f"malformed JSON: nested more than {session.MAX_NESTING} levels deep")
     if not isinstance(data, dict):
         raise InputError(f"a message must be a JSON object, got {type(data).__name__}")
     return data
+
+
+async def _body(request) -> bytes:
+    """The request's body, at most :data:`~compare.explore.session.MAX_MESSAGE` bytes: refused on its
+    Content-Length before a byte is read, and a chunked body is read only up to the limit."""
+    length = request.headers.get("content-length")
+    if length is not None:
+        if not length.strip().isdigit():
+            raise InputError(f"bad Content-Length {length[:20]!r}")
+        if int(length) > session.MAX_MESSAGE:
+            raise _too_long(int(length))
+    chunks, size = [], 0
+    async for chunk in request.stream():
+        size += len(chunk)
+        if size > session.MAX_MESSAGE:
+            raise _too_long(size, exact=False)
+        chunks.append(chunk)
+    return b"".join(chunks)
+
+
+def _refused(exc: InputError, response):
+    """The JSON answer to a refused request: 413 for a body too large, else 400."""
+    return response({"error": _one_line(exc)}, status_code=413 if isinstance(exc, TooLarge) else 400)
 
 
 def ladder_row(row: dict, shown) -> dict:
@@ -117,17 +164,17 @@ def create_app(save_root=None, default_scene: str | None = None, store=None):
 
     async def render(request):
         try:
-            data = _parse_json(await request.body())
+            data = _parse_json(await _body(request))
             pane = data.pop("pane", "a")
             seed = data.pop("seed", 0)
             if pane not in ("a", "b"):
                 raise InputError(f"pane must be 'a' or 'b', got {pane!r}")
             view = session.parse_view(data)
-            seed = check_seed(seed)
+            seed = check_seed(session.cli_text(seed, "seed"))   # as --seed: 1.5 and true are refused
             method = view.methods["ab".index(pane)]
             frame = await asyncio.to_thread(one_frame, view, method, seed)
         except InputError as exc:
-            return JSONResponse({"error": _one_line(exc)}, status_code=400)
+            return _refused(exc, JSONResponse)
         png = base64.b64encode(session.encode_png(frame.image, view.display)).decode()
         return JSONResponse({"type": "frame", "pane": pane, "png": png, "method": frame.method, "spp": frame.spp,
                              "seed": seed, "seconds": frame.seconds, "rebuilt": frame.rebuilt,
@@ -145,13 +192,13 @@ def create_app(save_root=None, default_scene: str | None = None, store=None):
 
     async def ladder(request):
         try:
-            data = _parse_json(await request.body())
+            data = _parse_json(await _body(request))
             max_depth, spp = _ladder_options(data)
             view = session.parse_view(data)
             rows = await asyncio.to_thread(lambda: [ladder_row(r, view.display) for r in
                                                     session.ladder(view, slots, store, max_depth, spp)])
         except InputError as exc:
-            return JSONResponse({"error": _one_line(exc)}, status_code=400)
+            return _refused(exc, JSONResponse)
         return JSONResponse({"type": "ladder", "scene": view.scene, "params": view.params, "rows": rows})
 
     async def stream_ladder(websocket, run: session.ViewRun):
@@ -219,7 +266,12 @@ def create_app(save_root=None, default_scene: str | None = None, store=None):
                     if data.get("type") == "save":
                         if run is None:
                             raise InputError("nothing to save yet: send a view first")
-                        folder = await asyncio.to_thread(run.save, root)
+                        try:
+                            folder = await asyncio.to_thread(run.save, root)
+                        except (OSError, RuntimeError, ValueError) as exc:   # InputError passes: already one line
+                            if isinstance(exc, InputError):
+                                raise
+                            raise InputError(f"could not save the view: {_one_line(exc)}") from None
                         await websocket.send_json({"type": "saved", "folder": str(folder)})
                         continue
                     if data.get("type") == "ladder":

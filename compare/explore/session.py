@@ -33,6 +33,7 @@ import io
 import json
 import math
 import shlex
+import shutil
 import threading
 import time
 import warnings
@@ -58,9 +59,10 @@ from ..image.io import write_exr, write_png
 from ..studies.analysis import plus_minus
 from .encode import to_uint8 as fast
 
-__all__ = ["CHECKPOINT_SPP", "command_line", "DEFAULT_METHODS", "encode_png", "EPSILON", "FLIP_AT_SPP",
-           "Frame", "FRAME_SPP", "ladder", "LADDER_MAX_DEPTH", "LADDER_SPP", "LADDER_STOP_SHARE",
-           "LIVE_METRICS", "LOCAL_SPP", "MAX_CLASSIFIED", "MAX_GLOBAL_SPP", "MAX_MESSAGE", "MAX_STRUCTURES",
+__all__ = ["check_work", "CHECKPOINT_SPP", "cli_params", "cli_text", "command_line", "DEFAULT_METHODS", "encode_png", "EPSILON", "FLIP_AT_SPP",
+           "Frame", "frame_work", "FRAME_SPP", "ladder", "LADDER_MAX_DEPTH", "LADDER_SPP", "LADDER_STOP_SHARE",
+           "LIVE_METRICS", "LOCAL_SPP", "MAX_CLASSIFIED", "MAX_FRAME_WORK", "MAX_GLOBAL_SPP", "MAX_MESSAGE",
+           "MAX_NESTING", "MAX_STRUCTURES",
            "MEASURE_EVERY_S", "METRICS", "numbers", "parse_view", "plain_key", "PREVIEW_SEED", "PREVIEW_SPP",
            "Progressive", "progressive_key", "SceneSlot", "Slots", "store_put", "to_uint8", "View", "ViewRun"]
 
@@ -78,7 +80,13 @@ LIVE_METRICS = ("missing_energy", "relmse")   # after every measured frame: mill
 FLIP_AT_SPP = (64, 256)
 EPSILON = 0.01                # relMSE's ε, as compare's default
 DEFAULT_METHODS = ("local", "path")
-MAX_MESSAGE = 64 * 1024       # bytes of one JSON view; a view is a few hundred
+MAX_MESSAGE = 64 * 1024       # bytes of one JSON view (an HTTP body, a WebSocket message); a view is a few hundred
+MAX_NESTING = 8               # depth of arrays/objects in one message; a view needs 3 (resolution in params)
+# The work one frame may start: spp x pixels x the method's depth (methods.Method.depth_estimate,
+# ~ rays per pixel sample). 2^28 is 1024 spp of depth-16 path tracing at 128², or 16 spp of
+# whitted at 1365²; the explorer's default view (256², local 16 spp | path frames of 4) is ~2^23.
+# A request over it is refused before it waits for its scene's lock.
+MAX_FRAME_WORK = 2 ** 28
 
 
 @dataclasses.dataclass(frozen=True)
@@ -116,7 +124,7 @@ def parse_view(data) -> View:
     params = data.get("params", {})
     if not isinstance(params, dict):
         raise InputError(f"params must be a JSON object of scene parameters, got {type(params).__name__}")
-    spec = SceneSpec.of(scene, **params)                     # unknown names and ranges: one line
+    spec = SceneSpec.of(scene, **cli_params(scene, params))  # unknown names and ranges: one line
     labels = data.get("methods", list(DEFAULT_METHODS))
     if not isinstance(labels, list) or len(labels) != 2 or not all(isinstance(m, str) for m in labels):
         raise InputError(f"methods must be a list of two method texts (pane A, pane B), got {labels!r}")
@@ -126,7 +134,62 @@ def parse_view(data) -> View:
     max_spp = check_spp(data.get("max_spp", MAX_GLOBAL_SPP))
     if spp > MAX_GLOBAL_SPP or max_spp > MAX_GLOBAL_SPP:
         raise InputError(f"spp and max_spp must be at most {MAX_GLOBAL_SPP} in the explorer")
-    return View(spec, methods, shown, spp, max_spp)
+    view = View(spec, methods, shown, spp, max_spp)
+    for method in methods:                                   # the largest frame each pane will render
+        check_work(view, method, FRAME_SPP if method.side == "global" else max(spp, PREVIEW_SPP))
+    return view
+
+
+def cli_text(value, where: str) -> str:
+    """A JSON scalar as the text the command line would pass (``true``, ``1.5``, ``abc``), so that
+    the explorer's values go through the CLI's very parsers: JSON ``true`` is the word ``true``
+    (refused where a number is due, as ``--set albedo=true`` is), ``1.5`` is ``1.5`` (refused as
+    a seed, as ``--seed 1.5`` is). Arrays and objects are refused: no CLI value is one."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float, str)):
+        return value if isinstance(value, str) else repr(value)
+    raise InputError(f"{where} must be a single value, got {_shown(value)}")
+
+
+def cli_params(scene: str, params: dict) -> dict:
+    """The view's scene parameters as the command line's ``--set`` texts (see :func:`cli_text`);
+    a list is the CLI's comma list for an ``rgb`` parameter (three numbers) and ``WxH`` for a
+    resolution (two whole numbers), and refused for any other."""
+    kinds = {p.name: p.kind for p in mitsuba_scenes.get(scene).parameters}
+    out = {}
+    for name, value in params.items():
+        where = f"scene '{scene}': parameter '{name}'"
+        if isinstance(value, list) and kinds.get(name) in ("rgb", "resolution"):
+            size = 3 if kinds[name] == "rgb" else 2
+            if len(value) != size:
+                raise InputError(f"{where} must be a list of {size} numbers, got {_shown(value)}")
+            texts = [cli_text(v, where) for v in value]
+            out[name] = ",".join(texts) if kinds[name] == "rgb" else "x".join(texts)
+        else:
+            out[name] = cli_text(value, where)
+    return out
+
+
+def _shown(value) -> str:
+    text = json.dumps(value) if isinstance(value, (list, dict)) else repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def frame_work(view: View, method, spp: int) -> int:
+    """spp × pixels × the method's depth estimate: what one frame of ``method`` costs, in rays."""
+    width, height = view.params.get("resolution", (256, 256))
+    return spp * width * height * method.depth_estimate
+
+
+def check_work(view: View, method, spp: int) -> None:
+    """Refuse a frame over :data:`MAX_FRAME_WORK`, with what to lower."""
+    work = frame_work(view, method, spp)
+    if work > MAX_FRAME_WORK:
+        width, height = view.params.get("resolution", (256, 256))
+        raise InputError(f"{method.label} at {spp} spp and {width}x{height} is too much work for one explorer "
+                         f"frame ({spp} spp x {width * height} pixels x depth {method.depth_estimate} = {work:.3g}; "
+                         f"at most {MAX_FRAME_WORK:.3g}): lower the resolution, the spp or the depth")
 
 
 @dataclasses.dataclass
@@ -171,6 +234,7 @@ class SceneSlot:
         (a newer view replaced this one while it waited for the lock)."""
         from ..engine.render import render_loaded  # looked up at each call (tests count the calls)
         task = Task(0, 0, 0, view.scene, view.params, {}, {}, {}, seed)
+        check_work(view, method, spp)                 # before the lock: an over-large frame never holds it
         with self.lock:
             if cancelled is not None and cancelled.is_set():
                 return None
@@ -561,16 +625,20 @@ class ViewRun:
         measured, spread = ({}, {})
         if "diff" in images:                            # every number, of exactly the saved images
             measured, spread = numbers(images["a"], images["b"], halves)
-        for name, image in images.items():
-            write_exr(out / f"{name}.exr", image)
-            write_png(out / f"{name}.png", image, shown=self.view.display)
         record = {"scene": self.view.scene, "params": self.view.params,
                   "methods": [m.label for m in self.view.methods],
                   "exposure": self.view.display.exposure, "tonemap": self.view.display.tonemap,
                   "spp": spp, "metrics": measured, "plus_minus": spread, "epsilon": EPSILON,
                   "command": command_line(self.view, spp["b"] if "b" in self.progress else None)}
-        with atomic.open_text(out / "view.json") as f:
-            json.dump(json_safe(record), f, indent=2)
+        try:
+            for name, image in images.items():
+                write_exr(out / f"{name}.exr", image)
+                write_png(out / f"{name}.png", image, shown=self.view.display)
+            with atomic.open_text(out / "view.json") as f:
+                json.dump(json_safe(record), f, indent=2)
+        except Exception as exc:        # a full disk (OpenEXR: RuntimeError), a vanished folder: no half-saved view
+            shutil.rmtree(out, ignore_errors=True)     # the folder this call made (its name is this call's stamp)
+            raise InputError(f"could not save the view into {out}: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}") from None
         return out
 
 
@@ -596,6 +664,8 @@ def ladder(view: View, slots: Slots, store=None, max_depth: int = LADDER_MAX_DEP
     spp = check_spp(spp)
     if not isinstance(max_depth, int) or isinstance(max_depth, bool) or not 1 <= max_depth <= 32:
         raise InputError(f"the ladder's max_depth must be a whole number in 1..32, got {max_depth!r}")
+    for label in ("path", f"depth:{max_depth}"):      # the costliest rungs, before any is rendered
+        check_work(view, methods_mod.parse(label), spp)
     slot = slots[view.scene]           # each render checks, under the slot's lock, that its method fits the scene
 
     def rung(label):

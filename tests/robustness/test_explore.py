@@ -83,9 +83,9 @@ def test_too_many_samples_are_a_400(client):
     refused(client, {**VIEW, "spp": 100000}, "1024")
 
 
-def test_huge_message_is_a_400(client):
-    """POST /api/render with a 1 MB body -> 400 'message too long', never parsed"""
-    refused(client, json.dumps({**VIEW, "pad": "x" * 1_000_000}), "too long")
+def test_huge_message_is_a_413(client):
+    """POST /api/render with a 1 MB body -> 413 'message too long', never parsed"""
+    refused(client, json.dumps({**VIEW, "pad": "x" * 1_000_000}), "too long", status=413)
 
 
 def test_websocket_bad_messages_get_errors_and_the_socket_stays_open(client):

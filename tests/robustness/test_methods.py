@@ -64,10 +64,10 @@ def test_method_lists_round_trip_through_their_labels():
 @pytest.mark.parametrize("text, message", [
     ("local:light_samples=1000000000", r"light_samples' = 1000000000 is outside its range \[1, 256\]"),
     ("whitted:specular_depth=100000", r"outside its range \[0, 64\]"),
-    ("local:ambient=-1", r"outside its range \[0, inf\]"),
-    ("path:max_depth=-2", r"outside its range \[-1, inf\]"),
-    ("path:rr_depth=0", r"outside its range \[1, inf\]"),
-    ("direct:emitter_samples=-1", r"outside its range \[0, inf\]"),
+    ("local:ambient=-1", r"outside its range \[0, \d+\]"),
+    ("path:max_depth=-2", r"outside its range \[-1, \d+\]"),
+    ("path:rr_depth=0", r"outside its range \[1, \d+\]"),
+    ("direct:emitter_samples=-1", r"outside its range \[0, \d+\]"),
 ])
 def test_option_values_outside_their_range(text, message):
     """light_samples=1e9, specular_depth=1e5, a negative ambient or depth -> refused, naming the range."""

@@ -96,9 +96,9 @@ function buildMethodOptions() {
       for (const v of ["", "true", "false"]) input.append(new Option(v || "(default)", v));
     } else {
       input = document.createElement("input");
-      input.type = o.kind === "str" ? "text" : "number";
-      if (o.low !== null) input.min = o.low;
-      if (o.high !== null) input.max = o.high;
+      input.type = o.kind === "str" || o.kind === "rgb" ? "text" : "number";   // rgb: "r,g,b" or one number
+      if (o.low !== null && input.type === "number") input.min = o.low;
+      if (o.high !== null && input.type === "number") input.max = o.high;
       if (o.kind === "float") input.step = "0.05";
       input.placeholder = "(default)";
     }
