@@ -14,15 +14,22 @@ from local_shading.errors import InputError
 __all__ = ["REC709_LUMINANCE", "as_image", "luminance", "srgb_encode"]
 
 REC709_LUMINANCE = np.array([0.2126, 0.7152, 0.0722], dtype=np.float64)
+_KINDS = {"c": "complex", "b": "boolean", "U": "text", "S": "bytes", "O": "Python objects", "M": "dates",
+          "m": "time spans", "V": "records"}
 
 
 def as_image(array, name: str = "image", allow_negative: bool = False) -> np.ndarray:
     """Return ``array`` as a float32 HxWx3 C-contiguous linear image, or raise :class:`InputError`.
 
-    Rejects other shapes, NaN and ±Inf (which would average silently into any
-    metric) and, unless ``allow_negative``, negative values (signed maps are the
-    only images that may hold them)."""
+    Rejects other shapes, values that are not real numbers (complex, text, objects, booleans:
+    a cast would drop an imaginary part or parse text silently), NaN and ±Inf (which would
+    average silently into any metric) and, unless ``allow_negative``, negative values (signed
+    maps are the only images that may hold them). The result is always writable (a read-only
+    input is copied: FLIP's bindings, for one, take only writable arrays)."""
     img = np.asarray(array)
+    if img.dtype.kind not in "fiu":
+        raise InputError(f"{name}: pixels must be real numbers, got dtype {img.dtype} "
+                         f"({_KINDS.get(img.dtype.kind, 'not a number')})")
     if img.ndim == 2:
         img = np.repeat(img[:, :, None], 3, axis=2)
     if img.ndim != 3 or img.shape[2] not in (3, 4):
@@ -30,6 +37,8 @@ def as_image(array, name: str = "image", allow_negative: bool = False) -> np.nda
     if img.shape[0] == 0 or img.shape[1] == 0:
         raise InputError(f"{name}: the image is empty ({img.shape[1]}x{img.shape[0]} pixels)")
     img = np.ascontiguousarray(img[:, :, :3], dtype=np.float32)
+    if not img.flags.writeable:
+        img = img.copy()
     bad = ~np.isfinite(img)
     if bad.any():
         raise InputError(f"{name}: {int(bad.any(axis=2).sum())} pixel(s) are NaN or infinite")
