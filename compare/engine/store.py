@@ -154,7 +154,31 @@ class Store:
                 raise OSError(f"{path} is a folder that is not empty; lightgap leaves it alone") from None
 
     def put(self, key: str, result: Render) -> None:
-        """Store ``result`` under ``key``: EXR first, sidecar last, each atomically."""
+        """Store ``result`` under ``key``: EXR first, sidecar last, each atomically.
+
+        Any failure to write (an unwritable folder, a full disk: OpenEXR's RuntimeError "Failed
+        to write pixel data") raises :class:`OSError` and leaves no half entry, so that every
+        caller treats it alike: the render is not cached, nothing else is lost."""
+        try:
+            self._put(key, result)
+        except OSError:
+            self._drop(key)
+            raise
+        except Exception as exc:                        # the EXR library's own errors
+            self._drop(key)
+            reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            raise OSError(f"cannot write cache entry {key[:12]}… under {self.root}: {reason}") from None
+
+    def _drop(self, key: str) -> None:
+        """Remove what a failed put may have left of ``key``'s entry (its EXR without a sidecar)."""
+        exr, sidecar = self._paths(key)
+        if not sidecar.is_file():
+            try:
+                exr.unlink(missing_ok=True)
+            except OSError:
+                pass
+
+    def _put(self, key: str, result: Render) -> None:
         self._mark()
         self.sweep()
         exr, sidecar = self._paths(key)
