@@ -1,0 +1,49 @@
+"""Ctrl-C and SIGTERM while lightgap is still importing (issue 24 item 23): one line and the CLI's exit code."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+# what the `lightgap` console script does (pip's wrapper: argv[0] is the script, then compare.cli:main)
+CONSOLE_SCRIPT = "import sys; sys.argv[0] = '/venv/bin/lightgap'; from compare.cli import main; sys.exit(main())"
+
+
+def stopped_early(command, signum, after_s=0.2):
+    """Start ``command``, send ``signum`` ``after_s`` seconds later (during the imports); (code, stderr)."""
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    child = subprocess.Popen(command, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(after_s)
+    child.send_signal(signum)
+    out, err = child.communicate(timeout=120)
+    return child.returncode, err
+
+
+@pytest.mark.parametrize("command", [[sys.executable, "-m", "compare", "scenes"],
+                                     [sys.executable, "-c", CONSOLE_SCRIPT, "scenes"]],
+                         ids=["python -m compare", "lightgap console script"])
+def test_ctrl_c_during_the_imports_is_one_line(command):
+    """SIGINT 0.2 s after `python -m compare scenes` (or the `lightgap` script) starts, before the CLI's handler -> 'lightgap: interrupted', exit 130, no traceback"""
+    code, err = stopped_early(command, signal.SIGINT)
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert code == 130 and lines == ["lightgap: interrupted"], (code, err[-2000:])
+
+
+def test_sigterm_during_the_imports_is_one_line():
+    """SIGTERM 0.2 s after `python -m compare scenes` starts -> 'lightgap: terminated', exit 143 (as later in a command)"""
+    code, err = stopped_early([sys.executable, "-m", "compare", "scenes"], signal.SIGTERM)
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert code == 143 and lines == ["lightgap: terminated"], (code, err[-2000:])
+
+
+def test_importing_compare_as_a_library_keeps_pythons_ctrl_c():
+    """`python -c 'import compare'` (a notebook, a script) -> SIGINT's handler is still Python's default (KeyboardInterrupt)"""
+    probe = "import signal, compare; print(signal.getsignal(signal.SIGINT) is signal.default_int_handler)"
+    out = subprocess.run([sys.executable, "-c", probe], cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)},
+                         capture_output=True, text=True, timeout=120)
+    assert out.stdout.strip() == "True", out.stderr[-2000:]
