@@ -82,9 +82,11 @@ def run_report(args, console) -> int:
     quality.get(args.quality)
     scenes = _names(args.scenes, report.DEFAULT_SCENES, "scenes")
     sections = _names(args.sections, None, "sections")
-    path = report.write(scenes, args.out, resolution=args.res,
-                        spp=check_spp(args.spp) if args.spp else None,
-                        ref_spp=check_ref_spp(args.ref_spp) if args.ref_spp else None, store=Store(args.cache),
+    if args.res is not None:             # used only by the scene pages, after the lecture: checked now
+        mitsuba_scenes.parse_resolution(args.res, "--res")
+    spp = check_spp(args.spp) if args.spp else None
+    ref_spp = check_ref_spp(args.ref_spp) if args.ref_spp else None
+    path = report.write(scenes, args.out, resolution=args.res, spp=spp, ref_spp=ref_spp, store=Store(args.cache),
                         progress=console.info, quality=args.quality, sections=sections,
                         progress_bar=not args.quiet)
     print(path)
