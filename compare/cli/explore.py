@@ -27,7 +27,7 @@ def add_parser(sub, command) -> None:
                 "live numbers. Needs the 'explore' extra: pip install 'lightgap[explore]'.")
     p.add_argument("scene", nargs="?", default="cornell-box", help="scene shown first (default cornell-box)")
     p.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1: this machine only)")
-    p.add_argument("--port", default="0", help="port (default 0: a free one; the URL is printed)")
+    p.add_argument("--port", default="0", help=f"port, 0..{MAX_PORT} (default 0: a free one; the URL is printed)")
     p.add_argument("--no-browser", action="store_true", help="do not open a browser")
     p.add_argument("--out", metavar="DIR", help="where 'save this view' writes (default reports/explore)")
     add_cache_argument(p, "; a view seen before is shown from it, and finished renders are kept there")

@@ -29,6 +29,7 @@ import drjit as dr  # noqa: E402  (after local_shading chose the backend)
 import mitsuba as mi  # noqa: E402
 
 import mitsuba_scenes  # noqa: E402
+from mitsuba_scenes.registry import MAX_SIDE  # noqa: E402
 
 from ..studies import analysis, comparison, spectral  # noqa: E402
 from ..image import display  # noqa: E402
@@ -39,7 +40,7 @@ from .. import metrics as metrics_mod  # noqa: E402
 from . import explore as explore_cli  # noqa: E402
 from .arguments import add_cache_argument  # noqa: E402
 from ..image.io import read_image, write_png, write_render_exr  # noqa: E402
-from ..engine.render import SceneSpec  # noqa: E402
+from ..engine.render import MAX_SEED, MAX_SPP, SceneSpec  # noqa: E402
 from ..engine.store import Store  # noqa: E402
 from ..engine.util import cell, check_output_dir, check_output_file, format_table, json_safe  # noqa: E402
 
@@ -63,6 +64,7 @@ EPILOG = textwrap.dedent("""\
 # each command that writes files has its own folder: reports/SCENE/ belongs to `lightgap report`
 DEFAULT_OUT = {"compare": os.path.join("reports", "compare"), "converge": os.path.join("reports", "converge")}
 EXIT_USAGE, EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_TERMINATED = 2, 1, 130, 128 + signal.SIGTERM
+MAX_SEEDS = 1000              # converge --seeds: renders per point; each is a full render of every method
 CONVERGE_RES = "64"
 DOCTOR_PACKAGES = ("mitsuba", "drjit", "numpy", "OpenEXR", "flip-evaluator", "colour-science", "scikit-image")
 
@@ -127,11 +129,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="comma-separated methods to compare with the reference (default: local,path); "
                         "local[:shading=flat|gouraud,ambient=X,shadows=false], whitted, direct, path, "
                         "ptracer, depth:K")
-    p.add_argument("--spp", default="16", help="samples per pixel of the methods (default 16)")
-    p.add_argument("--ref-spp", default="256", help="samples per pixel of the path-traced reference (default 256)")
+    p.add_argument("--spp", default="16", help=f"samples per pixel of the methods, 1..{MAX_SPP} (default 16)")
+    p.add_argument("--ref-spp", default="256", help=f"samples per pixel of the path-traced reference, even, "
+                                                  f"2..{MAX_SPP} (default 256)")
     p.add_argument("--reference", metavar="METHOD", help="method of the reference (default: path, volpath in a "
                    "medium); e.g. bdpt where path misses a caustic")
-    p.add_argument("--seed", default="0", help="random seed (default 0)")
+    p.add_argument("--seed", default="0", help=f"random seed, 0..{MAX_SEED} (default 0)")
     _metric_arguments(p)
     p.add_argument("--out", metavar="DIR", help="output folder (default: reports/compare/SCENE)")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
@@ -149,8 +152,8 @@ def build_parser() -> argparse.ArgumentParser:
                   "lightgap render my_scene.xml --method path --spp 256 -o ref.exr"])
     _scene_arguments(p)
     p.add_argument("--method", default="local", help="method (default: local)")
-    p.add_argument("--spp", default="16", help="samples per pixel (default 16)")
-    p.add_argument("--seed", default="0", help="random seed (default 0)")
+    p.add_argument("--spp", default="16", help=f"samples per pixel, 1..{MAX_SPP} (default 16)")
+    p.add_argument("--seed", default="0", help=f"random seed, 0..{MAX_SEED} (default 0)")
     p.add_argument("-o", "--output", required=True, help="output .exr (a .png preview is written beside it)")
     display.add_display_arguments(p)
     spectral.add_spectral_argument(p)
@@ -170,9 +173,11 @@ def build_parser() -> argparse.ArgumentParser:
     _scene_arguments(p, res=CONVERGE_RES)
     p.add_argument("--methods", default=None,
                    help=f"methods (default: {analysis.CONVERGENCE_METHODS}, less those the scene cannot use)")
-    p.add_argument("--spps", default="1,2,4,8,16,32", help="comma-separated spp values")
-    p.add_argument("--seeds", default="3", help="independent renders per point (default 3)")
-    p.add_argument("--ref-spp", default="1024", help="spp of the path-traced reference (default 1024)")
+    p.add_argument("--spps", default="1,2,4,8,16,32", help=f"comma-separated spp values, each 1..{MAX_SPP}, "
+                                                          f"at least two (default 1,2,4,8,16,32)")
+    p.add_argument("--seeds", default="3", help=f"independent renders per point, 1..{MAX_SEEDS} (default 3)")
+    p.add_argument("--ref-spp", default="1024", help=f"spp of the path-traced reference, even, 2..{MAX_SPP} "
+                                                   f"(default 1024)")
     p.add_argument("--metric", default="rmse", help="error metric (default rmse)")
     p.add_argument("--reference", metavar="METHOD", help="method of the reference (default: path, volpath in a "
                    "medium); e.g. bdpt where path misses a caustic")
@@ -203,7 +208,7 @@ def _scene_arguments(p, res=None):
     """The arguments every command that renders a scene shares."""
     p.add_argument("scene", help="scene name (see `lightgap scenes`) or a Mitsuba XML file")
     default = res or "the scene's own"
-    p.add_argument("--res", default=None, help=f"resolution N or WxH (default: {default})")
+    p.add_argument("--res", default=None, help=f"resolution N or WxH, each side 1..{MAX_SIDE} (default: {default})")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                    help="scene parameter, repeatable (e.g. --set wall_albedo=0.8)")
     add_cache_argument(p)
@@ -212,7 +217,7 @@ def _scene_arguments(p, res=None):
 def _metric_arguments(p):
     p.add_argument("--metrics", default=",".join(metrics_mod.DEFAULT_METRICS), help="comma-separated metrics, or 'all'")
     p.add_argument("--epsilon", type=_epsilon, default=metrics_mod.RELMSE_EPSILON,
-                   help=f"ε of relMSE and MAPE (default {metrics_mod.RELMSE_EPSILON:g})")
+                   help=f"ε of relMSE and MAPE, a finite number > 0 (default {metrics_mod.RELMSE_EPSILON:g})")
 
 
 # -- commands ---------------------------------------------------------------------
@@ -371,6 +376,8 @@ def cmd_converge(args, console) -> int:
     params = _scene_params(args, default_res=CONVERGE_RES)
     out = check_output_dir(args.out or os.path.join(DEFAULT_OUT["converge"], _label(args.scene)))
     spps = [v for v in args.spps.split(",") if v.strip()]
+    if not 1 <= analysis.check_count(args.seeds, "--seeds") <= MAX_SEEDS:
+        raise InputError(f"--seeds must lie in 1..{MAX_SEEDS}, got {args.seeds}")
     results = analysis.convergence_study(SceneSpec.of(args.scene, **params), args.methods, spps,
                                          args.seeds, args.ref_spp, args.metric, Store(args.cache),
                                          plot=out / "convergence.png", progress=console.info,

@@ -5,10 +5,11 @@ from __future__ import annotations
 from pathlib import Path
 
 import mitsuba_scenes
+from mitsuba_scenes.registry import MAX_SIDE
 from local_shading.errors import InputError
 
 from ..engine.reference import check_ref_spp
-from ..engine.render import check_spp
+from ..engine.render import MAX_SPP, check_spp
 from ..engine.store import Store
 from ..engine.util import check_output_dir
 from ..image import display
@@ -34,9 +35,12 @@ def add_parsers(sub, command) -> None:
     p.add_argument("--sections", default=None, help=f"comma-separated lecture sections (default all: {', '.join(SECTIONS)}; 'none')")
     p.add_argument("--scenes", default=None, help="comma-separated scenes measured after the lecture (default: the "
                                                   "report's teaching scenes; 'none')")
-    p.add_argument("--res", default=None, help="resolution N or WxH of the scene pages (default: from --quality)")
-    p.add_argument("--spp", default=None, help="samples per pixel of the local methods (default: from --quality)")
-    p.add_argument("--ref-spp", default=None, help="samples per pixel of the reference (default: from --quality)")
+    p.add_argument("--res", default=None, help=f"resolution N or WxH of the scene pages, each side 1..{MAX_SIDE} "
+                                               "(default: from --quality)")
+    p.add_argument("--spp", default=None, help=f"samples per pixel of the local methods, 1..{MAX_SPP} "
+                                               "(default: from --quality)")
+    p.add_argument("--ref-spp", default=None, help=f"samples per pixel of the reference, even, 2..{MAX_SPP} "
+                                                   "(default: from --quality)")
     p.add_argument("--out", default=None, help="output folder (default reports/; reports/research/ for a research report)")
     p.add_argument("--sweep", metavar="DIR", help="write the page of a finished sweep's folder instead")
     add_cache_argument(p)

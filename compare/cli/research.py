@@ -12,6 +12,7 @@ import sys
 
 from local_shading.errors import InputError
 
+from ..engine.render import MAX_SEED
 from ..engine.store import Store
 from ..metrics import DEFAULT_METRICS
 from ..research import build, plan
@@ -34,12 +35,13 @@ def add_arguments(p) -> None:
     g.add_argument("--equal-time", metavar="SECONDS", help="give each method the spp that fills SECONDS "
                                                            "(measured by a short calibration render)")
     g.add_argument("--inset", metavar="X,Y,W,H", help="zoom inset in pixels (default: where the error is largest)")
-    g.add_argument("--repeats", metavar="N", help="renders per method with seeds seed..seed+N-1 (± over repeats)")
-    g.add_argument("--seed", default=None, help="random seed (default 0)")
+    g.add_argument("--repeats", metavar="N", help=f"renders per method with seeds seed..seed+N-1 (± over repeats), "
+                                                                         f"1..{plan.MAX_REPEATS}")
+    g.add_argument("--seed", default=None, help=f"random seed, 0..{MAX_SEED} (default 0)")
     g.add_argument("--set", action="append", default=None, metavar="NAME=VALUE",
                    help="scene parameter, repeatable; applied to the scenes that have it (e.g. phongify=true)")
     g.add_argument("--metrics", default=None, help="comma-separated metrics, or 'all' (default: compare's)")
-    g.add_argument("--epsilon", default=None, help="ε of relMSE and MAPE (default 0.01)")
+    g.add_argument("--epsilon", default=None, help="ε of relMSE and MAPE, a finite number > 0 (default 0.01)")
 
 
 def _entries(text) -> list[str]:
