@@ -64,7 +64,10 @@ class Fog:
         end = float(props.get("fog_end", 2.0))
         if not (end > 0 and math.isfinite(end)):
             raise InputError(f"{owner}: fog_end must be a positive optical depth, got {end:g}")
-        return cls(mode, Light(parse_number(colour, f"{owner}: fog_colour", "rgb")), end)
+        rgb = parse_number(colour, f"{owner}: fog_colour", "rgb")
+        if min(rgb) < 0:                # a colour of light: a negative one would subtract radiance
+            raise InputError(f"{owner}: fog_colour must be >= 0 in every channel, got {colour!r}")
+        return cls(mode, Light(rgb), end)
 
 
 def scene_has_media(scene) -> bool:

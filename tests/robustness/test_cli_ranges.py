@@ -55,3 +55,10 @@ def test_a_negative_fog_colour_is_refused_naming_the_option():
     with pytest.raises(InputError, match=r"'fog_colour' = -1,0,0 is outside its range \[0, "):
         methods.parse("whitted:fog=exp2,fog_colour=-1,0,0")
     assert dict(methods.parse("whitted:fog=exp2,fog_colour=1,0.5,0").options)["fog_colour"] == "1.0,0.5,0.0"
+
+
+def test_a_negative_fog_colour_in_a_users_xml_is_refused_by_the_plugin():
+    """a user's XML (or load_dict) with local fog_colour='-1,0,0' -> an error naming fog_colour, no image with negative pixels"""
+    import mitsuba as mi
+    with pytest.raises(Exception, match="fog_colour must be >= 0"):
+        mi.load_dict({"type": "local", "fog": "exp2", "fog_colour": "-1,0,0"})
