@@ -160,7 +160,7 @@ def cli_params(scene: str, params: dict) -> dict:
     out = {}
     for name, value in params.items():
         where = f"scene '{scene}': parameter '{name}'"
-        if isinstance(value, list) and kinds.get(name) in ("rgb", "resolution"):
+        if isinstance(value, (list, tuple)) and kinds.get(name) in ("rgb", "resolution"):
             size = 3 if kinds[name] == "rgb" else 2
             if len(value) != size:
                 raise InputError(f"{where} must be a list of {size} numbers, got {_shown(value)}")
