@@ -5,10 +5,11 @@ from __future__ import annotations
 from pathlib import Path
 
 import mitsuba_scenes
+from mitsuba_scenes.registry import MAX_SIDE
 from local_shading.errors import InputError
 
 from ..engine.reference import check_ref_spp
-from ..engine.render import check_spp
+from ..engine.render import MAX_SPP, check_spp
 from ..engine.store import Store
 from ..engine.util import check_output_dir
 from ..image import display
@@ -34,9 +35,12 @@ def add_parsers(sub, command) -> None:
     p.add_argument("--sections", default=None, help=f"comma-separated lecture sections (default all: {', '.join(SECTIONS)}; 'none')")
     p.add_argument("--scenes", default=None, help="comma-separated scenes measured after the lecture (default: the "
                                                   "report's teaching scenes; 'none')")
-    p.add_argument("--res", default=None, help="resolution N or WxH of the scene pages (default: from --quality)")
-    p.add_argument("--spp", default=None, help="samples per pixel of the local methods (default: from --quality)")
-    p.add_argument("--ref-spp", default=None, help="samples per pixel of the reference (default: from --quality)")
+    p.add_argument("--res", default=None, help=f"resolution N or WxH of the scene pages, each side 1..{MAX_SIDE} "
+                                               "(default: from --quality)")
+    p.add_argument("--spp", default=None, help=f"samples per pixel of the local methods, 1..{MAX_SPP} "
+                                               "(default: from --quality)")
+    p.add_argument("--ref-spp", default=None, help=f"samples per pixel of the reference, even, 2..{MAX_SPP} "
+                                                   "(default: from --quality)")
     p.add_argument("--out", default=None, help="output folder (default reports/; reports/research/ for a research report)")
     p.add_argument("--sweep", metavar="DIR", help="write the page of a finished sweep's folder instead")
     add_cache_argument(p)
@@ -82,9 +86,11 @@ def run_report(args, console) -> int:
     quality.get(args.quality)
     scenes = _names(args.scenes, report.DEFAULT_SCENES, "scenes")
     sections = _names(args.sections, None, "sections")
-    path = report.write(scenes, args.out, resolution=args.res,
-                        spp=check_spp(args.spp) if args.spp else None,
-                        ref_spp=check_ref_spp(args.ref_spp) if args.ref_spp else None, store=Store(args.cache),
+    if args.res is not None:             # used only by the scene pages, after the lecture: checked now
+        mitsuba_scenes.parse_resolution(args.res, "--res")
+    spp = check_spp(args.spp) if args.spp else None
+    ref_spp = check_ref_spp(args.ref_spp) if args.ref_spp else None
+    path = report.write(scenes, args.out, resolution=args.res, spp=spp, ref_spp=ref_spp, store=Store(args.cache),
                         progress=console.info, quality=args.quality, sections=sections,
                         progress_bar=not args.quiet)
     print(path)
