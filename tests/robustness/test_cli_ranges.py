@@ -45,8 +45,8 @@ def test_every_numeric_method_option_has_a_finite_range(name, key, option):
 
 
 def test_bdpt_depth_1000_is_refused_before_anything_is_built():
-    """bdpt:max_depth=1000 (no answer in 120 s, 3.1 GB at 200) -> refused by methods.parse naming max_depth and [1, 16]"""
-    with pytest.raises(InputError, match=r"max_depth' = 1000 is outside its range \[1, 16\]"):
+    """bdpt:max_depth=1000 (no answer in 120 s, 3.1 GB at 200) -> refused by methods.parse naming max_depth and [-1, 32]"""
+    with pytest.raises(InputError, match=r"max_depth' = 1000 is outside its range \[-1, 32\]"):
         methods.parse("bdpt:max_depth=1000")
 
 

@@ -88,9 +88,9 @@ def test_an_over_budget_websocket_view_is_an_error_while_another_view_renders(cl
 
 
 def test_bdpt_depth_over_its_range_is_refused_in_the_explorer(client):
-    """POST /api/render with pane b bdpt:max_depth=1000 -> 400 naming max_depth and its range [1, 16], nothing rendered"""
+    """POST /api/render with pane b bdpt:max_depth=1000 -> 400 naming max_depth and its range [-1, 32], nothing rendered"""
     r = client.post("/api/render", json={**VIEW, "methods": ["local", "bdpt:max_depth=1000"], "pane": "b"})
-    one_line_error(r, 400, "max_depth", "[1, 16]")
+    one_line_error(r, 400, "max_depth", "[-1, 32]")
 
 
 def raw_request(port, head: bytes, body_chunks=(), seconds=30) -> bytes:
