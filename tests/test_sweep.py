@@ -20,6 +20,13 @@ def numbers(rows):
     return [{k: v for k, v in r.items() if k != "seconds"} for r in rows]
 
 
+def assert_same_table(rows, other, rel=1e-6):
+    """Two tables equal in every column, the metric values to ``rel`` (renders equal to ~1e-7 only)."""
+    assert [{k: v for k, v in r.items() if k != "value"} for r in numbers(rows)] == \
+           [{k: v for k, v in r.items() if k != "value"} for r in numbers(other)]
+    assert [float(r["value"]) for r in rows] == pytest.approx([float(r["value"]) for r in other], rel=rel)
+
+
 @pytest.fixture(scope="module")
 def small(tmp_path_factory):
     root = tmp_path_factory.mktemp("sweep")
@@ -386,7 +393,9 @@ def test_a_raw_key_one_sweep_set_never_leaks_into_the_next(tmp_path, cold_worker
     assert after.info["rebuilds"] == 1           # the ball's reflectance was left at 0.9: reloaded
     sweep_worker.release()
     fresh = sweep.run(lamp, tmp_path / "c", store=tmp_path / "fresh", plots=False)
-    assert numbers(after.rows) == numbers(fresh.rows)
+    # to 1e-6, not bit for bit: the XML's default gaussian film filter sums neighbours' samples with atomics
+    # (see above); a leaked reflectance (0.9 instead of the file's 0.7) moves these numbers by far more
+    assert_same_table(after.rows, fresh.rows)
 
 
 def test_describe_says_which_parameters_sweep_in_place(capsys):
