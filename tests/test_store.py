@@ -34,12 +34,12 @@ def test_a_store_hit_loads_no_scene_and_launches_no_kernel(tmp_path, monkeypatch
     assert np.array_equal(first.image, again.image) and again.provenance == first.provenance
 
 
-def test_an_entry_rendered_for_another_request_is_checked_on_the_loaded_scene(tmp_path, monkeypatch, result):
-    # the robustness case plants a render of another scene; here the scene is the same but the seed differs
+def test_an_entry_holding_another_seed_is_a_miss(tmp_path, monkeypatch, result):
+    # a render of seed 3 planted under seed 4's key (its files intact): never served for seed 4 (issue 24,
+    # item 4); it is rendered again, with one warning that the entry is damaged
     spec = SceneSpec.of("cornell-box", resolution=16)
     Store(tmp_path).put(render_key(spec, "local", 1, 4), result)       # result is seed 3's
-    asked = []
-    real = store_mod.load_scene
-    monkeypatch.setattr(store_mod, "load_scene", lambda s: asked.append(s) or real(s))
-    served = Store(tmp_path).render(spec, "local", 1, 4)
-    assert asked == [spec] and served.seed == 3                        # checked, then served as stored
+    monkeypatch.setattr(store_mod, "_DAMAGED_WARNED", set())
+    with pytest.warns(UserWarning, match="is damaged"):
+        served = Store(tmp_path).render(spec, "local", 1, 4)
+    assert served.seed == 4 and served.spp == 1

@@ -50,7 +50,7 @@ __all__ = ["default_root", "FORMAT", "MARKER", "render_key", "Store", "TEMP_MAX_
 
 _UNKEYABLE_WARNED: set[str] = set()   # the reasons already warned about in this process
 
-FORMAT = 2                      # layout version of the entries (docs/CHANGELOG.md: what each version changed)
+FORMAT = 3                      # layout version of the entries (docs/CHANGELOG.md: what each version changed)
 MARKER = ".lightgap-cache"
 TEMP_MAX_AGE_S = 3600           # no writer takes an hour to write one EXR; older temporaries are orphans
 _KEY = r"[0-9a-f]{64}"
@@ -58,7 +58,7 @@ _ENTRY = re.compile(rf"^(?P<key>{_KEY})\.(?:exr|json)$")
 _TEMP = re.compile(rf"^\.{_KEY}\.(?:exr|json)\..+$")   # local_shading.atomic's temporaries of entries
 _FORMAT_1_AOV = re.compile(rf"^{_KEY}\.[\w.]+\.exr$")      # format 1 kept each AOV in its own EXR
 _SHARD = re.compile(r"^[0-9a-f]{2}$")
-_SIDECAR_FIELDS = {"format": int, "exr_sha256": str, "exr_bytes": int, "aovs": list}
+_SIDECAR_FIELDS = {"format": int, "key": str, "exr_sha256": str, "exr_bytes": int, "aovs": list}
 
 
 def default_root() -> Path:
@@ -74,6 +74,16 @@ def render_key(spec: SceneSpec, method, spp: int, seed: int) -> str:
     if spec.xml:   # a user's file: its bytes and those of every file it loads change the pixels too
         material["files_sha256"] = scenefiles.content_key(spec.xml, dict(spec.params))
     return hashlib.sha256(json.dumps(material, sort_keys=True).encode()).hexdigest()
+
+
+_DAMAGED_WARNED: set[str] = set()     # entries already reported as damaged in this process
+
+
+def _damaged(key: str, why: str) -> None:
+    """Say once per entry and process that ``key``'s entry is not what its name says (it is a miss)."""
+    if key not in _DAMAGED_WARNED:
+        _DAMAGED_WARNED.add(key)
+        warnings.warn(f"cache entry {key[:12]}… is damaged ({why}): rendered again", stacklevel=3)
 
 
 def _sidecar_ok(meta) -> bool:
@@ -129,7 +139,11 @@ class Store:
             image, aovs, attributes = read_render_exr(exr)
             provenance = json.loads(attributes["lightgap_provenance"])
             spp, seed, seconds = int(attributes["spp"]), int(attributes["seed"]), float(attributes["seconds"])
+            recorded = (meta["key"], attributes["lightgap_key"])
         except (InputError, KeyError, ValueError, TypeError):
+            return None
+        if recorded != (key, key):    # another entry's files moved here (both halves intact): damaged
+            _damaged(key, f"it holds the render of {str(recorded[0])[:12]}…")
             return None
         if sorted(aovs) != sorted(meta["aovs"]):
             return None
@@ -184,7 +198,7 @@ class Store:
         exr, sidecar = self._paths(key)
         for path in (exr, sidecar):
             self._clear_way(path)
-        attributes = {"spp": int(result.spp),
+        attributes = {"spp": int(result.spp), "lightgap_key": key,
                       # OpenEXR header numbers are 32-bit: a seed up to 2^32-1 and exact seconds go as text
                       "seed": str(int(result.seed)), "seconds": repr(float(result.seconds)),
                       "lightgap_provenance": json.dumps(result.provenance, sort_keys=True)}
@@ -192,7 +206,7 @@ class Store:
         # ~4x the time of the write (a sweep writes every render, and at 96x96 the write is its largest overhead)
         write_render_exr(exr, result.image, result.aovs, attributes, compression="rle")
         data = exr.read_bytes()
-        meta = {"format": FORMAT, "exr_sha256": hashlib.sha256(data).hexdigest(), "exr_bytes": len(data),
+        meta = {"format": FORMAT, "key": key, "exr_sha256": hashlib.sha256(data).hexdigest(), "exr_bytes": len(data),
                 "aovs": sorted(result.aovs)}
         with atomic.open_text(sidecar) as f:
             json.dump(meta, f, indent=1, sort_keys=True)
@@ -217,6 +231,9 @@ class Store:
             self.misses += 1
             return render(spec, method, spp, seed)
         cached = self.get(key)
+        if cached is not None and (cached.spp, cached.seed) != (spp, seed):
+            _damaged(key, f"it holds {cached.spp} spp of seed {cached.seed}, not {spp} of seed {seed}")
+            cached = None
         if cached is not None:
             if not _rendered_for(cached, spec, method, spp, seed):
                 methods_mod.check_scene(method, load_scene(spec), spec.label)

@@ -427,3 +427,25 @@ def test_clear_does_not_follow_a_symlinked_shard(tmp_path, result):
     (cache / "ab").symlink_to(elsewhere, target_is_directory=True)
     assert store.clear() == 1
     assert victim.read_text() == "the user's" and (cache / "ab").is_symlink()
+
+
+def test_two_entries_whose_files_were_swapped_are_misses(tmp_path, monkeypatch):
+    """the .exr and .json of the seed-0 and seed-1 entries swapped (each pair intact) -> render(seed=0) renders seed 0 again, one 'damaged' warning; never the seed-1 image."""
+    import shutil
+    from compare.engine import store as store_mod
+    monkeypatch.setattr(store_mod, "_DAMAGED_WARNED", set())
+    store = Store(tmp_path)
+    first = store.render("lit-plane", "local", spp=1, seed=0, resolution=8)
+    second = store.render("lit-plane", "local", spp=1, seed=1, resolution=8)
+    assert not np.array_equal(first.image, second.image)
+    spec = SceneSpec.of("lit-plane", resolution=8)
+    paths = [store._paths(render_key(spec, "local", 1, seed)) for seed in (0, 1)]
+    for a, b in zip(*paths):
+        shutil.move(a, tmp_path / "x")
+        shutil.move(b, a)
+        shutil.move(tmp_path / "x", b)
+    with pytest.warns(UserWarning, match="is damaged") as caught:
+        again = store.render("lit-plane", "local", spp=1, seed=0, resolution=8)
+        store.render("lit-plane", "local", spp=1, seed=1, resolution=8)
+    assert again.seed == 0 and np.array_equal(again.image, first.image)
+    assert len([w for w in caught if "is damaged" in str(w.message)]) == 2      # one per entry
