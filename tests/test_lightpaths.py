@@ -414,3 +414,21 @@ def test_bad_options_are_one_line():
         mi.load_dict({"type": "lightpaths", "rr_depth": 0})
     with pytest.raises(Exception, match="at position 2"):
         mi.load_dict({"type": "lightpaths", "classes": "a=L[DE"})
+
+
+def test_on_the_diffuse_box_ld_star_e_agrees_with_radiosity_within_its_stated_error():
+    """Radiosity computes L D* E: on the all-diffuse Cornell box the lightpaths classes of that form
+    (emitters, direct, indirect) hold all the light (the S classes are exactly 0), and radiosity at its
+    defaults (its display at the same spp, so lamp-edge pixels are averaged alike) is within the
+    discretisation error radiosity states for this scene, relMSE ≤ 0.005 (issue 26's bound; measured here
+    0.0020 at 32²), plus three times the Monte Carlo noise of the lightpaths image (its two halves)."""
+    from compare import metrics
+    from compare.engine.render import render
+    classes = lc
+    spec = dict(resolution=32, material="mitsuba")
+    rad = render("cornell-box", "radiosity", 64, 0, **spec).image
+    halves = [classes.class_images(render("cornell-box", "lightpaths", 256, seed, **spec).aovs) for seed in (0, 1)]
+    ld = [sum(h[c] for c in ("emitters", "direct", "indirect")) for h in halves]
+    assert all(float(np.abs(h[c]).max()) == 0.0 for h in halves for c in ("caustics", "mirrors", "rest"))
+    noise = metrics.relmse(ld[0], ld[1]) / 4          # the mean of two halves: half the variance of one
+    assert metrics.relmse((ld[0] + ld[1]) / 2, rad) <= 0.005 + 3 * noise
