@@ -18,7 +18,7 @@ from ..studies import spectral
 from ..sweep import default_out, run
 from ..sweep.plan import check_raw_keys, parameter_kinds
 from ..sweep.runner import check_executor, check_outputs
-from ..sweep.spec import Spec, read_file, split_assignment, validate
+from ..sweep.spec import Spec, flatten_table, read_file, split_assignment, validate
 from .arguments import add_cache_argument
 
 __all__ = ["add_parser", "describe", "format_summary", "main"]
@@ -72,20 +72,13 @@ def _data_from_args(args) -> dict:
     if target:
         data.pop("scene", None)
         data["scenes"] = [s.strip() for s in target.split(",") if s.strip()]
-    params = dict(data.get("params", {}))
-    for item in args.set:
-        name, value = split_assignment(item, "--set")
-        params[name] = value
-    if args.res is not None:
+    params = _merged(data, "params", [split_assignment(item, "--set") for item in args.set], "--set", "given")
+    if args.res is not None and isinstance(params, dict):
         params["resolution"] = args.res
     if params:
         data["params"] = params
     if args.param:
-        grid = dict(data.get("grid", {}))
-        for item in args.param:
-            name, value = split_assignment(item)
-            grid[name] = value
-        data["grid"] = grid
+        data["grid"] = _merged(data, "grid", [split_assignment(item) for item in args.param], "--param", "swept")
     for field, value in (("methods", args.methods), ("metrics", args.metrics)):
         if value is not None:
             data[field] = value if field == "methods" else [m for m in value.split(",") if m.strip()]
@@ -98,6 +91,23 @@ def _data_from_args(args) -> dict:
     if "scene" not in data and "scenes" not in data:
         raise InputError("name a scene (lightgap sweep SCENE --param ...) or a file (--spec FILE)")
     return data
+
+
+def _merged(data: dict, field: str, items: list, flag: str, verb: str):
+    """The file's ``field`` table with the command line's ``items`` (NAME, VALUE) over it; a name given
+    twice on the command line is refused (it would silently keep the last). A ``field`` that is not a
+    table is left as it is, for :func:`validate` to refuse."""
+    table = data.get(field, {})
+    if not isinstance(table, dict):
+        return table
+    table, named = flatten_table(table) if field == "grid" else dict(table), set()
+    for name, value in items:
+        if name in named:
+            hint = f"give its values once: {flag} {name}=A,B,C" if flag == "--param" else "give it once"
+            raise InputError(f"{flag} {name}: is {verb} twice ({hint})")
+        named.add(name)
+        table[name] = value
+    return table
 
 
 def main(args, console) -> int:

@@ -46,11 +46,13 @@ from ..engine.reference import check_ref_spp
 from ..engine.render import check_seed, check_spp
 from ..engine.scene_structure import Errors, key_kind
 
-__all__ = ["Axis", "FIELDS", "MAX_REPEATS", "MAX_TASKS", "parse_values", "RANGE", "read_file", "Spec",
-           "split_assignment", "validate"]
+__all__ = ["Axis", "check_depth", "FIELDS", "flatten_table", "MAX_DEPTH", "MAX_FILE_BYTES", "MAX_REPEATS", "MAX_TASKS",
+           "parse_values", "RANGE", "read_file", "Spec", "split_assignment", "validate"]
 
 MAX_TASKS = 10_000          # scenes × points × repeats; above it a sweep is refused with its size
 MAX_REPEATS = 1000
+MAX_FILE_BYTES = 1 << 20    # a sweep file above 1 MiB is refused (``--spec /dev/zero`` reads no further)
+MAX_DEPTH = 32              # nesting of tables and lists; a real spec needs ~7 (a 4x4 transform under a dotted key)
 FIELDS = ("scene", "scenes", "params", "grid", "zip", "methods", "metrics", "spp", "ref_spp", "seed",
           "repeats", "epsilon")
 RANGE = re.compile(r"^\s*([^:]+):([^:]+):([^:]+?)(?::(lin|log))?\s*$")
@@ -157,7 +159,7 @@ def _range(match, raw: str, where: str) -> list:
                          f"count n") from None
     if not (math.isfinite(a) and math.isfinite(b)):
         raise InputError(f"{where}: bad range '{raw}': the ends must be finite")
-    if count != int(count) or count < 1:
+    if not math.isfinite(count) or count != int(count) or count < 1:
         raise InputError(f"{where}: bad range '{raw}': n must be a whole number >= 1, got {n}")
     count = int(count)
     if count > MAX_TASKS:
@@ -180,39 +182,90 @@ def split_assignment(item: str, flag: str = "--param") -> tuple[str, str]:
 
 
 def read_file(path) -> dict:
-    """The content of a sweep file: TOML (``.toml``) or JSON (anything else)."""
+    """The content of a sweep file: TOML (``.toml``) or JSON (anything else), at most
+    :data:`MAX_FILE_BYTES` bytes and :data:`MAX_DEPTH` levels deep; a JSON key given twice
+    (which ``json`` would silently resolve to the last) is refused, as TOML refuses it."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        with open(path, "rb") as f:
+            data = f.read(MAX_FILE_BYTES + 1)
+        if len(data) > MAX_FILE_BYTES:
+            raise InputError(f"{path}: a sweep file is at most {MAX_FILE_BYTES} bytes (1 MiB); this one is larger")
+        text = data.decode("utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError(f"{path}: {getattr(exc, 'strerror', None) or exc}") from None
-    if path.suffix.lower() == ".toml":
-        try:
-            import tomllib
-        except ImportError:                     # Python 3.10
-            import tomli as tomllib
-        try:
-            data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
-            raise InputError(f"{path}: malformed TOML: {str(exc).splitlines()[0]}") from None
-    else:
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise InputError(f"{path}: malformed JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}") from None
+    try:
+        data = _parse_toml(text, path) if path.suffix.lower() == ".toml" else _parse_json(text, path)
+    except RecursionError:
+        raise InputError(f"{path}: nested too deeply (at most {MAX_DEPTH} levels of tables and lists)") from None
     if not isinstance(data, dict):
         raise InputError(f"{path}: expected a table (TOML) or an object (JSON) at the top")
+    check_depth(data, str(path))
     return data
 
 
-def _flatten_table(table, prefix="") -> dict:
-    """TOML reads ``local.ambient = [...]`` as a nested table: back to dotted keys."""
+def _parse_toml(text: str, path: Path):
+    try:
+        import tomllib
+    except ImportError:                     # Python 3.10
+        import tomli as tomllib
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{path}: malformed TOML: {str(exc).splitlines()[0]}") from None
+
+
+def _unique_keys(pairs: list) -> dict:
+    seen = {}
+    for key, value in pairs:
+        if key in seen:
+            raise InputError(f"the key {key!r} is given twice in one object")
+        seen[key] = value
+    return seen
+
+
+def _no_constant(name: str):
+    raise InputError(f"{name} is not JSON (write a finite number)")
+
+
+def _parse_json(text: str, path: Path):
+    try:
+        return json.loads(text, object_pairs_hook=_unique_keys, parse_constant=_no_constant)
+    except json.JSONDecodeError as exc:
+        raise InputError(f"{path}: malformed JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}") from None
+    except InputError as exc:
+        raise InputError(f"{path}: {exc}") from None
+
+
+def check_depth(data, where: str = "sweep") -> None:
+    """Refuse tables and lists nested deeper than :data:`MAX_DEPTH` (walked without recursion, so a
+    dict built in Python 3000 levels deep is refused too, not a RecursionError later)."""
+    stack = [(data, 1)]
+    while stack:
+        value, depth = stack.pop()
+        if isinstance(value, (dict, list, tuple)):
+            if depth > MAX_DEPTH:
+                raise InputError(f"{where}: nested too deeply (at most {MAX_DEPTH} levels of tables and lists)")
+            items = value.values() if isinstance(value, dict) else value
+            stack.extend((v, depth + 1) for v in items)
+
+
+def flatten_table(table, errors: Errors | None = None, prefix="") -> dict:
+    """TOML reads ``local.ambient = [...]`` as a nested table: back to dotted keys. A key that two
+    spellings name (``"local.ambient"`` and ``local = {ambient = ...}``) is swept twice: added to
+    ``errors``, or raised at once without them."""
     out = {}
     for key, value in table.items():
         if isinstance(value, dict):
-            out.update(_flatten_table(value, f"{prefix}{key}."))
+            inner = flatten_table(value, errors, f"{prefix}{key}.")
         else:
-            out[f"{prefix}{key}"] = value
+            inner = {f"{prefix}{key}": value}
+        for k, v in inner.items():
+            if k in out:
+                if errors is None:
+                    raise InputError(f"{k}: is swept twice")
+                errors.add(k, "is swept twice")
+            out[k] = v
     return out
 
 
@@ -220,6 +273,9 @@ def validate(data: dict, where: str = "sweep") -> Spec:
     """A :class:`Spec` from a dict (a file's content merged with the command line); every error
     found is listed in one :class:`InputError`."""
 
+    if not isinstance(data, dict):
+        raise InputError(f"{where}: a sweep is a table of {', '.join(FIELDS)}, got {type(data).__name__}")
+    check_depth(data, where)
     errors = Errors()
     unknown = [k for k in data if k not in FIELDS]
     for k in unknown:
@@ -306,7 +362,7 @@ def validate(data: dict, where: str = "sweep") -> Spec:
     if not isinstance(grid, dict):
         errors.add("grid", "must be a table of NAME = VALUES")
         grid = {}
-    for key, raw in _flatten_table(grid).items():
+    for key, raw in flatten_table(grid, errors).items():
         groups.append((f"grid.{key}", {key: raw}))
     zips = data.get("zip", [])
     if isinstance(zips, dict):
@@ -315,7 +371,7 @@ def validate(data: dict, where: str = "sweep") -> Spec:
         errors.add("zip", "must be a list of tables of NAME = VALUES (zipped together)")
         zips = []
     for i, z in enumerate(zips):
-        flat = _flatten_table(z)
+        flat = flatten_table(z, errors)
         if not flat:
             errors.add(f"zip[{i}]", "is empty")
         else:
