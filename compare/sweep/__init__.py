@@ -47,14 +47,15 @@ def load(path) -> Spec:
 def run(spec: Spec, out_dir, executor="inprocess", workers=2, scheduler=None, store=None, progress=None,
         plots=True, **kwargs) -> Outcome:
     """Run or resume ``spec`` into ``out_dir`` (see :func:`compare.sweep.runner.run`), then plot it."""
-    outcome = _run(spec, out_dir, executor, workers, scheduler, store, progress, **kwargs)
-    drawn = sorted((outcome.out / "plots").glob("*.png")) if (outcome.out / "plots").is_dir() else []
-    if plots and drawn and not outcome.info["tasks_run"]:
-        outcome.files += drawn                    # nothing new: the plots drawn last time still hold
-    elif plots:
-        outcome.files += sweep_plots.write(outcome.out, outcome.summary, spec.keys, list(spec.methods),
-                                           list(spec.metrics), list(spec.axes))
-    return outcome
+    def draw(outcome: Outcome) -> None:           # while the folder is still held
+        drawn = sorted((outcome.out / "plots").glob("*.png")) if (outcome.out / "plots").is_dir() else []
+        if plots and drawn and not outcome.info["tasks_run"]:
+            outcome.files += drawn                # nothing new: the plots drawn last time still hold
+        elif plots:
+            outcome.files += sweep_plots.write(outcome.out, outcome.summary, spec.keys, list(spec.methods),
+                                               list(spec.metrics), list(spec.axes))
+
+    return _run(spec, out_dir, executor, workers, scheduler, store, progress, finish=draw, **kwargs)
 
 
 def default_out(spec: Spec) -> Path:

@@ -6,7 +6,10 @@ kill — SIGKILL included — leaves whole tasks and at most one torn last line.
 :meth:`Results.open` keeps exactly the tasks whose rows are all there (dropping a torn line
 and a partial task, by an atomic rewrite) and reports them done; at the end :meth:`finish`
 rewrites the table in canonical order, so a resumed sweep's table equals an uninterrupted
-one's. ``summary.csv``: per point, method and metric over the repeats, the mean and a 95 %
+one's. A tampered table is repaired, not trusted: given the sweep's ``expected`` tasks, a row
+of a task the sweep does not have (point 99, another scene), whose seed, swept values or spp
+differ from its task's, or whose value is not a number is dropped (its task runs again), a
+pair written twice counts once; :attr:`Results.dropped` says how many and the first reason. ``summary.csv``: per point, method and metric over the repeats, the mean and a 95 %
 confidence interval (Student's t).
 """
 
@@ -22,7 +25,8 @@ from pathlib import Path
 from local_shading import atomic
 from local_shading.errors import InputError
 
-__all__ = ["cell", "columns", "read_table", "Results", "summarise", "t975", "TAIL", "write_summary"]
+__all__ = ["cell", "columns", "expected_cells", "read_table", "Results", "summarise", "t975", "TAIL",
+           "write_summary"]
 
 TAIL = ("method", "metric", "value", "spp", "ref_spp", "seconds", "render_key", "variant", "lightgap",
         "mitsuba", "drjit")
@@ -62,20 +66,54 @@ def _csv_text(header: list, rows: list[dict], with_header: bool) -> str:
     return buffer.getvalue()
 
 
-class Results:
-    """``results.csv`` of one sweep: ``pairs`` are the (method, metric) pairs a task writes."""
+def expected_cells(spec, all_tasks) -> dict:
+    """What each task's rows must hold, as written: ``{(scene, point, repeat): {column: text}}``."""
+    out = {}
+    for t in all_tasks:
+        cells = {"seed": cell(t.seed), **{k: cell(v) for k, v in t.columns.items()},
+                 "spp": cell(spec.spp), "ref_spp": cell(spec.ref_spp)}
+        out[(spec.scenes[t.scene_index], str(t.point), str(t.repeat))] = cells
+    return out
 
-    def __init__(self, path, keys, pairs):
+
+def _row_fault(r: dict, expected: dict | None, pairs: set) -> str | None:
+    """Why row ``r`` does not belong to the sweep (None: it does)."""
+    if (r["method"], r["metric"]) not in pairs:
+        return f"method {r['method']!r} and metric {r['metric']!r} are not measured by this sweep"
+    try:
+        float(r["value"])
+    except ValueError:
+        return f"the value {r['value'][:40]!r} is not a number"
+    if expected is None:
+        return None
+    cells = expected.get((r["scene"], r["point"], r["repeat"]))
+    if cells is None:
+        return (f"scene {r['scene'][:60]!r}, point {r['point'][:20]!r}, repeat {r['repeat'][:20]!r} is not a "
+                "task of this sweep")
+    for column, text in cells.items():
+        if r[column] != text:
+            return f"{column} is {r[column][:40]!r} where point {r['point']} repeat {r['repeat']} has {text!r}"
+    return None
+
+
+class Results:
+    """``results.csv`` of one sweep: ``pairs`` are the (method, metric) pairs a task writes;
+    ``expected`` (:func:`expected_cells`) what each task's rows hold (None: not checked)."""
+
+    def __init__(self, path, keys, pairs, expected: dict | None = None):
         self.path = Path(path)
         self.header = columns(keys)
         self.pairs = [tuple(p) for p in pairs]
+        self.expected = expected
+        self.dropped = (0, None)          # rows left out by the last read, and the first reason
 
     @staticmethod
     def task_of(r: dict) -> tuple:
         return (r["scene"], int(r["point"]), int(r["repeat"]))
 
     def read(self) -> list[dict]:
-        """The rows of whole tasks (strings, as written); a torn last line and partial tasks are left out."""
+        """The rows of whole tasks (strings, as written), each pair once, in the order of ``pairs``; a torn
+        last line, partial tasks and rows that do not belong (see the module doc) are left out."""
         try:
             text = self.path.read_text(encoding="utf-8")
         except FileNotFoundError:
@@ -84,25 +122,36 @@ class Results:
             raise InputError(f"cannot read {self.path}: {getattr(exc, 'strerror', None) or exc}") from None
         if text and not text.endswith("\n"):
             text = text[:text.rfind("\n") + 1]           # a line torn by a kill
-        lines = list(csv.reader(io.StringIO(text)))
+        try:
+            lines = list(csv.reader(io.StringIO(text)))
+        except csv.Error as exc:
+            raise InputError(f"{self.path} is not a sweep's table ({exc}); give this sweep another --out") from None
         if not lines:
             return []
         if lines[0] != self.header:
             raise InputError(f"{self.path} holds another table (its columns: {', '.join(lines[0][:8])}...); "
                              "give this sweep another --out")
         by_task: dict = {}
+        pairs, dropped, reason = set(self.pairs), 0, None
         for values in lines[1:]:
             if len(values) != len(self.header):
-                continue
+                continue                                 # a torn line
             r = dict(zip(self.header, values))
-            try:
-                by_task.setdefault(self.task_of(r), []).append(r)
-            except ValueError:
-                continue
+            fault = _row_fault(r, self.expected, pairs)
+            if fault is None:
+                try:
+                    task = by_task.setdefault(self.task_of(r), {})
+                except ValueError:
+                    fault = f"point {r['point'][:20]!r} or repeat {r['repeat'][:20]!r} is not a whole number"
+                else:
+                    task.setdefault((r["method"], r["metric"]), r)      # a pair written twice counts once
+            if fault is not None:
+                dropped, reason = dropped + 1, reason or fault
         rows = []
         for task_rows in by_task.values():
-            if sorted((r["method"], r["metric"]) for r in task_rows) == sorted(self.pairs):
-                rows += task_rows
+            if len(task_rows) == len(pairs):
+                rows += [task_rows[p] for p in self.pairs]
+        self.dropped = (dropped, reason)
         return rows
 
     def open(self) -> set:

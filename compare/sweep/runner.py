@@ -1,8 +1,10 @@
 """Running a sweep: its output folder, the executors, resume, and what it cost.
 
-``run(spec, out_dir)`` checks that every output can be written *before* any work, reads what
-an earlier run of the same sweep already finished (``results.csv``; a folder holding another
-sweep is refused), plans the missing tasks (:mod:`compare.sweep.plan`), runs them on one of
+``run(spec, out_dir)`` holds the folder for the whole run (a second sweep into it, from any
+process, is refused with one line naming the running one: two runs appending to one table lost
+its rows), checks that every output can be written *before* any work, reads what an earlier run
+of the same sweep already finished (``results.csv``, its bad rows dropped; a folder holding
+another sweep, or a ``sweep.json`` that is not a sweep's record, is refused), plans the missing tasks (:mod:`compare.sweep.plan`), runs them on one of
 three executors and appends each task's rows as it finishes (:mod:`compare.sweep.results`):
 
 - ``inprocess``: in this process, on its :class:`~compare.engine.live_scene.Worker` (kept between
@@ -38,15 +40,16 @@ from pathlib import Path
 from local_shading import atomic
 from local_shading.errors import InputError
 
+from ..engine import folder_lock
 from ..engine.live_scene import run_job, run_task, start_in_pool
 from ..engine.render import backend_provenance, versions
 from ..engine.util import check_output_dir, json_safe
 from .plan import check_raw_keys, classify, jobs, tasks
-from .results import Results, summarise, write_summary
+from .results import Results, expected_cells, summarise, write_summary
 from .spec import Spec
 
-__all__ = ["check_executor", "check_outputs", "EXECUTORS", "MAX_REBUILDS", "Outcome", "OUTPUTS", "run",
-           "SCHEDULER"]
+__all__ = ["check_executor", "check_outputs", "EXECUTORS", "MAX_REBUILDS", "Outcome", "OUTPUTS", "read_record",
+           "run", "SCHEDULER"]
 
 EXECUTORS = ("inprocess", "process", "dask")
 MAX_REBUILDS = 16
@@ -75,10 +78,7 @@ def check_outputs(out_dir, spec: Spec) -> Path:
         raise InputError(f"cannot write plots into {out / 'plots'}: it is a file")
     meta, results = out / "sweep.json", out / "results.csv"
     if meta.exists():
-        try:
-            previous = json.loads(meta.read_text(encoding="utf-8"))["spec"]
-        except (OSError, ValueError, KeyError, TypeError):
-            raise InputError(f"{meta} is not a sweep's record; give this sweep another --out") from None
+        previous = read_record(out)["spec"]
         if previous != json.loads(json.dumps(spec.as_dict())):
             changed = sorted(k for k in spec.as_dict() if previous.get(k) != json.loads(json.dumps(spec.as_dict()[k])))
             raise InputError(f"{out} holds another sweep (it differs in: {', '.join(changed) or 'layout'}); "
@@ -87,6 +87,31 @@ def check_outputs(out_dir, spec: Spec) -> Path:
         raise InputError(f"{results} exists but was not written by a sweep (no sweep.json beside it); "
                          "give this sweep another --out")
     return out
+
+
+def read_record(out: Path) -> dict:
+    """``out/sweep.json`` as a resume needs it (``{}`` if there is none): refused with its first fault
+    when it is not a sweep's record (its ``spec`` not a table, its ``kinds`` not a table of texts),
+    since what the folder holds can then not be told."""
+    meta = out / "sweep.json"
+    try:
+        record = json.loads(meta.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        return {}
+    except (OSError, ValueError, RecursionError):
+        record = None
+    fault = None
+    if not isinstance(record, dict):
+        fault = "not a JSON object"
+    elif not isinstance(record.get("spec"), dict):
+        fault = f"its 'spec' is {type(record.get('spec')).__name__}, not a table"
+    elif not isinstance(record.get("kinds", {}), dict) or not all(
+            isinstance(k, str) and isinstance(v, str) for k, v in record.get("kinds", {}).items()):
+        fault = "its 'kinds' is not a table of texts"
+    if fault:
+        raise InputError(f"{meta} is not a sweep's record ({fault}); give this sweep another --out "
+                         "(or delete the folder to start again)")
+    return record
 
 
 def check_executor(executor: str, workers, scheduler: str | None) -> int:
@@ -126,23 +151,39 @@ class _Terminate:
 
 def run(spec: Spec, out_dir, executor: str = "inprocess", workers=2, scheduler: str | None = None,
         store=None, progress=None, client=None, on_result=None, max_rebuilds: int = MAX_REBUILDS,
-        say=None) -> Outcome:
+        say=None, finish=None) -> Outcome:
     """Run (or resume) ``spec`` into ``out_dir``; see the module doc.
 
     ``store`` is the render cache folder (None: each worker's user cache); ``progress(n)`` is
     called as tasks finish, ``on_result(result)`` with each task's result (tests use it to
-    inject faults); ``client`` a Dask client to use instead of connecting."""
+    inject faults); ``client`` a Dask client to use instead of connecting; ``finish(outcome)``
+    runs before the folder is let go (the plots). The folder is held for the whole run
+    (:func:`compare.engine.folder_lock.hold`): a second sweep into it is refused with one line."""
     workers = check_executor(executor, workers, scheduler)
     check_raw_keys(spec)
     say = say or (lambda message: None)
+    with folder_lock.hold(check_output_dir(out_dir), "sweep"):
+        outcome = _run_held(spec, out_dir, executor, workers, scheduler, store, progress, client, on_result,
+                            max_rebuilds, say)
+        if finish is not None:
+            finish(outcome)
+    return outcome
+
+
+def _run_held(spec, out_dir, executor, workers, scheduler, store, progress, client, on_result, max_rebuilds,
+              say) -> Outcome:
+    """:func:`run` once the folder is held."""
     out = check_outputs(out_dir, spec)
     store = None if store is None else str(Path(store).resolve())
     pairs = [(m, k) for m in spec.methods for k in spec.metrics]
-    results = Results(out / "results.csv", spec.keys, pairs)
-    done = {results.task_of(r) for r in results.read()}
     all_tasks = tasks(spec)
+    results = Results(out / "results.csv", spec.keys, pairs, expected_cells(spec, all_tasks))
+    done = {results.task_of(r) for r in results.read()}
+    if results.dropped[0]:
+        say(f"sweep: {results.path}: dropped {results.dropped[0]} row(s) that do not belong to this sweep "
+            f"(first: {results.dropped[1]}); their tasks run again")
     missing = [t for t in all_tasks if (spec.scenes[t.scene_index], t.point, t.repeat) not in done]
-    kinds = _previous(out).get("kinds", {})                       # a resume keeps what was learnt
+    kinds = read_record(out).get("kinds", {})                     # a resume keeps what was learnt
     if missing:
         kinds = {**kinds, **classify(missing, spec.methods)}     # may refuse: before anything is written
     info = {"spec": spec.as_dict(), "status": "running", "executor": executor,
@@ -187,6 +228,11 @@ def run(spec: Spec, out_dir, executor: str = "inprocess", workers=2, scheduler: 
             info["wall_seconds"] = time.perf_counter() - start
             _write_info(out, info)
             raise
+    return _complete(out, spec, results, info, start)
+
+
+def _complete(out: Path, spec: Spec, results: Results, info: dict, start: float) -> Outcome:
+    """The canonical table, the summary and the record of a finished sweep."""
     rows = results.finish(list(spec.scenes))
     summary = summarise(rows, spec.keys)
     files = [out / "results.csv", write_summary(out / "summary.csv", summary, spec.keys)]
@@ -198,13 +244,6 @@ def run(spec: Spec, out_dir, executor: str = "inprocess", workers=2, scheduler: 
     info["rebuilds"] = sum(t["rebuilds"] for t in run_stats)
     files.append(_write_info(out, info))
     return Outcome(out, rows, summary, info, files)
-
-
-def _previous(out: Path) -> dict:
-    try:
-        return json.loads((out / "sweep.json").read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return {}
 
 
 def _write_info(out: Path, info: dict) -> Path:
