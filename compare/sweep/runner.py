@@ -49,10 +49,11 @@ from .results import Results, expected_cells, summarise, write_summary
 from .spec import Spec
 
 __all__ = ["check_executor", "check_outputs", "EXECUTORS", "MAX_REBUILDS", "Outcome", "OUTPUTS", "read_record",
-           "run", "SCHEDULER"]
+           "run", "SCHEDULER", "SCHEDULER_SECONDS"]
 
 EXECUTORS = ("inprocess", "process", "dask")
 MAX_REBUILDS = 16
+SCHEDULER_SECONDS = 10.0    # the whole connection to a --scheduler, handshake included
 OUTPUTS = ("results.csv", "summary.csv", "sweep.json")
 SCHEDULER = re.compile(r"^(tcp|tls|ws|wss|ucx)://[A-Za-z0-9_.\-\[\]:]+:\d{1,5}$")
 
@@ -277,6 +278,39 @@ def _run_pool(job_list, common, workers, max_rebuilds, finished) -> None:
         pool.shutdown()
 
 
+def _connect(client_class, scheduler: str, seconds: float | None = None):
+    """A Dask client of ``scheduler``, the whole connection (TCP, distributed's handshake, the
+    scheduler's first answer) bounded by ``seconds`` (:data:`SCHEDULER_SECONDS`). distributed's own
+    ``timeout`` does not cover the handshake: a server that accepts and never answers hung it for
+    good. So the client is made on a daemon thread; one still connecting past the bound is given up
+    (and closed, should it connect later)."""
+    seconds = SCHEDULER_SECONDS if seconds is None else seconds
+    box, given_up = {}, threading.Event()
+
+    def connect():
+        try:
+            client = client_class(scheduler, timeout=f"{seconds / 2}s")   # its own error first, if any
+        except BaseException as exc:           # reported by the caller, if it still waits
+            box["error"] = exc
+            return
+        box["client"] = client
+        if given_up.is_set():
+            client.close()
+
+    thread = threading.Thread(target=connect, name="lightgap-dask-connect", daemon=True)
+    thread.start()
+    thread.join(seconds)
+    given_up.set()
+    if "client" in box:
+        return box["client"]
+    if thread.is_alive():
+        raise InputError(f"the Dask scheduler at {scheduler} did not answer within {seconds:g} s "
+                         "(is it a Dask scheduler?)")
+    exc = box["error"]
+    text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+    raise InputError(f"cannot reach the Dask scheduler at {scheduler}: {text}") from None
+
+
 def _run_dask(job_list, common, workers, scheduler, client, finished) -> None:
     try:
         from distributed import Client, LocalCluster, as_completed     # optional (the 'cluster' extra)
@@ -286,11 +320,7 @@ def _run_dask(job_list, common, workers, scheduler, client, finished) -> None:
     cluster, own = None, client is None
     if client is None:
         if scheduler:
-            try:
-                client = Client(scheduler, timeout="5s")
-            except (OSError, TimeoutError) as exc:
-                raise InputError(f"cannot reach the Dask scheduler at {scheduler}: "
-                                 f"{str(exc).splitlines()[0] if str(exc) else type(exc).__name__}") from None
+            client = _connect(Client, scheduler)
         else:
             cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                    dashboard_address=None)

@@ -1,4 +1,4 @@
-"""Bad input and faults of `lightgap sweep` (issue 10, items 11 12 14 16)."""
+"""Bad input and faults of `lightgap sweep` (issue 10, items 11 12 14 16; issue 24, item 7)."""
 
 import json
 import os
@@ -228,3 +228,30 @@ def test_arbitrary_sweep_files_are_input_errors(tmp_path_factory, text, suffix):
     path = tmp_path_factory.mktemp("fuzz") / f"s{suffix}"
     path.write_text(text)
     only_input_errors(sweep.load, path)
+
+
+def test_a_scheduler_that_accepts_and_never_answers_is_one_line(tmp_path):
+    """sweep --executor dask --scheduler at a TCP server that accepts and never answers -> exit 2 within the stated 10 s bound, one line"""
+    import socket
+    import threading
+    server = socket.create_server(("127.0.0.1", 0))
+    accepted = []
+
+    def accept():
+        while True:
+            try:
+                accepted.append(server.accept()[0])
+            except OSError:
+                return
+    threading.Thread(target=accept, daemon=True).start()
+    address = f"tcp://127.0.0.1:{server.getsockname()[1]}"
+    try:
+        proc = subprocess.run([sys.executable, "-m", "compare", "sweep", "cornell-box", "--param", "wall_albedo=0.2",
+                               *QUICK, "--executor", "dask", "--scheduler", address, "--out", str(tmp_path / "out")],
+                              cwd=ROOT, capture_output=True, text=True, timeout=120)
+    finally:
+        server.close()
+        for conn in accepted:
+            conn.close()
+    assert accepted, "the sweep never connected"
+    one_error(proc.returncode, proc.stderr, f"the Dask scheduler at {address} did not answer within 10 s")
