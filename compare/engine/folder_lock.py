@@ -9,6 +9,10 @@ by SIGKILL, so a crashed run never leaves the folder locked. A finished run remo
 (still holding the lock, so no one can take a lock on a file about to vanish); a run that finds
 its locked file is no longer the one at that path opens it again.
 
+A save that writes a new folder each time (the explorer's "Save this view") takes no lock but
+:func:`new_folder`: its own folder, made by ``os.mkdir`` (which fails when the name exists), so
+two saves — of one explorer or of two — never write into one folder, and none is overwritten.
+
 Examples
 --------
 >>> import tempfile
@@ -32,9 +36,10 @@ from pathlib import Path
 
 from local_shading.errors import InputError
 
-__all__ = ["LOCK_NAME", "hold"]
+__all__ = ["LOCK_NAME", "MAX_SIBLINGS", "hold", "new_folder"]
 
 LOCK_NAME = ".lightgap.lock"
+MAX_SIBLINGS = 1000          # saves sharing one stem (STEM, STEM-2, ...) before new_folder gives up
 
 
 def _holder(handle) -> str:
@@ -85,3 +90,19 @@ def hold(folder, what: str):
             with contextlib.suppress(OSError):
                 os.unlink(path)
             fcntl.flock(handle.fileno(), fcntl.LOCK_UN)
+
+
+def new_folder(root, stem: str) -> Path:
+    """A new, empty folder ``root/stem`` (or ``stem-2``, ``stem-3``, ... when that name is taken),
+    created atomically by ``os.mkdir``: no other caller, in any process, gets the same one."""
+    root = Path(root)
+    for n in range(1, MAX_SIBLINGS + 1):
+        path = root / (stem if n == 1 else f"{stem}-{n}")
+        try:
+            os.mkdir(path)
+            return path
+        except FileExistsError:
+            continue
+        except OSError as exc:
+            raise InputError(f"cannot write to output folder {path}: {exc.strerror or exc}") from None
+    raise InputError(f"cannot write to output folder {root}: {MAX_SIBLINGS} folders named {stem}* exist")

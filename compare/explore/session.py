@@ -47,7 +47,7 @@ from local_shading import atomic
 from local_shading.errors import InputError
 
 from .. import metrics as metrics_mod
-from ..engine import methods as methods_mod, scenefiles
+from ..engine import folder_lock, methods as methods_mod, scenefiles
 from ..engine.live_scene import Worker
 from ..engine.render import Render, SceneSpec, backend_provenance, check_spp, versions
 from ..engine.scene_structure import Task, classify
@@ -548,11 +548,12 @@ class ViewRun:
 
     def save(self, root) -> "object":
         """Write the current images (EXR + PNG), the view, its numbers and a reproducing command
-        into ``root/<timestamp>/``; returns that folder. The folder is proved writable first."""
+        into ``root/<timestamp>/`` (``<timestamp>-2``, ... if another save has that name: every save gets a
+        new folder); returns that folder. The root is proved writable first."""
         if "a" not in self.images and "b" not in self.images:
             raise InputError("nothing to save yet: no frame has been rendered for this view")
         stamp = time.strftime("%Y%m%d-%H%M%S") + f"-{int(time.time() * 1000) % 1000:03d}"
-        out = check_output_dir(Path(root) / stamp)
+        out = folder_lock.new_folder(check_output_dir(root), stamp)    # its own: two saves never share one
         with self.state:                                # one consistent snapshot, while frames go on
             images, spp = dict(self.images), dict(self.spp)
             halves = self.progress["b"].halves() if "b" in self.progress else None
