@@ -138,7 +138,7 @@ def test_a_tampered_sweep_record_is_refused(finished, folder, capsys, record, fa
     assert code == 2 and len(lines) == 1 and fault in lines[0], lines
 
 
-def test_a_binary_results_file_is_one_line(finished, folder):
+def test_a_field_over_the_csv_limit_is_one_line(finished, folder):
     """results.csv overwritten with a field over csv's size limit -> InputError naming the file, not csv.Error"""
     text = (folder / "results.csv").read_text()
     (folder / "results.csv").write_text(text + '"' + "x" * 200_000 + '"\n')

@@ -75,7 +75,7 @@ def test_spec_from_dev_zero_is_refused_at_the_size_limit(capsys, tmp_path):
 
 
 def test_a_spec_file_over_the_size_limit_is_refused(capsys, tmp_path):
-    """a 1 MiB + 1 byte sweep file (valid JSON, padded with spaces) -> exit 2, one line; exactly 1 MiB is read"""
+    """a 1 MiB + 1 byte sweep file (valid JSON, padded with spaces) -> exit 2, one line; one of exactly 1 MiB is read"""
     body = json.dumps({"scene": "lit-plane", "grid": {"intensity": [1]}})
     path = tmp_path / "big.json"
     path.write_text(body + " " * (MAX_FILE_BYTES + 1 - len(body)))
