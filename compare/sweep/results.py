@@ -134,8 +134,9 @@ class Results:
         by_task: dict = {}
         pairs, dropped, reason = set(self.pairs), 0, None
         for values in lines[1:]:
-            if len(values) != len(self.header):
-                continue                                 # a torn line
+            if len(values) != len(self.header):          # (a torn last line was cut above: tampered)
+                dropped, reason = dropped + 1, reason or f"a row has {len(values)} cells, not {len(self.header)}"
+                continue
             r = dict(zip(self.header, values))
             fault = _row_fault(r, self.expected, pairs)
             if fault is None:

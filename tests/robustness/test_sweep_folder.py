@@ -168,3 +168,16 @@ def test_two_runs_of_one_sweep_into_one_folder_lose_no_row(tmp_path):
     assert len(set(tasks)) == len(tasks)
     assert json.loads((tmp_path / "out" / "sweep.json").read_text())["status"] == "complete"
     assert not (tmp_path / "out" / ".lightgap.lock").exists()
+
+
+def test_a_row_with_a_cell_missing_is_dropped_with_a_line(finished, folder):
+    """results.csv whose third row lost its last cell (a hand edit) -> dropped with a line naming the cell count, its task rendered again"""
+    before = read_table(folder / "results.csv")
+    lines = (folder / "results.csv").read_text().splitlines(keepends=True)
+    lines[3] = lines[3].rstrip("\n").rsplit(",", 1)[0] + "\n"
+    (folder / "results.csv").write_text("".join(lines))
+    said = []
+    outcome = resume(folder, finished, said)
+    assert len(outcome.info["tasks_run"]) == 1
+    assert any("dropped 1 row(s)" in s and "cells, not" in s for s in said), said
+    assert numbers(read_table(folder / "results.csv")) == numbers(before)
