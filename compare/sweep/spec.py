@@ -163,7 +163,7 @@ def _range(match, raw: str, where: str) -> list:
         raise InputError(f"{where}: bad range '{raw}': n must be a whole number >= 1, got {n}")
     count = int(count)
     if count > MAX_TASKS:
-        raise InputError(f"{where}: bad range '{raw}': {count} values is more than {MAX_TASKS}")
+        raise InputError(f"{where}: bad range '{raw}': {n.strip()} values is more than {MAX_TASKS}")
     if count == 1:
         return [_tidy(a)]
     if scale == "log":
@@ -171,6 +171,8 @@ def _range(match, raw: str, where: str) -> list:
             raise InputError(f"{where}: bad range '{raw}': a log range needs a > 0 and b > 0")
         la, lb = math.log(a), math.log(b)
         return [_tidy(math.exp(la + (lb - la) * i / (count - 1))) for i in range(count)]
+    if not math.isfinite(b - a):              # 1e308:-1e308: the span overflows, the weighted mean does not
+        return [_tidy(a * (1 - i / (count - 1)) + b * (i / (count - 1))) for i in range(count)]
     return [_tidy(a + (b - a) * i / (count - 1)) for i in range(count)]
 
 

@@ -41,6 +41,18 @@ def test_a_range_with_an_infinite_count_is_an_input_error_through_the_api(values
         parse_values(values)
 
 
+def test_a_range_whose_span_overflows_gives_finite_values():
+    """--param x=1e308:-1e308:3 (b - a overflows to -inf) -> 1e308, 0, -1e308, not nan and -inf"""
+    assert parse_values("1e308:-1e308:3") == [1e308, 0.0, -1e308]
+    assert parse_values("-1.7976931348623157e308:1.7976931348623157e308:3")[1] == 0.0
+
+
+def test_a_huge_count_is_named_as_given():
+    """--param intensity=1:2:1e308 -> one line quoting '1e308 values', not a 309-digit number"""
+    with pytest.raises(InputError, match=r"1e308 values is more than 10000$"):
+        parse_values("1:2:1e308")
+
+
 @pytest.mark.parametrize("params", ["resolution=16", ["resolution=16"], [["resolution", 16]], 16, None])
 def test_params_that_are_not_a_table_are_one_line(capsys, tmp_path, params):
     """a sweep file whose params is a text, a list or a number (with --set too) -> exit 2, 'params: must be a table'"""

@@ -26,7 +26,7 @@ PROPERTY = settings(max_examples=60, deadline=None, suppress_health_check=[Healt
 NUMBER = st.one_of(st.integers(-10**30, 10**30).map(str), st.floats().map(repr),
                    st.sampled_from(["inf", "-inf", "nan", "1e400", "-1e400", "0", "-0", "1e-400", "1_0", "0x10",
                                     "", " ", "²", "1.5.5", "Infinity"]))
-END = st.one_of(st.integers(-5, 5).map(str), NUMBER)
+END = st.one_of(st.integers(-5, 5).map(str), st.sampled_from(["1e308", "-1e308", "1.7976931348623157e308"]), NUMBER)
 COUNT = st.one_of(st.sampled_from(["inf", "-inf", "nan", "1e400", "3", "1", "0", "-2", "2.5", "1e5", "10001"]), NUMBER)
 RANGE = st.tuples(END, END, COUNT, st.sampled_from(["", ":lin", ":log", ":geo", ":"])).map(
     lambda t: f"{t[0]}:{t[1]}:{t[2]}{t[3]}")
