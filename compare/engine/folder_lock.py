@@ -44,7 +44,7 @@ MAX_SIBLINGS = 1000          # saves sharing one stem (STEM, STEM-2, ...) before
 
 def _holder(handle) -> str:
     handle.seek(0)
-    text = handle.read().strip()
+    text = " ".join(handle.read(400).split())[:200]           # one line, whatever the file holds
     return text or "another lightgap process"
 
 
@@ -53,7 +53,7 @@ def _locked(path: Path, what: str, folder: Path):
     finishing holder just removed)."""
     for _ in range(8):
         try:
-            handle = open(path, "a+", encoding="utf-8")
+            handle = open(path, "a+", encoding="utf-8", errors="replace")
         except OSError as exc:
             raise InputError(f"{what}: cannot lock {folder} ({exc.strerror or exc})") from None
         try:
@@ -83,7 +83,7 @@ def hold(folder, what: str):
         try:
             handle.seek(0)
             handle.truncate()
-            handle.write(f"pid {os.getpid()} ({' '.join(sys.argv[:6])[:200]})\n")
+            handle.write(f"pid {os.getpid()} ({' '.join(' '.join(sys.argv[:6]).split())[:200]})\n")
             handle.flush()
             yield folder
         finally:

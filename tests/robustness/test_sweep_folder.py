@@ -181,3 +181,23 @@ def test_a_row_with_a_cell_missing_is_dropped_with_a_line(finished, folder):
     assert len(outcome.info["tasks_run"]) == 1
     assert any("dropped 1 row(s)" in s and "cells, not" in s for s in said), said
     assert numbers(read_table(folder / "results.csv")) == numbers(before)
+
+
+def test_a_tampered_lock_file_still_refuses_in_one_line(tmp_path):
+    """the lock file of a held folder overwritten with binary and many lines -> the second sweep is refused in one line"""
+    from compare.engine import folder_lock
+    holder = subprocess.Popen([sys.executable, "-c", "import time\nfrom compare.engine import folder_lock\n"
+                               f"with folder_lock.hold({str(tmp_path)!r}, 'sweep'):\n    print('held', flush=True)\n"
+                               "    time.sleep(60)"], cwd=ROOT, stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        with open(tmp_path / folder_lock.LOCK_NAME, "r+b") as f:          # the very file the holder locked
+            f.write(b"\xff\xfe line one\nline two\n\x00\x80" * 50)
+        with pytest.raises(InputError) as caught:
+            with folder_lock.hold(tmp_path, "sweep"):
+                pass
+        assert "\n" not in str(caught.value) and "is being written by" in str(caught.value)
+        assert len(str(caught.value)) < 400
+    finally:
+        holder.kill()
+        holder.wait()
