@@ -11,6 +11,7 @@ interval), and ends with the provenance (versions, backend, timings).
 
 from __future__ import annotations
 
+import csv
 import datetime
 import json
 import shutil
@@ -21,7 +22,7 @@ from local_shading.errors import InputError
 
 from .. import pages
 from ..engine.util import check_output_dir
-from .results import read_table
+from .results import SUMMARY_COLUMNS, read_table, record_fault
 
 __all__ = ["write"]
 
@@ -42,10 +43,18 @@ def _load(sweep_dir: Path) -> tuple[dict, list]:
     except FileNotFoundError as exc:
         raise InputError(f"--sweep {sweep_dir}: not a finished sweep ({Path(exc.filename).name} is missing; "
                          "run or resume the sweep first)") from None
-    except (OSError, ValueError, KeyError, TypeError):
+    except (OSError, ValueError, KeyError, TypeError, RecursionError, csv.Error):
         raise InputError(f"--sweep {sweep_dir}: sweep.json or summary.csv is not a sweep's") from None
+    fault = record_fault(info)
+    keys = [k for axis in info["spec"]["axes"] for k in axis] if fault is None else []
+    missing = [c for c in (*SUMMARY_COLUMNS, *keys) if summary and c not in summary[0]]
+    if fault is None and (missing or any(None in r.values() for r in summary)):
+        fault = f"summary.csv lacks {', '.join(missing)}" if missing else "summary.csv has a row of too few cells"
+    if fault is not None:
+        raise InputError(f"--sweep {sweep_dir}: sweep.json or summary.csv is not a sweep's ({fault})")
     if info.get("status") != "complete":
-        raise InputError(f"--sweep {sweep_dir}: the sweep is {info.get('status', 'unfinished')}; "
+        status = " ".join(str(info.get("status", "unfinished")).split())[:40]
+        raise InputError(f"--sweep {sweep_dir}: the sweep is {status}; "
                          "re-run its command to finish it")
     return info, summary
 

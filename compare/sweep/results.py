@@ -25,9 +25,10 @@ from pathlib import Path
 from local_shading import atomic
 from local_shading.errors import InputError
 
-__all__ = ["cell", "columns", "expected_cells", "read_table", "Results", "summarise", "t975", "TAIL",
-           "write_summary"]
+__all__ = ["cell", "columns", "expected_cells", "read_table", "record_fault", "Results", "summarise",
+           "SUMMARY_COLUMNS", "t975", "TAIL", "write_summary"]
 
+SUMMARY_COLUMNS = ("scene", "point", "method", "metric", "n", "mean", "std", "ci95_low", "ci95_high")
 TAIL = ("method", "metric", "value", "spp", "ref_spp", "seconds", "render_key", "variant", "lightgap",
         "mitsuba", "drjit")
 
@@ -64,6 +65,38 @@ def _csv_text(header: list, rows: list[dict], with_header: bool) -> str:
     for r in rows:
         writer.writerow([r[c] if isinstance(r[c], str) else cell(r[c]) for c in header])
     return buffer.getvalue()
+
+
+def _texts(value) -> bool:
+    return isinstance(value, list) and all(isinstance(v, str) for v in value)
+
+
+def _whole(value) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def record_fault(record) -> str | None:
+    """Why ``record`` (a parsed ``sweep.json``) is not a sweep's record, or None: its ``spec`` must
+    have the shape :meth:`Spec.as_dict` writes, its ``kinds`` be a table of texts."""
+    if not isinstance(record, dict):
+        return "not a JSON object"
+    spec = record.get("spec")
+    if not isinstance(spec, dict):
+        return f"its 'spec' is {type(spec).__name__}, not a table"
+    for field in ("scenes", "methods", "metrics"):
+        if not _texts(spec.get(field)):
+            return f"its spec's {field!r} is not a list of texts"
+    axes = spec.get("axes")
+    if not isinstance(axes, list) or not all(isinstance(a, dict) and a and all(isinstance(v, list) for v in a.values())
+                                             for a in axes):
+        return "its spec's 'axes' is not a list of tables of value lists"
+    for field in ("spp", "ref_spp", "seed", "repeats"):
+        if not _whole(spec.get(field)):
+            return f"its spec's {field!r} is not a whole number"
+    kinds = record.get("kinds", {})
+    if not isinstance(kinds, dict) or not all(isinstance(v, str) for v in kinds.values()):
+        return "its 'kinds' is not a table of texts"
+    return None
 
 
 def expected_cells(spec, all_tasks) -> dict:

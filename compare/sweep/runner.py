@@ -45,7 +45,7 @@ from ..engine.live_scene import run_job, run_task, start_in_pool
 from ..engine.render import backend_provenance, versions
 from ..engine.util import check_output_dir, json_safe
 from .plan import check_raw_keys, classify, jobs, tasks
-from .results import Results, expected_cells, summarise, write_summary
+from .results import Results, expected_cells, record_fault, summarise, write_summary
 from .spec import Spec
 
 __all__ = ["check_executor", "check_outputs", "EXECUTORS", "MAX_REBUILDS", "Outcome", "OUTPUTS", "read_record",
@@ -92,8 +92,8 @@ def check_outputs(out_dir, spec: Spec) -> Path:
 
 def read_record(out: Path) -> dict:
     """``out/sweep.json`` as a resume needs it (``{}`` if there is none): refused with its first fault
-    when it is not a sweep's record (its ``spec`` not a table, its ``kinds`` not a table of texts),
-    since what the folder holds can then not be told."""
+    when it is not a sweep's record (:func:`~compare.sweep.results.record_fault`), since what the
+    folder holds can then not be told."""
     meta = out / "sweep.json"
     try:
         record = json.loads(meta.read_text(encoding="utf-8"))
@@ -101,14 +101,7 @@ def read_record(out: Path) -> dict:
         return {}
     except (OSError, ValueError, RecursionError):
         record = None
-    fault = None
-    if not isinstance(record, dict):
-        fault = "not a JSON object"
-    elif not isinstance(record.get("spec"), dict):
-        fault = f"its 'spec' is {type(record.get('spec')).__name__}, not a table"
-    elif not isinstance(record.get("kinds", {}), dict) or not all(
-            isinstance(k, str) and isinstance(v, str) for k, v in record.get("kinds", {}).items()):
-        fault = "its 'kinds' is not a table of texts"
+    fault = record_fault(record)
     if fault:
         raise InputError(f"{meta} is not a sweep's record ({fault}); give this sweep another --out "
                          "(or delete the folder to start again)")
