@@ -9,7 +9,8 @@ rewrites the table in canonical order, so a resumed sweep's table equals an unin
 one's. A tampered table is repaired, not trusted: given the sweep's ``expected`` tasks, a row
 of a task the sweep does not have (point 99, another scene), whose seed, swept values or spp
 differ from its task's, or whose value is not a number is dropped (its task runs again), a
-pair written twice counts once; :attr:`Results.dropped` says how many and the first reason. ``summary.csv``: per point, method and metric over the repeats, the mean and a 95 %
+pair written twice counts once; :attr:`Results.dropped` says how many and the first reason.
+``summary.csv``: per point, method and metric over the repeats, the mean and a 95 %
 confidence interval (Student's t).
 """
 
@@ -112,7 +113,7 @@ def expected_cells(spec, all_tasks) -> dict:
 def _row_fault(r: dict, expected: dict | None, pairs: set) -> str | None:
     """Why row ``r`` does not belong to the sweep (None: it does)."""
     if (r["method"], r["metric"]) not in pairs:
-        return f"method {r['method']!r} and metric {r['metric']!r} are not measured by this sweep"
+        return f"method {r['method'][:40]!r} and metric {r['metric'][:40]!r} are not measured by this sweep"
     try:
         float(r["value"])
     except ValueError:
@@ -162,7 +163,8 @@ class Results:
         if not lines:
             return []
         if lines[0] != self.header:
-            raise InputError(f"{self.path} holds another table (its columns: {', '.join(lines[0][:8])}...); "
+            found = " ".join(", ".join(lines[0][:8]).split())[:200]
+            raise InputError(f"{self.path} holds another table (its columns: {found}...); "
                              "give this sweep another --out")
         by_task: dict = {}
         pairs, dropped, reason = set(self.pairs), 0, None

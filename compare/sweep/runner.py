@@ -4,8 +4,9 @@
 process, is refused with one line naming the running one: two runs appending to one table lost
 its rows), checks that every output can be written *before* any work, reads what an earlier run
 of the same sweep already finished (``results.csv``, its bad rows dropped; a folder holding
-another sweep, or a ``sweep.json`` that is not a sweep's record, is refused), plans the missing tasks (:mod:`compare.sweep.plan`), runs them on one of
-three executors and appends each task's rows as it finishes (:mod:`compare.sweep.results`):
+another sweep, or a ``sweep.json`` that is not a sweep's record, is refused), plans the missing
+tasks (:mod:`compare.sweep.plan`), runs them on one of three executors and appends each task's
+rows as it finishes (:mod:`compare.sweep.results`):
 
 - ``inprocess``: in this process, on its :class:`~compare.engine.live_scene.Worker` (kept between
   sweeps: a second sweep of the same scene structure loads nothing and compiles nothing);
@@ -278,7 +279,7 @@ def _connect(client_class, scheduler: str, seconds: float | None = None):
     good. So the client is made on a daemon thread; one still connecting past the bound is given up
     (and closed, should it connect later)."""
     seconds = SCHEDULER_SECONDS if seconds is None else seconds
-    box, given_up = {}, threading.Event()
+    box, decided = {}, threading.Lock()          # box: "client" or "error", and "given_up"
 
     def connect():
         try:
@@ -286,20 +287,24 @@ def _connect(client_class, scheduler: str, seconds: float | None = None):
         except BaseException as exc:           # reported by the caller, if it still waits
             box["error"] = exc
             return
-        box["client"] = client
-        if given_up.is_set():
+        with decided:
+            late = box.get("given_up", False)
+            if not late:
+                box["client"] = client
+        if late:
             client.close()
 
     thread = threading.Thread(target=connect, name="lightgap-dask-connect", daemon=True)
     thread.start()
     thread.join(seconds)
-    given_up.set()
-    if "client" in box:
-        return box["client"]
-    if thread.is_alive():
+    with decided:
+        box["given_up"] = True
+        if "client" in box:
+            return box["client"]
+    exc = box.get("error")
+    if exc is None:                              # still connecting (or connected too late)
         raise InputError(f"the Dask scheduler at {scheduler} did not answer within {seconds:g} s "
                          "(is it a Dask scheduler?)")
-    exc = box["error"]
     text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
     raise InputError(f"cannot reach the Dask scheduler at {scheduler}: {text}") from None
 
