@@ -271,6 +271,16 @@ def flatten_table(table, errors: Errors | None = None, prefix="") -> dict:
     return out
 
 
+def _xml_file(text: str) -> str | None:
+    """The resolved path of the XML file ``text`` names, or None (no such file, or no possible path:
+    too long, a NUL byte)."""
+    try:
+        path = Path(text)
+        return str(path.resolve()) if path.is_file() else None
+    except (OSError, ValueError):
+        return None
+
+
 def validate(data: dict, where: str = "sweep") -> Spec:
     """A :class:`Spec` from a dict (a file's content merged with the command line); every error
     found is listed in one :class:`InputError`."""
@@ -296,15 +306,18 @@ def validate(data: dict, where: str = "sweep") -> Spec:
             continue
         s = s.strip()
         if s.endswith(".xml"):
-            if not Path(s).is_file():
-                errors.add("scenes", f"no such file {s}")
+            path = _xml_file(s)
+            if path is None:
+                errors.add("scenes", f"no such file {s[:200]!r}")
             else:
-                valid_scenes.append(str(Path(s).resolve()))
+                valid_scenes.append(path)
         elif errors.guard("scenes", mitsuba_scenes.get, s) is not None:
             valid_scenes.append(s)
+    if len(set(valid_scenes)) != len(valid_scenes):      # their rows would carry one label: one task
+        errors.add("scenes", "a scene is listed twice")
 
     params = data.get("params", {})
-    if not isinstance(params, dict):
+    if not isinstance(params, dict) or not all(isinstance(k, str) for k in params):
         errors.add("params", "must be a table of scene parameters")
         params = {}
     normal = dict(params)
@@ -330,8 +343,10 @@ def validate(data: dict, where: str = "sweep") -> Spec:
         errors.add("methods", "name at least one method")
     else:
         for m in raw_methods:
-            if not isinstance(m, (str, dict)):
-                errors.add("methods", f"a method is a name like local:ambient=0.1 or a table, got {m!r}")
+            if not isinstance(m, (str, dict)) or isinstance(m, dict) and not (
+                    isinstance(m.get("name"), str) and all(isinstance(k, str) for k in m)):
+                errors.add("methods", f"a method is a name like local:ambient=0.1 or a table with a "
+                           f"name, got {str(m)[:200]}")
                 continue
             parsed = errors.guard("methods", methods_mod.parse, m)
             if parsed is not None:

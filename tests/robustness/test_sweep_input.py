@@ -168,3 +168,41 @@ def test_json_nan_and_infinity_are_not_json(capsys, tmp_path):
     path = tmp_path / "s.json"
     path.write_text('{"scene": "lit-plane", "grid": {"intensity": [1, Infinity]}}')
     refused(capsys, ["sweep", path, "--out", tmp_path / "o"], "Infinity is not JSON")
+
+
+@pytest.mark.parametrize("scenes", [["lit-plane", "lit-plane"], ["lit-plane", " lit-plane"], "lit-plane,lit-plane"])
+def test_a_scene_listed_twice_is_refused(scenes):
+    """a sweep of scenes lit-plane,lit-plane (both tasks' rows would carry one label) -> InputError 'listed twice'"""
+    with pytest.raises(InputError, match="a scene is listed twice"):
+        sweep.spec_from({"scenes": scenes, "grid": {"intensity": [1]}})
+
+
+def test_one_xml_file_under_two_spellings_is_listed_twice(tmp_path, monkeypatch):
+    """scenes a.xml and ./a.xml (one file) -> InputError 'listed twice'"""
+    (tmp_path / "a.xml").write_text("<scene version='3.0.0'/>")
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(InputError, match="a scene is listed twice"):
+        sweep.spec_from({"scenes": ["a.xml", "./a.xml"], "grid": {"x.y": [1]}})
+
+
+@pytest.mark.parametrize("scene", ["x" * 5000 + ".xml", "a\x00.xml"])
+def test_an_impossible_xml_path_is_no_such_file(scene):
+    """a scene path of 5000 characters or with a NUL byte -> InputError 'no such file', not OSError/ValueError"""
+    with pytest.raises(InputError, match="no such file"):
+        sweep.spec_from({"scene": scene, "grid": {"x.y": [1]}})
+
+
+@pytest.mark.parametrize("methods, message", [
+    ([{"name": ["local"]}], "a table with a name"),
+    ([{"name": "local", 1: 2}], "a table with a name"),
+])
+def test_a_method_table_without_a_text_name_is_refused(methods, message):
+    """a method table whose name is a list, or with a key that is not a text -> InputError, not TypeError"""
+    with pytest.raises(InputError, match=message):
+        sweep.spec_from({"scene": "lit-plane", "methods": methods, "grid": {"intensity": [1]}})
+
+
+def test_params_with_a_key_that_is_not_a_text_are_refused():
+    """params {1: 2} (built in Python) -> InputError 'params: must be a table', not TypeError"""
+    with pytest.raises(InputError, match="params: must be a table"):
+        sweep.spec_from({"scene": "lit-plane", "params": {1: 2}, "grid": {"intensity": [1]}})
