@@ -433,6 +433,22 @@ def validate(data: dict, where: str = "sweep") -> Spec:
     return spec
 
 
+FLOAT32_MAX = 3.4028234663852886e38
+
+
+def _fits_float32(value) -> bool:
+    """Every number in ``value`` (a number or nested lists of them) is finite as a 32-bit float;
+    anything else (None, a table) is left to the scene's type check."""
+    if isinstance(value, (list, tuple)):
+        return all(_fits_float32(v) for v in value)
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        try:
+            return abs(float(value)) <= FLOAT32_MAX
+        except OverflowError:
+            return False
+    return True
+
+
 def _check_key_values(errors: Errors, key: str, values: list, scenes: list, methods: list) -> list:
     """Each value of ``key`` checked against what the key is; returns the values as the sweep stores them."""
     kind = key_kind(key)
@@ -452,6 +468,9 @@ def _check_key_values(errors: Errors, key: str, values: list, scenes: list, meth
         for v in values:
             if isinstance(v, str) or isinstance(v, bool):
                 errors.add(key, f"raw mi.traverse values are numbers, [r, g, b] or 4x4 lists, got {v!r}")
+            elif not _fits_float32(v):
+                errors.add(key, f"raw mi.traverse numbers must be finite and at most {FLOAT32_MAX:.3g} in size "
+                           f"(Mitsuba's Float is 32-bit), got {str(v)[:60]}")
         return values          # checked against the loaded scene's own types by compare.sweep.plan
     out = []
     named = [s for s in scenes if not s.endswith(".xml")]

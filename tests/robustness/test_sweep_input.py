@@ -206,3 +206,14 @@ def test_params_with_a_key_that_is_not_a_text_are_refused():
     """params {1: 2} (built in Python) -> InputError 'params: must be a table', not TypeError"""
     with pytest.raises(InputError, match="params: must be a table"):
         sweep.spec_from({"scene": "lit-plane", "params": {1: 2}, "grid": {"intensity": [1]}})
+
+
+@pytest.mark.parametrize("value", [2 ** 2000, 1e39, [1e39, 1, 1], [[2 ** 70, 0], [0, 1]]])
+def test_a_raw_number_beyond_float32_is_refused_before_loading(capsys, tmp_path, value):
+    """a raw mi.traverse value 2**2000 or 1e39 (drjit: TypeError; float32: inf) -> exit 2, one line naming the 32-bit bound"""
+    path = tmp_path / "s.json"
+    path.write_text(json.dumps({"scene": "cornell-box", "params": {"resolution": 8}, "methods": ["local"],
+                                "metrics": ["mse"], "spp": 1, "ref_spp": 2, "grid": {"box.exponent": [value]}}))
+    refused(capsys, ["sweep", path, "--out", tmp_path / "o", "--cache", tmp_path / "c"],
+            "box.exponent: raw mi.traverse numbers must be finite and at most 3.4e+38")
+    assert not (tmp_path / "c").exists()
