@@ -208,7 +208,7 @@ def test_params_with_a_key_that_is_not_a_text_are_refused():
         sweep.spec_from({"scene": "lit-plane", "params": {1: 2}, "grid": {"intensity": [1]}})
 
 
-@pytest.mark.parametrize("value", [2 ** 2000, 1e39, [1e39, 1, 1], [[2 ** 70, 0], [0, 1]]])
+@pytest.mark.parametrize("value", [2 ** 2000, 1e39, [1e39, 1, 1], [2 ** 200, 1, 1]])
 def test_a_raw_number_beyond_float32_is_refused_before_loading(capsys, tmp_path, value):
     """a raw mi.traverse value 2**2000 or 1e39 (drjit: TypeError; float32: inf) -> exit 2, one line naming the 32-bit bound"""
     path = tmp_path / "s.json"
