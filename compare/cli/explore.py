@@ -12,14 +12,14 @@ from ..engine.store import Store
 from ..explore.app import SAVE_ROOT, create_app
 from .arguments import add_cache_argument
 
-__all__ = ["add_parser", "MAX_PORT", "run"]
+__all__ = ["add_parser", "MAX_PORT", "PARSERS", "RUN", "run"]
 
 MAX_PORT = 65535
 
 
 def add_parser(sub, command) -> None:
     """The ``explore`` subcommand's arguments (``command`` is cli's helper that adds the common ones)."""
-    p = command(sub, "explore", "a live web page: move a slider, see local and global illumination change",
+    p = command(sub, "explore", None,
                 ["lightgap explore", "lightgap explore cornell-box --port 8000 --no-browser",
                  "lightgap explore --host 0.0.0.0 --port 8000     (share with a classroom)"],
                 "Serves a page on 127.0.0.1 (use --host to share) that renders the scene with two methods "
@@ -64,3 +64,7 @@ def run(args, console) -> int:
     server = uvicorn.Server(uvicorn.Config(app, log_level="warning", ws=ws))
     server.run(sockets=[sock])
     return 0
+
+
+PARSERS = {"explore": add_parser}
+RUN = {"explore": run}

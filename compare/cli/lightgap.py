@@ -10,6 +10,7 @@ usage or input; an expected failure prints exactly one line
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import os
 import signal
@@ -33,10 +34,7 @@ import mitsuba_scenes  # noqa: E402
 from ..studies import analysis, comparison, spectral  # noqa: E402
 from ..image import display  # noqa: E402
 from ..metrics import maps  # noqa: E402
-from . import sweep as sweep_cli  # noqa: E402
-from . import report as lecture_commands  # noqa: E402
 from .. import metrics as metrics_mod  # noqa: E402
-from . import explore as explore_cli  # noqa: E402
 from .arguments import add_cache_argument  # noqa: E402
 from ..image.io import read_image, write_png, write_render_exr  # noqa: E402
 from ..engine.render import SceneSpec  # noqa: E402
@@ -44,9 +42,10 @@ from ..engine.store import Store  # noqa: E402
 from ..engine.util import cell, check_output_dir, check_output_file, format_table, json_safe  # noqa: E402
 
 __all__ = ["build_parser", "cmd_cache", "cmd_compare", "cmd_converge", "cmd_diff", "cmd_doctor",
-           "cmd_render", "cmd_scenes", "cmd_sweep", "COMMANDS", "comparison_table", "Console",
-           "CONVERGE_RES", "DEFAULT_OUT", "DOCTOR_PACKAGES", "EPILOG", "EXIT_FAILURE", "EXIT_INTERRUPTED",
-           "EXIT_TERMINATED", "EXIT_USAGE", "main", "Parser", "Terminated", "UsageError"]
+           "cmd_render", "cmd_scenes", "COMMANDS", "command_in", "comparison_table", "Console",
+           "CONVERGE_RES", "DEFAULT_OUT", "DOCTOR_PACKAGES", "ELSEWHERE", "EPILOG", "EXIT_FAILURE",
+           "EXIT_INTERRUPTED", "EXIT_TERMINATED", "EXIT_USAGE", "main", "ORDER", "Parser", "subcommand_module",
+           "Terminated", "UsageError"]
 
 EPILOG = textwrap.dedent("""\
     examples:
@@ -58,8 +57,23 @@ EPILOG = textwrap.dedent("""\
       lightgap diff reports/compare/cornell-box/reference.exr flat.exr --map err.png
       lightgap converge cornell-box                error against spp and seconds for path, ptracer, local
       lightgap sweep cornell-box --param wall_albedo=0.1:0.9:5 --methods local,path
-      lightgap report                              the HTML report, reports/index.html (what `make report` runs)
+      lightgap sweep-page reports/sweep-cornell-box-1a2b3c   the sweep's HTML page
+      lightgap report                              the lecture's HTML report, reports/index.html (`make report`)
+      lightgap research --scenes my.xml,cornell-box --methods local,whitted,bdpt   your scenes x methods
 """)
+# Subcommands whose arguments and bodies live in a module of their own (compare/cli/MODULE.py): name ->
+# (module, summary). Only the module of the command being run is imported: the lecture, the research
+# reports, sweeps and the web app each import much that `lightgap scenes` or `--help` never needs.
+ELSEWHERE = {
+    "report": ("report", "the main job: an HTML report of the lecture, local vs global, on the teaching scenes"),
+    "figure": ("report", "export a lecture section's or a scene's figures for slides (PNG, PDF, SVG + caption)"),
+    "research": ("research", "your scenes (XML or by name) x any methods against one reference: an HTML report"),
+    "sweep": ("sweep", "sweep scene and method parameters; each point compared with the reference"),
+    "sweep-page": ("sweep", "write the HTML page of a finished sweep's folder"),
+    "explore": ("explore", "a live web page: move a slider, see local and global illumination change"),
+}
+ORDER = ("doctor", "compare", "report", "figure", "research", "scenes", "render", "diff", "converge", "sweep",
+         "sweep-page", "explore", "cache")      # as `lightgap --help` lists them
 # each command that writes files has its own folder: reports/SCENE/ belongs to `lightgap report`
 DEFAULT_OUT = {"compare": os.path.join("reports", "compare"), "converge": os.path.join("reports", "converge")}
 EXIT_USAGE, EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_TERMINATED = 2, 1, 130, 128 + signal.SIGTERM
@@ -107,18 +121,45 @@ def _epsilon(text) -> float:
         raise argparse.ArgumentTypeError(str(exc)) from None
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The ``lightgap`` parser. With ``command`` (a name, or "" for none), the subcommands of
+    :data:`ELSEWHERE` other than it are declared by name and summary only, so that only its module
+    is imported; without, every subcommand is declared in full."""
     parser = Parser(prog="lightgap", description="How far local illumination is from global "
                     "illumination, rendered with Mitsuba 3 and measured with image metrics.",
                     epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     _common(parser)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
+    for name in ORDER:
+        if name not in ELSEWHERE:
+            _HERE[name](sub)
+        elif command is None or command == name:
+            subcommand_module(name).PARSERS[name](sub, _command)
+        else:
+            sub.add_parser(name, help=ELSEWHERE[name][1], add_help=False)
+    return parser
 
+
+def subcommand_module(name: str):
+    """The module of compare.cli that holds subcommand ``name`` (of :data:`ELSEWHERE`), imported now:
+    the one allowed import below the top of a module, so that a command imports only its own."""
+    return importlib.import_module(f"{__package__}.{ELSEWHERE[name][0]}")
+
+
+def command_in(argv) -> str:
+    """The subcommand named in ``argv`` ("" when none): the first word that is not an option (the
+    options before it, -q, -v, --debug and -h, take no value)."""
+    return next((a for a in argv if not a.startswith("-")), "")
+
+
+def _add_doctor(sub):
     p = _command(sub, "doctor", "report the rendering backend and versions", [],
                  "Variant, libLLVM and its probe, versions, threads, cache. "
                  "Exit 0 when the fast LLVM backend works, 1 when degraded to scalar_rgb.")
     p.add_argument("--json", action="store_true", help="print JSON")
 
+
+def _add_compare(sub):
     p = _command(sub, "compare", "render a scene locally and globally and measure the gap",
                  ["lightgap compare cornell-box",
                   "lightgap compare cornell-box --methods direct,depth:3 --res 64x48 --json"])
@@ -138,12 +179,14 @@ def build_parser() -> argparse.ArgumentParser:
     display.add_display_arguments(p)
     spectral.add_spectral_argument(p)
 
-    lecture_commands.add_parsers(sub, _command)   # report and figure: compare/cli/report.py
 
+def _add_scenes(sub):
     p = _command(sub, "scenes", "list the scenes, or describe one", ["lightgap scenes", "lightgap scenes cornell-box"])
     p.add_argument("name", nargs="?", help="scene to describe")
     p.add_argument("--json", action="store_true", help="print JSON")
 
+
+def _add_render(sub):
     p = _command(sub, "render", "render one scene with one method to an EXR (and PNG) file",
                  ["lightgap render cornell-box --method local:shading=flat -o flat.exr",
                   "lightgap render my_scene.xml --method path --spp 256 -o ref.exr"])
@@ -155,6 +198,8 @@ def build_parser() -> argparse.ArgumentParser:
     display.add_display_arguments(p)
     spectral.add_spectral_argument(p)
 
+
+def _add_diff(sub):
     p = _command(sub, "diff", "compare two images you already have (EXR or PNG)",
                  ["lightgap diff reference.exr test.exr",
                   "lightgap diff ref.exr test.exr --metrics all --map err.png --json"])
@@ -164,6 +209,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--map", metavar="PNG", help="write error maps; PNG names the signed map, the others go beside it")
     p.add_argument("--json", action="store_true", help="print JSON")
 
+
+def _add_converge(sub):
     p = _command(sub, "converge", "error against spp and seconds, with log-log slopes",
                  ["lightgap converge cornell-box",
                   "lightgap converge apple --methods path,local --spps 1,4,16,64 --out /tmp/c"])
@@ -179,17 +226,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="DIR", help="output folder for convergence.png (default: reports/converge/SCENE)")
     p.add_argument("--json", action="store_true", help="print JSON")
 
-    sweep_cli.add_parser(sub, _command)     # the sweep subcommand lives in compare/cli/sweep.py
-    explore_cli.add_parser(sub, _command)   # the explore subcommand lives in compare/cli/explore.py
 
+def _add_cache(sub):
     p = _command(sub, "cache", "show or clear the render cache", ["lightgap cache info", "lightgap cache clear"])
     p.add_argument("action", choices=["info", "clear"])
     add_cache_argument(p)
-    return parser
 
 
-def _command(sub, name: str, summary: str, examples: list, description: str | None = None):
-    """A subcommand with the common options and an examples section in its --help."""
+_HERE = {"doctor": _add_doctor, "compare": _add_compare, "scenes": _add_scenes, "render": _add_render,
+         "diff": _add_diff, "converge": _add_converge, "cache": _add_cache}
+
+
+def _command(sub, name: str, summary: str | None, examples: list, description: str | None = None):
+    """A subcommand with the common options and an examples section in its --help (``summary`` None:
+    the one in :data:`ELSEWHERE`)."""
+    summary = summary or ELSEWHERE[name][1]
     epilog = None
     if examples:
         epilog = "examples:\n" + "".join(f"  {e}\n" for e in examples)
@@ -386,13 +437,8 @@ def cmd_converge(args, console) -> int:
     return 0
 
 
-def cmd_sweep(args, console) -> int:
-    return sweep_cli.main(args, console)
-
-
-COMMANDS = {"converge": cmd_converge, "sweep": cmd_sweep, "doctor": cmd_doctor, "compare": cmd_compare,
-            "report": lecture_commands.run_report, "figure": lecture_commands.run_figure, "scenes": cmd_scenes, "render": cmd_render, "diff": cmd_diff,
-            "cache": cmd_cache, "explore": explore_cli.run}
+COMMANDS = {"converge": cmd_converge, "doctor": cmd_doctor, "compare": cmd_compare, "scenes": cmd_scenes,
+            "render": cmd_render, "diff": cmd_diff, "cache": cmd_cache}     # the others: ELSEWHERE
 
 
 class _Signals:
@@ -420,14 +466,16 @@ class _Signals:
 
 
 def _run(argv, console_hook) -> int:
-    args = build_parser().parse_args(argv)
+    args = build_parser(command_in(argv)).parse_args(argv)
     if args.command is None:
-        raise UsageError("no command given; one of " + ", ".join(COMMANDS) + " (see 'lightgap --help')")
+        raise UsageError("no command given; one of " + ", ".join(ORDER) + " (see 'lightgap --help')")
     console = Console(args.quiet, args.verbose)
     console_hook(console)
     if hasattr(args, "tonemap"):
         display.configure(args)
     spectral.configure(args)
+    if args.command in ELSEWHERE:
+        return subcommand_module(args.command).RUN[args.command](args, console)
     return COMMANDS[args.command](args, console)
 
 

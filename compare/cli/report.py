@@ -1,4 +1,6 @@
-"""The ``report`` and ``figure`` subcommands (arguments and bodies; ``compare.cli.lightgap`` only registers them)."""
+"""The ``report`` (the lecture) and ``figure`` subcommands: arguments and bodies (``compare.cli.lightgap``
+imports this module only when one of them runs). Research reports of your own scenes are
+``lightgap research`` (:mod:`compare.cli.research`), a sweep's page ``lightgap sweep-page``."""
 
 from __future__ import annotations
 
@@ -14,22 +16,19 @@ from ..engine.util import check_output_dir
 from ..image import display
 from ..lecture import SECTIONS, build, export, quality, report
 from ..studies import spectral
-from ..sweep import page as sweep_page
-from . import research as research_commands
-from .arguments import add_cache_argument
+from .arguments import RESEARCH_ONLY, add_cache_argument, add_refused, refuse_given
 
-__all__ = ["add_parsers", "run_figure", "run_report"]
+__all__ = ["add_figure_parser", "add_report_parser", "PARSERS", "RUN", "run_figure", "run_report"]
 
 
-def add_parsers(sub, command) -> None:
-    """Add ``report`` and ``figure`` to the subparsers ``sub``; ``command`` is the CLI's subcommand helper."""
-    p = command(sub, "report", "the main job: an HTML report of the lecture, local vs global, on the teaching scenes",
+def add_report_parser(sub, command) -> None:
+    """Add ``report`` to the subparsers ``sub``; ``command`` is the CLI's subcommand helper."""
+    p = command(sub, "report", None,
                 ["lightgap report", "lightgap report --quality final --out slides/",
-                 "lightgap report --quality draft --sections phong,light-sources --scenes cornell-box --out /tmp/r",
-                 "lightgap report --scenes my.xml,cornell-box --methods local,whitted,bdpt --ref-spp 4096 --out paper/"],
+                 "lightgap report --quality draft --sections phong,light-sources --scenes cornell-box --out /tmp/r"],
                 "Renders every topic of the lighting lecture (formula, figures, checked captions, commands) and the "
                 "teaching scenes locally and globally, and writes reports/index.html (open it from the file system). "
-                "With a research option (below) or an .xml scene: a research report of your scenes instead.")
+                "Your own scenes against any methods: `lightgap research`.")
     p.add_argument("--quality", default=None, help="draft (tests), standard (default) or final (slides, 512 px)")
     p.add_argument("--sections", default=None, help=f"comma-separated lecture sections (default all: {', '.join(SECTIONS)}; 'none')")
     p.add_argument("--scenes", default=None, help="comma-separated scenes measured after the lecture (default: the "
@@ -37,13 +36,15 @@ def add_parsers(sub, command) -> None:
     p.add_argument("--res", default=None, help="resolution N or WxH of the scene pages (default: from --quality)")
     p.add_argument("--spp", default=None, help="samples per pixel of the local methods (default: from --quality)")
     p.add_argument("--ref-spp", default=None, help="samples per pixel of the reference (default: from --quality)")
-    p.add_argument("--out", default=None, help="output folder (default reports/; reports/research/ for a research report)")
-    p.add_argument("--sweep", metavar="DIR", help="write the page of a finished sweep's folder instead")
+    p.add_argument("--out", default=None, help="output folder (default reports/)")
     add_cache_argument(p)
     _display_and_spectral(p)
-    research_commands.add_arguments(p)     # your scenes x any methods: compare/cli/research.py
+    add_refused(p, RESEARCH_ONLY + ("sweep",))
 
-    p = command(sub, "figure", "export a lecture section's or a scene's figures for slides (PNG, PDF, SVG + caption)",
+
+def add_figure_parser(sub, command) -> None:
+    """Add ``figure`` to the subparsers ``sub``."""
+    p = command(sub, "figure", None,
                 ["lightgap figure phong --out slides/", "lightgap figure cornell-box --out slides/ --quality final"])
     p.add_argument("name", help=f"a section ({', '.join(SECTIONS)}) or a scene (see `lightgap scenes`)")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
@@ -70,14 +71,13 @@ def _names(text, default, what: str):
 
 
 def run_report(args, console) -> int:
-    research = research_commands.wanted(args)
-    research_commands.refuse_mixed(args, research)
-    if research:
-        return research_commands.run(args, console)
+    """``lightgap report``: the lecture's HTML report."""
+    refuse_given(args, RESEARCH_ONLY + ("sweep",))
+    xml = [s for s in _names(args.scenes, [], "scenes") if s.lower().endswith(".xml")]
+    if xml:
+        raise InputError(f"--scenes {xml[0]}: a scene file is for `lightgap research` (your scenes x methods "
+                         f"against a reference); `lightgap report` measures the teaching scenes")
     args.out = args.out or "reports"
-    if args.sweep:
-        print(sweep_page.write(args.sweep, args.out))
-        return 0
     args.quality = args.quality or "standard"
     quality.get(args.quality)
     scenes = _names(args.scenes, report.DEFAULT_SCENES, "scenes")
@@ -92,8 +92,7 @@ def run_report(args, console) -> int:
 
 
 def run_figure(args, console) -> int:
-
-
+    """``lightgap figure``: a section's or a scene's figures for slides."""
     q = quality.get(args.quality)
     out = check_output_dir(args.out)
     store = Store(args.cache)
@@ -109,3 +108,7 @@ def run_figure(args, console) -> int:
     for f in files:
         print(Path(f))
     return 0
+
+
+PARSERS = {"report": add_report_parser, "figure": add_figure_parser}
+RUN = {"report": run_report, "figure": run_figure}

@@ -1,9 +1,8 @@
-"""``lightgap report`` in research mode: its options, when it applies, and its run.
+"""``lightgap research``: your scenes (XML files or names) x any methods against one reference, an HTML
+report with its provenance (the research itself is :mod:`compare.research`).
 
-Research mode is chosen when ``--methods``, ``--reference``, ``--equal-time``, ``--inset`` or
-``--repeats`` is given, or a ``--scenes`` entry is an XML file; otherwise ``report`` builds the
-lecture (:mod:`compare.cli.report`). Exit 0 when every scene and method was built, 1
-with a one-line summary when some failed (the page is written all the same), 2 on bad input.
+Exit 0 when every scene and method was built, 1 with a one-line summary when some failed (the page
+is written all the same), 2 on bad input. The lecture is ``lightgap report`` (:mod:`compare.cli.report`).
 """
 
 from __future__ import annotations
@@ -13,57 +12,47 @@ import sys
 from local_shading.errors import InputError
 
 from ..engine.store import Store
+from ..image import display
 from ..metrics import DEFAULT_METRICS
 from ..research import build, plan
+from ..studies import spectral
+from .arguments import LECTURE_ONLY, add_cache_argument, add_refused, refuse_given
 
-__all__ = ["add_arguments", "DEFAULT_OUT", "LECTURE_ONLY", "refuse_mixed", "RESEARCH_ONLY", "run",
-           "TRIGGERS", "wanted"]
+__all__ = ["add_parser", "DEFAULT_OUT", "PARSERS", "RUN", "run"]
 
-TRIGGERS = ("methods", "reference", "equal_time", "inset", "repeats")
-RESEARCH_ONLY = ("set", "seed", "metrics", "epsilon")
-LECTURE_ONLY = ("quality", "sections", "sweep")
 DEFAULT_OUT = "reports/research"
 
 
-def add_arguments(p) -> None:
-    """The research options of ``report`` (each defaults to None: given or not is what routes)."""
-    g = p.add_argument_group("research reports (your scenes × any methods against one reference)")
-    g.add_argument("--methods", help="comma-separated methods (the method-list syntax of compare), e.g. "
-                                     "local,whitted,radiosity,bdpt,depth:3")
-    g.add_argument("--reference", metavar="METHOD", help="method of the reference (default path; volpath in a medium)")
-    g.add_argument("--equal-time", metavar="SECONDS", help="give each method the spp that fills SECONDS "
+def add_parser(sub, command) -> None:
+    """The ``research`` subcommand's arguments (``command`` is cli's helper that adds the common ones)."""
+    p = command(sub, "research", None,
+                ["lightgap research --scenes my.xml,cornell-box --methods local,whitted,bdpt --ref-spp 4096 --out paper/",
+                 "lightgap research --scenes my.xml --methods local,path --equal-time 2 --repeats 3"],
+                "Renders each scene with each method and one reference, measures every method against it, and "
+                "writes an HTML page (tables, images, error maps, insets) with the one command that rebuilds it. "
+                "The lecture's report is `lightgap report`.")
+    p.add_argument("--scenes", help="comma-separated scenes: your .xml files and/or scene names (required)")
+    p.add_argument("--methods", help="comma-separated methods (the method-list syntax of compare), e.g. "
+                                     "local,whitted,radiosity,bdpt,depth:3 (default: "
+                                     f"{plan.DEFAULT_METHODS})")
+    p.add_argument("--reference", metavar="METHOD", help="method of the reference (default path; volpath in a medium)")
+    p.add_argument("--res", default=None, help="resolution N or WxH (default: each scene's own)")
+    p.add_argument("--spp", default=None, help="samples per pixel of the methods (default 16)")
+    p.add_argument("--ref-spp", default=None, help="samples per pixel of the reference (default 256)")
+    p.add_argument("--equal-time", metavar="SECONDS", help="give each method the spp that fills SECONDS "
                                                            "(measured by a short calibration render)")
-    g.add_argument("--inset", metavar="X,Y,W,H", help="zoom inset in pixels (default: where the error is largest)")
-    g.add_argument("--repeats", metavar="N", help="renders per method with seeds seed..seed+N-1 (± over repeats)")
-    g.add_argument("--seed", default=None, help="random seed (default 0)")
-    g.add_argument("--set", action="append", default=None, metavar="NAME=VALUE",
+    p.add_argument("--inset", metavar="X,Y,W,H", help="zoom inset in pixels (default: where the error is largest)")
+    p.add_argument("--repeats", metavar="N", help="renders per method with seeds seed..seed+N-1 (± over repeats)")
+    p.add_argument("--seed", default=None, help="random seed (default 0)")
+    p.add_argument("--set", action="append", default=None, metavar="NAME=VALUE",
                    help="scene parameter, repeatable; applied to the scenes that have it (e.g. phongify=true)")
-    g.add_argument("--metrics", default=None, help="comma-separated metrics, or 'all' (default: compare's)")
-    g.add_argument("--epsilon", default=None, help="ε of relMSE and MAPE (default 0.01)")
-
-
-def _entries(text) -> list[str]:
-    return [s.strip() for s in (text or "").split(",") if s.strip()]
-
-
-def wanted(args) -> bool:
-    """Research mode (see the module doc)?"""
-    return any(getattr(args, name) is not None for name in TRIGGERS) or \
-        any(s.endswith(".xml") for s in _entries(args.scenes))
-
-
-def refuse_mixed(args, research: bool) -> None:
-    """One line for an option of the other mode."""
-    if research:
-        given = [n for n in LECTURE_ONLY if getattr(args, n) is not None]
-        if given:
-            raise InputError(f"--{given[0]} is for the lecture report; a research report (--methods, --reference, "
-                             f"--equal-time, --inset, --repeats or an .xml scene) does not take it")
-    else:
-        given = [n for n in RESEARCH_ONLY if getattr(args, n) is not None]
-        if given:
-            raise InputError(f"--{given[0]} is for research reports: add --methods (or another research option, "
-                             f"or an .xml scene) to --scenes")
+    p.add_argument("--metrics", default=None, help="comma-separated metrics, or 'all' (default: compare's)")
+    p.add_argument("--epsilon", default=None, help="ε of relMSE and MAPE (default 0.01)")
+    p.add_argument("--out", default=None, help=f"output folder (default {DEFAULT_OUT}/)")
+    add_cache_argument(p)
+    display.add_display_arguments(p)
+    spectral.add_spectral_argument(p)
+    add_refused(p, LECTURE_ONLY + ("sweep",))
 
 
 def _params(args) -> dict:
@@ -91,9 +80,10 @@ def _display_options(args) -> list[str]:
 
 
 def run(args, console) -> int:
-
+    """``lightgap research``: build the report; exit 1 with one line when some scene or method failed."""
+    refuse_given(args, LECTURE_ONLY + ("sweep",))
     if args.scenes is None:
-        raise InputError("a research report needs --scenes (your .xml files and/or scene names)")
+        raise InputError("`lightgap research` needs --scenes (your .xml files and/or scene names)")
     report = build.write(args.scenes, args.out or DEFAULT_OUT, methods=args.methods or plan.DEFAULT_METHODS,
                          reference=args.reference, spp=args.spp or 16, ref_spp=args.ref_spp or 256,
                          seed=args.seed or 0, repeats=args.repeats or 1, equal_time=args.equal_time,
@@ -102,6 +92,10 @@ def run(args, console) -> int:
                          command_extra=_display_options(args))
     print(report.path)
     if report.failures:
-        print(f"lightgap: report: {report.summary_line()}", file=sys.stderr)
+        print(f"lightgap: research: {report.summary_line()}", file=sys.stderr)
         return 1
     return 0
+
+
+PARSERS = {"research": add_parser}
+RUN = {"research": run}

@@ -1,5 +1,5 @@
 """``lightgap sweep``: its arguments, the spec they make, the run with a progress bar, the summary table
-(the sweep itself is :mod:`compare.sweep`)."""
+(the sweep itself is :mod:`compare.sweep`); and ``lightgap sweep-page DIR``, a finished sweep's HTML page."""
 
 from __future__ import annotations
 
@@ -15,18 +15,18 @@ from local_shading.errors import InputError
 from .. import metrics as metrics_mod
 from ..engine.util import format_table, json_safe
 from ..studies import spectral
-from ..sweep import default_out, run
+from ..sweep import default_out, page, run
 from ..sweep.plan import check_raw_keys, parameter_kinds
 from ..sweep.runner import check_executor, check_outputs
 from ..sweep.spec import Spec, read_file, split_assignment, validate
 from .arguments import add_cache_argument
 
-__all__ = ["add_parser", "describe", "format_summary", "main"]
+__all__ = ["add_page_parser", "add_parser", "describe", "format_summary", "main", "PARSERS", "RUN", "run_page"]
 
 
 def add_parser(sub, command) -> None:
     """The ``sweep`` subcommand's arguments (``command`` is cli's helper that adds the common ones)."""
-    p = command(sub, "sweep", "sweep scene and method parameters; each point compared with the reference",
+    p = command(sub, "sweep", None,
                 ["lightgap sweep cornell-box --param wall_albedo=0.1:0.9:9 --param box_exponent=1,10,100,1000",
                  "lightgap sweep cornell-box --param local.ambient=0:0.2:5 --methods local,path --repeats 3",
                  "lightgap sweep --spec examples/sweep-albedo.toml --executor process --workers 2",
@@ -187,3 +187,23 @@ def format_summary(summary: list[dict], spec: Spec) -> str:
     if spec.repeats > 1:
         out.append(f"(± = half the 95 % interval over {spec.repeats} repeats)")
     return "\n".join(out)
+
+
+def add_page_parser(sub, command) -> None:
+    """The ``sweep-page`` subcommand's arguments."""
+    p = command(sub, "sweep-page", None, ["lightgap sweep-page reports/sweep-cornell-box-1a2b3c",
+                                          "lightgap sweep-page my-sweep/ --out slides/"],
+                "Writes the page of the sweep in DIR (its summary table and plots) as sweep-DIRNAME.html into "
+                "--out, beside the lecture's report (default reports/).")
+    p.add_argument("folder", metavar="DIR", help="a finished sweep's folder (what `lightgap sweep --out` wrote)")
+    p.add_argument("--out", default="reports", metavar="DIR", help="output folder (default reports/)")
+
+
+def run_page(args, console) -> int:
+    """``lightgap sweep-page``: print the page's path."""
+    print(page.write(args.folder, args.out))
+    return 0
+
+
+PARSERS = {"sweep": add_parser, "sweep-page": add_page_parser}
+RUN = {"sweep": main, "sweep-page": run_page}

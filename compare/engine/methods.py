@@ -66,7 +66,7 @@ class Spec(NamedTuple):
     defaults: dict = {}         # options always passed to the integrator
     argument: str | None = None  # the option "name:K" sets (depth:K -> max_depth)
     sensors_unsupported: dict = {}  # sensor class -> why this method cannot render through it
-    plugin: str | None = None   # a module whose register() adds the integrator (those not registered on import)
+    plugin: str | None = None   # "module[:function]" whose register() (or function) adds the integrator on first use
     check: str | None = None    # "module:function" that refuses option values out of range (InputError)
 
 
@@ -77,6 +77,9 @@ _LOCAL = {"shading": Option("str"), "shadows": Option("bool"), "ambient": Option
           "fog": Option("str"), "fog_colour": Option("names"), "fog_end": Option("float", 0.0)}
 _PATH_DEPTHS = {"max_depth": Option("int", -1), "rr_depth": Option("int", 1)}
 _PATH = {**_PATH_DEPTHS, "hide_emitters": Option("bool")}
+# global_shading registers radiosity, bdpt and lightpaths when first imported; it imports scipy.sparse,
+# so it is imported when one of them is first asked for, not when compare starts
+_GLOBAL_PLUGINS = "global_shading.plugins:register_all"
 _NO_LIGHT_TRACING = {"OrthographicCamera": "an orthographic camera receives light from one direction only, "
                                            "which a path started at a light never hits (use path)"}
 
@@ -92,9 +95,10 @@ SPECS: dict[str, Spec] = {
     "radiosity": Spec("radiosity", "global", {
         "patch_size": Option("float"), "patches": Option("int"), "rays": Option("int"), "solver": Option("str"),
         "tolerance": Option("float"), "display": Option("str"), "specular": Option("bool"),
-        "iterations": Option("int")}, check="global_shading.radiosity.integrator:check_options"),
+        "iterations": Option("int")}, plugin=_GLOBAL_PLUGINS,
+        check="global_shading.radiosity.integrator:check_options"),
     "bdpt": Spec("bdpt", "global", {"max_depth": Option("int", 1), "rr_depth": Option("int", 1),
-                                    "strategies": Option("bool")}),
+                                    "strategies": Option("bool")}, plugin=_GLOBAL_PLUGINS),
     "volpath": Spec("volpath", "global", _PATH, {"max_depth": -1}),
     "voldepth": Spec("volpath", "global", _PATH, argument="max_depth"),
     "raster": Spec("raster", "local", {"shading": Option("str")},
@@ -102,7 +106,7 @@ SPECS: dict[str, Spec] = {
                    plugin="local_shading.raster"),   # registered on first use: it drives OpenGL in a child process
     # classes: ";" separates expressions (they hold "|"; the language has no ",")
     "lightpaths": Spec("lightpaths", "global", {**_PATH_DEPTHS, "classes": Option("str")}, {"max_depth": -1},
-                       check="global_shading.lightpaths.integrator:check_options"),
+                       plugin=_GLOBAL_PLUGINS, check="global_shading.lightpaths.integrator:check_options"),
 }
 NAMES = tuple(SPECS)
 
@@ -145,7 +149,8 @@ class Method:
         """The Mitsuba integrator dict."""
         plugin = SPECS[self.name].plugin
         if plugin is not None:
-            importlib.import_module(plugin).register()
+            module, _, function = plugin.partition(":")
+            getattr(importlib.import_module(module), function or "register")()
         return {"type": self.integrator_type, **SPECS[self.name].defaults, **dict(self.options)}
 
     @property

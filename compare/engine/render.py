@@ -20,7 +20,6 @@ from pathlib import Path
 import mitsuba as mi
 import numpy as np
 
-import global_shading  # noqa: F401  (registers our global-side integrators: radiosity, bdpt)
 import local_shading
 import mitsuba_scenes
 from local_shading.errors import InputError

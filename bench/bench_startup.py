@@ -1,0 +1,88 @@
+"""Benchmark: how fast lightgap starts — whole processes, as a user runs them.
+
+Each command runs ``repeats`` times in a fresh ``python`` process (wall time from spawn to exit,
+the median and [min, max]), after one untimed run that writes the byte-code caches:
+
+- ``lightgap --help`` and ``lightgap scenes`` (target ≤ 0.5 s each),
+- ``import compare`` (target ≤ 0.4 s),
+- a fully cached ``lightgap compare cornell-box``: every render a store hit (the untimed run fills a
+  temporary store), the table and files written as always (target ≤ 1.0 s).
+
+The load average before and after is stated: on a shared 2-core machine it moves the numbers.
+``root`` (default: this checkout) is put first on ``PYTHONPATH``, so another checkout can be
+measured by the same code for a before/after.
+
+    .venv/bin/python -c "import sys; sys.path[:0] = ['bench', '.']; import bench_startup as b; \\
+        r = b.run({'quick': True}); print(*b.markdown(r, {'quick': True})[1], sep='\\n')"
+"""
+
+from __future__ import annotations
+
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+TARGETS = {"help": 0.5, "scenes": 0.5, "import": 0.4, "compare_cached": 1.0}
+LABELS = {"help": "`lightgap --help`", "scenes": "`lightgap scenes`", "import": "`import compare`",
+          "compare_cached": "`lightgap compare cornell-box`, fully cached"}
+
+
+def _load() -> str:
+    return " ".join(Path("/proc/loadavg").read_text().split()[:3]) if Path("/proc/loadavg").exists() else "?"
+
+
+def _commands(folder: str) -> dict:
+    cli = [sys.executable, "-m", "compare"]
+    return {"help": cli + ["--help"], "scenes": cli + ["scenes"], "import": [sys.executable, "-c", "import compare"],
+            "compare_cached": cli + ["compare", "cornell-box", "--cache", os.path.join(folder, "cache"),
+                                     "--out", os.path.join(folder, "out"), "-q"]}
+
+
+def _timed(command, env, cwd) -> float:
+    start = time.perf_counter()
+    proc = subprocess.run(command, cwd=cwd, env=env, capture_output=True, text=True, timeout=900)
+    wall = time.perf_counter() - start
+    if proc.returncode != 0:
+        raise RuntimeError(f"{' '.join(command[1:])} exited {proc.returncode}: {proc.stderr.strip()[-300:]}")
+    return wall
+
+
+def run(cfg, root: Path = ROOT) -> dict:
+    """Whole-process wall times of the start-up commands (see the module doc)."""
+    repeats = 5 if cfg.get("quick") else 9
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(root), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep))
+    env.pop("PYTHONDONTWRITEBYTECODE", None)      # a user's checkout keeps its byte-code caches
+    out = {"repeats": repeats, "load_before": _load(), "commands": {}}
+    with tempfile.TemporaryDirectory() as folder:
+        for name, command in _commands(folder).items():
+            _timed(command, env, root)                   # byte-code caches, and for compare the renders in the store
+            times = [_timed(command, env, root) for _ in range(repeats)]
+            out["commands"][name] = {"median": statistics.median(times), "min": min(times), "max": max(times)}
+    out["load_after"] = _load()
+    return out
+
+
+def markdown(result, cfg):
+    rows, lines = [], ["### Start-up (whole processes)", "",
+                       f"Each command in a fresh process, {result['repeats']} runs after one untimed run; "
+                       f"load average before {result['load_before']}, after {result['load_after']}.", "",
+                       "| command | s, median [min, max] | target |", "|---|---|---|"]
+    for name, t in result["commands"].items():
+        ok = t["median"] <= TARGETS[name]
+        rows.append(f"| start-up: {LABELS[name]} | ≤ {TARGETS[name]} s | {t['median']:.2f} s | "
+                    f"{'met' if ok else '**missed**'} |")
+        lines.append(f"| {LABELS[name]} | {t['median']:.3f} [{t['min']:.3f}, {t['max']:.3f}] | ≤ {TARGETS[name]} s |")
+    return rows, lines
+
+
+if __name__ == "__main__":
+    quick = "--quick" in sys.argv
+    roots = [Path(a) for a in sys.argv[1:] if not a.startswith("--")] or [ROOT]
+    for r in roots:
+        print(f"## {r}")
+        print(*markdown(run({"quick": quick}, r), {"quick": quick})[1], sep="\n")
