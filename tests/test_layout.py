@@ -21,9 +21,12 @@ CORE = ("compare.engine", "compare.image", "compare.metrics")
 ABOVE_CORE = ("compare.sweep", "compare.lecture", "compare.research", "compare.explore", "compare.pages",
               "compare.cli")
 CLI_MAY_BE_IMPORTED_BY = ("compare.__main__",)
-# what `import compare.cli` (and so `lightgap --help`) must not load (issue 29); scipy.sparse is not in
-# the list yet: global_shading.radiosity imports it at module level, which issue 29 handles
-HEAVY = ("matplotlib", "colour", "starlette", "dask", "moderngl", "flip_evaluator", "skimage")
+# what `import compare.cli` (and so `lightgap --help`) must not load (issue 29); scipy.sparse comes with
+# global_shading, which compare imports when one of its methods is first asked for
+HEAVY = ("matplotlib", "colour", "starlette", "dask", "moderngl", "flip_evaluator", "skimage", "scipy.sparse",
+         "global_shading")
+# the subcommands with a module of their own: `lightgap scenes` or `--help` imports none of their packages
+SUBCOMMAND_PACKAGES = ("compare.lecture", "compare.research", "compare.sweep", "compare.explore", "compare.pages")
 
 
 def _module_name(path: Path) -> tuple[str, bool]:
@@ -175,6 +178,19 @@ def test_the_command_line_loads_no_heavy_dependency(module):
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert out.stdout.split() == [], f"`import {module}` loads {out.stdout.strip()}"
+
+
+@pytest.mark.parametrize("argv", [["scenes"], ["--help"], ["scenes", "why-red"]])
+def test_a_light_command_imports_no_other_subcommand(argv):
+    """`lightgap scenes` (and --help) runs without importing the lecture, research, sweep or explore packages."""
+    code = (f"import sys, contextlib, io\nfrom compare.cli import main\n"
+            f"with contextlib.redirect_stdout(io.StringIO()):\n    try:\n        code = main({argv!r})\n"
+            f"    except SystemExit as exc:\n        code = exc.code\n"
+            f"print(code, ' '.join(m for m in {HEAVY + SUBCOMMAND_PACKAGES!r} if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    code, *loaded = out.stdout.split()
+    assert code == "0" and loaded == [], f"`lightgap {' '.join(argv)}` loads {' '.join(loaded)}"
 
 
 def test_every_public_module_of_compare_states_its_names():

@@ -61,7 +61,7 @@ def built(tmp_path_factory):
     broken.write_text("<scene version='3.0.0'><shape type='sphere'>")     # malformed: never closed
     scenes = f"{sphere},{cube},cornell-box,{broken}"
     out, cache = folder / "out", folder / "cache"
-    code, stdout, stderr = run_main(["report", "--scenes", scenes, "--methods", METHODS, "--res", "24",
+    code, stdout, stderr = run_main(["research", "--scenes", scenes, "--methods", METHODS, "--res", "24",
                                      "--spp", str(SPP), "--ref-spp", str(REF_SPP), "--set", "albedo=0.7",
                                      "--inset", ",".join(map(str, INSET)), "--out", str(out),
                                      "--cache", str(cache)])
@@ -72,7 +72,7 @@ def built(tmp_path_factory):
 
 def test_a_scene_that_fails_to_load_is_reported_and_the_others_are_built(built):
     assert built["code"] == 1
-    summary = [line for line in built["stderr"].splitlines() if line.startswith("lightgap: report:")]
+    summary = [line for line in built["stderr"].splitlines() if line.startswith("lightgap: research:")]
     assert len(summary) == 1 and "built 3 scene(s); 1 failure(s): broken:" in summary[0]
     page = (built["out"] / "index.html").read_text()
     assert "Not built" in page and "broken" in page and "broken.xml" in page
@@ -278,7 +278,7 @@ def test_the_summary_on_the_page_bolds_the_csvs_best_mean_per_column(built):
 def test_the_printed_command_makes_the_same_table(built):
     """The provenance's one command, re-run as printed (its --cache included: the same renders), writes the same tables.csv."""
     command = json.loads((built["out"] / "provenance.json").read_text())["command"]
-    assert f"--cache {built['cache']}" in command
+    assert command.startswith("lightgap research --scenes ") and f"--cache {built['cache']}" in command
     before = (built["out"] / "tables.csv").read_text()
     code, _, _ = run_main(shlex.split(command)[1:] + ["-q"])
     assert code == 1 and (built["out"] / "tables.csv").read_text() == before
@@ -349,7 +349,7 @@ def test_the_page_lists_what_phongify_converted_with_its_numbers(tmp_path):
     scene.write_text(SCENE_XML.format(shape="sphere", size='<float name="radius" value="1"/>').replace(
         '<bsdf type="diffuse"><rgb name="reflectance" value="$albedo"/></bsdf>',
         '<bsdf type="roughplastic"><float name="alpha" value="0.2"/></bsdf>'))
-    code, _, stderr = run_main(["report", "--scenes", str(scene), "--methods", "local", "--res", "16", "--spp", "1",
+    code, _, stderr = run_main(["research", "--scenes", str(scene), "--methods", "local", "--res", "16", "--spp", "1",
                                 "--ref-spp", "2", "--set", "phongify=true", "--out", str(tmp_path / "out"),
                                 "--cache", str(tmp_path / "cache"), "-q"])
     assert code == 0, stderr

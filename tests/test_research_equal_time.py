@@ -1,4 +1,4 @@
-"""`report --equal-time S`: each method's spp comes from a calibration of its cost, t(n) = a + b·n.
+"""`research --equal-time S`: each method's spp comes from a calibration of its cost, t(n) = a + b·n.
 
 The calibration's clock is replaced here by made-up costs per method (the renders themselves are
 real): the chosen spp is then exactly (S − a)/b, whatever machine runs the test. Real timings
@@ -29,7 +29,7 @@ def _report(folder, name, max_samples=None):
     scene = folder / "sphere.xml"
     scene.write_text(SCENE_XML.format(shape="sphere", size='<float name="radius" value="1"/>'))
     out = folder / name
-    argv = ["report", "--scenes", str(scene), "--methods", "local,path", "--ref-spp", "16",
+    argv = ["research", "--scenes", str(scene), "--methods", "local,path", "--ref-spp", "16",
             "--metrics", "mse,missing_energy", "--equal-time", str(EQUAL_TIME_S),
             "--out", str(out), "--cache", str(folder / "cache")]
     with pytest.MonkeyPatch.context() as patch:

@@ -1,4 +1,4 @@
-"""`report --repeats 2`: each value is the mean over seeds 0 and 1 against the one reference, and its ±
+"""`research --repeats 2`: each value is the mean over seeds 0 and 1 against the one reference, and its ±
 adds the standard error over the repeats (|a − b| / 2 for two) to the reference's ± in quadrature."""
 
 import csv
@@ -19,7 +19,7 @@ def test_two_repeats_are_averaged_with_their_spread(tmp_path):
     scene = tmp_path / "sphere.xml"
     scene.write_text(SCENE_XML.format(shape="sphere", size='<float name="radius" value="1"/>'))
     out, cache = tmp_path / "out", tmp_path / "cache"
-    code, _, stderr = run_main(["report", "--scenes", str(scene), "--methods", "local,path", "--spp", "2",
+    code, _, stderr = run_main(["research", "--scenes", str(scene), "--methods", "local,path", "--spp", "2",
                                 "--ref-spp", "16", "--repeats", "2", "--metrics", ",".join(METRICS),
                                 "--out", str(out), "--cache", str(cache)])
     assert code == 0, stderr

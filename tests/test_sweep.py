@@ -296,7 +296,7 @@ def test_the_shipped_examples_are_valid_sweeps():
 
 
 def test_report_sweep_writes_a_page_with_the_plots_and_the_summary(small, tmp_path, capsys):
-    assert main(["report", "--sweep", str(small.out), "--out", str(tmp_path / "report")]) == 0
+    assert main(["sweep-page", str(small.out), "--out", str(tmp_path / "report")]) == 0
     page = tmp_path / "report" / "sweep-out.html"
     assert capsys.readouterr().out.strip() == str(page)
     text = page.read_text()
@@ -308,7 +308,7 @@ def test_report_sweep_writes_a_page_with_the_plots_and_the_summary(small, tmp_pa
 
 
 def test_report_sweep_of_an_unfinished_folder_is_one_line(tmp_path, capsys):
-    assert main(["report", "--sweep", str(tmp_path), "--out", str(tmp_path / "r")]) == 2
+    assert main(["sweep-page", str(tmp_path), "--out", str(tmp_path / "r")]) == 2
     assert "not a finished sweep" in capsys.readouterr().err
 
 

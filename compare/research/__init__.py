@@ -1,6 +1,6 @@
 """Comparison reports on a researcher's own scenes: any scenes × any methods against one reference.
 
-``lightgap report --scenes my.xml,cornell-box --methods local,whitted,bdpt --reference path`` (the
+``lightgap research --scenes my.xml,cornell-box --methods local,whitted,bdpt --reference path`` (the
 research page; the lecture's page is :mod:`compare.lecture.report`). One concept per module:
 
 - :mod:`.plan`: every input checked, every scene loaded or its failure recorded;
@@ -12,7 +12,7 @@ research page; the lecture's page is :mod:`compare.lecture.report`). One concept
 - :mod:`.provenance`: scene hashes, methods, spp, seeds, machine, versions, the command;
 - :mod:`.page`: ``index.html``; :mod:`.build`: all of it in order (:func:`write`).
 
-The ``report`` subcommand's research mode is :mod:`compare.cli.research`.
+The ``research`` subcommand is :mod:`compare.cli.research`.
 """
 
 from .build import Report, write

@@ -41,8 +41,8 @@ def machine() -> dict:
 
 
 def command(p, out: str, extra: list | None = None) -> str:
-    """The ``lightgap report`` command line that rebuilds this report from the plan ``p``."""
-    argv = ["lightgap", "report", "--scenes", ",".join(s.entry for s in p.scenes),
+    """The ``lightgap research`` command line that rebuilds this report from the plan ``p``."""
+    argv = ["lightgap", "research", "--scenes", ",".join(s.entry for s in p.scenes),
             "--methods", ",".join(m.label for m in p.methods)]
     if p.reference:
         argv += ["--reference", p.reference]

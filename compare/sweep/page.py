@@ -1,4 +1,4 @@
-"""A sweep on a page of the report: ``lightgap report --sweep DIR``.
+"""A sweep on a page of the report: ``lightgap sweep-page DIR``.
 
 :func:`write` reads a finished sweep's folder (``sweep.json``, ``summary.csv``, ``plots/``) and
 writes ``OUT/sweep-NAME.html`` from ``templates/sweep.html``, with the plots copied into

@@ -1,12 +1,10 @@
-"""Bad input and faults of `lightgap report` in research mode (issue 18): one line, exit 2, nothing
+"""Bad input and faults of `lightgap research` (issue 18) and the options `lightgap report` refuses: one line, exit 2, nothing
 written; a scene that cannot load is a failure of that scene only (exit 1, the page still written)."""
-
-import argparse
 
 import pytest
 from tests.robustness.test_cli import files_in, one_error
 
-from compare.cli import main, research as commands
+from compare.cli import main
 
 TINY = ["--res", "8", "--spp", "1", "--ref-spp", "2", "--metrics", "mse", "-q"]
 
@@ -35,7 +33,7 @@ def scene_xml(tmp_path_factory):
 ])
 def test_bad_values(tmp_path, capsys, option, value, fragment):
     """--inset 1,2,3 / 1,2,0,4 / -1,2,3,4, --equal-time -1 / nan, --repeats 0, an unknown method or reference, --seed -3, a method twice, --set phongify=maybe -> one line naming it, exit 2, no output folder."""
-    argv = ["report", "--scenes", "cornell-box", "--methods", "local", *TINY, f"{option}={value}",
+    argv = ["research", "--scenes", "cornell-box", "--methods", "local", *TINY, f"{option}={value}",
             "--out", str(tmp_path / "out")]
     assert main(argv) == 2
     one_error(capsys, fragment)
@@ -44,45 +42,56 @@ def test_bad_values(tmp_path, capsys, option, value, fragment):
 
 def test_an_inset_outside_a_scene(tmp_path, capsys, scene_xml):
     """--inset 4,4,8,8 on an 8x8 scene -> one line: does not fit scene 'sphere' (8x8), exit 2, nothing written."""
-    assert main(["report", "--scenes", str(scene_xml), *TINY, "--inset", "4,4,8,8", "--out", str(tmp_path / "o")]) == 2
+    assert main(["research", "--scenes", str(scene_xml), *TINY, "--inset", "4,4,8,8", "--out", str(tmp_path / "o")]) == 2
     one_error(capsys, "does not fit scene 'sphere'", "8x8")
     assert not (tmp_path / "o").exists()
 
 
 def test_an_unknown_named_scene(tmp_path, capsys, scene_xml):
     """--scenes my.xml,cornel-box (a typo) -> one line: unknown scene 'cornel-box', exit 2."""
-    assert main(["report", "--scenes", f"{scene_xml},cornel-box", *TINY, "--out", str(tmp_path / "o")]) == 2
+    assert main(["research", "--scenes", f"{scene_xml},cornel-box", *TINY, "--out", str(tmp_path / "o")]) == 2
     one_error(capsys, "unknown scene 'cornel-box'")
 
 
 def test_a_parameter_no_scene_has(tmp_path, capsys, scene_xml):
     """--set nosuch=1 on an XML scene and cornell-box -> one line: no scene of the report has such a parameter."""
-    assert main(["report", "--scenes", f"{scene_xml},cornell-box", *TINY, "--set", "nosuch=1",
+    assert main(["research", "--scenes", f"{scene_xml},cornell-box", *TINY, "--set", "nosuch=1",
                  "--out", str(tmp_path / "o")]) == 2
     one_error(capsys, "--set nosuch", "no scene of the report")
 
 
-def test_lecture_options_in_research_mode(tmp_path, capsys, scene_xml):
-    """report --scenes my.xml --sections phong -> one line: --sections is for the lecture report, exit 2."""
-    assert main(["report", "--scenes", str(scene_xml), "--sections", "phong", "--out", str(tmp_path / "o")]) == 2
-    one_error(capsys, "--sections is for the lecture report")
+def test_lecture_options_in_research(tmp_path, capsys, scene_xml):
+    """research --scenes my.xml --sections phong -> one line: --sections is an option of `lightgap report`, exit 2."""
+    assert main(["research", "--scenes", str(scene_xml), "--sections", "phong", "--out", str(tmp_path / "o")]) == 2
+    one_error(capsys, "--sections is an option of `lightgap report`")
+    assert not (tmp_path / "o").exists()
 
 
-def test_research_options_in_lecture_mode(tmp_path, capsys):
-    """report --scenes cornell-box --seed 3 (no research option) -> one line: --seed is for research reports, exit 2."""
-    assert main(["report", "--scenes", "cornell-box", "--seed", "3", "--out", str(tmp_path / "o")]) == 2
-    one_error(capsys, "--seed is for research reports")
+@pytest.mark.parametrize("option", ["--methods", "--reference", "--equal-time", "--inset", "--repeats", "--seed",
+                                    "--set", "--metrics", "--epsilon"])
+def test_research_options_in_report(tmp_path, capsys, option):
+    """report --scenes cornell-box --seed 3 (or any research-only option) -> one line naming `lightgap research`, exit 2."""
+    assert main(["report", "--scenes", "cornell-box", option, "3", "--out", str(tmp_path / "o")]) == 2
+    one_error(capsys, f"{option} is an option of `lightgap research`")
+    assert not (tmp_path / "o").exists()
 
 
-def test_routing():
-    """--methods / --reference / --equal-time / --inset / --repeats or an .xml scene -> research; names only -> the lecture."""
-    def args(**given):
-        base = {name: None for name in commands.TRIGGERS}
-        return argparse.Namespace(**{**base, "scenes": "cornell-box,apple", **given})
-    assert not commands.wanted(args()) and not commands.wanted(args(scenes=None))
-    assert commands.wanted(args(scenes="cornell-box, my.xml"))
-    for name in commands.TRIGGERS:
-        assert commands.wanted(args(**{name: "1"}))
+def test_scene_file_in_report(tmp_path, capsys, scene_xml):
+    """report --scenes my.xml -> one line: a scene file is for `lightgap research`, exit 2."""
+    assert main(["report", "--scenes", f"cornell-box,{scene_xml}", "--out", str(tmp_path / "o")]) == 2
+    one_error(capsys, "a scene file is for `lightgap research`")
+
+
+def test_sweep_option_in_report(tmp_path, capsys):
+    """report --sweep DIR -> one line naming `lightgap sweep-page DIR`, exit 2."""
+    assert main(["report", "--sweep", str(tmp_path), "--out", str(tmp_path / "o")]) == 2
+    one_error(capsys, f"`lightgap sweep-page {tmp_path}`")
+
+
+def test_research_without_scenes(tmp_path, capsys):
+    """research --methods local (no --scenes) -> one line: needs --scenes, exit 2."""
+    assert main(["research", "--methods", "local", "--out", str(tmp_path / "o")]) == 2
+    one_error(capsys, "needs --scenes")
 
 
 def test_every_scene_fails_to_load(tmp_path, capsys):
@@ -90,7 +99,7 @@ def test_every_scene_fails_to_load(tmp_path, capsys):
     broken = tmp_path / "broken.xml"
     broken.write_text("<scene version='3.0.0'><shape type='nosuchshape'/></scene>")
     out = tmp_path / "out"
-    code = main(["report", "--scenes", f"{tmp_path / 'missing.xml'},{broken}", *TINY, "--out", str(out)])
+    code = main(["research", "--scenes", f"{tmp_path / 'missing.xml'},{broken}", *TINY, "--out", str(out)])
     err = capsys.readouterr().err
     assert code == 1
     lines = [line for line in err.splitlines() if line.startswith("lightgap:")]
@@ -106,7 +115,7 @@ def test_every_scene_fails_to_load(tmp_path, capsys):
 def test_a_method_a_scene_cannot_render(tmp_path, capsys):
     """--scenes lit-plane --methods local,ptracer (orthographic camera) -> exit 1, local built, ptracer named on the page and in the summary."""
     out = tmp_path / "out"
-    code = main(["report", "--scenes", "lit-plane", "--methods", "local,ptracer", *TINY, "--out", str(out)])
+    code = main(["research", "--scenes", "lit-plane", "--methods", "local,ptracer", *TINY, "--out", str(out)])
     lines = [line for line in capsys.readouterr().err.splitlines() if line.startswith("lightgap:")]
     assert code == 1 and len(lines) == 1 and "lit-plane (ptracer): ptracer cannot render" in lines[0]
     assert {line.split(",")[1] for line in (out / "tables.csv").read_text().splitlines()[1:]} == {"local"}
@@ -148,7 +157,7 @@ def test_a_tampered_memo_is_ignored_and_recomputed(scene_xml, tmp_path, monkeypa
     import json
     from compare.research import calibrate, memo
     monkeypatch.setattr(calibrate, "render_loaded", _calibration_costs)
-    argv = ["report", "--scenes", str(scene_xml), "--methods", "local", "--res", "8", "--ref-spp", "2",
+    argv = ["research", "--scenes", str(scene_xml), "--methods", "local", "--res", "8", "--ref-spp", "2",
             "--metrics", "mse", "--equal-time", "0.05", "-q", "--out", str(tmp_path / "out"),
             "--cache", str(tmp_path / "cache")]
     assert main(argv) == 0
@@ -172,7 +181,7 @@ def test_scene_labels_are_unique_and_one_safe_path_component(scene_xml, tmp_path
         path.write_text(scene_xml.read_text())
         entries.append(str(path))
     out = tmp_path / "out"
-    assert main(["report", "--scenes", ",".join(entries), "--methods", "local", *TINY, "--out", str(out)]) == 0
+    assert main(["research", "--scenes", ",".join(entries), "--methods", "local", *TINY, "--out", str(out)]) == 0
     with open(out / "tables.csv", newline="") as f:
         labels = list(dict.fromkeys(r["scene"] for r in csv.DictReader(f)))
     assert labels == ["a", "a-3", "a-2", "scene"]
@@ -190,10 +199,10 @@ def test_a_second_report_into_a_folder_being_written_is_refused(scene_xml, tmp_p
                                "    time.sleep(60)"], stdout=subprocess.PIPE, text=True)
     try:
         assert holder.stdout.readline().strip() == "held"
-        assert main(["report", "--scenes", str(scene_xml), "--methods", "local", *TINY, "--out", str(out)]) == 2
+        assert main(["research", "--scenes", str(scene_xml), "--methods", "local", *TINY, "--out", str(out)]) == 2
         one_error(capsys, f"{out} is being written by pid {holder.pid}")
         assert [p.name for p in out.iterdir()] == [".lightgap.lock"]       # the holder's, nothing of ours
     finally:
         holder.kill()
         holder.wait()
-    assert main(["report", "--scenes", str(scene_xml), "--methods", "local", *TINY, "--out", str(out)]) == 0
+    assert main(["research", "--scenes", str(scene_xml), "--methods", "local", *TINY, "--out", str(out)]) == 0
