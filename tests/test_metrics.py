@@ -256,6 +256,17 @@ def test_ciede2000_on_sharmas_test_pairs_and_random_lab():
     np.testing.assert_allclose(ciede2000.delta_e2000(lab_1, lab_2), expected, rtol=0, atol=1e-9)
 
 
+def test_ciede2000s_colour_constants_are_colour_sciences():
+    """The sRGB -> XYZ matrix and D65's XYZ written in ciede2000.py equal colour-science's, bit for bit."""
+    import colour
+    from compare.metrics import ciede2000
+    matrix, white = ciede2000._srgb_to_lab_constants()
+    expected = np.asarray(colour.RGB_to_XYZ(np.eye(3), "sRGB"), dtype=np.float64).T
+    d65 = colour.CCS_ILLUMINANTS["CIE 1931 2 Degree Standard Observer"]["D65"]
+    assert matrix.tolist() == expected.tolist()
+    assert white.tolist() == np.asarray(colour.xyY_to_XYZ(colour.xy_to_xyY(d65)), dtype=np.float64).tolist()
+
+
 def test_compute_shares_derived_images_and_gives_each_metrics_own_value():
     r, t = _noisy_pair(21)
     names = ["psnr", "ssim", "flip_ldr", "delta_e2000", "mse"]

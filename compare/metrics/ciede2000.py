@@ -9,8 +9,8 @@ contiguous L*, a*, b* planes, with changes that only move the last bits: branche
 in-place masked adds instead of ``np.select`` and ``%``; ``np.cbrt`` for ``x ** (1/3)``;
 √(a² + b²) for ``np.hypot``; the four cosines of the weighting function T from one
 cosine and one sine of h̄' (angle-addition formulas); the 3x3 colour matrix by
-``np.einsum``, never BLAS (see :func:`lab_planes`). Every constant of the colour spaces
-comes from colour-science. About four times faster than colour-science here.
+``np.einsum``, never BLAS (see :func:`lab_planes`). The constants of the colour spaces are
+colour-science's, written here (a test compares them). About four times faster than colour-science here.
 
 References
 ----------
@@ -28,7 +28,6 @@ Examples
 
 from __future__ import annotations
 
-import functools
 import math
 
 import numpy as np
@@ -45,16 +44,21 @@ _25_POW_7 = 25.0 ** 7                  # CIEDE2000's chroma constant, 25^7
 _T_TERMS = ((1, -0.17, -30.0), (2, 0.24, 0.0), (3, 0.32, 6.0), (4, -0.20, -63.0))
 
 
-@functools.lru_cache(maxsize=1)
+# Linear sRGB -> XYZ (IEC 61966-2-1) as colour-science's RGB_to_XYZ(·, "sRGB") gives it: its chromatic
+# adaptation from sRGB's white to D65 is the identity up to rounding, which leaves 0.1805 one ulp low.
+# tests/test_metrics.py checks both constants against colour-science bit for bit (importing colour
+# costs about a second: too much for every `lightgap compare`).
+_SRGB_TO_XYZ = np.array([[0.4124, 0.3576, 0.18049999999999997],
+                         [0.2126, 0.7152, 0.0722],
+                         [0.0193, 0.1192, 0.9505]], dtype=np.float64)
+# D65, the white of L*a*b*: XYZ = (x/y, 1, (1 - x - y)/y) of its chromaticity x, y (CIE 1931 2°)
+_D65_XY = (0.3127, 0.3290)
+_D65_XYZ = np.array([_D65_XY[0] / _D65_XY[1], 1.0, (1 - _D65_XY[0] - _D65_XY[1]) / _D65_XY[1]], dtype=np.float64)
+
+
 def _srgb_to_lab_constants() -> tuple[np.ndarray, np.ndarray]:
-    """colour-science's linear sRGB → XYZ matrix (with its chromatic adaptation from
-    sRGB's white to D65, the identity up to rounding) and D65's XYZ, the white of L*a*b*."""
-    import colour     # heavy (colour-science, ~1 s to import): only when it is needed
-    illuminant = colour.CCS_ILLUMINANTS["CIE 1931 2 Degree Standard Observer"]["D65"]
-    # RGB_to_XYZ is linear: its matrix is its image of the unit vectors
-    matrix = np.asarray(colour.RGB_to_XYZ(np.eye(3), "sRGB"), dtype=np.float64).T
-    white = np.asarray(colour.xyY_to_XYZ(colour.xy_to_xyY(illuminant)), dtype=np.float64)
-    return np.ascontiguousarray(matrix), white
+    """The linear sRGB → XYZ matrix and D65's XYZ, the white of L*a*b*."""
+    return _SRGB_TO_XYZ, _D65_XYZ
 
 
 def lab_planes(image) -> np.ndarray:
