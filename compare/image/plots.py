@@ -1,7 +1,9 @@
-"""Every figure lightgap draws, with matplotlib's file-only backend: maps, ladders, curves.
+"""Every figure lightgap draws: maps (with Pillow), ladders and curves (with matplotlib's file-only backend).
 
-- :func:`map_png`, :func:`signed_png`: a false-colour HxW map with a labelled colour bar
-  (the error maps of :mod:`compare.metrics.maps`);
+- :func:`map_png`, :func:`signed_png`: a false-colour HxW map with a titled, labelled colour bar
+  (the error maps of :mod:`compare.metrics.maps`), drawn with Pillow through matplotlib's colour tables
+  (:mod:`compare.image.colourmaps`): a ``lightgap compare`` draws eight of them and need not import
+  matplotlib;
 - :func:`ladder_png`: the light each bounce adds, as bars (the report's bounce ladder);
 - :func:`convergence_png`: error against spp and seconds, log-log (``lightgap converge``).
 
@@ -14,14 +16,18 @@ draws takes matplotlib from :func:`pyplot`.
 from __future__ import annotations
 
 import functools
+import importlib.util
 from pathlib import Path
 
 import numpy as np
+from PIL import Image, ImageDraw, ImageFont
 
 from local_shading import atomic
 
-__all__ = ["convergence_png", "DIRECT_COLOUR", "DPI", "INDIRECT_COLOUR", "ladder_png", "map_png", "pyplot",
-           "save_figure", "SIGNED_PERCENTILE", "signed_png"]
+from . import colourmaps
+
+__all__ = ["convergence_png", "DIRECT_COLOUR", "DPI", "INDIRECT_COLOUR", "ladder_png", "MAP_FONT", "map_png",
+           "MAP_MAX_TICKS", "MAP_SIDE", "MAP_TITLE_FONT", "pyplot", "save_figure", "SIGNED_PERCENTILE", "signed_png"]
 
 DPI = 100
 SIGNED_PERCENTILE = 98.0       # the signed map's colour range: robust to a few emitter-edge pixels
@@ -54,17 +60,78 @@ def save_figure(fig, path, formats=("png",)) -> Path:
     return path
 
 
+MAP_SIDE = 310                  # the longest side of a map's image, in pixels (as matplotlib laid it out)
+MAP_FONT, MAP_TITLE_FONT = 12, 14   # pixels: matplotlib's 9 and 10 points at DPI
+MAP_MAX_TICKS = 9
+
+
+@functools.cache
+def _font(size: int):
+    """DejaVu Sans, matplotlib's own font (read from its data folder, matplotlib not imported: it has the
+    "−" of the labels), else Pillow's default."""
+    spec = importlib.util.find_spec("matplotlib")
+    if spec is not None and spec.submodule_search_locations:
+        font = Path(spec.submodule_search_locations[0]) / "mpl-data" / "fonts" / "ttf" / "DejaVuSans.ttf"
+        if font.is_file():
+            return ImageFont.truetype(str(font), size)
+    return ImageFont.load_default(size)
+
+
+def _ticks(vmin: float, vmax: float) -> list[float]:
+    """Round values in [vmin, vmax], a step of 1, 2, 2.5 or 5 times a power of ten, at most MAP_MAX_TICKS."""
+    span = vmax - vmin
+    if not span > 0:
+        return [vmin]
+    power = 10.0 ** np.floor(np.log10(span / MAP_MAX_TICKS))
+    step = next(power * m for m in (1, 2, 2.5, 5, 10, 20) if span / (power * m) < MAP_MAX_TICKS)
+    first = np.ceil(vmin / step - 1e-9)
+    return [float(round(k * step, 12)) + 0.0 for k in np.arange(first, np.floor(vmax / step + 1e-9) + 1)]
+
+
+def _tick_text(value: float, step: float) -> str:
+    """A tick's label with the decimals its step needs (0.0, 0.1, ...; −0.02 with a true minus)."""
+    decimals = next(d for d in range(1, 12) if abs(round(step, d) - step) <= 1e-9 * step)
+    return f"{value:.{decimals}f}".replace("-", "\u2212")
+
+
 def map_png(path, values: np.ndarray, title: str, label: str, cmap: str = "viridis",
             vmin=None, vmax=None) -> Path:
-    """A false-colour PNG of an HxW map with a colour bar labelled ``label``."""
+    """A false-colour PNG of an HxW map: the map (each value one block of pixels, no smoothing), its
+    title above, a colour bar with MAP_TICKS labelled values and ``label`` on the right."""
+    values = np.asarray(values)
+    vmin = float(np.min(values)) if vmin is None else float(vmin)
+    vmax = float(np.max(values)) if vmax is None else float(vmax)
     h, w = values.shape
-    longest = max(h, w)
-    fig, ax = pyplot().subplots(figsize=(max(3.0, 4.0 * w / longest) + 1.0, max(3.0, 4.0 * h / longest)))
-    im = ax.imshow(values, cmap=cmap, vmin=vmin, vmax=vmax, interpolation="nearest")
-    ax.set_title(title, fontsize=10)
-    ax.axis("off")
-    fig.colorbar(im, ax=ax, fraction=0.046, pad=0.04).set_label(label)
-    return save_figure(fig, path)
+    scale = MAP_SIDE / max(h, w)
+    size = (max(1, round(w * scale)), max(1, round(h * scale)))
+    picture = Image.fromarray(colourmaps.apply(values, cmap, vmin, vmax)).resize(size, Image.Resampling.NEAREST)
+    font, title_font = _font(MAP_FONT), _font(MAP_TITLE_FONT)
+    values_at = _ticks(vmin, vmax)
+    step = values_at[1] - values_at[0] if len(values_at) > 1 else 1.0
+    ticks = [_tick_text(t, step) for t in values_at]
+    tick_width = max(font.getbbox(t)[2] for t in ticks)
+    margin, bar, top = 10, 18, MAP_TITLE_FONT + 16
+    width = margin + size[0] + 2 * margin + bar + 6 + tick_width + 8 + MAP_FONT + 4 + margin
+    canvas = Image.new("RGB", (max(width, title_font.getbbox(title)[2] + 2 * margin), top + size[1] + margin),
+                       "white")
+    canvas.paste(picture, (margin, top))
+    draw = ImageDraw.Draw(canvas)
+    draw.text((margin + size[0] // 2, top // 2), title, fill="black", font=title_font, anchor="mm")
+    x0 = margin + size[0] + 2 * margin
+    ramp = colourmaps.lut(cmap)[::-1][np.linspace(0, colourmaps.SIZE - 1, size[1]).round().astype(int)]
+    canvas.paste(Image.fromarray(np.repeat(ramp[:, None, :], bar, axis=1)), (x0, top))
+    draw.rectangle((x0, top, x0 + bar - 1, top + size[1] - 1), outline="black")
+    for value, text in zip(values_at, ticks):
+        y = top + (size[1] - 1) * (1 - (value - vmin) / ((vmax - vmin) or 1.0))
+        draw.line((x0 + bar, y, x0 + bar + 4, y), fill="black")
+        draw.text((x0 + bar + 6, y), text, fill="black", font=font, anchor="lm")
+    caption = Image.new("RGB", (size[1], MAP_FONT + 4), "white")
+    ImageDraw.Draw(caption).text((size[1] // 2, (MAP_FONT + 4) // 2), label, fill="black", font=font, anchor="mm")
+    canvas.paste(caption.rotate(90, expand=True), (x0 + bar + 6 + tick_width + 8, top))
+    path = Path(path)
+    with atomic.target(path) as tmp:
+        canvas.save(tmp, format="PNG")
+    return path
 
 
 def signed_png(path, values: np.ndarray, title: str) -> Path:
