@@ -42,3 +42,13 @@ def test_ticks_are_round_and_inside_the_range():
     signed = plots._ticks(-0.107, 0.107)
     assert 0.0 in signed and all(-0.107 <= t <= 0.107 for t in signed)
     assert "−0.0" not in {plots._tick_text(t, signed[1] - signed[0]) for t in signed}
+
+
+def test_the_srgb_encoding_is_colour_sciences():
+    """pixels.srgb_encode == colour.cctf_encoding(·, "sRGB") as float32, bit for bit, over [−0.1, 1.2] and the knee."""
+    import colour          # heavy: the reference the encoding is checked against
+    from compare.image.pixels import srgb_encode
+    values = np.concatenate([np.linspace(-0.1, 1.2, 20001), np.nextafter(0.0031308, [-1.0, 1.0]), [0.0031308, 0, 1]])
+    for linear in (values, values.astype(np.float32)):
+        expected = np.asarray(colour.cctf_encoding(linear, function="sRGB"), dtype=np.float32)
+        np.testing.assert_array_equal(srgb_encode(linear), expected)

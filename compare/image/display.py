@@ -13,7 +13,7 @@ A picture of it needs a camera response, three steps applied in this order:
    ``filmic``    Hable's "Uncharted 2" curve :math:`F(x) = ((x(Ax+CB)+DE)/(x(Ax+B)+DF)) − E/F`,
                  normalized by its white point W = 11.2: :math:`T(x) = F(2x) / F(W)`;
 
-3. the **sRGB encoding** (IEC 61966-2-1), from colour-science's ``cctf_encoding``.
+3. the **sRGB encoding** (IEC 61966-2-1), colour-science's ``cctf_encoding`` step for step (:func:`.pixels.srgb_encode`).
 
 Every PNG lightgap writes goes through :func:`encode` with the process's
 :func:`current` display (set from ``--exposure``/``--tonemap`` by :func:`configure`);

@@ -129,7 +129,6 @@ def write_png(path, image, exposure: float | None = None, encoded: bool = False,
     in [0, 1] as they are. An RGB image is written as RGB by Pillow (matplotlib's imsave
     adds an alpha channel: 2.5x the time for a larger file); ``compress_level`` 0-9 is
     zlib's (lossless at every level; 1 writes ~2x faster than 6 for a few % more bytes)."""
-    import matplotlib.image     # heavy (~0.4 s to import): only when a figure is drawn
     path = Path(path)
     values = np.asarray(image, dtype=np.float32)
     if values.ndim < 2 or values.shape[0] == 0 or values.shape[1] == 0:
@@ -146,6 +145,7 @@ def write_png(path, image, exposure: float | None = None, encoded: bool = False,
         if levels.ndim == 3 and levels.shape[2] == 3:
             Image.fromarray(levels).save(tmp, format="png", compress_level=compress_level)
         else:
+            import matplotlib.image     # heavy (~0.4 s to import): only for a grey or RGBA picture
             matplotlib.image.imsave(tmp, levels, format="png")
     return path
 

@@ -11,9 +11,12 @@ import numpy as np
 
 from local_shading.errors import InputError
 
-__all__ = ["REC709_LUMINANCE", "as_image", "luminance", "srgb_encode"]
+__all__ = ["REC709_LUMINANCE", "as_image", "luminance", "SRGB_GAMMA", "SRGB_LINEAR_LIMIT", "SRGB_OFFSET",
+           "SRGB_SCALE", "SRGB_SLOPE", "srgb_encode"]
 
 REC709_LUMINANCE = np.array([0.2126, 0.7152, 0.0722], dtype=np.float64)
+# the sRGB OETF: linear below SRGB_LINEAR_LIMIT, a power curve above (IEC 61966-2-1)
+SRGB_LINEAR_LIMIT, SRGB_SLOPE, SRGB_SCALE, SRGB_OFFSET, SRGB_GAMMA = 0.0031308, 12.92, 1.055, 0.055, 2.4
 
 
 def as_image(array, name: str = "image", allow_negative: bool = False) -> np.ndarray:
@@ -66,7 +69,9 @@ def luminance(image: np.ndarray) -> np.ndarray:
 
 
 def srgb_encode(linear) -> np.ndarray:
-    """The sRGB OETF (IEC 61966-2-1) of display-linear values in [0, 1], float32 — colour-science's
-    ``cctf_encoding``, in float64, as :func:`compare.image.display.encode` applies it."""
-    import colour     # heavy (colour-science loads in ~1 s): only when a picture is encoded
-    return np.asarray(colour.cctf_encoding(linear, function="sRGB"), dtype=np.float32)
+    """The sRGB OETF (IEC 61966-2-1) of display-linear values in [0, 1], float32: V = 12.92 L up to
+    L = 0.0031308, else 1.055 L^(1/2.4) − 0.055, in float64 — colour-science's ``cctf_encoding(·, "sRGB")``
+    step for step (tests/test_colourmaps.py checks it bit for bit; importing colour costs about a second)."""
+    values = np.asarray(linear, dtype=np.float64)
+    curve = SRGB_SCALE * (np.sign(values) * np.abs(values) ** (1 / SRGB_GAMMA)) - SRGB_OFFSET
+    return np.asarray(np.where(values <= SRGB_LINEAR_LIMIT, values * SRGB_SLOPE, curve), dtype=np.float32)
