@@ -1,7 +1,8 @@
 """Benchmark: how fast lightgap starts — whole processes, as a user runs them.
 
 Each command runs ``repeats`` times in a fresh ``python`` process (wall time from spawn to exit,
-the median and [min, max]), after one untimed run that writes the byte-code caches:
+the median and [min, max], and the median CPU time, user + system, which other processes on a busy
+machine move less), after one untimed run that writes the byte-code caches:
 
 - ``lightgap --help`` and ``lightgap scenes`` (target ≤ 0.5 s each),
 - ``import compare`` (target ≤ 0.4 s),
@@ -19,6 +20,7 @@ measured by the same code for a before/after.
 from __future__ import annotations
 
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -43,13 +45,19 @@ def _commands(folder: str) -> dict:
                                      "--out", os.path.join(folder, "out"), "-q"]}
 
 
-def _timed(command, env, cwd) -> float:
-    start = time.perf_counter()
+def _cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def _timed(command, env, cwd) -> tuple[float, float]:
+    """Wall time and CPU time (user + system: less moved by other processes on a busy machine) of one run."""
+    cpu, start = _cpu(), time.perf_counter()
     proc = subprocess.run(command, cwd=cwd, env=env, capture_output=True, text=True, timeout=900)
-    wall = time.perf_counter() - start
+    wall, cpu = time.perf_counter() - start, _cpu() - cpu
     if proc.returncode != 0:
         raise RuntimeError(f"{' '.join(command[1:])} exited {proc.returncode}: {proc.stderr.strip()[-300:]}")
-    return wall
+    return wall, cpu
 
 
 def run(cfg, root: Path = ROOT) -> dict:
@@ -61,8 +69,10 @@ def run(cfg, root: Path = ROOT) -> dict:
     with tempfile.TemporaryDirectory() as folder:
         for name, command in _commands(folder).items():
             _timed(command, env, root)                   # byte-code caches, and for compare the renders in the store
-            times = [_timed(command, env, root) for _ in range(repeats)]
-            out["commands"][name] = {"median": statistics.median(times), "min": min(times), "max": max(times)}
+            runs = [_timed(command, env, root) for _ in range(repeats)]
+            times, cpu = [r[0] for r in runs], [r[1] for r in runs]
+            out["commands"][name] = {"median": statistics.median(times), "min": min(times), "max": max(times),
+                                     "cpu_median": statistics.median(cpu)}
     out["load_after"] = _load()
     return out
 
@@ -71,12 +81,14 @@ def markdown(result, cfg):
     rows, lines = [], ["### Start-up (whole processes)", "",
                        f"Each command in a fresh process, {result['repeats']} runs after one untimed run; "
                        f"load average before {result['load_before']}, after {result['load_after']}.", "",
-                       "| command | s, median [min, max] | target |", "|---|---|---|"]
+                       "| command | wall s, median [min, max] | CPU s (user + system), median | target |",
+                       "|---|---|---|---|"]
     for name, t in result["commands"].items():
         ok = t["median"] <= TARGETS[name]
         rows.append(f"| start-up: {LABELS[name]} | ≤ {TARGETS[name]} s | {t['median']:.2f} s | "
                     f"{'met' if ok else '**missed**'} |")
-        lines.append(f"| {LABELS[name]} | {t['median']:.3f} [{t['min']:.3f}, {t['max']:.3f}] | ≤ {TARGETS[name]} s |")
+        lines.append(f"| {LABELS[name]} | {t['median']:.3f} [{t['min']:.3f}, {t['max']:.3f}] | {t['cpu_median']:.3f} | "
+                     f"≤ {TARGETS[name]} s |")
     return rows, lines
 
 
