@@ -267,6 +267,16 @@ def test_ciede2000s_colour_constants_are_colour_sciences():
     assert white.tolist() == np.asarray(colour.xyY_to_XYZ(colour.xy_to_xyY(d65)), dtype=np.float64).tolist()
 
 
+def test_flips_exposure_constant_is_flips_own():
+    """FLIP_EXPOSURE_CONSTANT == FLIP's startExposure on a grey image of Y = 0.5, plus log2 0.5 (bit for bit)."""
+    import importlib
+    import flip_evaluator      # heavy: the reference the constant is read off
+    flip = importlib.import_module("compare.metrics.flip")     # the module (compare.metrics.flip is the function)
+    grey = np.full((8, 8, 3), 0.5, dtype=np.float32)
+    _, _, params = flip_evaluator.evaluate(grey, grey, "HDR", applyMagma=False)
+    assert flip.FLIP_EXPOSURE_CONSTANT == params["startExposure"] + math.log2(0.5)
+
+
 def test_compute_shares_derived_images_and_gives_each_metrics_own_value():
     r, t = _noisy_pair(21)
     names = ["psnr", "ssim", "flip_ldr", "delta_e2000", "mse"]

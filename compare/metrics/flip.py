@@ -3,7 +3,6 @@ sRGB pictures, and FLIP-LDR after each display's tone curve (:func:`flip_after_d
 
 from __future__ import annotations
 
-import functools
 import math
 from typing import NamedTuple
 
@@ -16,7 +15,7 @@ from ..image.pixels import REC709_LUMINANCE, as_image, luminance
 from .registry import METRICS, Undefined, check_pair, masked_mean, registered
 from .shared import shared_srgb
 
-__all__ = ["FLIP_DARK_MEDIAN", "FlipExposures", "MAX_FLIP_EXPOSURES", "flip", "flip_after_display", "flip_exposures",
+__all__ = ["FLIP_DARK_MEDIAN", "FLIP_EXPOSURE_CONSTANT", "FlipExposures", "MAX_FLIP_EXPOSURES", "flip", "flip_after_display", "flip_exposures",
            "flip_ldr", "flip_map"]
 
 # FLIP runs one LDR-FLIP per exposure; an image spanning 1e-30..1e30 would ask for hundreds
@@ -33,16 +32,16 @@ class FlipExposures(NamedTuple):
     count: int
 
 
-@functools.lru_cache(maxsize=1)
-def _flip_exposure_constant() -> float:
-    """log2 of FLIP's x_max for its ACES tone mapper: start exposure = K − log2(Y_max).
+# log2 of FLIP's x_max for its ACES tone mapper: start exposure = K − log2(Y_max). Read off FLIP itself
+# (its startExposure on a grey image of Y = 0.5, plus log2 0.5), written here because one FLIP evaluation,
+# however small the image, costs a few tenths of a second; tests/test_metrics.py reads it off FLIP again.
+FLIP_EXPOSURE_CONSTANT = 1.0832972526550293
 
-    Read off FLIP itself on a grey image, so that :func:`flip_exposures` matches what
-    FLIP computes on a healthy image."""
-    import flip_evaluator     # heavy (a compiled extension): only when FLIP is measured
-    grey = np.full((8, 8, 3), 0.5, dtype=np.float32)
-    _, _, params = flip_evaluator.evaluate(grey, grey, "HDR", applyMagma=False)
-    return params["startExposure"] + math.log2(0.5)
+
+def _flip_exposure_constant() -> float:
+    """K of :data:`FLIP_EXPOSURE_CONSTANT`, so that :func:`flip_exposures` matches what FLIP computes
+    on a healthy image."""
+    return FLIP_EXPOSURE_CONSTANT
 
 
 def flip_exposures(reference) -> FlipExposures | Undefined:
