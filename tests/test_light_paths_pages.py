@@ -154,7 +154,7 @@ def test_path_by_path_section_measures_and_its_captions_hold(section, store):
 def test_research_report_has_a_column_per_class_as_tidy_metric_rows(tmp_path, cache_dir, capsys):
     import csv
     out = tmp_path / "research"
-    code = main(["report", "--scenes", "cornell-box", "--methods", "local,path", "--res", RES, "--spp", str(SPP),
+    code = main(["research", "--scenes", "cornell-box", "--methods", "local,path", "--res", RES, "--spp", str(SPP),
                  "--ref-spp", str(REF_SPP), "--classes", "--out", str(out), "--cache", str(cache_dir), "-q"])
     capsys.readouterr()
     assert code == 0

@@ -12,7 +12,7 @@ __all__ = ["add_cache_argument", "add_refused", "CACHE_HELP", "LECTURE_ONLY", "O
            "RESEARCH_ONLY"]
 
 CACHE_HELP = "render cache folder (default: the user's cache)"
-RESEARCH_ONLY = ("methods", "reference", "equal_time", "inset", "repeats", "set", "seed", "metrics", "epsilon")
+RESEARCH_ONLY = ("methods", "reference", "equal_time", "inset", "repeats", "set", "seed", "metrics", "epsilon", "classes")
 LECTURE_ONLY = ("quality", "sections")
 # the command that takes an option, and what it is for, as the one line of a command that does not says it
 OWNER = {**{name: "`lightgap research` (your scenes x methods against a reference)" for name in RESEARCH_ONLY},
@@ -28,7 +28,9 @@ def add_cache_argument(p, more: str = "") -> None:
 def add_refused(p, names) -> None:
     """Options of :data:`OWNER` that ``p`` accepts only to refuse them by name (hidden from --help)."""
     for name in names:
-        p.add_argument("--" + name.replace("_", "-"), dest=name, default=None, help=argparse.SUPPRESS)
+        # nargs="?": an option that takes no value where it belongs (research --classes) is refused alike
+        p.add_argument("--" + name.replace("_", "-"), dest=name, default=None, nargs="?", const="",
+                       help=argparse.SUPPRESS)
 
 
 def refuse_given(args, names) -> None:

@@ -41,7 +41,7 @@ from ..image.io import read_image, write_png, write_render_exr  # noqa: E402
 from ..engine.render import MAX_SEED, MAX_SPP, SceneSpec  # noqa: E402
 from ..engine.store import Store  # noqa: E402
 from ..engine.util import check_output_dir, check_output_file, json_safe  # noqa: E402
-from ..pages.numbers import cell, format_table  # noqa: E402
+from ..engine.numbers import cell, format_table  # noqa: E402
 
 __all__ = ["build_parser", "cmd_cache", "cmd_compare", "cmd_converge", "cmd_diff", "cmd_doctor",
            "cmd_render", "cmd_scenes", "COMMANDS", "command_in", "comparison_table", "Console",

@@ -14,7 +14,7 @@ from local_shading.errors import InputError
 
 from .. import metrics as metrics_mod
 from ..engine.util import json_safe
-from ..pages.numbers import cell, format_table
+from ..engine.numbers import cell, format_table
 from ..studies import spectral
 from ..sweep import default_out, page, run
 from ..sweep.plan import check_raw_keys, parameter_kinds

@@ -19,7 +19,7 @@ from __future__ import annotations
 import dataclasses
 from typing import Callable
 
-from ..pages import numbers
+from ..engine import numbers
 
 __all__ = ["Claim", "claim", "fmt"]
 
@@ -53,4 +53,4 @@ def claim(text: str, rule: str, values: dict, predicate: Callable, otherwise: st
     return Claim(text, rule, {k: float(v) for k, v in values.items()}, predicate, otherwise)
 
 
-fmt = numbers.text       # a number in a claim's sentence: the page-text rule of compare.pages.numbers
+fmt = numbers.text       # a number in a claim's sentence: the page-text rule of compare.engine.numbers

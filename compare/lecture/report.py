@@ -26,7 +26,7 @@ from ..engine.methods import parse
 from ..engine.render import versions
 from ..engine.store import Store
 from ..engine.util import check_output_dir, json_safe
-from ..pages import numbers
+from ..engine import numbers
 from ..image import plots
 from ..metrics import DEFAULT_METRICS, METRICS
 from ..studies import analysis, comparison

@@ -13,14 +13,14 @@ import math
 from local_shading import atomic
 
 from .. import pages
-from ..pages import numbers
+from ..engine import numbers
 from ..metrics import METRICS
 from ..studies import comparison
 from . import tables
 
 __all__ = ["write"]
 
-fmt = numbers.cell      # a number on the page: the table-cell rule of compare.pages.numbers
+fmt = numbers.cell      # a number on the page: the table-cell rule of compare.engine.numbers
 
 
 def _scene_table(result, metrics, p) -> list[dict]:

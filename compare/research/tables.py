@@ -26,7 +26,7 @@ import math
 from local_shading import atomic
 
 from ..engine.util import json_safe
-from ..pages import numbers
+from ..engine import numbers
 from ..metrics import METRICS
 from ..sweep.results import _csv_text
 

@@ -48,8 +48,6 @@ import math
 
 import numpy as np
 
-from global_shading.lightpaths import classes as classes_mod
-from global_shading.lightpaths.expressions import compile_expression
 from local_shading.errors import InputError
 
 from ..engine import methods as methods_mod
@@ -91,23 +89,35 @@ class ClassReference:
         return {n: (float(luminance(c).sum()) / total if total > 0 else float("nan")) for n, c in self.mean.items()}
 
 
-def class_method(classes=classes_mod.DEFAULT, reference_method=None):
-    """The ``lightpaths`` method that splits the reference: the classes, and the reference's depths."""
-    options = {} if tuple(classes) == classes_mod.DEFAULT else {"classes": classes_mod.format_classes(classes)}
+
+def _classes():
+    """global_shading.lightpaths.classes, imported on first use: importing global_shading registers its
+    plugins (radiosity's brings scipy.sparse), which `lightgap --help` and `compare` without --classes
+    must not pay for."""
+    from global_shading.lightpaths import classes   # late: see the docstring
+    return classes
+
+
+def class_method(classes=None, reference_method=None):
+    """The ``lightpaths`` method that splits the reference: the classes (None: the default six), and the
+    reference's depths."""
+    classes = _classes().DEFAULT if classes is None else classes
+    options = {} if tuple(classes) == _classes().DEFAULT else {"classes": _classes().format_classes(classes)}
     if reference_method is not None:
         options.update({k: v for k, v in reference_method.options if k in ("max_depth", "rr_depth")})
     return methods_mod.parse({"name": "lightpaths", **options})
 
 
-def class_reference(store: Store | None, spec: SceneSpec, ref_spp: int, seed: int, classes=classes_mod.DEFAULT,
+def class_reference(store: Store | None, spec: SceneSpec, ref_spp: int, seed: int, classes=None,
                     reference_method=None, render=None) -> ClassReference:
     """``lightpaths`` with the reference's policy: two halves of ``ref_spp/2`` at the reference's seeds,
     rendered through ``store`` or by ``render(spec, method, spp, seed)`` (the lecture's context)."""
+    classes = _classes().DEFAULT if classes is None else classes
     half = check_ref_spp(ref_spp) // 2
     method = class_method(classes, reference_method)
     render = render or store.render
     renders = [render(spec, method, half, s) for s in reference_seeds(seed)]
-    halves = [classes_mod.class_images(r.aovs, classes) for r in renders]
+    halves = [_classes().class_images(r.aovs, classes) for r in renders]
     mean = {n: ((halves[0][n].astype(np.float64) + halves[1][n]) / 2).astype(np.float32) for n in halves[0]}
     image = ((renders[0].image.astype(np.float64) + renders[1].image) / 2).astype(np.float32)
     return ClassReference(tuple(classes), image, mean, halves[0], halves[1], ref_spp,
@@ -224,7 +234,7 @@ def split_missing(label: str, ref: ClassReference, reference: Reference, image: 
     return Split(label, missing, shares, parts, missing - sum(parts.values()), math.sqrt(variance), fit)
 
 
-def sentence(split: Split, classes=classes_mod.DEFAULT, floor: float = 0.0005) -> str:
+def sentence(split: Split, classes=None, floor: float = 0.0005) -> str:
     """'local misses X % = a % indirect + … + o % not explained (± p % noise)': the parts of at least
     ``floor``, largest first."""
     terms = [(v, n) for n, v in sorted(split.parts.items(), key=lambda kv: -abs(kv[1])) if abs(v) >= floor]
@@ -238,7 +248,7 @@ def sentence(split: Split, classes=classes_mod.DEFAULT, floor: float = 0.0005) -
 
 
 def rendered_table(store: Store, spec: SceneSpec, methods, spp: int, ref_spp: int, seed: int = 0,
-                   classes=classes_mod.DEFAULT) -> dict:
+                   classes=None) -> dict:
     """{method label: Explained} for each method on ``spec`` against the class reference."""
     ref = class_reference(store, spec, ref_spp, seed, classes)
     table = {}
@@ -252,12 +262,13 @@ def parse(classes) -> tuple:
     ``lightpaths:classes=`` takes it; a sequence of :class:`LightClass`. They must partition all
     light (else the parts could not add up to the whole): refused otherwise, naming a path."""
     if classes is True:
-        return classes_mod.DEFAULT
-    if isinstance(classes, (list, tuple)) and all(isinstance(c, classes_mod.LightClass) for c in classes):
+        return _classes().DEFAULT
+    if isinstance(classes, (list, tuple)) and all(isinstance(c, _classes().LightClass) for c in classes):
         chosen = tuple(classes)
     else:
-        chosen = classes_mod.parse_classes(classes)
-    failures = classes_mod.partition_failures([compile_expression(c.expression) for c in chosen], limit=1)
+        chosen = _classes().parse_classes(classes)
+    language = _classes()
+    failures = language.partition_failures([language.compile_expression(c.expression) for c in chosen], limit=1)
     if failures:
         path, count = failures[0]
         raise InputError(f"--classes: the classes must partition all light, but the path {path} is in {count} "

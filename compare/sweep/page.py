@@ -21,7 +21,7 @@ from local_shading import atomic
 from local_shading.errors import InputError
 
 from .. import pages
-from ..pages import numbers
+from ..engine import numbers
 from ..engine.util import check_output_dir
 from .results import SUMMARY_COLUMNS, read_table, record_fault
 

@@ -24,7 +24,7 @@ from pathlib import Path
 
 from local_shading import atomic
 from local_shading.errors import InputError
-from ..pages import numbers
+from ..engine import numbers
 
 __all__ = ["cell", "columns", "expected_cells", "read_table", "record_fault", "Results", "summarise",
            "SUMMARY_COLUMNS", "t975", "TAIL", "write_summary"]
@@ -48,7 +48,7 @@ def columns(keys) -> list[str]:
     return ["scene", "point", "repeat", "seed", *keys, *TAIL]
 
 
-cell = numbers.csv      # a CSV cell at full precision: the CSV rule of compare.pages.numbers
+cell = numbers.csv      # a CSV cell at full precision: the CSV rule of compare.engine.numbers
 
 
 def _csv_text(header: list, rows: list[dict], with_header: bool) -> str:

@@ -36,6 +36,6 @@ def test_compare_malformed_class_expression_is_refused(tmp_path, capsys):
 
 
 def test_classes_in_a_lecture_report_are_refused(tmp_path, capsys):
-    """`report --classes` without research options -> one line: --classes is for research reports."""
+    """`report --classes` (the lecture) -> one line: --classes is an option of `lightgap research`."""
     assert main(["report", "--scenes", "cornell-box", "--classes", "--out", str(tmp_path / "r")]) == 2
-    one_error(capsys, "--classes is for research reports")
+    one_error(capsys, "--classes is an option of `lightgap research`")
