@@ -218,7 +218,7 @@ def test_the_page_says_why_forward_tracing_is_fast_here(built):
 
 def test_a_converge_plot_per_scene(built):
     out, s = built
-    plots = [f for f in s.figures if f.plot]
+    plots = [f for f in s.figures if f.id.endswith("-converge")]
     assert [f.id for f in plots] == [f"{c.scene}-converge" for c in transport.CASES]
     for f in plots:
         assert (out / f.plot).stat().st_size > 5000 and (out / f.plot_svg).is_file()
@@ -227,6 +227,28 @@ def test_a_converge_plot_per_scene(built):
         for rows in ladder.values():
             assert [r["spp"] for r in rows][:2] == [1, 4]
             assert all(r["relmse"] > 0 for r in rows)
+
+
+def test_the_ray_diagrams_and_the_strategy_pyramid_are_on_the_page(built):
+    """The diagrams of the three directions and the pyramid (weighted and unweighted) are drawn; the weighted
+    (s, t) images' luminance the page measured sums to its bdpt image's (the weights sum to one), and its claim says so."""
+    out, s = built
+    drawn = {f.id: f for f in s.figures if f.plot}
+    for name in ("directions", "pyramid-unweighted", "pyramid-weighted"):
+        assert (out / drawn[name].plot).stat().st_size > 5000 and (out / drawn[name].plot_svg).is_file()
+    assert any("w_{s,t}" in f.caption for f in s.figures) and any("power heuristic" in c for c, _ in s.formulas)
+    p = s.values["pyramid"]
+    assert p["max_depth"] == transport.PYRAMID_DEPTH and p["image"] > 0
+    assert abs(p["weighted_sum"] - p["image"]) < 1e-3 * p["image"]
+    assert any(c.values.get("Σ weighted") == p["weighted_sum"] for c in s.claims if c.holds)
+
+
+def test_door_ajar_is_one_of_the_equal_time_scenes(built):
+    """Veach's door scene is measured at equal time with the others, against a bdpt reference."""
+    _, s = built
+    entry = s.values["scenes"]["door-ajar"]
+    assert entry["reference"]["method"] == "bdpt" and set(entry["equal_time"]) == set(transport.METHODS)
+    assert all(v["relmse"] > 0 for v in entry["equal_time"].values())
 
 
 class _Page(HTMLParser):

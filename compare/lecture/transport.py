@@ -2,7 +2,10 @@
 
 The lecture's trio on three scenes built so that each direction wins once: an open room
 (backward tracing, ``path``), a caustic from a point light through glass (forward tracing,
-``ptracer``, or both), light through a gap from a lamp next door (bidirectional, ``bdpt``).
+``ptracer``, or both), light through a gap from a lamp next door (bidirectional, ``bdpt``), and
+Veach's door scene, ``door-ajar``: light through a door left ajar onto glossy surfaces the camera
+sees (bidirectional). Beside them: a ray diagram of each direction and bdpt's strategy pyramid
+(the (s, t) images, weighted and unweighted, with the power heuristic's weight).
 Every method renders each scene in the same time: its samples per pixel are calibrated from
 its own measured seconds per sample (:func:`calibrate`), so the images are compared at the
 cost a user pays. The sentences are computed from the relMSE of those very images against a
@@ -18,9 +21,11 @@ import math
 
 import numpy as np
 
+from .. import metrics
 from ..engine.render import load_scene
+from ..image import display
 from ..image.plots import pyplot
-from . import figures
+from . import figures, transport_figures
 from .claims import claim, fmt
 from .common import ball, command, erode, lum, plane
 from .context import exposure_for
@@ -61,7 +66,10 @@ CASES = (Case("cornell-box", "an open room lit by a ceiling lamp", "path", ("pat
          # the lamp faces the wall next door: only light that bounced there comes through the slit (Veach's
          # door ajar), which a path tracer's light samples from the room never reach
          Case("light-gap", "light through a gap from a lamp facing a wall next door", "bdpt", ("bdpt",),
-              (("lamp_facing", "wall"),)))
+              (("lamp_facing", "wall"),)),
+         # Veach's door scene: path tracing rarely finds the gap, light tracing is noisy on the glossy floor
+         # and balls the camera sees; bdpt joins an eye path off the gloss to a light path through the gap
+         Case("door-ajar", "light through a door left ajar onto glossy surfaces", "bdpt", ("bdpt",)))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -77,6 +85,8 @@ BUDGETS = {"draft": Budget(32, 0.2, (1, 4), {"path": 256, "bdpt": 64}, 1 << 16),
            "standard": Budget(64, 0.6, (1, 4, 16), {"path": 1024, "bdpt": 256}, 1 << 18),
            "final": Budget(192, 4.0, (1, 4, 16, 64), {"path": 16384, "bdpt": 4096}, 1 << 20)}
 NAIVE_SCENE, NAIVE_LENS = "cornell-box", 0.01     # a lens of radius 0.01 in a room 2 wide: 1 cm in 2 m
+PYRAMID_SCENE, PYRAMID_DEPTH = "cornell-box", 4    # strategies=true needs a finite max_depth (unrolled kernel)
+PYRAMID_SPP = {"draft": 16, "standard": 64, "final": 256}
 
 
 def method_text(method: str) -> str:
@@ -132,7 +142,11 @@ def build(ctx) -> Section:
     s.formulas = [("equal time: samples from the measured cost", svg(
         r"t(N) = a + b\,N \quad\Rightarrow\quad N_{\mathrm{equal}} = (T - a)/b")),
         ("relMSE", svg(r"\mathrm{relMSE} = \mathrm{mean}\,\frac{(I - R)^2}{R^2 + 0.01}"))]
+    s.formulas.append(("the power heuristic: the weight of strategy (s, t) of a path of k + 1 vertices", svg(
+        r"w_{s,t} = \frac{p_s^2}{\sum_{s'=0}^{k+1} p_{s'}^2}")))
     s.values = {"budget_seconds": budget.seconds, "max_depth": MAX_DEPTH, "scenes": {}}
+    _diagrams(ctx, s)
+    _pyramid(ctx, s, budget)
     for case in CASES:
         _scene(ctx, s, case, budget)
     _summary(s)
@@ -277,6 +291,60 @@ def _caustic_claim(ctx, s, spec, reference, equal) -> None:
         {f"{m} relMSE": e for m, e in error.items()}, lambda v: min(v, key=v.get).split()[0] in ("ptracer", "bdpt"),
         otherwise=f"In the caustic spot {SHORT[best]} has the lowest relMSE at equal time ({ranked}), though it "
                   f"{'misses the caustic' if best == 'path' else 'is noisy there'}."))
+
+
+def _diagrams(ctx, s) -> None:
+    """The three directions drawn: eye subpath, light subpath, and the connection that joins them."""
+    png = ctx.path("directions.png")
+    if not ctx.dry:
+        transport_figures.directions(png)
+    s.figures.append(Figure("directions", "The three directions as ray diagrams", plot=ctx.rel(png),
+                            plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False,
+                            caption="Backward: the eye subpath x₁, x₂ … bounces off surfaces and each vertex is "
+                                    "joined to the lamp by a light sample. Forward: the light subpath y₁, y₂ … and "
+                                    "each vertex joined to the eye. Bidirectional: an eye subpath of t vertices and "
+                                    "a light subpath of s vertices joined by one connection (a shadow ray); every "
+                                    "(s, t) with the same path length k = s + t − 1 is another way to sample the "
+                                    "same path."))
+
+
+def _pyramid(ctx, s, budget: Budget) -> None:
+    """bdpt's strategy pyramid on one scene: each (s, t) image unweighted (what that strategy alone estimates)
+    and weighted by w_{s,t} (what it adds); the weighted ones of each length sum to the image of that length."""
+    spp = PYRAMID_SPP.get(ctx.quality.name, PYRAMID_SPP["standard"])
+    spec = ctx.spec(PYRAMID_SCENE, long_side=budget.long_side)
+    r = ctx.render(spec, f"bdpt:max_depth={PYRAMID_DEPTH},strategies=true", spp)
+    if ctx.dry:
+        return
+    ev = exposure_for(r.image, 99.0)
+    shown = display.Display(display.current().exposure + ev, display.current().tonemap)
+    pairs = [(a, k + 1 - a) for k in range(1, PYRAMID_DEPTH + 1) for a in range(k + 1) if (a, k + 1 - a) != (0, 1)]
+    sums = {}
+    for kind in ("unweighted", "weighted"):
+        images = {st: np.stack([r.aovs[f"s{st[0]}t{st[1]}.{kind}.{c}"] for c in "RGB"], axis=2) for st in pairs}
+        png = ctx.path(f"pyramid-{kind}.png")
+        transport_figures.pyramid(png, {st: display.encode(x, shown) for st, x in images.items()}, PYRAMID_DEPTH,
+                                  f"{PYRAMID_SCENE}, bdpt max_depth {PYRAMID_DEPTH}, {spp} spp: {kind} (s, t) images")
+        s.figures.append(Figure(f"pyramid-{kind}", f"The strategy pyramid, {kind}", plot=ctx.rel(png),
+                                plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False, caption=(
+                                    "Each strategy alone (C*_{s,t}, unweighted): s light vertices joined to t eye "
+                                    "vertices; each row one path length k, each a full estimate of the light of "
+                                    "that length, noisy where its sampling is poor." if kind == "unweighted" else
+                                    "The same strategies weighted by w_{s,t} = p_s² / Σ p_{s'}² (the power "
+                                    "heuristic): each keeps the paths it samples well; a row's weighted images "
+                                    "sum to that length's light.")))
+        sums[kind] = sum(float(metrics.luminance(x).mean()) for x in images.values())
+    total = float(metrics.luminance(r.image).mean())
+    s.values["pyramid"] = {"scene": PYRAMID_SCENE, "max_depth": PYRAMID_DEPTH, "spp": spp,
+                           "weighted_sum": sums["weighted"], "image": total}
+    s.claims.append(claim(
+        "The weighted strategies add up to the image: the MIS weights of each path's strategies sum to one, so "
+        "the weighted (s, t) images sum to bdpt's render.",
+        "|Σ weighted (s, t) luminance − image luminance| < 0.1 % of the image", {"Σ weighted": sums["weighted"],
+                                                                                 "image": total},
+        lambda v: abs(v["Σ weighted"] - v["image"]) < 1e-3 * abs(v["image"]),
+        otherwise=f"The weighted strategies do not add up to the image ({fmt(sums['weighted'])} against "
+                  f"{fmt(total)}): a weight or a strategy is missing."))
 
 
 def _naive(ctx, s, budget: Budget) -> None:
