@@ -332,7 +332,9 @@ def _pyramid(ctx, s, budget: Budget) -> None:
                                     "that length, noisy where its sampling is poor." if kind == "unweighted" else
                                     "The same strategies weighted by w_{s,t} = p_s² / Σ p_{s'}² (the power "
                                     "heuristic): each keeps the paths it samples well; a row's weighted images "
-                                    "sum to that length's light.")))
+                                    "sum to that length's light. The s = 0 column (an eye path that hits the lamp "
+                                    "by chance) is nearly black: the lamp is small, so that strategy's density p_0 "
+                                    "is the lowest of its row.")))
         sums[kind] = sum(float(metrics.luminance(x).mean()) for x in images.values())
     total = float(metrics.luminance(r.image).mean())
     s.values["pyramid"] = {"scene": PYRAMID_SCENE, "max_depth": PYRAMID_DEPTH, "spp": spp,
