@@ -22,6 +22,11 @@ def test_the_library_has_the_teaching_scenes():
         assert name in ALL
 
 
+# scenes whose camera sees only light that bounced at least once (door-ajar: the lamp next door faces away from
+# the door): local shading, direct light only, renders them black, and must
+INDIRECT_ONLY = {"door-ajar"}
+
+
 @pytest.mark.parametrize("name", ALL)
 def test_every_scene_renders_local_and_global(name):
     d = mitsuba_scenes.describe(name)
@@ -31,7 +36,10 @@ def test_every_scene_renders_local_and_global(name):
         image = render(name, method, spp=spp, resolution=32).image
         assert image.shape == (32, 32, 3)
         assert np.isfinite(image).all() and image.min() >= 0
-        assert image.mean() > 1e-3, (name, method)
+        if method == "local" and name in INDIRECT_ONLY:
+            assert image.max() == 0, (name, method, image.max())
+        else:
+            assert image.mean() > 1e-3, (name, method)
 
 
 def test_global_illumination_adds_light_where_local_misses_it():
