@@ -9,6 +9,10 @@ by SIGKILL, so a crashed run never leaves the folder locked. A finished run remo
 (still holding the lock, so no one can take a lock on a file about to vanish); a run that finds
 its locked file is no longer the one at that path opens it again.
 
+A save that writes a new folder each time (the explorer's "Save this view") takes no lock but
+:func:`new_folder`: its own folder, made by ``os.mkdir`` (which fails when the name exists), so
+two saves — of one explorer or of two — never write into one folder, and none is overwritten.
+
 Examples
 --------
 >>> import tempfile
@@ -32,14 +36,15 @@ from pathlib import Path
 
 from local_shading.errors import InputError
 
-__all__ = ["LOCK_NAME", "hold"]
+__all__ = ["LOCK_NAME", "MAX_SIBLINGS", "hold", "new_folder"]
 
 LOCK_NAME = ".lightgap.lock"
+MAX_SIBLINGS = 1000          # saves sharing one stem (STEM, STEM-2, ...) before new_folder gives up
 
 
 def _holder(handle) -> str:
     handle.seek(0)
-    text = handle.read().strip()
+    text = " ".join(handle.read(400).split())[:200]           # one line, whatever the file holds
     return text or "another lightgap process"
 
 
@@ -48,7 +53,7 @@ def _locked(path: Path, what: str, folder: Path):
     finishing holder just removed)."""
     for _ in range(8):
         try:
-            handle = open(path, "a+", encoding="utf-8")
+            handle = open(path, "a+", encoding="utf-8", errors="replace")
         except OSError as exc:
             raise InputError(f"{what}: cannot lock {folder} ({exc.strerror or exc})") from None
         try:
@@ -78,10 +83,26 @@ def hold(folder, what: str):
         try:
             handle.seek(0)
             handle.truncate()
-            handle.write(f"pid {os.getpid()} ({' '.join(sys.argv[:6])[:200]})\n")
+            handle.write(f"pid {os.getpid()} ({' '.join(' '.join(sys.argv[:6]).split())[:200]})\n")
             handle.flush()
             yield folder
         finally:
             with contextlib.suppress(OSError):
                 os.unlink(path)
             fcntl.flock(handle.fileno(), fcntl.LOCK_UN)
+
+
+def new_folder(root, stem: str) -> Path:
+    """A new, empty folder ``root/stem`` (or ``stem-2``, ``stem-3``, ... when that name is taken),
+    created atomically by ``os.mkdir``: no other caller, in any process, gets the same one."""
+    root = Path(root)
+    for n in range(1, MAX_SIBLINGS + 1):
+        path = root / (stem if n == 1 else f"{stem}-{n}")
+        try:
+            os.mkdir(path)
+            return path
+        except FileExistsError:
+            continue
+        except OSError as exc:
+            raise InputError(f"cannot write to output folder {path}: {exc.strerror or exc}") from None
+    raise InputError(f"cannot write to output folder {root}: {MAX_SIBLINGS} folders named {stem}* exist")
