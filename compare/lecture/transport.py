@@ -384,6 +384,14 @@ def _summary(s) -> None:
     s.values["wins"] = wins
     s.notes.append("Won at equal time: " + "; ".join(f"{SHORT[m]}: {', '.join(w) if w else 'none'}"
                                                       for m, w in wins.items()) + ".")
+    # bdpt's fixed cost per render (tracing its unrolled kernel) can exceed a small budget: then it gets 1 spp
+    one_spp = {scene: e["ladder"]["bdpt"][0]["seconds"] for scene, e in s.values["scenes"].items()}
+    over = [scene for scene, t in one_spp.items() if t >= 0.5 * s.values["budget_seconds"]]
+    if over:
+        s.notes.append(f"At this quality one sample per pixel of bdpt takes {fmt(min(one_spp.values()))}–"
+                       f"{fmt(max(one_spp.values()))} s against a budget of {s.values['budget_seconds']:g} s "
+                       f"(its fixed cost: tracing the kernel of every strategy), so on {', '.join(over)} it "
+                       "renders few samples; a larger budget (a higher quality) shows its error per sample.")
 
 
 def _converge_plot(png, scene, ladder, equal, equal_error, noise) -> None:
