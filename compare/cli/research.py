@@ -10,8 +10,9 @@ from __future__ import annotations
 import sys
 
 from local_shading.errors import InputError
+from mitsuba_scenes.registry import MAX_SIDE
 
-from ..engine.render import MAX_SEED
+from ..engine.render import MAX_SEED, MAX_SPP
 from ..engine.store import Store
 from ..image import display
 from ..metrics import DEFAULT_METRICS
@@ -37,9 +38,11 @@ def add_parser(sub, command) -> None:
                                      "local,whitted,radiosity,bdpt,depth:3 (default: "
                                      f"{plan.DEFAULT_METHODS})")
     p.add_argument("--reference", metavar="METHOD", help="method of the reference (default path; volpath in a medium)")
-    p.add_argument("--res", default=None, help="resolution N or WxH (default: each scene's own)")
-    p.add_argument("--spp", default=None, help="samples per pixel of the methods (default 16)")
-    p.add_argument("--ref-spp", default=None, help="samples per pixel of the reference (default 256)")
+    p.add_argument("--res", default=None, help=f"resolution N or WxH of the named scenes, each side 1..{MAX_SIDE} "
+                                               "(default: each scene's own; an XML keeps its film)")
+    p.add_argument("--spp", default=None, help=f"samples per pixel of the methods, 1..{MAX_SPP} (default 16)")
+    p.add_argument("--ref-spp", default=None, help=f"samples per pixel of the reference, even, 2..{MAX_SPP} "
+                                                   "(default 256)")
     p.add_argument("--equal-time", metavar="SECONDS", help="give each method the spp that fills SECONDS "
                                                            "(measured by a short calibration render)")
     p.add_argument("--inset", metavar="X,Y,W,H", help="zoom inset in pixels (default: where the error is largest)")

@@ -231,7 +231,7 @@ class Store:
             self.misses += 1
             return render(spec, method, spp, seed)
         cached = self.get(key)
-        if cached is not None and (cached.spp, cached.seed) != (spp, seed):
+        if cached is not None and (cached.spp, cached.seed) != (check_spp(spp), check_seed(seed)):
             _damaged(key, f"it holds {cached.spp} spp of seed {cached.seed}, not {spp} of seed {seed}")
             cached = None
         if cached is not None:

@@ -68,7 +68,7 @@ def parse_inset(text) -> tuple[int, int, int, int] | None:
         return None
     parts = [p.strip() for p in str(text).split(",")]
     if len(parts) != 4 or not all(p.isascii() and p.isdigit() for p in parts):
-        raise InputError(f"--inset expects x,y,w,h in whole pixels (e.g. 8,8,16,16), got '{text}'")
+        raise InputError(f"--inset expects x,y,w,h in whole pixels (e.g. 8,8,16,16), got {str(text)!r}")
     x, y, w, h = map(int, parts)
     if w == 0 or h == 0:
         raise InputError(f"--inset {text}: width and height must be at least 1 pixel")

@@ -1,5 +1,6 @@
 """Every numeric option states its range (issue 24 item 6): in each method's SPECS entry and in each command's --help."""
 
+import argparse
 import math
 import re
 
@@ -10,7 +11,7 @@ from compare.engine import methods
 from local_shading.errors import InputError
 
 NUMERIC_FLAGS = ("--spp", "--ref-spp", "--seed", "--seeds", "--spps", "--res", "--port", "--epsilon", "--repeats")
-COMMANDS = ("compare", "render", "converge", "report", "explore")
+COMMANDS = ("compare", "render", "converge", "report", "research", "explore")
 RANGE = re.compile(r"\d+\.\.\d+|> 0")
 
 
@@ -18,12 +19,14 @@ def helps(command: str) -> dict:
     """{flag: its help text} of ``lightgap COMMAND``."""
     parser = build_parser()
     sub = next(a for a in parser._actions if a.__class__.__name__ == "_SubParsersAction").choices[command]
-    return {flag: action.help or "" for action in sub._actions for flag in action.option_strings}
+    # the options a command accepts only to refuse them (report --seed: `lightgap research` takes it) are hidden
+    return {flag: action.help or "" for action in sub._actions for flag in action.option_strings
+            if action.help != argparse.SUPPRESS}
 
 
 @pytest.mark.parametrize("command", COMMANDS)
 def test_every_numeric_option_states_its_range_in_help(command):
-    """`lightgap COMMAND --help` for compare, render, converge, report, explore -> every --spp, --ref-spp, --seed, --seeds, --spps, --res, --port, --epsilon states its range (N..M)"""
+    """`lightgap COMMAND --help` for compare, render, converge, report, research, explore -> every --spp, --ref-spp, --seed, --seeds, --spps, --res, --port, --epsilon states its range (N..M)"""
     texts = helps(command)
     missing = [flag for flag in NUMERIC_FLAGS if flag in texts and not RANGE.search(texts[flag])]
     assert not missing, {flag: texts[flag] for flag in missing}

@@ -19,15 +19,15 @@ def render(capsys, tmp_path, method):
 
 
 def test_patch_size_zero(capsys, tmp_path):
-    """radiosity:patch_size=0 -> one line 'patch_size must be > 0', exit 2, no file"""
+    """radiosity:patch_size=0 -> one line naming patch_size and its range, exit 2, no file"""
     assert render(capsys, tmp_path, "radiosity:patch_size=0") == (
-        2, ["lightgap: error: radiosity: patch_size must be > 0, got 0.0"])
+        2, ["lightgap: error: method 'radiosity': option 'patch_size' = 0.0 is outside its range [1e-06, 1e+06]"])
 
 
 def test_rays_below_one(capsys, tmp_path):
-    """radiosity:rays=0 -> one line 'rays must lie in 1..', exit 2"""
+    """radiosity:rays=0 -> one line naming rays and its range [1, ...], exit 2"""
     code, err = render(capsys, tmp_path, "radiosity:rays=0")
-    assert code == 2 and len(err) == 1 and "rays must lie in 1.." in err[0]
+    assert code == 2 and len(err) == 1 and "option 'rays' = 0 is outside its range [1, " in err[0]
 
 
 def test_unknown_solver(capsys, tmp_path):
@@ -52,15 +52,15 @@ def test_patch_size_not_a_number(capsys, tmp_path, value):
 
 
 def test_negative_iterations(capsys, tmp_path):
-    """radiosity:iterations=-3 -> one line 'iterations must be >= 0', exit 2"""
+    """radiosity:iterations=-3 -> one line naming iterations and its range [0, 10000], exit 2"""
     code, err = render(capsys, tmp_path, "radiosity:iterations=-3")
-    assert code == 2 and err == ["lightgap: error: radiosity: iterations must be >= 0, got -3"]
+    assert code == 2 and err == ["lightgap: error: method 'radiosity': option 'iterations' = -3 is outside its range [0, 10000]"]
 
 
 def test_patches_zero(capsys, tmp_path):
-    """radiosity:patches=0 -> one line 'patches must be >= 1', exit 2"""
-    assert render(capsys, tmp_path, "radiosity:patches=0") == (
-        2, ["lightgap: error: radiosity: patches must be >= 1, got 0"])
+    """radiosity:patches=0 -> one line naming patches and its range [1, ...], exit 2"""
+    code, err = render(capsys, tmp_path, "radiosity:patches=0")
+    assert code == 2 and len(err) == 1 and "option 'patches' = 0 is outside its range [1, " in err[0]
 
 
 def test_unknown_display(capsys, tmp_path):
