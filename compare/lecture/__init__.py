@@ -33,6 +33,7 @@ SECTIONS = {
     "light-sources": "light_sources",
     "shading": "shading_modes",
     "global-illumination": "gi_phenomena",
+    "radiosity": "radiosity_method",
     "transport": "transport",
 }
 
