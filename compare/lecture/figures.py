@@ -66,11 +66,12 @@ def strip(png: Path, images: list, labels: list, details: list | None = None, ti
 
 def loglog(png: Path, series: list, xlabel: str, ylabel: str, title: str = "", references=(),
            formats=("svg",)) -> list[Path]:
-    """Log-log lines: ``series`` = [(label, xs, ys)], ``references`` = [(label, xs, ys)] dashed."""
+    """Log-log lines: ``series`` = [(label, xs, ys)] or [(label, xs, ys, style)] (a matplotlib format:
+    ``"s"`` draws points only), ``references`` = [(label, xs, ys)] dashed."""
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    for label, xs, ys in series:
-        ax.loglog(xs, ys, "o-", label=label)
+    for label, xs, ys, *style in series:
+        ax.loglog(xs, ys, style[0] if style else "o-", label=label)
     for label, xs, ys in references:
         ax.loglog(xs, ys, "--", color="0.4", label=label)
     ax.set_xlabel(xlabel, fontsize=11)

@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from ..engine import methods as methods_mod
-from . import figures
+from . import figures, radiosity_method
 from .claims import claim, fmt
 from .common import command, label
 from .formulas import svg
@@ -38,6 +38,20 @@ def crossing(local_rows, path_rows):
     return path_rows[0][0] if path_rows and path_rows[0][1] < floor else float("nan")
 
 
+def _points(ctx, scene, method, reference) -> list:
+    """(seconds, relMSE) of ``method``: one per spp of the preset, or for radiosity one per mesh (its time
+    is the solve's, which more camera samples do not change; its error is the mesh's)."""
+    q = ctx.quality
+    if method == "radiosity":
+        spp = max(q.spp, radiosity_method.RADIOSITY_SPP)
+        renders = [ctx.render(scene, m, spp) for _, m in radiosity_method.MESHES]
+    else:
+        ctx.render(scene, method, 1, WARMUP_SEED)        # compiles the kernel: the timings below are warm
+        renders = [ctx.render(scene, method, spp) for spp in q.tradeoff_spps]
+    points = [(max(r.seconds, 1e-4), max(ctx.metric("relmse", reference.image, r.image), 1e-12)) for r in renders]
+    return sorted(points) if method == "radiosity" else points       # the meshes in the order of their time
+
+
 def build(ctx) -> Section:
     s = Section("global-vs-local", 2, "Global vs local illumination: accurate and slow, approximate and fast", [
         "Local illumination lights each point only from the light sources; global illumination also from every "
@@ -53,13 +67,12 @@ def build(ctx) -> Section:
         reference, noise = ctx.reference(scene)
         series, rows = [], {}
         for method in methods:
-            ctx.render(scene, method, 1, WARMUP_SEED)        # compiles the kernel: the timings below are warm
-            points = []
-            for spp in q.tradeoff_spps:
-                r = ctx.render(scene, method, spp)
-                points.append((max(r.seconds, 1e-4), max(ctx.metric("relmse", reference.image, r.image), 1e-12)))
+            points = _points(ctx, scene, method, reference)
             rows[method] = points
-            series.append((label(method), [p[0] for p in points], [p[1] for p in points]))
+            if method == "radiosity":      # points, not a line: a coarser or finer mesh is another method
+                series.append(("radiosity (one point per mesh)", [p[0] for p in points], [p[1] for p in points], "s"))
+            else:
+                series.append((label(method), [p[0] for p in points], [p[1] for p in points]))
         png = ctx.path(f"tradeoff-{scene}.png")
         if not ctx.dry:
             t = np.array([p[0] for p in rows["path"]])
