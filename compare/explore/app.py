@@ -57,6 +57,9 @@ def scenes_payload() -> dict:
     # the class picker of a lightpaths pane: one class, or all classes but one
     methods["lightpaths"]["options"]["show"]["choices"] = ["all"] + light_classes.names() + \
         [f"-{n}" for n in light_classes.names()]
+    # radiosity's pane controls: the patch count is a number field; its display a choice
+    display = methods_mod.SPECS["radiosity"].options["display"]
+    methods["radiosity"]["options"]["display"]["choices"] = [v.strip() for v in display.values.split(",")]
     return {"scenes": [mitsuba_scenes.describe(n) for n in mitsuba_scenes.names()], "methods": methods,
             "tonemaps": list(TONEMAPS), "defaults": {"methods": list(session.DEFAULT_METHODS)},
             "frame_spp": session.FRAME_SPP, "max_spp": session.MAX_GLOBAL_SPP}

@@ -59,10 +59,10 @@ from ..studies.analysis import plus_minus
 from .encode import to_uint8 as fast
 
 __all__ = ["CHECKPOINT_SPP", "command_line", "DEFAULT_METHODS", "encode_png", "EPSILON", "FLIP_AT_SPP",
-           "Frame", "FRAME_SPP", "ladder", "LADDER_MAX_DEPTH", "LADDER_SPP", "LADDER_STOP_SHARE",
+           "Frame", "FRAME_SPP", "accumulates", "ladder", "LADDER_MAX_DEPTH", "LADDER_SPP", "LADDER_STOP_SHARE",
            "LIVE_METRICS", "LOCAL_SPP", "MAX_CLASSIFIED", "MAX_GLOBAL_SPP", "MAX_MESSAGE", "MAX_STRUCTURES",
            "MEASURE_EVERY_S", "METRICS", "numbers", "parse_view", "plain_key", "PREVIEW_SEED", "PREVIEW_SPP",
-           "Progressive", "progressive_key", "SceneSlot", "Slots", "store_put", "to_uint8", "View", "ViewRun"]
+           "Progressive", "RENDER_ONCE", "progressive_key", "SceneSlot", "Slots", "store_put", "to_uint8", "View", "ViewRun"]
 
 FRAME_SPP = 4                 # samples per progressive frame
 PREVIEW_SPP = 1               # a pane's first frame after a change (~10 ms local, ~30 ms path at 256²)
@@ -70,6 +70,9 @@ PREVIEW_SEED = 2 ** 31 - 1    # a global pane's preview: a seed no accumulated f
 CHECKPOINT_SPP = (256, 1024)  # an accumulation is stored at these spp (and when it stops)
 MEASURE_EVERY_S = 0.25        # live numbers at most this often while a pane accumulates (and at its end)
 MAX_GLOBAL_SPP = 1024         # a global pane stops accumulating here
+# global methods whose pane renders once, as a local one: radiosity's seed seeds its form factors, so each
+# accumulated frame (seeds 0, 1, 2, …) would solve again; its camera samples only antialias
+RENDER_ONCE = ("radiosity",)
 LOCAL_SPP = 16                # a local-side pane renders once, at this many samples (antialiasing)
 METRICS = ("missing_energy", "relmse", "flip")
 LIVE_METRICS = ("missing_energy", "relmse")   # after every measured frame: milliseconds
@@ -287,6 +290,11 @@ def store_put(store, key: str, result) -> None:
         warnings.warn(f"render not cached: {exc}", stacklevel=2)
 
 
+def accumulates(method) -> bool:
+    """Whether ``method``'s pane accumulates frames of new seeds (global methods but :data:`RENDER_ONCE`)."""
+    return method.side == "global" and method.name not in RENDER_ONCE
+
+
 def progressive_key(spec, method, frames: int) -> str:
     """The store key of an accumulation of ``frames`` frames: a key no plain render can have (the
     spec carries what the frames are), so it never stands for ``method`` at that spp."""
@@ -364,7 +372,7 @@ class ViewRun:
         self.images: dict = {}            # pane -> its current image (linear)
         self.spp = {"a": 0, "b": 0}
         self.final: set = set()           # local panes showing their view.spp frame
-        self.progress = {p: Progressive() for p, m in zip("ab", view.methods) if m.side == "global"}
+        self.progress = {p: Progressive() for p, m in zip("ab", view.methods) if accumulates(m)}
         self.seconds = {p: 0.0 for p in self.progress}
         self.metrics: dict = {}
         self.plus_minus: dict = {}
@@ -384,7 +392,7 @@ class ViewRun:
         ``view.spp`` frame), then "frame" for the global pane with fewer samples."""
         panes = list(zip("ab", self.view.methods))
         for pane, method in panes:
-            if method.side != "global" and pane not in self.images:
+            if not accumulates(method) and pane not in self.images:
                 return pane, method, "final" if self.view.spp <= PREVIEW_SPP else "preview"
         for pane, method in panes:
             if pane in self.progress and pane not in self.images:
@@ -393,7 +401,7 @@ class ViewRun:
             if pane in self.progress and self.progress[pane].frames == 0:
                 return pane, method, "first"
         for pane, method in panes:
-            if method.side != "global" and pane not in self.final:
+            if not accumulates(method) and pane not in self.final:
                 return pane, method, "final"
         waiting = [(self.spp[p], p, m) for p, m in panes if p in self.progress and self.spp[p] < self.view.max_spp]
         if not waiting:
