@@ -10,6 +10,7 @@ build neither solves nor casts again. :func:`overlay` draws it over the (upscale
 from __future__ import annotations
 
 import hashlib
+import warnings
 
 import drjit as dr
 import mitsuba as mi
@@ -17,6 +18,7 @@ import numpy as np
 
 import mitsuba_scenes
 from global_shading.radiosity import patches as patches_mod
+from local_shading.errors import InputError
 
 from ..engine import methods as methods_mod
 from ..engine import render as render_mod
@@ -68,9 +70,17 @@ def edges(ctx, spec, method: str, scale: int, seed: int = 0) -> np.ndarray:
     ids = triangle_ids(scene, integrator.solution(scene, seed), scale)
     wire = _mask(ids)
     image = np.repeat(wire[:, :, None].astype(np.float32), 3, axis=2)
-    ctx.store.put(key, Render(image, {}, 0.0, 1, seed, {"patch_mesh": parsed.label, "scale": scale,
-                                                        "scene": spec.as_dict()}))
+    _keep(ctx.store, key, Render(image, {}, 0.0, 1, seed, {"patch_mesh": parsed.label, "scale": scale,
+                                                           "scene": spec.as_dict()}))
     return wire
+
+
+def _keep(store, key: str, result: Render) -> None:
+    """Put ``result`` in the store; a store that cannot be written only costs the next build a solve."""
+    try:
+        store.put(key, result)
+    except (OSError, InputError) as exc:
+        warnings.warn(f"not cached: {exc}", stacklevel=3)
 
 
 def stored_numbers(ctx, what: str, spec, method: str, compute) -> dict:
@@ -81,7 +91,7 @@ def stored_numbers(ctx, what: str, spec, method: str, compute) -> dict:
     if stored is not None and what in stored.provenance:
         return stored.provenance[what]
     values = compute()
-    ctx.store.put(key, Render(np.zeros((1, 1, 3), np.float32), {}, 0.0, 1, 0, {what: values, "scene": spec.as_dict()}))
+    _keep(ctx.store, key, Render(np.zeros((1, 1, 3), np.float32), {}, 0.0, 1, 0, {what: values, "scene": spec.as_dict()}))
     return values
 
 
