@@ -427,3 +427,18 @@ def test_clear_does_not_follow_a_symlinked_shard(tmp_path, result):
     (cache / "ab").symlink_to(elsewhere, target_is_directory=True)
     assert store.clear() == 1
     assert victim.read_text() == "the user's" and (cache / "ab").is_symlink()
+
+
+def test_report_numbers_kept_in_an_unwritable_store_are_computed_and_not_cached(tmp_path, monkeypatch):
+    """a report section's solve numbers (patch_mesh.stored_numbers) with a store whose writes fail -> the numbers, a 'not cached' warning, no exception"""
+    from compare.lecture import patch_mesh, quality
+    from compare.lecture.context import Context
+
+    store = Store(tmp_path / "cache")
+    monkeypatch.setattr(store, "put", lambda key, result: (_ for _ in ()).throw(OSError("disk full")))
+    ctx = Context(tmp_path / "out", quality.get("draft"), store)
+    spec = SceneSpec.of("cornell-box", resolution=8)
+    calls = []
+    with pytest.warns(UserWarning, match="not cached: disk full"):
+        values = patch_mesh.stored_numbers(ctx, "noise", spec, "radiosity", lambda: calls.append(1) or {"noise": 0.5})
+    assert values == {"noise": 0.5} and calls == [1]
