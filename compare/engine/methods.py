@@ -42,23 +42,35 @@ from typing import NamedTuple
 from local_shading.errors import InputError
 from local_shading.params import parse_bool, parse_number
 
-__all__ = ["check_scene", "MAX_LIGHT_SAMPLES", "MAX_SPECULAR_DEPTH", "Method", "NAMES", "Option", "parse",
-           "markdown", "option_range", "parse_list", "Spec", "SPECS"]
+__all__ = ["BDPT_DEFAULT_DEPTH", "check_scene", "markdown", "MAX_BDPT_DEPTH", "MAX_LIGHT_SAMPLES",
+           "MAX_PATH_DEPTH", "MAX_RADIANCE", "MAX_SAMPLES", "MAX_SPECULAR_DEPTH", "Method", "NAMES", "Option",
+           "option_range", "parse", "parse_list", "Spec", "SPECS", "UNBOUNDED_DEPTH"]
 
 # light samples per area light: a symbolic loop, but each is a shadow ray per pixel sample (time grows with it)
 MAX_LIGHT_SAMPLES = 256
 # The local integrator unrolls its specular bounces into the kernel: beyond this it compiles for
 # minutes without a visible gain
 MAX_SPECULAR_DEPTH = 64
+# Mitsuba's path tracers loop symbolically (memory does not grow with depth, time does): far past
+# any visible bounce; -1 is unbounded (Russian roulette ends the paths)
+MAX_PATH_DEPTH = 1024
+# bdpt at a finite depth unrolls every (s, t) strategy into one kernel, its size growing as K²
+# (global_shading.bdpt.budget checks memory before allocating); −1, its default, is a symbolic loop
+MAX_BDPT_DEPTH = 32
+BDPT_DEFAULT_DEPTH = -1
+UNBOUNDED_DEPTH = 16          # an unbounded path's depth in a cost estimate (Russian roulette from rr_depth 5)
+MAX_SAMPLES = 256             # direct's emitter and BSDF samples per pixel sample
+MAX_RADIANCE = 1e4            # an ambient or fog colour, in the scene's radiance units
 
 
 class Option(NamedTuple):
-    """One option of a method: its kind, the range a value must lie in, and what it does.
+    """One option of a method: its kind, the closed range [low, high] a value (each component of
+    an ``rgb``) must lie in, and what it does; every numeric option states both bounds.
 
-    ``low``/``high`` are checked here; ``values`` states the range of an option that the
-    integrator (or the method's ``check``) checks instead: the choices of a text option, or a bound.
+    ``low``/``high`` are checked here; ``values`` states the range where low/high do not (the
+    choices of a text option, or a rule the integrator or the method's ``check`` applies).
     """
-    kind: str                   # "bool", "int", "float", "str", or "names" (a comma-separated list)
+    kind: str                   # "bool", "int", "float", "rgb" (r,g,b or one number), "str", or "names" (a list)
     low: float | None = None
     high: float | None = None
     doc: str = ""               # one line: what the option does
@@ -84,7 +96,7 @@ _LOCAL = {
                       values="phong, flat, gouraud"),
     "shadows": Option("bool", doc="trace shadow rays (false: every surface facing a light is lit)",
                       default="true"),
-    "ambient": Option("float", 0.0, doc="I_a, a uniform radiance standing in for all indirect light "
+    "ambient": Option("float", 0.0, MAX_RADIANCE, doc="I_a, a uniform radiance standing in for all indirect light "
                       "(one number or r,g,b)", default="0"),
     "light_samples": Option("int", 1, MAX_LIGHT_SAMPLES, doc="shadow rays per area or environment light "
                             "per camera sample (soft shadows)", default="4"),
@@ -95,14 +107,16 @@ _LOCAL = {
                    values="diffuse, specular, ambient, emission, normals, depth"),
     "fog": Option("str", doc="OpenGL's fog term in a scene with a medium", default="none",
                   values="none, exp, exp2, linear"),
-    "fog_colour": Option("names", doc="C_fog, the fog's colour (one number or r,g,b)", default="0",
-                         values="≥ 0"),
-    "fog_end": Option("float", 0.0, doc="τ_end, the optical depth where linear fog is complete", default="2",
-                      values="> 0"),
+    "fog_colour": Option("rgb", 0.0, MAX_RADIANCE, doc="C_fog, the fog's colour (one number or r,g,b)",
+                         default="0"),
+    "fog_end": Option("float", 1e-6, 1e6, doc="τ_end, the optical depth where linear fog is complete",
+                      default="2"),
 }
 _PATH_DEPTHS = {
-    "max_depth": Option("int", -1, doc="longest path in segments (-1: unbounded)", default="-1"),
-    "rr_depth": Option("int", 1, doc="the depth from which Russian roulette may end a path", default="5"),
+    "max_depth": Option("int", -1, MAX_PATH_DEPTH, doc="longest path in segments (-1: unbounded)",
+                        default="-1"),
+    "rr_depth": Option("int", 1, MAX_PATH_DEPTH, doc="the depth from which Russian roulette may end a path",
+                       default="5"),
 }
 _PATH = {**_PATH_DEPTHS, "hide_emitters": Option("bool", doc="leave directly visible emitters out of the image",
                                                  default="false")}
@@ -112,7 +126,7 @@ _GLOBAL_PLUGINS = "global_shading.plugins:register_all"
 _NO_LIGHT_TRACING = {"OrthographicCamera": "an orthographic camera receives light from one direction only, "
                                            "which a path started at a light never hits (use path)"}
 _RADIOSITY = {
-    "patch_size": Option("float", doc="longest patch edge in scene units", default="unset: patches decides",
+    "patch_size": Option("float", 1e-6, 1e6, doc="longest patch edge in scene units", default="unset: patches decides",
                          values="> 0"),
     "patches": Option("int", 1, 1 << 26, doc="about this many patches in the first mesh, when patch_size is unset",
                       default="600", values="1 .. 2^26"),
@@ -124,7 +138,7 @@ _RADIOSITY = {
                      default="jacobi", values="jacobi, gauss-seidel, shooting"),
     "tolerance": Option("float", 0.0, 1.0, doc="stop at this relative residual (0 runs to iterations)",
                         default="1e-4", values="[0, 1)"),
-    "iterations": Option("int", 0, doc="at most this many iterations (Jacobi: K iterations = at most K bounces)",
+    "iterations": Option("int", 0, 10_000, doc="at most this many iterations (Jacobi: K iterations = at most K bounces)",
                          default="unset: until tolerance", values="≥ 0"),
     "display": Option("str", doc="one value per patch, or values at the vertices interpolated",
                       default="gouraud", values="gouraud, flat"),
@@ -132,7 +146,7 @@ _RADIOSITY = {
                        default="gather", values="gather, average"),
     "adaptive": Option("int", 0, 6, doc="refinement passes: split where the vertex values spread", default="2",
                        values="0 .. 6"),
-    "threshold": Option("float", 0.0, doc="split a triangle whose vertex spread exceeds this share of their mean",
+    "threshold": Option("float", 0.0, 1e3, doc="split a triangle whose vertex spread exceeds this share of their mean",
                         default="0.2", values="≥ 0"),
     "max_patches": Option("int", 1, 1 << 26, doc="the adaptive passes' patch budget", default="3000",
                           values="1 .. 2^26"),
@@ -140,9 +154,10 @@ _RADIOSITY = {
                        default="false"),
 }
 _BDPT = {
-    "max_depth": Option("int", -1, 32, doc="longest path in segments (−1: unbounded, Russian roulette)",
+    "max_depth": Option("int", -1, MAX_BDPT_DEPTH, doc="longest path in segments (−1: unbounded, Russian roulette)",
                         default="-1", values="-1, 1 .. 32"),
-    "rr_depth": Option("int", 1, doc="the depth from which Russian roulette may end a subpath", default="5"),
+    "rr_depth": Option("int", 1, MAX_PATH_DEPTH, doc="the depth from which Russian roulette may end a subpath",
+                       default="5"),
     "strategies": Option("bool", doc="every (s, t) strategy's image as AOVs (finite max_depth only)",
                          default="false"),
 }
@@ -152,8 +167,8 @@ SPECS: dict[str, Spec] = {
     "whitted": Spec("local", "local", _LOCAL, {"specular_depth": 8},
                     doc="``local`` plus recursion through mirrors and glass (ours; specular_depth 8)"),
     "direct": Spec("direct", "local", {
-        "emitter_samples": Option("int", 0, doc="emitter samples per camera sample", default="1"),
-        "bsdf_samples": Option("int", 0, doc="BSDF samples per camera sample", default="1"),
+        "emitter_samples": Option("int", 0, MAX_SAMPLES, doc="emitter samples per camera sample", default="1"),
+        "bsdf_samples": Option("int", 0, MAX_SAMPLES, doc="BSDF samples per camera sample", default="1"),
         "hide_emitters": Option("bool", doc="leave directly visible emitters out of the image", default="false")},
         {"emitter_samples": 1, "bsdf_samples": 1}, doc="Mitsuba's ``direct``: emitter + BSDF sampling, one bounce"),
     "path": Spec("path", "global", _PATH, {"max_depth": -1}, doc="Mitsuba's ``path`` (unbounded, Russian roulette)"),
@@ -164,7 +179,8 @@ SPECS: dict[str, Spec] = {
     "radiosity": Spec("radiosity", "global", _RADIOSITY, plugin=_GLOBAL_PLUGINS,
                       check="global_shading.radiosity.options:check_options",
                       doc="patches, analytic form factors, adaptive mesh, Gouraud display (ours)"),
-    "bdpt": Spec("bdpt", "global", _BDPT, plugin=_GLOBAL_PLUGINS, doc="bidirectional path tracing with MIS (ours, unbounded as path)"),
+    "bdpt": Spec("bdpt", "global", _BDPT, plugin=_GLOBAL_PLUGINS,
+                 doc="bidirectional path tracing with MIS (ours, unbounded as path)"),
     "volpath": Spec("volpath", "global", _PATH, {"max_depth": -1},
                     doc="Mitsuba's ``volpath``: path tracing through media (fog)"),
     "voldepth": Spec("volpath", "global", _PATH, argument="max_depth",
@@ -185,6 +201,7 @@ SPECS: dict[str, Spec] = {
         doc="path tracing (NEE + MIS, as ``path``), one AOV per light path expression (ours)"),
 }
 NAMES = tuple(SPECS)
+_LISTS = ("names", "rgb")     # kinds whose value may hold commas (aovs=diffuse,specular; fog_colour=1,0,0)
 
 
 def option_range(option: Option) -> str:
@@ -241,13 +258,15 @@ def _convert(method: str, key: str, value, option: Option):
         names = value if isinstance(value, (list, tuple)) else str(value).split(",")
         return ",".join(n.strip() for n in map(str, names) if n.strip())
     number = parse_number(value, where, option.kind)
-    too_low = option.low is not None and number < option.low
-    too_high = option.high is not None and number > option.high
-    if too_low or too_high:
-        low = "-inf" if option.low is None else f"{option.low:g}"
-        high = "inf" if option.high is None else f"{option.high:g}"
-        raise InputError(f"{where} = {number} is outside its range [{low}, {high}]")
-    return number
+    for component in (number if option.kind == "rgb" else [number]):
+        too_low = option.low is not None and component < option.low
+        too_high = option.high is not None and component > option.high
+        if too_low or too_high:
+            low = "-inf" if option.low is None else f"{option.low:g}"
+            high = "inf" if option.high is None else f"{option.high:g}"
+            shown = ",".join(f"{c:g}" for c in number) if option.kind == "rgb" else number
+            raise InputError(f"{where} = {shown} is outside its range [{low}, {high}]")
+    return ",".join(f"{c!r}" for c in number) if option.kind == "rgb" else number
 
 
 @dataclasses.dataclass(frozen=True)
@@ -303,6 +322,23 @@ class Method:
     def key(self) -> str:
         return json.dumps(self.as_dict(), sort_keys=True)
 
+    @property
+    def depth_estimate(self) -> int:
+        """Rays per pixel sample, roughly: what a frame's cost grows with beside spp and pixels
+        (the explorer's work limit). ``max_depth`` where it bounds a path (unbounded: Russian
+        roulette, counted as :data:`UNBOUNDED_DEPTH`), its square for bdpt (every light vertex is
+        connected to every camera vertex), shadow rays × bounces for local, the samples for direct."""
+        opts = {**SPECS[self.name].defaults, **dict(self.options)}
+        if self.integrator_type == "local":
+            return (1 + int(opts.get("specular_depth", 0))) * (1 + int(opts.get("light_samples", 4)))
+        if self.name == "direct":
+            return 1 + int(opts["emitter_samples"]) + int(opts["bsdf_samples"])
+        if "max_depth" not in SPECS[self.name].options:
+            return 1                            # radiosity (its own estimates), raster
+        depth = int(opts.get("max_depth", BDPT_DEFAULT_DEPTH if self.name == "bdpt" else -1))
+        depth = UNBOUNDED_DEPTH if depth < 0 else depth
+        return depth * depth if self.name == "bdpt" else depth
+
 
 def _text(value) -> str:
     return str(value).lower() if isinstance(value, bool) else str(value)
@@ -322,7 +358,7 @@ def _split_options(name: str, text: str, rest: str) -> dict:
             raw[last] = value.strip()
         elif i == 0 and spec is not None and spec.argument:
             raw[spec.argument] = item
-        elif last is not None and spec is not None and spec.options.get(last, Option("")).kind == "names":
+        elif last is not None and spec is not None and spec.options.get(last, Option("")).kind in _LISTS:
             raw[last] += "," + item
         else:
             raise InputError(f"method '{text}': expected option=value, got '{item}'")
@@ -368,7 +404,7 @@ def _continues_a_list(current: str) -> bool:
     if name not in SPECS or not keys:
         return False
     option = SPECS[name].options.get(keys[-1])
-    return option is not None and option.kind == "names"
+    return option is not None and option.kind in _LISTS
 
 
 def _starts_method(token: str, current: str) -> bool:

@@ -46,11 +46,13 @@ from ..engine.reference import check_ref_spp
 from ..engine.render import check_seed, check_spp
 from ..engine.scene_structure import Errors, key_kind
 
-__all__ = ["Axis", "FIELDS", "MAX_REPEATS", "MAX_TASKS", "parse_values", "RANGE", "read_file", "Spec",
-           "split_assignment", "validate"]
+__all__ = ["Axis", "check_depth", "FIELDS", "flatten_table", "MAX_DEPTH", "MAX_FILE_BYTES", "MAX_REPEATS", "MAX_TASKS",
+           "parse_values", "RANGE", "read_file", "Spec", "split_assignment", "validate"]
 
 MAX_TASKS = 10_000          # scenes × points × repeats; above it a sweep is refused with its size
 MAX_REPEATS = 1000
+MAX_FILE_BYTES = 1 << 20    # a sweep file above 1 MiB is refused (``--spec /dev/zero`` reads no further)
+MAX_DEPTH = 32              # nesting of tables and lists; a real spec needs ~7 (a 4x4 transform under a dotted key)
 FIELDS = ("scene", "scenes", "params", "grid", "zip", "methods", "metrics", "spp", "ref_spp", "seed",
           "repeats", "epsilon")
 RANGE = re.compile(r"^\s*([^:]+):([^:]+):([^:]+?)(?::(lin|log))?\s*$")
@@ -157,11 +159,11 @@ def _range(match, raw: str, where: str) -> list:
                          f"count n") from None
     if not (math.isfinite(a) and math.isfinite(b)):
         raise InputError(f"{where}: bad range '{raw}': the ends must be finite")
-    if count != int(count) or count < 1:
+    if not math.isfinite(count) or count != int(count) or count < 1:
         raise InputError(f"{where}: bad range '{raw}': n must be a whole number >= 1, got {n}")
     count = int(count)
     if count > MAX_TASKS:
-        raise InputError(f"{where}: bad range '{raw}': {count} values is more than {MAX_TASKS}")
+        raise InputError(f"{where}: bad range '{raw}': {n.strip()} values is more than {MAX_TASKS}")
     if count == 1:
         return [_tidy(a)]
     if scale == "log":
@@ -169,6 +171,8 @@ def _range(match, raw: str, where: str) -> list:
             raise InputError(f"{where}: bad range '{raw}': a log range needs a > 0 and b > 0")
         la, lb = math.log(a), math.log(b)
         return [_tidy(math.exp(la + (lb - la) * i / (count - 1))) for i in range(count)]
+    if not math.isfinite(b - a):              # 1e308:-1e308: the span overflows, the weighted mean does not
+        return [_tidy(a * (1 - i / (count - 1)) + b * (i / (count - 1))) for i in range(count)]
     return [_tidy(a + (b - a) * i / (count - 1)) for i in range(count)]
 
 
@@ -180,46 +184,110 @@ def split_assignment(item: str, flag: str = "--param") -> tuple[str, str]:
 
 
 def read_file(path) -> dict:
-    """The content of a sweep file: TOML (``.toml``) or JSON (anything else)."""
+    """The content of a sweep file: TOML (``.toml``) or JSON (anything else), at most
+    :data:`MAX_FILE_BYTES` bytes and :data:`MAX_DEPTH` levels deep; a JSON key given twice
+    (which ``json`` would silently resolve to the last) is refused, as TOML refuses it."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        with open(path, "rb") as f:
+            data = f.read(MAX_FILE_BYTES + 1)
+        if len(data) > MAX_FILE_BYTES:
+            raise InputError(f"{path}: a sweep file is at most {MAX_FILE_BYTES} bytes (1 MiB); this one is larger")
+        text = data.decode("utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError(f"{path}: {getattr(exc, 'strerror', None) or exc}") from None
-    if path.suffix.lower() == ".toml":
-        try:
-            import tomllib
-        except ImportError:                     # Python 3.10
-            import tomli as tomllib
-        try:
-            data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
-            raise InputError(f"{path}: malformed TOML: {str(exc).splitlines()[0]}") from None
-    else:
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise InputError(f"{path}: malformed JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}") from None
+    try:
+        data = _parse_toml(text, path) if path.suffix.lower() == ".toml" else _parse_json(text, path)
+    except RecursionError:
+        raise InputError(f"{path}: nested too deeply (at most {MAX_DEPTH} levels of tables and lists)") from None
     if not isinstance(data, dict):
         raise InputError(f"{path}: expected a table (TOML) or an object (JSON) at the top")
+    check_depth(data, str(path))
     return data
 
 
-def _flatten_table(table, prefix="") -> dict:
-    """TOML reads ``local.ambient = [...]`` as a nested table: back to dotted keys."""
+def _parse_toml(text: str, path: Path):
+    try:
+        import tomllib
+    except ImportError:                     # Python 3.10
+        import tomli as tomllib
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{path}: malformed TOML: {str(exc).splitlines()[0]}") from None
+
+
+def _unique_keys(pairs: list) -> dict:
+    seen = {}
+    for key, value in pairs:
+        if key in seen:
+            raise InputError(f"the key {key!r} is given twice in one object")
+        seen[key] = value
+    return seen
+
+
+def _no_constant(name: str):
+    raise InputError(f"{name} is not JSON (write a finite number)")
+
+
+def _parse_json(text: str, path: Path):
+    try:
+        return json.loads(text, object_pairs_hook=_unique_keys, parse_constant=_no_constant)
+    except json.JSONDecodeError as exc:
+        raise InputError(f"{path}: malformed JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}") from None
+    except InputError as exc:
+        raise InputError(f"{path}: {exc}") from None
+
+
+def check_depth(data, where: str = "sweep") -> None:
+    """Refuse tables and lists nested deeper than :data:`MAX_DEPTH` (walked without recursion, so a
+    dict built in Python 3000 levels deep is refused too, not a RecursionError later)."""
+    stack = [(data, 1)]
+    while stack:
+        value, depth = stack.pop()
+        if isinstance(value, (dict, list, tuple)):
+            if depth > MAX_DEPTH:
+                raise InputError(f"{where}: nested too deeply (at most {MAX_DEPTH} levels of tables and lists)")
+            items = value.values() if isinstance(value, dict) else value
+            stack.extend((v, depth + 1) for v in items)
+
+
+def flatten_table(table, errors: Errors | None = None, prefix="") -> dict:
+    """TOML reads ``local.ambient = [...]`` as a nested table: back to dotted keys. A key that two
+    spellings name (``"local.ambient"`` and ``local = {ambient = ...}``) is swept twice: added to
+    ``errors``, or raised at once without them."""
     out = {}
     for key, value in table.items():
         if isinstance(value, dict):
-            out.update(_flatten_table(value, f"{prefix}{key}."))
+            inner = flatten_table(value, errors, f"{prefix}{key}.")
         else:
-            out[f"{prefix}{key}"] = value
+            inner = {f"{prefix}{key}": value}
+        for k, v in inner.items():
+            if k in out:
+                if errors is None:
+                    raise InputError(f"{k}: is swept twice")
+                errors.add(k, "is swept twice")
+            out[k] = v
     return out
+
+
+def _xml_file(text: str) -> str | None:
+    """The resolved path of the XML file ``text`` names, or None (no such file, or no possible path:
+    too long, a NUL byte)."""
+    try:
+        path = Path(text)
+        return str(path.resolve()) if path.is_file() else None
+    except (OSError, ValueError):
+        return None
 
 
 def validate(data: dict, where: str = "sweep") -> Spec:
     """A :class:`Spec` from a dict (a file's content merged with the command line); every error
     found is listed in one :class:`InputError`."""
 
+    if not isinstance(data, dict):
+        raise InputError(f"{where}: a sweep is a table of {', '.join(FIELDS)}, got {type(data).__name__}")
+    check_depth(data, where)
     errors = Errors()
     unknown = [k for k in data if k not in FIELDS]
     for k in unknown:
@@ -238,15 +306,18 @@ def validate(data: dict, where: str = "sweep") -> Spec:
             continue
         s = s.strip()
         if s.endswith(".xml"):
-            if not Path(s).is_file():
-                errors.add("scenes", f"no such file {s}")
+            path = _xml_file(s)
+            if path is None:
+                errors.add("scenes", f"no such file {s[:200]!r}")
             else:
-                valid_scenes.append(str(Path(s).resolve()))
+                valid_scenes.append(path)
         elif errors.guard("scenes", mitsuba_scenes.get, s) is not None:
             valid_scenes.append(s)
+    if len(set(valid_scenes)) != len(valid_scenes):      # their rows would carry one label: one task
+        errors.add("scenes", "a scene is listed twice")
 
     params = data.get("params", {})
-    if not isinstance(params, dict):
+    if not isinstance(params, dict) or not all(isinstance(k, str) for k in params):
         errors.add("params", "must be a table of scene parameters")
         params = {}
     normal = dict(params)
@@ -272,8 +343,10 @@ def validate(data: dict, where: str = "sweep") -> Spec:
         errors.add("methods", "name at least one method")
     else:
         for m in raw_methods:
-            if not isinstance(m, (str, dict)):
-                errors.add("methods", f"a method is a name like local:ambient=0.1 or a table, got {m!r}")
+            if not isinstance(m, (str, dict)) or isinstance(m, dict) and not (
+                    isinstance(m.get("name"), str) and all(isinstance(k, str) for k in m)):
+                errors.add("methods", f"a method is a name like local:ambient=0.1 or a table with a "
+                           f"name, got {str(m)[:200]}")
                 continue
             parsed = errors.guard("methods", methods_mod.parse, m)
             if parsed is not None:
@@ -306,7 +379,7 @@ def validate(data: dict, where: str = "sweep") -> Spec:
     if not isinstance(grid, dict):
         errors.add("grid", "must be a table of NAME = VALUES")
         grid = {}
-    for key, raw in _flatten_table(grid).items():
+    for key, raw in flatten_table(grid, errors).items():
         groups.append((f"grid.{key}", {key: raw}))
     zips = data.get("zip", [])
     if isinstance(zips, dict):
@@ -315,7 +388,7 @@ def validate(data: dict, where: str = "sweep") -> Spec:
         errors.add("zip", "must be a list of tables of NAME = VALUES (zipped together)")
         zips = []
     for i, z in enumerate(zips):
-        flat = _flatten_table(z)
+        flat = flatten_table(z, errors)
         if not flat:
             errors.add(f"zip[{i}]", "is empty")
         else:
@@ -360,6 +433,22 @@ def validate(data: dict, where: str = "sweep") -> Spec:
     return spec
 
 
+FLOAT32_MAX = 3.4028234663852886e38
+
+
+def _fits_float32(value) -> bool:
+    """Every number in ``value`` (a number or nested lists of them) is finite as a 32-bit float;
+    anything else (None, a table) is left to the scene's type check."""
+    if isinstance(value, (list, tuple)):
+        return all(_fits_float32(v) for v in value)
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        try:
+            return abs(float(value)) <= FLOAT32_MAX
+        except OverflowError:
+            return False
+    return True
+
+
 def _check_key_values(errors: Errors, key: str, values: list, scenes: list, methods: list) -> list:
     """Each value of ``key`` checked against what the key is; returns the values as the sweep stores them."""
     kind = key_kind(key)
@@ -379,6 +468,9 @@ def _check_key_values(errors: Errors, key: str, values: list, scenes: list, meth
         for v in values:
             if isinstance(v, str) or isinstance(v, bool):
                 errors.add(key, f"raw mi.traverse values are numbers, [r, g, b] or 4x4 lists, got {v!r}")
+            elif not _fits_float32(v):
+                errors.add(key, f"raw mi.traverse numbers must be finite and at most {FLOAT32_MAX:.3g} in size "
+                           f"(Mitsuba's Float is 32-bit), got {str(v)[:60]}")
         return values          # checked against the loaded scene's own types by compare.sweep.plan
     out = []
     named = [s for s in scenes if not s.endswith(".xml")]

@@ -429,6 +429,28 @@ def test_clear_does_not_follow_a_symlinked_shard(tmp_path, result):
     assert victim.read_text() == "the user's" and (cache / "ab").is_symlink()
 
 
+def test_two_entries_whose_files_were_swapped_are_misses(tmp_path, monkeypatch):
+    """the .exr and .json of the seed-0 and seed-1 entries swapped (each pair intact) -> render(seed=0) renders seed 0 again, one 'damaged' warning; never the seed-1 image."""
+    import shutil
+    from compare.engine import store as store_mod
+    monkeypatch.setattr(store_mod, "_DAMAGED_WARNED", set())
+    store = Store(tmp_path)
+    first = store.render("lit-plane", "local", spp=1, seed=0, resolution=8)
+    second = store.render("lit-plane", "local", spp=1, seed=1, resolution=8)
+    assert not np.array_equal(first.image, second.image)
+    spec = SceneSpec.of("lit-plane", resolution=8)
+    paths = [store._paths(render_key(spec, "local", 1, seed)) for seed in (0, 1)]
+    for a, b in zip(*paths):
+        shutil.move(a, tmp_path / "x")
+        shutil.move(b, a)
+        shutil.move(tmp_path / "x", b)
+    with pytest.warns(UserWarning, match="is damaged") as caught:
+        again = store.render("lit-plane", "local", spp=1, seed=0, resolution=8)
+        store.render("lit-plane", "local", spp=1, seed=1, resolution=8)
+    assert again.seed == 0 and np.array_equal(again.image, first.image)
+    assert len([w for w in caught if "is damaged" in str(w.message)]) == 2      # one per entry
+
+
 def test_report_numbers_kept_in_an_unwritable_store_are_computed_and_not_cached(tmp_path, monkeypatch):
     """a report section's solve numbers (patch_mesh.stored_numbers) with a store whose writes fail -> the numbers, a 'not cached' warning, no exception"""
     from compare.lecture import patch_mesh, quality
