@@ -1,4 +1,4 @@
-"""A sweep on a page of the report: ``lightgap report --sweep DIR``.
+"""A sweep on a page of the report: ``lightgap sweep-page DIR``.
 
 :func:`write` reads a finished sweep's folder (``sweep.json``, ``summary.csv``, ``plots/``) and
 writes ``OUT/sweep-NAME.html`` from ``templates/sweep.html``, with the plots copied into
@@ -21,7 +21,7 @@ from local_shading import atomic
 from local_shading.errors import InputError
 
 from .. import pages
-from ..pages import numbers
+from ..engine import numbers
 from ..engine.util import check_output_dir
 from .results import SUMMARY_COLUMNS, read_table, record_fault
 
