@@ -24,7 +24,6 @@ ALLOWED = {
     "compare/lecture/light_matter.py:build": _REWRITE,
     "compare/lecture/global_local.py:build": _REWRITE,
     "compare/lecture/transport.py:_scene": _REWRITE,
-    "compare/cli/lightgap.py:build_parser": "the CLI's three-command split (another engineer) redraws the parser",
     "compare/sweep/spec.py:validate": "the sweep-robustness engineer is adding checks to it (issue 24); split after",
     "global_shading/bdpt/integrator.py:_render_pass": _REWRITE,
 }
