@@ -211,22 +211,22 @@ def test_a_tampered_lock_file_still_refuses_in_one_line(tmp_path):
     (lambda r: {**r, "status": "complete\nand more"}, None),
 ])
 def test_the_page_of_a_tampered_sweep_is_one_line(finished, folder, tmp_path, capsys, tamper, fault):
-    """report --sweep DIR whose sweep.json has axes [1], repeats 'abc', no metrics or kinds a list -> exit 2, one line with the fault"""
+    """sweep-page DIR whose sweep.json has axes [1], repeats 'abc', no metrics or kinds a list -> exit 2, one line with the fault"""
     meta = folder / "sweep.json"
     meta.write_text(json.dumps(tamper(json.loads(meta.read_text()))))
-    code = main(["report", "--sweep", str(folder), "--out", str(tmp_path / "report")])
+    code = main(["sweep-page", str(folder), "--out", str(tmp_path / "report")])
     lines = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
     assert code == 2 and len(lines) == 1 and (fault is None or fault in lines[0]), lines
 
 
 def test_the_page_of_a_summary_without_its_columns_is_one_line(finished, folder, tmp_path, capsys):
-    """report --sweep DIR whose summary.csv lost its wall_albedo column or a row's cells -> exit 2, one line"""
+    """sweep-page DIR whose summary.csv lost its wall_albedo column or a row's cells -> exit 2, one line"""
     summary = folder / "summary.csv"
     text = summary.read_text()
     summary.write_text(text.replace("wall_albedo", "other", 1))
-    assert main(["report", "--sweep", str(folder), "--out", str(tmp_path / "report")]) == 2
+    assert main(["sweep-page", str(folder), "--out", str(tmp_path / "report")]) == 2
     summary.write_text(text + "cornell-box,0\n")
-    assert main(["report", "--sweep", str(folder), "--out", str(tmp_path / "report")]) == 2
+    assert main(["sweep-page", str(folder), "--out", str(tmp_path / "report")]) == 2
     lines = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
     assert len(lines) == 2 and "summary.csv lacks other" not in lines[0] and "wall_albedo" in lines[0], lines
     assert "too few cells" in lines[1]
