@@ -48,19 +48,20 @@ from ..image.pixels import luminance
 from .flip import (FLIP_DARK_MEDIAN, MAX_FLIP_EXPOSURES, FlipExposures, flip, flip_after_display, flip_exposures,
                    flip_ldr, flip_map)
 from .perceptual import SSIM_WINDOW, delta_e2000, delta_e2000_map, psnr, ssim, ssim_map
-from .radiance import mae, mape, missing_energy, mse, relmse, rmse, smape
+from .radiance import mae, mape, missing_energy, missing_reflected, mse, relmse, rmse, smape
 from .registry import METRICS, RELMSE_EPSILON, Metric, Undefined, check_epsilon, check_pair, registered
 from .shared import SRGB_LINEAR_LIMIT, display_srgb, sharing
 
 __all__ = ["DEFAULT_METRICS", "FLIP_DARK_MEDIAN", "FlipExposures", "MAX_FLIP_EXPOSURES", "METRICS", "Metric",
            "RELMSE_EPSILON", "SRGB_LINEAR_LIMIT", "SSIM_WINDOW", "Undefined", "check_epsilon", "check_pair", "compute",
            "delta_e2000", "delta_e2000_map", "display_srgb", "filter_options", "flip", "flip_after_display",
-           "flip_exposures", "flip_ldr", "flip_map", "luminance", "mae", "mape", "missing_energy", "mse", "parse_names",
+           "flip_exposures", "flip_ldr", "flip_map", "luminance", "mae", "mape", "missing_energy", "missing_reflected", "mse",
+           "parse_names",
            "psnr", "relmse", "rmse", "sharing", "smape", "ssim", "ssim_map"]
 
 # the registry's order (``all``, the tables' columns): as the metrics were always listed
 ORDER = ("mse", "rmse", "mae", "relmse", "mape", "smape", "psnr", "ssim", "flip", "flip_ldr", "delta_e2000",
-         "missing_energy")
+         "missing_energy", "missing_reflected")
 for _name in ORDER:
     METRICS[_name] = METRICS.pop(_name)
 del _name

@@ -1,4 +1,5 @@
-"""Metrics on linear radiance: MSE, RMSE, MAE, relMSE, MAPE, SMAPE and the missing energy."""
+"""Metrics on linear radiance: MSE, RMSE, MAE, relMSE, MAPE, SMAPE, the missing energy and the missing
+reflected light."""
 
 from __future__ import annotations
 
@@ -6,10 +7,12 @@ import math
 
 import numpy as np
 
+from local_shading.errors import InputError
+
 from ..image.pixels import luminance
 from .registry import METRICS, RELMSE_EPSILON, Undefined, masked_mean, registered
 
-__all__ = ["mae", "mape", "missing_energy", "mse", "relmse", "rmse", "smape"]
+__all__ = ["mae", "mape", "missing_energy", "missing_reflected", "mse", "relmse", "rmse", "smape"]
 
 
 @registered("lower", "radiance²", "mean squared error")
@@ -244,3 +247,62 @@ def missing_energy(reference, test, mask=None) -> float:
     return float(1.0 - y_test.sum() / total)
 
 
+
+
+@registered("lower", "", "1 − ΣY(test)/ΣY(reference) over the pixels whose first hit is no emitter")
+def missing_reflected(reference, test, mask=None, emitters=None) -> float:
+    """Fraction of the light *reflected by surfaces* that the test lacks: :func:`missing_energy` over the
+    pixels whose camera ray first hits a surface that is not an emitter.
+
+    lightgap's own definition. :func:`missing_energy` counts the lamp's own pixels, which every method
+    renders alike (a lamp seen directly is emitted light, not lighting): on the Cornell box they are
+    0.6 % of the pixels and half of the light, so it halves the gap local illumination leaves. This
+    metric leaves them out: it is the share of the light that surfaces send to the eye which the test
+    does not compute. ``emitters`` says which pixels to leave out; the report and ``lightgap compare``
+    take it from the scene's emission alone (:func:`compare.studies.analysis.emitter_mask`: Mitsuba's
+    ``path`` with ``max_depth`` 1, whose only light is what the camera ray hits first — a lamp, an area
+    light or the sky — so a pixel with any luminance there sees an emitter first).
+
+    Parameters
+    ----------
+    reference, test : array_like
+        HxWx3 linear RGB images.
+    mask : array_like of bool, optional
+        HxW: the pixels to sum over (then also without the emitters').
+    emitters : array_like of bool, optional
+        HxW, True where the camera's first hit is an emitter. Without it the value is
+        :class:`Undefined` (the images alone cannot say which light was reflected).
+
+    Returns
+    -------
+    float
+        Missing reflected light, a fraction ({unit}, at most 1); :class:`Undefined` without
+        ``emitters``, when every pixel is an emitter's, or when the reflected light sums to 0.
+
+    References
+    ----------
+    lightgap's own; the luminance weights are ITU-R BT.709-6's.
+
+    Examples
+    --------
+    >>> reference = np.full((2, 2, 3), 0.5); reference[0, 0] = 10.0        # the lamp's pixel
+    >>> test = np.full((2, 2, 3), 0.2); test[0, 0] = 10.0
+    >>> lamp = np.zeros((2, 2), bool); lamp[0, 0] = True
+    >>> round(missing_energy(reference, test), 4), round(missing_reflected(reference, test, emitters=lamp), 4)
+    (0.0783, 0.6)
+    >>> missing_reflected(reference, test)
+    Undefined('missing reflected light: no first-hit emitter mask was given')
+    """
+    if emitters is None:
+        return Undefined("missing reflected light: no first-hit emitter mask was given")
+    emitters = np.asarray(emitters, dtype=bool)
+    if emitters.shape != reference.shape[:2]:
+        raise InputError(f"emitter mask is {emitters.shape[::-1]}, images are "
+                         f"{reference.shape[1]}x{reference.shape[0]}")
+    surfaces = ~emitters if mask is None else (~emitters & mask)
+    if not surfaces.any():
+        return Undefined("missing reflected light: every pixel sees an emitter first")
+    value = METRICS["missing_energy"].unchecked(reference, test, surfaces)
+    if isinstance(value, Undefined):
+        return Undefined("missing reflected light: the surfaces' reflected light sums to 0")
+    return value

@@ -32,7 +32,7 @@ from ..engine.store import Store
 from ..engine.util import check_output_file
 from ..image import plots
 
-__all__ = ["bounce_ladder", "check_count", "CONVERGED_SEED_OFFSET", "convergence", "CONVERGENCE_METHODS",
+__all__ = ["bounce_ladder", "check_count", "emitter_mask", "EMITTER_MASK_SPP", "CONVERGED_SEED_OFFSET", "convergence", "CONVERGENCE_METHODS",
            "convergence_study", "fit_ambient", "MIN_SECONDS", "plus_minus", "reference_noise", "tradeoff",
            "WARM_UP_SEED"]
 
@@ -54,15 +54,16 @@ def reference_noise(half_a: np.ndarray, half_b: np.ndarray, names=("mse", "relms
     return out
 
 
-def plus_minus(test: np.ndarray, half_a: np.ndarray, half_b: np.ndarray, names, epsilon) -> dict:
+def plus_minus(test: np.ndarray, half_a: np.ndarray, half_b: np.ndarray, names, epsilon, **options) -> dict:
     """± of each metric: half the spread between its values against the two reference halves.
     One :func:`compare.metrics.compute` per half, so the metrics share each image's sRGB and
-    L*a*b* (and, inside :func:`compare.metrics.sharing`, the halves' across tests)."""
+    L*a*b* (and, inside :func:`compare.metrics.sharing`, the halves' across tests). ``options``: other
+    metric options (``emitters`` of missing_reflected)."""
     names = list(names)
     if not names:
         return {}
-    against_a = metrics_mod.compute(half_a, test, names, epsilon=epsilon)
-    against_b = metrics_mod.compute(half_b, test, names, epsilon=epsilon)
+    against_a = metrics_mod.compute(half_a, test, names, epsilon=epsilon, **options)
+    against_b = metrics_mod.compute(half_b, test, names, epsilon=epsilon, **options)
     out = {}
     for name in names:
         a, b = against_a[name], against_b[name]
@@ -72,15 +73,33 @@ def plus_minus(test: np.ndarray, half_a: np.ndarray, half_b: np.ndarray, names, 
     return out
 
 
+EMITTER_MASK_SPP = 4      # samples per pixel of the emission-only render that says which pixels see an emitter
+
+
+def emitter_mask(store, scene, seed: int = 0, spp: int = EMITTER_MASK_SPP) -> np.ndarray:
+    """HxW bool: True where the camera's first hit is an emitter (a lamp, an area light, the sky).
+
+    From Mitsuba's ``path`` with ``max_depth`` 1 — the bounce ladder's first rung, "the lamp
+    alone": its only light is the emission the camera ray hits first, so a pixel with any
+    luminance in it has an emitter in its footprint (a pixel on a lamp's rim counts as the
+    lamp's). The mask of :func:`compare.metrics.missing_reflected`. A render, not an AOV:
+    Mitsuba's ``aov`` integrator names the shape hit but not whether it emits, and an
+    environment light is no shape at all."""
+    image = store.render(SceneSpec.of(scene), "depth:1", spp, seed).image
+    return metrics_mod.luminance(image) > 0
+
+
 def bounce_ladder(store, scene, spp: int = 64, seed: int = 0, max_depth: int = 12,
-                  threshold: float = 0.01) -> list[dict]:
-    """Energy after each bounce: rows {depth, energy, added} for depth:2, depth:3, ...
+                  threshold: float = 0.01, first_depth: int = 2) -> list[dict]:
+    """Energy after each bounce: rows {depth, energy, added} for depth:``first_depth``, …
 
     ``energy`` is the image's total luminance; ``added`` the fraction of the previous
-    total that this bounce adds. Stops once ``added`` < ``threshold`` (or at max_depth)."""
+    total that this bounce adds. Stops once ``added`` < ``threshold`` (or at max_depth).
+    ``first_depth`` 1 starts with the lamp alone (the emission the camera sees), 2 with
+    direct light."""
     spec = SceneSpec.of(scene)
     rows, previous = [], None
-    for depth in range(2, max_depth + 1):
+    for depth in range(first_depth, max_depth + 1):
         image = store.render(spec, f"depth:{depth}", spp, seed).image
         energy = float(metrics_mod.luminance(image).sum())
         added = None                      # the first rung, or nothing to compare with

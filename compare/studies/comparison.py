@@ -141,14 +141,18 @@ def scene_notes(spec: SceneSpec) -> list[str]:
            [f"phongify: kept {line}" for line in converted.kept]
 
 
-def measure_metrics(reference: np.ndarray, test: np.ndarray, names, epsilon: float, exposures=None):
+def measure_metrics(reference: np.ndarray, test: np.ndarray, names, epsilon: float, exposures=None,
+                    emitters=None):
     """The named metrics of one image pair: (values, undefined, FLIP map or None).
 
     A metric the pair has no value for (FLIP or missing energy of a black reference) is
     :class:`metrics.Undefined` (a NaN with its reason, also given in ``undefined``); the other
     metrics are still reported. Bad images (sizes that differ, NaN pixels) are refused as a
-    whole, before any metric. ``exposures`` fixes FLIP's exposures (those of the reference)."""
+    whole, before any metric. ``exposures`` fixes FLIP's exposures (those of the reference);
+    ``emitters`` (HxW bool, :func:`analysis.emitter_mask`) is missing_reflected's first-hit mask."""
     options = {"epsilon": epsilon}
+    if emitters is not None:
+        options["emitters"] = emitters
     if exposures is not None:
         options["exposures"] = exposures
     values, drawn = metrics_mod.compute(reference, test, names, return_maps=True, **options)
@@ -157,15 +161,17 @@ def measure_metrics(reference: np.ndarray, test: np.ndarray, names, epsilon: flo
     return values, undefined, None if isinstance(flip_map, metrics_mod.Undefined) else flip_map
 
 
-def measure_pair(reference: Reference, test: np.ndarray, names, epsilon: float):
+def measure_pair(reference: Reference, test: np.ndarray, names, epsilon: float, emitters=None):
     """Every metric of ``test`` against the reference: (values, ±, undefined, FLIP map or None)."""
-    values, undefined, flip_map = measure_metrics(reference.image, test, names, epsilon, reference.exposures)
+    values, undefined, flip_map = measure_metrics(reference.image, test, names, epsilon, reference.exposures,
+                                                  emitters)
     with_spread = [n for n in names if n not in NO_PLUS_MINUS and n not in undefined]
-    spread = analysis.plus_minus(test, reference.half_a, reference.half_b, with_spread, epsilon)
+    extra = {} if emitters is None else {"emitters": emitters}
+    spread = analysis.plus_minus(test, reference.half_a, reference.half_b, with_spread, epsilon, **extra)
     return values, spread, undefined, flip_map
 
 
-def measure(p: Plan, store: Store, ref: Reference, noise: dict, say) -> tuple[dict, list, dict]:
+def measure(p: Plan, store: Store, ref: Reference, noise: dict, say, emitters=None) -> tuple[dict, list, dict]:
     """Render each method and measure it: ({label: Render}, [Row], {label: FLIP map or None})."""
     renders, rows, flip_maps = {}, [], {}
     with metrics_mod.sharing():      # the reference's and its halves' sRGB and L*a*b*: once for all methods
@@ -174,7 +180,7 @@ def measure(p: Plan, store: Store, ref: Reference, noise: dict, say) -> tuple[di
             result = store.render(p.spec, method, p.spp, p.seed)
             renders[method.label] = result
             values, spread, undefined, flip_maps[method.label] = measure_pair(ref, result.image, p.metrics,
-                                                                              p.epsilon)
+                                                                              p.epsilon, emitters)
             within = None
             if "mse" in values and "mse" not in undefined:
                 within = bool(values["mse"] <= NOISE_FACTOR * noise["mse"])
@@ -183,7 +189,7 @@ def measure(p: Plan, store: Store, ref: Reference, noise: dict, say) -> tuple[di
     return renders, rows, flip_maps
 
 
-def fit_local_ambient(p: Plan, store: Store, ref: Reference) -> tuple[dict, Render] | None:
+def fit_local_ambient(p: Plan, store: Store, ref: Reference, emitters=None) -> tuple[dict, Render] | None:
     """The best ambient I_a for the first ``local`` method, from its ambient AOV:
     ({"method", "ambient", metric: value...}, the local render with that ambient), or None."""
     base = next((m for m in p.methods if m.name == "local"), None)
@@ -194,7 +200,7 @@ def fit_local_ambient(p: Plan, store: Store, ref: Reference) -> tuple[dict, Rend
     with_aov = store.render(p.spec, aov_method, p.spp, p.seed)
     aov = np.stack([with_aov.aovs[f"ambient.{c}"] for c in "RGB"], axis=2)
     fit = analysis.fit_ambient(ref.image, with_aov.image, aov)      # InputError: nothing to fit
-    values, _, undefined, _ = measure_pair(ref, fit["image"], p.metrics, p.epsilon)
+    values, _, undefined, _ = measure_pair(ref, fit["image"], p.metrics, p.epsilon, emitters)
     summary = {"method": aov_method.label, "ambient": fit["ambient"], **values}
     if undefined:
         summary["undefined"] = undefined
@@ -219,7 +225,7 @@ def write_files(out, p: Plan, ref: Reference, renders: dict, flip_maps: dict, fi
 
 
 def run(scene, methods=("local", "path"), spp: int = 16, ref_spp: int = 256, seed: int = 0,
-        resolution=None, metrics=metrics_mod.DEFAULT_METRICS, store: Store | None = None,
+        resolution=None, metrics=metrics_mod.DEFAULT_METRICS + ("missing_reflected",), store: Store | None = None,
         out_dir=None, epsilon: float = metrics_mod.RELMSE_EPSILON, progress=None,
         write_error_maps: bool = True, fit_ambient: bool = True, ref_method=None,
         **scene_params) -> Comparison:
@@ -237,14 +243,18 @@ def run(scene, methods=("local", "path"), spp: int = 16, ref_spp: int = 256, see
     say(f"reference: {ref_label} at {p.ref_spp} spp (two halves)")
     ref = reference(store, p.spec, p.ref_spp, p.seed, p.ref_method)
     noise = analysis.reference_noise(ref.half_a, ref.half_b)
-    renders, rows, flip_maps = measure(p, store, ref, noise, say)
+    emitters = None
+    if "missing_reflected" in p.metrics:
+        say("which pixels see an emitter first: depth:1")
+        emitters = analysis.emitter_mask(store, p.spec, p.seed)
+    renders, rows, flip_maps = measure(p, store, ref, noise, say, emitters)
     if not ref.image.any():
         notes.append(BLACK_REFERENCE)
     ambient, fitted = None, None
     if fit_ambient and any(m.name == "local" for m in p.methods):
         say("ambient fit: local with the ambient AOV")
         try:
-            ambient, fitted = fit_local_ambient(p, store, ref)
+            ambient, fitted = fit_local_ambient(p, store, ref, emitters)
             renders["local+fitted ambient"] = fitted
         except InputError as exc:
             notes.append(f"no ambient fit: {exc}")
