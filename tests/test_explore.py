@@ -165,12 +165,13 @@ def test_a_view_streams_a_local_preview_then_path_frames_that_accumulate(client)
     diff = [m for m in frames if m["pane"] == "diff"]
     assert diff[0]["metrics_spp"] == 4 and diff[0]["plus_minus"] == {} and diff[0]["metrics"]["flip"] is None
     for m in diff:
-        assert set(m["metrics"]) == {"missing_energy", "relmse", "flip"} and m["metrics_spp"] == m["spp"]
+        assert set(m["metrics"]) == {"missing_reflected", "missing_energy", "relmse", "flip"} and m["metrics_spp"] == m["spp"]
     # FLIP (a second per measure at 256²) is measured when the accumulation stops, with its ±
     last = diff[-1]
     assert last["done"] and last["spp"] == 12 and last["flip_spp"] == 12 and last["metrics"]["flip"] > 0
-    assert set(last["plus_minus"]) == {"missing_energy", "relmse", "flip"}
+    assert set(last["plus_minus"]) == {"missing_reflected", "missing_energy", "relmse", "flip"}
     assert last["metrics"]["missing_energy"] > 0           # local misses the indirect light
+    assert last["metrics"]["missing_reflected"] > last["metrics"]["missing_energy"]   # the lamp's pixels left out
     assert last["method"] == "what local misses"
     assert not any(m["done"] for m in frames[:-1])
     # the last path frame is the mean of frames of 4 spp with seeds 0, 1, 2
@@ -222,7 +223,7 @@ def test_save_writes_the_images_the_numbers_and_a_command(client, app, tmp_path)
     folder = Path(reply["folder"])
     record = json.loads((folder / "view.json").read_text())
     assert record["params"]["wall_albedo"] == 0.8 and record["spp"] == {"a": 4, "b": 8}
-    assert set(record["metrics"]) == set(record["plus_minus"]) == {"missing_energy", "relmse", "flip"}
+    assert set(record["metrics"]) == set(record["plus_minus"]) == {"missing_reflected", "missing_energy", "relmse", "flip"}
     assert record["command"] == ("lightgap compare cornell-box --res 32 --set wall_albedo=0.8 --methods local,path "
                                  "--spp 4 --ref-spp 8 --exposure 0 --tonemap clip")
     for name in ("a", "b", "diff"):
@@ -231,7 +232,7 @@ def test_save_writes_the_images_the_numbers_and_a_command(client, app, tmp_path)
     assert np.array_equal(diff, np.abs(b - a))
     from compare import metrics
     again = metrics.compute(b, a, ["missing_energy", "relmse", "flip"], epsilon=0.01)
-    assert record["metrics"] == pytest.approx(again, rel=1e-6)
+    assert {k: record["metrics"][k] for k in again} == pytest.approx(again, rel=1e-6)
 
 
 def test_a_client_that_leaves_mid_stream_leaves_the_app_serving(client, app):

@@ -1,6 +1,7 @@
 """The HTML report: every section of the lecture in order, every file it references exists, the numbers
 are the comparison's own, and every caption claim is the one its numbers support."""
 
+import html
 import json
 import math
 from html.parser import HTMLParser
@@ -55,7 +56,7 @@ def test_every_lecture_section_in_the_lectures_order(written):
     assert page.sections == list(lecture.SECTIONS) + ["scenes"]
     text = path.read_text()
     assert "The path-traced references of the sections and their own noise" in text
-    assert "local is" in text and "faster" in text and "misses" in text       # the headline
+    assert "local misses" in text and "faster" in text                        # the headline
 
 
 def test_every_referenced_file_exists_and_nothing_comes_from_the_network(written):
@@ -89,7 +90,12 @@ def test_scene_numbers_are_the_comparisons(written, store):
     saved = json.loads((out / "scenes" / "cornell-box" / "metrics.json").read_text())
     local = saved["rows"][0]
     assert f"{local['mse']:.4g}" in page.cells
-    assert f"misses {100 * local['missing_energy']:.0f} % of the light" in path.read_text()
+    # the headline leads with the light surfaces reflect, then all of it (the lamp's pixels counted)
+    text = html.unescape(path.read_text())
+    assert (f"misses {100 * local['missing_reflected']:.0f} % of the light that surfaces reflect "
+            f"({100 * local['missing_energy']:.0f} % of all the light") in text
+    assert f"{local['missing_reflected']:.4g}" in page.cells
+    assert "the lamp alone: " in text                      # the bounce ladder's first rung, on the report
     # and compare run again in Python gives the same values (from the same store)
     from compare import comparison
     q = quality.get("draft")

@@ -55,7 +55,7 @@ from ..engine.store import render_key
 from ..engine.util import check_output_dir, json_safe
 from ..image import display
 from ..image.io import write_exr, write_png
-from ..studies.analysis import plus_minus
+from ..studies.analysis import EMITTER_MASK_SPP, plus_minus
 from .encode import to_uint8 as fast
 
 __all__ = ["CHECKPOINT_SPP", "command_line", "DEFAULT_METHODS", "encode_png", "EPSILON", "FLIP_AT_SPP",
@@ -71,8 +71,8 @@ CHECKPOINT_SPP = (256, 1024)  # an accumulation is stored at these spp (and when
 MEASURE_EVERY_S = 0.25        # live numbers at most this often while a pane accumulates (and at its end)
 MAX_GLOBAL_SPP = 1024         # a global pane stops accumulating here
 LOCAL_SPP = 16                # a local-side pane renders once, at this many samples (antialiasing)
-METRICS = ("missing_energy", "relmse", "flip")
-LIVE_METRICS = ("missing_energy", "relmse")   # after every measured frame: milliseconds
+METRICS = ("missing_reflected", "missing_energy", "relmse", "flip")
+LIVE_METRICS = ("missing_reflected", "missing_energy", "relmse")   # after every measured frame: milliseconds
 # HDR-FLIP costs about a second at 256² (per exposure of the reference's range, three times for its ±):
 # measured only at these path spp and when the accumulation stops, so the path keeps sharpening
 FLIP_AT_SPP = (64, 256)
@@ -294,11 +294,14 @@ def progressive_key(spec, method, frames: int) -> str:
     keyed = dataclasses.replace(spec, params=tuple(sorted(spec.params + (marker,), key=lambda kv: kv[0])))
     return render_key(keyed, method, frames * FRAME_SPP, 0)
 
-def numbers(test: np.ndarray, reference: np.ndarray, halves=None, names=METRICS) -> tuple[dict, dict]:
+def numbers(test: np.ndarray, reference: np.ndarray, halves=None, names=METRICS,
+            emitters=None) -> tuple[dict, dict]:
     """({metric: value}, {metric: ±}) of ``test`` against ``reference``; ± needs the reference's
-    two halves (else empty). Undefined values (an all-black reference) become None."""
-    values = metrics_mod.compute(reference, test, list(names), epsilon=EPSILON)
-    spread = plus_minus(test, *halves, list(names), EPSILON) if halves else {}
+    two halves (else empty). Undefined values (an all-black reference; missing_reflected without the
+    ``emitters`` mask) become None."""
+    extra = {} if emitters is None else {"emitters": emitters}
+    values = metrics_mod.compute(reference, test, list(names), epsilon=EPSILON, **extra)
+    spread = plus_minus(test, *halves, list(names), EPSILON, **extra) if halves else {}
     return {k: _finite(v) for k, v in values.items()}, {k: _finite(v) for k, v in spread.items()}
 
 
@@ -367,6 +370,7 @@ class ViewRun:
         self.progress = {p: Progressive() for p, m in zip("ab", view.methods) if m.side == "global"}
         self.seconds = {p: 0.0 for p in self.progress}
         self.metrics: dict = {}
+        self.emitters = None              # HxW bool: the pixels whose first hit is an emitter
         self.plus_minus: dict = {}
         self.metrics_spp = 0              # B's spp when the live numbers were measured
         self.flip_spp = 0                 # B's spp when FLIP was measured (0: not yet)
@@ -513,7 +517,7 @@ class ViewRun:
         if "b" in self.progress:
             with_flip = (last or self.spp["b"] in FLIP_AT_SPP) and self.flip_spp != self.spp["b"]
         names = METRICS if with_flip else LIVE_METRICS
-        values, spread = numbers(self.images["a"], self.images["b"], halves, names)
+        values, spread = numbers(self.images["a"], self.images["b"], halves, names, self._emitters())
         if not with_flip:                 # keep the last FLIP, with the spp it was measured at
             values["flip"] = self.metrics.get("flip")
             if "flip" in self.plus_minus:
@@ -522,6 +526,15 @@ class ViewRun:
         if with_flip:
             self.flip_spp = self.spp["b"]
         self.measured_at, self.measure_due = time.perf_counter(), False
+
+    def _emitters(self):
+        """missing_reflected's mask (the pixels that see an emitter first): the view's ``depth:1`` at
+        :data:`EMITTER_MASK_SPP`, rendered once per view; None if the view was cancelled first."""
+        if self.emitters is None:
+            frame = self.slot.render(self.view, methods_mod.parse("depth:1"), EMITTER_MASK_SPP, 0, self.cancelled)
+            if frame is not None:
+                self.emitters = metrics_mod.luminance(frame.image) > 0
+        return self.emitters
 
     def diff(self) -> np.ndarray:
         """|B − A|: what the local (A) side misses of the global (B) one."""

@@ -75,17 +75,19 @@ def signed_png(path, values: np.ndarray, title: str) -> Path:
 
 def ladder_png(path, rows: list, title: str) -> Path:
     """Bars of the share of the total light each path length adds (rows of
-    :func:`compare.studies.analysis.bounce_ladder`); depth 2, direct light, in its own colour."""
+    :func:`compare.studies.analysis.bounce_ladder`); depth 2, direct light, in its own colour, and
+    depth 1, the lamp alone (the emission the camera sees), in grey."""
     depths = [r["depth"] for r in rows]
     energies = [r["energy"] for r in rows]
     total = energies[-1] or 1.0
     fig, ax = pyplot().subplots(figsize=(4.2, 2.6))
     previous = 0.0
     for depth, energy in zip(depths, energies):
-        colour = DIRECT_COLOUR if depth == 2 else INDIRECT_COLOUR
+        colour = "0.55" if depth == 1 else DIRECT_COLOUR if depth == 2 else INDIRECT_COLOUR
         ax.bar(depth, (energy - previous) / total * 100, color=colour)
         previous = energy
-    ax.set_xlabel("path length (max_depth); 2 = direct light only")
+    ax.set_xlabel("path length (max_depth); 1 = the lamp alone, 2 = + direct light"
+                  if depths and depths[0] == 1 else "path length (max_depth); 2 = direct light only")
     ax.set_ylabel("% of the total light added")
     ax.set_title(title, fontsize=9)
     ax.set_xticks(depths)

@@ -24,6 +24,7 @@ from ..engine.reference import render_reference
 from ..engine.render import Render, SceneSpec, load_scene
 from ..engine.store import Store, render_key
 from ..image.io import write_exr, write_png
+from ..studies.analysis import EMITTER_MASK_SPP
 from .quality import Quality
 
 __all__ = ["Context", "exposure_for"]
@@ -81,6 +82,12 @@ class Context:
         self.references[name + ("" if method == "path" else f" ({method})")] = (
             ref.render.spp, ref.render.seconds, noise)
         return ref.render, noise
+
+    def emitters(self, scene, **params) -> np.ndarray:
+        """HxW bool, True where the camera's first hit is an emitter: the emission-only render
+        (``depth:1``, :func:`compare.studies.analysis.emitter_mask`'s definition), for missing_reflected."""
+        image = self.render(scene, "depth:1", EMITTER_MASK_SPP, 0, **params).image
+        return metrics.luminance(image) > 0
 
     def positions(self, scene, **params):
         """First-hit world position and geometric normal per pixel (HxWx3 each), for region masks.

@@ -95,15 +95,22 @@ def build(ctx) -> Section:
         otherwise="At this quality the path tracer's error curve is flattened by the reference's own noise."))
     local = ctx.render(SCENE, "local")
     missing = ctx.metric("missing_energy", reference.image, local.image)
+    lamp = ctx.emitters(SCENE)
+    reflected = ctx.metric("missing_reflected", reference.image, local.image, emitters=lamp)
     speed = reference.seconds / max(local.seconds, 1e-9)
     s.values.update({"crossing_seconds": crossings,
-                     "speedup": speed, "missing_energy": missing,
-                     "headline": f"{SCENE}: local is {speed:.0f}× faster ({local.seconds:.2f} s against "
-                                 f"{reference.seconds:.2f} s for the {reference.spp}-spp reference) and misses "
-                                 f"{100 * missing:.0f} % of the light"})
+                     "speedup": speed, "missing_energy": missing, "missing_reflected": reflected,
+                     "lamp_pixels": float(lamp.mean()) if not ctx.dry else 0.0,
+                     "headline": f"{SCENE}: local misses {100 * reflected:.0f} % of the light that surfaces "
+                                 f"reflect ({100 * missing:.0f} % of all the light, counting the lamp's own "
+                                 f"pixels) and is {speed:.0f}× faster ({local.seconds:.2f} s against "
+                                 f"{reference.seconds:.2f} s for the {reference.spp}-spp reference)"})
     s.numbers = [("local render time", f"{local.seconds:.3f} s", f"{local.spp} spp"),
                  ("path reference time", f"{reference.seconds:.3f} s", f"{reference.spp} spp"),
-                 ("local misses", f"{100 * missing:.1f} %", "of the reference's light"),
+                 ("local misses", f"{100 * reflected:.1f} %", "of the light surfaces reflect (pixels whose "
+                  "first hit is no emitter)"),
+                 ("local misses", f"{100 * missing:.1f} %", "of all the reference's light, the lamp's "
+                  f"{100 * s.values['lamp_pixels']:.1f} % of the pixels included"),
                  *[(f"{sc}: path passes local after", f"{fmt(t)} s", "crossing of the two curves")
                    for sc, t in crossings.items()],
                  ("local's lowest relMSE", fmt(local_floor), "its bias"),

@@ -31,7 +31,7 @@ from ..metrics import DEFAULT_METRICS, METRICS
 from ..studies import analysis, comparison
 from . import glossary, quality as quality_mod
 
-__all__ = ["CAPTIONS", "DEFAULT_SCENES", "headline", "SCENE_METHODS", "scene_section", "write"]
+__all__ = ["CAPTIONS", "DEFAULT_SCENES", "headline", "REPORT_METRICS", "SCENE_METHODS", "scene_section", "write"]
 
 DEFAULT_SCENES = ("cornell-box", "cornell-box-point", "apple", "indirect-room", "mirror-and-glass",
                   "shading-modes", "multiple-lights")
@@ -40,6 +40,8 @@ SCENE_METHODS = {
     "mirror-and-glass": ("local", "whitted"),          # mirrors and glass need recursion
     "shading-modes": ("local", "local:shading=gouraud", "local:shading=flat"),
 }
+# the scene tables' columns: the missing light twice, that of the surfaces (lamp left out) first
+REPORT_METRICS = ("missing_reflected",) + DEFAULT_METRICS
 CAPTIONS = {"local": "local illumination (ray casting)", "whitted": "recursive ray tracing (Whitted)",
             "local:shading=gouraud": "local, Gouraud shading", "local:shading=flat": "local, flat shading"}
 
@@ -56,11 +58,25 @@ def _format(value) -> str:
 
 
 def headline(local_row, reference) -> str:
-    """'local is N× faster and misses X % of the light', with both times (``local_row``: a comparison Row)."""
+    """'local misses X % of the light surfaces reflect (Y % of all of it) and is N× faster', with both
+    times (``local_row``: a comparison Row). The reflected share leads: the lamp's own pixels are
+    emitted light every method shows alike."""
     speed = reference.seconds / max(local_row.seconds, 1e-9)
-    return (f"local is {speed:.0f}× faster ({local_row.seconds:.2f} s at {local_row.spp} spp against "
-            f"{reference.seconds:.2f} s for the path-traced reference at {reference.spp} spp) and misses "
-            f"{100 * local_row.values['missing_energy']:.0f} % of the light")
+    reflected = local_row.values.get("missing_reflected", float("nan"))
+    lead = "" if reflected != reflected else f"{100 * reflected:.0f} % of the light that surfaces reflect ("
+    tail = "" if not lead else ", counting the lamp's own pixels)"
+    return (f"local misses {lead}{100 * local_row.values['missing_energy']:.0f} % of {'all ' if lead else ''}"
+            f"the light{tail} and is {speed:.0f}× faster ({local_row.seconds:.2f} s at {local_row.spp} spp "
+            f"against {reference.seconds:.2f} s for the path-traced reference at {reference.spp} spp)")
+
+
+def ladder_text(rows) -> str:
+    """The bounce ladder in words: the share of the last rung's light at each path length, the lamp alone first."""
+    total = rows[-1]["energy"] or 1.0
+    words = {1: "the lamp alone", 2: "+ direct light"}
+    parts = [f"{words.get(r['depth'], 'max_depth ' + str(r['depth']))}: {100 * r['energy'] / total:.1f} %"
+             for r in rows]
+    return "; ".join(parts) + " of the light of the last rung."
 
 
 def scene_section(name: str, out: Path, store: Store, resolution, spp: int, ref_spp: int,
@@ -70,7 +86,7 @@ def scene_section(name: str, out: Path, store: Store, resolution, spp: int, ref_
     result = comparison.run(name, methods, spp=spp, ref_spp=ref_spp, resolution=resolution, store=store,
                             out_dir=folder, progress=lambda m: say(f"{name}: {m}"))
     say(f"{name}: bounce ladder")
-    ladder = analysis.bounce_ladder(store, result.scene, spp=ladder_spp, max_depth=8)
+    ladder = analysis.bounce_ladder(store, result.scene, spp=ladder_spp, max_depth=8, first_depth=1)
     plots.ladder_png(folder / "bounces.png", ladder, f"{name}: light added by each bounce")
     d = mitsuba_scenes.describe(name)
     local = result.rows[0]
@@ -86,14 +102,15 @@ def scene_section(name: str, out: Path, store: Store, resolution, spp: int, ref_
         "name": name, "title": d["title"], "look": d["look"], "concepts": d["concepts"],
         "images": [(f"scenes/{name}/{f}", caption) for f, caption in images],
         "ladder": f"scenes/{name}/bounces.png",
+        "ladder_text": ladder_text(ladder),
         "headline": headline(local, result.reference) if "missing_energy" in local.values else "",
         "rows": [{"method": r.method, "side": r.side, "spp": r.spp, "seconds": _format(r.seconds),
                   "values": [(_format(r.values[m]), _format(r.uncertainty[m]) if m in r.uncertainty else "")
-                             for m in DEFAULT_METRICS]}
+                             for m in REPORT_METRICS]}
                  for r in result.rows],
         "ambient": None if not result.ambient_fit else {
             "value": _format(result.ambient_fit["ambient"]),
-            "values": [_format(result.ambient_fit[m]) for m in DEFAULT_METRICS]},
+            "values": [_format(result.ambient_fit.get(m, float("nan"))) for m in REPORT_METRICS]},
         "noise": {k: _format(v) for k, v in result.reference_noise.items()},
         "ref_spp": result.reference.spp,
     }
@@ -129,7 +146,7 @@ def write(scenes=DEFAULT_SCENES, out_dir="reports", resolution=None, spp: int | 
     references = sorted(references.items())
     page = env.get_template("lecture.html").render(
         sections=built, scenes=scene_pages, headlines=headlines, references=references, glossary=glossary.ENTRIES, quality=q,
-        metrics=[(m, METRICS[m].summary, METRICS[m].better) for m in DEFAULT_METRICS],
+        metrics=[(m, METRICS[m].summary, METRICS[m].better) for m in REPORT_METRICS],
         date=datetime.datetime.now().strftime("%Y-%m-%d %H:%M"), versions=versions(),
         backend=f"{backend.variant}, LLVM {backend.llvm_version or '—'}",
         build_seconds=f"{time.perf_counter() - started:.0f}")

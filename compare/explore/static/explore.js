@@ -8,7 +8,7 @@ const state = { info: null, ws: null, params: {}, lastSent: 0, timer: null, erro
 // was sent, and when each pane's first frame arrived and was decoded for the next paint
 window.lightgapTimings = [];
 const THROTTLE_MS = 100;      // at most one view per 100 ms while a slider moves (the server drops stale work)
-const METRIC_LABELS = { missing_energy: "missing energy", relmse: "relMSE", flip: "FLIP" };
+const METRIC_LABELS = { missing_reflected: "missing reflected light", missing_energy: "missing energy (all light)", relmse: "relMSE", flip: "FLIP" };
 
 function status(text, isError) {
   const s = $("status");
