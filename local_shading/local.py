@@ -11,9 +11,10 @@ lecture's I_d and I_s. Nothing else: light that reaches the surface after bounci
 off another surface is left out. That is what "local" means.
 
 With ``specular_depth`` > 0, a ray that hits a perfectly specular surface (mirror,
-glass: a delta BSDF) continues in the reflected or refracted direction (Snell and
-Fresnel, sampled by Mitsuba's BSDF) and is shaded locally where it lands:
-Whitted-style recursive ray tracing. With 0 a mirror is black: a delta BSDF
+glass: a delta BSDF) continues in the reflected direction and, at glass, also in the
+refracted one (Snell), each weighted by its Fresnel share, and each is shaded locally
+where it lands: Whitted's recursive ray tracing, deterministic (no branch is chosen at
+random, so a point-lit image has no noise beyond pixel filtering). With 0 a mirror is black: a delta BSDF
 reflects no light from a light of finite size.
 
 Reference: T. Whitted, "An improved illumination model for shaded display",
@@ -125,6 +126,9 @@ class LocalIntegrator(mi.SamplingIntegrator):
         # True traces the loop over the lights unrolled (one copy per light: the kernel grows with
         # them); the same image bit for bit. Not a plugin property: for tests and benchmarks only.
         self._unrolled_lights = False
+        # True picks reflection or refraction at random (probability F), one ray per sample: the
+        # Whitted of before, kept as the estimator the split one is tested against. Tests only.
+        self._stochastic_whitted = False
 
     def aov_names(self):
         out = []
@@ -138,9 +142,8 @@ class LocalIntegrator(mi.SamplingIntegrator):
         self._warn_non_meshes(scene)
         ray = mi.Ray3f(ray)
         active = mi.Bool(active)
-        β = mi.Spectrum(1.0)                 # throughput of the mirrors and glass passed so far
+        β = mi.Spectrum(1.0)                 # throughput of the medium and the mirrors and glass passed
         result = mi.Spectrum(0.0)
-        emission_aov = mi.Spectrum(0.0)
         # coherent: camera rays travel together, which Embree traverses faster
         si = scene.ray_intersect(ray, ray_flags=PRIMARY_FLAGS, coherent=True, active=active)
         if self._has_media(scene):        # Beer–Lambert to the first surface, and the fog term (media.py)
@@ -148,55 +151,126 @@ class LocalIntegrator(mi.SamplingIntegrator):
             result += haze
         hit_anything = si.is_valid()        # the camera ray hit a surface (Mitsuba's "valid")
         depth = dr.select(hit_anything, si.t, 0.0)
-        camera_ray = mi.Bool(True)          # the ray is still the camera's (no mirror passed)
+        medium = medium if self._has_media(scene) else None
+        if self.specular_depth == 0:
+            result_leaf, channels = self._leaf(scene, sampler, ray, si, mi.Spectrum(β), mi.Bool(True), active, medium)
+        else:
+            result_leaf, channels = self._whitted(scene, sampler, ray, si, β, active, medium)
+        return result + result_leaf, hit_anything, self._pack_aovs(channels, depth, ray.wavelengths)
 
-        # Whitted recursion: follow mirrors and glass; every other surface is shaded locally.
-        for _ in range(self.specular_depth):
-            if not JIT and not si.is_valid():
+    # -- Whitted: both rays at every mirror and glass, to specular_depth ------------------------
+
+    def _whitted(self, scene, sampler, ray0, si0, β0, active, medium):
+        """The lecture's recursive ray tracing: at a delta surface the reflected ray and, at glass, the
+        refracted one are both traced, each weighted by its share (Fresnel's F and 1 − F, as Mitsuba's
+        BSDF reports them: the lobe's probability times its weight), down to ``specular_depth``.
+
+        No random choice: the tree of rays is walked depth first without a stack, one leaf (a ray
+        shaded locally) per iteration of a symbolic loop. ``choice`` holds one bit per level (0:
+        reflect, 1: refract); after a leaf, the deepest level that could still refract is switched to
+        1, the deeper bits are cleared, and the next path is traced again from the camera. The kernel
+        holds ``specular_depth`` delta hits and one local shading, whatever the depth; the time grows
+        with the leaves, at most 2^depth per pixel sample, each re-tracing at most depth rays (a
+        mirror alone: one leaf; a glass ball seen through itself at depth 8: tens)."""
+        def cond(choice, more, sums, sampler):
+            return more
+
+        def body(choice, more, sums, sampler):
+            leaf, splittable = self._whitted_path(scene, sampler, ray0, si0, β0, choice, more, medium)
+            first = more & (choice == 0)
+            sums = [a + dr.select(more, b, 0.0) for a, b in zip(sums[:-1], leaf[:-1])] + \
+                   [dr.select(first, leaf[-1], sums[-1])]           # the normals: the first leaf's
+            candidates = splittable & ~choice
+            level = _highest_bit(candidates)
+            more = more & (candidates != 0)
+            choice = dr.select(more, (choice & ((mi.UInt32(1) << level) - 1)) | (mi.UInt32(1) << level), choice)
+            return choice, more, sums, sampler
+
+        names = ["result"] + list(self._channel_names())
+        sums = [mi.Spectrum(0.0) for _ in names] + [mi.Vector3f(0.0)]
+        state = (mi.UInt32(0), mi.Bool(active), sums, sampler)
+        if JIT:
+            _, _, sums, _ = dr.while_loop(state=state, cond=cond, body=body,
+                                          labels=("choice", "more", "sums", "sampler"), label="whitted: leaves")
+        else:
+            while state[1]:
+                state = body(*state)
+            sums = state[2]
+        channels = dict(zip(names[1:], sums[1:-1]))
+        channels["normals"] = sums[-1]
+        return sums[0], channels
+
+    def _whitted_path(self, scene, sampler, ray0, si0, β0, choice, active, medium):
+        """One path of the tree (the branch ``choice`` picks at each delta hit) and its local shading:
+        ([result, channel..., normals], the levels at which both rays exist as bits)."""
+        ray, si, β = mi.Ray3f(ray0), mi.SurfaceInteraction3f(si0), mi.Spectrum(β0)
+        camera_ray, splittable = mi.Bool(True), mi.UInt32(0)
+        emitted_on_the_way = mi.Spectrum(0.0)
+        for level in range(self.specular_depth):
+            if not JIT and not (active and si.is_valid()):
                 break
             bsdf = si.bsdf(ray)
             on_delta = active & si.is_valid() & mi.has_flag(bsdf.flags(), mi.BSDFFlags.Delta)
-            if not JIT and not on_delta:    # scalar variants: the sample is shaded where it is
+            if not JIT and not on_delta:
                 break
-            emitted = β * self._emission(scene, si, camera_ray, on_delta)
-            result += emitted
-            emission_aov += emitted
-            bs, weight = bsdf.sample(mi.BSDFContext(), si, sampler.next_1d(on_delta),
-                                     sampler.next_2d(on_delta), on_delta)
+            # a surface on the way glows once, on the first path through it (its deeper bits 0)
+            first_visit = (choice >> level) == 0
+            emitted_on_the_way += β * self._emission(scene, si, camera_ray, on_delta & first_visit)
+            context = mi.BSDFContext()
+            reflect, w_r = bsdf.sample(context, si, mi.Float(0.0), mi.Point2f(0.5), on_delta)
+            refract, w_t = bsdf.sample(context, si, mi.Float(_ALMOST_ONE), mi.Point2f(0.5), on_delta)
+            both = on_delta & (reflect.sampled_type != refract.sampled_type)
+            if self._stochastic_whitted:    # one of the two, with probability F: its weight is share / F
+                take = both & (sampler.next_1d(on_delta) >= reflect.pdf)
+                share = dr.select(take, w_t, w_r)
+            else:
+                splittable |= dr.select(both, mi.UInt32(1 << level), mi.UInt32(0))
+                take = both & (((choice >> level) & 1) == 1)
+                share = dr.select(take, refract.pdf * w_t, reflect.pdf * w_r)     # F or 1 − F, times the weight
+            wo = dr.select(take, refract.wo, reflect.wo)
             if JIT:
-                β[on_delta] = β * weight
-                ray[on_delta] = si.spawn_ray(si.to_world(bs.wo))
+                β[on_delta] = β * share
+                ray[on_delta] = si.spawn_ray(si.to_world(wo))
                 si[on_delta] = scene.ray_intersect(ray, on_delta)
-            else:                           # one sample, on a mirror or glass: a plain assignment
-                β, ray = β * weight, si.spawn_ray(si.to_world(bs.wo))
+            else:
+                β, ray = β * share, si.spawn_ray(si.to_world(wo))
                 si = scene.ray_intersect(ray, True)
             camera_ray &= logical_not(on_delta)
+        result, channels = self._leaf(scene, sampler, ray, si, β, camera_ray, active, medium)
+        channels["emission"] = channels["emission"] + emitted_on_the_way
+        out = [result + emitted_on_the_way] + [channels[n] for n in self._channel_names()] + [channels["normals"]]
+        return out, splittable
 
-        emitted = β * self._emission(scene, si, camera_ray, active)
-        result += emitted
-        emission_aov += emitted
+    def _channel_names(self):
+        """The colour channels a leaf adds up (the emission and the lobe and ambient AOVs)."""
+        return ["emission"] + [n for n in ("diffuse", "specular", "ambient") if n in self.aovs]
+
+    # -- one ray shaded locally ----------------------------------------------------------------
+
+    def _leaf(self, scene, sampler, ray, si, β, camera_ray, active, medium):
+        """The lecture's local model where ``ray`` landed (throughput β): emission, Σ lights, ambient.
+        Returns (radiance, {channel: value}) with every channel of :meth:`_channel_names` and normals."""
+        emission = β * self._emission(scene, si, camera_ray, active)
+        channels = {n: mi.Spectrum(0.0) for n in self._channel_names()}
+        channels["emission"], channels["normals"] = emission, mi.Vector3f(0.0)
         shaded = active & si.is_valid()     # a surface to light locally (not a miss)
         if not JIT and not shaded:          # scalar variants: nothing more to light on a miss
-            return result, hit_anything, self._pack_aovs({"emission": emission_aov}, depth, ray.wavelengths)
+            return emission, channels
         bsdf = si.bsdf(ray)
-
         # Σ_lights f cos θ L_light V, at each point the shading mode lights (one for phong shading)
         contexts = [mi.BSDFContext()] + self._lobe_contexts()
-        sums = [result] + [mi.Spectrum(0.0) for _ in contexts[1:]]      # the image, then lobe AOVs
+        sums = [emission] + [mi.Spectrum(0.0) for _ in contexts[1:]]      # the image, then lobe AOVs
         for point, weight in shading.POINTS[self.shading](scene, si, ray, shaded):
-            for k, direct in enumerate(self._direct(scene, sampler, point, bsdf, contexts, shaded,
-                                                    medium if self._has_media(scene) else None)):
+            for k, direct in enumerate(self._direct(scene, sampler, point, bsdf, contexts, shaded, medium)):
                 sums[k] += β * weight * direct
         result = sums[0]
-        channels = self._lobe_channels(sums[1:])
-
+        channels.update(self._lobe_channels(sums[1:]))
         if any(self.ambient) or "ambient" in self.aovs:   # two BSDF calls per sample: only when asked
             ambient_image = dr.select(shaded, β * self._k_a(bsdf, si, shaded), 0.0)   # k_a
             result += ambient_image * self.ambient_light.eval(si, shaded)            # k_a I_a
             channels["ambient"] = ambient_image * unit_light(si, shaded)             # the image for I_a = 1
-
-        channels.update({"emission": emission_aov, "normals": dr.select(shaded, si.sh_frame.n, 0.0)})
-        return result, hit_anything, self._pack_aovs(channels, depth, ray.wavelengths)
+        channels["normals"] = dr.select(shaded, si.sh_frame.n, 0.0)
+        return result, channels
 
     # -- the pieces ------------------------------------------------------------------------
 
@@ -270,6 +344,16 @@ class LocalIntegrator(mi.SamplingIntegrator):
         return (f"LocalIntegrator[shading={self.shading}, shadows={self.shadows}, "
                 f"ambient={self.ambient}, light_samples={self.light_samples}, "
                 f"specular_depth={self.specular_depth}]")
+
+
+_ALMOST_ONE = 1.0 - 2.0 ** -24     # the largest float below 1: the BSDF's second lobe (refraction) where it has one
+
+
+def _highest_bit(mask):
+    """Index of the highest set bit of a UInt32 (0 for 0): the deepest level still open."""
+    if JIT:
+        return dr.select(mask == 0, mi.UInt32(0), mi.UInt32(31) - dr.lzcnt(mask))
+    return max(int(mask).bit_length() - 1, 0)
 
 
 def register() -> None:

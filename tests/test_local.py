@@ -3,6 +3,7 @@
 import math
 from pathlib import Path
 
+import drjit as dr
 import mitsuba as mi
 import numpy as np
 import pytest
@@ -426,3 +427,54 @@ def test_depth_aov_is_the_distance_to_the_first_hit():
     assert names == ["depth", "normals.R", "normals.G", "normals.B"]
     assert np.allclose(data[:, :, 3], 4.99, rtol=1e-5)
     assert np.allclose(data[:, :, 6], 1.0, rtol=1e-5)            # the plane's normal is +z
+
+
+# -- Whitted as the lecture draws it: both rays at glass, no random choice -------------------------
+
+def _mirror_and_glass(res=32):
+    scene = mitsuba_scenes.build("mirror-and-glass", resolution=res)
+    assert scene["light"]["type"] == "point"             # a delta light: no light sampling noise
+    return scene
+
+
+def _through_pixel_centres(integrator, scene, seed):
+    """The integrator's radiance along one camera ray through each pixel's centre, its sampler seeded
+    with ``seed``: no pixel jitter, so only the integrator's own random choices can vary."""
+    sensor = scene.sensors()[0]
+    width, height = sensor.film().crop_size()
+    index = dr.arange(mi.UInt32, width * height)
+    centre = mi.Point2f((mi.Float(index % width) + 0.5) / width, (mi.Float(index // width) + 0.5) / height)
+    ray, _ = sensor.sample_ray(0.0, 0.5, centre, mi.Point2f(0.5))
+    sampler = mi.load_dict({"type": "independent"})
+    sampler.seed(seed, width * height)
+    radiance, _, _ = integrator.sample(scene, sampler, ray)
+    return np.array(mi.Color3f(radiance)).T.reshape(height, width, 3)
+
+
+def _stochastic_whitted(depth):
+    integrator = mi.load_dict({"type": "local", "specular_depth": depth})
+    integrator._stochastic_whitted = True
+    return integrator
+
+
+def test_whitted_traces_both_rays_so_two_seeds_give_one_image():
+    scene = mi.load_dict(_mirror_and_glass())
+    split = mi.load_dict({"type": "local", "specular_depth": 8})
+    a, b = (_through_pixel_centres(split, scene, seed) for seed in (0, 1))
+    assert np.max(np.abs(a - b)) <= 1e-6 * max(np.max(a), 1.0)
+    assert np.mean(a) > 0.05
+    # the random choice of before differs between the seeds on the glass ball
+    chosen = _stochastic_whitted(8)
+    a, b = (_through_pixel_centres(chosen, scene, seed) for seed in (0, 1))
+    assert np.mean(np.abs(a - b) > 1e-3) > 0.01
+
+
+def test_split_whitted_has_the_mean_of_the_random_choice():
+    """Welch per pixel (α = 0.01, Šidák-corrected): 4 renders of each at 32 spp (pixel jitter is the split
+    one's only noise); and the image means within 1 %."""
+    scene = _mirror_and_glass()
+    split = renders(scene, {"type": "local", "specular_depth": 4}, spp=32, seeds=range(4))
+    chosen = renders(scene, _stochastic_whitted(4), spp=32, seeds=range(4), seed_offset=100)
+    fraction, _ = pixel_welch_test(split, chosen, alpha=ALPHA)
+    assert fraction > 0.995
+    assert np.mean(split) == pytest.approx(np.mean(chosen), rel=0.01)
