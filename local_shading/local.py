@@ -237,7 +237,7 @@ class LocalIntegrator(mi.SamplingIntegrator):
                 si = scene.ray_intersect(ray, True)
             camera_ray &= logical_not(on_delta)
         result, channels = self._leaf(scene, sampler, ray, si, β, camera_ray, active, medium)
-        channels["emission"] = channels["emission"] + emitted_on_the_way
+        channels["emission"] = channels["emission"] + emitted_on_the_way      # new objects: no += on a shared one
         out = [result + emitted_on_the_way] + [channels[n] for n in self._channel_names()] + [channels["normals"]]
         return out, splittable
 
@@ -259,7 +259,7 @@ class LocalIntegrator(mi.SamplingIntegrator):
         bsdf = si.bsdf(ray)
         # Σ_lights f cos θ L_light V, at each point the shading mode lights (one for phong shading)
         contexts = [mi.BSDFContext()] + self._lobe_contexts()
-        sums = [emission] + [mi.Spectrum(0.0) for _ in contexts[1:]]      # the image, then lobe AOVs
+        sums = [mi.Spectrum(emission)] + [mi.Spectrum(0.0) for _ in contexts[1:]]   # image, lobe AOVs (+= in place: a copy)
         for point, weight in shading.POINTS[self.shading](scene, si, ray, shaded):
             for k, direct in enumerate(self._direct(scene, sampler, point, bsdf, contexts, shaded, medium)):
                 sums[k] += β * weight * direct

@@ -2,14 +2,16 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .. import metrics
 from ..engine.methods import parse
 from .model import Panel
 
-__all__ = ["ball", "command", "detail", "erode", "label", "LIGHTGAP", "lum", "NAMES", "panel", "plane",
-           "rgb", "shadow_mask"]
+__all__ = ["ball", "clipped_share", "command", "detail", "erode", "label", "LIGHTGAP", "lum", "NAMES", "panel", "plane",
+           "rgb", "shadow_mask", "unclipped_ev"]
 
 LIGHTGAP = ".venv/bin/lightgap"
 NAMES = {"local": "local (ray casting)", "whitted": "Whitted ray tracing", "path": "path tracing",
@@ -77,6 +79,25 @@ def shadow_mask(lit: np.ndarray, unshadowed: np.ndarray, fraction: float = 0.5) 
     """Pixels where shadow rays remove more than ``fraction`` of the unshadowed light."""
     y_lit, y_free = metrics.luminance(lit), metrics.luminance(unshadowed)
     return (y_free > 1e-4) & (y_lit < (1.0 - fraction) * y_free)
+
+
+def clipped_share(image: np.ndarray, exposure: float = 0.0, mask: np.ndarray | None = None) -> float:
+    """Share of the pixels (of ``mask``) that display white clips at ``exposure`` EV: any channel of
+    2^EV × radiance above 1, as the page's PNG (``write_png``) clips it. 0 for an empty mask."""
+    over = np.any(np.asarray(image, np.float64) * 2.0 ** exposure > 1.0, axis=2)
+    if mask is not None:
+        over = over[np.asarray(mask, bool)]
+    return float(over.mean()) if over.size else 0.0
+
+
+def unclipped_ev(*images, mask: np.ndarray | None = None) -> float:
+    """The largest EV ≤ 0, in half stops, at which no pixel (of ``mask``) of any of ``images`` clips."""
+    top = max((float(np.max(np.asarray(i)[mask] if mask is not None else i, initial=0.0)) for i in images),
+              default=0.0)
+    if not top > 1.0:
+        return 0.0
+    ev = -math.ceil(2.0 * math.log2(top)) / 2.0
+    return ev if top * 2.0 ** ev <= 1.0 else ev - 0.5
 
 
 def command(*words) -> str:

@@ -19,13 +19,15 @@ from .common import command, label
 from .formulas import svg
 from .model import Figure, Section
 
-__all__ = ["build", "crossing", "METHODS", "OPTIONAL", "SCENE", "SECOND", "WARMUP_SEED"]
+__all__ = ["build", "crossing", "GUIDE_SLOPE", "METHODS", "OPTIONAL", "SCENE", "SECOND", "WARMUP_SEED"]
 
 SCENE = "cornell-box"
 SECOND = "indirect-room"      # where local's bias is largest: the crossing comes early
 METHODS = ("local", "whitted", "depth:3", "path", "ptracer")
 OPTIONAL = ("radiosity", "bdpt")        # other global methods, shown once they are in compare.engine.methods
 WARMUP_SEED = 7_777
+# the guide line on the relMSE axis: relMSE ∝ variance ∝ 1/N ∝ 1/t (RMSE, its square root, ∝ t^-1/2)
+GUIDE_SLOPE = -1.0
 
 
 def crossing(local_rows, path_rows):
@@ -45,7 +47,8 @@ def build(ctx) -> Section:
         "average and noisy, and its noise falls as one over the square root of the time spent.",
         "The figure measures that trade-off on the Cornell box: error against a converged reference, against seconds."])
     s.formulas = [("the rendering equation (global)", svg(r"L_o = L_e + \int_\Omega f_r\,L_i\,\cos\theta\,d\omega")),
-                  ("Monte Carlo error", svg(r"\mathrm{RMSE} \propto 1/\sqrt{N} \propto t^{-1/2}"))]
+                  ("Monte Carlo error", svg(r"\mathrm{RMSE} \propto 1/\sqrt{N} \propto t^{-1/2},\;\; "
+                                             r"\mathrm{relMSE} \propto 1/N \propto t^{-1}"))]
     q = ctx.quality
     methods = list(METHODS) + [m for m in OPTIONAL if m in methods_mod.NAMES]
     crossings = {}
@@ -66,7 +69,8 @@ def build(ctx) -> Section:
             anchor = rows["path"][0]
             figures.loglog(png, series, "render time (seconds)", "relMSE against the converged reference",
                            f"{scene}: error against time",
-                           references=[("∝ t^-1/2", t, anchor[1] * (t / anchor[0]) ** -0.5)])
+                           references=[(f"∝ t^{GUIDE_SLOPE:g} (relMSE: the Monte Carlo rate)", t,
+                                        anchor[1] * (t / anchor[0]) ** GUIDE_SLOPE)])
         crossings[scene] = crossing(rows["local"], rows["path"]) if not ctx.dry else float("nan")
         s.figures.append(Figure(f"tradeoff-{scene}", f"{scene}: error against time, log-log", plot=ctx.rel(png),
                                 plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False,

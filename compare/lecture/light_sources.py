@@ -20,6 +20,10 @@ from .model import Figure, Panel, Section
 __all__ = ["BALL", "build", "HEIGHTS", "TYPES"]
 
 TYPES = ("ambient", "directional", "point", "spot", "cosine_spot", "area")
+# what each light=… of light-types is, as the panels name it ("ambient" there is a uniform sky: an
+# environment light, seen through shadow rays; the lecture's ambient term is shown on its own)
+SHOWN_AS = {"ambient": "uniform sky (environment light)"}
+AMBIENT_I_A = 0.3
 HEIGHTS = (0.5, 1.0, 2.0, 4.0)
 BALL = ((-0.7, 0.6, 0.0), 0.6)
 
@@ -40,8 +44,8 @@ def build(ctx) -> Section:
         lo = ctx.render("light-types", "local", light=t)
         gl = ctx.render("light-types", "path", ctx.quality.ref_spp // 2, light=t)
         renders[t] = (lo, gl)
-        local_panels.append(panel(ctx, f"local-{t}", lo, f"{t}: local"))
-        path_panels.append(panel(ctx, f"path-{t}", gl, f"{t}: path"))
+        local_panels.append(panel(ctx, f"local-{t}", lo, f"{SHOWN_AS.get(t, t)}: local"))
+        path_panels.append(panel(ctx, f"path-{t}", gl, f"{SHOWN_AS.get(t, t)}: path"))
     s.figures.append(Figure("types", "One still life under each kind of light: local (top) and path (bottom)",
                             local_panels + path_panels))
 
@@ -55,8 +59,17 @@ def build(ctx) -> Section:
     far = floor & (d > 1.6)
     open_floor = lum(lo_sky.image, far)
     near = floor & (metrics.luminance(lo_sky.image) < 0.5 * open_floor)     # where the sky is shadowed
-    aov = ctx.render("light-types", "local:ambient=0.3,aovs=ambient", light="point")
-    k_a = metrics.luminance(np.stack([aov.aovs[f"ambient.{c}"] for c in "RGB"], axis=2))
+    aov = ctx.render("light-types", f"local:ambient={AMBIENT_I_A},aovs=ambient", light="point")
+    ambient_rgb = np.stack([aov.aovs[f"ambient.{c}"] for c in "RGB"], axis=2)
+    k_a = metrics.luminance(ambient_rgb)
+    s.figures.append(Figure("ambient-vs-sky", "The lecture's ambient term | a sky light, local | a sky light, path", [
+        Panel(ctx.image("ambient-term", AMBIENT_I_A * ambient_rgb), f"ambient term k_a I_a alone (I_a = {AMBIENT_I_A})",
+              "a constant per surface: no shadow, no direction"),
+        panel(ctx, "sky-local", lo_sky, "uniform sky: local (shadow rays)"),
+        panel(ctx, "sky-path", gl_sky, "uniform sky: path")],
+        caption="The lecture's ambient term is a constant k_a I_a: the floor under the ball is as bright as the open "
+                "floor. A sky light is real light from every direction: shadow rays darken the floor next to the "
+                "ball, and the path tracer fills part of that shadow with bounced light."))
     s.claims.append(claim(
         "The lecture's ambient term has no shadows: k_a I_a is the same under the ball as in the open.",
         "ambient AOV where the sky is shadowed / on the open floor = 1 within 0.1 %",

@@ -33,11 +33,12 @@ def add(ctx, s) -> None:
     s.figures.append(Figure("raster", f"{SCENE}: OpenGL rasterizer (Phong, Gouraud) | ray casting | path tracing", [
         panel(ctx, "raster", raster, "OpenGL, Phong per pixel", extra="incl. starting the GL process"),
         panel(ctx, "raster-gouraud", gouraud, "OpenGL, Gouraud per vertex"),
+        panel(ctx, "raster-local-noshadows", free, "ray casting without shadow rays (local:shadows=false)"),
         panel(ctx, "raster-local", local, label("local")),
         panel(ctx, "raster-path", reference, label("path"))],
         caption="The rasterizer draws each triangle with the lecture's model in GLSL (Mesa's llvmpipe, headless EGL) "
-                "and casts no rays: no shadows, no reflections. Without shadow rays, ray casting gives the same "
-                "picture up to tessellation and sampling."))
+                "and casts no rays: no shadows, no reflections. Ray casting without shadow rays (third panel, the "
+                "render the claim below measures) gives the same picture up to tessellation and sampling."))
     y_r, y_f = metrics.luminance(raster.image), metrics.luminance(free.image)
     both = (y_f > 1e-3)
     relative = np.abs(y_r - y_f)[both] / y_f[both] if both.any() else np.zeros(1)

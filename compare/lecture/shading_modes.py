@@ -33,10 +33,15 @@ def build(ctx) -> Section:
     p, n = ctx.positions(SCENE)
     coarse = ball(p, *COARSE, margin=0.12)
     peaks = {m: float(metrics.luminance(r.image)[coarse].max()) if coarse.any() else 0.0 for m, r in renders.items()}
+    lost = 1.0 - peaks["gouraud"] / peaks["phong"] if peaks["phong"] > 0 else float("nan")
     s.claims.append(claim(
-        "On the coarse sphere Gouraud shading loses part of the highlight that Phong shading keeps.",
-        "peak luminance on the coarse sphere: Gouraud < 90 % of Phong", {"Gouraud": peaks["gouraud"], "Phong": peaks["phong"]},
-        lambda v: v["Gouraud"] < 0.9 * v["Phong"]))
+        f"On the coarse sphere Gouraud shading loses {100 * lost:.0f} % of the highlight's peak that Phong shading "
+        "keeps: no vertex lies under the highlight, so interpolating the vertices' colours cannot make it.",
+        "peak luminance on the coarse sphere: Gouraud < 90 % of Phong; the share lost is 1 − Gouraud / Phong",
+        {"Gouraud": peaks["gouraud"], "Phong": peaks["phong"], "share lost": lost},
+        lambda v: v["Gouraud"] < 0.9 * v["Phong"] and abs(v["share lost"] - (1 - v["Gouraud"] / v["Phong"])) < 1e-9,
+        otherwise=f"On the coarse sphere Gouraud keeps most of the highlight's peak here (it loses {100 * lost:.0f} %)."))
+    s.values["gouraud_peak_lost"] = lost
     free = {m: ctx.render(SCENE, f"local:shading={m},shadows=false") for m in modes}
     floor = erode(plane(p, n, 1, 0.0, 1.0), 1)
     shade = floor & shadow_mask(renders["phong"].image, free["phong"].image, 0.9)
