@@ -207,3 +207,104 @@ def test_flat_and_gouraud_render_after_a_radiosity_render(store):
     for shading in ("flat", "gouraud"):
         image = store.render("shading-modes", f"local:shading={shading}", 1, 0, resolution=12).image
         assert image.mean() > 0
+
+
+# -- issue 28 §6: each caption checked against the picture it stands under --------------------------------
+
+def figure(data, section, figure_id):
+    s = next(s for s in data["sections"] if s["id"] == section)
+    return next(f for f in s["figures"] if f["id"] == figure_id)
+
+
+def shown(out, panel, exposure):
+    """The radiance of a panel as the page shows it: its EXR times 2^EV, and the share of pixels its PNG clips."""
+    from PIL import Image
+    image = read_exr(out / panel["src"].replace(".png", ".exr"))
+    png = np.asarray(Image.open(out / panel["src"]).convert("RGB"))
+    return image * 2.0 ** exposure, float(np.mean(np.any(png == 255, axis=2)))
+
+
+def test_the_exposures_the_captions_name_do_not_clip(written):
+    out, _, _, data = written
+    plane = figure(data, "phong", "classic")
+    assert f"{plane['exposure']:+g} EV" in plane["caption"]
+    for p in plane["panels"]:
+        radiance, clipped_png = shown(out, p, plane["exposure"])
+        assert radiance.max() <= 1.0 and clipped_png == 0.0, p["src"]
+    grid = figure(data, "phong", "grid")
+    assert "phong-classic" in grid["caption"]
+    phong = next(s for s in data["sections"] if s["id"] == "phong")["values"]
+    assert max(phong["grid_clipped"]) <= 0.03
+    for p in grid["panels"]:
+        _, clipped_png = shown(out, p, grid["exposure"])
+        assert clipped_png <= 0.005, p["src"]
+    # the k_s rows differ: the brightest pixel of each row of spheres falls with k_s (0.6, 0.3, 0.1)
+    radiance, _ = shown(out, grid["panels"][0], grid["exposure"])
+    rows = np.array_split(radiance.max(axis=2), 3, axis=0)
+    peaks = [r.max() for r in rows]
+    assert peaks[0] > peaks[1] > peaks[2]
+
+
+def test_the_monte_carlo_guide_has_relmses_slope(written):
+    from compare.lecture import global_local
+    _, _, _, data = written
+    tradeoff = next(s for s in data["sections"] if s["id"] == "global-vs-local")["values"]["tradeoff"]["cornell-box"]
+    seconds, errors = np.log([p[0] for p in tradeoff["path"]]), np.log([p[1] for p in tradeoff["path"]])
+    slope = np.polyfit(seconds, errors, 1)[0]
+    assert global_local.GUIDE_SLOPE == -1.0
+    assert abs(slope - global_local.GUIDE_SLOPE) < abs(slope + 0.5)
+
+
+def test_the_ambient_figure_shows_the_lectures_term_and_the_sky_apart(written):
+    out, _, _, data = written
+    types = figure(data, "light-sources", "types")
+    assert not any(p["label"].startswith("ambient") for p in types["panels"])       # the sky is called a sky
+    apart = figure(data, "light-sources", "ambient-vs-sky")
+    term, sky_local, _ = apart["panels"]
+    assert "k_a I_a" in term["label"] and "sky" in sky_local["label"]
+    flat = read_exr(out / term["src"].replace(".png", ".exr"))
+    sky = read_exr(out / sky_local["src"].replace(".png", ".exr"))
+    # the term has no shadow: its floor is one value; the sky's floor is darkened next to the ball
+    from compare.image.pixels import luminance
+    y_term, y_sky = luminance(flat), luminance(sky)
+    bottom = slice(int(0.85 * y_term.shape[0]), None)
+    floor = y_term[bottom] > 0
+    assert np.ptp(y_term[bottom][floor]) < 1e-4 * y_term.max()
+    assert y_sky[bottom][floor].min() < 0.8 * y_sky[bottom][floor].max()
+
+
+def test_the_captions_state_what_the_numbers_measure(written):
+    out, _, _, data = written
+    import html
+    text = html.unescape((out / "index.html").read_text())
+    # Gouraud: the share lost is named, and it is the measured one
+    gouraud = claim(data, "shading", "On the coarse sphere Gouraud")
+    lost = 1 - gouraud["values"]["Gouraud"] / gouraud["values"]["Phong"]
+    assert f"loses {100 * lost:.0f} %" in gouraud["sentence"]
+    # the fitted ambient: the caption says which way relMSE went, with the numbers
+    fit = next(s for s in data["sections"] if s["id"] == "phong")["values"]["ambient_fit"]
+    caption = figure(data, "phong", "ambient")["caption"]
+    assert f"relMSE {fit['relmse off']:.3g} → {fit['relmse fitted']:.3g}" in caption
+    assert ("worse" in caption) == (fit["relmse fitted"] > fit["relmse off"])
+    # the highlight's peak: where the picture clips it, the sentence says so
+    peak = claim(data, "reflectance", "As n grows the highlight")
+    assert ("clips" in peak["sentence"]) == (peak["values"]["clipped n=1024"] > 0.03)
+    assert "clips" not in peak["sentence"] or "numbers" in peak["sentence"]
+    assert peak["sentence"] in text
+
+
+def test_the_rasterizer_is_compared_with_a_render_the_page_shows(written):
+    out, _, _, data = written
+    raster_section = next(s for s in data["sections"] if s["id"] == "ray-casting")
+    ids = [f["id"] for f in raster_section["figures"]]
+    if "raster" not in ids:
+        pytest.skip("no OpenGL on this machine: the rasterizer's figure is a note")
+    fig = figure(data, "ray-casting", "raster")
+    free = next(p for p in fig["panels"] if "shadows=false" in p["label"])
+    raster = next(p for p in fig["panels"] if p["label"].startswith("OpenGL, Phong"))
+    from compare.image.pixels import luminance
+    y_f = luminance(read_exr(out / free["src"].replace(".png", ".exr")))
+    y_r = luminance(read_exr(out / raster["src"].replace(".png", ".exr")))
+    both = y_f > 1e-3
+    agree = claim(data, "ray-casting", "Without shadows, the rasterizer")
+    assert np.median(np.abs(y_r - y_f)[both] / y_f[both]) == pytest.approx(agree["values"]["median"], rel=1e-4)
