@@ -308,3 +308,22 @@ def test_the_rasterizer_is_compared_with_a_render_the_page_shows(written):
     both = y_f > 1e-3
     agree = claim(data, "ray-casting", "Without shadows, the rasterizer")
     assert np.median(np.abs(y_r - y_f)[both] / y_f[both]) == pytest.approx(agree["values"]["median"], rel=1e-4)
+
+
+def test_tone_curves_are_drawn_and_applied_to_a_scene_with_a_range(written):
+    from PIL import Image
+    from compare.image import display
+    out, _, _, data = written
+    curves = figure(data, "global-illumination", "tone-curves")
+    assert (out / curves["plot"]).is_file()
+    applied = figure(data, "global-illumination", "tone-applied")
+    assert [p["label"].split(",")[0] for p in applied["panels"]] == list(display.TONEMAPS)
+    white = next(s for s in data["sections"] if s["id"] == "global-illumination")["values"]["tone_white"]
+    for p in applied["panels"]:           # the share the label states is the picture's
+        png = np.asarray(Image.open(out / p["src"]).convert("RGB"))
+        name = p["label"].split(",")[0]
+        assert np.mean(np.all(png >= 254, axis=2)) == pytest.approx(white[name], abs=0.01)
+        assert f"{100 * white[name]:.1f} % of the pixels white" in p["detail"]
+    # Reinhard maps 1 to a half; clip is the identity below 1: the curves are the ones named
+    assert display.CURVES["reinhard"](np.array(1.0)) == pytest.approx(0.5)
+    assert display.CURVES["clip"](np.array(0.3)) == pytest.approx(0.3)

@@ -15,7 +15,7 @@ from local_shading import atomic
 
 from ..image.plots import pyplot
 
-__all__ = ["bars", "colourbar_map", "irradiance", "loglog", "save", "signed_colour", "strip"]
+__all__ = ["bars", "colourbar_map", "irradiance", "loglog", "save", "signed_colour", "strip", "tone_curves"]
 
 
 def save(fig, png: Path, formats=("svg",)) -> list[Path]:
@@ -104,6 +104,26 @@ def irradiance(png: Path, distance: tuple, angle: tuple, formats=("svg",)) -> li
     b.set_ylabel("E · d² / I", fontsize=10)
     b.legend(fontsize=9)
     b.grid(True, alpha=0.3)
+    return save(fig, png, formats)
+
+
+def tone_curves(png: Path, curves: dict, marks=(), formats=("svg",)) -> list[Path]:
+    """Each tone curve as a curve: radiance (times 2^EV, log axis) → linear display value in [0, 1].
+    ``curves`` = {name: function}; ``marks`` = [(radiance, label)] drawn as vertical lines (a scene's
+    percentiles, so that the reader sees where its pixels fall on the curves)."""
+    plt = pyplot()
+    x = np.logspace(-2, 2, 400)
+    fig, ax = plt.subplots(figsize=(6.4, 3.8))
+    for name, curve in curves.items():
+        ax.semilogx(x, curve(x), label=name, lw=2)
+    for value, text in marks:
+        ax.axvline(value, color="0.6", lw=0.8, ls=":")
+        ax.text(value, 1.02, text, rotation=90, fontsize=7, ha="center", va="bottom", color="0.35")
+    ax.set_xlabel("radiance × 2^EV (log scale)", fontsize=10)
+    ax.set_ylabel("display value (linear, before sRGB)", fontsize=10)
+    ax.set_ylim(0, 1.05)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=9, loc="upper left")
     return save(fig, png, formats)
 
 

@@ -147,6 +147,42 @@ def _encoded(ctx, stem, display):
     return path.relative_to(ctx.out).as_posix()
 
 
+TONE_SCENE = "cornell-box"      # a lamp seen directly beside dim walls: radiances over a few decades
+
+
+def _tone_curves(ctx, s) -> None:
+    """The tone curves drawn as curves (radiance → display value), then applied to one scene whose
+    radiances span decades, with the share of pixels each curve shows as white."""
+    reference, _ = ctx.reference(TONE_SCENE)
+    y = metrics.luminance(reference.image)
+    marks = [] if ctx.dry else [(max(float(np.percentile(y, q)), 1e-2), f"{q}th pct") for q in (50, 99, 99.9)]
+    png = ctx.path("tone-curves.png")
+    if not ctx.dry:
+        figures.tone_curves(png, display.CURVES, marks)
+    white = {}
+    panels = []
+    for name in display.TONEMAPS:
+        shown = display.tone(reference.image, display.Display(0.0, name)) if not ctx.dry else reference.image
+        white[name] = float(np.mean(np.all(shown >= 0.999, axis=2)))
+        encoded = display.encode(reference.image, display.Display(0.0, name)) if not ctx.dry else shown
+        panels.append(Panel(_encoded(ctx, f"tone-{name}", encoded),
+                            f"{name}, 0 EV", f"{100 * white[name]:.1f} % of the pixels white"))
+    s.figures.append(Figure("tone-curves", "Tone curves: radiance in, display value out", plot=ctx.rel(png),
+                            plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False,
+                            caption="Dotted: the median, 99th and 99.9th percentile of the luminance of the scene "
+                                    "below. Clip keeps radiance up to 1 and cuts the rest; Reinhard x/(1+x) never "
+                                    "reaches white; ACES and filmic roll the highlights off in an S-curve."))
+    s.figures.append(Figure("tone-applied", f"{TONE_SCENE} (path-traced, {reference.spp} spp) under each curve",
+                            panels, compare=True))
+    s.values["tone_white"] = white
+    s.claims.append(claim(
+        f"The plain clip turns the most pixels white ({100 * white['clip']:.1f} %: the lamp and its rim); filmic "
+        f"{100 * white['filmic']:.1f} %, ACES {100 * white['aces']:.1f} %, Reinhard {100 * white['reinhard']:.1f} %: "
+        "the others compress the highlights instead of cutting them.",
+        "share of pixels at display value ≥ 0.999 in every channel: clip > each other curve",
+        white, lambda v: all(v["clip"] > v[k] for k in ("reinhard", "aces", "filmic"))))
+
+
 def _photographs(ctx, s, path_render, local_render) -> None:
     """Camera response (issue 15): the furnace's one HDR image under three exposures and two tone curves,
     and how the display changes the perceived gap (FLIP-LDR after each curve against HDR-FLIP)."""
@@ -158,6 +194,7 @@ def _photographs(ctx, s, path_render, local_render) -> None:
                              enumerate(shots)], compare=True,
                             caption="The radiance (EXR) never changes; exposure and the tone curve only change "
                                     "what is shown. At 0 EV with a plain clip, the whole furnace is white."))
+    _tone_curves(ctx, s)
     if ctx.dry:
         return
     rows = metrics.flip_after_display(path_render.image, local_render.image)
