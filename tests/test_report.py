@@ -327,3 +327,46 @@ def test_tone_curves_are_drawn_and_applied_to_a_scene_with_a_range(written):
     # Reinhard maps 1 to a half; clip is the identity below 1: the curves are the ones named
     assert display.CURVES["reinhard"](np.array(1.0)) == pytest.approx(0.5)
     assert display.CURVES["clip"](np.array(0.3)) == pytest.approx(0.3)
+
+
+def test_the_lectures_diagrams_are_computed_from_the_scenes_numbers(written):
+    from compare.lecture import diagrams, phong_terms
+    out, path, page, data = written
+    phong = next(s for s in data["sections"] if s["id"] == "phong")
+    v = phong["values"]["vectors"]
+    n, l, r = (np.array(v[k]) for k in ("N", "L", "R"))
+    assert np.allclose(r, 2 * n * n.dot(l) - l)                        # R = 2N(N·L) − L
+    assert v["theta"] == pytest.approx(np.degrees(np.arccos(n.dot(l))))
+    centre = np.array(phong_terms.SPHERE_CENTRE)
+    import mitsuba_scenes
+    scene = mitsuba_scenes.build("phong-spheres")
+    assert list(scene["light"]["position"]) == list(phong_terms.LIGHT)
+    assert list(centre) == list(scene["sphere-2"]["center"])
+    # Blinn against Phong: 4n near the normal, not at a grazing light (measured over the hemisphere)
+    assert 3 <= phong["values"]["blinn_ratio_near"] <= 5
+    assert phong["values"]["blinn_ratio_grazing"] < 0.9 * phong["values"]["blinn_ratio_near"]
+    assert diagrams.lobe_fit(0.0, 16.0) / 16 == pytest.approx(4.0, rel=0.1)
+    # the spot's half angles: cos^e φ½ = 1/2
+    halves = next(s for s in data["sections"] if s["id"] == "light-sources")["values"]["spot_half_angles"]
+    for e, h in halves.items():
+        assert np.cos(np.radians(h)) ** float(e) == pytest.approx(0.5)
+    for section, figure_id in (("phong", "vectors"), ("phong", "blinn-grazing"), ("light-sources", "spot-diagram"),
+                               ("light-sources", "inverse-square"), ("ray-casting", "rays")):
+        f = figure(data, section, figure_id)
+        assert (out / f["plot"]).is_file() and len(f["alt"]) > 40, figure_id
+
+
+def test_every_formula_carries_its_tex_as_text_and_every_figure_an_alt(written):
+    import html as html_mod
+    import re
+    from compare.lecture.formulas import tex_of
+    _, path, page, _ = written
+    text = path.read_text()
+    formulas = re.findall(r'<div class="formula"[^>]*>(<svg.*?</svg>)<code class="tex">(.*?)</code>', text, re.S)
+    assert len(formulas) >= 20
+    for svg_text, code in formulas:
+        tex = tex_of(svg_text)
+        assert tex and html_mod.unescape(code) == tex
+        assert f"<title>{html_mod.escape(tex, quote=True)}</title>" in svg_text and 'aria-label="' in svg_text
+    assert not re.search(r'<img[^>]*alt=""[^>]*class="(plot|render)"', text)
+    assert not re.search(r'<img class="(plot|render)"[^>]*alt=""', text)

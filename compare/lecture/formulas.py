@@ -1,7 +1,10 @@
 """The lecture's formulas typeset offline: matplotlib mathtext to SVG, no network, no TeX.
 
 ``svg(latex)`` returns the SVG text of one formula; the report writes it beside the
-section's figures, so the page shows the formula without MathJax or a CDN.
+section's figures, so the page shows the formula without MathJax or a CDN. The picture
+carries its source as text — ``<title>`` and ``aria-label`` (read aloud), ``data-tex`` (the
+page copies it on a click) — and :func:`tex_of` reads it back for the page's visible
+``<code>`` line, which a reader can search and select.
 """
 
 from __future__ import annotations
@@ -9,7 +12,10 @@ from __future__ import annotations
 import functools
 import io
 
-__all__ = ["svg"]
+import html
+import re
+
+__all__ = ["svg", "tex_of"]
 
 
 @functools.lru_cache(maxsize=None)
@@ -24,4 +30,21 @@ def svg(tex: str, size: float = 15.0) -> str:
     matplotlib.rcParams["svg.fonttype"] = "path"      # glyphs as paths: no font needed in the browser
     fig.savefig(buffer, format="svg", bbox_inches="tight", pad_inches=0.04, transparent=True)
     text = buffer.getvalue()
-    return text[text.index("<svg"):]
+    text = text[text.index("<svg"):]
+    source = html.escape(tex, quote=True)
+    opening = text.index(">", text.index("<svg")) + 1
+    head = text[:opening - 1].rstrip("/")
+    return (f'{head} role="img" aria-label="{source}" data-tex="{source}">'
+            f"<title>{source}</title>{text[opening:]}")
+
+
+def tex_of(svg_text: str) -> str:
+    """The TeX source an :func:`svg` picture carries (its ``data-tex``), unescaped; "" if none.
+
+    Examples
+    --------
+    >>> tex_of(svg(r"R = 2N(N\cdot L) - L"))
+    'R = 2N(N\\cdot L) - L'
+    """
+    found = re.search(r'data-tex="([^"]*)"', svg_text)
+    return html.unescape(found.group(1)) if found else ""

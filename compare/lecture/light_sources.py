@@ -11,7 +11,7 @@ from local_shading.errors import InputError
 
 from .. import metrics
 from ..studies import parameter_figures
-from . import figures
+from . import diagrams, figures
 from .claims import claim, fmt
 from .common import command, erode, label, lum, panel, plane, rgb, shadow_mask
 from .formulas import svg
@@ -113,10 +113,30 @@ def build(ctx) -> Section:
     s.figures.append(Figure("spot", "The lecture's spotlight I₀ cos^e φ: drag the exponent e", compare=False,
                             slider={"name": "e", "values": [f"e = {int(e)}" for e in exponents],
                                     "rows": [{"label": "local, cosine_spot", "srcs": spot_srcs}]}))
+    png = ctx.path("spot-diagram.png")
+    half = diagrams.spot(png, exponents) if not ctx.dry else {e: 0.0 for e in exponents}
+    s.figures.append(Figure("spot-diagram", "The spotlight's cone and its cos^e φ falloff, for the exponents above",
+                            plot=ctx.rel(png), plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False,
+                            alt="Left: a spotlight's cones at half intensity for each exponent e; right: the curves "
+                                "cos^e φ against the angle φ from the axis.",
+                            caption="Half intensity at φ½ = arccos(0.5^(1/e)): " +
+                                    ", ".join(f"{h:.1f}° for e = {int(e)}" for e, h in half.items()) +
+                                    " — the same exponents as the renders above."))
+    s.values["spot_half_angles"] = {str(int(e)): h for e, h in half.items()}
     s.claims.append(claim(
         "The larger the exponent e, the narrower the spotlight's pool of light on the floor.",
         "share of the floor above half its brightest value: e = 128 < e = 2",
         {"e=2": lit_share[0], "e=128": lit_share[-1]}, lambda v: v["e=128"] < v["e=2"]))
+
+    png = ctx.path("inverse-square.png")
+    spheres = diagrams.inverse_square(png, HEIGHTS) if not ctx.dry else {}
+    s.figures.append(Figure("inverse-square", "A point light's power through spheres of radius d",
+                            plot=ctx.rel(png), plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False,
+                            alt="Concentric circles around a point light at the heights of the measurement below, "
+                                "each labelled with the irradiance 1/d² relative to the first.",
+                            caption="The same power crosses every sphere around the light, and a sphere's area is "
+                                    "4πd², so the irradiance falls as 1/d². The radii are the light heights of the "
+                                    "measurement below."))
 
     # measured irradiance against 1/d² (light height) and cos θ (across the plane)
     albedo, intensity = 0.5, 10.0

@@ -25,6 +25,11 @@ class Figure:
     exposure: float = 0.0            # EV the panels were written at
     compare: bool = True             # show the wipe/flicker tool over the panels
     slider: dict | None = None       # {"name", "values", "rows": [{"label", "srcs"}]}
+    alt: str = ""                    # what the figure shows, for a reader who cannot see it (default: its title)
+
+    @property
+    def alt_text(self) -> str:
+        return self.alt or f"{self.title}. {self.caption}".strip()
 
 
 @dataclasses.dataclass
@@ -45,7 +50,7 @@ class Section:
     def as_dict(self) -> dict:
         return {"id": self.id, "number": self.number, "title": self.title,
                 "claims": [c.as_dict() for c in self.claims], "values": self.values,
-                "figures": [{"id": f.id, "title": f.title, "caption": f.caption, "exposure": f.exposure,
+                "figures": [{"id": f.id, "title": f.title, "caption": f.caption, "exposure": f.exposure, "alt": f.alt_text,
                              "panels": [dataclasses.asdict(p) for p in f.panels], "plot": f.plot}
                             for f in self.figures],
                 "commands": self.commands}

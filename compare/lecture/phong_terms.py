@@ -11,6 +11,7 @@ from mitsuba_scenes.lecture import GRID_EXPONENTS, GRID_SPECULAR, grid_centre
 from .. import metrics
 from ..engine.render import Render
 from ..studies import analysis
+from . import diagrams
 from .claims import claim, fmt
 from .common import ball, clipped_share, command, label, panel, shadow_mask, unclipped_ev
 from .formulas import svg
@@ -21,6 +22,47 @@ __all__ = ["AMBIENT", "build", "TERMS_SCENE"]
 TERMS_SCENE = "phong-spheres"
 AMBIENT = 0.15
 CLASSIC = "phong-classic"      # the lecture's formula as written, where the page teaches it (local only)
+
+
+# phong-spheres' middle sphere (n = 64), its light and its camera (mitsuba_scenes.objects.phong_spheres)
+SPHERE_CENTRE, SPHERE_RADIUS, LIGHT, EYE, SPHERE_N = (0.0, 1.0, 0.0), 1.0, (-3.0, 6.0, 6.0), (0.0, 2.0, 11.0), 64.0
+
+
+def add_diagrams(ctx, s) -> None:
+    """The vectors of the formula at a point of the scene, and Blinn against Phong at a grazing light."""
+    c = np.asarray(SPHERE_CENTRE)
+    to_light, to_eye = (np.subtract(v, c) / np.linalg.norm(np.subtract(v, c)) for v in (LIGHT, EYE))
+    normal = 0.8 * to_light + 1.2 * to_eye           # a point beside the highlight: α is not 0
+    normal /= np.linalg.norm(normal)
+    png = ctx.path("vectors.png")
+    geometry = diagrams.vectors(png, c + SPHERE_RADIUS * normal, normal, LIGHT, EYE, SPHERE_N) if not ctx.dry else {}
+    s.figures.append(Figure("vectors", "N, L, R, E, H at a point of the middle sphere", plot=ctx.rel(png),
+                            plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False,
+                            alt="Vector diagram: the normal N, the direction L to the light, its mirror direction R "
+                                "= 2N(N·L) − L, the direction E to the eye and the half vector H, with the angles θ "
+                                "and α, at a point of the scene's middle sphere.",
+                            caption="Computed from phong-spheres' own light, camera and middle sphere: θ is the angle "
+                                    "between N and L (diffuse: cos θ), α between R and E (Phong: cos^n α); Blinn uses "
+                                    "the angle between N and H instead."))
+    png = ctx.path("blinn-grazing.png")
+    match = diagrams.blinn_match(png, 16.0) if not ctx.dry else {20.0: {"ratio": 4.0}, 80.0: {"ratio": 4.0}}
+    near, grazing = match[20.0]["ratio"], match[80.0]["ratio"]
+    s.figures.append(Figure("blinn-grazing", "Phong (n = 16) against Blinn-Phong (n′ = 4n and fitted), light at 20° "
+                            "and at 80°", plot=ctx.rel(png), plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False,
+                            alt="Two plots of the specular lobe against the view angle: Phong with n = 16, Blinn-Phong "
+                                "with n′ = 64 and with the best-fitting n′, for a light near the normal and a grazing "
+                                "light.",
+                            caption=f"The exponent that makes Blinn's lobe closest to Phong's (least squares over every "
+                                    f"view direction of the hemisphere): {near:.1f} n with the light at 20°, {grazing:.1f} n at 80°. The "
+                                    "“4n” rule holds near the normal; at grazing light the two lobes differ in shape, "
+                                    "not only in width."))
+    s.values.update({"vectors": geometry, "blinn_ratio_near": near, "blinn_ratio_grazing": grazing})
+    s.claims.append(claim(
+        f"Near the normal Blinn-Phong matches Phong with n′ ≈ 4n (measured: {near:.1f} n); at a grazing light the "
+        f"best n′ is {grazing:.1f} n, so the rule fails where the two differ most.",
+        "fitted n′/n at 20° within 3–5, and at 80° differs from it by more than 10 %",
+        {"near": near, "grazing": grazing},
+        lambda v: 3 <= v["near"] <= 5 and abs(v["grazing"] - v["near"]) > 0.1 * v["near"]))
 
 
 def grid_clipping(ctx, side: int, renders, ev: float) -> list:
@@ -74,6 +116,8 @@ def build(ctx) -> Section:
                   ("mirror direction", svg(r"R = 2N(N\cdot L) - L")),
                   ("Blinn-Phong", svg(r"H = \frac{L+E}{|L+E|},\;\; k_s \max(N\cdot H, 0)^n")),
                   ("normalized", svg(r"f_r = \frac{k_d}{\pi} + k_s\frac{n+2}{2\pi}\cos^n\alpha"))]
+
+    add_diagrams(ctx, s)
 
     # the term strip from local's AOVs, with the lecture's own (classic, unnormalized) formula
     r = ctx.render(TERMS_SCENE, {"name": "local", "ambient": AMBIENT, "aovs": "ambient,diffuse,specular"},

@@ -29,7 +29,7 @@ from ..engine.util import check_output_dir, json_safe
 from ..image import plots
 from ..metrics import DEFAULT_METRICS, METRICS
 from ..studies import analysis, comparison
-from . import glossary, quality as quality_mod
+from . import formulas, glossary, quality as quality_mod
 
 __all__ = ["CAPTIONS", "DEFAULT_SCENES", "headline", "REPORT_METRICS", "SCENE_METHODS", "scene_section", "write"]
 
@@ -145,7 +145,7 @@ def write(scenes=DEFAULT_SCENES, out_dir="reports", resolution=None, spp: int | 
     headlines = [s.values["headline"] for s in built if "headline" in s.values]
     references = sorted(references.items())
     page = env.get_template("lecture.html").render(
-        sections=built, scenes=scene_pages, headlines=headlines, references=references, glossary=glossary.ENTRIES, quality=q,
+        tex_of=formulas.tex_of, sections=built, scenes=scene_pages, headlines=headlines, references=references, glossary=glossary.ENTRIES, quality=q,
         metrics=[(m, METRICS[m].summary, METRICS[m].better) for m in REPORT_METRICS],
         date=datetime.datetime.now().strftime("%Y-%m-%d %H:%M"), versions=versions(),
         backend=f"{backend.variant}, LLVM {backend.llvm_version or '—'}",

@@ -75,3 +75,15 @@
   });
   if (box) { box.addEventListener("click", function () { box.hidden = true; }); }
 })();
+
+// a formula is a picture: a click copies its TeX source (also shown as text under it)
+document.querySelectorAll(".formula").forEach((box) => {
+  box.addEventListener("click", () => {
+    const svg = box.querySelector("svg[data-tex]");
+    if (!svg) return;
+    const tex = svg.getAttribute("data-tex");
+    const done = () => { box.classList.add("copied"); setTimeout(() => box.classList.remove("copied"), 1200); };
+    if (navigator.clipboard && navigator.clipboard.writeText) navigator.clipboard.writeText(tex).then(done, done);
+    else done();
+  });
+});

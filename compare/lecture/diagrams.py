@@ -1,0 +1,229 @@
+"""The lecture's geometric pictures, drawn by matplotlib from the numbers of the scenes they stand beside.
+
+- :func:`vectors`: N, L, R, E (V), H and the angles θ, α at a point of ``phong-spheres`` (its light and
+  camera), with R = 2N(N·L) − L constructed (the projection of L on N, doubled, minus L);
+- :func:`blinn_match`: the exponent n′ that makes Blinn-Phong's lobe max(N·H, 0)^n′ closest to Phong's
+  max(R·E, 0)^n, measured at a near-normal and at a grazing light (the "≈ 4n" rule and where it fails);
+- :func:`spot`: the spotlight's cone and its cos^e φ falloff, for the exponents the page renders;
+- :func:`inverse_square`: a point light's spheres of radius d, 2d, 3d and the irradiance 1/d² on them;
+- :func:`rays`: the eye ray and shadow ray of ray casting, and Whitted's reflected and refracted rays.
+
+Each returns the measured numbers it drew, so that captions and tests read the same values.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..image.plots import pyplot
+from .figures import save
+
+__all__ = ["blinn_match", "reflect", "rays", "inverse_square", "spot", "vectors", "lobe_fit"]
+
+
+def _unit(v) -> np.ndarray:
+    v = np.asarray(v, np.float64)
+    return v / np.linalg.norm(v)
+
+
+def reflect(light_dir, normal) -> np.ndarray:
+    """R = 2N(N·L) − L (unit L and N)."""
+    return 2.0 * normal * float(np.dot(normal, light_dir)) - light_dir
+
+
+def vectors(png: Path, point, normal, light_pos, eye_pos, exponent: float) -> dict:
+    """N, L, E, R, H at ``point`` drawn in the plane of N and L (E and H projected onto it), with the
+    construction of R; returns the angles θ (N, L), α (R, E), the half-angle (N, H) and R·E."""
+    n = _unit(normal)
+    l_dir, e_dir = _unit(np.subtract(light_pos, point)), _unit(np.subtract(eye_pos, point))
+    r_dir, h_dir = reflect(l_dir, n), _unit(l_dir + e_dir)
+    theta = math.degrees(math.acos(np.clip(np.dot(n, l_dir), -1, 1)))
+    alpha = math.degrees(math.acos(np.clip(np.dot(r_dir, e_dir), -1, 1)))
+    half = math.degrees(math.acos(np.clip(np.dot(n, h_dir), -1, 1)))
+    side = _unit(l_dir - n * np.dot(n, l_dir))                    # the plane of N and L: (side, n)
+    flat = lambda v: np.array([np.dot(v, side), np.dot(v, n)])    # noqa: E731
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(5.6, 3.6))
+    ax.plot([-1.3, 1.3], [0, 0], color="0.3", lw=2)
+    ax.text(1.28, -0.08, "surface", fontsize=8, ha="right", color="0.3")
+    colours = {"N": "black", "L": "#d08000", "R": "#c03030", "E": "#2060c0", "H": "#208040"}
+    for name, v in (("N", n), ("L", l_dir), ("R", r_dir), ("E", e_dir), ("H", h_dir)):
+        x, y = flat(v)
+        ax.annotate("", (x, y), (0, 0), arrowprops=dict(arrowstyle="->", lw=2, color=colours[name]))
+        ax.text(1.08 * x, 1.08 * y, name, fontsize=12, color=colours[name], ha="center", va="center")
+    # R = 2N(N·L) − L: the projection of L on N, doubled, then minus L
+    proj = n * np.dot(n, l_dir)
+    px, py = flat(2 * proj)
+    lx, ly = flat(l_dir)
+    ax.plot([0, px], [0, py], ":", color=colours["N"], lw=1)
+    ax.plot([lx, px], [ly, py], ":", color=colours["R"], lw=1)
+    ax.text(px + 0.03, py, "2N(N·L)", fontsize=8)
+    ax.text(0.15 * flat(l_dir)[0] + 0.03, 0.55, f"θ = {theta:.1f}°", fontsize=9, color=colours["L"])
+    ax.set_title(f"R = 2N(N·L) − L; θ = {theta:.1f}°, α = {alpha:.1f}°, (N, H) = {half:.1f}°; "
+                 f"(R·E)^{exponent:g} = {max(np.dot(r_dir, e_dir), 0) ** exponent:.3f}", fontsize=8)
+    ax.set_aspect("equal")
+    ax.set_xlim(-1.4, 1.4)
+    ax.set_ylim(-0.15, 2.2)
+    ax.axis("off")
+    save(fig, png)
+    return {"theta": theta, "alpha": alpha, "half_angle": half, "R·E": float(np.dot(r_dir, e_dir)),
+            "R": r_dir.tolist(), "L": l_dir.tolist(), "N": n.tolist()}
+
+
+def _lobes(theta_light: float, exponent: float, exponents_blinn, count: int = 721):
+    """Phong's and Blinn-Phong's lobes over the view angle in the plane of incidence (degrees from N,
+    positive on the side opposite the light), for a light at ``theta_light``."""
+    view = np.radians(np.linspace(-89.5, 89.5, count))
+    t = math.radians(theta_light)
+    light = np.array([-math.sin(t), math.cos(t)])
+    eyes = np.stack([np.sin(view), np.cos(view)], axis=1)
+    r = np.array([-light[0], light[1]])                           # R = 2N(N·L) − L with N = (0, 1)
+    phong = np.maximum(eyes @ r, 0.0) ** exponent
+    h = light + eyes
+    h /= np.linalg.norm(h, axis=1, keepdims=True)
+    blinn = {m: np.maximum(h[:, 1], 0.0) ** m for m in exponents_blinn}
+    return np.degrees(view), phong, blinn
+
+
+def _hemisphere(theta_light: float, exponent: float, exponents_blinn, count: int = 181):
+    """Phong's and Blinn-Phong's lobes over every view direction E of the hemisphere (N = z; the light
+    in the x-z plane at ``theta_light``), with each direction's solid angle."""
+    theta = np.radians(np.linspace(0.25, 89.75, count))
+    phi = np.radians(np.linspace(-180, 180, 2 * count, endpoint=False))
+    t, p = np.meshgrid(theta, phi, indexing="ij")
+    eyes = np.stack([np.sin(t) * np.cos(p), np.sin(t) * np.sin(p), np.cos(t)], axis=-1)
+    weight = np.sin(t)                                            # dω ∝ sin θ dθ dφ
+    a = math.radians(theta_light)
+    light = np.array([-math.sin(a), 0.0, math.cos(a)])
+    r = np.array([-light[0], -light[1], light[2]])                # R = 2N(N·L) − L with N = z
+    phong = np.maximum(eyes @ r, 0.0) ** exponent
+    h = light + eyes
+    h /= np.linalg.norm(h, axis=-1, keepdims=True)
+    return weight, phong, {m: np.maximum(h[..., 2], 0.0) ** m for m in exponents_blinn}
+
+
+def lobe_fit(theta_light: float, exponent: float) -> float:
+    """The Blinn exponent n′ whose lobe is closest to Phong's lobe of exponent n — least squares over
+    every view direction of the hemisphere, weighted by solid angle — for a light at ``theta_light``
+    degrees from the normal. In the plane of incidence the half angle is exactly α/2 at every light
+    angle; out of it Blinn's lobe stretches as the light grazes, which moves the best n′."""
+    candidates = np.geomspace(exponent, 16 * exponent, 160)
+    weight, phong, blinn = _hemisphere(theta_light, exponent, candidates)
+    errors = [float(np.sum(weight * (blinn[m] - phong) ** 2)) for m in candidates]
+    return float(candidates[int(np.argmin(errors))])
+
+
+def blinn_match(png: Path, exponent: float, angles=(20.0, 80.0)) -> dict:
+    """Phong's lobe and Blinn-Phong's with n′ = 4n and with the best-fitting n′, for a light near the
+    normal and a grazing one; returns {angle: {"best": n′, "ratio": n′/n, "peak_shift": degrees}}."""
+    plt = pyplot()
+    fig, axes = plt.subplots(1, len(angles), figsize=(5.0 * len(angles), 3.2), squeeze=False)
+    out = {}
+    for ax, angle in zip(axes[0], angles):
+        best = lobe_fit(angle, exponent)
+        view, phong, blinn = _lobes(angle, exponent, (4 * exponent, best))
+        shift = float(view[np.argmax(blinn[4 * exponent])] - view[np.argmax(phong)])
+        ax.plot(view, phong, lw=2, label=f"Phong, n = {exponent:g}")
+        ax.plot(view, blinn[4 * exponent], "--", lw=2, label=f"Blinn, n′ = 4n = {4 * exponent:g}")
+        ax.plot(view, blinn[best], ":", lw=2, label=f"Blinn, best n′ = {best:.0f} ({best / exponent:.1f} n)")
+        ax.set_xlabel(f"view angle from N (degrees); light at {angle:g}°", fontsize=9)
+        ax.set_ylabel("specular lobe", fontsize=9)
+        ax.legend(fontsize=7)
+        ax.grid(True, alpha=0.3)
+        out[angle] = {"best": best, "ratio": best / exponent, "peak_shift": shift}
+    save(fig, png)
+    return out
+
+
+def spot(png: Path, exponents, cutoff_deg: float = 90.0) -> dict:
+    """Left: the cone of a spotlight with its axis and the angle φ; right: cos^e φ for each exponent e
+    with its half-intensity angle, φ½ = arccos(0.5^(1/e)); returns {e: φ½ in degrees}."""
+    plt = pyplot()
+    fig, (a, b) = plt.subplots(1, 2, figsize=(9.0, 3.4))
+    half = {e: math.degrees(math.acos(0.5 ** (1.0 / e))) for e in exponents}
+    a.plot([0], [0], "o", color="#d08000", ms=10)
+    a.annotate("", (0, -2.0), (0, 0), arrowprops=dict(arrowstyle="->", lw=1.5))
+    a.text(0.05, -2.05, "axis", fontsize=8)
+    for e, phi in half.items():
+        x = 2.0 * math.tan(math.radians(phi))
+        a.plot([0, -x], [0, -2.0], color="0.5", lw=0.8)
+        a.plot([0, x], [0, -2.0], color="0.5", lw=0.8)
+        a.text(x, -2.15, f"e={e:g}", fontsize=7, ha="center", va="top")
+    a.text(0.25, -0.6, "φ", fontsize=12)
+    a.set_title("cone at half intensity, φ½ = arccos(0.5^(1/e))", fontsize=9)
+    a.set_aspect("equal")
+    a.axis("off")
+    phi = np.linspace(0, 90, 300)
+    for e in exponents:
+        b.plot(phi, np.cos(np.radians(phi)) ** e, lw=2, label=f"e = {e:g} (φ½ = {half[e]:.1f}°)")
+    b.axhline(0.5, color="0.6", ls=":")
+    b.set_xlabel("angle φ from the spot's axis (degrees)", fontsize=9)
+    b.set_ylabel("I(φ) / I₀ = cos^e φ", fontsize=9)
+    b.legend(fontsize=8)
+    b.grid(True, alpha=0.3)
+    save(fig, png)
+    return half
+
+
+def inverse_square(png: Path, distances) -> dict:
+    """The light of a point source crossing spheres of radius d: the same power over 4πd², so the
+    irradiance is I/d²; drawn as circles with the share of a unit patch each receives."""
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(5.4, 3.6))
+    ax.plot([0], [0], "o", color="#d08000", ms=10)
+    d0 = distances[0]
+    out = {}
+    for d in distances:
+        ax.add_patch(pyplot().Circle((0, 0), d, fill=False, color="0.4", lw=1))
+        out[d] = (d0 / d) ** 2
+        ax.text(d * 0.72, d * 0.72, f"d = {d:g}: E = {out[d]:.3g} E₀", fontsize=8, rotation=-45, ha="center")
+    lim = 1.1 * max(distances)
+    ax.set_xlim(-0.2 * lim, lim)
+    ax.set_ylim(-0.2 * lim, lim)
+    ax.set_aspect("equal")
+    ax.axis("off")
+    ax.set_title("one point light: the same power through each sphere of area 4πd²", fontsize=9)
+    save(fig, png)
+    return out
+
+
+def rays(png: Path) -> None:
+    """Left: ray casting — the eye ray to the first hit, and one shadow ray to the light (blocked or not).
+    Right: Whitted — at glass the reflected and the refracted ray both continue (Snell: n₁ sin θ₁ = n₂ sin θ₂)."""
+    plt = pyplot()
+    fig, (a, b) = plt.subplots(1, 2, figsize=(9.6, 3.4))
+    for ax in (a, b):
+        ax.plot([-0.2, 4.2], [0, 0], color="0.3", lw=2)
+        ax.plot([0], [1.5], "s", color="0.2", ms=8)
+        ax.text(0, 1.7, "eye", fontsize=8, ha="center")
+        ax.plot([3.7], [2.6], "o", color="#d08000", ms=10)
+        ax.text(3.7, 2.8, "light", fontsize=8, ha="center")
+        ax.set_aspect("equal")
+        ax.axis("off")
+    a.annotate("", (1.5, 0), (0, 1.5), arrowprops=dict(arrowstyle="->", lw=1.5, color="#2060c0"))
+    a.text(0.55, 0.9, "eye ray", fontsize=8, color="#2060c0")
+    a.plot([1.5, 3.7], [0, 2.6], "--", color="#d08000", lw=1.2)
+    a.text(2.7, 1.0, "shadow ray", fontsize=8, color="#d08000")
+    a.add_patch(pyplot().Circle((2.2, 2.3), 0.25, color="0.75"))
+    a.annotate("", (3.0, 0), (0, 1.5), arrowprops=dict(arrowstyle="->", lw=1, color="#2060c0", alpha=0.5))
+    a.plot([3.0, 2.35], [0, 2.05], "--", color="0.5", lw=1)
+    a.text(2.55, 2.4, "occluder: shadow", fontsize=7)
+    a.set_title("ray casting: one eye ray, one shadow ray per light", fontsize=9, pad=22)
+    # Whitted at a glass slab surface (y = 0): incidence 45°, n = 1.5
+    b.fill_between([-0.2, 4.2], [0, 0], [-1.6, -1.6], color="#cfe3f5")
+    hit = np.array([1.5, 0.0])
+    b.annotate("", hit, (0, 1.5), arrowprops=dict(arrowstyle="->", lw=1.5, color="#2060c0"))
+    t1 = math.radians(45.0)
+    t2 = math.asin(math.sin(t1) / 1.5)
+    b.annotate("", (hit[0] + 1.5, 1.5), hit, arrowprops=dict(arrowstyle="->", lw=1.5, color="#c03030"))
+    b.text(2.4, 0.8, "reflected (F)", fontsize=8, color="#c03030")
+    end = hit + 1.1 * np.array([math.sin(t2), -math.cos(t2)])
+    b.annotate("", end, hit, arrowprops=dict(arrowstyle="->", lw=1.5, color="#208040"))
+    b.text(end[0] + 0.1, end[1] + 0.2, "refracted (1 − F)", fontsize=8, color="#208040")
+    b.plot([hit[0], 3.7], [0, 2.6], "--", color="#d08000", lw=1)
+    b.text(-0.1, -1.5, f"glass n = 1.5: θ₁ = 45°, θ₂ = {math.degrees(t2):.1f}°", fontsize=8)
+    b.set_title("Whitted: both rays at glass, each traced on to its own hits", fontsize=9, pad=22)
+    save(fig, png)
