@@ -126,3 +126,17 @@ def test_reading_an_exr_with_stdout_closed_still_works(tmp_path):
             f"img = images.read_exr({str(good)!r})\nsys.stderr.write(str(float(img.mean())))\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert out.returncode in (0, 120) and out.stderr.strip().endswith("0.25"), out.stderr
+
+
+@pytest.mark.parametrize("emitters", [np.zeros((3, 4), bool), np.ones((4, 4), bool)])
+def test_missing_reflected_with_a_bad_emitter_mask(emitters):
+    """an emitter mask of another size, or one that covers every pixel -> InputError naming the sizes, or Undefined saying why."""
+    from compare import metrics
+    from local_shading.errors import InputError
+    image = np.full((4, 4, 3), 0.5, np.float32)
+    if emitters.shape != image.shape[:2]:
+        with pytest.raises(InputError, match=r"emitter mask is \(4, 3\), images are 4x4"):
+            metrics.missing_reflected(image, image, emitters=emitters)
+    else:
+        value = metrics.missing_reflected(image, image, emitters=emitters)
+        assert isinstance(value, metrics.Undefined) and "every pixel sees an emitter" in value.reason
