@@ -227,7 +227,7 @@ def test_comparison_of_local_and_path_on_the_cornell_box(store, tmp_path):
     # local misses the interreflections; path at low spp is only noisy, not darker
     assert local.values["missing_energy"] > 0.15 and abs(path.values["missing_energy"]) < 0.05
     assert local.values["mse"] > path.values["mse"] and not local.within_reference_noise
-    assert set(local.uncertainty) == set(metrics.DEFAULT_METRICS) - {"flip"}
+    assert set(local.uncertainty) == set(comparison.COMPARE_METRICS) - {"flip"}
     assert result.ambient_fit["ambient"] > 0 and result.ambient_fit["mse"] < local.values["mse"]
     saved = json.loads((tmp_path / "metrics.json").read_text())
     assert saved["relmse_epsilon"] == 0.01 and saved["rows"][0]["method"] == "local"

@@ -104,7 +104,9 @@ def test_a_black_reference_leaves_flip_and_missing_energy_undefined_and_the_rest
         assert isinstance(values[name], metrics.Undefined) and math.isnan(values[name]), name
         assert "reference is black" in values[name].reason
     assert values["mse"] == pytest.approx(0.01, rel=1e-5)
-    assert all(not math.isnan(v) for k, v in values.items() if k not in ("flip", "missing_energy"))
+    # missing_reflected has no value without its emitter mask, black reference or not
+    assert "no first-hit emitter mask" in values["missing_reflected"].reason
+    assert all(not math.isnan(v) for k, v in values.items() if k not in ("flip", "missing_energy", "missing_reflected"))
     with pytest.raises(InputError, match="black"):
         metrics.flip_map(black, const(0.1))          # no map exists to draw
     assert pickle.loads(pickle.dumps(values["flip"])).reason == values["flip"].reason

@@ -89,3 +89,47 @@ def test_controls_change_the_picture_without_console_errors(page):
     width = driver.execute_script("return parseFloat(arguments[0].style.width)", zoomed)
     assert width >= natural and width % natural == 0
     assert severe(driver) == []
+
+
+FIGURE_BOX = """
+const slide = document.querySelector('.slide.current');
+const boxes = Array.from(slide.querySelectorAll('.media img')).map(i => i.getBoundingClientRect());
+if (!boxes.length) return null;
+const top = Math.min(...boxes.map(b => b.top)), bottom = Math.max(...boxes.map(b => b.bottom));
+const left = Math.min(...boxes.map(b => b.left)), right = Math.max(...boxes.map(b => b.right));
+return [slide.id, slide.dataset.kind, bottom - top, right - left, window.innerWidth, window.innerHeight];
+"""
+
+
+def test_slides_move_with_the_arrow_keys_and_each_figure_fills_the_screen(page):
+    from selenium.webdriver.common.by import By
+    from selenium.webdriver.common.keys import Keys
+    driver, path = page
+    driver.set_window_size(1280, 720)
+    inner = driver.execute_script("return [window.innerWidth, window.innerHeight]")
+    driver.set_window_size(1280 + 1280 - inner[0], 720 + 720 - inner[1])     # the page's own 1280x720
+    driver.get((path.parent / "slides.html").as_uri())
+    time.sleep(0.5)
+    assert severe(driver) == []
+    count = len(driver.find_elements(By.CSS_SELECTOR, ".slide"))
+    assert count > 6
+    seen, measured = [], 0
+    body = driver.find_element(By.TAG_NAME, "body")
+    for _ in range(count):
+        box = driver.execute_script(FIGURE_BOX)
+        current = driver.execute_script("return document.querySelector('.slide.current').id")
+        seen.append(current)
+        if box is not None:
+            _, kind, height, width, w, h = box
+            assert (w, h) == (1280, 720)
+            assert kind == "figure"
+            # the figure fills 70 % of the screen's height, or its whole width where it is wider than tall
+            assert height >= 0.7 * h or width >= 0.9 * w, (current, box)
+            measured += 1
+        body.send_keys(Keys.ARROW_RIGHT)
+        time.sleep(0.05)
+    assert seen == [f"slide-{i}" for i in range(1, count + 1)]          # → visits every slide once, in order
+    assert measured >= 5
+    body.send_keys(Keys.ARROW_LEFT)
+    assert driver.execute_script("return document.querySelector('.slide.current').id") == f"slide-{count - 1}"
+    assert severe(driver) == []

@@ -39,7 +39,7 @@ def svg(tex: str, size: float = 15.0) -> str:
 
 
 def tex_of(svg_text: str) -> str:
-    """The TeX source an :func:`svg` picture carries (its ``data-tex``), unescaped; "" if none.
+    r"""The TeX source an :func:`svg` picture carries (its ``data-tex``), unescaped; "" if none.
 
     Examples
     --------

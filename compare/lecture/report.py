@@ -4,7 +4,8 @@
 concept, formula, figures, numbers, checked captions, commands), then runs
 :func:`compare.studies.comparison.run` per teaching scene (local methods against the path-traced
 reference, with the bounce ladder), and writes ``index.html`` from
-``templates/lecture.html`` with its script and style in ``assets/``. Everything is
+``templates/lecture.html`` with its script and style in ``assets/``, and ``slides.html`` from
+``templates/slides.html``: the same sections, one figure per screen, arrow keys to move. Everything is
 relative to ``out_dir``, so the folder can be copied or opened from ``file://`` as it is;
 nothing is fetched from the network. ``sections.json`` keeps every claim with the values
 it was checked on.
@@ -155,4 +156,7 @@ def write(scenes=DEFAULT_SCENES, out_dir="reports", resolution=None, spp: int | 
     path = out / "index.html"
     with atomic.open_text(path) as f:
         f.write(page)
+    slides = env.get_template("slides.html").render(tex_of=formulas.tex_of, sections=built)
+    with atomic.open_text(out / "slides.html") as f:       # the same sections, one figure per screen
+        f.write(slides)
     return path

@@ -42,10 +42,13 @@ from ..image.io import write_exr, write_png
 from ..metrics import maps
 from . import analysis
 
-__all__ = ["BLACK_REFERENCE", "Comparison", "fit_local_ambient", "measure", "measure_metrics",
+__all__ = ["BLACK_REFERENCE", "COMPARE_METRICS", "Comparison", "fit_local_ambient", "measure", "measure_metrics",
            "measure_pair", "NO_PLUS_MINUS", "NOISE_FACTOR", "Plan", "plan", "Row", "run", "scene_notes",
            "write_files"]
 
+# lightgap compare's metrics: the defaults and the light missing from what surfaces reflect (the lamp's
+# own pixels left out; needs the emitter mask, which run() renders)
+COMPARE_METRICS = metrics_mod.DEFAULT_METRICS + ("missing_reflected",)
 # FLIP's ± would triple the cost of the most expensive metric; it is left out
 NO_PLUS_MINUS = ("flip", "flip_ldr")
 # a method's MSE within this many times the reference's own MSE is "within the reference's noise"
@@ -225,7 +228,7 @@ def write_files(out, p: Plan, ref: Reference, renders: dict, flip_maps: dict, fi
 
 
 def run(scene, methods=("local", "path"), spp: int = 16, ref_spp: int = 256, seed: int = 0,
-        resolution=None, metrics=metrics_mod.DEFAULT_METRICS + ("missing_reflected",), store: Store | None = None,
+        resolution=None, metrics=COMPARE_METRICS, store: Store | None = None,
         out_dir=None, epsilon: float = metrics_mod.RELMSE_EPSILON, progress=None,
         write_error_maps: bool = True, fit_ambient: bool = True, ref_method=None,
         **scene_params) -> Comparison:
