@@ -255,6 +255,9 @@ def test_render_and_diff_commands(tmp_path, capsys):
     values = json.loads(capsys.readouterr().out)
     expected = metrics.compute(read_exr(ref), read_exr(test), "all")
     for name, value in expected.items():
+        if isinstance(value, metrics.Undefined):      # missing_reflected: two image files carry no emitter mask
+            assert values[name] == "nan", name
+            continue
         assert values[name] == pytest.approx(value, rel=1e-6), name
     assert (tmp_path / "err.png").is_file() and (tmp_path / "err.flip.png").is_file()
 
