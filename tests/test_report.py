@@ -175,7 +175,10 @@ def test_figure_exports_png_pdf_svg_with_caption(tmp_path, store, capsys):
     files = {p.name for p in (tmp_path / "s").iterdir()}
     for stem in ("phong-terms", "phong-grid", "phong-ambient"):
         assert {f"{stem}.png", f"{stem}.pdf", f"{stem}.svg", f"{stem}.txt"} <= files, stem
-    assert "The three terms add up" in (tmp_path / "s" / "phong-terms.txt").read_text()
+    terms = (tmp_path / "s" / "phong-terms.txt").read_text()
+    assert "phong-classic" in terms and "Alt: " in terms          # the figure's own caption and alt
+    assert "The three terms add up" not in terms                   # not the whole section's claims…
+    assert "The three terms add up" in (tmp_path / "s" / "phong-claims.txt").read_text()   # …which go beside
     assert main(["figure", "cornell-box", "--quality", "draft", "--out", str(tmp_path / "c"),
                  "--cache", str(store.root)]) == 0
     assert "faster" in (tmp_path / "c" / "cornell-box.txt").read_text()

@@ -88,7 +88,7 @@ def test_every_number_of_the_table_is_compares(built):
     for scene, entry in built["entries"].items():
         params = {"resolution": "24"} if scene == "cornell-box" else {"albedo": "0.7"}
         result = comparison.run(entry, methods=METHODS, spp=SPP, ref_spp=REF_SPP, seed=0, store=store,
-                                fit_ambient=False, **params)
+                                fit_ambient=False, metrics=metrics.DEFAULT_METRICS, **params)
         for row in result.rows:
             for metric, value in row.values.items():
                 mine = rows[(scene, row.method, metric)]

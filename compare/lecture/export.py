@@ -1,8 +1,9 @@
 """Figures for slides: each figure of a section (or a scene's comparison) as PNG, PDF and SVG with its caption.
 
 Labels are burned into the picture (method, spp, seconds, parameter values), so a figure
-pasted on a slide still says what it shows; the caption goes into ``FIGURE.txt`` beside it
-together with the checked claims of its section.
+pasted on a slide still says what it shows; the figure's own title, caption and alt text go into
+``FIGURE.txt`` beside it, and the section's checked claims (with their rules) into
+``SECTION-claims.txt``: one figure's text is not the whole section's.
 """
 
 from __future__ import annotations
@@ -51,10 +52,15 @@ def section_figures(section, report_dir: Path, out: Path) -> list[Path]:
                     with atomic.target(stem.with_suffix(suffix)) as tmp:
                         shutil.copyfile(source, tmp)
                     files.append(stem.with_suffix(suffix))
-        caption = f"{f.title}\n\n{f.caption}\n\n{claims}\n".strip() + "\n"
+        caption = f"{f.title}\n\n{f.caption}".strip() + f"\n\nAlt: {f.alt_text}\n"
         with atomic.open_text(stem.with_suffix(".txt")) as handle:
             handle.write(caption)
         files.append(stem.with_suffix(".txt"))
+    if claims:
+        path = out / f"{section.id}-claims.txt"
+        with atomic.open_text(path) as handle:
+            handle.write(claims + "\n")
+        files.append(path)
     return files
 
 
