@@ -365,7 +365,7 @@ def test_every_formula_carries_its_tex_as_text_and_every_figure_an_alt(written):
     from compare.lecture.formulas import tex_of
     _, path, page, _ = written
     text = path.read_text()
-    formulas = re.findall(r'<div class="formula"[^>]*>(<svg.*?</svg>)<code class="tex">(.*?)</code>', text, re.S)
+    formulas = re.findall(r'<div class="formula"[^>]*>(<svg.*?</svg>)\s*<code class="tex">(.*?)</code>', text, re.S)
     assert len(formulas) >= 20
     for svg_text, code in formulas:
         tex = tex_of(svg_text)
