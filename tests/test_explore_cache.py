@@ -49,7 +49,7 @@ def no_render(monkeypatch):
 def test_a_revisited_view_comes_from_the_store_bit_identical_without_a_render(tmp_path, monkeypatch):
     store = Store(tmp_path / "cache")
     first = stream(create_app(tmp_path / "saves", store=store), VIEW)
-    assert len(store.keys()) == 2                        # the final local frame, the 8-spp accumulation
+    assert len(store.keys()) == 3        # the final local frame, the 8-spp accumulation, the emitter mask (depth:1)
     no_render(monkeypatch)
     again = stream(create_app(tmp_path / "saves", store=Store(tmp_path / "cache")), VIEW)   # a new app: no memory
     panes = [(m["pane"], m["spp"], m.get("cached")) for m in again]

@@ -531,9 +531,18 @@ class ViewRun:
         """missing_reflected's mask (the pixels that see an emitter first): the view's ``depth:1`` at
         :data:`EMITTER_MASK_SPP`, rendered once per view; None if the view was cancelled first."""
         if self.emitters is None:
-            frame = self.slot.render(self.view, methods_mod.parse("depth:1"), EMITTER_MASK_SPP, 0, self.cancelled)
-            if frame is not None:
-                self.emitters = metrics_mod.luminance(frame.image) > 0
+            method = methods_mod.parse("depth:1")
+            key = plain_key(self.view.spec, method, EMITTER_MASK_SPP) if self.store is not None else None
+            found = self.store.get(key) if key else None          # a revisited view renders nothing
+            image = found.image if found is not None else None
+            if image is None:
+                frame = self.slot.render(self.view, method, EMITTER_MASK_SPP, 0, self.cancelled)
+                if frame is not None:
+                    image = frame.image
+                    if key:
+                        store_put(self.store, key, frame.result)
+            if image is not None:
+                self.emitters = metrics_mod.luminance(image) > 0
         return self.emitters
 
     def diff(self) -> np.ndarray:
