@@ -283,7 +283,7 @@ def test_lightgap_explore_serves_on_a_free_port_over_real_http_and_websocket(tmp
         deadline = time.monotonic() + 60         # --cache: the final local frame and the accumulation are kept
         while len(Store(tmp_path / "cache").keys()) < 2 and time.monotonic() < deadline:
             time.sleep(0.1)
-        assert len(Store(tmp_path / "cache").keys()) == 2
+        assert len(Store(tmp_path / "cache").keys()) == 3      # local, the accumulation, the emitter mask
     finally:
         server.send_signal(signal.SIGINT)
         try:
