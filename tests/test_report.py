@@ -1,6 +1,7 @@
 """The HTML report: every section of the lecture in order, every file it references exists, the numbers
 are the comparison's own, and every caption claim is the one its numbers support."""
 
+import html
 import json
 import math
 from html.parser import HTMLParser
@@ -55,7 +56,7 @@ def test_every_lecture_section_in_the_lectures_order(written):
     assert page.sections == list(lecture.SECTIONS) + ["scenes"]
     text = path.read_text()
     assert "The path-traced references of the sections and their own noise" in text
-    assert "local is" in text and "faster" in text and "misses" in text       # the headline
+    assert "local misses" in text and "faster" in text                        # the headline
 
 
 def test_every_referenced_file_exists_and_nothing_comes_from_the_network(written):
@@ -89,7 +90,12 @@ def test_scene_numbers_are_the_comparisons(written, store):
     saved = json.loads((out / "scenes" / "cornell-box" / "metrics.json").read_text())
     local = saved["rows"][0]
     assert f"{local['mse']:.4g}" in page.cells
-    assert f"misses {100 * local['missing_energy']:.0f} % of the light" in path.read_text()
+    # the headline leads with the light surfaces reflect, then all of it (the lamp's pixels counted)
+    text = html.unescape(path.read_text())
+    assert (f"misses {100 * local['missing_reflected']:.0f} % of the light that surfaces reflect "
+            f"({100 * local['missing_energy']:.0f} % of all the light") in text
+    assert f"{local['missing_reflected']:.4g}" in page.cells
+    assert "the lamp alone: " in text                      # the bounce ladder's first rung, on the report
     # and compare run again in Python gives the same values (from the same store)
     from compare import comparison
     q = quality.get("draft")
@@ -169,7 +175,10 @@ def test_figure_exports_png_pdf_svg_with_caption(tmp_path, store, capsys):
     files = {p.name for p in (tmp_path / "s").iterdir()}
     for stem in ("phong-terms", "phong-grid", "phong-ambient"):
         assert {f"{stem}.png", f"{stem}.pdf", f"{stem}.svg", f"{stem}.txt"} <= files, stem
-    assert "The three terms add up" in (tmp_path / "s" / "phong-terms.txt").read_text()
+    terms = (tmp_path / "s" / "phong-terms.txt").read_text()
+    assert "phong-classic" in terms and "Alt: " in terms          # the figure's own caption and alt
+    assert "The three terms add up" not in terms                   # not the whole section's claims…
+    assert "The three terms add up" in (tmp_path / "s" / "phong-claims.txt").read_text()   # …which go beside
     assert main(["figure", "cornell-box", "--quality", "draft", "--out", str(tmp_path / "c"),
                  "--cache", str(store.root)]) == 0
     assert "faster" in (tmp_path / "c" / "cornell-box.txt").read_text()
@@ -201,3 +210,166 @@ def test_flat_and_gouraud_render_after_a_radiosity_render(store):
     for shading in ("flat", "gouraud"):
         image = store.render("shading-modes", f"local:shading={shading}", 1, 0, resolution=12).image
         assert image.mean() > 0
+
+
+# -- issue 28 §6: each caption checked against the picture it stands under --------------------------------
+
+def figure(data, section, figure_id):
+    s = next(s for s in data["sections"] if s["id"] == section)
+    return next(f for f in s["figures"] if f["id"] == figure_id)
+
+
+def shown(out, panel, exposure):
+    """The radiance of a panel as the page shows it: its EXR times 2^EV, and the share of pixels its PNG clips."""
+    from PIL import Image
+    image = read_exr(out / panel["src"].replace(".png", ".exr"))
+    png = np.asarray(Image.open(out / panel["src"]).convert("RGB"))
+    return image * 2.0 ** exposure, float(np.mean(np.any(png == 255, axis=2)))
+
+
+def test_the_exposures_the_captions_name_do_not_clip(written):
+    out, _, _, data = written
+    plane = figure(data, "phong", "classic")
+    assert f"{plane['exposure']:+g} EV" in plane["caption"]
+    for p in plane["panels"]:
+        radiance, clipped_png = shown(out, p, plane["exposure"])
+        assert radiance.max() <= 1.0 and clipped_png == 0.0, p["src"]
+    grid = figure(data, "phong", "grid")
+    assert "phong-classic" in grid["caption"]
+    phong = next(s for s in data["sections"] if s["id"] == "phong")["values"]
+    assert max(phong["grid_clipped"]) <= 0.03
+    for p in grid["panels"]:
+        _, clipped_png = shown(out, p, grid["exposure"])
+        assert clipped_png <= 0.005, p["src"]
+    # the k_s rows differ: the brightest pixel of each row of spheres falls with k_s (0.6, 0.3, 0.1)
+    radiance, _ = shown(out, grid["panels"][0], grid["exposure"])
+    rows = np.array_split(radiance.max(axis=2), 3, axis=0)
+    peaks = [r.max() for r in rows]
+    assert peaks[0] > peaks[1] > peaks[2]
+
+
+def test_the_monte_carlo_guide_has_relmses_slope(written):
+    from compare.lecture import global_local
+    _, _, _, data = written
+    tradeoff = next(s for s in data["sections"] if s["id"] == "global-vs-local")["values"]["tradeoff"]["cornell-box"]
+    seconds, errors = np.log([p[0] for p in tradeoff["path"]]), np.log([p[1] for p in tradeoff["path"]])
+    slope = np.polyfit(seconds, errors, 1)[0]
+    assert global_local.GUIDE_SLOPE == -1.0
+    assert abs(slope - global_local.GUIDE_SLOPE) < abs(slope + 0.5)
+
+
+def test_the_ambient_figure_shows_the_lectures_term_and_the_sky_apart(written):
+    out, _, _, data = written
+    types = figure(data, "light-sources", "types")
+    assert not any(p["label"].startswith("ambient") for p in types["panels"])       # the sky is called a sky
+    apart = figure(data, "light-sources", "ambient-vs-sky")
+    term, sky_local, _ = apart["panels"]
+    assert "k_a I_a" in term["label"] and "sky" in sky_local["label"]
+    flat = read_exr(out / term["src"].replace(".png", ".exr"))
+    sky = read_exr(out / sky_local["src"].replace(".png", ".exr"))
+    # the term has no shadow: its floor is one value; the sky's floor is darkened next to the ball
+    from compare.image.pixels import luminance
+    y_term, y_sky = luminance(flat), luminance(sky)
+    bottom = slice(int(0.85 * y_term.shape[0]), None)
+    floor = y_term[bottom] > 0
+    assert np.ptp(y_term[bottom][floor]) < 1e-4 * y_term.max()
+    assert y_sky[bottom][floor].min() < 0.8 * y_sky[bottom][floor].max()
+
+
+def test_the_captions_state_what_the_numbers_measure(written):
+    out, _, _, data = written
+    import html
+    text = html.unescape((out / "index.html").read_text())
+    # Gouraud: the share lost is named, and it is the measured one
+    gouraud = claim(data, "shading", "On the coarse sphere Gouraud")
+    lost = 1 - gouraud["values"]["Gouraud"] / gouraud["values"]["Phong"]
+    assert f"loses {100 * lost:.0f} %" in gouraud["sentence"]
+    # the fitted ambient: the caption says which way relMSE went, with the numbers
+    fit = next(s for s in data["sections"] if s["id"] == "phong")["values"]["ambient_fit"]
+    caption = figure(data, "phong", "ambient")["caption"]
+    assert f"relMSE {fit['relmse off']:.3g} → {fit['relmse fitted']:.3g}" in caption
+    assert ("worse" in caption) == (fit["relmse fitted"] > fit["relmse off"])
+    # the highlight's peak: where the picture clips it, the sentence says so
+    peak = claim(data, "reflectance", "As n grows the highlight")
+    assert ("clips" in peak["sentence"]) == (peak["values"]["clipped n=1024"] > 0.03)
+    assert "clips" not in peak["sentence"] or "numbers" in peak["sentence"]
+    assert peak["sentence"] in text
+
+
+def test_the_rasterizer_is_compared_with_a_render_the_page_shows(written):
+    out, _, _, data = written
+    raster_section = next(s for s in data["sections"] if s["id"] == "ray-casting")
+    ids = [f["id"] for f in raster_section["figures"]]
+    if "raster" not in ids:
+        pytest.skip("no OpenGL on this machine: the rasterizer's figure is a note")
+    fig = figure(data, "ray-casting", "raster")
+    free = next(p for p in fig["panels"] if "shadows=false" in p["label"])
+    raster = next(p for p in fig["panels"] if p["label"].startswith("OpenGL, Phong"))
+    from compare.image.pixels import luminance
+    y_f = luminance(read_exr(out / free["src"].replace(".png", ".exr")))
+    y_r = luminance(read_exr(out / raster["src"].replace(".png", ".exr")))
+    both = y_f > 1e-3
+    agree = claim(data, "ray-casting", "Without shadows, the rasterizer")
+    assert np.median(np.abs(y_r - y_f)[both] / y_f[both]) == pytest.approx(agree["values"]["median"], rel=1e-4)
+
+
+def test_tone_curves_are_drawn_and_applied_to_a_scene_with_a_range(written):
+    from PIL import Image
+    from compare.image import display
+    out, _, _, data = written
+    curves = figure(data, "global-illumination", "tone-curves")
+    assert (out / curves["plot"]).is_file()
+    applied = figure(data, "global-illumination", "tone-applied")
+    assert [p["label"].split(",")[0] for p in applied["panels"]] == list(display.TONEMAPS)
+    white = next(s for s in data["sections"] if s["id"] == "global-illumination")["values"]["tone_white"]
+    for p in applied["panels"]:           # the share the label states is the picture's
+        png = np.asarray(Image.open(out / p["src"]).convert("RGB"))
+        name = p["label"].split(",")[0]
+        assert np.mean(np.all(png >= 254, axis=2)) == pytest.approx(white[name], abs=0.01)
+        assert f"{100 * white[name]:.1f} % of the pixels white" in p["detail"]
+    # Reinhard maps 1 to a half; clip is the identity below 1: the curves are the ones named
+    assert display.CURVES["reinhard"](np.array(1.0)) == pytest.approx(0.5)
+    assert display.CURVES["clip"](np.array(0.3)) == pytest.approx(0.3)
+
+
+def test_the_lectures_diagrams_are_computed_from_the_scenes_numbers(written):
+    from compare.lecture import diagrams, phong_terms
+    out, path, page, data = written
+    phong = next(s for s in data["sections"] if s["id"] == "phong")
+    v = phong["values"]["vectors"]
+    n, l, r = (np.array(v[k]) for k in ("N", "L", "R"))
+    assert np.allclose(r, 2 * n * n.dot(l) - l)                        # R = 2N(N·L) − L
+    assert v["theta"] == pytest.approx(np.degrees(np.arccos(n.dot(l))))
+    centre = np.array(phong_terms.SPHERE_CENTRE)
+    import mitsuba_scenes
+    scene = mitsuba_scenes.build("phong-spheres")
+    assert list(scene["light"]["position"]) == list(phong_terms.LIGHT)
+    assert list(centre) == list(scene["sphere-2"]["center"])
+    # Blinn against Phong: 4n near the normal, not at a grazing light (measured over the hemisphere)
+    assert 3 <= phong["values"]["blinn_ratio_near"] <= 5
+    assert phong["values"]["blinn_ratio_grazing"] < 0.9 * phong["values"]["blinn_ratio_near"]
+    assert diagrams.lobe_fit(0.0, 16.0) / 16 == pytest.approx(4.0, rel=0.1)
+    # the spot's half angles: cos^e φ½ = 1/2
+    halves = next(s for s in data["sections"] if s["id"] == "light-sources")["values"]["spot_half_angles"]
+    for e, h in halves.items():
+        assert np.cos(np.radians(h)) ** float(e) == pytest.approx(0.5)
+    for section, figure_id in (("phong", "vectors"), ("phong", "blinn-grazing"), ("light-sources", "spot-diagram"),
+                               ("light-sources", "inverse-square"), ("ray-casting", "rays")):
+        f = figure(data, section, figure_id)
+        assert (out / f["plot"]).is_file() and len(f["alt"]) > 40, figure_id
+
+
+def test_every_formula_carries_its_tex_as_text_and_every_figure_an_alt(written):
+    import html as html_mod
+    import re
+    from compare.lecture.formulas import tex_of
+    _, path, page, _ = written
+    text = path.read_text()
+    formulas = re.findall(r'<div class="formula"[^>]*>(<svg.*?</svg>)\s*<code class="tex">(.*?)</code>', text, re.S)
+    assert len(formulas) >= 20
+    for svg_text, code in formulas:
+        tex = tex_of(svg_text)
+        assert tex and html_mod.unescape(code) == tex
+        assert f"<title>{html_mod.escape(tex, quote=True)}</title>" in svg_text and 'aria-label="' in svg_text
+    assert not re.search(r'<img[^>]*alt=""[^>]*class="(plot|render)"', text)
+    assert not re.search(r'<img class="(plot|render)"[^>]*alt=""', text)

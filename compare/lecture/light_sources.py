@@ -11,7 +11,7 @@ from local_shading.errors import InputError
 
 from .. import metrics
 from ..studies import parameter_figures
-from . import figures
+from . import diagrams, figures
 from .claims import claim, fmt
 from .common import command, erode, label, lum, panel, plane, rgb, shadow_mask
 from .formulas import svg
@@ -20,6 +20,10 @@ from .model import Figure, Panel, Section
 __all__ = ["BALL", "build", "HEIGHTS", "TYPES"]
 
 TYPES = ("ambient", "directional", "point", "spot", "cosine_spot", "area")
+# what each light=… of light-types is, as the panels name it ("ambient" there is a uniform sky: an
+# environment light, seen through shadow rays; the lecture's ambient term is shown on its own)
+SHOWN_AS = {"ambient": "uniform sky (environment light)"}
+AMBIENT_I_A = 0.3
 HEIGHTS = (0.5, 1.0, 2.0, 4.0)
 BALL = ((-0.7, 0.6, 0.0), 0.6)
 
@@ -40,8 +44,8 @@ def build(ctx) -> Section:
         lo = ctx.render("light-types", "local", light=t)
         gl = ctx.render("light-types", "path", ctx.quality.ref_spp // 2, light=t)
         renders[t] = (lo, gl)
-        local_panels.append(panel(ctx, f"local-{t}", lo, f"{t}: local"))
-        path_panels.append(panel(ctx, f"path-{t}", gl, f"{t}: path"))
+        local_panels.append(panel(ctx, f"local-{t}", lo, f"{SHOWN_AS.get(t, t)}: local"))
+        path_panels.append(panel(ctx, f"path-{t}", gl, f"{SHOWN_AS.get(t, t)}: path"))
     s.figures.append(Figure("types", "One still life under each kind of light: local (top) and path (bottom)",
                             local_panels + path_panels))
 
@@ -55,8 +59,17 @@ def build(ctx) -> Section:
     far = floor & (d > 1.6)
     open_floor = lum(lo_sky.image, far)
     near = floor & (metrics.luminance(lo_sky.image) < 0.5 * open_floor)     # where the sky is shadowed
-    aov = ctx.render("light-types", "local:ambient=0.3,aovs=ambient", light="point")
-    k_a = metrics.luminance(np.stack([aov.aovs[f"ambient.{c}"] for c in "RGB"], axis=2))
+    aov = ctx.render("light-types", f"local:ambient={AMBIENT_I_A},aovs=ambient", light="point")
+    ambient_rgb = np.stack([aov.aovs[f"ambient.{c}"] for c in "RGB"], axis=2)
+    k_a = metrics.luminance(ambient_rgb)
+    s.figures.append(Figure("ambient-vs-sky", "The lecture's ambient term | a sky light, local | a sky light, path", [
+        Panel(ctx.image("ambient-term", AMBIENT_I_A * ambient_rgb), f"ambient term k_a I_a alone (I_a = {AMBIENT_I_A})",
+              "a constant per surface: no shadow, no direction"),
+        panel(ctx, "sky-local", lo_sky, "uniform sky: local (shadow rays)"),
+        panel(ctx, "sky-path", gl_sky, "uniform sky: path")],
+        caption="The lecture's ambient term is a constant k_a I_a: the floor under the ball is as bright as the open "
+                "floor. A sky light is real light from every direction: shadow rays darken the floor next to the "
+                "ball, and the path tracer fills part of that shadow with bounced light."))
     s.claims.append(claim(
         "The lecture's ambient term has no shadows: k_a I_a is the same under the ball as in the open.",
         "ambient AOV where the sky is shadowed / on the open floor = 1 within 0.1 %",
@@ -100,10 +113,30 @@ def build(ctx) -> Section:
     s.figures.append(Figure("spot", "The lecture's spotlight I₀ cos^e φ: drag the exponent e", compare=False,
                             slider={"name": "e", "values": [f"e = {int(e)}" for e in exponents],
                                     "rows": [{"label": "local, cosine_spot", "srcs": spot_srcs}]}))
+    png = ctx.path("spot-diagram.png")
+    half = diagrams.spot(png, exponents) if not ctx.dry else {e: 0.0 for e in exponents}
+    s.figures.append(Figure("spot-diagram", "The spotlight's cone and its cos^e φ falloff, for the exponents above",
+                            plot=ctx.rel(png), plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False,
+                            alt="Left: a spotlight's cones at half intensity for each exponent e; right: the curves "
+                                "cos^e φ against the angle φ from the axis.",
+                            caption="Half intensity at φ½ = arccos(0.5^(1/e)): " +
+                                    ", ".join(f"{h:.1f}° for e = {int(e)}" for e, h in half.items()) +
+                                    " — the same exponents as the renders above."))
+    s.values["spot_half_angles"] = {str(int(e)): h for e, h in half.items()}
     s.claims.append(claim(
         "The larger the exponent e, the narrower the spotlight's pool of light on the floor.",
         "share of the floor above half its brightest value: e = 128 < e = 2",
         {"e=2": lit_share[0], "e=128": lit_share[-1]}, lambda v: v["e=128"] < v["e=2"]))
+
+    png = ctx.path("inverse-square.png")
+    spheres = diagrams.inverse_square(png, HEIGHTS) if not ctx.dry else {}
+    s.figures.append(Figure("inverse-square", "A point light's power through spheres of radius d",
+                            plot=ctx.rel(png), plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False,
+                            alt="Concentric circles around a point light at the heights of the measurement below, "
+                                "each labelled with the irradiance 1/d² relative to the first.",
+                            caption="The same power crosses every sphere around the light, and a sphere's area is "
+                                    "4πd², so the irradiance falls as 1/d². The radii are the light heights of the "
+                                    "measurement below."))
 
     # measured irradiance against 1/d² (light height) and cos θ (across the plane)
     albedo, intensity = 0.5, 10.0
