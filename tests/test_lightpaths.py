@@ -432,3 +432,21 @@ def test_on_the_diffuse_box_ld_star_e_agrees_with_radiosity_within_its_stated_er
     assert all(float(np.abs(h[c]).max()) == 0.0 for h in halves for c in ("caustics", "mirrors", "rest"))
     noise = metrics.relmse(ld[0], ld[1]) / 4          # the mean of two halves: half the variance of one
     assert metrics.relmse((ld[0] + ld[1]) / 2, rad) <= 0.005 + 3 * noise
+
+
+def test_whitted_is_the_class_l_dg_s_star_e_on_mirror_and_glass():
+    """Whitted's recursive ray tracing (both rays at glass, local shading at the end) computes L[DG]?S*E:
+    on mirror-and-glass the lightpaths class of that expression equals the whitted image — relMSE no
+    larger than 3x the class image's own Monte Carlo noise (two halves; measured 2.1e-4 against a noise
+    of 2.6e-4 at 32², 256 spp) and image means within 1 %."""
+    from compare import metrics
+    from compare.engine.render import render
+    spec = dict(resolution=32)
+    whitted = render("mirror-and-glass", "whitted", 256, 0, **spec).image
+    halves = [render("mirror-and-glass", "lightpaths:classes=w=L[DG]?S*E", 256, seed, **spec).aovs
+              for seed in (0, 1)]
+    images = [np.stack([h[f"w.{c}"] for c in "RGB"], -1).reshape(whitted.shape) for h in halves]
+    mean = (images[0] + images[1]) / 2
+    noise = metrics.relmse(images[0], images[1]) / 4
+    assert metrics.relmse(mean, whitted) <= 3 * noise
+    assert abs(float(mean.mean()) / float(whitted.mean()) - 1) < 0.01
