@@ -169,13 +169,14 @@ def test_flat_and_gouraud_shading_survive_meshes_without_normals(shading):
 # -- FLIP against a black reference (issue 10, item 15) ----------------------------------------
 
 def test_black_reference_leaves_flip_undefined_and_reports_every_other_metric():
-    """metrics.compute(black reference, test, "all") -> FLIP and missing energy undefined (NaN with the reason), every other metric a number."""
+    """metrics.compute(black reference, test, "all") -> FLIP and missing energy undefined (NaN with the reason; missing reflected too: no emitter mask), every other metric a number."""
     from compare import metrics
     black = np.zeros((16, 16, 3), dtype=np.float32)
     values = metrics.compute(black, np.full_like(black, 0.2), "all")
     undefined = {name for name, value in values.items() if math.isnan(value)}
-    assert undefined == {"flip", "missing_energy"}
+    assert undefined == {"flip", "missing_energy", "missing_reflected"}
     assert "the reference is black" in values["flip"].reason
+    assert "no first-hit emitter mask" in values["missing_reflected"].reason
     assert set(values) == set(metrics.METRICS)
 
 
@@ -189,7 +190,9 @@ def test_diff_against_a_black_reference_still_prints_every_metric(tmp_path, caps
     assert main(["diff", str(tmp_path / "black.exr"), str(tmp_path / "test.exr"), "--metrics", "all"]) == 0
     lines = {line.split()[0]: line.split(None, 1)[1] for line in capsys.readouterr().out.splitlines() if line.strip()}
     assert lines["flip"].startswith("undefined") and "the reference is black" in lines["flip"]
-    numbers = {name: float(text) for name, text in lines.items() if name not in ("flip", "missing_energy")}
+    assert lines["missing_reflected"].startswith("undefined")      # two image files carry no emitter mask
+    numbers = {name: float(text) for name, text in lines.items()
+               if name not in ("flip", "missing_energy", "missing_reflected")}
     assert numbers["mse"] == pytest.approx(0.04, rel=1e-5) and all(math.isfinite(v) for v in numbers.values())
 
 
