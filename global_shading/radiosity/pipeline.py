@@ -71,7 +71,10 @@ def check_memory(patch_count, rays, method, solver, limit=None) -> None:
     if need > limit:
         per = "per pair" if method == "analytic" and solver != "shooting" else "per patch"
         raise InputError(f"radiosity: {patch_count:,} patches × {rays} rays {per} needs {need / 2**30:.3g} GiB, "
-                         f"more than the {limit / 2**30:.3g} GiB available; use fewer patches"
+                         f"more than the {limit / 2**30:.3g} GiB available; use fewer patches (each triangle of "
+                         f"the scene's meshes is at least one)"
+                         + (", form_factors=rays (memory grows as patches × rays, not patches²)"
+                            if method == "analytic" and solver != "shooting" else "")
                          + (" or solver=shooting" if solver != "shooting" else ""))
 
 
