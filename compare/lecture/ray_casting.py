@@ -42,6 +42,29 @@ def build(ctx) -> Section:
                             [panel(ctx, "mg-local", local, label("local")),
                              panel(ctx, "mg-whitted", whitted, label("whitted")),
                              panel(ctx, "mg-path", reference, label("path"))]))
+    _rays(ctx, s)
+    p, _ = ctx.positions(scene)
+    glass = ball(p, *GLASS)
+    s.claims.append(claim(
+        "Through the glass ball, ray casting shows black and Whitted ray tracing shows the refracted floor.",
+        "glass-ball luminance under local < 10 % of Whitted's",
+        {"local": lum(local.image, glass), "whitted": lum(whitted.image, glass)},
+        lambda v: v["local"] < 0.10 * v["whitted"]))
+
+    _ladder(ctx, s)
+
+    if "raster" in methods_mod.NAMES:
+        raster_section.add(ctx, s)
+    else:
+        s.notes.append("Rasterized vs ray traced: the OpenGL `raster` method is not part of this build, "
+                       "so this comparison is not shown.")
+    s.commands = [command(f"compare {scene} --methods local,whitted"),
+                  command(f"compare {LADDER_SCENE} --methods depth:2,depth:3,depth:4,depth:5")]
+    return s
+
+
+def _rays(ctx, s) -> None:
+    """The diagram of the rays ray casting and Whitted trace."""
     png = ctx.path("rays.png")
     if not ctx.dry:
         diagrams.rays(png)
@@ -55,15 +78,10 @@ def build(ctx) -> Section:
                                     "F) and the refracted (1 − F) ray are traced, each to its own hit, down to "
                                     "specular_depth — lightgap's whitted does exactly that, so its glass has no "
                                     "noise."))
-    p, _ = ctx.positions(scene)
-    glass = ball(p, *GLASS)
-    s.claims.append(claim(
-        "Through the glass ball, ray casting shows black and Whitted ray tracing shows the refracted floor.",
-        "glass-ball luminance under local < 10 % of Whitted's",
-        {"local": lum(local.image, glass), "whitted": lum(whitted.image, glass)},
-        lambda v: v["local"] < 0.10 * v["whitted"]))
 
-    # the bounce ladder as pictures
+
+def _ladder(ctx, s) -> None:
+    """The bounce ladder as pictures, its shares of the light, and the claim that each bounce adds less."""
     q = ctx.quality
     depths = (2, 3, 4, 5)
     rungs = [ctx.render(LADDER_SCENE, f"depth:{d}", q.ladder_spp) for d in depths]
@@ -82,12 +100,3 @@ def build(ctx) -> Section:
         lambda v: v["3→4"] < v["2→3"] and v["max_depth 5"] > 0.85))
     s.numbers = [(f"max_depth {d}", f"{100 * sh:.1f} %", "of the unbounded path tracer's light")
                  for d, sh in zip(depths, shares)]
-
-    if "raster" in methods_mod.NAMES:
-        raster_section.add(ctx, s)
-    else:
-        s.notes.append("Rasterized vs ray traced: the OpenGL `raster` method is not part of this build, "
-                       "so this comparison is not shown.")
-    s.commands = [command(f"compare {scene} --methods local,whitted"),
-                  command(f"compare {LADDER_SCENE} --methods depth:2,depth:3,depth:4,depth:5")]
-    return s
