@@ -483,16 +483,16 @@ def test_same_scene_in_another_shape_order_same_image():
 
 
 @pytest.mark.parametrize("options, message", [
-    ({"patch_size": 0.0}, "patch_size must be > 0"),
-    ({"patch_size": -1.0}, "patch_size must be > 0"),
-    ({"rays": 0}, "rays must lie in"),
+    ({"patch_size": 0.0}, r"'patch_size' = 0.0 is outside its range \[1e-06, "),
+    ({"patch_size": -1.0}, r"'patch_size' = -1.0 is outside its range \[1e-06, "),
+    ({"rays": 0}, r"'rays' = 0 is outside its range \[1, "),
     ({"solver": "newton"}, "unknown solver 'newton'"),
     ({"display": "phong"}, "unknown display"),
-    ({"tolerance": 2.0}, "tolerance must lie in"),
-    ({"patches": 0}, "patches must be >= 1"),
+    ({"tolerance": 2.0}, r"'tolerance' = 2.0 is outside its range \[0, 1\]"),
+    ({"patches": 0}, r"'patches' = 0 is outside its range \[1, "),
     ({"rays": 8}, "must be one of 1, 4, 16, 64"),
     ({"display": "banana"}, r"unknown display 'banana' \(valid: gouraud, flat\)"),
-    ({"adaptive": 9}, "adaptive .* must lie in 0..6"),
+    ({"adaptive": 9}, r"'adaptive' = 9 is outside its range \[0, 6\]"),
     ({"threshold": 0.0}, "threshold must be > 0"),
     ({"form_factors": "hemicube"}, "unknown form_factors 'hemicube'"),
 ])
@@ -520,7 +520,8 @@ def test_cli_bad_option_is_one_line(run_cli, tmp_path):
     code, out, err = run_cli("render", "cornell-box", "--method", "radiosity:patch_size=0", "--res", "16",
                              "-o", tmp_path / "x.exr")
     lines = [x for x in err.splitlines() if x.strip()]
-    assert code == 2 and lines == ["lightgap: error: radiosity: patch_size must be > 0, got 0.0"]
+    assert code == 2 and lines == ["lightgap: error: method 'radiosity': option 'patch_size' = 0.0 is outside its "
+                                   "range [1e-06, 1e+06]"]
     assert not (tmp_path / "x.exr").exists()
 
 
