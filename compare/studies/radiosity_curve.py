@@ -46,10 +46,12 @@ def patch_curve(scene="cornell-box", patches=(250, 500, 1000, 2000, 4000), displ
     --------
     >>> curve = patch_curve("cornell-box", patches=(100, 1000), displays=("gouraud",), rays=64, spp=1,
     ...                     ref_spp=64, resolution=16)
-    >>> [r["patches"] for r in curve["rows"]]
-    [116, 948]
-    >>> curve["rows"][1]["relmse"] < curve["rows"][0]["relmse"]     # measured 0.15 and 0.22
+    >>> first, second = curve["rows"]          # each mesh refined by radiosity's default adaptive passes
+    >>> first["patches"] < second["patches"] and first["display"] == "gouraud"
     True
+
+    (That the error falls as the patches grow needs a reference quieter than this 64-spp one:
+    ``tests/test_radiosity.py::test_patch_curve_for_the_report`` checks it against 2048 spp.)
     """
     store = store if store is not None else Store()
     spec = SceneSpec.of(scene, **scene_params)
