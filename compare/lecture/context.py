@@ -5,6 +5,10 @@ what would be rendered (and whether the store already has it) and returns black 
 so the progress bar knows all the work ahead, weighted by samples, before anything runs.
 Then for real: each render goes through :class:`compare.engine.store.Store` (a second build reads
 every image back in seconds) and advances the bar by its weight.
+
+A section never tests ``dry`` itself: whatever it computes from the images (a fit, a drawn plot,
+a measured number) goes through :meth:`Context.measured`, which runs it on the real pass and on
+the dry pass returns the stand-in the section gives, so that its sentences still format.
 """
 
 from __future__ import annotations
@@ -104,6 +108,11 @@ class Context:
         miss = np.all(n == 0, axis=2)
         p[miss], n[miss] = np.nan, np.nan
         return p, n
+
+    def measured(self, compute, dry=None):
+        """``compute()`` on the real pass; on the dry pass, whose images are black and which draws
+        nothing, the stand-in ``dry`` (shaped like the result, so the section's sentences format)."""
+        return dry if self.dry else compute()
 
     # -- files --------------------------------------------------------------------
     def folder(self) -> Path:

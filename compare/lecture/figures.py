@@ -14,8 +14,18 @@ import numpy as np
 from local_shading import atomic
 
 from ..image.plots import pyplot
+from .model import Figure
 
-__all__ = ["bars", "colourbar_map", "irradiance", "loglog", "save", "signed_colour", "strip", "tone_curves"]
+__all__ = ["bars", "colourbar_map", "irradiance", "loglog", "plot_figure", "save", "signed_colour", "strip",
+           "tone_curves"]
+
+
+def plot_figure(ctx, figure_id: str, title: str, png: Path, caption: str = "", alt: str = "") -> Figure:
+    """The page's figure of a plot file: ``png`` (drawn by one of the writers here, or by
+    :mod:`compare.lecture.diagrams`) with its SVG beside it for slides, no wipe tool."""
+    png = Path(png)
+    return Figure(figure_id, title, plot=ctx.rel(png), plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False,
+                  caption=caption, alt=alt)
 
 
 def save(fig, png: Path, formats=("svg",)) -> list[Path]:

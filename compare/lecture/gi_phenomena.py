@@ -30,7 +30,19 @@ def build(ctx) -> Section:
     s.formulas = [("bounce series", svg(r"L = L_e\,(1 + \rho + \rho^2 + \dots) = \frac{L_e}{1-\rho}")),
                   ("what local misses", svg(r"L_{\mathrm{indirect}} = L_{\mathrm{global}} - L_{\mathrm{local}}"))]
 
-    # colour bleeding on the Cornell box
+    _bleeding(ctx, s)
+    _indirect(ctx, s)
+    _caustic(ctx, s)
+    fp, fl = _furnace(ctx, s)
+    _photographs(ctx, s, fp, fl)
+    s.commands = [command("compare cornell-box"), command("compare indirect-room --set wall_albedo=0.9"),
+                  command("compare caustic --methods local,ptracer"),
+                  command("compare furnace --methods local,depth:2,depth:3,path")]
+    return s
+
+
+def _bleeding(ctx, s) -> None:
+    """Colour bleeding on the Cornell box: the floor next to the red wall, and path − local in colour."""
     scene = "cornell-box"
     reference, _ = ctx.reference(scene)
     local = ctx.render(scene, "local")
@@ -52,7 +64,9 @@ def build(ctx) -> Section:
         "R/G on the floor near the red wall: path > 1.15 × local",
         {"local R/G": lr[0] / lr[1], "path R/G": pr[0] / pr[1]}, lambda v: v["path R/G"] > 1.15 * v["local R/G"]))
 
-    # indirect light: the room lit by its ceiling, and a slider over the wall albedo
+
+def _indirect(ctx, s) -> None:
+    """Indirect light: the room lit by its ceiling, and a slider over the wall albedo."""
     room = "indirect-room"
     rl = ctx.render(room, "local")
     rp, _ = ctx.reference(room)
@@ -71,7 +85,9 @@ def build(ctx) -> Section:
         "rows": [{"label": "local", "srcs": local_srcs},
                  {"label": f"path, {ctx.quality.ref_spp // 4} spp", "srcs": path_srcs}]}))
 
-    # caustic: a small light behind a glass ball focuses a spot into the ball's shadow
+
+def _caustic(ctx, s) -> None:
+    """Caustic: a small light behind a glass ball focuses a spot into the ball's shadow."""
     cs = "caustic"
     spot = ctx.positions(cs)
     p, n = spot
@@ -109,7 +125,10 @@ def build(ctx) -> Section:
         {"path": lum(cpoint.image, focus), "ptracer": lum(cpoint_light.image, focus)},
         lambda v: v["path"] < 0.1 * v["ptracer"]))
 
-    # energy conservation: the furnace
+
+def _furnace(ctx, s):
+    """Energy conservation: the furnace, bounce by bounce against L_e(1 − ρ^k)/(1 − ρ).
+    Returns its (path, local) renders."""
     furnace = "furnace"
     rho, le = 0.5, 1.0
     fl = ctx.render(furnace, "local")
@@ -120,7 +139,8 @@ def build(ctx) -> Section:
         panel(ctx, "furnace-local", fl, label("local"), ev)]
         + [panel(ctx, f"furnace-depth{k}", r, f"max_depth {k}", ev) for k, r in zip((1, 2, 3, 4), depth)]
         + [panel(ctx, "furnace-path", fp, label("path"), ev)], exposure=ev))
-    mean = lambda r: float(r.image.mean())
+    def mean(r):
+        return float(r.image.mean())
     s.claims.append(claim(
         f"Local illumination shows L_e plus one bounce of direct light, L_e(1+ρ) = {le * (1 + rho):g}, not L_e alone.",
         "local mean = L_e(1+ρ) within 2 %", {"local": mean(fl), "L_e(1+ρ)": le * (1 + rho)},
@@ -132,18 +152,13 @@ def build(ctx) -> Section:
     s.numbers = [(f"furnace, max_depth {k}", fmt(mean(r), 4), f"L_e(1−ρ^{k})/(1−ρ) = {le * (1 - rho ** k) / (1 - rho):.4g}")
                  for k, r in zip((1, 2, 3, 4), depth)] + [("furnace, local", fmt(mean(fl), 4), ""),
                                                             ("furnace, path", fmt(mean(fp), 4), "")]
-    _photographs(ctx, s, fp, fl)
-    s.commands = [command("compare cornell-box"), command("compare indirect-room --set wall_albedo=0.9"),
-                  command("compare caustic --methods local,ptracer"),
-                  command("compare furnace --methods local,depth:2,depth:3,path")]
-    return s
+    return fp, fl
 
 
 def _encoded(ctx, stem, display):
     """Write an already display-encoded array (values in [0, 1]) as PNG."""
     path = ctx.folder() / f"{stem}.png"
-    if not ctx.dry:
-        write_png(path, display, encoded=True)
+    ctx.measured(lambda: write_png(path, display, encoded=True))
     return path.relative_to(ctx.out).as_posix()
 
 
@@ -155,23 +170,23 @@ def _tone_curves(ctx, s) -> None:
     radiances span decades, with the share of pixels each curve shows as white."""
     reference, _ = ctx.reference(TONE_SCENE)
     y = metrics.luminance(reference.image)
-    marks = [] if ctx.dry else [(max(float(np.percentile(y, q)), 1e-2), f"{q}th pct") for q in (50, 99, 99.9)]
+    marks = ctx.measured(lambda: [(max(float(np.percentile(y, q)), 1e-2), f"{q}th pct") for q in (50, 99, 99.9)],
+                         dry=[])
     png = ctx.path("tone-curves.png")
-    if not ctx.dry:
-        figures.tone_curves(png, display.CURVES, marks)
+    ctx.measured(lambda: figures.tone_curves(png, display.CURVES, marks))
     white = {}
     panels = []
     for name in display.TONEMAPS:
-        shown = display.tone(reference.image, display.Display(0.0, name)) if not ctx.dry else reference.image
+        shown = ctx.measured(lambda: display.tone(reference.image, display.Display(0.0, name)), dry=reference.image)
         white[name] = float(np.mean(np.all(shown >= 0.999, axis=2)))
-        encoded = display.encode(reference.image, display.Display(0.0, name)) if not ctx.dry else shown
+        encoded = ctx.measured(lambda: display.encode(reference.image, display.Display(0.0, name)), dry=shown)
         panels.append(Panel(_encoded(ctx, f"tone-{name}", encoded),
                             f"{name}, 0 EV", f"{100 * white[name]:.1f} % of the pixels white"))
-    s.figures.append(Figure("tone-curves", "Tone curves: radiance in, display value out", plot=ctx.rel(png),
-                            plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False,
-                            caption="Dotted: the median, 99th and 99.9th percentile of the luminance of the scene "
-                                    "below. Clip keeps radiance up to 1 and cuts the rest; Reinhard x/(1+x) never "
-                                    "reaches white; ACES and filmic roll the highlights off in an S-curve."))
+    s.figures.append(figures.plot_figure(
+        ctx, "tone-curves", "Tone curves: radiance in, display value out", png,
+        caption="Dotted: the median, 99th and 99.9th percentile of the luminance of the scene "
+                "below. Clip keeps radiance up to 1 and cuts the rest; Reinhard x/(1+x) never "
+                "reaches white; ACES and filmic roll the highlights off in an S-curve."))
     s.figures.append(Figure("tone-applied", f"{TONE_SCENE} (path-traced, {reference.spp} spp) under each curve",
                             panels, compare=True))
     s.values["tone_white"] = white
@@ -195,9 +210,7 @@ def _photographs(ctx, s, path_render, local_render) -> None:
                             caption="The radiance (EXR) never changes; exposure and the tone curve only change "
                                     "what is shown. At 0 EV with a plain clip, the whole furnace is white."))
     _tone_curves(ctx, s)
-    if ctx.dry:
-        return
-    rows = metrics.flip_after_display(path_render.image, local_render.image)
+    rows = ctx.measured(lambda: metrics.flip_after_display(path_render.image, local_render.image), dry=[])
     s.numbers += [(f"FLIP local vs path after {r['display']}",
                    fmt(r.get("flip_ldr", r.get("flip_hdr", float("nan")))), "the display changes the perceived gap")
                   for r in rows]

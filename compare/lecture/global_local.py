@@ -17,7 +17,7 @@ from . import figures, radiosity_method
 from .claims import claim, fmt
 from .common import command, label
 from .formulas import svg
-from .model import Figure, Section
+from .model import Section
 
 __all__ = ["build", "crossing", "GUIDE_SLOPE", "METHODS", "OPTIONAL", "SCENE", "SECOND", "WARMUP_SEED"]
 
@@ -63,42 +63,53 @@ def build(ctx) -> Section:
     s.formulas = [("the rendering equation (global)", svg(r"L_o = L_e + \int_\Omega f_r\,L_i\,\cos\theta\,d\omega")),
                   ("Monte Carlo error", svg(r"\mathrm{RMSE} \propto 1/\sqrt{N} \propto t^{-1/2},\;\; "
                                              r"\mathrm{relMSE} \propto 1/N \propto t^{-1}"))]
-    q = ctx.quality
     methods = list(METHODS) + [m for m in OPTIONAL if m in methods_mod.NAMES]
-    crossings = {}
+    crossings, measured = {}, {}
     for scene in (SCENE, SECOND):
-        reference, noise = ctx.reference(scene)
-        series, rows = [], {}
-        for method in methods:
-            points = _points(ctx, scene, method, reference)
-            rows[method] = points
-            if method == "radiosity":      # points, not a line: a coarser or finer mesh is another method
-                series.append(("radiosity (one point per mesh)", [p[0] for p in points], [p[1] for p in points], "s"))
-            else:
-                series.append((label(method), [p[0] for p in points], [p[1] for p in points]))
-        png = ctx.path(f"tradeoff-{scene}.png")
-        if not ctx.dry:
-            t = np.array([p[0] for p in rows["path"]])
-            anchor = rows["path"][0]
-            figures.loglog(png, series, "render time (seconds)", "relMSE against the converged reference",
-                           f"{scene}: error against time",
-                           references=[(f"∝ t^{GUIDE_SLOPE:g} (relMSE: the Monte Carlo rate)", t,
-                                        anchor[1] * (t / anchor[0]) ** GUIDE_SLOPE)])
-        crossings[scene] = crossing(rows["local"], rows["path"]) if not ctx.dry else float("nan")
-        s.figures.append(Figure(f"tradeoff-{scene}", f"{scene}: error against time, log-log", plot=ctx.rel(png),
-                                plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False,
-                                caption=f"Reference: path tracing at {reference.spp} spp (its own relMSE "
-                                        f"{fmt(noise['relmse'])}). Path tracing passes local's best error after "
-                                        f"{fmt(crossings[scene])} s."))
-        s.values.setdefault("tradeoff", {})[scene] = {m: [list(p) for p in pts] for m, pts in rows.items()}
-        if scene == SCENE:
-            box_rows, box_reference, box_noise = rows, reference, noise
-    rows, reference, noise = box_rows, box_reference, box_noise
-    cross = crossings[SCENE]
-    local_floor = min(e for _, e in rows["local"])
-    path_last = rows["path"][-1]
-    spps = np.log(np.array(q.tradeoff_spps, float))
-    slope = float(np.polyfit(spps, np.log([e for _, e in rows["path"]]), 1)[0]) if not ctx.dry else -0.5
+        measured[scene] = _tradeoff(ctx, s, scene, methods)
+        crossings[scene] = measured[scene][0]
+    s.values["crossing_seconds"] = crossings
+    rows, reference, _ = measured[SCENE][1:]
+    _rate_claims(ctx, s, rows)
+    _headline(ctx, s, reference, crossings, rows)
+    s.commands = [command(f"converge {SCENE} --methods local,path,ptracer --spps 1,4,16,64"),
+                  command(f"compare {SCENE}")]
+    return s
+
+
+def _tradeoff(ctx, s, scene: str, methods: list):
+    """The error-against-time figure of ``scene``: every method's (seconds, relMSE) against the reference.
+    Returns (the time path passes local's best error, {method: points}, the reference, its noise)."""
+    reference, noise = ctx.reference(scene)
+    series, rows = [], {}
+    for method in methods:
+        points = _points(ctx, scene, method, reference)
+        rows[method] = points
+        if method == "radiosity":      # points, not a line: a coarser or finer mesh is another method
+            series.append(("radiosity (one point per mesh)", [p[0] for p in points], [p[1] for p in points], "s"))
+        else:
+            series.append((label(method), [p[0] for p in points], [p[1] for p in points]))
+    png = ctx.path(f"tradeoff-{scene}.png")
+    t = np.array([p[0] for p in rows["path"]])
+    anchor = rows["path"][0]
+    ctx.measured(lambda: figures.loglog(png, series, "render time (seconds)", "relMSE against the converged reference",
+                                        f"{scene}: error against time",
+                                        references=[(f"∝ t^{GUIDE_SLOPE:g} (relMSE: the Monte Carlo rate)", t,
+                                                     anchor[1] * (t / anchor[0]) ** GUIDE_SLOPE)]))
+    cross = ctx.measured(lambda: crossing(rows["local"], rows["path"]), dry=float("nan"))
+    s.figures.append(figures.plot_figure(
+        ctx, f"tradeoff-{scene}", f"{scene}: error against time, log-log", png,
+        caption=f"Reference: path tracing at {reference.spp} spp (its own relMSE "
+                f"{fmt(noise['relmse'])}). Path tracing passes local's best error after "
+                f"{fmt(cross)} s."))
+    s.values.setdefault("tradeoff", {})[scene] = {m: [list(p) for p in pts] for m, pts in rows.items()}
+    return cross, rows, reference, noise
+
+
+def _rate_claims(ctx, s, rows: dict) -> None:
+    """Local's error is bias (it stays put); path's is noise (it falls at the Monte Carlo rate)."""
+    spps = np.log(np.array(ctx.quality.tradeoff_spps, float))
+    slope = ctx.measured(lambda: float(np.polyfit(spps, np.log([e for _, e in rows["path"]]), 1)[0]), dry=-0.5)
     s.claims.append(claim(
         "Local illumination's error stays put as it gets more time: its error is bias, not noise.",
         "local's relMSE at the most spp > 50 % of its value at 1 spp",
@@ -110,14 +121,19 @@ def build(ctx) -> Section:
         "fitted log-log slope of path's relMSE against spp between −1.3 and −0.6", {"slope": slope},
         lambda v: -1.3 < v["slope"] < -0.6,
         otherwise="At this quality the path tracer's error curve is flattened by the reference's own noise."))
+
+
+def _headline(ctx, s, reference, crossings: dict, rows: dict) -> None:
+    """The page's headline: the light local misses (reflected by surfaces, and all of it) and its speed-up."""
+    local_floor = min(e for _, e in rows["local"])
+    path_last = rows["path"][-1]
     local = ctx.render(SCENE, "local")
     missing = ctx.metric("missing_energy", reference.image, local.image)
     lamp = ctx.emitters(SCENE)
     reflected = ctx.metric("missing_reflected", reference.image, local.image, emitters=lamp)
     speed = reference.seconds / max(local.seconds, 1e-9)
-    s.values.update({"crossing_seconds": crossings,
-                     "speedup": speed, "missing_energy": missing, "missing_reflected": reflected,
-                     "lamp_pixels": float(lamp.mean()) if not ctx.dry else 0.0,
+    s.values.update({"speedup": speed, "missing_energy": missing, "missing_reflected": reflected,
+                     "lamp_pixels": ctx.measured(lambda: float(lamp.mean()), dry=0.0),
                      "headline": f"{SCENE}: local misses {100 * reflected:.0f} % of the light that surfaces "
                                  f"reflect ({100 * missing:.0f} % of all the light, counting the lamp's own "
                                  f"pixels) and is {speed:.0f}× faster ({local.seconds:.2f} s against "
@@ -132,6 +148,3 @@ def build(ctx) -> Section:
                    for sc, t in crossings.items()],
                  ("local's lowest relMSE", fmt(local_floor), "its bias"),
                  ("path's relMSE at the most time", fmt(path_last[1]), f"{fmt(path_last[0])} s")]
-    s.commands = [command(f"converge {SCENE} --methods local,path,ptracer --spps 1,4,16,64"),
-                  command(f"compare {SCENE}")]
-    return s

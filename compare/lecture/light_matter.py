@@ -7,6 +7,7 @@ import numpy as np
 import mitsuba_scenes
 from local_shading.errors import InputError
 
+from ..image.plots import pyplot
 from ..studies import spectral
 from . import figures
 from .claims import claim, fmt
@@ -50,7 +51,18 @@ def build(ctx) -> Section:
                   ("Snell's law", svg(r"n_1 \sin\theta_1 = n_2 \sin\theta_2")),
                   ("single slit (Fraunhofer)", svg(r"I(\theta) = I_0\,\mathrm{sinc}^2\!\left(\frac{\pi a \sin\theta}{\lambda}\right)"))]
 
-    # absorption: the apple under three lights, local illumination (the colour is the light times k_d)
+    _absorption(ctx, s)
+    _reflection(ctx, s)
+    _diffraction(ctx, s)
+    s.commands = [command("render apple --method local --set light_colour=0,1,1 -o apple-red-free.exr"),
+                  command("compare mirror-and-glass --methods local,whitted")]
+    if "why-red" in mitsuba_scenes.names():
+        _why_red(ctx, s)
+    return s
+
+
+def _absorption(ctx, s) -> None:
+    """The apple under three lights, local illumination (the colour is the light times k_d)."""
     p, _ = ctx.positions("apple")
     apple = ball(p, *APPLE)
     renders = [(name, ctx.render("apple", "local", light_colour=list(c))) for name, c in LIGHTS]
@@ -71,7 +83,9 @@ def build(ctx) -> Section:
     s.values["apple_rgb_white"] = white.tolist()
     s.values["apple_rgb_red_free"] = red_free.tolist()
 
-    # reflection and refraction: the mirror and glass balls without and with recursion
+
+def _reflection(ctx, s) -> None:
+    """Reflection and refraction: the mirror and glass balls without and with recursion."""
     local, whitted = ctx.render("mirror-and-glass", "local"), ctx.render("mirror-and-glass", "whitted")
     p, _ = ctx.positions("mirror-and-glass")
     mirror = ball(p, *MIRROR)
@@ -84,12 +98,27 @@ def build(ctx) -> Section:
         {"local": lum(local.image, mirror), "whitted": lum(whitted.image, mirror)},
         lambda v: v["local"] < 0.05 * v["whitted"]))
 
-    # diffraction: the FFT of a 20 µm slit at 550 nm
+
+def _diffraction(ctx, s) -> None:
+    """Diffraction: the FFT of a 20 µm slit at 550 nm, against the sinc² formula."""
     sin_theta, intensity, first, expected = diffraction()
+    png = ctx.path("diffraction.png")
+    ctx.measured(lambda: _draw_diffraction(png, sin_theta, intensity, expected))
+    s.figures.append(figures.plot_figure(
+        ctx, "diffraction", "Diffraction by a slit (wave optics, computed with numpy's FFT)", png,
+        caption=f"First dark fringe at sin θ = {fmt(first, 4)} measured, λ/a = {fmt(expected, 4)}. "
+                "Rays travel straight between surfaces: neither method can render this."))
+    s.claims.append(claim(
+        "The FFT puts the first dark fringe where the wave formula says, sin θ = λ/a.",
+        "|measured − λ/a| < 2 % of λ/a", {"measured": first, "λ/a": expected},
+        lambda v: abs(v["measured"] - v["λ/a"]) < 0.02 * v["λ/a"]))
+    s.numbers = [("first minimum (FFT)", fmt(first, 4), "sin θ"), ("λ/a", fmt(expected, 4), "sin θ")]
+
+
+def _draw_diffraction(png, sin_theta, intensity, expected) -> None:
+    """The slit's far field against sinc², and the fringe pattern as a far screen shows it."""
     keep = np.abs(sin_theta) < 4 * expected
-    import matplotlib     # heavy (~0.4 s to import): only when a figure is drawn
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt     # heavy (~0.4 s to import): only when a figure is drawn
+    plt = pyplot()
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.6))
     a.plot(sin_theta[keep], intensity[keep], label="|FFT(slit)|²")
     a.plot(sin_theta[keep], np.sinc(sin_theta[keep] / expected) ** 2, "--", color="0.3", label="sinc²(a sin θ/λ)")
@@ -103,25 +132,7 @@ def build(ctx) -> Section:
              interpolation="nearest")
     b.set_yticks([])
     b.set_xlabel("sin θ: the pattern on a far screen (brightness ×4)")
-    png = ctx.path("diffraction.png")
-    if not ctx.dry:
-        figures.save(fig, png)
-    else:
-        plt.close(fig)
-    s.figures.append(Figure("diffraction", "Diffraction by a slit (wave optics, computed with numpy's FFT)",
-                            plot=ctx.rel(png), plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False,
-                            caption=f"First dark fringe at sin θ = {fmt(first, 4)} measured, λ/a = {fmt(expected, 4)}. "
-                                    "Rays travel straight between surfaces: neither method can render this."))
-    s.claims.append(claim(
-        "The FFT puts the first dark fringe where the wave formula says, sin θ = λ/a.",
-        "|measured − λ/a| < 2 % of λ/a", {"measured": first, "λ/a": expected},
-        lambda v: abs(v["measured"] - v["λ/a"]) < 0.02 * v["λ/a"]))
-    s.numbers = [("first minimum (FFT)", fmt(first, 4), "sin θ"), ("λ/a", fmt(expected, 4), "sin θ")]
-    s.commands = [command("render apple --method local --set light_colour=0,1,1 -o apple-red-free.exr"),
-                  command("compare mirror-and-glass --methods local,whitted")]
-    if "why-red" in mitsuba_scenes.names():
-        _why_red(ctx, s)
-    return s
+    figures.save(fig, png)
 
 
 def _why_red(ctx, s) -> None:
@@ -136,8 +147,10 @@ def _why_red(ctx, s) -> None:
         "to reflect, and its chroma falls to a fraction of its value in daylight.",
         "chroma C* under LPS < 40 % of under D65 (from the spectra)", {"LPS": chroma["LPS"], "D65": chroma["D65"]},
         lambda v: v["LPS"] < 0.4 * v["D65"]))
-    if ctx.dry:
-        return
+    ctx.measured(lambda: _why_red_renders(ctx, s))       # in the spectral variant, outside the store's plan
+
+
+def _why_red_renders(ctx, s) -> None:
     panels = []
     try:
         for lamp in ("D65", "A", "LPS"):

@@ -38,6 +38,27 @@ def build(ctx) -> Section:
     s.formulas = [("point light", svg(r"E = \frac{I\,\cos\theta}{d^2}")),
                   ("spotlight", svg(r"I(\varphi) = I_0 \cos^e\varphi")),
                   ("homogeneous position", svg(r"(x, y, z, w):\; w=0 \;\mathrm{direction},\; w=1 \;\mathrm{point}"))]
+    renders = _types(ctx, s)
+    _ambient(ctx, s, renders["ambient"])
+    p, n = ctx.positions("light-types")
+    floor = erode(plane(p, n, 1, 0.0, 1.0), 1)
+    _soft_shadows(ctx, s, renders, floor)
+    _spot(ctx, s, floor)
+    _inverse_square(ctx, s)
+    slope, cos_error = _irradiance(ctx, s)
+    colour = _multiple(ctx, s)
+    _attenuation(ctx, s)
+    s.values.update({"slope": slope, "cos_error": cos_error, "floor_rgb": colour.tolist()})
+    s.numbers = [("1/d² slope", fmt(slope, 4), "expected −2"), ("cos θ deviation", fmt(cos_error), ""),
+                 ("floor lit by all three (RGB)", ", ".join(fmt(c) for c in colour), "local")]
+    s.commands = [command("compare light-types --set light=spot"),
+                  command("render light-types --method local --set light=cosine_spot --set spot_exponent=128 -o spot.exr"), command("compare light-types --set light=ambient"),
+                  command("compare lit-plane --set height=2"), command("compare multiple-lights")]
+    return s
+
+
+def _types(ctx, s) -> dict:
+    """One still life under each kind of light, local and path: {type: (local, path)}."""
     local_panels, path_panels = [], []
     renders = {}
     for t in TYPES:
@@ -48,14 +69,17 @@ def build(ctx) -> Section:
         path_panels.append(panel(ctx, f"path-{t}", gl, f"{SHOWN_AS.get(t, t)}: path"))
     s.figures.append(Figure("types", "One still life under each kind of light: local (top) and path (bottom)",
                             local_panels + path_panels))
+    return renders
 
-    # the ambient light: the lecture's term is flat; a sky seen through shadow rays is not
+
+def _ambient(ctx, s, sky_renders) -> None:
+    """The ambient light: the lecture's term is flat; a sky seen through shadow rays is not."""
     p, n = ctx.positions("light-types", light="ambient")
     floor = plane(p, n, 1, 0.0, 1.0)
     with np.errstate(invalid="ignore"):
         d = np.hypot(p[:, :, 0] - BALL[0][0], p[:, :, 2] - BALL[0][2])
     floor = erode(floor, 2)
-    lo_sky, gl_sky = renders["ambient"]
+    lo_sky, gl_sky = sky_renders
     far = floor & (d > 1.6)
     open_floor = lum(lo_sky.image, far)
     near = floor & (metrics.luminance(lo_sky.image) < 0.5 * open_floor)     # where the sky is shadowed
@@ -86,59 +110,66 @@ def build(ctx) -> Section:
         "floor next to the ball: local < 70 %, path < 95 % of the open floor", sky,
         lambda v: v["local under"] < 0.7 * v["local open"] and v["path under"] < 0.95 * v["path open"]))
 
-    # soft shadows: the area light's penumbra against the point light's hard edge
-    p, n = ctx.positions("light-types")
-    floor_all = erode(plane(p, n, 1, 0.0, 1.0), 1)
+
+def _soft_shadows(ctx, s, renders, floor) -> None:
+    """Soft shadows: the area light's penumbra against the point light's hard edge."""
     penumbra = {}
     for t in ("point", "area"):
         free = ctx.render("light-types", "local:shadows=false", light=t)
         y, y_free = metrics.luminance(renders[t][0].image), metrics.luminance(free.image)
         with np.errstate(invalid="ignore", divide="ignore"):
             visible = np.where(y_free > 0, y / y_free, 1.0)
-        penumbra[t] = float((floor_all & (visible > 0.1) & (visible < 0.9)).sum())
+        penumbra[t] = float((floor & (visible > 0.1) & (visible < 0.9)).sum())
     s.claims.append(claim(
         "An area light casts soft shadows: more floor pixels are partly shadowed (a penumbra) than under the "
         "point light, whose only partial pixels are those its hard edge cuts.",
         "floor pixels with 10–90 % of the light blocked: area > 1.3 × point", penumbra,
         lambda v: v["area"] > 1.3 * v["point"]))
 
-    # the spotlight's cos^e falloff: a slider over e
+
+def _spot(ctx, s, floor) -> None:
+    """The spotlight's cos^e falloff: a slider over e, and its cone drawn for the same exponents."""
     exponents = (2.0, 8.0, 32.0, 128.0)
     spot_srcs, lit_share = [], []
     for e in exponents:
         r = ctx.render("light-types", "local", light="cosine_spot", spot_exponent=e)
         spot_srcs.append(ctx.image(f"spot-e{int(e)}", r.image))
-        y = metrics.luminance(r.image)[floor_all] if floor_all.any() else np.zeros(1)
+        y = metrics.luminance(r.image)[floor] if floor.any() else np.zeros(1)
         lit_share.append(float((y > 0.5 * y.max()).mean()) if y.max() > 0 else 0.0)
     s.figures.append(Figure("spot", "The lecture's spotlight I₀ cos^e φ: drag the exponent e", compare=False,
                             slider={"name": "e", "values": [f"e = {int(e)}" for e in exponents],
                                     "rows": [{"label": "local, cosine_spot", "srcs": spot_srcs}]}))
     png = ctx.path("spot-diagram.png")
-    half = diagrams.spot(png, exponents) if not ctx.dry else {e: 0.0 for e in exponents}
-    s.figures.append(Figure("spot-diagram", "The spotlight's cone and its cos^e φ falloff, for the exponents above",
-                            plot=ctx.rel(png), plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False,
-                            alt="Left: a spotlight's cones at half intensity for each exponent e; right: the curves "
-                                "cos^e φ against the angle φ from the axis.",
-                            caption="Half intensity at φ½ = arccos(0.5^(1/e)): " +
-                                    ", ".join(f"{h:.1f}° for e = {int(e)}" for e, h in half.items()) +
-                                    " — the same exponents as the renders above."))
+    half = ctx.measured(lambda: diagrams.spot(png, exponents), dry={e: 0.0 for e in exponents})
+    s.figures.append(figures.plot_figure(
+        ctx, "spot-diagram", "The spotlight's cone and its cos^e φ falloff, for the exponents above", png,
+        alt="Left: a spotlight's cones at half intensity for each exponent e; right: the curves "
+            "cos^e φ against the angle φ from the axis.",
+        caption="Half intensity at φ½ = arccos(0.5^(1/e)): " +
+                ", ".join(f"{h:.1f}° for e = {int(e)}" for e, h in half.items()) +
+                " — the same exponents as the renders above."))
     s.values["spot_half_angles"] = {str(int(e)): h for e, h in half.items()}
     s.claims.append(claim(
         "The larger the exponent e, the narrower the spotlight's pool of light on the floor.",
         "share of the floor above half its brightest value: e = 128 < e = 2",
         {"e=2": lit_share[0], "e=128": lit_share[-1]}, lambda v: v["e=128"] < v["e=2"]))
 
-    png = ctx.path("inverse-square.png")
-    spheres = diagrams.inverse_square(png, HEIGHTS) if not ctx.dry else {}
-    s.figures.append(Figure("inverse-square", "A point light's power through spheres of radius d",
-                            plot=ctx.rel(png), plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False,
-                            alt="Concentric circles around a point light at the heights of the measurement below, "
-                                "each labelled with the irradiance 1/d² relative to the first.",
-                            caption="The same power crosses every sphere around the light, and a sphere's area is "
-                                    "4πd², so the irradiance falls as 1/d². The radii are the light heights of the "
-                                    "measurement below."))
 
-    # measured irradiance against 1/d² (light height) and cos θ (across the plane)
+def _inverse_square(ctx, s) -> None:
+    """A point light's power through spheres of radius d, drawn at the heights measured next."""
+    png = ctx.path("inverse-square.png")
+    ctx.measured(lambda: diagrams.inverse_square(png, HEIGHTS), dry={})
+    s.figures.append(figures.plot_figure(
+        ctx, "inverse-square", "A point light's power through spheres of radius d", png,
+        alt="Concentric circles around a point light at the heights of the measurement below, "
+            "each labelled with the irradiance 1/d² relative to the first.",
+        caption="The same power crosses every sphere around the light, and a sphere's area is "
+                "4πd², so the irradiance falls as 1/d². The radii are the light heights of the "
+                "measurement below."))
+
+
+def _irradiance(ctx, s) -> tuple[float, float]:
+    """Measured irradiance against 1/d² (light height) and cos θ (across the plane): (slope, cos θ error)."""
     albedo, intensity = 0.5, 10.0
     centre = []
     for h in HEIGHTS:
@@ -153,22 +184,25 @@ def build(ctx) -> Section:
     order = np.argsort(theta.ravel())
     e_rel = [c / centre[0] if centre[0] else 0.0 for c in centre]
     png = ctx.path("irradiance.png")
-    if not ctx.dry:
-        figures.irradiance(png, (np.array(HEIGHTS), np.array(e_rel)),
-                           (theta.ravel()[order][::7], ratio.ravel()[order][::7]))
-    slope = float(np.polyfit(np.log(HEIGHTS), np.log(np.maximum(centre, 1e-30)), 1)[0]) if not ctx.dry else -2.0
-    cos_error = float(np.max(np.abs(ratio - np.cos(np.radians(theta))))) if not ctx.dry else 0.0
-    s.figures.append(Figure("irradiance", "Irradiance measured on lit-plane (local) against 1/d² and cos θ",
-                            plot=ctx.rel(png), plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False,
-                            caption=f"Left: E right under the light at heights {', '.join(map(str, HEIGHTS))}; fitted "
-                                    f"log-log slope {slope:.3f} (1/d² is −2). Right: E d²/I across the plane against "
-                                    f"cos θ; largest deviation {cos_error:.2g} (pixel-area averaging)."))
+    ctx.measured(lambda: figures.irradiance(png, (np.array(HEIGHTS), np.array(e_rel)),
+                                            (theta.ravel()[order][::7], ratio.ravel()[order][::7])))
+    slope = ctx.measured(lambda: float(np.polyfit(np.log(HEIGHTS), np.log(np.maximum(centre, 1e-30)), 1)[0]),
+                         dry=-2.0)
+    cos_error = ctx.measured(lambda: float(np.max(np.abs(ratio - np.cos(np.radians(theta))))), dry=0.0)
+    s.figures.append(figures.plot_figure(
+        ctx, "irradiance", "Irradiance measured on lit-plane (local) against 1/d² and cos θ", png,
+        caption=f"Left: E right under the light at heights {', '.join(map(str, HEIGHTS))}; fitted "
+                f"log-log slope {slope:.3f} (1/d² is −2). Right: E d²/I across the plane against "
+                f"cos θ; largest deviation {cos_error:.2g} (pixel-area averaging)."))
     s.claims.append(claim("Irradiance right under a point light falls as 1/d².", "fitted slope = −2 within 1 %",
                           {"slope": slope}, lambda v: abs(v["slope"] + 2) < 0.02))
     s.claims.append(claim("Across the plane E d²/I follows cos θ.", "max |E d²/I − cos θ| < 0.03",
                           {"max deviation": cos_error}, lambda v: v["max deviation"] < 0.03))
+    return slope, cos_error
 
-    # several coloured lights at once
+
+def _multiple(ctx, s) -> np.ndarray:
+    """Several coloured lights at once: the mean RGB of the floor where all three reach."""
     lo = ctx.render("multiple-lights", "local")
     free = ctx.render("multiple-lights", "local:shadows=false")
     p, n = ctx.positions("multiple-lights")
@@ -185,27 +219,20 @@ def build(ctx) -> Section:
         {"R": colour[0], "G": colour[1], "B": colour[2], "max/min": spread},
         lambda v: v["max/min"] > 1.2 or metrics.luminance(np.array([[[v["R"], v["G"], v["B"]]]]))[0, 0] < 0.8,
         otherwise="Where all three lights reach, the floor is close to white."))
-    _attenuation(ctx, s)
-    s.values.update({"slope": slope, "cos_error": cos_error, "floor_rgb": colour.tolist()})
-    s.numbers = [("1/d² slope", fmt(slope, 4), "expected −2"), ("cos θ deviation", fmt(cos_error), ""),
-                 ("floor lit by all three (RGB)", ", ".join(fmt(c) for c in colour), "local")]
-    s.commands = [command("compare light-types --set light=spot"),
-                  command("render light-types --method local --set light=cosine_spot --set spot_exponent=128 -o spot.exr"), command("compare light-types --set light=ambient"),
-                  command("compare lit-plane --set height=2"), command("compare multiple-lights")]
-    return s
+    return colour
 
 
 def _attenuation(ctx, s) -> None:
     """Atmospheric attenuation, when it is in this build: spectral's figure of the fog scene —
     local with Beer–Lambert only, local + the fitted fog colour, volpath — with the sentence formatted
     from its own numbers (compare.studies.parameter_figures). Its renders are not in the progress bar's plan."""
-    if ctx.dry:
-        return
     try:
-        result = parameter_figures.attenuation(ctx.folder() / "fog", store=ctx.store, resolution=48,
-                                               spp=ctx.quality.spp, ref_spp=ctx.quality.ref_spp)
+        result = ctx.measured(lambda: parameter_figures.attenuation(
+            ctx.folder() / "fog", store=ctx.store, resolution=48, spp=ctx.quality.spp, ref_spp=ctx.quality.ref_spp))
     except InputError as exc:
         s.notes.append(f"Atmospheric attenuation is not shown: {exc}")
+        return
+    if result is None:        # the dry pass: its renders are not planned
         return
     png = next(p for p in map(str, result["files"]) if p.endswith("fog.png"))
     s.figures.append(Figure("fog", "Atmospheric attenuation: local with Beer–Lambert, + a fitted fog colour, volpath",

@@ -74,8 +74,13 @@ def _scene(ctx, s: Section, scene: str) -> tuple:
     figure = Figure(f"classes-{scene}", f"{scene}: the reference's light, class by class", panels, exposure=ev,
                     caption="Each image holds one class of light paths.")
     s.figures.append(figure)
-    if ctx.dry:
-        return scene, {c.name: 0.0 for c in classes_mod.DEFAULT}
+    shares = ctx.measured(lambda: _measure(s, scene, figure, ref, cref, renders),
+                          dry={c.name: 0.0 for c in classes_mod.DEFAULT})
+    return scene, shares
+
+
+def _measure(s: Section, scene: str, figure, ref, cref, renders) -> dict:
+    """One scene's claims and numbers from its class images; returns the classes' shares of its light."""
     total = sum(cref.mean[c.name].astype(np.float64) for c in classes_mod.DEFAULT)
     s.claims.append(claim(
         f"On {scene} the six class images add up to the path-traced image: they are its light, sorted.",
@@ -96,7 +101,7 @@ def _scene(ctx, s: Section, scene: str) -> tuple:
     s.values.setdefault("scenes", {})[scene] = {
         "shares": split.shares, "split": split.as_dict(), "sentence": lp.sentence(split),
         "rendered": {m: f.as_dict() for m, f in fits.items()}}
-    return scene, split.shares
+    return split.shares
 
 
 def _rendered_claims(s: Section, scene: str, fits: dict) -> None:
@@ -145,14 +150,13 @@ def build(ctx) -> Section:
                   ("the missing light, by class", svg(r"1 - \frac{\sum Y_{\mathrm{method}}}{\sum Y_{\mathrm{ref}}}"
                                                      r" = \sum_c s_c\,(1 - e_c) + \epsilon"))]
     rows = [_scene(ctx, s, scene) for scene in SCENES]
-    if not ctx.dry:      # the page's headline: the first scene's missing light, by class
-        s.values["headline"] = f"{SCENES[0]}: {s.values['scenes'][SCENES[0]]['sentence']}"
+    # the page's headline: the first scene's missing light, by class
+    s.values["headline"] = ctx.measured(lambda: f"{SCENES[0]}: {s.values['scenes'][SCENES[0]]['sentence']}", dry="")
     png = ctx.path("class-shares.png")
-    if not ctx.dry:
-        stacked_bar(png, rows, classes_mod.names(), "the reference's light, by light path class")
-    s.figures.insert(0, Figure("class-shares", "Each scene's light by class", plot=ctx.rel(png),
-                               plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False,
-                               caption="Shares of the path-traced reference's luminance, by light path class."))
+    ctx.measured(lambda: stacked_bar(png, rows, classes_mod.names(), "the reference's light, by light path class"))
+    s.figures.insert(0, figures.plot_figure(
+        ctx, "class-shares", "Each scene's light by class", png,
+        caption="Shares of the path-traced reference's luminance, by light path class."))
     s.notes.append(f"Definition: {lp.DEFINITION}. A class counts as rendered when |e_c − 1| ≤ {lp.TOLERANCE:g} is "
                    f"not rejected and |e_c| ≤ {lp.TOLERANCE:g} is (✓), missed for the reverse (✗); 'partly' when "
                    f"both are rejected, '?' when neither is.")

@@ -11,7 +11,7 @@ from mitsuba_scenes.lecture import GRID_EXPONENTS, GRID_SPECULAR, grid_centre
 from .. import metrics
 from ..engine.render import Render
 from ..studies import analysis
-from . import diagrams
+from . import diagrams, figures
 from .claims import claim, fmt
 from .common import ball, clipped_share, command, label, panel, shadow_mask, unclipped_ev
 from .formulas import svg
@@ -35,27 +35,28 @@ def add_diagrams(ctx, s) -> None:
     normal = 0.8 * to_light + 1.2 * to_eye           # a point beside the highlight: α is not 0
     normal /= np.linalg.norm(normal)
     png = ctx.path("vectors.png")
-    geometry = diagrams.vectors(png, c + SPHERE_RADIUS * normal, normal, LIGHT, EYE, SPHERE_N) if not ctx.dry else {}
-    s.figures.append(Figure("vectors", "N, L, R, E, H at a point of the middle sphere", plot=ctx.rel(png),
-                            plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False,
-                            alt="Vector diagram: the normal N, the direction L to the light, its mirror direction R "
-                                "= 2N(N·L) − L, the direction E to the eye and the half vector H, with the angles θ "
-                                "and α, at a point of the scene's middle sphere.",
-                            caption="Computed from phong-spheres' own light, camera and middle sphere: θ is the angle "
-                                    "between N and L (diffuse: cos θ), α between R and E (Phong: cos^n α); Blinn uses "
-                                    "the angle between N and H instead."))
+    geometry = ctx.measured(lambda: diagrams.vectors(png, c + SPHERE_RADIUS * normal, normal, LIGHT, EYE, SPHERE_N),
+                            dry={})
+    s.figures.append(figures.plot_figure(
+        ctx, "vectors", "N, L, R, E, H at a point of the middle sphere", png,
+        alt="Vector diagram: the normal N, the direction L to the light, its mirror direction R "
+            "= 2N(N·L) − L, the direction E to the eye and the half vector H, with the angles θ "
+            "and α, at a point of the scene's middle sphere.",
+        caption="Computed from phong-spheres' own light, camera and middle sphere: θ is the angle "
+                "between N and L (diffuse: cos θ), α between R and E (Phong: cos^n α); Blinn uses "
+                "the angle between N and H instead."))
     png = ctx.path("blinn-grazing.png")
-    match = diagrams.blinn_match(png, 16.0) if not ctx.dry else {20.0: {"ratio": 4.0}, 80.0: {"ratio": 4.0}}
+    match = ctx.measured(lambda: diagrams.blinn_match(png, 16.0), dry={20.0: {"ratio": 4.0}, 80.0: {"ratio": 4.0}})
     near, grazing = match[20.0]["ratio"], match[80.0]["ratio"]
-    s.figures.append(Figure("blinn-grazing", "Phong (n = 16) against Blinn-Phong (n′ = 4n and fitted), light at 20° "
-                            "and at 80°", plot=ctx.rel(png), plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False,
-                            alt="Two plots of the specular lobe against the view angle: Phong with n = 16, Blinn-Phong "
-                                "with n′ = 64 and with the best-fitting n′, for a light near the normal and a grazing "
-                                "light.",
-                            caption=f"The exponent that makes Blinn's lobe closest to Phong's (least squares over every "
-                                    f"view direction of the hemisphere): {near:.1f} n with the light at 20°, {grazing:.1f} n at 80°. The "
-                                    "“4n” rule holds near the normal; at grazing light the two lobes differ in shape, "
-                                    "not only in width."))
+    s.figures.append(figures.plot_figure(
+        ctx, "blinn-grazing", "Phong (n = 16) against Blinn-Phong (n′ = 4n and fitted), light at 20° and at 80°", png,
+        alt="Two plots of the specular lobe against the view angle: Phong with n = 16, Blinn-Phong "
+            "with n′ = 64 and with the best-fitting n′, for a light near the normal and a grazing "
+            "light.",
+        caption=f"The exponent that makes Blinn's lobe closest to Phong's (least squares over every "
+                f"view direction of the hemisphere): {near:.1f} n with the light at 20°, {grazing:.1f} n at 80°. The "
+                "“4n” rule holds near the normal; at grazing light the two lobes differ in shape, "
+                "not only in width."))
     s.values.update({"vectors": geometry, "blinn_ratio_near": near, "blinn_ratio_grazing": grazing})
     s.claims.append(claim(
         f"Near the normal Blinn-Phong matches Phong with n′ ≈ 4n (measured: {near:.1f} n); at a grazing light the "
@@ -82,15 +83,13 @@ def grid_clipping(ctx, side: int, renders, ev: float) -> list:
 
 
 def _fit_numbers(ctx, reference, off, fitted) -> dict:
-    if ctx.dry:
-        return {"relmse off": 0.0, "relmse fitted": 0.0, "mse off": 0.0, "mse fitted": 0.0}
     return {"relmse off": ctx.metric("relmse", reference, off), "relmse fitted": ctx.metric("relmse", reference, fitted),
             "mse off": ctx.metric("mse", reference, off), "mse fitted": ctx.metric("mse", reference, fitted)}
 
 
-def ambient_fit_words(ctx, reference, off, fitted) -> str:
-    """What the fitted ambient does to the errors, in a sentence built from the measured numbers."""
-    v = _fit_numbers(ctx, reference, off, fitted)
+def ambient_fit_words(v: dict) -> str:
+    """What the fitted ambient does to the errors (``v`` from :func:`_fit_numbers`), in a sentence
+    built from the measured numbers."""
     mse = f"MSE {fmt(v['mse off'])} → {fmt(v['mse fitted'])}"
     rel = f"relMSE {fmt(v['relmse off'])} → {fmt(v['relmse fitted'])}"
     if v["relmse fitted"] > v["relmse off"]:
@@ -118,8 +117,24 @@ def build(ctx) -> Section:
                   ("normalized", svg(r"f_r = \frac{k_d}{\pi} + k_s\frac{n+2}{2\pi}\cos^n\alpha"))]
 
     add_diagrams(ctx, s)
+    _terms(ctx, s)
+    grid_ev, clipped = _grid(ctx, s)
+    ratio, ev, plane_clipped = _classic(ctx, s)
+    scene = "cornell-box-point"
+    reference, fitted, fit = _ambient(ctx, s, scene)
+    s.values.update({"classic_ratio": ratio, "fitted_ambient": fitted, "grid_ev": grid_ev,
+                     "grid_clipped": clipped, "plane_ev": ev, "plane_clipped": plane_clipped, "ambient_fit": fit})
+    s.numbers = [("classic / normalized brightness", fmt(ratio, 4), "π = 3.142"),
+                 ("fitted I_a", fmt(fitted), f"against path at {reference.spp} spp")]
+    s.commands = [command(f"render {TERMS_SCENE} --method local:ambient={AMBIENT},aovs=specular -o terms.exr"),
+                  command("render phong-grid --method local --set lobe=blinn -o blinn.exr"),
+                  command("render lit-plane --method local --set material=phong-classic -o classic.exr"),
+                  command(f"compare {scene}")]
+    return s
 
-    # the term strip from local's AOVs, with the lecture's own (classic, unnormalized) formula
+
+def _terms(ctx, s) -> None:
+    """The term strip from local's AOVs, with the lecture's own (classic, unnormalized) formula."""
     r = ctx.render(TERMS_SCENE, {"name": "local", "ambient": AMBIENT, "aovs": "ambient,diffuse,specular"},
                    material=CLASSIC)
     ambient, diffuse, specular = AMBIENT * _aov(r, "ambient"), _aov(r, "diffuse"), _aov(r, "specular")
@@ -133,14 +148,23 @@ def build(ctx) -> Section:
         Panel(ctx.image("term-sum", r.image, ev), "sum = the rendered image", f"{r.spp} spp · {r.seconds:.2f} s")],
         exposure=ev, caption=f"Rendered with material={CLASSIC}: the lecture's formula as written, k_d max(L·N, 0) + "
                              f"k_s max(R·E, 0)^n with no 1/π and no (n+2)/2π."))
-    error = float(np.abs(total - r.image).max()) if not ctx.dry else 0.0
+    error = ctx.measured(lambda: float(np.abs(total - r.image).max()), dry=0.0)
     s.claims.append(claim("The three terms add up to the rendered image.",
                           "max |ambient + diffuse + specular − image| < 1e-4 × max(image) + 1e-6",
                           {"max difference": error, "max image": float(r.image.max())},
                           lambda v: v["max difference"] <= 1e-4 * v["max image"] + 1e-6))
 
-    # n across, k_s down; and Phong against Blinn-Phong on the same grid: the lecture's classic formula,
-    # whose highlight peaks at k_s I_s whatever n, so that the k_s rows differ and n only sharpens
+
+def _highlight_pixels(render) -> float:
+    """Pixels whose specular term exceeds 10 % of its maximum."""
+    y = metrics.luminance(_aov(render, "specular"))
+    return float((y > 0.1 * y.max()).sum()) if y.max() > 0 else 0.0
+
+
+def _grid(ctx, s) -> tuple[float, list]:
+    """n across, k_s down; and Phong against Blinn-Phong on the same grid: the lecture's classic formula,
+    whose highlight peaks at k_s I_s whatever n, so that the k_s rows differ and n only sharpens.
+    Returns (the EV written at, each sphere's clipped share)."""
     side = max(ctx.quality.long_side, 96)
     phong = ctx.render("phong-grid", "local:aovs=specular", long_side=side, material=CLASSIC)
     blinn = ctx.render("phong-grid", "local:aovs=specular", long_side=side, lobe="blinn", material=CLASSIC)
@@ -158,15 +182,16 @@ def build(ctx) -> Section:
         "Every sphere's highlight is shown unclipped, so the three k_s rows are told apart by brightness.",
         "largest share of a sphere's highlight pixels (specular > 10 % of that sphere's peak) above display white "
         "≤ 3 %", {"most clipped sphere": max(clipped), "EV": grid_ev}, lambda v: v["most clipped sphere"] <= 0.03))
-    def highlight(render):
-        y = metrics.luminance(_aov(render, "specular"))
-        return float((y > 0.1 * y.max()).sum()) if y.max() > 0 else 0.0
-    bright_p, bright_b = highlight(phong), highlight(blinn)
+    bright_p, bright_b = _highlight_pixels(phong), _highlight_pixels(blinn)
     s.claims.append(claim("At the same exponent, Blinn-Phong's highlights cover more pixels than Phong's.",
                           "pixels whose specular term exceeds 10 % of its maximum: Blinn > Phong",
                           {"Phong pixels": bright_p, "Blinn pixels": bright_b}, lambda v: v["Blinn pixels"] > v["Phong pixels"]))
+    return grid_ev, clipped
 
-    # classic against normalized: a white-ish diffuse plane under a point light
+
+def _classic(ctx, s) -> tuple[float, float, float]:
+    """Classic against normalized: a white-ish diffuse plane under a point light.
+    Returns (classic / normalized, the EV written at, the clipped share at it)."""
     normalized = ctx.render("lit-plane", "local", long_side=32)
     classic = ctx.render("lit-plane", "local", long_side=32, material="phong-classic")
     ratio = float(classic.image.mean() / normalized.image.mean()) if normalized.image.mean() > 0 else float("nan")
@@ -185,16 +210,20 @@ def build(ctx) -> Section:
     s.claims.append(claim(f"At {ev:+g} EV neither plane clips, so the two brightnesses can be compared by eye.",
                           "share of either plane's pixels above display white at that EV = 0",
                           {"clipped share": plane_clipped, "EV": ev}, lambda v: v["clipped share"] == 0))
+    return ratio, ev, plane_clipped
 
-    # the ambient term: off, on, fitted to the path-traced reference
-    scene = "cornell-box-point"
+
+def _ambient(ctx, s, scene: str):
+    """The ambient term: off, on, fitted to the path-traced reference.
+    Returns (the reference, the fitted I_a, the errors without and with it)."""
     reference, _ = ctx.reference(scene)
     off = ctx.render(scene, "local:aovs=ambient")
     on = ctx.render(scene, "local:ambient=0.2")
     free = ctx.render(scene, "local:shadows=false")
-    fitted = (analysis.fit_ambient(reference.image, off.image, _aov(off, "ambient")) if not ctx.dry
-              else {"ambient": 0.0, "image": off.image})
+    fitted = ctx.measured(lambda: analysis.fit_ambient(reference.image, off.image, _aov(off, "ambient")),
+                          dry={"ambient": 0.0, "image": off.image})
     fitted_render = Render(fitted["image"], {}, off.seconds, off.spp, off.seed, {})
+    fit = _fit_numbers(ctx, reference.image, off.image, fitted["image"])      # ctx.metric: 0 on the dry pass
     s.figures.append(Figure("ambient", f"{scene}: ambient off | on (I_a = 0.2) | fitted | path", [
         panel(ctx, "ambient-off", off, "local, no ambient"),
         panel(ctx, "ambient-on", on, "local, I_a = 0.2"),
@@ -202,7 +231,7 @@ def build(ctx) -> Section:
         panel(ctx, "ambient-path", reference, label("path"))],
         caption="The fitted I_a is the least-squares best single ambient radiance for local's own image against "
                 "the path-traced reference of this scene (the same render shown on the right). " +
-                ambient_fit_words(ctx, reference.image, off.image, fitted["image"])))
+                ambient_fit_words(fit)))
     shadows = shadow_mask(off.image, free.image, 0.9)
     s.claims.append(claim(
         "Without the ambient term the shadows are black; with it they take the colour k_a I_a.",
@@ -211,13 +240,4 @@ def build(ctx) -> Section:
          "on": float(metrics.luminance(on.image)[shadows].mean()) if shadows.any() else 0.0,
          "shadow pixels": float(shadows.sum())},
         lambda v: v["shadow pixels"] > 0 and v["off"] < 1e-4 and v["on"] > 1e-3))
-    s.values.update({"classic_ratio": ratio, "fitted_ambient": fitted["ambient"], "grid_ev": grid_ev,
-                     "grid_clipped": clipped, "plane_ev": ev, "plane_clipped": plane_clipped,
-                     "ambient_fit": _fit_numbers(ctx, reference.image, off.image, fitted["image"])})
-    s.numbers = [("classic / normalized brightness", fmt(ratio, 4), "π = 3.142"),
-                 ("fitted I_a", fmt(fitted["ambient"]), f"against path at {reference.spp} spp")]
-    s.commands = [command(f"render {TERMS_SCENE} --method local:ambient={AMBIENT},aovs=specular -o terms.exr"),
-                  command("render phong-grid --method local --set lobe=blinn -o blinn.exr"),
-                  command("render lit-plane --method local --set material=phong-classic -o classic.exr"),
-                  command(f"compare {scene}")]
-    return s
+    return reference, fitted["ambient"], fit

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from .. import metrics
 from ..engine import methods as methods_mod
-from . import diagrams, raster_section
+from . import diagrams, figures, raster_section
 from .claims import claim, fmt
 from .common import ball, command, label, lum, panel
 from .formulas import svg
@@ -66,18 +66,17 @@ def build(ctx) -> Section:
 def _rays(ctx, s) -> None:
     """The diagram of the rays ray casting and Whitted trace."""
     png = ctx.path("rays.png")
-    if not ctx.dry:
-        diagrams.rays(png)
-    s.figures.append(Figure("rays", "The rays each method traces", plot=ctx.rel(png),
-                            plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False,
-                            alt="Left: an eye ray from the eye to a surface point and a shadow ray from there to the "
-                                "light, a second shadow ray stopped by an occluder. Right: at a glass surface the eye "
-                                "ray splits into a reflected ray (weight F) and a refracted ray (weight 1 − F).",
-                            caption="Ray casting: one eye ray per pixel, one shadow ray per light at the hit. Whitted: "
-                                    "at a mirror the reflected ray continues; at glass both the reflected (Fresnel "
-                                    "F) and the refracted (1 − F) ray are traced, each to its own hit, down to "
-                                    "specular_depth — lightgap's whitted does exactly that, so its glass has no "
-                                    "noise."))
+    ctx.measured(lambda: diagrams.rays(png))
+    s.figures.append(figures.plot_figure(
+        ctx, "rays", "The rays each method traces", png,
+        alt="Left: an eye ray from the eye to a surface point and a shadow ray from there to the "
+            "light, a second shadow ray stopped by an occluder. Right: at a glass surface the eye "
+            "ray splits into a reflected ray (weight F) and a refracted ray (weight 1 − F).",
+        caption="Ray casting: one eye ray per pixel, one shadow ray per light at the hit. Whitted: "
+                "at a mirror the reflected ray continues; at glass both the reflected (Fresnel "
+                "F) and the refracted (1 − F) ray are traced, each to its own hit, down to "
+                "specular_depth — lightgap's whitted does exactly that, so its glass has no "
+                "noise."))
 
 
 def _ladder(ctx, s) -> None:

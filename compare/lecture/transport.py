@@ -150,7 +150,7 @@ def build(ctx) -> Section:
     for case in CASES:
         _scene(ctx, s, case, budget)
     _summary(s)
-    _naive(ctx, s, budget)
+    ctx.measured(lambda: _naive(ctx, s, budget))       # no render the store plans: it counts light paths
     methods = ",".join(method_text(m) for m in METHODS)
     s.commands = [command(f"converge {c.scene} --methods {methods} --reference {method_text(c.reference)} "
                           + "".join(f"--set {k}={v} " for k, v in c.params) + "--metric relmse --spps 1,4,16,64")
@@ -177,25 +177,13 @@ def _scene(ctx, s, case: Case, budget: Budget) -> None:
     equal_spp_error = {m: ladder[m][top - 1]["relmse"] for m in METHODS}
     top = ladder["path"][top - 1]["spp"]
 
-    # the images at equal time, and the reference
-    ev = exposure_for(reference.image, 99.0)
-    panels = [Panel(ctx.image(f"{stem}-reference", reference.image, ev),
-                    f"reference: {case.reference}", f"{reference.spp} spp · {reference.seconds:.2f} s")]
-    for method, r in equal.items():
-        panels.append(Panel(ctx.image(f"{stem}-{method}", r.image, ev), METHODS[method],
-                            f"{r.spp} spp · {r.seconds:.2f} s · relMSE {fmt(equal_error[method])}"))
-    s.figures.append(Figure(f"{stem}-equal-time", f"{case.scene}, {case.what}: the three at equal time "
-                            f"({budget.seconds:g} s each)", panels, exposure=ev,
-                            caption=f"Reference: {case.reference} at {reference.spp} spp, its own relMSE "
-                                    f"{fmt(noise['relmse'])} (from its two halves; differences below it are not "
-                                    f"differences). Each method's spp is calibrated from its measured time per sample."))
+    panels = _equal_time_figure(ctx, s, case, budget, reference, noise, equal, equal_error)
     png = ctx.path(f"{stem}-converge.png")
-    if not ctx.dry:
-        _converge_plot(png, case.scene, ladder, equal, equal_error, noise["relmse"])
-    s.figures.append(Figure(f"{stem}-converge", f"{case.scene}: error against spp and against seconds",
-                            plot=ctx.rel(png), plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False,
-                            caption="relMSE against the reference, log-log; the ringed points are the equal-time "
-                                    "images above; the dotted line is the reference's own noise."))
+    ctx.measured(lambda: _converge_plot(png, case.scene, ladder, equal, equal_error, noise["relmse"]))
+    s.figures.append(figures.plot_figure(
+        ctx, f"{stem}-converge", f"{case.scene}: error against spp and against seconds", png,
+        caption="relMSE against the reference, log-log; the ringed points are the equal-time "
+                "images above; the dotted line is the reference's own noise."))
     s.values["scenes"][case.scene] = {
         "reference": {"method": case.reference, "spp": reference.spp, "seconds": reference.seconds,
                       "relmse_noise": noise["relmse"], "image": panels[0].src},
@@ -220,6 +208,23 @@ def _scene(ctx, s, case: Case, budget: Budget) -> None:
     s.numbers += [(f"{case.scene}: {m}, equal time", f"relMSE {fmt(equal_error[m])}",
                    f"{equal[m].spp} spp in {equal[m].seconds:.2f} s (model {fmt(models[m][0])} s + "
                    f"{fmt(1e3 * models[m][1])} ms/spp)") for m in METHODS]
+
+
+def _equal_time_figure(ctx, s, case: Case, budget: Budget, reference, noise, equal, equal_error) -> list:
+    """The images at equal time beside the reference; returns the panels (the reference's first)."""
+    stem = case.scene
+    ev = exposure_for(reference.image, 99.0)
+    panels = [Panel(ctx.image(f"{stem}-reference", reference.image, ev),
+                    f"reference: {case.reference}", f"{reference.spp} spp · {reference.seconds:.2f} s")]
+    for method, r in equal.items():
+        panels.append(Panel(ctx.image(f"{stem}-{method}", r.image, ev), METHODS[method],
+                            f"{r.spp} spp · {r.seconds:.2f} s · relMSE {fmt(equal_error[method])}"))
+    s.figures.append(Figure(f"{stem}-equal-time", f"{case.scene}, {case.what}: the three at equal time "
+                            f"({budget.seconds:g} s each)", panels, exposure=ev,
+                            caption=f"Reference: {case.reference} at {reference.spp} spp, its own relMSE "
+                                    f"{fmt(noise['relmse'])} (from its two halves; differences below it are not "
+                                    f"differences). Each method's spp is calibrated from its measured time per sample."))
+    return panels
 
 
 def _winner_claim(case: Case, equal_error: dict, equal_spp_error: dict, top: int, spps: dict):
@@ -296,16 +301,15 @@ def _caustic_claim(ctx, s, spec, reference, equal) -> None:
 def _diagrams(ctx, s) -> None:
     """The three directions drawn: eye subpath, light subpath, and the connection that joins them."""
     png = ctx.path("directions.png")
-    if not ctx.dry:
-        transport_figures.directions(png)
-    s.figures.append(Figure("directions", "The three directions as ray diagrams", plot=ctx.rel(png),
-                            plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False,
-                            caption="Backward: the eye subpath x₁, x₂ … bounces off surfaces and each vertex is "
-                                    "joined to the lamp by a light sample. Forward: the light subpath y₁, y₂ … and "
-                                    "each vertex joined to the eye. Bidirectional: an eye subpath of t vertices and "
-                                    "a light subpath of s vertices joined by one connection (a shadow ray); every "
-                                    "(s, t) with the same path length k = s + t − 1 is another way to sample the "
-                                    "same path."))
+    ctx.measured(lambda: transport_figures.directions(png))
+    s.figures.append(figures.plot_figure(
+        ctx, "directions", "The three directions as ray diagrams", png,
+        caption="Backward: the eye subpath x₁, x₂ … bounces off surfaces and each vertex is "
+                "joined to the lamp by a light sample. Forward: the light subpath y₁, y₂ … and "
+                "each vertex joined to the eye. Bidirectional: an eye subpath of t vertices and "
+                "a light subpath of s vertices joined by one connection (a shadow ray); every "
+                "(s, t) with the same path length k = s + t − 1 is another way to sample the "
+                "same path."))
 
 
 def _pyramid(ctx, s, budget: Budget) -> None:
@@ -314,8 +318,11 @@ def _pyramid(ctx, s, budget: Budget) -> None:
     spp = PYRAMID_SPP.get(ctx.quality.name, PYRAMID_SPP["standard"])
     spec = ctx.spec(PYRAMID_SCENE, long_side=budget.long_side)
     r = ctx.render(spec, f"bdpt:max_depth={PYRAMID_DEPTH},strategies=true", spp)
-    if ctx.dry:
-        return
+    ctx.measured(lambda: _pyramid_figures(ctx, s, r, spp))
+
+
+def _pyramid_figures(ctx, s, r, spp: int) -> None:
+    """The pyramid's two figures from bdpt's (s, t) AOVs, and the claim that the weighted ones sum to the image."""
     ev = exposure_for(r.image, 99.0)
     shown = display.Display(display.current().exposure + ev, display.current().tonemap)
     pairs = [(a, k + 1 - a) for k in range(1, PYRAMID_DEPTH + 1) for a in range(k + 1) if (a, k + 1 - a) != (0, 1)]
@@ -325,8 +332,7 @@ def _pyramid(ctx, s, budget: Budget) -> None:
         png = ctx.path(f"pyramid-{kind}.png")
         transport_figures.pyramid(png, {st: display.encode(x, shown) for st, x in images.items()}, PYRAMID_DEPTH,
                                   f"{PYRAMID_SCENE}, bdpt max_depth {PYRAMID_DEPTH}, {spp} spp: {kind} (s, t) images")
-        s.figures.append(Figure(f"pyramid-{kind}", f"The strategy pyramid, {kind}", plot=ctx.rel(png),
-                                plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False, caption=(
+        s.figures.append(figures.plot_figure(ctx, f"pyramid-{kind}", f"The strategy pyramid, {kind}", png, caption=(
                                     "Each strategy alone (C*_{s,t}, unweighted): s light vertices joined to t eye "
                                     "vertices; each row one path length k, each a full estimate of the light of "
                                     "that length, noisy where its sampling is poor." if kind == "unweighted" else
@@ -351,8 +357,6 @@ def _pyramid(ctx, s, budget: Budget) -> None:
 
 def _naive(ctx, s, budget: Budget) -> None:
     """The lecture's naive light tracer, counted on the open room: light paths that pass through the lens."""
-    if ctx.dry:
-        return
     scene = load_scene(ctx.spec(NAIVE_SCENE, long_side=budget.long_side))
     pinhole = lens_hits(scene, 0.0, budget.naive_paths, MAX_DEPTH)
     lens = lens_hits(scene, NAIVE_LENS, budget.naive_paths, MAX_DEPTH)
@@ -432,7 +436,7 @@ def _ladder(ctx, spec, method: str, budget: Budget) -> list:
     while True:
         r = _timed(ctx, spec, method, spp)
         rows.append({"spp": spp, "seconds": r.seconds, "render": r})
-        done = spp >= budget.ladder[-1] if ctx.dry else len(rows) >= 2 and r.seconds >= budget.seconds / 3
+        done = ctx.measured(lambda: len(rows) >= 2 and r.seconds >= budget.seconds / 3, dry=spp >= budget.ladder[-1])
         if done or spp * LADDER_STEP > MAX_EQUAL_SPP:
             return rows
         spp *= LADDER_STEP
@@ -449,13 +453,10 @@ def _equal_time(ctx, spec, method: str, rows: list, budget: Budget):
     """The render of ``method`` in ``budget.seconds``: spp from the ladder's time model, then, if the
     measured time is off by more than :data:`RECALIBRATE`, once more from a model refitted on it.
     Returns (render, [(spp, seconds) of each attempt])."""
-    if ctx.dry:
-        r = _timed(ctx, spec, method, budget.ladder[-1])
-        return r, [(r.spp, r.seconds)]
-    spp = calibrate(_fit_points(rows), budget.seconds)
+    spp = ctx.measured(lambda: calibrate(_fit_points(rows), budget.seconds), dry=budget.ladder[-1])
     r = _timed(ctx, spec, method, spp)
     attempts = [(spp, r.seconds)]
-    if off_budget(r.seconds, budget.seconds):
+    if ctx.measured(lambda: off_budget(r.seconds, budget.seconds), dry=False):     # the dry pass plans one render
         points = {row["spp"]: row["seconds"] for row in rows} | {spp: r.seconds}
         again = calibrate(sorted(points.items())[-2:], budget.seconds)
         if again != spp:
