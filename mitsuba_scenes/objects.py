@@ -9,7 +9,7 @@ import mitsuba as mi
 from .parts import MATERIALS, material, point_light, rectangle, rgb, sensor
 from .registry import Parameter, scene
 
-__all__ = ["apple", "DATA", "floor", "FOV", "light_by_type", "LIGHT_TYPES", "MATERIAL", "phong_spheres",
+__all__ = ["apple", "DATA", "FINISHES", "floor", "FOV", "light_by_type", "LIGHT_TYPES", "MATERIAL", "phong_spheres",
            "RESOLUTION", "shading_modes"]
 
 T = mi.ScalarTransform4f
@@ -53,6 +53,22 @@ def light_by_type(light: str, colour, strength: float, position=(2.0, 4.0, 3.0),
 LIGHT_TYPES = ("ambient", "directional", "point", "spot", "cosine_spot", "area")
 
 
+FINISHES = ("plastic", "diffuse", "glossy", "mirror")
+GLOSSY_KS = 0.4
+
+
+def _ball_finish(kind: str, finish: str, colour) -> dict:
+    """The apple's BSDF: its plastic, or the same colour diffuse or glossy (k_d scaled by 1 − k_s so that
+    k_d + k_s ≤ 1), or a silver mirror (Mitsuba's smooth conductor, which has no colour of its own)."""
+    if finish == "mirror":
+        return {"type": "conductor", "material": "Ag"}
+    if finish == "diffuse":
+        return material(kind, colour, 0.0, 40)
+    if finish == "glossy":
+        return material(kind, [c * (1.0 - GLOSSY_KS) for c in colour], GLOSSY_KS, 40)
+    return material(kind, colour, 0.05 if kind != "mitsuba" else 0.0, 40)
+
+
 @scene("apple", "Why does red look red? A red ball on a white table",
        "The ball absorbs green and blue and reflects red. Under global illumination that red light "
        "lands on the white table: the table blushes around the ball and the shadow turns warm. "
@@ -62,7 +78,9 @@ LIGHT_TYPES = ("ambient", "directional", "point", "spot", "cosine_spot", "area")
         Parameter("light", "area", "kind of light", kind="str", choices=("point", "area", "directional", "spot")),
         Parameter("light_colour", (1.0, 1.0, 1.0), "colour of the light", kind="rgb", low=0.0, high=100.0),
         Parameter("apple_colour", (0.8, 0.05, 0.04), "albedo of the ball", kind="rgb", low=0.0, high=1.0),
-        Parameter("table_albedo", 0.8, "albedo of the table", low=0.0, high=1.0)))
+        Parameter("table_albedo", 0.8, "albedo of the table", low=0.0, high=1.0),
+        Parameter("finish", "plastic", "the ball's surface: the apple's plastic (k_s 0.05), or the same ball "
+                  "diffuse, glossy (k_s 0.4, n 40) or a mirror", kind="str", choices=FINISHES)))
 def apple(**p):
     kind = p["material"]
     return {
@@ -70,7 +88,7 @@ def apple(**p):
         "sensor": sensor(p["resolution"], origin=(0, 1.6, 4.0), target=(0, 0.5, 0), fov=p["fov"]),
         "table": floor(kind, p["table_albedo"]),
         "apple": {"type": "sphere", "center": [0, 0.6, 0], "radius": 0.6,
-                  "bsdf": material(kind, p["apple_colour"], 0.05 if kind != "mitsuba" else 0.0, 40)},
+                  "bsdf": _ball_finish(kind, p["finish"], p["apple_colour"])},
         **light_by_type(p["light"], p["light_colour"], 1.0, position=(1.5, 3.5, 1.5)),
     }
 

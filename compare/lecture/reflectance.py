@@ -8,15 +8,18 @@ import numpy as np
 
 from .. import metrics
 from .claims import claim, fmt
-from .common import ball, clipped_share, command, label, panel
+from .common import ball, clipped_share, command, erode, panel
 from .formulas import svg
 from .model import Figure, Section
 
-__all__ = ["build", "EXPONENTS", "SCENE", "SMOOTH"]
+__all__ = ["build", "EXPONENTS", "FINISH_BALL", "FINISH_LIGHT", "FINISHES", "finish_numbers", "SCENE", "SMOOTH"]
 
 SCENE = "shading-modes"
 SMOOTH = ((1.2, 0.9, 0.0), 0.9)
 EXPONENTS = (4.0, 16.0, 64.0, 256.0, 1024.0)
+# the apple scene's ball, its area light's centre and its camera (mitsuba_scenes.objects.apple), for the row of finishes
+FINISHES = ("mirror", "diffuse", "glossy")
+FINISH_BALL, FINISH_LIGHT, FINISH_EYE = ((0.0, 0.6, 0.0), 0.6), (1.5, 3.5, 1.5), (0.0, 1.6, 4.0)
 
 
 def build(ctx) -> Section:
@@ -28,6 +31,7 @@ def build(ctx) -> Section:
     s.formulas = [("Lambert", svg(r"I_d\,k_d\,\cos\theta = I_d\,k_d \max(L\cdot N, 0)")),
                   ("glossy lobe (Phong)", svg(r"k_s \max(R\cdot E, 0)^n")),
                   ("same width in rough plastic", svg(r"\alpha = \sqrt{2/(n+2)}"))]
+    _finishes(ctx, s)
     p, _ = ctx.positions(SCENE)
     smooth = ball(p, *SMOOTH, margin=0.05)
     local_srcs, path_srcs, peaks, widths, images, highlights = [], [], [], [], [], []
@@ -64,6 +68,62 @@ def build(ctx) -> Section:
          "clipped n=4": clipped[0], "clipped n=1024": clipped[-1]},
         lambda v: v["peak n=1024"] > v["peak n=4"] and v["area n=1024"] < v["area n=4"]))
     s.numbers = [(f"n = {int(n)}", fmt(pk), "peak luminance of the smooth sphere (local)") for n, pk in zip(EXPONENTS, peaks)]
-    s.commands = [command(f"render {SCENE} --method local --set exponent=256 -o glossy.exr"),
+    s.commands = [command("compare apple --methods path --set finish=mirror"),
+                  command(f"render {SCENE} --method local --set exponent=256 -o glossy.exr"),
                   command(f"render {SCENE} --method path --set material=mitsuba --set exponent=256 -o rough.exr")]
     return s
+
+
+def finish_numbers(image: np.ndarray, p: np.ndarray, n: np.ndarray) -> dict:
+    """What the row of finishes shows, measured on one render of the apple's ball: its peak luminance,
+    the correlation of its luminance with cos θ = N·L (the diffuse law) over the pixels the light faces,
+    and the angle between the light and the mirror direction of the view at its brightest pixel."""
+    mask = erode(ball(p, *FINISH_BALL), 1)
+    y = metrics.luminance(image)
+    if not mask.any() or not y[mask].max() > 0:
+        return {"peak": 0.0, "cos correlation": 0.0, "highlight angle": 180.0}
+    with np.errstate(invalid="ignore"):
+        to_light = np.asarray(FINISH_LIGHT, np.float64) - p
+        to_light /= np.linalg.norm(to_light, axis=2, keepdims=True)
+        to_eye = np.asarray(FINISH_EYE, np.float64) - p
+        to_eye /= np.linalg.norm(to_eye, axis=2, keepdims=True)
+        cos_theta = np.sum(n * to_light, axis=2)
+    lit = mask & (cos_theta > 0.05)
+    correlation = float(np.corrcoef(y[lit], cos_theta[lit])[0, 1]) if lit.sum() > 2 else 0.0
+    top = np.unravel_index(np.argmax(np.where(mask, y, -np.inf)), y.shape)
+    normal, eye = n[top], to_eye[top]
+    mirrored = 2.0 * normal * float(normal @ eye) - eye               # R = 2N(N·E) − E: where the view reflects to
+    angle = float(np.degrees(np.arccos(np.clip(mirrored @ to_light[top], -1.0, 1.0))))
+    return {"peak": float(y[mask].max()), "cos correlation": correlation, "highlight angle": angle}
+
+
+def _finishes(ctx, s) -> None:
+    """Mirror, diffuse and glossy side by side: the same ball, the same light, path-traced (a mirror shows
+    only what other surfaces send it, so ray casting would show it black)."""
+    spp = ctx.quality.ref_spp // 4
+    renders = {f: ctx.render("apple", "path", spp, finish=f) for f in FINISHES}
+    p, n = ctx.positions("apple")
+    v = ctx.measured(lambda: {f: finish_numbers(r.image, p, n) for f, r in renders.items()},
+                     dry={f: {"peak": 1.0, "cos correlation": 0.0, "highlight angle": 0.0} for f in FINISHES})
+    mirror, diffuse, glossy = v["mirror"], v["diffuse"], v["glossy"]
+    s.values["finishes"] = v
+    s.figures.append(Figure("finishes", "The same ball, the same lamp: mirror | diffuse | glossy (path tracing)", [
+        panel(ctx, f"finish-{f}", r, {"mirror": "mirror (smooth silver)", "diffuse": "diffuse (Lambert, k_d)",
+                                      "glossy": "glossy (k_d + k_s 0.4, n = 40)"}[f]) for f, r in renders.items()],
+        caption=f"The diffuse ball's brightness follows cos θ to the lamp (correlation {diffuse['cos correlation']:.2f} "
+                f"over the pixels it faces); the glossy ball adds a highlight where the view's mirror direction "
+                f"points at the lamp ({glossy['highlight angle']:.0f}° off at its brightest pixel), "
+                f"{glossy['peak'] / max(diffuse['peak'], 1e-9):.1f}× the diffuse ball's peak; the mirror shows "
+                f"the lamp itself ({mirror['peak'] / max(glossy['peak'], 1e-9):.1f}× the glossy peak) and the "
+                f"table, and its brightness does not follow cos θ (correlation {mirror['cos correlation']:.2f})."))
+    s.claims.append(claim(
+        "Diffuse follows the lamp's angle, glossy adds a highlight around the mirror direction, a mirror shows "
+        "the lamp itself.",
+        "diffuse: correlation of luminance with cos θ > 0.85; glossy: peak > 1.5 × diffuse's, within 20° of the "
+        "mirror direction; mirror: peak > 2 × glossy's and correlation with cos θ < 0.5",
+        {"diffuse correlation": diffuse["cos correlation"], "mirror correlation": mirror["cos correlation"],
+         "diffuse peak": diffuse["peak"], "glossy peak": glossy["peak"], "mirror peak": mirror["peak"],
+         "glossy highlight angle": glossy["highlight angle"]},
+        lambda x: x["diffuse correlation"] > 0.85 and x["glossy peak"] > 1.5 * x["diffuse peak"]
+        and x["glossy highlight angle"] < 20 and x["mirror peak"] > 2 * x["glossy peak"]
+        and x["mirror correlation"] < 0.5))
