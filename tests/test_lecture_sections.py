@@ -1,5 +1,5 @@
-"""The lecture's sections: one dry-run mechanism, and the row of finishes (§4), its caption checked against
-the numbers of the images it describes (draft size)."""
+"""The lecture's sections: one dry-run mechanism, the row of finishes (§4) and the wavelength figures (§1),
+each caption checked against the numbers of the image it describes (draft size)."""
 
 import ast
 import html
@@ -12,12 +12,13 @@ import pytest
 import mitsuba_scenes
 from compare import lecture
 from compare.image.io import read_exr
-from compare.lecture import quality, reflectance, report
+from compare.image.pixels import luminance
+from compare.lecture import quality, reflectance, report, wavelength
 from compare.lecture.context import Context
 from local_shading.errors import InputError
 
 ROOT = Path(__file__).resolve().parents[1]
-SECTIONS = ["reflectance"]
+SECTIONS = ["light-meets-matter", "reflectance"]
 # sections still testing ctx.dry themselves: being rewritten by another engineer (radiosity, issue 23)
 DRY_ALLOWED = {"context.py", "radiosity_method.py", "patch_mesh.py"}
 
@@ -104,3 +105,58 @@ def test_mirror_diffuse_and_glossy_side_by_side_are_what_the_caption_says(writte
     assert f"{v['mirror']['peak'] / v['glossy']['peak']:.1f}× the glossy peak" in caption
     assert f"{v['glossy']['highlight angle']:.0f}° off" in caption and caption in page
     assert _claim(s, "Diffuse follows the lamp's angle")["holds"]
+
+
+def test_the_spectra_caption_is_the_plotted_spectras(written):
+    """Recomputed with colour-science directly from the datasets the plot draws."""
+    import colour
+    out, page, sections = written
+    s = sections["light-meets-matter"]
+    fig = _figure(s, "spectra")
+    assert (out / fig["plot"]).is_file() and (out / fig["plot"]).with_suffix(".svg").is_file()
+    apple = colour.quality.datasets.SDS_TCS["CIE 1995"]["TCS09"]
+    line = colour.sd_gaussian(589.3, 5.0, colour.SpectralShape(360, 830, 1), method="FWHM")
+    share = line.values[np.abs(line.wavelengths - 589.3) <= 5].sum() / line.values.sum()
+    at_line, in_red = float(apple[589.3]), float(apple[650.0])
+    assert f"{100 * share:.0f} % of its power" in fig["caption"]
+    assert f"reflects {at_line:.2f} of the light" in fig["caption"]
+    assert f"in the red: {in_red:.2f}" in fig["caption"] and in_red > 5 * at_line
+    # one wavelength, one colour: the apple and a white under the line share their chromaticity
+    cmfs = colour.MSDS_CMFS["CIE 1931 2 Degree Standard Observer"]
+    white = colour.SDS_COLOURCHECKERS["ColorChecker N Ohta"]["white 9.5 (.05 D)"]
+    xy = [colour.XYZ_to_xy(colour.sd_to_XYZ(r.copy().align(line.shape), cmfs, line, method="Integration"))
+          for r in (apple, white)]
+    claim = _claim(s, "One wavelength has one colour")
+    assert claim["holds"] and claim["values"]["Δxy to white"] == pytest.approx(np.linalg.norm(xy[0] - xy[1]), abs=1e-3)
+
+
+def _ball_xy(image, mask):
+    import colour
+    return colour.XYZ_to_xy(colour.RGB_to_XYZ(image[mask].astype(np.float64).mean(axis=0), "sRGB"))
+
+
+def test_rgb_beside_spectral_under_sodium_light_measures_the_chromaticity_the_caption_states(written):
+    from compare.studies import spectral
+    out, page, sections = written
+    s = sections["light-meets-matter"]
+    fig = _figure(s, "rgb-vs-spectral")
+    rgb_panel, spectral_panel = fig["panels"]
+    assert rgb_panel["label"].startswith("RGB") and spectral_panel["label"].startswith("spectral")
+    rgb, spec = (read_exr(out / p["src"].replace(".png", ".exr")) for p in (rgb_panel, spectral_panel))
+    h, w = rgb.shape[:2]
+    masks = spectral.ball_masks(illuminant="LPS", resolution=f"{w}x{h}")
+    (a, white_a), (b, white_b) = ((_ball_xy(i, masks["red"]), _ball_xy(i, masks["white"])) for i in (rgb, spec))
+    v = s["values"]["rgb_vs_spectral"]
+    assert v["Δxy"] == pytest.approx(float(np.linalg.norm(a - b)), rel=1e-6)
+    assert v["Δxy white"] == pytest.approx(float(np.linalg.norm(white_a - white_b)), rel=1e-6)
+    assert f"Δxy = {v['Δxy']:.3f}" in fig["caption"] and f"ΔE2000 = {v['ΔE2000']:.0f}" in fig["caption"]
+    assert f"agrees within Δxy = {v['Δxy white']:.3f}" in fig["caption"]
+    # physics: one wavelength has one colour, so in the spectral render the apple has the white ball's
+    # chromaticity (the lamp's, as sRGB shows it); in RGB it stays far from it and redder (larger x)
+    assert np.linalg.norm(b - white_b) < 0.01
+    assert np.linalg.norm(a - white_a) > 0.05 and a[0] > white_a[0]
+    assert _claim(s, "Under the sodium lamp the RGB render")["holds"]
+    assert v["ΔE2000"] > 3 * v["ΔE2000 noise"]
+    # the grey ball's luminance is not what differs: both renders agree on it within a factor of 2
+    y_rgb, y_spec = (luminance(i)[masks["grey"]].mean() for i in (rgb, spec))
+    assert 0.5 < y_rgb / y_spec < 2.0

@@ -16,8 +16,8 @@ from local_shading import atomic
 from ..image.plots import pyplot
 from .model import Figure
 
-__all__ = ["bars", "colourbar_map", "irradiance", "loglog", "plot_figure", "save", "signed_colour", "strip",
-           "tone_curves"]
+__all__ = ["bars", "colourbar_map", "irradiance", "loglog", "plot_figure", "save", "signed_colour", "spectra",
+           "strip", "tone_curves"]
 
 
 def plot_figure(ctx, figure_id: str, title: str, png: Path, caption: str = "", alt: str = "") -> Figure:
@@ -115,6 +115,29 @@ def irradiance(png: Path, distance: tuple, angle: tuple, formats=("svg",)) -> li
     b.set_ylabel("E · d² / I", fontsize=10)
     b.legend(fontsize=9)
     b.grid(True, alpha=0.3)
+    return save(fig, png, formats)
+
+
+def spectra(png: Path, surfaces: dict, lamps: dict, marks=(), formats=("svg",)) -> list[Path]:
+    """Two panels against wavelength: ``surfaces`` = {label: reflectance} (colour-science
+    SpectralDistributions) on a 0–1 axis, and ``lamps`` = {label: SPD}, each divided by its maximum
+    (relative power); ``marks`` = [(nm, label)] drawn as vertical lines on both."""
+    plt = pyplot()
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.6))
+    for name, sd in surfaces.items():
+        a.plot(sd.wavelengths, sd.values, lw=2, label=name)
+    a.set_ylim(0, 1.05)
+    a.set_ylabel("reflectance", fontsize=10)
+    for name, sd in lamps.items():
+        b.plot(sd.wavelengths, sd.values / sd.values.max(), lw=1.5, label=name)
+    b.set_ylabel("relative spectral power (each lamp's peak = 1)", fontsize=10)
+    for ax in (a, b):
+        for nm, text in marks:
+            ax.axvline(nm, color="0.5", lw=0.8, ls=":")
+            ax.text(nm, 1.02, text, rotation=90, fontsize=7, ha="right", va="top", color="0.35")
+        ax.set_xlabel("wavelength λ (nm)", fontsize=10)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
     return save(fig, png, formats)
 
 

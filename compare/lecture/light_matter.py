@@ -5,11 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 import mitsuba_scenes
-from local_shading.errors import InputError
 
 from ..image.plots import pyplot
-from ..studies import spectral
-from . import figures
+from . import figures, wavelength
 from .claims import claim, fmt
 from .common import ball, command, label, lum, panel, rgb
 from .formulas import svg
@@ -57,7 +55,7 @@ def build(ctx) -> Section:
     s.commands = [command("render apple --method local --set light_colour=0,1,1 -o apple-red-free.exr"),
                   command("compare mirror-and-glass --methods local,whitted")]
     if "why-red" in mitsuba_scenes.names():
-        _why_red(ctx, s)
+        wavelength.add(ctx, s)
     return s
 
 
@@ -133,34 +131,3 @@ def _draw_diffraction(png, sin_theta, intensity, expected) -> None:
     b.set_yticks([])
     b.set_xlabel("sin θ: the pattern on a far screen (brightness ×4)")
     figures.save(fig, png)
-
-
-def _why_red(ctx, s) -> None:
-    """Absorption with real spectra: the apple's colour under each lamp, from colour-science's
-    spectra, and the why-red scene rendered wavelength by wavelength under daylight and sodium light."""
-    rows = spectral.surface_under("apple", ("D65", "A", "FL2", "HP1", "LPS"))
-    chroma = {r["illuminant"]: r["chroma"] for r in rows}
-    s.numbers += [(f"apple under {r['illuminant']}", f"C* {r['chroma']:.1f}, h {r['hue']:.0f}°",
-                   "CIELAB chroma and hue, white ball under the same lamp as white") for r in rows]
-    s.claims.append(claim(
-        "Under a low-pressure sodium lamp (one line at 589 nm) the apple is no longer red: there is no red light "
-        "to reflect, and its chroma falls to a fraction of its value in daylight.",
-        "chroma C* under LPS < 40 % of under D65 (from the spectra)", {"LPS": chroma["LPS"], "D65": chroma["D65"]},
-        lambda v: v["LPS"] < 0.4 * v["D65"]))
-    ctx.measured(lambda: _why_red_renders(ctx, s))       # in the spectral variant, outside the store's plan
-
-
-def _why_red_renders(ctx, s) -> None:
-    panels = []
-    try:
-        for lamp in ("D65", "A", "LPS"):
-            with spectral.in_variant(spectral.plugins.spectral_variant()):
-                r = ctx.store.render(ctx.spec("why-red", illuminant=lamp), "local", ctx.quality.spp * 4, 0)
-            panels.append(panel(ctx, f"why-red-{lamp}", r, f"spectral, {lamp}"))
-    except InputError as exc:
-        s.notes.append(f"The spectral renders of why-red are not shown: {exc}")
-        return
-    s.figures.append(Figure("why-red", "why-red rendered wavelength by wavelength (local, spectral variant)", panels,
-                            caption="The red ball (left) next to a white and a grey one, under daylight, incandescent "
-                                    "light and low-pressure sodium light."))
-    s.commands.append(command("render why-red --spectral --set illuminant=LPS -o sodium.exr"))
