@@ -1,5 +1,6 @@
-"""The lecture's sections: one dry-run mechanism, the row of finishes (§4) and the wavelength figures (§1),
-each caption checked against the numbers of the image it describes (draft size)."""
+"""The lecture's sections: one dry-run mechanism, the row of finishes (§4), the wavelength figures (§1) and
+Blinn against Phong measured on the plugin (§5), each caption checked against the numbers of the image it
+describes (draft size)."""
 
 import ast
 import html
@@ -13,12 +14,12 @@ import mitsuba_scenes
 from compare import lecture
 from compare.image.io import read_exr
 from compare.image.pixels import luminance
-from compare.lecture import quality, reflectance, report, wavelength
+from compare.lecture import diagrams, phong_terms, quality, reflectance, report
 from compare.lecture.context import Context
 from local_shading.errors import InputError
 
 ROOT = Path(__file__).resolve().parents[1]
-SECTIONS = ["light-meets-matter", "reflectance"]
+SECTIONS = ["light-meets-matter", "reflectance", "phong"]
 # sections still testing ctx.dry themselves: being rewritten by another engineer (radiosity, issue 23)
 DRY_ALLOWED = {"context.py", "radiosity_method.py", "patch_mesh.py"}
 
@@ -160,3 +161,26 @@ def test_rgb_beside_spectral_under_sodium_light_measures_the_chromaticity_the_ca
     # the grey ball's luminance is not what differs: both renders agree on it within a factor of 2
     y_rgb, y_spec = (luminance(i)[masks["grey"]].mean() for i in (rgb, spec))
     assert 0.5 < y_rgb / y_spec < 2.0
+
+
+@pytest.mark.parametrize("angle", [20.0, 80.0])
+def test_the_phong_plugins_lobes_are_the_formulas_the_blinn_fit_uses(angle):
+    """The plugin that renders the page evaluates the lecture's cos α = max(R·E, 0) and max(N·H, 0): the
+    matched exponent fitted on its eval is the one fitted on the formulas (and 4n only near the normal)."""
+    eyes, weight, light = diagrams.hemisphere(angle, count=61)
+    phong, blinn = phong_terms.plugin_lobe_cosines(eyes, light)
+    r = np.array([-light[0], 0.0, light[2]])                                 # R = 2N(N·L) − L, N = z
+    h = (eyes + light) / np.linalg.norm(eyes + light, axis=-1, keepdims=True)
+    assert np.allclose(phong, np.maximum(eyes @ r, 0), atol=1e-6)
+    assert np.allclose(blinn, np.maximum(h[..., 2], 0), atol=1e-6)
+    assert phong_terms.plugin_blinn_fit(angle, 16.0) == pytest.approx(diagrams.lobe_fit(angle, 16.0), rel=0.02)
+
+
+def test_the_blinn_caption_states_the_plugins_matched_exponents(written):
+    _, page, sections = written
+    s = sections["phong"]
+    plugin = s["values"]["blinn_ratio_plugin"]
+    caption = _figure(s, "blinn-grazing")["caption"]
+    assert f"{plugin['20.0']:.1f} n and {plugin['80.0']:.1f} n" in caption and caption in page
+    assert 3 <= plugin["20.0"] <= 5 and plugin["80.0"] < 0.9 * plugin["20.0"]        # 4n near N, not grazing
+    assert _claim(s, "Near the normal Blinn-Phong matches Phong")["holds"]

@@ -21,7 +21,8 @@ import numpy as np
 from ..image.plots import pyplot
 from .figures import save
 
-__all__ = ["blinn_match", "reflect", "rays", "inverse_square", "spot", "vectors", "lobe_fit"]
+__all__ = ["best_blinn_exponent", "blinn_match", "hemisphere", "inverse_square", "lobe_cosines", "lobe_fit", "rays", "reflect",
+           "spot", "vectors"]
 
 
 def _unit(v) -> np.ndarray:
@@ -88,21 +89,33 @@ def _lobes(theta_light: float, exponent: float, exponents_blinn, count: int = 72
     return np.degrees(view), phong, blinn
 
 
-def _hemisphere(theta_light: float, exponent: float, exponents_blinn, count: int = 181):
-    """Phong's and Blinn-Phong's lobes over every view direction E of the hemisphere (N = z; the light
-    in the x-z plane at ``theta_light``), with each direction's solid angle."""
+def hemisphere(theta_light: float, count: int = 181):
+    """Every view direction E of the hemisphere (N = z; HxWx3), each direction's solid-angle weight, and
+    the direction L to a light in the x-z plane at ``theta_light`` degrees from N."""
     theta = np.radians(np.linspace(0.25, 89.75, count))
     phi = np.radians(np.linspace(-180, 180, 2 * count, endpoint=False))
     t, p = np.meshgrid(theta, phi, indexing="ij")
     eyes = np.stack([np.sin(t) * np.cos(p), np.sin(t) * np.sin(p), np.cos(t)], axis=-1)
     weight = np.sin(t)                                            # dω ∝ sin θ dθ dφ
     a = math.radians(theta_light)
-    light = np.array([-math.sin(a), 0.0, math.cos(a)])
+    return eyes, weight, np.array([-math.sin(a), 0.0, math.cos(a)])
+
+
+def lobe_cosines(eyes: np.ndarray, light: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The two lobes' cos α by the lecture's formulas: max(R·E, 0) (Phong) and max(N·H, 0) (Blinn)."""
     r = np.array([-light[0], -light[1], light[2]])                # R = 2N(N·L) − L with N = z
-    phong = np.maximum(eyes @ r, 0.0) ** exponent
     h = light + eyes
     h /= np.linalg.norm(h, axis=-1, keepdims=True)
-    return weight, phong, {m: np.maximum(h[..., 2], 0.0) ** m for m in exponents_blinn}
+    return np.maximum(eyes @ r, 0.0), np.maximum(h[..., 2], 0.0)
+
+
+def best_blinn_exponent(weight: np.ndarray, cos_phong: np.ndarray, cos_blinn: np.ndarray, exponent: float) -> float:
+    """The Blinn exponent n′ (of 160 from n to 16 n, geometric) whose lobe cos_blinn^n′ is closest to
+    cos_phong^n, least squares weighted by ``weight`` (solid angle)."""
+    candidates = np.geomspace(exponent, 16 * exponent, 160)
+    phong = cos_phong ** exponent
+    errors = [float(np.sum(weight * (cos_blinn ** m - phong) ** 2)) for m in candidates]
+    return float(candidates[int(np.argmin(errors))])
 
 
 def lobe_fit(theta_light: float, exponent: float) -> float:
@@ -110,10 +123,8 @@ def lobe_fit(theta_light: float, exponent: float) -> float:
     every view direction of the hemisphere, weighted by solid angle — for a light at ``theta_light``
     degrees from the normal. In the plane of incidence the half angle is exactly α/2 at every light
     angle; out of it Blinn's lobe stretches as the light grazes, which moves the best n′."""
-    candidates = np.geomspace(exponent, 16 * exponent, 160)
-    weight, phong, blinn = _hemisphere(theta_light, exponent, candidates)
-    errors = [float(np.sum(weight * (blinn[m] - phong) ** 2)) for m in candidates]
-    return float(candidates[int(np.argmin(errors))])
+    eyes, weight, light = hemisphere(theta_light)
+    return best_blinn_exponent(weight, *lobe_cosines(eyes, light), exponent)
 
 
 def blinn_match(png: Path, exponent: float, angles=(20.0, 80.0)) -> dict:

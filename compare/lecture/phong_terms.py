@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 
+import drjit as dr
+import mitsuba as mi
 import numpy as np
 
 from mitsuba_scenes.lecture import GRID_EXPONENTS, GRID_SPECULAR, grid_centre
@@ -17,7 +19,7 @@ from .common import ball, clipped_share, command, label, panel, shadow_mask, unc
 from .formulas import svg
 from .model import Figure, Panel, Section
 
-__all__ = ["AMBIENT", "build", "TERMS_SCENE"]
+__all__ = ["AMBIENT", "build", "plugin_blinn_fit", "plugin_lobe_cosines", "TERMS_SCENE"]
 
 TERMS_SCENE = "phong-spheres"
 AMBIENT = 0.15
@@ -45,25 +47,60 @@ def add_diagrams(ctx, s) -> None:
         caption="Computed from phong-spheres' own light, camera and middle sphere: θ is the angle "
                 "between N and L (diffuse: cos θ), α between R and E (Phong: cos^n α); Blinn uses "
                 "the angle between N and H instead."))
+    s.values["vectors"] = geometry
+    _blinn_grazing(ctx, s)
+
+
+def plugin_lobe_cosines(eyes: np.ndarray, light: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The two lobes' cos α as the ``phong`` plugin that renders the page computes them: its ``eval``
+    with the lecture's classic formula, k_d = 0, k_s = 1 and n = 1 (so f cos θ = cos α), towards every
+    direction of ``eyes`` (the local frame, N = z) from a light at ``light``."""
+    flat = eyes.reshape(-1, 3).astype(np.float32)
+    out = []
+    for lobe in ("phong", "blinn"):
+        bsdf = mi.load_dict({"type": "phong", "diffuse_reflectance": 0.0, "specular_reflectance": 1.0,
+                             "exponent": 1.0, "lobe": lobe, "normalized": False})
+        si = dr.zeros(mi.SurfaceInteraction3f, len(flat))
+        si.wi = mi.Vector3f(*(mi.Float(flat[:, i]) for i in range(3)))        # E, towards the eye
+        value = bsdf.eval(mi.BSDFContext(), si, mi.Vector3f(*map(float, light)))
+        out.append(np.array(value[0], dtype=np.float64).reshape(eyes.shape[:-1]))
+    return out[0], out[1]
+
+
+def plugin_blinn_fit(theta_light: float, exponent: float) -> float:
+    """:func:`compare.lecture.diagrams.lobe_fit` measured on the plugin's lobes instead of the formulas."""
+    eyes, weight, light = diagrams.hemisphere(theta_light)
+    return diagrams.best_blinn_exponent(weight, *plugin_lobe_cosines(eyes, light), exponent)
+
+
+def _blinn_grazing(ctx, s) -> None:
+    """Blinn against Phong near the normal and at a grazing light: the matched exponent n′ fitted over the
+    hemisphere, from the formulas (the plot) and from the plugin's own eval (the BSDF of the renders)."""
+    n = 16.0
     png = ctx.path("blinn-grazing.png")
-    match = ctx.measured(lambda: diagrams.blinn_match(png, 16.0), dry={20.0: {"ratio": 4.0}, 80.0: {"ratio": 4.0}})
+    match = ctx.measured(lambda: diagrams.blinn_match(png, n), dry={20.0: {"ratio": 4.0}, 80.0: {"ratio": 4.0}})
     near, grazing = match[20.0]["ratio"], match[80.0]["ratio"]
+    plugin = ctx.measured(lambda: {a: plugin_blinn_fit(a, n) / n for a in (20.0, 80.0)}, dry={20.0: 4.0, 80.0: 4.0})
     s.figures.append(figures.plot_figure(
         ctx, "blinn-grazing", "Phong (n = 16) against Blinn-Phong (n′ = 4n and fitted), light at 20° and at 80°", png,
         alt="Two plots of the specular lobe against the view angle: Phong with n = 16, Blinn-Phong "
             "with n′ = 64 and with the best-fitting n′, for a light near the normal and a grazing "
             "light.",
         caption=f"The exponent that makes Blinn's lobe closest to Phong's (least squares over every "
-                f"view direction of the hemisphere): {near:.1f} n with the light at 20°, {grazing:.1f} n at 80°. The "
-                "“4n” rule holds near the normal; at grazing light the two lobes differ in shape, "
-                "not only in width."))
-    s.values.update({"vectors": geometry, "blinn_ratio_near": near, "blinn_ratio_grazing": grazing})
+                f"view direction of the hemisphere): {near:.1f} n with the light at 20°, {grazing:.1f} n at 80°; "
+                f"fitted on the lobes of the phong plugin that renders the grid (its eval, towards every "
+                f"direction): {plugin[20.0]:.1f} n and {plugin[80.0]:.1f} n. The “4n” rule holds near the "
+                "normal; at grazing light the two lobes differ in shape, not only in width."))
+    s.values.update({"blinn_ratio_near": near, "blinn_ratio_grazing": grazing,
+                     "blinn_ratio_plugin": {str(a): r for a, r in plugin.items()}})
     s.claims.append(claim(
         f"Near the normal Blinn-Phong matches Phong with n′ ≈ 4n (measured: {near:.1f} n); at a grazing light the "
         f"best n′ is {grazing:.1f} n, so the rule fails where the two differ most.",
-        "fitted n′/n at 20° within 3–5, and at 80° differs from it by more than 10 %",
-        {"near": near, "grazing": grazing},
-        lambda v: 3 <= v["near"] <= 5 and abs(v["grazing"] - v["near"]) > 0.1 * v["near"]))
+        "fitted n′/n at 20° within 3–5, and at 80° differs from it by more than 10 %; the plugin's lobes give "
+        "the same n′ within 2 %",
+        {"near": near, "grazing": grazing, "plugin near": plugin[20.0], "plugin grazing": plugin[80.0]},
+        lambda v: 3 <= v["near"] <= 5 and abs(v["grazing"] - v["near"]) > 0.1 * v["near"]
+        and abs(v["plugin near"] / v["near"] - 1) < 0.02 and abs(v["plugin grazing"] / v["grazing"] - 1) < 0.02))
 
 
 def grid_clipping(ctx, side: int, renders, ev: float) -> list:
