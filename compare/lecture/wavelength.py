@@ -148,7 +148,9 @@ def _renders(ctx, s) -> None:
         panel(ctx, "why-red-LPS", shown["LPS"], f"spectral ({spectral.plugins.spectral_variant()}), LPS")],
         caption=text + " Why an RGB renderer cannot show this: it turns the lamp into one RGB triple and the "
                        "apple into another (its colour in daylight) and multiplies them, so red survives; light "
-                       "is multiplied wavelength by wavelength, and at 589 nm there is no red to multiply."))
+                       "is multiplied wavelength by wavelength, and at 589 nm there is no red to multiply. (The spectral "
+                       "render's grain: Mitsuba draws wavelengths without looking at the lamp, so few samples hit "
+                       "its line; the ball's mean colour averages it out.)"))
     s.claims.append(claim(
         text, "apple: ΔE2000 RGB vs spectral > 10 and > 3 × the spectral noise, C* in RGB > 2 × spectral's; "
         "white ball: Δxy < 0.01", v, lambda x: x["ΔE2000"] > 10 and x["ΔE2000"] > 3 * x["ΔE2000 noise"]
