@@ -19,6 +19,7 @@ from compare.engine.render import Render, SceneSpec
 from compare.image.io import read_exr
 from compare.lecture import report, transport
 from compare.lecture.claims import fmt
+from compare.lecture.context import Context
 
 
 # -- the calibration, on a cost model we know ---------------------------------------------------------
@@ -48,6 +49,8 @@ class CostModel:
     def __init__(self, costs, compile_s=0.5, jitter=0.0):
         self.costs, self.compile_s, self.jitter = costs, compile_s, jitter
         self.dry, self.compiled, self.calls = False, set(), 0
+
+    measured = Context.measured        # the real pass's: compute what is asked
 
     def render(self, spec, method, spp, seed=0):
         self.calls += 1
