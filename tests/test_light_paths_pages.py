@@ -188,7 +188,7 @@ def test_lightpaths_show_one_class_or_all_but_one(store):
 
 def test_explorer_offers_a_class_picker_whose_every_choice_is_a_valid_method():
     from compare.engine.methods import parse
-    from compare.explore.app import scenes_payload
+    from compare.explore.http import scenes_payload
     choices = scenes_payload()["methods"]["lightpaths"]["options"]["show"]["choices"]
     assert choices[0] == "all" and set(lc.names()) < set(choices) and "-indirect" in choices
     for choice in choices:

@@ -13,7 +13,7 @@ from compare.research.plan import parse_inset
 from local_shading.errors import InputError
 
 pytest.importorskip("starlette", reason="the explore extra (starlette) is not installed")
-from compare.explore import app as app_mod, session  # noqa: E402
+from compare.explore import messages, session  # noqa: E402
 
 SOME = settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 SCALARS = st.one_of(st.none(), st.booleans(), st.integers(-2 ** 70, 2 ** 70), st.floats(allow_nan=True),
@@ -51,7 +51,7 @@ def value_or_input_error(function, *args):
 def test_explorer_view_messages(data):
     """any JSON value as an explorer view message (HTTP body or WebSocket) -> a View within the work budget, or one InputError line"""
     text = json.dumps(data)
-    parsed = value_or_input_error(app_mod._parse_json, text)
+    parsed = value_or_input_error(messages.parse_json, text)
     if parsed is None:
         return
     for key in ("type", "seed", "pane", "max_depth", "ladder_spp"):
@@ -70,8 +70,8 @@ def test_explorer_view_messages(data):
 def test_nested_messages(data, brackets):
     """JSON nested to any depth (and '[' * N) -> parsed when at most MAX_NESTING deep, else one InputError line"""
     for text in (json.dumps({"scene": data}), "[" * brackets):
-        parsed = value_or_input_error(app_mod._parse_json, text)
-        assert parsed is None or app_mod._nesting(parsed) <= session.MAX_NESTING
+        parsed = value_or_input_error(messages.parse_json, text)
+        assert parsed is None or messages.nesting(parsed) <= session.MAX_NESTING
 
 
 @SOME
