@@ -1,9 +1,13 @@
 """lightgap's scene library: teaching scenes by name, and users' own Mitsuba XML.
 
 >>> import mitsuba_scenes
->>> mitsuba_scenes.names()
->>> mitsuba_scenes.describe("cornell-box")
->>> scene_dict = mitsuba_scenes.build("cornell-box", resolution=64, material="mitsuba")
+>>> "cornell-box" in mitsuba_scenes.names()
+True
+>>> mitsuba_scenes.describe("cornell-box")["title"]
+'The Cornell box'
+>>> scene_dict = mitsuba_scenes.build("cornell-box", resolution=64, material="mitsuba")   # for mi.load_dict
+>>> scene_dict["sensor"]["film"]["width"]
+64
 """
 
 import local_shading  # noqa: F401  (backend and plugins before any scene is built)

@@ -30,8 +30,17 @@ directional lights, other cameras or BSDFs, anisotropic BSDFs) raises :class:`In
 
 Examples
 --------
->>> import global_shading, mitsuba as mi
->>> image = mi.render(scene, integrator=mi.load_dict({"type": "bdpt", "max_depth": 5}), spp=16)
+>>> import global_shading, mitsuba as mi, numpy as np
+>>> scene = mi.load_dict({"type": "scene",            # a diffuse square under a point light, seen from above
+...     "sensor": {"type": "perspective", "to_world": mi.ScalarTransform4f().look_at(
+...                    origin=[0, 0, 3], target=[0, 0, 0], up=[0, 1, 0]),
+...                "film": {"type": "hdrfilm", "width": 8, "height": 8}},
+...     "square": {"type": "rectangle", "bsdf": {"type": "diffuse"}},
+...     "light": {"type": "point", "position": [0, 0, 1], "intensity": {"type": "rgb", "value": 1.0}}})
+>>> image = mi.render(scene, integrator=mi.load_dict({"type": "bdpt", "max_depth": 3}), spp=16)
+>>> path = mi.render(scene, integrator=mi.load_dict({"type": "path", "max_depth": 3}), spp=16)
+>>> image.shape, bool(abs(np.mean(image) / np.mean(path) - 1) < 0.05)     # one image, two estimators
+((8, 8, 3), True)
 
 References
 ----------

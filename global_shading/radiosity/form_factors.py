@@ -180,8 +180,13 @@ def estimate(tracer: Tracer, rays: int, seed: int = 0):
 
     Examples
     --------
-    >>> F, _ = estimate(Tracer(patches.build(scene, patch_size=0.2)), rays=256)
-    >>> F.sum(axis=1)   # ≈ 1 in a closed box
+    >>> import mitsuba as mi, numpy as np
+    >>> from global_shading.radiosity import patches
+    >>> box = mi.load_dict({"type": "scene",      # seen from inside: every ray lands on a patch
+    ...                     "box": {"type": "cube", "flip_normals": True, "bsdf": {"type": "diffuse"}}})
+    >>> F, _ = estimate(Tracer(patches.build(box, patch_size=0.5)), rays=64)
+    >>> F.shape, bool(np.allclose(F.sum(axis=1), 1))   # each row sums to 1 in a closed box
+    ((432, 432), True)
     """
     if rays < 1:
         raise InputError(f"radiosity: rays must be >= 1, got {rays}")

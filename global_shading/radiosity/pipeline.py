@@ -143,8 +143,10 @@ def solve(scene, seed=0, memory_limit=None, **options):
 
     Examples
     --------
-    >>> solution = solve(mi.load_dict(mitsuba_scenes.build("cornell-box")), patches=500, adaptive=0)
-    >>> solution.result.iterations, solution.result.residual
+    >>> import mitsuba as mi
+    >>> solution = solve(mi.load_dict(mi.cornell_box()), patches=200, adaptive=0)    # Mitsuba's Cornell box
+    >>> bool(solution.result.residual <= 1e-4), len(solution.passes)      # the default tolerance, one mesh
+    (True, 1)
     """
     o = {**options_mod.DEFAULTS, "rays": None, **options}
     if o.get("patch_size") is not None and "patches" not in options:
