@@ -17,14 +17,12 @@ LIMIT = 60
 _REWRITE = "being rewritten by another engineer (issue 23); split it there"
 ALLOWED = {
     "compare/metrics/ciede2000.py:delta_e2000": "one formula (Sharma, Wu & Dalal 2005), read top to bottom",
-    "compare/explore/app.py:create_app": _REWRITE,
     "compare/lecture/light_sources.py:build": _REWRITE,
     "compare/lecture/gi_phenomena.py:build": _REWRITE,
     "compare/lecture/phong_terms.py:build": _REWRITE,
     "compare/lecture/light_matter.py:build": _REWRITE,
     "compare/lecture/global_local.py:build": _REWRITE,
     "compare/lecture/transport.py:_scene": _REWRITE,
-    "compare/sweep/spec.py:validate": "the sweep-robustness engineer is adding checks to it (issue 24); split after",
     "global_shading/bdpt/integrator.py:_render_pass": _REWRITE,
 }
 

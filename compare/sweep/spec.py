@@ -284,15 +284,30 @@ def _xml_file(text: str) -> str | None:
 def validate(data: dict, where: str = "sweep") -> Spec:
     """A :class:`Spec` from a dict (a file's content merged with the command line); every error
     found is listed in one :class:`InputError`."""
-
     if not isinstance(data, dict):
         raise InputError(f"{where}: a sweep is a table of {', '.join(FIELDS)}, got {type(data).__name__}")
     check_depth(data, where)
     errors = Errors()
-    unknown = [k for k in data if k not in FIELDS]
-    for k in unknown:
-        errors.add(k, f"unknown field (valid: {', '.join(FIELDS)})")
+    for k in data:
+        if k not in FIELDS:
+            errors.add(k, f"unknown field (valid: {', '.join(FIELDS)})")
+    scenes = _scenes(data, errors)
+    params = _params(data, errors, scenes)
+    methods = _methods(data, errors)
+    metric_names = _metrics(data, errors)
+    spp, ref_spp, seed, repeats, epsilon = _counts(data, errors)
+    axes = _axes(_groups(data, errors), errors, params, scenes, methods)
+    spec = None
+    if not errors.items:
+        spec = Spec(tuple(scenes), params, tuple(axes), tuple(m.label for m in methods),
+                    tuple(metric_names), spp, ref_spp, seed, repeats, epsilon)
+        _check_size(spec, errors)
+    errors.raise_if_any(where)
+    return spec
 
+
+def _scenes(data: dict, errors: Errors) -> list:
+    """The named scenes and the resolved paths of XML scenes (``scenes`` or ``scene``), each once."""
     scenes = data.get("scenes", data.get("scene"))
     if isinstance(scenes, str):
         scenes = [s for s in scenes.split(",") if s.strip()]
@@ -315,13 +330,17 @@ def validate(data: dict, where: str = "sweep") -> Spec:
             valid_scenes.append(s)
     if len(set(valid_scenes)) != len(valid_scenes):      # their rows would carry one label: one task
         errors.add("scenes", "a scene is listed twice")
+    return valid_scenes
 
+
+def _params(data: dict, errors: Errors, scenes: list) -> dict:
+    """The fixed scene parameters, checked against every named scene, in one spelling per value."""
     params = data.get("params", {})
     if not isinstance(params, dict) or not all(isinstance(k, str) for k in params):
         errors.add("params", "must be a table of scene parameters")
         params = {}
     normal = dict(params)
-    for s in valid_scenes:
+    for s in scenes:
         if not s.endswith(".xml"):
             values = errors.guard("params", mitsuba_scenes.validate, s, params)
             for k in params if values else ():
@@ -330,8 +349,11 @@ def validate(data: dict, where: str = "sweep") -> Spec:
                 v = values[k]
                 normal[k] = f"{v[0]}x{v[1]}" if k == "resolution" and isinstance(v, tuple) else \
                     list(v) if isinstance(v, tuple) else v
-    params = normal
+    return normal
 
+
+def _methods(data: dict, errors: Errors) -> list:
+    """The parsed methods (a comma-separated text, or a list of texts and tables), each once."""
     raw_methods = data.get("methods", ["local"])
     if isinstance(raw_methods, str):
         parsed = errors.guard("methods", methods_mod.parse_list, raw_methods)
@@ -353,14 +375,21 @@ def validate(data: dict, where: str = "sweep") -> Spec:
                 methods.append(parsed)
     if len({m.label for m in methods}) != len(methods):
         errors.add("methods", "a method is listed twice")
+    return methods
 
+
+def _metrics(data: dict, errors: Errors) -> list:
+    """The metric names (a list of names or one comma-separated text)."""
     raw_metrics = data.get("metrics", list(metrics_mod.DEFAULT_METRICS))
-    metric_names = []
     if not (isinstance(raw_metrics, str) or isinstance(raw_metrics, list)
             and all(isinstance(m, str) for m in raw_metrics)):
         errors.add("metrics", f"a list of metric names or one comma-separated text, got {raw_metrics!r}")
-    else:
-        metric_names = errors.guard("metrics", metrics_mod.parse_names, raw_metrics) or []
+        return []
+    return errors.guard("metrics", metrics_mod.parse_names, raw_metrics) or []
+
+
+def _counts(data: dict, errors: Errors) -> tuple:
+    """``(spp, ref_spp, seed, repeats, epsilon)``, each checked against its range."""
     spp = errors.guard("spp", check_spp, data.get("spp", 16))
     ref_spp = errors.guard("ref_spp", check_ref_spp, data.get("ref_spp", 256))
     seed = errors.guard("seed", check_seed, data.get("seed", 0))
@@ -373,8 +402,12 @@ def validate(data: dict, where: str = "sweep") -> Spec:
                            "relMSE's epsilon")
     if epsilon is None:
         epsilon = metrics_mod.RELMSE_EPSILON
+    return spp, ref_spp, seed, int(repeats), float(epsilon)
 
-    groups = []             # [(where, {key: raw values})], one per axis
+
+def _groups(data: dict, errors: Errors) -> list:
+    """``[(where, {key: raw values})]``, one per axis: each ``grid`` key alone, each ``zip`` table together."""
+    groups = []
     grid = data.get("grid", {})
     if not isinstance(grid, dict):
         errors.add("grid", "must be a table of NAME = VALUES")
@@ -395,7 +428,11 @@ def validate(data: dict, where: str = "sweep") -> Spec:
             groups.append((f"zip[{i}]", flat))
     if not groups:
         errors.add("grid", "no parameter to sweep (an empty grid); add --param NAME=VALUES or a [grid] table")
+    return groups
 
+
+def _axes(groups: list, errors: Errors, params: dict, scenes: list, methods: list) -> list:
+    """One :class:`Axis` per group whose values parse and check; a key is swept once, never also fixed."""
     seen, axes = set(), []
     for where_group, table in groups:
         columns = []
@@ -412,7 +449,7 @@ def validate(data: dict, where: str = "sweep") -> Spec:
                 continue
             if key in params:
                 errors.add(key, "is both fixed (params) and swept")
-            columns.append((key, _check_key_values(errors, key, values, valid_scenes, methods)))
+            columns.append((key, _check_key_values(errors, key, values, scenes, methods)))
         if columns:
             lengths = {len(v) for _, v in columns}
             if len(lengths) > 1:
@@ -420,17 +457,15 @@ def validate(data: dict, where: str = "sweep") -> Spec:
                            + ", ".join(f"{k}: {len(v)}" for k, v in columns))
                 continue
             axes.append(Axis(tuple(k for k, _ in columns), tuple(tuple(v) for _, v in columns)))
+    return axes
 
-    spec = None
-    if not errors.items:
-        spec = Spec(tuple(valid_scenes), params, tuple(axes), tuple(m.label for m in methods),
-                    tuple(metric_names), spp, ref_spp, seed, int(repeats), float(epsilon))
-        if spec.task_count() > MAX_TASKS:
-            errors.add("grid", f"{len(spec.scenes)} scene(s) x "
-                       f"{' x '.join(str(len(a)) for a in spec.axes)} points x {spec.repeats} repeats = "
-                       f"{spec.task_count()} tasks, more than the cap of {MAX_TASKS}")
-    errors.raise_if_any(where)
-    return spec
+
+def _check_size(spec: Spec, errors: Errors) -> None:
+    """A sweep of more than :data:`MAX_TASKS` tasks is refused with its product."""
+    if spec.task_count() > MAX_TASKS:
+        errors.add("grid", f"{len(spec.scenes)} scene(s) x "
+                   f"{' x '.join(str(len(a)) for a in spec.axes)} points x {spec.repeats} repeats = "
+                   f"{spec.task_count()} tasks, more than the cap of {MAX_TASKS}")
 
 
 FLOAT32_MAX = 3.4028234663852886e38
