@@ -54,18 +54,15 @@ The classes need not partition the light; when they do (the default ones, or any
 Examples
 --------
 >>> import global_shading, mitsuba as mi, numpy as np
->>> scene = mi.load_dict({"type": "scene",            # a diffuse square under a point light, seen from above
-...     "sensor": {"type": "perspective", "to_world": mi.ScalarTransform4f().look_at(
-...                    origin=[0, 0, 3], target=[0, 0, 0], up=[0, 1, 0]),
-...                "film": {"type": "hdrfilm", "width": 8, "height": 8}},
-...     "square": {"type": "rectangle", "bsdf": {"type": "diffuse"}},
-...     "light": {"type": "point", "position": [0, 0, 1], "intensity": {"type": "rgb", "value": 1.0}}})
->>> integrator = mi.load_dict({"type": "lightpaths", "classes": "phong=L[DG]E; bleeding=L[DG][DG]+E"})
->>> image = np.asarray(mi.render(scene, integrator=integrator, spp=4))
->>> image.shape                                 # RGB, then phong.R/G/B, then bleeding.R/G/B
-(8, 8, 9)
->>> bool(np.allclose(image[..., 3:6], image[..., :3])), float(image[..., 6:].max())   # one bounce: all direct
-(True, 0.0)
+>>> box = mi.cornell_box()                                  # Mitsuba's, every surface diffuse
+>>> box["sensor"]["film"].update(width=8, height=8)
+>>> integrator = mi.load_dict({"type": "lightpaths",
+...                            "classes": "emitted=LE; direct=L[DG]E; indirect=L[DG][DG]+E"})
+>>> image = np.asarray(mi.render(mi.load_dict(box), integrator=integrator, spp=4))
+>>> image.shape                                 # RGB, then emitted.R/G/B, direct.R/G/B, indirect.R/G/B
+(8, 8, 12)
+>>> bool(np.allclose(image[..., 3:6] + image[..., 6:9] + image[..., 9:12], image[..., :3]))   # a partition
+True
 
 References
 ----------
