@@ -4,7 +4,9 @@ Scene parameters (``--set``), method options (``local:shadows=false``) and
 plugin properties (``ambient="0.1,0.2,0.3"``) all arrive as text or as Python
 values. These two functions turn them into typed values or raise
 :class:`~local_shading.errors.InputError` with one line naming ``where`` the
-value came from. Range checks stay with the caller, which knows the range.
+value came from. Range checks stay with the caller, which knows the range — but for
+the path depths (``max_depth``, ``rr_depth``), which every path-tracing plugin reads as
+Mitsuba's ``path`` does: :func:`parse_depths`.
 
 Examples
 --------
@@ -26,7 +28,8 @@ import math
 
 from .errors import InputError
 
-__all__ = ["FALSE_WORDS", "NUMBER_KINDS", "parse_bool", "parse_number", "TRUE_WORDS"]
+__all__ = ["check_depths", "FALSE_WORDS", "NUMBER_KINDS", "parse_bool", "parse_depths", "parse_number",
+           "TRUE_WORDS"]
 
 TRUE_WORDS = ("true", "1", "yes", "on")
 FALSE_WORDS = ("false", "0", "no", "off")
@@ -87,6 +90,66 @@ def parse_number(value, where: str, kind: str = "float"):
     if kind == "int":
         return _whole(parts[0], value, where)
     return _finite(parts[0], value, where)
+
+
+def parse_depths(props, where: str, lowest: int = 0) -> tuple[int, int]:
+    """``max_depth`` and ``rr_depth`` of a path-tracing plugin, read and checked as Mitsuba's ``path``
+    reads them.
+
+    Parameters
+    ----------
+    props : mi.Properties or dict
+        The plugin's properties (anything with ``get``): ``max_depth`` (default −1: unbounded, the
+        paths ended by Russian roulette) and ``rr_depth`` (default 5).
+    where : str
+        The plugin's name, for the error message (``"bdpt"``).
+    lowest : int
+        The smallest bounded ``max_depth`` the plugin takes (0: a path of no segment, black).
+
+    Returns
+    -------
+    (max_depth, rr_depth) : tuple of int
+
+    Examples
+    --------
+    >>> parse_depths({"max_depth": "-1"}, "lightpaths"), parse_depths({"max_depth": 3, "rr_depth": "2"}, "bdpt")
+    ((-1, 5), (3, 2))
+    >>> parse_depths({"max_depth": -2}, "lightpaths")
+    Traceback (most recent call last):
+    ...
+    local_shading.errors.InputError: lightpaths: max_depth must be -1 (unbounded) or >= 0, got -2
+    >>> parse_depths({"rr_depth": "banana"}, "bdpt", lowest=1)
+    Traceback (most recent call last):
+    ...
+    local_shading.errors.InputError: bdpt: rr_depth must be a whole number, >= 1, got 'banana'
+    """
+    rules = _depth_rules(lowest)
+    max_depth = _whole_or_refused(props.get("max_depth", -1), f"{where}: max_depth", rules["max_depth"])
+    rr_depth = _whole_or_refused(props.get("rr_depth", 5), f"{where}: rr_depth", rules["rr_depth"])
+    check_depths(max_depth, rr_depth, where, lowest)
+    return max_depth, rr_depth
+
+
+def check_depths(max_depth: int, rr_depth: int, where: str, lowest: int = 0) -> None:
+    """Refuse (one line naming ``where`` and the range) a ``max_depth`` other than −1 or ≥ ``lowest``,
+    or an ``rr_depth`` below 1."""
+    rules = _depth_rules(lowest)
+    if max_depth != -1 and max_depth < lowest:
+        raise InputError(f"{where}: max_depth must be {rules['max_depth']}, got {max_depth}")
+    if rr_depth < 1:
+        raise InputError(f"{where}: rr_depth must be {rules['rr_depth']}, got {rr_depth}")
+
+
+def _depth_rules(lowest: int) -> dict:
+    return {"max_depth": f"-1 (unbounded) or >= {lowest}", "rr_depth": ">= 1"}
+
+
+def _whole_or_refused(value, where: str, rule: str) -> int:
+    """A whole number, or an :class:`InputError` that states the range ``rule`` as well."""
+    try:
+        return parse_number(value, where, "int")
+    except InputError:
+        raise InputError(f"{where} must be a whole number, {rule}, got {_shown(value)}") from None
 
 
 def _parts(value) -> list:

@@ -56,7 +56,7 @@ import mitsuba as mi
 import numpy as np
 
 from local_shading.errors import InputError
-from local_shading.params import parse_bool, parse_number
+from local_shading.params import parse_bool, parse_depths, parse_number
 
 from . import budget
 from .emitters import EmitterTable
@@ -113,8 +113,7 @@ class BDPT(mi.SamplingIntegrator):
         if "scalar" in mi.variant():
             raise InputError(f"bdpt: needs a vectorised (llvm) variant, not {mi.variant()} "
                              "(see `lightgap doctor`)")
-        self.max_depth = parse_number(props.get("max_depth", -1), "bdpt: max_depth", "int")
-        self.rr_depth = parse_number(props.get("rr_depth", 5), "bdpt: rr_depth", "int")
+        self.max_depth, self.rr_depth = parse_depths(props, "bdpt", lowest=1)
         self.strategies = parse_bool(props.get("strategies", False), "bdpt: strategies")
         self.pass_bytes = parse_number(props.get("pass_bytes", 1 << 28), "bdpt: pass_bytes", "int")
         budget.check_depth(self.max_depth, self.rr_depth)

@@ -77,7 +77,7 @@ import drjit as dr
 import mitsuba as mi
 
 from local_shading.errors import InputError
-from local_shading.params import parse_number
+from local_shading.params import check_depths, parse_depths
 from local_shading.spectrum import to_rgb
 
 from .classes import format_classes, parse_classes
@@ -98,10 +98,7 @@ def mis_weight(pdf_a, pdf_b):
 
 def check_options(max_depth=-1, rr_depth=5, classes="default", show="all", **_) -> None:
     """Refuse out-of-range options before a render (the method option check)."""
-    if max_depth < -1:
-        raise InputError(f"lightpaths: max_depth must be -1 (unbounded) or >= 0, got {max_depth}")
-    if rr_depth < 1:
-        raise InputError(f"lightpaths: rr_depth must be >= 1, got {rr_depth}")
+    check_depths(max_depth, rr_depth, "lightpaths")
     shown(parse_classes(classes), show)
 
 
@@ -124,8 +121,7 @@ class LightPaths(mi.SamplingIntegrator):
         if "scalar" in mi.variant():
             raise InputError(f"lightpaths: needs a vectorised (llvm) variant, not {mi.variant()} "
                              "(see `lightgap doctor`)")
-        self.max_depth = parse_number(props.get("max_depth", -1), "lightpaths: max_depth", "int")
-        self.rr_depth = parse_number(props.get("rr_depth", 5), "lightpaths: rr_depth", "int")
+        self.max_depth, self.rr_depth = parse_depths(props, "lightpaths")
         self.classes = parse_classes(str(props.get("classes", "default")))
         self.show = str(props.get("show", "all"))
         check_options(self.max_depth, self.rr_depth, format_classes(self.classes), self.show)
