@@ -164,28 +164,23 @@ def _add_doctor(sub):
 
 
 def _add_compare(sub):
-    p = _command(sub, "compare", "render a scene locally and globally and measure the gap",
-                 ["lightgap compare cornell-box",
-                  "lightgap compare cornell-box --methods direct,depth:3 --res 64x48 --json"])
-    _scene_arguments(p)
+    p = _rendering_command(sub, "compare", "render a scene locally and globally and measure the gap",
+                           ["lightgap compare cornell-box",
+                            "lightgap compare cornell-box --methods direct,depth:3 --res 64x48 --json"],
+                           "samples per pixel of the methods")
     p.add_argument("--methods", default="local,path",
                    help="comma-separated methods to compare with the reference (default: local,path); "
                         "local[:shading=flat|gouraud,ambient=X,shadows=false], whitted, direct, path, "
                         "ptracer, depth:K")
-    p.add_argument("--spp", default="16", help=f"samples per pixel of the methods, 1..{MAX_SPP} (default 16)")
     p.add_argument("--ref-spp", default="256", help=f"samples per pixel of the path-traced reference, even, "
                                                   f"2..{MAX_SPP} (default 256)")
-    p.add_argument("--reference", metavar="METHOD", help="method of the reference (default: path, volpath in a "
-                   "medium); e.g. bdpt where path misses a caustic")
-    p.add_argument("--seed", default="0", help=f"random seed, 0..{MAX_SEED} (default 0)")
+    _reference_argument(p)
     p.add_argument("--classes", nargs="?", const="default", metavar="EXPRESSIONS",
                    help="split each method's missing light by light path class (default: the six classes of "
                         "lightpaths; or 'name=L[DG]E; ...', a partition of all light)")
     _metric_arguments(p)
     p.add_argument("--out", metavar="DIR", help="output folder (default: reports/compare/SCENE)")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
-    display.add_display_arguments(p)
-    spectral.add_spectral_argument(p)
 
 
 def _add_scenes(sub):
@@ -195,16 +190,12 @@ def _add_scenes(sub):
 
 
 def _add_render(sub):
-    p = _command(sub, "render", "render one scene with one method to an EXR (and PNG) file",
-                 ["lightgap render cornell-box --method local:shading=flat -o flat.exr",
-                  "lightgap render my_scene.xml --method path --spp 256 -o ref.exr"])
-    _scene_arguments(p)
+    p = _rendering_command(sub, "render", "render one scene with one method to an EXR (and PNG) file",
+                           ["lightgap render cornell-box --method local:shading=flat -o flat.exr",
+                            "lightgap render my_scene.xml --method path --spp 256 -o ref.exr"],
+                           "samples per pixel")
     p.add_argument("--method", default="local", help="method (default: local)")
-    p.add_argument("--spp", default="16", help=f"samples per pixel, 1..{MAX_SPP} (default 16)")
-    p.add_argument("--seed", default="0", help=f"random seed, 0..{MAX_SEED} (default 0)")
     p.add_argument("-o", "--output", required=True, help="output .exr (a .png preview is written beside it)")
-    display.add_display_arguments(p)
-    spectral.add_spectral_argument(p)
 
 
 def _add_diff(sub):
@@ -231,8 +222,7 @@ def _add_converge(sub):
     p.add_argument("--ref-spp", default="1024", help=f"spp of the path-traced reference, even, 2..{MAX_SPP} "
                                                    f"(default 1024)")
     p.add_argument("--metric", default="rmse", help="error metric (default rmse)")
-    p.add_argument("--reference", metavar="METHOD", help="method of the reference (default: path, volpath in a "
-                   "medium); e.g. bdpt where path misses a caustic")
+    _reference_argument(p)
     p.add_argument("--out", metavar="DIR", help="output folder for convergence.png (default: reports/converge/SCENE)")
     p.add_argument("--json", action="store_true", help="print JSON")
 
@@ -268,6 +258,23 @@ def _scene_arguments(p, res=None):
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                    help="scene parameter, repeatable (e.g. --set wall_albedo=0.8)")
     add_cache_argument(p)
+
+
+def _rendering_command(sub, name: str, summary: str, examples: list, spp_help: str):
+    """A subcommand that renders one scene: the scene's arguments, ``--spp`` (``spp_help`` says whose
+    samples), ``--seed``, the display options and ``--spectral``."""
+    p = _command(sub, name, summary, examples)
+    _scene_arguments(p)
+    p.add_argument("--spp", default="16", help=f"{spp_help}, 1..{MAX_SPP} (default 16)")
+    p.add_argument("--seed", default="0", help=f"random seed, 0..{MAX_SEED} (default 0)")
+    display.add_display_arguments(p)
+    spectral.add_spectral_argument(p)
+    return p
+
+
+def _reference_argument(p):
+    p.add_argument("--reference", metavar="METHOD", help="method of the reference (default: path, volpath in a "
+                   "medium); e.g. bdpt where path misses a caustic")
 
 
 def _metric_arguments(p):
