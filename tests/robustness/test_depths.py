@@ -8,21 +8,12 @@ import mitsuba as mi
 import pytest
 
 import global_shading  # noqa: F401  (registers bdpt and lightpaths)
-from local_shading.errors import InputError, plugin_error
+from local_shading.errors import InputError
 from local_shading.params import parse_depths
+from tests.robustness.test_bdpt import loading_refusal
 
 # the smallest bounded max_depth each plugin takes (bdpt: a path of at least one segment)
 LOWEST = {"bdpt": 1, "lightpaths": 0}
-
-
-def loading_refusal(integrator_dict) -> str:
-    """The one-line InputError a plugin raised while Mitsuba loaded it (Mitsuba wraps it in a RuntimeError)."""
-    with pytest.raises(Exception) as info:
-        mi.load_dict(integrator_dict)
-    error = plugin_error(info.value)
-    assert error is not None, info.value
-    assert "\n" not in str(error)
-    return str(error)
 
 
 @pytest.mark.parametrize("plugin", sorted(LOWEST))
