@@ -159,13 +159,20 @@ def _study(ctx, s: Section, spec, reference) -> list:
 
 def _noise(ctx, s: Section, spec, reference, noise) -> None:
     """The default's error split (:func:`global_shading.radiosity.study.noise_and_discretisation`): the
-    form factors' noise (two solves of two seeds under the same camera samples) and the rest."""
+    form factors' noise (two solves of two seeds under the same camera samples) and the rest. Seed 0's
+    image is the triptych's render (the store's: its solve is seeded 0, its camera too), so only seed 1
+    is solved here."""
     if ctx.dry:
         return
     spp = max(ctx.quality.spp, RADIOSITY_SPP)
     options = {k: v for k, v in methods_mod.parse("radiosity").integrator().items() if k != "type"}  # registers it
-    split = patch_mesh.stored_numbers(ctx, "noise_and_discretisation", spec, "radiosity", lambda: (
-        study.noise_and_discretisation(load_scene(spec), np.asarray(reference.image, np.float64), options, spp=spp)))
+
+    def split_of_two_seeds():
+        first = ctx.render(spec, "radiosity", spp)
+        return study.noise_and_discretisation(load_scene(spec), np.asarray(reference.image, np.float64), options,
+                                              spp=spp, first=(first.image, first.provenance["integrator"]))
+
+    split = patch_mesh.stored_numbers(ctx, "noise_and_discretisation", spec, "radiosity", split_of_two_seeds)
     s.claims.append(claim(
         "The form factors' noise is below the discretisation error: what is left is the mesh, not Monte Carlo.",
         "relMSE(seed 0, seed 1)/2 < mean relMSE against path − that noise",

@@ -38,10 +38,20 @@ def render(scene, options: dict, solve_seed: int = 0, render_seed: int = 0, spp:
     return np.array(image, dtype=np.float64)[:, :, :3], integrator.last_info, seconds
 
 
-def noise_and_discretisation(scene, reference, options: dict, seeds=(0, 1), spp: int = 16) -> dict:
+def noise_and_discretisation(scene, reference, options: dict, seeds=(0, 1), spp: int = 16, first=None) -> dict:
     """relMSE against ``reference`` of two solves (``seeds``) and their noise: relMSE(a, b) / 2 is the
-    variance the form factors' seeds add (the same camera samples in both)."""
-    (a, info, seconds), (b, _, _) = (render(scene, options, seed, 0, spp) for seed in seeds)
+    variance the form factors' seeds add (the same camera samples in both).
+
+    ``first``, optional, is ``(image, info)`` of the first seed's solve already rendered with camera seed 0
+    at ``spp`` — a plain render of ``radiosity`` with ``options`` and seed ``seeds[0]``, whose solve is
+    seeded by the render's seed: the same pixels, bit for bit — so that only the second seed is solved.
+    Its ``seconds`` are then the sum of the solve's stages as its ``info`` records them."""
+    if first is None:
+        a, info, seconds = render(scene, options, seeds[0], 0, spp)
+    else:
+        a, info = np.asarray(first[0], dtype=np.float64)[:, :, :3], first[1]
+        seconds = float(sum(info["seconds"].values()))
+    b, _, _ = render(scene, options, seeds[1], 0, spp)
     noise = relmse(a, b) / 2
     errors = [relmse(reference, a), relmse(reference, b)]
     return {"patches": info["patches"], "seconds": seconds, "relmse": errors, "noise": noise,
