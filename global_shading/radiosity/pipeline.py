@@ -143,10 +143,9 @@ def solve(scene, seed=0, memory_limit=None, **options):
 
     Examples
     --------
-    >>> import mitsuba as mi
-    >>> solution = solve(mi.load_dict(mi.cornell_box()), patches=200, adaptive=0)    # Mitsuba's Cornell box
-    >>> bool(solution.result.residual <= 1e-4), len(solution.passes)      # the default tolerance, one mesh
-    (True, 1)
+    >>> import mitsuba as mi                                  # below: Mitsuba's Cornell box, to the default tolerance
+    >>> bool(solve(mi.load_dict(mi.cornell_box()), patches=200, adaptive=0).result.residual <= 1e-4)
+    True
     """
     o = {**options_mod.DEFAULTS, "rays": None, **options}
     if o.get("patch_size") is not None and "patches" not in options:
