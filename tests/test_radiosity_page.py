@@ -38,11 +38,32 @@ def test_each_claim_holds_at_draft_and_its_caption_says_so(built, start):
 
 
 def test_bleeding_is_red_over_green_on_the_face_and_local_stays_neutral(built):
-    """The red wall's light: radiosity's and path's R/G on the box's side are several times local's."""
+    """The red wall's light: radiosity's and path's red excess (R − G, in path's luminance) on the box's side
+    agree, and local's is a small fraction of it (at draft size a few lit edge pixels join the face)."""
     _, s = built
-    ratio = s.values["bleeding"]
-    assert ratio["local"] < 2.0 < 3 * ratio["local"] < ratio["radiosity"]
-    assert abs(ratio["radiosity"] / ratio["path"] - 1) < 0.15
+    excess = s.values["bleeding"]
+    assert 0 <= excess["local"] < 0.15 * excess["path"]
+    assert excess["path"] > 1.0 and abs(excess["radiosity"] / excess["path"] - 1) < 0.15
+
+
+def test_bleeding_on_a_face_local_leaves_black_is_measured_without_a_runtime_warning(store):
+    """At 96 px the eroded face is seen whole: local leaves it exactly black (it faces away from the light),
+    where R/G was 0/0 ("invalid value encountered in scalar divide"). Under warnings as errors the default
+    radiosity render and the claim run through; local's red excess is 0 and the claim holds."""
+    import warnings
+    from compare.lecture.model import Section
+    ctx = Context(store.root.parent / "bleeding-page", quality.get("draft"), store)
+    ctx.section = "radiosity"
+    spec = ctx.spec(rm.SCENE[0], long_side=96, **rm.SCENE[1])
+    s = Section("radiosity", "9b", "radiosity", [])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        renders = {"local": ctx.render(spec, "local"), "radiosity": ctx.render(spec, "radiosity", rm.RADIOSITY_SPP),
+                   "path": ctx.render(spec, "path", 256)}
+        rm._bleeding(ctx, s, spec, renders, 0.0)
+    (c,) = s.claims
+    assert c.values["pixels"] >= 8 and c.values["local red excess"] == 0.0
+    assert c.holds, c.values
 
 
 def test_ladder_numbers_are_the_stores_renders_and_rung_zero_is_the_emitter_alone(built, store):

@@ -39,21 +39,28 @@ WIRE_SIDE = 384           # the wireframe images' long side (pixels): the patche
 
 
 def _bleeding(ctx, s: Section, spec, renders: dict, ev: float) -> None:
-    """The claim that the red wall tints the tall box's side facing it (R/G against local's)."""
+    """The claim that the red wall tints the tall box's side facing it. That side faces away from the
+    light, so local leaves it black (at draft size a few lit edge pixels join it): its tint is measured as
+    the red excess R − G over the face, in units of path's luminance there, which is 0 for a black or a
+    neutral face (R/G would be 0/0)."""
     p, n = ctx.positions(spec)
     with np.errstate(invalid="ignore"):     # a face turned towards −x that is not the green wall (x = 1)
         side = (n[:, :, 0] < -0.5) & (p[:, :, 0] < 0.9) & (p[:, :, 1] > -0.98)
     inner = erode(side, 1)
     region = inner if inner.sum() >= 8 else side      # at draft size the face is a few pixels wide
-    ratio = {m: float(c[0] / c[1]) for m, c in ((m, rgb(r.image, region)) for m, r in renders.items())}
+    unit = lum(renders["path"].image, region)         # > 0: the path tracer lights the face by its bounces
+    excess = {m: float((c[0] - c[1]) / unit) for m, c in ((m, rgb(r.image, region)) for m, r in renders.items())}
     s.claims.append(claim(
-        "Radiosity shows colour bleeding: the side of the tall box facing the red wall turns red, as under "
-        "the path tracer, while local illumination leaves it white.",
-        "R/G on that face: radiosity > 1.15 × local, and within 15 % of path's",
-        {"local R/G": ratio["local"], "radiosity R/G": ratio["radiosity"], "path R/G": ratio["path"],
-         "pixels": float(region.sum())},
-        lambda v: v["radiosity R/G"] > 1.15 * v["local R/G"] and abs(v["radiosity R/G"] / v["path R/G"] - 1) < 0.15))
-    s.values["bleeding"] = ratio
+        "Radiosity shows colour bleeding: the side of the tall box facing the red wall, which the light does not "
+        "reach directly, is lit red by the wall, as under the path tracer, while local illumination adds no red "
+        "there.",
+        "red excess (R − G) on that face, in units of path's luminance there: radiosity's within 15 % of path's, "
+        "local's below 15 % of path's",
+        {"local red excess": excess["local"], "radiosity red excess": excess["radiosity"],
+         "path red excess": excess["path"], "pixels": float(region.sum())},
+        lambda v: abs(v["radiosity red excess"] / v["path red excess"] - 1) < 0.15
+        and v["local red excess"] < 0.15 * v["path red excess"]))
+    s.values["bleeding"] = excess
 
 
 def _triptych(ctx, s: Section):
