@@ -39,21 +39,28 @@ WIRE_SIDE = 384           # the wireframe images' long side (pixels): the patche
 
 
 def _bleeding(ctx, s: Section, spec, renders: dict, ev: float) -> None:
-    """The claim that the red wall tints the tall box's side facing it (R/G against local's)."""
+    """The claim that the red wall tints the tall box's side facing it. That side faces away from the
+    light, so local leaves it black (at draft size a few lit edge pixels join it): its tint is measured as
+    the red excess R − G over the face, in units of path's luminance there, which is 0 for a black or a
+    neutral face (R/G would be 0/0)."""
     p, n = ctx.positions(spec)
     with np.errstate(invalid="ignore"):     # a face turned towards −x that is not the green wall (x = 1)
         side = (n[:, :, 0] < -0.5) & (p[:, :, 0] < 0.9) & (p[:, :, 1] > -0.98)
     inner = erode(side, 1)
     region = inner if inner.sum() >= 8 else side      # at draft size the face is a few pixels wide
-    ratio = {m: float(c[0] / c[1]) for m, c in ((m, rgb(r.image, region)) for m, r in renders.items())}
+    unit = lum(renders["path"].image, region)         # > 0: the path tracer lights the face by its bounces
+    excess = {m: float((c[0] - c[1]) / unit) for m, c in ((m, rgb(r.image, region)) for m, r in renders.items())}
     s.claims.append(claim(
-        "Radiosity shows colour bleeding: the side of the tall box facing the red wall turns red, as under "
-        "the path tracer, while local illumination leaves it white.",
-        "R/G on that face: radiosity > 1.15 × local, and within 15 % of path's",
-        {"local R/G": ratio["local"], "radiosity R/G": ratio["radiosity"], "path R/G": ratio["path"],
-         "pixels": float(region.sum())},
-        lambda v: v["radiosity R/G"] > 1.15 * v["local R/G"] and abs(v["radiosity R/G"] / v["path R/G"] - 1) < 0.15))
-    s.values["bleeding"] = ratio
+        "Radiosity shows colour bleeding: the side of the tall box facing the red wall, which the light does not "
+        "reach directly, is lit red by the wall, as under the path tracer, while local illumination adds no red "
+        "there.",
+        "red excess (R − G) on that face, in units of path's luminance there: radiosity's within 15 % of path's, "
+        "local's below 15 % of path's",
+        {"local red excess": excess["local"], "radiosity red excess": excess["radiosity"],
+         "path red excess": excess["path"], "pixels": float(region.sum())},
+        lambda v: abs(v["radiosity red excess"] / v["path red excess"] - 1) < 0.15
+        and v["local red excess"] < 0.15 * v["path red excess"]))
+    s.values["bleeding"] = excess
 
 
 def _triptych(ctx, s: Section):
@@ -159,13 +166,20 @@ def _study(ctx, s: Section, spec, reference) -> list:
 
 def _noise(ctx, s: Section, spec, reference, noise) -> None:
     """The default's error split (:func:`global_shading.radiosity.study.noise_and_discretisation`): the
-    form factors' noise (two solves of two seeds under the same camera samples) and the rest."""
+    form factors' noise (two solves of two seeds under the same camera samples) and the rest. Seed 0's
+    image is the triptych's render (the store's: its solve is seeded 0, its camera too), so only seed 1
+    is solved here."""
     if ctx.dry:
         return
     spp = max(ctx.quality.spp, RADIOSITY_SPP)
     options = {k: v for k, v in methods_mod.parse("radiosity").integrator().items() if k != "type"}  # registers it
-    split = patch_mesh.stored_numbers(ctx, "noise_and_discretisation", spec, "radiosity", lambda: (
-        study.noise_and_discretisation(load_scene(spec), np.asarray(reference.image, np.float64), options, spp=spp)))
+
+    def split_of_two_seeds():
+        first = ctx.render(spec, "radiosity", spp)
+        return study.noise_and_discretisation(load_scene(spec), np.asarray(reference.image, np.float64), options,
+                                              spp=spp, first=(first.image, first.provenance["integrator"]))
+
+    split = patch_mesh.stored_numbers(ctx, "noise_and_discretisation", spec, "radiosity", split_of_two_seeds)
     s.claims.append(claim(
         "The form factors' noise is below the discretisation error: what is left is the mesh, not Monte Carlo.",
         "relMSE(seed 0, seed 1)/2 < mean relMSE against path − that noise",

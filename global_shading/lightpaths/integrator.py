@@ -53,9 +53,16 @@ The classes need not partition the light; when they do (the default ones, or any
 
 Examples
 --------
->>> import global_shading, mitsuba as mi
->>> integrator = mi.load_dict({"type": "lightpaths", "classes": "phong=L[DG]E; bleeding=L[DG][DG]+E"})
->>> image = mi.render(scene, integrator=integrator, spp=64)     # 3 + 2 x 3 channels
+>>> import global_shading, mitsuba as mi, numpy as np
+>>> box = mi.cornell_box()                                  # Mitsuba's, every surface diffuse
+>>> box["sensor"]["film"].update(width=8, height=8)
+>>> integrator = mi.load_dict({"type": "lightpaths",
+...                            "classes": "emitted=LE; direct=L[DG]E; indirect=L[DG][DG]+E"})
+>>> image = np.asarray(mi.render(mi.load_dict(box), integrator=integrator, spp=4))
+>>> image.shape                                 # RGB, then emitted.R/G/B, direct.R/G/B, indirect.R/G/B
+(8, 8, 12)
+>>> bool(np.allclose(image[..., 3:6] + image[..., 6:9] + image[..., 9:12], image[..., :3]))   # a partition
+True
 
 References
 ----------
@@ -70,7 +77,7 @@ import drjit as dr
 import mitsuba as mi
 
 from local_shading.errors import InputError
-from local_shading.params import parse_number
+from local_shading.params import check_depths, parse_depths
 from local_shading.spectrum import to_rgb
 
 from .classes import format_classes, parse_classes
@@ -91,10 +98,7 @@ def mis_weight(pdf_a, pdf_b):
 
 def check_options(max_depth=-1, rr_depth=5, classes="default", show="all", **_) -> None:
     """Refuse out-of-range options before a render (the method option check)."""
-    if max_depth < -1:
-        raise InputError(f"lightpaths: max_depth must be -1 (unbounded) or >= 0, got {max_depth}")
-    if rr_depth < 1:
-        raise InputError(f"lightpaths: rr_depth must be >= 1, got {rr_depth}")
+    check_depths(max_depth, rr_depth, "lightpaths")
     shown(parse_classes(classes), show)
 
 
@@ -117,8 +121,7 @@ class LightPaths(mi.SamplingIntegrator):
         if "scalar" in mi.variant():
             raise InputError(f"lightpaths: needs a vectorised (llvm) variant, not {mi.variant()} "
                              "(see `lightgap doctor`)")
-        self.max_depth = parse_number(props.get("max_depth", -1), "lightpaths: max_depth", "int")
-        self.rr_depth = parse_number(props.get("rr_depth", 5), "lightpaths: rr_depth", "int")
+        self.max_depth, self.rr_depth = parse_depths(props, "lightpaths")
         self.classes = parse_classes(str(props.get("classes", "default")))
         self.show = str(props.get("show", "all"))
         check_options(self.max_depth, self.rr_depth, format_classes(self.classes), self.show)

@@ -143,8 +143,9 @@ def solve(scene, seed=0, memory_limit=None, **options):
 
     Examples
     --------
-    >>> solution = solve(mi.load_dict(mitsuba_scenes.build("cornell-box")), patches=500, adaptive=0)
-    >>> solution.result.iterations, solution.result.residual
+    >>> import mitsuba as mi                                  # below: Mitsuba's Cornell box, to the default tolerance
+    >>> bool(solve(mi.load_dict(mi.cornell_box()), patches=200, adaptive=0).result.residual <= 1e-4)
+    True
     """
     o = {**options_mod.DEFAULTS, "rays": None, **options}
     if o.get("patch_size") is not None and "patches" not in options:
