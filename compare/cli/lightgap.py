@@ -36,7 +36,7 @@ from ..studies import analysis, comparison, light_paths, spectral  # noqa: E402
 from ..image import display  # noqa: E402
 from ..metrics import maps  # noqa: E402
 from .. import metrics as metrics_mod  # noqa: E402
-from .arguments import add_cache_argument  # noqa: E402
+from .arguments import add_cache_argument, add_executor_arguments, executors_closed, store_from  # noqa: E402
 from ..image.io import read_image, write_png, write_render_exr  # noqa: E402
 from ..engine.render import MAX_SEED, MAX_SPP, SceneSpec  # noqa: E402
 from ..engine.store import Store  # noqa: E402
@@ -184,6 +184,7 @@ def _add_compare(sub):
     _metric_arguments(p)
     p.add_argument("--out", metavar="DIR", help="output folder (default: reports/compare/SCENE)")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
+    add_executor_arguments(p)
     display.add_display_arguments(p)
     spectral.add_spectral_argument(p)
 
@@ -203,6 +204,7 @@ def _add_render(sub):
     p.add_argument("--spp", default="16", help=f"samples per pixel, 1..{MAX_SPP} (default 16)")
     p.add_argument("--seed", default="0", help=f"random seed, 0..{MAX_SEED} (default 0)")
     p.add_argument("-o", "--output", required=True, help="output .exr (a .png preview is written beside it)")
+    add_executor_arguments(p)
     display.add_display_arguments(p)
     spectral.add_spectral_argument(p)
 
@@ -353,7 +355,7 @@ def cmd_compare(args, console) -> int:
     out = args.out or os.path.join(DEFAULT_OUT["compare"], _label(args.scene))
     result = comparison.run(args.scene, methods=args.methods, spp=args.spp, ref_spp=args.ref_spp,
                             seed=args.seed, metrics=args.metrics, epsilon=args.epsilon,
-                            store=Store(args.cache), out_dir=out, progress=console.info,
+                            store=store_from(args, console), out_dir=out, progress=console.info,
                             ref_method=args.reference, classes=args.classes, **_scene_params(args))
     for note in result.notes:
         console.info(note)
@@ -400,7 +402,7 @@ def cmd_cache(args, console) -> int:
 def cmd_render(args, console) -> int:
     output = check_output_file(args.output, "-o", (".exr",))
     preview = check_output_file(output.with_suffix(".png"), "the PNG preview")
-    result = Store(args.cache).render(args.scene, args.method, args.spp, args.seed, **_scene_params(args))
+    result = store_from(args, console).render(args.scene, args.method, args.spp, args.seed, **_scene_params(args))
     # one EXR: the image as R, G, B and the method's AOVs (local:aovs=...) as named channels
     write_render_exr(output, result.image, result.aovs, {"spp": int(result.spp), "seed": str(result.seed)})
     write_png(preview, result.image)
@@ -488,9 +490,10 @@ def _run(argv, console_hook) -> int:
     if hasattr(args, "tonemap"):
         display.configure(args)
     spectral.configure(args)
-    if args.command in ELSEWHERE:
-        return subcommand_module(args.command).RUN[args.command](args, console)
-    return COMMANDS[args.command](args, console)
+    with executors_closed():
+        if args.command in ELSEWHERE:
+            return subcommand_module(args.command).RUN[args.command](args, console)
+        return COMMANDS[args.command](args, console)
 
 
 def _exit_code(exc: BaseException, received, debug: bool) -> int:

@@ -17,7 +17,8 @@ from ..engine.util import check_output_dir
 from ..image import display
 from ..lecture import SECTIONS, build, export, quality, report
 from ..studies import spectral
-from .arguments import RESEARCH_ONLY, add_cache_argument, add_refused, refuse_given
+from .arguments import (RESEARCH_ONLY, add_cache_argument, add_executor_arguments, add_refused, refuse_given,
+                        store_from)
 
 __all__ = ["add_figure_parser", "add_report_parser", "PARSERS", "RUN", "run_figure", "run_report"]
 
@@ -42,6 +43,7 @@ def add_report_parser(sub, command) -> None:
                                                    "(default: from --quality)")
     p.add_argument("--out", default=None, help="output folder (default reports/)")
     add_cache_argument(p)
+    add_executor_arguments(p)
     _display_and_spectral(p)
     add_refused(p, RESEARCH_ONLY + ("sweep",))
 
@@ -90,7 +92,7 @@ def run_report(args, console) -> int:
         mitsuba_scenes.parse_resolution(args.res, "--res")
     spp = check_spp(args.spp) if args.spp else None
     ref_spp = check_ref_spp(args.ref_spp) if args.ref_spp else None
-    path = report.write(scenes, args.out, resolution=args.res, spp=spp, ref_spp=ref_spp, store=Store(args.cache),
+    path = report.write(scenes, args.out, resolution=args.res, spp=spp, ref_spp=ref_spp, store=store_from(args, console),
                         progress=console.info, quality=args.quality, sections=sections,
                         progress_bar=not args.quiet)
     print(path)

@@ -13,12 +13,13 @@ from local_shading.errors import InputError
 from mitsuba_scenes.registry import MAX_SIDE
 
 from ..engine.render import MAX_SEED, MAX_SPP
-from ..engine.store import Store
+from ..engine.chunked import DEFAULT_CHUNK_SPP
 from ..image import display
 from ..metrics import DEFAULT_METRICS
 from ..research import build, plan
 from ..studies import spectral
-from .arguments import LECTURE_ONLY, add_cache_argument, add_refused, refuse_given
+from .arguments import (LECTURE_ONLY, add_cache_argument, add_executor_arguments, add_refused, refuse_given,
+                        store_from)
 
 __all__ = ["add_parser", "DEFAULT_OUT", "PARSERS", "RUN", "run"]
 
@@ -58,6 +59,7 @@ def add_parser(sub, command) -> None:
                         "missing light by class (missing_CLASS); default the six classes of lightpaths")
     p.add_argument("--out", default=None, help=f"output folder (default {DEFAULT_OUT}/)")
     add_cache_argument(p)
+    add_executor_arguments(p)
     display.add_display_arguments(p)
     spectral.add_spectral_argument(p)
     add_refused(p, LECTURE_ONLY + ("sweep",))
@@ -84,6 +86,8 @@ def _display_options(args) -> list[str]:
         extra += ["--tonemap", args.tonemap]
     if getattr(args, "cache", None):
         extra += ["--cache", str(args.cache)]      # the same renders: the page rebuilds from them
+    if str(getattr(args, "chunk_spp", DEFAULT_CHUNK_SPP)) != str(DEFAULT_CHUNK_SPP):
+        extra += ["--chunk-spp", str(args.chunk_spp)]     # it changes the pixels of the renders above it
     return extra
 
 
@@ -96,7 +100,7 @@ def run(args, console) -> int:
                          reference=args.reference, spp=args.spp or 16, ref_spp=args.ref_spp or 256,
                          seed=args.seed or 0, repeats=args.repeats or 1, equal_time=args.equal_time,
                          inset=args.inset, metrics=args.metrics or DEFAULT_METRICS, epsilon=args.epsilon,
-                         params=_params(args), store=Store(args.cache), progress=console.info,
+                         params=_params(args), store=store_from(args, console), progress=console.info,
                          command_extra=_display_options(args), classes=args.classes)
     print(report.path)
     if report.failures:

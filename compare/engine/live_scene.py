@@ -25,7 +25,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
-import signal
 import threading
 import time
 
@@ -35,14 +34,15 @@ import mitsuba as mi
 import mitsuba_scenes
 
 from .. import metrics as metrics_mod
-from . import methods as methods_mod
+from . import chunked, methods as methods_mod
+from .executor import worker_name
 from .reference import reference_method, render_reference
 from .render import SceneSpec, backend_provenance, render_loaded, versions
 from .scene_structure import Task
 from .store import Store, render_key
 
 __all__ = ["kernels_so_far", "key_spec", "MAX_STORES", "process_worker", "release", "row", "rss_bytes",
-           "run_job", "run_task", "start_in_pool", "Worker"]
+           "run_job", "run_task", "Worker"]
 
 MAX_STORES = 8                      # store roots a worker keeps open
 
@@ -133,10 +133,16 @@ class Worker:
         new_before, compiled_before = kernels_so_far()
 
         def cached(method, spp, seed):
-            key = render_key(keyed, method, spp, seed)
+            key = render_key(keyed, method, spp, seed, store.chunk_spp)
             result = store.get(key)
             if result is None:
-                result = render_loaded(self._scene(task), spec, method, spp, seed)
+                chunks = chunked.plan(spp, seed, store.chunk_spp)     # as the store chunks it, here
+                if chunks:
+                    parts = [cached(method, c.spp, c.seed)[0] for c in chunks]
+                    result = chunked.combined(chunks, parts, spp, seed, [worker_name()] * len(chunks),
+                                              {"chunk_spp": store.chunk_spp, "executor": "inprocess"})
+                else:
+                    result = render_loaded(self._scene(task), spec, method, spp, seed)
                 store.put(key, result)
             return result, key
 
@@ -216,18 +222,3 @@ def run_job(job: list, common: dict) -> list[dict]:
     """Run a list of tasks in this process's worker (pool and Dask processes call this)."""
     import local_shading  # noqa: F401  (backend and plugins in a fresh process)
     return [run_task(task, common) for task in job]
-
-
-def start_in_pool(parent: int) -> None:
-    """Initializer of a pool process: ignore Ctrl-C (the parent stops the pool) and exit as soon
-    as the parent is gone (killed, even by SIGKILL), instead of rendering or idling on."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-
-    def watch():
-        while True:
-            if os.getppid() != parent:
-                os._exit(3)
-            time.sleep(0.25)
-
-    threading.Thread(target=watch, name="parent-watchdog", daemon=True).start()

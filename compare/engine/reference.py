@@ -6,7 +6,9 @@ as the mean of two independent renders of ``ref_spp / 2`` samples each, with see
 test render uses. The two halves give the reference's own noise
 (:func:`compare.studies.analysis.reference_noise`) and each metric's ±. A comparison renders it
 through the store (:func:`reference`); a sweep, which changes one loaded scene in place,
-through its own render function (:func:`render_reference`) — the same images either way.
+through its own render function (:func:`render_reference`) — the same images either way. Halves above
+the store's chunk size are rendered in chunks (:mod:`compare.engine.chunked`): the two halves of the
+chunk set.
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ from .. import metrics
 from .render import Render, SceneSpec, check_seed, check_spp, load_scene
 from .store import Store
 
-__all__ = ["check_ref_spp", "Reference", "reference", "REFERENCE_METHOD", "reference_method",
+__all__ = ["check_ref_spp", "from_halves", "Reference", "reference", "REFERENCE_METHOD", "reference_method",
            "REFERENCE_SEED_OFFSET", "reference_seeds", "render_reference", "SEED_RANGE"]
 
 REFERENCE_METHOD = "path"
@@ -75,10 +77,13 @@ def render_reference(render_half: Callable[[str, int, int], Render], ref_spp: in
     """The reference from ``render_half(method, spp, seed)``, however the caller renders
     (through the store, or a scene a sweep changed in place)."""
     ref_spp = check_ref_spp(ref_spp)
-    half = ref_spp // 2
     seed_a, seed_b = reference_seeds(check_seed(seed))
-    a = render_half(method, half, seed_a)
-    b = render_half(method, half, seed_b)
+    return from_halves(render_half(method, ref_spp // 2, seed_a), render_half(method, ref_spp // 2, seed_b))
+
+
+def from_halves(a: Render, b: Render) -> Reference:
+    """The reference whose halves are ``a`` and ``b``: their mean, float64 then float32 once."""
+    ref_spp = a.spp + b.spp
     image = ((a.image.astype(np.float64) + b.image) / 2.0).astype(np.float32)
     provenance = {**a.provenance, "spp": ref_spp, "seeds": [a.seed, b.seed]}
     mean = Render(image, {}, a.seconds + b.seconds, ref_spp, a.seed, provenance)
@@ -90,4 +95,7 @@ def reference(store: Store, spec: SceneSpec, ref_spp: int, seed: int, method=Non
     (default :func:`reference_method`: path, or volpath in a medium). Another method is for
     scenes path cannot converge on, e.g. bdpt or ptracer on a caustic."""
     method = reference_method(spec) if method is None else method
-    return render_reference(lambda m, spp, s: store.render(spec, m, spp, s), ref_spp, seed, method)
+    ref_spp = check_ref_spp(ref_spp)
+    seeds = reference_seeds(check_seed(seed))
+    # both halves asked at once: when they are chunked, all their chunks are in flight together
+    return from_halves(*store.render_all([(spec, method, ref_spp // 2, s) for s in seeds]))

@@ -43,7 +43,8 @@ from local_shading.backend import cache_dir
 from local_shading.errors import InputError
 
 from ..image.io import read_render_exr, write_render_exr
-from . import methods as methods_mod, scenefiles
+from . import chunked, methods as methods_mod, scenefiles
+from .executor import Executor
 from .render import Render, SceneSpec, backend_provenance, check_seed, check_spp, load_scene, render, versions
 
 __all__ = ["default_root", "FORMAT", "MARKER", "render_key", "Store", "TEMP_MAX_AGE_S"]
@@ -65,12 +66,15 @@ def default_root() -> Path:
     return cache_dir() / "renders"
 
 
-def render_key(spec: SceneSpec, method, spp: int, seed: int) -> str:
+def render_key(spec: SceneSpec, method, spp: int, seed: int, chunk_spp: int | None = None) -> str:
     """The cache key of a render; raises :class:`compare.engine.scenefiles.Unkeyable` for an XML
-    scene that references a file it cannot identify."""
+    scene that references a file it cannot identify. A render above ``chunk_spp`` is a chunked one
+    (:mod:`compare.engine.chunked`): the chunk size is in its key, where it ran is not."""
     method = methods_mod.parse(method)
     material = {"scene": spec.as_dict(), "method": method.as_dict(), "spp": check_spp(spp),
                 "seed": check_seed(seed), **backend_provenance(), "versions": versions(), "format": FORMAT}
+    if chunk_spp is not None and chunked.plan(spp, seed, chunk_spp):
+        material["chunk_spp"] = chunked.check_chunk_spp(chunk_spp)
     if spec.xml:   # a user's file: its bytes and those of every file it loads change the pixels too
         material["files_sha256"] = scenefiles.content_key(spec.xml, dict(spec.params))
     return hashlib.sha256(json.dumps(material, sort_keys=True).encode()).hexdigest()
@@ -107,12 +111,18 @@ def _rendered_for(result: Render, spec: SceneSpec, method, spp: int, seed: int) 
 
 
 class Store:
-    """Renders on disk under ``root`` (default: the user's cache folder)."""
+    """Renders on disk under ``root`` (default: the user's cache folder). A render above ``chunk_spp``
+    (:data:`compare.engine.chunked.DEFAULT_CHUNK_SPP`) is rendered in chunks on ``executor`` (default:
+    in this process) under one ``progress`` bar (:func:`compare.engine.chunked.render_all`)."""
 
-    def __init__(self, root=None):
+    def __init__(self, root=None, executor: Executor | None = None, chunk_spp=chunked.DEFAULT_CHUNK_SPP,
+                 progress=None):
         if root is not None and not str(root).strip():
             raise InputError("the cache folder is an empty string (an unset variable?); name a folder")
         self.root = Path(root) if root is not None else default_root()
+        self.executor = executor or Executor("inprocess")
+        self.chunk_spp = chunked.check_chunk_spp(chunk_spp)
+        self.progress = progress
         self.hits = 0
         self.misses = 0
         self._swept = False
@@ -211,41 +221,73 @@ class Store:
         with atomic.open_text(sidecar) as f:
             json.dump(meta, f, indent=1, sort_keys=True)
 
-    def render(self, scene, method="path", spp: int = 16, seed: int = 0, **scene_params) -> Render:
-        """Like :func:`compare.engine.render.render`, but returns a stored render when there is one.
+    def lookup(self, spec: SceneSpec, method, spp: int, seed: int, chunk_spp: int | None = None):
+        """``(key, render)`` of a request: the stored render, or None (a miss; ``key`` None when the
+        scene cannot be keyed, and then nothing is stored).
 
         A hit loads no scene: an entry whose provenance names this very request (scene, method,
         spp, seed) was rendered for it by :func:`compare.engine.render.render_loaded`, which refuses what
         the method cannot render (:func:`compare.engine.methods.check_scene`, a function of the scene
         and the method; lightgap's version is in the key). Any other entry under the key — one
         planted, or written by hand — is served only after that check on the loaded scene, so a
-        refusal never vanishes behind the cache. A miss renders through ``render``, which checks."""
-        spec = SceneSpec.of(scene, **scene_params)
+        refusal never vanishes behind the cache."""
         method = methods_mod.parse(method)
         try:
-            key = render_key(spec, method, spp, seed)
+            key = render_key(spec, method, spp, seed, chunk_spp)
         except scenefiles.Unkeyable as exc:
             if str(exc) not in _UNKEYABLE_WARNED:     # once per scene and reason in a command
                 _UNKEYABLE_WARNED.add(str(exc))
-                warnings.warn(f"not cached: {exc}", stacklevel=2)
+                warnings.warn(f"not cached: {exc}", stacklevel=3)
             self.misses += 1
-            return render(spec, method, spp, seed)
+            return None, None
         cached = self.get(key)
         if cached is not None and (cached.spp, cached.seed) != (check_spp(spp), check_seed(seed)):
             _damaged(key, f"it holds {cached.spp} spp of seed {cached.seed}, not {spp} of seed {seed}")
             cached = None
-        if cached is not None:
-            if not _rendered_for(cached, spec, method, spp, seed):
-                methods_mod.check_scene(method, load_scene(spec), spec.label)
-            self.hits += 1
-            return cached
-        self.misses += 1
-        result = render(spec, method, spp, seed)
+        if cached is None:
+            self.misses += 1
+            return key, None
+        if not _rendered_for(cached, spec, method, spp, seed):
+            methods_mod.check_scene(method, load_scene(spec), spec.label)
+        self.hits += 1
+        return key, cached
+
+    def keep(self, key: str | None, result: Render) -> None:
+        """Store ``result`` under ``key`` if there is one; a failure to write is a warning (the render is
+        not cached, nothing else is lost)."""
+        if key is None:
+            return
         try:
             self.put(key, result)
         except (OSError, InputError) as exc:
-            warnings.warn(f"render not cached: {exc}", stacklevel=2)
-        return result
+            warnings.warn(f"render not cached: {exc}", stacklevel=3)
+
+    def render(self, scene, method="path", spp: int = 16, seed: int = 0, **scene_params) -> Render:
+        """Like :func:`compare.engine.render.render`, but returns a stored render when there is one
+        (:meth:`lookup`); a render above the chunk size is chunked (:meth:`render_all`)."""
+        spec = SceneSpec.of(scene, **scene_params)
+        return self.render_all([(spec, method, spp, seed)])[0]
+
+    def render_all(self, requests: list) -> list[Render]:
+        """The renders of ``(spec, method, spp, seed)`` requests: those at or below the chunk size one by
+        one, then all chunked ones together (their chunks in flight at once, one progress bar)."""
+        out, large = [None] * len(requests), []
+        for i, (spec, method, spp, seed) in enumerate(requests):
+            method = methods_mod.parse(method)
+            if chunked.plan(spp, seed, self.chunk_spp):
+                large.append(i)
+                continue
+            key, cached = self.lookup(spec, method, spp, seed)
+            if cached is None:
+                cached = render(spec, method, spp, seed)
+                self.keep(key, cached)
+            out[i] = cached
+        if large:
+            done = chunked.render_all(self, [requests[i] for i in large], self.executor, self.chunk_spp,
+                                      self.progress)
+            for i, result in zip(large, done):
+                out[i] = result
+        return out
 
     # -- housekeeping --------------------------------------------------------------------------
 

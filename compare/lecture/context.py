@@ -137,7 +137,7 @@ class Context:
 
     def _cached(self, spec, method, spp, seed) -> bool:
         try:
-            return render_key(spec, method, spp, seed) in self._stored
+            return render_key(spec, method, spp, seed, self.store.chunk_spp) in self._stored
         except Exception:       # a scene the store cannot key is rendered every time
             return False
 

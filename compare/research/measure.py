@@ -107,7 +107,7 @@ def measure_method(p, scene, method, store, ref, noise, say, memo=None) -> Measu
     for r in range(p.repeats):
         seed = (p.seed + r) % 2 ** 32
         inputs = None if memo is None else \
-            memo_mod.render_keys(scene.spec, scene.reference, p.ref_spp, p.seed, method, spp, seed)
+            memo_mod.render_keys(scene.spec, scene.reference, p.ref_spp, p.seed, method, spp, seed, store.chunk_spp)
         k = None if inputs is None else memo_mod.key("row", inputs, p.metrics, p.epsilon)
         keys.append(k)
         cached = None if memo is None else memo.get(k, lambda d: _row(d, method.label))

@@ -23,6 +23,7 @@ from pathlib import Path
 from local_shading import atomic
 
 from ..engine import scenefiles
+from ..engine.chunked import DEFAULT_CHUNK_SPP
 from ..engine.reference import reference_seeds
 from ..engine.render import versions
 from ..engine.store import render_key
@@ -40,12 +41,15 @@ def key(*parts) -> str:
     return hashlib.sha256(json.dumps(json_safe(list(parts)), sort_keys=True).encode()).hexdigest()
 
 
-def render_keys(spec, reference_method, ref_spp: int, seed: int, method, spp: int, test_seed: int):
-    """(reference half A, half B, test) store keys, or None for a scene that cannot be keyed."""
+def render_keys(spec, reference_method, ref_spp: int, seed: int, method, spp: int, test_seed: int,
+                chunk_spp: int = DEFAULT_CHUNK_SPP):
+    """(reference half A, half B, test) store keys (renders above ``chunk_spp`` are chunked ones), or
+    None for a scene that cannot be keyed."""
     try:
         a, b = reference_seeds(seed)
-        return (render_key(spec, reference_method, ref_spp // 2, a), render_key(spec, reference_method, ref_spp // 2, b),
-                render_key(spec, method, spp, test_seed))
+        return (render_key(spec, reference_method, ref_spp // 2, a, chunk_spp),
+                render_key(spec, reference_method, ref_spp // 2, b, chunk_spp),
+                render_key(spec, method, spp, test_seed, chunk_spp))
     except scenefiles.Unkeyable:
         return None
 

@@ -31,7 +31,6 @@ import datetime
 import json
 import multiprocessing
 import os
-import re
 import signal
 import sys
 import threading
@@ -42,7 +41,8 @@ from local_shading import atomic
 from local_shading.errors import InputError
 
 from ..engine import folder_lock
-from ..engine.live_scene import run_job, run_task, start_in_pool
+from ..engine.executor import DASK_MISSING, SCHEDULER, SCHEDULER_SECONDS, check_scheduler, connect, start_in_pool
+from ..engine.live_scene import run_job, run_task
 from ..engine.render import backend_provenance, versions
 from ..engine.util import check_output_dir, json_safe
 from .plan import check_raw_keys, classify, jobs, tasks
@@ -54,9 +54,7 @@ __all__ = ["check_executor", "check_outputs", "EXECUTORS", "MAX_REBUILDS", "Outc
 
 EXECUTORS = ("inprocess", "process", "dask")
 MAX_REBUILDS = 16
-SCHEDULER_SECONDS = 10.0    # the whole connection to a --scheduler, handshake included
 OUTPUTS = ("results.csv", "summary.csv", "sweep.json")
-SCHEDULER = re.compile(r"^(tcp|tls|ws|wss|ucx)://[A-Za-z0-9_.\-\[\]:]+:\d{1,5}$")
 
 
 @dataclasses.dataclass
@@ -114,11 +112,7 @@ def check_executor(executor: str, workers, scheduler: str | None) -> int:
         raise InputError(f"unknown executor '{executor}' (valid: {', '.join(EXECUTORS)})")
     if isinstance(workers, bool) or not str(workers).isdecimal() or int(workers) < 1:
         raise InputError(f"--workers must be a positive whole number, got '{workers}'")
-    if scheduler is not None:
-        if executor != "dask":
-            raise InputError("--scheduler is for --executor dask")
-        if not SCHEDULER.match(str(scheduler)):
-            raise InputError(f"--scheduler must be an address like tcp://HOST:8786, got '{scheduler}'")
+    check_scheduler(executor, scheduler)
     return int(workers)
 
 
@@ -272,53 +266,15 @@ def _run_pool(job_list, common, workers, max_rebuilds, finished) -> None:
         pool.shutdown()
 
 
-def _connect(client_class, scheduler: str, seconds: float | None = None):
-    """A Dask client of ``scheduler``, the whole connection (TCP, distributed's handshake, the
-    scheduler's first answer) bounded by ``seconds`` (:data:`SCHEDULER_SECONDS`). distributed's own
-    ``timeout`` does not cover the handshake: a server that accepts and never answers hung it for
-    good. So the client is made on a daemon thread; one still connecting past the bound is given up
-    (and closed, should it connect later)."""
-    seconds = SCHEDULER_SECONDS if seconds is None else seconds
-    box, decided = {}, threading.Lock()          # box: "client" or "error", and "given_up"
-
-    def connect():
-        try:
-            client = client_class(scheduler, timeout=f"{seconds / 2}s")   # its own error first, if any
-        except BaseException as exc:           # reported by the caller, if it still waits
-            box["error"] = exc
-            return
-        with decided:
-            late = box.get("given_up", False)
-            if not late:
-                box["client"] = client
-        if late:
-            client.close()
-
-    thread = threading.Thread(target=connect, name="lightgap-dask-connect", daemon=True)
-    thread.start()
-    thread.join(seconds)
-    with decided:
-        box["given_up"] = True
-        if "client" in box:
-            return box["client"]
-    exc = box.get("error")
-    if exc is None:                              # still connecting (or connected too late)
-        raise InputError(f"the Dask scheduler at {scheduler} did not answer within {seconds:g} s "
-                         "(is it a Dask scheduler?)")
-    text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-    raise InputError(f"cannot reach the Dask scheduler at {scheduler}: {text}") from None
-
-
 def _run_dask(job_list, common, workers, scheduler, client, finished) -> None:
     try:
         from distributed import Client, LocalCluster, as_completed     # optional (the 'cluster' extra)
     except ImportError:
-        raise InputError("the dask executor needs dask and distributed: "
-                         "`.venv/bin/pip install 'lightgap[cluster]'`") from None
+        raise InputError(DASK_MISSING) from None
     cluster, own = None, client is None
     if client is None:
         if scheduler:
-            client = _connect(Client, scheduler)
+            client = connect(Client, scheduler)
         else:
             cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                    dashboard_address=None)
