@@ -46,3 +46,12 @@ def run_cli():
 def error_lines(stderr: str) -> list[str]:
     """The stderr lines that are not drjit/Mitsuba log noise."""
     return [line for line in stderr.splitlines() if line.strip()]
+
+
+@pytest.fixture(scope="session")
+def dask_client():
+    """One LocalCluster of 2 worker processes (1 thread each) for the whole session, and its client."""
+    from distributed import Client, LocalCluster
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+            Client(cluster) as client:
+        yield client

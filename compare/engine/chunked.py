@@ -118,15 +118,15 @@ class _Request:
     workers: list
 
 
-def combined(chunks: list[Chunk], parts: list[Render], spp: int, seed: int, workers: list, where: dict) -> Render:
+def combined(chunks: list[Chunk], parts: list[Render], spp: int, seed: int, chunk_spp: int, workers: list,
+             executor: dict) -> Render:
     """The render of ``spp`` at ``seed`` made of its chunks' renders ``parts`` (:func:`combine`), its
-    provenance the first chunk's with the chunking, ``workers`` (who rendered each) and ``where``
-    (the executor, :meth:`~compare.engine.executor.Executor.describe`); its seconds the chunks' sum."""
+    provenance the first chunk's with the chunking, ``workers`` (who rendered each) and ``executor``
+    (:meth:`~compare.engine.executor.Executor.describe`); its seconds the chunks' sum."""
     image, aovs = combine(chunks, parts)
     provenance = {**parts[0].provenance, "spp": spp, "seed": seed,
-                  "chunks": {"count": len(chunks),
-                             "spp": [c.spp for c in chunks], "seeds": [c.seed for c in chunks],
-                             "workers": list(workers), **where}}
+                  "chunks": {"chunk_spp": chunk_spp, "count": len(chunks), "spp": [c.spp for c in chunks],
+                             "seeds": [c.seed for c in chunks], "workers": list(workers), "executor": executor}}
     return Render(image, aovs, float(sum(p.seconds for p in parts)), spp, seed, provenance)
 
 
@@ -160,8 +160,8 @@ def render_all(store, requests: list, executor: Executor | None = None, chunk_sp
                 missing.append((r, chunk, chunk_key))
     _render_missing(store, open_requests, missing, executor, progress or _tqdm_bar)
     for r, request in open_requests.items():
-        out[r] = combined(request.chunks, request.parts, request.spp, request.seed, request.workers,
-                          {"chunk_spp": chunk_spp, **executor.describe()})
+        out[r] = combined(request.chunks, request.parts, request.spp, request.seed, chunk_spp, request.workers,
+                          executor.describe())
         store.keep(request.key, out[r])
     return out
 

@@ -161,12 +161,14 @@ class Executor:
         return self._client
 
     def describe(self) -> dict:
-        """The executor as provenance records it."""
-        out = {"executor": self.kind}
-        if self.kind == "dask":
-            out["scheduler"] = self.scheduler or "LocalCluster"
-        if self.kind != "inprocess" and not (self.kind == "dask" and self.scheduler):
-            out["workers"] = self.workers
+        """The executor as provenance records it: its kind, and the scheduler or the pool's size."""
+        out = {"kind": self.kind}
+        if self.kind == "dask" and self._client is not None and self._cluster is None and not self.scheduler:
+            out["scheduler"] = str(getattr(self._client.scheduler, "address", "a given client"))
+        elif self.kind == "dask" and self.scheduler:
+            out["scheduler"] = self.scheduler
+        elif self.kind != "inprocess":
+            out["processes"] = self.workers
         return out
 
     def run(self, fn: Callable, arguments: list, done: Callable) -> None:

@@ -139,8 +139,8 @@ class Worker:
                 chunks = chunked.plan(spp, seed, store.chunk_spp)     # as the store chunks it, here
                 if chunks:
                     parts = [cached(method, c.spp, c.seed)[0] for c in chunks]
-                    result = chunked.combined(chunks, parts, spp, seed, [worker_name()] * len(chunks),
-                                              {"chunk_spp": store.chunk_spp, "executor": "inprocess"})
+                    result = chunked.combined(chunks, parts, spp, seed, store.chunk_spp,
+                                              [worker_name()] * len(chunks), {"kind": "inprocess"})
                 else:
                     result = render_loaded(self._scene(task), spec, method, spp, seed)
                 store.put(key, result)
