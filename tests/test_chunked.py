@@ -69,6 +69,37 @@ def test_the_combination_is_the_spp_weighted_mean():
     assert image.dtype == np.float32 and np.all(image == 2.0) and np.all(aovs["depth"] == 2.0)
 
 
+def test_the_mean_is_the_same_whatever_order_the_chunks_arrive_in():
+    chunks = chunked.plan(40, 3, 8)
+    parts = [render(SPEC, "path", c.spp, c.seed) for c in chunks]
+    mean = chunked.Mean(chunks)
+    held = []
+    for i in (3, 1, 4, 0, 2):
+        mean.add(i, parts[i])
+        held.append(sorted(mean.waiting))              # only the chunks that overtook another are held
+    assert held == [[3], [1, 3], [1, 3, 4], [3, 4], []]
+    assert np.array_equal(mean.result()[0], chunked.combine(chunks, parts)[0])
+    early = chunked.Mean(chunks)
+    early.add(1, parts[1])
+    with pytest.raises(ValueError, match="5 of 5 chunks are missing"):
+        early.result()
+
+
+def test_a_sweeps_chunked_reference_equals_compares(tmp_path):
+    # the sweep renders on the scene it changed in place, compare through the store: the same chunks, the same rows
+    from compare import comparison, sweep
+    spec = {"scene": "cornell-box", "params": {"resolution": 8}, "methods": ["local"], "metrics": ["relmse"],
+            "spp": 1, "ref_spp": 2 * 1100, "grid": {"wall_albedo": [0.5]}}
+    outcome = sweep.run(sweep.spec_from(spec), tmp_path / "sweep", store=tmp_path / "a", plots=False)
+    result = comparison.run("cornell-box", methods=["local"], spp=1, ref_spp=2 * 1100, seed=0, metrics=["relmse"],
+                            store=Store(tmp_path / "b", progress=Bars()), fit_ambient=False, resolution=8,
+                            wall_albedo=0.5)
+    assert float(outcome.rows[0]["value"]) == result.rows[0].values["relmse"]
+    keys = Store(tmp_path / "a").keys()
+    assert render_key(SceneSpec.of("cornell-box", resolution=8, wall_albedo=0.5), "path", 1100,
+                      reference_seeds(0)[0], chunked.DEFAULT_CHUNK_SPP) in keys and len(keys) == 2 * (1 + 2) + 1   # halves, chunks, local
+
+
 def test_a_dask_reference_equals_its_chunks_rendered_here_bit_for_bit(dask_client, expected, tmp_path):
     bars = Bars()
     store = Store(tmp_path / "cache", executor=Executor("dask", client=dask_client), chunk_spp=CHUNK, progress=bars)

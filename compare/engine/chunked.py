@@ -36,7 +36,8 @@ from . import methods as methods_mod
 from .executor import Executor, worker_name
 from .render import MAX_SPP, Render, SceneSpec, check_seed, check_spp, render
 
-__all__ = ["Chunk", "check_chunk_spp", "chunk_seed", "combine", "combined", "DEFAULT_CHUNK_SPP", "MAX_CHUNKS", "plan",
+__all__ = ["Chunk", "check_chunk_spp", "chunk_seed", "combine", "combined", "DEFAULT_CHUNK_SPP", "MAX_CHUNKS", "Mean",
+           "plan",
            "render_all", "render_chunk"]
 
 DEFAULT_CHUNK_SPP = 1024    # above every default render (references' halves <= 512): those stay one render
@@ -80,17 +81,43 @@ def plan(spp: int, seed: int, chunk_spp: int = DEFAULT_CHUNK_SPP) -> list[Chunk]
     return [Chunk(i, base + (i < extra), chunk_seed(seed, i)) for i in range(count)]
 
 
+class Mean:
+    """The weighted mean of a render's chunks, added as they arrive, summed in the order of the index:
+    a chunk that arrives early waits (only its image and AOVs) until those before it are in, so at most
+    the chunks that overtook others are held, and the sum is the same whatever the order of arrival."""
+
+    def __init__(self, chunks: list[Chunk]):
+        self.chunks, self.total = chunks, sum(c.spp for c in chunks)
+        self.next, self.waiting, self.image, self.aovs = 0, {}, None, {}
+
+    def add(self, index: int, part: Render) -> None:
+        self.waiting[index] = part
+        while self.next in self.waiting:
+            self._sum(self.chunks[self.next], self.waiting.pop(self.next))
+            self.next += 1
+
+    def _sum(self, chunk: Chunk, part: Render) -> None:
+        weight = chunk.spp / self.total
+        if self.image is None:
+            self.image = np.zeros(part.image.shape, dtype=np.float64)
+            self.aovs = {name: np.zeros(a.shape, dtype=np.float64) for name, a in part.aovs.items()}
+        self.image += weight * part.image.astype(np.float64)
+        for name in self.aovs:
+            self.aovs[name] += weight * part.aovs[name].astype(np.float64)
+
+    def result(self) -> tuple[np.ndarray, dict]:
+        """The image and AOVs, rounded to float32 once; every chunk must be in."""
+        if self.next != len(self.chunks):
+            raise ValueError(f"{len(self.chunks) - self.next} of {len(self.chunks)} chunks are missing")
+        return self.image.astype(np.float32), {name: a.astype(np.float32) for name, a in self.aovs.items()}
+
+
 def combine(chunks: list[Chunk], renders: list[Render]) -> tuple[np.ndarray, dict]:
     """The weighted mean of the chunks' images and AOVs (float64 in index order, float32 once)."""
-    total = sum(c.spp for c in chunks)
-    image = np.zeros(renders[0].image.shape, dtype=np.float64)
-    aovs = {name: np.zeros(a.shape, dtype=np.float64) for name, a in renders[0].aovs.items()}
+    mean = Mean(chunks)
     for chunk, part in zip(chunks, renders):
-        weight = chunk.spp / total
-        image += weight * part.image.astype(np.float64)
-        for name in aovs:
-            aovs[name] += weight * part.aovs[name].astype(np.float64)
-    return image.astype(np.float32), {name: a.astype(np.float32) for name, a in aovs.items()}
+        mean.add(chunk.index, part)
+    return mean.result()
 
 
 def render_chunk(spec: SceneSpec, method: dict, spp: int, seed: int, variant: str) -> tuple[Render, str]:
@@ -107,27 +134,36 @@ def _tqdm_bar(total: int):
 
 @dataclasses.dataclass
 class _Request:
-    """One chunked render being assembled: its key, its chunks, their renders and workers so far."""
+    """One chunked render being assembled: its key, its chunks, their mean, workers and seconds so far."""
     spec: SceneSpec
     method: object
     spp: int
     seed: int
     key: str | None
     chunks: list
-    parts: list
+    mean: Mean
     workers: list
+    first: Render | None = None
+    seconds: float = 0.0
+
+    def add(self, chunk: Chunk, part: Render, worker: str) -> None:
+        self.mean.add(chunk.index, part)
+        self.workers[chunk.index] = worker
+        self.seconds += part.seconds
+        if chunk.index == 0:
+            self.first = Render(part.image[:0], {}, part.seconds, part.spp, part.seed, part.provenance)
 
 
-def combined(chunks: list[Chunk], parts: list[Render], spp: int, seed: int, chunk_spp: int, workers: list,
-             executor: dict) -> Render:
-    """The render of ``spp`` at ``seed`` made of its chunks' renders ``parts`` (:func:`combine`), its
-    provenance the first chunk's with the chunking, ``workers`` (who rendered each) and ``executor``
-    (:meth:`~compare.engine.executor.Executor.describe`); its seconds the chunks' sum."""
-    image, aovs = combine(chunks, parts)
-    provenance = {**parts[0].provenance, "spp": spp, "seed": seed,
+def combined(chunks: list[Chunk], mean: Mean, first: Render, spp: int, seed: int, chunk_spp: int,
+             workers: list, seconds: float, executor: dict) -> Render:
+    """The render of ``spp`` at ``seed`` made of its chunks (their ``mean``), its provenance ``first``'s (the
+    first chunk's) with the chunking, ``workers`` (who rendered each) and ``executor``
+    (:meth:`~compare.engine.executor.Executor.describe`); ``seconds`` the chunks' sum."""
+    image, aovs = mean.result()
+    provenance = {**first.provenance, "spp": spp, "seed": seed,
                   "chunks": {"chunk_spp": chunk_spp, "count": len(chunks), "spp": [c.spp for c in chunks],
                              "seeds": [c.seed for c in chunks], "workers": list(workers), "executor": executor}}
-    return Render(image, aovs, float(sum(p.seconds for p in parts)), spp, seed, provenance)
+    return Render(image, aovs, float(seconds), spp, seed, provenance)
 
 
 def render_all(store, requests: list, executor: Executor | None = None, chunk_spp: int = DEFAULT_CHUNK_SPP,
@@ -150,18 +186,18 @@ def render_all(store, requests: list, executor: Executor | None = None, chunk_sp
         chunks = plan(spp, seed, chunk_spp)
         if not chunks:
             raise ValueError(f"a render of {spp} spp is not chunked at chunk size {chunk_spp}")
-        request = open_requests[r] = _Request(spec, method, spp, seed, key, chunks, [None] * len(chunks),
+        request = open_requests[r] = _Request(spec, method, spp, seed, key, chunks, Mean(chunks),
                                               [None] * len(chunks))
         for chunk in chunks:
             chunk_key, part = store.lookup(spec, method, chunk.spp, chunk.seed)
             if part is not None:
-                request.parts[chunk.index], request.workers[chunk.index] = part, "store"
+                request.add(chunk, part, "store")
             else:
                 missing.append((r, chunk, chunk_key))
     _render_missing(store, open_requests, missing, executor, progress or _tqdm_bar)
     for r, request in open_requests.items():
-        out[r] = combined(request.chunks, request.parts, request.spp, request.seed, chunk_spp, request.workers,
-                          executor.describe())
+        out[r] = combined(request.chunks, request.mean, request.first, request.spp, request.seed, chunk_spp,
+                          request.workers, request.seconds, executor.describe())
         store.keep(request.key, out[r])
     return out
 
@@ -179,7 +215,7 @@ def _render_missing(store, open_requests: dict, missing: list, executor: Executo
         part, worker = result
         r, chunk, chunk_key = missing[i]
         store.keep(chunk_key, part)
-        open_requests[r].parts[chunk.index], open_requests[r].workers[chunk.index] = part, worker
+        open_requests[r].add(chunk, part, worker)
         bar.update(1)
 
     try:

@@ -138,9 +138,13 @@ class Worker:
             if result is None:
                 chunks = chunked.plan(spp, seed, store.chunk_spp)     # as the store chunks it, here
                 if chunks:
-                    parts = [cached(method, c.spp, c.seed)[0] for c in chunks]
-                    result = chunked.combined(chunks, parts, spp, seed, store.chunk_spp,
-                                              [worker_name()] * len(chunks), {"kind": "inprocess"})
+                    mean, seconds, first = chunked.Mean(chunks), 0.0, None
+                    for chunk in chunks:
+                        part = cached(method, chunk.spp, chunk.seed)[0]
+                        mean.add(chunk.index, part)
+                        seconds, first = seconds + part.seconds, first or part
+                    result = chunked.combined(chunks, mean, first, spp, seed, store.chunk_spp,
+                                              [worker_name()] * len(chunks), seconds, {"kind": "inprocess"})
                 else:
                     result = render_loaded(self._scene(task), spec, method, spp, seed)
                 store.put(key, result)
