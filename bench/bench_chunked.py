@@ -106,8 +106,11 @@ def run(cfg) -> dict:
             out["cluster_start_s"] = time.perf_counter() - start
             for res in (16, cfg["res"]):                            # warm: imports, scene, kernels everywhere
                 _arms(folder, f"warm{res}", {**cfg, "rounds": 1}, res, 8, 2, client)
+            _say(f"warm after {time.perf_counter() - start:.0f} s")
             out["reference"] = _arms(folder, "ref", cfg, cfg["res"], cfg["ref_spp"], cfg["chunk_spp"], client)
+            _say(f"reference arms after {time.perf_counter() - start:.0f} s")
             out["tiny"] = _arms(folder, "tiny", {**cfg, "rounds": 3}, 16, 128, 1, client)
+            _say(f"tiny chunks after {time.perf_counter() - start:.0f} s")
         out.update(_submitter_per_chunk(folder, cfg["res"], cfg["chunk_spp"]))
     tiny = out["tiny"]
     out["overhead_inprocess_s"] = tiny["inprocess"]["median"] / tiny["chunks"]
@@ -118,6 +121,10 @@ def run(cfg) -> dict:
     out["load_after"] = _load()
     out["cfg"] = {k: cfg[k] for k in ("res", "ref_spp", "chunk_spp", "rounds")}
     return out
+
+
+def _say(message: str) -> None:
+    print(f"bench_chunked: {message} (load {_load()})", file=sys.stderr, flush=True)
 
 
 def _load() -> str:
@@ -147,9 +154,9 @@ def markdown(result, cfg):
     return rows, details
 
 
-if __name__ == "__main__":          # this module alone, at the size (the full bench: bench/run.py)
+if __name__ == "__main__":          # this module alone, at the size (--quick: QUICK's; bench/run.py: all)
     import json
-    result = run({})
+    result = run({"quick": "--quick" in sys.argv})
     print(json.dumps(result, indent=1, default=str))
     rows, details = markdown(result, {})
     print("\n".join(rows + [""] + details))

@@ -160,6 +160,18 @@ def test_renders_at_or_below_the_chunk_size_are_todays_renders(tmp_path):
     assert render_key(SPEC, "path", 16, 2, 16) == render_key(SPEC, "path", 16, 2)
 
 
+def test_a_research_report_records_its_references_chunks_and_workers(tmp_path):
+    import json
+    from compare.research import build
+    store = Store(tmp_path / "cache", chunk_spp=4, progress=Bars())
+    build.write(["cornell-box"], tmp_path / "out", methods=["local"], spp=1, ref_spp=16, params={"resolution": 8},
+                store=store, metrics=["relmse"], progress=lambda message: None)
+    chunks = json.loads((tmp_path / "out" / "provenance.json").read_text())["reference_chunks"]["cornell-box"]
+    assert [half["spp"] for half in chunks] == [[4, 4], [4, 4]]
+    assert [half["workers"] for half in chunks] == [[worker_name()] * 2] * 2
+    assert chunks[0]["executor"] == {"kind": "inprocess"} and chunks[0]["chunk_spp"] == 4
+
+
 def test_a_worker_killed_mid_chunk_is_replaced_and_the_image_is_the_same(dask_client, tmp_path):
     """Last in the file: the killed worker of the shared cluster is restarted by its nanny."""
     spec = SceneSpec.of("cornell-box", resolution=32, wall_albedo=0.61)    # a scene no worker has loaded

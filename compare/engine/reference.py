@@ -86,6 +86,8 @@ def from_halves(a: Render, b: Render) -> Reference:
     ref_spp = a.spp + b.spp
     image = ((a.image.astype(np.float64) + b.image) / 2.0).astype(np.float32)
     provenance = {**a.provenance, "spp": ref_spp, "seeds": [a.seed, b.seed]}
+    if "chunks" in a.provenance or "chunks" in b.provenance:      # each half's chunking and workers
+        provenance["chunks"] = [a.provenance.get("chunks"), b.provenance.get("chunks")]
     mean = Render(image, {}, a.seconds + b.seconds, ref_spp, a.seed, provenance)
     return Reference(mean, a.image, b.image)
 

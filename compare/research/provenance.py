@@ -73,10 +73,14 @@ def collect(p, results, out: str, extra: list | None = None) -> dict:
                  if s.reference else None}
         scenes.append(entry)
     spp = {r.scene.label: {m.method.label: m.spp for m in r.measured} for r in results}
+    # a reference above the chunk size: per half, its chunks' spp, seeds and workers, and the executor
+    chunks = {r.scene.label: r.reference.render.provenance["chunks"] for r in results
+              if "chunks" in r.reference.render.provenance}
     return {"command": command(p, out, extra), "scenes": scenes,
             "methods": [{"label": m.label, **m.as_dict(), "integrator": m.integrator()} for m in p.methods],
             "reference": {"method": p.reference or "path (volpath in a medium)", "spp": p.ref_spp},
             "spp": spp, "seeds": {"test": [(p.seed + r) % 2 ** 32 for r in range(p.repeats)],
                                   "reference": list(reference_seeds(p.seed))},
+            **({"reference_chunks": chunks} if chunks else {}),
             "equal_time_s": p.equal_time, "machine": machine(), "versions": versions(),
             "backend": backend_provenance()}
