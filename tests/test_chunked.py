@@ -97,7 +97,8 @@ def test_a_sweeps_chunked_reference_equals_compares(tmp_path):
     assert float(outcome.rows[0]["value"]) == result.rows[0].values["relmse"]
     keys = Store(tmp_path / "a").keys()
     assert render_key(SceneSpec.of("cornell-box", resolution=8, wall_albedo=0.5), "path", 1100,
-                      reference_seeds(0)[0], chunked.DEFAULT_CHUNK_SPP) in keys and len(keys) == 2 * (1 + 2) + 1   # halves, chunks, local
+                      reference_seeds(0)[0], chunked.DEFAULT_CHUNK_SPP) in keys
+    assert len(keys) == 2 * (1 + 2) + 1      # each half and its 2 chunks, and local
 
 
 def test_a_dask_reference_equals_its_chunks_rendered_here_bit_for_bit(dask_client, expected, tmp_path):
