@@ -173,6 +173,23 @@ def test_a_research_report_records_its_references_chunks_and_workers(tmp_path):
     assert chunks[0]["executor"] == {"kind": "inprocess"} and chunks[0]["chunk_spp"] == 4
 
 
+def test_lightgap_render_on_another_executor_is_a_store_hit_with_the_same_pixels(tmp_path, monkeypatch):
+    from compare.cli import main
+    from compare.engine import executor as executor_mod
+    from compare.image.io import read_render_exr
+    base = ["render", "cornell-box", "--method", "path", "--res", "16", "--spp", "12", "--chunk-spp", "4",
+            "--cache", str(tmp_path / "cache"), "-q"]
+    assert main([*base, "-o", str(tmp_path / "here.exr")]) == 0
+    keys = Store(tmp_path / "cache").keys()
+    assert len(keys) == 1 + 3                                     # the render and its 3 chunks
+    monkeypatch.setattr(executor_mod.Executor, "run", lambda *a: pytest.fail("a hit renders nothing"))
+    assert main([*base, "--executor", "dask", "--workers", "2", "-o", str(tmp_path / "there.exr")]) == 0
+    assert Store(tmp_path / "cache").keys() == keys
+    here, there = read_render_exr(tmp_path / "here.exr")[0], read_render_exr(tmp_path / "there.exr")[0]
+    assert np.array_equal(here, there) and np.array_equal(here, one_process(SceneSpec.of("cornell-box", resolution=16),
+                                                                            "path", 12, 0, 4))
+
+
 def test_a_worker_killed_mid_chunk_is_replaced_and_the_image_is_the_same(dask_client, tmp_path):
     """Last in the file: the killed worker of the shared cluster is restarted by its nanny."""
     spec = SceneSpec.of("cornell-box", resolution=32, wall_albedo=0.61)    # a scene no worker has loaded
