@@ -108,7 +108,7 @@ def run(cfg) -> dict:
                 _arms(folder, f"warm{res}", {**cfg, "rounds": 1}, res, 8, 2, client)
             _say(f"warm after {time.perf_counter() - start:.0f} s")
             out["reference"] = _arms(folder, "ref", cfg, cfg["res"], cfg["ref_spp"], cfg["chunk_spp"], client)
-            _say(f"reference arms after {time.perf_counter() - start:.0f} s")
+            _say(f"reference arms after {time.perf_counter() - start:.0f} s: {out['reference']}")
             out["tiny"] = _arms(folder, "tiny", {**cfg, "rounds": 3}, 16, 128, 1, client)
             _say(f"tiny chunks after {time.perf_counter() - start:.0f} s")
         out.update(_submitter_per_chunk(folder, cfg["res"], cfg["chunk_spp"]))
