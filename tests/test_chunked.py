@@ -130,12 +130,23 @@ def test_a_chunked_render_is_one_store_entry_found_from_any_executor(dask_client
     assert other.lookup(SPEC, chunked.methods_mod.parse("path"), 10, 3, 8)[1] is None
 
 
-def test_a_process_pool_gives_the_same_image(tmp_path):
+def test_a_process_pool_gives_the_same_image_when_one_of_its_processes_is_killed(tmp_path):
+    killed, first_pool = [], set()
+
+    def kill_one():          # after the first chunk is back, while the other process renders
+        if not killed:
+            first_pool.update(p.pid for p in pool._pool._processes.values())
+            victim = next(iter(pool._pool._processes.values()))
+            os.kill(victim.pid, signal.SIGKILL)
+            killed.append(victim.pid)
+
     with Executor("process", workers=2) as pool:
-        store = Store(tmp_path / "cache", executor=pool, chunk_spp=CHUNK, progress=Bars())
-        made = store.render(SPEC, "path", 8, 5)
-    assert np.array_equal(made.image, one_process(SPEC, "path", 8, 5, CHUNK))
-    assert worker_name() not in made.provenance["chunks"]["workers"]
+        store = Store(tmp_path / "cache", executor=pool, chunk_spp=CHUNK, progress=Bars(on_update=kill_one))
+        made = store.render(SPEC, "path", 16, 5)
+    assert killed and np.array_equal(made.image, one_process(SPEC, "path", 16, 5, CHUNK))
+    workers = made.provenance["chunks"]["workers"]
+    assert worker_name() not in workers and len(workers) == 4 and all(workers)
+    assert {int(w.rsplit(":", 1)[1]) for w in workers} - first_pool          # a fresh pool rendered what was lost
 
 
 def test_a_chunked_render_agrees_with_one_render_of_all_its_samples_within_noise(tmp_path):

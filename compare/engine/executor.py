@@ -6,7 +6,8 @@ table) is written here, from finished results only. The three kinds:
 
 - ``inprocess``: one after another, here;
 - ``process``: a pool of ``workers`` spawned processes (drjit is not fork-safe), made on first use
-  and kept for the executor's life; a pool process exits by itself when this process dies;
+  and kept for the executor's life; a pool process exits by itself when this process dies; one that
+  dies breaks the pool, and a fresh pool runs what had not finished (:data:`POOL_RESTARTS` times);
 - ``dask``: a ``distributed`` cluster, the one at ``scheduler`` (``tcp://HOST:8786``) or a
   ``LocalCluster`` of ``workers`` processes; a piece whose worker dies is run again elsewhere by
   the scheduler (distributed's ``allowed-failures``), so every result arrives exactly once.
@@ -27,16 +28,18 @@ import signal
 import socket
 import threading
 import time
+from concurrent.futures.process import BrokenProcessPool
 from typing import Callable
 
 from local_shading.errors import InputError
 
 __all__ = ["check_executor", "check_scheduler", "connect", "DASK_MISSING", "Executor", "EXECUTORS",
-           "MAX_WORKERS", "SCHEDULER", "SCHEDULER_SECONDS", "start_in_pool",
+           "MAX_WORKERS", "POOL_RESTARTS", "SCHEDULER", "SCHEDULER_SECONDS", "start_in_pool",
            "worker_name"]
 
 EXECUTORS = ("inprocess", "process", "dask")
 MAX_WORKERS = 256                # processes of a local pool or LocalCluster on one machine
+POOL_RESTARTS = 3                # fresh pools after a pool process died, before giving up
 SCHEDULER_SECONDS = 10.0         # the whole connection to a --scheduler, handshake included
 SCHEDULER = re.compile(r"^(tcp|tls|ws|wss|ucx)://[A-Za-z0-9_.\-\[\]:]+:\d{1,5}$")
 DASK_MISSING = ("the dask executor needs dask and distributed: `.venv/bin/pip install 'lightgap[cluster]'`")
@@ -184,14 +187,31 @@ class Executor:
             self._run_dask(fn, arguments, done)
 
     def _run_pool(self, fn, arguments, done) -> None:
+        """On the pool; a pool process that dies (killed, out of memory) breaks the pool: a fresh one runs
+        what had not finished, at most :data:`POOL_RESTARTS` times, as Dask's scheduler would."""
+        pending = dict(enumerate(arguments))
+        for _ in range(POOL_RESTARTS + 1):
+            try:
+                self._run_pool_once(fn, pending, done)
+                return
+            except BrokenProcessPool:
+                self._pool.shutdown(wait=False, cancel_futures=True)
+                self._pool = None
+        raise InputError(f"the process pool broke {POOL_RESTARTS + 1} times (a worker killed, or out of memory?); "
+                         f"{len(pending)} of {len(arguments)} pieces unfinished")
+
+    def _run_pool_once(self, fn, pending: dict, done) -> None:
+        """``pending`` (index -> arguments) on the pool; each finished piece is done and leaves ``pending``."""
         if self._pool is None:
             self._pool = concurrent.futures.ProcessPoolExecutor(
                 max_workers=self.workers, mp_context=multiprocessing.get_context("spawn"),
                 initializer=start_in_pool, initargs=(os.getpid(),))
-        index = {self._pool.submit(fn, *args): i for i, args in enumerate(arguments)}
+        index = {self._pool.submit(fn, *args): i for i, args in pending.items()}
         try:
             for future in concurrent.futures.as_completed(index):
-                done(index[future], future.result())
+                result = future.result()
+                del pending[index[future]]
+                done(index[future], result)
         except BaseException:
             for future in index:
                 future.cancel()
