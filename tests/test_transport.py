@@ -17,28 +17,32 @@ from compare import lecture, metrics
 from compare.cli import main
 from compare.engine.render import Render, SceneSpec
 from compare.image.io import read_exr
-from compare.lecture import report, transport
+from compare.lecture import equal_time, report, transport
 from compare.lecture.claims import fmt
 
 
 # -- the calibration, on a cost model we know ---------------------------------------------------------
 
-def test_time_model_recovers_a_line_and_calibrate_inverts_it():
-    a, b = 0.12, 0.004
-    points = [(spp, a + b * spp) for spp in (4, 16)]
-    fitted = transport.time_model(points)
-    assert fitted == pytest.approx((a, b), rel=1e-9)
-    assert transport.calibrate(points, 1.0) == round((1.0 - a) / b)      # 220
-    assert transport.calibrate(points, 0.05) == 1                         # below the fixed cost: one sample
-    assert transport.calibrate(points, 1e9) == transport.MAX_EQUAL_SPP
+def test_cost_separates_the_fixed_cost_and_one_stalled_render_moves_it_little():
+    a, b = 1.1, 0.03                                   # bdpt-like: a large fixed cost, a small cost per sample
+    points = [(spp, a + b * spp) for spp in (1, 4, 16, 64)]
+    assert equal_time.cost(points) == pytest.approx((a, b), rel=1e-9)
+    stalled = points[:2] + [(16, 2.0 * (a + b * 16))] + points[3:]      # the machine stalled one render
+    fa, fb = equal_time.cost(stalled)
+    assert fb == pytest.approx(b, rel=0.35) and fa == pytest.approx(a, rel=0.35)
+    # the fitted line's b (least squares) is pulled much further by the same stall
+    assert abs(np.polyfit([p[0] for p in stalled], [p[1] for p in stalled], 1)[0] - b) > abs(fb - b)
+    # no positive slope: the fixed cost cannot be told apart, b = t/N of the largest render
+    assert equal_time.cost([(1, 0.3), (4, 0.2)]) == pytest.approx((0.0, 0.05))
 
 
-def test_time_model_without_a_usable_slope_drops_the_fixed_cost():
-    # noise made the larger render faster: b <= 0 -> seconds per spp of the largest render
-    assert transport.time_model([(1, 0.3), (4, 0.2)]) == pytest.approx((0.0, 0.05))
-    # a negative intercept is not a cost either
-    assert transport.time_model([(4, 0.1), (16, 0.5)]) == pytest.approx((0.0, 0.5 / 16))
-    assert transport.time_model([(8, 0.4)]) == pytest.approx((0.0, 0.05))
+def test_equal_time_counts_samples_and_scales_by_relmse_times_t():
+    assert equal_time.spp_for(0.03, 0.6) == 20 and equal_time.spp_for(1.0, 0.6) == 1
+    assert equal_time.spp_for(1e-9, 1.0, 64) == 64
+    # an unbiased estimator: relMSE = c / N -> relMSE · (b N) is the same at every N
+    c, per = 0.8, 0.01
+    assert equal_time.error_at(c / 4, per * 4, 0.6) == pytest.approx(equal_time.error_at(c / 64, per * 64, 0.6))
+    assert equal_time.within(0.66, 0.6, 1.2) and not equal_time.within(0.8, 0.6, 1.2)
 
 
 class CostModel:
@@ -64,38 +68,18 @@ class CostModel:
 COSTS = {"path": (0.01, 0.003), "ptracer": (0.02, 0.004), "bdpt": (0.15, 0.03)}
 
 
-@pytest.mark.parametrize("jitter, factor", [(0.0, transport.RECALIBRATE), (0.15, transport.EQUAL_TIME_FACTOR)])
-def test_equal_time_spp_makes_the_times_equal_within_the_stated_factor(jitter, factor):
+@pytest.mark.parametrize("jitter", [0.0, 0.15])
+def test_equal_time_spp_gives_each_method_the_budget_of_samples(jitter):
     budget = transport.BUDGETS["standard"]
     ctx = CostModel(COSTS, jitter=jitter)
-    seconds = {}
-    for method in transport.METHODS:
+    for method, (fixed, per_spp) in COSTS.items():
         rows = transport._ladder(ctx, None, method, budget)
-        assert [r["spp"] for r in rows][:2] == [1, 4] and rows[-1]["seconds"] >= budget.seconds / 3
-        render, attempts = transport._equal_time(ctx, None, method, rows, budget)
-        assert render.spp == attempts[-1][0] and render.seconds == attempts[-1][1]
-        seconds[method] = render.seconds
-    for method, s in seconds.items():
-        assert budget.seconds / factor <= s <= budget.seconds * factor, (method, s)
-    assert max(seconds.values()) / min(seconds.values()) <= factor ** 2
-    # the warm-ups took every compile: a timed render never carried one
-    assert all(abs(s - budget.seconds) < 0.5 for s in seconds.values())
-
-
-def test_a_missed_budget_is_recalibrated_once_from_the_measured_time():
-    budget = transport.BUDGETS["standard"]
-
-    class Slower(CostModel):      # the per-sample cost doubles beyond 64 spp (e.g. a second pass of bdpt)
-        def render(self, spec, method, spp, seed=0):
-            r = super().render(spec, method, spp, seed)
-            extra = max(0, spp - 64) * self.costs[method.split(":")[0]][1]
-            return Render(r.image, {}, r.seconds + extra, spp, seed, {})
-
-    ctx = Slower(COSTS, compile_s=0.0)
-    rows = transport._ladder(ctx, None, "path", budget)
-    render, attempts = transport._equal_time(ctx, None, "path", rows, budget)
-    assert len(attempts) == 2 and transport.off_budget(attempts[0][1], budget.seconds)
-    assert abs(render.seconds - budget.seconds) < abs(attempts[0][1] - budget.seconds)
+        assert [r["spp"] for r in rows][:3] == [1, 4, 16]
+        render, (a, b) = transport._equal_time(ctx, None, method, rows, budget)
+        # the warm-ups took every 0.5 s compile: none of it entered the cost model
+        assert b == pytest.approx(per_spp, rel=0.35) and a == pytest.approx(fixed, abs=0.05)
+        # the samples fill the budget; the fixed cost is apart (bdpt's 0.15 s would eat a quarter of it)
+        assert equal_time.within(per_spp * render.spp, budget.seconds, 1.35), (method, render.spp)
 
 
 # -- the section at draft quality ---------------------------------------------------------------------
@@ -144,10 +128,13 @@ def test_images_on_the_page_are_the_ones_measured(built, store):
 
 def test_each_scenes_sentence_is_the_one_its_numbers_support(built):
     out, s = built
+    budget = transport.BUDGETS["draft"].seconds
     for case in transport.CASES:
         entry = s.values["scenes"][case.scene]
         reference, tests = _images(out, entry)
-        errors = {m: metrics.relmse(reference, image) for m, image in tests.items()}      # recomputed
+        sampled = {m: entry["time_model"][m]["per_spp_s"] * v["spp"] for m, v in entry["equal_time"].items()}
+        # recomputed from the images, at the budget's sampling time (relMSE · t = const)
+        errors = {m: metrics.relmse(reference, image) * sampled[m] / budget for m, image in tests.items()}
         best = min(errors, key=errors.get)
         c = _claim(s, f"On {case.scene} (")
         assert c.holds == (best in case.winner)
@@ -160,14 +147,17 @@ def test_each_scenes_sentence_is_the_one_its_numbers_support(built):
             assert f"{errors[runner] / errors[best]:.1f}× worse" in sentence
         for m, e in errors.items():
             assert f"{m} {fmt(e)}" in sentence
-        # the equal-time sentence follows the measured seconds
-        seconds = [v["seconds"] for v in entry["equal_time"].values()]
-        ratio = max(seconds) / min(seconds)
-        t = _claim(s, f"On {case.scene} the three images took")
-        assert t.holds == (ratio <= transport.EQUAL_TIME_FACTOR)
-        assert ("within" in t.sentence) == t.holds
-        if not t.holds:
-            assert f"{ratio:.1f}×" in t.sentence
+        # the equal-time sentence follows the sampling times b·N, never a contradicting "same time"
+        t = _claim(s, f"On {case.scene} the")
+        within = all(equal_time.within(x, budget, transport.EQUAL_TIME_FACTOR) for x in sampled.values())
+        assert t.holds == within and t.sentence.startswith(f"On {case.scene} the three images had") == within
+        for m, model in entry["time_model"].items():
+            assert f"{m} {fmt(1e3 * model['per_spp_s'])} ms per sample + {fmt(model['fixed_s'])} s fixed" in t.sentence
+        # the convergence plot's time axis: b·N from one measured cost per method, so it grows with the spp
+        for m, rows in entry["ladder"].items():
+            times = [r["sampling_s"] for r in rows]
+            assert times == sorted(times) and len(set(times)) == len(times)
+            assert times[-1] == pytest.approx(entry["time_model"][m]["per_spp_s"] * rows[-1]["spp"])
 
 
 def _spot(out, s):

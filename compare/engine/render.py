@@ -3,7 +3,8 @@
 The image is float32 HxWx3 linear RGB; AOVs (if the method writes any) come
 separately by channel name (Mitsuba's ``diffuse.R``, ``depth``, ...). A render with NaN
 or infinite pixels is refused, naming the scene parameter that is not a number. ``seconds`` is wall time with the render forced to
-completion (drjit runs kernels asynchronously). The provenance holds
+completion (drjit runs kernels asynchronously); the provenance's ``cpu_seconds`` is the process's CPU time over the same span
+(all its threads), which a busy machine's other processes do not inflate. The provenance holds
 everything needed to redo the render: scene spec, method, spp, seed, variant,
 libLLVM and versions. The same inputs and seed give the same image, bit for bit.
 """
@@ -229,7 +230,7 @@ def render_loaded(mi_scene, spec: SceneSpec, method, spp: int, seed: int) -> Ren
     check_film(mi_scene, spec, spp)
     integrator = _integrator(method)
     methods_mod.check_scene(method, mi_scene, spec.label)
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     try:
         raw = mi.render(mi_scene, integrator=integrator, spp=spp, seed=seed)
         data = np.array(raw, dtype=np.float32)       # forces the kernel to finish
@@ -240,6 +241,7 @@ def render_loaded(mi_scene, spec: SceneSpec, method, spp: int, seed: int) -> Ren
             raise exc.__cause__ from None
         raise InputError(f"rendering '{spec.label}' with {method.label} failed: {failure_reason(exc)}") from None
     seconds = time.perf_counter() - start
+    cpu_seconds = time.process_time() - cpu_start     # every thread of this process: the neighbours' load is not counted
     _check_finite(data, mi_scene, spec, method)
     image = np.ascontiguousarray(data[:, :, :3])
     out_of_gamut = {}
@@ -257,7 +259,8 @@ def render_loaded(mi_scene, spec: SceneSpec, method, spp: int, seed: int) -> Ren
     extra = getattr(integrator, "last_info", None)    # e.g. radiosity: patches, iterations, residual
     return Render(image, aovs, seconds, spp, seed, {
         "scene": spec.as_dict(), "method": method.as_dict(), "method_label": method.label,
-        "spp": spp, "seed": seed, **backend_provenance(), "versions": versions(), **out_of_gamut,
+        "spp": spp, "seed": seed, "cpu_seconds": cpu_seconds, **backend_provenance(), "versions": versions(),
+        **out_of_gamut,
         **film_filter(mi_scene),
         **({"integrator": extra} if extra else {}),
     })

@@ -6,9 +6,10 @@ The lecture's trio on three scenes built so that each direction wins once: an op
 Veach's door scene, ``door-ajar``: light through a door left ajar onto glossy surfaces the camera
 sees (bidirectional). Beside them: a ray diagram of each direction and bdpt's strategy pyramid
 (the (s, t) images, weighted and unweighted, with the power heuristic's weight).
-Every method renders each scene in the same time: its samples per pixel are calibrated from
-its own measured seconds per sample (:func:`calibrate`), so the images are compared at the
-cost a user pays. The sentences are computed from the relMSE of those very images against a
+Every method renders each scene in the same sampling time: its samples per pixel come from its
+own cost per sample, measured in CPU seconds with the fixed cost of a render apart
+(:mod:`.equal_time`), so the images are compared at the cost of their samples; the fixed cost is
+stated beside them. The sentences are computed from the relMSE of those very images against a
 reference by a method that converges on the scene (``bdpt`` for the caustic, which ``path``
 cannot render from a point light and ``ptracer`` cannot see through the ball): when the
 scene's expected winner loses, the page says so with the numbers.
@@ -17,7 +18,6 @@ scene's expected winner loses, the page says so with the numbers.
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import numpy as np
 
@@ -25,7 +25,7 @@ from .. import metrics
 from ..engine.render import load_scene
 from ..image import display
 from ..image.plots import pyplot
-from . import figures, transport_figures
+from . import equal_time, figures, transport_figures
 from .claims import claim, fmt
 from .common import ball, command, erode, lum, plane
 from .context import exposure_for
@@ -33,10 +33,9 @@ from .formulas import svg
 from .model import Figure, Panel, Section
 from .naive_tracer import lens_hits
 
-__all__ = ["BALL", "Budget", "BUDGETS", "build", "calibrate", "Case", "CASES", "CAUSTIC_CENTRE",
-           "CAUSTIC_RADIUS", "EQUAL_TIME_FACTOR", "LADDER_STEP", "MAX_DEPTH", "MAX_EQUAL_SPP", "method_text",
-           "METHODS", "NAIVE_LENS", "NAIVE_SCENE", "off_budget", "RECALIBRATE", "SHORT", "time_model",
-           "WARMUP_SEED"]
+__all__ = ["BALL", "Budget", "BUDGETS", "build", "Case", "CASES", "CAUSTIC_CENTRE", "CAUSTIC_RADIUS",
+           "EQUAL_TIME_FACTOR", "LADDER_STEP", "MAX_DEPTH", "MAX_EQUAL_SPP", "method_text", "METHODS", "NAIVE_LENS",
+           "NAIVE_SCENE", "SHORT", "WARMUP_SEED"]
 
 MAX_DEPTH = 5              # one path length for all three and their references (bdpt's cost grows as depth²)
 METHODS = {"ptracer": "forward: light tracing (ptracer)", "path": "backward: path tracing (path)",
@@ -45,8 +44,7 @@ SHORT = {"ptracer": "forward (ptracer)", "path": "backward (path)", "bdpt": "bid
 WARMUP_SEED = 7_777        # a render at the same spp before each timed one: the timed one runs a compiled kernel
 MAX_EQUAL_SPP = 1 << 14
 LADDER_STEP = 4
-RECALIBRATE = 1.25         # an equal-time render off the budget by more than this is redone once, refitted
-EQUAL_TIME_FACTOR = 1.5    # the equal-time claim: the three images' measured times within this factor
+EQUAL_TIME_FACTOR = 1.2    # the equal-time claim: each image's sampling time b·N within this factor of the budget
 CAUSTIC_CENTRE = (0.36, 0.0, 0.0)     # glass-caustic: the spot's centre on the floor (measured on bdpt's image)
 CAUSTIC_RADIUS = 0.12
 BALL = ((0.0, 0.5, 0.0), 0.5)          # glass-caustic's ball: centre, radius
@@ -94,34 +92,6 @@ def method_text(method: str) -> str:
     return f"{method}:max_depth={MAX_DEPTH}"
 
 
-def time_model(points) -> tuple[float, float]:
-    """Seconds = a + b · spp fitted (least squares) to measured (spp, seconds) points: (a, b).
-
-    A render has a fixed cost (tracing set-up, for bdpt the kernels of every depth) and a cost per
-    sample. When the fit is not usable (noise gives b ≤ 0, or a < 0) the fixed cost is dropped:
-    b = seconds / spp of the largest render."""
-    spp = np.array([p[0] for p in points], float)
-    seconds = np.array([p[1] for p in points], float)
-    if len(points) >= 2 and np.ptp(spp) > 0:
-        b, a = np.polyfit(spp, seconds, 1)
-        if b > 0 and a >= 0:
-            return float(a), float(b)
-    i = int(np.argmax(spp))
-    return 0.0, float(max(seconds[i], 1e-9) / spp[i])
-
-
-def calibrate(points, budget: float, max_spp: int = MAX_EQUAL_SPP) -> int:
-    """The spp whose predicted time (:func:`time_model` of ``points``) is ``budget`` seconds, at least 1.
-
-    Examples
-    --------
-    >>> calibrate([(1, 0.11), (4, 0.14), (16, 0.26)], 1.1)
-    100
-    """
-    a, b = time_model(points)
-    return int(min(max_spp, max(1, round((budget - a) / b))))
-
-
 def build(ctx) -> Section:
     budget = BUDGETS[ctx.quality.name] if ctx.quality.name in BUDGETS else BUDGETS["standard"]
     s = Section("transport", 10, "Forward, backward, bidirectional: the three directions of ray tracing", [
@@ -130,8 +100,12 @@ def build(ctx) -> Section:
         "light hardly at all: backward tracing cannot end a path on a point light seen through glass, forward "
         "tracing cannot join a light path to the eye through glass or a mirror (the camera sees a black ball), "
         "and joining both ends should find light that squeezes through a gap.",
-        f"Each method renders each scene in the same time ({budget.seconds:g} s per image at this quality): its "
-        "samples per pixel are calibrated from its own measured seconds per sample. The error is the relMSE "
+        f"Each method renders each scene in the same sampling time ({budget.seconds:g} CPU s of samples per image at "
+        "this quality): its samples per pixel are T / b, b its own cost per sample (CPU seconds, the median slope "
+        "between its renders of 1, 4, 16 … spp on this machine in this run). The fixed cost a of a render (tracing "
+        "its kernel, paid once however many samples follow) is measured apart and stated beside each image. "
+        "Where one sample costs more than T, the error at T is scaled by relMSE · t = const, the law of an "
+        "unbiased Monte Carlo estimator. The error is the relMSE "
         f"(ε = 0.01) against a long reference by a method that converges on the scene; all paths have at most "
         f"{MAX_DEPTH - 1} bounces (max_depth {MAX_DEPTH}), references included.",
         "Why forward tracing is fast here, though slow in the lecture: the lecture's light tracer waits for a ray "
@@ -140,7 +114,8 @@ def build(ctx) -> Section:
         "shadow ray and splats it onto the pixel it lands on: next event estimation toward the eye, the "
         "camera's counterpart of a path tracer's light sample (the t = 1 strategy of bidirectional path tracing)."])
     s.formulas = [("equal time: samples from the measured cost", svg(
-        r"t(N) = a + b\,N \quad\Rightarrow\quad N_{\mathrm{equal}} = (T - a)/b")),
+        r"t(N) = a + b\,N \quad\Rightarrow\quad N_{\mathrm{equal}} = T/b, \quad "
+        r"\mathrm{relMSE}(T) = \mathrm{relMSE}(bN)\,\frac{bN}{T}")),
         ("relMSE", svg(r"\mathrm{relMSE} = \mathrm{mean}\,\frac{(I - R)^2}{R^2 + 0.01}"))]
     s.formulas.append(("the power heuristic: the weight of strategy (s, t) of a path of k + 1 vertices", svg(
         r"w_{s,t} = \frac{p_s^2}{\sum_{s'=0}^{k+1} p_{s'}^2}")))
@@ -164,15 +139,17 @@ def _scene(ctx, s, case: Case, budget: Budget) -> None:
     # the convergence ladder, which is also each method's time model: spp ×4 until a render takes a third of
     # the budget; each timed render runs after a warm-up at its spp (ptracer compiles a kernel per spp)
     ladder = {method: _ladder(ctx, spec, method, budget) for method in METHODS}
-    models = {m: time_model(_fit_points(rows)) for m, rows in ladder.items()}
     reference, noise = ctx.reference(spec, method_text(case.reference), budget.ref_spp[case.reference])
     timed = {method: _equal_time(ctx, spec, method, ladder[method], budget) for method in METHODS}
     equal = {method: r for method, (r, _) in timed.items()}
+    models = {method: model for method, (_, model) in timed.items()}      # (a, b) from all of its renders
+    sampled = {m: models[m][1] * r.spp for m, r in equal.items()}        # sampling seconds b·N
     error = lambda image: max(ctx.metric("relmse", reference.image, image), 1e-12)
     for rows in ladder.values():
         for row in rows:
             row["relmse"] = error(row.pop("render").image)
-    equal_error = {m: error(r.image) for m, r in equal.items()}
+    measured_error = {m: error(r.image) for m, r in equal.items()}
+    equal_error = {m: equal_time.error_at(e, sampled[m], budget.seconds) for m, e in measured_error.items()}
     top = min(len(rows) for rows in ladder.values())     # the ladders share their first rungs: equal spp there
     equal_spp_error = {m: ladder[m][top - 1]["relmse"] for m in METHODS}
     top = ladder["path"][top - 1]["spp"]
@@ -183,43 +160,42 @@ def _scene(ctx, s, case: Case, budget: Budget) -> None:
                     f"reference: {case.reference}", f"{reference.spp} spp · {reference.seconds:.2f} s")]
     for method, r in equal.items():
         panels.append(Panel(ctx.image(f"{stem}-{method}", r.image, ev), METHODS[method],
-                            f"{r.spp} spp · {r.seconds:.2f} s · relMSE {fmt(equal_error[method])}"))
+                            f"{r.spp} spp · {sampled[method]:.2f} s of samples + {models[method][0]:.2f} s fixed · "
+                            f"relMSE {fmt(measured_error[method])}"))
     s.figures.append(Figure(f"{stem}-equal-time", f"{case.scene}, {case.what}: the three at equal time "
-                            f"({budget.seconds:g} s each)", panels, exposure=ev,
+                            f"({budget.seconds:g} s of samples each)", panels, exposure=ev,
                             caption=f"Reference: {case.reference} at {reference.spp} spp, its own relMSE "
                                     f"{fmt(noise['relmse'])} (from its two halves; differences below it are not "
-                                    f"differences). Each method's spp is calibrated from its measured time per sample."))
+                                    f"differences). Each method's spp is T / b from its measured CPU time per sample b; "
+                                    "its fixed cost per render is stated apart."))
     png = ctx.path(f"{stem}-converge.png")
     if not ctx.dry:
-        _converge_plot(png, case.scene, ladder, equal, equal_error, noise["relmse"])
-    s.figures.append(Figure(f"{stem}-converge", f"{case.scene}: error against spp and against seconds",
+        _converge_plot(png, case.scene, ladder, equal, measured_error, noise["relmse"], models, budget.seconds)
+    s.figures.append(Figure(f"{stem}-converge", f"{case.scene}: error against spp and against sampling time",
                             plot=ctx.rel(png), plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False,
                             caption="relMSE against the reference, log-log; the ringed points are the equal-time "
-                                    "images above; the dotted line is the reference's own noise."))
+                                    "images above; the dotted line is the reference's own noise. Time is each "
+                                    "method's sampling time b·N from its measured cost per sample (fixed cost "
+                                    "apart); the grey line marks the budget T."))
     s.values["scenes"][case.scene] = {
         "reference": {"method": case.reference, "spp": reference.spp, "seconds": reference.seconds,
                       "relmse_noise": noise["relmse"], "image": panels[0].src},
         "time_model": {m: {"fixed_s": a, "per_spp_s": b} for m, (a, b) in models.items()},
-        "ladder": {m: [{k: row[k] for k in ("spp", "seconds", "relmse")} for row in rows] for m, rows in ladder.items()},
-        "equal_time": {m: {"spp": r.spp, "seconds": r.seconds, "relmse": equal_error[m], "attempts": timed[m][1],
+        "ladder": {m: [{**{k: row[k] for k in ("spp", "seconds", "relmse")}, "sampling_s": models[m][1] * row["spp"]}
+                       for row in rows] for m, rows in ladder.items()},
+        "equal_time": {m: {"spp": r.spp, "seconds": r.seconds, "cpu_seconds": equal_time.cpu_seconds(r),
+                           "sampling_s": sampled[m], "relmse": measured_error[m], "relmse_at_budget": equal_error[m],
                            "image": panels[1 + i].src} for i, (m, r) in enumerate(equal.items())},
         "equal_spp": {"spp": top, "relmse": equal_spp_error}}
     s.claims.append(_winner_claim(case, equal_error, equal_spp_error, top, {m: r.spp for m, r in equal.items()}))
-    seconds = [r.seconds for r in equal.values()]
-    s.claims.append(claim(
-        f"On {case.scene} the three images took the same time, within {EQUAL_TIME_FACTOR:g}×: equal time is measured, "
-        "not assumed.",
-        f"longest / shortest measured time of the three ≤ {EQUAL_TIME_FACTOR:g}",
-        {**{f"{m} s": r.seconds for m, r in equal.items()}, "ratio": max(seconds) / max(min(seconds), 1e-9)},
-        lambda v: v["ratio"] <= EQUAL_TIME_FACTOR,
-        otherwise=f"On {case.scene} the calibration missed equal time: the slowest of the three took "
-                  f"{max(seconds) / max(min(seconds), 1e-9):.1f}× the fastest (the time per sample measured on the "
-                  "ladder did not hold for the final render)."))
+    s.claims.append(transport_figures.equal_time_claim(case.scene, sampled, models, budget.seconds,
+                                                      EQUAL_TIME_FACTOR))
     if case.scene == "glass-caustic":
         _caustic_claim(ctx, s, spec, reference, equal)
     s.numbers += [(f"{case.scene}: {m}, equal time", f"relMSE {fmt(equal_error[m])}",
-                   f"{equal[m].spp} spp in {equal[m].seconds:.2f} s (model {fmt(models[m][0])} s + "
-                   f"{fmt(1e3 * models[m][1])} ms/spp)") for m in METHODS]
+                   f"{equal[m].spp} spp: {fmt(1e3 * models[m][1])} ms per sample × {equal[m].spp} = "
+                   f"{sampled[m]:.2f} s of samples, + {fmt(models[m][0])} s fixed per render (CPU time)")
+                  for m in METHODS]
 
 
 def _winner_claim(case: Case, equal_error: dict, equal_spp_error: dict, top: int, spps: dict):
@@ -379,28 +355,21 @@ def _summary(s) -> None:
     """Where each direction won, in one line per method (the table of the whole section)."""
     wins = {m: [] for m in METHODS}
     for scene, entry in s.values["scenes"].items():
-        errors = {m: v["relmse"] for m, v in entry["equal_time"].items()}
+        errors = {m: v["relmse_at_budget"] for m, v in entry["equal_time"].items()}
         wins[min(errors, key=errors.get)].append(scene)
     s.values["wins"] = wins
     s.notes.append("Won at equal time: " + "; ".join(f"{SHORT[m]}: {', '.join(w) if w else 'none'}"
                                                       for m, w in wins.items()) + ".")
-    # bdpt's fixed cost per render (tracing its unrolled kernel) can exceed a small budget: then it gets 1 spp
-    one_spp = {scene: e["ladder"]["bdpt"][0]["seconds"] for scene, e in s.values["scenes"].items()}
-    over = [scene for scene, t in one_spp.items() if t >= 0.5 * s.values["budget_seconds"]]
-    if over:
-        s.notes.append(f"At this quality one sample per pixel of bdpt takes {fmt(min(one_spp.values()))}–"
-                       f"{fmt(max(one_spp.values()))} s against a budget of {s.values['budget_seconds']:g} s "
-                       f"(its fixed cost: tracing the kernel of every strategy), so on {', '.join(over)} it "
-                       "renders few samples; a larger budget (a higher quality) shows its error per sample.")
+    s.notes.append(transport_figures.fixed_cost_note(s.values["scenes"], s.values["budget_seconds"]))
 
 
-def _converge_plot(png, scene, ladder, equal, equal_error, noise) -> None:
+def _converge_plot(png, scene, ladder, equal, equal_error, noise, models, budget_s) -> None:
     plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(9.0, 3.4))
     for i, (method, rows) in enumerate(ladder.items()):
         colour = f"C{i}"
         spp = [r["spp"] for r in rows] + [equal[method].spp]
-        seconds = [max(r["seconds"], 1e-4) for r in rows] + [max(equal[method].seconds, 1e-4)]
+        seconds = [models[method][1] * n for n in spp]          # sampling time b·N: monotone in N
         errors = [r["relmse"] for r in rows] + [equal_error[method]]
         order = np.argsort(spp, kind="stable")
         for ax, xs in ((axes[0], spp), (axes[1], seconds)):
@@ -419,20 +388,23 @@ def _converge_plot(png, scene, ladder, equal, equal_error, noise) -> None:
         ax.grid(True, which="major", alpha=0.3)
         ax.legend(fontsize=8)
     axes[0].set_xlabel("samples per pixel")
-    axes[1].set_xlabel("seconds")
+    axes[1].axvline(budget_s, color="0.6", lw=1)
+    axes[1].set_xlabel("sampling time b·N (CPU s; fixed cost apart)")
     fig.suptitle(f"{scene}: forward, backward, bidirectional", fontsize=10)
     fig.subplots_adjust(wspace=0.35)
     figures.save(fig, png)
 
 
 def _ladder(ctx, spec, method: str, budget: Budget) -> list:
-    """Renders at spp 1, 4, 16, ... until one takes a third of ``budget.seconds`` (the dry pass plans
-    ``budget.ladder``): [{spp, seconds, render}]."""
+    """Renders at spp 1, 4, 16, ... (at least three) until the last one's samples (its CPU time beyond the 1-spp
+    render's) take a third of ``budget.seconds`` (the dry pass plans ``budget.ladder``): [{spp, seconds, render}]."""
     rows, spp = [], 1
     while True:
         r = _timed(ctx, spec, method, spp)
-        rows.append({"spp": spp, "seconds": r.seconds, "render": r})
-        done = spp >= budget.ladder[-1] if ctx.dry else len(rows) >= 2 and r.seconds >= budget.seconds / 3
+        rows.append({"spp": spp, "seconds": equal_time.cpu_seconds(r), "render": r})
+        # the samples (time beyond the 1-spp render's) must outweigh the timer's noise on the last rung
+        done = (spp >= budget.ladder[-1] if ctx.dry else
+                len(rows) >= 3 and rows[-1]["seconds"] - rows[0]["seconds"] >= budget.seconds / 3)
         if done or spp * LADDER_STEP > MAX_EQUAL_SPP:
             return rows
         spp *= LADDER_STEP
@@ -446,30 +418,11 @@ def _timed(ctx, spec, method: str, spp: int):
 
 
 def _equal_time(ctx, spec, method: str, rows: list, budget: Budget):
-    """The render of ``method`` in ``budget.seconds``: spp from the ladder's time model, then, if the
-    measured time is off by more than :data:`RECALIBRATE`, once more from a model refitted on it.
-    Returns (render, [(spp, seconds) of each attempt])."""
+    """The render of ``method`` with ``budget.seconds`` of samples: spp = T / b, b its cost per sample measured
+    on the ladder (:func:`.equal_time.cost`). Returns (render, (a, b) refitted on the ladder and this render)."""
     if ctx.dry:
-        r = _timed(ctx, spec, method, budget.ladder[-1])
-        return r, [(r.spp, r.seconds)]
-    spp = calibrate(_fit_points(rows), budget.seconds)
+        return _timed(ctx, spec, method, budget.ladder[-1]), (0.0, 1.0)
+    points = [(row["spp"], row["seconds"]) for row in rows]
+    spp = equal_time.spp_for(equal_time.cost(points)[1], budget.seconds, MAX_EQUAL_SPP)
     r = _timed(ctx, spec, method, spp)
-    attempts = [(spp, r.seconds)]
-    if off_budget(r.seconds, budget.seconds):
-        points = {row["spp"]: row["seconds"] for row in rows} | {spp: r.seconds}
-        again = calibrate(sorted(points.items())[-2:], budget.seconds)
-        if again != spp:
-            r = _timed(ctx, spec, method, again)
-            attempts.append((again, r.seconds))
-    return r, attempts
-
-
-def off_budget(seconds: float, budget: float) -> bool:
-    """Whether a render's measured ``seconds`` miss ``budget`` by more than :data:`RECALIBRATE` either way."""
-    return abs(math.log(max(seconds, 1e-9) / budget)) > math.log(RECALIBRATE)
-
-
-def _fit_points(rows) -> list:
-    """The (spp, seconds) the time model is fitted to: the ladder's last two rungs, the longest renders
-    (the shortest are all fixed cost and timer noise)."""
-    return [(r["spp"], r["seconds"]) for r in rows[-2:]]
+    return r, equal_time.cost(points + [(spp, equal_time.cpu_seconds(r))])

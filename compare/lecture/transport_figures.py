@@ -4,6 +4,7 @@
 walls, a lamp in the ceiling, the eye): the eye subpath of backward tracing, the light subpath of
 forward tracing, and both joined by a connection. :func:`pyramid` lays out bdpt's per-strategy
 images (its ``strategies=true`` AOVs): one row per path length k = s + t − 1, one column per s.
+:func:`equal_time_claim` and :func:`fixed_cost_note` are the section's sentences on what equal time measured.
 """
 
 from __future__ import annotations
@@ -13,9 +14,11 @@ from pathlib import Path
 import numpy as np
 
 from ..image.plots import pyplot
+from . import equal_time
+from .claims import claim, fmt
 from .figures import save
 
-__all__ = ["directions", "pyramid"]
+__all__ = ["directions", "equal_time_claim", "fixed_cost_note", "pyramid"]
 
 EYE, LAMP = (0.35, 1.3), (2.6, 1.96)                 # the pinhole, the lamp's centre on the ceiling
 EYE_PATH = [EYE, (1.5, 0.0), (3.6, 1.2)]            # x0 (eye), x1 on the floor, x2 on the right wall
@@ -94,3 +97,34 @@ def pyramid(png: Path, images: dict, max_depth: int, title: str, formats=("svg",
     fig.suptitle(title, fontsize=11)
     fig.tight_layout()
     return save(fig, png, formats)
+
+
+def equal_time_claim(scene: str, sampled: dict, models: dict, budget_s: float, factor: float):
+    """The claim that the three images had the same sampling time b·N (within ``factor`` of ``budget_s``); when a
+    method's single sample costs more than the budget, the sentence says so and that its error was scaled."""
+    values = {f"{m} sampling s": t for m, t in sampled.items()}
+    over = {m: t for m, t in sampled.items() if not equal_time.within(t, budget_s, factor)}
+    costs = ", ".join(f"{m} {fmt(1e3 * b)} ms per sample + {fmt(a)} s fixed" for m, (a, b) in models.items())
+    text = (f"On {scene} the three images had the same sampling time, {budget_s:g} s within {factor:g}× (CPU "
+            f"time per sample × spp, measured on this machine in this run: {costs}).")
+    missed = "; ".join(f"{m}'s one sample takes {fmt(t)} s" if t > budget_s else f"{m} took {fmt(t)} s"
+                       for m, t in over.items())
+    return claim(text, f"every image's sampling time b·N within {factor:g}× of {budget_s:g} s", values,
+                 lambda v: all(equal_time.within(t, budget_s, factor) for t in v.values()),
+                 otherwise=f"On {scene} the sampling times are not all {budget_s:g} s within {factor:g}×: "
+                           f"{missed}; its relMSE at {budget_s:g} s is scaled by relMSE · t = const ({costs}).")
+
+
+def fixed_cost_note(scenes: dict, budget_s: float) -> str:
+    """One line: each method's fixed cost per render (apart from equal time) and the cost per sample."""
+    parts = []
+    for method in next(iter(scenes.values()))["time_model"]:
+        fixed = [e["time_model"][method]["fixed_s"] for e in scenes.values()]
+        per = [1e3 * e["time_model"][method]["per_spp_s"] for e in scenes.values()]
+        parts.append(f"{method} {fmt(min(fixed))}–{fmt(max(fixed))} s fixed, {fmt(min(per))}–{fmt(max(per))} ms "
+                     "per sample")
+    return (f"Equal time counts the samples only ({budget_s:g} CPU s of them per image). Each render also pays a "
+            "fixed cost once, however many samples follow (tracing and compiling the kernel; bdpt traces one per "
+            "strategy), measured apart on the same renders: " + "; ".join(parts) + ". With the fixed cost counted, "
+            "a short budget favours the methods whose fixed cost is small; the longer the budget, the less it "
+            "matters.")
