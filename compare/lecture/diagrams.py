@@ -109,31 +109,74 @@ def lobe_fit(theta_light: float, exponent: float) -> float:
     """The Blinn exponent n′ whose lobe is closest to Phong's lobe of exponent n — least squares over
     every view direction of the hemisphere, weighted by solid angle — for a light at ``theta_light``
     degrees from the normal. In the plane of incidence the half angle is exactly α/2 at every light
-    angle; out of it Blinn's lobe stretches as the light grazes, which moves the best n′."""
+    angle; across it Blinn's lobe narrows as the light grazes, which moves the best n′."""
     candidates = np.geomspace(exponent, 16 * exponent, 160)
     weight, phong, blinn = _hemisphere(theta_light, exponent, candidates)
     errors = [float(np.sum(weight * (blinn[m] - phong) ** 2)) for m in candidates]
     return float(candidates[int(np.argmin(errors))])
 
 
+def _across(theta_light: float, exponent: float, exponents_blinn, count: int = 721):
+    """Both lobes over the view directions across the plane of incidence through R: E = cos s · R + sin s · y
+    (s in degrees, y normal to that plane), where Blinn's lobe stretches as the light grazes."""
+    s = np.radians(np.linspace(-89.5, 89.5, count))
+    a = math.radians(theta_light)
+    light = np.array([-math.sin(a), 0.0, math.cos(a)])
+    r = np.array([-light[0], 0.0, light[2]])
+    eyes = np.cos(s)[:, None] * r + np.sin(s)[:, None] * np.array([0.0, 1.0, 0.0])
+    phong = np.maximum(eyes @ r, 0.0) ** exponent
+    h = light + eyes
+    h /= np.linalg.norm(h, axis=1, keepdims=True)
+    return np.degrees(s), phong, {m: np.maximum(h[:, 2], 0.0) ** m for m in exponents_blinn}
+
+
+def lobe_error(theta_light: float, exponent: float, exponents_blinn) -> dict:
+    """Blinn's lobe against Phong's over the hemisphere (solid-angle weighted): RMS difference / RMS of Phong's,
+    for each Blinn exponent."""
+    weight, phong, blinn = _hemisphere(theta_light, exponent, exponents_blinn)
+    norm = float(np.sum(weight * phong ** 2))
+    return {m: math.sqrt(float(np.sum(weight * (blinn[m] - phong) ** 2)) / norm) for m in exponents_blinn}
+
+
+def _half_width(x, y) -> float:
+    """The width (in x's units) of the region where y is at least half its peak."""
+    above = x[y >= 0.5 * y.max()]
+    return float(above.max() - above.min())
+
+
 def blinn_match(png: Path, exponent: float, angles=(20.0, 80.0)) -> dict:
-    """Phong's lobe and Blinn-Phong's with n′ = 4n and with the best-fitting n′, for a light near the
-    normal and a grazing one; returns {angle: {"best": n′, "ratio": n′/n, "peak_shift": degrees}}."""
+    """Phong's lobe and Blinn-Phong's with n′ = 4n and with the best-fitting n′ (over the hemisphere), for a
+    light near the normal and a grazing one, in the two slices of the hemisphere through R: the plane of
+    incidence (top) and across it (bottom). Returns {angle: {"best", "ratio", "peak_shift", "error_4n",
+    "error_best", "width": {slice: {curve: half-peak width}}}}."""
     plt = pyplot()
-    fig, axes = plt.subplots(1, len(angles), figsize=(5.0 * len(angles), 3.2), squeeze=False)
+    fig, axes = plt.subplots(2, len(angles), figsize=(5.0 * len(angles), 5.6), squeeze=False)
     out = {}
-    for ax, angle in zip(axes[0], angles):
+    for column, angle in enumerate(angles):
         best = lobe_fit(angle, exponent)
-        view, phong, blinn = _lobes(angle, exponent, (4 * exponent, best))
-        shift = float(view[np.argmax(blinn[4 * exponent])] - view[np.argmax(phong)])
-        ax.plot(view, phong, lw=2, label=f"Phong, n = {exponent:g}")
-        ax.plot(view, blinn[4 * exponent], "--", lw=2, label=f"Blinn, n′ = 4n = {4 * exponent:g}")
-        ax.plot(view, blinn[best], ":", lw=2, label=f"Blinn, best n′ = {best:.0f} ({best / exponent:.1f} n)")
-        ax.set_xlabel(f"view angle from N (degrees); light at {angle:g}°", fontsize=9)
-        ax.set_ylabel("specular lobe", fontsize=9)
-        ax.legend(fontsize=7)
-        ax.grid(True, alpha=0.3)
-        out[angle] = {"best": best, "ratio": best / exponent, "peak_shift": shift}
+        error = lobe_error(angle, exponent, (4 * exponent, best))
+        widths = {}
+        for row, (name, lobes) in enumerate((("plane of incidence", _lobes), ("across it, through R", _across))):
+            ax = axes[row][column]
+            view, phong, blinn = lobes(angle, exponent, (4 * exponent, best))
+            curves = {"phong": phong, "4n": blinn[4 * exponent], "best": blinn[best]}
+            widths[name] = {k: _half_width(view, y) for k, y in curves.items()}
+            if row == 0:
+                out[angle] = {"best": best, "ratio": best / exponent, "error_4n": error[4 * exponent],
+                              "error_best": error[best],
+                              "peak_shift": float(view[np.argmax(blinn[4 * exponent])] - view[np.argmax(phong)])}
+            ax.plot(view, phong, lw=2, label=f"Phong, n = {exponent:g}")
+            ax.plot(view, curves["4n"], "--", lw=2, label=f"Blinn, n′ = 4n = {4 * exponent:g}")
+            ax.plot(view, curves["best"], ":", lw=2, label=f"Blinn, best n′ = {best:.0f} ({best / exponent:.1f} n)")
+            what = "view angle from N" if row == 0 else "view angle from R, across the plane"
+            ax.set_xlabel(f"{what} (degrees); light at {angle:g}°", fontsize=9)
+            ax.set_ylabel(f"lobe: {name}", fontsize=8)
+            ax.legend(fontsize=7)
+            ax.grid(True, alpha=0.3)
+        axes[0][column].set_title(f"light at {angle:g}°: hemisphere RMS error 4n {100 * error[4 * exponent]:.0f} %, "
+                                  f"best {100 * error[best]:.0f} %", fontsize=9)
+        out[angle]["width"] = widths
+    fig.tight_layout()
     save(fig, png)
     return out
 

@@ -11,7 +11,7 @@ from mitsuba_scenes.lecture import GRID_EXPONENTS, GRID_SPECULAR, grid_centre
 from .. import metrics
 from ..engine.render import Render
 from ..studies import analysis
-from . import diagrams
+from . import blinn, diagrams
 from .claims import claim, fmt
 from .common import ball, clipped_share, command, label, panel, shadow_mask, unclipped_ev
 from .formulas import svg
@@ -45,24 +45,18 @@ def add_diagrams(ctx, s) -> None:
                                     "between N and L (diffuse: cos θ), α between R and E (Phong: cos^n α); Blinn uses "
                                     "the angle between N and H instead."))
     png = ctx.path("blinn-grazing.png")
-    match = diagrams.blinn_match(png, 16.0) if not ctx.dry else {20.0: {"ratio": 4.0}, 80.0: {"ratio": 4.0}}
+    match = diagrams.blinn_match(png, 16.0) if not ctx.dry else blinn.dry_match()
     near, grazing = match[20.0]["ratio"], match[80.0]["ratio"]
     s.figures.append(Figure("blinn-grazing", "Phong (n = 16) against Blinn-Phong (n′ = 4n and fitted), light at 20° "
-                            "and at 80°", plot=ctx.rel(png), plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False,
-                            alt="Two plots of the specular lobe against the view angle: Phong with n = 16, Blinn-Phong "
-                                "with n′ = 64 and with the best-fitting n′, for a light near the normal and a grazing "
-                                "light.",
-                            caption=f"The exponent that makes Blinn's lobe closest to Phong's (least squares over every "
-                                    f"view direction of the hemisphere): {near:.1f} n with the light at 20°, {grazing:.1f} n at 80°. The "
-                                    "“4n” rule holds near the normal; at grazing light the two lobes differ in shape, "
-                                    "not only in width."))
-    s.values.update({"vectors": geometry, "blinn_ratio_near": near, "blinn_ratio_grazing": grazing})
-    s.claims.append(claim(
-        f"Near the normal Blinn-Phong matches Phong with n′ ≈ 4n (measured: {near:.1f} n); at a grazing light the "
-        f"best n′ is {grazing:.1f} n, so the rule fails where the two differ most.",
-        "fitted n′/n at 20° within 3–5, and at 80° differs from it by more than 10 %",
-        {"near": near, "grazing": grazing},
-        lambda v: 3 <= v["near"] <= 5 and abs(v["grazing"] - v["near"]) > 0.1 * v["near"]))
+                            "and at 80°: in the plane of incidence and across it", plot=ctx.rel(png),
+                            plot_svg=ctx.rel(png.with_suffix(".svg")), compare=False,
+                            alt="Four plots of the specular lobe: Phong with n = 16, Blinn-Phong with n′ = 64 and "
+                                "with the best-fitting n′, for a light near the normal and a grazing light; top in "
+                                "the plane of incidence, bottom across it through R.",
+                            caption=blinn.caption(match)))
+    s.values.update({"vectors": geometry, "blinn_ratio_near": near, "blinn_ratio_grazing": grazing,
+                     "blinn": {str(k): v for k, v in match.items()}})
+    s.claims.append(blinn.the_claim(match))
 
 
 def grid_clipping(ctx, side: int, renders, ev: float) -> list:
