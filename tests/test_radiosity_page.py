@@ -7,6 +7,9 @@ import pytest
 from compare import metrics
 from compare.engine.store import Store
 from compare.lecture import global_local, patch_mesh, quality, radiosity_method as rm
+from compare.image.io import read_exr
+from compare.lecture.claims import fmt
+from compare.lecture.common import ball, erode
 from compare.lecture.context import Context
 
 
@@ -37,12 +40,50 @@ def test_each_claim_holds_at_draft_and_its_caption_says_so(built, start):
         assert any(c.text in f.caption for f in s.figures), start
 
 
-def test_bleeding_is_red_over_green_on_the_face_and_local_stays_neutral(built):
-    """The red wall's light: radiosity's and path's R/G on the box's side are several times local's."""
-    _, s = built
-    ratio = s.values["bleeding"]
-    assert ratio["local"] < 2.0 < 3 * ratio["local"] < ratio["radiosity"]
-    assert abs(ratio["radiosity"] / ratio["path"] - 1) < 0.15
+def _face_and_images(ctx, stems, scene):
+    name, params = scene
+    spec = ctx.spec(name, **params)
+    images = {m: read_exr(ctx.folder() / f"{stem}.exr") for m, stem in stems.items()}
+    return spec, images
+
+
+def test_bleeding_and_the_local_face_follow_the_images(built):
+    """Recomputed from the shown EXRs: radiosity's and path's R/G on the box's side; local's light there decides
+    'black' (a 0/0 R/G is undefined, never NaN on the page) or 'lit but not tinted'."""
+    ctx, s = built
+    spec, images = _face_and_images(ctx, {"local": "box-local", "radiosity": "box-radiosity", "path": "box-path"},
+                                    rm.SCENE)
+    p, n = ctx.positions(spec)
+    with np.errstate(invalid="ignore"):
+        side = (n[:, :, 0] < -0.5) & (p[:, :, 0] < 0.9) & (p[:, :, 1] > -0.98)
+    region = erode(side, 1) if erode(side, 1).sum() >= 8 else side
+    mean = {m: im[region].astype(np.float64).mean(axis=0) for m, im in images.items()}
+    y = {m: float(metrics.luminance(c[None, None, :])[0, 0]) for m, c in mean.items()}
+    rg = {m: c[0] / c[1] for m, c in mean.items() if m != "local"}
+    bleeding = _claim(s, "Radiosity shows colour bleeding")
+    assert bleeding.holds == (rg["radiosity"] > 1.15 and abs(rg["radiosity"] / rg["path"] - 1) < 0.15)
+    assert f"R/G {fmt(rg['radiosity'])}" in bleeding.sentence and "white" not in bleeding.sentence
+    local = _claim(s, "Local illumination leaves that face black")
+    assert local.holds == (y["local"] < 0.05 * y["path"])
+    assert f"{100 * y['local'] / y['path']:.1f} % of path's light" in local.sentence
+    assert all(np.isfinite(v) for c in s.claims for v in c.values.values())
+    assert any(local.sentence in f.caption for f in s.figures)
+
+
+def test_the_black_mirror_is_measured_on_the_ball_and_its_rim_explained(built):
+    """The mirror ball under radiosity, from the shown EXR: its median pixel is black, and the pixels that are
+    not lie at the rim (radiosity's ball of patches is a polygon inside the round silhouette)."""
+    ctx, s = built
+    spec, images = _face_and_images(ctx, {"radiosity": "mirror-radiosity", "path": "mirror-path"}, rm.MIRROR)
+    p, _ = ctx.positions(spec)
+    mirror = erode(ball(p, (-1.0, 0.8, 0.0), 0.8), 1)
+    y = {m: metrics.luminance(im)[mirror] for m, im in images.items()}
+    c = _claim(s, "Radiosity cannot show a mirror")
+    assert c.values["radiosity median"] == pytest.approx(float(np.median(y["radiosity"])), abs=1e-7)
+    black = y["radiosity"] < 0.01 * y["path"].mean()
+    assert c.values["black share"] == pytest.approx(black.mean())
+    assert f"{100 * black.mean():.0f} % of its pixels" in c.sentence
+    assert np.median(y["radiosity"]) < 0.01 * y["path"].mean()       # black: the caption's word, measured
 
 
 def test_ladder_numbers_are_the_stores_renders_and_rung_zero_is_the_emitter_alone(built, store):

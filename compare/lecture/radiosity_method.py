@@ -45,15 +45,33 @@ def _bleeding(ctx, s: Section, spec, renders: dict, ev: float) -> None:
         side = (n[:, :, 0] < -0.5) & (p[:, :, 0] < 0.9) & (p[:, :, 1] > -0.98)
     inner = erode(side, 1)
     region = inner if inner.sum() >= 8 else side      # at draft size the face is a few pixels wide
-    ratio = {m: float(c[0] / c[1]) for m, c in ((m, rgb(r.image, region)) for m, r in renders.items())}
+    colour = {m: rgb(r.image, region) for m, r in renders.items()}
+    light = {m: float(metrics.luminance(c[None, None, :])[0, 0]) for m, c in colour.items()}
+    # R/G is a colour only where there is light: on a black face it is 0/0, undefined (None, not NaN)
+    ratio = {m: float(c[0] / c[1]) if c[1] > 1e-6 * max(light["path"], 1e-12) else None for m, c in colour.items()}
     s.claims.append(claim(
-        "Radiosity shows colour bleeding: the side of the tall box facing the red wall turns red, as under "
-        "the path tracer, while local illumination leaves it white.",
-        "R/G on that face: radiosity > 1.15 × local, and within 15 % of path's",
-        {"local R/G": ratio["local"], "radiosity R/G": ratio["radiosity"], "path R/G": ratio["path"],
-         "pixels": float(region.sum())},
-        lambda v: v["radiosity R/G"] > 1.15 * v["local R/G"] and abs(v["radiosity R/G"] / v["path R/G"] - 1) < 0.15))
-    s.values["bleeding"] = ratio
+        f"Radiosity shows colour bleeding: the side of the tall box facing the red wall turns red (R/G "
+        f"{fmt(ratio['radiosity'] or 0)}), as under the path tracer ({fmt(ratio['path'] or 0)}).",
+        "R/G on that face: radiosity > 1.15 and within 15 % of path's",
+        {"radiosity R/G": ratio["radiosity"] or 0.0, "path R/G": ratio["path"] or 0.0, "pixels": float(region.sum())},
+        lambda v: v["radiosity R/G"] > 1.15 and v["path R/G"] > 0 and abs(v["radiosity R/G"] / v["path R/G"] - 1) < 0.15))
+    s.claims.append(_local_face(light, ratio))
+    s.values["bleeding"] = {"ratio": ratio, "luminance": light}
+
+
+def _local_face(light: dict, ratio: dict):
+    """What local illumination does to that face: black (no light reaches it but the red wall's bounce, which
+    local does not trace) or lit but uncoloured; R/G is quoted only where it is defined."""
+    share = light["local"] / max(light["path"], 1e-12)
+    colour = f"R/G {fmt(ratio['local'])}" if ratio["local"] is not None else "R/G undefined: no light"
+    return claim(
+        f"Local illumination leaves that face black ({100 * share:.1f} % of path's light there, so it has no colour "
+        "at all): the lamp does not see it, and the light that reaches it has bounced off the red wall, which local "
+        "illumination does not trace.",
+        "luminance on that face: local < 5 % of path's", {"local": light["local"], "path": light["path"]},
+        lambda v: v["local"] < 0.05 * v["path"],
+        otherwise=f"Local illumination lights that face directly ({100 * share:.1f} % of path's light, {colour}) "
+                  "but does not tint it: the red wall's bounced light is what it does not trace.")
 
 
 def _triptych(ctx, s: Section):
@@ -80,7 +98,7 @@ def _triptych(ctx, s: Section):
         "local illumination's.",
         "relMSE(radiosity) < 20 % of relMSE(local)", {"radiosity": errors["radiosity"], "local": errors["local"]},
         lambda v: v["radiosity"] < 0.2 * v["local"]))
-    figure.caption = " ".join(c.sentence for c in s.claims[-2:])
+    figure.caption = " ".join(c.sentence for c in s.claims[-3:])
     s.numbers += [("radiosity on the diffuse box", fmt(errors["radiosity"]),
                    f"relMSE against path at {reference.spp} spp (its own {fmt(noise['relmse'])}); "
                    f"{info.get('patches', 0)} patches, {renders['radiosity'].seconds:.2f} s"),
@@ -107,11 +125,7 @@ def _mirror(ctx, s: Section) -> None:
     mirror = erode(ball(p, (-1.0, 0.8, 0.0), 0.8), 1)
     balls = mirror | erode(ball(p, (1.0, 0.8, 0.4), 0.8), 1)
     y = {m: metrics.luminance(r.image) for m, r in (("radiosity", renders["radiosity"]), ("path", reference))}
-    s.claims.append(claim(
-        "Radiosity cannot show a mirror: the mirror ball is black, where the path tracer shows the room in it.",
-        "mirror ball's luminance: radiosity < 5 % of path's",
-        {"radiosity": lum(renders["radiosity"].image, mirror), "path": lum(reference.image, mirror)},
-        lambda v: v["radiosity"] < 0.05 * v["path"]))
+    s.claims.append(_black_mirror(y, mirror))
     with np.errstate(invalid="ignore"):     # the highlight: the balls' brightest pixels under path
         spot = balls & (y["path"] >= np.percentile(y["path"][balls], 95))
     s.claims.append(claim(
@@ -122,6 +136,31 @@ def _mirror(ctx, s: Section) -> None:
         lambda v: v["radiosity"] < 0.1 * v["path"]))
     figure.caption = (" ".join(c.sentence for c in s.claims[-2:]) + " Every surface is a patch with one diffuse "
                       "reflectance: a delta BSDF has none, so it reflects nothing.")
+
+
+RIM = 0.7     # the mirror ball's rim: beyond this share of its apparent radius (radiosity's ball is a polygon)
+
+
+def _black_mirror(y: dict, mirror: np.ndarray):
+    """The mirror ball is black under radiosity: its median pixel, the share of black pixels, and where the
+    others lie (the rim, where radiosity's ball of flat patches is a polygon inside the round silhouette and
+    the wall behind it shows)."""
+    rows, cols = np.nonzero(mirror)
+    radius = np.hypot(rows - rows.mean(), cols - cols.mean()) / max(np.sqrt(mirror.sum() / np.pi), 1e-9)
+    path_mean = float(y["path"][mirror].mean())
+    black = y["radiosity"][mirror] < 0.01 * path_mean
+    at_rim = float((radius[~black] > RIM).mean()) if (~black).any() else 1.0
+    values = {"radiosity median": float(np.median(y["radiosity"][mirror])), "path mean": path_mean,
+              "black share": float(black.mean()), "non-black at the rim": at_rim}
+    return claim(
+        f"Radiosity cannot show a mirror: the mirror ball is black ({100 * black.mean():.0f} % of its pixels; "
+        f"{100 * at_rim:.0f} % of the rest lie at its rim, beyond {RIM:g} of its radius, where radiosity's ball "
+        "of flat patches is a polygon and the wall behind it shows), where the path tracer shows the room in it.",
+        "mirror ball: radiosity's median luminance < 1 % of path's mean, and ≥ 90 % of its non-black pixels at the rim",
+        values, lambda v: v["radiosity median"] < 0.01 * v["path mean"] and v["non-black at the rim"] >= 0.9,
+        otherwise=f"Radiosity's mirror ball is not black at this quality (median luminance "
+                  f"{fmt(values['radiosity median'])} against path's mean {fmt(path_mean)}; "
+                  f"{100 * black.mean():.0f} % of its pixels black).")
 
 
 def _study(ctx, s: Section, spec, reference) -> list:
