@@ -147,7 +147,31 @@ def _why_red(ctx, s) -> None:
     except InputError as exc:
         s.notes.append(f"The spectral renders of why-red are not shown: {exc}")
         return
+    order = ball_order(ctx, ctx.spec("why-red"))
+    s.values["why_red_order"] = order
     s.figures.append(Figure("why-red", "why-red rendered wavelength by wavelength (local, spectral variant)", panels,
-                            caption="The red ball (left) next to a white and a grey one, under daylight, incandescent "
-                                    "light and low-pressure sodium light."))
+                            caption=ball_caption(order)))
     s.commands.append(command("render why-red --spectral --set illuminant=LPS -o sodium.exr"))
+
+
+def ball_order(ctx, spec) -> list:
+    """The balls of ``spec`` (why-red) from left to right in its image: each sphere of the scene's own dict
+    found in the first-hit positions, ordered by its pixels' mean column."""
+    params = {k: v for k, v in dict(spec.params).items() if k != "resolution"}
+    spheres = {name: d for name, d in mitsuba_scenes.build("why-red", **params).items()
+               if isinstance(d, dict) and d.get("type") == "sphere"}
+    p, _ = ctx.positions(spec)
+    columns = {}
+    for name, d in spheres.items():
+        rows, cols = np.nonzero(ball(p, d["center"], d["radius"]))
+        columns[name] = float(cols.mean()) if cols.size else float("inf")
+    return sorted(columns, key=columns.get)
+
+
+def ball_caption(order: list) -> str:
+    """The why-red figure's caption, positions from ``order`` (left to right)."""
+    index = order.index("red")
+    place = {0: "on the left", len(order) - 1: "on the right"}.get(index, "in the middle" if len(order) == 3 else
+                                                                     f"{index + 1}. from the left")
+    return (f"Left to right: the {', '.join(order[:-1])} and {order[-1]} balls (the red ball is {place}), under "
+            "daylight, incandescent light and low-pressure sodium light.")
