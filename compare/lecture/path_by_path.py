@@ -25,7 +25,8 @@ from .context import exposure_for
 from .formulas import svg
 from .model import Figure, Panel, Section
 
-__all__ = ["build", "COLOURS", "METHODS", "SCENES", "stacked_bar"]
+__all__ = ["area_light_note", "AREA_LIGHTS", "build", "COLOURS", "METHODS", "outside_note", "rendered_row", "SCENES",
+           "SMALL_SHARE", "stacked_bar"]
 
 SCENES = ("cornell-box", "mirror-and-glass", "indirect-room")
 # the methods whose classes are measured (those this build has), in the lecture's order
@@ -85,11 +86,10 @@ def _scene(ctx, s: Section, scene: str) -> tuple:
         lambda v: v["|Σ classes − reference|"] < 1e-3 * v["Σ reference"]))
     figure.caption = f"Each image holds one class of light paths. {s.claims[-1].sentence}"
     fits = {m: lp.explained(cref, r.image) for m, r in renders.items()}
-    for m, fit in fits.items():
-        s.numbers.append((f"{scene}: {label(m)} renders",
-                          "  ".join(f"{n} {MARK[v]}" for n, v in fit.verdict.items() if v != "not in the scene"),
-                          "e = " + ", ".join(f"{fit.fraction[n]:.2f}" for n, v in fit.verdict.items()
-                                             if v != "not in the scene")))
+    shares = cref.shares(ref.image)
+    s.numbers += [rendered_row(scene, m, fit, shares, renders[m].provenance) for m, fit in fits.items()]
+    s.notes += [n for n in (area_light_note(scene, renders.get("raster"), fits.get("raster")),
+                            outside_note(scene, fits, shares)) if n]
     _rendered_claims(s, scene, fits)
     split = lp.split_missing("local", cref, ref, renders["local"].image)
     _split_claim(s, scene, split)
@@ -97,6 +97,57 @@ def _scene(ctx, s: Section, scene: str) -> tuple:
         "shares": split.shares, "split": split.as_dict(), "sentence": lp.sentence(split),
         "rendered": {m: f.as_dict() for m, f in fits.items()}}
     return scene, split.shares
+
+
+SMALL_SHARE = 0.01     # a class with less of the light is not judged: its e is a fit to a few noisy pixels
+AREA_LIGHTS = "area lights are drawn with their radiance but light nothing"      # the rasterizer's own note
+
+
+def _judged(fit, shares: dict) -> list:
+    return [n for n, v in fit.verdict.items() if v != "not in the scene" and shares.get(n, 0.0) >= SMALL_SHARE]
+
+
+def rendered_row(scene: str, method: str, fit, shares: dict, provenance: dict) -> tuple:
+    """One row of the rendered-by table: the verdicts, e_c ± its standard error for each class with at least
+    :data:`SMALL_SHARE` of the light, the others named as too small to judge, and what the renderer left out."""
+    present = [n for n, v in fit.verdict.items() if v != "not in the scene"]
+    judged = _judged(fit, shares)
+    marks = "  ".join(f"{n} {MARK[fit.verdict[n]] if n in judged else '?'}" for n in present)
+    detail = "e = " + ", ".join(f"{n} {fit.fraction[n]:.2f} ± {fit.error[n]:.2f}" for n in judged)
+    small = [f"{n} ({100 * shares[n]:.1f} % of the light)" for n in present if n not in judged]
+    if small:
+        detail += f"; not judged, too little light: {', '.join(small)}"
+    left_out = provenance.get("integrator", {}).get("left_out", [])
+    if AREA_LIGHTS in left_out:
+        detail += f"; {AREA_LIGHTS}"
+    return (f"{scene}: {label(method)} renders", marks, detail)
+
+
+def area_light_note(scene: str, render, fit) -> str:
+    """Why the rasterizer renders no direct light on a scene lit by area lamps: it said so itself (its render's
+    ``left_out``), and its measured e_direct is 0."""
+    if render is None or fit is None or AREA_LIGHTS not in render.provenance.get("integrator", {}).get("left_out", []):
+        return ""
+    if fit.verdict.get("direct") != "misses":
+        return ""
+    return (f"On {scene} the rasterizer draws the lamp and lights nothing (e_direct = {fit.fraction['direct']:.2f}): "
+            "its lamp is an area light, and the rasterizer, like OpenGL's fixed pipeline, lights a scene only with "
+            "point and directional lights; an area emitter is drawn with its radiance but lights nothing. "
+            "§3 compares it with ray casting on a scene lit by a point light, where the two agree.")
+
+
+def outside_note(scene: str, fits: dict, shares: dict) -> str:
+    """What an e_c far outside [0, 1] means, with the scene's own cases: e_c is a fit coefficient."""
+    odd = [f"{label(m)} {n} {fit.fraction[n]:.2f}" for m, fit in fits.items() for n in _judged(fit, shares)
+           if not -0.5 <= fit.fraction[n] <= 1.5]
+    if not odd:
+        return ""
+    return (f"On {scene} some e_c lie far outside [0, 1] ({', '.join(odd)}): e_c is the coefficient of the class's "
+            "image in a fit of the method's image, a fraction only when that image is a sum of the reference's "
+            "class images. A method that puts light where no class has it (the rasterizer and radiosity shade the "
+            "mirror and glass balls as diffuse or Phong surfaces) is fitted with the classes whose images look most "
+            "like that light, and their coefficients run out of [0, 1]: read ✗ or 'partly' there as 'not this "
+            "class as the reference has it'.")
 
 
 def _rendered_claims(s: Section, scene: str, fits: dict) -> None:
