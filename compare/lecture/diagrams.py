@@ -21,7 +21,8 @@ import numpy as np
 from ..image.plots import pyplot
 from .figures import save
 
-__all__ = ["blinn_match", "reflect", "rays", "inverse_square", "spot", "vectors", "lobe_fit"]
+__all__ = ["blinn_match", "reflect", "rays", "ray_casting_geometry", "inverse_square", "spot", "vectors", "lobe_error",
+           "lobe_fit"]
 
 
 def _unit(v) -> np.ndarray:
@@ -233,27 +234,56 @@ def inverse_square(png: Path, distances) -> dict:
     return out
 
 
-def rays(png: Path) -> None:
+RAYS_EYE, RAYS_LIGHT = (0.0, 1.5), (3.7, 2.6)
+RAYS_HITS = ((1.5, 0.0), (3.0, 0.0))      # the lit point, the shadowed point
+OCCLUDER_AT, OCCLUDER_RADIUS = 0.55, 0.25  # the occluder's centre: this far along the shadowed point's shadow ray
+
+
+def ray_casting_geometry() -> dict:
+    """The ray-casting panel's geometry: each shadow ray leaves its hit point toward the light; the occluder
+    sits on the second one, which stops where it enters the occluder."""
+    light = np.array(RAYS_LIGHT)
+    rays = []
+    for i, hit in enumerate(map(np.array, RAYS_HITS)):
+        d = light - hit
+        if i == 0:
+            rays.append({"from": hit, "to": light, "blocked": False})
+            continue
+        centre = hit + OCCLUDER_AT * d
+        stop = OCCLUDER_AT - OCCLUDER_RADIUS / np.linalg.norm(d)      # the ray meets the occluder's near side
+        rays.append({"from": hit, "to": hit + stop * d, "blocked": True})
+    return {"eye": np.array(RAYS_EYE), "light": light, "shadow_rays": rays,
+            "occluder": (hit + OCCLUDER_AT * (light - hit), OCCLUDER_RADIUS)}
+
+
+def rays(png: Path) -> dict:
     """Left: ray casting — the eye ray to the first hit, and one shadow ray to the light (blocked or not).
-    Right: Whitted — at glass the reflected and the refracted ray both continue (Snell: n₁ sin θ₁ = n₂ sin θ₂)."""
+    Right: Whitted — at glass the reflected and the refracted ray both continue (Snell: n₁ sin θ₁ = n₂ sin θ₂).
+    Returns the ray-casting panel's geometry (:func:`ray_casting_geometry`)."""
     plt = pyplot()
     fig, (a, b) = plt.subplots(1, 2, figsize=(9.6, 3.4))
     for ax in (a, b):
         ax.plot([-0.2, 4.2], [0, 0], color="0.3", lw=2)
-        ax.plot([0], [1.5], "s", color="0.2", ms=8)
-        ax.text(0, 1.7, "eye", fontsize=8, ha="center")
-        ax.plot([3.7], [2.6], "o", color="#d08000", ms=10)
-        ax.text(3.7, 2.8, "light", fontsize=8, ha="center")
+        ax.plot(*RAYS_EYE, "s", color="0.2", ms=8)
+        ax.text(RAYS_EYE[0], RAYS_EYE[1] + 0.2, "eye", fontsize=8, ha="center")
+        ax.plot(*RAYS_LIGHT, "o", color="#d08000", ms=10)
+        ax.text(RAYS_LIGHT[0], RAYS_LIGHT[1] + 0.2, "light", fontsize=8, ha="center")
         ax.set_aspect("equal")
         ax.axis("off")
-    a.annotate("", (1.5, 0), (0, 1.5), arrowprops=dict(arrowstyle="->", lw=1.5, color="#2060c0"))
+    g = ray_casting_geometry()
+    lit, shadowed = g["shadow_rays"]
+    a.annotate("", lit["from"], RAYS_EYE, arrowprops=dict(arrowstyle="->", lw=1.5, color="#2060c0"))
     a.text(0.55, 0.9, "eye ray", fontsize=8, color="#2060c0")
-    a.plot([1.5, 3.7], [0, 2.6], "--", color="#d08000", lw=1.2)
-    a.text(2.7, 1.0, "shadow ray", fontsize=8, color="#d08000")
-    a.add_patch(pyplot().Circle((2.2, 2.3), 0.25, color="0.75"))
-    a.annotate("", (3.0, 0), (0, 1.5), arrowprops=dict(arrowstyle="->", lw=1, color="#2060c0", alpha=0.5))
-    a.plot([3.0, 2.35], [0, 2.05], "--", color="0.5", lw=1)
-    a.text(2.55, 2.4, "occluder: shadow", fontsize=7)
+    a.plot(*zip(lit["from"], lit["to"]), "--", color="#d08000", lw=1.2)
+    a.text(2.3, 1.45, "shadow ray:\nlit", fontsize=8, color="#d08000", ha="right")
+    centre, radius = g["occluder"]
+    a.add_patch(pyplot().Circle(tuple(centre), radius, color="0.75"))
+    a.annotate("", shadowed["from"], RAYS_EYE, arrowprops=dict(arrowstyle="->", lw=1, color="#2060c0", alpha=0.5))
+    a.plot(*zip(shadowed["from"], shadowed["to"]), "--", color="0.4", lw=1.2)
+    a.plot(*zip(shadowed["to"], g["light"]), ":", color="0.75", lw=1)       # the rest of the way, not reached
+    a.plot(*shadowed["to"], "x", color="0.2", ms=6)
+    a.text(3.3, 0.45, "shadow ray:\nblocked", fontsize=8, color="0.3")
+    a.text(centre[0] + radius + 0.08, centre[1] - 0.1, "occluder:\nshadow", fontsize=7)
     a.set_title("ray casting: one eye ray, one shadow ray per light", fontsize=9, pad=22)
     # Whitted at a glass slab surface (y = 0): incidence 45°, n = 1.5
     b.fill_between([-0.2, 4.2], [0, 0], [-1.6, -1.6], color="#cfe3f5")
@@ -270,3 +300,4 @@ def rays(png: Path) -> None:
     b.text(-0.1, -1.5, f"glass n = 1.5: θ₁ = 45°, θ₂ = {math.degrees(t2):.1f}°", fontsize=8)
     b.set_title("Whitted: both rays at glass, each traced on to its own hits", fontsize=9, pad=22)
     save(fig, png)
+    return g

@@ -73,7 +73,9 @@ def _rays(ctx, s) -> None:
                             alt="Left: an eye ray from the eye to a surface point and a shadow ray from there to the "
                                 "light, a second shadow ray stopped by an occluder. Right: at a glass surface the eye "
                                 "ray splits into a reflected ray (weight F) and a refracted ray (weight 1 − F).",
-                            caption="Ray casting: one eye ray per pixel, one shadow ray per light at the hit. Whitted: "
+                            caption="Ray casting: one eye ray per pixel, one shadow ray per light at the hit, aimed "
+                                    "at the light; at the second point the occluder stops it before the light (×), so "
+                                    "that point is in shadow. Whitted: "
                                     "at a mirror the reflected ray continues; at glass both the reflected (Fresnel "
                                     "F) and the refracted (1 − F) ray are traced, each to its own hit, down to "
                                     "specular_depth — lightgap's whitted does exactly that, so its glass has no "
