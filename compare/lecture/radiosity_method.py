@@ -70,8 +70,9 @@ def _local_face(light: dict, ratio: dict):
         "illumination does not trace.",
         "luminance on that face: local < 5 % of path's", {"local": light["local"], "path": light["path"]},
         lambda v: v["local"] < 0.05 * v["path"],
-        otherwise=f"Local illumination lights that face directly ({100 * share:.1f} % of path's light, {colour}) "
-                  "but does not tint it: the red wall's bounced light is what it does not trace.")
+        otherwise=f"Local illumination lights that face directly, with {100 * share:.1f} % of path's light there "
+                  f"and less red ({colour} against path's {fmt(ratio['path'] or 0)}): the red wall's bounced light is "
+                  "what it does not trace.")
 
 
 def _triptych(ctx, s: Section):

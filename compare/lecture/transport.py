@@ -387,6 +387,7 @@ def _converge_plot(png, scene, ladder, equal, equal_error, noise, models, budget
         ax.set_ylabel("relMSE against the reference")
         ax.grid(True, which="major", alpha=0.3)
         ax.legend(fontsize=8)
+    axes[1].xaxis.set_major_locator(LogLocator(base=10.0, subs=(1.0,), numticks=12))   # decades: labels do not collide
     axes[0].set_xlabel("samples per pixel")
     axes[1].axvline(budget_s, color="0.6", lw=1)
     axes[1].set_xlabel("sampling time b·N (CPU s; fixed cost apart)")
@@ -419,10 +420,19 @@ def _timed(ctx, spec, method: str, spp: int):
 
 def _equal_time(ctx, spec, method: str, rows: list, budget: Budget):
     """The render of ``method`` with ``budget.seconds`` of samples: spp = T / b, b its cost per sample measured
-    on the ladder (:func:`.equal_time.cost`). Returns (render, (a, b) refitted on the ladder and this render)."""
+    on the ladder (:func:`.equal_time.cost`); when the cost refitted with that render puts its samples outside
+    :data:`EQUAL_TIME_FACTOR` of the budget, once more from the refit. Returns (render, (a, b) refitted on the
+    ladder and the renders)."""
     if ctx.dry:
         return _timed(ctx, spec, method, budget.ladder[-1]), (0.0, 1.0)
     points = [(row["spp"], row["seconds"]) for row in rows]
     spp = equal_time.spp_for(equal_time.cost(points)[1], budget.seconds, MAX_EQUAL_SPP)
     r = _timed(ctx, spec, method, spp)
-    return r, equal_time.cost(points + [(spp, equal_time.cpu_seconds(r))])
+    points.append((spp, equal_time.cpu_seconds(r)))
+    model = equal_time.cost(points)
+    again = equal_time.spp_for(model[1], budget.seconds, MAX_EQUAL_SPP)
+    if again != spp and not equal_time.within(model[1] * spp, budget.seconds, EQUAL_TIME_FACTOR):
+        r = _timed(ctx, spec, method, again)     # the longer render moved b: once more, from the refit
+        points.append((again, equal_time.cpu_seconds(r)))
+        model = equal_time.cost(points)
+    return r, model

@@ -112,7 +112,8 @@ def equal_time_claim(scene: str, sampled: dict, models: dict, budget_s: float, f
     return claim(text, f"every image's sampling time b·N within {factor:g}× of {budget_s:g} s", values,
                  lambda v: all(equal_time.within(t, budget_s, factor) for t in v.values()),
                  otherwise=f"On {scene} the sampling times are not all {budget_s:g} s within {factor:g}×: "
-                           f"{missed}; its relMSE at {budget_s:g} s is scaled by relMSE · t = const ({costs}).")
+                           f"{missed}; the relMSE of {'each' if len(over) > 1 else 'that one'} is scaled to "
+                           f"{budget_s:g} s by relMSE · t = const ({costs}).")
 
 
 def fixed_cost_note(scenes: dict, budget_s: float) -> str:
