@@ -31,9 +31,15 @@ def test_a_class_with_too_little_light_is_named_not_fitted():
 
 
 def test_an_e_outside_zero_one_is_explained_with_the_scenes_numbers():
-    note = pbp.outside_note("mirror-and-glass", {"raster": RASTER}, SHARES)
-    assert "indirect 10.16" in note and "caustics 7.03" in note and "rest" not in note
-    assert "coefficient" in note
+    bdpt = _fit({"direct": 1.04, "indirect": 2.80}, {"direct": 0.005, "indirect": 0.33},
+                {"direct": "renders", "indirect": "partly"})
+    note = pbp.outside_note("mirror-and-glass", {"raster": RASTER, "bdpt": bdpt}, SHARES)
+    assert "indirect 10.16 ± 1.07" in note and "caustics 7.03" in note and "rest" not in note
+    assert "coefficient" in note and "shade the mirror and glass balls" in note
+    # an unbiased method's odd e is not blamed on drawing other light: it converges, every e_c is 1 in the limit
+    converging = note[note.index("bdpt"):]
+    assert "indirect 2.80 ± 0.33" in converging and "1 in the limit" in converging
+    assert "shade the mirror" not in pbp.outside_note("mirror-and-glass", {"bdpt": bdpt}, SHARES)
     inside = _fit({"direct": 0.99}, {"direct": 0.01}, {"direct": "renders"})
     assert pbp.outside_note("cornell-box", {"path": inside}, {"direct": 0.5}) == ""
 

@@ -136,18 +136,31 @@ def area_light_note(scene: str, render, fit) -> str:
             "§3 compares it with ray casting on a scene lit by a point light, where the two agree.")
 
 
+UNBIASED = ("path", "bdpt", "ptracer")     # methods that converge to the reference: every e_c is 1 in the limit
+
+
 def outside_note(scene: str, fits: dict, shares: dict) -> str:
-    """What an e_c far outside [0, 1] means, with the scene's own cases: e_c is a fit coefficient."""
-    odd = [f"{label(m)} {n} {fit.fraction[n]:.2f}" for m, fit in fits.items() for n in _judged(fit, shares)
-           if not -0.5 <= fit.fraction[n] <= 1.5]
-    if not odd:
+    """What an e_c far outside [0, 1] means, with the scene's own cases: e_c is a fit coefficient. For a
+    method that draws other light than the reference's, the fit borrows classes; for one that converges to
+    the reference, the classes that share pixels are not told apart at this noise."""
+    odd = {m: [f"{n} {fit.fraction[n]:.2f} ± {fit.error[n]:.2f}" for n in _judged(fit, shares)
+               if not -0.5 <= fit.fraction[n] <= 1.5] for m, fit in fits.items()}
+    other = [f"{label(m)} {', '.join(v)}" for m, v in odd.items() if v and m not in UNBIASED]
+    converging = [f"{label(m)} {', '.join(v)}" for m, v in odd.items() if v and m in UNBIASED]
+    if not other and not converging:
         return ""
-    return (f"On {scene} some e_c lie far outside [0, 1] ({', '.join(odd)}): e_c is the coefficient of the class's "
-            "image in a fit of the method's image, a fraction only when that image is a sum of the reference's "
-            "class images. A method that puts light where no class has it (the rasterizer and radiosity shade the "
-            "mirror and glass balls as diffuse or Phong surfaces) is fitted with the classes whose images look most "
-            "like that light, and their coefficients run out of [0, 1]: read ✗ or 'partly' there as 'not this "
-            "class as the reference has it'.")
+    text = (f"On {scene} some e_c lie far outside [0, 1]. e_c is the coefficient of the class's image in a fit of "
+            "the method's image, a fraction only when that image is a sum of the reference's class images.")
+    if other:
+        text += (f" {'; '.join(other)}: these methods put light where no class has it (the rasterizer and "
+                 "radiosity shade the mirror and glass balls as diffuse or Phong surfaces), and the fit borrows the "
+                 "classes whose images look most like it; read ✗ or 'partly' there as 'not this class as the "
+                 "reference has it'.")
+    if converging:
+        text += (f" {'; '.join(converging)}: these methods converge to the reference, so each e_c is 1 in the limit; "
+                 "here a small class shares its pixels with larger ones and the fit does not tell them apart at "
+                 "this noise (its ± is itself estimated from noisy pixels): not a class the method misses.")
+    return text
 
 
 def _rendered_claims(s: Section, scene: str, fits: dict) -> None:
