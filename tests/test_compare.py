@@ -302,3 +302,25 @@ def test_the_glossarys_reference_noise_states_the_factor_the_comparison_uses():
     from compare.lecture.glossary import ENTRIES
     entry = dict(ENTRIES)["reference's own noise"]
     assert f"within {comparison.NOISE_FACTOR:g}× that" in entry
+
+
+def test_the_glossarys_reference_noise_is_the_number_the_tables_print(tmp_path, monkeypatch):
+    """The page's "reference's own noise" is MSE(half a, half b) / 4 (the error of their mean); the glossary's
+    definition says that very formula. Halves of 1 and 3 everywhere: MSE(a, b) = 4, so the noise is 1."""
+    from compare.engine.render import Render
+    from compare.engine.store import Store
+    from compare.lecture import quality
+    from compare.lecture.context import Context
+    from compare.lecture.glossary import ENTRIES
+    ctx = Context(tmp_path, quality.get("draft"), Store(tmp_path / "store"))
+    seeds = []
+
+    def fake(scene, method="local", spp=None, seed=0, **params):
+        seeds.append(seed)
+        value = 1.0 if len(seeds) == 1 else 3.0
+        return Render(np.full((2, 2, 3), value, np.float32), {}, 0.0, spp, seed, {})
+
+    monkeypatch.setattr(ctx, "render", fake)
+    _, noise = ctx.reference("cornell-box", "path", 4)
+    assert noise["mse"] == pytest.approx(1.0)
+    assert "MSE(a, b) / 4" in dict(ENTRIES)["reference's own noise"]

@@ -189,7 +189,8 @@ def _photographs(ctx, s, path_render, local_render) -> None:
     if not hasattr(display, "photographs"):
         return
     shots = display.photographs(path_render.image, exposures=(-2.0, -1.0, 0.0), tonemaps=("clip", "aces"))
-    s.figures.append(Figure("photographs", "The same radiance, three photographs (the furnace's path-traced image)",
+    s.figures.append(Figure("photographs", f"The same radiance, {len(shots)} photographs: three exposures × two tone "
+                            "curves (the furnace's path-traced image)",
                             [Panel(_encoded(ctx, f"photo-{i}", shot["image"]), shot["label"]) for i, shot in
                              enumerate(shots)], compare=True,
                             caption="The radiance (EXR) never changes; exposure and the tone curve only change "

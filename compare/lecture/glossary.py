@@ -15,8 +15,10 @@ ENTRIES = (
     ("FLIP", "NVIDIA's perceptual difference, 0…1, as a viewer flipping between the two images would "
              "notice it (HDR-FLIP on the linear images)."),
     ("ΔE2000", "CIE colour difference per pixel, averaged: about 1 is just noticeable, above 5 clearly different."),
-    ("reference's own noise", "the MSE between the reference's two independent halves (each half the "
-                              "samples). A method whose MSE against the reference is within 3× that is "
+    ("reference's own noise", "MSE(a, b) / 4 for the reference's two independent halves a and b (each half the "
+                              "samples): the expected error of their mean, the reference itself (each half's "
+                              "variance σ² makes MSE(a, b) = 2σ², their mean's σ²/2). The same for relMSE. A "
+                              "method whose MSE against the reference is within 3× that is "
                               "\"within the reference's noise\": closer than this reference can measure."),
     ("spp", "samples (rays from the eye) per pixel: Monte Carlo noise falls as 1/√spp."),
     ("EV", "exposure value: +1 EV doubles the displayed brightness, −1 halves it."),

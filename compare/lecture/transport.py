@@ -107,7 +107,8 @@ def build(ctx) -> Section:
         "Where one sample costs more than T, the error at T is scaled by relMSE · t = const, the law of an "
         "unbiased Monte Carlo estimator. The error is the relMSE "
         f"(ε = 0.01) against a long reference by a method that converges on the scene; all paths have at most "
-        f"{MAX_DEPTH - 1} bounces (max_depth {MAX_DEPTH}), references included.",
+        f"{MAX_DEPTH - 1} bounces (max_depth {MAX_DEPTH}), references included (the strategy pyramid alone uses "
+        f"max_depth {PYRAMID_DEPTH}: its per-strategy images need a kernel unrolled to a fixed depth).",
         "Why forward tracing is fast here, though slow in the lecture: the lecture's light tracer waits for a ray "
         "from the light to hit the eye, and through a pinhole camera no ray ever does (the eye is a point: "
         "probability zero). Mitsuba's ptracer instead joins every vertex of a light path to the camera with a "
