@@ -28,3 +28,16 @@ def test_shadow_rays_point_at_the_light_and_the_occluder_blocks_only_the_second(
     # the blocked ray ends on the occluder's surface, short of the light
     assert abs(np.linalg.norm(shadowed["to"] - centre) - radius) < 1e-9
     assert np.linalg.norm(shadowed["to"] - shadowed["from"]) < np.linalg.norm(light - shadowed["from"])
+
+
+def test_the_vector_diagram_draws_both_angles_its_caption_names(tmp_path):
+    """θ (N, L) and α (R, E) each get an arc labelled with the angle computed from the vectors."""
+    import math
+    n = np.array([0.0, 0.0, 1.0])
+    g = diagrams.vectors(tmp_path / "v.png", np.zeros(3), n, (1.0, 0.0, 1.0), (-1.0, 0.3, 1.2), 16.0)
+    theta = math.degrees(math.acos(1 / math.sqrt(2)))
+    assert abs(g["theta"] - theta) < 1e-9
+    r = 2 * n * (1 / math.sqrt(2)) - np.array([1.0, 0.0, 1.0]) / math.sqrt(2)
+    e = np.array([-1.0, 0.3, 1.2]) / np.linalg.norm([-1.0, 0.3, 1.2])
+    alpha = math.degrees(math.acos(np.dot(r, e)))
+    assert g["arcs"] == [f"θ = {theta:.1f}°", f"α = {alpha:.1f}°"]

@@ -35,6 +35,21 @@ def reflect(light_dir, normal) -> np.ndarray:
     return 2.0 * normal * float(np.dot(normal, light_dir)) - light_dir
 
 
+def _arc(ax, a, b, radius: float, colour, text: str) -> str:
+    """An arc between the 2-D directions ``a`` and ``b`` at ``radius``, labelled with ``text`` beside its middle."""
+    start, end = math.atan2(a[1], a[0]), math.atan2(b[1], b[0])
+    if end - start > math.pi:
+        end -= 2 * math.pi
+    elif start - end > math.pi:
+        end += 2 * math.pi
+    t = np.linspace(start, end, 40)
+    ax.plot(radius * np.cos(t), radius * np.sin(t), color=colour, lw=1.2)
+    past = end + math.copysign(0.12, end - start)         # the label just past ``b``, off the arrows
+    ax.text(radius * math.cos(past), radius * math.sin(past), text, fontsize=8, color=colour,
+            ha="left" if math.cos(past) >= 0 else "right", va="center")
+    return text
+
+
 def vectors(png: Path, point, normal, light_pos, eye_pos, exponent: float) -> dict:
     """N, L, E, R, H at ``point`` drawn in the plane of N and L (E and H projected onto it), with the
     construction of R; returns the angles θ (N, L), α (R, E), the half-angle (N, H) and R·E."""
@@ -62,7 +77,8 @@ def vectors(png: Path, point, normal, light_pos, eye_pos, exponent: float) -> di
     ax.plot([0, px], [0, py], ":", color=colours["N"], lw=1)
     ax.plot([lx, px], [ly, py], ":", color=colours["R"], lw=1)
     ax.text(px + 0.03, py, "2N(N·L)", fontsize=8)
-    ax.text(0.15 * flat(l_dir)[0] + 0.03, 0.55, f"θ = {theta:.1f}°", fontsize=9, color=colours["L"])
+    arcs = [_arc(ax, flat(n), flat(l_dir), 0.45, colours["L"], f"θ = {theta:.1f}°"),
+            _arc(ax, flat(e_dir), flat(r_dir), 0.75, colours["E"], f"α = {alpha:.1f}°")]    # E drawn projected
     ax.set_title(f"R = 2N(N·L) − L; θ = {theta:.1f}°, α = {alpha:.1f}°, (N, H) = {half:.1f}°; "
                  f"(R·E)^{exponent:g} = {max(np.dot(r_dir, e_dir), 0) ** exponent:.3f}", fontsize=8)
     ax.set_aspect("equal")
@@ -71,7 +87,7 @@ def vectors(png: Path, point, normal, light_pos, eye_pos, exponent: float) -> di
     ax.axis("off")
     save(fig, png)
     return {"theta": theta, "alpha": alpha, "half_angle": half, "R·E": float(np.dot(r_dir, e_dir)),
-            "R": r_dir.tolist(), "L": l_dir.tolist(), "N": n.tolist()}
+            "R": r_dir.tolist(), "L": l_dir.tolist(), "N": n.tolist(), "arcs": arcs}
 
 
 def _lobes(theta_light: float, exponent: float, exponents_blinn, count: int = 721):
