@@ -202,7 +202,10 @@ def test_the_page_says_why_forward_tracing_is_fast_here(built):
     wins = s.values["wins"]
     assert sorted(scene for w in wins.values() for scene in w) == sorted(c.scene for c in transport.CASES)
     for case in transport.CASES:
-        errors = {m: v["relmse"] for m, v in s.values["scenes"][case.scene]["equal_time"].items()}
+        entry = s.values["scenes"][case.scene]["equal_time"]
+        # the verdict is at the budget: each image's relMSE scaled by its sampling time (relMSE · t = const)
+        errors = {m: v["relmse"] * v["sampling_s"] / transport.BUDGETS["draft"].seconds for m, v in entry.items()}
+        assert errors == pytest.approx({m: v["relmse_at_budget"] for m, v in entry.items()})
         assert case.scene in wins[min(errors, key=errors.get)]
 
 
