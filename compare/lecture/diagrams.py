@@ -206,13 +206,19 @@ def spot(png: Path, exponents, cutoff_deg: float = 90.0) -> dict:
     half = {e: math.degrees(math.acos(0.5 ** (1.0 / e))) for e in exponents}
     a.plot([0], [0], "o", color="#d08000", ms=10)
     a.annotate("", (0, -2.0), (0, 0), arrowprops=dict(arrowstyle="->", lw=1.5))
-    a.text(0.05, -2.05, "axis", fontsize=8)
-    for e, phi in half.items():
+    a.text(-0.05, -2.12, "axis", fontsize=8, ha="right", va="top")
+    for row, (e, phi) in enumerate(sorted(half.items(), key=lambda item: item[1])):
         x = 2.0 * math.tan(math.radians(phi))
         a.plot([0, -x], [0, -2.0], color="0.5", lw=0.8)
         a.plot([0, x], [0, -2.0], color="0.5", lw=0.8)
-        a.text(x, -2.15, f"e={e:g}", fontsize=7, ha="center", va="top")
-    a.text(0.25, -0.6, "φ", fontsize=12)
+        # one row per cone, the narrowest on top: labels of neighbouring cones never share a line
+        a.plot([x, x], [-2.0, -2.12 - 0.24 * row], color="0.8", lw=0.6)
+        a.text(x, -2.12 - 0.24 * row, f"e={e:g}", fontsize=7, ha="left", va="top")
+    widest = math.radians(max(half.values()))
+    t = np.linspace(-math.pi / 2, -math.pi / 2 + widest, 30)
+    a.plot(0.7 * np.cos(t), 0.7 * np.sin(t), color="#d08000", lw=1)       # φ: from the axis to a cone's edge
+    a.text(0.75 * math.cos(-math.pi / 2 + widest / 2) + 0.05, 0.75 * math.sin(-math.pi / 2 + widest / 2), "φ",
+           fontsize=12, color="#d08000")
     a.set_title("cone at half intensity, φ½ = arccos(0.5^(1/e))", fontsize=9)
     a.set_aspect("equal")
     a.axis("off")
