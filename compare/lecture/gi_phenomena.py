@@ -200,5 +200,25 @@ def _photographs(ctx, s, path_render, local_render) -> None:
         return
     rows = metrics.flip_after_display(path_render.image, local_render.image)
     s.numbers += [(f"FLIP local vs path after {r['display']}",
-                   fmt(r.get("flip_ldr", r.get("flip_hdr", float("nan")))), "the display changes the perceived gap")
+                   fmt(r.get("flip_ldr", r.get("flip_hdr", float("nan")))), flip_detail(r, path_render, local_render))
                   for r in rows]
+
+
+def white_share(image, exposure: float, tonemap: str) -> float:
+    """The share of pixels whose every channel is white (255 of 255) when ``image`` is shown at ``exposure``
+    EV with ``tonemap``."""
+    shown = display.encode(image, display.Display(exposure, tonemap))
+    return float(np.all(shown >= 254.5 / 255.0, axis=2).mean())
+
+
+def flip_detail(row: dict, path_render, local_render) -> str:
+    """What a FLIP-after-display number means: the displayed pictures' white shares (a 0 between two all-white
+    pictures is the display hiding the gap, not the two images agreeing)."""
+    if "flip_ldr" not in row:
+        return "HDR-FLIP of the radiance: every exposure tried, no display chosen"
+    white = {m: white_share(r.image, row["exposure"], row["tonemap"]) for m, r in
+             (("path", path_render), ("local", local_render))}
+    text = f"white pixels shown: path {100 * white['path']:.0f} %, local {100 * white['local']:.0f} %"
+    if min(white.values()) > 0.99:
+        text += ": both pictures are white, so FLIP sees no difference the radiance has"
+    return text
