@@ -238,17 +238,21 @@ def inverse_square(png: Path, distances) -> dict:
     """The light of a point source crossing spheres of radius d: the same power over 4πd², so the
     irradiance is I/d²; drawn as circles with the share of a unit patch each receives."""
     plt = pyplot()
-    fig, ax = plt.subplots(figsize=(5.4, 3.6))
+    fig, ax = plt.subplots(figsize=(6.4, 3.8))
     ax.plot([0], [0], "o", color="#d08000", ms=10)
     d0 = distances[0]
     out = {}
-    for d in distances:
+    top = max(distances)
+    for i, d in enumerate(sorted(distances)):     # whole circles; the labels in a column right of them, with leaders
         ax.add_patch(pyplot().Circle((0, 0), d, fill=False, color="0.4", lw=1))
         out[d] = (d0 / d) ** 2
-        ax.text(d * 0.72, d * 0.72, f"d = {d:g}: E = {out[d]:.3g} E₀", fontsize=8, rotation=-45, ha="center")
-    lim = 1.1 * max(distances)
-    ax.set_xlim(-0.2 * lim, lim)
-    ax.set_ylim(-0.2 * lim, lim)
+        y = top * (0.75 - 0.5 * i)
+        ax.plot([d * math.cos(math.radians(30 - 20 * i)), 1.15 * top], [d * math.sin(math.radians(30 - 20 * i)), y],
+                color="0.75", lw=0.7)
+        ax.text(1.17 * top, y, f"d = {d:g}: E = {out[d]:.3g} E₀", fontsize=8, ha="left", va="center")
+    lim = 1.05 * top
+    ax.set_xlim(-lim, 1.9 * top)
+    ax.set_ylim(-lim, lim)
     ax.set_aspect("equal")
     ax.axis("off")
     ax.set_title("one point light: the same power through each sphere of area 4πd²", fontsize=9)
