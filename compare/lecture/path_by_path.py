@@ -25,7 +25,8 @@ from .context import exposure_for
 from .formulas import svg
 from .model import Figure, Panel, Section
 
-__all__ = ["build", "COLOURS", "METHODS", "SCENES", "stacked_bar"]
+__all__ = ["area_light_note", "AREA_LIGHTS", "build", "COLOURS", "METHODS", "outside_note", "rendered_row", "SCENES",
+           "SMALL_SHARE", "stacked_bar"]
 
 SCENES = ("cornell-box", "mirror-and-glass", "indirect-room")
 # the methods whose classes are measured (those this build has), in the lecture's order
@@ -90,11 +91,10 @@ def _measure(s: Section, scene: str, figure, ref, cref, renders) -> dict:
         lambda v: v["|Σ classes − reference|"] < 1e-3 * v["Σ reference"]))
     figure.caption = f"Each image holds one class of light paths. {s.claims[-1].sentence}"
     fits = {m: lp.explained(cref, r.image) for m, r in renders.items()}
-    for m, fit in fits.items():
-        s.numbers.append((f"{scene}: {label(m)} renders",
-                          "  ".join(f"{n} {MARK[v]}" for n, v in fit.verdict.items() if v != "not in the scene"),
-                          "e = " + ", ".join(f"{fit.fraction[n]:.2f}" for n, v in fit.verdict.items()
-                                             if v != "not in the scene")))
+    shares = cref.shares(ref.image)
+    s.numbers += [rendered_row(scene, m, fit, shares, renders[m].provenance) for m, fit in fits.items()]
+    s.notes += [n for n in (area_light_note(scene, renders.get("raster"), fits.get("raster")),
+                            outside_note(scene, fits, shares)) if n]
     _rendered_claims(s, scene, fits)
     split = lp.split_missing("local", cref, ref, renders["local"].image)
     _split_claim(s, scene, split)
@@ -102,6 +102,70 @@ def _measure(s: Section, scene: str, figure, ref, cref, renders) -> dict:
         "shares": split.shares, "split": split.as_dict(), "sentence": lp.sentence(split),
         "rendered": {m: f.as_dict() for m, f in fits.items()}}
     return split.shares
+
+
+SMALL_SHARE = 0.01     # a class with less of the light is not judged: its e is a fit to a few noisy pixels
+AREA_LIGHTS = "area lights are drawn with their radiance but light nothing"      # the rasterizer's own note
+
+
+def _judged(fit, shares: dict) -> list:
+    return [n for n, v in fit.verdict.items() if v != "not in the scene" and shares.get(n, 0.0) >= SMALL_SHARE]
+
+
+def rendered_row(scene: str, method: str, fit, shares: dict, provenance: dict) -> tuple:
+    """One row of the rendered-by table: the verdicts, e_c ± its standard error for each class with at least
+    :data:`SMALL_SHARE` of the light, the others named as too small to judge, and what the renderer left out."""
+    present = [n for n, v in fit.verdict.items() if v != "not in the scene"]
+    judged = _judged(fit, shares)
+    marks = "  ".join(f"{n} {MARK[fit.verdict[n]] if n in judged else '?'}" for n in present)
+    detail = "e = " + ", ".join(f"{n} {fit.fraction[n]:.2f} ± {fit.error[n]:.2f}" for n in judged)
+    small = [f"{n} ({100 * shares[n]:.1f} % of the light)" for n in present if n not in judged]
+    if small:
+        detail += f"; not judged, too little light: {', '.join(small)}"
+    left_out = provenance.get("integrator", {}).get("left_out", [])
+    if AREA_LIGHTS in left_out:
+        detail += f"; {AREA_LIGHTS}"
+    return (f"{scene}: {label(method)} renders", marks, detail)
+
+
+def area_light_note(scene: str, render, fit) -> str:
+    """Why the rasterizer renders no direct light on a scene lit by area lamps: it said so itself (its render's
+    ``left_out``), and its measured e_direct is 0."""
+    if render is None or fit is None or AREA_LIGHTS not in render.provenance.get("integrator", {}).get("left_out", []):
+        return ""
+    if fit.verdict.get("direct") != "misses":
+        return ""
+    return (f"On {scene} the rasterizer draws the lamp and lights nothing (e_direct = {fit.fraction['direct']:.2f}): "
+            "its lamp is an area light, and the rasterizer, like OpenGL's fixed pipeline, lights a scene only with "
+            "point and directional lights; an area emitter is drawn with its radiance but lights nothing. "
+            "§3 compares it with ray casting on a scene lit by a point light, where the two agree.")
+
+
+UNBIASED = ("path", "bdpt", "ptracer")     # methods that converge to the reference: every e_c is 1 in the limit
+
+
+def outside_note(scene: str, fits: dict, shares: dict) -> str:
+    """What an e_c far outside [0, 1] means, with the scene's own cases: e_c is a fit coefficient. For a
+    method that draws other light than the reference's, the fit borrows classes; for one that converges to
+    the reference, the classes that share pixels are not told apart at this noise."""
+    odd = {m: [f"{n} {fit.fraction[n]:.2f} ± {fit.error[n]:.2f}" for n in _judged(fit, shares)
+               if not -0.5 <= fit.fraction[n] <= 1.5] for m, fit in fits.items()}
+    other = [f"{label(m)} {', '.join(v)}" for m, v in odd.items() if v and m not in UNBIASED]
+    converging = [f"{label(m)} {', '.join(v)}" for m, v in odd.items() if v and m in UNBIASED]
+    if not other and not converging:
+        return ""
+    text = (f"On {scene} some e_c lie far outside [0, 1]. e_c is the coefficient of the class's image in a fit of "
+            "the method's image, a fraction only when that image is a sum of the reference's class images.")
+    if other:
+        text += (f" {'; '.join(other)}: these methods put light where no class has it (the rasterizer and "
+                 "radiosity shade the mirror and glass balls as diffuse or Phong surfaces), and the fit borrows the "
+                 "classes whose images look most like it; read ✗ or 'partly' there as 'not this class as the "
+                 "reference has it'.")
+    if converging:
+        text += (f" {'; '.join(converging)}: these methods converge to the reference, so each e_c is 1 in the limit; "
+                 "here a small class shares its pixels with larger ones and the fit does not tell them apart at "
+                 "this noise (its ± is itself estimated from noisy pixels): not a class the method misses.")
+    return text
 
 
 def _rendered_claims(s: Section, scene: str, fits: dict) -> None:

@@ -13,7 +13,7 @@ from mitsuba_scenes.lecture import GRID_EXPONENTS, GRID_SPECULAR, grid_centre
 from .. import metrics
 from ..engine.render import Render
 from ..studies import analysis
-from . import diagrams, figures
+from . import blinn, diagrams, figures
 from .claims import claim, fmt
 from .common import ball, clipped_share, command, label, panel, shadow_mask, unclipped_ev
 from .formulas import svg
@@ -78,29 +78,26 @@ def _blinn_grazing(ctx, s) -> None:
     hemisphere, from the formulas (the plot) and from the plugin's own eval (the BSDF of the renders)."""
     n = 16.0
     png = ctx.path("blinn-grazing.png")
-    match = ctx.measured(lambda: diagrams.blinn_match(png, n), dry={20.0: {"ratio": 4.0}, 80.0: {"ratio": 4.0}})
+    match = ctx.measured(lambda: diagrams.blinn_match(png, n), dry=blinn.dry_match())
     near, grazing = match[20.0]["ratio"], match[80.0]["ratio"]
     plugin = ctx.measured(lambda: {a: plugin_blinn_fit(a, n) / n for a in (20.0, 80.0)}, dry={20.0: 4.0, 80.0: 4.0})
     s.figures.append(figures.plot_figure(
-        ctx, "blinn-grazing", "Phong (n = 16) against Blinn-Phong (n′ = 4n and fitted), light at 20° and at 80°", png,
-        alt="Two plots of the specular lobe against the view angle: Phong with n = 16, Blinn-Phong "
-            "with n′ = 64 and with the best-fitting n′, for a light near the normal and a grazing "
-            "light.",
-        caption=f"The exponent that makes Blinn's lobe closest to Phong's (least squares over every "
-                f"view direction of the hemisphere): {near:.1f} n with the light at 20°, {grazing:.1f} n at 80°; "
-                f"fitted on the lobes of the phong plugin that renders the grid (its eval, towards every "
-                f"direction): {plugin[20.0]:.1f} n and {plugin[80.0]:.1f} n. The “4n” rule holds near the "
-                "normal; at grazing light the two lobes differ in shape, not only in width."))
+        ctx, "blinn-grazing", "Phong (n = 16) against Blinn-Phong (n′ = 4n and fitted), light at 20° and at 80°: "
+        "in the plane of incidence and across it", png,
+        alt="Four plots of the specular lobe: Phong with n = 16, Blinn-Phong with n′ = 64 and with the best-fitting "
+            "n′, for a light near the normal and a grazing light; top in the plane of incidence, bottom across it "
+            "through R.",
+        caption=blinn.caption(match) + f" Fitted on the lobes of the phong plugin that renders the grid (its eval, "
+                f"towards every direction): {plugin[20.0]:.1f} n and {plugin[80.0]:.1f} n."))
     s.values.update({"blinn_ratio_near": near, "blinn_ratio_grazing": grazing,
+                     "blinn": {str(k): v for k, v in match.items()},
                      "blinn_ratio_plugin": {str(a): r for a, r in plugin.items()}})
+    s.claims.append(blinn.the_claim(match))
     s.claims.append(claim(
-        f"Near the normal Blinn-Phong matches Phong with n′ ≈ 4n (measured: {near:.1f} n); at a grazing light the "
-        f"best n′ is {grazing:.1f} n, so the rule fails where the two differ most.",
-        "fitted n′/n at 20° within 3–5, and at 80° differs from it by more than 10 %; the plugin's lobes give "
-        "the same n′ within 2 %",
+        f"The phong plugin's own lobes give the same n′ as the formulas: {plugin[20.0]:.1f} n and {plugin[80.0]:.1f} n.",
+        "plugin's fitted n′ within 2 % of the formulas' at 20° and 80°",
         {"near": near, "grazing": grazing, "plugin near": plugin[20.0], "plugin grazing": plugin[80.0]},
-        lambda v: 3 <= v["near"] <= 5 and abs(v["grazing"] - v["near"]) > 0.1 * v["near"]
-        and abs(v["plugin near"] / v["near"] - 1) < 0.02 and abs(v["plugin grazing"] / v["grazing"] - 1) < 0.02))
+        lambda v: abs(v["plugin near"] / v["near"] - 1) < 0.02 and abs(v["plugin grazing"] / v["grazing"] - 1) < 0.02))
 
 
 def grid_clipping(ctx, side: int, renders, ev: float) -> list:

@@ -13,16 +13,18 @@ from __future__ import annotations
 
 import numpy as np
 
+import mitsuba_scenes
 from local_shading.errors import InputError
 from mitsuba_scenes import spectra
 
 from ..studies import spectral
 from . import figures
 from .claims import claim
-from .common import command, panel
+from .common import ball, command, panel
 from .model import Figure
 
-__all__ = ["add", "LAMPS", "RED_NM", "rgb_vs_spectral_numbers", "SHOWN", "sodium_numbers", "SPECTRAL_SPP"]
+__all__ = ["add", "ball_caption", "ball_order", "LAMPS", "RED_NM", "rgb_vs_spectral_numbers", "SHOWN",
+           "sodium_numbers", "SPECTRAL_SPP"]
 
 LAMPS = ("D65", "A", "FL2", "HP1", "LPS")      # the lamps of the chroma table and of the spectra plot
 LAMP_NAMES = {"D65": "daylight", "A": "incandescent", "FL2": "fluorescent", "HP1": "high-pressure sodium",
@@ -131,10 +133,11 @@ def _renders(ctx, s) -> None:
     except InputError as exc:
         s.notes.append(f"The spectral renders of why-red are not shown: {exc}")
         return
+    order = ball_order(ctx, spec["D65"])
+    s.values["why_red_order"] = order
     s.figures.append(Figure("why-red", "why-red rendered wavelength by wavelength (local, spectral variant)",
                             [panel(ctx, f"why-red-{lamp}", r, f"spectral, {lamp}") for lamp, r in shown.items()],
-                            caption="The red ball (middle) between a white and a grey one, under daylight, "
-                                    "incandescent light and low-pressure sodium light."))
+                            caption=ball_caption(order)))
     masks = spectral.ball_masks(**dict(spec["LPS"].params))
     v = rgb_vs_spectral_numbers(rgb.image, shown["LPS"].image, again.image, masks)
     s.values["rgb_vs_spectral"] = v
@@ -159,3 +162,26 @@ def _renders(ctx, s) -> None:
                   f"apart by their colour (ΔE2000 {v['ΔE2000']:.1f}, noise {v['ΔE2000 noise']:.1f})."))
     s.commands.append(command("render why-red --spectral --set illuminant=LPS -o sodium.exr"))
     s.commands.append(command("render why-red --set illuminant=LPS -o sodium-rgb.exr"))
+
+
+def ball_order(ctx, spec) -> list:
+    """The balls of ``spec`` (why-red) from left to right in its image: each sphere of the scene's own dict
+    found in the first-hit positions, ordered by its pixels' mean column."""
+    params = {k: v for k, v in dict(spec.params).items() if k != "resolution"}
+    spheres = {name: d for name, d in mitsuba_scenes.build("why-red", **params).items()
+               if isinstance(d, dict) and d.get("type") == "sphere"}
+    p, _ = ctx.positions(spec)
+    columns = {}
+    for name, d in spheres.items():
+        rows, cols = np.nonzero(ball(p, d["center"], d["radius"]))
+        columns[name] = float(cols.mean()) if cols.size else float("inf")
+    return sorted(columns, key=columns.get)
+
+
+def ball_caption(order: list) -> str:
+    """The why-red figure's caption, positions from ``order`` (left to right)."""
+    index = order.index("red")
+    place = {0: "on the left", len(order) - 1: "on the right"}.get(index, "in the middle" if len(order) == 3 else
+                                                                     f"{index + 1}. from the left")
+    return (f"Left to right: the {', '.join(order[:-1])} and {order[-1]} balls (the red ball is {place}), under "
+            "daylight, incandescent light and low-pressure sodium light.")
