@@ -14,7 +14,14 @@ emitter                        p(y₀)                 p(y₀ → ω) (the densi
 ``area`` on any shape          P_sel / A             cos θ / π (cosine hemisphere)
 ``point``, ``cosine_spot``     P_sel (delta)         I(ω) / ∫I (∝ intensity: 1/4π, cos^e)
 ``spot`` (Mitsuba's)           P_sel (delta)         1 / (2π (1 − cos θ_max)) in the cone
+``envmap``, ``constant``       P_sel / (π r²)        the emitter's ``pdf_direction`` (of −ω)
 =============================  ====================  ==================================
+
+An infinite emitter (``envmap``, ``constant``) starts its rays on the disk of radius r (the
+scene's bounding sphere, as Mitsuba's ``set_scene``) perpendicular to their direction: its p(y₀)
+is that disk's area density, its direction density the one ``sample_direction`` draws with
+(``constant``'s ``sample_ray`` starts on the sphere with a cosine lobe, the same density of rays).
+A camera path ends on it by escaping, and next-event estimation reaches it by direction.
 
 Only the ratios of these densities enter the MIS weights, and the same function is
 used for a path whichever strategy built it, so the weights of a path's strategies
@@ -36,8 +43,11 @@ import mitsuba as mi
 
 from local_shading.errors import InputError
 
-AREA, PROPORTIONAL, CONE = 0, 1, 2
-_KIND = {"AreaLight": AREA, "PointLight": PROPORTIONAL, "SpotLight": CONE}
+AREA, PROPORTIONAL, CONE, INFINITE = 0, 1, 2, 3
+_KIND = {"AreaLight": AREA, "PointLight": PROPORTIONAL, "SpotLight": CONE,
+         "EnvironmentMapEmitter": INFINITE, "ConstantBackgroundEmitter": INFINITE}
+# Mitsuba widens the bounding sphere of its infinite emitters by its ray epsilon (set_scene)
+RAY_EPSILON = 1500 * 2.0 ** -24
 
 
 def emitter_ids(scene) -> list[int]:
@@ -51,8 +61,13 @@ class EmitterTable:
     Parameters
     ----------
     scene : mi.Scene
-        Its emitters must be area, point, spot or ``cosine_spot`` lights; any other
-        raises :class:`InputError` naming it.
+        Its emitters must be area, point, spot, ``cosine_spot``, ``envmap`` or ``constant``
+        lights; any other raises :class:`InputError` naming it and why.
+
+    Attributes
+    ----------
+    infinite : bool
+        The scene has an infinite emitter (the kernels add its escape and disk terms only then).
     """
 
     def __init__(self, scene):
@@ -70,13 +85,17 @@ class EmitterTable:
             else:
                 label = f"'{emitter.id()}'" if emitter.id() else f"{index}"
                 raise InputError(f"bdpt: emitter {label} of type {name} is not supported "
-                                 "(area, point, spot and cosine_spot lights are)")
+                                 f"({_WHY.get(name, 'area, point, spot, cosine_spot, envmap and constant lights are')})")
             kind[rid] = k
             sel[rid] = _scalar(scene.pdf_emitter(index))
             if k == AREA:
                 inv_area[rid] = 1.0 / _scalar(emitter.get_shape().surface_area())
+            elif k == INFINITE:
+                radius = max(RAY_EPSILON, scene.bbox().bounding_sphere().radius * (1 + RAY_EPSILON))
+                inv_area[rid] = 1.0 / (math.pi * radius * radius)
             else:
                 const[rid] = _direction_constant(emitter, k)
+        self.infinite = INFINITE in kind
         self.kind = mi.UInt32(kind)
         self.inv_area = mi.Float(inv_area)
         self.const = mi.Float(const)
@@ -88,8 +107,27 @@ class EmitterTable:
     def pdf_position(self, emitter, active=True) -> mi.Float:
         """p(y₀): emitter selection × position density (area measure; 1 for a delta position)."""
         kind = self._gather(self.kind, emitter, active)
-        pos = dr.select(kind == AREA, self._gather(self.inv_area, emitter, active), 1.0)
+        pos = dr.select((kind == AREA) | (kind == INFINITE), self._gather(self.inv_area, emitter, active), 1.0)
         return dr.select(active, self._gather(self.selection, emitter, active) * pos, 0.0)
+
+    def is_infinite(self, emitter, active=True) -> mi.Bool:
+        """The emitter is an environment (``envmap``, ``constant``); False everywhere without one."""
+        if not self.infinite:
+            return mi.Bool(False)
+        return active & (self._gather(self.kind, emitter, active) == INFINITE)
+
+    def disk_density(self, emitter, active=True) -> mi.Float:
+        """1 / (π r²): an infinite emitter's density of ray origins on its disk (no selection)."""
+        return self._gather(self.inv_area, emitter, active)
+
+    def pdf_environment(self, emitter, d, active=True) -> mi.Float:
+        """The solid-angle density with which an infinite emitter is found in direction ``d`` (towards it),
+        selection included: next-event estimation's density, and that of its emitting along −d."""
+        ds = dr.zeros(mi.DirectionSample3f, dr.width(d))
+        ds.d, ds.emitter = d, emitter
+        it = dr.zeros(mi.Interaction3f, dr.width(d))
+        pdf = emitter.pdf_direction(it, ds, active) * self._gather(self.selection, emitter, active)
+        return dr.select(active, pdf, 0.0)
 
     def pdf_direction(self, emitter, p, n, d, wavelengths, active=True, area_only=False) -> mi.Float:
         """p(y₀ → d), solid angle, for light leaving ``p`` (normal ``n``, unused for delta lights) along unit ``d``.
@@ -101,12 +139,25 @@ class EmitterTable:
         kind = self._gather(self.kind, emitter, active)
         const = self._gather(self.const, emitter, active)
         cosine = dr.maximum(dr.dot(n, d), 0.0) * dr.inv_pi
-        delta = active & (kind != AREA)
+        delta = active & (kind != AREA) & (kind != INFINITE)
         intensity = dr.sum(intensity_toward(emitter, p, d, wavelengths, delta))
         proportional = intensity * dr.select(const > 0, dr.rcp(const), 0.0)
         cone = dr.select(intensity > 0, const, 0.0)
         pdf = dr.select(kind == AREA, cosine, dr.select(kind == PROPORTIONAL, proportional, cone))
+        if self.infinite:
+            infinite = active & (kind == INFINITE)
+            selection = self._gather(self.selection, emitter, infinite)
+            environment = self.pdf_environment(emitter, -d, infinite) / dr.select(infinite, selection, 1.0)
+            pdf = dr.select(infinite, environment, pdf)
         return dr.select(active, pdf, 0.0)
+
+
+# why an emitter type is refused, where there is more to say than "not supported"
+_WHY = {
+    "Projector": "bdpt's MIS weights need the density of the directions a light emits along, and Mitsuba's "
+                 "projector gives no usable one (its eval_direction is not the intensity a point at distance 1 "
+                 "receives); use path or ptracer",
+}
 
 
 def intensity_toward(emitter, p, d, wavelengths, active=True) -> mi.Spectrum:

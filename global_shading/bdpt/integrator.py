@@ -23,10 +23,12 @@ max_depth = −1 (unbounded, Russian roulette ends the walks, as Mitsuba's ``pat
 use :mod:`.loop` instead: symbolic loops whose two kernels have a fixed size for any depth, with
 O(1) MIS weights carried along the subpaths. The integrator's parameters are listed on :class:`BDPT`.
 
-Supported: perspective cameras; ``area``, ``point``, ``spot`` and ``cosine_spot`` lights;
-``diffuse``, ``phong``, ``roughplastic``, ``plastic``, ``conductor``, ``roughconductor``,
-``dielectric``, ``roughdielectric`` and ``twosided``. Anything else (media, on a shape or around the camera; environment and
-directional lights, other cameras or BSDFs, anisotropic BSDFs) raises :class:`InputError` naming it.
+Supported: perspective cameras; ``area``, ``point``, ``spot``, ``cosine_spot``, ``envmap`` and ``constant``
+lights (an environment is rendered by :mod:`.loop` at any max_depth: light subpaths from the emitter's own
+``sample_ray``, camera paths that escape, next-event estimation to it); ``diffuse``, ``phong``, ``roughplastic``,
+``plastic``, ``conductor``, ``roughconductor``, ``dielectric``, ``roughdielectric`` and ``twosided``, isotropic
+or anisotropic. Anything else (media, on a shape or around the camera; directional and projector lights, other
+cameras or BSDFs) raises :class:`InputError` naming it.
 
 Examples
 --------
@@ -117,30 +119,33 @@ class BDPT(mi.SamplingIntegrator):
             raise InputError(f"bdpt: pass_bytes must be >= 65536, got {self.pass_bytes}")
         self._checked: dict = {}
 
-    def channels(self) -> tuple[int, int]:
-        """(camera-side channels per sample: RGB, weight, strategy AOVs; channels per splat)."""
-        if self.loop:
+    def channels(self, loop: bool = False) -> tuple[int, int]:
+        """(camera-side channels per sample: RGB, weight, strategy AOVs; channels per splat); ``loop``: in
+        the symbolic loops whatever ``self.loop`` says."""
+        if self.loop or loop:
             return 4, 3
         n_cam = 4 + (2 * 3 * len(strategies(self.max_depth)) if self.strategies else 0)
         n_light = 3 + (2 * 3 * self.max_depth if self.strategies else 0)
         return n_cam, n_light
 
-    def bytes_per_sample(self) -> int:
+    def bytes_per_sample(self, loop: bool = False) -> int:
         """Memory one sample's outputs take in a pass: its camera channels, and for each of its
         max_depth splats the film position, the mask and the splat channels (4 bytes each), and
-        the sampler state."""
-        if self.loop:
+        the sampler state; ``loop`` as in :meth:`channels`."""
+        if self.loop or loop:
             from .loop import BYTES_PER_SAMPLE
             return BYTES_PER_SAMPLE
         n_cam, n_light = self.channels()
         return 4 * (n_cam + self.max_depth * (3 + n_light)) + 16
 
-    def estimate(self, pixels: int, spp: int) -> budget.Estimate:
+    def estimate(self, pixels: int, spp: int, infinite: bool = False) -> budget.Estimate:
         """The kernel size, compile time and memory of a render of ``pixels`` pixels at ``spp``
-        (:func:`.budget.estimate`), known before anything is allocated."""
-        n_cam, n_light = self.channels()
-        return budget.estimate(self.max_depth, self.bytes_per_sample(), n_cam + n_light, pixels, spp,
-                               self.pass_bytes, self.loop)
+        (:func:`.budget.estimate`), known before anything is allocated; ``infinite``: the scene has an
+        environment, which the symbolic loops render at any max_depth."""
+        loop = self.loop or infinite
+        n_cam, n_light = self.channels(loop)
+        return budget.estimate(self.max_depth, self.bytes_per_sample(loop), n_cam + n_light, pixels, spp,
+                               self.pass_bytes, loop)
 
     @staticmethod
     def _memory_limit() -> int:
@@ -181,11 +186,10 @@ class BDPT(mi.SamplingIntegrator):
                 raise InputError(f"bdpt: BSDF {name} of {label} is not supported "
                                  "(diffuse, phong, plastic, roughplastic, conductor, dielectric and "
                                  "their rough and twosided forms are)")
-            if mi.has_flag(bsdf.flags(), mi.BSDFFlags.Anisotropic):
-                # stored vertices rebuild their shading frame from the normal alone (see vertex.surface)
-                raise InputError(f"bdpt: BSDF {name} of {label} is anisotropic (alpha_u and alpha_v); "
-                                 "bdpt renders isotropic BSDFs only (give one alpha)")
         table = EmitterTable(scene)
+        if table.infinite and self.strategies:
+            raise InputError("bdpt: strategies=true is not available with an environment light (envmap, constant): "
+                             "those scenes are rendered by the symbolic loops, which keep no per-strategy images")
         self._checked[key] = table
         return table
 
@@ -197,14 +201,14 @@ class BDPT(mi.SamplingIntegrator):
         film = sensor.film()
         width, height = (int(v) for v in film.crop_size())
         spp = int(spp) if spp else int(sensor.sampler().sample_count())
-        budget.check_memory(self.estimate(width * height, spp), self._memory_limit())
         table = self.check_scene(scene, sensor)
+        budget.check_memory(self.estimate(width * height, spp, table.infinite), self._memory_limit())
         names = self.aov_names()
         if not scene.emitters():
             return mi.TensorXf(np.zeros((height, width, 3 + len(names)), dtype=np.float32))
 
-        n_cam, n_light = self.channels()
-        if self.loop:
+        n_cam, n_light = self.channels(table.infinite)
+        if self.loop or table.infinite:
             from . import loop
             accumulator = Film(film, n_cam, n_light)
             loop.render(scene, sensor, table, accumulator, spp, seed, self.max_depth, self.rr_depth, self.pass_bytes)

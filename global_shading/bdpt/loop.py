@@ -19,6 +19,11 @@ to the path so far, and d_VC, all that would connect further back; a delta bounc
 unrolled kernel (:mod:`.emitters`, Mitsuba's BSDF ``pdf`` both ways, area measure from geometric
 normals), so both kernels weigh a path alike.
 
+An environment (``envmap``, ``constant``) starts its light subpaths with its own ``sample_ray``, on the disk
+across the scene's bounding sphere: there d_VCM = 1 / p_disk and the first segment adds no distance; camera
+rays that escape find it (s = 0, weight 1 seen directly, else against next-event estimation and the disk's
+subpaths), as in SmallVCM's background light.
+
 A light subpath longer than ``LIGHT_VERTICES`` is cut there: strategies with more light vertices are
 missing, light whose share is below ρ^64 for albedo ρ (6·10⁻⁷ at ρ = 0.8).
 
@@ -48,7 +53,8 @@ def mis(x):
 
 class LightVertex:
     """A stored light vertex y_j (j ≥ 1), for every sample and j: flat arrays of n · LIGHT_VERTICES."""
-    DRJIT_STRUCT = {"p": mi.Point3f, "n": mi.Normal3f, "sh_n": mi.Normal3f, "uv": mi.Point2f, "wi": mi.Vector3f,
+    DRJIT_STRUCT = {"p": mi.Point3f, "n": mi.Normal3f, "sh_n": mi.Normal3f, "sh_s": mi.Vector3f, "uv": mi.Point2f,
+                    "wi": mi.Vector3f,
                     "bsdf": mi.UInt32, "beta": mi.Spectrum, "dvcm": mi.Float, "dvc": mi.Float, "valid": mi.Bool}
 
 
@@ -57,9 +63,11 @@ class Splat:
     DRJIT_STRUCT = {"uv": mi.Point2f, "value": mi.Spectrum, "valid": mi.Bool}
 
 
-def _surface(p, n, sh_n, uv, wi):
+def _surface(p, n, sh_n, sh_s, uv, wi):
+    """A SurfaceInteraction3f for BSDF queries at a stored vertex: its whole shading frame (anisotropic BSDFs)."""
     si = dr.zeros(mi.SurfaceInteraction3f, dr.width(p))
-    si.p, si.n, si.sh_frame, si.uv, si.t = p, n, mi.Frame3f(sh_n), uv, mi.Float(1.0)
+    si.p, si.n, si.uv, si.t = p, n, uv, mi.Float(1.0)
+    si.sh_frame = mi.Frame3f(sh_s, dr.cross(sh_n, sh_s), sh_n)
     si.wi = si.sh_frame.to_local(wi)
     return si
 
@@ -111,15 +119,19 @@ def light_walk(scene, sensor, table, rng, n, max_depth, rr_depth, inv_spp):
     ray, weight = emitter.sample_ray(0.0, rng.next_float32(), u_pos, u_dir)
     ps, _ = emitter.sample_position(0.0, u_pos)
     delta_light = mi.has_flag(emitter.flags(), mi.EmitterFlags.DeltaPosition)
-    normal = dr.select(delta_light, mi.Normal3f(0.0), ps.n)
+    # an environment's y₀ lies on the disk across the scene, facing the ray: no cosine, no distance
+    infinite = table.is_infinite(emitter)
+    normal = dr.select(delta_light | infinite, mi.Normal3f(0.0), ps.n)
     pdf_dir = table.pdf_direction(emitter, ps.p, normal, ray.d, ray.wavelengths)
-    cos_light = dr.select(delta_light, 1.0, dr.abs(dr.dot(normal, ray.d)))
+    cos_light = dr.select(delta_light | infinite, 1.0, dr.abs(dr.dot(normal, ray.d)))
     emission = table.pdf_position(emitter) * pdf_dir          # p(y₀) p(y₀ → y₁), selection included
-    dvcm = mis(dr.rcp(pdf_dir))                                # p_direct(y₀) / p_emission
+    # p_direct(y₀) / p_emission: p_direct is p(y₀) (area), or for an environment P_sel p(ω) (solid angle)
+    dvcm = mis(dr.select(infinite, dr.rcp(table.disk_density(emitter, infinite)), dr.rcp(pdf_dir)))
     dvc = dr.select(delta_light, 0.0, mis(cos_light / emission))
     beta = weight * selection_weight
     scale = dr.select(dr.max(beta) > 0, dr.rcp(dr.max(beta)), 0.0)   # Russian roulette on β / max β₀
-    seen = _emitter_to_camera(scene, sensor, table, emitter, ps, selection_weight, delta_light, rng, inv_spp)
+    seen = _emitter_to_camera(scene, sensor, table, emitter, ps, selection_weight, delta_light | infinite, rng,
+                              inv_spp)
     # not zeroed: every walk writes its slots 0 … light_count − 1, and nothing reads the others
     vertices = dr.empty(LightVertex, n * LIGHT_VERTICES)
     splats = dr.empty(Splat, n * LIGHT_VERTICES)
@@ -133,12 +145,13 @@ def light_walk(scene, sensor, table, rng, n, max_depth, rr_depth, inv_spp):
         si = scene.ray_intersect(ray, active)
         valid = active & si.is_valid()
         cos_in = dr.abs(dr.dot(si.n, ray.d))
-        dvcm = dvcm * mis(dr.squared_norm(si.p - prev)) / mis(cos_in)
+        from_disk = infinite & (depth == 0)      # the disk's density is per area across the ray already
+        dvcm = dvcm * dr.select(from_disk, 1.0, mis(dr.squared_norm(si.p - prev))) / mis(cos_in)
         dvc = dvc / mis(cos_in)
         bsdf = si.bsdf(ray)
         store = _connectible(bsdf, valid)
         v = LightVertex()
-        v.p, v.n, v.sh_n, v.uv, v.wi = si.p, si.n, si.sh_frame.n, si.uv, -ray.d
+        v.p, v.n, v.sh_n, v.sh_s, v.uv, v.wi = si.p, si.n, si.sh_frame.n, si.sh_frame.s, si.uv, -ray.d
         v.bsdf, v.beta, v.dvcm, v.dvc, v.valid = dr.reinterpret_array(mi.UInt32, bsdf), beta, dvcm, dvc, store
         dr.scatter(vertices, v, lane + depth, active)
         dr.scatter(splats, _to_camera(scene, sensor, si, bsdf, v, store, rng, inv_spp), lane + depth, active)
@@ -156,11 +169,12 @@ def light_walk(scene, sensor, table, rng, n, max_depth, rr_depth, inv_spp):
     return vertices, splats, state[7], state[0], seen
 
 
-def _emitter_to_camera(scene, sensor, table, emitter, ps, selection_weight, delta_light, rng, inv_spp) -> Splat:
-    """(1, 1): the emitter point y₀ seen by the pinhole, weighted against the camera hitting it, (0, 2)."""
+def _emitter_to_camera(scene, sensor, table, emitter, ps, selection_weight, unseen, rng, inv_spp) -> Splat:
+    """(1, 1): the emitter point y₀ seen by the pinhole, weighted against the camera hitting it, (0, 2).
+    ``unseen``: where y₀ cannot be seen (a point light, an environment's disk)."""
     si = dr.zeros(mi.SurfaceInteraction3f, dr.width(ps.p))
     si.p, si.n, si.sh_frame, si.uv = ps.p, ps.n, mi.Frame3f(ps.n), ps.uv
-    active = ~delta_light                                       # a pinhole never sees a point light
+    active = ~unseen
     ds, importance = sensor.sample_direction(si, mi.Point2f(rng.next_float32(), rng.next_float32()), active)
     active = active & (ds.pdf > 0) & (importance[0] > 0) & (ps.pdf > 0)
     active = active & ~scene.ray_test(si.spawn_ray_to(ds.p), active)
@@ -204,6 +218,8 @@ def camera_walk(scene, sensor, table, rng, ray, vertices, light_count, max_depth
         valid = active & si.is_valid()
         cos_in = dr.abs(dr.dot(si.n, ray.d))
         first = depth == 0
+        if table.infinite:
+            L = L + _escape(scene, table, si, ray, beta, dvcm, dvc, first, active & ~valid)
         _, importance = sensor.sample_direction(si, mi.Point2f(0.5), valid & first)
         dvcm = dr.select(first, mis(dr.rcp(importance[0] * cos_in)),
                          dvcm * mis(dr.squared_norm(si.p - prev)) / mis(cos_in))
@@ -238,6 +254,18 @@ def _emitter_hit(scene, table, si, ray, beta, dvcm, dvc, depth, valid):
     return dr.select(on_light & dr.isfinite(weight), beta * emitter.eval(si, on_light) * weight, 0.0)
 
 
+def _escape(scene, table, si, ray, beta, dvcm, dvc, first, active):
+    """s = 0 on an environment: the camera ray escapes. Seen from the camera nothing else finds it (weight 1);
+    after a bounce weighted against next-event estimation (d_VCM) and the light subpaths from its disk (d_VC),
+    with the (d_VCM, d_VC) the bounce left, no distance or cosine at the far end."""
+    emitter = si.emitter(scene, active)
+    active = table.is_infinite(emitter, active)
+    p_direct = table.pdf_environment(emitter, ray.d, active)
+    p_emission = p_direct * table.disk_density(emitter, active)
+    weight = dr.select(first, 1.0, dr.rcp(1.0 + mis(p_direct) * dvcm + mis(p_emission) * dvc))
+    return dr.select(active & dr.isfinite(weight), beta * emitter.eval(si, active) * weight, 0.0)
+
+
 def _next_event(scene, table, rng, si, bsdf, beta, dvcm, dvc, active):
     """s = 1: a light point sampled by Mitsuba's ``sample_emitter_direction`` (shadow ray included)."""
     ds, emitted = scene.sample_emitter_direction(si, mi.Point2f(rng.next_float32(), rng.next_float32()),
@@ -249,9 +277,16 @@ def _next_event(scene, table, rng, si, bsdf, beta, dvcm, dvc, active):
     light_normal = dr.select(ds.delta, mi.Normal3f(0.0), ds.n)
     cos_light = dr.select(ds.delta, 1.0, dr.abs(dr.dot(light_normal, ds.d)))
     p_pos = table.pdf_position(ds.emitter, active)
-    p_emit = table.pdf_direction(ds.emitter, ds.p, light_normal, -ds.d, si.wavelengths, active) \
-        * dr.abs(dr.dot(si.n, ds.d)) / d2                      # the light's area density of this vertex
+    cos_here = dr.abs(dr.dot(si.n, ds.d))
+    infinite = table.is_infinite(ds.emitter, active)
+    p_emit = table.pdf_direction(ds.emitter, ds.p, light_normal, -ds.d, si.wavelengths, active & ~infinite) \
+        * cos_here / d2                                         # the light's area density of this vertex
     w_light = dr.select(ds.delta, 0.0, mis(pdf_fwd * cos_light / d2 / p_pos))
+    if table.infinite:
+        # an environment: its light subpaths reach this vertex from the disk, P_sel p(ω) / (π r²) · cos,
+        # relative to next-event estimation's P_sel p(ω); the BSDF's density is per solid angle too
+        p_emit = dr.select(infinite, table.disk_density(ds.emitter, infinite) * cos_here, p_emit)
+        w_light = dr.select(infinite, mis(pdf_fwd / table.pdf_environment(ds.emitter, ds.d, infinite)), w_light)
     w_camera = mis(p_emit) * (dvcm + dvc * mis(pdf_rev))
     weight = dr.rcp(1.0 + w_light + w_camera)
     return dr.select(active & dr.isfinite(weight), beta * f * emitted * weight, 0.0)
@@ -270,7 +305,7 @@ def _joins(scene, si, bsdf, beta, dvcm, dvc, vertices, lane, light_count, active
         f_z, pz_fwd = bsdf.eval_pdf(RADIANCE, si, si.to_local(d), use)
         pz_rev = _pdf_towards(bsdf, IMPORTANCE, si, d, wi_world, use)
         bsdf_y = dr.reinterpret_array(mi.BSDFPtr, y.bsdf)
-        si_y = _surface(y.p, y.n, y.sh_n, y.uv, y.wi)
+        si_y = _surface(y.p, y.n, y.sh_n, y.sh_s, y.uv, y.wi)
         wo_y = si_y.to_local(-d)
         f_y, py_fwd = bsdf_y.eval_pdf(IMPORTANCE, si_y, wo_y, use)
         py_rev = _pdf_towards(bsdf_y, RADIANCE, si_y, -d, y.wi, use)
@@ -288,7 +323,7 @@ def _joins(scene, si, bsdf, beta, dvcm, dvc, vertices, lane, light_count, active
     return total
 
 
-BYTES_PER_SAMPLE = 4 * (LIGHT_VERTICES * (21 + 6) + 8) + 16   # light vertices and splats, camera sums, rng
+BYTES_PER_SAMPLE = 4 * (LIGHT_VERTICES * (24 + 6) + 8) + 16   # light vertices and splats, camera sums, rng
 
 
 def render(scene, sensor, table, film, spp: int, seed: int, max_depth: int, rr_depth: int, pass_bytes: int) -> None:

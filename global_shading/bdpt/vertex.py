@@ -33,6 +33,7 @@ class Vertex:
         "p": mi.Point3f,          # position
         "n": mi.Normal3f,         # geometric normal (0 at a point light or the camera)
         "sh_n": mi.Normal3f,      # shading normal
+        "sh_s": mi.Vector3f,      # shading tangent (the frame of anisotropic BSDFs)
         "uv": mi.Point2f,         # surface coordinates (textures)
         "wi": mi.Vector3f,        # world direction towards the previous vertex of this subpath
         "bsdf": mi.BSDFPtr,
@@ -50,11 +51,11 @@ class Vertex:
 
 
 def surface(v: Vertex) -> mi.SurfaceInteraction3f:
-    """A SurfaceInteraction3f for BSDF queries at a stored vertex (isotropic BSDFs: any frame about sh_n)."""
+    """A SurfaceInteraction3f for BSDF queries at a stored vertex, in its whole shading frame (anisotropic BSDFs)."""
     si = dr.zeros(mi.SurfaceInteraction3f, dr.width(v.p))
     si.p = v.p
     si.n = v.n
-    si.sh_frame = mi.Frame3f(v.sh_n)
+    si.sh_frame = mi.Frame3f(v.sh_s, dr.cross(v.sh_n, v.sh_s), v.sh_n)
     si.uv = v.uv
     si.t = mi.Float(1.0)
     si.wi = si.sh_frame.to_local(v.wi)
@@ -80,7 +81,7 @@ def adjoint_correction(si, wo_local, wo_world) -> mi.Float:
 
 def _from_hit(si, ray, beta, valid) -> Vertex:
     v = dr.zeros(Vertex, dr.width(valid))
-    v.p, v.n, v.sh_n, v.uv = si.p, si.n, si.sh_frame.n, si.uv
+    v.p, v.n, v.sh_n, v.sh_s, v.uv = si.p, si.n, si.sh_frame.n, si.sh_frame.s, si.uv
     v.wi = -ray.d
     v.bsdf = si.bsdf(ray)
     v.beta = beta
@@ -175,6 +176,7 @@ def light_walk(scene, table, rng, n: int, max_depth: int, rr_depth: int) -> list
     y0.p = ps.p
     y0.n = dr.select(delta_light, mi.Normal3f(0.0), ps.n)
     y0.sh_n = y0.n
+    y0.sh_s = mi.Frame3f(y0.n).s
     y0.uv = ps.uv
     y0.emitter = emitter
     y0.pdf_fwd = table.pdf_position(emitter)

@@ -7,6 +7,7 @@ README table is generated from them.
 import re
 
 import mitsuba as mi
+import numpy as np
 import pytest
 
 import mitsuba_scenes
@@ -46,10 +47,18 @@ def test_orthographic_camera(base):
     assert "OrthographicCamera" in refusal(base)
 
 
-def test_environment_light(base):
-    """bdpt with an environment (constant) light -> InputError naming the emitter type"""
+def test_projector_light(base):
+    """bdpt with a projector light -> InputError naming Projector and why (no usable emission density for MIS)"""
+    base["slide"] = {"type": "projector", "fov": 30.0}
+    message = refusal(base)
+    assert "Projector is not supported" in message and "density of the directions" in message
+
+
+def test_environment_with_strategies(base):
+    """bdpt:max_depth=3,strategies=true with a constant environment -> InputError: no per-strategy images there"""
     base["env"] = {"type": "constant"}
-    assert "not supported" in refusal(base)
+    message = refusal(base, "bdpt:max_depth=3,strategies=true")
+    assert "strategies=true is not available with an environment light" in message
 
 
 def test_directional_light(base):
@@ -76,10 +85,12 @@ def test_unsupported_bsdf(base):
                                   {"type": "roughdielectric", "alpha_u": 0.1, "alpha_v": 0.2},
                                   {"type": "twosided", "bsdf": {"type": "roughconductor", "alpha_u": 0.1, "alpha_v": 0.2}}])
 def test_anisotropic_bsdf(base, bsdf):
-    """bdpt with an anisotropic roughconductor (roughdielectric, twosided roughconductor) -> InputError saying anisotropic"""
+    """bdpt with an anisotropic roughconductor (roughdielectric, twosided roughconductor) -> rendered, not refused"""
+    from compare.engine.render import SceneSpec, render_loaded
     base["ball"] = {"type": "sphere", "radius": 0.2, "bsdf": bsdf}
-    message = refusal(base)
-    assert "anisotropic" in message and "'ball'" in message
+    image = render_loaded(mi.load_dict(base), SceneSpec(name="test"), "bdpt:max_depth=3", 4, 0).image
+    # a finite, lit image (that it is the right one: tests/test_bdpt_environment.py against path)
+    assert np.isfinite(image).all() and image.min() >= 0 and image.mean() > 0
 
 
 @pytest.mark.parametrize("depth", [-2, 0])
@@ -199,14 +210,13 @@ def test_max_depth_not_a_whole_number(value):
 
 
 def test_shape_without_an_id_is_named_by_type_and_index():
-    """an anisotropic BSDF on a shape with no id in a user's XML -> the message names 'shape 1, a Sphere'"""
+    """an unsupported BSDF (thindielectric) on a shape with no id in a user's XML -> the message names 'shape 1, a Sphere'"""
     scene = mi.load_string("""<scene version="3.0.0">
         <sensor type="perspective"><film type="hdrfilm"><integer name="width" value="4"/>
             <integer name="height" value="4"/></film></sensor>
         <emitter type="point"><point name="position" x="0" y="2" z="0"/></emitter>
         <shape type="rectangle"/>
-        <shape type="sphere"><bsdf type="roughconductor"><float name="alpha_u" value="0.1"/>
-            <float name="alpha_v" value="0.3"/></bsdf></shape>
+        <shape type="sphere"><bsdf type="thindielectric"/></shape>
     </scene>""")
     integ = mi.load_dict({"type": "bdpt", "max_depth": 2})
     with pytest.raises(RuntimeError) as info:      # Mitsuba's render wraps the integrator's InputError
@@ -218,12 +228,12 @@ def test_shape_without_an_id_is_named_by_type_and_index():
 
 
 def test_emitter_without_an_id_is_named_by_type_and_index():
-    """a constant background with no id in a user's XML -> the message names 'emitter 0 of type ConstantBackgroundEmitter'"""
+    """a directional light with no id in a user's XML -> the message names 'emitter 0 of type DirectionalEmitter'"""
     scene = mi.load_string("""<scene version="3.0.0">
         <sensor type="perspective"><film type="hdrfilm"><integer name="width" value="4"/>
             <integer name="height" value="4"/></film></sensor>
-        <emitter type="constant"/><shape type="rectangle"/>
+        <emitter type="directional"/><shape type="rectangle"/>
     </scene>""")
     with pytest.raises(RuntimeError) as info:
         mi.render(scene, integrator=mi.load_dict({"type": "bdpt", "max_depth": 2}), spp=1)
-    assert "emitter 0 of type ConstantBackgroundEmitter" in str(info.value.__cause__)
+    assert "emitter 0 of type DirectionalEmitter" in str(info.value.__cause__)
