@@ -25,7 +25,6 @@ ALLOWED = {
     "compare/lecture/global_local.py:build": _REWRITE,
     "compare/lecture/transport.py:_scene": _REWRITE,
     "compare/sweep/spec.py:validate": "the sweep-robustness engineer is adding checks to it (issue 24); split after",
-    "global_shading/bdpt/integrator.py:_render_pass": _REWRITE,
 }
 
 

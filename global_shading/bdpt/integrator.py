@@ -223,7 +223,6 @@ class BDPT(mi.SamplingIntegrator):
 
     def _render_pass(self, scene, sensor, table, film, width, height, spp_pass, spp, seed, pass_index):
         # imported here: their drjit structs and contexts exist in vectorised variants only
-        from . import connect
         from .vertex import camera_walk, light_walk
         n = width * height * spp_pass
         idx = dr.arange(mi.UInt32, n)
@@ -243,9 +242,17 @@ class BDPT(mi.SamplingIntegrator):
         ray, _ = sensor.sample_ray(0.0, rng.next_float32(), pos_f * scale, mi.Point2f(0.5))
         camera = camera_walk(scene, sensor, table, rng, ray, self.max_depth, self.rr_depth)
         light = light_walk(scene, table, rng, n, self.max_depth, self.rr_depth)
-
         # 1 / spp as an opaque value: a literal would be baked into the kernel, compiled anew for every spp
-        inv_spp = dr.opaque(mi.Float, 1.0 / spp)
+        values, splats = self._connect(scene, sensor, table, camera, light, rng, dr.opaque(mi.Float, 1.0 / spp))
+        dr.eval(values, splats)   # the pass's one kernel
+        for uv, splat, active in splats:
+            film.put_splat(uv, splat, active)
+        film.put_camera(pixel, pos_f, values)
+
+    def _connect(self, scene, sensor, table, camera, light, rng, inv_spp):
+        """Every strategy (s, t) of the pass's subpaths: (the camera-side channels of each sample, Σ w C over
+        t ≥ 2 and the strategy AOVs; the (film position, values, mask) of each t = 1 splat)."""
+        from . import connect
         L = mi.Spectrum(0.0)      # the camera-side estimate of this sample, Σ w C over t ≥ 2
         aovs = []
         splats = []               # (film position, values, mask) of each t = 1 strategy
@@ -260,10 +267,9 @@ class BDPT(mi.SamplingIntegrator):
                         extra[6 * t1_count + i] = w * c[i] * inv_spp
                         extra[6 * t1_count + 3 + i] = c[i] * inv_spp
                     values += extra
+                    aovs += [None]    # its images come from the splats
                 splats.append((uv, values, active))
                 t1_count += 1
-                if self.strategies:
-                    aovs += [None]    # its images come from the splats
                 continue
             if s == 0:
                 c, w = connect.emitter_hit(camera, light, t)
@@ -280,10 +286,7 @@ class BDPT(mi.SamplingIntegrator):
                 values += [mi.Float(0.0)] * 6
             else:
                 values += [entry[0][0], entry[0][1], entry[0][2], entry[1][0], entry[1][1], entry[1][2]]
-        dr.eval(values, splats)   # the pass's one kernel
-        for uv, splat, active in splats:
-            film.put_splat(uv, splat, active)
-        film.put_camera(pixel, pos_f, values)
+        return values, splats
 
     def _develop(self, film):
         camera_side, light = film.develop()
