@@ -43,29 +43,38 @@ class Film:
         else:
             self.camera_block.put(position + mi.Vector2f(self.offset), values)
 
-    def put_splat(self, uv: mi.Vector2f, values: list, active: mi.Bool) -> None:
-        """Light-tracing values landing at film position ``uv`` (pixels) where ``active``."""
+    def landing(self, uv: mi.Vector2f):
+        """Where a splat at film position ``uv`` (pixels) lands, in the form :meth:`put_splat` takes: with a box
+        filter its pixel's index (traced into the caller's kernel), otherwise ``uv`` itself."""
+        if not self.box:
+            return uv
+        x = dr.clip(mi.Int32(dr.floor(uv.x)), 0, self.width - 1)
+        y = dr.clip(mi.Int32(dr.floor(uv.y)), 0, self.height - 1)
+        return mi.UInt32(y * self.width + x)
+
+    def put_splat(self, where, values: list, active=None) -> None:
+        """Light-tracing values landing at ``where`` (from :meth:`landing`) where ``active``; ``active=None``:
+        every entry, the values being 0 where nothing lands (adding 0 changes no sum, and no mask is copied)."""
         if self.box:
-            x = dr.clip(mi.Int32(dr.floor(uv.x)), 0, self.width - 1)
-            y = dr.clip(mi.Int32(dr.floor(uv.y)), 0, self.height - 1)
-            self._bincount(self.splat, mi.UInt32(y * self.width + x), values, active)
+            self._bincount(self.splat, where, values, active)
         else:
-            self.splat_block.put(uv + mi.Vector2f(self.offset), values, active)
+            self.splat_block.put(where + mi.Vector2f(self.offset), values, True if active is None else active)
             dr.eval(self.splat_block.tensor())
 
     def _bincount(self, target, pixel, values, active):
         dr.eval(pixel, values, active)
         index = np.array(pixel, dtype=np.int64)
-        keep = np.ones(index.size, dtype=bool) if active is None else np.array(active, dtype=bool).reshape(-1)
-        keep = np.broadcast_to(keep, index.shape)
-        index = index[keep]
+        keep = None
+        if active is not None:
+            keep = np.broadcast_to(np.array(active, dtype=bool).reshape(-1), index.shape)
+            index = index[keep]
         for channel, value in enumerate(values):
             v = np.array(value, dtype=np.float64).reshape(-1)
             if v.size == 1:                       # a literal (0 for other strategies' channels, 1 = weight)
                 if v[0] == 0.0:
                     continue
-                v = np.full(keep.shape, v[0])
-            target[channel] += np.bincount(index, weights=v[keep], minlength=target.shape[1])
+                v = np.full(index.size if keep is None else keep.shape, v[0])
+            target[channel] += np.bincount(index, weights=v if keep is None else v[keep], minlength=target.shape[1])
 
     def develop(self) -> tuple[np.ndarray, np.ndarray]:
         """(camera side divided by its weight channel 3, splats): float64 arrays H × W × channels."""

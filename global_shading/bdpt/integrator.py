@@ -244,9 +244,11 @@ class BDPT(mi.SamplingIntegrator):
         light = light_walk(scene, table, rng, n, self.max_depth, self.rr_depth)
         # 1 / spp as an opaque value: a literal would be baked into the kernel, compiled anew for every spp
         values, splats = self._connect(scene, sensor, table, camera, light, rng, dr.opaque(mi.Float, 1.0 / spp))
+        # where the splats land, in the same kernel; their values are 0 where they do not (to_camera's select)
+        splats = [(film.landing(uv), splat) for uv, splat, _ in splats]
         dr.eval(values, splats)   # the pass's one kernel
-        for uv, splat, active in splats:
-            film.put_splat(uv, splat, active)
+        for where, splat in splats:
+            film.put_splat(where, splat)
         film.put_camera(pixel, pos_f, values)
 
     def _connect(self, scene, sensor, table, camera, light, rng, inv_spp):

@@ -356,7 +356,7 @@ def _render_pass(scene, sensor, table, film, width, height, spp, seed, start, n,
     dr.eval(vertices, splats, light_count, rng, seen)
     L = camera_walk(scene, sensor, table, rng, ray, vertices, light_count, max_depth, rr_depth)
     dr.eval(L)
-    film.put_splat(seen.uv, [seen.value[i] for i in range(3)], seen.valid)
+    film.put_splat(film.landing(seen.uv), [seen.value[i] for i in range(3)])   # 0 where it lands nowhere
     _put_splats(film, splats, light_count)
     film.put_camera(pixel, pos_f, [L[0], L[1], L[2], mi.Float(1.0)])
 
@@ -368,4 +368,4 @@ def _put_splats(film, splats, light_count) -> None:
     keep = dr.compress(dr.select(written, splats.valid, False))
     uv = dr.gather(mi.Point2f, splats.uv, keep)
     value = dr.gather(mi.Spectrum, splats.value, keep)
-    film.put_splat(uv, [value[i] for i in range(3)], mi.Bool(True))
+    film.put_splat(film.landing(uv), [value[i] for i in range(3)])
