@@ -105,7 +105,7 @@ def to_camera(scene, sensor, camera, light, s, rng):
         contribution = y.beta * emitted * cos_y * importance
         qsm_rev = None
     else:
-        f, _ = y.bsdf.eval_pdf(IMPORTANCE, si, wo, active)
+        f = y.bsdf.eval(IMPORTANCE, si, wo, active)
         contribution = y.beta * f * adjoint_correction(si, wo, ds.d) * importance
         y_prev = light[s - 2]
         qsm_rev = _area(_reverse_pdf(y, si, ds.d, y.wi, RADIANCE, active),
