@@ -17,7 +17,6 @@ LIMIT = 60
 _REWRITE = "being rewritten by another engineer (issue 23); split it there"
 ALLOWED = {
     "compare/metrics/ciede2000.py:delta_e2000": "one formula (Sharma, Wu & Dalal 2005), read top to bottom",
-    "global_shading/bdpt/integrator.py:_render_pass": _REWRITE,
 }
 
 
