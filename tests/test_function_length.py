@@ -14,7 +14,6 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("compare", "local_shading", "global_shading", "mitsuba_scenes")
 LIMIT = 60
 
-_REWRITE = "being rewritten by another engineer (issue 23); split it there"
 ALLOWED = {
     "compare/metrics/ciede2000.py:delta_e2000": "one formula (Sharma, Wu & Dalal 2005), read top to bottom",
 }
