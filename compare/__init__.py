@@ -16,7 +16,7 @@ import signal as _signal
 import sys as _sys
 
 # Run as the program (``python -m compare``: argv[0] is "-m" while the package is imported; the
-# ``lightgap`` console script), Ctrl-C or SIGTERM during the second or two of imports below ends in
+# ``lightgap`` console script), Ctrl-C or SIGTERM during the imports that follow (the CLI's) ends in
 # the CLI's one line and exit code (130, 143), not a KeyboardInterrupt traceback: the CLI installs
 # its own handlers once it runs. Imported as a library (a notebook), Python's defaults stay.
 if _sys.argv[:1] == ["-m"] or _os.path.basename(_sys.argv[0] if _sys.argv else "") == "lightgap":
@@ -26,10 +26,28 @@ if _sys.argv[:1] == ["-m"] or _os.path.basename(_sys.argv[0] if _sys.argv else "
     for _signum in (_signal.SIGINT, _signal.SIGTERM):
         _signal.signal(_signum, _stopped_while_starting)
 
-import local_shading  # noqa: E402,F401  (backend first)
+import importlib as _importlib  # noqa: E402
 
-from . import metrics  # noqa: E402
-from .engine.render import Render, SceneSpec, render  # noqa: E402
-from .studies import comparison  # noqa: E402
+# PEP 562: the API's names are imported when first used, so that `import compare` (and the
+# command line, which lives in compare.cli) does not import Mitsuba, numpy or the metrics' libraries
+# before a command needs them. local_shading (the backend and the plugins) comes with each of them.
+# name -> (module, attribute; None: the module itself)
+_LAZY = {"Render": ("compare.engine.render", "Render"), "SceneSpec": ("compare.engine.render", "SceneSpec"),
+         "render": ("compare.engine.render", "render"), "comparison": ("compare.studies.comparison", None),
+         "metrics": ("compare.metrics", None)}
 
 __all__ = ["Render", "SceneSpec", "comparison", "metrics", "render"]
+
+
+def __getattr__(name: str):
+    if name not in _LAZY:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    module_name, attribute = _LAZY[name]
+    module = _importlib.import_module(module_name)
+    value = module if attribute is None else getattr(module, attribute)
+    globals()[name] = value          # once: the next access is an ordinary attribute
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

@@ -27,6 +27,9 @@ PUBLIC = ("compare", "local_shading", "mitsuba_scenes", "global_shading.lightpat
 # global_shading, which compare imports when one of its methods is first asked for
 HEAVY = ("matplotlib", "colour", "starlette", "dask", "moderngl", "flip_evaluator", "skimage", "scipy.sparse",
          "global_shading")
+# what `import compare`, `import compare.cli`, `lightgap --help` and `lightgap scenes` must not load either: the
+# renderer (about half a second with its variant) and numpy; a command that renders imports them (issue 29)
+RENDERER = ("mitsuba", "drjit", "numpy", "local_shading", "mitsuba_scenes")
 # the subcommands with a module of their own: `lightgap scenes` or `--help` imports none of their packages
 SUBCOMMAND_PACKAGES = ("compare.lecture", "compare.research", "compare.sweep", "compare.explore", "compare.pages")
 
@@ -166,7 +169,7 @@ def test_the_plugins_import_neither_compare_nor_the_scenes():
 def test_the_rules_see_the_imports_they_check():
     # the walk itself: `from pkg import module` names the module, and an import inside a function body
     # is an edge (engine/live_scene.py imports local_shading only in the function a fresh process runs)
-    assert "compare.engine.render" in EDGES["compare"]
+    assert "compare.studies.comparison" in EDGES["compare.cli.commands"]
     assert "compare.cli.lightgap" in EDGES["compare.cli"]
     assert "local_shading.raster.scene_data" in EDGES["local_shading.raster.integrator"]
     source = MODULES["compare.engine.live_scene"][0].read_text(encoding="utf-8")
@@ -174,9 +177,9 @@ def test_the_rules_see_the_imports_they_check():
     assert "local_shading" in EDGES["compare.engine.live_scene"]
 
 
-@pytest.mark.parametrize("module", ["compare.cli"])
+@pytest.mark.parametrize("module", ["compare", "compare.cli"])
 def test_the_command_line_loads_no_heavy_dependency(module):
-    code = f"import sys, {module}; print(' '.join(m for m in {HEAVY!r} if m in sys.modules))"
+    code = f"import sys, {module}; print(' '.join(m for m in {HEAVY + RENDERER!r} if m in sys.modules))"
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert out.stdout.split() == [], f"`import {module}` loads {out.stdout.strip()}"
@@ -184,11 +187,12 @@ def test_the_command_line_loads_no_heavy_dependency(module):
 
 @pytest.mark.parametrize("argv", [["scenes"], ["--help"], ["scenes", "why-red"]])
 def test_a_light_command_imports_no_other_subcommand(argv):
-    """`lightgap scenes` (and --help) runs without importing the lecture, research, sweep or explore packages."""
+    """`lightgap scenes` (and --help) runs without importing the lecture, research, sweep or explore packages, nor
+    Mitsuba or numpy (the scenes are described from mitsuba_scenes/data/scenes.json)."""
     code = (f"import sys, contextlib, io\nfrom compare.cli import main\n"
             f"with contextlib.redirect_stdout(io.StringIO()):\n    try:\n        code = main({argv!r})\n"
             f"    except SystemExit as exc:\n        code = exc.code\n"
-            f"print(code, ' '.join(m for m in {HEAVY + SUBCOMMAND_PACKAGES!r} if m in sys.modules))")
+            f"print(code, ' '.join(m for m in {HEAVY + RENDERER + SUBCOMMAND_PACKAGES!r} if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     code, *loaded = out.stdout.split()

@@ -209,6 +209,25 @@ def test_scenes_command_lists_and_describes(capsys):
     assert main(["scenes", "nope"]) == 2
 
 
+def test_the_scene_catalogue_is_the_registry():
+    """`lightgap scenes` reads mitsuba_scenes/data/scenes.json without importing Mitsuba: it must say
+    what the live registry says, scene for scene (regenerate: python -m mitsuba_scenes.catalogue)."""
+    from mitsuba_scenes import catalogue
+    assert catalogue.CATALOGUE.read_text(encoding="utf-8") == catalogue.text(), \
+        "mitsuba_scenes/data/scenes.json is stale: run python -m mitsuba_scenes.catalogue"
+
+
+def test_scenes_command_describes_from_the_registry_too(capsys):
+    """Each scene's description and parameter lines as the registry itself gives them (the catalogue's reader)."""
+    from compare.cli import main
+    for name in ("why-red", "cornell-box"):
+        assert main(["scenes", name]) == 0
+        lines = capsys.readouterr().out.splitlines()
+        expected = ["  " + p.describe() for p in mitsuba_scenes.get(name).parameters]
+        assert lines[-len(expected):] == expected
+        assert lines[0] == f"{name}: {mitsuba_scenes.describe(name)['title']}"
+
+
 def test_no_shipped_mesh_is_over_1_mb():
     from pathlib import Path
     for path in (Path(mitsuba_scenes.__file__).parent / "data").iterdir():
