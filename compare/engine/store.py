@@ -12,6 +12,9 @@ Layout under the root (nothing else in it is ever touched)::
     ab/<key>.exr           the render: R, G, B and every AOV as named channels;
                            spp, seed, seconds and the provenance (JSON) in its header
     ab/<key>.json          sidecar: format, size and SHA-256 of the EXR's bytes
+    metrics/ab/<key>.npz   a metric's value (and map) for two images, and metrics/ab/<key>.json, the
+                           bytes of the files a comparison drew, remembered by :mod:`compare.metrics.memo`
+                           (``metrics_root``); cleared with the renders
 
 Both files are written atomically (temporary file + rename), the sidecar last; a
 read trusts an entry only if the sidecar is complete and the EXR's bytes match its
@@ -58,6 +61,8 @@ _ENTRY = re.compile(rf"^(?P<key>{_KEY})\.(?:exr|json)$")
 _TEMP = re.compile(rf"^\.{_KEY}\.(?:exr|json)\..+$")   # local_shading.atomic's temporaries of entries
 _FORMAT_1_AOV = re.compile(rf"^{_KEY}\.[\w.]+\.exr$")      # format 1 kept each AOV in its own EXR
 _SHARD = re.compile(r"^[0-9a-f]{2}$")
+_MEMO_ENTRY = re.compile(rf"^{_KEY}\.(?:npz|json)$")
+_MEMO_TEMP = re.compile(rf"^\.{_KEY}\.(?:npz|json)\..+$")       # local_shading.atomic's temporaries of memo entries
 _SIDECAR_FIELDS = {"format": int, "key": str, "exr_sha256": str, "exr_bytes": int, "aovs": list}
 
 
@@ -116,6 +121,11 @@ class Store:
         self.hits = 0
         self.misses = 0
         self._swept = False
+
+    @property
+    def metrics_root(self) -> Path:
+        """The folder of remembered metric results (:mod:`compare.metrics.memo`)."""
+        return self.root / "metrics"
 
     def _paths(self, key: str):
         folder = self.root / key[:2]
@@ -245,14 +255,17 @@ class Store:
             self.put(key, result)
         except (OSError, InputError) as exc:
             warnings.warn(f"render not cached: {exc}", stacklevel=2)
+        # the provenance as a hit reads it back (JSON, keys sorted): a cold and a warm run write the same files
+        result.provenance = _plain_json(result.provenance)
         return result
 
     # -- housekeeping --------------------------------------------------------------------------
 
     def _layout_files(self):
-        """Files of this layout under the root: (path, is_temporary) pairs."""
+        """Files of this layout under the root: (path, is_temporary) pairs, the metric memo's too."""
         if not self.root.is_dir():
             return
+        yield from self._memo_files()
         for shard in self.root.iterdir():
             if not (_SHARD.match(shard.name) and shard.is_dir() and not shard.is_symlink()):
                 continue
@@ -261,6 +274,20 @@ class Store:
                 if ours and path.name.startswith(shard.name) and path.is_file():
                     yield path, False
                 elif _TEMP.match(path.name) and path.name[1:3] == shard.name and path.is_file():
+                    yield path, True
+
+    def _memo_files(self):
+        """The metric memo's entries and temporaries: (path, is_temporary) pairs."""
+        root = self.metrics_root
+        if not root.is_dir() or root.is_symlink():
+            return
+        for shard in root.iterdir():
+            if not (_SHARD.match(shard.name) and shard.is_dir() and not shard.is_symlink()):
+                continue
+            for path in shard.iterdir():
+                if _MEMO_ENTRY.match(path.name) and path.name.startswith(shard.name) and path.is_file():
+                    yield path, False
+                elif _MEMO_TEMP.match(path.name) and path.name[1:3] == shard.name and path.is_file():
                     yield path, True
 
     def sweep(self, max_age_s: float = TEMP_MAX_AGE_S) -> int:
@@ -330,9 +357,9 @@ class Store:
                 path.unlink()
             except FileNotFoundError:
                 pass
-        for shard in shards:
+        for folder in [*shards, self.metrics_root]:
             try:
-                shard.rmdir()          # only when empty: a file of the user's inside stays, with its folder
+                folder.rmdir()          # only when empty: a file of the user's inside stays, with its folder
             except OSError:
                 pass
         return count

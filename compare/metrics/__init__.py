@@ -22,6 +22,9 @@ computed here in float32 (:func:`display_srgb`, equal to it to 3e-7).
 Metrics on *radiance* (MSE, RMSE, MAE, relMSE, MAPE, SMAPE, FLIP-HDR, missing
 energy) use the linear values; "radiance" is the unit of the images' pixel values.
 
+:func:`compute` evaluates each metric through :func:`memo.evaluate`: inside :func:`memo.remembering` a
+result computed before (same pixels, options and code) is read back from disk instead.
+
 :func:`compute` derives what several metrics need (the sRGB encoding of each image,
 its CIE L*a*b*) once per pair and shares it; a metric called alone derives its own; inside
 :func:`sharing` every compute() shares them (a reference measured against many tests).
@@ -45,6 +48,7 @@ from __future__ import annotations
 from local_shading.errors import InputError
 
 from ..image.pixels import luminance
+from . import memo
 from .flip import (FLIP_DARK_MEDIAN, MAX_FLIP_EXPOSURES, FlipExposures, flip, flip_after_display, flip_exposures,
                    flip_ldr, flip_map)
 from .perceptual import SSIM_WINDOW, delta_e2000, delta_e2000_map, psnr, ssim, ssim_map
@@ -55,7 +59,7 @@ from .shared import SRGB_LINEAR_LIMIT, display_srgb, sharing
 __all__ = ["DEFAULT_METRICS", "FLIP_DARK_MEDIAN", "FlipExposures", "MAX_FLIP_EXPOSURES", "METRICS", "Metric",
            "RELMSE_EPSILON", "SRGB_LINEAR_LIMIT", "SSIM_WINDOW", "Undefined", "check_epsilon", "check_pair", "compute",
            "delta_e2000", "delta_e2000_map", "display_srgb", "filter_options", "flip", "flip_after_display",
-           "flip_exposures", "flip_ldr", "flip_map", "luminance", "mae", "mape", "missing_energy", "missing_reflected", "mse",
+           "flip_exposures", "flip_ldr", "flip_map", "luminance", "mae", "mape", "memo", "missing_energy", "missing_reflected", "mse",
            "parse_names",
            "psnr", "relmse", "rmse", "sharing", "smape", "ssim", "ssim_map"]
 
@@ -155,8 +159,7 @@ def compute(reference, test, names=DEFAULT_METRICS, mask=None, return_maps: bool
         for metric in chosen:
             own = filter_options(metric, options)
             if return_maps and "return_map" in metric.options():
-                values[metric.name], maps[metric.name] = metric.unchecked(reference, test, mask, return_map=True,
-                                                                          **own)
+                values[metric.name], maps[metric.name] = memo.evaluate(metric, reference, test, mask, own, True)
             else:
-                values[metric.name] = metric.unchecked(reference, test, mask, **own)
+                values[metric.name] = memo.evaluate(metric, reference, test, mask, own, False)
     return (values, maps) if return_maps else values

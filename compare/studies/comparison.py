@@ -218,18 +218,30 @@ def fit_local_ambient(p: Plan, store: Store, ref: Reference, emitters=None) -> t
 
 def write_files(out, p: Plan, ref: Reference, renders: dict, flip_maps: dict, fitted: Render | None,
                 write_error_maps: bool) -> list:
-    """Images, error maps and the indirect-light image of a comparison, written into ``out``."""
-    files = [write_exr(out / "reference.exr", ref.image), write_png(out / "reference.png", ref.image)]
+    """Images, error maps and the indirect-light image of a comparison, written into ``out``; inside
+    :func:`metrics_mod.memo.remembering`, a file group whose inputs and bytes are those of last time is
+    not drawn again (:func:`metrics_mod.memo.drawn`)."""
+    drawn = metrics_mod.memo.drawn
+
+    def image_files(stem, image):
+        return drawn(out, f"image {stem}", (image,),
+                     lambda: [write_exr(out / f"{stem}.exr", image), write_png(out / f"{stem}.png", image)])
+
+    files = image_files("reference", ref.image)
     for method in p.methods:
         image = renders[method.label].image
-        files += [write_exr(out / f"{method.slug}.exr", image), write_png(out / f"{method.slug}.png", image)]
+        files += image_files(method.slug, image)
         if write_error_maps:
-            files += maps.write_maps(out, ref.image, image, method.slug, p.epsilon, flip=flip_maps[method.label])
+            flip = flip_maps[method.label]
+            files += drawn(out, f"maps {method.slug}", (ref.image, image, p.epsilon, flip),
+                           lambda: maps.write_maps(out, ref.image, image, method.slug, p.epsilon, flip=flip))
     local_methods = [m for m in p.methods if m.side == "local"]
     if local_methods:
-        files += maps.write_indirect(out, ref.image, renders[local_methods[0].label].image)
+        local = renders[local_methods[0].label].image
+        files += drawn(out, "indirect", (ref.image, local), lambda: maps.write_indirect(out, ref.image, local))
     if fitted is not None:
-        files.append(write_png(out / "local_fitted_ambient.png", fitted.image))
+        files += drawn(out, "local_fitted_ambient", (fitted.image,),
+                       lambda: [write_png(out / "local_fitted_ambient.png", fitted.image)])
     return [str(f) for f in files]
 
 
@@ -250,7 +262,12 @@ def run(scene, methods=("local", "path"), spp: int = 16, ref_spp: int = 256, see
     store = store or Store()
     say = progress or (lambda message: None)
     notes = scene_notes(p.spec)
+    with metrics_mod.memo.remembering(store.metrics_root):      # a metric measured before is read back
+        return _compare(p, store, out, say, notes, write_error_maps, fit_ambient)
 
+
+def _compare(p: Plan, store: Store, out, say, notes: list, write_error_maps: bool, fit_ambient: bool) -> Comparison:
+    """:func:`run`'s renders, metrics and files, once the plan is made."""
     ref_label = p.ref_method.label if p.ref_method else reference_method(p.spec)
     say(f"reference: {ref_label} at {p.ref_spp} spp (two halves)")
     ref = reference(store, p.spec, p.ref_spp, p.seed, p.ref_method)
