@@ -7,7 +7,13 @@ machine move less), after one untimed run that writes the byte-code caches:
 - ``lightgap --help`` and ``lightgap scenes`` (target ≤ 0.5 s each),
 - ``import compare`` (target ≤ 0.4 s),
 - a fully cached ``lightgap compare cornell-box``: every render a store hit (the untimed run fills a
-  temporary store), the table and files written as always (target ≤ 1.0 s).
+  temporary store, and the metric memo, compare/metrics/memo.py), the table and files as always
+  (target ≤ 1.0 s),
+
+and, in the same run, the floors they stand on: ``python -c pass``, ``import mitsuba`` with
+``mi.set_variant("llvm_ad_rgb")`` (Mitsuba's own start-up, its Python integrators' ``@dr.syntax``
+included) and ``import local_shading`` (that, the backend's choice and lightgap's plugins registered:
+what any command that renders pays).
 
 The load average before and after is stated: on a shared 2-core machine it moves the numbers.
 ``root`` (default: this checkout) is put first on ``PYTHONPATH``, so another checkout can be
@@ -29,9 +35,12 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-TARGETS = {"help": 0.5, "scenes": 0.5, "import": 0.4, "compare_cached": 1.0}
+TARGETS = {"help": 0.5, "scenes": 0.5, "import": 0.4, "compare_cached": 1.0,
+           "python": None, "mitsuba": None, "local_shading": None}      # None: a floor, no target
 LABELS = {"help": "`lightgap --help`", "scenes": "`lightgap scenes`", "import": "`import compare`",
-          "compare_cached": "`lightgap compare cornell-box`, fully cached"}
+          "compare_cached": "`lightgap compare cornell-box`, fully cached",
+          "python": "floor: `python -c pass`", "mitsuba": "floor: `import mitsuba` + `set_variant('llvm_ad_rgb')`",
+          "local_shading": "floor: `import local_shading` (Mitsuba, backend, plugins)"}
 
 
 def _load() -> str:
@@ -40,9 +49,12 @@ def _load() -> str:
 
 def _commands(folder: str) -> dict:
     cli = [sys.executable, "-m", "compare"]
-    return {"help": cli + ["--help"], "scenes": cli + ["scenes"], "import": [sys.executable, "-c", "import compare"],
+    python = [sys.executable, "-c"]
+    return {"help": cli + ["--help"], "scenes": cli + ["scenes"], "import": python + ["import compare"],
             "compare_cached": cli + ["compare", "cornell-box", "--cache", os.path.join(folder, "cache"),
-                                     "--out", os.path.join(folder, "out"), "-q"]}
+                                     "--out", os.path.join(folder, "out"), "-q"],
+            "python": python + ["pass"], "mitsuba": python + ["import mitsuba; mitsuba.set_variant('llvm_ad_rgb')"],
+            "local_shading": python + ["import local_shading"]}
 
 
 def _cpu() -> float:
@@ -84,11 +96,13 @@ def markdown(result, cfg):
                        "| command | wall s, median [min, max] | CPU s (user + system), median | target |",
                        "|---|---|---|---|"]
     for name, t in result["commands"].items():
-        ok = t["median"] <= TARGETS[name]
-        rows.append(f"| start-up: {LABELS[name]} | ≤ {TARGETS[name]} s | {t['median']:.2f} s | "
-                    f"{'met' if ok else '**missed**'} |")
+        target = TARGETS[name]
+        if target is not None:
+            ok = t["median"] <= target
+            rows.append(f"| start-up: {LABELS[name]} | ≤ {target} s | {t['median']:.2f} s | "
+                        f"{'met' if ok else '**missed**'} |")
         lines.append(f"| {LABELS[name]} | {t['median']:.3f} [{t['min']:.3f}, {t['max']:.3f}] | {t['cpu_median']:.3f} | "
-                     f"≤ {TARGETS[name]} s |")
+                     f"{'—' if target is None else f'≤ {target} s'} |")
     return rows, lines
 
 
