@@ -62,7 +62,7 @@ def test_another_pixel_or_option_is_a_miss(tmp_path):
         other_epsilon = metrics.compute(reference, test, ["relmse"], epsilon=0.5)
     assert other_pixel == metrics.compute(reference, changed, ["relmse"], epsilon=0.01) != first
     assert other_epsilon == metrics.compute(reference, test, ["relmse"], epsilon=0.5) != first
-    assert len(list(tmp_path.rglob("*.npz"))) == 3
+    assert len(list(tmp_path.rglob("*.json"))) == 3
 
 
 def test_an_undefined_value_is_remembered_with_its_reason(tmp_path, monkeypatch):
@@ -80,11 +80,25 @@ def test_a_torn_entry_is_computed_again(tmp_path):
     reference, test = _pair()
     with memo.remembering(tmp_path):
         expected = metrics.compute(reference, test, ["mse"])
-    (entry,) = tmp_path.rglob("*.npz")
-    entry.write_bytes(entry.read_bytes()[:40])
+    (entry,) = tmp_path.rglob("*.json")
+    whole = entry.read_bytes()
+    entry.write_bytes(whole[:len(whole) // 2])
     with memo.remembering(tmp_path):
         assert metrics.compute(reference, test, ["mse"]) == expected
-    assert len(entry.read_bytes()) > 40                                # written again, whole
+    assert entry.read_bytes() == whole                                 # written again, whole
+
+
+def test_a_torn_map_is_computed_again(tmp_path):
+    reference, test = _pair()
+    with memo.remembering(tmp_path):
+        expected = metrics.compute(reference, test, ["flip"], return_maps=True)
+    (array,) = tmp_path.rglob("*.npy")
+    whole = array.read_bytes()
+    array.write_bytes(whole[:-100])
+    with memo.remembering(tmp_path):
+        values, drawn = metrics.compute(reference, test, ["flip"], return_maps=True)
+    assert values == expected[0] and np.array_equal(drawn["flip"], expected[1]["flip"])
+    assert array.read_bytes() == whole
 
 
 def test_a_drawn_file_is_drawn_again_only_when_it_changed(tmp_path):
@@ -140,7 +154,7 @@ def test_clearing_the_store_clears_the_metric_memo(cold_and_warm, tmp_path):
     root, _ = cold_and_warm
     shutil.copytree(root / "cache", tmp_path / "cache")
     store = Store(tmp_path / "cache")
-    assert any(store.metrics_root.rglob("*.npz"))
+    assert any(store.metrics_root.rglob("*.npy")) and any(store.metrics_root.rglob("*.json"))
     assert store.info()["bytes"] > sum(p.stat().st_size for p in store.root.glob("??/*"))
     store.clear()
     assert not store.metrics_root.exists()

@@ -12,8 +12,8 @@ Layout under the root (nothing else in it is ever touched)::
     ab/<key>.exr           the render: R, G, B and every AOV as named channels;
                            spp, seed, seconds and the provenance (JSON) in its header
     ab/<key>.json          sidecar: format, size and SHA-256 of the EXR's bytes
-    metrics/ab/<key>.npz   a metric's value (and map) for two images, and metrics/ab/<key>.json, the
-                           bytes of the files a comparison drew, remembered by :mod:`compare.metrics.memo`
+    metrics/ab/<key>.json  a metric's value for two images (and <key>.npy, its map), or the bytes of
+                           the files a comparison drew, remembered by :mod:`compare.metrics.memo`
                            (``metrics_root``); cleared with the renders
 
 Both files are written atomically (temporary file + rename), the sidecar last; a
@@ -61,8 +61,8 @@ _ENTRY = re.compile(rf"^(?P<key>{_KEY})\.(?:exr|json)$")
 _TEMP = re.compile(rf"^\.{_KEY}\.(?:exr|json)\..+$")   # local_shading.atomic's temporaries of entries
 _FORMAT_1_AOV = re.compile(rf"^{_KEY}\.[\w.]+\.exr$")      # format 1 kept each AOV in its own EXR
 _SHARD = re.compile(r"^[0-9a-f]{2}$")
-_MEMO_ENTRY = re.compile(rf"^{_KEY}\.(?:npz|json)$")
-_MEMO_TEMP = re.compile(rf"^\.{_KEY}\.(?:npz|json)\..+$")       # local_shading.atomic's temporaries of memo entries
+_MEMO_ENTRY = re.compile(rf"^{_KEY}\.(?:npy|json)$")
+_MEMO_TEMP = re.compile(rf"^\.{_KEY}\.(?:npy|json)\..+$")       # local_shading.atomic's temporaries of memo entries
 _SIDECAR_FIELDS = {"format": int, "key": str, "exr_sha256": str, "exr_bytes": int, "aovs": list}
 
 

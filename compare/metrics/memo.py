@@ -7,8 +7,9 @@ folder), :func:`evaluate` keys each evaluation by a BLAKE2b digest of
 - the pixels, shape and type of the reference, the test and the mask,
 - the metric's name, its options (numbers by ``repr``, arrays by their pixels) and whether its map
   is asked for,
-- the code: the bytes of every module of ``compare/metrics`` and ``compare/image`` and the versions
-  of numpy, flip-evaluator, scikit-image, colour-science and scipy,
+- the code: the bytes of every module of ``compare/metrics`` and ``compare/image``, numpy's version
+  and the installed flip-evaluator, scikit-image, colour-science and scipy (path, size and time of
+  each one's top module: :func:`_library_stamp`),
 
 and reads the value (and the map, FLIP's) back instead of computing it: a second comparison of renders
 the store already holds computes no FLIP, imports no scikit-image. A hit returns exactly what was
@@ -20,8 +21,9 @@ keyed by the writer, the file names and the inputs' digests, the record holds th
 file written; when every file is still there with those bytes, it is not drawn again (PNG encoding
 and the maps' colour scales were most of a warm run's cost). A file changed or removed is drawn again.
 
-Layout: ``FOLDER/ab/<key>.npz`` (``value``, ``reason`` for :class:`Undefined`, ``map`` if any) and
-``FOLDER/ab/<key>.json`` (:func:`drawn`'s records), each written atomically;
+Layout: ``FOLDER/ab/<key>.json`` (``value``, exact as JSON writes a float's repr; ``reason`` for
+:class:`Undefined`; ``map``: its size, or why there is none) with ``FOLDER/ab/<key>.npy`` (the map),
+and ``FOLDER/ab/<key>.json`` records of :func:`drawn`, each written atomically, the JSON last;
 :class:`compare.engine.store.Store` clears them with its renders.
 """
 
@@ -30,9 +32,9 @@ from __future__ import annotations
 import contextlib
 import contextvars
 import hashlib
+import importlib.util
 import json
-import zipfile
-from importlib.metadata import PackageNotFoundError, version
+import os
 from pathlib import Path
 
 import numpy as np
@@ -45,7 +47,7 @@ from .shared import _derived
 __all__ = ["code_digest", "digest", "drawn", "evaluate", "remembering"]
 
 _FOLDER: contextvars.ContextVar = contextvars.ContextVar("metric_memo_folder", default=None)
-_LIBRARIES = ("numpy", "flip-evaluator", "scikit-image", "colour-science", "scipy")
+_LIBRARIES = ("flip_evaluator", "skimage", "colour", "scipy")      # the metrics' libraries, as modules
 _CODE: list[str] = []                 # code_digest(), once per process
 
 
@@ -59,18 +61,26 @@ def remembering(folder):
         _FOLDER.reset(token)
 
 
+def _library_stamp(module: str) -> str:
+    """An installed library, identified without importing it or reading its metadata (importlib.metadata
+    takes ~10 ms a package): its top module's path, size and modification time (an upgrade rewrites it)."""
+    spec = importlib.util.find_spec(module)
+    if spec is None or not spec.origin:
+        return f"{module}=absent"
+    stat = os.stat(spec.origin)
+    return f"{module}={spec.origin}:{stat.st_size}:{stat.st_mtime_ns}"
+
+
 def code_digest() -> str:
     """A digest of the code a metric's result depends on (see the module doc)."""
     if not _CODE:
-        h = hashlib.blake2b(b"lightgap metric memo 1", digest_size=32)
+        h = hashlib.blake2b(b"lightgap metric memo 2", digest_size=32)
         here = Path(__file__).resolve().parent
         for path in sorted([*here.glob("*.py"), *(here.parent / "image").glob("*.py")]):
             h.update(path.name.encode() + b"\0" + path.read_bytes())
-        for name in _LIBRARIES:
-            try:
-                h.update(f"{name}={version(name)}".encode())
-            except PackageNotFoundError:
-                h.update(f"{name}=absent".encode())
+        h.update(np.__version__.encode())
+        for module in _LIBRARIES:
+            h.update(_library_stamp(module).encode())
         _CODE.append(h.hexdigest())
     return _CODE[0]
 
@@ -98,24 +108,31 @@ def _key(metric, reference, test, mask, options: dict, with_map: bool) -> str:
 
 
 def _read(path: Path, with_map: bool):
-    with np.load(path, allow_pickle=False) as data:
-        reason = str(data["reason"])
-        value = Undefined(reason) if reason else float(data["value"])
-        if not with_map:
-            return value
-        map_reason = str(data["map_reason"])
-        return value, Undefined(map_reason) if map_reason else np.array(data["map"])
+    entry = json.loads(path.read_text(encoding="utf-8"))
+    value = Undefined(entry["reason"]) if entry["reason"] else float(entry["value"])
+    if not with_map:
+        return value
+    drawn = entry["map"]
+    if "reason" in drawn:
+        return value, Undefined(drawn["reason"])
+    array = path.with_suffix(".npy")
+    if array.stat().st_size != drawn["bytes"]:
+        raise ValueError("torn map")
+    return value, np.load(array, allow_pickle=False)
 
 
 def _write(path: Path, result, with_map: bool) -> None:
+    """The map (an .npy) first, the entry (JSON: the value by repr, exact) last, each atomically."""
     value, drawn = result if with_map else (result, None)
-    fields = {"value": np.float64(value), "reason": getattr(value, "reason", "")}
-    if with_map:
-        fields["map_reason"] = getattr(drawn, "reason", "") if not isinstance(drawn, np.ndarray) else ""
-        if isinstance(drawn, np.ndarray):
-            fields["map"] = drawn
-    with atomic.target(path) as tmp, open(tmp, "wb") as f:
-        np.savez(f, **fields)
+    entry = {"value": None if isinstance(value, Undefined) else float(value), "reason": getattr(value, "reason", "")}
+    if with_map and isinstance(drawn, np.ndarray):
+        with atomic.target(path.with_suffix(".npy")) as tmp, open(tmp, "wb") as f:
+            np.save(f, drawn, allow_pickle=False)
+        entry["map"] = {"bytes": path.with_suffix(".npy").stat().st_size}
+    elif with_map:
+        entry["map"] = {"reason": getattr(drawn, "reason", "no map")}
+    with atomic.open_text(path) as f:
+        json.dump(entry, f)
 
 
 def evaluate(metric, reference, test, mask, options: dict, with_map: bool):
@@ -131,10 +148,10 @@ def evaluate(metric, reference, test, mask, options: dict, with_map: bool):
         key = _key(metric, reference, test, mask, options, with_map)
     except TypeError:               # an option with no canonical form: computed, not remembered
         return compute()
-    path = folder / key[:2] / f"{key}.npz"
+    path = folder / key[:2] / f"{key}.json"
     try:
         return _read(path, with_map)
-    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):    # absent, torn or foreign: a miss
+    except (OSError, ValueError, KeyError, TypeError, EOFError):    # absent, torn or foreign: a miss
         pass
     result = compute()
     with contextlib.suppress(OSError, ValueError):
