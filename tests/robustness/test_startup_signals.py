@@ -14,7 +14,7 @@ ROOT = Path(__file__).resolve().parents[2]
 CONSOLE_SCRIPT = "import sys; sys.argv[0] = '/venv/bin/lightgap'; from compare.cli import main; sys.exit(main())"
 
 
-def stopped_early(command, signum, after_s=0.2):
+def stopped_early(command, signum, after_s=0.5):
     """Start ``command``, send ``signum`` ``after_s`` seconds later (during the imports); (code, stderr)."""
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     child = subprocess.Popen(command, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -24,19 +24,21 @@ def stopped_early(command, signum, after_s=0.2):
     return child.returncode, err
 
 
-@pytest.mark.parametrize("command", [[sys.executable, "-m", "compare", "scenes"],
-                                     [sys.executable, "-c", CONSOLE_SCRIPT, "scenes"]],
+# `doctor` imports Mitsuba and the rendering stack (a second or more) before it does anything; `scenes` and
+# `--help` are done in a tenth of a second since issue 29, too soon to be stopped "during the imports"
+@pytest.mark.parametrize("command", [[sys.executable, "-m", "compare", "doctor"],
+                                     [sys.executable, "-c", CONSOLE_SCRIPT, "doctor"]],
                          ids=["python -m compare", "lightgap console script"])
 def test_ctrl_c_during_the_imports_is_one_line(command):
-    """SIGINT 0.2 s after `python -m compare scenes` (or the `lightgap` script) starts, before the CLI's handler -> 'lightgap: interrupted', exit 130, no traceback"""
+    """SIGINT 0.5 s after `python -m compare doctor` (or the `lightgap` script) starts, while it imports Mitsuba -> 'lightgap: interrupted', exit 130, no traceback"""
     code, err = stopped_early(command, signal.SIGINT)
     lines = [line for line in err.splitlines() if line.strip()]
     assert code == 130 and lines == ["lightgap: interrupted"], (code, err[-2000:])
 
 
 def test_sigterm_during_the_imports_is_one_line():
-    """SIGTERM 0.2 s after `python -m compare scenes` starts -> 'lightgap: terminated', exit 143 (as later in a command)"""
-    code, err = stopped_early([sys.executable, "-m", "compare", "scenes"], signal.SIGTERM)
+    """SIGTERM 0.5 s after `python -m compare doctor` starts, while it imports Mitsuba -> 'lightgap: terminated', exit 143 (as later in a command)"""
+    code, err = stopped_early([sys.executable, "-m", "compare", "doctor"], signal.SIGTERM)
     lines = [line for line in err.splitlines() if line.strip()]
     assert code == 143 and lines == ["lightgap: terminated"], (code, err[-2000:])
 
