@@ -15,6 +15,7 @@ import pytest
 from compare import metrics
 from compare.cli import main
 from compare.engine.store import Store
+from compare.image import display
 from compare.metrics import memo
 
 NAMES = ["mse", "relmse", "ssim", "flip", "missing_energy"]
@@ -120,6 +121,12 @@ def test_a_drawn_file_is_drawn_again_only_when_it_changed(tmp_path):
         assert len(calls) == 2 and (out / "a.txt").read_text() == "drawn"
         memo.drawn(out, "a", (image * 2,), write)                     # other inputs: drawn
         assert len(calls) == 3
+        previous = display.set_current(display.Display(exposure=1.0))  # --exposure 1: other PNGs, drawn
+        try:
+            memo.drawn(out, "a", (image * 2,), write)
+        finally:
+            display.set_current(previous)
+        assert len(calls) == 4
 
 
 @pytest.fixture(scope="module")

@@ -41,6 +41,7 @@ import numpy as np
 
 from local_shading import atomic
 
+from ..image import display
 from .registry import Undefined
 from .shared import _derived
 
@@ -167,10 +168,14 @@ def _sha256(path: Path) -> str:
 def drawn(out, writer: str, inputs: tuple, write) -> list[Path]:
     """``write()`` (which writes files into the folder ``out`` and returns their paths), unless, inside
     :func:`remembering`, the files it wrote last time from the same ``writer`` name and ``inputs`` (images,
-    numbers: :func:`digest`) are all still in ``out`` with the bytes written then: then their paths."""
+    numbers: :func:`digest`) and the same display (``--exposure``/``--tonemap``: every PNG's tone curve,
+    :func:`compare.image.display.current`) are all still in ``out`` with the bytes written then: then their
+    paths."""
     folder, out = _FOLDER.get(), Path(out)
     try:
-        key = hashlib.blake2b("\n".join([code_digest(), writer, *map(digest, inputs)]).encode(),
+        shown = display.current()
+        key = hashlib.blake2b("\n".join([code_digest(), writer, f"{shown.exposure!r} {shown.tonemap}",
+                                         *map(digest, inputs)]).encode(),
                               digest_size=32).hexdigest() if folder is not None else None
     except TypeError:
         key = None
