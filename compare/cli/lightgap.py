@@ -169,13 +169,23 @@ class _Signals:
         raise Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
 
 
-def _run(argv, console_hook) -> int:
+def _parse(argv) -> argparse.Namespace:
+    """The parsed arguments, with the modules the command runs imported: this runs before
+    :class:`_Signals` turns signals into exceptions, because an exception raised inside a native
+    module's import (Mitsuba's, drjit's) aborts the process; until then a signal ends it as
+    ``compare/__init__.py``'s early handlers do (one line, the CLI's exit code)."""
     args = build_parser(command_in(argv)).parse_args(argv)
     if args.command is None:
         raise UsageError("no command given; one of " + ", ".join(ORDER) + " (see 'lightgap --help')")
+    if hasattr(args, "tonemap") or hasattr(args, "spectral"):     # a command that renders: Mitsuba's variant
+        subcommand_module("render")
+    return args
+
+
+def _run(args, console_hook) -> int:
     console = Console(args.quiet, args.verbose)
     console_hook(console)
-    if hasattr(args, "tonemap") or hasattr(args, "spectral"):     # a command that renders: Mitsuba's variant
+    if hasattr(args, "tonemap") or hasattr(args, "spectral"):
         subcommand_module("render").configure(args)
     return subcommand_module(args.command).RUN[args.command](args, console)
 
@@ -207,11 +217,15 @@ def _exit_code(exc: BaseException, received, debug: bool) -> int:
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     debug = "--debug" in argv
+    try:
+        args = _parse(argv)
+    except BaseException as exc:
+        return _exit_code(exc, None, debug)
     with _Signals() as signals, warnings.catch_warnings():
         def show_warnings_on(console):
             warnings.showwarning = lambda message, *a, **k: console.info(f"lightgap: warning: {message}")
         try:
-            return _run(argv, show_warnings_on)
+            return _run(args, show_warnings_on)
         except BaseException as exc:
             return _exit_code(exc, signals.received, debug)
 
