@@ -55,10 +55,12 @@ def parse_sections(sections) -> list[str]:
 
 
 def build(out, quality="standard", sections=None, store: Store | None = None, progress: bool = True,
-          say=None) -> tuple[list, dict]:
+          say=None, manifest: list | None = None) -> tuple[list, dict]:
     """Render and assemble the ``sections`` (ids; default all) into ``out``.
 
-    Returns (Section objects, {scene: (spp, seconds, noise)} of every path-traced reference used)."""
+    Returns (Section objects, {scene: (spp, seconds, noise, Convergence)} of every path-traced
+    reference used). ``manifest``, when given, receives (section, scene, method, width, height) of
+    every render the sections made."""
     q = quality_mod.get(quality)
     ids = parse_sections(sections)
     store = store or Store()
@@ -84,4 +86,6 @@ def build(out, quality="standard", sections=None, store: Store | None = None, pr
             ctx.section = sid
             built.append(module(sid).build(ctx))
         bar.update(max(0.0, bar.total - bar.n))
+    if manifest is not None:
+        manifest.extend(ctx.resolutions)
     return built, ctx.references

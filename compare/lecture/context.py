@@ -20,14 +20,14 @@ import mitsuba_scenes
 
 from .. import metrics
 from ..engine.methods import parse
-from ..engine.reference import render_reference
+from ..engine.reference import converge_reference, reference_method, render_reference
 from ..engine.render import Render, SceneSpec, load_scene
 from ..engine.store import Store, render_key
 from ..image.io import write_exr, write_png
 from ..studies.analysis import EMITTER_MASK_SPP
 from .quality import Quality
 
-__all__ = ["Context", "exposure_for"]
+__all__ = ["Context", "exposure_for", "scene_reference"]
 
 # cost of a sample relative to one of ray casting: global methods follow several bounces
 _COST = {"local": 1.0, "global": 4.0}
@@ -39,7 +39,8 @@ class Context:
         self.out, self.quality, self.store, self.dry, self.bar = Path(out), quality, store, dry, bar
         self.planned = []            # (label, weight) of every render, in the dry pass
         self.section = None          # id of the section being built (images go in its folder)
-        self.references = {}         # scene label -> (spp, seconds, noise): every reference the page uses
+        self.references = {}         # scene label -> (spp, seconds, noise, Convergence): every reference the page uses
+        self.resolutions = []        # (section, scene label, method, width, height) of every render, for the manifest
         self._stored = set(store.keys()) if dry else set()    # what the store holds, read once
 
     # -- scenes and renders -------------------------------------------------------
@@ -53,6 +54,7 @@ class Context:
         method = parse(method)
         spp = spp or (self.quality.spp if method.side == "local" else self.quality.ref_spp)
         width, height = _resolution(spec)
+        self.resolutions.append((self.section, spec.label, method.label, width, height))
         weight = width * height * spp * _COST[method.side] / 1e6
         if self.dry:
             cached = self._cached(spec, method, spp, seed)
@@ -68,20 +70,35 @@ class Context:
             self.bar.update(step)
         return result
 
-    def reference(self, scene, method: str = "path", ref_spp: int | None = None, **params):
-        """The reference at ``ref_spp`` (default: the preset's) as two independent halves:
-        (Render, noise {mse, relmse}). ``method`` is path unless path cannot converge on the scene
-        (bdpt or ptracer for a caustic from a point light)."""
+    def reference(self, scene, method: str = "path", ref_spp: int | None = None, gap_images=None, **params):
+        """:meth:`halves`' reference as (Render, noise {mse, relmse})."""
+        ref = self.halves(scene, method, ref_spp, gap_images, **params)
+        return ref.render, _noise(ref)
+
+    def halves(self, scene, method: str = "path", ref_spp: int | None = None, gap_images=None, **params):
+        """The reference (a :class:`compare.engine.reference.Reference`, with its halves), from ``ref_spp`` (default: the preset's) doubled until its own noise is at
+        most 1 % of the gap it measures or the preset's cap stops it
+        (:func:`compare.engine.reference.converge_reference`).
+        ``gap_images``: the images it measures (default: local at the preset's spp on the same scene).
+        ``method`` is path unless path cannot converge on the scene (bdpt or ptracer for a caustic
+        from a point light). The dry pass plans the first two halves only."""
         spec = scene if isinstance(scene, SceneSpec) else self.spec(scene, **params)
-        # compare.engine.reference's definition (seeds, halves), rendered through this context so the dry pass counts it
-        ref = render_reference(lambda m, spp, seed: self.render(spec, m, spp, seed),
-                               ref_spp or self.quality.ref_spp, 0, method)
-        noise = {"mse": 0.0, "relmse": 0.0} if self.dry else {
-            name: float(metrics.METRICS[name].function(ref.half_a, ref.half_b) / 4.0) for name in ("mse", "relmse")}
+        start = ref_spp or self.quality.ref_spp
+        render_half = lambda m, spp, seed: self.render(spec, m, spp, seed)
+        if self.dry:
+            ref, done = render_reference(render_half, start, 0, method), None
+        else:
+            if gap_images is None:
+                gap_images = [self.render(spec, "local").image]
+            ref, done = converge_reference(render_half, start, 0, method, gap_images,
+                                           max(start, self.quality.ref_cap))
+        noise = done.noise if done else {"mse": 0.0, "relmse": 0.0}
         name = spec.label + ("" if len(spec.params) <= 1 else " " + _params_text(spec))
-        self.references[name + ("" if method == "path" else f" ({method})")] = (
-            ref.render.spp, ref.render.seconds, noise)
-        return ref.render, noise
+        name += "" if method == "path" else f" ({method})"
+        before = self.references.get(name)
+        if before is None or (done is not None and (before[3] is None or done.ratio > before[3].ratio)):
+            self.references[name] = (ref.render.spp, ref.render.seconds, noise, done)   # the page states the worst use
+        return ref
 
     def emitters(self, scene, **params) -> np.ndarray:
         """HxW bool, True where the camera's first hit is an emitter: the emission-only render
@@ -95,6 +112,7 @@ class Context:
         One sample per pixel at its centre-jittered position; pixels that see nothing are NaN."""
         spec = scene if isinstance(scene, SceneSpec) else self.spec(scene, **params)
         width, height = _resolution(spec)
+        self.resolutions.append((self.section, spec.label, "aov:position,geo_normal", width, height))
         if self.dry:
             zeros = np.zeros((height, width, 3), np.float32)
             return zeros, zeros
@@ -142,6 +160,17 @@ class Context:
             return False
 
 
+def scene_reference(name: str, store: Store, resolution, methods, spp: int, ref_spp: int, cap: int):
+    """The scene page's reference, doubled from ``ref_spp`` until its noise is ≤ 1 % of the smallest gap
+    of ``methods`` (rendered as the comparison renders them: same keys, so read back there), at most
+    ``cap`` spp: (Reference, Convergence). The lecture's sections share its renders through the store
+    (:meth:`Context.reference` on the same scene is the same keys)."""
+    spec = SceneSpec.of(name, resolution=resolution)
+    tests = [store.render(spec, m, spp, 0).image for m in methods]
+    return converge_reference(lambda m, s, seed: store.render(spec, m, s, seed), ref_spp, 0,
+                              reference_method(spec), tests, max(cap, ref_spp))
+
+
 def exposure_for(image: np.ndarray, percentile: float = 99.0) -> float:
     """The EV (in half stops, ≤ 0) that brings the image's bright end to display white: 0 unless
     the ``percentile`` of its luminance exceeds 1, i.e. unless it would clip."""
@@ -150,6 +179,10 @@ def exposure_for(image: np.ndarray, percentile: float = 99.0) -> float:
     if not top > 1.0:
         return 0.0
     return -math.ceil(2.0 * math.log2(top)) / 2.0
+
+
+def _noise(ref) -> dict:
+    return {name: float(metrics.METRICS[name].function(ref.half_a, ref.half_b) / 4.0) for name in ("mse", "relmse")}
 
 
 def _params_text(spec: SceneSpec) -> str:

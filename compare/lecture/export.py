@@ -19,7 +19,7 @@ from .. import metrics
 from ..image.io import srgb
 from ..studies import comparison
 from . import figures
-from .context import exposure_for
+from .context import exposure_for, scene_reference
 
 __all__ = ["FORMATS", "scene_figure", "section_figures"]
 
@@ -68,8 +68,10 @@ def scene_figure(scene: str, out: Path, quality, store) -> list[Path]:
     """A scene as local | path | signed colour error (with its colour bar), labelled, with a caption."""
 
     resolution = "x".join(map(str, quality.resolution(scene)))
+    given, _ = scene_reference(scene, store, resolution, ["local"], quality.spp, quality.ref_spp, quality.ref_cap)
     result = comparison.run(scene, ["local"], spp=quality.spp, ref_spp=quality.ref_spp, resolution=resolution,
-                            store=store, out_dir=out / f"{scene}-data", write_error_maps=False, fit_ambient=False)
+                            store=store, out_dir=out / f"{scene}-data", write_error_maps=False, fit_ambient=False,
+                            given_reference=given)
     local, reference = result.renders["local"], result.reference
     ev = exposure_for(reference.image, 99.0)
     signed, limit = figures.signed_colour(local.image, reference.image, ev)

@@ -15,7 +15,6 @@ import numpy as np
 from global_shading.lightpaths import classes as classes_mod
 
 from ..engine import methods as methods_mod
-from ..engine.reference import render_reference
 from ..image.plots import pyplot
 from ..studies import light_paths as lp
 from . import figures
@@ -64,8 +63,7 @@ def _scene(ctx, s: Section, scene: str) -> tuple:
     """One scene's class images, rendered-by row and decomposed sentence; returns (scene, shares)."""
     spec = ctx.spec(scene)
     q = ctx.quality
-    ctx.reference(spec)                      # listed among the page's references
-    ref = render_reference(lambda m, spp, seed: ctx.render(spec, m, spp, seed), q.ref_spp, 0, "path")
+    ref = ctx.halves(spec)                   # converged against local's gap, listed among the page's references
     cref = lp.class_reference(None, spec, q.ref_spp, 0, render=ctx.render)
     renders = {m: ctx.render(spec, m, q.spp) for m in _methods()}     # all at the local's spp: e_c's SE says how noisy
     ev = exposure_for(ref.image, 95.0)

@@ -32,6 +32,7 @@ from ..image import plots
 from ..metrics import DEFAULT_METRICS, METRICS
 from ..studies import analysis, comparison
 from . import formulas, glossary, quality as quality_mod
+from .context import scene_reference
 
 __all__ = ["CAPTIONS", "DEFAULT_SCENES", "headline", "REPORT_METRICS", "SCENE_METHODS", "scene_section", "write"]
 
@@ -71,11 +72,13 @@ def ladder_text(rows) -> str:
 
 
 def scene_section(name: str, out: Path, store: Store, resolution, spp: int, ref_spp: int,
-                  ladder_spp: int, say) -> dict:
+                  ladder_spp: int, say, cap: int | None = None) -> dict:
     methods = list(SCENE_METHODS.get(name, ("local",)))
     folder = out / "scenes" / name      # not reports/NAME: that is where `lightgap compare` writes
+    ref, done = scene_reference(name, store, resolution, methods, spp, ref_spp, cap or ref_spp)
+    say(f"{name}: reference {done.text()}")
     result = comparison.run(name, methods, spp=spp, ref_spp=ref_spp, resolution=resolution, store=store,
-                            out_dir=folder, progress=lambda m: say(f"{name}: {m}"))
+                            out_dir=folder, progress=lambda m: say(f"{name}: {m}"), given_reference=ref)
     say(f"{name}: bounce ladder")
     ladder = analysis.bounce_ladder(store, result.scene, spp=ladder_spp, max_depth=8, first_depth=1)
     plots.ladder_png(folder / "bounces.png", ladder, f"{name}: light added by each bounce")
@@ -104,6 +107,8 @@ def scene_section(name: str, out: Path, store: Store, resolution, spp: int, ref_
             "values": [numbers.cell(result.ambient_fit.get(m, float("nan"))) for m in REPORT_METRICS]},
         "noise": {k: numbers.cell(v) for k, v in result.reference_noise.items()},
         "ref_spp": result.reference.spp,
+        "convergence": done.as_dict(), "convergence_text": done.text(),
+        "width": int(ref.image.shape[1]), "height": int(ref.image.shape[0]),
     }
 
 
@@ -124,17 +129,22 @@ def write(scenes=DEFAULT_SCENES, out_dir="reports", resolution=None, spp: int | 
     for name in scenes:
         mitsuba_scenes.get(name)          # fail on a bad name before rendering anything
     section_ids = lecture.parse_sections(sections) if sections != [] else []
-    built, references = lecture.build(out, q, section_ids, store, progress=progress_bar, say=say) if section_ids else ([], {})
+    resolutions = []
+    built, references = (lecture.build(out, q, section_ids, store, progress=progress_bar, say=say,
+                                       manifest=resolutions) if section_ids else ([], {}))
     spp, ref_spp, ladder_spp = spp or q.spp, ref_spp or q.ref_spp, ladder_spp or q.ladder_spp
     scene_pages = []
     for n in scenes:
         res = resolution or "x".join(map(str, q.resolution(n)))
-        scene_pages.append(scene_section(n, out, store, res, spp, ref_spp, ladder_spp, say))
+        scene_pages.append(scene_section(n, out, store, res, spp, ref_spp, ladder_spp, say, q.ref_cap))
     pages.write_assets(out)
     env = pages.templates()
     backend = local_shading.BACKEND
     headlines = [s.values["headline"] for s in built if "headline" in s.values]
     references = sorted(references.items())
+    manifest = [dict(zip(("section", "scene", "method", "width", "height"), r)) for r in resolutions]
+    manifest += [{"section": "scenes", "scene": s["name"], "method": "all", "width": s["width"], "height": s["height"]}
+                 for s in scene_pages]
     page = env.get_template("lecture.html").render(
         tex_of=formulas.tex_of, sections=built, scenes=scene_pages, headlines=headlines, references=references, glossary=glossary.ENTRIES, quality=q,
         metrics=[(m, METRICS[m].summary, METRICS[m].better) for m in REPORT_METRICS],
@@ -142,7 +152,10 @@ def write(scenes=DEFAULT_SCENES, out_dir="reports", resolution=None, spp: int | 
         backend=f"{backend.variant}, LLVM {backend.llvm_version or '—'}",
         build_seconds=f"{time.perf_counter() - started:.0f}")
     with atomic.open_text(out / "sections.json") as f:
-        json.dump(json_safe({"quality": q.name, "sections": [s.as_dict() for s in built]}), f, indent=1)
+        json.dump(json_safe({"quality": q.name, "sections": [s.as_dict() for s in built], "renders": manifest,
+                             "references": {k: {"spp": r[0], "seconds": r[1], "noise": r[2],
+                                                "convergence": r[3].as_dict() if r[3] else None}
+                                            for k, r in references}}), f, indent=1)
     path = out / "index.html"
     with atomic.open_text(path) as f:
         f.write(page)

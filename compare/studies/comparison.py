@@ -237,12 +237,13 @@ def run(scene, methods=("local", "path"), spp: int = 16, ref_spp: int = 256, see
         resolution=None, metrics=COMPARE_METRICS, store: Store | None = None,
         out_dir=None, epsilon: float = metrics_mod.RELMSE_EPSILON, progress=None,
         write_error_maps: bool = True, fit_ambient: bool = True, ref_method=None, classes=None,
-        **scene_params) -> Comparison:
+        given_reference: Reference | None = None, **scene_params) -> Comparison:
     """Compare ``methods`` against the reference on ``scene``; see the module doc. ``ref_method``
     renders the reference with another method (e.g. bdpt where path misses a caustic); ``classes``
     (True or ``"default"`` for the six default classes, or expressions as ``lightpaths:classes=``
     takes them) splits each method's missing light by light path class
-    (:mod:`compare.studies.light_paths`)."""
+    (:mod:`compare.studies.light_paths`). ``given_reference``: a reference already rendered for this
+    scene (e.g. converged by :func:`compare.engine.reference.converge_reference`), used as it is."""
     if resolution is not None:
         scene_params["resolution"] = resolution
     p = plan(scene, methods, spp, ref_spp, seed, metrics, epsilon, scene_params, ref_method, classes)
@@ -252,8 +253,8 @@ def run(scene, methods=("local", "path"), spp: int = 16, ref_spp: int = 256, see
     notes = scene_notes(p.spec)
 
     ref_label = p.ref_method.label if p.ref_method else reference_method(p.spec)
-    say(f"reference: {ref_label} at {p.ref_spp} spp (two halves)")
-    ref = reference(store, p.spec, p.ref_spp, p.seed, p.ref_method)
+    say(f"reference: {ref_label} at {given_reference.render.spp if given_reference else p.ref_spp} spp (two halves)")
+    ref = given_reference or reference(store, p.spec, p.ref_spp, p.seed, p.ref_method)
     noise = analysis.reference_noise(ref.half_a, ref.half_b)
     emitters = None
     if "missing_reflected" in p.metrics:
