@@ -373,3 +373,47 @@ def test_every_formula_carries_its_tex_as_text_and_every_figure_an_alt(written):
         assert f"<title>{html_mod.escape(tex, quote=True)}</title>" in svg_text and 'aria-label="' in svg_text
     assert not re.search(r'<img[^>]*alt=""[^>]*class="(plot|render)"', text)
     assert not re.search(r'<img class="(plot|render)"[^>]*alt=""', text)
+
+
+def test_every_render_of_the_page_is_at_its_qualitys_size(written):
+    """Issue 28 §5: no figure at a size of its own; the manifest lists every render the sections and the
+    scene pages made (the scene's aspect kept, its long side the preset's)."""
+    out, _, _, data = written
+    q = quality.get("draft")
+    renders = data["renders"]
+    sections = {r["section"] for r in renders}
+    assert {"light-sources", "phong", "transport", "radiosity", "scenes"} <= sections
+    wrong = [r for r in renders if max(r["width"], r["height"]) != q.long_side]
+    assert not wrong, wrong[:5]
+
+
+def test_every_reference_states_its_noise_over_its_gap_at_most_one_percent_or_its_cap(written):
+    out, path, _, data = written
+    q = quality.get("draft")
+    text = html.unescape(path.read_text())
+    assert data["references"]
+    for name, r in data["references"].items():
+        c = r["convergence"]
+        assert c is not None, name
+        assert c["ratio"] == pytest.approx(r["noise"]["relmse"] / c["gap"], rel=1e-9)
+        assert c["ratio"] <= 0.01 or (c["capped"] and r["spp"] == c["cap"] and c["cap"] <= q.ref_cap), (name, c)
+        said = f"noise / gap = {100 * c['ratio']:.2g} % at {r['spp']} spp"
+        assert said in text, said
+        if c["capped"]:
+            assert said + f" (stopped by the cap of {c['cap']} spp" in text
+    scene = json.loads((out / "scenes" / "cornell-box" / "metrics.json").read_text())
+    assert "noise / gap = " in text and scene["reference"]["spp"] >= q.ref_spp
+
+
+def test_a_reference_is_rendered_once_per_scene_and_quality_and_reused(tmp_path):
+    """§5 emission and the scene page both measure against cornell-box's reference: in a cold store every
+    render misses once (misses = entries stored) and the second asker reads the first one's renders back."""
+    from compare.engine.store import Store
+    fresh = Store(tmp_path / "cache")
+    data_dir = tmp_path / "out"
+    report.write(["cornell-box"], data_dir, quality="draft", store=fresh, sections=["emission"])
+    assert fresh.misses == len(list(fresh.keys()))
+    assert fresh.hits >= 2                    # at least the two halves of the reference's first level
+    refs = json.loads((data_dir / "sections.json").read_text())["references"]
+    scene = json.loads((data_dir / "scenes" / "cornell-box" / "metrics.json").read_text())
+    assert scene["reference"]["spp"] == refs["cornell-box"]["spp"]

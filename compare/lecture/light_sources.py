@@ -142,10 +142,10 @@ def build(ctx) -> Section:
     albedo, intensity = 0.5, 10.0
     centre = []
     for h in HEIGHTS:
-        r = ctx.render("lit-plane", "local", 4, long_side=33, height=h, light_x=0.0, light_y=0.0)
+        r = ctx.render("lit-plane", "local", 4, height=h, light_x=0.0, light_y=0.0)
         y = r.image[:, :, 1]
-        centre.append(float(y[y.shape[0] // 2, y.shape[1] // 2]) * math.pi / albedo)   # E = π L / ρ
-    r = ctx.render("lit-plane", "local", 4, long_side=65, height=1.0, light_x=0.0, light_y=0.0, extent=2.0)
+        centre.append(_centre(y) * math.pi / albedo)   # E = π L / ρ
+    r = ctx.render("lit-plane", "local", 4, height=1.0, light_x=0.0, light_y=0.0, extent=2.0)
     xy = mitsuba_scenes.validation.pixel_positions(r.resolution, 2.0)[:, :, 0, :]
     d2 = xy[..., 0] ** 2 + xy[..., 1] ** 2 + 1.0
     theta = np.degrees(np.arccos(1.0 / np.sqrt(d2)))
@@ -195,6 +195,20 @@ def build(ctx) -> Section:
     return s
 
 
+def _centre(y: np.ndarray) -> float:
+    """The value at the image's centre: its pixel, or the mean of the 2×2 around it on an even side
+    (symmetric about the centre, so right to second order in a smooth falloff)."""
+    h, w = y.shape
+    return float(y[(h - 1) // 2:h // 2 + 1, (w - 1) // 2:w // 2 + 1].mean())
+
+
+def _size(ctx, scene: str) -> str:
+    """``scene``'s resolution at the build's quality, listed in its manifest (a render outside the context)."""
+    width, height = ctx.quality.resolution(scene)
+    ctx.resolutions.append((ctx.section, scene, "fog_fit", width, height))
+    return f"{width}x{height}"
+
+
 def _attenuation(ctx, s) -> None:
     """Atmospheric attenuation, when it is in this build: spectral's figure of the fog scene —
     local with Beer–Lambert only, local + the fitted fog colour, volpath — with the sentence formatted
@@ -202,7 +216,7 @@ def _attenuation(ctx, s) -> None:
     if ctx.dry:
         return
     try:
-        result = parameter_figures.attenuation(ctx.folder() / "fog", store=ctx.store, resolution=48,
+        result = parameter_figures.attenuation(ctx.folder() / "fog", store=ctx.store, resolution=_size(ctx, "fog"),
                                                spp=ctx.quality.spp, ref_spp=ctx.quality.ref_spp)
     except InputError as exc:
         s.notes.append(f"Atmospheric attenuation is not shown: {exc}")

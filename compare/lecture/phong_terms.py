@@ -141,7 +141,7 @@ def build(ctx) -> Section:
 
     # n across, k_s down; and Phong against Blinn-Phong on the same grid: the lecture's classic formula,
     # whose highlight peaks at k_s I_s whatever n, so that the k_s rows differ and n only sharpens
-    side = max(ctx.quality.long_side, 96)
+    side = ctx.quality.long_side
     phong = ctx.render("phong-grid", "local:aovs=specular", long_side=side, material=CLASSIC)
     blinn = ctx.render("phong-grid", "local:aovs=specular", long_side=side, lobe="blinn", material=CLASSIC)
     grid_ev = unclipped_ev(phong.image, blinn.image)
@@ -167,8 +167,8 @@ def build(ctx) -> Section:
                           {"Phong pixels": bright_p, "Blinn pixels": bright_b}, lambda v: v["Blinn pixels"] > v["Phong pixels"]))
 
     # classic against normalized: a white-ish diffuse plane under a point light
-    normalized = ctx.render("lit-plane", "local", long_side=32)
-    classic = ctx.render("lit-plane", "local", long_side=32, material="phong-classic")
+    normalized = ctx.render("lit-plane", "local")
+    classic = ctx.render("lit-plane", "local", material="phong-classic")
     ratio = float(classic.image.mean() / normalized.image.mean()) if normalized.image.mean() > 0 else float("nan")
     s.claims.append(claim(
         "The classic formula makes the plane π times brighter than the energy-conserving one: its diffuse albedo "

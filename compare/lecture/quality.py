@@ -1,8 +1,11 @@
 """Build presets: ``draft`` for tests, ``standard`` for ``make report``, ``final`` for slides.
 
 A preset sets the long side of every image (the scene's own aspect ratio is kept, never
-forced square), the samples per pixel of the local methods and of the path-traced
-reference, and the Monte Carlo budgets of the figures that sweep spp.
+forced square; every figure of the page at this one size), the samples per pixel of the local
+methods, the path-traced reference's first spp and the cap its doubling stops at (each reference
+is doubled until its own noise is at most 1 % of the gap it measures:
+:func:`compare.engine.reference.converge_reference`), and the Monte Carlo budgets of the figures
+that sweep spp. ``standard`` and ``final`` are sized for a projector (384 and 768 px).
 """
 
 from __future__ import annotations
@@ -21,7 +24,8 @@ class Quality:
     name: str
     long_side: int        # pixels on the image's long side
     spp: int              # samples per pixel of the local methods
-    ref_spp: int          # samples per pixel of the path-traced reference (two halves)
+    ref_spp: int          # samples per pixel a path-traced reference starts from (two halves)
+    ref_cap: int          # the most a reference's spp is doubled to, its noise still above 1 % of its gap
     ladder_spp: int       # samples per pixel of each rung of the bounce ladder
     tradeoff_spps: tuple  # spp values of the error-vs-time figure
 
@@ -36,9 +40,9 @@ class Quality:
 
 
 PRESETS = {
-    "draft": Quality("draft", 40, 4, 32, 8, (1, 4, 16)),
-    "standard": Quality("standard", 192, 16, 256, 32, (1, 4, 16, 64)),
-    "final": Quality("final", 512, 32, 1024, 64, (1, 4, 16, 64, 256)),
+    "draft": Quality("draft", 40, 4, 32, 512, 8, (1, 4, 16)),
+    "standard": Quality("standard", 384, 8, 128, 1024, 16, (1, 4, 16, 64)),
+    "final": Quality("final", 768, 16, 256, 8192, 32, (1, 4, 16, 64, 256)),
 }
 
 

@@ -74,16 +74,16 @@ CASES = (Case("cornell-box", "an open room lit by a ceiling lamp", "path", ("pat
 
 @dataclasses.dataclass(frozen=True)
 class Budget:
-    long_side: int         # pixels on the long side of every image of the section
     seconds: float         # render time of each equal-time image
     ladder: tuple          # spp of the convergence curve the dry pass plans (the real one adapts to the budget)
     ref_spp: dict          # reference method -> spp (fixed, not timed: the store finds it again)
     naive_paths: int       # light paths of the naive light tracer's count
 
 
-BUDGETS = {"draft": Budget(32, 0.2, (1, 4), {"path": 256, "bdpt": 64}, 1 << 16),
-           "standard": Budget(64, 0.6, (1, 4, 16), {"path": 1024, "bdpt": 256}, 1 << 18),
-           "final": Budget(192, 4.0, (1, 4, 16, 64), {"path": 16384, "bdpt": 4096}, 1 << 20)}
+# images at the quality's long side; references start at ref_spp and are doubled to 1 % of the gap
+BUDGETS = {"draft": Budget(0.2, (1, 4), {"path": 256, "bdpt": 64}, 1 << 16),
+           "standard": Budget(2.0, (1, 4, 16), {"path": 256, "bdpt": 64}, 1 << 18),
+           "final": Budget(8.0, (1, 4, 16, 64), {"path": 1024, "bdpt": 256}, 1 << 20)}
 NAIVE_SCENE, NAIVE_LENS = "cornell-box", 0.01     # a lens of radius 0.01 in a room 2 wide: 1 cm in 2 m
 PYRAMID_SCENE, PYRAMID_DEPTH = "cornell-box", 4    # strategies=true needs a finite max_depth (unrolled kernel)
 PYRAMID_SPP = {"draft": 16, "standard": 64, "final": 256}
@@ -159,15 +159,16 @@ def build(ctx) -> Section:
 
 
 def _scene(ctx, s, case: Case, budget: Budget) -> None:
-    spec = ctx.spec(case.scene, long_side=budget.long_side, **dict(case.params))
+    spec = ctx.spec(case.scene, **dict(case.params))
     stem = case.scene
     # the convergence ladder, which is also each method's time model: spp ×4 until a render takes a third of
     # the budget; each timed render runs after a warm-up at its spp (ptracer compiles a kernel per spp)
     ladder = {method: _ladder(ctx, spec, method, budget) for method in METHODS}
     models = {m: time_model(_fit_points(rows)) for m, rows in ladder.items()}
-    reference, noise = ctx.reference(spec, method_text(case.reference), budget.ref_spp[case.reference])
     timed = {method: _equal_time(ctx, spec, method, ladder[method], budget) for method in METHODS}
     equal = {method: r for method, (r, _) in timed.items()}
+    reference, noise = ctx.reference(spec, method_text(case.reference), budget.ref_spp[case.reference],
+                                     gap_images=[r.image for r in equal.values()])
     error = lambda image: max(ctx.metric("relmse", reference.image, image), 1e-12)
     for rows in ladder.values():
         for row in rows:
@@ -312,7 +313,7 @@ def _pyramid(ctx, s, budget: Budget) -> None:
     """bdpt's strategy pyramid on one scene: each (s, t) image unweighted (what that strategy alone estimates)
     and weighted by w_{s,t} (what it adds); the weighted ones of each length sum to the image of that length."""
     spp = PYRAMID_SPP.get(ctx.quality.name, PYRAMID_SPP["standard"])
-    spec = ctx.spec(PYRAMID_SCENE, long_side=budget.long_side)
+    spec = ctx.spec(PYRAMID_SCENE)
     r = ctx.render(spec, f"bdpt:max_depth={PYRAMID_DEPTH},strategies=true", spp)
     if ctx.dry:
         return
@@ -353,7 +354,7 @@ def _naive(ctx, s, budget: Budget) -> None:
     """The lecture's naive light tracer, counted on the open room: light paths that pass through the lens."""
     if ctx.dry:
         return
-    scene = load_scene(ctx.spec(NAIVE_SCENE, long_side=budget.long_side))
+    scene = load_scene(ctx.spec(NAIVE_SCENE))
     pinhole = lens_hits(scene, 0.0, budget.naive_paths, MAX_DEPTH)
     lens = lens_hits(scene, NAIVE_LENS, budget.naive_paths, MAX_DEPTH)
     values = {"light paths": lens.paths, "through the pinhole": pinhole.hits,
