@@ -96,11 +96,15 @@ def test_scene_numbers_are_the_comparisons(written, store):
             f"({100 * local['missing_energy']:.0f} % of all the light") in text
     assert f"{local['missing_reflected']:.4g}" in page.cells
     assert "the lamp alone: " in text                      # the bounce ladder's first rung, on the report
-    # and compare run again in Python gives the same values (from the same store)
+    # and compare run again in Python on the page's converged reference gives the same values (same store)
     from compare import comparison
+    from compare.lecture.context import scene_reference
     q = quality.get("draft")
-    again = comparison.run("cornell-box", ["local"], spp=q.spp, ref_spp=q.ref_spp,
-                           resolution="x".join(map(str, q.resolution("cornell-box"))), store=store)
+    res = "x".join(map(str, q.resolution("cornell-box")))
+    given, done = scene_reference("cornell-box", store, res, ["local"], q.spp, q.ref_spp, q.ref_cap)
+    assert saved["reference"]["spp"] == done.spp
+    again = comparison.run("cornell-box", ["local"], spp=q.spp, ref_spp=q.ref_spp, resolution=res, store=store,
+                           given_reference=given)
     assert again.rows[0].values["mse"] == pytest.approx(local["mse"], rel=1e-12)
 
 

@@ -126,7 +126,7 @@ def test_images_on_the_page_are_the_ones_measured(built, store):
         entry = s.values["scenes"][case.scene]
         reference, tests = _images(out, entry)
         spec = SceneSpec.of(case.scene, resolution="x".join(
-            map(str, lecture.quality.get("draft").resolution(case.scene, budget.long_side))), **dict(case.params))
+            map(str, lecture.quality.get("draft").resolution(case.scene))), **dict(case.params))
         for method, image in tests.items():
             v = entry["equal_time"][method]
             assert metrics.relmse(reference, image) == pytest.approx(v["relmse"], rel=1e-5)
@@ -137,7 +137,10 @@ def test_images_on_the_page_are_the_ones_measured(built, store):
             assert f"{v['spp']} spp" in panel.detail and f"relMSE {fmt(v['relmse'])}" in panel.detail
             assert (out / v["image"]).is_file()
         assert entry["reference"]["method"] == case.reference
-        assert entry["reference"]["spp"] == budget.ref_spp[case.reference]
+        # doubled from the budget's spp until its noise is 1 % of the smallest equal-time relMSE, or the cap
+        doublings = entry["reference"]["spp"] // budget.ref_spp[case.reference]
+        assert doublings >= 1 and doublings & (doublings - 1) == 0
+        assert entry["reference"]["spp"] <= max(budget.ref_spp[case.reference], lecture.quality.get("draft").ref_cap)
     # path cannot converge on the caustic from a point light: glass-caustic's reference is bdpt
     assert s.values["scenes"]["glass-caustic"]["reference"]["method"] == "bdpt"
 
@@ -176,7 +179,7 @@ def _spot(out, s):
     from compare.lecture.quality import get
     from compare.engine.store import Store
     ctx = Context(out, get("draft"), Store(out / "unused-store"))
-    p, n = ctx.positions(ctx.spec("glass-caustic", long_side=transport.BUDGETS["draft"].long_side))
+    p, n = ctx.positions(ctx.spec("glass-caustic"))
     with np.errstate(invalid="ignore"):
         floor = (np.abs(p[:, :, 1]) < 0.01) & (n[:, :, 1] > 0.9)
         cx, _, cz = transport.CAUSTIC_CENTRE
@@ -321,7 +324,7 @@ def test_forward_tracing_sees_no_glass(built):
     out, s = built
     entry = s.values["scenes"]["glass-caustic"]
     ctx = Context(out, get("draft"), Store(out / "unused-store"))
-    p, _ = ctx.positions(ctx.spec("glass-caustic", long_side=transport.BUDGETS["draft"].long_side))
+    p, _ = ctx.positions(ctx.spec("glass-caustic"))
     glass = erode(ball(p, *transport.BALL), 1)
     reference, tests = _images(out, entry)
     y = lambda image: float(metrics.luminance(image)[glass].mean())
