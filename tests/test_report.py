@@ -419,5 +419,6 @@ def test_a_reference_is_rendered_once_per_scene_and_quality_and_reused(tmp_path)
     assert fresh.misses == len(list(fresh.keys()))
     assert fresh.hits >= 2                    # at least the two halves of the reference's first level
     refs = json.loads((data_dir / "sections.json").read_text())["references"]
+    (emission,) = refs.values()                  # the section's one reference: cornell-box's
     scene = json.loads((data_dir / "scenes" / "cornell-box" / "metrics.json").read_text())
-    assert scene["reference"]["spp"] == refs["cornell-box"]["spp"]
+    assert scene["reference"]["spp"] == emission["spp"]

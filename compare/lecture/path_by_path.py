@@ -78,8 +78,8 @@ def _scene(ctx, s: Section, scene: str) -> tuple:
     s.claims.append(claim(
         f"On {scene} the six class images add up to the path-traced image: they are its light, sorted.",
         "Σ over pixels of |Σ classes − reference| < 0.1 % of Σ reference (each half is path's own draws)",
-        {"|Σ classes − reference|": float(np.abs(total - ref.image).sum()),
-         "Σ reference": float(np.abs(ref.image).sum())},
+        {"|Σ classes − reference|": float(np.abs(total - cref.image).sum()),     # the draws they sort: path's
+         "Σ reference": float(np.abs(cref.image).sum())},
         lambda v: v["|Σ classes − reference|"] < 1e-3 * v["Σ reference"]))
     figure.caption = f"Each image holds one class of light paths. {s.claims[-1].sentence}"
     fits = {m: lp.explained(cref, r.image) for m, r in renders.items()}

@@ -82,8 +82,8 @@ class Budget:
 
 # images at the quality's long side; references start at ref_spp and are doubled to 1 % of the gap
 BUDGETS = {"draft": Budget(0.2, (1, 4), {"path": 256, "bdpt": 64}, 1 << 16),
-           "standard": Budget(2.0, (1, 4, 16), {"path": 256, "bdpt": 64}, 1 << 18),
-           "final": Budget(8.0, (1, 4, 16, 64), {"path": 1024, "bdpt": 256}, 1 << 20)}
+           "standard": Budget(0.6, (1, 4, 16), {"path": 256, "bdpt": 64}, 1 << 18),
+           "final": Budget(4.0, (1, 4, 16, 64), {"path": 1024, "bdpt": 256}, 1 << 20)}
 NAIVE_SCENE, NAIVE_LENS = "cornell-box", 0.01     # a lens of radius 0.01 in a room 2 wide: 1 cm in 2 m
 PYRAMID_SCENE, PYRAMID_DEPTH = "cornell-box", 4    # strategies=true needs a finite max_depth (unrolled kernel)
 PYRAMID_SPP = {"draft": 16, "standard": 64, "final": 256}
