@@ -15,7 +15,6 @@ import numpy as np
 from global_shading.lightpaths import classes as classes_mod
 
 from ..engine import methods as methods_mod
-from ..engine.reference import render_reference
 from ..image.plots import pyplot
 from ..studies import light_paths as lp
 from . import figures
@@ -65,8 +64,7 @@ def _scene(ctx, s: Section, scene: str) -> tuple:
     """One scene's class images, rendered-by row and decomposed sentence; returns (scene, shares)."""
     spec = ctx.spec(scene)
     q = ctx.quality
-    ctx.reference(spec)                      # listed among the page's references
-    ref = render_reference(lambda m, spp, seed: ctx.render(spec, m, spp, seed), q.ref_spp, 0, "path")
+    ref = ctx.halves(spec)                   # converged against local's gap, listed among the page's references
     cref = lp.class_reference(None, spec, q.ref_spp, 0, render=ctx.render)
     renders = {m: ctx.render(spec, m, q.spp) for m in _methods()}     # all at the local's spp: e_c's SE says how noisy
     ev = exposure_for(ref.image, 95.0)
@@ -86,8 +84,8 @@ def _measure(s: Section, scene: str, figure, ref, cref, renders) -> dict:
     s.claims.append(claim(
         f"On {scene} the six class images add up to the path-traced image: they are its light, sorted.",
         "Σ over pixels of |Σ classes − reference| < 0.1 % of Σ reference (each half is path's own draws)",
-        {"|Σ classes − reference|": float(np.abs(total - ref.image).sum()),
-         "Σ reference": float(np.abs(ref.image).sum())},
+        {"|Σ classes − reference|": float(np.abs(total - cref.image).sum()),     # the draws they sort: path's
+         "Σ reference": float(np.abs(cref.image).sum())},
         lambda v: v["|Σ classes − reference|"] < 1e-3 * v["Σ reference"]))
     figure.caption = f"Each image holds one class of light paths. {s.claims[-1].sentence}"
     fits = {m: lp.explained(cref, r.image) for m, r in renders.items()}
