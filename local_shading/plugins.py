@@ -18,7 +18,7 @@ import mitsuba as mi
 
 from .errors import InputError
 
-__all__ = ["MODULES", "register_all", "register_modules", "spectral_variant", "usable_variants",
+__all__ = ["is_plugin", "MODULES", "register_all", "register_modules", "spectral_variant", "usable_variants",
            "use_variant"]
 
 # in import order: the helpers that bind the variant's types (variant.JIT, ...) come first, so that
@@ -46,6 +46,21 @@ def register_modules(package: str, names) -> None:
         if hasattr(module, "register"):
             module.register()
     _registered.add((package, variant))
+
+
+def is_plugin(obj, cls) -> bool:
+    """Whether ``obj`` is an instance of the plugin class ``cls``, or of ``cls`` as an earlier import
+    of its module defined it: switching variants re-imports the plugin modules, and a scene loaded
+    (and kept loaded) before a switch and back holds instances of the earlier class object.
+
+    Examples
+    --------
+    >>> from local_shading.phong import Phong
+    >>> is_plugin(mi.load_dict({"type": "phong"}), Phong), is_plugin(mi.load_dict({"type": "diffuse"}), Phong)
+    (True, False)
+    """
+    kind = type(obj)
+    return isinstance(obj, cls) or (kind.__module__ == cls.__module__ and kind.__qualname__ == cls.__qualname__)
 
 
 def register_all() -> None:

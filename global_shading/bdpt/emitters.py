@@ -42,6 +42,7 @@ import drjit as dr
 import mitsuba as mi
 
 from local_shading.errors import InputError
+from local_shading.plugins import is_plugin
 
 AREA, PROPORTIONAL, CONE, INFINITE = 0, 1, 2, 3
 _KIND = {"AreaLight": AREA, "PointLight": PROPORTIONAL, "SpotLight": CONE,
@@ -77,7 +78,7 @@ class EmitterTable:
         size = max(ids, default=0) + 1
         kind, inv_area, const, sel = [0] * size, [0.0] * size, [0.0] * size, [0.0] * size
         for index, (emitter, rid) in enumerate(zip(emitters, ids)):
-            name = "CosineSpot" if isinstance(emitter, CosineSpot) else emitter.class_name()
+            name = "CosineSpot" if is_plugin(emitter, CosineSpot) else emitter.class_name()
             if name == "CosineSpot":
                 k = PROPORTIONAL
             elif name in _KIND:

@@ -59,6 +59,7 @@ import numpy as np
 
 from local_shading.errors import InputError
 from local_shading.params import parse_bool, parse_depths, parse_number
+from local_shading.plugins import is_plugin
 
 from . import budget
 from .emitters import EmitterTable
@@ -189,7 +190,7 @@ class BDPT(mi.SamplingIntegrator):
                 raise InputError(f"bdpt: {label} bounds a participating medium; "
                                  "bdpt renders surfaces only (use volpath)")
             bsdf = shape.bsdf()
-            name = "phong" if isinstance(bsdf, Phong) else bsdf.class_name()
+            name = "phong" if is_plugin(bsdf, Phong) else bsdf.class_name()
             if name != "phong" and name not in SUPPORTED_BSDFS:
                 raise InputError(f"bdpt: BSDF {name} of {label} is not supported "
                                  "(diffuse, phong, plastic, roughplastic, conductor, dielectric and "

@@ -19,6 +19,7 @@ import numpy as np
 import mitsuba as mi
 
 from local_shading.errors import InputError
+from local_shading.plugins import is_plugin
 
 __all__ = ["extract", "SPHERE_SEGMENTS"]
 
@@ -99,7 +100,7 @@ def _material(shape, notes: set):
         ep = mi.traverse(shape.emitter())
         emission = _rgb(ep, "radiance.value")
         notes.add("area lights are drawn with their radiance but light nothing")
-    if isinstance(bsdf, Phong):
+    if is_plugin(bsdf, Phong):
         bp = mi.traverse(bsdf)
         n = float(np.array(bp["exponent"]).reshape(-1)[0])
         kd, ks = _rgb(bp, "diffuse_reflectance.value"), _rgb(bp, "specular_reflectance.value")
