@@ -33,7 +33,7 @@ from ..engine.render import MAX_SEED, MAX_SPP, SceneSpec  # noqa: E402
 from ..engine.store import Store  # noqa: E402
 from ..engine.util import check_output_dir, check_output_file, json_safe  # noqa: E402
 from ..engine.numbers import cell, format_table  # noqa: E402
-from .lightgap import UsageError  # noqa: E402
+from .lightgap import EXIT_FAILURE, UsageError  # noqa: E402
 
 __all__ = ["cmd_cache", "cmd_compare", "cmd_converge", "cmd_diff", "cmd_doctor", "cmd_render", "comparison_table",
            "configure", "CONVERGE_RES", "SceneArgumentError", "DEFAULT_OUT", "DOCTOR_PACKAGES", "MAX_SEEDS", "PARSERS", "RUN"]

@@ -264,11 +264,12 @@ def run(scene, methods=("local", "path"), spp: int = 16, ref_spp: int = 256, see
     say = progress or (lambda message: None)
     notes = scene_notes(p.spec)
     with metrics_mod.memo.remembering(store.metrics_root):      # a metric measured before is read back
-        return _compare(p, store, out, say, notes, write_error_maps, fit_ambient)
+        return _compare(p, store, out, say, notes, write_error_maps, fit_ambient, given_reference)
 
 
-def _compare(p: Plan, store: Store, out, say, notes: list, write_error_maps: bool, fit_ambient: bool) -> Comparison:
-    """:func:`run`'s renders, metrics and files, once the plan is made."""
+def _compare(p: Plan, store: Store, out, say, notes: list, write_error_maps: bool, fit_ambient: bool,
+             given_reference=None) -> Comparison:
+    """:func:`run`'s renders, metrics and files, once the plan is made (against ``given_reference`` if there is one)."""
     ref_label = p.ref_method.label if p.ref_method else reference_method(p.spec)
     say(f"reference: {ref_label} at {given_reference.render.spp if given_reference else p.ref_spp} spp (two halves)")
     ref = given_reference or reference(store, p.spec, p.ref_spp, p.seed, p.ref_method)

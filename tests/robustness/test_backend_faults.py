@@ -124,10 +124,13 @@ def test_a_killed_verdict_write_leaves_the_old_file_and_no_temporary(tmp_path, m
     assert json.loads((tmp_path / "llvm-probe.json").read_text()) == {"old": {"ok": False}}
 
 
-def test_garbage_variant_is_one_line_even_for_scenes():
-    """LIGHTGAP_VARIANT=garbage for `lightgap scenes` -> one 'lightgap: error' line naming the variant, exit 2."""
-    code, out, err = run_cli("scenes", env={"LIGHTGAP_VARIANT": "garbage"})
-    assert code == 2 and out == ""
+def test_garbage_variant_is_one_line_for_a_render_and_no_matter_for_scenes(tmp_path):
+    """LIGHTGAP_VARIANT=garbage -> `lightgap render` gives one 'lightgap: error' line naming the variant, exit 2; `lightgap scenes` (which needs no Mitsuba) lists the scenes."""
+    code, out, _ = run_cli("scenes", env={"LIGHTGAP_VARIANT": "garbage"})
+    assert code == 0 and "cornell-box" in out
+    code, out, err = run_cli("render", "cornell-box", "--res", "4", "--spp", "1", "-o", str(tmp_path / "x.exr"),
+                             env={"LIGHTGAP_VARIANT": "garbage"})
+    assert code == 2 and out == "" and not (tmp_path / "x.exr").exists()
     assert lines(err) == [lines(err)[0]] and "LIGHTGAP_VARIANT='garbage' is not a Mitsuba variant" in err
     assert "llvm_ad_rgb" in err and "Traceback" not in err
 
@@ -146,12 +149,12 @@ def test_garbage_variant_can_be_caught_by_a_notebook():
 
 
 def test_scalar_fallback_warns_in_exactly_one_line(tmp_path):
-    """DRJIT_LIBLLVM_PATH naming a broken library -> `lightgap scenes` works on scalar_rgb with one warning line (drjit's own lines folded)."""
+    """DRJIT_LIBLLVM_PATH naming a broken library -> `lightgap doctor` runs on scalar_rgb (exit 1: degraded) with one warning line (drjit's own lines folded) and its one degraded line."""
     fake = tmp_path / "libLLVM-19.so"
     fake.write_bytes(b"not a library")
-    code, out, err = run_cli("scenes", env={"DRJIT_LIBLLVM_PATH": str(fake), "LIGHTGAP_CACHE_DIR": str(tmp_path)})
-    assert code == 0 and "cornell-box" in out
-    assert len(lines(err)) == 1, err
+    code, out, err = run_cli("doctor", env={"DRJIT_LIBLLVM_PATH": str(fake), "LIGHTGAP_CACHE_DIR": str(tmp_path)})
+    assert code == 1 and "scalar_rgb" in out
+    assert len(lines(err)) == 2 and lines(err)[1] == "lightgap: doctor: degraded: running on the slow scalar backend", err
     assert lines(err)[0].startswith("lightgap: warning: no working libLLVM") and "scalar_rgb" in err
     assert "jit_find_library" not in err and "jitc_llvm_init" not in err
 
@@ -199,10 +202,11 @@ def test_the_pth_line_sets_the_library_only_when_nobody_else_did(tmp_path, env, 
     assert not pth.exists()
 
 
-def test_a_cuda_variant_without_a_gpu_lists_only_the_variants_that_run_here():
-    """LIGHTGAP_VARIANT=cuda_ad_rgb on a machine without CUDA -> one 'lightgap: error' line, exit 2, whose list of variants holds none of the cuda_* it refuses."""
+def test_a_cuda_variant_without_a_gpu_lists_only_the_variants_that_run_here(tmp_path):
+    """LIGHTGAP_VARIANT=cuda_ad_rgb on a machine without CUDA -> `lightgap render` gives one 'lightgap: error' line, exit 2, whose list of variants holds none of the cuda_* it refuses."""
     import drjit as dr
-    code, out, err = run_cli("scenes", env={"LIGHTGAP_VARIANT": "cuda_ad_rgb"})
+    code, out, err = run_cli("render", "cornell-box", "--res", "4", "--spp", "1", "-o", str(tmp_path / "x.exr"),
+                             env={"LIGHTGAP_VARIANT": "cuda_ad_rgb"})
     if dr.has_backend(dr.JitBackend.CUDA):
         assert code == 0
         return
