@@ -321,6 +321,9 @@ def test_the_glossarys_reference_noise_is_the_number_the_tables_print(tmp_path, 
         return Render(np.full((2, 2, 3), value, np.float32), {}, 0.0, spp, seed, {})
 
     monkeypatch.setattr(ctx, "render", fake)
-    _, noise = ctx.reference("cornell-box", "path", 4)
+    # the gap it measures is far above that noise, so the reference is not doubled: two halves only
+    far = np.full((2, 2, 3), 1000.0, np.float32)
+    _, noise = ctx.reference("cornell-box", "path", 4, gap_images=[far])
+    assert len(seeds) == 2
     assert noise["mse"] == pytest.approx(1.0)
     assert "MSE(a, b) / 4" in dict(ENTRIES)["reference's own noise"]

@@ -14,11 +14,23 @@ ROOT = Path(__file__).resolve().parents[2]
 CONSOLE_SCRIPT = "import sys; sys.argv[0] = '/venv/bin/lightgap'; from compare.cli import main; sys.exit(main())"
 
 
-def stopped_early(command, signum, after_s=0.5):
-    """Start ``command``, send ``signum`` ``after_s`` seconds later (during the imports); (code, stderr)."""
+def _importing_the_renderer(pid: int) -> bool:
+    """Whether process ``pid`` has begun loading drjit's native library (Linux: its memory map names it)."""
+    try:
+        return "drjit" in Path(f"/proc/{pid}/maps").read_text()
+    except OSError:
+        return False
+
+
+def stopped_early(command, signum, timeout_s=60.0):
+    """Start ``command``, send ``signum`` once it is loading the renderer's native libraries (during the
+    imports: a fixed delay would be too early on a slow start and too late on a fast one); (code, stderr)."""
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     child = subprocess.Popen(command, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(after_s)
+    deadline = time.monotonic() + timeout_s
+    while not _importing_the_renderer(child.pid) and child.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.005)
+    assert child.poll() is None, "the command ended before it loaded the renderer"
     child.send_signal(signum)
     out, err = child.communicate(timeout=120)
     return child.returncode, err
@@ -30,14 +42,14 @@ def stopped_early(command, signum, after_s=0.5):
                                      [sys.executable, "-c", CONSOLE_SCRIPT, "doctor"]],
                          ids=["python -m compare", "lightgap console script"])
 def test_ctrl_c_during_the_imports_is_one_line(command):
-    """SIGINT 0.5 s after `python -m compare doctor` (or the `lightgap` script) starts, while it imports Mitsuba -> 'lightgap: interrupted', exit 130, no traceback"""
+    """SIGINT while `python -m compare doctor` (or the `lightgap` script) loads drjit's native library -> 'lightgap: interrupted', exit 130, no traceback"""
     code, err = stopped_early(command, signal.SIGINT)
     lines = [line for line in err.splitlines() if line.strip()]
     assert code == 130 and lines == ["lightgap: interrupted"], (code, err[-2000:])
 
 
 def test_sigterm_during_the_imports_is_one_line():
-    """SIGTERM 0.5 s after `python -m compare doctor` starts, while it imports Mitsuba -> 'lightgap: terminated', exit 143 (as later in a command)"""
+    """SIGTERM while `python -m compare doctor` loads drjit's native library -> 'lightgap: terminated', exit 143 (as later in a command)"""
     code, err = stopped_early([sys.executable, "-m", "compare", "doctor"], signal.SIGTERM)
     lines = [line for line in err.splitlines() if line.strip()]
     assert code == 143 and lines == ["lightgap: terminated"], (code, err[-2000:])
