@@ -36,3 +36,14 @@ def test_a_scene_loaded_before_a_variant_round_trip_still_renders_with_bdpt():
 def test_is_plugin_refuses_other_classes():
     assert not is_plugin(mi.load_dict({"type": "diffuse"}), Phong)
     assert is_plugin(mi.load_dict({"type": "phong"}), Phong)
+
+
+def test_main_with_spectral_leaves_the_callers_variant(tmp_path):
+    """`main(["render", ..., "--spectral"])` called from Python renders in the spectral variant and returns
+    the process to the variant it found (a notebook's next render, the next test)."""
+    from compare.cli import main
+    before = mi.variant()
+    out = tmp_path / "sodium.exr"
+    assert main(["render", "why-red", "--spectral", "--set", "illuminant=LPS", "--res", "12", "--spp", "1",
+                 "-o", str(out), "-q"]) == 0
+    assert out.exists() and mi.variant() == before

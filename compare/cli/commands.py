@@ -7,6 +7,7 @@ runs or a full parser is asked for: it imports Mitsuba, the scenes and the metri
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import textwrap
@@ -35,7 +36,7 @@ from ..engine.util import check_output_dir, check_output_file, json_safe  # noqa
 from ..engine.numbers import cell, format_table  # noqa: E402
 from .lightgap import EXIT_FAILURE, UsageError  # noqa: E402
 
-__all__ = ["cmd_cache", "cmd_compare", "cmd_converge", "cmd_diff", "cmd_doctor", "cmd_render", "comparison_table",
+__all__ = ["cmd_cache", "cmd_compare", "cmd_converge", "cmd_diff", "cmd_doctor", "cmd_render", "comparison_table", "configured",
            "configure", "CONVERGE_RES", "SceneArgumentError", "DEFAULT_OUT", "DOCTOR_PACKAGES", "MAX_SEEDS", "PARSERS", "RUN"]
 
 # each command that writes files has its own folder: reports/SCENE/ belongs to `lightgap report`
@@ -325,6 +326,19 @@ def configure(args) -> None:
     if hasattr(args, "tonemap"):
         display.configure(args)
     spectral.configure(args)
+
+
+@contextlib.contextmanager
+def configured(args):
+    """:func:`configure` for the command's run, and the variant it found back afterwards: ``main()``
+    called from Python (a notebook, the tests) leaves the process in the variant it was in."""
+    previous = mi.variant()
+    configure(args)
+    try:
+        yield
+    finally:
+        if mi.variant() != previous:
+            spectral.plugins.use_variant(previous)
 
 
 PARSERS = {"doctor": _add_doctor, "compare": _add_compare, "render": _add_render, "diff": _add_diff,

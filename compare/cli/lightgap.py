@@ -15,6 +15,7 @@ Mitsuba nor numpy (issue 29).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import signal
 import sys
@@ -182,13 +183,13 @@ def _parse(argv) -> argparse.Namespace:
 def _run(args, console_hook) -> int:
     console = Console(args.quiet, args.verbose)
     console_hook(console)
-    if hasattr(args, "tonemap") or hasattr(args, "spectral"):
-        subcommand_module("render").configure(args)
     run = subcommand_module(args.command).RUN[args.command]
-    if not hasattr(args, "executor"):
-        return run(args, console)
-    from .arguments import executors_closed   # it imports the render store (Mitsuba): commands that render only
-    with executors_closed():                   # the pools and Dask clients the command's store opened
+    with contextlib.ExitStack() as scope:
+        if hasattr(args, "tonemap") or hasattr(args, "spectral"):
+            scope.enter_context(subcommand_module("render").configured(args))
+        if hasattr(args, "executor"):
+            from .arguments import executors_closed   # it imports the render store (Mitsuba): commands that render only
+            scope.enter_context(executors_closed())    # the pools and Dask clients the command's store opened
         return run(args, console)
 
 
