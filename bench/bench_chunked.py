@@ -31,7 +31,7 @@ sys.path.insert(0, str(ROOT))
 
 import local_shading  # noqa: E402,F401  (backend first)
 
-from harness import summary  # noqa: E402
+from harness import load_average, summary  # noqa: E402
 
 WORKERS = 100           # the cluster the throughput is estimated for
 FULL = {"res": 256, "ref_spp": 1024, "chunk_spp": 64, "rounds": 2}     # the size
@@ -97,7 +97,7 @@ def _submitter_per_chunk(folder: Path, res: int, chunk_spp: int, count: int = 8)
 def run(cfg) -> dict:
     from distributed import Client, LocalCluster
     cfg = {**(QUICK if cfg.get("quick") else FULL), **cfg.get("chunked", {})}
-    out = {"load_before": _load()}
+    out = {"load_before": load_average()}
     with tempfile.TemporaryDirectory(prefix="lightgap-bench-chunked-") as folder:
         folder = Path(folder)
         start = time.perf_counter()
@@ -118,20 +118,15 @@ def run(cfg) -> dict:
     per_worker = WORKERS / (out["chunk_render_s"] + out["overhead_dask_s"])
     out["throughput_100"] = min(per_worker, 1.0 / out["submitter_s"])
     out["throughput_100_workers_only"] = per_worker
-    out["load_after"] = _load()
+    out["load_after"] = load_average()
     out["cfg"] = {k: cfg[k] for k in ("res", "ref_spp", "chunk_spp", "rounds")}
     return out
 
 
 def _say(message: str) -> None:
-    print(f"bench_chunked: {message} (load {_load()})", file=sys.stderr, flush=True)
+    print(f"bench_chunked: {message} (load {load_average()})", file=sys.stderr, flush=True)
 
 
-def _load() -> str:
-    try:
-        return " ".join(Path("/proc/loadavg").read_text().split()[:3])
-    except OSError:
-        return "unknown"
 
 
 def markdown(result, cfg):

@@ -38,6 +38,7 @@ import json, sys, time
 sys.path[:0] = [%(root)r, %(bench)r]
 import local_shading, drjit as dr, mitsuba as mi, numpy as np
 from bench_local_lights import lights_scene
+from harness import load_average  # noqa: E402  (bench/ is on sys.path: run.py, or python bench/X.py)
 scene = mi.load_dict(lights_scene(%(lights)d, %(first_res)d))
 integrator = mi.load_dict({"type": "local"})
 integrator._unrolled_lights = %(unrolled)r
@@ -104,13 +105,11 @@ def _warm_res(cfg) -> int:
     return min(cfg["res"], WARM_MAX_RES)
 
 
-def _load() -> str:
-    return " ".join(Path("/proc/loadavg").read_text().split()[:3]) if Path("/proc/loadavg").exists() else "?"
 
 
 def run(cfg) -> dict:
     repeats, unrolled_repeats = (5, 1) if cfg.get("quick") else (7, 3)
-    out = {"load_before": _load(), "counts": {}}
+    out = {"load_before": load_average(), "counts": {}}
     # round robin over the light counts, so that a burst of load on a shared machine hits them alike
     symbolic_runs = {n: [] for n in LIGHT_COUNTS}
     unrolled_runs = {n: [] for n in LIGHT_COUNTS}
@@ -142,7 +141,7 @@ def run(cfg) -> dict:
         out[f"per_light_ns_{key}"] = (t128 - t1) / 127 / samples * 1e9
         # linear in the lights: the 8-light time predicted from the 1- and 128-light times, over the measured
         out[f"linearity_8_{key}"] = (t1 + 7 * (t128 - t1) / 127) / t8
-    out["load_after"] = _load()
+    out["load_after"] = load_average()
     return out
 
 

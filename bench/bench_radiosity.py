@@ -18,6 +18,7 @@ import numpy as np
 import global_shading  # noqa: F401
 import mitsuba_scenes
 from global_shading.radiosity import pipeline, study
+from harness import load_average  # noqa: E402  (bench/ is on sys.path: run.py, or python bench/X.py)
 
 DISPLAY_SPP = 64
 
@@ -70,15 +71,10 @@ def run(cfg):
     ref = reference(settings["res"], settings["ref_spp"], 1)
     ref_other = reference(settings["res"], settings["ref_spp"], 2)
     pipeline.solve(scene, patches=200, adaptive=0)     # kernels compiled once
-    return {"settings": settings, "uptime": _load(), "accuracy": accuracy(scene, ref, ref_other),
+    return {"settings": settings, "uptime": load_average(), "accuracy": accuracy(scene, ref, ref_other),
             "curve": patch_curve(scene, ref, settings)}
 
 
-def _load() -> str:
-    try:
-        return " ".join(Path("/proc/loadavg").read_text().split()[:3])
-    except OSError:
-        return "unknown"
 
 
 def markdown(result, cfg):

@@ -33,6 +33,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from harness import load_average  # noqa: E402  (bench/ is on sys.path: run.py, or python bench/X.py)
 
 ROOT = Path(__file__).resolve().parents[1]
 TARGETS = {"help": 0.5, "scenes": 0.5, "import": 0.4, "compare_cached": 1.0,
@@ -43,8 +44,6 @@ LABELS = {"help": "`lightgap --help`", "scenes": "`lightgap scenes`", "import": 
           "local_shading": "floor: `import local_shading` (Mitsuba, backend, plugins)"}
 
 
-def _load() -> str:
-    return " ".join(Path("/proc/loadavg").read_text().split()[:3]) if Path("/proc/loadavg").exists() else "?"
 
 
 def _commands(folder: str) -> dict:
@@ -77,7 +76,7 @@ def run(cfg, root: Path = ROOT) -> dict:
     repeats = 5 if cfg.get("quick") else 9
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(root), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep))
     env.pop("PYTHONDONTWRITEBYTECODE", None)      # a user's checkout keeps its byte-code caches
-    out = {"repeats": repeats, "load_before": _load(), "commands": {}}
+    out = {"repeats": repeats, "load_before": load_average(), "commands": {}}
     with tempfile.TemporaryDirectory() as folder:
         for name, command in _commands(folder).items():
             _timed(command, env, root)                   # byte-code caches, and for compare the renders in the store
@@ -85,7 +84,7 @@ def run(cfg, root: Path = ROOT) -> dict:
             times, cpu = [r[0] for r in runs], [r[1] for r in runs]
             out["commands"][name] = {"median": statistics.median(times), "min": min(times), "max": max(times),
                                      "cpu_median": statistics.median(cpu)}
-    out["load_after"] = _load()
+    out["load_after"] = load_average()
     return out
 
 

@@ -40,7 +40,7 @@ sys.path.insert(0, str(ROOT))
 
 import local_shading  # noqa: E402,F401  (backend first)
 
-from harness import summary, timed  # noqa: E402
+from harness import load_average, summary, timed  # noqa: E402
 
 COUNT = 20
 RSS_TASKS = (20, 200)           # RSS after this many rebuild tasks, and after this many
@@ -238,15 +238,10 @@ def run(cfg) -> dict:
             took[name] = time.perf_counter() - start
             print(f"bench_sweep_research: {name} {took[name]:.1f} s", file=sys.stderr, flush=True)
     out["seconds"] = took
-    out["load_average"] = _load()
+    out["load_average"] = load_average()
     return out
 
 
-def _load() -> str:
-    try:
-        return " ".join(Path("/proc/loadavg").read_text().split()[:3])
-    except OSError:
-        return "unknown"
 
 
 def _verdict(ok: bool) -> str:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import statistics
 import time
+from pathlib import Path
 
 
 def timed(fn) -> float:
@@ -44,3 +45,12 @@ def repeat(fn, times: int = 5, warmup: int = 1) -> dict:
     for _ in range(warmup):
         fn()
     return summary([timed(fn) for _ in range(times)])
+
+
+def load_average() -> str:
+    """The 1-, 5- and 15-minute load averages as one string ("?" where the system has none): stated beside
+    every figure, since neighbours on a shared machine move wall times."""
+    try:
+        return " ".join(Path("/proc/loadavg").read_text().split()[:3])
+    except OSError:
+        return "?"
