@@ -173,7 +173,8 @@ def _range(match, raw: str, where: str) -> list:
         return [_tidy(math.exp(la + (lb - la) * i / (count - 1))) for i in range(count)]
     if not math.isfinite(b - a):              # 1e308:-1e308: the span overflows, the weighted mean does not
         return [_tidy(a * (1 - i / (count - 1)) + b * (i / (count - 1))) for i in range(count)]
-    return [_tidy(a + (b - a) * i / (count - 1)) for i in range(count)]
+    # the span times a fraction ≤ 1, never (b − a)·i first: 0:1e308:3 would overflow to inf at i = 2
+    return [_tidy(a + (b - a) * (i / (count - 1))) for i in range(count)]
 
 
 def split_assignment(item: str, flag: str = "--param") -> tuple[str, str]:

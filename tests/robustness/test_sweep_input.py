@@ -47,6 +47,11 @@ def test_a_range_whose_span_overflows_gives_finite_values():
     assert parse_values("-1.7976931348623157e308:1.7976931348623157e308:3")[1] == 0.0
 
 
+def test_a_range_whose_last_step_would_overflow_is_finite():
+    """--param x=0:1e308:3 ((b - a)·2 overflows before the division) -> 0, 5e307, 1e308, never inf"""
+    assert parse_values("0:1e308:3") == [0.0, 5e307, 1e308]
+
+
 def test_a_huge_count_is_named_as_given():
     """--param intensity=1:2:1e308 -> one line quoting '1e308 values', not a 309-digit number"""
     with pytest.raises(InputError, match=r"1e308 values is more than 10000$"):
