@@ -8,6 +8,12 @@ import tempfile
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
+
+# The property tests draw the same examples on every run (the project's rule: same inputs, same result):
+# a CI run cannot turn red on an example no earlier run drew. A new example set is a change to review.
+settings.register_profile("lightgap", derandomize=True)
+settings.load_profile("lightgap")
 
 # Before lightgap is imported: a private cache, so tests never read or fill the user's.
 _SESSION_CACHE = tempfile.mkdtemp(prefix="lightgap-test-cache-")
