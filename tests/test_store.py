@@ -43,3 +43,21 @@ def test_an_entry_holding_another_seed_is_a_miss(tmp_path, monkeypatch, result):
     with pytest.warns(UserWarning, match="is damaged"):
         served = Store(tmp_path).render(spec, "local", 1, 4)
     assert served.seed == 4 and served.spp == 1
+
+
+def test_the_key_follows_the_code_that_draws_the_pixels(monkeypatch, tmp_path):
+    # an edited scene or plugin is a new render even at the same lightgap version: the code's digest is in
+    # the key, it covers the scenes, the plugins and the meshes, and one changed byte changes it
+    render_mod = importlib.import_module("compare.engine.render")
+    names = {name for name, _ in render_mod.pixel_code_files()}
+    assert {"mitsuba_scenes/cornell.py", "mitsuba_scenes/data/uv_sphere_48.obj", "local_shading/phong.py",
+            "global_shading/bdpt/loop.py", "compare/engine/methods.py"} <= names
+    spec = SceneSpec.of("cornell-box", resolution=16)
+    before = render_key(spec, "path", 4, 0)
+    monkeypatch.setattr(store_mod, "code_digest", lambda: "0" * 64)
+    assert render_key(spec, "path", 4, 0) != before
+    scene = tmp_path / "scene.py"
+    scene.write_bytes(b"WIDTH = 16\n")
+    first = render_mod.digest_files([("mitsuba_scenes/scene.py", scene)])
+    scene.write_bytes(b"WIDTH = 17\n")
+    assert render_mod.digest_files([("mitsuba_scenes/scene.py", scene)]) != first

@@ -13,7 +13,9 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import hashlib
 import importlib.metadata
+import importlib.util
 import json
 import time
 from pathlib import Path
@@ -116,6 +118,45 @@ def _versions() -> tuple:
 def versions() -> dict:
     """Versions of lightgap and the stack it renders with (read once per process)."""
     return dict(_versions())
+
+
+# The code between a scene's parameters and its pixels: the plugins, the scenes (and their meshes) and how
+# a render is run. lightgap's version number does not change with each edit, so a cache keyed by it alone
+# would hand back images an earlier scene or plugin drew.
+_PIXEL_CODE = (("local_shading", "**/*.py"), ("global_shading", "**/*.py"), ("mitsuba_scenes", "**/*.py"),
+               ("mitsuba_scenes", "data/*.obj"))
+_ENGINE_CODE = ("render.py", "methods.py", "chunked.py")
+
+
+def pixel_code_files() -> list[tuple[str, Path]]:
+    """(name, path) of every file of the code that turns a scene spec into pixels, sorted by name."""
+    files = []
+    for package, pattern in _PIXEL_CODE:
+        root = Path(importlib.util.find_spec(package).submodule_search_locations[0])
+        files += [(f"{package}/{path.relative_to(root).as_posix()}", path) for path in root.glob(pattern)
+                  if "__pycache__" not in path.parts]
+    files += [(f"compare/engine/{name}", Path(__file__).parent / name) for name in _ENGINE_CODE]
+    return sorted(files)
+
+
+def digest_files(files) -> str:
+    """A BLAKE2b digest of the names and bytes of ``files``, (name, path) pairs."""
+    h = hashlib.blake2b(b"lightgap pixel code 1", digest_size=32)
+    for name, path in files:
+        h.update(name.encode() + b"\0" + Path(path).read_bytes() + b"\0")
+    return h.hexdigest()
+
+
+@functools.lru_cache(maxsize=1)
+def code_digest() -> str:
+    """The digest of :func:`pixel_code_files` (read once per process, ~10 ms), a part of every render's key.
+
+    Examples
+    --------
+    >>> len(code_digest()), code_digest() == digest_files(pixel_code_files())
+    (64, True)
+    """
+    return digest_files(pixel_code_files())
 
 
 def backend_provenance() -> dict:

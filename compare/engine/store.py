@@ -1,7 +1,8 @@
 """A content-addressed cache of renders: one multi-channel OpenEXR per render plus a JSON sidecar.
 
 The key is a SHA-256 of everything that changes the pixels: scene spec, method,
-spp, seed, variant and the versions of lightgap, Mitsuba and drjit; for a user's
+spp, seed, variant, the versions of lightgap, Mitsuba and drjit and the bytes of the
+code that draws them (:func:`compare.engine.render.code_digest`); for a user's
 XML, the contents of the XML and of every file it loads (meshes, textures,
 includes: :mod:`compare.engine.scenefiles`). A scene whose files cannot all be
 identified is rendered but not cached.
@@ -48,7 +49,8 @@ from local_shading.errors import InputError
 from ..image.io import read_render_exr, write_render_exr
 from . import chunked, methods as methods_mod, scenefiles
 from .executor import Executor
-from .render import Render, SceneSpec, backend_provenance, check_seed, check_spp, load_scene, render, versions
+from .render import (Render, SceneSpec, backend_provenance, check_seed, check_spp, code_digest, load_scene, render,
+                     versions)
 
 __all__ = ["default_root", "FORMAT", "MARKER", "render_key", "Store", "TEMP_MAX_AGE_S"]
 
@@ -77,7 +79,8 @@ def render_key(spec: SceneSpec, method, spp: int, seed: int, chunk_spp: int | No
     (:mod:`compare.engine.chunked`): the chunk size is in its key, where it ran is not."""
     method = methods_mod.parse(method)
     material = {"scene": spec.as_dict(), "method": method.as_dict(), "spp": check_spp(spp),
-                "seed": check_seed(seed), **backend_provenance(), "versions": versions(), "format": FORMAT}
+                "seed": check_seed(seed), **backend_provenance(), "versions": versions(), "code": code_digest(),
+                "format": FORMAT}
     if chunk_spp is not None and chunked.plan(spp, seed, chunk_spp):
         material["chunk_spp"] = chunked.check_chunk_spp(chunk_spp)
     if spec.xml:   # a user's file: its bytes and those of every file it loads change the pixels too
