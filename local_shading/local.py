@@ -75,6 +75,12 @@ class LocalIntegrator(mi.SamplingIntegrator):
      * - hide_emitters
        - |bool|
        - Leave directly visible emitters out of the image. (Default: false)
+     * - area_lights
+       - |bool|
+       - Emissive surfaces (emitters with an area: Mitsuba's ``area``) are lights: shadow rays
+         sample their area and they light other surfaces. false is the lecture's emissive term
+         k_e: such a surface glows with its L_e where it is seen and lights nothing; point,
+         spot, directional and environment lights still light. (Default: true)
      * - aovs
        - |string|
        - Extra image channels, comma-separated: ``diffuse`` and ``specular`` (the direct
@@ -104,6 +110,7 @@ class LocalIntegrator(mi.SamplingIntegrator):
                              f"(valid: {', '.join(shading.SHADING_MODES)})")
         self.shadows = parse_bool(props.get("shadows", True), f"{owner}: shadows")
         self.hide_emitters = parse_bool(props.get("hide_emitters", False), f"{owner}: hide_emitters")
+        self.area_lights = parse_bool(props.get("area_lights", True), f"{owner}: area_lights")
         self.light_samples = parse_number(props.get("light_samples", 4), f"{owner}: light_samples", "int")
         if self.light_samples < 1:
             raise InputError(f"{owner}: light_samples must be >= 1, got {self.light_samples}")
@@ -289,11 +296,18 @@ class LocalIntegrator(mi.SamplingIntegrator):
         return dr.select(visible, emitter.eval(si, visible), 0.0)
 
     def _direct(self, scene, sampler, si, bsdf, contexts, active, medium=None) -> list:
-        """Σ over every light of the scene at ``si`` (:func:`direct_light`), with this integrator's
-        light samples, shadows and medium."""
-        return direct_light(scene, si, bsdf, contexts, active, scene.emitters(), sampler=sampler,
+        """Σ over the lights of the scene at ``si`` (:func:`direct_light`), with this integrator's
+        light samples, shadows and medium; without ``area_lights`` the emissive surfaces are not lights."""
+        return direct_light(scene, si, bsdf, contexts, active, self._lights(scene), sampler=sampler,
                             light_samples=self.light_samples, shadows=self.shadows, medium=medium,
                             symbolic=not self._unrolled_lights)
+
+    def _lights(self, scene) -> list:
+        """The emitters that light surfaces: all of the scene's, or without ``area_lights`` all but the
+        emissive surfaces (the lecture's k_e glows and lights nothing)."""
+        if self.area_lights:
+            return scene.emitters()
+        return [e for e in scene.emitters() if not mi.has_flag(e.flags(), mi.EmitterFlags.Surface)]
 
     def _lobe_contexts(self) -> list:
         """One BSDF context per requested lobe AOV (``diffuse``, ``specular``), in LOBE_AOVS order."""
@@ -349,7 +363,7 @@ class LocalIntegrator(mi.SamplingIntegrator):
     def to_string(self):
         """A one-line description. See :meth:`mitsuba.Object.to_string`."""
         return (f"LocalIntegrator[shading={self.shading}, shadows={self.shadows}, "
-                f"ambient={self.ambient}, light_samples={self.light_samples}, "
+                f"ambient={self.ambient}, light_samples={self.light_samples}, area_lights={self.area_lights}, "
                 f"specular_depth={self.specular_depth}]")
 
 

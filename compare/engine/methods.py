@@ -103,6 +103,8 @@ _LOCAL = {
     "specular_depth": Option("int", 0, MAX_SPECULAR_DEPTH, doc="mirror or glass hits followed before "
                              "shading locally (0: ray casting)", default="0"),
     "hide_emitters": Option("bool", doc="leave directly visible emitters out of the image", default="false"),
+    "area_lights": Option("bool", doc="emissive surfaces light the scene (false: the lecture's k_e, they only glow)",
+                          default="true"),
     "aovs": Option("names", doc="extra image channels", default="none",
                    values="diffuse, specular, ambient, emission, normals, depth"),
     "fog": Option("str", doc="OpenGL's fog term in a scene with a medium", default="none",

@@ -69,3 +69,13 @@ def test_unknown_variant_switch():
     with pytest.raises(InputError, match="llvm_ad_spectral"):
         plugins.use_variant("llvm_ad_rgbx")
     assert mi.variant() == before
+
+
+@pytest.mark.parametrize("value", ["banana", "2", ""])
+def test_bad_area_lights(value):
+    """local with area_lights=banana (not a boolean word) -> one error line naming area_lights (InputError as a method option)"""
+    with pytest.raises(Exception, match="area_lights must be true or false"):
+        mi.load_dict({"type": "local", "area_lights": value})
+    from compare.engine import methods
+    with pytest.raises(InputError, match="area_lights"):
+        methods.parse(f"local:area_lights={value or 'x'}")
