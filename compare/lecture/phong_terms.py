@@ -13,9 +13,9 @@ from mitsuba_scenes.lecture import GRID_EXPONENTS, GRID_SPECULAR, grid_centre
 from .. import metrics
 from ..engine.render import Render
 from ..studies import analysis
-from . import blinn, diagrams, figures
+from . import blinn, clamp, diagrams, figures
 from .claims import claim, fmt
-from .common import ball, clipped_share, command, label, panel, shadow_mask, unclipped_ev
+from .common import ball, clipped_share, command, erode, label, panel, shadow_mask, unclipped_ev
 from .formulas import svg
 from .model import Figure, Panel, Section
 
@@ -28,6 +28,13 @@ CLASSIC = "phong-classic"      # the lecture's formula as written, where the pag
 
 # phong-spheres' middle sphere (n = 64), its light and its camera (mitsuba_scenes.objects.phong_spheres)
 SPHERE_CENTRE, SPHERE_RADIUS, LIGHT, EYE, SPHERE_N = (0.0, 1.0, 0.0), 1.0, (-3.0, 6.0, 6.0), (0.0, 2.0, 11.0), 64.0
+FRONT_INTENSITY = 120.0     # the scene's point light, W/sr
+MIDDLE_KS = 0.35
+# the camera stays where the scene puts it and narrows to the middle sphere: its radius subtends
+# asin(1 / 11.05) = 5.2°, so 12° across (fov_axis smaller: a square's both sides) fills 87 % of the
+# frame and leaves the neighbours out (their near edges are 6.2° off the axis)
+CLOSE_UP_FOV = 12.0
+K_D_RED = 0.3          # the spheres' k_d in red with material=phong-classic (phong_spheres' diffuse)
 
 
 def add_diagrams(ctx, s) -> None:
@@ -144,6 +151,9 @@ def build(ctx) -> Section:
         "Blinn-Phong measures the highlight with the half vector H instead of R. The lecture's classic formula "
         "reflects more light than it receives (a white diffuse surface returns π times the light), so only the "
         "energy-normalized version can be path traced fairly.",
+        "Both cosines are clamped at 0, max(·, 0): a light behind the surface (L·N < 0) cannot light it, and "
+        "without the clamp its term would be negative and take away the light of the other lights; (R·E) < 0 "
+        "raised to an even n would draw a false highlight.",
         "The ambient term decides the colour of shadows: without it they are black."])
     s.formulas = [("Phong", svg(r"I = k_a I_a + \sum_i \left[ I_d k_d \max(L_i\cdot N,0) + I_s k_s \max(R_i\cdot E,0)^n \right]")),
                   ("mirror direction", svg(r"R = 2N(N\cdot L) - L")),
@@ -151,7 +161,7 @@ def build(ctx) -> Section:
                   ("normalized", svg(r"f_r = \frac{k_d}{\pi} + k_s\frac{n+2}{2\pi}\cos^n\alpha"))]
 
     add_diagrams(ctx, s)
-    _terms(ctx, s)
+    _clamp(ctx, s, _terms(ctx, s))
     grid_ev, clipped = _grid(ctx, s)
     ratio, ev, plane_clipped = _classic(ctx, s)
     scene = "cornell-box-point"
@@ -160,33 +170,106 @@ def build(ctx) -> Section:
                      "grid_clipped": clipped, "plane_ev": ev, "plane_clipped": plane_clipped, "ambient_fit": fit})
     s.numbers = [("classic / normalized brightness", fmt(ratio, 4), "π = 3.142"),
                  ("fitted I_a", fmt(fitted), f"against path at {reference.spp} spp")]
-    s.commands = [command(f"render {TERMS_SCENE} --method local:ambient={AMBIENT},aovs=specular -o terms.exr"),
+    s.commands = [command(f"render {TERMS_SCENE} --set fov={CLOSE_UP_FOV:g} --set resolution=384x384 --set "
+                          f"material={CLASSIC} --method local:ambient={AMBIENT},aovs=ambient,diffuse,specular -o terms.exr"),
                   command("render phong-grid --method local --set lobe=blinn -o blinn.exr"),
                   command("render lit-plane --method local --set material=phong-classic -o classic.exr"),
                   command(f"compare {scene}")]
     return s
 
 
-def _terms(ctx, s) -> None:
-    """The term strip from local's AOVs, with the lecture's own (classic, unnormalized) formula."""
-    r = ctx.render(TERMS_SCENE, {"name": "local", "ambient": AMBIENT, "aovs": "ambient,diffuse,specular"},
-                   material=CLASSIC)
+def close_up(ctx) -> dict:
+    """The scene parameters of the close-up on the middle sphere (n = 64): a square of the quality's long
+    side, the lecture's classic formula."""
+    side = ctx.quality.long_side
+    return {"material": CLASSIC, "fov": CLOSE_UP_FOV, "resolution": f"{side}x{side}"}
+
+
+def terms_render(ctx):
+    """local's AOVs (ambient, diffuse, specular) on the close-up."""
+    return ctx.render(TERMS_SCENE, {"name": "local", "ambient": AMBIENT, "aovs": "ambient,diffuse,specular"},
+                      **close_up(ctx))
+
+
+def _clamp(ctx, s, r) -> None:
+    """Why max(·, 0): the close-up sphere under a second light behind it, clamped and not
+    (:mod:`compare.lecture.clamp`), and a check that the clamped picture is the renderer's own term."""
+    points, _ = ctx.positions(TERMS_SCENE, **close_up(ctx))
+    on_sphere = erode(ball(points, SPHERE_CENTRE, SPHERE_RADIUS))
+    front = (LIGHT, FRONT_INTENSITY)
+    v = ctx.measured(lambda: clamp.numbers(points, on_sphere, SPHERE_CENTRE, SPHERE_RADIUS, front),
+                     dry={"clamped": np.zeros(0), "raw": np.zeros(0), "lit side pixels": 0.0, "lit side kept": 0.0,
+                          "negative share": 0.0, "false peak": 1.0, "clamped at 180": 0.0})
+    png = ctx.path("clamp.png")
+    ctx.measured(lambda: clamp.build_figure(png, on_sphere, v), dry=None)
+    s.figures.append(figures.plot_figure(
+        ctx, "clamp", "Why max(·, 0): two lights on the middle sphere, one of them behind it", png,
+        alt="Left, the middle sphere's diffuse term from two lights with the clamp: lit where either light "
+            "reaches. Middle, the same sum without the clamp: the side facing the front light is darker and part "
+            "of the sphere is below zero, in blue. Right, the specular lobe cos^n α with and without the clamp.",
+        caption=clamp.caption(v)))
+    s.claims += clamp.claims(v)
+    # the renderer clamps the same way: local's diffuse AOV (the scene's light only) against k_d I max(L·N, 0)/d²
+    lit = ctx.measured(lambda: _renderer_ratio(r, points, on_sphere, front), dry={"ratio": K_D_RED, "spread": 0.0})
+    s.values["clamp"] = {k: v[k] for k in ("lit side kept", "negative share", "false peak")} | lit
+    s.claims.append(claim(
+        "The left picture's term is the renderer's: local's diffuse image of the scene's light divided by the "
+        f"computed I max(L·N, 0)/d² is k_d = {K_D_RED} on the lit sphere.",
+        "median of diffuse AOV (red) / computed term on the sphere's pixels above 10 % of its peak within 1 % of "
+        "k_d; 5–95 % spread < 3 %", {"ratio": lit["ratio"], "spread": lit["spread"], "k_d": K_D_RED},
+        lambda x: abs(x["ratio"] / x["k_d"] - 1) < 0.01 and x["spread"] < 0.03))
+
+
+def _renderer_ratio(r, points, on_sphere, front) -> dict:
+    normals = (points - np.asarray(SPHERE_CENTRE)) / SPHERE_RADIUS
+    computed = clamp.diffuse_sum(points[on_sphere], normals[on_sphere], [front])
+    rendered = r.aovs["diffuse.R"][on_sphere]
+    keep = computed > 0.1 * computed.max()
+    ratio = rendered[keep] / computed[keep]
+    median = float(np.median(ratio))
+    low, high = np.percentile(ratio, [5, 95])
+    return {"ratio": median, "spread": float((high - low) / median)}
+
+
+def highlight_width(specular: np.ndarray) -> float:
+    """The specular term's widest row of pixels above half its peak (luminance): how wide the highlight is drawn."""
+    y = metrics.luminance(specular)
+    if not y.max() > 0:
+        return 0.0
+    return float((y > 0.5 * y.max()).sum(axis=1).max())
+
+
+def _terms(ctx, s):
+    """The term strip from local's AOVs, with the lecture's own (classic, unnormalized) formula, on a close-up.
+    Returns the render."""
+    r = terms_render(ctx)
     ambient, diffuse, specular = AMBIENT * _aov(r, "ambient"), _aov(r, "diffuse"), _aov(r, "specular")
     total = ambient + diffuse + specular
     ev = unclipped_ev(r.image)
-    s.figures.append(Figure("terms", f"ambient | diffuse | specular | sum (local's AOVs; the lecture's classic formula, "
-                                     f"{ev:+g} EV: no pixel clips)", [
+    width = ctx.measured(lambda: highlight_width(specular), dry=0.0)
+    s.figures.append(Figure("terms", f"The middle sphere (n = {SPHERE_N:g}, k_s = {MIDDLE_KS}): ambient | diffuse | "
+                                     f"specular | sum (local's AOVs; the lecture's classic formula, {ev:+g} EV: no "
+                                     f"pixel clips)", [
         Panel(ctx.image("term-ambient", ambient, ev), f"ambient k_a I_a (I_a = {AMBIENT})"),
         Panel(ctx.image("term-diffuse", diffuse, ev), "diffuse I_d k_d max(L·N, 0)"),
         Panel(ctx.image("term-specular", specular, ev), "specular I_s k_s max(R·E, 0)^n"),
         Panel(ctx.image("term-sum", r.image, ev), "sum = the rendered image", f"{r.spp} spp · {r.seconds:.2f} s")],
-        exposure=ev, caption=f"Rendered with material={CLASSIC}: the lecture's formula as written, k_d max(L·N, 0) + "
-                             f"k_s max(R·E, 0)^n with no 1/π and no (n+2)/2π."))
+        exposure=ev, caption=f"phong-spheres with the camera closed in on its middle sphere (fov {CLOSE_UP_FOV:g}°, "
+                             f"the scene's own light), rendered with material={CLASSIC}: the lecture's formula as "
+                             f"written, k_d max(L·N, 0) + k_s max(R·E, 0)^n with no 1/π and no (n+2)/2π. The "
+                             f"ambient term is flat (k_a I_a everywhere, the floor's shadow included), the diffuse "
+                             f"term follows cos θ and ends at the terminator, the specular term is a highlight "
+                             f"{width:.0f} px wide (above half its peak) where R meets E."))
     error = ctx.measured(lambda: float(np.abs(total - r.image).max()), dry=0.0)
+    s.values["terms"] = {"highlight px": width, "max difference": error, "size": list(r.image.shape[:2])}
     s.claims.append(claim("The three terms add up to the rendered image.",
                           "max |ambient + diffuse + specular − image| < 1e-4 × max(image) + 1e-6",
                           {"max difference": error, "max image": float(r.image.max())},
                           lambda v: v["max difference"] <= 1e-4 * v["max image"] + 1e-6))
+    s.claims.append(claim(f"The highlight is drawn {width:.0f} pixels wide: it can be read from the back of the room.",
+                          "widest row of the specular term above half its peak ≥ 10 px",
+                          {"highlight px": width}, lambda v: v["highlight px"] >= 10))
+    return r
 
 
 def _highlight_pixels(render) -> float:
