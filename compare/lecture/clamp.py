@@ -73,8 +73,7 @@ def build_figure(png: Path, on_sphere: np.ndarray, v: dict) -> list[Path]:
     fig, axes = plt.subplots(1, 3, figsize=(14.5, 4.6), gridspec_kw={"width_ratios": [1, 1, 1.3]},
                              layout="constrained")
     for ax, key, title in ((axes[0], "clamped", "Σ I max(L·N, 0)/d²"), (axes[1], "raw", "Σ I (L·N)/d², no clamp")):
-        cmap = plt.get_cmap("RdBu_r").copy()
-        cmap.set_bad("0.85")
+        cmap = plt.get_cmap("RdBu_r").with_extremes(bad="0.85")
         im = ax.imshow(_image(v[key], on_sphere), cmap=cmap, vmin=-limit, vmax=limit, interpolation="nearest")
         ax.set_title(title, fontsize=12)
         ax.axis("off")
