@@ -17,7 +17,7 @@ import numpy as np
 from .claims import claim, fmt
 from .figures import save
 
-__all__ = ["BEHIND", "build_figure", "diffuse_sum", "LOBE_EXPONENT", "lobe", "numbers"]
+__all__ = ["BEHIND", "build_figure", "caption", "claims", "diffuse_sum", "LOBE_EXPONENT", "lobe", "numbers"]
 
 # the second light: behind the middle sphere (as seen from the camera at z = 11), up and to the right;
 # half as bright as the scene's own (point_light at (-3, 6, 6), 120 W/sr)
@@ -56,7 +56,8 @@ def numbers(points: np.ndarray, on_sphere: np.ndarray, centre, radius: float, fr
             "lit side kept": float(raw[lit_side].mean() / clamped[lit_side].mean()) if lit_side.any() else 1.0,
             "negative share": float((raw < 0).mean()),
             "false peak": float(lobe(np.array(180.0), LOBE_EXPONENT, clamp=False)),
-            "clamped at 180": float(lobe(np.array(180.0), LOBE_EXPONENT))}
+            "clamped at 180": float(lobe(np.array(180.0), LOBE_EXPONENT)),
+            "odd at 180": float(lobe(np.array(180.0), LOBE_EXPONENT + 1, clamp=False))}
 
 
 def _image(values: np.ndarray, on_sphere: np.ndarray) -> np.ndarray:
@@ -120,7 +121,7 @@ def claims(v: dict) -> list:
         lambda x: x["lit side pixels"] > 0 and x["lit side kept"] < 0.9 and x["negative share"] > 0.05
         and x["clamped min"] >= 0),
         claim(f"Unclamped, an even exponent (n = {LOBE_EXPONENT}) gives a second highlight facing away from R, as "
-              f"bright as the real one; the clamp removes it.",
-              "cos^n(180°) = 1 and max(cos 180°, 0)^n = 0",
-              {"false peak": v["false peak"], "clamped": v["clamped at 180"]},
-              lambda x: abs(x["false peak"] - 1) < 1e-9 and x["clamped"] == 0)]
+              f"bright as the real one, and an odd one (n = {LOBE_EXPONENT + 1}) negative light; the clamp removes both.",
+              "cos^n(180°) = 1 and max(cos 180°, 0)^n = 0; with n + 1 (odd), cos^(n+1)(180°) = −1",
+              {"false peak": v["false peak"], "clamped": v["clamped at 180"], "odd": v["odd at 180"]},
+              lambda x: abs(x["false peak"] - 1) < 1e-9 and x["clamped"] == 0 and abs(x["odd"] + 1) < 1e-9)]

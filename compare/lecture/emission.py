@@ -44,9 +44,8 @@ def build(ctx) -> Section:
         panel(ctx, "path", reference, label("path"), ev)], exposure=ev,
         caption="Left, the lecture's local model: the lamp glows with its L_e and, the box having no other light, "
                 "everything else is black. Middle, lightgap's local (the default): the lamp is also a light "
-                "source, so the walls and boxes are lit directly, with soft shadows, and the ceiling stays black "
-                "(the lamp does not shine upwards). Right, the path tracer: the light that bounces off the walls "
-                "lights the ceiling and tints the boxes."))
+                "source, so the walls and boxes are lit directly, and the ceiling stays black (the lamp does not "
+                "shine upwards). Right, the path tracer: the light that bounces off the walls lights the ceiling."))
     seen = rgb(local.image, lamp)
     numbers = {"lecture": lum(lecture.image, room), "local": lum(local.image, room), "path": lum(reference.image, room)}
     s.values["room luminance"] = numbers

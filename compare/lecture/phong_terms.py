@@ -199,7 +199,7 @@ def _clamp(ctx, s, r) -> None:
     front = (LIGHT, FRONT_INTENSITY)
     v = ctx.measured(lambda: clamp.numbers(points, on_sphere, SPHERE_CENTRE, SPHERE_RADIUS, front),
                      dry={"clamped": np.zeros(0), "raw": np.zeros(0), "lit side pixels": 0.0, "lit side kept": 0.0,
-                          "negative share": 0.0, "false peak": 1.0, "clamped at 180": 0.0})
+                          "negative share": 0.0, "false peak": 1.0, "clamped at 180": 0.0, "odd at 180": -1.0})
     png = ctx.path("clamp.png")
     ctx.measured(lambda: clamp.build_figure(png, on_sphere, v), dry=None)
     s.figures.append(figures.plot_figure(
@@ -258,9 +258,7 @@ def _terms(ctx, s):
         exposure=ev, caption=f"phong-spheres with the camera closed in on its middle sphere (fov {CLOSE_UP_FOV:g}°, "
                              f"the scene's own light), rendered with material={CLASSIC}: the lecture's formula as "
                              f"written, k_d max(L·N, 0) + k_s max(R·E, 0)^n with no 1/π and no (n+2)/2π. The "
-                             f"ambient term is flat (k_a I_a everywhere, the floor's shadow included), the diffuse "
-                             f"term follows cos θ and ends at the terminator, the specular term is a highlight "
-                             f"{width:.0f} px wide (above half its peak) where R meets E."))
+                             f"specular term's highlight is {width:.0f} px wide (above half its peak)."))
     error = ctx.measured(lambda: float(np.abs(total - r.image).max()), dry=0.0)
     s.values["terms"] = {"highlight px": width, "max difference": error, "size": list(r.image.shape[:2])}
     s.claims.append(claim("The three terms add up to the rendered image.",
