@@ -71,8 +71,10 @@ def build_figure(png: Path, on_sphere: np.ndarray, v: dict) -> list[Path]:
     from ..image.plots import pyplot
     plt = pyplot()
     limit = float(max(np.max(np.abs(v["raw"]), initial=1e-6), np.max(v["clamped"], initial=1e-6)))
-    fig, axes = plt.subplots(1, 3, figsize=(14.5, 4.6), gridspec_kw={"width_ratios": [1, 1, 1.3]},
-                             layout="constrained")
+    # fixed axes (figure fractions), no layout engine: the constrained one doubled the drawing time
+    fig = plt.figure(figsize=(14.5, 4.6))
+    axes = [fig.add_axes(box) for box in ((0.0, 0.02, 0.29, 0.88), (0.29, 0.02, 0.29, 0.88),
+                                          (0.705, 0.12, 0.29, 0.78))]
     for ax, key, title in ((axes[0], "clamped", "Σ I max(L·N, 0)/d²"), (axes[1], "raw", "Σ I (L·N)/d², no clamp")):
         cmap = plt.get_cmap("RdBu_r").with_extremes(bad="0.85")
         im = ax.imshow(_image(v[key], on_sphere), cmap=cmap, vmin=-limit, vmax=limit, interpolation="nearest")
@@ -80,7 +82,7 @@ def build_figure(png: Path, on_sphere: np.ndarray, v: dict) -> list[Path]:
         ax.axis("off")
     axes[0].text(0.02, 0.98, "light 1: front left\nlight 2: behind, right", transform=axes[0].transAxes,
                  va="top", fontsize=9)
-    bar = fig.colorbar(im, ax=axes[1], fraction=0.046, pad=0.03)
+    bar = fig.colorbar(im, cax=fig.add_axes((0.59, 0.08, 0.012, 0.76)))
     bar.set_label("diffuse term (k_d = 1); blue: below black", fontsize=10)
     alpha = np.linspace(0.0, 180.0, 361)
     ax = axes[2]
