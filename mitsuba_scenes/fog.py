@@ -8,10 +8,14 @@ from .objects import FOV
 from .parts import material, rectangle, rgb, sensor
 from .registry import Parameter, scene
 
-__all__ = ["fog", "homogeneous", "ROOM"]
+__all__ = ["CAMERA", "CONE", "fog", "homogeneous", "HOUSING", "LAMP", "ROOM", "TARGET"]
 
 T = mi.ScalarTransform4f
 ROOM = 2.0          # half the room's width and depth; it is 2.5 high
+LAMP, TARGET = (-0.8, 2.3, -0.6), (0.3, 0.0, -0.4)     # the spotlight and the point its axis aims at
+CAMERA = (0.0, 1.2, 1.9)                              # the camera's position (inside the haze)
+CONE = {"exponent": 30.0, "cutoff_angle": 25.0}        # cosine_spot's falloff cos^e φ and its cut-off (degrees)
+HOUSING = 0.15      # radius of the clear air around the lamp: no scattering point nearer than this (bounded variance)
 
 
 def homogeneous(density: float, albedo: float) -> dict:
@@ -26,7 +30,10 @@ def homogeneous(density: float, albedo: float) -> dict:
        "cone of the spotlight stays invisible and the haze black. volpath scatters light out of the "
        "beam towards the camera: the cone glows, the haze brightens the whole room. OpenGL's fog adds one "
        "constant colour for that (local:fog=exp,fog_colour=...): it can brighten the haze, but not "
-       "draw the cone, its shadow in the haze, or the glow around the lamp.",
+       "draw the cone, its shadow in the haze, or the glow around the lamp. The lamp sits in a clear "
+       "housing (a ball of clear air, radius 0.15 m): with haze right up to a point light, the light a "
+       "path tracer samples from a scattering point at distance d is ∝ 1/d², whose variance diverges "
+       "(∫ d⁻⁴ d³x) and shows as fireflies.",
        ("atmospheric attenuation", "participating media", "fog", "spotlight", "in-scattering"),
        (Parameter("resolution", 64, "image size, N or WxH", kind="resolution"), FOV,
         Parameter("material", "phong", "material flavour", kind="str", choices=("phong", "mitsuba")),
@@ -37,14 +44,14 @@ def homogeneous(density: float, albedo: float) -> dict:
 def fog(**p):
     kind = p["material"]
     wall = material(kind, 0.6)
-    lamp, target = [-0.8, 2.3, -0.6], [0.3, 0.0, -0.4]
+    lamp, target = list(LAMP), list(TARGET)
     if p["light"] == "spot":
         light = {"type": "spot", "cutoff_angle": 22.0, "beam_width": 15.0, "intensity": rgb(p["intensity"]),
                  "to_world": T().look_at(origin=lamp, target=target, up=[0, 0, 1])}
     else:
-        light = {"type": "cosine_spot", "position": lamp, "exponent": 30.0, "cutoff_angle": 25.0,
+        light = {"type": "cosine_spot", "position": lamp, **CONE,
                  "direction": [t - l for t, l in zip(target, lamp)], "intensity": rgb(p["intensity"])}
-    camera = sensor(p["resolution"], origin=(0, 1.2, 1.9), target=(0, 0.9, -1.0), fov=p["fov"] + 25)
+    camera = sensor(p["resolution"], origin=CAMERA, target=(0, 0.9, -1.0), fov=p["fov"] + 25)
     camera["medium"] = {"type": "ref", "id": "haze"}
     return {
         "type": "scene",
@@ -64,4 +71,6 @@ def fog(**p):
         "ball": {"type": "sphere", "center": [0.3, 0.35, -0.4], "radius": 0.35,
                  "bsdf": material(kind, (0.7, 0.6, 0.3))},
         "light": light,
+        "housing": {"type": "sphere", "center": list(LAMP), "radius": HOUSING, "bsdf": {"type": "null"},
+                    "exterior": {"type": "ref", "id": "haze"}},
     }

@@ -10,8 +10,7 @@ import mitsuba_scenes
 from local_shading.errors import InputError
 
 from .. import metrics
-from ..studies import parameter_figures
-from . import diagrams, figures
+from . import diagrams, figures, fog_figure
 from .claims import claim, fmt
 from .common import command, erode, label, lum, panel, plane, rgb, shadow_mask
 from .formulas import svg
@@ -229,27 +228,12 @@ def _centre(y: np.ndarray) -> float:
     return float(y[(h - 1) // 2:h // 2 + 1, (w - 1) // 2:w // 2 + 1].mean())
 
 
-def _size(ctx, scene: str) -> str:
-    """``scene``'s resolution at the build's quality, listed in its manifest (a render outside the context)."""
-    width, height = ctx.quality.resolution(scene)
-    ctx.resolutions.append((ctx.section, scene, "fog_fit", width, height))
-    return f"{width}x{height}"
-
-
 def _attenuation(ctx, s) -> None:
-    """Atmospheric attenuation, when it is in this build: spectral's figure of the fog scene —
-    local with Beer–Lambert only, local + the fitted fog colour, volpath — with the sentence formatted
-    from its own numbers (compare.studies.parameter_figures). Its renders are not in the progress bar's plan."""
+    """Atmospheric scattering on the fog scene (compare.lecture.fog_figure): local with Beer–Lambert,
+    + the fitted fog colour, volpath, and the light still missing, with the claim that it is in the cone."""
     try:
-        result = ctx.measured(lambda: parameter_figures.attenuation(
-            ctx.folder() / "fog", store=ctx.store, resolution=_size(ctx, "fog"), spp=ctx.quality.spp,
-            ref_spp=ctx.quality.ref_spp))
+        fog_figure.add(ctx, s)
     except InputError as exc:
-        s.notes.append(f"Atmospheric attenuation is not shown: {exc}")
+        s.notes.append(f"Atmospheric scattering is not shown: {exc}")
         return
-    if result is None:        # the dry pass: its renders are not planned
-        return
-    png = next(p for p in map(str, result["files"]) if p.endswith("fog.png"))
-    s.figures.append(Figure("fog", "Atmospheric attenuation: local with Beer–Lambert, + a fitted fog colour, volpath",
-                            plot=ctx.rel(png), compare=False, caption=result["sentence"]))
     s.commands.append(command("compare fog --methods local,volpath"))

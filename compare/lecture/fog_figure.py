@@ -1,0 +1,159 @@
+r"""Part of section 7: atmospheric scattering on the ``fog`` scene — what a fog colour fakes and what it cannot.
+
+Four panels: ``local`` with Beer–Lambert only, ``local`` + the fitted fog colour
+(:func:`compare.studies.fog_fit.fit_fog_colour`), ``volpath`` (the mean of two independent halves, so
+its own noise is measured), and the light still missing after the fit on a colour bar that ends at
+its 99th percentile (a few noisy pixels would otherwise set the scale and flatten the map).
+
+The claim under it is geometric, not read off the picture: a pixel "crosses the lit cone" when its
+camera ray, before its first hit, passes through the spotlight's cone (out to the angle where
+cos^e φ falls to :data:`CONE_FRACTION` of the axis intensity). The missing light is concentrated
+there when its share of the missing light is well above the cone's share of the image.
+
+The figure renders at half the build's long side (each panel is drawn about 200 px wide anyway), volpath
+with two halves of 3/2 the build's reference spp: three times the samples per pixel of a full-size
+reference for about its cost (the lamp's clear housing, :data:`mitsuba_scenes.fog.HOUSING`, which
+bounds volpath's variance near the lamp, costs a null-boundary crossing per segment).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+import mitsuba_scenes
+import mitsuba_scenes.fog as fog_scene
+
+from .. import metrics
+from ..image import display
+from ..image.plots import pyplot, save_figure
+from ..studies import fog_fit
+from .claims import claim, fmt
+from .model import Figure
+
+__all__ = ["add", "cone_mask", "CONE_FRACTION", "PERCENTILE", "SCENE", "shares"]
+
+SCENE = "fog"
+PERCENTILE = 99.0         # the missing map's colour bar ends here
+CONE_FRACTION = 0.5       # the cone's edge: half the axis intensity, φ½ as in the spot diagram
+STEPS = 256               # points tested along each camera ray
+
+
+def cone_angle(exponent: float = fog_scene.CONE["exponent"], fraction: float = CONE_FRACTION) -> float:
+    """The angle φ (degrees) where cos^e φ = ``fraction``, within the spot's cut-off."""
+    phi = math.degrees(math.acos(fraction ** (1.0 / exponent))) if exponent > 0 else 90.0
+    return min(phi, fog_scene.CONE["cutoff_angle"])
+
+
+def cone_mask(p: np.ndarray, camera=fog_scene.CAMERA, lamp=fog_scene.LAMP, target=fog_scene.TARGET,
+              angle: float | None = None) -> np.ndarray:
+    """HxW bool: the camera ray to the first hit ``p`` (HxWx3, NaN where nothing is hit) passes
+    through the cone of half-angle ``angle`` (degrees) around the lamp's axis."""
+    angle = cone_angle() if angle is None else angle
+    o, l = np.asarray(camera, np.float64), np.asarray(lamp, np.float64)
+    axis = np.asarray(target, np.float64) - l
+    axis /= np.linalg.norm(axis)
+    hit = np.nan_to_num(np.asarray(p, np.float64), nan=0.0)
+    inside = np.zeros(hit.shape[:2], bool)
+    cos_edge = math.cos(math.radians(angle))
+    for s in (np.arange(STEPS) + 0.5) / STEPS:
+        x = o + s * (hit - o) - l
+        dist = np.linalg.norm(x, axis=2)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            inside |= (x @ axis) > cos_edge * dist
+    return inside & np.all(np.isfinite(p), axis=2)
+
+
+def shares(missing: np.ndarray, mask: np.ndarray) -> dict:
+    """Share of the image's pixels in ``mask`` and share of ``missing``'s luminance they hold."""
+    y = metrics.luminance(missing)
+    total = float(y.sum())
+    return {"pixels in the cone": float(mask.mean()),
+            "missing light in the cone": float(y[mask].sum()) / total if total > 0 else 0.0}
+
+
+def _renders(ctx):
+    """local (fog colour 0 and 1, one seed) and volpath's two halves at half the long side."""
+    q = ctx.quality
+    spec = ctx.spec(SCENE, long_side=max(16, q.long_side // 2))
+    half_spp = 3 * q.ref_spp // 2
+    a, b = (ctx.render(spec, fog_fit.REFERENCE, half_spp, seed) for seed in (1, 2))
+    clear = ctx.render(spec, "local:fog=exp", q.spp, 0)
+    unit = ctx.render(spec, "local:fog=exp,fog_colour=1", q.spp, 0)
+    return spec, a, b, clear, unit
+
+
+def _draw(png, images: dict, missing: np.ndarray) -> float:
+    """The four panels; returns the colour bar's top (the missing map's 99th percentile)."""
+    plt = pyplot()
+    fig, axes = plt.subplots(1, 4, figsize=(11, 2.9))
+    for ax, (title, image) in zip(axes, images.items()):
+        ax.imshow(display.encode(image), interpolation="nearest")
+        ax.set_title(title, fontsize=9)
+        ax.axis("off")
+    y = metrics.luminance(missing)
+    top = float(np.percentile(y, PERCENTILE)) or 1.0
+    im = axes[3].imshow(y, cmap="viridis", vmin=0, vmax=top, interpolation="nearest")
+    axes[3].set_title("missing after the fit (luminance)", fontsize=9)
+    axes[3].axis("off")
+    bar = fig.colorbar(im, ax=axes[3], fraction=0.046, pad=0.04, extend="max")
+    bar.set_label(f"scale ends at the {PERCENTILE:.0f}th percentile ({top:.3g})", fontsize=7)
+    save_figure(fig, png)
+    return top
+
+
+def numbers(ctx, spec, a, b, clear, unit) -> dict:
+    """The fit, the missing light and its share in the cone, and volpath's own noise."""
+    reference = 0.5 * (a.image.astype(np.float64) + b.image)
+    fit = fog_fit.fit_fog_colour(reference, clear.image, unit.image)
+    missing = fog_fit.in_scattered(reference, clear.image)
+    left = fog_fit.in_scattered(reference, fit["image"])
+    total = float(metrics.luminance(reference).sum()) or 1.0
+    p, _ = ctx.positions(spec)
+    cone = cone_mask(p)
+    y_a, y_b = metrics.luminance(a.image), metrics.luminance(b.image)
+    # the mean's noise from its two halves: Var(mean) = E[(a − b)²] / 4
+    noise = math.sqrt(float(np.mean((y_a - y_b) ** 2)) / 4.0) / max(float(metrics.luminance(reference).mean()), 1e-12)
+    return {"reference": reference.astype(np.float32), "fit": fit, "left": left, "cone": cone,
+            "missing": float(metrics.luminance(missing).sum()) / total,
+            "after fit": float(metrics.luminance(left).sum()) / total,
+            "noise": noise, **shares(left, cone)}
+
+
+def add(ctx, s) -> None:
+    """The fog figure, its caption and the claim that the light a fog colour misses is in the lit cone."""
+    spec, a, b, clear, unit = _renders(ctx)
+    v = ctx.measured(lambda: numbers(ctx, spec, a, b, clear, unit),
+                     dry={"fit": {"fog_colour": [0.0] * 3}, "missing": 0.0, "after fit": 0.0, "noise": 0.0,
+                          "pixels in the cone": 0.0, "missing light in the cone": 0.0})
+    png = ctx.path("fog.png")
+    top = ctx.measured(lambda: _draw(png, {"local: attenuation only": clear.image,
+                                           "local + fog colour (fitted)": v["fit"]["image"],
+                                           f"volpath, {a.spp + b.spp} spp": v["reference"]}, v["left"]), dry=0.0)
+    colour = ", ".join(fmt(c) for c in v["fit"]["fog_colour"])
+    width, height = spec_size(spec)
+    s.figures.append(Figure(
+        "fog", "Atmospheric scattering: local with Beer–Lambert, + a fitted fog colour, volpath, what is still missing",
+        plot=ctx.rel(png), compare=False,
+        caption=f"Local attenuation alone misses {100 * v['missing']:.0f} % of volpath's light: what the haze "
+                f"scatters towards the camera (and the light bounced between the walls, which local lacks too). The best constant fog "
+                f"colour ({colour}) brings that to {100 * v['after fit']:.0f} %. The last panel is what is still "
+                f"missing, its colour bar ending at its {PERCENTILE:.0f}th percentile ({top:.3g}; the brighter "
+                f"pixels are drawn yellow). volpath: {a.spp + b.spp} spp at {width}×{height}, the mean of two "
+                f"halves; its own noise (from the halves) is {100 * v['noise']:.1f} % of its mean brightness (RMS)."))
+    s.claims.append(claim(
+        f"A constant fog colour cannot draw the beam: of the light still missing after the fit, "
+        f"{100 * v['missing light in the cone']:.0f} % is in the pixels whose ray crosses the spotlight's cone "
+        f"(out to φ = {cone_angle():.0f}°, where cos^e φ = {CONE_FRACTION:g}), which are only "
+        f"{100 * v['pixels in the cone']:.0f} % of the image: in-scattering lights the haze where the light is.",
+        "share of the missing light in the cone > 2 × the cone's share of the pixels",
+        {k: v[k] for k in ("missing light in the cone", "pixels in the cone")},
+        lambda w: w["missing light in the cone"] > 2 * w["pixels in the cone"],
+        otherwise="At this quality the light still missing after the fit is not concentrated in the spotlight's cone."))
+    s.values["fog"] = {k: v[k] for k in ("missing", "after fit", "noise", "pixels in the cone",
+                                         "missing light in the cone")}
+
+
+def spec_size(spec) -> tuple[int, int]:
+    return mitsuba_scenes.parse_resolution(dict(spec.params)["resolution"])
