@@ -105,6 +105,10 @@ def irradiance(png: Path, distance: tuple, angle: tuple, formats=("svg",)) -> li
     a.loglog(dd, (d[0] / dd) ** 2, "-", color="0.3", label="1/d²")
     a.set_xlabel("distance d of the light (height above the plane)", fontsize=10)
     a.set_ylabel("irradiance E, relative to E(d₀)", fontsize=10)
+    # plain ticks at the measured heights and at (d₀/d)² (log axes' default 6×10⁻¹ labels collide)
+    a.set_xticks(list(d), [f"{x:g}" for x in d])
+    a.set_yticks([(d[0] / x) ** 2 for x in d], [_fraction((d[0] / x) ** 2) for x in d])
+    a.minorticks_off()
     a.legend(fontsize=9)
     a.grid(True, which="both", alpha=0.3)
     theta, ratio = angle
@@ -116,6 +120,12 @@ def irradiance(png: Path, distance: tuple, angle: tuple, formats=("svg",)) -> li
     b.legend(fontsize=9)
     b.grid(True, alpha=0.3)
     return save(fig, png, formats)
+
+
+def _fraction(value: float) -> str:
+    """``value`` as 1/k when k is a whole number (1/4, 1/16), else as a plain number."""
+    k = 1.0 / value if value else 0.0
+    return "1" if abs(value - 1) < 1e-9 else f"1/{k:.0f}" if value < 1 and abs(k - round(k)) < 1e-9 else f"{value:g}"
 
 
 def spectra(png: Path, surfaces: dict, lamps: dict, marks=(), formats=("svg",)) -> list[Path]:

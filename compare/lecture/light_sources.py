@@ -10,9 +10,9 @@ import mitsuba_scenes
 from local_shading.errors import InputError
 
 from .. import metrics
-from . import diagrams, figures, fog_figure
+from . import diagrams, figures, fog_figure, light_mixing
 from .claims import claim, fmt
-from .common import command, erode, label, lum, panel, plane, rgb, shadow_mask
+from .common import command, erode, lum, panel, plane
 from .formulas import svg
 from .model import Figure, Panel, Section
 
@@ -42,6 +42,7 @@ def build(ctx) -> Section:
     p, n = ctx.positions("light-types")
     floor = erode(plane(p, n, 1, 0.0, 1.0), 1)
     _soft_shadows(ctx, s, renders, floor)
+    _spot_kinds(ctx, s, renders, floor)
     _spot(ctx, s, floor)
     _inverse_square(ctx, s)
     slope, cos_error = _irradiance(ctx, s)
@@ -108,6 +109,37 @@ def _ambient(ctx, s, sky_renders) -> None:
         f"fills part of the shadow).",
         "floor next to the ball: local < 70 %, path < 95 % of the open floor", sky,
         lambda v: v["local under"] < 0.7 * v["local open"] and v["path under"] < 0.95 * v["path open"]))
+
+
+def falloff_shares(spot: np.ndarray, point: np.ndarray, floor: np.ndarray) -> dict:
+    """A spotlight's falloff read off the floor: spot / point (same position and intensity, so the ratio is
+    the falloff at each pixel's angle). Of the floor it lights (ratio > 1 %): the share at full intensity
+    (ratio > 0.99) and the share in between (1–99 %)."""
+    y_s, y_p = metrics.luminance(spot), metrics.luminance(point)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ratio = np.where(floor & (y_p > 1e-4), y_s / y_p, np.nan)
+    lit = ratio > 0.01
+    n = max(int(lit.sum()), 1)
+    return {"full": float((ratio > 0.99).sum()) / n, "between": float((lit & (ratio <= 0.99)).sum()) / n}
+
+
+def _spot_kinds(ctx, s, renders, floor) -> None:
+    """Mitsuba's spot (flat, then a linear edge) against the lecture's cosine_spot (cos^e from the axis)."""
+    point = renders["point"][0].image
+    spot = mitsuba_scenes.build("light-types", light="spot")["light"]
+    e = mitsuba_scenes.build("light-types", light="cosine_spot")["light"]["exponent"]
+    v = {k: ctx.measured(lambda k=k: falloff_shares(renders[k][0].image, point, floor), dry={"full": 0.0, "between": 0.0})
+         for k in ("spot", "cosine_spot")}
+    s.claims.append(claim(
+        f"The two spotlights of the row differ in their falloff. Mitsuba's spot is flat inside its beam (beam_width "
+        f"{spot['beam_width']:g}°) and falls linearly in angle to 0 at its cut-off ({spot['cutoff_angle']:g}°): on {100 * v['spot']['full']:.0f} % of the floor "
+        f"it lights it gives the full intensity (spot / point light ≥ 0.99). The lecture's cosine_spot is I₀ cos^e φ "
+        f"(e = {e:g}): full only on its axis ({100 * v['cosine_spot']['full']:.1f} % of its pool), and then smoothly "
+        f"less, with no edge.",
+        "floor lit (spot / point > 1 %) at ≥ 99 % of the point light: spot > 30 %, cosine_spot < 5 %",
+        {"spot full": v["spot"]["full"], "cosine_spot full": v["cosine_spot"]["full"],
+         "spot between": v["spot"]["between"], "cosine_spot between": v["cosine_spot"]["between"]},
+        lambda w: w["spot full"] > 0.3 and w["cosine_spot full"] < 0.05))
 
 
 def _soft_shadows(ctx, s, renders, floor) -> None:
@@ -201,24 +233,8 @@ def _irradiance(ctx, s) -> tuple[float, float]:
 
 
 def _multiple(ctx, s) -> np.ndarray:
-    """Several coloured lights at once: the mean RGB of the floor where all three reach."""
-    lo = ctx.render("multiple-lights", "local")
-    free = ctx.render("multiple-lights", "local:shadows=false")
-    p, n = ctx.positions("multiple-lights")
-    floor = erode(plane(p, n, 1, 0.0, 1.0), 1)
-    lit_all = floor & ~shadow_mask(lo.image, free.image, 0.05)
-    colour = rgb(lo.image, lit_all)
-    spread = float(colour.max() / max(colour.min(), 1e-9)) if np.all(np.isfinite(colour)) else float("nan")
-    s.figures.append(Figure("multiple", "Three coloured point lights, summed by the local model", [
-        panel(ctx, "multi-local", lo, label("local")),
-        panel(ctx, "multi-noshadow", free, "local, no shadow rays")]))
-    s.claims.append(claim(
-        "Where all three lights reach, the floor is not white: its colour depends on how far each light is.",
-        "on the floor lit by all three, max/min channel > 1.2 or luminance < 0.8",
-        {"R": colour[0], "G": colour[1], "B": colour[2], "max/min": spread},
-        lambda v: v["max/min"] > 1.2 or metrics.luminance(np.array([[[v["R"], v["G"], v["B"]]]]))[0, 0] < 0.8,
-        otherwise="Where all three lights reach, the floor is close to white."))
-    return colour
+    """Several coloured lights at once (compare.lecture.light_mixing): the mean RGB of the floor where all three reach."""
+    return light_mixing.add(ctx, s)
 
 
 def _centre(y: np.ndarray) -> float:
