@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
+import numpy as np
+
+import mitsuba_scenes
+
 from .. import metrics
 from ..engine import methods as methods_mod
 from . import diagrams, figures, raster_section
 from .claims import claim, fmt
-from .common import ball, command, label, lum, panel
+from .common import ball, command, erode, label, lum, panel
 from .formulas import svg
 from .light_matter import GLASS, MIRROR
 from .model import Figure, Section
@@ -50,6 +54,7 @@ def build(ctx) -> Section:
         "glass-ball luminance under local < 10 % of Whitted's",
         {"local": lum(local.image, glass), "whitted": lum(whitted.image, glass)},
         lambda v: v["local"] < 0.10 * v["whitted"]))
+    _glass_shadow(ctx, s, scene, whitted, reference, p)
 
     _ladder(ctx, s)
 
@@ -61,6 +66,40 @@ def build(ctx) -> Section:
     s.commands = [command(f"compare {scene} --methods local,whitted"),
                   command(f"compare {LADDER_SCENE} --methods depth:2,depth:3,depth:4,depth:5")]
     return s
+
+
+def behind_sphere(p: np.ndarray, light, centre, radius: float) -> np.ndarray:
+    """HxW bool: the segment from the first hit ``p`` (HxWx3, NaN where nothing is hit) to the point
+    ``light`` passes through the sphere (centre, radius) — the sphere's shadow, drawn geometrically."""
+    o = np.asarray(p, np.float64)
+    d = np.asarray(light, np.float64) - o
+    m = o - np.asarray(centre, np.float64)
+    a, b, c = np.sum(d * d, axis=2), np.sum(m * d, axis=2), np.sum(m * m, axis=2) - radius ** 2
+    with np.errstate(invalid="ignore"):
+        disc = b * b - a * c
+        root = np.sqrt(np.maximum(disc, 0.0))
+        near, far = (-b - root) / a, (-b + root) / a
+        return (disc > 0) & (far > 1e-4) & (near < 1.0) & np.isfinite(disc)
+
+
+def _glass_shadow(ctx, s, scene, whitted, reference, p) -> None:
+    """Whitted's shadow rays stop at glass: the glass ball's shadow is black, where light through the glass
+    would be a caustic that no ray traced back from the floor can find."""
+    light = mitsuba_scenes.build(scene)["light"]["position"]
+    floor = erode(np.abs(p[:, :, 1]) < 1e-3, 2)
+    under_glass = erode(floor & behind_sphere(p, light, *GLASS) & ~behind_sphere(p, light, *MIRROR), 1)
+    open_floor = floor & ~behind_sphere(p, light, *GLASS) & ~behind_sphere(p, light, *MIRROR)
+    v = {"whitted, glass shadow": lum(whitted.image, under_glass), "whitted, open floor": lum(whitted.image, open_floor),
+         "path, glass shadow": lum(reference.image, under_glass)}
+    s.claims.append(claim(
+        f"The glass ball casts a black shadow under Whitted ray tracing (luminance {fmt(v['whitted, glass shadow'])} "
+        f"against {fmt(v['whitted, open floor'])} on the open floor): its shadow rays treat glass as opaque. "
+        "Light does pass through the glass, focused into a caustic, but from a floor point only isolated bent paths "
+        "lead through the ball to a point light, and a shadow ray, aimed straight at the light, cannot follow them: "
+        "a caustic needs tracing from the light (§9). The path tracer's shadow is grey "
+        f"({fmt(v['path, glass shadow'])}): light bounced off the floor and the wall, still no caustic.",
+        "in the glass ball's shadow (drawn geometrically from the point light): Whitted < 1 % of the open floor",
+        v, lambda w: w["whitted, open floor"] > 0 and w["whitted, glass shadow"] < 0.01 * w["whitted, open floor"]))
 
 
 def _rays(ctx, s) -> None:
