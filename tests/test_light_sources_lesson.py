@@ -191,3 +191,30 @@ def test_whitteds_glass_shadow_is_black_and_paths_is_not(store, tmp_path):
     assert shade.sum() > 20
     assert luminance(whitted.image)[shade].max() == 0.0                 # no light at all through the glass
     assert luminance(reference.image)[shade].mean() > 0.01               # the path tracer's bounced light
+
+
+# -- extinction ---------------------------------------------------------------------------------------------
+def test_haze_path_is_lamp_to_surface_to_camera_less_the_housing():
+    lamp, camera = np.array(fog_scene.LAMP), np.array(fog_scene.CAMERA)
+    on_housing = lamp + [fog_scene.HOUSING, 0, 0]
+    p = np.array([[[0.3, 0.0, -0.4], on_housing]])
+    d = fog_figure.haze_path(p)
+    expected = np.linalg.norm(p[0, 0] - camera) + np.linalg.norm(p[0, 0] - lamp) - fog_scene.HOUSING
+    assert d[0, 0] == pytest.approx(expected) and np.isnan(d[0, 1])
+
+
+def test_transmittance_bins_recover_sigma_t_from_an_exact_exponential():
+    rng = np.random.default_rng(1)
+    d = rng.uniform(2, 6, (30, 30))
+    clear = np.repeat(rng.uniform(0.2, 1.0, (30, 30, 1)), 3, axis=2)
+    hazy = clear * np.exp(-0.3 * d)[..., None]
+    assert fog_figure.transmittance_bins(hazy, clear, d)["sigma_t"] == pytest.approx(0.3, rel=2e-3)   # bins: Jensen
+
+
+def test_volpaths_absorbing_haze_fades_as_beer_lambert(ctx):
+    """Mitsuba's volpath (not our code) with an absorbing haze: the fitted σ_t is the scene's density."""
+    s = Section("light-sources", 7, "t", [])
+    fog_figure.add_extinction(ctx, s)
+    c = _claim(s, "An object seen through a haze fades")
+    assert c.holds, c.values
+    assert c.values["scene"] == 0.25

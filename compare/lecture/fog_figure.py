@@ -32,7 +32,8 @@ from ..studies import fog_fit
 from .claims import claim, fmt
 from .model import Figure
 
-__all__ = ["add", "cone_mask", "CONE_FRACTION", "PERCENTILE", "SCENE", "shares"]
+__all__ = ["add", "add_extinction", "cone_mask", "CONE_FRACTION", "haze_path", "PERCENTILE", "SCENE", "shares",
+           "transmittance_bins"]
 
 SCENE = "fog"
 PERCENTILE = 99.0         # the missing map's colour bar ends here
@@ -157,3 +158,81 @@ def add(ctx, s) -> None:
 
 def spec_size(spec) -> tuple[int, int]:
     return mitsuba_scenes.parse_resolution(dict(spec.params)["resolution"])
+
+
+# -- extinction: Beer–Lambert measured on volpath ----------------------------------------------------------
+EXTINCTION_SPP = 32       # volpath's free-flight transmittance is 0 or 1 per sample: pixels are binned by distance
+BINS = 12
+
+
+def haze_path(p: np.ndarray, camera=fog_scene.CAMERA, lamp=fog_scene.LAMP, housing=fog_scene.HOUSING) -> np.ndarray:
+    """HxW: the length of haze light crosses to reach the camera from the first hit ``p`` — lamp → p (less the
+    lamp's clear housing) plus p → camera; NaN where nothing is hit or the hit is the housing itself."""
+    q = np.asarray(p, np.float64)
+    to_lamp = np.linalg.norm(q - np.asarray(lamp), axis=2)
+    d = np.linalg.norm(q - np.asarray(camera), axis=2) + to_lamp - housing
+    return np.where(to_lamp > housing + 1e-3, d, np.nan)
+
+
+def transmittance_bins(hazy: np.ndarray, clear: np.ndarray, d: np.ndarray, bins: int = BINS) -> dict:
+    """Directly lit pixels (clear luminance above 5 % of its 99th percentile) binned by haze length ``d``: the
+    ratio of the bins' summed luminances hazy / clear, and σ_t fitted to them through the origin (log T = −σ_t d)."""
+    y_h, y_c = metrics.luminance(hazy), metrics.luminance(clear)
+    lit = np.isfinite(d) & (y_c > 0.05 * np.percentile(y_c, 99))
+    edges = np.quantile(d[lit], np.linspace(0, 1, bins + 1)) if lit.any() else np.linspace(0, 1, bins + 1)
+    centres, ratios = [], []
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        m = lit & (d >= lo) & (d <= hi)
+        if m.sum() >= 4 and y_c[m].sum() > 0:
+            centres.append(float(d[m].mean()))
+            ratios.append(float(y_h[m].sum() / y_c[m].sum()))
+    x, t = np.array(centres), np.array(ratios)
+    ok = t > 0
+    sigma = float(-np.sum(x[ok] * np.log(t[ok])) / np.sum(x[ok] ** 2)) if ok.any() else float("nan")
+    return {"d": x, "T": t, "sigma_t": sigma}
+
+
+def _draw_extinction(png, bins: dict, sigma_scene: float) -> None:
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(5, 3.2))
+    dd = np.linspace(0, max(bins["d"].max(), 1.0) * 1.05, 100)
+    ax.plot(dd, np.exp(-sigma_scene * dd), "-", color="0.3", label=f"e^(−σ_t d), σ_t = {sigma_scene:g} /m (the scene)")
+    ax.plot(bins["d"], bins["T"], "o", ms=6, label="volpath, absorbing haze / clear air")
+    ax.set_xlabel("length of haze the light crosses, d (m): lamp → surface → camera", fontsize=9)
+    ax.set_ylabel("transmittance T", fontsize=9)
+    ax.set_ylim(0, 1.05)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    save_figure(fig, png)
+
+
+def add_extinction(ctx, s) -> None:
+    """The fog scene with a purely absorbing haze (albedo 0) against clear air, both with volpath at max_depth 2
+    (direct light only): the ratio per distance bin against e^(−σ_t d)."""
+    spec_args = {"long_side": max(16, ctx.quality.long_side // 2), "albedo": 0.0}
+    hazy_spec = ctx.spec(SCENE, **spec_args)
+    clear_spec = ctx.spec(SCENE, **{**spec_args, "density": 0.0})
+    sigma = float(dict(hazy_spec.params).get("density", _default("density")))
+    hazy = ctx.render(hazy_spec, "voldepth:2", EXTINCTION_SPP, 3)
+    clear = ctx.render(clear_spec, "voldepth:2", EXTINCTION_SPP, 3)
+    p, _ = ctx.positions(clear_spec)
+    bins = ctx.measured(lambda: transmittance_bins(hazy.image, clear.image, haze_path(p)),
+                        dry={"d": np.ones(1), "T": np.ones(1), "sigma_t": sigma})
+    png = ctx.path("extinction.png")
+    ctx.measured(lambda: _draw_extinction(png, bins, sigma))
+    s.figures.append(Figure(
+        "extinction", "Extinction: what a haze takes away, e^(−σ_t d), measured on volpath", plot=ctx.rel(png),
+        compare=False,
+        caption=f"The fog scene with a haze that only absorbs (albedo 0), divided by the same scene in clear air, "
+                f"both volpath with direct light only ({EXTINCTION_SPP} spp each). Each point is the lit pixels "
+                f"whose light crossed about d metres of haze (lamp to surface to camera, the lamp's clear housing "
+                f"left out), summed: light fades as e^(−σ_t d), Beer–Lambert — what local's attenuation computes."))
+    s.claims.append(claim(
+        f"An object seen through a haze fades as e^(−σ_t d): fitted to volpath's transmittance, σ_t = "
+        f"{bins['sigma_t']:.3f} per metre; the scene's haze has {sigma:g}.",
+        "σ_t fitted through the origin to log T against d within 3 % of the scene's density",
+        {"fitted": bins["sigma_t"], "scene": sigma}, lambda v: abs(v["fitted"] / v["scene"] - 1) < 0.03))
+
+
+def _default(name: str) -> float:
+    return float(next(q["default"] for q in mitsuba_scenes.describe(SCENE)["parameters"] if q["name"] == name))

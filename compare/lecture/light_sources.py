@@ -249,6 +249,7 @@ def _attenuation(ctx, s) -> None:
     + the fitted fog colour, volpath, and the light still missing, with the claim that it is in the cone."""
     try:
         fog_figure.add(ctx, s)
+        fog_figure.add_extinction(ctx, s)
     except InputError as exc:
         s.notes.append(f"Atmospheric scattering is not shown: {exc}")
         return
