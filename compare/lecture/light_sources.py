@@ -68,7 +68,10 @@ def _types(ctx, s) -> dict:
         local_panels.append(panel(ctx, f"local-{t}", lo, f"{SHOWN_AS.get(t, t)}: local"))
         path_panels.append(panel(ctx, f"path-{t}", gl, f"{SHOWN_AS.get(t, t)}: path"))
     s.figures.append(Figure("types", "One still life under each kind of light: local (top) and path (bottom)",
-                            local_panels + path_panels))
+                            local_panels + path_panels,
+                            caption="spot is Mitsuba's spotlight (full intensity inside one angle, fading linearly "
+                                    "to 0 at a second, its cut-off); cosine_spot is the lecture's I₀ cos^e φ, "
+                                    "brightest on its axis and fading smoothly (measured below)."))
     return renders
 
 
