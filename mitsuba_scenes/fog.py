@@ -15,7 +15,7 @@ ROOM = 2.0          # half the room's width and depth; it is 2.5 high
 LAMP, TARGET = (-0.8, 2.3, -0.6), (0.3, 0.0, -0.4)     # the spotlight and the point its axis aims at
 CAMERA = (0.0, 1.2, 1.9)                              # the camera's position (inside the haze)
 CONE = {"exponent": 30.0, "cutoff_angle": 25.0}        # cosine_spot's falloff cos^e φ and its cut-off (degrees)
-HOUSING = 0.15      # radius of the clear air around the lamp: no scattering point nearer than this (bounded variance)
+HOUSING = 0.15      # the lecture's clear air around the lamp (parameter housing): bounded variance, no fireflies
 
 
 def homogeneous(density: float, albedo: float) -> dict:
@@ -30,17 +30,19 @@ def homogeneous(density: float, albedo: float) -> dict:
        "cone of the spotlight stays invisible and the haze black. volpath scatters light out of the "
        "beam towards the camera: the cone glows, the haze brightens the whole room. OpenGL's fog adds one "
        "constant colour for that (local:fog=exp,fog_colour=...): it can brighten the haze, but not "
-       "draw the cone, its shadow in the haze, or the glow around the lamp. The lamp sits in a clear "
-       "housing (a ball of clear air, radius 0.15 m): with haze right up to a point light, the light a "
-       "path tracer samples from a scattering point at distance d is ∝ 1/d², whose variance diverges "
-       "(∫ d⁻⁴ d³x) and shows as fireflies.",
+       "draw the cone, its shadow in the haze, or the glow around the lamp. housing > 0 puts the lamp in a "
+       "ball of clear air: with haze right up to a point light, the light a path tracer samples from a "
+       "scattering point at distance d is ∝ 1/d², whose variance diverges (∫ d⁻⁴ d³x) and shows as "
+       "fireflies in volpath; methods without media (path, ptracer, bdpt) see the ball's boundary as opaque.",
        ("atmospheric attenuation", "participating media", "fog", "spotlight", "in-scattering"),
        (Parameter("resolution", 64, "image size, N or WxH", kind="resolution"), FOV,
         Parameter("material", "phong", "material flavour", kind="str", choices=("phong", "mitsuba")),
         Parameter("density", 0.25, "extinction σ_t of the haze (1/m); 0 is clear air", low=0.0, high=50.0),
         Parameter("albedo", 0.8, "single-scattering albedo of the haze (0: it only absorbs)", low=0.0, high=1.0),
         Parameter("light", "cosine_spot", "the lamp", kind="str", choices=("cosine_spot", "spot")),
-        Parameter("intensity", 40.0, "intensity of the lamp on its axis (W/sr)", low=0.0, high=1e5)))
+        Parameter("intensity", 40.0, "intensity of the lamp on its axis (W/sr)", low=0.0, high=1e5),
+        Parameter("housing", 0.0, "radius (m) of clear air around the lamp, a null-BSDF ball; 0: none",
+                  low=0.0, high=0.2)))
 def fog(**p):
     kind = p["material"]
     wall = material(kind, 0.6)
@@ -53,6 +55,9 @@ def fog(**p):
                  "direction": [t - l for t, l in zip(target, lamp)], "intensity": rgb(p["intensity"])}
     camera = sensor(p["resolution"], origin=CAMERA, target=(0, 0.9, -1.0), fov=p["fov"] + 25)
     camera["medium"] = {"type": "ref", "id": "haze"}
+    housing = {} if p["housing"] <= 0 else {"housing": {
+        "type": "sphere", "center": list(LAMP), "radius": float(p["housing"]), "bsdf": {"type": "null"},
+        "exterior": {"type": "ref", "id": "haze"}}}
     return {
         "type": "scene",
         "haze": homogeneous(p["density"], p["albedo"]),
@@ -71,6 +76,5 @@ def fog(**p):
         "ball": {"type": "sphere", "center": [0.3, 0.35, -0.4], "radius": 0.35,
                  "bsdf": material(kind, (0.7, 0.6, 0.3))},
         "light": light,
-        "housing": {"type": "sphere", "center": list(LAMP), "radius": HOUSING, "bsdf": {"type": "null"},
-                    "exterior": {"type": "ref", "id": "haze"}},
+        **housing,
     }

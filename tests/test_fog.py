@@ -93,7 +93,7 @@ def fog_scene(**params):
 def test_zero_density_is_the_image_without_a_medium_exactly():
     with_medium = fog_scene(density=0.0)
     without = fog_scene(density=0.0)
-    del without["haze"], without["sensor"]["medium"], without["housing"]
+    del without["haze"], without["sensor"]["medium"]
     for options in ({"type": "local"}, {"type": "local", "fog": "exp", "fog_colour": "0.3,0.2,0.1"}):
         a, b = render(with_medium, options, spp=2), render(without, options, spp=2)
         assert np.array_equal(a, b)

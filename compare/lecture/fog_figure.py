@@ -12,8 +12,9 @@ there when its share of the missing light is well above the cone's share of the 
 
 The figure renders at half the build's long side (each panel is drawn about 200 px wide anyway), volpath
 with two halves of 3/2 the build's reference spp: three times the samples per pixel of a full-size
-reference for about its cost (the lamp's clear housing, :data:`mitsuba_scenes.fog.HOUSING`, which
-bounds volpath's variance near the lamp, costs a null-boundary crossing per segment).
+reference for about its cost. Its renders put the lamp in a ball of clear air (the scene's ``housing``,
+:data:`mitsuba_scenes.fog.HOUSING`): with haze right up to a point light volpath's variance diverges (its
+light samples ∝ 1/d²) and the panel was fireflies; the ball bounds it, for a null-boundary crossing per segment.
 """
 
 from __future__ import annotations
@@ -77,7 +78,7 @@ def shares(missing: np.ndarray, mask: np.ndarray) -> dict:
 def _renders(ctx):
     """local (fog colour 0 and 1, one seed) and volpath's two halves at half the long side."""
     q = ctx.quality
-    spec = ctx.spec(SCENE, long_side=max(16, q.long_side // 2))
+    spec = ctx.spec(SCENE, long_side=max(16, q.long_side // 2), housing=fog_scene.HOUSING)
     half_spp = 3 * q.ref_spp // 2
     a, b = (ctx.render(spec, fog_fit.REFERENCE, half_spp, seed) for seed in (1, 2))
     clear = ctx.render(spec, "local:fog=exp", q.spp, 0)
@@ -142,7 +143,10 @@ def add(ctx, s) -> None:
                 f"colour ({colour}) brings that to {100 * v['after fit']:.0f} %. The last panel is what is still "
                 f"missing, its colour bar ending at its {PERCENTILE:.0f}th percentile ({top:.3g}; the brighter "
                 f"pixels are drawn yellow). volpath: {a.spp + b.spp} spp at {width}×{height}, the mean of two "
-                f"halves; its own noise (from the halves) is {100 * v['noise']:.1f} % of its mean brightness (RMS)."))
+                f"halves; its own noise (from the halves) is {100 * v['noise']:.1f} % of its mean brightness (RMS). "
+                f"The lamp sits in a ball of clear air ({100 * fog_scene.HOUSING:.0f} cm): with haze right up to a "
+                f"point light, the light volpath samples from a scattering point at distance d grows as 1/d² and "
+                f"its variance has no bound — the panel would be fireflies."))
     s.claims.append(claim(
         f"A constant fog colour cannot draw the beam: of the light still missing after the fit, "
         f"{100 * v['missing light in the cone']:.0f} % is in the pixels whose ray crosses the spotlight's cone "
@@ -209,7 +213,7 @@ def _draw_extinction(png, bins: dict, sigma_scene: float) -> None:
 def add_extinction(ctx, s) -> None:
     """The fog scene with a purely absorbing haze (albedo 0) against clear air, both with volpath at max_depth 2
     (direct light only): the ratio per distance bin against e^(−σ_t d)."""
-    spec_args = {"long_side": max(16, ctx.quality.long_side // 2), "albedo": 0.0}
+    spec_args = {"long_side": max(16, ctx.quality.long_side // 2), "albedo": 0.0, "housing": fog_scene.HOUSING}
     hazy_spec = ctx.spec(SCENE, **spec_args)
     clear_spec = ctx.spec(SCENE, **{**spec_args, "density": 0.0})
     sigma = float(dict(hazy_spec.params).get("density", _default("density")))
