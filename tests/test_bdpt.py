@@ -384,18 +384,16 @@ def test_the_loop_kernel_does_not_grow_with_depth():
     assert images[0].mean() < images[1].mean()      # the depth did reach the kernel: more bounces, more light
 
 
-def test_unbounded_is_deterministic_in_one_pass_and_in_many():
-    """max_depth −1: the same seed gives the same image bit for bit, in one pass and in passes of 8 samples
-    (pass_bytes = 65536). The light vertex cache is the pass's, so the two splits are two estimates: their
-    means agree within 3 % (a render's mean varies by 0.54 % between seeds here, measured: 3 % is ~4 SD of the difference)."""
+def test_unbounded_is_deterministic_and_does_not_depend_on_the_pass_split():
+    """max_depth −1: the same seed gives the same image bit for bit, in one pass or in passes of 9 samples
+    (pass_bytes = 65536), since each sample's random stream is keyed by its number in the image."""
     from global_shading.bdpt.loop import BYTES_PER_SAMPLE
     scene = load("cornell-box", resolution=16)
     one = mi.load_dict({"type": "bdpt", "max_depth": -1})
     split = mi.load_dict({"type": "bdpt", "max_depth": -1, "pass_bytes": 1 << 16})
     assert (1 << 16) // BYTES_PER_SAMPLE < 16 * 16 * 4
-    a, b, c, d = (np.array(mi.render(scene, integrator=i, spp=4, seed=3)) for i in (one, one, split, split))
-    assert np.array_equal(a, b) and np.array_equal(c, d)
-    assert abs(a.mean() / c.mean() - 1) < 0.03, (a.mean(), c.mean())
+    a, b, c = (np.array(mi.render(scene, integrator=i, spp=4, seed=3)) for i in (one, one, split))
+    assert np.array_equal(a, b) and np.array_equal(a, c)
 
 
 @pytest.mark.parametrize("name", ["glass", "mirror"])

@@ -35,8 +35,6 @@ I. Georgiev, "Implementing vertex connection and merging", technical report, Saa
 
 from __future__ import annotations
 
-from typing import NamedTuple
-
 import drjit as dr
 import mitsuba as mi
 
@@ -45,7 +43,6 @@ from .mis import BETA
 from .vertex import adjoint_correction, cos_at
 
 LIGHT_VERTICES = 64
-CONNECTIONS = 1       # n_c: the light vertices of the pass's cache each camera vertex is joined to
 UNBOUNDED = 1 << 30     # max_depth = −1: the walks end by Russian roulette alone
 
 
@@ -55,13 +52,10 @@ def mis(x):
 
 
 class LightVertex:
-    """A stored light vertex y_j (j ≥ 1) of every sample: flat arrays of LIGHT_VERTICES · n, y_j of sample i
-    in slot (j − 1) · n + i. Its d_VC is split by the rate of its strategies' terms (``dvc``: 1, next-event
-    estimation and emitter hits; ``dvc_r``: the pass's rate r of the connections, known after the walk);
-    its d_VCM's rate is 1 at j = 1, r beyond."""
+    """A stored light vertex y_j (j ≥ 1), for every sample and j: flat arrays of n · LIGHT_VERTICES."""
     DRJIT_STRUCT = {"p": mi.Point3f, "n": mi.Normal3f, "sh_n": mi.Normal3f, "sh_s": mi.Vector3f, "uv": mi.Point2f,
-                    "wi": mi.Vector3f, "bsdf": mi.UInt32, "beta": mi.Spectrum, "dvcm": mi.Float, "dvc": mi.Float,
-                    "dvc_r": mi.Float, "depth": mi.UInt32, "valid": mi.Bool}
+                    "wi": mi.Vector3f,
+                    "bsdf": mi.UInt32, "beta": mi.Spectrum, "dvcm": mi.Float, "dvc": mi.Float, "valid": mi.Bool}
 
 
 class Splat:
@@ -89,9 +83,8 @@ def _connectible(bsdf, active):
     return active & mi.has_flag(bsdf.flags(), mi.BSDFFlags.Smooth)
 
 
-def _bounce(rng, bsdf, ctx, si, active):
-    """Sample the BSDF at ``si``; returns (bs, weight, wo, keep, fold, dvcm): after the bounce
-    d_VC' = keep · d_VC + fold · d_VCM (d_VCM with its rate), and d_VCM' = ``dvcm`` (before its rate)."""
+def _bounce(rng, bsdf, ctx, si, dvcm, dvc, active):
+    """Sample the BSDF at ``si`` and update (d_VCM, d_VC); returns (bs, weight, wo, dvcm, dvc)."""
     bs, weight = bsdf.sample(ctx, si, rng.next_float32(), mi.Point2f(rng.next_float32(), rng.next_float32()),
                              active)
     wo = si.to_world(bs.wo)
@@ -100,10 +93,10 @@ def _bounce(rng, bsdf, ctx, si, active):
                            else mi.TransportMode.Radiance)
     pdf_rev = _pdf_towards(bsdf, other, si, wo, si.to_world(si.wi), active & ~delta)
     cos_out = dr.abs(dr.dot(si.n, wo))
-    fold = dr.select(delta, 0.0, mis(cos_out / bs.pdf))
-    keep = dr.select(delta, mis(cos_out), fold * mis(pdf_rev))
+    smooth_dvc = mis(cos_out / bs.pdf) * (dvc * mis(pdf_rev) + dvcm)
+    dvc = dr.select(delta, dvc * mis(cos_out), smooth_dvc)
     dvcm = dr.select(delta, 0.0, mis(dr.rcp(bs.pdf)))
-    return bs, weight, wo, keep, fold, dvcm
+    return bs, weight, wo, dvcm, dvc
 
 
 def _roulette(rng, beta, eta, depth, rr_depth, active, scale=1.0):
@@ -116,9 +109,9 @@ def _roulette(rng, beta, eta, depth, rr_depth, active, scale=1.0):
 
 
 def light_walk(scene, sensor, table, rng, n, max_depth, rr_depth, inv_spp):
-    """Trace every sample's light subpath; returns its LightVertex array of LIGHT_VERTICES · n, each sample's
-    number of light vertices reached (those without a smooth BSDF are stored invalid), the random number
-    generator as the walk left it and the (1, 1) splats."""
+    """Trace every sample's light subpath; returns its (LightVertex, Splat) arrays of n · LIGHT_VERTICES and
+    each sample's number of light vertices reached (those without a smooth BSDF are stored invalid) and the
+    random number generator as the walk left it."""
     index, selection_weight, _ = scene.sample_emitter(rng.next_float32())
     emitter = dr.gather(mi.EmitterPtr, scene.emitters_dr(), index)
     u_pos = mi.Point2f(rng.next_float32(), rng.next_float32())
@@ -139,46 +132,41 @@ def light_walk(scene, sensor, table, rng, n, max_depth, rr_depth, inv_spp):
     scale = dr.select(dr.max(beta) > 0, dr.rcp(dr.max(beta)), 0.0)   # Russian roulette on β / max β₀
     seen = _emitter_to_camera(scene, sensor, table, emitter, ps, selection_weight, delta_light | infinite, rng,
                               inv_spp)
-    # not zeroed: every walk writes its slots 0 … light_count − 1, and nothing reads the others; depth-major,
-    # so that a pass's short subpaths touch only the first rows
+    # not zeroed: every walk writes its slots 0 … light_count − 1, and nothing reads the others
     vertices = dr.empty(LightVertex, n * LIGHT_VERTICES)
-    lane = dr.arange(mi.UInt32, n)
-    rows = dr.opaque(mi.UInt32, n)
-    dvc_r = mi.Float(0.0)
+    splats = dr.empty(Splat, n * LIGHT_VERTICES)
+    lane = dr.arange(mi.UInt32, n) * LIGHT_VERTICES
     depth = mi.UInt32(0)
     prev = mi.Point3f(ps.p)
     eta = mi.Float(1.0)
     active = dr.any(weight != 0) & (pdf_dir > 0) & (max_depth >= 2)
 
-    def body(rng, ray, prev, beta, eta, dvcm, dvc, dvc_r, depth, active):
+    def body(rng, ray, prev, beta, eta, dvcm, dvc, depth, active):
         si = scene.ray_intersect(ray, active)
         valid = active & si.is_valid()
         cos_in = dr.abs(dr.dot(si.n, ray.d))
         from_disk = infinite & (depth == 0)      # the disk's density is per area across the ray already
         dvcm = dvcm * dr.select(from_disk, 1.0, mis(dr.squared_norm(si.p - prev))) / mis(cos_in)
-        dvc, dvc_r = dvc / mis(cos_in), dvc_r / mis(cos_in)
+        dvc = dvc / mis(cos_in)
         bsdf = si.bsdf(ray)
+        store = _connectible(bsdf, valid)
         v = LightVertex()
         v.p, v.n, v.sh_n, v.sh_s, v.uv, v.wi = si.p, si.n, si.sh_frame.n, si.sh_frame.s, si.uv, -ray.d
-        v.bsdf, v.beta, v.dvcm, v.dvc, v.dvc_r = dr.reinterpret_array(mi.UInt32, bsdf), beta, dvcm, dvc, dvc_r
-        v.depth, v.valid = depth + 1, _connectible(bsdf, valid)
-        dr.scatter(vertices, v, depth * rows + lane, active)
-        bs, weight, wo, keep, fold, dvcm_next = _bounce(rng, bsdf, IMPORTANCE, si, valid)
-        # y₁'s d_VCM is next-event estimation's term (rate 1), every later one a connection's (rate r)
-        first = depth == 0
-        dvc, dvc_r = keep * dvc + dr.select(first, fold * dvcm, 0.0), keep * dvc_r + dr.select(first, 0.0, fold * dvcm)
-        dvcm = dvcm_next
+        v.bsdf, v.beta, v.dvcm, v.dvc, v.valid = dr.reinterpret_array(mi.UInt32, bsdf), beta, dvcm, dvc, store
+        dr.scatter(vertices, v, lane + depth, active)
+        dr.scatter(splats, _to_camera(scene, sensor, si, bsdf, v, store, rng, inv_spp), lane + depth, active)
+        bs, weight, wo, dvcm, dvc = _bounce(rng, bsdf, IMPORTANCE, si, dvcm, dvc, valid)
         beta = beta * weight * adjoint_correction(si, bs.wo, wo)
         eta = eta * bs.eta
         depth = depth + 1
         beta, active = _roulette(rng, beta, eta, depth, rr_depth, valid & dr.any(beta != 0), scale)
         # the next vertex y_{depth+1} and the camera make depth + 2 segments
-        return rng, si.spawn_ray(wo), si.p, beta, eta, dvcm, dvc, dvc_r, depth, active & (depth < LIGHT_VERTICES) \
+        return rng, si.spawn_ray(wo), si.p, beta, eta, dvcm, dvc, depth, active & (depth < LIGHT_VERTICES) \
             & (depth + 2 <= max_depth)
 
-    state = dr.while_loop(state=(rng, ray, prev, beta, eta, dvcm, dvc, dvc_r, depth, active),
+    state = dr.while_loop(state=(rng, ray, prev, beta, eta, dvcm, dvc, depth, active),
                           cond=lambda *state: state[-1], body=body)
-    return vertices, state[8], state[0], seen
+    return vertices, splats, state[7], state[0], seen
 
 
 def _emitter_to_camera(scene, sensor, table, emitter, ps, selection_weight, unseen, rng, inv_spp) -> Splat:
@@ -201,55 +189,26 @@ def _emitter_to_camera(scene, sensor, table, emitter, ps, selection_weight, unse
     return splat
 
 
-def cache(vertices, light_count) -> mi.UInt32:
-    """The pass's light vertex cache: the slots of every stored connectible light vertex, in slot order."""
-    n = dr.width(light_count)
-    rows = int(dr.max(light_count)[0]) if n else 0
-    slot = dr.arange(mi.UInt32, rows * n)
-    j = slot // dr.opaque(mi.UInt32, n)
-    written = j < dr.gather(mi.UInt32, light_count, slot - j * dr.opaque(mi.UInt32, n))
-    return dr.compress(written & dr.gather(mi.Bool, vertices.valid, slot, written))
-
-
-def cache_to_camera(scene, sensor, vertices, slots, rate, inv_spp) -> Splat:
-    """t = 1: every cached light vertex joined to the pinhole, weighted against every other strategy
-    (``rate``: the power heuristic's r^β of the connections). A pinhole's ``sample_direction`` ignores
-    its 2D sample."""
-    y = dr.gather(LightVertex, vertices, slots)
-    si = _surface(y.p, y.n, y.sh_n, y.sh_s, y.uv, y.wi)
-    bsdf = dr.reinterpret_array(mi.BSDFPtr, y.bsdf)
-    ds, importance = sensor.sample_direction(si, mi.Point2f(0.5))
-    active = (ds.pdf > 0) & (importance[0] > 0)
+def _to_camera(scene, sensor, si, bsdf, v, active, rng, inv_spp) -> Splat:
+    """t = 1: the light vertex at ``si`` joined to the pinhole, weighted against every other strategy."""
+    ds, importance = sensor.sample_direction(si, mi.Point2f(rng.next_float32(), rng.next_float32()), active)
+    active = active & (ds.pdf > 0) & (importance[0] > 0)    # not &=: the caller's mask stays
     active = active & ~scene.ray_test(si.spawn_ray_to(ds.p), active)
     wo = si.to_local(ds.d)
     f = bsdf.eval(IMPORTANCE, si, wo, active) * adjoint_correction(si, wo, ds.d)
-    pdf_rev = _pdf_towards(bsdf, RADIANCE, si, ds.d, y.wi, active)
+    pdf_rev = _pdf_towards(bsdf, RADIANCE, si, ds.d, v.wi, active)
     camera_pdf = importance[0] * dr.abs(dr.dot(si.n, ds.d))    # the camera's area density of this vertex
-    others = mis(camera_pdf) * (_light_dvcm(y, rate) + (y.dvc + rate * y.dvc_r) * mis(pdf_rev))
-    weight = dr.rcp(1.0 + others)
+    weight = dr.rcp(1.0 + mis(camera_pdf) * (v.dvcm + v.dvc * mis(pdf_rev)))
     splat = Splat()
     splat.uv, splat.valid = ds.uv, active
-    splat.value = dr.select(active & dr.isfinite(weight), y.beta * f * importance * weight * inv_spp, 0.0)
+    splat.value = dr.select(active & dr.isfinite(weight), v.beta * f * importance * weight * inv_spp, 0.0)
     return splat
 
 
-def _light_dvcm(y, rate):
-    """A stored vertex's d_VCM with its rate: next-event estimation's at y₁, a connection's beyond."""
-    return y.dvcm * dr.select(y.depth == 1, 1.0, rate)
-
-
-class Cache(NamedTuple):
-    """A pass's light vertex cache as the camera walk reads it (the drjit values opaque: no new kernel per pass)."""
-    vertices: object      # the LightVertex array of the light walk
-    slots: mi.UInt32      # its connectible vertices (:func:`cache`); one unused slot where there are none
-    count: mi.UInt32      # how many there are, N
-    rate: mi.Float        # r^β, r = n · CONNECTIONS / N: the density of a connection relative to joining every
-                          # vertex of one light subpath of the sample's own
-    scale: mi.Float       # 1 / r, the weight of one connection
-
-
-def camera_walk(scene, sensor, table, rng, ray, light: Cache, max_depth, rr_depth) -> mi.Spectrum:
+def camera_walk(scene, sensor, table, rng, ray, vertices, light_count, max_depth, rr_depth) -> mi.Spectrum:
     """Trace every sample's camera subpath and connect each vertex by every strategy; returns Σ w C."""
+    n = dr.width(light_count)
+    lane = dr.arange(mi.UInt32, n) * LIGHT_VERTICES
     L, beta = mi.Spectrum(0.0), mi.Spectrum(1.0)
     eta, dvcm, dvc = mi.Float(1.0), mi.Float(0.0), mi.Float(0.0)
     depth, prev, active = mi.UInt32(0), mi.Point3f(ray.o), mi.Bool(True)
@@ -269,14 +228,11 @@ def camera_walk(scene, sensor, table, rng, ray, light: Cache, max_depth, rr_dept
         L = L + _emitter_hit(scene, table, si, ray, beta, dvcm, dvc, depth, valid)
         bsdf = si.bsdf(ray)
         connect = _connectible(bsdf, valid & (depth < max_depth))
-        # z₁'s d_VCM is light tracing's term (rate 1), every later one a connection's (rate r), where the
-        # strategy at hand has a light vertex (an emitter hit's d_VCM is next-event estimation's, rate 1)
-        dvcm_rated = dvcm * dr.select(depth == 1, 1.0, light.rate)
-        L = L + _next_event(scene, table, rng, si, bsdf, beta, dvcm_rated, dvc, connect)
-        for _ in range(CONNECTIONS):
-            L = L + _join(scene, rng, si, bsdf, beta, dvcm_rated, dvc, light, connect, max_depth - depth - 1)
-        bs, weight, wo, keep, fold, dvcm = _bounce(rng, bsdf, RADIANCE, si, valid)
-        dvc = keep * dvc + fold * dvcm_rated
+        L = L + _next_event(scene, table, rng, si, bsdf, beta, dvcm, dvc, connect)
+        # light vertex y_{j+1} joined to z_depth: depth + j + 2 segments
+        joinable = dr.minimum(light_count, dr.maximum(max_depth, depth + 1) - depth - 1)
+        L = L + _joins(scene, si, bsdf, beta, dvcm, dvc, vertices, lane, joinable, connect)
+        bs, weight, wo, dvcm, dvc = _bounce(rng, bsdf, RADIANCE, si, dvcm, dvc, valid)
         beta = beta * weight
         eta = eta * bs.eta
         beta, active = _roulette(rng, beta, eta, depth, rr_depth, valid & dr.any(beta != 0))
@@ -336,38 +292,38 @@ def _next_event(scene, table, rng, si, bsdf, beta, dvcm, dvc, active):
     return dr.select(active & dr.isfinite(weight), beta * f * emitted * weight, 0.0)
 
 
-def _join(scene, rng, si, bsdf, beta, dvcm, dvc, light: Cache, active, longest):
-    """s ≥ 2: the camera vertex ``si`` joined to one light vertex drawn uniformly from the pass's cache (LVC-BPT),
-    weighted by 1 / r; ``longest``: the most segments its light subpath may have (max_depth)."""
-    count = mi.Float(light.count)
-    k = mi.UInt32(dr.minimum(rng.next_float32() * count, count - 1.0))
-    use = active & (light.count > 0)
-    y = dr.gather(LightVertex, light.vertices, dr.gather(mi.UInt32, light.slots, k, use), use)
-    use &= y.depth <= longest
-    to_y = y.p - si.p
-    d2 = dr.squared_norm(to_y)
-    d = to_y * dr.rsqrt(d2)
-    f_z, pz_fwd = bsdf.eval_pdf(RADIANCE, si, si.to_local(d), use)
-    pz_rev = _pdf_towards(bsdf, IMPORTANCE, si, d, si.to_world(si.wi), use)
-    bsdf_y = dr.reinterpret_array(mi.BSDFPtr, y.bsdf)
-    si_y = _surface(y.p, y.n, y.sh_n, y.sh_s, y.uv, y.wi)
-    wo_y = si_y.to_local(-d)
-    f_y, py_fwd = bsdf_y.eval_pdf(IMPORTANCE, si_y, wo_y, use)
-    py_rev = _pdf_towards(bsdf_y, RADIANCE, si_y, -d, y.wi, use)
-    contribution = beta * f_z * f_y * adjoint_correction(si_y, wo_y, -d) * y.beta / d2
-    use &= (d2 > 0) & dr.any(contribution != 0)
-    use &= ~scene.ray_test(si.spawn_ray_to(y.p), use)
-    w_light = mis(pz_fwd * dr.abs(dr.dot(y.n, d)) / d2) * (_light_dvcm(y, light.rate)
-                                                          + (y.dvc + light.rate * y.dvc_r) * mis(py_rev))
-    w_camera = mis(py_fwd * dr.abs(dr.dot(si.n, d)) / d2) * (dvcm + dvc * mis(pz_rev))
-    # the other strategies relative to this one: the connections' rate r^β divides
-    weight = dr.rcp(1.0 + (w_light + w_camera) / light.rate)
-    return dr.select(use & dr.isfinite(weight), contribution * (weight * light.scale), 0.0)
+def _joins(scene, si, bsdf, beta, dvcm, dvc, vertices, lane, light_count, active):
+    """s ≥ 2: the camera vertex ``si`` joined to each stored light vertex of its sample (a symbolic loop)."""
+    wi_world = si.to_world(si.wi)
+
+    def body(j, total):
+        y = dr.gather(LightVertex, vertices, lane + j, active)
+        use = active & y.valid
+        to_y = y.p - si.p
+        d2 = dr.squared_norm(to_y)
+        d = to_y * dr.rsqrt(d2)
+        f_z, pz_fwd = bsdf.eval_pdf(RADIANCE, si, si.to_local(d), use)
+        pz_rev = _pdf_towards(bsdf, IMPORTANCE, si, d, wi_world, use)
+        bsdf_y = dr.reinterpret_array(mi.BSDFPtr, y.bsdf)
+        si_y = _surface(y.p, y.n, y.sh_n, y.sh_s, y.uv, y.wi)
+        wo_y = si_y.to_local(-d)
+        f_y, py_fwd = bsdf_y.eval_pdf(IMPORTANCE, si_y, wo_y, use)
+        py_rev = _pdf_towards(bsdf_y, RADIANCE, si_y, -d, y.wi, use)
+        contribution = beta * f_z * f_y * adjoint_correction(si_y, wo_y, -d) * y.beta / d2
+        use &= (d2 > 0) & dr.any(contribution != 0)
+        use &= ~scene.ray_test(si.spawn_ray_to(y.p), use)
+        w_light = mis(pz_fwd * dr.abs(dr.dot(y.n, d)) / d2) * (y.dvcm + y.dvc * mis(py_rev))
+        w_camera = mis(py_fwd * dr.abs(dr.dot(si.n, d)) / d2) * (dvcm + dvc * mis(pz_rev))
+        weight = dr.rcp(1.0 + w_light + w_camera)
+        total = total + dr.select(use & dr.isfinite(weight), contribution * weight, 0.0)
+        return j + 1, total
+
+    j, total = dr.while_loop(state=(mi.UInt32(0), mi.Spectrum(0.0)),
+                             cond=lambda j, total: active & (j < light_count), body=body)
+    return total
 
 
-# per light vertex slot: the vertex (25 words and its flag), its cache entry and flag, its splat (pixel, RGB);
-# per sample: its light count, generator, (1, 1) splat and camera sums
-BYTES_PER_SAMPLE = 4 * (LIGHT_VERTICES * 32 + 16)
+BYTES_PER_SAMPLE = 4 * (LIGHT_VERTICES * (24 + 6) + 8) + 16   # light vertices and splats, camera sums, rng
 
 
 def render(scene, sensor, table, film, spp: int, seed: int, max_depth: int, rr_depth: int, pass_bytes: int) -> None:
@@ -396,19 +352,20 @@ def _render_pass(scene, sensor, table, film, width, height, spp, seed, start, n,
     inv_spp = dr.opaque(mi.Float, 1.0 / spp)
     max_depth = dr.opaque(mi.UInt32, UNBOUNDED if max_depth == -1 else max_depth)
     # while_loop hands back its final state: the camera walk goes on with the light walk's generator
-    vertices, light_count, rng, seen = light_walk(scene, sensor, table, rng, n, max_depth, rr_depth, inv_spp)
-    dr.eval(vertices, light_count, rng, seen)
-    slots = cache(vertices, light_count)
-    count = dr.width(slots)
-    r = n * CONNECTIONS / max(count, 1)
-    rate = dr.opaque(mi.Float, r ** BETA)
-    splats = cache_to_camera(scene, sensor, vertices, slots, rate, inv_spp) if count else None
-    light = Cache(vertices, slots if count else mi.UInt32(0), dr.opaque(mi.UInt32, count), rate,
-                  dr.opaque(mi.Float, 1.0 / r))
-    L = camera_walk(scene, sensor, table, rng, ray, light, max_depth, rr_depth)
-    where = film.landing(splats.uv) if count else None
-    dr.eval(L, where, splats)
+    vertices, splats, light_count, rng, seen = light_walk(scene, sensor, table, rng, n, max_depth, rr_depth, inv_spp)
+    dr.eval(vertices, splats, light_count, rng, seen)
+    L = camera_walk(scene, sensor, table, rng, ray, vertices, light_count, max_depth, rr_depth)
+    dr.eval(L)
     film.put_splat(film.landing(seen.uv), [seen.value[i] for i in range(3)])   # 0 where it lands nowhere
-    if count:
-        film.put_splat(where, [splats.value[i] for i in range(3)])
+    _put_splats(film, splats, light_count)
     film.put_camera(pixel, pos_f, [L[0], L[1], L[2], mi.Float(1.0)])
+
+
+def _put_splats(film, splats, light_count) -> None:
+    """Hand the film only the splats that land (slots a walk wrote and whose join to the camera held)."""
+    slot = dr.arange(mi.UInt32, dr.width(splats.valid))
+    written = (slot % LIGHT_VERTICES) < dr.gather(mi.UInt32, light_count, slot // LIGHT_VERTICES)
+    keep = dr.compress(dr.select(written, splats.valid, False))
+    uv = dr.gather(mi.Point2f, splats.uv, keep)
+    value = dr.gather(mi.Spectrum, splats.value, keep)
+    film.put_splat(film.landing(uv), [value[i] for i in range(3)])
