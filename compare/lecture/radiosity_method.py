@@ -145,6 +145,16 @@ def _mirror(ctx, s: Section) -> None:
 RIM = 0.7     # the mirror ball's rim: beyond this share of its apparent radius (radiosity's ball is a polygon)
 
 
+def _rim_sentence(at_rim: float, others: float) -> str:
+    """Where the ball's pixels that are not black lie, in plain words."""
+    if others <= 0:
+        return ""
+    share = "All of the others" if at_rim >= 0.995 else f"{100 * at_rim:.0f} % of the others"
+    return (f"{share} ({100 * others:.0f} % of the ball) lie near its edge, farther than {RIM:g} of its radius "
+            "from its centre. There the wall behind shows through: radiosity's ball is made of flat patches, "
+            "a polygon a little smaller than the round ball.")
+
+
 def _black_mirror(y: dict, mirror: np.ndarray):
     """The mirror ball is black under radiosity: its median pixel, the share of black pixels, and where the
     others lie (the rim, where radiosity's ball of flat patches is a polygon inside the round silhouette and
@@ -157,9 +167,9 @@ def _black_mirror(y: dict, mirror: np.ndarray):
     values = {"radiosity median": float(np.median(y["radiosity"][mirror])), "path mean": path_mean,
               "black share": float(black.mean()), "non-black at the rim": at_rim}
     return claim(
-        f"Radiosity cannot show a mirror: the mirror ball is black ({100 * black.mean():.0f} % of its pixels; "
-        f"{100 * at_rim:.0f} % of the rest lie at its rim, beyond {RIM:g} of its radius, where radiosity's ball "
-        "of flat patches is a polygon and the wall behind it shows), where the path tracer shows the room in it.",
+        f"Radiosity cannot show a mirror. Under radiosity the mirror ball is black, where the path tracer shows "
+        f"the room in it: {100 * black.mean():.0f} % of its pixels are black. "
+        f"{_rim_sentence(at_rim, 1 - black.mean())}".strip(),
         "mirror ball: radiosity's median luminance < 1 % of path's mean, and ≥ 90 % of its non-black pixels at the rim",
         values, lambda v: v["radiosity median"] < 0.01 * v["path mean"] and v["non-black at the rim"] >= 0.9,
         otherwise=f"Radiosity's mirror ball is not black at this quality (median luminance "
