@@ -84,6 +84,13 @@ def test_the_black_mirror_is_measured_on_the_ball_and_its_rim_explained(built):
     assert c.values["black share"] == pytest.approx(black.mean())
     assert f"{100 * black.mean():.0f} % of its pixels" in c.sentence
     assert np.median(y["radiosity"]) < 0.01 * y["path"].mean()       # black: the caption's word, measured
+    others = ~black
+    if others.any():                                                   # where the rest lie, in words
+        rows, cols = np.nonzero(mirror)
+        radius = np.hypot(rows - rows.mean(), cols - cols.mean()) / np.sqrt(mirror.sum() / np.pi)
+        at_rim = (radius[others] > rm.RIM).mean()
+        assert ("All of the others" if at_rim >= 0.995 else f"{100 * at_rim:.0f} % of the others") in c.sentence
+        assert f"({100 * others.mean():.0f} % of the ball)" in c.sentence
 
 
 def test_bleeding_on_a_face_local_leaves_black_is_measured_without_a_runtime_warning(store):
