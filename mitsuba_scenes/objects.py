@@ -24,6 +24,13 @@ def floor(kind, albedo=0.8, size=10.0) -> dict:
     return rectangle(T().rotate([1, 0, 0], -90).scale([size, size, 1]), material(kind, albedo))
 
 
+def _grid_floor(kind, albedo=0.8, size=10.0) -> dict:
+    """The floor of :func:`floor` as a 64 x 64 grid of triangles (data/floor_grid_64.obj): shading modes
+    that light a triangle at its centroid or vertices light it almost as per pixel."""
+    return {"type": "obj", "filename": str(DATA / "floor_grid_64.obj"), "bsdf": material(kind, albedo),
+            "to_world": T().rotate([1, 0, 0], -90).scale([size, size, 1])}
+
+
 def light_by_type(light: str, colour, strength: float, position=(2.0, 4.0, 3.0), exponent: float = 20.0) -> dict:
     """One light of the lecture's kinds, aimed at the origin, of comparable brightness."""
     colour = [c * strength for c in colour]
@@ -126,9 +133,15 @@ def phong_spheres(**p):
        "see the facets, gouraud to see the highlight smeared or lost between vertices, phong to see "
        "interpolated normals restore a round highlight on the coarse sphere.",
        ("flat shading", "Gouraud shading", "Phong shading", "vertex normals"),
-       (RESOLUTION, FOV, MATERIAL,
+       (RESOLUTION, Parameter("fov", 45.0, "camera field of view in degrees (45: both spheres whole)", low=5.0,
+                              high=120.0), MATERIAL,
         Parameter("exponent", 40.0, "Phong exponent n of the spheres", low=1.0, high=10000.0),
-        Parameter("specular", 0.4, "k_s of the spheres", low=0.0, high=1.0)))
+        Parameter("specular", 0.4, "k_s of the spheres", low=0.0, high=1.0),
+        Parameter("smooth", "mesh", "the right sphere: a 48-segment mesh, or Mitsuba's analytic sphere "
+                  "(no facets; shaded per pixel in every mode)", kind="str", choices=("mesh", "sphere")),
+        Parameter("floor", "grid", "the floor: a 64 x 64 grid (every shading mode lights it alike) or "
+                  "two triangles (flat and Gouraud light it at two centroids or four far corners)",
+                  kind="str", choices=("grid", "quad"))))
 def shading_modes(**p):
     kind = "phong" if p["material"] == "mitsuba" else p["material"]
     ks = p["specular"]
@@ -140,7 +153,8 @@ def shading_modes(**p):
         "coarse": {"type": "obj", "filename": str(DATA / "uv_sphere_12.obj"), "bsdf": bsdf,
                    "to_world": T().translate([-1.2, 0.9, 0]).scale(0.9)},
         "smooth": {"type": "obj", "filename": str(DATA / "uv_sphere_48.obj"), "bsdf": bsdf,
-                   "to_world": T().translate([1.2, 0.9, 0]).scale(0.9)},
-        "floor": floor(p["material"], 0.6),
+                   "to_world": T().translate([1.2, 0.9, 0]).scale(0.9)} if p["smooth"] == "mesh" else
+                  {"type": "sphere", "center": [1.2, 0.9, 0.0], "radius": 0.9, "bsdf": bsdf},
+        "floor": floor(p["material"], 0.6) if p["floor"] == "quad" else _grid_floor(p["material"], 0.6),
         "light": point_light((2.0, 4.0, 4.0), 60.0),
     }

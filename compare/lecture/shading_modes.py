@@ -2,18 +2,17 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 from .. import metrics
 from .claims import claim, fmt
 from .common import ball, command, erode, lum, panel, plane, shadow_mask
 from .formulas import svg
 from .model import Figure, Section
 
-__all__ = ["build", "COARSE", "SCENE"]
+__all__ = ["build", "COARSE", "FLOOR_CELLS", "SCENE"]
 
 SCENE = "shading-modes"
 COARSE = ((-1.2, 0.9, 0.0), 0.9)
+FLOOR_CELLS = 64          # the scene's floor=grid (mitsuba_scenes/data/floor_grid_64.obj)
 
 
 def build(ctx) -> Section:
@@ -22,8 +21,9 @@ def build(ctx) -> Section:
         "vertices and interpolates the colours: smooth, but a highlight that falls between vertices is smeared "
         "or lost. Phong shading interpolates the normals and lights every pixel: the highlight is round again.",
         "Shadow rays start where the lighting is evaluated: at each pixel in Phong shading, but at the triangle "
-        "centroids (flat) or vertices (Gouraud) otherwise — which decides whether a large, coarse triangle such "
-        "as the floor keeps a shadow."])
+        "centroids (flat) or vertices (Gouraud) otherwise — which decides whether a large, coarse triangle keeps "
+        "a shadow. The floor here is a fine grid of small triangles, so all three modes light it alike; a floor of "
+        "two triangles (--set floor=quad) would be lit at two centroids or four far corners, and lose its shadow."])
     s.formulas = [("Gouraud", svg(r"I(p) = \sum_j b_j\, I(v_j)")),
                   ("Phong shading", svg(r"N(p) = \frac{\sum_j b_j N_j}{|\sum_j b_j N_j|}"))]
     modes = ("flat", "gouraud", "phong")
@@ -52,21 +52,19 @@ def build(ctx) -> Section:
         "floor in Phong's umbra < 10 % of the same pixels without shadow rays, in each mode",
         {**{m: ratio[m] for m in modes}, "shadow pixels": float(shade.sum())},
         lambda v: v["shadow pixels"] > 0 and all(v[m] < 0.1 for m in modes),
-        otherwise="Only Phong shading keeps the spheres' shadows on the floor. The floor is a two-triangle mesh: flat "
-                  "and Gouraud shading light it at its centroids or corners, which nothing shadows, so the shadow "
-                  "disappears (a finely tessellated floor would keep it)."))
-    y_free = metrics.luminance(free["flat"].image)
-    lit = floor & (metrics.luminance(renders["flat"].image) >= 0.99 * y_free) & (y_free > 0)
-    y_flat = metrics.luminance(renders["flat"].image)[lit]
-    values, counts = np.unique(np.round(y_flat, 4), return_counts=True) if y_flat.size else (np.zeros(0), np.zeros(0))
-    top_two = float(np.sort(counts)[-2:].sum() / counts.sum()) if counts.size else float("nan")
+        otherwise="Only Phong shading keeps the spheres' shadows whole on the floor: flat and Gouraud shading test "
+                  "the shadow at the floor triangles' centroids or corners, not at the pixels."))
+    y = {m: lum(renders[m].image, floor) for m in modes}
+    off = {m: abs(y[m] / y["phong"] - 1.0) if y["phong"] > 0 else float("nan") for m in ("flat", "gouraud")}
     s.claims.append(claim(
-        f"In flat mode the floor is lit once per triangle: two values cover {100 * top_two:.0f} % of its fully lit "
-        "pixels, like the facets of the coarse sphere.",
-        "share of the fully lit floor's pixels (flat mode) taking its two most common values ≥ 90 %",
-        {"two-value share": top_two, "distinct values": float(values.size)},
-        lambda v: v["two-value share"] >= 0.9,
-        otherwise="In flat mode the floor is still shaded per pixel: its brightness varies across it."))
+        f"The floor is a fine grid ({FLOOR_CELLS} × {FLOOR_CELLS} cells), so the three modes light it alike and it "
+        f"does not catch the eye: its mean brightness under flat and Gouraud shading is within "
+        f"{100 * max(off.values()):.1f} % of Phong's (flat shows its cells only as faint steps at the shadow's edge).",
+        "mean floor luminance: flat and Gouraud each within 5 % of Phong's",
+        {**{f"floor {m}": y[m] for m in modes}, **{f"off {m}": off[m] for m in off}},
+        lambda v: v["off flat"] < 0.05 and v["off gouraud"] < 0.05,
+        otherwise=f"The three floors differ in brightness (flat {fmt(y['flat'])}, Gouraud {fmt(y['gouraud'])}, "
+                  f"Phong {fmt(y['phong'])}): their triangles are lit at centroids or vertices far from the pixels."))
     s.numbers = [(f"{m}: coarse-sphere peak", fmt(peaks[m]), "luminance") for m in modes]
     s.commands = [command(f"render {SCENE} --method local:shading=flat -o flat.exr"),
                   command(f"render {SCENE} --method local:shading=gouraud -o gouraud.exr"),
