@@ -8,7 +8,7 @@ import numpy as np
 
 from .. import metrics
 from .claims import claim, fmt
-from .common import ball, clipped_share, command, erode, panel
+from .common import ball, clipped_share, command, erode, panel, unclipped_ev
 from .formulas import svg
 from .model import Figure, Section
 
@@ -16,6 +16,9 @@ __all__ = ["build", "EXPONENTS", "FINISH_BALL", "FINISH_LIGHT", "FINISHES", "fin
 
 SCENE = "shading-modes"
 SMOOTH = ((1.2, 0.9, 0.0), 0.9)
+# the right sphere as Mitsuba's analytic sphere: no facets or stair-stepped shadow in the section on smooth
+# against rough (the mesh is §8's subject); the floor a fine grid, as in §8
+SCENE_PARAMS = {"smooth": "sphere", "floor": "grid"}
 EXPONENTS = (4.0, 16.0, 64.0, 256.0, 1024.0)
 # the apple scene's ball, its area light's centre and its camera (mitsuba_scenes.objects.apple), for the row of finishes
 FINISHES = ("mirror", "diffuse", "glossy")
@@ -32,12 +35,13 @@ def build(ctx) -> Section:
                   ("glossy lobe (Phong)", svg(r"k_s \max(R\cdot E, 0)^n")),
                   ("same width in rough plastic", svg(r"\alpha = \sqrt{2/(n+2)}"))]
     _finishes(ctx, s)
-    p, _ = ctx.positions(SCENE)
+    p, _ = ctx.positions(SCENE, **SCENE_PARAMS)
     smooth = ball(p, *SMOOTH, margin=0.05)
-    local_srcs, path_srcs, peaks, widths, images, highlights = [], [], [], [], [], []
+    local_srcs, path_srcs, peaks, widths, images, highlights, renders = [], [], [], [], [], [], []
     for n in EXPONENTS:
-        r = ctx.render(SCENE, "local", exponent=n)
-        g = ctx.render(SCENE, "path", ctx.quality.ref_spp // 4, material="mitsuba", exponent=n)
+        r = ctx.render(SCENE, "local", exponent=n, **SCENE_PARAMS)
+        g = ctx.render(SCENE, "path", ctx.quality.ref_spp // 4, material="mitsuba", exponent=n, **SCENE_PARAMS)
+        renders.append(r)
         local_srcs.append(ctx.image(f"local-n{int(n)}", r.image))
         path_srcs.append(ctx.image(f"roughplastic-n{int(n)}", g.image))
         y = metrics.luminance(r.image)[smooth] if np.any(smooth) else np.zeros(1)
@@ -55,9 +59,12 @@ def build(ctx) -> Section:
     clipped = [clipped_share(img, 0.0, peak_region) for img, peak_region in zip(images, highlights)]
     s.values["highlight_clipped"] = clipped
     first_clipped = next((int(n) for n, c in zip(EXPONENTS, clipped) if c > 0.03), None)
+    dark = _unclipped(ctx, s, renders, highlights, smooth, peaks)
     display = ("none of the highlights clips at 0 EV" if first_clipped is None else
                f"from n = {first_clipped} on the display clips the highlight to white (at n = {int(EXPONENTS[-1])}, "
-               f"{100 * clipped[-1]:.0f} % of its pixels), so its peak is read from the numbers, not the picture")
+               f"{100 * clipped[-1]:.0f} % of its pixels), so the slider cannot show its peak; the figure after the "
+               f"slider shows n = {int(EXPONENTS[0])} and n = {int(EXPONENTS[-1])} at {dark['ev']:+.1f} EV, where "
+               f"{100 * dark['clipped']:.0f} % of the n = {int(EXPONENTS[-1])} highlight clips")
     s.claims.append(claim(
         f"As n grows the highlight on the smooth sphere gets smaller; in this energy-normalized lobe (the one the "
         f"path tracer's rough plastic matches) its peak radiance also grows, {fmt(peaks[0])} at n = 4 to "
@@ -65,13 +72,30 @@ def build(ctx) -> Section:
         "peak luminance at the largest n > at n = 4, the area above half the peak shrinks, and the sentence "
         "names the first n whose highlight clips more than 3 % (at 0 EV)",
         {"peak n=4": peaks[0], "peak n=1024": peaks[-1], "area n=4": widths[0], "area n=1024": widths[-1],
-         "clipped n=4": clipped[0], "clipped n=1024": clipped[-1]},
-        lambda v: v["peak n=1024"] > v["peak n=4"] and v["area n=1024"] < v["area n=4"]))
+         "clipped n=4": clipped[0], "clipped n=1024": clipped[-1], "clipped n=1024 below": dark["clipped"]},
+        lambda v: v["peak n=1024"] > v["peak n=4"] and v["area n=1024"] < v["area n=4"]
+        and v["clipped n=1024 below"] < 0.01))
     s.numbers = [(f"n = {int(n)}", fmt(pk), "peak luminance of the smooth sphere (local)") for n, pk in zip(EXPONENTS, peaks)]
     s.commands = [command("compare apple --methods path --set finish=mirror"),
-                  command(f"render {SCENE} --method local --set exponent=256 -o glossy.exr"),
-                  command(f"render {SCENE} --method path --set material=mitsuba --set exponent=256 -o rough.exr")]
+                  command(f"render {SCENE} --method local --set exponent=256 --set smooth=sphere -o glossy.exr"),
+                  command(f"render {SCENE} --method path --set material=mitsuba --set exponent=256 "
+                          "--set smooth=sphere -o rough.exr")]
     return s
+
+
+def _unclipped(ctx, s, renders, highlights, smooth, peaks) -> dict:
+    """The smallest and the largest exponent side by side at the largest exposure (half stops) at which the
+    largest one's highlight does not clip: the peak the text cites, visible. Returns that EV and the share
+    of the highlight's pixels clipped there (0 unless the EV is capped)."""
+    ev = unclipped_ev(renders[-1].image, mask=smooth)
+    first, last = int(EXPONENTS[0]), int(EXPONENTS[-1])
+    s.figures.append(Figure("exponent-unclipped", f"n = {first} | n = {last} at {ev:+.1f} EV: the peak unclipped", [
+        panel(ctx, f"local-n{first}-dark", renders[0], f"n = {first}, {ev:+.1f} EV", ev),
+        panel(ctx, f"local-n{last}-dark", renders[-1], f"n = {last}, {ev:+.1f} EV", ev)], exposure=ev,
+        caption=f"At {ev:+.1f} EV a radiance of {2 ** -ev:.3g} shows as white: the n = {last} peak ({fmt(peaks[-1])}) "
+                f"at {100 * peaks[-1] * 2 ** ev:.0f} % of white, the n = {first} peak ({fmt(peaks[0])}) at "
+                f"{100 * peaks[0] * 2 ** ev:.1f} %."))
+    return {"ev": ev, "clipped": clipped_share(renders[-1].image, ev, highlights[-1])}
 
 
 def finish_numbers(image: np.ndarray, p: np.ndarray, n: np.ndarray) -> dict:
