@@ -8,7 +8,7 @@ from .. import metrics
 from ..engine import methods as methods_mod
 from ..image import display
 from ..image.io import write_png
-from . import figures
+from . import figures, furnace_chart
 from .claims import claim, fmt
 from .common import command, erode, label, lum, panel, plane, rgb, shadow_mask
 from .context import exposure_for
@@ -134,13 +134,26 @@ def _furnace(ctx, s):
     fl = ctx.render(furnace, "local")
     depth = [ctx.render(furnace, f"depth:{k}", ctx.quality.ladder_spp) for k in (1, 2, 3, 4)]
     fp = ctx.render(furnace, "path", ctx.quality.ref_spp // 2)
-    ev = exposure_for(fp.image, 99.5)
-    s.figures.append(Figure("furnace", f"The furnace (ρ = {rho}, L_e = {le}) at {ev:+.1f} EV", [
-        panel(ctx, "furnace-local", fl, label("local"), ev)]
-        + [panel(ctx, f"furnace-depth{k}", r, f"max_depth {k}", ev) for k, r in zip((1, 2, 3, 4), depth)]
-        + [panel(ctx, "furnace-path", fp, label("path"), ev)], exposure=ev))
     def mean(r):
         return float(r.image.mean())
+    depth_means = [mean(r) for r in depth]
+    v = furnace_chart.series_numbers(depth_means, mean(fp), le, rho)
+    png = ctx.path("furnace-series.png")
+    ctx.measured(lambda: furnace_chart.draw(png, depth_means, mean(fl), mean(fp), le, rho))
+    s.values["furnace"] = v
+    added = ", ".join(f"{a:.3f}" for a in v["added"])
+    s.figures.append(figures.plot_figure(
+        ctx, "furnace", f"The furnace (ρ = {rho}, L_e = {le}): the light after each bounce", png,
+        alt="Bars of the mean radiance of the furnace's image: local, max_depth 1 to 4, path; marks at the "
+            "series L_e(1 − ρ^k)/(1 − ρ) and a dashed line at its limit L_e/(1 − ρ).",
+        caption="Every image of the furnace is one flat grey (every point sees the same glowing walls), so its "
+                "means are drawn instead. " + _furnace_sentence(v, added)))
+    s.claims.append(claim(
+        _furnace_sentence(v, added),
+        "each bar max_depth k within 2 % of L_e(1 − ρ^k)/(1 − ρ); each bounce's added light over the one "
+        "before within 0.05 of ρ",
+        {"largest bar error": v["largest bar error"], **{f"ratio {i + 2}/{i + 1}": r for i, r in enumerate(v["ratios"])}},
+        lambda x: x["largest bar error"] < 0.02 and all(abs(r - rho) < 0.05 for k, r in x.items() if k.startswith("ratio"))))
     s.claims.append(claim(
         f"Local illumination shows L_e plus one bounce of direct light, L_e(1+ρ) = {le * (1 + rho):g}, not L_e alone.",
         "local mean = L_e(1+ρ) within 2 %", {"local": mean(fl), "L_e(1+ρ)": le * (1 + rho)},
@@ -155,6 +168,12 @@ def _furnace(ctx, s):
     return fp, fl
 
 
+def _furnace_sentence(v: dict, added: str) -> str:
+    return (f"Each bounce adds about ρ times the light of the one before (added: {added}), and the bars "
+            f"follow the series L_e(1 − ρ^k)/(1 − ρ) within {100 * v['largest bar error']:.1f} %; the path "
+            f"tracer's {v['path']:.3f} is the limit L_e/(1 − ρ) = {v['limit']:g}.")
+
+
 def _encoded(ctx, stem, display):
     """Write an already display-encoded array (values in [0, 1]) as PNG."""
     path = ctx.folder() / f"{stem}.png"
@@ -163,6 +182,16 @@ def _encoded(ctx, stem, display):
 
 
 TONE_SCENE = "cornell-box"      # a lamp seen directly beside dim walls: radiances over a few decades
+PHOTO_EXPOSURES, PHOTO_CURVES = (-2.0, -1.0, 0.0), ("clip", "aces")
+
+
+def photo_sentence(white: dict) -> str:
+    """What the photographs show, from ``white`` = {(tone curve, EV): share of white pixels}."""
+    low, top = PHOTO_EXPOSURES[0], PHOTO_EXPOSURES[-1]
+    return (f"With a plain clip, {100 * white[('clip', top)]:.1f} % of the pixels are white at {top:+g} EV (the lamp "
+            f"and what it lights most) and {100 * white[('clip', low)]:.1f} % at {low:+g} EV, which darkens "
+            f"everything else fourfold; ACES rolls the highlights off instead of cutting them "
+            f"({100 * white[('aces', top)]:.1f} % white at {top:+g} EV).")
 
 
 def _tone_curves(ctx, s) -> None:
@@ -199,17 +228,29 @@ def _tone_curves(ctx, s) -> None:
 
 
 def _photographs(ctx, s, path_render, local_render) -> None:
-    """Camera response: the furnace's one HDR image under three exposures and two tone curves,
-    and how the display changes the perceived gap (FLIP-LDR after each curve against HDR-FLIP)."""
+    """Camera response: one HDR image of a scene with a range of radiances (the Cornell box, the reference
+    the tone curves use) under three exposures and two tone curves, each with its share of white pixels;
+    then how the display changes the perceived gap on the furnace (FLIP-LDR after each curve against HDR-FLIP)."""
     if not hasattr(display, "photographs"):
         return
-    shots = display.photographs(path_render.image, exposures=(-2.0, -1.0, 0.0), tonemaps=("clip", "aces"))
+    reference, _ = ctx.reference(TONE_SCENE)
+    shots = display.photographs(reference.image, exposures=PHOTO_EXPOSURES, tonemaps=PHOTO_CURVES)
+    white = {(shot["tonemap"], shot["exposure"]): ctx.measured(
+        lambda: white_share(reference.image, shot["exposure"], shot["tonemap"]), dry=0.0) for shot in shots}
+    s.values["photo_white"] = {f"{c} {e:+g} EV": w for (c, e), w in white.items()}
+    text = photo_sentence(white)
     s.figures.append(Figure("photographs", f"The same radiance, {len(shots)} photographs: three exposures × two tone "
-                            "curves (the furnace's path-traced image)",
-                            [Panel(_encoded(ctx, f"photo-{i}", shot["image"]), shot["label"]) for i, shot in
-                             enumerate(shots)], compare=True,
+                            f"curves ({TONE_SCENE}, path-traced)",
+                            [Panel(_encoded(ctx, f"photo-{i}", shot["image"]), shot["label"],
+                                   f"{100 * white[(shot['tonemap'], shot['exposure'])]:.1f} % of the pixels white")
+                             for i, shot in enumerate(shots)], compare=True,
                             caption="The radiance (EXR) never changes; exposure and the tone curve only change "
-                                    "what is shown. At 0 EV with a plain clip, the whole furnace is white."))
+                                    "what is shown. " + text))
+    s.claims.append(claim(
+        text, "share of pixels white in every channel: clip at 0 EV > clip at −2 EV, and ACES < clip at each exposure",
+        s.values["photo_white"],
+        lambda v: v["clip +0 EV"] > v[f"clip {PHOTO_EXPOSURES[0]:+g} EV"]
+        and all(v[f"aces {e:+g} EV"] <= v[f"clip {e:+g} EV"] for e in PHOTO_EXPOSURES)))
     _tone_curves(ctx, s)
     rows = ctx.measured(lambda: metrics.flip_after_display(path_render.image, local_render.image), dry=[])
     s.numbers += [(f"FLIP local vs path after {r['display']}",
