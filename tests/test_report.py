@@ -128,10 +128,10 @@ def claim(data, section, start):
 def test_known_wrong_captions_now_follow_the_pictures(written):
     """The captions the issue found wrong, checked against the renders (draft size)."""
     out, _, _, data = written
-    # the furnace: local shows L_e (1 + ρ), not L_e alone — recomputed from the written image
-    local = read_exr(out / "global-illumination" / "furnace-local.exr")
-    assert local.mean() == pytest.approx(1.5, rel=0.02)
-    assert claim(data, "global-illumination", "Local illumination shows L_e plus")["holds"]
+    # the furnace: local shows L_e (1 + ρ), not L_e alone — its claim's number is the render's mean (the furnace
+    # is drawn as a chart of its means: tests/test_section_figures.py)
+    local = claim(data, "global-illumination", "Local illumination shows L_e plus")
+    assert local["values"]["local"] == pytest.approx(1.5, rel=0.02) and local["holds"]
     # the caustic is found by light tracing, never by path tracing from a point light
     assert claim(data, "global-illumination", "With a point light the path tracer")["holds"]
     assert claim(data, "global-illumination", "Light tracing shows the caustic")["holds"]
@@ -295,8 +295,8 @@ def test_the_captions_state_what_the_numbers_measure(written):
     assert ("worse" in caption) == (fit["relmse fitted"] > fit["relmse off"])
     # the highlight's peak: where the picture clips it, the sentence says so
     peak = claim(data, "reflectance", "As n grows the highlight")
-    assert ("clips" in peak["sentence"]) == (peak["values"]["clipped n=1024"] > 0.03)
-    assert "clips" not in peak["sentence"] or "numbers" in peak["sentence"]
+    assert ("clips the highlight" in peak["sentence"]) == (peak["values"]["clipped n=1024"] > 0.03)
+    assert "clips the highlight" not in peak["sentence"] or "EV, where 0 %" in peak["sentence"]
     assert peak["sentence"] in text
 
 

@@ -1,0 +1,139 @@
+"""The figures of §4 (reflectance), §8 (shading) and §9 (global illumination) that the second review (REVIEW2 B3)
+found hard to read: the spheres framed whole, the smooth sphere smooth, the floor shaded alike in every mode, the
+n = 1024 highlight shown unclipped, the furnace as a chart of its measured means, the photographs on the Cornell
+box. Each caption's numbers are recomputed from the written images (draft size)."""
+
+import html
+import json
+
+import numpy as np
+import pytest
+
+import mitsuba_scenes
+from compare import metrics
+from compare.image.io import read_exr
+from compare.lecture import furnace_chart, gi_phenomena, quality, reflectance, report, shading_modes
+from compare.lecture.claims import fmt
+from compare.lecture.common import ball, clipped_share, erode, plane
+from compare.lecture.context import Context
+
+SECTIONS = ["reflectance", "shading", "global-illumination"]
+
+
+@pytest.fixture(scope="module")
+def written(tmp_path_factory, store):
+    out = tmp_path_factory.mktemp("b3-sections")
+    path = report.write([], out, quality="draft", sections=SECTIONS, store=store)
+    data = json.loads((out / "sections.json").read_text())
+    return out, html.unescape(path.read_text()), {s["id"]: s for s in data["sections"]}
+
+
+@pytest.fixture(scope="module")
+def ctx(written, store):
+    return Context(written[0], quality.get("draft"), store)
+
+
+def _figure(section, figure_id):
+    return next(f for f in section["figures"] if f["id"] == figure_id)
+
+
+def _claim(section, start):
+    return next(c for c in section["claims"] if c["text"].startswith(start))
+
+
+def _touches_border(mask):
+    return bool(mask[0].any() or mask[-1].any() or mask[:, 0].any() or mask[:, -1].any())
+
+
+def test_both_spheres_are_framed_whole_and_the_old_camera_cut_them(ctx):
+    """The scene's default view (fov 45) holds both spheres inside the frame; at the old 35° they touched it."""
+    for fov, cut in ((None, False), (35.0, True)):
+        p, _ = ctx.positions(shading_modes.SCENE, **({} if fov is None else {"fov": fov}))
+        spheres = [ball(p, *shading_modes.COARSE, margin=0.12), ball(p, *reflectance.SMOOTH, margin=0.12)]
+        assert all(m.any() for m in spheres)
+        assert any(_touches_border(m) for m in spheres) == cut, fov
+
+
+def test_the_smooth_sphere_of_section_4_is_analytic():
+    scene = mitsuba_scenes.build(shading_modes.SCENE, **reflectance.SCENE_PARAMS)
+    assert scene["smooth"]["type"] == "sphere" and scene["coarse"]["type"] == "obj"
+    assert mitsuba_scenes.build(shading_modes.SCENE)["smooth"]["type"] == "obj"     # §8 keeps its mesh
+
+
+def test_the_floor_is_shaded_alike_in_every_mode_as_the_claim_says(written, ctx):
+    """The floor's mean luminance in each written image; flat and Gouraud within 5 % of Phong, and the
+    sentence names the measured share. On the two-triangle floor (floor=quad) they are far apart."""
+    out, page, sections = written
+    s = sections["shading"]
+    p, n = ctx.positions(shading_modes.SCENE)
+    floor = erode(plane(p, n, 1, 0.0, 1.0), 1)
+    y = {m: float(metrics.luminance(read_exr(out / "shading" / f"{m}.exr"))[floor].mean())
+         for m in ("flat", "gouraud", "phong")}
+    c = _claim(s, "The floor is a fine grid")
+    off = max(abs(y[m] / y["phong"] - 1) for m in ("flat", "gouraud"))
+    assert c["values"]["floor flat"] == pytest.approx(y["flat"], rel=1e-6)
+    assert c["holds"] and off < 0.05 and f"within {100 * off:.1f} %" in c["sentence"] and c["sentence"] in page
+    quad = {m: ctx.render(shading_modes.SCENE, f"local:shading={m}", floor="quad").image for m in ("flat", "gouraud",
+                                                                                                   "phong")}
+    yq = {m: float(metrics.luminance(im)[floor].mean()) for m, im in quad.items()}
+    assert abs(yq["gouraud"] / yq["phong"] - 1) > 0.05                 # the old floor: the claim would fail
+
+
+def test_the_n1024_highlight_is_shown_where_it_does_not_clip(written, ctx):
+    out, page, sections = written
+    s = sections["reflectance"]
+    fig = _figure(s, "exponent-unclipped")
+    ev = fig["exposure"]
+    last = read_exr(out / fig["panels"][1]["src"].replace(".png", ".exr"))
+    p, _ = ctx.positions(shading_modes.SCENE, **reflectance.SCENE_PARAMS)
+    smooth = ball(p, *reflectance.SMOOTH, margin=0.05)
+    y = metrics.luminance(last)
+    highlight = smooth & (y > 0.5 * y[smooth].max())
+    assert clipped_share(last, ev, highlight) < 0.01 <= clipped_share(last, ev + 1.0, highlight)   # the largest EV
+    c = _claim(s, "As n grows the highlight")
+    assert c["holds"] and f"at {ev:+.1f} EV" in c["sentence"]
+    assert f"n = 1024 peak ({fmt(c['values']['peak n=1024'])})" in fig["caption"] and fig["caption"] in page
+
+
+def test_the_furnace_chart_holds_the_measured_means(written, ctx):
+    """The claim's numbers are the means of the furnace's renders at max_depth 1…4; each adds ρ times the
+    light of the one before."""
+    _, page, sections = written
+    s = sections["global-illumination"]
+    q = ctx.quality
+    means = [float(ctx.render("furnace", f"depth:{k}", q.ladder_spp).image.mean()) for k in (1, 2, 3, 4)]
+    v = s["values"]["furnace"]
+    assert v["added"] == pytest.approx([b - a for a, b in zip(means, means[1:])], rel=1e-9)
+    c = _claim(s, "Each bounce adds about ρ times")
+    assert c["holds"] and all(f"{a:.3f}" in c["sentence"] for a in v["added"]) and c["sentence"] in page
+    assert _figure(s, "furnace")["plot"].endswith("furnace-series.png")
+    assert not any(f["id"] == "furnace" and f["panels"] for f in s["figures"])      # no grey squares
+
+
+def test_a_furnace_that_loses_energy_fails_the_series():
+    """series_numbers on the exact series: ratios ρ, error 0; on a furnace whose bounces fall off faster
+    (each 0.3 of the last), the ratios are not ρ = 0.5 and the bars miss the series."""
+    exact = [furnace_chart.bounce_series(1.0, 0.5, k) for k in (1, 2, 3, 4)]
+    v = furnace_chart.series_numbers(exact, 2.0, 1.0, 0.5)
+    assert v["ratios"] == pytest.approx([0.5, 0.5]) and v["largest bar error"] == pytest.approx(0.0, abs=1e-12)
+    lossy = [furnace_chart.bounce_series(1.0, 0.3, k) for k in (1, 2, 3, 4)]
+    w = furnace_chart.series_numbers(lossy, 1.43, 1.0, 0.5)
+    assert all(abs(r - 0.5) > 0.1 for r in w["ratios"]) and w["largest bar error"] > 0.1
+
+
+def test_the_photographs_are_of_the_cornell_box_with_their_white_shares(written):
+    """Each photograph's white share recomputed from the Cornell box's path-traced radiance (the EXR of the
+    bleeding figure: the same reference)."""
+    out, page, sections = written
+    s = sections["global-illumination"]
+    reference = read_exr(out / "global-illumination" / "cb-path.exr")
+    fig = _figure(s, "photographs")
+    assert "cornell-box" in fig["title"] and len(fig["panels"]) == 6
+    shares = s["values"]["photo_white"]
+    for (curve, ev), share in zip([(c, e) for c in gi_phenomena.PHOTO_CURVES for e in gi_phenomena.PHOTO_EXPOSURES],
+                                  shares.values()):
+        assert share == pytest.approx(gi_phenomena.white_share(reference, ev, curve), abs=1e-12)
+    shown = read_exr(out / "global-illumination" / "cb-path.exr")
+    assert np.ptp(metrics.luminance(shown)) > 10            # a range of radiances, not one grey
+    c = _claim(s, "With a plain clip")
+    assert c["holds"] and f"{100 * shares['clip +0 EV']:.1f} % of the pixels are white" in c["sentence"]
