@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+import mitsuba_scenes
+
 from .. import metrics
 from ..engine import methods as methods_mod
 from ..image import display
@@ -76,14 +78,33 @@ def _indirect(ctx, s) -> None:
         "Under local illumination the floor of the room lit by its ceiling is almost black; the path tracer lights it.",
         "floor luminance under local < 5 % of path's", {"local": lum(rl.image, room_floor), "path": lum(rp.image, room_floor)},
         lambda v: v["local"] < 0.05 * v["path"]))
-    local_srcs, path_srcs = [], []
+    local_srcs, global_srcs, renders = [], [], {}
+    spp = max(1, ctx.quality.ref_spp // 8)
     for a in ALBEDOS:
         local_srcs.append(ctx.image(f"room-local-{a}", ctx.render(room, "local", wall_albedo=a).image))
-        path_srcs.append(ctx.image(f"room-path-{a}", ctx.render(room, "path", ctx.quality.ref_spp // 4, wall_albedo=a).image))
+        renders[a] = ctx.render(room, "ptracer", spp, wall_albedo=a)
+        global_srcs.append(ctx.image(f"room-ptracer-{a}", renders[a].image))
+    default = mitsuba_scenes.describe(room)["parameters"]
+    albedo = next(float(p["default"]) for p in default if p["name"] == "wall_albedo")
+    v = {"relMSE": ctx.metric("relmse", rp.image, renders[albedo].image) if albedo in renders else float("nan"),
+         "light tracing mean": float(renders[albedo].image.mean()) if albedo in renders else float("nan"),
+         "reference mean": float(rp.image.mean()), "reference spp": float(rp.spp)}
+    text = (f"The global row is light tracing (Mitsuba's ptracer): in this diffuse room every vertex of a light "
+            f"path connects to the camera, so few samples ({spp} spp) give a smooth picture. At albedo {albedo:g} "
+            f"its relMSE against the section's path-traced reference ({rp.spp} spp) is {fmt(v['relMSE'])}, its "
+            f"mean {fmt(v['light tracing mean'])} against {fmt(v['reference mean'])}: the same light.")
+    c = claim(
+        text, "at the scene's default albedo: light tracing's mean within 3 % of the path-traced reference's, "
+        "relMSE < 0.15", v, lambda x: abs(x["light tracing mean"] / max(x["reference mean"], 1e-12) - 1) < 0.03
+        and x["relMSE"] < 0.15,
+        otherwise=f"The global row is light tracing (Mitsuba's ptracer) at {spp} spp, still grainy at this quality: "
+                  f"relMSE {fmt(v['relMSE'])} against the path-traced reference (means "
+                  f"{fmt(v['light tracing mean'])} and {fmt(v['reference mean'])}).")
+    s.claims.append(c)
     s.figures.append(Figure("albedo", f"{room}: drag the wall albedo", compare=False, slider={
         "name": "wall albedo", "values": [str(a) for a in ALBEDOS],
         "rows": [{"label": "local", "srcs": local_srcs},
-                 {"label": f"path, {ctx.quality.ref_spp // 4} spp", "srcs": path_srcs}]}))
+                 {"label": f"global: light tracing (ptracer), {spp} spp", "srcs": global_srcs}]}, caption=c.sentence))
 
 
 def _caustic(ctx, s) -> None:
@@ -102,6 +123,18 @@ def _caustic(ctx, s) -> None:
         focus = cfloor & (np.hypot(p[:, :, 0], p[:, :, 2] - 1.0) < 0.15)
         ring = cfloor & shadow_mask(cl.image, cfree.image, 0.9) & ~(np.hypot(p[:, :, 0], p[:, :, 2] - 1.0) < 0.35)
     ev = exposure_for(clight.image, 99.0)
+    sv = caustic_speckles(cpath.image, clight.image, focus)
+    speckles = (f"in the spot its mean ({fmt(sv['path spot'])}) is about light tracing's ({fmt(sv['ptracer spot'])}), "
+                f"but its median pixel there is {100 * sv['path median/mean']:.1f} % of that mean (light tracing's: "
+                f"{100 * sv['ptracer median/mean']:.0f} %): most pixels are black and a few very bright, so the "
+                "caustic is there on average, as scattered speckles, and needs many more samples to fill in.")
+    found = claim(
+        speckles[0].upper() + speckles[1:], "area light, in the spot: path's mean within a factor 2 of ptracer's; "
+        "path's median pixel < 10 % of its mean, ptracer's > 50 %", sv,
+        lambda v: 0.5 < v["path spot"] / max(v["ptracer spot"], 1e-12) < 2 and v["path median/mean"] < 0.1
+        and v["ptracer median/mean"] > 0.5,
+        otherwise=f"At this quality the path tracer barely finds the caustic of the area light (in the spot: mean "
+                  f"{fmt(sv['path spot'])} against light tracing's {fmt(sv['ptracer spot'])}).")
     s.figures.append(Figure("caustic", f"{cs}: local | path | light tracing (area light), path and light tracing (point light)", [
         panel(ctx, "caustic-local", cl, label("local"), ev), panel(ctx, "caustic-path", cpath, label("path"), ev),
         panel(ctx, "caustic-ptracer", clight, label("ptracer"), ev),
@@ -109,8 +142,9 @@ def _caustic(ctx, s) -> None:
         panel(ctx, "caustic-ptracer-point", cpoint_light, "ptracer, point light", ev)], exposure=ev,
         caption="From a point light the path tracer can never find the caustic: a path from the eye that reaches the "
                 "floor must pass the glass and then hit the light's single point, which has probability zero. "
-                "From a small area light it finds it by chance (the bright speckles: noise that needs many samples). "
-                "Light tracing starts at the light and finds it either way."))
+                "From a small area light it finds it only by chance. " + found.sentence + " Light tracing starts "
+                "at the light and finds it either way."))
+    s.claims.append(found)
     s.claims.append(claim(
         "Ray casting shows only the ball's shadow where the caustic is.",
         "local in the spot < 5 % of light tracing's", {"local": lum(cl.image, focus), "ptracer": lum(clight.image, focus)},
@@ -124,6 +158,18 @@ def _caustic(ctx, s) -> None:
         "spot, point light: path < 10 % of ptracer",
         {"path": lum(cpoint.image, focus), "ptracer": lum(cpoint_light.image, focus)},
         lambda v: v["path"] < 0.1 * v["ptracer"]))
+
+
+def caustic_speckles(path_image, light_image, spot) -> dict:
+    """The path tracer's caustic (area light) against light tracing's, in the spot: each one's mean, and its
+    median pixel over its mean (a smooth caustic: near 1; scattered speckles on black: near 0)."""
+    out = {}
+    for name, image in (("path", path_image), ("ptracer", light_image)):
+        y = metrics.luminance(image)[spot]
+        mean = float(y.mean()) if y.size else 0.0
+        out[f"{name} spot"] = mean
+        out[f"{name} median/mean"] = float(np.median(y) / mean) if mean > 0 else 0.0
+    return out
 
 
 def _furnace(ctx, s):
