@@ -8,11 +8,11 @@ import numpy as np
 
 from .. import metrics
 from .claims import claim, fmt
-from .common import ball, clipped_share, command, erode, panel, unclipped_ev
+from .common import ball, clipped_share, command, erode, panel, plane, unclipped_ev
 from .formulas import svg
 from .model import Figure, Section
 
-__all__ = ["build", "EXPONENTS", "FINISH_BALL", "FINISH_LIGHT", "FINISHES", "finish_numbers", "SCENE", "SMOOTH"]
+__all__ = ["build", "EXPONENTS", "firefly_share", "MIRROR_SPP", "FINISH_BALL", "FINISH_LIGHT", "FINISHES", "finish_numbers", "SCENE", "SMOOTH"]
 
 SCENE = "shading-modes"
 SMOOTH = ((1.2, 0.9, 0.0), 0.9)
@@ -22,6 +22,7 @@ SCENE_PARAMS = {"smooth": "sphere", "floor": "grid"}
 EXPONENTS = (4.0, 16.0, 64.0, 256.0, 1024.0)
 # the apple scene's ball, its area light's centre and its camera (mitsuba_scenes.objects.apple), for the row of finishes
 FINISHES = ("mirror", "diffuse", "glossy")
+MIRROR_SPP = 4            # the mirror's spp, in multiples of the other finishes
 FINISH_BALL, FINISH_LIGHT, FINISH_EYE = ((0.0, 0.6, 0.0), 0.6), (1.5, 3.5, 1.5), (0.0, 1.6, 4.0)
 
 
@@ -121,12 +122,28 @@ def finish_numbers(image: np.ndarray, p: np.ndarray, n: np.ndarray) -> dict:
     return {"peak": float(y[mask].max()), "cos correlation": correlation, "highlight angle": angle}
 
 
+def firefly_share(image: np.ndarray, mask: np.ndarray) -> float:
+    """Share of the pixels of ``mask`` whose luminance is over twice the median of their 3 × 3 neighbourhood
+    plus 0.05 (isolated bright pixels: a path found by chance). 0 for an empty mask."""
+    y = metrics.luminance(image).astype(np.float64)
+    padded = np.pad(y, 1, mode="edge")
+    h, w = y.shape
+    around = np.stack([padded[i:i + h, j:j + w] for i in range(3) for j in range(3)])
+    hot = y > 2.0 * np.median(around, axis=0) + 0.05
+    return float(hot[mask].mean()) if mask.any() else 0.0
+
+
 def _finishes(ctx, s) -> None:
     """Mirror, diffuse and glossy side by side: the same ball, the same light, path-traced (a mirror shows
     only what other surfaces send it, so ray casting would show it black)."""
     spp = ctx.quality.ref_spp // 4
-    renders = {f: ctx.render("apple", "path", spp, finish=f) for f in FINISHES}
+    # the mirror at 4× the spp: the lamp's light it throws onto the table is a caustic the path tracer finds only
+    # by chance (fireflies on the table at 32 spp: 1.1 % of its pixels; at 128: 0.07 %, 2.3 CPU seconds more)
+    renders = {f: ctx.render("apple", "path", MIRROR_SPP * spp if f == "mirror" else spp, finish=f) for f in FINISHES}
     p, n = ctx.positions("apple")
+    table = erode(plane(p, n, 1, 0.0, 1.0), 2)
+    fireflies = ctx.measured(lambda: firefly_share(renders["mirror"].image, table), dry=0.0)
+    s.values["mirror_fireflies"] = fireflies
     v = ctx.measured(lambda: {f: finish_numbers(r.image, p, n) for f, r in renders.items()},
                      dry={f: {"peak": 1.0, "cos correlation": 0.0, "highlight angle": 0.0} for f in FINISHES})
     mirror, diffuse, glossy = v["mirror"], v["diffuse"], v["glossy"]
@@ -139,7 +156,17 @@ def _finishes(ctx, s) -> None:
                 f"points at the lamp ({glossy['highlight angle']:.0f}° off at its brightest pixel), "
                 f"{glossy['peak'] / max(diffuse['peak'], 1e-9):.1f}× the diffuse ball's peak; the mirror shows "
                 f"the lamp itself ({mirror['peak'] / max(glossy['peak'], 1e-9):.1f}× the glossy peak) and the "
-                f"table, and its brightness does not follow cos θ (correlation {mirror['cos correlation']:.2f})."))
+                f"table, and its brightness does not follow cos θ (correlation {mirror['cos correlation']:.2f}). "
+                f"The mirror is rendered at {MIRROR_SPP * spp} spp: the lamp's light it throws onto the table "
+                f"is a caustic the path tracer finds only by chance; {100 * fireflies:.2f} % of the table's pixels "
+                f"are still fireflies (over twice their neighbours' median)."))
+    s.claims.append(claim(
+        f"The table under the mirror ball is smooth at {MIRROR_SPP * spp} spp: {100 * fireflies:.2f} % of its pixels "
+        "are fireflies.", "share of the table's pixels brighter than twice the median of their 3 × 3 "
+        "neighbourhood + 0.05, mirror finish: < 0.5 %", {"firefly share": fireflies},
+        lambda v: v["firefly share"] < 0.005,
+        otherwise=f"At this quality the table under the mirror ball still has fireflies ({100 * fireflies:.2f} % of "
+                  "its pixels): the caustic the mirror throws is found only by chance."))
     s.claims.append(claim(
         "Diffuse follows the lamp's angle, glossy adds a highlight around the mirror direction, a mirror shows "
         "the lamp itself.",
