@@ -24,7 +24,7 @@ from .common import ball, command, panel
 from .model import Figure
 
 __all__ = ["add", "ball_caption", "ball_order", "LAMPS", "RED_NM", "rgb_vs_spectral_numbers", "SHOWN",
-           "sodium_numbers", "SPECTRAL_SPP"]
+           "LINE_SPP", "sodium_numbers", "SPECTRAL_SPP"]
 
 LAMPS = ("D65", "A", "FL2", "HP1", "LPS")      # the lamps of the chroma table and of the spectra plot
 LAMP_NAMES = {"D65": "daylight", "A": "incandescent", "FL2": "fluorescent", "HP1": "high-pressure sodium",
@@ -33,6 +33,9 @@ SHOWN = ("D65", "A", "LPS")                    # the lamps the scene is rendered
 RED_NM = 650.0                                 # a wavelength of the apple's red, for the caption
 LINE_HALF_WIDTH_NM = 5.0                       # the sodium line's share of the lamp: its power within ± this
 SPECTRAL_SPP = 4                               # spp of the spectral renders: this many times the preset's
+# a line lamp, more: Mitsuba draws wavelengths without looking at the lamp, so few of them hit its line (at
+# 32 spp the sodium render is colour confetti; 256 spp cost 2.2 CPU seconds more at standard, each of two)
+LINE_SPP = {"LPS": 8}
 
 
 def _at(sd, nm: float) -> float:
@@ -126,8 +129,8 @@ def _renders(ctx, s) -> None:
     spec = {lamp: ctx.spec("why-red", illuminant=lamp) for lamp in SHOWN}
     try:
         with spectral.in_variant(spectral.plugins.spectral_variant()):
-            shown = {lamp: ctx.store.render(spec[lamp], "local", spp, 0) for lamp in SHOWN}
-            again = ctx.store.render(spec["LPS"], "local", spp, 1)
+            shown = {lamp: ctx.store.render(spec[lamp], "local", spp * LINE_SPP.get(lamp, 1), 0) for lamp in SHOWN}
+            again = ctx.store.render(spec["LPS"], "local", spp * LINE_SPP["LPS"], 1)
         with spectral.in_variant(spectral.rgb_variant()):
             rgb = ctx.store.render(spec["LPS"], "local", spp, 0)
     except InputError as exc:
@@ -152,8 +155,9 @@ def _renders(ctx, s) -> None:
         caption=text + " Why an RGB renderer cannot show this: it turns the lamp into one RGB triple and the "
                        "apple into another (its colour in daylight) and multiplies them, so red survives; light "
                        "is multiplied wavelength by wavelength, and at 589 nm there is no red to multiply. (The spectral "
-                       "render's grain: Mitsuba draws wavelengths without looking at the lamp, so few samples hit "
-                       "its line; the ball's mean colour averages it out.)"))
+                       f"render's grain: Mitsuba draws wavelengths without looking at the lamp, so few samples hit "
+                       f"its line; it is rendered at {spp * LINE_SPP['LPS']} spp, {LINE_SPP['LPS']}× the other lamps, "
+                       "and the ball's mean colour averages the rest out.)"))
     s.claims.append(claim(
         text, "apple: ΔE2000 RGB vs spectral > 10 and > 3 × the spectral noise, C* in RGB > 2 × spectral's; "
         "white ball: Δxy < 0.01", v, lambda x: x["ΔE2000"] > 10 and x["ΔE2000"] > 3 * x["ΔE2000 noise"]
