@@ -17,9 +17,10 @@ from .context import exposure_for
 from .formulas import svg
 from .model import Figure, Panel, Section
 
-__all__ = ["ALBEDOS", "build"]
+__all__ = ["ALBEDOS", "build", "caustic_speckles", "FURNACE_SIDE", "photo_sentence", "white_share"]
 
 ALBEDOS = (0.3, 0.5, 0.75, 0.9)
+FURNACE_SIDE = 96      # pixels on the furnace renders' long side: their means are the figure (16× cheaper than 384)
 
 
 def build(ctx) -> Section:
@@ -177,9 +178,11 @@ def _furnace(ctx, s):
     Returns its (path, local) renders."""
     furnace = "furnace"
     rho, le = 0.5, 1.0
-    fl = ctx.render(furnace, "local")
-    depth = [ctx.render(furnace, f"depth:{k}", ctx.quality.ladder_spp) for k in (1, 2, 3, 4)]
-    fp = ctx.render(furnace, "path", ctx.quality.ref_spp // 2)
+    # every image of the furnace is one grey and only its mean is shown: a small image measures it as well
+    side = min(FURNACE_SIDE, ctx.quality.long_side)
+    fl = ctx.render(furnace, "local", long_side=side)
+    depth = [ctx.render(furnace, f"depth:{k}", ctx.quality.ladder_spp, long_side=side) for k in (1, 2, 3, 4)]
+    fp = ctx.render(furnace, "path", ctx.quality.ref_spp // 2, long_side=side)
     def mean(r):
         return float(r.image.mean())
     depth_means = [mean(r) for r in depth]
