@@ -161,6 +161,12 @@ def test_rgb_beside_spectral_under_sodium_light_measures_the_chromaticity_the_ca
     # the grey ball's luminance is not what differs: both renders agree on it within a factor of 2
     y_rgb, y_spec = (luminance(i)[masks["grey"]].mean() for i in (rgb, spec))
     assert 0.5 < y_rgb / y_spec < 2.0
+    # the sodium lamp's spectral render at LINE_SPP × the others' spp (its line is hit by few wavelengths)
+    from compare.lecture import wavelength
+    base = quality.get("draft").spp * wavelength.SPECTRAL_SPP
+    assert spectral_panel["detail"].startswith(f"{base * wavelength.LINE_SPP['LPS']} spp")
+    assert rgb_panel["detail"].startswith(f"{base} spp")
+    assert f"rendered at {base * wavelength.LINE_SPP['LPS']} spp" in fig["caption"]
 
 
 @pytest.mark.parametrize("angle", [20.0, 80.0])

@@ -137,3 +137,55 @@ def test_the_photographs_are_of_the_cornell_box_with_their_white_shares(written)
     assert np.ptp(metrics.luminance(shown)) > 10            # a range of radiances, not one grey
     c = _claim(s, "With a plain clip")
     assert c["holds"] and f"{100 * shares['clip +0 EV']:.1f} % of the pixels are white" in c["sentence"]
+
+
+def test_firefly_share_counts_isolated_bright_pixels():
+    """Ten pixels planted at 10× a flat 0.5 are 10 / 1600 of the mask; a smooth ramp has none."""
+    image = np.full((40, 40, 3), 0.5, np.float32)
+    rng = np.random.default_rng(3)
+    spots = rng.choice(np.arange(5, 35), size=(10, 2), replace=False)
+    image[spots[:, 0], spots[:, 1]] = 5.0
+    mask = np.ones((40, 40), bool)
+    assert reflectance.firefly_share(image, mask) == pytest.approx(10 / 1600)
+    ramp = np.repeat(np.linspace(0.0, 3.0, 40, dtype=np.float32)[None, :, None], 40, axis=0).repeat(3, axis=2)
+    assert reflectance.firefly_share(ramp, mask) == 0.0
+
+
+def test_the_mirror_finish_states_its_fireflies_measured_on_the_image(written, ctx):
+    out, page, sections = written
+    s = sections["reflectance"]
+    fig = _figure(s, "finishes")
+    mirror = next(p for p in fig["panels"] if p["label"].startswith("mirror"))
+    image = read_exr(out / mirror["src"].replace(".png", ".exr"))
+    p, n = ctx.positions("apple")
+    share = reflectance.firefly_share(image, erode(plane(p, n, 1, 0.0, 1.0), 2))
+    assert s["values"]["mirror_fireflies"] == pytest.approx(share, abs=1e-12)
+    spp = reflectance.MIRROR_SPP * (ctx.quality.ref_spp // 4)
+    assert mirror["detail"].startswith(f"{spp} spp") and f"{100 * share:.2f} % of the table" in fig["caption"]
+    c = _claim(s, "The table under the mirror ball")
+    assert c["holds"] == (share < 0.005) and c["sentence"] in page
+
+
+def test_the_albedo_slider_is_light_traced_and_its_caustic_speckles_are_measured(written, ctx):
+    """The slider's global row is ptracer's; its claim's relMSE is recomputed from the written 0.75 image.
+    The caustic's speckle numbers are recomputed from the written path and ptracer images."""
+    out, page, sections = written
+    s = sections["global-illumination"]
+    fig = _figure(s, "albedo")
+    assert "global: light tracing (ptracer)" in page
+    assert all((out / "global-illumination" / f"room-ptracer-{a}.png").is_file() for a in gi_phenomena.ALBEDOS)
+    c = _claim(s, "The global row is light tracing")
+    assert fig["caption"] == c["sentence"]
+    ref, _ = ctx.reference("indirect-room")
+    shown = read_exr(out / "global-illumination" / "room-ptracer-0.75.exr")
+    assert c["values"]["relMSE"] == pytest.approx(ctx.metric("relmse", ref.image, shown), rel=1e-6)
+    caustic = _figure(s, "caustic")
+    images = {m: read_exr(out / next(p for p in caustic["panels"] if p["src"].endswith(f"caustic-{m}.png"))["src"]
+                          .replace(".png", ".exr")) for m in ("path", "ptracer")}
+    p, n = ctx.positions("caustic")
+    spot = erode(plane(p, n, 1, 0.0, 1.0), 1) & (np.hypot(p[:, :, 0], p[:, :, 2] - 1.0) < 0.15)
+    sv = gi_phenomena.caustic_speckles(images["path"], images["ptracer"], spot)
+    found = next(x for x in s["claims"] if "caustic" in x["sentence"] and "spot" in x["sentence"]
+                 and ("median pixel" in x["sentence"] or "barely finds" in x["sentence"]))
+    assert found["values"]["path spot"] == pytest.approx(sv["path spot"], rel=1e-6)
+    assert found["holds"] == ("median pixel" in found["sentence"]) and found["sentence"] in caustic["caption"]
