@@ -135,8 +135,13 @@ def test_the_photographs_are_of_the_cornell_box_with_their_white_shares(written)
         assert share == pytest.approx(gi_phenomena.white_share(reference, ev, curve), abs=1e-12)
     shown = read_exr(out / "global-illumination" / "cb-path.exr")
     assert np.ptp(metrics.luminance(shown)) > 10            # a range of radiances, not one grey
-    c = _claim(s, "With a plain clip")
-    assert c["holds"] and f"{100 * shares['clip +0 EV']:.1f} % of the pixels are white" in c["sentence"]
+    c = _claim(s, "Under a plain clip the median pixel")
+    from compare.image import display
+    median = {e: float(np.median(display.encode(reference, display.Display(e, "clip"))))
+              for e in gi_phenomena.PHOTO_EXPOSURES}
+    assert median[0.0] < median[2.0] < median[4.0]
+    assert c["holds"] and f"turns {100 * shares['clip +4 EV']:.1f} % of the pixels white" in c["sentence"]
+    assert f"median pixel shows at {median[0.0]:.2f}, {median[2.0]:.2f} and {median[4.0]:.2f}" in c["sentence"]
 
 
 def test_firefly_share_counts_isolated_bright_pixels():

@@ -20,6 +20,8 @@ from .model import Figure, Panel, Section
 __all__ = ["ALBEDOS", "build", "caustic_speckles", "FURNACE_SIDE", "photo_sentence", "white_share"]
 
 ALBEDOS = (0.3, 0.5, 0.75, 0.9)
+# the brightest room, twice the spp: its light bounces longest, and at 16 spp it is still grainy (+8.6 CPU s)
+ROOM_SPP = {0.9: 2}
 FURNACE_SIDE = 96      # pixels on the furnace renders' long side: their means are the figure (16× cheaper than 384)
 
 
@@ -83,7 +85,7 @@ def _indirect(ctx, s) -> None:
     spp = max(1, ctx.quality.ref_spp // 8)
     for a in ALBEDOS:
         local_srcs.append(ctx.image(f"room-local-{a}", ctx.render(room, "local", wall_albedo=a).image))
-        renders[a] = ctx.render(room, "ptracer", spp, wall_albedo=a)
+        renders[a] = ctx.render(room, "ptracer", spp * ROOM_SPP.get(a, 1), wall_albedo=a)
         global_srcs.append(ctx.image(f"room-ptracer-{a}", renders[a].image))
     default = mitsuba_scenes.describe(room)["parameters"]
     albedo = next(float(p["default"]) for p in default if p["name"] == "wall_albedo")
@@ -105,7 +107,9 @@ def _indirect(ctx, s) -> None:
     s.figures.append(Figure("albedo", f"{room}: drag the wall albedo", compare=False, slider={
         "name": "wall albedo", "values": [str(a) for a in ALBEDOS],
         "rows": [{"label": "local", "srcs": local_srcs},
-                 {"label": f"global: light tracing (ptracer), {spp} spp", "srcs": global_srcs}]}, caption=c.sentence))
+                 {"label": f"global: light tracing (ptracer), {spp} spp"
+                           + "".join(f" ({spp * k} at {a:g})" for a, k in ROOM_SPP.items()), "srcs": global_srcs}]},
+        caption=c.sentence))
 
 
 def _caustic(ctx, s) -> None:
@@ -231,16 +235,18 @@ def _encoded(ctx, stem, display):
 
 
 TONE_SCENE = "cornell-box"      # a lamp seen directly beside dim walls: radiances over a few decades
-PHOTO_EXPOSURES, PHOTO_CURVES = (-2.0, -1.0, 0.0), ("clip", "aces")
+PHOTO_EXPOSURES, PHOTO_CURVES = (0.0, 2.0, 4.0), ("clip", "aces")   # the box is dark but for its lamp
 
 
-def photo_sentence(white: dict) -> str:
-    """What the photographs show, from ``white`` = {(tone curve, EV): share of white pixels}."""
-    low, top = PHOTO_EXPOSURES[0], PHOTO_EXPOSURES[-1]
-    return (f"With a plain clip, {100 * white[('clip', top)]:.1f} % of the pixels are white at {top:+g} EV (the lamp "
-            f"and what it lights most) and {100 * white[('clip', low)]:.1f} % at {low:+g} EV, which darkens "
-            f"everything else fourfold; ACES rolls the highlights off instead of cutting them "
-            f"({100 * white[('aces', top)]:.1f} % white at {top:+g} EV).")
+def photo_sentence(white: dict, median: dict) -> str:
+    """What the photographs show, from ``white`` = {(tone curve, EV): share of white pixels} and ``median`` =
+    {EV: the median display value under the plain clip}."""
+    low, mid, top = PHOTO_EXPOSURES
+    return (f"Under a plain clip the median pixel shows at {median[low]:.2f}, {median[mid]:.2f} and "
+            f"{median[top]:.2f} of white at {low:+g}, {mid:+g} and {top:+g} EV; at {top:+g} EV the clip turns "
+            f"{100 * white[('clip', top)]:.1f} % of the pixels white (at {low:+g} EV: "
+            f"{100 * white[('clip', low)]:.1f} %), ACES {100 * white[('aces', top)]:.1f} %: it rolls the highlights "
+            "off instead of cutting them.")
 
 
 def _tone_curves(ctx, s) -> None:
@@ -286,8 +292,12 @@ def _photographs(ctx, s, path_render, local_render) -> None:
     shots = display.photographs(reference.image, exposures=PHOTO_EXPOSURES, tonemaps=PHOTO_CURVES)
     white = {(shot["tonemap"], shot["exposure"]): ctx.measured(
         lambda: white_share(reference.image, shot["exposure"], shot["tonemap"]), dry=0.0) for shot in shots}
+    median = {e: ctx.measured(lambda: float(np.median(display.encode(reference.image, display.Display(e, "clip")))),
+                              dry=0.0) for e in PHOTO_EXPOSURES}
     s.values["photo_white"] = {f"{c} {e:+g} EV": w for (c, e), w in white.items()}
-    text = photo_sentence(white)
+    s.values["photo_median"] = {f"clip {e:+g} EV": m for e, m in median.items()}
+    text = photo_sentence(white, median)
+    low, mid, top = PHOTO_EXPOSURES
     s.figures.append(Figure("photographs", f"The same radiance, {len(shots)} photographs: three exposures × two tone "
                             f"curves ({TONE_SCENE}, path-traced)",
                             [Panel(_encoded(ctx, f"photo-{i}", shot["image"]), shot["label"],
@@ -296,10 +306,11 @@ def _photographs(ctx, s, path_render, local_render) -> None:
                             caption="The radiance (EXR) never changes; exposure and the tone curve only change "
                                     "what is shown. " + text))
     s.claims.append(claim(
-        text, "share of pixels white in every channel: clip at 0 EV > clip at −2 EV, and ACES < clip at each exposure",
-        s.values["photo_white"],
-        lambda v: v["clip +0 EV"] > v[f"clip {PHOTO_EXPOSURES[0]:+g} EV"]
-        and all(v[f"aces {e:+g} EV"] <= v[f"clip {e:+g} EV"] for e in PHOTO_EXPOSURES)))
+        text, "clip: median display value rises with the exposure, white share at the largest EV > 5 × at the "
+        "smallest; ACES's white share at the largest EV < half the clip's",
+        {**s.values["photo_white"], **{f"median {k}": m for k, m in s.values["photo_median"].items()}},
+        lambda v: v[f"median clip {low:+g} EV"] < v[f"median clip {mid:+g} EV"] < v[f"median clip {top:+g} EV"]
+        and v[f"clip {top:+g} EV"] > 5 * v[f"clip {low:+g} EV"] and v[f"aces {top:+g} EV"] < 0.5 * v[f"clip {top:+g} EV"]))
     _tone_curves(ctx, s)
     rows = ctx.measured(lambda: metrics.flip_after_display(path_render.image, local_render.image), dry=[])
     s.numbers += [(f"FLIP local vs path after {r['display']}",

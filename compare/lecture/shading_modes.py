@@ -59,7 +59,7 @@ def build(ctx) -> Section:
     s.claims.append(claim(
         f"The floor is a fine grid ({FLOOR_CELLS} × {FLOOR_CELLS} cells), so the three modes light it alike and it "
         f"does not catch the eye: its mean brightness under flat and Gouraud shading is within "
-        f"{100 * max(off.values()):.1f} % of Phong's (flat shows its cells only as faint steps at the shadow's edge).",
+        f"{100 * max(off.values()):.1f} % of Phong's (flat shading still shows the cells, as faint tiles and a stair-stepped shadow edge).",
         "mean floor luminance: flat and Gouraud each within 5 % of Phong's",
         {**{f"floor {m}": y[m] for m in modes}, **{f"off {m}": off[m] for m in off}},
         lambda v: v["off flat"] < 0.05 and v["off gouraud"] < 0.05,
