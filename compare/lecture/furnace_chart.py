@@ -38,13 +38,13 @@ def draw(png: Path, depth_means: list, local_mean: float, path_mean: float, le: 
     """Bars: local, max_depth 1…K, path (measured means); black marks: the series at each depth and
     the limit L_e/(1 − ρ) as a dashed line."""
     plt = pyplot()
-    labels = ["local"] + [f"max_depth {k}" for k in range(1, len(depth_means) + 1)] + ["path (∞)"]
+    labels = ["local"] + [f"max_depth\n{k}" for k in range(1, len(depth_means) + 1)] + ["path\n(∞)"]
     values = [local_mean, *depth_means, path_mean]
     colours = ["#a0a0a0"] + ["#3b6ea8"] * len(depth_means) + ["#2a8a4a"]
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
     ax.bar(range(len(values)), values, color=colours)
     for i, v in enumerate(values):
-        ax.text(i, v + 0.03, f"{v:.3f}", ha="center", va="bottom", fontsize=8)
+        ax.text(i, v - 0.06, f"{v:.3f}", ha="center", va="top", fontsize=8, color="white")
     ks = range(1, len(depth_means) + 1)
     ax.plot(list(ks), [bounce_series(le, rho, k) for k in ks], "k_", ms=22, mew=2,
             label="L_e(1 − ρ^k)/(1 − ρ)")
