@@ -4,20 +4,25 @@ from __future__ import annotations
 
 import numpy as np
 
+import mitsuba_scenes
+
 from .. import metrics
 from ..engine import methods as methods_mod
 from ..image import display
 from ..image.io import write_png
-from . import figures
+from . import figures, furnace_chart
 from .claims import claim, fmt
 from .common import command, erode, label, lum, panel, plane, rgb, shadow_mask
 from .context import exposure_for
 from .formulas import svg
 from .model import Figure, Panel, Section
 
-__all__ = ["ALBEDOS", "build"]
+__all__ = ["ALBEDOS", "build", "caustic_speckles", "FURNACE_SIDE", "photo_sentence", "white_share"]
 
 ALBEDOS = (0.3, 0.5, 0.75, 0.9)
+# the brightest room, twice the spp: its light bounces longest, and at 16 spp it is still grainy (+8.6 CPU s)
+ROOM_SPP = {0.9: 2}
+FURNACE_SIDE = 96      # pixels on the furnace renders' long side: their means are the figure (16× cheaper than 384)
 
 
 def build(ctx) -> Section:
@@ -76,14 +81,35 @@ def _indirect(ctx, s) -> None:
         "Under local illumination the floor of the room lit by its ceiling is almost black; the path tracer lights it.",
         "floor luminance under local < 5 % of path's", {"local": lum(rl.image, room_floor), "path": lum(rp.image, room_floor)},
         lambda v: v["local"] < 0.05 * v["path"]))
-    local_srcs, path_srcs = [], []
+    local_srcs, global_srcs, renders = [], [], {}
+    spp = max(1, ctx.quality.ref_spp // 8)
     for a in ALBEDOS:
         local_srcs.append(ctx.image(f"room-local-{a}", ctx.render(room, "local", wall_albedo=a).image))
-        path_srcs.append(ctx.image(f"room-path-{a}", ctx.render(room, "path", ctx.quality.ref_spp // 4, wall_albedo=a).image))
+        renders[a] = ctx.render(room, "ptracer", spp * ROOM_SPP.get(a, 1), wall_albedo=a)
+        global_srcs.append(ctx.image(f"room-ptracer-{a}", renders[a].image))
+    default = mitsuba_scenes.describe(room)["parameters"]
+    albedo = next(float(p["default"]) for p in default if p["name"] == "wall_albedo")
+    v = {"relMSE": ctx.metric("relmse", rp.image, renders[albedo].image) if albedo in renders else float("nan"),
+         "light tracing mean": float(renders[albedo].image.mean()) if albedo in renders else float("nan"),
+         "reference mean": float(rp.image.mean()), "reference spp": float(rp.spp)}
+    text = (f"The global row is light tracing (Mitsuba's ptracer): in this diffuse room every vertex of a light "
+            f"path connects to the camera, so few samples ({spp} spp) give a smooth picture. At albedo {albedo:g} "
+            f"its relMSE against the section's path-traced reference ({rp.spp} spp) is {fmt(v['relMSE'])}, its "
+            f"mean {fmt(v['light tracing mean'])} against {fmt(v['reference mean'])}: the same light.")
+    c = claim(
+        text, "at the scene's default albedo: light tracing's mean within 3 % of the path-traced reference's, "
+        "relMSE < 0.15", v, lambda x: abs(x["light tracing mean"] / max(x["reference mean"], 1e-12) - 1) < 0.03
+        and x["relMSE"] < 0.15,
+        otherwise=f"The global row is light tracing (Mitsuba's ptracer) at {spp} spp, still grainy at this quality: "
+                  f"relMSE {fmt(v['relMSE'])} against the path-traced reference (means "
+                  f"{fmt(v['light tracing mean'])} and {fmt(v['reference mean'])}).")
+    s.claims.append(c)
     s.figures.append(Figure("albedo", f"{room}: drag the wall albedo", compare=False, slider={
         "name": "wall albedo", "values": [str(a) for a in ALBEDOS],
         "rows": [{"label": "local", "srcs": local_srcs},
-                 {"label": f"path, {ctx.quality.ref_spp // 4} spp", "srcs": path_srcs}]}))
+                 {"label": f"global: light tracing (ptracer), {spp} spp"
+                           + "".join(f" ({spp * k} at {a:g})" for a, k in ROOM_SPP.items()), "srcs": global_srcs}]},
+        caption=c.sentence))
 
 
 def _caustic(ctx, s) -> None:
@@ -102,6 +128,18 @@ def _caustic(ctx, s) -> None:
         focus = cfloor & (np.hypot(p[:, :, 0], p[:, :, 2] - 1.0) < 0.15)
         ring = cfloor & shadow_mask(cl.image, cfree.image, 0.9) & ~(np.hypot(p[:, :, 0], p[:, :, 2] - 1.0) < 0.35)
     ev = exposure_for(clight.image, 99.0)
+    sv = caustic_speckles(cpath.image, clight.image, focus)
+    speckles = (f"in the spot its mean ({fmt(sv['path spot'])}) is about light tracing's ({fmt(sv['ptracer spot'])}), "
+                f"but its median pixel there is {100 * sv['path median/mean']:.1f} % of that mean (light tracing's: "
+                f"{100 * sv['ptracer median/mean']:.0f} %): most pixels are black and a few very bright, so the "
+                "caustic is there on average, as scattered speckles, and needs many more samples to fill in.")
+    found = claim(
+        speckles[0].upper() + speckles[1:], "area light, in the spot: path's mean within a factor 2 of ptracer's; "
+        "path's median pixel < 10 % of its mean, ptracer's > 50 %", sv,
+        lambda v: 0.5 < v["path spot"] / max(v["ptracer spot"], 1e-12) < 2 and v["path median/mean"] < 0.1
+        and v["ptracer median/mean"] > 0.5,
+        otherwise=f"At this quality the path tracer barely finds the caustic of the area light (in the spot: mean "
+                  f"{fmt(sv['path spot'])} against light tracing's {fmt(sv['ptracer spot'])}).")
     s.figures.append(Figure("caustic", f"{cs}: local | path | light tracing (area light), path and light tracing (point light)", [
         panel(ctx, "caustic-local", cl, label("local"), ev), panel(ctx, "caustic-path", cpath, label("path"), ev),
         panel(ctx, "caustic-ptracer", clight, label("ptracer"), ev),
@@ -109,8 +147,9 @@ def _caustic(ctx, s) -> None:
         panel(ctx, "caustic-ptracer-point", cpoint_light, "ptracer, point light", ev)], exposure=ev,
         caption="From a point light the path tracer can never find the caustic: a path from the eye that reaches the "
                 "floor must pass the glass and then hit the light's single point, which has probability zero. "
-                "From a small area light it finds it by chance (the bright speckles: noise that needs many samples). "
-                "Light tracing starts at the light and finds it either way."))
+                "From a small area light it finds it only by chance. " + found.sentence + " Light tracing starts "
+                "at the light and finds it either way."))
+    s.claims.append(found)
     s.claims.append(claim(
         "Ray casting shows only the ball's shadow where the caustic is.",
         "local in the spot < 5 % of light tracing's", {"local": lum(cl.image, focus), "ptracer": lum(clight.image, focus)},
@@ -126,21 +165,48 @@ def _caustic(ctx, s) -> None:
         lambda v: v["path"] < 0.1 * v["ptracer"]))
 
 
+def caustic_speckles(path_image, light_image, spot) -> dict:
+    """The path tracer's caustic (area light) against light tracing's, in the spot: each one's mean, and its
+    median pixel over its mean (a smooth caustic: near 1; scattered speckles on black: near 0)."""
+    out = {}
+    for name, image in (("path", path_image), ("ptracer", light_image)):
+        y = metrics.luminance(image)[spot]
+        mean = float(y.mean()) if y.size else 0.0
+        out[f"{name} spot"] = mean
+        out[f"{name} median/mean"] = float(np.median(y) / mean) if mean > 0 else 0.0
+    return out
+
+
 def _furnace(ctx, s):
     """Energy conservation: the furnace, bounce by bounce against L_e(1 − ρ^k)/(1 − ρ).
     Returns its (path, local) renders."""
     furnace = "furnace"
     rho, le = 0.5, 1.0
-    fl = ctx.render(furnace, "local")
-    depth = [ctx.render(furnace, f"depth:{k}", ctx.quality.ladder_spp) for k in (1, 2, 3, 4)]
-    fp = ctx.render(furnace, "path", ctx.quality.ref_spp // 2)
-    ev = exposure_for(fp.image, 99.5)
-    s.figures.append(Figure("furnace", f"The furnace (ρ = {rho}, L_e = {le}) at {ev:+.1f} EV", [
-        panel(ctx, "furnace-local", fl, label("local"), ev)]
-        + [panel(ctx, f"furnace-depth{k}", r, f"max_depth {k}", ev) for k, r in zip((1, 2, 3, 4), depth)]
-        + [panel(ctx, "furnace-path", fp, label("path"), ev)], exposure=ev))
+    # every image of the furnace is one grey and only its mean is shown: a small image measures it as well
+    side = min(FURNACE_SIDE, ctx.quality.long_side)
+    fl = ctx.render(furnace, "local", long_side=side)
+    depth = [ctx.render(furnace, f"depth:{k}", ctx.quality.ladder_spp, long_side=side) for k in (1, 2, 3, 4)]
+    fp = ctx.render(furnace, "path", ctx.quality.ref_spp // 2, long_side=side)
     def mean(r):
         return float(r.image.mean())
+    depth_means = [mean(r) for r in depth]
+    v = furnace_chart.series_numbers(depth_means, mean(fp), le, rho)
+    png = ctx.path("furnace-series.png")
+    ctx.measured(lambda: furnace_chart.draw(png, depth_means, mean(fl), mean(fp), le, rho))
+    s.values["furnace"] = v
+    added = ", ".join(f"{a:.3f}" for a in v["added"])
+    s.figures.append(figures.plot_figure(
+        ctx, "furnace", f"The furnace (ρ = {rho}, L_e = {le}): the light after each bounce", png,
+        alt="Bars of the mean radiance of the furnace's image: local, max_depth 1 to 4, path; marks at the "
+            "series L_e(1 − ρ^k)/(1 − ρ) and a dashed line at its limit L_e/(1 − ρ).",
+        caption="Every image of the furnace is one flat grey (every point sees the same glowing walls), so its "
+                "means are drawn instead. " + _furnace_sentence(v, added)))
+    s.claims.append(claim(
+        _furnace_sentence(v, added),
+        "each bar max_depth k within 2 % of L_e(1 − ρ^k)/(1 − ρ); each bounce's added light over the one "
+        "before within 0.05 of ρ",
+        {"largest bar error": v["largest bar error"], **{f"ratio {i + 2}/{i + 1}": r for i, r in enumerate(v["ratios"])}},
+        lambda x: x["largest bar error"] < 0.02 and all(abs(r - rho) < 0.05 for k, r in x.items() if k.startswith("ratio"))))
     s.claims.append(claim(
         f"Local illumination shows L_e plus one bounce of direct light, L_e(1+ρ) = {le * (1 + rho):g}, not L_e alone.",
         "local mean = L_e(1+ρ) within 2 %", {"local": mean(fl), "L_e(1+ρ)": le * (1 + rho)},
@@ -155,6 +221,12 @@ def _furnace(ctx, s):
     return fp, fl
 
 
+def _furnace_sentence(v: dict, added: str) -> str:
+    return (f"Each bounce adds about ρ times the light of the one before (added: {added}), and the bars "
+            f"follow the series L_e(1 − ρ^k)/(1 − ρ) within {100 * v['largest bar error']:.1f} %; the path "
+            f"tracer's {v['path']:.3f} is the limit L_e/(1 − ρ) = {v['limit']:g}.")
+
+
 def _encoded(ctx, stem, display):
     """Write an already display-encoded array (values in [0, 1]) as PNG."""
     path = ctx.folder() / f"{stem}.png"
@@ -163,6 +235,18 @@ def _encoded(ctx, stem, display):
 
 
 TONE_SCENE = "cornell-box"      # a lamp seen directly beside dim walls: radiances over a few decades
+PHOTO_EXPOSURES, PHOTO_CURVES = (0.0, 2.0, 4.0), ("clip", "aces")   # the box is dark but for its lamp
+
+
+def photo_sentence(white: dict, median: dict) -> str:
+    """What the photographs show, from ``white`` = {(tone curve, EV): share of white pixels} and ``median`` =
+    {EV: the median display value under the plain clip}."""
+    low, mid, top = PHOTO_EXPOSURES
+    return (f"Under a plain clip the median pixel shows at {median[low]:.2f}, {median[mid]:.2f} and "
+            f"{median[top]:.2f} of white at {low:+g}, {mid:+g} and {top:+g} EV; at {top:+g} EV the clip turns "
+            f"{100 * white[('clip', top)]:.1f} % of the pixels white (at {low:+g} EV: "
+            f"{100 * white[('clip', low)]:.1f} %), ACES {100 * white[('aces', top)]:.1f} %: it rolls the highlights "
+            "off instead of cutting them.")
 
 
 def _tone_curves(ctx, s) -> None:
@@ -199,17 +283,34 @@ def _tone_curves(ctx, s) -> None:
 
 
 def _photographs(ctx, s, path_render, local_render) -> None:
-    """Camera response: the furnace's one HDR image under three exposures and two tone curves,
-    and how the display changes the perceived gap (FLIP-LDR after each curve against HDR-FLIP)."""
+    """Camera response: one HDR image of a scene with a range of radiances (the Cornell box, the reference
+    the tone curves use) under three exposures and two tone curves, each with its share of white pixels;
+    then how the display changes the perceived gap on the furnace (FLIP-LDR after each curve against HDR-FLIP)."""
     if not hasattr(display, "photographs"):
         return
-    shots = display.photographs(path_render.image, exposures=(-2.0, -1.0, 0.0), tonemaps=("clip", "aces"))
+    reference, _ = ctx.reference(TONE_SCENE)
+    shots = display.photographs(reference.image, exposures=PHOTO_EXPOSURES, tonemaps=PHOTO_CURVES)
+    white = {(shot["tonemap"], shot["exposure"]): ctx.measured(
+        lambda: white_share(reference.image, shot["exposure"], shot["tonemap"]), dry=0.0) for shot in shots}
+    median = {e: ctx.measured(lambda: float(np.median(display.encode(reference.image, display.Display(e, "clip")))),
+                              dry=0.0) for e in PHOTO_EXPOSURES}
+    s.values["photo_white"] = {f"{c} {e:+g} EV": w for (c, e), w in white.items()}
+    s.values["photo_median"] = {f"clip {e:+g} EV": m for e, m in median.items()}
+    text = photo_sentence(white, median)
+    low, mid, top = PHOTO_EXPOSURES
     s.figures.append(Figure("photographs", f"The same radiance, {len(shots)} photographs: three exposures × two tone "
-                            "curves (the furnace's path-traced image)",
-                            [Panel(_encoded(ctx, f"photo-{i}", shot["image"]), shot["label"]) for i, shot in
-                             enumerate(shots)], compare=True,
+                            f"curves ({TONE_SCENE}, path-traced)",
+                            [Panel(_encoded(ctx, f"photo-{i}", shot["image"]), shot["label"],
+                                   f"{100 * white[(shot['tonemap'], shot['exposure'])]:.1f} % of the pixels white")
+                             for i, shot in enumerate(shots)], compare=True,
                             caption="The radiance (EXR) never changes; exposure and the tone curve only change "
-                                    "what is shown. At 0 EV with a plain clip, the whole furnace is white."))
+                                    "what is shown. " + text))
+    s.claims.append(claim(
+        text, "clip: median display value rises with the exposure, white share at the largest EV > 5 × at the "
+        "smallest; ACES's white share at the largest EV < half the clip's",
+        {**s.values["photo_white"], **{f"median {k}": m for k, m in s.values["photo_median"].items()}},
+        lambda v: v[f"median clip {low:+g} EV"] < v[f"median clip {mid:+g} EV"] < v[f"median clip {top:+g} EV"]
+        and v[f"clip {top:+g} EV"] > 5 * v[f"clip {low:+g} EV"] and v[f"aces {top:+g} EV"] < 0.5 * v[f"clip {top:+g} EV"]))
     _tone_curves(ctx, s)
     rows = ctx.measured(lambda: metrics.flip_after_display(path_render.image, local_render.image), dry=[])
     s.numbers += [(f"FLIP local vs path after {r['display']}",

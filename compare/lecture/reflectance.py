@@ -8,17 +8,21 @@ import numpy as np
 
 from .. import metrics
 from .claims import claim, fmt
-from .common import ball, clipped_share, command, erode, panel
+from .common import ball, clipped_share, command, erode, panel, plane, unclipped_ev
 from .formulas import svg
 from .model import Figure, Section
 
-__all__ = ["build", "EXPONENTS", "FINISH_BALL", "FINISH_LIGHT", "FINISHES", "finish_numbers", "SCENE", "SMOOTH"]
+__all__ = ["build", "EXPONENTS", "firefly_share", "MIRROR_SPP", "FINISH_BALL", "FINISH_LIGHT", "FINISHES", "finish_numbers", "SCENE", "SMOOTH"]
 
 SCENE = "shading-modes"
 SMOOTH = ((1.2, 0.9, 0.0), 0.9)
+# the right sphere as Mitsuba's analytic sphere: no facets or stair-stepped shadow in the section on smooth
+# against rough (the mesh is §8's subject); the floor a fine grid, as in §8
+SCENE_PARAMS = {"smooth": "sphere", "floor": "grid"}
 EXPONENTS = (4.0, 16.0, 64.0, 256.0, 1024.0)
 # the apple scene's ball, its area light's centre and its camera (mitsuba_scenes.objects.apple), for the row of finishes
 FINISHES = ("mirror", "diffuse", "glossy")
+MIRROR_SPP = 4            # the mirror's spp, in multiples of the other finishes
 FINISH_BALL, FINISH_LIGHT, FINISH_EYE = ((0.0, 0.6, 0.0), 0.6), (1.5, 3.5, 1.5), (0.0, 1.6, 4.0)
 
 
@@ -32,12 +36,13 @@ def build(ctx) -> Section:
                   ("glossy lobe (Phong)", svg(r"k_s \max(R\cdot E, 0)^n")),
                   ("same width in rough plastic", svg(r"\alpha = \sqrt{2/(n+2)}"))]
     _finishes(ctx, s)
-    p, _ = ctx.positions(SCENE)
+    p, _ = ctx.positions(SCENE, **SCENE_PARAMS)
     smooth = ball(p, *SMOOTH, margin=0.05)
-    local_srcs, path_srcs, peaks, widths, images, highlights = [], [], [], [], [], []
+    local_srcs, path_srcs, peaks, widths, images, highlights, renders = [], [], [], [], [], [], []
     for n in EXPONENTS:
-        r = ctx.render(SCENE, "local", exponent=n)
-        g = ctx.render(SCENE, "path", ctx.quality.ref_spp // 4, material="mitsuba", exponent=n)
+        r = ctx.render(SCENE, "local", exponent=n, **SCENE_PARAMS)
+        g = ctx.render(SCENE, "path", ctx.quality.ref_spp // 4, material="mitsuba", exponent=n, **SCENE_PARAMS)
+        renders.append(r)
         local_srcs.append(ctx.image(f"local-n{int(n)}", r.image))
         path_srcs.append(ctx.image(f"roughplastic-n{int(n)}", g.image))
         y = metrics.luminance(r.image)[smooth] if np.any(smooth) else np.zeros(1)
@@ -55,9 +60,12 @@ def build(ctx) -> Section:
     clipped = [clipped_share(img, 0.0, peak_region) for img, peak_region in zip(images, highlights)]
     s.values["highlight_clipped"] = clipped
     first_clipped = next((int(n) for n, c in zip(EXPONENTS, clipped) if c > 0.03), None)
+    dark = _unclipped(ctx, s, renders, highlights, smooth, peaks)
     display = ("none of the highlights clips at 0 EV" if first_clipped is None else
                f"from n = {first_clipped} on the display clips the highlight to white (at n = {int(EXPONENTS[-1])}, "
-               f"{100 * clipped[-1]:.0f} % of its pixels), so its peak is read from the numbers, not the picture")
+               f"{100 * clipped[-1]:.0f} % of its pixels), so the slider cannot show its peak; the figure after the "
+               f"slider shows n = {int(EXPONENTS[0])} and n = {int(EXPONENTS[-1])} at {dark['ev']:+.1f} EV, where "
+               f"{100 * dark['clipped']:.0f} % of the n = {int(EXPONENTS[-1])} highlight clips")
     s.claims.append(claim(
         f"As n grows the highlight on the smooth sphere gets smaller; in this energy-normalized lobe (the one the "
         f"path tracer's rough plastic matches) its peak radiance also grows, {fmt(peaks[0])} at n = 4 to "
@@ -65,13 +73,30 @@ def build(ctx) -> Section:
         "peak luminance at the largest n > at n = 4, the area above half the peak shrinks, and the sentence "
         "names the first n whose highlight clips more than 3 % (at 0 EV)",
         {"peak n=4": peaks[0], "peak n=1024": peaks[-1], "area n=4": widths[0], "area n=1024": widths[-1],
-         "clipped n=4": clipped[0], "clipped n=1024": clipped[-1]},
-        lambda v: v["peak n=1024"] > v["peak n=4"] and v["area n=1024"] < v["area n=4"]))
+         "clipped n=4": clipped[0], "clipped n=1024": clipped[-1], "clipped n=1024 below": dark["clipped"]},
+        lambda v: v["peak n=1024"] > v["peak n=4"] and v["area n=1024"] < v["area n=4"]
+        and v["clipped n=1024 below"] < 0.01))
     s.numbers = [(f"n = {int(n)}", fmt(pk), "peak luminance of the smooth sphere (local)") for n, pk in zip(EXPONENTS, peaks)]
     s.commands = [command("compare apple --methods path --set finish=mirror"),
-                  command(f"render {SCENE} --method local --set exponent=256 -o glossy.exr"),
-                  command(f"render {SCENE} --method path --set material=mitsuba --set exponent=256 -o rough.exr")]
+                  command(f"render {SCENE} --method local --set exponent=256 --set smooth=sphere -o glossy.exr"),
+                  command(f"render {SCENE} --method path --set material=mitsuba --set exponent=256 "
+                          "--set smooth=sphere -o rough.exr")]
     return s
+
+
+def _unclipped(ctx, s, renders, highlights, smooth, peaks) -> dict:
+    """The smallest and the largest exponent side by side at the largest exposure (half stops) at which the
+    largest one's highlight does not clip: the peak the text cites, visible. Returns that EV and the share
+    of the highlight's pixels clipped there (0 unless the EV is capped)."""
+    ev = unclipped_ev(renders[-1].image, mask=smooth)
+    first, last = int(EXPONENTS[0]), int(EXPONENTS[-1])
+    s.figures.append(Figure("exponent-unclipped", f"n = {first} | n = {last} at {ev:+.1f} EV: the peak unclipped", [
+        panel(ctx, f"local-n{first}-dark", renders[0], f"n = {first}, {ev:+.1f} EV", ev),
+        panel(ctx, f"local-n{last}-dark", renders[-1], f"n = {last}, {ev:+.1f} EV", ev)], exposure=ev,
+        caption=f"At {ev:+.1f} EV a radiance of {2 ** -ev:.3g} shows as white: the n = {last} peak ({fmt(peaks[-1])}) "
+                f"at {100 * peaks[-1] * 2 ** ev:.0f} % of white, the n = {first} peak ({fmt(peaks[0])}) at "
+                f"{100 * peaks[0] * 2 ** ev:.1f} %."))
+    return {"ev": ev, "clipped": clipped_share(renders[-1].image, ev, highlights[-1])}
 
 
 def finish_numbers(image: np.ndarray, p: np.ndarray, n: np.ndarray) -> dict:
@@ -97,12 +122,28 @@ def finish_numbers(image: np.ndarray, p: np.ndarray, n: np.ndarray) -> dict:
     return {"peak": float(y[mask].max()), "cos correlation": correlation, "highlight angle": angle}
 
 
+def firefly_share(image: np.ndarray, mask: np.ndarray) -> float:
+    """Share of the pixels of ``mask`` whose luminance is over twice the median of their 3 × 3 neighbourhood
+    plus 0.05 (isolated bright pixels: a path found by chance). 0 for an empty mask."""
+    y = metrics.luminance(image).astype(np.float64)
+    padded = np.pad(y, 1, mode="edge")
+    h, w = y.shape
+    around = np.stack([padded[i:i + h, j:j + w] for i in range(3) for j in range(3)])
+    hot = y > 2.0 * np.median(around, axis=0) + 0.05
+    return float(hot[mask].mean()) if mask.any() else 0.0
+
+
 def _finishes(ctx, s) -> None:
     """Mirror, diffuse and glossy side by side: the same ball, the same light, path-traced (a mirror shows
     only what other surfaces send it, so ray casting would show it black)."""
     spp = ctx.quality.ref_spp // 4
-    renders = {f: ctx.render("apple", "path", spp, finish=f) for f in FINISHES}
+    # the mirror at 4× the spp: the lamp's light it throws onto the table is a caustic the path tracer finds only
+    # by chance (fireflies on the table at 32 spp: 1.1 % of its pixels; at 128: 0.07 %, 2.3 CPU seconds more)
+    renders = {f: ctx.render("apple", "path", MIRROR_SPP * spp if f == "mirror" else spp, finish=f) for f in FINISHES}
     p, n = ctx.positions("apple")
+    table = erode(plane(p, n, 1, 0.0, 1.0), 2)
+    fireflies = ctx.measured(lambda: firefly_share(renders["mirror"].image, table), dry=0.0)
+    s.values["mirror_fireflies"] = fireflies
     v = ctx.measured(lambda: {f: finish_numbers(r.image, p, n) for f, r in renders.items()},
                      dry={f: {"peak": 1.0, "cos correlation": 0.0, "highlight angle": 0.0} for f in FINISHES})
     mirror, diffuse, glossy = v["mirror"], v["diffuse"], v["glossy"]
@@ -115,7 +156,17 @@ def _finishes(ctx, s) -> None:
                 f"points at the lamp ({glossy['highlight angle']:.0f}° off at its brightest pixel), "
                 f"{glossy['peak'] / max(diffuse['peak'], 1e-9):.1f}× the diffuse ball's peak; the mirror shows "
                 f"the lamp itself ({mirror['peak'] / max(glossy['peak'], 1e-9):.1f}× the glossy peak) and the "
-                f"table, and its brightness does not follow cos θ (correlation {mirror['cos correlation']:.2f})."))
+                f"table, and its brightness does not follow cos θ (correlation {mirror['cos correlation']:.2f}). "
+                f"The mirror is rendered at {MIRROR_SPP * spp} spp: the lamp's light it throws onto the table "
+                f"is a caustic the path tracer finds only by chance; {100 * fireflies:.2f} % of the table's pixels "
+                f"are still fireflies (over twice their neighbours' median)."))
+    s.claims.append(claim(
+        f"The table under the mirror ball is smooth at {MIRROR_SPP * spp} spp: {100 * fireflies:.2f} % of its pixels "
+        "are fireflies.", "share of the table's pixels brighter than twice the median of their 3 × 3 "
+        "neighbourhood + 0.05, mirror finish: < 0.5 %", {"firefly share": fireflies},
+        lambda v: v["firefly share"] < 0.005,
+        otherwise=f"At this quality the table under the mirror ball still has fireflies ({100 * fireflies:.2f} % of "
+                  "its pixels): the caustic the mirror throws is found only by chance."))
     s.claims.append(claim(
         "Diffuse follows the lamp's angle, glossy adds a highlight around the mirror direction, a mirror shows "
         "the lamp itself.",
