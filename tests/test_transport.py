@@ -17,7 +17,7 @@ from compare import lecture, metrics
 from compare.cli import main
 from compare.engine.render import Render, SceneSpec
 from compare.image.io import read_exr
-from compare.lecture import equal_time, report, transport
+from compare.lecture import equal_time, report, transport, transport_claims
 from compare.lecture.claims import fmt
 from compare.lecture.context import Context
 
@@ -78,7 +78,7 @@ def test_equal_time_spp_gives_each_method_the_budget_of_samples(jitter):
     for method, (fixed, per_spp) in COSTS.items():
         rows = transport._ladder(ctx, None, method, budget)
         assert [r["spp"] for r in rows][:3] == [1, 4, 16]
-        render, (a, b) = transport._equal_time(ctx, None, method, rows, budget)
+        render, (a, b), _ = transport._equal_time(ctx, None, method, rows, budget)
         # the warm-ups took every 0.5 s compile: none of it entered the cost model
         assert b == pytest.approx(per_spp, rel=0.35) and a == pytest.approx(fixed, abs=0.05)
         # the samples fill the budget; the fixed cost is apart (bdpt's 0.15 s would eat a quarter of it)
@@ -121,7 +121,11 @@ def test_images_on_the_page_are_the_ones_measured(built, store):
             assert np.array_equal(again.image, image)
             assert again.seconds == v["seconds"]
             panel = next(p for f in s.figures for p in f.panels if p.src == v["image"])
-            assert f"{v['spp']} spp" in panel.detail and f"relMSE {fmt(v['relmse'])}" in panel.detail
+            assert f"{v['spp']} spp" in panel.detail
+            # one number per image: its relMSE scaled to the budget, ± its standard error
+            assert panel.detail.endswith(
+                f"relMSE {transport_claims.relmse_text(v['relmse_at_budget'], v['relmse_at_budget_se'])}")
+            assert v["relmse_at_budget"] == pytest.approx(v["relmse"] * v["sampling_s"] / budget.seconds, rel=1e-9)
             assert (out / v["image"]).is_file()
         assert entry["reference"]["method"] == case.reference
         # doubled from the budget's spp until its noise is 1 % of the smallest equal-time relMSE, or the cap
@@ -141,18 +145,22 @@ def test_each_scenes_sentence_is_the_one_its_numbers_support(built):
         sampled = {m: entry["time_model"][m]["per_spp_s"] * v["spp"] for m, v in entry["equal_time"].items()}
         # recomputed from the images, at the budget's sampling time (relMSE · t = const)
         errors = {m: metrics.relmse(reference, image) * sampled[m] / budget for m, image in tests.items()}
-        best = min(errors, key=errors.get)
+        pairs = {tuple(k.split("−")): v for k, v in entry["difference_se"].items()}
+        tied, order = equal_time.ranked(errors, pairs)
         c = _claim(s, f"On {case.scene} (")
-        assert c.holds == (best in case.winner)
+        assert c.holds == bool(set(tied) & set(case.winner))
         sentence = c.sentence
-        if best in case.winner:
-            assert f"{transport.SHORT[best]} wins at equal time" in sentence
+        if len(tied) > 1:
+            assert f"{' and '.join(transport.SHORT[m] for m in tied)} tie at equal time" in sentence
+            assert "wins at equal time" not in sentence
         else:
-            assert "does not win at equal time" in sentence and f"{transport.SHORT[best]} does" in sentence
+            assert f"{transport.SHORT[order[0]]} wins at equal time" in sentence
+        if not c.holds:
+            assert "does not win at equal time" in sentence
             runner = min(case.winner, key=errors.get)
-            assert f"{errors[runner] / errors[best]:.1f}× worse" in sentence
+            assert f"{errors[runner] / errors[order[0]]:.1f}× worse" in sentence
         for m, e in errors.items():
-            assert f"{m} {fmt(e)}" in sentence
+            assert f"{m} {transport_claims.relmse_text(e, entry['equal_time'][m]['relmse_at_budget_se'])}" in sentence
         # the equal-time sentence follows the sampling times b·N, never a contradicting "same time"
         t = _claim(s, f"On {case.scene} the")
         within = all(equal_time.within(x, budget, transport.EQUAL_TIME_FACTOR) for x in sampled.values())
@@ -194,7 +202,8 @@ def test_the_caustic_sentences_follow_the_spots_numbers(built):
     # the physics, independently of the sentence: backward tracing from a pinhole never ends on a point light
     # through glass, so path's spot has no caustic (far below the bdpt reference), at any spp
     assert backward < 0.1 * ref
-    errors = {m: metrics.relmse(reference, image, mask=spot) for m, image in tests.items()}
+    at_budget = lambda m: entry["equal_time"][m]["sampling_s"] / transport.BUDGETS["draft"].seconds
+    errors = {m: metrics.relmse(reference, image, mask=spot) * at_budget(m) for m, image in tests.items()}
     best = min(errors, key=errors.get)
     r = _claim(s, "In the caustic spot")
     assert r.holds == (best in ("ptracer", "bdpt"))
@@ -205,14 +214,15 @@ def test_the_page_says_why_forward_tracing_is_fast_here(built):
     _, s = built
     text = " ".join(s.concept)
     assert "next event estimation toward the eye" in text and "pinhole" in text
-    wins = s.values["wins"]
-    assert sorted(scene for w in wins.values() for scene in w) == sorted(c.scene for c in transport.CASES)
+    wins, ties = s.values["wins"], s.values["ties"]
+    assert sorted([scene for w in wins.values() for scene in w] + list(ties)) == sorted(c.scene for c in transport.CASES)
     for case in transport.CASES:
         entry = s.values["scenes"][case.scene]["equal_time"]
         # the verdict is at the budget: each image's relMSE scaled by its sampling time (relMSE · t = const)
         errors = {m: v["relmse"] * v["sampling_s"] / transport.BUDGETS["draft"].seconds for m, v in entry.items()}
         assert errors == pytest.approx({m: v["relmse_at_budget"] for m, v in entry.items()})
-        assert case.scene in wins[min(errors, key=errors.get)]
+        best = min(errors, key=errors.get)
+        assert case.scene in wins[best] or best in ties[case.scene]
 
 
 def test_a_converge_plot_per_scene(built):
@@ -329,3 +339,142 @@ def test_forward_tracing_sees_no_glass(built):
     c = _claim(s, "Forward tracing cannot see the glass ball")
     assert c.holds == (y(tests["ptracer"]) < 0.02 * y(reference))
     assert y(tests["ptracer"]) < 0.02 * y(reference)          # the physics: no specular vertex joins the eye
+
+
+# -- one number per image, and its uncertainty ---------------------------------------------------------
+
+def _number(text, before):
+    """The number after ``before`` in ``text`` (the page's formatting: fmt)."""
+    import re
+    found = re.search(re.escape(before) + r"\s*([0-9.]+(?:e[-+]?[0-9]+)?) ± ([0-9.]+(?:e[-+]?[0-9]+)?)", text)
+    assert found, (before, text)
+    return found.group(1), found.group(2)
+
+
+def test_the_captions_and_the_claims_use_the_same_numbers(built):
+    """Under each image, in the scene's sentence and in the numbers table: the same relMSE ± SE, the one
+    recomputed from the image's EXR (scaled to the budget by its sampling time)."""
+    out, s = built
+    budget = transport.BUDGETS["draft"].seconds
+    for case in transport.CASES:
+        entry = s.values["scenes"][case.scene]
+        reference, tests = _images(out, entry)
+        sentence = _claim(s, f"On {case.scene} (").sentence
+        for m, v in entry["equal_time"].items():
+            panel = next(p for f in s.figures for p in f.panels if p.src == v["image"])
+            shown = _number(panel.detail, "relMSE")
+            assert _number(sentence, f"{m}") == shown
+            row = next(r for r in s.numbers if r[0] == f"{case.scene}: {m}, equal time")
+            assert _number(row[1], "relMSE") == shown
+            assert shown[0] == fmt(metrics.relmse(reference, tests[m]) * v["sampling_s"] / budget)
+            assert shown[1] == fmt(v["relmse_at_budget_se"], 2)
+        # the figure says which number it is, once
+        figure = next(f for f in s.figures if f.id == f"{case.scene}-equal-time")
+        assert transport.RELMSE_NOTE in figure.caption
+
+
+def test_the_standard_error_covers_another_seed(store):
+    """relmse_error from one render (its pixels, and a second render at the same spp) against 12 seeds of a path
+    tracer and a light tracer: two renders' relMSE differ by less than 2 of their standard errors (in quadrature)
+    in at least 2/3 of the pairs (95 % if the errors were normal; a firefly makes the tail heavier), and the
+    stated error is not inflated: below 3× the seeds' robust spread (1.4826 × their median absolute deviation)."""
+    spec = SceneSpec.of("cornell-box", resolution="32x24")
+    reference = store.render(spec, "path:max_depth=5", 512, 99).image
+    for method in ("path:max_depth=5", "ptracer:max_depth=5"):
+        maps = [equal_time.relmse_map(reference, store.render(spec, method, 4, seed).image) for seed in range(12)]
+        values = np.array([t.mean() for t in maps])
+        se = np.array([equal_time.relmse_error(maps[i], maps[(i + 1) % 12]) for i in range(12)])
+        other = [(i + 6) % 12 for i in range(12)]          # a render neither error was estimated from
+        covered = np.abs(values - values[other]) <= equal_time.TIE_Z * np.hypot(se, se[other])
+        assert covered.mean() >= 2 / 3, (method, values, se)
+        spread = 1.4826 * np.median(np.abs(values - np.median(values)))
+        assert np.median(se) < 3 * spread, (method, se, spread)
+        assert maps[0].mean() == pytest.approx(metrics.relmse(reference, store.render(spec, method, 4, 0).image),
+                                               rel=1e-9)
+
+
+def test_the_cost_per_samples_error_is_the_spread_of_its_fits():
+    """cost_error (the jackknife of Theil–Sen's b) against the spread of b over 1000 draws of a timing noise
+    we know (5 % per render): the median stated error within 0.7×–1.4× of the true spread."""
+    rng = np.random.default_rng(3)
+    fits, stated = [], []
+    for _ in range(1000):
+        points = [(n, (0.05 + 0.07 * n) * (1 + 0.05 * rng.standard_normal())) for n in (1, 4, 16, 9)]
+        fits.append(equal_time.cost(points)[1])
+        stated.append(equal_time.cost_error(points))
+    assert 0.7 < np.median(stated) / np.std(fits) < 1.4
+
+
+def test_a_tiles_mean_error_counts_neighbouring_pixels_as_one():
+    """tile_mean on 400 draws of white noise (σ = 1, 64²) and of the same noise in 2 × 2 blocks (a splat's
+    neighbours): its stated error matches the spread of the mean in both, where σ/√n would be half the second."""
+    rng = np.random.default_rng(5)
+    for block in (1, 2):
+        means, stated = [], []
+        for _ in range(400):
+            x = np.kron(rng.standard_normal((64 // block, 64 // block)), np.ones((block, block)))
+            m, se = equal_time.tile_mean(x)
+            means.append(m)
+            stated.append(se)
+        assert 0.85 < np.mean(stated) / np.std(means) < 1.15, block
+    mask = np.zeros((64, 64), bool)
+    mask[10:30, 5:40] = True
+    x = rng.standard_normal((64, 64))
+    assert equal_time.tile_mean(x, mask)[0] == pytest.approx(x[mask].mean())
+
+
+def test_two_methods_within_two_standard_errors_tie():
+    errors = {"path": 0.0256, "bdpt": 0.0268, "ptracer": 0.0391}
+    close = {("bdpt", "path"): 0.0015, ("path", "ptracer"): 0.002, ("bdpt", "ptracer"): 0.002}
+    assert equal_time.ranked(errors, close)[0] == ["path", "bdpt"]
+    apart = {k: v / 10 for k, v in close.items()}
+    assert equal_time.ranked(errors, apart) == (["path"], ["path", "bdpt", "ptracer"])
+    c = transport_claims.winner_claim("cornell-box", "a room", ("path",), errors, {m: 0.001 for m in errors},
+                                      close, "path", 4, {"path": 9, "bdpt": 3, "ptracer": 7})
+    assert c.holds and "backward (path) and bidirectional (bdpt) tie at equal time" in c.sentence
+    c = transport_claims.winner_claim("cornell-box", "a room", ("bdpt",), errors, {m: 0.0001 for m in errors},
+                                      apart, "path", 4, {"path": 9, "bdpt": 3, "ptracer": 7})
+    assert not c.holds and "backward (path) wins at equal time" in c.sentence and "does not win" in c.sentence
+
+
+def test_the_caustic_spot_says_what_relmse_rewards(built):
+    """The spot's mean against the reference's, recomputed from the EXRs, is the one the sentence states; the
+    sentence 'relMSE rewards missing the caustic' holds exactly when a method with < 10 % of the light has a
+    lower spot relMSE than one that has the reference's light within its noise; it is said at the figure."""
+    out, s = built
+    entry = s.values["scenes"]["glass-caustic"]
+    spot = _spot(out, s)
+    reference, tests = _images(out, entry)
+    y = lambda image: float(metrics.luminance(image)[spot].mean())
+    means = entry["caustic_spot"]["mean_over_reference"]
+    for m, image in tests.items():
+        assert means[m]["value"] == pytest.approx(y(image) / y(reference), rel=1e-6)
+        assert means[m]["se"] > 0
+    assert means["path"]["value"] < 0.1          # the physics: path never ends on the point light through glass
+    c = _claim(s, "relMSE rewards missing the caustic")
+    spot_error = entry["caustic_spot"]["relmse"]
+    found = [m for m in means if abs(means[m]["value"] - 1) <= equal_time.TIE_Z * means[m]["se"] + 0.1]
+    missed = [m for m in means if means[m]["value"] < 0.1]
+    assert c.holds == any(spot_error[a] < spot_error[b] for a in missed for b in found)
+    for m in means:
+        assert f"{m} {fmt(means[m]['value'])} ± {fmt(means[m]['se'], 2)}" in c.sentence
+    figure = next(f for f in s.figures if f.id == "glass-caustic-equal-time")
+    assert c.sentence in figure.caption
+
+
+def test_door_ajars_relmse_is_explained_by_its_fireflies(built):
+    """door-ajar's sentence on its relMSE magnitudes: the share of each relMSE held by the worst 1 % of the
+    pixels, recomputed from the EXRs; the sentence holds exactly when that share is > 50 % for every relMSE > 1."""
+    out, s = built
+    entry = s.values["scenes"]["door-ajar"]
+    reference, tests = _images(out, entry)
+    c = _claim(s, "What a relMSE of")
+    shares = {}
+    for m, image in tests.items():
+        t = np.sort(equal_time.relmse_map(reference, image).ravel())[::-1]
+        shares[m] = t[:max(1, round(0.01 * t.size))].sum() / t.sum()
+        assert c.values[f"{m} worst-pixel share"] == pytest.approx(shares[m], rel=1e-6)
+    large = [m for m, v in entry["equal_time"].items() if v["relmse_at_budget"] > 1]
+    assert c.holds == (bool(large) and all(shares[m] > 0.5 for m in large))
+    figure = next(f for f in s.figures if f.id == "door-ajar-equal-time")
+    assert c.sentence in figure.caption

@@ -10,7 +10,15 @@ Equal time is then *sampling* time, ``b·N``, the fixed cost stated apart: each 
 :func:`spp_for` ``T / b``, and every point of its convergence curve sits at ``b·N`` (monotone in N, unlike
 a noisy clock). Where a method's single sample costs more than ``T`` (N cannot go below 1), its error at
 ``T`` is :func:`error_at` the time ``T``: relMSE · t is constant for an unbiased Monte Carlo estimator
-(relMSE ∝ 1/N), so relMSE(T) = relMSE(t) · t / T, stated as scaled.
+(relMSE ∝ 1/N), so relMSE(T) = relMSE(t) · t / T. Every image's relMSE is scaled so, to exactly
+``T`` (its b·N misses T by the rounding of N to a whole number and by the refit of b): one number per
+image, the one the page compares.
+
+Each number's own uncertainty: the render's (:func:`relmse_error`: from its pixels, or from a second render
+at the same spp and another seed, whichever is larger) and the timing's (:func:`cost_error`: the jackknife
+of b over the renders it was fitted on), added in quadrature (:func:`errors_at_budget`). :func:`tile_mean`
+is a region's mean with the standard error from the sums of :data:`TILE` × :data:`TILE` tiles. Two methods whose difference is within :data:`TIE_Z` standard
+errors of that difference tie (:func:`ranked`).
 
 Examples
 --------
@@ -21,6 +29,8 @@ Examples
 20
 >>> error_at(0.2, 0.3, 0.6)
 0.1
+>>> ranked({"path": 0.0256, "bdpt": 0.0268, "ptracer": 0.039}, {("bdpt", "path"): 0.002, ("path", "ptracer"): 0.002})
+(['path', 'bdpt'], ['path', 'bdpt', 'ptracer'])
 """
 
 from __future__ import annotations
@@ -30,9 +40,14 @@ import math
 
 import numpy as np
 
-__all__ = ["cost", "cpu_seconds", "error_at", "MAX_SPP", "spp_for", "within"]
+from .. import metrics
+
+__all__ = ["cost", "cost_error", "cpu_seconds", "error_at", "MAX_SPP", "ranked", "relmse_error", "relmse_map", "errors_at_budget",
+           "spp_for", "tile_mean", "TIE_Z", "TILE", "within"]
 
 MAX_SPP = 1 << 14
+TILE = 4            # pixels per side of the tiles whose sums make a mean's standard error
+TIE_Z = 2.0         # a difference within this many of its standard errors is a tie (two-sided α ≈ 0.05)
 
 
 def cpu_seconds(render) -> float:
@@ -70,3 +85,83 @@ def error_at(error: float, seconds: float, target: float) -> float:
 def within(seconds: float, target: float, factor: float) -> bool:
     """Whether ``seconds`` is within ``factor`` of ``target`` either way."""
     return abs(math.log(max(seconds, 1e-12) / target)) <= math.log(factor)
+
+
+def cost_error(points) -> float:
+    """The standard error of :func:`cost`'s b over ``points``: the jackknife (b refitted without each point in
+    turn); 0 with fewer than three points."""
+    n = len(points)
+    if n < 3:
+        return 0.0
+    b = np.array([cost(points[:i] + points[i + 1:])[1] for i in range(n)])
+    return float(math.sqrt((n - 1) / n * ((b - b.mean()) ** 2).sum()))
+
+
+def relmse_map(reference, image, epsilon: float = metrics.RELMSE_EPSILON) -> np.ndarray:
+    """H×W: each pixel's relMSE term (t − r)² / (r² + ε), the mean over channels; its mean is
+    :func:`compare.metrics.relmse`."""
+    r = np.asarray(reference, np.float64)
+    return ((np.asarray(image, np.float64) - r) ** 2 / (r * r + epsilon)).mean(axis=2)
+
+
+def tile_mean(values: np.ndarray, mask=None, tile: int = TILE) -> tuple[float, float]:
+    """(mean, standard error) of an H×W map over ``mask`` (all pixels by default). The error is a cluster
+    one: the tiles' sums (tile × tile pixels, the mask's pixels in each) are the independent draws, so pixels
+    that share samples (a reconstruction filter's, a light tracer's splats) are not counted as independent;
+    within a single tile, its pixels are."""
+    values = np.asarray(values, np.float64)
+    inside = np.ones(values.shape, bool) if mask is None else np.asarray(mask, bool)
+    h, w = values.shape
+    pad = ((0, -h % tile), (0, -w % tile))
+    v = np.pad(np.where(inside, values, 0.0), pad)
+    c = np.pad(inside.astype(np.float64), pad)
+    shape = (v.shape[0] // tile, tile, v.shape[1] // tile, tile)
+    sums, counts = v.reshape(shape).sum(axis=(1, 3)).ravel(), c.reshape(shape).sum(axis=(1, 3)).ravel()
+    sums, counts = sums[counts > 0], counts[counts > 0]
+    n, k = counts.sum(), len(counts)
+    if n == 0:
+        return float("nan"), float("nan")
+    mean = float(sums.sum() / n)
+    if k < 2:           # one tile: its pixels as independent draws (an underestimate where they share samples)
+        x = values[inside]
+        return mean, float(x.std(ddof=1) / math.sqrt(x.size)) if x.size > 1 else float("inf")
+    return mean, float(math.sqrt(k / (k - 1) * ((sums - mean * counts) ** 2).sum()) / n)
+
+
+def relmse_error(terms: np.ndarray, again: np.ndarray) -> float:
+    """The standard error of the relMSE ``terms.mean()`` (:func:`relmse_map` of one render), from what one run
+    has: the pixels' (√Σ t² / n: independent pixels, Var t ≤ E t²) or, when larger, the spread between this
+    render and ``again``, another at the same spp and another seed (|r₁ − r₂| / √2). The pixels' estimate alone
+    misses fireflies the image did not draw; the two renders' alone is one difference, often small by chance."""
+    n = terms.size
+    pixels = math.sqrt(float((terms.astype(np.float64) ** 2).sum())) / n
+    return max(pixels, abs(float(terms.mean()) - float(again.mean())) / math.sqrt(2.0))
+
+
+def errors_at_budget(reference, images: dict, again: dict, scale: dict, timing: dict) -> tuple[dict, dict, dict]:
+    """Each image's relMSE scaled to the budget, its standard error, and the standard error of each pair's
+    difference: ({method: relMSE(T)}, {method: SE}, {(m1, m2) sorted: SE of relMSE(T)₁ − relMSE(T)₂}).
+
+    ``again``: method -> a second render at the same spp, another seed (:func:`relmse_error`); ``scale``:
+    method -> b·N / T (its sampling time over the budget); ``timing``: method -> σ_b / b, the relative error
+    of its cost per sample (:func:`cost_error`), which the scale inherits. Two methods' renders are independent,
+    so a difference's error is theirs in quadrature."""
+    value, se = {}, {}
+    for m, image in images.items():
+        terms = relmse_map(reference, image)
+        value[m] = float(terms.mean()) * scale[m]
+        pixels = relmse_error(terms, relmse_map(reference, again[m])) * scale[m]
+        se[m] = math.hypot(pixels, value[m] * timing[m])
+    pair = {(m1, m2): math.hypot(se[m1], se[m2]) for m1, m2 in itertools.combinations(sorted(images), 2)}
+    return value, se, pair
+
+
+def ranked(errors: dict, pair_se: dict) -> tuple[list, list]:
+    """(the methods tied for the lowest error, all methods from lowest to highest). ``pair_se``: (m1, m2) with
+    m1 < m2 -> the standard error of ``errors[m1] − errors[m2]``; a method ties with the best when the
+    difference is within :data:`TIE_Z` of it."""
+    order = sorted(errors, key=errors.get)
+    best = order[0]
+    tied = [m for m in order
+            if m == best or abs(errors[m] - errors[best]) <= TIE_Z * pair_se[tuple(sorted((m, best)))]]
+    return tied, order

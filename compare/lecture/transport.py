@@ -18,6 +18,7 @@ scene's expected winner loses, the page says so with the numbers.
 from __future__ import annotations
 
 import dataclasses
+import itertools
 
 import numpy as np
 
@@ -25,7 +26,7 @@ from .. import metrics
 from ..engine.render import load_scene
 from ..image import display
 from ..image.plots import pyplot
-from . import equal_time, figures, transport_figures
+from . import equal_time, figures, transport_claims, transport_figures
 from .claims import claim, fmt
 from .common import ball, command, erode, lum, plane
 from .context import exposure_for
@@ -40,7 +41,7 @@ __all__ = ["BALL", "Budget", "BUDGETS", "build", "Case", "CASES", "CAUSTIC_CENTR
 MAX_DEPTH = 5              # one path length for all three and their references (bdpt's cost grows as depth²)
 METHODS = {"ptracer": "forward: light tracing (ptracer)", "path": "backward: path tracing (path)",
            "bdpt": "bidirectional: bdpt"}
-SHORT = {"ptracer": "forward (ptracer)", "path": "backward (path)", "bdpt": "bidirectional (bdpt)"}
+SHORT = transport_claims.SHORT
 WARMUP_SEED = 7_777        # a render at the same spp before each timed one: the timed one runs a compiled kernel
 MAX_EQUAL_SPP = 1 << 14
 LADDER_STEP = 4
@@ -85,6 +86,11 @@ BUDGETS = {"draft": Budget(0.2, (1, 4), {"path": 256, "bdpt": 64}, 1 << 16),
 NAIVE_SCENE, NAIVE_LENS = "cornell-box", 0.01     # a lens of radius 0.01 in a room 2 wide: 1 cm in 2 m
 PYRAMID_SCENE, PYRAMID_DEPTH = "cornell-box", 4    # strategies=true needs a finite max_depth (unrolled kernel)
 PYRAMID_SPP = {"draft": 16, "standard": 64, "final": 256}
+RELMSE_NOTE = ("The relMSE under each image is the one number the sentences below compare: its error scaled to "
+               "exactly T by relMSE · t = const (its samples took b·N, which misses T because N is a whole "
+               "number), ± its standard error (the render's, from its pixels or from a second render at the same "
+               "spp, whichever is larger, and the timing's, from the jackknife of b); two methods whose difference "
+               f"is within {equal_time.TIE_Z:g} standard errors of it tie.")
 
 
 def method_text(method: str) -> str:
@@ -141,8 +147,9 @@ def _scene(ctx, s, case: Case, budget: Budget) -> None:
     # the budget; each timed render runs after a warm-up at its spp (ptracer compiles a kernel per spp)
     ladder = {method: _ladder(ctx, spec, method, budget) for method in METHODS}
     timed = {method: _equal_time(ctx, spec, method, ladder[method], budget) for method in METHODS}
-    equal = {method: r for method, (r, _) in timed.items()}
-    models = {method: model for method, (_, model) in timed.items()}      # (a, b) from all of its renders
+    equal = {method: r for method, (r, _, _) in timed.items()}
+    models = {method: model for method, (_, model, _) in timed.items()}      # (a, b) from all of its renders
+    cost_se = {method: se for method, (_, _, se) in timed.items()}           # the jackknife's σ_b
     sampled = {m: models[m][1] * r.spp for m, r in equal.items()}        # sampling seconds b·N
     reference, noise = ctx.reference(spec, method_text(case.reference), budget.ref_spp[case.reference],
                                      gap_images=[r.image for r in equal.values()])
@@ -151,45 +158,75 @@ def _scene(ctx, s, case: Case, budget: Budget) -> None:
         for row in rows:
             row["relmse"] = error(row.pop("render").image)
     measured_error = {m: error(r.image) for m, r in equal.items()}
-    equal_error = {m: equal_time.error_at(e, sampled[m], budget.seconds) for m, e in measured_error.items()}
+    scale = {m: sampled[m] / budget.seconds for m in METHODS}
+    again = {m: ctx.render(spec, method_text(m), r.spp, WARMUP_SEED) for m, r in equal.items()}   # the warm-up
+    equal_error, equal_se, pair_se = _errors(ctx, reference, equal, again, scale, models, cost_se)
     top = min(len(rows) for rows in ladder.values())     # the ladders share their first rungs: equal spp there
     equal_spp_error = {m: ladder[m][top - 1]["relmse"] for m in METHODS}
     top = ladder["path"][top - 1]["spp"]
 
-    panels = _equal_time_figure(ctx, s, case, budget, reference, noise, equal, measured_error, sampled, models)
-    png = ctx.path(f"{stem}-converge.png")
-    ctx.measured(lambda: _converge_plot(png, case.scene, ladder, equal, measured_error, noise["relmse"], models,
-                                        budget.seconds))
-    s.figures.append(figures.plot_figure(
-        ctx, f"{stem}-converge", f"{case.scene}: error against spp and against sampling time", png,
-        caption="relMSE against the reference, log-log; the ringed points are the equal-time "
-                "images above; the dotted line is the reference's own noise. Time is each "
-                "method's sampling time b·N from its measured cost per sample (fixed cost "
-                "apart); the grey line marks the budget T."))
+    figure, panels = _equal_time_figure(ctx, s, case, budget, reference, noise, equal, equal_error, equal_se,
+                                        sampled, models)
+    _converge_figure(ctx, s, case, ladder, equal, measured_error, noise, models, budget)
     s.values["scenes"][case.scene] = {
         "reference": {"method": case.reference, "spp": reference.spp, "seconds": reference.seconds,
                       "relmse_noise": noise["relmse"], "image": panels[0].src},
-        "time_model": {m: {"fixed_s": a, "per_spp_s": b} for m, (a, b) in models.items()},
+        "time_model": {m: {"fixed_s": a, "per_spp_s": b, "per_spp_se": cost_se[m]} for m, (a, b) in models.items()},
         "ladder": {m: [{**{k: row[k] for k in ("spp", "seconds", "relmse")}, "sampling_s": models[m][1] * row["spp"]}
                        for row in rows] for m, rows in ladder.items()},
         "equal_time": {m: {"spp": r.spp, "seconds": r.seconds, "cpu_seconds": equal_time.cpu_seconds(r),
                            "sampling_s": sampled[m], "relmse": measured_error[m], "relmse_at_budget": equal_error[m],
-                           "image": panels[1 + i].src} for i, (m, r) in enumerate(equal.items())},
+                           "relmse_at_budget_se": equal_se[m], "image": panels[1 + i].src}
+                       for i, (m, r) in enumerate(equal.items())},
+        "difference_se": {f"{a}−{b}": v for (a, b), v in pair_se.items()},
         "equal_spp": {"spp": top, "relmse": equal_spp_error}}
-    s.claims.append(_winner_claim(case, equal_error, equal_spp_error, top, {m: r.spp for m, r in equal.items()}))
+    spp_best = min(equal_spp_error, key=equal_spp_error.get)
+    s.claims.append(transport_claims.winner_claim(case.scene, case.what, case.winner, equal_error, equal_se, pair_se,
+                                                  spp_best, top, {m: r.spp for m, r in equal.items()}))
     s.claims.append(transport_figures.equal_time_claim(case.scene, sampled, models, budget.seconds,
                                                       EQUAL_TIME_FACTOR))
     if case.scene == "glass-caustic":
-        _caustic_claim(ctx, s, spec, reference, equal)
-    s.numbers += [(f"{case.scene}: {m}, equal time", f"relMSE {fmt(equal_error[m])}",
+        _caustic_claim(ctx, s, spec, reference, equal, again, scale, figure)
+    if case.scene == "door-ajar":
+        _door_claim(ctx, s, case, reference, equal, equal_error, figure)
+    s.numbers += [(f"{case.scene}: {m}, equal time",
+                   f"relMSE {transport_claims.relmse_text(equal_error[m], equal_se[m])}",
                    f"{equal[m].spp} spp: {fmt(1e3 * models[m][1])} ms per sample × {equal[m].spp} = "
-                   f"{sampled[m]:.2f} s of samples, + {fmt(models[m][0])} s fixed per render (CPU time)")
+                   f"{sampled[m]:.2f} s of samples, + {fmt(models[m][0])} s fixed per render (CPU time); relMSE "
+                   f"scaled to {budget.seconds:g} s from {fmt(measured_error[m])} at {sampled[m]:.2f} s")
                   for m in METHODS]
 
 
-def _equal_time_figure(ctx, s, case: Case, budget: Budget, reference, noise, equal, measured_error, sampled,
-                       models) -> list:
-    """The images at equal sampling time beside the reference; returns the panels (the reference's first)."""
+def _errors(ctx, reference, equal, again, scale, models, cost_se) -> tuple:
+    """Each image's relMSE at the budget, its standard error, and each pair's difference's
+    (:func:`.equal_time.errors_at_budget`; ``again``: the warm-up renders, at the same spp and another seed);
+    the timing's relative error is σ_b / b."""
+    timing = {m: cost_se[m] / models[m][1] if models[m][1] > 0 else 0.0 for m in equal}
+    return ctx.measured(
+        lambda: equal_time.errors_at_budget(reference.image, {m: r.image for m, r in equal.items()},
+                                            {m: r.image for m, r in again.items()}, scale, timing),
+        dry=({m: 1e-12 for m in equal}, {m: 0.0 for m in equal},
+             {(a, b): 0.0 for a, b in itertools.combinations(sorted(equal), 2)}))
+
+
+def _converge_figure(ctx, s, case: Case, ladder, equal, measured_error, noise, models, budget: Budget) -> None:
+    """The scene's convergence plot (error against spp and against sampling time) and its figure."""
+    png = ctx.path(f"{case.scene}-converge.png")
+    ctx.measured(lambda: _converge_plot(png, case.scene, ladder, equal, measured_error, noise["relmse"], models,
+                                        budget.seconds))
+    s.figures.append(figures.plot_figure(
+        ctx, f"{case.scene}-converge", f"{case.scene}: error against spp and against sampling time", png,
+        caption="relMSE against the reference, log-log; the ringed points are the equal-time "
+                "images above, each at its own sampling time b·N and its relMSE there (moved along relMSE ∝ 1/t "
+                "to the grey line, the budget T, they give the relMSE under each image); the dotted line is the "
+                "reference's own noise. Time is each method's sampling time b·N from its measured cost per "
+                "sample (fixed cost apart)."))
+
+
+def _equal_time_figure(ctx, s, case: Case, budget: Budget, reference, noise, equal, value, se, sampled,
+                       models) -> tuple:
+    """The images at equal sampling time beside the reference, each with its relMSE at the budget ± its
+    standard error; returns (the figure, its panels, the reference's first)."""
     stem = case.scene
     ev = exposure_for(reference.image, 99.0)
     panels = [Panel(ctx.image(f"{stem}-reference", reference.image, ev),
@@ -197,52 +234,56 @@ def _equal_time_figure(ctx, s, case: Case, budget: Budget, reference, noise, equ
     for method, r in equal.items():
         panels.append(Panel(ctx.image(f"{stem}-{method}", r.image, ev), METHODS[method],
                             f"{r.spp} spp · {sampled[method]:.2f} s of samples + {models[method][0]:.2f} s fixed · "
-                            f"relMSE {fmt(measured_error[method])}"))
-    s.figures.append(Figure(f"{stem}-equal-time", f"{case.scene}, {case.what}: the three at equal time "
-                            f"({budget.seconds:g} s of samples each)", panels, exposure=ev,
-                            caption=f"Reference: {case.reference} at {reference.spp} spp, its own relMSE "
-                                    f"{fmt(noise['relmse'])} (from its two halves; differences below it are not "
-                                    f"differences). Each method's spp is T / b from its measured CPU time per sample b; "
-                                    "its fixed cost per render is stated apart."))
-    return panels
+                            f"relMSE {transport_claims.relmse_text(value[method], se[method])}"))
+    figure = Figure(f"{stem}-equal-time", f"{case.scene}, {case.what}: the three at equal time "
+                    f"({budget.seconds:g} s of samples each)", panels, exposure=ev,
+                    caption=f"Reference: {case.reference} at {reference.spp} spp, its own relMSE "
+                            f"{fmt(noise['relmse'])} (from its two halves; differences below it are not "
+                            f"differences). Each method's spp is T / b from its measured CPU time per sample b; "
+                            "its fixed cost per render is stated apart. " + RELMSE_NOTE)
+    s.figures.append(figure)
+    return figure, panels
 
 
-def _winner_claim(case: Case, equal_error: dict, equal_spp_error: dict, top: int, spps: dict):
-    """The scene's sentence: who wins at equal time, from the numbers; honest when the expected winner loses."""
-    best = min(equal_error, key=equal_error.get)
-    ranked = ", ".join(f"{m} {fmt(equal_error[m])}" for m in sorted(equal_error, key=equal_error.get))
-    values = {f"{m} relMSE": e for m, e in equal_error.items()}
-    expected = " or ".join(SHORT[m] for m in case.winner)
-    text = (f"On {case.scene} ({case.what}) {SHORT[best]} wins at equal time: relMSE {ranked}.")
-    if best in case.winner:
-        return claim(text, f"lowest relMSE at equal time is {' or '.join(case.winner)}", values,
-                     lambda v, w=case.winner: min(v, key=v.get).split()[0] in w)
-    runner = min((m for m in case.winner), key=equal_error.get)
-    spp_best = min(equal_spp_error, key=equal_spp_error.get)
-    at_spp = (f"at equal spp ({top}) {SHORT[spp_best]} is lowest" +
-              (f", so {SHORT[runner]} loses on its cost per sample" if spp_best == runner else ""))
-    otherwise = (f"On {case.scene} ({case.what}) the expected winner, {expected}, does not win at equal time: "
-                 f"{SHORT[best]} does, relMSE {ranked} ({SHORT[runner]} {equal_error[runner] / equal_error[best]:.1f}× "
-                 f"worse, at {spps[runner]} spp against {spps[best]}); {at_spp}.")
-    return claim(f"On {case.scene} ({case.what}) {expected} wins at equal time.",
-                 f"lowest relMSE at equal time is {' or '.join(case.winner)}", values,
-                 lambda v, w=case.winner: min(v, key=v.get).split()[0] in w, otherwise=otherwise)
-
-
-def _caustic_claim(ctx, s, spec, reference, equal) -> None:
+def _caustic_claim(ctx, s, spec, reference, equal, again, scale, figure) -> None:
     """glass-caustic: the spot the ball focuses onto the floor, in each method's equal-time image: its light
-    (who finds the caustic) and its relMSE (who wins where the caustic is)."""
+    (who finds the caustic), its relMSE at T (who wins where the caustic is), and why the two disagree."""
     p, n = ctx.positions(spec)
     with np.errstate(invalid="ignore"):
         floor = plane(p, n, 1, 0.0, 1.0)
         spot = floor & (np.hypot(p[:, :, 0] - CAUSTIC_CENTRE[0], p[:, :, 2] - CAUSTIC_CENTRE[2]) < CAUSTIC_RADIUS)
     pixels = int(np.count_nonzero(spot))
     light = {"reference": lum(reference.image, spot), **{m: lum(r.image, spot) for m, r in equal.items()}}
-    error = {m: ctx.metric("relmse", reference.image, r.image, mask=spot) if pixels else float("nan")
+    error = {m: ctx.metric("relmse", reference.image, r.image, mask=spot) * scale[m] if pixels else float("nan")
              for m, r in equal.items()}
+    images = lambda renders: {m: r.image for m, r in renders.items()}
+    ratio = ctx.measured(lambda: transport_claims.spot_means(reference.image, images(equal), images(again), spot)
+                         if pixels else {},
+                         dry={m: (0.0, 0.0) for m in equal})
     share = pixels / spot.size
-    s.values["scenes"]["glass-caustic"]["caustic_spot"] = {"pixels": pixels, "share": share, "luminance": light,
-                                                           "relmse": error}
+    s.values["scenes"]["glass-caustic"]["caustic_spot"] = {
+        "pixels": pixels, "share": share, "luminance": light, "relmse": error,
+        "mean_over_reference": {m: {"value": r, "se": e} for m, (r, e) in ratio.items()}}
+    _caustic_light_claims(s, light, pixels)
+    _ball_claim(s, reference, equal, p)
+    if not pixels:
+        return
+    ranked = ", ".join(f"{m} {fmt(error[m])}" for m in sorted(error, key=error.get))
+    best = min(error, key=error.get)
+    s.claims.append(claim(
+        f"In the caustic spot ({pixels} pixels, {100 * share:.1f} % of the image) {SHORT[best]} wins at equal time: "
+        f"relMSE there (at T) {ranked}. A whole-image mean weighs the spot by its {100 * share:.1f} %: path's "
+        f"missing caustic adds only about {fmt(error['path'] * share)} to its whole-image relMSE.",
+        "lowest relMSE over the caustic spot at equal time is ptracer or bdpt",
+        {f"{m} relMSE": e for m, e in error.items()}, lambda v: min(v, key=v.get).split()[0] in ("ptracer", "bdpt"),
+        otherwise=f"In the caustic spot {SHORT[best]} has the lowest relMSE at equal time ({ranked}), though it "
+                  f"{'misses the caustic' if best == 'path' else 'is noisy there'}."))
+    s.claims.append(transport_claims.caustic_light_claim(ratio, error))
+    figure.caption += " " + s.claims[-1].sentence
+
+
+def _caustic_light_claims(s, light: dict, pixels: int) -> None:
+    """glass-caustic: forward tracing reaches the caustic spot, backward tracing does not."""
     values = {**light, "spot pixels": pixels}
     s.claims.append(claim(
         "Forward tracing reaches the caustic; backward tracing never finds it: in the spot the ball focuses onto "
@@ -253,6 +294,10 @@ def _caustic_claim(ctx, s, spec, reference, equal) -> None:
         otherwise=(f"The caustic spot does not separate the methods at this quality (spot luminance: reference "
                    f"{fmt(light['reference'])}, ptracer {fmt(light['ptracer'])}, path {fmt(light['path'])}, "
                    f"{pixels} pixels).")))
+
+
+def _ball_claim(s, reference, equal, p) -> None:
+    """glass-caustic: ptracer's glass ball is black (it cannot join a light path to the eye through glass)."""
     glass = erode(ball(p, BALL[0], BALL[1]), 1)      # off its silhouette, where pixels also see the floor
     seen = {"reference": lum(reference.image, glass), "ptracer": lum(equal["ptracer"].image, glass),
             "ball pixels": int(np.count_nonzero(glass))}
@@ -264,18 +309,16 @@ def _caustic_claim(ctx, s, spec, reference, equal) -> None:
         lambda v: v["ball pixels"] > 0 and v["ptracer"] < 0.02 * v["reference"],
         otherwise=f"ptracer's glass ball is not black at this quality (ball luminance {fmt(seen['ptracer'])} against "
                   f"the reference's {fmt(seen['reference'])}, {seen['ball pixels']} pixels)."))
-    if not pixels:
-        return
-    ranked = ", ".join(f"{m} {fmt(error[m])}" for m in sorted(error, key=error.get))
-    best = min(error, key=error.get)
-    s.claims.append(claim(
-        f"In the caustic spot ({pixels} pixels, {100 * share:.1f} % of the image) {SHORT[best]} wins at equal time: "
-        f"relMSE there {ranked}. A whole-image mean weighs the spot by its {100 * share:.1f} %: path's missing "
-        f"caustic adds only about {fmt(error['path'] * share)} to its whole-image relMSE.",
-        "lowest relMSE over the caustic spot at equal time is ptracer or bdpt",
-        {f"{m} relMSE": e for m, e in error.items()}, lambda v: min(v, key=v.get).split()[0] in ("ptracer", "bdpt"),
-        otherwise=f"In the caustic spot {SHORT[best]} has the lowest relMSE at equal time ({ranked}), though it "
-                  f"{'misses the caustic' if best == 'path' else 'is noisy there'}."))
+
+
+def _door_claim(ctx, s, case: Case, reference, equal, value, figure) -> None:
+    """door-ajar: what its large relMSE values mean (fireflies in a dim room), said at its figure."""
+    maps = ctx.measured(lambda: {m: equal_time.relmse_map(reference.image, r.image) for m, r in equal.items()},
+                        dry={m: np.zeros((1, 1)) for m in equal})
+    mean = ctx.measured(lambda: float(metrics.luminance(reference.image).mean()), dry=0.0)
+    s.claims.append(transport_claims.door_claim(case.scene, maps, value, mean))
+    s.values["scenes"][case.scene]["fireflies"] = dict(s.claims[-1].values)
+    figure.caption += " " + s.claims[-1].sentence
 
 
 def _diagrams(ctx, s) -> None:
@@ -360,14 +403,21 @@ def _naive(ctx, s, budget: Budget) -> None:
 
 
 def _summary(s) -> None:
-    """Where each direction won, in one line per method (the table of the whole section)."""
-    wins = {m: [] for m in METHODS}
+    """Where each direction won or tied, in one line per method (the table of the whole section)."""
+    wins, ties = {m: [] for m in METHODS}, {}
     for scene, entry in s.values["scenes"].items():
         errors = {m: v["relmse_at_budget"] for m, v in entry["equal_time"].items()}
-        wins[min(errors, key=errors.get)].append(scene)
-    s.values["wins"] = wins
+        pairs = {tuple(k.split("−")): v for k, v in entry["difference_se"].items()}
+        tied = equal_time.ranked(errors, pairs)[0]
+        if len(tied) == 1:
+            wins[tied[0]].append(scene)
+        else:
+            ties[scene] = tied
+    s.values["wins"], s.values["ties"] = wins, ties
     s.notes.append("Won at equal time: " + "; ".join(f"{SHORT[m]}: {', '.join(w) if w else 'none'}"
-                                                      for m, w in wins.items()) + ".")
+                                                      for m, w in wins.items()) + "." +
+                   "".join(f" Tied on {scene} (within {equal_time.TIE_Z:g} standard errors): {' and '.join(t)}."
+                           for scene, t in ties.items()))
     s.notes.append(transport_figures.fixed_cost_note(s.values["scenes"], s.values["budget_seconds"]))
 
 
@@ -430,17 +480,18 @@ def _equal_time(ctx, spec, method: str, rows: list, budget: Budget):
     """The render of ``method`` with ``budget.seconds`` of samples: spp = T / b, b its cost per sample measured
     on the ladder (:func:`.equal_time.cost`); when the cost refitted with that render puts its samples outside
     :data:`EQUAL_TIME_FACTOR` of the budget, once more from the refit. Returns (render, (a, b) refitted on the
-    ladder and the renders)."""
+    ladder and the renders, the standard error of that b: :func:`.equal_time.cost_error`)."""
     points = [(row["spp"], row["seconds"]) for row in rows]
     spp = ctx.measured(lambda: equal_time.spp_for(equal_time.cost(points)[1], budget.seconds, MAX_EQUAL_SPP),
                        dry=budget.ladder[-1])
     r = _timed(ctx, spec, method, spp)
-    return ctx.measured(lambda: _refit(ctx, spec, method, points, spp, r, budget), dry=(r, (0.0, 1.0)))
+    return ctx.measured(lambda: _refit(ctx, spec, method, points, spp, r, budget), dry=(r, (0.0, 1.0), 0.0))
 
 
 def _refit(ctx, spec, method: str, points: list, spp: int, r, budget: Budget):
     """The cost (a, b) refitted with the render ``r`` at ``spp``; when it puts that render's samples outside
-    :data:`EQUAL_TIME_FACTOR` of the budget, the render once more at the refitted spp. Returns (render, (a, b))."""
+    :data:`EQUAL_TIME_FACTOR` of the budget, the render once more at the refitted spp. Returns (render, (a, b),
+    σ_b)."""
     points = points + [(spp, equal_time.cpu_seconds(r))]
     model = equal_time.cost(points)
     again = equal_time.spp_for(model[1], budget.seconds, MAX_EQUAL_SPP)
@@ -448,4 +499,4 @@ def _refit(ctx, spec, method: str, points: list, spp: int, r, budget: Budget):
         r = _timed(ctx, spec, method, again)     # the longer render moved b: once more, from the refit
         points.append((again, equal_time.cpu_seconds(r)))
         model = equal_time.cost(points)
-    return r, model
+    return r, model, equal_time.cost_error(points)
