@@ -260,6 +260,8 @@ def test_the_monte_carlo_guide_has_relmses_slope(written):
     slope = np.polyfit(seconds, errors, 1)[0]
     assert global_local.GUIDE_SLOPE == -1.0
     assert abs(slope - global_local.GUIDE_SLOPE) < abs(slope + 0.5)
+    # the guide's t^-1 is explained at the plot: relMSE ∝ 1/N is RMSE ∝ 1/√N
+    assert global_local.GUIDE_NOTE in figure(data, "global-vs-local", "tradeoff-cornell-box")["caption"]
 
 
 def test_the_ambient_figure_shows_the_lectures_term_and_the_sky_apart(written):

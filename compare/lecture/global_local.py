@@ -13,13 +13,15 @@ import math
 import numpy as np
 
 from ..engine import methods as methods_mod
+from ..image.plots import pyplot
 from . import figures, radiosity_method
 from .claims import claim, fmt
 from .common import command, label
 from .formulas import svg
 from .model import Section
 
-__all__ = ["build", "crossing", "GUIDE_SLOPE", "METHODS", "OPTIONAL", "SCENE", "SECOND", "WARMUP_SEED"]
+__all__ = ["build", "crossing", "draw_tradeoff", "GUIDE_NOTE", "GUIDE_SLOPE", "METHODS", "OPTIONAL", "SCENE", "SECOND",
+           "WARMUP_SEED"]
 
 SCENE = "cornell-box"
 SECOND = "indirect-room"      # where local's bias is largest: the crossing comes early
@@ -28,6 +30,9 @@ OPTIONAL = ("radiosity", "bdpt")        # other global methods, shown once they 
 WARMUP_SEED = 7_777
 # the guide line on the relMSE axis: relMSE ∝ variance ∝ 1/N ∝ 1/t (RMSE, its square root, ∝ t^-1/2)
 GUIDE_SLOPE = -1.0
+GUIDE_NOTE = ("The dashed guide falls as t⁻¹ because relMSE is a squared error: relMSE ∝ 1/N is the same law as "
+              "RMSE ∝ 1/√N (the glossary's noise ∝ 1/√spp), so four times the samples quarter the relMSE and halve "
+              "the noise.")
 
 
 def crossing(local_rows, path_rows):
@@ -38,6 +43,26 @@ def crossing(local_rows, path_rows):
             f = (math.log(floor) - math.log(e0)) / (math.log(e1) - math.log(e0))
             return math.exp(math.log(t0) + f * (math.log(t1) - math.log(t0)))
     return path_rows[0][0] if path_rows and path_rows[0][1] < floor else float("nan")
+
+
+def draw_tradeoff(series: list, guide: tuple, title: str):
+    """The trade-off plot, log-log, its legend beside the axes (never over a point): ``series`` = [(label, xs,
+    ys)] or [(label, xs, ys, "s")] (points only: radiosity's meshes), ``guide`` = (label, xs, ys) dashed.
+    Returns the matplotlib figure (:func:`.figures.save` writes and closes it)."""
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(8.6, 4.2))
+    for label_text, xs, ys, *style in series:
+        points_only = bool(style) and style[0] == "s"
+        ax.loglog(xs, ys, "s" if points_only else "o-", ms=8 if points_only else 6, label=label_text,
+                  zorder=3 if points_only else 2)
+    ax.loglog(guide[1], guide[2], "--", color="0.4", label=guide[0], zorder=1)
+    ax.set_xlabel("render time (seconds)", fontsize=11)
+    ax.set_ylabel("relMSE against the converged reference", fontsize=11)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=9, loc="center left", bbox_to_anchor=(1.02, 0.5), frameon=False)
+    ax.set_title(title, fontsize=11)
+    fig.tight_layout()
+    return fig
 
 
 def _points(ctx, scene, method, reference) -> list:
@@ -92,16 +117,14 @@ def _tradeoff(ctx, s, scene: str, methods: list):
     png = ctx.path(f"tradeoff-{scene}.png")
     t = np.array([p[0] for p in rows["path"]])
     anchor = rows["path"][0]
-    ctx.measured(lambda: figures.loglog(png, series, "render time (seconds)", "relMSE against the converged reference",
-                                        f"{scene}: error against time",
-                                        references=[(f"∝ t^{GUIDE_SLOPE:g} (relMSE: the Monte Carlo rate)", t,
-                                                     anchor[1] * (t / anchor[0]) ** GUIDE_SLOPE)]))
+    guide = ("∝ t⁻¹ (relMSE ∝ 1/N: RMSE ∝ 1/√N)", t, anchor[1] * (t / anchor[0]) ** GUIDE_SLOPE)
+    ctx.measured(lambda: figures.save(draw_tradeoff(series, guide, f"{scene}: error against time"), png))
     cross = ctx.measured(lambda: crossing(rows["local"], rows["path"]), dry=float("nan"))
     s.figures.append(figures.plot_figure(
         ctx, f"tradeoff-{scene}", f"{scene}: error against time, log-log", png,
         caption=f"Reference: path tracing at {reference.spp} spp (its own relMSE "
                 f"{fmt(noise['relmse'])}). Path tracing passes local's best error after "
-                f"{fmt(cross)} s."))
+                f"{fmt(cross)} s. {GUIDE_NOTE}"))
     s.values.setdefault("tradeoff", {})[scene] = {m: [list(p) for p in pts] for m, pts in rows.items()}
     return cross, rows, reference, noise
 
