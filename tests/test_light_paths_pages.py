@@ -6,6 +6,7 @@ import json
 import numpy as np
 import pytest
 
+from compare import metrics
 from compare.cli import main
 from compare.engine.reference import reference
 from compare.engine.render import SceneSpec
@@ -62,7 +63,10 @@ def test_cornell_box_local_renders_emitters_and_direct_only_path_all(store, corn
 def test_mirror_and_glass_local_misses_mirrors_and_caustics_whitted_sees_mirrors_path_all(store, mirrors):
     local = _verdicts(store, mirrors, "local")
     assert local["direct"] == "renders"
-    assert local["mirrors"] == local["caustics"] == local["indirect"] == "misses"
+    assert local["mirrors"] == local["caustics"] == "misses"
+    # at 32 px the indirect light of this scene is a sliver, nearly collinear with 'rest': its e (0.008 ± 0.37,
+    # standard errors clustered by pixel) rules out neither 0 nor 1
+    assert local["indirect"] in ("misses", "too little to tell")
     whitted = _verdicts(store, mirrors, "whitted")       # L[DG]S*E: some of L.*SE, no caustics
     assert whitted["direct"] == "renders" and whitted["caustics"] == "misses"
     assert whitted["mirrors"] in ("partly", "renders")
@@ -149,6 +153,31 @@ def test_path_by_path_section_measures_and_its_captions_hold(section, store):
     assert (out / "path-by-path" / "class-shares.png").is_file()
     assert s.values["headline"] == f"cornell-box: {decomposed.text[:-1]}"
     assert ("cornell-box: local (ray casting) renders", "emitters ✓  direct ✓  indirect ✗") == s.numbers[0][:2]
+
+
+def test_the_lamp_share_is_said_to_be_the_lamps_own_pixels(section, store):
+    """The bar's first share ('lamp seen directly', LE) is the lamp's own pixels: recomputed from the page's LE
+    image and the emitter mask (depth:1), its light lies on the pixels that see the lamp and their neighbours;
+    the sentence's arithmetic (share of all the light → share of the reflected light) is the section's numbers;
+    it is said under the bar chart, whose legend names it so."""
+    from compare.image.io import read_exr
+    from compare.lecture import path_by_path, quality
+    from compare.lecture.context import Context
+    out, s = section
+    c = next(c for c in s.claims if c.rule.startswith(path_by_path.LAMP_RULE))
+    ctx = Context(out, quality.get("draft"), store)
+    lamp = ctx.emitters(ctx.spec("cornell-box"))
+    y = metrics.luminance(read_exr(out / "path-by-path" / "cornell-box-emitters.exr").astype(np.float64))
+    near = path_by_path._grown(lamp)
+    assert c.values["its light on the lamp's pixels"] == pytest.approx(y[near].sum() / y.sum(), rel=1e-5)
+    assert c.holds == (y[near].sum() / y.sum() >= path_by_path.ON_LAMP
+                       and s.values["scenes"]["cornell-box"]["rendered"]["local"]["verdict"]["emitters"] == "renders")
+    share, missing = c.values["lamp seen directly (share of the light)"], c.values["local misses (of all the light)"]
+    assert share == pytest.approx(s.values["scenes"]["cornell-box"]["shares"]["emitters"])
+    assert missing == pytest.approx(s.values["scenes"]["cornell-box"]["split"]["missing"])
+    assert f"{100 * missing / (1 - share):.0f} % of the {100 * (1 - share):.0f} % that surfaces reflect" in c.sentence
+    bar = next(f for f in s.figures if f.id == "class-shares")
+    assert c.sentence in bar.caption and path_by_path.LEGEND["emitters"] == "lamp seen directly (LE)"
 
 
 def test_research_report_has_a_column_per_class_as_tidy_metric_rows(tmp_path, cache_dir, capsys):

@@ -36,10 +36,30 @@ def test_an_e_outside_zero_one_is_explained_with_the_scenes_numbers():
     note = pbp.outside_note("mirror-and-glass", {"raster": RASTER, "bdpt": bdpt}, SHARES)
     assert "indirect 10.16 ± 1.07" in note and "caustics 7.03" in note and "rest" not in note
     assert "coefficient" in note and "shade the mirror and glass balls" in note
-    # an unbiased method's odd e is not blamed on drawing other light: it converges, every e_c is 1 in the limit
+    # a converging method's odd e beyond its noise is light the reference lacks, not drawing other light
     converging = note[note.index("bdpt"):]
-    assert "indirect 2.80 ± 0.33" in converging and "1 in the limit" in converging
+    assert "indirect 2.80 ± 0.33" in converging and "more light there than the path-traced reference" in converging
     assert "shade the mirror" not in pbp.outside_note("mirror-and-glass", {"bdpt": bdpt}, SHARES)
+    # one within its noise of 1 is a small class the fit does not tell apart
+    wide = _fit({"direct": 1.0, "indirect": 2.80}, {"direct": 0.005, "indirect": 1.5},
+                {"direct": "renders", "indirect": "too little to tell"})
+    note = pbp.outside_note("mirror-and-glass", {"bdpt": wide}, SHARES)
+    assert "1 within its noise" in note and "more light there" not in note
+
+
+def test_light_the_reference_lacks_is_measured_on_the_images():
+    """bdpt's e_c beyond 1 on mirror-and-glass (the page's numbers): the sentence holds when its image is ≥ 1 %
+    brighter than the reference while path's own is within 1 %, and says otherwise when bdpt is not brighter."""
+    bdpt = _fit({"direct": 1.027, "caustics": 1.187}, {"direct": 0.0055, "caustics": 0.018},
+                {"direct": "renders", "caustics": "renders"})
+    path = _fit({"direct": 0.999, "caustics": 1.004}, {"direct": 0.002, "caustics": 0.008},
+                {"direct": "renders", "caustics": "renders"})
+    c = pbp.excess_claim("mirror-and-glass", {"path": path, "bdpt": bdpt}, {"path": 0.0004, "bdpt": 0.051})
+    assert c.holds and "5.1 % more light" in c.sentence and "caustics 1.19 ± 0.02" in c.sentence
+    assert "direct" not in c.sentence.split("(")[1].split(")")[0]          # 1.027 is within 0.05 + z σ of 1
+    c = pbp.excess_claim("mirror-and-glass", {"path": path, "bdpt": bdpt}, {"path": 0.0004, "bdpt": 0.002})
+    assert not c.holds and "do not separate" in c.sentence
+    assert pbp.excess_claim("cornell-box", {"path": path, "bdpt": path}, {"path": 0.0, "bdpt": 0.0}) is None
     inside = _fit({"direct": 0.99}, {"direct": 0.01}, {"direct": "renders"})
     assert pbp.outside_note("cornell-box", {"path": inside}, {"direct": 0.5}) == ""
 

@@ -14,12 +14,18 @@ class images C_c (pixels × channels as observations)::
 and e_c, the fraction of class c the method renders, is estimated by instrumental variables:
 the regressors are the class images of half A, the instruments those of half B (independent
 noise, so the reference's own noise does not pull e_c towards 0, as it would in least squares),
-with heteroscedasticity-robust (White) standard errors. A class that is not in the scene (its
-light below :data:`ABSENT` of the image's) is left out of the fit.
+with standard errors robust to heteroscedasticity and clustered by pixel (White's, with a pixel's three
+channels one draw: they share its samples). A class that is not in the scene (its light below
+:data:`ABSENT` of the image's) is left out of the fit.
 
-The observations are weighted by one over the reference's luminance, box-blurred (:data:`BLUR`) so
-that a weight hardly follows the noise of the pixel it weights, plus a floor: relative errors,
-as relMSE's, so that the lamps' few bright pixels do not decide every e_c.
+The observations are weighted by one over the luminance of half B (the instruments' half), box-blurred
+(:data:`BLUR`) so that a weight hardly follows the noise of the pixel it weights, plus a floor: relative
+errors, as relMSE's, so that the lamps' few bright pixels do not decide every e_c. Weights from both
+halves would follow half A's noise too, and a weight that is smaller where the regressors' noise is
+positive biases e_c (measured: +1.1 % on a synthetic two-class room, 5.6 standard errors over 200 draws;
++0.5 % on indirect-room's indirect light); weights from half B are independent of half A and of the
+method's image, so the fit stays consistent. Without the clustering by pixel the standard errors were
+~1.6× too small (the same 200 draws), and converging methods' e_c looked several standard errors from 1.
 
 **The verdict** on class c, two-sided z-tests at α = :data:`ALPHA` each, with a margin of
 :data:`TOLERANCE` (a method that computes a class approximately — radiosity's patches — still
@@ -156,23 +162,27 @@ def _verdict(e: float, se: float) -> str:
 
 
 def explained(ref: ClassReference, image: np.ndarray) -> Explained:
-    """e_c for ``image`` (see the module doc): IV fit on the halves, White standard errors."""
+    """e_c for ``image`` (see the module doc): IV fit on the halves, weights from the instruments' half, standard
+    errors robust to heteroscedasticity and to the three channels of a pixel sharing its samples."""
     names = [c.name for c in ref.classes]
     whole = float(np.abs(ref.image).sum()) or 1.0
     present = [n for n in names if float(np.abs(ref.mean[n]).sum()) > ABSENT * whole]
     y = np.asarray(image, np.float64).reshape(-1)
     x = np.stack([ref.half_a[n].reshape(-1) for n in present], axis=1).astype(np.float64)
     z = np.stack([ref.half_b[n].reshape(-1) for n in present], axis=1).astype(np.float64)
-    # relative weights (as relMSE's): the lamps' few bright pixels would otherwise decide every e_c
-    scale = np.repeat(_blurred(luminance(np.abs(np.asarray(ref.image, np.float64))))[..., None], 3, axis=2)
-    scale = scale.reshape(-1)
+    # relative weights (as relMSE's): the lamps' few bright pixels would otherwise decide every e_c. They come
+    # from half B alone, the instruments' half: weights that followed half A's noise (the regressors') would
+    # correlate with it and bias e_c (upwards, by ~1 % on a room whose light is mostly indirect)
+    instruments = sum(np.asarray(ref.half_b[n], np.float64) for n in names)
+    scale = np.repeat(_blurred(luminance(np.abs(instruments)))[..., None], 3, axis=2).reshape(-1)
     w = 1.0 / (scale + WEIGHT_FLOOR * float(scale.mean()) + 1e-30)
     y, x, z = y * w, x * w[:, None], z * w[:, None]
     zx_inv = np.linalg.pinv(z.T @ x)
     e = zx_inv @ (z.T @ y)
     r = y - x @ e
-    meat = (z * r[:, None] ** 2).T @ z
-    cov = zx_inv @ meat @ zx_inv.T
+    # the sandwich's meat summed per pixel: a pixel's R, G and B come from the same paths (one cluster)
+    scores = (z * r[:, None]).reshape(-1, 3, len(present)).sum(axis=1)
+    cov = zx_inv @ (scores.T @ scores) @ zx_inv.T
     se = np.sqrt(np.maximum(np.diag(cov), 0.0))
     fraction = {n: float("nan") for n in names}
     error = dict(fraction)
