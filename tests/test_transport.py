@@ -423,6 +423,23 @@ def test_a_tiles_mean_error_counts_neighbouring_pixels_as_one():
     assert equal_time.tile_mean(x, mask)[0] == pytest.approx(x[mask].mean())
 
 
+def test_a_regions_mean_error_from_a_second_seed_ignores_the_images_pattern():
+    """paired_error on 400 draws of a region whose light varies strongly across it (a caustic's bright core) plus
+    noise of σ = 0.1, the second seed drawn alike: its stated error matches the spread of the region's mean
+    (0.85×–1.15×), where tile_mean, which takes the pattern for noise, states several times more."""
+    rng = np.random.default_rng(9)
+    yy, xx = np.mgrid[0:32, 0:32]
+    pattern = 20.0 * np.exp(-((xx - 16) ** 2 + (yy - 16) ** 2) / 40.0)
+    mask = np.hypot(xx - 16, yy - 16) < 10
+    means, stated = [], []
+    for _ in range(400):
+        a, b = (pattern + 0.1 * rng.standard_normal(pattern.shape) for _ in range(2))
+        means.append(a[mask].mean())
+        stated.append(equal_time.paired_error(a, b, mask))
+    assert 0.85 < np.mean(stated) / np.std(means) < 1.15
+    assert equal_time.tile_mean(a, mask)[1] > 5 * np.std(means)
+
+
 def test_two_methods_within_two_standard_errors_tie():
     errors = {"path": 0.0256, "bdpt": 0.0268, "ptracer": 0.0391}
     close = {("bdpt", "path"): 0.0015, ("path", "ptracer"): 0.002, ("bdpt", "ptracer"): 0.002}
@@ -449,7 +466,7 @@ def test_the_caustic_spot_says_what_relmse_rewards(built):
     means = entry["caustic_spot"]["mean_over_reference"]
     for m, image in tests.items():
         assert means[m]["value"] == pytest.approx(y(image) / y(reference), rel=1e-6)
-        assert means[m]["se"] > 0
+        assert means[m]["se"] >= 0
     assert means["path"]["value"] < 0.1          # the physics: path never ends on the point light through glass
     c = _claim(s, "relMSE rewards missing the caustic")
     spot_error = entry["caustic_spot"]["relmse"]
@@ -474,6 +491,7 @@ def test_door_ajars_relmse_is_explained_by_its_fireflies(built):
         t = np.sort(equal_time.relmse_map(reference, image).ravel())[::-1]
         shares[m] = t[:max(1, round(0.01 * t.size))].sum() / t.sum()
         assert c.values[f"{m} worst-pixel share"] == pytest.approx(shares[m], rel=1e-6)
+    assert c.values["dark pixels"] == pytest.approx(float((metrics.luminance(reference) < 0.1).mean()))
     large = [m for m, v in entry["equal_time"].items() if v["relmse_at_budget"] > 1]
     assert c.holds == (bool(large) and all(shares[m] > 0.5 for m in large))
     figure = next(f for f in s.figures if f.id == "door-ajar-equal-time")

@@ -42,7 +42,7 @@ import numpy as np
 
 from .. import metrics
 
-__all__ = ["cost", "cost_error", "cpu_seconds", "error_at", "MAX_SPP", "ranked", "relmse_error", "relmse_map", "errors_at_budget",
+__all__ = ["cost", "cost_error", "cpu_seconds", "error_at", "MAX_SPP", "paired_error", "ranked", "relmse_error", "relmse_map", "errors_at_budget",
            "spp_for", "tile_mean", "TIE_Z", "TILE", "within"]
 
 MAX_SPP = 1 << 14
@@ -85,6 +85,20 @@ def error_at(error: float, seconds: float, target: float) -> float:
 def within(seconds: float, target: float, factor: float) -> bool:
     """Whether ``seconds`` is within ``factor`` of ``target`` either way."""
     return abs(math.log(max(seconds, 1e-12) / target)) <= math.log(factor)
+
+
+def paired_error(a: np.ndarray, b: np.ndarray, mask=None, tile: int = TILE) -> float:
+    """The standard error of ``a``'s mean over ``mask`` (H×W maps), from ``b``, an independent copy with the same
+    expectation (a render at another seed): the tiles' sums of a − b, whose variance is twice that of a's, so
+    the image's own pattern (the light that varies across the region) does not count as noise."""
+    d = np.asarray(a, np.float64) - np.asarray(b, np.float64)
+    inside = np.ones(d.shape, bool) if mask is None else np.asarray(mask, bool)
+    h, w = d.shape
+    pad = ((0, -h % tile), (0, -w % tile))
+    v = np.pad(np.where(inside, d, 0.0), pad)
+    shape = (v.shape[0] // tile, tile, v.shape[1] // tile, tile)
+    n = int(inside.sum())
+    return float(math.sqrt((v.reshape(shape).sum(axis=(1, 3)) ** 2).sum() / 2.0) / n) if n else float("nan")
 
 
 def cost_error(points) -> float:

@@ -19,10 +19,12 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
+import math
 
 import numpy as np
 
 from .. import metrics
+from ..metrics import RELMSE_EPSILON
 from ..engine.render import load_scene
 from ..image import display
 from ..image.plots import pyplot
@@ -315,8 +317,9 @@ def _door_claim(ctx, s, case: Case, reference, equal, value, figure) -> None:
     """door-ajar: what its large relMSE values mean (fireflies in a dim room), said at its figure."""
     maps = ctx.measured(lambda: {m: equal_time.relmse_map(reference.image, r.image) for m, r in equal.items()},
                         dry={m: np.zeros((1, 1)) for m in equal})
-    mean = ctx.measured(lambda: float(metrics.luminance(reference.image).mean()), dry=0.0)
-    s.claims.append(transport_claims.door_claim(case.scene, maps, value, mean))
+    dark = ctx.measured(lambda: float((metrics.luminance(reference.image) < math.sqrt(RELMSE_EPSILON)).mean()),
+                        dry=0.0)
+    s.claims.append(transport_claims.door_claim(case.scene, maps, value, dark))
     s.values["scenes"][case.scene]["fireflies"] = dict(s.claims[-1].values)
     figure.caption += " " + s.claims[-1].sentence
 

@@ -70,19 +70,14 @@ def winner_claim(scene: str, what: str, winner: tuple, value: dict, se: dict, pa
 
 
 def spot_means(reference, images: dict, again: dict, spot) -> dict:
-    """{method: (mean luminance over ``spot`` / the reference's, its standard error)}. The error: that of the
-    per-pixel difference to the reference averaged over the spot, from its :data:`.equal_time.TILE`-pixel
-    tiles' sums (:func:`.equal_time.tile_mean`) or, when larger, from the spread between this render and
-    ``again`` (the same spp, another seed), over the reference's mean there."""
+    """{method: (mean luminance over ``spot`` / the reference's, its standard error)}. The error is the render's
+    noise, from ``again`` (the same spp, another seed: :func:`.equal_time.paired_error`), over the reference's
+    mean there (the reference's own noise, far smaller, is stated at the figure as its relMSE)."""
     y_ref = metrics.luminance(np.asarray(reference, np.float64))
     ref = float(y_ref[spot].mean())
-    difference = lambda image: metrics.luminance(np.asarray(image, np.float64)) - y_ref
-    out = {}
-    for m, image in images.items():
-        d, se = equal_time.tile_mean(difference(image), spot)
-        d2 = float(difference(again[m])[spot].mean())
-        out[m] = (1.0 + d / ref, max(se, abs(d - d2) / np.sqrt(2.0)) / ref)
-    return out
+    y = lambda image: metrics.luminance(np.asarray(image, np.float64))
+    return {m: (float(y(image)[spot].mean()) / ref, equal_time.paired_error(y(image), y(again[m]), spot) / ref)
+            for m, image in images.items()}
 
 
 def caustic_light_claim(ratio: dict, error: dict):
@@ -113,10 +108,11 @@ def caustic_light_claim(ratio: dict, error: dict):
                             f"reference's (± its standard error) {means}; relMSE in the spot at T: {relmse}."))
 
 
-def door_claim(scene: str, maps: dict, value: dict, reference_mean: float):
+def door_claim(scene: str, maps: dict, value: dict, dark: float):
     """door-ajar: what relMSE values in the tens mean. relMSE is a mean of each pixel's squared error relative
-    to its own brightness (plus ε); in a dim room a few bright samples far above their pixel's light
-    (fireflies) dominate it: the :data:`WORST_PIXELS` of the pixels hold most of each large relMSE."""
+    to its own brightness (plus ε); where the reference is dark (``dark``: the share of pixels below √ε in
+    luminance) a few bright samples far above their pixel's light (fireflies) dominate it: the
+    :data:`WORST_PIXELS` of the pixels hold most of each large relMSE."""
     share = {}
     for m, x in maps.items():
         flat = np.sort(np.asarray(x, np.float64).ravel())[::-1]
@@ -124,12 +120,14 @@ def door_claim(scene: str, maps: dict, value: dict, reference_mean: float):
         share[m] = float(flat[:worst].sum() / flat.sum()) if flat.sum() > 0 else 0.0
     large = [m for m in value if value[m] > 1.0]
     values = {**{f"{m} relMSE": value[m] for m in value}, **{f"{m} worst-pixel share": share[m] for m in value},
-              "reference mean luminance": reference_mean}
+              "dark pixels": dark}
     listed = ", ".join(f"{m} {fmt(value[m])} ({100 * share[m]:.0f} %)" for m in value)
-    text = (f"What a relMSE of {fmt(max(value.values()))} means: each pixel's squared error over its own brightness² "
-            f"+ ε, averaged; the room, lit only through the gap, is dim (mean luminance {fmt(reference_mean)}), so "
-            f"a rare bright sample (a firefly) many times its pixel's light counts hugely, and the worst "
-            f"{100 * WORST_PIXELS:g} % of the pixels hold most of it: relMSE (that 1 % share) {listed}.")
+    text = (f"What a relMSE of {fmt(max(value.values()))} means: relMSE averages each pixel's squared error over "
+            "its own brightness² + ε, so an error ten times a pixel's brightness counts 100. This room is lit only "
+            f"through the gap: {100 * dark:.0f} % of its pixels are darker than √ε = 0.1, and a rare bright sample "
+            "there (a firefly) counts hugely, so the worst "
+            f"{100 * WORST_PIXELS:g} % of the pixels hold most of each large relMSE: relMSE (that 1 % share) "
+            f"{listed}.")
     return claim(text, f"every relMSE > 1: its {100 * WORST_PIXELS:g} % largest pixel terms hold > "
                        f"{100 * FIREFLY_SHARE:g} % of it", values,
                  lambda v, ms=tuple(large): bool(ms) and all(v[f"{m} worst-pixel share"] > FIREFLY_SHARE for m in ms),
