@@ -94,10 +94,11 @@ def caustic_light_claim(ratio: dict, error: dict):
         missed = [m for m in ratio if v[f"{m} spot mean / reference"] < 0.1]
         return [(a, b) for a in missed for b in found if v[f"{a} spot relMSE"] < v[f"{b} spot relMSE"]]
     pairs = rewarded(values)
-    a, b = pairs[0] if pairs else ("path", "bdpt")
+    a = pairs[0][0] if pairs else "path"
+    beaten = [b for m, b in pairs if m == a] or [m for m in ratio if m != a][:1]
     text = (f"relMSE rewards missing the caustic: in the spot, {a} has {100 * ratio[a][0]:.1f} % of the reference's "
-            f"light and {b} {100 * ratio[b][0]:.0f} %, yet {a}'s relMSE there is the lower ({fmt(error[a])} against "
-            f"{fmt(error[b])}). A pixel with no light scores (0 − R)² / (R² + ε) ≈ 1 however bright the caustic, "
+            "light and " + " and ".join(f"{b} {100 * ratio[b][0]:.0f} %" for b in beaten) + f", yet {a}'s relMSE "
+            f"there is the lower ({fmt(error[a])} against " + " and ".join(fmt(error[b]) for b in beaten) + "). A pixel with no light scores (0 − R)² / (R² + ε) ≈ 1 however bright the caustic, "
             "while a correct but noisy pixel scores its relative variance, which can be far above 1: relMSE "
             "measures noise, not who finds the light. What the lesson is about is the spot's mean against the "
             f"reference's (± its standard error): {means}; relMSE in the spot at T: {relmse}.")
