@@ -156,7 +156,7 @@ def test_each_scenes_sentence_is_the_one_its_numbers_support(built):
         else:
             assert f"{transport.SHORT[order[0]]} wins at equal time" in sentence
         if not c.holds:
-            assert "does not win at equal time" in sentence
+            assert "does not win:" in sentence
             runner = min(case.winner, key=errors.get)
             assert f"{errors[runner] / errors[order[0]]:.1f}× worse" in sentence
         for m, e in errors.items():
