@@ -1,35 +1,23 @@
 """§5's term close-up and max(·, 0) figure, §6's emissive term: captions checked against the images' own numbers
 (draft size), the computations against closed forms."""
 
-import html
-import json
 
 import numpy as np
 import pytest
 
 from compare import lecture
 from compare.image.io import read_exr
-from compare.lecture import clamp, emission, phong_terms, quality, report
+from compare.lecture import clamp, emission, phong_terms, quality
 from compare.lecture.context import Context
 from mitsuba_scenes.cornell import LIGHT_RADIANCE
+from lecture_pages import claim_of, figure_of, write_draft
 
 DRAFT = quality.get("draft")
 
 
 @pytest.fixture(scope="module")
 def written(tmp_path_factory, store):
-    out = tmp_path_factory.mktemp("phong-emission")
-    path = report.write([], out, quality="draft", sections=["phong", "emission"], store=store)
-    data = json.loads((out / "sections.json").read_text())
-    return out, html.unescape(path.read_text()), {s["id"]: s for s in data["sections"]}
-
-
-def _figure(section, figure_id):
-    return next(f for f in section["figures"] if f["id"] == figure_id)
-
-
-def _claim(section, start):
-    return next(c for c in section["claims"] if c["text"].startswith(start))
+    return write_draft(tmp_path_factory, store, "phong-emission", ["phong", "emission"])
 
 
 def _exr(out, panel):
@@ -41,7 +29,7 @@ def _exr(out, panel):
 def test_the_term_panels_are_a_close_up_that_adds_up_to_the_image(written):
     out, page, sections = written
     s = sections["phong"]
-    fig = _figure(s, "terms")
+    fig = figure_of(s, "terms")
     ambient, diffuse, specular, image = (_exr(out, p) for p in fig["panels"])
     assert image.shape[:2] == (DRAFT.long_side, DRAFT.long_side)         # a square of the quality's long side
     assert np.abs(ambient + diffuse + specular - image).max() <= 1e-4 * image.max() + 1e-6
@@ -51,9 +39,9 @@ def test_the_term_panels_are_a_close_up_that_adds_up_to_the_image(written):
     assert (np.abs(middle[:, 0] / middle[:, 2] - 0.3 / 0.09) < 0.2).mean() > 0.7
     width = phong_terms.highlight_width(specular)
     assert width == s["values"]["terms"]["highlight px"] and f"{width:.0f} px wide" in fig["caption"]
-    c = _claim(s, "The highlight is drawn")
+    c = claim_of(s, "The highlight is drawn")
     assert c["holds"] == (width >= 10)          # 24 px at standard; at draft's 40 px it is not claimed
-    assert _claim(s, "The three terms add up")["holds"]
+    assert claim_of(s, "The three terms add up")["holds"]
 
 
 def test_highlight_width_is_the_widest_row_above_half_the_peak():
@@ -83,17 +71,17 @@ def test_diffuse_sum_clamps_each_light_and_falls_as_one_over_d_squared():
 def test_the_clamp_figure_says_what_its_numbers_show(written):
     out, page, sections = written
     s = sections["phong"]
-    fig = _figure(s, "clamp")
+    fig = figure_of(s, "clamp")
     assert (out / fig["plot"]).is_file() and fig["caption"] in page
     v = s["values"]["clamp"]
     assert 0 < v["lit side kept"] < 0.9 and v["negative share"] > 0.05        # the light behind subtracts
     assert f"keeps {100 * v['lit side kept']:.0f} %" in fig["caption"]
     assert f"{100 * v['negative share']:.0f} % of the sphere goes below black" in fig["caption"]
-    assert _claim(s, "Without the clamp a light behind")["holds"]
-    assert _claim(s, "Unclamped, an even exponent")["holds"]
+    assert claim_of(s, "Without the clamp a light behind")["holds"]
+    assert claim_of(s, "Unclamped, an even exponent")["holds"]
     # the picture's term is the renderer's own: local's diffuse AOV / the computed term = k_d
     assert v["ratio"] == pytest.approx(phong_terms.K_D_RED, rel=0.01)
-    assert _claim(s, "The left picture's term is the renderer's")["holds"]
+    assert claim_of(s, "The left picture's term is the renderer's")["holds"]
     assert "max(·, 0)" in page and "L·N < 0" in page
 
 
@@ -102,7 +90,7 @@ def test_the_clamp_figure_says_what_its_numbers_show(written):
 def test_the_lectures_emissive_term_glows_and_lights_nothing(written):
     out, page, sections = written
     s = sections["emission"]
-    fig = _figure(s, "lamp")
+    fig = figure_of(s, "lamp")
     lecture_image, local_image, path_image = (_exr(out, p) for p in fig["panels"])
     lit = lecture_image.max(axis=2) > 0
     assert 0 < lit.mean() < 0.05                                              # the lamp's pixels only
@@ -112,7 +100,7 @@ def test_the_lectures_emissive_term_glows_and_lights_nothing(written):
     room = s["values"]["room luminance"]
     assert room["lecture"] == 0 < room["local"] < room["path"]
     for start in ("Seen directly, the lamp", "With the lecture's emissive term", "The ceiling around the lamp"):
-        assert _claim(s, start)["holds"], start
+        assert claim_of(s, start)["holds"], start
     assert fig["caption"] in page
 
 

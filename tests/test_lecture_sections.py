@@ -3,8 +3,6 @@ Blinn against Phong measured on the plugin (§5), each caption checked against t
 describes (draft size)."""
 
 import ast
-import html
-import json
 from pathlib import Path
 
 import numpy as np
@@ -14,9 +12,10 @@ import mitsuba_scenes
 from compare import lecture
 from compare.image.io import read_exr
 from compare.image.pixels import luminance
-from compare.lecture import diagrams, phong_terms, quality, reflectance, report
+from compare.lecture import diagrams, phong_terms, quality, reflectance
 from compare.lecture.context import Context
 from local_shading.errors import InputError
+from lecture_pages import claim_of, figure_of, write_draft
 
 ROOT = Path(__file__).resolve().parents[1]
 SECTIONS = ["light-meets-matter", "reflectance", "phong"]
@@ -26,18 +25,7 @@ DRY_ALLOWED = {"context.py", "radiosity_method.py", "patch_mesh.py"}
 
 @pytest.fixture(scope="module")
 def written(tmp_path_factory, store):
-    out = tmp_path_factory.mktemp("sections")
-    path = report.write([], out, quality="draft", sections=SECTIONS, store=store)
-    data = json.loads((out / "sections.json").read_text())
-    return out, html.unescape(path.read_text()), {s["id"]: s for s in data["sections"]}
-
-
-def _figure(section, figure_id):
-    return next(f for f in section["figures"] if f["id"] == figure_id)
-
-
-def _claim(section, start):
-    return next(c for c in section["claims"] if c["text"].startswith(start))
+    return write_draft(tmp_path_factory, store, "sections", SECTIONS)
 
 
 def test_no_section_tests_the_dry_pass_itself():
@@ -86,7 +74,7 @@ def test_the_apple_scenes_finish_is_a_choice_and_its_default_is_the_apple():
 def test_mirror_diffuse_and_glossy_side_by_side_are_what_the_caption_says(written, store):
     out, page, sections = written
     s = sections["reflectance"]
-    fig = _figure(s, "finishes")
+    fig = figure_of(s, "finishes")
     assert [p["label"].split(" ")[0] for p in fig["panels"]] == list(reflectance.FINISHES)
     images = {f: read_exr(out / p["src"].replace(".png", ".exr")) for f, p in zip(reflectance.FINISHES, fig["panels"])}
     assert len({i.shape for i in images.values()}) == 1                     # one row: the same view three times
@@ -105,7 +93,7 @@ def test_mirror_diffuse_and_glossy_side_by_side_are_what_the_caption_says(writte
     assert f"{v['glossy']['peak'] / v['diffuse']['peak']:.1f}× the diffuse ball's peak" in caption
     assert f"{v['mirror']['peak'] / v['glossy']['peak']:.1f}× the glossy peak" in caption
     assert f"{v['glossy']['highlight angle']:.0f}° off" in caption and caption in page
-    assert _claim(s, "Diffuse follows the lamp's angle")["holds"]
+    assert claim_of(s, "Diffuse follows the lamp's angle")["holds"]
 
 
 def test_the_spectra_caption_is_the_plotted_spectras(written):
@@ -113,7 +101,7 @@ def test_the_spectra_caption_is_the_plotted_spectras(written):
     import colour
     out, page, sections = written
     s = sections["light-meets-matter"]
-    fig = _figure(s, "spectra")
+    fig = figure_of(s, "spectra")
     assert (out / fig["plot"]).is_file() and (out / fig["plot"]).with_suffix(".svg").is_file()
     apple = colour.quality.datasets.SDS_TCS["CIE 1995"]["TCS09"]
     line = colour.sd_gaussian(589.3, 5.0, colour.SpectralShape(360, 830, 1), method="FWHM")
@@ -127,7 +115,7 @@ def test_the_spectra_caption_is_the_plotted_spectras(written):
     white = colour.SDS_COLOURCHECKERS["ColorChecker N Ohta"]["white 9.5 (.05 D)"]
     xy = [colour.XYZ_to_xy(colour.sd_to_XYZ(r.copy().align(line.shape), cmfs, line, method="Integration"))
           for r in (apple, white)]
-    claim = _claim(s, "One wavelength has one colour")
+    claim = claim_of(s, "One wavelength has one colour")
     assert claim["holds"] and claim["values"]["Δxy to white"] == pytest.approx(np.linalg.norm(xy[0] - xy[1]), abs=1e-3)
 
 
@@ -140,7 +128,7 @@ def test_rgb_beside_spectral_under_sodium_light_measures_the_chromaticity_the_ca
     from compare.studies import spectral
     out, page, sections = written
     s = sections["light-meets-matter"]
-    fig = _figure(s, "rgb-vs-spectral")
+    fig = figure_of(s, "rgb-vs-spectral")
     rgb_panel, spectral_panel = fig["panels"]
     assert rgb_panel["label"].startswith("RGB") and spectral_panel["label"].startswith("spectral")
     rgb, spec = (read_exr(out / p["src"].replace(".png", ".exr")) for p in (rgb_panel, spectral_panel))
@@ -156,7 +144,7 @@ def test_rgb_beside_spectral_under_sodium_light_measures_the_chromaticity_the_ca
     # chromaticity (the lamp's, as sRGB shows it); in RGB it stays far from it and redder (larger x)
     assert np.linalg.norm(b - white_b) < 0.01
     assert np.linalg.norm(a - white_a) > 0.05 and a[0] > white_a[0]
-    assert _claim(s, "Under the sodium lamp the RGB render")["holds"]
+    assert claim_of(s, "Under the sodium lamp the RGB render")["holds"]
     assert v["ΔE2000"] > 3 * v["ΔE2000 noise"]
     # the grey ball's luminance is not what differs: both renders agree on it within a factor of 2
     y_rgb, y_spec = (luminance(i)[masks["grey"]].mean() for i in (rgb, spec))
@@ -186,7 +174,7 @@ def test_the_blinn_caption_states_the_plugins_matched_exponents(written):
     _, page, sections = written
     s = sections["phong"]
     plugin = s["values"]["blinn_ratio_plugin"]
-    caption = _figure(s, "blinn-grazing")["caption"]
+    caption = figure_of(s, "blinn-grazing")["caption"]
     assert f"{plugin['20.0']:.1f} n and {plugin['80.0']:.1f} n" in caption and caption in page
     assert 3 <= plugin["20.0"] <= 5 and plugin["80.0"] < 0.9 * plugin["20.0"]        # 4n near N, not grazing
-    assert _claim(s, "Near the normal Blinn-Phong matches Phong")["holds"]
+    assert claim_of(s, "Near the normal Blinn-Phong matches Phong")["holds"]

@@ -3,8 +3,6 @@ found hard to read: the spheres framed whole, the smooth sphere smooth, the floo
 n = 1024 highlight shown unclipped, the furnace as a chart of its measured means, the photographs on the Cornell
 box. Each caption's numbers are recomputed from the written images (draft size)."""
 
-import html
-import json
 
 import numpy as np
 import pytest
@@ -12,33 +10,23 @@ import pytest
 import mitsuba_scenes
 from compare import metrics
 from compare.image.io import read_exr
-from compare.lecture import furnace_chart, gi_phenomena, quality, reflectance, report, shading_modes
+from compare.lecture import furnace_chart, gi_phenomena, quality, reflectance, shading_modes
 from compare.lecture.claims import fmt
 from compare.lecture.common import ball, clipped_share, erode, plane
 from compare.lecture.context import Context
+from lecture_pages import claim_of, figure_of, write_draft
 
 SECTIONS = ["reflectance", "shading", "global-illumination"]
 
 
 @pytest.fixture(scope="module")
 def written(tmp_path_factory, store):
-    out = tmp_path_factory.mktemp("b3-sections")
-    path = report.write([], out, quality="draft", sections=SECTIONS, store=store)
-    data = json.loads((out / "sections.json").read_text())
-    return out, html.unescape(path.read_text()), {s["id"]: s for s in data["sections"]}
+    return write_draft(tmp_path_factory, store, "b3-sections", SECTIONS)
 
 
 @pytest.fixture(scope="module")
 def ctx(written, store):
     return Context(written[0], quality.get("draft"), store)
-
-
-def _figure(section, figure_id):
-    return next(f for f in section["figures"] if f["id"] == figure_id)
-
-
-def _claim(section, start):
-    return next(c for c in section["claims"] if c["text"].startswith(start))
 
 
 def _touches_border(mask):
@@ -69,7 +57,7 @@ def test_the_floor_is_shaded_alike_in_every_mode_as_the_claim_says(written, ctx)
     floor = erode(plane(p, n, 1, 0.0, 1.0), 1)
     y = {m: float(metrics.luminance(read_exr(out / "shading" / f"{m}.exr"))[floor].mean())
          for m in ("flat", "gouraud", "phong")}
-    c = _claim(s, "The floor is a fine grid")
+    c = claim_of(s, "The floor is a fine grid")
     off = max(abs(y[m] / y["phong"] - 1) for m in ("flat", "gouraud"))
     assert c["values"]["floor flat"] == pytest.approx(y["flat"], rel=1e-6)
     assert c["holds"] and off < 0.05 and f"within {100 * off:.1f} %" in c["sentence"] and c["sentence"] in page
@@ -82,7 +70,7 @@ def test_the_floor_is_shaded_alike_in_every_mode_as_the_claim_says(written, ctx)
 def test_the_n1024_highlight_is_shown_where_it_does_not_clip(written, ctx):
     out, page, sections = written
     s = sections["reflectance"]
-    fig = _figure(s, "exponent-unclipped")
+    fig = figure_of(s, "exponent-unclipped")
     ev = fig["exposure"]
     last = read_exr(out / fig["panels"][1]["src"].replace(".png", ".exr"))
     p, _ = ctx.positions(shading_modes.SCENE, **reflectance.SCENE_PARAMS)
@@ -90,7 +78,7 @@ def test_the_n1024_highlight_is_shown_where_it_does_not_clip(written, ctx):
     y = metrics.luminance(last)
     highlight = smooth & (y > 0.5 * y[smooth].max())
     assert clipped_share(last, ev, highlight) < 0.01 <= clipped_share(last, ev + 1.0, highlight)   # the largest EV
-    c = _claim(s, "As n grows the highlight")
+    c = claim_of(s, "As n grows the highlight")
     assert c["holds"] and f"at {ev:+.1f} EV" in c["sentence"]
     assert f"n = 1024 peak ({fmt(c['values']['peak n=1024'])})" in fig["caption"] and fig["caption"] in page
 
@@ -104,9 +92,9 @@ def test_the_furnace_chart_holds_the_measured_means(written, ctx):
     means = [float(ctx.render("furnace", f"depth:{k}", q.ladder_spp).image.mean()) for k in (1, 2, 3, 4)]
     v = s["values"]["furnace"]
     assert v["added"] == pytest.approx([b - a for a, b in zip(means, means[1:])], rel=1e-9)
-    c = _claim(s, "Each bounce adds about ρ times")
+    c = claim_of(s, "Each bounce adds about ρ times")
     assert c["holds"] and all(f"{a:.3f}" in c["sentence"] for a in v["added"]) and c["sentence"] in page
-    assert _figure(s, "furnace")["plot"].endswith("furnace-series.png")
+    assert figure_of(s, "furnace")["plot"].endswith("furnace-series.png")
     assert not any(f["id"] == "furnace" and f["panels"] for f in s["figures"])      # no grey squares
 
 
@@ -127,7 +115,7 @@ def test_the_photographs_are_of_the_cornell_box_with_their_white_shares(written)
     out, page, sections = written
     s = sections["global-illumination"]
     reference = read_exr(out / "global-illumination" / "cb-path.exr")
-    fig = _figure(s, "photographs")
+    fig = figure_of(s, "photographs")
     assert "cornell-box" in fig["title"] and len(fig["panels"]) == 6
     shares = s["values"]["photo_white"]
     for (curve, ev), share in zip([(c, e) for c in gi_phenomena.PHOTO_CURVES for e in gi_phenomena.PHOTO_EXPOSURES],
@@ -135,7 +123,7 @@ def test_the_photographs_are_of_the_cornell_box_with_their_white_shares(written)
         assert share == pytest.approx(gi_phenomena.white_share(reference, ev, curve), abs=1e-12)
     shown = read_exr(out / "global-illumination" / "cb-path.exr")
     assert np.ptp(metrics.luminance(shown)) > 10            # a range of radiances, not one grey
-    c = _claim(s, "Under a plain clip the median pixel")
+    c = claim_of(s, "Under a plain clip the median pixel")
     from compare.image import display
     median = {e: float(np.median(display.encode(reference, display.Display(e, "clip"))))
               for e in gi_phenomena.PHOTO_EXPOSURES}
@@ -159,7 +147,7 @@ def test_firefly_share_counts_isolated_bright_pixels():
 def test_the_mirror_finish_states_its_fireflies_measured_on_the_image(written, ctx):
     out, page, sections = written
     s = sections["reflectance"]
-    fig = _figure(s, "finishes")
+    fig = figure_of(s, "finishes")
     mirror = next(p for p in fig["panels"] if p["label"].startswith("mirror"))
     image = read_exr(out / mirror["src"].replace(".png", ".exr"))
     p, n = ctx.positions("apple")
@@ -167,7 +155,7 @@ def test_the_mirror_finish_states_its_fireflies_measured_on_the_image(written, c
     assert s["values"]["mirror_fireflies"] == pytest.approx(share, abs=1e-12)
     spp = reflectance.MIRROR_SPP * (ctx.quality.ref_spp // 4)
     assert mirror["detail"].startswith(f"{spp} spp") and f"{100 * share:.2f} % of the table" in fig["caption"]
-    c = _claim(s, "The table under the mirror ball")
+    c = claim_of(s, "The table under the mirror ball")
     assert c["holds"] == (share < 0.005) and c["sentence"] in page
 
 
@@ -176,15 +164,15 @@ def test_the_albedo_slider_is_light_traced_and_its_caustic_speckles_are_measured
     The caustic's speckle numbers are recomputed from the written path and ptracer images."""
     out, page, sections = written
     s = sections["global-illumination"]
-    fig = _figure(s, "albedo")
+    fig = figure_of(s, "albedo")
     assert "global: light tracing (ptracer)" in page
     assert all((out / "global-illumination" / f"room-ptracer-{a}.png").is_file() for a in gi_phenomena.ALBEDOS)
-    c = _claim(s, "The global row is light tracing")
+    c = claim_of(s, "The global row is light tracing")
     assert fig["caption"] == c["sentence"]
     ref, _ = ctx.reference("indirect-room")
     shown = read_exr(out / "global-illumination" / "room-ptracer-0.75.exr")
     assert c["values"]["relMSE"] == pytest.approx(ctx.metric("relmse", ref.image, shown), rel=1e-6)
-    caustic = _figure(s, "caustic")
+    caustic = figure_of(s, "caustic")
     images = {m: read_exr(out / next(p for p in caustic["panels"] if p["src"].endswith(f"caustic-{m}.png"))["src"]
                           .replace(".png", ".exr")) for m in ("path", "ptracer")}
     p, n = ctx.positions("caustic")
