@@ -165,3 +165,46 @@ def test_clearing_the_store_clears_the_metric_memo(cold_and_warm, tmp_path):
     assert store.info()["bytes"] > sum(p.stat().st_size for p in store.root.glob("??/*"))
     store.clear()
     assert not store.metrics_root.exists()
+
+
+def _counting(monkeypatch, names) -> dict:
+    """Count the evaluations of each named metric (same signature, so the same options and key)."""
+    calls = dict.fromkeys(names, 0)
+
+    def counted(name, unchecked):
+        @functools.wraps(unchecked)
+        def count(*args, **kwargs):
+            calls[name] += 1
+            return unchecked(*args, **kwargs)
+        return count
+    for name in names:
+        metric = metrics.METRICS[name]
+        monkeypatch.setitem(metrics.METRICS, name, dataclasses.replace(metric, unchecked=counted(name, metric.unchecked)))
+    return calls
+
+
+def test_the_lectures_metric_is_remembered_in_the_store_and_read_back_exactly(tmp_path, monkeypatch):
+    """The lecture's ``ctx.metric`` (compare/lecture/context.py) goes through the memo in the store's metrics/
+    folder, as ``lightgap compare`` does: each value equals the metric called directly, bit for bit, and a warm
+    build (a new Context on the same store) evaluates none of them again; the dry pass evaluates nothing."""
+    from compare.lecture import quality
+    from compare.lecture.context import Context
+    reference, test = _pair()
+    region = np.zeros(reference.shape[:2], bool)
+    region[4:12, 2:20] = True
+    cases = [("relmse", {}), ("relmse", {"mask": region}), ("relmse", {"epsilon": 0.5}), ("mse", {}),
+             ("missing_energy", {}), ("missing_reflected", {"emitters": region}), ("flip", {})]
+    direct = [metrics.METRICS[name].function(reference, test, **options) for name, options in cases]
+    calls = _counting(monkeypatch, {name for name, _ in cases})
+    draft = quality.get("draft")
+    assert Context(tmp_path / "out", draft, Store(tmp_path / "cache"), dry=True).metric("flip", reference, test) == 0.0
+    cold = [Context(tmp_path / "out", draft, Store(tmp_path / "cache")).metric(name, reference, test, **options)
+            for name, options in cases]
+    assert cold == direct and all(type(v) is float for v in cold)
+    computed = dict(calls)          # (missing_reflected evaluates missing_energy inside: counted there too)
+    assert computed == {"relmse": 3, "mse": 1, "missing_energy": 2, "missing_reflected": 1, "flip": 1}
+    assert len(list((tmp_path / "cache" / "metrics").rglob("*.json"))) == len(cases)
+    warm = [Context(tmp_path / "out", draft, Store(tmp_path / "cache")).metric(name, reference, test, **options)
+            for name, options in cases]
+    assert warm == direct                                                # read back exactly
+    assert calls == computed                                             # and nothing computed again

@@ -157,10 +157,14 @@ class Context:
         return Path(path).relative_to(self.out).as_posix()
 
     # -- numbers ------------------------------------------------------------------
-    def metric(self, name: str, reference, test, **kwargs) -> float:
+    def metric(self, name: str, reference, test, mask=None, **options) -> float:
+        """Metric ``name`` of the pair (over ``mask``, with the ``options`` it takes), remembered in the
+        store's ``metrics/`` folder as ``lightgap compare`` remembers its own (:func:`compare.metrics.memo.evaluate`):
+        a warm build reads back exactly the value a cold one computed. 0 on the dry pass."""
         if self.dry:
             return 0.0
-        return float(metrics.METRICS[name].function(reference, test, **kwargs))
+        with metrics.memo.remembering(self.store.metrics_root):
+            return float(metrics.compute(reference, test, [name], mask=mask, **options)[name])
 
     def _cached(self, spec, method, spp, seed) -> bool:
         try:
