@@ -208,3 +208,26 @@ def test_the_lectures_metric_is_remembered_in_the_store_and_read_back_exactly(tm
             for name, options in cases]
     assert warm == direct                                                # read back exactly
     assert calls == computed                                             # and nothing computed again
+
+
+def test_flip_after_display_is_remembered_inside_the_memo_and_read_back_exactly(tmp_path, monkeypatch):
+    """FLIP after each display (the lecture's camera-response numbers, measured through ``ctx.measured``) is
+    remembered row by row: inside :func:`memo.remembering` a second evaluation runs no FLIP and returns the
+    rows computed without the memo, exactly."""
+    import flip_evaluator
+    reference, test = _pair(seed=3)
+    plain = metrics.flip_after_display(reference, test)
+    runs = []
+    original = flip_evaluator.evaluate
+    monkeypatch.setattr(flip_evaluator, "evaluate", lambda *args, **kwargs: runs.append(1) or original(*args, **kwargs))
+    with memo.remembering(tmp_path):
+        cold = metrics.flip_after_display(reference, test)
+    evaluated = len(runs)
+    assert evaluated >= len(plain)               # one LDR-FLIP per display, HDR-FLIP one per exposure
+    with memo.remembering(tmp_path):
+        warm = metrics.flip_after_display(reference, test)
+    assert cold == plain and warm == plain and len(runs) == evaluated
+    shown = [display.Display(-1.0, "aces")]          # another display is another key
+    with memo.remembering(tmp_path):
+        other = metrics.flip_after_display(reference, test, shown)
+    assert len(runs) == evaluated + 1 and other[0]["flip_ldr"] == metrics.flip_after_display(reference, test, shown)[0]["flip_ldr"]

@@ -128,9 +128,13 @@ class Context:
         return p, n
 
     def measured(self, compute, dry=None):
-        """``compute()`` on the real pass; on the dry pass, whose images are black and which draws
-        nothing, the stand-in ``dry`` (shaped like the result, so the section's sentences format)."""
-        return dry if self.dry else compute()
+        """``compute()`` on the real pass, the metrics it evaluates remembered as :meth:`metric`'s are (FLIP after
+        each display, :func:`compare.metrics.flip_after_display`); on the dry pass, whose images are black and which
+        draws nothing, the stand-in ``dry`` (shaped like the result, so the section's sentences format)."""
+        if self.dry:
+            return dry
+        with metrics.memo.remembering(self.store.metrics_root):
+            return compute()
 
     # -- files --------------------------------------------------------------------
     def folder(self) -> Path:

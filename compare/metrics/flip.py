@@ -12,7 +12,8 @@ from local_shading.errors import InputError
 
 from ..image import display
 from ..image.pixels import REC709_LUMINANCE, as_image, luminance
-from .registry import METRICS, Undefined, check_pair, masked_mean, registered
+from . import memo
+from .registry import METRICS, Metric, Undefined, check_pair, masked_mean, registered
 from .shared import shared_srgb
 
 __all__ = ["FLIP_DARK_MEDIAN", "FLIP_EXPOSURE_CONSTANT", "FlipExposures", "MAX_FLIP_EXPOSURES", "flip", "flip_after_display", "flip_exposures",
@@ -243,16 +244,27 @@ def flip_after_display(reference, test, displays=None) -> list[dict]:
     list of dict ``{"display", "exposure", "tonemap", "flip_ldr"}`` and a last row
     ``{"display": "HDR-FLIP", "flip_hdr": ...}``.
     """
-    import flip_evaluator     # heavy (a compiled extension): loaded by the metric that needs it
     r, t, _ = check_pair(reference, test)
     displays = list(displays) if displays is not None else [display.Display(0.0, c) for c in display.TONEMAPS]
     rows = []
-    for d in displays:
-        value = flip_evaluator.evaluate(display.encode(r, d), display.encode(t, d), "LDR", applyMagma=False)[1]
-        rows.append({"display": d.label, "exposure": d.exposure, "tonemap": d.tonemap,
-                     "flip_ldr": float(value)})
-    rows.append({"display": "HDR-FLIP", "flip_hdr": flip(r, t)})
+    for d in displays:           # each value remembered inside memo.remembering (a warm lecture build)
+        value = memo.evaluate(_DISPLAYED_FLIP, r, t, None, {"exposure": d.exposure, "tonemap": d.tonemap}, False)
+        rows.append({"display": d.label, "exposure": d.exposure, "tonemap": d.tonemap, "flip_ldr": float(value)})
+    rows.append({"display": "HDR-FLIP", "flip_hdr": memo.evaluate(METRICS["flip"], r, t, None, {}, False)})
     return rows
+
+
+def _displayed_flip_ldr(reference, test, mask=None, exposure: float = 0.0, tonemap: str = "clip") -> float:
+    """FLIP-LDR of the two pictures shown at ``exposure`` EV with ``tonemap`` (checked inputs; no mask)."""
+    import flip_evaluator     # heavy (a compiled extension): loaded by the metric that needs it
+    shown = display.Display(exposure, tonemap)
+    return float(flip_evaluator.evaluate(display.encode(reference, shown), display.encode(test, shown), "LDR",
+                                         applyMagma=False)[1])
+
+
+# a row of flip_after_display, in the form the memo keys (not in METRICS: not a metric of the tables)
+_DISPLAYED_FLIP = Metric("flip_after_display", _displayed_flip_ldr, "lower", "",
+                         "FLIP, LDR on the pictures a display shows", _displayed_flip_ldr)
 
 
 @registered("lower", "", "FLIP, LDR on sRGB images")
