@@ -120,6 +120,56 @@ def test_each_claim_shows_the_sentence_its_numbers_support(written):
         assert c["sentence"] in html.unescape(text), c["sentence"]
 
 
+class ClaimChecks(HTMLParser):
+    """The claims' checks of a page: each ``<details class="check">`` with its ``open`` flag, summary, text and
+    the text just before it (its claim's sentence)."""
+
+    def __init__(self):
+        super().__init__()
+        self.checks, self._in_check, self._in_summary, self._before = [], False, False, ""
+
+    def handle_starttag(self, tag, attrs):
+        attrs = dict(attrs)
+        if tag == "details" and "check" in (attrs.get("class") or "").split():
+            self.checks.append({"open": "open" in attrs, "summary": "", "text": "", "before": self._before})
+            self._in_check = True
+        self._in_summary = self._in_check and tag == "summary"
+
+    def handle_endtag(self, tag):
+        if tag == "details":
+            self._in_check = False
+        if tag == "summary":
+            self._in_summary = False
+
+    def handle_data(self, data):
+        if self._in_check:
+            self.checks[-1]["summary" if self._in_summary else "text"] += data
+        else:
+            self._before = data
+
+
+def test_each_claims_check_is_collapsed_and_holds_its_rule_and_numbers(written):
+    """The claims read as prose (REVIEW2, problem 14): each one's rule and measured numbers are in a "check"
+    closed until a student opens it, right after its sentence, on the report and on the slides."""
+    out, path, _, data = written
+    sections = data["sections"]
+    on_page = [c for s in sections for c in s["claims"]]
+    on_slides = [c for s in sections if s["figures"] for c in s["claims"]]    # under a section's last figure
+    for page, claims in ((path, on_page), (out / "slides.html", on_slides)):
+        text = page.read_text()
+        found = ClaimChecks()
+        found.feed(text)
+        assert len(found.checks) == len(claims) >= 25, page.name
+        for c, check in zip(claims, found.checks):
+            assert not check["open"] and check["summary"] == "check", (page.name, c["text"])
+            assert check["text"].startswith(f"{c['rule']}: "), (page.name, c["rule"], check["text"])
+            for name, value in c["values"].items():
+                assert f"{name} = {value:.4g}" in check["text"], (page.name, name, check["text"])
+            assert ("does not hold" in check["text"]) == (not c["holds"])
+            assert check["before"].strip() == c["sentence"]          # right after its sentence
+        assert f"[{claims[0]['rule']}:" not in html.unescape(text)         # no rule in brackets in the prose
+
+
 def claim(data, section, start):
     s = next(s for s in data["sections"] if s["id"] == section)
     return next(c for c in s["claims"] if c["text"].startswith(start))

@@ -133,3 +133,30 @@ def test_slides_move_with_the_arrow_keys_and_each_figure_fills_the_screen(page):
     body.send_keys(Keys.ARROW_LEFT)
     assert driver.execute_script("return document.querySelector('.slide.current').id") == f"slide-{count - 1}"
     assert severe(driver) == []
+
+
+def test_a_claims_check_is_closed_until_a_click_opens_it(page):
+    """On the report and on the slides, a claim's rule and numbers stay hidden under its sentence until its
+    "check" is clicked (REVIEW2, problem 14: the claims read as prose)."""
+    from selenium.webdriver.common.by import By
+    driver, path = page
+    driver.set_window_size(1280, 720)
+    for where in (path, path.parent / "slides.html"):
+        driver.get(where.as_uri())
+        number = driver.execute_script("""const check = document.querySelector('details.check');
+            const slides = Array.from(document.querySelectorAll('.slide'));
+            return check && slides.length ? slides.indexOf(check.closest('.slide')) + 1 : 0;""")
+        if number:                     # the slides: open the one that holds it
+            driver.get("about:blank")
+            driver.get(f"{where.as_uri()}#{number}")
+        time.sleep(0.3)
+        check = driver.find_element(By.CSS_SELECTOR, "details.check")
+        rule = check.find_element(By.CSS_SELECTOR, ".rule")
+        summary = check.find_element(By.TAG_NAME, "summary")
+        assert summary.is_displayed() and summary.text.strip().endswith("check"), where.name
+        assert not check.get_property("open") and not rule.is_displayed(), where.name
+        summary.click()
+        time.sleep(0.1)
+        assert check.get_property("open") and rule.is_displayed(), where.name
+        assert " = " in rule.text, (where.name, rule.text)
+        assert severe(driver) == []
