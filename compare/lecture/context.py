@@ -128,9 +128,13 @@ class Context:
         return p, n
 
     def measured(self, compute, dry=None):
-        """``compute()`` on the real pass; on the dry pass, whose images are black and which draws
-        nothing, the stand-in ``dry`` (shaped like the result, so the section's sentences format)."""
-        return dry if self.dry else compute()
+        """``compute()`` on the real pass, the metrics it evaluates remembered as :meth:`metric`'s are (FLIP after
+        each display, :func:`compare.metrics.flip_after_display`); on the dry pass, whose images are black and which
+        draws nothing, the stand-in ``dry`` (shaped like the result, so the section's sentences format)."""
+        if self.dry:
+            return dry
+        with metrics.memo.remembering(self.store.metrics_root):
+            return compute()
 
     # -- files --------------------------------------------------------------------
     def folder(self) -> Path:
@@ -157,10 +161,14 @@ class Context:
         return Path(path).relative_to(self.out).as_posix()
 
     # -- numbers ------------------------------------------------------------------
-    def metric(self, name: str, reference, test, **kwargs) -> float:
+    def metric(self, name: str, reference, test, mask=None, **options) -> float:
+        """Metric ``name`` of the pair (over ``mask``, with the ``options`` it takes), remembered in the
+        store's ``metrics/`` folder as ``lightgap compare`` remembers its own (:func:`compare.metrics.memo.evaluate`):
+        a warm build reads back exactly the value a cold one computed. 0 on the dry pass."""
         if self.dry:
             return 0.0
-        return float(metrics.METRICS[name].function(reference, test, **kwargs))
+        with metrics.memo.remembering(self.store.metrics_root):
+            return float(metrics.compute(reference, test, [name], mask=mask, **options)[name])
 
     def _cached(self, spec, method, spp, seed) -> bool:
         try:
