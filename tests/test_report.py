@@ -381,7 +381,7 @@ def test_tone_curves_are_drawn_and_applied_to_a_scene_with_a_range(written):
     for p in applied["panels"]:           # the share the label states is the picture's
         png = np.asarray(Image.open(out / p["src"]).convert("RGB"))
         name = p["label"].split(",")[0]
-        assert np.mean(np.all(png >= 254, axis=2)) == pytest.approx(white[name], abs=0.01)
+        assert np.mean(np.all(png == 255, axis=2)) == pytest.approx(white[name], abs=1e-12)
         assert f"{100 * white[name]:.1f} % of the pixels white" in p["detail"]
     # Reinhard maps 1 to a half; clip is the identity below 1: the curves are the ones named
     assert display.CURVES["reinhard"](np.array(1.0)) == pytest.approx(0.5)

@@ -132,6 +132,62 @@ def test_the_photographs_are_of_the_cornell_box_with_their_white_shares(written)
     assert f"median pixel shows at {median[0.0]:.2f}, {median[2.0]:.2f} and {median[4.0]:.2f}" in c["sentence"]
 
 
+def test_every_white_share_is_the_written_pngs_pixels_at_255(written):
+    """REVIEW3 B3 #1: a white pixel is 255 in all three channels of the PNG the page shows. Each tone-curve
+    panel and each photograph states that share of its own PNG; ACES at 0 EV is the same picture in both
+    figures, so the same share (the old panel counted the unencoded value ≥ 0.999 and said 0.0 %)."""
+    from PIL import Image
+    out, page, sections = written
+    s = sections["global-illumination"]
+    stated = {}
+    for fig_id in ("tone-applied", "photographs"):
+        for p in figure_of(s, fig_id)["panels"]:
+            png = np.asarray(Image.open(out / p["src"]).convert("RGB"))
+            share = float(np.all(png == 255, axis=2).mean())
+            assert f"{100 * share:.1f} % of the pixels white" in p["detail"], (p["src"], share)
+            stated[(fig_id, p["label"].split(",")[0].strip(), p["label"])] = share
+    tone_aces = next(v for (f, c, _), v in stated.items() if f == "tone-applied" and c == "aces")
+    photo_aces = next(v for (f, _, lab), v in stated.items() if f == "photographs" and "aces" in lab and "+0 EV" in lab)
+    assert tone_aces == pytest.approx(photo_aces, abs=1e-12) and tone_aces > 0   # the lamp shows white
+    assert s["values"]["tone_white"]["aces"] == pytest.approx(tone_aces, abs=1e-12)
+
+
+def test_the_light_traced_room_states_its_grain_against_the_reference(written, ctx):
+    """REVIEW3 B3 #2a: the slider's caption no longer says "smooth"; it states the floor grain of the written
+    light-traced room and of the path-traced reference, recomputed here, and the light-traced one is the grainier."""
+    from compare.lecture.common import plane
+    out, page, sections = written
+    s = sections["global-illumination"]
+    c = claim_of(s, "The global row is light tracing")
+    assert "smooth picture." not in c["sentence"] or "not a smooth picture" in c["sentence"]
+    p, n = ctx.positions("indirect-room")
+    floor = erode(plane(p, n, 1, 0.0, 1.0), 1)
+    albedo = next(float(q["default"]) for q in mitsuba_scenes.describe("indirect-room")["parameters"]
+                  if q["name"] == "wall_albedo")
+    light = gi_phenomena.grain(read_exr(out / "global-illumination" / f"room-ptracer-{albedo:g}.exr"), floor)
+    reference = gi_phenomena.grain(ctx.reference("indirect-room")[0].image, floor)
+    assert c["values"]["grain light tracing"] == pytest.approx(light, rel=1e-6)
+    assert c["values"]["grain reference"] == pytest.approx(reference, rel=1e-6)
+    assert light > reference and f"{100 * light:.0f} % against " in c["sentence"]     # either wording: the numbers
+    assert f"{100 * reference:.0f} %)." in c["sentence"] or f"reference's {100 * reference:.0f} %." in c["sentence"]
+
+
+def test_grain_is_zero_on_a_gradient_and_the_noise_on_white_noise():
+    """A linear ramp has no grain; independent noise of std σ about 1 has grain ≈ σ·√(8/9)."""
+    ramp = np.repeat(np.linspace(1.0, 2.0, 64)[None, :, None], 64, axis=0).repeat(3, axis=2)
+    inner = np.zeros((64, 64), bool)
+    inner[2:-2, 2:-2] = True
+    assert gi_phenomena.grain(ramp, inner) == pytest.approx(0.0, abs=1e-9)
+    noisy = 1.0 + 0.2 * np.random.default_rng(1).standard_normal((64, 64, 1)).repeat(3, axis=2)
+    assert gi_phenomena.grain(noisy, inner) == pytest.approx(0.2 * np.sqrt(8 / 9), rel=0.05)
+
+
+def test_white_of_encoded_counts_the_8_bit_maximum_in_every_channel():
+    """0.9985 rounds to 255 of 255 (white), 0.997 to 254 (not); one channel below makes the pixel not white."""
+    e = np.array([[[0.9985, 0.9985, 0.9985], [0.997, 0.997, 0.997]], [[1.0, 1.0, 0.997], [1.0, 1.0, 1.0]]])
+    assert gi_phenomena.white_of_encoded(e) == pytest.approx(0.5)
+
+
 def test_firefly_share_counts_isolated_bright_pixels():
     """Ten pixels planted at 10× a flat 0.5 are 10 / 1600 of the mask; a smooth ramp has none."""
     image = np.full((40, 40, 3), 0.5, np.float32)

@@ -9,7 +9,7 @@ import mitsuba_scenes
 from .. import metrics
 from ..engine import methods as methods_mod
 from ..image import display
-from ..image.io import write_png
+from ..image.io import PNG_LEVELS, write_png
 from . import figures, furnace_chart
 from .claims import claim, fmt
 from .common import command, erode, label, lum, panel, plane, rgb, shadow_mask
@@ -17,7 +17,8 @@ from .context import exposure_for
 from .formulas import svg
 from .model import Figure, Panel, Section
 
-__all__ = ["ALBEDOS", "build", "caustic_speckles", "FURNACE_SIDE", "photo_sentence", "white_share"]
+__all__ = ["ALBEDOS", "build", "caustic_speckles", "FURNACE_SIDE", "grain", "photo_sentence", "white_of_encoded",
+           "white_share"]
 
 ALBEDOS = (0.3, 0.5, 0.75, 0.9)
 # the brightest room, twice the spp: its light bounces longest, and at 16 spp it is still grainy (+8.6 CPU s)
@@ -92,17 +93,24 @@ def _indirect(ctx, s) -> None:
     v = {"relMSE": ctx.metric("relmse", rp.image, renders[albedo].image) if albedo in renders else float("nan"),
          "light tracing mean": float(renders[albedo].image.mean()) if albedo in renders else float("nan"),
          "reference mean": float(rp.image.mean()), "reference spp": float(rp.spp)}
+    floor = erode(room_floor, 1)
+    v["grain light tracing"] = grain(renders[albedo].image, floor) if albedo in renders else float("nan")
+    v["grain reference"] = grain(rp.image, floor)
     text = (f"The global row is light tracing (Mitsuba's ptracer): in this diffuse room every vertex of a light "
-            f"path connects to the camera, so few samples ({spp} spp) give a smooth picture. At albedo {albedo:g} "
-            f"its relMSE against the section's path-traced reference ({rp.spp} spp) is {fmt(v['relMSE'])}, its "
-            f"mean {fmt(v['light tracing mean'])} against {fmt(v['reference mean'])}: the same light.")
+            f"path connects to the camera, so few samples ({spp} spp) already find the right light, but not a "
+            f"smooth picture. At albedo {albedo:g} its mean is {fmt(v['light tracing mean'])} against the "
+            f"path-traced reference's {fmt(v['reference mean'])} ({rp.spp} spp, relMSE {fmt(v['relMSE'])}); its "
+            f"grain on the floor (each pixel's deviation from its 3 × 3 neighbours' mean, over the floor's mean) is "
+            f"{100 * v['grain light tracing']:.0f} % against the reference's {100 * v['grain reference']:.0f} %.")
     c = claim(
         text, "at the scene's default albedo: light tracing's mean within 3 % of the path-traced reference's, "
-        "relMSE < 0.15", v, lambda x: abs(x["light tracing mean"] / max(x["reference mean"], 1e-12) - 1) < 0.03
-        and x["relMSE"] < 0.15,
+        "relMSE < 0.15, and its floor grain above the reference's", v,
+        lambda x: abs(x["light tracing mean"] / max(x["reference mean"], 1e-12) - 1) < 0.03
+        and x["relMSE"] < 0.15 and x["grain light tracing"] > x["grain reference"],
         otherwise=f"The global row is light tracing (Mitsuba's ptracer) at {spp} spp, still grainy at this quality: "
                   f"relMSE {fmt(v['relMSE'])} against the path-traced reference (means "
-                  f"{fmt(v['light tracing mean'])} and {fmt(v['reference mean'])}).")
+                  f"{fmt(v['light tracing mean'])} and {fmt(v['reference mean'])}; floor grain "
+                  f"{100 * v['grain light tracing']:.0f} % against {100 * v['grain reference']:.0f} %).")
     s.claims.append(c)
     s.figures.append(Figure("albedo", f"{room}: drag the wall albedo", compare=False, slider={
         "name": "wall albedo", "values": [str(a) for a in ALBEDOS],
@@ -261,9 +269,9 @@ def _tone_curves(ctx, s) -> None:
     white = {}
     panels = []
     for name in display.TONEMAPS:
-        shown = ctx.measured(lambda: display.tone(reference.image, display.Display(0.0, name)), dry=reference.image)
-        white[name] = float(np.mean(np.all(shown >= 0.999, axis=2)))
-        encoded = ctx.measured(lambda: display.encode(reference.image, display.Display(0.0, name)), dry=shown)
+        encoded = ctx.measured(lambda: display.encode(reference.image, display.Display(0.0, name)),
+                               dry=reference.image)
+        white[name] = ctx.measured(lambda: white_of_encoded(encoded), dry=0.0)
         panels.append(Panel(_encoded(ctx, f"tone-{name}", encoded),
                             f"{name}, 0 EV", f"{100 * white[name]:.1f} % of the pixels white"))
     s.figures.append(figures.plot_figure(
@@ -278,7 +286,7 @@ def _tone_curves(ctx, s) -> None:
         f"The plain clip turns the most pixels white ({100 * white['clip']:.1f} %: the lamp and its rim); filmic "
         f"{100 * white['filmic']:.1f} %, ACES {100 * white['aces']:.1f} %, Reinhard {100 * white['reinhard']:.1f} %: "
         "the others compress the highlights instead of cutting them.",
-        "share of pixels at display value ≥ 0.999 in every channel: clip > each other curve",
+        "share of pixels at 255 of 255 in every channel of the written PNG: clip > each other curve",
         white, lambda v: all(v["clip"] > v[k] for k in ("reinhard", "aces", "filmic"))))
 
 
@@ -318,11 +326,29 @@ def _photographs(ctx, s, path_render, local_render) -> None:
                   for r in rows]
 
 
+def grain(image, mask) -> float:
+    """The picture's grain on ``mask``: the standard deviation of each pixel's luminance about the mean of its
+    3 × 3 neighbourhood, over the mask's mean luminance (a smooth shading gradient contributes almost nothing)."""
+    y = metrics.luminance(np.asarray(image, dtype=np.float64))
+    if not np.any(mask) or y.shape != np.shape(mask):
+        return float("nan")                    # the dry pass: no pixels to measure
+    padded = np.pad(y, 1, mode="edge")
+    h, w = y.shape
+    local = sum(padded[i:i + h, j:j + w] for i in range(3) for j in range(3)) / 9.0
+    return float(np.std((y - local)[mask]) / max(float(y[mask].mean()), 1e-12))
+
+
+def white_of_encoded(encoded) -> float:
+    """The page's one definition of a white pixel: every channel at the PNG's maximum (255 of 255) after the
+    8-bit rounding :func:`~compare.image.io.write_png` applies to the display-encoded values."""
+    levels = (np.clip(np.asarray(encoded, dtype=np.float32), 0, 1) * PNG_LEVELS + 0.5).astype(np.uint8)  # as written
+    return float(np.all(levels == PNG_LEVELS, axis=2).mean())
+
+
 def white_share(image, exposure: float, tonemap: str) -> float:
     """The share of pixels whose every channel is white (255 of 255) when ``image`` is shown at ``exposure``
-    EV with ``tonemap``."""
-    shown = display.encode(image, display.Display(exposure, tonemap))
-    return float(np.all(shown >= 254.5 / 255.0, axis=2).mean())
+    EV with ``tonemap`` (:func:`white_of_encoded`)."""
+    return white_of_encoded(display.encode(image, display.Display(exposure, tonemap)))
 
 
 def flip_detail(row: dict, path_render, local_render) -> str:
