@@ -238,3 +238,29 @@ def test_the_albedo_slider_is_light_traced_and_its_caustic_speckles_are_measured
                  and ("median pixel" in x["sentence"] or "barely finds" in x["sentence"]))
     assert found["values"]["path spot"] == pytest.approx(sv["path spot"], rel=1e-6)
     assert found["holds"] == ("median pixel" in found["sentence"]) and found["sentence"] in caustic["caption"]
+
+
+def test_the_terminator_claim_is_the_written_spheres_self_shadowed_share(written, ctx):
+    """REVIEW3 B3 #4: the shares §8 states are recomputed from the written Phong/flat images and the same
+    renders without shadow rays; the lighting-evaluation counts are per pixel (Gouraud three) with the
+    scene's mesh faces and vertices beside them."""
+    out, page, sections = written
+    s = sections["shading"]
+    v = s["values"]["terminator"]
+    p, _ = ctx.positions(shading_modes.SCENE)
+    coarse = ball(p, *shading_modes.COARSE, margin=0.08) & (p[..., 1] > 0.03)
+    for m in ("flat", "phong"):
+        shown = read_exr(out / "shading" / f"{m}.exr")
+        free = ctx.render(shading_modes.SCENE, f"local:shading={m},shadows=false").image
+        assert v[f"{m} coarse"] == pytest.approx(shading_modes.self_shadowed(shown, free, coarse), abs=1e-12)
+    assert "shadow-terminator" in page and f"{100 * v['phong coarse']:.1f} %" in page
+    faces, vertices = shading_modes.mesh_counts(shading_modes.SCENE)
+    assert faces > vertices > 0 and f"a rasterizer would light {faces} faces" in page
+    pixels = int(np.prod(read_exr(out / "shading" / "phong.exr").shape[:2]))
+    assert f"3 per pixel × {pixels} pixels" in page
+
+
+def test_self_shadowed_counts_pixels_the_shadow_rays_halve():
+    free = np.ones((2, 2, 3))
+    shadowed = np.array([[[0.2] * 3, [0.9] * 3], [[0.0] * 3, [1.0] * 3]])
+    assert shading_modes.self_shadowed(shadowed, free, np.ones((2, 2), bool)) == pytest.approx(0.5)
