@@ -29,6 +29,7 @@ def _claim(section, start):
 
 @pytest.mark.parametrize("start", ["Radiosity shows colour bleeding", "On a diffuse scene radiosity is nearly exact",
                                    "Radiosity cannot show a mirror", "Nor a highlight", "Finer patches, smaller error",
+                                   "The balls' shadows on the floor are blocky",
                                    "The form factors' noise is below", "The two ladders agree rung by rung"])
 def test_each_claim_holds_at_draft_and_its_caption_says_so(built, start):
     """The predicate holds on the measured values, and the page shows the claim's own sentence."""
@@ -153,3 +154,24 @@ def test_tradeoff_shows_radiosity_one_point_per_mesh_in_the_order_of_time(built)
     assert [p[0] for p in points] == sorted(p[0] for p in points)
     errors = sorted(v["relmse"] for v in built[1].values["meshes"])
     assert sorted(p[1] for p in points) == pytest.approx(errors, rel=1e-6)
+
+
+def test_the_smeared_floor_shadows_state_the_solves_patch_side(built):
+    """REVIEW3 B3 #8: the patch side the caption states is the radiosity render's own record."""
+    ctx, s = built
+    spec = ctx.spec(rm.MIRROR[0], **rm.MIRROR[1])
+    render = ctx.render(spec, "radiosity", max(ctx.quality.spp, rm.RADIOSITY_SPP))
+    c = _claim(s, "The balls' shadows on the floor are blocky")
+    side = render.provenance["integrator"]["patch_size"]
+    assert c.values["patch side"] == pytest.approx(side) and f"about {side:.2f} across" in c.sentence
+    assert c.holds == (side > 0.1 * rm.BALL_RADIUS)
+
+
+def test_the_adaptive_caption_names_its_first_uniform_mesh_and_passes(built):
+    """REVIEW3 B3 #8: the adaptive mesh's caption states the first (uniform) mesh and the passes the render
+    recorded, and that it grew."""
+    ctx, s = built
+    c = _claim(s, "Finer patches, smaller error")
+    assert "split only where" not in c.sentence
+    assert f"uniform mesh of {int(c.values['first mesh'])} patches" in c.sentence
+    assert c.values["patches adaptive"] > c.values["first mesh"] > 0 and c.values["passes"] >= 1

@@ -29,6 +29,7 @@ __all__ = ["build", "LADDER", "MESHES", "MIRROR", "SCENE"]
 
 SCENE = ("cornell-box", {"material": "mitsuba"})                 # every material diffuse
 MIRROR = ("mirror-and-glass", {"material": "mitsuba", "light": "area"})   # an area light the mirror can show
+BALL_RADIUS = 0.8                                                           # both balls of mirror-and-glass
 # the patch-size study, coarse → fine → adaptive (the default: 600 patches refined twice)
 MESHES = (("coarse", "radiosity:patches=150,adaptive=0"), ("fine", "radiosity:patches=2400,adaptive=0"),
           ("adaptive", "radiosity"))
@@ -126,7 +127,7 @@ def _mirror(ctx, s: Section) -> None:
     if ctx.dry:
         return
     p, _ = ctx.positions(spec)
-    mirror = erode(ball(p, (-1.0, 0.8, 0.0), 0.8), 1)
+    mirror = erode(ball(p, (-1.0, 0.8, 0.0), BALL_RADIUS), 1)
     balls = mirror | erode(ball(p, (1.0, 0.8, 0.4), 0.8), 1)
     y = {m: metrics.luminance(r.image) for m, r in (("radiosity", renders["radiosity"]), ("path", reference))}
     s.claims.append(_black_mirror(y, mirror))
@@ -138,8 +139,26 @@ def _mirror(ctx, s: Section) -> None:
         "mean luminance on the balls' brightest 5 % under path: radiosity < 10 % of path's",
         {"radiosity": lum(renders["radiosity"].image, spot), "path": lum(reference.image, spot)},
         lambda v: v["radiosity"] < 0.1 * v["path"]))
-    figure.caption = (" ".join(c.sentence for c in s.claims[-2:]) + " Every surface is a patch with one diffuse "
-                      "reflectance: a delta BSDF has none, so it reflects nothing.")
+    s.claims.append(_smeared_shadows(renders["radiosity"]))
+    figure.caption = (" ".join(c.sentence for c in s.claims[-3:]) + " Every surface is a patch with one diffuse "
+                      "reflectance: a delta BSDF has none, so both balls, the mirror and the glass, reflect nothing "
+                      "and show black.")
+
+
+def _smeared_shadows(render):
+    """The balls' floor shadows under radiosity: one radiosity per patch, interpolated between its corners,
+    so no shadow edge on the floor is sharper than a patch (the patch side from the solve's record)."""
+    side = float(render.provenance.get("integrator", {}).get("patch_size") or float("nan"))
+    v = {"patch side": side, "ball radius": BALL_RADIUS}
+    return claim(
+        f"The balls' shadows on the floor are blocky and smeared under radiosity: each patch holds one radiosity, "
+        f"interpolated between its corners, and the patches are about {side:.2f} across ({100 * side / BALL_RADIUS:.0f} "
+        f"% of a ball's radius {BALL_RADIUS:g}), so a shadow's edge is as wide as a patch and its outline follows "
+        "the patches; the path tracer's shadows are sharp.",
+        "radiosity's patch side (from the solve) > 10 % of the ball's radius", v,
+        lambda x: x["patch side"] > 0.1 * x["ball radius"],
+        otherwise=f"Radiosity's patches are small here ({side:.2f} across), so its floor shadows follow the "
+                  "path tracer's closely.")
 
 
 RIM = 0.7     # the mirror ball's rim: beyond this share of its apparent radius (radiosity's ball is a polygon)
@@ -151,8 +170,8 @@ def _rim_sentence(at_rim: float, others: float) -> str:
         return ""
     share = "All of the others" if at_rim >= 0.995 else f"{100 * at_rim:.0f} % of the others"
     return (f"{share} ({100 * others:.0f} % of the ball) lie near its edge, farther than {RIM:g} of its radius "
-            "from its centre. There the wall behind shows through: radiosity's ball is made of flat patches, "
-            "a polygon a little smaller than the round ball.")
+            "from its centre. There the wall behind shows through: radiosity's ball is made of a few large flat "
+            "patches, so it is drawn as a coarse polygon (the hexagon in the picture) inside the round silhouette.")
 
 
 def _black_mirror(y: dict, mirror: np.ndarray):
@@ -198,13 +217,21 @@ def _study(ctx, s: Section, spec, reference) -> list:
         return rows
     errors = {name: e for name, _, e, _ in rows}
     count = {name: n for name, n, _, _ in rows}
+    passes = ctx.render(spec, MESHES[-1][1], max(q.spp, RADIOSITY_SPP)).provenance.get("integrator", {}).get(
+        "passes", [])
+    grown = [int(p_["patches"]) for p_ in passes] or [count["adaptive"]]
     s.claims.append(claim(
-        "Finer patches, smaller error; the adaptive mesh, split only where the radiosity changes (shadow edges, "
-        "corners), beats the uniform fine mesh with about as many patches.",
-        "relMSE coarse > fine > adaptive, adaptive's patches ≤ 1.2 × fine's",
-        {**{f"relMSE {k}": v for k, v in errors.items()}, **{f"patches {k}": v for k, v in count.items()}},
+        f"Finer patches, smaller error. The adaptive mesh starts from a uniform mesh of {grown[0]} patches (the "
+        f"regular grid under the extra lines) and, in {len(grown) - 1} passes ({' → '.join(map(str, grown))} "
+        "patches), splits the triangles whose corners' radiosities differ most (the small triangles along the "
+        "shadow edges and in the corners) and bisects their neighbours to keep the mesh conforming (the long "
+        "diagonals). With about as many patches it beats the uniform fine mesh.",
+        "relMSE coarse > fine > adaptive, adaptive's patches ≤ 1.2 × fine's, and the adaptive passes grow the "
+        "first mesh",
+        {**{f"relMSE {k}": v for k, v in errors.items()}, **{f"patches {k}": v for k, v in count.items()},
+         "first mesh": grown[0], "passes": len(grown) - 1},
         lambda v: v["relMSE coarse"] > v["relMSE fine"] > v["relMSE adaptive"]
-        and v["patches adaptive"] <= 1.2 * v["patches fine"]))
+        and v["patches adaptive"] <= 1.2 * v["patches fine"] and v["patches adaptive"] > v["first mesh"]))
     figure.caption = s.claims[-1].sentence
     s.values["meshes"] = [{"mesh": n, "patches": c, "relmse": e, "seconds": t} for n, c, e, t in rows]
     return rows
