@@ -264,3 +264,22 @@ def test_self_shadowed_counts_pixels_the_shadow_rays_halve():
     free = np.ones((2, 2, 3))
     shadowed = np.array([[[0.2] * 3, [0.9] * 3], [[0.0] * 3, [1.0] * 3]])
     assert shading_modes.self_shadowed(shadowed, free, np.ones((2, 2), bool)) == pytest.approx(0.5)
+
+
+def test_the_colour_difference_map_draws_the_lamp_grey_and_says_so(written):
+    """REVIEW3 B3 #10: in cb-missing.png the lamp's own pixels are grey (128: a difference of 0), the panel's
+    note states their share and mean difference; the FLIP rows name the furnace."""
+    from PIL import Image
+    out, page, sections = written
+    s = sections["global-illumination"]
+    reference = read_exr(out / "global-illumination" / "cb-path.exr")
+    lamp = gi_phenomena.lamp_pixels(reference)
+    assert 0 < lamp.mean() < 0.05
+    png = np.asarray(Image.open(out / "global-illumination" / "cb-missing.png").convert("RGB"))
+    assert np.all(png[lamp] == 128)
+    local = read_exr(out / "global-illumination" / "cb-local.exr")
+    v = s["values"]["lamp_masked"]
+    diff = metrics.luminance(reference) - metrics.luminance(local)
+    assert v["lamp mean difference"] == pytest.approx(float(diff[lamp].mean()), rel=1e-5, abs=1e-6)
+    assert f"the lamp's own pixels ({100 * v['lamp pixels']:.1f} %) are drawn grey" in page
+    assert "FLIP local vs path after" in page and f"({gi_phenomena.FURNACE_SCENE})" in page

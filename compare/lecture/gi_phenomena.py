@@ -21,6 +21,7 @@ __all__ = ["ALBEDOS", "build", "caustic_speckles", "FURNACE_SIDE", "grain", "pho
            "white_share"]
 
 ALBEDOS = (0.3, 0.5, 0.75, 0.9)
+FURNACE_SCENE = "furnace"     # the furnace series, and the scene of the FLIP-after-display rows
 # the brightest room, twice the spp: its light bounces longest, and at 16 spp it is still grainy (+8.6 CPU s)
 ROOM_SPP = {0.9: 2}
 FURNACE_SIDE = 96      # pixels on the furnace renders' long side: their means are the figure (16× cheaper than 384)
@@ -56,11 +57,22 @@ def _bleeding(ctx, s) -> None:
     floor = plane(p, n, 1, -1.0, 1.0)
     with np.errstate(invalid="ignore"):
         near_red = floor & (p[:, :, 0] < -0.6)
-    signed, limit = figures.signed_colour(local.image, reference.image)
+    lamp = lamp_pixels(reference.image)
+    shown_local = np.where(lamp[..., None], reference.image, local.image)   # the lamp drawn grey (0): see below
+    signed, limit = figures.signed_colour(shown_local, reference.image)
+    y_path, y_local = metrics.luminance(reference.image), metrics.luminance(local.image)
+    s.values["lamp_masked"] = {"lamp pixels": float(lamp.mean()),
+                               "lamp mean path": float(y_path[lamp].mean()) if lamp.any() else float("nan"),
+                               "lamp mean difference": float((y_path - y_local)[lamp].mean()) if lamp.any()
+                               else float("nan")}
+    lv = s.values["lamp_masked"]
     ev = exposure_for(reference.image, 95.0)
     panels = [panel(ctx, "cb-local", local, label("local"), ev), panel(ctx, "cb-path", reference, label("path"), ev),
               Panel(_encoded(ctx, "cb-missing", signed),
-                    "path − local in colour (grey = 0)", f"±{limit:.3g} per channel at full scale")]
+                    "path − local in colour (grey = 0)",
+                    f"±{limit:.3g} per channel at full scale; the lamp's own pixels ({100 * lv['lamp pixels']:.1f} "
+                    f"%) are drawn grey: both methods show its emission, and they differ there by noise only "
+                    f"(mean {fmt(lv['lamp mean difference'])} of {fmt(lv['lamp mean path'])})")]
     if "radiosity" in methods_mod.NAMES:
         panels.insert(2, panel(ctx, "cb-radiosity", ctx.render(scene, "radiosity"), "radiosity", ev))
     s.figures.append(Figure("bleeding", f"Colour bleeding on {scene}", panels, exposure=ev))
@@ -188,7 +200,7 @@ def caustic_speckles(path_image, light_image, spot) -> dict:
 def _furnace(ctx, s):
     """Energy conservation: the furnace, bounce by bounce against L_e(1 − ρ^k)/(1 − ρ).
     Returns its (path, local) renders."""
-    furnace = "furnace"
+    furnace = FURNACE_SCENE
     rho, le = 0.5, 1.0
     # every image of the furnace is one grey and only its mean is shown: a small image measures it as well
     side = min(FURNACE_SIDE, ctx.quality.long_side)
@@ -321,7 +333,7 @@ def _photographs(ctx, s, path_render, local_render) -> None:
         and v[f"clip {top:+g} EV"] > 5 * v[f"clip {low:+g} EV"] and v[f"aces {top:+g} EV"] < 0.5 * v[f"clip {top:+g} EV"]))
     _tone_curves(ctx, s)
     rows = ctx.measured(lambda: metrics.flip_after_display(path_render.image, local_render.image), dry=[])
-    s.numbers += [(f"FLIP local vs path after {r['display']}",
+    s.numbers += [(f"FLIP local vs path after {r['display']} ({FURNACE_SCENE})",
                    fmt(r.get("flip_ldr", r.get("flip_hdr", float("nan")))), flip_detail(r, path_render, local_render))
                   for r in rows]
 
@@ -336,6 +348,13 @@ def grain(image, mask) -> float:
     h, w = y.shape
     local = sum(padded[i:i + h, j:j + w] for i in range(3) for j in range(3)) / 9.0
     return float(np.std((y - local)[mask]) / max(float(y[mask].mean()), 1e-12))
+
+
+def lamp_pixels(image) -> np.ndarray:
+    """The pixels that see the lamp itself: luminance above half the image's brightest 0.1 % (the lamp is
+    decades brighter than any wall)."""
+    y = metrics.luminance(np.asarray(image, dtype=np.float64))
+    return y > 0.5 * float(np.percentile(y, 99.9))
 
 
 def white_of_encoded(encoded) -> float:
