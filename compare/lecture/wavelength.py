@@ -18,7 +18,7 @@ from local_shading.errors import InputError
 from mitsuba_scenes import spectra
 
 from ..studies import spectral
-from . import figures
+from . import figures, sky_colour
 from .claims import claim
 from .common import ball, command, panel
 from .model import Figure
@@ -95,6 +95,7 @@ def add(ctx, s) -> None:
         "chroma C* under LPS < 40 % of under D65 (from the spectra)", {"LPS": chroma["LPS"], "D65": chroma["D65"]},
         lambda v: v["LPS"] < 0.4 * v["D65"]))
     _spectra_plot(ctx, s)
+    sky_colour.add(ctx, s)
     ctx.measured(lambda: _renders(ctx, s))       # in another variant, outside the store's plan
 
 
