@@ -10,7 +10,7 @@ import mitsuba_scenes
 from local_shading.errors import InputError
 
 from .. import metrics
-from . import diagrams, figures, fog_figure, light_mixing
+from . import diagrams, directional, figures, fog_figure, light_mixing
 from .claims import claim, fmt
 from .common import command, erode, lum, panel, plane
 from .formulas import svg
@@ -42,6 +42,7 @@ def build(ctx) -> Section:
     p, n = ctx.positions("light-types")
     floor = erode(plane(p, n, 1, 0.0, 1.0), 1)
     _soft_shadows(ctx, s, renders, floor)
+    directional.add(ctx, s, floor, BALL)
     _spot_kinds(ctx, s, renders, floor)
     _spot(ctx, s, floor)
     _inverse_square(ctx, s)
