@@ -113,6 +113,30 @@ def _ambient(ctx, s, sky_renders) -> None:
         f"fills part of the shadow).",
         "floor next to the ball: local < 70 %, path < 95 % of the open floor", sky,
         lambda v: v["local under"] < 0.7 * v["local open"] and v["path under"] < 0.95 * v["path open"]))
+    _sky_noise(ctx, s, lo_sky, far)
+
+
+def open_floor_noise(image: np.ndarray, region: np.ndarray) -> float:
+    """Per-pixel std / mean of the luminance over ``region`` (the open floor, whose irradiance from a uniform
+    sky is nearly the same everywhere: what varies is the Monte Carlo noise)."""
+    y = metrics.luminance(image)[region]
+    return float(y.std() / y.mean()) if y.size and y.mean() > 0 else float("nan")
+
+
+def _sky_noise(ctx, s, lo_sky, far) -> None:
+    """Local under a sky light is a Monte Carlo estimate too: its open floor's noise, and at 4× the spp."""
+    more = ctx.render("light-types", "local", 4 * lo_sky.spp, light="ambient")
+    v = ctx.measured(lambda: {"spp": lo_sky.spp, "noise": open_floor_noise(lo_sky.image, far),
+                              "noise at 4× spp": open_floor_noise(more.image, far)},
+                     dry={"spp": lo_sky.spp, "noise": 0.2, "noise at 4× spp": 0.1})
+    s.values["sky_noise"] = v
+    s.claims.append(claim(
+        f"The grain of the uniform-sky renders of local is Monte Carlo noise: a sky (or an area light) has no "
+        f"single direction, so local's shadow rays sample its directions, one per sample; at {v['spp']} spp the "
+        f"open floor's pixels vary by {100 * v['noise']:.0f} % (std / mean), at {4 * v['spp']} spp by "
+        f"{100 * v['noise at 4× spp']:.0f} % — halved for 4× the samples, as 1/√spp.",
+        "open floor, std / mean of the luminance: > 5 % at the page's spp, and at 4× the spp 0.5 ± 0.15 of it",
+        v, lambda x: x["noise"] > 0.05 and abs(x["noise at 4× spp"] / x["noise"] - 0.5) < 0.15))
 
 
 def falloff_shares(spot: np.ndarray, point: np.ndarray, floor: np.ndarray) -> dict:
