@@ -139,7 +139,10 @@ def spectra(png: Path, surfaces: dict, lamps: dict, marks=(), formats=("svg",)) 
     a.set_ylim(0, 1.05)
     a.set_ylabel("reflectance", fontsize=10)
     for name, sd in lamps.items():
-        b.plot(sd.wavelengths, sd.values / sd.values.max(), lw=1.5, label=name)
+        # a line lamp (most of its power in a few nm) drawn thick and on top: a spike of another lamp hides it
+        narrow = np.sum(sd.values > 0.5 * sd.values.max()) < 0.02 * sd.values.size
+        b.plot(sd.wavelengths, sd.values / sd.values.max(), lw=2.5 if narrow else 1.5, label=name,
+               zorder=3 if narrow else 2, ls="--" if narrow else "-")
     b.set_ylabel("relative spectral power (each lamp's peak = 1)", fontsize=10)
     for ax in (a, b):
         for nm, text in marks:
@@ -147,7 +150,8 @@ def spectra(png: Path, surfaces: dict, lamps: dict, marks=(), formats=("svg",)) 
             ax.text(nm, 1.02, text, rotation=90, fontsize=7, ha="right", va="top", color="0.35")
         ax.set_xlabel("wavelength λ (nm)", fontsize=10)
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=8)
+        # below the axes, out of the data (inside it covered FL2's and HP1's curves between 450 and 600 nm)
+        ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, frameon=False)
     return save(fig, png, formats)
 
 

@@ -89,18 +89,21 @@ def _renders(ctx):
 def _draw(png, images: dict, missing: np.ndarray) -> float:
     """The four panels; returns the colour bar's top (the missing map's 99th percentile)."""
     plt = pyplot()
-    fig, axes = plt.subplots(1, 4, figsize=(11, 2.9))
+    h, w = missing.shape[:2]
+    # 2 × 2: each panel ~3.7 in wide after the margins, ~370 px in the PNG (a row of four left ~185 px each)
+    fig, axes = plt.subplots(2, 2, figsize=(10.5, 2 * 4.8 * h / w + 0.9))
+    axes = axes.ravel()
     for ax, (title, image) in zip(axes, images.items()):
         ax.imshow(display.encode(image), interpolation="nearest")
-        ax.set_title(title, fontsize=9)
+        ax.set_title(title, fontsize=10)
         ax.axis("off")
     y = metrics.luminance(missing)
     top = float(np.percentile(y, PERCENTILE)) or 1.0
     im = axes[3].imshow(y, cmap="viridis", vmin=0, vmax=top, interpolation="nearest")
-    axes[3].set_title("missing after the fit (luminance)", fontsize=9)
+    axes[3].set_title("missing after the fit (luminance)", fontsize=10)
     axes[3].axis("off")
     bar = fig.colorbar(im, ax=axes[3], fraction=0.046, pad=0.04, extend="max")
-    bar.set_label(f"scale ends at the {PERCENTILE:.0f}th percentile ({top:.3g})", fontsize=7)
+    bar.set_label(f"scale ends at the {PERCENTILE:.0f}th percentile ({top:.3g})", fontsize=8)
     save_figure(fig, png)
     return top
 
