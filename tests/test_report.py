@@ -306,8 +306,10 @@ def test_the_monte_carlo_guide_has_relmses_slope(written):
     from compare.lecture import global_local
     _, _, _, data = written
     tradeoff = next(s for s in data["sections"] if s["id"] == "global-vs-local")["values"]["tradeoff"]["cornell-box"]
-    seconds, errors = np.log([p[0] for p in tradeoff["path"]]), np.log([p[1] for p in tradeoff["path"]])
-    slope = np.polyfit(seconds, errors, 1)[0]
+    # against the samples, the time a render spends on them: at draft size a render's seconds are mostly its
+    # fixed cost, which the machine's load moves
+    samples = np.log(quality.get("draft").tradeoff_spps)
+    slope = np.polyfit(samples, np.log([p[1] for p in tradeoff["path"]]), 1)[0]
     assert global_local.GUIDE_SLOPE == -1.0
     assert abs(slope - global_local.GUIDE_SLOPE) < abs(slope + 0.5)
     # the guide's t^-1 is explained at the plot: relMSE ∝ 1/N is RMSE ∝ 1/√N

@@ -8,6 +8,7 @@ checked); the section builds inside the report and through ``lightgap figure``."
 import html
 import json
 import math
+import types
 from html.parser import HTMLParser
 
 import numpy as np
@@ -53,6 +54,7 @@ class CostModel:
     def __init__(self, costs, compile_s=0.5, jitter=0.0):
         self.costs, self.compile_s, self.jitter = costs, compile_s, jitter
         self.dry, self.compiled, self.calls = False, set(), 0
+        self.store = types.SimpleNamespace(metrics_root=None)      # no render store: metrics are not remembered
 
     measured = Context.measured        # the real pass's: compute what is asked
 
