@@ -134,7 +134,8 @@ def _sky_noise(ctx, s, lo_sky, far) -> None:
         f"The grain of the uniform-sky renders of local is Monte Carlo noise: a sky (or an area light) has no "
         f"single direction, so local's shadow rays sample its directions, one per sample; at {v['spp']} spp the "
         f"open floor's pixels vary by {100 * v['noise']:.0f} % (std / mean), at {4 * v['spp']} spp by "
-        f"{100 * v['noise at 4× spp']:.0f} % — halved for 4× the samples, as 1/√spp.",
+        f"{100 * v['noise at 4× spp']:.0f} %: {v['noise at 4× spp'] / v['noise']:.2f} of it for 4× the samples, near "
+        f"1/√4 = 0.5 (the rest is the floor's own shading).",
         "open floor, std / mean of the luminance: > 5 % at the page's spp, and at 4× the spp 0.5 ± 0.15 of it",
         v, lambda x: x["noise"] > 0.05 and abs(x["noise at 4× spp"] / x["noise"] - 0.5) < 0.15))
 
