@@ -10,9 +10,8 @@ camera ray, before its first hit, passes through the spotlight's cone (out to th
 cos^e φ falls to :data:`CONE_FRACTION` of the axis intensity). The missing light is concentrated
 there when its share of the missing light is well above the cone's share of the image.
 
-The figure renders at half the build's long side (each panel is drawn about 200 px wide anyway), volpath
-with two halves of 3/2 the build's reference spp: three times the samples per pixel of a full-size
-reference for about its cost. Its renders put the lamp in a ball of clear air (the scene's ``housing``,
+The figure renders at the build's long side, as every figure does, volpath with two halves of 3/4 the
+build's reference spp (1.5 times a reference's samples: its noise is measured and stated). Its renders put the lamp in a ball of clear air (the scene's ``housing``,
 :data:`mitsuba_scenes.fog.HOUSING`): with haze right up to a point light volpath's variance diverges (its
 light samples ∝ 1/d²) and the panel was fireflies; the ball bounds it, for a null-boundary crossing per segment.
 """
@@ -76,10 +75,10 @@ def shares(missing: np.ndarray, mask: np.ndarray) -> dict:
 
 
 def _renders(ctx):
-    """local (fog colour 0 and 1, one seed) and volpath's two halves at half the long side."""
+    """local (fog colour 0 and 1, one seed) and volpath's two halves, at the build's long side."""
     q = ctx.quality
-    spec = ctx.spec(SCENE, long_side=max(16, q.long_side // 2), housing=fog_scene.HOUSING)
-    half_spp = 3 * q.ref_spp // 2
+    spec = ctx.spec(SCENE, long_side=q.long_side, housing=fog_scene.HOUSING)
+    half_spp = 3 * q.ref_spp // 4
     a, b = (ctx.render(spec, fog_fit.REFERENCE, half_spp, seed) for seed in (1, 2))
     clear = ctx.render(spec, "local:fog=exp", q.spp, 0)
     unit = ctx.render(spec, "local:fog=exp,fog_colour=1", q.spp, 0)
@@ -216,7 +215,7 @@ def _draw_extinction(png, bins: dict, sigma_scene: float) -> None:
 def add_extinction(ctx, s) -> None:
     """The fog scene with a purely absorbing haze (albedo 0) against clear air, both with volpath at max_depth 2
     (direct light only): the ratio per distance bin against e^(−σ_t d)."""
-    spec_args = {"long_side": max(16, ctx.quality.long_side // 2), "albedo": 0.0, "housing": fog_scene.HOUSING}
+    spec_args = {"long_side": ctx.quality.long_side, "albedo": 0.0, "housing": fog_scene.HOUSING}
     hazy_spec = ctx.spec(SCENE, **spec_args)
     clear_spec = ctx.spec(SCENE, **{**spec_args, "density": 0.0})
     sigma = float(dict(hazy_spec.params).get("density", _default("density")))
