@@ -163,7 +163,7 @@ def test_the_smeared_floor_shadows_state_the_solves_patch_side(built):
     render = ctx.render(spec, "radiosity", max(ctx.quality.spp, rm.RADIOSITY_SPP))
     c = _claim(s, "The balls' shadows on the floor are blocky")
     side = render.provenance["integrator"]["patch_size"]
-    assert c.values["patch side"] == pytest.approx(side) and f"about {side:.2f} across" in c.sentence
+    assert c.values["patch side"] == pytest.approx(side) and f"edges longer than {side:.2f}" in c.sentence
     assert c.holds == (side > 0.1 * rm.BALL_RADIUS)
 
 

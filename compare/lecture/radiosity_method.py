@@ -152,8 +152,8 @@ def _smeared_shadows(render):
     v = {"patch side": side, "ball radius": BALL_RADIUS}
     return claim(
         f"The balls' shadows on the floor are blocky and smeared under radiosity: each patch holds one radiosity, "
-        f"interpolated between its corners, and the patches are about {side:.2f} across ({100 * side / BALL_RADIUS:.0f} "
-        f"% of a ball's radius {BALL_RADIUS:g}), so a shadow's edge is as wide as a patch and its outline follows "
+        f"interpolated between its corners, and the mesh splits only edges longer than {side:.2f} "
+        f"({100 * side / BALL_RADIUS:.0f} % of a ball's radius {BALL_RADIUS:g}), so a shadow's edge is as wide as a patch and its outline follows "
         "the patches; the path tracer's shadows are sharp.",
         "radiosity's patch side (from the solve) > 10 % of the ball's radius", v,
         lambda x: x["patch side"] > 0.1 * x["ball radius"],

@@ -87,9 +87,10 @@ def build(ctx) -> Section:
         "two triangles (--set floor=quad) would be lit at two centroids or four far corners, and lose its shadow.",
         "The lecture's cost order (flat per face < Gouraud per vertex < Phong per pixel) is a rasterizer's. This "
         "renderer is a ray caster: it finds each pixel's triangle first, then lights it once at that pixel (Phong), "
-        "once at its triangle's centroid (flat) or three times at its vertices (Gouraud), so Phong is no dearer "
-        "than flat and Gouraud the dearest; the seconds under the figure also hold Mitsuba's kernel compilation. "
-        "The table counts the lighting evaluations of both."])
+        "once at its triangle's centroid (flat) or three times at its vertices (Gouraud): per pixel, Phong is "
+        "no dearer than flat, and Gouraud evaluates three times as often. The seconds under the figure do not "
+        "follow either order: tracing the rays and compiling Mitsuba's kernels cost more than the lighting. The "
+        "table counts the lighting evaluations of both."])
     s.formulas = [("Gouraud", svg(r"I(p) = \sum_j b_j\, I(v_j)")),
                   ("Phong shading", svg(r"N(p) = \frac{\sum_j b_j N_j}{|\sum_j b_j N_j|}"))]
     modes = ("flat", "gouraud", "phong")
