@@ -8,7 +8,7 @@ import mitsuba_scenes
 
 from .. import metrics
 from ..engine import methods as methods_mod
-from . import diagrams, figures, raster_section
+from . import diagrams, figures, fresnel_figure, raster_section
 from .claims import claim, fmt
 from .common import ball, command, erode, label, lum, panel
 from .formulas import svg
@@ -47,6 +47,7 @@ def build(ctx) -> Section:
                              panel(ctx, "mg-whitted", whitted, label("whitted")),
                              panel(ctx, "mg-path", reference, label("path"))]))
     _rays(ctx, s)
+    fresnel_figure.add(ctx, s)
     p, _ = ctx.positions(scene)
     glass = ball(p, *GLASS)
     s.claims.append(claim(
