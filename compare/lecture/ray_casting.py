@@ -56,6 +56,7 @@ def build(ctx) -> Section:
         {"local": lum(local.image, glass), "whitted": lum(whitted.image, glass)},
         lambda v: v["local"] < 0.10 * v["whitted"]))
     _glass_shadow(ctx, s, scene, whitted, reference, p)
+    _depth_limit(ctx, s, scene, local, whitted)
 
     _ladder(ctx, s)
 
@@ -101,6 +102,32 @@ def _glass_shadow(ctx, s, scene, whitted, reference, p) -> None:
         f"({fmt(v['path, glass shadow'])}): light bounced off the floor and the wall, still no caustic.",
         "in the glass ball's shadow (drawn geometrically from the point light): Whitted < 1 % of the open floor",
         v, lambda w: w["whitted, open floor"] > 0 and w["whitted, glass shadow"] < 0.01 * w["whitted, open floor"]))
+
+
+DEPTHS = (0, 1, 2, 3, 4)      # specular_depth of the extra whitted renders (0 = ray casting); whitted itself is 8
+
+
+def _depth_limit(ctx, s, scene, local, whitted) -> None:
+    """Why recursion needs a maximum depth, and what each extra level adds on ``scene``: the image change per level."""
+    renders = [local] + [ctx.render(scene, f"whitted:specular_depth={d}") for d in DEPTHS[1:]] + [whitted]
+    depths = DEPTHS + (8,)
+    y = [metrics.luminance(r.image) for r in renders]
+    scale = float(y[-1].mean()) or 1.0
+    change = {f"{a}→{b}": float(np.abs(y[i + 1] - y[i]).mean()) / scale
+              for i, (a, b) in enumerate(zip(depths[:-1], depths[1:]))}
+    s.values["depth_change"] = change
+    listed = ", ".join(f"{k} {100 * v:.2g} %" for k, v in change.items())
+    steps = list(change.values())
+    s.claims.append(claim(
+        "Why the recursion needs a maximum depth (specular_depth): two mirrors facing each other would "
+        "reflect a ray back and forth forever, and at glass every hit spawns two rays (reflected and refracted), "
+        "so a pixel's tree of rays can double with each level: up to 2^d rays after d levels. Each level's rays are "
+        "weighted by the products of the F and 1 − F (and mirror reflectance) above them, so each adds less: here "
+        f"the mean change of the image per extra level, over its mean, is {listed} (the glass ball needs two levels, into "
+        "and out of the ball, before the floor shows through it). A few levels are enough.",
+        "mean |ΔL| per extra level (over the depth-8 image's mean): 2→3 < 0→1 and 3→4 < 1→2 and 4→8 < 1 %",
+        change, lambda v: steps[2] < steps[0] and steps[3] < steps[1] and steps[4] < 0.01,
+        otherwise=f"At this quality the image change per extra level does not shrink as expected ({listed})."))
 
 
 def _rays(ctx, s) -> None:

@@ -1,0 +1,21 @@
+"""§3's new lessons on the draft page: the recursion-depth claim (image change per extra Whitted level shrinks,
+measured on mirror-and-glass renders at specular_depth 0…4 and 8), the z-buffer and the ladder's normalisation."""
+
+import pytest
+
+from lecture_pages import claim_of, write_draft
+
+
+@pytest.fixture(scope="module")
+def section(tmp_path_factory, store):
+    return write_draft(tmp_path_factory, store, "ray-casting", ["ray-casting"])[2]["ray-casting"]
+
+
+def test_each_extra_level_changes_the_image_less(section):
+    c = claim_of(section, "Why the recursion needs a maximum depth")
+    change = section["values"]["depth_change"]
+    steps = list(change.values())
+    assert c["holds"] and list(change) == ["0→1", "1→2", "2→3", "3→4", "4→8"]
+    # independent of the claim's own predicate: the late levels add far less than the first two
+    assert max(steps[2:]) < 0.2 * min(steps[:2]) and steps[-1] < steps[-2] < steps[-3]
+    assert "2^d" in c["sentence"]
