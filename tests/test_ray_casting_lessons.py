@@ -19,3 +19,13 @@ def test_each_extra_level_changes_the_image_less(section):
     # independent of the claim's own predicate: the late levels add far less than the first two
     assert max(steps[2:]) < 0.2 * min(steps[:2]) and steps[-1] < steps[-2] < steps[-3]
     assert "2^d" in c["sentence"]
+
+
+def test_the_depth_buffer_is_the_nearest_hit(section):
+    """Mitsuba's depth integrator agrees with the distance to ray casting's first hits, and the range is the box's."""
+    c = claim_of(section, "The depth buffer holds")
+    v = section["values"]["depth_buffer"]
+    assert c["holds"] and v["median disagreement"] < 0.01
+    # cornell-box-point's camera stands about 3–5 units from the walls it sees
+    assert 2.5 < v["nearest"] < v["farthest"] < 6.0
+    assert any(f["id"] == "zbuffer" for f in section["figures"])
