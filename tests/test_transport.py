@@ -496,3 +496,23 @@ def test_door_ajars_relmse_is_explained_by_its_fireflies(built):
     assert c.holds == (bool(large) and all(shares[m] > 0.5 for m in large))
     figure = next(f for f in s.figures if f.id == "door-ajar-equal-time")
     assert c.sentence in figure.caption
+
+
+def test_the_summary_says_first_who_finds_the_caustic():
+    """REVIEW3 B3 #5: the summary's first line names who finds the caustic (spot means), relMSE comes second."""
+    spot = {"ptracer": {"value": 0.988, "se": 0.01}, "path": {"value": 0.003, "se": 0.001},
+            "bdpt": {"value": 0.967, "se": 0.02}}
+    line = transport._who_finds_the_caustic({"glass-caustic": {"caustic_spot": {"mean_over_reference": spot}}})
+    assert line.endswith("forward (ptracer) and bidirectional (bdpt) find it; backward (path) misses it.")
+    assert "ptracer 0.988" in line.replace("forward (ptracer) 0.988", "ptracer 0.988")
+    assert transport._who_finds_the_caustic({}) == ""
+
+
+def test_the_summary_lines_of_the_built_section(built):
+    _, s = built
+    spot = s.values["scenes"]["glass-caustic"]["caustic_spot"]["mean_over_reference"]
+    first = next(i for i, n in enumerate(s.notes) if n.startswith("Who finds the caustic"))
+    second = next(i for i, n in enumerate(s.notes) if n.startswith("Lowest relMSE at equal time"))
+    assert first < second
+    # path, traced from a pinhole, never ends on a point light through glass: it misses the caustic at any spp
+    assert spot["path"]["value"] < 0.1 and "backward (path) misses it" in s.notes[first]

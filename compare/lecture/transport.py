@@ -417,11 +417,28 @@ def _summary(s) -> None:
         else:
             ties[scene] = tied
     s.values["wins"], s.values["ties"] = wins, ties
-    s.notes.append("Won at equal time: " + "; ".join(f"{SHORT[m]}: {', '.join(w) if w else 'none'}"
+    finds = _who_finds_the_caustic(s.values["scenes"])
+    if finds:
+        s.notes.append(finds)
+    s.notes.append("Lowest relMSE at equal time (noise over the whole image, not who finds the light): " + "; ".join(f"{SHORT[m]}: {', '.join(w) if w else 'none'}"
                                                       for m, w in wins.items()) + "." +
                    "".join(f" Tied on {scene} (within {equal_time.TIE_Z:g} standard errors): {' and '.join(t)}."
                            for scene, t in ties.items()))
     s.notes.append(transport_figures.fixed_cost_note(s.values["scenes"], s.values["budget_seconds"]))
+
+
+def _who_finds_the_caustic(scenes: dict) -> str:
+    """The summary's first line: the caustic spot's mean over the reference's, per direction (who finds the light)."""
+    spot = scenes.get("glass-caustic", {}).get("caustic_spot", {}).get("mean_over_reference")
+    if not spot:
+        return ""
+    order = sorted(spot, key=lambda m: -spot[m]["value"])
+    found = [m for m in order if abs(spot[m]["value"] - 1) < 0.25]
+    missed = [m for m in order if spot[m]["value"] < 0.1]
+    listed = ", ".join(f"{SHORT[m]} {fmt(spot[m]['value'])}" for m in order)
+    verdict = (f"{' and '.join(SHORT[m] for m in found) or 'no method'} find{'s' if len(found) == 1 else ''} it"
+               + (f"; {' and '.join(SHORT[m] for m in missed)} miss{'es' if len(missed) == 1 else ''} it" if missed else ""))
+    return f"Who finds the caustic (glass-caustic, the spot's mean light over the reference's): {listed}: {verdict}."
 
 
 def _converge_plot(png, scene, ladder, equal, equal_error, noise, models, budget_s) -> None:
