@@ -29,3 +29,20 @@ def test_the_depth_buffer_is_the_nearest_hit(section):
     # cornell-box-point's camera stands about 3–5 units from the walls it sees
     assert 2.5 < v["nearest"] < v["farthest"] < 6.0
     assert any(f["id"] == "zbuffer" for f in section["figures"])
+
+
+def test_the_mirror_balls_upper_part_is_black_and_says_why(section):
+    c = claim_of(section, "The upper part of the mirror ball is black")
+    v = c["values"]
+    assert c["holds"] and v["whitted, top"] < 0.1 * v["whitted, bottom"] and v["path, top"] < 0.1 * v["path, bottom"]
+    assert "behind the camera" in c["sentence"]
+
+
+def test_each_bounce_ladder_names_what_it_divides_by(section):
+    """REVIEW3 B3 #9: §3's shares are of the unbounded path tracer, the scene pages' of their last rung."""
+    from compare.lecture.report import ladder_text
+    ladder = next(f for f in section["figures"] if f["id"] == "ladder")
+    assert all("unbounded path tracer's light" in p["detail"] for p in ladder["panels"][:-1])
+    rows = [{"depth": 1, "energy": 1.0}, {"depth": 2, "energy": 7.0}, {"depth": 8, "energy": 10.0}]
+    text = ladder_text(rows)
+    assert "+ direct light: 70.0 %" in text and "last rung (max_depth 8)" in text and "unbounded" in text

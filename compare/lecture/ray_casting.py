@@ -45,7 +45,8 @@ def build(ctx) -> Section:
     s.figures.append(Figure("casting-vs-tracing", "Ray casting | recursive ray tracing | path tracing",
                             [panel(ctx, "mg-local", local, label("local")),
                              panel(ctx, "mg-whitted", whitted, label("whitted")),
-                             panel(ctx, "mg-path", reference, label("path"))]))
+                             panel(ctx, "mg-path", reference, label("path"))],
+                            ))
     _rays(ctx, s)
     fresnel_figure.add(ctx, s)
     p, _ = ctx.positions(scene)
@@ -56,6 +57,7 @@ def build(ctx) -> Section:
         {"local": lum(local.image, glass), "whitted": lum(whitted.image, glass)},
         lambda v: v["local"] < 0.10 * v["whitted"]))
     _glass_shadow(ctx, s, scene, whitted, reference, p)
+    _mirror_top(s, whitted, reference, p)
     _depth_limit(ctx, s, scene, local, whitted)
 
     _ladder(ctx, s)
@@ -82,6 +84,25 @@ def behind_sphere(p: np.ndarray, light, centre, radius: float) -> np.ndarray:
         root = np.sqrt(np.maximum(disc, 0.0))
         near, far = (-b - root) / a, (-b + root) / a
         return (disc > 0) & (far > 1e-4) & (near < 1.0) & np.isfinite(disc)
+
+
+def _mirror_top(s, whitted, reference, p) -> None:
+    """The mirror ball's upper half is black: it reflects the empty space behind the camera (REVIEW3 B3 #12)."""
+    (centre, radius) = MIRROR
+    mirror = erode(ball(p, centre, radius), 1)
+    with np.errstate(invalid="ignore"):
+        top, bottom = mirror & (p[:, :, 1] > centre[1] + 0.3 * radius), mirror & (p[:, :, 1] < centre[1] - 0.3 * radius)
+    median = lambda image, mask: float(np.median(metrics.luminance(image)[mask])) if mask.any() else 0.0
+    v = {"whitted, top": median(whitted.image, top), "whitted, bottom": median(whitted.image, bottom),
+         "path, top": median(reference.image, top), "path, bottom": median(reference.image, bottom)}
+    s.claims.append(claim(
+        f"The upper part of the mirror ball is black under Whitted and path tracing (median luminance "
+        f"{fmt(v['whitted, top'])} and {fmt(v['path, top'])} against {fmt(v['whitted, bottom'])} and "
+        f"{fmt(v['path, bottom'])} on its lower part): it reflects the space above and behind the camera, where this "
+        "scene has nothing, so those reflected rays find no light. Not an error of either method.",
+        "mirror ball's median luminance above its centre (+0.3 r) < 10 % of below it (−0.3 r), under Whitted and path",
+        v, lambda w: w["whitted, bottom"] > 0 and w["whitted, top"] < 0.1 * w["whitted, bottom"] and w["path, top"] < 0.1 * w["path, bottom"],
+        otherwise="The mirror ball's upper part is not black at this quality: it reflects some of the scene."))
 
 
 def _glass_shadow(ctx, s, scene, whitted, reference, p) -> None:
@@ -158,7 +179,7 @@ def _ladder(ctx, s) -> None:
     shares = [float(metrics.luminance(r.image).sum()) / total for r in rungs]
     s.figures.append(Figure("ladder", f"The bounce ladder on {LADDER_SCENE}: path tracing cut after K segments",
                             [panel(ctx, f"ladder-{d}", r, f"max_depth {d}" + (" = ray casting" if d == 2 else ""),
-                                   extra=f"{100 * sh:.0f} % of the light") for d, r, sh in zip(depths, rungs, shares)]
+                                   extra=f"{100 * sh:.0f} % of the unbounded path tracer's light") for d, r, sh in zip(depths, rungs, shares)]
                             + [panel(ctx, "ladder-full", full, "unbounded (path)", extra="100 %")]))
     s.values["ladder_shares"] = dict(zip(map(str, depths), shares))
     s.claims.append(claim(
@@ -166,5 +187,6 @@ def _ladder(ctx, s) -> None:
         "light added by bounce 3→4 < added by 2→3, and max_depth 5 > 85 % of the total",
         {"2→3": shares[1] - shares[0], "3→4": shares[2] - shares[1], "max_depth 5": shares[3]},
         lambda v: v["3→4"] < v["2→3"] and v["max_depth 5"] > 0.85))
-    s.numbers = [(f"max_depth {d}", f"{100 * sh:.1f} %", "of the unbounded path tracer's light")
+    s.numbers = [(f"max_depth {d}", f"{100 * sh:.1f} %", "of the unbounded path tracer's light (the scene pages divide "
+                  "by their ladder's last rung instead, so their shares are a little higher)")
                  for d, sh in zip(depths, shares)]

@@ -68,7 +68,8 @@ def ladder_text(rows) -> str:
     words = {1: "the lamp alone", 2: "+ direct light"}
     parts = [f"{words.get(r['depth'], 'max_depth ' + str(r['depth']))}: {100 * r['energy'] / total:.1f} %"
              for r in rows]
-    return "; ".join(parts) + " of the light of the last rung."
+    return ("; ".join(parts) + f" of the light of the last rung (max_depth {rows[-1]['depth']}), not of an unbounded "
+            "path tracer (§3's ladder divides by that, so its shares are a little lower).")
 
 
 def scene_section(name: str, out: Path, store: Store, resolution, spp: int, ref_spp: int,
