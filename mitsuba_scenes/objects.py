@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import mitsuba as mi
@@ -107,11 +108,15 @@ def apple(**p):
        ("specular reflection", "Phong exponent", "Blinn-Phong", "energy conservation"),
        (Parameter("resolution", "160x48", "image size, N or WxH", kind="resolution"), FOV, MATERIAL,
         Parameter("lobe", "phong", "specular lobe", kind="str", choices=("phong", "blinn")),
-        Parameter("diffuse", 0.3, "k_d of every sphere", low=0.0, high=1.0)))
+        Parameter("diffuse", 0.3, "k_d of every sphere", low=0.0, high=1.0),
+        Parameter("orbit", 0.0, "the camera turned by this many degrees about the vertical axis through the "
+                  "middle sphere (positive: to the right, away from the light); it still looks at that sphere",
+                  low=-60.0, high=60.0)))
 def phong_spheres(**p):
     kind = "phong" if p["material"] == "mitsuba" else p["material"]
     exponents = (4.0, 16.0, 64.0, 256.0, 1024.0)
     specular = (0.1, 0.2, 0.35, 0.5, 0.65)
+    turn = math.radians(p["orbit"])
     spheres = {}
     for i, (n, ks) in enumerate(zip(exponents, specular)):
         kd = min(p["diffuse"], 1.0 - ks) if kind == "phong" else p["diffuse"]
@@ -121,7 +126,8 @@ def phong_spheres(**p):
         spheres[f"sphere-{i}"] = {"type": "sphere", "center": [2.2 * (i - 2), 1.0, 0], "radius": 1.0, "bsdf": bsdf}
     return {
         "type": "scene",
-        "sensor": sensor(p["resolution"], origin=(0, 2.0, 11.0), target=(0, 1.0, 0), fov=p["fov"]),
+        "sensor": sensor(p["resolution"], origin=(11.0 * math.sin(turn), 2.0, 11.0 * math.cos(turn)),
+                         target=(0, 1.0, 0), fov=p["fov"]),
         "floor": floor(p["material"], 0.5, 30.0),
         **spheres,
         "light": point_light((-3.0, 6.0, 6.0), 120.0),

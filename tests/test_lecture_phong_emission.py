@@ -117,3 +117,21 @@ def test_the_dry_pass_plans_emission(tmp_path, store):
     ctx.section = "emission"
     built = lecture.module("emission").build(ctx)
     assert ctx.planned and built.figures and not any(tmp_path.iterdir())
+
+
+# -- §5 the moving eye -----------------------------------------------------------------------------
+
+def test_the_highlight_moves_with_the_eye_and_the_diffuse_term_does_not(written):
+    out, page, sections = written
+    s = sections["phong"]
+    fig = figure_of(s, "moving-eye")
+    diffuse_a, diffuse_b, specular_a, specular_b = (_exr(out, p) for p in fig["panels"])
+    tops = [np.array(np.unravel_index(np.argmax(y.sum(axis=2)), y.shape[:2])) for y in (specular_a, specular_b)]
+    assert np.abs(tops[1] - tops[0]).max() >= 2               # the peak moved across the picture
+    # the camera turned to the right (away from the light at x = −3): the highlight slides towards the light,
+    # to the left of the picture's sphere, while the sphere stays centred
+    assert tops[1][1] < tops[0][1]
+    v = s["values"]["moving_eye"]
+    c = claim_of(s, "The highlight moves with the eye")
+    assert c["holds"] and v["peak moved deg"] > 5 and v["diffuse median change"] < v["pixel on sphere"]
+    assert f"{v['peak moved deg']:.1f}°" in fig["caption"]

@@ -13,7 +13,7 @@ from mitsuba_scenes.lecture import GRID_EXPONENTS, GRID_SPECULAR, grid_centre
 from .. import metrics
 from ..engine.render import Render
 from ..studies import analysis
-from . import blinn, clamp, diagrams, figures
+from . import blinn, clamp, diagrams, figures, moving_eye
 from .claims import claim, fmt
 from .common import ball, clipped_share, command, erode, label, panel, shadow_mask, unclipped_ev
 from .formulas import svg
@@ -161,7 +161,9 @@ def build(ctx) -> Section:
                   ("normalized", svg(r"f_r = \frac{k_d}{\pi} + k_s\frac{n+2}{2\pi}\cos^n\alpha"))]
 
     add_diagrams(ctx, s)
-    _clamp(ctx, s, _terms(ctx, s))
+    terms = _terms(ctx, s)
+    _moving_eye(ctx, s, terms)
+    _clamp(ctx, s, terms)
     grid_ev, clipped = _grid(ctx, s)
     ratio, ev, plane_clipped = _classic(ctx, s)
     scene = "cornell-box-point"
@@ -172,6 +174,9 @@ def build(ctx) -> Section:
                  ("fitted I_a", fmt(fitted), f"against path at {reference.spp} spp")]
     s.commands = [command(f"render {TERMS_SCENE} --set fov={CLOSE_UP_FOV:g} --set resolution=384x384 --set "
                           f"material={CLASSIC} --method local:ambient={AMBIENT},aovs=ambient,diffuse,specular -o terms.exr"),
+                  command(f"render {TERMS_SCENE} --set fov={CLOSE_UP_FOV:g} --set resolution=384x384 --set "
+                          f"material={CLASSIC} --set orbit={moving_eye.ORBIT:g} --method local:aovs=diffuse,specular "
+                          "-o turned.exr"),
                   command("render phong-grid --method local --set lobe=blinn -o blinn.exr"),
                   command("render lit-plane --method local --set material=phong-classic -o classic.exr"),
                   command(f"compare {scene}")]
@@ -189,6 +194,35 @@ def terms_render(ctx):
     """local's AOVs (ambient, diffuse, specular) on the close-up."""
     return ctx.render(TERMS_SCENE, {"name": "local", "ambient": AMBIENT, "aovs": "ambient,diffuse,specular"},
                       **close_up(ctx))
+
+
+def _moving_eye(ctx, s, r) -> None:
+    """The close-up from a second camera turned about the sphere (:mod:`compare.lecture.moving_eye`): the
+    highlight moves, the diffuse term at the same points does not."""
+    turned = ctx.render(TERMS_SCENE, {"name": "local", "ambient": AMBIENT, "aovs": "ambient,diffuse,specular"},
+                        orbit=moving_eye.ORBIT, **close_up(ctx))
+    views, eyes = [], []
+    for render, orbit in ((r, 0.0), (turned, moving_eye.ORBIT)):
+        points, _ = ctx.positions(TERMS_SCENE, orbit=orbit, **close_up(ctx))
+        views.append((_aov(render, "diffuse"), _aov(render, "specular"), points))
+        turn = math.radians(orbit)
+        eyes.append((EYE[2] * math.sin(turn), EYE[1], EYE[2] * math.cos(turn)))
+    side = r.image.shape[1]
+    footprint = 2 * 11.0 * math.tan(math.radians(CLOSE_UP_FOV / 2)) / side     # a pixel's width at the sphere
+    v = ctx.measured(lambda: moving_eye.numbers(views, SPHERE_CENTRE, SPHERE_RADIUS, LIGHT, eyes, footprint),
+                     dry={"peak moved deg": 0.0, "predicted moved deg": 0.0, "peak off prediction deg": 0.0,
+                          "peak shift px": 0.0, "shared points": 0.0, "diffuse median change": 0.0,
+                          "diffuse p90 change": 0.0, "specular median change": 0.0})
+    ev = unclipped_ev(r.image, turned.image)
+    s.figures.append(Figure("moving-eye", f"The eye moves, the light stays: diffuse and specular from the scene's "
+                                          f"camera | turned {moving_eye.ORBIT:g}° ({ev:+g} EV)", [
+        Panel(ctx.image("eye-diffuse-0", views[0][0], ev), "diffuse, the scene's camera"),
+        Panel(ctx.image(f"eye-diffuse-{moving_eye.ORBIT:g}", views[1][0], ev), f"diffuse, camera turned {moving_eye.ORBIT:g}°"),
+        Panel(ctx.image("eye-specular-0", views[0][1], ev), "specular, the scene's camera"),
+        Panel(ctx.image(f"eye-specular-{moving_eye.ORBIT:g}", views[1][1], ev), f"specular, camera turned {moving_eye.ORBIT:g}°")],
+        exposure=ev, caption=moving_eye.caption(v)))
+    s.values["moving_eye"] = v
+    s.claims += moving_eye.claims(v)
 
 
 def _clamp(ctx, s, r) -> None:
