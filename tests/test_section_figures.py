@@ -83,6 +83,25 @@ def test_the_n1024_highlight_is_shown_where_it_does_not_clip(written, ctx):
     assert f"n = 1024 peak ({fmt(c['values']['peak n=1024'])})" in fig["caption"] and fig["caption"] in page
 
 
+def test_each_exponent_is_shown_at_its_own_exposure_and_both_peaks_are_readable(written, ctx):
+    """The n = 4 panel was almost black at the n = 1024 panel's EV (0.8 % of white): now each panel's peak,
+    recomputed from its EXR at the EV its label names, is a readable share of white, and §4 says which lobe."""
+    out, page, sections = written
+    s = sections["reflectance"]
+    fig = figure_of(s, "exponent-unclipped")
+    p, _ = ctx.positions(shading_modes.SCENE, **reflectance.SCENE_PARAMS)
+    smooth = ball(p, *reflectance.SMOOTH, margin=0.05)
+    shown = []
+    for panel in fig["panels"]:
+        ev = float(panel["label"].split(", ")[1].split(" EV")[0])
+        peak = float(metrics.luminance(read_exr(out / panel["src"].replace(".png", ".exr")))[smooth].max())
+        shown.append(peak * 2 ** ev)
+    assert all(0.35 <= v <= 1.0 for v in shown), shown
+    assert claim_of(s, "Both highlights are readable")["holds"]
+    signpost = figure_of(s, "exponent")["caption"]
+    assert signpost.startswith("This section renders the energy-normalized Phong lobe") and "§5" in signpost
+
+
 def test_the_furnace_chart_holds_the_measured_means(written, ctx):
     """The claim's numbers are the means of the furnace's renders at max_depth 1…4; each adds ρ times the
     light of the one before."""

@@ -52,6 +52,10 @@ def build(ctx) -> Section:
         widths.append(float((y > 0.5 * y.max()).mean()) if y.max() > 0 else 0.0)
     values = [f"n = {int(n)} (α = {math.sqrt(2 / (n + 2)):.3f})" for n in EXPONENTS]
     s.figures.append(Figure("exponent", "Smooth and rough: drag through the exponent n (and roughness α)", compare=False,
+                            caption="This section renders the energy-normalized Phong lobe, k_s (n+2)/2π cos^n α "
+                                    "(the one the path tracer's rough plastic matches): its peak grows with n. The "
+                                    "lecture's classic formula k_s max(R·E, 0)^n, where the peak stays k_s and n only "
+                                    "narrows the highlight, is §5's.",
                             slider={"name": "n", "values": values,
                                     "rows": [{"label": "local, Phong with exponent n", "srcs": local_srcs},
                                              {"label": f"path, rough plastic with α, {ctx.quality.ref_spp // 4} spp",
@@ -64,7 +68,7 @@ def build(ctx) -> Section:
     display = ("none of the highlights clips at 0 EV" if first_clipped is None else
                f"from n = {first_clipped} on the display clips the highlight to white (at n = {int(EXPONENTS[-1])}, "
                f"{100 * clipped[-1]:.0f} % of its pixels), so the slider cannot show its peak; the figure after the "
-               f"slider shows n = {int(EXPONENTS[0])} and n = {int(EXPONENTS[-1])} at {dark['ev']:+.1f} EV, where "
+               f"slider shows n = {int(EXPONENTS[-1])} at {dark['ev']:+.1f} EV, where "
                f"{100 * dark['clipped']:.0f} % of the n = {int(EXPONENTS[-1])} highlight clips")
     s.claims.append(claim(
         f"As n grows the highlight on the smooth sphere gets smaller; in this energy-normalized lobe (the one the "
@@ -85,18 +89,30 @@ def build(ctx) -> Section:
 
 
 def _unclipped(ctx, s, renders, highlights, smooth, peaks) -> dict:
-    """The smallest and the largest exponent side by side at the largest exposure (half stops) at which the
-    largest one's highlight does not clip: the peak the text cites, visible. Returns that EV and the share
-    of the highlight's pixels clipped there (0 unless the EV is capped)."""
-    ev = unclipped_ev(renders[-1].image, mask=smooth)
+    """The smallest and the largest exponent side by side, each at the largest exposure (half stops) at which its
+    own highlight does not clip: both peaks visible, the EV step between them the ratio of the peaks. Returns
+    the largest exponent's EV and the share of its highlight's pixels clipped there (0 unless the EV is capped)."""
     first, last = int(EXPONENTS[0]), int(EXPONENTS[-1])
-    s.figures.append(Figure("exponent-unclipped", f"n = {first} | n = {last} at {ev:+.1f} EV: the peak unclipped", [
-        panel(ctx, f"local-n{first}-dark", renders[0], f"n = {first}, {ev:+.1f} EV", ev),
-        panel(ctx, f"local-n{last}-dark", renders[-1], f"n = {last}, {ev:+.1f} EV", ev)], exposure=ev,
-        caption=f"At {ev:+.1f} EV a radiance of {2 ** -ev:.3g} shows as white: the n = {last} peak ({fmt(peaks[-1])}) "
-                f"at {100 * peaks[-1] * 2 ** ev:.0f} % of white, the n = {first} peak ({fmt(peaks[0])}) at "
-                f"{100 * peaks[0] * 2 ** ev:.1f} %."))
-    return {"ev": ev, "clipped": clipped_share(renders[-1].image, ev, highlights[-1])}
+    evs = [unclipped_ev(renders[i].image, mask=smooth) for i in (0, -1)]
+    shown = [peaks[i] * 2 ** ev for i, ev in zip((0, -1), evs)]          # each peak's share of display white
+    s.figures.append(Figure("exponent-unclipped", f"n = {first} at {evs[0]:+.1f} EV | n = {last} at {evs[1]:+.1f} EV: "
+                                                  "each peak unclipped, at its own exposure", [
+        panel(ctx, f"local-n{first}-dark", renders[0], f"n = {first}, {evs[0]:+.1f} EV", evs[0]),
+        panel(ctx, f"local-n{last}-dark", renders[-1], f"n = {last}, {evs[1]:+.1f} EV", evs[1])], exposure=evs[1],
+        caption=f"Each panel is written at the largest exposure (in half stops) at which its own highlight does not "
+                f"clip, so both can be read: the n = {first} peak ({fmt(peaks[0])}) shows at {100 * shown[0]:.0f} % "
+                f"of white at {evs[0]:+.1f} EV, the n = {last} peak ({fmt(peaks[-1])}) at {100 * shown[1]:.0f} % at "
+                f"{evs[1]:+.1f} EV. At one exposure the n = {first} highlight would be at "
+                f"{100 * peaks[0] * 2 ** evs[1]:.1f} % of white, almost black: the {evs[0] - evs[1]:.1f} EV between "
+                f"the panels is the normalized lobe's brighter peak ({fmt(peaks[-1] / max(peaks[0], 1e-12))}×)."))
+    s.claims.append(claim(
+        f"Both highlights are readable: the n = {first} peak at {100 * shown[0]:.0f} % of white, the n = {last} peak "
+        f"at {100 * shown[1]:.0f} %.",
+        "each panel's peak (smooth sphere, luminance) between 35 % and 100 % of display white at its own EV "
+        "(the half-stop step leaves it above 1/2√2 unless the EV is capped at 0)",
+        {f"shown n={first}": shown[0], f"shown n={last}": shown[1], f"EV n={first}": evs[0], f"EV n={last}": evs[1]},
+        lambda v: all(0.35 <= v[k] <= 1.0 for k in (f"shown n={first}", f"shown n={last}"))))
+    return {"ev": evs[1], "clipped": clipped_share(renders[-1].image, evs[1], highlights[-1])}
 
 
 def finish_numbers(image: np.ndarray, p: np.ndarray, n: np.ndarray) -> dict:
