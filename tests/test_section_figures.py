@@ -151,27 +151,42 @@ def test_the_photographs_are_of_the_cornell_box_with_their_white_shares(written)
     assert f"median pixel shows at {median[0.0]:.2f}, {median[2.0]:.2f} and {median[4.0]:.2f}" in c["sentence"]
 
 
-def test_firefly_share_counts_isolated_bright_pixels():
-    """Ten pixels planted at 10× a flat 0.5 are 10 / 1600 of the mask; a smooth ramp has none."""
-    image = np.full((40, 40, 3), 0.5, np.float32)
+def test_speckle_share_counts_what_the_screen_shows():
+    """Ten pixels planted at twice a flat 0.2 stand out on the 8-bit picture (10 / 1600 of the mask); planted at
+    1.02 × 0.2 they are one level brighter and do not; nor does a smooth ramp, nor does a bright speck that
+    display white clips to the white around it."""
+    image = np.full((40, 40, 3), 0.2, np.float32)
     rng = np.random.default_rng(3)
     spots = rng.choice(np.arange(5, 35), size=(10, 2), replace=False)
-    image[spots[:, 0], spots[:, 1]] = 5.0
     mask = np.ones((40, 40), bool)
-    assert reflectance.firefly_share(image, mask) == pytest.approx(10 / 1600)
-    ramp = np.repeat(np.linspace(0.0, 3.0, 40, dtype=np.float32)[None, :, None], 40, axis=0).repeat(3, axis=2)
-    assert reflectance.firefly_share(ramp, mask) == 0.0
+    faint, bright = image.copy(), image.copy()
+    faint[spots[:, 0], spots[:, 1]] = 0.204
+    bright[spots[:, 0], spots[:, 1]] = 0.4
+    assert reflectance.speckle_share(bright, mask) == pytest.approx(10 / 1600)
+    assert reflectance.speckle_share(faint, mask) == 0.0
+    ramp = np.repeat(np.linspace(0.0, 1.0, 40, dtype=np.float32)[None, :, None], 40, axis=0).repeat(3, axis=2)
+    assert reflectance.speckle_share(ramp, mask) == 0.0
+    white = np.full((40, 40, 3), 2.0, np.float32)
+    white[spots[:, 0], spots[:, 1]] = 20.0
+    assert reflectance.speckle_share(white, mask) == 0.0
+    assert reflectance.speckle_share(white, mask, exposure=-4.0) == pytest.approx(10 / 1600)
 
 
-def test_the_mirror_finish_states_its_fireflies_measured_on_the_image(written, ctx):
+def test_the_mirror_finish_states_its_speckle_measured_on_the_png(written, ctx):
+    """The caption's speckle share is recomputed from the written PNG (what the student sees)."""
+    from PIL import Image
     out, page, sections = written
     s = sections["reflectance"]
     fig = figure_of(s, "finishes")
     mirror = next(p for p in fig["panels"] if p["label"].startswith("mirror"))
-    image = read_exr(out / mirror["src"].replace(".png", ".exr"))
+    grey = np.asarray(Image.open(out / mirror["src"]).convert("RGB"), np.float64).mean(axis=2)
+    padded = np.pad(grey, 2, mode="edge")
+    h, w = grey.shape
+    around = np.median(np.stack([padded[i:i + h, j:j + w] for i in range(5) for j in range(5)]), axis=0)
     p, n = ctx.positions("apple")
-    share = reflectance.firefly_share(image, erode(plane(p, n, 1, 0.0, 1.0), 2))
-    assert s["values"]["mirror_fireflies"] == pytest.approx(share, abs=1e-12)
+    table = erode(plane(p, n, 1, 0.0, 1.0), 2)
+    share = float((grey - around > 20)[table].mean())
+    assert s["values"]["mirror_speckle"] == pytest.approx(share, abs=1e-12)
     spp = reflectance.MIRROR_SPP * (ctx.quality.ref_spp // 4)
     assert mirror["detail"].startswith(f"{spp} spp") and f"{100 * share:.2f} % of the table" in fig["caption"]
     c = claim_of(s, "The table under the mirror ball")

@@ -7,12 +7,14 @@ import math
 import numpy as np
 
 from .. import metrics
+from ..image import display
+from ..image.io import PNG_LEVELS
 from .claims import claim, fmt
 from .common import ball, clipped_share, command, erode, panel, plane, unclipped_ev
 from .formulas import svg
 from .model import Figure, Section
 
-__all__ = ["build", "EXPONENTS", "firefly_share", "MIRROR_SPP", "FINISH_BALL", "FINISH_LIGHT", "FINISHES", "finish_numbers", "SCENE", "SMOOTH"]
+__all__ = ["build", "EXPONENTS", "speckle_share", "MIRROR_SPP", "FINISH_BALL", "FINISH_LIGHT", "FINISHES", "finish_numbers", "SCENE", "SMOOTH"]
 
 SCENE = "shading-modes"
 SMOOTH = ((1.2, 0.9, 0.0), 0.9)
@@ -22,7 +24,7 @@ SCENE_PARAMS = {"smooth": "sphere", "floor": "grid"}
 EXPONENTS = (4.0, 16.0, 64.0, 256.0, 1024.0)
 # the apple scene's ball, its area light's centre and its camera (mitsuba_scenes.objects.apple), for the row of finishes
 FINISHES = ("mirror", "diffuse", "glossy")
-MIRROR_SPP = 4            # the mirror's spp, in multiples of the other finishes
+MIRROR_SPP = 16           # the mirror's spp, in multiples of the other finishes
 FINISH_BALL, FINISH_LIGHT, FINISH_EYE = ((0.0, 0.6, 0.0), 0.6), (1.5, 3.5, 1.5), (0.0, 1.6, 4.0)
 
 
@@ -138,14 +140,17 @@ def finish_numbers(image: np.ndarray, p: np.ndarray, n: np.ndarray) -> dict:
     return {"peak": float(y[mask].max()), "cos correlation": correlation, "highlight angle": angle}
 
 
-def firefly_share(image: np.ndarray, mask: np.ndarray) -> float:
-    """Share of the pixels of ``mask`` whose luminance is over twice the median of their 3 × 3 neighbourhood
-    plus 0.05 (isolated bright pixels: a path found by chance). 0 for an empty mask."""
-    y = metrics.luminance(image).astype(np.float64)
-    padded = np.pad(y, 1, mode="edge")
-    h, w = y.shape
-    around = np.stack([padded[i:i + h, j:j + w] for i in range(3) for j in range(3)])
-    hot = y > 2.0 * np.median(around, axis=0) + 0.05
+def speckle_share(image: np.ndarray, mask: np.ndarray, exposure: float = 0.0, step: int = 20) -> float:
+    """Share of the pixels of ``mask`` that a viewer sees as speckle: on the 8-bit picture as the page writes it
+    (the current display at ``exposure`` EV, the mean of its three channels), more than ``step`` levels brighter
+    than the median of their 5 × 5 neighbourhood. 0 for an empty mask."""
+    d = display.current()
+    shown = display.encode(image, display.Display(d.exposure + exposure, d.tonemap) if exposure else d)
+    grey = (np.asarray(shown, np.float64) * PNG_LEVELS + 0.5).astype(np.uint8).mean(axis=2)
+    padded = np.pad(grey, 2, mode="edge")
+    h, w = grey.shape
+    around = np.median(np.stack([padded[i:i + h, j:j + w] for i in range(5) for j in range(5)]), axis=0)
+    hot = grey - around > step
     return float(hot[mask].mean()) if mask.any() else 0.0
 
 
@@ -153,13 +158,14 @@ def _finishes(ctx, s) -> None:
     """Mirror, diffuse and glossy side by side: the same ball, the same light, path-traced (a mirror shows
     only what other surfaces send it, so ray casting would show it black)."""
     spp = ctx.quality.ref_spp // 4
-    # the mirror at 4× the spp: the lamp's light it throws onto the table is a caustic the path tracer finds only
-    # by chance (fireflies on the table at 32 spp: 1.1 % of its pixels; at 128: 0.07 %, 2.3 CPU seconds more)
+    # the mirror at 16× the spp: the lamp's light it throws onto the table is a caustic the path tracer finds only
+    # by chance. Speckle on the table as displayed (speckle_share) at 384 px: 5.0 % of its pixels at 128 spp,
+    # 1.4 % at 256, 0.18 % at 512 (512 costs about 4 CPU seconds more than 128 on the quiet machine)
     renders = {f: ctx.render("apple", "path", MIRROR_SPP * spp if f == "mirror" else spp, finish=f) for f in FINISHES}
     p, n = ctx.positions("apple")
     table = erode(plane(p, n, 1, 0.0, 1.0), 2)
-    fireflies = ctx.measured(lambda: firefly_share(renders["mirror"].image, table), dry=0.0)
-    s.values["mirror_fireflies"] = fireflies
+    speckle = ctx.measured(lambda: speckle_share(renders["mirror"].image, table), dry=0.0)
+    s.values["mirror_speckle"] = speckle
     v = ctx.measured(lambda: {f: finish_numbers(r.image, p, n) for f, r in renders.items()},
                      dry={f: {"peak": 1.0, "cos correlation": 0.0, "highlight angle": 0.0} for f in FINISHES})
     mirror, diffuse, glossy = v["mirror"], v["diffuse"], v["glossy"]
@@ -174,15 +180,17 @@ def _finishes(ctx, s) -> None:
                 f"the lamp itself ({mirror['peak'] / max(glossy['peak'], 1e-9):.1f}× the glossy peak) and the "
                 f"table, and its brightness does not follow cos θ (correlation {mirror['cos correlation']:.2f}). "
                 f"The mirror is rendered at {MIRROR_SPP * spp} spp: the lamp's light it throws onto the table "
-                f"is a caustic the path tracer finds only by chance; {100 * fireflies:.2f} % of the table's pixels "
-                f"are still fireflies (over twice their neighbours' median)."))
+                f"is a caustic the path tracer finds only by chance, and at fewer samples it speckles the table; "
+                f"{100 * speckle:.2f} % of the table's pixels still stand out on the screen (more than 20 of 255 "
+                f"levels above the median of their 5 × 5 neighbours)."))
     s.claims.append(claim(
-        f"The table under the mirror ball is smooth at {MIRROR_SPP * spp} spp: {100 * fireflies:.2f} % of its pixels "
-        "are fireflies.", "share of the table's pixels brighter than twice the median of their 3 × 3 "
-        "neighbourhood + 0.05, mirror finish: < 0.5 %", {"firefly share": fireflies},
-        lambda v: v["firefly share"] < 0.005,
-        otherwise=f"At this quality the table under the mirror ball still has fireflies ({100 * fireflies:.2f} % of "
-                  "its pixels): the caustic the mirror throws is found only by chance."))
+        f"The table under the mirror ball looks smooth at {MIRROR_SPP * spp} spp: {100 * speckle:.2f} % of its "
+        "pixels stand out as speckle on the screen.", "share of the table's pixels, on the 8-bit picture as shown, "
+        "more than 20 levels above the median of their 5 × 5 neighbourhood, mirror finish: < 0.5 %",
+        {"speckle share": speckle}, lambda v: v["speckle share"] < 0.005,
+        otherwise=f"At this quality the table under the mirror ball is grainy: {100 * speckle:.2f} % of its pixels "
+                  "stand out as speckle on the screen, because the caustic the mirror throws is found only by "
+                  "chance."))
     s.claims.append(claim(
         "Diffuse follows the lamp's angle, glossy adds a highlight around the mirror direction, a mirror shows "
         "the lamp itself.",
