@@ -42,3 +42,18 @@ def test_the_fit_minimises_the_hemisphere_error_the_caption_quotes(match):
     assert c.holds and c.sentence == c.text and f"{100 * share:.0f} % of Phong's width" in c.text
     # the caption never says the lobes differ in the plane of incidence, where the plot shows them equal
     assert re.search(r"plane of incidence: there .* 4n lies on Phong's lobe", text)
+
+
+def test_the_top_plots_mark_the_light_opposite_the_mirror_side_where_phong_peaks(match):
+    """The sign convention the plot now states: L at −θ, R at +θ; Phong's lobe (max(R·E, 0)^n, recomputed here
+    from the plotted slice) peaks at R, and the caption and claim say so."""
+    for angle in (20.0, 80.0):
+        view, phong, _ = diagrams._lobes(angle, 16.0, (64.0,))
+        assert view[np.argmax(phong)] == pytest.approx(angle, abs=0.5)
+        m = match[angle]
+        assert m["light_at"] == -angle and m["mirror_at"] == angle and m["phong_peak_at"] == pytest.approx(angle, abs=0.5)
+    text = blinn.caption(match)
+    assert "light L is drawn at -20° and -80°" in text.replace("−", "-") and "R at +20° and +80°" in text
+    assert blinn.mirror_side_claim(match).holds
+    wrong = {a: {**m, "mirror_at": -a} for a, m in match.items()}        # R drawn on the light's side
+    assert not blinn.mirror_side_claim(wrong).holds

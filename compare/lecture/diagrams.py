@@ -179,6 +179,17 @@ def _half_width(x, y) -> float:
     return float(above.max() - above.min())
 
 
+def _mark_directions(ax, angle: float) -> None:
+    """The plane-of-incidence plot's directions: N at 0, the light L at −θ, its mirror direction R at +θ (where
+    Phong's lobe peaks): the highlight is seen on the side of N away from the light."""
+    marks = ((-angle, "L (light)", "#d08000", "right"), (0.0, "N", "0.4", "center"),
+             (angle, "R (mirror)", "#1f77b4", "left"))
+    for at, name, colour, align in marks:
+        ax.axvline(at, color=colour, lw=1.0, ls="-.", alpha=0.8)
+        ax.text(at, 1.02, f"{name} {at:+g}°" if at else name, transform=ax.get_xaxis_transform(), ha=align,
+                va="bottom", fontsize=7, color=colour)
+
+
 def blinn_match(png: Path, exponent: float, angles=(20.0, 80.0)) -> dict:
     """Phong's lobe and Blinn-Phong's with n′ = 4n and with the best-fitting n′ (over the hemisphere), for a
     light near the normal and a grazing one, in the two slices of the hemisphere through R: the plane of
@@ -198,18 +209,21 @@ def blinn_match(png: Path, exponent: float, angles=(20.0, 80.0)) -> dict:
             widths[name] = {k: _half_width(view, y) for k, y in curves.items()}
             if row == 0:
                 out[angle] = {"best": best, "ratio": best / exponent, "error_4n": error[4 * exponent],
-                              "error_best": error[best],
+                              "error_best": error[best], "light_at": -angle, "mirror_at": angle,
+                              "phong_peak_at": float(view[np.argmax(phong)]),
                               "peak_shift": float(view[np.argmax(blinn[4 * exponent])] - view[np.argmax(phong)])}
+                _mark_directions(ax, angle)
             ax.plot(view, phong, lw=2, label=f"Phong, n = {exponent:g}")
             ax.plot(view, curves["4n"], "--", lw=2, label=f"Blinn, n′ = 4n = {4 * exponent:g}")
             ax.plot(view, curves["best"], ":", lw=2, label=f"Blinn, best n′ = {best:.0f} ({best / exponent:.1f} n)")
-            what = "view angle from N" if row == 0 else "view angle from R, across the plane"
+            what = ("view angle from N, + on the mirror side\n(the light is on the − side)" if row == 0 else
+                    "view angle from R, across the plane")
             ax.set_xlabel(f"{what} (degrees); light at {angle:g}°", fontsize=9)
             ax.set_ylabel(f"lobe: {name}", fontsize=8)
             ax.legend(fontsize=7)
             ax.grid(True, alpha=0.3)
-        axes[0][column].set_title(f"light at {angle:g}°: hemisphere RMS error 4n {100 * error[4 * exponent]:.0f} %, "
-                                  f"best {100 * error[best]:.0f} %", fontsize=9)
+        axes[0][column].set_title(f"light at {angle:g}° from N: hemisphere RMS error 4n {100 * error[4 * exponent]:.0f} %, "
+                                  f"best {100 * error[best]:.0f} %", fontsize=9, pad=14)
         out[angle]["width"] = widths
     fig.tight_layout()
     save(fig, png)

@@ -100,6 +100,7 @@ def _blinn_grazing(ctx, s) -> None:
                      "blinn": {str(k): v for k, v in match.items()},
                      "blinn_ratio_plugin": {str(a): r for a, r in plugin.items()}})
     s.claims.append(blinn.the_claim(match))
+    s.claims.append(blinn.mirror_side_claim(match))
     s.claims.append(claim(
         f"The phong plugin's own lobes give the same n′ as the formulas: {plugin[20.0]:.1f} n and {plugin[80.0]:.1f} n.",
         "plugin's fitted n′ within 2 % of the formulas' at 20° and 80°",
