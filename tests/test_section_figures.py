@@ -71,7 +71,7 @@ def test_the_n1024_highlight_is_shown_where_it_does_not_clip(written, ctx):
     out, page, sections = written
     s = sections["reflectance"]
     fig = figure_of(s, "exponent-unclipped")
-    ev = fig["exposure"]
+    ev = float(fig["panels"][1]["label"].split(", ")[1].split(" EV")[0])      # each panel at its own EV
     last = read_exr(out / fig["panels"][1]["src"].replace(".png", ".exr"))
     p, _ = ctx.positions(shading_modes.SCENE, **reflectance.SCENE_PARAMS)
     smooth = ball(p, *reflectance.SMOOTH, margin=0.05)

@@ -100,7 +100,7 @@ def _unclipped(ctx, s, renders, highlights, smooth, peaks) -> dict:
     s.figures.append(Figure("exponent-unclipped", f"n = {first} at {evs[0]:+.1f} EV | n = {last} at {evs[1]:+.1f} EV: "
                                                   "each peak unclipped, at its own exposure", [
         panel(ctx, f"local-n{first}-dark", renders[0], f"n = {first}, {evs[0]:+.1f} EV", evs[0]),
-        panel(ctx, f"local-n{last}-dark", renders[-1], f"n = {last}, {evs[1]:+.1f} EV", evs[1])], exposure=evs[1],
+        panel(ctx, f"local-n{last}-dark", renders[-1], f"n = {last}, {evs[1]:+.1f} EV", evs[1])],   # EVs: the labels
         caption=f"Each panel is written at the largest exposure (in half stops) at which its own highlight does not "
                 f"clip, so both can be read: the n = {first} peak ({fmt(peaks[0])}) shows at {100 * shown[0]:.0f} % "
                 f"of white at {evs[0]:+.1f} EV, the n = {last} peak ({fmt(peaks[-1])}) at {100 * shown[1]:.0f} % at "
