@@ -20,12 +20,13 @@ from .common import command, label
 from .formulas import svg
 from .model import Section
 
-__all__ = ["build", "crossing", "draw_tradeoff", "GUIDE_NOTE", "GUIDE_SLOPE", "METHODS", "OPTIONAL", "SCENE", "SECOND",
-           "WARMUP_SEED"]
+__all__ = ["build", "COSTLY", "crossing", "draw_tradeoff", "GUIDE_NOTE", "GUIDE_SLOPE", "METHODS", "OPTIONAL", "SCENE",
+           "SECOND", "WARMUP_SEED"]
 
 SCENE = "cornell-box"
 SECOND = "indirect-room"      # where local's bias is largest: the crossing comes early
 METHODS = ("local", "whitted", "depth:3", "path", "ptracer")
+COSTLY = ("bdpt",)                      # methods whose ladder stops a rung short (see _points)
 OPTIONAL = ("radiosity", "bdpt")        # other global methods, shown once they are in compare.engine.methods
 WARMUP_SEED = 7_777
 # the guide line on the relMSE axis: relMSE ∝ variance ∝ 1/N ∝ 1/t (RMSE, its square root, ∝ t^-1/2)
@@ -74,7 +75,9 @@ def _points(ctx, scene, method, reference) -> list:
         renders = [ctx.render(scene, m, spp) for _, m in radiosity_method.MESHES]
     else:
         ctx.render(scene, method, 1, WARMUP_SEED)        # compiles the kernel: the timings below are warm
-        renders = [ctx.render(scene, method, spp) for spp in q.tradeoff_spps]
+        # bdpt costs ~3x path's time per sample: one rung fewer spans about path's range of times
+        spps = q.tradeoff_spps[:-1] if method in COSTLY else q.tradeoff_spps
+        renders = [ctx.render(scene, method, spp) for spp in spps]
     points = [(max(r.seconds, 1e-4), max(ctx.metric("relmse", reference.image, r.image), 1e-12)) for r in renders]
     return sorted(points) if method == "radiosity" else points       # the meshes in the order of their time
 
