@@ -71,7 +71,7 @@ def test_the_n1024_highlight_is_shown_where_it_does_not_clip(written, ctx):
     out, page, sections = written
     s = sections["reflectance"]
     fig = figure_of(s, "exponent-unclipped")
-    ev = fig["exposure"]
+    ev = float(fig["panels"][1]["label"].split(", ")[1].split(" EV")[0])      # each panel at its own EV
     last = read_exr(out / fig["panels"][1]["src"].replace(".png", ".exr"))
     p, _ = ctx.positions(shading_modes.SCENE, **reflectance.SCENE_PARAMS)
     smooth = ball(p, *reflectance.SMOOTH, margin=0.05)
@@ -81,6 +81,25 @@ def test_the_n1024_highlight_is_shown_where_it_does_not_clip(written, ctx):
     c = claim_of(s, "As n grows the highlight")
     assert c["holds"] and f"at {ev:+.1f} EV" in c["sentence"]
     assert f"n = 1024 peak ({fmt(c['values']['peak n=1024'])})" in fig["caption"] and fig["caption"] in page
+
+
+def test_each_exponent_is_shown_at_its_own_exposure_and_both_peaks_are_readable(written, ctx):
+    """The n = 4 panel was almost black at the n = 1024 panel's EV (0.8 % of white): now each panel's peak,
+    recomputed from its EXR at the EV its label names, is a readable share of white, and §4 says which lobe."""
+    out, page, sections = written
+    s = sections["reflectance"]
+    fig = figure_of(s, "exponent-unclipped")
+    p, _ = ctx.positions(shading_modes.SCENE, **reflectance.SCENE_PARAMS)
+    smooth = ball(p, *reflectance.SMOOTH, margin=0.05)
+    shown = []
+    for panel in fig["panels"]:
+        ev = float(panel["label"].split(", ")[1].split(" EV")[0])
+        peak = float(metrics.luminance(read_exr(out / panel["src"].replace(".png", ".exr")))[smooth].max())
+        shown.append(peak * 2 ** ev)
+    assert all(0.35 <= v <= 1.0 for v in shown), shown
+    assert claim_of(s, "Both highlights are readable")["holds"]
+    signpost = figure_of(s, "exponent")["caption"]
+    assert signpost.startswith("This section renders the energy-normalized Phong lobe") and "§5" in signpost
 
 
 def test_the_furnace_chart_holds_the_measured_means(written, ctx):
@@ -132,27 +151,42 @@ def test_the_photographs_are_of_the_cornell_box_with_their_white_shares(written)
     assert f"median pixel shows at {median[0.0]:.2f}, {median[2.0]:.2f} and {median[4.0]:.2f}" in c["sentence"]
 
 
-def test_firefly_share_counts_isolated_bright_pixels():
-    """Ten pixels planted at 10× a flat 0.5 are 10 / 1600 of the mask; a smooth ramp has none."""
-    image = np.full((40, 40, 3), 0.5, np.float32)
+def test_speckle_share_counts_what_the_screen_shows():
+    """Ten pixels planted at twice a flat 0.2 stand out on the 8-bit picture (10 / 1600 of the mask); planted at
+    1.02 × 0.2 they are one level brighter and do not; nor does a smooth ramp, nor does a bright speck that
+    display white clips to the white around it."""
+    image = np.full((40, 40, 3), 0.2, np.float32)
     rng = np.random.default_rng(3)
     spots = rng.choice(np.arange(5, 35), size=(10, 2), replace=False)
-    image[spots[:, 0], spots[:, 1]] = 5.0
     mask = np.ones((40, 40), bool)
-    assert reflectance.firefly_share(image, mask) == pytest.approx(10 / 1600)
-    ramp = np.repeat(np.linspace(0.0, 3.0, 40, dtype=np.float32)[None, :, None], 40, axis=0).repeat(3, axis=2)
-    assert reflectance.firefly_share(ramp, mask) == 0.0
+    faint, bright = image.copy(), image.copy()
+    faint[spots[:, 0], spots[:, 1]] = 0.204
+    bright[spots[:, 0], spots[:, 1]] = 0.4
+    assert reflectance.speckle_share(bright, mask) == pytest.approx(10 / 1600)
+    assert reflectance.speckle_share(faint, mask) == 0.0
+    ramp = np.repeat(np.linspace(0.0, 1.0, 40, dtype=np.float32)[None, :, None], 40, axis=0).repeat(3, axis=2)
+    assert reflectance.speckle_share(ramp, mask) == 0.0
+    white = np.full((40, 40, 3), 2.0, np.float32)
+    white[spots[:, 0], spots[:, 1]] = 20.0
+    assert reflectance.speckle_share(white, mask) == 0.0
+    assert reflectance.speckle_share(white, mask, exposure=-4.0) == pytest.approx(10 / 1600)
 
 
-def test_the_mirror_finish_states_its_fireflies_measured_on_the_image(written, ctx):
+def test_the_mirror_finish_states_its_speckle_measured_on_the_png(written, ctx):
+    """The caption's speckle share is recomputed from the written PNG (what the student sees)."""
+    from PIL import Image
     out, page, sections = written
     s = sections["reflectance"]
     fig = figure_of(s, "finishes")
     mirror = next(p for p in fig["panels"] if p["label"].startswith("mirror"))
-    image = read_exr(out / mirror["src"].replace(".png", ".exr"))
+    grey = np.asarray(Image.open(out / mirror["src"]).convert("RGB"), np.float64).mean(axis=2)
+    padded = np.pad(grey, 2, mode="edge")
+    h, w = grey.shape
+    around = np.median(np.stack([padded[i:i + h, j:j + w] for i in range(5) for j in range(5)]), axis=0)
     p, n = ctx.positions("apple")
-    share = reflectance.firefly_share(image, erode(plane(p, n, 1, 0.0, 1.0), 2))
-    assert s["values"]["mirror_fireflies"] == pytest.approx(share, abs=1e-12)
+    table = erode(plane(p, n, 1, 0.0, 1.0), 2)
+    share = float((grey - around > 20)[table].mean())
+    assert s["values"]["mirror_speckle"] == pytest.approx(share, abs=1e-12)
     spp = reflectance.MIRROR_SPP * (ctx.quality.ref_spp // 4)
     assert mirror["detail"].startswith(f"{spp} spp") and f"{100 * share:.2f} % of the table" in fig["caption"]
     c = claim_of(s, "The table under the mirror ball")

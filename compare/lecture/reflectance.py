@@ -7,12 +7,14 @@ import math
 import numpy as np
 
 from .. import metrics
+from ..image import display
+from ..image.io import PNG_LEVELS
 from .claims import claim, fmt
 from .common import ball, clipped_share, command, erode, panel, plane, unclipped_ev
 from .formulas import svg
 from .model import Figure, Section
 
-__all__ = ["build", "EXPONENTS", "firefly_share", "MIRROR_SPP", "FINISH_BALL", "FINISH_LIGHT", "FINISHES", "finish_numbers", "SCENE", "SMOOTH"]
+__all__ = ["build", "EXPONENTS", "speckle_share", "MIRROR_SPP", "FINISH_BALL", "FINISH_LIGHT", "FINISHES", "finish_numbers", "SCENE", "SMOOTH"]
 
 SCENE = "shading-modes"
 SMOOTH = ((1.2, 0.9, 0.0), 0.9)
@@ -22,7 +24,7 @@ SCENE_PARAMS = {"smooth": "sphere", "floor": "grid"}
 EXPONENTS = (4.0, 16.0, 64.0, 256.0, 1024.0)
 # the apple scene's ball, its area light's centre and its camera (mitsuba_scenes.objects.apple), for the row of finishes
 FINISHES = ("mirror", "diffuse", "glossy")
-MIRROR_SPP = 4            # the mirror's spp, in multiples of the other finishes
+MIRROR_SPP = 16           # the mirror's spp, in multiples of the other finishes
 FINISH_BALL, FINISH_LIGHT, FINISH_EYE = ((0.0, 0.6, 0.0), 0.6), (1.5, 3.5, 1.5), (0.0, 1.6, 4.0)
 
 
@@ -52,6 +54,10 @@ def build(ctx) -> Section:
         widths.append(float((y > 0.5 * y.max()).mean()) if y.max() > 0 else 0.0)
     values = [f"n = {int(n)} (α = {math.sqrt(2 / (n + 2)):.3f})" for n in EXPONENTS]
     s.figures.append(Figure("exponent", "Smooth and rough: drag through the exponent n (and roughness α)", compare=False,
+                            caption="This section renders the energy-normalized Phong lobe, k_s (n+2)/2π cos^n α "
+                                    "(the one the path tracer's rough plastic matches): its peak grows with n. The "
+                                    "lecture's classic formula k_s max(R·E, 0)^n, where the peak stays k_s and n only "
+                                    "narrows the highlight, is §5's.",
                             slider={"name": "n", "values": values,
                                     "rows": [{"label": "local, Phong with exponent n", "srcs": local_srcs},
                                              {"label": f"path, rough plastic with α, {ctx.quality.ref_spp // 4} spp",
@@ -64,7 +70,7 @@ def build(ctx) -> Section:
     display = ("none of the highlights clips at 0 EV" if first_clipped is None else
                f"from n = {first_clipped} on the display clips the highlight to white (at n = {int(EXPONENTS[-1])}, "
                f"{100 * clipped[-1]:.0f} % of its pixels), so the slider cannot show its peak; the figure after the "
-               f"slider shows n = {int(EXPONENTS[0])} and n = {int(EXPONENTS[-1])} at {dark['ev']:+.1f} EV, where "
+               f"slider shows n = {int(EXPONENTS[-1])} at {dark['ev']:+.1f} EV, where "
                f"{100 * dark['clipped']:.0f} % of the n = {int(EXPONENTS[-1])} highlight clips")
     s.claims.append(claim(
         f"As n grows the highlight on the smooth sphere gets smaller; in this energy-normalized lobe (the one the "
@@ -85,18 +91,30 @@ def build(ctx) -> Section:
 
 
 def _unclipped(ctx, s, renders, highlights, smooth, peaks) -> dict:
-    """The smallest and the largest exponent side by side at the largest exposure (half stops) at which the
-    largest one's highlight does not clip: the peak the text cites, visible. Returns that EV and the share
-    of the highlight's pixels clipped there (0 unless the EV is capped)."""
-    ev = unclipped_ev(renders[-1].image, mask=smooth)
+    """The smallest and the largest exponent side by side, each at the largest exposure (half stops) at which its
+    own highlight does not clip: both peaks visible, the EV step between them the ratio of the peaks. Returns
+    the largest exponent's EV and the share of its highlight's pixels clipped there (0 unless the EV is capped)."""
     first, last = int(EXPONENTS[0]), int(EXPONENTS[-1])
-    s.figures.append(Figure("exponent-unclipped", f"n = {first} | n = {last} at {ev:+.1f} EV: the peak unclipped", [
-        panel(ctx, f"local-n{first}-dark", renders[0], f"n = {first}, {ev:+.1f} EV", ev),
-        panel(ctx, f"local-n{last}-dark", renders[-1], f"n = {last}, {ev:+.1f} EV", ev)], exposure=ev,
-        caption=f"At {ev:+.1f} EV a radiance of {2 ** -ev:.3g} shows as white: the n = {last} peak ({fmt(peaks[-1])}) "
-                f"at {100 * peaks[-1] * 2 ** ev:.0f} % of white, the n = {first} peak ({fmt(peaks[0])}) at "
-                f"{100 * peaks[0] * 2 ** ev:.1f} %."))
-    return {"ev": ev, "clipped": clipped_share(renders[-1].image, ev, highlights[-1])}
+    evs = [unclipped_ev(renders[i].image, mask=smooth) for i in (0, -1)]
+    shown = [peaks[i] * 2 ** ev for i, ev in zip((0, -1), evs)]          # each peak's share of display white
+    s.figures.append(Figure("exponent-unclipped", f"n = {first} at {evs[0]:+.1f} EV | n = {last} at {evs[1]:+.1f} EV: "
+                                                  "each peak unclipped, at its own exposure", [
+        panel(ctx, f"local-n{first}-dark", renders[0], f"n = {first}, {evs[0]:+.1f} EV", evs[0]),
+        panel(ctx, f"local-n{last}-dark", renders[-1], f"n = {last}, {evs[1]:+.1f} EV", evs[1])],   # EVs: the labels
+        caption=f"Each panel is written at the largest exposure (in half stops) at which its own highlight does not "
+                f"clip, so both can be read: the n = {first} peak ({fmt(peaks[0])}) shows at {100 * shown[0]:.0f} % "
+                f"of white at {evs[0]:+.1f} EV, the n = {last} peak ({fmt(peaks[-1])}) at {100 * shown[1]:.0f} % at "
+                f"{evs[1]:+.1f} EV. At one exposure the n = {first} highlight would be at "
+                f"{100 * peaks[0] * 2 ** evs[1]:.1f} % of white, almost black: the {evs[0] - evs[1]:.1f} EV between "
+                f"the panels is the normalized lobe's brighter peak ({fmt(peaks[-1] / max(peaks[0], 1e-12))}×)."))
+    s.claims.append(claim(
+        f"Both highlights are readable: the n = {first} peak at {100 * shown[0]:.0f} % of white, the n = {last} peak "
+        f"at {100 * shown[1]:.0f} %.",
+        "each panel's peak (smooth sphere, luminance) between 35 % and 100 % of display white at its own EV "
+        "(the half-stop step leaves it above 1/2√2 unless the EV is capped at 0)",
+        {f"shown n={first}": shown[0], f"shown n={last}": shown[1], f"EV n={first}": evs[0], f"EV n={last}": evs[1]},
+        lambda v: all(0.35 <= v[k] <= 1.0 for k in (f"shown n={first}", f"shown n={last}"))))
+    return {"ev": evs[1], "clipped": clipped_share(renders[-1].image, evs[1], highlights[-1])}
 
 
 def finish_numbers(image: np.ndarray, p: np.ndarray, n: np.ndarray) -> dict:
@@ -122,14 +140,17 @@ def finish_numbers(image: np.ndarray, p: np.ndarray, n: np.ndarray) -> dict:
     return {"peak": float(y[mask].max()), "cos correlation": correlation, "highlight angle": angle}
 
 
-def firefly_share(image: np.ndarray, mask: np.ndarray) -> float:
-    """Share of the pixels of ``mask`` whose luminance is over twice the median of their 3 × 3 neighbourhood
-    plus 0.05 (isolated bright pixels: a path found by chance). 0 for an empty mask."""
-    y = metrics.luminance(image).astype(np.float64)
-    padded = np.pad(y, 1, mode="edge")
-    h, w = y.shape
-    around = np.stack([padded[i:i + h, j:j + w] for i in range(3) for j in range(3)])
-    hot = y > 2.0 * np.median(around, axis=0) + 0.05
+def speckle_share(image: np.ndarray, mask: np.ndarray, exposure: float = 0.0, step: int = 20) -> float:
+    """Share of the pixels of ``mask`` that a viewer sees as speckle: on the 8-bit picture as the page writes it
+    (the current display at ``exposure`` EV, the mean of its three channels), more than ``step`` levels brighter
+    than the median of their 5 × 5 neighbourhood. 0 for an empty mask."""
+    d = display.current()
+    shown = display.encode(image, display.Display(d.exposure + exposure, d.tonemap) if exposure else d)
+    grey = (np.asarray(shown, np.float64) * PNG_LEVELS + 0.5).astype(np.uint8).mean(axis=2)
+    padded = np.pad(grey, 2, mode="edge")
+    h, w = grey.shape
+    around = np.median(np.stack([padded[i:i + h, j:j + w] for i in range(5) for j in range(5)]), axis=0)
+    hot = grey - around > step
     return float(hot[mask].mean()) if mask.any() else 0.0
 
 
@@ -137,13 +158,14 @@ def _finishes(ctx, s) -> None:
     """Mirror, diffuse and glossy side by side: the same ball, the same light, path-traced (a mirror shows
     only what other surfaces send it, so ray casting would show it black)."""
     spp = ctx.quality.ref_spp // 4
-    # the mirror at 4× the spp: the lamp's light it throws onto the table is a caustic the path tracer finds only
-    # by chance (fireflies on the table at 32 spp: 1.1 % of its pixels; at 128: 0.07 %, 2.3 CPU seconds more)
+    # the mirror at 16× the spp: the lamp's light it throws onto the table is a caustic the path tracer finds only
+    # by chance. Speckle on the table as displayed (speckle_share) at 384 px: 5.0 % of its pixels at 128 spp,
+    # 1.4 % at 256, 0.18 % at 512 (512 costs about 4 CPU seconds more than 128 on the quiet machine)
     renders = {f: ctx.render("apple", "path", MIRROR_SPP * spp if f == "mirror" else spp, finish=f) for f in FINISHES}
     p, n = ctx.positions("apple")
     table = erode(plane(p, n, 1, 0.0, 1.0), 2)
-    fireflies = ctx.measured(lambda: firefly_share(renders["mirror"].image, table), dry=0.0)
-    s.values["mirror_fireflies"] = fireflies
+    speckle = ctx.measured(lambda: speckle_share(renders["mirror"].image, table), dry=0.0)
+    s.values["mirror_speckle"] = speckle
     v = ctx.measured(lambda: {f: finish_numbers(r.image, p, n) for f, r in renders.items()},
                      dry={f: {"peak": 1.0, "cos correlation": 0.0, "highlight angle": 0.0} for f in FINISHES})
     mirror, diffuse, glossy = v["mirror"], v["diffuse"], v["glossy"]
@@ -158,15 +180,17 @@ def _finishes(ctx, s) -> None:
                 f"the lamp itself ({mirror['peak'] / max(glossy['peak'], 1e-9):.1f}× the glossy peak) and the "
                 f"table, and its brightness does not follow cos θ (correlation {mirror['cos correlation']:.2f}). "
                 f"The mirror is rendered at {MIRROR_SPP * spp} spp: the lamp's light it throws onto the table "
-                f"is a caustic the path tracer finds only by chance; {100 * fireflies:.2f} % of the table's pixels "
-                f"are still fireflies (over twice their neighbours' median)."))
+                f"is a caustic the path tracer finds only by chance, and at fewer samples it speckles the table; "
+                f"{100 * speckle:.2f} % of the table's pixels still stand out on the screen (more than 20 of 255 "
+                f"levels above the median of their 5 × 5 neighbours)."))
     s.claims.append(claim(
-        f"The table under the mirror ball is smooth at {MIRROR_SPP * spp} spp: {100 * fireflies:.2f} % of its pixels "
-        "are fireflies.", "share of the table's pixels brighter than twice the median of their 3 × 3 "
-        "neighbourhood + 0.05, mirror finish: < 0.5 %", {"firefly share": fireflies},
-        lambda v: v["firefly share"] < 0.005,
-        otherwise=f"At this quality the table under the mirror ball still has fireflies ({100 * fireflies:.2f} % of "
-                  "its pixels): the caustic the mirror throws is found only by chance."))
+        f"The table under the mirror ball looks smooth at {MIRROR_SPP * spp} spp: {100 * speckle:.2f} % of its "
+        "pixels stand out as speckle on the screen.", "share of the table's pixels, on the 8-bit picture as shown, "
+        "more than 20 levels above the median of their 5 × 5 neighbourhood, mirror finish: < 0.5 %",
+        {"speckle share": speckle}, lambda v: v["speckle share"] < 0.005,
+        otherwise=f"At this quality the table under the mirror ball is grainy: {100 * speckle:.2f} % of its pixels "
+                  "stand out as speckle on the screen, because the caustic the mirror throws is found only by "
+                  "chance."))
     s.claims.append(claim(
         "Diffuse follows the lamp's angle, glossy adds a highlight around the mirror direction, a mirror shows "
         "the lamp itself.",
