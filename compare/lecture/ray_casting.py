@@ -8,7 +8,7 @@ import mitsuba_scenes
 
 from .. import metrics
 from ..engine import methods as methods_mod
-from . import diagrams, figures, raster_section
+from . import diagrams, figures, fresnel_figure, raster_section
 from .claims import claim, fmt
 from .common import ball, command, erode, label, lum, panel
 from .formulas import svg
@@ -45,8 +45,10 @@ def build(ctx) -> Section:
     s.figures.append(Figure("casting-vs-tracing", "Ray casting | recursive ray tracing | path tracing",
                             [panel(ctx, "mg-local", local, label("local")),
                              panel(ctx, "mg-whitted", whitted, label("whitted")),
-                             panel(ctx, "mg-path", reference, label("path"))]))
+                             panel(ctx, "mg-path", reference, label("path"))],
+                            ))
     _rays(ctx, s)
+    fresnel_figure.add(ctx, s)
     p, _ = ctx.positions(scene)
     glass = ball(p, *GLASS)
     s.claims.append(claim(
@@ -55,6 +57,8 @@ def build(ctx) -> Section:
         {"local": lum(local.image, glass), "whitted": lum(whitted.image, glass)},
         lambda v: v["local"] < 0.10 * v["whitted"]))
     _glass_shadow(ctx, s, scene, whitted, reference, p)
+    _mirror_top(s, whitted, reference, p)
+    _depth_limit(ctx, s, scene, local, whitted)
 
     _ladder(ctx, s)
 
@@ -82,6 +86,25 @@ def behind_sphere(p: np.ndarray, light, centre, radius: float) -> np.ndarray:
         return (disc > 0) & (far > 1e-4) & (near < 1.0) & np.isfinite(disc)
 
 
+def _mirror_top(s, whitted, reference, p) -> None:
+    """The mirror ball's upper half is black: it reflects the empty space behind the camera (REVIEW3 B3 #12)."""
+    (centre, radius) = MIRROR
+    mirror = erode(ball(p, centre, radius), 1)
+    with np.errstate(invalid="ignore"):
+        top, bottom = mirror & (p[:, :, 1] > centre[1] + 0.3 * radius), mirror & (p[:, :, 1] < centre[1] - 0.3 * radius)
+    median = lambda image, mask: float(np.median(metrics.luminance(image)[mask])) if mask.any() else 0.0
+    v = {"whitted, top": median(whitted.image, top), "whitted, bottom": median(whitted.image, bottom),
+         "path, top": median(reference.image, top), "path, bottom": median(reference.image, bottom)}
+    s.claims.append(claim(
+        f"The upper part of the mirror ball is black under Whitted and path tracing (median luminance "
+        f"{fmt(v['whitted, top'])} and {fmt(v['path, top'])} against {fmt(v['whitted, bottom'])} and "
+        f"{fmt(v['path, bottom'])} on its lower part): it reflects the space above and behind the camera, where this "
+        "scene has nothing, so those reflected rays find no light. Not an error of either method.",
+        "mirror ball's median luminance above its centre (+0.3 r) < 10 % of below it (−0.3 r), under Whitted and path",
+        v, lambda w: w["whitted, bottom"] > 0 and w["whitted, top"] < 0.1 * w["whitted, bottom"] and w["path, top"] < 0.1 * w["path, bottom"],
+        otherwise="The mirror ball's upper part is not black at this quality: it reflects some of the scene."))
+
+
 def _glass_shadow(ctx, s, scene, whitted, reference, p) -> None:
     """Whitted's shadow rays stop at glass: the glass ball's shadow is black, where light through the glass
     would be a caustic that no ray traced back from the floor can find."""
@@ -100,6 +123,32 @@ def _glass_shadow(ctx, s, scene, whitted, reference, p) -> None:
         f"({fmt(v['path, glass shadow'])}): light bounced off the floor and the wall, still no caustic.",
         "in the glass ball's shadow (drawn geometrically from the point light): Whitted < 1 % of the open floor",
         v, lambda w: w["whitted, open floor"] > 0 and w["whitted, glass shadow"] < 0.01 * w["whitted, open floor"]))
+
+
+DEPTHS = (0, 1, 2, 3, 4)      # specular_depth of the extra whitted renders (0 = ray casting); whitted itself is 8
+
+
+def _depth_limit(ctx, s, scene, local, whitted) -> None:
+    """Why recursion needs a maximum depth, and what each extra level adds on ``scene``: the image change per level."""
+    renders = [local] + [ctx.render(scene, f"whitted:specular_depth={d}") for d in DEPTHS[1:]] + [whitted]
+    depths = DEPTHS + (8,)
+    y = [metrics.luminance(r.image) for r in renders]
+    scale = float(y[-1].mean()) or 1.0
+    change = {f"{a}→{b}": float(np.abs(y[i + 1] - y[i]).mean()) / scale
+              for i, (a, b) in enumerate(zip(depths[:-1], depths[1:]))}
+    s.values["depth_change"] = change
+    listed = ", ".join(f"{k} {100 * v:.2g} %" for k, v in change.items())
+    steps = list(change.values())
+    s.claims.append(claim(
+        "Why the recursion needs a maximum depth (specular_depth): two mirrors facing each other would "
+        "reflect a ray back and forth forever, and at glass every hit spawns two rays (reflected and refracted), "
+        "so a pixel's tree of rays can double with each level: up to 2^d rays after d levels. Each level's rays are "
+        "weighted by the products of the F and 1 − F (and mirror reflectance) above them, so each adds less: here "
+        f"the mean change of the image per extra level, over its mean, is {listed} (the glass ball needs two levels, into "
+        "and out of the ball, before the floor shows through it). A few levels are enough.",
+        "mean |ΔL| per extra level (over the depth-8 image's mean): 2→3 < 0→1 and 3→4 < 1→2 and 4→8 < 1 %",
+        change, lambda v: steps[2] < steps[0] and steps[3] < steps[1] and steps[4] < 0.01,
+        otherwise=f"At this quality the image change per extra level does not shrink as expected ({listed})."))
 
 
 def _rays(ctx, s) -> None:
@@ -130,7 +179,7 @@ def _ladder(ctx, s) -> None:
     shares = [float(metrics.luminance(r.image).sum()) / total for r in rungs]
     s.figures.append(Figure("ladder", f"The bounce ladder on {LADDER_SCENE}: path tracing cut after K segments",
                             [panel(ctx, f"ladder-{d}", r, f"max_depth {d}" + (" = ray casting" if d == 2 else ""),
-                                   extra=f"{100 * sh:.0f} % of the light") for d, r, sh in zip(depths, rungs, shares)]
+                                   extra=f"{100 * sh:.0f} % of the unbounded path tracer's light") for d, r, sh in zip(depths, rungs, shares)]
                             + [panel(ctx, "ladder-full", full, "unbounded (path)", extra="100 %")]))
     s.values["ladder_shares"] = dict(zip(map(str, depths), shares))
     s.claims.append(claim(
@@ -138,5 +187,6 @@ def _ladder(ctx, s) -> None:
         "light added by bounce 3→4 < added by 2→3, and max_depth 5 > 85 % of the total",
         {"2→3": shares[1] - shares[0], "3→4": shares[2] - shares[1], "max_depth 5": shares[3]},
         lambda v: v["3→4"] < v["2→3"] and v["max_depth 5"] > 0.85))
-    s.numbers = [(f"max_depth {d}", f"{100 * sh:.1f} %", "of the unbounded path tracer's light")
+    s.numbers = [(f"max_depth {d}", f"{100 * sh:.1f} %", "of the unbounded path tracer's light (the scene pages divide "
+                  "by their ladder's last rung instead, so their shares are a little higher)")
                  for d, sh in zip(depths, shares)]
