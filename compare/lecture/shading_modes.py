@@ -122,6 +122,17 @@ def build(ctx) -> Section:
         otherwise="Only Phong shading keeps the spheres' shadows whole on the floor: flat and Gouraud shading test "
                   "the shadow at the floor triangles' centroids or corners, not at the pixels."))
     _terminator(ctx, s, renders, free, p)
+    _floor_alike(s, renders, floor, modes)
+    s.numbers = [(f"{m}: coarse-sphere peak", fmt(peaks[m]), "luminance") for m in modes]
+    s.numbers += _costs(ctx, renders)
+    s.commands = [command(f"render {SCENE} --method local:shading=flat -o flat.exr"),
+                  command(f"render {SCENE} --method local:shading=gouraud -o gouraud.exr"),
+                  command(f"render {SCENE} --method local -o phong.exr")]
+    return s
+
+
+def _floor_alike(s, renders, floor, modes) -> None:
+    """The fine floor grid is lit alike by the three modes: its mean brightness, checked."""
     y = {m: lum(renders[m].image, floor) for m in modes}
     off = {m: abs(y[m] / y["phong"] - 1.0) if y["phong"] > 0 else float("nan") for m in ("flat", "gouraud")}
     s.claims.append(claim(
@@ -133,9 +144,3 @@ def build(ctx) -> Section:
         lambda v: v["off flat"] < 0.05 and v["off gouraud"] < 0.05,
         otherwise=f"The three floors differ in brightness (flat {fmt(y['flat'])}, Gouraud {fmt(y['gouraud'])}, "
                   f"Phong {fmt(y['phong'])}): their triangles are lit at centroids or vertices far from the pixels."))
-    s.numbers = [(f"{m}: coarse-sphere peak", fmt(peaks[m]), "luminance") for m in modes]
-    s.numbers += _costs(ctx, renders)
-    s.commands = [command(f"render {SCENE} --method local:shading=flat -o flat.exr"),
-                  command(f"render {SCENE} --method local:shading=gouraud -o gouraud.exr"),
-                  command(f"render {SCENE} --method local -o phong.exr")]
-    return s
