@@ -158,7 +158,7 @@ def test_each_scenes_sentence_is_the_one_its_numbers_support(built):
         else:
             assert f"{transport.SHORT[order[0]]} wins at equal time" in sentence
         if not c.holds:
-            assert "does not win:" in sentence
+            assert "does not win on whole-image relMSE" in sentence
             runner = min(case.winner, key=errors.get)
             assert f"{errors[runner] / errors[order[0]]:.1f}× worse" in sentence
         for m, e in errors.items():
@@ -518,3 +518,18 @@ def test_the_summary_lines_of_the_built_section(built):
     assert first < second
     # path, traced from a pinhole, never ends on a point light through glass: it misses the caustic at any spp
     assert spot["path"]["value"] < 0.1 and "backward (path) misses it" in s.notes[first]
+
+
+def test_the_caustic_scenes_relmse_sentence_names_who_finds_the_caustic(built):
+    """When glass-caustic's whole-image relMSE does not favour the expected winners, its sentence says so and names
+    each method's share of the spot's light, the numbers the spot's claim measured."""
+    from compare.lecture.claims import fmt
+    _, s = built
+    c = _claim(s, "On glass-caustic (")
+    means = s.values["scenes"]["glass-caustic"]["caustic_spot"]["mean_over_reference"]
+    if c.holds:
+        assert "Who finds the caustic" not in c.sentence
+        return
+    assert "does not win on whole-image relMSE" in c.sentence and "Who finds the caustic" in c.sentence
+    for m, entry in means.items():
+        assert f"{transport.SHORT[m]} {fmt(entry['value'])}" in c.sentence

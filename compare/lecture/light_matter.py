@@ -59,6 +59,14 @@ def build(ctx) -> Section:
     return s
 
 
+def _brightest(image: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """RGB of the brightest pixel (by the sum of its channels) inside ``mask``; NaN where the mask is empty."""
+    if not np.any(mask):
+        return np.full(3, np.nan)
+    pixels = image[mask].astype(np.float64)
+    return pixels[np.argmax(pixels.sum(axis=1))]
+
+
 def _absorption(ctx, s) -> None:
     """The apple under three lights, local illumination (the colour is the light times k_d)."""
     p, _ = ctx.positions("apple")
@@ -71,13 +79,17 @@ def _absorption(ctx, s) -> None:
         "Under white light the ball is red: its red channel is several times its green.",
         "ball R > 4 × ball G under white light", {"ball R": white[0], "ball G": white[1]},
         lambda v: v["ball R"] > 4 * v["ball G"]))
+    highlight = _brightest(renders[1][1].image, apple)
     s.claims.append(claim(
         "Under red-free light the ball has no red left and turns dark: it absorbs most of the green and blue it gets "
-        "(what remains is its small white highlight).",
-        "ball R under red-free light < 1 % of under white, and its luminance < 1/3 of under white",
+        "(what remains is its small highlight, in the light's own colour: cyan, green and blue without red).",
+        "ball R under red-free light < 1 % of under white, and its luminance < 1/3 of under white; its brightest "
+        "pixel's R < 10 % of its G and of its B",
         {"R red-free": red_free[0], "R white": white[0],
-         "Y red-free": lum(renders[1][1].image, apple), "Y white": lum(renders[0][1].image, apple)},
-        lambda v: v["R red-free"] < 0.01 * v["R white"] and v["Y red-free"] < v["Y white"] / 3))
+         "Y red-free": lum(renders[1][1].image, apple), "Y white": lum(renders[0][1].image, apple),
+         "highlight R": highlight[0], "highlight G": highlight[1], "highlight B": highlight[2]},
+        lambda v: v["R red-free"] < 0.01 * v["R white"] and v["Y red-free"] < v["Y white"] / 3
+        and v["highlight R"] < 0.1 * min(v["highlight G"], v["highlight B"])))
     s.values["apple_rgb_white"] = white.tolist()
     s.values["apple_rgb_red_free"] = red_free.tolist()
 

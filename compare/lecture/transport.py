@@ -270,11 +270,17 @@ def _caustic_claim(ctx, s, spec, reference, equal, again, scale, figure) -> None
     _ball_claim(s, reference, equal, p)
     if not pixels:
         return
-    ranked = ", ".join(f"{m} {fmt(error[m])}" for m in sorted(error, key=error.get))
-    best = min(error, key=error.get)
+    _point_to_the_finders(s, ratio)
+    order = sorted(error, key=error.get)
+    ranked = ", ".join(f"{m} {fmt(error[m])}" for m in order)
+    best = order[0]
+    # no standard error is measured for the spot's relMSE: a runner-up within 10 % is called a near tie
+    near = f" (a near tie with {order[1]}: within 10 %, and the spot is small)" \
+        if error[order[1]] < 1.1 * error[best] else ""
     s.claims.append(claim(
-        f"In the caustic spot ({pixels} pixels, {100 * share:.1f} % of the image) {SHORT[best]} wins at equal time: "
-        f"relMSE there (at T) {ranked}. A whole-image mean weighs the spot by its {100 * share:.1f} %: path's "
+        f"In the caustic spot ({pixels} pixels, {100 * share:.1f} % of the image) {SHORT[best]} has the lowest relMSE "
+        f"at equal time{near}: relMSE there (at T) {ranked}. A whole-image mean weighs the spot by its "
+        f"{100 * share:.1f} %: path's "
         f"missing caustic adds only about {fmt(error['path'] * share)} to its whole-image relMSE.",
         "lowest relMSE over the caustic spot at equal time is ptracer or bdpt",
         {f"{m} relMSE": e for m, e in error.items()}, lambda v: min(v, key=v.get).split()[0] in ("ptracer", "bdpt"),
@@ -282,6 +288,15 @@ def _caustic_claim(ctx, s, spec, reference, equal, again, scale, figure) -> None
                   f"{'misses the caustic' if best == 'path' else 'is noisy there'}."))
     s.claims.append(transport_claims.caustic_light_claim(ratio, error))
     figure.caption += " " + s.claims[-1].sentence
+
+
+def _point_to_the_finders(s, ratio: dict) -> None:
+    """glass-caustic's equal-time sentence, when it falls back to whole-image relMSE, names who finds the caustic."""
+    found = ", ".join(f"{SHORT[m]} {fmt(r)}" for m, (r, _) in sorted(ratio.items(), key=lambda kv: -kv[1][0]))
+    for c in s.claims:
+        if c.text.startswith("On glass-caustic (") and c.otherwise:
+            c.otherwise += (f" Who finds the caustic is another question: in its spot, of the reference's light, "
+                            f"{found} (below).")
 
 
 def _caustic_light_claims(s, light: dict, pixels: int) -> None:

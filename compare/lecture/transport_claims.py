@@ -63,7 +63,8 @@ def winner_claim(scene: str, what: str, winner: tuple, value: dict, se: dict, pa
     runner = min(winner, key=value.get)
     at_spp = (f"at equal spp ({spp_top}) {SHORT[spp_best]} is lowest" +
               (f", so {SHORT[runner]} loses on its cost per sample" if spp_best == runner else ""))
-    otherwise = (f"On {scene} ({what}) the expected winner, {expected}, does not win: {outcome[:-1]}; "
+    otherwise = (f"On {scene} ({what}) the expected winner, {expected}, does not win on whole-image relMSE (noise "
+                 f"over the whole image, not who finds the light): {outcome[:-1]}; "
                  f"{SHORT[runner]} is {value[runner] / value[best]:.1f}× worse, at {spps[runner]} spp against "
                  f"{spps[best]}; {at_spp}.")
     return claim(f"On {scene} ({what}) {expected} wins at equal time.", rule, values, predicate, otherwise=otherwise)
