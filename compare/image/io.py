@@ -26,7 +26,7 @@ from local_shading.errors import InputError
 from . import display
 from .pixels import as_image
 
-__all__ = ["IMAGE_CHANNELS", "PNG_COMPRESS_LEVEL", "PNG_LEVELS", "QUOTED_CHARS", "read_exr", "read_image",
+__all__ = ["IMAGE_CHANNELS", "PNG_COMPRESS_LEVEL", "PNG_LEVELS", "png_levels", "QUOTED_CHARS", "read_exr", "read_image",
            "read_render_exr", "srgb", "write_exr", "write_png", "write_render_exr"]
 
 IMAGE_CHANNELS = ("R", "G", "B")
@@ -122,6 +122,11 @@ def srgb(image: np.ndarray, exposure: float = 0.0) -> np.ndarray:
     return display.encode(image, display.Display(exposure, "clip"))
 
 
+def png_levels(encoded) -> np.ndarray:
+    """Display-encoded values in [0, 1] → the 8-bit levels :func:`write_png` writes (rounded to nearest)."""
+    return (np.asarray(encoded, dtype=np.float32) * PNG_LEVELS + 0.5).astype(np.uint8)
+
+
 def write_png(path, image, exposure: float | None = None, encoded: bool = False, shown=None,
               compress_level: int = PNG_COMPRESS_LEVEL) -> Path:
     """Write an 8-bit PNG: ``image`` (linear) through the display (``shown``, else
@@ -140,7 +145,7 @@ def write_png(path, image, exposure: float | None = None, encoded: bool = False,
         if exposure:
             d = display.Display(d.exposure + exposure, d.tonemap)
         values = display.encode(image, d)
-    levels = (values * PNG_LEVELS + 0.5).astype(np.uint8)
+    levels = png_levels(values)
     with atomic.target(path) as tmp:
         if levels.ndim == 3 and levels.shape[2] == 3:
             Image.fromarray(levels).save(tmp, format="png", compress_level=compress_level)

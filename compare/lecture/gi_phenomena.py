@@ -9,7 +9,7 @@ import mitsuba_scenes
 from .. import metrics
 from ..engine import methods as methods_mod
 from ..image import display
-from ..image.io import PNG_LEVELS, write_png
+from ..image.io import PNG_LEVELS, png_levels, write_png
 from . import figures, furnace_chart
 from .claims import claim, fmt
 from .common import command, erode, label, lum, panel, plane, rgb, shadow_mask
@@ -360,7 +360,7 @@ def lamp_pixels(image) -> np.ndarray:
 def white_of_encoded(encoded) -> float:
     """The page's one definition of a white pixel: every channel at the PNG's maximum (255 of 255) after the
     8-bit rounding :func:`~compare.image.io.write_png` applies to the display-encoded values."""
-    levels = (np.clip(np.asarray(encoded, dtype=np.float32), 0, 1) * PNG_LEVELS + 0.5).astype(np.uint8)  # as written
+    levels = png_levels(np.clip(np.asarray(encoded, dtype=np.float32), 0, 1))
     return float(np.all(levels == PNG_LEVELS, axis=2).mean())
 
 

@@ -5,10 +5,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.ndimage import median_filter
 
 from .. import metrics
 from ..image import display
-from ..image.io import PNG_LEVELS
+from ..image.io import png_levels
 from .claims import claim, fmt
 from .common import ball, clipped_share, command, erode, panel, plane, unclipped_ev
 from .formulas import svg
@@ -146,10 +147,8 @@ def speckle_share(image: np.ndarray, mask: np.ndarray, exposure: float = 0.0, st
     than the median of their 5 × 5 neighbourhood. 0 for an empty mask."""
     d = display.current()
     shown = display.encode(image, display.Display(d.exposure + exposure, d.tonemap) if exposure else d)
-    grey = (np.asarray(shown, np.float64) * PNG_LEVELS + 0.5).astype(np.uint8).mean(axis=2)
-    padded = np.pad(grey, 2, mode="edge")
-    h, w = grey.shape
-    around = np.median(np.stack([padded[i:i + h, j:j + w] for i in range(5) for j in range(5)]), axis=0)
+    grey = png_levels(shown).mean(axis=2)
+    around = median_filter(grey, size=5, mode="nearest")     # the image's edge repeated beyond it
     hot = grey - around > step
     return float(hot[mask].mean()) if mask.any() else 0.0
 
