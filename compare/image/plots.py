@@ -16,7 +16,10 @@ draws takes matplotlib from :func:`pyplot`.
 from __future__ import annotations
 
 import functools
+import hashlib
 import importlib.util
+import io
+import pickle
 from pathlib import Path
 
 import numpy as np
@@ -26,7 +29,7 @@ from local_shading import atomic
 
 from . import colourmaps
 
-__all__ = ["convergence_png", "DIRECT_COLOUR", "DPI", "INDIRECT_COLOUR", "ladder_png", "MAP_FONT", "map_png",
+__all__ = ["convergence_png", "DIRECT_COLOUR", "DPI", "figure_digest", "INDIRECT_COLOUR", "ladder_png", "MAP_FONT", "map_png",
            "MAP_MAX_TICKS", "MAP_SIDE", "MAP_TITLE_FONT", "pyplot", "save_figure", "SIGNED_PERCENTILE", "signed_png"]
 
 DPI = 100
@@ -45,6 +48,52 @@ def pyplot():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt     # heavy (~0.4 s to import): only when a figure is drawn
     return plt
+
+
+def figure_digest(fig) -> str | None:
+    """A digest of everything ``fig`` would draw, computed without drawing it; None if it cannot be pickled.
+
+    Drawing (text layout, rasterising, SVG paths) is what a figure costs: a warm report drew the same
+    figures again for ~20 s. The figure's pickle holds its artists, data and styles. Two things in it differ
+    between processes that build the same figure and are left out: the transforms' tables of their parents
+    (keyed by ``id()``; each parent holds its children, so the graph is still all there) and pyplot's figure
+    number (how many figures were open). matplotlib's version and its settings (``rcParams``: fonts,
+    styles) are part of the key.
+
+    Examples
+    --------
+    >>> plt = pyplot()
+    >>> def drawn(y):
+    ...     fig, ax = plt.subplots()
+    ...     ax.plot([0, 1], [0, y])
+    ...     return figure_digest(fig)
+    >>> drawn(1) == drawn(1), drawn(1) == drawn(2)
+    (True, False)
+    """
+    import matplotlib
+    buffer = io.BytesIO()
+    try:
+        _ContentPickler(buffer, protocol=4).dump(fig)
+    except Exception:       # an artist that does not pickle: the figure is drawn every time
+        return None
+    h = hashlib.blake2b(f"{matplotlib.__version__}\n{sorted(matplotlib.rcParams.items())!r}\n".encode(),
+                        digest_size=32)
+    h.update(buffer.getvalue())
+    return h.hexdigest()
+
+
+class _ContentPickler(pickle.Pickler):
+    """A figure's pickle without the state that differs between two processes drawing the same figure."""
+    _VARYING = ("_parents", "_number")
+
+    def reducer_override(self, obj):
+        from matplotlib.figure import Figure
+        from matplotlib.transforms import TransformNode
+        if not isinstance(obj, (TransformNode, Figure)):
+            return NotImplemented
+        reduced = obj.__reduce_ex__(4)
+        state = {k: v for k, v in reduced[2].items() if k not in self._VARYING}
+        return (*reduced[:2], state, *reduced[3:])
 
 
 def save_figure(fig, path, formats=("png",)) -> Path:

@@ -15,6 +15,7 @@ from tqdm import tqdm
 
 from local_shading.errors import InputError
 
+from .. import metrics
 from ..engine.store import Store
 from . import quality as quality_mod
 from .context import Context
@@ -82,9 +83,10 @@ def build(out, quality="standard", sections=None, store: Store | None = None, pr
               bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} Msamples [{elapsed}<{remaining}] {postfix}") as bar:
         ctx = Context(out, q, store, bar=bar)
         built = []
-        for sid in ids:
-            ctx.section = sid
-            built.append(module(sid).build(ctx))
+        with metrics.memo.remembering(store.metrics_root):     # figures and images drawn last time are kept
+            for sid in ids:
+                ctx.section = sid
+                built.append(module(sid).build(ctx))
         bar.update(max(0.0, bar.total - bar.n))
     if manifest is not None:
         manifest.extend(ctx.resolutions)

@@ -144,13 +144,13 @@ class Context:
         return folder
 
     def image(self, stem: str, image: np.ndarray, exposure: float = 0.0, exr: bool = True) -> str:
-        """Write ``stem``.png (sRGB at ``exposure`` EV) and ``stem``.exr; the PNG's path relative to out."""
+        """Write ``stem``.png (sRGB at ``exposure`` EV) and ``stem``.exr (kept from the last build when the pixels,
+        exposure and display are the same: :func:`compare.metrics.memo.drawn`); the PNG's path relative to out."""
         folder = self.folder()
         path = folder / f"{stem}.png"
         if not self.dry:
-            write_png(path, image, exposure=exposure)
-            if exr:
-                write_exr(folder / f"{stem}.exr", np.ascontiguousarray(image, dtype=np.float32), allow_negative=True)
+            metrics.memo.drawn(folder, "lecture image", (np.asarray(image), float(exposure), stem, exr),
+                               lambda: _write_image(folder, stem, image, exposure, exr))
         return path.relative_to(self.out).as_posix()
 
     def path(self, name: str) -> Path:
@@ -208,6 +208,14 @@ def _params_text(spec: SceneSpec) -> str:
 
 def _resolution(spec: SceneSpec) -> tuple[int, int]:
     return mitsuba_scenes.parse_resolution(dict(spec.params).get("resolution", 64))
+
+
+def _write_image(folder: Path, stem: str, image, exposure: float, exr: bool) -> list[Path]:
+    files = [write_png(folder / f"{stem}.png", image, exposure=exposure)]
+    if exr:
+        files.append(write_exr(folder / f"{stem}.exr", np.ascontiguousarray(image, dtype=np.float32),
+                               allow_negative=True))
+    return files
 
 
 def _black(width, height, method, spp, seed) -> Render:

@@ -13,7 +13,8 @@ import numpy as np
 
 from local_shading import atomic
 
-from ..image.plots import pyplot
+from ..image.plots import figure_digest, pyplot
+from ..metrics import memo
 from .model import Figure
 
 __all__ = ["bars", "colourbar_map", "irradiance", "loglog", "plot_figure", "save", "signed_colour", "spectra",
@@ -29,18 +30,27 @@ def plot_figure(ctx, figure_id: str, title: str, png: Path, caption: str = "", a
 
 
 def save(fig, png: Path, formats=("svg",)) -> list[Path]:
-    """``fig`` as ``png`` and beside it in each of ``formats``; the figure is closed."""
-    plt = pyplot()
+    """``fig`` as ``png`` and beside it in each of ``formats``; the figure is closed. Inside the store's memo
+    (:func:`compare.metrics.memo.drawn`, open while the report builds) a figure whose content
+    (:func:`compare.image.plots.figure_digest`) drew these files before, still there unchanged, is not drawn again."""
     png = Path(png)
-    out = []
     try:
-        for suffix in ("png", *formats):
-            path = png.with_suffix("." + suffix)
-            with atomic.target(path) as tmp:
-                fig.savefig(tmp, dpi=150 if suffix == "png" else None, bbox_inches="tight", format=suffix)
-            out.append(path)
+        content = figure_digest(fig)
+        if content is None:
+            return _draw(fig, png, formats)
+        return memo.drawn(png.parent, "lecture figure", (content, png.name, *formats),
+                          lambda: _draw(fig, png, formats))
     finally:
-        plt.close(fig)
+        pyplot().close(fig)
+
+
+def _draw(fig, png: Path, formats) -> list[Path]:
+    out = []
+    for suffix in ("png", *formats):
+        path = png.with_suffix("." + suffix)
+        with atomic.target(path) as tmp:
+            fig.savefig(tmp, dpi=150 if suffix == "png" else None, bbox_inches="tight", format=suffix)
+        out.append(path)
     return out
 
 
