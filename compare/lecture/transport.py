@@ -183,12 +183,14 @@ def _scene(ctx, s, case: Case, budget: Budget) -> None:
         "difference_se": {f"{a}−{b}": v for (a, b), v in pair_se.items()},
         "equal_spp": {"spp": top, "relmse": equal_spp_error}}
     spp_best = min(equal_spp_error, key=equal_spp_error.get)
+    spot = _caustic_spot(ctx, spec, reference, equal, again) if case.scene == "glass-caustic" else None
     s.claims.append(transport_claims.winner_claim(case.scene, case.what, case.winner, equal_error, equal_se, pair_se,
-                                                  spp_best, top, {m: r.spp for m, r in equal.items()}))
+                                                  spp_best, top, {m: r.spp for m, r in equal.items()},
+                                                  aside=_finders(spot[1]) if spot and spot[0].any() else ""))
     s.claims.append(transport_figures.equal_time_claim(case.scene, sampled, models, budget.seconds,
                                                       EQUAL_TIME_FACTOR))
-    if case.scene == "glass-caustic":
-        _caustic_claim(ctx, s, spec, reference, equal, again, scale, figure)
+    if spot is not None:
+        _caustic_claim(ctx, s, spec, reference, equal, spot, scale, figure)
     if case.scene == "door-ajar":
         _door_claim(ctx, s, case, reference, equal, equal_error, figure)
     s.numbers += [(f"{case.scene}: {m}, equal time",
@@ -247,21 +249,29 @@ def _equal_time_figure(ctx, s, case: Case, budget: Budget, reference, noise, equ
     return figure, panels
 
 
-def _caustic_claim(ctx, s, spec, reference, equal, again, scale, figure) -> None:
-    """glass-caustic: the spot the ball focuses onto the floor, in each method's equal-time image: its light
-    (who finds the caustic), its relMSE at T (who wins where the caustic is), and why the two disagree."""
+def _caustic_spot(ctx, spec, reference, equal, again) -> tuple:
+    """glass-caustic: the spot the ball focuses onto the floor (a pixel mask) and each equal-time image's mean
+    there over the reference's, with its standard error (from ``again``, the warm-up renders)."""
     p, n = ctx.positions(spec)
     with np.errstate(invalid="ignore"):
         floor = plane(p, n, 1, 0.0, 1.0)
         spot = floor & (np.hypot(p[:, :, 0] - CAUSTIC_CENTRE[0], p[:, :, 2] - CAUSTIC_CENTRE[2]) < CAUSTIC_RADIUS)
+    images = lambda renders: {m: r.image for m, r in renders.items()}
+    ratio = ctx.measured(lambda: transport_claims.spot_means(reference.image, images(equal), images(again), spot)
+                         if spot.any() else {},
+                         dry={m: (0.0, 0.0) for m in equal})
+    return spot, ratio
+
+
+def _caustic_claim(ctx, s, spec, reference, equal, spot_and_means, scale, figure) -> None:
+    """glass-caustic: the spot's light in each method's equal-time image (who finds the caustic), its relMSE
+    at T (who wins where the caustic is), and why the two disagree."""
+    spot, ratio = spot_and_means
+    p, _ = ctx.positions(spec)
     pixels = int(np.count_nonzero(spot))
     light = {"reference": lum(reference.image, spot), **{m: lum(r.image, spot) for m, r in equal.items()}}
     error = {m: ctx.metric("relmse", reference.image, r.image, mask=spot) * scale[m] if pixels else float("nan")
              for m, r in equal.items()}
-    images = lambda renders: {m: r.image for m, r in renders.items()}
-    ratio = ctx.measured(lambda: transport_claims.spot_means(reference.image, images(equal), images(again), spot)
-                         if pixels else {},
-                         dry={m: (0.0, 0.0) for m in equal})
     share = pixels / spot.size
     s.values["scenes"]["glass-caustic"]["caustic_spot"] = {
         "pixels": pixels, "share": share, "luminance": light, "relmse": error,
@@ -270,7 +280,6 @@ def _caustic_claim(ctx, s, spec, reference, equal, again, scale, figure) -> None
     _ball_claim(s, reference, equal, p)
     if not pixels:
         return
-    _point_to_the_finders(s, ratio)
     order = sorted(error, key=error.get)
     ranked = ", ".join(f"{m} {fmt(error[m])}" for m in order)
     best = order[0]
@@ -290,13 +299,10 @@ def _caustic_claim(ctx, s, spec, reference, equal, again, scale, figure) -> None
     figure.caption += " " + s.claims[-1].sentence
 
 
-def _point_to_the_finders(s, ratio: dict) -> None:
-    """glass-caustic's equal-time sentence, when it falls back to whole-image relMSE, names who finds the caustic."""
+def _finders(ratio: dict) -> str:
+    """glass-caustic's equal-time sentence, when it falls back to whole-image relMSE: who finds the caustic."""
     found = ", ".join(f"{SHORT[m]} {fmt(r)}" for m, (r, _) in sorted(ratio.items(), key=lambda kv: -kv[1][0]))
-    for c in s.claims:
-        if c.text.startswith("On glass-caustic (") and c.otherwise:
-            c.otherwise += (f" Who finds the caustic is another question: in its spot, of the reference's light, "
-                            f"{found} (below).")
+    return f"Who finds the caustic is another question: in its spot, of the reference's light, {found} (below)."
 
 
 def _caustic_light_claims(s, light: dict, pixels: int) -> None:

@@ -35,9 +35,10 @@ def _pairs(values: dict) -> tuple[dict, dict]:
 
 
 def winner_claim(scene: str, what: str, winner: tuple, value: dict, se: dict, pair: dict, spp_best: str,
-                 spp_top: int, spps: dict):
+                 spp_top: int, spps: dict, aside: str = ""):
     """The scene's sentence: who wins at equal time, or which methods tie (a difference within
-    :data:`.equal_time.TIE_Z` standard errors), from the numbers; honest when the expected winner loses."""
+    :data:`.equal_time.TIE_Z` standard errors), from the numbers; honest when the expected winner loses, and
+    then followed by ``aside`` (a sentence on what whole-image relMSE does not say)."""
     tied, order = equal_time.ranked(value, pair)
     best = order[0]
     listed = ", ".join(f"{m} {relmse_text(value[m], se[m])}" for m in order)
@@ -66,7 +67,7 @@ def winner_claim(scene: str, what: str, winner: tuple, value: dict, se: dict, pa
     otherwise = (f"On {scene} ({what}) the expected winner, {expected}, does not win on whole-image relMSE (noise "
                  f"over the whole image, not who finds the light): {outcome[:-1]}; "
                  f"{SHORT[runner]} is {value[runner] / value[best]:.1f}× worse, at {spps[runner]} spp against "
-                 f"{spps[best]}; {at_spp}.")
+                 f"{spps[best]}; {at_spp}." + (f" {aside}" if aside else ""))
     return claim(f"On {scene} ({what}) {expected} wins at equal time.", rule, values, predicate, otherwise=otherwise)
 
 
