@@ -3,7 +3,7 @@ gives, without evaluating the tone curve and the sRGB encoding per pixel.
 
 Under one display (exposure, tone curve) a channel's 8-bit level is a non-decreasing step function
 of its float32 radiance x: level k from the smallest x where the exact pipeline (tone → sRGB →
-``round(255 v)``) reaches k. Those 255 thresholds are found once per display by bisection on the
+the PNG's rounding, :func:`compare.image.io.png_levels`) reaches k. Those 255 thresholds are found once per display by bisection on the
 float32 bit patterns (which order non-negative floats as their values), and the level of every
 pixel is then a table look-up on the top 16 bits of x (the sign, exponent and 7 mantissa bits:
 65 536 buckets, the level at each bucket's smallest value) plus one comparison per threshold that
@@ -20,7 +20,7 @@ import numpy as np
 from local_shading.errors import InputError
 
 from ..image import display
-from ..image.io import PNG_LEVELS
+from ..image.io import PNG_LEVELS, png_levels
 
 __all__ = ["BUCKET_SHIFT", "reference_levels", "to_uint8"]
 
@@ -30,7 +30,7 @@ BUCKET_SHIFT = 16                 # float32 bits >> 16: sign, exponent, 7 mantis
 def reference_levels(values: np.ndarray, shown) -> np.ndarray:
     """The exact levels of float32 ``values`` (any shape): the per-pixel pipeline of compare.image.display."""
     flat = np.asarray(values, dtype=np.float32).reshape(-1, 1, 1).repeat(3, axis=2)
-    return (display.encode(flat, shown) * PNG_LEVELS + 0.5).astype(np.uint8)[:, 0, 0].reshape(np.shape(values))
+    return png_levels(display.encode(flat, shown))[:, 0, 0].reshape(np.shape(values))
 
 
 @functools.lru_cache(maxsize=16)
@@ -66,7 +66,7 @@ def _tables(exposure: float, tonemap: str):
 
 def to_uint8(image: np.ndarray, shown) -> np.ndarray:
     """uint8 pixels of ``image`` (linear radiance, float32) under ``shown``: equal to
-    ``(compare.image.display.encode(image, shown) * 255 + 0.5).astype(uint8)``."""
+    ``compare.image.io.png_levels(compare.image.display.encode(image, shown))``, the levels a PNG of it holds."""
     x = np.ascontiguousarray(image, dtype=np.float32)
     if not np.isfinite(x).all():                       # as compare.image.display: never a silent NaN pixel
         raise InputError(f"display: {int(np.sum(~np.isfinite(x)))} value(s) are NaN or infinite")

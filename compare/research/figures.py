@@ -21,7 +21,7 @@ import numpy as np
 
 from local_shading import atomic
 
-from ..image.io import PNG_LEVELS, write_exr, write_png
+from ..image.io import PNG_LEVELS, png_levels, write_exr, write_png
 from ..image.plots import pyplot
 from ..metrics import maps
 from . import insets as insets_mod
@@ -126,7 +126,7 @@ def grid(path_png: Path, title: str, panels: list, inset, vmax: float) -> list[P
     try:
         # 8-bit RGBA: the PNG's own levels, which the PDF embeds as they are
         levels = np.empty((height, width, 4), dtype=np.uint8)
-        levels[:, :, :3] = picture * PNG_LEVELS + 0.5
+        levels[:, :, :3] = png_levels(picture)
         levels[:, :, 3] = PNG_LEVELS
         picture_artist = fig.figimage(levels, MARGIN_PX["left"], MARGIN_PX["bottom"], origin="upper")
         # an empty axes over the mosaic, in its pixel coordinates: rectangles and labels only
