@@ -533,3 +533,25 @@ def test_the_caustic_scenes_relmse_sentence_names_who_finds_the_caustic(built):
     assert "does not win on whole-image relMSE" in c.sentence and "Who finds the caustic" in c.sentence
     for m, entry in means.items():
         assert f"{transport.SHORT[m]} {fmt(entry['value'])}" in c.sentence
+
+
+def test_the_dim_rooms_are_shown_bright_enough_and_say_what_clips(built):
+    """light-gap and door-ajar: the figure's exposure is the brightest half stop at which ≤ 5 % of the reference's
+    pixels clip (recomputed from its EXR: half a stop more clips more), the PNG is written at it, and the caption's
+    share is the EXR's."""
+    from PIL import Image
+    out, s = built
+    for case in (c for c in transport.CASES if c.clipped):
+        entry = s.values["scenes"][case.scene]
+        reference = read_exr((out / entry["reference"]["image"]).with_suffix(".exr"))
+        y = metrics.luminance(reference)
+        figure = next(f for f in s.figures if f.id == f"{case.scene}-equal-time")
+        ev = figure.exposure
+        share = float((y * 2.0 ** ev > 1.0).mean())
+        assert share <= case.clipped and (ev == 8.0 or float((y * 2.0 ** (ev + 0.5) > 1.0).mean()) > case.clipped)
+        c = _claim(s, f"The {case.scene} row is shown at")
+        assert c.holds and c.values["EV"] == ev and c.values["clipped share"] == pytest.approx(share)
+        assert f"{100 * share:.1f} %" in c.sentence and c.sentence in figure.caption
+        png = np.asarray(Image.open(out / entry["reference"]["image"]).convert("L"))
+        assert float((png == 255).mean()) >= 0.5 * share      # the clipped pixels are white in the picture
+    assert transport.CASES[0].clipped == 0.0                 # the Cornell box keeps the bright end's exposure

@@ -31,7 +31,7 @@ from ..image.io import write_exr, write_png
 from ..studies.analysis import EMITTER_MASK_SPP
 from .quality import Quality
 
-__all__ = ["Context", "exposure_for", "scene_reference"]
+__all__ = ["Context", "exposure_for", "exposure_within", "scene_reference"]
 
 # cost of a sample relative to one of ray casting: global methods follow several bounces
 _COST = {"local": 1.0, "global": 4.0}
@@ -196,6 +196,24 @@ def exposure_for(image: np.ndarray, percentile: float = 99.0) -> float:
     if not top > 1.0:
         return 0.0
     return -math.ceil(2.0 * math.log2(top)) / 2.0
+
+
+def exposure_within(image: np.ndarray, clipped: float) -> float:
+    """The brightest EV, in half stops from −8 to +8, at which at most the fraction ``clipped`` of the image's
+    pixels clip (luminance × 2^EV > 1): a dim room shown bright enough to see, its few brightest pixels
+    (a lamp, the light through a gap) given up to white.
+
+    Examples
+    --------
+    >>> room = np.full((10, 10, 3), 0.01, np.float32)
+    >>> room[0, :5] = 50.0                      # a lamp: 5 % of the pixels
+    >>> exposure_within(room, 0.05), exposure_within(room, 0.0)
+    (6.5, -6.0)
+    """
+    y = metrics.luminance(np.nan_to_num(np.asarray(image, np.float64))).reshape(-1)
+    steps = np.arange(16, -17, -1) / 2.0
+    share = [float(np.mean(y * 2.0 ** ev > 1.0)) for ev in steps]
+    return next((float(ev) for ev, s in zip(steps, share) if s <= clipped), float(steps[-1]))
 
 
 def _noise(ref) -> dict:

@@ -31,7 +31,7 @@ from ..image.plots import pyplot
 from . import equal_time, figures, transport_claims, transport_figures
 from .claims import claim, fmt
 from .common import ball, command, erode, lum, plane
-from .context import exposure_for
+from .context import exposure_for, exposure_within
 from .formulas import svg
 from .model import Figure, Panel, Section
 from .naive_tracer import lens_hits
@@ -51,6 +51,7 @@ EQUAL_TIME_FACTOR = 1.2    # the equal-time claim: each image's sampling time b�
 CAUSTIC_CENTRE = (0.36, 0.0, 0.0)     # glass-caustic: the spot's centre on the floor (measured on bdpt's image)
 CAUSTIC_RADIUS = 0.12
 BALL = ((0.0, 0.5, 0.0), 0.5)          # glass-caustic's ball: centre, radius
+DIM_ROOM_CLIPPED = 0.05   # light-gap, door-ajar: at the bright end's exposure the room is black (−3 EV)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -60,6 +61,7 @@ class Case:
     reference: str         # a method that converges on the scene
     winner: tuple          # the methods expected to win at equal time (any of them)
     params: tuple = ()     # (name, value) scene parameters
+    clipped: float = 0.0   # a dim room: the share of pixels its figure gives up to white so the room shows
 
 
 CASES = (Case("cornell-box", "an open room lit by a ceiling lamp", "path", ("path",)),
@@ -67,10 +69,11 @@ CASES = (Case("cornell-box", "an open room lit by a ceiling lamp", "path", ("pat
          # the lamp faces the wall next door: only light that bounced there comes through the slit (Veach's
          # door ajar), which a path tracer's light samples from the room never reach
          Case("light-gap", "light through a gap from a lamp facing a wall next door", "bdpt", ("bdpt",),
-              (("lamp_facing", "wall"),)),
+              (("lamp_facing", "wall"),), clipped=DIM_ROOM_CLIPPED),
          # Veach's door scene: path tracing rarely finds the gap, light tracing is noisy on the glossy floor
          # and balls the camera sees; bdpt joins an eye path off the gloss to a light path through the gap
-         Case("door-ajar", "light through a door left ajar onto glossy surfaces", "bdpt", ("bdpt",)))
+         Case("door-ajar", "light through a door left ajar onto glossy surfaces", "bdpt", ("bdpt",),
+              clipped=DIM_ROOM_CLIPPED))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -232,7 +235,7 @@ def _equal_time_figure(ctx, s, case: Case, budget: Budget, reference, noise, equ
     """The images at equal sampling time beside the reference, each with its relMSE at the budget ± its
     standard error; returns (the figure, its panels, the reference's first)."""
     stem = case.scene
-    ev = exposure_for(reference.image, 99.0)
+    ev = exposure_within(reference.image, case.clipped) if case.clipped else exposure_for(reference.image, 99.0)
     panels = [Panel(ctx.image(f"{stem}-reference", reference.image, ev),
                     f"reference: {case.reference}", f"{reference.spp} spp · {reference.seconds:.2f} s")]
     for method, r in equal.items():
@@ -245,6 +248,10 @@ def _equal_time_figure(ctx, s, case: Case, budget: Budget, reference, noise, equ
                             f"{fmt(noise['relmse'])} (from its two halves; differences below it are not "
                             f"differences). Each method's spp is T / b from its measured CPU time per sample b; "
                             "its fixed cost per render is stated apart. " + RELMSE_NOTE)
+    if case.clipped:
+        s.claims.append(transport_claims.dim_room_claim(case.scene, ev, ctx.measured(
+            lambda: float((metrics.luminance(reference.image) * 2.0 ** ev > 1.0).mean()), dry=0.0), case.clipped))
+        figure.caption += " " + s.claims[-1].sentence
     s.figures.append(figure)
     return figure, panels
 

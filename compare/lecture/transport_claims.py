@@ -14,7 +14,7 @@ from .. import metrics
 from . import equal_time
 from .claims import claim, fmt
 
-__all__ = ["caustic_light_claim", "door_claim", "FIREFLY_SHARE", "relmse_text", "SHORT", "spot_means", "winner_claim",
+__all__ = ["caustic_light_claim", "dim_room_claim", "door_claim", "FIREFLY_SHARE", "relmse_text", "SHORT", "spot_means", "winner_claim",
            "WORST_PIXELS"]
 
 SHORT = {"ptracer": "forward (ptracer)", "path": "backward (path)", "bdpt": "bidirectional (bdpt)"}
@@ -69,6 +69,15 @@ def winner_claim(scene: str, what: str, winner: tuple, value: dict, se: dict, pa
                  f"{SHORT[runner]} is {value[runner] / value[best]:.1f}× worse, at {spps[runner]} spp against "
                  f"{spps[best]}; {at_spp}." + (f" {aside}" if aside else ""))
     return claim(f"On {scene} ({what}) {expected} wins at equal time.", rule, values, predicate, otherwise=otherwise)
+
+
+def dim_room_claim(scene: str, ev: float, share: float, clipped: float):
+    """light-gap, door-ajar: the row is shown bright enough to see the room, at the cost of its brightest pixels."""
+    return claim(
+        f"The {scene} row is shown at {ev:+g} EV so that the dim room shows, not only the light through the gap: "
+        f"{100 * share:.1f} % of the reference's pixels, its brightest, clip to white.",
+        f"at most {100 * clipped:g} % of the reference's pixels clip at the figure's exposure",
+        {"EV": ev, "clipped share": share}, lambda v: v["clipped share"] <= clipped)
 
 
 def spot_means(reference, images: dict, again: dict, spot) -> dict:
