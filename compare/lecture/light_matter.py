@@ -7,7 +7,7 @@ import numpy as np
 import mitsuba_scenes
 
 from ..image.plots import pyplot
-from . import figures, wavelength
+from . import dispersion, figures, wavelength
 from .claims import claim, fmt
 from .common import ball, command, label, lum, panel, rgb
 from .formulas import svg
@@ -47,10 +47,12 @@ def build(ctx) -> Section:
         "produce it — the figure is computed from the wave equation's far-field solution, not rendered."])
     s.formulas = [("law of reflection", svg(r"\theta_r = \theta_i")),
                   ("Snell's law", svg(r"n_1 \sin\theta_1 = n_2 \sin\theta_2")),
+                  ("dispersion (Sellmeier)", svg(r"n^2(\lambda) = 1 + \sum_i \frac{B_i\,\lambda^2}{\lambda^2 - C_i}")),
                   ("single slit (Fraunhofer)", svg(r"I(\theta) = I_0\,\mathrm{sinc}^2\!\left(\frac{\pi a \sin\theta}{\lambda}\right)"))]
 
     _absorption(ctx, s)
     _reflection(ctx, s)
+    s.claims.append(dispersion.dispersion_claim())
     _diffraction(ctx, s)
     s.commands = [command("render apple --method local --set light_colour=0,1,1 -o apple-red-free.exr"),
                   command("compare mirror-and-glass --methods local,whitted")]
