@@ -269,6 +269,24 @@ def photo_sentence(white: dict, median: dict) -> str:
             "off instead of cutting them.")
 
 
+def _srgb_step(s) -> None:
+    """The last step of the camera response: the display's sRGB encoding ("gamma"), with the levels it gives."""
+    levels = lambda x, linear=False: int(png_levels(np.float32(x) if linear else display.encode(
+        np.full((1, 1, 3), x, np.float32), display.Display(0.0, "clip"))[0, 0, 0]))
+    values = {"mid grey, sRGB": levels(0.18), "mid grey, linear": levels(0.18, True),
+              "x = 0.1, sRGB": levels(0.1), "x = 0.1, linear": levels(0.1, True)}
+    s.formulas.append(("sRGB encoding (the display's gamma)",
+                       svg(r"V = 12.92\,x \;(x \leq 0.0031308),\quad V = 1.055\,x^{1/2.4} - 0.055")))
+    s.claims.append(claim(
+        "After the tone curve comes the last step of the camera response, the display's sRGB encoding (what "
+        "'gamma' means here): it spends the 256 levels of a PNG where the eye tells them apart. Mid grey "
+        f"(radiance 0.18 of white) is stored as level {values['mid grey, sRGB']}, not the "
+        f"{values['mid grey, linear']} a linear file would give it, and the darkest tenth of the range (x ≤ 0.1) "
+        f"gets {values['x = 0.1, sRGB'] + 1} levels instead of {values['x = 0.1, linear'] + 1}.",
+        "sRGB gives the dark end more levels than a linear encoding", values,
+        lambda v: v["mid grey, sRGB"] > v["mid grey, linear"] and v["x = 0.1, sRGB"] > v["x = 0.1, linear"]))
+
+
 def _tone_curves(ctx, s) -> None:
     """The tone curves drawn as curves (radiance → display value), then applied to one scene whose
     radiances span decades, with the share of pixels each curve shows as white."""
@@ -332,6 +350,7 @@ def _photographs(ctx, s, path_render, local_render) -> None:
         lambda v: v[f"median clip {low:+g} EV"] < v[f"median clip {mid:+g} EV"] < v[f"median clip {top:+g} EV"]
         and v[f"clip {top:+g} EV"] > 5 * v[f"clip {low:+g} EV"] and v[f"aces {top:+g} EV"] < 0.5 * v[f"clip {top:+g} EV"]))
     _tone_curves(ctx, s)
+    _srgb_step(s)
     rows = ctx.measured(lambda: metrics.flip_after_display(path_render.image, local_render.image), dry=[])
     s.numbers += [(f"FLIP local vs path after {r['display']} ({FURNACE_SCENE})",
                    fmt(r.get("flip_ldr", r.get("flip_hdr", float("nan")))), flip_detail(r, path_render, local_render))
