@@ -296,6 +296,10 @@ def _split_claim(s: Section, scene: str, split) -> None:
 
 def build(ctx) -> Section:
     s = Section("path-by-path", "2b", "The gap, path by path: which light local illumination misses", [
+        "Read this first: the light local illumination misses is split into named kinds of light path (colour "
+        "bleeding, caustics, what mirrors show …), and for each kind the section says whether a method renders "
+        "it, misses it, or renders part of it. The fit behind those verdicts (e_c and its standard error) is there "
+        "to check them and can be skipped on a first reading.",
         "A light path is written from the light to the eye: L, then one letter per bounce — D diffuse, G glossy, "
         "S specular (a mirror or glass) — then E. The Phong model computes L[DG]E: light that met one surface. "
         "Everything else is what local illumination misses, and it comes in kinds a student can name.",

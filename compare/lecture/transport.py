@@ -106,6 +106,10 @@ def method_text(method: str) -> str:
 def build(ctx) -> Section:
     budget = BUDGETS[ctx.quality.name] if ctx.quality.name in BUDGETS else BUDGETS["standard"]
     s = Section("transport", 10, "Forward, backward, bidirectional: the three directions of ray tracing", [
+        "Read this first: backward tracing (from the eye) cannot find a caustic cast by a point light, forward "
+        "tracing (from the lamp) cannot see a mirror or glass, and bidirectional tracing joins both ends, which "
+        "pays where light squeezes through a gap. The rest of the section measures each of these; its accounting "
+        "of costs and standard errors is there to check the sentences and can be skipped on a first reading.",
         "Light can be traced forward, from the lights (light tracing), backward, from the eye (path tracing), or "
         "from both ends, joined in the middle (bidirectional path tracing). Each finds some light easily and some "
         "light hardly at all: backward tracing cannot end a path on a point light seen through glass, forward "
