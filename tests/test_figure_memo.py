@@ -114,3 +114,22 @@ def test_a_lecture_image_is_written_again_only_when_its_pixels_or_exposure_chang
         ctx.image("a", image * 2, exposure=1.0)
         assert writes == ["a", "a", "a"]
     assert (tmp_path / "out" / "phong-terms" / "a.exr").is_file()
+
+
+def test_a_formula_is_typeset_once_per_machine_and_read_back_as_it_was(tmp_path, monkeypatch):
+    from compare.lecture import formulas
+    monkeypatch.setenv("LIGHTGAP_CACHE_DIR", str(tmp_path))
+    formulas.svg.cache_clear()
+    tex = r"I = k_a I_a + k_d \max(L\cdot N, 0)"
+    first = formulas.svg(tex)
+    assert formulas.tex_of(first) == tex and len(list((tmp_path / "formulas").glob("*.svg"))) == 1
+    formulas.svg.cache_clear()                         # a new process: only the folder is left
+
+    def refuse(*args):
+        raise AssertionError("typeset again although kept")
+    monkeypatch.setattr(formulas, "_typeset", refuse)
+    assert formulas.svg(tex) == first
+    formulas.svg.cache_clear()
+    with pytest.raises(AssertionError):                # another size is another picture
+        formulas.svg(tex, 12.0)
+    formulas.svg.cache_clear()

@@ -9,18 +9,43 @@ page copies it on a click) — and :func:`tex_of` reads it back for the page's v
 
 from __future__ import annotations
 
+import contextlib
 import functools
-import io
-
+import hashlib
 import html
+import io
 import re
+from pathlib import Path
+
+from local_shading import atomic
 
 __all__ = ["svg", "tex_of"]
 
 
 @functools.lru_cache(maxsize=None)
 def svg(tex: str, size: float = 15.0) -> str:
-    """SVG of ``tex`` (mathtext syntax, one line, without the surrounding $)."""
+    """SVG of ``tex`` (mathtext syntax, one line, without the surrounding $), typeset once per machine: kept
+    in lightgap's cache folder (``formulas/``) under a digest of the source, the size, this module and
+    matplotlib's version and settings, so a warm report typesets nothing (~50 ms a formula)."""
+    import matplotlib     # heavy (~0.4 s to import): only when a figure is drawn
+    key = hashlib.blake2b(repr((tex, size, matplotlib.__version__, sorted(matplotlib.rcParams.items()))).encode()
+                          + Path(__file__).read_bytes(), digest_size=20).hexdigest()
+    kept = _folder() / f"{key}.svg"
+    with contextlib.suppress(OSError, UnicodeDecodeError):
+        return kept.read_text(encoding="utf-8")
+    text = _typeset(tex, size)
+    with contextlib.suppress(OSError):
+        with atomic.open_text(kept) as f:
+            f.write(text)
+    return text
+
+
+def _folder() -> Path:
+    from local_shading.backend import cache_dir
+    return cache_dir() / "formulas"
+
+
+def _typeset(tex: str, size: float) -> str:
     import matplotlib     # heavy (~0.4 s to import): only when a figure is drawn
     matplotlib.use("Agg")
     from matplotlib.figure import Figure     # heavy (~0.4 s to import): only when a figure is drawn
