@@ -30,7 +30,7 @@ from local_shading import atomic
 from . import colourmaps
 
 __all__ = ["convergence_png", "DIRECT_COLOUR", "DPI", "figure_digest", "INDIRECT_COLOUR", "ladder_png", "MAP_FONT", "map_png",
-           "MAP_MAX_TICKS", "MAP_SIDE", "MAP_TITLE_FONT", "pyplot", "save_figure", "SIGNED_PERCENTILE", "signed_png"]
+           "MAP_MAX_TICKS", "MAP_SIDE", "matplotlib_settings", "MAP_TITLE_FONT", "pyplot", "save_figure", "SIGNED_PERCENTILE", "signed_png"]
 
 DPI = 100
 SIGNED_PERCENTILE = 98.0       # the signed map's colour range: robust to a few emitter-edge pixels
@@ -70,16 +70,22 @@ def figure_digest(fig) -> str | None:
     >>> drawn(1) == drawn(1), drawn(1) == drawn(2)
     (True, False)
     """
-    import matplotlib
     buffer = io.BytesIO()
     try:
         _ContentPickler(buffer, protocol=4).dump(fig)
     except Exception:       # an artist that does not pickle: the figure is drawn every time
         return None
-    h = hashlib.blake2b(f"{matplotlib.__version__}\n{sorted(matplotlib.rcParams.items())!r}\n".encode(),
-                        digest_size=32)
+    h = hashlib.blake2b(matplotlib_settings().encode(), digest_size=32)
     h.update(buffer.getvalue())
     return h.hexdigest()
+
+
+def matplotlib_settings() -> str:
+    """matplotlib's version and every setting (``rcParams``) as text, for keys of what it draws. The stored
+    values are read as they are: ``rcParams[...]`` would resolve the backend (~50 ms) on each read."""
+    import matplotlib
+    params = matplotlib.rcParams
+    return f"{matplotlib.__version__}\n{sorted((k, dict.__getitem__(params, k)) for k in params.keys())!r}\n"
 
 
 class _ContentPickler(pickle.Pickler):

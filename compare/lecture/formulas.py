@@ -19,6 +19,8 @@ from pathlib import Path
 
 from local_shading import atomic
 
+from ..image.plots import matplotlib_settings
+
 __all__ = ["svg", "tex_of"]
 
 
@@ -27,9 +29,8 @@ def svg(tex: str, size: float = 15.0) -> str:
     """SVG of ``tex`` (mathtext syntax, one line, without the surrounding $), typeset once per machine: kept
     in lightgap's cache folder (``formulas/``) under a digest of the source, the size, this module and
     matplotlib's version and settings, so a warm report typesets nothing (~50 ms a formula)."""
-    import matplotlib     # heavy (~0.4 s to import): only when a figure is drawn
-    key = hashlib.blake2b(repr((tex, size, matplotlib.__version__, sorted(matplotlib.rcParams.items()))).encode()
-                          + Path(__file__).read_bytes(), digest_size=20).hexdigest()
+    key = hashlib.blake2b(repr((tex, size, matplotlib_settings())).encode() + Path(__file__).read_bytes(),
+                          digest_size=20).hexdigest()
     kept = _folder() / f"{key}.svg"
     with contextlib.suppress(OSError, UnicodeDecodeError):
         return kept.read_text(encoding="utf-8")
