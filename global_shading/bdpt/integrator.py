@@ -103,7 +103,9 @@ class BDPT(mi.SamplingIntegrator):
      * - pass_bytes
        - |int|
        - Memory budget of one pass's per-sample outputs, in bytes; >= 65536 (a pass of the unrolled
-         kernel holds at least one sample of every pixel; one of ``loop`` whole samples, ~7 KiB each). A render whose estimated memory (kernel, pass, film) exceeds half the
+         kernel holds at least one sample of every pixel; one of ``loop`` whole samples, ~7.6 KiB each
+         unbounded, 120 B for each light vertex a sample can store at a finite depth: max_depth − 1).
+         A render whose estimated memory (kernel, pass, film) exceeds half the
          memory available is refused before anything is allocated. (Default: 2^28)
 
     .. code-block:: python
@@ -142,8 +144,8 @@ class BDPT(mi.SamplingIntegrator):
         max_depth splats the film position, the mask and the splat channels (4 bytes each), and
         the sampler state; ``loop`` as in :meth:`channels`."""
         if self.loop or loop:
-            from .loop import BYTES_PER_SAMPLE
-            return BYTES_PER_SAMPLE
+            from .loop import bytes_per_sample
+            return bytes_per_sample(self.max_depth)
         n_cam, n_light = self.channels()
         return 4 * (n_cam + self.max_depth * (3 + n_light)) + 16
 

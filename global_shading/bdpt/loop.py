@@ -25,7 +25,9 @@ rays that escape find it (s = 0, weight 1 seen directly, else against next-event
 subpaths), as in SmallVCM's background light.
 
 A light subpath longer than ``LIGHT_VERTICES`` is cut there: strategies with more light vertices are
-missing, light whose share is below ρ^64 for albedo ρ (6·10⁻⁷ at ρ = 0.8).
+missing, light whose share is below ρ^64 for albedo ρ (6·10⁻⁷ at ρ = 0.8). At a finite max_depth k a sample
+stores at most k − 1 light vertices (:func:`light_slots`): its arrays are that long, not ``LIGHT_VERTICES``,
+so a pass holds more samples (the slot count is an opaque value: no kernel per depth).
 
 References
 ----------
@@ -46,13 +48,24 @@ LIGHT_VERTICES = 64
 UNBOUNDED = 1 << 30     # max_depth = −1: the walks end by Russian roulette alone
 
 
+def light_slots(max_depth: int) -> int:
+    """Light vertices a sample can store: y₁ … y_{k−1} at max_depth k (y_j joined to the camera is j + 1
+    segments), at most ``LIGHT_VERTICES`` (and all of them for −1); at least 1, an array's smallest."""
+    return LIGHT_VERTICES if max_depth == -1 else max(1, min(LIGHT_VERTICES, max_depth - 1))
+
+
+def bytes_per_sample(max_depth: int) -> int:
+    """Memory of one sample in a pass: its light vertices and splats (24 + 6 words a slot), camera sums, rng."""
+    return 4 * (light_slots(max_depth) * (24 + 6) + 8) + 16
+
+
 def mis(x):
     """The power heuristic's x^β."""
     return x ** BETA
 
 
 class LightVertex:
-    """A stored light vertex y_j (j ≥ 1), for every sample and j: flat arrays of n · LIGHT_VERTICES."""
+    """A stored light vertex y_j (j ≥ 1), for every sample and j: flat arrays of n · slots (:func:`light_slots`)."""
     DRJIT_STRUCT = {"p": mi.Point3f, "n": mi.Normal3f, "sh_n": mi.Normal3f, "sh_s": mi.Vector3f, "uv": mi.Point2f,
                     "wi": mi.Vector3f,
                     "bsdf": mi.UInt32, "beta": mi.Spectrum, "dvcm": mi.Float, "dvc": mi.Float, "valid": mi.Bool}
@@ -108,8 +121,9 @@ def _roulette(rng, beta, eta, depth, rr_depth, active, scale=1.0):
     return dr.select(roulette, beta * dr.rcp(q), beta), active & survive
 
 
-def light_walk(scene, sensor, table, rng, n, max_depth, rr_depth, inv_spp):
-    """Trace every sample's light subpath; returns its (LightVertex, Splat) arrays of n · LIGHT_VERTICES and
+def light_walk(scene, sensor, table, rng, n, slots, max_depth, rr_depth, inv_spp):
+    """Trace every sample's light subpath; returns its (LightVertex, Splat) arrays of n · ``slots`` (a Python int,
+    ≤ ``LIGHT_VERTICES``; the walk stops there) and
     each sample's number of light vertices reached (those without a smooth BSDF are stored invalid) and the
     random number generator as the walk left it."""
     index, selection_weight, _ = scene.sample_emitter(rng.next_float32())
@@ -133,9 +147,10 @@ def light_walk(scene, sensor, table, rng, n, max_depth, rr_depth, inv_spp):
     seen = _emitter_to_camera(scene, sensor, table, emitter, ps, selection_weight, delta_light | infinite, rng,
                               inv_spp)
     # not zeroed: every walk writes its slots 0 … light_count − 1, and nothing reads the others
-    vertices = dr.empty(LightVertex, n * LIGHT_VERTICES)
-    splats = dr.empty(Splat, n * LIGHT_VERTICES)
-    lane = dr.arange(mi.UInt32, n) * LIGHT_VERTICES
+    vertices = dr.empty(LightVertex, n * slots)
+    splats = dr.empty(Splat, n * slots)
+    stride = dr.opaque(mi.UInt32, slots)
+    lane = dr.arange(mi.UInt32, n) * stride
     depth = mi.UInt32(0)
     prev = mi.Point3f(ps.p)
     eta = mi.Float(1.0)
@@ -161,7 +176,7 @@ def light_walk(scene, sensor, table, rng, n, max_depth, rr_depth, inv_spp):
         depth = depth + 1
         beta, active = _roulette(rng, beta, eta, depth, rr_depth, valid & dr.any(beta != 0), scale)
         # the next vertex y_{depth+1} and the camera make depth + 2 segments
-        return rng, si.spawn_ray(wo), si.p, beta, eta, dvcm, dvc, depth, active & (depth < LIGHT_VERTICES) \
+        return rng, si.spawn_ray(wo), si.p, beta, eta, dvcm, dvc, depth, active & (depth < stride) \
             & (depth + 2 <= max_depth)
 
     state = dr.while_loop(state=(rng, ray, prev, beta, eta, dvcm, dvc, depth, active),
@@ -205,10 +220,11 @@ def _to_camera(scene, sensor, si, bsdf, v, active, rng, inv_spp) -> Splat:
     return splat
 
 
-def camera_walk(scene, sensor, table, rng, ray, vertices, light_count, max_depth, rr_depth) -> mi.Spectrum:
-    """Trace every sample's camera subpath and connect each vertex by every strategy; returns Σ w C."""
+def camera_walk(scene, sensor, table, rng, ray, vertices, light_count, slots, max_depth, rr_depth) -> mi.Spectrum:
+    """Trace every sample's camera subpath and connect each vertex by every strategy (its light vertices in
+    ``slots`` a sample); returns Σ w C."""
     n = dr.width(light_count)
-    lane = dr.arange(mi.UInt32, n) * LIGHT_VERTICES
+    lane = dr.arange(mi.UInt32, n) * dr.opaque(mi.UInt32, slots)
     L, beta = mi.Spectrum(0.0), mi.Spectrum(1.0)
     eta, dvcm, dvc = mi.Float(1.0), mi.Float(0.0), mi.Float(0.0)
     depth, prev, active = mi.UInt32(0), mi.Point3f(ray.o), mi.Bool(True)
@@ -323,7 +339,7 @@ def _joins(scene, si, bsdf, beta, dvcm, dvc, vertices, lane, light_count, active
     return total
 
 
-BYTES_PER_SAMPLE = 4 * (LIGHT_VERTICES * (24 + 6) + 8) + 16   # light vertices and splats, camera sums, rng
+BYTES_PER_SAMPLE = bytes_per_sample(-1)   # unbounded: LIGHT_VERTICES slots
 
 
 def render(scene, sensor, table, film, spp: int, seed: int, max_depth: int, rr_depth: int, pass_bytes: int) -> None:
@@ -331,7 +347,7 @@ def render(scene, sensor, table, film, spp: int, seed: int, max_depth: int, rr_d
     each pass as many consecutive samples (numbered pixel · spp + j) as ``pass_bytes`` holds."""
     width, height = (int(v) for v in sensor.film().crop_size())
     total = width * height * spp
-    lanes = max(1, min(total, pass_bytes // BYTES_PER_SAMPLE))
+    lanes = max(1, min(total, pass_bytes // bytes_per_sample(max_depth)))
     for start in range(0, total, lanes):
         _render_pass(scene, sensor, table, film, width, height, spp, seed, start, min(lanes, total - start),
                      max_depth, rr_depth)
@@ -350,21 +366,24 @@ def _render_pass(scene, sensor, table, film, width, height, spp, seed, start, n,
     scale = dr.rcp(mi.Vector2f(dr.opaque(mi.Float, width), dr.opaque(mi.Float, height)))
     ray, _ = sensor.sample_ray(0.0, rng.next_float32(), pos_f * scale, mi.Point2f(0.5))
     inv_spp = dr.opaque(mi.Float, 1.0 / spp)
+    slots = light_slots(max_depth)
     max_depth = dr.opaque(mi.UInt32, UNBOUNDED if max_depth == -1 else max_depth)
     # while_loop hands back its final state: the camera walk goes on with the light walk's generator
-    vertices, splats, light_count, rng, seen = light_walk(scene, sensor, table, rng, n, max_depth, rr_depth, inv_spp)
+    vertices, splats, light_count, rng, seen = light_walk(scene, sensor, table, rng, n, slots, max_depth, rr_depth,
+                                                         inv_spp)
     dr.eval(vertices, splats, light_count, rng, seen)
-    L = camera_walk(scene, sensor, table, rng, ray, vertices, light_count, max_depth, rr_depth)
+    L = camera_walk(scene, sensor, table, rng, ray, vertices, light_count, slots, max_depth, rr_depth)
     dr.eval(L)
     film.put_splat(film.landing(seen.uv), [seen.value[i] for i in range(3)])   # 0 where it lands nowhere
-    _put_splats(film, splats, light_count)
+    _put_splats(film, splats, light_count, slots)
     film.put_camera(pixel, pos_f, [L[0], L[1], L[2], mi.Float(1.0)])
 
 
-def _put_splats(film, splats, light_count) -> None:
+def _put_splats(film, splats, light_count, slots) -> None:
     """Hand the film only the splats that land (slots a walk wrote and whose join to the camera held)."""
     slot = dr.arange(mi.UInt32, dr.width(splats.valid))
-    written = (slot % LIGHT_VERTICES) < dr.gather(mi.UInt32, light_count, slot // LIGHT_VERTICES)
+    stride = dr.opaque(mi.UInt32, slots)
+    written = (slot % stride) < dr.gather(mi.UInt32, light_count, slot // stride)
     keep = dr.compress(dr.select(written, splats.valid, False))
     uv = dr.gather(mi.Point2f, splats.uv, keep)
     value = dr.gather(mi.Spectrum, splats.value, keep)
