@@ -122,10 +122,9 @@ def _roulette(rng, beta, eta, depth, rr_depth, active, scale=1.0):
 
 
 def light_walk(scene, sensor, table, rng, n, slots, max_depth, rr_depth, inv_spp):
-    """Trace every sample's light subpath; returns its (LightVertex, Splat) arrays of n · ``slots`` (a Python int,
-    ≤ ``LIGHT_VERTICES``; the walk stops there) and
-    each sample's number of light vertices reached (those without a smooth BSDF are stored invalid) and the
-    random number generator as the walk left it."""
+    """Trace every sample's light subpath; returns its (LightVertex, Splat) arrays of n · ``slots`` (the walk stops
+    there), each sample's number of light vertices reached (those without a smooth BSDF are stored invalid)
+    and the random number generator as the walk left it."""
     index, selection_weight, _ = scene.sample_emitter(rng.next_float32())
     emitter = dr.gather(mi.EmitterPtr, scene.emitters_dr(), index)
     u_pos = mi.Point2f(rng.next_float32(), rng.next_float32())
