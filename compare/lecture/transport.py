@@ -31,7 +31,7 @@ from ..image.plots import pyplot
 from . import equal_time, figures, transport_claims, transport_figures
 from .claims import claim, fmt
 from .common import ball, command, erode, lum, plane
-from .context import exposure_for
+from .context import exposure_for, exposure_within
 from .formulas import svg
 from .model import Figure, Panel, Section
 from .naive_tracer import lens_hits
@@ -51,6 +51,7 @@ EQUAL_TIME_FACTOR = 1.2    # the equal-time claim: each image's sampling time b�
 CAUSTIC_CENTRE = (0.36, 0.0, 0.0)     # glass-caustic: the spot's centre on the floor (measured on bdpt's image)
 CAUSTIC_RADIUS = 0.12
 BALL = ((0.0, 0.5, 0.0), 0.5)          # glass-caustic's ball: centre, radius
+DIM_ROOM_CLIPPED = 0.05   # light-gap, door-ajar: at the bright end's exposure the room is black (−3 EV)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -60,6 +61,7 @@ class Case:
     reference: str         # a method that converges on the scene
     winner: tuple          # the methods expected to win at equal time (any of them)
     params: tuple = ()     # (name, value) scene parameters
+    clipped: float = 0.0   # a dim room: the share of pixels its figure gives up to white so the room shows
 
 
 CASES = (Case("cornell-box", "an open room lit by a ceiling lamp", "path", ("path",)),
@@ -67,10 +69,11 @@ CASES = (Case("cornell-box", "an open room lit by a ceiling lamp", "path", ("pat
          # the lamp faces the wall next door: only light that bounced there comes through the slit (Veach's
          # door ajar), which a path tracer's light samples from the room never reach
          Case("light-gap", "light through a gap from a lamp facing a wall next door", "bdpt", ("bdpt",),
-              (("lamp_facing", "wall"),)),
+              (("lamp_facing", "wall"),), clipped=DIM_ROOM_CLIPPED),
          # Veach's door scene: path tracing rarely finds the gap, light tracing is noisy on the glossy floor
          # and balls the camera sees; bdpt joins an eye path off the gloss to a light path through the gap
-         Case("door-ajar", "light through a door left ajar onto glossy surfaces", "bdpt", ("bdpt",)))
+         Case("door-ajar", "light through a door left ajar onto glossy surfaces", "bdpt", ("bdpt",),
+              clipped=DIM_ROOM_CLIPPED))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -183,12 +186,14 @@ def _scene(ctx, s, case: Case, budget: Budget) -> None:
         "difference_se": {f"{a}−{b}": v for (a, b), v in pair_se.items()},
         "equal_spp": {"spp": top, "relmse": equal_spp_error}}
     spp_best = min(equal_spp_error, key=equal_spp_error.get)
+    spot = _caustic_spot(ctx, spec, reference, equal, again) if case.scene == "glass-caustic" else None
     s.claims.append(transport_claims.winner_claim(case.scene, case.what, case.winner, equal_error, equal_se, pair_se,
-                                                  spp_best, top, {m: r.spp for m, r in equal.items()}))
+                                                  spp_best, top, {m: r.spp for m, r in equal.items()},
+                                                  aside=_finders(spot[1]) if spot and spot[0].any() else ""))
     s.claims.append(transport_figures.equal_time_claim(case.scene, sampled, models, budget.seconds,
                                                       EQUAL_TIME_FACTOR))
-    if case.scene == "glass-caustic":
-        _caustic_claim(ctx, s, spec, reference, equal, again, scale, figure)
+    if spot is not None:
+        _caustic_claim(ctx, s, spec, reference, equal, spot, scale, figure)
     if case.scene == "door-ajar":
         _door_claim(ctx, s, case, reference, equal, equal_error, figure)
     s.numbers += [(f"{case.scene}: {m}, equal time",
@@ -230,7 +235,7 @@ def _equal_time_figure(ctx, s, case: Case, budget: Budget, reference, noise, equ
     """The images at equal sampling time beside the reference, each with its relMSE at the budget ± its
     standard error; returns (the figure, its panels, the reference's first)."""
     stem = case.scene
-    ev = exposure_for(reference.image, 99.0)
+    ev = exposure_within(reference.image, case.clipped) if case.clipped else exposure_for(reference.image, 99.0)
     panels = [Panel(ctx.image(f"{stem}-reference", reference.image, ev),
                     f"reference: {case.reference}", f"{reference.spp} spp · {reference.seconds:.2f} s")]
     for method, r in equal.items():
@@ -243,25 +248,37 @@ def _equal_time_figure(ctx, s, case: Case, budget: Budget, reference, noise, equ
                             f"{fmt(noise['relmse'])} (from its two halves; differences below it are not "
                             f"differences). Each method's spp is T / b from its measured CPU time per sample b; "
                             "its fixed cost per render is stated apart. " + RELMSE_NOTE)
+    if case.clipped:
+        s.claims.append(transport_claims.dim_room_claim(case.scene, ev, ctx.measured(
+            lambda: float((metrics.luminance(reference.image) * 2.0 ** ev > 1.0).mean()), dry=0.0), case.clipped))
+        figure.caption += " " + s.claims[-1].sentence
     s.figures.append(figure)
     return figure, panels
 
 
-def _caustic_claim(ctx, s, spec, reference, equal, again, scale, figure) -> None:
-    """glass-caustic: the spot the ball focuses onto the floor, in each method's equal-time image: its light
-    (who finds the caustic), its relMSE at T (who wins where the caustic is), and why the two disagree."""
+def _caustic_spot(ctx, spec, reference, equal, again) -> tuple:
+    """glass-caustic: the spot the ball focuses onto the floor (a pixel mask) and each equal-time image's mean
+    there over the reference's, with its standard error (from ``again``, the warm-up renders)."""
     p, n = ctx.positions(spec)
     with np.errstate(invalid="ignore"):
         floor = plane(p, n, 1, 0.0, 1.0)
         spot = floor & (np.hypot(p[:, :, 0] - CAUSTIC_CENTRE[0], p[:, :, 2] - CAUSTIC_CENTRE[2]) < CAUSTIC_RADIUS)
+    images = lambda renders: {m: r.image for m, r in renders.items()}
+    ratio = ctx.measured(lambda: transport_claims.spot_means(reference.image, images(equal), images(again), spot)
+                         if spot.any() else {},
+                         dry={m: (0.0, 0.0) for m in equal})
+    return spot, ratio
+
+
+def _caustic_claim(ctx, s, spec, reference, equal, spot_and_means, scale, figure) -> None:
+    """glass-caustic: the spot's light in each method's equal-time image (who finds the caustic), its relMSE
+    at T (who wins where the caustic is), and why the two disagree."""
+    spot, ratio = spot_and_means
+    p, _ = ctx.positions(spec)
     pixels = int(np.count_nonzero(spot))
     light = {"reference": lum(reference.image, spot), **{m: lum(r.image, spot) for m, r in equal.items()}}
     error = {m: ctx.metric("relmse", reference.image, r.image, mask=spot) * scale[m] if pixels else float("nan")
              for m, r in equal.items()}
-    images = lambda renders: {m: r.image for m, r in renders.items()}
-    ratio = ctx.measured(lambda: transport_claims.spot_means(reference.image, images(equal), images(again), spot)
-                         if pixels else {},
-                         dry={m: (0.0, 0.0) for m in equal})
     share = pixels / spot.size
     s.values["scenes"]["glass-caustic"]["caustic_spot"] = {
         "pixels": pixels, "share": share, "luminance": light, "relmse": error,
@@ -270,7 +287,6 @@ def _caustic_claim(ctx, s, spec, reference, equal, again, scale, figure) -> None
     _ball_claim(s, reference, equal, p)
     if not pixels:
         return
-    _point_to_the_finders(s, ratio)
     order = sorted(error, key=error.get)
     ranked = ", ".join(f"{m} {fmt(error[m])}" for m in order)
     best = order[0]
@@ -290,13 +306,10 @@ def _caustic_claim(ctx, s, spec, reference, equal, again, scale, figure) -> None
     figure.caption += " " + s.claims[-1].sentence
 
 
-def _point_to_the_finders(s, ratio: dict) -> None:
-    """glass-caustic's equal-time sentence, when it falls back to whole-image relMSE, names who finds the caustic."""
+def _finders(ratio: dict) -> str:
+    """glass-caustic's equal-time sentence, when it falls back to whole-image relMSE: who finds the caustic."""
     found = ", ".join(f"{SHORT[m]} {fmt(r)}" for m, (r, _) in sorted(ratio.items(), key=lambda kv: -kv[1][0]))
-    for c in s.claims:
-        if c.text.startswith("On glass-caustic (") and c.otherwise:
-            c.otherwise += (f" Who finds the caustic is another question: in its spot, of the reference's light, "
-                            f"{found} (below).")
+    return f"Who finds the caustic is another question: in its spot, of the reference's light, {found} (below)."
 
 
 def _caustic_light_claims(s, light: dict, pixels: int) -> None:
