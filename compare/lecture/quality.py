@@ -41,7 +41,7 @@ class Quality:
 
 PRESETS = {
     "draft": Quality("draft", 40, 4, 32, 512, 8, (1, 4, 16)),
-    "standard": Quality("standard", 384, 8, 128, 1024, 16, (1, 4, 16, 64)),
+    "standard": Quality("standard", 384, 8, 128, 512, 16, (1, 4, 16, 64)),
     "final": Quality("final", 768, 16, 256, 8192, 32, (1, 4, 16, 64, 256)),
 }
 
