@@ -74,7 +74,7 @@ def winner_claim(scene: str, what: str, winner: tuple, value: dict, se: dict, pa
 def dim_room_claim(scene: str, ev: float, share: float, clipped: float):
     """light-gap, door-ajar: the row is shown bright enough to see the room, at the cost of its brightest pixels."""
     return claim(
-        f"The {scene} row is shown at {ev:+g} EV so that the dim room shows, not only the light through the gap: "
+        f"The {scene} row is shown at {f'{ev:+g}' if ev else '0'} EV so that the dim room shows, not only the light through the gap: "
         f"{100 * share:.1f} % of the reference's pixels, its brightest, clip to white.",
         f"at most {100 * clipped:g} % of the reference's pixels clip at the figure's exposure",
         {"EV": ev, "clipped share": share}, lambda v: v["clipped share"] <= clipped)
