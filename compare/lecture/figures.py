@@ -29,27 +29,27 @@ def plot_figure(ctx, figure_id: str, title: str, png: Path, caption: str = "", a
                   caption=caption, alt=alt)
 
 
-def save(fig, png: Path, formats=("svg",)) -> list[Path]:
-    """``fig`` as ``png`` and beside it in each of ``formats``; the figure is closed. Inside the store's memo
+def save(fig, png: Path, formats=("svg",), dpi: int = 150) -> list[Path]:
+    """``fig`` as ``png`` (at ``dpi``) and beside it in each of ``formats``; the figure is closed. Inside the store's memo
     (:func:`compare.metrics.memo.drawn`, open while the report builds) a figure whose content
     (:func:`compare.image.plots.figure_digest`) drew these files before, still there unchanged, is not drawn again."""
     png = Path(png)
     try:
         content = figure_digest(fig)
         if content is None:
-            return _draw(fig, png, formats)
-        return memo.drawn(png.parent, "lecture figure", (content, png.name, *formats),
-                          lambda: _draw(fig, png, formats))
+            return _draw(fig, png, formats, dpi)
+        return memo.drawn(png.parent, "lecture figure", (content, png.name, dpi, *formats),
+                          lambda: _draw(fig, png, formats, dpi))
     finally:
         pyplot().close(fig)
 
 
-def _draw(fig, png: Path, formats) -> list[Path]:
+def _draw(fig, png: Path, formats, dpi: int) -> list[Path]:
     out = []
     for suffix in ("png", *formats):
         path = png.with_suffix("." + suffix)
         with atomic.target(path) as tmp:
-            fig.savefig(tmp, dpi=150 if suffix == "png" else None, bbox_inches="tight", format=suffix)
+            fig.savefig(tmp, dpi=dpi if suffix == "png" else None, bbox_inches="tight", format=suffix)
         out.append(path)
     return out
 

@@ -27,8 +27,9 @@ import mitsuba_scenes.fog as fog_scene
 
 from .. import metrics
 from ..image import display
-from ..image.plots import pyplot, save_figure
+from ..image.plots import DPI, pyplot
 from ..studies import fog_fit
+from . import figures
 from .claims import claim, fmt
 from .model import Figure
 
@@ -103,7 +104,7 @@ def _draw(png, images: dict, missing: np.ndarray) -> float:
     axes[3].axis("off")
     bar = fig.colorbar(im, ax=axes[3], fraction=0.046, pad=0.04, extend="max")
     bar.set_label(f"scale ends at the {PERCENTILE:.0f}th percentile ({top:.3g})", fontsize=8)
-    save_figure(fig, png)
+    figures.save(fig, png, formats=(), dpi=DPI)     # kept by the store's memo when unchanged
     return top
 
 
@@ -209,7 +210,7 @@ def _draw_extinction(png, bins: dict, sigma_scene: float) -> None:
     ax.set_ylim(0, 1.05)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
-    save_figure(fig, png)
+    figures.save(fig, png, formats=(), dpi=DPI)     # kept by the store's memo when unchanged
 
 
 def add_extinction(ctx, s) -> None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from scipy.ndimage import uniform_filter
 
 import mitsuba_scenes
 
@@ -363,9 +364,7 @@ def grain(image, mask) -> float:
     y = metrics.luminance(np.asarray(image, dtype=np.float64))
     if not np.any(mask) or y.shape != np.shape(mask):
         return float("nan")                    # the dry pass: no pixels to measure
-    padded = np.pad(y, 1, mode="edge")
-    h, w = y.shape
-    local = sum(padded[i:i + h, j:j + w] for i in range(3) for j in range(3)) / 9.0
+    local = uniform_filter(y, size=3, mode="nearest")        # the 3 × 3 mean, the image's edge repeated
     return float(np.std((y - local)[mask]) / max(float(y[mask].mean()), 1e-12))
 
 

@@ -20,10 +20,13 @@ __all__ = ["caption", "claims", "ORBIT", "numbers"]
 ORBIT = 25.0           # degrees the second camera is turned (to the right, away from the light)
 
 
-def _peak_normal(specular_y: np.ndarray, points: np.ndarray, on_sphere: np.ndarray, centre) -> np.ndarray:
-    """The unit normal of the sphere at the specular term's brightest pixel."""
-    top = np.unravel_index(np.argmax(np.where(on_sphere, specular_y, -np.inf)), specular_y.shape)
-    normal = points[top] - np.asarray(centre)
+def _peak(specular_y: np.ndarray, on_sphere: np.ndarray) -> tuple:
+    """The (row, column) of the specular term's brightest pixel on the sphere."""
+    return np.unravel_index(np.argmax(np.where(on_sphere, specular_y, -np.inf)), specular_y.shape)
+
+
+def _normal(point, centre) -> np.ndarray:
+    normal = np.asarray(point) - np.asarray(centre)
     return normal / np.linalg.norm(normal)
 
 
@@ -41,10 +44,10 @@ def numbers(views, centre, radius, light, eyes, footprint: float) -> dict:
     sphere = [erode(ball(p, centre, radius), 2) for _, _, p in views]
     spec_y = [metrics.luminance(s) for _, s, _ in views]
     diff_y = [metrics.luminance(d) for d, _, _ in views]
-    peaks = [_peak_normal(y, p, m, centre) for y, (_, _, p), m in zip(spec_y, views, sphere)]
+    tops = [np.array(_peak(y, m)) for y, m in zip(spec_y, sphere)]
+    peaks = [_normal(p[tuple(top)], centre) for top, (_, _, p) in zip(tops, views)]
     predicted = [_predicted_normal(np.asarray(centre) + radius * n, light, e) for n, e in zip(peaks, eyes)]
     angle = lambda a, b: float(np.degrees(np.arccos(np.clip(a @ b, -1.0, 1.0))))
-    tops = [np.array(np.unravel_index(np.argmax(np.where(m, y, -np.inf)), y.shape)) for y, m in zip(spec_y, sphere)]
     a_points, b_points = (views[i][2][sphere[i]] for i in (0, 1))
     distance, index = cKDTree(a_points).query(b_points)
     same = distance < footprint

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 import mitsuba_scenes
 
 from .. import metrics
@@ -64,8 +66,10 @@ def _costs(ctx, renders) -> list:
              f"render {fmt(getattr(renders[m], 'seconds', float('nan')))} s") for m in ("flat", "gouraud", "phong")]
 
 
+@functools.cache
 def mesh_counts(scene: str) -> tuple[int, int]:
-    """(faces, vertices) of ``scene``'s triangle meshes, read from their OBJ files."""
+    """(faces, vertices) of ``scene``'s triangle meshes, read from their OBJ files (once a process: the dry pass
+    and the real one count the same files)."""
     faces = vertices = 0
     for shape in mitsuba_scenes.build(scene).values():
         if isinstance(shape, dict) and shape.get("type") == "obj":

@@ -9,6 +9,8 @@ white: the eye adapts to daylight) and an sRGB swatch by colour-science (:func:`
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from mitsuba_scenes import spectra
@@ -24,8 +26,10 @@ TAU_550 = 0.0975        # Rayleigh optical depth of the whole atmosphere, straig
 AIR_MASS_SUNSET = 38.0  # air masses along a ray to the sun on the horizon (Kasten & Young 1989: 37.9)
 
 
+@functools.cache
 def _spectra():
-    """{name: (wavelengths, values)}: the sun, the light scattered out of its beam, and the light left."""
+    """{name: (wavelengths, values)}: the sun, the light scattered out of its beam, and the light left (constants
+    of the module: computed once for the numbers and the plot, on the dry pass and the real one)."""
     import colour     # heavy (colour-science, ~1 s to import): only when it is needed
     sun = colour.sd_blackbody(SUN_K, spectra.shape())
     lam, s = sun.wavelengths, sun.values
@@ -34,6 +38,7 @@ def _spectra():
             "sunset": (lam, s * np.exp(-tau * AIR_MASS_SUNSET))}
 
 
+@functools.cache
 def sky_numbers() -> dict:
     """For the sun, the sky and the sunset: CIE xy, dominant wavelength (nm, against the sun's xy) and a
     displayable sRGB swatch (Y scaled to 1, then divided by its largest channel, clipped to [0, 1]); and the
